@@ -1,0 +1,51 @@
+// The metrics of MODEL.md section 6, accumulated in one pass over the grid
+// rows, with no storage.
+#pragma once
+
+#include "model/params.hpp"
+#include "sim/result.hpp"
+
+namespace tra {
+
+class MetricsAccumulator {
+ public:
+  /// @param phi0 the initial true angle [rad] (for overshoot and settling).
+  MetricsAccumulator(const Params& p, double phi0);
+
+  /// Adds grid row k (k = 0, 1, ... in order).
+  void Add(const TrajectoryRow& row);
+
+  /// Continuous mode: the exact integrals the integrator computed,
+  /// effort = integral of u_a^2 and the time with |u_cmd| >= u_max, up to t.
+  void SetIntegrals(double effort, double saturated_time, double t) {
+    effort_ = effort;
+    saturated_time_ = saturated_time;
+    t_integrals_ = t;
+  }
+
+  /// The metrics over the rows added so far.
+  Metrics Finish() const;
+
+ private:
+  const Params& p_;
+  bool continuous_;
+  bool constant_ref_;
+  double step_;
+  double phi0_, phi_d_const_;
+  long rows_ = 0;
+  double sum_sq_err_ = 0;
+  double effort_ = 0;
+  double saturated_time_ = 0;
+  double t_integrals_ = 0;
+  long saturated_samples_ = 0;
+  double tv_ = 0, u_prev_ = 0, max_abs_u_ = 0;
+  double max_excursion_ = 0;
+  double last_outside_ = 0;
+  double t_last_ = 0;
+  // Sampled mode: the last row's command, which acts on [t_k, t_k+1) and so
+  // counts toward effort and saturation only once a later row exists.
+  double pending_u_ = 0;
+  bool pending_saturated_ = false;
+};
+
+}  // namespace tra

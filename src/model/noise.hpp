@@ -1,0 +1,64 @@
+// Sensor noise: generated from a seed (reproducible on every platform) or
+// replayed from a recorded file.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace tra {
+
+struct Params;
+
+/// Noise added at sample k: y_k = phi(t_k) + n_phi, r_k = omega(t_k) + n_rate.
+struct NoiseSample {
+  double n_phi = 0;   ///< [rad]
+  double n_rate = 0;  ///< [rad/s]
+};
+
+/// Standard normal deviates from std::mt19937_64 by the Marsaglia polar
+/// method, written here (not std::normal_distribution, whose algorithm is
+/// the library's choice) so that a seed gives the same stream everywhere.
+class NormalStream {
+ public:
+  explicit NormalStream(std::uint64_t seed) : engine_(seed) {}
+  double Next();
+
+ private:
+  std::mt19937_64 engine_;
+  double spare_ = 0;
+  bool has_spare_ = false;
+};
+
+/// The noise of one run. At each sample both channels are drawn (angle
+/// first), whatever their standard deviations, so that changing one channel's
+/// level never shifts the other's stream.
+class NoiseGenerator {
+ public:
+  NoiseGenerator(std::uint64_t seed, double std_phi_rad, double std_rate_rad)
+      : normal_(seed), std_phi_(std_phi_rad), std_rate_(std_rate_rad) {}
+  NoiseSample Next() {
+    const double a = normal_.Next();
+    const double b = normal_.Next();
+    return {std_phi_ * a, std_rate_ * b};
+  }
+
+ private:
+  NormalStream normal_;
+  double std_phi_, std_rate_;
+};
+
+/// The N+1 samples the sampled controller of `params` uses when no noise
+/// file is given (sensor.seed, sensor.noise_std_deg, sensor.rate_noise_std_deg).
+std::vector<NoiseSample> GenerateNoise(const Params& params);
+
+/// Reads a noise file: CSV rows `k,n_phi,n_rate` (radians), an optional
+/// header line, k = 0, 1, 2, ... in order; at least `min_rows` rows.
+/// @throws std::invalid_argument naming the file, the line and the rule.
+std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows);
+
+/// Writes samples in the format ReadNoiseFile reads, 17 significant digits.
+void WriteNoiseFile(const std::string& path, const std::vector<NoiseSample>& noise);
+
+}  // namespace tra

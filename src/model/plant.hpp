@@ -1,0 +1,76 @@
+// The plant of MODEL.md section 1 and the reference of section 2, as plain
+// functions of the state: no integrator, no controller.
+#pragma once
+
+#include <cmath>
+
+#include "model/params.hpp"
+#include "sim/result.hpp"
+
+namespace tra {
+
+/// phi_d and its first two time derivatives [rad, rad/s, rad/s^2].
+struct ReferenceValue {
+  double phi_d = 0, phi_d_dot = 0, phi_d_ddot = 0;
+};
+
+inline ReferenceValue EvaluateReference(const ReferenceParams& r, double t) {
+  if (r.type == ReferenceType::kConstant) return {DegToRad(r.value_deg), 0.0, 0.0};
+  const double a = DegToRad(r.amplitude_deg);
+  const double c = std::cos(r.omega * t), s = std::sin(r.omega * t);
+  return {DegToRad(r.offset_deg) + a * c, -a * r.omega * s, -a * r.omega * r.omega * c};
+}
+
+/// f_r = l_m m g cos(phi) / J_m  (paper eq. 28).
+inline double Disturbance(const Params& p, double phi, double l_m) {
+  return l_m * p.mass.m * p.plant.g * std::cos(phi) / p.mass.J_m;
+}
+
+/// Discrete state of the sliding mass.
+struct MassMode {
+  enum Motion { kStuck = 0, kSlipPlus = 1, kSlipMinus = -1, kFree = 2 };
+  Motion motion = kStuck;  ///< kFree only with mass.friction = paper
+  int stop = 0;            ///< +1 / -1 resting at the +l_max / -l_max stop, else 0 (only when kStuck)
+
+  /// The value written as mass_mode: +1 / -1 moving toward +l / -l, 0 at rest.
+  int Reported(double v_m) const {
+    if (motion == kFree) return (v_m > 0) - (v_m < 0);
+    return motion == kStuck ? 0 : static_cast<int>(motion);
+  }
+};
+
+/// Acceleration of the mass along the wing in the given mode.
+inline double MassAcceleration(const MassParams& m, double g, MassMode mode, double phi) {
+  const double s = std::sin(phi), c = std::cos(phi);
+  switch (mode.motion) {
+    case MassMode::kSlipPlus: return g * (s - m.mu_k * c);
+    case MassMode::kSlipMinus: return g * (s + m.mu_k * c);
+    case MassMode::kFree: return g * s - m.mu_k * g * c;
+    case MassMode::kStuck: break;
+  }
+  return 0.0;
+}
+
+/// Number of root functions of the mass (fixed slots, inactive ones constant).
+constexpr int kMassRoots = 4;
+
+/// Direction in which each slot's root counts (CVodeSetRootDirection).
+/// Coulomb: 0 = mode*v_m falls to 0, 1 = mode*l_m - l_max rises to 0,
+///          2 = sin - mu_s cos rises (break+), 3 = -sin - mu_s cos rises (break-).
+/// Paper:   0 = -l_m - l_max rises (stop-), 1 = l_m - l_max rises (stop+),
+///          2 = a_m rises at the - stop (break+), 3 = -a_m rises at the + stop (break-).
+void MassRootDirections(Friction friction, int* directions);
+
+/// Evaluates the kMassRoots slots at the state (phi, l_m, v_m).
+void MassRoots(const MassParams& m, double g, MassMode mode, double phi, double l_m, double v_m, double* out);
+
+/// The mode at t = 0 (MODEL.md section 1, "initial mode").
+MassMode InitialMassMode(const MassParams& m, double phi0);
+
+/// Applies the transition of root slot `slot`: changes the mode and, at a
+/// stop or a stick, sets l_m and v_m exactly. Returns true and the event
+/// kind when the transition is an event of the events list.
+bool ApplyMassRoot(const MassParams& m, int slot, double phi, MassMode& mode, double& l_m, double& v_m,
+                   EventKind& kind);
+
+}  // namespace tra

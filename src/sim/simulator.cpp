@@ -1,0 +1,397 @@
+#include "sim/simulator.hpp"
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include "control/controller.hpp"
+#include "metrics/metrics.hpp"
+#include "model/plant.hpp"
+#include "sim/cvode.hpp"
+
+namespace tra {
+
+const char* EventName(EventKind kind) {
+  switch (kind) {
+    case EventKind::kStick: return "stick";
+    case EventKind::kReverse: return "reverse";
+    case EventKind::kBreakPlus: return "break+";
+    case EventKind::kBreakMinus: return "break-";
+    case EventKind::kStopPlus: return "stop+";
+    case EventKind::kStopMinus: return "stop-";
+  }
+  return "?";
+}
+
+const char* StatusName(Status status) {
+  switch (status) {
+    case Status::kOk: return "ok";
+    case Status::kSolverFailure: return "solver_failure";
+    case Status::kNonFinite: return "non_finite";
+  }
+  return "?";
+}
+
+namespace {
+
+// State layout. Sampled mode integrates the first four; continuous mode adds
+// the controller's states and the effort quadrature.
+enum : int { kPhi = 0, kOmega, kLm, kVm, kInt, kFhat, kEffort };
+constexpr int kSampledDim = 4;
+constexpr int kContinuousDim = 7;
+// Root slots: the mass's, then (continuous mode) the clamp's and the sat's.
+constexpr int kClampRoot = kMassRoots;      // 4, 5
+constexpr int kSatRoot = kMassRoots + 2;    // 6, 7
+constexpr int kSampledRoots = kMassRoots;
+constexpr int kContinuousRoots = kMassRoots + 4;
+
+// What the right-hand side and the root functions read: the parameters, the
+// discrete state, and the held command (sampled mode).
+struct Hybrid {
+  const Params* p = nullptr;
+  MassMode mass;
+  ContinuousBranches branches;
+  double u_held = 0;    // sampled mode
+  double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
+};
+
+Command LawAt(const Hybrid& h, double t, const double* x) {
+  return ContinuousCommand(*h.p, EvaluateReference(h.p->reference, t), x[kPhi], x[kOmega], x[kInt], x[kFhat],
+                           h.s_offset, h.branches);
+}
+
+int SampledRhs(double, N_Vector y, N_Vector ydot, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const double* x = N_VGetArrayPointer(y);
+  double* dx = N_VGetArrayPointer(ydot);
+  const Params& p = *h.p;
+  dx[kPhi] = x[kOmega];
+  dx[kOmega] = p.plant.l * h.u_held + Disturbance(p, x[kPhi], x[kLm]);
+  const bool moving = h.mass.motion != MassMode::kStuck;
+  dx[kLm] = moving ? x[kVm] : 0.0;
+  dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, x[kPhi]);
+  return 0;
+}
+
+int SampledRoots(double, N_Vector y, double* g, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const double* x = N_VGetArrayPointer(y);
+  MassRoots(h.p->mass, h.p->plant.g, h.mass, x[kPhi], x[kLm], x[kVm], g);
+  return 0;
+}
+
+int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const double* x = N_VGetArrayPointer(y);
+  double* dx = N_VGetArrayPointer(ydot);
+  const Params& p = *h.p;
+  const ReferenceValue ref = EvaluateReference(p.reference, t);
+  const Command cmd =
+      ContinuousCommand(p, ref, x[kPhi], x[kOmega], x[kInt], x[kFhat], h.s_offset, h.branches);
+  dx[kPhi] = x[kOmega];
+  dx[kOmega] = p.plant.l * cmd.u + Disturbance(p, x[kPhi], x[kLm]);
+  const bool moving = h.mass.motion != MassMode::kStuck;
+  dx[kLm] = moving ? x[kVm] : 0.0;
+  dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, x[kPhi]);
+  dx[kInt] = x[kPhi] - ref.phi_d;
+  const bool gradient = p.controller.type == ControllerType::kAismc &&
+                        p.controller.adaptation == Adaptation::kGradient;
+  dx[kFhat] = gradient ? p.controller.gamma * cmd.s : 0.0;
+  dx[kEffort] = cmd.u * cmd.u;
+  return 0;
+}
+
+// A kink at +-limit of z, on branch b: slot A ends the linear branch upward
+// or ends the +1 branch; slot B likewise downward. All count rising roots.
+void KinkRoots(double z, double limit, int b, double* g) {
+  g[0] = b == 0 ? z - limit : (b > 0 ? limit - z : -1.0);
+  g[1] = b == 0 ? -z - limit : (b < 0 ? z + limit : -1.0);
+}
+
+int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const double* x = N_VGetArrayPointer(y);
+  const Params& p = *h.p;
+  MassRoots(p.mass, p.plant.g, h.mass, x[kPhi], x[kLm], x[kVm], g);
+  const Command cmd = LawAt(h, t, x);
+  KinkRoots(cmd.u_cmd, p.actuator.u_max, h.branches.clamp, g + kClampRoot);
+  if (p.controller.type == ControllerType::kAismc) {
+    KinkRoots(cmd.s, p.controller.Gamma, h.branches.sat, g + kSatRoot);
+  } else {
+    g[kSatRoot] = g[kSatRoot + 1] = -1.0;
+  }
+  return 0;
+}
+
+int NextBranch(int b, bool slot_a) { return b == 0 ? (slot_a ? 1 : -1) : 0; }
+
+bool AllFinite(const double* x, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) return false;
+  return true;
+}
+
+std::string TimeText(double t) {
+  std::ostringstream os;
+  os.precision(17);
+  os << t;
+  return os.str();
+}
+
+}  // namespace
+
+struct Simulator::Impl {
+  SunContext context;
+  // One integrator per (dimension, method), created on first use and kept.
+  std::map<std::pair<int, Method>, std::unique_ptr<CvodeIntegrator>> integrators;
+
+  CvodeIntegrator& Get(bool continuous, Method method) {
+    const int dim = continuous ? kContinuousDim : kSampledDim;
+    auto& slot = integrators[{dim, method}];
+    if (!slot) {
+      slot = continuous ? std::make_unique<CvodeIntegrator>(context, dim, kContinuousRoots, method, &ContinuousRhs,
+                                                            &ContinuousRoots)
+                        : std::make_unique<CvodeIntegrator>(context, dim, kSampledRoots, method, &SampledRhs,
+                                                            &SampledRoots);
+    }
+    return *slot;
+  }
+
+  SimResult RunSampled(const Params& p, const RowObserver& observer, const std::vector<NoiseSample>* noise);
+  SimResult RunContinuous(const Params& p, const RowObserver& observer);
+};
+
+namespace {
+
+// Common set-up of both modes: the initial continuous and discrete state.
+void InitialState(const Params& p, double* x, MassMode& mode) {
+  x[kPhi] = DegToRad(p.sim.phi0_deg);
+  x[kOmega] = p.sim.phi_dot0;
+  x[kLm] = p.mass.l_init;
+  x[kVm] = p.mass.v_init;
+  mode = InitialMassMode(p.mass, x[kPhi]);
+  if (mode.motion == MassMode::kStuck) {
+    x[kVm] = 0.0;
+    if (mode.stop != 0) x[kLm] = mode.stop * p.mass.l_max;
+  }
+}
+
+// Handles a CV_ROOT_RETURN of the mass's slots. Returns true if one was found.
+bool HandleMassRoots(const Params& p, const int* found, double t, double* x, MassMode& mode,
+                     std::vector<MassEvent>& events) {
+  // A stop takes precedence over a velocity zero found at the same instant.
+  static constexpr int kOrder[kMassRoots] = {1, 0, 2, 3};
+  for (int slot : kOrder) {
+    if (!found[slot]) continue;
+    EventKind kind;
+    if (ApplyMassRoot(p.mass, slot, x[kPhi], mode, x[kLm], x[kVm], kind)) events.push_back({t, kind});
+    return true;
+  }
+  return false;
+}
+
+// Remaining time below which a segment is not restarted: CVODE cannot take a
+// step shorter than a few roundoffs of t, and the state moves by |f| dt.
+bool TooClose(double t, double t_next) { return t_next - t <= 1e-13 * std::fmax(1.0, std::fabs(t_next)); }
+
+}  // namespace
+
+SimResult Simulator::Impl::RunSampled(const Params& p, const RowObserver& observer,
+                                      const std::vector<NoiseSample>* noise) {
+  SimResult result;
+  CvodeIntegrator& cv = Get(false, p.sim.method);
+  Hybrid h;
+  h.p = &p;
+  cv.SetUserData(&h);
+  cv.ResetStats();
+  cv.SetTolerances(p.sim.rtol, p.sim.atol);
+  int dirs[kSampledRoots];
+  MassRootDirections(p.mass.friction, dirs);
+  cv.SetRootDirections(dirs);
+
+  std::array<double, kSampledDim> x{};
+  InitialState(p, x.data(), h.mass);
+  MetricsAccumulator metrics(p, x[kPhi]);
+  SampledController controller(p);
+  NoiseGenerator generator(p.sensor.seed, DegToRad(p.sensor.noise_std_deg), DegToRad(p.sensor.rate_noise_std_deg));
+
+  const long n = p.GridIntervals();
+  const double ts = p.controller.sample_time;
+  result.status = Status::kOk;
+  int found[kSampledRoots];
+  double t = 0;
+  try {
+    for (long k = 0; k <= n; ++k) {
+      const double t_k = static_cast<double>(k) * ts;
+      const NoiseSample nk = noise ? (*noise)[static_cast<size_t>(k)] : generator.Next();
+      const ReferenceValue ref = EvaluateReference(p.reference, t_k);
+      const double y = x[kPhi] + nk.n_phi;
+      const Command cmd = controller.Step(y, x[kOmega] + nk.n_rate, ref);
+      TrajectoryRow row{t_k,    x[kPhi],   x[kOmega], x[kLm], x[kVm],
+                        ref.phi_d, y,      cmd.u_cmd, cmd.u,  cmd.s,
+                        cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), h.mass.Reported(x[kVm])};
+      if (!std::isfinite(cmd.u_cmd)) {
+        result.status = Status::kNonFinite;
+        result.t_fail = t_k;
+        result.message = "the command became non-finite at t = " + TimeText(t_k);
+        break;
+      }
+      metrics.Add(row);
+      if (observer) observer(row);
+      ++result.rows;
+      if (k == n) break;
+
+      h.u_held = cmd.u;
+      const double t_next = static_cast<double>(k + 1) * ts;
+      t = t_k;
+      cv.Restart(t, x.data());
+      cv.SetStopTime(t_next);
+      while (true) {
+        const int flag = cv.Advance(t_next, t);
+        std::copy(cv.state(), cv.state() + kSampledDim, x.begin());
+        if (flag != CV_ROOT_RETURN) break;
+        cv.RootsFound(found);
+        HandleMassRoots(p, found, t, x.data(), h.mass, result.events);
+        if (TooClose(t, t_next)) break;
+        cv.Restart(t, x.data());
+        cv.SetStopTime(t_next);
+      }
+      if (!AllFinite(x.data(), kSampledDim)) {
+        result.status = Status::kNonFinite;
+        result.t_fail = t;
+        result.message = "the state became non-finite at t = " + TimeText(t);
+        break;
+      }
+    }
+  } catch (const SolverError& e) {
+    result.status = Status::kSolverFailure;
+    result.t_fail = e.t();
+    result.message = e.what();
+  }
+  result.metrics = metrics.Finish();
+  result.stats = cv.Stats();
+  return result;
+}
+
+SimResult Simulator::Impl::RunContinuous(const Params& p, const RowObserver& observer) {
+  SimResult result;
+  CvodeIntegrator& cv = Get(true, p.sim.method);
+  Hybrid h;
+  h.p = &p;
+  cv.SetUserData(&h);
+  cv.ResetStats();
+  cv.SetTolerances(p.sim.rtol, p.sim.atol);
+  int dirs[kContinuousRoots];
+  MassRootDirections(p.mass.friction, dirs);
+  for (int i = kMassRoots; i < kContinuousRoots; ++i) dirs[i] = +1;
+  cv.SetRootDirections(dirs);
+
+  std::array<double, kContinuousDim> x{};
+  InitialState(p, x.data(), h.mass);
+  x[kInt] = 0.0;
+  x[kFhat] = p.controller.f_hat_init;
+  x[kEffort] = 0.0;
+  const ReferenceValue ref0 = EvaluateReference(p.reference, 0.0);
+  h.s_offset = (x[kOmega] - ref0.phi_d_dot) + p.controller.k1 * (x[kPhi] - ref0.phi_d);
+  {
+    const Command c0 = LawAt(h, 0.0, x.data());
+    const double u_max = p.actuator.u_max;
+    h.branches.clamp = c0.u_cmd >= u_max ? 1 : (c0.u_cmd <= -u_max ? -1 : 0);
+    const double G = p.controller.Gamma;
+    h.branches.sat = c0.s >= G ? 1 : (c0.s <= -G ? -1 : 0);
+  }
+  MetricsAccumulator metrics(p, x[kPhi]);
+
+  const long n = p.GridIntervals();
+  const double dt = p.sim.output_dt;
+  const double t_end = static_cast<double>(n) * dt;
+  double saturated_time = 0;
+  double t_saturated_since = 0;
+  result.status = Status::kOk;
+  int found[kContinuousRoots];
+  double t = 0;
+  try {
+    cv.Restart(0.0, x.data());
+    cv.SetStopTime(t_end);
+    for (long j = 0; j <= n; ++j) {
+      const double t_j = static_cast<double>(j) * dt;
+      while (j > 0 && t < t_j && !TooClose(t, t_j)) {
+        const int flag = cv.Advance(t_j, t);
+        std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
+        if (flag != CV_ROOT_RETURN) break;
+        cv.RootsFound(found);
+        if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) {
+          for (int slot = kClampRoot; slot < kClampRoot + 2; ++slot) {
+            if (!found[slot]) continue;
+            const int next = NextBranch(h.branches.clamp, slot == kClampRoot);
+            if (h.branches.clamp != 0) saturated_time += t - t_saturated_since;
+            if (next != 0) t_saturated_since = t;
+            h.branches.clamp = next;
+            break;
+          }
+          for (int slot = kSatRoot; slot < kSatRoot + 2; ++slot) {
+            if (!found[slot]) continue;
+            h.branches.sat = NextBranch(h.branches.sat, slot == kSatRoot);
+            break;
+          }
+        }
+        cv.Restart(t, x.data());
+        cv.SetStopTime(t_end);
+      }
+      if (!AllFinite(x.data(), kContinuousDim)) {
+        result.status = Status::kNonFinite;
+        result.t_fail = t;
+        result.message = "the state became non-finite at t = " + TimeText(t);
+        break;
+      }
+      const ReferenceValue ref = EvaluateReference(p.reference, t_j);
+      const Command cmd = LawAt(h, t_j, x.data());
+      TrajectoryRow row{t_j,       x[kPhi],   x[kOmega], x[kLm], x[kVm],
+                        ref.phi_d, x[kPhi],   cmd.u_cmd, cmd.u,  cmd.s,
+                        cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), h.mass.Reported(x[kVm])};
+      metrics.Add(row);
+      const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
+      metrics.SetIntegrals(x[kEffort], sat_now, t_j);
+      if (observer) observer(row);
+      ++result.rows;
+    }
+  } catch (const SolverError& e) {
+    result.status = Status::kSolverFailure;
+    result.t_fail = e.t();
+    result.message = e.what();
+  }
+  result.metrics = metrics.Finish();
+  result.stats = cv.Stats();
+  return result;
+}
+
+Simulator::Simulator() : impl_(std::make_unique<Impl>()) {}
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+
+SimResult Simulator::Run(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
+  params.Validate();
+  if (params.continuous()) return impl_->RunContinuous(params, observer);
+  std::vector<NoiseSample> from_file;
+  const long rows = params.GridIntervals() + 1;
+  if (!noise && !params.sensor.noise_file.empty()) {
+    from_file = ReadNoiseFile(params.sensor.noise_file, rows);
+    noise = &from_file;
+  }
+  if (noise && static_cast<long>(noise->size()) < rows)
+    throw std::invalid_argument("the noise sequence has " + std::to_string(noise->size()) + " samples, the run needs " +
+                                std::to_string(rows));
+  return impl_->RunSampled(params, observer, noise);
+}
+
+SimResult Simulate(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
+  Simulator sim;
+  return sim.Run(params, observer, noise);
+}
+
+}  // namespace tra
+

@@ -1,0 +1,51 @@
+// One simulation of the hybrid plant under a sampled or continuous
+// controller, integrated by CVODE with every discontinuity located.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "model/noise.hpp"
+#include "model/params.hpp"
+#include "sim/result.hpp"
+
+namespace tra {
+
+/// Called once per grid row (sample instant, or output instant in continuous
+/// mode), in time order. It observes; it never changes the simulation.
+using RowObserver = std::function<void(const TrajectoryRow&)>;
+
+/// Reusable simulation engine. It owns the CVODE memory, so a thread that
+/// runs many simulations keeps one Simulator; separate Simulators share
+/// nothing. Not thread-safe itself: one per thread.
+class Simulator {
+ public:
+  Simulator();
+  ~Simulator();
+  Simulator(Simulator&&) noexcept;
+  Simulator& operator=(Simulator&&) noexcept;
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  /// Runs one simulation of `params` (which must validate).
+  /// @param observer receives every grid row; may be empty (metrics only:
+  ///        then nothing is allocated per step).
+  /// @param noise the sensor noise, one sample per grid row; when null it is
+  ///        generated from sensor.seed, or read from sensor.noise_file.
+  /// @throws std::invalid_argument if params do not validate or the noise is
+  ///        unusable. Integrator failures do not throw: they are reported in
+  ///        the result's status and message.
+  SimResult Run(const Params& params, const RowObserver& observer = {},
+                const std::vector<NoiseSample>* noise = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Convenience: one run on a fresh Simulator.
+SimResult Simulate(const Params& params, const RowObserver& observer = {},
+                   const std::vector<NoiseSample>* noise = nullptr);
+
+}  // namespace tra
