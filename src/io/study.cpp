@@ -37,7 +37,7 @@ std::vector<IniEntry> ScanIni(const std::string& path) {
     ++number;
     const size_t hash = line.find('#');
     const std::string text = Trim(hash == std::string::npos ? line : line.substr(0, hash));
-    if (text.empty() || text[0] == ';') continue;
+    if (text.empty()) continue;  // Boost's parser knows only '#' comments: a ';' line is an error, with its line
     if (text.front() == '[') {
       if (text.back() != ']' || text.size() < 3)
         throw UsageError(path + ":" + std::to_string(number) + ": malformed section header '" + text + "'");

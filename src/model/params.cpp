@@ -1,18 +1,23 @@
 #include "model/params.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
 namespace tra {
 namespace {
 
+// Shortest text that reads back to v, so a message quotes 0.003 as "0.003"
+// rather than its 17-digit expansion "0.0030000000000000001".
 std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[40];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
 
 [[noreturn]] void Fail(const std::string& name, double value, const std::string& rule) {
