@@ -39,9 +39,12 @@ std::vector<IniEntry> ScanIni(const std::string& path) {
     const std::string text = Trim(hash == std::string::npos ? line : line.substr(0, hash));
     if (text.empty()) continue;  // Boost's parser knows only '#' comments: a ';' line is an error, with its line
     if (text.front() == '[') {
-      if (text.back() != ']' || text.size() < 3)
+      // Boost takes the name between the brackets as it is: blanks there
+      // would make keys that match no option and no line of ours.
+      const std::string name = text.size() >= 2 ? text.substr(1, text.size() - 2) : "";
+      if (text.back() != ']' || name.empty() || Trim(name) != name)
         throw UsageError(path + ":" + std::to_string(number) + ": malformed section header '" + text + "'");
-      section = Trim(text.substr(1, text.size() - 2));
+      section = name;
       continue;
     }
     const size_t eq = text.find('=');

@@ -45,14 +45,16 @@ namespace {
   throw std::invalid_argument("sensor.noise_file " + path + (line > 0 ? ":" + std::to_string(line) : "") + ": " + rule);
 }
 
-// Parses one decimal field [begin, end); false unless all of it is a finite number.
+// Parses one decimal field; false unless all of it is a finite number. A
+// blank field is not a number (strtod converts nothing); an underflow to a
+// subnormal or zero is (the nearest double, as written by WriteNoiseFile),
+// an overflow is not (strtod gives infinity).
 bool ParseField(const std::string& text, double& value) {
-  if (text.empty()) return false;
-  errno = 0;
   char* end = nullptr;
   value = std::strtod(text.c_str(), &end);
+  if (end == text.c_str()) return false;
   while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
-  return errno == 0 && *end == '\0' && std::isfinite(value);
+  return *end == '\0' && std::isfinite(value);
 }
 
 }  // namespace

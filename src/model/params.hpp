@@ -82,8 +82,8 @@ struct SimParams {
   double phi0_deg = -10.0;  ///< `sim.phi0_deg` [deg]
   double phi_dot0 = 0.0;    ///< `sim.phi_dot0` [rad/s]
   double output_dt = 0.001; ///< `sim.output_dt` output grid of continuous mode [s]
-  double rtol = 1e-10;      ///< `sim.rtol` CVODE relative tolerance [-]
-  double atol = 1e-13;      ///< `sim.atol` CVODE absolute tolerance [SI]
+  double rtol = 1e-12;      ///< `sim.rtol` CVODE relative tolerance [-]
+  double atol = 1e-14;      ///< `sim.atol` CVODE absolute tolerance [SI]
   Method method = Method::kAdams;  ///< `sim.method`
 };
 

@@ -68,9 +68,11 @@ void MassRoots(const MassParams& m, double g, MassMode mode, double phi, double 
 MassMode InitialMassMode(const MassParams& m, double phi0);
 
 /// Applies the transition of root slot `slot`: changes the mode and, at a
-/// stop or a stick, sets l_m and v_m exactly. Returns true and the event
-/// kind when the transition is an event of the events list.
-bool ApplyMassRoot(const MassParams& m, int slot, double phi, MassMode& mode, double& l_m, double& v_m,
-                   EventKind& kind);
+/// stop or a stick, sets l_m and v_m exactly. Writes the events of the
+/// transition into `kinds` and returns how many there are (0, 1 or 2: a mass
+/// that hits a stop while already pushed back inward leaves it at once,
+/// stop+ then break-, or stop- then break+).
+int ApplyMassRoot(const MassParams& m, int slot, double phi, MassMode& mode, double& l_m, double& v_m,
+                  EventKind kinds[2]);
 
 }  // namespace tra

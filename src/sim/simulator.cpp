@@ -186,8 +186,9 @@ bool HandleMassRoots(const Params& p, const int* found, double t, double* x, Mas
   static constexpr int kOrder[kMassRoots] = {1, 0, 2, 3};
   for (int slot : kOrder) {
     if (!found[slot]) continue;
-    EventKind kind;
-    if (ApplyMassRoot(p.mass, slot, x[kPhi], mode, x[kLm], x[kVm], kind)) events.push_back({t, kind});
+    EventKind kinds[2];
+    const int n = ApplyMassRoot(p.mass, slot, x[kPhi], mode, x[kLm], x[kVm], kinds);
+    for (int i = 0; i < n; ++i) events.push_back({t, kinds[i]});
     return true;
   }
   return false;

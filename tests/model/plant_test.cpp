@@ -87,30 +87,40 @@ TEST(MassModes, Transitions) {
   MassParams m;
   MassMode mode{MassMode::kSlipPlus, 0};
   double l = 0.1, v = 1e-17;
-  EventKind kind;
+  EventKind kinds[2];
   // Velocity zero at 2 deg: stiction holds, it sticks.
-  ASSERT_TRUE(ApplyMassRoot(m, 0, DegToRad(2), mode, l, v, kind));
-  EXPECT_EQ(kind, EventKind::kStick);
+  ASSERT_EQ(ApplyMassRoot(m, 0, DegToRad(2), mode, l, v, kinds), 1);
+  EXPECT_EQ(kinds[0], EventKind::kStick);
   EXPECT_EQ(mode.motion, MassMode::kStuck);
   EXPECT_EQ(v, 0.0);
   // Velocity zero at -10 deg while slipping toward +l: it reverses.
   mode = {MassMode::kSlipPlus, 0};
-  ASSERT_TRUE(ApplyMassRoot(m, 0, DegToRad(-10), mode, l, v, kind));
-  EXPECT_EQ(kind, EventKind::kReverse);
+  ASSERT_EQ(ApplyMassRoot(m, 0, DegToRad(-10), mode, l, v, kinds), 1);
+  EXPECT_EQ(kinds[0], EventKind::kReverse);
   EXPECT_EQ(mode.motion, MassMode::kSlipMinus);
   // End stop: inelastic, placed exactly at -l_max.
   l = -0.4999999;
   v = -0.3;
-  ASSERT_TRUE(ApplyMassRoot(m, 1, DegToRad(-10), mode, l, v, kind));
-  EXPECT_EQ(kind, EventKind::kStopMinus);
+  ASSERT_EQ(ApplyMassRoot(m, 1, DegToRad(-10), mode, l, v, kinds), 1);
+  EXPECT_EQ(kinds[0], EventKind::kStopMinus);
   EXPECT_EQ(l, -0.5);
   EXPECT_EQ(v, 0.0);
   EXPECT_EQ(mode.stop, -1);
   // Break-away toward +l.
-  ASSERT_TRUE(ApplyMassRoot(m, 2, DegToRad(10), mode, l, v, kind));
-  EXPECT_EQ(kind, EventKind::kBreakPlus);
+  ASSERT_EQ(ApplyMassRoot(m, 2, DegToRad(10), mode, l, v, kinds), 1);
+  EXPECT_EQ(kinds[0], EventKind::kBreakPlus);
   EXPECT_EQ(mode.motion, MassMode::kSlipPlus);
   EXPECT_EQ(mode.stop, 0);
+  // Hitting the + stop while tilted hard toward -l: stop+ then break- at once.
+  mode = {MassMode::kSlipPlus, 0};
+  l = 0.4999;
+  v = 0.01;
+  ASSERT_EQ(ApplyMassRoot(m, 1, DegToRad(-20), mode, l, v, kinds), 2);
+  EXPECT_EQ(kinds[0], EventKind::kStopPlus);
+  EXPECT_EQ(kinds[1], EventKind::kBreakMinus);
+  EXPECT_EQ(mode.motion, MassMode::kSlipMinus);
+  EXPECT_EQ(l, 0.5);
+  EXPECT_EQ(v, 0.0);
 }
 
 }  // namespace

@@ -45,7 +45,10 @@ TEST(SimulatorAllocation, MetricsOnlyRunAllocatesIndependentlyOfLength) {
     const long b = AllocationsOfRun(sim, p, long_run);
     ASSERT_TRUE(short_run.ok() && long_run.ok());
     ASSERT_EQ(short_run.events.size(), long_run.events.size());
-    EXPECT_GT(long_run.stats.steps, 3 * short_run.stats.steps);
+    // Many more steps and four times the rows (continuous mode takes long
+    // steps once the transient is over, so its steps grow less than 4x).
+    EXPECT_GT(long_run.stats.steps, short_run.stats.steps + 300);
+    EXPECT_EQ(long_run.rows - 1, 4 * (short_run.rows - 1));
     EXPECT_EQ(a, b) << (continuous ? "continuous" : "sampled") << " mode";
     EXPECT_LT(b, 50) << "set-up should be cheap";
   }

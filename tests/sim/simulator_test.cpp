@@ -283,9 +283,11 @@ TEST(SimulatorMethods, AdamsAndBdfAgree) {
   p.sim.method = Method::kBdf;
   const std::vector<TrajectoryRow> bdf = Rows(p);
   ASSERT_EQ(adams.size(), bdf.size());
+  // Each is within ~1e-10 of the reference at the default tolerances (see
+  // accuracy_test); two independent methods must agree to far below 1e-6.
   for (size_t k = 0; k < adams.size(); ++k) {
-    ASSERT_NEAR(adams[k].phi, bdf[k].phi, 1e-7);
-    ASSERT_NEAR(adams[k].l_m, bdf[k].l_m, 1e-7);
+    ASSERT_NEAR(adams[k].phi, bdf[k].phi, 1e-8);
+    ASSERT_NEAR(adams[k].l_m, bdf[k].l_m, 1e-8);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace tra::testing {
 namespace {
@@ -116,6 +117,7 @@ enum class EventId {
   kSatEnter,       ///< continuous, sat: s rises through +Gamma
   kSatEnterNeg,    ///< continuous, sat: s falls through -Gamma
   kSatLeave,       ///< continuous, sat: |s| falls through Gamma
+  kCount,
 };
 
 constexpr int kMaxEvents = 8;
@@ -350,10 +352,13 @@ class Solver {
     return out;
   }
 
-  /// True if some function with g0 <= 0 at the step start is > 0 in `now`.
+  /// Function i rose through zero between the step start and `now`.
+  static bool Fired(const EventList& start, const EventList& now, int i) {
+    return start.v[i].g <= 0 && now.v[i].g > 0;
+  }
   static bool Triggered(const EventList& start, const EventList& now) {
     for (int i = 0; i < start.n; ++i)
-      if (start.v[i].g <= 0 && now.v[i].g > 0) return true;
+      if (Fired(start, now, i)) return true;
     return false;
   }
 
@@ -418,9 +423,9 @@ class Solver {
 
   /// Applies the transitions of every function triggered in [start, now].
   void Handle(double t, const EventList& start, const EventList& now) {
-    bool fired[13] = {};
+    bool fired[static_cast<int>(EventId::kCount)] = {};
     for (int i = 0; i < start.n; ++i)
-      if (start.v[i].g <= 0 && now.v[i].g > 0) fired[static_cast<int>(start.v[i].id)] = true;
+      if (Fired(start, now, i)) fired[static_cast<int>(start.v[i].id)] = true;
     auto is = [&](EventId id) { return fired[static_cast<int>(id)]; };
 
     // The mass: one transition; a stop reached with v = 0 is a stop.

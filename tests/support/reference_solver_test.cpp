@@ -12,7 +12,6 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <random>
 #include <stdexcept>
@@ -282,7 +281,6 @@ void ExpectOrder(const Params& p, int s0) {
     ASSERT_GT(err[i + 1], 1e-13) << "case too easy to measure the order";
     const double order = std::log2(err[i] / err[i + 1]);
     EXPECT_NEAR(order, kReferenceOrder, 0.75) << "errors " << err[i] << ", " << err[i + 1];
-    std::printf("order %.3f errors %.3e %.3e\n", order, err[i], err[i+1]);
   }
 }
 
@@ -313,10 +311,10 @@ TEST(ReferenceSolverConvergence, LocatedKinksOfClampAndBoundaryLayerKeepTheOrder
   // layer: both kinks are crossed (twice each), and the order stays 8.
   Params p;
   p.controller.sample_time = 0.0;
-  p.controller.Gamma = 0.1;
+  p.controller.Gamma = 0.2;
   p.sim.phi0_deg = -30.0;
   p.reference.type = ReferenceType::kCosine;
-  p.sim.output_dt = 0.01;
+  p.sim.output_dt = 0.02;
   p.sim.t_end = 3.0;
   const ReferenceSolution sol = ReferenceSimulate(p, {});
   ASSERT_GT(sol.saturated_time, 0.05);
@@ -358,13 +356,18 @@ TEST(ReferenceSolverEvents, Case2EventTimesIndependentOfStep) {
   Params p;  // Case 2: cosine reference; the mass sticks and breaks away repeatedly
   p.reference.type = ReferenceType::kCosine;
   for (const ControllerType type : {ControllerType::kAismc, ControllerType::kPid}) {
+    SCOPED_TRACE(type == ControllerType::kPid ? "pid" : "aismc");
     p.controller.type = type;
-    p.controller.sample_time = 1e-3;
-    SCOPED_TRACE(type == ControllerType::kPid ? "pid sampled" : "aismc sampled");
-    ExpectSameEvents(p, GaussianNoise(10001, DegToRad(0.115), 0.0));
-    p.controller.sample_time = 0.0;
-    SCOPED_TRACE("continuous");
-    ExpectSameEvents(p, {});
+    {
+      SCOPED_TRACE("sampled, with noise");
+      p.controller.sample_time = 1e-3;
+      ExpectSameEvents(p, GaussianNoise(10001, DegToRad(0.115), 0.0));
+    }
+    {
+      SCOPED_TRACE("continuous");
+      p.controller.sample_time = 0.0;
+      ExpectSameEvents(p, {});
+    }
   }
 }
 

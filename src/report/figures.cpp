@@ -1,0 +1,240 @@
+#include "report/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "io/options.hpp"
+#include "report/format.hpp"
+#include "report/gnuplot.hpp"
+
+namespace tra::report {
+namespace {
+
+// Column numbers of kPlotColumns, 1-based as gnuplot counts.
+enum Column { kT = 1, kPhiDeg, kPhiDDeg, kEDeg, kU, kUMean, kUMin, kUMax, kLm, kFr, kFhat, kMode };
+
+const char* kColor[kControllerCount] = {"#1f4e9e", "#c0392b"};  // PID blue, AISMC red (the paper's Fig. 8)
+const char* kBand[kControllerCount] = {"#a9c1ea", "#f2b8b0"};
+const char* kDash[kControllerCount] = {"2", "1"};               // PID dashed, AISMC solid (Fig. 8)
+
+std::string BlockName(int case_index, int controller_index, const char* what) {
+  return std::string(what) + "_" + CaseName(case_index) + "_" + ControllerName(controller_index);
+}
+
+std::string CaseLabel(int case_index) { return "Case " + std::to_string(case_index + 1); }
+
+// The data blocks of the given runs ("d_caseN_C" rows, "ev_caseN_C" events).
+std::string Blocks(const PaperRuns& runs, const std::vector<std::pair<int, int>>& which, bool events) {
+  std::string out;
+  for (const auto& [c, k] : which) {
+    out += DataBlock(BlockName(c, k, "d"), PlotRows(*runs[c][k]));
+    if (events) {
+      const auto rows = EventRows(*runs[c][k]);
+      if (!rows.empty()) out += DataBlock(BlockName(c, k, "ev"), rows);
+    }
+  }
+  return out;
+}
+
+std::string Col(int column) { return std::to_string(column); }
+
+// Figs. 4-7: (a) phi and phi_d, (b) u, for one case and controller.
+FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k) {
+  const Run& run = *runs[c][k];
+  const std::string d = "$" + BlockName(c, k, "d");
+  const std::string u_max = FormatDouble(run.params.actuator.u_max);
+  FigureSpec f;
+  f.stem = "fig" + std::to_string(figure_number) + "_" + CaseName(c) + "_" + ControllerName(k);
+  f.width = 1000;
+  f.height = 800;
+  f.data = Blocks(runs, {{c, k}}, false);
+  f.body += "set multiplot layout 2,1 title 'Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " +
+            ControllerLabel(k) + " controller' font ',15'\n";
+  f.body += "set key top right box opaque\nset grid\nset xrange [0:" + FormatDouble(run.params.sim.t_end) + "]\n";
+  f.body += "set xlabel 'time t [s]'\nset ylabel 'roll angle [deg]'\n";
+  f.body += "set title '(a) roll angle φ (true, not the measurement) and reference φ_d'\n";
+  f.body += "plot " + d + " using 1:" + Col(kPhiDeg) + " with lines lw 2 lc rgb '" + kColor[k] +
+            "' title 'φ', " + d + " using 1:" + Col(kPhiDDeg) +
+            " with lines lw 2 dt 2 lc rgb 'black' title 'φ_d'\n";
+  f.body += "set ylabel 'u [rad/s^2]'\n";
+  f.body += "set title '(b) applied control input u (±" + u_max + " limit); band: min–max over each 10 ms'\n";
+  f.body += "plot " + d + " using 1:" + Col(kUMin) + ":" + Col(kUMax) + " with filledcurves fc rgb '" + kBand[k] +
+            "' fs solid 1.0 noborder title 'u, min–max over 10 ms', " + d + " using 1:" + Col(kUMean) +
+            " with lines lw 1.5 lc rgb '" + kColor[k] + "' title 'u, mean over 10 ms', " + u_max +
+            " with lines lw 1.5 dt 3 lc rgb '#555555' title '±u_{max}', -" + u_max +
+            " with lines lw 1.5 dt 3 lc rgb '#555555' notitle\n";
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+// Fig. 8: the error of both controllers, per case, full run and after the transient.
+FigureSpec ErrorFigure(const PaperRuns& runs) {
+  FigureSpec f;
+  f.stem = "fig8_error";
+  f.width = 1300;
+  f.height = 850;
+  f.data = Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, false);
+  f.body += "set multiplot layout 2,2 title 'Fig. 8: tracking error e_φ = φ − φ_d of both controllers' font ',15'\n";
+  f.body += "set key top right box opaque\nset grid\nset xlabel 'time t [s]'\nset ylabel 'e_φ [deg]'\n";
+  const char letters[] = "abcd";
+  for (int c = 0; c < kCaseCount; ++c) {
+    for (int zoom = 0; zoom < 2; ++zoom) {
+      const std::string t_end = FormatDouble(runs[c][0]->params.sim.t_end);
+      f.body += std::string("set title '(") + letters[2 * c + zoom] + ") " + CaseLabel(c) +
+                (zoom ? ", t ≥ " + FormatDouble(kWindowStart) + " s (zoom)'\n" : ", whole run'\n");
+      f.body += "set xrange [" + (zoom ? FormatDouble(kWindowStart) : std::string("0")) + ":" + t_end + "]\n";
+      f.body += "plot ";
+      for (int k = 0; k < kControllerCount; ++k) {
+        const std::string d = "$" + BlockName(c, k, "d");
+        // Zoomed panels plot only the window, so that autoscale sees it alone.
+        const std::string x = zoom ? "($1 >= " + FormatDouble(kWindowStart) + " ? $1 : NaN)" : "1";
+        f.body += std::string(k ? ", " : "") + d + " using " + x + ":" + Col(kEDeg) + " with lines lw 2 dt " +
+                  kDash[k] + " lc rgb '" + kColor[k] + "' title '" + ControllerLabel(k) + "'";
+      }
+      f.body += ", 0 with lines lw 1 lc rgb 'black' notitle\n";
+    }
+  }
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+// The mass position l_m(t) of both controllers with the events, per case.
+FigureSpec MassFigure(const PaperRuns& runs) {
+  FigureSpec f;
+  f.stem = "fig9_mass";
+  f.width = 1000;
+  f.height = 850;
+  f.data = Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, true);
+  f.body += "set multiplot layout 2,1 title 'Fig. 9: position l_m of the sliding mass, with its events' font ',15'\n";
+  f.body += "set key outside right top box\nset grid\nset xlabel 'time t [s]'\nset ylabel 'l_m [m]'\n";
+  f.body += "set offsets 0, 0, graph 0.12, graph 0.12\n";
+  for (int c = 0; c < kCaseCount; ++c) {
+    const Params& p = runs[c][0]->params;
+    f.body += std::string("set title '(") + (c ? "b" : "a") + ") " + CaseLabel(c) +
+              ": events marked at (t, l_m) and labelled with their kind'\n";
+    f.body += "set xrange [0:" + FormatDouble(p.sim.t_end) + "]\n";
+    bool stop_plus = false, stop_minus = false;
+    for (int k = 0; k < kControllerCount; ++k) {
+      for (const auto& e : runs[c][k]->result.events) {
+        stop_plus = stop_plus || e.kind == EventKind::kStopPlus;
+        stop_minus = stop_minus || e.kind == EventKind::kStopMinus;
+      }
+    }
+    f.body += "plot ";
+    for (int k = 0; k < kControllerCount; ++k) {
+      const std::string d = "$" + BlockName(c, k, "d");
+      f.body += std::string(k ? ", " : "") + d + " using 1:" + Col(kLm) + " with lines lw 2 dt " + kDash[k] +
+                " lc rgb '" + kColor[k] + "' title 'l_m, " + ControllerLabel(k) + "'";
+    }
+    for (int k = 0; k < kControllerCount; ++k) {
+      if (runs[c][k]->result.events.empty()) continue;
+      const std::string ev = "$" + BlockName(c, k, "ev");
+      // PID labels below the point, AISMC labels above, so that they do not collide.
+      f.body += ", " + ev + " using 1:3:2 with labels point pt " + (k ? "7" : "5") + " ps 1.4 lc rgb '" +
+                kColor[k] + "' tc rgb '" + kColor[k] + "' offset char 0," + (k ? "1.1" : "-1.1") +
+                " font ',11' notitle";
+      f.body += std::string(", NaN with points pt ") + (k ? "7" : "5") + " ps 1.4 lc rgb '" + kColor[k] +
+                "' title 'events, " + ControllerLabel(k) + "'";
+    }
+    const std::string l_max = FormatDouble(p.mass.l_max);
+    if (stop_minus) f.body += ", -" + l_max + " with lines lw 1.5 dt 3 lc rgb '#555555' title 'end stop −l_{max}'";
+    if (stop_plus) f.body += ", " + l_max + " with lines lw 1.5 dt 3 lc rgb '#555555' title 'end stop +l_{max}'";
+    f.body += "\n";
+  }
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+// The true disturbance f_r and the AISMC's estimate f_hat, per case.
+FigureSpec DisturbanceFigure(const PaperRuns& runs) {
+  FigureSpec f;
+  f.stem = "fig10_disturbance";
+  f.width = 1000;
+  f.height = 850;
+  f.data = Blocks(runs, {{0, 1}, {1, 1}}, false);
+  f.body += "set multiplot layout 2,1 title 'Fig. 10: disturbance f_r and the AISMC estimate f̂_r' font ',15'\n";
+  f.body += "set key outside right top box\nset grid\nset xlabel 'time t [s]'\nset ylabel 'f [rad/s^2]'\n";
+  for (int c = 0; c < kCaseCount; ++c) {
+    const std::string d = "$" + BlockName(c, 1, "d");
+    f.body += std::string("set title '(") + (c ? "b" : "a") + ") " + CaseLabel(c) + ", AISMC: f_r = l_m m g cos φ / J_m and f̂_r'\n";
+    f.body += "set xrange [0:" + FormatDouble(runs[c][1]->params.sim.t_end) + "]\n";
+    f.body += "plot " + d + " using 1:" + Col(kFr) + " with lines lw 2 lc rgb '" + kColor[1] +
+              "' title 'f_r (true)', " + d + " using 1:" + Col(kFhat) +
+              " with lines lw 2 dt 2 lc rgb 'black' title 'f̂_r (estimate)', 0 with lines lw 1 lc rgb '#555555' notitle\n";
+  }
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+}  // namespace
+
+std::vector<std::vector<std::string>> PlotRows(const Run& run) {
+  if (run.rows.empty()) throw std::invalid_argument("PlotRows: the run kept no rows");
+  std::vector<std::vector<std::string>> out;
+  const size_t n = run.rows.size();
+  for (size_t k = 0; k < n; k += kDecimation) {
+    const TrajectoryRow& r = run.rows[k];
+    // The commands held on [t_k, t_k + 10 ms): rows k .. k+9 (the last row's
+    // command acts after the end, so the final bin is that row alone).
+    size_t end = std::min(k + kDecimation, n - 1);
+    if (end <= k) end = k + 1;
+    double sum = 0, lo = r.u, hi = r.u;
+    for (size_t j = k; j < end; ++j) {
+      sum += run.rows[j].u;
+      lo = std::min(lo, run.rows[j].u);
+      hi = std::max(hi, run.rows[j].u);
+    }
+    const double mean = sum / static_cast<double>(end - k);
+    out.push_back({CsvNumber(r.t), CsvNumber(RadToDeg(r.phi)), CsvNumber(RadToDeg(r.phi_ref)),
+                   CsvNumber(RadToDeg(r.phi - r.phi_ref)), CsvNumber(r.u), CsvNumber(mean), CsvNumber(lo),
+                   CsvNumber(hi), CsvNumber(r.l_m), CsvNumber(r.f_r), CsvNumber(r.f_hat),
+                   std::to_string(r.mass_mode)});
+  }
+  return out;
+}
+
+std::vector<std::vector<std::string>> EventRows(const Run& run) {
+  if (run.rows.empty()) throw std::invalid_argument("EventRows: the run kept no rows");
+  std::vector<std::vector<std::string>> out;
+  const double step = run.params.GridStep();
+  const long last = static_cast<long>(run.rows.size()) - 1;
+  for (const MassEvent& e : run.result.events) {
+    const long k = std::clamp(static_cast<long>(std::floor(e.t / step)), 0L, last);
+    const long k1 = std::min(k + 1, last);
+    const TrajectoryRow& a = run.rows[k];
+    const TrajectoryRow& b = run.rows[k1];
+    double l = a.l_m;
+    switch (e.kind) {
+      case EventKind::kStopPlus: l = run.params.mass.l_max; break;
+      case EventKind::kStopMinus: l = -run.params.mass.l_max; break;
+      case EventKind::kStick: l = b.l_m; break;
+      case EventKind::kBreakPlus:
+      case EventKind::kBreakMinus: l = a.l_m; break;
+      case EventKind::kReverse:
+        l = b.t > a.t ? a.l_m + (b.l_m - a.l_m) * (e.t - a.t) / (b.t - a.t) : a.l_m;
+        break;
+    }
+    out.push_back({CsvNumber(e.t), EventName(e.kind), CsvNumber(l)});
+  }
+  return out;
+}
+
+std::vector<FigureSpec> PaperFigures(const PaperRuns& runs) {
+  return {ResponseFigure(runs, 4, 0, 0), ResponseFigure(runs, 5, 0, 1), ResponseFigure(runs, 6, 1, 0),
+          ResponseFigure(runs, 7, 1, 1), ErrorFigure(runs),          MassFigure(runs),
+          DisturbanceFigure(runs)};
+}
+
+std::string FigureScript(const FigureSpec& figure, const std::string& png_path, const std::string& svg_path) {
+  const std::string size = std::to_string(figure.width) + "," + std::to_string(figure.height);
+  std::string s = figure.data + "set encoding utf8\nset datafile separator comma\n";
+  s += "set terminal pngcairo size " + size + " font 'DejaVu Sans,12' linewidth 1.2 background '#ffffff'\n";
+  s += "set output " + GnuplotQuote(png_path) + "\n" + figure.body + "unset output\n";
+  s += "reset\nset datafile separator comma\n";
+  s += "set terminal svg size " + size + " font 'DejaVu Sans,12' linewidth 1.2 background '#ffffff'\n";
+  s += "set output " + GnuplotQuote(svg_path) + "\n" + figure.body + "unset output\n";
+  return s;
+}
+
+}  // namespace tra::report

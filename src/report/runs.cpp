@@ -1,0 +1,163 @@
+#include "report/runs.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "io/options.hpp"
+#include "io/study.hpp"
+#include "model/plant.hpp"
+#include "sim/simulator.hpp"
+
+namespace tra::report {
+
+void WindowAccumulator::Add(const TrajectoryRow& row) {
+  if (row.t < kWindowStart) return;
+  const double e = row.phi - row.phi_ref;
+  sum_sq_ += e * e;
+  ++rows_;
+  if (std::fabs(e) > max_abs_) {
+    max_abs_ = std::fabs(e);
+    t_max_ = row.t;
+  }
+}
+
+WindowMetrics WindowAccumulator::Finish() const {
+  WindowMetrics w;
+  if (rows_ == 0) return w;
+  w.rmse_deg = RadToDeg(std::sqrt(sum_sq_ / static_cast<double>(rows_)));
+  w.max_abs_e_deg = RadToDeg(max_abs_);
+  w.t_max_abs_e = t_max_;
+  return w;
+}
+
+Cases LoadCases(const std::string& studies_dir) {
+  Cases cases;
+  cases.case1 = LoadStudyFile(studies_dir + "/case1.ini");
+  cases.case2 = LoadStudyFile(studies_dir + "/case2.ini");
+  return cases;
+}
+
+std::string CaseName(int case_index) { return "case" + std::to_string(case_index + 1); }
+const char* ControllerName(int controller_index) { return controller_index == 0 ? "pid" : "aismc"; }
+const char* ControllerLabel(int controller_index) { return controller_index == 0 ? "PID" : "AISMC"; }
+
+std::string FormatOverrides(const Overrides& overrides) {
+  std::string out;
+  for (const auto& [key, value] : overrides) out += (out.empty() ? "" : ";") + key + "=" + value;
+  return out;
+}
+
+Params RunParams(const Cases& cases, int case_index, int controller_index, const Overrides& overrides) {
+  Params p = cases[case_index];
+  SetOption(p, "controller.type", ControllerName(controller_index));
+  for (const auto& [key, value] : overrides) SetOption(p, key, value);
+  p.Validate();
+  return p;
+}
+
+void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int jobs) {
+  std::atomic<size_t> next{0};
+  auto worker = [&]() {
+    Simulator simulator;
+    for (size_t i = next++; i < runs.size(); i = next++) {
+      Run& run = runs[i];
+      WindowAccumulator window;
+      const bool keep = i < keep_rows.size() && keep_rows[i];
+      if (keep) run.rows.reserve(static_cast<size_t>(run.params.GridIntervals()) + 1);
+      run.result = simulator.Run(run.params, [&](const TrajectoryRow& row) {
+        window.Add(row);
+        if (keep) run.rows.push_back(row);
+      });
+      run.window = window.Finish();
+    }
+  };
+  const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(runs.size())));
+  if (threads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    for (int t = 0; t < threads; ++t) {
+      pool.emplace_back([&]() {
+        try {
+          worker();
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+          next = runs.size();  // the others stop after their current run
+        }
+      });
+    }
+    for (auto& thread : pool) thread.join();
+    if (error) std::rethrow_exception(error);
+  }
+  for (const Run& run : runs) {
+    if (!run.result.ok()) {
+      throw RunFailure(CaseName(run.case_index) + " " + ControllerName(run.controller_index) +
+                       (run.overrides.empty() ? std::string() : " with " + FormatOverrides(run.overrides)) + ": " +
+                       StatusName(run.result.status) + ": " + run.result.message);
+    }
+  }
+}
+
+double ReferenceAtZeroDeg(const Params& params) {
+  return RadToDeg(EvaluateReference(params.reference, 0.0).phi_d);
+}
+
+std::vector<Reading> Readings(const Cases& cases) {
+  std::vector<Reading> r;
+  auto both = [](std::string id, std::string label, Overrides overrides, bool extra = false) {
+    Reading reading;
+    reading.id = std::move(id);
+    reading.label = std::move(label);
+    reading.overrides[0] = overrides;
+    reading.overrides[1] = overrides;
+    reading.extra = extra;
+    return reading;
+  };
+  r.push_back(both("baseline", "baseline (MODEL.md defaults, the studies as committed)", {}));
+  // The literal eq. 27 with the baseline's mu_k, so that the row changes the
+  // law and nothing else (see the report for why no mu_k keeps the mass still).
+  r.push_back(both("friction_paper", "`mass.friction=paper` (literal eq. 27), mu_k = 0.08",
+                   {{"mass.friction", "paper"}, {"mass.mu_k", "0.08"}}));
+  r.push_back(both("adaptation_algebraic", "`controller.adaptation=algebraic` (f_hat = s)",
+                   {{"controller.adaptation", "algebraic"}}));
+  for (int i = 0; i < kCaseCount; ++i) {
+    if (cases[i].mass.J_m != cases[0].mass.J_m)
+      throw std::invalid_argument("the two studies must have the same mass.J_m for the robustness table");
+  }
+  const double J_m = cases.case1.mass.J_m;
+  r.push_back(both("J_m_half", "J_m halved: `mass.J_m=" + FormatDouble(J_m / 2) + "`",
+                   {{"mass.J_m", FormatDouble(J_m / 2)}}));
+  r.push_back(both("J_m_double", "J_m doubled: `mass.J_m=" + FormatDouble(J_m * 2) + "`",
+                   {{"mass.J_m", FormatDouble(J_m * 2)}}));
+  for (const char* mu : {"0.04", "0.12"}) {
+    r.push_back(both(std::string("mu_") + mu, std::string("mu_k = mu_s = ") + mu,
+                     {{"mass.mu_k", mu}, {"mass.mu_s", mu}}));
+  }
+  for (const char* omega : {"0.5", "2"}) {
+    Reading reading = both(std::string("omega_") + omega,
+                           std::string("cosine `reference.omega=") + omega + "` rad/s",
+                           {{"reference.omega", omega}});
+    for (int i = 0; i < kCaseCount; ++i)
+      reading.applies[i] = cases[i].reference.type == ReferenceType::kCosine;
+    r.push_back(reading);
+  }
+  for (const char* noise : {"0", "0.5"}) {
+    r.push_back(both(std::string("noise_") + noise, std::string("`sensor.noise_std_deg=") + noise + "`",
+                     {{"sensor.noise_std_deg", noise}}));
+  }
+  r.push_back(both("phi0_plus10", "`sim.phi0_deg=10` (eq. 26's sign)", {{"sim.phi0_deg", "10"}}, true));
+  {
+    Reading reading = both("phi0_on_reference", "`sim.phi0_deg` = phi_d(0): no initial error", {}, true);
+    for (int i = 0; i < kCaseCount; ++i)
+      reading.overrides[i] = {{"sim.phi0_deg", FormatDouble(ReferenceAtZeroDeg(cases[i]))}};
+    r.push_back(reading);
+  }
+  return r;
+}
+
+}  // namespace tra::report
