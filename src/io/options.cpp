@@ -202,6 +202,12 @@ std::vector<OptionSpec> MakeOptions() {
   o.push_back(RealOption("sim.atol", "SI", "CVODE absolute tolerance", &P::sim, &SimParams::atol));
   o.push_back(EnumOption("sim.method", "CVODE linear multistep method", &P::sim, &SimParams::method,
                          std::vector<std::pair<std::string, Method>>{{"adams", Method::kAdams}, {"bdf", Method::kBdf}}));
+  o.push_back(EnumOption("sim.hold",
+                         "sampled mode: exact = the held command's part of phi integrated exactly, CVODE keeps its "
+                         "history across samples; restart = CVODE restarted at every sample",
+                         &P::sim, &SimParams::hold,
+                         std::vector<std::pair<std::string, HoldMethod>>{{"exact", HoldMethod::kExact},
+                                                                         {"restart", HoldMethod::kRestart}}));
   return o;
 }
 

@@ -48,13 +48,40 @@ constexpr int kSatRoot = kMassRoots + 2;    // 6, 7
 constexpr int kSampledRoots = kMassRoots;
 constexpr int kContinuousRoots = kMassRoots + 4;
 
+// Sampled mode: the held command's part of the motion, integrated exactly
+// outside the stepped state. CVODE steps zeta = phi - q(t), where on the
+// current piece (from the anchor time t_a) q'' = l u_k - base exactly, so
+//   zeta'' = base + f_r(zeta + q(t), l_m),
+// with base = l u at the last restart. The jump of u at a sample instant
+// then changes only the fourth derivative of zeta, not zeta, zeta' or the
+// field's continuity, and CVODE keeps its history (order and step size)
+// across sample instants instead of restarting at order 1 at every one.
+struct HeldInput {
+  double t_a = 0;    // start of the current polynomial piece
+  double q_a = 0;    // q(t_a)
+  double qd_a = 0;   // q'(t_a)
+  double accel = 0;  // q'' on the piece: l u_k - base
+  double base = 0;   // l u at the last restart, kept in the field of zeta
+  double Q(double t) const {
+    const double tau = t - t_a;
+    return q_a + tau * (qd_a + 0.5 * accel * tau);
+  }
+  double Qd(double t) const { return qd_a + accel * (t - t_a); }
+};
+
+// |q| and |q'| above which the next sample restarts CVODE from the physical
+// state (zeta = phi): keeps zeta of the size of phi, so the tolerances keep
+// their meaning and no digits cancel in phi = zeta + q.
+constexpr double kMaxHeldAngle = 0.5;  // rad
+constexpr double kMaxHeldRate = 5.0;   // rad/s
+
 // What the right-hand side and the root functions read: the parameters, the
 // discrete state, and the held command (sampled mode).
 struct Hybrid {
   const Params* p = nullptr;
   MassMode mass;
   ContinuousBranches branches;
-  double u_held = 0;    // sampled mode
+  HeldInput held;       // sampled mode
   double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
 };
 
@@ -63,23 +90,25 @@ Command LawAt(const Hybrid& h, double t, const double* x) {
                            h.s_offset, h.branches);
 }
 
-int SampledRhs(double, N_Vector y, N_Vector ydot, void* data) {
+// Sampled mode: y = (zeta, zeta', l_m, v_m), phi = zeta + q(t).
+int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
   const double* x = N_VGetArrayPointer(y);
   double* dx = N_VGetArrayPointer(ydot);
   const Params& p = *h.p;
+  const double phi = x[kPhi] + h.held.Q(t);
   dx[kPhi] = x[kOmega];
-  dx[kOmega] = p.plant.l * h.u_held + Disturbance(p, x[kPhi], x[kLm]);
+  dx[kOmega] = h.held.base + Disturbance(p, phi, x[kLm]);
   const bool moving = h.mass.motion != MassMode::kStuck;
   dx[kLm] = moving ? x[kVm] : 0.0;
-  dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, x[kPhi]);
+  dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, phi);
   return 0;
 }
 
-int SampledRoots(double, N_Vector y, double* g, void* data) {
+int SampledRoots(double t, N_Vector y, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
   const double* x = N_VGetArrayPointer(y);
-  MassRoots(h.p->mass, h.p->plant.g, h.mass, x[kPhi], x[kLm], x[kVm], g);
+  MassRoots(h.p->mass, h.p->plant.g, h.mass, x[kPhi] + h.held.Q(t), x[kLm], x[kVm], g);
   return 0;
 }
 
@@ -221,12 +250,28 @@ SimResult Simulator::Impl::RunSampled(const Params& p, const RowObserver& observ
 
   const long n = p.GridIntervals();
   const double ts = p.controller.sample_time;
+  const double l = p.plant.l;
+  const bool restart_every_sample = p.sim.hold == HoldMethod::kRestart;
   result.status = Status::kOk;
   int found[kSampledRoots];
   double t = 0;
+  // z: the stepped state (zeta, zeta', l_m, v_m); x: the physical state at t_k.
+  std::array<double, kSampledDim> z = x;
+  // Restarts CVODE at time `at` from the physical state x, with the held
+  // command u: q = 0 from here, its acceleration in the field of zeta.
+  auto restart = [&](double at, double u) {
+    z = x;
+    h.held = HeldInput{at, 0.0, 0.0, 0.0, l * u};
+    cv.Restart(at, z.data());
+  };
   try {
     for (long k = 0; k <= n; ++k) {
       const double t_k = static_cast<double>(k) * ts;
+      const double q = h.held.Q(t_k), qd = h.held.Qd(t_k);
+      x[kPhi] = z[kPhi] + q;
+      x[kOmega] = z[kOmega] + qd;
+      x[kLm] = z[kLm];
+      x[kVm] = z[kVm];
       const NoiseSample nk = noise ? (*noise)[static_cast<size_t>(k)] : generator.Next();
       const ReferenceValue ref = EvaluateReference(p.reference, t_k);
       const double y = x[kPhi] + nk.n_phi;
@@ -245,22 +290,28 @@ SimResult Simulator::Impl::RunSampled(const Params& p, const RowObserver& observ
       ++result.rows;
       if (k == n) break;
 
-      h.u_held = cmd.u;
       const double t_next = static_cast<double>(k + 1) * ts;
-      t = t_k;
-      cv.Restart(t, x.data());
+      if (k == 0 || restart_every_sample || std::fabs(q) > kMaxHeldAngle || std::fabs(qd) > kMaxHeldRate) {
+        restart(t_k, cmd.u);
+      } else {
+        h.held = HeldInput{t_k, q, qd, l * cmd.u - h.held.base, h.held.base};
+      }
       cv.SetStopTime(t_next);
       while (true) {
         const int flag = cv.Advance(t_next, t);
-        std::copy(cv.state(), cv.state() + kSampledDim, x.begin());
+        std::copy(cv.state(), cv.state() + kSampledDim, z.begin());
         if (flag != CV_ROOT_RETURN) break;
         cv.RootsFound(found);
+        x[kPhi] = z[kPhi] + h.held.Q(t);
+        x[kOmega] = z[kOmega] + h.held.Qd(t);
+        x[kLm] = z[kLm];
+        x[kVm] = z[kVm];
         HandleMassRoots(p, found, t, x.data(), h.mass, result.events);
+        restart(t, cmd.u);  // the mass changed mode: a new field, a new start
         if (TooClose(t, t_next)) break;
-        cv.Restart(t, x.data());
         cv.SetStopTime(t_next);
       }
-      if (!AllFinite(x.data(), kSampledDim)) {
+      if (!AllFinite(z.data(), kSampledDim)) {
         result.status = Status::kNonFinite;
         result.t_fail = t;
         result.message = "the state became non-finite at t = " + TimeText(t);

@@ -213,7 +213,7 @@ TEST_F(CliTest, SameSeedIsByteIdenticalOtherSeedDiffers) {
   EXPECT_EQ(ReadBytes(a / "summary.json"), ReadBytes(b / "summary.json"));
   const fs::path c = Simulate("c", {"--sim.t_end=2", "--sensor.seed=2"});
   EXPECT_NE(ReadBytes(a / "trajectory.csv"), ReadBytes(c / "trajectory.csv"));
-  // Same rows 0: only the noise differs, and it enters at the measurement.
+  // Already the row at k = 0 differs: its phi_meas carries the first noise sample.
   EXPECT_NE(Lines(ReadBytes(a / "trajectory.csv"))[1], Lines(ReadBytes(c / "trajectory.csv"))[1]);
   // The PID too.
   const fs::path d = Simulate("d", {"--sim.t_end=2", "--controller.type=pid"});

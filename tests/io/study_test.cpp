@@ -335,7 +335,7 @@ std::string ValidateMessage(const std::vector<std::string>& args) {
   return "";
 }
 
-TEST(Validate, PositiveNeeded) {
+TEST(ParamsValidate, PositiveNeeded) {
   EXPECT_TRUE(Contains(ValidateMessage({"--controller.Gamma=-0.5"}), "controller.Gamma must be > 0, is -0.5"));
   EXPECT_TRUE(Contains(ValidateMessage({"--controller.Gamma=0"}), "controller.Gamma must be > 0, is 0"));
   EXPECT_TRUE(Contains(ValidateMessage({"--plant.l=0"}), "plant.l must be > 0, is 0"));
@@ -353,7 +353,7 @@ TEST(Validate, PositiveNeeded) {
                        "sim.output_dt must be > 0, is 0"));
 }
 
-TEST(Validate, NonNegativeNeeded) {
+TEST(ParamsValidate, NonNegativeNeeded) {
   EXPECT_TRUE(Contains(ValidateMessage({"--controller.sample_time=-0.001"}),
                        "controller.sample_time must be >= 0, is -0.001"));
   EXPECT_TRUE(Contains(ValidateMessage({"--sensor.noise_std_deg=-0.1"}), "sensor.noise_std_deg must be >= 0, is -0.1"));
@@ -362,7 +362,7 @@ TEST(Validate, NonNegativeNeeded) {
                        "controller.kP must be >= 0, is -1"));
 }
 
-TEST(Validate, SampleTimeMustDivideEndTime) {
+TEST(ParamsValidate, SampleTimeMustDivideEndTime) {
   const std::string m = ValidateMessage({"--controller.sample_time=0.003", "--sim.t_end=10"});
   EXPECT_TRUE(Contains(m, "controller.sample_time must divide sim.t_end = 10 into a whole number of samples, is 0.003"))
       << m;
@@ -379,13 +379,13 @@ TEST(Validate, SampleTimeMustDivideEndTime) {
   EXPECT_THROW(p.Validate(), std::invalid_argument);
 }
 
-TEST(Validate, OutputStepMustDivideEndTimeInContinuousMode) {
+TEST(ParamsValidate, OutputStepMustDivideEndTimeInContinuousMode) {
   const std::string m = ValidateMessage(
       {"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--sim.output_dt=0.003", "--sim.t_end=10"});
   EXPECT_TRUE(Contains(m, "sim.output_dt must divide sim.t_end = 10")) << m;
 }
 
-TEST(Validate, NoiseWithTheContinuousController) {
+TEST(ParamsValidate, NoiseWithTheContinuousController) {
   std::string m = ValidateMessage({"--controller.sample_time=0"});  // default noise 0.115 deg
   EXPECT_TRUE(Contains(m, "sensor.noise_std_deg must be empty/0 with the continuous controller")) << m;
   m = ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--sensor.rate_noise_std_deg=0.1"});
@@ -398,7 +398,7 @@ TEST(Validate, NoiseWithTheContinuousController) {
       ParseStudyArgs({"--controller.sample_time=0", "--sensor.noise_std_deg=0"}, none).params.Validate());
 }
 
-TEST(Validate, SignSwitchingWithTheContinuousController) {
+TEST(ParamsValidate, SignSwitchingWithTheContinuousController) {
   const std::string m =
       ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--controller.switching=sign"});
   EXPECT_TRUE(Contains(m, "controller.switching must be sat with the continuous controller")) << m;
@@ -411,7 +411,7 @@ TEST(Validate, SignSwitchingWithTheContinuousController) {
                       .params.Validate());
 }
 
-TEST(Validate, StaticFrictionBelowKineticWithCoulomb) {
+TEST(ParamsValidate, StaticFrictionBelowKineticWithCoulomb) {
   const std::string m = ValidateMessage({"--mass.mu_s=0.05", "--mass.mu_k=0.08"});
   EXPECT_TRUE(Contains(m, "mass.mu_s must be >= mass.mu_k = 0.08 with mass.friction=coulomb")) << m;
   EXPECT_TRUE(Contains(m, "is 0.05")) << m;
@@ -421,7 +421,7 @@ TEST(Validate, StaticFrictionBelowKineticWithCoulomb) {
       ParseStudyArgs({"--mass.mu_s=0.05", "--mass.mu_k=0.08", "--mass.friction=paper"}, none).params.Validate());
 }
 
-TEST(Validate, InitialPositionWithinTheStops) {
+TEST(ParamsValidate, InitialPositionWithinTheStops) {
   std::string m = ValidateMessage({"--mass.l_init=-0.6"});
   EXPECT_TRUE(Contains(m, "mass.l_init must lie within the end stops, |l_init| <= mass.l_max = 0.5, is -0.6")) << m;
   m = ValidateMessage({"--mass.l_init=0.3", "--mass.l_max=0.2"});
@@ -433,7 +433,7 @@ TEST(Validate, InitialPositionWithinTheStops) {
   EXPECT_TRUE(Contains(m, "mass.v_init must not point outward")) << m;
 }
 
-TEST(Validate, NonFiniteFieldsSetDirectly) {
+TEST(ParamsValidate, NonFiniteFieldsSetDirectly) {
   // SetOption refuses NaN, but a Params built in code can hold one.
   Params p;
   p.reference.omega = std::numeric_limits<double>::quiet_NaN();

@@ -3,6 +3,11 @@
 // exact event location, written from MODEL.md alone): every sample within
 // 1e-6 rad in phi and 1e-6 m in l_m, every event within 1e-6 s, for every
 // option of the model.
+//
+// Measured at the defaults (rtol 1e-10, atol 1e-12): ~1e-10 rad and m in most
+// scenarios; the largest, ~2e-7, in the chattering sign-switching case, where
+// the command jumps by 2 C / l at almost every sample and a sample whose s is
+// within the integration error of zero can flip one switching decision.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -94,7 +99,9 @@ INSTANTIATE_TEST_SUITE_P(
         Scenario{"loss_of_control", {{"actuator.u_max", "4"}, {"sim.t_end", "3"}}},
         Scenario{"stick_slip_aismc", kStickSlip},
         Scenario{"stick_slip_pid_paper", With(kStickSlip, {{"controller.type", "pid"}, {"mass.friction", "paper"}})},
-        Scenario{"bdf", {{"sim.method", "bdf"}}}),
+        Scenario{"bdf", {{"sim.method", "bdf"}}},
+        Scenario{"restart_hold", {{"sim.hold", "restart"}}},
+        Scenario{"restart_hold_case2_pid", With(kCase2, {{"sim.hold", "restart"}, {"controller.type", "pid"}})}),
     [](const ::testing::TestParamInfo<Scenario>& info) { return info.param.name; });
 
 const O kContinuous = {{"controller.sample_time", "0"}, {"sensor.noise_std_deg", "0"}};

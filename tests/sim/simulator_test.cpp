@@ -316,16 +316,50 @@ TEST(SimulatorReentrancy, ReusedAndConcurrentSimulatorsGiveIdenticalResults) {
   EXPECT_EQ(tb, rb.metrics.rmse_rad);
 }
 
-TEST(SimulatorStats, EveryRestartIsASampleOrAnEvent) {
+TEST(SimulatorStats, RestartHoldRestartsAtEverySampleAndEvent) {
   Params p;
+  p.sim.hold = HoldMethod::kRestart;
   SimResult r = Simulate(p);
   ASSERT_TRUE(r.ok());
-  // One restart per sample interval after the first, one per event.
+  // The first start is no restart; then one per sample interval after the
+  // first, and one per event.
   EXPECT_EQ(r.stats.reinits, p.GridIntervals() - 1 + static_cast<long>(r.events.size()));
   EXPECT_GT(r.stats.steps, 0);
   EXPECT_GE(r.stats.rhs_evals, r.stats.steps);
   EXPECT_GT(r.stats.root_evals, 0);
   EXPECT_EQ(r.rows, p.GridIntervals() + 1);
+}
+
+TEST(SimulatorStats, ExactHoldKeepsTheHistoryAcrossSamples) {
+  Params p;
+  SimResult r = Simulate(p);
+  ASSERT_TRUE(r.ok());
+  // Restarts only at events and the rare re-anchoring of the held part.
+  EXPECT_LT(r.stats.reinits, 20);
+  EXPECT_GE(r.stats.reinits, static_cast<long>(r.events.size()));
+  EXPECT_GE(r.stats.steps, p.GridIntervals());  // at least one step per sample: each is a stop time
+}
+
+TEST(SimulatorHold, ExactHoldAndRestartAgree) {
+  // Two integrations of the same ZOH model: one keeps CVODE's history with the
+  // held command's part of phi integrated exactly, one restarts every sample.
+  for (ControllerType type : {ControllerType::kPid, ControllerType::kAismc}) {
+    Params p;
+    p.controller.type = type;
+    p.reference.type = ReferenceType::kCosine;
+    p.sim.rtol = 1e-12;
+    p.sim.atol = 1e-14;
+    SimResult a, b;
+    const std::vector<TrajectoryRow> exact = Rows(p, &a);
+    p.sim.hold = HoldMethod::kRestart;
+    const std::vector<TrajectoryRow> restart = Rows(p, &b);
+    ASSERT_EQ(a.events.size(), b.events.size());
+    for (size_t i = 0; i < a.events.size(); ++i) EXPECT_NEAR(a.events[i].t, b.events[i].t, 1e-9);
+    for (size_t k = 0; k < exact.size(); ++k) {
+      ASSERT_NEAR(exact[k].phi, restart[k].phi, 1e-9) << "t = " << exact[k].t;
+      ASSERT_NEAR(exact[k].l_m, restart[k].l_m, 1e-9) << "t = " << exact[k].t;
+    }
+  }
 }
 
 }  // namespace
