@@ -9,6 +9,8 @@
 #include "io/options.hpp"
 #include "io/output.hpp"
 #include "io/study.hpp"
+#include "report/gnuplot.hpp"
+#include "report/reproduce.hpp"
 #include "sim/simulator.hpp"
 
 #ifndef TRA_SOURCE_DIR
@@ -63,6 +65,9 @@ int RunAndWrite(const Params& params, const std::string& dir, const char* comman
   }
   WriteFileAtomically(dir + "/summary.json", summary);
   writer.Commit();
+  // A complete run supersedes the leftovers of an earlier failed one.
+  std::remove((dir + "/trajectory.partial.csv").c_str());
+  std::remove((dir + "/summary.partial.json").c_str());
   return kExitOk;
 }
 
@@ -107,11 +112,20 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
 }
 
 int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  report::ReproduceOptions options;
   po::options_description command("reproduce options");
   command.add_options()("help,h", "print this help")(
-      "out,o", po::value<std::string>()->default_value("reports/paper")->value_name("DIR"), "output folder")(
-      "studies", po::value<std::string>()->default_value(TRA_SOURCE_DIR "/studies")->value_name("DIR"),
-      "folder holding case1.ini and case2.ini");
+      "out,o", po::value<std::string>(&options.out_dir)->default_value(options.out_dir)->value_name("DIR"),
+      "report folder (created if needed)")(
+      "studies", po::value<std::string>(&options.studies_dir)->default_value(TRA_SOURCE_DIR "/studies")->value_name("DIR"),
+      "folder holding case1.ini and case2.ini")(
+      "no-figures", po::bool_switch(), "skip the figures (gnuplot is then not needed)")(
+      "full-trajectories", po::bool_switch(&options.full_trajectories),
+      "also write each run's full trajectory.csv and summary.json under DIR/full/ (git-ignored)")(
+      "gnuplot", po::value<std::string>(&options.gnuplot)->default_value(options.gnuplot)->value_name("PROGRAM"),
+      "the gnuplot program, looked up on PATH")(
+      "jobs,j", po::value<int>(&options.jobs)->default_value(0)->value_name("N"),
+      "simulations run at a time (0: one per hardware thread); the results do not depend on it");
   try {
     po::variables_map vm;
     try {
@@ -121,53 +135,31 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
       throw UsageError(e.what());
     }
     if (vm.count("help")) {
-      out << "usage: tra reproduce [--out DIR] [--studies DIR]\n\n"
-          << "Runs the paper's Case 1 and Case 2 with the PID and the AISMC (sampled at\n"
-          << "1 kHz with the paper's sensor noise) and prints the metrics table; each\n"
-          << "run's trajectory.csv and summary.json go to DIR/caseN_CONTROLLER/.\n\n"
-          << command << "\n";
+      out << "usage: tra reproduce [--out DIR] [--studies DIR] [--no-figures] [--full-trajectories]\n\n"
+          << "Runs the paper's Case 1 and Case 2 (STUDIES/case1.ini, case2.ini) with the PID and\n"
+          << "the AISMC, and the same four runs under each alternative reading of the model;\n"
+          << "prints the metrics table and writes the report into DIR: README.md (Table I beside\n"
+          << "the paper's, metrics, the differences from the paper and why, robustness of the\n"
+          << "conclusions), metrics.csv, robustness.csv, events.csv, data/ (each run's plot data,\n"
+          << "decimated to 10 ms, and summary.json) and figures/ (PNG and SVG, drawn by gnuplot).\n"
+          << "The same build gives byte-identical Markdown and CSV on every run.\n\n"
+          << command << "\n"
+          << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input,\n"
+          << "3 a simulation failed (nothing is written then).\n";
       return kExitOk;
     }
-    const std::string dir = vm["out"].as<std::string>();
-    const std::string studies = vm["studies"].as<std::string>();
-    EnsureWritableDir(dir);
-    std::ostringstream table;
-    table << "case,controller,rmse_deg,rmse_rad,effort,tv_u,max_abs_u,saturated_fraction,overshoot_pct,"
-             "settling_time,events\n";
-    out << std::left << std::setw(7) << "case" << std::setw(12) << "controller" << std::right << std::setw(12)
-        << "rmse_deg" << std::setw(12) << "rmse_rad" << std::setw(12) << "effort" << std::setw(12) << "tv_u"
-        << std::setw(11) << "max|u|" << std::setw(9) << "sat_frac" << std::setw(11) << "overshoot%" << std::setw(10)
-        << "settle_s" << "\n";
-    for (const char* name : {"case1", "case2"}) {
-      const Params base = LoadStudyFile(studies + "/" + name + ".ini");
-      for (const char* controller : {"pid", "aismc"}) {
-        Params p = base;
-        SetOption(p, "controller.type", controller);
-        p.Validate();
-        SimResult result;
-        const std::string run_dir = dir + "/" + name + "_" + controller;
-        const int code = RunAndWrite(p, run_dir, "reproduce", err, result);
-        if (code != kExitOk) return code;
-        const Metrics& m = result.metrics;
-        auto opt = [](const std::optional<double>& v) { return v ? FormatDouble(*v) : std::string(); };
-        table << name << "," << controller << "," << FormatDouble(m.rmse_deg) << "," << FormatDouble(m.rmse_rad)
-              << "," << FormatDouble(m.effort) << "," << FormatDouble(m.tv_u) << "," << FormatDouble(m.max_abs_u)
-              << "," << FormatDouble(m.saturated_fraction) << "," << opt(m.overshoot_pct) << ","
-              << opt(m.settling_time) << "," << result.events.size() << "\n";
-        out << std::left << std::setw(7) << name << std::setw(12) << controller << std::right << std::setw(12)
-            << Fmt(m.rmse_deg, 5) << std::setw(12) << Fmt(m.rmse_rad, 5) << std::setw(12) << Fmt(m.effort, 5)
-            << std::setw(12) << Fmt(m.tv_u, 5) << std::setw(11) << Fmt(m.max_abs_u, 4) << std::setw(9)
-            << Fmt(m.saturated_fraction, 3) << std::setw(11)
-            << (m.overshoot_pct ? Fmt(*m.overshoot_pct, 4) : std::string("-")) << std::setw(10)
-            << (m.settling_time ? Fmt(*m.settling_time, 4) : std::string("-")) << "\n";
-      }
-    }
-    WriteFileAtomically(dir + "/metrics.csv", table.str());
-    out << "wrote " << dir << "/metrics.csv and " << dir << "/case{1,2}_{pid,aismc}/\n";
+    options.figures = !vm["no-figures"].as<bool>();
+    report::Reproduce(options, out);
     return kExitOk;
   } catch (const std::invalid_argument& e) {
     err << "tra reproduce: error: " << e.what() << "\n";
     return kExitUsage;
+  } catch (const report::RunFailure& e) {
+    err << "tra reproduce: a simulation failed: " << e.what() << "\n";
+    return kExitSolver;
+  } catch (const report::GnuplotError& e) {
+    err << "tra reproduce: " << e.what() << " (or pass --no-figures)\n";
+    return kExitFailure;
   } catch (const std::exception& e) {
     err << "tra reproduce: " << e.what() << "\n";
     return kExitFailure;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -28,7 +29,10 @@ void EnsureWritableDir(const std::string& dir) {
 }
 
 AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
-  temp_path_ = final_path_ + ".tmp-" + std::to_string(::getpid());
+  // Unique per process and per file object, so threads writing into one
+  // folder never share a temporary name.
+  static std::atomic<unsigned long> counter{0};
+  temp_path_ = final_path_ + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
   file_ = std::fopen(temp_path_.c_str(), "w");
   if (!file_) throw std::runtime_error("cannot write " + temp_path_ + ": " + std::strerror(errno));
 }

@@ -1,5 +1,6 @@
 #include "io/study.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -110,7 +111,13 @@ void ApplyFile(const std::string& path, Params& params, const po::options_descri
     }
     if (FindOption(opt.string_key)) {
       try {
-        SetOption(params, opt.string_key, value);
+        // A noise file named in a study file is found beside that file.
+        std::string resolved = value;
+        if (opt.string_key == "sensor.noise_file" && !value.empty() && value.front() != '/') {
+          const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+          if (!dir.empty()) resolved = (dir / value).string();
+        }
+        SetOption(params, opt.string_key, resolved);
       } catch (const std::invalid_argument& e) {
         throw UsageError(line_of(opt.string_key) + ": " + e.what());
       }
@@ -176,6 +183,7 @@ StudyArgs ParseStudyArgs(const std::vector<std::string>& args, const po::options
   std::map<std::string, int> seen;
   for (const auto& opt : parsed.options) {
     if (opt.string_key == "study") {
+      if (opt.position_key < 0) throw UsageError("unrecognised option '--study' (the study file is given without a flag)");
       out.study_file = opt.value.front();
     } else if (FindOption(opt.string_key)) {
       if (seen[opt.string_key]++)

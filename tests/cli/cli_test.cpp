@@ -394,6 +394,19 @@ TEST_F(CliTest, IntegratorFailureExitsThreeAndKeepsThePartialTrajectory) {
     EXPECT_FALSE(Contains(entry.path().filename().string(), ".tmp-")) << entry.path();
 }
 
+TEST_F(CliTest, ASuccessfulRunRemovesAnEarlierFailuresPartialFiles) {
+  const fs::path out = dir_ / "out";
+  const RunResult failed = Tra({"simulate", "--sim.t_end=1", "--sim.rtol=1e-300", "--sim.atol=1e-300", "--out",
+                                out.string()});
+  ASSERT_EQ(failed.code, cli::kExitSolver) << failed.err;
+  ASSERT_TRUE(fs::exists(out / "trajectory.partial.csv"));
+  ASSERT_TRUE(fs::exists(out / "summary.partial.json"));
+  Simulate("out", {"--sim.t_end=1"});
+  EXPECT_FALSE(fs::exists(out / "trajectory.partial.csv"));
+  EXPECT_FALSE(fs::exists(out / "summary.partial.json"));
+  EXPECT_TRUE(fs::exists(out / "trajectory.csv"));
+}
+
 // A failure after the start: a switching gain C = 1e300 with an actuator limit
 // of 1e300 makes the command, and so omega', of order 1e300 once s != 0 (from
 // the second sample). CVODE then needs more than its mxstep steps within the

@@ -76,6 +76,22 @@ std::string Values(const Params& p) {
 
 bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+TEST_F(StudyTest, ANoiseFileInAStudyIsFoundBesideTheStudy) {
+  fs::create_directory(dir_ / "sub");
+  const std::string study = Write("sub/s.ini", "[sensor]\nnoise_file = noise.csv\n");
+  EXPECT_EQ(Parse({study}).params.sensor.noise_file, (dir_ / "sub" / "noise.csv").string());
+  // On the command line a relative path is relative to the current folder.
+  EXPECT_EQ(Parse({study, "--sensor.noise_file=n.csv"}).params.sensor.noise_file, "n.csv");
+  const std::string absolute = Write("abs.ini", "[sensor]\nnoise_file = /tmp/x.csv\n");
+  EXPECT_EQ(Parse({absolute}).params.sensor.noise_file, "/tmp/x.csv");
+}
+
+TEST_F(StudyTest, TheStudyFileIsPositionalOnly) {
+  const std::string study = Write("s.ini", "[sim]\nt_end = 2\n");
+  const std::string m = UsageMessage({"--study", study});
+  EXPECT_TRUE(Contains(m, "--study")) << m;
+}
+
 TEST_F(StudyTest, NoArgumentsGiveTheDefaults) {
   const StudyArgs a = Parse({});
   EXPECT_EQ(Values(a.params), Values(Params{}));
