@@ -31,8 +31,14 @@ CvodeIntegrator::CvodeIntegrator(const SunContext& ctx, int dim, int n_roots, Me
   y_ = N_VNew_Serial(dim, ctx.get());
   if (!y_) throw SolverError("N_VNew_Serial failed", 0.0);
   N_VConst(0.0, y_);
+  dky_ = N_VClone(y_);
+  if (!dky_) {
+    N_VDestroy(y_);
+    throw SolverError("N_VClone failed", 0.0);
+  }
   mem_ = CVodeCreate(method == Method::kAdams ? CV_ADAMS : CV_BDF, ctx.get());
   if (!mem_) {
+    N_VDestroy(dky_);
     N_VDestroy(y_);
     throw SolverError("CVodeCreate failed", 0.0);
   }
@@ -69,12 +75,14 @@ void CvodeIntegrator::Free() {
   if (nonlinear_) SUNNonlinSolFree(nonlinear_);
   if (linear_) SUNLinSolFree(linear_);
   if (matrix_) SUNMatDestroy(matrix_);
+  if (dky_) N_VDestroy(dky_);
   if (y_) N_VDestroy(y_);
   mem_ = nullptr;
   nonlinear_ = nullptr;
   linear_ = nullptr;
   matrix_ = nullptr;
   y_ = nullptr;
+  dky_ = nullptr;
 }
 
 void CvodeIntegrator::ErrorHandler(int, const char*, const char* function, char* msg, void* self) {
@@ -136,6 +144,19 @@ int CvodeIntegrator::Advance(double tout, double& t_reached) {
   t_ = t_reached;
   Check(flag, "CVode");
   return flag;
+}
+
+int CvodeIntegrator::Step(double tout, double& t_reached) {
+  const int flag = CVode(mem_, tout, y_, &t_reached, CV_ONE_STEP);
+  t_ = t_reached;
+  Check(flag, "CVode");
+  return flag;
+}
+
+void CvodeIntegrator::Interpolate(double t, double* out) {
+  Check(CVodeGetDky(mem_, t, 0, dky_), "CVodeGetDky");
+  const double* d = N_VGetArrayPointer(dky_);
+  std::copy(d, d + dim_, out);
 }
 
 void CvodeIntegrator::RootsFound(int* found) { Check(CVodeGetRootInfo(mem_, found), "CVodeGetRootInfo"); }

@@ -65,6 +65,10 @@ class CvodeIntegrator {
   /// Advances toward tout (CV_NORMAL). Returns CV_SUCCESS, CV_TSTOP_RETURN
   /// or CV_ROOT_RETURN; throws SolverError on a failure.
   int Advance(double tout, double& t_reached);
+  /// Takes one internal step toward tout (CV_ONE_STEP); returns as Advance.
+  int Step(double tout, double& t_reached);
+  /// The interpolated state at t within the last step (CVodeGetDky, k = 0).
+  void Interpolate(double t, double* out);
   /// Root slots found at the last CV_ROOT_RETURN (nonzero = found).
   void RootsFound(int* found);
   /// The state at the last returned time.
@@ -88,6 +92,7 @@ class CvodeIntegrator {
   Method method_;
   void* mem_ = nullptr;
   N_Vector y_ = nullptr;
+  N_Vector dky_ = nullptr;  // for Interpolate
   SUNMatrix matrix_ = nullptr;
   SUNLinearSolver linear_ = nullptr;
   SUNNonlinearSolver nonlinear_ = nullptr;

@@ -368,47 +368,67 @@ SimResult Simulator::Impl::RunContinuous(const Params& p, const RowObserver& obs
   try {
     cv.Restart(0.0, x.data());
     cv.SetStopTime(t_end);
-    for (long j = 0; j <= n; ++j) {
-      const double t_j = static_cast<double>(j) * dt;
-      while (j > 0 && t < t_j && !TooClose(t, t_j)) {
-        const int flag = cv.Advance(t_j, t);
-        std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
-        if (flag != CV_ROOT_RETURN) break;
-        cv.RootsFound(found);
-        if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) {
-          for (int slot = kClampRoot; slot < kClampRoot + 2; ++slot) {
-            if (!found[slot]) continue;
-            const int next = NextBranch(h.branches.clamp, slot == kClampRoot);
-            if (h.branches.clamp != 0) saturated_time += t - t_saturated_since;
-            if (next != 0) t_saturated_since = t;
-            h.branches.clamp = next;
-            break;
-          }
-          for (int slot = kSatRoot; slot < kSatRoot + 2; ++slot) {
-            if (!found[slot]) continue;
-            h.branches.sat = NextBranch(h.branches.sat, slot == kSatRoot);
-            break;
-          }
-        }
-        cv.Restart(t, x.data());
-        cv.SetStopTime(t_end);
+    // Emits the row at t_j from the state xs there (on the current branches).
+    auto emit = [&](double t_j, const double* xs) {
+      const ReferenceValue ref = EvaluateReference(p.reference, t_j);
+      const Command cmd = LawAt(h, t_j, xs);
+      TrajectoryRow row{t_j,       xs[kPhi],  xs[kOmega], xs[kLm], xs[kVm],
+                        ref.phi_d, xs[kPhi],  cmd.u_cmd,  cmd.u,   cmd.s,
+                        cmd.f_hat, Disturbance(p, xs[kPhi], xs[kLm]), h.mass.Reported(xs[kVm])};
+      metrics.Add(row);
+      const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
+      metrics.SetIntegrals(xs[kEffort], sat_now, t_j);
+      if (observer) observer(row);
+      ++result.rows;
+    };
+    emit(0.0, x.data());
+    // One CVODE step at a time; the grid rows inside each step come from its
+    // interpolant, so the cost of output and root checks is per step, not
+    // per row.
+    std::array<double, kContinuousDim> xi{};
+    long j = 1;
+    while (j <= n) {
+      const int flag = cv.Step(t_end, t);
+      const bool root = flag == CV_ROOT_RETURN;
+      // Rows before a root belong to the old branch; a row at the root itself
+      // is emitted after the transition, like the sampled mode's.
+      for (; j <= n; ++j) {
+        const double t_j = j == n ? t_end : static_cast<double>(j) * dt;
+        if (root ? t_j >= t : t_j > t && !TooClose(t, t_j)) break;
+        cv.Interpolate(t_j, xi.data());
+        if (!AllFinite(xi.data(), kContinuousDim)) break;
+        emit(t_j, xi.data());
       }
+      std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
       if (!AllFinite(x.data(), kContinuousDim)) {
         result.status = Status::kNonFinite;
         result.t_fail = t;
         result.message = "the state became non-finite at t = " + TimeText(t);
         break;
       }
-      const ReferenceValue ref = EvaluateReference(p.reference, t_j);
-      const Command cmd = LawAt(h, t_j, x.data());
-      TrajectoryRow row{t_j,       x[kPhi],   x[kOmega], x[kLm], x[kVm],
-                        ref.phi_d, x[kPhi],   cmd.u_cmd, cmd.u,  cmd.s,
-                        cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), h.mass.Reported(x[kVm])};
-      metrics.Add(row);
-      const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
-      metrics.SetIntegrals(x[kEffort], sat_now, t_j);
-      if (observer) observer(row);
-      ++result.rows;
+      if (!root) continue;
+      cv.RootsFound(found);
+      if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) {
+        for (int slot = kClampRoot; slot < kClampRoot + 2; ++slot) {
+          if (!found[slot]) continue;
+          const int next = NextBranch(h.branches.clamp, slot == kClampRoot);
+          if (h.branches.clamp != 0) saturated_time += t - t_saturated_since;
+          if (next != 0) t_saturated_since = t;
+          h.branches.clamp = next;
+          break;
+        }
+        for (int slot = kSatRoot; slot < kSatRoot + 2; ++slot) {
+          if (!found[slot]) continue;
+          h.branches.sat = NextBranch(h.branches.sat, slot == kSatRoot);
+          break;
+        }
+      }
+      if (TooClose(t, t_end)) {
+        for (; j <= n; ++j) emit(j == n ? t_end : static_cast<double>(j) * dt, x.data());
+        break;
+      }
+      cv.Restart(t, x.data());
+      cv.SetStopTime(t_end);
     }
   } catch (const SolverError& e) {
     result.status = Status::kSolverFailure;
