@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/text.hpp"
+
 namespace tra {
 
 std::string FormatDouble(double v) {
@@ -47,13 +49,6 @@ long ParseLong(const std::string& what, const std::string& text) {
 }
 
 namespace {
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
 
 
 template <class Section>

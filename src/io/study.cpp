@@ -6,18 +6,12 @@
 #include <sstream>
 
 #include "io/options.hpp"
+#include "io/text.hpp"
 
 namespace po = boost::program_options;
 
 namespace tra {
 namespace {
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
 
 struct IniEntry {
   std::string key;  // "section.key"
