@@ -23,6 +23,12 @@ find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI is optional: `tra montecarlo` splits its runs over mpirun's ranks when
+# it was found (Debian: libopenmpi-dev), and runs on one process without it.
+option(TRA_WITH_MPI "Use MPI for tra montecarlo when it is found" ON)
+if(TRA_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 add_subdirectory(src)
 

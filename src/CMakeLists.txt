@@ -15,8 +15,63 @@ target_link_libraries(tra_core PUBLIC
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
   Eigen3::Eigen NLopt::nlopt Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
 
+# The paper report of `tra reproduce`: runs, analysis, Markdown, gnuplot figures.
+add_library(tra_report
+  report/analysis.cpp
+  report/figures.cpp
+  report/format.cpp
+  report/gnuplot.cpp
+  report/markdown.cpp
+  report/reproduce.cpp
+  report/runs.cpp
+)
+target_link_libraries(tra_report PUBLIC tra_core)
+
+# Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
+# MPI ranks, streaming statistics, checkpoints, replay, report.
+add_library(tra_montecarlo
+  montecarlo/accumulate.cpp
+  montecarlo/comm.cpp
+  montecarlo/distribution.cpp
+  montecarlo/engine.cpp
+  montecarlo/random.cpp
+  montecarlo/replay.cpp
+  montecarlo/report.cpp
+  montecarlo/run.cpp
+  montecarlo/sampler.cpp
+  montecarlo/stats.cpp
+  montecarlo/study.cpp
+)
+target_link_libraries(tra_montecarlo PUBLIC tra_core tra_report)
+if(MPI_CXX_FOUND)
+  target_link_libraries(tra_montecarlo PRIVATE MPI::MPI_CXX)
+  # PUBLIC so that the tests know to run the mpirun test, and with what.
+  target_compile_definitions(tra_montecarlo PUBLIC TRA_HAVE_MPI=1 TRA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+
+# Gain optimisation with NLopt (`tra optimize`, `tra pareto`): problem,
+# objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
+add_library(tra_optimize
+  optimize/driver.cpp
+  optimize/figures.cpp
+  optimize/gains.cpp
+  optimize/objective.cpp
+  optimize/options.cpp
+  optimize/output.cpp
+  optimize/pareto.cpp
+  optimize/problem.cpp
+  optimize/readme.cpp
+  optimize/run.cpp
+  optimize/setup.cpp
+)
+target_link_libraries(tra_optimize PUBLIC tra_core tra_report)
+
 add_library(tra_cli cli/commands.cpp)
-target_link_libraries(tra_cli PUBLIC tra_core)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report)
+target_sources(tra_cli PRIVATE cli/montecarlo_command.cpp)
+target_link_libraries(tra_cli PUBLIC tra_montecarlo)
+target_sources(tra_cli PRIVATE cli/optimize_command.cpp)
+target_link_libraries(tra_cli PUBLIC tra_optimize)
 target_compile_definitions(tra_cli PRIVATE TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(tra cli/main.cpp)

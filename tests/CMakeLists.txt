@@ -29,3 +29,6 @@ foreach(source ${TRA_TEST_SOURCES})
   add_dependencies(${target} tra)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
+
+# The work-precision benchmark (a program, not timed tests; one smoke test).
+add_subdirectory(bench)

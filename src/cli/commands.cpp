@@ -31,6 +31,9 @@ const char* kTopUsage =
     "commands:\n"
     "  simulate   one simulation: trajectory.csv and summary.json in --out DIR\n"
     "  reproduce  the paper's two cases with both controllers, metrics table\n"
+    "  optimize   gain optimisation with NLopt over scenarios x seeds: result.json, best.ini\n"
+    "  pareto     the RMSE-effort front of the PID and the AISMC, warm-started sweep\n"
+    "  montecarlo robustness Monte Carlo: runs.csv, summary.json, report (threads, MPI)\n"
     "\n"
     "'tra COMMAND --help' lists the command's options.\n";
 
@@ -174,7 +177,10 @@ int Run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args[0] == "simulate") return Simulate(rest, out, err);
   if (args[0] == "reproduce") return Reproduce(rest, out, err);
-  err << "tra: unknown command '" << args[0] << "' (commands: simulate, reproduce)\n";
+  if (args[0] == "optimize") return Optimize(rest, out, err);
+  if (args[0] == "pareto") return Pareto(rest, out, err);
+  if (args[0] == "montecarlo") return Montecarlo(rest, out, err);
+  err << "tra: unknown command '" << args[0] << "' (commands: simulate, reproduce, optimize, pareto, montecarlo)\n";
   return kExitUsage;
 }
 

@@ -18,5 +18,11 @@ int Run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
 
 int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+/// `tra optimize`: gain optimisation with NLopt (src/cli/optimize_command.cpp).
+int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+/// `tra pareto`: the RMSE-effort front of both controllers (src/cli/optimize_command.cpp).
+int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+/// `tra montecarlo`: robustness Monte Carlo on threads and MPI ranks (cli/montecarlo_command.cpp).
+int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 }  // namespace tra::cli

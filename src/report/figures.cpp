@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "io/options.hpp"
+#include "report/analysis.hpp"
 #include "report/format.hpp"
 #include "report/gnuplot.hpp"
 
@@ -12,11 +13,12 @@ namespace tra::report {
 namespace {
 
 // Column numbers of kPlotColumns, 1-based as gnuplot counts.
-enum Column { kT = 1, kPhiDeg, kPhiDDeg, kEDeg, kU, kUMean, kUMin, kUMax, kLm, kFr, kFhat, kMode };
+enum Column { kT = 1, kPhiDeg, kPhiDDeg, kEDeg, kU, kUMean, kUMin, kUMax, kLm, kFr, kFhat, kMode, kFhatQs };
 
 const char* kColor[kControllerCount] = {"#1f4e9e", "#c0392b"};  // PID blue, AISMC red (the paper's Fig. 8)
 const char* kBand[kControllerCount] = {"#a9c1ea", "#f2b8b0"};
 const char* kDash[kControllerCount] = {"2", "1"};               // PID dashed, AISMC solid (Fig. 8)
+const char* kGrey = "#555555";
 
 std::string BlockName(int case_index, int controller_index, const char* what) {
   return std::string(what) + "_" + CaseName(case_index) + "_" + ControllerName(controller_index);
@@ -39,6 +41,24 @@ std::string Blocks(const PaperRuns& runs, const std::vector<std::pair<int, int>>
 
 std::string Col(int column) { return std::to_string(column); }
 
+// Settings of every panel: a grid, y ranges fitted to the data plus a margin
+// (so that curves and limit lines never sit on the frame).
+const char* kPanelSettings =
+    "set grid\nset autoscale yfix\nset offsets 0, 0, graph 0.06, graph 0.06\nset xlabel 'time t [s]'\n";
+
+// Single-column figures: the same plot area in every panel, the keys in a
+// column on the right where they cover no data.
+const char* kColumnLayout =
+    "set lmargin at screen 0.09\nset rmargin at screen 0.72\n"
+    "set key at screen 0.735, graph 1 left top Left reverse box\n";
+
+std::string Multiplot(int rows, int cols, const std::string& title) {
+  return "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title '" + title +
+         "' font ',15'\n";
+}
+
+std::string XRange(double from, double to) { return "set xrange [" + FormatDouble(from) + ":" + FormatDouble(to) + "]\n"; }
+
 // Figs. 4-7: (a) phi and phi_d, (b) u, for one case and controller.
 FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k) {
   const Run& run = *runs[c][k];
@@ -49,48 +69,55 @@ FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k
   f.width = 1000;
   f.height = 800;
   f.data = Blocks(runs, {{c, k}}, false);
-  f.body += "set multiplot layout 2,1 title 'Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " +
-            ControllerLabel(k) + " controller' font ',15'\n";
-  f.body += "set key top right box opaque\nset grid\nset xrange [0:" + FormatDouble(run.params.sim.t_end) + "]\n";
-  f.body += "set xlabel 'time t [s]'\nset ylabel 'roll angle [deg]'\n";
-  f.body += "set title '(a) roll angle φ (true, not the measurement) and reference φ_d'\n";
+  f.body = Multiplot(2, 1, "Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " + ControllerLabel(k));
+  f.body += kPanelSettings;
+  f.body += kColumnLayout;
+  f.body += XRange(0, run.params.sim.t_end);
+  f.body += "set ylabel 'roll angle [deg]'\n";
+  f.body += "set title '(a) roll angle φ (true angle) and reference φ_d'\n";
   f.body += "plot " + d + " using 1:" + Col(kPhiDeg) + " with lines lw 2 lc rgb '" + kColor[k] +
             "' title 'φ', " + d + " using 1:" + Col(kPhiDDeg) +
             " with lines lw 2 dt 2 lc rgb 'black' title 'φ_d'\n";
   f.body += "set ylabel 'u [rad/s^2]'\n";
-  f.body += "set title '(b) applied control input u (±" + u_max + " limit); band: min–max over each 10 ms'\n";
+  f.body += "set title '(b) control input u as applied (limit ±" + u_max + " rad/s^2)'\n";
   f.body += "plot " + d + " using 1:" + Col(kUMin) + ":" + Col(kUMax) + " with filledcurves fc rgb '" + kBand[k] +
-            "' fs solid 1.0 noborder title 'u, min–max over 10 ms', " + d + " using 1:" + Col(kUMean) +
-            " with lines lw 1.5 lc rgb '" + kColor[k] + "' title 'u, mean over 10 ms', " + u_max +
-            " with lines lw 1.5 dt 3 lc rgb '#555555' title '±u_{max}', -" + u_max +
-            " with lines lw 1.5 dt 3 lc rgb '#555555' notitle\n";
+            "' fs solid 1.0 noborder title 'u, 10 ms range', " + d + " using 1:" + Col(kUMean) +
+            " with lines lw 1.5 lc rgb '" + kColor[k] + "' title 'u, 10 ms mean', " + u_max +
+            " with lines lw 1.5 dt 3 lc rgb '" + kGrey + "' title '±u_{max}', -" + u_max +
+            " with lines lw 1.5 dt 3 lc rgb '" + kGrey + "' notitle\n";
   f.body += "unset multiplot\n";
   return f;
 }
 
-// Fig. 8: the error of both controllers, per case, full run and after the transient.
+// Fig. 8: the error of both controllers, per case, whole run and after the transient.
 FigureSpec ErrorFigure(const PaperRuns& runs) {
   FigureSpec f;
   f.stem = "fig8_error";
   f.width = 1300;
-  f.height = 850;
+  f.height = 900;
   f.data = Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, false);
-  f.body += "set multiplot layout 2,2 title 'Fig. 8: tracking error e_φ = φ − φ_d of both controllers' font ',15'\n";
-  f.body += "set key top right box opaque\nset grid\nset xlabel 'time t [s]'\nset ylabel 'e_φ [deg]'\n";
+  f.body = Multiplot(2, 2, "Fig. 8: tracking error e_φ = φ − φ_d, PID and AISMC");
+  f.body += kPanelSettings;
+  f.body += "set ylabel 'e_φ [deg]'\n";
+  // One key for the four panels (the same two curves in each), top right of the figure.
+  f.body += "set key at screen 0.985, screen 0.985 right top horizontal box width 1\n";
   const char letters[] = "abcd";
   for (int c = 0; c < kCaseCount; ++c) {
     for (int zoom = 0; zoom < 2; ++zoom) {
-      const std::string t_end = FormatDouble(runs[c][0]->params.sim.t_end);
+      const double t_end = runs[c][0]->params.sim.t_end;
+      // A run no longer than the window has no zoom: the panel shows it whole.
+      const double from = zoom && kWindowStart < t_end ? kWindowStart : 0.0;
       f.body += std::string("set title '(") + letters[2 * c + zoom] + ") " + CaseLabel(c) +
-                (zoom ? ", t ≥ " + FormatDouble(kWindowStart) + " s (zoom)'\n" : ", whole run'\n");
-      f.body += "set xrange [" + (zoom ? FormatDouble(kWindowStart) : std::string("0")) + ":" + t_end + "]\n";
+                (from > 0 ? ", t ≥ " + FormatDouble(from) + " s (zoom)'\n" : ", whole run'\n");
+      f.body += XRange(from, t_end);
       f.body += "plot ";
       for (int k = 0; k < kControllerCount; ++k) {
         const std::string d = "$" + BlockName(c, k, "d");
-        // Zoomed panels plot only the window, so that autoscale sees it alone.
-        const std::string x = zoom ? "($1 >= " + FormatDouble(kWindowStart) + " ? $1 : NaN)" : "1";
+        // Zoomed panels plot only the window, so that the y range fits it.
+        const std::string x = from > 0 ? "($1 >= " + FormatDouble(from) + " ? $1 : NaN)" : "1";
         f.body += std::string(k ? ", " : "") + d + " using " + x + ":" + Col(kEDeg) + " with lines lw 2 dt " +
-                  kDash[k] + " lc rgb '" + kColor[k] + "' title '" + ControllerLabel(k) + "'";
+                  kDash[k] + " lc rgb '" + kColor[k] + "' " +
+                  (c == 0 && zoom == 0 ? std::string("title '") + ControllerLabel(k) + "'" : "notitle");
       }
       f.body += ", 0 with lines lw 1 lc rgb 'black' notitle\n";
     }
@@ -106,14 +133,15 @@ FigureSpec MassFigure(const PaperRuns& runs) {
   f.width = 1000;
   f.height = 850;
   f.data = Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, true);
-  f.body += "set multiplot layout 2,1 title 'Fig. 9: position l_m of the sliding mass, with its events' font ',15'\n";
-  f.body += "set key outside right top box\nset grid\nset xlabel 'time t [s]'\nset ylabel 'l_m [m]'\n";
-  f.body += "set offsets 0, 0, graph 0.12, graph 0.12\n";
+  f.body = Multiplot(2, 1, "Fig. 9: position l_m of the sliding mass, with its events");
+  f.body += kPanelSettings;
+  f.body += kColumnLayout;
+  f.body += "set ylabel 'l_m [m]'\nset offsets 0, 0, graph 0.12, graph 0.12\n";
   for (int c = 0; c < kCaseCount; ++c) {
     const Params& p = runs[c][0]->params;
     f.body += std::string("set title '(") + (c ? "b" : "a") + ") " + CaseLabel(c) +
-              ": events marked at (t, l_m) and labelled with their kind'\n";
-    f.body += "set xrange [0:" + FormatDouble(p.sim.t_end) + "]\n";
+              ", PID and AISMC: events at (t, l_m), labelled with their kind'\n";
+    f.body += XRange(0, p.sim.t_end);
     bool stop_plus = false, stop_minus = false;
     for (int k = 0; k < kControllerCount; ++k) {
       for (const auto& e : runs[c][k]->result.events) {
@@ -138,8 +166,10 @@ FigureSpec MassFigure(const PaperRuns& runs) {
                 "' title 'events, " + ControllerLabel(k) + "'";
     }
     const std::string l_max = FormatDouble(p.mass.l_max);
-    if (stop_minus) f.body += ", -" + l_max + " with lines lw 1.5 dt 3 lc rgb '#555555' title 'end stop −l_{max}'";
-    if (stop_plus) f.body += ", " + l_max + " with lines lw 1.5 dt 3 lc rgb '#555555' title 'end stop +l_{max}'";
+    if (stop_minus)
+      f.body += ", -" + l_max + " with lines lw 1.5 dt 3 lc rgb '" + kGrey + "' title 'end stop −l_{max}'";
+    if (stop_plus)
+      f.body += ", " + l_max + " with lines lw 1.5 dt 3 lc rgb '" + kGrey + "' title 'end stop +l_{max}'";
     f.body += "\n";
   }
   f.body += "unset multiplot\n";
@@ -153,15 +183,22 @@ FigureSpec DisturbanceFigure(const PaperRuns& runs) {
   f.width = 1000;
   f.height = 850;
   f.data = Blocks(runs, {{0, 1}, {1, 1}}, false);
-  f.body += "set multiplot layout 2,1 title 'Fig. 10: disturbance f_r and the AISMC estimate f̂_r' font ',15'\n";
-  f.body += "set key outside right top box\nset grid\nset xlabel 'time t [s]'\nset ylabel 'f [rad/s^2]'\n";
+  f.body = Multiplot(2, 1, "Fig. 10: disturbance f_r and the AISMC estimate f̂_r");
+  f.body += kPanelSettings;
+  f.body += kColumnLayout;
+  f.body += "set ylabel 'f [rad/s^2]'\n";
   for (int c = 0; c < kCaseCount; ++c) {
     const std::string d = "$" + BlockName(c, 1, "d");
-    f.body += std::string("set title '(") + (c ? "b" : "a") + ") " + CaseLabel(c) + ", AISMC: f_r = l_m m g cos φ / J_m and f̂_r'\n";
-    f.body += "set xrange [0:" + FormatDouble(runs[c][1]->params.sim.t_end) + "]\n";
+    f.body += std::string("set title '(") + (c ? "b" : "a") + ") " + CaseLabel(c) +
+              ", AISMC: f_r = l_m m g cos φ / J_m, its estimate f̂_r'\n";
+    f.body += XRange(0, runs[c][1]->params.sim.t_end);
+    // The prediction wide and pale underneath, the estimate dashed on top: where
+    // they coincide both stay visible.
     f.body += "plot " + d + " using 1:" + Col(kFr) + " with lines lw 2 lc rgb '" + kColor[1] +
-              "' title 'f_r (true)', " + d + " using 1:" + Col(kFhat) +
-              " with lines lw 2 dt 2 lc rgb 'black' title 'f̂_r (estimate)', 0 with lines lw 1 lc rgb '#555555' notitle\n";
+              "' title 'f_r (true)', " + d + " using 1:" + Col(kFhatQs) +
+              " with lines lw 7 lc rgb '#9fd8a8' title 'f̂_r predicted', " + d + " using 1:" + Col(kFhat) +
+              " with lines lw 2 dt 2 lc rgb 'black' title 'f̂_r (estimate)', 0 with lines lw 1 lc rgb '" + kGrey +
+              "' notitle\n";
   }
   f.body += "unset multiplot\n";
   return f;
@@ -173,6 +210,7 @@ std::vector<std::vector<std::string>> PlotRows(const Run& run) {
   if (run.rows.empty()) throw std::invalid_argument("PlotRows: the run kept no rows");
   std::vector<std::vector<std::string>> out;
   const size_t n = run.rows.size();
+  const std::vector<double> estimate = QuasiSteadyEstimate(run.params, run.rows);
   for (size_t k = 0; k < n; k += kDecimation) {
     const TrajectoryRow& r = run.rows[k];
     // The commands held on [t_k, t_k + 10 ms): rows k .. k+9 (the last row's
@@ -186,10 +224,11 @@ std::vector<std::vector<std::string>> PlotRows(const Run& run) {
       hi = std::max(hi, run.rows[j].u);
     }
     const double mean = sum / static_cast<double>(end - k);
+    const std::string qs = run.params.controller.type == ControllerType::kAismc ? CsvNumber(estimate[k]) : "";
     out.push_back({CsvNumber(r.t), CsvNumber(RadToDeg(r.phi)), CsvNumber(RadToDeg(r.phi_ref)),
                    CsvNumber(RadToDeg(r.phi - r.phi_ref)), CsvNumber(r.u), CsvNumber(mean), CsvNumber(lo),
                    CsvNumber(hi), CsvNumber(r.l_m), CsvNumber(r.f_r), CsvNumber(r.f_hat),
-                   std::to_string(r.mass_mode)});
+                   std::to_string(r.mass_mode), qs});
   }
   return out;
 }

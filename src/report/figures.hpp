@@ -17,9 +17,11 @@ constexpr int kDecimation = 10;
 /// Columns of data/caseN_CONTROLLER.csv. States are the samples at t (not
 /// averaged); u's mean, min and max are over the commands held on
 /// [t, t + 10 ms) (all the chattering is kept in the band, none aliased).
+/// f_hat_qs is the quasi-steady prediction of f_hat (analysis.hpp,
+/// QuasiSteadyEstimate; AISMC only, empty for the PID).
 /// Angles in degrees, u in rad/s^2, l_m in m, f_r and f_hat in rad/s^2.
 constexpr const char* kPlotColumns =
-    "t,phi_deg,phi_d_deg,e_deg,u,u_mean,u_min,u_max,l_m,f_r,f_hat,mass_mode";
+    "t,phi_deg,phi_d_deg,e_deg,u,u_mean,u_min,u_max,l_m,f_r,f_hat,mass_mode,f_hat_qs";
 
 /// The decimated rows of a run with kept rows, formatted by CsvNumber.
 std::vector<std::vector<std::string>> PlotRows(const Run& run);

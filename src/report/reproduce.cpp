@@ -33,7 +33,7 @@ std::string MetricsCsv(const ReportData& data) {
       rows.push_back({CaseName(c), ControllerName(k), CsvNumber(m.rmse_deg), CsvNumber(m.rmse_rad),
                       CsvNumber(m.effort), CsvNumber(m.tv_u), CsvNumber(m.max_abs_u), CsvNumber(m.saturated_fraction),
                       Opt(m.overshoot_pct), Opt(m.settling_time), std::to_string(run.result.events.size()),
-                      CsvNumber(run.window.rmse_deg), CsvNumber(run.window.max_abs_e_deg)});
+                      CsvNumber(run.extra.rmse_deg), CsvNumber(run.extra.max_abs_e_deg)});
     }
   }
   return CsvText({kMetricsColumns}, rows);
@@ -48,7 +48,7 @@ std::string RobustnessCsv(const ReportData& data) {
         if (!run) continue;
         rows.push_back({data.readings[i].id, CaseName(c), ControllerName(k), FormatOverrides(run->overrides),
                         CsvNumber(run->result.metrics.rmse_deg), CsvNumber(run->result.metrics.rmse_rad),
-                        CsvNumber(run->window.rmse_deg)});
+                        CsvNumber(run->extra.rmse_deg)});
       }
     }
   }

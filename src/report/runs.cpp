@@ -4,6 +4,7 @@
 #include <cmath>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "io/options.hpp"
 #include "io/study.hpp"
@@ -12,21 +13,24 @@
 
 namespace tra::report {
 
-void WindowAccumulator::Add(const TrajectoryRow& row) {
+void ExtraAccumulator::Add(const TrajectoryRow& row) {
+  ++rows_;
+  max_abs_f_r_ = std::fmax(max_abs_f_r_, std::fabs(row.f_r));
   if (row.t < kWindowStart) return;
   const double e = row.phi - row.phi_ref;
   sum_sq_ += e * e;
-  ++rows_;
+  ++window_rows_;
   if (std::fabs(e) > max_abs_) {
     max_abs_ = std::fabs(e);
     t_max_ = row.t;
   }
 }
 
-WindowMetrics WindowAccumulator::Finish() const {
-  WindowMetrics w;
-  if (rows_ == 0) return w;
-  w.rmse_deg = RadToDeg(std::sqrt(sum_sq_ / static_cast<double>(rows_)));
+ExtraMetrics ExtraAccumulator::Finish() const {
+  ExtraMetrics w;
+  if (rows_ > 0) w.max_abs_f_r = max_abs_f_r_;
+  if (window_rows_ == 0) return w;
+  w.rmse_deg = RadToDeg(std::sqrt(sum_sq_ / static_cast<double>(window_rows_)));
   w.max_abs_e_deg = RadToDeg(max_abs_);
   w.t_max_abs_e = t_max_;
   return w;
@@ -63,14 +67,14 @@ void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int
     Simulator simulator;
     for (size_t i = next++; i < runs.size(); i = next++) {
       Run& run = runs[i];
-      WindowAccumulator window;
+      ExtraAccumulator extra;
       const bool keep = i < keep_rows.size() && keep_rows[i];
       if (keep) run.rows.reserve(static_cast<size_t>(run.params.GridIntervals()) + 1);
       run.result = simulator.Run(run.params, [&](const TrajectoryRow& row) {
-        window.Add(row);
+        extra.Add(row);
         if (keep) run.rows.push_back(row);
       });
-      run.window = window.Finish();
+      run.extra = extra.Finish();
     }
   };
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(runs.size())));
@@ -121,19 +125,21 @@ std::vector<Reading> Readings(const Cases& cases) {
   r.push_back(both("baseline", "baseline (MODEL.md defaults, the studies as committed)", {}));
   // The literal eq. 27 with the baseline's mu_k, so that the row changes the
   // law and nothing else (see the report for why no mu_k keeps the mass still).
-  r.push_back(both("friction_paper", "`mass.friction=paper` (literal eq. 27), mu_k = 0.08",
+  r.push_back(both("friction_paper", "`mass.friction=paper` (literal eq. 27), mu_k = 0.08 (difference 6)",
                    {{"mass.friction", "paper"}, {"mass.mu_k", "0.08"}}));
   r.push_back(both("adaptation_algebraic", "`controller.adaptation=algebraic` (f_hat = s)",
                    {{"controller.adaptation", "algebraic"}}));
-  for (int i = 0; i < kCaseCount; ++i) {
-    if (cases[i].mass.J_m != cases[0].mass.J_m)
-      throw std::invalid_argument("the two studies must have the same mass.J_m for the robustness table");
+  // J_m of each case's study, halved and doubled.
+  for (const auto& [id, factor, word] : {std::tuple<const char*, double, const char*>{"J_m_half", 0.5, "halved"},
+                                         {"J_m_double", 2.0, "doubled"}}) {
+    Reading reading;
+    reading.id = id;
+    for (int i = 0; i < kCaseCount; ++i) reading.overrides[i] = {{"mass.J_m", FormatDouble(cases[i].mass.J_m * factor)}};
+    reading.label = std::string("J_m ") + word + ": `mass.J_m=" + reading.overrides[0][0].second + "`";
+    if (reading.overrides[1][0].second != reading.overrides[0][0].second)
+      reading.label += " (Case 2: " + reading.overrides[1][0].second + ")";
+    r.push_back(reading);
   }
-  const double J_m = cases.case1.mass.J_m;
-  r.push_back(both("J_m_half", "J_m halved: `mass.J_m=" + FormatDouble(J_m / 2) + "`",
-                   {{"mass.J_m", FormatDouble(J_m / 2)}}));
-  r.push_back(both("J_m_double", "J_m doubled: `mass.J_m=" + FormatDouble(J_m * 2) + "`",
-                   {{"mass.J_m", FormatDouble(J_m * 2)}}));
   for (const char* mu : {"0.04", "0.12"}) {
     r.push_back(both(std::string("mu_") + mu, std::string("mu_k = mu_s = ") + mu,
                      {{"mass.mu_k", mu}, {"mass.mu_s", mu}}));
@@ -150,6 +156,8 @@ std::vector<Reading> Readings(const Cases& cases) {
     r.push_back(both(std::string("noise_") + noise, std::string("`sensor.noise_std_deg=") + noise + "`",
                      {{"sensor.noise_std_deg", noise}}));
   }
+  r.push_back(both("adaptation_none", "`controller.adaptation=none` (f_hat = 0)", {{"controller.adaptation", "none"}},
+                   true));
   r.push_back(both("phi0_plus10", "`sim.phi0_deg=10` (eq. 26's sign)", {{"sim.phi0_deg", "10"}}, true));
   {
     Reading reading = both("phi0_on_reference", "`sim.phi0_deg` = phi_d(0): no initial error", {}, true);

@@ -3,6 +3,7 @@
 // model (the robustness-of-conclusions table).
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,23 +19,25 @@ namespace tra::report {
 /// disturbance rejection, not the response to the initial error.
 constexpr double kWindowStart = 2.0;
 
-/// Error statistics over the grid rows with t >= kWindowStart: not in
-/// MODEL.md, the report's own split of the RMSE into transient and the rest.
-struct WindowMetrics {
-  double rmse_deg = kUnset;       ///< sqrt(mean (phi - phi_d)^2) over the window, true angle
-  double max_abs_e_deg = kUnset;  ///< max |phi - phi_d| over the window
+/// Statistics the report adds to MODEL.md's metrics: the error over the grid
+/// rows with t >= kWindowStart (its own split of the RMSE into the transient
+/// and the rest) and the largest disturbance of the whole run.
+struct ExtraMetrics {
+  double rmse_deg = kUnset;       ///< sqrt(mean (phi - phi_d)^2) over t >= kWindowStart, true angle
+  double max_abs_e_deg = kUnset;  ///< max |phi - phi_d| over t >= kWindowStart
   double t_max_abs_e = kUnset;    ///< when it occurs [s]
+  double max_abs_f_r = kUnset;    ///< max |f_r| over the whole run [rad/s^2]
 };
 
-/// Accumulates WindowMetrics row by row, without storage.
-class WindowAccumulator {
+/// Accumulates ExtraMetrics row by row, without storage.
+class ExtraAccumulator {
  public:
   void Add(const TrajectoryRow& row);
-  WindowMetrics Finish() const;
+  ExtraMetrics Finish() const;
 
  private:
-  long rows_ = 0;
-  double sum_sq_ = 0, max_abs_ = -1, t_max_ = kUnset;
+  long rows_ = 0, window_rows_ = 0;
+  double sum_sq_ = 0, max_abs_ = -1, t_max_ = kUnset, max_abs_f_r_ = 0;
 };
 
 /// The paper's two cases, read from STUDIES/case1.ini and case2.ini.
@@ -66,7 +69,7 @@ struct Run {
   Overrides overrides;       ///< on top of the case's study file and controller.type
   Params params;             ///< as run
   SimResult result;
-  WindowMetrics window;
+  ExtraMetrics extra;
   std::vector<TrajectoryRow> rows;  ///< every grid row, if kept
 };
 

@@ -4,7 +4,9 @@
 //
 // Method: a fixed-step explicit Runge-Kutta scheme of order 8 (the 8th-order
 // solution of Dormand-Prince 8(5,3), 12 stages, "DOP853") with `substeps`
-// equal steps per grid interval, and exact event location. Every
+// equal steps per grid interval, and exact event location. (The model and
+// the event machinery are in hybrid_model.hpp, shared with the benchmark's
+// fixed-step RK4 baseline: ReferenceOptions::scheme.) Every
 // discontinuity of the right-hand side is an event: the mass transitions of
 // MODEL.md section 1 and, with the continuous controller, the kinks of the
 // actuator clamp (|u_cmd| = u_max) and of the boundary layer (|s| = Gamma).
@@ -23,18 +25,26 @@
 #include <vector>
 
 #include "model/noise.hpp"
+#include "support/hybrid_model.hpp"
 #include "model/params.hpp"
 #include "sim/result.hpp"
 
 namespace tra::testing {
 
-/// Order of the Runge-Kutta scheme ReferenceSimulate uses.
+/// Order of the Runge-Kutta scheme ReferenceSimulate uses by default.
 inline constexpr int kReferenceOrder = 8;
+
+/// The fixed-step scheme (rk_tableau.hpp).
+enum class ReferenceScheme {
+  kDop853,  ///< 8th order, 12 stages: the reference
+  kRk4,     ///< classical 4th order, 4 stages: a baseline of the benchmark
+};
 
 struct ReferenceOptions {
   /// Runge-Kutta steps per sample interval (sampled controller) or per
   /// output interval (continuous controller). At least 1.
   int substeps = 20;
+  ReferenceScheme scheme = ReferenceScheme::kDop853;
 };
 
 struct ReferenceSolution {
@@ -48,6 +58,8 @@ struct ReferenceSolution {
   double effort = 0;
   /// Time in [0, t_N] with |u_cmd| >= u_max (sampled: Ts * #{k < N : |u_cmd_k| >= u_max}).
   double saturated_time = 0;
+  /// Steps, right-hand side and event function evaluations, restarts.
+  WorkCounters work;
 };
 
 /// Simulates `p` (MODEL.md) with the sensor noise `noise` (sample k used at

@@ -1,0 +1,356 @@
+#include "montecarlo/accumulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "io/options.hpp"
+#include "model/plant.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+
+ojson Interval(double lo, double hi) { return ojson::array({Number(lo), Number(hi)}); }
+
+ojson Wilson(std::uint64_t k, std::uint64_t n) {
+  double lo, hi;
+  WilsonInterval(k, n, kZ95, lo, hi);
+  return Interval(lo, hi);
+}
+
+double Fraction(std::uint64_t k, std::uint64_t n) { return n ? static_cast<double>(k) / static_cast<double>(n) : kNaN; }
+
+ojson MomentsJson(const Moments& m, const QuantileSketch& sketch) {
+  ojson j;
+  j["n"] = m.count();
+  j["mean"] = Number(m.mean());
+  j["std"] = Number(m.stddev());
+  double lo, hi;
+  m.MeanInterval(0.95, lo, hi);
+  j["ci95_mean"] = Interval(lo, hi);
+  for (const auto& [name, q] : {std::pair<const char*, double>{"p5", 0.05}, {"p50", 0.50}, {"p95", 0.95}, {"p99", 0.99}})
+    j[name] = Number(sketch.Quantile(q));
+  j["min"] = m.count() ? ojson{{"value", m.min()}, {"run", m.argmin()}} : ojson(nullptr);
+  j["max"] = m.count() ? ojson{{"value", m.max()}, {"run", m.argmax()}} : ojson(nullptr);
+  return j;
+}
+
+std::string Csv6(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  std::string s = buf;
+  if (s == "-0") s = "0";
+  return s;
+}
+
+}  // namespace
+
+bool ReferenceIsUncertain(const Study& study) {
+  for (const auto& input : study.inputs)
+    if (input.option.rfind("reference.", 0) == 0) return true;
+  return false;
+}
+
+StudyAccumulator::StudyAccumulator(const Study& study) : study_(study), envelope_times_(EnvelopeTimes(study)) {
+  const size_t nc = study.mc.controllers.size();
+  controllers_.resize(nc);
+  for (auto& c : controllers_) {
+    c.violations.assign(study.mc.fail_if.size(), 0);
+    c.sketches.assign(kMetricCount, QuantileSketch(kMetricSketchAlpha));
+    c.input_sketches.assign(study.inputs.size(), QuantileSketch(kMetricSketchAlpha));
+    c.envelope.assign(envelope_times_.size(), QuantileSketch(kEnvelopeSketchAlpha));
+  }
+  for (size_t o = 1; o < nc; ++o) {
+    PairStats p;
+    p.other = o;
+    p.diff_sketches.assign(kMetricCount, QuantileSketch(kMetricSketchAlpha));
+    pairs_.push_back(std::move(p));
+  }
+}
+
+void StudyAccumulator::Add(const RunRecord& record) {
+  if (record.run != runs_)
+    throw std::logic_error("StudyAccumulator::Add: expected run " + std::to_string(runs_) + ", got " +
+                           std::to_string(record.run));
+  if (record.outcomes.size() != controllers_.size()) throw std::logic_error("StudyAccumulator::Add: wrong outcome count");
+  const size_t worst_kept = static_cast<size_t>(study_.mc.worst);
+  std::vector<std::uint64_t> bits(controllers_.size());
+  for (size_t c = 0; c < controllers_.size(); ++c) {
+    ControllerStats& s = controllers_[c];
+    const Outcome& out = record.outcomes[c];
+    ++s.runs;
+    bits[c] = FailureBits(study_, out);
+    if (bits[c]) ++s.failed;
+    if (!out.ok()) {
+      ++s.by_status[out.status];
+      if (s.faults.size() < kFaultsListed) s.faults.push_back({record.run, out.status, out.message});
+      continue;
+    }
+    ++s.ok;
+    for (size_t r = 0; r < s.violations.size(); ++r)
+      if (bits[c] & (std::uint64_t{1} << (r + 1))) ++s.violations[r];
+    for (int m = 0; m < kMetricCount; ++m) {
+      const double v = out.metrics[static_cast<size_t>(m)];
+      if (std::isnan(v)) continue;
+      s.moments[static_cast<size_t>(m)].Add(v, record.run);
+      s.sketches[static_cast<size_t>(m)].Add(v);
+    }
+    for (size_t j = 0; j < study_.inputs.size(); ++j)
+      s.input_sketches[j].Add(study_.inputs[j].NumericValue(record.inputs[j]));
+    const double key = out.metrics[kRmseDeg];
+    if (worst_kept > 0 && !std::isnan(key)) {
+      auto it = std::find_if(s.worst.begin(), s.worst.end(), [&](const auto& w) { return key > w.first; });
+      s.worst.insert(it, {key, record.run});
+      if (s.worst.size() > worst_kept) s.worst.pop_back();
+    }
+  }
+  for (PairStats& p : pairs_) {
+    const bool fb = bits[0] != 0, fo = bits[p.other] != 0;
+    if (fb && fo) {
+      ++p.both_failed;
+    } else if (fb) {
+      ++p.only_baseline_failed;
+    } else if (fo) {
+      ++p.only_other_failed;
+    } else {
+      ++p.neither_failed;
+    }
+    const Outcome& base = record.outcomes[0];
+    const Outcome& other = record.outcomes[p.other];
+    if (!base.ok() || !other.ok()) continue;
+    for (size_t m = 0; m < kMetricCount; ++m) {
+      const double a = base.metrics[m], b = other.metrics[m];
+      if (std::isnan(a) || std::isnan(b)) continue;
+      const double d = b - a;
+      p.diff[m].Add(d, record.run);
+      p.diff_sketches[m].Add(d);
+      if (d < 0) {
+        ++p.other_better[m];
+      } else if (d == 0) {
+        ++p.tied[m];
+      }
+    }
+  }
+  ++runs_;
+}
+
+void StudyAccumulator::AddEnvelope(const RunRecord& record) {
+  for (size_t c = 0; c < controllers_.size() && c < record.outcomes.size(); ++c) {
+    const Outcome& out = record.outcomes[c];
+    if (!out.ok()) continue;  // a failed run's envelope stops at the failure; keep the band over complete runs
+    for (size_t j = 0; j < out.envelope.size() && j < controllers_[c].envelope.size(); ++j)
+      if (std::isfinite(out.envelope[j])) controllers_[c].envelope[j].Add(out.envelope[j]);
+  }
+  ++envelope_runs_;
+}
+
+SpearmanTable StudyAccumulator::Spearman(const std::string& runs_csv) const {
+  const size_t nc = controllers_.size(), ni = study_.inputs.size();
+  std::vector<std::vector<std::array<Correlation, kMetricCount>>> corr(nc, std::vector<std::array<Correlation, kMetricCount>>(ni));
+  std::vector<std::vector<RankIndex>> input_ranks(nc), metric_ranks(nc);
+  for (size_t c = 0; c < nc; ++c) {
+    for (const auto& s : controllers_[c].input_sketches) input_ranks[c].emplace_back(s);
+    for (const auto& s : controllers_[c].sketches) metric_ranks[c].emplace_back(s);
+  }
+  std::vector<double> x(ni);
+  ReadRunsCsv(runs_csv, study_, runs_, [&](const RunRecord& record) {
+    for (size_t c = 0; c < nc; ++c) {
+      const Outcome& out = record.outcomes[c];
+      if (!out.ok()) continue;
+      for (size_t j = 0; j < ni; ++j) x[j] = input_ranks[c][j].MidRank(study_.inputs[j].NumericValue(record.inputs[j]));
+      for (size_t m = 0; m < kMetricCount; ++m) {
+        const double v = out.metrics[m];
+        if (std::isnan(v)) continue;
+        const double ry = metric_ranks[c][m].MidRank(v);
+        for (size_t j = 0; j < ni; ++j) corr[c][j][m].Add(x[j], ry);
+      }
+    }
+  });
+  SpearmanTable table(nc, std::vector<std::array<double, kMetricCount>>(ni));
+  for (size_t c = 0; c < nc; ++c)
+    for (size_t j = 0; j < ni; ++j)
+      for (size_t m = 0; m < kMetricCount; ++m) table[c][j][m] = corr[c][j][m].value();
+  return table;
+}
+
+ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
+  const McOptions& mc = study_.mc;
+  ojson j;
+  j["title"] = mc.title;
+  ojson s;
+  s["study_file"] = mc.origin;
+  s["runs"] = mc.runs;
+  s["seed"] = mc.seed;
+  s["sampling"] = SamplingName(mc.sampling);
+  ojson controllers = ojson::array();
+  for (ControllerType c : mc.controllers) controllers.push_back(ControllerName(c));
+  s["controllers"] = controllers;
+  ojson fail_if = ojson::array();
+  for (const Requirement& r : mc.fail_if) fail_if.push_back(r.text);
+  s["fail_if"] = fail_if;
+  s["envelope_points"] = mc.envelope_points;
+  ojson inputs = ojson::array();
+  for (const auto& input : study_.inputs) {
+    ojson i;
+    i["option"] = input.option;
+    i["distribution"] = input.distribution.ToString();
+    if (!input.distribution.is_choice()) {
+      i["mean"] = Number(input.distribution.Mean());
+      i["std"] = Number(std::sqrt(input.distribution.Variance()));
+    }
+    i["note"] = input.note;
+    inputs.push_back(i);
+  }
+  s["uncertain"] = inputs;
+  s["nominal"] = ResolvedParameters(study_.base);
+  j["study"] = s;
+  j["method"] = {
+      {"seeds", "run i: noise seed and inputs from splitmix64 counters of (mc.seed, i) (lhs: and mc.runs); "
+                "see src/montecarlo/random.hpp"},
+      {"statistics", "over the runs that completed (status ok); a run that did not complete counts as failed"},
+      {"ci95_mean", "mean -+ t(0.975, n-1) s / sqrt(n)"},
+      {"quantiles", "DDSketch, relative accuracy 0.001 of the order statistic of rank floor(q (n-1))"},
+      {"failure_interval", "Wilson score interval, 95 %"},
+      {"spearman", "Pearson correlation of mid-ranks, ranks from the sketches (second pass over runs.csv)"},
+      {"paired", "d = other - baseline on the samples where both completed; other_better: d < 0"},
+  };
+  j["runs"] = runs_;
+
+  ojson per = ojson::object();
+  for (size_t c = 0; c < controllers_.size(); ++c) {
+    const ControllerStats& cs = controllers_[c];
+    ojson o;
+    o["runs"] = cs.runs;
+    o["ok"] = cs.ok;
+    ojson faults;
+    faults["count"] = cs.runs - cs.ok;
+    faults["by_status"] = ojson::object();
+    for (const auto& [status, count] : cs.by_status) faults["by_status"][status] = count;
+    ojson listed = ojson::array();
+    for (const auto& f : cs.faults) listed.push_back({{"run", f.run}, {"status", f.status}, {"message", f.message}});
+    faults["first"] = listed;
+    o["faults"] = faults;
+    ojson failure;
+    failure["failed"] = cs.failed;
+    failure["probability"] = Number(Fraction(cs.failed, cs.runs));
+    failure["wilson95"] = Wilson(cs.failed, cs.runs);
+    ojson clauses = ojson::array();
+    for (size_t r = 0; r < mc.fail_if.size(); ++r)
+      clauses.push_back({{"clause", mc.fail_if[r].text},
+                         {"violations", cs.violations[r]},
+                         {"probability", Number(Fraction(cs.violations[r], cs.runs))},
+                         {"wilson95", Wilson(cs.violations[r], cs.runs)}});
+    failure["clauses"] = clauses;
+    failure["faults"] = {{"count", cs.runs - cs.ok},
+                         {"probability", Number(Fraction(cs.runs - cs.ok, cs.runs))},
+                         {"wilson95", Wilson(cs.runs - cs.ok, cs.runs)}};
+    o["failure"] = failure;
+    ojson metrics;
+    for (int m = 0; m < kMetricCount; ++m)
+      metrics[MetricName(m)] = MomentsJson(cs.moments[static_cast<size_t>(m)], cs.sketches[static_cast<size_t>(m)]);
+    o["metrics"] = metrics;
+    ojson worst = ojson::array();
+    for (const auto& [value, run] : cs.worst) worst.push_back({{"run", run}, {"rmse_deg", value}});
+    o["worst_rmse_deg"] = worst;
+    ojson sp;
+    for (int m = 0; m < kMetricCount; ++m) {
+      ojson row = ojson::object();
+      for (size_t i = 0; i < study_.inputs.size(); ++i)
+        row[study_.inputs[i].option] = Number(spearman.empty() ? kNaN : spearman[c][i][static_cast<size_t>(m)]);
+      sp[MetricName(m)] = row;
+    }
+    o["spearman"] = sp;
+    per[ControllerName(mc.controllers[c])] = o;
+  }
+  j["controllers"] = per;
+
+  ojson pairs = ojson::array();
+  for (const PairStats& p : pairs_) {
+    ojson o;
+    const std::string base = ControllerName(mc.controllers[0]), other = ControllerName(mc.controllers[p.other]);
+    o["baseline"] = base;
+    o["other"] = other;
+    o["difference"] = other + " - " + base;
+    o["failures"] = {{"both", p.both_failed},
+                     {"only_" + base, p.only_baseline_failed},
+                     {"only_" + other, p.only_other_failed},
+                     {"neither", p.neither_failed}};
+    ojson metrics;
+    for (size_t m = 0; m < kMetricCount; ++m) {
+      ojson d = MomentsJson(p.diff[m], p.diff_sketches[m]);
+      const std::uint64_t n = p.diff[m].count();
+      d["fraction_" + other + "_better"] = Number(Fraction(p.other_better[m], n));
+      d["wilson95_" + other + "_better"] = Wilson(p.other_better[m], n);
+      d["fraction_tied"] = Number(Fraction(p.tied[m], n));
+      metrics[MetricName(static_cast<int>(m))] = d;
+    }
+    o["metrics"] = metrics;
+    pairs.push_back(o);
+  }
+  j["paired"] = pairs;
+
+  // The input with the largest |rho| with rmse_deg over the controllers.
+  ojson influential = nullptr;
+  double best = -1;
+  for (size_t c = 0; c < spearman.size(); ++c) {
+    for (size_t i = 0; i < study_.inputs.size(); ++i) {
+      const double rho = spearman[c][i][kRmseDeg];
+      if (std::isfinite(rho) && std::fabs(rho) > best) {
+        best = std::fabs(rho);
+        influential = {{"metric", "rmse_deg"},
+                       {"input", study_.inputs[i].option},
+                       {"controller", ControllerName(mc.controllers[c])},
+                       {"rho", rho}};
+      }
+    }
+  }
+  j["most_influential"] = influential;
+  return j;
+}
+
+nlohmann::json StudyAccumulator::EnvelopeState() const {
+  nlohmann::json state = nlohmann::json::array();
+  for (const auto& c : controllers_) {
+    nlohmann::json per = nlohmann::json::array();
+    for (const auto& sketch : c.envelope) per.push_back(sketch.Export());
+    state.push_back(per);
+  }
+  return state;
+}
+
+void StudyAccumulator::RestoreEnvelope(const nlohmann::json& state) {
+  if (!state.is_array() || state.size() != controllers_.size())
+    throw std::invalid_argument("checkpoint: the envelope state does not fit the study");
+  for (size_t c = 0; c < controllers_.size(); ++c) {
+    if (!state[c].is_array() || state[c].size() != controllers_[c].envelope.size())
+      throw std::invalid_argument("checkpoint: the envelope state does not fit the study");
+    for (size_t j = 0; j < controllers_[c].envelope.size(); ++j)
+      controllers_[c].envelope[j].Import(state[c][j].get<std::vector<long long>>());
+  }
+}
+
+std::string StudyAccumulator::EnvelopeCsv() const {
+  const bool phi_common = !ReferenceIsUncertain(study_);
+  std::string s = "t,controller,n,phi_d_deg,e_p5,e_p25,e_p50,e_p75,e_p95,phi_p5,phi_p25,phi_p50,phi_p75,phi_p95\n";
+  for (size_t c = 0; c < controllers_.size(); ++c) {
+    for (size_t j = 0; j < envelope_times_.size(); ++j) {
+      const double t = envelope_times_[j];
+      const QuantileSketch& q = controllers_[c].envelope[j];
+      const double phi_d = RadToDeg(EvaluateReference(study_.base.reference, t).phi_d);
+      s += Csv6(t) + "," + ControllerName(study_.mc.controllers[c]) + "," + std::to_string(q.count()) + "," +
+           (phi_common ? Csv6(phi_d) : std::string());
+      for (double p : {0.05, 0.25, 0.5, 0.75, 0.95}) s += "," + Csv6(q.Quantile(p));
+      for (double p : {0.05, 0.25, 0.5, 0.75, 0.95}) s += "," + (phi_common ? Csv6(phi_d + q.Quantile(p)) : std::string());
+      s += "\n";
+    }
+  }
+  return s;
+}
+
+}  // namespace tra::montecarlo

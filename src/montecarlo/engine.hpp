@@ -1,0 +1,58 @@
+// Running a study: the runs on threads (and MPI ranks), runs.csv streamed in
+// run order, the statistics, SIGINT/SIGTERM checkpoints and --resume.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "montecarlo/comm.hpp"
+#include "montecarlo/study.hpp"
+
+namespace tra::montecarlo {
+
+/// Files of a study folder.
+constexpr const char* kRunsCsv = "runs.csv";
+constexpr const char* kSummaryJson = "summary.json";
+constexpr const char* kEnvelopeCsv = "envelope.csv";
+constexpr const char* kStudyIni = "study.ini";
+constexpr const char* kCheckpointJson = "checkpoint.json";
+constexpr const char* kRunsPartialCsv = "runs.partial.csv";
+
+struct EngineOptions {
+  std::string out_dir;
+  bool resume = false;      ///< continue the interrupted study in out_dir
+  int threads = 1;          ///< resolved thread count of this process (>= 1)
+  bool progress = false;    ///< draw a progress bar on stderr (rank 0)
+  /// Testing: act as if SIGINT arrived once the runs below this index are
+  /// handed out (0: never). Deterministic, unlike a real signal.
+  std::uint64_t interrupt_after = 0;
+};
+
+struct EngineResult {
+  bool interrupted = false;
+  int signal = 0;                 ///< the signal that interrupted, 0 for interrupt_after
+  std::uint64_t runs_done = 0;    ///< samples finished in total (all sessions)
+  std::uint64_t runs_this_session = 0;
+  std::uint64_t dropped = 0;      ///< finished on another rank beyond the saved prefix (MPI only), redone on resume
+  double wall_s = 0;              ///< this session
+  double total_wall_s = 0;        ///< all sessions
+  int sessions = 1;
+};
+
+/// Runs `study` (fresh, or resumed from out_dir), every rank calling it.
+/// On completion rank 0 has written runs.csv, summary.json (with its
+/// "performance" part), envelope.csv and study.ini into out_dir; on an
+/// interruption it has written study.ini, runs.partial.csv (the finished
+/// runs 0..P-1) and checkpoint.json, each atomically.
+/// @throws std::invalid_argument (usage) for an unusable folder or checkpoint,
+///         std::runtime_error for I/O failures.
+EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm, std::ostream& log);
+
+/// Checks that `dir` holds an interrupted study and returns its checkpoint.
+/// @throws std::invalid_argument naming the file and what is wrong.
+nlohmann::json ReadCheckpoint(const std::string& dir);
+
+}  // namespace tra::montecarlo

@@ -1,0 +1,936 @@
+#include "montecarlo/report.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/options.hpp"
+#include "io/output.hpp"
+#include "model/plant.hpp"
+#include "montecarlo/accumulate.hpp"
+#include "montecarlo/engine.hpp"
+#include "montecarlo/run.hpp"
+#include "montecarlo/sampler.hpp"
+#include "montecarlo/stats.hpp"
+#include "report/format.hpp"
+#include "report/gnuplot.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+using report::DataBlock;
+using report::GnuplotQuote;
+using report::Sig;
+
+double G(const json& v) { return v.is_number() ? v.get<double>() : kNaN; }
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be opened for reading");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+std::string Base64(const std::string& bytes) {
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += kAlphabet[v & 63];
+  }
+  if (i < bytes.size()) {
+    unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= static_cast<unsigned char>(bytes[i + 1]) << 8;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string HtmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// The inline Markdown the report uses (`code`, **bold**, *italic*) as HTML.
+std::string InlineHtml(const std::string& md) {
+  const std::string s = HtmlEscape(md);
+  std::string out;
+  bool code = false, bold = false, italic = false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '`') {
+      out += code ? "</code>" : "<code>";
+      code = !code;
+    } else if (!code && s.compare(i, 2, "**") == 0) {
+      out += bold ? "</strong>" : "<strong>";
+      bold = !bold;
+      ++i;
+    } else if (!code && s[i] == '*' && i + 1 < s.size() && (italic || s[i + 1] != ' ')) {
+      out += italic ? "</em>" : "<em>";
+      italic = !italic;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+// The report as Markdown and HTML at once.
+class Doc {
+ public:
+  void Heading(int level, const std::string& text) {
+    md_ += std::string(static_cast<size_t>(level), '#') + " " + text + "\n\n";
+    html_ += "<h" + std::to_string(level) + ">" + InlineHtml(text) + "</h" + std::to_string(level) + ">\n";
+  }
+  void Paragraph(const std::string& text) {
+    md_ += text + "\n\n";
+    html_ += "<p>" + InlineHtml(text) + "</p>\n";
+  }
+  void List(const std::vector<std::string>& items) {
+    html_ += "<ul>\n";
+    for (const auto& item : items) {
+      md_ += "- " + item + "\n";
+      html_ += "<li>" + InlineHtml(item) + "</li>\n";
+    }
+    md_ += "\n";
+    html_ += "</ul>\n";
+  }
+  void Code(const std::string& text) {
+    md_ += "```sh\n" + text + "\n```\n\n";
+    html_ += "<pre><code>" + HtmlEscape(text) + "</code></pre>\n";
+  }
+  void Table(const std::vector<std::string>& header, const std::string& align,
+             const std::vector<std::vector<std::string>>& rows) {
+    md_ += report::MarkdownTable(header, align, rows) + "\n";
+    html_ += "<table>\n<tr>";
+    for (size_t i = 0; i < header.size(); ++i) html_ += "<th>" + InlineHtml(header[i]) + "</th>";
+    html_ += "</tr>\n";
+    for (const auto& row : rows) {
+      html_ += "<tr>";
+      for (size_t i = 0; i < row.size(); ++i) {
+        const char a = i < align.size() ? align[i] : 'l';
+        html_ += std::string("<td class=\"") + (a == 'r' ? "r" : (a == 'c' ? "c" : "l")) + "\">" + InlineHtml(row[i]) +
+                 "</td>";
+      }
+      html_ += "</tr>\n";
+    }
+    html_ += "</table>\n";
+  }
+  void Figure(const std::string& relative_png, const std::string& png_bytes, const std::string& caption) {
+    // Alt text: the caption's first sentence, without Markdown.
+    std::string alt = caption.substr(0, caption.find(". "));
+    alt.erase(std::remove(alt.begin(), alt.end(), '`'), alt.end());
+    if (!alt.empty() && alt.back() == '.') alt.pop_back();
+    md_ += "![" + alt + "](" + relative_png + ")\n\n*" + caption + "*\n\n";
+    html_ += "<figure><img alt=\"" + HtmlEscape(alt) + "\" src=\"data:image/png;base64," + Base64(png_bytes) +
+             "\"><figcaption>" + InlineHtml(caption) + "</figcaption></figure>\n";
+  }
+  const std::string& markdown() const { return md_; }
+  std::string Html(const std::string& title) const {
+    return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + HtmlEscape(title) +
+           "</title>\n<style>\n"
+           "body{font-family:'DejaVu Sans',Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;"
+           "line-height:1.45;color:#222}\n"
+           "table{border-collapse:collapse;margin:0.6em 0 1.2em 0;font-size:0.92em}\n"
+           "th,td{border:1px solid #bbb;padding:0.2em 0.55em}th{background:#eee}\n"
+           "td.r{text-align:right;font-variant-numeric:tabular-nums}td.c{text-align:center}\n"
+           "code{background:#f3f3f3;padding:0 0.2em}pre{background:#f3f3f3;padding:0.6em;overflow-x:auto}\n"
+           "figure{margin:1.2em 0}img{max-width:100%}figcaption{font-style:italic;font-size:0.92em}\n"
+           "</style>\n</head>\n<body>\n" + html_ + "</body>\n</html>\n";
+  }
+
+ private:
+  std::string md_, html_;
+};
+
+std::string Pct(double p, int digits = 3) { return std::isfinite(p) ? Sig(100 * p, digits) + " %" : "n/a"; }
+std::string Num(double v, int digits = 4) { return std::isfinite(v) ? Sig(v, digits) : "n/a"; }
+std::string Interval(const json& pair, int digits = 4) {
+  return "[" + Num(G(pair[0]), digits) + ", " + Num(G(pair[1]), digits) + "]";
+}
+std::string PctInterval(const json& pair) { return "[" + Pct(G(pair[0])) + ", " + Pct(G(pair[1])) + "]"; }
+
+// Plain-text number for gnuplot data.
+std::string D(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", v);
+  return buf;
+}
+
+const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+
+struct FigureSpec {
+  std::string stem, caption, data, body;
+  int width = 1000, height = 600;
+};
+
+// Draws a figure into DIR/figures/STEM.png (temporary name, renamed once
+// gnuplot has succeeded) and returns the PNG's bytes.
+std::string Draw(const FigureSpec& f, const std::string& dir, const std::string& gnuplot) {
+  const std::string png = dir + "/figures/" + f.stem + ".png";
+  const std::string temp = png + ".tmp-" + std::to_string(::getpid());
+  const std::string script = f.data + "set encoding utf8\nset datafile separator comma\nset terminal pngcairo size " +
+                             std::to_string(f.width) + "," + std::to_string(f.height) +
+                             " font 'DejaVu Sans,11' linewidth 1.2 background '#ffffff'\nset output " +
+                             GnuplotQuote(temp) + "\nset grid\n" + f.body + "unset output\n";
+  try {
+    report::RunGnuplot(script, gnuplot);
+  } catch (...) {
+    std::remove(temp.c_str());
+    throw;
+  }
+  if (std::rename(temp.c_str(), png.c_str()) != 0) throw std::runtime_error("cannot rename to " + png);
+  return ReadFile(png);
+}
+
+// What the report needs from runs.csv, in one pass of bounded memory.
+struct PassData {
+  std::vector<QuantileSketch> rmse;  // per controller (the ECDF)
+  // Paired rmse difference of each pair: fixed bins over [lo, hi], values
+  // outside are counted in the edge bins and reported.
+  struct Histogram {
+    double lo = 0, hi = 1;
+    std::vector<std::uint64_t> counts;
+    std::uint64_t below = 0, above = 0;
+  };
+  std::vector<Histogram> diff;
+  // A subsample (every `stride`-th run) of (input value, rmse per controller).
+  std::uint64_t stride = 1;
+  std::vector<double> x;
+  std::vector<std::vector<double>> y;  // [controller][point]
+  // Control authority: R = l_max m g / (J_m l u_max) of each sample, binned
+  // at kAuthorityEdges; per bin and controller the completed runs, those that
+  // lost control (max |phi| > kLostDeg) and those that failed.
+  struct AuthorityBin {
+    std::vector<std::uint64_t> completed, lost, failed;
+  };
+  std::vector<AuthorityBin> authority;
+  double nominal_ratio = kNaN;
+  std::vector<double> ratio;                   // the subsample's R
+  std::vector<std::vector<double>> max_phi;    // [controller][point]
+  std::uint64_t lost_any = 0, lost_any_above = 0;  // samples that lost control (any controller), and with R > 1
+};
+
+constexpr double kAuthorityEdges[] = {0.8, 1.0, 1.2};
+constexpr size_t kAuthorityBins = 4;
+constexpr double kLostDeg = 30;
+
+// The ratio of the largest disturbance (mass at a stop, phi = 0) to the
+// largest control acceleration: above 1 no controller can hold phi near 0
+// with the mass at the wing tip.
+double AuthorityRatio(const Params& p) {
+  return p.mass.l_max * p.mass.m * p.plant.g / (p.mass.J_m * p.plant.l * p.actuator.u_max);
+}
+
+std::string AuthorityBinLabel(size_t b) {
+  if (b == 0) return "R < " + Sig(kAuthorityEdges[0], 2);
+  if (b == kAuthorityBins - 1) return "R >= " + Sig(kAuthorityEdges[kAuthorityBins - 2], 2);
+  return Sig(kAuthorityEdges[b - 1], 2) + " <= R < " + Sig(kAuthorityEdges[b], 2);
+}
+
+PassData CollectPass(const Study& study, const std::string& runs_csv, const json& summary, int input_index) {
+  PassData data;
+  const size_t nc = study.mc.controllers.size();
+  data.rmse.assign(nc, QuantileSketch(kMetricSketchAlpha));
+  for (const auto& pair : summary["paired"]) {
+    const json& d = pair["metrics"]["rmse_deg"];
+    PassData::Histogram h;
+    const double p5 = G(d["p5"]), p95 = G(d["p95"]);
+    const double mn = d["min"].is_null() ? 0 : G(d["min"]["value"]), mx = d["max"].is_null() ? 1 : G(d["max"]["value"]);
+    const double spread = std::isfinite(p95 - p5) && p95 > p5 ? p95 - p5 : std::fmax(1e-9, std::fabs(mx - mn));
+    h.lo = std::fmax(mn, p5 - 2 * spread);
+    h.hi = std::fmin(mx, p95 + 2 * spread);
+    if (!(h.hi > h.lo)) {
+      h.lo = mn - 0.5 * std::fmax(1e-9, std::fabs(mn));
+      h.hi = mx + 0.5 * std::fmax(1e-9, std::fabs(mx));
+    }
+    h.counts.assign(60, 0);
+    data.diff.push_back(h);
+  }
+  data.stride = std::max<std::uint64_t>(1, (study.mc.runs + 2999) / 3000);
+  data.y.resize(nc);
+  data.max_phi.resize(nc);
+  data.authority.assign(kAuthorityBins, {std::vector<std::uint64_t>(nc), std::vector<std::uint64_t>(nc),
+                                         std::vector<std::uint64_t>(nc)});
+  data.nominal_ratio = AuthorityRatio(study.base);
+  const Sampler sampler(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size());
+  ReadRunsCsv(runs_csv, study, study.mc.runs, [&](const RunRecord& r) {
+    std::vector<std::string> texts;
+    double ratio = kNaN;
+    try {
+      ratio = AuthorityRatio(SampleParams(study, sampler, r.run, texts));
+    } catch (const std::invalid_argument&) {
+    }
+    if (std::isfinite(ratio)) {
+      size_t b = 0;
+      while (b + 1 < kAuthorityBins && ratio >= kAuthorityEdges[b]) ++b;
+      bool lost_any = false;
+      for (size_t c = 0; c < nc; ++c) {
+        const Outcome& o = r.outcomes[c];
+        if (!o.ok()) continue;
+        ++data.authority[b].completed[c];
+        const bool lost = o.metrics[kMaxAbsPhiDeg] > kLostDeg;
+        data.authority[b].lost[c] += lost;
+        lost_any = lost_any || lost;
+        data.authority[b].failed[c] += FailureBits(study, o) != 0;
+      }
+      data.lost_any += lost_any;
+      data.lost_any_above += lost_any && ratio > 1;
+      if (r.run % data.stride == 0) {
+        data.ratio.push_back(ratio);
+        for (size_t c = 0; c < nc; ++c)
+          data.max_phi[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kMaxAbsPhiDeg] : kNaN);
+      }
+    }
+    for (size_t c = 0; c < nc; ++c)
+      if (r.outcomes[c].ok() && std::isfinite(r.outcomes[c].metrics[kRmseDeg]))
+        data.rmse[c].Add(r.outcomes[c].metrics[kRmseDeg]);
+    for (size_t p = 0; p < data.diff.size(); ++p) {
+      const Outcome& a = r.outcomes[0];
+      const Outcome& b = r.outcomes[p + 1];
+      if (!a.ok() || !b.ok()) continue;
+      const double d = b.metrics[kRmseDeg] - a.metrics[kRmseDeg];
+      if (!std::isfinite(d)) continue;
+      auto& h = data.diff[p];
+      const double f = (d - h.lo) / (h.hi - h.lo);
+      long bin = static_cast<long>(std::floor(f * static_cast<double>(h.counts.size())));
+      if (d < h.lo) ++h.below;
+      if (d > h.hi) ++h.above;
+      bin = std::max(0L, std::min(bin, static_cast<long>(h.counts.size()) - 1));
+      ++h.counts[static_cast<size_t>(bin)];
+    }
+    if (input_index >= 0 && r.run % data.stride == 0) {
+      data.x.push_back(study.inputs[static_cast<size_t>(input_index)].NumericValue(r.inputs[static_cast<size_t>(input_index)]));
+      for (size_t c = 0; c < nc; ++c)
+        data.y[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kRmseDeg] : kNaN);
+    }
+  });
+  return data;
+}
+
+std::vector<std::vector<std::string>> ReadCsvRows(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be opened for reading");
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+// A worst run re-simulated: every controller's trajectory on that sample,
+// one row per 10 ms.
+struct WorstRun {
+  std::uint64_t run = 0;
+  std::vector<std::vector<std::string>> rows;  // t, phi_ref_deg, then per controller phi_deg, u, l_m
+};
+
+WorstRun Resimulate(const Study& study, std::uint64_t run) {
+  const Sampler sampler(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size());
+  Simulator simulator;
+  const size_t nc = study.mc.controllers.size();
+  std::vector<std::vector<TrajectoryRow>> kept(nc);
+  const double step = study.base.GridStep();
+  const long every = std::max(1L, std::lround(0.01 / step));
+  std::vector<long> counters(nc, 0);
+  const RowTap tap = [&](size_t c, const TrajectoryRow& row) {
+    if (counters[c]++ % every == 0) kept[c].push_back(row);
+  };
+  SimulateSample(study, sampler, run, simulator, {}, &tap, nullptr);
+  WorstRun w;
+  w.run = run;
+  size_t n = 0;
+  for (const auto& k : kept) n = std::max(n, k.size());
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<std::string> row;
+    const TrajectoryRow* any = nullptr;
+    for (const auto& k : kept)
+      if (i < k.size()) any = &k[i];
+    row.push_back(D(any->t));
+    row.push_back(D(RadToDeg(any->phi_ref)));
+    for (const auto& k : kept) {
+      if (i < k.size()) {
+        row.push_back(D(RadToDeg(k[i].phi)));
+        row.push_back(D(k[i].u));
+        row.push_back(D(k[i].l_m));
+      } else {
+        row.insert(row.end(), {"", "", ""});
+      }
+    }
+    w.rows.push_back(row);
+  }
+  return w;
+}
+
+std::string InputLabel(const UncertainInput& input) { return "`" + input.option + "`"; }
+
+}  // namespace
+
+void WriteReport(const Study& study, const std::string& dir, const ReportOptions& options, std::ostream& log) {
+  const json summary = json::parse(ReadFile(dir + "/" + kSummaryJson));
+  const std::string runs_csv = dir + "/" + kRunsCsv;
+  if (!fs::exists(runs_csv)) throw std::runtime_error(runs_csv + ": missing (is the study finished?)");
+  if (options.figures) {
+    report::CheckGnuplot(options.gnuplot);
+    EnsureWritableDir(dir + "/figures");
+  }
+  const size_t nc = study.mc.controllers.size();
+  const std::string base_name = ControllerName(study.mc.controllers[0]);
+  auto label = [&](size_t c) { return std::string(ControllerLabel(study.mc.controllers[c])); };
+  auto cname = [&](size_t c) { return std::string(ControllerName(study.mc.controllers[c])); };
+  const json& perf = summary["performance"];
+  const json& per = summary["controllers"];
+
+  int influential = -1;
+  if (!summary["most_influential"].is_null()) {
+    const std::string name = summary["most_influential"]["input"];
+    for (size_t i = 0; i < study.inputs.size(); ++i)
+      if (study.inputs[i].option == name) influential = static_cast<int>(i);
+  }
+  const PassData pass = CollectPass(study, runs_csv, summary, influential);
+
+  Doc doc;
+  doc.Heading(1, study.mc.title);
+  const std::string origin = study.mc.origin.empty() ? dir + "/study.ini" : study.mc.origin;
+  const std::string command =
+      options.command.empty() ? "build/src/tra montecarlo " + origin + " --out " + dir : options.command;
+  doc.Paragraph("Generated by `tra montecarlo` from `" + origin + "`: " + std::to_string(study.mc.runs) +
+                " samples of the uncertain inputs below, each simulated with " +
+                (nc == 1 ? "the " + label(0) : "the " + label(0) + " and the " + label(1)) +
+                " on the same parameters and the same sensor noise. Regenerate it (from the repository root) with:");
+  doc.Code(command);
+  doc.Paragraph("The study folder holds `runs.csv` (one row per run and controller), `summary.json` (all the "
+                "statistics below, with more digits), `envelope.csv`, `study.ini` (the study as resolved) and "
+                "`worst/` (the worst runs, re-simulated). `tra montecarlo --replay " + dir +
+                " --run I --out DIR` re-simulates run I with its full trajectory.");
+
+  // Findings.
+  doc.Heading(2, "Findings");
+  std::vector<std::string> findings;
+  {
+    std::string s = "Failure probability";
+    if (!study.mc.fail_if.empty()) {
+      s += " (a run fails if it does not complete or ";
+      for (size_t r = 0; r < study.mc.fail_if.size(); ++r)
+        s += (r ? (r + 1 == study.mc.fail_if.size() ? " or " : ", ") : "") + std::string("`") + study.mc.fail_if[r].text + "`";
+      s += ")";
+    } else {
+      s += " (no requirement set: a run fails only if it does not complete)";
+    }
+    s += ": ";
+    for (size_t c = 0; c < nc; ++c) {
+      const json& f = per[cname(c)]["failure"];
+      s += (c ? "; " : "") + std::string("**") + label(c) + " " + Pct(G(f["probability"])) + "** (" +
+           std::to_string(f["failed"].get<std::uint64_t>()) + " of " + std::to_string(per[cname(c)]["runs"].get<std::uint64_t>()) +
+           ", 95 % Wilson interval " + PctInterval(f["wilson95"]) + ")";
+    }
+    findings.push_back(s + ".");
+  }
+  for (size_t c = 0; c < nc; ++c) {
+    const json& m = per[cname(c)]["metrics"]["rmse_deg"];
+    if (m["n"].get<std::uint64_t>() == 0) continue;
+    findings.push_back(label(c) + ": RMSE of phi " + Num(G(m["mean"])) + " deg on average (95 % CI of the mean " +
+                       Interval(m["ci95_mean"]) + "), median " + Num(G(m["p50"])) + ", 95th percentile " +
+                       Num(G(m["p95"])) + ", worst " + Num(G(m["max"]["value"])) + " deg (run " +
+                       std::to_string(m["max"]["run"].get<std::uint64_t>()) + "); largest |phi - phi_d| " +
+                       Num(G(per[cname(c)]["metrics"]["max_abs_e_deg"]["max"]["value"])) + " deg.");
+  }
+  for (const json& pair : summary["paired"]) {
+    const json& d = pair["metrics"]["rmse_deg"];
+    const std::string other = pair["other"];
+    if (d["n"].get<std::uint64_t>() == 0) continue;
+    findings.push_back("Paired on the same samples and noise, `" + pair["difference"].get<std::string>() +
+                       "` of the RMSE is " + Num(G(d["mean"])) + " deg on average (95 % CI " + Interval(d["ci95_mean"]) +
+                       "); the " + ControllerLabel(other == "pid" ? ControllerType::kPid : ControllerType::kAismc) +
+                       " has the lower RMSE in **" + Pct(G(d["fraction_" + other + "_better"]), 4) + "** of the " +
+                       std::to_string(d["n"].get<std::uint64_t>()) + " samples (95 % Wilson " +
+                       PctInterval(d["wilson95_" + other + "_better"]) + "). Effort: mean difference " +
+                       Num(G(pair["metrics"]["effort"]["mean"])) + " rad^2/s^3; total variation of u (chattering): " +
+                       Num(G(pair["metrics"]["tv_u"]["mean"])) + " rad/s^2.");
+  }
+  if (influential >= 0) {
+    const json& mi = summary["most_influential"];
+    std::string s = "The input that matters most for the RMSE is " + InputLabel(study.inputs[static_cast<size_t>(influential)]) +
+                    " (Spearman rho " + Num(G(mi["rho"]), 3) + " for the " +
+                    ControllerLabel(mi["controller"] == "pid" ? ControllerType::kPid : ControllerType::kAismc) + ")";
+    for (size_t c = 0; c < nc; ++c) {
+      double best = -1;
+      int best_i = -1;
+      for (size_t i = 0; i < study.inputs.size(); ++i) {
+        const double rho = G(per[cname(c)]["spearman"]["rmse_deg"][study.inputs[i].option]);
+        if (std::isfinite(rho) && std::fabs(rho) > best) {
+          best = std::fabs(rho);
+          best_i = static_cast<int>(i);
+        }
+      }
+      if (best_i >= 0)
+        s += std::string(c ? "; " : ": ") + "for the " + label(c) + " it is " + InputLabel(study.inputs[static_cast<size_t>(best_i)]) +
+             " (rho " + Num(G(per[cname(c)]["spearman"]["rmse_deg"][study.inputs[static_cast<size_t>(best_i)].option]), 3) + ")";
+    }
+    findings.push_back(s + ".");
+  }
+  {
+    std::uint64_t faults = 0;
+    for (size_t c = 0; c < nc; ++c) faults += per[cname(c)]["faults"]["count"].get<std::uint64_t>();
+    if (faults == 0) {
+      findings.push_back("Every run completed (no integrator failure, no non-finite state, no refused parameters).");
+    } else {
+      std::string s = std::to_string(faults) + " runs did not complete; they count as failed and are listed below (";
+      bool first = true;
+      for (size_t c = 0; c < nc; ++c)
+        for (const auto& [status, count] : per[cname(c)]["faults"]["by_status"].items()) {
+          s += (first ? "" : ", ") + label(c) + " " + status + ": " + std::to_string(count.get<std::uint64_t>());
+          first = false;
+        }
+      findings.push_back(s + ").");
+    }
+  }
+  {
+    std::uint64_t completed = 0;
+    std::vector<std::uint64_t> lost(nc, 0);
+    for (const auto& bin : pass.authority)
+      for (size_t c = 0; c < nc; ++c) lost[c] += bin.lost[c];
+    for (const auto& bin : pass.authority) completed += bin.completed[0];
+    std::string s = "Loss of control (|phi| above " + Sig(kLostDeg, 2) + " deg at some time): ";
+    for (size_t c = 0; c < nc; ++c)
+      s += (c ? ", " : "") + label(c) + " " + std::to_string(lost[c]) + " runs";
+    s += ". ";
+    if (pass.lost_any == 0) {
+      s += "No sample lost control.";
+    } else {
+      s += std::to_string(pass.lost_any_above) + " of the " + std::to_string(pass.lost_any) +
+           " samples that lost control have a control-authority ratio R = l_max m g / (J_m l u_max) above 1, "
+           "where no controller can hold the roll near level with the mass at the wing tip (nominal R = " +
+           Sig(pass.nominal_ratio, 3) + "); see *Control authority*.";
+    }
+    (void)completed;
+    findings.push_back(s);
+  }
+  doc.List(findings);
+
+  // The uncertainty set.
+  doc.Heading(2, "The uncertainty set");
+  if (!study.uncertain_note.empty()) {
+    std::stringstream ss(study.uncertain_note);
+    std::string line, paragraph;
+    while (std::getline(ss, line)) paragraph += (paragraph.empty() ? "" : " ") + line;
+    doc.Paragraph(paragraph);
+  }
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& input : study.inputs) {
+      const Distribution& d = input.distribution;
+      const OptionSpec* spec = FindOption(input.option);
+      std::string moments = d.is_choice() ? "-" : Num(d.Mean()) + " / " + Num(std::sqrt(d.Variance()));
+      std::string note = input.note;
+      std::replace(note.begin(), note.end(), '\n', ' ');
+      std::replace(note.begin(), note.end(), '|', '/');
+      rows.push_back({"`" + input.option + "`", spec ? spec->unit : "", "`" + d.ToString() + "`",
+                      spec ? spec->get(study.base) : "", moments, note});
+    }
+    if (rows.empty()) {
+      doc.Paragraph("No input is uncertain: the runs differ only by their sensor noise.");
+    } else {
+      doc.Table({"input", "unit", "distribution", "nominal", "mean / std", "why"}, "lllrrl", rows);
+    }
+  }
+  doc.Paragraph("Every other option keeps its value in `" + origin + "`; the sensor noise seed of run i is derived from (`mc.seed` = " +
+                std::to_string(study.mc.seed) + ", i), so every run has its own noise, shared by the controllers. "
+                "Sampling: `" + SamplingName(study.mc.sampling) + "`.");
+
+  // Failures.
+  doc.Heading(2, "Requirements and failures");
+  {
+    std::vector<std::string> header = {"controller", "runs", "completed", "faults", "failed", "P(fail)", "95 % Wilson"};
+    for (const auto& r : study.mc.fail_if) header.push_back("`" + r.text + "`");
+    std::vector<std::vector<std::string>> rows;
+    for (size_t c = 0; c < nc; ++c) {
+      const json& s = per[cname(c)];
+      const json& f = s["failure"];
+      std::vector<std::string> row = {label(c), std::to_string(s["runs"].get<std::uint64_t>()),
+                                      std::to_string(s["ok"].get<std::uint64_t>()),
+                                      std::to_string(s["faults"]["count"].get<std::uint64_t>()),
+                                      std::to_string(f["failed"].get<std::uint64_t>()), Pct(G(f["probability"])),
+                                      PctInterval(f["wilson95"])};
+      for (const auto& clause : f["clauses"])
+        row.push_back(Pct(G(clause["probability"])) + " " + PctInterval(clause["wilson95"]));
+      rows.push_back(row);
+    }
+    doc.Table(header, std::string("l") + std::string(header.size() - 1, 'r'), rows);
+    doc.Paragraph("A clause's column is the fraction of all runs that completed and violate it (a run can violate "
+                  "several); `failed` counts runs that violate any clause or did not complete.");
+    for (const json& pair : summary["paired"]) {
+      const json& f = pair["failures"];
+      const std::string b = pair["baseline"], o = pair["other"];
+      doc.Table({"paired failures", "count"}, "lr",
+                {{"both fail", std::to_string(f["both"].get<std::uint64_t>())},
+                 {"only " + b + " fails", std::to_string(f["only_" + b].get<std::uint64_t>())},
+                 {"only " + o + " fails", std::to_string(f["only_" + o].get<std::uint64_t>())},
+                 {"neither fails", std::to_string(f["neither"].get<std::uint64_t>())}});
+    }
+    std::vector<std::vector<std::string>> faults;
+    for (size_t c = 0; c < nc; ++c)
+      for (const auto& f : per[cname(c)]["faults"]["first"])
+        faults.push_back({std::to_string(f["run"].get<std::uint64_t>()), label(c), "`" + f["status"].get<std::string>() + "`",
+                          f["message"].get<std::string>()});
+    if (!faults.empty()) {
+      for (auto& row : faults) std::replace(row[3].begin(), row[3].end(), '|', '/');
+      doc.Paragraph("Runs that did not complete (the first " + std::to_string(kFaultsListed) +
+                    " per controller; all are in `runs.csv` with their message):");
+      doc.Table({"run", "controller", "status", "message"}, "rlll", faults);
+    }
+  }
+
+  // Metrics.
+  doc.Heading(2, "Metrics");
+  doc.Paragraph("Over the runs that completed. CI: 95 % confidence interval of the mean (Student t); p5 ... p99: "
+                "quantiles within 0.1 % relative error (DDSketch); min and max with the run that gave them.");
+  for (size_t c = 0; c < nc; ++c) {
+    std::vector<std::vector<std::string>> rows;
+    for (int m = 0; m < kMetricCount; ++m) {
+      const json& s = per[cname(c)]["metrics"][MetricName(m)];
+      if (s["n"].get<std::uint64_t>() == 0) continue;
+      rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Num(G(s["mean"])), Interval(s["ci95_mean"]),
+                      Num(G(s["std"]), 3), Num(G(s["p5"])), Num(G(s["p50"])), Num(G(s["p95"])), Num(G(s["p99"])),
+                      Num(G(s["min"]["value"])) + " (" + std::to_string(s["min"]["run"].get<std::uint64_t>()) + ")",
+                      Num(G(s["max"]["value"])) + " (" + std::to_string(s["max"]["run"].get<std::uint64_t>()) + ")"});
+    }
+    doc.Heading(3, label(c));
+    doc.Table({"metric", "unit", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
+              "llrrrrrrrrr", rows);
+  }
+
+  for (const json& pair : summary["paired"]) {
+    const std::string other = pair["other"];
+    doc.Heading(2, "Paired differences `" + pair["difference"].get<std::string>() + "`");
+    doc.Paragraph("On the samples where both completed, with the same parameters and the same noise (common random "
+                  "numbers): the difference d per sample, its mean with a 95 % CI, quantiles, and the fraction of "
+                  "samples where the " + other + " is better (d < 0; lower is better for every metric) with its Wilson interval.");
+    std::vector<std::vector<std::string>> rows;
+    for (int m = 0; m < kMetricCount; ++m) {
+      const json& d = pair["metrics"][MetricName(m)];
+      if (d["n"].get<std::uint64_t>() == 0) continue;
+      rows.push_back({"`" + std::string(MetricName(m)) + "`", std::to_string(d["n"].get<std::uint64_t>()), Num(G(d["mean"])),
+                      Interval(d["ci95_mean"]), Num(G(d["p5"])), Num(G(d["p50"])), Num(G(d["p95"])),
+                      Pct(G(d["fraction_" + other + "_better"]), 4), PctInterval(d["wilson95_" + other + "_better"]),
+                      Pct(G(d["fraction_tied"]), 3)});
+    }
+    doc.Table({"metric", "n", "mean d", "95 % CI", "p5", "p50", "p95", other + " better", "95 % Wilson", "tied"},
+              "lrrrrrrrrr", rows);
+  }
+
+  // Spearman.
+  if (!study.inputs.empty()) {
+    doc.Heading(2, "Which input matters: Spearman rank correlation");
+    doc.Paragraph("Spearman's rho of each uncertain input with the metrics, over the completed runs of each "
+                  "controller (every metric is in `summary.json`). |rho| above about " +
+                  Num(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2) +
+                  " (2 / sqrt(n)) is unlikely to be chance.");
+    const int shown[] = {kRmseDeg, kMaxAbsEDeg, kEffort, kTvU, kSaturatedFraction};
+    std::vector<std::string> header = {"input"};
+    for (size_t c = 0; c < nc; ++c)
+      for (int m : shown) header.push_back(label(c) + " `" + MetricName(m) + "`");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& input : study.inputs) {
+      std::vector<std::string> row = {"`" + input.option + "`"};
+      for (size_t c = 0; c < nc; ++c)
+        for (int m : shown) row.push_back(Num(G(per[cname(c)]["spearman"][MetricName(m)][input.option]), 2));
+      rows.push_back(row);
+    }
+    doc.Table(header, std::string("l") + std::string(header.size() - 1, 'r'), rows);
+  }
+
+  // Control authority.
+  {
+    doc.Heading(2, "Control authority");
+    doc.Paragraph("With the mass resting at an end stop and phi = 0 the disturbance is f_r = l_max m g / J_m, while the "
+                  "actuator can oppose at most l u_max: their ratio R = l_max m g / (J_m l u_max) above 1 means that no "
+                  "controller can hold the roll near level once the mass has slid to the wing tip (the roll then falls "
+                  "until cos(phi) is small enough, or the mass leaves the stop). Nominal R = " +
+                  Sig(pass.nominal_ratio, 3) + ". Completed runs by R, with the fraction that lost control "
+                  "(|phi| > " + Sig(kLostDeg, 2) + " deg) and that failed the requirements:");
+    std::vector<std::string> header = {"R"};
+    for (size_t c = 0; c < nc; ++c) {
+      header.push_back(label(c) + " runs");
+      header.push_back(label(c) + " lost control");
+      header.push_back(label(c) + " failed");
+    }
+    std::vector<std::vector<std::string>> rows;
+    for (size_t b = 0; b < kAuthorityBins; ++b) {
+      const auto& bin = pass.authority[b];
+      std::vector<std::string> row = {AuthorityBinLabel(b)};
+      for (size_t c = 0; c < nc; ++c) {
+        const double n = static_cast<double>(bin.completed[c]);
+        row.push_back(std::to_string(bin.completed[c]));
+        row.push_back(bin.completed[c] ? Pct(bin.lost[c] / n) : "-");
+        row.push_back(bin.completed[c] ? Pct(bin.failed[c] / n) : "-");
+      }
+      rows.push_back(row);
+    }
+    doc.Table(header, std::string("l") + std::string(header.size() - 1, 'r'), rows);
+  }
+
+  // Figures.
+  if (options.figures) {
+    doc.Heading(2, "Figures");
+    std::vector<std::pair<FigureSpec, std::string>> figures;  // spec, caption
+
+    {  // ECDF of rmse_deg.
+      FigureSpec f;
+      f.stem = "rmse_ecdf";
+      std::string plot;
+      double lo = INFINITY, hi = -INFINITY;
+      for (size_t c = 0; c < nc; ++c) {
+        std::vector<std::vector<std::string>> rows;
+        const auto bins = pass.rmse[c].Bins();
+        std::uint64_t seen = 0;
+        const double n = static_cast<double>(pass.rmse[c].count());
+        for (const auto& bin : bins) {
+          // The values of a bin (0.1 % wide) rise from lo to hi.
+          rows.push_back({D(bin.lo), D(static_cast<double>(seen) / n)});
+          seen += bin.count;
+          rows.push_back({D(bin.hi), D(static_cast<double>(seen) / n)});
+          lo = std::fmin(lo, bin.lo);
+          hi = std::fmax(hi, bin.hi);
+        }
+        if (rows.empty()) continue;
+        f.data += DataBlock("ecdf" + std::to_string(c), rows);
+        plot += std::string(plot.empty() ? "plot " : ", ") + "$ecdf" + std::to_string(c) +
+                " using 1:2 with lines lw 2 lc rgb '" + kColours[c % 6] + "' title '" + label(c) + "'";
+      }
+      if (!plot.empty()) {
+        f.body = "set xlabel 'RMSE of phi [deg]'\nset ylabel 'fraction of runs with RMSE <= x'\nset yrange [0:1]\n"
+                 "set key bottom right\n" + std::string(hi / lo > 8 ? "set logscale x\n" : "") + plot + "\n";
+        figures.push_back({f, "ECDF of the RMSE of phi per controller, over the runs that completed (steps at the "
+                              "sketch's bins, 0.1 % wide)."});
+      }
+    }
+    for (size_t p = 0; p < pass.diff.size(); ++p) {  // histogram of the paired difference
+      const auto& h = pass.diff[p];
+      FigureSpec f;
+      f.stem = "rmse_difference";
+      if (p > 0) f.stem += std::to_string(p);
+      std::vector<std::vector<std::string>> rows;
+      const double width = (h.hi - h.lo) / static_cast<double>(h.counts.size());
+      for (size_t b = 0; b < h.counts.size(); ++b)
+        rows.push_back({D(h.lo + (static_cast<double>(b) + 0.5) * width), std::to_string(h.counts[b])});
+      f.data = DataBlock("hist", rows);
+      const std::string diff = summary["paired"][p]["difference"];
+      f.body = "set xlabel 'paired difference of the RMSE, " + diff + " [deg]'\nset ylabel 'samples'\n"
+               "set style fill solid 0.6 border lc rgb '#333333'\nset boxwidth " + D(width * 0.95) + "\n"
+               "set arrow from 0, graph 0 to 0, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
+               "plot $hist using 1:2 with boxes lc rgb '" + kColours[(p + 1) % 6] + "' notitle\n";
+      std::string caption = "Histogram of the paired RMSE difference " + diff +
+                            " over the samples where both completed (negative: the " +
+                            summary["paired"][p]["other"].get<std::string>() + " is better).";
+      if (h.below + h.above)
+        caption += " " + std::to_string(h.below + h.above) + " samples outside [" + Num(h.lo) + ", " + Num(h.hi) +
+                   "] are counted in the edge bins.";
+      figures.push_back({f, caption});
+    }
+    {  // phi(t) envelope
+      const auto rows = ReadCsvRows(dir + "/" + kEnvelopeCsv);
+      const bool phi = !ReferenceIsUncertain(study);
+      FigureSpec f;
+      f.stem = "phi_envelope";
+      f.height = 330 * static_cast<int>(nc) + 60;
+      std::string body = "set multiplot layout " + std::to_string(nc) + ",1\n";
+      for (size_t c = 0; c < nc; ++c) {
+        std::vector<std::vector<std::string>> block;
+        for (const auto& r : rows) {
+          if (r.size() < 14 || r[1] != cname(c)) continue;
+          // t, reference, p5, p25, p50, p75, p95
+          if (phi) {
+            block.push_back({r[0], r[3], r[9], r[10], r[11], r[12], r[13]});
+          } else {
+            block.push_back({r[0], "0", r[4], r[5], r[6], r[7], r[8]});
+          }
+        }
+        f.data += DataBlock("env" + std::to_string(c), block);
+        body += std::string("set title '") + label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
+                ", median, 25-75 % and 5-95 % bands over " + std::to_string(per[cname(c)]["ok"].get<std::uint64_t>()) +
+                " runs'\nset xlabel 'time t [s]'\nset ylabel '" + (phi ? "phi [deg]" : "error [deg]") +
+                "'\nset key top right\n"
+                "plot $env" + std::to_string(c) + " using 1:3:7 with filledcurves lc rgb '" + kColours[c % 6] +
+                "' fs transparent solid 0.22 noborder title 'p5-p95', '' using 1:4:6 with filledcurves lc rgb '" +
+                kColours[c % 6] + "' fs transparent solid 0.45 noborder title 'p25-p75', '' using 1:5 with lines lw 2 lc rgb '" +
+                kColours[c % 6] + "' title 'median', '' using 1:2 with lines dt 2 lw 1.5 lc rgb '#000000' title '" +
+                (phi ? "phi_d" : "0") + "'\n";
+      }
+      f.body = body + "unset multiplot\n";
+      figures.push_back({f, std::string("Percentile envelope of ") + (phi ? "phi(t)" : "the tracking error") +
+                                " per controller: median, 25-75 % and 5-95 % bands over all completed runs, at " +
+                                std::to_string(study.mc.envelope_points) +
+                                " instants (each run's grid row at or after the instant; percentiles within 0.5 % "
+                                "relative error of the error phi - phi_d)."});
+    }
+    if (influential >= 0) {  // rmse against the most influential input
+      const UncertainInput& input = study.inputs[static_cast<size_t>(influential)];
+      FigureSpec f;
+      f.stem = "rmse_vs_input";
+      std::string plot;
+      for (size_t c = 0; c < nc; ++c) {
+        std::vector<std::vector<std::string>> rows;
+        for (size_t i = 0; i < pass.x.size(); ++i)
+          if (std::isfinite(pass.y[c][i])) rows.push_back({D(pass.x[i]), D(pass.y[c][i])});
+        if (rows.empty()) continue;
+        f.data += DataBlock("pts" + std::to_string(c), rows);
+        plot += std::string(plot.empty() ? "plot " : ", ") + "$pts" + std::to_string(c) +
+                " using 1:2 with points pt 7 ps 0.45 lc rgb '" + kColours[c % 6] + "' title '" + label(c) + "'";
+      }
+      std::string xtics;
+      if (input.distribution.is_choice() && !input.numeric_choice) {
+        xtics = "set xtics (";
+        for (size_t k = 0; k < input.distribution.choices().size(); ++k)
+          xtics += (k ? ", " : "") + GnuplotQuote(input.distribution.choices()[k]) + " " + std::to_string(k);
+        xtics += ")\nset xrange [-0.5:" + std::to_string(input.distribution.choices().size()) + "-0.5]\n";
+      }
+      const OptionSpec* spec = FindOption(input.option);
+      f.body = "set xlabel " + GnuplotQuote(input.option + " [" + (spec ? spec->unit : std::string("-")) + "]") +
+               " noenhanced\nset ylabel 'RMSE of phi [deg]'\nset key outside right top\n" + xtics + plot + "\n";
+      const std::string shown = pass.stride > 1 ? " (every " + std::to_string(pass.stride) + "th run shown)" : "";
+      figures.push_back({f, "RMSE of phi against `" + input.option + "`, the input with the largest |Spearman rho| "
+                            "with the RMSE" + shown + "."});
+    }
+    if (!pass.ratio.empty()) {  // max |phi| against the authority ratio
+      FigureSpec f;
+      f.stem = "authority";
+      std::string plot;
+      for (size_t c = 0; c < nc; ++c) {
+        std::vector<std::vector<std::string>> rows;
+        for (size_t i = 0; i < pass.ratio.size(); ++i)
+          if (std::isfinite(pass.max_phi[c][i])) rows.push_back({D(pass.ratio[i]), D(pass.max_phi[c][i])});
+        if (rows.empty()) continue;
+        f.data += DataBlock("auth" + std::to_string(c), rows);
+        plot += std::string(plot.empty() ? "plot " : ", ") + "$auth" + std::to_string(c) + " using 1:2 with points pt " +
+                (c ? "6" : "7") + " ps " + (c ? "0.7" : "0.45") + " lc rgb '" + kColours[c % 6] + "' title '" + label(c) + "'";
+      }
+      f.body = "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi| [deg]'\n"
+               "set key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
+               "set arrow from graph 0, first " + D(kLostDeg) + " to graph 1, first " + D(kLostDeg) +
+               " nohead dt 3 lw 1 lc rgb '#555555'\n" + plot + "\n";
+      const std::string shown = pass.stride > 1 ? " (every " + std::to_string(pass.stride) + "th run shown)" : "";
+      figures.push_back({f, "Largest |phi| of each run against its control-authority ratio R" + shown +
+                                ": to the right of R = 1 (dashed) the rotors cannot hold the mass at the wing tip; the "
+                                "dotted line is the " + Sig(kLostDeg, 2) + " deg loss-of-control threshold."});
+    }
+    // The worst runs, re-simulated.
+    EnsureWritableDir(dir + "/worst");
+    for (size_t c = 0; c < nc; ++c) {
+      const json& worst = per[cname(c)]["worst_rmse_deg"];
+      if (worst.empty()) continue;
+      FigureSpec f;
+      f.stem = "worst_" + cname(c);
+      std::string plot;
+      int k = 0;
+      for (const auto& w : worst) {
+        const std::uint64_t run = w["run"].get<std::uint64_t>();
+        const WorstRun sim = Resimulate(study, run);
+        std::vector<std::string> header = {"t", "phi_ref_deg"};
+        for (size_t o = 0; o < nc; ++o)
+          for (const char* q : {"phi_deg", "u", "l_m"}) header.push_back(cname(o) + "_" + q);
+        WriteFileAtomically(dir + "/worst/run" + std::to_string(run) + ".csv", report::CsvText(header, sim.rows));
+        const std::string name = "w" + std::to_string(k);
+        f.data += DataBlock(name, sim.rows);
+        const std::string colour = kColours[(k + 2) % 6];
+        plot += std::string(plot.empty() ? "plot " : ", ") + "$" + name + " using 1:" + std::to_string(3 + 3 * c) +
+                " with lines lw 2 lc rgb '" + colour + "' title '" + label(c) + " run " + std::to_string(run) +
+                " (RMSE " + Num(G(w["rmse_deg"]), 3) + " deg)'";
+        for (size_t o = 0; o < nc; ++o) {
+          if (o == c) continue;
+          plot += ", $" + name + " using 1:" + std::to_string(3 + 3 * o) + " with lines dt 3 lw 1.5 lc rgb '" + colour +
+                  "' title '" + label(o) + " same sample'";
+        }
+        if (k == 0) plot += ", $" + name + " using 1:2 with lines dt 2 lw 1.2 lc rgb '#000000' title 'phi_d'";
+        ++k;
+      }
+      f.body = "set xlabel 'time t [s]'\nset ylabel 'phi [deg]'\nset key outside right top\n" + plot + "\n";
+      f.width = 1150;
+      figures.push_back({f, "The " + std::to_string(worst.size()) + " runs with the largest RMSE for the " + label(c) +
+                                ", re-simulated from their seeds (solid), with the other controller on the same sample "
+                                "and noise (dotted); data in `worst/`."});
+    }
+    for (const auto& [spec, caption] : figures) {
+      const std::string png = Draw(spec, dir, options.gnuplot);
+      doc.Figure("figures/" + spec.stem + ".png", png, caption);
+      log << "wrote " << dir << "/figures/" << spec.stem << ".png\n";
+    }
+  }
+
+  // Method.
+  doc.Heading(2, "Method");
+  doc.List({
+      "Run i's inputs and sensor-noise seed are functions of (`mc.seed`, i) alone (splitmix64 counters; "
+      "`src/montecarlo/random.hpp`), so the results do not depend on the number of threads or MPI ranks, on the "
+      "scheduling or on interruptions; `runs.csv` records each run's seed and sampled values.",
+      std::string("Sampling `") + SamplingName(study.mc.sampling) +
+          "`: `random` draws independent uniforms; `lhs` places the runs one per stratum of width 1/n in every input "
+          "(a Feistel permutation per input, keyed by the seed); `sobol` uses Boost.Random's Sobol points with a random "
+          "digital shift per input, which keeps their stratification and makes every point uniform, so means are "
+          "unbiased. The uniforms go through each distribution's inverse CDF. The confidence intervals use the "
+          "independent-sampling formula, which is exact for `random` and conservative for `lhs` and `sobol` (their "
+          "estimates vary less).",
+      "Paired comparison: every controller runs on the same parameters and the same noise sequence of each sample "
+      "(common random numbers), so the differences are much more precise than a comparison of two separate studies.",
+      "Mean, standard deviation, min and max: Welford's one-pass update in run order. 95 % CI of the mean: "
+      "mean -+ t(0.975, n-1) s/sqrt(n). Failure probabilities: Wilson score intervals.",
+      "Quantiles (p5, p50, p95, p99, the ECDF, the phi(t) band): DDSketch, a streaming quantile sketch with a "
+      "relative-accuracy guarantee (0.1 % for the metrics, 0.5 % for the envelope), whose memory depends on the range "
+      "of the values and not on the number of runs. The exact per-run values are in `runs.csv`.",
+      "Spearman's rho needs ranks: after the runs, a second pass over `runs.csv` ranks each value by its mid-rank in "
+      "the sketch of the first pass (values in one 0.1 % bin count as tied) and accumulates the Pearson correlation of "
+      "the ranks; memory stays bounded.",
+      "A run that does not complete (integrator failure, non-finite state, sampled parameters refused by the model) "
+      "is kept in `runs.csv` with its status and message, counted in the failure probability and left out of the "
+      "metric statistics, which are over completed runs.",
+  });
+  doc.Heading(2, "Performance");
+  doc.Paragraph(std::to_string(study.mc.runs) + " samples x " + std::to_string(nc) + " controllers: wall time " +
+                Num(G(perf["wall_s"]), 4) + " s over " + std::to_string(perf["sessions"].get<int>()) +
+                " session(s); last session " + Num(G(perf["runs_per_s"]), 4) + " samples/s (" +
+                Num(G(perf["simulations_per_s"]), 4) + " simulations/s) on " +
+                std::to_string(perf["threads_per_rank"].get<int>()) + " thread(s) x " +
+                std::to_string(perf["ranks"].get<int>()) + " rank(s).");
+
+  WriteFileAtomically(dir + "/report.md", doc.markdown());
+  WriteFileAtomically(dir + "/report.html", doc.Html(study.mc.title));
+  log << "wrote " << dir << "/report.md and " << dir << "/report.html\n";
+}
+
+}  // namespace tra::montecarlo

@@ -1,0 +1,340 @@
+#include "montecarlo/run.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "io/options.hpp"
+#include "model/plant.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+// Per-run quantities the simulator does not compute, from the grid rows.
+struct RowMonitor {
+  const std::vector<double>* times = nullptr;
+  std::vector<double>* envelope = nullptr;
+  size_t next = 0;
+  double max_abs_phi = 0, max_abs_e = 0, last_e = kUnset;
+  long rows = 0;
+
+  void operator()(const TrajectoryRow& row) {
+    const double e = row.phi - row.phi_ref;
+    max_abs_phi = std::fmax(max_abs_phi, std::fabs(row.phi));
+    max_abs_e = std::fmax(max_abs_e, std::fabs(e));
+    last_e = e;
+    ++rows;
+    while (next < times->size() && row.t >= (*times)[next] - 1e-9 * (1.0 + (*times)[next]))
+      (*envelope)[next++] = RadToDeg(e);
+  }
+};
+
+// Messages go into one CSV field: line breaks become blanks here, so that
+// the record and its runs.csv row hold the same text.
+std::string OneLine(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+std::string CsvNumber(double v) { return std::isnan(v) ? std::string() : FormatDouble(v); }
+
+std::string Quote(const std::string& text) {
+  std::string s = "\"";
+  for (char c : text) {
+    if (c == '"') {
+      s += "\"\"";
+    } else if (c == '\n' || c == '\r') {
+      s += ' ';
+    } else {
+      s += c;
+    }
+  }
+  return s + "\"";
+}
+
+// Splits one CSV line; a field may be double-quoted (quotes doubled inside).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  size_t i = 0;
+  while (true) {
+    field.clear();
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      while (true) {
+        if (i >= line.size()) throw std::runtime_error("unterminated quoted field");
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        field += line[i++];
+      }
+      if (i < line.size() && line[i] != ',') throw std::runtime_error("text after a quoted field");
+    } else {
+      const size_t comma = line.find(',', i);
+      field = line.substr(i, comma == std::string::npos ? std::string::npos : comma - i);
+      i = comma == std::string::npos ? line.size() : comma;
+    }
+    fields.push_back(field);
+    if (i >= line.size()) break;
+    ++i;  // the comma
+    if (i == line.size()) {
+      fields.emplace_back();
+      break;
+    }
+  }
+  return fields;
+}
+
+void PutU64(std::string& b, std::uint64_t v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void PutF64(std::string& b, double v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void PutString(std::string& b, const std::string& s) {
+  PutU64(b, s.size());
+  b += s;
+}
+std::uint64_t GetU64(const std::string& b, size_t& o) {
+  if (o + 8 > b.size()) throw std::runtime_error("truncated record");
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + o, 8);
+  o += 8;
+  return v;
+}
+double GetF64(const std::string& b, size_t& o) {
+  if (o + 8 > b.size()) throw std::runtime_error("truncated record");
+  double v;
+  std::memcpy(&v, b.data() + o, 8);
+  o += 8;
+  return v;
+}
+std::string GetString(const std::string& b, size_t& o) {
+  const std::uint64_t n = GetU64(b, o);
+  if (n > b.size() - o) throw std::runtime_error("truncated record");
+  std::string s = b.substr(o, n);
+  o += n;
+  return s;
+}
+
+}  // namespace
+
+std::vector<double> EnvelopeTimes(const Study& study) {
+  const int p = study.mc.envelope_points;
+  const double t_end = static_cast<double>(study.base.GridIntervals()) * study.base.GridStep();
+  std::vector<double> times(static_cast<size_t>(p));
+  for (int j = 0; j < p; ++j) times[static_cast<size_t>(j)] = t_end * static_cast<double>(j) / static_cast<double>(p - 1);
+  return times;
+}
+
+RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64_t run, Simulator& simulator,
+                         const std::vector<double>& envelope_times, const RowTap* tap, std::vector<SimResult>* results) {
+  RunRecord record;
+  if (results) results->assign(study.mc.controllers.size(), SimResult());
+  record.run = run;
+  record.outcomes.resize(study.mc.controllers.size());
+  Params sample;
+  std::string sample_error;
+  try {
+    sample = SampleParams(study, sampler, run, record.inputs);
+  } catch (const std::exception& e) {
+    sample_error = e.what();
+  }
+  record.seed = RunNoiseSeed(study.mc.seed, run);
+  for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
+    Outcome& out = record.outcomes[c];
+    out.envelope.assign(envelope_times.size(), kUnset);
+    if (!sample_error.empty()) {
+      out.status = "invalid_parameters";
+      out.message = OneLine(sample_error);
+      continue;
+    }
+    const Params p = WithController(sample, study.mc.controllers[c]);
+    try {
+      p.Validate();
+    } catch (const std::invalid_argument& e) {
+      out.status = "invalid_parameters";
+      out.message = OneLine(e.what());
+      continue;
+    }
+    RowMonitor monitor;
+    monitor.times = &envelope_times;
+    monitor.envelope = &out.envelope;
+    try {
+      const SimResult result = tap ? simulator.Run(p, [&monitor, tap, c](const TrajectoryRow& row) {
+        monitor(row);
+        (*tap)(c, row);
+      })
+                                   : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); });
+      if (results) (*results)[c] = result;
+      out.status = StatusName(result.status);
+      out.message = OneLine(result.message);
+      if (result.ok()) {
+        const Metrics& m = result.metrics;
+        out.metrics[kRmseDeg] = m.rmse_deg;
+        out.metrics[kRmseRad] = m.rmse_rad;
+        out.metrics[kEffort] = m.effort;
+        out.metrics[kTvU] = m.tv_u;
+        out.metrics[kMaxAbsU] = m.max_abs_u;
+        out.metrics[kSaturatedFraction] = m.saturated_fraction;
+        out.metrics[kOvershootPct] = m.overshoot_pct ? *m.overshoot_pct : kUnset;
+        out.metrics[kSettlingTime] = m.settling_time ? *m.settling_time : kUnset;
+        out.metrics[kMaxAbsPhiDeg] = RadToDeg(monitor.max_abs_phi);
+        out.metrics[kMaxAbsEDeg] = RadToDeg(monitor.max_abs_e);
+        out.metrics[kFinalAbsEDeg] = RadToDeg(std::fabs(monitor.last_e));
+        out.metrics[kMassEvents] = static_cast<double>(result.events.size());
+        for (double& v : out.metrics)
+          if (!std::isfinite(v)) v = kUnset;
+      } else {
+        std::fill(out.envelope.begin() + static_cast<long>(std::min(out.envelope.size(), monitor.next)),
+                  out.envelope.end(), kUnset);
+      }
+    } catch (const std::exception& e) {
+      out.status = "error";
+      out.message = OneLine(e.what());
+      out.envelope.assign(envelope_times.size(), kUnset);
+    }
+  }
+  return record;
+}
+
+std::uint64_t FailureBits(const Study& study, const Outcome& outcome) {
+  if (!outcome.ok()) return 1;
+  std::uint64_t bits = 0;
+  for (size_t r = 0; r < study.mc.fail_if.size() && r < 63; ++r) {
+    const Requirement& req = study.mc.fail_if[r];
+    if (req.Violated(outcome.metrics[static_cast<size_t>(req.metric)])) bits |= std::uint64_t{1} << (r + 1);
+  }
+  return bits;
+}
+
+std::string RunsCsvHeader(const Study& study) {
+  std::string h = "run,controller,seed";
+  for (const auto& input : study.inputs) h += "," + input.option;
+  h += ",status,failed";
+  for (int m = 0; m < kMetricCount; ++m) h += std::string(",") + MetricName(m);
+  return h + ",message\n";
+}
+
+std::string RunsCsvRows(const Study& study, const RunRecord& record) {
+  std::string rows;
+  for (size_t c = 0; c < record.outcomes.size(); ++c) {
+    const Outcome& out = record.outcomes[c];
+    rows += std::to_string(record.run) + "," + ControllerName(study.mc.controllers[c]) + "," +
+            std::to_string(record.seed);
+    for (size_t j = 0; j < study.inputs.size(); ++j) rows += "," + (j < record.inputs.size() ? record.inputs[j] : "");
+    rows += "," + out.status + "," + (FailureBits(study, out) ? "1" : "0");
+    for (double v : out.metrics) rows += "," + CsvNumber(v);
+    rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
+  }
+  return rows;
+}
+
+void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_runs,
+                 const std::function<void(const RunRecord&)>& fn) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be opened for reading");
+  std::string line;
+  long number = 0;
+  auto fail = [&](const std::string& what) { throw std::runtime_error(path + ":" + std::to_string(number) + ": " + what); };
+  std::string header = RunsCsvHeader(study);
+  header.pop_back();
+  if (!std::getline(in, line) || line != header) {
+    number = 1;
+    fail("header does not match the study (expected '" + header + "')");
+  }
+  number = 1;
+  const size_t controllers = study.mc.controllers.size();
+  const size_t inputs = study.inputs.size();
+  const size_t fields_expected = 3 + inputs + 2 + kMetricCount + 1;
+  RunRecord record;
+  std::uint64_t runs_read = 0;
+  while (runs_read < max_runs && std::getline(in, line)) {
+    ++number;
+    std::vector<std::string> f;
+    try {
+      f = SplitCsv(line);
+    } catch (const std::runtime_error& e) {
+      fail(e.what());
+    }
+    if (f.size() != fields_expected)
+      fail("expected " + std::to_string(fields_expected) + " fields, found " + std::to_string(f.size()));
+    const size_t c = record.outcomes.size();
+    const std::uint64_t run = std::stoull(f[0]);
+    if (run != runs_read) fail("expected run " + std::to_string(runs_read) + ", found " + f[0]);
+    if (f[1] != ControllerName(study.mc.controllers[c]))
+      fail(std::string("expected controller ") + ControllerName(study.mc.controllers[c]) + ", found " + f[1]);
+    if (c == 0) {
+      record.run = run;
+      record.seed = std::stoull(f[2]);
+      record.inputs.assign(f.begin() + 3, f.begin() + 3 + static_cast<long>(inputs));
+    }
+    Outcome out;
+    out.status = f[3 + inputs];
+    for (int m = 0; m < kMetricCount; ++m) {
+      const std::string& v = f[3 + inputs + 2 + static_cast<size_t>(m)];
+      out.metrics[static_cast<size_t>(m)] = v.empty() ? kUnset : ParseDouble(MetricName(m), v);
+    }
+    out.message = f.back();
+    record.outcomes.push_back(std::move(out));
+    if (record.outcomes.size() == controllers) {
+      fn(record);
+      record = RunRecord();
+      ++runs_read;
+    }
+  }
+  if (!record.outcomes.empty()) fail("run " + std::to_string(record.run) + " lacks the rows of some controllers");
+  if (in.bad()) fail("read error");
+}
+
+void AppendRecord(const RunRecord& r, std::string& b) {
+  PutU64(b, r.run);
+  PutU64(b, r.seed);
+  PutU64(b, r.inputs.size());
+  for (const auto& s : r.inputs) PutString(b, s);
+  PutU64(b, r.outcomes.size());
+  for (const auto& o : r.outcomes) {
+    PutString(b, o.status);
+    PutString(b, o.message);
+    for (double v : o.metrics) PutF64(b, v);
+    PutU64(b, o.envelope.size());
+    for (double v : o.envelope) PutF64(b, v);
+  }
+}
+
+RunRecord ReadRecord(const std::string& b, size_t& o) {
+  RunRecord r;
+  r.run = GetU64(b, o);
+  r.seed = GetU64(b, o);
+  const std::uint64_t inputs = GetU64(b, o);
+  if (inputs > b.size()) throw std::runtime_error("malformed record");
+  for (std::uint64_t i = 0; i < inputs; ++i) r.inputs.push_back(GetString(b, o));
+  const std::uint64_t outcomes = GetU64(b, o);
+  if (outcomes > b.size()) throw std::runtime_error("malformed record");
+  for (std::uint64_t c = 0; c < outcomes; ++c) {
+    Outcome out;
+    out.status = GetString(b, o);
+    out.message = GetString(b, o);
+    for (double& v : out.metrics) v = GetF64(b, o);
+    const std::uint64_t n = GetU64(b, o);
+    if (n > b.size()) throw std::runtime_error("malformed record");
+    out.envelope.resize(n);
+    for (double& v : out.envelope) v = GetF64(b, o);
+    r.outcomes.push_back(std::move(out));
+  }
+  return r;
+}
+
+std::uint64_t Fnv1a(const char* data, size_t size, std::uint64_t hash) {
+  for (size_t i = 0; i < size; ++i) {
+    hash ^= static_cast<unsigned char>(data[i]);
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+}  // namespace tra::montecarlo

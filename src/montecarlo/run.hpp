@@ -1,0 +1,84 @@
+// One sample of a study: its inputs, and for every controller the outcome of
+// the simulation (status, message, metrics, the error at the envelope's time
+// points). Also the runs.csv row format and the byte encoding that carries
+// records between MPI ranks.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "montecarlo/sampler.hpp"
+#include "montecarlo/study.hpp"
+#include "sim/simulator.hpp"
+
+namespace tra::montecarlo {
+
+/// What became of one (run, controller).
+struct Outcome {
+  /// ok, solver_failure, non_finite (sim/result.hpp), invalid_parameters (the
+  /// sampled values were refused by Params::Validate) or error (an unexpected
+  /// exception in the simulator: a bug, reported rather than lost).
+  std::string status = "error";
+  std::string message;  ///< empty when ok
+  std::array<double, kMetricCount> metrics;  ///< NaN where not available (every metric of a failed run)
+  /// phi - phi_d [deg] at the envelope's time points; NaN after a failure.
+  std::vector<double> envelope;
+  bool ok() const { return status == "ok"; }
+  Outcome() { metrics.fill(kUnset); }
+};
+
+struct RunRecord {
+  std::uint64_t run = 0;
+  std::uint64_t seed = 0;               ///< sensor.seed of the run
+  std::vector<std::string> inputs;      ///< the sampled values as applied, one per uncertain input
+  std::vector<Outcome> outcomes;        ///< one per mc.controllers, in that order
+};
+
+/// The time points of the envelope: t_j = j * T / (P - 1), j = 0..P-1, with
+/// T the nominal sim.t_end and P = mc.envelope_points; each run reports the
+/// first grid row at or after t_j.
+std::vector<double> EnvelopeTimes(const Study& study);
+
+/// Receives every grid row of controller c's simulation (replay: the full trajectory).
+using RowTap = std::function<void(size_t controller, const TrajectoryRow& row)>;
+
+/// Simulates sample `run` with every controller on `simulator` (one per
+/// thread). Never throws for a bad sample: every failure is an outcome.
+/// @param envelope_times from EnvelopeTimes (empty: no envelope).
+/// @param tap if set, also gets every row (it observes; nothing changes).
+/// @param results if set, receives each controller's SimResult (a default
+///        one where the run never started).
+RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64_t run, Simulator& simulator,
+                         const std::vector<double>& envelope_times, const RowTap* tap = nullptr,
+                         std::vector<SimResult>* results = nullptr);
+
+/// The controller's failure of the requirements: not ok, or any clause violated.
+/// Bit 0: fault (status other than ok); bit 1 + r: clause r violated (ok runs only).
+std::uint64_t FailureBits(const Study& study, const Outcome& outcome);
+
+/// runs.csv: header and the rows of one record (one per controller):
+/// run,controller,seed,<uncertain options...>,status,failed,<metrics...>,message
+/// Numbers in shortest round-trip form (they read back to the same double),
+/// missing values empty, the message in double quotes (quotes doubled).
+std::string RunsCsvHeader(const Study& study);
+std::string RunsCsvRows(const Study& study, const RunRecord& record);
+
+/// Reads the rows of runs.csv back into records (envelope not included:
+/// it is not in runs.csv). Calls `fn` with each complete record in order.
+/// @throws std::runtime_error naming the file and line if a row does not
+///         match the study (header, run order, controller order).
+void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_runs,
+                 const std::function<void(const RunRecord&)>& fn);
+
+/// Byte encoding of records (MPI gathers), envelope included.
+void AppendRecord(const RunRecord& record, std::string& bytes);
+/// @throws std::runtime_error on malformed input.
+RunRecord ReadRecord(const std::string& bytes, size_t& offset);
+
+/// FNV-1a 64 of bytes (checkpoint consistency checks).
+std::uint64_t Fnv1a(const char* data, size_t size, std::uint64_t hash = 0xcbf29ce484222325ULL);
+
+}  // namespace tra::montecarlo

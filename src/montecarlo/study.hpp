@@ -1,0 +1,125 @@
+// A Monte Carlo study: the base parameters (defaults, then a study file, then
+// --section.key=value), the uncertain inputs ([uncertain] section), the
+// requirements and the settings of the [mc] section (or --mc.key=value).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <boost/program_options.hpp>
+
+#include "model/params.hpp"
+#include "montecarlo/distribution.hpp"
+#include "montecarlo/sampler.hpp"
+
+namespace tra::montecarlo {
+
+/// The per-run quantities of runs.csv and summary.json: MODEL.md section 6,
+/// then four the Monte Carlo adds (from the grid rows of the run):
+/// max_abs_phi_deg = max_k |phi(t_k)|, max_abs_e_deg = max_k |phi(t_k) - phi_d(t_k)|,
+/// final_abs_e_deg = |phi - phi_d| at the last row, mass_events = number of mass events.
+/// For every one of them lower is better.
+enum Metric : int {
+  kRmseDeg, kRmseRad, kEffort, kTvU, kMaxAbsU, kSaturatedFraction, kOvershootPct, kSettlingTime,
+  kMaxAbsPhiDeg, kMaxAbsEDeg, kFinalAbsEDeg, kMassEvents, kMetricCount
+};
+/// Key in runs.csv and summary.json ("rmse_deg", ...).
+const char* MetricName(int metric);
+/// Unit for the report ("deg", "rad^2/s^3", "-").
+const char* MetricUnit(int metric);
+/// The metric named `name`, or -1.
+int FindMetric(const std::string& name);
+
+/// One clause of mc.fail_if: `METRIC OP NUMBER` with OP one of < <= > >= == !=.
+struct Requirement {
+  int metric = kRmseDeg;
+  std::string op;
+  double threshold = 0;
+  std::string text;  ///< canonical "rmse_deg > 1.5"
+  /// True when a run with this value of the metric fails the requirement.
+  /// A missing value (NaN) fails: a requirement that cannot be checked is not met.
+  bool Violated(double value) const;
+};
+
+/// mc.fail_if: clauses separated by commas; a run fails when any clause holds
+/// or when it did not complete (status other than ok).
+/// @throws std::invalid_argument naming the clause and the rule.
+std::vector<Requirement> ParseRequirements(const std::string& text);
+
+/// The [mc] settings. Defaults written here; Validate() checks them.
+struct McOptions {
+  std::uint64_t runs = 1000;                      ///< mc.runs: samples (each run with every controller)
+  std::uint64_t seed = 1;                         ///< mc.seed: the study's seed
+  Sampling sampling = Sampling::kRandom;          ///< mc.sampling: random|lhs|sobol
+  int threads = 0;                                ///< mc.threads: 0 = every hardware thread (not part of the result)
+  std::vector<ControllerType> controllers = {ControllerType::kPid, ControllerType::kAismc};  ///< mc.controllers
+  std::vector<Requirement> fail_if;               ///< mc.fail_if
+  int envelope_points = 201;                      ///< mc.envelope_points: time points of the phi(t) envelope
+  int worst = 3;                                  ///< mc.worst: worst runs per controller re-simulated in the report
+  std::string title = "Robustness Monte Carlo";   ///< mc.title: the report's title
+  /// mc.origin: the study file the study was started from (kept in DIR/study.ini,
+  /// so that a resumed or replayed study names the same origin). Metadata only.
+  std::string origin;
+
+  /// @throws std::invalid_argument "mc.runs must be >= 1, is 0".
+  void Validate() const;
+};
+
+/// "pid" / "aismc".
+const char* ControllerName(ControllerType type);
+/// "PID" / "AISMC".
+const char* ControllerLabel(ControllerType type);
+
+/// One entry of [uncertain].
+struct UncertainInput {
+  std::string option;         ///< a simulate option, e.g. "mass.m"
+  Distribution distribution;
+  std::string note;           ///< the comment lines above the entry (why this range), '#' stripped
+  std::string source;         ///< "FILE:LINE" or "--uncertain.mass.m"
+  bool numeric_choice = false;  ///< a choice whose values are all numbers
+  /// The value of run i's text for statistics: the number, or for a choice of
+  /// words the 0-based index of the first equal value.
+  double NumericValue(const std::string& text) const;
+};
+
+struct Study {
+  Params base;                        ///< every run starts from these
+  std::vector<UncertainInput> inputs;  ///< in file order, then command-line additions
+  /// The comment block just below the [uncertain] header, ended by a blank
+  /// line: why this uncertainty set (shown in the report).
+  std::string uncertain_note;
+  McOptions mc;
+  std::string study_file;             ///< as given ("" for none)
+  std::vector<std::string> warnings;  ///< e.g. a distribution whose tails give invalid parameters
+};
+
+/// The command options every montecarlo invocation accepts in addition to
+/// the model options: the mc.* keys (also INI keys of [mc]).
+void AddMcOptions(boost::program_options::options_description& description);
+
+/// Builds a study from the arguments after `tra montecarlo`.
+/// `--uncertain.OPTION=DIST` arguments add to or replace [uncertain] entries
+/// (`--uncertain.OPTION=none` removes one).
+/// @param command_options the command's own options (--out, ...), which must
+///        include AddMcOptions.
+/// @param[out] command the parsed command options.
+/// @throws UsageError naming the file and line, or the option, and the rule.
+Study ParseStudy(const std::vector<std::string>& args, const boost::program_options::options_description& command_options,
+                 boost::program_options::variables_map& command);
+
+/// The study as a study file that ParseStudy reads back to the same study
+/// (every model option as used, [mc] without threads, [uncertain] with its
+/// notes). It is DIR/study.ini of every study.
+std::string StudyIni(const Study& study);
+
+/// Params of run i before the controller is chosen: the base with the
+/// sampled values and sensor.seed = RunNoiseSeed(mc.seed, i). The texts
+/// applied are returned in `texts` (FormatDouble of the number, or the choice).
+/// @throws std::invalid_argument if a value is refused by its option.
+Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t run, std::vector<std::string>& texts);
+
+/// Params of one (run, controller): SampleParams with controller.type set.
+Params WithController(const Params& run_params, ControllerType controller);
+
+}  // namespace tra::montecarlo

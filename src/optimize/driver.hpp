@@ -1,0 +1,115 @@
+// The optimiser driver: runs NLopt algorithms on an Objective, records every
+// evaluation, and keeps the best point. Any NLopt algorithm by name; those
+// that need a subsidiary (MLSL, AUGLAG) get one; constraints go to NLopt as
+// inequality constraints, refused for algorithms that cannot take them.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "optimize/objective.hpp"
+#include "optimize/options.hpp"
+
+namespace tra::optimize {
+
+/// One run of one NLopt algorithm.
+struct StageSettings {
+  std::string phase = "main";    ///< label of its evaluations in the history
+  std::string algorithm = "LN_BOBYQA";
+  std::string local_algorithm;   ///< the subsidiary of MLSL / AUGLAG (resolved, never "auto")
+  long max_evals = 0;            ///< 0 = no limit
+  double max_time = 0;           ///< [s]; 0 = no limit
+  double xtol_rel = 0, xtol_abs = 0, ftol_rel = 0, ftol_abs = 0;
+  long population = 0;           ///< 0 = NLopt's default
+  double initial_step = 0;       ///< fraction of each gain's range; 0 = NLopt's default
+  unsigned long seed = 1;        ///< nlopt::srand before the run
+};
+
+/// What a stage did.
+struct StageResult {
+  std::string phase, algorithm, local_algorithm;
+  std::string description;       ///< NLopt's long name of the algorithm
+  int code = 0;                  ///< nlopt_result
+  std::string code_name;         ///< XTOL_REACHED, MAXEVAL_REACHED, ROUNDOFF_LIMITED, ...
+  std::string message;           ///< NLopt's error message, if any
+  long evaluations = 0;          ///< objective calls by NLopt
+  long computed = 0;             ///< of which simulated (the others were cached)
+  double wall_s = 0;
+  std::vector<double> x;         ///< the point NLopt returned
+  double f = 0;                  ///< and its value
+  long best = -1;                ///< history index of the stage's best point
+};
+
+/// Called after each evaluation: the history so far and the best index.
+using ProgressFn = std::function<void(const std::vector<Evaluation>& history, long best)>;
+
+/// The problem's algorithm settings from the options.
+/// @throws std::invalid_argument naming optimize.algorithm / optimize.local_algorithm:
+///         unknown name (the message lists the valid ones), gradient-based,
+///         constraints with an algorithm that cannot take them (naming ones that can),
+///         a global algorithm without max_evals or max_time.
+struct DriverPlan {
+  StageSettings main;
+  bool polish = false;   ///< the main algorithm is global and optimize.polish is true
+  StageSettings polish_stage;
+};
+DriverPlan PlanStages(const OptimizeOptions& options, bool constrained);
+
+/// Checks one algorithm name for use with or without constraints.
+/// @param option the option named in messages.
+/// @return the canonical name (e.g. "LN_BOBYQA" for "nlopt_ln_bobyqa").
+std::string CheckAlgorithm(const std::string& option, const std::string& name, bool constrained,
+                           const std::string& local_algorithm = "");
+
+/// Every derivative-free NLopt algorithm name; those that take inequality constraints.
+std::vector<std::string> DerivativeFreeAlgorithms();
+std::vector<std::string> ConstrainedAlgorithms();
+bool IsGlobal(const std::string& algorithm);
+bool NeedsLocal(const std::string& algorithm);
+
+class Driver {
+ public:
+  explicit Driver(Objective& objective, ProgressFn progress = {});
+
+  /// Evaluates the start (history index 0), setting the objective's normalisers.
+  const Evaluation& Start();
+
+  /// Runs one stage from x0; its evaluations go to the history.
+  /// @throws whatever the objective threw (never for a failing candidate).
+  StageResult RunStage(const StageSettings& settings, const std::vector<double>& x0);
+
+  /// Evaluates x outside any stage (recorded with `phase`).
+  const Evaluation& EvaluateAt(const std::vector<double>& x, const std::string& phase);
+
+  const std::vector<Evaluation>& history() const { return history_; }
+  /// The best evaluation with index in [from, to): feasible with the lowest J
+  /// (the earliest on ties); if none is feasible, the least violation. -1 if empty.
+  long BestIndex(long from = 0, long to = -1) const;
+  const Evaluation& Best() const { return history_.at(static_cast<size_t>(BestIndex())); }
+  Objective& objective() { return objective_; }
+  /// Seconds since the driver was made.
+  double Elapsed() const;
+  /// Simulated (not cached) evaluations, and the seconds spent in them.
+  long computed() const { return computed_; }
+  double compute_seconds() const { return compute_seconds_; }
+
+ private:
+  friend struct NloptCallbacks;
+  const Evaluation& Record(const std::vector<double>& x, const std::string& phase);
+
+  Objective& objective_;
+  ProgressFn progress_;
+  std::vector<Evaluation> history_;
+  std::map<std::vector<double>, std::vector<SampleOutcome>> cache_;
+  std::chrono::steady_clock::time_point t0_;
+  long computed_ = 0;
+  double compute_seconds_ = 0;
+};
+
+/// True when evaluation a is better than b (feasible first, then J, then the earlier index).
+bool Better(const Evaluation& a, const Evaluation& b);
+
+}  // namespace tra::optimize

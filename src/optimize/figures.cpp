@@ -1,0 +1,165 @@
+#include "optimize/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <system_error>
+
+#include <unistd.h>
+
+#include "io/options.hpp"
+#include "report/format.hpp"
+#include "report/gnuplot.hpp"
+
+namespace tra::optimize {
+
+using report::DataBlock;
+using report::GnuplotQuote;
+
+report::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector<Evaluation>& history,
+                                     const std::string& title) {
+  // Columns: eval, J, best J so far, phase (0 start, 1 main, 2 polish / other), failed.
+  std::vector<std::vector<std::string>> rows;
+  const Evaluation* best = nullptr;
+  double lo = HUGE_VAL, hi = 0;
+  for (const auto& e : history) {
+    if (!best || Better(e, *best)) best = &e;
+    const int phase = e.phase == "start" ? 0 : e.phase == "main" ? 1 : 2;
+    rows.push_back({std::to_string(e.index), report::CsvNumber(e.J), report::CsvNumber(best->J), std::to_string(phase),
+                    std::to_string(e.failed > 0 ? 1 : 0), std::to_string(e.feasible ? 1 : 0)});
+    if (std::isfinite(e.J) && e.J > 0) {
+      lo = std::min(lo, e.J);
+      hi = std::max(hi, e.J);
+    }
+  }
+  report::FigureSpec f;
+  f.stem = "convergence";
+  f.width = 1000;
+  f.height = 600;
+  f.data = DataBlock("conv", rows);
+  f.body = "set title " + GnuplotQuote(title) + " noenhanced font ',14'\n";
+  f.body += "set grid\nset xlabel 'evaluation'\nset format y '%g'\n";
+  // A log scale only when J spans more than a decade (penalised failures, a global search).
+  if (lo < hi && hi / lo > 10) {
+    f.body += "set ylabel 'J (log scale)'\nset logscale y\nset mytics 10\n";
+    f.body += "set yrange [" + FormatDouble(lo / 1.2) + ":" + FormatDouble(hi * 1.5) + "]\n";
+  } else {
+    f.body += "set ylabel 'J'\nset offsets 0, 0, graph 0.05, graph 0.05\n";
+  }
+  f.body += "set key top right box opaque\n";
+  f.body +=
+      "plot $conv using 1:($4 == 1 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#7f8c8d' title 'J, main "
+      "algorithm', "
+      "$conv using 1:($4 == 2 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#e67e22' title 'J, polish', "
+      "$conv using 1:($6 == 0 ? $2 : NaN) with points pt 2 ps 0.9 lc rgb '#c0392b' title 'infeasible or failed "
+      "(penalised)', "
+      "$conv using 1:3 with steps lw 2 lc rgb '#1f4e9e' title 'best so far', "
+      "$conv using 1:($4 == 0 ? $2 : NaN) with points pt 5 ps 1.4 lc rgb 'black' title 'start'\n";
+  return f;
+}
+
+report::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
+                                    const std::vector<std::vector<std::string>>& start_rows,
+                                    const std::vector<std::vector<std::string>>& best_rows) {
+  report::FigureSpec f;
+  f.stem = stem;
+  f.width = 1000;
+  f.height = 950;
+  f.data = DataBlock("s", start_rows) + DataBlock("b", best_rows);
+  f.body = "set multiplot layout 3,1 title " + GnuplotQuote(title) + " noenhanced font ',14'\n";
+  f.body += "set grid\nset autoscale yfix\nset offsets 0, 0, graph 0.06, graph 0.06\nset xlabel 'time t [s]'\n";
+  f.body += "set lmargin at screen 0.09\nset rmargin at screen 0.74\n";
+  f.body += "set key at screen 0.755, graph 1 left top Left reverse box\n";
+  const std::string start = "lw 2 dt 2 lc rgb '#1f4e9e'", best = "lw 2 lc rgb '#c0392b'";
+  f.body += "set title '(a) roll angle'\nset ylabel 'φ [deg]'\n";
+  f.body += "plot $s using 1:3 with lines lw 1.5 lc rgb 'black' title 'reference φ_d', $s using 1:2 with lines " +
+            start + " title 'start gains', $b using 1:2 with lines " + best + " title 'optimised gains'\n";
+  f.body += "set title '(b) tracking error'\nset ylabel 'φ - φ_d [deg]'\n";
+  f.body += "plot $s using 1:4 with lines " + start + " title 'start gains', $b using 1:4 with lines " + best +
+            " title 'optimised gains', 0 with lines lw 1 lc rgb 'black' notitle\n";
+  f.body += "set title '(c) command u (line: mean over 10 ms; band: its min-max)'\nset ylabel 'u [rad/s^2]'\n";
+  f.body += "set style fill transparent solid 0.25 noborder\n";
+  f.body +=
+      "plot $s using 1:6:7 with filledcurves lc rgb '#1f4e9e' notitle, $b using 1:6:7 with filledcurves lc rgb "
+      "'#c0392b' notitle, $s using 1:5 with lines " +
+      start + " title 'start gains', $b using 1:5 with lines " + best + " title 'optimised gains'\n";
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+report::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title) {
+  report::FigureSpec f;
+  f.stem = "pareto";
+  f.width = 1000;
+  f.height = 1100;
+  // The zoom of panel (b): RMSE up to 12 % above the least, the efforts of the points in that band.
+  double y_lo = HUGE_VAL;
+  for (const auto& s : series)
+    for (const auto& p : s.front) y_lo = std::min(y_lo, p.rmse_deg);
+  const double y_hi = y_lo * 1.12;
+  double x_lo = HUGE_VAL, x_hi = -HUGE_VAL;
+  for (const auto& s : series)
+    for (const auto* pts : {&s.front, &s.others})
+      for (const auto& p : *pts)
+        if (p.rmse_deg <= y_hi) {
+          x_lo = std::min(x_lo, p.effort);
+          x_hi = std::max(x_hi, p.effort);
+        }
+  std::string plot;
+  int i = 0;
+  for (const auto& s : series) {
+    const std::string id = std::to_string(i++);
+    std::vector<std::vector<std::string>> front, others;
+    for (const auto& p : s.front) front.push_back({report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg)});
+    for (const auto& p : s.others) others.push_back({report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg)});
+    if (!front.empty()) {
+      f.data += DataBlock("front" + id, front);
+      plot += std::string(plot.empty() ? "" : ", ") + "$front" + id + " using 1:2 with linespoints lw 2 pt 7 ps 1.1 lc rgb '" +
+              s.color + "' title " + GnuplotQuote(s.label + " front (optimised)");
+    }
+    if (!others.empty()) {
+      f.data += DataBlock("other" + id, others);
+      plot += std::string(plot.empty() ? "" : ", ") + "$other" + id + " using 1:2 with points pt 6 ps 1.1 lc rgb '" +
+              s.color + "' title " + GnuplotQuote(s.label + ": dominated or infeasible point of the sweep");
+    }
+    f.data += DataBlock("start" + id, {{report::CsvNumber(s.start.effort), report::CsvNumber(s.start.rmse_deg)}});
+    plot += std::string(plot.empty() ? "" : ", ") + "$start" + id + " using 1:2 with points pt 9 ps 2.6 lc rgb '" +
+            s.color + "' title " + GnuplotQuote(s.label + ", " + s.start_label);
+  }
+  f.body = "set multiplot layout 2,1 title " + GnuplotQuote(title) + " noenhanced font ',14'\n";
+  f.body += "set grid\nset format y '%g'\nset key top right box opaque\n";
+  f.body += "set xlabel 'mean effort ∫u² dt over the scenario set [rad²/s³]'\n";
+  f.body += "set ylabel 'mean RMSE of φ [deg]'\n";
+  f.body += "set title '(a) the fronts and the paper''s gains'\nset offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
+  f.body += "set key at graph 0.98, graph 0.8 right top\n";
+  f.body += "plot " + plot + "\n";
+  f.body += "set key top right\n";
+  f.body += "set title '(b) zoom: RMSE within 12 % of the least'\nset offsets 0, 0, 0, 0\n";
+  if (std::isfinite(x_lo) && x_hi > x_lo) {
+    const double m = 0.03 * (x_hi - x_lo);
+    f.body += "set xrange [" + FormatDouble(x_lo - m) + ":" + FormatDouble(x_hi + m) + "]\n";
+  }
+  if (std::isfinite(y_lo)) f.body += "set yrange [" + FormatDouble(y_lo * 0.995) + ":" + FormatDouble(y_hi) + "]\n";
+  f.body += "plot " + plot + "\n";
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+void DrawFigure(const report::FigureSpec& figure, const std::string& dir, const std::string& gnuplot) {
+  // Drawn under temporary names and renamed, so that a failure leaves no half-drawn figure.
+  const std::string base = dir + "/" + figure.stem;
+  const std::string tag = ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+  const std::string png = base + tag + ".png", svg = base + tag + ".svg";
+  try {
+    report::RunGnuplot(report::FigureScript(figure, png, svg), gnuplot);
+    std::filesystem::rename(png, base + ".png");
+    std::filesystem::rename(svg, base + ".svg");
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(png, ignored);
+    std::filesystem::remove(svg, ignored);
+    throw;
+  }
+}
+
+}  // namespace tra::optimize

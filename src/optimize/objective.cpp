@@ -1,0 +1,281 @@
+#include "optimize/objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "io/options.hpp"
+#include "sim/parallel.hpp"
+#include "sim/simulator.hpp"
+
+namespace tra::optimize {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool FiniteMetrics(const Metrics& m) {
+  return std::isfinite(m.rmse_rad) && std::isfinite(m.effort) && std::isfinite(m.tv_u) && std::isfinite(m.max_abs_u) &&
+         std::isfinite(m.saturated_fraction);
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+SampleFunction SimulationSamples(const Problem& problem, int threads) {
+  auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
+  const Problem* p = &problem;
+  return [p, simulators](const std::vector<double>& x, long sample, int worker) {
+    SampleOutcome out;
+    try {
+      const Params params = p->SampleParams(sample, x);
+      const Scenario& scenario = p->scenarios[static_cast<size_t>(p->ScenarioOf(sample))];
+      const SimResult r = (*simulators)[static_cast<size_t>(worker)].Run(params, {}, scenario.noise.get());
+      out.metrics = r.metrics;
+      if (!r.ok()) {
+        out.status = StatusName(r.status);
+        out.message = r.message;
+      } else if (!FiniteMetrics(r.metrics)) {
+        out.status = "non_finite_metric";
+        out.message = "a metric is not finite";
+      } else {
+        out.status = "ok";
+      }
+    } catch (const std::invalid_argument& e) {
+      out.status = "invalid";
+      out.message = e.what();
+    } catch (const std::exception& e) {
+      out.status = "error";
+      out.message = e.what();
+    }
+    return out;
+  };
+}
+
+ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& o, const Problem& problem) {
+  ObjectiveSpec spec;
+  spec.w_rmse = o.w_rmse;
+  spec.w_effort = o.w_effort;
+  spec.w_tv = o.w_tv;
+  spec.statistic = o.statistic;
+  spec.std_k = o.std_k;
+  spec.normalize = o.normalize;
+  spec.constraint_tol = o.constraint_tol;
+  spec.penalty = o.penalty;
+  using Kind = ConstraintSpec::Kind;
+  auto per_scenario = [&](Kind kind, double limit, double unit, const char* what) {
+    bool any = false;
+    for (size_t s = 0; s < problem.scenarios.size(); ++s) {
+      if (kind == Kind::kOvershoot && problem.scenarios[s].params.reference.type != ReferenceType::kConstant) continue;
+      any = true;
+      spec.constraints.push_back({kind, static_cast<long>(s), limit, std::max(limit, unit),
+                                  std::string(what) + "[" + problem.scenarios[s].name + "]"});
+    }
+    return any;
+  };
+  if (o.max_overshoot_pct && !per_scenario(Kind::kOvershoot, *o.max_overshoot_pct, 1.0, "max_overshoot_pct"))
+    throw std::invalid_argument(
+        "optimize.max_overshoot_pct: no scenario has a constant reference, where overshoot is defined");
+  if (o.max_saturated_fraction) per_scenario(Kind::kSaturated, *o.max_saturated_fraction, 0.01, "max_saturated_fraction");
+  if (o.max_abs_u) per_scenario(Kind::kAbsU, *o.max_abs_u, 0.0, "max_abs_u");
+  if (o.max_mean_effort)
+    spec.constraints.push_back({Kind::kMeanEffort, -1, *o.max_mean_effort, *o.max_mean_effort, "max_mean_effort"});
+  return spec;
+}
+
+double Evaluation::MaxViolation() const {
+  double v = 0;
+  for (double c : constraints) v = std::max(v, c);
+  return v;
+}
+
+Objective::Objective(const Problem& problem, ObjectiveSpec spec, SampleFunction samples, int threads)
+    : problem_(problem), spec_(std::move(spec)), samples_(std::move(samples)), threads_(ResolveThreads(threads)) {}
+
+std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, bool check_bounds) const {
+  std::vector<SampleOutcome> out(static_cast<size_t>(problem_.samples()));
+  if (x.size() != problem_.gains.size()) throw std::invalid_argument("Objective: wrong number of gains");
+  bool inside = true;
+  for (size_t i = 0; check_bounds && inside && i < x.size(); ++i)
+    inside = std::isfinite(x[i]) && x[i] >= problem_.lower[i] && x[i] <= problem_.upper[i];
+  if (!inside) {
+    for (auto& o : out) {
+      o.status = "out_of_bounds";
+      o.message = "the optimiser asked for a point outside the bounds";
+    }
+    return out;
+  }
+  ParallelFor(problem_.samples(), threads_,
+              [&](long i, int worker) { out[static_cast<size_t>(i)] = samples_(x, i, worker); });
+  return out;
+}
+
+Evaluation Objective::EvaluateStart() {
+  std::vector<SampleOutcome> samples = Simulate(problem_.start);
+  for (long i = 0; i < problem_.samples(); ++i) {
+    const SampleOutcome& o = samples[static_cast<size_t>(i)];
+    if (!o.ok())
+      throw StartFailure("the start gains fail in scenario " +
+                         problem_.scenarios[static_cast<size_t>(problem_.ScenarioOf(i))].name + " (seed " +
+                         std::to_string(problem_.SeedOf(i)) + "): " + o.status + ": " + o.message +
+                         "; J is normalised by the start's metrics, so the start must run");
+  }
+  const size_t n_scen = problem_.scenarios.size();
+  Normalizers n;
+  n.rmse.assign(n_scen, 0);
+  n.effort.assign(n_scen, 0);
+  n.tv.assign(n_scen, 0);
+  auto scenario_mean = [&](size_t s, double Metrics::*field) {
+    double sum = 0;
+    for (long k = 0; k < problem_.seeds; ++k) sum += samples[s * problem_.seeds + k].metrics.*field;
+    return sum / static_cast<double>(problem_.seeds);
+  };
+  for (size_t s = 0; s < n_scen; ++s) {
+    n.rmse[s] = scenario_mean(s, &Metrics::rmse_rad);
+    n.effort[s] = scenario_mean(s, &Metrics::effort);
+    n.tv[s] = scenario_mean(s, &Metrics::tv_u);
+  }
+  if (spec_.normalize == Normalization::kSet) {
+    for (auto* v : {&n.rmse, &n.effort, &n.tv}) v->assign(n_scen, Mean(*v));
+  }
+  const std::tuple<const char*, double, std::vector<double>*, const char*> terms[] = {
+      {"optimize.w_rmse", spec_.w_rmse, &n.rmse, "rmse_rad"},
+      {"optimize.w_effort", spec_.w_effort, &n.effort, "effort"},
+      {"optimize.w_tv", spec_.w_tv, &n.tv, "tv_u"}};
+  for (const auto& [name, w, v, metric] : terms)
+    for (size_t s = 0; s < n_scen; ++s)
+      if (w > 0 && !((*v)[s] > 0))
+        throw std::invalid_argument(std::string(name) + " = " + FormatDouble(w) + " weighs " + metric +
+                                    ", but the start's " + metric + " is 0 in scenario " + problem_.scenarios[s].name +
+                                    ": the term cannot be normalised (set its weight to 0)");
+  normalizers_ = n;
+  normalized_ = true;
+  Evaluation e = Assemble(problem_.start, std::move(samples));
+  e.phase = "start";
+  return e;
+}
+
+Evaluation Objective::Evaluate(const std::vector<double>& x, bool check_bounds) const {
+  if (!normalized_) throw std::logic_error("Objective::Evaluate before EvaluateStart");
+  return Assemble(x, Simulate(x, check_bounds));
+}
+
+Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleOutcome> samples) const {
+  Evaluation e;
+  e.x = x;
+  e.samples = std::move(samples);
+  const long n = problem_.samples();
+  e.costs.assign(static_cast<size_t>(n), spec_.penalty);
+  for (long i = 0; i < n; ++i) {
+    const SampleOutcome& o = e.samples[static_cast<size_t>(i)];
+    const size_t s = static_cast<size_t>(problem_.ScenarioOf(i));
+    if (!o.ok()) {
+      if (e.failed++ == 0)
+        e.failure = problem_.scenarios[s].name + " seed " + std::to_string(problem_.SeedOf(i)) + ": " + o.status +
+                    (o.message.empty() ? "" : ": " + o.message);
+      continue;
+    }
+    double j = 0;
+    if (spec_.w_rmse > 0) j += spec_.w_rmse * (o.metrics.rmse_rad / normalizers_.rmse[s]);
+    if (spec_.w_effort > 0) j += spec_.w_effort * (o.metrics.effort / normalizers_.effort[s]);
+    if (spec_.w_tv > 0) j += spec_.w_tv * (o.metrics.tv_u / normalizers_.tv[s]);
+    e.costs[static_cast<size_t>(i)] = std::isfinite(j) ? std::min(j, spec_.penalty) : spec_.penalty;
+  }
+  const double mean = Mean(e.costs);
+  switch (spec_.statistic) {
+    case Statistic::kMean: e.J = mean; break;
+    case Statistic::kMeanStd: {
+      double ss = 0;
+      for (double c : e.costs) ss += (c - mean) * (c - mean);
+      e.J = mean + spec_.std_k * std::sqrt(ss / static_cast<double>(n));
+      break;
+    }
+    case Statistic::kWorst: e.J = *std::max_element(e.costs.begin(), e.costs.end()); break;
+  }
+
+  using Kind = ConstraintSpec::Kind;
+  for (const auto& c : spec_.constraints) {
+    double value = -std::numeric_limits<double>::infinity();
+    bool failed = false;
+    if (c.kind == Kind::kMeanEffort || c.kind == Kind::kMeanRmse) {
+      double sum = 0;
+      for (long i = 0; i < n; ++i) {
+        const SampleOutcome& o = e.samples[static_cast<size_t>(i)];
+        failed = failed || !o.ok();
+        sum += c.kind == Kind::kMeanEffort ? o.metrics.effort : o.metrics.rmse_rad;
+      }
+      value = sum / static_cast<double>(n);
+    } else {
+      for (long k = 0; k < problem_.seeds; ++k) {
+        const SampleOutcome& o = e.samples[static_cast<size_t>(c.scenario * problem_.seeds + k)];
+        double v = kNaN;
+        if (o.ok()) {
+          v = c.kind == Kind::kAbsU        ? o.metrics.max_abs_u
+              : c.kind == Kind::kSaturated ? o.metrics.saturated_fraction
+                                           : o.metrics.overshoot_pct.value_or(kNaN);
+        }
+        if (!std::isfinite(v)) failed = true;
+        else value = std::max(value, v);
+      }
+    }
+    e.constraints.push_back(failed || !std::isfinite(value) ? spec_.penalty : (value - c.limit) / c.scale);
+  }
+  e.feasible = e.failed == 0;
+  for (double c : e.constraints) e.feasible = e.feasible && c <= spec_.constraint_tol;
+  return e;
+}
+
+std::vector<ScenarioSummary> Summarize(const Problem& problem, const Evaluation& e) {
+  std::vector<ScenarioSummary> out;
+  for (size_t s = 0; s < problem.scenarios.size(); ++s) {
+    ScenarioSummary sum{0, 0, 0, 0, 0, 0};
+    bool failed = false, overshoot = true;
+    for (long k = 0; k < problem.seeds; ++k) {
+      const SampleOutcome& o = e.samples[s * problem.seeds + k];
+      if (!o.ok()) {
+        failed = true;
+        continue;
+      }
+      sum.rmse_rad += o.metrics.rmse_rad;
+      sum.effort += o.metrics.effort;
+      sum.tv_u += o.metrics.tv_u;
+      sum.max_abs_u = std::max(sum.max_abs_u, o.metrics.max_abs_u);
+      sum.saturated_fraction = std::max(sum.saturated_fraction, o.metrics.saturated_fraction);
+      if (o.metrics.overshoot_pct)
+        sum.overshoot_pct = std::max(sum.overshoot_pct, *o.metrics.overshoot_pct);
+      else
+        overshoot = false;
+    }
+    const double k = static_cast<double>(problem.seeds);
+    sum.rmse_rad /= k;
+    sum.effort /= k;
+    sum.tv_u /= k;
+    if (failed) sum = {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    if (!overshoot) sum.overshoot_pct = kNaN;
+    out.push_back(sum);
+  }
+  return out;
+}
+
+ScenarioSummary SummarizeSet(const Evaluation& e) {
+  ScenarioSummary sum{0, 0, 0, 0, 0, kNaN};
+  const double n = static_cast<double>(e.samples.size());
+  for (const auto& o : e.samples) {
+    if (!o.ok()) return {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    sum.rmse_rad += o.metrics.rmse_rad;
+    sum.effort += o.metrics.effort;
+    sum.tv_u += o.metrics.tv_u;
+    sum.max_abs_u = std::max(sum.max_abs_u, o.metrics.max_abs_u);
+    sum.saturated_fraction = std::max(sum.saturated_fraction, o.metrics.saturated_fraction);
+  }
+  sum.rmse_rad /= n;
+  sum.effort /= n;
+  sum.tv_u /= n;
+  return sum;
+}
+
+}  // namespace tra::optimize

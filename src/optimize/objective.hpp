@@ -1,0 +1,141 @@
+// The objective of an optimisation: every candidate is simulated on the
+// same scenarios x seeds (common random numbers), each sample's metrics are
+// normalised by the start's and weighted, and a statistic over the samples
+// gives J. Constraints are computed from the same samples. A failed sample
+// costs a finite penalty.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "optimize/options.hpp"
+#include "optimize/problem.hpp"
+#include "sim/result.hpp"
+
+namespace tra::optimize {
+
+/// One simulation of one candidate on one (scenario, seed).
+struct SampleOutcome {
+  /// ok | solver_failure | non_finite (the simulator's status) | non_finite_metric |
+  /// invalid (the parameters were refused) | out_of_bounds (not simulated) | error
+  std::string status = "not_run";
+  std::string message;  ///< empty when ok
+  Metrics metrics;
+  bool ok() const { return status == "ok"; }
+};
+
+/// Computes sample `sample` (0 .. Problem::samples()-1) of candidate x on
+/// worker `worker` (0 .. threads-1; one worker never runs two at once). Must
+/// not throw for a failing candidate: it reports the failure in the outcome.
+using SampleFunction = std::function<SampleOutcome(const std::vector<double>& x, long sample, int worker)>;
+
+/// The samples as simulations of problem.SampleParams(sample, x): one
+/// Simulator per worker, metrics only (no trajectory, no files).
+/// @param problem must outlive the function.
+SampleFunction SimulationSamples(const Problem& problem, int threads);
+
+/// An inequality constraint value <= 0 when met, scaled: (value - limit) / scale.
+struct ConstraintSpec {
+  enum class Kind { kOvershoot, kSaturated, kAbsU, kMeanEffort, kMeanRmse };
+  Kind kind = Kind::kAbsU;
+  long scenario = -1;    ///< the scenario it holds in (max over its seeds); -1: the mean over the whole set
+  double limit = 0;
+  double scale = 1;      ///< max(limit, unit): 1 % overshoot, 0.01 saturated fraction
+  std::string name;      ///< "max_abs_u[case1]", "max_mean_effort", "max_mean_rmse" (the last only inside tra pareto)
+};
+
+/// How J and the constraints are formed from the samples.
+struct ObjectiveSpec {
+  double w_rmse = 1, w_effort = 0, w_tv = 0;
+  Statistic statistic = Statistic::kMean;
+  double std_k = 1;
+  Normalization normalize = Normalization::kScenario;
+  std::vector<ConstraintSpec> constraints;
+  double constraint_tol = 1e-6;
+  double penalty = 1000;
+};
+
+/// The spec of `options` for `problem`: one constraint per limit and scenario
+/// (overshoot only in constant-reference scenarios).
+/// @throws std::invalid_argument when optimize.max_overshoot_pct is set but no scenario has a constant reference.
+ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& options, const Problem& problem);
+
+/// The divisors of the three terms, per scenario (all equal with normalize = set).
+struct Normalizers {
+  std::vector<double> rmse, effort, tv;
+};
+
+/// One evaluation of the objective.
+struct Evaluation {
+  long index = -1;        ///< position in the history: 0 = the start, then in order of computation
+  std::string phase;      ///< start, main, polish, or a Pareto point's name
+  bool cached = false;    ///< the optimiser asked again for a point already simulated
+  std::vector<double> x;
+  double J = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> costs;           ///< the cost of each sample (penalty if it failed)
+  std::vector<SampleOutcome> samples;  ///< per sample: scenario-major, seed-minor
+  std::vector<double> constraints;     ///< per ObjectiveSpec::constraints, scaled
+  long failed = 0;                     ///< samples not ok
+  bool feasible = false;               ///< no failed sample and every constraint <= constraint_tol
+  std::string failure;                 ///< the first failed sample: "case1 seed 2: non_finite: ..."
+  /// The largest constraint value (0 if none, or if all are met).
+  double MaxViolation() const;
+};
+
+/// A sample of the start failed, so J cannot be normalised: exit code 3.
+class StartFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Objective {
+ public:
+  /// @param problem must outlive the objective.
+  Objective(const Problem& problem, ObjectiveSpec spec, SampleFunction samples, int threads);
+
+  /// Simulates the start, sets the normalisers from it and returns its evaluation.
+  /// @throws StartFailure if a sample fails; std::invalid_argument (naming the
+  ///         weight) if a weighted term's normaliser is 0.
+  Evaluation EvaluateStart();
+
+  /// Simulates every sample of x (in parallel, results in per-sample slots,
+  /// so they do not depend on the thread count) and assembles J.
+  /// @pre EvaluateStart() was called. A point outside the bounds is not
+  /// simulated (status out_of_bounds) unless check_bounds is false.
+  Evaluation Evaluate(const std::vector<double>& x, bool check_bounds = true) const;
+
+  /// J, costs and constraints from given sample outcomes, under the current spec.
+  Evaluation Assemble(const std::vector<double>& x, std::vector<SampleOutcome> samples) const;
+
+  const Problem& problem() const { return problem_; }
+  const ObjectiveSpec& spec() const { return spec_; }
+  /// Replaces the spec (same problem and normalisers), e.g. another effort limit.
+  void set_spec(ObjectiveSpec spec) { spec_ = std::move(spec); }
+  const Normalizers& normalizers() const { return normalizers_; }
+  int threads() const { return threads_; }
+
+ private:
+  std::vector<SampleOutcome> Simulate(const std::vector<double>& x, bool check_bounds = true) const;
+
+  const Problem& problem_;
+  ObjectiveSpec spec_;
+  SampleFunction samples_;
+  int threads_;
+  Normalizers normalizers_;
+  bool normalized_ = false;
+};
+
+/// A sample's mean over the seeds per scenario (rmse_rad, effort, tv_u) and
+/// max (max_abs_u, saturated_fraction, overshoot_pct), NaN where a sample failed.
+struct ScenarioSummary {
+  double rmse_rad, effort, tv_u, max_abs_u, saturated_fraction, overshoot_pct;
+};
+std::vector<ScenarioSummary> Summarize(const Problem& problem, const Evaluation& e);
+
+/// Means over all samples (rmse_rad, effort, tv_u); NaN if a sample failed.
+ScenarioSummary SummarizeSet(const Evaluation& e);
+
+}  // namespace tra::optimize

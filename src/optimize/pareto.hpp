@@ -1,0 +1,74 @@
+// The RMSE-effort trade-off of a controller by an epsilon-constraint sweep:
+// the least-RMSE gains (then the least effort that keeps that RMSE, the
+// "knee"), the least-effort gains, and between them the least RMSE under
+// mean effort <= epsilon for epsilon stepping down from the knee to the
+// least effort, each point warm-started from its neighbour.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "optimize/driver.hpp"
+#include "optimize/objective.hpp"
+#include "optimize/options.hpp"
+#include "optimize/problem.hpp"
+
+namespace tra::optimize {
+
+struct ParetoPoint {
+  long index = 0;         ///< 0 (the raw least RMSE), then 1 .. points from the knee to the least effort
+  std::string kind;       ///< min_rmse | knee | epsilon | min_effort
+  double epsilon = 0;     ///< the mean-effort limit (the anchors: their own effort)
+  std::vector<double> x;  ///< the gains
+  ScenarioSummary set{};  ///< means over the set (rmse_rad, effort, tv_u), maxima (max_abs_u, saturated_fraction)
+  bool feasible = false;  ///< every constraint met, no failed sample
+  bool dominated = false; ///< another feasible point of the same front has no more effort and no more RMSE
+  std::string result;     ///< NLopt's stop reason
+  long evaluations = 0;   ///< NLopt's objective calls for this point
+  long history_index = -1;
+};
+
+struct ParetoFront {
+  ControllerType controller = ControllerType::kAismc;
+  Problem problem;
+  std::vector<ParetoPoint> points;  ///< in sweep order: min_rmse, knee, epsilon..., min_effort (points + 1)
+  Evaluation start;                 ///< the study's gains
+  ScenarioSummary start_set{};
+  double wall_s = 0;
+  long evaluations = 0, computed = 0;
+  int threads = 1;
+  std::string algorithm, unconstrained_algorithm;
+
+  /// The feasible non-dominated points, by increasing effort.
+  std::vector<const ParetoPoint*> Front() const;
+  /// The front's RMSE [rad] at mean effort E by linear interpolation between its
+  /// points; NaN outside [its least, its largest effort].
+  double RmseAt(double effort) const;
+};
+
+/// Traces the front of problem.controller. The objective is the mean RMSE over
+/// the set (normalised by the start's: normalize = set), the user's constraints
+/// (options.max_*) hold at every point, and epsilon bounds the mean effort.
+/// @param samples empty: simulations.
+ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
+                       const ProgressFn& progress = {}, SampleFunction samples = {});
+
+/// One row of the comparison at equal effort: the effort and each front's RMSE there.
+struct EqualEffort {
+  double effort;
+  std::vector<double> rmse_rad;  ///< per front, NaN outside its range
+};
+
+/// `n` efforts evenly spread over the range every front covers (empty if they do not overlap).
+std::vector<EqualEffort> CompareAtEqualEffort(const std::vector<ParetoFront>& fronts, int n);
+
+/// front.csv: one row per point of every front.
+std::string FrontCsv(const std::vector<ParetoFront>& fronts);
+
+/// pareto.json: settings, every point, the starts, the comparison.
+nlohmann::json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualEffort>& comparison,
+                          const ParetoOptions& pareto);
+
+}  // namespace tra::optimize

@@ -1,0 +1,386 @@
+#include "optimize/readme.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "report/format.hpp"
+
+using nlohmann::json;
+
+namespace tra::optimize {
+namespace {
+
+using report::MarkdownTable;
+using report::Sig;
+
+double D(const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+
+// Four significant digits, in exponent form for magnitudes below 1e-3.
+std::string Num(double v) {
+  if (v != 0 && std::fabs(v) < 1e-3) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+  }
+  return Sig(v, 4);
+}
+
+std::string Label(const std::string& controller) { return controller == "pid" ? "PID" : "AISMC"; }
+
+std::string Pct(double change) {
+  if (!std::isfinite(change)) return "n/a";
+  return (change > 0 ? "+" : "") + report::Fixed(change, 1) + " %";
+}
+
+std::string GainsText(const json& gains) {
+  std::string out;
+  for (auto it = gains.begin(); it != gains.end(); ++it)
+    out += (out.empty() ? "" : ", ") + it.key() + " = " + Num(D(it.value()));
+  return out;
+}
+
+const json* FindFront(const json& pareto, const std::string& controller) {
+  for (const auto& f : pareto["fronts"])
+    if (f["controller"] == controller) return &f;
+  return nullptr;
+}
+
+// The front's RMSE [deg] at effort e, by linear interpolation over the
+// feasible non-dominated points; NaN outside their range.
+double FrontRmseAt(const json& front, double e) {
+  std::vector<std::pair<double, double>> pts;
+  for (const auto& p : front["points"])
+    if (p["feasible"].get<bool>() && !p["dominated"].get<bool>()) pts.emplace_back(D(p["effort"]), D(p["rmse_deg"]));
+  std::sort(pts.begin(), pts.end());
+  if (pts.empty() || e < pts.front().first || e > pts.back().first) return std::nan("");
+  for (size_t i = 0; i + 1 < pts.size(); ++i)
+    if (e >= pts[i].first && e <= pts[i + 1].first) {
+      if (pts[i + 1].first == pts[i].first) return std::min(pts[i].second, pts[i + 1].second);
+      const double t = (e - pts[i].first) / (pts[i + 1].first - pts[i].first);
+      return pts[i].second + t * (pts[i + 1].second - pts[i].second);
+    }
+  return pts.back().second;
+}
+
+std::string StatisticText(const json& obj) {
+  const std::string s = obj["statistic"];
+  if (s == "mean") return "the mean over scenarios × seeds";
+  if (s == "worst") return "the worst over scenarios × seeds";
+  return "mean + " + Sig(D(obj["std_k"]), 3) + "·std over scenarios × seeds";
+}
+
+void OptimizedSection(std::ostringstream& md, const std::string& dir, const json& r, bool figures) {
+  const std::string c = r["controller"];
+  md << "### " << Label(c) << " (`" << dir << "/`)\n\n";
+  const auto& obj = r["objective"];
+  std::string scen;
+  for (const auto& s : r["scenarios"]) {
+    std::string seeds;
+    for (const auto& k : s["seeds"]) seeds += (seeds.empty() ? "" : ",") + std::to_string(k.get<long>());
+    scen += (scen.empty() ? "" : "; ") + s["name"].get<std::string>() + " (seeds " + seeds + ", t_end " +
+            Sig(D(s["t_end"]), 3) + " s)";
+  }
+  md << "Scenarios: " << scen << ". Objective: J = " << StatisticText(obj) << " of " << Sig(D(obj["w_rmse"]), 3)
+     << "·RMSE/RMSE0 + " << Sig(D(obj["w_effort"]), 3) << "·E/E0 + " << Sig(D(obj["w_tv"]), 3)
+     << "·TV/TV0 (normalised per " << obj["normalize"].get<std::string>() << "), so J = "
+     << Sig(D(r["start"]["J"]), 4) << " at the start. Algorithm: " << r["plan"]["main"]["algorithm"].get<std::string>();
+  if (!r["plan"]["polish"].is_null()) md << " then " << r["plan"]["polish"]["algorithm"].get<std::string>();
+  md << ", xtol_rel " << Sig(D(r["plan"]["main"]["xtol_rel"]), 2) << ", at most "
+     << r["plan"]["main"]["max_evals"].get<long>() << " evaluations.\n\n";
+
+  std::vector<std::vector<std::string>> rows;
+  const auto& start = r["start"]["gains"];
+  const auto& best = r["best"]["gains"];
+  for (const auto& g : r["gains"]) {
+    const std::string name = g;
+    rows.push_back({"`" + name + "`", Num(D(start[name])), Num(D(best[name])),
+                    "[" + Sig(D(r["bounds"][name]["lower"]), 3) + ", " + Sig(D(r["bounds"][name]["upper"]), 3) + "] " +
+                        r["bounds"][name]["unit"].get<std::string>()});
+  }
+  md << MarkdownTable({"gain", "start (paper)", "optimised", "bounds"}, "lrrl", rows) << "\n";
+
+  rows.clear();
+  for (auto it = r["improvement"].begin(); it != r["improvement"].end(); ++it) {
+    const auto& v = it.value();
+    const double r0 = D(v["rmse_rad"]["start"]) * 180 / 3.14159265358979323846;
+    const double r1 = D(v["rmse_rad"]["best"]) * 180 / 3.14159265358979323846;
+    rows.push_back({it.key() == "set" ? "**mean over the set**" : it.key(), Sig(r0, 4) + " → " + Sig(r1, 4),
+                    Pct(D(v["rmse_rad"]["change_pct"])),
+                    Sig(D(v["effort"]["start"]), 5) + " → " + Sig(D(v["effort"]["best"]), 5),
+                    Pct(D(v["effort"]["change_pct"])),
+                    Sig(D(v["tv_u"]["start"]), 4) + " → " + Sig(D(v["tv_u"]["best"]), 4), Pct(D(v["tv_u"]["change_pct"]))});
+  }
+  md << MarkdownTable({"scenario (mean over seeds)", "RMSE [deg]", "change", "effort [rad²/s³]", "change",
+                       "TV of u [rad/s²]", "change"},
+                      "lrrrrrr", rows)
+     << "\n";
+  const double J0 = D(r["start"]["J"]), J1 = D(r["best"]["J"]);
+  md << "J: " << Sig(J0, 4) << " → " << Sig(J1, 5) << " (" << Pct(100 * (J1 - J0) / J0) << "), "
+     << (r["best"]["feasible"].get<bool>() ? "feasible" : "**no feasible point**") << ". ";
+  for (const auto& s : r["stages"])
+    md << s["phase"].get<std::string>() << " " << s["algorithm"].get<std::string>() << ": "
+       << s["result"].get<std::string>() << " after " << s["evaluations"].get<long>() << " evaluations in "
+       << Sig(D(s["wall_time_s"]), 3) << " s. ";
+  md << "In all " << r["evaluations"].get<long>() << " evaluations (" << r["simulations"].get<long>()
+     << " simulations, " << r["failed_evaluations"].get<long>() << " with a failed simulation) in "
+     << Sig(D(r["wall_time_s"]), 3) << " s on " << r["threads"].get<int>() << " threads: "
+     << Sig(D(r["evaluations_per_second"]), 3) << " evaluations/s, " << Sig(D(r["simulations_per_second"]), 3)
+     << " simulations/s.\n\n";
+  if (figures) {
+    md << "![convergence](" << dir << "/convergence.png)\n\n";
+    for (size_t s = 0; s < r["scenarios"].size(); ++s) {
+      const std::string name = r["scenarios"][s]["name"];
+      md << "![" << name << "](" << dir << "/trajectories_" << name << ".png)\n\n";
+    }
+  }
+}
+
+}  // namespace
+
+
+std::string OptimisationReadme(const ReadmeInputs& in) {
+  std::ostringstream md;
+  const json& p = in.pareto;
+  md << "# Gain optimisation and the RMSE–effort trade-off\n\n";
+  md << "_Generated by `" << in.command << "`";
+  if (!in.regenerate.empty()) md << "; regenerate everything here with `" << in.regenerate << "` from the repository root";
+  md << ". Every number below is in the JSON and CSV files beside this page. Do not edit by hand._\n\n";
+
+  const json* pid = FindFront(p, "pid");
+  const json* smc = FindFront(p, "aismc");
+
+  // The answer first.
+  md << "## The paper's claim: at equal effort, which controller tracks better?\n\n";
+  if (pid && smc) {
+    const auto& ps = (*pid)["start"];
+    const auto& as = (*smc)["start"];
+    const double rp = D(ps["rmse_deg"]), ra = D(as["rmse_deg"]), ep = D(ps["effort"]), ea = D(as["effort"]);
+    const double tp = D(ps["tv_u"]), ta = D(as["tv_u"]);
+    std::string scen;
+    for (const auto& sc : (*pid)["scenarios"]) scen += (scen.empty() ? "" : " + ") + sc["name"].get<std::string>();
+    md << "The paper compares the controllers with its own gains (Table I) and finds the AISMC's RMSE lower. Over "
+          "the front's scenario set ("
+       << scen << ", " << (*pid)["seeds"].get<long>() << " noise seed(s) each, means over all runs):\n\n";
+    md << "- **The paper's gains.** AISMC: RMSE " << Sig(ra, 4) << " deg at effort " << Sig(ea, 5) << " (TV of u "
+       << Sig(ta, 4) << "); PID: RMSE " << Sig(rp, 4) << " deg at effort " << Sig(ep, 5) << " (TV " << Sig(tp, 4)
+       << "). The AISMC's RMSE is " << Sig(100 * (1 - ra / rp), 3) << " % lower "
+       << (ea <= ep ? "and it uses " + Sig(100 * (1 - ea / ep), 3) + " % less effort"
+                    : "but it uses " + Sig(100 * (ea / ep - 1), 3) + " % more effort")
+       << ", with " << Sig(ta / tp, 3) << " times the PID's total variation of u (chattering).\n";
+    // The least RMSE of each front and the effort it takes.
+    auto least = [](const json& front) {
+      const json* best = nullptr;
+      for (const auto& pt : front["points"])
+        if (pt["feasible"].get<bool>() && !pt["dominated"].get<bool>() &&
+            (!best || D(pt["rmse_deg"]) < D((*best)["rmse_deg"])))
+          best = &pt;
+      return best;
+    };
+    const json* lp = least(*pid);
+    const json* la = least(*smc);
+    if (lp && la) {
+      md << "- **Tuned, the least RMSE each reaches** within the bounds: PID " << Sig(D((*lp)["rmse_deg"]), 4)
+         << " deg at effort " << Sig(D((*lp)["effort"]), 5) << ", AISMC " << Sig(D((*la)["rmse_deg"]), 4)
+         << " deg at effort " << Sig(D((*la)["effort"]), 5) << ": " << Sig(100 * (1 - D((*lp)["rmse_deg"]) / rp), 3)
+         << " % below the paper's PID and " << Sig(100 * (1 - D((*la)["rmse_deg"]) / ra), 3)
+         << " % below the paper's AISMC; the two differ by "
+         << Sig(100 * std::fabs(D((*lp)["rmse_deg"]) / D((*la)["rmse_deg"]) - 1), 2) << " %.\n";
+      // The least effort at which each comes within 1 % of the best RMSE either reaches.
+      const double target = 1.01 * std::min(D((*lp)["rmse_deg"]), D((*la)["rmse_deg"]));
+      auto cheapest = [target](const json& front) {
+        double e = HUGE_VAL;
+        for (const auto& pt : front["points"])
+          if (pt["feasible"].get<bool>() && D(pt["rmse_deg"]) <= target) e = std::min(e, D(pt["effort"]));
+        return e;
+      };
+      const double cp = cheapest(*pid), ca = cheapest(*smc);
+      md << "- **Within 1 % of that best RMSE** (" << Sig(target, 4) << " deg): the PID needs effort "
+         << (std::isfinite(cp) ? Sig(cp, 5) : std::string("beyond its front")) << ", the AISMC "
+         << (std::isfinite(ca) ? Sig(ca, 5) : std::string("beyond its front")) << " (points of the sweep).\n";
+    }
+    const auto& cmp = p["equal_effort"];
+    std::string verdict, tail = "that advantage belongs to the two gain sets compared, not to the control laws";
+    if (cmp.empty()) {
+      md << "- **At equal effort:** the fronts do not overlap in effort, so no comparison at exactly equal effort "
+            "exists within the bounds; see the figure.\n";
+    } else {
+      double lo = HUGE_VAL, hi = -HUGE_VAL, e_pid_best = 0, e_smc_best = 0;
+      int pid_better = 0, smc_better = 0;
+      for (const auto& row : cmp) {
+        const double q = D(row["pid_rmse_deg"]) / D(row["aismc_rmse_deg"]);
+        if (q < lo) {
+          lo = q;
+          e_pid_best = D(row["effort"]);
+        }
+        if (q > hi) {
+          hi = q;
+          e_smc_best = D(row["effort"]);
+        }
+        pid_better += q < 1;
+        smc_better += q > 1;
+      }
+      const double e0 = D(cmp.front()["effort"]), e1 = D(cmp.back()["effort"]);
+      md << "- **At equal effort**, over the range both fronts cover (" << Sig(e0, 5) << " to " << Sig(e1, 5)
+         << "; table below), ";
+      const double smc_adv = 100 * (1 - 1 / hi), pid_adv = 100 * (1 - lo);  // % of the other's RMSE
+      if (smc_better == static_cast<int>(cmp.size())) {
+        md << "the AISMC tracks better at every effort: its RMSE is " << Sig(100 * (1 - 1 / lo), 2) << " to "
+           << Sig(smc_adv, 2) << " % below the PID's.\n";
+        verdict = "**Yes**: tuned on the same runs, the AISMC tracks better than the PID at equal effort, by " +
+                  Sig(100 * (1 - 1 / lo), 2) + " to " + Sig(smc_adv, 2) + " % of the PID's RMSE";
+        tail = "tuned, the AISMC keeps an advantage of " + Sig(100 * (1 - 1 / lo), 2) + " to " + Sig(smc_adv, 2) +
+               " % at equal effort";
+      } else if (pid_better == static_cast<int>(cmp.size())) {
+        md << "the PID tracks better at every effort: its RMSE is " << Sig(100 * (1 - hi), 2) << " to "
+           << Sig(pid_adv, 2) << " % below the AISMC's.\n";
+        verdict = "**No**: tuned on the same runs, the PID tracks at least as well as the AISMC at equal effort "
+                  "(its RMSE is " + Sig(100 * (1 - hi), 2) + " to " + Sig(pid_adv, 2) + " % lower)";
+      } else {
+        int close = 0;
+        for (const auto& row : cmp)
+          close += std::fabs(D(row["pid_rmse_deg"]) / D(row["aismc_rmse_deg"]) - 1) < 0.01;
+        md << "the fronts cross: the AISMC's RMSE is up to " << Sig(smc_adv, 2) << " % lower (at effort "
+           << Sig(e_smc_best, 5) << "), the PID's up to " << Sig(pid_adv, 2) << " % lower (at effort "
+           << Sig(e_pid_best, 5) << "); they are within 1 % of each other at " << close << " of the " << cmp.size()
+           << " efforts compared.\n";
+        if (std::max(smc_adv, pid_adv) < 5)
+          verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
+                    "at equal effort, within " + Sig(std::max(smc_adv, pid_adv), 2) +
+                    " % of each other's RMSE (the AISMC slightly ahead at some efforts, the PID at others)";
+        else
+        {
+          verdict = "**It depends on the effort**: the AISMC is up to " + Sig(smc_adv, 2) +
+                    " % better at some efforts and the PID up to " + Sig(pid_adv, 2) + " % better at others";
+          tail = "tuned, which controller is ahead depends on the effort";
+        }
+      }
+      for (const auto& [who, e] : {std::pair<std::string, double>{"AISMC", ea}, {"PID", ep}}) {
+        auto at = [e = e](const json& front, const json* best) {
+          const double r = FrontRmseAt(front, e);
+          if (std::isfinite(r)) return Sig(r, 4) + " deg";
+          if (best && e > D((*best)["effort"]))
+            return Sig(D((*best)["rmse_deg"]), 4) + " deg (its front ends at " + Sig(D((*best)["effort"]), 5) +
+                   ": more effort does not lower its RMSE)";
+          return std::string("below its front");
+        };
+        md << "- At the effort of the paper's " << who << " (" << Sig(e, 5) << "): tuned PID " << at(*pid, lp)
+           << ", tuned AISMC " << at(*smc, la) << "; the paper's " << who << ": " << Sig(who == "PID" ? rp : ra, 4)
+           << " deg.\n";
+      }
+    }
+    // What the tuning does to the AISMC's law.
+    if (la) {
+      const auto& g = (*la)["gains"];
+      std::string remark;
+      if (g.contains("Gamma") && D(g["Gamma"]) >= 1)
+        remark += "its boundary layer Gamma = " + Num(D(g["Gamma"])) +
+                  " rad/s is wide, so sat(s/Gamma) stays in its linear part most of the time and the law is close to "
+                  "a linear one, u = (-k2 e - k1 e' - (C/Gamma) s + phi_d'')/l";
+      if (g.contains("gamma") && D(g["gamma"]) < 1e-3)
+        remark += std::string(remark.empty() ? "its" : "; its") + " adaptation gain gamma = " + Num(D(g["gamma"])) +
+                  " switches the disturbance estimate off";
+      if (!remark.empty())
+        md << "- **What the tuning makes of the AISMC** (its least-RMSE gains): " << remark
+           << ". The sliding-mode features the paper credits are not what makes it track well here.\n";
+    }
+    md << "- **Chattering is the price of either optimum**: the least-RMSE gains raise the total variation of u "
+          "(sensor noise passed to the actuator) from "
+       << Sig(tp, 3) << " to " << (lp ? Sig(D((*lp)["tv_u"]), 3) : std::string("?")) << " for the PID and from "
+       << Sig(ta, 3) << " to " << (la ? Sig(D((*la)["tv_u"]), 3) : std::string("?"))
+       << " for the AISMC; J here weighs RMSE only (optimize.w_tv would trade it off).\n";
+    md << "\n";
+    if (!verdict.empty()) {
+      // The paper's Table I ("degrees", which look like radians): case 1 and case 2, PID then AISMC.
+      const double t1 = 100 * (1 - 0.0230 / 0.0332), t2 = 100 * (1 - 0.0048 / 0.0207);
+      md << "**Answer.** " << verdict << ". The paper's Table I shows the AISMC's RMSE " << Sig(t1, 2) << " % (case 1) and "
+         << Sig(t2, 2) << " % (case 2) below the PID's, and with the paper's gains we find "
+         << Sig(100 * (1 - ra / rp), 2)
+         << " % over this set; " << tail << ".";
+      md << " (Fronts of a derivative-free local search within the default bounds; see \"Reading the numbers\".)\n\n";
+    }
+  }
+
+  // The optimised gains.
+  if (!in.optimized.empty()) {
+    md << "## Optimised gains for the default scenario set\n\n";
+    md << "Each controller tuned by `tra optimize` from the paper's gains (the command and every setting are in "
+          "the folder's `optimize.ini` and `result.json`; `best.ini` is a study file for `tra simulate`, and "
+          "`tra optimize DIR/optimize.ini --evaluate DIR/best.ini` prints the same J bit for bit).\n\n";
+    for (const auto& [dir, r] : in.optimized) {
+      OptimizedSection(md, dir, r, in.figures);
+      // The performance target: 4 AISMC gains, case 1 + case 2, 4 seeds, LN_BOBYQA to xtol_rel 1e-4, < 60 s.
+      const bool target = r["controller"] == "aismc" && r["gains"].size() == 4 && r["scenarios"].size() == 2 &&
+                          r["objective"]["samples"].get<long>() == 8 &&
+                          r["plan"]["main"]["algorithm"] == "LN_BOBYQA" && D(r["plan"]["main"]["xtol_rel"]) == 1e-4;
+      if (target) {
+        const double t = D(r["wall_time_s"]);
+        md << "**Performance target** (4 AISMC gains, case 1 + case 2, 4 seeds, LN_BOBYQA to xtol_rel 1e-4, under 60 s "
+              "on the 2-core machine): this run took "
+           << Sig(t, 3) << " s on " << r["threads"].get<int>() << " threads, "
+           << (t < 60 ? "within the target." : "**over the target**.") << " One evaluation is "
+           << r["objective"]["samples"].get<long>() << " simulations of 10 s at 1 kHz; "
+           << Sig(D(r["simulations_per_second"]), 3) << " simulations/s.\n\n";
+      }
+    }
+  }
+
+  // The front.
+  md << "## The RMSE–effort front\n\n";
+  md << "Method: " << p["method"].get<std::string>() << "; " << p["points_per_controller"].get<long>()
+     << " points per controller, both ends included.";
+  if (!p["fronts"].empty()) {
+    const auto& f0 = p["fronts"][0];
+    std::string scen;
+    for (const auto& s : f0["scenarios"]) scen += (scen.empty() ? "" : ", ") + s["name"].get<std::string>();
+    md << " Scenario set: " << scen << " × " << f0["seeds"].get<long>() << " seed(s) per scenario. Constrained points: "
+       << f0["algorithm"].get<std::string>() << "; the minimum-RMSE end: " << f0["unconstrained_algorithm"].get<std::string>()
+       << ".";
+  }
+  md << "\n\n";
+  if (in.figures) md << "![RMSE against effort](pareto.png)\n\n";
+  for (const auto& f : p["fronts"]) {
+    const std::string c = f["controller"];
+    md << "### " << Label(c) << " (" << f["evaluations"].get<long>() << " evaluations, " << Sig(D(f["wall_time_s"]), 3)
+       << " s on " << f["threads"].get<int>() << " threads)\n\n";
+    std::vector<std::vector<std::string>> rows;
+    rows.push_back({"paper", "—", Sig(D(f["start"]["rmse_deg"]), 4), Sig(D(f["start"]["effort"]), 6),
+                    Sig(D(f["start"]["tv_u"]), 4), GainsText(f["start"]["gains"]), ""});
+    for (const auto& pt : f["points"]) {
+      std::string status = pt["feasible"].get<bool>() ? (pt["dominated"].get<bool>() ? "dominated" : "") : "infeasible";
+      rows.push_back({std::to_string(pt["point"].get<long>()) + " " + pt["kind"].get<std::string>(),
+                      Sig(D(pt["epsilon"]), 6), Sig(D(pt["rmse_deg"]), 4), Sig(D(pt["effort"]), 6),
+                      Sig(D(pt["tv_u"]), 4), GainsText(pt["gains"]), status});
+    }
+    md << MarkdownTable({"point", "effort limit", "RMSE [deg]", "effort", "TV of u", "gains", ""}, "lrrrrll", rows)
+       << "\n";
+  }
+  if (!p["equal_effort"].empty() && pid && smc) {
+    md << "### At equal effort (linear interpolation along each front)\n\n";
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& row : p["equal_effort"]) {
+      const double a = D(row["pid_rmse_deg"]), b = D(row["aismc_rmse_deg"]);
+      rows.push_back({Sig(D(row["effort"]), 6), Sig(a, 4), Sig(b, 4), Sig(a / b, 3)});
+    }
+    md << MarkdownTable({"mean effort [rad²/s³]", "PID RMSE [deg]", "AISMC RMSE [deg]", "PID / AISMC"}, "rrrr", rows)
+       << "\n";
+  }
+  md << "## Reading the numbers\n\n"
+        "- RMSE is of the true angle (MODEL.md section 6), in degrees here; effort is ∫u² dt of the applied command. "
+        "Both are means over the scenario set; J's normalisers are the paper gains' values.\n"
+        "- Every candidate is simulated with the same noise seeds (common random numbers), so the fronts and the "
+        "optimised gains are deterministic; they are local optima of the sweep's algorithm within the default bounds "
+        "(`tra optimize --help` lists them), not proven global ones.\n"
+        "- The seeds of the front are fewer than those of the optimisation runs, to fit the time budget; the fronts' "
+        "points are not re-evaluated on other seeds here (`tra optimize --evaluate` does that for any gains).\n"
+        "- NLopt's result codes: BOBYQA ends with SUCCESS when its trust-region radius has shrunk to xtol_rel times "
+        "its initial radius (NLopt sets rhoend = xtol_rel · rhobeg, in variables scaled by the initial steps); "
+        "MAXEVAL_REACHED means the point's budget ran out first (the best point so far is kept).\n"
+        "- The least-RMSE optimum is not unique: gains with very different effort and chattering reach nearly the same "
+        "RMSE (compare the optimised AISMC above, which narrows its boundary layer, with the fronts' AISMC, which "
+        "widens it), which is why the front, not a single optimum, answers the question.\n";
+  return md.str();
+}
+
+}  // namespace tra::optimize

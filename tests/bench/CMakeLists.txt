@@ -1,0 +1,35 @@
+# The work-precision benchmark of issue 6 (not a test: nothing here is timed
+# by ctest). `tra_bench --report reports/performance` regenerates
+# reports/performance/README.md; see that file.
+add_executable(tra_bench
+  bench_main.cpp
+  heap_hook.cpp
+  measure.cpp
+  methods.cpp
+  sweep.cpp
+  callgrind.cpp
+  profile.cpp
+  report.cpp
+  # The gnuplot driver of the report library (self-contained), compiled in so
+  # that the benchmark links tra_core and tra_test_support only.
+  ${PROJECT_SOURCE_DIR}/src/report/gnuplot.cpp
+)
+target_include_directories(tra_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(tra_bench PRIVATE tra_core tra_test_support)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" tra_bench_config)
+target_compile_definitions(tra_bench PRIVATE
+  TRA_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  TRA_BENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${tra_bench_config}}"
+  TRA_BENCH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The `tra` program, if it is built, for the Monte Carlo command's throughput
+# (run as a separate process; no build dependency on it).
+if(TARGET tra)
+  target_compile_definitions(tra_bench PRIVATE TRA_BENCH_TRA_EXECUTABLE="$<TARGET_FILE:tra>")
+endif()
+
+# Smoke test: the program still runs end to end (a short t_end, a few
+# settings, one repeat, a throw-away report). It asserts nothing about times.
+add_test(NAME bench_smoke
+  COMMAND tra_bench --quick --report ${CMAKE_CURRENT_BINARY_DIR}/quick-report)
+set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300)

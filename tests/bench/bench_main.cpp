@@ -1,0 +1,211 @@
+// tra_bench: the work-precision benchmark of the simulation core (issue 6).
+//
+//   tra_bench [options]               the sweep, printed as a table
+//   tra_bench --report DIR [options]  the sweep, memory, throughput and the
+//                                     callgrind profile, written to DIR/README.md
+//
+// See --help. Not a test: ctest only runs `--quick` as a smoke test.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "bench/callgrind.hpp"
+#include "bench/measure.hpp"
+#include "bench/profile.hpp"
+#include "bench/report.hpp"
+#include "bench/sweep.hpp"
+
+using namespace tra::bench;
+
+namespace {
+
+const char* kUsage =
+    "usage: tra_bench [--report DIR] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N]\n"
+    "\n"
+    "Work-precision benchmark of the CVODE core against RK4, DOP853 and odeint dopri5 baselines on the\n"
+    "paper's Case 1 and Case 2, sampled and continuous (see reports/performance/README.md).\n"
+    "\n"
+    "  --report DIR   also measure memory, throughput and the callgrind profile, and write DIR/README.md,\n"
+    "                 DIR/figures/*.png|svg, DIR/data/*.csv\n"
+    "  --quick        smoke test: t_end 0.5 s, a few settings, a few runs, no profile\n"
+    "  --no-profile   skip the callgrind profile (it needs valgrind)\n"
+    "  --min-time S   timed seconds per point (default 0.6)\n"
+    "  --min-runs N   timed runs per point, at least (default 15)\n"
+    "  --rounds N     rounds the timed runs are spread over (default 3)\n"
+    "  --quiet        no progress on stderr\n";
+
+const char* kMonteCarloNote =
+    "The `tra montecarlo` command is being written by another person; its throughput at 1 and 2 threads will be "
+    "measured there.";
+
+double NumberArg(int& i, int argc, char** argv) {
+  if (i + 1 >= argc) throw std::invalid_argument(std::string(argv[i]) + " needs a value");
+  char* end = nullptr;
+  const double v = std::strtod(argv[++i], &end);
+  if (end == argv[i] || *end != '\0' || !(v > 0)) throw std::invalid_argument(std::string(argv[i - 1]) + ": not a positive number: " + argv[i]);
+  return v;
+}
+
+void PrintPoints(const std::vector<ScenarioResult>& results) {
+  for (const auto& r : results) {
+    std::printf("== %s: references agree to %.2g (DOP853 %d vs %d) and %.2g (CVODE BDF); %ld events\n",
+                r.scenario.id.c_str(), r.agree_dop853, 40, 80, r.agree_cvode, r.ref_events);
+    std::printf("%-22s %-7s %10s %10s %10s %5s %8s %8s %8s %8s\n", "method", "setting", "error", "wall[ms]",
+                "cpu[ms]", "runs", "steps", "rhs", "roots", "restarts");
+    for (const auto& p : r.points)
+      std::printf("%-22s %-7s %10.2e %10.3f %10.3f %5d %8ld %8ld %8ld %8ld\n", FamilyId(p.method.family),
+                  p.method.SettingText().c_str(), p.error, 1e3 * p.wall_s.median, 1e3 * p.cpu_s.median, p.wall_s.n,
+                  p.work.steps, p.work.rhs_evals, p.work.root_evals, p.work.restarts);
+  }
+}
+
+int DumpCallgrind(int argc, char** argv) {
+  const CallgrindProfile prof = ReadCallgrind(argv[2]);
+  std::vector<const CallgrindProfile::Function*> fs;
+  for (const auto& [n, f] : prof.functions) fs.push_back(&f);
+  std::sort(fs.begin(), fs.end(), [](auto* a, auto* b) { return a->inclusive > b->inclusive; });
+  std::printf("total %lld\n", prof.total);
+  for (size_t i = 0; i < fs.size() && i < 80; ++i)
+    std::printf("%12lld incl %12lld self %9lld calls  %s [%s]\n", fs[i]->inclusive, fs[i]->self, fs[i]->calls_in,
+                fs[i]->name.substr(0, 100).c_str(), fs[i]->object.substr(fs[i]->object.rfind('/') + 1).c_str());
+  if (argc >= 4)
+    for (const auto& [caller, callees] : prof.edges)
+      for (const auto& [callee, e] : callees)
+        if (callee.find(argv[3]) != std::string::npos || caller.find(argv[3]) != std::string::npos)
+          std::printf("EDGE %s -> %s: %lld calls, %lld Ir\n", caller.substr(0, 70).c_str(), callee.substr(0, 70).c_str(),
+                      e.first, e.second);
+  return 0;
+}
+
+std::string ReadLoadavg() {
+  std::ifstream in("/proc/loadavg");
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc >= 2 && !std::strcmp(argv[1], "--profile-child")) return ProfileChild(argc, argv);
+    if (argc >= 2 && !std::strcmp(argv[1], "--memory-child")) return MemoryChild(argc, argv);
+    if (argc >= 3 && !std::strcmp(argv[1], "--dump-callgrind")) return DumpCallgrind(argc, argv);
+
+    SweepOptions opt;
+    std::string report_dir;
+    bool profile = true;
+    bool min_time_set = false, min_runs_set = false;
+    std::string command = "tra_bench";
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--help" || a == "-h") {
+        std::fputs(kUsage, stdout);
+        return 0;
+      } else if (a == "--report") {
+        if (i + 1 >= argc) throw std::invalid_argument("--report needs a folder");
+        report_dir = argv[++i];
+        command += " --report " + report_dir;
+        continue;
+      } else if (a == "--quick") {
+        opt.quick = true;
+      } else if (a == "--no-profile") {
+        profile = false;
+      } else if (a == "--quiet") {
+        opt.verbose = false;
+      } else if (a == "--min-time") {
+        opt.min_time = NumberArg(i, argc, argv);
+        min_time_set = true;
+        command += " --min-time " + std::string(argv[i]);
+        continue;
+      } else if (a == "--min-runs") {
+        opt.min_runs = static_cast<int>(NumberArg(i, argc, argv));
+        min_runs_set = true;
+        command += " --min-runs " + std::string(argv[i]);
+        continue;
+      } else if (a == "--rounds") {
+        opt.rounds = static_cast<int>(NumberArg(i, argc, argv));
+        command += " --rounds " + std::string(argv[i]);
+        continue;
+      } else {
+        std::fprintf(stderr, "tra_bench: unknown option '%s'\n%s", a.c_str(), kUsage);
+        return 2;
+      }
+      command += " " + a;
+    }
+    if (opt.quick) {
+      opt.t_end = 0.5;
+      if (!min_time_set) opt.min_time = 0.005;
+      if (!min_runs_set) opt.min_runs = 1;
+      opt.rounds = 1;
+      profile = false;
+    }
+
+    const double t0 = WallSeconds();
+    ReportInput in;
+    in.machine = CollectMachineInfo();
+    in.sweep = opt;
+    in.command = "build/tests/bench/" + command;
+    if (!report_dir.empty()) {
+      // Memory first, in fresh processes.
+      const double long_end = opt.quick ? 2.0 : 100.0;
+      for (bool continuous : {false, true})
+        for (double t_end : {opt.t_end, long_end}) {
+          if (opt.verbose) std::fprintf(stderr, "memory: %s, t_end %g\n", continuous ? "continuous" : "sampled", t_end);
+          in.memory.push_back(MeasureMemory(continuous, t_end));
+        }
+    }
+    in.results = RunSweep(opt);
+    if (report_dir.empty()) {
+      PrintPoints(in.results);
+      return 0;
+    }
+    const long runs = opt.quick ? 4 : 200;
+    for (int threads : {1, 2}) {
+      if (opt.verbose) std::fprintf(stderr, "throughput: %d thread(s)\n", threads);
+      in.throughput.push_back(MeasureThroughput(threads, runs, opt.t_end));
+    }
+    if (profile) {
+      char tmpl[] = "/tmp/tra_bench_callgrind_XXXXXX";
+      const char* work = mkdtemp(tmpl);
+      if (!work) throw std::runtime_error("mkdtemp failed");
+      for (const ProfileConfig& c : ProfileConfigs(opt.quick)) {
+        if (opt.verbose)
+          std::fprintf(stderr, "callgrind: case %d %s %s %s\n", c.case_number, c.continuous ? "continuous" : "sampled",
+                       FamilyId(c.method.family), c.method.SettingText().c_str());
+        in.profiles.push_back(RunProfile(c, 3, work));
+        if (!in.profiles.back().ok && opt.verbose)
+          std::fprintf(stderr, "  not profiled: %s\n", in.profiles.back().message.c_str());
+      }
+      rmdir(work);
+    } else {
+      ProfileResult none;
+      none.message = opt.quick ? "skipped in quick mode" : "skipped (--no-profile)";
+      in.profiles.push_back(none);
+    }
+    in.montecarlo_note = kMonteCarloNote;
+#ifdef TRA_BENCH_TRA_EXECUTABLE
+    for (int threads : {1, 2}) {
+      if (opt.quick) break;  // the smoke test stays within this program
+      if (opt.verbose) std::fprintf(stderr, "tra montecarlo: %d thread(s)\n", threads);
+      in.montecarlo.push_back(MeasureMonteCarloCommand(TRA_BENCH_TRA_EXECUTABLE, threads, opt.quick ? 4 : 100));
+      if (!in.montecarlo.back().ok) break;
+    }
+#endif
+    in.machine.loadavg_end = ReadLoadavg();
+    in.seconds = WallSeconds() - t0;
+    WriteReport(report_dir, in);
+    if (opt.verbose) std::fprintf(stderr, "wrote %s/README.md (%.0f s)\n", report_dir.c_str(), in.seconds);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tra_bench: %s\n", e.what());
+    return 1;
+  }
+}

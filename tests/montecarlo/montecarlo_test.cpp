@@ -1,0 +1,393 @@
+// `tra montecarlo` end to end: invariance to threads, replay, resume after
+// an interruption (simulated and by a real SIGINT), failure accounting, the
+// statistics against runs.csv, the report, and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "helpers.hpp"
+#include "io/options.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+using namespace tra::montecarlo::testing;
+
+const char* kStudy =
+    "[sim]\n"
+    "t_end = 0.4\n"
+    "\n"
+    "[mc]\n"
+    "runs = 30\n"
+    "seed = 3\n"
+    "fail_if = rmse_deg > 3.6, max_abs_phi_deg > 10.05\n"
+    "\n"
+    "[uncertain]\n"
+    "mass.m = uniform(2, 4)\n"
+    "mass.l_init = normal(-0.1, 0.08)\n"
+    "mass.mu_k = truncnormal(0.06, 0.02, 0.02, 0.08)\n"
+    "sensor.noise_std_deg = lognormal(-2.2, 0.3)\n"
+    "mass.friction = choice(coulomb, paper)\n"
+    "actuator.u_max = choice(20, 30)\n";
+
+// A study where some runs lose control (a heavy mass far out, a weak
+// actuator) and some parameters are refused (J_m <= 0): both are failures.
+const char* kLossStudy =
+    "[sim]\n"
+    "t_end = 1.5\n"
+    "\n"
+    "[mc]\n"
+    "runs = 40\n"
+    "seed = 5\n"
+    "fail_if = max_abs_phi_deg > 30, rmse_deg > 8\n"
+    "\n"
+    "[uncertain]\n"
+    "mass.l_init = uniform(-0.5, 0.5)\n"
+    "mass.m = uniform(1, 8)\n"
+    "actuator.u_max = uniform(5, 40)\n"
+    "mass.J_m = normal(1.25, 0.6)\n";
+
+std::vector<std::string> StudyArgs(const TempDir& tmp, const char* text, const std::string& out,
+                                   std::vector<std::string> extra = {}) {
+  WriteText(tmp / "study.ini", text);
+  std::vector<std::string> args = {"montecarlo", tmp / "study.ini", "--out", out, "--no-report", "--no-progress"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+void ExpectSameStudy(const std::string& a, const std::string& b) {
+  EXPECT_EQ(ReadText(a + "/runs.csv"), ReadText(b + "/runs.csv"));
+  EXPECT_EQ(SummaryWithoutPerformance(a), SummaryWithoutPerformance(b));
+  EXPECT_EQ(ReadText(a + "/envelope.csv"), ReadText(b + "/envelope.csv"));
+  EXPECT_EQ(ReadText(a + "/study.ini"), ReadText(b + "/study.ini"));
+}
+
+TEST(MontecarloTest, ThreadCountDoesNotChangeTheResult) {
+  TempDir tmp;
+  for (const char* sampling : {"random", "lhs", "sobol"}) {
+    SCOPED_TRACE(sampling);
+    const std::string s = std::string("--mc.sampling=") + sampling;
+    for (int threads : {1, 2, 3}) {
+      const Outcome o = Tra(StudyArgs(tmp, kStudy, tmp / ("t" + std::to_string(threads)),
+                                      {s, "--mc.threads=" + std::to_string(threads)}));
+      ASSERT_EQ(o.code, 0) << o.err;
+    }
+    ExpectSameStudy(tmp / "t1", tmp / "t2");
+    ExpectSameStudy(tmp / "t1", tmp / "t3");
+    const auto perf = nlohmann::json::parse(ReadText(tmp / "t3/summary.json"))["performance"];
+    EXPECT_EQ(perf["threads_per_rank"], 3);
+  }
+}
+
+TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
+  TempDir tmp;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc")).code, 0);
+  std::vector<std::string> header;
+  const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
+  const std::vector<std::string> expected = {
+      "run", "controller", "seed", "mass.m", "mass.l_init", "mass.mu_k", "sensor.noise_std_deg", "mass.friction",
+      "actuator.u_max", "status", "failed", "rmse_deg", "rmse_rad", "effort", "tv_u", "max_abs_u",
+      "saturated_fraction", "overshoot_pct", "settling_time", "max_abs_phi_deg", "max_abs_e_deg", "final_abs_e_deg",
+      "mass_events", "message"};
+  EXPECT_EQ(header, expected);
+  ASSERT_EQ(rows.size(), 60u);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    EXPECT_EQ(rows[r][0], std::to_string(r / 2));
+    EXPECT_EQ(rows[r][1], r % 2 ? "aismc" : "pid");
+    // Paired: both controllers of a sample share its seed and its inputs.
+    if (r % 2) {
+      EXPECT_EQ(std::vector<std::string>(rows[r].begin() + 2, rows[r].begin() + 9),
+                std::vector<std::string>(rows[r - 1].begin() + 2, rows[r - 1].begin() + 9));
+    }
+  }
+  // The seeds differ from run to run.
+  EXPECT_NE(rows[0][2], rows[2][2]);
+}
+
+TEST(MontecarloTest, ReplayEqualsItsRowAndItsStudyFileReproducesIt) {
+  TempDir tmp;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.sampling=lhs"})).code, 0);
+  const Outcome r = Tra({"montecarlo", "--replay", tmp / "mc", "--run", "17", "--out", tmp / "replay"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("run 17: the replay equals its rows in"), std::string::npos) << r.out;
+  // The full trajectory: one row per sample, N + 1 = 401 plus the header.
+  const std::string trajectory = ReadText(tmp / "replay/aismc/trajectory.csv");
+  EXPECT_EQ(std::count(trajectory.begin(), trajectory.end(), '\n'), 402);
+  // The emitted study file, run by tra simulate, gives the row's metrics exactly.
+  const Outcome s = Tra({"simulate", tmp / "replay/pid/study.ini", "--out", tmp / "sim"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "sim/summary.json"));
+  std::vector<std::string> header;
+  const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
+  const auto& row = rows[2 * 17];
+  ASSERT_EQ(row[1], "pid");
+  for (const char* metric : {"rmse_deg", "effort", "tv_u", "max_abs_u"})
+    EXPECT_EQ(FormatDouble(summary["metrics"][metric].get<double>()), row[Column(header, metric)]) << metric;
+  // Out of range, or a different study: refused.
+  EXPECT_EQ(Tra({"montecarlo", "--replay", tmp / "mc", "--run", "30", "--out", tmp / "r2"}).code, 2);
+  EXPECT_EQ(Tra({"montecarlo", "--replay", tmp / "mc", "--run", "3", "--out", tmp / "r2", "--mass.m=2"}).code, 2);
+}
+
+TEST(MontecarloTest, ReplayDetectsARowThatDiffers) {
+  TempDir tmp;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc")).code, 0);
+  std::string csv = ReadText(tmp / "mc/runs.csv");
+  const size_t line = csv.find("\n4,pid,");
+  ASSERT_NE(line, std::string::npos);
+  const size_t ok = csv.find(",ok,", line);
+  const size_t metric = csv.find(',', ok + 6) + 1;  // first metric of the row
+  csv.insert(metric, "1");
+  WriteText(tmp / "mc/runs.csv", csv);
+  const Outcome r = Tra({"montecarlo", "--replay", tmp / "mc", "--run", "4", "--out", tmp / "replay"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("differs from its rows"), std::string::npos) << r.err;
+}
+
+TEST(MontecarloTest, ResumeAfterAnInterruptionEqualsAnUninterruptedStudy) {
+  TempDir tmp;
+  for (const char* sampling : {"random", "lhs", "sobol"}) {
+    SCOPED_TRACE(sampling);
+    const std::string s = std::string("--mc.sampling=") + sampling;
+    const std::string whole = tmp / (std::string("whole_") + sampling);
+    const std::string cut = tmp / (std::string("cut_") + sampling);
+    ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, whole, {s})).code, 0);
+    const Outcome first = Tra(StudyArgs(tmp, kStudy, cut, {s, "--interrupt-after=11", "--mc.threads=2"}));
+    ASSERT_EQ(first.code, 130) << first.err;
+    EXPECT_NE(first.err.find("runs 0..10 of 30 saved"), std::string::npos) << first.err;
+    EXPECT_TRUE(std::filesystem::exists(cut + "/checkpoint.json"));
+    EXPECT_FALSE(std::filesystem::exists(cut + "/runs.csv"));
+    EXPECT_EQ(CsvRows(cut + "/runs.partial.csv").size(), 22u);
+    // A second interruption, then the rest on another thread count.
+    const Outcome second = Tra({"montecarlo", "--resume", cut, "--interrupt-after=20", "--no-report", "--no-progress"});
+    ASSERT_EQ(second.code, 130) << second.err;
+    const Outcome last = Tra({"montecarlo", "--resume", cut, "--mc.threads=3", "--no-report", "--no-progress"});
+    ASSERT_EQ(last.code, 0) << last.err;
+    ExpectSameStudy(whole, cut);
+    EXPECT_FALSE(std::filesystem::exists(cut + "/checkpoint.json"));
+    EXPECT_FALSE(std::filesystem::exists(cut + "/runs.partial.csv"));
+    EXPECT_EQ(nlohmann::json::parse(ReadText(cut + "/summary.json"))["performance"]["sessions"], 3);
+  }
+}
+
+TEST(MontecarloTest, ResumeRefusesWhatItCannotContinue) {
+  TempDir tmp;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "cut", {"--interrupt-after=5"})).code, 130);
+  // Starting afresh over an interrupted study, or changing it on resume.
+  Outcome o = Tra(StudyArgs(tmp, kStudy, tmp / "cut"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("holds an interrupted study"), std::string::npos) << o.err;
+  o = Tra({"montecarlo", "--resume", tmp / "cut", "--mc.runs=50"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--mc.runs cannot be changed"), std::string::npos) << o.err;
+  // A partial file changed since the interruption.
+  const std::string partial = ReadText(tmp / "cut/runs.partial.csv");
+  WriteText(tmp / "cut/runs.partial.csv", partial + "x");
+  o = Tra({"montecarlo", "--resume", tmp / "cut", "--no-report"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("does not match the checkpoint"), std::string::npos) << o.err;
+  WriteText(tmp / "cut/runs.partial.csv", partial);
+  ASSERT_EQ(Tra({"montecarlo", "--resume", tmp / "cut", "--no-report", "--no-progress"}).code, 0);
+  // Nothing left to resume.
+  o = Tra({"montecarlo", "--resume", tmp / "cut"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("is complete"), std::string::npos) << o.err;
+  o = Tra({"montecarlo", "--resume", tmp / "nowhere"});
+  EXPECT_EQ(o.code, 2);
+}
+
+TEST(MontecarloTest, SigintSavesTheFinishedRunsAndResumeCompletesThem) {
+  TempDir tmp;
+  const char* study =
+      "[sim]\nt_end = 0.3\n\n[mc]\nruns = 300\nthreads = 1\n\n[uncertain]\nmass.m = uniform(2, 4)\n";
+  WriteText(tmp / "study.ini", study);
+  const pid_t pid = Spawn({TRA_EXECUTABLE, "montecarlo", tmp / "study.ini", "--out", tmp / "cut", "--no-report"}, {},
+                          tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  // Wait until the first runs are written, then interrupt.
+  for (int i = 0; i < 400; ++i) {
+    bool started = false;
+    if (!std::filesystem::exists(tmp / "cut")) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      continue;
+    }
+    for (const auto& entry : std::filesystem::directory_iterator(tmp / "cut"))
+      started = started || (entry.path().filename().string().rfind(".runs.csv.tmp-", 0) == 0 &&
+                            std::filesystem::file_size(entry.path()) > 0);
+    if (started) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ::kill(pid, SIGINT);
+  const int code = Wait(pid);
+  const std::string err = ReadText(tmp / "err.txt");
+  EXPECT_EQ(err.find('\r'), std::string::npos) << "a progress bar on a stderr that is not a terminal";
+  if (code == 0) {
+    GTEST_SKIP() << "the study finished before the signal arrived; nothing to resume";
+  }
+  ASSERT_EQ(code, 130) << err;
+  EXPECT_NE(err.find("interrupted by signal 2"), std::string::npos) << err;
+  ASSERT_TRUE(std::filesystem::exists(tmp / "cut/checkpoint.json"));
+  const Outcome resumed = Tra({"montecarlo", "--resume", tmp / "cut", "--no-report", "--no-progress"});
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  ASSERT_EQ(Tra({"montecarlo", tmp / "study.ini", "--out", tmp / "whole", "--no-report", "--no-progress"}).code, 0);
+  ExpectSameStudy(tmp / "whole", tmp / "cut");
+}
+
+TEST(MontecarloTest, FailuresAndFaultsAreCountedNeverDropped) {
+  TempDir tmp;
+  const Outcome o = Tra(StudyArgs(tmp, kLossStudy, tmp / "mc"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.err.find("warning"), std::string::npos);  // J_m's normal reaches J_m <= 0
+  std::vector<std::string> header;
+  const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
+  ASSERT_EQ(rows.size(), 80u);  // every run, every controller, also the faults
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "mc/summary.json"));
+  const size_t status = Column(header, "status"), failed = Column(header, "failed");
+  const size_t phi = Column(header, "max_abs_phi_deg"), rmse = Column(header, "rmse_deg");
+  for (const char* c : {"pid", "aismc"}) {
+    SCOPED_TRACE(c);
+    std::uint64_t runs = 0, ok = 0, fail = 0, lost = 0, big = 0;
+    std::map<std::string, std::uint64_t> by_status;
+    for (const auto& row : rows) {
+      if (row[1] != c) continue;
+      ++runs;
+      const bool completed = row[status] == "ok";
+      bool f = !completed;
+      if (completed) {
+        ++ok;
+        const bool l = std::stod(row[phi]) > 30, b = std::stod(row[rmse]) > 8;
+        lost += l;
+        big += b;
+        f = l || b;
+        EXPECT_TRUE(row.back().empty());
+      } else {
+        ++by_status[row[status]];
+        EXPECT_FALSE(row.back().empty()) << "a fault without its message";
+      }
+      EXPECT_EQ(row[failed], f ? "1" : "0");
+      fail += f;
+    }
+    const auto& s = summary["controllers"][c];
+    EXPECT_EQ(s["runs"], runs);
+    EXPECT_EQ(s["ok"], ok);
+    EXPECT_EQ(s["failure"]["failed"], fail);
+    EXPECT_EQ(s["failure"]["clauses"][0]["violations"], lost);
+    EXPECT_EQ(s["failure"]["clauses"][1]["violations"], big);
+    EXPECT_EQ(s["faults"]["count"], runs - ok);
+    for (const auto& [name, count] : by_status) EXPECT_EQ(s["faults"]["by_status"][name], count);
+    // This study has both outcomes, and some refused parameters.
+    EXPECT_GT(lost, 0u);
+    EXPECT_LT(fail, runs);
+    EXPECT_GT(by_status["invalid_parameters"], 0u);
+    EXPECT_DOUBLE_EQ(s["failure"]["probability"].get<double>(), static_cast<double>(fail) / runs);
+    const double lo = s["failure"]["wilson95"][0], hi = s["failure"]["wilson95"][1];
+    EXPECT_LT(lo, static_cast<double>(fail) / runs);
+    EXPECT_GT(hi, static_cast<double>(fail) / runs);
+  }
+}
+
+// The summary's statistics recomputed from runs.csv by brute force.
+TEST(MontecarloTest, StatisticsAgreeWithRunsCsv) {
+  TempDir tmp;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.runs=60"})).code, 0);
+  std::vector<std::string> header;
+  const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "mc/summary.json"));
+  const size_t rmse = Column(header, "rmse_deg");
+  std::map<std::string, std::vector<double>> values;
+  for (const auto& row : rows) values[row[1]].push_back(std::stod(row[rmse]));
+  for (const char* c : {"pid", "aismc"}) {
+    SCOPED_TRACE(c);
+    const auto& v = values[c];
+    const auto& s = summary["controllers"][c]["metrics"]["rmse_deg"];
+    double mean = 0;
+    for (double x : v) mean += x / v.size();
+    EXPECT_NEAR(s["mean"].get<double>(), mean, 1e-12 * mean);
+    const auto mx = std::max_element(v.begin(), v.end());
+    EXPECT_EQ(s["max"]["value"].get<double>(), *mx);
+    EXPECT_EQ(s["max"]["run"].get<size_t>(), static_cast<size_t>(mx - v.begin()));
+    std::vector<double> sorted = v;
+    std::sort(sorted.begin(), sorted.end());
+    for (const auto& [key, q] : {std::pair<const char*, double>{"p5", 0.05}, {"p50", 0.5}, {"p95", 0.95}, {"p99", 0.99}}) {
+      const double exact = sorted[static_cast<size_t>(std::floor(q * (sorted.size() - 1)))];
+      EXPECT_NEAR(s[key].get<double>(), exact, 1e-3 * exact) << key;
+    }
+  }
+  const auto& d = summary["paired"][0]["metrics"]["rmse_deg"];
+  double mean = 0, better = 0;
+  for (size_t i = 0; i < values["pid"].size(); ++i) {
+    const double diff = values["aismc"][i] - values["pid"][i];
+    mean += diff / values["pid"].size();
+    better += diff < 0;
+  }
+  EXPECT_NEAR(d["mean"].get<double>(), mean, 1e-12 * std::fabs(mean) + 1e-15);
+  EXPECT_DOUBLE_EQ(d["fraction_aismc_better"].get<double>(), better / values["pid"].size());
+  // Spearman: every input with every metric, in [-1, 1].
+  for (const auto& [metric, row] : summary["controllers"]["pid"]["spearman"].items())
+    for (const auto& [input, rho] : row.items())
+      if (!rho.is_null()) {
+        EXPECT_GE(rho.get<double>(), -1.0);
+        EXPECT_LE(rho.get<double>(), 1.0);
+      }
+  EXPECT_FALSE(summary["most_influential"].is_null());
+}
+
+TEST(MontecarloTest, ReportIsSelfContained) {
+  TempDir tmp;
+  std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.worst=2"});
+  args.erase(std::find(args.begin(), args.end(), "--no-report"));
+  const Outcome o = Tra(args);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string md = ReadText(tmp / "mc/report.md");
+  const std::string html = ReadText(tmp / "mc/report.html");
+  for (const char* section : {"## Findings", "## The uncertainty set", "## Requirements and failures", "## Metrics",
+                              "## Paired differences", "## Which input matters", "## Control authority", "## Figures", "## Method"})
+    EXPECT_NE(md.find(section), std::string::npos) << section;
+  for (const char* figure : {"rmse_ecdf", "rmse_difference", "phi_envelope", "rmse_vs_input", "authority", "worst_pid", "worst_aismc"}) {
+    EXPECT_TRUE(std::filesystem::exists(tmp / (std::string("mc/figures/") + figure + ".png"))) << figure;
+    EXPECT_NE(md.find(std::string("figures/") + figure + ".png"), std::string::npos) << figure;
+  }
+  EXPECT_EQ(std::count(html.begin(), html.end(), '\n') > 50, true);
+  size_t images = 0;
+  for (size_t at = html.find("<img"); at != std::string::npos; at = html.find("<img", at + 1)) {
+    ++images;
+    EXPECT_EQ(html.compare(html.find("src=\"", at), 27, "src=\"data:image/png;base64,"), 0);
+  }
+  EXPECT_EQ(images, 7u);
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  // The worst runs, re-simulated, are in worst/.
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "mc/summary.json"));
+  const auto worst = summary["controllers"]["pid"]["worst_rmse_deg"];
+  ASSERT_EQ(worst.size(), 2u);
+  EXPECT_TRUE(std::filesystem::exists(tmp / ("mc/worst/run" + std::to_string(worst[0]["run"].get<int>()) + ".csv")));
+  // Drawn again from the study folder: the same text.
+  ASSERT_EQ(Tra({"montecarlo", "--report", tmp / "mc"}).code, 0);
+  EXPECT_EQ(ReadText(tmp / "mc/report.md"), md);
+}
+
+TEST(MontecarloTest, BadInputExitsWithTwoAndAOneLineMessage) {
+  TempDir tmp;
+  WriteText(tmp / "bad.ini", "[uncertain]\nmass.m = uniform(4, 2)\n");
+  Outcome o = Tra({"montecarlo", tmp / "bad.ini", "--out", tmp / "x"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "tra montecarlo: error: " + (tmp / "bad.ini") +
+                       ":2: uncertain.mass.m: uniform(a, b) needs a < b, has 'uniform(4, 2)'\n");
+  o = Tra({"montecarlo", "--mc.runs=10"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "tra montecarlo: error: --out DIR is required\n");
+  o = Tra({"montecarlo", "--mc.bogus=1", "--out", tmp / "x"});
+  EXPECT_EQ(o.code, 2);
+  o = Tra({"montecarlo", "--resume", tmp / "x", "--replay", tmp / "x"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, "tra montecarlo: error: --resume, --replay and --report exclude each other\n");
+  o = Tra({"montecarlo", "--help"});
+  EXPECT_EQ(o.code, 0);
+  EXPECT_NE(o.out.find("--mc.fail_if"), std::string::npos);
+  EXPECT_NE(o.out.find("truncnormal(mu, sigma, a, b)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tra::montecarlo

@@ -1,0 +1,81 @@
+// Rank-count invariance: `mpirun -np 2 tra montecarlo` writes the same
+// runs.csv and summary.json (apart from its "performance" part) as one process.
+#include <gtest/gtest.h>
+
+#include "helpers.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+using namespace tra::montecarlo::testing;
+
+const char* kStudy =
+    "[sim]\n"
+    "t_end = 0.4\n"
+    "\n"
+    "[mc]\n"
+    "runs = 37\n"
+    "sampling = sobol\n"
+    "fail_if = rmse_deg > 3.6\n"
+    "\n"
+    "[uncertain]\n"
+    "mass.m = uniform(2, 4)\n"
+    "mass.l_init = normal(-0.1, 0.08)\n"
+    "mass.friction = choice(coulomb, paper)\n";
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+#ifdef TRA_HAVE_MPI
+// Open MPI in a container: allow root, oversubscribe the cores, shared memory
+// without the single-copy mechanism (ptrace/CMA is often forbidden), and
+// TCP on loopback as the fallback transport.
+std::vector<std::string> MpiEnvironment() {
+  std::vector<std::string> env = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1",
+                                  "OMPI_MCA_rmaps_base_oversubscribe=1", "OMPI_MCA_btl_vader_single_copy_mechanism=none",
+                                  "OMPI_MCA_btl=self,vader,tcp", "OMPI_MCA_btl_tcp_if_include=lo",
+                                  "OMPI_MCA_oob_tcp_if_include=lo", "OMPI_MCA_plm_rsh_agent=false"};
+  // Open MPI's own allocations are reported as leaks at exit; the leak check
+  // is for this project's code, which the in-process tests cover.
+  if (kAddressSanitizer) env.push_back("ASAN_OPTIONS=detect_leaks=0");
+  return env;
+}
+#endif
+
+TEST(MpiTest, TwoRanksGiveTheResultOfOneProcess) {
+#ifndef TRA_HAVE_MPI
+  GTEST_SKIP() << "MPI was not found at configure time (install libopenmpi-dev and openmpi-bin, then reconfigure)";
+#else
+  TempDir tmp;
+  WriteText(tmp / "study.ini", kStudy);
+  const Outcome one = Tra({"montecarlo", tmp / "study.ini", "--out", tmp / "one", "--no-report", "--no-progress"});
+  ASSERT_EQ(one.code, 0) << one.err;
+  const pid_t pid = Spawn({TRA_MPIEXEC, "-np", "2", TRA_EXECUTABLE, "montecarlo", tmp / "study.ini", "--out",
+                           tmp / "two", "--mc.threads=1", "--no-report"},
+                          MpiEnvironment(), tmp / "mpi_out.txt", tmp / "mpi_err.txt");
+  ASSERT_GT(pid, 0) << "cannot start " << TRA_MPIEXEC;
+  const int code = Wait(pid);
+  ASSERT_EQ(code, 0) << ReadText(tmp / "mpi_out.txt") << ReadText(tmp / "mpi_err.txt");
+  EXPECT_EQ(ReadText(tmp / "one/runs.csv"), ReadText(tmp / "two/runs.csv"));
+  EXPECT_EQ(SummaryWithoutPerformance(tmp / "one"), SummaryWithoutPerformance(tmp / "two"));
+  EXPECT_EQ(ReadText(tmp / "one/envelope.csv"), ReadText(tmp / "two/envelope.csv"));
+  const auto perf = nlohmann::json::parse(ReadText(tmp / "two/summary.json"))["performance"];
+  EXPECT_EQ(perf["ranks"], 2);
+  EXPECT_EQ(perf["threads_per_rank"], 1);
+  // Only rank 0 speaks.
+  const std::string out = ReadText(tmp / "mpi_out.txt");
+  EXPECT_EQ(out.find("tra montecarlo: 37 runs"), out.rfind("tra montecarlo: 37 runs")) << out;
+#endif
+}
+
+}  // namespace
+}  // namespace tra::montecarlo

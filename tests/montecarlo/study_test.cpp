@@ -1,0 +1,182 @@
+// Reading a Monte Carlo study: [uncertain] and [mc] with their errors
+// (file and line, or the option), the resolved study.ini round trip, and
+// the parameters of run i.
+#include "montecarlo/study.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/options.hpp"
+#include "io/study.hpp"
+#include "sim/result.hpp"
+#include "montecarlo/random.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+namespace po = boost::program_options;
+
+std::string WriteStudy(const std::string& name, const std::string& text) {
+  const std::string dir = ::testing::TempDir() + "/tra_mc_study_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+Study Parse(std::vector<std::string> args) {
+  po::options_description command;
+  command.add_options()("out", po::value<std::string>());
+  AddMcOptions(command);
+  po::variables_map vm;
+  return ParseStudy(args, command, vm);
+}
+
+std::string ErrorOf(std::vector<std::string> args) {
+  try {
+    Parse(args);
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const char* kStudy =
+    "[sim]\n"
+    "t_end = 0.5\n"
+    "\n"
+    "[mc]\n"
+    "runs = 40\n"
+    "seed = 9\n"
+    "sampling = lhs\n"
+    "fail_if = rmse_deg > 1.5, max_abs_phi_deg >= 30\n"
+    "\n"
+    "[uncertain]\n"
+    "# Why: the set as a whole.\n"
+    "\n"
+    "# The payload is weighed to 0.1 kg.\n"
+    "mass.m = uniform(2.9, 3.1)\n"
+    "mass.l_init = normal(-0.1, 0.02)   # placed by hand\n"
+    "mass.friction = choice(coulomb, paper)\n"
+    "actuator.u_max = choice(25, 30)\n";
+
+TEST(McStudyTest, ReadsUncertainAndMc) {
+  const std::string path = WriteStudy("a.ini", kStudy);
+  const Study s = Parse({path});
+  EXPECT_EQ(s.base.sim.t_end, 0.5);
+  EXPECT_EQ(s.mc.runs, 40u);
+  EXPECT_EQ(s.mc.seed, 9u);
+  EXPECT_EQ(s.mc.sampling, Sampling::kLhs);
+  ASSERT_EQ(s.mc.fail_if.size(), 2u);
+  EXPECT_EQ(s.mc.fail_if[1].text, "max_abs_phi_deg >= 30");
+  EXPECT_TRUE(s.mc.fail_if[1].Violated(30));
+  EXPECT_FALSE(s.mc.fail_if[1].Violated(29.9));
+  EXPECT_TRUE(s.mc.fail_if[0].Violated(kUnset));  // a missing value fails
+  ASSERT_EQ(s.inputs.size(), 4u);
+  EXPECT_EQ(s.inputs[0].option, "mass.m");
+  EXPECT_EQ(s.inputs[0].source, path + ":14");
+  EXPECT_EQ(s.inputs[0].note, "The payload is weighed to 0.1 kg.");
+  EXPECT_EQ(s.inputs[1].note, "placed by hand");
+  EXPECT_EQ(s.uncertain_note, "Why: the set as a whole.");
+  EXPECT_FALSE(s.inputs[2].numeric_choice);
+  EXPECT_TRUE(s.inputs[3].numeric_choice);
+  EXPECT_EQ(s.inputs[2].NumericValue("paper"), 1.0);
+  EXPECT_EQ(s.inputs[3].NumericValue("25"), 25.0);
+  EXPECT_EQ(s.mc.origin, path);
+}
+
+TEST(McStudyTest, CommandLineOverridesTheFile) {
+  const std::string path = WriteStudy("b.ini", kStudy);
+  const Study s = Parse({path, "--mc.runs=7", "--uncertain.mass.m=normal(3, 0.05)", "--uncertain.mass.friction=none",
+                         "--uncertain.plant.l", "uniform(0.45, 0.55)", "--mass.mu_k=0.07"});
+  EXPECT_EQ(s.mc.runs, 7u);
+  EXPECT_EQ(s.base.mass.mu_k, 0.07);
+  ASSERT_EQ(s.inputs.size(), 4u);
+  EXPECT_EQ(s.inputs[0].distribution.ToString(), "normal(3, 0.05)");
+  EXPECT_EQ(s.inputs[0].source, "--uncertain.mass.m");
+  EXPECT_EQ(s.inputs[2].option, "actuator.u_max");
+  EXPECT_EQ(s.inputs[3].option, "plant.l");
+}
+
+TEST(McStudyTest, ErrorsNameTheFileAndLine) {
+  auto with = [](const std::string& name, const std::string& uncertain) {
+    return WriteStudy(name, "[mc]\nruns = 5\n\n[uncertain]\n" + uncertain + "\n");
+  };
+  std::string p = with("e1.ini", "mass.m = uniform(3, 2)");
+  EXPECT_EQ(ErrorOf({p}), p + ":5: uncertain.mass.m: uniform(a, b) needs a < b, has 'uniform(3, 2)'");
+  p = with("e2.ini", "mass.mass = uniform(2, 3)");
+  EXPECT_EQ(ErrorOf({p}), p + ":5: uncertain.mass.mass: unknown option 'mass.mass' (any option of tra simulate --help)");
+  p = with("e3.ini", "mass.friction = uniform(2, 3)");
+  EXPECT_EQ(ErrorOf({p}), p + ":5: uncertain.mass.friction: uniform(2, 3) needs a real-valued option; use choice(...) "
+                              "for mass.friction");
+  p = with("e4.ini", "mass.friction = choice(coulomb, viscous)");
+  EXPECT_EQ(ErrorOf({p}), p + ":5: uncertain.mass.friction: choice value 'viscous' is refused: mass.friction must be "
+                              "one of coulomb|paper, is 'viscous'");
+  p = with("e5.ini", "controller.type = choice(pid, aismc)");
+  EXPECT_EQ(ErrorOf({p}), p + ":5: uncertain.controller.type: the controllers are chosen by mc.controllers, not sampled");
+  p = with("e6.ini", "sensor.seed = choice(1, 2)");
+  EXPECT_EQ(ErrorOf({p}),
+            p + ":5: uncertain.sensor.seed: the noise seed of run i is derived from (mc.seed, i); it cannot be sampled");
+  p = WriteStudy("e7.ini", "[mc]\nruns = many\n");
+  EXPECT_EQ(ErrorOf({p}), p + ":2: mc.runs must be an integer >= 1, is 'many'");
+  p = WriteStudy("e8.ini", "[mc]\nfail_if = rmse > 1\n");
+  const std::string prefix = p + ":2: mc.fail_if clause 'rmse > 1': unknown metric 'rmse' (one of rmse_deg, ";
+  EXPECT_EQ(ErrorOf({p}).substr(0, prefix.size()), prefix);
+  p = WriteStudy("e9.ini", "[mc]\nsampling = halton\n");
+  EXPECT_EQ(ErrorOf({p}), p + ":2: mc.sampling must be one of random|lhs|sobol, is 'halton'");
+  p = WriteStudy("e10.ini", "[mc]\ncontrollers = pid, lqr\n");
+  EXPECT_EQ(ErrorOf({p}), p + ":2: mc.controllers must list pid and/or aismc separated by commas, has 'lqr'");
+}
+
+TEST(McStudyTest, CommandLineErrorsNameTheOption) {
+  EXPECT_EQ(ErrorOf({"--mc.runs=0"}), "mc.runs must be >= 1, is 0");
+  EXPECT_EQ(ErrorOf({"--mc.fail_if=rmse_deg >> 2"}),
+            "mc.fail_if clause 'rmse_deg >> 2': the threshold must be a number, is '> 2'");
+  EXPECT_EQ(ErrorOf({"--uncertain.mass.m=normal(3)"}),
+            "--uncertain.mass.m: normal(mu, sigma) takes 2 numbers, found 1 in 'normal(3)'");
+  EXPECT_EQ(ErrorOf({"--uncertain.mass.m"}), "--uncertain.mass.m needs a distribution");
+  EXPECT_EQ(ErrorOf({"--mc.controllers=pid,pid"}), "mc.controllers lists pid twice");
+  EXPECT_EQ(ErrorOf({"--reference.type=cosine", "--mc.fail_if=overshoot_pct > 10"}),
+            "mc.fail_if clause 'overshoot_pct > 10': overshoot_pct is defined for a constant reference only "
+            "(reference.type is cosine)");
+}
+
+TEST(McStudyTest, WarnsWhenARangeReachesInvalidParameters) {
+  const Study s = Parse({"--uncertain.mass.J_m=normal(1.25, 0.5)"});
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("mass.J_m must be > 0"), std::string::npos) << s.warnings[0];
+  EXPECT_TRUE(Parse({"--uncertain.mass.J_m=uniform(1, 1.5)"}).warnings.empty());
+}
+
+TEST(McStudyTest, ResolvedStudyReadsBackToTheSameStudy) {
+  const std::string path = WriteStudy("c.ini", kStudy);
+  const Study s = Parse({path, "--mc.title=A title", "--plant.l=0.55"});
+  const std::string ini = StudyIni(s);
+  const std::string again_path = WriteStudy("c_resolved.ini", ini);
+  const Study again = Parse({again_path});
+  EXPECT_EQ(StudyIni(again), ini);
+  EXPECT_EQ(again.mc.origin, path);  // the origin survives the round trip
+  EXPECT_EQ(again.base.plant.l, 0.55);
+  EXPECT_EQ(again.inputs[1].note, "placed by hand");
+}
+
+TEST(McStudyTest, SampleParamsAreAFunctionOfSeedAndRun) {
+  const Study s = Parse({WriteStudy("d.ini", kStudy)});
+  const Sampler sampler(s.mc.sampling, s.mc.seed, s.mc.runs, s.inputs.size());
+  std::vector<std::string> texts, again;
+  const Params p = SampleParams(s, sampler, 17, texts);
+  const Params q = SampleParams(s, sampler, 17, again);
+  EXPECT_EQ(texts, again);
+  EXPECT_EQ(ToIni(p), ToIni(q));
+  EXPECT_EQ(p.sensor.seed, RunNoiseSeed(9, 17));
+  EXPECT_EQ(FormatDouble(p.mass.m), texts[0]);
+  EXPECT_GE(p.mass.m, 2.9);
+  EXPECT_LE(p.mass.m, 3.1);
+  EXPECT_EQ(WithController(p, ControllerType::kPid).controller.type, ControllerType::kPid);
+}
+
+}  // namespace
+}  // namespace tra::montecarlo

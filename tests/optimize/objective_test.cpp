@@ -1,0 +1,141 @@
+// The objective: normalisation by the start, the statistics, the penalty of
+// a failed sample, and the real simulations behind it (common random numbers,
+// a diverging candidate penalised and recorded, never a crash).
+#include "optimize/objective.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/options.hpp"
+#include "io/study.hpp"
+#include "optimize/setup.hpp"
+#include "synthetic.hpp"
+
+#ifndef TRA_SOURCE_DIR
+#define TRA_SOURCE_DIR "."
+#endif
+
+namespace tra::optimize {
+namespace {
+
+using testing::Bowl;
+using testing::TwoGainProblem;
+
+// Case 1 and case 2 shortened to `t_end` seconds, AISMC gains `params`.
+Problem ShortCases(double t_end, long seeds, const std::vector<std::string>& params, OptimizeOptions o = {}) {
+  Setup s;
+  o.seeds = seeds;
+  o.params = params;
+  s.options = o;
+  s.scenario_files = {TRA_SOURCE_DIR "/studies/case1.ini", TRA_SOURCE_DIR "/studies/case2.ini"};
+  s.model_overrides = {{"sim.t_end", FormatDouble(t_end)}};
+  return LoadProblem(s);
+}
+
+TEST(Objective, StartCostsTheSumOfTheWeightsWithTheMean) {
+  const Problem problem = TwoGainProblem(3);
+  OptimizeOptions o;
+  o.w_rmse = 2;
+  o.w_effort = 0.5;
+  o.w_tv = 0.25;
+  Objective objective(problem, MakeObjectiveSpec(o, problem), Bowl(problem), 1);
+  const Evaluation start = objective.EvaluateStart();
+  EXPECT_NEAR(start.J, 2.75, 1e-14);
+  // Per-scenario normalisers: the start's mean over the scenario's seeds.
+  // rmse = scale * 6 with scale = 1 + 0.5 s + 0.1 k: scenario a: 6 * 1.1, b: 6 * 1.6.
+  EXPECT_NEAR(objective.normalizers().rmse[0], 6.6, 1e-12);
+  EXPECT_NEAR(objective.normalizers().rmse[1], 9.6, 1e-12);
+}
+
+TEST(Objective, SetNormalisationUsesOneDivisorForAllScenarios) {
+  const Problem problem = TwoGainProblem(2);
+  OptimizeOptions o;
+  o.normalize = Normalization::kSet;
+  Objective objective(problem, MakeObjectiveSpec(o, problem), Bowl(problem), 1);
+  objective.EvaluateStart();
+  // scales 1, 1.1, 1.5, 1.6: mean 1.3, times 6.
+  EXPECT_NEAR(objective.normalizers().rmse[0], 7.8, 1e-12);
+  EXPECT_EQ(objective.normalizers().rmse[0], objective.normalizers().rmse[1]);
+}
+
+TEST(Objective, AZeroNormaliserOfAWeightedTermIsRefusedNamingTheWeight) {
+  const Problem problem = TwoGainProblem();
+  const SampleFunction bowl = Bowl(problem);
+  SampleFunction no_tv = [bowl](const std::vector<double>& x, long s, int w) {
+    SampleOutcome o = bowl(x, s, w);
+    o.metrics.tv_u = 0;
+    return o;
+  };
+  OptimizeOptions o;
+  o.w_tv = 1;
+  Objective objective(problem, MakeObjectiveSpec(o, problem), no_tv, 1);
+  try {
+    objective.EvaluateStart();
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("optimize.w_tv"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Objective, AFailingStartCannotNormalise) {
+  const Problem problem = TwoGainProblem();
+  SampleFunction fail = [](const std::vector<double>&, long, int) {
+    SampleOutcome o;
+    o.status = "solver_failure";
+    o.message = "boom";
+    return o;
+  };
+  Objective objective(problem, MakeObjectiveSpec(OptimizeOptions{}, problem), fail, 1);
+  EXPECT_THROW(objective.EvaluateStart(), StartFailure);
+}
+
+TEST(Objective, PointsOutsideTheBoundsAreNotSimulated) {
+  const Problem problem = TwoGainProblem();
+  long calls = 0;
+  Objective objective(problem, MakeObjectiveSpec(OptimizeOptions{}, problem), testing::Counting{Bowl(problem), &calls},
+                      1);
+  objective.EvaluateStart();
+  calls = 0;
+  const Evaluation e = objective.Evaluate({11.0, 5.0});
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(e.failed, problem.samples());
+  EXPECT_EQ(e.samples[0].status, "out_of_bounds");
+  EXPECT_EQ(e.J, 1000.0);
+}
+
+TEST(Simulations, CommonRandomNumbersMakeJADeterministicFunctionOfTheGains) {
+  const Problem problem = ShortCases(0.5, 2, {"k1", "k2"});
+  ASSERT_EQ(problem.samples(), 4);
+  EXPECT_EQ(problem.SeedOf(0), 1u);
+  EXPECT_EQ(problem.SeedOf(1), 2u);
+  EXPECT_EQ(problem.SeedOf(3), 2u);
+  Objective objective(problem, MakeObjectiveSpec(OptimizeOptions{}, problem), SimulationSamples(problem, 1), 1);
+  const Evaluation start = objective.EvaluateStart();
+  const Evaluation a = objective.Evaluate({20.0, 60.0});
+  const Evaluation b = objective.Evaluate({20.0, 60.0});
+  EXPECT_EQ(a.J, b.J);
+  EXPECT_NE(a.J, start.J);
+  // Different seeds give different noise, so different metrics.
+  EXPECT_NE(a.samples[0].metrics.rmse_rad, a.samples[1].metrics.rmse_rad);
+}
+
+TEST(Simulations, ADivergingCandidateGetsAFinitePenaltyAndItsStatus) {
+  // C = 1.7e308 with Gamma = 0.001: the noise moves s past Gamma at the
+  // second sample, C sw(s) / l = 3.4e308 overflows to infinity, and the
+  // simulator stops with status non_finite.
+  OptimizeOptions o;
+  o.upper["C"] = 1.7e308;
+  const Problem problem = ShortCases(0.3, 1, {"C", "Gamma"}, o);
+  Objective objective(problem, MakeObjectiveSpec(o, problem), SimulationSamples(problem, 2), 2);
+  objective.EvaluateStart();
+  const Evaluation e = objective.Evaluate({1.7e308, 0.001});
+  EXPECT_EQ(e.failed, problem.samples());
+  EXPECT_EQ(e.J, o.penalty);
+  EXPECT_FALSE(e.feasible);
+  EXPECT_EQ(e.samples[0].status, "non_finite");
+  EXPECT_NE(e.failure.find("case1 seed 1: non_finite:"), std::string::npos) << e.failure;
+}
+
+}  // namespace
+}  // namespace tra::optimize

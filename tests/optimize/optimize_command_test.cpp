@@ -1,0 +1,239 @@
+// `tra optimize` and `tra pareto` end to end, in-process through
+// tra::cli::Run: the files written, best.ini reproducing J and the runs bit
+// for bit, the [optimize] section of a study file, bad input (exit 2 with a
+// message naming the option) and a small Pareto sweep.
+#include "cli/commands.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "report/gnuplot.hpp"
+
+#ifndef TRA_SOURCE_DIR
+#define TRA_SOURCE_DIR "."
+#endif
+
+namespace tra {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct RunResult {
+  int code;
+  std::string out, err;
+};
+
+RunResult Tra(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  const int code = cli::Run(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+json ReadJson(const fs::path& p) { return json::parse(Read(p)); }
+
+void Write(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tra_optimize_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A short optimisation: case 1 and case 2 for 0.5 s, 2 seeds, 2 gains.
+std::vector<std::string> ShortRun(const fs::path& out) {
+  return {"optimize",           "--sim.t_end=0.5",           "--optimize.seeds=2", "--optimize.params=k1,k2",
+          "--optimize.max_evals=12", "--no-figures", "--out", out.string()};
+}
+
+double ParseJ(const std::string& text) {
+  const size_t at = text.find("\nJ = ");
+  EXPECT_NE(at, std::string::npos) << text;
+  return std::strtod(text.c_str() + at + 5, nullptr);
+}
+
+TEST(OptimizeCommand, WritesItsFilesAndBestIniReproducesJBitForBit) {
+  const fs::path dir = TempDir("roundtrip");
+  const RunResult r = Tra(ShortRun(dir / "run"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"result.json", "history.csv", "best.ini", "best_case1.ini", "best_case2.ini", "optimize.ini",
+                        "scenarios/case1.ini", "scenarios/case2.ini"})
+    EXPECT_TRUE(fs::exists(dir / "run" / f)) << f;
+  const json result = ReadJson(dir / "run/result.json");
+  EXPECT_EQ(result["controller"], "aismc");
+  EXPECT_EQ(result["best"]["samples"].size(), 4u);
+  EXPECT_EQ(result["start"]["J"].get<double>(), 1.0);
+  EXPECT_TRUE(result["stages"][0]["result"].is_string());
+  EXPECT_GT(result["evaluations_per_second"].get<double>(), 0);
+
+  // J again, from the written set-up and best.ini: bit for bit.
+  const RunResult e = Tra({"optimize", (dir / "run/optimize.ini").string(), "--evaluate", (dir / "run/best.ini").string()});
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_EQ(ParseJ(e.out), result["best"]["J"].get<double>()) << e.out;
+
+  // Every run: best_<i>.ini through tra simulate with the sample's seed.
+  const RunResult s = Tra({"simulate", (dir / "run/best_case2.ini").string(), "--sensor.seed=2", "--out",
+                           (dir / "sim").string()});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const json metrics = ReadJson(dir / "sim/summary.json")["metrics"];
+  json sample;
+  for (const auto& x : result["best"]["samples"])
+    if (x["scenario"] == "case2" && x["seed"] == 2) sample = x["metrics"];
+  ASSERT_FALSE(sample.is_null());
+  for (const char* m : {"rmse_rad", "effort", "tv_u", "max_abs_u", "saturated_fraction"})
+    EXPECT_EQ(metrics[m].get<double>(), sample[m].get<double>()) << m;
+
+  // The set-up repeats the whole optimisation: the same history, byte for byte.
+  const RunResult again = Tra({"optimize", (dir / "run/optimize.ini").string(), "--no-figures", "--optimize.threads=1",
+                               "--out", (dir / "again").string()});
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(Read(dir / "run/history.csv"), Read(dir / "again/history.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, StudyFileOptionsAndScenarioPathsRelativeToIt) {
+  const fs::path dir = TempDir("ini");
+  fs::copy_file(TRA_SOURCE_DIR "/studies/case1.ini", dir / "c1.ini");
+  Write(dir / "study.ini",
+        "[controller]\ntype = pid\nkP = 200\n\n[optimize]\nscenarios = c1.ini\nseeds = 1\nparams = kP, kD\n"
+        "max_evals = 6\nlower.kP = 100\nupper.kP = 400\n");
+  const RunResult r = Tra({"optimize", (dir / "study.ini").string(), "--sim.t_end=0.4", "--optimize.seeds=2",
+                           "--no-figures", "--out", (dir / "out").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json result = ReadJson(dir / "out/result.json");
+  EXPECT_EQ(result["controller"], "pid");
+  EXPECT_EQ(result["start"]["gains"]["kP"].get<double>(), 200.0) << "the start is the study's [controller]";
+  EXPECT_EQ(result["bounds"]["kP"]["upper"].get<double>(), 400.0);
+  EXPECT_EQ(result["scenarios"].size(), 1u);
+  EXPECT_EQ(result["scenarios"][0]["seeds"].size(), 2u) << "the command line wins over the file";
+  EXPECT_EQ(result["scenarios"][0]["t_end"].get<double>(), 0.4) << "model options apply to every scenario";
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, FiguresAreDrawnWhenGnuplotIsThere) {
+  try {
+    report::CheckGnuplot();
+  } catch (const report::GnuplotError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const fs::path dir = TempDir("figures");
+  std::vector<std::string> args = ShortRun(dir);
+  args.erase(std::find(args.begin(), args.end(), "--no-figures"));
+  *std::find(args.begin(), args.end(), "--optimize.max_evals=12") = "--optimize.max_evals=4";
+  const RunResult r = Tra(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"convergence.png", "convergence.svg", "trajectories_case1.png", "trajectories_case2.svg"})
+    EXPECT_GT(fs::file_size(dir / f), 1000u) << f;
+  fs::remove_all(dir);
+}
+
+struct BadInput {
+  std::vector<std::string> args;
+  std::string message;
+};
+
+TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
+  const fs::path dir = TempDir("bad");
+  Write(dir / "broken.ini", "[sim]\nt_end = abc\n");
+  Write(dir / "unknown.ini", "[optimize]\nfoo = 1\n");
+  const std::string broken = (dir / "broken.ini").string();
+  const std::string case2 = TRA_SOURCE_DIR "/studies/case2.ini";
+  const std::vector<BadInput> cases = {
+      {{"--optimize.algorithm=FOO"}, "optimize.algorithm: unknown NLopt algorithm 'FOO'; the derivative-free ones are: "},
+      {{"--optimize.algorithm=LD_LBFGS"}, "optimize.algorithm: LD_LBFGS needs gradients"},
+      {{"--optimize.params=k1,foo"}, "optimize.params: unknown gain 'foo'"},
+      {{"--optimize.params=kP"}, "optimize.params: kP is a gain of the pid controller, the optimised one is aismc"},
+      {{"--optimize.params=Gamma", "--controller.switching=sign"}, "Gamma has no effect with controller.switching = sign"},
+      {{"--optimize.lower.foo=1"}, "optimize.lower.foo: unknown gain 'foo'"},
+      {{"--optimize.lower.k1=20", "--optimize.upper.k1=10"}, "optimize.lower.k1 = 20 is above optimize.upper.k1 = 10"},
+      {{"--optimize.lower.k1=20"}, "the start controller.k1 = 15 lies outside the bounds [optimize.lower.k1 = 20"},
+      {{"--optimize.lower.k1=0"}, "optimize.lower.k1 = 0 is not a valid gain: controller.k1 must be > 0"},
+      {{"--optimize.w_rmse=0"}, "optimize.w_rmse, optimize.w_effort, optimize.w_tv are all 0"},
+      {{"--optimize.w_tv=-1"}, "optimize.w_tv must be >= 0"},
+      {{"--optimize.scenarios=" + broken}, "optimize.scenarios: " + broken + ":2: sim.t_end must be a number"},
+      {{"--optimize.scenarios=" + (dir / "missing.ini").string()}, "optimize.scenarios: "},
+      {{"--optimize.max_abs_u=20"}, "optimize.algorithm: LN_BOBYQA cannot take the constraints"},
+      {{"--optimize.max_abs_u=20", "--optimize.algorithm=GN_DIRECT_L"}, "LN_COBYLA"},
+      {{"--optimize.max_overshoot_pct=5", "--optimize.algorithm=LN_COBYLA", "--optimize.scenarios=" + case2},
+       "optimize.max_overshoot_pct: no scenario has a constant reference"},
+      {{"--optimize.seeds=0"}, "optimize.seeds must be >= 1, is 0"},
+      {{"--optimize.statistic=median"}, "optimize.statistic must be one of mean|mean_std|worst"},
+      {{"--optimize.xtol_rel=abc"}, "optimize.xtol_rel must be a number"},
+      {{"--optimize.algorithm=GN_DIRECT_L", "--optimize.max_evals=0"}, "optimize.max_evals: the global algorithm"},
+      {{(dir / "unknown.ini").string()}, "unknown key 'optimize.foo'"},
+      {{"--sim.t_end=-1"}, "sim.t_end"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> args = {"optimize"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.insert(args.end(), {"--no-figures", "--out", (dir / "out").string()});
+    const RunResult r = Tra(args);
+    EXPECT_EQ(r.code, 2) << c.args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << "expected '" << c.message << "' in: " << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out/result.json")) << c.args[0];
+  }
+  const RunResult no_out = Tra({"optimize"});
+  EXPECT_EQ(no_out.code, 2);
+  EXPECT_NE(no_out.err.find("--out DIR is required"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeCommand, HelpListsTheOptionsAndTheirDefaults) {
+  const RunResult r = Tra({"optimize", "--help"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"optimize.algorithm", "default: LN_BOBYQA", "optimize.lower.k1", "optimize.upper.Gamma",
+                        "optimize.max_saturated_fraction", "--evaluate", "sim.t_end"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  const RunResult top = Tra({"--help"});
+  EXPECT_NE(top.out.find("optimize"), std::string::npos);
+  EXPECT_NE(top.out.find("pareto"), std::string::npos);
+}
+
+TEST(ParetoCommand, ASmallSweepOfBothControllers) {
+  const fs::path dir = TempDir("pareto");
+  const RunResult r = Tra({"pareto", "--sim.t_end=0.3", "--optimize.seeds=1", "--pareto.points=3", "--pareto.max_evals=8", "--pareto.anchor_max_evals=8",
+                           "--optimize.params=kP,kD,k1,k2", "--no-figures", "--out", (dir / "p").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = Read(dir / "p/front.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * (1 + 1 + 3)) << "header, per controller the study's gains, the raw least RMSE and 3 points: " << csv;
+  const json p = ReadJson(dir / "p/pareto.json");
+  ASSERT_EQ(p["fronts"].size(), 2u);
+  EXPECT_EQ(p["fronts"][0]["controller"], "pid");
+  EXPECT_EQ(p["fronts"][0]["gains"].size(), 2u);
+  EXPECT_EQ(p["fronts"][1]["points"].size(), 4u);
+  const std::string readme = Read(dir / "p/README.md");
+  EXPECT_NE(readme.find("## The paper's claim: at equal effort, which controller tracks better?"), std::string::npos);
+  EXPECT_NE(readme.find("Generated by `tra pareto --sim.t_end=0.3"), std::string::npos);
+
+  const RunResult bad = Tra({"pareto", "--pareto.points=1", "--out", (dir / "q").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("pareto.points must be >= 2"), std::string::npos) << bad.err;
+  const RunResult bad_alg = Tra({"pareto", "--pareto.algorithm=LN_BOBYQA", "--out", (dir / "q").string()});
+  EXPECT_EQ(bad_alg.code, 2);
+  EXPECT_NE(bad_alg.err.find("pareto.algorithm: LN_BOBYQA cannot take the constraints"), std::string::npos)
+      << bad_alg.err;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tra

@@ -1,0 +1,134 @@
+// The [optimize] and [pareto] options: defaults validate, every rule names
+// its option, and the resolved section written into optimize.ini reads back
+// to the same options through the same Program_options parsing.
+#include "optimize/options.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/study.hpp"
+#include "optimize/gains.hpp"
+
+namespace tra::optimize {
+namespace {
+
+std::string MessageOf(const OptimizeOptions& o) {
+  try {
+    o.Validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OptimizeOptions, DefaultsValidate) {
+  EXPECT_NO_THROW(OptimizeOptions{}.Validate());
+  EXPECT_NO_THROW(ParetoOptions{}.Validate());
+  const OptimizeOptions o;
+  EXPECT_EQ(o.algorithm, "LN_BOBYQA");
+  EXPECT_EQ(o.seeds, 4);
+  EXPECT_EQ(o.xtol_rel, 1e-4);
+  EXPECT_EQ(ParetoOptions{}.points, 15);
+}
+
+TEST(OptimizeOptions, EachRuleNamesItsOption) {
+  OptimizeOptions o;
+  o.seeds = 0;
+  EXPECT_EQ(MessageOf(o), "optimize.seeds must be >= 1, is 0");
+  o = {};
+  o.w_rmse = 0;
+  EXPECT_NE(MessageOf(o).find("are all 0"), std::string::npos);
+  o = {};
+  o.lower["k1"] = 5;
+  o.upper["k1"] = 4;
+  EXPECT_EQ(MessageOf(o), "optimize.lower.k1 = 5 is above optimize.upper.k1 = 4");
+  o = {};
+  o.params = {"k1", "k1"};
+  EXPECT_EQ(MessageOf(o), "optimize.params: 'k1' is listed twice");
+  o = {};
+  o.max_saturated_fraction = 1.5;
+  EXPECT_NE(MessageOf(o).find("optimize.max_saturated_fraction must be in [0, 1)"), std::string::npos);
+  o = {};
+  o.penalty = 0;
+  EXPECT_NE(MessageOf(o).find("optimize.penalty"), std::string::npos);
+  o = {};
+  o.max_evals = 0;
+  o.xtol_rel = 0;
+  EXPECT_NE(MessageOf(o).find("would never stop"), std::string::npos);
+  ParetoOptions p;
+  p.controllers = {"pid", "lqr"};
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
+TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
+  OptimizeOptions o;
+  o.controller = "pid";
+  o.params = {"kP", "kD"};
+  o.scenarios = {"a.ini", "b.ini"};
+  o.seeds = 3;
+  o.w_effort = 0.125;
+  o.statistic = Statistic::kMeanStd;
+  o.std_k = 1.5;
+  o.normalize = Normalization::kSet;
+  o.max_abs_u = 25;
+  o.algorithm = "LN_COBYLA";
+  o.polish = false;
+  o.xtol_rel = 1e-5;
+  o.lower["kP"] = 10;
+  o.upper["kD"] = 300.5;
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("tra_options_test_" + std::to_string(::getpid()) + ".ini");
+  {
+    std::ofstream out(file);
+    out << OptimizeIniSection(o);
+  }
+  boost::program_options::options_description d = OptimizeOptionsDescription();
+  const StudyArgs args = ParseStudyArgs({file.string()}, d);
+  const OptimizeOptions back = ReadOptimizeOptions(args.command);
+  std::filesystem::remove(file);
+  EXPECT_EQ(OptimizeIniSection(back), OptimizeIniSection(o));
+  EXPECT_EQ(back.params, o.params);
+  EXPECT_EQ(back.lower, o.lower);
+  EXPECT_EQ(back.upper, o.upper);
+  EXPECT_EQ(back.max_abs_u, o.max_abs_u);
+  EXPECT_FALSE(back.max_overshoot_pct.has_value());
+  EXPECT_EQ(back.statistic, Statistic::kMeanStd);
+}
+
+TEST(Gains, DefaultBoundsHoldThePaperGainsAndLieInTheValidDomain) {
+  const Params paper;
+  for (const auto& g : Gains()) {
+    EXPECT_LT(g.lower, g.upper) << g.name;
+    Params p = paper;
+    p.controller.type = g.controller;
+    const double start = GetGain(g, p.controller);
+    EXPECT_LE(g.lower, start) << g.name;
+    EXPECT_GE(g.upper, start) << g.name;
+    for (double v : {g.lower, g.upper}) {
+      SetGain(g, p.controller, v);
+      EXPECT_NO_THROW(p.Validate()) << g.name << " = " << v;
+    }
+  }
+}
+
+TEST(Gains, ActiveGainsFollowTheControllerSettings) {
+  ControllerParams c;
+  c.type = ControllerType::kAismc;
+  auto names = [](const std::vector<const GainSpec*>& gains) {
+    std::string out;
+    for (const auto* g : gains) out += g->name + " ";
+    return out;
+  };
+  EXPECT_EQ(names(ActiveGains(c)), "k1 k2 C Gamma gamma ");
+  c.switching = Switching::kSign;
+  c.adaptation = Adaptation::kNone;
+  EXPECT_EQ(names(ActiveGains(c)), "k1 k2 C ");
+  c.type = ControllerType::kPid;
+  EXPECT_EQ(names(ActiveGains(c)), "kP kI kD ");
+  EXPECT_EQ(GainNames(ControllerType::kAismc), "k1, k2, C, Gamma, gamma");
+}
+
+}  // namespace
+}  // namespace tra::optimize
