@@ -50,7 +50,7 @@ const char* kPanelSettings =
 // column on the right where they cover no data.
 const char* kColumnLayout =
     "set lmargin at screen 0.09\nset rmargin at screen 0.72\n"
-    "set key at screen 0.735, graph 1 left top Left reverse box\n";
+    "set key at screen 0.735, graph 1 left top Left reverse box spacing 1.3\n";
 
 std::string Multiplot(int rows, int cols, const std::string& title) {
   return "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title '" + title +
