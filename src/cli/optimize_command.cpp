@@ -412,7 +412,7 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
                  dir, gnuplot);
     }
     std::string command_line = "tra pareto";
-    for (const auto& a : args) command_line += " " + a;
+    for (const auto& a : args) command_line += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
     readme.command = command_line;
     if (study.command.count("regenerate")) readme.regenerate = study.command["regenerate"].as<std::string>();
     readme.pareto = pj;

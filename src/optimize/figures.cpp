@@ -47,14 +47,21 @@ report::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vect
     f.body += "set ylabel 'J'\nset offsets 0, 0, graph 0.05, graph 0.05\n";
   }
   f.body += "set key top right box opaque\n";
-  f.body +=
-      "plot $conv using 1:($4 == 1 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#7f8c8d' title 'J, main "
-      "algorithm', "
-      "$conv using 1:($4 == 2 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#e67e22' title 'J, polish', "
-      "$conv using 1:($6 == 0 ? $2 : NaN) with points pt 2 ps 0.9 lc rgb '#c0392b' title 'infeasible or failed "
-      "(penalised)', "
-      "$conv using 1:3 with steps lw 2 lc rgb '#1f4e9e' title 'best so far', "
-      "$conv using 1:($4 == 0 ? $2 : NaN) with points pt 5 ps 1.4 lc rgb 'black' title 'start'\n";
+  bool polish = false, infeasible = false;
+  for (const auto& e : history) {
+    polish = polish || (e.phase != "start" && e.phase != "main");
+    infeasible = infeasible || !e.feasible;
+  }
+  // Only the series that have points get a key entry.
+  f.body += "plot $conv using 1:($4 == 1 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#7f8c8d' title 'J, main "
+            "algorithm'";
+  if (polish)
+    f.body += ", $conv using 1:($4 == 2 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#e67e22' title 'J, polish'";
+  if (infeasible)
+    f.body += ", $conv using 1:($6 == 0 ? $2 : NaN) with points pt 2 ps 0.9 lc rgb '#c0392b' title 'infeasible or "
+              "failed (penalised)'";
+  f.body += ", $conv using 1:3 with steps lw 2 lc rgb '#1f4e9e' title 'best so far', "
+            "$conv using 1:($4 == 0 ? $2 : NaN) with points pt 5 ps 1.4 lc rgb 'black' title 'start'\n";
   return f;
 }
 

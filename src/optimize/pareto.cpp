@@ -248,8 +248,13 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                      {"evaluations", p.evaluations}});
     json scen = json::array();
     for (const auto& s : f.problem.scenarios) scen.push_back({{"name", s.name}, {"file", s.file}});
+    json bounds = json::object();
+    for (size_t i = 0; i < f.problem.gains.size(); ++i)
+      bounds[f.problem.gains[i]->name] = {{"lower", f.problem.lower[i]}, {"upper", f.problem.upper[i]},
+                                          {"unit", f.problem.gains[i]->unit}};
     fs.push_back({{"controller", ControllerName(f.controller)},
                   {"gains", f.problem.GainNameList()},
+                  {"bounds", bounds},
                   {"scenarios", scen},
                   {"seeds", f.problem.seeds},
                   {"algorithm", f.algorithm},

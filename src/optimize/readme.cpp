@@ -41,6 +41,19 @@ std::string GainsText(const json& gains) {
   return out;
 }
 
+// "kP at its upper bound 2000, ..." for the gains of `gains` within 1e-6 of a bound in `bounds`; empty if none.
+std::string AtBounds(const json& gains, const json& bounds) {
+  std::string out;
+  for (auto it = gains.begin(); it != gains.end(); ++it) {
+    if (!bounds.contains(it.key())) continue;
+    const double v = D(it.value()), lo = D(bounds[it.key()]["lower"]), hi = D(bounds[it.key()]["upper"]);
+    const double tol = 1e-6 * std::max(1.0, hi - lo);
+    const char* which = std::fabs(v - hi) <= tol ? "upper" : std::fabs(v - lo) <= tol ? "lower" : nullptr;
+    if (which) out += (out.empty() ? "" : ", ") + it.key() + " at its " + which + " bound " + Num(D(bounds[it.key()][which]));
+  }
+  return out;
+}
+
 const json* FindFront(const json& pareto, const std::string& controller) {
   for (const auto& f : pareto["fronts"])
     if (f["controller"] == controller) return &f;
@@ -100,6 +113,8 @@ void OptimizedSection(std::ostringstream& md, const std::string& dir, const json
                         r["bounds"][name]["unit"].get<std::string>()});
   }
   md << MarkdownTable({"gain", "start (paper)", "optimised", "bounds"}, "lrrl", rows) << "\n";
+  const std::string at = AtBounds(best, r["bounds"]);
+  if (!at.empty()) md << "At a bound: " << at << ".\n\n";
 
   rows.clear();
   for (auto it = r["improvement"].begin(); it != r["improvement"].end(); ++it) {
@@ -245,14 +260,24 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
            << Sig(e_smc_best, 5) << "), the PID's up to " << Sig(pid_adv, 2) << " % lower (at effort "
            << Sig(e_pid_best, 5) << "); they are within 1 % of each other at " << close << " of the " << cmp.size()
            << " efforts compared.\n";
-        if (std::max(smc_adv, pid_adv) < 5)
+        const std::string near = "at " + std::to_string(close) + " of the " + std::to_string(cmp.size()) +
+                                 " efforts compared the two are within 1 % of each other";
+        if (std::max(smc_adv, pid_adv) < 5) {
           verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
                     "at equal effort, within " + Sig(std::max(smc_adv, pid_adv), 2) +
                     " % of each other's RMSE (the AISMC slightly ahead at some efforts, the PID at others)";
-        else
-        {
+        } else if (pid_adv >= 5 && smc_adv < 5) {
+          verdict = "**No**: tuned on the same runs, the AISMC is never more than " + Sig(smc_adv, 2) +
+                    " % better than the PID at equal effort, while the PID is up to " + Sig(pid_adv, 2) +
+                    " % better (at effort " + Sig(e_pid_best, 5) + "); " + near;
+        } else if (smc_adv >= 5 && pid_adv < 5) {
+          verdict = "**Mostly yes**: tuned on the same runs, the AISMC is up to " + Sig(smc_adv, 2) +
+                    " % better than the PID at equal effort (at effort " + Sig(e_smc_best, 5) +
+                    "), the PID never more than " + Sig(pid_adv, 2) + " % better; " + near;
+          tail = "tuned, the AISMC keeps part of it at some efforts";
+        } else {
           verdict = "**It depends on the effort**: the AISMC is up to " + Sig(smc_adv, 2) +
-                    " % better at some efforts and the PID up to " + Sig(pid_adv, 2) + " % better at others";
+                    " % better at some efforts and the PID up to " + Sig(pid_adv, 2) + " % better at others; " + near;
           tail = "tuned, which controller is ahead depends on the effort";
         }
       }
@@ -284,6 +309,21 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
       if (!remark.empty())
         md << "- **What the tuning makes of the AISMC** (its least-RMSE gains): " << remark
            << ". The sliding-mode features the paper credits are not what makes it track well here.\n";
+    }
+    {
+      std::string b;
+      if (lp) {
+        const std::string x = AtBounds((*lp)["gains"], (*pid)["bounds"]);
+        if (!x.empty()) b += "PID: " + x;
+      }
+      if (la) {
+        const std::string x = AtBounds((*la)["gains"], (*smc)["bounds"]);
+        if (!x.empty()) b += std::string(b.empty() ? "" : "; ") + "AISMC: " + x;
+      }
+      if (!b.empty())
+        md << "- **Bounds that bind** at the least-RMSE gains (" << b
+           << "): wider bounds might lower those RMSEs a little further; the default bounds and why: `tra optimize "
+              "--help` and src/optimize/gains.cpp.\n";
     }
     md << "- **Chattering is the price of either optimum**: the least-RMSE gains raise the total variation of u "
           "(sensor noise passed to the actuator) from "
@@ -350,7 +390,8 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
     for (const auto& pt : f["points"]) {
       std::string status = pt["feasible"].get<bool>() ? (pt["dominated"].get<bool>() ? "dominated" : "") : "infeasible";
       rows.push_back({std::to_string(pt["point"].get<long>()) + " " + pt["kind"].get<std::string>(),
-                      Sig(D(pt["epsilon"]), 6), Sig(D(pt["rmse_deg"]), 4), Sig(D(pt["effort"]), 6),
+                      pt["kind"] == "epsilon" ? Sig(D(pt["epsilon"]), 6) : std::string("—"), Sig(D(pt["rmse_deg"]), 4),
+                      Sig(D(pt["effort"]), 6),
                       Sig(D(pt["tv_u"]), 4), GainsText(pt["gains"]), status});
     }
     md << MarkdownTable({"point", "effort limit", "RMSE [deg]", "effort", "TV of u", "gains", ""}, "lrrrrll", rows)
@@ -361,7 +402,7 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
     std::vector<std::vector<std::string>> rows;
     for (const auto& row : p["equal_effort"]) {
       const double a = D(row["pid_rmse_deg"]), b = D(row["aismc_rmse_deg"]);
-      rows.push_back({Sig(D(row["effort"]), 6), Sig(a, 4), Sig(b, 4), Sig(a / b, 3)});
+      rows.push_back({Sig(D(row["effort"]), 6), Sig(a, 4), Sig(b, 4), Sig(a / b, 4)});
     }
     md << MarkdownTable({"mean effort [rad²/s³]", "PID RMSE [deg]", "AISMC RMSE [deg]", "PID / AISMC"}, "rrrr", rows)
        << "\n";
@@ -377,6 +418,8 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
         "- NLopt's result codes: BOBYQA ends with SUCCESS when its trust-region radius has shrunk to xtol_rel times "
         "its initial radius (NLopt sets rhoend = xtol_rel · rhobeg, in variables scaled by the initial steps); "
         "MAXEVAL_REACHED means the point's budget ran out first (the best point so far is kept).\n"
+        "- A point marked infeasible did not meet its effort limit within pareto.max_evals evaluations (COBYLA "
+        "from the previous point); it is left out of the front, which is interpolated across it.\n"
         "- The least-RMSE optimum is not unique: gains with very different effort and chattering reach nearly the same "
         "RMSE (compare the optimised AISMC above, which narrows its boundary layer, with the fronts' AISMC, which "
         "widens it), which is why the front, not a single optimum, answers the question.\n";

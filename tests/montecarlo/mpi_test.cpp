@@ -44,8 +44,11 @@ std::vector<std::string> MpiEnvironment() {
                                   "OMPI_MCA_rmaps_base_oversubscribe=1", "OMPI_MCA_btl_vader_single_copy_mechanism=none",
                                   "OMPI_MCA_btl=self,vader,tcp", "OMPI_MCA_btl_tcp_if_include=lo",
                                   "OMPI_MCA_oob_tcp_if_include=lo", "OMPI_MCA_plm_rsh_agent=false"};
-  // Open MPI's own allocations are reported as leaks at exit; the leak check
-  // is for this project's code, which the in-process tests cover.
+  // Under AddressSanitizer the ranks' exit reports about 120 kB of leaks, all
+  // allocated inside Open MPI (libopen-pal, libmpi and its plugins, which are
+  // dlclose()d at MPI_Finalize, so their frames cannot be suppressed by
+  // name): leak checking is off in the ranks only. This project's code is
+  // leak-checked by the in-process tests, which never initialise MPI.
   if (kAddressSanitizer) env.push_back("ASAN_OPTIONS=detect_leaks=0");
   return env;
 }
