@@ -7,6 +7,7 @@
 #include <sunnonlinsol/sunnonlinsol_newton.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <sstream>
 
 namespace tra {
@@ -92,7 +93,10 @@ void CvodeIntegrator::ErrorHandler(int, const char*, const char* function, char*
 
 void CvodeIntegrator::Check(int flag, const char* call) const {
   if (flag >= 0) return;
-  std::string what = std::string(call) + " failed with " + CVodeGetReturnFlagName(flag);
+  // CVodeGetReturnFlagName returns a string the caller owns and must free.
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string what = std::string(call) + " failed with " + (name ? name : "an unknown flag");
+  std::free(name);
   if (!last_message_.empty()) what += " (" + last_message_ + ")";
   throw SolverError(what + Where(t_), t_);
 }
