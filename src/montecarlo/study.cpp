@@ -8,6 +8,7 @@
 
 #include "io/options.hpp"
 #include "io/study.hpp"
+#include "io/text.hpp"
 #include "montecarlo/random.hpp"
 
 namespace po = boost::program_options;
@@ -15,12 +16,7 @@ namespace po = boost::program_options;
 namespace tra::montecarlo {
 namespace {
 
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
+using tra::Trim;
 
 struct MetricInfo {
   const char* name;

@@ -6,18 +6,14 @@
 
 #include "io/options.hpp"
 #include "optimize/gains.hpp"
+#include "io/text.hpp"
 
 namespace po = boost::program_options;
 
 namespace tra::optimize {
 namespace {
 
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
+using tra::Trim;
 
 std::string Join(const std::vector<std::string>& items) {
   std::string out;
