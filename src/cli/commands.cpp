@@ -9,6 +9,7 @@
 #include "io/options.hpp"
 #include "io/output.hpp"
 #include "io/study.hpp"
+#include "io/text.hpp"
 #include "report/gnuplot.hpp"
 #include "report/reproduce.hpp"
 #include "sim/simulator.hpp"
@@ -37,12 +38,7 @@ const char* kTopUsage =
     "\n"
     "'tra COMMAND --help' lists the command's options.\n";
 
-std::string Fmt(double v, int precision = 6) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
+std::string Fmt(double v, int precision = 6) { return Significant(v, precision); }
 
 // Runs one simulation and writes its files into `dir`. Returns the exit code.
 int RunAndWrite(const Params& params, const std::string& dir, const char* command, std::ostream& err,

@@ -15,6 +15,7 @@
 #include "io/options.hpp"
 #include "io/output.hpp"
 #include "io/study.hpp"
+#include "io/text.hpp"
 #include "montecarlo/comm.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/replay.hpp"
@@ -55,12 +56,7 @@ const char* kMontecarloUsage =
     "saves the finished runs (runs.partial.csv, checkpoint.json); --resume DIR goes on\n"
     "to exactly the result of an uninterrupted study.\n";
 
-std::string Num(double v, int digits = 4) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream os;
-  os << std::setprecision(digits) << v;
-  return os.str();
-}
+std::string Num(double v, int digits = 4) { return Significant(v, digits); }
 
 // Takes `--NAME DIR` or `--NAME=DIR` out of args; returns DIR or "".
 std::string TakeModeFlag(std::vector<std::string>& args, const std::string& name) {

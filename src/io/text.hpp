@@ -1,6 +1,9 @@
 // Small text helpers shared by the readers of study, noise and option text.
 #pragma once
 
+#include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <string>
 
 namespace tra {
@@ -11,6 +14,14 @@ inline std::string Trim(const std::string& s) {
   if (a == std::string::npos) return "";
   const size_t b = s.find_last_not_of(" \t\r");
   return s.substr(a, b - a + 1);
+}
+
+/// `v` to `digits` significant digits for tables on a terminal; "-" if not finite.
+inline std::string Significant(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream os;
+  os << std::setprecision(digits) << v;
+  return os.str();
 }
 
 }  // namespace tra
