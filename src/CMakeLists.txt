@@ -4,6 +4,7 @@ add_library(tra_core
   model/plant.cpp
   metrics/metrics.cpp
   sim/cvode.cpp
+  sim/serial_ops.cpp
   sim/simulator.cpp
   io/options.cpp
   io/study.cpp

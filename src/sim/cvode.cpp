@@ -1,5 +1,7 @@
 #include "sim/cvode.hpp"
 
+#include "sim/serial_ops.hpp"
+
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -32,6 +34,16 @@ CvodeIntegrator::CvodeIntegrator(const SunContext& ctx, int dim, int n_roots, Me
   y_ = N_VNew_Serial(dim, ctx.get());
   if (!y_) throw SolverError("N_VNew_Serial failed", 0.0);
   N_VConst(0.0, y_);
+  // Fused vector operations: CVODE's linear combinations of the Nordsieck
+  // columns become one loop instead of a chain of N_VLinearSum calls. Its
+  // clones of y_ inherit the setting.
+  if (N_VEnableFusedOps_Serial(y_, SUNTRUE) != 0) {
+    N_VDestroy(y_);
+    throw SolverError("N_VEnableFusedOps_Serial failed", 0.0);
+  }
+  // The vector arithmetic compiled with the project, not Debian's unoptimised
+  // build of it (src/sim/serial_ops.hpp).
+  UseCompiledSerialOps(y_);
   dky_ = N_VClone(y_);
   if (!dky_) {
     N_VDestroy(y_);
@@ -103,8 +115,12 @@ void CvodeIntegrator::Check(int flag, const char* call) const {
 
 void CvodeIntegrator::SetUserData(void* data) { Check(CVodeSetUserData(mem_, data), "CVodeSetUserData"); }
 
-void CvodeIntegrator::SetTolerances(double rtol, double atol) {
-  Check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
+void CvodeIntegrator::SetTolerances(double rtol, double atol, CVEwtFn weights) {
+  if (weights) {
+    Check(CVodeWFtolerances(mem_, weights), "CVodeWFtolerances");
+  } else {
+    Check(CVodeSStolerances(mem_, rtol, atol), "CVodeSStolerances");
+  }
 }
 
 void CvodeIntegrator::SetRootDirections(const int* directions) {

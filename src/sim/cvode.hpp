@@ -56,7 +56,10 @@ class CvodeIntegrator {
 
   /// Sets the data passed to the right-hand side and root functions.
   void SetUserData(void* data);
-  void SetTolerances(double rtol, double atol);
+  /// Scalar tolerances. With `weights` (which must compute the same weights
+  /// 1 / (rtol |y_i| + atol) from the user data) CVODE calls it instead of
+  /// its generic vector operations for the error weights.
+  void SetTolerances(double rtol, double atol, CVEwtFn weights = nullptr);
   void SetRootDirections(const int* directions);
   /// Restarts at (t0, y0), after adding the counters of the previous segment
   /// to the statistics.

@@ -83,7 +83,24 @@ struct Hybrid {
   ContinuousBranches branches;
   HeldInput held;       // sampled mode
   double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
+  double rtol = 0, atol = 0;  // of the integrator, for ErrorWeights
 };
+
+// CVODE's error weights w_i = 1 / (rtol |y_i| + atol), as CVodeSStolerances
+// computes them, in one loop instead of its four generic vector operations
+// per step. Returns nonzero (CVODE then stops) if a weight is not positive.
+int ErrorWeights(N_Vector y, N_Vector ewt, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const double* x = N_VGetArrayPointer(y);
+  double* w = N_VGetArrayPointer(ewt);
+  const long n = N_VGetLength(y);
+  for (long i = 0; i < n; ++i) {
+    const double d = h.rtol * std::fabs(x[i]) + h.atol;
+    if (!(d > 0)) return -1;
+    w[i] = 1.0 / d;
+  }
+  return 0;
+}
 
 Command LawAt(const Hybrid& h, double t, const double* x) {
   return ContinuousCommand(*h.p, EvaluateReference(h.p->reference, t), x[kPhi], x[kOmega], x[kInt], x[kFhat],
@@ -235,9 +252,11 @@ SimResult Simulator::Impl::RunSampled(const Params& p, const RowObserver& observ
   CvodeIntegrator& cv = Get(false, p.sim.method);
   Hybrid h;
   h.p = &p;
+  h.rtol = p.sim.rtol;
+  h.atol = p.sim.atol;
   cv.SetUserData(&h);
   cv.ResetStats();
-  cv.SetTolerances(p.sim.rtol, p.sim.atol);
+  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
   int dirs[kSampledRoots];
   MassRootDirections(p.mass.friction, dirs);
   cv.SetRootDirections(dirs);
@@ -333,9 +352,11 @@ SimResult Simulator::Impl::RunContinuous(const Params& p, const RowObserver& obs
   CvodeIntegrator& cv = Get(true, p.sim.method);
   Hybrid h;
   h.p = &p;
+  h.rtol = p.sim.rtol;
+  h.atol = p.sim.atol;
   cv.SetUserData(&h);
   cv.ResetStats();
-  cv.SetTolerances(p.sim.rtol, p.sim.atol);
+  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
   int dirs[kContinuousRoots];
   MassRootDirections(p.mass.friction, dirs);
   for (int i = kMassRoots; i < kContinuousRoots; ++i) dirs[i] = +1;
