@@ -5,6 +5,7 @@ add_library(tra_core
   metrics/metrics.cpp
   sim/cvode.cpp
   sim/serial_ops.cpp
+  sim/dopri5.cpp
   sim/simulator.cpp
   io/options.cpp
   io/study.cpp

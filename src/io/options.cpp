@@ -193,10 +193,14 @@ std::vector<OptionSpec> MakeOptions() {
   o.push_back(RealOption("sim.phi0_deg", "deg", "initial roll angle", &P::sim, &SimParams::phi0_deg));
   o.push_back(RealOption("sim.phi_dot0", "rad/s", "initial roll rate", &P::sim, &SimParams::phi_dot0));
   o.push_back(RealOption("sim.output_dt", "s", "output grid of the continuous mode", &P::sim, &SimParams::output_dt));
-  o.push_back(RealOption("sim.rtol", "-", "CVODE relative tolerance", &P::sim, &SimParams::rtol));
-  o.push_back(RealOption("sim.atol", "SI", "CVODE absolute tolerance", &P::sim, &SimParams::atol));
-  o.push_back(EnumOption("sim.method", "CVODE linear multistep method", &P::sim, &SimParams::method,
-                         std::vector<std::pair<std::string, Method>>{{"adams", Method::kAdams}, {"bdf", Method::kBdf}}));
+  o.push_back(RealOption("sim.rtol", "-", "relative tolerance of the integrator", &P::sim, &SimParams::rtol));
+  o.push_back(RealOption("sim.atol", "SI", "absolute tolerance of the integrator", &P::sim, &SimParams::atol));
+  o.push_back(EnumOption("sim.method",
+                         "integrator: adams or bdf = CVODE's linear multistep methods; dopri5 = explicit "
+                         "Dormand-Prince 5(4) with the same event location",
+                         &P::sim, &SimParams::method,
+                         std::vector<std::pair<std::string, Method>>{
+                             {"adams", Method::kAdams}, {"bdf", Method::kBdf}, {"dopri5", Method::kDopri5}}));
   o.push_back(EnumOption("sim.hold",
                          "sampled mode: exact = the held command's part of phi integrated exactly, CVODE keeps its "
                          "history across samples; restart = CVODE restarted at every sample",

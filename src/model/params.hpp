@@ -21,7 +21,8 @@ enum class ControllerType { kPid, kAismc };              ///< `controller.type`
 enum class Adaptation { kGradient, kAlgebraic, kNone };  ///< `controller.adaptation`
 enum class Switching { kSat, kSign };                    ///< `controller.switching`
 enum class ReferenceType { kConstant, kCosine };         ///< `reference.type`
-enum class Method { kAdams, kBdf };                      ///< `sim.method`
+/// `sim.method`: CVODE's Adams or BDF, or the explicit Dormand-Prince 5(4) of src/sim/dopri5.
+enum class Method { kAdams, kBdf, kDopri5 };
 /// How the sampled controller's held command enters the integration (`sim.hold`).
 enum class HoldMethod {
   kExact,    ///< its part of phi is a known polynomial, integrated exactly outside CVODE's state

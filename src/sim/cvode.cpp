@@ -31,6 +31,7 @@ SunContext::~SunContext() { SUNContext_Free(&ctx_); }
 CvodeIntegrator::CvodeIntegrator(const SunContext& ctx, int dim, int n_roots, Method method, CVRhsFn rhs,
                                  CVRootFn roots)
     : dim_(dim), n_roots_(n_roots), method_(method) {
+  if (method != Method::kAdams && method != Method::kBdf) throw SolverError("CVODE runs adams or bdf only", 0.0);
   y_ = N_VNew_Serial(dim, ctx.get());
   if (!y_) throw SolverError("N_VNew_Serial failed", 0.0);
   N_VConst(0.0, y_);

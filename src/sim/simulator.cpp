@@ -11,6 +11,7 @@
 #include "metrics/metrics.hpp"
 #include "model/plant.hpp"
 #include "sim/cvode.hpp"
+#include "sim/dopri5.hpp"
 
 namespace tra {
 
@@ -108,10 +109,8 @@ Command LawAt(const Hybrid& h, double t, const double* x) {
 }
 
 // Sampled mode: y = (zeta, zeta', l_m, v_m), phi = zeta + q(t).
-int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
+void SampledField(double t, const double* x, double* dx, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const double* x = N_VGetArrayPointer(y);
-  double* dx = N_VGetArrayPointer(ydot);
   const Params& p = *h.p;
   const double phi = x[kPhi] + h.held.Q(t);
   dx[kPhi] = x[kOmega];
@@ -119,20 +118,15 @@ int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   const bool moving = h.mass.motion != MassMode::kStuck;
   dx[kLm] = moving ? x[kVm] : 0.0;
   dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, phi);
-  return 0;
 }
 
-int SampledRoots(double t, N_Vector y, double* g, void* data) {
+void SampledRootFunctions(double t, const double* x, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const double* x = N_VGetArrayPointer(y);
   MassRoots(h.p->mass, h.p->plant.g, h.mass, x[kPhi] + h.held.Q(t), x[kLm], x[kVm], g);
-  return 0;
 }
 
-int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
+void ContinuousField(double t, const double* x, double* dx, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const double* x = N_VGetArrayPointer(y);
-  double* dx = N_VGetArrayPointer(ydot);
   const Params& p = *h.p;
   const ReferenceValue ref = EvaluateReference(p.reference, t);
   const Command cmd =
@@ -147,7 +141,6 @@ int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
                         p.controller.adaptation == Adaptation::kGradient;
   dx[kFhat] = gradient ? p.controller.gamma * cmd.s : 0.0;
   dx[kEffort] = cmd.u * cmd.u;
-  return 0;
 }
 
 // A kink at +-limit of z, on branch b: slot A ends the linear branch upward
@@ -157,9 +150,8 @@ void KinkRoots(double z, double limit, int b, double* g) {
   g[1] = b == 0 ? -z - limit : (b < 0 ? z + limit : -1.0);
 }
 
-int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
+void ContinuousRootFunctions(double t, const double* x, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const double* x = N_VGetArrayPointer(y);
   const Params& p = *h.p;
   MassRoots(p.mass, p.plant.g, h.mass, x[kPhi], x[kLm], x[kVm], g);
   const Command cmd = LawAt(h, t, x);
@@ -169,7 +161,39 @@ int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
   } else {
     g[kSatRoot] = g[kSatRoot + 1] = -1.0;
   }
+}
+
+// CVODE's forms of the four.
+int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
+  SampledField(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
   return 0;
+}
+int SampledRoots(double t, N_Vector y, double* g, void* data) {
+  SampledRootFunctions(t, N_VGetArrayPointer(y), g, data);
+  return 0;
+}
+int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
+  ContinuousField(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
+  return 0;
+}
+int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
+  ContinuousRootFunctions(t, N_VGetArrayPointer(y), g, data);
+  return 0;
+}
+
+// The tolerances of either integrator (CVODE's error weights from one loop).
+void SetUp(CvodeIntegrator& cv, const Params& p, Hybrid& h) {
+  h.rtol = p.sim.rtol;
+  h.atol = p.sim.atol;
+  cv.SetUserData(&h);
+  cv.ResetStats();
+  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
+}
+template <int N>
+void SetUp(Dopri5Integrator<N>& cv, const Params& p, Hybrid& h) {
+  cv.SetUserData(&h);
+  cv.ResetStats();
+  cv.SetTolerances(p.sim.rtol, p.sim.atol);
 }
 
 int NextBranch(int b, bool slot_a) { return b == 0 ? (slot_a ? 1 : -1) : 0; }
@@ -188,27 +212,6 @@ std::string TimeText(double t) {
 }
 
 }  // namespace
-
-struct Simulator::Impl {
-  SunContext context;
-  // One integrator per (dimension, method), created on first use and kept.
-  std::map<std::pair<int, Method>, std::unique_ptr<CvodeIntegrator>> integrators;
-
-  CvodeIntegrator& Get(bool continuous, Method method) {
-    const int dim = continuous ? kContinuousDim : kSampledDim;
-    auto& slot = integrators[{dim, method}];
-    if (!slot) {
-      slot = continuous ? std::make_unique<CvodeIntegrator>(context, dim, kContinuousRoots, method, &ContinuousRhs,
-                                                            &ContinuousRoots)
-                        : std::make_unique<CvodeIntegrator>(context, dim, kSampledRoots, method, &SampledRhs,
-                                                            &SampledRoots);
-    }
-    return *slot;
-  }
-
-  SimResult RunSampled(const Params& p, const RowObserver& observer, const std::vector<NoiseSample>* noise);
-  SimResult RunContinuous(const Params& p, const RowObserver& observer);
-};
 
 namespace {
 
@@ -246,17 +249,15 @@ bool TooClose(double t, double t_next) { return t_next - t <= 1e-13 * std::fmax(
 
 }  // namespace
 
-SimResult Simulator::Impl::RunSampled(const Params& p, const RowObserver& observer,
-                                      const std::vector<NoiseSample>* noise) {
+namespace {
+
+template <class Integrator>
+SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observer,
+                     const std::vector<NoiseSample>* noise) {
   SimResult result;
-  CvodeIntegrator& cv = Get(false, p.sim.method);
   Hybrid h;
   h.p = &p;
-  h.rtol = p.sim.rtol;
-  h.atol = p.sim.atol;
-  cv.SetUserData(&h);
-  cv.ResetStats();
-  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
+  SetUp(cv, p, h);
   int dirs[kSampledRoots];
   MassRootDirections(p.mass.friction, dirs);
   cv.SetRootDirections(dirs);
@@ -347,16 +348,12 @@ SimResult Simulator::Impl::RunSampled(const Params& p, const RowObserver& observ
   return result;
 }
 
-SimResult Simulator::Impl::RunContinuous(const Params& p, const RowObserver& observer) {
+template <class Integrator>
+SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& observer) {
   SimResult result;
-  CvodeIntegrator& cv = Get(true, p.sim.method);
   Hybrid h;
   h.p = &p;
-  h.rtol = p.sim.rtol;
-  h.atol = p.sim.atol;
-  cv.SetUserData(&h);
-  cv.ResetStats();
-  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
+  SetUp(cv, p, h);
   int dirs[kContinuousRoots];
   MassRootDirections(p.mass.friction, dirs);
   for (int i = kMassRoots; i < kContinuousRoots; ++i) dirs[i] = +1;
@@ -460,6 +457,43 @@ SimResult Simulator::Impl::RunContinuous(const Params& p, const RowObserver& obs
   result.stats = cv.Stats();
   return result;
 }
+
+}  // namespace
+
+struct Simulator::Impl {
+  SunContext context;
+  // One integrator per (mode, method), created on first use and kept.
+  std::map<std::pair<int, Method>, std::unique_ptr<CvodeIntegrator>> integrators;
+  std::unique_ptr<Dopri5Integrator<kSampledDim>> dopri5_sampled;
+  std::unique_ptr<Dopri5Integrator<kContinuousDim>> dopri5_continuous;
+
+  CvodeIntegrator& Get(bool continuous, Method method) {
+    const int dim = continuous ? kContinuousDim : kSampledDim;
+    auto& slot = integrators[{dim, method}];
+    if (!slot) {
+      slot = continuous ? std::make_unique<CvodeIntegrator>(context, dim, kContinuousRoots, method, &ContinuousRhs,
+                                                            &ContinuousRoots)
+                        : std::make_unique<CvodeIntegrator>(context, dim, kSampledRoots, method, &SampledRhs,
+                                                            &SampledRoots);
+    }
+    return *slot;
+  }
+
+  SimResult RunSampled(const Params& p, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
+    if (p.sim.method != Method::kDopri5) return tra::RunSampled(Get(false, p.sim.method), p, observer, noise);
+    if (!dopri5_sampled)
+      dopri5_sampled =
+          std::make_unique<Dopri5Integrator<kSampledDim>>(kSampledRoots, &SampledField, &SampledRootFunctions);
+    return tra::RunSampled(*dopri5_sampled, p, observer, noise);
+  }
+  SimResult RunContinuous(const Params& p, const RowObserver& observer) {
+    if (p.sim.method != Method::kDopri5) return tra::RunContinuous(Get(true, p.sim.method), p, observer);
+    if (!dopri5_continuous)
+      dopri5_continuous = std::make_unique<Dopri5Integrator<kContinuousDim>>(kContinuousRoots, &ContinuousField,
+                                                                            &ContinuousRootFunctions);
+    return tra::RunContinuous(*dopri5_continuous, p, observer);
+  }
+};
 
 Simulator::Simulator() : impl_(std::make_unique<Impl>()) {}
 Simulator::~Simulator() = default;

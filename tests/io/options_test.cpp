@@ -122,7 +122,7 @@ TEST(Options, EnumerationChoices) {
   EXPECT_EQ(FindOption("controller.adaptation")->choices, "gradient|algebraic|none");
   EXPECT_EQ(FindOption("controller.switching")->choices, "sat|sign");
   EXPECT_EQ(FindOption("reference.type")->choices, "constant|cosine");
-  EXPECT_EQ(FindOption("sim.method")->choices, "adams|bdf");
+  EXPECT_EQ(FindOption("sim.method")->choices, "adams|bdf|dopri5");
   EXPECT_TRUE(FindOption("plant.l")->choices.empty());
 }
 
@@ -256,7 +256,7 @@ TEST(Options, BadValuesNameTheOptionAndTheRule) {
   expect("controller.adaptation", "x", {"must be one of gradient|algebraic|none"});
   expect("controller.switching", "tanh", {"must be one of sat|sign"});
   expect("reference.type", "step", {"must be one of constant|cosine"});
-  expect("sim.method", "rk4", {"must be one of adams|bdf"});
+  expect("sim.method", "rk4", {"must be one of adams|bdf|dopri5"});
   expect("sensor.seed", "-1", {"non-negative integer", "'-1'"});
   expect("sensor.seed", "1.5", {"non-negative integer"});
   expect("sensor.seed", "abc", {"non-negative integer"});

@@ -101,7 +101,18 @@ INSTANTIATE_TEST_SUITE_P(
         Scenario{"stick_slip_pid_paper", With(kStickSlip, {{"controller.type", "pid"}, {"mass.friction", "paper"}})},
         Scenario{"bdf", {{"sim.method", "bdf"}}},
         Scenario{"restart_hold", {{"sim.hold", "restart"}}},
-        Scenario{"restart_hold_case2_pid", With(kCase2, {{"sim.hold", "restart"}, {"controller.type", "pid"}})}),
+        Scenario{"restart_hold_case2_pid", With(kCase2, {{"sim.hold", "restart"}, {"controller.type", "pid"}})},
+        // The explicit integrator (sim.method=dopri5) through the same events.
+        Scenario{"dopri5_case1_aismc", {{"sim.method", "dopri5"}}},
+        Scenario{"dopri5_case2_pid", With(kCase2, {{"sim.method", "dopri5"}, {"controller.type", "pid"}})},
+        Scenario{"dopri5_sign_switching_case2", With(kCase2, {{"sim.method", "dopri5"}, {"controller.switching", "sign"}})},
+        Scenario{"dopri5_heavy_saturation", {{"sim.method", "dopri5"}, {"actuator.u_max", "14"}, {"sim.phi0_deg", "-30"}}},
+        Scenario{"dopri5_loss_of_control", {{"sim.method", "dopri5"}, {"actuator.u_max", "4"}, {"sim.t_end", "3"}}},
+        Scenario{"dopri5_stick_slip_aismc", With(kStickSlip, {{"sim.method", "dopri5"}})},
+        Scenario{"dopri5_stick_slip_pid_paper",
+                 With(kStickSlip, {{"sim.method", "dopri5"}, {"controller.type", "pid"}, {"mass.friction", "paper"}})},
+        Scenario{"dopri5_restart_hold", {{"sim.method", "dopri5"}, {"sim.hold", "restart"}}},
+        Scenario{"dopri5_loose_tolerance", {{"sim.method", "dopri5"}, {"sim.rtol", "1e-6"}, {"sim.atol", "1e-8"}}}),
     [](const ::testing::TestParamInfo<Scenario>& info) { return info.param.name; });
 
 const O kContinuous = {{"controller.sample_time", "0"}, {"sensor.noise_std_deg", "0"}};
@@ -115,7 +126,12 @@ INSTANTIATE_TEST_SUITE_P(
         Scenario{"no_adaptation_paper", With(kContinuous, {{"controller.adaptation", "none"}, {"mass.friction", "paper"}})},
         Scenario{"clamp_and_layer", With(kContinuous, {{"sim.phi0_deg", "-40"}, {"actuator.u_max", "20"}})},
         Scenario{"stick_slip", With(kContinuous, kStickSlip)},
-        Scenario{"bdf", With(kContinuous, {{"sim.method", "bdf"}})}),
+        Scenario{"bdf", With(kContinuous, {{"sim.method", "bdf"}})},
+        Scenario{"dopri5_case1_aismc", With(kContinuous, {{"sim.method", "dopri5"}})},
+        Scenario{"dopri5_case2_pid", With(kContinuous, With(kCase2, {{"sim.method", "dopri5"}, {"controller.type", "pid"}}))},
+        Scenario{"dopri5_clamp_and_layer",
+                 With(kContinuous, {{"sim.method", "dopri5"}, {"sim.phi0_deg", "-40"}, {"actuator.u_max", "20"}})},
+        Scenario{"dopri5_stick_slip", With(kContinuous, With(kStickSlip, {{"sim.method", "dopri5"}}))}),
     [](const ::testing::TestParamInfo<Scenario>& info) { return info.param.name; });
 
 }  // namespace

@@ -1,0 +1,283 @@
+#include "sim/dopri5.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
+
+#include "sim/cvode.hpp"  // SolverError and the CV_* return flags
+
+namespace tra {
+
+namespace {
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kSafety = 0.9;
+constexpr double kMinFactor = 0.2;
+constexpr double kMaxFactor = 5.0;
+// Steps between two returns above which the integration is given up (as
+// CVODE's mxstep): a field that forces this many steps is not this model's.
+constexpr long kMaxStepsPerCall = 1000000;
+
+// Whether slot i's change from the baseline g0 to g is a crossing CVODE would
+// report: a sign change, or reaching zero, in an allowed direction.
+bool Crossed(double g0, double g, int direction) {
+  if (g0 < 0 && g >= 0) return direction >= 0;
+  if (g0 > 0 && g <= 0) return direction <= 0;
+  return false;
+}
+}  // namespace
+
+template <int N>
+struct Dopri5Integrator<N>::Odeint {
+  boost::numeric::odeint::runge_kutta_dopri5<State> stepper;
+};
+
+template <int N>
+Dopri5Integrator<N>::Dopri5Integrator(int n_roots, ExplicitField field, ExplicitRoots roots)
+    : odeint_(new Odeint), field_(field), roots_(roots), n_roots_(n_roots) {
+  if (n_roots < 0 || n_roots > kMaxRoots) {
+    delete odeint_;
+    throw SolverError("Dopri5Integrator: at most 8 root slots", 0.0);
+  }
+}
+
+template <int N>
+Dopri5Integrator<N>::~Dopri5Integrator() {
+  delete odeint_;
+}
+
+template <int N>
+void Dopri5Integrator<N>::SetTolerances(double rtol, double atol) {
+  rtol_ = rtol;
+  atol_ = atol;
+}
+
+template <int N>
+void Dopri5Integrator<N>::SetRootDirections(const int* directions) {
+  std::copy(directions, directions + n_roots_, directions_);
+}
+
+template <int N>
+void Dopri5Integrator<N>::Fail(const std::string& what) const {
+  std::ostringstream os;
+  os.precision(17);
+  os << "dopri5: " << what << " at t = " << t_;
+  throw SolverError(os.str(), t_);
+}
+
+template <int N>
+void Dopri5Integrator<N>::EvalField(double t, const State& x, State& dx) {
+  ++stats_.rhs_evals;
+  field_(t, x.data(), dx.data(), data_);
+}
+
+template <int N>
+void Dopri5Integrator<N>::EvalRoots(double t, const State& x, double* g) {
+  if (n_roots_ == 0) return;
+  ++stats_.root_evals;
+  roots_(t, x.data(), g, data_);
+}
+
+template <int N>
+double Dopri5Integrator<N>::ErrorNorm(const State& err, const State& y_old, const State& y_new) const {
+  double sum = 0;
+  for (int i = 0; i < N; ++i) {
+    const double w = atol_ + rtol_ * std::max(std::fabs(y_old[i]), std::fabs(y_new[i]));
+    const double e = err[i] / w;
+    sum += e * e;
+  }
+  return std::sqrt(sum / N);
+}
+
+// Hairer, Norsett and Wanner's starting step (Solving ODEs I, II.4): the step
+// an Euler step's change of the field suggests, one field evaluation.
+template <int N>
+double Dopri5Integrator<N>::InitialStep() {
+  double d0 = 0, d1 = 0;
+  for (int i = 0; i < N; ++i) {
+    const double sc = atol_ + rtol_ * std::fabs(y_[i]);
+    d0 += (y_[i] / sc) * (y_[i] / sc);
+    d1 += (f_[i] / sc) * (f_[i] / sc);
+  }
+  d0 = std::sqrt(d0 / N);
+  d1 = std::sqrt(d1 / N);
+  const double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  State y1, f1;
+  for (int i = 0; i < N; ++i) y1[i] = y_[i] + h0 * f_[i];
+  EvalField(t_ + h0, y1, f1);
+  double d2 = 0;
+  for (int i = 0; i < N; ++i) {
+    const double sc = atol_ + rtol_ * std::fabs(y_[i]);
+    d2 += ((f1[i] - f_[i]) / sc) * ((f1[i] - f_[i]) / sc);
+  }
+  d2 = std::sqrt(d2 / N) / h0;
+  const double dmax = std::max(d1, d2);
+  const double h1 = dmax <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / dmax, 0.2);
+  return std::min(100 * h0, h1);
+}
+
+template <int N>
+void Dopri5Integrator<N>::Restart(double t0, const double* y0) {
+  if (started_) ++stats_.reinits;
+  started_ = true;
+  needs_restart_ = false;
+  has_stop_ = false;
+  t_ = t0;
+  std::copy(y0, y0 + N, y_.begin());
+  EvalField(t_, y_, f_);
+  EvalRoots(t_, y_, g_);
+  t_old_ = t_new_ = t_;
+  y_old_ = y_new_ = y_;
+  f_old_ = f_new_ = f_;
+  // A slot exactly at zero takes the sign it has just after t0 (first-order
+  // Taylor step), like CVODE's check at the start; if it is still zero the
+  // slot stays inactive until it leaves zero.
+  bool any_zero = false;
+  for (int i = 0; i < n_roots_; ++i) any_zero = any_zero || g_[i] == 0.0;
+  if (any_zero) {
+    const double dt = 100 * kEps * (std::fabs(t_) + std::max(h_, 1e-3));
+    State yp;
+    for (int i = 0; i < N; ++i) yp[i] = y_[i] + dt * f_[i];
+    double gp[kMaxRoots];
+    EvalRoots(t_ + dt, yp, gp);
+    for (int i = 0; i < n_roots_; ++i)
+      if (g_[i] == 0.0) g_[i] = gp[i];
+  }
+  std::fill(found_, found_ + kMaxRoots, 0);
+}
+
+template <int N>
+void Dopri5Integrator<N>::SetStopTime(double t_stop) {
+  if (!(t_stop > t_)) Fail("the stop time is not ahead of the current time");
+  t_stop_ = t_stop;
+  has_stop_ = true;
+}
+
+template <int N>
+int Dopri5Integrator<N>::Step(double tout, double& t_reached) {
+  (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
+  if (!started_) Fail("not started");
+  if (needs_restart_) Fail("a root was returned: restart before stepping on");
+  if (h_ <= 0) h_ = InitialStep();
+  auto system = [this](const State& x, State& dx, double t) { EvalField(t, x, dx); };
+  bool rejected = false;
+  for (long attempt = 0;; ++attempt) {
+    if (attempt > kMaxStepsPerCall) Fail("too many rejected steps");
+    double h = h_;
+    bool lands = false;
+    if (has_stop_ && t_ + 1.01 * h >= t_stop_) {
+      h = t_stop_ - t_;
+      lands = true;
+    }
+    const double t_new = lands ? t_stop_ : t_ + h;
+    if (!(t_new > t_)) Fail("the step size fell below the resolution of t");
+    State y_new, f_new, err;
+    odeint_->stepper.do_step(system, y_, f_, t_, y_new, f_new, h, err);
+    const double e = ErrorNorm(err, y_, y_new);
+    if (!(e <= 1.0)) {  // also a non-finite error estimate
+      ++stats_.err_test_fails;
+      rejected = true;
+      const double factor = std::isfinite(e) ? std::max(kMinFactor, kSafety * std::pow(e, -0.2)) : kMinFactor;
+      h_ = h * factor;
+      if (h_ < 16 * kEps * std::max(std::fabs(t_), 1.0)) Fail("the step size fell below the resolution of t");
+      continue;
+    }
+    ++stats_.steps;
+    double factor = e == 0.0 ? kMaxFactor : std::min(kMaxFactor, std::max(kMinFactor, kSafety * std::pow(e, -0.2)));
+    if (rejected) factor = std::min(factor, 1.0);
+    // A step shortened to land on the stop time does not shrink the next one.
+    h_ = lands ? std::max(h_, h * factor) : h * factor;
+    if (rejected) h_ = std::min(h_, h);
+
+    t_old_ = t_;
+    y_old_ = y_;
+    f_old_ = f_;
+    t_new_ = t_new;
+    y_new_ = y_new;
+    f_new_ = f_new;
+
+    double g_new[kMaxRoots];
+    EvalRoots(t_new, y_new, g_new);
+    bool any = false;
+    for (int i = 0; i < n_roots_; ++i) any = any || Crossed(g_[i], g_new[i], directions_[i]);
+    if (any) {
+      // Bisection on the continuous extension: a is before every crossing,
+      // b is at or after the first one.
+      double a = t_old_, b = t_new;
+      State yb = y_new;
+      double gb[kMaxRoots];
+      std::copy(g_new, g_new + n_roots_, gb);
+      const double tol = 2 * kEps * (std::fabs(t_new) + h);
+      while (b - a > tol) {
+        const double mid = a + 0.5 * (b - a);
+        if (!(mid > a && mid < b)) break;
+        State ym;
+        Interpolate(mid, ym.data());
+        double gm[kMaxRoots];
+        EvalRoots(mid, ym, gm);
+        bool crossed = false;
+        for (int i = 0; i < n_roots_; ++i) crossed = crossed || Crossed(g_[i], gm[i], directions_[i]);
+        if (crossed) {
+          b = mid;
+          yb = ym;
+          std::copy(gm, gm + n_roots_, gb);
+        } else {
+          a = mid;
+        }
+      }
+      for (int i = 0; i < n_roots_; ++i)
+        found_[i] = Crossed(g_[i], gb[i], directions_[i]) ? (gb[i] > g_[i] ? 1 : -1) : 0;
+      t_ = b;
+      y_ = yb;
+      needs_restart_ = true;
+      t_reached = t_;
+      return CV_ROOT_RETURN;
+    }
+    // The new baseline signs; a slot at exactly zero keeps its old sign.
+    for (int i = 0; i < n_roots_; ++i)
+      if (g_new[i] != 0.0) g_[i] = g_new[i];
+    t_ = t_new;
+    y_ = y_new;
+    f_ = f_new;
+    t_reached = t_;
+    if (lands) {
+      has_stop_ = false;
+      return CV_TSTOP_RETURN;
+    }
+    return CV_SUCCESS;
+  }
+}
+
+template <int N>
+int Dopri5Integrator<N>::Advance(double tout, double& t_reached) {
+  // Land on tout exactly rather than interpolate past it.
+  if (!has_stop_ || t_stop_ > tout) SetStopTime(tout);
+  for (long n = 0;; ++n) {
+    if (n > kMaxStepsPerCall) Fail("too many steps before the output time");
+    const int flag = Step(tout, t_reached);
+    if (flag != CV_SUCCESS) return flag;
+  }
+}
+
+template <int N>
+void Dopri5Integrator<N>::Interpolate(double t, double* out) const {
+  if (t_new_ == t_old_ || t == t_new_) {
+    std::copy(y_new_.begin(), y_new_.end(), out);
+    return;
+  }
+  State x;
+  odeint_->stepper.calc_state(t, x, y_old_, f_old_, t_old_, y_new_, f_new_, t_new_);
+  std::copy(x.begin(), x.end(), out);
+}
+
+template <int N>
+void Dopri5Integrator<N>::RootsFound(int* found) const {
+  std::copy(found_, found_ + n_roots_, found);
+}
+
+template class Dopri5Integrator<4>;
+template class Dopri5Integrator<7>;
+
+}  // namespace tra

@@ -1,0 +1,107 @@
+// An explicit Runge-Kutta integrator with the interface the simulator uses of
+// CvodeIntegrator: Dormand-Prince 5(4) (Boost.Odeint's runge_kutta_dopri5
+// stepper: its stages, error estimate and 4th-order continuous extension),
+// with the step-size control, stop time and root finding written here.
+//
+// - Error control per step: the weighted RMS norm of odeint's embedded error
+//   estimate, weights 1 / (rtol max(|y_old|, |y_new|) + atol), must be <= 1;
+//   the next step is h (0.9 / err)^(1/5), limited to [0.2 h, 5 h].
+// - A step never passes the stop time: the last one is shortened to land on
+//   it exactly (CV_TSTOP_RETURN), so in sampled mode every sample instant is
+//   a step end and no value there is interpolated.
+// - Roots as CVODE's: after each step the root functions are evaluated at its
+//   end; a slot whose sign changed (in its allowed direction) since the step's
+//   start is bracketed on the continuous extension and bisected to the
+//   resolution of t; the step is cut at the right end of the bracket, which is
+//   returned with CV_ROOT_RETURN and the slots found. A slot that is exactly
+//   zero at a restart takes its sign from just after it, as CVODE does.
+// - After a root the caller restarts (the field changes with the discrete
+//   state there); Restart recomputes the derivative and keeps the step size.
+//   Without a restart, the derivative at a step end is reused (FSAL), also
+//   across stop times: the sampled mode's held command (sim.hold=exact) does
+//   not change the field of the stepped state at a sample instant.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "sim/result.hpp"
+
+namespace tra {
+
+/// The field dx = f(t, x) and the root functions g(t, x) of a problem.
+using ExplicitField = void (*)(double t, const double* x, double* dx, void* data);
+using ExplicitRoots = void (*)(double t, const double* x, double* g, void* data);
+
+template <int N>
+class Dopri5Integrator {
+ public:
+  static constexpr int kMaxRoots = 8;
+  using State = std::array<double, N>;
+
+  Dopri5Integrator(int n_roots, ExplicitField field, ExplicitRoots roots);
+  ~Dopri5Integrator();
+  Dopri5Integrator(const Dopri5Integrator&) = delete;
+  Dopri5Integrator& operator=(const Dopri5Integrator&) = delete;
+
+  void SetUserData(void* data) { data_ = data; }
+  void SetTolerances(double rtol, double atol);
+  /// +1: only rising crossings of the slot, -1: only falling, 0: both.
+  void SetRootDirections(const int* directions);
+  /// Restarts at (t0, y0); the step size of the run so far is kept.
+  void Restart(double t0, const double* y0);
+  void SetStopTime(double t_stop);
+  /// Steps until tout, the stop time or a root (CV_SUCCESS, CV_TSTOP_RETURN,
+  /// CV_ROOT_RETURN); throws SolverError on a failure.
+  int Advance(double tout, double& t_reached);
+  /// One step (never past the stop time); returns as Advance.
+  int Step(double tout, double& t_reached);
+  /// The state at t inside the last step, from its continuous extension.
+  void Interpolate(double t, double* out) const;
+  /// Root slots found at the last CV_ROOT_RETURN (+1 rising, -1 falling, 0 not).
+  void RootsFound(int* found) const;
+  /// The state at the last returned time.
+  double* state() { return y_.data(); }
+  SolverStats Stats() const { return stats_; }
+  /// Starts a new run: zeroes the statistics and forgets the step size.
+  void ResetStats() {
+    stats_ = SolverStats{};
+    started_ = false;
+    h_ = 0;
+  }
+
+ private:
+  struct Odeint;  // the Boost.Odeint stepper, kept out of this header
+
+  void EvalField(double t, const State& x, State& dx);
+  void EvalRoots(double t, const State& x, double* g);
+  double InitialStep();
+  double ErrorNorm(const State& err, const State& y_old, const State& y_new) const;
+  [[noreturn]] void Fail(const std::string& what) const;
+
+  Odeint* odeint_;
+  ExplicitField field_;
+  ExplicitRoots roots_;
+  void* data_ = nullptr;
+  int n_roots_;
+  int directions_[kMaxRoots] = {};
+  double rtol_ = 1e-6, atol_ = 1e-8;
+  bool started_ = false;       // a run has been started (Restart called)
+  bool needs_restart_ = false; // a root was returned
+  double t_ = 0;               // current time (end of the last step, or the root)
+  double t_stop_ = 0;
+  bool has_stop_ = false;
+  double h_ = 0;               // next trial step
+  State y_{}, f_{};            // state and derivative at t_
+  double g_[kMaxRoots] = {};   // root functions at t_ (the baseline signs)
+  int found_[kMaxRoots] = {};
+  // The last step, for the continuous extension: [t_old_, t_new_].
+  double t_old_ = 0, t_new_ = 0;
+  State y_old_{}, f_old_{}, y_new_{}, f_new_{};
+  SolverStats stats_;
+};
+
+extern template class Dopri5Integrator<4>;
+extern template class Dopri5Integrator<7>;
+
+}  // namespace tra
