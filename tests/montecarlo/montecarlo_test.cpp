@@ -81,6 +81,41 @@ TEST(MontecarloTest, ThreadCountDoesNotChangeTheResult) {
   }
 }
 
+// The two integrators, CVODE Adams at its default tolerance and the
+// explicit dopri5, on the same study (the loss-of-control one: stick, stop
+// and saturation events, runs that diverge): the same status and failure
+// verdict on every row, and every metric equal to 1e-6 relative (both are
+// within about 1e-9 of the exact solution, tests/sim/accuracy_test.cpp).
+TEST(MontecarloTest, Dopri5AndCvodeGiveTheSameStudy) {
+  TempDir tmp;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kLossStudy, tmp / "adams")).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kLossStudy, tmp / "dopri5", {"--sim.method=dopri5"})).code, 0);
+  std::vector<std::string> header;
+  const auto a = CsvRows(tmp / "adams/runs.csv", &header);
+  const auto d = CsvRows(tmp / "dopri5/runs.csv");
+  ASSERT_EQ(a.size(), d.size());
+  ASSERT_EQ(a.size(), 80u);
+  const size_t status = Column(header, "status"), failed = Column(header, "failed");
+  int completed = 0, lost = 0;
+  for (size_t r = 0; r < a.size(); ++r) {
+    SCOPED_TRACE("row " + std::to_string(r));
+    ASSERT_EQ(a[r][status], d[r][status]);
+    EXPECT_EQ(a[r][failed], d[r][failed]);
+    if (a[r][status] != "ok") continue;
+    ++completed;
+    if (a[r][failed] == "1") ++lost;
+    for (const char* metric : {"rmse_deg", "effort", "tv_u", "max_abs_u", "saturated_fraction", "max_abs_phi_deg",
+                               "max_abs_e_deg", "final_abs_e_deg", "mass_events"}) {
+      const double x = std::stod(a[r][Column(header, metric)]), y = std::stod(d[r][Column(header, metric)]);
+      EXPECT_NEAR(x, y, 1e-6 * std::max(1.0, std::fabs(x))) << metric;
+    }
+  }
+  // The study exercises both outcomes.
+  EXPECT_GT(completed, 20);
+  EXPECT_GT(lost, 0);
+  EXPECT_LT(lost, completed);
+}
+
 TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
   TempDir tmp;
   ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc")).code, 0);
