@@ -27,10 +27,16 @@ using namespace tra::bench;
 namespace {
 
 const char* kUsage =
-    "usage: tra_bench [--report DIR] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N]\n"
+    "usage: tra_bench [--report DIR] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
     "\n"
-    "Work-precision benchmark of the CVODE core against RK4, DOP853 and odeint dopri5 baselines on the\n"
-    "paper's Case 1 and Case 2, sampled and continuous (see reports/performance/README.md).\n"
+    "Work-precision benchmark of the simulation core (src/sim) on the paper's Case 1 and Case 2, sampled and\n"
+    "continuous (see reports/performance/README.md). Methods (the ids of the CSV files):\n"
+    "  cvode_adams_exact    CVODE Adams, sim.hold=exact (the defaults)\n"
+    "  cvode_adams_restart  CVODE Adams, sim.hold=restart (sampled mode only)\n"
+    "  cvode_bdf_exact      CVODE BDF, sim.hold=exact\n"
+    "  tra_dopri5           sim.method=dopri5 (the simulator's explicit Dormand-Prince 5(4))\n"
+    "  rk4, dop853_fixed, odeint_dopri5\n"
+    "                       the baselines: fixed-step RK4 and DOP853, Boost.Odeint's controlled dopri5\n"
     "\n"
     "  --report DIR   also measure memory, throughput and the callgrind profile, and write DIR/README.md,\n"
     "                 DIR/figures/*.png|svg, DIR/data/*.csv\n"
@@ -41,9 +47,7 @@ const char* kUsage =
     "  --rounds N     rounds the timed runs are spread over (default 3)\n"
     "  --quiet        no progress on stderr\n";
 
-const char* kMonteCarloNote =
-    "The `tra montecarlo` command is being written by another person; its throughput at 1 and 2 threads will be "
-    "measured there.";
+const char* kMonteCarloNote = "The `tra montecarlo` command was not measured in this run";
 
 double NumberArg(int& i, int argc, char** argv) {
   if (i + 1 >= argc) throw std::invalid_argument(std::string(argv[i]) + " needs a value");
@@ -191,12 +195,25 @@ int main(int argc, char** argv) {
       in.profiles.push_back(none);
     }
     in.montecarlo_note = kMonteCarloNote;
-#ifdef TRA_BENCH_TRA_EXECUTABLE
-    for (int threads : {1, 2}) {
+    if (opt.quick) in.montecarlo_note += " (quick mode: the smoke test stays within this program)";
+#ifndef TRA_BENCH_TRA_EXECUTABLE
+    if (!opt.quick) in.montecarlo_note += " (the `tra` program was not built with the benchmark)";
+#else
+    // The default method (Adams, about 4x the cost of a dopri5 simulation)
+    // and sim.method=dopri5, with run counts that take about as long.
+    struct McMethod {
+      const char* method;
+      long runs;
+    };
+    for (const McMethod mc : {McMethod{"", 100}, McMethod{"dopri5", 400}}) {
       if (opt.quick) break;  // the smoke test stays within this program
-      if (opt.verbose) std::fprintf(stderr, "tra montecarlo: %d thread(s)\n", threads);
-      in.montecarlo.push_back(MeasureMonteCarloCommand(TRA_BENCH_TRA_EXECUTABLE, threads, opt.quick ? 4 : 100));
-      if (!in.montecarlo.back().ok) break;
+      for (int threads : {1, 2}) {
+        if (opt.verbose)
+          std::fprintf(stderr, "tra montecarlo%s%s: %d thread(s)\n", *mc.method ? " --sim.method=" : "", mc.method,
+                       threads);
+        in.montecarlo.push_back(MeasureMonteCarloCommand(TRA_BENCH_TRA_EXECUTABLE, threads, mc.runs, mc.method));
+        if (!in.montecarlo.back().ok) break;
+      }
     }
 #endif
     in.machine.loadavg_end = ReadLoadavg();

@@ -38,6 +38,7 @@ const char* FamilyId(Family f) {
     case Family::kCvodeAdamsExact: return "cvode_adams_exact";
     case Family::kCvodeAdamsRestart: return "cvode_adams_restart";
     case Family::kCvodeBdfExact: return "cvode_bdf_exact";
+    case Family::kSimDopri5: return "tra_dopri5";
     case Family::kRk4: return "rk4";
     case Family::kDop853Fixed: return "dop853_fixed";
     case Family::kDopri5: return "odeint_dopri5";
@@ -50,6 +51,7 @@ const char* FamilyLegend(Family f) {
     case Family::kCvodeAdamsExact: return "CVODE Adams, hold=exact (default)";
     case Family::kCvodeAdamsRestart: return "CVODE Adams, hold=restart";
     case Family::kCvodeBdfExact: return "CVODE BDF, hold=exact";
+    case Family::kSimDopri5: return "tra dopri5 (sim.method=dopri5)";
     case Family::kRk4: return "RK4, m steps per interval";
     case Family::kDop853Fixed: return "DOP853 fixed step, m per interval";
     case Family::kDopri5: return "odeint dopri5, dense output";
@@ -61,9 +63,21 @@ bool IsCvode(Family f) {
   return f == Family::kCvodeAdamsExact || f == Family::kCvodeAdamsRestart || f == Family::kCvodeBdfExact;
 }
 
+bool IsSimulator(Family f) { return IsCvode(f) || f == Family::kSimDopri5; }
+
+bool HasTolerance(Family f) { return IsSimulator(f) || f == Family::kDopri5; }
+
+const std::vector<Family>& AllFamilies() {
+  static const std::vector<Family> all = {Family::kCvodeAdamsExact, Family::kCvodeAdamsRestart,
+                                          Family::kCvodeBdfExact,   Family::kSimDopri5,
+                                          Family::kRk4,             Family::kDop853Fixed,
+                                          Family::kDopri5};
+  return all;
+}
+
 std::string MethodSpec::SettingText() const {
   char buf[32];
-  if (IsCvode(family) || family == Family::kDopri5) {
+  if (HasTolerance(family)) {
     std::snprintf(buf, sizeof buf, "%.0e", setting);
   } else {
     std::snprintf(buf, sizeof buf, "m=%d", static_cast<int>(setting));
@@ -111,11 +125,14 @@ RunOutput Runner::Run(const MethodSpec& method, bool keep_phi) {
   switch (method.family) {
     case Family::kCvodeAdamsExact:
     case Family::kCvodeAdamsRestart:
-    case Family::kCvodeBdfExact: {
+    case Family::kCvodeBdfExact:
+    case Family::kSimDopri5: {
       Params p = sc.params;
       p.sim.rtol = method.setting;
       p.sim.atol = method.setting * kAtolRatio;
-      p.sim.method = method.family == Family::kCvodeBdfExact ? Method::kBdf : Method::kAdams;
+      p.sim.method = method.family == Family::kCvodeBdfExact ? Method::kBdf
+                     : method.family == Family::kSimDopri5  ? Method::kDopri5
+                                                            : Method::kAdams;
       p.sim.hold = method.family == Family::kCvodeAdamsRestart ? HoldMethod::kRestart : HoldMethod::kExact;
       RunOutput out;
       RowObserver observer;

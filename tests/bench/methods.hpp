@@ -1,8 +1,8 @@
 // What the benchmark runs: the scenarios (the paper's two cases, sampled and
-// continuous) and the methods (the CVODE simulator of src/sim in its
-// variants, and the baselines written here on the shared hybrid model of
-// tests/support), each run producing its work counters and, on request, phi
-// on the grid.
+// continuous) and the methods (the simulator of src/sim with its integrators:
+// CVODE in its variants and sim.method=dopri5; and the baselines written here
+// on the shared hybrid model of tests/support), each run producing its work
+// counters and, on request, phi on the grid.
 #pragma once
 
 #include <memory>
@@ -34,6 +34,7 @@ enum class Family {
   kCvodeAdamsExact,    ///< src/sim, sim.method=adams, sim.hold=exact (the defaults)
   kCvodeAdamsRestart,  ///< sim.method=adams, sim.hold=restart (sampled mode only)
   kCvodeBdfExact,      ///< sim.method=bdf, sim.hold=exact
+  kSimDopri5,          ///< src/sim, sim.method=dopri5 (a production method, not a baseline)
   kRk4,                ///< fixed-step classical RK4, m steps per grid interval
   kDop853Fixed,        ///< fixed-step DOP853 (the reference scheme), m steps per grid interval
   kDopri5,             ///< Boost.Odeint runge_kutta_dopri5, controlled, dense output
@@ -42,7 +43,14 @@ enum class Family {
 /// Short machine name (CSV, file names) and the legend of the figures.
 const char* FamilyId(Family f);
 const char* FamilyLegend(Family f);
+/// The CVODE families of src/sim.
 bool IsCvode(Family f);
+/// Runs through src/sim's Simulator (the CVODE families and tra dopri5).
+bool IsSimulator(Family f);
+/// The setting is a relative tolerance (else a number of steps per interval).
+bool HasTolerance(Family f);
+/// Every family, in the order of the figures and tables.
+const std::vector<Family>& AllFamilies();
 
 /// A method at one setting: a relative tolerance (atol = rtol * kAtolRatio)
 /// or a number of fixed steps per grid interval.
@@ -66,13 +74,14 @@ struct RunOutput {
 };
 
 /// Runs methods on one scenario. Keeps one Simulator (as a Monte Carlo
-/// worker would), so repeated CVODE runs reuse its integrator memory.
+/// worker would), so repeated CVODE and tra dopri5 runs reuse its
+/// integrator memory.
 class Runner {
  public:
   explicit Runner(const Scenario& scenario);
   ~Runner();
   /// One simulation. With keep_phi the grid values of phi are returned (that
-  /// costs an observer call per row for CVODE, a store for the others):
+  /// costs an observer call per row for the simulator, a store for the others):
   /// timed runs do not keep them.
   RunOutput Run(const MethodSpec& method, bool keep_phi);
 

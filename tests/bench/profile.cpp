@@ -38,6 +38,8 @@ std::vector<ProfileConfig> ProfileConfigs(bool quick) {
   }
   out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-8}, "continuous Case 1 near the 1e-9 rad target"});
   if (!quick) out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-10}, "continuous Case 1 at the default tolerance"});
+  out.push_back({1, false, {Family::kSimDopri5, 1e-10}, "sim.method=dopri5, sampled Case 1 at the default tolerance"});
+  out.push_back({1, true, {Family::kSimDopri5, 1e-9}, "sim.method=dopri5, continuous Case 1 near the 1e-9 rad target"});
   out.push_back({1, false, {Family::kRk4, 1}, "baseline: RK4, one step per sample (error ~3e-14)"});
   if (!quick) out.push_back({1, true, {Family::kDopri5, 1e-9}, "baseline: odeint dopri5 in continuous mode"});
   return out;
@@ -46,10 +48,30 @@ std::vector<ProfileConfig> ProfileConfigs(bool quick) {
 namespace {
 
 Family FamilyFromId(const std::string& id) {
-  for (Family f : {Family::kCvodeAdamsExact, Family::kCvodeAdamsRestart, Family::kCvodeBdfExact, Family::kRk4,
-                   Family::kDop853Fixed, Family::kDopri5})
+  for (Family f : AllFamilies())
     if (id == FamilyId(f)) return f;
   throw std::invalid_argument("unknown method family " + id);
+}
+
+// The compiled kernels of src/sim/serial_ops.cpp that replace the entries of
+// the serial N_Vector's table (functions of an anonymous namespace there, so
+// named "tra::(anonymous namespace)::NAME(...)" by callgrind; no other
+// function of the program has these names in an anonymous namespace of tra).
+bool IsCompiledVectorKernel(const std::string& fname) {
+  static const std::string prefix = "tra::(anonymous namespace)::";
+  static const char* const kKernels[] = {
+      "LinearSumKernel", "LinearSum", "Const", "Prod", "Div", "ScaleKernel", "Scale", "Abs", "Inv", "AddConst",
+      "DotProd", "MaxNorm", "WSqrSum", "WSqrSumMask", "WrmsNorm", "WrmsNormMask", "Min", "WL2Norm", "L1Norm",
+      "Compare", "InvTest", "LinearCombination", "ScaleAddMulti", "DotProdMulti", "LinearSumVectorArray",
+      "ScaleVectorArray", "ConstVectorArray", "WrmsNormVectorArray", "WrmsNormMaskVectorArray",
+      "ScaleAddMultiVectorArray", "LinearCombinationVectorArray"};
+  if (fname.compare(0, prefix.size(), prefix) != 0) return false;
+  const size_t paren = fname.find('(', prefix.size());
+  if (paren == std::string::npos) return false;
+  const std::string name = fname.substr(prefix.size(), paren - prefix.size());
+  for (const char* k : kKernels)
+    if (name == k) return true;
+  return false;
 }
 
 std::string Num(double x) {
@@ -120,7 +142,11 @@ ProfileResult RunProfile(const ProfileConfig& config, int runs, const std::strin
 
   const double n = runs;
   if (!IsCvode(config.method.family)) {
-    r.total = prof.InclusiveOf({"tra::bench::Runner::Run("}) / n;
+    // Total only: the baselines (the whole Runner::Run) and tra dopri5 (the
+    // simulation call, as for CVODE).
+    r.total = prof.InclusiveOf({config.method.family == Family::kSimDopri5 ? "tra::Simulator::Run("
+                                                                            : "tra::bench::Runner::Run("}) /
+              n;
     r.ok = true;
     return r;
   }
@@ -140,18 +166,29 @@ ProfileResult RunProfile(const ProfileConfig& config, int runs, const std::strin
   const double api_from_wrapper = prof.CallsFrom(wrapper, {"CVode", "N_V", "SUN"}) / n;
   r.cvode_other = api_from_wrapper - cvode_call - r.reinit - dky_from_wrapper;
   r.simulator = r.total - r.rhs - r.roots - r.interpolation - r.reinit - r.cvode_step - r.cvode_other;
+  // The vector operations: SUNDIALS' generic N_V* functions (dispatchers
+  // through the table, and any serial kernel still called) and the
+  // project's compiled kernels they dispatch to.
   r.nvector = 0;
-  for (const auto& [fname, f] : prof.functions)
+  for (const auto& [fname, f] : prof.functions) {
     if (fname.rfind("N_V", 0) == 0) r.nvector += f.self / n;
+    if (IsCompiledVectorKernel(fname)) {
+      r.nvector += f.self / n;
+      r.nvector_kernels += f.self / n;
+    }
+  }
   for (const auto& [fname, f] : prof.functions)
     if (fname.rfind("SUNNonlinSol", 0) == 0) r.nonlinear += f.self / n;
   r.pow_calls = prof.InclusiveOf({"pow"}) / n;
-  for (const char* name : {"SUNNonlinSolSolve", "cvEwtSet", "cvRescale", "CVodeGetDky", "SUNRpowerR",
-                           "N_VLinearSum_Serial", "N_VScale_Serial", "N_VWrmsNorm_Serial", "N_VScaleAddMulti",
-                           "N_VLinearCombination", "N_VConst_Serial"}) {
+  // Exact names (N_VScale is not N_VScaleAddMulti). The generic N_V*
+  // functions include the compiled kernel they call.
+  for (const char* name : {"SUNNonlinSolSolve", "cvRescale", "CVodeGetDky", "SUNRpowerR", "N_VLinearSum",
+                           "N_VScale", "N_VWrmsNorm", "N_VScaleAddMulti", "N_VLinearCombination", "N_VConst"}) {
     const auto f = prof.functions.find(name);
     r.parts.emplace_back(name, f == prof.functions.end() ? 0.0 : f->second.inclusive / n);
   }
+  // The error weights: the simulator's one loop, called by CVODE (CVodeWFtolerances) in place of cvEwtSet.
+  r.parts.emplace_back("ErrorWeights", prof.InclusiveOf({"tra::(anonymous namespace)::ErrorWeights("}) / n);
   r.ok = true;
   return r;
 }
@@ -209,10 +246,11 @@ double ChildrenCpuSeconds() {
 }
 }  // namespace
 
-CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs) {
+CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs, const std::string& method) {
   CommandThroughput r;
   r.threads = threads;
   r.runs = runs;
+  r.method = method;
   if (tra.empty() || access(tra.c_str(), X_OK) != 0) {
     r.message = "the tra executable was not built (" + (tra.empty() ? std::string("no path") : tra) + ")";
     return r;
@@ -224,9 +262,11 @@ CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, 
     return r;
   }
   const std::string out = std::string(dir) + "/study";
-  const std::vector<std::string> args = {tra, "montecarlo", "--mc.runs=" + std::to_string(runs),
-                                         "--mc.threads=" + std::to_string(threads), "--no-report", "--no-progress",
-                                         "--out", out};
+  std::vector<std::string> args = {tra, "montecarlo", "--mc.runs=" + std::to_string(runs),
+                                   "--mc.threads=" + std::to_string(threads)};
+  if (!method.empty()) args.push_back("--sim.method=" + method);
+  for (const char* a : {"--no-report", "--no-progress", "--out"}) args.push_back(a);
+  args.push_back(out);
   for (size_t i = 1; i < args.size(); ++i) r.command += (i > 1 ? " " : "") + (i == args.size() - 1 ? std::string("DIR") : args[i]);
   r.command = "tra " + r.command;
   const double c0 = ChildrenCpuSeconds();

@@ -1,7 +1,8 @@
 // Where the instructions of one simulation go: this program runs itself
 // under `valgrind --tool=callgrind` (instruction counts do not depend on
 // the load of the machine), with collection limited to the simulation calls
-// after a warm-up, and splits the count into the parts of the CVODE path.
+// after a warm-up, and splits the count into the parts of the CVODE path
+// (the other methods, tra dopri5 among them, get their total only).
 // Also: the memory of a metrics-only run (heap calls, peak heap, peak RSS)
 // in a fresh process, and the throughput of runs on 1 and 2 threads.
 #pragma once
@@ -36,11 +37,14 @@ struct ProfileResult {
   double cvode_other = 0;   ///< other SUNDIALS calls of the simulator (stop time, root info, statistics, set-up)
   double simulator = 0;     ///< the simulator's own loop: controller, noise, rows, metrics, validation
   // Not part of the partition:
-  double nvector = 0;       ///< self cost of all N_Vector operations (inside cvode_step and interpolation)
+  double nvector = 0;       ///< self cost of all vector operations: SUNDIALS' generic N_V* functions and
+                            ///< the compiled kernels of src/sim/serial_ops (inside cvode_step and interpolation)
+  double nvector_kernels = 0;  ///< of which the compiled kernels of src/sim/serial_ops
   double nonlinear = 0;     ///< the fixed-point / Newton solver's own cost (SUNNonlinSol*)
   double pow_calls = 0;     ///< libm pow (step-size selection in CVODE)
-  /// Inclusive Ir per simulation of named (exported) SUNDIALS functions;
-  /// they overlap (a dispatcher includes its kernel).
+  /// Inclusive Ir per simulation of named (exported) SUNDIALS functions and
+  /// of the simulator's error-weight function; they overlap (a dispatcher
+  /// includes its kernel).
   std::vector<std::pair<std::string, double>> parts;
 };
 
@@ -84,12 +88,15 @@ struct CommandThroughput {
   bool ok = false;
   std::string message;  ///< why not, when !ok
   std::string command;
+  std::string method;   ///< the sim.method given on the command line; empty: the default
   int threads = 0;
   long runs = 0;
   double seconds = 0, cpu_seconds = 0;
 };
 /// @param tra the path of the tra executable.
-CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs);
+/// @param method passed as `--sim.method=METHOD` unless empty (the default method).
+CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs,
+                                           const std::string& method = "");
 
 /// Case 1 sampled, metrics only, `runs` runs with seeds 1..runs on `threads`
 /// threads (tra::ParallelFor, one Simulator per worker).

@@ -149,6 +149,14 @@ Fastest FastestBaseline(const ScenarioResult& r, double target, bool cpu) {
   return best;
 }
 
+const ProfileResult* FindProfile(const std::vector<ProfileResult>& ps, bool continuous, Family f, double setting) {
+  for (const auto& p : ps)
+    if (p.ok && p.config.case_number == 1 && p.config.continuous == continuous && p.config.method.family == f &&
+        std::fabs(p.config.method.setting / setting - 1.0) < 1e-9)
+      return &p;
+  return nullptr;
+}
+
 // ---- figures --------------------------------------------------------------
 
 const char* Color(Family f) {
@@ -156,6 +164,7 @@ const char* Color(Family f) {
     case Family::kCvodeAdamsExact: return "#1f77b4";
     case Family::kCvodeAdamsRestart: return "#ff7f0e";
     case Family::kCvodeBdfExact: return "#2ca02c";
+    case Family::kSimDopri5: return "#17becf";
     case Family::kRk4: return "#d62728";
     case Family::kDop853Fixed: return "#9467bd";
     case Family::kDopri5: return "#8c564b";
@@ -168,6 +177,7 @@ const char* PointType(Family f) {
     case Family::kCvodeAdamsExact: return "7";
     case Family::kCvodeAdamsRestart: return "5";
     case Family::kCvodeBdfExact: return "9";
+    case Family::kSimDopri5: return "15";
     case Family::kRk4: return "13";
     case Family::kDop853Fixed: return "11";
     case Family::kDopri5: return "3";
@@ -328,8 +338,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   const SweepOptions& o = in.sweep;
   std::ostringstream md;
   md << "# Performance of the simulation core\n\n";
-  md << "Issue 6: a work-precision benchmark of the CVODE core (`src/sim`) against baselines written in the "
-        "benchmark, the effect of the changes made to the core, and where its time goes.\n\n";
+  md << "Issue 6: a work-precision benchmark of the simulation core (`src/sim`: CVODE, and the explicit "
+        "`sim.method=dopri5`) against baselines written in the benchmark, the effect of the changes made to the "
+        "core, and where its time goes.\n\n";
   md << "**Generated** by `" << in.command << "` (" << m.date << ", " << Fmt("%.0f", in.seconds)
      << " s); do not edit: run the command again. The program is `tests/bench/` (`tra_bench --help`); "
         "[`experiments.md`](experiments.md) holds hand-written one-off measurements of changes that are not in the "
@@ -360,6 +371,12 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
                        Ms(rs_.seconds) + " [" + Ms(rs_cpu.seconds) + "]: ratio " +
                        Ratio(rs_.seconds, base.cost.seconds) + " [" + Ratio(rs_cpu.seconds, base_cpu.cost.seconds) +
                        "].";
+    const CostAtAccuracy dp = CostAt(s1->points, Family::kSimDopri5, 1e-6);
+    const CostAtAccuracy dp_cpu = CostAt(s1->points, Family::kSimDopri5, 1e-6, true);
+    if (std::isfinite(dp.seconds))
+      text += " And " + std::string(FamilyLegend(Family::kSimDopri5)) + " " + Ms(dp.seconds) + " [" +
+              Ms(dp_cpu.seconds) + "] (" + dp.how + "): ratio " + Ratio(dp.seconds, base.cost.seconds) + " [" +
+              Ratio(dp_cpu.seconds, base_cpu.cost.seconds) + "].";
     targets.Row({"Sampled Case 1 at 1e-6 rad: CVODE at most 5x the fastest baseline at the same accuracy", text,
                  std::isfinite(ratio_wall) ? (ratio_wall <= 5 && ratio_cpu <= 5 ? "yes"
                                               : (ratio_wall <= 5 || ratio_cpu <= 5) ? "only by one clock"
@@ -369,11 +386,16 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   if (c1) {
     const CostAtAccuracy cv = CostAt(c1->points, Family::kCvodeAdamsExact, 1e-9);
     const CostAtAccuracy cv_cpu = CostAt(c1->points, Family::kCvodeAdamsExact, 1e-9, true);
+    const CostAtAccuracy dp = CostAt(c1->points, Family::kSimDopri5, 1e-9);
+    const CostAtAccuracy dp_cpu = CostAt(c1->points, Family::kSimDopri5, 1e-9, true);
     const Fastest base = FastestBaseline(*c1, 1e-9, false);
+    const Fastest base_cpu = FastestBaseline(*c1, 1e-9, true);
+    // The target is CVODE's (the "met?" column); tra dopri5 for comparison.
     targets.Row({"Continuous Case 1 at 1e-9 rad: under 2 ms per simulation",
-                 "CVODE (Adams) " + Ms(cv.seconds) + " [" + Ms(cv_cpu.seconds) + "] (" + cv.how +
-                     "); fastest baseline " + FamilyLegend(base.family) + " " + Ms(base.cost.seconds) + " (" +
-                     base.cost.how + ")",
+                 "**CVODE (Adams, the default) " + Ms(cv.seconds) + " [" + Ms(cv_cpu.seconds) + "]** (" + cv.how +
+                     "). For comparison " + FamilyLegend(Family::kSimDopri5) + " " + Ms(dp.seconds) + " [" +
+                     Ms(dp_cpu.seconds) + "] (" + dp.how + "); fastest baseline " + FamilyLegend(base.family) + " " +
+                     Ms(base.cost.seconds) + " [" + Ms(base_cpu.cost.seconds) + "] (" + base.cost.how + ")",
                  std::isfinite(cv.seconds) ? (cv.seconds < 2e-3 && cv_cpu.seconds < 2e-3 ? "yes"
                                               : (cv.seconds < 2e-3 || cv_cpu.seconds < 2e-3) ? "only by one clock"
                                                                                              : "**no**")
@@ -425,19 +447,83 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
 
   // ---- summary of findings (computed)
   if (s1 && c1) {
+    const double n1 = static_cast<double>(s1->scenario.params.GridIntervals());
     const Point* adams4 = FindPoint(*s1, Family::kCvodeAdamsExact, 1e-4);
     const Point* rk4 = FindPoint(*s1, Family::kRk4, 1);
-    md << "In short: ";
-    if (adams4 && rk4)
-      md << "in sampled mode CVODE cannot take fewer than one step per 1 ms sample (its state must be exact at each "
-            "sample instant before the next command is known); at rtol 1e-4 it takes "
-         << Fmt("%.2f", static_cast<double>(adams4->work.steps) / s1->scenario.params.GridIntervals())
-         << " steps per sample and is already accurate to " << Err(adams4->error) << " rad, at "
-         << Fmt("%.2f", adams4->cpu_s.median * 1e6 / s1->scenario.params.GridIntervals())
+    const ProfileResult* prof_adams4 = FindProfile(in.profiles, false, Family::kCvodeAdamsExact, 1e-4);
+    const ProfileResult* prof_rk4 = FindProfile(in.profiles, false, Family::kRk4, 1);
+    if (adams4 && rk4) {
+      md << "In short: in sampled mode CVODE cannot take fewer than one step per 1 ms sample (its state must be exact "
+            "at each sample instant before the next command is known), and that floor remains; at rtol 1e-4 it takes "
+         << Fmt("%.2f", static_cast<double>(adams4->work.steps) / n1) << " steps per sample and is already accurate to "
+         << Err(adams4->error) << " rad, at " << Fmt("%.2f", adams4->cpu_s.median * 1e6 / n1)
          << " us of CPU per sample, while classical RK4 with one step per sample is accurate to " << Err(rk4->error)
-         << " rad at " << Fmt("%.2f", rk4->cpu_s.median * 1e6 / s1->scenario.params.GridIntervals())
-         << " us per sample. The RHS is a few per cent of CVODE's instructions: the per-step overhead of CVODE's "
-            "generic vector operations on a 4-state system is the cost (profile below).\n\n";
+         << " rad at " << Fmt("%.2f", rk4->cpu_s.median * 1e6 / n1) << " us per sample. ";
+      if (prof_adams4) {
+        const ProfileResult& a = *prof_adams4;
+        md << "There CVODE executes " << Count(a.total) << " instructions per simulation";
+        if (prof_rk4) md << ", " << Ratio(a.total, prof_rk4->total) << " RK4's " << Count(prof_rk4->total);
+        md << " (profile below); the RHS is " << Pct(a.rhs, a.total) << " of them, CVode() without the RHS, the "
+           << "root functions and the interpolation " << Pct(a.cvode_step, a.total) << ". The vector operations are "
+           << Pct(a.nvector, a.total) << ", of which " << Pct(a.nvector_kernels, a.total)
+           << " in the project's kernels, compiled with it (`src/sim/serial_ops`: bit-identical results, the fused "
+              "operations enabled, the error weights from one loop; the instruction counts before and after are in "
+              "[experiments.md](experiments.md)), the rest in the library's generic `N_V*` dispatch. ";
+      } else {
+        md << "Where CVODE's instructions go is profiled below (not in this run); its vector operations are the "
+              "project's kernels, compiled with it (`src/sim/serial_ops`: bit-identical results, "
+              "the fused operations enabled, the error weights from one loop; the instruction counts before and after "
+              "are in [experiments.md](experiments.md)). ";
+      }
+      md << "What remains of CVODE's cost is its own step logic (prediction, corrector, error test, step and order "
+            "selection, root checks) in Debian's libsundials " << m.sundials
+         << ", which is built without optimisation and which the project cannot recompile (it uses the packaged "
+            "library).";
+    }
+    // The simulator's explicit integrator, from its measured points.
+    long lo_steps = -1, hi_steps = -1;
+    double max_err = 0, rhs_per_step_lo = INFINITY, rhs_per_step_hi = 0;
+    std::string lo_tol, hi_tol;
+    for (const auto& p : s1->points) {
+      if (p.method.family != Family::kSimDopri5) continue;
+      if (lo_steps < 0 || p.work.steps < lo_steps) lo_steps = p.work.steps;
+      if (hi_steps < 0 || p.work.steps > hi_steps) hi_steps = p.work.steps;
+      max_err = std::fmax(max_err, p.error);
+      if (p.work.steps > 0) {
+        const double r = static_cast<double>(p.work.rhs_evals) / static_cast<double>(p.work.steps);
+        rhs_per_step_lo = std::fmin(rhs_per_step_lo, r);
+        rhs_per_step_hi = std::fmax(rhs_per_step_hi, r);
+      }
+      if (lo_tol.empty()) lo_tol = p.method.SettingText();
+      hi_tol = p.method.SettingText();
+    }
+    const Point* dp_def = FindPoint(*s1, Family::kSimDopri5, 1e-10);
+    const Point* adams_def = FindPoint(*s1, Family::kCvodeAdamsExact, 1e-10);
+    if (lo_steps >= 0 && dp_def) {
+      auto range = [](const std::string& a, const std::string& b) { return a == b ? a : a + " - " + b; };
+      md << (adams4 && rk4 ? "\n\n" : "In short: ")
+         << "`sim.method=dopri5` (the simulator's explicit Dormand-Prince 5(4), `src/sim/dopri5`; *tra dopri5* in "
+            "the tables and figures) is compiled with the project on a fixed-size state (Boost.Odeint's stepper, "
+            "no SUNDIALS): in sampled Case 1 it takes "
+         << range(Fmt("%.2f", lo_steps / n1), Fmt("%.2f", hi_steps / n1)) << " steps per sample ("
+         << range(Fmt("%.2f", rhs_per_step_lo), Fmt("%.2f", rhs_per_step_hi)) << " RHS evaluations per step) over rtol "
+         << lo_tol << " ... " << hi_tol << ", with errors of at most " << Err(max_err) << " rad, at "
+         << Ms(dp_def->cpu_s.median) << " of CPU";
+      const ProfileResult* prof_dp = FindProfile(in.profiles, false, Family::kSimDopri5, 1e-10);
+      if (prof_dp) md << " (" << Count(prof_dp->total) << " instructions)";
+      md << " per simulation at the default tolerance";
+      if (rk4) md << ", " << Ratio(dp_def->cpu_s.median, rk4->cpu_s.median) << " the RK4 baseline with one step per sample";
+      if (adams_def) md << " (CVODE Adams at the default tolerance: " << Ms(adams_def->cpu_s.median) << ")";
+      md << ". ";
+      const CostAtAccuracy dc = CostAt(c1->points, Family::kSimDopri5, 1e-9, true);
+      const CostAtAccuracy cc = CostAt(c1->points, Family::kCvodeAdamsExact, 1e-9, true);
+      auto reach = [](const CostAtAccuracy& c) {
+        return std::isfinite(c.seconds) ? "at " + Ms(c.seconds) + " of CPU (" + c.how + ")"
+                                        : std::string("not at any tolerance measured");
+      };
+      md << "In continuous Case 1 it reaches 1e-9 rad " << reach(dc) << "; CVODE Adams " << reach(cc) << ".";
+    }
+    if ((adams4 && rk4) || (lo_steps >= 0 && dp_def)) md << "\n\n";
   }
 
   // ---- machine
@@ -473,7 +559,13 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   md << "- **CVODE** (`src/sim`, `Simulator::Run`, metrics only, one `Simulator` reused as a Monte Carlo worker "
         "does): Adams with hold=exact (the default), Adams with hold=restart (a `CVodeReInit` at every sample), BDF "
         "with hold=exact; rtol 1e-4 ... 1e-10 with atol = rtol x 1e-2 (the link of the defaults rtol 1e-10, atol "
-        "1e-12: the states are of order 0.1 - 1, so atol only matters near zero crossings).\n";
+        "1e-12: the states are of order 0.1 - 1, so atol only matters near zero crossings). The serial N_Vector's "
+        "operations are the project's compiled kernels (`src/sim/serial_ops`, fused operations on), the error "
+        "weights one loop (`CVodeWFtolerances`).\n";
+  md << "- **tra dopri5** (`sim.method=dopri5`, `src/sim/dopri5`): the simulator's explicit Dormand-Prince 5(4), "
+        "a production method of the tool (not a baseline), run exactly as CVODE above (the same `Simulator`, "
+        "hold=exact, the same tolerances); its counters are the simulator's (steps, RHS and root evaluations, "
+        "restarts after events).\n";
   md << "- **Baselines** (in `tests/bench` and `tests/support`, the same model code for all three): classical "
         "**RK4** with m equal steps per grid interval; **DOP853** fixed step with m per interval; Boost.Odeint's "
         "**runge_kutta_dopri5** as a controlled stepper with dense output (max-norm error control, rtol as CVODE's, "
@@ -518,7 +610,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
        << Err(min_cvode) << " rad) is " << Fmt("%.0f", min_cvode / agree_dop)
        << "x the largest disagreement of the two DOP853 solutions and " << Fmt("%.0f", min_cvode / agree_bdf)
        << "x that of DOP853 and CVODE BDF; the errors that decide the targets (1e-6 and 1e-9 rad) are far above "
-          "both. Errors of the high-accuracy baselines near 1e-15 are at the "
+          "both. Errors near 1e-15 (the high-accuracy baselines, tra dopri5 in sampled mode) are at the "
           "roundoff level of the reference and only mean \"exact to roundoff\".\n\n";
   }
 
@@ -544,7 +636,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   Table dt({"scenario", "method", "wall median", "CPU median", "steps", "RHS evals", "root evals", "restarts",
             "max error [rad]"});
   for (const auto& r : rs)
-    for (Family f : {Family::kCvodeAdamsExact, Family::kCvodeAdamsRestart, Family::kCvodeBdfExact}) {
+    for (Family f : {Family::kCvodeAdamsExact, Family::kCvodeAdamsRestart, Family::kCvodeBdfExact,
+                     Family::kSimDopri5}) {
       const Point* p = FindPoint(r, f, 1e-10);
       if (!p) continue;
       dt.Row({r.scenario.id, FamilyLegend(f), Ms(p->wall_s.median), Ms(p->cpu_s.median), std::to_string(p->work.steps),
@@ -552,9 +645,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
               Err(p->error)});
     }
   md << dt.Markdown();
-  md << "Restarts: `CVodeReInit` calls (sampled hold=exact restarts only at mass events and when the held part q "
-        "of phi grows past 0.5 rad or 5 rad/s; hold=restart at every sample). Root evals: evaluations of the root "
-        "functions (all slots at once).\n\n";
+  md << "Restarts: `CVodeReInit` calls, for tra dopri5 its restarts (sampled hold=exact restarts only at mass "
+        "events and when the held part q of phi grows past 0.5 rad or 5 rad/s; hold=restart at every sample). Root "
+        "evals: evaluations of the root functions (all slots at once).\n\n";
 
   // ---- changes
   md << "## Changes to the core and their measured effect\n\n";
@@ -602,10 +695,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   if (c1) {
     md << "### Continuous mode: grid rows from CVODE's interpolant, one step at a time (CV_ONE_STEP + CVodeGetDky)\n\n";
     const Point* p9 = FindPoint(*c1, Family::kCvodeAdamsExact, 1e-9);
-    md << "Measured by the lead with a simple loop: Case 1 continuous at rtol 1e-9, 4.5 ms before, 3.5 ms after. "
-          "Re-measured here (after, atol = 1e-11): ";
+    md << "Measured by the lead with a simple loop: Case 1 continuous at rtol 1e-9, 4.5 ms before, 3.5 ms after. ";
     if (p9)
-      md << Ms(p9->wall_s.median) << " wall, " << Ms(p9->cpu_s.median) << " CPU (" << p9->work.steps << " steps, "
+      md << "Re-measured here (after, atol = 1e-11): " << Ms(p9->wall_s.median) << " wall, " << Ms(p9->cpu_s.median) << " CPU (" << p9->work.steps << " steps, "
          << p9->work.root_evals << " root evaluations, error " << Err(p9->error) << " rad). ";
     md << "The code before the change is no longer in the tree; its instruction counts against the current code "
           "on the same inputs are in [experiments.md](experiments.md) (measured once). Step counts at one tolerance "
@@ -629,10 +721,11 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     md << "Instruction counts (Ir) of `valgrind --tool=callgrind`, collected only inside the simulation calls, "
           "after a warm-up run, divided by the number of runs: repeatable, independent of the load. The parts "
           "add up to the total (sampled runs include the simulator's own loop: controller, noise replay, rows, "
-          "metrics).\n\n";
+          "metrics). CVODE's configurations are split into parts; tra dopri5 (`Simulator::Run`, as CVODE's) and the "
+          "baselines (the benchmark's whole run) have their total only.\n\n";
     Table pt({"configuration", "Ir / simulation", "Ir / step", "RHS", "root functions", "CVodeGetDky",
               "CVodeReInit", "rest of CVode()", "other SUNDIALS calls", "simulator loop, rows, metrics",
-              "of which N_Vector ops", "pow()"});
+              "of which vector ops (compiled kernels)", "pow()"});
     for (const auto& p : in.profiles) {
       if (!p.ok) continue;
       const std::string name = std::string("Case ") + std::to_string(p.config.case_number) +
@@ -645,8 +738,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
       }
       pt.Row({name, Count(p.total), Count(per_step), Pct(p.rhs, p.total), Pct(p.roots, p.total),
               Pct(p.interpolation, p.total), Pct(p.reinit, p.total), Pct(p.cvode_step, p.total),
-              Pct(p.cvode_other, p.total), Pct(p.simulator, p.total), Pct(p.nvector, p.total),
-              Pct(p.pow_calls, p.total)});
+              Pct(p.cvode_other, p.total), Pct(p.simulator, p.total),
+              Pct(p.nvector, p.total) + " (" + Pct(p.nvector_kernels, p.total) + ")", Pct(p.pow_calls, p.total)});
     }
     md << pt.Markdown();
     md << "Columns: **RHS** the right-hand side function with its sin/cos; **root functions** the mass (and in "
@@ -657,8 +750,12 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
           "**rest of CVode()** the integrator: prediction, the fixed-point/Newton corrector, error test, step and "
           "order selection, error weights, Nordsieck rescaling, root-finding logic; **other SUNDIALS calls** stop "
           "time, root info, statistics, tolerances; **simulator loop** everything else in `Simulator::Run`. "
-          "Informative, not part of the sum: the self cost of all N_Vector operations (each is a call through a "
-          "function pointer plus a loop over 4 or 7 numbers) and of the pow() calls of the step-size selection.\n\n";
+          "Informative, not part of the sum: the self cost of the vector operations, inside rest of CVode() and "
+          "CVodeGetDky: SUNDIALS' generic `N_V*` functions (in Debian's unoptimised library: a call through the "
+          "vector's table of operations) and, in brackets, the project's compiled kernels of `src/sim/serial_ops` "
+          "that the table now points to (a loop over 4 or 7 numbers, fused operations enabled); and the pow() calls "
+          "of the step-size selection. What is left of rest of CVode() is CVODE's own step logic, in the library "
+          "built without optimisation, which the project takes from Debian's package and cannot recompile.\n\n";
     // exported parts of CVODE, per step
     {
       std::vector<const ProfileResult*> cv;
@@ -683,8 +780,10 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         ct.Row(rhs_row);
         md << "Inside CVode(): the exported SUNDIALS functions that can be named (Debian's library has no symbols "
               "for its static functions: cvStep, cvNls, cvRcheck*, ...), inclusive, per step; they overlap (a "
-              "generic N_V call includes its `_Serial` kernel; the corrector `SUNNonlinSolSolve` includes the RHS "
-              "calls):\n\n"
+              "generic `N_V*` call includes the compiled kernel of `src/sim/serial_ops` it dispatches to; the "
+              "corrector `SUNNonlinSolSolve` includes the RHS calls); `ErrorWeights` is the simulator's one-loop "
+              "error-weight function (`src/sim/simulator.cpp`), which CVODE calls through `CVodeWFtolerances` in "
+              "place of its own `cvEwtSet`:\n\n"
            << ct.Markdown();
       }
     }
@@ -710,10 +809,27 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   }
 
   md << "### Making the CVODE path faster\n\n";
-  md << "Options measured once on an experimental copy of `src/sim` (fused N_Vector operations, a plain "
-        "error-weight function, a maximum order, rows from a Taylor polynomial per step, `CVodeSetInitStep`, and "
-        "ARKODE's explicit RK instead of CVODE) are in [experiments.md](experiments.md), with what follows for the "
-        "targets.\n\n";
+  md << "Debian's libsundials is built without optimisation, so CVODE's vector arithmetic is now compiled with the "
+        "project: `src/sim/serial_ops` replaces the serial N_Vector's table of operations (the fused and "
+        "vector-array ones enabled) by kernels with the same arithmetic in the same order (bit-identical results, "
+        "`tests/sim/serial_ops_test.cpp`), and the error weights come from one loop (`CVodeWFtolerances`). The "
+        "steps and results are the same as before; the instruction counts before and after are in "
+        "[experiments.md](experiments.md).";
+  {
+    const ProfileResult* a = FindProfile(in.profiles, false, Family::kCvodeAdamsExact, 1e-4);
+    const ProfileResult* b = FindProfile(in.profiles, false, Family::kRk4, 1);
+    const ProfileResult* c = FindProfile(in.profiles, true, Family::kCvodeAdamsExact, 1e-8);
+    if (a && b)
+      md << " Measured here: sampled Case 1 at rtol 1e-4 " << Count(a->total) << " Ir per simulation, "
+         << Ratio(a->total, b->total) << " the RK4 baseline (" << Count(b->total) << ")";
+    if (a && b && c) md << "; continuous Case 1 at rtol 1e-8 " << Count(c->total);
+    if (a && b) md << ".";
+  }
+  md << " What the kernels cannot remove is CVODE's own step logic in the unoptimised library, and in sampled mode "
+        "its floor of one step per sample. Other options measured once on an experimental copy of `src/sim` (a "
+        "maximum order, rows from a Taylor polynomial per step, `CVodeSetInitStep`, and ARKODE's explicit RK "
+        "instead of CVODE) are in [experiments.md](experiments.md). The explicit integrator is now a method of the "
+        "tool, `sim.method=dopri5` (tra dopri5 above).\n\n";
 
   // ---- memory
   md << "## Memory of a metrics-only run\n\n";
@@ -751,28 +867,34 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     if (any) {
       md << "The `tra montecarlo` command (written by another person, measured here as it was when this report was "
             "generated): its built-in study (the defaults: Case 1, no uncertain inputs given, so the samples differ by "
-            "their noise seed; both default controllers pid and aismc on every sample; default tolerances), "
-            "statistics only (`--no-report`), as a separate process:\n\n";
-      Table ct({"command", "threads", "samples", "wall time", "samples per second", "speed-up", "CPU time",
-                "CPUs obtained (CPU / wall)"});
-      double base = 0;
+            "their noise seed; both default controllers pid and aismc on every sample, so a run is two simulations; "
+            "default tolerances), statistics only (`--no-report`), as a separate process, with the default method "
+            "(CVODE Adams) and with `--sim.method=dopri5`. The speed-up is the method's runs per second against its "
+            "own on 1 thread:\n\n";
+      Table ct({"method", "command", "threads", "runs", "wall time", "runs per second", "speed-up 1 -> 2 threads",
+                "CPU time", "CPUs obtained (CPU / wall)"});
+      std::map<std::string, double> base;  // by method: runs per second on 1 thread
       for (const auto& c : in.montecarlo) {
+        const std::string method =
+            c.method.empty() ? "default (adams)" : std::string(c.method == "dopri5" ? "tra dopri5" : c.method);
         if (!c.ok) {
-          ct.Row({"`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs), "failed: " + c.message, "-",
-                  "-", "-", "-"});
+          ct.Row({method, "`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs),
+                  "failed: " + c.message, "-", "-", "-", "-"});
           continue;
         }
         const double rate = c.seconds > 0 ? c.runs / c.seconds : 0;
-        if (base == 0) base = rate;
-        ct.Row({"`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs), Fmt("%.2f s", c.seconds),
-                Fmt("%.1f", rate), Fmt("%.2f", base > 0 ? rate / base : 0), Fmt("%.2f s", c.cpu_seconds),
-                Fmt("%.2f", c.seconds > 0 ? c.cpu_seconds / c.seconds : 0)});
+        if (c.threads == 1) base[c.method] = rate;
+        const auto b = base.find(c.method);
+        ct.Row({method, "`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs),
+                Fmt("%.2f s", c.seconds), Fmt("%.1f", rate),
+                c.threads == 1 ? "1 (base)" : (b != base.end() && b->second > 0 ? Fmt("%.2f", rate / b->second) : "-"),
+                Fmt("%.2f s", c.cpu_seconds), Fmt("%.2f", c.seconds > 0 ? c.cpu_seconds / c.seconds : 0)});
       }
       md << ct.Markdown();
     } else {
       md << in.montecarlo_note;
-      if (!in.montecarlo.empty()) md << " (It could not be run here: " << in.montecarlo.front().message << ".)";
-      md << "\n\n";
+      if (!in.montecarlo.empty()) md << " (it could not be run here: " << in.montecarlo.front().message << ")";
+      md << ".\n\n";
     }
   }
   if (!in.throughput.empty()) {
@@ -801,7 +923,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   md << "## Regenerating\n\n";
   md << "```sh\ncmake -S . -B build -DCMAKE_BUILD_TYPE=Release && cmake --build build -j2\n"
         "build/tests/bench/tra_bench --report reports/performance\n```\n\n"
-        "It takes about three minutes; run it on a machine as quiet as you can get. The profile needs `valgrind` "
+     << "This run took " << Fmt("%.0f", in.seconds)
+     << " s; run it on a machine as quiet as you can get. The profile needs `valgrind` "
         "(Debian: `apt-get install valgrind`) and is left out without it (`--no-profile` skips it); the Monte "
         "Carlo command is measured when `build/src/tra` was built (`--target tra_bench` alone builds only the "
         "benchmark). `tra_bench` without `--report` prints the points to the terminal; `--quick` is the smoke test "

@@ -18,6 +18,8 @@ std::vector<MethodSpec> MethodsFor(const Scenario& s, bool quick) {
   cvode.push_back(Family::kCvodeBdfExact);
   for (Family f : cvode)
     for (double t : tols) out.push_back({f, t});
+  // The simulator's explicit integrator, over the same tolerances.
+  for (double t : tols) out.push_back({Family::kSimDopri5, t});
   const std::vector<int> rk4 = quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 4, 8, 16};
   for (int m : rk4) out.push_back({Family::kRk4, static_cast<double>(m)});
   const std::vector<int> dop = quick ? std::vector<int>{1} : std::vector<int>{1, 2, 4};
@@ -125,8 +127,7 @@ CostAtAccuracy CostAt(const std::vector<Point>& points, Family family, double ta
     if (p.method.family == family) curve.push_back(&p);
   // Loosest setting first: decreasing tolerance, increasing step count.
   std::sort(curve.begin(), curve.end(), [&](const Point* a, const Point* b) {
-    return IsCvode(family) || family == Family::kDopri5 ? a->method.setting > b->method.setting
-                                                        : a->method.setting < b->method.setting;
+    return HasTolerance(family) ? a->method.setting > b->method.setting : a->method.setting < b->method.setting;
   });
   auto time = [&](const Point* p) { return use_cpu ? p->cpu_s.median : p->wall_s.median; };
   auto err = [](const Point* p) { return std::fmax(p->error, 1e-17); };
