@@ -205,14 +205,26 @@ int main(int argc, char** argv) {
       const char* method;
       long runs;
     };
-    for (const McMethod mc : {McMethod{"", 100}, McMethod{"dopri5", 400}}) {
+    for (const McMethod mc : {McMethod{"", 200}, McMethod{"dopri5", 800}}) {
       if (opt.quick) break;  // the smoke test stays within this program
       for (int threads : {1, 2}) {
         if (opt.verbose)
           std::fprintf(stderr, "tra montecarlo%s%s: %d thread(s)\n", *mc.method ? " --sim.method=" : "", mc.method,
                        threads);
-        in.montecarlo.push_back(MeasureMonteCarloCommand(TRA_BENCH_TRA_EXECUTABLE, threads, mc.runs, mc.method));
-        if (!in.montecarlo.back().ok) break;
+        // Three repeats, the one with the median wall time kept: a single
+        // process run of a few seconds is at the mercy of one burst of load.
+        std::vector<CommandThroughput> repeats;
+        for (int rep = 0; rep < 3; ++rep) {
+          repeats.push_back(MeasureMonteCarloCommand(TRA_BENCH_TRA_EXECUTABLE, threads, mc.runs, mc.method));
+          if (!repeats.back().ok) break;
+        }
+        if (!repeats.back().ok) {
+          in.montecarlo.push_back(repeats.back());
+          break;
+        }
+        std::sort(repeats.begin(), repeats.end(),
+                  [](const CommandThroughput& a, const CommandThroughput& b) { return a.seconds < b.seconds; });
+        in.montecarlo.push_back(repeats[1]);
       }
     }
 #endif

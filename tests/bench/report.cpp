@@ -438,7 +438,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   }
   targets.Row({"Where the time goes", "[profile below](#where-the-time-goes-callgrind)", "-"});
   md << targets.Markdown();
-  md << "Times are medians over repeated runs on a shared, loaded 2-core machine (see below); the CPU-time medians "
+  md << "Times are medians over repeated runs on a 2-core machine that may be shared (see below); the CPU-time medians "
         "(`CLOCK_THREAD_CPUTIME_ID`) leave out the time the benchmark thread was preempted by other programs and are "
         "the steadier figure. \"At 1e-6 rad\" is the cheapest cost at which a method's work-precision curve reaches "
         "that error, interpolated log-log between the two settings that bracket it, or a measured point when even the "
@@ -539,8 +539,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   mt.Row({"SUNDIALS", m.sundials + " (Debian's packaged libsundials-cvode, serial N_Vector, real = double)"});
   mt.Row({"Boost (odeint)", m.boost});
   md << mt.Markdown();
-  md << "Other programs were running on the machine during the measurement (the load average above counts "
-        "runnable processes on 2 CPUs). Every time is the median of many runs, the runs of one point are spread over "
+  md << "The machine may be shared with other programs (the load average above counts runnable processes, the "
+        "benchmark's own included, on 2 CPUs). Every time is the median of many runs, the runs of one point are spread over "
         << o.rounds << " rounds through the whole sweep so that a burst of load falls on many points, and both wall "
                        "and CPU time are recorded; the instruction counts of the profile do not depend on load.\n\n";
 
@@ -865,10 +865,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     bool any = false;
     for (const auto& c : in.montecarlo) any = any || c.ok;
     if (any) {
-      md << "The `tra montecarlo` command (written by another person, measured here as it was when this report was "
-            "generated): its built-in study (the defaults: Case 1, no uncertain inputs given, so the samples differ by "
+      md << "The `tra montecarlo` command, as built with this benchmark, on its built-in study (the defaults: Case 1, no uncertain inputs given, so the samples differ by "
             "their noise seed; both default controllers pid and aismc on every sample, so a run is two simulations; "
-            "default tolerances), statistics only (`--no-report`), as a separate process, with the default method "
+            "default tolerances), statistics only (`--no-report`), as a separate process (the median wall time of three repeats), with the default method "
             "(CVODE Adams) and with `--sim.method=dopri5`. The speed-up is the method's runs per second against its "
             "own on 1 thread:\n\n";
       Table ct({"method", "command", "threads", "runs", "wall time", "runs per second", "speed-up 1 -> 2 threads",
@@ -909,7 +908,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
               Fmt("%.2f s", t.cpu_seconds), Fmt("%.1f", t.runs_per_cpu_second()),
               Fmt("%.2f", t.seconds > 0 ? t.cpu_seconds / t.seconds : 0)});
     md << tt.Markdown();
-    md << "The runs use the default tolerances (rtol 1e-10). On this shared machine other programs use the cores too: "
+    md << "The runs use the default tolerances (rtol 1e-10). Other programs may use the cores too: "
           "the last column says how many CPUs the benchmark actually got, and runs per CPU-second is the throughput "
           "per core independent of that (it stays the same from 1 to 2 threads when the runs share nothing). The 2-thread wall-clock "
           "figure is a lower bound of what two free cores give.\n\n";
