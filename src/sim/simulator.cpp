@@ -211,6 +211,20 @@ std::string TimeText(double t) {
   return os.str();
 }
 
+// A run that stops because `what` ("the state", "the command") is no longer
+// finite at t.
+void StopNonFinite(SimResult& result, const char* what, double t) {
+  result.status = Status::kNonFinite;
+  result.t_fail = t;
+  result.message = std::string(what) + " became non-finite at t = " + TimeText(t);
+}
+
+void StopSolverFailure(SimResult& result, const SolverError& e) {
+  result.status = Status::kSolverFailure;
+  result.t_fail = e.t();
+  result.message = e.what();
+}
+
 }  // namespace
 
 namespace {
@@ -300,9 +314,7 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
                         ref.phi_d, y,      cmd.u_cmd, cmd.u,  cmd.s,
                         cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), h.mass.Reported(x[kVm])};
       if (!std::isfinite(cmd.u_cmd)) {
-        result.status = Status::kNonFinite;
-        result.t_fail = t_k;
-        result.message = "the command became non-finite at t = " + TimeText(t_k);
+        StopNonFinite(result, "the command", t_k);
         break;
       }
       metrics.Add(row);
@@ -332,16 +344,12 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
         cv.SetStopTime(t_next);
       }
       if (!AllFinite(z.data(), kSampledDim)) {
-        result.status = Status::kNonFinite;
-        result.t_fail = t;
-        result.message = "the state became non-finite at t = " + TimeText(t);
+        StopNonFinite(result, "the state", t);
         break;
       }
     }
   } catch (const SolverError& e) {
-    result.status = Status::kSolverFailure;
-    result.t_fail = e.t();
-    result.message = e.what();
+    StopSolverFailure(result, e);
   }
   result.metrics = metrics.Finish();
   result.stats = cv.Stats();
@@ -419,9 +427,7 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
       }
       std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
       if (!AllFinite(x.data(), kContinuousDim)) {
-        result.status = Status::kNonFinite;
-        result.t_fail = t;
-        result.message = "the state became non-finite at t = " + TimeText(t);
+        StopNonFinite(result, "the state", t);
         break;
       }
       if (!root) continue;
@@ -449,9 +455,7 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
       cv.SetStopTime(t_end);
     }
   } catch (const SolverError& e) {
-    result.status = Status::kSolverFailure;
-    result.t_fail = e.t();
-    result.message = e.what();
+    StopSolverFailure(result, e);
   }
   result.metrics = metrics.Finish();
   result.stats = cv.Stats();

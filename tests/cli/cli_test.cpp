@@ -5,6 +5,8 @@
 #include "cli/commands.hpp"
 
 #include <gtest/gtest.h>
+
+#include "support/cli_runner.hpp"
 #include <sys/wait.h>
 
 #include <cmath>
@@ -32,16 +34,8 @@ using nlohmann::json;
 
 const char* kHeader = "t,phi,phi_dot,l_m,l_m_dot,phi_ref,phi_meas,u_cmd,u,s,f_hat,f_r,mass_mode";
 
-struct RunResult {
-  int code;
-  std::string out, err;
-};
-
-RunResult Tra(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = cli::Run(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using RunResult = tra::testing::CliOutcome;
+using tra::testing::Tra;
 
 std::string ReadBytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

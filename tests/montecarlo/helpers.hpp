@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "support/cli_runner.hpp"
 
 extern char** environ;
 
@@ -54,20 +55,9 @@ class TempDir {
   std::string path_;
 };
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
 /// `tra ARGS` in this process.
-inline Outcome Tra(std::vector<std::string> args) {
-  std::ostringstream out, err;
-  Outcome o;
-  o.code = tra::cli::Run(args, out, err);
-  o.out = out.str();
-  o.err = err.str();
-  return o;
-}
+using Outcome = tra::testing::CliOutcome;
+using tra::testing::Tra;
 
 /// A child process (argv[0] looked up on PATH) with extra environment
 /// entries, stdout and stderr to files; returns its pid.

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_runner.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -27,16 +29,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct RunResult {
-  int code;
-  std::string out, err;
-};
-
-RunResult Tra(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = cli::Run(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using RunResult = tra::testing::CliOutcome;
+using tra::testing::Tra;
 
 std::string Read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
