@@ -369,6 +369,35 @@ TEST(MontecarloTest, StatisticsAgreeWithRunsCsv) {
   EXPECT_FALSE(summary["most_influential"].is_null());
 }
 
+// The report names a command that regenerates the study: the study file
+// when nothing on the command line changed the study (mc.threads does not),
+// else the folder's resolved study.ini; that command gives the same runs.
+TEST(MontecarloTest, ReportNamesACommandThatRegeneratesTheStudy) {
+  TempDir tmp;
+  auto without_report = [](std::vector<std::string> args) {
+    args.erase(std::find(args.begin(), args.end(), "--no-report"));
+    args.push_back("--no-figures");
+    return args;
+  };
+  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kStudy, tmp / "plain", {"--mc.threads=2"}))).code, 0);
+  EXPECT_NE(ReadText(tmp / "plain/report.md")
+                .find("build/src/tra montecarlo " + (tmp / "study.ini") + " --out " + (tmp / "plain")),
+            std::string::npos);
+  EXPECT_NE(ReadText(tmp / "plain/report.md").find("CVODE Adams (`sim.method=adams`) at rtol 1e-10, atol 1e-12"),
+            std::string::npos);
+
+  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kStudy, tmp / "changed", {"--mc.runs=12", "--sim.method=dopri5"}))).code,
+            0);
+  const std::string md = ReadText(tmp / "changed/report.md");
+  const std::string named = "build/src/tra montecarlo " + (tmp / "changed/study.ini") + " --out " + (tmp / "changed");
+  EXPECT_NE(md.find(named), std::string::npos) << md.substr(0, 600);
+  EXPECT_NE(md.find("Dormand-Prince 5(4)"), std::string::npos);
+  // Running what it names (into another folder) gives the same runs.
+  ASSERT_EQ(Tra({"montecarlo", tmp / "changed/study.ini", "--out", tmp / "again", "--no-report", "--no-progress"}).code,
+            0);
+  EXPECT_EQ(ReadText(tmp / "again/runs.csv"), ReadText(tmp / "changed/runs.csv"));
+}
+
 TEST(MontecarloTest, ReportIsSelfContained) {
   TempDir tmp;
   std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.worst=2"});
