@@ -2,9 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <iomanip>
 #include <iostream>
-#include <sstream>
 
 #include "io/options.hpp"
 #include "io/output.hpp"

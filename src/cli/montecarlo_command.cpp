@@ -58,6 +58,9 @@ const char* kMontecarloUsage =
 
 std::string Num(double v, int digits = 4) { return Significant(v, digits); }
 
+// A summary.json number, NaN where it holds null.
+double JsonNumber(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; }
+
 // Takes `--NAME DIR` or `--NAME=DIR` out of args; returns DIR or "".
 std::string TakeModeFlag(std::vector<std::string>& args, const std::string& name) {
   std::string value;
@@ -102,7 +105,7 @@ void PrintSummary(const mc::Study& study, const nlohmann::json& summary, std::os
     const auto& s = summary["controllers"][mc::ControllerName(c)];
     const auto& f = s["failure"];
     const auto& r = s["metrics"]["rmse_deg"];
-    auto g = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+    const auto g = JsonNumber;
     const std::string p = Num(g(f["probability"]), 3) + " [" + Num(g(f["wilson95"][0]), 3) + ", " +
                           Num(g(f["wilson95"][1]), 3) + "]";
     const std::string m =
@@ -115,7 +118,7 @@ void PrintSummary(const mc::Study& study, const nlohmann::json& summary, std::os
   }
   for (const auto& pair : summary["paired"]) {
     const auto& d = pair["metrics"]["rmse_deg"];
-    auto g = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+    const auto g = JsonNumber;
     const std::string other = pair["other"];
     out << "paired " << pair["difference"].get<std::string>() << " rmse_deg: mean " << Num(g(d["mean"])) << " ["
         << Num(g(d["ci95_mean"][0])) << ", " << Num(g(d["ci95_mean"][1])) << "], " << other << " better in "
@@ -252,15 +255,17 @@ int Montecarlo(const std::vector<std::string>& raw_args, std::ostream& out, std:
     options.progress = comm->root() && !vm["no-progress"].as<bool>() && ::isatty(STDERR_FILENO);
     if (report && figures && comm->root()) report::CheckGnuplot(report_options.gnuplot);  // before the work, not after
 
-    const mc::EngineResult result = mc::RunStudy(study, options, *comm, err);
-    if (!comm->root()) return result.interrupted ? 128 + (result.signal ? result.signal : SIGINT) : kExitOk;
+    const mc::EngineResult result = mc::RunStudy(study, options, *comm);
+    // 128 + N for an interruption by signal N (interrupt-after counts as SIGINT).
+    const auto interrupted_code = [&result] { return 128 + (result.signal ? result.signal : SIGINT); };
+    if (!comm->root()) return result.interrupted ? interrupted_code() : kExitOk;
     if (result.interrupted) {
       err << "tra montecarlo: interrupted" << (result.signal ? std::string(" by signal ") + std::to_string(result.signal) : std::string())
           << ": runs 0.." << (result.runs_done == 0 ? std::string("(none)") : std::to_string(result.runs_done - 1))
           << " of " << study.mc.runs << " saved in " << options.out_dir << "/" << mc::kRunsPartialCsv;
       if (result.dropped) err << " (" << result.dropped << " finished later runs will be redone)";
       err << "; continue with: tra montecarlo --resume " << options.out_dir << "\n";
-      return 128 + (result.signal ? result.signal : SIGINT);
+      return interrupted_code();
     }
     const nlohmann::json summary =
         nlohmann::json::parse(std::ifstream(options.out_dir + "/" + mc::kSummaryJson));

@@ -15,6 +15,7 @@
 #include "io/options.hpp"
 #include "io/output.hpp"
 #include "io/study.hpp"
+#include "io/text.hpp"
 #include "optimize/driver.hpp"
 #include "optimize/figures.hpp"
 #include "optimize/output.hpp"
@@ -57,13 +58,6 @@ void CheckBoundNames(const std::vector<std::string>& args) {
   }
 }
 
-std::string Short(double v, int precision = 6) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
-
 // The progress line: only when stderr is a terminal, at most 5 times a second.
 class Progress {
  public:
@@ -79,7 +73,7 @@ class Progress {
     last_ = now;
     shown_ = true;
     const double elapsed = std::chrono::duration<double>(now - t0_).count();
-    err_ << "\r" << label_ << ": " << evaluations << " evaluations (" << phase << "), best J " << Short(best_j, 7)
+    err_ << "\r" << label_ << ": " << evaluations << " evaluations (" << phase << "), best J " << Significant(best_j, 7)
          << ", " << std::fixed << std::setprecision(1) << elapsed << " s   " << std::defaultfloat << std::flush;
   }
   void Finish() {
@@ -166,12 +160,8 @@ void Resolve(OptimizeContext& c, const std::vector<std::string>& args, std::ostr
                       "constraint cannot bind (optimize.max_saturated_fraction limits saturation)");
   }
   for (const auto& n : notes) err << "tra optimize: note: " << n << "\n";
-  try {
-    c.spec = MakeObjectiveSpec(c.setup.options, c.problem);
-    c.plan = PlanStages(c.setup.options, !c.spec.constraints.empty());
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  c.spec = MakeObjectiveSpec(c.setup.options, c.problem);
+  c.plan = PlanStages(c.setup.options, !c.spec.constraints.empty());
 }
 
 void PrintGainTable(std::ostream& out, const Problem& problem, const std::vector<double>& start,
@@ -179,8 +169,8 @@ void PrintGainTable(std::ostream& out, const Problem& problem, const std::vector
   out << "  " << std::left << std::setw(8) << "gain" << std::setw(14) << "start" << std::setw(22) << "optimised"
       << "bounds\n";
   for (size_t i = 0; i < problem.gains.size(); ++i)
-    out << "  " << std::setw(8) << problem.gains[i]->name << std::setw(14) << Short(start[i], 8) << std::setw(22)
-        << Short(best[i], 10) << "[" << Short(problem.lower[i]) << ", " << Short(problem.upper[i]) << "] "
+    out << "  " << std::setw(8) << problem.gains[i]->name << std::setw(14) << Significant(start[i], 8) << std::setw(22)
+        << Significant(best[i], 10) << "[" << Significant(problem.lower[i], 6) << ", " << Significant(problem.upper[i], 6) << "] "
         << problem.gains[i]->unit << "\n";
   out << std::right;
 }
@@ -191,9 +181,9 @@ void PrintScenarioTable(std::ostream& out, const Problem& problem, const Evaluat
       << ")   rmse_deg start -> optimised   effort start -> optimised   tv_u start -> optimised\n";
   for (size_t s = 0; s < s0.size(); ++s)
     out << "  " << std::left << std::setw(10) << problem.scenarios[s].name << std::right << "   "
-        << Short(RadToDeg(s0[s].rmse_rad), 5) << " -> " << Short(RadToDeg(s1[s].rmse_rad), 5) << "   "
-        << Short(s0[s].effort, 6) << " -> " << Short(s1[s].effort, 6) << "   " << Short(s0[s].tv_u, 6) << " -> "
-        << Short(s1[s].tv_u, 6) << "\n";
+        << Significant(RadToDeg(s0[s].rmse_rad), 5) << " -> " << Significant(RadToDeg(s1[s].rmse_rad), 5) << "   "
+        << Significant(s0[s].effort, 6) << " -> " << Significant(s1[s].effort, 6) << "   " << Significant(s0[s].tv_u, 6) << " -> "
+        << Significant(s1[s].tv_u, 6) << "\n";
 }
 
 int EvaluateMode(const OptimizeContext& c, const std::string& file, std::ostream& out) {
@@ -270,7 +260,7 @@ void WriteOptimizeOutputs(const OptimizeContext& c, const OptimizationOutcome& o
   DrawFigure(ConvergenceFigure(problem, outcome.history,
                                "Convergence: " + ControllerName(problem.controller) + ", " + c.plan.main.algorithm +
                                    (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) +
-                                   ", J " + Short(outcome.start().J, 4) + " → " + Short(best.J, 4)),
+                                   ", J " + Significant(outcome.start().J, 4) + " → " + Significant(best.J, 4)),
              dir, gnuplot);
   written.push_back("convergence.png/.svg");
   for (size_t s = 0; s < problem.scenarios.size(); ++s) {
@@ -328,15 +318,8 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
       return kExitOk;
     }
     Setup setup = MakeSetup(study, args, DefaultScenarios());
-    ParetoOptions pareto;
-    try {
-      pareto = ReadParetoOptions(study.command);
-      CheckAlgorithm("pareto.algorithm", pareto.algorithm, true);
-    } catch (const UsageError&) {
-      throw;
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    const ParetoOptions pareto = ReadParetoOptions(study.command);
+    CheckAlgorithm("pareto.algorithm", pareto.algorithm, true);
     std::vector<Problem> problems;
     for (const auto& name : pareto.controllers) {
       const ControllerType type = name == "pid" ? ControllerType::kPid : ControllerType::kAismc;
@@ -344,11 +327,7 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
       for (const auto& g : setup.options.params)
         if (FindGain(g)->controller == type) params.push_back(g);
       problems.push_back(LoadProblem(setup, type, params));
-      try {
-        MakeObjectiveSpec(setup.options, problems.back());
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-      }
+      MakeObjectiveSpec(setup.options, problems.back());  // refuses a bad objective before any work
     }
     if (!study.command.count("out")) throw UsageError("--out DIR is required");
     const std::string dir = study.command["out"].as<std::string>();
@@ -421,11 +400,11 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
 
     for (const auto& f : fronts) {
       out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
-          << " evaluations in " << Short(f.wall_s, 4) << " s; study gains: RMSE " << Short(RadToDeg(f.start_set.rmse_rad), 4)
-          << " deg, effort " << Short(f.start_set.effort, 6) << "\n";
+          << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE " << Significant(RadToDeg(f.start_set.rmse_rad), 4)
+          << " deg, effort " << Significant(f.start_set.effort, 6) << "\n";
       for (const auto& p : f.points)
         out << "  " << std::setw(2) << p.index << " " << std::left << std::setw(10) << p.kind << std::right
-            << " RMSE " << Short(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Short(p.set.effort, 6)
+            << " RMSE " << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6)
             << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "") << "\n";
     }
     if (!comparison.empty()) {
@@ -433,8 +412,8 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
       for (const auto& f : fronts) out << " " << ControllerName(f.controller);
       out << "\n";
       for (const auto& row : comparison) {
-        out << "  effort " << Short(row.effort, 6);
-        for (double r : row.rmse_rad) out << "  " << Short(RadToDeg(r), 4);
+        out << "  effort " << Significant(row.effort, 6);
+        for (double r : row.rmse_rad) out << "  " << Significant(RadToDeg(r), 4);
         out << "\n";
       }
     }
@@ -494,10 +473,10 @@ int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostre
         << (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) << "\n";
     for (const auto& s : outcome.stages)
       out << "  " << s.phase << " " << s.algorithm << ": " << s.code_name << " after " << s.evaluations
-          << " evaluations (" << s.computed << " simulated) in " << Short(s.wall_s, 4) << " s\n";
-    out << "  " << outcome.history.size() << " evaluations in " << Short(outcome.wall_s, 4) << " s on " << outcome.threads
-        << " thread(s): " << Short(outcome.computed / outcome.wall_s, 4) << " evaluations/s, "
-        << Short(static_cast<double>(outcome.computed * c.problem.samples()) / outcome.wall_s, 4) << " simulations/s\n";
+          << " evaluations (" << s.computed << " simulated) in " << Significant(s.wall_s, 4) << " s\n";
+    out << "  " << outcome.history.size() << " evaluations in " << Significant(outcome.wall_s, 4) << " s on " << outcome.threads
+        << " thread(s): " << Significant(outcome.computed / outcome.wall_s, 4) << " evaluations/s, "
+        << Significant(static_cast<double>(outcome.computed * c.problem.samples()) / outcome.wall_s, 4) << " simulations/s\n";
     out << "  J: " << FormatDouble(outcome.start().J) << " (start) -> " << FormatDouble(best.J) << " (evaluation "
         << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
     PrintGainTable(out, c.problem, c.problem.start, best.x);

@@ -1,4 +1,5 @@
-// Small text helpers shared by the readers of study, noise and option text.
+// Small text helpers: trimming for the readers of study, noise and option text, and the
+// number format of the terminal tables.
 #pragma once
 
 #include <cmath>

@@ -25,8 +25,8 @@ enum class ReferenceType { kConstant, kCosine };         ///< `reference.type`
 enum class Method { kAdams, kBdf, kDopri5 };
 /// How the sampled controller's held command enters the integration (`sim.hold`).
 enum class HoldMethod {
-  kExact,    ///< its part of phi is a known polynomial, integrated exactly outside CVODE's state
-  kRestart,  ///< CVODE restarted at every sample instant with the new command
+  kExact,    ///< its part of phi is a known polynomial, integrated exactly outside the stepped state
+  kRestart,  ///< the integrator restarted at every sample instant with the new command
 };
 
 /// Rigid body: phi'' = l * u_a + f_r.
@@ -88,8 +88,8 @@ struct SimParams {
   double phi0_deg = -10.0;  ///< `sim.phi0_deg` [deg]
   double phi_dot0 = 0.0;    ///< `sim.phi_dot0` [rad/s]
   double output_dt = 0.001; ///< `sim.output_dt` output grid of continuous mode [s]
-  double rtol = 1e-10;      ///< `sim.rtol` CVODE relative tolerance [-]
-  double atol = 1e-12;      ///< `sim.atol` CVODE absolute tolerance [SI]
+  double rtol = 1e-10;      ///< `sim.rtol` relative tolerance of the integrator [-]
+  double atol = 1e-12;      ///< `sim.atol` absolute tolerance of the integrator [SI]
   Method method = Method::kAdams;  ///< `sim.method`
   HoldMethod hold = HoldMethod::kExact;  ///< `sim.hold`
 };

@@ -147,7 +147,6 @@ void StudyAccumulator::AddEnvelope(const RunRecord& record) {
     for (size_t j = 0; j < out.envelope.size() && j < controllers_[c].envelope.size(); ++j)
       if (std::isfinite(out.envelope[j])) controllers_[c].envelope[j].Add(out.envelope[j]);
   }
-  ++envelope_runs_;
 }
 
 SpearmanTable StudyAccumulator::Spearman(const std::string& runs_csv) const {

@@ -93,7 +93,6 @@ class StudyAccumulator {
   const Study& study_;
   std::vector<double> envelope_times_;
   std::uint64_t runs_ = 0;
-  std::uint64_t envelope_runs_ = 0;
   std::vector<ControllerStats> controllers_;
   std::vector<PairStats> pairs_;
 };

@@ -39,16 +39,6 @@ struct MpiFinalizer {
 
 }  // namespace
 
-bool LaunchedByMpi() { return LauncherSize() > 0; }
-
-bool HaveMpi() {
-#ifdef TRA_HAVE_MPI
-  return true;
-#else
-  return false;
-#endif
-}
-
 Comm& Comm::World() {
   static Comm world = [] {
     Comm c;

@@ -12,18 +12,12 @@
 
 namespace tra::montecarlo {
 
-/// True when the environment says an MPI launcher started this process
-/// with more than one rank or at all (a singleton launch counts as launched).
-bool LaunchedByMpi();
-
-/// Whether this build has MPI (TRA_HAVE_MPI at configure time).
-bool HaveMpi();
-
 class Comm {
  public:
   /// The world: initialises MPI (MPI_THREAD_FUNNELED: only the calling
-  /// thread makes MPI calls) on first use when LaunchedByMpi() and HaveMpi();
-  /// otherwise a single process.
+  /// thread makes MPI calls) on first use when an MPI launcher started this
+  /// process (a singleton launch included) and this build has MPI
+  /// (TRA_HAVE_MPI at configure time); otherwise a single process.
   /// @throws std::runtime_error if launched by MPI but built without it and
   ///         the launcher asked for more than one rank (each would run the whole study).
   static Comm& World();

@@ -7,19 +7,13 @@
 #include <boost/math/special_functions/erf.hpp>
 
 #include "io/options.hpp"
+#include "io/text.hpp"
 
 namespace tra::montecarlo {
 namespace {
 
 constexpr double kSqrt2 = 1.41421356237309504880;
 constexpr double kInvSqrt2Pi = 0.39894228040143267794;
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
 
 double NormalPdf(double x) { return kInvSqrt2Pi * std::exp(-0.5 * x * x); }
 // Upper tail Q(x) = 1 - Phi(x), accurate for large x.

@@ -26,10 +26,9 @@ class Distribution {
   enum class Kind { kUniform, kNormal, kTruncNormal, kLogNormal, kChoice };
 
   /// Parses `text`.
-  /// @throws std::invalid_argument with the rule broken ("uniform(a, b) needs a < b, has a = 2, b = 1").
+  /// @throws std::invalid_argument with the rule broken ("uniform(a, b) needs a < b, has 'uniform(2, 1)'").
   static Distribution Parse(const std::string& text);
 
-  Kind kind() const { return kind_; }
   bool is_choice() const { return kind_ == Kind::kChoice; }
   /// The parameters in the order written (empty for choice).
   const std::vector<double>& parameters() const { return parameters_; }
@@ -57,7 +56,7 @@ class Distribution {
   std::vector<std::string> choices_;
 };
 
-/// The standard normal CDF and its inverse (Boost.Math erfc and erfc_inv,
+/// The standard normal CDF and its inverse (std::erfc and Boost.Math erfc_inv,
 /// accurate to a few ulp in both tails).
 double NormalCdf(double x);
 double NormalQuantile(double u);

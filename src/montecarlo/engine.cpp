@@ -252,7 +252,7 @@ nlohmann::json ReadCheckpoint(const std::string& dir) {
   return cp;
 }
 
-EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm, std::ostream& log) {
+EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm) {
   const auto t0 = Clock::now();
   SignalGuard signals;
   const std::string& dir = options.out_dir;
@@ -267,6 +267,7 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
   std::unique_ptr<RunsFile> csv;
   std::uint64_t start = 0;
   double previous_wall = 0;
+  int sessions = 1;
 
   // Rank 0 prepares the folder (a fresh file, or the checkpoint's state);
   // its verdict goes to every rank, so that all stop together on bad input.
@@ -302,7 +303,7 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
                                       " runs, the checkpoint says " + std::to_string(start));
         acc->RestoreEnvelope(cp["envelope"]);
         previous_wall = cp.value("wall_s", 0.0);
-        result.sessions = cp.value("sessions", 1) + 1;
+        sessions = cp.value("sessions", 1) + 1;
         csv = std::make_unique<RunsFile>(dir);
         csv->Append(partial);
       } else {
@@ -407,7 +408,7 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
   const double sim_cpu_s = CpuSeconds() - cpu_sim;
 
   result.runs_done = start;
-  result.runs_this_session = start - first;
+  const std::uint64_t runs_this_session = start - first;
   result.interrupted = start < total;
   result.signal = stop_code != 0 && stop_code != kStopByHook ? static_cast<int>(stop_code) : 0;
 
@@ -416,8 +417,7 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
       WriteFileAtomically(dir + "/" + kStudyIni, study_ini);
       const std::uint64_t bytes = csv->bytes(), hash = csv->hash();
       csv->CommitTo(dir + "/" + kRunsPartialCsv);
-      result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-      result.total_wall_s = previous_wall + result.wall_s;
+      const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
       nlohmann::json cp;
       cp["format"] = "tra-montecarlo-checkpoint-1";
       cp["study_ini_fnv"] = Hex(Fnv1a(study_ini.data(), study_ini.size()));
@@ -425,8 +425,8 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
       cp["runs_total"] = total;
       cp["runs_csv_bytes"] = bytes;
       cp["runs_csv_fnv"] = Hex(hash);
-      cp["wall_s"] = result.total_wall_s;
-      cp["sessions"] = result.sessions;
+      cp["wall_s"] = previous_wall + wall_s;
+      cp["sessions"] = sessions;
       cp["envelope"] = acc->EnvelopeState();
       WriteFileAtomically(dir + "/" + kCheckpointJson, cp.dump() + "\n");
       return result;
@@ -434,18 +434,17 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
     csv->Close();
     const SpearmanTable spearman = acc->Spearman(csv->temp_path());
     nlohmann::ordered_json summary = acc->Summary(spearman);
-    result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    result.total_wall_s = previous_wall + result.wall_s;
-    const double sims = static_cast<double>(result.runs_this_session * study.mc.controllers.size());
+    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double sims = static_cast<double>(runs_this_session * study.mc.controllers.size());
     nlohmann::ordered_json perf;
     perf["note"] = "the only part of summary.json that depends on the machine, the threads and the ranks";
-    perf["wall_s"] = result.total_wall_s;
-    perf["sessions"] = result.sessions;
-    perf["session_wall_s"] = result.wall_s;
+    perf["wall_s"] = previous_wall + wall_s;
+    perf["sessions"] = sessions;
+    perf["session_wall_s"] = wall_s;
     perf["session_simulation_s"] = sim_s;
     perf["session_simulation_cpu_s_rank0"] = sim_cpu_s;
-    perf["session_runs"] = result.runs_this_session;
-    perf["runs_per_s"] = sim_s > 0 ? static_cast<double>(result.runs_this_session) / sim_s : 0.0;
+    perf["session_runs"] = runs_this_session;
+    perf["runs_per_s"] = sim_s > 0 ? static_cast<double>(runs_this_session) / sim_s : 0.0;
     perf["simulations_per_s"] = sim_s > 0 ? sims / sim_s : 0.0;
     perf["threads_per_rank"] = simulators.size();
     perf["ranks"] = comm.size();
@@ -457,9 +456,6 @@ EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& co
     std::remove((dir + "/" + kCheckpointJson).c_str());
     std::remove((dir + "/" + kRunsPartialCsv).c_str());
   }
-  result.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (result.total_wall_s == 0) result.total_wall_s = previous_wall + result.wall_s;
-  (void)log;
   return result;
 }
 

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <cstdint>
-#include <iosfwd>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -35,11 +34,7 @@ struct EngineResult {
   bool interrupted = false;
   int signal = 0;                 ///< the signal that interrupted, 0 for interrupt_after
   std::uint64_t runs_done = 0;    ///< samples finished in total (all sessions)
-  std::uint64_t runs_this_session = 0;
   std::uint64_t dropped = 0;      ///< finished on another rank beyond the saved prefix (MPI only), redone on resume
-  double wall_s = 0;              ///< this session
-  double total_wall_s = 0;        ///< all sessions
-  int sessions = 1;
 };
 
 /// Runs `study` (fresh, or resumed from out_dir), every rank calling it.
@@ -49,7 +44,7 @@ struct EngineResult {
 /// runs 0..P-1) and checkpoint.json, each atomically.
 /// @throws std::invalid_argument (usage) for an unusable folder or checkpoint,
 ///         std::runtime_error for I/O failures.
-EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm, std::ostream& log);
+EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm);
 
 /// Checks that `dir` holds an interrupted study and returns its checkpoint.
 /// @throws std::invalid_argument naming the file and what is wrong.

@@ -14,8 +14,6 @@ namespace tra::montecarlo {
 struct ReportOptions {
   bool figures = true;              ///< false: no figures (gnuplot not needed)
   std::string gnuplot = "gnuplot";  ///< the program, looked up on PATH
-  /// The command that regenerated the study, shown in the report ("" = derived).
-  std::string command;
 };
 
 /// Writes DIR/report.md, DIR/report.html, DIR/figures/*.png and

@@ -17,14 +17,12 @@ struct RowMonitor {
   std::vector<double>* envelope = nullptr;
   size_t next = 0;
   double max_abs_phi = 0, max_abs_e = 0, last_e = kUnset;
-  long rows = 0;
 
   void operator()(const TrajectoryRow& row) {
     const double e = row.phi - row.phi_ref;
     max_abs_phi = std::fmax(max_abs_phi, std::fabs(row.phi));
     max_abs_e = std::fmax(max_abs_e, std::fabs(e));
     last_e = e;
-    ++rows;
     while (next < times->size() && row.t >= (*times)[next] - 1e-9 * (1.0 + (*times)[next]))
       (*envelope)[next++] = RadToDeg(e);
   }

@@ -58,7 +58,6 @@ class Sampler {
   std::vector<double> Point(std::uint64_t i) const;
 
   std::size_t dimensions() const { return dimensions_; }
-  Sampling sampling() const { return sampling_; }
 
  private:
   Sampling sampling_;

@@ -69,7 +69,7 @@ void WilsonInterval(std::uint64_t k, std::uint64_t n, double z, double& lo, doub
   if (k == n) hi = 1.0;
 }
 
-QuantileSketch::QuantileSketch(double alpha) : alpha_(alpha) {
+QuantileSketch::QuantileSketch(double alpha) {
   if (!(alpha > 0 && alpha < 1)) throw std::invalid_argument("QuantileSketch: alpha must be in (0, 1)");
   gamma_ = (1 + alpha) / (1 - alpha);
   log_gamma_ = std::log(gamma_);

@@ -68,7 +68,6 @@ class QuantileSketch {
 
   void Add(double x);
   std::uint64_t count() const { return n_; }
-  double alpha() const { return alpha_; }
   /// q in [0, 1]; NaN if empty.
   double Quantile(double q) const;
   /// The mid-rank (1-based, ties averaged) of x among the values added, where
@@ -101,7 +100,7 @@ class QuantileSketch {
   };
   long Key(double magnitude) const;
   double Value(long key) const;
-  double alpha_, gamma_, log_gamma_;
+  double gamma_, log_gamma_;
   std::uint64_t n_ = 0;
   Bin zero_;
   std::map<long, Bin> negative_;  // key of |x| for x < 0: a larger key is a more negative value
@@ -135,7 +134,8 @@ class Correlation {
   double mx_ = 0, my_ = 0, sxx_ = 0, syy_ = 0, sxy_ = 0;
 };
 
-/// Two-sided Student-t quantile t_{p, dof} (Boost.Math).
+/// The Student-t quantile t_{p, dof}: the x with P(T <= x) = p for T with
+/// `dof` degrees of freedom (Boost.Math); a two-sided level L needs p = (1 + L) / 2.
 double StudentQuantile(double p, double dof);
 
 }  // namespace tra::montecarlo

@@ -247,10 +247,6 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
   return history_.back();
 }
 
-const Evaluation& Driver::EvaluateAt(const std::vector<double>& x, const std::string& phase) {
-  return Record(x, phase);
-}
-
 long Driver::BestIndex(long from, long to) const {
   if (to < 0 || to > static_cast<long>(history_.size())) to = static_cast<long>(history_.size());
   long best = -1;

@@ -46,16 +46,17 @@ struct StageResult {
 /// Called after each evaluation: the history so far and the best index.
 using ProgressFn = std::function<void(const std::vector<Evaluation>& history, long best)>;
 
-/// The problem's algorithm settings from the options.
-/// @throws std::invalid_argument naming optimize.algorithm / optimize.local_algorithm:
-///         unknown name (the message lists the valid ones), gradient-based,
-///         constraints with an algorithm that cannot take them (naming ones that can),
-///         a global algorithm without max_evals or max_time.
+/// The algorithm stages of a problem.
 struct DriverPlan {
   StageSettings main;
   bool polish = false;   ///< the main algorithm is global and optimize.polish is true
   StageSettings polish_stage;
 };
+/// The problem's algorithm settings from the options.
+/// @throws std::invalid_argument naming optimize.algorithm / optimize.local_algorithm:
+///         unknown name (the message lists the valid ones), gradient-based,
+///         constraints with an algorithm that cannot take them (naming ones that can),
+///         a global algorithm without max_evals or max_time.
 DriverPlan PlanStages(const OptimizeOptions& options, bool constrained);
 
 /// Checks one algorithm name for use with or without constraints.
@@ -81,15 +82,12 @@ class Driver {
   /// @throws whatever the objective threw (never for a failing candidate).
   StageResult RunStage(const StageSettings& settings, const std::vector<double>& x0);
 
-  /// Evaluates x outside any stage (recorded with `phase`).
-  const Evaluation& EvaluateAt(const std::vector<double>& x, const std::string& phase);
 
   const std::vector<Evaluation>& history() const { return history_; }
   /// The best evaluation with index in [from, to): feasible with the lowest J
   /// (the earliest on ties); if none is feasible, the least violation. -1 if empty.
   long BestIndex(long from = 0, long to = -1) const;
   const Evaluation& Best() const { return history_.at(static_cast<size_t>(BestIndex())); }
-  Objective& objective() { return objective_; }
   /// Seconds since the driver was made.
   double Elapsed() const;
   /// Simulated (not cached) evaluations, and the seconds spent in them.

@@ -15,7 +15,7 @@ namespace tra::optimize {
 report::FigureSpec ConvergenceFigure(const Problem& problem, const std::vector<Evaluation>& history,
                                      const std::string& title);
 
-/// trajectories_<i>_<name>: start against optimised for one scenario (first
+/// trajectories_<name>: start against optimised for one scenario (first
 /// seed): phi with the reference, the error, and u (mean with its min-max band
 /// over each 10 ms).
 report::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,

@@ -19,7 +19,7 @@ struct GainSpec {
   std::string unit;
   double lower;                      ///< default lower bound
   double upper;                      ///< default upper bound
-  std::string why;                   ///< the reasoning behind the default bounds (for --help and the README)
+  std::string why;                   ///< the reasoning behind the default bounds (documentation in the gain table)
 };
 
 /// Every gain of both controllers: kP, kI, kD, k1, k2, C, Gamma, gamma.

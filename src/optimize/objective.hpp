@@ -115,7 +115,6 @@ class Objective {
   /// Replaces the spec (same problem and normalisers), e.g. another effort limit.
   void set_spec(ObjectiveSpec spec) { spec_ = std::move(spec); }
   const Normalizers& normalizers() const { return normalizers_; }
-  int threads() const { return threads_; }
 
  private:
   std::vector<SampleOutcome> Simulate(const std::vector<double>& x, bool check_bounds = true) const;

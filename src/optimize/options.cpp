@@ -196,7 +196,7 @@ const std::vector<OptionEntry<OptimizeOptions>>& OptimizeOptionList() {
               &O::algorithm),
       Text<O>("optimize.local_algorithm", "-",
               "subsidiary of MLSL/AUGLAG and the polish after a global algorithm; auto: LN_BOBYQA, or LN_COBYLA "
-              "when there are constraints",
+              "when there are constraints and the main algorithm is AUGLAG_EQ or takes no subsidiary",
               &O::local_algorithm),
       Choice<O, bool>("optimize.polish", "polish a global algorithm's best point with optimize.local_algorithm",
                       &O::polish, {{"true", true}, {"false", false}}),

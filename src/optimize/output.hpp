@@ -22,7 +22,7 @@ nlohmann::json SamplesJson(const Problem& problem, const Evaluation& e);
 /// The per-scenario and set summaries and the constraints of an evaluation.
 nlohmann::json EvaluationJson(const Problem& problem, const ObjectiveSpec& spec, const Evaluation& e);
 
-/// result.json. `files` names the outputs (best.ini, ...) relative to the folder.
+/// result.json: the set-up, the plan, the start and the best evaluation.
 nlohmann::json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
                           const OptimizationOutcome& outcome);
 

@@ -135,10 +135,6 @@ double AlgebraicEstimateFraction(const Params& p) { return 1.0 / (1.0 + p.contro
 
 double BreakAwayAngle(const Params& p) { return std::atan(p.mass.mu_s); }
 
-}  // namespace tra::report
-
-namespace tra::report {
-
 std::vector<double> QuasiSteadyEstimate(const Params& p, const std::vector<TrajectoryRow>& rows) {
   const ControllerParams& c = p.controller;
   std::vector<double> out(rows.size(), 0.0);

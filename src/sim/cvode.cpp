@@ -35,15 +35,10 @@ CvodeIntegrator::CvodeIntegrator(const SunContext& ctx, int dim, int n_roots, Me
   y_ = N_VNew_Serial(dim, ctx.get());
   if (!y_) throw SolverError("N_VNew_Serial failed", 0.0);
   N_VConst(0.0, y_);
-  // Fused vector operations: CVODE's linear combinations of the Nordsieck
-  // columns become one loop instead of a chain of N_VLinearSum calls. Its
-  // clones of y_ inherit the setting.
-  if (N_VEnableFusedOps_Serial(y_, SUNTRUE) != 0) {
-    N_VDestroy(y_);
-    throw SolverError("N_VEnableFusedOps_Serial failed", 0.0);
-  }
   // The vector arithmetic compiled with the project, not Debian's unoptimised
-  // build of it (src/sim/serial_ops.hpp).
+  // build of it, with the fused operations (CVODE's linear combinations of the
+  // Nordsieck columns in one loop) enabled; CVODE's clones of y_ inherit it
+  // (src/sim/serial_ops.hpp).
   UseCompiledSerialOps(y_);
   dky_ = N_VClone(y_);
   if (!dky_) {

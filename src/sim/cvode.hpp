@@ -18,7 +18,8 @@
 
 namespace tra {
 
-/// A failed SUNDIALS call: its name, its return code's name and CVODE's message.
+/// A failed integration: for CVODE the call's name, its return code's name and
+/// CVODE's message; for dopri5 what its step control gave up on.
 class SolverError : public std::runtime_error {
  public:
   SolverError(const std::string& what, double t) : std::runtime_error(what), t_(t) {}

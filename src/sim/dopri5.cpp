@@ -36,17 +36,14 @@ struct Dopri5Integrator<N>::Odeint {
 
 template <int N>
 Dopri5Integrator<N>::Dopri5Integrator(int n_roots, ExplicitField field, ExplicitRoots roots)
-    : odeint_(new Odeint), field_(field), roots_(roots), n_roots_(n_roots) {
-  if (n_roots < 0 || n_roots > kMaxRoots) {
-    delete odeint_;
-    throw SolverError("Dopri5Integrator: at most 8 root slots", 0.0);
-  }
+    : field_(field), roots_(roots), n_roots_(n_roots) {
+  if (n_roots < 0 || n_roots > kMaxRoots)
+    throw SolverError("Dopri5Integrator: at most " + std::to_string(kMaxRoots) + " root slots", 0.0);
+  odeint_ = std::make_unique<Odeint>();
 }
 
 template <int N>
-Dopri5Integrator<N>::~Dopri5Integrator() {
-  delete odeint_;
-}
+Dopri5Integrator<N>::~Dopri5Integrator() = default;
 
 template <int N>
 void Dopri5Integrator<N>::SetTolerances(double rtol, double atol) {

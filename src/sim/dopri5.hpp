@@ -5,9 +5,9 @@
 //
 // - Error control per step: the weighted RMS norm of odeint's embedded error
 //   estimate, weights 1 / (rtol max(|y_old|, |y_new|) + atol), must be <= 1;
-//   the next step is h (0.9 / err)^(1/5), limited to [0.2 h, 5 h].
-// - A step never passes the stop time: the last one is shortened to land on
-//   it exactly (CV_TSTOP_RETURN), so in sampled mode every sample instant is
+//   the next step is 0.9 h err^(-1/5), limited to [0.2 h, 5 h].
+// - A step never passes the stop time: a step that would end within 1 % of it
+//   or beyond is cut (or stretched) to land on it exactly (CV_TSTOP_RETURN), so in sampled mode every sample instant is
 //   a step end and no value there is interpolated.
 // - Roots as CVODE's: after each step the root functions are evaluated at its
 //   end; a slot whose sign changed (in its allowed direction) since the step's
@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <string>
 
 #include "sim/result.hpp"
@@ -79,7 +80,7 @@ class Dopri5Integrator {
   double ErrorNorm(const State& err, const State& y_old, const State& y_new) const;
   [[noreturn]] void Fail(const std::string& what) const;
 
-  Odeint* odeint_;
+  std::unique_ptr<Odeint> odeint_;
   ExplicitField field_;
   ExplicitRoots roots_;
   void* data_ = nullptr;

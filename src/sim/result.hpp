@@ -52,7 +52,7 @@ struct Metrics {
 
 enum class Status {
   kOk,
-  kSolverFailure,  ///< a CVODE call failed
+  kSolverFailure,  ///< the integrator failed (a CVODE call, or dopri5's step control)
   kNonFinite,      ///< the state or the command became NaN or infinite
 };
 const char* StatusName(Status status);

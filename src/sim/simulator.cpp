@@ -3,7 +3,6 @@
 #include <array>
 #include <cmath>
 #include <map>
-#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -84,19 +83,18 @@ struct Hybrid {
   ContinuousBranches branches;
   HeldInput held;       // sampled mode
   double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
-  double rtol = 0, atol = 0;  // of the integrator, for ErrorWeights
 };
 
 // CVODE's error weights w_i = 1 / (rtol |y_i| + atol), as CVodeSStolerances
 // computes them, in one loop instead of its four generic vector operations
 // per step. Returns nonzero (CVODE then stops) if a weight is not positive.
 int ErrorWeights(N_Vector y, N_Vector ewt, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const SimParams& sim = static_cast<const Hybrid*>(data)->p->sim;
   const double* x = N_VGetArrayPointer(y);
   double* w = N_VGetArrayPointer(ewt);
   const long n = N_VGetLength(y);
   for (long i = 0; i < n; ++i) {
-    const double d = h.rtol * std::fabs(x[i]) + h.atol;
+    const double d = sim.rtol * std::fabs(x[i]) + sim.atol;
     if (!(d > 0)) return -1;
     w[i] = 1.0 / d;
   }
@@ -183,8 +181,6 @@ int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
 
 // The tolerances of either integrator (CVODE's error weights from one loop).
 void SetUp(CvodeIntegrator& cv, const Params& p, Hybrid& h) {
-  h.rtol = p.sim.rtol;
-  h.atol = p.sim.atol;
   cv.SetUserData(&h);
   cv.ResetStats();
   cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
@@ -225,10 +221,6 @@ void StopSolverFailure(SimResult& result, const SolverError& e) {
   result.message = e.what();
 }
 
-}  // namespace
-
-namespace {
-
 // Common set-up of both modes: the initial continuous and discrete state.
 void InitialState(const Params& p, double* x, MassMode& mode) {
   x[kPhi] = DegToRad(p.sim.phi0_deg);
@@ -260,10 +252,6 @@ bool HandleMassRoots(const Params& p, const int* found, double t, double* x, Mas
 // Remaining time below which a segment is not restarted: CVODE cannot take a
 // step shorter than a few roundoffs of t, and the state moves by |f| dt.
 bool TooClose(double t, double t_next) { return t_next - t <= 1e-13 * std::fmax(1.0, std::fabs(t_next)); }
-
-}  // namespace
-
-namespace {
 
 template <class Integrator>
 SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observer,

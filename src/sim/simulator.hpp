@@ -1,5 +1,6 @@
 // One simulation of the hybrid plant under a sampled or continuous
-// controller, integrated by CVODE with every discontinuity located.
+// controller, integrated by CVODE (or sim.method=dopri5) with every
+// discontinuity located.
 #pragma once
 
 #include <functional>
@@ -16,7 +17,7 @@ namespace tra {
 /// mode), in time order. It observes; it never changes the simulation.
 using RowObserver = std::function<void(const TrajectoryRow&)>;
 
-/// Reusable simulation engine. It owns the CVODE memory, so a thread that
+/// Reusable simulation engine. It owns the integrators' memory, so a thread that
 /// runs many simulations keeps one Simulator; separate Simulators share
 /// nothing. Not thread-safe itself: one per thread.
 class Simulator {

@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -57,10 +56,11 @@ double NumberArg(int& i, int argc, char** argv) {
   return v;
 }
 
-void PrintPoints(const std::vector<ScenarioResult>& results) {
+void PrintPoints(const std::vector<ScenarioResult>& results, const SweepOptions& opt) {
   for (const auto& r : results) {
     std::printf("== %s: references agree to %.2g (DOP853 %d vs %d) and %.2g (CVODE BDF); %ld events\n",
-                r.scenario.id.c_str(), r.agree_dop853, 40, 80, r.agree_cvode, r.ref_events);
+                r.scenario.id.c_str(), r.agree_dop853, opt.ref_substeps, opt.ref_check_substeps, r.agree_cvode,
+                r.ref_events);
     std::printf("%-22s %-7s %10s %10s %10s %5s %8s %8s %8s %8s\n", "method", "setting", "error", "wall[ms]",
                 "cpu[ms]", "runs", "steps", "rhs", "roots", "restarts");
     for (const auto& p : r.points)
@@ -88,13 +88,6 @@ int DumpCallgrind(int argc, char** argv) {
   return 0;
 }
 
-std::string ReadLoadavg() {
-  std::ifstream in("/proc/loadavg");
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,7 +99,7 @@ int main(int argc, char** argv) {
     SweepOptions opt;
     std::string report_dir;
     bool profile = true;
-    bool min_time_set = false, min_runs_set = false;
+    bool min_time_set = false, min_runs_set = false, rounds_set = false;
     std::string command = "tra_bench";
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -136,6 +129,7 @@ int main(int argc, char** argv) {
         continue;
       } else if (a == "--rounds") {
         opt.rounds = static_cast<int>(NumberArg(i, argc, argv));
+        rounds_set = true;
         command += " --rounds " + std::string(argv[i]);
         continue;
       } else {
@@ -148,7 +142,7 @@ int main(int argc, char** argv) {
       opt.t_end = 0.5;
       if (!min_time_set) opt.min_time = 0.005;
       if (!min_runs_set) opt.min_runs = 1;
-      opt.rounds = 1;
+      if (!rounds_set) opt.rounds = 1;
       profile = false;
     }
 
@@ -168,7 +162,7 @@ int main(int argc, char** argv) {
     }
     in.results = RunSweep(opt);
     if (report_dir.empty()) {
-      PrintPoints(in.results);
+      PrintPoints(in.results, opt);
       return 0;
     }
     const long runs = opt.quick ? 4 : 200;

@@ -112,13 +112,6 @@ long long CallgrindProfile::InclusiveOf(const std::vector<std::string>& prefixes
   return sum;
 }
 
-long long CallgrindProfile::SelfInObject(const std::string& object_part) const {
-  long long sum = 0;
-  for (const auto& [name, f] : functions)
-    if (f.object.find(object_part) != std::string::npos) sum += f.self;
-  return sum;
-}
-
 namespace {
 bool AnyPrefix(const std::string& s, const std::vector<std::string>& prefixes) {
   for (const std::string& p : prefixes)
@@ -136,12 +129,6 @@ long long CallgrindProfile::CallsFrom(const std::vector<std::string>& callers,
       if (AnyPrefix(callee, callees)) sum += e.second;
   }
   return sum;
-}
-
-const CallgrindProfile::Function* CallgrindProfile::Find(const std::string& prefix) const {
-  for (const auto& [name, f] : functions)
-    if (StartsWith(name, prefix)) return &f;
-  return nullptr;
 }
 
 }  // namespace tra::bench

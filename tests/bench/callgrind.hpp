@@ -26,13 +26,9 @@ struct CallgrindProfile {
 
   /// Sum of the inclusive costs of the functions whose name starts with any of `prefixes`.
   long long InclusiveOf(const std::vector<std::string>& prefixes) const;
-  /// Sum of self costs of the functions whose object path contains `object_part`.
-  long long SelfInObject(const std::string& object_part) const;
   /// Inclusive cost of the calls made by functions whose name starts with one
   /// of `callers` to functions whose name starts with one of `callees`.
   long long CallsFrom(const std::vector<std::string>& callers, const std::vector<std::string>& callees) const;
-  /// The first function whose name starts with `prefix` (nullptr if none).
-  const Function* Find(const std::string& prefix) const;
 };
 
 /// @throws std::runtime_error if the file cannot be read or parsed.

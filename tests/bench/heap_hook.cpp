@@ -19,7 +19,7 @@
 #endif
 
 namespace {
-std::atomic<long> g_calls{0}, g_frees{0}, g_live{0}, g_peak{0};
+std::atomic<long> g_calls{0}, g_live{0}, g_peak{0};
 
 #if TRA_BENCH_HEAP_HOOK
 void Added(long bytes) {
@@ -30,7 +30,6 @@ void Added(long bytes) {
   }
 }
 void Removed(long bytes) {
-  g_frees.fetch_add(1, std::memory_order_relaxed);
   g_live.fetch_sub(bytes, std::memory_order_relaxed);
 }
 #endif
@@ -39,7 +38,6 @@ void Removed(long bytes) {
 namespace tra::bench::heap_hook {
 bool Available() { return TRA_BENCH_HEAP_HOOK != 0; }
 long Calls() { return g_calls.load(); }
-long Frees() { return g_frees.load(); }
 long LiveBytes() { return g_live.load(); }
 long PeakBytes() { return g_peak.load(); }
 void ResetPeak() { g_peak.store(g_live.load()); }

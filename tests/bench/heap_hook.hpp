@@ -9,7 +9,6 @@ namespace tra::bench::heap_hook {
 
 bool Available();
 long Calls();
-long Frees();
 long LiveBytes();
 long PeakBytes();
 void ResetPeak();

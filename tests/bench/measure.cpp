@@ -13,9 +13,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <fstream>
 #include <stdexcept>
 
 #include "bench/heap_hook.hpp"
+#include "io/text.hpp"
 
 extern char** environ;
 
@@ -33,9 +35,9 @@ double ThreadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-double ProcessCpuSeconds() {
+double ProcessCpuSeconds(CpuOf who) {
   rusage u;
-  getrusage(RUSAGE_SELF, &u);
+  getrusage(who == CpuOf::kChildren ? RUSAGE_CHILDREN : RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
@@ -70,7 +72,6 @@ bool HeapCountingAvailable() { return heap_hook::Available(); }
 HeapCounters ReadHeapCounters() {
   HeapCounters c;
   c.calls = heap_hook::Calls();
-  c.frees = heap_hook::Frees();
   c.live_bytes = heap_hook::LiveBytes();
   c.peak_bytes = heap_hook::PeakBytes();
   return c;
@@ -82,6 +83,13 @@ long PeakRssKb() {
   rusage u;
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss;
+}
+
+std::string ReadLoadavg() {
+  std::ifstream in("/proc/loadavg");
+  std::string line;
+  std::getline(in, line);
+  return Trim(line);
 }
 
 namespace {

@@ -1,6 +1,7 @@
 // Measuring: clocks, order statistics, heap counters (malloc and friends
 // are interposed in heap_hook.cpp, so C allocations inside SUNDIALS count
-// too), peak RSS, and running a child program without a shell.
+// too), peak RSS, the load average, and running a child program without a
+// shell.
 #pragma once
 
 #include <string>
@@ -12,8 +13,14 @@ namespace tra::bench {
 double WallSeconds();
 /// CPU time of the calling thread [s] (excludes time the thread was preempted).
 double ThreadCpuSeconds();
-/// User + system time of the whole process, all threads [s].
-double ProcessCpuSeconds();
+/// Whose CPU time ProcessCpuSeconds reports (getrusage's RUSAGE_SELF or
+/// RUSAGE_CHILDREN).
+enum class CpuOf {
+  kSelf,      ///< the whole process, all threads
+  kChildren,  ///< its terminated and waited-for children
+};
+/// User + system time of `who` [s].
+double ProcessCpuSeconds(CpuOf who = CpuOf::kSelf);
 
 /// Order statistics of a sample.
 struct Summary {
@@ -25,7 +32,6 @@ Summary Summarize(std::vector<double> values);
 /// Heap counters of the whole process since it started.
 struct HeapCounters {
   long calls = 0;        ///< malloc, calloc, realloc, aligned allocations
-  long frees = 0;
   long live_bytes = 0;   ///< usable bytes currently allocated
   long peak_bytes = 0;   ///< highest live_bytes since the last ResetHeapPeak
 };
@@ -38,6 +44,9 @@ void ResetHeapPeak();
 
 /// Peak resident set size of this process [kB] (getrusage).
 long PeakRssKb();
+
+/// The first line of /proc/loadavg, trimmed (empty if it cannot be read).
+std::string ReadLoadavg();
 
 /// Runs `argv[0]` (looked up on PATH if it has no '/') with `argv`, no shell.
 /// Its standard output is returned; standard error goes to `stderr_path`

@@ -5,7 +5,6 @@
 // counters and, on request, phi on the grid.
 #pragma once
 
-#include <memory>
 #include <string>
 #include <vector>
 

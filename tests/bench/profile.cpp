@@ -1,7 +1,5 @@
 #include "bench/profile.hpp"
 
-#include <dirent.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -29,19 +27,19 @@ namespace tra::bench {
 
 std::vector<ProfileConfig> ProfileConfigs(bool quick) {
   std::vector<ProfileConfig> out;
-  out.push_back({1, false, {Family::kCvodeAdamsExact, 1e-4},
-                 "sampled Case 1 at the loosest tolerance: one step per sample, error ~1e-7 (the 1e-6 target point)"});
+  // Sampled Case 1 at the loosest tolerance: one step per sample, error ~1e-7 (the 1e-6 target point).
+  out.push_back({1, false, {Family::kCvodeAdamsExact, 1e-4}});
   if (!quick) {
-    out.push_back({1, false, {Family::kCvodeAdamsExact, 1e-10}, "sampled Case 1 at the default tolerance"});
-    out.push_back({1, false, {Family::kCvodeAdamsRestart, 1e-4}, "sampled Case 1, restart at every sample (rtol 1e-4)"});
-    out.push_back({1, false, {Family::kCvodeAdamsRestart, 1e-10}, "sampled Case 1, restart at every sample (default tolerance)"});
+    out.push_back({1, false, {Family::kCvodeAdamsExact, 1e-10}});  // sampled Case 1 at the default tolerance
+    out.push_back({1, false, {Family::kCvodeAdamsRestart, 1e-4}});  // restart at every sample (rtol 1e-4)
+    out.push_back({1, false, {Family::kCvodeAdamsRestart, 1e-10}});  // restart at every sample (default tolerance)
   }
-  out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-8}, "continuous Case 1 near the 1e-9 rad target"});
-  if (!quick) out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-10}, "continuous Case 1 at the default tolerance"});
-  out.push_back({1, false, {Family::kSimDopri5, 1e-10}, "sim.method=dopri5, sampled Case 1 at the default tolerance"});
-  out.push_back({1, true, {Family::kSimDopri5, 1e-9}, "sim.method=dopri5, continuous Case 1 near the 1e-9 rad target"});
-  out.push_back({1, false, {Family::kRk4, 1}, "baseline: RK4, one step per sample (error ~3e-14)"});
-  if (!quick) out.push_back({1, true, {Family::kDopri5, 1e-9}, "baseline: odeint dopri5 in continuous mode"});
+  out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-8}});  // continuous Case 1 near the 1e-9 rad target
+  if (!quick) out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-10}});  // continuous, the default tolerance
+  out.push_back({1, false, {Family::kSimDopri5, 1e-10}});  // sim.method=dopri5, sampled, the default tolerance
+  out.push_back({1, true, {Family::kSimDopri5, 1e-9}});  // sim.method=dopri5, continuous, near the 1e-9 rad target
+  out.push_back({1, false, {Family::kRk4, 1}});  // baseline: RK4, one step per sample (error ~3e-14)
+  if (!quick) out.push_back({1, true, {Family::kDopri5, 1e-9}});  // baseline: odeint dopri5 in continuous mode
   return out;
 }
 
@@ -177,8 +175,6 @@ ProfileResult RunProfile(const ProfileConfig& config, int runs, const std::strin
       r.nvector_kernels += f.self / n;
     }
   }
-  for (const auto& [fname, f] : prof.functions)
-    if (fname.rfind("SUNNonlinSol", 0) == 0) r.nonlinear += f.self / n;
   r.pow_calls = prof.InclusiveOf({"pow"}) / n;
   // Exact names (N_VScale is not N_VScaleAddMulti). The generic N_V*
   // functions include the compiled kernel they call.
@@ -237,15 +233,6 @@ MemoryResult MeasureMemory(bool continuous, double t_end) {
   return m;
 }
 
-namespace {
-double ChildrenCpuSeconds() {
-  rusage u;
-  getrusage(RUSAGE_CHILDREN, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-}  // namespace
-
 CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs, const std::string& method) {
   CommandThroughput r;
   r.threads = threads;
@@ -269,12 +256,12 @@ CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, 
   args.push_back(out);
   for (size_t i = 1; i < args.size(); ++i) r.command += (i > 1 ? " " : "") + (i == args.size() - 1 ? std::string("DIR") : args[i]);
   r.command = "tra " + r.command;
-  const double c0 = ChildrenCpuSeconds();
+  const double c0 = ProcessCpuSeconds(CpuOf::kChildren);
   const double t0 = WallSeconds();
   try {
     RunProgram(args, std::string(dir) + "/stderr.txt");
     r.seconds = WallSeconds() - t0;
-    r.cpu_seconds = ChildrenCpuSeconds() - c0;
+    r.cpu_seconds = ProcessCpuSeconds(CpuOf::kChildren) - c0;
     r.ok = true;
   } catch (const std::exception& e) {
     r.message = e.what();
@@ -292,7 +279,6 @@ ThroughputResult MeasureThroughput(int threads, long runs, double t_end) {
   for (int i = 0; i < threads; ++i) sims.push_back(std::make_unique<Simulator>());
   Params base;
   base.sim.t_end = t_end;
-  std::vector<double> rmse(static_cast<size_t>(runs));
   // Warm-up: every worker's integrator exists before the clock starts.
   ParallelFor(threads, threads, [&](long, int w) { sims[static_cast<size_t>(w)]->Run(base); });
   const double t0 = WallSeconds();
@@ -300,7 +286,7 @@ ThroughputResult MeasureThroughput(int threads, long runs, double t_end) {
   ParallelFor(runs, threads, [&](long i, int w) {
     Params p = base;
     p.sensor.seed = static_cast<std::uint64_t>(i + 1);
-    rmse[static_cast<size_t>(i)] = sims[static_cast<size_t>(w)]->Run(p).metrics.rmse_rad;
+    sims[static_cast<size_t>(w)]->Run(p);
   });
   r.seconds = WallSeconds() - t0;
   r.cpu_seconds = ProcessCpuSeconds() - c0;

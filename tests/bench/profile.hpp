@@ -18,7 +18,6 @@ struct ProfileConfig {
   int case_number = 1;
   bool continuous = false;
   MethodSpec method{Family::kCvodeAdamsExact, 1e-4};
-  std::string why;  ///< one line: what this configuration shows
 };
 
 struct ProfileResult {
@@ -40,7 +39,6 @@ struct ProfileResult {
   double nvector = 0;       ///< self cost of all vector operations: SUNDIALS' generic N_V* functions and
                             ///< the compiled kernels of src/sim/serial_ops (inside cvode_step and interpolation)
   double nvector_kernels = 0;  ///< of which the compiled kernels of src/sim/serial_ops
-  double nonlinear = 0;     ///< the fixed-point / Newton solver's own cost (SUNNonlinSol*)
   double pow_calls = 0;     ///< libm pow (step-size selection in CVODE)
   /// Inclusive Ir per simulation of named (exported) SUNDIALS functions and
   /// of the simulator's error-weight function; they overlap (a dispatcher

@@ -17,6 +17,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bench/measure.hpp"
+#include "io/output.hpp"
+#include "io/text.hpp"
 #include "report/gnuplot.hpp"
 
 #ifndef TRA_BENCH_BUILD_TYPE
@@ -32,20 +35,6 @@
 namespace tra::bench {
 
 namespace {
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r\n");
-  return s.substr(a, b - a + 1);
-}
-
-std::string ReadFirstLine(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  return Trim(line);
-}
 
 std::string Fmt(const char* fmt, double x) {
   char buf[64];
@@ -77,17 +66,6 @@ std::string Ratio(double a, double b) {
 void MakeDir(const std::string& path) {
   if (mkdir(path.c_str(), 0755) != 0 && errno != EEXIST)
     throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
-}
-
-void WriteFile(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
 }
 
 class Table {
@@ -293,7 +271,7 @@ MachineInfo CollectMachineInfo() {
   }
   utsname u;
   if (uname(&u) == 0) m.kernel = std::string(u.sysname) + " " + u.release + " " + u.machine;
-  m.loadavg_start = ReadFirstLine("/proc/loadavg");
+  m.loadavg_start = ReadLoadavg();
   m.compiler = TRA_BENCH_COMPILER;
   m.flags = Trim(TRA_BENCH_CXX_FLAGS);
   m.build_type = TRA_BENCH_BUILD_TYPE;
@@ -322,7 +300,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     figure_error = e.what();
   }
   for (const auto& r : rs) {
-    WriteFile(dir + "/data/work_precision_" + r.scenario.id + ".csv", Csv(r));
+    WriteFileAtomically(dir + "/data/work_precision_" + r.scenario.id + ".csv", Csv(r));
     if (figures_ok) {
       for (const bool cpu : {false, true}) {
         const std::string base = dir + "/figures/wp_" + r.scenario.id + (cpu ? "_cpu" : "");
@@ -929,7 +907,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         "benchmark). `tra_bench` without `--report` prints the points to the terminal; `--quick` is the smoke test "
         "that ctest runs (`bench_smoke`: it checks that the program works and asserts no time).\n";
 
-  WriteFile(dir + "/README.md", md.str());
+  WriteFileAtomically(dir + "/README.md", md.str());
 }
 
 }  // namespace tra::bench

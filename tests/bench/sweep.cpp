@@ -82,8 +82,11 @@ std::vector<ScenarioResult> RunSweep(const SweepOptions& opt) {
     if (!bdf.ok) throw std::runtime_error("CVODE BDF reference failed: " + bdf.message);
     r.agree_cvode = MaxAbsDifference(r.ref_phi, bdf.phi);
     r.cvode_ref_events = bdf.events;
-    Progress(opt, "%s: references agree to %s %.3g rad\n", sc.id, "(DOP853 40 vs 80 substeps)", r.agree_dop853);
-    Progress(opt, "%s: references agree to %s %.3g rad\n", sc.id, "(DOP853 40 vs CVODE BDF 1e-13)", r.agree_cvode);
+    char what[128];
+    std::snprintf(what, sizeof what, "(DOP853 %d vs %d substeps)", opt.ref_substeps, opt.ref_check_substeps);
+    Progress(opt, "%s: references agree to %s %.3g rad\n", sc.id, what, r.agree_dop853);
+    std::snprintf(what, sizeof what, "(DOP853 %d vs CVODE BDF %g)", opt.ref_substeps, opt.ref_cvode_rtol);
+    Progress(opt, "%s: references agree to %s %.3g rad\n", sc.id, what, r.agree_cvode);
 
     for (const MethodSpec& m : MethodsFor(sc, opt.quick)) {
       Point pt;
@@ -136,7 +139,6 @@ CostAtAccuracy CostAt(const std::vector<Point>& points, Family family, double ta
   for (const Point* p : curve) {
     if (err(p) <= target && time(p) < best.seconds) {
       best.seconds = time(p);
-      best.interpolated = false;
       std::snprintf(buf, sizeof buf, "measured at %s (%.2g rad)", p->method.SettingText().c_str(), p->error);
       best.how = buf;
     }
@@ -150,7 +152,6 @@ CostAtAccuracy CostAt(const std::vector<Point>& points, Family family, double ta
     const double t = std::exp(std::log(time(a)) + f * (std::log(time(b)) - std::log(time(a))));
     if (t < best.seconds) {
       best.seconds = t;
-      best.interpolated = true;
       std::snprintf(buf, sizeof buf, "interpolated between %s (%.2g rad) and %s (%.2g rad)",
                     a->method.SettingText().c_str(), a->error, b->method.SettingText().c_str(), b->error);
       best.how = buf;

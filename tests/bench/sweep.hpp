@@ -56,8 +56,7 @@ std::vector<ScenarioResult> RunSweep(const SweepOptions& opt);
 /// settings that bracket the target, or a measured point at or below it.
 struct CostAtAccuracy {
   double seconds = std::numeric_limits<double>::infinity();  ///< inf: never reached
-  bool interpolated = false;  ///< false: a measured point (e.g. more accurate than asked at its cheapest)
-  std::string how;            ///< e.g. "between 1e-06 (2.1e-06 rad) and 1e-07 (3.2e-07 rad)"
+  std::string how;  ///< e.g. "interpolated between 1e-06 (2.1e-06 rad) and 1e-07 (3.2e-07 rad)"
 };
 CostAtAccuracy CostAt(const std::vector<Point>& points, Family family, double target, bool use_cpu = false);
 

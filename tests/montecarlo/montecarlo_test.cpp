@@ -84,7 +84,7 @@ TEST(MontecarloTest, ThreadCountDoesNotChangeTheResult) {
 // The two integrators, CVODE Adams at its default tolerance and the
 // explicit dopri5, on the same study (the loss-of-control one: stick, stop
 // and saturation events, runs that diverge): the same status and failure
-// verdict on every row, and every metric equal to 1e-6 relative (both are
+// verdict on every row, and every metric equal within 1e-6 max(1, |value|) (both are
 // within about 1e-9 of the exact solution, tests/sim/accuracy_test.cpp).
 TEST(MontecarloTest, Dopri5AndCvodeGiveTheSameStudy) {
   TempDir tmp;

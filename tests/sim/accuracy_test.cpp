@@ -1,4 +1,5 @@
-// CVODE at the default tolerances against an independent high-accuracy
+// The simulator (CVODE, and sim.method=dopri5; the default tolerances unless
+// a scenario says otherwise) against an independent high-accuracy
 // solution of MODEL.md (tests/support: 8th-order fixed-step Runge-Kutta with
 // exact event location, written from MODEL.md alone): every sample within
 // 1e-6 rad in phi and 1e-6 m in l_m, every event within 1e-6 s, for every

@@ -8,9 +8,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
-#include <cmath>
 #include <cstring>
-#include <functional>
 #include <random>
 #include <vector>
 

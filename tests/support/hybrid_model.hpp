@@ -119,11 +119,11 @@ class Model {
     coulomb_ = p.mass.friction == Friction::kCoulomb;
     if (continuous_ && smc_ && p.controller.switching == Switching::kSign)
       throw std::invalid_argument(
-          "reference solver: sign switching with a continuous controller is ill-posed");
+          "hybrid model: sign switching with a continuous controller is ill-posed");
     if (coulomb_ && p.mass.mu_k > p.mass.mu_s)
-      throw std::invalid_argument("reference solver: coulomb friction needs mu_k <= mu_s");
+      throw std::invalid_argument("hybrid model: coulomb friction needs mu_k <= mu_s");
     step_ = continuous_ ? p.sim.output_dt : p.controller.sample_time;
-    if (!(step_ > 0)) throw std::invalid_argument("reference solver: grid step must be > 0");
+    if (!(step_ > 0)) throw std::invalid_argument("hybrid model: grid step must be > 0");
   }
 
   const Params& params() const { return p_; }
@@ -420,7 +420,7 @@ class Model {
     const double dir = Sign(std::sin(x[kPhi]));
     const MassMode next = dir > 0 ? MassMode::kSlipPlus : MassMode::kSlipMinus;
     if (dir == 0 || next == mass_)
-      throw std::runtime_error("reference solver: mass at rest keeps no consistent mode at t = " +
+      throw std::runtime_error("hybrid model: mass at rest keeps no consistent mode at t = " +
                                std::to_string(t));
     Record(t, EventKind::kReverse);
     mass_ = next;
@@ -573,7 +573,7 @@ class FixedStepRk {
  public:
   /// @throws std::invalid_argument if substeps < 1.
   explicit FixedStepRk(int substeps) : substeps_(substeps) {
-    if (substeps_ < 1) throw std::invalid_argument("ReferenceOptions.substeps must be >= 1");
+    if (substeps_ < 1) throw std::invalid_argument("fixed-step solver: substeps must be >= 1");
   }
 
   /// One step of length h from (t, x) on the current branches.
@@ -645,7 +645,7 @@ class FixedStepRk {
       t = (b == h) ? t_target : t + b;
       m.x = xb;
       if (++events_here > 1000)
-        throw std::runtime_error("reference solver: events do not let time advance at t = " +
+        throw std::runtime_error("fixed-step solver: events do not let time advance at t = " +
                                  std::to_string(t));
       m.Handle(t, g0, gb);
       ++m.work.restarts;

@@ -6,10 +6,12 @@
 // solution of Dormand-Prince 8(5,3), 12 stages, "DOP853") with `substeps`
 // equal steps per grid interval, and exact event location. (The model and
 // the event machinery are in hybrid_model.hpp, shared with the benchmark's
-// fixed-step RK4 baseline: ReferenceOptions::scheme.) Every
-// discontinuity of the right-hand side is an event: the mass transitions of
-// MODEL.md section 1 and, with the continuous controller, the kinks of the
-// actuator clamp (|u_cmd| = u_max) and of the boundary layer (|s| = Gamma).
+// baselines, which build their integrators on it directly, e.g. the
+// fixed-step RK4 as hybrid::FixedStepRk<Rk4Tableau>: tests/bench/methods.cpp.)
+// Every discontinuity of the right-hand side is an event: the mass
+// transitions of MODEL.md section 1 and, with the continuous controller, the
+// kinks of the actuator clamp (|u_cmd| = u_max) and of the boundary layer
+// (|s| = Gamma).
 // Between events the right-hand side is evaluated with the current branch
 // locked (the clamp, the boundary layer and the mass mode do not change
 // inside a step), so every step integrates a smooth field and the scheme
@@ -31,20 +33,13 @@
 
 namespace tra::testing {
 
-/// Order of the Runge-Kutta scheme ReferenceSimulate uses by default.
+/// Order of the Runge-Kutta scheme ReferenceSimulate uses.
 inline constexpr int kReferenceOrder = 8;
-
-/// The fixed-step scheme (rk_tableau.hpp).
-enum class ReferenceScheme {
-  kDop853,  ///< 8th order, 12 stages: the reference
-  kRk4,     ///< classical 4th order, 4 stages: a baseline of the benchmark
-};
 
 struct ReferenceOptions {
   /// Runge-Kutta steps per sample interval (sampled controller) or per
   /// output interval (continuous controller). At least 1.
   int substeps = 20;
-  ReferenceScheme scheme = ReferenceScheme::kDop853;
 };
 
 struct ReferenceSolution {
@@ -58,8 +53,6 @@ struct ReferenceSolution {
   double effort = 0;
   /// Time in [0, t_N] with |u_cmd| >= u_max (sampled: Ts * #{k < N : |u_cmd_k| >= u_max}).
   double saturated_time = 0;
-  /// Steps, right-hand side and event function evaluations, restarts.
-  WorkCounters work;
 };
 
 /// Simulates `p` (MODEL.md) with the sensor noise `noise` (sample k used at
