@@ -1,4 +1,12 @@
 add_library(tra_core
+  base/files.cpp
+  base/number.cpp
+  base/progress.cpp
+  base/text.cpp
+  config/command_line.cpp
+  config/ini.cpp
+  config/option.cpp
+  model/options.cpp
   model/params.cpp
   model/noise.cpp
   model/plant.cpp
@@ -7,7 +15,6 @@ add_library(tra_core
   sim/serial_ops.cpp
   sim/dopri5.cpp
   sim/simulator.cpp
-  io/options.cpp
   io/study.cpp
   io/output.cpp
 )
@@ -61,6 +68,7 @@ add_library(tra_optimize
   optimize/options.cpp
   optimize/output.cpp
   optimize/pareto.cpp
+  optimize/pareto_study.cpp
   optimize/problem.cpp
   optimize/readme.cpp
   optimize/run.cpp
@@ -68,12 +76,16 @@ add_library(tra_optimize
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_report)
 
-add_library(tra_cli cli/commands.cpp)
-target_link_libraries(tra_cli PUBLIC tra_core tra_report)
-target_sources(tra_cli PRIVATE cli/montecarlo_command.cpp)
-target_link_libraries(tra_cli PUBLIC tra_montecarlo)
-target_sources(tra_cli PRIVATE cli/optimize_command.cpp)
-target_link_libraries(tra_cli PUBLIC tra_optimize)
+add_library(tra_cli
+  cli/commands.cpp
+  cli/exit_codes.cpp
+  cli/montecarlo_command.cpp
+  cli/optimize_command.cpp
+  cli/pareto_command.cpp
+  cli/reproduce_command.cpp
+  cli/simulate_command.cpp
+)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize)
 target_compile_definitions(tra_cli PRIVATE TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(tra cli/main.cpp)

@@ -1,28 +1,36 @@
-// The subcommands of the `tra` executable, callable in-process (tests).
+// The subcommands of the `tra` executable: one table of {name, summary,
+// run}, callable in-process (the tests run them so).
 #pragma once
 
 #include <iosfwd>
 #include <string>
 #include <vector>
 
+#include "cli/exit_codes.hpp"
+
 namespace tra::cli {
 
-/// Exit codes.
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;  ///< an unexpected error (I/O after validation, a bug)
-constexpr int kExitUsage = 2;    ///< bad input: option, value, study file, noise file, output folder
-constexpr int kExitSolver = 3;   ///< the integrator failed; the partial trajectory is kept
+/// A subcommand: `tra NAME ARGS...` calls run(ARGS, out, err), which returns
+/// the exit code; a failure it throws is reported by ReportFailure.
+struct Command {
+  const char* name;
+  const char* summary;  ///< one line for `tra --help`
+  int (*run)(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+};
+
+/// Every subcommand, in the order `tra --help` lists them.
+const std::vector<Command>& Commands();
 
 /// Runs `tra ARGS...` (args[0] is the subcommand).
 int Run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
-/// `tra optimize`: gain optimisation with NLopt (src/cli/optimize_command.cpp).
 int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
-/// `tra pareto`: the RMSE-effort front of both controllers (src/cli/optimize_command.cpp).
 int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
-/// `tra montecarlo`: robustness Monte Carlo on threads and MPI ranks (cli/montecarlo_command.cpp).
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+
+/// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini).
+std::string StudiesDir();
 
 }  // namespace tra::cli

@@ -1,27 +1,28 @@
 // `tra montecarlo`: a robustness Monte Carlo study on threads and MPI ranks,
 // its replay of one run, its resume after an interruption, and its report.
-#include <unistd.h>
-
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 
+#include "base/errors.hpp"
+#include "base/files.hpp"
+#include "base/number.hpp"
+#include "base/progress.hpp"
+#include "base/text.hpp"
 #include "cli/commands.hpp"
-#include "io/options.hpp"
+#include "config/command_line.hpp"
 #include "io/output.hpp"
-#include "io/study.hpp"
-#include "io/text.hpp"
+#include "model/options.hpp"
 #include "montecarlo/comm.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/replay.hpp"
 #include "montecarlo/report.hpp"
 #include "report/gnuplot.hpp"
-#include "sim/parallel.hpp"
+#include "base/parallel.hpp"
 
 namespace po = boost::program_options;
 namespace mc = tra::montecarlo;
@@ -59,50 +60,14 @@ const char* kMontecarloUsage =
 std::string Num(double v, int digits = 4) { return Significant(v, digits); }
 
 // A summary.json number, NaN where it holds null.
-double JsonNumber(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; }
+double JsonNumber(const nlohmann::ordered_json& v) { return v.is_number() ? v.get<double>() : NAN; }
 
-// Takes `--NAME DIR` or `--NAME=DIR` out of args; returns DIR or "".
-std::string TakeModeFlag(std::vector<std::string>& args, const std::string& name) {
-  std::string value;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string flag = "--" + name;
-    if (args[i] == flag) {
-      if (i + 1 >= args.size()) throw UsageError(flag + " needs a folder");
-      value = args[i + 1];
-      args.erase(args.begin() + static_cast<long>(i), args.begin() + static_cast<long>(i) + 2);
-      --i;
-    } else if (args[i].rfind(flag + "=", 0) == 0) {
-      value = args[i].substr(flag.size() + 1);
-      args.erase(args.begin() + static_cast<long>(i));
-      --i;
-    } else {
-      continue;
-    }
-    if (value.empty()) throw UsageError(flag + " needs a folder");
-  }
-  return value;
-}
-
-// In --resume/--replay/--report the study is DIR/study.ini as it was: only
-// settings that do not change the result may be given.
-void RejectStudyChanges(const std::vector<std::string>& args, const std::string& mode) {
-  for (const std::string& a : args) {
-    if (a.rfind("--", 0) != 0) continue;
-    const std::string name = a.substr(2, a.find('=') == std::string::npos ? std::string::npos : a.find('=') - 2);
-    const bool model = FindOption(name) != nullptr || name.rfind("uncertain.", 0) == 0;
-    const bool mc_key = name.rfind("mc.", 0) == 0 && name != "mc.threads";
-    if (model || mc_key)
-      throw UsageError("--" + mode + " uses DIR/study.ini as it is: --" + name +
-                       " cannot be changed (only --mc.threads and the output switches)");
-  }
-}
-
-void PrintSummary(const mc::Study& study, const nlohmann::json& summary, std::ostream& out) {
+void PrintSummary(const mc::Study& study, const nlohmann::ordered_json& summary, std::ostream& out) {
   out << std::left << std::setw(8) << "control" << std::right << std::setw(7) << "ok" << std::setw(8) << "faults"
       << std::setw(8) << "failed" << std::setw(26) << "P(fail) [95% Wilson]" << std::setw(30)
       << "rmse_deg mean [95% CI]" << std::setw(10) << "p95" << std::setw(10) << "max" << "\n";
   for (ControllerType c : study.mc.controllers) {
-    const auto& s = summary["controllers"][mc::ControllerName(c)];
+    const auto& s = summary["controllers"][ControllerName(c)];
     const auto& f = s["failure"];
     const auto& r = s["metrics"]["rmse_deg"];
     const auto g = JsonNumber;
@@ -110,7 +75,7 @@ void PrintSummary(const mc::Study& study, const nlohmann::json& summary, std::os
                           Num(g(f["wilson95"][1]), 3) + "]";
     const std::string m =
         Num(g(r["mean"])) + " [" + Num(g(r["ci95_mean"][0])) + ", " + Num(g(r["ci95_mean"][1])) + "]";
-    out << std::left << std::setw(8) << mc::ControllerName(c) << std::right << std::setw(7) << s["ok"].get<std::uint64_t>()
+    out << std::left << std::setw(8) << ControllerName(c) << std::right << std::setw(7) << s["ok"].get<std::uint64_t>()
         << std::setw(8) << s["faults"]["count"].get<std::uint64_t>() << std::setw(8)
         << f["failed"].get<std::uint64_t>() << std::setw(26) << p << std::setw(30) << m << std::setw(10)
         << Num(g(r["p95"])) << std::setw(10) << (r["max"].is_null() ? std::string("-") : Num(g(r["max"]["value"])))
@@ -131,11 +96,9 @@ void PrintSummary(const mc::Study& study, const nlohmann::json& summary, std::os
         << summary["most_influential"]["controller"].get<std::string>() << ")\n";
 }
 
-}  // namespace
-
-int Montecarlo(const std::vector<std::string>& raw_args, std::ostream& out, std::ostream& err) {
-  po::options_description command("montecarlo options");
-  command.add_options()("help,h", "print this help")(
+po::options_description Flags() {
+  po::options_description flags("montecarlo options");
+  flags.add_options()("help,h", "print this help")(
       "out,o", po::value<std::string>()->value_name("DIR"), "study folder (created if needed)")(
       "resume", po::value<std::string>()->value_name("DIR"),
       "continue the interrupted study in DIR (its study.ini); only --mc.threads may change")(
@@ -147,147 +110,158 @@ int Montecarlo(const std::vector<std::string>& raw_args, std::ostream& out, std:
       "no-figures", po::bool_switch(), "write the report without figures (gnuplot not needed)")(
       "no-progress", po::bool_switch(), "no progress bar (it is drawn only when stderr is a terminal)")(
       "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
-      "the gnuplot program, looked up on PATH");
-  po::options_description study_keys("Study settings (also INI keys of [mc])");
-  mc::AddMcOptions(study_keys);
-  po::options_description hidden;
-  hidden.add_options()("interrupt-after", po::value<std::string>(),
-                       "testing: stop as if interrupted once runs 0..N-1 are handed out");
-  po::options_description all;
-  all.add(command).add(study_keys).add(hidden);
+      "the gnuplot program, looked up on PATH")(
+      "interrupt-after", po::value<std::string>(), "testing: stop as if interrupted once runs 0..N-1 are handed out");
+  return flags;
+}
 
+// --resume, --replay or --report DIR (at most one), or "" for a new study.
+std::string ModeOf(const config::Invocation& inv, std::string& dir) {
+  std::string mode;
+  for (const char* m : {"resume", "replay", "report"}) {
+    if (!inv.Has(m)) continue;
+    if (!mode.empty()) throw UsageError("--resume, --replay and --report exclude each other");
+    mode = m;
+    dir = inv.Flag(m);
+    if (dir.empty()) throw UsageError("--" + mode + " needs a folder");
+  }
+  return mode;
+}
+
+// In --resume/--replay/--report the study is DIR/study.ini as it was: only
+// settings that do not change the result may be given.
+void UseFolderStudy(config::Invocation& inv, const std::string& mode, const std::string& dir) {
+  if (!inv.study_file.empty())
+    throw UsageError("--" + mode + " uses " + dir + "/" + mc::kStudyIni + ": no study file may be given");
+  for (const config::Setting& s : inv.command_line)
+    if (s.key != "mc.threads")
+      throw UsageError("--" + mode + " uses DIR/study.ini as it is: --" + s.key +
+                       " cannot be changed (only --mc.threads and the output switches)");
+  inv.study_file = dir + "/" + mc::kStudyIni;
+  if (!std::filesystem::exists(inv.study_file))
+    throw UsageError("--" + mode + " " + dir + ": no " + mc::kStudyIni + " there (not a study folder)");
+}
+
+int ReplayMode(const mc::Study& study, const config::Invocation& inv, const std::string& replay_dir,
+               std::ostream& out, std::ostream& err) {
+  if (!inv.Has("run")) throw UsageError("--replay needs --run I");
+  if (!inv.Has("out")) throw UsageError("--replay needs --out DIR2 for the trajectories");
+  const long v = AsUsage("", [&] { return ParseLong("--run", inv.Flag("run")); });
+  if (v < 0) throw UsageError("--run must be >= 0, is " + std::to_string(v));
+  const auto run = static_cast<std::uint64_t>(v);
+  const mc::ReplayResult r = mc::Replay(study, replay_dir, run, inv.Flag("out"));
+  out << r.rows;
+  for (const auto& dir : r.controller_dirs)
+    out << "wrote " << dir << "/trajectory.csv, summary.json and study.ini (tra simulate " << dir
+        << "/study.ini reproduces it)\n";
+  if (r.recorded_rows.empty()) {
+    out << "run " << run << " has no row in "
+        << (r.recorded_file.empty() ? replay_dir + "/runs.csv" : r.recorded_file) << " to compare with\n";
+    return kExitOk;
+  }
+  if (!r.matches) {
+    err << "tra montecarlo: the replay of run " << run << " differs from its rows in " << r.recorded_file << ":\n"
+        << "recorded:\n" << r.recorded_rows << "replayed:\n" << r.rows;
+    return kExitFailure;
+  }
+  out << "run " << run << ": the replay equals its rows in " << r.recorded_file << "\n";
+  return kExitOk;
+}
+
+void PrintInterruption(const mc::Study& study, const mc::EngineResult& result, const std::string& dir,
+                       std::ostream& err) {
+  err << "tra montecarlo: interrupted"
+      << (result.signal ? std::string(" by signal ") + std::to_string(result.signal) : std::string()) << ": runs 0.."
+      << (result.runs_done == 0 ? std::string("(none)") : std::to_string(result.runs_done - 1)) << " of "
+      << study.mc.runs << " saved in " << dir << "/" << mc::kRunsPartialCsv;
+  if (result.dropped) err << " (" << result.dropped << " finished later runs will be redone)";
+  err << "; continue with: tra montecarlo --resume " << dir << "\n";
+}
+
+int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::string& resume_dir, mc::Comm& comm,
+              std::ostream& out, std::ostream& err) {
+  mc::EngineOptions options;
+  options.resume = !resume_dir.empty();
+  if (!options.resume && !inv.Has("out")) throw UsageError("--out DIR is required");
+  options.out_dir = options.resume ? resume_dir : inv.Flag("out");
+  if (inv.Has("interrupt-after")) {
+    const long v = AsUsage("", [&] { return ParseLong("--interrupt-after", inv.Flag("interrupt-after")); });
+    if (v < 1) throw UsageError("--interrupt-after must be >= 1");
+    options.interrupt_after = static_cast<std::uint64_t>(v);
+  }
+  if (comm.root()) EnsureWritableDir(options.out_dir);
+  options.threads = ResolveThreads(study.mc.threads);
+  options.progress = inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err);
+  options.progress_stream = &err;
+  const bool report = !inv.Switch("no-report"), figures = !inv.Switch("no-figures");
+  if (report && figures && comm.root()) report::CheckGnuplot(inv.Flag("gnuplot"));  // before the work, not after
+
+  const mc::EngineResult result = mc::RunStudy(study, options, comm);
+  // 128 + N for an interruption by signal N (interrupt-after counts as SIGINT).
+  const int interrupted_code = 128 + (result.signal ? result.signal : SIGINT);
+  if (!comm.root()) return result.interrupted ? interrupted_code : kExitOk;
+  if (result.interrupted) {
+    PrintInterruption(study, result, options.out_dir, err);
+    return interrupted_code;
+  }
+  const auto& perf = result.summary["performance"];
+  out << "tra montecarlo: " << study.mc.runs << " runs x " << study.mc.controllers.size() << " controllers, "
+      << Num(perf["wall_s"].get<double>(), 4) << " s wall (this session " << Num(perf["runs_per_s"].get<double>(), 4)
+      << " runs/s, " << Num(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
+      << perf["threads_per_rank"].get<int>() << " thread(s) x " << perf["ranks"].get<int>() << " rank(s))\n";
+  PrintSummary(study, result.summary, out);
+  out << "wrote " << options.out_dir << "/runs.csv, summary.json, envelope.csv, study.ini\n";
+  if (report) mc::WriteReport(study, options.out_dir, {figures, inv.Flag("gnuplot")}, out);
+  return kExitOk;
+}
+
+int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out, std::ostream& err) {
+  const po::options_description flags = Flags();
+  mc::StudyInput input;
+  config::Invocation inv = config::ParseArgs(args, flags, input.groups());
+  if (inv.Has("help")) {
+    out << kMontecarloUsage << "\n" << flags << "\n"
+        << config::Describe("Study settings (also INI keys of [mc])", mc::McTable()) << "\n"
+        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions())
+        << "\nExit codes: 0 ok, 1 I/O or gnuplot failure (or a replay that differs from its row),\n"
+        << "2 bad input, 128+N interrupted by signal N (130 SIGINT, 143 SIGTERM), the finished runs saved.\n";
+    return kExitOk;
+  }
+  std::string mode_dir;
+  const std::string mode = ModeOf(inv, mode_dir);
+  if (!mode.empty()) UseFolderStudy(inv, mode, mode_dir);
+  inv.Load(input.groups());
+  const mc::Study study = mc::MakeStudy(inv, input, /*origin_from_study_file=*/mode.empty());
+  for (const std::string& w : study.warnings) err << "tra montecarlo: warning: " << w << "\n";
+  if (mode == "replay") return comm.root() ? ReplayMode(study, inv, mode_dir, out, err) : kExitOk;
+  if (mode == "report") {
+    if (comm.root())
+      mc::WriteReport(study, mode_dir, {!inv.Switch("no-figures"), inv.Flag("gnuplot")}, out);
+    return kExitOk;
+  }
+  return StudyMode(study, inv, mode == "resume" ? mode_dir : "", comm, out, err);
+}
+
+}  // namespace
+
+int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   mc::Comm* comm = nullptr;
-  auto say = [&](std::ostream& stream) -> std::ostream& {
-    static std::ostringstream sink;
-    sink.str("");
-    return comm == nullptr || comm->root() ? stream : sink;
-  };
+  std::ostringstream sink;
+  // Only rank 0 speaks; the others' words go nowhere.
+  auto say = [&](std::ostream& stream) -> std::ostream& { return comm == nullptr || comm->root() ? stream : sink; };
   try {
     try {
       comm = &mc::Comm::World();
     } catch (const std::runtime_error& e) {
       throw UsageError(e.what());
     }
-    std::vector<std::string> args = raw_args;
-    const std::string resume_dir = TakeModeFlag(args, "resume");
-    const std::string replay_dir = TakeModeFlag(args, "replay");
-    const std::string report_dir = TakeModeFlag(args, "report");
-    const int modes = !resume_dir.empty() + !replay_dir.empty() + !report_dir.empty();
-    if (modes > 1) throw UsageError("--resume, --replay and --report exclude each other");
-    const std::string mode_dir = !resume_dir.empty() ? resume_dir : (!replay_dir.empty() ? replay_dir : report_dir);
-    const std::string mode = !resume_dir.empty() ? "resume" : (!replay_dir.empty() ? "replay" : "report");
-    for (const auto& a : args) {
-      if (a == "--help" || a == "-h") {
-        say(out) << kMontecarloUsage << "\n" << command << "\n" << study_keys << "\n" << ModelOptionsDescription()
-                 << "\nExit codes: 0 ok, 1 I/O or gnuplot failure (or a replay that differs from its row),\n"
-                 << "2 bad input, 128+N interrupted by signal N (130 SIGINT, 143 SIGTERM), the finished runs saved.\n";
-        return kExitOk;
-      }
-    }
-    if (modes == 1) {
-      RejectStudyChanges(args, mode);
-      args.insert(args.begin(), mode_dir + "/" + mc::kStudyIni);
-      if (!std::filesystem::exists(args.front()))
-        throw UsageError("--" + mode + " " + mode_dir + ": no " + mc::kStudyIni + " there (not a study folder)");
-    }
-    po::variables_map vm;
-    mc::Study study = mc::ParseStudy(args, all, vm);
-    for (const std::string& w : study.warnings) say(err) << "tra montecarlo: warning: " << w << "\n";
-    const bool figures = !vm["no-figures"].as<bool>();
-    const bool report = !vm["no-report"].as<bool>();
-    mc::ReportOptions report_options;
-    report_options.figures = figures;
-    report_options.gnuplot = vm["gnuplot"].as<std::string>();
-
-    if (!replay_dir.empty()) {
-      if (!vm.count("run")) throw UsageError("--replay needs --run I");
-      if (!vm.count("out")) throw UsageError("--replay needs --out DIR2 for the trajectories");
-      std::uint64_t run = 0;
-      try {
-        const long v = ParseLong("--run", vm["run"].as<std::string>());
-        if (v < 0) throw std::invalid_argument("--run must be >= 0, is " + std::to_string(v));
-        run = static_cast<std::uint64_t>(v);
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-      }
-      if (!comm->root()) return kExitOk;
-      const std::string dir = vm["out"].as<std::string>();
-      const mc::ReplayResult r = mc::Replay(study, replay_dir, run, dir);
-      out << r.rows;
-      for (size_t c = 0; c < r.controller_dirs.size(); ++c)
-        out << "wrote " << r.controller_dirs[c] << "/trajectory.csv, summary.json and study.ini (tra simulate "
-            << r.controller_dirs[c] << "/study.ini reproduces it)\n";
-      if (r.recorded_rows.empty()) {
-        out << "run " << run << " has no row in " << (r.recorded_file.empty() ? replay_dir + "/runs.csv" : r.recorded_file)
-            << " to compare with\n";
-        return kExitOk;
-      }
-      if (!r.matches) {
-        err << "tra montecarlo: the replay of run " << run << " differs from its rows in " << r.recorded_file << ":\n"
-            << "recorded:\n" << r.recorded_rows << "replayed:\n" << r.rows;
-        return kExitFailure;
-      }
-      out << "run " << run << ": the replay equals its rows in " << r.recorded_file << "\n";
-      return kExitOk;
-    }
-
-    if (!report_dir.empty()) {
-      if (!comm->root()) return kExitOk;
-      mc::WriteReport(study, report_dir, report_options, out);
-      return kExitOk;
-    }
-
-    mc::EngineOptions options;
-    if (!resume_dir.empty()) {
-      options.out_dir = resume_dir;
-      options.resume = true;
-    } else {
-      if (!vm.count("out")) throw UsageError("--out DIR is required");
-      options.out_dir = vm["out"].as<std::string>();
-    }
-    if (vm.count("interrupt-after")) {
-      const long v = ParseLong("--interrupt-after", vm["interrupt-after"].as<std::string>());
-      if (v < 1) throw UsageError("--interrupt-after must be >= 1");
-      options.interrupt_after = static_cast<std::uint64_t>(v);
-    }
-    if (comm->root()) EnsureWritableDir(options.out_dir);
-    options.threads = ResolveThreads(study.mc.threads);
-    options.progress = comm->root() && !vm["no-progress"].as<bool>() && ::isatty(STDERR_FILENO);
-    if (report && figures && comm->root()) report::CheckGnuplot(report_options.gnuplot);  // before the work, not after
-
-    const mc::EngineResult result = mc::RunStudy(study, options, *comm);
-    // 128 + N for an interruption by signal N (interrupt-after counts as SIGINT).
-    const auto interrupted_code = [&result] { return 128 + (result.signal ? result.signal : SIGINT); };
-    if (!comm->root()) return result.interrupted ? interrupted_code() : kExitOk;
-    if (result.interrupted) {
-      err << "tra montecarlo: interrupted" << (result.signal ? std::string(" by signal ") + std::to_string(result.signal) : std::string())
-          << ": runs 0.." << (result.runs_done == 0 ? std::string("(none)") : std::to_string(result.runs_done - 1))
-          << " of " << study.mc.runs << " saved in " << options.out_dir << "/" << mc::kRunsPartialCsv;
-      if (result.dropped) err << " (" << result.dropped << " finished later runs will be redone)";
-      err << "; continue with: tra montecarlo --resume " << options.out_dir << "\n";
-      return interrupted_code();
-    }
-    const nlohmann::json summary =
-        nlohmann::json::parse(std::ifstream(options.out_dir + "/" + mc::kSummaryJson));
-    const auto& perf = summary["performance"];
-    out << "tra montecarlo: " << study.mc.runs << " runs x " << study.mc.controllers.size() << " controllers, "
-        << Num(perf["wall_s"].get<double>(), 4) << " s wall (this session " << Num(perf["runs_per_s"].get<double>(), 4)
-        << " runs/s, " << Num(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
-        << perf["threads_per_rank"].get<int>() << " thread(s) x " << perf["ranks"].get<int>() << " rank(s))\n";
-    PrintSummary(study, summary, out);
-    out << "wrote " << options.out_dir << "/runs.csv, summary.json, envelope.csv, study.ini\n";
-    if (report) mc::WriteReport(study, options.out_dir, report_options, out);
-    return kExitOk;
-  } catch (const std::invalid_argument& e) {
-    say(err) << "tra montecarlo: error: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const report::GnuplotError& e) {
-    say(err) << "tra montecarlo: " << e.what() << " (or pass --no-figures)\n";
-    return kExitFailure;
-  } catch (const std::exception& e) {
-    say(err) << "tra montecarlo: " << e.what() << "\n";
-    if (comm && comm->distributed()) comm->Abort(kExitFailure);
-    return kExitFailure;
+    return Body(args, *comm, say(out), say(err));
+  } catch (const ToolError&) {
+    return ReportFailure("montecarlo", say(err));
+  } catch (...) {
+    const int code = ReportFailure("montecarlo", say(err));
+    if (code != kExitUsage && comm && comm->distributed()) comm->Abort(code);
+    return code;
   }
 }
 

@@ -1,69 +1,10 @@
 #include "io/output.hpp"
 
-#include <unistd.h>
-
-#include <atomic>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <stdexcept>
 
-#include "io/options.hpp"
-
-namespace fs = std::filesystem;
+#include "model/options.hpp"
 
 namespace tra {
-
-void EnsureWritableDir(const std::string& dir) {
-  if (dir.empty()) throw std::invalid_argument("--out must name a folder");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::invalid_argument("--out " + dir + ": cannot create the folder: " + ec.message());
-  if (!fs::is_directory(dir, ec)) throw std::invalid_argument("--out " + dir + ": is not a folder");
-  const std::string probe = dir + "/.tra-write-test-" + std::to_string(::getpid());
-  std::FILE* f = std::fopen(probe.c_str(), "w");
-  if (!f) throw std::invalid_argument("--out " + dir + ": folder is not writable: " + std::strerror(errno));
-  std::fclose(f);
-  std::remove(probe.c_str());
-}
-
-AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
-  // Unique per process and per file object, so threads writing into one
-  // folder never share a temporary name.
-  static std::atomic<unsigned long> counter{0};
-  temp_path_ = final_path_ + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
-  file_ = std::fopen(temp_path_.c_str(), "w");
-  if (!file_) throw std::runtime_error("cannot write " + temp_path_ + ": " + std::strerror(errno));
-}
-
-AtomicFile::~AtomicFile() {
-  if (file_) {
-    std::fclose(file_);
-    std::remove(temp_path_.c_str());
-  }
-}
-
-void AtomicFile::Commit(const std::string& path) {
-  const std::string target = path.empty() ? final_path_ : path;
-  const bool write_ok = std::fflush(file_) == 0 && !std::ferror(file_);
-  const bool close_ok = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!write_ok || !close_ok) {
-    std::remove(temp_path_.c_str());
-    throw std::runtime_error("cannot write " + target + ": " + std::strerror(errno));
-  }
-  if (std::rename(temp_path_.c_str(), target.c_str()) != 0) {
-    std::remove(temp_path_.c_str());
-    throw std::runtime_error("cannot rename to " + target + ": " + std::strerror(errno));
-  }
-}
-
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  AtomicFile f(path);
-  std::fwrite(text.data(), 1, text.size(), f.get());
-  f.Commit();
-}
 
 TrajectoryWriter::TrajectoryWriter(const std::string& dir) : dir_(dir), file_(dir + "/trajectory.csv") {
   std::fputs(kTrajectoryHeader, file_.get());

@@ -104,8 +104,8 @@ struct Params {
   ReferenceParams reference;
   SimParams sim;
 
-  /// Checks every field and the rules between fields.
-  /// @throws std::invalid_argument naming the option, its value and the rule.
+  /// Checks every field (the rules of model/options.cpp) and the rules between fields.
+  /// @throws config::InvalidOption naming the option, its value and the rule.
   void Validate() const;
 
   bool continuous() const { return controller.sample_time == 0.0; }
@@ -114,6 +114,11 @@ struct Params {
   /// Grid spacing: Ts in sampled mode, sim.output_dt in continuous mode.
   double GridStep() const { return continuous() ? sim.output_dt : controller.sample_time; }
 };
+
+/// "pid" / "aismc": the values of controller.type.
+const char* ControllerName(ControllerType type);
+/// "PID" / "AISMC", for text.
+const char* ControllerLabel(ControllerType type);
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double DegToRad(double deg) { return deg * (kPi / 180.0); }

@@ -6,8 +6,8 @@
 
 #include <boost/math/special_functions/erf.hpp>
 
-#include "io/options.hpp"
-#include "io/text.hpp"
+#include "model/options.hpp"
+#include "base/text.hpp"
 
 namespace tra::montecarlo {
 namespace {

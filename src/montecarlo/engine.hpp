@@ -5,7 +5,11 @@
 #include <cstdint>
 #include <string>
 
+#include <iostream>
+
 #include <nlohmann/json.hpp>
+
+#include "base/progress.hpp"
 
 #include "montecarlo/comm.hpp"
 #include "montecarlo/study.hpp"
@@ -24,7 +28,8 @@ struct EngineOptions {
   std::string out_dir;
   bool resume = false;      ///< continue the interrupted study in out_dir
   int threads = 1;          ///< resolved thread count of this process (>= 1)
-  bool progress = false;    ///< draw a progress bar on stderr (rank 0)
+  Progress::Mode progress = Progress::Mode::kOff;  ///< progress of rank 0
+  std::ostream* progress_stream = &std::cerr;      ///< where it goes
   /// Testing: act as if SIGINT arrived once the runs below this index are
   /// handed out (0: never). Deterministic, unlike a real signal.
   std::uint64_t interrupt_after = 0;
@@ -35,6 +40,8 @@ struct EngineResult {
   int signal = 0;                 ///< the signal that interrupted, 0 for interrupt_after
   std::uint64_t runs_done = 0;    ///< samples finished in total (all sessions)
   std::uint64_t dropped = 0;      ///< finished on another rank beyond the saved prefix (MPI only), redone on resume
+  /// summary.json as written (rank 0, complete studies only).
+  nlohmann::ordered_json summary;
 };
 
 /// Runs `study` (fresh, or resumed from out_dir), every rank calling it.
@@ -42,12 +49,12 @@ struct EngineResult {
 /// "performance" part), envelope.csv and study.ini into out_dir; on an
 /// interruption it has written study.ini, runs.partial.csv (the finished
 /// runs 0..P-1) and checkpoint.json, each atomically.
-/// @throws std::invalid_argument (usage) for an unusable folder or checkpoint,
+/// @throws UsageError for an unusable folder or checkpoint,
 ///         std::runtime_error for I/O failures.
 EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm);
 
 /// Checks that `dir` holds an interrupted study and returns its checkpoint.
-/// @throws std::invalid_argument naming the file and what is wrong.
+/// @throws UsageError naming the file and what is wrong.
 nlohmann::json ReadCheckpoint(const std::string& dir);
 
 }  // namespace tra::montecarlo

@@ -3,7 +3,8 @@
 #include <filesystem>
 #include <memory>
 
-#include "io/options.hpp"
+#include "base/errors.hpp"
+#include "model/options.hpp"
 #include "io/output.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/run.hpp"
@@ -12,7 +13,7 @@ namespace tra::montecarlo {
 
 ReplayResult Replay(const Study& study, const std::string& study_dir, std::uint64_t run, const std::string& out_dir) {
   if (run >= study.mc.runs)
-    throw std::invalid_argument("--run " + std::to_string(run) + ": the study has runs 0.." +
+    throw UsageError("--run " + std::to_string(run) + ": the study has runs 0.." +
                                 std::to_string(study.mc.runs - 1));
   EnsureWritableDir(out_dir);
   ReplayResult result;

@@ -13,7 +13,7 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/output.hpp"
 #include "model/plant.hpp"
 #include "montecarlo/accumulate.hpp"
@@ -408,10 +408,7 @@ std::string InputLabel(const UncertainInput& input) { return "`" + input.option 
 bool OriginGivesTheStudy(const std::string& origin, const Study& study) {
   if (origin.empty() || !fs::exists(origin)) return false;
   try {
-    boost::program_options::options_description command;
-    AddMcOptions(command);
-    boost::program_options::variables_map vm;
-    Study from_file = ParseStudy({origin}, command, vm);
+    Study from_file = ParseStudy({origin}, boost::program_options::options_description());
     from_file.mc.origin = study.mc.origin;
     return StudyIni(from_file) == StudyIni(study);
   } catch (const std::exception&) {
@@ -572,7 +569,7 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
     std::vector<std::vector<std::string>> rows;
     for (const auto& input : study.inputs) {
       const Distribution& d = input.distribution;
-      const OptionSpec* spec = FindOption(input.option);
+      const ParamsOption* spec = FindOption(input.option);
       std::string moments = d.is_choice() ? "-" : Num(d.Mean()) + " / " + Num(std::sqrt(d.Variance()));
       std::string note = input.note;
       std::replace(note.begin(), note.end(), '\n', ' ');
@@ -839,7 +836,7 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
           xtics += (k ? ", " : "") + GnuplotQuote(input.distribution.choices()[k]) + " " + std::to_string(k);
         xtics += ")\nset xrange [-0.5:" + std::to_string(input.distribution.choices().size()) + "-0.5]\n";
       }
-      const OptionSpec* spec = FindOption(input.option);
+      const ParamsOption* spec = FindOption(input.option);
       f.body = "set xlabel " + GnuplotQuote(input.option + " [" + (spec ? spec->unit : std::string("-")) + "]") +
                " noenhanced\nset ylabel 'RMSE of phi [deg]'\nset key outside right top\n" + xtics + plot + "\n";
       figures.push_back({f, "RMSE of phi against `" + input.option + "`, the input with the largest |Spearman rho| "

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "model/plant.hpp"
 
 namespace tra::montecarlo {

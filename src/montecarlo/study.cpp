@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <map>
 #include <sstream>
 
-#include "io/options.hpp"
-#include "io/study.hpp"
-#include "io/text.hpp"
+#include "base/errors.hpp"
+#include "base/number.hpp"
+#include "base/text.hpp"
+#include "model/options.hpp"
 #include "montecarlo/random.hpp"
 
 namespace po = boost::program_options;
@@ -29,80 +28,8 @@ constexpr MetricInfo kMetrics[kMetricCount] = {
     {"max_abs_e_deg", "deg"},     {"final_abs_e_deg", "deg"},   {"mass_events", "-"},
 };
 
-// A key of the study file with its line and the comment lines just above it.
-struct FileEntry {
-  int line = 0;
-  std::vector<std::string> note;
-};
-
-// Line numbers and notes of the study file's keys ("section.key"), read the
-// way io/study.cpp reads the file (which has already checked its syntax).
-// The comment block right below a section header, ended by a blank line, is
-// the section's note, under the key "SECTION.".
-std::map<std::string, FileEntry> ScanStudyFile(const std::string& path) {
-  std::map<std::string, FileEntry> entries;
-  std::ifstream in(path);
-  std::string line, section;
-  std::vector<std::string> comments;
-  bool after_header = false;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    const std::string text = Trim(line);
-    if (text.empty()) {
-      if (after_header && !comments.empty()) entries[section + "."].note = comments;
-      after_header = false;
-      comments.clear();
-      continue;
-    }
-    if (text.front() == '#') {
-      comments.push_back(Trim(text.substr(1)));
-      continue;
-    }
-    const size_t hash = text.find('#');
-    const std::string body = Trim(hash == std::string::npos ? text : text.substr(0, hash));
-    if (!body.empty() && body.front() == '[') {
-      section = body.size() >= 2 ? body.substr(1, body.size() - 2) : "";
-      comments.clear();
-      after_header = true;
-      continue;
-    }
-    after_header = false;
-    const size_t eq = body.find('=');
-    if (eq != std::string::npos) {
-      FileEntry entry;
-      entry.line = number;
-      entry.note = comments;
-      if (hash != std::string::npos) {
-        const std::string trailing = Trim(text.substr(hash + 1));
-        if (!trailing.empty()) entry.note.push_back(trailing);
-      }
-      const std::string key = Trim(body.substr(0, eq));
-      entries.emplace(section.empty() ? key : section + "." + key, entry);
-    }
-    comments.clear();
-  }
-  return entries;
-}
-
-std::string Join(const std::vector<std::string>& lines) {
-  std::string s;
-  for (size_t i = 0; i < lines.size(); ++i) s += (i ? "\n" : "") + lines[i];
-  return s;
-}
-
-bool IsRealOption(const OptionSpec& o) {
+bool IsRealOption(const ParamsOption& o) {
   return o.choices.empty() && o.name != "sensor.seed" && o.name != "sensor.noise_file";
-}
-
-std::uint64_t ParseCount(const std::string& what, const std::string& text, std::uint64_t min_value) {
-  const std::string t = Trim(text);
-  if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 19)
-    throw std::invalid_argument(what + " must be an integer >= " + std::to_string(min_value) + ", is '" + text + "'");
-  const std::uint64_t v = std::stoull(t);
-  if (v < min_value)
-    throw std::invalid_argument(what + " must be >= " + std::to_string(min_value) + ", is " + t);
-  return v;
 }
 
 std::vector<ControllerType> ParseControllers(const std::string& text) {
@@ -127,25 +54,84 @@ std::vector<ControllerType> ParseControllers(const std::string& text) {
   return out;
 }
 
-struct McKey {
-  const char* name;
-  const char* help;
-};
-constexpr McKey kMcKeys[] = {
-    {"mc.runs", "[-] number of samples; each is run with every controller (default: 1000)"},
-    {"mc.seed", "[-] seed of the study: run i's inputs and noise seed depend on (seed, i) only (default: 1)"},
-    {"mc.sampling", "[-] random|lhs|sobol: independent, Latin hypercube, digitally shifted Sobol (default: random)"},
-    {"mc.threads", "[-] simulations at a time on this process; 0 = every hardware thread; results do not depend "
-                   "on it (default: 0)"},
-    {"mc.controllers", "[-] controllers run on every sample, the first is the baseline of the paired differences "
-                       "(default: pid,aismc)"},
-    {"mc.fail_if", "[-] requirements, comma-separated clauses METRIC OP NUMBER (OP: < <= > >= == !=); a run fails "
-                   "when any holds or it does not complete (default: none)"},
-    {"mc.envelope_points", "[-] time points of the phi(t) percentile envelope (default: 201)"},
-    {"mc.worst", "[-] worst runs per controller re-simulated and plotted in the report (default: 3)"},
-    {"mc.title", "[-] title of the report (default: Robustness Monte Carlo)"},
-    {"mc.origin", "[-] the study file the study came from, kept by DIR/study.ini (default: the study file given)"},
-};
+using M = McOptions;
+
+config::Option<M> ControllersOption() {
+  config::Option<M> o;
+  o.name = "mc.controllers";
+  o.unit = "-";
+  o.help = "controllers run on every sample, the first is the baseline of the paired differences";
+  o.set = [](M& m, const std::string& v) { m.controllers = ParseControllers(v); };
+  o.get = [](const M& m) {
+    std::string s;
+    for (size_t i = 0; i < m.controllers.size(); ++i) s += (i ? "," : "") + std::string(ControllerName(m.controllers[i]));
+    return s;
+  };
+  o.json = [get = o.get](const M& m) { return nlohmann::json(get(m)); };
+  return o;
+}
+
+config::Option<M> FailIfOption() {
+  config::Option<M> o;
+  o.name = "mc.fail_if";
+  o.unit = "-";
+  o.help = "requirements, comma-separated clauses METRIC OP NUMBER (OP: < <= > >= == !=); a run fails when any "
+           "holds or it does not complete";
+  o.set = [](M& m, const std::string& v) { m.fail_if = ParseRequirements(v); };
+  o.get = [](const M& m) {
+    if (m.fail_if.empty()) return std::string("none");
+    std::string s;
+    for (size_t i = 0; i < m.fail_if.size(); ++i) s += (i ? ", " : "") + m.fail_if[i].text;
+    return s;
+  };
+  o.json = [get = o.get](const M& m) { return nlohmann::json(get(m)); };
+  return o;
+}
+
+// A line of text for the report and study.ini: no comment sign, no line break.
+config::Option<M> LineOption(std::string name, std::string help, std::string M::*field, bool required) {
+  config::Option<M> o = config::Text<M>(name, "-", std::move(help), config::Field(field));
+  o.check = [name, field, required](const M& m) {
+    if (required && (m.*field).empty()) throw config::InvalidOption(name, name + " must not be empty");
+    if ((m.*field).find_first_of("#\n\r") != std::string::npos)
+      throw config::InvalidOption(name, name + " must not hold '#' or a line break");
+  };
+  if (!required) o.in_ini = [field](const M& m) { return !(m.*field).empty(); };
+  return o;
+}
+
+config::OptionTable<M> MakeMcTable() {
+  using config::Bounds;
+  using config::Field;
+  using config::Integer;
+  config::Option<M> threads =
+      Integer<M, int>("mc.threads", "-",
+                      "simulations at a time on this process; 0 = every hardware thread; results do not depend on it",
+                      Field(&M::threads), Bounds::Closed(0, 4096));
+  threads.in_ini = [](const M&) { return false; };
+  return config::OptionTable<M>({
+      LineOption("mc.title", "title of the report", &M::title, true),
+      Integer<M, std::uint64_t>("mc.runs", "-", "number of samples; each is run with every controller",
+                                Field(&M::runs), Bounds::Closed(1, 9007199254740992.0)),
+      Integer<M, std::uint64_t>("mc.seed", "-",
+                                "seed of the study: run i's inputs and noise seed depend on (seed, i) only",
+                                Field(&M::seed)),
+      config::Choice<M, Sampling>("mc.sampling",
+                                  "independent, Latin hypercube, or digitally shifted Sobol points",
+                                  Field(&M::sampling),
+                                  {{"random", Sampling::kRandom}, {"lhs", Sampling::kLhs}, {"sobol", Sampling::kSobol}}),
+      threads,
+      ControllersOption(),
+      FailIfOption(),
+      Integer<M, int>("mc.envelope_points", "-", "time points of the phi(t) percentile envelope",
+                      Field(&M::envelope_points), Bounds::Closed(2, 100000)),
+      Integer<M, int>("mc.worst", "-", "worst runs per controller re-simulated and plotted in the report",
+                      Field(&M::worst), Bounds::Closed(0, 20)),
+      LineOption("mc.origin",
+                 "the study file the study came from, kept by DIR/study.ini (default: the study file given)",
+                 &M::origin, false),
+  });
+}
 
 }  // namespace
 
@@ -198,23 +184,16 @@ std::vector<Requirement> ParseRequirements(const std::string& text) {
   return out;
 }
 
-void McOptions::Validate() const {
-  if (runs < 1) throw std::invalid_argument("mc.runs must be >= 1, is " + std::to_string(runs));
-  if (runs > (std::uint64_t{1} << 53))
-    throw std::invalid_argument("mc.runs must be <= 2^53, is " + std::to_string(runs));
-  if (threads < 0) throw std::invalid_argument("mc.threads must be >= 0 (0: every hardware thread), is " + std::to_string(threads));
-  if (controllers.empty()) throw std::invalid_argument("mc.controllers must list at least one controller");
-  if (envelope_points < 2 || envelope_points > 100000)
-    throw std::invalid_argument("mc.envelope_points must be in [2, 100000], is " + std::to_string(envelope_points));
-  if (worst < 0 || worst > 20) throw std::invalid_argument("mc.worst must be in [0, 20], is " + std::to_string(worst));
-  if (title.find_first_of("#\n\r") != std::string::npos)
-    throw std::invalid_argument("mc.title must not hold '#' or a line break");
-  if (origin.find_first_of("#\n\r") != std::string::npos)
-    throw std::invalid_argument("mc.origin must not hold '#' or a line break");
+const config::OptionTable<McOptions>& McTable() {
+  static const config::OptionTable<McOptions> table = MakeMcTable();
+  return table;
 }
 
-const char* ControllerName(ControllerType type) { return type == ControllerType::kPid ? "pid" : "aismc"; }
-const char* ControllerLabel(ControllerType type) { return type == ControllerType::kPid ? "PID" : "AISMC"; }
+void McOptions::Validate() const {
+  McTable().Check(*this);
+  if (controllers.empty())
+    throw config::InvalidOption("mc.controllers", "mc.controllers must list at least one controller");
+}
 
 double UncertainInput::NumericValue(const std::string& text) const {
   if (!distribution.is_choice() || numeric_choice) return ParseDouble(option, text);
@@ -224,179 +203,59 @@ double UncertainInput::NumericValue(const std::string& text) const {
   return static_cast<double>(it - c.begin());
 }
 
-void AddMcOptions(po::options_description& description) {
-  for (const McKey& key : kMcKeys) description.add_options()(key.name, po::value<std::string>()->value_name("X"), key.help);
+namespace {
+
+std::vector<std::string> ModelOptionNames() {
+  std::vector<std::string> names;
+  for (const auto& o : ModelOptions().options()) names.push_back(o.name);
+  return names;
 }
 
-Study ParseStudy(const std::vector<std::string>& raw_args, const po::options_description& command_options,
-                 po::variables_map& command) {
-  // --uncertain.OPTION=DIST is not a Boost option (its names are open-ended): take those out first.
-  std::vector<std::string> args;
-  std::vector<std::pair<std::string, std::string>> cli_uncertain;
-  for (size_t i = 0; i < raw_args.size(); ++i) {
-    const std::string& a = raw_args[i];
-    if (a.rfind("--uncertain.", 0) != 0) {
-      args.push_back(a);
-      continue;
-    }
-    const size_t eq = a.find('=');
-    std::string key = a.substr(12, eq == std::string::npos ? std::string::npos : eq - 12), value;
-    if (eq != std::string::npos) {
-      value = a.substr(eq + 1);
-    } else if (i + 1 < raw_args.size()) {
-      value = raw_args[++i];
-    } else {
-      throw UsageError("--uncertain." + key + " needs a distribution");
-    }
-    cli_uncertain.emplace_back(key, value);
-  }
-
-  StudyArgs parsed = ParseStudyArgs(args, command_options, {"uncertain"});
-  command = parsed.command;
-  Study study;
-  study.base = parsed.params;
-  study.study_file = parsed.study_file;
-  std::map<std::string, FileEntry> lines;
-  if (!study.study_file.empty()) lines = ScanStudyFile(study.study_file);
-  auto where = [&](const std::string& key) -> std::string {
-    for (const auto& a : args)
-      if (a.rfind("--" + key, 0) == 0) return "--" + key;
-    const auto it = lines.find(key);
-    if (it != lines.end()) return study.study_file + ":" + std::to_string(it->second.line);
-    return study.study_file;
+// One [uncertain] entry (or --uncertain.OPTION=DIST) as an input, checked
+// against the option it samples and the study's nominal parameters.
+UncertainInput MakeInput(const config::Setting& setting, const std::string& prefix, const Params& base) {
+  const std::string option = setting.key.substr(prefix.size());
+  auto fail = [&](const std::string& rule) -> UncertainInput {
+    throw UsageError(setting.from_file() ? setting.source + ": uncertain." + option + ": " + rule
+                                         : setting.source + ": " + rule);
   };
-
-  // [mc]
-  McOptions& mc = study.mc;
-  auto text_of = [&](const char* key) -> const std::string* {
-    return command.count(key) ? &command[key].as<std::string>() : nullptr;
-  };
-  auto guarded = [&](const char* key, auto&& fn) {
-    const std::string* value = text_of(key);
-    if (!value) return;
-    try {
-      fn(*value);
-    } catch (const std::invalid_argument& e) {
-      const std::string source = where(key);
-      const std::string message = e.what();
-      throw UsageError(source.rfind("--", 0) == 0 ? message : source + ": " + message);
-    }
-  };
-  guarded("mc.runs", [&](const std::string& v) { mc.runs = ParseCount("mc.runs", v, 1); });
-  guarded("mc.seed", [&](const std::string& v) {
-    const std::string t = Trim(v);
-    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 20)
-      throw std::invalid_argument("mc.seed must be a non-negative integer below 2^64, is '" + v + "'");
-    errno = 0;
-    mc.seed = std::strtoull(t.c_str(), nullptr, 10);
-    if (errno == ERANGE) throw std::invalid_argument("mc.seed must be below 2^64, is '" + v + "'");
-  });
-  guarded("mc.sampling", [&](const std::string& v) {
-    try {
-      mc.sampling = ParseSampling(Trim(v));
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("mc.sampling ") + e.what());
-    }
-  });
-  guarded("mc.threads", [&](const std::string& v) {
-    const std::uint64_t t = ParseCount("mc.threads", v, 0);
-    if (t > 4096) throw std::invalid_argument("mc.threads must be <= 4096, is " + Trim(v));
-    mc.threads = static_cast<int>(t);
-  });
-  guarded("mc.controllers", [&](const std::string& v) { mc.controllers = ParseControllers(v); });
-  guarded("mc.fail_if", [&](const std::string& v) { mc.fail_if = ParseRequirements(v); });
-  guarded("mc.envelope_points", [&](const std::string& v) {
-    const std::uint64_t n = ParseCount("mc.envelope_points", v, 2);
-    if (n > 100000) throw std::invalid_argument("mc.envelope_points must be <= 100000, is " + Trim(v));
-    mc.envelope_points = static_cast<int>(n);
-  });
-  guarded("mc.worst", [&](const std::string& v) {
-    const std::uint64_t n = ParseCount("mc.worst", v, 0);
-    if (n > 20) throw std::invalid_argument("mc.worst must be <= 20, is " + Trim(v));
-    mc.worst = static_cast<int>(n);
-  });
-  guarded("mc.title", [&](const std::string& v) {
-    mc.title = Trim(v);
-    if (mc.title.empty()) throw std::invalid_argument("mc.title must not be empty");
-  });
-  mc.origin = study.study_file;
-  guarded("mc.origin", [&](const std::string& v) { mc.origin = Trim(v); });
+  const ParamsOption* spec = FindOption(option);
+  if (!spec) return fail("unknown option '" + option + "' (any option of tra simulate --help)");
+  if (option == "controller.type") return fail("the controllers are chosen by mc.controllers, not sampled");
+  if (option == "sensor.seed") return fail("the noise seed of run i is derived from (mc.seed, i); it cannot be sampled");
+  UncertainInput input;
+  input.option = option;
+  input.source = setting.source;
+  input.note = Join(setting.note, "\n");
   try {
-    mc.Validate();
+    input.distribution = Distribution::Parse(setting.value);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
+    return fail(e.what());
   }
-
-  // [uncertain], then the command line's additions and replacements.
-  std::vector<std::pair<std::string, std::string>> entries;  // option, distribution text
-  std::vector<std::string> sources, notes;
-  for (const auto& [key, value] : parsed.passthrough) {
-    const std::string option = key.substr(std::string("uncertain.").size());
-    const auto it = lines.find(key);
-    entries.emplace_back(option, value);
-    sources.push_back(study.study_file + ":" + (it == lines.end() ? std::string("?") : std::to_string(it->second.line)));
-    notes.push_back(it == lines.end() ? std::string() : Join(it->second.note));
+  if (!input.distribution.is_choice()) {
+    if (!IsRealOption(*spec)) return fail(input.distribution.ToString() + " needs a real-valued option; use choice(...) for " + option);
+    return input;
   }
-  for (const auto& [option, value] : cli_uncertain) {
-    const auto it = std::find_if(entries.begin(), entries.end(), [&](const auto& e) { return e.first == option; });
-    const std::string source = "--uncertain." + option;
-    if (it == entries.end()) {
-      entries.emplace_back(option, value);
-      sources.push_back(source);
-      notes.emplace_back();
-    } else {
-      const size_t k = static_cast<size_t>(it - entries.begin());
-      it->second = value;
-      sources[k] = source;
-    }
-  }
-  {
-    const auto it = lines.find("uncertain.");
-    if (it != lines.end()) study.uncertain_note = Join(it->second.note);
-  }
-  for (size_t k = 0; k < entries.size(); ++k) {
-    const auto& [option, value] = entries[k];
-    if (Trim(value) == "none") continue;  // removed from the command line
-    const std::string& source = sources[k];
-    auto fail = [&](const std::string& rule) {
-      throw UsageError(source.rfind("--", 0) == 0 ? source + ": " + rule : source + ": uncertain." + option + ": " + rule);
-    };
-    const OptionSpec* spec = FindOption(option);
-    if (!spec) fail("unknown option '" + option + "' (any option of tra simulate --help)");
-    if (option == "controller.type") fail("the controllers are chosen by mc.controllers, not sampled");
-    if (option == "sensor.seed") fail("the noise seed of run i is derived from (mc.seed, i); it cannot be sampled");
-    UncertainInput input;
-    input.option = option;
-    input.source = source;
-    input.note = notes[k];
+  input.numeric_choice = true;
+  for (const std::string& choice : input.distribution.choices()) {
+    Params probe = base;
     try {
-      input.distribution = Distribution::Parse(value);
+      SetOption(probe, option, choice);
     } catch (const std::invalid_argument& e) {
-      fail(e.what());
+      return fail(std::string("choice value '") + choice + "' is refused: " + e.what());
     }
-    if (input.distribution.is_choice()) {
-      input.numeric_choice = true;
-      for (const std::string& choice : input.distribution.choices()) {
-        Params probe = study.base;
-        try {
-          SetOption(probe, option, choice);
-        } catch (const std::invalid_argument& e) {
-          fail(std::string("choice value '") + choice + "' is refused: " + e.what());
-        }
-        try {
-          ParseDouble(option, choice);
-        } catch (const std::invalid_argument&) {
-          input.numeric_choice = false;
-        }
-      }
-    } else if (!IsRealOption(*spec)) {
-      fail(input.distribution.ToString() + " needs a real-valued option; use choice(...) for " + option);
+    try {
+      ParseDouble(option, choice);
+    } catch (const std::invalid_argument&) {
+      input.numeric_choice = false;
     }
-    study.inputs.push_back(input);
   }
+  return input;
+}
 
-  // The nominal study must be valid with every controller.
-  for (ControllerType c : mc.controllers) {
+// The nominal study must be valid with every controller, and the requirements defined for its reference.
+void CheckNominal(const Study& study) {
+  for (ControllerType c : study.mc.controllers) {
     try {
       WithController(study.base, c).Validate();
     } catch (const std::invalid_argument& e) {
@@ -406,15 +265,17 @@ Study ParseStudy(const std::vector<std::string>& raw_args, const po::options_des
   }
   bool reference_sampled = false;
   for (const auto& input : study.inputs) reference_sampled = reference_sampled || input.option == "reference.type";
-  if (study.base.reference.type == ReferenceType::kCosine && !reference_sampled) {
-    for (const Requirement& r : mc.fail_if)
-      if (r.metric == kOvershootPct || r.metric == kSettlingTime)
-        throw UsageError("mc.fail_if clause '" + r.text + "': " + MetricName(r.metric) +
-                         " is defined for a constant reference only (reference.type is cosine)");
-  }
+  if (study.base.reference.type != ReferenceType::kCosine || reference_sampled) return;
+  for (const Requirement& r : study.mc.fail_if)
+    if (r.metric == kOvershootPct || r.metric == kSettlingTime)
+      throw UsageError("mc.fail_if clause '" + r.text + "': " + MetricName(r.metric) +
+                       " is defined for a constant reference only (reference.type is cosine)");
+}
 
-  // Warn where a distribution's range reaches parameters the model refuses:
-  // those runs will be recorded as faults (status invalid_parameters).
+// Where a distribution's range reaches parameters the model refuses: those
+// runs will be recorded as faults (status invalid_parameters).
+std::vector<std::string> RangeWarnings(const Study& study) {
+  std::vector<std::string> warnings;
   for (const auto& input : study.inputs) {
     std::vector<std::string> probes;
     if (input.distribution.is_choice()) {
@@ -426,15 +287,50 @@ Study ParseStudy(const std::vector<std::string>& raw_args, const po::options_des
       Params probe = study.base;
       try {
         SetOption(probe, input.option, value);
-        for (ControllerType c : mc.controllers) WithController(probe, c).Validate();
+        for (ControllerType c : study.mc.controllers) WithController(probe, c).Validate();
       } catch (const std::invalid_argument& e) {
-        study.warnings.push_back(input.source + ": uncertain." + input.option + " = " + input.distribution.ToString() +
-                                 " reaches invalid parameters (" + e.what() +
-                                 "); such runs are recorded as faults with status invalid_parameters");
+        warnings.push_back(input.source + ": uncertain." + input.option + " = " + input.distribution.ToString() +
+                           " reaches invalid parameters (" + e.what() +
+                           "); such runs are recorded as faults with status invalid_parameters");
         break;
       }
     }
   }
+  return warnings;
+}
+
+}  // namespace
+
+StudyInput::StudyInput()
+    : model(ModelOptions(), base), options(McTable(), mc), uncertain("uncertain.", ModelOptionNames()) {}
+
+Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, bool origin_from_study_file) {
+  Study study;
+  study.base = input.base;
+  study.mc = input.mc;
+  study.study_file = invocation.study_file;
+  if (origin_from_study_file && !invocation.Find("mc.origin")) study.mc.origin = invocation.study_file;
+  invocation.Check([&] { study.mc.Validate(); });
+  if (invocation.ini) {
+    const auto it = invocation.ini->section_notes.find("uncertain");
+    if (it != invocation.ini->section_notes.end()) study.uncertain_note = Join(it->second, "\n");
+  }
+  for (const config::Setting& s : input.uncertain.settings()) {
+    if (Trim(s.value) == "none") continue;  // removed from the command line
+    study.inputs.push_back(MakeInput(s, input.uncertain.prefix(), study.base));
+  }
+  CheckNominal(study);
+  study.warnings = RangeWarnings(study);
+  return study;
+}
+
+Study ParseStudy(const std::vector<std::string>& args, const po::options_description& flags,
+                 config::Invocation* invocation) {
+  StudyInput input;
+  config::Invocation inv = config::ParseArgs(args, flags, input.groups());
+  inv.Load(input.groups());
+  Study study = MakeStudy(inv, input);
+  if (invocation) *invocation = std::move(inv);
   return study;
 }
 
@@ -443,35 +339,9 @@ std::string StudyIni(const Study& study) {
   os << "# A tra montecarlo study, resolved: every model option as used, the [mc] settings\n"
      << "# (mc.threads is not part of the result) and the [uncertain] inputs.\n"
      << "# `tra montecarlo THIS_FILE --out DIR` runs it again with the same results.\n\n";
-  os << ToIni(study.base) << "\n[mc]\n";
-  const McOptions& mc = study.mc;
-  os << "title = " << mc.title << "\n"
-     << "runs = " << mc.runs << "\n"
-     << "seed = " << mc.seed << "\n"
-     << "sampling = " << SamplingName(mc.sampling) << "\n";
-  os << "controllers = ";
-  for (size_t i = 0; i < mc.controllers.size(); ++i) os << (i ? "," : "") << ControllerName(mc.controllers[i]);
-  os << "\nfail_if = ";
-  if (mc.fail_if.empty()) os << "none";
-  for (size_t i = 0; i < mc.fail_if.size(); ++i) os << (i ? ", " : "") << mc.fail_if[i].text;
-  os << "\nenvelope_points = " << mc.envelope_points << "\n"
-     << "worst = " << mc.worst << "\n";
-  if (!mc.origin.empty()) os << "origin = " << mc.origin << "\n";
-  os << "\n[uncertain]\n";
-  if (!study.uncertain_note.empty()) {
-    std::stringstream note(study.uncertain_note);
-    std::string line;
-    while (std::getline(note, line)) os << "# " << line << "\n";
-    os << "\n";
-  }
-  for (const auto& input : study.inputs) {
-    if (!input.note.empty()) {
-      std::stringstream note(input.note);
-      std::string line;
-      while (std::getline(note, line)) os << "# " << line << "\n";
-    }
-    os << input.option << " = " << input.distribution.ToString() << "\n";
-  }
+  os << ToIni(study.base) << "\n" << McTable().Ini(study.mc) << "\n[uncertain]\n";
+  if (!study.uncertain_note.empty()) os << Commented(study.uncertain_note) << "\n";
+  for (const auto& input : study.inputs) os << Commented(input.note) << input.option << " = " << input.distribution.ToString() << "\n";
   return os.str();
 }
 

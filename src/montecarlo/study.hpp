@@ -9,6 +9,7 @@
 
 #include <boost/program_options.hpp>
 
+#include "config/command_line.hpp"
 #include "model/params.hpp"
 #include "montecarlo/distribution.hpp"
 #include "montecarlo/sampler.hpp"
@@ -47,7 +48,7 @@ struct Requirement {
 /// @throws std::invalid_argument naming the clause and the rule.
 std::vector<Requirement> ParseRequirements(const std::string& text);
 
-/// The [mc] settings. Defaults written here; Validate() checks them.
+/// The [mc] settings. Defaults written here, rules in McTable(); Validate() checks them.
 struct McOptions {
   std::uint64_t runs = 1000;                      ///< mc.runs: samples (each run with every controller)
   std::uint64_t seed = 1;                         ///< mc.seed: the study's seed
@@ -62,14 +63,12 @@ struct McOptions {
   /// so that a resumed or replayed study names the same origin). Metadata only.
   std::string origin;
 
-  /// @throws std::invalid_argument "mc.runs must be >= 1, is 0".
+  /// @throws config::InvalidOption "mc.runs must be >= 1, is 0".
   void Validate() const;
 };
 
-/// "pid" / "aismc".
-const char* ControllerName(ControllerType type);
-/// "PID" / "AISMC".
-const char* ControllerLabel(ControllerType type);
+/// The [mc] keys (also --mc.key=value).
+const config::OptionTable<McOptions>& McTable();
 
 /// One entry of [uncertain].
 struct UncertainInput {
@@ -94,19 +93,32 @@ struct Study {
   std::vector<std::string> warnings;  ///< e.g. a distribution whose tails give invalid parameters
 };
 
-/// The command options every montecarlo invocation accepts in addition to
-/// the model options: the mc.* keys (also INI keys of [mc]).
-void AddMcOptions(boost::program_options::options_description& description);
+/// What a study is read into: the model options, [mc] and [uncertain]
+/// (any model option as OPTION = DIST), each a group of the command line.
+struct StudyInput {
+  StudyInput();
+  StudyInput(const StudyInput&) = delete;
+  StudyInput& operator=(const StudyInput&) = delete;
+  std::vector<config::Group*> groups() { return {&model, &options, &uncertain}; }
 
-/// Builds a study from the arguments after `tra montecarlo`.
-/// `--uncertain.OPTION=DIST` arguments add to or replace [uncertain] entries
-/// (`--uncertain.OPTION=none` removes one).
-/// @param command_options the command's own options (--out, ...), which must
-///        include AddMcOptions.
-/// @param[out] command the parsed command options.
+  Params base;
+  McOptions mc;
+  config::TableGroup<Params> model;
+  config::TableGroup<McOptions> options;
+  config::RawGroup uncertain;  ///< "uncertain." + option; `--uncertain.OPTION=none` removes one
+};
+
+/// The study from a loaded invocation (Invocation::Load(input.groups())).
+/// @param origin_from_study_file mc.origin defaults to the study file given
+///        (false when the study file is a folder's study.ini being resumed or replayed).
 /// @throws UsageError naming the file and line, or the option, and the rule.
-Study ParseStudy(const std::vector<std::string>& args, const boost::program_options::options_description& command_options,
-                 boost::program_options::variables_map& command);
+Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, bool origin_from_study_file = true);
+
+/// Parses the arguments after `tra montecarlo` (with the command's `flags`),
+/// reads the study file and builds the study; `invocation`, if given, receives the parsed command line.
+/// @throws UsageError naming the file and line, or the option, and the rule.
+Study ParseStudy(const std::vector<std::string>& args, const boost::program_options::options_description& flags,
+                 config::Invocation* invocation = nullptr);
 
 /// The study as a study file that ParseStudy reads back to the same study
 /// (every model option as used, [mc] without threads, [uncertain] with its

@@ -7,7 +7,7 @@
 
 #include <unistd.h>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "report/format.hpp"
 #include "report/gnuplot.hpp"
 

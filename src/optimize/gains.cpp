@@ -34,7 +34,6 @@ const GainSpec* FindGain(const std::string& name) {
   return nullptr;
 }
 
-std::string ControllerName(ControllerType type) { return type == ControllerType::kPid ? "pid" : "aismc"; }
 
 std::string GainNames(ControllerType type) {
   std::string out;
@@ -46,7 +45,7 @@ std::string GainNames(ControllerType type) {
 std::string InactiveReason(const GainSpec& gain, const ControllerParams& c) {
   if (gain.controller != c.type)
     return gain.name + " is a gain of the " + ControllerName(gain.controller) + " controller, the optimised one is " +
-           ControllerName(c.type);
+           std::string(ControllerName(c.type));
   if (gain.name == "Gamma" && c.switching == Switching::kSign)
     return "Gamma has no effect with controller.switching = sign";
   if (gain.name == "gamma" && c.adaptation != Adaptation::kGradient)

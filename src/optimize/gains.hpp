@@ -28,9 +28,6 @@ const std::vector<GainSpec>& Gains();
 /// The gain called `name`, or null.
 const GainSpec* FindGain(const std::string& name);
 
-/// "pid" or "aismc" (the values of `controller.type`).
-std::string ControllerName(ControllerType type);
-
 /// The gains of `type`, comma-separated: "kP, kI, kD" or "k1, k2, C, Gamma, gamma".
 std::string GainNames(ControllerType type);
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <memory>
 
-#include "io/options.hpp"
-#include "sim/parallel.hpp"
+#include "model/options.hpp"
+#include "base/parallel.hpp"
 #include "sim/simulator.hpp"
 
 namespace tra::optimize {

@@ -1,18 +1,16 @@
 // The options of `tra optimize` and `tra pareto`: the [optimize] and
 // [pareto] sections of a study file, also `--optimize.key=value` and
-// `--pareto.key=value` on the command line. One list per section gives the
-// name, unit, default and help of every key; Boost.Program_options parses
-// them (through ParseStudyArgs) and the resolved values are written back as
-// an INI section that reads back to the same options.
+// `--pareto.key=value` on the command line, each declared once in its table
+// (unit, default, rule, help); the resolved values are written back as an
+// INI section that reads back to the same options.
 #pragma once
 
-#include <functional>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <boost/program_options.hpp>
+#include "config/option.hpp"
 
 namespace tra::optimize {
 
@@ -65,7 +63,7 @@ struct OptimizeOptions {
   double penalty = 1000.0;              ///< `optimize.penalty`: the cost of a failed sample
 
   /// Checks each option and the rules between them.
-  /// @throws std::invalid_argument "optimize.NAME must ..., is VALUE".
+  /// @throws config::InvalidOption "optimize.NAME must ..., is VALUE".
   void Validate() const;
 };
 
@@ -82,39 +80,13 @@ struct ParetoOptions {
   void Validate() const;
 };
 
-/// One key of a section.
-template <class Options>
-struct OptionEntry {
-  std::string name;  ///< full dotted name, "optimize.xtol_rel"
-  std::string unit;
-  std::string help;
-  std::function<void(Options&, const std::string&)> set;  ///< throws std::invalid_argument naming the option
-  std::function<std::string(const Options&)> get;         ///< resolved text; empty = not set
-};
-
-const std::vector<OptionEntry<OptimizeOptions>>& OptimizeOptionList();
-const std::vector<OptionEntry<ParetoOptions>>& ParetoOptionList();
-
-/// The [optimize] keys (and optimize.lower.<gain> / optimize.upper.<gain> for
-/// every gain) as Boost options taking a string, with help and defaults.
-boost::program_options::options_description OptimizeOptionsDescription();
-boost::program_options::options_description ParetoOptionsDescription();
-
-/// The options given in `vm` on top of the defaults, then validated.
-/// @throws std::invalid_argument naming the option.
-OptimizeOptions ReadOptimizeOptions(const boost::program_options::variables_map& vm);
-ParetoOptions ReadParetoOptions(const boost::program_options::variables_map& vm);
-
-/// The resolved options as an INI section ("[optimize]\nkey = value\n..."),
-/// which ReadOptimizeOptions reads back to the same values. Keys in `skip`
-/// (full names) are left out.
-std::string OptimizeIniSection(const OptimizeOptions& options, const std::vector<std::string>& skip = {});
+/// The [optimize] keys, optimize.lower.<gain> and optimize.upper.<gain> included.
+const config::OptionTable<OptimizeOptions>& OptimizeTable();
+/// The [pareto] keys.
+const config::OptionTable<ParetoOptions>& ParetoTable();
 
 /// "mean", "mean_std", "worst" / "scenario", "set".
 std::string StatisticName(Statistic s);
 std::string NormalizationName(Normalization n);
-
-/// Splits "a, b,c" into {"a", "b", "c"} (blanks around items removed, empty items dropped).
-std::vector<std::string> SplitList(const std::string& text);
 
 }  // namespace tra::optimize

@@ -1,11 +1,15 @@
 #include "optimize/output.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <sstream>
 
-#include "io/options.hpp"
+#include "base/text.hpp"
 #include "io/output.hpp"
+#include "model/options.hpp"
+#include "optimize/figures.hpp"
+#include "base/files.hpp"
 #include "report/format.hpp"
 #include "sim/simulator.hpp"
 
@@ -252,20 +256,13 @@ std::string HistoryCsv(const Problem& problem, const ObjectiveSpec& spec, const 
 }
 
 std::string StudyIni(const Problem& problem, size_t s, const std::vector<double>& x, const std::string& header) {
-  std::string out;
-  std::istringstream in(header);
-  std::string line;
-  while (std::getline(in, line)) out += "# " + line + "\n";
-  return out + ToIni(problem.SampleParams(static_cast<long>(s) * problem.seeds, x));
+  return Commented(header) + ToIni(problem.SampleParams(static_cast<long>(s) * problem.seeds, x));
 }
 
 std::string ControllerIni(const ControllerParams& controller) {
   Params p;
   p.controller = controller;
-  std::string out = "[controller]\n";
-  for (const auto& o : SimulateOptions())
-    if (o.name.rfind("controller.", 0) == 0) out += o.name.substr(11) + " = " + o.get(p) + "\n";
-  return out;
+  return ModelOptions().Ini(p, {}, "controller");
 }
 
 std::string SetupIni(const Setup& setup, const Problem& problem, const std::string& header) {
@@ -280,13 +277,9 @@ std::string SetupIni(const Setup& setup, const Problem& problem, const std::stri
   }
   o.scenarios.clear();
   for (size_t s = 0; s < problem.scenarios.size(); ++s) o.scenarios.push_back(ScenarioFileName(problem, s));
-  std::string out;
-  std::istringstream in(header);
-  std::string line;
-  while (std::getline(in, line)) out += "# " + line + "\n";
   ControllerParams start = problem.scenarios.front().params.controller;
   for (size_t i = 0; i < problem.gains.size(); ++i) SetGain(*problem.gains[i], start, problem.start[i]);
-  return out + ControllerIni(start) + "\n" + OptimizeIniSection(o);
+  return Commented(header) + ControllerIni(start) + "\n" + OptimizeTable().Ini(o);
 }
 
 std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, const std::vector<NoiseSample>* noise,
@@ -310,6 +303,67 @@ std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, c
                    report::CsvNumber(sum / static_cast<double>(end - i)), report::CsvNumber(lo), report::CsvNumber(hi)});
   }
   return out;
+}
+
+std::vector<std::string> WriteOutputs(const Study& c, const OptimizationOutcome& outcome, const std::string& dir,
+                                      bool figures, const std::string& gnuplot) {
+  std::vector<std::string> written;
+  const Problem& problem = c.problem;
+  const Evaluation& best = outcome.best_evaluation();
+  WriteFileAtomically(dir + "/result.json", ResultJson(c.setup, problem, c.spec, c.plan, outcome).dump(2) + "\n");
+  WriteFileAtomically(dir + "/history.csv", HistoryCsv(problem, c.spec, outcome.history));
+  written.insert(written.end(), {"result.json", "history.csv"});
+  std::ostringstream gains;
+  for (size_t i = 0; i < problem.gains.size(); ++i)
+    gains << (i ? ", " : "") << problem.gains[i]->name << " = " << FormatDouble(best.x[i]);
+  std::filesystem::create_directories(dir + "/scenarios");
+  for (size_t s = 0; s < problem.scenarios.size(); ++s) {
+    const Scenario& sc = problem.scenarios[s];
+    const std::string header =
+        "Written by tra optimize: scenario " + sc.name + " (" + sc.file + ") with the optimised " +
+        ControllerName(problem.controller) + " gains\n" + gains.str() + "\n" +
+        "J = " + FormatDouble(best.J) + " over " + std::to_string(problem.scenarios.size()) + " scenario(s) x " +
+        std::to_string(problem.seeds) + " seed(s); this file is one of them (seed " +
+        std::to_string(problem.SeedOf(static_cast<long>(s) * problem.seeds)) + ").\n" +
+        "tra simulate THIS.ini --out OUT reproduces result.json's best.samples entry of this scenario and seed\n"
+        "bit for bit; --sensor.seed=S gives the other seeds. J itself:\n"
+        "tra optimize optimize.ini --evaluate THIS.ini (in this folder).";
+    const std::string text = StudyIni(problem, s, best.x, header);
+    WriteFileAtomically(dir + "/" + BestFileName(problem, s), text);
+    if (s == 0) WriteFileAtomically(dir + "/best.ini", text);
+    const std::string scenario_header = "Written by tra optimize: scenario " + sc.name + " as resolved from " + sc.file +
+                                        " and the command-line model options, with the start gains.";
+    WriteFileAtomically(dir + "/" + ScenarioFileName(problem, s), StudyIni(problem, s, problem.start, scenario_header));
+    written.push_back(BestFileName(problem, s));
+  }
+  written.insert(written.begin() + 2, "best.ini");
+  WriteFileAtomically(dir + "/optimize.ini",
+                      SetupIni(c.setup, problem,
+                               "Written by tra optimize: the resolved set-up of this optimisation.\n"
+                               "tra optimize optimize.ini --out OTHER repeats it; "
+                               "tra optimize optimize.ini --evaluate best.ini prints its J."));
+  written.insert(written.end(), {"optimize.ini", "scenarios/"});
+  if (!figures) return written;
+  DrawFigure(ConvergenceFigure(problem, outcome.history,
+                               "Convergence: " + std::string(ControllerName(problem.controller)) + ", " + c.plan.main.algorithm +
+                                   (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) +
+                                   ", J " + Significant(outcome.start().J, 4) + " → " + Significant(best.J, 4)),
+             dir, gnuplot);
+  written.push_back("convergence.png/.svg");
+  for (size_t s = 0; s < problem.scenarios.size(); ++s) {
+    const long sample = static_cast<long>(s) * problem.seeds;
+    const auto* noise = problem.scenarios[s].noise.get();
+    const auto start_rows = TrajectoryPlotRows(problem.SampleParams(sample, problem.start), noise);
+    const auto best_rows = TrajectoryPlotRows(problem.SampleParams(sample, best.x), noise);
+    const std::string stem = "trajectories_" + problem.scenarios[s].name;
+    DrawFigure(TrajectoryFigure(stem,
+                                problem.scenarios[s].name + " (seed " + std::to_string(problem.SeedOf(sample)) +
+                                    "), " + ControllerName(problem.controller) + ": start against optimised gains",
+                                start_rows, best_rows),
+               dir, gnuplot);
+    written.push_back(stem + ".png/.svg");
+  }
+  return written;
 }
 
 }  // namespace tra::optimize

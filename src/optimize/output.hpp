@@ -54,4 +54,11 @@ std::string ControllerIni(const ControllerParams& controller);
 std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, const std::vector<NoiseSample>* noise,
                                                          int every = 10);
 
+/// Writes everything of one optimisation into `dir` (which must exist):
+/// result.json, history.csv, best.ini, best_<scenario>.ini, optimize.ini,
+/// scenarios/, and the figures unless `figures` is false.
+/// @return what was written, for the terminal ("convergence.png/.svg", ...).
+std::vector<std::string> WriteOutputs(const Study& study, const OptimizationOutcome& outcome, const std::string& dir,
+                                      bool figures, const std::string& gnuplot);
+
 }  // namespace tra::optimize

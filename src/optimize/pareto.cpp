@@ -4,10 +4,10 @@
 #include <cmath>
 #include <sstream>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/output.hpp"
 #include "optimize/output.hpp"
-#include "sim/parallel.hpp"
+#include "base/parallel.hpp"
 
 using nlohmann::json;
 
@@ -276,7 +276,7 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
   for (const auto& row : comparison) {
     json r = {{"effort", row.effort}};
     for (size_t i = 0; i < fronts.size(); ++i)
-      r[ControllerName(fronts[i].controller) + "_rmse_deg"] = Num(RadToDeg(row.rmse_rad[i]));
+      r[std::string(ControllerName(fronts[i].controller)) + "_rmse_deg"] = Num(RadToDeg(row.rmse_rad[i]));
     cmp.push_back(r);
   }
   j["equal_effort"] = cmp;

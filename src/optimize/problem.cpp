@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 
 namespace tra::optimize {
 

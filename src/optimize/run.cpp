@@ -1,6 +1,6 @@
 #include "optimize/run.hpp"
 
-#include "sim/parallel.hpp"
+#include "base/parallel.hpp"
 
 namespace tra::optimize {
 

@@ -3,51 +3,26 @@
 #include <filesystem>
 #include <map>
 
-#include "io/options.hpp"
+#include "base/errors.hpp"
+#include "io/study.hpp"
+#include "model/options.hpp"
 #include "model/noise.hpp"
 
 namespace fs = std::filesystem;
 
 namespace tra::optimize {
 
-std::vector<std::pair<std::string, std::string>> ModelOverrides(const std::vector<std::string>& args) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a.size() < 3 || a.compare(0, 2, "--") != 0) continue;
-    const size_t eq = a.find('=');
-    const std::string name = a.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
-    if (!FindOption(name)) continue;
-    if (eq != std::string::npos)
-      out.emplace_back(name, a.substr(eq + 1));
-    else if (i + 1 < args.size())
-      out.emplace_back(name, args[++i]);
-  }
-  return out;
-}
-
-Setup MakeSetup(const StudyArgs& study, const std::vector<std::string>& args,
+Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios) {
   Setup s;
-  try {
-    s.options = ReadOptimizeOptions(study.command);
-  } catch (const UsageError&) {
-    throw;
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
-  s.study = study.params;
-  s.study_file = study.study_file;
-  s.model_overrides = ModelOverrides(args);
-  bool on_command_line = false;
-  for (const auto& a : args) on_command_line = on_command_line || a.rfind("--optimize.scenarios", 0) == 0;
+  s.options = options;
+  invocation.Check([&] { s.options.Validate(); });
+  s.study = study;
+  s.study_file = invocation.study_file;
+  for (const config::Setting& setting : invocation.command_line)
+    if (FindOption(setting.key)) s.model_overrides.emplace_back(setting.key, setting.value);
   const std::vector<std::string>& files = s.options.scenarios.empty() ? default_scenarios : s.options.scenarios;
-  for (const auto& f : files) {
-    fs::path p(f);
-    if (p.is_relative() && !s.options.scenarios.empty() && !on_command_line && !s.study_file.empty())
-      p = fs::path(s.study_file).parent_path() / p;
-    s.scenario_files.push_back(p.lexically_normal().string());
-  }
+  for (const auto& f : files) s.scenario_files.push_back(fs::path(f).lexically_normal().string());
   return s;
 }
 
@@ -64,13 +39,15 @@ Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller
     try {
       sc.params = LoadStudyFile(file);
       for (const auto& [key, value] : setup.model_overrides) SetOption(sc.params, key, value);
+    } catch (const UsageError& e) {
+      throw UsageError(std::string("optimize.scenarios: ") + e.what());
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("optimize.scenarios: ") + e.what());
     }
     if (notes) {
       const Params defaults;
       Params tuned = setup.study;
-      for (const auto& o : SimulateOptions()) {
+      for (const auto& o : ModelOptions().options()) {
         if (o.name.rfind("controller.", 0) != 0 || o.name == "controller.type") continue;
         const std::string here = o.get(sc.params), def = o.get(defaults), used = o.get(tuned);
         if (here != def && here != used)
@@ -97,6 +74,24 @@ Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+}
+
+Study PrepareStudy(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
+                   const std::vector<std::string>& default_scenarios) {
+  Study c;
+  c.setup = MakeSetup(invocation, options, study, default_scenarios);
+  c.problem = LoadProblem(c.setup, std::nullopt, std::nullopt, &c.notes);
+  if (c.setup.options.max_abs_u) {
+    bool binds = false;
+    for (const auto& sc : c.problem.scenarios) binds = binds || *c.setup.options.max_abs_u < sc.params.actuator.u_max;
+    if (!binds)
+      c.notes.push_back("optimize.max_abs_u = " + FormatDouble(*c.setup.options.max_abs_u) +
+                        " is not below actuator.u_max in any scenario: the applied u never exceeds u_max, so this "
+                        "constraint cannot bind (optimize.max_saturated_fraction limits saturation)");
+  }
+  c.spec = AsUsage("", [&] { return MakeObjectiveSpec(c.setup.options, c.problem); });
+  c.plan = AsUsage("", [&] { return PlanStages(c.setup.options, !c.spec.constraints.empty()); });
+  return c;
 }
 
 }  // namespace tra::optimize

@@ -8,14 +8,13 @@
 #include <utility>
 #include <vector>
 
-#include "io/study.hpp"
+#include "config/command_line.hpp"
+#include "optimize/driver.hpp"
+#include "optimize/objective.hpp"
 #include "optimize/options.hpp"
 #include "optimize/problem.hpp"
 
 namespace tra::optimize {
-
-/// `--section.key=value` / `--section.key value` model options in `args`, in order.
-std::vector<std::pair<std::string, std::string>> ModelOverrides(const std::vector<std::string>& args);
 
 /// Everything a study gives an optimisation.
 struct Setup {
@@ -26,10 +25,12 @@ struct Setup {
   std::vector<std::string> scenario_files;  ///< as resolved (paths that open)
 };
 
-/// Reads the options and resolves the scenario files.
+/// Checks the options and resolves the scenario files (relative ones from the
+/// study file are already relative to its folder: config::Invocation::Load).
+/// @param invocation the loaded command line: its model options on the command line apply to every scenario.
 /// @param default_scenarios used when optimize.scenarios is empty.
 /// @throws UsageError naming the option.
-Setup MakeSetup(const StudyArgs& study, const std::vector<std::string>& args,
+Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios);
 
 /// Loads the scenarios of `setup` and builds the problem for `controller`
@@ -41,5 +42,21 @@ Setup MakeSetup(const StudyArgs& study, const std::vector<std::string>& args,
 Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller = std::nullopt,
                     std::optional<std::vector<std::string>> params = std::nullopt,
                     std::vector<std::string>* notes = nullptr);
+
+/// An optimisation ready to run: the set-up, the problem, the objective and
+/// the stages, every rule checked; `notes` are remarks for the user (a
+/// scenario setting the study's [controller] replaces, a constraint that cannot bind).
+struct Study {
+  Setup setup;
+  Problem problem;
+  ObjectiveSpec spec;
+  DriverPlan plan;
+  std::vector<std::string> notes;
+};
+
+/// MakeSetup, LoadProblem, the objective and the stages.
+/// @throws UsageError naming the option and the rule.
+Study PrepareStudy(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
+                   const std::vector<std::string>& default_scenarios);
 
 }  // namespace tra::optimize

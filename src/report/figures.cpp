@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "report/analysis.hpp"
 #include "report/format.hpp"
 #include "report/gnuplot.hpp"

@@ -8,12 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "base/errors.hpp"
+
 namespace tra::report {
 
 /// gnuplot could not be run, or it reported an error.
-class GnuplotError : public std::runtime_error {
+class GnuplotError : public ToolError {
  public:
-  using std::runtime_error::runtime_error;
+  explicit GnuplotError(const std::string& what) : ToolError(what, "or pass --no-figures") {}
 };
 
 /// The gnuplot executable could not be started (not installed, not on PATH).

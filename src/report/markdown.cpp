@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "model/plant.hpp"
 #include "report/analysis.hpp"
 #include "report/figures.hpp"

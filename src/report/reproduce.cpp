@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/output.hpp"
 #include "report/format.hpp"
 #include "report/gnuplot.hpp"

@@ -6,7 +6,7 @@
 #include <thread>
 #include <tuple>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/study.hpp"
 #include "model/plant.hpp"
 #include "sim/simulator.hpp"

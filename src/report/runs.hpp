@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "base/errors.hpp"
 #include "model/params.hpp"
 #include "sim/result.hpp"
 
@@ -78,9 +79,9 @@ struct Run {
 Params RunParams(const Cases& cases, int case_index, int controller_index, const Overrides& overrides);
 
 /// A run that failed (integrator failure or non-finite state).
-class RunFailure : public std::runtime_error {
+class RunFailure : public SimulationFailure {
  public:
-  using std::runtime_error::runtime_error;
+  explicit RunFailure(const std::string& what) : SimulationFailure("a simulation failed: " + what) {}
 };
 
 /// Runs every element of `runs` (params already set), `jobs` at a time, one

@@ -17,7 +17,7 @@
 #include <stdexcept>
 
 #include "bench/heap_hook.hpp"
-#include "io/text.hpp"
+#include "base/text.hpp"
 
 extern char** environ;
 

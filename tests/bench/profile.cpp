@@ -20,7 +20,7 @@
 
 #include "bench/callgrind.hpp"
 #include "bench/measure.hpp"
-#include "sim/parallel.hpp"
+#include "base/parallel.hpp"
 #include "sim/simulator.hpp"
 
 namespace tra::bench {

@@ -19,7 +19,7 @@
 
 #include "bench/measure.hpp"
 #include "io/output.hpp"
-#include "io/text.hpp"
+#include "base/text.hpp"
 #include "report/gnuplot.hpp"
 
 #ifndef TRA_BENCH_BUILD_TYPE

@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "model/noise.hpp"
 #include "model/params.hpp"
 
@@ -142,7 +142,7 @@ TEST_F(CliTest, DefaultRunWritesTrajectoryAndSummary) {
   EXPECT_NEAR(j["metrics"]["rmse_deg"].get<double>(), RadToDeg(j["metrics"]["rmse_rad"].get<double>()), 1e-12);
   EXPECT_LE(j["metrics"]["max_abs_u"].get<double>(), 30.0);
   EXPECT_EQ(j["parameters"], ResolvedParameters(Params{})) << "every option, as used";
-  for (const auto& o : SimulateOptions()) {
+  for (const auto& o : ModelOptions().options()) {
     const size_t dot = o.name.find('.');
     EXPECT_TRUE(j["parameters"][o.name.substr(0, dot)].contains(o.name.substr(dot + 1))) << o.name;
   }
@@ -436,7 +436,7 @@ TEST_F(CliTest, HelpListsEveryOptionWithUnitAndDefault) {
   // option, whitespace collapsed (the help text is wrapped).
   const std::vector<std::string> lines = Lines(r.out);
   const Params defaults;
-  for (const auto& o : SimulateOptions()) {
+  for (const auto& o : ModelOptions().options()) {
     SCOPED_TRACE(o.name);
     std::string entry;
     for (size_t i = 0; i < lines.size() && entry.empty(); ++i) {

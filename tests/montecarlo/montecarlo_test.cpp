@@ -8,7 +8,7 @@
 #include <map>
 
 #include "helpers.hpp"
-#include "io/options.hpp"
+#include "model/options.hpp"
 
 namespace tra::montecarlo {
 namespace {

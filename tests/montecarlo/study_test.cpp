@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/options.hpp"
-#include "io/study.hpp"
+#include "base/errors.hpp"
+#include "model/options.hpp"
 #include "sim/result.hpp"
 #include "montecarlo/random.hpp"
 
@@ -30,9 +30,7 @@ std::string WriteStudy(const std::string& name, const std::string& text) {
 Study Parse(std::vector<std::string> args) {
   po::options_description command;
   command.add_options()("out", po::value<std::string>());
-  AddMcOptions(command);
-  po::variables_map vm;
-  return ParseStudy(args, command, vm);
+  return ParseStudy(args, command);
 }
 
 std::string ErrorOf(std::vector<std::string> args) {
@@ -121,7 +119,9 @@ TEST(McStudyTest, ErrorsNameTheFileAndLine) {
   EXPECT_EQ(ErrorOf({p}),
             p + ":5: uncertain.sensor.seed: the noise seed of run i is derived from (mc.seed, i); it cannot be sampled");
   p = WriteStudy("e7.ini", "[mc]\nruns = many\n");
-  EXPECT_EQ(ErrorOf({p}), p + ":2: mc.runs must be an integer >= 1, is 'many'");
+  EXPECT_EQ(ErrorOf({p}), p + ":2: mc.runs must be a non-negative integer, is 'many'");
+  p = WriteStudy("e7b.ini", "[mc]\n\nruns = 0\n");
+  EXPECT_EQ(ErrorOf({p}), p + ":3: mc.runs must be >= 1, is 0");
   p = WriteStudy("e8.ini", "[mc]\nfail_if = rmse > 1\n");
   const std::string prefix = p + ":2: mc.fail_if clause 'rmse > 1': unknown metric 'rmse' (one of rmse_deg, ";
   EXPECT_EQ(ErrorOf({p}).substr(0, prefix.size()), prefix);
@@ -134,11 +134,13 @@ TEST(McStudyTest, ErrorsNameTheFileAndLine) {
 TEST(McStudyTest, CommandLineErrorsNameTheOption) {
   EXPECT_EQ(ErrorOf({"--mc.runs=0"}), "mc.runs must be >= 1, is 0");
   EXPECT_EQ(ErrorOf({"--mc.fail_if=rmse_deg >> 2"}),
-            "mc.fail_if clause 'rmse_deg >> 2': the threshold must be a number, is '> 2'");
+            "--mc.fail_if clause 'rmse_deg >> 2': the threshold must be a number, is '> 2'");
   EXPECT_EQ(ErrorOf({"--uncertain.mass.m=normal(3)"}),
             "--uncertain.mass.m: normal(mu, sigma) takes 2 numbers, found 1 in 'normal(3)'");
-  EXPECT_EQ(ErrorOf({"--uncertain.mass.m"}), "--uncertain.mass.m needs a distribution");
-  EXPECT_EQ(ErrorOf({"--mc.controllers=pid,pid"}), "mc.controllers lists pid twice");
+  EXPECT_EQ(ErrorOf({"--uncertain.mass.m"}), "the required argument for option '--uncertain.mass.m' is missing");
+  EXPECT_EQ(ErrorOf({"--uncertain.mass.q=u(1,2)"}),
+            "--uncertain.mass.q: unknown option 'mass.q' (any option of tra simulate --help)");
+  EXPECT_EQ(ErrorOf({"--mc.controllers=pid,pid"}), "--mc.controllers lists pid twice");
   EXPECT_EQ(ErrorOf({"--reference.type=cosine", "--mc.fail_if=overshoot_pct > 10"}),
             "mc.fail_if clause 'overshoot_pct > 10': overshoot_pct is defined for a constant reference only "
             "(reference.type is cosine)");

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/study.hpp"
 #include "optimize/setup.hpp"
 #include "synthetic.hpp"

@@ -157,7 +157,7 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
       {{"--optimize.params=k1,foo"}, "optimize.params: unknown gain 'foo'"},
       {{"--optimize.params=kP"}, "optimize.params: kP is a gain of the pid controller, the optimised one is aismc"},
       {{"--optimize.params=Gamma", "--controller.switching=sign"}, "Gamma has no effect with controller.switching = sign"},
-      {{"--optimize.lower.foo=1"}, "optimize.lower.foo: unknown gain 'foo'"},
+      {{"--optimize.lower.foo=1"}, "unrecognised option '--optimize.lower.foo' (options of optimize.lower.*: "},
       {{"--optimize.lower.k1=20", "--optimize.upper.k1=10"}, "optimize.lower.k1 = 20 is above optimize.upper.k1 = 10"},
       {{"--optimize.lower.k1=20"}, "the start controller.k1 = 15 lies outside the bounds [optimize.lower.k1 = 20"},
       {{"--optimize.lower.k1=0"}, "optimize.lower.k1 = 0 is not a valid gain: controller.k1 must be > 0"},

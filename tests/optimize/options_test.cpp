@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/study.hpp"
+#include "config/command_line.hpp"
 #include "optimize/gains.hpp"
 
 namespace tra::optimize {
@@ -49,7 +49,9 @@ TEST(OptimizeOptions, EachRuleNamesItsOption) {
   EXPECT_EQ(MessageOf(o), "optimize.params: 'k1' is listed twice");
   o = {};
   o.max_saturated_fraction = 1.5;
-  EXPECT_NE(MessageOf(o).find("optimize.max_saturated_fraction must be in [0, 1)"), std::string::npos);
+  EXPECT_EQ(MessageOf(o), "optimize.max_saturated_fraction must be < 1 (or none), is 1.5");
+  o.max_saturated_fraction = -0.5;
+  EXPECT_EQ(MessageOf(o), "optimize.max_saturated_fraction must be >= 0 (or none), is -0.5");
   o = {};
   o.penalty = 0;
   EXPECT_NE(MessageOf(o).find("optimize.penalty"), std::string::npos);
@@ -66,7 +68,7 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   OptimizeOptions o;
   o.controller = "pid";
   o.params = {"kP", "kD"};
-  o.scenarios = {"a.ini", "b.ini"};
+  o.scenarios = {"/studies/a.ini", "/studies/b.ini"};  // absolute: a file's relative ones are taken beside it
   o.seeds = 3;
   o.w_effort = 0.125;
   o.statistic = Statistic::kMeanStd;
@@ -82,13 +84,14 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
       std::filesystem::temp_directory_path() / ("tra_options_test_" + std::to_string(::getpid()) + ".ini");
   {
     std::ofstream out(file);
-    out << OptimizeIniSection(o);
+    out << OptimizeTable().Ini(o);
   }
-  boost::program_options::options_description d = OptimizeOptionsDescription();
-  const StudyArgs args = ParseStudyArgs({file.string()}, d);
-  const OptimizeOptions back = ReadOptimizeOptions(args.command);
+  OptimizeOptions back;
+  config::TableGroup<OptimizeOptions> group(OptimizeTable(), back);
+  config::Invocation inv = config::ParseArgs({file.string()}, {}, {&group});
+  inv.Load({&group});
   std::filesystem::remove(file);
-  EXPECT_EQ(OptimizeIniSection(back), OptimizeIniSection(o));
+  EXPECT_EQ(OptimizeTable().Ini(back), OptimizeTable().Ini(o));
   EXPECT_EQ(back.params, o.params);
   EXPECT_EQ(back.lower, o.lower);
   EXPECT_EQ(back.upper, o.upper);

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "optimize/setup.hpp"
 
 #ifndef TRA_SOURCE_DIR

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/study.hpp"
 #include "sim/simulator.hpp"
 

@@ -19,7 +19,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "io/study.hpp"
 #include "sim/simulator.hpp"
 

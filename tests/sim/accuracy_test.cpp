@@ -14,7 +14,7 @@
 #include <cmath>
 #include <string>
 
-#include "io/options.hpp"
+#include "model/options.hpp"
 #include "sim/simulator.hpp"
 #include "support/reference_solver.hpp"
 

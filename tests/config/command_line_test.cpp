@@ -1,8 +1,7 @@
-// Reading a study (src/io/study.cpp): defaults, then the INI file, then the
-// command line; every bad input is a UsageError naming the option, or the
-// file and line; and the rules between fields (Params::Validate) with their
-// exact messages.
-#include "io/study.hpp"
+// Reading a command line and its study (src/config/command_line.cpp):
+// defaults, then the INI file, then the command line; every bad input is a
+// UsageError naming the option, or the file and line.
+#include "config/command_line.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "io/options.hpp"
+#include "base/errors.hpp"
+#include "io/study.hpp"
+#include "model/options.hpp"
 #include "model/params.hpp"
 
 namespace tra {
@@ -48,7 +49,18 @@ class StudyTest : public ::testing::Test {
     return path.string();
   }
 
-  StudyArgs Parse(const std::vector<std::string>& args) { return ParseStudyArgs(args, command_); }
+  struct Parsed {
+    Params params;
+    config::Invocation inv;
+  };
+  // The model options of `args` (with --help and --out as the command's flags), as a command reads them.
+  Parsed Parse(const std::vector<std::string>& args) {
+    Parsed p;
+    config::TableGroup<Params> model(ModelOptions(), p.params);
+    p.inv = config::ParseArgs(args, command_, {&model});
+    p.inv.Load({&model});
+    return p;
+  }
 
   // The message of the UsageError ParseStudyArgs throws, or a failure.
   std::string UsageMessage(const std::vector<std::string>& args) {
@@ -70,7 +82,7 @@ class StudyTest : public ::testing::Test {
 
 std::string Values(const Params& p) {
   std::string s;
-  for (const auto& o : SimulateOptions()) s += o.name + "=" + o.get(p) + "\n";
+  for (const auto& o : ModelOptions().options()) s += o.name + "=" + o.get(p) + "\n";
   return s;
 }
 
@@ -93,11 +105,11 @@ TEST_F(StudyTest, TheStudyFileIsPositionalOnly) {
 }
 
 TEST_F(StudyTest, NoArgumentsGiveTheDefaults) {
-  const StudyArgs a = Parse({});
+  const Parsed a = Parse({});
   EXPECT_EQ(Values(a.params), Values(Params{}));
-  EXPECT_TRUE(a.study_file.empty());
-  EXPECT_EQ(a.command.count("out"), 0u);
-  EXPECT_TRUE(a.passthrough.empty());
+  EXPECT_TRUE(a.inv.study_file.empty());
+  EXPECT_EQ(a.inv.flags.count("out"), 0u);
+  EXPECT_TRUE(a.inv.command_line.empty());
 }
 
 TEST_F(StudyTest, FileOverridesDefaultsAndCommandLineOverridesFile) {
@@ -113,8 +125,8 @@ TEST_F(StudyTest, FileOverridesDefaultsAndCommandLineOverridesFile) {
                                  "phi0_deg = -12\n"
                                  "[reference]\n"
                                  "type = cosine\n");
-  const StudyArgs a = Parse({file, "--sim.t_end=2", "--controller.kP", "300", "--reference.omega=2", "--out", "D"});
-  EXPECT_EQ(a.study_file, file);
+  const Parsed a = Parse({file, "--sim.t_end=2", "--controller.kP", "300", "--reference.omega=2", "--out", "D"});
+  EXPECT_EQ(a.inv.study_file, file);
   // the file over the defaults
   EXPECT_EQ(a.params.controller.type, ControllerType::kPid);
   EXPECT_EQ(a.params.controller.Gamma, 0.7);
@@ -128,26 +140,26 @@ TEST_F(StudyTest, FileOverridesDefaultsAndCommandLineOverridesFile) {
   // the rest untouched
   EXPECT_EQ(a.params.plant.l, 0.5);
   EXPECT_EQ(a.params.controller.k1, 15.0);
-  ASSERT_EQ(a.command.count("out"), 1u);
-  EXPECT_EQ(a.command["out"].as<std::string>(), "D");
+  ASSERT_EQ(a.inv.flags.count("out"), 1u);
+  EXPECT_EQ(a.inv.Flag("out"), "D");
 }
 
 TEST_F(StudyTest, CommandLineFormsAndPositionAreEquivalent) {
   const std::string file = Write("s.ini", "[mass]\nm = 2\n");
-  const StudyArgs a = Parse({"--mass.m", "4", file});         // option before the file still wins
-  const StudyArgs b = Parse({file, "--mass.m=4"});
+  const Parsed a = Parse({"--mass.m", "4", file});         // option before the file still wins
+  const Parsed b = Parse({file, "--mass.m=4"});
   EXPECT_EQ(a.params.mass.m, 4.0);
   EXPECT_EQ(Values(a.params), Values(b.params));
 }
 
 TEST_F(StudyTest, OutIsReturnedInCommand) {
-  const StudyArgs a = Parse({"--out=some/dir"});
-  ASSERT_EQ(a.command.count("out"), 1u);
-  EXPECT_EQ(a.command["out"].as<std::string>(), "some/dir");
-  const StudyArgs b = Parse({"-o", "x"});
-  EXPECT_EQ(b.command["out"].as<std::string>(), "x");
+  const Parsed a = Parse({"--out=some/dir"});
+  ASSERT_EQ(a.inv.flags.count("out"), 1u);
+  EXPECT_EQ(a.inv.Flag("out"), "some/dir");
+  const Parsed b = Parse({"-o", "x"});
+  EXPECT_EQ(b.inv.Flag("out"), "x");
   EXPECT_EQ(Values(a.params), Values(Params{}));
-  EXPECT_EQ(Parse({"--help"}).command.count("help"), 1u);
+  EXPECT_EQ(Parse({"--help"}).inv.flags.count("help"), 1u);
 }
 
 TEST_F(StudyTest, UnknownIniKeyNamesFileLineAndKey) {
@@ -304,13 +316,49 @@ TEST_F(StudyTest, MissingStudyFileNamesThePath) {
   EXPECT_TRUE(Contains(m, missing)) << m;
 }
 
-TEST_F(StudyTest, PassthroughSectionsAreReturned) {
-  const std::string file = Write("pt.ini", "[sim]\nt_end = 2\n[uncertain]\nmass.m = 1..5\n");
-  const StudyArgs a = ParseStudyArgs({file}, command_, {"uncertain"});
-  ASSERT_EQ(a.passthrough.size(), 1u);
-  EXPECT_EQ(a.passthrough[0].first, "uncertain.mass.m");
-  EXPECT_EQ(a.passthrough[0].second, "1..5");
-  EXPECT_EQ(a.params.sim.t_end, 2.0);
+TEST_F(StudyTest, ARawSectionKeepsItsKeysInOrderAndTheCommandLineReplacesThem) {
+  const std::string file =
+      Write("pt.ini", "[sim]\nt_end = 2\n[uncertain]\n# why\nmass.m = 1..5\nmass.J_m = u(1, 2)\n");
+  Params params;
+  config::TableGroup<Params> model(ModelOptions(), params);
+  config::RawGroup raw("uncertain.", {"mass.m", "mass.J_m"});
+  config::Invocation inv =
+      config::ParseArgs({file, "--uncertain.mass.m=2..3", "--uncertain.plant.l=x"}, command_, {&model, &raw});
+  inv.Load({&model, &raw});
+  ASSERT_EQ(raw.settings().size(), 3u);
+  EXPECT_EQ(raw.settings()[0].key, "uncertain.mass.m");
+  EXPECT_EQ(raw.settings()[0].value, "2..3");        // the command line's value
+  EXPECT_EQ(raw.settings()[0].source, "--uncertain.mass.m");
+  EXPECT_EQ(raw.settings()[0].note, std::vector<std::string>{"why"});  // the file's note stays
+  EXPECT_EQ(raw.settings()[1].source, file + ":6");
+  EXPECT_EQ(raw.settings()[2].key, "uncertain.plant.l");  // an open-ended key, checked by its user
+  EXPECT_EQ(params.sim.t_end, 2.0);
+}
+
+TEST_F(StudyTest, SourcesOfTheValues) {
+  const std::string file = Write("src.ini", "[sim]\nt_end = 2\n\nphi0_deg = -3\n");
+  const Parsed a = Parse({file, "--sim.phi0_deg=-4"});
+  EXPECT_EQ(a.inv.SourceOf("sim.t_end"), file + ":2");
+  EXPECT_EQ(a.inv.SourceOf("sim.phi0_deg"), "--sim.phi0_deg");
+  EXPECT_EQ(a.inv.SourceOf("plant.l"), "");
+}
+
+TEST_F(StudyTest, ARuleBrokenByAFileValueNamesTheFileAndLine) {
+  const std::string file = Write("rule.ini", "[controller]\n\nGamma = -1\n");
+  Parsed a = Parse({file});
+  try {
+    a.inv.Check([&] { a.params.Validate(); });
+    ADD_FAILURE() << "validated";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), file + ":3: controller.Gamma must be > 0, is -1");
+  }
+  Parsed b = Parse({"--controller.Gamma=-1"});
+  try {
+    b.inv.Check([&] { b.params.Validate(); });
+    ADD_FAILURE() << "validated";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), "controller.Gamma must be > 0, is -1");
+  }
 }
 
 TEST_F(StudyTest, LoadStudyFileAppliesOnTopOfBase) {
@@ -334,134 +382,6 @@ TEST_F(StudyTest, ThePaperStudiesParse) {
   EXPECT_EQ(case2.reference.amplitude_deg, 5.0);
   EXPECT_EQ(case2.reference.omega, 1.0);
   EXPECT_EQ(case2.reference.offset_deg, 0.0);
-}
-
-// ---- Params::Validate: the rules and their exact messages -------------------
-
-// The message Validate() throws for the study given by `args`, or a failure.
-std::string ValidateMessage(const std::vector<std::string>& args) {
-  po::options_description none;
-  const Params p = ParseStudyArgs(args, none).params;
-  try {
-    p.Validate();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "validated";
-  return "";
-}
-
-TEST(ParamsValidate, PositiveNeeded) {
-  EXPECT_TRUE(Contains(ValidateMessage({"--controller.Gamma=-0.5"}), "controller.Gamma must be > 0, is -0.5"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--controller.Gamma=0"}), "controller.Gamma must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--plant.l=0"}), "plant.l must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--plant.g=-9.81"}), "plant.g must be > 0, is -9.81"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--mass.J_m=0"}), "mass.J_m must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--mass.l_max=-0.5"}), "mass.l_max must be > 0, is -0.5"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--actuator.u_max=0"}), "actuator.u_max must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--controller.k1=-15"}), "controller.k1 must be > 0, is -15"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--sim.t_end=0"}), "sim.t_end must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--sim.t_end=-10"}), "sim.t_end must be > 0, is -10"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--sim.rtol=0"}), "sim.rtol must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--sim.atol=-1e-12"}), "sim.atol must be > 0, is -1e-12"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--sim.output_dt=0", "--controller.sample_time=0",
-                                        "--sensor.noise_std_deg=0"}),
-                       "sim.output_dt must be > 0, is 0"));
-}
-
-TEST(ParamsValidate, NonNegativeNeeded) {
-  EXPECT_TRUE(Contains(ValidateMessage({"--controller.sample_time=-0.001"}),
-                       "controller.sample_time must be >= 0, is -0.001"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--sensor.noise_std_deg=-0.1"}), "sensor.noise_std_deg must be >= 0, is -0.1"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--mass.mu_k=-0.08", "--mass.mu_s=0.08"}), "mass.mu_k must be >= 0, is -0.08"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--controller.type=pid", "--controller.kP=-1"}),
-                       "controller.kP must be >= 0, is -1"));
-}
-
-TEST(ParamsValidate, SampleTimeMustDivideEndTime) {
-  const std::string m = ValidateMessage({"--controller.sample_time=0.003", "--sim.t_end=10"});
-  EXPECT_TRUE(Contains(m, "controller.sample_time must divide sim.t_end = 10 into a whole number of samples, is 0.003"))
-      << m;
-  // Decimal inputs that divide up to rounding are accepted.
-  Params p;
-  p.controller.sample_time = 0.001;
-  p.sim.t_end = 0.3;
-  EXPECT_NO_THROW(p.Validate());
-  EXPECT_EQ(p.GridIntervals(), 300);
-  p.controller.sample_time = 0.002;
-  p.sim.t_end = 2.5;
-  EXPECT_NO_THROW(p.Validate());
-  p.sim.t_end = 0.001;  // shorter than one sample
-  EXPECT_THROW(p.Validate(), std::invalid_argument);
-}
-
-TEST(ParamsValidate, OutputStepMustDivideEndTimeInContinuousMode) {
-  const std::string m = ValidateMessage(
-      {"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--sim.output_dt=0.003", "--sim.t_end=10"});
-  EXPECT_TRUE(Contains(m, "sim.output_dt must divide sim.t_end = 10")) << m;
-}
-
-TEST(ParamsValidate, NoiseWithTheContinuousController) {
-  std::string m = ValidateMessage({"--controller.sample_time=0"});  // default noise 0.115 deg
-  EXPECT_TRUE(Contains(m, "sensor.noise_std_deg must be empty/0 with the continuous controller")) << m;
-  m = ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--sensor.rate_noise_std_deg=0.1"});
-  EXPECT_TRUE(Contains(m, "sensor.rate_noise_std_deg must be empty/0 with the continuous controller")) << m;
-  m = ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--sensor.noise_file=n.csv"});
-  EXPECT_TRUE(Contains(m, "sensor.noise_file must be empty/0 with the continuous controller")) << m;
-  // Without noise the continuous controller is fine.
-  po::options_description none;
-  EXPECT_NO_THROW(
-      ParseStudyArgs({"--controller.sample_time=0", "--sensor.noise_std_deg=0"}, none).params.Validate());
-}
-
-TEST(ParamsValidate, SignSwitchingWithTheContinuousController) {
-  const std::string m =
-      ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--controller.switching=sign"});
-  EXPECT_TRUE(Contains(m, "controller.switching must be sat with the continuous controller")) << m;
-  // Sign switching is fine when sampled, and irrelevant for the PID.
-  po::options_description none;
-  EXPECT_NO_THROW(ParseStudyArgs({"--controller.switching=sign"}, none).params.Validate());
-  EXPECT_NO_THROW(ParseStudyArgs({"--controller.sample_time=0", "--sensor.noise_std_deg=0",
-                                  "--controller.switching=sign", "--controller.type=pid"},
-                                 none)
-                      .params.Validate());
-}
-
-TEST(ParamsValidate, StaticFrictionBelowKineticWithCoulomb) {
-  const std::string m = ValidateMessage({"--mass.mu_s=0.05", "--mass.mu_k=0.08"});
-  EXPECT_TRUE(Contains(m, "mass.mu_s must be >= mass.mu_k = 0.08 with mass.friction=coulomb")) << m;
-  EXPECT_TRUE(Contains(m, "is 0.05")) << m;
-  // The literal paper law has no static friction: allowed there.
-  po::options_description none;
-  EXPECT_NO_THROW(
-      ParseStudyArgs({"--mass.mu_s=0.05", "--mass.mu_k=0.08", "--mass.friction=paper"}, none).params.Validate());
-}
-
-TEST(ParamsValidate, InitialPositionWithinTheStops) {
-  std::string m = ValidateMessage({"--mass.l_init=-0.6"});
-  EXPECT_TRUE(Contains(m, "mass.l_init must lie within the end stops, |l_init| <= mass.l_max = 0.5, is -0.6")) << m;
-  m = ValidateMessage({"--mass.l_init=0.3", "--mass.l_max=0.2"});
-  EXPECT_TRUE(Contains(m, "mass.l_init must lie within the end stops, |l_init| <= mass.l_max = 0.2, is 0.3")) << m;
-  // At the stop is allowed, moving outward from it is not.
-  po::options_description none;
-  EXPECT_NO_THROW(ParseStudyArgs({"--mass.l_init=0.5"}, none).params.Validate());
-  m = ValidateMessage({"--mass.l_init=0.5", "--mass.v_init=0.1"});
-  EXPECT_TRUE(Contains(m, "mass.v_init must not point outward")) << m;
-}
-
-TEST(ParamsValidate, NonFiniteFieldsSetDirectly) {
-  // SetOption refuses NaN, but a Params built in code can hold one.
-  Params p;
-  p.reference.omega = std::numeric_limits<double>::quiet_NaN();
-  try {
-    p.Validate();
-    ADD_FAILURE() << "validated";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(Contains(e.what(), "reference.omega must be a finite number")) << e.what();
-  }
-  Params q;
-  q.controller.kP = std::numeric_limits<double>::infinity();  // the unused PID's gain
-  EXPECT_THROW(q.Validate(), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
-// The one list of simulate options (src/io/options.cpp): names, units, help,
-// defaults (MODEL.md section 5, Case 1), strict parsing of values, and the
-// exact round trip Params -> INI -> Params.
-#include "io/options.hpp"
+// The one table of simulate options (src/model/options.cpp): names, units,
+// help, rules, defaults (MODEL.md section 5, Case 1), strict parsing of
+// values, and the exact round trip Params -> INI -> Params.
+#include "model/options.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,8 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The option names of issue 2, section 2, written out literally.
-const std::vector<std::string> kIssueOptionNames = {
+// The option names of the model, written out literally.
+const std::vector<std::string> kModelOptionNames = {
     "plant.l", "plant.J_b", "plant.g",
     "mass.m", "mass.J_m", "mass.l_init", "mass.v_init", "mass.mu_k", "mass.mu_s", "mass.l_max", "mass.friction",
     "actuator.u_max",
@@ -40,7 +40,7 @@ const std::vector<std::string> kIssueOptionNames = {
 };
 
 std::string Get(const Params& p, const std::string& name) {
-  const OptionSpec* o = FindOption(name);
+  const ParamsOption* o = FindOption(name);
   if (!o) {
     ADD_FAILURE() << "no option " << name;
     return "";
@@ -69,18 +69,18 @@ std::uint64_t Bits(double v) {
   return b;
 }
 
-// Every name of the issue is an option, spelled exactly so. Options added
+// Every name of the model is an option, spelled exactly so. Options added
 // since (e.g. further integrator settings) are allowed, in the same sections.
-TEST(Options, EveryIssueNameIsAnOption) {
+TEST(Options, EveryModelNameIsAnOption) {
   std::vector<std::string> names;
-  for (const auto& o : SimulateOptions()) names.push_back(o.name);
+  for (const auto& o : ModelOptions().options()) names.push_back(o.name);
   const std::set<std::string> unique(names.begin(), names.end());
   EXPECT_EQ(unique.size(), names.size()) << "an option is listed twice";
-  for (const auto& name : kIssueOptionNames) EXPECT_EQ(unique.count(name), 1u) << name << " is missing";
-  EXPECT_GE(names.size(), kIssueOptionNames.size());
+  for (const auto& name : kModelOptionNames) EXPECT_EQ(unique.count(name), 1u) << name << " is missing";
+  EXPECT_GE(names.size(), kModelOptionNames.size());
   const std::set<std::string> sections = {"plant", "mass", "actuator", "controller", "sensor", "reference", "sim"};
   for (const auto& name : names) EXPECT_EQ(sections.count(name.substr(0, name.find('.'))), 1u) << name;
-  for (const auto& name : kIssueOptionNames) {
+  for (const auto& name : kModelOptionNames) {
     ASSERT_NE(FindOption(name), nullptr) << name;
     EXPECT_EQ(FindOption(name)->name, name);
   }
@@ -89,7 +89,7 @@ TEST(Options, EveryIssueNameIsAnOption) {
 }
 
 TEST(Options, EveryOptionHasUnitHelpAndAccessors) {
-  for (const auto& o : SimulateOptions()) {
+  for (const auto& o : ModelOptions().options()) {
     SCOPED_TRACE(o.name);
     EXPECT_FALSE(o.unit.empty());
     EXPECT_FALSE(o.help.empty());
@@ -104,7 +104,7 @@ TEST(Options, EveryOptionHasUnitHelpAndAccessors) {
 
 TEST(Options, UnitsOfTheAngleOptions) {
   // MODEL.md: angles in study files are in degrees and such keys end in _deg.
-  for (const auto& o : SimulateOptions()) {
+  for (const auto& o : ModelOptions().options()) {
     const bool deg_key = o.name.size() > 4 && o.name.compare(o.name.size() - 4, 4, "_deg") == 0;
     if (deg_key) {
       EXPECT_EQ(o.unit.rfind("deg", 0), 0u) << o.name << " has unit " << o.unit;
@@ -346,7 +346,7 @@ class TempFolder {
 TEST(Options, IniRoundTripIsExact) {
   const Params p = UnusualParams();
   const Params defaults;
-  for (const auto& name : kIssueOptionNames) EXPECT_NE(Get(p, name), Get(defaults, name)) << name << " is not changed";
+  for (const auto& name : kModelOptionNames) EXPECT_NE(Get(p, name), Get(defaults, name)) << name << " is not changed";
 
   TempFolder tmp;
   const fs::path file = tmp.path() / "study.ini";
@@ -356,7 +356,7 @@ TEST(Options, IniRoundTripIsExact) {
     out << ini;
   }
   const Params q = LoadStudyFile(file.string());
-  for (const auto& o : SimulateOptions()) EXPECT_EQ(o.get(q), o.get(p)) << o.name << "\n" << ini;
+  for (const auto& o : ModelOptions().options()) EXPECT_EQ(o.get(q), o.get(p)) << o.name << "\n" << ini;
   // The text equality above is exact only if get() is; check the doubles too.
   EXPECT_EQ(Bits(q.plant.l), Bits(p.plant.l));
   EXPECT_EQ(Bits(q.mass.v_init), Bits(p.mass.v_init));
@@ -439,8 +439,8 @@ TEST(Options, ResolvedParametersHasEveryOption) {
     ASSERT_TRUE(keys.is_object()) << section;
     count += keys.size();
   }
-  EXPECT_EQ(count, SimulateOptions().size());
-  for (const auto& o : SimulateOptions()) {
+  EXPECT_EQ(count, ModelOptions().options().size());
+  for (const auto& o : ModelOptions().options()) {
     SCOPED_TRACE(o.name);
     const size_t dot = o.name.find('.');
     const std::string section = o.name.substr(0, dot), key = o.name.substr(dot + 1);

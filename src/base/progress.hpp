@@ -1,0 +1,60 @@
+// Progress of a long command on stderr: on a terminal one line redrawn in
+// place (at most five times a second); elsewhere (a log file, CI) nothing
+// unless line mode is asked for, which prints a line every few seconds.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <ostream>
+#include <string>
+
+namespace tra {
+
+class Progress {
+ public:
+  enum class Mode {
+    kOff,
+    kTerminal,  ///< redraw one line in place; only when `err` is std::cerr on a terminal
+    kLines,     ///< one line every `line_interval_s`; only when `err` is std::cerr
+  };
+
+  /// @param label e.g. "tra montecarlo"
+  /// @param total the number of items, 0 if not known in advance
+  /// @param unit what is counted, e.g. "runs"
+  /// @param start items already done before this session (resume): the rate counts from there
+  Progress(std::ostream& err, Mode mode, std::string label, std::uint64_t total, std::string unit,
+           std::uint64_t start = 0, double line_interval_s = 5.0);
+  ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  /// The mode for `err`: terminal when it is a terminal, otherwise `otherwise`.
+  static Mode Auto(std::ostream& err, Mode otherwise = Mode::kOff);
+
+  /// Reports `done` items and an optional detail (e.g. "best J 0.97"). Thread-safe;
+  /// cheap when nothing is drawn (rate-limited, and a busy drawer is skipped).
+  void Update(std::uint64_t done, const std::string& detail = "");
+  /// Draws the last state once more and ends the line (terminal mode).
+  void Finish();
+  bool enabled() const { return mode_ != Mode::kOff; }
+
+ private:
+  std::string Line(std::uint64_t done, const std::string& detail, double elapsed) const;
+
+  std::ostream& err_;
+  Mode mode_;
+  std::string label_, unit_;
+  std::uint64_t total_, start_;
+  double interval_s_;
+  std::chrono::steady_clock::time_point begin_, last_;
+  std::mutex mutex_;
+  bool shown_ = false;
+  std::uint64_t last_done_ = 0;
+  std::string last_detail_;
+};
+
+/// "42s", "3m05s", "1h02m".
+std::string FormatDuration(double seconds);
+
+}  // namespace tra

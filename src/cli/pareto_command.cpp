@@ -1,0 +1,112 @@
+// `tra pareto`: the RMSE-effort fronts of the PID and the AISMC.
+#include <iomanip>
+#include <ostream>
+
+#include "base/files.hpp"
+#include "base/text.hpp"
+#include "cli/commands.hpp"
+#include "config/command_line.hpp"
+#include "model/options.hpp"
+#include "optimize/pareto_study.hpp"
+#include "report/gnuplot.hpp"
+
+namespace po = boost::program_options;
+
+namespace tra::cli {
+namespace {
+
+using namespace tra::optimize;
+
+const char* kUsage =
+    "usage: tra pareto [STUDY.ini] [--optimize.key=value ...] [--pareto.key=value ...] --out DIR\n"
+    "\n"
+    "Traces the RMSE-effort trade-off of the PID and the AISMC by an epsilon-constraint sweep: for\n"
+    "each controller the gains of least mean RMSE over the scenario set, the gains of least mean\n"
+    "effort, and between them pareto.points - 2 points minimising the mean RMSE subject to mean\n"
+    "effort <= epsilon, epsilon stepping down evenly, each point warm-started from its neighbour.\n"
+    "The scenario set, seeds, bounds, threads and any constraints (optimize.max_*) are those of\n"
+    "[optimize] (see tra optimize --help); optimize.params lists the gains to vary (each gain\n"
+    "goes to its own controller; a controller with none listed varies all its active gains).\n"
+    "\n"
+    "Writes into DIR: front.csv (every point), pareto.json (the points, the study's gains, the\n"
+    "comparison at equal effort), pareto.png/.svg (both fronts, the study's gains marked) and\n"
+    "README.md (the report: with --optimized, also the results of earlier tra optimize runs).\n"
+    "A progress line goes to stderr when it is a terminal.\n";
+
+po::options_description Flags() {
+  po::options_description flags("pareto options");
+  flags.add_options()("help,h", "print this help")(
+      "out,o", po::value<std::string>()->value_name("DIR"), "output folder (created if needed)")(
+      "optimized", po::value<std::string>()->value_name("DIR,..."),
+      "result folders of tra optimize runs (comma-separated) whose results README.md includes")(
+      "regenerate", po::value<std::string>()->value_name("COMMAND"),
+      "the command README.md names as the one that regenerates it")(
+      "no-figures", po::bool_switch(), "skip the figure (gnuplot is then not needed)")(
+      "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
+      "the gnuplot program, looked up on PATH");
+  return flags;
+}
+
+void PrintFronts(const ParetoResult& result, std::ostream& out) {
+  for (const auto& f : result.fronts) {
+    out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
+        << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE "
+        << Significant(RadToDeg(f.start_set.rmse_rad), 4) << " deg, effort " << Significant(f.start_set.effort, 6)
+        << "\n";
+    for (const auto& p : f.points)
+      out << "  " << std::setw(2) << p.index << " " << std::left << std::setw(10) << p.kind << std::right << " RMSE "
+          << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6)
+          << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "") << "\n";
+  }
+  if (result.comparison.empty()) return;
+  out << "at equal effort (RMSE deg):";
+  for (const auto& f : result.fronts) out << " " << ControllerName(f.controller);
+  out << "\n";
+  for (const auto& row : result.comparison) {
+    out << "  effort " << Significant(row.effort, 6);
+    for (double r : row.rmse_rad) out << "  " << Significant(RadToDeg(r), 4);
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  const po::options_description flags = Flags();
+  Params params;
+  OptimizeOptions options;
+  ParetoOptions pareto;
+  config::TableGroup<Params> model(ModelOptions(), params);
+  config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
+  config::TableGroup<ParetoOptions> pareto_group(ParetoTable(), pareto);
+  config::Invocation inv = config::ParseArgs(args, flags, {&model, &optimize, &pareto_group});
+  if (inv.Has("help")) {
+    out << kUsage << "\n" << flags << "\n"
+        << config::Describe("Pareto options (also INI keys: [pareto] key = value)", ParetoTable()) << "\n"
+        << config::Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
+        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
+    return kExitOk;
+  }
+  inv.Load({&model, &optimize, &pareto_group});
+  ParetoStudy study = PrepareParetoStudy(inv, options, pareto, params,
+                                         {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
+  if (!inv.Has("out")) throw UsageError("--out DIR is required");
+  const std::string dir = inv.Flag("out");
+  ReadmeInputs readme;
+  if (inv.Has("optimized")) readme.optimized = ReadOptimizeResults(SplitList(inv.Flag("optimized")), dir);
+  EnsureWritableDir(dir);
+  const bool figures = !inv.Switch("no-figures");
+  if (figures) report::CheckGnuplot(inv.Flag("gnuplot"));
+
+  const ParetoResult result = RunParetoStudy(study, err);
+  readme.command = "tra pareto";
+  for (const auto& a : args) readme.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
+  readme.regenerate = inv.Flag("regenerate");
+  WriteParetoOutputs(result, dir, figures, inv.Flag("gnuplot"), readme);
+  PrintFronts(result, out);
+  out << "wrote " << dir << "/front.csv, pareto.json, " << (figures ? "pareto.png/.svg, " : "") << "README.md\n";
+  return kExitOk;
+}
+
+}  // namespace tra::cli

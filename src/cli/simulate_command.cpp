@@ -1,0 +1,86 @@
+// `tra simulate`: one simulation, its trajectory.csv and summary.json.
+#include <cstdio>
+#include <ostream>
+
+#include "base/files.hpp"
+#include "base/text.hpp"
+#include "cli/commands.hpp"
+#include "config/command_line.hpp"
+#include "io/output.hpp"
+#include "model/noise.hpp"
+#include "model/options.hpp"
+#include "sim/simulator.hpp"
+
+namespace po = boost::program_options;
+
+namespace tra::cli {
+namespace {
+
+const char* kUsage =
+    "usage: tra simulate [STUDY.ini] [--section.key=value ...] --out DIR\n\n"
+    "Simulates one run: trajectory.csv (one row per sample) and summary.json\n"
+    "(metrics, resolved parameters, mass events, solver statistics) in DIR.\n"
+    "Defaults are the paper's Case 1 (MODEL.md section 5); a study file's\n"
+    "values override them and command-line values override the file.\n\n";
+
+// Runs one simulation and writes its files into `dir`. Returns the exit code.
+int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err, SimResult& result) {
+  std::vector<NoiseSample> noise;
+  const std::vector<NoiseSample>* noise_ptr = nullptr;
+  if (!params.continuous() && !params.sensor.noise_file.empty()) {
+    noise = AsUsage("", [&] { return ReadNoiseFile(params.sensor.noise_file, params.GridIntervals() + 1); });
+    noise_ptr = &noise;
+  }
+  EnsureWritableDir(dir);
+  TrajectoryWriter writer(dir);
+  Simulator simulator;
+  result = simulator.Run(params, [&writer](const TrajectoryRow& row) { writer.Write(row); }, noise_ptr);
+  const std::string summary = SummaryJson(params, result).dump(2) + "\n";
+  if (!result.ok()) {
+    writer.CommitPartial();
+    WriteFileAtomically(dir + "/summary.partial.json", summary);
+    err << "tra simulate: " << StatusName(result.status) << ": " << result.message << "\n"
+        << "tra simulate: the " << result.rows << " rows computed are in " << dir
+        << "/trajectory.partial.csv; earlier results in " << dir << " are untouched\n";
+    return kExitSolver;
+  }
+  WriteFileAtomically(dir + "/summary.json", summary);
+  writer.Commit();
+  // A complete run supersedes the leftovers of an earlier failed one.
+  std::remove((dir + "/trajectory.partial.csv").c_str());
+  std::remove((dir + "/summary.partial.json").c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  po::options_description flags("simulate options");
+  flags.add_options()("help,h", "print this help")("out,o", po::value<std::string>()->value_name("DIR"),
+                                                    "output folder (created if needed)");
+  Params params;
+  config::TableGroup<Params> model(ModelOptions(), params);
+  config::Invocation inv = config::ParseArgs(args, flags, {&model});
+  if (inv.Has("help")) {
+    out << kUsage << flags << "\n"
+        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << "Exit codes: 0 ok, 2 bad input, 3 integrator failure (trajectory.partial.csv kept).\n";
+    return kExitOk;
+  }
+  inv.Load({&model});
+  if (!inv.Has("out")) throw UsageError("--out DIR is required");
+  const std::string dir = inv.Flag("out");
+  inv.Check([&] { params.Validate(); });
+  SimResult result;
+  const int code = RunAndWrite(params, dir, err, result);
+  if (code != kExitOk) return code;
+  const Metrics& m = result.metrics;
+  auto fmt = [](double v) { return Significant(v, 6); };
+  out << "rmse_deg " << fmt(m.rmse_deg) << "  rmse_rad " << fmt(m.rmse_rad) << "  effort " << fmt(m.effort)
+      << "  tv_u " << fmt(m.tv_u) << "  max_abs_u " << fmt(m.max_abs_u) << "  saturated_fraction "
+      << fmt(m.saturated_fraction) << "  events " << result.events.size() << "\n"
+      << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
+  return kExitOk;
+}
+
+}  // namespace tra::cli

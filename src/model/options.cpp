@@ -1,0 +1,154 @@
+#include "model/options.hpp"
+
+namespace tra {
+namespace {
+
+using config::Bounds;
+using config::Field;
+using P = Params;
+
+// A gain whose rule depends on the controller in use (Params::Validate).
+ParamsOption Gain(std::string name, std::string unit, std::string help, double ControllerParams::*field,
+                  std::string rule) {
+  ParamsOption o = config::Real<P>(std::move(name), std::move(unit), std::move(help), Field(&P::controller, field));
+  o.rule = std::move(rule);
+  return o;
+}
+
+std::vector<ParamsOption> PlantAndMass() {
+  using config::Real;
+  return {
+      Real<P>("plant.l", "m", "half wing span, the thrust's lever arm", Field(&P::plant, &PlantParams::l),
+              Bounds::Positive()),
+      Real<P>("plant.J_b", "kg m^2", "body inertia (thrust split dT = u_a J_b only)",
+              Field(&P::plant, &PlantParams::J_b), Bounds::Positive()),
+      Real<P>("plant.g", "m/s^2", "gravity", Field(&P::plant, &PlantParams::g), Bounds::Positive()),
+      Real<P>("mass.m", "kg", "sliding mass", Field(&P::mass, &MassParams::m), Bounds::NonNegative()),
+      Real<P>("mass.J_m", "kg m^2", "inertia in f_r = l_m m g cos(phi) / J_m", Field(&P::mass, &MassParams::J_m),
+              Bounds::Positive()),
+      Real<P>("mass.l_init", "m", "initial position of the mass (|l_init| <= mass.l_max)",
+              Field(&P::mass, &MassParams::l_init)),
+      Real<P>("mass.v_init", "m/s", "initial velocity of the mass", Field(&P::mass, &MassParams::v_init)),
+      Real<P>("mass.mu_k", "-", "kinetic friction coefficient", Field(&P::mass, &MassParams::mu_k),
+              Bounds::NonNegative()),
+      Real<P>("mass.mu_s", "-", "static friction coefficient (coulomb; >= mass.mu_k)",
+              Field(&P::mass, &MassParams::mu_s), Bounds::NonNegative()),
+      Real<P>("mass.l_max", "m", "end stops at |l_m| = l_max", Field(&P::mass, &MassParams::l_max),
+              Bounds::Positive()),
+      config::Choice<P, Friction>("mass.friction",
+                                  "coulomb: stick-slip with stiction; paper: literal eq. 27 a_m = g sin - mu_k g cos",
+                                  Field(&P::mass, &MassParams::friction),
+                                  {{"coulomb", Friction::kCoulomb}, {"paper", Friction::kPaper}}),
+      Real<P>("actuator.u_max", "rad/s^2", "actuator limit, u_a = clamp(u_cmd, -u_max, u_max)",
+              Field(&P::actuator, &ActuatorParams::u_max), Bounds::Positive()),
+  };
+}
+
+std::vector<ParamsOption> Controller() {
+  using C = ControllerParams;
+  const std::string pid = ">= 0 with controller.type=pid", aismc_pos = "> 0 with controller.type=aismc",
+                    aismc_nonneg = ">= 0 with controller.type=aismc";
+  return {
+      config::Choice<P, ControllerType>("controller.type", "controller", Field(&P::controller, &C::type),
+                                        {{"pid", ControllerType::kPid}, {"aismc", ControllerType::kAismc}}),
+      config::Real<P>("controller.sample_time", "s", "sample time Ts of the zero-order-hold controller; 0 = continuous",
+                      Field(&P::controller, &C::sample_time), Bounds::NonNegative()),
+      Gain("controller.kP", "1/s^2", "PID proportional gain", &C::kP, pid),
+      Gain("controller.kI", "1/s^3", "PID integral gain", &C::kI, pid),
+      Gain("controller.kD", "1/s", "PID derivative gain", &C::kD, pid),
+      Gain("controller.k1", "1/s", "AISMC surface gain on e", &C::k1, aismc_pos),
+      Gain("controller.k2", "1/s^2", "AISMC surface gain on the integral of e", &C::k2, aismc_pos),
+      Gain("controller.C", "rad/s^2", "AISMC switching gain", &C::C, aismc_nonneg),
+      Gain("controller.Gamma", "rad/s", "AISMC boundary layer of sat(s, Gamma)", &C::Gamma, aismc_pos),
+      Gain("controller.gamma", "1/s", "AISMC adaptation gain, f_hat' = gamma s", &C::gamma, aismc_nonneg),
+      config::Choice<P, Adaptation>("controller.adaptation",
+                                    "f_hat law: gradient f_hat' = gamma s; algebraic f_hat = s; none f_hat = 0",
+                                    Field(&P::controller, &C::adaptation),
+                                    {{"gradient", Adaptation::kGradient},
+                                     {"algebraic", Adaptation::kAlgebraic},
+                                     {"none", Adaptation::kNone}}),
+      config::Choice<P, Switching>("controller.switching", "AISMC switching function: sat(s, Gamma) or sign(s)",
+                                   Field(&P::controller, &C::switching),
+                                   {{"sat", Switching::kSat}, {"sign", Switching::kSign}}),
+      config::Real<P>("controller.f_hat_init", "rad/s^2", "initial disturbance estimate",
+                      Field(&P::controller, &C::f_hat_init)),
+  };
+}
+
+std::vector<ParamsOption> SensorAndReference() {
+  using config::Real;
+  ParamsOption noise_file = config::Text<P>("sensor.noise_file", "-",
+                                            "replay noise from CSV k,n_phi,n_rate (radians) instead of generating it",
+                                            Field(&P::sensor, &SensorParams::noise_file));
+  noise_file.path = config::PathKind::kFile;
+  noise_file.in_ini = [](const P& p) { return !p.sensor.noise_file.empty(); };
+  return {
+      Real<P>("sensor.noise_std_deg", "deg", "standard deviation of the angle noise",
+              Field(&P::sensor, &SensorParams::noise_std_deg), Bounds::NonNegative()),
+      Real<P>("sensor.rate_noise_std_deg", "deg/s", "standard deviation of the gyro noise",
+              Field(&P::sensor, &SensorParams::rate_noise_std_deg), Bounds::NonNegative()),
+      config::Integer<P, std::uint64_t>("sensor.seed", "-", "seed of the noise stream (mt19937_64)",
+                                        Field(&P::sensor, &SensorParams::seed)),
+      noise_file,
+      config::Choice<P, ReferenceType>("reference.type",
+                                       "constant: phi_d = value; cosine: offset + amplitude cos(omega t)",
+                                       Field(&P::reference, &ReferenceParams::type),
+                                       {{"constant", ReferenceType::kConstant}, {"cosine", ReferenceType::kCosine}}),
+      Real<P>("reference.value_deg", "deg", "constant reference", Field(&P::reference, &ReferenceParams::value_deg)),
+      Real<P>("reference.amplitude_deg", "deg", "cosine amplitude",
+              Field(&P::reference, &ReferenceParams::amplitude_deg)),
+      Real<P>("reference.omega", "rad/s", "cosine angular frequency", Field(&P::reference, &ReferenceParams::omega)),
+      Real<P>("reference.offset_deg", "deg", "cosine offset", Field(&P::reference, &ReferenceParams::offset_deg)),
+  };
+}
+
+std::vector<ParamsOption> Integration() {
+  using config::Real;
+  using S = SimParams;
+  return {
+      Real<P>("sim.t_end", "s", "end time", Field(&P::sim, &S::t_end), Bounds::Positive()),
+      Real<P>("sim.phi0_deg", "deg", "initial roll angle", Field(&P::sim, &S::phi0_deg)),
+      Real<P>("sim.phi_dot0", "rad/s", "initial roll rate", Field(&P::sim, &S::phi_dot0)),
+      Real<P>("sim.output_dt", "s", "output grid of the continuous mode", Field(&P::sim, &S::output_dt),
+              Bounds::Positive()),
+      Real<P>("sim.rtol", "-", "relative tolerance of the integrator", Field(&P::sim, &S::rtol),
+              Bounds::Positive().Below(1e-2)),
+      Real<P>("sim.atol", "SI", "absolute tolerance of the integrator", Field(&P::sim, &S::atol), Bounds::Positive()),
+      config::Choice<P, Method>("sim.method",
+                                "integrator: adams or bdf = CVODE's linear multistep methods; dopri5 = explicit "
+                                "Dormand-Prince 5(4) with the same event location",
+                                Field(&P::sim, &S::method),
+                                {{"adams", Method::kAdams}, {"bdf", Method::kBdf}, {"dopri5", Method::kDopri5}}),
+      config::Choice<P, HoldMethod>("sim.hold",
+                                    "sampled mode: exact = the held command's part of phi integrated exactly, CVODE "
+                                    "keeps its history across samples; restart = CVODE restarted at every sample",
+                                    Field(&P::sim, &S::hold),
+                                    {{"exact", HoldMethod::kExact}, {"restart", HoldMethod::kRestart}}),
+  };
+}
+
+config::OptionTable<Params> MakeTable() {
+  std::vector<ParamsOption> all;
+  for (auto part : {PlantAndMass(), Controller(), SensorAndReference(), Integration()})
+    all.insert(all.end(), part.begin(), part.end());
+  return config::OptionTable<Params>(std::move(all));
+}
+
+}  // namespace
+
+const config::OptionTable<Params>& ModelOptions() {
+  static const config::OptionTable<Params> table = MakeTable();
+  return table;
+}
+
+const ParamsOption* FindOption(const std::string& name) { return ModelOptions().Find(name); }
+
+void SetOption(Params& params, const std::string& name, const std::string& value) {
+  ModelOptions().Set(params, name, value);
+}
+
+nlohmann::json ResolvedParameters(const Params& params) { return ModelOptions().Json(params); }
+
+std::string ToIni(const Params& params) { return ModelOptions().Ini(params); }
+
+}  // namespace tra

@@ -1,0 +1,34 @@
+// The options of one simulation (every field of Params), declared once:
+// `tra simulate`'s command line and study files, --help, summary.json's
+// resolved parameters and every INI echo come from this table.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "config/option.hpp"
+#include "model/params.hpp"
+
+namespace tra {
+
+using ParamsOption = config::Option<Params>;
+
+/// Every option of MODEL.md, in section order.
+const config::OptionTable<Params>& ModelOptions();
+
+/// The option called `name`, or null.
+const ParamsOption* FindOption(const std::string& name);
+
+/// Sets option `name` of `params` from text (parsing only; Params::Validate checks the rules).
+/// @throws std::invalid_argument "NAME: unknown option" or "NAME must be ..., is 'TEXT'".
+void SetOption(Params& params, const std::string& name, const std::string& value);
+
+/// Every option as used, nested by section: {"plant": {"l": 0.5, ...}, ...}.
+nlohmann::json ResolvedParameters(const Params& params);
+
+/// Every option as an INI study file that reads back to `params` exactly
+/// (sensor.noise_file only when one is given).
+std::string ToIni(const Params& params);
+
+}  // namespace tra

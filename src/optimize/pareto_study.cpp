@@ -1,0 +1,112 @@
+#include "optimize/pareto_study.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include "base/errors.hpp"
+#include "base/files.hpp"
+#include "base/parallel.hpp"
+#include "base/progress.hpp"
+#include "model/params.hpp"
+#include "optimize/figures.hpp"
+
+namespace tra::optimize {
+namespace {
+
+// The figure's series of one front: its non-dominated points, the others, and the study's gains.
+FrontSeries Series(const ParetoFront& f) {
+  FrontSeries s;
+  s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
+  s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
+  for (const auto* p : f.Front()) s.front.push_back({p->set.effort, RadToDeg(p->set.rmse_rad)});
+  for (const auto& p : f.points)
+    if (!p.feasible || p.dominated) s.others.push_back({p.set.effort, RadToDeg(p.set.rmse_rad)});
+  s.start = {f.start_set.effort, RadToDeg(f.start_set.rmse_rad)};
+  const Params defaults;
+  bool paper = true;
+  for (size_t i = 0; i < f.problem.gains.size(); ++i)
+    paper = paper && f.start.x[i] == GetGain(*f.problem.gains[i], defaults.controller);
+  s.start_label = paper ? "paper's gains" : "study's gains";
+  return s;
+}
+
+void DrawFronts(const std::vector<ParetoFront>& fronts, const std::string& dir, const std::string& gnuplot) {
+  std::vector<FrontSeries> series;
+  for (const auto& f : fronts) series.push_back(Series(f));
+  std::string scen;
+  for (const auto& s : fronts.front().problem.scenarios) scen += (scen.empty() ? "" : " + ") + s.name;
+  DrawFigure(ParetoFigure(series, "RMSE against effort, optimised fronts (" + scen + ", " +
+                                      std::to_string(fronts.front().problem.seeds) + " seed(s) each)"),
+             dir, gnuplot);
+}
+
+}  // namespace
+
+ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const OptimizeOptions& options,
+                               const ParetoOptions& pareto, const Params& study,
+                               const std::vector<std::string>& default_scenarios) {
+  ParetoStudy p;
+  p.setup = MakeSetup(invocation, options, study, default_scenarios);
+  p.pareto = pareto;
+  invocation.Check([&] { p.pareto.Validate(); });
+  AsUsage("", [&] { return CheckAlgorithm("pareto.algorithm", p.pareto.algorithm, true); });
+  for (const auto& name : p.pareto.controllers) {
+    const ControllerType type = name == "pid" ? ControllerType::kPid : ControllerType::kAismc;
+    std::vector<std::string> params;
+    for (const auto& g : p.setup.options.params)
+      if (FindGain(g)->controller == type) params.push_back(g);
+    p.problems.push_back(LoadProblem(p.setup, type, params));
+    // Refuses a bad objective before any work.
+    AsUsage("", [&] { return MakeObjectiveSpec(p.setup.options, p.problems.back()); });
+  }
+  return p;
+}
+
+std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
+                                                                        const std::string& readme_dir) {
+  std::vector<std::pair<std::string, nlohmann::json>> out;
+  for (const auto& d : dirs) {
+    std::ifstream in(d + "/result.json");
+    if (!in) throw UsageError("--optimized: cannot read " + d + "/result.json");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw UsageError("--optimized: " + d + "/result.json: " + e.what());
+    }
+    const std::string rel = std::filesystem::path(d).lexically_relative(std::filesystem::path(readme_dir)).string();
+    out.emplace_back(rel.empty() ? d : rel, j);
+  }
+  return out;
+}
+
+ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err) {
+  const int threads = ResolveThreads(static_cast<int>(study.setup.options.threads));
+  ParetoResult result;
+  for (auto& problem : study.problems) {
+    Progress progress(err, Progress::Auto(err), std::string("tra pareto ") + ControllerName(problem.controller), 0,
+                      "evaluations");
+    ProgressFn on_eval;
+    if (progress.enabled())
+      on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
+        progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
+      };
+    result.fronts.push_back(TraceFront(std::move(problem), study.setup.options, study.pareto, threads, on_eval));
+  }
+  study.problems.clear();
+  result.comparison = CompareAtEqualEffort(result.fronts, 7);
+  result.json = ParetoJson(result.fronts, result.comparison, study.pareto);
+  return result;
+}
+
+void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool figures, const std::string& gnuplot,
+                        ReadmeInputs readme) {
+  WriteFileAtomically(dir + "/front.csv", FrontCsv(result.fronts));
+  WriteFileAtomically(dir + "/pareto.json", result.json.dump(2) + "\n");
+  if (figures) DrawFronts(result.fronts, dir, gnuplot);
+  readme.pareto = result.json;
+  readme.figures = figures;
+  WriteFileAtomically(dir + "/README.md", OptimisationReadme(readme));
+}
+
+}  // namespace tra::optimize

@@ -1,0 +1,51 @@
+// `tra pareto` as a study: the fronts of every controller of pareto.controllers
+// over the [optimize] scenario set, their comparison at equal effort, and
+// the files written from them (front.csv, pareto.json, pareto.png/.svg, README.md).
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "optimize/pareto.hpp"
+#include "optimize/readme.hpp"
+#include "optimize/setup.hpp"
+
+namespace tra::optimize {
+
+struct ParetoStudy {
+  Setup setup;
+  ParetoOptions pareto;
+  std::vector<Problem> problems;  ///< one per pareto.controllers, in that order
+};
+
+/// The set-up and one problem per controller (each varying the gains of
+/// optimize.params that belong to it, or all its active gains), every rule checked.
+/// @throws UsageError naming the option and the rule.
+ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const OptimizeOptions& options,
+                               const ParetoOptions& pareto, const Params& study,
+                               const std::vector<std::string>& default_scenarios);
+
+/// result.json of each `tra optimize` folder of `dirs`, with the folder's path
+/// relative to `readme_dir` (for the README's links).
+/// @throws UsageError "--optimized: ..." for a folder without a readable result.json.
+std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
+                                                                        const std::string& readme_dir);
+
+struct ParetoResult {
+  std::vector<ParetoFront> fronts;
+  std::vector<EqualEffort> comparison;  ///< at 7 efforts every front covers
+  nlohmann::json json;                  ///< pareto.json
+};
+
+/// Traces every front (progress on `err` when it is a terminal).
+/// @throws StartFailure if the study's gains fail.
+ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err);
+
+/// Writes front.csv, pareto.json, pareto.png/.svg (with `figures`) and README.md into `dir`.
+void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool figures, const std::string& gnuplot,
+                        ReadmeInputs readme);
+
+}  // namespace tra::optimize
