@@ -178,10 +178,10 @@ SpearmanTable StudyAccumulator::Spearman(const std::string& runs_csv) const {
   return table;
 }
 
-ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
-  const McOptions& mc = study_.mc;
-  ojson j;
-  j["title"] = mc.title;
+namespace {
+
+ojson StudyJson(const Study& study) {
+  const McOptions& mc = study.mc;
   ojson s;
   s["study_file"] = mc.origin;
   s["runs"] = mc.runs;
@@ -195,7 +195,7 @@ ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
   s["fail_if"] = fail_if;
   s["envelope_points"] = mc.envelope_points;
   ojson inputs = ojson::array();
-  for (const auto& input : study_.inputs) {
+  for (const auto& input : study.inputs) {
     ojson i;
     i["option"] = input.option;
     i["distribution"] = input.distribution.ToString();
@@ -207,9 +207,12 @@ ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
     inputs.push_back(i);
   }
   s["uncertain"] = inputs;
-  s["nominal"] = ResolvedParameters(study_.base);
-  j["study"] = s;
-  j["method"] = {
+  s["nominal"] = ResolvedParameters(study.base);
+  return s;
+}
+
+ojson MethodJson() {
+  return {
       {"seeds", "run i: noise seed and inputs from splitmix64 counters of (mc.seed, i) (lhs: and mc.runs); "
                 "see src/montecarlo/random.hpp"},
       {"statistics", "over the runs that completed (status ok); a run that did not complete counts as failed"},
@@ -219,97 +222,116 @@ ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
       {"spearman", "Pearson correlation of mid-ranks, ranks from the sketches (second pass over runs.csv)"},
       {"paired", "d = other - baseline on the samples where both completed; other_better: d < 0"},
   };
-  j["runs"] = runs_;
+}
 
-  ojson per = ojson::object();
-  for (size_t c = 0; c < controllers_.size(); ++c) {
-    const ControllerStats& cs = controllers_[c];
-    ojson o;
-    o["runs"] = cs.runs;
-    o["ok"] = cs.ok;
-    ojson faults;
-    faults["count"] = cs.runs - cs.ok;
-    faults["by_status"] = ojson::object();
-    for (const auto& [status, count] : cs.by_status) faults["by_status"][status] = count;
-    ojson listed = ojson::array();
-    for (const auto& f : cs.faults) listed.push_back({{"run", f.run}, {"status", f.status}, {"message", f.message}});
-    faults["first"] = listed;
-    o["faults"] = faults;
-    ojson failure;
-    failure["failed"] = cs.failed;
-    failure["probability"] = Number(Fraction(cs.failed, cs.runs));
-    failure["wilson95"] = Wilson(cs.failed, cs.runs);
-    ojson clauses = ojson::array();
-    for (size_t r = 0; r < mc.fail_if.size(); ++r)
-      clauses.push_back({{"clause", mc.fail_if[r].text},
-                         {"violations", cs.violations[r]},
-                         {"probability", Number(Fraction(cs.violations[r], cs.runs))},
-                         {"wilson95", Wilson(cs.violations[r], cs.runs)}});
-    failure["clauses"] = clauses;
-    failure["faults"] = {{"count", cs.runs - cs.ok},
-                         {"probability", Number(Fraction(cs.runs - cs.ok, cs.runs))},
-                         {"wilson95", Wilson(cs.runs - cs.ok, cs.runs)}};
-    o["failure"] = failure;
-    ojson metrics;
-    for (int m = 0; m < kMetricCount; ++m)
-      metrics[MetricName(m)] = MomentsJson(cs.moments[static_cast<size_t>(m)], cs.sketches[static_cast<size_t>(m)]);
-    o["metrics"] = metrics;
-    ojson worst = ojson::array();
-    for (const auto& [value, run] : cs.worst) worst.push_back({{"run", run}, {"rmse_deg", value}});
-    o["worst_rmse_deg"] = worst;
-    ojson sp;
-    for (int m = 0; m < kMetricCount; ++m) {
-      ojson row = ojson::object();
-      for (size_t i = 0; i < study_.inputs.size(); ++i)
-        row[study_.inputs[i].option] = Number(spearman.empty() ? kNaN : spearman[c][i][static_cast<size_t>(m)]);
-      sp[MetricName(m)] = row;
-    }
-    o["spearman"] = sp;
-    per[ControllerName(mc.controllers[c])] = o;
+ojson FailureJson(const ControllerStats& cs, const McOptions& mc) {
+  ojson failure;
+  failure["failed"] = cs.failed;
+  failure["probability"] = Number(Fraction(cs.failed, cs.runs));
+  failure["wilson95"] = Wilson(cs.failed, cs.runs);
+  ojson clauses = ojson::array();
+  for (size_t r = 0; r < mc.fail_if.size(); ++r)
+    clauses.push_back({{"clause", mc.fail_if[r].text},
+                       {"violations", cs.violations[r]},
+                       {"probability", Number(Fraction(cs.violations[r], cs.runs))},
+                       {"wilson95", Wilson(cs.violations[r], cs.runs)}});
+  failure["clauses"] = clauses;
+  failure["faults"] = {{"count", cs.runs - cs.ok},
+                       {"probability", Number(Fraction(cs.runs - cs.ok, cs.runs))},
+                       {"wilson95", Wilson(cs.runs - cs.ok, cs.runs)}};
+  return failure;
+}
+
+// Controller c: its runs, faults, failures, metrics, worst runs and Spearman's rho.
+ojson ControllerJson(const ControllerStats& cs, const Study& study, const SpearmanTable& spearman, size_t c) {
+  ojson o;
+  o["runs"] = cs.runs;
+  o["ok"] = cs.ok;
+  ojson faults;
+  faults["count"] = cs.runs - cs.ok;
+  faults["by_status"] = ojson::object();
+  for (const auto& [status, count] : cs.by_status) faults["by_status"][status] = count;
+  ojson listed = ojson::array();
+  for (const auto& f : cs.faults) listed.push_back({{"run", f.run}, {"status", f.status}, {"message", f.message}});
+  faults["first"] = listed;
+  o["faults"] = faults;
+  o["failure"] = FailureJson(cs, study.mc);
+  ojson metrics;
+  for (int m = 0; m < kMetricCount; ++m)
+    metrics[MetricName(m)] = MomentsJson(cs.moments[static_cast<size_t>(m)], cs.sketches[static_cast<size_t>(m)]);
+  o["metrics"] = metrics;
+  ojson worst = ojson::array();
+  for (const auto& [value, run] : cs.worst) worst.push_back({{"run", run}, {"rmse_deg", value}});
+  o["worst_rmse_deg"] = worst;
+  ojson sp;
+  for (int m = 0; m < kMetricCount; ++m) {
+    ojson row = ojson::object();
+    for (size_t i = 0; i < study.inputs.size(); ++i)
+      row[study.inputs[i].option] = Number(spearman.empty() ? kNaN : spearman[c][i][static_cast<size_t>(m)]);
+    sp[MetricName(m)] = row;
   }
-  j["controllers"] = per;
+  o["spearman"] = sp;
+  return o;
+}
 
-  ojson pairs = ojson::array();
-  for (const PairStats& p : pairs_) {
-    ojson o;
-    const std::string base = ControllerName(mc.controllers[0]), other = ControllerName(mc.controllers[p.other]);
-    o["baseline"] = base;
-    o["other"] = other;
-    o["difference"] = other + " - " + base;
-    o["failures"] = {{"both", p.both_failed},
-                     {"only_" + base, p.only_baseline_failed},
-                     {"only_" + other, p.only_other_failed},
-                     {"neither", p.neither_failed}};
-    ojson metrics;
-    for (size_t m = 0; m < kMetricCount; ++m) {
-      ojson d = MomentsJson(p.diff[m], p.diff_sketches[m]);
-      const std::uint64_t n = p.diff[m].count();
-      d["fraction_" + other + "_better"] = Number(Fraction(p.other_better[m], n));
-      d["wilson95_" + other + "_better"] = Wilson(p.other_better[m], n);
-      d["fraction_tied"] = Number(Fraction(p.tied[m], n));
-      metrics[MetricName(static_cast<int>(m))] = d;
-    }
-    o["metrics"] = metrics;
-    pairs.push_back(o);
+ojson PairJson(const PairStats& p, const McOptions& mc) {
+  ojson o;
+  const std::string base = ControllerName(mc.controllers[0]), other = ControllerName(mc.controllers[p.other]);
+  o["baseline"] = base;
+  o["other"] = other;
+  o["difference"] = other + " - " + base;
+  o["failures"] = {{"both", p.both_failed},
+                   {"only_" + base, p.only_baseline_failed},
+                   {"only_" + other, p.only_other_failed},
+                   {"neither", p.neither_failed}};
+  ojson metrics;
+  for (size_t m = 0; m < kMetricCount; ++m) {
+    ojson d = MomentsJson(p.diff[m], p.diff_sketches[m]);
+    const std::uint64_t n = p.diff[m].count();
+    d["fraction_" + other + "_better"] = Number(Fraction(p.other_better[m], n));
+    d["wilson95_" + other + "_better"] = Wilson(p.other_better[m], n);
+    d["fraction_tied"] = Number(Fraction(p.tied[m], n));
+    metrics[MetricName(static_cast<int>(m))] = d;
   }
-  j["paired"] = pairs;
+  o["metrics"] = metrics;
+  return o;
+}
 
-  // The input with the largest |rho| with rmse_deg over the controllers.
+// The input with the largest |rho| with rmse_deg over the controllers.
+ojson MostInfluential(const Study& study, const SpearmanTable& spearman) {
   ojson influential = nullptr;
   double best = -1;
   for (size_t c = 0; c < spearman.size(); ++c) {
-    for (size_t i = 0; i < study_.inputs.size(); ++i) {
+    for (size_t i = 0; i < study.inputs.size(); ++i) {
       const double rho = spearman[c][i][kRmseDeg];
       if (std::isfinite(rho) && std::fabs(rho) > best) {
         best = std::fabs(rho);
         influential = {{"metric", "rmse_deg"},
-                       {"input", study_.inputs[i].option},
-                       {"controller", ControllerName(mc.controllers[c])},
+                       {"input", study.inputs[i].option},
+                       {"controller", ControllerName(study.mc.controllers[c])},
                        {"rho", rho}};
       }
     }
   }
-  j["most_influential"] = influential;
+  return influential;
+}
+
+}  // namespace
+
+ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
+  ojson j;
+  j["title"] = study_.mc.title;
+  j["study"] = StudyJson(study_);
+  j["method"] = MethodJson();
+  j["runs"] = runs_;
+  ojson per = ojson::object();
+  for (size_t c = 0; c < controllers_.size(); ++c)
+    per[ControllerName(study_.mc.controllers[c])] = ControllerJson(controllers_[c], study_, spearman, c);
+  j["controllers"] = per;
+  ojson pairs = ojson::array();
+  for (const PairStats& p : pairs_) pairs.push_back(PairJson(p, study_.mc));
+  j["paired"] = pairs;
+  j["most_influential"] = MostInfluential(study_, spearman);
   return j;
 }
 

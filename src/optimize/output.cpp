@@ -98,13 +98,10 @@ std::string ScenarioFileName(const Problem& problem, size_t s) {
   return "scenarios/" + problem.scenarios[s].name + ".ini";
 }
 
-json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
-                const OptimizationOutcome& outcome) {
-  const Evaluation& start = outcome.start();
-  const Evaluation& best = outcome.best_evaluation();
-  json j;
-  j["tool"] = "tra optimize";
-  j["status"] = best.feasible ? "ok" : "infeasible";
+namespace {
+
+// The problem: controller, gains and bounds, the scenario set.
+void AddProblem(json& j, const Setup& setup, const Problem& problem) {
   j["controller"] = ControllerName(problem.controller);
   j["gains"] = problem.GainNameList();
   json bounds = json::object();
@@ -113,7 +110,6 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
                                       {"unit", problem.gains[i]->unit}};
   j["bounds"] = bounds;
   j["study_file"] = setup.study_file;
-
   json scenarios = json::array();
   for (size_t s = 0; s < problem.scenarios.size(); ++s) {
     json seeds = json::array();
@@ -131,7 +127,10 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   json overrides = json::object();
   for (const auto& [k, v] : setup.model_overrides) overrides[k] = v;
   j["model_overrides"] = overrides;
+}
 
+// The objective, its normalisers and the constraints at the start and the best point.
+void AddObjective(json& j, const Problem& problem, const ObjectiveSpec& spec, const OptimizationOutcome& outcome) {
   json norm = json::array();
   for (size_t s = 0; s < problem.scenarios.size(); ++s)
     norm.push_back({{"scenario", problem.scenarios[s].name},
@@ -157,12 +156,16 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
     cons.push_back({{"name", c.name},
                     {"limit", c.limit},
                     {"scale", c.scale},
-                    {"value_start", Num(start.constraints[k])},
-                    {"value_best", Num(best.constraints[k])}});
+                    {"value_start", Num(outcome.start().constraints[k])},
+                    {"value_best", Num(outcome.best_evaluation().constraints[k])}});
   }
   j["constraints"] = cons;
   j["constraint_tol"] = spec.constraint_tol;
+}
 
+// Start and best, and the change of each summary from one to the other.
+void AddImprovement(json& j, const Problem& problem, const ObjectiveSpec& spec, const Evaluation& start,
+                    const Evaluation& best) {
   j["start"] = EvaluationJson(problem, spec, start);
   j["best"] = EvaluationJson(problem, spec, best);
   json improvement = json::object();
@@ -177,14 +180,18 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
                         {"tv_u", Change(a.tv_u, b.tv_u)},
                         {"J", Change(start.J, best.J)}};
   j["improvement"] = improvement;
+}
 
-  auto stage_json = [](const StageSettings& s) {
-    return json{{"phase", s.phase},       {"algorithm", s.algorithm},   {"local_algorithm", s.local_algorithm},
-                {"max_evals", s.max_evals}, {"max_time", s.max_time},   {"xtol_rel", s.xtol_rel},
-                {"xtol_abs", s.xtol_abs}, {"ftol_rel", s.ftol_rel},     {"ftol_abs", s.ftol_abs},
-                {"population", s.population}, {"initial_step", s.initial_step}, {"nlopt_seed", s.seed}};
-  };
-  j["plan"] = {{"main", stage_json(plan.main)}, {"polish", plan.polish ? stage_json(plan.polish_stage) : json(nullptr)}};
+json StageJson(const StageSettings& s) {
+  return json{{"phase", s.phase},         {"algorithm", s.algorithm},       {"local_algorithm", s.local_algorithm},
+              {"max_evals", s.max_evals}, {"max_time", s.max_time},         {"xtol_rel", s.xtol_rel},
+              {"xtol_abs", s.xtol_abs},   {"ftol_rel", s.ftol_rel},         {"ftol_abs", s.ftol_abs},
+              {"population", s.population}, {"initial_step", s.initial_step}, {"nlopt_seed", s.seed}};
+}
+
+// The plan and what each stage did.
+void AddStages(json& j, const Problem& problem, const DriverPlan& plan, const OptimizationOutcome& outcome) {
+  j["plan"] = {{"main", StageJson(plan.main)}, {"polish", plan.polish ? StageJson(plan.polish_stage) : json(nullptr)}};
   json stages = json::array();
   for (const auto& s : outcome.stages)
     stages.push_back({{"phase", s.phase},
@@ -202,7 +209,10 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
                       {"best_evaluation", s.best}});
   j["stages"] = stages;
   j["stop_reason"] = outcome.stages.empty() ? "" : outcome.stages.front().code_name;
+}
 
+// The work done: evaluations, simulations, time.
+void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome) {
   long failed = 0, cached = 0;
   for (const auto& e : outcome.history) {
     failed += e.failed > 0;
@@ -219,6 +229,20 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   j["evaluations_per_second"] = outcome.wall_s > 0 ? outcome.computed / outcome.wall_s : 0.0;
   j["simulations_per_second"] =
       outcome.wall_s > 0 ? static_cast<double>(outcome.computed * problem.samples()) / outcome.wall_s : 0.0;
+}
+
+}  // namespace
+
+json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
+                const OptimizationOutcome& outcome) {
+  json j;
+  j["tool"] = "tra optimize";
+  j["status"] = outcome.best_evaluation().feasible ? "ok" : "infeasible";
+  AddProblem(j, setup, problem);
+  AddObjective(j, problem, spec, outcome);
+  AddImprovement(j, problem, spec, outcome.start(), outcome.best_evaluation());
+  AddStages(j, problem, plan, outcome);
+  AddWork(j, problem, outcome);
   j["reproduce"] = {
       {"J", "tra optimize DIR/optimize.ini --evaluate DIR/best.ini"},
       {"runs", "tra simulate DIR/best_<scenario>.ini [--sensor.seed=S] --out OUT: the best.samples entry of that "

@@ -50,46 +50,125 @@ double ParetoFront::RmseAt(double effort) const {
   return f.back()->set.rmse_rad;  // a single point
 }
 
-ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
-                       const ProgressFn& progress, SampleFunction samples) {
-  ParetoFront front;
-  front.controller = problem.controller;
-  front.problem = std::move(problem);
-  const Problem& p = front.problem;
-  threads = ResolveThreads(threads);
-  front.threads = threads;
-  if (!samples) samples = SimulationSamples(p, threads);
+namespace {
 
+// Marks the feasible points another feasible point dominates (no more effort and no more RMSE, less of one).
+void MarkDominated(std::vector<ParetoPoint>& points) {
+  for (auto& q : points) {
+    if (!q.feasible) continue;
+    for (const auto& r : points) {
+      if (&r == &q || !r.feasible) continue;
+      const bool no_worse = r.set.effort <= q.set.effort && r.set.rmse_rad <= q.set.rmse_rad;
+      const bool better = r.set.effort < q.set.effort || r.set.rmse_rad < q.set.rmse_rad;
+      if (no_worse && better) q.dominated = true;
+    }
+  }
+}
+
+// The sweep of one front on one objective and driver (the history of every point).
+class Tracer {
+ public:
+  Tracer(ParetoFront& front, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
+         const ProgressFn& progress, SampleFunction samples)
+      : front_(front),
+        pareto_(pareto),
+        base_(BaseSpec(options, front.problem)),
+        objective_(front.problem, base_, std::move(samples), threads),
+        driver_(objective_, progress) {
+    const std::string constrained = CheckAlgorithm("pareto.algorithm", pareto.algorithm, true);
+    front_.algorithm = constrained;
+    front_.unconstrained_algorithm = base_.constraints.empty() ? "LN_BOBYQA" : constrained;
+    stage_.seed = static_cast<unsigned long>(options.nlopt_seed);
+    stage_.xtol_rel = pareto.xtol_rel;
+    front_.start = driver_.Start();
+    front_.start_set = SummarizeSet(front_.start);
+  }
+
+  void Trace() {
+    // The least RMSE, from the study's gains. On a plateau of RMSE the
+    // optimiser may stop anywhere along it, so the front's first point is the
+    // least effort that keeps the RMSE within rmse_slack of it.
+    const ParetoPoint raw = Run("min_rmse", "min_rmse", 0, kNaN, base_, Unconstrained(), front_.problem.start);
+    ObjectiveSpec knee = EffortSpec();
+    const double bound = raw.set.rmse_rad * (1 + pareto_.rmse_slack);
+    knee.constraints.push_back({ConstraintSpec::Kind::kMeanRmse, -1, bound, bound, "max_mean_rmse"});
+    ParetoPoint first = Run("knee", "knee", 1, kNaN, knee, Constrained(), raw.x);
+    if (!first.feasible) {
+      first = raw;
+      first.index = 1;
+    }
+    // The least effort, from there (NLopt's default initial step: a wide first look).
+    StageSettings wide = Unconstrained();
+    wide.initial_step = 0;
+    const ParetoPoint last = Run("min_effort", "min_effort", pareto_.points, kNaN, EffortSpec(), wide, first.x);
+    front_.points.push_back(raw);
+    front_.points.push_back(first);
+    Sweep(first, last);
+    front_.points.push_back(last);
+    MarkDominated(front_.points);
+    front_.wall_s = driver_.Elapsed();
+    front_.evaluations = static_cast<long>(driver_.history().size());
+    front_.computed = driver_.computed();
+  }
+
+ private:
   // Mean RMSE over the set, normalised by the start's mean: the minimiser is
   // that of the plain mean, which is the front's vertical axis.
-  OptimizeOptions o = options;
-  o.w_rmse = 1;
-  o.w_effort = 0;
-  o.w_tv = 0;
-  o.statistic = Statistic::kMean;
-  o.normalize = Normalization::kSet;
-  o.max_mean_effort.reset();
-  const ObjectiveSpec base = MakeObjectiveSpec(o, p);
-  const bool user_constraints = !base.constraints.empty();
-  const std::string constrained_algorithm = CheckAlgorithm("pareto.algorithm", pareto.algorithm, true);
-  front.algorithm = constrained_algorithm;
-  front.unconstrained_algorithm = user_constraints ? constrained_algorithm : "LN_BOBYQA";
+  static ObjectiveSpec BaseSpec(const OptimizeOptions& options, const Problem& problem) {
+    OptimizeOptions o = options;
+    o.w_rmse = 1;
+    o.w_effort = 0;
+    o.w_tv = 0;
+    o.statistic = Statistic::kMean;
+    o.normalize = Normalization::kSet;
+    o.max_mean_effort.reset();
+    return MakeObjectiveSpec(o, problem);
+  }
+  ObjectiveSpec EffortSpec() const {
+    ObjectiveSpec spec = base_;
+    spec.w_rmse = 0;
+    spec.w_effort = 1;
+    return spec;
+  }
+  StageSettings Unconstrained() const {
+    StageSettings s = stage_;
+    s.algorithm = front_.unconstrained_algorithm;
+    s.max_evals = pareto_.anchor_max_evals;
+    return s;
+  }
+  StageSettings Constrained() const {
+    StageSettings s = stage_;
+    s.algorithm = front_.algorithm;
+    s.max_evals = pareto_.max_evals;
+    s.initial_step = pareto_.step;
+    return s;
+  }
 
-  Objective objective(p, base, std::move(samples), threads);
-  Driver driver(objective, progress);
-  front.start = driver.Start();
-  front.start_set = SummarizeSet(front.start);
+  // Between the ends: the least RMSE with the mean effort bounded, stepping
+  // down from the first point, each started from the previous one.
+  void Sweep(const ParetoPoint& first, const ParetoPoint& last) {
+    const double e_hi = first.set.effort, e_lo = std::min(last.set.effort, e_hi);
+    std::vector<double> x = first.x;
+    for (long i = 2; i < pareto_.points; ++i) {
+      const double eps = e_hi - (e_hi - e_lo) * static_cast<double>(i - 1) / static_cast<double>(pareto_.points - 1);
+      ObjectiveSpec spec = base_;
+      spec.constraints.push_back({ConstraintSpec::Kind::kMeanEffort, -1, eps, eps, "max_mean_effort"});
+      const ParetoPoint pt = Run(PointName(i), "epsilon", i, eps, spec, Constrained(), x);
+      if (pt.feasible) x = pt.x;  // the next point starts here
+      front_.points.push_back(pt);
+    }
+  }
 
-  StageSettings stage;
-  stage.max_evals = pareto.max_evals;
-  stage.xtol_rel = pareto.xtol_rel;
-  stage.seed = static_cast<unsigned long>(options.nlopt_seed);
-  auto point_from = [&](const StageResult& r, const std::string& kind, long index, double epsilon) {
+  ParetoPoint Run(const std::string& phase, const std::string& kind, long index, double epsilon,
+                  const ObjectiveSpec& spec, StageSettings stage, const std::vector<double>& from) {
+    objective_.set_spec(spec);
+    stage.phase = phase;
+    const StageResult r = driver_.RunStage(stage, from);
     ParetoPoint pt;
     pt.index = index;
     pt.kind = kind;
     pt.history_index = r.best;
-    const Evaluation& e = driver.history()[static_cast<size_t>(r.best)];
+    const Evaluation& e = driver_.history()[static_cast<size_t>(r.best)];
     pt.x = e.x;
     pt.set = SummarizeSet(e);
     pt.feasible = e.feasible;
@@ -97,80 +176,27 @@ ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const Pa
     pt.result = r.code_name;
     pt.evaluations = r.evaluations;
     return pt;
-  };
-
-  // The least RMSE, from the study's gains. On a plateau of RMSE the
-  // optimiser may stop anywhere along it, so the front's first point is the
-  // least effort that keeps the RMSE within rmse_slack of it.
-  stage.phase = "min_rmse";
-  stage.algorithm = front.unconstrained_algorithm;
-  stage.max_evals = pareto.anchor_max_evals;
-  const StageResult a = driver.RunStage(stage, p.start);
-  ParetoPoint raw = point_from(a, "min_rmse", 0, kNaN);
-
-  ObjectiveSpec knee = base;
-  knee.w_rmse = 0;
-  knee.w_effort = 1;
-  knee.constraints.push_back({ConstraintSpec::Kind::kMeanRmse, -1, raw.set.rmse_rad * (1 + pareto.rmse_slack),
-                              raw.set.rmse_rad * (1 + pareto.rmse_slack), "max_mean_rmse"});
-  objective.set_spec(knee);
-  stage.phase = "knee";
-  stage.algorithm = constrained_algorithm;
-  stage.max_evals = pareto.max_evals;
-  stage.initial_step = pareto.step;
-  const StageResult k = driver.RunStage(stage, raw.x);
-  ParetoPoint first = point_from(k, "knee", 1, kNaN);
-  if (!first.feasible) {
-    first = raw;
-    first.index = 1;
   }
 
-  // The least effort, from there.
-  ObjectiveSpec effort_spec = base;
-  effort_spec.w_rmse = 0;
-  effort_spec.w_effort = 1;
-  objective.set_spec(effort_spec);
-  stage.phase = "min_effort";
-  stage.algorithm = front.unconstrained_algorithm;
-  stage.max_evals = pareto.anchor_max_evals;
-  stage.initial_step = 0;  // NLopt's default: a wide first look
-  const StageResult b = driver.RunStage(stage, first.x);
-  ParetoPoint last = point_from(b, "min_effort", pareto.points, kNaN);
+  ParetoFront& front_;
+  const ParetoOptions& pareto_;
+  const ObjectiveSpec base_;
+  Objective objective_;
+  Driver driver_;
+  StageSettings stage_;
+};
 
-  // Between: the least RMSE with the mean effort bounded, stepping down from
-  // the first point, each started from the previous one.
-  const double e_hi = first.set.effort, e_lo = std::min(last.set.effort, e_hi);
-  front.points.push_back(raw);
-  front.points.push_back(first);
-  std::vector<double> x = first.x;
-  stage.algorithm = constrained_algorithm;
-  stage.max_evals = pareto.max_evals;
-  stage.initial_step = pareto.step;
-  for (long i = 2; i < pareto.points; ++i) {
-    const double eps = e_hi - (e_hi - e_lo) * static_cast<double>(i - 1) / static_cast<double>(pareto.points - 1);
-    ObjectiveSpec spec = base;
-    spec.constraints.push_back({ConstraintSpec::Kind::kMeanEffort, -1, eps, eps, "max_mean_effort"});
-    objective.set_spec(spec);
-    stage.phase = PointName(i);
-    const StageResult r = driver.RunStage(stage, x);
-    ParetoPoint pt = point_from(r, "epsilon", i, eps);
-    if (pt.feasible) x = pt.x;  // the next point starts here
-    front.points.push_back(pt);
-  }
-  front.points.push_back(last);
+}  // namespace
 
-  for (auto& q : front.points) {
-    if (!q.feasible) continue;
-    for (const auto& r : front.points) {
-      if (&r == &q || !r.feasible) continue;
-      const bool no_worse = r.set.effort <= q.set.effort && r.set.rmse_rad <= q.set.rmse_rad;
-      const bool better = r.set.effort < q.set.effort || r.set.rmse_rad < q.set.rmse_rad;
-      if (no_worse && better) q.dominated = true;
-    }
-  }
-  front.wall_s = driver.Elapsed();
-  front.evaluations = static_cast<long>(driver.history().size());
-  front.computed = driver.computed();
+ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
+                       const ProgressFn& progress, SampleFunction samples) {
+  ParetoFront front;
+  front.controller = problem.controller;
+  front.problem = std::move(problem);
+  threads = ResolveThreads(threads);
+  front.threads = threads;
+  if (!samples) samples = SimulationSamples(front.problem, threads);
+  Tracer(front, options, pareto, threads, progress, std::move(samples)).Trace();
   return front;
 }
 
