@@ -1,6 +1,7 @@
 // The sampling engine: counter-based uniforms, Latin hypercube strata,
 // Sobol points against the published sequence and an independent
-// Bratley-Fox construction, the digital shift.
+// Bratley-Fox construction, the digital shift; the derivations of
+// random.hpp against values computed independently (Python).
 #include "montecarlo/sampler.hpp"
 
 #include <gtest/gtest.h>
@@ -58,7 +59,13 @@ TEST(RandomTest, NoiseSeedsDependOnSeedAndRun) {
   for (std::uint64_t i = 0; i < 1000; ++i) seeds.insert(RunNoiseSeed(1, i));
   EXPECT_EQ(seeds.size(), 1000u);
   EXPECT_NE(RunNoiseSeed(1, 5), RunNoiseSeed(2, 5));
-  EXPECT_EQ(RunNoiseSeed(1, 5), RunNoiseSeed(1, 5));
+  // The derivation of random.hpp, Derive(Derive(seed, kTagNoise), run),
+  // evaluated with an independent splitmix64 (Python integers): these are
+  // also the seeds that runs.csv records for runs 0 and 5 of a study with
+  // mc.seed = 1 and for run 0 of one with mc.seed = 2024.
+  EXPECT_EQ(RunNoiseSeed(1, 0), 12741374968897995697ULL);
+  EXPECT_EQ(RunNoiseSeed(1, 5), 1584927238956472309ULL);
+  EXPECT_EQ(RunNoiseSeed(2024, 0), 6661750477342527100ULL);
 }
 
 TEST(SamplerTest, SobolFirstPointsMatchThePublishedSequence) {
@@ -149,7 +156,71 @@ TEST(SamplerTest, PointsAreFunctionsOfSeedAndIndex) {
   }
   // LHS depends on the run count (the strata), and still on the seed.
   EXPECT_NE(Sampler(Sampling::kLhs, 5, 100, 2).Point(3), Sampler(Sampling::kLhs, 6, 100, 2).Point(3));
-  EXPECT_EQ(Sampler(Sampling::kLhs, 5, 100, 2).Point(3), Sampler(Sampling::kLhs, 5, 100, 2).Point(3));
+  EXPECT_NE(Sampler(Sampling::kLhs, 5, 100, 2).Point(3), Sampler(Sampling::kLhs, 5, 101, 2).Point(3));
+}
+
+// The cell index k of a value Unit(w) = (k + 1/2) / 2^52: exact, since
+// k + 1/2 < 2^52 has 53 significant bits.
+std::uint64_t CellOf(double u) { return static_cast<std::uint64_t>(u * 0x1p52); }
+
+TEST(SamplerTest, RandomPointsFollowTheirDerivation) {
+  // u_ij = Unit(Derive(Derive(Derive(seed, kTagSample), i), j)) (random.hpp),
+  // evaluated with an independent splitmix64 in Python for seed 5.
+  const Sampler sampler(Sampling::kRandom, 5, 10, 2);
+  EXPECT_EQ(sampler.Point(0), (std::vector<double>{0.5520540268207318, 0.6370396244906823}));
+  EXPECT_EQ(sampler.Point(3), (std::vector<double>{0.26346863087069095, 0.4737182184670431}));
+}
+
+TEST(SamplerTest, LatinHypercubePointsFollowTheirDerivation) {
+  // u_ij = (P_j(i) + v_ij) / n with P_j the permutation keyed by
+  // Derive(Derive(seed, kTagLhs), j) and v_ij = Unit(Derive(Derive(Derive(seed,
+  // kTagLhsJitter), i), j)) (random.hpp). The values of run 3 of 100 and of 101
+  // with seed 5 come from a Python port of the Feistel permutation: the same
+  // strata 31 and 47, other positions (the jitter is divided by n).
+  EXPECT_EQ(Sampler(Sampling::kLhs, 5, 100, 2).Point(3),
+            (std::vector<double>{0.3118334169711396, 0.4739830365631038}));
+  EXPECT_EQ(Sampler(Sampling::kLhs, 5, 101, 2).Point(3),
+            (std::vector<double>{0.30874595739716787, 0.4692901352109939}));
+  // Every run of a study, in forward and in reverse order and alone from a
+  // fresh sampler: the same point, made of its stratum and its own jitter.
+  constexpr std::uint64_t kRuns = 37;
+  const Sampler forward(Sampling::kLhs, 8, kRuns, 3), backward(Sampling::kLhs, 8, kRuns, 3);
+  std::vector<std::vector<double>> points(kRuns);
+  for (std::uint64_t i = 0; i < kRuns; ++i) points[i] = forward.Point(i);
+  for (std::uint64_t i = kRuns; i-- > 0;) ASSERT_EQ(backward.Point(i), points[i]) << "run " << i;
+  EXPECT_EQ(Sampler(Sampling::kLhs, 8, kRuns, 3).Point(20), points[20]);
+  for (std::size_t j = 0; j < 3; ++j) {
+    const Permutation strata(kRuns, Derive(Derive(8, kTagLhs), j));
+    for (std::uint64_t i = 0; i < kRuns; ++i) {
+      const double jitter = Unit(Derive(Derive(Derive(8, kTagLhsJitter), i), j));
+      EXPECT_EQ(points[i][j], (static_cast<double>(strata(i)) + jitter) / kRuns) << "run " << i << " dimension " << j;
+    }
+  }
+}
+
+TEST(SamplerTest, SobolPointsAreTheSequenceXorOneShiftPerDimension) {
+  // Point 0 of the sequence is the origin, so the shifted point 0 is the
+  // shift itself: Unit(Derive(Derive(seed, kTagSobol), j)), evaluated in
+  // Python for seed 2024. (A study with mc.seed = 2024 records its run 0 as
+  // mass.m = uniform(2.4, 3.6) at 2.4 + 1.2 * 0.9012080187687345 = 3.481449622522481.)
+  constexpr std::uint64_t kRuns = 64;
+  const Sampler sampler(Sampling::kSobol, 2024, kRuns, 6);
+  const std::vector<double> origin = sampler.Point(0);
+  EXPECT_EQ(origin[0], 0.9012080187687345);
+  EXPECT_EQ(origin[1], 0.7146034751932059);
+  EXPECT_EQ(origin[2], 0.6419056711667107);
+  // Point 1 of the sequence is (1/2, ..., 1/2): the top bit flips, each
+  // coordinate moves by exactly 1/2 around the circle.
+  const std::vector<double> one = sampler.Point(1);
+  for (std::size_t j = 0; j < 6; ++j) EXPECT_EQ(one[j], origin[j] < 0.5 ? origin[j] + 0.5 : origin[j] - 0.5) << j;
+  // Every point XOR point 0 is the unshifted point (its top 52 bits).
+  for (std::uint64_t i = 0; i < kRuns; ++i) {
+    const std::vector<double> u = sampler.Point(i);
+    std::uint64_t x[6];
+    SobolPoint(i, 6, x);
+    for (std::size_t j = 0; j < 6; ++j)
+      ASSERT_EQ(CellOf(u[j]) ^ CellOf(origin[j]), x[j] >> 12) << "point " << i << " dimension " << j;
+  }
 }
 
 TEST(SamplerTest, EveryMethodGivesUniformCoordinates) {
