@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -153,29 +154,88 @@ TEST(McStudyTest, WarnsWhenARangeReachesInvalidParameters) {
 
 TEST(McStudyTest, ResolvedStudyReadsBackToTheSameStudy) {
   const std::string path = WriteStudy("c.ini", kStudy);
-  const Study s = Parse({path, "--mc.title=A title", "--plant.l=0.55"});
+  // Every [mc] key away from its default, so that a key StudyIni leaves out
+  // reads back as the default and differs.
+  const Study s = Parse({path, "--mc.title=A title", "--plant.l=0.55", "--mc.controllers=aismc,pid",
+                         "--mc.envelope_points=51", "--mc.worst=2", "--mc.threads=3"});
   const std::string ini = StudyIni(s);
   const std::string again_path = WriteStudy("c_resolved.ini", ini);
   const Study again = Parse({again_path});
-  EXPECT_EQ(StudyIni(again), ini);
-  EXPECT_EQ(again.mc.origin, path);  // the origin survives the round trip
+  // The model options, against the values given.
+  EXPECT_EQ(again.base.sim.t_end, 0.5);
   EXPECT_EQ(again.base.plant.l, 0.55);
-  EXPECT_EQ(again.inputs[1].note, "placed by hand");
+  EXPECT_EQ(ToIni(again.base), ToIni(s.base));
+  // [mc], against the values given.
+  EXPECT_EQ(again.mc.runs, 40u);
+  EXPECT_EQ(again.mc.seed, 9u);
+  EXPECT_EQ(again.mc.sampling, Sampling::kLhs);
+  EXPECT_EQ(again.mc.title, "A title");
+  EXPECT_EQ(again.mc.controllers, (std::vector<ControllerType>{ControllerType::kAismc, ControllerType::kPid}));
+  EXPECT_EQ(again.mc.envelope_points, 51);
+  EXPECT_EQ(again.mc.worst, 2);
+  EXPECT_EQ(again.mc.threads, 0) << "mc.threads is not part of the study";
+  EXPECT_EQ(again.mc.origin, path) << "the origin survives the round trip";
+  ASSERT_EQ(again.mc.fail_if.size(), 2u);
+  EXPECT_EQ(again.mc.fail_if[0].metric, kRmseDeg);
+  EXPECT_EQ(again.mc.fail_if[0].op, ">");
+  EXPECT_EQ(again.mc.fail_if[0].threshold, 1.5);
+  EXPECT_EQ(again.mc.fail_if[1].metric, kMaxAbsPhiDeg);
+  EXPECT_EQ(again.mc.fail_if[1].op, ">=");
+  EXPECT_EQ(again.mc.fail_if[1].threshold, 30.0);
+  // [uncertain], against the file: options, laws, notes, in order.
+  EXPECT_EQ(again.uncertain_note, "Why: the set as a whole.");
+  ASSERT_EQ(again.inputs.size(), 4u);
+  const char* options[] = {"mass.m", "mass.l_init", "mass.friction", "actuator.u_max"};
+  const char* laws[] = {"uniform(2.9, 3.1)", "normal(-0.1, 0.02)", "choice(coulomb, paper)", "choice(25, 30)"};
+  const char* notes[] = {"The payload is weighed to 0.1 kg.", "placed by hand", "", ""};
+  for (size_t j = 0; j < 4; ++j) {
+    EXPECT_EQ(again.inputs[j].option, options[j]) << j;
+    EXPECT_EQ(again.inputs[j].distribution.ToString(), laws[j]) << j;
+    EXPECT_EQ(again.inputs[j].note, notes[j]) << j;
+    EXPECT_EQ(again.inputs[j].numeric_choice, j == 3) << j;
+    EXPECT_EQ(again.inputs[j].source.rfind(again_path + ":", 0), 0u) << again.inputs[j].source;
+  }
+  EXPECT_EQ(again.inputs[0].distribution.parameters(), (std::vector<double>{2.9, 3.1}));
+  EXPECT_EQ(again.inputs[1].distribution.parameters(), (std::vector<double>{-0.1, 0.02}));
+  // And the resolved file of the resolved study is the same file.
+  EXPECT_EQ(StudyIni(again), ini);
 }
 
 TEST(McStudyTest, SampleParamsAreAFunctionOfSeedAndRun) {
   const Study s = Parse({WriteStudy("d.ini", kStudy)});
   const Sampler sampler(s.mc.sampling, s.mc.seed, s.mc.runs, s.inputs.size());
-  std::vector<std::string> texts, again;
+  // Run 17 after other runs and from a sampler of its own: the same texts.
+  std::vector<std::string> texts, other, alone;
+  SampleParams(s, sampler, 3, other);
   const Params p = SampleParams(s, sampler, 17, texts);
-  const Params q = SampleParams(s, sampler, 17, again);
-  EXPECT_EQ(texts, again);
-  EXPECT_EQ(ToIni(p), ToIni(q));
-  EXPECT_EQ(p.sensor.seed, RunNoiseSeed(9, 17));
+  SampleParams(s, Sampler(Sampling::kLhs, 9, 40, 4), 17, alone);
+  EXPECT_EQ(alone, texts);
+  EXPECT_NE(other, texts);
+  // The values are the laws' quantiles at run 17's point of the cube:
+  // uniform(2.9, 3.1) at u is 2.9 + 0.2 u; normal(-0.1, 0.02) at u is the z
+  // with Phi((z + 0.1) / 0.02) = u; a choice of two takes value floor(2 u).
+  const std::vector<double> u = sampler.Point(17);
+  EXPECT_NEAR(p.mass.m, 2.9 + 0.2 * u[0], 4e-15);  // a few ulp of 3
+  EXPECT_NEAR(0.5 * std::erfc(-(p.mass.l_init + 0.1) / 0.02 / std::sqrt(2.0)), u[1], 1e-12);
+  EXPECT_EQ(texts[2], u[2] < 0.5 ? "coulomb" : "paper");
+  EXPECT_EQ(p.mass.friction, u[2] < 0.5 ? Friction::kCoulomb : Friction::kPaper);
+  EXPECT_EQ(p.actuator.u_max, u[3] < 0.5 ? 25.0 : 30.0);
   EXPECT_EQ(FormatDouble(p.mass.m), texts[0]);
-  EXPECT_GE(p.mass.m, 2.9);
-  EXPECT_LE(p.mass.m, 3.1);
+  EXPECT_EQ(FormatDouble(p.mass.l_init), texts[1]);
+  // What is not uncertain stays as the base has it; the noise seed is run 17's.
+  EXPECT_EQ(p.sim.t_end, 0.5);
+  EXPECT_EQ(p.mass.mu_k, s.base.mass.mu_k);
+  EXPECT_EQ(p.sensor.seed, RunNoiseSeed(9, 17));
+  EXPECT_NE(p.sensor.seed, s.base.sensor.seed);
+  // Another seed: other values for the same run.
+  Study reseeded = s;
+  reseeded.mc.seed = 10;
+  std::vector<std::string> reseeded_texts;
+  const Params q = SampleParams(reseeded, Sampler(Sampling::kLhs, 10, 40, 4), 17, reseeded_texts);
+  EXPECT_NE(q.mass.m, p.mass.m);
+  EXPECT_EQ(q.sensor.seed, RunNoiseSeed(10, 17));
   EXPECT_EQ(WithController(p, ControllerType::kPid).controller.type, ControllerType::kPid);
+  EXPECT_EQ(WithController(p, ControllerType::kAismc).controller.type, ControllerType::kAismc);
 }
 
 }  // namespace
