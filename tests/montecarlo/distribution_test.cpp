@@ -100,15 +100,26 @@ TEST(DistributionTest, ChoiceFrequencies) {
 }
 
 TEST(DistributionTest, CanonicalTextRoundTrips) {
-  for (const char* text : {"uniform(2.5,3.5)", " normal( -0.1 , 0.05 ) ", "truncnormal(0.08, 0.02, 0.05, 0.2)",
-                           "lognormal(-2.16, 0.25)", "choice(coulomb,  paper)", "choice(1, 2.5, 4)"}) {
+  // The canonical text: single spaces after commas, numbers in shortest
+  // round-trip form (all 17 digits when they are needed).
+  const std::pair<const char*, const char*> cases[] = {
+      {"uniform(2.5,3.5)", "uniform(2.5, 3.5)"},
+      {" normal( -0.1 , 0.05 ) ", "normal(-0.1, 0.05)"},
+      {"truncnormal(0.08, 0.02, 0.05, 0.2)", "truncnormal(0.08, 0.02, 0.05, 0.2)"},
+      {"lognormal(-2.16282315061889, 0.3)", "lognormal(-2.16282315061889, 0.3)"},
+      {"uniform(0.1, 0.30000000000000004)", "uniform(0.1, 0.30000000000000004)"},
+      {"choice(coulomb,  paper)", "choice(coulomb, paper)"},
+      {"choice(1, 2.5, 4)", "choice(1, 2.5, 4)"}};
+  for (const auto& [text, canonical] : cases) {
     const Distribution d = Distribution::Parse(text);
+    EXPECT_EQ(d.ToString(), canonical) << text;
     const Distribution again = Distribution::Parse(d.ToString());
-    EXPECT_EQ(again.ToString(), d.ToString());
-    EXPECT_EQ(again.parameters(), d.parameters());
-    EXPECT_EQ(again.choices(), d.choices());
+    EXPECT_EQ(again.ToString(), canonical) << text;
+    EXPECT_EQ(again.parameters(), d.parameters()) << text;
+    EXPECT_EQ(again.choices(), d.choices()) << text;
   }
-  EXPECT_EQ(Distribution::Parse(" normal( -0.1 , 0.05 ) ").ToString(), "normal(-0.1, 0.05)");
+  EXPECT_EQ(Distribution::Parse("uniform(0.1, 0.30000000000000004)").parameters()[1], 0.1 + 0.2);
+  EXPECT_EQ(Distribution::Parse("choice(1, 2.5, 4)").choices(), (std::vector<std::string>{"1", "2.5", "4"}));
 }
 
 TEST(DistributionTest, BadTextNamesTheRule) {

@@ -9,6 +9,7 @@
 
 #include "helpers.hpp"
 #include "io/options.hpp"
+#include "montecarlo/stats.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -359,14 +360,66 @@ TEST(MontecarloTest, StatisticsAgreeWithRunsCsv) {
   }
   EXPECT_NEAR(d["mean"].get<double>(), mean, 1e-12 * std::fabs(mean) + 1e-15);
   EXPECT_DOUBLE_EQ(d["fraction_aismc_better"].get<double>(), better / values["pid"].size());
-  // Spearman: every input with every metric, in [-1, 1].
-  for (const auto& [metric, row] : summary["controllers"]["pid"]["spearman"].items())
-    for (const auto& [input, rho] : row.items())
-      if (!rho.is_null()) {
-        EXPECT_GE(rho.get<double>(), -1.0);
-        EXPECT_LE(rho.get<double>(), 1.0);
+  // Spearman's rho of every input with rmse_deg, recomputed from the columns
+  // of runs.csv (a choice of words by its index): mid-ranks by brute force,
+  // where values in one sketch bin (0.1 % wide) count as tied as the summary
+  // documents, then Pearson's r of the ranks.
+  const std::vector<std::string> inputs = {"mass.m",        "mass.l_init",   "mass.mu_k", "sensor.noise_std_deg",
+                                           "mass.friction", "actuator.u_max"};
+  auto mid_ranks = [](const std::vector<double>& v) {
+    const QuantileSketch bins(1e-3);  // kMetricSketchAlpha of the summary
+    std::vector<double> r(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      double below = 0, equal = 0;
+      for (double w : v) {
+        below += bins.BinOf(w) < bins.BinOf(v[i]);
+        equal += bins.BinOf(w) == bins.BinOf(v[i]);
       }
-  EXPECT_FALSE(summary["most_influential"].is_null());
+      r[i] = below + (equal + 1) / 2;
+    }
+    return r;
+  };
+  auto pearson = [](const std::vector<double>& x, const std::vector<double>& y) {
+    const double n = static_cast<double>(x.size());
+    double mx = 0, my = 0, sxy = 0, sxx = 0, syy = 0;
+    for (size_t i = 0; i < x.size(); ++i) mx += x[i] / n, my += y[i] / n;
+    for (size_t i = 0; i < x.size(); ++i) {
+      sxy += (x[i] - mx) * (y[i] - my);
+      sxx += (x[i] - mx) * (x[i] - mx);
+      syy += (y[i] - my) * (y[i] - my);
+    }
+    return sxy / std::sqrt(sxx * syy);
+  };
+  const nlohmann::json& controllers = summary.at("controllers");
+  double largest = -1;
+  std::string largest_input, largest_controller;
+  for (const char* c : {"pid", "aismc"}) {
+    SCOPED_TRACE(c);
+    const nlohmann::json& rho = controllers.at(c).at("spearman").at("rmse_deg");
+    ASSERT_EQ(rho.size(), inputs.size());
+    std::vector<double> y;
+    for (const auto& row : rows)
+      if (row[1] == c) y.push_back(std::stod(row[rmse]));
+    for (const std::string& input : inputs) {
+      std::vector<double> x;
+      for (const auto& row : rows) {
+        if (row[1] != c) continue;
+        const std::string& v = row[Column(header, input)];
+        x.push_back(input == "mass.friction" ? (v == "paper" ? 1.0 : 0.0) : std::stod(v));
+      }
+      const double exact = pearson(mid_ranks(x), mid_ranks(y));
+      EXPECT_NEAR(rho.at(input).get<double>(), exact, 1e-12) << input;
+      if (std::fabs(rho.at(input).get<double>()) > largest) {
+        largest = std::fabs(rho.at(input).get<double>());
+        largest_input = input;
+        largest_controller = c;
+      }
+    }
+  }
+  // The most influential input is the largest |rho| with rmse_deg.
+  EXPECT_EQ(summary["most_influential"]["input"], largest_input);
+  EXPECT_EQ(summary["most_influential"]["controller"], largest_controller);
+  EXPECT_EQ(std::fabs(summary["most_influential"]["rho"].get<double>()), largest);
 }
 
 // The report names a command that regenerates the study: the study file

@@ -179,14 +179,51 @@ TEST(StatsTest, SpearmanFromSketchRanksMatchesTheExactValue) {
   }
   EXPECT_GT(exact.value(), 0.5);
   EXPECT_NEAR(sketched.value(), exact.value(), 2e-3);
-  // A monotone function has rho = 1; its negation -1.
-  Correlation up, down;
-  for (size_t i = 0; i < x.size(); ++i) {
-    up.Add(ix.MidRank(x[i]), ix.MidRank(x[i]));
-    down.Add(ix.MidRank(x[i]), -ix.MidRank(x[i]));
+}
+
+// Spearman's rho the way the study computes it: Pearson's correlation of the
+// sketches' mid-ranks.
+double Spearman(const std::vector<double>& x, const std::vector<double>& y) {
+  QuantileSketch sx, sy;
+  for (double v : x) sx.Add(v);
+  for (double v : y) sy.Add(v);
+  const RankIndex ix(sx), iy(sy);
+  Correlation rho;
+  for (size_t i = 0; i < x.size(); ++i) rho.Add(ix.MidRank(x[i]), iy.MidRank(y[i]));
+  return rho.value();
+}
+
+double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
+  Correlation r;
+  for (size_t i = 0; i < x.size(); ++i) r.Add(x[i], y[i]);
+  return r.value();
+}
+
+TEST(StatsTest, SpearmanOfAMonotoneFunctionIsOneAndOfHandRankedPairsTheFormula) {
+  // Values further apart than a sketch bin (0.1 %), in no particular order.
+  const std::vector<double> x = {0.5, -2.0, 3.0, 1.25, -0.75, 2.2, 4.0, -1.5, 0.0, 1.8};
+  std::vector<double> up, down;
+  for (double v : x) {
+    up.push_back(std::exp(2 * v));       // strictly increasing, far from linear
+    down.push_back(-v * v * v - 2 * v);  // strictly decreasing
   }
-  EXPECT_NEAR(up.value(), 1.0, 1e-12);
-  EXPECT_NEAR(down.value(), -1.0, 1e-12);
+  EXPECT_NEAR(Spearman(x, up), 1.0, 1e-12);
+  EXPECT_NEAR(Spearman(x, down), -1.0, 1e-12);
+  // Pearson's r of the values is 0.63 and -0.88: rho must come from the ranks.
+  EXPECT_LT(Pearson(x, up), 0.7);
+  EXPECT_GT(Pearson(x, down), -0.9);
+  // Hand-ranked pairs, rho = 1 - 6 sum d^2 / (n (n^2 - 1)) with n = 5, on
+  // values whose Pearson's r is not rho (0.72, -0.75, 0.06):
+  // ranks 1..5 against 2 1 4 3 5: sum d^2 = 4, rho = 1 - 24 / 120 = 0.8;
+  const std::vector<double> a = {10, 20, 30, 40, 50};
+  EXPECT_NEAR(Spearman(a, {2, 1, 400, 30, 5000}), 0.8, 1e-12);
+  // against 5 4 3 2 1: sum d^2 = 16 + 4 + 0 + 4 + 16 = 40, rho = 1 - 240 / 120 = -1;
+  EXPECT_NEAR(Spearman(a, {900, 70, 5, 0.3, 0.01}), -1.0, 1e-12);
+  // against 1 3 5 2 4: sum d^2 = 0 + 1 + 4 + 4 + 1 = 10, rho = 1 - 60 / 120 = 0.5.
+  EXPECT_NEAR(Spearman(a, {1, 30, 5000, 2, 400}), 0.5, 1e-12);
+  // A tie: x = 1 2 2 3 has mid-ranks 1 2.5 2.5 4 against y's 1 2 3 4. With
+  // deviations (-1.5 0 0 1.5) and (-1.5 -0.5 0.5 1.5): rho = 4.5 / sqrt(4.5 * 5) = sqrt(0.9).
+  EXPECT_NEAR(Spearman({1, 2, 2, 3}, {1, 2, 3, 4}), std::sqrt(0.9), 1e-12);
 }
 
 }  // namespace
