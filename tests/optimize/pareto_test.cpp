@@ -1,11 +1,14 @@
 // The epsilon-constraint sweep on a synthetic trade-off whose front is known
 // (effort grows with k1, RMSE is a bowl around k1 = 3): the front has the
 // requested points, each meets its effort limit, they are non-dominated and
-// ordered, and the comparison at equal effort interpolates along them.
+// ordered, and the comparison at equal effort interpolates along them. An RMSE
+// plateau checks the dominance marks; fronts written by hand check the
+// filtering, the order, RmseAt and the comparison against hand-computed values.
 #include "optimize/pareto.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "synthetic.hpp"
@@ -49,9 +52,127 @@ TEST(Pareto, FifteenWarmStartedPointsAlongAKnownFront) {
   const double e = 0.5 * (front.points[3].set.effort + front.points[4].set.effort);
   EXPECT_NEAR(front.RmseAt(e), 0.5 * (front.points[3].set.rmse_rad + front.points[4].set.rmse_rad), 1e-12);
   EXPECT_TRUE(std::isnan(front.RmseAt(1e9)));
-  const auto cmp = CompareAtEqualEffort({front, front}, 5);
+  // The dominance marks, against a brute-force pairwise comparison.
+  for (const ParetoPoint& q : front.points) {
+    bool dominated = false;
+    for (const ParetoPoint& r : front.points)
+      if (&r != &q && r.feasible && q.feasible && r.set.effort <= q.set.effort && r.set.rmse_rad <= q.set.rmse_rad &&
+          (r.set.effort < q.set.effort || r.set.rmse_rad < q.set.rmse_rad))
+        dominated = true;
+    EXPECT_EQ(q.dominated, dominated) << q.index;
+  }
+  // The comparison of one front spans it from the least effort (the
+  // min_effort point) to the largest (the raw least RMSE).
+  const auto cmp = CompareAtEqualEffort({front}, 5);
   ASSERT_EQ(cmp.size(), 5u);
-  EXPECT_EQ(cmp[2].rmse_rad[0], cmp[2].rmse_rad[1]);
+  EXPECT_EQ(cmp.front().effort, front.points.back().set.effort);
+  EXPECT_EQ(cmp.front().rmse_rad[0], front.points.back().set.rmse_rad);
+  EXPECT_EQ(cmp.back().effort, front.points[0].set.effort);
+  EXPECT_EQ(cmp.back().rmse_rad[0], front.points[0].set.rmse_rad);
+}
+
+// The marks must also be set where a point is dominated: an RMSE plateau,
+// rmse = scale (1 + (k1 - 3)^2 for k1 > 3, else 1), independent of k2, with
+// effort = 100 scale k1. Every point with k1 <= 3 has the least RMSE, so the
+// raw least-RMSE point (the optimiser stops somewhere on the plateau, or just
+// above its edge) is dominated by the knee and the least-effort point, both at
+// the lower bound k1 = 0.5, where nothing has less effort.
+TEST(Pareto, OnAPlateauTheRawLeastRmseIsDominated) {
+  const Problem problem = testing::TwoGainProblem(1);
+  const Problem* pp = &problem;
+  const SampleFunction plateau = [pp](const std::vector<double>& x, long sample, int) {
+    SampleOutcome o;
+    o.status = "ok";
+    const double scale = 1.0 + 0.5 * static_cast<double>(pp->ScenarioOf(sample));
+    const double above = std::max(0.0, x[0] - 3.0);
+    o.metrics.rmse_rad = scale * (1.0 + above * above);
+    o.metrics.rmse_deg = o.metrics.rmse_rad * 180.0 / kPi;
+    o.metrics.effort = 100.0 * scale * x[0];
+    o.metrics.tv_u = 1.0;
+    o.metrics.max_abs_u = 10.0 * x[0];
+    o.metrics.saturated_fraction = x[0] / 10.0;
+    o.metrics.overshoot_pct = x[1];
+    return o;
+  };
+  ParetoOptions p;
+  p.points = 4;
+  const ParetoFront front = TraceFront(problem, OptimizeOptions{}, p, 1, {}, plateau);
+  ASSERT_EQ(front.points.size(), 5u);
+  ASSERT_TRUE(front.points[0].feasible);
+  EXPECT_GT(front.points[0].x[0], 0.5 + 1e-3) << "the raw least RMSE stops on the plateau, not at its far end";
+  EXPECT_TRUE(front.points[0].dominated);
+  EXPECT_NEAR(front.points.back().x[0], 0.5, 1e-6);
+  EXPECT_FALSE(front.points.back().dominated) << "nothing has less effort";
+  for (const ParetoPoint* q : front.Front()) EXPECT_FALSE(q->dominated);
+  EXPECT_LT(front.Front().size(), front.points.size());
+}
+
+ParetoPoint Point(double effort, double rmse_rad, bool feasible = true, bool dominated = false) {
+  ParetoPoint p;
+  p.set = ScenarioSummary{rmse_rad, effort, 0, 0, 0, 0};
+  p.feasible = feasible;
+  p.dominated = dominated;
+  return p;
+}
+
+// Two fronts written by hand, in sweep order (not by effort):
+// a: (40, 1) dominated by the knee (30, 1), (20, 2), (15, 1.5) infeasible, (10, 4);
+// b: (36, 0.6), (24, 1.2), (12, 3).
+ParetoFront FrontA() {
+  ParetoFront f;
+  f.points = {Point(40, 1, true, true), Point(30, 1), Point(20, 2), Point(15, 1.5, false), Point(10, 4)};
+  return f;
+}
+ParetoFront FrontB() {
+  ParetoFront f;
+  f.points = {Point(36, 0.6), Point(24, 1.2), Point(12, 3)};
+  return f;
+}
+
+TEST(Pareto, TheFrontKeepsFeasibleNonDominatedPointsByIncreasingEffort) {
+  const ParetoFront a = FrontA();
+  const auto f = a.Front();
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0], &a.points[4]);
+  EXPECT_EQ(f[1], &a.points[2]);
+  EXPECT_EQ(f[2], &a.points[1]);
+}
+
+TEST(Pareto, RmseAtInterpolatesLinearlyBetweenTheFrontsPoints) {
+  const ParetoFront a = FrontA();
+  EXPECT_EQ(a.RmseAt(10), 4.0);
+  EXPECT_EQ(a.RmseAt(12.5), 3.5);  // 4 + 0.25 (2 - 4)
+  EXPECT_EQ(a.RmseAt(15), 3.0);    // not the infeasible point's 1.5
+  EXPECT_EQ(a.RmseAt(20), 2.0);
+  EXPECT_EQ(a.RmseAt(25), 1.5);    // 2 + 0.5 (1 - 2)
+  EXPECT_EQ(a.RmseAt(30), 1.0);
+  // Outside [10, 30]: the dominated point at 40 does not extend the front.
+  EXPECT_TRUE(std::isnan(a.RmseAt(9.5)));
+  EXPECT_TRUE(std::isnan(a.RmseAt(35)));
+  EXPECT_TRUE(std::isnan(ParetoFront{}.RmseAt(1)));
+}
+
+TEST(Pareto, EqualEffortComparisonSpansTheOverlapOfTheFronts) {
+  // Overlap [max(10, 12), min(30, 36)] = [12, 30] in 4 steps: 12 18 24 30.
+  const auto cmp = CompareAtEqualEffort({FrontA(), FrontB()}, 4);
+  ASSERT_EQ(cmp.size(), 4u);
+  const double effort[] = {12, 18, 24, 30};
+  // a: 4 + 0.2 (2 - 4), 4 + 0.8 (2 - 4), 2 + 0.4 (1 - 2), 1;
+  // b: 3, 3 + 0.5 (1.2 - 3), 1.2, 1.2 + 0.5 (0.6 - 1.2).
+  const double a[] = {3.6, 2.4, 1.6, 1.0}, b[] = {3.0, 2.1, 1.2, 0.9};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(cmp[i].effort, effort[i]) << i;
+    ASSERT_EQ(cmp[i].rmse_rad.size(), 2u);
+    EXPECT_NEAR(cmp[i].rmse_rad[0], a[i], 1e-14) << i;
+    EXPECT_NEAR(cmp[i].rmse_rad[1], b[i], 1e-14) << i;
+  }
+  // Fronts that do not overlap, or one without a feasible point: no rows.
+  ParetoFront far;
+  far.points = {Point(50, 0.5), Point(60, 0.4)};
+  EXPECT_TRUE(CompareAtEqualEffort({FrontA(), far}, 4).empty());
+  ParetoFront none;
+  none.points = {Point(20, 1, false)};
+  EXPECT_TRUE(CompareAtEqualEffort({FrontA(), none}, 4).empty());
 }
 
 }  // namespace
