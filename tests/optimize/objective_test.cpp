@@ -10,6 +10,7 @@
 #include "io/options.hpp"
 #include "io/study.hpp"
 #include "optimize/setup.hpp"
+#include "sim/simulator.hpp"
 #include "synthetic.hpp"
 
 #ifndef TRA_SOURCE_DIR
@@ -107,15 +108,39 @@ TEST(Objective, PointsOutsideTheBoundsAreNotSimulated) {
 TEST(Simulations, CommonRandomNumbersMakeJADeterministicFunctionOfTheGains) {
   const Problem problem = ShortCases(0.5, 2, {"k1", "k2"});
   ASSERT_EQ(problem.samples(), 4);
-  EXPECT_EQ(problem.SeedOf(0), 1u);
-  EXPECT_EQ(problem.SeedOf(1), 2u);
-  EXPECT_EQ(problem.SeedOf(3), 2u);
+  // Samples scenario-major, seed-minor: both files have sensor.seed = 1, so
+  // the seeds are 1, 2, 1, 2.
+  const std::uint64_t seeds[] = {1, 2, 1, 2};
+  for (long s = 0; s < 4; ++s) EXPECT_EQ(problem.SeedOf(s), seeds[s]) << s;
+  ASSERT_EQ(problem.start, (std::vector<double>{15.0, 40.0})) << "the files' k1 and k2";
   Objective objective(problem, MakeObjectiveSpec(OptimizeOptions{}, problem), SimulationSamples(problem, 1), 1);
   const Evaluation start = objective.EvaluateStart();
   const Evaluation a = objective.Evaluate({20.0, 60.0});
-  const Evaluation b = objective.Evaluate({20.0, 60.0});
-  EXPECT_EQ(a.J, b.J);
   EXPECT_NE(a.J, start.J);
+  // Common random numbers: sample s of every candidate is the simulation of
+  // its scenario with the candidate's gains and noise seed seeds[s], whatever
+  // the candidate, so the start and the candidate are compared on equal noise.
+  Simulator simulator;
+  for (long s = 0; s < 4; ++s) {
+    SCOPED_TRACE("sample " + std::to_string(s));
+    for (const Evaluation* e : {&start, &a}) {
+      Params p = problem.scenarios[static_cast<size_t>(s / 2)].params;
+      p.controller.k1 = e == &a ? 20.0 : 15.0;
+      p.controller.k2 = e == &a ? 60.0 : 40.0;
+      p.sensor.seed = seeds[s];
+      const SimResult direct = simulator.Run(p);
+      ASSERT_TRUE(direct.ok()) << direct.message;
+      EXPECT_EQ(e->samples[static_cast<size_t>(s)].metrics.rmse_rad, direct.metrics.rmse_rad);
+      EXPECT_EQ(e->samples[static_cast<size_t>(s)].metrics.effort, direct.metrics.effort);
+    }
+  }
+  // So J depends on the gains alone: another objective on two threads, asked
+  // for other points first, gives the same J bit for bit.
+  Objective other(problem, MakeObjectiveSpec(OptimizeOptions{}, problem), SimulationSamples(problem, 2), 2);
+  other.EvaluateStart();
+  const Evaluation before = other.Evaluate({10.0, 30.0});
+  EXPECT_NE(before.J, a.J);
+  EXPECT_EQ(other.Evaluate({20.0, 60.0}).J, a.J);
   // Different seeds give different noise, so different metrics.
   EXPECT_NE(a.samples[0].metrics.rmse_rad, a.samples[1].metrics.rmse_rad);
 }

@@ -63,19 +63,38 @@ TEST(OptimizeOptions, EachRuleNamesItsOption) {
 }
 
 TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
+  // Every option away from its default (but max_overshoot_pct, left unset),
+  // so that one the section leaves out reads back as its default and differs.
   OptimizeOptions o;
   o.controller = "pid";
   o.params = {"kP", "kD"};
   o.scenarios = {"a.ini", "b.ini"};
   o.seeds = 3;
+  o.w_rmse = 0.75;
   o.w_effort = 0.125;
+  o.w_tv = 0.5;
   o.statistic = Statistic::kMeanStd;
   o.std_k = 1.5;
   o.normalize = Normalization::kSet;
+  o.max_saturated_fraction = 0.25;
   o.max_abs_u = 25;
+  o.max_mean_effort = 4000.5;
+  o.constraint_tol = 1e-7;
   o.algorithm = "LN_COBYLA";
+  o.local_algorithm = "LN_SBPLX";
   o.polish = false;
+  o.max_evals = 321;
+  o.max_time = 12.5;
   o.xtol_rel = 1e-5;
+  o.xtol_abs = 1e-9;
+  o.ftol_rel = 1e-8;
+  o.ftol_abs = 1e-10;
+  o.polish_max_evals = 77;
+  o.polish_step = 0.1;
+  o.population = 40;
+  o.nlopt_seed = 7;
+  o.threads = 2;
+  o.penalty = 500;
   o.lower["kP"] = 10;
   o.upper["kD"] = 300.5;
   const std::filesystem::path file =
@@ -88,13 +107,40 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   const StudyArgs args = ParseStudyArgs({file.string()}, d);
   const OptimizeOptions back = ReadOptimizeOptions(args.command);
   std::filesystem::remove(file);
-  EXPECT_EQ(OptimizeIniSection(back), OptimizeIniSection(o));
-  EXPECT_EQ(back.params, o.params);
-  EXPECT_EQ(back.lower, o.lower);
-  EXPECT_EQ(back.upper, o.upper);
-  EXPECT_EQ(back.max_abs_u, o.max_abs_u);
-  EXPECT_FALSE(back.max_overshoot_pct.has_value());
+  EXPECT_EQ(back.controller, "pid");
+  EXPECT_EQ(back.params, (std::vector<std::string>{"kP", "kD"}));
+  EXPECT_EQ(back.scenarios, (std::vector<std::string>{"a.ini", "b.ini"}));
+  EXPECT_EQ(back.seeds, 3);
+  EXPECT_EQ(back.w_rmse, 0.75);
+  EXPECT_EQ(back.w_effort, 0.125);
+  EXPECT_EQ(back.w_tv, 0.5);
   EXPECT_EQ(back.statistic, Statistic::kMeanStd);
+  EXPECT_EQ(back.std_k, 1.5);
+  EXPECT_EQ(back.normalize, Normalization::kSet);
+  EXPECT_FALSE(back.max_overshoot_pct.has_value());
+  EXPECT_EQ(back.max_saturated_fraction, std::optional<double>(0.25));
+  EXPECT_EQ(back.max_abs_u, std::optional<double>(25));
+  EXPECT_EQ(back.max_mean_effort, std::optional<double>(4000.5));
+  EXPECT_EQ(back.constraint_tol, 1e-7);
+  EXPECT_EQ(back.algorithm, "LN_COBYLA");
+  EXPECT_EQ(back.local_algorithm, "LN_SBPLX");
+  EXPECT_FALSE(back.polish);
+  EXPECT_EQ(back.max_evals, 321);
+  EXPECT_EQ(back.max_time, 12.5);
+  EXPECT_EQ(back.xtol_rel, 1e-5);
+  EXPECT_EQ(back.xtol_abs, 1e-9);
+  EXPECT_EQ(back.ftol_rel, 1e-8);
+  EXPECT_EQ(back.ftol_abs, 1e-10);
+  EXPECT_EQ(back.polish_max_evals, 77);
+  EXPECT_EQ(back.polish_step, 0.1);
+  EXPECT_EQ(back.population, 40);
+  EXPECT_EQ(back.nlopt_seed, 7);
+  EXPECT_EQ(back.threads, 2);
+  EXPECT_EQ(back.penalty, 500.0);
+  EXPECT_EQ(back.lower, (std::map<std::string, double>{{"kP", 10.0}}));
+  EXPECT_EQ(back.upper, (std::map<std::string, double>{{"kD", 300.5}}));
+  // The section of what was read is the section written.
+  EXPECT_EQ(OptimizeIniSection(back), OptimizeIniSection(o));
 }
 
 TEST(Gains, DefaultBoundsHoldThePaperGainsAndLieInTheValidDomain) {
