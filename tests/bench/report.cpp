@@ -876,7 +876,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   }
   if (!in.throughput.empty()) {
     md << "The core's throughput, measured here without the command: Case 1 sampled, AISMC, metrics only, runs "
-          "with seeds 1..N handed out by `tra::ParallelFor` (src/sim/parallel.hpp), one `Simulator` per worker:\n\n";
+          "with seeds 1..N handed out by `tra::ParallelFor` (src/base/parallel.hpp), one `Simulator` per worker:\n\n";
     Table tt({"threads", "runs", "wall time", "runs per second", "speed-up", "CPU time (all threads)",
               "runs per CPU-second", "CPUs obtained (CPU / wall)"});
     const double base = in.throughput.front().runs_per_second();
