@@ -247,7 +247,7 @@ class Session {
     if (seen != start_)
       throw UsageError("--resume " + dir_ + ": " + partial_path + " holds " + std::to_string(seen) +
                        " runs, the checkpoint says " + std::to_string(start_));
-    acc_->RestoreEnvelope(cp["envelope"]);
+    AsUsage("--resume " + dir_ + ": ", [&] { acc_->RestoreEnvelope(cp["envelope"]); });
     previous_wall_ = cp.value("wall_s", 0.0);
     sessions_ = cp.value("sessions", 1) + 1;
     csv_ = std::make_unique<RunsFile>(dir_);

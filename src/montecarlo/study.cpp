@@ -9,6 +9,7 @@
 #include "base/text.hpp"
 #include "model/options.hpp"
 #include "montecarlo/random.hpp"
+#include "montecarlo/sampler.hpp"
 
 namespace po = boost::program_options;
 
@@ -320,6 +321,7 @@ Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, b
     study.inputs.push_back(MakeInput(s, input.uncertain.prefix(), study.base));
   }
   CheckNominal(study);
+  AsUsage("", [&] { return Sampler(study.mc.sampling, study.mc.seed, 1, study.inputs.size()); });
   study.warnings = RangeWarnings(study);
   return study;
 }

@@ -4,8 +4,9 @@
 #include <cmath>
 #include <memory>
 
-#include "model/options.hpp"
+#include "base/errors.hpp"
 #include "base/parallel.hpp"
+#include "model/options.hpp"
 #include "sim/simulator.hpp"
 
 namespace tra::optimize {
@@ -149,7 +150,7 @@ Evaluation Objective::EvaluateStart() {
   for (const auto& [name, w, v, metric] : terms)
     for (size_t s = 0; s < n_scen; ++s)
       if (w > 0 && !((*v)[s] > 0))
-        throw std::invalid_argument(std::string(name) + " = " + FormatDouble(w) + " weighs " + metric +
+        throw UsageError(std::string(name) + " = " + FormatDouble(w) + " weighs " + metric +
                                     ", but the start's " + metric + " is 0 in scenario " + problem_.scenarios[s].name +
                                     ": the term cannot be normalised (set its weight to 0)");
   normalizers_ = n;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "base/errors.hpp"
 #include "optimize/options.hpp"
 #include "optimize/problem.hpp"
 #include "sim/result.hpp"
@@ -86,9 +87,9 @@ struct Evaluation {
 };
 
 /// A sample of the start failed, so J cannot be normalised: exit code 3.
-class StartFailure : public std::runtime_error {
+class StartFailure : public SimulationFailure {
  public:
-  using std::runtime_error::runtime_error;
+  using SimulationFailure::SimulationFailure;
 };
 
 class Objective {
@@ -97,8 +98,8 @@ class Objective {
   Objective(const Problem& problem, ObjectiveSpec spec, SampleFunction samples, int threads);
 
   /// Simulates the start, sets the normalisers from it and returns its evaluation.
-  /// @throws StartFailure if a sample fails; std::invalid_argument (naming the
-  ///         weight) if a weighted term's normaliser is 0.
+  /// @throws StartFailure if a sample fails; UsageError (naming the weight)
+  ///         if a weighted term's normaliser is 0.
   Evaluation EvaluateStart();
 
   /// Simulates every sample of x (in parallel, results in per-sample slots,

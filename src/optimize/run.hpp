@@ -24,7 +24,7 @@ struct OptimizationOutcome {
 
 /// Runs plan.main from the start, then (if plan.polish) plan.polish_stage from the best point.
 /// @param samples the sample function; empty: simulations of the problem.
-/// @throws StartFailure if the start fails; std::invalid_argument for an unusable normaliser.
+/// @throws StartFailure if the start fails; UsageError for an unusable normaliser.
 OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
                                     int threads, const ProgressFn& progress = {}, SampleFunction samples = {});
 

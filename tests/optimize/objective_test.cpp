@@ -74,7 +74,7 @@ TEST(Objective, AZeroNormaliserOfAWeightedTermIsRefusedNamingTheWeight) {
   try {
     objective.EvaluateStart();
     ADD_FAILURE();
-  } catch (const std::invalid_argument& e) {
+  } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("optimize.w_tv"), std::string::npos) << e.what();
   }
 }
