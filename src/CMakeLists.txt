@@ -17,17 +17,24 @@ target_link_libraries(tra_core PUBLIC
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
   Eigen3::Eigen NLopt::nlopt Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
 
+# Figures: the gnuplot runner and the one routine that draws a figure into
+# its files (the studies' reports all draw through it).
+add_library(tra_plot
+  plot/figure.cpp
+  plot/gnuplot.cpp
+)
+target_include_directories(tra_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # The paper report of `tra reproduce`: runs, analysis, Markdown, gnuplot figures.
 add_library(tra_report
   report/analysis.cpp
   report/figures.cpp
   report/format.cpp
-  report/gnuplot.cpp
   report/markdown.cpp
   report/reproduce.cpp
   report/runs.cpp
 )
-target_link_libraries(tra_report PUBLIC tra_core)
+target_link_libraries(tra_report PUBLIC tra_core tra_plot)
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
@@ -44,7 +51,7 @@ add_library(tra_montecarlo
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )
-target_link_libraries(tra_montecarlo PUBLIC tra_core tra_report)
+target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_report)
 if(MPI_CXX_FOUND)
   target_link_libraries(tra_montecarlo PRIVATE MPI::MPI_CXX)
   # PUBLIC so that the tests know to run the mpirun test, and with what.
@@ -66,7 +73,7 @@ add_library(tra_optimize
   optimize/run.cpp
   optimize/setup.cpp
 )
-target_link_libraries(tra_optimize PUBLIC tra_core tra_report)
+target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
 
 add_library(tra_cli cli/commands.cpp)
 target_link_libraries(tra_cli PUBLIC tra_core tra_report)

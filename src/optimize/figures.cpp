@@ -2,21 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <system_error>
-
-#include <unistd.h>
 
 #include "io/options.hpp"
+#include "plot/gnuplot.hpp"
 #include "report/format.hpp"
-#include "report/gnuplot.hpp"
 
 namespace tra::optimize {
 
-using report::DataBlock;
-using report::GnuplotQuote;
+using plot::DataBlock;
+using plot::GnuplotQuote;
 
-report::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector<Evaluation>& history,
+plot::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector<Evaluation>& history,
                                      const std::string& title) {
   // Columns: eval, J, best J so far, phase (0 start, 1 main, 2 polish / other), failed.
   std::vector<std::vector<std::string>> rows;
@@ -32,7 +28,7 @@ report::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vect
       hi = std::max(hi, e.J);
     }
   }
-  report::FigureSpec f;
+  plot::FigureSpec f;
   f.stem = "convergence";
   f.width = 1000;
   f.height = 600;
@@ -65,10 +61,10 @@ report::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vect
   return f;
 }
 
-report::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
+plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
                                     const std::vector<std::vector<std::string>>& start_rows,
                                     const std::vector<std::vector<std::string>>& best_rows) {
-  report::FigureSpec f;
+  plot::FigureSpec f;
   f.stem = stem;
   f.width = 1000;
   f.height = 950;
@@ -94,8 +90,8 @@ report::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& 
   return f;
 }
 
-report::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title) {
-  report::FigureSpec f;
+plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title) {
+  plot::FigureSpec f;
   f.stem = "pareto";
   f.width = 1000;
   f.height = 1100;
@@ -150,23 +146,6 @@ report::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const st
   f.body += "plot " + plot + "\n";
   f.body += "unset multiplot\n";
   return f;
-}
-
-void DrawFigure(const report::FigureSpec& figure, const std::string& dir, const std::string& gnuplot) {
-  // Drawn under temporary names and renamed, so that a failure leaves no half-drawn figure.
-  const std::string base = dir + "/" + figure.stem;
-  const std::string tag = ".tmp-" + std::to_string(static_cast<long>(::getpid()));
-  const std::string png = base + tag + ".png", svg = base + tag + ".svg";
-  try {
-    report::RunGnuplot(report::FigureScript(figure, png, svg), gnuplot);
-    std::filesystem::rename(png, base + ".png");
-    std::filesystem::rename(svg, base + ".svg");
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(png, ignored);
-    std::filesystem::remove(svg, ignored);
-    throw;
-  }
 }
 
 }  // namespace tra::optimize

@@ -1,5 +1,5 @@
-// The figures of `tra optimize` and `tra pareto`, as gnuplot scripts run by
-// report::RunGnuplot (gnuplot started without a shell, the data inline).
+// The figures of `tra optimize` and `tra pareto`, as figure specs drawn by
+// plot::DrawFigure (PNG and SVG; gnuplot started without a shell, the data inline).
 #pragma once
 
 #include <string>
@@ -7,18 +7,18 @@
 
 #include "optimize/objective.hpp"
 #include "optimize/run.hpp"
-#include "report/figures.hpp"
+#include "plot/figure.hpp"
 
 namespace tra::optimize {
 
 /// convergence: J of every evaluation (log scale, by phase) and the best so far.
-report::FigureSpec ConvergenceFigure(const Problem& problem, const std::vector<Evaluation>& history,
+plot::FigureSpec ConvergenceFigure(const Problem& problem, const std::vector<Evaluation>& history,
                                      const std::string& title);
 
 /// trajectories_<name>: start against optimised for one scenario (first
 /// seed): phi with the reference, the error, and u (mean with its min-max band
 /// over each 10 ms).
-report::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
+plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
                                     const std::vector<std::vector<std::string>>& start_rows,
                                     const std::vector<std::vector<std::string>>& best_rows);
 
@@ -36,9 +36,6 @@ struct FrontSeries {
 };
 
 /// pareto: RMSE against effort for each controller, start gains marked.
-report::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title);
-
-/// Runs the figure's script (PNG and SVG into dir/STEM.png, .svg).
-void DrawFigure(const report::FigureSpec& figure, const std::string& dir, const std::string& gnuplot);
+plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title);
 
 }  // namespace tra::optimize

@@ -5,12 +5,15 @@
 #include <stdexcept>
 
 #include "io/options.hpp"
+#include "plot/gnuplot.hpp"
 #include "report/analysis.hpp"
 #include "report/format.hpp"
-#include "report/gnuplot.hpp"
 
 namespace tra::report {
 namespace {
+
+using plot::DataBlock;
+using plot::FigureSpec;
 
 // Column numbers of kPlotColumns, 1-based as gnuplot counts.
 enum Column { kT = 1, kPhiDeg, kPhiDDeg, kEDeg, kU, kUMean, kUMin, kUMax, kLm, kFr, kFhat, kMode, kFhatQs };
@@ -263,17 +266,6 @@ std::vector<FigureSpec> PaperFigures(const PaperRuns& runs) {
   return {ResponseFigure(runs, 4, 0, 0), ResponseFigure(runs, 5, 0, 1), ResponseFigure(runs, 6, 1, 0),
           ResponseFigure(runs, 7, 1, 1), ErrorFigure(runs),          MassFigure(runs),
           DisturbanceFigure(runs)};
-}
-
-std::string FigureScript(const FigureSpec& figure, const std::string& png_path, const std::string& svg_path) {
-  const std::string size = std::to_string(figure.width) + "," + std::to_string(figure.height);
-  std::string s = figure.data + "set encoding utf8\nset datafile separator comma\n";
-  s += "set terminal pngcairo size " + size + " font 'DejaVu Sans,12' linewidth 1.2 background '#ffffff'\n";
-  s += "set output " + GnuplotQuote(png_path) + "\n" + figure.body + "unset output\n";
-  s += "reset\nset datafile separator comma\n";
-  s += "set terminal svg size " + size + " font 'DejaVu Sans,12' linewidth 1.2 background '#ffffff'\n";
-  s += "set output " + GnuplotQuote(svg_path) + "\n" + figure.body + "unset output\n";
-  return s;
 }
 
 }  // namespace tra::report

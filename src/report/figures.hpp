@@ -1,11 +1,12 @@
 // The report's figures: the decimated data they are drawn from (also
-// written as CSV beside the report) and the gnuplot script of each.
+// written as CSV beside the report) and the figure spec of each.
 #pragma once
 
 #include <array>
 #include <string>
 #include <vector>
 
+#include "plot/figure.hpp"
 #include "report/runs.hpp"
 
 namespace tra::report {
@@ -37,21 +38,9 @@ std::vector<std::vector<std::string>> EventRows(const Run& run);
 /// The four paper runs, indexed [case][controller], with rows kept.
 using PaperRuns = std::array<std::array<const Run*, kControllerCount>, kCaseCount>;
 
-/// One figure: a file stem (figures/STEM.png and .svg), its data and its script body.
-struct FigureSpec {
-  std::string stem;
-  int width = 1000, height = 750;  ///< pixels
-  std::string data;                ///< the data blocks, defined once
-  std::string body;                ///< gnuplot commands after the terminal and output are set
-};
-
 /// Every figure of the report, in the order the report shows them:
 /// fig4_case1_pid, fig5_case1_aismc, fig6_case2_pid, fig7_case2_aismc,
 /// fig8_error, fig9_mass, fig10_disturbance.
-std::vector<FigureSpec> PaperFigures(const PaperRuns& runs);
-
-/// The full script for one figure: data and body, drawn once with pngcairo
-/// into `png_path` and once with svg into `svg_path`.
-std::string FigureScript(const FigureSpec& figure, const std::string& png_path, const std::string& svg_path);
+std::vector<plot::FigureSpec> PaperFigures(const PaperRuns& runs);
 
 }  // namespace tra::report

@@ -1,50 +1,17 @@
-// Running gnuplot: the script goes to its standard input, the data inline as
-// `$name << EOD` blocks inside the script. gnuplot is started with
-// posix_spawnp and an argument vector (never through a shell), and its exit
-// status is checked.
+// The gnuplot runner is plot/gnuplot.hpp; this header keeps its former
+// report:: names for code not yet moved to plot::. New code includes
+// plot/gnuplot.hpp.
 #pragma once
 
-#include <stdexcept>
-#include <string>
-#include <vector>
+#include "plot/gnuplot.hpp"
 
 namespace tra::report {
 
-/// gnuplot could not be run, or it reported an error.
-class GnuplotError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// The gnuplot executable could not be started (not installed, not on PATH).
-class GnuplotNotFound : public GnuplotError {
- public:
-  using GnuplotError::GnuplotError;
-};
-
-/// Runs `executable` (looked up on PATH if it has no '/') with the argument
-/// `-d` (no init files, so a user's ~/.gnuplot cannot change the figures)
-/// and `script` as its standard input. Its standard output and error are
-/// collected in an unnamed temporary file, so nothing can block on a full pipe.
-/// @throws GnuplotNotFound if the program cannot be started,
-///         GnuplotError if it exits with a non-zero status or is killed; the
-///         message ends with the last lines gnuplot printed.
-void RunGnuplot(const std::string& script, const std::string& executable = "gnuplot");
-
-/// Checks that `executable` runs and has the pngcairo and svg terminals.
-/// @throws GnuplotNotFound or GnuplotError with a message that says what to install.
-void CheckGnuplot(const std::string& executable = "gnuplot");
-
-/// `text` as a gnuplot single-quoted string literal (a quote inside is doubled).
-/// @throws std::invalid_argument if `text` holds a newline or a NUL.
-std::string GnuplotQuote(const std::string& text);
-
-/// A data block `$name << EOD` ... `EOD` from rows of already formatted
-/// fields, comma-separated (the script must `set datafile separator comma`).
-/// An empty field reads as missing data.
-/// @throws std::invalid_argument if `name` is not an identifier, a row is
-///         empty, or a field is "EOD" or holds a comma, a double quote or a
-///         line break.
-std::string DataBlock(const std::string& name, const std::vector<std::vector<std::string>>& rows);
+using plot::CheckGnuplot;
+using plot::DataBlock;
+using plot::GnuplotError;
+using plot::GnuplotNotFound;
+using plot::GnuplotQuote;
+using plot::RunGnuplot;
 
 }  // namespace tra::report

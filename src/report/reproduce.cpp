@@ -1,9 +1,5 @@
 #include "report/reproduce.hpp"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <filesystem>
 #include <iomanip>
 #include <ostream>
 #include <stdexcept>
@@ -11,8 +7,9 @@
 
 #include "io/options.hpp"
 #include "io/output.hpp"
+#include "plot/figure.hpp"
+#include "plot/gnuplot.hpp"
 #include "report/format.hpp"
-#include "report/gnuplot.hpp"
 #include "report/markdown.hpp"
 
 namespace tra::report {
@@ -73,27 +70,14 @@ int DefaultJobs() {
   return n == 0 ? 1 : static_cast<int>(std::min(n, 16u));
 }
 
-// Draws every figure into DIR/figures, each file written under a temporary
-// name and renamed once gnuplot has succeeded.
+// Draws every figure into DIR/figures (plot::DrawFigure: renamed into place
+// once gnuplot has succeeded).
 void WriteFigures(const ReportData& data, const std::string& dir, const std::string& gnuplot, std::ostream& out) {
   const std::string figures_dir = dir + "/figures";
   EnsureWritableDir(figures_dir);
-  const std::string suffix = ".tmp-" + std::to_string(::getpid());
-  for (const FigureSpec& figure : PaperFigures(data.PaperRunPointers())) {
-    const std::string png = figures_dir + "/" + figure.stem + ".png";
-    const std::string svg = figures_dir + "/" + figure.stem + ".svg";
-    try {
-      RunGnuplot(FigureScript(figure, png + suffix, svg + suffix), gnuplot);
-    } catch (...) {
-      std::remove((png + suffix).c_str());
-      std::remove((svg + suffix).c_str());
-      throw;
-    }
-    for (const std::string& path : {png, svg}) {
-      if (std::rename((path + suffix).c_str(), path.c_str()) != 0)
-        throw std::runtime_error("cannot rename to " + path);
-    }
-    out << "wrote " << png << " and .svg\n";
+  for (const plot::FigureSpec& figure : PaperFigures(data.PaperRunPointers())) {
+    plot::DrawFigure(figure, figures_dir, gnuplot);
+    out << "wrote " << figures_dir << "/" << figure.stem << ".png and .svg\n";
   }
 }
 
@@ -224,7 +208,7 @@ std::vector<std::pair<std::string, std::string>> ReportTextFiles(const ReportDat
 
 void Reproduce(const ReproduceOptions& options, std::ostream& out) {
   options.Validate();
-  if (options.figures) CheckGnuplot(options.gnuplot);  // before minutes of work, not after
+  if (options.figures) plot::CheckGnuplot(options.gnuplot);  // before minutes of work, not after
   const Cases cases = LoadCases(options.studies_dir);
   EnsureWritableDir(options.out_dir);
   EnsureWritableDir(options.out_dir + "/data");

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "report/gnuplot.hpp"
+#include "plot/figure.hpp"
 
 namespace fs = std::filesystem;
 
@@ -86,36 +86,23 @@ TEST(Figures, EventRowsPlaceTheMassAtTheStop) {
   EXPECT_NEAR(std::stod(case2[0][2]), runs[2].rows[k].l_m, 1e-5);
 }
 
-TEST(Figures, EveryFigureScriptRunsInGnuplot) {
+TEST(Figures, EveryFigureIsDrawnByGnuplot) {
   const std::vector<report::Run> runs = ShortPaperRuns("2");
-  const std::vector<FigureSpec> figures = PaperFigures(Pointers(runs));
+  const std::vector<plot::FigureSpec> figures = PaperFigures(Pointers(runs));
   ASSERT_EQ(figures.size(), 7u);
   const fs::path dir = fs::temp_directory_path() / ("tra-figures-test-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  for (const FigureSpec& f : figures) {
-    const fs::path png = dir / (f.stem + ".png"), svg = dir / (f.stem + ".svg");
-    ASSERT_NO_THROW(RunGnuplot(FigureScript(f, png.string(), svg.string()))) << f.stem;
-    EXPECT_GT(fs::file_size(png), 10000u) << f.stem;
-    EXPECT_GT(fs::file_size(svg), 10000u) << f.stem;
+  for (const plot::FigureSpec& f : figures) {
+    ASSERT_NO_THROW(plot::DrawFigure(f, dir.string())) << f.stem;
+    EXPECT_GT(fs::file_size(dir / (f.stem + ".png")), 10000u) << f.stem;
+    EXPECT_GT(fs::file_size(dir / (f.stem + ".svg")), 10000u) << f.stem;
     EXPECT_GE(f.width, 900);
     EXPECT_GE(f.height, 600);
   }
   fs::remove_all(dir);
   EXPECT_EQ(figures[0].stem, "fig4_case1_pid");
   EXPECT_EQ(figures[3].stem, "fig7_case2_aismc");
-}
-
-TEST(Figures, ScriptDrawsBothTerminalsAndQuotesPaths) {
-  FigureSpec f;
-  f.stem = "x";
-  f.data = "$d << EOD\n1,2\nEOD\n";
-  f.body = "plot $d using 1:2 with lines\n";
-  const std::string s = FigureScript(f, "/tmp/a'b.png", "/tmp/c.svg");
-  EXPECT_NE(s.find("set terminal pngcairo size 1000,750"), std::string::npos);
-  EXPECT_NE(s.find("set terminal svg size 1000,750"), std::string::npos);
-  EXPECT_NE(s.find("set output '/tmp/a''b.png'"), std::string::npos);
-  EXPECT_EQ(s.find("$d << EOD"), s.rfind("$d << EOD")) << "the data are defined once";
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -13,7 +13,7 @@
 
 extern char** environ;
 
-namespace tra::report {
+namespace tra::plot {
 namespace {
 
 // An unnamed temporary file (tmpfile(): already unlinked, so nothing is left
@@ -169,4 +169,4 @@ std::string DataBlock(const std::string& name, const std::vector<std::vector<std
   return out + "EOD\n";
 }
 
-}  // namespace tra::report
+}  // namespace tra::plot

@@ -1,6 +1,6 @@
 // The gnuplot driver: a real plot into PNG and SVG, a missing program, a
 // failing script, and the quoting of strings and data blocks.
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 
 namespace fs = std::filesystem;
 
-namespace tra::report {
+namespace tra::plot {
 namespace {
 
 std::string ReadFile(const fs::path& path) {
@@ -110,4 +110,4 @@ TEST(Gnuplot, DataBlockFormatAndRules) {
 }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::plot
