@@ -1,7 +1,5 @@
 #include "montecarlo/report.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,16 +20,17 @@
 #include "montecarlo/sampler.hpp"
 #include "montecarlo/stats.hpp"
 #include "montecarlo/study.hpp"
+#include "plot/figure.hpp"
+#include "plot/gnuplot.hpp"
 #include "report/format.hpp"
-#include "report/gnuplot.hpp"
 
 namespace tra::montecarlo {
 namespace {
 
 using json = nlohmann::json;
 namespace fs = std::filesystem;
-using report::DataBlock;
-using report::GnuplotQuote;
+using plot::DataBlock;
+using plot::GnuplotQuote;
 using report::Sig;
 
 double G(const json& v) { return v.is_number() ? v.get<double>() : kNaN; }
@@ -190,30 +189,6 @@ std::string D(double v) {
 
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
 
-struct FigureSpec {
-  std::string stem, data, body;
-  int width = 1000, height = 600;
-};
-
-// Draws a figure into DIR/figures/STEM.png (temporary name, renamed once
-// gnuplot has succeeded) and returns the PNG's bytes.
-std::string Draw(const FigureSpec& f, const std::string& dir, const std::string& gnuplot) {
-  const std::string png = dir + "/figures/" + f.stem + ".png";
-  const std::string temp = png + ".tmp-" + std::to_string(::getpid());
-  const std::string script = f.data + "set encoding utf8\nset datafile separator comma\nset terminal pngcairo size " +
-                             std::to_string(f.width) + "," + std::to_string(f.height) +
-                             " font 'DejaVu Sans,11' linewidth 1.2 background '#ffffff'\nset output " +
-                             GnuplotQuote(temp) + "\nset grid\n" + f.body + "unset output\n";
-  try {
-    report::RunGnuplot(script, gnuplot);
-  } catch (...) {
-    std::remove(temp.c_str());
-    throw;
-  }
-  if (std::rename(temp.c_str(), png.c_str()) != 0) throw std::runtime_error("cannot rename to " + png);
-  return ReadFile(png);
-}
-
 // What the report needs from runs.csv, in one pass of bounded memory.
 struct PassData {
   std::vector<QuantileSketch> rmse;  // per controller (the ECDF)
@@ -259,25 +234,84 @@ std::string AuthorityBinLabel(size_t b) {
   return Sig(kAuthorityEdges[b - 1], 2) + " <= R < " + Sig(kAuthorityEdges[b], 2);
 }
 
+// 60 fixed bins for the paired RMSE difference with summary statistics `d`:
+// the 5-95 % range widened by twice its width on each side, within [min, max].
+PassData::Histogram DifferenceHistogram(const json& d) {
+  PassData::Histogram h;
+  const double p5 = G(d["p5"]), p95 = G(d["p95"]);
+  const double mn = d["min"].is_null() ? 0 : G(d["min"]["value"]), mx = d["max"].is_null() ? 1 : G(d["max"]["value"]);
+  const double spread = std::isfinite(p95 - p5) && p95 > p5 ? p95 - p5 : std::fmax(1e-9, std::fabs(mx - mn));
+  h.lo = std::fmax(mn, p5 - 2 * spread);
+  h.hi = std::fmin(mx, p95 + 2 * spread);
+  if (!(h.hi > h.lo)) {
+    h.lo = mn - 0.5 * std::fmax(1e-9, std::fabs(mn));
+    h.hi = mx + 0.5 * std::fmax(1e-9, std::fabs(mx));
+  }
+  h.counts.assign(60, 0);
+  return h;
+}
+
+void AddToHistogram(PassData::Histogram& h, double d) {
+  const double f = (d - h.lo) / (h.hi - h.lo);
+  long bin = static_cast<long>(std::floor(f * static_cast<double>(h.counts.size())));
+  if (d < h.lo) ++h.below;
+  if (d > h.hi) ++h.above;
+  bin = std::max(0L, std::min(bin, static_cast<long>(h.counts.size()) - 1));
+  ++h.counts[static_cast<size_t>(bin)];
+}
+
+// One run's authority ratio `ratio` and outcomes into the authority bins and
+// (every stride-th run) the subsample.
+void AddAuthority(const Study& study, const RunRecord& r, double ratio, PassData& data) {
+  const size_t nc = study.mc.controllers.size();
+  size_t b = 0;
+  while (b + 1 < kAuthorityBins && ratio >= kAuthorityEdges[b]) ++b;
+  bool lost_any = false;
+  for (size_t c = 0; c < nc; ++c) {
+    const Outcome& o = r.outcomes[c];
+    if (!o.ok()) continue;
+    ++data.authority[b].completed[c];
+    const bool lost = o.metrics[kMaxAbsPhiDeg] > kLostDeg;
+    data.authority[b].lost[c] += lost;
+    lost_any = lost_any || lost;
+    data.authority[b].failed[c] += FailureBits(study, o) != 0;
+  }
+  data.lost_any += lost_any;
+  data.lost_any_above += lost_any && ratio > 1;
+  if (r.run % data.stride == 0) {
+    data.ratio.push_back(ratio);
+    for (size_t c = 0; c < nc; ++c)
+      data.max_phi[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kMaxAbsPhiDeg] : kNaN);
+  }
+}
+
+// One run's RMSE into the sketches, the paired histograms and (every
+// stride-th run, if input_index >= 0) the input subsample.
+void AddRmse(const Study& study, const RunRecord& r, int input_index, PassData& data) {
+  const size_t nc = study.mc.controllers.size();
+  for (size_t c = 0; c < nc; ++c)
+    if (r.outcomes[c].ok() && std::isfinite(r.outcomes[c].metrics[kRmseDeg]))
+      data.rmse[c].Add(r.outcomes[c].metrics[kRmseDeg]);
+  for (size_t p = 0; p < data.diff.size(); ++p) {
+    const Outcome& a = r.outcomes[0];
+    const Outcome& b = r.outcomes[p + 1];
+    if (!a.ok() || !b.ok()) continue;
+    const double d = b.metrics[kRmseDeg] - a.metrics[kRmseDeg];
+    if (std::isfinite(d)) AddToHistogram(data.diff[p], d);
+  }
+  if (input_index >= 0 && r.run % data.stride == 0) {
+    const auto i = static_cast<size_t>(input_index);
+    data.x.push_back(study.inputs[i].NumericValue(r.inputs[i]));
+    for (size_t c = 0; c < nc; ++c)
+      data.y[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kRmseDeg] : kNaN);
+  }
+}
+
 PassData CollectPass(const Study& study, const std::string& runs_csv, const json& summary, int input_index) {
   PassData data;
   const size_t nc = study.mc.controllers.size();
   data.rmse.assign(nc, QuantileSketch(kMetricSketchAlpha));
-  for (const auto& pair : summary["paired"]) {
-    const json& d = pair["metrics"]["rmse_deg"];
-    PassData::Histogram h;
-    const double p5 = G(d["p5"]), p95 = G(d["p95"]);
-    const double mn = d["min"].is_null() ? 0 : G(d["min"]["value"]), mx = d["max"].is_null() ? 1 : G(d["max"]["value"]);
-    const double spread = std::isfinite(p95 - p5) && p95 > p5 ? p95 - p5 : std::fmax(1e-9, std::fabs(mx - mn));
-    h.lo = std::fmax(mn, p5 - 2 * spread);
-    h.hi = std::fmin(mx, p95 + 2 * spread);
-    if (!(h.hi > h.lo)) {
-      h.lo = mn - 0.5 * std::fmax(1e-9, std::fabs(mn));
-      h.hi = mx + 0.5 * std::fmax(1e-9, std::fabs(mx));
-    }
-    h.counts.assign(60, 0);
-    data.diff.push_back(h);
-  }
+  for (const auto& pair : summary["paired"]) data.diff.push_back(DifferenceHistogram(pair["metrics"]["rmse_deg"]));
   data.stride = std::max<std::uint64_t>(1, (study.mc.runs + 2999) / 3000);
   data.y.resize(nc);
   data.max_phi.resize(nc);
@@ -292,49 +326,8 @@ PassData CollectPass(const Study& study, const std::string& runs_csv, const json
       ratio = AuthorityRatio(SampleParams(study, sampler, r.run, texts));
     } catch (const std::invalid_argument&) {
     }
-    if (std::isfinite(ratio)) {
-      size_t b = 0;
-      while (b + 1 < kAuthorityBins && ratio >= kAuthorityEdges[b]) ++b;
-      bool lost_any = false;
-      for (size_t c = 0; c < nc; ++c) {
-        const Outcome& o = r.outcomes[c];
-        if (!o.ok()) continue;
-        ++data.authority[b].completed[c];
-        const bool lost = o.metrics[kMaxAbsPhiDeg] > kLostDeg;
-        data.authority[b].lost[c] += lost;
-        lost_any = lost_any || lost;
-        data.authority[b].failed[c] += FailureBits(study, o) != 0;
-      }
-      data.lost_any += lost_any;
-      data.lost_any_above += lost_any && ratio > 1;
-      if (r.run % data.stride == 0) {
-        data.ratio.push_back(ratio);
-        for (size_t c = 0; c < nc; ++c)
-          data.max_phi[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kMaxAbsPhiDeg] : kNaN);
-      }
-    }
-    for (size_t c = 0; c < nc; ++c)
-      if (r.outcomes[c].ok() && std::isfinite(r.outcomes[c].metrics[kRmseDeg]))
-        data.rmse[c].Add(r.outcomes[c].metrics[kRmseDeg]);
-    for (size_t p = 0; p < data.diff.size(); ++p) {
-      const Outcome& a = r.outcomes[0];
-      const Outcome& b = r.outcomes[p + 1];
-      if (!a.ok() || !b.ok()) continue;
-      const double d = b.metrics[kRmseDeg] - a.metrics[kRmseDeg];
-      if (!std::isfinite(d)) continue;
-      auto& h = data.diff[p];
-      const double f = (d - h.lo) / (h.hi - h.lo);
-      long bin = static_cast<long>(std::floor(f * static_cast<double>(h.counts.size())));
-      if (d < h.lo) ++h.below;
-      if (d > h.hi) ++h.above;
-      bin = std::max(0L, std::min(bin, static_cast<long>(h.counts.size()) - 1));
-      ++h.counts[static_cast<size_t>(bin)];
-    }
-    if (input_index >= 0 && r.run % data.stride == 0) {
-      data.x.push_back(study.inputs[static_cast<size_t>(input_index)].NumericValue(r.inputs[static_cast<size_t>(input_index)]));
-      for (size_t c = 0; c < nc; ++c)
-        data.y[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kRmseDeg] : kNaN);
-    }
+    if (std::isfinite(ratio)) AddAuthority(study, r, ratio, data);
+    AddRmse(study, r, input_index, data);
   });
   return data;
 }
@@ -419,148 +412,174 @@ bool OriginGivesTheStudy(const std::string& origin, const Study& study) {
   }
 }
 
-}  // namespace
-
-void WriteReport(const Study& study, const std::string& dir, const ReportOptions& options, std::ostream& log) {
-  const json summary = json::parse(ReadFile(dir + "/" + kSummaryJson));
-  const std::string runs_csv = dir + "/" + kRunsCsv;
-  if (!fs::exists(runs_csv)) throw std::runtime_error(runs_csv + ": missing (is the study finished?)");
-  if (options.figures) {
-    report::CheckGnuplot(options.gnuplot);
-    EnsureWritableDir(dir + "/figures");
-  }
-  const size_t nc = study.mc.controllers.size();
-  const std::string base_name = ControllerName(study.mc.controllers[0]);
-  auto label = [&](size_t c) { return std::string(ControllerLabel(study.mc.controllers[c])); };
-  auto cname = [&](size_t c) { return std::string(ControllerName(study.mc.controllers[c])); };
-  const json& perf = summary["performance"];
-  const json& per = summary["controllers"];
-
+// The index of the input summary.json names the most influential, or -1.
+int MostInfluentialInput(const Study& study, const json& summary) {
   int influential = -1;
   if (!summary["most_influential"].is_null()) {
     const std::string name = summary["most_influential"]["input"];
     for (size_t i = 0; i < study.inputs.size(); ++i)
       if (study.inputs[i].option == name) influential = static_cast<int>(i);
   }
-  const PassData pass = CollectPass(study, runs_csv, summary, influential);
+  return influential;
+}
 
-  Doc doc;
+// What every section of the report reads: the study, its folder, its
+// summary.json and the pass over its runs.csv.
+struct ReportContext {
+  const Study& study;
+  const std::string& dir;
+  const json& summary;
+  const json& per;   // summary["controllers"]
+  const json& perf;  // summary["performance"]
+  size_t nc;         // controllers
+  int influential;   // index of the most influential input, -1 if none
+  const PassData& pass;
+  std::string origin;  // the study file named in the text
+
+  std::string label(size_t c) const { return ControllerLabel(study.mc.controllers[c]); }
+  std::string name(size_t c) const { return ControllerName(study.mc.controllers[c]); }
+  const json& of(size_t c) const { return per[name(c)]; }  // summary.json of controller c
+};
+
+void Introduction(const ReportContext& x, Doc& doc) {
+  const Study& study = x.study;
   doc.Heading(1, study.mc.title);
-  const std::string origin = study.mc.origin.empty() ? dir + "/study.ini" : study.mc.origin;
-  const std::string rerun = OriginGivesTheStudy(origin, study) ? origin : dir + "/study.ini";
-  const std::string command = "build/src/tra montecarlo " + rerun + " --out " + dir;
-  doc.Paragraph("Generated by `tra montecarlo` from `" + origin + "`: " + std::to_string(study.mc.runs) +
+  const std::string rerun = OriginGivesTheStudy(x.origin, study) ? x.origin : x.dir + "/study.ini";
+  const std::string command = "build/src/tra montecarlo " + rerun + " --out " + x.dir;
+  doc.Paragraph("Generated by `tra montecarlo` from `" + x.origin + "`: " + std::to_string(study.mc.runs) +
                 " samples of the uncertain inputs below, each simulated with " +
-                (nc == 1 ? "the " + label(0) : "the " + label(0) + " and the " + label(1)) +
+                (x.nc == 1 ? "the " + x.label(0) : "the " + x.label(0) + " and the " + x.label(1)) +
                 " on the same parameters and the same sensor noise. Regenerate it (from the repository root) with:");
   doc.Code(command);
   doc.Paragraph("The study folder holds `runs.csv` (one row per run and controller), `summary.json` (all the "
                 "statistics below, with more digits), `envelope.csv`, `study.ini` (the study as resolved) and "
-                "`worst/` (the worst runs, re-simulated). `tra montecarlo --replay " + dir +
+                "`worst/` (the worst runs, re-simulated). `tra montecarlo --replay " + x.dir +
                 " --run I --out DIR` re-simulates run I with its full trajectory.");
+}
 
-  // Findings.
-  doc.Heading(2, "Findings");
-  std::vector<std::string> findings;
-  {
-    std::string s = "Failure probability";
-    if (!study.mc.fail_if.empty()) {
-      s += " (a run fails if it does not complete or ";
-      for (size_t r = 0; r < study.mc.fail_if.size(); ++r)
-        s += (r ? (r + 1 == study.mc.fail_if.size() ? " or " : ", ") : "") + std::string("`") + study.mc.fail_if[r].text + "`";
-      s += ")";
-    } else {
-      s += " (no requirement set: a run fails only if it does not complete)";
-    }
-    s += ": ";
-    for (size_t c = 0; c < nc; ++c) {
-      const json& f = per[cname(c)]["failure"];
-      s += (c ? "; " : "") + std::string("**") + label(c) + " " + Pct(G(f["probability"])) + "** (" +
-           std::to_string(f["failed"].get<std::uint64_t>()) + " of " + std::to_string(per[cname(c)]["runs"].get<std::uint64_t>()) +
-           ", 95 % Wilson interval " + PctInterval(f["wilson95"]) + ")";
-    }
-    findings.push_back(s + ".");
+std::string FailureFinding(const ReportContext& x) {
+  const std::vector<Requirement>& fail_if = x.study.mc.fail_if;
+  std::string s = "Failure probability";
+  if (!fail_if.empty()) {
+    s += " (a run fails if it does not complete or ";
+    for (size_t r = 0; r < fail_if.size(); ++r)
+      s += (r ? (r + 1 == fail_if.size() ? " or " : ", ") : "") + std::string("`") + fail_if[r].text + "`";
+    s += ")";
+  } else {
+    s += " (no requirement set: a run fails only if it does not complete)";
   }
-  for (size_t c = 0; c < nc; ++c) {
-    const json& m = per[cname(c)]["metrics"]["rmse_deg"];
+  s += ": ";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const json& f = x.of(c)["failure"];
+    s += (c ? "; " : "") + std::string("**") + x.label(c) + " " + Pct(G(f["probability"])) + "** (" +
+         std::to_string(f["failed"].get<std::uint64_t>()) + " of " + std::to_string(x.of(c)["runs"].get<std::uint64_t>()) +
+         ", 95 % Wilson interval " + PctInterval(f["wilson95"]) + ")";
+  }
+  return s + ".";
+}
+
+void RmseFindings(const ReportContext& x, std::vector<std::string>& findings) {
+  for (size_t c = 0; c < x.nc; ++c) {
+    const json& m = x.of(c)["metrics"]["rmse_deg"];
     if (m["n"].get<std::uint64_t>() == 0) continue;
-    findings.push_back(label(c) + ": RMSE of phi " + Num(G(m["mean"])) + " deg on average (95 % CI of the mean " +
+    findings.push_back(x.label(c) + ": RMSE of phi " + Num(G(m["mean"])) + " deg on average (95 % CI of the mean " +
                        Interval(m["ci95_mean"]) + "), median " + Num(G(m["p50"])) + ", 95th percentile " +
                        Num(G(m["p95"])) + ", worst " + Num(G(m["max"]["value"])) + " deg (run " +
                        std::to_string(m["max"]["run"].get<std::uint64_t>()) + "); largest |phi - phi_d| " +
-                       Num(G(per[cname(c)]["metrics"]["max_abs_e_deg"]["max"]["value"])) + " deg.");
+                       Num(G(x.of(c)["metrics"]["max_abs_e_deg"]["max"]["value"])) + " deg.");
   }
-  for (const json& pair : summary["paired"]) {
+}
+
+ControllerType TypeNamed(const std::string& name) { return name == "pid" ? ControllerType::kPid : ControllerType::kAismc; }
+
+void PairedFindings(const ReportContext& x, std::vector<std::string>& findings) {
+  for (const json& pair : x.summary["paired"]) {
     const json& d = pair["metrics"]["rmse_deg"];
     const std::string other = pair["other"];
     if (d["n"].get<std::uint64_t>() == 0) continue;
     findings.push_back("Paired on the same samples and noise, `" + pair["difference"].get<std::string>() +
                        "` of the RMSE is " + Num(G(d["mean"])) + " deg on average (95 % CI " + Interval(d["ci95_mean"]) +
-                       "); the " + ControllerLabel(other == "pid" ? ControllerType::kPid : ControllerType::kAismc) +
-                       " has the lower RMSE in **" + Pct(G(d["fraction_" + other + "_better"]), 4) + "** of the " +
+                       "); the " + ControllerLabel(TypeNamed(other)) + " has the lower RMSE in **" +
+                       Pct(G(d["fraction_" + other + "_better"]), 4) + "** of the " +
                        std::to_string(d["n"].get<std::uint64_t>()) + " samples (95 % Wilson " +
                        PctInterval(d["wilson95_" + other + "_better"]) + "). Effort: mean difference " +
                        Num(G(pair["metrics"]["effort"]["mean"])) + " rad^2/s^3; total variation of u (chattering): " +
                        Num(G(pair["metrics"]["tv_u"]["mean"])) + " rad/s^2.");
   }
-  if (influential >= 0) {
-    const json& mi = summary["most_influential"];
-    std::string s = "The input that matters most for the RMSE is " + InputLabel(study.inputs[static_cast<size_t>(influential)]) +
-                    " (Spearman rho " + Num(G(mi["rho"]), 3) + " for the " +
-                    ControllerLabel(mi["controller"] == "pid" ? ControllerType::kPid : ControllerType::kAismc) + ")";
-    for (size_t c = 0; c < nc; ++c) {
-      double best = -1;
-      int best_i = -1;
-      for (size_t i = 0; i < study.inputs.size(); ++i) {
-        const double rho = G(per[cname(c)]["spearman"]["rmse_deg"][study.inputs[i].option]);
-        if (std::isfinite(rho) && std::fabs(rho) > best) {
-          best = std::fabs(rho);
-          best_i = static_cast<int>(i);
-        }
-      }
-      if (best_i >= 0)
-        s += std::string(c ? "; " : ": ") + "for the " + label(c) + " it is " + InputLabel(study.inputs[static_cast<size_t>(best_i)]) +
-             " (rho " + Num(G(per[cname(c)]["spearman"]["rmse_deg"][study.inputs[static_cast<size_t>(best_i)].option]), 3) + ")";
-    }
-    findings.push_back(s + ".");
-  }
-  {
-    std::uint64_t faults = 0;
-    for (size_t c = 0; c < nc; ++c) faults += per[cname(c)]["faults"]["count"].get<std::uint64_t>();
-    if (faults == 0) {
-      findings.push_back("Every run completed (no integrator failure, no non-finite state, no refused parameters).");
-    } else {
-      std::string s = std::to_string(faults) + " runs did not complete; they count as failed and are listed below (";
-      bool first = true;
-      for (size_t c = 0; c < nc; ++c)
-        for (const auto& [status, count] : per[cname(c)]["faults"]["by_status"].items()) {
-          s += (first ? "" : ", ") + label(c) + " " + status + ": " + std::to_string(count.get<std::uint64_t>());
-          first = false;
-        }
-      findings.push_back(s + ").");
-    }
-  }
-  {
-    std::vector<std::uint64_t> lost(nc, 0);
-    for (const auto& bin : pass.authority)
-      for (size_t c = 0; c < nc; ++c) lost[c] += bin.lost[c];
-    std::string s = "Loss of control (|phi| above " + Sig(kLostDeg, 2) + " deg at some time): ";
-    for (size_t c = 0; c < nc; ++c)
-      s += (c ? ", " : "") + label(c) + " " + std::to_string(lost[c]) + " runs";
-    s += ". ";
-    if (pass.lost_any == 0) {
-      s += "No sample lost control.";
-    } else {
-      s += std::to_string(pass.lost_any_above) + " of the " + std::to_string(pass.lost_any) +
-           " samples that lost control have a control-authority ratio R = l_max m g / (J_m l u_max) above 1, "
-           "where no controller can hold the roll near level with the mass at the wing tip (nominal R = " +
-           Sig(pass.nominal_ratio, 3) + "); see *Control authority*.";
-    }
-    findings.push_back(s);
-  }
-  doc.List(findings);
+}
 
-  // The uncertainty set.
+// The input with the largest |Spearman rho| with controller c's RMSE, or -1.
+int StrongestInput(const ReportContext& x, size_t c) {
+  double best = -1;
+  int best_i = -1;
+  for (size_t i = 0; i < x.study.inputs.size(); ++i) {
+    const double rho = G(x.of(c)["spearman"]["rmse_deg"][x.study.inputs[i].option]);
+    if (std::isfinite(rho) && std::fabs(rho) > best) {
+      best = std::fabs(rho);
+      best_i = static_cast<int>(i);
+    }
+  }
+  return best_i;
+}
+
+std::string InfluenceFinding(const ReportContext& x) {
+  const json& mi = x.summary["most_influential"];
+  const auto& inputs = x.study.inputs;
+  std::string s = "The input that matters most for the RMSE is " +
+                  InputLabel(inputs[static_cast<size_t>(x.influential)]) + " (Spearman rho " + Num(G(mi["rho"]), 3) +
+                  " for the " + ControllerLabel(TypeNamed(mi["controller"].get<std::string>())) + ")";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const int best_i = StrongestInput(x, c);
+    if (best_i >= 0)
+      s += std::string(c ? "; " : ": ") + "for the " + x.label(c) + " it is " +
+           InputLabel(inputs[static_cast<size_t>(best_i)]) + " (rho " +
+           Num(G(x.of(c)["spearman"]["rmse_deg"][inputs[static_cast<size_t>(best_i)].option]), 3) + ")";
+  }
+  return s + ".";
+}
+
+std::string FaultsFinding(const ReportContext& x) {
+  std::uint64_t faults = 0;
+  for (size_t c = 0; c < x.nc; ++c) faults += x.of(c)["faults"]["count"].get<std::uint64_t>();
+  if (faults == 0) return "Every run completed (no integrator failure, no non-finite state, no refused parameters).";
+  std::string s = std::to_string(faults) + " runs did not complete; they count as failed and are listed below (";
+  bool first = true;
+  for (size_t c = 0; c < x.nc; ++c)
+    for (const auto& [status, count] : x.of(c)["faults"]["by_status"].items()) {
+      s += (first ? "" : ", ") + x.label(c) + " " + status + ": " + std::to_string(count.get<std::uint64_t>());
+      first = false;
+    }
+  return s + ").";
+}
+
+std::string LossOfControlFinding(const ReportContext& x) {
+  const PassData& pass = x.pass;
+  std::vector<std::uint64_t> lost(x.nc, 0);
+  for (const auto& bin : pass.authority)
+    for (size_t c = 0; c < x.nc; ++c) lost[c] += bin.lost[c];
+  std::string s = "Loss of control (|phi| above " + Sig(kLostDeg, 2) + " deg at some time): ";
+  for (size_t c = 0; c < x.nc; ++c) s += (c ? ", " : "") + x.label(c) + " " + std::to_string(lost[c]) + " runs";
+  s += ". ";
+  if (pass.lost_any == 0) return s + "No sample lost control.";
+  return s + std::to_string(pass.lost_any_above) + " of the " + std::to_string(pass.lost_any) +
+         " samples that lost control have a control-authority ratio R = l_max m g / (J_m l u_max) above 1, "
+         "where no controller can hold the roll near level with the mass at the wing tip (nominal R = " +
+         Sig(pass.nominal_ratio, 3) + "); see *Control authority*.";
+}
+
+void Findings(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Findings");
+  std::vector<std::string> findings = {FailureFinding(x)};
+  RmseFindings(x, findings);
+  PairedFindings(x, findings);
+  if (x.influential >= 0) findings.push_back(InfluenceFinding(x));
+  findings.push_back(FaultsFinding(x));
+  findings.push_back(LossOfControlFinding(x));
+  doc.List(findings);
+}
+
+void UncertaintySet(const ReportContext& x, Doc& doc) {
+  const Study& study = x.study;
   doc.Heading(2, "The uncertainty set");
   if (!study.uncertain_note.empty()) {
     std::stringstream ss(study.uncertain_note);
@@ -568,91 +587,110 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
     while (std::getline(ss, line)) paragraph += (paragraph.empty() ? "" : " ") + line;
     doc.Paragraph(paragraph);
   }
-  {
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& input : study.inputs) {
-      const Distribution& d = input.distribution;
-      const OptionSpec* spec = FindOption(input.option);
-      std::string moments = d.is_choice() ? "-" : Num(d.Mean()) + " / " + Num(std::sqrt(d.Variance()));
-      std::string note = input.note;
-      std::replace(note.begin(), note.end(), '\n', ' ');
-      std::replace(note.begin(), note.end(), '|', '/');
-      rows.push_back({"`" + input.option + "`", spec ? spec->unit : "", "`" + d.ToString() + "`",
-                      spec ? spec->get(study.base) : "", moments, note});
-    }
-    if (rows.empty()) {
-      doc.Paragraph("No input is uncertain: the runs differ only by their sensor noise.");
-    } else {
-      doc.Table({"input", "unit", "distribution", "nominal", "mean / std", "why"}, "lllrrl", rows);
-    }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& input : study.inputs) {
+    const Distribution& d = input.distribution;
+    const OptionSpec* spec = FindOption(input.option);
+    std::string moments = d.is_choice() ? "-" : Num(d.Mean()) + " / " + Num(std::sqrt(d.Variance()));
+    std::string note = input.note;
+    std::replace(note.begin(), note.end(), '\n', ' ');
+    std::replace(note.begin(), note.end(), '|', '/');
+    rows.push_back({"`" + input.option + "`", spec ? spec->unit : "", "`" + d.ToString() + "`",
+                    spec ? spec->get(study.base) : "", moments, note});
   }
-  doc.Paragraph("Every other option keeps its value in `" + origin + "`; the sensor noise seed of run i is derived from (`mc.seed` = " +
-                std::to_string(study.mc.seed) + ", i), so every run has its own noise, shared by the controllers. "
+  if (rows.empty()) {
+    doc.Paragraph("No input is uncertain: the runs differ only by their sensor noise.");
+  } else {
+    doc.Table({"input", "unit", "distribution", "nominal", "mean / std", "why"}, "lllrrl", rows);
+  }
+  doc.Paragraph("Every other option keeps its value in `" + x.origin +
+                "`; the sensor noise seed of run i is derived from (`mc.seed` = " + std::to_string(study.mc.seed) +
+                ", i), so every run has its own noise, shared by the controllers. "
                 "Sampling: `" + SamplingName(study.mc.sampling) + "`.");
+}
 
-  // Failures.
-  doc.Heading(2, "Requirements and failures");
-  {
-    std::vector<std::string> header = {"controller", "runs", "completed", "faults", "failed", "P(fail)", "95 % Wilson"};
-    for (const auto& r : study.mc.fail_if) header.push_back("`" + r.text + "`");
-    std::vector<std::vector<std::string>> rows;
-    for (size_t c = 0; c < nc; ++c) {
-      const json& s = per[cname(c)];
-      const json& f = s["failure"];
-      std::vector<std::string> row = {label(c), std::to_string(s["runs"].get<std::uint64_t>()),
-                                      std::to_string(s["ok"].get<std::uint64_t>()),
-                                      std::to_string(s["faults"]["count"].get<std::uint64_t>()),
-                                      std::to_string(f["failed"].get<std::uint64_t>()), Pct(G(f["probability"])),
-                                      PctInterval(f["wilson95"])};
-      for (const auto& clause : f["clauses"])
-        row.push_back(Pct(G(clause["probability"])) + " " + PctInterval(clause["wilson95"]));
-      rows.push_back(row);
-    }
-    doc.Table(header, std::string("l") + std::string(header.size() - 1, 'r'), rows);
-    doc.Paragraph("A clause's column is the fraction of all runs that completed and violate it (a run can violate "
-                  "several); `failed` counts runs that violate any clause or did not complete.");
-    for (const json& pair : summary["paired"]) {
-      const json& f = pair["failures"];
-      const std::string b = pair["baseline"], o = pair["other"];
-      doc.Table({"paired failures", "count"}, "lr",
-                {{"both fail", std::to_string(f["both"].get<std::uint64_t>())},
-                 {"only " + b + " fails", std::to_string(f["only_" + b].get<std::uint64_t>())},
-                 {"only " + o + " fails", std::to_string(f["only_" + o].get<std::uint64_t>())},
-                 {"neither fails", std::to_string(f["neither"].get<std::uint64_t>())}});
-    }
-    std::vector<std::vector<std::string>> faults;
-    for (size_t c = 0; c < nc; ++c)
-      for (const auto& f : per[cname(c)]["faults"]["first"])
-        faults.push_back({std::to_string(f["run"].get<std::uint64_t>()), label(c), "`" + f["status"].get<std::string>() + "`",
-                          f["message"].get<std::string>()});
-    if (!faults.empty()) {
-      for (auto& row : faults) std::replace(row[3].begin(), row[3].end(), '|', '/');
-      doc.Paragraph("Runs that did not complete (the first " + std::to_string(kFaultsListed) +
-                    " per controller; all are in `runs.csv` with their message):");
-      doc.Table({"run", "controller", "status", "message"}, "rlll", faults);
-    }
+// Right-aligned columns after a left-aligned first one.
+std::string LeftThenRight(size_t columns) { return std::string("l") + std::string(columns - 1, 'r'); }
+
+void FailureTable(const ReportContext& x, Doc& doc) {
+  std::vector<std::string> header = {"controller", "runs", "completed", "faults", "failed", "P(fail)", "95 % Wilson"};
+  for (const auto& r : x.study.mc.fail_if) header.push_back("`" + r.text + "`");
+  std::vector<std::vector<std::string>> rows;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const json& s = x.of(c);
+    const json& f = s["failure"];
+    std::vector<std::string> row = {x.label(c), std::to_string(s["runs"].get<std::uint64_t>()),
+                                    std::to_string(s["ok"].get<std::uint64_t>()),
+                                    std::to_string(s["faults"]["count"].get<std::uint64_t>()),
+                                    std::to_string(f["failed"].get<std::uint64_t>()), Pct(G(f["probability"])),
+                                    PctInterval(f["wilson95"])};
+    for (const auto& clause : f["clauses"])
+      row.push_back(Pct(G(clause["probability"])) + " " + PctInterval(clause["wilson95"]));
+    rows.push_back(row);
   }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+  doc.Paragraph("A clause's column is the fraction of all runs that completed and violate it (a run can violate "
+                "several); `failed` counts runs that violate any clause or did not complete.");
+}
 
-  // Metrics.
+void PairedFailureTables(const ReportContext& x, Doc& doc) {
+  for (const json& pair : x.summary["paired"]) {
+    const json& f = pair["failures"];
+    const std::string b = pair["baseline"], o = pair["other"];
+    doc.Table({"paired failures", "count"}, "lr",
+              {{"both fail", std::to_string(f["both"].get<std::uint64_t>())},
+               {"only " + b + " fails", std::to_string(f["only_" + b].get<std::uint64_t>())},
+               {"only " + o + " fails", std::to_string(f["only_" + o].get<std::uint64_t>())},
+               {"neither fails", std::to_string(f["neither"].get<std::uint64_t>())}});
+  }
+}
+
+void FaultTable(const ReportContext& x, Doc& doc) {
+  std::vector<std::vector<std::string>> faults;
+  for (size_t c = 0; c < x.nc; ++c)
+    for (const auto& f : x.of(c)["faults"]["first"])
+      faults.push_back({std::to_string(f["run"].get<std::uint64_t>()), x.label(c),
+                        "`" + f["status"].get<std::string>() + "`", f["message"].get<std::string>()});
+  if (faults.empty()) return;
+  for (auto& row : faults) std::replace(row[3].begin(), row[3].end(), '|', '/');
+  doc.Paragraph("Runs that did not complete (the first " + std::to_string(kFaultsListed) +
+                " per controller; all are in `runs.csv` with their message):");
+  doc.Table({"run", "controller", "status", "message"}, "rlll", faults);
+}
+
+void Failures(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Requirements and failures");
+  FailureTable(x, doc);
+  PairedFailureTables(x, doc);
+  FaultTable(x, doc);
+}
+
+// "VALUE (RUN)" of a min or max entry of summary.json.
+std::string ValueAndRun(const json& extreme) {
+  return Num(G(extreme["value"])) + " (" + std::to_string(extreme["run"].get<std::uint64_t>()) + ")";
+}
+
+void MetricsSection(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Metrics");
   doc.Paragraph("Over the runs that completed. CI: 95 % confidence interval of the mean (Student t); p5 ... p99: "
                 "quantiles within 0.1 % relative error (DDSketch); min and max with the run that gave them.");
-  for (size_t c = 0; c < nc; ++c) {
+  for (size_t c = 0; c < x.nc; ++c) {
     std::vector<std::vector<std::string>> rows;
     for (int m = 0; m < kMetricCount; ++m) {
-      const json& s = per[cname(c)]["metrics"][MetricName(m)];
+      const json& s = x.of(c)["metrics"][MetricName(m)];
       if (s["n"].get<std::uint64_t>() == 0) continue;
       rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Num(G(s["mean"])), Interval(s["ci95_mean"]),
                       Num(G(s["std"]), 3), Num(G(s["p5"])), Num(G(s["p50"])), Num(G(s["p95"])), Num(G(s["p99"])),
-                      Num(G(s["min"]["value"])) + " (" + std::to_string(s["min"]["run"].get<std::uint64_t>()) + ")",
-                      Num(G(s["max"]["value"])) + " (" + std::to_string(s["max"]["run"].get<std::uint64_t>()) + ")"});
+                      ValueAndRun(s["min"]), ValueAndRun(s["max"])});
     }
-    doc.Heading(3, label(c));
+    doc.Heading(3, x.label(c));
     doc.Table({"metric", "unit", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
               "llrrrrrrrrr", rows);
   }
+}
 
-  for (const json& pair : summary["paired"]) {
+void PairedDifferences(const ReportContext& x, Doc& doc) {
+  for (const json& pair : x.summary["paired"]) {
     const std::string other = pair["other"];
     doc.Heading(2, "Paired differences `" + pair["difference"].get<std::string>() + "`");
     doc.Paragraph("On the samples where both completed, with the same parameters and the same noise (common random "
@@ -670,262 +708,313 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
     doc.Table({"metric", "n", "mean d", "95 % CI", "p5", "p50", "p95", other + " better", "95 % Wilson", "tied"},
               "lrrrrrrrrr", rows);
   }
+}
 
-  // Spearman.
-  if (!study.inputs.empty()) {
-    doc.Heading(2, "Which input matters: Spearman rank correlation");
-    doc.Paragraph("Spearman's rho of each uncertain input with the metrics, over the completed runs of each "
-                  "controller (every metric is in `summary.json`). |rho| above about " +
-                  Num(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2) +
-                  " (2 / sqrt(n)) is unlikely to be chance.");
-    const int shown[] = {kRmseDeg, kMaxAbsEDeg, kEffort, kTvU, kSaturatedFraction};
-    std::vector<std::string> header = {"input"};
-    for (size_t c = 0; c < nc; ++c)
-      for (int m : shown) header.push_back(label(c) + " `" + MetricName(m) + "`");
+void Spearman(const ReportContext& x, Doc& doc) {
+  const Study& study = x.study;
+  if (study.inputs.empty()) return;
+  doc.Heading(2, "Which input matters: Spearman rank correlation");
+  doc.Paragraph("Spearman's rho of each uncertain input with the metrics, over the completed runs of each "
+                "controller (every metric is in `summary.json`). |rho| above about " +
+                Num(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2) +
+                " (2 / sqrt(n)) is unlikely to be chance.");
+  const int shown[] = {kRmseDeg, kMaxAbsEDeg, kEffort, kTvU, kSaturatedFraction};
+  std::vector<std::string> header = {"input"};
+  for (size_t c = 0; c < x.nc; ++c)
+    for (int m : shown) header.push_back(x.label(c) + " `" + MetricName(m) + "`");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& input : study.inputs) {
+    std::vector<std::string> row = {"`" + input.option + "`"};
+    for (size_t c = 0; c < x.nc; ++c)
+      for (int m : shown) row.push_back(Num(G(x.of(c)["spearman"][MetricName(m)][input.option]), 2));
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+}
+
+void ControlAuthority(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Control authority");
+  doc.Paragraph("With the mass resting at an end stop and phi = 0 the disturbance is f_r = l_max m g / J_m, while the "
+                "actuator can oppose at most l u_max: their ratio R = l_max m g / (J_m l u_max) above 1 means that no "
+                "controller can hold the roll near level once the mass has slid to the wing tip (the roll then falls "
+                "until cos(phi) is small enough, or the mass leaves the stop). Nominal R = " +
+                Sig(x.pass.nominal_ratio, 3) + ". Completed runs by R, with the fraction that lost control "
+                "(|phi| > " + Sig(kLostDeg, 2) + " deg) and that failed the requirements:");
+  std::vector<std::string> header = {"R"};
+  for (size_t c = 0; c < x.nc; ++c) {
+    header.push_back(x.label(c) + " runs");
+    header.push_back(x.label(c) + " lost control");
+    header.push_back(x.label(c) + " failed");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (size_t b = 0; b < kAuthorityBins; ++b) {
+    const auto& bin = x.pass.authority[b];
+    std::vector<std::string> row = {AuthorityBinLabel(b)};
+    for (size_t c = 0; c < x.nc; ++c) {
+      const double n = static_cast<double>(bin.completed[c]);
+      row.push_back(std::to_string(bin.completed[c]));
+      row.push_back(bin.completed[c] ? Pct(bin.lost[c] / n) : "-");
+      row.push_back(bin.completed[c] ? Pct(bin.failed[c] / n) : "-");
+    }
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+}
+
+// A figure of the report and its caption.
+struct ReportFigure {
+  plot::FigureSpec spec;
+  std::string caption;
+};
+
+// A figure of this report: PNG only (report.html embeds it), 1000 x 600,
+// 11 pt, with a grid.
+plot::FigureSpec ReportFigureSpec(const std::string& stem) {
+  plot::FigureSpec f;
+  f.stem = stem;
+  f.height = 600;
+  f.font_size = 11;
+  f.formats = plot::Formats::kPng;
+  f.body = "set grid\n";
+  return f;
+}
+
+// Appends one curve to a plot command ("plot A" then ", B").
+void AddCurve(std::string& plot, const std::string& curve) { plot += (plot.empty() ? "plot " : ", ") + curve; }
+
+// Data block NAME of the points (xs[i], ys[i]) with a finite ys[i]; false
+// (and nothing added) if there are none.
+bool AddPoints(plot::FigureSpec& f, const std::string& name, const std::vector<double>& xs,
+               const std::vector<double>& ys) {
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 0; i < xs.size(); ++i)
+    if (std::isfinite(ys[i])) rows.push_back({D(xs[i]), D(ys[i])});
+  if (rows.empty()) return false;
+  f.data += DataBlock(name, rows);
+  return true;
+}
+
+// The scatter plots' note on a subsampled run set.
+std::string Shown(const PassData& pass) {
+  return pass.stride > 1 ? " (every " + std::to_string(pass.stride) + "th run shown)" : "";
+}
+
+void EcdfFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  plot::FigureSpec f = ReportFigureSpec("rmse_ecdf");
+  std::string plot;
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t c = 0; c < x.nc; ++c) {
     std::vector<std::vector<std::string>> rows;
-    for (const auto& input : study.inputs) {
-      std::vector<std::string> row = {"`" + input.option + "`"};
-      for (size_t c = 0; c < nc; ++c)
-        for (int m : shown) row.push_back(Num(G(per[cname(c)]["spearman"][MetricName(m)][input.option]), 2));
-      rows.push_back(row);
+    const QuantileSketch& sketch = x.pass.rmse[c];
+    std::uint64_t seen = 0;
+    const double n = static_cast<double>(sketch.count());
+    for (const auto& bin : sketch.Bins()) {
+      // The values of a bin (0.1 % wide) rise from lo to hi.
+      rows.push_back({D(bin.lo), D(static_cast<double>(seen) / n)});
+      seen += bin.count;
+      rows.push_back({D(bin.hi), D(static_cast<double>(seen) / n)});
+      lo = std::fmin(lo, bin.lo);
+      hi = std::fmax(hi, bin.hi);
     }
-    doc.Table(header, std::string("l") + std::string(header.size() - 1, 'r'), rows);
+    if (rows.empty()) continue;
+    f.data += DataBlock("ecdf" + std::to_string(c), rows);
+    AddCurve(plot, "$ecdf" + std::to_string(c) + " using 1:2 with lines lw 2 lc rgb '" + kColours[c % 6] +
+                       "' title '" + x.label(c) + "'");
   }
+  if (plot.empty()) return;
+  f.body += "set xlabel 'RMSE of phi [deg]'\nset ylabel 'fraction of runs with RMSE <= x'\nset yrange [0:1]\n"
+            "set key bottom right\n" + std::string(hi / lo > 8 ? "set logscale x\n" : "") + plot + "\n";
+  figures.push_back({f, "ECDF of the RMSE of phi per controller, over the runs that completed (steps at the "
+                        "sketch's bins, 0.1 % wide)."});
+}
 
-  // Control authority.
-  {
-    doc.Heading(2, "Control authority");
-    doc.Paragraph("With the mass resting at an end stop and phi = 0 the disturbance is f_r = l_max m g / J_m, while the "
-                  "actuator can oppose at most l u_max: their ratio R = l_max m g / (J_m l u_max) above 1 means that no "
-                  "controller can hold the roll near level once the mass has slid to the wing tip (the roll then falls "
-                  "until cos(phi) is small enough, or the mass leaves the stop). Nominal R = " +
-                  Sig(pass.nominal_ratio, 3) + ". Completed runs by R, with the fraction that lost control "
-                  "(|phi| > " + Sig(kLostDeg, 2) + " deg) and that failed the requirements:");
-    std::vector<std::string> header = {"R"};
-    for (size_t c = 0; c < nc; ++c) {
-      header.push_back(label(c) + " runs");
-      header.push_back(label(c) + " lost control");
-      header.push_back(label(c) + " failed");
-    }
+// Histogram of the paired difference of each pair.
+void DifferenceFigures(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  for (size_t p = 0; p < x.pass.diff.size(); ++p) {
+    const auto& h = x.pass.diff[p];
+    plot::FigureSpec f = ReportFigureSpec(p > 0 ? "rmse_difference" + std::to_string(p) : "rmse_difference");
     std::vector<std::vector<std::string>> rows;
-    for (size_t b = 0; b < kAuthorityBins; ++b) {
-      const auto& bin = pass.authority[b];
-      std::vector<std::string> row = {AuthorityBinLabel(b)};
-      for (size_t c = 0; c < nc; ++c) {
-        const double n = static_cast<double>(bin.completed[c]);
-        row.push_back(std::to_string(bin.completed[c]));
-        row.push_back(bin.completed[c] ? Pct(bin.lost[c] / n) : "-");
-        row.push_back(bin.completed[c] ? Pct(bin.failed[c] / n) : "-");
-      }
-      rows.push_back(row);
-    }
-    doc.Table(header, std::string("l") + std::string(header.size() - 1, 'r'), rows);
+    const double width = (h.hi - h.lo) / static_cast<double>(h.counts.size());
+    for (size_t b = 0; b < h.counts.size(); ++b)
+      rows.push_back({D(h.lo + (static_cast<double>(b) + 0.5) * width), std::to_string(h.counts[b])});
+    f.data = DataBlock("hist", rows);
+    const json& pair = x.summary["paired"][p];
+    const std::string diff = pair["difference"];
+    f.body += "set xlabel 'paired difference of the RMSE, " + diff + " [deg]'\nset ylabel 'samples'\n"
+              "set style fill solid 0.6 border lc rgb '#333333'\nset boxwidth " + D(width * 0.95) + "\n"
+              "set arrow from 0, graph 0 to 0, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
+              "plot $hist using 1:2 with boxes lc rgb '" + kColours[(p + 1) % 6] + "' notitle\n";
+    std::string caption = "Histogram of the paired RMSE difference " + diff +
+                          " over the samples where both completed (negative: the " +
+                          pair["other"].get<std::string>() + " is better).";
+    if (h.below + h.above)
+      caption += " " + std::to_string(h.below + h.above) + " samples outside [" + Num(h.lo) + ", " + Num(h.hi) +
+                 "] are counted in the edge bins.";
+    figures.push_back({f, caption});
   }
+}
 
-  // Figures.
-  if (options.figures) {
-    doc.Heading(2, "Figures");
-    std::vector<std::pair<FigureSpec, std::string>> figures;  // spec, caption
-    // The scatter plots' note on a subsampled run set.
-    const std::string shown = pass.stride > 1 ? " (every " + std::to_string(pass.stride) + "th run shown)" : "";
-
-    {  // ECDF of rmse_deg.
-      FigureSpec f;
-      f.stem = "rmse_ecdf";
-      std::string plot;
-      double lo = INFINITY, hi = -INFINITY;
-      for (size_t c = 0; c < nc; ++c) {
-        std::vector<std::vector<std::string>> rows;
-        const auto bins = pass.rmse[c].Bins();
-        std::uint64_t seen = 0;
-        const double n = static_cast<double>(pass.rmse[c].count());
-        for (const auto& bin : bins) {
-          // The values of a bin (0.1 % wide) rise from lo to hi.
-          rows.push_back({D(bin.lo), D(static_cast<double>(seen) / n)});
-          seen += bin.count;
-          rows.push_back({D(bin.hi), D(static_cast<double>(seen) / n)});
-          lo = std::fmin(lo, bin.lo);
-          hi = std::fmax(hi, bin.hi);
-        }
-        if (rows.empty()) continue;
-        f.data += DataBlock("ecdf" + std::to_string(c), rows);
-        plot += std::string(plot.empty() ? "plot " : ", ") + "$ecdf" + std::to_string(c) +
-                " using 1:2 with lines lw 2 lc rgb '" + kColours[c % 6] + "' title '" + label(c) + "'";
-      }
-      if (!plot.empty()) {
-        f.body = "set xlabel 'RMSE of phi [deg]'\nset ylabel 'fraction of runs with RMSE <= x'\nset yrange [0:1]\n"
-                 "set key bottom right\n" + std::string(hi / lo > 8 ? "set logscale x\n" : "") + plot + "\n";
-        figures.push_back({f, "ECDF of the RMSE of phi per controller, over the runs that completed (steps at the "
-                              "sketch's bins, 0.1 % wide)."});
-      }
-    }
-    for (size_t p = 0; p < pass.diff.size(); ++p) {  // histogram of the paired difference
-      const auto& h = pass.diff[p];
-      FigureSpec f;
-      f.stem = "rmse_difference";
-      if (p > 0) f.stem += std::to_string(p);
-      std::vector<std::vector<std::string>> rows;
-      const double width = (h.hi - h.lo) / static_cast<double>(h.counts.size());
-      for (size_t b = 0; b < h.counts.size(); ++b)
-        rows.push_back({D(h.lo + (static_cast<double>(b) + 0.5) * width), std::to_string(h.counts[b])});
-      f.data = DataBlock("hist", rows);
-      const std::string diff = summary["paired"][p]["difference"];
-      f.body = "set xlabel 'paired difference of the RMSE, " + diff + " [deg]'\nset ylabel 'samples'\n"
-               "set style fill solid 0.6 border lc rgb '#333333'\nset boxwidth " + D(width * 0.95) + "\n"
-               "set arrow from 0, graph 0 to 0, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
-               "plot $hist using 1:2 with boxes lc rgb '" + kColours[(p + 1) % 6] + "' notitle\n";
-      std::string caption = "Histogram of the paired RMSE difference " + diff +
-                            " over the samples where both completed (negative: the " +
-                            summary["paired"][p]["other"].get<std::string>() + " is better).";
-      if (h.below + h.above)
-        caption += " " + std::to_string(h.below + h.above) + " samples outside [" + Num(h.lo) + ", " + Num(h.hi) +
-                   "] are counted in the edge bins.";
-      figures.push_back({f, caption});
-    }
-    {  // phi(t) envelope
-      const auto rows = ReadCsvRows(dir + "/" + kEnvelopeCsv);
-      const bool phi = !ReferenceIsUncertain(study);
-      FigureSpec f;
-      f.stem = "phi_envelope";
-      f.height = 330 * static_cast<int>(nc) + 60;
-      std::string body = "set multiplot layout " + std::to_string(nc) + ",1\n";
-      for (size_t c = 0; c < nc; ++c) {
-        std::vector<std::vector<std::string>> block;
-        for (const auto& r : rows) {
-          if (r.size() < 14 || r[1] != cname(c)) continue;
-          // t, reference, p5, p25, p50, p75, p95
-          if (phi) {
-            block.push_back({r[0], r[3], r[9], r[10], r[11], r[12], r[13]});
-          } else {
-            block.push_back({r[0], "0", r[4], r[5], r[6], r[7], r[8]});
-          }
-        }
-        f.data += DataBlock("env" + std::to_string(c), block);
-        body += std::string("set title '") + label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
-                ", median, 25-75 % and 5-95 % bands over " + std::to_string(per[cname(c)]["ok"].get<std::uint64_t>()) +
-                " runs'\nset xlabel 'time t [s]'\nset ylabel '" + (phi ? "phi [deg]" : "error [deg]") +
-                "'\nset key top right\n"
-                "plot $env" + std::to_string(c) + " using 1:3:7 with filledcurves lc rgb '" + kColours[c % 6] +
-                "' fs transparent solid 0.22 noborder title 'p5-p95', '' using 1:4:6 with filledcurves lc rgb '" +
-                kColours[c % 6] + "' fs transparent solid 0.45 noborder title 'p25-p75', '' using 1:5 with lines lw 2 lc rgb '" +
-                kColours[c % 6] + "' title 'median', '' using 1:2 with lines dt 2 lw 1.5 lc rgb '#000000' title '" +
-                (phi ? "phi_d" : "0") + "'\n";
-      }
-      f.body = body + "unset multiplot\n";
-      figures.push_back({f, std::string("Percentile envelope of ") + (phi ? "phi(t)" : "the tracking error") +
-                                " per controller: median, 25-75 % and 5-95 % bands over all completed runs, at " +
-                                std::to_string(study.mc.envelope_points) +
-                                " instants (each run's grid row at or after the instant; percentiles within 0.5 % "
-                                "relative error of the error phi - phi_d)."});
-    }
-    if (influential >= 0) {  // rmse against the most influential input
-      const UncertainInput& input = study.inputs[static_cast<size_t>(influential)];
-      FigureSpec f;
-      f.stem = "rmse_vs_input";
-      std::string plot;
-      for (size_t c = 0; c < nc; ++c) {
-        std::vector<std::vector<std::string>> rows;
-        for (size_t i = 0; i < pass.x.size(); ++i)
-          if (std::isfinite(pass.y[c][i])) rows.push_back({D(pass.x[i]), D(pass.y[c][i])});
-        if (rows.empty()) continue;
-        f.data += DataBlock("pts" + std::to_string(c), rows);
-        plot += std::string(plot.empty() ? "plot " : ", ") + "$pts" + std::to_string(c) +
-                " using 1:2 with points pt 7 ps 0.45 lc rgb '" + kColours[c % 6] + "' title '" + label(c) + "'";
-      }
-      std::string xtics;
-      if (input.distribution.is_choice() && !input.numeric_choice) {
-        xtics = "set xtics (";
-        for (size_t k = 0; k < input.distribution.choices().size(); ++k)
-          xtics += (k ? ", " : "") + GnuplotQuote(input.distribution.choices()[k]) + " " + std::to_string(k);
-        xtics += ")\nset xrange [-0.5:" + std::to_string(input.distribution.choices().size()) + "-0.5]\n";
-      }
-      const OptionSpec* spec = FindOption(input.option);
-      f.body = "set xlabel " + GnuplotQuote(input.option + " [" + (spec ? spec->unit : std::string("-")) + "]") +
-               " noenhanced\nset ylabel 'RMSE of phi [deg]'\nset key outside right top\n" + xtics + plot + "\n";
-      figures.push_back({f, "RMSE of phi against `" + input.option + "`, the input with the largest |Spearman rho| "
-                            "with the RMSE" + shown + "."});
-    }
-    if (!pass.ratio.empty()) {  // max |phi| against the authority ratio
-      FigureSpec f;
-      f.stem = "authority";
-      std::string plot;
-      for (size_t c = 0; c < nc; ++c) {
-        std::vector<std::vector<std::string>> rows;
-        for (size_t i = 0; i < pass.ratio.size(); ++i)
-          if (std::isfinite(pass.max_phi[c][i])) rows.push_back({D(pass.ratio[i]), D(pass.max_phi[c][i])});
-        if (rows.empty()) continue;
-        f.data += DataBlock("auth" + std::to_string(c), rows);
-        plot += std::string(plot.empty() ? "plot " : ", ") + "$auth" + std::to_string(c) + " using 1:2 with points pt " +
-                (c ? "6" : "7") + " ps " + (c ? "0.7" : "0.45") + " lc rgb '" + kColours[c % 6] + "' title '" + label(c) + "'";
-      }
-      f.body = "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi| [deg]'\n"
-               "set key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
-               "set arrow from graph 0, first " + D(kLostDeg) + " to graph 1, first " + D(kLostDeg) +
-               " nohead dt 3 lw 1 lc rgb '#555555'\n" + plot + "\n";
-      figures.push_back({f, "Largest |phi| of each run against its control-authority ratio R" + shown +
-                                ": to the right of R = 1 (dashed) the rotors cannot hold the mass at the wing tip; the "
-                                "dotted line is the " + Sig(kLostDeg, 2) + " deg loss-of-control threshold."});
-    }
-    // The worst runs, re-simulated.
-    EnsureWritableDir(dir + "/worst");
-    for (size_t c = 0; c < nc; ++c) {
-      const json& worst = per[cname(c)]["worst_rmse_deg"];
-      if (worst.empty()) continue;
-      FigureSpec f;
-      f.stem = "worst_" + cname(c);
-      std::string plot;
-      int k = 0;
-      for (const auto& w : worst) {
-        const std::uint64_t run = w["run"].get<std::uint64_t>();
-        const WorstRun sim = Resimulate(study, run);
-        std::vector<std::string> header = {"t", "phi_ref_deg"};
-        for (size_t o = 0; o < nc; ++o)
-          for (const char* q : {"phi_deg", "u", "l_m"}) header.push_back(cname(o) + "_" + q);
-        WriteFileAtomically(dir + "/worst/run" + std::to_string(run) + ".csv", report::CsvText(header, sim.rows));
-        const std::string name = "w" + std::to_string(k);
-        f.data += DataBlock(name, sim.rows);
-        const std::string colour = kColours[(k + 2) % 6];
-        plot += std::string(plot.empty() ? "plot " : ", ") + "$" + name + " using 1:" + std::to_string(3 + 3 * c) +
-                " with lines lw 2 lc rgb '" + colour + "' title '" + label(c) + " run " + std::to_string(run) +
-                " (RMSE " + Num(G(w["rmse_deg"]), 3) + " deg)'";
-        for (size_t o = 0; o < nc; ++o) {
-          if (o == c) continue;
-          plot += ", $" + name + " using 1:" + std::to_string(3 + 3 * o) + " with lines dt 3 lw 1.5 lc rgb '" + colour +
-                  "' title '" + label(o) + " same sample'";
-        }
-        if (k == 0) plot += ", $" + name + " using 1:2 with lines dt 2 lw 1.2 lc rgb '#000000' title 'phi_d'";
-        ++k;
-      }
-      f.body = "set xlabel 'time t [s]'\nset ylabel 'phi [deg]'\nset key outside right top\n" + plot + "\n";
-      f.width = 1150;
-      figures.push_back({f, "The " + std::to_string(worst.size()) + " runs with the largest RMSE for the " + label(c) +
-                                ", re-simulated from their seeds (solid), with the other controller on the same sample "
-                                "and noise (dotted); data in `worst/`."});
-    }
-    for (const auto& [spec, caption] : figures) {
-      const std::string png = Draw(spec, dir, options.gnuplot);
-      doc.Figure("figures/" + spec.stem + ".png", png, caption);
-      log << "wrote " << dir << "/figures/" << spec.stem << ".png\n";
+// The rows of envelope.csv for controller NAME: t, reference, p5, p25, p50,
+// p75, p95 of phi (or of the error when the reference is uncertain).
+std::vector<std::vector<std::string>> EnvelopeRows(const std::vector<std::vector<std::string>>& csv,
+                                                   const std::string& name, bool phi) {
+  std::vector<std::vector<std::string>> block;
+  for (const auto& r : csv) {
+    if (r.size() < 14 || r[1] != name) continue;
+    if (phi) {
+      block.push_back({r[0], r[3], r[9], r[10], r[11], r[12], r[13]});
+    } else {
+      block.push_back({r[0], "0", r[4], r[5], r[6], r[7], r[8]});
     }
   }
+  return block;
+}
 
-  // Method.
+void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  const auto csv = ReadCsvRows(x.dir + "/" + kEnvelopeCsv);
+  const bool phi = !ReferenceIsUncertain(x.study);
+  plot::FigureSpec f = ReportFigureSpec("phi_envelope");
+  f.height = 330 * static_cast<int>(x.nc) + 60;
+  f.body += "set multiplot layout " + std::to_string(x.nc) + ",1\n";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const std::string colour = kColours[c % 6];
+    f.data += DataBlock("env" + std::to_string(c), EnvelopeRows(csv, x.name(c), phi));
+    f.body += std::string("set title '") + x.label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
+              ", median, 25-75 % and 5-95 % bands over " + std::to_string(x.of(c)["ok"].get<std::uint64_t>()) +
+              " runs'\nset xlabel 'time t [s]'\nset ylabel '" + (phi ? "phi [deg]" : "error [deg]") +
+              "'\nset key top right\n"
+              "plot $env" + std::to_string(c) + " using 1:3:7 with filledcurves lc rgb '" + colour +
+              "' fs transparent solid 0.22 noborder title 'p5-p95', '' using 1:4:6 with filledcurves lc rgb '" +
+              colour + "' fs transparent solid 0.45 noborder title 'p25-p75', '' using 1:5 with lines lw 2 lc rgb '" +
+              colour + "' title 'median', '' using 1:2 with lines dt 2 lw 1.5 lc rgb '#000000' title '" +
+              (phi ? "phi_d" : "0") + "'\n";
+  }
+  f.body += "unset multiplot\n";
+  figures.push_back({f, std::string("Percentile envelope of ") + (phi ? "phi(t)" : "the tracking error") +
+                            " per controller: median, 25-75 % and 5-95 % bands over all completed runs, at " +
+                            std::to_string(x.study.mc.envelope_points) +
+                            " instants (each run's grid row at or after the instant; percentiles within 0.5 % "
+                            "relative error of the error phi - phi_d)."});
+}
+
+// The RMSE against the most influential input.
+void InputFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  const UncertainInput& input = x.study.inputs[static_cast<size_t>(x.influential)];
+  plot::FigureSpec f = ReportFigureSpec("rmse_vs_input");
+  std::string plot;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const std::string name = "pts" + std::to_string(c);
+    if (!AddPoints(f, name, x.pass.x, x.pass.y[c])) continue;
+    AddCurve(plot, "$" + name + " using 1:2 with points pt 7 ps 0.45 lc rgb '" + kColours[c % 6] + "' title '" +
+                       x.label(c) + "'");
+  }
+  std::string xtics;
+  if (input.distribution.is_choice() && !input.numeric_choice) {
+    const auto& choices = input.distribution.choices();
+    xtics = "set xtics (";
+    for (size_t k = 0; k < choices.size(); ++k)
+      xtics += (k ? ", " : "") + GnuplotQuote(choices[k]) + " " + std::to_string(k);
+    xtics += ")\nset xrange [-0.5:" + std::to_string(choices.size()) + "-0.5]\n";
+  }
+  const OptionSpec* spec = FindOption(input.option);
+  f.body += "set xlabel " + GnuplotQuote(input.option + " [" + (spec ? spec->unit : std::string("-")) + "]") +
+            " noenhanced\nset ylabel 'RMSE of phi [deg]'\nset key outside right top\n" + xtics + plot + "\n";
+  figures.push_back({f, "RMSE of phi against `" + input.option + "`, the input with the largest |Spearman rho| "
+                        "with the RMSE" + Shown(x.pass) + "."});
+}
+
+// The largest |phi| against the authority ratio.
+void AuthorityFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  plot::FigureSpec f = ReportFigureSpec("authority");
+  std::string plot;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const std::string name = "auth" + std::to_string(c);
+    if (!AddPoints(f, name, x.pass.ratio, x.pass.max_phi[c])) continue;
+    AddCurve(plot, "$" + name + " using 1:2 with points pt " + (c ? "6" : "7") + " ps " + (c ? "0.7" : "0.45") +
+                       " lc rgb '" + kColours[c % 6] + "' title '" + x.label(c) + "'");
+  }
+  f.body += "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi| [deg]'\n"
+            "set key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
+            "set arrow from graph 0, first " + D(kLostDeg) + " to graph 1, first " + D(kLostDeg) +
+            " nohead dt 3 lw 1 lc rgb '#555555'\n" + plot + "\n";
+  figures.push_back({f, "Largest |phi| of each run against its control-authority ratio R" + Shown(x.pass) +
+                            ": to the right of R = 1 (dashed) the rotors cannot hold the mass at the wing tip; the "
+                            "dotted line is the " + Sig(kLostDeg, 2) + " deg loss-of-control threshold."});
+}
+
+// The worst runs of controller c, re-simulated: their CSV into DIR/worst and one figure.
+void WorstFigure(const ReportContext& x, size_t c, std::vector<ReportFigure>& figures) {
+  const json& worst = x.of(c)["worst_rmse_deg"];
+  if (worst.empty()) return;
+  plot::FigureSpec f = ReportFigureSpec("worst_" + x.name(c));
+  std::string plot;
+  int k = 0;
+  for (const auto& w : worst) {
+    const std::uint64_t run = w["run"].get<std::uint64_t>();
+    const WorstRun sim = Resimulate(x.study, run);
+    std::vector<std::string> header = {"t", "phi_ref_deg"};
+    for (size_t o = 0; o < x.nc; ++o)
+      for (const char* q : {"phi_deg", "u", "l_m"}) header.push_back(x.name(o) + "_" + q);
+    WriteFileAtomically(x.dir + "/worst/run" + std::to_string(run) + ".csv", report::CsvText(header, sim.rows));
+    const std::string name = "w" + std::to_string(k);
+    f.data += DataBlock(name, sim.rows);
+    const std::string colour = kColours[(k + 2) % 6];
+    AddCurve(plot, "$" + name + " using 1:" + std::to_string(3 + 3 * c) + " with lines lw 2 lc rgb '" + colour +
+                       "' title '" + x.label(c) + " run " + std::to_string(run) + " (RMSE " +
+                       Num(G(w["rmse_deg"]), 3) + " deg)'");
+    for (size_t o = 0; o < x.nc; ++o) {
+      if (o == c) continue;
+      plot += ", $" + name + " using 1:" + std::to_string(3 + 3 * o) + " with lines dt 3 lw 1.5 lc rgb '" + colour +
+              "' title '" + x.label(o) + " same sample'";
+    }
+    if (k == 0) plot += ", $" + name + " using 1:2 with lines dt 2 lw 1.2 lc rgb '#000000' title 'phi_d'";
+    ++k;
+  }
+  f.body += "set xlabel 'time t [s]'\nset ylabel 'phi [deg]'\nset key outside right top\n" + plot + "\n";
+  f.width = 1150;
+  figures.push_back({f, "The " + std::to_string(worst.size()) + " runs with the largest RMSE for the " + x.label(c) +
+                            ", re-simulated from their seeds (solid), with the other controller on the same sample "
+                            "and noise (dotted); data in `worst/`."});
+}
+
+// Every figure, drawn into DIR/figures and shown with its caption.
+void Figures(const ReportContext& x, const std::string& gnuplot, Doc& doc, std::ostream& log) {
+  doc.Heading(2, "Figures");
+  std::vector<ReportFigure> figures;
+  EcdfFigure(x, figures);
+  DifferenceFigures(x, figures);
+  EnvelopeFigure(x, figures);
+  if (x.influential >= 0) InputFigure(x, figures);
+  if (!x.pass.ratio.empty()) AuthorityFigure(x, figures);
+  EnsureWritableDir(x.dir + "/worst");
+  for (size_t c = 0; c < x.nc; ++c) WorstFigure(x, c, figures);
+  const std::string figures_dir = x.dir + "/figures";
+  for (const auto& [spec, caption] : figures) {
+    plot::DrawFigure(spec, figures_dir, gnuplot);
+    doc.Figure("figures/" + spec.stem + ".png", ReadFile(figures_dir + "/" + spec.stem + ".png"), caption);
+    log << "wrote " << figures_dir << "/" << spec.stem << ".png\n";
+  }
+}
+
+std::string IntegratorText(const SimParams& sim) {
+  if (sim.method == Method::kDopri5)
+    return "the explicit Dormand-Prince 5(4) of `src/sim/dopri5` (`sim.method=dopri5`; it agrees with CVODE on every "
+           "row of a study within 1e-6 max(1, |value|), `tests/montecarlo/montecarlo_test.cpp`)";
+  return std::string("SUNDIALS CVODE ") + (sim.method == Method::kBdf ? "BDF" : "Adams") + " (`sim.method=" +
+         (sim.method == Method::kBdf ? "bdf" : "adams") + "`)";
+}
+
+void MethodSection(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Method");
-  const SimParams& sim = study.base.sim;
-  const std::string integrator =
-      sim.method == Method::kDopri5
-          ? "the explicit Dormand-Prince 5(4) of `src/sim/dopri5` (`sim.method=dopri5`; it agrees with CVODE on every "
-            "row of a study within 1e-6 max(1, |value|), `tests/montecarlo/montecarlo_test.cpp`)"
-          : std::string("SUNDIALS CVODE ") + (sim.method == Method::kBdf ? "BDF" : "Adams") + " (`sim.method=" +
-                (sim.method == Method::kBdf ? "bdf" : "adams") + "`)";
+  const SimParams& sim = x.study.base.sim;
   doc.List({
-      "Every simulation is integrated by " + integrator + " at rtol " + FormatDouble(sim.rtol) + ", atol " +
+      "Every simulation is integrated by " + IntegratorText(sim) + " at rtol " + FormatDouble(sim.rtol) + ", atol " +
           FormatDouble(sim.atol) + ", with every discontinuity of the plant (the mass's stick, break-away, reversal and "
           "end stops) located by root finding.",
       "Run i's inputs and sensor-noise seed are functions of (`mc.seed`, i) alone (splitmix64 counters; "
       "`src/montecarlo/random.hpp`), so the results do not depend on the number of threads or MPI ranks, on the "
       "scheduling or on interruptions; `runs.csv` records each run's seed and sampled values.",
-      std::string("Sampling `") + SamplingName(study.mc.sampling) +
+      std::string("Sampling `") + SamplingName(x.study.mc.sampling) +
           "`: `random` draws independent uniforms; `lhs` places the runs one per stratum of width 1/n in every input "
           "(a Feistel permutation per input, keyed by the seed); `sobol` uses Boost.Random's Sobol points with a random "
           "digital shift per input, which keeps their stratification and makes every point uniform, so means are "
@@ -946,14 +1035,52 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
       "is kept in `runs.csv` with its status and message, counted in the failure probability and left out of the "
       "metric statistics, which are over completed runs.",
   });
+}
+
+void Performance(const ReportContext& x, Doc& doc) {
+  const json& perf = x.perf;
   doc.Heading(2, "Performance");
-  doc.Paragraph(std::to_string(study.mc.runs) + " samples x " + std::to_string(nc) + " controllers: wall time " +
+  doc.Paragraph(std::to_string(x.study.mc.runs) + " samples x " + std::to_string(x.nc) + " controllers: wall time " +
                 Num(G(perf["wall_s"]), 4) + " s over " + std::to_string(perf["sessions"].get<int>()) +
                 " session(s); last session " + Num(G(perf["runs_per_s"]), 4) + " samples/s (" +
                 Num(G(perf["simulations_per_s"]), 4) + " simulations/s) on " +
                 std::to_string(perf["threads_per_rank"].get<int>()) + " thread(s) x " +
                 std::to_string(perf["ranks"].get<int>()) + " rank(s).");
+}
 
+}  // namespace
+
+void WriteReport(const Study& study, const std::string& dir, const ReportOptions& options, std::ostream& log) {
+  const json summary = json::parse(ReadFile(dir + "/" + kSummaryJson));
+  const std::string runs_csv = dir + "/" + kRunsCsv;
+  if (!fs::exists(runs_csv)) throw std::runtime_error(runs_csv + ": missing (is the study finished?)");
+  if (options.figures) {
+    plot::CheckGnuplot(options.gnuplot);
+    EnsureWritableDir(dir + "/figures");
+  }
+  const int influential = MostInfluentialInput(study, summary);
+  const PassData pass = CollectPass(study, runs_csv, summary, influential);
+  const ReportContext x{study,
+                        dir,
+                        summary,
+                        summary["controllers"],
+                        summary["performance"],
+                        study.mc.controllers.size(),
+                        influential,
+                        pass,
+                        study.mc.origin.empty() ? dir + "/study.ini" : study.mc.origin};
+  Doc doc;
+  Introduction(x, doc);
+  Findings(x, doc);
+  UncertaintySet(x, doc);
+  Failures(x, doc);
+  MetricsSection(x, doc);
+  PairedDifferences(x, doc);
+  Spearman(x, doc);
+  ControlAuthority(x, doc);
+  if (options.figures) Figures(x, options.gnuplot, doc, log);
+  MethodSection(x, doc);
+  Performance(x, doc);
   WriteFileAtomically(dir + "/report.md", doc.markdown());
   WriteFileAtomically(dir + "/report.html", doc.Html(study.mc.title));
   log << "wrote " << dir << "/report.md and " << dir << "/report.html\n";

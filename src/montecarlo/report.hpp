@@ -18,7 +18,7 @@ struct ReportOptions {
 
 /// Writes DIR/report.md, DIR/report.html, DIR/figures/*.png and
 /// DIR/worst/*.csv (the worst runs, re-simulated, decimated to 10 ms).
-/// @throws report::GnuplotError / GnuplotNotFound if gnuplot fails,
+/// @throws plot::GnuplotError / GnuplotNotFound if gnuplot fails,
 ///         std::runtime_error for unreadable study files.
 void WriteReport(const Study& study, const std::string& dir, const ReportOptions& options, std::ostream& log);
 
