@@ -220,293 +220,310 @@ std::string MetricsTable(const Ctx& x) {
   return md + "\n";
 }
 
-std::string Differences(const Ctx& x) {
+// Difference 1: the units of Table I.
+std::string UnitsOfTableOne(const Ctx& x) {
+  std::string md;
+  const Params& p = x.P(0);
+  const double bound1 = RadToDeg(RmseLowerBound(p));
+  const double bound2 = RadToDeg(RmseLowerBound(x.P(1)));
+  const double max_fr = p.mass.m * p.plant.g * p.mass.l_max / p.mass.J_m;
+  const double paper_max_deg = std::max(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]);
+  const double paper_min_as_rad = RadToDeg(std::min(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]));
+  md += "**1. Table I is in radians, not degrees** (**[choice]** RMSE units: we report `rmse_deg` and "
+        "`rmse_rad`). ";
+  md += "With |u| ≤ u_max = " + Opt("actuator.u_max", p) + " rad/s² the thrust gives at most l u_max = " +
+        N(AuthorityOf(p)) + " rad/s², and the mass at most |f_r| = m g l_max / J_m = " + N(max_fr) +
+        " rad/s², so |φ''| ≤ " + N(MaxRollAcceleration(p)) + " rad/s² and from a standstill the error cannot "
+        "fall faster than e(0) − a t²/2. Over the sample grid this bounds the RMSE of any controller, whatever "
+        "its gains, from below: " + N(bound1) + " deg for Case 1 (e(0) = " +
+        N(p.sim.phi0_deg - ReferenceAtZeroDeg(p)) + " deg) and " + N(bound2) + " deg for Case 2. ";
+  md += "Read as degrees, the paper's Case 1 values (" + N3(kPaperRmse[0][kPid]) + " and " +
+        N3(kPaperRmse[0][kSmc]) + ") are " +
+        If(paper_max_deg < bound1, "below that bound by a factor of " + N3(bound1 / paper_max_deg) +
+                                       " or more: they cannot be degrees. ",
+           "not below that bound. ") +
+        "Read as radians they are " + N(RadToDeg(kPaperRmse[0][kPid])) + " and " +
+        N(RadToDeg(kPaperRmse[0][kSmc])) + " deg, " +
+        If(paper_min_as_rad >= bound1, "above the bound and", "yet one is below the bound, and not quite") +
+        " of the size of ours (" + N(x.M(0, kPid).rmse_deg) + " and " + N(x.M(0, kSmc).rmse_deg) +
+        " deg)." +
+        If(paper_max_deg < bound1 && paper_min_as_rad >= bound1,
+           " The paper's \"degrees\" is a slip for radians; the comparisons below use radians.",
+           " The unit of Table I stays open.") +
+        "\n\n";
+  return md;
+}
+
+// Difference 2: Case 2's reference.
+std::string CaseTwoStart(const Ctx& x) {
   const ReportData& d = x.d;
+  std::string md;
+  const Params& p = x.P(1);
+  const double bound = RmseLowerBound(p);
+  const double e0 = p.sim.phi0_deg - ReferenceAtZeroDeg(p);
+  const bool both_below = kPaperRmse[1][kPid] < bound && kPaperRmse[1][kSmc] < bound;
+  const double e_pid = RadToDeg(LargestInitialError(p, kPaperRmse[1][kPid]));
+  const double e_smc = RadToDeg(LargestInitialError(p, kPaperRmse[1][kSmc]));
+  const Run* on_ref_pid = ReadingRun(d, "phi0_on_reference", 1, kPid);
+  const Run* on_ref_smc = ReadingRun(d, "phi0_on_reference", 1, kSmc);
+  const double ratio_all = x.M(1, kSmc).rmse_rad / x.M(1, kPid).rmse_rad;
+  const double ratio_after = x.R(1, kSmc).extra.rmse_deg / x.R(1, kPid).extra.rmse_deg;
+  md += "**2. Case 2 is dominated by its start: the paper's cosine must have begun near φ(0)** (**[choice]** "
+        "the cosine reference, `reference.amplitude_deg=" + Opt("reference.amplitude_deg", p) +
+        "`, `reference.omega=" + Opt("reference.omega", p) + "`, `reference.offset_deg=" +
+        Opt("reference.offset_deg", p) + "`; the paper gives none of them). ";
+  md += "Our φ_d(0) = " + N(ReferenceAtZeroDeg(p)) + " deg and φ(0) = " + Opt("sim.phi0_deg", p) +
+        " deg, so Case 2 starts " + N(std::fabs(e0)) + " deg off its reference, three times Case 1's error, "
+        "and the bound of difference 1 is " + N(RadToDeg(bound)) + " deg = " + N(bound) + " rad. ";
+  md += If(both_below, "Even read as radians, both of the paper's Case 2 values (" + N3(kPaperRmse[1][kPid]) +
+                           " and " + N3(kPaperRmse[1][kSmc]) + " rad) are below it: ",
+           "The paper's Case 2 values compare with it as follows: ") +
+        "solving the bound for e(0), an RMSE of " + N3(kPaperRmse[1][kPid]) + " rad needs |e(0)| ≤ " + N(e_pid) +
+        " deg and one of " + N3(kPaperRmse[1][kSmc]) + " rad needs |e(0)| ≤ " + N(e_smc) +
+        " deg, whatever the controller. " +
+        If(e_smc < std::fabs(e0), "The paper's Case 2 therefore started closer to its reference than ours, "
+                                  "with a cosine (amplitude, phase or offset) the paper does not give. ",
+           "") +
+        "In our runs the first seconds decide the RMSE: "
+        "after " + FormatDouble(kWindowStart) + " s it is " + N(x.R(1, kPid).extra.rmse_deg) + " deg (PID) and " +
+        N(x.R(1, kSmc).extra.rmse_deg) + " deg (AISMC), an AISMC/PID ratio of " + N3(ratio_after) +
+        " against " + N3(ratio_all) + " over the whole run";
+  if (on_ref_pid && on_ref_smc) {
+    md += "; started on the reference (extra row of the robustness table) the ratio is " +
+          N3(on_ref_smc->result.metrics.rmse_rad / on_ref_pid->result.metrics.rmse_rad);
+  }
+  const double paper_ratio = kPaperRmse[1][kSmc] / kPaperRmse[1][kPid];
+  md += ". The paper's ratio, " + N3(paper_ratio) + ", " +
+        If(paper_ratio > std::min(ratio_after, ratio_all) && paper_ratio < std::max(ratio_after, ratio_all),
+           "lies between our whole-run and post-transient ratios, as a run with a smaller initial error than "
+           "ours would. ",
+           "lies outside the range of our whole-run and post-transient ratios. ") +
+        "The AISMC's "
+        "transient is the one its integral sliding surface prescribes: s = 0 from t = 0 makes the error obey "
+        "e'' + k1 e' + k2 e = 0, poles " + N(SurfacePoles(p)[0].real()) + " and " +
+        N(SurfacePoles(p)[1].real()) + " 1/s, whose RMSE alone is " + N(RadToDeg(SlidingTransientRmse(p))) +
+        " deg here (" + N(RadToDeg(SlidingTransientRmse(x.P(0)))) + " deg in Case 1) against the " +
+        N(x.M(1, kSmc).rmse_deg) + " (" + N(x.M(0, kSmc).rmse_deg) + ") deg of the runs.\n\n";
+  return md;
+}
+
+// Difference 3: Case 1 PID: droop instead of overshoot.
+std::string CaseOnePidDroop(const Ctx& x) {
+  const ReportData& d = x.d;
+  std::string md;
+  const Run& pid = x.R(0, kPid);
+  const Params& p = pid.params;
+  const double t_stop = FirstEvent(pid, EventKind::kStopMinus);
+  const double fr_end = pid.rows.back().f_r;
+  const auto poles = PidPoles(p);
+  const double slow = poles[0].real();
+  const double span = std::fabs(p.reference.value_deg - p.sim.phi0_deg);
+  const double e_end = RadToDeg(pid.rows.back().phi - pid.rows.back().phi_ref);
+  const Run* plus_pid = ReadingRun(d, "phi0_plus10", 0, kPid);
+  const Run* plus_smc = ReadingRun(d, "phi0_plus10", 0, kSmc);
+  const Run* jm2 = ReadingRun(d, "J_m_double", 0, kPid);
+  md += "**3. Case 1: the PID droops instead of overshooting** (**[choice]**s the sign of φ(0), "
+        "`sim.phi0_deg`: section IV.A says −10 deg, eq. 26 says +10 deg; and the size of f_r, set by "
+        "`mass.J_m` = J_b, `mass.mu_k`, `mass.mu_s` and `mass.l_max`, none of which the paper gives). ";
+  md += "The paper reports a PID overshoot of about 60 % at 3-5 s. Ours is " +
+        N3(pid.result.metrics.overshoot_pct.value_or(kUnset)) + " %: ";
+  if (!std::isnan(t_stop)) {
+    md += "the mass slides to the −l_max stop by t = " + N(t_stop) + " s, where f_r = " + N(fr_end) +
+          " rad/s² pushes φ down, away from φ_d = " + Opt("reference.value_deg", p) + " deg that φ approaches "
+          "from below. A PID deflects under a constant disturbance f by f/(l kP) = " +
+          Deg(PidStaticDeflection(p, fr_end)) + " until its integral removes it, and the integral acts through "
+          "the loop's slowest pole, " + N(slow) + " 1/s (time constant " + N(-1.0 / slow) + " s; poles of s³ + "
+          "l kD s² + l kP s + l kI). ";
+  }
+  md += "So φ never reaches φ_d: the largest error after " + FormatDouble(kWindowStart) + " s is " +
+        N(pid.extra.max_abs_e_deg) + " deg (" + N3(100.0 * pid.extra.max_abs_e_deg / span) +
+        " % of the step) at t = " + N(pid.extra.t_max_abs_e) + " s, and at t = " +
+        FormatDouble(p.sim.t_end) + " s it is still " + N(e_end) + " deg" +
+        If(pid.result.metrics.settling_time && *pid.result.metrics.settling_time >= p.sim.t_end,
+           ", so the run never settles. ", ". ");
+  const auto [lo35, hi35] = ErrorRange(pid, 3.0, 5.0);
+  md += "Between 3 and 5 s the error is " + N3(100.0 * lo35 / span) + "-" + N3(100.0 * hi35 / span) +
+        " % of the step: " +
+        If(hi35 / span > 0.4 && lo35 / span < 0.8, "a deviation of the size and at the time of the paper's "
+                                                   "\"60 % at 3-5 s\", but on the near side of the reference. ",
+           "not the size of the paper's \"60 % at 3-5 s\". ");
+  if (plus_pid && plus_smc && plus_pid->result.metrics.overshoot_pct) {
+    md += "With eq. 26's φ(0) = +10 deg φ approaches from above, the same push carries it past φ_d, and the "
+          "PID overshoots by " + N3(*plus_pid->result.metrics.overshoot_pct) + " % (AISMC: " +
+          N3(plus_smc->result.metrics.overshoot_pct.value_or(kUnset)) + " %) of the " +
+          N(std::fabs(p.reference.value_deg - 10.0)) + " deg step: an overshoot as the paper describes, " +
+          If(*plus_pid->result.metrics.overshoot_pct < 60.0, "smaller than its 60 % ", "as large as its 60 % ") +
+          "(its size also depends on J_m, mu and l_max, which the paper does not give). ";
+  }
+  if (jm2) {
+    md += "The deflection scales with 1/J_m: with J_m doubled the PID's RMSE is " +
+          N(jm2->result.metrics.rmse_deg) + " deg instead of " + N(pid.result.metrics.rmse_deg) + ". ";
+  }
+  const Run& pid2 = x.R(1, kPid);
+  md += "In Case 2 the paper reports a PID overshoot of about 35 %; our largest PID error after " +
+        FormatDouble(kWindowStart) + " s is " + N(pid2.extra.max_abs_e_deg) + " deg, " +
+        N3(100.0 * pid2.extra.max_abs_e_deg / std::fabs(pid2.params.reference.amplitude_deg)) +
+        " % of the cosine's amplitude (difference 6: in Case 2 the mass mostly sticks).\n\n";
+  return md;
+}
+
+// Difference 4: effort and chattering.
+std::string EffortAndChattering(const Ctx& x) {
+  const ReportData& d = x.d;
+  std::string md;
+  double tv_ratio[2], effort_ratio[2], explained[2][2];
+  for (int c = 0; c < kCaseCount; ++c) {
+    tv_ratio[c] = x.M(c, kSmc).tv_u / x.M(c, kPid).tv_u;
+    effort_ratio[c] = x.M(c, kSmc).effort / x.M(c, kPid).effort;
+    for (int k = 0; k < kControllerCount; ++k) explained[c][k] = NoiseTotalVariation(x.P(c, k)) / x.M(c, k).tv_u;
+  }
+  const Params& ps = x.P(0, kSmc);
+  const Params& pp = x.P(0, kPid);
+  const bool smaller_effort = effort_ratio[0] < 1 && effort_ratio[1] < 1;
+  const Run* quiet_smc = ReadingRun(d, "noise_0", 0, kSmc);
+  const Run* quiet_pid = ReadingRun(d, "noise_0", 0, kPid);
+  md += "**4. The AISMC's input is not smaller; it chatters with the sensor noise** (**[choice]**s the "
+        "switching function `controller.switching=sat`, the gyro for the rate "
+        "`sensor.rate_noise_std_deg`, the sample time `controller.sample_time`, and the limit on u, "
+        "`actuator.u_max`). ";
+  const std::string where = smaller_effort                               ? "smaller in both cases"
+                            : effort_ratio[0] >= 1 && effort_ratio[1] >= 1 ? "smaller in neither case"
+                            : effort_ratio[0] < 1                          ? "smaller in Case 1 only"
+                                                                           : "smaller in Case 2 only";
+  md += "The paper says the PID needs larger inputs and more energy. Our effort ratio AISMC/PID is " +
+        N3(effort_ratio[0]) + " (Case 1) and " + N3(effort_ratio[1]) + " (Case 2), " + where +
+        ". Once the mass rests at the stop both controllers must cancel the same f_r with the same mean u, so "
+        "in Case 1 the energy is alike. max |u| is " + N(x.M(0, kPid).max_abs_u) + " (PID) and " +
+        N(x.M(0, kSmc).max_abs_u) + " rad/s² (AISMC) in Case 1, " + N(x.M(1, kPid).max_abs_u) + " and " +
+        N(x.M(1, kSmc).max_abs_u) + " in Case 2. The limit is hardly used (saturated " +
+        Pct(x.M(0, kPid).saturated_fraction) + " / " + Pct(x.M(0, kSmc).saturated_fraction) +
+        " of the time in Case 1, PID / AISMC, " + Pct(x.M(1, kPid).saturated_fraction) + " / " +
+        Pct(x.M(1, kSmc).saturated_fraction) + " in Case 2), so where it applies matters little. ";
+  md += "The total variation of u is " + N3(tv_ratio[0]) + " and " + N3(tv_ratio[1]) +
+        " times the PID's (Case 1, Case 2), and that is the noise: inside the boundary layer (|s| < Γ in " +
+        Sig(100.0 * InsideBoundaryLayer(x.R(0, kSmc)), 4) + " % and " +
+        Sig(100.0 * InsideBoundaryLayer(x.R(1, kSmc)), 4) +
+        " % of the AISMC's samples) the gain from the measured angle to u is (k2 + C k1 / Γ) / l = " +
+        N(NoiseGain(ps)) + " 1/s², the PID's is kP = " + N(NoiseGain(pp)) + " 1/s², and white noise of σ = " +
+        Opt("sensor.noise_std_deg", ps) +
+        " deg alone, passed through that gain and fed back once through the gyro (u moves the roll rate "
+        "within the sample; `NoiseTotalVariation` in `src/report/analysis.hpp`), gives an expected TV of " +
+        N(NoiseTotalVariation(ps)) + " and " + N(NoiseTotalVariation(pp)) + ", i.e. " +
+        Pct(explained[0][kSmc]) + " and " + Pct(explained[0][kPid]) + " of the measured TV in Case 1 (" +
+        Pct(explained[1][kSmc]) + " and " + Pct(explained[1][kPid]) + " in Case 2)";
+  if (quiet_smc && quiet_pid) {
+    md += "; without noise the TV falls to " + N(quiet_smc->result.metrics.tv_u) + " (AISMC) and " +
+          N(quiet_pid->result.metrics.tv_u) + " (PID)";
+  }
+  md += ". The chattering is the boundary layer's slope C/Γ amplifying the noise, not switching; being a sum "
+        "over samples it grows as 1/Ts with the sample rate. The gyro matters more: with the rate differenced "
+        "from the noisy angle, (y_k − y_(k−1)) / Ts, the noise on u would have a standard deviation of about " +
+        N3(DifferencedRateNoise(ps)) + " rad/s² (AISMC) and " + N3(DifferencedRateNoise(pp)) + " rad/s² (PID), " +
+        If(std::min(DifferencedRateNoise(ps), DifferencedRateNoise(pp)) > ps.actuator.u_max,
+           "several times u_max: the paper's gains need a rate sensor at this sample rate.",
+           "within u_max.") +
+        "\n\n";
+  return md;
+}
+
+// Difference 5: the adaptation.
+std::string Adaptation(const Ctx& x) {
+  const ReportData& d = x.d;
+  std::string md;
+  const Run& smc = x.R(0, kSmc);
+  const Params& p = smc.params;
+  const double ratio = smc.rows.back().f_hat / smc.rows.back().f_r;
+  const Run* alg = ReadingRun(d, "adaptation_algebraic", 0, kSmc);
+  const Run* alg2 = ReadingRun(d, "adaptation_algebraic", 1, kSmc);
+  md += "**5. The estimate f̂_r hardly estimates; the integral in s rejects the disturbance** "
+        "(**[choice]** the adaptation law, `controller.adaptation=gradient` f̂' = γ s with `controller.gamma=" +
+        Opt("controller.gamma", p) + "`; the paper's text says f̂ = s, its Lyapunov argument needs f̂' = s). ";
+  md += "At t = " + FormatDouble(p.sim.t_end) + " s the Case 1 estimate is " + N(smc.rows.back().f_hat) +
+        " rad/s² against f_r = " + N(smc.rows.back().f_r) + " rad/s² (" + Pct(ratio) + ", Fig. 10). "
+        "The reason is in the law: s' = f_r − f̂ − C sat(s), so inside the boundary layer s settles within "
+        "Γ/C = " + N3(p.controller.Gamma / p.controller.C * 1000.0) + " ms to Γ (f_r − f̂) / C, and f̂ then "
+        "converges with the time constant C / (γ Γ) = " + N(AdaptationTimeConstant(p)) + " s, " +
+        N3(AdaptationTimeConstant(p) / p.sim.t_end) + " times the run. That quasi-steady prediction, drawn "
+        "in Fig. 10, stays within " + N3(MaxPredictionGap(smc)) + " rad/s² (Case 1) and " +
+        N3(MaxPredictionGap(x.R(1, kSmc))) + " rad/s² (Case 2) of the estimate. What holds φ on φ_d is the "
+        "term C s/Γ with the integral inside s: a constant s still forces e'' + k1 e' + k2 e = 0, so e → 0 "
+        "with any f̂. ";
+  if (alg && alg2) {
+    md += "The literal reading f̂ = s would estimate only 1/(1 + C/Γ) = " +
+          Pct(AlgebraicEstimateFraction(p)) + " of f_r, and it changes the AISMC's RMSE from " +
+          N(smc.result.metrics.rmse_deg) + " to " + N(alg->result.metrics.rmse_deg) + " deg (Case 1) and from " +
+          N(x.M(1, kSmc).rmse_deg) + " to " + N(alg2->result.metrics.rmse_deg) + " deg (Case 2). ";
+  }
+  const Run* none = ReadingRun(d, "adaptation_none", 0, kSmc);
+  const Run* none2 = ReadingRun(d, "adaptation_none", 1, kSmc);
+  if (none && none2) {
+    md += "With no adaptation at all (f̂ = 0, extra row) it is " + N(none->result.metrics.rmse_deg) + " and " +
+          N(none2->result.metrics.rmse_deg) + " deg. ";
+  }
+  md += "The paper credits the adaptation for overcoming the mass; in these runs the integral sliding surface "
+        "does it.\n\n";
+  return md;
+}
+
+// Difference 6: the motion of the mass.
+std::string MassMotion(const Ctx& x) {
+  const ReportData& d = x.d;
+  std::string md;
+  const Run& pid = x.R(0, kPid);
+  const Run& smc = x.R(0, kSmc);
+  const Params& p = pid.params;
+  const double travel = std::fabs(-p.mass.l_max - p.mass.l_init);
+  const double t_pid = FirstEvent(pid, EventKind::kStopMinus);
+  const double t_smc = FirstEvent(smc, EventKind::kStopMinus);
+  const Params& p2 = x.P(1);
+  md += "**6. The mass does not move slowly, and in Case 2 it sticks and slips** (**[choice]** the friction "
+        "law, `mass.friction=coulomb` with stiction; the paper's eq. 27 has a friction term that does not "
+        "oppose motion). ";
+  md += "The paper assumes f_r changes slowly (ḟ_r ≈ 0). ";
+  if (!std::isnan(t_pid) && !std::isnan(t_smc)) {
+    md += "In Case 1 the mass covers the " + N3(travel) + " m to the stop in " + N(t_pid) + " s (PID) and " +
+          N(t_smc) + " s (AISMC), while f_r grows to " + N(pid.rows.back().f_r) +
+          " rad/s², and then rests there: from the −l_max stop it can leave only toward +l, which needs "
+          "φ > atan(mu_s) = " + Deg(BreakAwayAngle(p)) + ", and φ stays near " + Opt("reference.value_deg", p) +
+          " deg. ";
+  }
+  md += "In Case 2 the reference swings through ±" + Opt("reference.amplitude_deg", p2) +
+        " deg, just past ±atan(mu_s), so the mass sticks and breaks away: " +
+        std::to_string(CountEvents(x.R(1, kPid), EventKind::kStick)) + " sticks and " +
+        std::to_string(CountEvents(x.R(1, kPid), EventKind::kBreakPlus) +
+                       CountEvents(x.R(1, kPid), EventKind::kBreakMinus)) +
+        " break-aways under the PID, " + std::to_string(CountEvents(x.R(1, kSmc), EventKind::kStick)) +
+        " and " +
+        std::to_string(CountEvents(x.R(1, kSmc), EventKind::kBreakPlus) +
+                       CountEvents(x.R(1, kSmc), EventKind::kBreakMinus)) +
+        " under the AISMC (Fig. 9), and |f_r| stays at or below " + N(x.R(1, kPid).extra.max_abs_f_r) +
+        " rad/s² (PID) and " + N(x.R(1, kSmc).extra.max_abs_f_r) + " rad/s² (AISMC). ";
+  const Run* lit_pid = ReadingRun(d, "friction_paper", 0, kPid);
+  const Run* lit2_pid = ReadingRun(d, "friction_paper", 1, kPid);
+  if (lit_pid && lit2_pid) {
+    const double t_lit = FirstEvent(*lit_pid, EventKind::kStopMinus);
+    const double t_lit2 = FirstEvent(*lit2_pid, EventKind::kStopMinus);
+    md += "The literal eq. 27, a_m = g sin φ − mu_k g cos φ, cannot stick: its friction term always points "
+          "toward −l, so the mass accelerates toward −l whenever sin φ < mu_k cos φ, for any mu_k ≥ 0 at "
+          "Case 1's φ ≈ " + Opt("reference.value_deg", p) + " deg, and without the stops it would leave the "
+          "wing. No mu_k keeps it on the wing by friction; the stops do, for every mu_k. The robustness "
+          "table therefore uses the baseline's mu_k = " + Opt("mass.mu_k", p) +
+          ", so that its row changes the law and nothing else; the mass then reaches the −l_max stop at t = " +
+          (std::isnan(t_lit) ? std::string("(never)") : N(t_lit)) + " s in Case 1 and " +
+          (std::isnan(t_lit2) ? std::string("never") : "at t = " + N(t_lit2) + " s") +
+          " in Case 2 (PID runs).\n\n";
+  } else {
+    md += "\n\n";
+  }
+  return md;
+}
+
+std::string Differences(const Ctx& x) {
   std::string md = "## Differences from the paper\n\n";
   md += "One paragraph per difference, each tied to the MODEL.md **[choice]** (and the option that switches it) "
         "that explains it.\n\n";
-
-  // 1. Units of Table I.
-  {
-    const Params& p = x.P(0);
-    const double bound1 = RadToDeg(RmseLowerBound(p));
-    const double bound2 = RadToDeg(RmseLowerBound(x.P(1)));
-    const double max_fr = p.mass.m * p.plant.g * p.mass.l_max / p.mass.J_m;
-    const double paper_max_deg = std::max(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]);
-    const double paper_min_as_rad = RadToDeg(std::min(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]));
-    md += "**1. Table I is in radians, not degrees** (**[choice]** RMSE units: we report `rmse_deg` and "
-          "`rmse_rad`). ";
-    md += "With |u| ≤ u_max = " + Opt("actuator.u_max", p) + " rad/s² the thrust gives at most l u_max = " +
-          N(AuthorityOf(p)) + " rad/s², and the mass at most |f_r| = m g l_max / J_m = " + N(max_fr) +
-          " rad/s², so |φ''| ≤ " + N(MaxRollAcceleration(p)) + " rad/s² and from a standstill the error cannot "
-          "fall faster than e(0) − a t²/2. Over the sample grid this bounds the RMSE of any controller, whatever "
-          "its gains, from below: " + N(bound1) + " deg for Case 1 (e(0) = " +
-          N(p.sim.phi0_deg - ReferenceAtZeroDeg(p)) + " deg) and " + N(bound2) + " deg for Case 2. ";
-    md += "Read as degrees, the paper's Case 1 values (" + N3(kPaperRmse[0][kPid]) + " and " +
-          N3(kPaperRmse[0][kSmc]) + ") are " +
-          If(paper_max_deg < bound1, "below that bound by a factor of " + N3(bound1 / paper_max_deg) +
-                                         " or more: they cannot be degrees. ",
-             "not below that bound. ") +
-          "Read as radians they are " + N(RadToDeg(kPaperRmse[0][kPid])) + " and " +
-          N(RadToDeg(kPaperRmse[0][kSmc])) + " deg, " +
-          If(paper_min_as_rad >= bound1, "above the bound and", "yet one is below the bound, and not quite") +
-          " of the size of ours (" + N(x.M(0, kPid).rmse_deg) + " and " + N(x.M(0, kSmc).rmse_deg) +
-          " deg)." +
-          If(paper_max_deg < bound1 && paper_min_as_rad >= bound1,
-             " The paper's \"degrees\" is a slip for radians; the comparisons below use radians.",
-             " The unit of Table I stays open.") +
-          "\n\n";
-  }
-
-  // 2. Case 2's reference.
-  {
-    const Params& p = x.P(1);
-    const double bound = RmseLowerBound(p);
-    const double e0 = p.sim.phi0_deg - ReferenceAtZeroDeg(p);
-    const bool both_below = kPaperRmse[1][kPid] < bound && kPaperRmse[1][kSmc] < bound;
-    const double e_pid = RadToDeg(LargestInitialError(p, kPaperRmse[1][kPid]));
-    const double e_smc = RadToDeg(LargestInitialError(p, kPaperRmse[1][kSmc]));
-    const Run* on_ref_pid = ReadingRun(d, "phi0_on_reference", 1, kPid);
-    const Run* on_ref_smc = ReadingRun(d, "phi0_on_reference", 1, kSmc);
-    const double ratio_all = x.M(1, kSmc).rmse_rad / x.M(1, kPid).rmse_rad;
-    const double ratio_after = x.R(1, kSmc).extra.rmse_deg / x.R(1, kPid).extra.rmse_deg;
-    md += "**2. Case 2 is dominated by its start: the paper's cosine must have begun near φ(0)** (**[choice]** "
-          "the cosine reference, `reference.amplitude_deg=" + Opt("reference.amplitude_deg", p) +
-          "`, `reference.omega=" + Opt("reference.omega", p) + "`, `reference.offset_deg=" +
-          Opt("reference.offset_deg", p) + "`; the paper gives none of them). ";
-    md += "Our φ_d(0) = " + N(ReferenceAtZeroDeg(p)) + " deg and φ(0) = " + Opt("sim.phi0_deg", p) +
-          " deg, so Case 2 starts " + N(std::fabs(e0)) + " deg off its reference, three times Case 1's error, "
-          "and the bound of difference 1 is " + N(RadToDeg(bound)) + " deg = " + N(bound) + " rad. ";
-    md += If(both_below, "Even read as radians, both of the paper's Case 2 values (" + N3(kPaperRmse[1][kPid]) +
-                             " and " + N3(kPaperRmse[1][kSmc]) + " rad) are below it: ",
-             "The paper's Case 2 values compare with it as follows: ") +
-          "solving the bound for e(0), an RMSE of " + N3(kPaperRmse[1][kPid]) + " rad needs |e(0)| ≤ " + N(e_pid) +
-          " deg and one of " + N3(kPaperRmse[1][kSmc]) + " rad needs |e(0)| ≤ " + N(e_smc) +
-          " deg, whatever the controller. " +
-          If(e_smc < std::fabs(e0), "The paper's Case 2 therefore started closer to its reference than ours, "
-                                    "with a cosine (amplitude, phase or offset) the paper does not give. ",
-             "") +
-          "In our runs the first seconds decide the RMSE: "
-          "after " + FormatDouble(kWindowStart) + " s it is " + N(x.R(1, kPid).extra.rmse_deg) + " deg (PID) and " +
-          N(x.R(1, kSmc).extra.rmse_deg) + " deg (AISMC), an AISMC/PID ratio of " + N3(ratio_after) +
-          " against " + N3(ratio_all) + " over the whole run";
-    if (on_ref_pid && on_ref_smc) {
-      md += "; started on the reference (extra row of the robustness table) the ratio is " +
-            N3(on_ref_smc->result.metrics.rmse_rad / on_ref_pid->result.metrics.rmse_rad);
-    }
-    const double paper_ratio = kPaperRmse[1][kSmc] / kPaperRmse[1][kPid];
-    md += ". The paper's ratio, " + N3(paper_ratio) + ", " +
-          If(paper_ratio > std::min(ratio_after, ratio_all) && paper_ratio < std::max(ratio_after, ratio_all),
-             "lies between our whole-run and post-transient ratios, as a run with a smaller initial error than "
-             "ours would. ",
-             "lies outside the range of our whole-run and post-transient ratios. ") +
-          "The AISMC's "
-          "transient is the one its integral sliding surface prescribes: s = 0 from t = 0 makes the error obey "
-          "e'' + k1 e' + k2 e = 0, poles " + N(SurfacePoles(p)[0].real()) + " and " +
-          N(SurfacePoles(p)[1].real()) + " 1/s, whose RMSE alone is " + N(RadToDeg(SlidingTransientRmse(p))) +
-          " deg here (" + N(RadToDeg(SlidingTransientRmse(x.P(0)))) + " deg in Case 1) against the " +
-          N(x.M(1, kSmc).rmse_deg) + " (" + N(x.M(0, kSmc).rmse_deg) + ") deg of the runs.\n\n";
-  }
-
-  // 3. Case 1 PID: droop instead of overshoot.
-  {
-    const Run& pid = x.R(0, kPid);
-    const Params& p = pid.params;
-    const double t_stop = FirstEvent(pid, EventKind::kStopMinus);
-    const double fr_end = pid.rows.back().f_r;
-    const auto poles = PidPoles(p);
-    const double slow = poles[0].real();
-    const double span = std::fabs(p.reference.value_deg - p.sim.phi0_deg);
-    const double e_end = RadToDeg(pid.rows.back().phi - pid.rows.back().phi_ref);
-    const Run* plus_pid = ReadingRun(d, "phi0_plus10", 0, kPid);
-    const Run* plus_smc = ReadingRun(d, "phi0_plus10", 0, kSmc);
-    const Run* jm2 = ReadingRun(d, "J_m_double", 0, kPid);
-    md += "**3. Case 1: the PID droops instead of overshooting** (**[choice]**s the sign of φ(0), "
-          "`sim.phi0_deg`: section IV.A says −10 deg, eq. 26 says +10 deg; and the size of f_r, set by "
-          "`mass.J_m` = J_b, `mass.mu_k`, `mass.mu_s` and `mass.l_max`, none of which the paper gives). ";
-    md += "The paper reports a PID overshoot of about 60 % at 3-5 s. Ours is " +
-          N3(pid.result.metrics.overshoot_pct.value_or(kUnset)) + " %: ";
-    if (!std::isnan(t_stop)) {
-      md += "the mass slides to the −l_max stop by t = " + N(t_stop) + " s, where f_r = " + N(fr_end) +
-            " rad/s² pushes φ down, away from φ_d = " + Opt("reference.value_deg", p) + " deg that φ approaches "
-            "from below. A PID deflects under a constant disturbance f by f/(l kP) = " +
-            Deg(PidStaticDeflection(p, fr_end)) + " until its integral removes it, and the integral acts through "
-            "the loop's slowest pole, " + N(slow) + " 1/s (time constant " + N(-1.0 / slow) + " s; poles of s³ + "
-            "l kD s² + l kP s + l kI). ";
-    }
-    md += "So φ never reaches φ_d: the largest error after " + FormatDouble(kWindowStart) + " s is " +
-          N(pid.extra.max_abs_e_deg) + " deg (" + N3(100.0 * pid.extra.max_abs_e_deg / span) +
-          " % of the step) at t = " + N(pid.extra.t_max_abs_e) + " s, and at t = " +
-          FormatDouble(p.sim.t_end) + " s it is still " + N(e_end) + " deg" +
-          If(pid.result.metrics.settling_time && *pid.result.metrics.settling_time >= p.sim.t_end,
-             ", so the run never settles. ", ". ");
-    const auto [lo35, hi35] = ErrorRange(pid, 3.0, 5.0);
-    md += "Between 3 and 5 s the error is " + N3(100.0 * lo35 / span) + "-" + N3(100.0 * hi35 / span) +
-          " % of the step: " +
-          If(hi35 / span > 0.4 && lo35 / span < 0.8, "a deviation of the size and at the time of the paper's "
-                                                     "\"60 % at 3-5 s\", but on the near side of the reference. ",
-             "not the size of the paper's \"60 % at 3-5 s\". ");
-    if (plus_pid && plus_smc && plus_pid->result.metrics.overshoot_pct) {
-      md += "With eq. 26's φ(0) = +10 deg φ approaches from above, the same push carries it past φ_d, and the "
-            "PID overshoots by " + N3(*plus_pid->result.metrics.overshoot_pct) + " % (AISMC: " +
-            N3(plus_smc->result.metrics.overshoot_pct.value_or(kUnset)) + " %) of the " +
-            N(std::fabs(p.reference.value_deg - 10.0)) + " deg step: an overshoot as the paper describes, " +
-            If(*plus_pid->result.metrics.overshoot_pct < 60.0, "smaller than its 60 % ", "as large as its 60 % ") +
-            "(its size also depends on J_m, mu and l_max, which the paper does not give). ";
-    }
-    if (jm2) {
-      md += "The deflection scales with 1/J_m: with J_m doubled the PID's RMSE is " +
-            N(jm2->result.metrics.rmse_deg) + " deg instead of " + N(pid.result.metrics.rmse_deg) + ". ";
-    }
-    const Run& pid2 = x.R(1, kPid);
-    md += "In Case 2 the paper reports a PID overshoot of about 35 %; our largest PID error after " +
-          FormatDouble(kWindowStart) + " s is " + N(pid2.extra.max_abs_e_deg) + " deg, " +
-          N3(100.0 * pid2.extra.max_abs_e_deg / std::fabs(pid2.params.reference.amplitude_deg)) +
-          " % of the cosine's amplitude (difference 6: in Case 2 the mass mostly sticks).\n\n";
-  }
-
-  // 4. Effort and chattering.
-  {
-    double tv_ratio[2], effort_ratio[2], explained[2][2];
-    for (int c = 0; c < kCaseCount; ++c) {
-      tv_ratio[c] = x.M(c, kSmc).tv_u / x.M(c, kPid).tv_u;
-      effort_ratio[c] = x.M(c, kSmc).effort / x.M(c, kPid).effort;
-      for (int k = 0; k < kControllerCount; ++k) explained[c][k] = NoiseTotalVariation(x.P(c, k)) / x.M(c, k).tv_u;
-    }
-    const Params& ps = x.P(0, kSmc);
-    const Params& pp = x.P(0, kPid);
-    const bool smaller_effort = effort_ratio[0] < 1 && effort_ratio[1] < 1;
-    const Run* quiet_smc = ReadingRun(d, "noise_0", 0, kSmc);
-    const Run* quiet_pid = ReadingRun(d, "noise_0", 0, kPid);
-    md += "**4. The AISMC's input is not smaller; it chatters with the sensor noise** (**[choice]**s the "
-          "switching function `controller.switching=sat`, the gyro for the rate "
-          "`sensor.rate_noise_std_deg`, the sample time `controller.sample_time`, and the limit on u, "
-          "`actuator.u_max`). ";
-    const std::string where = smaller_effort                               ? "smaller in both cases"
-                              : effort_ratio[0] >= 1 && effort_ratio[1] >= 1 ? "smaller in neither case"
-                              : effort_ratio[0] < 1                          ? "smaller in Case 1 only"
-                                                                             : "smaller in Case 2 only";
-    md += "The paper says the PID needs larger inputs and more energy. Our effort ratio AISMC/PID is " +
-          N3(effort_ratio[0]) + " (Case 1) and " + N3(effort_ratio[1]) + " (Case 2), " + where +
-          ". Once the mass rests at the stop both controllers must cancel the same f_r with the same mean u, so "
-          "in Case 1 the energy is alike. max |u| is " + N(x.M(0, kPid).max_abs_u) + " (PID) and " +
-          N(x.M(0, kSmc).max_abs_u) + " rad/s² (AISMC) in Case 1, " + N(x.M(1, kPid).max_abs_u) + " and " +
-          N(x.M(1, kSmc).max_abs_u) + " in Case 2. The limit is hardly used (saturated " +
-          Pct(x.M(0, kPid).saturated_fraction) + " / " + Pct(x.M(0, kSmc).saturated_fraction) +
-          " of the time in Case 1, PID / AISMC, " + Pct(x.M(1, kPid).saturated_fraction) + " / " +
-          Pct(x.M(1, kSmc).saturated_fraction) + " in Case 2), so where it applies matters little. ";
-    md += "The total variation of u is " + N3(tv_ratio[0]) + " and " + N3(tv_ratio[1]) +
-          " times the PID's (Case 1, Case 2), and that is the noise: inside the boundary layer (|s| < Γ in " +
-          Sig(100.0 * InsideBoundaryLayer(x.R(0, kSmc)), 4) + " % and " +
-          Sig(100.0 * InsideBoundaryLayer(x.R(1, kSmc)), 4) +
-          " % of the AISMC's samples) the gain from the measured angle to u is (k2 + C k1 / Γ) / l = " +
-          N(NoiseGain(ps)) + " 1/s², the PID's is kP = " + N(NoiseGain(pp)) + " 1/s², and white noise of σ = " +
-          Opt("sensor.noise_std_deg", ps) +
-          " deg alone, passed through that gain and fed back once through the gyro (u moves the roll rate "
-          "within the sample; `NoiseTotalVariation` in `src/report/analysis.hpp`), gives an expected TV of " +
-          N(NoiseTotalVariation(ps)) + " and " + N(NoiseTotalVariation(pp)) + ", i.e. " +
-          Pct(explained[0][kSmc]) + " and " + Pct(explained[0][kPid]) + " of the measured TV in Case 1 (" +
-          Pct(explained[1][kSmc]) + " and " + Pct(explained[1][kPid]) + " in Case 2)";
-    if (quiet_smc && quiet_pid) {
-      md += "; without noise the TV falls to " + N(quiet_smc->result.metrics.tv_u) + " (AISMC) and " +
-            N(quiet_pid->result.metrics.tv_u) + " (PID)";
-    }
-    md += ". The chattering is the boundary layer's slope C/Γ amplifying the noise, not switching; being a sum "
-          "over samples it grows as 1/Ts with the sample rate. The gyro matters more: with the rate differenced "
-          "from the noisy angle, (y_k − y_(k−1)) / Ts, the noise on u would have a standard deviation of about " +
-          N3(DifferencedRateNoise(ps)) + " rad/s² (AISMC) and " + N3(DifferencedRateNoise(pp)) + " rad/s² (PID), " +
-          If(std::min(DifferencedRateNoise(ps), DifferencedRateNoise(pp)) > ps.actuator.u_max,
-             "several times u_max: the paper's gains need a rate sensor at this sample rate.",
-             "within u_max.") +
-          "\n\n";
-  }
-
-  // 5. The adaptation.
-  {
-    const Run& smc = x.R(0, kSmc);
-    const Params& p = smc.params;
-    const double ratio = smc.rows.back().f_hat / smc.rows.back().f_r;
-    const Run* alg = ReadingRun(d, "adaptation_algebraic", 0, kSmc);
-    const Run* alg2 = ReadingRun(d, "adaptation_algebraic", 1, kSmc);
-    md += "**5. The estimate f̂_r hardly estimates; the integral in s rejects the disturbance** "
-          "(**[choice]** the adaptation law, `controller.adaptation=gradient` f̂' = γ s with `controller.gamma=" +
-          Opt("controller.gamma", p) + "`; the paper's text says f̂ = s, its Lyapunov argument needs f̂' = s). ";
-    md += "At t = " + FormatDouble(p.sim.t_end) + " s the Case 1 estimate is " + N(smc.rows.back().f_hat) +
-          " rad/s² against f_r = " + N(smc.rows.back().f_r) + " rad/s² (" + Pct(ratio) + ", Fig. 10). "
-          "The reason is in the law: s' = f_r − f̂ − C sat(s), so inside the boundary layer s settles within "
-          "Γ/C = " + N3(p.controller.Gamma / p.controller.C * 1000.0) + " ms to Γ (f_r − f̂) / C, and f̂ then "
-          "converges with the time constant C / (γ Γ) = " + N(AdaptationTimeConstant(p)) + " s, " +
-          N3(AdaptationTimeConstant(p) / p.sim.t_end) + " times the run. That quasi-steady prediction, drawn "
-          "in Fig. 10, stays within " + N3(MaxPredictionGap(smc)) + " rad/s² (Case 1) and " +
-          N3(MaxPredictionGap(x.R(1, kSmc))) + " rad/s² (Case 2) of the estimate. What holds φ on φ_d is the "
-          "term C s/Γ with the integral inside s: a constant s still forces e'' + k1 e' + k2 e = 0, so e → 0 "
-          "with any f̂. ";
-    if (alg && alg2) {
-      md += "The literal reading f̂ = s would estimate only 1/(1 + C/Γ) = " +
-            Pct(AlgebraicEstimateFraction(p)) + " of f_r, and it changes the AISMC's RMSE from " +
-            N(smc.result.metrics.rmse_deg) + " to " + N(alg->result.metrics.rmse_deg) + " deg (Case 1) and from " +
-            N(x.M(1, kSmc).rmse_deg) + " to " + N(alg2->result.metrics.rmse_deg) + " deg (Case 2). ";
-    }
-    const Run* none = ReadingRun(d, "adaptation_none", 0, kSmc);
-    const Run* none2 = ReadingRun(d, "adaptation_none", 1, kSmc);
-    if (none && none2) {
-      md += "With no adaptation at all (f̂ = 0, extra row) it is " + N(none->result.metrics.rmse_deg) + " and " +
-            N(none2->result.metrics.rmse_deg) + " deg. ";
-    }
-    md += "The paper credits the adaptation for overcoming the mass; in these runs the integral sliding surface "
-          "does it.\n\n";
-  }
-
-  // 6. The mass's motion.
-  {
-    const Run& pid = x.R(0, kPid);
-    const Run& smc = x.R(0, kSmc);
-    const Params& p = pid.params;
-    const double travel = std::fabs(-p.mass.l_max - p.mass.l_init);
-    const double t_pid = FirstEvent(pid, EventKind::kStopMinus);
-    const double t_smc = FirstEvent(smc, EventKind::kStopMinus);
-    const Params& p2 = x.P(1);
-    md += "**6. The mass does not move slowly, and in Case 2 it sticks and slips** (**[choice]** the friction "
-          "law, `mass.friction=coulomb` with stiction; the paper's eq. 27 has a friction term that does not "
-          "oppose motion). ";
-    md += "The paper assumes f_r changes slowly (ḟ_r ≈ 0). ";
-    if (!std::isnan(t_pid) && !std::isnan(t_smc)) {
-      md += "In Case 1 the mass covers the " + N3(travel) + " m to the stop in " + N(t_pid) + " s (PID) and " +
-            N(t_smc) + " s (AISMC), while f_r grows to " + N(pid.rows.back().f_r) +
-            " rad/s², and then rests there: from the −l_max stop it can leave only toward +l, which needs "
-            "φ > atan(mu_s) = " + Deg(BreakAwayAngle(p)) + ", and φ stays near " + Opt("reference.value_deg", p) +
-            " deg. ";
-    }
-    md += "In Case 2 the reference swings through ±" + Opt("reference.amplitude_deg", p2) +
-          " deg, just past ±atan(mu_s), so the mass sticks and breaks away: " +
-          std::to_string(CountEvents(x.R(1, kPid), EventKind::kStick)) + " sticks and " +
-          std::to_string(CountEvents(x.R(1, kPid), EventKind::kBreakPlus) +
-                         CountEvents(x.R(1, kPid), EventKind::kBreakMinus)) +
-          " break-aways under the PID, " + std::to_string(CountEvents(x.R(1, kSmc), EventKind::kStick)) +
-          " and " +
-          std::to_string(CountEvents(x.R(1, kSmc), EventKind::kBreakPlus) +
-                         CountEvents(x.R(1, kSmc), EventKind::kBreakMinus)) +
-          " under the AISMC (Fig. 9), and |f_r| stays at or below " + N(x.R(1, kPid).extra.max_abs_f_r) +
-          " rad/s² (PID) and " + N(x.R(1, kSmc).extra.max_abs_f_r) + " rad/s² (AISMC). ";
-    const Run* lit_pid = ReadingRun(d, "friction_paper", 0, kPid);
-    const Run* lit2_pid = ReadingRun(d, "friction_paper", 1, kPid);
-    if (lit_pid && lit2_pid) {
-      const double t_lit = FirstEvent(*lit_pid, EventKind::kStopMinus);
-      const double t_lit2 = FirstEvent(*lit2_pid, EventKind::kStopMinus);
-      md += "The literal eq. 27, a_m = g sin φ − mu_k g cos φ, cannot stick: its friction term always points "
-            "toward −l, so the mass accelerates toward −l whenever sin φ < mu_k cos φ, for any mu_k ≥ 0 at "
-            "Case 1's φ ≈ " + Opt("reference.value_deg", p) + " deg, and without the stops it would leave the "
-            "wing. No mu_k keeps it on the wing by friction; the stops do, for every mu_k. The robustness "
-            "table therefore uses the baseline's mu_k = " + Opt("mass.mu_k", p) +
-            ", so that its row changes the law and nothing else; the mass then reaches the −l_max stop at t = " +
-            (std::isnan(t_lit) ? std::string("(never)") : N(t_lit)) + " s in Case 1 and " +
-            (std::isnan(t_lit2) ? std::string("never") : "at t = " + N(t_lit2) + " s") +
-            " in Case 2 (PID runs).\n\n";
-    } else {
-      md += "\n\n";
-    }
-  }
-  return md;
+  return md + UnitsOfTableOne(x) + CaseTwoStart(x) + CaseOnePidDroop(x) + EffortAndChattering(x) + Adaptation(x) +
+         MassMotion(x);
 }
 
 std::string Verdict(const Run* pid, const Run* smc, bool after) {
@@ -518,92 +535,80 @@ std::string Verdict(const Run* pid, const Run* smc, bool after) {
   return b < a ? "yes (" + N3(b / a) + ")" : "**no** (" + N3(b / a) + ")";
 }
 
-std::string Robustness(const Ctx& x) {
-  const ReportData& d = x.d;
-  const Params& p = x.P(0);
-  std::string md = "## Robustness of the conclusions\n\n";
-  md += "The four runs again under each alternative reading of the model, everything else as in the baseline. "
-        "\"AISMC better?\" compares the RMSE; the number in brackets is AISMC/PID. † marks a run in which |f_r| "
-        "reached the actuator's authority l u_max = " + N(AuthorityOf(p)) + " rad/s²: φ'' = l u + f_r then has the "
-        "sign of f_r whatever u, the roll runs away by tens of degrees, and the RMSE compares nothing. "
-        "Rows marked *extra* are not alternative readings of a parameter but of the set-up, added because they "
-        "explain differences 2, 3 and 5. All values are in `robustness.csv` with the options of each run.\n\n";
-  for (int after = 0; after < 2; ++after) {
-    md += after ? "RMSE after " + FormatDouble(kWindowStart) + " s [deg] (the error once the transient is over):\n\n"
-                : "RMSE over the whole run [deg] (Table I's measure):\n\n";
-    std::vector<std::vector<std::string>> rows;
-    for (size_t i = 0; i < d.readings.size(); ++i) {
-      const Reading& reading = d.readings[i];
-      std::vector<std::string> row{reading.label + (reading.extra ? " *extra*" : "")};
-      for (int c = 0; c < kCaseCount; ++c) {
-        const Run* pid = d.reading_runs[i][c][kPid];
-        const Run* smc = d.reading_runs[i][c][kSmc];
-        if (!pid || !smc) {
-          row.insert(row.end(), {"n/a ¹", "n/a ¹", "n/a ¹"});
-          continue;
-        }
-        auto value = [&](const Run* r) {
-          return N(after ? r->extra.rmse_deg : r->result.metrics.rmse_deg) + (BeyondAuthority(*r) ? " †" : "");
-        };
-        row.insert(row.end(), {value(pid), value(smc), Verdict(pid, smc, after)});
+// One robustness table: the RMSE of every reading, over the whole run or after the transient.
+std::string RobustnessTable(const ReportData& d, bool after) {
+  std::string md = after ? "RMSE after " + FormatDouble(kWindowStart) + " s [deg] (the error once the transient is over):\n\n"
+                         : "RMSE over the whole run [deg] (Table I's measure):\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 0; i < d.readings.size(); ++i) {
+    const Reading& reading = d.readings[i];
+    std::vector<std::string> row{reading.label + (reading.extra ? " *extra*" : "")};
+    for (int c = 0; c < kCaseCount; ++c) {
+      const Run* pid = d.reading_runs[i][c][kPid];
+      const Run* smc = d.reading_runs[i][c][kSmc];
+      if (!pid || !smc) {
+        row.insert(row.end(), {"n/a ¹", "n/a ¹", "n/a ¹"});
+        continue;
       }
-      rows.push_back(row);
+      auto value = [&](const Run* r) {
+        return N(after ? r->extra.rmse_deg : r->result.metrics.rmse_deg) + (BeyondAuthority(*r) ? " †" : "");
+      };
+      row.insert(row.end(), {value(pid), value(smc), Verdict(pid, smc, after)});
     }
-    md += MarkdownTable({"reading", "Case 1 PID", "Case 1 AISMC", "Case 1: AISMC better?", "Case 2 PID",
-                         "Case 2 AISMC", "Case 2: AISMC better?"},
-                        "lrrlrrl", rows);
-    md += "\n";
+    rows.push_back(row);
   }
-  md += "¹ Case 1's reference is constant: `reference.omega` does not enter it, so its row would be the "
-        "baseline's.\n\n";
+  md += MarkdownTable({"reading", "Case 1 PID", "Case 1 AISMC", "Case 1: AISMC better?", "Case 2 PID",
+                       "Case 2 AISMC", "Case 2: AISMC better?"},
+                      "lrrlrrl", rows);
+  return md + "\n";
+}
 
-  // Summary of where the conclusion holds, from the table.
-  std::vector<std::string> fails, neither;
+// Where the conclusion holds over the whole run: the case-and-reading cells,
+// those the AISMC wins, those where the PID is better, those where neither
+// keeps control.
+struct ConclusionCells {
   int cells = 0, wins = 0;
+  std::vector<std::string> fails, neither;
+};
+
+ConclusionCells CountConclusions(const ReportData& d) {
+  ConclusionCells out;
   for (size_t i = 0; i < d.readings.size(); ++i) {
     for (int c = 0; c < kCaseCount; ++c) {
       const Run* pid = d.reading_runs[i][c][kPid];
       const Run* smc = d.reading_runs[i][c][kSmc];
       if (!pid || !smc) continue;
-      ++cells;
+      ++out.cells;
       const std::string where = d.readings[i].label + " (Case " + std::to_string(c + 1) + ")";
       const bool pid_lost = BeyondAuthority(*pid), smc_lost = BeyondAuthority(*smc);
       if (pid_lost && smc_lost) {
-        neither.push_back(where);
+        out.neither.push_back(where);
       } else if (pid_lost != smc_lost) {
         if (pid_lost) {
-          ++wins;  // the AISMC keeps control where the PID loses it
+          ++out.wins;  // the AISMC keeps control where the PID loses it
         } else {
-          fails.push_back(where);
+          out.fails.push_back(where);
         }
       } else if (smc->result.metrics.rmse_rad < pid->result.metrics.rmse_rad) {
-        ++wins;
+        ++out.wins;
       } else {
-        fails.push_back(where);
+        out.fails.push_back(where);
       }
     }
   }
-  md += "Over the whole run the AISMC is better in " + std::to_string(wins) + " of the " + std::to_string(cells) +
-        " case-and-reading cells";
-  if (!neither.empty()) {
-    md += "; in " + std::to_string(neither.size()) + " neither controller keeps control (†): ";
-    for (size_t i = 0; i < neither.size(); ++i) md += (i ? "; " : "") + neither[i];
-  }
-  if (!fails.empty()) {
-    md += "; the PID is better in ";
-    for (size_t i = 0; i < fails.size(); ++i) md += (i ? "; " : "") + fails[i];
-  } else {
-    md += "; the PID is better in none";
-  }
-  md += ". ";
-  const Run* half_pid = ReadingRun(d, "J_m_half", 0, kPid);
-  if (half_pid) {
-    const Params& h = half_pid->params;
-    md += "With J_m halved the disturbance at the stop, m g l_max / J_m = " +
-          N(h.mass.m * h.plant.g * h.mass.l_max / h.mass.J_m) + " rad/s², exceeds l u_max = " + N(AuthorityOf(h)) +
-          " rad/s²: once the mass reaches the stop the roll is lost whatever the controller, and only a run "
-          "that keeps the mass from reaching the stop survives (compare the two cases). ";
-  }
+  return out;
+}
+
+// The items joined by "; ".
+std::string JoinedBySemicolons(const std::vector<std::string>& items) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? "; " : "") + items[i];
+  return out;
+}
+
+// The cells where both keep control, and those among them where taking the
+// transient out makes the AISMC's advantage larger.
+std::pair<int, int> AdvantageGrowsAfterTransient(const ReportData& d) {
   int grows = 0, valid = 0;
   for (size_t i = 0; i < d.readings.size(); ++i) {
     for (int c = 0; c < kCaseCount; ++c) {
@@ -614,16 +619,52 @@ std::string Robustness(const Ctx& x) {
       grows += smc->extra.rmse_deg / pid->extra.rmse_deg < smc->result.metrics.rmse_deg / pid->result.metrics.rmse_deg;
     }
   }
+  return {grows, valid};
+}
+
+// The paragraph under the robustness tables: where the conclusion holds.
+std::string RobustnessSummary(const ReportData& d) {
+  const ConclusionCells cells = CountConclusions(d);
+  std::string md = "Over the whole run the AISMC is better in " + std::to_string(cells.wins) + " of the " +
+                   std::to_string(cells.cells) + " case-and-reading cells";
+  if (!cells.neither.empty())
+    md += "; in " + std::to_string(cells.neither.size()) + " neither controller keeps control (†): " +
+          JoinedBySemicolons(cells.neither);
+  md += cells.fails.empty() ? "; the PID is better in none" : "; the PID is better in " + JoinedBySemicolons(cells.fails);
+  md += ". ";
+  const Run* half_pid = ReadingRun(d, "J_m_half", 0, kPid);
+  if (half_pid) {
+    const Params& h = half_pid->params;
+    md += "With J_m halved the disturbance at the stop, m g l_max / J_m = " +
+          N(h.mass.m * h.plant.g * h.mass.l_max / h.mass.J_m) + " rad/s², exceeds l u_max = " + N(AuthorityOf(h)) +
+          " rad/s²: once the mass reaches the stop the roll is lost whatever the controller, and only a run "
+          "that keeps the mass from reaching the stop survives (compare the two cases). ";
+  }
+  const auto [grows, valid] = AdvantageGrowsAfterTransient(d);
   md += "Taking the initial transient out (second table) makes the AISMC's advantage larger in " +
         std::to_string(grows) + " of the " + std::to_string(valid) +
         " cells where both controllers keep control: its whole-run RMSE is mostly the transient its sliding "
         "surface prescribes (difference 2), the PID's mostly the disturbance (difference 3). ";
-  md += fails.empty() ? "The conclusion \"the AISMC tracks better\" holds under every reading that stays within "
-                        "the actuator's authority; its size does not, and it depends most on the initial error, "
-                        "which the paper does not pin down.\n\n"
-                      : "The conclusion \"the AISMC tracks better\" does not hold under every reading (see above); "
-                        "its size depends most on the initial error, which the paper does not pin down.\n\n";
+  md += cells.fails.empty() ? "The conclusion \"the AISMC tracks better\" holds under every reading that stays within "
+                              "the actuator's authority; its size does not, and it depends most on the initial error, "
+                              "which the paper does not pin down.\n\n"
+                            : "The conclusion \"the AISMC tracks better\" does not hold under every reading (see above); "
+                              "its size depends most on the initial error, which the paper does not pin down.\n\n";
   return md;
+}
+
+std::string Robustness(const Ctx& x) {
+  std::string md = "## Robustness of the conclusions\n\n";
+  md += "The four runs again under each alternative reading of the model, everything else as in the baseline. "
+        "\"AISMC better?\" compares the RMSE; the number in brackets is AISMC/PID. † marks a run in which |f_r| "
+        "reached the actuator's authority l u_max = " + N(AuthorityOf(x.P(0))) + " rad/s²: φ'' = l u + f_r then has the "
+        "sign of f_r whatever u, the roll runs away by tens of degrees, and the RMSE compares nothing. "
+        "Rows marked *extra* are not alternative readings of a parameter but of the set-up, added because they "
+        "explain differences 2, 3 and 5. All values are in `robustness.csv` with the options of each run.\n\n";
+  md += RobustnessTable(x.d, false) + RobustnessTable(x.d, true);
+  md += "¹ Case 1's reference is constant: `reference.omega` does not enter it, so its row would be the "
+        "baseline's.\n\n";
+  return md + RobustnessSummary(x.d);
 }
 
 struct FigureText {
