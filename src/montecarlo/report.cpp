@@ -172,6 +172,8 @@ class Doc {
   std::string md_, html_;
 };
 
+// A count in summary.json, as text.
+std::string Count(const json& v) { return std::to_string(v.get<std::uint64_t>()); }
 std::string Pct(double p, int digits = 3) { return std::isfinite(p) ? Sig(100 * p, digits) + " %" : "n/a"; }
 std::string Num(double v, int digits = 4) { return std::isfinite(v) ? Sig(v, digits) : "n/a"; }
 std::string Interval(const json& pair, int digits = 4) {
@@ -472,8 +474,8 @@ std::string FailureFinding(const ReportContext& x) {
   for (size_t c = 0; c < x.nc; ++c) {
     const json& f = x.of(c)["failure"];
     s += (c ? "; " : "") + std::string("**") + x.label(c) + " " + Pct(G(f["probability"])) + "** (" +
-         std::to_string(f["failed"].get<std::uint64_t>()) + " of " + std::to_string(x.of(c)["runs"].get<std::uint64_t>()) +
-         ", 95 % Wilson interval " + PctInterval(f["wilson95"]) + ")";
+         Count(f["failed"]) + " of " + Count(x.of(c)["runs"]) + ", 95 % Wilson interval " +
+         PctInterval(f["wilson95"]) + ")";
   }
   return s + ".";
 }
@@ -485,7 +487,7 @@ void RmseFindings(const ReportContext& x, std::vector<std::string>& findings) {
     findings.push_back(x.label(c) + ": RMSE of phi " + Num(G(m["mean"])) + " deg on average (95 % CI of the mean " +
                        Interval(m["ci95_mean"]) + "), median " + Num(G(m["p50"])) + ", 95th percentile " +
                        Num(G(m["p95"])) + ", worst " + Num(G(m["max"]["value"])) + " deg (run " +
-                       std::to_string(m["max"]["run"].get<std::uint64_t>()) + "); largest |phi - phi_d| " +
+                       Count(m["max"]["run"]) + "); largest |phi - phi_d| " +
                        Num(G(x.of(c)["metrics"]["max_abs_e_deg"]["max"]["value"])) + " deg.");
   }
 }
@@ -501,7 +503,7 @@ void PairedFindings(const ReportContext& x, std::vector<std::string>& findings) 
                        "` of the RMSE is " + Num(G(d["mean"])) + " deg on average (95 % CI " + Interval(d["ci95_mean"]) +
                        "); the " + ControllerLabel(TypeNamed(other)) + " has the lower RMSE in **" +
                        Pct(G(d["fraction_" + other + "_better"]), 4) + "** of the " +
-                       std::to_string(d["n"].get<std::uint64_t>()) + " samples (95 % Wilson " +
+                       Count(d["n"]) + " samples (95 % Wilson " +
                        PctInterval(d["wilson95_" + other + "_better"]) + "). Effort: mean difference " +
                        Num(G(pair["metrics"]["effort"]["mean"])) + " rad^2/s^3; total variation of u (chattering): " +
                        Num(G(pair["metrics"]["tv_u"]["mean"])) + " rad/s^2.");
@@ -546,7 +548,7 @@ std::string FaultsFinding(const ReportContext& x) {
   bool first = true;
   for (size_t c = 0; c < x.nc; ++c)
     for (const auto& [status, count] : x.of(c)["faults"]["by_status"].items()) {
-      s += (first ? "" : ", ") + x.label(c) + " " + status + ": " + std::to_string(count.get<std::uint64_t>());
+      s += (first ? "" : ", ") + x.label(c) + " " + status + ": " + Count(count);
       first = false;
     }
   return s + ").";
@@ -619,11 +621,8 @@ void FailureTable(const ReportContext& x, Doc& doc) {
   for (size_t c = 0; c < x.nc; ++c) {
     const json& s = x.of(c);
     const json& f = s["failure"];
-    std::vector<std::string> row = {x.label(c), std::to_string(s["runs"].get<std::uint64_t>()),
-                                    std::to_string(s["ok"].get<std::uint64_t>()),
-                                    std::to_string(s["faults"]["count"].get<std::uint64_t>()),
-                                    std::to_string(f["failed"].get<std::uint64_t>()), Pct(G(f["probability"])),
-                                    PctInterval(f["wilson95"])};
+    std::vector<std::string> row = {x.label(c), Count(s["runs"]), Count(s["ok"]), Count(s["faults"]["count"]),
+                                    Count(f["failed"]), Pct(G(f["probability"])), PctInterval(f["wilson95"])};
     for (const auto& clause : f["clauses"])
       row.push_back(Pct(G(clause["probability"])) + " " + PctInterval(clause["wilson95"]));
     rows.push_back(row);
@@ -638,10 +637,10 @@ void PairedFailureTables(const ReportContext& x, Doc& doc) {
     const json& f = pair["failures"];
     const std::string b = pair["baseline"], o = pair["other"];
     doc.Table({"paired failures", "count"}, "lr",
-              {{"both fail", std::to_string(f["both"].get<std::uint64_t>())},
-               {"only " + b + " fails", std::to_string(f["only_" + b].get<std::uint64_t>())},
-               {"only " + o + " fails", std::to_string(f["only_" + o].get<std::uint64_t>())},
-               {"neither fails", std::to_string(f["neither"].get<std::uint64_t>())}});
+              {{"both fail", Count(f["both"])},
+               {"only " + b + " fails", Count(f["only_" + b])},
+               {"only " + o + " fails", Count(f["only_" + o])},
+               {"neither fails", Count(f["neither"])}});
   }
 }
 
@@ -649,7 +648,7 @@ void FaultTable(const ReportContext& x, Doc& doc) {
   std::vector<std::vector<std::string>> faults;
   for (size_t c = 0; c < x.nc; ++c)
     for (const auto& f : x.of(c)["faults"]["first"])
-      faults.push_back({std::to_string(f["run"].get<std::uint64_t>()), x.label(c),
+      faults.push_back({Count(f["run"]), x.label(c),
                         "`" + f["status"].get<std::string>() + "`", f["message"].get<std::string>()});
   if (faults.empty()) return;
   for (auto& row : faults) std::replace(row[3].begin(), row[3].end(), '|', '/');
@@ -667,7 +666,7 @@ void Failures(const ReportContext& x, Doc& doc) {
 
 // "VALUE (RUN)" of a min or max entry of summary.json.
 std::string ValueAndRun(const json& extreme) {
-  return Num(G(extreme["value"])) + " (" + std::to_string(extreme["run"].get<std::uint64_t>()) + ")";
+  return Num(G(extreme["value"])) + " (" + Count(extreme["run"]) + ")";
 }
 
 void MetricsSection(const ReportContext& x, Doc& doc) {
@@ -700,7 +699,7 @@ void PairedDifferences(const ReportContext& x, Doc& doc) {
     for (int m = 0; m < kMetricCount; ++m) {
       const json& d = pair["metrics"][MetricName(m)];
       if (d["n"].get<std::uint64_t>() == 0) continue;
-      rows.push_back({"`" + std::string(MetricName(m)) + "`", std::to_string(d["n"].get<std::uint64_t>()), Num(G(d["mean"])),
+      rows.push_back({"`" + std::string(MetricName(m)) + "`", Count(d["n"]), Num(G(d["mean"])),
                       Interval(d["ci95_mean"]), Num(G(d["p5"])), Num(G(d["p50"])), Num(G(d["p95"])),
                       Pct(G(d["fraction_" + other + "_better"]), 4), PctInterval(d["wilson95_" + other + "_better"]),
                       Pct(G(d["fraction_tied"]), 3)});
@@ -880,7 +879,7 @@ void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) 
     const std::string colour = kColours[c % 6];
     f.data += DataBlock("env" + std::to_string(c), EnvelopeRows(csv, x.name(c), phi));
     f.body += std::string("set title '") + x.label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
-              ", median, 25-75 % and 5-95 % bands over " + std::to_string(x.of(c)["ok"].get<std::uint64_t>()) +
+              ", median, 25-75 % and 5-95 % bands over " + Count(x.of(c)["ok"]) +
               " runs'\nset xlabel 'time t [s]'\nset ylabel '" + (phi ? "phi [deg]" : "error [deg]") +
               "'\nset key top right\n"
               "plot $env" + std::to_string(c) + " using 1:3:7 with filledcurves lc rgb '" + colour +

@@ -90,6 +90,15 @@ plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& ti
   return f;
 }
 
+namespace {
+
+// A point of a front as a data row: effort, RMSE.
+std::vector<std::string> PointRow(const FrontPoint& p) {
+  return {report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg)};
+}
+
+}  // namespace
+
 plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title) {
   plot::FigureSpec f;
   f.stem = "pareto";
@@ -113,8 +122,8 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
   for (const auto& s : series) {
     const std::string id = std::to_string(i++);
     std::vector<std::vector<std::string>> front, others;
-    for (const auto& p : s.front) front.push_back({report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg)});
-    for (const auto& p : s.others) others.push_back({report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg)});
+    for (const auto& p : s.front) front.push_back(PointRow(p));
+    for (const auto& p : s.others) others.push_back(PointRow(p));
     if (!front.empty()) {
       f.data += DataBlock("front" + id, front);
       plot += std::string(plot.empty() ? "" : ", ") + "$front" + id + " using 1:2 with linespoints lw 2 pt 7 ps 1.1 lc rgb '" +
@@ -125,7 +134,7 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
       plot += std::string(plot.empty() ? "" : ", ") + "$other" + id + " using 1:2 with points pt 6 ps 1.1 lc rgb '" +
               s.color + "' title " + GnuplotQuote(s.label + ": dominated or infeasible point of the sweep");
     }
-    f.data += DataBlock("start" + id, {{report::CsvNumber(s.start.effort), report::CsvNumber(s.start.rmse_deg)}});
+    f.data += DataBlock("start" + id, {PointRow(s.start)});
     plot += std::string(plot.empty() ? "" : ", ") + "$start" + id + " using 1:2 with points pt 9 ps 2.6 lc rgb '" +
             s.color + "' title " + GnuplotQuote(s.label + ", " + s.start_label);
   }

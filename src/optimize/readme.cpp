@@ -77,6 +77,13 @@ double FrontRmseAt(const json& front, double e) {
   return pts.back().second;
 }
 
+// The names of the scenarios, joined by `separator`.
+std::string ScenarioNames(const json& scenarios, const char* separator) {
+  std::string out;
+  for (const auto& s : scenarios) out += (out.empty() ? "" : separator) + s["name"].get<std::string>();
+  return out;
+}
+
 std::string StatisticText(const json& obj) {
   const std::string s = obj["statistic"];
   if (s == "mean") return "the mean over scenarios × seeds";
@@ -200,11 +207,9 @@ struct Claim {
 };
 
 void PaperGainsBullet(const Claim& c, std::ostringstream& md) {
-  std::string scen;
-  for (const auto& sc : c.pid["scenarios"]) scen += (scen.empty() ? "" : " + ") + sc["name"].get<std::string>();
   md << "The paper compares the controllers with its own gains (Table I) and finds the AISMC's RMSE lower. Over "
         "the front's scenario set ("
-     << scen << ", " << c.pid["seeds"].get<long>() << " noise seed(s) each, means over all runs):\n\n";
+     << ScenarioNames(c.pid["scenarios"], " + ") << ", " << c.pid["seeds"].get<long>() << " noise seed(s) each, means over all runs):\n\n";
   md << "- **The paper's gains.** AISMC: RMSE " << Sig(c.ra, 4) << " deg at effort " << Sig(c.ea, 5) << " (TV of u "
      << Sig(c.ta, 4) << "); PID: RMSE " << Sig(c.rp, 4) << " deg at effort " << Sig(c.ep, 5) << " (TV " << Sig(c.tp, 4)
      << "). The AISMC's RMSE is " << Sig(100 * (1 - c.ra / c.rp), 3) << " % lower "
@@ -455,9 +460,7 @@ void FrontSection(const ReadmeInputs& in, std::ostringstream& md) {
      << " points per controller, both ends included.";
   if (!p["fronts"].empty()) {
     const auto& f0 = p["fronts"][0];
-    std::string scen;
-    for (const auto& s : f0["scenarios"]) scen += (scen.empty() ? "" : ", ") + s["name"].get<std::string>();
-    md << " Scenario set: " << scen << " × " << f0["seeds"].get<long>() << " seed(s) per scenario. Constrained points: "
+    md << " Scenario set: " << ScenarioNames(f0["scenarios"], ", ") << " × " << f0["seeds"].get<long>() << " seed(s) per scenario. Constrained points: "
        << f0["algorithm"].get<std::string>() << "; the minimum-RMSE end: " << f0["unconstrained_algorithm"].get<std::string>()
        << ".";
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "io/options.hpp"
 #include "plot/gnuplot.hpp"
@@ -60,6 +61,18 @@ std::string Multiplot(int rows, int cols, const std::string& title) {
          "' font ',15'\n";
 }
 
+// A figure of panels: its size, its data blocks, then the multiplot line
+// and the settings every panel shares.
+FigureSpec PanelFigure(const std::string& stem, int width, int height, std::string data, const std::string& multiplot) {
+  FigureSpec f;
+  f.stem = stem;
+  f.width = width;
+  f.height = height;
+  f.data = std::move(data);
+  f.body = multiplot + kPanelSettings;
+  return f;
+}
+
 std::string XRange(double from, double to) { return "set xrange [" + FormatDouble(from) + ":" + FormatDouble(to) + "]\n"; }
 
 // Figs. 4-7: (a) phi and phi_d, (b) u, for one case and controller.
@@ -67,13 +80,10 @@ FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k
   const Run& run = *runs[c][k];
   const std::string d = "$" + BlockName(c, k, "d");
   const std::string u_max = FormatDouble(run.params.actuator.u_max);
-  FigureSpec f;
-  f.stem = "fig" + std::to_string(figure_number) + "_" + CaseName(c) + "_" + ControllerName(k);
-  f.width = 1000;
-  f.height = 800;
-  f.data = Blocks(runs, {{c, k}}, false);
-  f.body = Multiplot(2, 1, "Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " + ControllerLabel(k));
-  f.body += kPanelSettings;
+  FigureSpec f = PanelFigure(
+      "fig" + std::to_string(figure_number) + "_" + CaseName(c) + "_" + ControllerName(k), 1000, 800,
+      Blocks(runs, {{c, k}}, false),
+      Multiplot(2, 1, "Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " + ControllerLabel(k)));
   f.body += kColumnLayout;
   f.body += XRange(0, run.params.sim.t_end);
   f.body += "set ylabel 'roll angle [deg]'\n";
@@ -94,13 +104,8 @@ FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k
 
 // Fig. 8: the error of both controllers, per case, whole run and after the transient.
 FigureSpec ErrorFigure(const PaperRuns& runs) {
-  FigureSpec f;
-  f.stem = "fig8_error";
-  f.width = 1300;
-  f.height = 900;
-  f.data = Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, false);
-  f.body = Multiplot(2, 2, "Fig. 8: tracking error e_φ = φ − φ_d, PID and AISMC");
-  f.body += kPanelSettings;
+  FigureSpec f = PanelFigure("fig8_error", 1300, 900, Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, false),
+                              Multiplot(2, 2, "Fig. 8: tracking error e_φ = φ − φ_d, PID and AISMC"));
   f.body += "set ylabel 'e_φ [deg]'\n";
   // One key for the four panels (the same two curves in each), top right of the figure.
   f.body += "set key at screen 0.985, screen 0.985 right top horizontal box width 1\n";
@@ -131,13 +136,8 @@ FigureSpec ErrorFigure(const PaperRuns& runs) {
 
 // The mass position l_m(t) of both controllers with the events, per case.
 FigureSpec MassFigure(const PaperRuns& runs) {
-  FigureSpec f;
-  f.stem = "fig9_mass";
-  f.width = 1000;
-  f.height = 850;
-  f.data = Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, true);
-  f.body = Multiplot(2, 1, "Fig. 9: position l_m of the sliding mass, with its events");
-  f.body += kPanelSettings;
+  FigureSpec f = PanelFigure("fig9_mass", 1000, 850, Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, true),
+                              Multiplot(2, 1, "Fig. 9: position l_m of the sliding mass, with its events"));
   f.body += kColumnLayout;
   f.body += "set ylabel 'l_m [m]'\nset offsets 0, 0, graph 0.12, graph 0.12\n";
   for (int c = 0; c < kCaseCount; ++c) {
@@ -181,13 +181,8 @@ FigureSpec MassFigure(const PaperRuns& runs) {
 
 // The true disturbance f_r and the AISMC's estimate f_hat, per case.
 FigureSpec DisturbanceFigure(const PaperRuns& runs) {
-  FigureSpec f;
-  f.stem = "fig10_disturbance";
-  f.width = 1000;
-  f.height = 850;
-  f.data = Blocks(runs, {{0, 1}, {1, 1}}, false);
-  f.body = Multiplot(2, 1, "Fig. 10: disturbance f_r and the AISMC estimate f̂_r");
-  f.body += kPanelSettings;
+  FigureSpec f = PanelFigure("fig10_disturbance", 1000, 850, Blocks(runs, {{0, 1}, {1, 1}}, false),
+                              Multiplot(2, 1, "Fig. 10: disturbance f_r and the AISMC estimate f̂_r"));
   f.body += kColumnLayout;
   f.body += "set ylabel 'f [rad/s^2]'\n";
   for (int c = 0; c < kCaseCount; ++c) {

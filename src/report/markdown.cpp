@@ -571,31 +571,38 @@ struct ConclusionCells {
   std::vector<std::string> fails, neither;
 };
 
-ConclusionCells CountConclusions(const ReportData& d) {
-  ConclusionCells out;
+// Calls f(i, c, pid, smc) for every reading i and case c to which the reading applies.
+template <typename F>
+void ForEachCell(const ReportData& d, F f) {
   for (size_t i = 0; i < d.readings.size(); ++i) {
     for (int c = 0; c < kCaseCount; ++c) {
       const Run* pid = d.reading_runs[i][c][kPid];
       const Run* smc = d.reading_runs[i][c][kSmc];
-      if (!pid || !smc) continue;
-      ++out.cells;
-      const std::string where = d.readings[i].label + " (Case " + std::to_string(c + 1) + ")";
-      const bool pid_lost = BeyondAuthority(*pid), smc_lost = BeyondAuthority(*smc);
-      if (pid_lost && smc_lost) {
-        out.neither.push_back(where);
-      } else if (pid_lost != smc_lost) {
-        if (pid_lost) {
-          ++out.wins;  // the AISMC keeps control where the PID loses it
-        } else {
-          out.fails.push_back(where);
-        }
-      } else if (smc->result.metrics.rmse_rad < pid->result.metrics.rmse_rad) {
-        ++out.wins;
+      if (pid && smc) f(i, c, *pid, *smc);
+    }
+  }
+}
+
+ConclusionCells CountConclusions(const ReportData& d) {
+  ConclusionCells out;
+  ForEachCell(d, [&](size_t i, int c, const Run& pid, const Run& smc) {
+    ++out.cells;
+    const std::string where = d.readings[i].label + " (Case " + std::to_string(c + 1) + ")";
+    const bool pid_lost = BeyondAuthority(pid), smc_lost = BeyondAuthority(smc);
+    if (pid_lost && smc_lost) {
+      out.neither.push_back(where);
+    } else if (pid_lost != smc_lost) {
+      if (pid_lost) {
+        ++out.wins;  // the AISMC keeps control where the PID loses it
       } else {
         out.fails.push_back(where);
       }
+    } else if (smc.result.metrics.rmse_rad < pid.result.metrics.rmse_rad) {
+      ++out.wins;
+    } else {
+      out.fails.push_back(where);
     }
-  }
+  });
   return out;
 }
 
@@ -610,15 +617,11 @@ std::string JoinedBySemicolons(const std::vector<std::string>& items) {
 // transient out makes the AISMC's advantage larger.
 std::pair<int, int> AdvantageGrowsAfterTransient(const ReportData& d) {
   int grows = 0, valid = 0;
-  for (size_t i = 0; i < d.readings.size(); ++i) {
-    for (int c = 0; c < kCaseCount; ++c) {
-      const Run* pid = d.reading_runs[i][c][kPid];
-      const Run* smc = d.reading_runs[i][c][kSmc];
-      if (!pid || !smc || BeyondAuthority(*pid) || BeyondAuthority(*smc)) continue;
-      ++valid;
-      grows += smc->extra.rmse_deg / pid->extra.rmse_deg < smc->result.metrics.rmse_deg / pid->result.metrics.rmse_deg;
-    }
-  }
+  ForEachCell(d, [&](size_t, int, const Run& pid, const Run& smc) {
+    if (BeyondAuthority(pid) || BeyondAuthority(smc)) return;
+    ++valid;
+    grows += smc.extra.rmse_deg / pid.extra.rmse_deg < smc.result.metrics.rmse_deg / pid.result.metrics.rmse_deg;
+  });
   return {grows, valid};
 }
 

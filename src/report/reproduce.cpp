@@ -65,6 +65,16 @@ std::string EventsCsv(const ReportData& data) {
   return CsvText({std::string("case,controller,") + kEventColumns}, rows);
 }
 
+// The run of case c and controller k with `overrides` on top of the study.
+Run MakeRun(const Cases& cases, int c, int k, const Overrides& overrides) {
+  Run run;
+  run.case_index = c;
+  run.controller_index = k;
+  run.overrides = overrides;
+  run.params = RunParams(cases, c, k, overrides);
+  return run;
+}
+
 int DefaultJobs() {
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(std::min(n, 16u));
@@ -145,11 +155,7 @@ std::unique_ptr<ReportData> ComputeReport(const Cases& cases, int jobs) {
   std::vector<bool> keep;
   for (int c = 0; c < kCaseCount; ++c) {
     for (int k = 0; k < kControllerCount; ++k) {
-      Run run;
-      run.case_index = c;
-      run.controller_index = k;
-      run.params = RunParams(cases, c, k, {});
-      runs.push_back(std::move(run));
+      runs.push_back(MakeRun(cases, c, k, {}));
       keep.push_back(true);
     }
   }
@@ -158,12 +164,7 @@ std::unique_ptr<ReportData> ComputeReport(const Cases& cases, int jobs) {
     for (int c = 0; c < kCaseCount; ++c) {
       if (!reading.applies[c]) continue;
       for (int k = 0; k < kControllerCount; ++k) {
-        Run run;
-        run.case_index = c;
-        run.controller_index = k;
-        run.overrides = reading.overrides[c];
-        run.params = RunParams(cases, c, k, reading.overrides[c]);
-        runs.push_back(std::move(run));
+        runs.push_back(MakeRun(cases, c, k, reading.overrides[c]));
         keep.push_back(false);
       }
     }
