@@ -21,7 +21,7 @@
 #include "montecarlo/engine.hpp"
 #include "montecarlo/replay.hpp"
 #include "montecarlo/report.hpp"
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 #include "base/parallel.hpp"
 
 namespace po = boost::program_options;
@@ -194,7 +194,7 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
   options.progress = inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err);
   options.progress_stream = &err;
   const bool report = !inv.Switch("no-report"), figures = !inv.Switch("no-figures");
-  if (report && figures && comm.root()) report::CheckGnuplot(inv.Flag("gnuplot"));  // before the work, not after
+  if (report && figures && comm.root()) plot::CheckGnuplot(inv.Flag("gnuplot"));  // before the work, not after
 
   const mc::EngineResult result = mc::RunStudy(study, options, comm);
   // 128 + N for an interruption by signal N (interrupt-after counts as SIGINT).

@@ -14,7 +14,7 @@
 #include "optimize/output.hpp"
 #include "optimize/run.hpp"
 #include "optimize/setup.hpp"
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 
 namespace po = boost::program_options;
 
@@ -179,7 +179,7 @@ int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostre
   const std::string dir = inv.Flag("out");
   EnsureWritableDir(dir);
   const bool figures = !inv.Switch("no-figures");
-  if (figures) report::CheckGnuplot(inv.Flag("gnuplot"));
+  if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
 
   const OptimizationOutcome outcome = Optimise(study, err);
   const std::vector<std::string> written = WriteOutputs(study, outcome, dir, figures, inv.Flag("gnuplot"));

@@ -8,7 +8,7 @@
 #include "config/command_line.hpp"
 #include "model/options.hpp"
 #include "optimize/pareto_study.hpp"
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 
 namespace po = boost::program_options;
 
@@ -97,7 +97,7 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
   if (inv.Has("optimized")) readme.optimized = ReadOptimizeResults(SplitList(inv.Flag("optimized")), dir);
   EnsureWritableDir(dir);
   const bool figures = !inv.Switch("no-figures");
-  if (figures) report::CheckGnuplot(inv.Flag("gnuplot"));
+  if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
 
   const ParetoResult result = RunParetoStudy(study, err);
   readme.command = "tra pareto";

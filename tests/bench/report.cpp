@@ -20,7 +20,7 @@
 #include "bench/measure.hpp"
 #include "io/output.hpp"
 #include "base/text.hpp"
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 
 #ifndef TRA_BENCH_BUILD_TYPE
 #define TRA_BENCH_BUILD_TYPE "?"
@@ -164,8 +164,8 @@ const char* PointType(Family f) {
 }
 
 std::string FigureScript(const ScenarioResult& r, const std::string& png, const std::string& svg, bool cpu) {
-  using report::DataBlock;
-  using report::GnuplotQuote;
+  using plot::DataBlock;
+  using plot::GnuplotQuote;
   std::string s;
   s += "set datafile separator comma\n";
   const std::vector<Family> fams = FamiliesIn(r);
@@ -294,7 +294,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   bool figures_ok = true;
   std::string figure_error;
   try {
-    report::CheckGnuplot();
+    plot::CheckGnuplot();
   } catch (const std::exception& e) {
     figures_ok = false;
     figure_error = e.what();
@@ -304,7 +304,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     if (figures_ok) {
       for (const bool cpu : {false, true}) {
         const std::string base = dir + "/figures/wp_" + r.scenario.id + (cpu ? "_cpu" : "");
-        report::RunGnuplot(FigureScript(r, base + ".png.tmp", base + ".svg.tmp", cpu));
+        plot::RunGnuplot(FigureScript(r, base + ".png.tmp", base + ".svg.tmp", cpu));
         for (const char* ext : {".png", ".svg"})
           if (std::rename((base + ext + ".tmp").c_str(), (base + ext).c_str()) != 0)
             throw std::runtime_error("cannot rename the figure " + base + ext);

@@ -17,7 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "report/gnuplot.hpp"
+#include "plot/gnuplot.hpp"
 
 #ifndef TRA_SOURCE_DIR
 #define TRA_SOURCE_DIR "."
@@ -125,8 +125,8 @@ TEST(OptimizeCommand, StudyFileOptionsAndScenarioPathsRelativeToIt) {
 
 TEST(OptimizeCommand, FiguresAreDrawnWhenGnuplotIsThere) {
   try {
-    report::CheckGnuplot();
-  } catch (const report::GnuplotError& e) {
+    plot::CheckGnuplot();
+  } catch (const plot::GnuplotError& e) {
     GTEST_SKIP() << e.what();
   }
   const fs::path dir = TempDir("figures");

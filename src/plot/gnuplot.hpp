@@ -10,7 +10,7 @@
 
 #include "base/errors.hpp"
 
-namespace tra::report {
+namespace tra::plot {
 
 /// gnuplot could not be run, or it reported an error.
 class GnuplotError : public ToolError {
@@ -49,4 +49,4 @@ std::string GnuplotQuote(const std::string& text);
 ///         line break.
 std::string DataBlock(const std::string& name, const std::vector<std::vector<std::string>>& rows);
 
-}  // namespace tra::report
+}  // namespace tra::plot
