@@ -17,6 +17,7 @@ add_library(tra_core
   sim/simulator.cpp
   io/study.cpp
   io/output.cpp
+  io/csv.cpp
 )
 target_include_directories(tra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tra_core PUBLIC

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "io/csv.hpp"
 #include "model/options.hpp"
 #include "model/plant.hpp"
 
@@ -50,45 +51,6 @@ std::string Quote(const std::string& text) {
     }
   }
   return s + "\"";
-}
-
-// Splits one CSV line; a field may be double-quoted (quotes doubled inside).
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  size_t i = 0;
-  while (true) {
-    field.clear();
-    if (i < line.size() && line[i] == '"') {
-      ++i;
-      while (true) {
-        if (i >= line.size()) throw std::runtime_error("unterminated quoted field");
-        if (line[i] == '"') {
-          if (i + 1 < line.size() && line[i + 1] == '"') {
-            field += '"';
-            i += 2;
-            continue;
-          }
-          ++i;
-          break;
-        }
-        field += line[i++];
-      }
-      if (i < line.size() && line[i] != ',') throw std::runtime_error("text after a quoted field");
-    } else {
-      const size_t comma = line.find(',', i);
-      field = line.substr(i, comma == std::string::npos ? std::string::npos : comma - i);
-      i = comma == std::string::npos ? line.size() : comma;
-    }
-    fields.push_back(field);
-    if (i >= line.size()) break;
-    ++i;  // the comma
-    if (i == line.size()) {
-      fields.emplace_back();
-      break;
-    }
-  }
-  return fields;
 }
 
 void PutU64(std::string& b, std::uint64_t v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
@@ -255,7 +217,7 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
     ++number;
     std::vector<std::string> f;
     try {
-      f = SplitCsv(line);
+      f = SplitCsvLine(line);
     } catch (const std::runtime_error& e) {
       fail(e.what());
     }
