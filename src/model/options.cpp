@@ -82,6 +82,10 @@ std::vector<ParamsOption> SensorAndReference() {
                                             Field(&P::sensor, &SensorParams::noise_file));
   noise_file.path = config::PathKind::kFile;
   noise_file.in_ini = [](const P& p) { return !p.sensor.noise_file.empty(); };
+  // Written to INI echoes only when set, so that studies without a phase read as before.
+  ParamsOption phase = Real<P>("reference.phase_deg", "deg", "cosine phase: offset + amplitude cos(omega t + phase)",
+                               Field(&P::reference, &ReferenceParams::phase_deg));
+  phase.in_ini = [](const P& p) { return p.reference.phase_deg != 0.0; };
   return {
       Real<P>("sensor.noise_std_deg", "deg", "standard deviation of the angle noise",
               Field(&P::sensor, &SensorParams::noise_std_deg), Bounds::NonNegative()),
@@ -91,7 +95,7 @@ std::vector<ParamsOption> SensorAndReference() {
                                         Field(&P::sensor, &SensorParams::seed)),
       noise_file,
       config::Choice<P, ReferenceType>("reference.type",
-                                       "constant: phi_d = value; cosine: offset + amplitude cos(omega t)",
+                                       "constant: phi_d = value; cosine: offset + amplitude cos(omega t + phase)",
                                        Field(&P::reference, &ReferenceParams::type),
                                        {{"constant", ReferenceType::kConstant}, {"cosine", ReferenceType::kCosine}}),
       Real<P>("reference.value_deg", "deg", "constant reference", Field(&P::reference, &ReferenceParams::value_deg)),
@@ -99,6 +103,7 @@ std::vector<ParamsOption> SensorAndReference() {
               Field(&P::reference, &ReferenceParams::amplitude_deg)),
       Real<P>("reference.omega", "rad/s", "cosine angular frequency", Field(&P::reference, &ReferenceParams::omega)),
       Real<P>("reference.offset_deg", "deg", "cosine offset", Field(&P::reference, &ReferenceParams::offset_deg)),
+      phase,
   };
 }
 

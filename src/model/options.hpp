@@ -28,7 +28,7 @@ void SetOption(Params& params, const std::string& name, const std::string& value
 nlohmann::json ResolvedParameters(const Params& params);
 
 /// Every option as an INI study file that reads back to `params` exactly
-/// (sensor.noise_file only when one is given).
+/// (sensor.noise_file only when one is given, reference.phase_deg only when not 0).
 std::string ToIni(const Params& params);
 
 }  // namespace tra

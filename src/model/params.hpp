@@ -81,6 +81,7 @@ struct ReferenceParams {
   double amplitude_deg = 5.0;   ///< `reference.amplitude_deg` [deg]
   double omega = 1.0;           ///< `reference.omega` [rad/s]
   double offset_deg = 0.0;      ///< `reference.offset_deg` [deg]
+  double phase_deg = 0.0;       ///< `reference.phase_deg` [deg]: phi_d = offset + amplitude cos(omega t + phase)
 };
 
 struct SimParams {

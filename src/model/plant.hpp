@@ -9,7 +9,8 @@
 
 namespace tra {
 
-/// phi_d and its first two time derivatives [rad, rad/s, rad/s^2].
+/// phi_d and its first two time derivatives [rad, rad/s, rad/s^2]: constant, or
+/// offset + amplitude cos(omega t + phase) with its exact derivatives.
 struct ReferenceValue {
   double phi_d = 0, phi_d_dot = 0, phi_d_ddot = 0;
 };
@@ -17,7 +18,10 @@ struct ReferenceValue {
 inline ReferenceValue EvaluateReference(const ReferenceParams& r, double t) {
   if (r.type == ReferenceType::kConstant) return {DegToRad(r.value_deg), 0.0, 0.0};
   const double a = DegToRad(r.amplitude_deg);
-  const double c = std::cos(r.omega * t), s = std::sin(r.omega * t);
+  // With phase_deg = 0 the argument is omega t exactly (x + 0.0 == x), so a
+  // run without a phase is bit for bit the run before the phase existed.
+  const double arg = r.omega * t + DegToRad(r.phase_deg);
+  const double c = std::cos(arg), s = std::sin(arg);
   return {DegToRad(r.offset_deg) + a * c, -a * r.omega * s, -a * r.omega * r.omega * c};
 }
 

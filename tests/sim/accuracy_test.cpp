@@ -88,6 +88,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Scenario{"case1_aismc", {}}, Scenario{"case1_pid", {{"controller.type", "pid"}}},
         Scenario{"case2_aismc", kCase2}, Scenario{"case2_pid", With(kCase2, {{"controller.type", "pid"}})},
+        // A cosine with a phase: phi_d(0) = 8 cos(150 deg) = -6.93 deg, its derivatives fed forward by the AISMC.
+        Scenario{"cosine_phase_aismc",
+                 With(kCase2, {{"reference.amplitude_deg", "8"}, {"reference.phase_deg", "150"}})},
         Scenario{"paper_friction_aismc", {{"mass.friction", "paper"}}},
         Scenario{"paper_friction_pid_case2", With(kCase2, {{"mass.friction", "paper"}, {"controller.type", "pid"}})},
         Scenario{"algebraic", {{"controller.adaptation", "algebraic"}}},

@@ -296,9 +296,9 @@ class Model {
   Ref Reference(double t) const {
     const auto& ref = p_.reference;
     if (ref.type == ReferenceType::kConstant) return {DegToRad(ref.value_deg), 0.0, 0.0};
-    const double a = DegToRad(ref.amplitude_deg), w = ref.omega;
-    return {DegToRad(ref.offset_deg) + a * std::cos(w * t), -a * w * std::sin(w * t),
-            -a * w * w * std::cos(w * t)};
+    const double a = DegToRad(ref.amplitude_deg), w = ref.omega, phase = DegToRad(ref.phase_deg);
+    return {DegToRad(ref.offset_deg) + a * std::cos(w * t + phase), -a * w * std::sin(w * t + phase),
+            -a * w * w * std::cos(w * t + phase)};
   }
 
   // ---- plant (MODEL.md 1) -------------------------------------------------
