@@ -84,16 +84,35 @@ add_library(tra_optimize
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
 
+# Parameter fitting (`tra fit`): weighted least squares of simulations
+# against data or metric targets with NLopt, the statistics at the optimum,
+# the synthetic coverage check.
+add_library(tra_fit
+  fit/analysis.cpp
+  fit/coverage.cpp
+  fit/data.cpp
+  fit/evaluate.cpp
+  fit/figures.cpp
+  fit/options.cpp
+  fit/output.cpp
+  fit/problem.cpp
+  fit/run.cpp
+  fit/setup.cpp
+  fit/solve.cpp
+)
+target_link_libraries(tra_fit PUBLIC tra_core tra_plot)
+
 add_library(tra_cli
   cli/commands.cpp
   cli/exit_codes.cpp
+  cli/fit_command.cpp
   cli/montecarlo_command.cpp
   cli/optimize_command.cpp
   cli/pareto_command.cpp
   cli/reproduce_command.cpp
   cli/simulate_command.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit)
 target_compile_definitions(tra_cli PRIVATE TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(tra cli/main.cpp)

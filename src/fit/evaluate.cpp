@@ -1,0 +1,181 @@
+#include "fit/evaluate.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "base/parallel.hpp"
+#include "model/plant.hpp"
+
+namespace tra::fit {
+
+SimulatorPool::Lease::~Lease() {
+  std::lock_guard<std::mutex> lock(pool_.mutex_);
+  pool_.free_.push_back(std::move(simulator_));
+}
+
+SimulatorPool::Lease SimulatorPool::Take() {
+  std::unique_ptr<Simulator> s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!free_.empty()) {
+      s = std::move(free_.back());
+      free_.pop_back();
+    }
+  }
+  if (!s) s = std::make_unique<Simulator>();
+  return Lease(*this, std::move(s));
+}
+
+namespace {
+
+// max |phi - phi_d| over t >= t0, in % of the reference's scale: the
+// cosine's amplitude, or the step |phi_d - phi(0)| of a constant reference.
+class PeakTracker {
+ public:
+  PeakTracker(const Params& p, double t0) : t0_(t0) {
+    const ReferenceValue r0 = EvaluateReference(p.reference, 0.0);
+    scale_ = p.reference.type == ReferenceType::kCosine ? std::fabs(DegToRad(p.reference.amplitude_deg))
+                                                        : std::fabs(r0.phi_d - DegToRad(p.sim.phi0_deg));
+  }
+  void Add(const TrajectoryRow& row) {
+    if (row.t >= t0_ - 1e-12) peak_ = std::fmax(peak_, std::fabs(row.phi - row.phi_ref));
+  }
+  double Percent() const { return scale_ > 0 ? 100.0 * peak_ / scale_ : NAN; }
+
+ private:
+  double t0_, scale_ = 0, peak_ = 0;
+};
+
+}  // namespace
+
+double TargetMetric(const Metrics& m, double peak_error_pct, const std::string& name) {
+  if (name == "rmse_rad") return m.rmse_rad;
+  if (name == "rmse_deg") return m.rmse_deg;
+  if (name == "effort") return m.effort;
+  if (name == "tv_u") return m.tv_u;
+  if (name == "max_abs_u") return m.max_abs_u;
+  if (name == "saturated_fraction") return m.saturated_fraction;
+  if (name == "overshoot_pct") return m.overshoot_pct.value_or(NAN);
+  if (name == "settling_time") return m.settling_time.value_or(NAN);
+  if (name == "peak_error_pct") return peak_error_pct;
+  throw std::logic_error("TargetMetric: unknown metric " + name);
+}
+
+std::vector<double> ObservedValues(const Problem& problem) {
+  std::vector<double> out;
+  if (problem.data) {
+    const DataSet& d = *problem.data;
+    for (size_t i = 0; i < d.t.size(); ++i)
+      for (const DataColumn& c : d.columns)
+        if (!std::isnan(c.values[i])) out.push_back(c.values[i]);
+  }
+  for (const Target& t : problem.targets) out.push_back(t.value);
+  return out;
+}
+
+std::vector<double> ResidualSigmas(const Problem& problem) {
+  std::vector<double> out;
+  if (problem.data) {
+    const DataSet& d = *problem.data;
+    for (size_t i = 0; i < d.t.size(); ++i)
+      for (size_t c = 0; c < d.columns.size(); ++c)
+        if (!std::isnan(d.columns[c].values[i])) out.push_back(problem.column_sigma[c]);
+  }
+  for (const Target& t : problem.targets) out.push_back(t.sigma);
+  return out;
+}
+
+struct Evaluator::RunOutput {
+  bool ok = false;
+  std::string message;
+  Metrics metrics;
+  double peak_error_pct = NAN;
+  std::vector<double> data_values;  // DataSampler::values()
+};
+
+Evaluator::Evaluator(const Problem& problem, Assignment assignment, SimulatorPool& pool)
+    : problem_(problem), assignment_(std::move(assignment)), pool_(pool), observed_(ObservedValues(problem)),
+      sigmas_(ResidualSigmas(problem)) {}
+
+void Evaluator::RunOne(size_t run, const std::vector<double>& x, RunOutput& out) const {
+  Params p;
+  try {
+    p = problem_.RunParams(run, assignment_, x);
+  } catch (const std::invalid_argument& e) {
+    out.message = problem_.runs[run].name + ": " + e.what();
+    return;
+  }
+  const RunModel& model = problem_.runs[run];
+  PeakTracker peak(p, problem_.peak_after);
+  std::optional<DataSampler> sampler;
+  if (model.compare_data) sampler.emplace(*problem_.data, p.GridStep(), !p.continuous());
+  SimulatorPool::Lease simulator = pool_.Take();
+  const SimResult result = (*simulator).Run(
+      p,
+      [&](const TrajectoryRow& row) {
+        peak.Add(row);
+        if (sampler) (*sampler)(row);
+      },
+      model.noise.get());
+  if (!result.ok()) {
+    out.message = model.name + ": " + StatusName(result.status) + ": " + result.message;
+    return;
+  }
+  if (sampler && !sampler->complete()) {
+    out.message = model.name + ": the simulation ends before the data's last time";
+    return;
+  }
+  out.ok = true;
+  out.metrics = result.metrics;
+  out.peak_error_pct = peak.Percent();
+  if (sampler) out.data_values = sampler->values();
+}
+
+Evaluation Evaluator::Evaluate(const std::vector<double>& x, int threads) const {
+  std::vector<RunOutput> outputs(problem_.runs.size());
+  ParallelFor(static_cast<long>(outputs.size()), threads,
+              [&](long r, int) { RunOne(static_cast<size_t>(r), x, outputs[static_cast<size_t>(r)]); });
+  Evaluation e;
+  for (const RunOutput& o : outputs) {
+    if (o.ok) continue;
+    e.message = o.message;
+    return e;
+  }
+  for (size_t r = 0; r < outputs.size(); ++r) {
+    if (!problem_.runs[r].compare_data) continue;
+    const std::vector<double>& v = outputs[r].data_values;
+    const DataSet& d = *problem_.data;
+    for (size_t i = 0; i < d.t.size(); ++i)
+      for (size_t c = 0; c < d.columns.size(); ++c)
+        if (!std::isnan(d.columns[c].values[i])) e.simulated.push_back(v[i * d.columns.size() + c]);
+  }
+  for (const Target& t : problem_.targets) {
+    const RunOutput& o = outputs[t.run];
+    const double v = TargetMetric(o.metrics, o.peak_error_pct, t.metric);
+    if (!std::isfinite(v)) {
+      e.message = t.key + " is not defined for this run";
+      e.simulated.clear();
+      return e;
+    }
+    e.simulated.push_back(v);
+  }
+  e.residuals.resize(e.simulated.size());
+  e.cost = 0;
+  for (size_t i = 0; i < e.simulated.size(); ++i) {
+    e.residuals[i] = (e.simulated[i] - observed_[i]) / sigmas_[i];
+    e.cost += e.residuals[i] * e.residuals[i];
+  }
+  e.ok = std::isfinite(e.cost);
+  if (!e.ok) e.message = "the cost is not finite";
+  return e;
+}
+
+std::vector<TrajectoryRow> Evaluator::Trajectory(size_t run, const std::vector<double>& x) const {
+  const Params p = problem_.RunParams(run, assignment_, x);
+  std::vector<TrajectoryRow> rows;
+  SimulatorPool::Lease simulator = pool_.Take();
+  (*simulator).Run(p, [&rows](const TrajectoryRow& row) { rows.push_back(row); }, problem_.runs[run].noise.get());
+  return rows;
+}
+
+}  // namespace tra::fit

@@ -1,0 +1,87 @@
+// The cost of a candidate: its simulations, the simulated values at the
+// data's times and the targets' metrics, the weighted residuals and their sum
+// of squares.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "fit/problem.hpp"
+#include "sim/simulator.hpp"
+
+namespace tra::fit {
+
+/// Simulators shared by the threads of a fit: one is taken for a run and
+/// given back after it, so that each keeps its integrator memory.
+class SimulatorPool {
+ public:
+  /// A simulator taken from the pool, given back when it goes out of scope.
+  class Lease {
+   public:
+    Lease(SimulatorPool& pool, std::unique_ptr<Simulator> simulator) : pool_(pool), simulator_(std::move(simulator)) {}
+    ~Lease();
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    Simulator& operator*() { return *simulator_; }
+
+   private:
+    SimulatorPool& pool_;
+    std::unique_ptr<Simulator> simulator_;
+  };
+
+  Lease Take();
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Simulator>> free_;
+};
+
+/// What a candidate gives.
+struct Evaluation {
+  bool ok = false;
+  std::string message;            ///< why it failed
+  std::vector<double> residuals;  ///< weighted, (simulated - observed) / sigma: data values in row order, then targets
+  std::vector<double> simulated;  ///< the simulated values behind them, same order
+  double cost = kUnset;           ///< sum of squared residuals
+};
+
+/// A target's metric of a run: MODEL.md section 6 and peak_error_pct.
+/// @return NaN when the metric is not defined for the run (overshoot of a cosine).
+double TargetMetric(const Metrics& metrics, double peak_error_pct, const std::string& name);
+
+/// The observed values of a problem, in the order of Evaluation::residuals.
+std::vector<double> ObservedValues(const Problem& problem);
+/// The sigma of each residual, same order.
+std::vector<double> ResidualSigmas(const Problem& problem);
+
+/// Evaluates candidates of one combination of the enumerated values.
+/// Thread-safe: Evaluate may be called from several threads at once.
+class Evaluator {
+ public:
+  Evaluator(const Problem& problem, Assignment assignment, SimulatorPool& pool);
+
+  /// The candidate x's residuals; a candidate whose parameters do not
+  /// validate or whose simulation fails gives ok = false and the reason.
+  /// @param threads simulations at a time over the problem's runs.
+  Evaluation Evaluate(const std::vector<double>& x, int threads = 1) const;
+
+  /// Run `run` at x with every grid row kept.
+  /// @throws std::invalid_argument if x does not validate.
+  std::vector<TrajectoryRow> Trajectory(size_t run, const std::vector<double>& x) const;
+
+  const Problem& problem() const { return problem_; }
+  const Assignment& assignment() const { return assignment_; }
+
+ private:
+  struct RunOutput;
+  void RunOne(size_t run, const std::vector<double>& x, RunOutput& out) const;
+
+  const Problem& problem_;
+  Assignment assignment_;
+  SimulatorPool& pool_;
+  std::vector<double> observed_, sigmas_;
+};
+
+}  // namespace tra::fit
