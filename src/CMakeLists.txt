@@ -33,16 +33,36 @@ add_library(tra_plot
 )
 target_include_directories(tra_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The paper report of `tra reproduce`: runs, analysis, Markdown, gnuplot figures.
+# Parameter fitting (`tra fit`): weighted least squares of simulations
+# against data or metric targets with NLopt, the statistics at the optimum,
+# the synthetic coverage check.
+add_library(tra_fit
+  fit/analysis.cpp
+  fit/coverage.cpp
+  fit/data.cpp
+  fit/evaluate.cpp
+  fit/figures.cpp
+  fit/options.cpp
+  fit/output.cpp
+  fit/problem.cpp
+  fit/run.cpp
+  fit/setup.cpp
+  fit/solve.cpp
+)
+target_link_libraries(tra_fit PUBLIC tra_core tra_plot)
+
+# The paper report of `tra reproduce`: runs, analysis, the calibration fits, Markdown, gnuplot figures.
 add_library(tra_report
   report/analysis.cpp
+  report/calibration.cpp
+  report/calibration_text.cpp
   report/figures.cpp
   report/format.cpp
   report/markdown.cpp
   report/reproduce.cpp
   report/runs.cpp
 )
-target_link_libraries(tra_report PUBLIC tra_core tra_plot)
+target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_fit)
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
@@ -83,24 +103,6 @@ add_library(tra_optimize
   optimize/setup.cpp
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
-
-# Parameter fitting (`tra fit`): weighted least squares of simulations
-# against data or metric targets with NLopt, the statistics at the optimum,
-# the synthetic coverage check.
-add_library(tra_fit
-  fit/analysis.cpp
-  fit/coverage.cpp
-  fit/data.cpp
-  fit/evaluate.cpp
-  fit/figures.cpp
-  fit/options.cpp
-  fit/output.cpp
-  fit/problem.cpp
-  fit/run.cpp
-  fit/setup.cpp
-  fit/solve.cpp
-)
-target_link_libraries(tra_fit PUBLIC tra_core tra_plot)
 
 add_library(tra_cli
   cli/commands.cpp

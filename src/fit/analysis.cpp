@@ -164,7 +164,8 @@ Analysis Analyse(const Problem& problem, const std::vector<double>& x, const Eva
     if (!finite.col(j).allFinite()) finite.col(j).setZero();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(finite, Eigen::ComputeThinU | Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
-  for (long k = 0; k < s.size(); ++k) a.singular_values.push_back(s(k));
+  // With fewer residuals than parameters the missing singular values are 0.
+  for (long k = 0; k < static_cast<long>(p); ++k) a.singular_values.push_back(k < s.size() ? s(k) : 0.0);
   for (long k = 0; k < svd.matrixV().cols(); ++k) {
     std::vector<double> v(p);
     for (size_t j = 0; j < p; ++j) v[j] = svd.matrixV()(static_cast<long>(j), k);
@@ -172,7 +173,7 @@ Analysis Analyse(const Problem& problem, const std::vector<double>& x, const Eva
   }
   const double s_max = s.size() > 0 ? s(0) : 0.0;
   for (long k = 0; k < s.size(); ++k) a.rank += s(k) > options.svd_tol * s_max && s(k) > 0;
-  a.condition_number = s.size() > 0 && s(s.size() - 1) > 0 ? s_max / s(s.size() - 1) : HUGE_VAL;
+  a.condition_number = p > 0 && a.singular_values.back() > 0 ? s_max / a.singular_values.back() : HUGE_VAL;
   a.dof = a.residuals - a.rank;
   a.residual_variance = a.absolute_sigma ? 1.0 : (a.dof > 0 ? a.chi2 / static_cast<double>(a.dof) : kUnset);
   a.quantile = a.absolute_sigma ? kNormal975 : (a.dof > 0 ? StudentQuantile975(a.dof) : kUnset);

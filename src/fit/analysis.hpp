@@ -64,7 +64,7 @@ struct Analysis {
   double residual_variance = kUnset; ///< s^2: 1 with the sigmas given, else chi2 / dof
   double quantile = kUnset;          ///< the 97.5 % point used for the intervals
   double svd_tol = kUnset;
-  std::vector<double> singular_values;  ///< of J D, descending
+  std::vector<double> singular_values;  ///< of J D, descending, one per parameter (0 beyond the residuals' count)
   double condition_number = kUnset;     ///< largest / smallest (infinite when the smallest is 0)
   std::vector<std::vector<double>> singular_vectors;  ///< V's columns, each over the parameters
   std::vector<ParameterStats> parameters;

@@ -108,7 +108,7 @@ std::string ResidualBody(const FigureInputs& in, int panels) {
       const std::string name = problem.data->columns[c].column->name;
       body += "set xlabel 't [s]'\nset ylabel " + GnuplotQuote(name + " residual [sigma]") + " noenhanced\n";
       body += "plot $res using 1:($2 == " + std::to_string(c + 1) +
-              " ? $3 : NaN) with points pt 7 ps 0.5 lc rgb '#c0392b' title " + GnuplotQuote(name) +
+              " ? $3 : NaN) with points pt 7 ps 0.5 lc rgb '#c0392b' title " + GnuplotQuote(name) + " noenhanced" +
               ", 0 with lines lc rgb 'black' notitle\n";
     }
   }

@@ -312,4 +312,18 @@ Problem BuildProblem(const config::Invocation& invocation, FitOptions options, F
   return problem;
 }
 
+FitStudy LoadFitStudy(const std::string& path) {
+  FitStudy study;
+  Params params;
+  FitOptions options;
+  config::TableGroup<Params> model(ModelOptions(), params);
+  config::TableGroup<FitOptions> fit(FitTable(), options);
+  std::vector<config::Group*> groups = {&model, &fit};
+  for (config::Group* g : study.families.Groups()) groups.push_back(g);
+  config::Invocation inv = config::ParseArgs({path}, boost::program_options::options_description(), groups);
+  inv.Load(groups);
+  study.problem = BuildProblem(inv, options, study.families, params, &study.setup);
+  return study;
+}
+
 }  // namespace tra::fit

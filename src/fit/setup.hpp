@@ -31,4 +31,14 @@ struct Setup {
 Problem BuildProblem(const config::Invocation& invocation, FitOptions options, FitFamilies& families,
                      const Params& study, Setup* setup = nullptr);
 
+/// A fit study file read as `tra fit FILE` reads it (without command-line options).
+struct FitStudy {
+  Setup setup;
+  FitFamilies families;
+  Problem problem;
+};
+
+/// @throws UsageError naming the file and line, or the option, and the rule.
+FitStudy LoadFitStudy(const std::string& path);
+
 }  // namespace tra::fit

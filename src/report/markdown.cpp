@@ -6,6 +6,7 @@
 #include "model/options.hpp"
 #include "model/plant.hpp"
 #include "report/analysis.hpp"
+#include "report/calibration.hpp"
 #include "report/figures.hpp"
 #include "report/format.hpp"
 #include "report/reproduce.hpp"
@@ -104,9 +105,10 @@ std::string Header(const Ctx& x) {
         "a **[choice]**, and every difference below names the choice that explains it.\n\n";
   md += "Contents: [Set-up](#set-up) · [Table I side by side](#table-i-side-by-side) · "
         "[Metrics](#metrics-per-case-and-controller) · [Differences from the paper](#differences-from-the-paper) · "
-        "[Robustness of the conclusions](#robustness-of-the-conclusions) · [Figures](#figures) · "
-        "[Files](#files)\n\n";
-  (void)x;
+        "[Robustness of the conclusions](#robustness-of-the-conclusions) · " +
+        (x.d.calibration ? "[What the paper most likely simulated](#" + std::string(kCalibrationAnchor) + ") · "
+                         : std::string()) +
+        "[Figures](#figures) · [Files](#files)\n\n";
   return md;
 }
 
@@ -740,8 +742,9 @@ std::string Files() {
 
 std::string ReportMarkdown(const ReportData& data) {
   const Ctx x{data};
-  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) + Figures(x) +
-         Files();
+  const std::string calibration = data.calibration ? CalibrationMarkdown(*data.calibration, data) : "";
+  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) + calibration +
+         Figures(x) + Files();
 }
 
 }  // namespace tra::report

@@ -204,6 +204,8 @@ std::vector<std::pair<std::string, std::string>> ReportTextFiles(const ReportDat
                          SummaryJson(run.params, run.result).dump(2) + "\n");
     }
   }
+  if (data.calibration)
+    for (auto& file : CalibrationFiles(*data.calibration)) files.push_back(std::move(file));
   return files;
 }
 
@@ -214,9 +216,10 @@ void Reproduce(const ReproduceOptions& options, std::ostream& out) {
   EnsureWritableDir(options.out_dir);
   EnsureWritableDir(options.out_dir + "/data");
   const std::unique_ptr<ReportData> data = ComputeReport(cases, options.jobs);
+  data->calibration = ComputeCalibration(cases, options.out_dir, options.jobs == 0 ? DefaultJobs() : options.jobs);
   PrintTable(*data, out);
   for (const auto& [path, text] : ReportTextFiles(*data)) WriteFileAtomically(options.out_dir + "/" + path, text);
-  out << "wrote " << options.out_dir << "/README.md, metrics.csv, robustness.csv, events.csv and data/\n";
+  out << "wrote " << options.out_dir << "/README.md, metrics.csv, robustness.csv, events.csv, data/ and calibration/\n";
   if (options.full_trajectories) {
     WriteFullTrajectories(*data, options.out_dir);
     out << "wrote " << options.out_dir << "/full/case{1,2}_{pid,aismc}/trajectory.csv (git-ignored)\n";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "report/calibration.hpp"
 #include "report/figures.hpp"
 #include "report/runs.hpp"
 
@@ -37,6 +38,8 @@ struct ReportData {
   std::vector<std::array<std::array<const Run*, kControllerCount>, kCaseCount>> reading_runs;
   /// Storage of the non-baseline runs (stable: filled before the pointers are taken).
   std::vector<Run> robustness;
+  /// The calibration fits (tra reproduce computes them; null: the report has no calibration section).
+  std::unique_ptr<Calibration> calibration;
 
   const Run& Paper(int case_index, int controller_index) const { return paper[2 * case_index + controller_index]; }
   PaperRuns PaperRunPointers() const;
@@ -47,8 +50,9 @@ struct ReportData {
 std::unique_ptr<ReportData> ComputeReport(const Cases& cases, int jobs);
 
 /// The report's text files, path relative to the report folder and content:
-/// README.md, metrics.csv, robustness.csv, events.csv, data/caseN_C.csv and
-/// data/caseN_C.summary.json. Deterministic: the same data give the same bytes.
+/// README.md, metrics.csv, robustness.csv, events.csv, data/caseN_C.csv,
+/// data/caseN_C.summary.json and (with a calibration) calibration/.
+/// Deterministic: the same data give the same bytes.
 std::vector<std::pair<std::string, std::string>> ReportTextFiles(const ReportData& data);
 
 /// Header of metrics.csv.

@@ -1,0 +1,305 @@
+// The Markdown of the calibration section: every number from the fits, the
+// re-run of the fitted set and the coverage check.
+#include <algorithm>
+#include <cmath>
+
+#include "base/number.hpp"
+#include "base/text.hpp"
+#include "model/options.hpp"
+#include "model/plant.hpp"
+#include "report/analysis.hpp"
+#include "report/calibration.hpp"
+#include "report/format.hpp"
+#include "report/markdown.hpp"
+#include "report/reproduce.hpp"
+
+namespace tra::report {
+namespace {
+
+std::string N(double v) { return Sig(v, 4); }
+std::string N3(double v) { return Sig(v, 3); }
+
+const fit::CombinationFit& Best(const CalibrationFit& f) { return f.outcome.Best(); }
+
+// The combination of a fit with the other sign of phi(0) than the best.
+const fit::CombinationFit& Other(const CalibrationFit& f) {
+  return f.outcome.combinations[f.outcome.best == 0 ? 1 : 0];
+}
+
+std::string Sign(const fit::CombinationFit& c) { return c.assignment.front().second; }
+
+// "not identifiable (why, in short)".
+std::string WhyNot(const fit::ParameterStats& s) {
+  if (s.reason.find("wider than its bounds") != std::string::npos)
+    return "not identifiable: its 95 % interval is wider than its bounds";
+  if (s.reason.find("svd_tol") != std::string::npos) return "not identifiable: along a vanishing singular value";
+  return "not identifiable: " + s.reason;
+}
+
+// The fitted value of a target: the CVODE re-run of the fitted set, or (case2_deg) the fit's own.
+double FittedTarget(const Calibration& c, const CalibrationFit& f, size_t t) {
+  const fit::Target& target = f.study.problem.targets[t];
+  if (f.id == "case2_deg") return Best(f).at_best.simulated[t];
+  const int controller = target.key.find(".pid.") != std::string::npos ? 0 : 1;
+  return RunMetric(c.Reproduced(f.case_index, controller), target.metric);
+}
+
+double Residual(const Calibration& c, const CalibrationFit& f, size_t t) {
+  const fit::Target& target = f.study.problem.targets[t];
+  return (FittedTarget(c, f, t) - target.value) / target.sigma;
+}
+
+void ParameterRows(const CalibrationFit& f, std::vector<std::vector<std::string>>& rows) {
+  const fit::CombinationFit& best = Best(f);
+  rows.push_back({f.title, "`sim.phi0_deg` [deg]", "-10", Sign(best),
+                  "enumerated: χ² = " + N(best.cost()) + " (" + Sign(Other(f)) + ": " + N(Other(f).cost()) + ")",
+                  "-10 \\| 10"});
+  const auto& parameters = f.study.problem.parameters;
+  for (size_t j = 0; j < parameters.size(); ++j) {
+    const fit::Parameter& p = parameters[j];
+    const fit::ParameterStats& s = best.analysis.parameters[j];
+    std::string names;
+    for (const std::string& o : p.options) names += (names.empty() ? "" : " = ") + ("`" + o + "`");
+    rows.push_back({"", names + " [" + p.unit + "]", N(p.start), N(s.value),
+                    s.identifiable ? "[" + N(s.lower95) + ", " + N(s.upper95) + "]" : WhyNot(s),
+                    "[" + FormatDouble(p.lower) + ", " + FormatDouble(p.upper) + "]"});
+  }
+}
+
+void TargetRows(const Calibration& c, const CalibrationFit& f, std::vector<std::vector<std::string>>& rows) {
+  const auto& targets = f.study.problem.targets;
+  for (size_t t = 0; t < targets.size(); ++t) {
+    const fit::CombinationFit& best = Best(f);
+    const size_t at = f.study.problem.residual_count() - targets.size() + t;
+    rows.push_back({t == 0 ? f.title : "", "`" + targets[t].key.substr(6) + "`", N3(targets[t].value),
+                    N3(targets[t].sigma), best.at_start.ok ? N(best.at_start.simulated[at]) : "n/a",
+                    N(FittedTarget(c, f, t)), Fixed(Residual(c, f, t), 1)});
+  }
+}
+
+// "a" or "a to b" over the fits' values of an option.
+std::string Span(const Calibration& c, long fit::FitOptions::*field, const std::string& joiner) {
+  long lo = 0, hi = 0;
+  for (const CalibrationFit& f : c.fits) {
+    const long v = f.study.setup.options.*field;
+    lo = lo == 0 ? v : std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  return lo == hi ? std::to_string(lo) : std::to_string(lo) + joiner + std::to_string(hi);
+}
+
+std::string Introduction(const Calibration& c) {
+  return "The paper gives no J_m, no friction coefficient and no cosine for Case 2, and two signs for φ(0) "
+         "(−10 deg in section IV.A, +10 deg in eq. 26). `tra fit` fits them to what the paper reports: Table I's "
+         "RMSE values and the two PID overshoots its text describes, Case 1's \"about 60 % at 3-5 s\" "
+         "(`overshoot_pct`) and Case 2's \"about 35 %\", read as the largest |φ − φ_d| after t = " +
+         FormatDouble(kWindowStart) + " s in % of the cosine's amplitude (`peak_error_pct`). Each target's sigma "
+         "is 5 % of its value for an RMSE (a tolerance for a model that is not the paper's, not the print's "
+         "three digits) and 10 percentage points for an \"about\"; the intervals take them as given, and χ² "
+         "says how far from each other the targets are. The sign of φ(0) is enumerated (each sign fitted, the "
+         "lower χ² kept); the cosine is offset + amplitude cos(ω t + phase) (`reference.phase_deg`) with ω kept "
+         "at 1 rad/s; mu_k and mu_s are one parameter (`mass.mu_k+mass.mu_s`).\n\n"
+         "Each fit is a `tra fit` study written into `calibration/` with its results (`calibration/ID.json`: "
+         "every start, the singular values, covariance and correlation); `build/src/tra fit "
+         "reports/paper/calibration/case1_rad.ini --out DIR` repeats one, and `" + std::string(kRegenerateCommand) +
+         "` regenerates the whole section. So that `tra reproduce` stays quick the fits are small (" +
+         Span(c, &fit::FitOptions::starts, " or ") + " starts, the study's values then Sobol points of the box, "
+         "of at most " + Span(c, &fit::FitOptions::max_evals, " to ") + " evaluations each, LN_BOBYQA; the stop "
+         "reasons are below) "
+         "and integrate with `sim.method=dopri5` (a fifth of CVODE's time, within 1e-9 rad of the reference "
+         "solution in `tests/sim/accuracy_test.cpp`); the fitted set is then re-run with the studies' CVODE, "
+         "and the \"fitted\" column of the targets is that re-run.\n\n"
+         "Three fits: **Case 1** (J_m and mu to Case 1's RMSE values and overshoot), **Case 2** (the cosine's "
+         "amplitude, phase and offset to Case 2's, with J_m and mu from Case 1), and **Case 2 in degrees** "
+         "(the same, to Table I's Case 2 values read as printed).";
+}
+
+// Why Case 1 is not fitted in degrees: the bound of difference 1 at the lightest J_m of the box.
+std::string DegreesExcluded(const Calibration& c, const Cases& cases) {
+  Params p = cases[0];
+  p.mass.J_m = c.Fit("case1_rad").study.problem.parameters[0].lower;  // the largest f_r: the lowest bound
+  const double bound = RadToDeg(RmseLowerBound(p));
+  const double paper = std::max(kPaperRmse[0][0], kPaperRmse[0][1]);
+  if (bound <= paper) return " Case 1 could be fitted in degrees too, but is not.";
+  return " Case 1 is not fitted in degrees: with J_m at the box's lower bound (" + FormatDouble(p.mass.J_m) +
+         " kg m², the largest f_r and so the lowest bound) the bound of difference 1 is " + N(bound) +
+         " deg, above both of its values (" + N3(kPaperRmse[0][0]) + " and " + N3(kPaperRmse[0][1]) +
+         "), and φ(0) = +10 deg only makes e(0) larger.";
+}
+
+// Targets matched within 2 sigma, and the others with their residuals.
+std::string Matches(const Calibration& c, const CalibrationFit& f) {
+  std::vector<std::string> in, out;
+  for (size_t t = 0; t < f.study.problem.targets.size(); ++t) {
+    const std::string name = "`" + f.study.problem.targets[t].key.substr(6) + "`";
+    const double r = Residual(c, f, t);
+    (std::fabs(r) <= 2 ? in : out).push_back(name + (std::fabs(r) <= 2 ? "" : " (" + Fixed(r, 1) + " σ)"));
+  }
+  return "within 2 σ: " + (in.empty() ? std::string("none") : Join(in)) + "; further: " +
+         (out.empty() ? std::string("none") : Join(out));
+}
+
+std::string CaseOneReading(const Calibration& c) {
+  const CalibrationFit& f = c.Fit("case1_rad");
+  const Run& smc = c.Reproduced(0, 1);
+  const double e0 = std::fabs(smc.params.sim.phi0_deg - ReferenceAtZeroDeg(smc.params));
+  const double transient = SlidingTransientRmse(smc.params);
+  const double needed = e0 * kPaperRmse[0][1] / transient;
+  const Params& p = smc.params;
+  std::string md = "**Case 1.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + N(Best(f).cost()) +
+                   " against " + N(Other(f).cost()) + "); " + Matches(c, f) + ". ";
+  md += "The AISMC's RMSE is the transient its sliding surface prescribes (difference 2): e'' + k1 e' + k2 e = 0 "
+        "from e(0) gives " + N(transient) + " rad for |e(0)| = " + N(e0) + " deg, whatever J_m and mu, against " +
+        N(smc.result.metrics.rmse_rad) + " rad in the run. That transient is proportional to e(0), so the paper's " +
+        N3(kPaperRmse[0][1]) + " rad needs |e(0)| ≈ " + N3(needed) + " deg, i.e. φ(0) ≈ " +
+        N3(p.reference.value_deg - needed) + " or " + N3(p.reference.value_deg + needed) +
+        " deg: neither −10 nor +10. ";
+  const size_t overshoot = 2, aismc = 1;  // the order of case1_rad's targets
+  md += "The PID's overshoot is " + N3(RunMetric(c.Reproduced(0, 0), "overshoot_pct")) + " % with φ(0) = " +
+        Sign(Best(f)) + " deg; at the other sign's optimum (φ(0) = " + Sign(Other(f)) + " deg, J_m = " +
+        N(Other(f).x()[0]) + ") it is " + N3(Other(f).at_best.simulated[overshoot]) +
+        " % and the AISMC's RMSE " + N(Other(f).at_best.simulated[aismc]) +
+        " rad: no sign gives both the paper's overshoot and its AISMC RMSE.\n\n";
+  return md;
+}
+
+// The AISMC's Case 2 run started on its reference (the robustness table's last row), or null.
+const Run* OnReference(const ReportData& d) {
+  for (size_t i = 0; i < d.readings.size(); ++i)
+    if (d.readings[i].id == "phi0_on_reference") return d.reading_runs[i][1][1];
+  return nullptr;
+}
+
+std::string CaseTwoReading(const Calibration& c, const ReportData& data) {
+  const CalibrationFit& f = c.Fit("case2_rad");
+  const Params& p = c.Reproduced(1, 1).params;
+  const double phi_d0 = ReferenceAtZeroDeg(p);
+  std::string md = "**Case 2.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + N(Best(f).cost()) +
+                   " against " + N(Other(f).cost()) + "); " + Matches(c, f) + ". The fitted cosine starts at φ_d(0) = " +
+                   N(phi_d0) + " deg, so e(0) = " + N(p.sim.phi0_deg - phi_d0) + " deg (MODEL.md's Case 2: " +
+                   N(data.cases[1].sim.phi0_deg - ReferenceAtZeroDeg(data.cases[1])) + " deg), and φ_d'(0) = " +
+                   N(RadToDeg(EvaluateReference(p.reference, 0.0).phi_d_dot)) + " deg/s. ";
+  const CalibrationFit& d = c.Fit("case2_deg");
+  const size_t smc = 1;  // the order of case2_deg's targets: pid, aismc
+  md += "**Case 2 in degrees**: the best fit (φ(0) = " + Sign(Best(d)) + " deg, χ² " + N(Best(d).cost()) +
+        ") reaches an AISMC RMSE of " + N(Best(d).at_best.simulated[smc]) + " deg against the paper's " +
+        N3(kPaperRmse[1][1]) + " and a PID RMSE of " + N(Best(d).at_best.simulated[0]) + " deg against " +
+        N3(kPaperRmse[1][0]) + "; " + Matches(c, d) + ". ";
+  const Run* floor = OnReference(data);
+  if (floor && floor->result.metrics.rmse_deg > kPaperRmse[1][1])
+    md += "Started exactly on its reference, the AISMC's Case 2 RMSE is still " + N(floor->result.metrics.rmse_deg) +
+          " deg (robustness table, last row), " +
+          N3(floor->result.metrics.rmse_deg / kPaperRmse[1][1]) + " times the paper's " + N3(kPaperRmse[1][1]) +
+          ": no cosine brings it to Table I's value read as degrees.";
+  return md + "\n\n";
+}
+
+// How the local fits of each fit's best sign stopped, and the conditioning of its Jacobian.
+std::string Convergence(const Calibration& c) {
+  std::vector<std::string> items;
+  for (const CalibrationFit& f : c.fits) {
+    std::vector<std::string> stops;
+    for (const fit::StartResult& s : Best(f).starts)
+      stops.push_back(s.stop + " after " + std::to_string(s.evaluations));
+    const double cond = Best(f).analysis.condition_number;
+    items.push_back(f.title + ": " + Join(stops) + " evaluations, condition number " +
+                    (std::isfinite(cond) ? N3(cond) : std::string("infinite (fewer targets than parameters)")));
+  }
+  return "**Convergence** (the local fits of the best sign, and the condition number of the range-scaled "
+         "Jacobian at its optimum): " + Join(items, "; ") + ". A fit stopped by MAXEVAL_REACHED is near, not at, "
+         "its local optimum, and different starts reaching different costs mean several local optima: its "
+         "values are the best found, not proven best.\n\n";
+}
+
+// The target of a fit furthest from the paper.
+size_t Worst(const Calibration& c, const CalibrationFit& f) {
+  size_t worst = 0;
+  for (size_t t = 1; t < f.study.problem.targets.size(); ++t)
+    if (std::fabs(Residual(c, f, t)) > std::fabs(Residual(c, f, worst))) worst = t;
+  return worst;
+}
+
+std::string WorstText(const Calibration& c, const CalibrationFit& f) {
+  const size_t w = Worst(c, f);
+  return "`" + f.study.problem.targets[w].key.substr(6) + "` at " + Fixed(Residual(c, f, w), 1) + " σ";
+}
+
+// What the paper most likely simulated, in one paragraph.
+std::string Verdict(const Calibration& c) {
+  const CalibrationFit& one = c.Fit("case1_rad");
+  const CalibrationFit& two = c.Fit("case2_rad");
+  const fit::ParameterStats& j_m = Best(one).analysis.parameters[0];
+  const Params& p2 = c.Reproduced(1, 1).params;
+  const bool radians = Best(c.Fit("case2_deg")).cost() > Best(two).cost();
+  std::string md = std::string("**Most likely**, of the readings fitted: Table I in ") +
+                   (radians ? "radians" : "degrees") + "; Case 1 from φ(0) = " +
+                   Sign(Best(one)) + " deg with J_m ≈ " + N3(j_m.value) +
+                   (j_m.identifiable ? " kg m² (95 %: " + N3(j_m.lower95) + " to " + N3(j_m.upper95) + ")" : " kg m²") +
+                   "; Case 2 from φ(0) = " + Sign(Best(two)) + " deg with a cosine that starts " +
+                   N3(std::fabs(p2.sim.phi0_deg - ReferenceAtZeroDeg(p2))) + " deg from φ(0)" +
+                   (Sign(Best(one)) == Sign(Best(two)) ? "" : " (the two cases prefer different signs)") + ". ";
+  const bool matched = std::fabs(Residual(c, one, Worst(c, one))) <= 2 && std::fabs(Residual(c, two, Worst(c, two))) <= 2;
+  if (matched) return md + "The fitted set reproduces every target within 2 σ.\n\n";
+  md += "No set of these options reproduces every number the paper gives: the furthest targets are " +
+        WorstText(c, one) + " (Case 1) and " + WorstText(c, two) + " (Case 2): the paper's runs differ from this "
+        "model in something the fitted options cannot express" +
+        (std::fabs(Residual(c, one, 1)) > 2 ? " (in Case 1 the initial error, as the AISMC's transient shows)" : "") +
+        ".\n\n";
+  return md;
+}
+
+// Parameters no fit could identify, by fit.
+std::string Unidentified(const Calibration& c) {
+  std::vector<std::string> items;
+  for (const CalibrationFit& f : c.fits) {
+    const auto& parameters = f.study.problem.parameters;
+    for (size_t j = 0; j < parameters.size(); ++j)
+      if (!Best(f).analysis.parameters[j].identifiable)
+        items.push_back("`" + parameters[j].name + "` (" + f.title + ")");
+  }
+  if (items.empty()) return "Every fitted parameter is identified by its targets.\n\n";
+  return "**Not identified** (no interval is reported for them): " + Join(items, "; ") +
+         ". The targets determine these options only in combinations, or so weakly that the 95 % interval "
+         "would span the whole box: what the paper reports cannot pin them down.\n\n";
+}
+
+std::string Coverage(const Calibration& c) {
+  const fit::CoverageResult& r = c.coverage;
+  std::vector<std::string> per;
+  for (const auto& p : r.parameters)
+    per.push_back("`" + p.name + "` " + std::to_string(p.covered) + " of " + std::to_string(r.settings.repetitions));
+  long flagged = 0;
+  for (const auto& p : r.parameters) flagged += p.flagged;
+  return "**The intervals on synthetic data** (`src/fit/coverage.hpp`; `build/src/tra fit --coverage " +
+         std::to_string(r.settings.repetitions) + "`): " + std::to_string(r.settings.repetitions) +
+         " data sets of Case 1 with the PID over " + FormatDouble(r.settings.t_end) +
+         " s (φ and l_m every 10 ms with white noise of 0.002 rad and 0.002 m, the sigmas given), each fitted for "
+         "J_m, mu_k = mu_s and l_init from a start up to 20 % off: the true value lies inside its 95 % interval in " +
+         Join(per) + " (all three at once in " + std::to_string(r.all_covered) + "); " +
+         std::to_string(r.failed) + " fits failed and " + std::to_string(flagged) +
+         " intervals were withheld as not identifiable. `tests/fit/coverage_test.cpp` runs 10 of them. The run "
+         "ends before the mass hits its stop: past the impact the l_m samples near it are not differentiable in "
+         "the parameters, which linearised intervals do not know about.\n\n";
+}
+
+}  // namespace
+
+std::string CalibrationMarkdown(const Calibration& c, const ReportData& data) {
+  std::string md =
+      "## What the paper most likely simulated\n\n" + Introduction(c) + DegreesExcluded(c, data.cases) + "\n\n";
+  std::vector<std::vector<std::string>> parameters, targets;
+  for (const CalibrationFit& f : c.fits) {
+    ParameterRows(f, parameters);
+    TargetRows(c, f, targets);
+  }
+  md += "Fitted parameters (the best sign of φ(0) of each fit; start: the study's value):\n\n" +
+        MarkdownTable({"fit", "parameter", "start", "fitted", "95 % interval", "bounds"}, "llrrll", parameters) +
+        "\n";
+  md += "Targets (start: the fit's start; fitted: the fitted set re-run with CVODE, Case 2 in degrees: the fit's "
+        "own run; residual (fitted − paper) / σ):\n\n" +
+        MarkdownTable({"fit", "target", "paper", "σ", "start", "fitted", "residual [σ]"}, "llrrrrr", targets) + "\n";
+  return md + CaseOneReading(c) + CaseTwoReading(c, data) + Verdict(c) + Convergence(c) + Unidentified(c) +
+         Coverage(c);
+}
+
+}  // namespace tra::report
