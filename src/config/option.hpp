@@ -174,14 +174,21 @@ const V& Read(const FieldRef<T, V>& ref, const T& t) {
   return ref(const_cast<T&>(t));
 }
 
+/// An option with its name, unit, help and rule text set (the rest is the builder's).
+template <class T>
+Option<T> Named(std::string name, std::string unit, std::string help, std::string rule = "") {
+  Option<T> o;
+  o.name = std::move(name);
+  o.unit = std::move(unit);
+  o.help = std::move(help);
+  o.rule = std::move(rule);
+  return o;
+}
+
 template <class T>
 Option<T> Real(std::string name, std::string unit, std::string help, FieldRef<T, double> ref,
                Bounds bounds = Bounds::Any()) {
-  Option<T> o;
-  o.name = name;
-  o.unit = std::move(unit);
-  o.help = std::move(help);
-  o.rule = bounds.Text();
+  Option<T> o = Named<T>(name, std::move(unit), std::move(help), bounds.Text());
   o.set = [name, ref](T& t, const std::string& v) { ref(t) = ParseDouble(name, v); };
   o.get = [ref](const T& t) { return FormatDouble(Read(ref, t)); };
   o.json = [ref](const T& t) { return nlohmann::json(Read(ref, t)); };
@@ -198,11 +205,8 @@ Option<T> Real(std::string name, std::string unit, std::string help, FieldRef<T,
 template <class T>
 Option<T> OptionalReal(std::string name, std::string unit, std::string help, FieldRef<T, std::optional<double>> ref,
                        Bounds bounds = Bounds::Any()) {
-  Option<T> o;
-  o.name = name;
-  o.unit = std::move(unit);
-  o.help = std::move(help);
-  o.rule = bounds.Text().empty() ? "or none" : bounds.Text() + ", or none";
+  Option<T> o =
+      Named<T>(name, std::move(unit), std::move(help), bounds.Text().empty() ? "or none" : bounds.Text() + ", or none");
   o.set = [name, ref](T& t, const std::string& v) {
     if (Trim(v) == "none" || Trim(v).empty())
       ref(t).reset();
@@ -224,11 +228,7 @@ Option<T> OptionalReal(std::string name, std::string unit, std::string help, Fie
 template <class T, class V>
 Option<T> Integer(std::string name, std::string unit, std::string help, FieldRef<T, V> ref,
                   Bounds bounds = Bounds::Any()) {
-  Option<T> o;
-  o.name = name;
-  o.unit = std::move(unit);
-  o.help = std::move(help);
-  o.rule = bounds.Text();
+  Option<T> o = Named<T>(name, std::move(unit), std::move(help), bounds.Text());
   o.set = [name, ref](T& t, const std::string& v) {
     if constexpr (std::is_unsigned_v<V>) {
       ref(t) = static_cast<V>(ParseUnsigned(name, v));
@@ -252,10 +252,7 @@ Option<T> Integer(std::string name, std::string unit, std::string help, FieldRef
 /// One of a fixed set of words.
 template <class T, class E>
 Option<T> Choice(std::string name, std::string help, FieldRef<T, E> ref, std::vector<std::pair<std::string, E>> names) {
-  Option<T> o;
-  o.name = name;
-  o.unit = "-";
-  o.help = std::move(help);
+  Option<T> o = Named<T>(name, "-", std::move(help));
   for (size_t i = 0; i < names.size(); ++i) o.choices += (i ? "|" : "") + names[i].first;
   const std::string choices = o.choices;
   o.set = [name, ref, names, choices](T& t, const std::string& v) {
@@ -281,10 +278,7 @@ Option<T> Choice(std::string name, std::string help, FieldRef<T, E> ref, std::ve
 /// Free text (trimmed); `check`, if given, states its rule.
 template <class T>
 Option<T> Text(std::string name, std::string unit, std::string help, FieldRef<T, std::string> ref) {
-  Option<T> o;
-  o.name = name;
-  o.unit = std::move(unit);
-  o.help = std::move(help);
+  Option<T> o = Named<T>(std::move(name), std::move(unit), std::move(help));
   o.set = [ref](T& t, const std::string& v) { ref(t) = Trim(v); };
   o.get = [ref](const T& t) { return Read(ref, t); };
   o.json = [ref](const T& t) { return nlohmann::json(Read(ref, t)); };
@@ -294,10 +288,7 @@ Option<T> Text(std::string name, std::string unit, std::string help, FieldRef<T,
 /// A comma-separated list of words.
 template <class T>
 Option<T> List(std::string name, std::string unit, std::string help, FieldRef<T, std::vector<std::string>> ref) {
-  Option<T> o;
-  o.name = name;
-  o.unit = std::move(unit);
-  o.help = std::move(help);
+  Option<T> o = Named<T>(std::move(name), std::move(unit), std::move(help));
   o.set = [ref](T& t, const std::string& v) { ref(t) = SplitList(v); };
   o.get = [ref](const T& t) { return Join(Read(ref, t)); };
   o.json = [ref](const T& t) { return nlohmann::json(Read(ref, t)); };

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model/options.hpp"
+#include "base/files.hpp"
 #include "io/output.hpp"
 #include "model/plant.hpp"
 #include "montecarlo/accumulate.hpp"
@@ -34,14 +35,6 @@ using plot::GnuplotQuote;
 using report::Sig;
 
 double G(const json& v) { return v.is_number() ? v.get<double>() : kNaN; }
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot be opened for reading");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
 
 std::string Base64(const std::string& bytes) {
   static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

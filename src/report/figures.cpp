@@ -25,7 +25,7 @@ const char* kDash[kControllerCount] = {"2", "1"};               // PID dashed, A
 const char* kGrey = "#555555";
 
 std::string BlockName(int case_index, int controller_index, const char* what) {
-  return std::string(what) + "_" + CaseName(case_index) + "_" + ControllerName(controller_index);
+  return std::string(what) + "_" + CaseName(case_index) + "_" + ControllerName(ControllerOf(controller_index));
 }
 
 std::string CaseLabel(int case_index) { return "Case " + std::to_string(case_index + 1); }
@@ -81,9 +81,9 @@ FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k
   const std::string d = "$" + BlockName(c, k, "d");
   const std::string u_max = FormatDouble(run.params.actuator.u_max);
   FigureSpec f = PanelFigure(
-      "fig" + std::to_string(figure_number) + "_" + CaseName(c) + "_" + ControllerName(k), 1000, 800,
+      "fig" + std::to_string(figure_number) + "_" + CaseName(c) + "_" + ControllerName(ControllerOf(k)), 1000, 800,
       Blocks(runs, {{c, k}}, false),
-      Multiplot(2, 1, "Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " + ControllerLabel(k)));
+      Multiplot(2, 1, "Fig. " + std::to_string(figure_number) + ": " + CaseLabel(c) + ", " + ControllerLabel(ControllerOf(k))));
   f.body += kColumnLayout;
   f.body += XRange(0, run.params.sim.t_end);
   f.body += "set ylabel 'roll angle [deg]'\n";
@@ -125,7 +125,7 @@ FigureSpec ErrorFigure(const PaperRuns& runs) {
         const std::string x = from > 0 ? "($1 >= " + FormatDouble(from) + " ? $1 : NaN)" : "1";
         f.body += std::string(k ? ", " : "") + d + " using " + x + ":" + Col(kEDeg) + " with lines lw 2 dt " +
                   kDash[k] + " lc rgb '" + kColor[k] + "' " +
-                  (c == 0 && zoom == 0 ? std::string("title '") + ControllerLabel(k) + "'" : "notitle");
+                  (c == 0 && zoom == 0 ? std::string("title '") + ControllerLabel(ControllerOf(k)) + "'" : "notitle");
       }
       f.body += ", 0 with lines lw 1 lc rgb 'black' notitle\n";
     }
@@ -156,7 +156,7 @@ FigureSpec MassFigure(const PaperRuns& runs) {
     for (int k = 0; k < kControllerCount; ++k) {
       const std::string d = "$" + BlockName(c, k, "d");
       f.body += std::string(k ? ", " : "") + d + " using 1:" + Col(kLm) + " with lines lw 2 dt " + kDash[k] +
-                " lc rgb '" + kColor[k] + "' title 'l_m, " + ControllerLabel(k) + "'";
+                " lc rgb '" + kColor[k] + "' title 'l_m, " + ControllerLabel(ControllerOf(k)) + "'";
     }
     for (int k = 0; k < kControllerCount; ++k) {
       if (runs[c][k]->result.events.empty()) continue;
@@ -166,7 +166,7 @@ FigureSpec MassFigure(const PaperRuns& runs) {
                 kColor[k] + "' tc rgb '" + kColor[k] + "' offset char 0," + (k ? "1.1" : "-1.1") +
                 " font ',11' notitle";
       f.body += std::string(", NaN with points pt ") + (k ? "7" : "5") + " ps 1.4 lc rgb '" + kColor[k] +
-                "' title 'events, " + ControllerLabel(k) + "'";
+                "' title 'events, " + ControllerLabel(ControllerOf(k)) + "'";
     }
     const std::string l_max = FormatDouble(p.mass.l_max);
     if (stop_minus)

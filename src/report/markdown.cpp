@@ -165,7 +165,7 @@ std::string TableOne(const Ctx& x) {
     for (int k = 0; k < kControllerCount; ++k) {
       const double paper = kPaperRmse[c][k];
       const Metrics& m = x.M(c, k);
-      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(k), N3(paper), N(DegToRad(paper)),
+      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), N3(paper), N(DegToRad(paper)),
                       N(RadToDeg(paper)), N(m.rmse_deg), N(m.rmse_rad), bound});
     }
     const double paper_ratio = kPaperRmse[c][kSmc] / kPaperRmse[c][kPid];
@@ -207,7 +207,7 @@ std::string MetricsTable(const Ctx& x) {
         settle = *m.settling_time >= run.params.sim.t_end ? "not settled (> " + FormatDouble(run.params.sim.t_end) + ")"
                                                           : N(*m.settling_time);
       }
-      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(k), N(m.rmse_deg), N(run.extra.rmse_deg),
+      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), N(m.rmse_deg), N(run.extra.rmse_deg),
                       N(run.extra.max_abs_e_deg), m.overshoot_pct ? N3(*m.overshoot_pct) : "n/a (cosine)", settle,
                       N(m.effort), N(m.tv_u), Sig(100.0 * m.saturated_fraction, 2), N(m.max_abs_u),
                       std::to_string(run.result.events.size())});
@@ -680,9 +680,9 @@ std::vector<FigureText> FigureCaptions(const Ctx& x) {
   const char* paper_fig[2][2] = {{"Fig. 4", "Fig. 5"}, {"Fig. 6", "Fig. 7"}};
   for (int c = 0; c < kCaseCount; ++c) {
     for (int k = 0; k < kControllerCount; ++k) {
-      f.push_back({"fig" + std::to_string(4 + 2 * c + k) + "_" + CaseName(c) + "_" + ControllerName(k),
+      f.push_back({"fig" + std::to_string(4 + 2 * c + k) + "_" + CaseName(c) + "_" + ControllerName(ControllerOf(k)),
                    std::string("**") + paper_fig[c][k] + " (the paper's " + paper_fig[c][k] + "): Case " +
-                       std::to_string(c + 1) + ", " + ControllerLabel(k) +
+                       std::to_string(c + 1) + ", " + ControllerLabel(ControllerOf(k)) +
                        ".** (a) The true roll angle φ and the reference φ_d in degrees; (b) the applied control "
                        "input u in rad/s² with the ±" + u_max +
                        " limit. The 1 kHz command is drawn as its range (band) and mean over each 10 ms, so the "

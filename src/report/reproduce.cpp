@@ -16,7 +16,7 @@ namespace tra::report {
 namespace {
 
 std::string RunStem(int case_index, int controller_index) {
-  return CaseName(case_index) + "_" + ControllerName(controller_index);
+  return CaseName(case_index) + "_" + ControllerName(ControllerOf(controller_index));
 }
 
 std::string Opt(const std::optional<double>& v) { return v ? CsvNumber(*v) : std::string(); }
@@ -27,7 +27,7 @@ std::string MetricsCsv(const ReportData& data) {
     for (int k = 0; k < kControllerCount; ++k) {
       const Run& run = data.Paper(c, k);
       const Metrics& m = run.result.metrics;
-      rows.push_back({CaseName(c), ControllerName(k), CsvNumber(m.rmse_deg), CsvNumber(m.rmse_rad),
+      rows.push_back({CaseName(c), ControllerName(ControllerOf(k)), CsvNumber(m.rmse_deg), CsvNumber(m.rmse_rad),
                       CsvNumber(m.effort), CsvNumber(m.tv_u), CsvNumber(m.max_abs_u), CsvNumber(m.saturated_fraction),
                       Opt(m.overshoot_pct), Opt(m.settling_time), std::to_string(run.result.events.size()),
                       CsvNumber(run.extra.rmse_deg), CsvNumber(run.extra.max_abs_e_deg)});
@@ -43,7 +43,7 @@ std::string RobustnessCsv(const ReportData& data) {
       for (int k = 0; k < kControllerCount; ++k) {
         const Run* run = data.reading_runs[i][c][k];
         if (!run) continue;
-        rows.push_back({data.readings[i].id, CaseName(c), ControllerName(k), FormatOverrides(run->overrides),
+        rows.push_back({data.readings[i].id, CaseName(c), ControllerName(ControllerOf(k)), FormatOverrides(run->overrides),
                         CsvNumber(run->result.metrics.rmse_deg), CsvNumber(run->result.metrics.rmse_rad),
                         CsvNumber(run->extra.rmse_deg)});
       }
@@ -57,7 +57,7 @@ std::string EventsCsv(const ReportData& data) {
   for (int c = 0; c < kCaseCount; ++c) {
     for (int k = 0; k < kControllerCount; ++k) {
       for (auto row : EventRows(data.Paper(c, k))) {
-        row.insert(row.begin(), {CaseName(c), ControllerName(k)});
+        row.insert(row.begin(), {CaseName(c), ControllerName(ControllerOf(k))});
         rows.push_back(std::move(row));
       }
     }
@@ -119,7 +119,7 @@ void PrintTable(const ReportData& data, std::ostream& out) {
   for (int c = 0; c < kCaseCount; ++c) {
     for (int k = 0; k < kControllerCount; ++k) {
       const Metrics& m = data.Paper(c, k).result.metrics;
-      out << std::left << std::setw(7) << CaseName(c) << std::setw(12) << ControllerName(k) << std::right
+      out << std::left << std::setw(7) << CaseName(c) << std::setw(12) << ControllerName(ControllerOf(k)) << std::right
           << std::setw(11) << Cell(m.rmse_deg, 4) << std::setw(11) << Cell(m.rmse_rad, 4) << std::setw(10)
           << Cell(m.effort, 4) << std::setw(10) << Cell(m.tv_u, 4) << std::setw(9) << Cell(m.max_abs_u, 4)
           << std::setw(10) << Cell(m.saturated_fraction, 2) << std::setw(12)

@@ -1,13 +1,12 @@
 #include "report/runs.hpp"
 
-#include <atomic>
+#include <algorithm>
 #include <cmath>
-#include <mutex>
-#include <thread>
 #include <tuple>
 
-#include "model/options.hpp"
+#include "base/parallel.hpp"
 #include "io/study.hpp"
+#include "model/options.hpp"
 #include "model/plant.hpp"
 #include "sim/simulator.hpp"
 
@@ -44,8 +43,6 @@ Cases LoadCases(const std::string& studies_dir) {
 }
 
 std::string CaseName(int case_index) { return "case" + std::to_string(case_index + 1); }
-const char* ControllerName(int controller_index) { return controller_index == 0 ? "pid" : "aismc"; }
-const char* ControllerLabel(int controller_index) { return controller_index == 0 ? "PID" : "AISMC"; }
 
 std::string FormatOverrides(const Overrides& overrides) {
   std::string out;
@@ -55,52 +52,29 @@ std::string FormatOverrides(const Overrides& overrides) {
 
 Params RunParams(const Cases& cases, int case_index, int controller_index, const Overrides& overrides) {
   Params p = cases[case_index];
-  SetOption(p, "controller.type", ControllerName(controller_index));
+  SetOption(p, "controller.type", ControllerName(ControllerOf(controller_index)));
   for (const auto& [key, value] : overrides) SetOption(p, key, value);
   p.Validate();
   return p;
 }
 
 void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int jobs) {
-  std::atomic<size_t> next{0};
-  auto worker = [&]() {
-    Simulator simulator;
-    for (size_t i = next++; i < runs.size(); i = next++) {
-      Run& run = runs[i];
-      ExtraAccumulator extra;
-      const bool keep = i < keep_rows.size() && keep_rows[i];
-      if (keep) run.rows.reserve(static_cast<size_t>(run.params.GridIntervals()) + 1);
-      run.result = simulator.Run(run.params, [&](const TrajectoryRow& row) {
-        extra.Add(row);
-        if (keep) run.rows.push_back(row);
-      });
-      run.extra = extra.Finish();
-    }
-  };
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(runs.size())));
-  if (threads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    for (int t = 0; t < threads; ++t) {
-      pool.emplace_back([&]() {
-        try {
-          worker();
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (!error) error = std::current_exception();
-          next = runs.size();  // the others stop after their current run
-        }
-      });
-    }
-    for (auto& thread : pool) thread.join();
-    if (error) std::rethrow_exception(error);
-  }
+  std::vector<Simulator> simulators(static_cast<size_t>(threads));
+  ParallelFor(static_cast<long>(runs.size()), threads, [&](long i, int worker) {
+    Run& run = runs[static_cast<size_t>(i)];
+    ExtraAccumulator extra;
+    const bool keep = static_cast<size_t>(i) < keep_rows.size() && keep_rows[static_cast<size_t>(i)];
+    if (keep) run.rows.reserve(static_cast<size_t>(run.params.GridIntervals()) + 1);
+    run.result = simulators[static_cast<size_t>(worker)].Run(run.params, [&](const TrajectoryRow& row) {
+      extra.Add(row);
+      if (keep) run.rows.push_back(row);
+    });
+    run.extra = extra.Finish();
+  });
   for (const Run& run : runs) {
     if (!run.result.ok()) {
-      throw RunFailure(CaseName(run.case_index) + " " + ControllerName(run.controller_index) +
+      throw RunFailure(CaseName(run.case_index) + " " + std::string(ControllerName(ControllerOf(run.controller_index))) +
                        (run.overrides.empty() ? std::string() : " with " + FormatOverrides(run.overrides)) + ": " +
                        StatusName(run.result.status) + ": " + run.result.message);
     }

@@ -53,10 +53,10 @@ constexpr int kCaseCount = 2;
 constexpr int kControllerCount = 2;
 /// "case1", "case2".
 std::string CaseName(int case_index);
-/// "pid", "aismc" (option values of controller.type).
-const char* ControllerName(int controller_index);
-/// "PID", "AISMC" (for text).
-const char* ControllerLabel(int controller_index);
+/// The controller of the report's index 0 (the PID) and 1 (the AISMC).
+constexpr ControllerType ControllerOf(int controller_index) {
+  return controller_index == 0 ? ControllerType::kPid : ControllerType::kAismc;
+}
 
 /// Option overrides, applied in order with SetOption ("key", "value").
 using Overrides = std::vector<std::pair<std::string, std::string>>;
