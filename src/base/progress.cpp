@@ -33,7 +33,7 @@ Progress::Mode Progress::Auto(std::ostream& err, Mode otherwise) {
 
 Progress::Progress(std::ostream& err, Mode mode, std::string label, std::uint64_t total, std::string unit,
                    std::uint64_t start, double line_interval_s)
-    : err_(err), mode_(&err == &std::cerr ? mode : Mode::kOff), label_(std::move(label)), unit_(std::move(unit)),
+    : err_(err), mode_(mode), label_(std::move(label)), unit_(std::move(unit)),
       total_(total), start_(start), interval_s_(line_interval_s), begin_(Clock::now()), last_(begin_),
       last_done_(start) {}
 

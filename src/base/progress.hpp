@@ -15,8 +15,8 @@ class Progress {
  public:
   enum class Mode {
     kOff,
-    kTerminal,  ///< redraw one line in place; only when `err` is std::cerr on a terminal
-    kLines,     ///< one line every `line_interval_s`; only when `err` is std::cerr
+    kTerminal,  ///< redraw one line in place
+    kLines,     ///< one line every `line_interval_s`
   };
 
   /// @param label e.g. "tra montecarlo"
@@ -29,7 +29,9 @@ class Progress {
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
 
-  /// The mode for `err`: terminal when it is a terminal, otherwise `otherwise`.
+  /// The mode for `err`: off unless it is std::cerr; then terminal when stderr
+  /// is a terminal, otherwise `otherwise` (in-process callers such as the
+  /// tests pass their own stream and get no progress).
   static Mode Auto(std::ostream& err, Mode otherwise = Mode::kOff);
 
   /// Reports `done` items and an optional detail (e.g. "best J 0.97"). Thread-safe;

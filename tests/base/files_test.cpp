@@ -1,0 +1,92 @@
+// Files written under a temporary name and renamed (src/base/files.cpp).
+#include "base/files.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "base/errors.hpp"
+
+namespace tra {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / ("tra_files_" + std::to_string(::getpid()) + "_" +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  size_t Entries() const { return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
+  fs::path dir_;
+};
+
+TEST_F(FilesTest, WriteFileAtomicallyReplacesTheWholeFileAndLeavesNoTemporary) {
+  const std::string path = (dir_ / "a.txt").string();
+  WriteFileAtomically(path, "first\n");
+  WriteFileAtomically(path, "second\n");
+  EXPECT_EQ(ReadFile(path), "second\n");
+  EXPECT_EQ(Entries(), 1u);
+}
+
+TEST_F(FilesTest, AnUncommittedFileLeavesTheOldOneAndNoTemporary) {
+  const std::string path = (dir_ / "b.txt").string();
+  WriteFileAtomically(path, "old\n");
+  {
+    AtomicFile f(path);
+    std::fputs("half", f.get());
+  }  // destroyed without Commit
+  EXPECT_EQ(ReadFile(path), "old\n");
+  EXPECT_EQ(Entries(), 1u);
+}
+
+TEST_F(FilesTest, CommitToAnotherNameKeepsTheFinalName) {
+  const std::string path = (dir_ / "c.txt").string(), other = (dir_ / "c.partial.txt").string();
+  AtomicFile f(path);
+  std::fputs("x", f.get());
+  f.Commit(other);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_EQ(ReadFile(other), "x");
+}
+
+TEST_F(FilesTest, TemporaryNamesAreUnique) {
+  EXPECT_NE(TemporaryName("p"), TemporaryName("p"));
+  EXPECT_EQ(TemporaryName("dir/p").rfind("dir/p.tmp-", 0), 0u);
+}
+
+TEST_F(FilesTest, EnsureWritableDirCreatesAndRefusesWithAUsageError) {
+  const std::string sub = (dir_ / "x" / "y").string();
+  EnsureWritableDir(sub);
+  EXPECT_TRUE(fs::is_directory(sub));
+  EXPECT_EQ(static_cast<size_t>(std::distance(fs::directory_iterator(sub), fs::directory_iterator())), 0u)
+      << "the write probe is removed";
+  const std::string file = (dir_ / "f").string();
+  WriteFileAtomically(file, "");
+  try {
+    EnsureWritableDir(file);
+    ADD_FAILURE();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--out " + file + ": ", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(EnsureWritableDir(""), UsageError);
+}
+
+TEST_F(FilesTest, ReadFileOfAMissingFileNamesIt) {
+  const std::string path = (dir_ / "missing").string();
+  try {
+    ReadFile(path);
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot be opened for reading");
+  }
+}
+
+}  // namespace
+}  // namespace tra
