@@ -1,10 +1,10 @@
 #include "cli/commands.hpp"
 
+#include <cstdlib>
+#include <filesystem>
 #include <ostream>
 
-#ifndef TRA_SOURCE_DIR
-#define TRA_SOURCE_DIR "."
-#endif
+#include "cli/version.hpp"
 
 namespace tra::cli {
 
@@ -19,7 +19,24 @@ const std::vector<Command>& Commands() {
   return commands;
 }
 
-std::string StudiesDir() { return TRA_SOURCE_DIR "/studies"; }
+std::string StudiesDir() {
+  namespace fs = std::filesystem;
+  auto holds_studies = [](const fs::path& dir) {
+    std::error_code ec;
+    return fs::is_regular_file(dir / "case1.ini", ec) && fs::is_regular_file(dir / "case2.ini", ec);
+  };
+  if (const char* env = std::getenv("TRA_STUDIES_DIR"); env && *env) return env;
+  if (holds_studies("studies")) return "studies";
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    // Installed: PREFIX/bin/tra and PREFIX/share/tra/studies; built: BUILD/src/tra beside the source's studies/.
+    for (const fs::path& dir : {exe.parent_path().parent_path() / "share" / "tra" / "studies",
+                                exe.parent_path().parent_path().parent_path() / "studies"})
+      if (holds_studies(dir)) return dir.lexically_normal().string();
+  }
+  return "studies";
+}
 
 namespace {
 
@@ -36,12 +53,16 @@ std::string TopUsage() {
     name.resize(11, ' ');
     text += "  " + name + c.summary + "\n";
   }
-  return text + "\n'tra COMMAND --help' lists the command's options.\n";
+  return text + "\n'tra COMMAND --help' lists the command's options; 'tra --version' the version.\n";
 }
 
 }  // namespace
 
 int Run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (!args.empty() && args[0] == "--version") {
+    out << VersionText();
+    return kExitOk;
+  }
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     (args.empty() ? err : out) << TopUsage();
     return args.empty() ? kExitUsage : kExitOk;

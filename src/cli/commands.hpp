@@ -30,7 +30,10 @@ int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostre
 int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
-/// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini).
+/// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini):
+/// $TRA_STUDIES_DIR if set; else ./studies if it holds them (a checkout);
+/// else PREFIX/share/tra/studies beside an installed PREFIX/bin/tra; else
+/// the source tree's studies/ beside a build's BUILD/src/tra.
 std::string StudiesDir();
 
 }  // namespace tra::cli

@@ -67,6 +67,12 @@ std::vector<std::string> ConstrainedAlgorithms() {
   return out;
 }
 
+std::string NloptVersion() {
+  int major = 0, minor = 0, bugfix = 0;
+  nlopt_version(&major, &minor, &bugfix);
+  return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(bugfix);
+}
+
 bool IsGlobal(const std::string& a) { return StartsWith(a, "GN_") || StartsWith(a, "GD_") || StartsWith(a, "G_"); }
 
 bool NeedsLocal(const std::string& a) {

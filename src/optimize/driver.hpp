@@ -69,6 +69,8 @@ std::string CheckAlgorithm(const std::string& option, const std::string& name, b
 std::vector<std::string> DerivativeFreeAlgorithms();
 std::vector<std::string> ConstrainedAlgorithms();
 bool IsGlobal(const std::string& algorithm);
+/// The version of the NLopt library linked, "2.7.1".
+std::string NloptVersion();
 bool NeedsLocal(const std::string& algorithm);
 
 class Driver {
