@@ -18,6 +18,27 @@ inline double Sat(double s, double Gamma) { return std::fabs(s) < Gamma ? s / Ga
 /// u_a = clamp(u_cmd, -u_max, u_max).
 inline double Clamp(double u_cmd, double u_max) { return u_cmd > u_max ? u_max : (u_cmd < -u_max ? -u_max : u_cmd); }
 
+/// PID (paper gains kP, kI, kD): u_cmd = -(kP e + kI I + kD ed).
+inline double PidLaw(const ControllerParams& c, double e, double integral, double ed) {
+  return -(c.kP * e + c.kI * integral + c.kD * ed);
+}
+
+/// The offset ed_0 + k1 e_0 of the AISMC's sliding variable, from the errors
+/// at t = 0, so that s_0 = 0.
+inline double SlidingOffset(const ControllerParams& c, double e0, double ed0) { return ed0 + c.k1 * e0; }
+
+/// The AISMC's sliding variable s = k1 e + ed + k2 I - (ed_0 + k1 e_0)  (paper eq. 18).
+inline double SlidingVariable(const ControllerParams& c, double e, double ed, double integral, double s_offset) {
+  return c.k1 * e + ed + c.k2 * integral - s_offset;
+}
+
+/// The AISMC law u_cmd = (-k2 e - f_hat + phi_d'' - k1 ed - C sw) / l  (paper
+/// eq. 22, 25), with sw the switching function's value at s.
+inline double AismcLaw(const ControllerParams& c, double l, double e, double ed, double f_hat, double phi_d_ddot,
+                       double sw) {
+  return (-c.k2 * e - f_hat + phi_d_ddot - c.k1 * ed - c.C * sw) / l;
+}
+
 /// What a controller computes at one instant.
 struct Command {
   double u_cmd = 0;  ///< the law's output
@@ -53,10 +74,10 @@ class SampledController {
     if (k_ > 0) integral_ += Ts_ * e_prev_;
     Command out;
     if (c.type == ControllerType::kPid) {
-      out.u_cmd = -(c.kP * e + c.kI * integral_ + c.kD * ed);
+      out.u_cmd = PidLaw(c, e, integral_, ed);
     } else {
-      if (k_ == 0) s_offset_ = ed + c.k1 * e;  // ed_0 + k1 e_0, so that s_0 = 0
-      const double s = c.k1 * e + ed + c.k2 * integral_ - s_offset_;
+      if (k_ == 0) s_offset_ = SlidingOffset(c, e, ed);
+      const double s = SlidingVariable(c, e, ed, integral_, s_offset_);
       switch (c.adaptation) {
         case Adaptation::kGradient:
           if (k_ > 0) f_hat_ += c.gamma * Ts_ * s_prev_;
@@ -65,7 +86,7 @@ class SampledController {
         case Adaptation::kNone: f_hat_ = 0; break;
       }
       const double sw = c.switching == Switching::kSat ? Sat(s, c.Gamma) : Sign(s);
-      out.u_cmd = (-c.k2 * e - f_hat_ + ref.phi_d_ddot - c.k1 * ed - c.C * sw) / p_.plant.l;
+      out.u_cmd = AismcLaw(c, p_.plant.l, e, ed, f_hat_, ref.phi_d_ddot, sw);
       out.s = s;
       out.f_hat = f_hat_;
       s_prev_ = s;
@@ -100,14 +121,14 @@ inline Command ContinuousCommand(const Params& p, const ReferenceValue& ref, dou
   const double ed = omega - ref.phi_d_dot;
   Command out;
   if (c.type == ControllerType::kPid) {
-    out.u_cmd = -(c.kP * e + c.kI * integral + c.kD * ed);
+    out.u_cmd = PidLaw(c, e, integral, ed);
   } else {
-    const double s = c.k1 * e + ed + c.k2 * integral - s_offset;
+    const double s = SlidingVariable(c, e, ed, integral, s_offset);
     const double f_hat = c.adaptation == Adaptation::kGradient ? f_hat_state
                          : c.adaptation == Adaptation::kAlgebraic ? s
                                                                   : 0.0;
     const double sw = br.sat == 0 ? s / c.Gamma : static_cast<double>(br.sat);
-    out.u_cmd = (-c.k2 * e - f_hat + ref.phi_d_ddot - c.k1 * ed - c.C * sw) / p.plant.l;
+    out.u_cmd = AismcLaw(c, p.plant.l, e, ed, f_hat, ref.phi_d_ddot, sw);
     out.s = s;
     out.f_hat = f_hat;
   }

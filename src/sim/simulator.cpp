@@ -361,7 +361,7 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   x[kFhat] = p.controller.f_hat_init;
   x[kEffort] = 0.0;
   const ReferenceValue ref0 = EvaluateReference(p.reference, 0.0);
-  h.s_offset = (x[kOmega] - ref0.phi_d_dot) + p.controller.k1 * (x[kPhi] - ref0.phi_d);
+  h.s_offset = SlidingOffset(p.controller, x[kPhi] - ref0.phi_d, x[kOmega] - ref0.phi_d_dot);
   {
     const Command c0 = LawAt(h, 0.0, x.data());
     const double u_max = p.actuator.u_max;

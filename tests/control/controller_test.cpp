@@ -140,6 +140,44 @@ TEST(SampledAismc, AlgebraicAndNoAdaptation) {
   }
 }
 
+TEST(ControlLaws, HandComputedValues) {
+  const ControllerParams c;  // kP 250, kI 50, kD 140, k1 15, k2 40, C 15
+  // -(250 * 0.5 + 50 * 0.25 + 140 * -0.125) = -(125 + 12.5 - 17.5)
+  EXPECT_EQ(PidLaw(c, 0.5, 0.25, -0.125), -120.0);
+  // ed0 + k1 e0 = -0.125 + 7.5
+  EXPECT_EQ(SlidingOffset(c, 0.5, -0.125), 7.375);
+  // 15 * 0.5 - 0.125 + 40 * 0.25 - 1 = 7.5 - 0.125 + 10 - 1
+  EXPECT_EQ(SlidingVariable(c, 0.5, -0.125, 0.25, 1.0), 16.375);
+  // (-40 * 0.5 - 0.25 + 1 - 15 * -0.125 - 15 * -1) / 0.5 = -2.375 / 0.5
+  EXPECT_EQ(AismcLaw(c, 0.5, 0.5, -0.125, 0.25, 1.0, -1.0), -4.75);
+}
+
+TEST(ControlLaws, SampledAndContinuousFormsComputeTheSameLaw) {
+  // Sample 1 of the sampled controller and the continuous law given the same
+  // errors, integral I_1 = Ts e_0, estimate f_hat_1 = f_hat_init (s_0 = 0) and
+  // offset: the same numbers, bit for bit (|s_1| < Gamma: the linear branch).
+  for (ControllerType type : {ControllerType::kPid, ControllerType::kAismc}) {
+    Params p;
+    p.controller.type = type;
+    p.controller.f_hat_init = 0.25;
+    p.actuator.u_max = 1e9;
+    const ControllerParams& g = p.controller;
+    const ReferenceValue ref{0.1, 0.2, -0.3};
+    const double y0 = 0.13, r0 = 0.21, y1 = 0.12, r1 = 0.19;
+    SampledController sampled(p);
+    sampled.Step(y0, r0, ref);
+    const Command s1 = sampled.Step(y1, r1, ref);
+    const double offset = SlidingOffset(g, y0 - ref.phi_d, r0 - ref.phi_d_dot);
+    const Command c1 = ContinuousCommand(p, ref, y1, r1, g.sample_time * (y0 - ref.phi_d), 0.25, offset, {0, 0});
+    if (type == ControllerType::kAismc) {
+      ASSERT_LT(std::fabs(s1.s), g.Gamma);
+    }
+    EXPECT_EQ(s1.u_cmd, c1.u_cmd);
+    EXPECT_EQ(s1.s, c1.s);
+    EXPECT_EQ(s1.f_hat, c1.f_hat);
+  }
+}
+
 TEST(Switching, SatAndSign) {
   EXPECT_EQ(Sat(0.25, 0.5), 0.5);
   EXPECT_EQ(Sat(-0.5, 0.5), -1.0);  // |s| = Gamma is outside the layer
