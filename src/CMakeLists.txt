@@ -15,7 +15,7 @@ target_include_directories(tra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tra_core PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
-  Eigen3::Eigen NLopt::nlopt Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
+  Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
 
 # The paper report of `tra reproduce`: runs, analysis, Markdown, gnuplot figures.
 add_library(tra_report
@@ -28,6 +28,7 @@ add_library(tra_report
   report/runs.cpp
 )
 target_link_libraries(tra_report PUBLIC tra_core)
+target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
@@ -67,6 +68,7 @@ add_library(tra_optimize
   optimize/setup.cpp
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_report)
+target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 add_library(tra_cli cli/commands.cpp)
 target_link_libraries(tra_cli PUBLIC tra_core tra_report)
