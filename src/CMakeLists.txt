@@ -1,11 +1,13 @@
 add_library(tra_core
   model/params.cpp
+  model/events.cpp
   model/noise.cpp
   model/plant.cpp
   metrics/metrics.cpp
   sim/cvode.cpp
   sim/serial_ops.cpp
   sim/dopri5.cpp
+  sim/result.cpp
   sim/simulator.cpp
   io/options.cpp
   io/study.cpp

@@ -2,10 +2,26 @@
 // rows, with no storage.
 #pragma once
 
+#include <optional>
+
+#include "model/events.hpp"
 #include "model/params.hpp"
-#include "sim/result.hpp"
+#include "model/unset.hpp"
 
 namespace tra {
+
+/// MODEL.md section 6. Fields start as NaN so that a metric never computed is
+/// never reported as a number.
+struct Metrics {
+  double rmse_rad = kUnset;
+  double rmse_deg = kUnset;
+  double effort = kUnset;
+  double tv_u = kUnset;
+  double max_abs_u = kUnset;
+  double saturated_fraction = kUnset;
+  std::optional<double> overshoot_pct;  ///< constant reference only
+  std::optional<double> settling_time;  ///< constant reference only
+};
 
 class MetricsAccumulator {
  public:

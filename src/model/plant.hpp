@@ -4,8 +4,8 @@
 
 #include <cmath>
 
+#include "model/events.hpp"
 #include "model/params.hpp"
-#include "sim/result.hpp"
 
 namespace tra {
 

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "metrics/metrics.hpp"
 #include "optimize/options.hpp"
 #include "optimize/problem.hpp"
-#include "sim/result.hpp"
 
 namespace tra::optimize {
 

@@ -6,8 +6,8 @@
 #include <complex>
 #include <vector>
 
+#include "model/events.hpp"
 #include "model/params.hpp"
-#include "sim/result.hpp"
 
 namespace tra::report {
 

@@ -14,27 +14,6 @@
 
 namespace tra {
 
-const char* EventName(EventKind kind) {
-  switch (kind) {
-    case EventKind::kStick: return "stick";
-    case EventKind::kReverse: return "reverse";
-    case EventKind::kBreakPlus: return "break+";
-    case EventKind::kBreakMinus: return "break-";
-    case EventKind::kStopPlus: return "stop+";
-    case EventKind::kStopMinus: return "stop-";
-  }
-  return "?";
-}
-
-const char* StatusName(Status status) {
-  switch (status) {
-    case Status::kOk: return "ok";
-    case Status::kSolverFailure: return "solver_failure";
-    case Status::kNonFinite: return "non_finite";
-  }
-  return "?";
-}
-
 namespace {
 
 // State layout. Sampled mode integrates the first four; continuous mode adds

@@ -11,7 +11,7 @@
 
 #include "io/options.hpp"
 #include "io/study.hpp"
-#include "sim/result.hpp"
+#include "model/unset.hpp"
 #include "montecarlo/random.hpp"
 
 namespace tra::montecarlo {

@@ -33,9 +33,9 @@
 #include <utility>
 #include <vector>
 
+#include "model/events.hpp"
 #include "model/noise.hpp"
 #include "model/params.hpp"
-#include "sim/result.hpp"
 
 namespace tra::testing {
 

@@ -26,10 +26,10 @@
 
 #include <vector>
 
+#include "model/events.hpp"
 #include "model/noise.hpp"
-#include "support/hybrid_model.hpp"
 #include "model/params.hpp"
-#include "sim/result.hpp"
+#include "support/hybrid_model.hpp"
 
 namespace tra::testing {
 
