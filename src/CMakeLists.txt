@@ -4,8 +4,8 @@ add_library(tra_core
   model/noise.cpp
   model/plant.cpp
   metrics/metrics.cpp
-  sim/cvode.cpp
-  sim/serial_ops.cpp
+  sim/cvode/cvode.cpp
+  sim/cvode/serial_ops.cpp
   sim/dopri5.cpp
   sim/result.cpp
   sim/simulator.cpp

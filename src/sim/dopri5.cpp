@@ -4,10 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
-
-#include "sim/cvode.hpp"  // SolverError and the CV_* return flags
 
 namespace tra {
 
@@ -52,8 +51,11 @@ void Dopri5Integrator<N>::SetTolerances(double rtol, double atol) {
 }
 
 template <int N>
-void Dopri5Integrator<N>::SetRootDirections(const int* directions) {
-  std::copy(directions, directions + n_roots_, directions_);
+void Dopri5Integrator<N>::SetRootDirections(const int* directions, int count) {
+  if (count != n_roots_)
+    throw std::invalid_argument("Dopri5Integrator::SetRootDirections: " + std::to_string(count) +
+                                " directions given for " + std::to_string(n_roots_) + " root functions");
+  std::copy(directions, directions + count, directions_);
 }
 
 template <int N>
@@ -153,7 +155,7 @@ void Dopri5Integrator<N>::SetStopTime(double t_stop) {
 }
 
 template <int N>
-int Dopri5Integrator<N>::Step(double tout, double& t_reached) {
+IntegratorReturn Dopri5Integrator<N>::Step(double tout, double& t_reached) {
   (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
   if (!started_) Fail("not started");
   if (needs_restart_) Fail("a root was returned: restart before stepping on");
@@ -230,7 +232,7 @@ int Dopri5Integrator<N>::Step(double tout, double& t_reached) {
       y_ = yb;
       needs_restart_ = true;
       t_reached = t_;
-      return CV_ROOT_RETURN;
+      return IntegratorReturn::kRoot;
     }
     // The new baseline signs; a slot at exactly zero keeps its old sign.
     for (int i = 0; i < n_roots_; ++i)
@@ -241,20 +243,20 @@ int Dopri5Integrator<N>::Step(double tout, double& t_reached) {
     t_reached = t_;
     if (lands) {
       has_stop_ = false;
-      return CV_TSTOP_RETURN;
+      return IntegratorReturn::kStopTime;
     }
-    return CV_SUCCESS;
+    return IntegratorReturn::kSuccess;
   }
 }
 
 template <int N>
-int Dopri5Integrator<N>::Advance(double tout, double& t_reached) {
+IntegratorReturn Dopri5Integrator<N>::Advance(double tout, double& t_reached) {
   // Land on tout exactly rather than interpolate past it.
   if (!has_stop_ || t_stop_ > tout) SetStopTime(tout);
   for (long n = 0;; ++n) {
     if (n > kMaxStepsPerCall) Fail("too many steps before the output time");
-    const int flag = Step(tout, t_reached);
-    if (flag != CV_SUCCESS) return flag;
+    const IntegratorReturn flag = Step(tout, t_reached);
+    if (flag != IntegratorReturn::kSuccess) return flag;
   }
 }
 

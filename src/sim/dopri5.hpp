@@ -7,13 +7,13 @@
 //   estimate, weights 1 / (rtol max(|y_old|, |y_new|) + atol), must be <= 1;
 //   the next step is 0.9 h err^(-1/5), limited to [0.2 h, 5 h].
 // - A step never passes the stop time: a step that would end within 1 % of it
-//   or beyond is cut (or stretched) to land on it exactly (CV_TSTOP_RETURN), so in sampled mode every sample instant is
+//   or beyond is cut (or stretched) to land on it exactly (kStopTime), so in sampled mode every sample instant is
 //   a step end and no value there is interpolated.
 // - Roots as CVODE's: after each step the root functions are evaluated at its
 //   end; a slot whose sign changed (in its allowed direction) since the step's
 //   start is bracketed on the continuous extension and bisected to the
 //   resolution of t; the step is cut at the right end of the bracket, which is
-//   returned with CV_ROOT_RETURN and the slots found. A slot that is exactly
+//   returned with kRoot and the slots found. A slot that is exactly
 //   zero at a restart takes its sign from just after it, as CVODE does.
 // - After a root the caller restarts (the field changes with the discrete
 //   state there); Restart recomputes the derivative and keeps the step size.
@@ -26,7 +26,7 @@
 #include <memory>
 #include <string>
 
-#include "sim/result.hpp"
+#include "sim/integrator.hpp"
 
 namespace tra {
 
@@ -47,19 +47,22 @@ class Dopri5Integrator {
 
   void SetUserData(void* data) { data_ = data; }
   void SetTolerances(double rtol, double atol);
-  /// +1: only rising crossings of the slot, -1: only falling, 0: both.
-  void SetRootDirections(const int* directions);
+  /// +1: only rising crossings of the slot, -1: only falling, 0: both; one
+  /// per root function.
+  /// @throws std::invalid_argument unless count is the number of root functions.
+  void SetRootDirections(const int* directions, int count);
   /// Restarts at (t0, y0); the step size of the run so far is kept.
   void Restart(double t0, const double* y0);
   void SetStopTime(double t_stop);
-  /// Steps until tout, the stop time or a root (CV_SUCCESS, CV_TSTOP_RETURN,
-  /// CV_ROOT_RETURN); throws SolverError on a failure.
-  int Advance(double tout, double& t_reached);
-  /// One step (never past the stop time); returns as Advance.
-  int Step(double tout, double& t_reached);
+  /// Steps until tout (kSuccess), the stop time (kStopTime) or a root
+  /// (kRoot); throws SolverError on a failure.
+  IntegratorReturn Advance(double tout, double& t_reached);
+  /// One step (never past the stop time); returns as Advance, kSuccess
+  /// meaning one step taken.
+  IntegratorReturn Step(double tout, double& t_reached);
   /// The state at t inside the last step, from its continuous extension.
   void Interpolate(double t, double* out) const;
-  /// Root slots found at the last CV_ROOT_RETURN (+1 rising, -1 falling, 0 not).
+  /// Root slots found at the last kRoot return (+1 rising, -1 falling, 0 not).
   void RootsFound(int* found) const;
   /// The state at the last returned time.
   double* state() { return y_.data(); }

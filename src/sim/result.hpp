@@ -1,5 +1,6 @@
 // What one simulation produces: trajectory rows (through an observer),
-// mass events, metrics, solver statistics and a termination status.
+// mass events, metrics, solver statistics (sim/integrator.hpp) and a
+// termination status.
 #pragma once
 
 #include <string>
@@ -8,18 +9,9 @@
 #include "metrics/metrics.hpp"
 #include "model/events.hpp"
 #include "model/unset.hpp"
+#include "sim/integrator.hpp"
 
 namespace tra {
-
-/// Counters of the integrator, summed over all restarts.
-struct SolverStats {
-  long steps = 0;
-  long rhs_evals = 0;       ///< including those for difference-quotient Jacobians
-  long root_evals = 0;
-  long reinits = 0;
-  long err_test_fails = 0;
-  long nonlin_conv_fails = 0;
-};
 
 enum class Status {
   kOk,

@@ -9,7 +9,7 @@
 #include "control/controller.hpp"
 #include "metrics/metrics.hpp"
 #include "model/plant.hpp"
-#include "sim/cvode.hpp"
+#include "sim/cvode/cvode.hpp"
 #include "sim/dopri5.hpp"
 
 namespace tra {
@@ -213,7 +213,7 @@ void InitialState(const Params& p, double* x, MassMode& mode) {
   }
 }
 
-// Handles a CV_ROOT_RETURN of the mass's slots. Returns true if one was found.
+// Handles a root return of the mass's slots. Returns true if one was found.
 bool HandleMassRoots(const Params& p, const int* found, double t, double* x, MassMode& mode,
                      std::vector<MassEvent>& events) {
   // A stop takes precedence over a velocity zero found at the same instant.
@@ -241,7 +241,7 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
   SetUp(cv, p, h);
   int dirs[kSampledRoots];
   MassRootDirections(p.mass.friction, dirs);
-  cv.SetRootDirections(dirs);
+  cv.SetRootDirections(dirs, kSampledRoots);
 
   std::array<double, kSampledDim> x{};
   InitialState(p, x.data(), h.mass);
@@ -297,9 +297,9 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
       }
       cv.SetStopTime(t_next);
       while (true) {
-        const int flag = cv.Advance(t_next, t);
+        const IntegratorReturn flag = cv.Advance(t_next, t);
         std::copy(cv.state(), cv.state() + kSampledDim, z.begin());
-        if (flag != CV_ROOT_RETURN) break;
+        if (flag != IntegratorReturn::kRoot) break;
         cv.RootsFound(found);
         x[kPhi] = z[kPhi] + h.held.Q(t);
         x[kOmega] = z[kOmega] + h.held.Qd(t);
@@ -332,7 +332,7 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   int dirs[kContinuousRoots];
   MassRootDirections(p.mass.friction, dirs);
   for (int i = kMassRoots; i < kContinuousRoots; ++i) dirs[i] = +1;
-  cv.SetRootDirections(dirs);
+  cv.SetRootDirections(dirs, kContinuousRoots);
 
   std::array<double, kContinuousDim> x{};
   InitialState(p, x.data(), h.mass);
@@ -375,14 +375,13 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
       ++result.rows;
     };
     emit(0.0, x.data());
-    // One CVODE step at a time; the grid rows inside each step come from its
-    // interpolant, so the cost of output and root checks is per step, not
+    // One integrator step at a time; the grid rows inside each step come from
+    // its interpolant, so the cost of output and root checks is per step, not
     // per row.
     std::array<double, kContinuousDim> xi{};
     long j = 1;
     while (j <= n) {
-      const int flag = cv.Step(t_end, t);
-      const bool root = flag == CV_ROOT_RETURN;
+      const bool root = cv.Step(t_end, t) == IntegratorReturn::kRoot;
       // Rows before a root belong to the old branch; a row at the root itself
       // is emitted after the transition, like the sampled mode's.
       for (; j <= n; ++j) {

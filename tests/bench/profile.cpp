@@ -51,7 +51,7 @@ Family FamilyFromId(const std::string& id) {
   throw std::invalid_argument("unknown method family " + id);
 }
 
-// The compiled kernels of src/sim/serial_ops.cpp that replace the entries of
+// The compiled kernels of src/sim/cvode/serial_ops.cpp that replace the entries of
 // the serial N_Vector's table (functions of an anonymous namespace there, so
 // named "tra::(anonymous namespace)::NAME(...)" by callgrind; no other
 // function of the program has these names in an anonymous namespace of tra).

@@ -37,8 +37,8 @@ struct ProfileResult {
   double simulator = 0;     ///< the simulator's own loop: controller, noise, rows, metrics, validation
   // Not part of the partition:
   double nvector = 0;       ///< self cost of all vector operations: SUNDIALS' generic N_V* functions and
-                            ///< the compiled kernels of src/sim/serial_ops (inside cvode_step and interpolation)
-  double nvector_kernels = 0;  ///< of which the compiled kernels of src/sim/serial_ops
+                            ///< the compiled kernels of src/sim/cvode/serial_ops (inside cvode_step and interpolation)
+  double nvector_kernels = 0;  ///< of which the compiled kernels of src/sim/cvode/serial_ops
   double pow_calls = 0;     ///< libm pow (step-size selection in CVODE)
   /// Inclusive Ir per simulation of named (exported) SUNDIALS functions and
   /// of the simulator's error-weight function; they overlap (a dispatcher

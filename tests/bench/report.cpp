@@ -444,12 +444,12 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         md << " (profile below); the RHS is " << Pct(a.rhs, a.total) << " of them, CVode() without the RHS, the "
            << "root functions and the interpolation " << Pct(a.cvode_step, a.total) << ". The vector operations are "
            << Pct(a.nvector, a.total) << ", of which " << Pct(a.nvector_kernels, a.total)
-           << " in the project's kernels, compiled with it (`src/sim/serial_ops`: bit-identical results, the fused "
+           << " in the project's kernels, compiled with it (`src/sim/cvode/serial_ops`: bit-identical results, the fused "
               "operations enabled, the error weights from one loop; the instruction counts before and after are in "
               "[experiments.md](experiments.md)), the rest in the library's generic `N_V*` dispatch. ";
       } else {
         md << "Where CVODE's instructions go is profiled below (not in this run); its vector operations are the "
-              "project's kernels, compiled with it (`src/sim/serial_ops`: bit-identical results, "
+              "project's kernels, compiled with it (`src/sim/cvode/serial_ops`: bit-identical results, "
               "the fused operations enabled, the error weights from one loop; the instruction counts before and after "
               "are in [experiments.md](experiments.md)). ";
       }
@@ -538,7 +538,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         "does): Adams with hold=exact (the default), Adams with hold=restart (a `CVodeReInit` at every sample), BDF "
         "with hold=exact; rtol 1e-4 ... 1e-10 with atol = rtol x 1e-2 (the link of the defaults rtol 1e-10, atol "
         "1e-12: the states are of order 0.1 - 1, so atol only matters near zero crossings). The serial N_Vector's "
-        "operations are the project's compiled kernels (`src/sim/serial_ops`, fused operations on), the error "
+        "operations are the project's compiled kernels (`src/sim/cvode/serial_ops`, fused operations on), the error "
         "weights one loop (`CVodeWFtolerances`).\n";
   md << "- **tra dopri5** (`sim.method=dopri5`, `src/sim/dopri5`): the simulator's explicit Dormand-Prince 5(4), "
         "a production method of the tool (not a baseline), run exactly as CVODE above (the same `Simulator`, "
@@ -730,7 +730,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
           "time, root info, statistics, tolerances; **simulator loop** everything else in `Simulator::Run`. "
           "Informative, not part of the sum: the self cost of the vector operations, inside rest of CVode() and "
           "CVodeGetDky: SUNDIALS' generic `N_V*` functions (in Debian's unoptimised library: a call through the "
-          "vector's table of operations) and, in brackets, the project's compiled kernels of `src/sim/serial_ops` "
+          "vector's table of operations) and, in brackets, the project's compiled kernels of `src/sim/cvode/serial_ops` "
           "that the table now points to (a loop over 4 or 7 numbers, fused operations enabled); and the pow() calls "
           "of the step-size selection. What is left of rest of CVode() is CVODE's own step logic, in the library "
           "built without optimisation, which the project takes from Debian's package and cannot recompile.\n\n";
@@ -758,7 +758,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         ct.Row(rhs_row);
         md << "Inside CVode(): the exported SUNDIALS functions that can be named (Debian's library has no symbols "
               "for its static functions: cvStep, cvNls, cvRcheck*, ...), inclusive, per step; they overlap (a "
-              "generic `N_V*` call includes the compiled kernel of `src/sim/serial_ops` it dispatches to; the "
+              "generic `N_V*` call includes the compiled kernel of `src/sim/cvode/serial_ops` it dispatches to; the "
               "corrector `SUNNonlinSolSolve` includes the RHS calls); `ErrorWeights` is the simulator's one-loop "
               "error-weight function (`src/sim/simulator.cpp`), which CVODE calls through `CVodeWFtolerances` in "
               "place of its own `cvEwtSet`:\n\n"
@@ -788,9 +788,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
 
   md << "### Making the CVODE path faster\n\n";
   md << "Debian's libsundials is built without optimisation, so CVODE's vector arithmetic is now compiled with the "
-        "project: `src/sim/serial_ops` replaces the serial N_Vector's table of operations (the fused and "
+        "project: `src/sim/cvode/serial_ops` replaces the serial N_Vector's table of operations (the fused and "
         "vector-array ones enabled) by kernels with the same arithmetic in the same order (bit-identical results, "
-        "`tests/sim/serial_ops_test.cpp`), and the error weights come from one loop (`CVodeWFtolerances`). The "
+        "`tests/sim/cvode/serial_ops_test.cpp`), and the error weights come from one loop (`CVodeWFtolerances`). The "
         "steps and results are the same as before; the instruction counts before and after are in "
         "[experiments.md](experiments.md).";
   {

@@ -5,12 +5,12 @@
 // failures are reported.
 #include "sim/dopri5.hpp"
 
-#include <cvode/cvode.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
-#include "sim/cvode.hpp"
+#include "sim/integrator.hpp"
 
 namespace tra {
 namespace {
@@ -46,7 +46,7 @@ class Dopri5Test : public ::testing::Test {
   Dopri5Test() : integrator_(3, &Field, &Roots) {
     integrator_.SetUserData(&problem_);
     const int none[3] = {0, 0, 0};
-    integrator_.SetRootDirections(none);
+    integrator_.SetRootDirections(none, 3);
   }
   void Start(double rtol, double atol) {
     integrator_.ResetStats();
@@ -62,7 +62,7 @@ class Dopri5Test : public ::testing::Test {
     const double y0[4] = {1.0, 0.0, 1.0, 1.0};
     quiet.Restart(0.0, y0);
     double t = 0;
-    EXPECT_EQ(quiet.Advance(10.0, t), CV_TSTOP_RETURN);
+    EXPECT_EQ(quiet.Advance(10.0, t), IntegratorReturn::kStopTime);
     EXPECT_EQ(t, 10.0);
     return std::fabs(quiet.state()[0] - std::cos(10.0));
   }
@@ -91,7 +91,7 @@ TEST_F(Dopri5Test, LandsOnEveryStopTimeAndKeepsTheStepAcrossThem) {
   double t = 0;
   for (int k = 1; k <= 2000; ++k) {
     quiet.SetStopTime(k * ts);
-    ASSERT_EQ(quiet.Advance(k * ts, t), CV_TSTOP_RETURN);
+    ASSERT_EQ(quiet.Advance(k * ts, t), IntegratorReturn::kStopTime);
     ASSERT_EQ(t, k * ts);  // exactly, not to within roundoff
   }
   EXPECT_NEAR(quiet.state()[0], std::cos(2.0), 1e-9);
@@ -111,11 +111,11 @@ TEST_F(Dopri5Test, LocatesARootToTheResolutionOfT) {
   // reported; slot 1 (-sin t - 0.5) rises through zero at 7 pi / 6; slot 0
   // (cos t) rises at 3 pi / 2.
   const int dirs[3] = {+1, +1, +1};
-  integrator_.SetRootDirections(dirs);
+  integrator_.SetRootDirections(dirs, 3);
   double t = 0;
   integrator_.SetStopTime(10.0);
   int found[3];
-  ASSERT_EQ(integrator_.Advance(10.0, t), CV_ROOT_RETURN);
+  ASSERT_EQ(integrator_.Advance(10.0, t), IntegratorReturn::kRoot);
   integrator_.RootsFound(found);
   EXPECT_EQ(found[0], 0);
   EXPECT_EQ(found[1], 1);
@@ -129,7 +129,7 @@ TEST_F(Dopri5Test, LocatesARootToTheResolutionOfT) {
                             integrator_.state()[3]};
   integrator_.Restart(t, y_root);
   integrator_.SetStopTime(10.0);
-  ASSERT_EQ(integrator_.Advance(10.0, t), CV_ROOT_RETURN);
+  ASSERT_EQ(integrator_.Advance(10.0, t), IntegratorReturn::kRoot);
   integrator_.RootsFound(found);
   EXPECT_EQ(found[0], 1);
   EXPECT_NEAR(t, 3 * kPi / 2, 1e-8);
@@ -139,12 +139,12 @@ TEST_F(Dopri5Test, LocatesARootToTheResolutionOfT) {
 TEST_F(Dopri5Test, FallingRootAndDirectionFilter) {
   Start(1e-9, 1e-11);
   const int falling[3] = {-1, -1, -1};
-  integrator_.SetRootDirections(falling);
+  integrator_.SetRootDirections(falling, 3);
   integrator_.SetStopTime(10.0);
   double t = 0;
   int found[3];
   // y = exp(-t) falls through 0.5 at ln 2 ~ 0.693, before x = cos t at pi / 2.
-  ASSERT_EQ(integrator_.Advance(10.0, t), CV_ROOT_RETURN);
+  ASSERT_EQ(integrator_.Advance(10.0, t), IntegratorReturn::kRoot);
   integrator_.RootsFound(found);
   EXPECT_EQ(found[2], -1);
   EXPECT_EQ(found[0], 0);
@@ -156,14 +156,14 @@ TEST_F(Dopri5Test, ARootFunctionAtZeroAtTheStartIsNotAnEvent) {
   // Slot 0 either way; slot 1 only falling (at 11 pi / 6); slot 2 only
   // rising (y decays from 1 and never rises).
   const int dirs[3] = {0, -1, +1};
-  integrator_.SetRootDirections(dirs);
+  integrator_.SetRootDirections(dirs, 3);
   // Restart exactly on a zero of slot 0 (x = 0 at t = pi / 2, v = -1).
   const double on_zero[4] = {0.0, -1.0, 1.0, 1.0};
   integrator_.Restart(kPi / 2, on_zero);
   integrator_.SetStopTime(10.0);
   double t = 0;
   // The next zero of x is at 3 pi / 2, not at the start.
-  ASSERT_EQ(integrator_.Advance(10.0, t), CV_ROOT_RETURN);
+  ASSERT_EQ(integrator_.Advance(10.0, t), IntegratorReturn::kRoot);
   int found[3];
   integrator_.RootsFound(found);
   EXPECT_EQ(found[0], 1);
@@ -182,7 +182,7 @@ TEST_F(Dopri5Test, ContinuousExtensionIsFourthOrder) {
     one.Restart(0.0, y0);
     one.SetStopTime(h);
     double t = 0;
-    EXPECT_EQ(one.Step(h, t), CV_TSTOP_RETURN);
+    EXPECT_EQ(one.Step(h, t), IntegratorReturn::kStopTime);
     double x[4];
     one.Interpolate(0.3 * h, x);
     return std::fabs(x[0] - std::cos(0.3 * h));
@@ -211,6 +211,13 @@ TEST_F(Dopri5Test, ReportsAFieldThatBlowsUp) {
   } catch (const SolverError& e) {
     EXPECT_NE(std::string(e.what()).find("dopri5"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(Dopri5Test, RefusesRootDirectionsOfAnotherCount) {
+  const int four[4] = {0, 0, 0, 0};
+  EXPECT_THROW(integrator_.SetRootDirections(four, 4), std::invalid_argument);
+  EXPECT_THROW(integrator_.SetRootDirections(four, 2), std::invalid_argument);
+  EXPECT_THROW(Dopri5Integrator<4>(Dopri5Integrator<4>::kMaxRoots + 1, &Field, &Roots), SolverError);
 }
 
 TEST_F(Dopri5Test, RefusesAStopTimeBehind) {

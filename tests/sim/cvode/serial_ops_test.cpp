@@ -1,8 +1,8 @@
-// The compiled serial vector kernels (src/sim/serial_ops) against SUNDIALS'
+// The compiled serial vector kernels (src/sim/cvode/serial_ops) against SUNDIALS'
 // own serial implementation: every operation CVODE can call, on random
 // vectors, with and without aliasing of the output, must give bit for bit
 // the same numbers (so the integrator takes the same steps).
-#include "sim/serial_ops.hpp"
+#include "sim/cvode/serial_ops.hpp"
 
 #include <gtest/gtest.h>
 #include <nvector/nvector_serial.h>

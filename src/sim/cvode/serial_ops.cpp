@@ -1,4 +1,4 @@
-#include "sim/serial_ops.hpp"
+#include "sim/cvode/serial_ops.hpp"
 
 #include <nvector/nvector_serial.h>
 

@@ -1,0 +1,128 @@
+// RAII wrapper of the SUNDIALS CVODE integrator (6.4): context, vectors,
+// solver memory, linear and nonlinear solvers are each held by a
+// std::unique_ptr whose deleter is the SUNDIALS free function, so no path
+// frees by hand, and every return code goes through one check that names the
+// call.
+#pragma once
+
+#include <cvode/cvode.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
+#include <sundials/sundials_nonlinearsolver.h>
+#include <sundials/sundials_nvector.h>
+
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "model/params.hpp"
+#include "sim/integrator.hpp"
+
+namespace tra {
+
+/// Frees a SUNDIALS handle with the library's function for its type.
+struct SunDeleter {
+  void operator()(SUNContext context) const { SUNContext_Free(&context); }
+  void operator()(N_Vector vector) const { N_VDestroy(vector); }
+  void operator()(SUNMatrix matrix) const { SUNMatDestroy(matrix); }
+  void operator()(SUNLinearSolver solver) const { SUNLinSolFree(solver); }
+  void operator()(SUNNonlinearSolver solver) const { SUNNonlinSolFree(solver); }
+};
+
+/// Owns one SUNDIALS handle (SUNContext, N_Vector, SUNMatrix, SUNLinearSolver
+/// or SUNNonlinearSolver; each is a pointer to an opaque struct).
+template <class Handle>
+using SunPtr = std::unique_ptr<std::remove_pointer_t<Handle>, SunDeleter>;
+
+/// Frees CVODE's solver memory (CVodeFree).
+struct CvodeMemoryDeleter {
+  void operator()(void* memory) const { CVodeFree(&memory); }
+};
+using CvodeMemory = std::unique_ptr<void, CvodeMemoryDeleter>;
+
+/// Owns a SUNContext.
+class SunContext {
+ public:
+  /// @throws SolverError if SUNContext_Create fails.
+  SunContext();
+  SUNContext get() const { return context_.get(); }
+
+ private:
+  SunPtr<SUNContext> context_;
+};
+
+/// One CVODE integrator of fixed dimension with root finding.
+/// Adams uses the fixed-point nonlinear solver (nonstiff); BDF uses Newton
+/// with a dense direct linear solver and a difference-quotient Jacobian.
+class CvodeIntegrator {
+ public:
+  /// @throws SolverError if a SUNDIALS object cannot be created or set up,
+  ///         or `method` is not adams or bdf, or n_roots < 0.
+  CvodeIntegrator(const SunContext& ctx, int dim, int n_roots, Method method, CVRhsFn rhs, CVRootFn roots);
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  int dim() const { return dim_; }
+  Method method() const { return method_; }
+
+  /// Sets the data passed to the right-hand side and root functions.
+  void SetUserData(void* data);
+  /// Scalar tolerances. With `weights` (which must compute the same weights
+  /// 1 / (rtol |y_i| + atol) from the user data) CVODE calls it instead of
+  /// its generic vector operations for the error weights.
+  void SetTolerances(double rtol, double atol, CVEwtFn weights = nullptr);
+  /// The direction in which each root function counts (+1 rising, -1
+  /// falling, 0 both), one per root function.
+  /// @throws std::invalid_argument unless count is the number of root functions.
+  void SetRootDirections(const int* directions, int count);
+  /// Restarts at (t0, y0), after adding the counters of the previous segment
+  /// to the statistics.
+  void Restart(double t0, const double* y0);
+  void SetStopTime(double t_stop);
+  /// Advances toward tout (CV_NORMAL). Returns kSuccess at tout, kStopTime or
+  /// kRoot; throws SolverError on a failure.
+  IntegratorReturn Advance(double tout, double& t_reached);
+  /// Takes one internal step toward tout (CV_ONE_STEP); returns as Advance.
+  IntegratorReturn Step(double tout, double& t_reached);
+  /// The interpolated state at t within the last step (CVodeGetDky, k = 0).
+  void Interpolate(double t, double* out);
+  /// Root slots found at the last kRoot return (nonzero = found).
+  void RootsFound(int* found);
+  /// The state at the last returned time.
+  double* state() const;
+  /// Counters since the first Restart of this run, including the current segment.
+  SolverStats Stats();
+  /// Starts a new run: zeroes the statistics.
+  void ResetStats() {
+    stats_ = SolverStats{};
+    started_ = false;
+  }
+
+ private:
+  void Check(int flag, const char* call) const;
+  IntegratorReturn Return(int flag, double t_reached);
+  void AttachSolvers(const SunContext& ctx);
+  void AddSegmentStats(SolverStats& into);
+  static void ErrorHandler(int code, const char* module, const char* function, char* msg, void* self);
+
+  int dim_;
+  int n_roots_;
+  Method method_;
+  // Declared in the reverse order of freeing: CVODE's memory goes first, as
+  // it refers to the solvers and the vectors.
+  SunPtr<N_Vector> y_;
+  SunPtr<N_Vector> dky_;  // for Interpolate
+  SunPtr<SUNMatrix> matrix_;
+  SunPtr<SUNLinearSolver> linear_;
+  SunPtr<SUNNonlinearSolver> nonlinear_;
+  CvodeMemory memory_;
+  std::vector<int> directions_;  // CVodeSetRootDirection's copy, one per root function
+  bool started_ = false;
+  double t_ = 0;
+  SolverStats stats_;
+  std::string last_message_;
+};
+
+}  // namespace tra
