@@ -43,11 +43,8 @@ bool Divides(double total, double step) {
   return n >= 1 && std::fabs(n * step - total) <= 1e-9 * total;
 }
 
-}  // namespace
-
-long Params::GridIntervals() const { return std::lround(sim.t_end / GridStep()); }
-
-void Params::Validate() const {
+// plant.* and mass.*, with the rules between the mass's fields.
+void ValidateBodies(const PlantParams& plant, const MassParams& mass) {
   Positive("plant.l", plant.l);
   Positive("plant.J_b", plant.J_b);
   Positive("plant.g", plant.g);
@@ -66,10 +63,10 @@ void Params::Validate() const {
          "be >= mass.mu_k = " + Num(mass.mu_k) + " with mass.friction=coulomb (static friction below kinetic has no consistent stick-slip)");
   if (std::fabs(mass.l_init) == mass.l_max && mass.v_init * mass.l_init > 0)
     Fail("mass.v_init", mass.v_init, "not point outward when the mass starts at an end stop");
+}
 
-  Positive("actuator.u_max", actuator.u_max);
-
-  const ControllerParams& c = controller;
+// controller.*: the gains of the law in use by its rules, every gain finite.
+void ValidateController(const ControllerParams& c) {
   NonNegative("controller.sample_time", c.sample_time);
   if (c.type == ControllerType::kPid) {
     NonNegative("controller.kP", c.kP);
@@ -94,7 +91,10 @@ void Params::Validate() const {
   Finite("controller.Gamma", c.Gamma);
   Finite("controller.gamma", c.gamma);
   Finite("controller.f_hat_init", c.f_hat_init);
+}
 
+// sensor.*, reference.* and sim.*, each on its own.
+void ValidateSignals(const SensorParams& sensor, const ReferenceParams& reference, const SimParams& sim) {
   NonNegative("sensor.noise_std_deg", sensor.noise_std_deg);
   NonNegative("sensor.rate_noise_std_deg", sensor.rate_noise_std_deg);
 
@@ -110,8 +110,15 @@ void Params::Validate() const {
   Positive("sim.rtol", sim.rtol);
   Positive("sim.atol", sim.atol);
   if (sim.rtol >= 1e-2) Fail("sim.rtol", sim.rtol, "be < 1e-2");
+}
 
-  if (continuous()) {
+// The rules of the sampled or the continuous controller: the grid divides
+// sim.t_end; the continuous controller takes no noise and no sign switching.
+void ValidateMode(const Params& p) {
+  const ControllerParams& c = p.controller;
+  const SensorParams& sensor = p.sensor;
+  const SimParams& sim = p.sim;
+  if (p.continuous()) {
     if (!Divides(sim.t_end, sim.output_dt))
       Fail("sim.output_dt", sim.output_dt, "divide sim.t_end = " + Num(sim.t_end) + " into a whole number of intervals");
     const bool noisy = sensor.noise_std_deg != 0 || sensor.rate_noise_std_deg != 0 || !sensor.noise_file.empty();
@@ -132,6 +139,18 @@ void Params::Validate() const {
       Fail("controller.sample_time", c.sample_time,
            "divide sim.t_end = " + Num(sim.t_end) + " into a whole number of samples");
   }
+}
+
+}  // namespace
+
+long Params::GridIntervals() const { return std::lround(sim.t_end / GridStep()); }
+
+void Params::Validate() const {
+  ValidateBodies(plant, mass);
+  Positive("actuator.u_max", actuator.u_max);
+  ValidateController(controller);
+  ValidateSignals(sensor, reference, sim);
+  ValidateMode(*this);
   if (GridIntervals() > 100000000L)
     Fail("sim.t_end", sim.t_end, "give at most 1e8 grid intervals");
 }

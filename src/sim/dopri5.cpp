@@ -155,6 +155,45 @@ void Dopri5Integrator<N>::SetStopTime(double t_stop) {
 }
 
 template <int N>
+bool Dopri5Integrator<N>::AnyCrossed(const double* g) const {
+  bool any = false;
+  for (int i = 0; i < n_roots_; ++i) any = any || Crossed(g_[i], g[i], directions_[i]);
+  return any;
+}
+
+// Bisection on the continuous extension of the last step [t_old_, t_new_] of
+// size h, whose end values of the root functions are g_new: a is before
+// every crossing, b is at or after the first one. Stops at b.
+template <int N>
+void Dopri5Integrator<N>::LocateRoot(double h, const double* g_new) {
+  double a = t_old_, b = t_new_;
+  State yb = y_new_;
+  double gb[kMaxRoots];
+  std::copy(g_new, g_new + n_roots_, gb);
+  const double tol = 2 * kEps * (std::fabs(t_new_) + h);
+  while (b - a > tol) {
+    const double mid = a + 0.5 * (b - a);
+    if (!(mid > a && mid < b)) break;
+    State ym;
+    Interpolate(mid, ym.data());
+    double gm[kMaxRoots];
+    EvalRoots(mid, ym, gm);
+    if (AnyCrossed(gm)) {
+      b = mid;
+      yb = ym;
+      std::copy(gm, gm + n_roots_, gb);
+    } else {
+      a = mid;
+    }
+  }
+  for (int i = 0; i < n_roots_; ++i)
+    found_[i] = Crossed(g_[i], gb[i], directions_[i]) ? (gb[i] > g_[i] ? 1 : -1) : 0;
+  t_ = b;
+  y_ = yb;
+  needs_restart_ = true;
+}
+
+template <int N>
 IntegratorReturn Dopri5Integrator<N>::Step(double tout, double& t_reached) {
   (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
   if (!started_) Fail("not started");
@@ -199,38 +238,8 @@ IntegratorReturn Dopri5Integrator<N>::Step(double tout, double& t_reached) {
 
     double g_new[kMaxRoots];
     EvalRoots(t_new, y_new, g_new);
-    bool any = false;
-    for (int i = 0; i < n_roots_; ++i) any = any || Crossed(g_[i], g_new[i], directions_[i]);
-    if (any) {
-      // Bisection on the continuous extension: a is before every crossing,
-      // b is at or after the first one.
-      double a = t_old_, b = t_new;
-      State yb = y_new;
-      double gb[kMaxRoots];
-      std::copy(g_new, g_new + n_roots_, gb);
-      const double tol = 2 * kEps * (std::fabs(t_new) + h);
-      while (b - a > tol) {
-        const double mid = a + 0.5 * (b - a);
-        if (!(mid > a && mid < b)) break;
-        State ym;
-        Interpolate(mid, ym.data());
-        double gm[kMaxRoots];
-        EvalRoots(mid, ym, gm);
-        bool crossed = false;
-        for (int i = 0; i < n_roots_; ++i) crossed = crossed || Crossed(g_[i], gm[i], directions_[i]);
-        if (crossed) {
-          b = mid;
-          yb = ym;
-          std::copy(gm, gm + n_roots_, gb);
-        } else {
-          a = mid;
-        }
-      }
-      for (int i = 0; i < n_roots_; ++i)
-        found_[i] = Crossed(g_[i], gb[i], directions_[i]) ? (gb[i] > g_[i] ? 1 : -1) : 0;
-      t_ = b;
-      y_ = yb;
-      needs_restart_ = true;
+    if (AnyCrossed(g_new)) {
+      LocateRoot(h, g_new);
       t_reached = t_;
       return IntegratorReturn::kRoot;
     }

@@ -81,6 +81,8 @@ class Dopri5Integrator {
   void EvalRoots(double t, const State& x, double* g);
   double InitialStep();
   double ErrorNorm(const State& err, const State& y_old, const State& y_new) const;
+  bool AnyCrossed(const double* g) const;
+  void LocateRoot(double h, const double* g_new);
   [[noreturn]] void Fail(const std::string& what) const;
 
   std::unique_ptr<Odeint> odeint_;

@@ -232,54 +232,94 @@ bool HandleMassRoots(const Params& p, const int* found, double t, double* x, Mas
 // step shorter than a few roundoffs of t, and the state moves by |f| dt.
 bool TooClose(double t, double t_next) { return t_next - t <= 1e-13 * std::fmax(1.0, std::fabs(t_next)); }
 
+// Sampled mode between two samples: the discrete state and the held command
+// (in h), the physical state x at the last sample or transition, and the
+// stepped state z = (zeta, zeta', l_m, v_m), phi = zeta + q(t).
+struct SampledState {
+  Hybrid h;
+  std::array<double, kSampledDim> x{};
+  std::array<double, kSampledDim> z{};
+
+  // x from z at t.
+  void ToPhysical(double t) {
+    x[kPhi] = z[kPhi] + h.held.Q(t);
+    x[kOmega] = z[kOmega] + h.held.Qd(t);
+    x[kLm] = z[kLm];
+    x[kVm] = z[kVm];
+  }
+};
+
+// Restarts the integrator at time `at` from the physical state x, with the
+// held command u: q = 0 from here, its acceleration in the field of zeta.
+template <class Integrator>
+void RestartHeld(Integrator& cv, SampledState& s, double at, double u) {
+  s.z = s.x;
+  s.h.held = HeldInput{at, 0.0, 0.0, 0.0, s.h.p->plant.l * u};
+  cv.Restart(at, s.z.data());
+}
+
+// Integrates up to the next sample instant t_next with the held command u,
+// restarting at every transition of the mass. Returns the time reached.
+template <class Integrator>
+double IntegrateToSample(Integrator& cv, SampledState& s, double t_next, double u, std::vector<MassEvent>& events) {
+  int found[kSampledRoots];
+  double t = 0;
+  cv.SetStopTime(t_next);
+  while (true) {
+    const IntegratorReturn flag = cv.Advance(t_next, t);
+    std::copy(cv.state(), cv.state() + kSampledDim, s.z.begin());
+    if (flag != IntegratorReturn::kRoot) break;
+    cv.RootsFound(found);
+    s.ToPhysical(t);
+    HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, events);
+    RestartHeld(cv, s, t, u);  // the mass changed mode: a new field, a new start
+    if (TooClose(t, t_next)) break;
+    cv.SetStopTime(t_next);
+  }
+  return t;
+}
+
+// The row of sample instant t_k: the physical state, the measurement y and
+// the command computed from it.
+TrajectoryRow SampledRow(const SampledState& s, double t_k, const ReferenceValue& ref, double y, const Command& cmd) {
+  const Params& p = *s.h.p;
+  const auto& x = s.x;
+  return TrajectoryRow{t_k,       x[kPhi], x[kOmega], x[kLm], x[kVm],
+                       ref.phi_d, y,       cmd.u_cmd, cmd.u,  cmd.s,
+                       cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), s.h.mass.Reported(x[kVm])};
+}
+
 template <class Integrator>
 SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observer,
                      const std::vector<NoiseSample>* noise) {
   SimResult result;
-  Hybrid h;
-  h.p = &p;
-  SetUp(cv, p, h);
+  SampledState s;
+  s.h.p = &p;
+  SetUp(cv, p, s.h);
   int dirs[kSampledRoots];
   MassRootDirections(p.mass.friction, dirs);
   cv.SetRootDirections(dirs, kSampledRoots);
 
-  std::array<double, kSampledDim> x{};
-  InitialState(p, x.data(), h.mass);
-  MetricsAccumulator metrics(p, x[kPhi]);
+  InitialState(p, s.x.data(), s.h.mass);
+  MetricsAccumulator metrics(p, s.x[kPhi]);
   SampledController controller(p);
   NoiseGenerator generator(p.sensor.seed, DegToRad(p.sensor.noise_std_deg), DegToRad(p.sensor.rate_noise_std_deg));
 
   const long n = p.GridIntervals();
   const double ts = p.controller.sample_time;
-  const double l = p.plant.l;
   const bool restart_every_sample = p.sim.hold == HoldMethod::kRestart;
   result.status = Status::kOk;
-  int found[kSampledRoots];
-  double t = 0;
-  // z: the stepped state (zeta, zeta', l_m, v_m); x: the physical state at t_k.
-  std::array<double, kSampledDim> z = x;
-  // Restarts CVODE at time `at` from the physical state x, with the held
-  // command u: q = 0 from here, its acceleration in the field of zeta.
-  auto restart = [&](double at, double u) {
-    z = x;
-    h.held = HeldInput{at, 0.0, 0.0, 0.0, l * u};
-    cv.Restart(at, z.data());
-  };
+  s.z = s.x;
   try {
     for (long k = 0; k <= n; ++k) {
       const double t_k = static_cast<double>(k) * ts;
-      const double q = h.held.Q(t_k), qd = h.held.Qd(t_k);
-      x[kPhi] = z[kPhi] + q;
-      x[kOmega] = z[kOmega] + qd;
-      x[kLm] = z[kLm];
-      x[kVm] = z[kVm];
+      const double q = s.h.held.Q(t_k), qd = s.h.held.Qd(t_k);
+      s.ToPhysical(t_k);
       const NoiseSample nk = noise ? (*noise)[static_cast<size_t>(k)] : generator.Next();
       const ReferenceValue ref = EvaluateReference(p.reference, t_k);
-      const double y = x[kPhi] + nk.n_phi;
-      const Command cmd = controller.Step(y, x[kOmega] + nk.n_rate, ref);
-      TrajectoryRow row{t_k,    x[kPhi],   x[kOmega], x[kLm], x[kVm],
-                        ref.phi_d, y,      cmd.u_cmd, cmd.u,  cmd.s,
-                        cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), h.mass.Reported(x[kVm])};
+      const double y = s.x[kPhi] + nk.n_phi;
+      const Command cmd = controller.Step(y, s.x[kOmega] + nk.n_rate, ref);
+      const TrajectoryRow row = SampledRow(s, t_k, ref, y, cmd);
       if (!std::isfinite(cmd.u_cmd)) {
         StopNonFinite(result, "the command", t_k);
         break;
@@ -289,28 +329,13 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
       ++result.rows;
       if (k == n) break;
 
-      const double t_next = static_cast<double>(k + 1) * ts;
       if (k == 0 || restart_every_sample || std::fabs(q) > kMaxHeldAngle || std::fabs(qd) > kMaxHeldRate) {
-        restart(t_k, cmd.u);
+        RestartHeld(cv, s, t_k, cmd.u);
       } else {
-        h.held = HeldInput{t_k, q, qd, l * cmd.u - h.held.base, h.held.base};
+        s.h.held = HeldInput{t_k, q, qd, p.plant.l * cmd.u - s.h.held.base, s.h.held.base};
       }
-      cv.SetStopTime(t_next);
-      while (true) {
-        const IntegratorReturn flag = cv.Advance(t_next, t);
-        std::copy(cv.state(), cv.state() + kSampledDim, z.begin());
-        if (flag != IntegratorReturn::kRoot) break;
-        cv.RootsFound(found);
-        x[kPhi] = z[kPhi] + h.held.Q(t);
-        x[kOmega] = z[kOmega] + h.held.Qd(t);
-        x[kLm] = z[kLm];
-        x[kVm] = z[kVm];
-        HandleMassRoots(p, found, t, x.data(), h.mass, result.events);
-        restart(t, cmd.u);  // the mass changed mode: a new field, a new start
-        if (TooClose(t, t_next)) break;
-        cv.SetStopTime(t_next);
-      }
-      if (!AllFinite(z.data(), kSampledDim)) {
+      const double t = IntegrateToSample(cv, s, static_cast<double>(k + 1) * ts, cmd.u, result.events);
+      if (!AllFinite(s.z.data(), kSampledDim)) {
         StopNonFinite(result, "the state", t);
         break;
       }
@@ -321,6 +346,91 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
   result.metrics = metrics.Finish();
   result.stats = cv.Stats();
   return result;
+}
+
+// Continuous mode: the initial state of the plant and of the controller
+// (I = 0, f_hat = f_hat_init, no effort yet), the offset of s that makes
+// s(0) = 0, and the branches of the two kinks at t = 0.
+void InitialContinuousState(const Params& p, double* x, Hybrid& h) {
+  InitialState(p, x, h.mass);
+  x[kInt] = 0.0;
+  x[kFhat] = p.controller.f_hat_init;
+  x[kEffort] = 0.0;
+  const ReferenceValue ref0 = EvaluateReference(p.reference, 0.0);
+  h.s_offset = SlidingOffset(p.controller, x[kPhi] - ref0.phi_d, x[kOmega] - ref0.phi_d_dot);
+  const Command c0 = LawAt(h, 0.0, x);
+  const double u_max = p.actuator.u_max;
+  h.branches.clamp = c0.u_cmd >= u_max ? 1 : (c0.u_cmd <= -u_max ? -1 : 0);
+  const double G = p.controller.Gamma;
+  h.branches.sat = c0.s >= G ? 1 : (c0.s <= -G ? -1 : 0);
+}
+
+// Continuous mode's output: the grid rows to the observer and the metrics,
+// and the time spent on a limited branch of the clamp (|u_cmd| >= u_max).
+struct ContinuousOutput {
+  const Hybrid& h;
+  MetricsAccumulator& metrics;
+  const RowObserver& observer;
+  SimResult& result;
+  double saturated_time = 0;     // over the closed saturated intervals
+  double t_saturated_since = 0;  // start of the current one, when the clamp is on
+
+  // Emits the row at t_j from the state xs there (on the current branches).
+  void Emit(double t_j, const double* xs) {
+    const Params& p = *h.p;
+    const ReferenceValue ref = EvaluateReference(p.reference, t_j);
+    const Command cmd = LawAt(h, t_j, xs);
+    TrajectoryRow row{t_j,       xs[kPhi], xs[kOmega], xs[kLm], xs[kVm],
+                      ref.phi_d, xs[kPhi], cmd.u_cmd,  cmd.u,   cmd.s,
+                      cmd.f_hat, Disturbance(p, xs[kPhi], xs[kLm]), h.mass.Reported(xs[kVm])};
+    metrics.Add(row);
+    const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
+    metrics.SetIntegrals(xs[kEffort], sat_now, t_j);
+    if (observer) observer(row);
+    ++result.rows;
+  }
+};
+
+// Applies a root of the clamp's or the sat's slots at t: the branch moves on,
+// and a saturated interval opens or closes.
+void HandleKinkRoots(const int* found, double t, Hybrid& h, ContinuousOutput& out) {
+  for (int slot = kClampRoot; slot < kClampRoot + 2; ++slot) {
+    if (!found[slot]) continue;
+    const int next = NextBranch(h.branches.clamp, slot == kClampRoot);
+    if (h.branches.clamp != 0) out.saturated_time += t - out.t_saturated_since;
+    if (next != 0) out.t_saturated_since = t;
+    h.branches.clamp = next;
+    break;
+  }
+  for (int slot = kSatRoot; slot < kSatRoot + 2; ++slot) {
+    if (!found[slot]) continue;
+    h.branches.sat = NextBranch(h.branches.sat, slot == kSatRoot);
+    break;
+  }
+}
+
+// Time of grid row j of n, spacing dt; the last one is t_end exactly.
+double GridTime(long j, long n, double dt, double t_end) { return j == n ? t_end : static_cast<double>(j) * dt; }
+
+// Emits the rows j, j+1, ... inside the step that ended at t, from its
+// interpolant. Rows before a root belong to the old branch; a row at the root
+// itself is emitted after the transition, like the sampled mode's. Returns
+// the first row not emitted.
+template <class Integrator>
+long EmitRowsOfStep(Integrator& cv, ContinuousOutput& out, long j, double t, bool root) {
+  const Params& p = *out.h.p;
+  const long n = p.GridIntervals();
+  const double dt = p.sim.output_dt;
+  const double t_end = static_cast<double>(n) * dt;
+  std::array<double, kContinuousDim> xi{};
+  for (; j <= n; ++j) {
+    const double t_j = GridTime(j, n, dt, t_end);
+    if (root ? t_j >= t : t_j > t && !TooClose(t, t_j)) break;
+    cv.Interpolate(t_j, xi.data());
+    if (!AllFinite(xi.data(), kContinuousDim)) break;
+    out.Emit(t_j, xi.data());
+  }
+  return j;
 }
 
 template <class Integrator>
@@ -335,62 +445,27 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   cv.SetRootDirections(dirs, kContinuousRoots);
 
   std::array<double, kContinuousDim> x{};
-  InitialState(p, x.data(), h.mass);
-  x[kInt] = 0.0;
-  x[kFhat] = p.controller.f_hat_init;
-  x[kEffort] = 0.0;
-  const ReferenceValue ref0 = EvaluateReference(p.reference, 0.0);
-  h.s_offset = SlidingOffset(p.controller, x[kPhi] - ref0.phi_d, x[kOmega] - ref0.phi_d_dot);
-  {
-    const Command c0 = LawAt(h, 0.0, x.data());
-    const double u_max = p.actuator.u_max;
-    h.branches.clamp = c0.u_cmd >= u_max ? 1 : (c0.u_cmd <= -u_max ? -1 : 0);
-    const double G = p.controller.Gamma;
-    h.branches.sat = c0.s >= G ? 1 : (c0.s <= -G ? -1 : 0);
-  }
+  InitialContinuousState(p, x.data(), h);
   MetricsAccumulator metrics(p, x[kPhi]);
+  ContinuousOutput out{h, metrics, observer, result};
 
   const long n = p.GridIntervals();
   const double dt = p.sim.output_dt;
   const double t_end = static_cast<double>(n) * dt;
-  double saturated_time = 0;
-  double t_saturated_since = 0;
   result.status = Status::kOk;
   int found[kContinuousRoots];
   double t = 0;
   try {
     cv.Restart(0.0, x.data());
     cv.SetStopTime(t_end);
-    // Emits the row at t_j from the state xs there (on the current branches).
-    auto emit = [&](double t_j, const double* xs) {
-      const ReferenceValue ref = EvaluateReference(p.reference, t_j);
-      const Command cmd = LawAt(h, t_j, xs);
-      TrajectoryRow row{t_j,       xs[kPhi],  xs[kOmega], xs[kLm], xs[kVm],
-                        ref.phi_d, xs[kPhi],  cmd.u_cmd,  cmd.u,   cmd.s,
-                        cmd.f_hat, Disturbance(p, xs[kPhi], xs[kLm]), h.mass.Reported(xs[kVm])};
-      metrics.Add(row);
-      const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
-      metrics.SetIntegrals(xs[kEffort], sat_now, t_j);
-      if (observer) observer(row);
-      ++result.rows;
-    };
-    emit(0.0, x.data());
+    out.Emit(0.0, x.data());
     // One integrator step at a time; the grid rows inside each step come from
     // its interpolant, so the cost of output and root checks is per step, not
     // per row.
-    std::array<double, kContinuousDim> xi{};
     long j = 1;
     while (j <= n) {
       const bool root = cv.Step(t_end, t) == IntegratorReturn::kRoot;
-      // Rows before a root belong to the old branch; a row at the root itself
-      // is emitted after the transition, like the sampled mode's.
-      for (; j <= n; ++j) {
-        const double t_j = j == n ? t_end : static_cast<double>(j) * dt;
-        if (root ? t_j >= t : t_j > t && !TooClose(t, t_j)) break;
-        cv.Interpolate(t_j, xi.data());
-        if (!AllFinite(xi.data(), kContinuousDim)) break;
-        emit(t_j, xi.data());
-      }
+      j = EmitRowsOfStep(cv, out, j, t, root);
       std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
       if (!AllFinite(x.data(), kContinuousDim)) {
         StopNonFinite(result, "the state", t);
@@ -398,23 +473,9 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
       }
       if (!root) continue;
       cv.RootsFound(found);
-      if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) {
-        for (int slot = kClampRoot; slot < kClampRoot + 2; ++slot) {
-          if (!found[slot]) continue;
-          const int next = NextBranch(h.branches.clamp, slot == kClampRoot);
-          if (h.branches.clamp != 0) saturated_time += t - t_saturated_since;
-          if (next != 0) t_saturated_since = t;
-          h.branches.clamp = next;
-          break;
-        }
-        for (int slot = kSatRoot; slot < kSatRoot + 2; ++slot) {
-          if (!found[slot]) continue;
-          h.branches.sat = NextBranch(h.branches.sat, slot == kSatRoot);
-          break;
-        }
-      }
+      if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) HandleKinkRoots(found, t, h, out);
       if (TooClose(t, t_end)) {
-        for (; j <= n; ++j) emit(j == n ? t_end : static_cast<double>(j) * dt, x.data());
+        for (; j <= n; ++j) out.Emit(GridTime(j, n, dt, t_end), x.data());
         break;
       }
       cv.Restart(t, x.data());
