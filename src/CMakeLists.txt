@@ -12,6 +12,7 @@ add_library(tra_core
   io/options.cpp
   io/study.cpp
   io/output.cpp
+  io/noise_file.cpp
 )
 target_include_directories(tra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tra_core PUBLIC

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "io/noise_file.hpp"
 #include "io/options.hpp"
 #include "io/output.hpp"
 #include "io/study.hpp"

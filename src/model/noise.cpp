@@ -1,11 +1,6 @@
 #include "model/noise.hpp"
 
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <stdexcept>
 
 #include "model/params.hpp"
 
@@ -37,72 +32,6 @@ std::vector<NoiseSample> GenerateNoise(const Params& params) {
   std::vector<NoiseSample> out(static_cast<size_t>(n + 1));
   for (auto& sample : out) sample = gen.Next();
   return out;
-}
-
-namespace {
-
-[[noreturn]] void FileError(const std::string& path, long line, const std::string& rule) {
-  throw std::invalid_argument("sensor.noise_file " + path + (line > 0 ? ":" + std::to_string(line) : "") + ": " + rule);
-}
-
-// Parses one decimal field; false unless all of it is a finite number. A
-// blank field is not a number (strtod converts nothing); an underflow to a
-// subnormal or zero is (the nearest double, as written by WriteNoiseFile),
-// an overflow is not (strtod gives infinity).
-bool ParseField(const std::string& text, double& value) {
-  char* end = nullptr;
-  value = std::strtod(text.c_str(), &end);
-  if (end == text.c_str()) return false;
-  while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
-  return *end == '\0' && std::isfinite(value);
-}
-
-}  // namespace
-
-std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows) {
-  std::ifstream in(path);
-  if (!in) FileError(path, 0, "cannot be opened for reading");
-  std::vector<NoiseSample> out;
-  std::string line;
-  long line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    if (line_no == 1 && line.find_first_of("0123456789") != 0 && line[0] != '-' && line[0] != '+') {
-      if (line.rfind("k,", 0) != 0) FileError(path, line_no, "header must be k,n_phi,n_rate");
-      continue;  // header
-    }
-    double fields[3];
-    size_t start = 0;
-    for (int i = 0; i < 3; ++i) {
-      const size_t comma = line.find(',', start);
-      const bool last = (i == 2);
-      if (last != (comma == std::string::npos))
-        FileError(path, line_no, "each row must have exactly 3 fields k,n_phi,n_rate");
-      const std::string field = line.substr(start, last ? std::string::npos : comma - start);
-      if (!ParseField(field, fields[i]))
-        FileError(path, line_no, "field " + std::to_string(i + 1) + " '" + field + "' is not a finite number");
-      start = comma + 1;
-    }
-    if (fields[0] != static_cast<double>(out.size()))
-      FileError(path, line_no, "k must count 0, 1, 2, ... in order; expected " + std::to_string(out.size()));
-    out.push_back({fields[1], fields[2]});
-  }
-  if (in.bad()) FileError(path, line_no, "read error");
-  if (static_cast<long>(out.size()) < min_rows)
-    FileError(path, 0,
-              "has " + std::to_string(out.size()) + " rows, the run needs " + std::to_string(min_rows) +
-                  " (one per sample k = 0..N)");
-  return out;
-}
-
-void WriteNoiseFile(const std::string& path, const std::vector<NoiseSample>& noise) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write noise file " + path);
-  std::fputs("k,n_phi,n_rate\n", f);
-  for (size_t k = 0; k < noise.size(); ++k) std::fprintf(f, "%zu,%.17g,%.17g\n", k, noise[k].n_phi, noise[k].n_rate);
-  if (std::fclose(f) != 0) throw std::runtime_error("cannot write noise file " + path);
 }
 
 }  // namespace tra

@@ -1,10 +1,9 @@
-// Sensor noise: generated from a seed (reproducible on every platform) or
-// replayed from a recorded file.
+// Sensor noise generated from a seed, reproducible on every platform. (A
+// recorded sequence is read and written by src/io/noise_file.)
 #pragma once
 
 #include <cstdint>
 #include <random>
-#include <string>
 #include <vector>
 
 namespace tra {
@@ -52,13 +51,5 @@ class NoiseGenerator {
 /// The N+1 samples the sampled controller of `params` uses when no noise
 /// file is given (sensor.seed, sensor.noise_std_deg, sensor.rate_noise_std_deg).
 std::vector<NoiseSample> GenerateNoise(const Params& params);
-
-/// Reads a noise file: CSV rows `k,n_phi,n_rate` (radians), an optional
-/// header line, k = 0, 1, 2, ... in order; at least `min_rows` rows.
-/// @throws std::invalid_argument naming the file, the line and the rule.
-std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows);
-
-/// Writes samples in the format ReadNoiseFile reads, 17 significant digits.
-void WriteNoiseFile(const std::string& path, const std::vector<NoiseSample>& noise);
 
 }  // namespace tra

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "io/noise_file.hpp"
 #include "io/options.hpp"
 #include "model/plant.hpp"
 
@@ -163,11 +164,13 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     monitor.times = &envelope_times;
     monitor.envelope = &out.envelope;
     try {
+      const auto noise = ReadRunNoise(p);
+      const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
       const SimResult result = tap ? simulator.Run(p, [&monitor, tap, c](const TrajectoryRow& row) {
         monitor(row);
         (*tap)(c, row);
-      })
-                                   : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); });
+      }, noise_ptr)
+                                   : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
       if (results) (*results)[c] = result;
       out.status = StatusName(result.status);
       out.message = OneLine(result.message);

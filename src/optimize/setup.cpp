@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <map>
 
+#include "io/noise_file.hpp"
 #include "io/options.hpp"
-#include "model/noise.hpp"
 
 namespace fs = std::filesystem;
 

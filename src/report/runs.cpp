@@ -6,6 +6,7 @@
 #include <thread>
 #include <tuple>
 
+#include "io/noise_file.hpp"
 #include "io/options.hpp"
 #include "io/study.hpp"
 #include "model/plant.hpp"
@@ -70,10 +71,11 @@ void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int
       ExtraAccumulator extra;
       const bool keep = i < keep_rows.size() && keep_rows[i];
       if (keep) run.rows.reserve(static_cast<size_t>(run.params.GridIntervals()) + 1);
+      const auto noise = ReadRunNoise(run.params);
       run.result = simulator.Run(run.params, [&](const TrajectoryRow& row) {
         extra.Add(row);
         if (keep) run.rows.push_back(row);
-      });
+      }, noise ? &*noise : nullptr);
       run.extra = extra.Finish();
     }
   };

@@ -534,12 +534,10 @@ Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 SimResult Simulator::Run(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
   params.Validate();
   if (params.continuous()) return impl_->RunContinuous(params, observer);
-  std::vector<NoiseSample> from_file;
+  if (!noise && !params.sensor.noise_file.empty())
+    throw std::logic_error("Simulator::Run: sensor.noise_file names " + params.sensor.noise_file +
+                           " but no noise was passed; the caller reads the file and passes its samples");
   const long rows = params.GridIntervals() + 1;
-  if (!noise && !params.sensor.noise_file.empty()) {
-    from_file = ReadNoiseFile(params.sensor.noise_file, rows);
-    noise = &from_file;
-  }
   if (noise && static_cast<long>(noise->size()) < rows)
     throw std::invalid_argument("the noise sequence has " + std::to_string(noise->size()) + " samples, the run needs " +
                                 std::to_string(rows));

@@ -32,11 +32,15 @@ class Simulator {
   /// Runs one simulation of `params` (which must validate).
   /// @param observer receives every grid row; may be empty (metrics only:
   ///        then nothing is allocated per step).
-  /// @param noise the sensor noise, one sample per grid row; when null it is
-  ///        generated from sensor.seed, or read from sensor.noise_file.
+  /// @param noise the sensor noise of the sampled controller, one sample per
+  ///        grid row; when null it is generated from sensor.seed. The
+  ///        simulator reads no file: a run that replays sensor.noise_file
+  ///        gets the file's samples from its caller (ReadRunNoise in
+  ///        src/io/noise_file.hpp).
   /// @throws std::invalid_argument if params do not validate or the noise is
-  ///        unusable. Integrator failures do not throw: they are reported in
+  ///        too short. Integrator failures do not throw: they are reported in
   ///        the result's status and message.
+  /// @throws std::logic_error if params name a noise file and `noise` is null.
   SimResult Run(const Params& params, const RowObserver& observer = {},
                 const std::vector<NoiseSample>* noise = nullptr);
 

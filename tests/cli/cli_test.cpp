@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/noise_file.hpp"
 #include "io/options.hpp"
 #include "model/noise.hpp"
 #include "model/params.hpp"

@@ -1,5 +1,5 @@
 // Sensor noise (src/model/noise.cpp): a seeded, platform-independent normal
-// stream, the noise of one run, and the noise file format with its errors.
+// stream and the noise of one run.
 #include "model/noise.hpp"
 
 #include <gtest/gtest.h>
@@ -7,11 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <random>
-#include <stdexcept>
-#include <string>
 #include <vector>
 
 #include "model/params.hpp"
@@ -19,15 +15,11 @@
 namespace tra {
 namespace {
 
-namespace fs = std::filesystem;
-
 std::uint64_t Bits(double v) {
   std::uint64_t b;
   std::memcpy(&b, &v, sizeof b);
   return b;
 }
-
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 std::vector<double> Draw(std::uint64_t seed, int n) {
   NormalStream s(seed);
@@ -161,158 +153,6 @@ TEST(GenerateNoise, LengthFollowsTheGrid) {
   EXPECT_EQ(GenerateNoise(p).size(), 2001u);
   p.controller.sample_time = 0.01;
   EXPECT_EQ(GenerateNoise(p).size(), 201u);
-}
-
-class NoiseFileTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::random_device rd;
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (int attempt = 0;; ++attempt) {
-      dir_ = fs::temp_directory_path() / ("tra-noise-test-" + name + "-" + std::to_string(rd()) + std::to_string(rd()));
-      if (fs::create_directory(dir_)) break;
-      ASSERT_LT(attempt, 100) << "cannot create a temporary folder";
-    }
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string Write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    return path.string();
-  }
-  // The message of ReadNoiseFile's std::invalid_argument, or a failure.
-  static std::string ReadError(const std::string& path, long min_rows) {
-    try {
-      ReadNoiseFile(path, min_rows);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "not std::invalid_argument: " << e.what();
-      return "";
-    }
-    ADD_FAILURE() << path << " was accepted";
-    return "";
-  }
-  fs::path dir_;
-};
-
-TEST_F(NoiseFileTest, WriteReadRoundTripIsBitExact) {
-  Params p;
-  p.sim.t_end = 3;
-  p.sensor.rate_noise_std_deg = 0.3;
-  std::vector<NoiseSample> noise = GenerateNoise(p);
-  // Values with no short decimal form, signed zero, subnormal and extremes.
-  noise[0] = {-0.0, 0.0};
-  noise[1] = {0.1 + 0.2, -1.0 / 3.0};
-  noise[2] = {5e-324, -2.2250738585072014e-308};
-  noise[3] = {1e-310, 1.7976931348623157e308};
-  const std::string path = (dir_ / "noise.csv").string();
-  WriteNoiseFile(path, noise);
-  const std::vector<NoiseSample> back = ReadNoiseFile(path, static_cast<long>(noise.size()));
-  ASSERT_EQ(back.size(), noise.size());
-  for (size_t k = 0; k < noise.size(); ++k) {
-    ASSERT_EQ(Bits(back[k].n_phi), Bits(noise[k].n_phi)) << k;
-    ASSERT_EQ(Bits(back[k].n_rate), Bits(noise[k].n_rate)) << k;
-  }
-  std::ifstream in(path);
-  std::string header;
-  std::getline(in, header);
-  EXPECT_EQ(header, "k,n_phi,n_rate");
-}
-
-TEST_F(NoiseFileTest, HeaderIsOptionalAndExtraRowsAreAllowed) {
-  const std::string path = Write("plain.csv", "0,0.001,0\r\n1,-0.002,0.5\r\n\r\n2,0.003,-0.5\r\n");
-  const std::vector<NoiseSample> n = ReadNoiseFile(path, 2);
-  ASSERT_EQ(n.size(), 3u);
-  EXPECT_EQ(n[1].n_phi, -0.002);
-  EXPECT_EQ(n[2].n_rate, -0.5);
-}
-
-TEST_F(NoiseFileTest, UnreadablePath) {
-  const std::string path = (dir_ / "no_such_noise.csv").string();
-  const std::string m = ReadError(path, 1);
-  EXPECT_TRUE(Contains(m, "sensor.noise_file")) << m;
-  EXPECT_TRUE(Contains(m, path)) << m;
-  EXPECT_TRUE(Contains(m, "cannot be opened")) << m;
-  // A folder is not a file either.
-  EXPECT_TRUE(Contains(ReadError(dir_.string(), 1), dir_.string()));
-}
-
-TEST_F(NoiseFileTest, TooFewRowsSaysHowManyItHasAndNeeds) {
-  const std::string path = Write("short.csv", "k,n_phi,n_rate\n0,0.1,0\n1,0.2,0\n2,0.3,0\n");
-  const std::string m = ReadError(path, 2001);
-  EXPECT_TRUE(Contains(m, path)) << m;
-  EXPECT_TRUE(Contains(m, "has 3 rows")) << m;
-  EXPECT_TRUE(Contains(m, "needs 2001")) << m;
-  EXPECT_EQ(ReadNoiseFile(path, 3).size(), 3u);  // exactly enough
-  const std::string empty = Write("empty.csv", "");
-  EXPECT_TRUE(Contains(ReadError(empty, 1), "has 0 rows"));
-}
-
-TEST_F(NoiseFileTest, NonNumericFieldNamesFileAndLine) {
-  const std::string path = Write("text.csv", "k,n_phi,n_rate\n0,0.1,0\n1,abc,0\n2,0.3,0\n");
-  const std::string m = ReadError(path, 1);
-  EXPECT_TRUE(Contains(m, path + ":3")) << m;
-  EXPECT_TRUE(Contains(m, "'abc'")) << m;
-}
-
-TEST_F(NoiseFileTest, BlankFieldIsNotZero) {
-  const std::string path = Write("blank.csv", "0,0.1,0\n1, ,0\n");
-  const std::string m = ReadError(path, 1);
-  EXPECT_TRUE(Contains(m, path + ":2")) << m;
-  const std::string empty_field = Write("empty_field.csv", "0,,0\n");
-  EXPECT_TRUE(Contains(ReadError(empty_field, 1), empty_field + ":1"));
-}
-
-TEST_F(NoiseFileTest, WrongKOrder) {
-  const std::string skipped = Write("skip.csv", "k,n_phi,n_rate\n0,0.1,0\n2,0.2,0\n");
-  std::string m = ReadError(skipped, 1);
-  EXPECT_TRUE(Contains(m, skipped + ":3")) << m;
-  EXPECT_TRUE(Contains(m, "expected 1")) << m;
-  const std::string from_one = Write("from_one.csv", "1,0.1,0\n2,0.2,0\n");
-  m = ReadError(from_one, 1);
-  EXPECT_TRUE(Contains(m, from_one + ":1")) << m;
-  EXPECT_TRUE(Contains(m, "expected 0")) << m;
-  const std::string fraction = Write("fraction.csv", "0,0.1,0\n1.5,0.2,0\n");
-  EXPECT_TRUE(Contains(ReadError(fraction, 1), fraction + ":2"));
-}
-
-TEST_F(NoiseFileTest, WrongFieldCount) {
-  const std::string two = Write("two.csv", "k,n_phi,n_rate\n0,0.1,0\n1,0.2\n");
-  std::string m = ReadError(two, 1);
-  EXPECT_TRUE(Contains(m, two + ":3")) << m;
-  EXPECT_TRUE(Contains(m, "exactly 3 fields")) << m;
-  const std::string four = Write("four.csv", "0,0.1,0,7\n");
-  m = ReadError(four, 1);
-  EXPECT_TRUE(Contains(m, four + ":1")) << m;
-  EXPECT_TRUE(Contains(m, "exactly 3 fields")) << m;
-}
-
-TEST_F(NoiseFileTest, NanAndInfinityAreRejected) {
-  const std::string nan = Write("nan.csv", "k,n_phi,n_rate\n0,nan,0\n");
-  std::string m = ReadError(nan, 1);
-  EXPECT_TRUE(Contains(m, nan + ":2")) << m;
-  EXPECT_TRUE(Contains(m, "not a finite number")) << m;
-  const std::string inf = Write("inf.csv", "0,0,inf\n");
-  EXPECT_TRUE(Contains(ReadError(inf, 1), inf + ":1"));
-  const std::string huge = Write("huge.csv", "0,1e999,0\n");
-  EXPECT_TRUE(Contains(ReadError(huge, 1), huge + ":1"));
-}
-
-TEST_F(NoiseFileTest, BadHeader) {
-  const std::string path = Write("header.csv", "time,noise,rate\n0,0,0\n");
-  const std::string m = ReadError(path, 1);
-  EXPECT_TRUE(Contains(m, path + ":1")) << m;
-  EXPECT_TRUE(Contains(m, "header")) << m;
-}
-
-TEST_F(NoiseFileTest, WriteToAnUnwritablePathThrows) {
-  const std::string file = Write("plain", "x");
-  EXPECT_THROW(WriteNoiseFile(file + "/sub/noise.csv", {}), std::runtime_error);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <stdexcept>
 #include <thread>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -360,6 +361,36 @@ TEST(SimulatorHold, ExactHoldAndRestartAgree) {
       ASSERT_NEAR(exact[k].l_m, restart[k].l_m, 1e-9) << "t = " << exact[k].t;
     }
   }
+}
+
+TEST(Simulator, ReadsNoFileTheCallerPassesTheNoiseOfANoiseFile) {
+  Params p;
+  p.sim.t_end = 0.01;  // 11 samples
+  p.sensor.noise_file = "/nonexistent/noise.csv";
+  // A noise file named and no noise passed: a programming error of the
+  // caller, not an input error (std::invalid_argument is one too).
+  try {
+    Simulate(p);
+    FAIL() << "ran without its noise";
+  } catch (const std::invalid_argument& e) {
+    FAIL() << "an input error: " << e.what();
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/noise.csv"), std::string::npos) << e.what();
+  }
+  // With the samples passed, the file is never opened, and the run is the
+  // run of those samples with or without the file's name.
+  std::vector<NoiseSample> noise(11);
+  for (size_t k = 0; k < noise.size(); ++k) noise[k] = {1e-3 * static_cast<double>(k % 3), 0.0};
+  const SimResult named = Simulate(p, {}, &noise);
+  ASSERT_TRUE(named.ok()) << named.message;
+  p.sensor.noise_file.clear();
+  const SimResult unnamed = Simulate(p, {}, &noise);
+  EXPECT_EQ(named.metrics.rmse_rad, unnamed.metrics.rmse_rad);
+  EXPECT_EQ(named.metrics.tv_u, unnamed.metrics.tv_u);
+  EXPECT_NE(Simulate(p).metrics.tv_u, unnamed.metrics.tv_u);  // the samples were used
+  // Too few samples is an input error.
+  noise.pop_back();
+  EXPECT_THROW(Simulate(p, {}, &noise), std::invalid_argument);
 }
 
 }  // namespace
