@@ -8,21 +8,24 @@ add_library(tra_core
   config/option.cpp
   model/options.cpp
   model/params.cpp
+  model/events.cpp
   model/noise.cpp
   model/plant.cpp
   metrics/metrics.cpp
-  sim/cvode.cpp
-  sim/serial_ops.cpp
+  sim/cvode/cvode.cpp
+  sim/cvode/serial_ops.cpp
   sim/dopri5.cpp
+  sim/result.cpp
   sim/simulator.cpp
   io/study.cpp
   io/output.cpp
+  io/noise_file.cpp
 )
 target_include_directories(tra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tra_core PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
-  Eigen3::Eigen NLopt::nlopt Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
+  Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
 
 # Figures: the gnuplot runner and the one routine that draws a figure into
 # its files (the studies' reports all draw through it).
@@ -42,6 +45,7 @@ add_library(tra_report
   report/runs.cpp
 )
 target_link_libraries(tra_report PUBLIC tra_core tra_plot)
+target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
@@ -82,6 +86,7 @@ add_library(tra_optimize
   optimize/setup.cpp
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
+target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 add_library(tra_cli
   cli/commands.cpp
@@ -91,9 +96,19 @@ add_library(tra_cli
   cli/pareto_command.cpp
   cli/reproduce_command.cpp
   cli/simulate_command.cpp
+  cli/version.cpp
 )
 target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize)
-target_compile_definitions(tra_cli PRIVATE TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
+# The git revision of `tra --version`, written at every build (the file
+# changes only when the revision does).
+add_custom_target(tra_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/cli/revision.hpp
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/revision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/revision.hpp
+  COMMENT "tra's git revision")
+add_dependencies(tra_cli tra_revision)
+target_include_directories(tra_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_executable(tra cli/main.cpp)
 target_link_libraries(tra PRIVATE tra_cli)

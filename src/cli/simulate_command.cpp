@@ -7,7 +7,7 @@
 #include "cli/commands.hpp"
 #include "config/command_line.hpp"
 #include "io/output.hpp"
-#include "model/noise.hpp"
+#include "io/noise_file.hpp"
 #include "model/options.hpp"
 #include "sim/simulator.hpp"
 

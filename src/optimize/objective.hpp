@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "base/errors.hpp"
+#include "metrics/metrics.hpp"
 #include "optimize/options.hpp"
 #include "optimize/problem.hpp"
-#include "sim/result.hpp"
 
 namespace tra::optimize {
 

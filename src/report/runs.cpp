@@ -5,6 +5,8 @@
 #include <tuple>
 
 #include "base/parallel.hpp"
+#include "io/noise_file.hpp"
+#include "model/options.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
 #include "model/plant.hpp"
@@ -66,10 +68,14 @@ void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int
     ExtraAccumulator extra;
     const bool keep = static_cast<size_t>(i) < keep_rows.size() && keep_rows[static_cast<size_t>(i)];
     if (keep) run.rows.reserve(static_cast<size_t>(run.params.GridIntervals()) + 1);
-    run.result = simulators[static_cast<size_t>(worker)].Run(run.params, [&](const TrajectoryRow& row) {
-      extra.Add(row);
-      if (keep) run.rows.push_back(row);
-    });
+    const auto noise = ReadRunNoise(run.params);
+    run.result = simulators[static_cast<size_t>(worker)].Run(
+        run.params,
+        [&](const TrajectoryRow& row) {
+          extra.Add(row);
+          if (keep) run.rows.push_back(row);
+        },
+        noise ? &*noise : nullptr);
     run.extra = extra.Finish();
   });
   for (const Run& run : runs) {
