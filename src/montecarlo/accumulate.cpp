@@ -88,8 +88,8 @@ void StudyAccumulator::Add(const RunRecord& record) {
     bits[c] = FailureBits(study_, out);
     if (bits[c]) ++s.failed;
     if (!out.ok()) {
-      ++s.by_status[out.status];
-      if (s.faults.size() < kFaultsListed) s.faults.push_back({record.run, out.status, out.message});
+      ++s.by_status[StatusName(out.status)];
+      if (s.faults.size() < kFaultsListed) s.faults.push_back({record.run, StatusName(out.status), out.message});
       continue;
     }
     ++s.ok;

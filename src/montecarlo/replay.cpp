@@ -46,7 +46,7 @@ ReplayResult Replay(const Study& study, const std::string& study_dir, std::uint6
                           "# Run " + std::to_string(run) + " of the Monte Carlo study " + study_dir + "/study.ini, " +
                               ControllerName(study.mc.controllers[c]) + ": `tra simulate THIS_FILE --out DIR` " +
                               "reproduces it exactly.\n" + ToIni(p));
-      if (record.outcomes[c].status != "invalid_parameters") {
+      if (record.outcomes[c].status != Status::kInvalidParameters) {
         WriteFileAtomically(dir + "/summary.json", SummaryJson(p, results[c]).dump(2) + "\n");
       }
     }

@@ -148,7 +148,7 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     Outcome& out = record.outcomes[c];
     out.envelope.assign(envelope_times.size(), kUnset);
     if (!sample_error.empty()) {
-      out.status = "invalid_parameters";
+      out.status = Status::kInvalidParameters;
       out.message = OneLine(sample_error);
       continue;
     }
@@ -156,7 +156,7 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     try {
       p.Validate();
     } catch (const std::invalid_argument& e) {
-      out.status = "invalid_parameters";
+      out.status = Status::kInvalidParameters;
       out.message = OneLine(e.what());
       continue;
     }
@@ -172,7 +172,7 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
       }, noise_ptr)
                                    : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
       if (results) (*results)[c] = result;
-      out.status = StatusName(result.status);
+      out.status = result.status;
       out.message = OneLine(result.message);
       if (result.ok()) {
         const Metrics& m = result.metrics;
@@ -195,7 +195,7 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
                   out.envelope.end(), kUnset);
       }
     } catch (const std::exception& e) {
-      out.status = "error";
+      out.status = Status::kError;
       out.message = OneLine(e.what());
       out.envelope.assign(envelope_times.size(), kUnset);
     }
@@ -228,7 +228,7 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     rows += std::to_string(record.run) + "," + ControllerName(study.mc.controllers[c]) + "," +
             std::to_string(record.seed);
     for (size_t j = 0; j < study.inputs.size(); ++j) rows += "," + (j < record.inputs.size() ? record.inputs[j] : "");
-    rows += "," + out.status + "," + (FailureBits(study, out) ? "1" : "0");
+    rows += "," + std::string(StatusName(out.status)) + "," + (FailureBits(study, out) ? "1" : "0");
     for (double v : out.metrics) rows += "," + CsvNumber(v);
     rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
   }
@@ -275,7 +275,11 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
       record.inputs.assign(f.begin() + 3, f.begin() + 3 + static_cast<long>(inputs));
     }
     Outcome out;
-    out.status = f[3 + inputs];
+    try {
+      out.status = ParseStatus(f[3 + inputs]);
+    } catch (const std::invalid_argument& e) {
+      fail(e.what());
+    }
     for (int m = 0; m < kMetricCount; ++m) {
       const std::string& v = f[3 + inputs + 2 + static_cast<size_t>(m)];
       out.metrics[static_cast<size_t>(m)] = v.empty() ? kUnset : ParseDouble(MetricName(m), v);
@@ -299,7 +303,7 @@ void AppendRecord(const RunRecord& r, std::string& b) {
   for (const auto& s : r.inputs) PutString(b, s);
   PutU64(b, r.outcomes.size());
   for (const auto& o : r.outcomes) {
-    PutString(b, o.status);
+    PutString(b, StatusName(o.status));
     PutString(b, o.message);
     for (double v : o.metrics) PutF64(b, v);
     PutU64(b, o.envelope.size());
@@ -318,7 +322,7 @@ RunRecord ReadRecord(const std::string& b, size_t& o) {
   if (outcomes > b.size()) throw std::runtime_error("malformed record");
   for (std::uint64_t c = 0; c < outcomes; ++c) {
     Outcome out;
-    out.status = GetString(b, o);
+    out.status = ParseStatus(GetString(b, o));
     out.message = GetString(b, o);
     for (double& v : out.metrics) v = GetF64(b, o);
     const std::uint64_t n = GetU64(b, o);

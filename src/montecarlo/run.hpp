@@ -18,15 +18,15 @@ namespace tra::montecarlo {
 
 /// What became of one (run, controller).
 struct Outcome {
-  /// ok, solver_failure, non_finite (sim/result.hpp), invalid_parameters (the
-  /// sampled values were refused by Params::Validate) or error (an unexpected
-  /// exception in the simulator: a bug, reported rather than lost).
-  std::string status = "error";
+  /// ok, solver_failure, non_finite, invalid_parameters (the sampled values
+  /// were refused) or error (an unexpected exception in the simulator: a bug,
+  /// reported rather than lost).
+  Status status = Status::kError;
   std::string message;  ///< empty when ok
   std::array<double, kMetricCount> metrics;  ///< NaN where not available (every metric of a failed run)
   /// phi - phi_d [deg] at the envelope's time points; NaN after a failure.
   std::vector<double> envelope;
-  bool ok() const { return status == "ok"; }
+  bool ok() const { return status == Status::kOk; }
   Outcome() { metrics.fill(kUnset); }
 };
 

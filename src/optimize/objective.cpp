@@ -38,19 +38,19 @@ SampleFunction SimulationSamples(const Problem& problem, int threads) {
       const SimResult r = (*simulators)[static_cast<size_t>(worker)].Run(params, {}, scenario.noise.get());
       out.metrics = r.metrics;
       if (!r.ok()) {
-        out.status = StatusName(r.status);
+        out.status = r.status;
         out.message = r.message;
       } else if (!FiniteMetrics(r.metrics)) {
-        out.status = "non_finite_metric";
+        out.status = Status::kNonFiniteMetric;
         out.message = "a metric is not finite";
       } else {
-        out.status = "ok";
+        out.status = Status::kOk;
       }
     } catch (const std::invalid_argument& e) {
-      out.status = "invalid";
+      out.status = Status::kInvalidParameters;
       out.message = e.what();
     } catch (const std::exception& e) {
-      out.status = "error";
+      out.status = Status::kError;
       out.message = e.what();
     }
     return out;
@@ -105,7 +105,7 @@ std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, boo
     inside = std::isfinite(x[i]) && x[i] >= problem_.lower[i] && x[i] <= problem_.upper[i];
   if (!inside) {
     for (auto& o : out) {
-      o.status = "out_of_bounds";
+      o.status = Status::kOutOfBounds;
       o.message = "the optimiser asked for a point outside the bounds";
     }
     return out;
@@ -122,7 +122,7 @@ Evaluation Objective::EvaluateStart() {
     if (!o.ok())
       throw StartFailure("the start gains fail in scenario " +
                          problem_.scenarios[static_cast<size_t>(problem_.ScenarioOf(i))].name + " (seed " +
-                         std::to_string(problem_.SeedOf(i)) + "): " + o.status + ": " + o.message +
+                         std::to_string(problem_.SeedOf(i)) + "): " + StatusName(o.status) + ": " + o.message +
                          "; J is normalised by the start's metrics, so the start must run");
   }
   const size_t n_scen = problem_.scenarios.size();
@@ -176,7 +176,7 @@ Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleO
     const size_t s = static_cast<size_t>(problem_.ScenarioOf(i));
     if (!o.ok()) {
       if (e.failed++ == 0)
-        e.failure = problem_.scenarios[s].name + " seed " + std::to_string(problem_.SeedOf(i)) + ": " + o.status +
+        e.failure = problem_.scenarios[s].name + " seed " + std::to_string(problem_.SeedOf(i)) + ": " + StatusName(o.status) +
                     (o.message.empty() ? "" : ": " + o.message);
       continue;
     }

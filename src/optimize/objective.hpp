@@ -15,17 +15,18 @@
 #include "metrics/metrics.hpp"
 #include "optimize/options.hpp"
 #include "optimize/problem.hpp"
+#include "sim/result.hpp"
 
 namespace tra::optimize {
 
 /// One simulation of one candidate on one (scenario, seed).
 struct SampleOutcome {
-  /// ok | solver_failure | non_finite (the simulator's status) | non_finite_metric |
-  /// invalid (the parameters were refused) | out_of_bounds (not simulated) | error
-  std::string status = "not_run";
+  /// ok | solver_failure | non_finite (the simulator's) | non_finite_metric |
+  /// invalid_parameters (refused) | out_of_bounds (not simulated) | error | not_run
+  Status status = Status::kNotRun;
   std::string message;  ///< empty when ok
   Metrics metrics;
-  bool ok() const { return status == "ok"; }
+  bool ok() const { return status == Status::kOk; }
 };
 
 /// Computes sample `sample` (0 .. Problem::samples()-1) of candidate x on

@@ -61,7 +61,7 @@ json SamplesJson(const Problem& problem, const Evaluation& e) {
     const SampleOutcome& o = e.samples[static_cast<size_t>(i)];
     out.push_back({{"scenario", problem.scenarios[static_cast<size_t>(problem.ScenarioOf(i))].name},
                    {"seed", problem.SeedOf(i)},
-                   {"status", o.status},
+                   {"status", StatusName(o.status)},
                    {"message", o.message},
                    {"cost", Num(e.costs[static_cast<size_t>(i)])},
                    {"metrics", MetricsJson(o.metrics)}});

@@ -196,7 +196,7 @@ TEST(Failures, AFailingRegionIsPenalisedRecordedAndAvoided) {
   SampleFunction fn = [bowl](const std::vector<double>& x, long sample, int worker) {
     if (x[0] > 6.0) {
       SampleOutcome o;
-      o.status = "non_finite";
+      o.status = Status::kNonFinite;
       o.message = "the state became non-finite at t = 0.5";
       return o;
     }
@@ -216,7 +216,7 @@ TEST(Failures, AFailingRegionIsPenalisedRecordedAndAvoided) {
     EXPECT_EQ(e.J, o.penalty);
     EXPECT_FALSE(e.feasible);
     EXPECT_NE(e.failure.find("non_finite: the state became non-finite"), std::string::npos) << e.failure;
-    EXPECT_EQ(e.samples[0].status, "non_finite");
+    EXPECT_EQ(e.samples[0].status, Status::kNonFinite);
   }
   EXPECT_GT(failed, 0) << "DIRECT samples the whole box, so it visits k1 > 6";
   EXPECT_NEAR(out.best_evaluation().x[0], 3.0, 1e-3);
@@ -229,7 +229,7 @@ TEST(Failures, APartlyFailingCandidateCostsThePenaltyOnItsFailedSamplesOnly) {
   SampleFunction fn = [bowl](const std::vector<double>& x, long sample, int worker) {
     SampleOutcome o = bowl(x, sample, worker);
     if (sample == 3 && x[0] != 5.0) {
-      o.status = "solver_failure";
+      o.status = Status::kSolverFailure;
       o.message = "CVode failed";
     }
     return o;

@@ -83,7 +83,7 @@ TEST(Objective, AFailingStartCannotNormalise) {
   const Problem problem = TwoGainProblem();
   SampleFunction fail = [](const std::vector<double>&, long, int) {
     SampleOutcome o;
-    o.status = "solver_failure";
+    o.status = Status::kSolverFailure;
     o.message = "boom";
     return o;
   };
@@ -101,7 +101,7 @@ TEST(Objective, PointsOutsideTheBoundsAreNotSimulated) {
   const Evaluation e = objective.Evaluate({11.0, 5.0});
   EXPECT_EQ(calls, 0);
   EXPECT_EQ(e.failed, problem.samples());
-  EXPECT_EQ(e.samples[0].status, "out_of_bounds");
+  EXPECT_EQ(e.samples[0].status, Status::kOutOfBounds);
   EXPECT_EQ(e.J, 1000.0);
 }
 
@@ -158,7 +158,7 @@ TEST(Simulations, ADivergingCandidateGetsAFinitePenaltyAndItsStatus) {
   EXPECT_EQ(e.failed, problem.samples());
   EXPECT_EQ(e.J, o.penalty);
   EXPECT_FALSE(e.feasible);
-  EXPECT_EQ(e.samples[0].status, "non_finite");
+  EXPECT_EQ(e.samples[0].status, Status::kNonFinite);
   EXPECT_NE(e.failure.find("case1 seed 1: non_finite:"), std::string::npos) << e.failure;
 }
 

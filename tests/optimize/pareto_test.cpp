@@ -82,7 +82,7 @@ TEST(Pareto, OnAPlateauTheRawLeastRmseIsDominated) {
   const Problem* pp = &problem;
   const SampleFunction plateau = [pp](const std::vector<double>& x, long sample, int) {
     SampleOutcome o;
-    o.status = "ok";
+    o.status = Status::kOk;
     const double scale = 1.0 + 0.5 * static_cast<double>(pp->ScenarioOf(sample));
     const double above = std::max(0.0, x[0] - 3.0);
     o.metrics.rmse_rad = scale * (1.0 + above * above);

@@ -43,7 +43,7 @@ inline SampleFunction Bowl(const Problem& problem) {
   const Problem* p = &problem;
   return [p](const std::vector<double>& x, long sample, int) {
     SampleOutcome o;
-    o.status = "ok";
+    o.status = Status::kOk;
     const double scale = 1.0 + 0.5 * static_cast<double>(p->ScenarioOf(sample)) + 0.1 * static_cast<double>(sample % p->seeds);
     const double k1 = x[0], k2 = x[1];
     o.metrics.rmse_rad = scale * (1.0 + (k1 - 3.0) * (k1 - 3.0) + (k2 - 7.0) * (k2 - 7.0) / 4.0);

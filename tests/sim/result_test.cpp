@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 namespace tra {
@@ -14,7 +15,20 @@ TEST(StatusName, EveryStatusHasItsName) {
   EXPECT_EQ(std::string(StatusName(Status::kOk)), "ok");
   EXPECT_EQ(std::string(StatusName(Status::kSolverFailure)), "solver_failure");
   EXPECT_EQ(std::string(StatusName(Status::kNonFinite)), "non_finite");
+  EXPECT_EQ(std::string(StatusName(Status::kInvalidParameters)), "invalid_parameters");
+  EXPECT_EQ(std::string(StatusName(Status::kNonFiniteMetric)), "non_finite_metric");
+  EXPECT_EQ(std::string(StatusName(Status::kOutOfBounds)), "out_of_bounds");
+  EXPECT_EQ(std::string(StatusName(Status::kError)), "error");
+  EXPECT_EQ(std::string(StatusName(Status::kNotRun)), "not_run");
   EXPECT_EQ(std::string(StatusName(static_cast<Status>(99))), "?");
+}
+
+TEST(ParseStatus, ReadsBackEveryNameAndRefusesOthers) {
+  for (Status s : {Status::kOk, Status::kSolverFailure, Status::kNonFinite, Status::kInvalidParameters,
+                   Status::kNonFiniteMetric, Status::kOutOfBounds, Status::kError, Status::kNotRun})
+    EXPECT_EQ(ParseStatus(StatusName(s)), s) << StatusName(s);
+  EXPECT_THROW(ParseStatus("invalid"), std::invalid_argument);
+  EXPECT_THROW(ParseStatus("OK"), std::invalid_argument);
 }
 
 TEST(SimResult, ADefaultResultIsNoResult) {
