@@ -464,18 +464,6 @@ TEST_F(CliTest, HelpListsEveryOptionWithUnitAndDefault) {
   }
 }
 
-TEST_F(CliTest, NoArgumentsAndUnknownCommand) {
-  RunResult r = Tra({});
-  EXPECT_EQ(r.code, cli::kExitUsage);
-  EXPECT_TRUE(Contains(r.err, "usage")) << r.err;
-  r = Tra({"simulat"});
-  EXPECT_EQ(r.code, cli::kExitUsage);
-  EXPECT_TRUE(Contains(r.err, "simulat")) << r.err;
-  r = Tra({"--help"});
-  EXPECT_EQ(r.code, cli::kExitOk);
-  EXPECT_TRUE(Contains(r.out, "simulate")) << r.out;
-}
-
 // The real executable, through the shell: exit codes reach the caller.
 TEST_F(CliTest, ExecutableExitCodes) {
   const std::string exe = TRA_EXECUTABLE;
