@@ -25,12 +25,8 @@ const char* kUsage =
 
 // Runs one simulation and writes its files into `dir`. Returns the exit code.
 int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err, SimResult& result) {
-  std::vector<NoiseSample> noise;
-  const std::vector<NoiseSample>* noise_ptr = nullptr;
-  if (!params.continuous() && !params.sensor.noise_file.empty()) {
-    noise = AsUsage("", [&] { return ReadNoiseFile(params.sensor.noise_file, params.GridIntervals() + 1); });
-    noise_ptr = &noise;
-  }
+  const auto noise = AsUsage("", [&] { return ReadRunNoise(params); });
+  const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
   EnsureWritableDir(dir);
   TrajectoryWriter writer(dir);
   Simulator simulator;
