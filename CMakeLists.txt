@@ -15,6 +15,8 @@ if(TRA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense sunnonlinsolfixedpoint sunnonlinsolnewton)

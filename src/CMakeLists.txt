@@ -21,7 +21,8 @@ add_library(tra_core
   io/output.cpp
   io/noise_file.cpp
 )
-target_include_directories(tra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_core PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
@@ -33,7 +34,8 @@ add_library(tra_plot
   plot/figure.cpp
   plot/gnuplot.cpp
 )
-target_include_directories(tra_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tra_plot PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 
 # The paper report of `tra reproduce`: runs, analysis, Markdown, gnuplot figures.
 add_library(tra_report
@@ -112,3 +114,24 @@ target_include_directories(tra_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated
 
 add_executable(tra cli/main.cpp)
 target_link_libraries(tra PRIVATE tra_cli)
+
+# `cmake --install BUILD --prefix P`: the program, the libraries with their
+# headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
+# and the built-in studies in P/share/tra/studies, where the installed tra
+# looks for them (cli::StudiesDir).
+set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_report tra_montecarlo tra_optimize tra_cli)
+install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tra
+        FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tra/studies)
+install(EXPORT traTargets NAMESPACE tra:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)
+set(TRA_BUILT_WITH_MPI ${MPI_CXX_FOUND})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/traConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/traConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/traConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/traConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/traConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)

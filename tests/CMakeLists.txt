@@ -30,5 +30,13 @@ foreach(source ${TRA_TEST_SOURCES})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# The install: the package found and used by a project outside the tree,
+# the installed tra finding its studies without the source tree.
+add_test(NAME install_and_consume
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+                 -DPREFIX=${CMAKE_BINARY_DIR}/install-test -DCONFIG=${CMAKE_BUILD_TYPE} -DSANITIZE=${TRA_SANITIZE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
+
 # The work-precision benchmark (a program, not timed tests; one smoke test).
 add_subdirectory(bench)
