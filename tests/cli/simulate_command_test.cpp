@@ -27,6 +27,8 @@
 #include "model/noise.hpp"
 #include "model/params.hpp"
 
+#include "support/scratch_dir.hpp"
+
 namespace tra {
 namespace {
 
@@ -77,21 +79,8 @@ std::map<std::string, std::string> Snapshot(const fs::path& dir) {
 
 bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-class CliTest : public ::testing::Test {
+class CliTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (int attempt = 0;; ++attempt) {
-      dir_ = fs::temp_directory_path() / ("tra-cli-test-" + name + "-" + std::to_string(rd()) + std::to_string(rd()));
-      if (fs::create_directory(dir_)) break;
-      ASSERT_LT(attempt, 100) << "cannot create a temporary folder";
-    }
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
 
   // `tra simulate ARGS --out DIR/out_name`; expects success.
   fs::path Simulate(const std::string& out_name, std::vector<std::string> args) {
@@ -105,7 +94,6 @@ class CliTest : public ::testing::Test {
     return out;
   }
 
-  fs::path dir_;
 };
 
 TEST_F(CliTest, DefaultRunWritesTrajectoryAndSummary) {

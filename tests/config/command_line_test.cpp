@@ -18,35 +18,19 @@
 #include "model/options.hpp"
 #include "model/params.hpp"
 
+#include "support/scratch_dir.hpp"
+
 namespace tra {
 namespace {
 
 namespace fs = std::filesystem;
 namespace po = boost::program_options;
 
-class StudyTest : public ::testing::Test {
+class StudyTest : public testing::ScratchDirTest {
  protected:
   void SetUp() override {
-    std::random_device rd;
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (int attempt = 0;; ++attempt) {
-      dir_ = fs::temp_directory_path() / ("tra-study-test-" + name + "-" + std::to_string(rd()) + std::to_string(rd()));
-      if (fs::create_directory(dir_)) break;
-      ASSERT_LT(attempt, 100) << "cannot create a temporary folder";
-    }
+    ScratchDirTest::SetUp();
     command_.add_options()("help,h", "help")("out,o", po::value<std::string>(), "output folder");
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  // Writes `text` to DIR/name and returns the path.
-  std::string Write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    return path.string();
   }
 
   struct Parsed {
@@ -76,7 +60,6 @@ class StudyTest : public ::testing::Test {
     return "";
   }
 
-  fs::path dir_;
   po::options_description command_;
 };
 

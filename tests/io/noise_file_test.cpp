@@ -17,6 +17,8 @@
 #include "model/noise.hpp"
 #include "model/params.hpp"
 
+#include "support/scratch_dir.hpp"
+
 namespace tra {
 namespace {
 
@@ -30,27 +32,8 @@ std::uint64_t Bits(double v) {
 
 bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-class NoiseFileTest : public ::testing::Test {
+class NoiseFileTest : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    for (int attempt = 0;; ++attempt) {
-      dir_ = fs::temp_directory_path() / ("tra-noise-test-" + name + "-" + std::to_string(rd()) + std::to_string(rd()));
-      if (fs::create_directory(dir_)) break;
-      ASSERT_LT(attempt, 100) << "cannot create a temporary folder";
-    }
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string Write(const std::string& name, const std::string& text) {
-    const fs::path path = dir_ / name;
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    return path.string();
-  }
   // The message of ReadNoiseFile's std::invalid_argument, or a failure.
   static std::string ReadError(const std::string& path, long min_rows) {
     try {
@@ -64,7 +47,6 @@ class NoiseFileTest : public ::testing::Test {
     ADD_FAILURE() << path << " was accepted";
     return "";
   }
-  fs::path dir_;
 };
 
 TEST_F(NoiseFileTest, WriteReadRoundTripIsBitExact) {
