@@ -8,22 +8,26 @@ add_library(tra_core
   config/option.cpp
   model/options.cpp
   model/params.cpp
+  model/events.cpp
   model/noise.cpp
   model/plant.cpp
   metrics/metrics.cpp
-  sim/cvode.cpp
-  sim/serial_ops.cpp
+  sim/cvode/cvode.cpp
+  sim/cvode/serial_ops.cpp
   sim/dopri5.cpp
+  sim/result.cpp
   sim/simulator.cpp
   io/study.cpp
   io/output.cpp
   io/csv.cpp
+  io/noise_file.cpp
 )
-target_include_directories(tra_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_core PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
-  Eigen3::Eigen NLopt::nlopt Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
+  Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
 
 # Figures: the gnuplot runner and the one routine that draws a figure into
 # its files (the studies' reports all draw through it).
@@ -31,7 +35,8 @@ add_library(tra_plot
   plot/figure.cpp
   plot/gnuplot.cpp
 )
-target_include_directories(tra_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tra_plot PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 
 # Parameter fitting (`tra fit`): weighted least squares of simulations
 # against data or metric targets with NLopt, the statistics at the optimum,
@@ -50,6 +55,8 @@ add_library(tra_fit
   fit/solve.cpp
 )
 target_link_libraries(tra_fit PUBLIC tra_core tra_plot)
+target_link_libraries(tra_fit PUBLIC Eigen3::Eigen)  # fit/analysis.hpp holds the Jacobian as an Eigen matrix
+target_link_libraries(tra_fit PRIVATE NLopt::nlopt)  # fit/solve.cpp
 
 # The paper report of `tra reproduce`: runs, analysis, the calibration fits, Markdown, gnuplot figures.
 add_library(tra_report
@@ -63,6 +70,7 @@ add_library(tra_report
   report/runs.cpp
 )
 target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_fit)
+target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
@@ -103,6 +111,7 @@ add_library(tra_optimize
   optimize/setup.cpp
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
+target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 add_library(tra_cli
   cli/commands.cpp
@@ -113,9 +122,40 @@ add_library(tra_cli
   cli/pareto_command.cpp
   cli/reproduce_command.cpp
   cli/simulate_command.cpp
+  cli/version.cpp
 )
 target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit)
-target_compile_definitions(tra_cli PRIVATE TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
+# The git revision of `tra --version`, written at every build (the file
+# changes only when the revision does).
+add_custom_target(tra_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/cli/revision.hpp
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/revision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/revision.hpp
+  COMMENT "tra's git revision")
+add_dependencies(tra_cli tra_revision)
+target_include_directories(tra_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_executable(tra cli/main.cpp)
 target_link_libraries(tra PRIVATE tra_cli)
+
+# `cmake --install BUILD --prefix P`: the program, the libraries with their
+# headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
+# and the built-in studies in P/share/tra/studies, where the installed tra
+# looks for them (cli::StudiesDir).
+set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_report tra_montecarlo tra_optimize tra_cli)
+install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tra
+        FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tra/studies)
+install(EXPORT traTargets NAMESPACE tra:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)
+set(TRA_BUILT_WITH_MPI ${MPI_CXX_FOUND})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/traConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/traConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/traConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/traConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/traConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)

@@ -31,7 +31,10 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
-/// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini).
+/// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini):
+/// $TRA_STUDIES_DIR if set; else ./studies if it holds them (a checkout);
+/// else PREFIX/share/tra/studies beside an installed PREFIX/bin/tra; else
+/// the source tree's studies/ beside a build's BUILD/src/tra.
 std::string StudiesDir();
 
 }  // namespace tra::cli

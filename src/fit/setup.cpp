@@ -7,6 +7,7 @@
 #include "base/errors.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
+#include "io/noise_file.hpp"
 #include "io/study.hpp"
 #include "model/noise.hpp"
 #include "model/options.hpp"

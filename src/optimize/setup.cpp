@@ -4,9 +4,9 @@
 #include <map>
 
 #include "base/errors.hpp"
+#include "io/noise_file.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
-#include "model/noise.hpp"
 
 namespace fs = std::filesystem;
 

@@ -85,7 +85,7 @@ std::string FitIni(const FitSpec& spec, const Params& model) {
   }
   ini += "enumerate = sim.phi0_deg:-10|10\n";
   for (const TargetSpec& t : spec.targets) {
-    const std::string key = std::string("study.") + ControllerName(t.controller) + "." + t.metric;
+    const std::string key = std::string("study.") + ControllerName(ControllerOf(t.controller)) + "." + t.metric;
     ini += "target." + key + " = " + FormatDouble(t.value) + "\nsigma." + key + " = " + FormatDouble(t.sigma) + "\n";
   }
   return ini + "starts = " + std::to_string(spec.starts) + "\nmax_evals = " + std::to_string(spec.max_evals) + "\n";

@@ -11,7 +11,9 @@
 #include <fstream>
 
 #include "base/errors.hpp"
+#include "io/study.hpp"
 #include "model/options.hpp"
+#include "model/unset.hpp"
 #include "sim/result.hpp"
 #include "montecarlo/random.hpp"
 
