@@ -10,7 +10,8 @@ MetricsAccumulator::MetricsAccumulator(const Params& p, double phi0)
       constant_ref_(p.reference.type == ReferenceType::kConstant),
       step_(p.GridStep()),
       phi0_(phi0),
-      phi_d_const_(DegToRad(p.reference.value_deg)) {}
+      phi_d_const_(DegToRad(p.reference.value_deg)),
+      lagged_(p.actuator.lagged()) {}
 
 void MetricsAccumulator::Add(const TrajectoryRow& row) {
   const double err = row.phi - row.phi_ref;
@@ -18,7 +19,8 @@ void MetricsAccumulator::Add(const TrajectoryRow& row) {
   if (rows_ > 0) {
     tv_ += std::fabs(row.u - u_prev_);
     if (!continuous_) {
-      effort_ += pending_u_ * pending_u_ * step_;  // exact under the zero-order hold
+      // exact under the zero-order hold (the lagged actuator's from SetPendingEffort)
+      effort_ += lagged_ ? pending_effort_ : pending_u_ * pending_u_ * step_;
       saturated_samples_ += pending_saturated_;
     }
   }

@@ -39,6 +39,11 @@ class MetricsAccumulator {
     t_integrals_ = t;
   }
 
+  /// Sampled mode with a lagged actuator (actuator.tau > 0): the exact
+  /// integral of u_a^2 over the interval that starts at the last row added,
+  /// counted once a later row exists (instead of u_k^2 Ts).
+  void SetPendingEffort(double effort) { pending_effort_ = effort; }
+
   /// The metrics over the rows added so far.
   Metrics Finish() const;
 
@@ -62,6 +67,8 @@ class MetricsAccumulator {
   // counts toward effort and saturation only once a later row exists.
   double pending_u_ = 0;
   bool pending_saturated_ = false;
+  bool lagged_;
+  double pending_effort_ = 0;
 };
 
 }  // namespace tra

@@ -15,6 +15,16 @@ ParamsOption Gain(std::string name, std::string unit, std::string help, double C
   return o;
 }
 
+// An option of the realistic actuator and controller (MODEL.md 7): written
+// into the INI echoes and the resolved parameters only when `set` says it
+// differs from its ideal default, so that a study that leaves it alone gives
+// the outputs of the paper's model byte for byte.
+ParamsOption AtDefault(ParamsOption o, std::function<bool(const P&)> set) {
+  o.in_ini = set;
+  o.in_json = std::move(set);
+  return o;
+}
+
 std::vector<ParamsOption> PlantAndMass() {
   using config::Real;
   return {
@@ -41,6 +51,13 @@ std::vector<ParamsOption> PlantAndMass() {
                                   {{"coulomb", Friction::kCoulomb}, {"paper", Friction::kPaper}}),
       Real<P>("actuator.u_max", "rad/s^2", "actuator limit, u_a = clamp(u_cmd, -u_max, u_max)",
               Field(&P::actuator, &ActuatorParams::u_max), Bounds::Positive()),
+      AtDefault(Real<P>("actuator.effectiveness", "-",
+                        "rotor effectiveness eta, phi'' = l eta u_a + f_r (the controller does not know it)",
+                        Field(&P::actuator, &ActuatorParams::effectiveness), Bounds::Positive()),
+                [](const P& p) { return p.actuator.effectiveness != 1.0; }),
+      AtDefault(Real<P>("actuator.tau", "s", "first-order lag, u_a' = (clamp(u_cmd) - u_a) / tau, u_a(0) = 0; 0 = none",
+                        Field(&P::actuator, &ActuatorParams::tau), Bounds::NonNegative()),
+                [](const P& p) { return p.actuator.tau != 0.0; }),
   };
 }
 
@@ -72,6 +89,11 @@ std::vector<ParamsOption> Controller() {
                                    {{"sat", Switching::kSat}, {"sign", Switching::kSign}}),
       config::Real<P>("controller.f_hat_init", "rad/s^2", "initial disturbance estimate",
                       Field(&P::controller, &C::f_hat_init)),
+      AtDefault(config::Integer<P, long>("controller.delay_samples", "samples",
+                                         "computation delay: the command of t_k is applied from t_(k+d), 0 before; "
+                                         "sampled mode only",
+                                         Field(&P::controller, &C::delay_samples), Bounds::Closed(0, 100000)),
+                [](const P& p) { return p.controller.delay_samples != 0; }),
   };
 }
 

@@ -67,6 +67,11 @@ void CheckContinuous(const Params& p) {
                                            " must be empty/0 with the continuous controller (controller.sample_time "
                                            "= 0): sensor noise inside an ODE is ill-posed");
   }
+  if (p.controller.delay_samples != 0)
+    throw config::InvalidOption("controller.delay_samples",
+                                "controller.delay_samples must be 0 with the continuous controller "
+                                "(controller.sample_time = 0): a delay of whole samples needs samples, is " +
+                                    std::to_string(p.controller.delay_samples));
   if (p.controller.type == ControllerType::kAismc && p.controller.switching == Switching::kSign)
     throw config::InvalidOption("controller.switching",
                                 "controller.switching must be sat with the continuous controller "

@@ -48,8 +48,15 @@ struct MassParams {
   Friction friction = Friction::kCoulomb;  ///< `mass.friction`
 };
 
+/// The actuator between the controller and the plant (MODEL.md 1 and 7):
+///   u_a = clamp(u_cmd, -u_max, u_max)                  (tau = 0, ideal)
+///   u_a' = (clamp(u_cmd, -u_max, u_max) - u_a) / tau     (tau > 0), u_a(0) = 0
+///   phi'' = l * effectiveness * u_a + f_r
 struct ActuatorParams {
-  double u_max = 30.0;  ///< `actuator.u_max` limit of u [rad/s^2]
+  double u_max = 30.0;         ///< `actuator.u_max` limit of u [rad/s^2]
+  double effectiveness = 1.0;  ///< `actuator.effectiveness` eta, loss of rotor effectiveness [-]
+  double tau = 0.0;            ///< `actuator.tau` first-order lag of the applied input [s]; 0 = ideal
+  bool lagged() const { return tau > 0.0; }
 };
 
 struct ControllerParams {
@@ -66,6 +73,9 @@ struct ControllerParams {
   Adaptation adaptation = Adaptation::kGradient;  ///< `controller.adaptation`
   Switching switching = Switching::kSat;          ///< `controller.switching`
   double f_hat_init = 0.0;     ///< `controller.f_hat_init` [rad/s^2]
+  /// `controller.delay_samples` d: the command computed at t_k is applied on
+  /// [t_{k+d}, t_{k+d+1}), 0 before t_d (sampled mode only) [samples]
+  long delay_samples = 0;
 };
 
 struct SensorParams {

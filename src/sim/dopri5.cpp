@@ -287,5 +287,6 @@ void Dopri5Integrator<N>::RootsFound(int* found) const {
 
 template class Dopri5Integrator<4>;
 template class Dopri5Integrator<7>;
+template class Dopri5Integrator<8>;
 
 }  // namespace tra

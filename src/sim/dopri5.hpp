@@ -109,5 +109,6 @@ class Dopri5Integrator {
 
 extern template class Dopri5Integrator<4>;
 extern template class Dopri5Integrator<7>;
+extern template class Dopri5Integrator<8>;
 
 }  // namespace tra

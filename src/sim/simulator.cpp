@@ -17,10 +17,12 @@ namespace tra {
 namespace {
 
 // State layout. Sampled mode integrates the first four; continuous mode adds
-// the controller's states and the effort quadrature.
-enum : int { kPhi = 0, kOmega, kLm, kVm, kInt, kFhat, kEffort };
+// the controller's states and the effort quadrature, and with a lagged
+// actuator (actuator.tau > 0) the applied input u_a.
+enum : int { kPhi = 0, kOmega, kLm, kVm, kInt, kFhat, kEffort, kUa };
 constexpr int kSampledDim = 4;
 constexpr int kContinuousDim = 7;
+constexpr int kLaggedDim = 8;
 // Root slots: the mass's, then (continuous mode) the clamp's and the sat's.
 constexpr int kClampRoot = kMassRoots;      // 4, 5
 constexpr int kSatRoot = kMassRoots + 2;    // 6, 7
@@ -29,23 +31,79 @@ constexpr int kContinuousRoots = kMassRoots + 4;
 
 // Sampled mode: the held command's part of the motion, integrated exactly
 // outside the stepped state. CVODE steps zeta = phi - q(t), where on the
-// current piece (from the anchor time t_a) q'' = l u_k - base exactly, so
+// current piece (from the anchor time t_a) q'' = b u_a(t) - base exactly
+// (b = l eta, the input's gain), so
 //   zeta'' = base + f_r(zeta + q(t), l_m),
-// with base = l u at the last restart. The jump of u at a sample instant
+// with base = b u at the last restart. The jump of u at a sample instant
 // then changes only the fourth derivative of zeta, not zeta, zeta' or the
 // field's continuity, and CVODE keeps its history (order and step size)
 // across sample instants instead of restarting at order 1 at every one.
+// Ideal actuator: u_a = u_k, q is a parabola. Lagged actuator (tau > 0): on
+// the piece u_a(t) = u_k + (u_a(t_a) - u_k) e^(-(t - t_a) / tau), exactly, and
+// q gains the twice-integrated exponential
+//   lag tau^2 (x - 1 + e^-x),  x = (t - t_a) / tau,  lag = b (u_a(t_a) - u_k).
 struct HeldInput {
   double t_a = 0;    // start of the current polynomial piece
   double q_a = 0;    // q(t_a)
   double qd_a = 0;   // q'(t_a)
-  double accel = 0;  // q'' on the piece: l u_k - base
-  double base = 0;   // l u at the last restart, kept in the field of zeta
+  double accel = 0;  // q'' on the piece: b u_k - base
+  double base = 0;   // b u at the last restart, kept in the field of zeta
+  double lag = 0;    // b (u_a(t_a) - u_k); 0 for the ideal actuator
+  double tau = 0;    // actuator.tau
+  double u_k = 0;    // the held command
+  double ua_a = 0;   // u_a(t_a)
   double Q(double t) const {
-    const double tau = t - t_a;
-    return q_a + tau * (qd_a + 0.5 * accel * tau);
+    const double tau_ = t - t_a;
+    const double q = q_a + tau_ * (qd_a + 0.5 * accel * tau_);
+    if (lag == 0.0) return q;
+    const double x = tau_ / tau;
+    return q + lag * tau * tau * (x + std::expm1(-x));
   }
-  double Qd(double t) const { return qd_a + accel * (t - t_a); }
+  double Qd(double t) const {
+    const double qd = qd_a + accel * (t - t_a);
+    return lag == 0.0 ? qd : qd - lag * tau * std::expm1(-(t - t_a) / tau);
+  }
+  /// The applied input u_a(t) of a lagged actuator.
+  double Ua(double t) const { return u_k + (ua_a - u_k) * std::exp(-(t - t_a) / tau); }
+};
+
+// A piece from t_a, where q = q_a, q' = qd_a and the lagged actuator's output
+// is ua, with the held command u.
+HeldInput Piece(const Params& p, double t_a, double q_a, double qd_a, double base, double u, double ua) {
+  const double gain = p.plant.l * p.actuator.effectiveness;
+  HeldInput h{t_a, q_a, qd_a, gain * u - base, base};
+  if (p.actuator.lagged()) {
+    h.tau = p.actuator.tau;
+    h.u_k = u;
+    h.ua_a = ua;
+    h.lag = gain * (ua - u);
+  }
+  return h;
+}
+
+// integral over [0, h] of u_a^2 for u_a(s) = u + (ua - u) e^(-s / tau):
+//   u^2 h + 2 u c tau (1 - e^(-h/tau)) + c^2 tau / 2 (1 - e^(-2h/tau)),  c = ua - u.
+double LaggedEffort(double u, double ua, double h, double tau) {
+  const double c = ua - u;
+  return u * u * h - 2.0 * u * c * tau * std::expm1(-h / tau) - 0.5 * c * c * tau * std::expm1(-2.0 * h / tau);
+}
+
+// The computation delay (controller.delay_samples = d): the command pushed at
+// sample k comes out at sample k + d; 0 before the first one.
+class DelayLine {
+ public:
+  explicit DelayLine(long d) : line_(static_cast<size_t>(d), 0.0) {}
+  double Push(double u) {
+    if (line_.empty()) return u;
+    const double out = line_[next_];
+    line_[next_] = u;
+    next_ = (next_ + 1) % line_.size();
+    return out;
+  }
+
+ private:
+  std::vector<double> line_;
+  size_t next_ = 0;
 };
 
 // |q| and |q'| above which the next sample restarts CVODE from the physical
@@ -58,6 +116,7 @@ constexpr double kMaxHeldRate = 5.0;   // rad/s
 // discrete state, and the held command (sampled mode).
 struct Hybrid {
   const Params* p = nullptr;
+  int dim = kSampledDim;  // of the stepped state
   MassMode mass;
   ContinuousBranches branches;
   HeldInput held;       // sampled mode
@@ -108,8 +167,9 @@ void ContinuousField(double t, const double* x, double* dx, void* data) {
   const ReferenceValue ref = EvaluateReference(p.reference, t);
   const Command cmd =
       ContinuousCommand(p, ref, x[kPhi], x[kOmega], x[kInt], x[kFhat], h.s_offset, h.branches);
+  const double u_a = p.actuator.lagged() ? x[kUa] : cmd.u;
   dx[kPhi] = x[kOmega];
-  dx[kOmega] = p.plant.l * cmd.u + Disturbance(p, x[kPhi], x[kLm]);
+  dx[kOmega] = p.plant.l * p.actuator.effectiveness * u_a + Disturbance(p, x[kPhi], x[kLm]);
   const bool moving = h.mass.motion != MassMode::kStuck;
   dx[kLm] = moving ? x[kVm] : 0.0;
   dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, x[kPhi]);
@@ -117,7 +177,8 @@ void ContinuousField(double t, const double* x, double* dx, void* data) {
   const bool gradient = p.controller.type == ControllerType::kAismc &&
                         p.controller.adaptation == Adaptation::kGradient;
   dx[kFhat] = gradient ? p.controller.gamma * cmd.s : 0.0;
-  dx[kEffort] = cmd.u * cmd.u;
+  dx[kEffort] = u_a * u_a;
+  if (p.actuator.lagged()) dx[kUa] = (cmd.u - x[kUa]) / p.actuator.tau;
 }
 
 // A kink at +-limit of z, on branch b: slot A ends the linear branch upward
@@ -250,11 +311,13 @@ struct SampledState {
 };
 
 // Restarts the integrator at time `at` from the physical state x, with the
-// held command u: q = 0 from here, its acceleration in the field of zeta.
+// held command u and the lagged actuator's output ua there: q = 0 from here,
+// its acceleration in the field of zeta.
 template <class Integrator>
-void RestartHeld(Integrator& cv, SampledState& s, double at, double u) {
+void RestartHeld(Integrator& cv, SampledState& s, double at, double u, double ua) {
+  const Params& p = *s.h.p;
   s.z = s.x;
-  s.h.held = HeldInput{at, 0.0, 0.0, 0.0, s.h.p->plant.l * u};
+  s.h.held = Piece(p, at, 0.0, 0.0, p.plant.l * p.actuator.effectiveness * u, u, ua);
   cv.Restart(at, s.z.data());
 }
 
@@ -272,20 +335,22 @@ double IntegrateToSample(Integrator& cv, SampledState& s, double t_next, double 
     cv.RootsFound(found);
     s.ToPhysical(t);
     HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, events);
-    RestartHeld(cv, s, t, u);  // the mass changed mode: a new field, a new start
+    // the mass changed mode: a new field, a new start
+    RestartHeld(cv, s, t, u, s.h.p->actuator.lagged() ? s.h.held.Ua(t) : u);
     if (TooClose(t, t_next)) break;
     cv.SetStopTime(t_next);
   }
   return t;
 }
 
-// The row of sample instant t_k: the physical state, the measurement y and
-// the command computed from it.
-TrajectoryRow SampledRow(const SampledState& s, double t_k, const ReferenceValue& ref, double y, const Command& cmd) {
+// The row of sample instant t_k: the physical state, the measurement y, the
+// command computed from it and the input u applied at t_k.
+TrajectoryRow SampledRow(const SampledState& s, double t_k, const ReferenceValue& ref, double y, const Command& cmd,
+                         double u) {
   const Params& p = *s.h.p;
   const auto& x = s.x;
   return TrajectoryRow{t_k,       x[kPhi], x[kOmega], x[kLm], x[kVm],
-                       ref.phi_d, y,       cmd.u_cmd, cmd.u,  cmd.s,
+                       ref.phi_d, y,       cmd.u_cmd, u,      cmd.s,
                        cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), s.h.mass.Reported(x[kVm])};
 }
 
@@ -303,6 +368,9 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
   InitialState(p, s.x.data(), s.h.mass);
   MetricsAccumulator metrics(p, s.x[kPhi]);
   SampledController controller(p);
+  DelayLine delay(p.controller.delay_samples);
+  const bool lagged = p.actuator.lagged();
+  double ua = 0.0;  // lagged actuator: u_a(t_k), u_a(0) = 0
   NoiseGenerator generator(p.sensor.seed, DegToRad(p.sensor.noise_std_deg), DegToRad(p.sensor.rate_noise_std_deg));
 
   const long n = p.GridIntervals();
@@ -319,22 +387,25 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
       const ReferenceValue ref = EvaluateReference(p.reference, t_k);
       const double y = s.x[kPhi] + nk.n_phi;
       const Command cmd = controller.Step(y, s.x[kOmega] + nk.n_rate, ref);
-      const TrajectoryRow row = SampledRow(s, t_k, ref, y, cmd);
+      const double applied = delay.Push(cmd.u);  // held on [t_k, t_k+1)
+      if (lagged && k > 0) ua = s.h.held.Ua(t_k);
+      const TrajectoryRow row = SampledRow(s, t_k, ref, y, cmd, lagged ? ua : applied);
       if (!std::isfinite(cmd.u_cmd)) {
         StopNonFinite(result, "the command", t_k);
         break;
       }
       metrics.Add(row);
+      if (lagged) metrics.SetPendingEffort(LaggedEffort(applied, ua, ts, p.actuator.tau));
       if (observer) observer(row);
       ++result.rows;
       if (k == n) break;
 
       if (k == 0 || restart_every_sample || std::fabs(q) > kMaxHeldAngle || std::fabs(qd) > kMaxHeldRate) {
-        RestartHeld(cv, s, t_k, cmd.u);
+        RestartHeld(cv, s, t_k, applied, ua);
       } else {
-        s.h.held = HeldInput{t_k, q, qd, p.plant.l * cmd.u - s.h.held.base, s.h.held.base};
+        s.h.held = Piece(p, t_k, q, qd, s.h.held.base, applied, ua);
       }
-      const double t = IntegrateToSample(cv, s, static_cast<double>(k + 1) * ts, cmd.u, result.events);
+      const double t = IntegrateToSample(cv, s, static_cast<double>(k + 1) * ts, applied, result.events);
       if (!AllFinite(s.z.data(), kSampledDim)) {
         StopNonFinite(result, "the state", t);
         break;
@@ -356,6 +427,7 @@ void InitialContinuousState(const Params& p, double* x, Hybrid& h) {
   x[kInt] = 0.0;
   x[kFhat] = p.controller.f_hat_init;
   x[kEffort] = 0.0;
+  if (p.actuator.lagged()) x[kUa] = 0.0;
   const ReferenceValue ref0 = EvaluateReference(p.reference, 0.0);
   h.s_offset = SlidingOffset(p.controller, x[kPhi] - ref0.phi_d, x[kOmega] - ref0.phi_d_dot);
   const Command c0 = LawAt(h, 0.0, x);
@@ -380,8 +452,9 @@ struct ContinuousOutput {
     const Params& p = *h.p;
     const ReferenceValue ref = EvaluateReference(p.reference, t_j);
     const Command cmd = LawAt(h, t_j, xs);
+    const double u_a = p.actuator.lagged() ? xs[kUa] : cmd.u;
     TrajectoryRow row{t_j,       xs[kPhi], xs[kOmega], xs[kLm], xs[kVm],
-                      ref.phi_d, xs[kPhi], cmd.u_cmd,  cmd.u,   cmd.s,
+                      ref.phi_d, xs[kPhi], cmd.u_cmd,  u_a,     cmd.s,
                       cmd.f_hat, Disturbance(p, xs[kPhi], xs[kLm]), h.mass.Reported(xs[kVm])};
     metrics.Add(row);
     const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
@@ -422,12 +495,12 @@ long EmitRowsOfStep(Integrator& cv, ContinuousOutput& out, long j, double t, boo
   const long n = p.GridIntervals();
   const double dt = p.sim.output_dt;
   const double t_end = static_cast<double>(n) * dt;
-  std::array<double, kContinuousDim> xi{};
+  std::array<double, kLaggedDim> xi{};
   for (; j <= n; ++j) {
     const double t_j = GridTime(j, n, dt, t_end);
     if (root ? t_j >= t : t_j > t && !TooClose(t, t_j)) break;
     cv.Interpolate(t_j, xi.data());
-    if (!AllFinite(xi.data(), kContinuousDim)) break;
+    if (!AllFinite(xi.data(), out.h.dim)) break;
     out.Emit(t_j, xi.data());
   }
   return j;
@@ -438,13 +511,14 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   SimResult result;
   Hybrid h;
   h.p = &p;
+  h.dim = p.actuator.lagged() ? kLaggedDim : kContinuousDim;
   SetUp(cv, p, h);
   int dirs[kContinuousRoots];
   MassRootDirections(p.mass.friction, dirs);
   for (int i = kMassRoots; i < kContinuousRoots; ++i) dirs[i] = +1;
   cv.SetRootDirections(dirs, kContinuousRoots);
 
-  std::array<double, kContinuousDim> x{};
+  std::array<double, kLaggedDim> x{};
   InitialContinuousState(p, x.data(), h);
   MetricsAccumulator metrics(p, x[kPhi]);
   ContinuousOutput out{h, metrics, observer, result};
@@ -466,8 +540,8 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
     while (j <= n) {
       const bool root = cv.Step(t_end, t) == IntegratorReturn::kRoot;
       j = EmitRowsOfStep(cv, out, j, t, root);
-      std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
-      if (!AllFinite(x.data(), kContinuousDim)) {
+      std::copy(cv.state(), cv.state() + h.dim, x.begin());
+      if (!AllFinite(x.data(), h.dim)) {
         StopNonFinite(result, "the state", t);
         break;
       }
@@ -497,9 +571,10 @@ struct Simulator::Impl {
   std::map<std::pair<int, Method>, std::unique_ptr<CvodeIntegrator>> integrators;
   std::unique_ptr<Dopri5Integrator<kSampledDim>> dopri5_sampled;
   std::unique_ptr<Dopri5Integrator<kContinuousDim>> dopri5_continuous;
+  std::unique_ptr<Dopri5Integrator<kLaggedDim>> dopri5_lagged;
 
-  CvodeIntegrator& Get(bool continuous, Method method) {
-    const int dim = continuous ? kContinuousDim : kSampledDim;
+  CvodeIntegrator& Get(bool continuous, bool lagged, Method method) {
+    const int dim = continuous ? (lagged ? kLaggedDim : kContinuousDim) : kSampledDim;
     auto& slot = integrators[{dim, method}];
     if (!slot) {
       slot = continuous ? std::make_unique<CvodeIntegrator>(context, dim, kContinuousRoots, method, &ContinuousRhs,
@@ -511,14 +586,21 @@ struct Simulator::Impl {
   }
 
   SimResult RunSampled(const Params& p, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
-    if (p.sim.method != Method::kDopri5) return tra::RunSampled(Get(false, p.sim.method), p, observer, noise);
+    if (p.sim.method != Method::kDopri5) return tra::RunSampled(Get(false, false, p.sim.method), p, observer, noise);
     if (!dopri5_sampled)
       dopri5_sampled =
           std::make_unique<Dopri5Integrator<kSampledDim>>(kSampledRoots, &SampledField, &SampledRootFunctions);
     return tra::RunSampled(*dopri5_sampled, p, observer, noise);
   }
   SimResult RunContinuous(const Params& p, const RowObserver& observer) {
-    if (p.sim.method != Method::kDopri5) return tra::RunContinuous(Get(true, p.sim.method), p, observer);
+    const bool lagged = p.actuator.lagged();
+    if (p.sim.method != Method::kDopri5) return tra::RunContinuous(Get(true, lagged, p.sim.method), p, observer);
+    if (lagged) {
+      if (!dopri5_lagged)
+        dopri5_lagged =
+            std::make_unique<Dopri5Integrator<kLaggedDim>>(kContinuousRoots, &ContinuousField, &ContinuousRootFunctions);
+      return tra::RunContinuous(*dopri5_lagged, p, observer);
+    }
     if (!dopri5_continuous)
       dopri5_continuous = std::make_unique<Dopri5Integrator<kContinuousDim>>(kContinuousRoots, &ContinuousField,
                                                                             &ContinuousRootFunctions);

@@ -145,7 +145,9 @@ TEST_F(CliTest, DefaultRunWritesTrajectoryAndSummary) {
   EXPECT_EQ(j["parameters"], ResolvedParameters(Params{})) << "every option, as used";
   for (const auto& o : ModelOptions().options()) {
     const size_t dot = o.name.find('.');
-    EXPECT_TRUE(j["parameters"][o.name.substr(0, dot)].contains(o.name.substr(dot + 1))) << o.name;
+    // The realistic actuator's options (MODEL.md 7) are written only when set.
+    const bool written = !o.in_json || o.in_json(Params{});
+    EXPECT_EQ(j["parameters"][o.name.substr(0, dot)].contains(o.name.substr(dot + 1)), written) << o.name;
   }
   ASSERT_TRUE(j["events"].is_array());
   EXPECT_FALSE(j["events"].empty()) << "the mass leaves -0.1 m on a -10 deg tilt: it must at least hit a stop";

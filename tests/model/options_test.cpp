@@ -30,10 +30,10 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kModelOptionNames = {
     "plant.l", "plant.J_b", "plant.g",
     "mass.m", "mass.J_m", "mass.l_init", "mass.v_init", "mass.mu_k", "mass.mu_s", "mass.l_max", "mass.friction",
-    "actuator.u_max",
+    "actuator.u_max", "actuator.effectiveness", "actuator.tau",
     "controller.type", "controller.sample_time", "controller.kP", "controller.kI", "controller.kD",
     "controller.k1", "controller.k2", "controller.C", "controller.Gamma", "controller.gamma",
-    "controller.adaptation", "controller.switching", "controller.f_hat_init",
+    "controller.adaptation", "controller.switching", "controller.f_hat_init", "controller.delay_samples",
     "sensor.noise_std_deg", "sensor.rate_noise_std_deg", "sensor.seed", "sensor.noise_file",
     "reference.type", "reference.value_deg", "reference.amplitude_deg", "reference.omega", "reference.offset_deg",
     "sim.t_end", "sim.phi0_deg", "sim.phi_dot0", "sim.output_dt", "sim.rtol", "sim.atol", "sim.method",
@@ -289,6 +289,9 @@ Params UnusualParams() {
   p.mass.l_max = std::acos(-1.0) / 5.0;
   p.mass.friction = Friction::kPaper;
   p.actuator.u_max = 29.999999999999996;
+  p.actuator.effectiveness = 0.9 + 1.0 / 30.0;
+  p.actuator.tau = 0.02 / 3.0;
+  p.controller.delay_samples = 7;
   p.controller.type = ControllerType::kPid;
   p.controller.sample_time = 0.002 / 3.0;
   p.controller.kP = 250.00000000000003;
@@ -373,6 +376,41 @@ TEST(Options, IniRoundTripIsExact) {
     out << ToIni(defaults);
   }
   EXPECT_EQ(ResolvedParameters(LoadStudyFile(file.string())), ResolvedParameters(defaults));
+}
+
+// MODEL.md 7: the realistic actuator's options are left out of the INI echo
+// and the resolved parameters at their ideal defaults (so the paper's model
+// writes the same outputs as before they existed), and written once set.
+TEST(Options, RealisticActuatorOptionsOnlyWhenSet) {
+  const Params defaults;
+  EXPECT_EQ(defaults.actuator.effectiveness, 1.0);
+  EXPECT_EQ(defaults.actuator.tau, 0.0);
+  EXPECT_EQ(defaults.controller.delay_samples, 0);
+  EXPECT_NO_THROW(defaults.Validate());
+  const std::string ini = ToIni(defaults);
+  const nlohmann::json j = ResolvedParameters(defaults);
+  for (const char* key : {"effectiveness", "tau", "delay_samples"}) {
+    EXPECT_EQ(ini.find(std::string("\n") + key + " = "), std::string::npos) << key;
+    EXPECT_FALSE(j["actuator"].contains(key) || j["controller"].contains(key)) << key;
+  }
+  Params p;
+  SetOption(p, "actuator.effectiveness", "0.8");
+  SetOption(p, "actuator.tau", "0.05");
+  SetOption(p, "controller.delay_samples", "2");
+  EXPECT_NE(ToIni(p).find("\neffectiveness = 0.8\n"), std::string::npos);
+  EXPECT_NE(ToIni(p).find("\ntau = 0.05\n"), std::string::npos);
+  EXPECT_NE(ToIni(p).find("\ndelay_samples = 2\n"), std::string::npos);
+  EXPECT_EQ(ResolvedParameters(p)["controller"]["delay_samples"], 2);
+  EXPECT_EQ(ResolvedParameters(p)["actuator"]["tau"], 0.05);
+  EXPECT_NE(SetError("controller.delay_samples", "1.5").find("controller.delay_samples"), std::string::npos);
+  SetOption(p, "controller.delay_samples", "-1");
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  SetOption(p, "controller.delay_samples", "0");
+  SetOption(p, "actuator.effectiveness", "0");
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+  SetOption(p, "actuator.effectiveness", "1");
+  SetOption(p, "actuator.tau", "-0.01");
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
 }
 
 TEST(Options, IniHasSectionsAndKeys) {

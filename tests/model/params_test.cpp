@@ -112,6 +112,19 @@ TEST(ParamsValidate, SignSwitchingWithTheContinuousController) {
                                   "--controller.switching=sign", "--controller.type=pid"}).Validate());
 }
 
+// MODEL.md 7: a delay of whole samples has no meaning without samples.
+TEST(ParamsValidate, DelayWithTheContinuousController) {
+  const std::string m =
+      ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--controller.delay_samples=1"});
+  EXPECT_TRUE(Contains(m, "controller.delay_samples must be 0 with the continuous controller")) << m;
+  EXPECT_TRUE(Contains(m, "is 1")) << m;
+  EXPECT_NO_THROW(With({"--controller.delay_samples=3"}).Validate());
+  // The lag and the effectiveness are fine in continuous mode.
+  EXPECT_NO_THROW(With({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--actuator.tau=0.02",
+                        "--actuator.effectiveness=0.5"})
+                      .Validate());
+}
+
 TEST(ParamsValidate, StaticFrictionBelowKineticWithCoulomb) {
   const std::string m = ValidateMessage({"--mass.mu_s=0.05", "--mass.mu_k=0.08"});
   EXPECT_TRUE(Contains(m, "mass.mu_s must be >= mass.mu_k = 0.08 with mass.friction=coulomb")) << m;

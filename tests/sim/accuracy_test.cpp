@@ -24,6 +24,9 @@ namespace {
 struct Scenario {
   std::string name;
   std::vector<std::pair<std::string, std::string>> options;
+  /// Also compare the applied input u of every row (MODEL.md 7: the delayed,
+  /// lagged input); off where a switching decision may flip (sign switching).
+  bool check_u = false;
 };
 
 void PrintTo(const Scenario& s, std::ostream* os) { *os << s.name; }
@@ -58,6 +61,9 @@ TEST_P(Accuracy, MatchesIndependentReference) {
     ASSERT_LE(std::fabs(rows[k].phi - ref.rows[k].phi), kPhiTol) << "phi at t = " << rows[k].t;
     ASSERT_LE(std::fabs(rows[k].l_m - ref.rows[k].l_m), kLmTol) << "l_m at t = " << rows[k].t;
     ASSERT_EQ(rows[k].mass_mode, ref.rows[k].mass_mode) << "at t = " << rows[k].t;
+    if (GetParam().check_u) {
+      ASSERT_NEAR(rows[k].u, ref.rows[k].u, 1e-6 * std::fmax(1.0, std::fabs(ref.rows[k].u))) << "u at t = " << rows[k].t;
+    }
   }
   ASSERT_EQ(result.events.size(), ref.events.size());
   for (size_t i = 0; i < ref.events.size(); ++i) {
@@ -72,6 +78,8 @@ TEST_P(Accuracy, MatchesIndependentReference) {
 
 using O = std::vector<std::pair<std::string, std::string>>;
 const O kCase2 = {{"reference.type", "cosine"}};
+// MODEL.md 7: a weaker rotor, a lagged actuator and a computation delay together.
+const O kRealistic = {{"actuator.effectiveness", "0.8"}, {"actuator.tau", "0.02"}, {"controller.delay_samples", "3"}};
 // A reference that tilts the wing both ways, so the mass sticks, breaks away
 // and reverses many times.
 const O kStickSlip = {{"reference.type", "cosine"}, {"reference.amplitude_deg", "12"}, {"reference.omega", "3"},
@@ -113,7 +121,16 @@ INSTANTIATE_TEST_SUITE_P(
         Scenario{"dopri5_stick_slip_pid_paper",
                  With(kStickSlip, {{"sim.method", "dopri5"}, {"controller.type", "pid"}, {"mass.friction", "paper"}})},
         Scenario{"dopri5_restart_hold", {{"sim.method", "dopri5"}, {"sim.hold", "restart"}}},
-        Scenario{"dopri5_loose_tolerance", {{"sim.method", "dopri5"}, {"sim.rtol", "1e-6"}, {"sim.atol", "1e-8"}}}),
+        Scenario{"dopri5_loose_tolerance", {{"sim.method", "dopri5"}, {"sim.rtol", "1e-6"}, {"sim.atol", "1e-8"}}},
+        // MODEL.md 7, each option alone and all three, both integrators.
+        Scenario{"lag_pid", {{"actuator.tau", "0.03"}, {"controller.type", "pid"}}, true},
+        Scenario{"delay_case2", With(kCase2, {{"controller.delay_samples", "5"}}), true},
+        Scenario{"realistic_aismc", kRealistic, true},
+        Scenario{"realistic_pid_case2", With(kRealistic, With(kCase2, {{"controller.type", "pid"}})), true},
+        Scenario{"realistic_saturated", With(kRealistic, {{"actuator.u_max", "14"}, {"sim.phi0_deg", "-30"}}), true},
+        Scenario{"dopri5_realistic_aismc", With(kRealistic, {{"sim.method", "dopri5"}}), true},
+        Scenario{"dopri5_realistic_pid_stick_slip",
+                 With(kRealistic, With(kStickSlip, {{"sim.method", "dopri5"}, {"controller.type", "pid"}})), true}),
     [](const ::testing::TestParamInfo<Scenario>& info) { return info.param.name; });
 
 const O kContinuous = {{"controller.sample_time", "0"}, {"sensor.noise_std_deg", "0"}};
@@ -132,7 +149,16 @@ INSTANTIATE_TEST_SUITE_P(
         Scenario{"dopri5_case2_pid", With(kContinuous, With(kCase2, {{"sim.method", "dopri5"}, {"controller.type", "pid"}}))},
         Scenario{"dopri5_clamp_and_layer",
                  With(kContinuous, {{"sim.method", "dopri5"}, {"sim.phi0_deg", "-40"}, {"actuator.u_max", "20"}})},
-        Scenario{"dopri5_stick_slip", With(kContinuous, With(kStickSlip, {{"sim.method", "dopri5"}}))}),
+        Scenario{"dopri5_stick_slip", With(kContinuous, With(kStickSlip, {{"sim.method", "dopri5"}}))},
+        // MODEL.md 7 in continuous mode: effectiveness and lag (a delay is refused there).
+        Scenario{"lagged_aismc", With(kContinuous, {{"actuator.effectiveness", "0.8"}, {"actuator.tau", "0.02"}}), true},
+        Scenario{"lagged_clamp_pid",
+                 With(kContinuous, {{"actuator.tau", "0.05"}, {"controller.type", "pid"}, {"sim.phi0_deg", "-40"},
+                                    {"actuator.u_max", "20"}}),
+                 true},
+        Scenario{"dopri5_lagged_aismc",
+                 With(kContinuous, {{"sim.method", "dopri5"}, {"actuator.effectiveness", "0.8"}, {"actuator.tau", "0.02"}}),
+                 true}),
     [](const ::testing::TestParamInfo<Scenario>& info) { return info.param.name; });
 
 }  // namespace

@@ -50,13 +50,17 @@ struct WorkCounters {
 namespace hybrid {
 
 // ---------------------------------------------------------------------------
-// State of the ODE. The controller states (I, f_hat) and the effort integral
-// only move with the continuous controller; in sampled mode their
-// derivatives are zero and the controller keeps its own discrete states.
+// State of the ODE. The controller states (I, f_hat) only move with the
+// continuous controller; in sampled mode their derivatives are zero and the
+// controller keeps its own discrete states. The effort integral moves with
+// the continuous controller and, in sampled mode, with a lagged actuator
+// (MODEL.md 7: u_a is then not constant between samples). The applied input
+// u_a is a state only with a lagged actuator (actuator.tau > 0), else its
+// derivative is zero.
 
-constexpr int kDim = 7;
+constexpr int kDim = 8;
 using State = std::array<double, kDim>;
-enum : int { kPhi = 0, kOmega, kLm, kVm, kInt, kFhat, kEffort };
+enum : int { kPhi = 0, kOmega, kLm, kVm, kInt, kFhat, kEffort, kUa };
 
 /// Mass modes. Coulomb uses the first five, paper the last three.
 enum class MassMode {
@@ -157,7 +161,7 @@ class Model {
   mutable WorkCounters work;
   /// Mass events in time order.
   std::vector<MassEvent> events;
-  /// integral of u_a^2 over [0, t_N] (sampled: sum_{k<N} u_k^2 Ts).
+  /// integral of u_a^2 over [0, t_N] (sampled: sum_{k<N} u_k^2 Ts; lagged actuator: the integral).
   double effort = 0;
   /// Time in [0, t_N] with |u_cmd| >= u_max.
   double saturated_time = 0;
@@ -166,17 +170,20 @@ class Model {
   State Derivative(double t, const State& xs) const {
     ++work.rhs_evals;
     State d{};
-    double u_a = u_hold_;
+    double u_target = u_hold_;  // clamp(u_cmd), delayed in sampled mode
     if (continuous_) {
       const Command cmd = ContinuousCommand(t, xs, true);
-      u_a = LockedActuator(cmd.u_cmd);
+      u_target = LockedActuator(cmd.u_cmd);
       d[kInt] = cmd.e;
       if (smc_ && p_.controller.adaptation == Adaptation::kGradient)
         d[kFhat] = p_.controller.gamma * cmd.s;
-      d[kEffort] = u_a * u_a;
     }
+    // MODEL.md 7: u_a' = (clamp(u_cmd) - u_a) / tau, or u_a = clamp(u_cmd) when tau = 0.
+    const double u_a = Lagged() ? xs[kUa] : u_target;
+    if (Lagged()) d[kUa] = (u_target - xs[kUa]) / p_.actuator.tau;
+    if (continuous_ || Lagged()) d[kEffort] = u_a * u_a;
     d[kPhi] = xs[kOmega];
-    d[kOmega] = p_.plant.l * u_a + Disturbance(xs);
+    d[kOmega] = p_.plant.l * p_.actuator.effectiveness * u_a + Disturbance(xs);
     if (MassMoves()) {
       d[kLm] = xs[kVm];
       d[kVm] = MassAcceleration(xs);
@@ -302,6 +309,7 @@ class Model {
   }
 
   // ---- plant (MODEL.md 1) -------------------------------------------------
+  bool Lagged() const { return p_.actuator.tau > 0; }
   double Disturbance(const State& xs) const {
     return xs[kLm] * p_.mass.m * p_.plant.g * std::cos(xs[kPhi]) / p_.mass.J_m;
   }
@@ -463,7 +471,8 @@ class Model {
   }
 
   // ---- the two drivers ------------------------------------------------------
-  TrajectoryRow Row(double t, double phi_ref, double phi_meas, double u_cmd, double s,
+  /// @param u the applied input at t (MODEL.md 7).
+  TrajectoryRow Row(double t, double phi_ref, double phi_meas, double u_cmd, double u, double s,
                     double f_hat) const {
     TrajectoryRow row;
     row.t = t;
@@ -474,7 +483,7 @@ class Model {
     row.phi_ref = phi_ref;
     row.phi_meas = phi_meas;
     row.u_cmd = u_cmd;
-    row.u = Clamp(u_cmd);
+    row.u = u;
     row.s = s;
     row.f_hat = f_hat;
     row.f_r = Disturbance(x);
@@ -489,6 +498,8 @@ class Model {
     double integral = 0, f_hat_state = c.f_hat_init, e_prev = 0, s_prev = 0;
     double e0 = 0, ed0 = 0;
     long saturated = 0;
+    std::vector<double> commands;  // clamp(u_cmd_k), k = 0, 1, ...: the delay line
+    const long d = c.delay_samples;
     for (long k = 0; k <= n; ++k) {
       const double t = static_cast<double>(k) * ts;
       const NoiseSample ns = k < static_cast<long>(noise.size()) ? noise[k] : NoiseSample{};
@@ -513,16 +524,19 @@ class Model {
         const double sw = c.switching == Switching::kSat ? Sat(s, c.Gamma) : Sign(s);
         u_cmd = (-c.k2 * e - f_hat + ref.rdd - c.k1 * ed - c.C * sw) / p_.plant.l;
       }
-      sink(Row(t, ref.r, y, u_cmd, s, f_hat));
+      // MODEL.md 7: the command computed at t_k is applied on [t_{k+d}, t_{k+d+1}), 0 before t_d.
+      commands.push_back(Clamp(u_cmd));
+      u_hold_ = k >= d ? commands[static_cast<size_t>(k - d)] : 0.0;
+      sink(Row(t, ref.r, y, u_cmd, Lagged() ? x[kUa] : u_hold_, s, f_hat));
       if (k == n) break;
-      u_hold_ = Clamp(u_cmd);
-      effort += u_hold_ * u_hold_ * ts;
+      if (!Lagged()) effort += u_hold_ * u_hold_ * ts;
       if (std::fabs(u_cmd) >= p_.actuator.u_max) ++saturated;
       integrator.Integrate(*this, t, static_cast<double>(k + 1) * ts);
       e_prev = e;
       s_prev = s;
     }
     saturated_time = ts * static_cast<double>(saturated);
+    if (Lagged()) effort = x[kEffort];
   }
 
   template <class Integrator, class Sink>
@@ -545,7 +559,7 @@ class Model {
     for (long k = 0; k <= n; ++k) {
       const double t = static_cast<double>(k) * dt;
       const Command cmd = ContinuousCommand(t, x, false);
-      sink(Row(t, Reference(t).r, x[kPhi], cmd.u_cmd, cmd.s, cmd.f_hat));
+      sink(Row(t, Reference(t).r, x[kPhi], cmd.u_cmd, Lagged() ? x[kUa] : Clamp(cmd.u_cmd), cmd.s, cmd.f_hat));
       if (k == n) break;
       integrator.Integrate(*this, t, static_cast<double>(k + 1) * dt);
     }

@@ -49,7 +49,8 @@ struct ReferenceSolution {
   /// Mass events in time order (several may share one time, e.g. stop+ then
   /// break- when the mass hits a stop while pushed back inward).
   std::vector<tra::MassEvent> events;
-  /// integral of u_a^2 over [0, t_N] (sampled: sum_{k<N} u_k^2 Ts).
+  /// integral of u_a^2 over [0, t_N] (sampled: sum_{k<N} u_k^2 Ts; with a lagged
+  /// actuator, MODEL.md 7, the integral of the lagged u_a).
   double effort = 0;
   /// Time in [0, t_N] with |u_cmd| >= u_max (sampled: Ts * #{k < N : |u_cmd_k| >= u_max}).
   double saturated_time = 0;
