@@ -35,16 +35,29 @@ add_library(tra_plot
 )
 target_include_directories(tra_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Linear analysis (`tra linearize`): the loop's state-space model about an
+# operating point, exact ZOH discretisation, poles and margins, figures.
+add_library(tra_linear
+  linear/analysis.cpp
+  linear/margins.cpp
+  linear/options.cpp
+  linear/output.cpp
+  linear/report.cpp
+  linear/state_space.cpp
+)
+target_link_libraries(tra_linear PUBLIC tra_core tra_plot Eigen3::Eigen)
+
 # The paper report of `tra reproduce`: runs, analysis, Markdown, gnuplot figures.
 add_library(tra_report
   report/analysis.cpp
   report/figures.cpp
   report/format.cpp
+  report/linear_section.cpp
   report/markdown.cpp
   report/reproduce.cpp
   report/runs.cpp
 )
-target_link_libraries(tra_report PUBLIC tra_core tra_plot)
+target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_linear)
 target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
@@ -91,6 +104,7 @@ target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 add_library(tra_cli
   cli/commands.cpp
   cli/exit_codes.cpp
+  cli/linearize_command.cpp
   cli/montecarlo_command.cpp
   cli/optimize_command.cpp
   cli/pareto_command.cpp
@@ -98,7 +112,7 @@ add_library(tra_cli
   cli/simulate_command.cpp
   cli/version.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_linear)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).

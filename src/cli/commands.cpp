@@ -15,6 +15,7 @@ const std::vector<Command>& Commands() {
       {"optimize", "gain optimisation with NLopt over scenarios x seeds: result.json, best.ini", Optimize},
       {"pareto", "the RMSE-effort front of the PID and the AISMC, warm-started sweep", Pareto},
       {"montecarlo", "robustness Monte Carlo: runs.csv, summary.json, report (threads, MPI)", Montecarlo},
+      {"linearize", "poles, gain/phase/delay margins, Bode and Nyquist about an operating point", Linearize},
   };
   return commands;
 }

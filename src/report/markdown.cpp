@@ -8,6 +8,7 @@
 #include "report/analysis.hpp"
 #include "report/figures.hpp"
 #include "report/format.hpp"
+#include "report/linear_section.hpp"
 #include "report/reproduce.hpp"
 
 namespace tra::report {
@@ -740,8 +741,8 @@ std::string Files() {
 
 std::string ReportMarkdown(const ReportData& data) {
   const Ctx x{data};
-  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) + Figures(x) +
-         Files();
+  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) +
+         LinearSection(data) + Figures(x) + Files();
 }
 
 }  // namespace tra::report
