@@ -133,7 +133,7 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_report tra_montecarlo tra_optimize tra_cli)
+set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_linear tra_report tra_montecarlo tra_optimize tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
