@@ -149,12 +149,11 @@ std::string Reading(const std::vector<Entry>& points, const std::vector<std::vec
             "\n";
     }
   }
-  md += "\nThese are small-signal statements about a loop at rest at its operating point. They do not cover the "
-        "start of Case 1, where the input is limited and the AISMC is outside its boundary layer (no "
-        "linearisation exists there: `tra linearize --linearize.t_op=0.005` refuses it), nor the sliding of the "
-        "mass, which is held where it is. With an integral in both controllers and the plant's poles on the "
-        "imaginary axis (a < 0), |L| is infinite at zero frequency and at sqrt(-a): the Nyquist plot runs to "
-        "infinity there, and the margins are read off its finite crossings.\n\n";
+  md += "\nThese are small-signal statements about a loop at rest at its operating point. They do not cover large "
+        "transients, where the input may be limited or the AISMC outside its boundary layer (`tra linearize` "
+        "refuses such operating points, as in the sweeps above), nor the sliding of the mass, which is held where "
+        "it is. With an integral in both controllers and the plant's poles on the imaginary axis (a < 0), |L| is "
+        "infinite at zero frequency and at sqrt(-a): the Nyquist plot runs to infinity there, and the margins are read off its finite crossings.\n\n";
   return md;
 }
 

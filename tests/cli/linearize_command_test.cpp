@@ -71,7 +71,7 @@ TEST(LinearizeCommand, RefusesWhereNoLinearisationExists) {
   auto r = Tra({"linearize", "--controller.switching=sign", "--no-figures", "--out", dir.string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("controller.switching=sign has no linearisation"), std::string::npos) << r.err;
-  // At t = 0.5 s the AISMC of Case 1 is still reaching its surface: saturated input.
+  // From -40 deg the start is far outside the linear range: the input limited or |s| >= Gamma.
   r = Tra({"linearize", "--linearize.t_op=0.005", "--sim.phi0_deg=-40", "--no-figures", "--out", dir.string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(r.err.find("outside its boundary layer") != std::string::npos ||
