@@ -58,18 +58,31 @@ target_link_libraries(tra_fit PUBLIC tra_core tra_plot)
 target_link_libraries(tra_fit PUBLIC Eigen3::Eigen)  # fit/analysis.hpp holds the Jacobian as an Eigen matrix
 target_link_libraries(tra_fit PRIVATE NLopt::nlopt)  # fit/solve.cpp
 
-# The paper report of `tra reproduce`: runs, analysis, the calibration fits, Markdown, gnuplot figures.
+# Linear analysis (`tra linearize`): the loop's state-space model about an
+# operating point, exact ZOH discretisation, poles and margins, figures.
+add_library(tra_linear
+  linear/analysis.cpp
+  linear/margins.cpp
+  linear/options.cpp
+  linear/output.cpp
+  linear/report.cpp
+  linear/state_space.cpp
+)
+target_link_libraries(tra_linear PUBLIC tra_core tra_plot Eigen3::Eigen)
+
+# The paper report of `tra reproduce`: runs, analysis, the calibration fits, the linear analysis, Markdown, gnuplot figures.
 add_library(tra_report
   report/analysis.cpp
   report/calibration.cpp
   report/calibration_text.cpp
   report/figures.cpp
   report/format.cpp
+  report/linear_section.cpp
   report/markdown.cpp
   report/reproduce.cpp
   report/runs.cpp
 )
-target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_fit)
+target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_fit tra_linear)
 target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
@@ -117,6 +130,7 @@ add_library(tra_cli
   cli/commands.cpp
   cli/exit_codes.cpp
   cli/fit_command.cpp
+  cli/linearize_command.cpp
   cli/montecarlo_command.cpp
   cli/optimize_command.cpp
   cli/pareto_command.cpp
@@ -124,7 +138,7 @@ add_library(tra_cli
   cli/simulate_command.cpp
   cli/version.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit tra_linear)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).
@@ -143,7 +157,7 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_report tra_montecarlo tra_optimize tra_cli)
+set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

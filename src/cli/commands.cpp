@@ -16,6 +16,7 @@ const std::vector<Command>& Commands() {
       {"pareto", "the RMSE-effort front of the PID and the AISMC, warm-started sweep", Pareto},
       {"montecarlo", "robustness Monte Carlo: runs.csv, summary.json, report (threads, MPI)", Montecarlo},
       {"fit", "fit model parameters to data or metric targets: fit.json, fitted.ini, intervals", Fit},
+      {"linearize", "poles, gain/phase/delay margins, Bode and Nyquist about an operating point", Linearize},
   };
   return commands;
 }

@@ -30,6 +30,7 @@ int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostre
 int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 /// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini):
 /// $TRA_STUDIES_DIR if set; else ./studies if it holds them (a checkout);

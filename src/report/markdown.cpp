@@ -9,6 +9,7 @@
 #include "report/calibration.hpp"
 #include "report/figures.hpp"
 #include "report/format.hpp"
+#include "report/linear_section.hpp"
 #include "report/reproduce.hpp"
 
 namespace tra::report {
@@ -743,8 +744,8 @@ std::string Files() {
 std::string ReportMarkdown(const ReportData& data) {
   const Ctx x{data};
   const std::string calibration = data.calibration ? CalibrationMarkdown(*data.calibration, data) : "";
-  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) + calibration +
-         Figures(x) + Files();
+  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) +
+         LinearSection(data) + calibration + Figures(x) + Files();
 }
 
 }  // namespace tra::report
