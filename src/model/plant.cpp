@@ -7,9 +7,9 @@ void MassRootDirections(Friction friction, int* d) {
   d[1] = d[2] = d[3] = +1;
 }
 
-void MassRoots(const MassParams& m, double g, MassMode mode, double phi, double l_m, double v_m, double* out) {
+void MassRoots(const MassParams& m, double g, MassMode mode, const Angle& phi, double l_m, double v_m, double* out) {
   // Inactive slots hold a constant of the sign that never counts as a root.
-  const double s = std::sin(phi), c = std::cos(phi);
+  const double s = phi.sin, c = phi.cos;
   if (m.friction == Friction::kCoulomb) {
     const bool slipping = mode.motion == MassMode::kSlipPlus || mode.motion == MassMode::kSlipMinus;
     const double dir = static_cast<double>(mode.motion);

@@ -21,7 +21,18 @@ inline ReferenceValue EvaluateReference(const ReferenceParams& r, double t) {
   return {DegToRad(r.offset_deg) + a * c, -a * r.omega * s, -a * r.omega * r.omega * c};
 }
 
+/// The roll angle phi [rad] with its sine and cosine, computed once for every
+/// function of the plant that needs them at that angle.
+struct Angle {
+  double phi = 0, sin = 0, cos = 1;
+  Angle() = default;
+  explicit Angle(double phi_rad) : phi(phi_rad), sin(std::sin(phi_rad)), cos(std::cos(phi_rad)) {}
+};
+
 /// f_r = l_m m g cos(phi) / J_m  (paper eq. 28).
+inline double Disturbance(const Params& p, const Angle& phi, double l_m) {
+  return l_m * p.mass.m * p.plant.g * phi.cos / p.mass.J_m;
+}
 inline double Disturbance(const Params& p, double phi, double l_m) {
   return l_m * p.mass.m * p.plant.g * std::cos(phi) / p.mass.J_m;
 }
@@ -40,8 +51,8 @@ struct MassMode {
 };
 
 /// Acceleration of the mass along the wing in the given mode.
-inline double MassAcceleration(const MassParams& m, double g, MassMode mode, double phi) {
-  const double s = std::sin(phi), c = std::cos(phi);
+inline double MassAcceleration(const MassParams& m, double g, MassMode mode, const Angle& phi) {
+  const double s = phi.sin, c = phi.cos;
   switch (mode.motion) {
     case MassMode::kSlipPlus: return g * (s - m.mu_k * c);
     case MassMode::kSlipMinus: return g * (s + m.mu_k * c);
@@ -49,6 +60,9 @@ inline double MassAcceleration(const MassParams& m, double g, MassMode mode, dou
     case MassMode::kStuck: break;
   }
   return 0.0;
+}
+inline double MassAcceleration(const MassParams& m, double g, MassMode mode, double phi) {
+  return MassAcceleration(m, g, mode, Angle(phi));
 }
 
 /// Number of root functions of the mass (fixed slots, inactive ones constant).
@@ -62,7 +76,10 @@ constexpr int kMassRoots = 4;
 void MassRootDirections(Friction friction, int* directions);
 
 /// Evaluates the kMassRoots slots at the state (phi, l_m, v_m).
-void MassRoots(const MassParams& m, double g, MassMode mode, double phi, double l_m, double v_m, double* out);
+void MassRoots(const MassParams& m, double g, MassMode mode, const Angle& phi, double l_m, double v_m, double* out);
+inline void MassRoots(const MassParams& m, double g, MassMode mode, double phi, double l_m, double v_m, double* out) {
+  MassRoots(m, g, mode, Angle(phi), l_m, v_m, out);
+}
 
 /// The mode at t = 0 (MODEL.md section 1, "initial mode").
 MassMode InitialMassMode(const MassParams& m, double phi0);

@@ -15,6 +15,9 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kSafety = 0.9;
 constexpr double kMinFactor = 0.2;
 constexpr double kMaxFactor = 5.0;
+// An error norm below which kSafety e^(-1/5) exceeds kMaxFactor with room
+// to spare: (kSafety / kMaxFactor)^5 = 1.9e-4.
+constexpr double kGrowthLimitError = 1e-4;
 // Steps between two returns above which the integration is given up (as
 // CVODE's mxstep): a field that forces this many steps is not this model's.
 constexpr long kMaxStepsPerCall = 1000000;
@@ -223,7 +226,9 @@ IntegratorReturn Dopri5Integrator<N>::Step(double tout, double& t_reached) {
       continue;
     }
     ++stats_.steps;
-    double factor = e == 0.0 ? kMaxFactor : std::min(kMaxFactor, std::max(kMinFactor, kSafety * std::pow(e, -0.2)));
+    // Below kGrowthLimitError the formula gives more than kMaxFactor: no pow().
+    double factor = e < kGrowthLimitError ? kMaxFactor
+                                          : std::min(kMaxFactor, std::max(kMinFactor, kSafety * std::pow(e, -0.2)));
     if (rejected) factor = std::min(factor, 1.0);
     // A step shortened to land on the stop time does not shrink the next one.
     h_ = lands ? std::max(h_, h * factor) : h * factor;

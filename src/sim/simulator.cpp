@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -62,6 +63,35 @@ struct Hybrid {
   ContinuousBranches branches;
   HeldInput held;       // sampled mode
   double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
+
+  // sin and cos of phi, kept for the last angle asked for: the root
+  // functions are evaluated at a step's end, where dopri5 has just evaluated
+  // the field (its last stage), and a sample's row is at the state where the
+  // roots were last evaluated. The same phi gives the same numbers (libm's
+  // sin and cos are those of its sincos).
+  const Angle& AngleOf(double phi) const {
+    if (!(phi == angle_.phi)) {
+      angle_ = Angle(phi);
+    } else if (!has_sin_) {
+      angle_.sin = std::sin(phi);
+    }
+    has_sin_ = true;
+    return angle_;
+  }
+  // The same with only its cos computed (its sin is not to be read): what
+  // the field needs while the mass is at rest, and a row.
+  const Angle& CosOf(double phi) const {
+    if (!(phi == angle_.phi)) {
+      angle_.phi = phi;
+      angle_.cos = std::cos(phi);
+      has_sin_ = false;
+    }
+    return angle_;
+  }
+
+ private:
+  mutable Angle angle_{std::numeric_limits<double>::quiet_NaN()};
+  mutable bool has_sin_ = true;
 };
 
 // CVODE's error weights w_i = 1 / (rtol |y_i| + atol), as CVodeSStolerances
@@ -89,17 +119,18 @@ Command LawAt(const Hybrid& h, double t, const double* x) {
 void SampledField(double t, const double* x, double* dx, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
   const Params& p = *h.p;
-  const double phi = x[kPhi] + h.held.Q(t);
+  const bool moving = h.mass.motion != MassMode::kStuck;
+  const double angle = x[kPhi] + h.held.Q(t);
+  const Angle& phi = moving ? h.AngleOf(angle) : h.CosOf(angle);  // at rest: no acceleration, no sin
   dx[kPhi] = x[kOmega];
   dx[kOmega] = h.held.base + Disturbance(p, phi, x[kLm]);
-  const bool moving = h.mass.motion != MassMode::kStuck;
   dx[kLm] = moving ? x[kVm] : 0.0;
-  dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, phi);
+  dx[kVm] = moving ? MassAcceleration(p.mass, p.plant.g, h.mass, phi) : 0.0;
 }
 
 void SampledRootFunctions(double t, const double* x, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
-  MassRoots(h.p->mass, h.p->plant.g, h.mass, x[kPhi] + h.held.Q(t), x[kLm], x[kVm], g);
+  MassRoots(h.p->mass, h.p->plant.g, h.mass, h.AngleOf(x[kPhi] + h.held.Q(t)), x[kLm], x[kVm], g);
 }
 
 void ContinuousField(double t, const double* x, double* dx, void* data) {
@@ -108,11 +139,12 @@ void ContinuousField(double t, const double* x, double* dx, void* data) {
   const ReferenceValue ref = EvaluateReference(p.reference, t);
   const Command cmd =
       ContinuousCommand(p, ref, x[kPhi], x[kOmega], x[kInt], x[kFhat], h.s_offset, h.branches);
-  dx[kPhi] = x[kOmega];
-  dx[kOmega] = p.plant.l * cmd.u + Disturbance(p, x[kPhi], x[kLm]);
   const bool moving = h.mass.motion != MassMode::kStuck;
+  const Angle& phi = moving ? h.AngleOf(x[kPhi]) : h.CosOf(x[kPhi]);  // at rest: no acceleration, no sin
+  dx[kPhi] = x[kOmega];
+  dx[kOmega] = p.plant.l * cmd.u + Disturbance(p, phi, x[kLm]);
   dx[kLm] = moving ? x[kVm] : 0.0;
-  dx[kVm] = MassAcceleration(p.mass, p.plant.g, h.mass, x[kPhi]);
+  dx[kVm] = moving ? MassAcceleration(p.mass, p.plant.g, h.mass, phi) : 0.0;
   dx[kInt] = x[kPhi] - ref.phi_d;
   const bool gradient = p.controller.type == ControllerType::kAismc &&
                         p.controller.adaptation == Adaptation::kGradient;
@@ -130,7 +162,7 @@ void KinkRoots(double z, double limit, int b, double* g) {
 void ContinuousRootFunctions(double t, const double* x, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
   const Params& p = *h.p;
-  MassRoots(p.mass, p.plant.g, h.mass, x[kPhi], x[kLm], x[kVm], g);
+  MassRoots(p.mass, p.plant.g, h.mass, h.AngleOf(x[kPhi]), x[kLm], x[kVm], g);
   const Command cmd = LawAt(h, t, x);
   KinkRoots(cmd.u_cmd, p.actuator.u_max, h.branches.clamp, g + kClampRoot);
   if (p.controller.type == ControllerType::kAismc) {
@@ -286,7 +318,7 @@ TrajectoryRow SampledRow(const SampledState& s, double t_k, const ReferenceValue
   const auto& x = s.x;
   return TrajectoryRow{t_k,       x[kPhi], x[kOmega], x[kLm], x[kVm],
                        ref.phi_d, y,       cmd.u_cmd, cmd.u,  cmd.s,
-                       cmd.f_hat, Disturbance(p, x[kPhi], x[kLm]), s.h.mass.Reported(x[kVm])};
+                       cmd.f_hat, Disturbance(p, s.h.CosOf(x[kPhi]), x[kLm]), s.h.mass.Reported(x[kVm])};
 }
 
 template <class Integrator>
@@ -382,7 +414,7 @@ struct ContinuousOutput {
     const Command cmd = LawAt(h, t_j, xs);
     TrajectoryRow row{t_j,       xs[kPhi], xs[kOmega], xs[kLm], xs[kVm],
                       ref.phi_d, xs[kPhi], cmd.u_cmd,  cmd.u,   cmd.s,
-                      cmd.f_hat, Disturbance(p, xs[kPhi], xs[kLm]), h.mass.Reported(xs[kVm])};
+                      cmd.f_hat, Disturbance(p, h.CosOf(xs[kPhi]), xs[kLm]), h.mass.Reported(xs[kVm])};
     metrics.Add(row);
     const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
     metrics.SetIntegrals(xs[kEffort], sat_now, t_j);

@@ -123,5 +123,19 @@ TEST(MassModes, Transitions) {
   EXPECT_EQ(v, 0.0);
 }
 
+// An Angle holds exactly libm's sin and cos of phi, and the disturbance
+// from it is the one from phi (the simulator computes them once per phi;
+// MassAcceleration and MassRoots of phi are written on the Angle form).
+TEST(Angle, SameBitsAsFromPhi) {
+  const Params p;
+  for (double phi : {-0.7, -0.1, 0.0, 0.05, 0.3, 1.2}) {
+    const Angle a(phi);
+    EXPECT_EQ(a.phi, phi);
+    EXPECT_EQ(a.sin, std::sin(phi));
+    EXPECT_EQ(a.cos, std::cos(phi));
+    EXPECT_EQ(Disturbance(p, a, -0.2), Disturbance(p, phi, -0.2));
+  }
+}
+
 }  // namespace
 }  // namespace tra
