@@ -20,13 +20,14 @@
 #include "bench/profile.hpp"
 #include "bench/report.hpp"
 #include "bench/sweep.hpp"
+#include "bench/tolerance.hpp"
 
 using namespace tra::bench;
 
 namespace {
 
 const char* kUsage =
-    "usage: tra_bench [--report DIR] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
+    "usage: tra_bench [--report DIR] [--tolerance] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
     "\n"
     "Work-precision benchmark of the simulation core (src/sim) on the paper's Case 1 and Case 2, sampled and\n"
     "continuous (see reports/performance/README.md). Methods (the ids of the CSV files):\n"
@@ -39,6 +40,7 @@ const char* kUsage =
     "\n"
     "  --report DIR   also measure memory, throughput and the callgrind profile, and write DIR/README.md,\n"
     "                 DIR/figures/*.png|svg, DIR/data/*.csv\n"
+    "  --tolerance    only the default-tolerance sweep over the accuracy suite's scenarios: its Markdown and CSV\n"
     "  --quick        smoke test: t_end 0.5 s, a few settings, a few runs, no profile\n"
     "  --no-profile   skip the callgrind profile (it needs valgrind)\n"
     "  --min-time S   timed seconds per point (default 0.6)\n"
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     SweepOptions opt;
     std::string report_dir;
     bool profile = true;
+    bool tolerance_only = false;
     bool min_time_set = false, min_runs_set = false, rounds_set = false;
     std::string command = "tra_bench";
     for (int i = 1; i < argc; ++i) {
@@ -111,6 +114,8 @@ int main(int argc, char** argv) {
         report_dir = argv[++i];
         command += " --report " + report_dir;
         continue;
+      } else if (a == "--tolerance") {
+        tolerance_only = true;
       } else if (a == "--quick") {
         opt.quick = true;
       } else if (a == "--no-profile") {
@@ -146,6 +151,11 @@ int main(int argc, char** argv) {
       profile = false;
     }
 
+    if (tolerance_only) {
+      const ToleranceSweep sweep = RunToleranceSweep(opt.quick, opt.verbose);
+      std::fputs((ToleranceSection(sweep) + "```\n" + ToleranceCsv(sweep) + "```\n").c_str(), stdout);
+      return 0;
+    }
     const double t0 = WallSeconds();
     ReportInput in;
     in.machine = CollectMachineInfo();
@@ -165,6 +175,7 @@ int main(int argc, char** argv) {
       PrintPoints(in.results, opt);
       return 0;
     }
+    in.tolerance = RunToleranceSweep(opt.quick, opt.verbose);
     const long runs = opt.quick ? 4 : 200;
     for (int threads : {1, 2}) {
       if (opt.verbose) std::fprintf(stderr, "throughput: %d thread(s)\n", threads);

@@ -299,6 +299,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     figures_ok = false;
     figure_error = e.what();
   }
+  if (!in.tolerance.points.empty())
+    WriteFileAtomically(dir + "/data/default_tolerance.csv", ToleranceCsv(in.tolerance));
   for (const auto& r : rs) {
     WriteFileAtomically(dir + "/data/work_precision_" + r.scenario.id + ".csv", Csv(r));
     if (figures_ok) {
@@ -503,6 +505,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     }
     if ((adams4 && rk4) || (lo_steps >= 0 && dp_def)) md << "\n\n";
   }
+
+  // ---- default tolerances
+  if (!in.tolerance.points.empty()) md << ToleranceSection(in.tolerance);
 
   // ---- machine
   md << "## Machine and build\n\n";

@@ -7,6 +7,7 @@
 
 #include "bench/profile.hpp"
 #include "bench/sweep.hpp"
+#include "bench/tolerance.hpp"
 
 namespace tra::bench {
 
@@ -26,6 +27,7 @@ MachineInfo CollectMachineInfo();
 struct ReportInput {
   SweepOptions sweep;
   std::vector<ScenarioResult> results;
+  ToleranceSweep tolerance;     ///< the default tolerances from the accuracy suite (empty: not run)
   std::vector<ProfileResult> profiles;
   std::vector<MemoryResult> memory;
   std::vector<ThroughputResult> throughput;
