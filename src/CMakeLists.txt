@@ -52,6 +52,7 @@ target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 add_library(tra_montecarlo
   montecarlo/accumulate.cpp
   montecarlo/comm.cpp
+  montecarlo/crosscheck.cpp
   montecarlo/distribution.cpp
   montecarlo/engine.cpp
   montecarlo/random.cpp

@@ -18,6 +18,7 @@
 #include "io/output.hpp"
 #include "model/options.hpp"
 #include "montecarlo/comm.hpp"
+#include "montecarlo/crosscheck.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/replay.hpp"
 #include "montecarlo/report.hpp"
@@ -178,6 +179,21 @@ void PrintInterruption(const mc::Study& study, const mc::EngineResult& result, c
   err << "; continue with: tra montecarlo --resume " << dir << "\n";
 }
 
+// mc.crosscheck samples of a study not integrated by CVODE, simulated again
+// with CVODE; the result goes into summary.json. Returns false when the two
+// differ beyond the contract.
+bool CrosscheckStudy(const mc::Study& study, const nlohmann::ordered_json& summary, const mc::EngineOptions& options,
+                     std::ostream& out) {
+  const Method method = study.base.sim.method;
+  if (study.mc.crosscheck == 0 || method == Method::kAdams || method == Method::kBdf) return true;
+  const mc::CrosscheckResult check = mc::Crosscheck(study, options.threads);
+  nlohmann::ordered_json with = summary;
+  with["crosscheck"] = mc::CrosscheckJson(check);
+  WriteFileAtomically(options.out_dir + "/" + mc::kSummaryJson, with.dump(2) + "\n");
+  out << mc::CrosscheckText(check) << "\n";
+  return check.passed();
+}
+
 int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::string& resume_dir, mc::Comm& comm,
               std::ostream& out, std::ostream& err) {
   mc::EngineOptions options;
@@ -210,8 +226,14 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
       << " runs/s, " << Num(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
       << perf["threads_per_rank"].get<int>() << " thread(s) x " << perf["ranks"].get<int>() << " rank(s))\n";
   PrintSummary(study, result.summary, out);
+  const bool checked = CrosscheckStudy(study, result.summary, options, out);
   out << "wrote " << options.out_dir << "/runs.csv, summary.json, envelope.csv, study.ini\n";
   if (report) mc::WriteReport(study, options.out_dir, {figures, inv.Flag("gnuplot")}, out);
+  if (!checked) {
+    err << "tra montecarlo: the cross-check with CVODE differs beyond the accuracy contract (summary.json: "
+           "crosscheck)\n";
+    return kExitFailure;
+  }
   return kExitOk;
 }
 
@@ -223,6 +245,9 @@ int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out
     out << kMontecarloUsage << "\n" << flags << "\n"
         << config::Describe("Study settings (also INI keys of [mc])", mc::McTable()) << "\n"
         << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions())
+        << "\nIn a Monte Carlo study sim.method defaults to dopri5 (tra simulate and reproduce: adams):\n"
+        << "it meets the accuracy contract with a larger margin at a fraction of CVODE's cost per\n"
+        << "sampled simulation; mc.crosscheck samples are checked against CVODE.\n"
         << "\nExit codes: 0 ok, 1 I/O or gnuplot failure (or a replay that differs from its row),\n"
         << "2 bad input, 128+N interrupted by signal N (130 SIGINT, 143 SIGTERM), the finished runs saved.\n";
     return kExitOk;

@@ -993,6 +993,12 @@ std::string IntegratorText(const SimParams& sim) {
          (sim.method == Method::kBdf ? "bdf" : "adams") + "`)";
 }
 
+std::string Sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", v);
+  return buf;
+}
+
 void MethodSection(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Method");
   const SimParams& sim = x.study.base.sim;
@@ -1024,6 +1030,20 @@ void MethodSection(const ReportContext& x, Doc& doc) {
       "is kept in `runs.csv` with its status and message, counted in the failure probability and left out of the "
       "metric statistics, which are over completed runs.",
   });
+  if (x.summary.contains("crosscheck")) {
+    const json& c = x.summary["crosscheck"];
+    std::string text = "Cross-check (`mc.crosscheck`): " + std::to_string(c["runs"].size()) +
+                       " samples spread over the runs simulated again with SUNDIALS CVODE Adams at the same "
+                       "tolerances: phi within " + Sci(G(c["max_phi_difference_rad"])) + " rad and l_m within " +
+                       Sci(G(c["max_l_m_difference_m"])) + " m of this study's on every grid row";
+    if (c.contains("largest_relative_metric_difference"))
+      text += "; the largest relative difference of a metric: " +
+              c["largest_relative_metric_difference"]["metric"].get<std::string>() + " " +
+              Sci(G(c["largest_relative_metric_difference"]["relative"]));
+    text += c["passed"].get<bool>() ? " (within the contract of 1e-6 rad and 1e-6 m)."
+                                    : " (**beyond the contract of 1e-6 rad and 1e-6 m**).";
+    doc.Paragraph(text);
+  }
 }
 
 void Performance(const ReportContext& x, Doc& doc) {

@@ -128,6 +128,10 @@ config::OptionTable<M> MakeMcTable() {
                       Field(&M::envelope_points), Bounds::Closed(2, 100000)),
       Integer<M, int>("mc.worst", "-", "worst runs per controller re-simulated and plotted in the report",
                       Field(&M::worst), Bounds::Closed(0, 20)),
+      Integer<M, std::uint64_t>("mc.crosscheck", "-",
+                                "samples re-simulated with CVODE (sim.method=adams) when sim.method is dopri5; a "
+                                "difference beyond 1e-6 rad or 1e-6 m fails the command (exit 1); 0 = none",
+                                Field(&M::crosscheck), Bounds::Closed(0, 1000000)),
       LineOption("mc.origin",
                  "the study file the study came from, kept by DIR/study.ini (default: the study file given)",
                  &M::origin, false),
@@ -303,7 +307,9 @@ std::vector<std::string> RangeWarnings(const Study& study) {
 }  // namespace
 
 StudyInput::StudyInput()
-    : model(ModelOptions(), base), options(McTable(), mc), uncertain("uncertain.", ModelOptionNames()) {}
+    : model(ModelOptions(), base), options(McTable(), mc), uncertain("uncertain.", ModelOptionNames()) {
+  base.sim.method = kEnsembleMethod;
+}
 
 Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, bool origin_from_study_file) {
   Study study;

@@ -58,6 +58,11 @@ struct McOptions {
   std::vector<Requirement> fail_if;               ///< mc.fail_if
   int envelope_points = 201;                      ///< mc.envelope_points: time points of the phi(t) envelope
   int worst = 3;                                  ///< mc.worst: worst runs per controller re-simulated in the report
+  /// mc.crosscheck: samples simulated again with CVODE (sim.method=adams) when
+  /// the study's method is another; their largest differences go into
+  /// summary.json and the report, and a difference beyond the contract
+  /// (1e-6 rad, 1e-6 m) fails the command.
+  std::uint64_t crosscheck = 8;
   std::string title = "Robustness Monte Carlo";   ///< mc.title: the report's title
   /// mc.origin: the study file the study was started from (kept in DIR/study.ini,
   /// so that a resumed or replayed study names the same origin). Metadata only.
@@ -66,6 +71,12 @@ struct McOptions {
   /// @throws config::InvalidOption "mc.runs must be >= 1, is 0".
   void Validate() const;
 };
+
+/// The integrator of a Monte Carlo study unless it names one: the explicit
+/// dopri5, which meets the accuracy contract with a larger margin than CVODE
+/// at a fraction of its cost per sampled simulation (reports/performance,
+/// "Default tolerances"); tra simulate and reproduce stay on CVODE Adams.
+inline constexpr Method kEnsembleMethod = Method::kDopri5;
 
 /// The [mc] keys (also --mc.key=value).
 const config::OptionTable<McOptions>& McTable();
@@ -101,6 +112,8 @@ struct StudyInput {
   StudyInput& operator=(const StudyInput&) = delete;
   std::vector<config::Group*> groups() { return {&model, &options, &uncertain}; }
 
+  /// The model's defaults except sim.method = dopri5 (kEnsembleMethod), the
+  /// ensemble commands' integrator; a study file or --sim.method overrides it.
   Params base;
   McOptions mc;
   config::TableGroup<Params> model;

@@ -436,15 +436,16 @@ TEST(MontecarloTest, ReportNamesACommandThatRegeneratesTheStudy) {
   EXPECT_NE(ReadText(tmp / "plain/report.md")
                 .find("build/src/tra montecarlo " + (tmp / "study.ini") + " --out " + (tmp / "plain")),
             std::string::npos);
-  EXPECT_NE(ReadText(tmp / "plain/report.md").find("CVODE Adams (`sim.method=adams`) at rtol 1e-10, atol 1e-12"),
-            std::string::npos);
+  // A study's default integrator is dopri5 (simulate's is CVODE Adams).
+  EXPECT_NE(ReadText(tmp / "plain/report.md").find("(`sim.method=dopri5`; it agrees with CVODE"), std::string::npos);
+  EXPECT_NE(ReadText(tmp / "plain/report.md").find("Cross-check (`mc.crosscheck`)"), std::string::npos);
 
-  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kStudy, tmp / "changed", {"--mc.runs=12", "--sim.method=dopri5"}))).code,
+  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kStudy, tmp / "changed", {"--mc.runs=12", "--sim.method=adams"}))).code,
             0);
   const std::string md = ReadText(tmp / "changed/report.md");
   const std::string named = "build/src/tra montecarlo " + (tmp / "changed/study.ini") + " --out " + (tmp / "changed");
   EXPECT_NE(md.find(named), std::string::npos) << md.substr(0, 600);
-  EXPECT_NE(md.find("Dormand-Prince 5(4)"), std::string::npos);
+  EXPECT_NE(md.find("CVODE Adams (`sim.method=adams`) at rtol 1e-10, atol 1e-12"), std::string::npos);
   // Running what it names (into another folder) gives the same runs.
   ASSERT_EQ(Tra({"montecarlo", tmp / "changed/study.ini", "--out", tmp / "again", "--no-report", "--no-progress"}).code,
             0);
