@@ -51,14 +51,17 @@ target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 # MPI ranks, streaming statistics, checkpoints, replay, report.
 add_library(tra_montecarlo
   montecarlo/accumulate.cpp
+  montecarlo/bootstrap.cpp
   montecarlo/comm.cpp
   montecarlo/distribution.cpp
   montecarlo/engine.cpp
+  montecarlo/exceedance.cpp
   montecarlo/random.cpp
   montecarlo/replay.cpp
   montecarlo/report.cpp
   montecarlo/run.cpp
   montecarlo/sampler.cpp
+  montecarlo/sobol.cpp
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )

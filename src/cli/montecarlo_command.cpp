@@ -41,9 +41,12 @@ const char* kMontecarloUsage =
     "Runs mc.runs samples of the uncertain inputs, each with every controller of\n"
     "mc.controllers on the same parameters and the same sensor noise (paired), and\n"
     "writes into DIR: runs.csv (one row per run and controller: run, seed, sampled\n"
-    "values, status, failed, every metric, message), summary.json (per controller and\n"
-    "metric: mean, std, 95 % CI of the mean, p5/p50/p95/p99, min and max with their\n"
-    "run; failure probabilities with Wilson 95 % intervals; paired differences with\n"
+    "values, status, failed, lost_control, every metric, message), summary.json (per\n"
+    "controller: the probability of losing control (max |phi - phi_d| above\n"
+    "mc.lost_control_deg) with its Wilson interval; per metric, over every completed run\n"
+    "and over those that kept control: mean, std, 95 % bootstrap interval of the mean,\n"
+    "p5/p50/p95/p99, min and max with their run; failure probabilities with Wilson 95 %\n"
+    "intervals; paired differences with\n"
     "the fraction of samples where the other controller is better; Spearman's rho of\n"
     "every input with every metric; throughput and wall time), envelope.csv (the\n"
     "phi(t) percentile band), study.ini (the resolved study), report.md, report.html\n"
@@ -80,6 +83,12 @@ void PrintSummary(const mc::Study& study, const nlohmann::ordered_json& summary,
         << f["failed"].get<std::uint64_t>() << std::setw(26) << p << std::setw(30) << m << std::setw(10)
         << Num(g(r["p95"])) << std::setw(10) << (r["max"].is_null() ? std::string("-") : Num(g(r["max"]["value"])))
         << "\n";
+  }
+  for (ControllerType c : study.mc.controllers) {
+    const auto& l = summary["controllers"][ControllerName(c)]["lost_control"];
+    out << "lost control " << ControllerName(c) << ": " << l["count"].get<std::uint64_t>() << " of "
+        << l["of_completed"].get<std::uint64_t>() << " completed runs, P " << Num(JsonNumber(l["probability"]), 3)
+        << " [" << Num(JsonNumber(l["wilson95"][0]), 3) << ", " << Num(JsonNumber(l["wilson95"][1]), 3) << "]\n";
   }
   for (const auto& pair : summary["paired"]) {
     const auto& d = pair["metrics"]["rmse_deg"];

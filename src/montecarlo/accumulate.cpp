@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "model/options.hpp"
+#include "base/number.hpp"
 #include "model/plant.hpp"
 
 namespace tra::montecarlo {
@@ -25,13 +26,20 @@ ojson Wilson(std::uint64_t k, std::uint64_t n) {
 
 double Fraction(std::uint64_t k, std::uint64_t n) { return n ? static_cast<double>(k) / static_cast<double>(n) : kNaN; }
 
-ojson MomentsJson(const Moments& m, const QuantileSketch& sketch) {
+// The statistics of one metric; the interval of the mean from `boot`'s
+// group (bootstrap percentile) if given, else mean -+ t s / sqrt(n).
+ojson MomentsJson(const Moments& m, const QuantileSketch& sketch, const PoissonBootstrap* boot = nullptr,
+                  size_t group = 0) {
   ojson j;
   j["n"] = m.count();
   j["mean"] = Number(m.mean());
   j["std"] = Number(m.stddev());
   double lo, hi;
-  m.MeanInterval(0.95, lo, hi);
+  if (boot) {
+    boot->Interval(group, 0.95, lo, hi);
+  } else {
+    m.MeanInterval(0.95, lo, hi);
+  }
   j["ci95_mean"] = Interval(lo, hi);
   for (const auto& [name, q] : {std::pair<const char*, double>{"p5", 0.05}, {"p50", 0.50}, {"p95", 0.95}, {"p99", 0.99}})
     j[name] = Number(sketch.Quantile(q));
@@ -63,6 +71,7 @@ StudyAccumulator::StudyAccumulator(const Study& study) : study_(study), envelope
   for (auto& c : controllers_) {
     c.violations.assign(study.mc.fail_if.size(), 0);
     c.sketches.assign(kMetricCount, QuantileSketch(kMetricSketchAlpha));
+    c.kept_sketches.assign(kMetricCount, QuantileSketch(kMetricSketchAlpha));
     c.input_sketches.assign(study.inputs.size(), QuantileSketch(kMetricSketchAlpha));
     c.envelope.assign(envelope_times_.size(), QuantileSketch(kEnvelopeSketchAlpha));
   }
@@ -93,13 +102,18 @@ void StudyAccumulator::Add(const RunRecord& record) {
       continue;
     }
     ++s.ok;
+    const bool lost = LostControl(study_, out);
+    s.lost += lost;
     for (size_t r = 0; r < s.violations.size(); ++r)
       if (bits[c] & (std::uint64_t{1} << (r + 1))) ++s.violations[r];
-    for (int m = 0; m < kMetricCount; ++m) {
-      const double v = out.metrics[static_cast<size_t>(m)];
+    for (size_t m = 0; m < kMetricCount; ++m) {
+      const double v = out.metrics[m];
       if (std::isnan(v)) continue;
-      s.moments[static_cast<size_t>(m)].Add(v, record.run);
-      s.sketches[static_cast<size_t>(m)].Add(v);
+      s.moments[m].Add(v, record.run);
+      s.sketches[m].Add(v);
+      if (lost) continue;
+      s.kept_moments[m].Add(v, record.run);
+      s.kept_sketches[m].Add(v);
     }
     for (size_t j = 0; j < study_.inputs.size(); ++j)
       s.input_sketches[j].Add(study_.inputs[j].NumericValue(record.inputs[j]));
@@ -124,6 +138,11 @@ void StudyAccumulator::Add(const RunRecord& record) {
     const Outcome& base = record.outcomes[0];
     const Outcome& other = record.outcomes[p.other];
     if (!base.ok() || !other.ok()) continue;
+    const bool lb = LostControl(study_, base), lo = LostControl(study_, other);
+    p.both_lost += lb && lo;
+    p.only_baseline_lost += lb && !lo;
+    p.only_other_lost += !lb && lo;
+    p.neither_lost += !lb && !lo;
     for (size_t m = 0; m < kMetricCount; ++m) {
       const double a = base.metrics[m], b = other.metrics[m];
       if (std::isnan(a) || std::isnan(b)) continue;
@@ -149,7 +168,11 @@ void StudyAccumulator::AddEnvelope(const RunRecord& record) {
   }
 }
 
-SpearmanTable StudyAccumulator::Spearman(const std::string& runs_csv) const {
+size_t BootstrapGroup(size_t controller, int set, size_t metric) {
+  return (2 * controller + static_cast<size_t>(set)) * kMetricCount + metric;
+}
+
+SecondPass StudyAccumulator::ReadBack(const std::string& runs_csv) const {
   const size_t nc = controllers_.size(), ni = study_.inputs.size();
   std::vector<std::vector<std::array<Correlation, kMetricCount>>> corr(nc, std::vector<std::array<Correlation, kMetricCount>>(ni));
   std::vector<std::vector<RankIndex>> input_ranks(nc), metric_ranks(nc);
@@ -157,25 +180,57 @@ SpearmanTable StudyAccumulator::Spearman(const std::string& runs_csv) const {
     for (const auto& s : controllers_[c].input_sketches) input_ranks[c].emplace_back(s);
     for (const auto& s : controllers_[c].sketches) metric_ranks[c].emplace_back(s);
   }
+  SecondPass pass;
+  pass.bootstrap = std::make_unique<PoissonBootstrap>(study_.mc.seed, study_.mc.bootstrap, 2 * nc * kMetricCount);
+  PoissonBootstrap& boot = *pass.bootstrap;
+  const bool sobol = study_.mc.sensitivity == Sensitivity::kSobol;
+  // Sobol: every metric value by run ([controller][metric][run], NaN where missing).
+  std::vector<std::vector<std::vector<double>>> values(
+      sobol ? nc : 0, std::vector<std::vector<double>>(kMetricCount, std::vector<double>(runs_, kNaN)));
   std::vector<double> x(ni);
   ReadRunsCsv(runs_csv, study_, runs_, [&](const RunRecord& record) {
+    boot.Begin(record.run);
+    if (sobol)
+      for (size_t c = 0; c < nc; ++c)
+        for (size_t m = 0; m < kMetricCount; ++m) values[c][m][record.run] = record.outcomes[c].metrics[m];
     for (size_t c = 0; c < nc; ++c) {
       const Outcome& out = record.outcomes[c];
       if (!out.ok()) continue;
+      const bool lost = LostControl(study_, out);
       for (size_t j = 0; j < ni; ++j) x[j] = input_ranks[c][j].MidRank(study_.inputs[j].NumericValue(record.inputs[j]));
       for (size_t m = 0; m < kMetricCount; ++m) {
         const double v = out.metrics[m];
         if (std::isnan(v)) continue;
+        boot.Add(BootstrapGroup(c, 0, m), v);
+        if (!lost) boot.Add(BootstrapGroup(c, 1, m), v);
         const double ry = metric_ranks[c][m].MidRank(v);
         for (size_t j = 0; j < ni; ++j) corr[c][j][m].Add(x[j], ry);
       }
     }
   });
-  SpearmanTable table(nc, std::vector<std::array<double, kMetricCount>>(ni));
+  pass.spearman.assign(nc, std::vector<std::array<double, kMetricCount>>(ni));
   for (size_t c = 0; c < nc; ++c)
     for (size_t j = 0; j < ni; ++j)
-      for (size_t m = 0; m < kMetricCount; ++m) table[c][j][m] = corr[c][j][m].value();
-  return table;
+      for (size_t m = 0; m < kMetricCount; ++m) pass.spearman[c][j][m] = corr[c][j][m].value();
+  if (sobol) {
+    pass.sobol.resize(nc);
+    for (size_t c = 0; c < nc; ++c)
+      for (size_t m = 0; m < kMetricCount; ++m)
+        pass.sobol[c][m] = SobolFromRuns(values[c][m], ni, study_.mc.bootstrap, study_.mc.seed);
+  }
+  return pass;
+}
+
+SobolIndices SobolFromRuns(const std::vector<double>& by_run, size_t k, int replicates, std::uint64_t seed) {
+  const size_t per_base = k + 2, n = by_run.size() / per_base;
+  std::vector<double> f_a(n), f_b(n);
+  std::vector<std::vector<double>> f_ab(k, std::vector<double>(n));
+  for (size_t b = 0; b < n; ++b) {
+    f_a[b] = by_run[b * per_base];
+    f_b[b] = by_run[b * per_base + 1];
+    for (size_t i = 0; i < k; ++i) f_ab[i][b] = by_run[b * per_base + 2 + i];
+  }
+  return EstimateSobol(f_a, f_b, f_ab, replicates, seed);
 }
 
 namespace {
@@ -216,7 +271,12 @@ ojson MethodJson() {
       {"seeds", "run i: noise seed and inputs from splitmix64 counters of (mc.seed, i) (lhs: and mc.runs); "
                 "see src/montecarlo/random.hpp"},
       {"statistics", "over the runs that completed (status ok); a run that did not complete counts as failed"},
-      {"ci95_mean", "mean -+ t(0.975, n-1) s / sqrt(n)"},
+      {"ci95_mean", "controllers' metrics: 2.5 and 97.5 % percentiles of the means of mc.bootstrap Poisson-bootstrap "
+                    "replicates (weights from mc.seed; stays in the support of a non-negative metric); paired "
+                    "differences: mean -+ t(0.975, n-1) s / sqrt(n)"},
+      {"lost_control", "completed and max_k |phi(t_k) - phi_d(t_k)| > mc.lost_control_deg; probability over the "
+                       "completed runs with a Wilson interval"},
+      {"metrics_kept_control", "the metrics over the completed runs that kept control; metrics: over every completed run"},
       {"quantiles", "DDSketch, relative accuracy 0.001 of the order statistic of rank floor(q (n-1))"},
       {"failure_interval", "Wilson score interval, 95 %"},
       {"spearman", "Pearson correlation of mid-ranks, ranks from the sketches (second pass over runs.csv)"},
@@ -242,8 +302,18 @@ ojson FailureJson(const ControllerStats& cs, const McOptions& mc) {
   return failure;
 }
 
-// Controller c: its runs, faults, failures, metrics, worst runs and Spearman's rho.
-ojson ControllerJson(const ControllerStats& cs, const Study& study, const SpearmanTable& spearman, size_t c) {
+ojson LostControlJson(const ControllerStats& cs, const McOptions& mc) {
+  return {{"criterion", "completed and max_k |phi(t_k) - phi_d(t_k)| > " + FormatDouble(mc.lost_control_deg) + " deg"},
+          {"count", cs.lost},
+          {"of_completed", cs.ok},
+          {"probability", Number(Fraction(cs.lost, cs.ok))},
+          {"wilson95", Wilson(cs.lost, cs.ok)}};
+}
+
+// Controller c: its runs, faults, loss of control, failures, metrics (over
+// every completed run and over those that kept control), worst runs and Spearman's rho.
+ojson ControllerJson(const ControllerStats& cs, const Study& study, const SecondPass& pass, size_t c) {
+  const SpearmanTable& spearman = pass.spearman;
   ojson o;
   o["runs"] = cs.runs;
   o["ok"] = cs.ok;
@@ -255,11 +325,16 @@ ojson ControllerJson(const ControllerStats& cs, const Study& study, const Spearm
   for (const auto& f : cs.faults) listed.push_back({{"run", f.run}, {"status", f.status}, {"message", f.message}});
   faults["first"] = listed;
   o["faults"] = faults;
+  o["lost_control"] = LostControlJson(cs, study.mc);
   o["failure"] = FailureJson(cs, study.mc);
-  ojson metrics;
-  for (int m = 0; m < kMetricCount; ++m)
-    metrics[MetricName(m)] = MomentsJson(cs.moments[static_cast<size_t>(m)], cs.sketches[static_cast<size_t>(m)]);
+  ojson metrics, kept;
+  for (size_t m = 0; m < kMetricCount; ++m) {
+    const char* name = MetricName(static_cast<int>(m));
+    metrics[name] = MomentsJson(cs.moments[m], cs.sketches[m], pass.bootstrap.get(), BootstrapGroup(c, 0, m));
+    kept[name] = MomentsJson(cs.kept_moments[m], cs.kept_sketches[m], pass.bootstrap.get(), BootstrapGroup(c, 1, m));
+  }
   o["metrics"] = metrics;
+  o["metrics_kept_control"] = kept;
   ojson worst = ojson::array();
   for (const auto& [value, run] : cs.worst) worst.push_back({{"run", run}, {"rmse_deg", value}});
   o["worst_rmse_deg"] = worst;
@@ -284,6 +359,10 @@ ojson PairJson(const PairStats& p, const McOptions& mc) {
                    {"only_" + base, p.only_baseline_failed},
                    {"only_" + other, p.only_other_failed},
                    {"neither", p.neither_failed}};
+  o["lost_control"] = {{"both", p.both_lost},
+                       {"only_" + base, p.only_baseline_lost},
+                       {"only_" + other, p.only_other_lost},
+                       {"neither", p.neither_lost}};
   ojson metrics;
   for (size_t m = 0; m < kMetricCount; ++m) {
     ojson d = MomentsJson(p.diff[m], p.diff_sketches[m]);
@@ -318,7 +397,50 @@ ojson MostInfluential(const Study& study, const SpearmanTable& spearman) {
 
 }  // namespace
 
-ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
+namespace {
+
+ojson SobolJson(const SobolIndices& ix, const Study& study) {
+  ojson o;
+  o["n"] = ix.n;
+  o["variance"] = Number(ix.variance);
+  ojson first, total, first_ci, total_ci;
+  for (size_t i = 0; i < study.inputs.size(); ++i) {
+    const std::string& name = study.inputs[i].option;
+    first[name] = Number(ix.first[i]);
+    first_ci[name] = Interval(ix.first_lo[i], ix.first_hi[i]);
+    total[name] = Number(ix.total[i]);
+    total_ci[name] = Interval(ix.total_lo[i], ix.total_hi[i]);
+  }
+  o["first"] = first;
+  o["first_ci95"] = first_ci;
+  o["total"] = total;
+  o["total_ci95"] = total_ci;
+  return o;
+}
+
+ojson SobolSummary(const Study& study, const SecondPass& pass) {
+  ojson o;
+  o["base_samples"] = SobolBaseSamples(study);
+  o["runs_per_controller"] = study.mc.runs;
+  o["design"] = "Saltelli: run n (k + 2) + s is A (s = 0), B (s = 1) or A_B^i (s = 2 + i) of base point n";
+  o["first_order"] = "S_i = mean_n f(B)_n (f(A_B^i)_n - f(A)_n) / V (Saltelli 2010)";
+  o["total"] = "ST_i = mean_n (f(A)_n - f(A_B^i)_n)^2 / (2 V) (Jansen 1999)";
+  o["ci95"] = "percentiles of " + std::to_string(study.mc.bootstrap) +
+              " bootstrap resamples of the base rows (fixed seed); a base row with a fault is dropped";
+  ojson per;
+  for (size_t c = 0; c < pass.sobol.size(); ++c) {
+    ojson metrics;
+    for (size_t m = 0; m < kMetricCount; ++m) metrics[MetricName(static_cast<int>(m))] = SobolJson(pass.sobol[c][m], study);
+    per[ControllerName(study.mc.controllers[c])] = metrics;
+  }
+  o["controllers"] = per;
+  return o;
+}
+
+}  // namespace
+
+ojson StudyAccumulator::Summary(const SecondPass& pass) const {
+  const SpearmanTable& spearman = pass.spearman;
   ojson j;
   j["title"] = study_.mc.title;
   j["study"] = StudyJson(study_);
@@ -326,12 +448,13 @@ ojson StudyAccumulator::Summary(const SpearmanTable& spearman) const {
   j["runs"] = runs_;
   ojson per = ojson::object();
   for (size_t c = 0; c < controllers_.size(); ++c)
-    per[ControllerName(study_.mc.controllers[c])] = ControllerJson(controllers_[c], study_, spearman, c);
+    per[ControllerName(study_.mc.controllers[c])] = ControllerJson(controllers_[c], study_, pass, c);
   j["controllers"] = per;
   ojson pairs = ojson::array();
   for (const PairStats& p : pairs_) pairs.push_back(PairJson(p, study_.mc));
   j["paired"] = pairs;
   j["most_influential"] = MostInfluential(study_, spearman);
+  if (!pass.sobol.empty()) j["sobol"] = SobolSummary(study_, pass);
   return j;
 }
 

@@ -6,12 +6,15 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "montecarlo/bootstrap.hpp"
 #include "montecarlo/run.hpp"
+#include "montecarlo/sobol.hpp"
 #include "montecarlo/stats.hpp"
 #include "montecarlo/study.hpp"
 
@@ -33,10 +36,13 @@ struct FaultEntry {
 /// Everything kept for one controller.
 struct ControllerStats {
   std::uint64_t runs = 0, ok = 0, failed = 0;
+  std::uint64_t lost = 0;                          ///< completed runs that lost control (LostControl)
   std::map<std::string, std::uint64_t> by_status;  ///< faults by status
   std::vector<std::uint64_t> violations;           ///< per requirement clause, among ok runs
   std::array<Moments, kMetricCount> moments;
   std::vector<QuantileSketch> sketches;            ///< per metric
+  std::array<Moments, kMetricCount> kept_moments;  ///< over the completed runs that kept control
+  std::vector<QuantileSketch> kept_sketches;       ///< per metric, same runs
   std::vector<QuantileSketch> input_sketches;      ///< per uncertain input, over the ok runs (ranks)
   std::vector<std::pair<double, std::uint64_t>> worst;  ///< largest rmse_deg first (ties: lower run first)
   std::vector<FaultEntry> faults;                  ///< the first kFaultsListed
@@ -51,10 +57,27 @@ struct PairStats {
   std::vector<QuantileSketch> diff_sketches;
   std::array<std::uint64_t, kMetricCount> other_better{}, tied{};
   std::uint64_t both_failed = 0, only_baseline_failed = 0, only_other_failed = 0, neither_failed = 0;
+  /// Loss of control on the samples where both completed.
+  std::uint64_t both_lost = 0, only_baseline_lost = 0, only_other_lost = 0, neither_lost = 0;
 };
 
 /// Spearman's rho of each input with each metric, per controller: [c][input][metric].
 using SpearmanTable = std::vector<std::vector<std::array<double, kMetricCount>>>;
+
+/// What the second pass over runs.csv gives: Spearman's rho and the
+/// bootstrap of every controller's metric means (group (2 c + set) *
+/// kMetricCount + metric, set 0 = every completed run, 1 = those that kept control).
+struct SecondPass {
+  SpearmanTable spearman;
+  std::unique_ptr<PoissonBootstrap> bootstrap;
+  /// mc.sensitivity = sobol: [controller][metric], over the completed runs.
+  std::vector<std::array<SobolIndices, kMetricCount>> sobol;
+};
+/// Sobol indices of one metric from its values in run order (the Saltelli
+/// design of k inputs; NaN for a missing value).
+SobolIndices SobolFromRuns(const std::vector<double>& by_run, size_t k, int replicates, std::uint64_t seed);
+/// The bootstrap group of (controller, set, metric) in SecondPass::bootstrap.
+size_t BootstrapGroup(size_t controller, int set, size_t metric);
 
 class StudyAccumulator {
  public:
@@ -71,13 +94,14 @@ class StudyAccumulator {
   const std::vector<ControllerStats>& controllers() const { return controllers_; }
   const std::vector<PairStats>& pairs() const { return pairs_; }
 
-  /// Spearman's rho from a second pass over runs.csv, each value ranked by
+  /// The second pass over runs.csv: Spearman's rho, each value ranked by
   /// its mid-rank in the sketches of the first pass (ties within a bin of
-  /// relative width 0.1 % share a rank).
-  SpearmanTable Spearman(const std::string& runs_csv) const;
+  /// relative width 0.1 % share a rank), and the bootstrap of the metric
+  /// means (mc.bootstrap replicates, weights from mc.seed).
+  SecondPass ReadBack(const std::string& runs_csv) const;
 
   /// summary.json without its "performance" part.
-  nlohmann::ordered_json Summary(const SpearmanTable& spearman) const;
+  nlohmann::ordered_json Summary(const SecondPass& pass) const;
 
   /// The envelope sketches as integers (checkpoint.json) and back.
   nlohmann::json EnvelopeState() const;

@@ -165,7 +165,7 @@ class Session {
         options_(options),
         comm_(comm),
         dir_(options.out_dir),
-        sampler_(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size()),
+        sampler_(StudySampler(study)),
         times_(EnvelopeTimes(study)),
         simulators_(static_cast<size_t>(std::max(1, options.threads))),
         study_ini_(StudyIni(study)) {}
@@ -374,8 +374,7 @@ class Session {
 
   void WriteResults(std::uint64_t runs_this_session) {
     csv_->Close();
-    const SpearmanTable spearman = acc_->Spearman(csv_->temp_path());
-    result_.summary = acc_->Summary(spearman);
+    result_.summary = acc_->Summary(acc_->ReadBack(csv_->temp_path()));
     result_.summary["performance"] = Performance(runs_this_session);
     WriteFileAtomically(dir_ + "/" + kStudyIni, study_ini_);
     WriteFileAtomically(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());

@@ -25,7 +25,7 @@ ReplayResult Replay(const Study& study, const std::string& study_dir, std::uint6
     result.controller_dirs.push_back(dir);
     writers.push_back(std::make_unique<TrajectoryWriter>(dir));
   }
-  const Sampler sampler(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size());
+  const Sampler sampler = StudySampler(study);
   Simulator simulator;
   const RowTap tap = [&writers](size_t c, const TrajectoryRow& row) { writers[c]->Write(row); };
   std::vector<SimResult> results;

@@ -13,10 +13,12 @@
 
 #include "model/options.hpp"
 #include "base/files.hpp"
+#include "base/text.hpp"
 #include "io/output.hpp"
 #include "model/plant.hpp"
 #include "montecarlo/accumulate.hpp"
 #include "montecarlo/engine.hpp"
+#include "montecarlo/exceedance.hpp"
 #include "montecarlo/run.hpp"
 #include "montecarlo/sampler.hpp"
 #include "montecarlo/stats.hpp"
@@ -186,7 +188,8 @@ const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
 
 // What the report needs from runs.csv, in one pass of bounded memory.
 struct PassData {
-  std::vector<QuantileSketch> rmse;  // per controller (the ECDF)
+  std::vector<std::vector<QuantileSketch>> metric;  // [controller][metric], over the completed runs
+  std::vector<std::uint64_t> faults;                // per controller: runs that did not complete
   // Paired rmse difference of each pair: fixed bins over [lo, hi], values
   // outside are counted in the edge bins and reported.
   struct Histogram {
@@ -201,20 +204,19 @@ struct PassData {
   std::vector<std::vector<double>> y;  // [controller][point]
   // Control authority: R = l_max m g / (J_m l u_max) of each sample, binned
   // at kAuthorityEdges; per bin and controller the completed runs, those that
-  // lost control (max |phi| > kLostDeg) and those that failed.
+  // lost control (LostControl) and those that failed.
   struct AuthorityBin {
     std::vector<std::uint64_t> completed, lost, failed;
   };
   std::vector<AuthorityBin> authority;
   double nominal_ratio = kNaN;
   std::vector<double> ratio;                   // the subsample's R
-  std::vector<std::vector<double>> max_phi;    // [controller][point]
+  std::vector<std::vector<double>> max_phi;    // [controller][point]: the largest |phi - phi_d|
   std::uint64_t lost_any = 0, lost_any_above = 0;  // samples that lost control (any controller), and with R > 1
 };
 
 constexpr double kAuthorityEdges[] = {0.8, 1.0, 1.2};
 constexpr size_t kAuthorityBins = 4;
-constexpr double kLostDeg = 30;
 
 // The ratio of the largest disturbance (mass at a stop, phi = 0) to the
 // largest control acceleration: above 1 no controller can hold phi near 0
@@ -266,7 +268,7 @@ void AddAuthority(const Study& study, const RunRecord& r, double ratio, PassData
     const Outcome& o = r.outcomes[c];
     if (!o.ok()) continue;
     ++data.authority[b].completed[c];
-    const bool lost = o.metrics[kMaxAbsPhiDeg] > kLostDeg;
+    const bool lost = LostControl(study, o);
     data.authority[b].lost[c] += lost;
     lost_any = lost_any || lost;
     data.authority[b].failed[c] += FailureBits(study, o) != 0;
@@ -276,7 +278,7 @@ void AddAuthority(const Study& study, const RunRecord& r, double ratio, PassData
   if (r.run % data.stride == 0) {
     data.ratio.push_back(ratio);
     for (size_t c = 0; c < nc; ++c)
-      data.max_phi[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kMaxAbsPhiDeg] : kNaN);
+      data.max_phi[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kMaxAbsEDeg] : kNaN);
   }
 }
 
@@ -284,9 +286,14 @@ void AddAuthority(const Study& study, const RunRecord& r, double ratio, PassData
 // stride-th run, if input_index >= 0) the input subsample.
 void AddRmse(const Study& study, const RunRecord& r, int input_index, PassData& data) {
   const size_t nc = study.mc.controllers.size();
-  for (size_t c = 0; c < nc; ++c)
-    if (r.outcomes[c].ok() && std::isfinite(r.outcomes[c].metrics[kRmseDeg]))
-      data.rmse[c].Add(r.outcomes[c].metrics[kRmseDeg]);
+  for (size_t c = 0; c < nc; ++c) {
+    if (!r.outcomes[c].ok()) {
+      ++data.faults[c];
+      continue;
+    }
+    for (size_t m = 0; m < kMetricCount; ++m)
+      if (std::isfinite(r.outcomes[c].metrics[m])) data.metric[c][m].Add(r.outcomes[c].metrics[m]);
+  }
   for (size_t p = 0; p < data.diff.size(); ++p) {
     const Outcome& a = r.outcomes[0];
     const Outcome& b = r.outcomes[p + 1];
@@ -305,7 +312,8 @@ void AddRmse(const Study& study, const RunRecord& r, int input_index, PassData& 
 PassData CollectPass(const Study& study, const std::string& runs_csv, const json& summary, int input_index) {
   PassData data;
   const size_t nc = study.mc.controllers.size();
-  data.rmse.assign(nc, QuantileSketch(kMetricSketchAlpha));
+  data.metric.assign(nc, std::vector<QuantileSketch>(kMetricCount, QuantileSketch(kMetricSketchAlpha)));
+  data.faults.assign(nc, 0);
   for (const auto& pair : summary["paired"]) data.diff.push_back(DifferenceHistogram(pair["metrics"]["rmse_deg"]));
   data.stride = std::max<std::uint64_t>(1, (study.mc.runs + 2999) / 3000);
   data.y.resize(nc);
@@ -313,7 +321,7 @@ PassData CollectPass(const Study& study, const std::string& runs_csv, const json
   data.authority.assign(kAuthorityBins, {std::vector<std::uint64_t>(nc), std::vector<std::uint64_t>(nc),
                                          std::vector<std::uint64_t>(nc)});
   data.nominal_ratio = AuthorityRatio(study.base);
-  const Sampler sampler(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size());
+  const Sampler sampler = StudySampler(study);
   ReadRunsCsv(runs_csv, study, study.mc.runs, [&](const RunRecord& r) {
     std::vector<std::string> texts;
     double ratio = kNaN;
@@ -352,7 +360,7 @@ struct WorstRun {
 };
 
 WorstRun Resimulate(const Study& study, std::uint64_t run) {
-  const Sampler sampler(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size());
+  const Sampler sampler = StudySampler(study);
   Simulator simulator;
   const size_t nc = study.mc.controllers.size();
   std::vector<std::vector<TrajectoryRow>> kept(nc);
@@ -427,6 +435,9 @@ struct ReportContext {
   int influential;   // index of the most influential input, -1 if none
   const PassData& pass;
   std::string origin;  // the study file named in the text
+  std::vector<Outcome> nominal;  // per controller: the nominal plant (study.base, its sensor.seed)
+  json sobol_study;  // the summary.json holding "sobol": this study's, or DIR/sobol's, or null
+  json worstcase;    // DIR/worstcase/summary.json (tra worstcase), or null
 
   std::string label(size_t c) const { return ControllerLabel(study.mc.controllers[c]); }
   std::string name(size_t c) const { return ControllerName(study.mc.controllers[c]); }
@@ -443,6 +454,11 @@ void Introduction(const ReportContext& x, Doc& doc) {
                 (x.nc == 1 ? "the " + x.label(0) : "the " + x.label(0) + " and the " + x.label(1)) +
                 " on the same parameters and the same sensor noise. Regenerate it (from the repository root) with:");
   doc.Code(command);
+  if (fs::exists(x.dir + "/regenerate.sh")) {
+    doc.Paragraph("This report also reads the Sobol study in `sobol/` and the worst case in `worstcase/`; all three "
+                  "and the report are regenerated (from the repository root) by:");
+    doc.Code("sh " + x.dir + "/regenerate.sh");
+  }
   doc.Paragraph("The study folder holds `runs.csv` (one row per run and controller), `summary.json` (all the "
                 "statistics below, with more digits), `envelope.csv`, `study.ini` (the study as resolved) and "
                 "`worst/` (the worst runs, re-simulated). `tra montecarlo --replay " + x.dir +
@@ -472,13 +488,14 @@ std::string FailureFinding(const ReportContext& x) {
 
 void RmseFindings(const ReportContext& x, std::vector<std::string>& findings) {
   for (size_t c = 0; c < x.nc; ++c) {
-    const json& m = x.of(c)["metrics"]["rmse_deg"];
+    const json& m = x.of(c)["metrics_kept_control"]["rmse_deg"];
     if (m["n"].get<std::uint64_t>() == 0) continue;
-    findings.push_back(x.label(c) + ": RMSE of phi " + Num(G(m["mean"])) + " deg on average (95 % CI of the mean " +
+    findings.push_back(x.label(c) + ", over the " + Count(m["n"]) + " runs that kept control: RMSE of phi " +
+                       Num(G(m["mean"])) + " deg on average (95 % bootstrap interval of the mean " +
                        Interval(m["ci95_mean"]) + "), median " + Num(G(m["p50"])) + ", 95th percentile " +
                        Num(G(m["p95"])) + ", worst " + Num(G(m["max"]["value"])) + " deg (run " +
-                       Count(m["max"]["run"]) + "); largest |phi - phi_d| " +
-                       Num(G(x.of(c)["metrics"]["max_abs_e_deg"]["max"]["value"])) + " deg.");
+                       Count(m["max"]["run"]) + "); over every completed run the mean is " +
+                       Num(G(x.of(c)["metrics"]["rmse_deg"]["mean"])) + " deg.");
   }
 }
 
@@ -546,11 +563,23 @@ std::string FaultsFinding(const ReportContext& x) {
 
 std::string LossOfControlFinding(const ReportContext& x) {
   const PassData& pass = x.pass;
-  std::vector<std::uint64_t> lost(x.nc, 0);
-  for (const auto& bin : pass.authority)
-    for (size_t c = 0; c < x.nc; ++c) lost[c] += bin.lost[c];
-  std::string s = "Loss of control (|phi| above " + Sig(kLostDeg, 2) + " deg at some time): ";
-  for (size_t c = 0; c < x.nc; ++c) s += (c ? ", " : "") + x.label(c) + " " + std::to_string(lost[c]) + " runs";
+  std::string s = "**Loss of control** (a completed run whose largest tracking error |phi - phi_d| exceeds `mc.lost_control_deg` = " +
+                  Sig(x.study.mc.lost_control_deg, 3) + " deg; classified before any requirement): ";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const json& l = x.of(c)["lost_control"];
+    s += std::string(c ? "; " : "") + x.label(c) + " " + Pct(G(l["probability"])) + " (" + Count(l["count"]) + " of " +
+         Count(l["of_completed"]) + ", 95 % Wilson " + PctInterval(l["wilson95"]) + ")";
+  }
+  for (const json& pair : x.summary["paired"]) {
+    const json& l = pair["lost_control"];
+    const std::string b = pair["baseline"], o = pair["other"];
+    s += "; on the same samples both lose control in " + Count(l["both"]) + ", only the " +
+         ControllerLabel(TypeNamed(b)) + " in " + Count(l["only_" + b]) + ", only the " + ControllerLabel(TypeNamed(o)) +
+         " in " + Count(l["only_" + o]);
+    if (l["only_" + o].get<std::uint64_t>() > l["only_" + b].get<std::uint64_t>())
+      s += std::string(" (the ") + ControllerLabel(TypeNamed(o)) + " loses control more often than the " +
+           ControllerLabel(TypeNamed(b)) + ")";
+  }
   s += ". ";
   if (pass.lost_any == 0) return s + "No sample lost control.";
   return s + std::to_string(pass.lost_any_above) + " of the " + std::to_string(pass.lost_any) +
@@ -561,12 +590,11 @@ std::string LossOfControlFinding(const ReportContext& x) {
 
 void Findings(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Findings");
-  std::vector<std::string> findings = {FailureFinding(x)};
+  std::vector<std::string> findings = {LossOfControlFinding(x), FailureFinding(x)};
   RmseFindings(x, findings);
   PairedFindings(x, findings);
   if (x.influential >= 0) findings.push_back(InfluenceFinding(x));
   findings.push_back(FaultsFinding(x));
-  findings.push_back(LossOfControlFinding(x));
   doc.List(findings);
 }
 
@@ -647,8 +675,58 @@ void FaultTable(const ReportContext& x, Doc& doc) {
   doc.Table({"run", "controller", "status", "message"}, "rlll", faults);
 }
 
+// The metrics shown as exceedance curves: those of the requirements, then the usual ones.
+std::vector<int> CurveMetrics(const Study& study) {
+  std::vector<int> metrics;
+  auto add = [&](int m) {
+    if (std::find(metrics.begin(), metrics.end(), m) == metrics.end()) metrics.push_back(m);
+  };
+  for (const Requirement& r : study.mc.fail_if) add(r.metric);
+  for (int m : {kRmseDeg, kMaxAbsEDeg, kFinalAbsEDeg, kEffort, kTvU}) add(m);
+  return metrics;
+}
+
+// "2.59 (fails)" for the nominal value of a clause's metric.
+std::string NominalVerdict(const Outcome& nominal, const Requirement& r) {
+  if (!nominal.ok()) return std::string("did not complete (") + StatusName(nominal.status) + ")";
+  const double v = nominal.metrics[static_cast<size_t>(r.metric)];
+  return Num(v) + (r.Violated(v) ? " **(fails)**" : " (meets)");
+}
+
+void NominalTable(const ReportContext& x, Doc& doc) {
+  const auto& fail_if = x.study.mc.fail_if;
+  std::vector<std::string> header = {"requirement"};
+  for (size_t c = 0; c < x.nc; ++c) {
+    header.push_back(x.label(c) + " nominal");
+    header.push_back(x.label(c) + " P(fail) [95 % Wilson]");
+  }
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> failing;
+  for (size_t r = 0; r < fail_if.size(); ++r) {
+    std::vector<std::string> row = {"`" + fail_if[r].text + "`"};
+    for (size_t c = 0; c < x.nc; ++c) {
+      row.push_back(NominalVerdict(x.nominal[c], fail_if[r]));
+      const json& clause = x.of(c)["failure"]["clauses"][r];
+      row.push_back(Pct(G(clause["probability"])) + " " + PctInterval(clause["wilson95"]));
+      if (!x.nominal[c].ok() || fail_if[r].Violated(x.nominal[c].metrics[static_cast<size_t>(fail_if[r].metric)]))
+        failing.push_back("the nominal " + x.label(c) + " already fails `" + fail_if[r].text + "`");
+    }
+    rows.push_back(row);
+  }
+  if (rows.empty()) return;
+  doc.Paragraph("Each requirement at the nominal plant (every input at its nominal value, the study's own sensor "
+                "seed) and over the uncertainty set (a clause's probability is over all runs; faults are counted "
+                "in `failed` below):");
+  doc.Table(header, LeftThenRight(header.size()), rows);
+  doc.Paragraph(failing.empty() ? "The nominal plant meets every requirement with every controller."
+                                : "Note: " + Join(failing, "; ") +
+                                      ", so that requirement's failure probability measures the threshold, not the "
+                                      "robustness; the exceedance curves below show every threshold.");
+}
+
 void Failures(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Requirements and failures");
+  NominalTable(x, doc);
   FailureTable(x, doc);
   PairedFailureTables(x, doc);
   FaultTable(x, doc);
@@ -659,22 +737,33 @@ std::string ValueAndRun(const json& extreme) {
   return Num(G(extreme["value"])) + " (" + Count(extreme["run"]) + ")";
 }
 
+// One controller's metric table from its summary.json part `metrics`.
+void MetricTable(const json& metrics, Doc& doc) {
+  std::vector<std::vector<std::string>> rows;
+  for (int m = 0; m < kMetricCount; ++m) {
+    const json& s = metrics[MetricName(m)];
+    if (s["n"].get<std::uint64_t>() == 0) continue;
+    rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Count(s["n"]), Num(G(s["mean"])),
+                    Interval(s["ci95_mean"]), Num(G(s["std"]), 3), Num(G(s["p5"])), Num(G(s["p50"])),
+                    Num(G(s["p95"])), Num(G(s["p99"])), ValueAndRun(s["min"]), ValueAndRun(s["max"])});
+  }
+  doc.Table({"metric", "unit", "n", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
+            "llrrrrrrrrrr", rows);
+}
+
 void MetricsSection(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Metrics");
-  doc.Paragraph("Over the runs that completed. CI: 95 % confidence interval of the mean (Student t); p5 ... p99: "
-                "quantiles within 0.1 % relative error (DDSketch); min and max with the run that gave them.");
+  doc.Paragraph("First over the completed runs that kept control, then over every completed run (a run that lost "
+                "control has a meaningless overshoot or settling time: it describes the fall, not the controller). "
+                "CI: 95 % percentile interval of the mean from " + std::to_string(x.study.mc.bootstrap) +
+                " Poisson-bootstrap replicates (fixed seed), which stays within the support of these non-negative "
+                "metrics; p5 ... p99: quantiles within 0.1 % relative error (DDSketch); min and max with the run "
+                "that gave them.");
   for (size_t c = 0; c < x.nc; ++c) {
-    std::vector<std::vector<std::string>> rows;
-    for (int m = 0; m < kMetricCount; ++m) {
-      const json& s = x.of(c)["metrics"][MetricName(m)];
-      if (s["n"].get<std::uint64_t>() == 0) continue;
-      rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Num(G(s["mean"])), Interval(s["ci95_mean"]),
-                      Num(G(s["std"]), 3), Num(G(s["p5"])), Num(G(s["p50"])), Num(G(s["p95"])), Num(G(s["p99"])),
-                      ValueAndRun(s["min"]), ValueAndRun(s["max"])});
-    }
-    doc.Heading(3, x.label(c));
-    doc.Table({"metric", "unit", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
-              "llrrrrrrrrr", rows);
+    doc.Heading(3, x.label(c) + ", runs that kept control");
+    MetricTable(x.of(c)["metrics_kept_control"], doc);
+    doc.Heading(3, x.label(c) + ", every completed run");
+    MetricTable(x.of(c)["metrics"], doc);
   }
 }
 
@@ -721,6 +810,81 @@ void Spearman(const ReportContext& x, Doc& doc) {
   doc.Table(header, LeftThenRight(header.size()), rows);
 }
 
+// The metrics whose Sobol indices the report shows.
+constexpr int kSobolShown[] = {kRmseDeg, kMaxAbsEDeg, kEffort};
+
+std::string IndexWithInterval(const json& value, const json& interval) {
+  return Num(G(value), 3) + " " + Interval(interval, 3);
+}
+
+void SobolSection(const ReportContext& x, Doc& doc) {
+  if (x.sobol_study.is_null()) return;
+  const json& sobol = x.sobol_study["sobol"];
+  const std::uint64_t n = sobol["base_samples"].get<std::uint64_t>(), k = x.study.inputs.size();
+  const std::uint64_t runs = sobol["runs_per_controller"].get<std::uint64_t>();
+  doc.Heading(2, "Which input matters: Sobol indices");
+  const json& perf = x.sobol_study["performance"];
+  const bool own = !x.summary["sobol"].is_null();
+  doc.Paragraph(std::string(own ? "This study's runs follow" : "From the study in `sobol/` (the same study with "
+                                                               "`mc.sensitivity=sobol`), whose runs follow") +
+                " the Saltelli design: N = " + std::to_string(n) + " base samples, k = " + std::to_string(k) +
+                " inputs, N (k + 2) = " + std::to_string(runs) + " runs per controller (" + std::to_string(runs * x.nc) +
+                " simulations, " +
+                Num(G(perf["wall_s"]), 3) + " s wall on " + std::to_string(perf["threads_per_rank"].get<int>()) +
+                " thread(s) x " + std::to_string(perf["ranks"].get<int>()) + " rank(s)). First-order index S_i: "
+                "the share of the metric's variance explained by input i alone (Saltelli 2010 estimator); total "
+                "index ST_i: the share that involves input i, interactions included (Jansen). An ST_i near 0 means "
+                "the input could be fixed at any value of its range without changing the metric's spread; ST_i - S_i "
+                "is the part from interactions. Brackets: 95 % bootstrap intervals over the base rows (" +
+                std::to_string(x.study.mc.bootstrap) + " resamples); estimates a little below 0 are sampling noise "
+                "around 0.");
+  std::vector<std::string> header = {"input"};
+  for (size_t c = 0; c < x.nc; ++c)
+    for (int m : kSobolShown) {
+      header.push_back(x.label(c) + " S `" + MetricName(m) + "`");
+      header.push_back(x.label(c) + " ST `" + MetricName(m) + "`");
+    }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& input : x.study.inputs) {
+    std::vector<std::string> row = {"`" + input.option + "`"};
+    for (size_t c = 0; c < x.nc; ++c)
+      for (int m : kSobolShown) {
+        const json& ix = sobol["controllers"][x.name(c)][MetricName(m)];
+        row.push_back(IndexWithInterval(ix["first"][input.option], ix["first_ci95"][input.option]));
+        row.push_back(IndexWithInterval(ix["total"][input.option], ix["total_ci95"][input.option]));
+      }
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+}
+
+// The worst case of `tra worstcase` (DIR/worstcase) beside the worst sample.
+void WorstCaseSection(const ReportContext& x, Doc& doc) {
+  const json& w = x.worstcase;
+  if (w.is_null()) return;
+  const std::string metric = w["metric"];
+  doc.Heading(2, "Worst case");
+  doc.Paragraph("From `worstcase/` (`tra worstcase` on the same study): the largest `" + metric +
+                "` over the box of the uncertain inputs (uniform inputs over their range, normal and lognormal ones "
+                "within " + Num(G(w["options"]["worstcase.sigma_bound"]), 3) + " sigma), by NLopt's GN_DIRECT_L "
+                "then LN_BOBYQA, on the study's sensor noise; its report lists the inputs, `worst_<controller>.ini` "
+                "replays them with `tra simulate`. Searched in " + Num(G(w["wall_s"]), 3) + " s.");
+  std::vector<std::vector<std::string>> rows;
+  for (size_t c = 0; c < x.nc; ++c) {
+    if (!w["controllers"].contains(x.name(c))) continue;
+    const json& r = w["controllers"][x.name(c)];
+    const json& sample = r["worst_sample"];
+    std::string inputs;
+    for (const auto& [name, value] : r["inputs"].items())
+      inputs += (inputs.empty() ? "" : ", ") + name + " = " + Num(value.get<double>(), 4);
+    rows.push_back({x.label(c), Num(G(r["nominal"])), Num(G(r["worst"])),
+                    sample.is_null() ? "-" : Num(G(sample["value"])) + " (run " + Count(sample["run"]) + ")",
+                    std::to_string(r["evaluations"].get<long>()), inputs});
+  }
+  doc.Table({"controller", "nominal", "worst case", "worst Monte Carlo sample", "evaluations", "worst inputs"},
+            "lrrrrl", rows);
+}
+
 void ControlAuthority(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Control authority");
   doc.Paragraph("With the mass resting at an end stop and phi = 0 the disturbance is f_r = l_max m g / J_m, while the "
@@ -728,7 +892,7 @@ void ControlAuthority(const ReportContext& x, Doc& doc) {
                 "controller can hold the roll near level once the mass has slid to the wing tip (the roll then falls "
                 "until cos(phi) is small enough, or the mass leaves the stop). Nominal R = " +
                 Sig(x.pass.nominal_ratio, 3) + ". Completed runs by R, with the fraction that lost control "
-                "(|phi| > " + Sig(kLostDeg, 2) + " deg) and that failed the requirements:");
+                "(|phi - phi_d| > " + Sig(x.study.mc.lost_control_deg, 3) + " deg) and that failed the requirements:");
   std::vector<std::string> header = {"R"};
   for (size_t c = 0; c < x.nc; ++c) {
     header.push_back(x.label(c) + " runs");
@@ -756,15 +920,15 @@ struct ReportFigure {
   std::string caption;
 };
 
-// A figure of this report: PNG only (report.html embeds it), 1000 x 600,
-// 11 pt, with a grid.
-plot::FigureSpec ReportFigureSpec(const std::string& stem) {
+// A figure of this report: PNG (report.html embeds it) and SVG, 1000 x 600,
+// 11 pt, with a grid and its title.
+plot::FigureSpec ReportFigureSpec(const std::string& stem, const std::string& title) {
   plot::FigureSpec f;
   f.stem = stem;
   f.height = 600;
   f.font_size = 11;
-  f.formats = plot::Formats::kPng;
-  f.body = "set grid\n";
+  f.formats = plot::Formats::kPngAndSvg;
+  f.body = "set grid\nset title " + GnuplotQuote(title) + " noenhanced\n";
   return f;
 }
 
@@ -788,40 +952,64 @@ std::string Shown(const PassData& pass) {
   return pass.stride > 1 ? " (every " + std::to_string(pass.stride) + "th run shown)" : "";
 }
 
-void EcdfFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
-  plot::FigureSpec f = ReportFigureSpec("rmse_ecdf");
-  std::string plot;
+// The exceedance curve of controller c's metric m as rows x, p, lo, hi
+// (probabilities below 1 / (2 n) drawn at 1 / (2 n) for the log scale).
+std::vector<std::vector<std::string>> ExceedanceRows(const ReportContext& x, size_t c, int m) {
+  const auto curve = ExceedanceCurve(x.pass.metric[c][static_cast<size_t>(m)], x.pass.faults[c]);
+  std::vector<std::vector<std::string>> rows;
+  if (curve.empty()) return rows;
+  const double floor = 0.5 / static_cast<double>(curve.front().above);
+  for (const auto& point : curve)
+    rows.push_back({D(point.x), D(std::fmax(point.p, floor)), D(std::fmax(point.lo, floor)), D(std::fmax(point.hi, floor))});
+  return rows;
+}
+
+void ExceedanceFigure(const ReportContext& x, int m, std::vector<ReportFigure>& figures) {
+  const std::string metric = MetricName(m);
+  plot::FigureSpec f = ReportFigureSpec("exceedance_" + metric, "Exceedance P(" + metric + " > x) per controller");
+  std::string plot, marks;
   double lo = INFINITY, hi = -INFINITY;
   for (size_t c = 0; c < x.nc; ++c) {
-    std::vector<std::vector<std::string>> rows;
-    const QuantileSketch& sketch = x.pass.rmse[c];
-    std::uint64_t seen = 0;
-    const double n = static_cast<double>(sketch.count());
-    for (const auto& bin : sketch.Bins()) {
-      // The values of a bin (0.1 % wide) rise from lo to hi.
-      rows.push_back({D(bin.lo), D(static_cast<double>(seen) / n)});
-      seen += bin.count;
-      rows.push_back({D(bin.hi), D(static_cast<double>(seen) / n)});
-      lo = std::fmin(lo, bin.lo);
-      hi = std::fmax(hi, bin.hi);
-    }
+    const auto rows = ExceedanceRows(x, c, m);
     if (rows.empty()) continue;
-    f.data += DataBlock("ecdf" + std::to_string(c), rows);
-    AddCurve(plot, "$ecdf" + std::to_string(c) + " using 1:2 with lines lw 2 lc rgb '" + kColours[c % 6] +
-                       "' title '" + x.label(c) + "'");
+    lo = std::fmin(lo, std::stod(rows.front()[0]));
+    hi = std::fmax(hi, std::stod(rows.back()[0]));
+    const std::string name = "ex" + std::to_string(c), colour = kColours[c % 6];
+    f.data += DataBlock(name, rows);
+    AddCurve(plot, "$" + name + " using 1:3:4 with filledcurves lc rgb '" + colour +
+                       "' fs transparent solid 0.2 noborder title '" + x.label(c) + " 95 % Wilson band', $" + name +
+                       " using 1:2 with lines lw 2 lc rgb '" + colour + "' title '" + x.label(c) + "'");
+    if (c < x.nominal.size() && x.nominal[c].ok() && std::isfinite(x.nominal[c].metrics[static_cast<size_t>(m)]))
+      marks += "set arrow from " + D(x.nominal[c].metrics[static_cast<size_t>(m)]) + ", graph 0 to " +
+               D(x.nominal[c].metrics[static_cast<size_t>(m)]) + ", graph 1 nohead dt 3 lw 2 lc rgb '" + colour + "'\n";
   }
   if (plot.empty()) return;
-  f.body += "set xlabel 'RMSE of phi [deg]'\nset ylabel 'fraction of runs with RMSE <= x'\nset yrange [0:1]\n"
-            "set key bottom right\n" + std::string(hi / lo > 8 ? "set logscale x\n" : "") + plot + "\n";
-  figures.push_back({f, "ECDF of the RMSE of phi per controller, over the runs that completed (steps at the "
-                        "sketch's bins, 0.1 % wide)."});
+  for (const Requirement& r : x.study.mc.fail_if)
+    if (r.metric == m)
+      marks += "set arrow from " + D(r.threshold) + ", graph 0 to " + D(r.threshold) +
+               ", graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n";
+  f.body += "set xlabel " + GnuplotQuote("threshold x of " + metric + " [" + MetricUnit(m) + "]") +
+            " noenhanced\nset ylabel 'P(" + metric + " > x)' noenhanced\nset logscale y\nset key top right\n" +
+            std::string(lo > 0 && hi / lo > 30 ? "set logscale x\n" : "") + marks + plot + "\n";
+  figures.push_back({f, "Exceedance curve P(`" + metric + "` > x) per controller over all " +
+                            std::to_string(x.study.mc.runs) + " runs (a run that did not complete counts as "
+                            "exceeding), with its pointwise 95 % Wilson band; read at x it is the failure probability "
+                            "of the requirement `" + metric + " > x`. Dotted: the nominal plant's value per "
+                            "controller; dashed: the study's threshold, if any."});
+}
+
+void ExceedanceFigures(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  for (int m : CurveMetrics(x.study)) ExceedanceFigure(x, m, figures);
 }
 
 // Histogram of the paired difference of each pair.
 void DifferenceFigures(const ReportContext& x, std::vector<ReportFigure>& figures) {
   for (size_t p = 0; p < x.pass.diff.size(); ++p) {
     const auto& h = x.pass.diff[p];
-    plot::FigureSpec f = ReportFigureSpec(p > 0 ? "rmse_difference" + std::to_string(p) : "rmse_difference");
+    const std::string title = "Paired RMSE difference " + x.summary["paired"][p]["difference"].get<std::string>() +
+                              " on the same samples and noise";
+    plot::FigureSpec f =
+        ReportFigureSpec(p > 0 ? "rmse_difference" + std::to_string(p) : "rmse_difference", title);
     std::vector<std::vector<std::string>> rows;
     const double width = (h.hi - h.lo) / static_cast<double>(h.counts.size());
     for (size_t b = 0; b < h.counts.size(); ++b)
@@ -862,9 +1050,11 @@ std::vector<std::vector<std::string>> EnvelopeRows(const std::vector<std::vector
 void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
   const auto csv = ReadCsvRows(x.dir + "/" + kEnvelopeCsv);
   const bool phi = !ReferenceIsUncertain(x.study);
-  plot::FigureSpec f = ReportFigureSpec("phi_envelope");
+  plot::FigureSpec f = ReportFigureSpec("phi_envelope", "");
   f.height = 330 * static_cast<int>(x.nc) + 60;
-  f.body += "set multiplot layout " + std::to_string(x.nc) + ",1\n";
+  f.body = "set grid\nset multiplot layout " + std::to_string(x.nc) + ",1 title " +
+           GnuplotQuote(std::string("Percentile envelope of ") + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
+                        " over the completed runs") + " noenhanced\n";
   for (size_t c = 0; c < x.nc; ++c) {
     const std::string colour = kColours[c % 6];
     f.data += DataBlock("env" + std::to_string(c), EnvelopeRows(csv, x.name(c), phi));
@@ -889,7 +1079,7 @@ void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) 
 // The RMSE against the most influential input.
 void InputFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
   const UncertainInput& input = x.study.inputs[static_cast<size_t>(x.influential)];
-  plot::FigureSpec f = ReportFigureSpec("rmse_vs_input");
+  plot::FigureSpec f = ReportFigureSpec("rmse_vs_input", "RMSE of phi against " + input.option);
   std::string plot;
   for (size_t c = 0; c < x.nc; ++c) {
     const std::string name = "pts" + std::to_string(c);
@@ -914,7 +1104,7 @@ void InputFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
 
 // The largest |phi| against the authority ratio.
 void AuthorityFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
-  plot::FigureSpec f = ReportFigureSpec("authority");
+  plot::FigureSpec f = ReportFigureSpec("authority", "Largest tracking error against the control-authority ratio");
   std::string plot;
   for (size_t c = 0; c < x.nc; ++c) {
     const std::string name = "auth" + std::to_string(c);
@@ -922,20 +1112,23 @@ void AuthorityFigure(const ReportContext& x, std::vector<ReportFigure>& figures)
     AddCurve(plot, "$" + name + " using 1:2 with points pt " + (c ? "6" : "7") + " ps " + (c ? "0.7" : "0.45") +
                        " lc rgb '" + kColours[c % 6] + "' title '" + x.label(c) + "'");
   }
-  f.body += "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi| [deg]'\n"
+  f.body += "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi - phi_d| [deg]'\n"
             "set key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
-            "set arrow from graph 0, first " + D(kLostDeg) + " to graph 1, first " + D(kLostDeg) +
+            "set arrow from graph 0, first " + D(x.study.mc.lost_control_deg) + " to graph 1, first " +
+            D(x.study.mc.lost_control_deg) +
             " nohead dt 3 lw 1 lc rgb '#555555'\n" + plot + "\n";
-  figures.push_back({f, "Largest |phi| of each run against its control-authority ratio R" + Shown(x.pass) +
+  figures.push_back({f, "Largest |phi - phi_d| of each run against its control-authority ratio R" + Shown(x.pass) +
                             ": to the right of R = 1 (dashed) the rotors cannot hold the mass at the wing tip; the "
-                            "dotted line is the " + Sig(kLostDeg, 2) + " deg loss-of-control threshold."});
+                            "dotted line is the loss-of-control bound `mc.lost_control_deg` = " +
+                            Sig(x.study.mc.lost_control_deg, 3) + " deg."});
 }
 
 // The worst runs of controller c, re-simulated: their CSV into DIR/worst and one figure.
 void WorstFigure(const ReportContext& x, size_t c, std::vector<ReportFigure>& figures) {
   const json& worst = x.of(c)["worst_rmse_deg"];
   if (worst.empty()) return;
-  plot::FigureSpec f = ReportFigureSpec("worst_" + x.name(c));
+  plot::FigureSpec f =
+      ReportFigureSpec("worst_" + x.name(c), "The runs with the largest RMSE for the " + x.label(c) + ", re-simulated");
   std::string plot;
   int k = 0;
   for (const auto& w : worst) {
@@ -966,15 +1159,54 @@ void WorstFigure(const ReportContext& x, size_t c, std::vector<ReportFigure>& fi
                             "and noise (dotted); data in `worst/`."});
 }
 
+// Bars of S_i and ST_i of the RMSE per input and controller, with their intervals.
+void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  if (x.sobol_study.is_null()) return;
+  const json& sobol = x.sobol_study["sobol"];
+  plot::FigureSpec f = ReportFigureSpec("sobol_rmse_deg", "Sobol indices of the RMSE of phi per input");
+  const size_t k = x.study.inputs.size(), bars = 2 * x.nc;
+  const double width = 0.8 / static_cast<double>(bars);
+  std::string plot, xtics = "set xtics (";
+  for (size_t i = 0; i < k; ++i)
+    xtics += (i ? ", " : "") + GnuplotQuote(x.study.inputs[i].option) + " " + std::to_string(i);
+  for (size_t c = 0; c < x.nc; ++c) {
+    const json& ix = sobol["controllers"][x.name(c)]["rmse_deg"];
+    for (int total = 0; total < 2; ++total) {
+      std::vector<std::vector<std::string>> rows;
+      const size_t bar = 2 * c + static_cast<size_t>(total);
+      for (size_t i = 0; i < k; ++i) {
+        const std::string& name = x.study.inputs[i].option;
+        const json& v = ix[total ? "total" : "first"][name];
+        const json& ci = ix[total ? "total_ci95" : "first_ci95"][name];
+        const double at = static_cast<double>(i) - 0.4 + (static_cast<double>(bar) + 0.5) * width;
+        rows.push_back({D(at), D(G(v)), D(G(ci[0])), D(G(ci[1]))});
+      }
+      const std::string block = "sb" + std::to_string(bar);
+      f.data += DataBlock(block, rows);
+      AddCurve(plot, "$" + block + " using 1:2 with boxes lc rgb '" + kColours[c % 6] + "' fs " +
+                         (total ? "pattern 4" : "solid 0.6") + " title '" + x.label(c) + (total ? " ST" : " S") +
+                         "', $" + block + " using 1:2:3:4 with yerrorbars lc rgb '#333333' pt 0 notitle");
+    }
+  }
+  f.width = 1150;
+  f.body += "set boxwidth " + D(width * 0.95) + "\n" + xtics + ") rotate by -25 noenhanced\nset xrange [-0.6:" +
+            D(static_cast<double>(k) - 0.4) + "]\nset yrange [-0.05:1]\nset ylabel 'index'\nset key top right\n" +
+            plot + "\n";
+  figures.push_back({f, "First-order (S, filled) and total (ST, hatched) Sobol indices of `rmse_deg` per input and "
+                        "controller, with their 95 % bootstrap intervals; N = " +
+                            std::to_string(sobol["base_samples"].get<std::uint64_t>()) + " base samples."});
+}
+
 // Every figure, drawn into DIR/figures and shown with its caption.
 void Figures(const ReportContext& x, const std::string& gnuplot, Doc& doc, std::ostream& log) {
   doc.Heading(2, "Figures");
   std::vector<ReportFigure> figures;
-  EcdfFigure(x, figures);
+  ExceedanceFigures(x, figures);
   DifferenceFigures(x, figures);
   EnvelopeFigure(x, figures);
   if (x.influential >= 0) InputFigure(x, figures);
   if (!x.pass.ratio.empty()) AuthorityFigure(x, figures);
+  SobolFigure(x, figures);
   EnsureWritableDir(x.dir + "/worst");
   for (size_t c = 0; c < x.nc; ++c) WorstFigure(x, c, figures);
   const std::string figures_dir = x.dir + "/figures";
@@ -1012,8 +1244,15 @@ void MethodSection(const ReportContext& x, Doc& doc) {
           "estimates vary less).",
       "Paired comparison: every controller runs on the same parameters and the same noise sequence of each sample "
       "(common random numbers), so the differences are much more precise than a comparison of two separate studies.",
-      "Mean, standard deviation, min and max: Welford's one-pass update in run order. 95 % CI of the mean: "
-      "mean -+ t(0.975, n-1) s/sqrt(n). Failure probabilities: Wilson score intervals.",
+      "Loss of control is classified first: a completed run whose largest |phi(t_k) - phi_d(t_k)| exceeds "
+      "`mc.lost_control_deg` has lost control (column `lost_control` of `runs.csv`); its probability is over the "
+      "completed runs, with a Wilson interval, and the metrics are summarised over the runs that kept control and, "
+      "separately, over every completed run.",
+      "Mean, standard deviation, min and max: Welford's one-pass update in run order. 95 % interval of a metric's "
+      "mean: the 2.5 and 97.5 % percentiles of " + std::to_string(x.study.mc.bootstrap) +
+          " Poisson-bootstrap replicate means (each run weighted by a Poisson(1) count drawn from (`mc.seed`, run, "
+          "replicate), in the second pass over `runs.csv`), which cannot leave the support of a non-negative metric; "
+          "paired differences: mean -+ t(0.975, n-1) s/sqrt(n). Probabilities: Wilson score intervals.",
       "Quantiles (p5, p50, p95, p99, the ECDF, the phi(t) band): DDSketch, a streaming quantile sketch with a "
       "relative-accuracy guarantee (0.1 % for the metrics, 0.5 % for the envelope), whose memory depends on the range "
       "of the values and not on the number of runs. The exact per-run values are in `runs.csv`.",
@@ -1037,6 +1276,22 @@ void Performance(const ReportContext& x, Doc& doc) {
                 std::to_string(perf["ranks"].get<int>()) + " rank(s).");
 }
 
+// `own` if it holds `key`, else the JSON file at `path` if it exists and holds it, else null.
+json SubStudy(const std::string& path, const json& own, const char* key) {
+  if (own.is_object() && own.contains(key)) return own;
+  if (!fs::exists(path)) return json();
+  json j = json::parse(ReadFile(path));
+  return j.is_object() && j.contains(key) ? j : json();
+}
+
+// The nominal plant with every controller: study.base as it is (its own sensor.seed).
+std::vector<Outcome> NominalOutcomes(const Study& study) {
+  Simulator simulator;
+  std::vector<Outcome> out;
+  for (ControllerType c : study.mc.controllers) out.push_back(SimulateParams(WithController(study.base, c), simulator, {}));
+  return out;
+}
+
 }  // namespace
 
 void WriteReport(const Study& study, const std::string& dir, const ReportOptions& options, std::ostream& log) {
@@ -1057,7 +1312,10 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
                         study.mc.controllers.size(),
                         influential,
                         pass,
-                        study.mc.origin.empty() ? dir + "/study.ini" : study.mc.origin};
+                        study.mc.origin.empty() ? dir + "/study.ini" : study.mc.origin,
+                        NominalOutcomes(study),
+                        SubStudy(dir + "/sobol/" + kSummaryJson, summary, "sobol"),
+                        SubStudy(dir + "/worstcase/summary.json", json(), "controllers")};
   Doc doc;
   Introduction(x, doc);
   Findings(x, doc);
@@ -1066,6 +1324,8 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
   MetricsSection(x, doc);
   PairedDifferences(x, doc);
   Spearman(x, doc);
+  SobolSection(x, doc);
+  WorstCaseSection(x, doc);
   ControlAuthority(x, doc);
   if (options.figures) Figures(x, options.gnuplot, doc, log);
   MethodSection(x, doc);

@@ -130,6 +130,68 @@ std::vector<double> EnvelopeTimes(const Study& study) {
   return times;
 }
 
+namespace {
+
+// The metrics of a completed run: the simulator's and the monitor's.
+void FillMetrics(const SimResult& result, const RowMonitor& monitor, Outcome& out) {
+  const Metrics& m = result.metrics;
+  out.metrics[kRmseDeg] = m.rmse_deg;
+  out.metrics[kRmseRad] = m.rmse_rad;
+  out.metrics[kEffort] = m.effort;
+  out.metrics[kTvU] = m.tv_u;
+  out.metrics[kMaxAbsU] = m.max_abs_u;
+  out.metrics[kSaturatedFraction] = m.saturated_fraction;
+  out.metrics[kOvershootPct] = m.overshoot_pct ? *m.overshoot_pct : kUnset;
+  out.metrics[kSettlingTime] = m.settling_time ? *m.settling_time : kUnset;
+  out.metrics[kMaxAbsPhiDeg] = RadToDeg(monitor.max_abs_phi);
+  out.metrics[kMaxAbsEDeg] = RadToDeg(monitor.max_abs_e);
+  out.metrics[kFinalAbsEDeg] = RadToDeg(std::fabs(monitor.last_e));
+  out.metrics[kMassEvents] = static_cast<double>(result.events.size());
+  for (double& v : out.metrics)
+    if (!std::isfinite(v)) v = kUnset;
+}
+
+}  // namespace
+
+Outcome SimulateParams(const Params& p, Simulator& simulator, const std::vector<double>& envelope_times,
+                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out) {
+  Outcome out;
+  out.envelope.assign(envelope_times.size(), kUnset);
+  try {
+    p.Validate();
+  } catch (const std::invalid_argument& e) {
+    out.status = Status::kInvalidParameters;
+    out.message = OneLine(e.what());
+    return out;
+  }
+  RowMonitor monitor;
+  monitor.times = &envelope_times;
+  monitor.envelope = &out.envelope;
+  try {
+    const auto noise = ReadRunNoise(p);
+    const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
+    const SimResult result = tap ? simulator.Run(p, [&monitor, tap](const TrajectoryRow& row) {
+      monitor(row);
+      (*tap)(row);
+    }, noise_ptr)
+                                 : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
+    if (result_out) *result_out = result;
+    out.status = result.status;
+    out.message = OneLine(result.message);
+    if (result.ok()) {
+      FillMetrics(result, monitor, out);
+    } else {
+      std::fill(out.envelope.begin() + static_cast<long>(std::min(out.envelope.size(), monitor.next)),
+                out.envelope.end(), kUnset);
+    }
+  } catch (const std::exception& e) {
+    out.status = Status::kError;
+    out.message = OneLine(e.what());
+    out.envelope.assign(envelope_times.size(), kUnset);
+  }
+  return out;
+}
+
 RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64_t run, Simulator& simulator,
                          const std::vector<double>& envelope_times, const RowTap* tap, std::vector<SimResult>* results) {
   RunRecord record;
@@ -146,61 +208,21 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
   record.seed = RunNoiseSeed(study.mc.seed, run);
   for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
     Outcome& out = record.outcomes[c];
-    out.envelope.assign(envelope_times.size(), kUnset);
     if (!sample_error.empty()) {
+      out.envelope.assign(envelope_times.size(), kUnset);
       out.status = Status::kInvalidParameters;
       out.message = OneLine(sample_error);
       continue;
     }
-    const Params p = WithController(sample, study.mc.controllers[c]);
-    try {
-      p.Validate();
-    } catch (const std::invalid_argument& e) {
-      out.status = Status::kInvalidParameters;
-      out.message = OneLine(e.what());
-      continue;
-    }
-    RowMonitor monitor;
-    monitor.times = &envelope_times;
-    monitor.envelope = &out.envelope;
-    try {
-      const auto noise = ReadRunNoise(p);
-      const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
-      const SimResult result = tap ? simulator.Run(p, [&monitor, tap, c](const TrajectoryRow& row) {
-        monitor(row);
-        (*tap)(c, row);
-      }, noise_ptr)
-                                   : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
-      if (results) (*results)[c] = result;
-      out.status = result.status;
-      out.message = OneLine(result.message);
-      if (result.ok()) {
-        const Metrics& m = result.metrics;
-        out.metrics[kRmseDeg] = m.rmse_deg;
-        out.metrics[kRmseRad] = m.rmse_rad;
-        out.metrics[kEffort] = m.effort;
-        out.metrics[kTvU] = m.tv_u;
-        out.metrics[kMaxAbsU] = m.max_abs_u;
-        out.metrics[kSaturatedFraction] = m.saturated_fraction;
-        out.metrics[kOvershootPct] = m.overshoot_pct ? *m.overshoot_pct : kUnset;
-        out.metrics[kSettlingTime] = m.settling_time ? *m.settling_time : kUnset;
-        out.metrics[kMaxAbsPhiDeg] = RadToDeg(monitor.max_abs_phi);
-        out.metrics[kMaxAbsEDeg] = RadToDeg(monitor.max_abs_e);
-        out.metrics[kFinalAbsEDeg] = RadToDeg(std::fabs(monitor.last_e));
-        out.metrics[kMassEvents] = static_cast<double>(result.events.size());
-        for (double& v : out.metrics)
-          if (!std::isfinite(v)) v = kUnset;
-      } else {
-        std::fill(out.envelope.begin() + static_cast<long>(std::min(out.envelope.size(), monitor.next)),
-                  out.envelope.end(), kUnset);
-      }
-    } catch (const std::exception& e) {
-      out.status = Status::kError;
-      out.message = OneLine(e.what());
-      out.envelope.assign(envelope_times.size(), kUnset);
-    }
+    const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
+    out = SimulateParams(WithController(sample, study.mc.controllers[c]), simulator, envelope_times,
+                         tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr);
   }
   return record;
+}
+
+bool LostControl(const Study& study, const Outcome& outcome) {
+  return outcome.ok() && outcome.metrics[kMaxAbsEDeg] > study.mc.lost_control_deg;
 }
 
 std::uint64_t FailureBits(const Study& study, const Outcome& outcome) {
@@ -216,7 +238,7 @@ std::uint64_t FailureBits(const Study& study, const Outcome& outcome) {
 std::string RunsCsvHeader(const Study& study) {
   std::string h = "run,controller,seed";
   for (const auto& input : study.inputs) h += "," + input.option;
-  h += ",status,failed";
+  h += ",status,failed,lost_control";
   for (int m = 0; m < kMetricCount; ++m) h += std::string(",") + MetricName(m);
   return h + ",message\n";
 }
@@ -228,7 +250,8 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     rows += std::to_string(record.run) + "," + ControllerName(study.mc.controllers[c]) + "," +
             std::to_string(record.seed);
     for (size_t j = 0; j < study.inputs.size(); ++j) rows += "," + (j < record.inputs.size() ? record.inputs[j] : "");
-    rows += "," + std::string(StatusName(out.status)) + "," + (FailureBits(study, out) ? "1" : "0");
+    rows += "," + std::string(StatusName(out.status)) + "," + (FailureBits(study, out) ? "1" : "0") + "," +
+            (out.ok() ? (LostControl(study, out) ? "1" : "0") : "");
     for (double v : out.metrics) rows += "," + CsvNumber(v);
     rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
   }
@@ -251,7 +274,7 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
   number = 1;
   const size_t controllers = study.mc.controllers.size();
   const size_t inputs = study.inputs.size();
-  const size_t fields_expected = 3 + inputs + 2 + kMetricCount + 1;
+  const size_t fields_expected = 3 + inputs + 3 + kMetricCount + 1;
   RunRecord record;
   std::uint64_t runs_read = 0;
   while (runs_read < max_runs && std::getline(in, line)) {
@@ -281,7 +304,7 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
       fail(e.what());
     }
     for (int m = 0; m < kMetricCount; ++m) {
-      const std::string& v = f[3 + inputs + 2 + static_cast<size_t>(m)];
+      const std::string& v = f[3 + inputs + 3 + static_cast<size_t>(m)];
       out.metrics[static_cast<size_t>(m)] = v.empty() ? kUnset : ParseDouble(MetricName(m), v);
     }
     out.message = f.back();

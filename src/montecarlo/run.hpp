@@ -55,12 +55,27 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
                          const std::vector<double>& envelope_times, const RowTap* tap = nullptr,
                          std::vector<SimResult>* results = nullptr);
 
+/// Simulates one parameter set (controller chosen) on `simulator`: never
+/// throws for bad parameters or a failed integration, every failure is an
+/// outcome. `tap` (if set) sees every grid row; `result` (if set) receives the
+/// SimResult (left as is when the parameters are refused).
+Outcome SimulateParams(const Params& params, Simulator& simulator, const std::vector<double>& envelope_times,
+                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr);
+
+/// Loss of control: the run completed and its largest tracking error
+/// max_k |phi(t_k) - phi_d(t_k)| [deg] exceeds mc.lost_control_deg. Such a run
+/// is far outside the regime the controllers were designed for (its
+/// overshoot and settling time say nothing of the controller), so its metrics
+/// are summarised apart. A run that did not complete is a fault, not counted here.
+bool LostControl(const Study& study, const Outcome& outcome);
+
 /// The controller's failure of the requirements: not ok, or any clause violated.
 /// Bit 0: fault (status other than ok); bit 1 + r: clause r violated (ok runs only).
 std::uint64_t FailureBits(const Study& study, const Outcome& outcome);
 
 /// runs.csv: header and the rows of one record (one per controller):
-/// run,controller,seed,<uncertain options...>,status,failed,<metrics...>,message
+/// run,controller,seed,<uncertain options...>,status,failed,lost_control,<metrics...>,message
+/// (lost_control: 1 or 0 for a completed run, empty for a fault)
 /// Numbers in shortest round-trip form (they read back to the same double),
 /// missing values empty, the message in double quotes (quotes doubled).
 std::string RunsCsvHeader(const Study& study);

@@ -6,6 +6,8 @@
 
 #include <boost/random/sobol.hpp>
 
+#include "montecarlo/sobol.hpp"
+
 namespace tra::montecarlo {
 
 const char* SamplingName(Sampling sampling) {
@@ -37,9 +39,18 @@ void SobolPoint(std::uint64_t i, std::size_t d, std::uint64_t* out) {
   for (std::size_t j = 0; j < d; ++j) out[j] = engine();
 }
 
-Sampler::Sampler(Sampling sampling, std::uint64_t seed, std::uint64_t runs, std::size_t dimensions)
+Sampler::Sampler(Sampling sampling, std::uint64_t seed, std::uint64_t runs, std::size_t dimensions, Design design)
     : sampling_(sampling), seed_(seed), runs_(runs), dimensions_(dimensions) {
   if (runs == 0) throw std::invalid_argument("Sampler: runs must be >= 1");
+  if (design == Design::kSaltelli) {
+    const std::uint64_t per_base = dimensions + 2;
+    if (runs % per_base != 0 || runs / per_base < 2)
+      throw std::invalid_argument("mc.sensitivity=sobol needs mc.runs = N (k + 2) with N >= 2 base samples and k = " +
+                                  std::to_string(dimensions) + " uncertain inputs, e.g. " +
+                                  std::to_string(1024 * per_base) + " for N = 1024; is " + std::to_string(runs));
+    base_ = std::make_shared<const Sampler>(sampling, seed, runs / per_base, 2 * dimensions);
+    return;
+  }
   if (sampling == Sampling::kLhs) {
     const std::uint64_t key = Derive(seed, kTagLhs);
     for (std::size_t j = 0; j < dimensions; ++j) permutations_.emplace_back(runs, Derive(key, j));
@@ -55,6 +66,13 @@ Sampler::Sampler(Sampling sampling, std::uint64_t seed, std::uint64_t runs, std:
 
 void Sampler::Point(std::uint64_t i, double* u) const {
   if (i >= runs_) throw std::out_of_range("Sampler::Point: run index out of range");
+  if (base_) {
+    const std::uint64_t per_base = dimensions_ + 2;
+    std::vector<double> base(2 * dimensions_);
+    base_->Point(i / per_base, base.data());
+    SaltelliPoint(base.data(), dimensions_, static_cast<std::size_t>(i % per_base), u);
+    return;
+  }
   switch (sampling_) {
     case Sampling::kRandom: {
       const std::uint64_t key = Derive(Derive(seed_, kTagSample), i);

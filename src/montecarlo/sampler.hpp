@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,12 @@ enum class Sampling {
   kRandom,  ///< u_ij independent uniforms (random.hpp)
   kLhs,     ///< Latin hypercube: in each dimension the runs fall one per stratum [k/n, (k+1)/n)
   kSobol,   ///< Sobol points (Boost.Random, Joe-Kuo directions) with a random digital shift
+};
+
+/// How run indices map onto points.
+enum class Design {
+  kPlain,     ///< run i is point i of the sampling
+  kSaltelli,  ///< the Saltelli design of sobol.hpp: run n (k + 2) + s is slot s of base point n (2k dimensions)
 };
 
 /// "random", "lhs", "sobol".
@@ -49,8 +56,13 @@ class Sampler {
  public:
   /// @param runs the number of runs (fixes the LHS strata).
   /// @param dimensions the number of uncertain inputs (0 allowed).
-  /// @throws std::invalid_argument if sobol is asked for more than Boost's 3667 dimensions.
-  Sampler(Sampling sampling, std::uint64_t seed, std::uint64_t runs, std::size_t dimensions);
+  /// @param design kSaltelli: `runs` must be a multiple of dimensions + 2; the
+  ///        base points (runs / (dimensions + 2) of them, 2 dimensions each input)
+  ///        come from `sampling`.
+  /// @throws std::invalid_argument if sobol is asked for more than Boost's 3667
+  ///         dimensions, or runs do not fit the Saltelli design.
+  Sampler(Sampling sampling, std::uint64_t seed, std::uint64_t runs, std::size_t dimensions,
+          Design design = Design::kPlain);
 
   /// The point of run i in `u[0..dimensions)`.
   /// @pre i < runs
@@ -65,6 +77,7 @@ class Sampler {
   std::size_t dimensions_;
   std::vector<Permutation> permutations_;  // lhs, one per dimension
   std::vector<std::uint64_t> shifts_;      // sobol, one per dimension
+  std::shared_ptr<const Sampler> base_;    // Saltelli: the sampler of the 2k-dimensional base points
 };
 
 }  // namespace tra::montecarlo

@@ -128,6 +128,18 @@ config::OptionTable<M> MakeMcTable() {
                       Field(&M::envelope_points), Bounds::Closed(2, 100000)),
       Integer<M, int>("mc.worst", "-", "worst runs per controller re-simulated and plotted in the report",
                       Field(&M::worst), Bounds::Closed(0, 20)),
+      config::Choice<M, Sensitivity>(
+          "mc.sensitivity",
+          "spearman: Spearman's rho only; sobol: also first-order and total Sobol indices from the Saltelli design "
+          "(mc.runs = N (k + 2) for N base samples and k uncertain inputs)",
+          Field(&M::sensitivity), {{"spearman", Sensitivity::kSpearman}, {"sobol", Sensitivity::kSobol}}),
+      config::Real<M>("mc.lost_control_deg", "deg",
+                      "a completed run lost control when max_k |phi(t_k) - phi_d(t_k)| exceeds this; its metrics "
+                      "are summarised apart from those of the runs that kept control",
+                      Field(&M::lost_control_deg), Bounds::Positive()),
+      Integer<M, int>("mc.bootstrap", "-",
+                      "replicates of the Poisson bootstrap (fixed seed) behind the 95 % intervals of the metric means",
+                      Field(&M::bootstrap), Bounds::Closed(100, 100000)),
       LineOption("mc.origin",
                  "the study file the study came from, kept by DIR/study.ini (default: the study file given)",
                  &M::origin, false),
@@ -321,7 +333,10 @@ Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, b
     study.inputs.push_back(MakeInput(s, input.uncertain.prefix(), study.base));
   }
   CheckNominal(study);
-  AsUsage("", [&] { return Sampler(study.mc.sampling, study.mc.seed, 1, study.inputs.size()); });
+  AsUsage("", [&] {
+    return study.mc.sensitivity == Sensitivity::kSobol ? StudySampler(study)
+                                                         : Sampler(study.mc.sampling, study.mc.seed, 1, study.inputs.size());
+  });
   study.warnings = RangeWarnings(study);
   return study;
 }
@@ -366,6 +381,15 @@ Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t ru
     SetOption(p, input.option, texts[j]);
   }
   return p;
+}
+
+Sampler StudySampler(const Study& study) {
+  return Sampler(study.mc.sampling, study.mc.seed, study.mc.runs, study.inputs.size(),
+                 study.mc.sensitivity == Sensitivity::kSobol ? Design::kSaltelli : Design::kPlain);
+}
+
+std::uint64_t SobolBaseSamples(const Study& study) {
+  return study.mc.sensitivity == Sensitivity::kSobol ? study.mc.runs / (study.inputs.size() + 2) : 0;
 }
 
 Params WithController(const Params& run_params, ControllerType controller) {

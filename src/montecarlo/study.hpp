@@ -48,6 +48,12 @@ struct Requirement {
 /// @throws std::invalid_argument naming the clause and the rule.
 std::vector<Requirement> ParseRequirements(const std::string& text);
 
+/// mc.sensitivity: which sensitivity measure the study computes besides the statistics.
+enum class Sensitivity {
+  kSpearman,  ///< Spearman's rho of every input with every metric, from any design
+  kSobol,     ///< also Sobol indices: the runs follow the Saltelli design (sobol.hpp), mc.runs = N (k + 2)
+};
+
 /// The [mc] settings. Defaults written here, rules in McTable(); Validate() checks them.
 struct McOptions {
   std::uint64_t runs = 1000;                      ///< mc.runs: samples (each run with every controller)
@@ -58,6 +64,12 @@ struct McOptions {
   std::vector<Requirement> fail_if;               ///< mc.fail_if
   int envelope_points = 201;                      ///< mc.envelope_points: time points of the phi(t) envelope
   int worst = 3;                                  ///< mc.worst: worst runs per controller re-simulated in the report
+  /// mc.lost_control_deg [deg]: a completed run lost control when its largest
+  /// tracking error max_k |phi(t_k) - phi_d(t_k)| exceeds this (LostControl in run.hpp).
+  double lost_control_deg = 25;
+  /// mc.bootstrap: replicates of the (Poisson) bootstrap behind the intervals of the metric means.
+  int bootstrap = 1000;
+  Sensitivity sensitivity = Sensitivity::kSpearman;  ///< mc.sensitivity
   std::string title = "Robustness Monte Carlo";   ///< mc.title: the report's title
   /// mc.origin: the study file the study was started from (kept in DIR/study.ini,
   /// so that a resumed or replayed study names the same origin). Metadata only.
@@ -124,6 +136,14 @@ Study ParseStudy(const std::vector<std::string>& args, const boost::program_opti
 /// (every model option as used, [mc] without threads, [uncertain] with its
 /// notes). It is DIR/study.ini of every study.
 std::string StudyIni(const Study& study);
+
+/// The sampler of the study's runs: mc.sampling, mc.seed, mc.runs, one
+/// dimension per input, the Saltelli design when mc.sensitivity = sobol.
+/// @throws std::invalid_argument if the runs do not fit the design.
+Sampler StudySampler(const Study& study);
+
+/// Sobol base samples N = mc.runs / (k + 2), or 0 without mc.sensitivity = sobol.
+std::uint64_t SobolBaseSamples(const Study& study);
 
 /// Params of run i before the controller is chosen: the base with the
 /// sampled values and sensor.seed = RunNoiseSeed(mc.seed, i). The texts

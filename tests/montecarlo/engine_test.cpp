@@ -124,7 +124,7 @@ TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
   const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
   const std::vector<std::string> expected = {
       "run", "controller", "seed", "mass.m", "mass.l_init", "mass.mu_k", "sensor.noise_std_deg", "mass.friction",
-      "actuator.u_max", "status", "failed", "rmse_deg", "rmse_rad", "effort", "tv_u", "max_abs_u",
+      "actuator.u_max", "status", "failed", "lost_control", "rmse_deg", "rmse_rad", "effort", "tv_u", "max_abs_u",
       "saturated_fraction", "overshoot_pct", "settling_time", "max_abs_phi_deg", "max_abs_e_deg", "final_abs_e_deg",
       "mass_events", "message"};
   EXPECT_EQ(header, expected);
@@ -462,17 +462,34 @@ TEST(MontecarloTest, ReportIsSelfContained) {
   for (const char* section : {"## Findings", "## The uncertainty set", "## Requirements and failures", "## Metrics",
                               "## Paired differences", "## Which input matters", "## Control authority", "## Figures", "## Method"})
     EXPECT_NE(md.find(section), std::string::npos) << section;
-  for (const char* figure : {"rmse_ecdf", "rmse_difference", "phi_envelope", "rmse_vs_input", "authority", "worst_pid", "worst_aismc"}) {
-    EXPECT_TRUE(std::filesystem::exists(tmp / (std::string("mc/figures/") + figure + ".png"))) << figure;
-    EXPECT_NE(md.find(std::string("figures/") + figure + ".png"), std::string::npos) << figure;
+  // Every figure in PNG and SVG, each with its title (gnuplot writes it into the SVG as text).
+  const std::map<std::string, std::string> titles = {
+      {"exceedance_rmse_deg", "Exceedance P(rmse_deg > x) per controller"},
+      {"exceedance_max_abs_phi_deg", "Exceedance P(max_abs_phi_deg > x) per controller"},
+      {"exceedance_max_abs_e_deg", "Exceedance P(max_abs_e_deg"},
+      {"exceedance_final_abs_e_deg", "Exceedance P(final_abs_e_deg"},
+      {"exceedance_effort", "Exceedance P(effort"},
+      {"exceedance_tv_u", "Exceedance P(tv_u"},
+      {"rmse_difference", "Paired RMSE difference aismc - pid"},
+      {"phi_envelope", "Percentile envelope of phi(t)"},
+      {"rmse_vs_input", "RMSE of phi against"},
+      {"authority", "Largest tracking error against the control-authority ratio"},
+      {"worst_pid", "The runs with the largest RMSE for the PID"},
+      {"worst_aismc", "The runs with the largest RMSE for the AISMC"}};
+  for (const auto& [figure, title] : titles) {
+    EXPECT_TRUE(std::filesystem::exists(tmp / ("mc/figures/" + figure + ".png"))) << figure;
+    EXPECT_NE(ReadText(tmp / ("mc/figures/" + figure + ".svg")).find(title), std::string::npos) << figure;
+    EXPECT_NE(md.find("figures/" + figure + ".png"), std::string::npos) << figure;
   }
+  // The nominal plant's value of each requirement.
+  EXPECT_NE(md.find("Each requirement at the nominal plant"), std::string::npos);
   EXPECT_EQ(std::count(html.begin(), html.end(), '\n') > 50, true);
   size_t images = 0;
   for (size_t at = html.find("<img"); at != std::string::npos; at = html.find("<img", at + 1)) {
     ++images;
     EXPECT_EQ(html.compare(html.find("src=\"", at), 27, "src=\"data:image/png;base64,"), 0);
   }
-  EXPECT_EQ(images, 7u);
+  EXPECT_EQ(images, titles.size());
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
   // The worst runs, re-simulated, are in worst/.
@@ -504,6 +521,103 @@ TEST(MontecarloTest, BadInputExitsWithTwoAndAOneLineMessage) {
   EXPECT_EQ(o.code, 0);
   EXPECT_NE(o.out.find("--mc.fail_if"), std::string::npos);
   EXPECT_NE(o.out.find("truncnormal(mu, sigma, a, b)"), std::string::npos);
+}
+
+
+// Loss of control is a per-run flag from max |phi - phi_d| > mc.lost_control_deg,
+// summarised as a probability over the completed runs; the metrics of the runs
+// that kept control are summarised apart, with intervals inside the support.
+TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
+  TempDir tmp;
+  for (const char* bound : {"25", "40"}) {
+    SCOPED_TRACE(bound);
+    const std::string out = tmp / (std::string("mc") + bound);
+    const Outcome o = Tra(StudyArgs(tmp, kLossStudy, out, {std::string("--mc.lost_control_deg=") + bound}));
+    ASSERT_EQ(o.code, 0) << o.err;
+    std::vector<std::string> header;
+    const auto rows = CsvRows(out + "/runs.csv", &header);
+    const auto summary = nlohmann::json::parse(ReadText(out + "/summary.json"));
+    const size_t status = Column(header, "status"), lost_col = Column(header, "lost_control");
+    const size_t e = Column(header, "max_abs_e_deg"), rmse = Column(header, "rmse_deg");
+    for (const char* c : {"pid", "aismc"}) {
+      SCOPED_TRACE(c);
+      std::uint64_t ok = 0, lost = 0;
+      double kept_sum = 0;
+      std::uint64_t kept_n = 0;
+      for (const auto& row : rows) {
+        if (row[1] != c) continue;
+        if (row[status] != "ok") {
+          EXPECT_EQ(row[lost_col], "");
+          continue;
+        }
+        ++ok;
+        const bool l = std::stod(row[e]) > std::stod(bound);
+        EXPECT_EQ(row[lost_col], l ? "1" : "0");
+        lost += l;
+        if (!l) {
+          kept_sum += std::stod(row[rmse]);
+          ++kept_n;
+        }
+      }
+      const auto& s = summary["controllers"][c];
+      EXPECT_EQ(s["lost_control"]["count"], lost);
+      EXPECT_EQ(s["lost_control"]["of_completed"], ok);
+      EXPECT_GT(lost, 0u);
+      EXPECT_LT(lost, ok);
+      const auto& k = s["metrics_kept_control"]["rmse_deg"];
+      EXPECT_EQ(k["n"], kept_n);
+      EXPECT_NEAR(k["mean"].get<double>(), kept_sum / kept_n, 1e-12 * kept_sum);
+      for (const char* set : {"metrics", "metrics_kept_control"})
+        for (const auto& [name, m] : s[set].items()) {
+          if (m["n"].get<std::uint64_t>() < 2) continue;
+          EXPECT_GE(m["ci95_mean"][0].get<double>(), 0.0) << set << " " << name;
+          EXPECT_LE(m["ci95_mean"][0].get<double>(), m["mean"].get<double>()) << set << " " << name;
+          EXPECT_GE(m["ci95_mean"][1].get<double>(), m["mean"].get<double>()) << set << " " << name;
+        }
+    }
+  }
+}
+
+// mc.sensitivity=sobol: the Saltelli design (mc.runs = N (k + 2)), Sobol
+// indices in summary.json, the same on 1 and 2 threads, and in the report.
+TEST(MontecarloTest, SobolIndicesFromTheSaltelliDesign) {
+  TempDir tmp;
+  // kStudy has k = 6 inputs: N = 6 base samples, 6 x 8 = 48 runs.
+  const std::vector<std::string> sobol = {"--mc.sensitivity=sobol", "--mc.runs=48", "--mc.bootstrap=200"};
+  std::vector<std::string> extra = sobol;
+  extra.push_back("--mc.threads=1");
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "t1", extra)).code, 0);
+  extra.back() = "--mc.threads=2";
+  std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "t2", extra);
+  args.erase(std::find(args.begin(), args.end(), "--no-report"));
+  const Outcome o = Tra(args);
+  ASSERT_EQ(o.code, 0) << o.err;
+  ExpectSameStudy(tmp / "t1", tmp / "t2");
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "t2/summary.json"));
+  const auto& s = summary["sobol"];
+  EXPECT_EQ(s["base_samples"], 6);
+  EXPECT_EQ(s["runs_per_controller"], 48);
+  const auto& rmse = s["controllers"]["aismc"]["rmse_deg"];
+  EXPECT_EQ(rmse["n"], 6);
+  for (const char* input : {"mass.m", "actuator.u_max"}) {
+    EXPECT_TRUE(rmse["first"][input].is_number()) << input;
+    EXPECT_LE(rmse["total_ci95"][input][0].get<double>(), rmse["total_ci95"][input][1].get<double>()) << input;
+  }
+  // Run 8 (base 1, slot 0) and run 9 (slot 1) are A and B of base point 1:
+  // run 8 + 2 + i takes input i from run 9 and the others from run 8.
+  std::vector<std::string> header;
+  const auto rows = CsvRows(tmp / "t2/runs.csv", &header);
+  const size_t first = Column(header, "mass.m");
+  for (size_t i = 0; i < 6; ++i)
+    for (size_t j = 0; j < 6; ++j)
+      EXPECT_EQ(rows[2 * (10 + i)][first + j], rows[2 * (i == j ? 9 : 8)][first + j]) << i << " " << j;
+  const std::string md = ReadText(tmp / "t2/report.md");
+  EXPECT_NE(md.find("## Which input matters: Sobol indices"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(tmp / "t2/figures/sobol_rmse_deg.svg"));
+  // mc.runs that do not fit the design are refused.
+  const Outcome bad = Tra(StudyArgs(tmp, kStudy, tmp / "bad", {"--mc.sensitivity=sobol", "--mc.runs=50"}));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("mc.runs = N (k + 2)"), std::string::npos) << bad.err;
 }
 
 }  // namespace
