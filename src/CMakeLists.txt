@@ -91,6 +91,15 @@ add_library(tra_optimize
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
+# Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):
+# NLopt's global search and local polish over the [uncertain] box.
+add_library(tra_worstcase
+  worstcase/worstcase.cpp
+  worstcase/output.cpp
+)
+target_link_libraries(tra_worstcase PUBLIC tra_core tra_montecarlo)
+target_link_libraries(tra_worstcase PRIVATE NLopt::nlopt)
+
 add_library(tra_cli
   cli/commands.cpp
   cli/exit_codes.cpp
@@ -100,8 +109,9 @@ add_library(tra_cli
   cli/reproduce_command.cpp
   cli/simulate_command.cpp
   cli/version.cpp
+  cli/worstcase_command.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_worstcase)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).

@@ -15,6 +15,7 @@ const std::vector<Command>& Commands() {
       {"optimize", "gain optimisation with NLopt over scenarios x seeds: result.json, best.ini", Optimize},
       {"pareto", "the RMSE-effort front of the PID and the AISMC, warm-started sweep", Pareto},
       {"montecarlo", "robustness Monte Carlo: runs.csv, summary.json, report (threads, MPI)", Montecarlo},
+      {"worstcase", "worst case of a study's uncertainty set (NLopt): worst_<controller>.ini, history.csv", Worstcase},
   };
   return commands;
 }

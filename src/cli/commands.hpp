@@ -29,6 +29,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
 int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int Worstcase(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 /// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini):
 /// $TRA_STUDIES_DIR if set; else ./studies if it holds them (a checkout);
