@@ -514,6 +514,16 @@ void PairedFindings(const ReportContext& x, std::vector<std::string>& findings) 
                        PctInterval(d["wilson95_" + other + "_better"]) + "). Effort: mean difference " +
                        Num(G(pair["metrics"]["effort"]["mean"])) + " rad^2/s^3; total variation of u (chattering): " +
                        Num(G(pair["metrics"]["tv_u"]["mean"])) + " rad/s^2.");
+    const double less_effort = G(pair["metrics"]["effort"]["fraction_" + other + "_better"]);
+    const std::string label = ControllerLabel(TypeNamed(other));
+    findings.push_back("The " + label + " uses less effort than the baseline in only " + Pct(less_effort, 3) +
+                       " of the samples (95 % Wilson " +
+                       PctInterval(pair["metrics"]["effort"]["wilson95_" + other + "_better"]) + ") and chatters "
+                       "less in " + Pct(G(pair["metrics"]["tv_u"]["fraction_" + other + "_better"]), 3) +
+                       (less_effort < 0.5 ? std::string(": **contrary to the paper's claim, the ") + label +
+                                                " does not track better with less control effort** here; it buys "
+                                                "its lower RMSE with more effort and much more chattering."
+                                          : std::string(".")));
   }
 }
 
