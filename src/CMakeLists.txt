@@ -89,15 +89,18 @@ target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
 # MPI ranks, streaming statistics, checkpoints, replay, report.
 add_library(tra_montecarlo
   montecarlo/accumulate.cpp
+  montecarlo/bootstrap.cpp
   montecarlo/comm.cpp
   montecarlo/crosscheck.cpp
   montecarlo/distribution.cpp
   montecarlo/engine.cpp
+  montecarlo/exceedance.cpp
   montecarlo/random.cpp
   montecarlo/replay.cpp
   montecarlo/report.cpp
   montecarlo/run.cpp
   montecarlo/sampler.cpp
+  montecarlo/sobol.cpp
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )
@@ -127,6 +130,15 @@ add_library(tra_optimize
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
+# Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):
+# NLopt's global search and local polish over the [uncertain] box.
+add_library(tra_worstcase
+  worstcase/worstcase.cpp
+  worstcase/output.cpp
+)
+target_link_libraries(tra_worstcase PUBLIC tra_core tra_montecarlo)
+target_link_libraries(tra_worstcase PRIVATE NLopt::nlopt)
+
 add_library(tra_cli
   cli/commands.cpp
   cli/exit_codes.cpp
@@ -138,8 +150,9 @@ add_library(tra_cli
   cli/reproduce_command.cpp
   cli/simulate_command.cpp
   cli/version.cpp
+  cli/worstcase_command.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit tra_linear)
+target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit tra_linear tra_worstcase)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).
@@ -158,7 +171,8 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_cli)
+set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
+                             tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

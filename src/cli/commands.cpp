@@ -17,6 +17,7 @@ const std::vector<Command>& Commands() {
       {"montecarlo", "robustness Monte Carlo: runs.csv, summary.json, report (threads, MPI)", Montecarlo},
       {"fit", "fit model parameters to data or metric targets: fit.json, fitted.ini, intervals", Fit},
       {"linearize", "poles, gain/phase/delay margins, Bode and Nyquist about an operating point", Linearize},
+      {"worstcase", "worst case of a study's uncertainty set (NLopt): worst_<controller>.ini, history.csv", Worstcase},
   };
   return commands;
 }

@@ -31,6 +31,7 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+int Worstcase(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
 /// The folder of the built-in studies (case1.ini, case2.ini, robustness.ini):
 /// $TRA_STUDIES_DIR if set; else ./studies if it holds them (a checkout);
