@@ -84,8 +84,9 @@ add_library(tra_optimize
   optimize/readme.cpp
   optimize/run.cpp
   optimize/setup.cpp
+  optimize/validation.cpp
 )
-target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report)
+target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report tra_montecarlo)  # montecarlo: the robust objective's sampler
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 add_library(tra_cli

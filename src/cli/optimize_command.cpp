@@ -1,5 +1,6 @@
 // `tra optimize`: gain optimisation with NLopt over a scenario set with
 // common random numbers; --evaluate prints J of a gain set.
+#include <chrono>
 #include <iomanip>
 #include <ostream>
 
@@ -65,20 +66,28 @@ po::options_description Flags() {
   return flags;
 }
 
+// The gains, each flagged when it is at (or within optimize.bound_tol of) a bound.
 void PrintGainTable(std::ostream& out, const Problem& problem, const std::vector<double>& start,
-                    const std::vector<double>& best) {
+                    const std::vector<double>& best, const std::vector<double>& lower,
+                    const std::vector<double>& upper, double bound_tol) {
+  const std::vector<BoundSide> at = AtBounds(lower, upper, best, bound_tol);
   out << "  " << std::left << std::setw(8) << "gain" << std::setw(14) << "start" << std::setw(22) << "optimised"
       << "bounds\n";
-  for (size_t i = 0; i < problem.gains.size(); ++i)
+  for (size_t i = 0; i < problem.gains.size(); ++i) {
+    const std::string flag = BoundFlagText(at[i], best[i], lower[i], upper[i]);
     out << "  " << std::setw(8) << problem.gains[i]->name << std::setw(14) << Significant(start[i], 8)
-        << std::setw(22) << Significant(best[i], 10) << "[" << Significant(problem.lower[i], 6) << ", "
-        << Significant(problem.upper[i], 6) << "] " << problem.gains[i]->unit << "\n";
+        << std::setw(22) << Significant(best[i], 10) << "[" << Significant(lower[i], 6) << ", "
+        << Significant(upper[i], 6) << "] " << problem.gains[i]->unit
+        << (flag.empty() ? "" : "   <- " + flag + " (within " + Significant(100 * bound_tol, 3) + " % of the range)")
+        << "\n";
+  }
   out << std::right;
 }
 
 void PrintScenarioTable(std::ostream& out, const Problem& problem, const Evaluation& start, const Evaluation& best) {
   const auto s0 = Summarize(problem, start), s1 = Summarize(problem, best);
-  out << "  scenario (mean over " << problem.seeds << " seed" << (problem.seeds > 1 ? "s" : "")
+  out << "  scenario (mean over " << (problem.robust ? std::to_string(problem.draws) + " uncertain samples x " : "")
+      << problem.seeds << " seed" << (problem.seeds > 1 ? "s" : "")
       << ")   rmse_deg start -> optimised   effort start -> optimised   tv_u start -> optimised\n";
   for (size_t s = 0; s < s0.size(); ++s)
     out << "  " << std::left << std::setw(10) << problem.scenarios[s].name << std::right << "   "
@@ -105,7 +114,7 @@ int EvaluateMode(const Study& c, const config::Invocation& inv, std::ostream& ou
   e.phase = "evaluate";
   out << "tra optimize --evaluate " << file << ": " << ControllerName(c.problem.controller) << ", "
       << c.problem.scenarios.size() << " scenario(s) x " << c.problem.seeds << " seed(s)\n";
-  PrintGainTable(out, c.problem, c.problem.start, x);
+  PrintGainTable(out, c.problem, c.problem.start, x, c.problem.lower, c.problem.upper, c.setup.options.bound_tol);
   PrintScenarioTable(out, c.problem, start, e);
   out << "J = " << FormatDouble(e.J) << (e.feasible ? "" : "  (infeasible)") << "  (start: " << FormatDouble(start.J)
       << ")\n";
@@ -121,6 +130,19 @@ int EvaluateMode(const Study& c, const config::Invocation& inv, std::ostream& ou
   return kExitOk;
 }
 
+void PrintValidation(const ValidationResult& v, std::ostream& out) {
+  out << "  held-out check on " << v.samples << " simulations (" << v.seeds_per_scenario
+      << " new seeds per scenario): J " << Significant(v.J_start, 5) << " -> " << Significant(v.J_best, 5)
+      << " (training " << Significant(v.train_J_start, 5) << " -> " << Significant(v.train_J_best, 5)
+      << "); paired change " << Significant(v.mean_difference, 4) << ", 95 % interval [" << Significant(v.ci_low, 4)
+      << ", " << Significant(v.ci_high, 4) << "]: "
+      << (v.validated ? "validated"
+                      : !v.held_out ? "NOT validated (a scenario replays a noise file: the seeds change nothing)"
+                      : !v.best_feasible ? "NOT validated (the best gains break a constraint on the held-out set)"
+                                         : "NOT validated (the interval does not lie below 0)")
+      << "\n";
+}
+
 OptimizationOutcome Optimise(const Study& c, std::ostream& err) {
   const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
   Progress progress(err, Progress::Auto(err), "tra optimize", 0, "evaluations");
@@ -129,13 +151,22 @@ OptimizationOutcome Optimise(const Study& c, std::ostream& err) {
     on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
       progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
     };
-  return RunOptimization(c.problem, c.spec, c.plan, threads, on_eval);
+  OptimizationOutcome outcome = RunOptimization(c.problem, c.spec, c.plan, threads, on_eval);
+  const auto t0 = std::chrono::steady_clock::now();
+  if (c.setup.options.validate)
+    outcome.validation = ValidateOnHeldOut(c.problem, c.spec, outcome.normalizers, outcome.start(),
+                                           outcome.best_evaluation(),
+                                           ValidationSamples(c.setup.options, c.problem), threads);
+  outcome.validation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return outcome;
 }
 
 void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostream& out) {
   const Evaluation& best = outcome.best_evaluation();
   out << "tra optimize: " << ControllerName(c.problem.controller) << ", " << c.problem.gains.size() << " gains over "
-      << c.problem.scenarios.size() << " scenario(s) x " << c.problem.seeds << " seed(s) = " << c.problem.samples()
+      << c.problem.scenarios.size() << " scenario(s) x "
+      << (c.problem.robust ? std::to_string(c.problem.draws) + " uncertain sample(s) x " : "") << c.problem.seeds
+      << " seed(s) = " << c.problem.samples()
       << " simulations per evaluation, " << c.plan.main.algorithm
       << (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) << "\n";
   for (const auto& s : outcome.stages)
@@ -148,8 +179,26 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
       << " simulations/s\n";
   out << "  J: " << FormatDouble(outcome.start().J) << " (start) -> " << FormatDouble(best.J) << " (evaluation "
       << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
-  PrintGainTable(out, c.problem, c.problem.start, best.x);
+  const Chattering chat = ChatteringOf(outcome.start(), best, c.setup.options.chatter_ratio);
+  if (chat.warning)
+    out << "  WARNING: the optimum chatters: its mean tv_u is " << Significant(chat.tv_ratio, 3)
+        << " times the start's (above optimize.chatter_ratio = " << Significant(chat.limit, 3)
+        << "); raise optimize.w_tv or set optimize.max_tv_u\n";
+  for (const auto& w : outcome.widened)
+    out << "  widened (round " << w.round << "): " << w.gain << " " << BoundSideName(w.side) << " bound "
+        << Significant(w.from, 6) << " -> " << Significant(w.to, 6) << "\n";
+  for (const auto& n : outcome.unwidenable) out << "  not widened: " << n << "\n";
+  PrintGainTable(out, c.problem, c.problem.start, best.x, outcome.lower, outcome.upper, c.setup.options.bound_tol);
   PrintScenarioTable(out, c.problem, outcome.start(), best);
+  if (!outcome.optima.empty()) {
+    out << "  global phase: " << outcome.start_points.size() << " starts reached " << outcome.optima.size()
+        << " distinct local optim" << (outcome.optima.size() == 1 ? "um" : "a") << ", J";
+    for (size_t k = 0; k < outcome.optima.size() && k < 6; ++k)
+      out << (k ? ", " : " ") << Significant(outcome.optima[k].J, 5) << " (" << outcome.optima[k].starts.size()
+          << " start" << (outcome.optima[k].starts.size() == 1 ? "" : "s") << ")";
+    out << (outcome.optima.size() > 6 ? ", ..." : "") << "\n";
+  }
+  if (outcome.validation) PrintValidation(*outcome.validation, out);
   long failed = 0;
   for (const auto& e : outcome.history) failed += e.failed > 0;
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";

@@ -39,6 +39,9 @@ po::options_description Flags() {
       "out,o", po::value<std::string>()->value_name("DIR"), "output folder (created if needed)")(
       "optimized", po::value<std::string>()->value_name("DIR,..."),
       "result folders of tra optimize runs (comma-separated) whose results README.md includes")(
+      "heldout", po::value<std::string>()->value_name("DIR,..."),
+      "tra montecarlo folders (comma-separated), one per gain set on the same held-out samples, whose "
+      "summary.json README.md compares side by side (the gain set's name: its mc.title)")(
       "regenerate", po::value<std::string>()->value_name("COMMAND"),
       "the command README.md names as the one that regenerates it")(
       "no-figures", po::bool_switch(), "skip the figure (gnuplot is then not needed)")(
@@ -95,6 +98,7 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
   const std::string dir = inv.Flag("out");
   ReadmeInputs readme;
   if (inv.Has("optimized")) readme.optimized = ReadOptimizeResults(SplitList(inv.Flag("optimized")), dir);
+  if (inv.Has("heldout")) readme.heldout = ReadHeldOutSummaries(SplitList(inv.Flag("heldout")), dir);
   EnsureWritableDir(dir);
   const bool figures = !inv.Switch("no-figures");
   if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));

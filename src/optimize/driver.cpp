@@ -93,7 +93,7 @@ std::string CheckAlgorithm(const std::string& option, const std::string& text, b
   if (constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
                                 " cannot take the constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
-                                "max_abs_u, max_mean_effort); " + ConstrainedHint());
+                                "max_abs_u, max_tv_u, max_mean_effort); " + ConstrainedHint());
   if (constrained && (name == "AUGLAG_EQ" || name == "LN_AUGLAG_EQ") && !local_algorithm.empty() &&
       !TakesConstraints(local_algorithm))
     throw std::invalid_argument("optimize.local_algorithm: " + name + " hands the inequality constraints to its "
@@ -152,6 +152,19 @@ DriverPlan PlanStages(const OptimizeOptions& o, bool constrained) {
   if (plan.polish_stage.xtol_rel == 0 && plan.polish_stage.xtol_abs == 0 && plan.polish_stage.ftol_rel == 0 &&
       plan.polish_stage.ftol_abs == 0)
     plan.polish_stage.xtol_rel = 1e-4;  // the main stage ran on a budget only; the polish converges
+  plan.starts = o.starts;
+  plan.start_seed = static_cast<unsigned long>(o.nlopt_seed);
+  if (o.starts > 1) {
+    if (IsGlobal(main))
+      throw std::invalid_argument("optimize.starts: " + std::to_string(o.starts) +
+                                  " starts need a local optimize.algorithm (LN_*), is the global " + main);
+    if (o.start_max_evals > 0) plan.main.max_evals = o.start_max_evals;
+    plan.polish = o.polish;
+    if (IsGlobal(local)) plan.polish = false;
+  }
+  plan.bound_tol = o.bound_tol;
+  plan.widen_factor = o.widen_bounds;
+  plan.widen_rounds = o.widen_rounds;
   return plan;
 }
 

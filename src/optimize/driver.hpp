@@ -51,6 +51,11 @@ struct DriverPlan {
   StageSettings main;
   bool polish = false;   ///< the main algorithm is global and optimize.polish is true
   StageSettings polish_stage;
+  long starts = 1;           ///< optimize.starts: main from the start and from starts-1 Sobol points, then the polish
+  unsigned long start_seed = 1;  ///< the Sobol set's scrambling seed (optimize.nlopt_seed)
+  double bound_tol = 0.01;   ///< optimize.bound_tol: a best gain this close to a bound (fraction of its range) is at it
+  double widen_factor = 1;   ///< optimize.widen_bounds; 1 = no re-run
+  long widen_rounds = 0;     ///< optimize.widen_rounds
 };
 /// The problem's algorithm settings from the options.
 /// @throws std::invalid_argument naming optimize.algorithm / optimize.local_algorithm:

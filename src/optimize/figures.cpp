@@ -63,7 +63,7 @@ plot::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector
 
 plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
                                     const std::vector<std::vector<std::string>>& start_rows,
-                                    const std::vector<std::vector<std::string>>& best_rows) {
+                                    const std::vector<std::vector<std::string>>& best_rows, double u_max) {
   plot::FigureSpec f;
   f.stem = stem;
   f.width = 1000;
@@ -82,6 +82,8 @@ plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& ti
             " title 'optimised gains', 0 with lines lw 1 lc rgb 'black' notitle\n";
   f.body += "set title '(c) command u (line: mean over 10 ms; band: its min-max)'\nset ylabel 'u [rad/s^2]'\n";
   f.body += "set style fill transparent solid 0.25 noborder\n";
+  // The command's axis is the actuator's range, +/- u_max, in every figure (not the data's).
+  f.body += "set yrange [" + FormatDouble(-1.05 * u_max) + ":" + FormatDouble(1.05 * u_max) + "]\n";
   f.body +=
       "plot $s using 1:6:7 with filledcurves lc rgb '#1f4e9e' notitle, $b using 1:6:7 with filledcurves lc rgb "
       "'#c0392b' notitle, $s using 1:5 with lines " +
@@ -117,7 +119,18 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
           x_lo = std::min(x_lo, p.effort);
           x_hi = std::max(x_hi, p.effort);
         }
-  std::string plot;
+  // Panel (a) plots every series; panel (b) only those with a point inside its
+  // ranges, so that its key lists no marker that is off the scale.
+  const bool zoom = std::isfinite(x_lo) && x_hi > x_lo && std::isfinite(y_lo);
+  const double mx = zoom ? 0.03 * (x_hi - x_lo) : 0;
+  auto visible = [&](const std::vector<FrontPoint>& pts) {
+    if (!zoom) return !pts.empty();
+    for (const auto& p : pts)
+      if (p.rmse_deg >= y_lo * 0.995 && p.rmse_deg <= y_hi && p.effort >= x_lo - mx && p.effort <= x_hi + mx) return true;
+    return false;
+  };
+  std::string plot, plot_b;
+  auto add = [](std::string& to, const std::string& item) { to += (to.empty() ? "" : ", ") + item; };
   int i = 0;
   for (const auto& s : series) {
     const std::string id = std::to_string(i++);
@@ -126,18 +139,25 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
     for (const auto& p : s.others) others.push_back(PointRow(p));
     if (!front.empty()) {
       f.data += DataBlock("front" + id, front);
-      plot += std::string(plot.empty() ? "" : ", ") + "$front" + id + " using 1:2 with linespoints lw 2 pt 7 ps 1.1 lc rgb '" +
-              s.color + "' title " + GnuplotQuote(s.label + " front (optimised)");
+      const std::string item = "$front" + id + " using 1:2 with linespoints lw 2 pt 7 ps 1.1 lc rgb '" + s.color +
+                               "' title " + GnuplotQuote(s.label + " front (optimised)");
+      add(plot, item);
+      if (visible(s.front)) add(plot_b, item);
     }
     if (!others.empty()) {
       f.data += DataBlock("other" + id, others);
-      plot += std::string(plot.empty() ? "" : ", ") + "$other" + id + " using 1:2 with points pt 6 ps 1.1 lc rgb '" +
-              s.color + "' title " + GnuplotQuote(s.label + ": dominated or infeasible point of the sweep");
+      const std::string item = "$other" + id + " using 1:2 with points pt 6 ps 1.1 lc rgb '" + s.color + "' title " +
+                               GnuplotQuote(s.label + ": dominated or infeasible point of the sweep");
+      add(plot, item);
+      if (visible(s.others)) add(plot_b, item);
     }
     f.data += DataBlock("start" + id, {PointRow(s.start)});
-    plot += std::string(plot.empty() ? "" : ", ") + "$start" + id + " using 1:2 with points pt 9 ps 2.6 lc rgb '" +
-            s.color + "' title " + GnuplotQuote(s.label + ", " + s.start_label);
+    const std::string item = "$start" + id + " using 1:2 with points pt 9 ps 2.6 lc rgb '" + s.color + "' title " +
+                             GnuplotQuote(s.label + ", " + s.start_label);
+    add(plot, item);
+    if (visible({s.start})) add(plot_b, item);
   }
+  if (plot_b.empty()) plot_b = plot;
   f.body = "set multiplot layout 2,1 title " + GnuplotQuote(title) + " noenhanced font ',14'\n";
   f.body += "set grid\nset format y '%g'\nset key top right box opaque\n";
   f.body += "set xlabel 'mean effort ∫u² dt over the scenario set [rad²/s³]'\n";
@@ -147,12 +167,11 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
   f.body += "plot " + plot + "\n";
   f.body += "set key top right\n";
   f.body += "set title '(b) zoom: RMSE within 12 % of the least'\nset offsets 0, 0, 0, 0\n";
-  if (std::isfinite(x_lo) && x_hi > x_lo) {
-    const double m = 0.03 * (x_hi - x_lo);
-    f.body += "set xrange [" + FormatDouble(x_lo - m) + ":" + FormatDouble(x_hi + m) + "]\n";
+  if (zoom) {
+    f.body += "set xrange [" + FormatDouble(x_lo - mx) + ":" + FormatDouble(x_hi + mx) + "]\n";
+    f.body += "set yrange [" + FormatDouble(y_lo * 0.995) + ":" + FormatDouble(y_hi) + "]\n";
   }
-  if (std::isfinite(y_lo)) f.body += "set yrange [" + FormatDouble(y_lo * 0.995) + ":" + FormatDouble(y_hi) + "]\n";
-  f.body += "plot " + plot + "\n";
+  f.body += "plot " + plot_b + "\n";
   f.body += "unset multiplot\n";
   return f;
 }

@@ -17,10 +17,10 @@ plot::FigureSpec ConvergenceFigure(const Problem& problem, const std::vector<Eva
 
 /// trajectories_<name>: start against optimised for one scenario (first
 /// seed): phi with the reference, the error, and u (mean with its min-max band
-/// over each 10 ms).
+/// over each 10 ms) on the axis -u_max .. u_max [rad/s^2] (1.05 x, the same in every figure).
 plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& title,
                                     const std::vector<std::vector<std::string>>& start_rows,
-                                    const std::vector<std::vector<std::string>>& best_rows);
+                                    const std::vector<std::vector<std::string>>& best_rows, double u_max);
 
 /// One point of a front, for the figure.
 struct FrontPoint {

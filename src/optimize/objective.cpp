@@ -7,6 +7,7 @@
 #include "base/errors.hpp"
 #include "base/parallel.hpp"
 #include "model/options.hpp"
+#include "montecarlo/run.hpp"
 #include "sim/simulator.hpp"
 
 namespace tra::optimize {
@@ -27,7 +28,71 @@ double Mean(const std::vector<double>& v) {
 
 }  // namespace
 
+namespace {
+
+// The Monte Carlo study of each scenario: its nominal parameters, the
+// uncertain inputs, the tuned controller alone, the requirements.
+std::vector<montecarlo::Study> RobustStudies(const Problem& problem) {
+  std::vector<montecarlo::Study> out;
+  for (const auto& sc : problem.scenarios) {
+    montecarlo::Study st;
+    st.base = sc.params;
+    st.inputs = problem.robust->inputs;
+    st.mc.controllers = {problem.controller};
+    st.mc.fail_if = problem.robust->fail_if;
+    out.push_back(std::move(st));
+  }
+  return out;
+}
+
+Metrics FromMonteCarlo(const montecarlo::Outcome& o) {
+  Metrics m;
+  m.rmse_rad = o.metrics[montecarlo::kRmseRad];
+  m.rmse_deg = o.metrics[montecarlo::kRmseDeg];
+  m.effort = o.metrics[montecarlo::kEffort];
+  m.tv_u = o.metrics[montecarlo::kTvU];
+  m.max_abs_u = o.metrics[montecarlo::kMaxAbsU];
+  m.saturated_fraction = o.metrics[montecarlo::kSaturatedFraction];
+  const double overshoot = o.metrics[montecarlo::kOvershootPct];
+  if (std::isfinite(overshoot)) m.overshoot_pct = overshoot;
+  const double settling = o.metrics[montecarlo::kSettlingTime];
+  if (std::isfinite(settling)) m.settling_time = settling;
+  return m;
+}
+
+// Sample i: the Monte Carlo sample DrawOf(i) of its scenario (the same
+// sampler for every candidate), noise seed k through the study's mc.seed.
+SampleFunction RobustSamples(const Problem& problem, int threads) {
+  auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
+  auto studies = std::make_shared<const std::vector<montecarlo::Study>>(RobustStudies(problem));
+  const auto& r = *problem.robust;
+  auto sampler = std::make_shared<const montecarlo::Sampler>(
+      r.sampling, r.seed, static_cast<std::uint64_t>(problem.draw_offset + problem.draws), r.inputs.size());
+  const Problem* p = &problem;
+  return [p, simulators, studies, sampler](const std::vector<double>& x, long sample, int worker) {
+    SampleOutcome out;
+    montecarlo::Study st = (*studies)[static_cast<size_t>(p->ScenarioOf(sample))];
+    for (size_t i = 0; i < p->gains.size(); ++i) SetGain(*p->gains[i], st.base.controller, x[i]);
+    st.mc.seed = p->robust->seed + p->seed_offset + static_cast<std::uint64_t>(sample % p->seeds);
+    const montecarlo::RunRecord rec = montecarlo::SimulateSample(
+        st, *sampler, static_cast<std::uint64_t>(p->DrawOf(sample)), (*simulators)[static_cast<size_t>(worker)], {});
+    const montecarlo::Outcome& o = rec.outcomes.front();
+    out.status = o.status;
+    out.message = o.message;
+    out.metrics = FromMonteCarlo(o);
+    if (out.ok() && !FiniteMetrics(out.metrics)) {
+      out.status = Status::kNonFiniteMetric;
+      out.message = "a metric is not finite";
+    }
+    out.requirement_failed = montecarlo::FailureBits(st, o) != 0;
+    return out;
+  };
+}
+
+}  // namespace
+
 SampleFunction SimulationSamples(const Problem& problem, int threads) {
+  if (problem.robust) return RobustSamples(problem, threads);
   auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
   const Problem* p = &problem;
   return [p, simulators](const std::vector<double>& x, long sample, int worker) {
@@ -64,6 +129,7 @@ ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& o, const Problem& problem
   spec.w_tv = o.w_tv;
   spec.statistic = o.statistic;
   spec.std_k = o.std_k;
+  spec.quantile_q = o.quantile_q;
   spec.normalize = o.normalize;
   spec.constraint_tol = o.constraint_tol;
   spec.penalty = o.penalty;
@@ -83,8 +149,12 @@ ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& o, const Problem& problem
         "optimize.max_overshoot_pct: no scenario has a constant reference, where overshoot is defined");
   if (o.max_saturated_fraction) per_scenario(Kind::kSaturated, *o.max_saturated_fraction, 0.01, "max_saturated_fraction");
   if (o.max_abs_u) per_scenario(Kind::kAbsU, *o.max_abs_u, 0.0, "max_abs_u");
+  if (o.max_tv_u) per_scenario(Kind::kTvU, *o.max_tv_u, 1.0, "max_tv_u");
   if (o.max_mean_effort)
     spec.constraints.push_back({Kind::kMeanEffort, -1, *o.max_mean_effort, *o.max_mean_effort, "max_mean_effort"});
+  if (o.max_fail_probability)
+    spec.constraints.push_back({Kind::kFailProbability, -1, *o.max_fail_probability,
+                                std::max(*o.max_fail_probability, 0.01), "max_fail_probability"});
   return spec;
 }
 
@@ -132,8 +202,9 @@ Evaluation Objective::EvaluateStart() {
   n.tv.assign(n_scen, 0);
   auto scenario_mean = [&](size_t s, double Metrics::*field) {
     double sum = 0;
-    for (long k = 0; k < problem_.seeds; ++k) sum += samples[s * problem_.seeds + k].metrics.*field;
-    return sum / static_cast<double>(problem_.seeds);
+    const long per = problem_.PerScenario();
+    for (long k = 0; k < per; ++k) sum += samples[static_cast<size_t>(static_cast<long>(s) * per + k)].metrics.*field;
+    return sum / static_cast<double>(per);
   };
   for (size_t s = 0; s < n_scen; ++s) {
     n.rmse[s] = scenario_mean(s, &Metrics::rmse_rad);
@@ -165,6 +236,72 @@ Evaluation Objective::Evaluate(const std::vector<double>& x, bool check_bounds) 
   return Assemble(x, Simulate(x, check_bounds));
 }
 
+namespace {
+
+// The statistic of the per-sample costs.
+double Combine(const ObjectiveSpec& spec, std::vector<double> costs) {
+  const double mean = Mean(costs);
+  switch (spec.statistic) {
+    case Statistic::kMean: return mean;
+    case Statistic::kMeanStd: {
+      double ss = 0;
+      for (double c : costs) ss += (c - mean) * (c - mean);
+      return mean + spec.std_k * std::sqrt(ss / static_cast<double>(costs.size()));
+    }
+    case Statistic::kWorst: return *std::max_element(costs.begin(), costs.end());
+    case Statistic::kQuantile: return Quantile(std::move(costs), spec.quantile_q);
+  }
+  return mean;
+}
+
+// One constraint's scaled value over the samples (the penalty if a sample it needs failed).
+double ConstraintValue(const ConstraintSpec& c, const Problem& problem, const std::vector<SampleOutcome>& samples,
+                       double penalty) {
+  using Kind = ConstraintSpec::Kind;
+  double value = -std::numeric_limits<double>::infinity();
+  bool failed = false;
+  const long n = static_cast<long>(samples.size());
+  if (c.kind == Kind::kFailProbability) {
+    long count = 0;
+    for (const auto& o : samples) count += !o.ok() || o.requirement_failed;
+    return (static_cast<double>(count) / static_cast<double>(n) - c.limit) / c.scale;
+  }
+  if (c.kind == Kind::kMeanEffort || c.kind == Kind::kMeanRmse) {
+    double sum = 0;
+    for (const auto& o : samples) {
+      failed = failed || !o.ok();
+      sum += c.kind == Kind::kMeanEffort ? o.metrics.effort : o.metrics.rmse_rad;
+    }
+    value = sum / static_cast<double>(n);
+  } else {
+    const long per = problem.PerScenario();
+    for (long k = 0; k < per; ++k) {
+      const SampleOutcome& o = samples[static_cast<size_t>(c.scenario * per + k)];
+      double v = kNaN;
+      if (o.ok()) {
+        v = c.kind == Kind::kAbsU        ? o.metrics.max_abs_u
+            : c.kind == Kind::kTvU       ? o.metrics.tv_u
+            : c.kind == Kind::kSaturated ? o.metrics.saturated_fraction
+                                         : o.metrics.overshoot_pct.value_or(kNaN);
+      }
+      if (!std::isfinite(v)) failed = true;
+      else value = std::max(value, v);
+    }
+  }
+  return failed || !std::isfinite(value) ? penalty : (value - c.limit) / c.scale;
+}
+
+}  // namespace
+
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return kNaN;
+  std::sort(values.begin(), values.end());
+  const double h = q * static_cast<double>(values.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  const size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
 Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleOutcome> samples) const {
   Evaluation e;
   e.x = x;
@@ -176,7 +313,8 @@ Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleO
     const size_t s = static_cast<size_t>(problem_.ScenarioOf(i));
     if (!o.ok()) {
       if (e.failed++ == 0)
-        e.failure = problem_.scenarios[s].name + " seed " + std::to_string(problem_.SeedOf(i)) + ": " + StatusName(o.status) +
+        e.failure = problem_.scenarios[s].name + (problem_.robust ? " sample " + std::to_string(problem_.DrawOf(i)) : "") +
+                    " seed " + std::to_string(problem_.SeedOf(i)) + ": " + StatusName(o.status) +
                     (o.message.empty() ? "" : ": " + o.message);
       continue;
     }
@@ -186,45 +324,9 @@ Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleO
     if (spec_.w_tv > 0) j += spec_.w_tv * (o.metrics.tv_u / normalizers_.tv[s]);
     e.costs[static_cast<size_t>(i)] = std::isfinite(j) ? std::min(j, spec_.penalty) : spec_.penalty;
   }
-  const double mean = Mean(e.costs);
-  switch (spec_.statistic) {
-    case Statistic::kMean: e.J = mean; break;
-    case Statistic::kMeanStd: {
-      double ss = 0;
-      for (double c : e.costs) ss += (c - mean) * (c - mean);
-      e.J = mean + spec_.std_k * std::sqrt(ss / static_cast<double>(n));
-      break;
-    }
-    case Statistic::kWorst: e.J = *std::max_element(e.costs.begin(), e.costs.end()); break;
-  }
-
-  using Kind = ConstraintSpec::Kind;
-  for (const auto& c : spec_.constraints) {
-    double value = -std::numeric_limits<double>::infinity();
-    bool failed = false;
-    if (c.kind == Kind::kMeanEffort || c.kind == Kind::kMeanRmse) {
-      double sum = 0;
-      for (long i = 0; i < n; ++i) {
-        const SampleOutcome& o = e.samples[static_cast<size_t>(i)];
-        failed = failed || !o.ok();
-        sum += c.kind == Kind::kMeanEffort ? o.metrics.effort : o.metrics.rmse_rad;
-      }
-      value = sum / static_cast<double>(n);
-    } else {
-      for (long k = 0; k < problem_.seeds; ++k) {
-        const SampleOutcome& o = e.samples[static_cast<size_t>(c.scenario * problem_.seeds + k)];
-        double v = kNaN;
-        if (o.ok()) {
-          v = c.kind == Kind::kAbsU        ? o.metrics.max_abs_u
-              : c.kind == Kind::kSaturated ? o.metrics.saturated_fraction
-                                           : o.metrics.overshoot_pct.value_or(kNaN);
-        }
-        if (!std::isfinite(v)) failed = true;
-        else value = std::max(value, v);
-      }
-    }
-    e.constraints.push_back(failed || !std::isfinite(value) ? spec_.penalty : (value - c.limit) / c.scale);
-  }
+  e.J = Combine(spec_, e.costs);
+  for (const auto& c : spec_.constraints)
+    e.constraints.push_back(ConstraintValue(c, problem_, e.samples, spec_.penalty));
   e.feasible = e.failed == 0;
   for (double c : e.constraints) e.feasible = e.feasible && c <= spec_.constraint_tol;
   return e;
@@ -235,8 +337,8 @@ std::vector<ScenarioSummary> Summarize(const Problem& problem, const Evaluation&
   for (size_t s = 0; s < problem.scenarios.size(); ++s) {
     ScenarioSummary sum{0, 0, 0, 0, 0, 0};
     bool failed = false, overshoot = true;
-    for (long k = 0; k < problem.seeds; ++k) {
-      const SampleOutcome& o = e.samples[s * problem.seeds + k];
+    for (long k = 0; k < problem.PerScenario(); ++k) {
+      const SampleOutcome& o = e.samples[s * static_cast<size_t>(problem.PerScenario()) + static_cast<size_t>(k)];
       if (!o.ok()) {
         failed = true;
         continue;
@@ -251,7 +353,7 @@ std::vector<ScenarioSummary> Summarize(const Problem& problem, const Evaluation&
       else
         overshoot = false;
     }
-    const double k = static_cast<double>(problem.seeds);
+    const double k = static_cast<double>(problem.PerScenario());
     sum.rmse_rad /= k;
     sum.effort /= k;
     sum.tv_u /= k;

@@ -26,6 +26,7 @@ struct SampleOutcome {
   Status status = Status::kNotRun;
   std::string message;  ///< empty when ok
   Metrics metrics;
+  bool requirement_failed = false;  ///< optimize.fail_if holds (robust samples only)
   bool ok() const { return status == Status::kOk; }
 };
 
@@ -34,18 +35,21 @@ struct SampleOutcome {
 /// not throw for a failing candidate: it reports the failure in the outcome.
 using SampleFunction = std::function<SampleOutcome(const std::vector<double>& x, long sample, int worker)>;
 
-/// The samples as simulations of problem.SampleParams(sample, x): one
-/// Simulator per worker, metrics only (no trajectory, no files).
+/// The samples as simulations of problem.SampleParams(sample, x) (with
+/// problem.robust: of the Monte Carlo sample problem.DrawOf(sample) of the
+/// scenario with noise seed montecarlo::RunNoiseSeed(uncertain seed +
+/// seed_offset + k, draw), and fail_if checked): one Simulator per worker,
+/// metrics only (no trajectory, no files).
 /// @param problem must outlive the function.
 SampleFunction SimulationSamples(const Problem& problem, int threads);
 
 /// An inequality constraint value <= 0 when met, scaled: (value - limit) / scale.
 struct ConstraintSpec {
-  enum class Kind { kOvershoot, kSaturated, kAbsU, kMeanEffort, kMeanRmse };
+  enum class Kind { kOvershoot, kSaturated, kAbsU, kTvU, kMeanEffort, kMeanRmse, kFailProbability };
   Kind kind = Kind::kAbsU;
   long scenario = -1;    ///< the scenario it holds in (max over its seeds); -1: the mean over the whole set
   double limit = 0;
-  double scale = 1;      ///< max(limit, unit): 1 % overshoot, 0.01 saturated fraction
+  double scale = 1;      ///< max(limit, unit): 1 % overshoot, 0.01 saturated fraction, 1 rad/s^2 of tv_u
   std::string name;      ///< "max_abs_u[case1]", "max_mean_effort", "max_mean_rmse" (the last only inside tra pareto)
 };
 
@@ -54,6 +58,7 @@ struct ObjectiveSpec {
   double w_rmse = 1, w_effort = 0, w_tv = 0;
   Statistic statistic = Statistic::kMean;
   double std_k = 1;
+  double quantile_q = 0.9;
   Normalization normalize = Normalization::kScenario;
   std::vector<ConstraintSpec> constraints;
   double constraint_tol = 1e-6;
@@ -69,6 +74,9 @@ ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& options, const Problem& p
 struct Normalizers {
   std::vector<double> rmse, effort, tv;
 };
+
+/// The q quantile of `values` (linear interpolation between order statistics, q in [0, 1]); NaN if empty.
+double Quantile(std::vector<double> values, double q);
 
 /// One evaluation of the objective.
 struct Evaluation {
@@ -117,6 +125,11 @@ class Objective {
   /// Replaces the spec (same problem and normalisers), e.g. another effort limit.
   void set_spec(ObjectiveSpec spec) { spec_ = std::move(spec); }
   const Normalizers& normalizers() const { return normalizers_; }
+  /// Uses given normalisers instead of the start's (a held-out set on the training scale).
+  void SetNormalizers(Normalizers n) {
+    normalizers_ = std::move(n);
+    normalized_ = true;
+  }
 
  private:
   std::vector<SampleOutcome> Simulate(const std::vector<double>& x, bool check_bounds = true) const;

@@ -24,7 +24,30 @@ std::vector<config::Option<O>> Objective() {
                                    "working folder; empty: studies/case1.ini, studies/case2.ini",
                                    Field(&O::scenarios));
   scenarios.path = config::PathKind::kFileList;
+  auto uncertain = config::Text<O>(
+      "optimize.uncertain", "-",
+      "robust objective: a study file whose [uncertain] section (as in tra montecarlo) is sampled "
+      "optimize.uncertain_samples times per scenario; every candidate gets the same samples and noise (common random "
+      "numbers); empty: the nominal scenarios",
+      Field(&O::uncertain));
+  uncertain.path = config::PathKind::kFile;
   return {
+      uncertain,
+      config::Integer<O, long>("optimize.uncertain_samples", "-", "M samples of the uncertain inputs per scenario",
+                               Field(&O::uncertain_samples), Bounds::AtLeast(1)),
+      config::Text<O>("optimize.uncertain_sampling", "-", "sampler of the uncertain inputs: random, lhs or sobol",
+                      Field(&O::uncertain_sampling)),
+      config::Integer<O, long>("optimize.uncertain_seed", "-",
+                               "seed of the uncertain samples; the noise of seed k of sample d is the Monte Carlo's "
+                               "run noise seed of (uncertain_seed + k, d)",
+                               Field(&O::uncertain_seed), Bounds::NonNegative()),
+      config::Text<O>("optimize.fail_if", "-",
+                      "with optimize.uncertain: a sample fails when any clause holds (as mc.fail_if, e.g. "
+                      "max_abs_phi_deg > 30) or its simulation fails",
+                      Field(&O::fail_if)),
+      config::OptionalReal<O>("optimize.max_fail_probability", "-",
+                              "chance constraint: the fraction of samples that fail optimize.fail_if <= this (none = off)",
+                              Field(&O::max_fail_probability), Bounds::NonNegative().AtMost(1)),
       config::Text<O>("optimize.controller", "-", "controller to tune, pid|aismc; empty: the study's controller.type",
                       Field(&O::controller)),
       config::List<O>("optimize.params", "-",
@@ -38,11 +61,22 @@ std::vector<config::Option<O>> Objective() {
                                Field(&O::seeds), Bounds::AtLeast(1)),
       Real<O>("optimize.w_rmse", "-", "weight of RMSE/RMSE0 in J", Field(&O::w_rmse), Bounds::NonNegative()),
       Real<O>("optimize.w_effort", "-", "weight of effort/effort0 in J", Field(&O::w_effort), Bounds::NonNegative()),
-      Real<O>("optimize.w_tv", "-", "weight of tv_u/tv_u0 (chattering) in J", Field(&O::w_tv), Bounds::NonNegative()),
+      Real<O>("optimize.w_tv", "-",
+              "weight of tv_u/tv_u0 (chattering: sensor noise passed to the actuator) in J; the default keeps the "
+              "default optimum from chattering (README: Choosing w_tv)",
+              Field(&O::w_tv), Bounds::NonNegative()),
+      Real<O>("optimize.chatter_ratio", "-",
+              "warn (terminal, result.json, report) when the best gains' mean tv_u exceeds this times the start's",
+              Field(&O::chatter_ratio), Bounds::Positive()),
       config::Choice<O, Statistic>(
-          "optimize.statistic", "how J combines the samples: mean, mean + std_k*std, or worst", Field(&O::statistic),
-          {{"mean", Statistic::kMean}, {"mean_std", Statistic::kMeanStd}, {"worst", Statistic::kWorst}}),
+          "optimize.statistic", "how J combines the samples (the robust statistic over uncertain samples x scenarios x seeds): mean, mean + std_k*std, quantile (quantile_q) or worst", Field(&O::statistic),
+          {{"mean", Statistic::kMean},
+           {"mean_std", Statistic::kMeanStd},
+           {"worst", Statistic::kWorst},
+           {"quantile", Statistic::kQuantile}}),
       Real<O>("optimize.std_k", "-", "k of statistic = mean_std", Field(&O::std_k), Bounds::NonNegative()),
+      Real<O>("optimize.quantile_q", "-", "q of statistic = quantile (e.g. 0.9: the cost 90 % of the samples stay below)",
+              Field(&O::quantile_q), Bounds::NonNegative().AtMost(1)),
       config::Choice<O, Normalization>("optimize.normalize",
                                        "normaliser of each term: the start's mean over the sample's scenario "
                                        "(scenario) or over the whole set (set)",
@@ -63,6 +97,9 @@ std::vector<config::Option<O>> Constraints() {
       OptionalReal<O>("optimize.max_abs_u", "rad/s^2",
                       "constraint: max_abs_u <= this in every scenario and seed (none = off)", Field(&O::max_abs_u),
                       Bounds::Positive()),
+      OptionalReal<O>("optimize.max_tv_u", "rad/s^2",
+                      "constraint: tv_u (total variation of the command) <= this in every scenario and seed (none = off)",
+                      Field(&O::max_tv_u), Bounds::Positive()),
       OptionalReal<O>("optimize.max_mean_effort", "rad^2/s^3",
                       "constraint: the mean effort over all scenarios and seeds <= this (none = off)",
                       Field(&O::max_mean_effort), Bounds::Positive()),
@@ -97,6 +134,13 @@ std::vector<config::Option<O>> Algorithm() {
               Field(&O::ftol_rel), Bounds::NonNegative()),
       Real<O>("optimize.ftol_abs", "-", "stop when J changes by less than this (0 = off)", Field(&O::ftol_abs),
               Bounds::NonNegative()),
+      Integer<O, long>("optimize.starts", "-",
+                       "global phase: run optimize.algorithm from the study's gains and from starts-1 points of a "
+                       "scrambled Sobol set in the box (log-spaced for a gain whose bounds span >= 100x), then polish "
+                       "the best with optimize.local_algorithm; 1 = one local search from the study's gains",
+                       Field(&O::starts), Bounds::AtLeast(1)),
+      Integer<O, long>("optimize.start_max_evals", "-", "evaluations per start of optimize.starts (0 = optimize.max_evals)",
+                       Field(&O::start_max_evals), Bounds::NonNegative()),
       Integer<O, long>("optimize.polish_max_evals", "-", "evaluations of the polish", Field(&O::polish_max_evals),
                        Bounds::AtLeast(1)),
       Real<O>("optimize.polish_step", "-", "initial step of the polish, as a fraction of each gain's range",
@@ -111,6 +155,23 @@ std::vector<config::Option<O>> Algorithm() {
                        Field(&O::threads), Bounds::NonNegative()),
       Real<O>("optimize.penalty", "-", "cost of a sample whose simulation fails (and value of its constraints)",
               Field(&O::penalty), Bounds::Positive()),
+      Real<O>("optimize.bound_tol", "-",
+              "a best gain within this fraction of its range from a bound is flagged as at that bound",
+              Field(&O::bound_tol), Bounds::NonNegative().Below(0.5)),
+      config::Switch<O>("optimize.validate",
+                        "after the search, simulate the start and the best gains on held-out noise seeds (the "
+                        "seeds right after the training ones) and test the improvement there",
+                        Field(&O::validate)),
+      Integer<O, long>("optimize.validation_samples", "-",
+                       "held-out simulations per gain set, spread evenly over the scenarios (0 = 4 x the training "
+                       "samples)",
+                       Field(&O::validation_samples), Bounds::NonNegative()),
+      Real<O>("optimize.widen_bounds", "-",
+              "F > 1: a bound the best gain is at moves out (upper x F, lower / F; a lower bound of 0 stays) and the "
+              "search runs again from the best point; 1 = off",
+              Field(&O::widen_bounds), Bounds::AtLeast(1)),
+      Integer<O, long>("optimize.widen_rounds", "-", "re-runs with widened bounds at most (optimize.widen_bounds > 1)",
+                       Field(&O::widen_rounds), Bounds::NonNegative()),
   };
 }
 
@@ -211,6 +272,7 @@ std::string StatisticName(Statistic s) {
     case Statistic::kMean: return "mean";
     case Statistic::kMeanStd: return "mean_std";
     case Statistic::kWorst: return "worst";
+    case Statistic::kQuantile: return "quantile";
   }
   return "";
 }
@@ -231,6 +293,13 @@ void OptimizeOptions::Validate() const {
     throw config::InvalidOption("optimize.max_evals",
                                 "optimize.max_evals, max_time, xtol_rel, xtol_abs, ftol_rel, ftol_abs are all 0: the "
                                 "optimisation would never stop");
+  if (uncertain_sampling != "random" && uncertain_sampling != "lhs" && uncertain_sampling != "sobol")
+    Fail("optimize.uncertain_sampling", "be random, lhs or sobol", "'" + uncertain_sampling + "'");
+  if (max_fail_probability && fail_if.empty())
+    throw config::InvalidOption("optimize.max_fail_probability",
+                                "optimize.max_fail_probability needs optimize.fail_if (what counts as a failure)");
+  if (!fail_if.empty() && uncertain.empty())
+    throw config::InvalidOption("optimize.fail_if", "optimize.fail_if needs optimize.uncertain (the samples it counts)");
   for (const auto& [gain, lo] : lower) {
     auto it = upper.find(gain);
     if (it != upper.end() && lo > it->second)

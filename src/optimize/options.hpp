@@ -19,6 +19,7 @@ enum class Statistic {
   kMean,     ///< mean over scenarios x seeds
   kMeanStd,  ///< mean + std_k * (population) standard deviation
   kWorst,    ///< the largest
+  kQuantile, ///< the quantile_q quantile (linear interpolation between order statistics)
 };
 
 /// What each term of J is divided by (`optimize.normalize`).
@@ -26,6 +27,11 @@ enum class Normalization {
   kScenario,  ///< the start's mean over the seeds of the sample's own scenario (every scenario weighs the same)
   kSet,       ///< the start's mean over the whole set (large-metric scenarios weigh more)
 };
+
+/// The default of optimize.w_tv, chosen by the measurement in the README
+/// ("Choosing w_tv"): the least weight of a grid at which neither controller's
+/// default optimum raises the mean TV(u) above optimize.chatter_ratio (2) times the paper gains'.
+constexpr double kDefaultWtv = 0.1;
 
 /// `[optimize]`: the objective, the constraints, the algorithm and its stopping rules.
 struct OptimizeOptions {
@@ -37,13 +43,16 @@ struct OptimizeOptions {
   long seeds = 4;                       ///< `optimize.seeds` K: seeds sensor.seed .. sensor.seed + K - 1 of each scenario
   double w_rmse = 1.0;                  ///< `optimize.w_rmse`
   double w_effort = 0.0;                ///< `optimize.w_effort`
-  double w_tv = 0.0;                    ///< `optimize.w_tv`
+  /// `optimize.w_tv`: the default keeps the optimum from chattering (README, "Choosing w_tv").
+  double w_tv = kDefaultWtv;
   Statistic statistic = Statistic::kMean;           ///< `optimize.statistic`
   double std_k = 1.0;                               ///< `optimize.std_k` k of mean + k std
+  double quantile_q = 0.9;                          ///< `optimize.quantile_q` q of statistic = quantile
   Normalization normalize = Normalization::kScenario;  ///< `optimize.normalize`
   std::optional<double> max_overshoot_pct;       ///< `optimize.max_overshoot_pct` [%], per constant-reference scenario
   std::optional<double> max_saturated_fraction;  ///< `optimize.max_saturated_fraction` [-], per scenario
   std::optional<double> max_abs_u;               ///< `optimize.max_abs_u` [rad/s^2], per scenario
+  std::optional<double> max_tv_u;                ///< `optimize.max_tv_u` [rad/s^2], per scenario
   std::optional<double> max_mean_effort;         ///< `optimize.max_mean_effort` [rad^2/s^3], mean over the set
   double constraint_tol = 1e-6;         ///< `optimize.constraint_tol`, in the constraints' scaled units
   std::string algorithm = "LN_BOBYQA";  ///< `optimize.algorithm`, an NLopt name
@@ -55,12 +64,26 @@ struct OptimizeOptions {
   double xtol_abs = 0.0;                ///< `optimize.xtol_abs` (all gains); 0 = off
   double ftol_rel = 0.0;                ///< `optimize.ftol_rel`; 0 = off
   double ftol_abs = 0.0;                ///< `optimize.ftol_abs`; 0 = off
+  long starts = 1;                      ///< `optimize.starts`: local searches, from the study's gains and starts-1 Sobol points
+  long start_max_evals = 0;             ///< `optimize.start_max_evals` per start; 0 = optimize.max_evals
   long polish_max_evals = 500;          ///< `optimize.polish_max_evals`
   double polish_step = 0.05;            ///< `optimize.polish_step`: the polish's initial step, fraction of each range
   long population = 0;                  ///< `optimize.population` of CRS/ISRES/ESCH/MLSL; 0 = NLopt's default
   long nlopt_seed = 1;                  ///< `optimize.nlopt_seed` of the stochastic algorithms
   long threads = 0;                     ///< `optimize.threads`; 0 = one per hardware thread
   double penalty = 1000.0;              ///< `optimize.penalty`: the cost of a failed sample
+  double bound_tol = 0.01;              ///< `optimize.bound_tol`: a gain this close to a bound (fraction of its range) is flagged
+  double widen_bounds = 1.0;            ///< `optimize.widen_bounds` F: a flagged bound is moved out by F and the search re-run; 1 = off
+  long widen_rounds = 2;                ///< `optimize.widen_rounds`: at most this many re-runs with widened bounds
+  std::string uncertain;                ///< `optimize.uncertain`: a study file whose [uncertain] section is sampled; empty: nominal
+  long uncertain_samples = 16;          ///< `optimize.uncertain_samples` M per scenario, the same for every candidate
+  std::string uncertain_sampling = "sobol";  ///< `optimize.uncertain_sampling` random|lhs|sobol
+  long uncertain_seed = 1;              ///< `optimize.uncertain_seed`: the sampler's and the noise seeds' base
+  std::string fail_if;                  ///< `optimize.fail_if`: a sample fails when a clause holds (as mc.fail_if)
+  std::optional<double> max_fail_probability;  ///< `optimize.max_fail_probability`: chance constraint on fail_if
+  bool validate = true;                 ///< `optimize.validate`: evaluate start and best on a held-out set afterwards
+  long validation_samples = 0;          ///< `optimize.validation_samples` per gain set; 0 = 4 x the training samples
+  double chatter_ratio = 2.0;           ///< `optimize.chatter_ratio`: warn when the best's mean tv_u exceeds this times the start's
 
   /// Checks each option and the rules between them.
   /// @throws config::InvalidOption "optimize.NAME must ..., is VALUE".

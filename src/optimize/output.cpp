@@ -60,7 +60,10 @@ json SamplesJson(const Problem& problem, const Evaluation& e) {
   for (long i = 0; i < problem.samples(); ++i) {
     const SampleOutcome& o = e.samples[static_cast<size_t>(i)];
     out.push_back({{"scenario", problem.scenarios[static_cast<size_t>(problem.ScenarioOf(i))].name},
-                   {"seed", problem.SeedOf(i)},
+                   {"seed", problem.robust ? json(nullptr) : json(problem.SeedOf(i))},
+                   {"uncertain_sample", problem.robust ? json(problem.DrawOf(i)) : json(nullptr)},
+                   {"noise_seed_index", i % problem.seeds},
+                   {"requirement_failed", o.requirement_failed},
                    {"status", StatusName(o.status)},
                    {"message", o.message},
                    {"cost", Num(e.costs[static_cast<size_t>(i)])},
@@ -100,20 +103,56 @@ std::string ScenarioFileName(const Problem& problem, size_t s) {
 
 namespace {
 
-// The problem: controller, gains and bounds, the scenario set.
-void AddProblem(json& j, const Setup& setup, const Problem& problem) {
+// The robust objective's set-up, or null.
+json RobustJson(const Problem& problem) {
+  if (!problem.robust) return nullptr;
+  const RobustSet& r = *problem.robust;
+  json inputs = json::array();
+  for (const auto& in : r.inputs) inputs.push_back({{"option", in.option}, {"distribution", in.distribution.ToString()}});
+  json fail = json::array();
+  for (const auto& q : r.fail_if) fail.push_back(q.text);
+  return {{"file", r.file},
+          {"samples_per_scenario", problem.draws},
+          {"seeds_per_sample", problem.seeds},
+          {"sampling", montecarlo::SamplingName(r.sampling)},
+          {"seed", r.seed},
+          {"inputs", inputs},
+          {"fail_if", fail},
+          {"noise", "seed k of sample d: the Monte Carlo's run noise seed of (uncertain seed + k, d); the same for "
+                    "every candidate"}};
+}
+
+// The problem: controller, gains and bounds (as at the end, with the flag of
+// the best gain at a bound), the scenario set.
+void AddProblem(json& j, const Setup& setup, const Problem& problem, const OptimizationOutcome& outcome) {
   j["controller"] = ControllerName(problem.controller);
   j["gains"] = problem.GainNameList();
   json bounds = json::object();
-  for (size_t i = 0; i < problem.gains.size(); ++i)
-    bounds[problem.gains[i]->name] = {{"lower", problem.lower[i]}, {"upper", problem.upper[i]},
-                                      {"unit", problem.gains[i]->unit}};
+  const bool final = outcome.lower.size() == problem.gains.size();
+  for (size_t i = 0; i < problem.gains.size(); ++i) {
+    const double lo = final ? outcome.lower[i] : problem.lower[i], hi = final ? outcome.upper[i] : problem.upper[i];
+    const BoundSide side = i < outcome.at_bound.size() ? outcome.at_bound[i] : BoundSide::kNone;
+    bounds[problem.gains[i]->name] = {{"lower", lo},
+                                      {"upper", hi},
+                                      {"given_lower", problem.lower[i]},
+                                      {"given_upper", problem.upper[i]},
+                                      {"unit", problem.gains[i]->unit},
+                                      {"best_at", BoundSideName(side)},
+                                      {"best_flag", BoundFlagText(side, outcome.best_evaluation().x[i], lo, hi)}};
+  }
   j["bounds"] = bounds;
+  j["bound_tol"] = setup.options.bound_tol;
+  json widened = json::array();
+  for (const auto& w : outcome.widened)
+    widened.push_back({{"round", w.round}, {"gain", w.gain}, {"side", BoundSideName(w.side)}, {"from", w.from}, {"to", w.to}});
+  j["widened_bounds"] = widened;
+  j["unwidenable_bounds"] = outcome.unwidenable;
   j["study_file"] = setup.study_file;
   json scenarios = json::array();
   for (size_t s = 0; s < problem.scenarios.size(); ++s) {
     json seeds = json::array();
-    for (long k = 0; k < problem.seeds; ++k) seeds.push_back(problem.SeedOf(static_cast<long>(s) * problem.seeds + k));
+    for (long k = 0; k < problem.seeds; ++k)
+      seeds.push_back(problem.SeedOf(static_cast<long>(s) * problem.PerScenario() + k));
     const Params& p = problem.scenarios[s].params;
     scenarios.push_back({{"name", problem.scenarios[s].name},
                          {"file", problem.scenarios[s].file},
@@ -124,6 +163,7 @@ void AddProblem(json& j, const Setup& setup, const Problem& problem) {
                          {"t_end", p.sim.t_end}});
   }
   j["scenarios"] = scenarios;
+  j["uncertain"] = RobustJson(problem);
   json overrides = json::object();
   for (const auto& [k, v] : setup.model_overrides) overrides[k] = v;
   j["model_overrides"] = overrides;
@@ -182,6 +222,53 @@ void AddImprovement(json& j, const Problem& problem, const ObjectiveSpec& spec, 
   j["improvement"] = improvement;
 }
 
+// The held-out check: J on both sets, the paired interval, the verdict.
+json ValidationJson(const Problem& problem, const ObjectiveSpec& spec, const ValidationResult& v) {
+  const Problem held = HeldOutProblem(problem, v.samples);
+  return {{"samples", v.samples},
+          {"seeds_per_scenario", v.seeds_per_scenario},
+          {"first_seed_offset", v.first_seed_offset},
+          {"train_J_start", Num(v.train_J_start)},
+          {"train_J_best", Num(v.train_J_best)},
+          {"train_difference", Num(v.train_J_best - v.train_J_start)},
+          {"J_start", Num(v.J_start)},
+          {"J_best", Num(v.J_best)},
+          {"difference", Num(v.J_best - v.J_start)},
+          {"shortfall", Num(v.Shortfall())},
+          {"mean_cost_difference", Num(v.mean_difference)},
+          {"ci95", {Num(v.ci_low), Num(v.ci_high)}},
+          {"best_feasible", v.best_feasible},
+          {"held_out", v.held_out},
+          {"validated", v.validated},
+          {"rule", "validated when the best gains meet the constraints on the held-out set and the paired 95 % "
+                   "Student-t interval of cost(best) - cost(start) over its samples lies below 0"},
+          {"start", EvaluationJson(held, spec, v.start)},
+          {"best", EvaluationJson(held, spec, v.best)}};
+}
+
+// The global phase: its starts and the distinct local optima they reached.
+json GlobalJson(const Problem& problem, const OptimizationOutcome& outcome) {
+  if (outcome.start_points.empty()) return nullptr;
+  json starts = json::array(), optima = json::array();
+  for (const auto& x : outcome.start_points) starts.push_back(GainsJson(problem, x));
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  for (const auto& o : outcome.optima) {
+    optima.push_back({{"gains", GainsJson(problem, o.x)}, {"J", Num(o.J)}, {"feasible", o.feasible}, {"starts", o.starts}});
+    if (o.feasible) {
+      lo = std::min(lo, o.J);
+      hi = std::max(hi, o.J);
+    }
+  }
+  return {{"method", "multi-start: the main algorithm from the study's gains and from a scrambled Sobol set in the box, "
+                     "then the polish from the best"},
+          {"starts", static_cast<long>(outcome.start_points.size())},
+          {"start_points", starts},
+          {"distinct_optima", static_cast<long>(outcome.optima.size())},
+          {"J_best_optimum", Num(lo)},
+          {"J_worst_optimum", Num(hi)},
+          {"optima", optima}};
+}
+
 json StageJson(const StageSettings& s) {
   return json{{"phase", s.phase},         {"algorithm", s.algorithm},       {"local_algorithm", s.local_algorithm},
               {"max_evals", s.max_evals}, {"max_time", s.max_time},         {"xtol_rel", s.xtol_rel},
@@ -225,6 +312,7 @@ void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome
   j["simulations"] = outcome.computed * problem.samples();
   j["threads"] = outcome.threads;
   j["wall_time_s"] = outcome.wall_s;
+  j["validation_wall_time_s"] = outcome.validation_s;
   j["evaluation_time_s"] = outcome.compute_s;
   j["evaluations_per_second"] = outcome.wall_s > 0 ? outcome.computed / outcome.wall_s : 0.0;
   j["simulations_per_second"] =
@@ -238,8 +326,12 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   json j;
   j["tool"] = "tra optimize";
   j["status"] = outcome.best_evaluation().feasible ? "ok" : "infeasible";
-  AddProblem(j, setup, problem);
+  AddProblem(j, setup, problem, outcome);
   AddObjective(j, problem, spec, outcome);
+  const Chattering chat = ChatteringOf(outcome.start(), outcome.best_evaluation(), setup.options.chatter_ratio);
+  j["chattering"] = {{"tv_u_ratio", Num(chat.tv_ratio)}, {"limit", chat.limit}, {"warning", chat.warning}};
+  j["validation"] = outcome.validation ? ValidationJson(problem, spec, *outcome.validation) : json(nullptr);
+  j["global"] = GlobalJson(problem, outcome);
   AddImprovement(j, problem, spec, outcome.start(), outcome.best_evaluation());
   AddStages(j, problem, plan, outcome);
   AddWork(j, problem, outcome);
@@ -280,7 +372,7 @@ std::string HistoryCsv(const Problem& problem, const ObjectiveSpec& spec, const 
 }
 
 std::string StudyIni(const Problem& problem, size_t s, const std::vector<double>& x, const std::string& header) {
-  return Commented(header) + ToIni(problem.SampleParams(static_cast<long>(s) * problem.seeds, x));
+  return Commented(header) + ToIni(problem.SampleParams(static_cast<long>(s) * problem.PerScenario(), x));
 }
 
 std::string ControllerIni(const ControllerParams& controller) {
@@ -301,6 +393,7 @@ std::string SetupIni(const Setup& setup, const Problem& problem, const std::stri
   }
   o.scenarios.clear();
   for (size_t s = 0; s < problem.scenarios.size(); ++s) o.scenarios.push_back(ScenarioFileName(problem, s));
+  if (!o.uncertain.empty()) o.uncertain = std::filesystem::absolute(o.uncertain).lexically_normal().string();
   ControllerParams start = problem.scenarios.front().params.controller;
   for (size_t i = 0; i < problem.gains.size(); ++i) SetGain(*problem.gains[i], start, problem.start[i]);
   return Commented(header) + ControllerIni(start) + "\n" + OptimizeTable().Ini(o);
@@ -348,7 +441,7 @@ std::vector<std::string> WriteOutputs(const Study& c, const OptimizationOutcome&
         ControllerName(problem.controller) + " gains\n" + gains.str() + "\n" +
         "J = " + FormatDouble(best.J) + " over " + std::to_string(problem.scenarios.size()) + " scenario(s) x " +
         std::to_string(problem.seeds) + " seed(s); this file is one of them (seed " +
-        std::to_string(problem.SeedOf(static_cast<long>(s) * problem.seeds)) + ").\n" +
+        std::to_string(problem.SeedOf(static_cast<long>(s) * problem.PerScenario())) + ").\n" +
         "tra simulate THIS.ini --out OUT reproduces result.json's best.samples entry of this scenario and seed\n"
         "bit for bit; --sensor.seed=S gives the other seeds. J itself:\n"
         "tra optimize optimize.ini --evaluate THIS.ini (in this folder).";
@@ -375,7 +468,7 @@ std::vector<std::string> WriteOutputs(const Study& c, const OptimizationOutcome&
              dir, gnuplot);
   written.push_back("convergence.png/.svg");
   for (size_t s = 0; s < problem.scenarios.size(); ++s) {
-    const long sample = static_cast<long>(s) * problem.seeds;
+    const long sample = static_cast<long>(s) * problem.PerScenario();
     const auto* noise = problem.scenarios[s].noise.get();
     const auto start_rows = TrajectoryPlotRows(problem.SampleParams(sample, problem.start), noise);
     const auto best_rows = TrajectoryPlotRows(problem.SampleParams(sample, best.x), noise);
@@ -383,7 +476,7 @@ std::vector<std::string> WriteOutputs(const Study& c, const OptimizationOutcome&
     DrawFigure(TrajectoryFigure(stem,
                                 problem.scenarios[s].name + " (seed " + std::to_string(problem.SeedOf(sample)) +
                                     "), " + ControllerName(problem.controller) + ": start against optimised gains",
-                                start_rows, best_rows),
+                                start_rows, best_rows, problem.scenarios[s].params.actuator.u_max),
                dir, gnuplot);
     written.push_back(stem + ".png/.svg");
   }

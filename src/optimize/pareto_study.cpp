@@ -62,22 +62,37 @@ ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const Optim
   return p;
 }
 
-std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
-                                                                        const std::string& readme_dir) {
+namespace {
+
+std::vector<std::pair<std::string, nlohmann::json>> ReadFolderJson(const std::vector<std::string>& dirs,
+                                                                   const std::string& file, const std::string& flag,
+                                                                   const std::string& readme_dir) {
   std::vector<std::pair<std::string, nlohmann::json>> out;
   for (const auto& d : dirs) {
-    std::ifstream in(d + "/result.json");
-    if (!in) throw UsageError("--optimized: cannot read " + d + "/result.json");
+    std::ifstream in(d + "/" + file);
+    if (!in) throw UsageError(flag + ": cannot read " + d + "/" + file);
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(in);
     } catch (const nlohmann::json::exception& e) {
-      throw UsageError("--optimized: " + d + "/result.json: " + e.what());
+      throw UsageError(flag + ": " + d + "/" + file + ": " + e.what());
     }
     const std::string rel = std::filesystem::path(d).lexically_relative(std::filesystem::path(readme_dir)).string();
     out.emplace_back(rel.empty() ? d : rel, j);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
+                                                                        const std::string& readme_dir) {
+  return ReadFolderJson(dirs, "result.json", "--optimized", readme_dir);
+}
+
+std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const std::vector<std::string>& dirs,
+                                                                         const std::string& readme_dir) {
+  return ReadFolderJson(dirs, "summary.json", "--heldout", readme_dir);
 }
 
 ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err) {

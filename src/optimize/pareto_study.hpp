@@ -34,6 +34,12 @@ ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const Optim
 std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
                                                                         const std::string& readme_dir);
 
+/// summary.json of each `tra montecarlo` folder of `dirs` (the held-out
+/// comparison of gain sets), with the folder's path relative to `readme_dir`.
+/// @throws UsageError "--heldout: ..." for a folder without a readable summary.json.
+std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const std::vector<std::string>& dirs,
+                                                                         const std::string& readme_dir);
+
 struct ParetoResult {
   std::vector<ParetoFront> fronts;
   std::vector<EqualEffort> comparison;  ///< at 7 efforts every front covers

@@ -1,5 +1,6 @@
 #include "optimize/problem.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "model/options.hpp"
@@ -7,7 +8,7 @@
 namespace tra::optimize {
 
 std::uint64_t Problem::SeedOf(long sample) const {
-  return scenarios[static_cast<size_t>(ScenarioOf(sample))].params.sensor.seed +
+  return scenarios[static_cast<size_t>(ScenarioOf(sample))].params.sensor.seed + seed_offset +
          static_cast<std::uint64_t>(sample % seeds);
 }
 
@@ -22,6 +23,33 @@ std::vector<std::string> Problem::GainNameList() const {
   std::vector<std::string> names;
   for (const auto* g : gains) names.push_back(g->name);
   return names;
+}
+
+std::string BoundSideName(BoundSide side) {
+  return side == BoundSide::kLower ? "lower" : side == BoundSide::kUpper ? "upper" : "";
+}
+
+std::vector<BoundSide> AtBounds(const std::vector<double>& lower, const std::vector<double>& upper,
+                                const std::vector<double>& x, double tol) {
+  std::vector<BoundSide> out(x.size(), BoundSide::kNone);
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double reach = tol * (upper[i] - lower[i]);
+    if (x[i] - lower[i] <= reach) out[i] = BoundSide::kLower;
+    else if (upper[i] - x[i] <= reach) out[i] = BoundSide::kUpper;
+  }
+  return out;
+}
+
+bool IsValidGainValue(const Problem& problem, size_t i, double value) {
+  if (!std::isfinite(value) || problem.scenarios.empty()) return false;
+  Params probe = problem.scenarios.front().params;
+  SetGain(*problem.gains[i], probe.controller, value);
+  try {
+    probe.Validate();
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+  return true;
 }
 
 ControllerType SelectedController(const OptimizeOptions& options, const Params& study) {

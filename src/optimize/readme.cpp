@@ -91,9 +91,45 @@ std::string StatisticText(const json& obj) {
   return "mean + " + Sig(D(obj["std_k"]), 3) + "·std over scenarios × seeds";
 }
 
+// The headline of an optimisation: J's change, and beside it whether the optimum chatters.
+void Headline(std::ostringstream& md, const json& r) {
+  const double J0 = D(r["start"]["J"]), J1 = D(r["best"]["J"]);
+  md << "**J " << Sig(J0, 4) << " → " << Sig(J1, 5) << " (" << Pct(100 * (J1 - J0) / J0) << "), "
+     << (r["best"]["feasible"].get<bool>() ? "feasible" : "no feasible point") << ".**";
+  if (r.contains("chattering") && r["chattering"]["warning"].get<bool>())
+    md << " **Warning: the optimum chatters**: its mean TV of u is " << Sig(D(r["chattering"]["tv_u_ratio"]), 3)
+       << " times the start's (above optimize.chatter_ratio = " << Sig(D(r["chattering"]["limit"]), 3)
+       << "); do not fly these gains without a TV weight or limit.";
+  md << "\n\n";
+  if (r.contains("global") && !r["global"].is_null()) {
+    const json& g = r["global"];
+    md << "**Global phase**: " << g["starts"].get<long>() << " local searches (the paper's gains and a scrambled Sobol "
+       << "set in the box) reached " << g["distinct_optima"].get<long>() << " distinct local optima, J from "
+       << Sig(D(g["J_best_optimum"]), 4) << " to " << Sig(D(g["J_worst_optimum"]), 4)
+       << " (feasible ones); the best was polished.\n\n";
+  }
+  if (!r.contains("validation") || r["validation"].is_null()) return;
+  const json& v = r["validation"];
+  md << "**Held-out check** (" << v["samples"].get<long>() << " simulations per gain set on noise seeds the search "
+     << "never saw): J " << Sig(D(v["J_start"]), 4) << " → " << Sig(D(v["J_best"]), 4) << " (training "
+     << Sig(D(v["train_J_start"]), 4) << " → " << Sig(D(v["train_J_best"]), 4) << "); the paired change per run is "
+     << Sig(D(v["mean_cost_difference"]), 3) << " with 95 % interval [" << Sig(D(v["ci95"][0]), 3) << ", "
+     << Sig(D(v["ci95"][1]), 3) << "]: "
+     << (v["validated"].get<bool>() ? "**validated**." : "**not validated**.") << "\n\n";
+}
+
+// The optimised cell of a gain: its value, and its flag when at (or near) a bound.
+std::string OptimisedCell(const json& r, const std::string& name) {
+  const std::string value = Num(D(r["best"]["gains"][name]));
+  const json& b = r["bounds"][name];
+  if (!b.contains("best_flag") || b["best_flag"].get<std::string>().empty()) return value;
+  return value + " (**" + b["best_flag"].get<std::string>() + "**)";
+}
+
 void OptimizedSection(std::ostringstream& md, const std::string& dir, const json& r, bool figures) {
   const std::string c = r["controller"];
   md << "### " << Label(c) << " (`" << dir << "/`)\n\n";
+  Headline(md, r);
   const auto& obj = r["objective"];
   std::string scen;
   for (const auto& s : r["scenarios"]) {
@@ -115,13 +151,17 @@ void OptimizedSection(std::ostringstream& md, const std::string& dir, const json
   const auto& best = r["best"]["gains"];
   for (const auto& g : r["gains"]) {
     const std::string name = g;
-    rows.push_back({"`" + name + "`", Num(D(start[name])), Num(D(best[name])),
+    rows.push_back({"`" + name + "`", Num(D(start[name])), OptimisedCell(r, name),
                     "[" + Sig(D(r["bounds"][name]["lower"]), 3) + ", " + Sig(D(r["bounds"][name]["upper"]), 3) + "] " +
                         r["bounds"][name]["unit"].get<std::string>()});
   }
   md << MarkdownTable({"gain", "start (paper)", "optimised", "bounds"}, "lrrl", rows) << "\n";
   const std::string at = AtBounds(best, r["bounds"]);
   if (!at.empty()) md << "At a bound: " << at << ".\n\n";
+  if (r.contains("widened_bounds"))
+    for (const auto& w : r["widened_bounds"])
+      md << "Widened (optimize.widen_bounds, round " << w["round"].get<long>() << "): " << w["gain"].get<std::string>()
+         << "'s " << w["side"].get<std::string>() << " bound " << Num(D(w["from"])) << " → " << Num(D(w["to"])) << ".\n\n";
 
   rows.clear();
   for (auto it = r["improvement"].begin(); it != r["improvement"].end(); ++it) {
@@ -138,9 +178,6 @@ void OptimizedSection(std::ostringstream& md, const std::string& dir, const json
                        "TV of u [rad/s²]", "change"},
                       "lrrrrrr", rows)
      << "\n";
-  const double J0 = D(r["start"]["J"]), J1 = D(r["best"]["J"]);
-  md << "J: " << Sig(J0, 4) << " → " << Sig(J1, 5) << " (" << Pct(100 * (J1 - J0) / J0) << "), "
-     << (r["best"]["feasible"].get<bool>() ? "feasible" : "**no feasible point**") << ". ";
   for (const auto& s : r["stages"])
     md << s["phase"].get<std::string>() << " " << s["algorithm"].get<std::string>() << ": "
        << s["result"].get<std::string>() << " after " << s["evaluations"].get<long>() << " evaluations in "
@@ -424,6 +461,24 @@ void PerformanceTarget(const json& r, std::ostringstream& md) {
      << Sig(D(r["simulations_per_second"]), 3) << " simulations/s.\n\n";
 }
 
+// A robust design's set-up and its wall time against the 5-minute target.
+void RobustDesign(const json& r, std::ostringstream& md) {
+  if (!r.contains("uncertain") || r["uncertain"].is_null()) return;
+  const json& u = r["uncertain"];
+  std::string method = "adams (CVODE, the default)";
+  if (r.contains("model_overrides") && r["model_overrides"].contains("sim.method"))
+    method = r["model_overrides"]["sim.method"].get<std::string>();
+  std::string inputs;
+  for (const auto& in : u["inputs"]) inputs += (inputs.empty() ? "" : ", ") + in["option"].get<std::string>();
+  const double t = D(r["wall_time_s"]) + (r.contains("validation_wall_time_s") ? D(r["validation_wall_time_s"]) : 0.0);
+  md << "**Robust design**: every evaluation simulates the gains on the same " << u["samples_per_scenario"].get<long>()
+     << " " << u["sampling"].get<std::string>() << " samples of the uncertain inputs of `" << u["file"].get<std::string>()
+     << "` (" << inputs << ") x " << r["scenarios"].size() << " scenarios x " << u["seeds_per_sample"].get<long>()
+     << " noise seed(s) = " << r["objective"]["samples"].get<long>() << " simulations (common random numbers), sim.method = "
+     << method << ". The whole run (global phase, polish, held-out check) took " << Sig(t, 3) << " s on "
+     << r["threads"].get<int>() << " threads, " << (t < 300 ? "under" : "**over**") << " the 5-minute target.\n\n";
+}
+
 void OptimisedGains(const ReadmeInputs& in, std::ostringstream& md) {
   if (in.optimized.empty()) return;
   md << "## Optimised gains for the default scenario set\n\n";
@@ -432,6 +487,7 @@ void OptimisedGains(const ReadmeInputs& in, std::ostringstream& md) {
         "`tra optimize DIR/optimize.ini --evaluate DIR/best.ini` prints the same J bit for bit).\n\n";
   for (const auto& [dir, r] : in.optimized) {
     OptimizedSection(md, dir, r, in.figures);
+    RobustDesign(r, md);
     PerformanceTarget(r, md);
   }
 }
@@ -498,6 +554,83 @@ void ReadingTheNumbers(std::ostringstream& md) {
         "widens it), which is why the front, not a single optimum, answers the question.\n";
 }
 
+// One gain set's row for one controller of a held-out Monte Carlo summary.
+struct HeldOutRow {
+  std::string set, controller;
+  double rmse_mean, rmse_p50, rmse_p95, fail, fail_lo, fail_hi, tv, effort;
+};
+
+std::vector<HeldOutRow> HeldOutRows(const ReadmeInputs& in) {
+  std::vector<HeldOutRow> rows;
+  for (const auto& [dir, s] : in.heldout)
+    for (auto it = s["controllers"].begin(); it != s["controllers"].end(); ++it) {
+      const json& c = it.value();
+      const json& m = c["metrics"];
+      rows.push_back({s["title"].get<std::string>(), it.key(), D(m["rmse_deg"]["mean"]), D(m["rmse_deg"]["p50"]),
+                      D(m["rmse_deg"]["p95"]), D(c["failure"]["probability"]), D(c["failure"]["wilson95"][0]),
+                      D(c["failure"]["wilson95"][1]), D(m["tv_u"]["mean"]), D(m["effort"]["mean"])});
+    }
+  return rows;
+}
+
+// Per controller, the gain set to take: the least loss-of-control
+// probability; among the sets whose Wilson interval reaches down to that
+// one's upper end, the least median RMSE whose mean TV(u) is at most twice
+// the least TV(u) of all sets of the controller.
+void Recommendation(const std::vector<HeldOutRow>& rows, std::ostringstream& md) {
+  for (const std::string controller : {"pid", "aismc"}) {
+    const HeldOutRow* safest = nullptr;
+    double least_tv = HUGE_VAL;
+    for (const auto& r : rows)
+      if (r.controller == controller) {
+        if (!safest || r.fail < safest->fail) safest = &r;
+        least_tv = std::min(least_tv, r.tv);
+      }
+    if (!safest) continue;
+    const HeldOutRow* pick = nullptr;
+    for (const auto& r : rows)
+      if (r.controller == controller && r.fail_lo <= safest->fail_hi && r.tv <= 2 * least_tv &&
+          (!pick || r.rmse_p50 < pick->rmse_p50))
+        pick = &r;
+    if (!pick) pick = safest;
+    md << "- **" << Label(controller) << ": take the " << pick->set << "** gains: loss of control "
+       << Sig(100 * pick->fail, 3) << " % [" << Sig(100 * pick->fail_lo, 3) << ", " << Sig(100 * pick->fail_hi, 3)
+       << "] (least: " << Sig(100 * safest->fail, 3) << " %, " << safest->set << "), median RMSE "
+       << Sig(pick->rmse_p50, 4) << " deg, mean TV(u) " << Sig(pick->tv, 4) << " (" << Sig(pick->tv / least_tv, 3)
+       << " x the least of the sets).\n";
+  }
+  md << "\nThe rule: the least loss-of-control probability; among the gain sets whose 95 % interval reaches that "
+        "one's upper end, the least median RMSE with mean TV(u) at most twice the least of the controller's sets "
+        "(gains that chatter wear the actuator and pass the sensor noise to it).\n\n";
+}
+
+void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
+  if (in.heldout.empty()) return;
+  const json& first = in.heldout.front().second;
+  md << "## Which gains to take: every gain set on one held-out Monte Carlo set\n\n";
+  md << "Each gain set simulated by `tra montecarlo` on the same " << first["runs"].get<long>()
+     << " samples of the uncertainty set of `" << first["study"]["study_file"].get<std::string>() << "` (mc.seed "
+     << first["study"]["seed"].get<long>() << ", " << first["study"]["sampling"].get<std::string>()
+     << " sampling; no optimisation saw these samples or their noise). Loss of control: a run that fails "
+     << "mc.fail_if = ";
+  std::string clauses;
+  for (const auto& c : first["study"]["fail_if"]) clauses += (clauses.empty() ? "" : ", ") + c.get<std::string>();
+  md << "`" << clauses << "` or does not complete; its probability with the Wilson 95 % interval.\n\n";
+  const std::vector<HeldOutRow> rows = HeldOutRows(in);
+  std::vector<std::vector<std::string>> table;
+  for (const auto& r : rows)
+    table.push_back({r.set, Label(r.controller), Sig(r.rmse_mean, 4), Sig(r.rmse_p50, 4), Sig(r.rmse_p95, 4),
+                     Sig(100 * r.fail, 3) + " % [" + Sig(100 * r.fail_lo, 3) + ", " + Sig(100 * r.fail_hi, 3) + "]",
+                     Sig(r.tv, 4), Sig(r.effort, 5)});
+  md << MarkdownTable({"gain set", "controller", "RMSE mean [deg]", "RMSE median", "RMSE p95", "loss of control",
+                       "TV(u) mean [rad/s²]", "effort mean [rad²/s³]"},
+                      "llrrrrrr", table)
+     << "\n";
+  for (const auto& [dir, s] : in.heldout) md << "- " << s["title"].get<std::string>() << ": `" << dir << "/`\n";
+  md << "\n";
+  Recommendation(rows, md);
+}
+
 }  // namespace
 
 std::string OptimisationReadme(const ReadmeInputs& in) {
@@ -506,6 +639,7 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
   md << "_Generated by `" << in.command << "`";
   if (!in.regenerate.empty()) md << "; regenerate everything here with `" << in.regenerate << "` from the repository root";
   md << ". Every number below is in the JSON and CSV files beside this page. Do not edit by hand._\n\n";
+  HeldOutSection(in, md);
   ClaimSection(in.pareto, md);
   OptimisedGains(in, md);
   FrontSection(in, md);

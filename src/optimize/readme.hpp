@@ -17,6 +17,8 @@ struct ReadmeInputs {
   nlohmann::json pareto;    ///< pareto.json
   /// result.json of each `tra optimize` run to include, with the folder's path relative to the README.
   std::vector<std::pair<std::string, nlohmann::json>> optimized;
+  /// summary.json of `tra montecarlo` runs of gain sets on one held-out set (title = the gain set), with the folder.
+  std::vector<std::pair<std::string, nlohmann::json>> heldout;
   bool figures = true;
 };
 

@@ -26,6 +26,24 @@ Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& opt
   return s;
 }
 
+std::shared_ptr<const RobustSet> LoadRobustSet(const OptimizeOptions& options) {
+  auto set = std::make_shared<RobustSet>();
+  set->file = options.uncertain;
+  montecarlo::Study study;
+  try {
+    study = montecarlo::ParseStudy({options.uncertain}, boost::program_options::options_description());
+  } catch (const UsageError& e) {
+    throw UsageError(std::string("optimize.uncertain: ") + e.what());
+  }
+  if (study.inputs.empty())
+    throw UsageError("optimize.uncertain: " + options.uncertain + " has no [uncertain] section (nothing to sample)");
+  set->inputs = study.inputs;
+  set->sampling = montecarlo::ParseSampling(options.uncertain_sampling);
+  set->seed = static_cast<std::uint64_t>(options.uncertain_seed);
+  set->fail_if = AsUsage("optimize.fail_if", [&] { return montecarlo::ParseRequirements(options.fail_if); });
+  return set;
+}
+
 Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller,
                     std::optional<std::vector<std::string>> params, std::vector<std::string>* notes) {
   OptimizeOptions options = setup.options;
@@ -63,6 +81,10 @@ Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller
   }
   try {
     Problem problem = BuildProblem(options, setup.study, std::move(scenarios));
+    if (!options.uncertain.empty()) {
+      problem.robust = LoadRobustSet(options);
+      problem.draws = options.uncertain_samples;
+    }
     for (auto& sc : problem.scenarios) {
       if (!sc.params.continuous() && !sc.params.sensor.noise_file.empty())
         sc.noise = std::make_shared<const std::vector<NoiseSample>>(

@@ -33,6 +33,11 @@ struct Setup {
 Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios);
 
+/// The uncertain inputs of optimize.uncertain (its [uncertain] section, read
+/// as tra montecarlo reads it), the sampler and optimize.fail_if.
+/// @throws UsageError naming the option: a file that does not parse, no [uncertain] section, a bad clause.
+std::shared_ptr<const RobustSet> LoadRobustSet(const OptimizeOptions& options);
+
 /// Loads the scenarios of `setup` and builds the problem for `controller`
 /// (default: the one the options select) with `params` (default: the options').
 /// @param notes if given, receives a remark for each [controller] setting a

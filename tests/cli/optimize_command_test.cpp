@@ -75,7 +75,21 @@ TEST(OptimizeCommand, WritesItsFilesAndBestIniReproducesJBitForBit) {
   const json result = ReadJson(dir / "run/result.json");
   EXPECT_EQ(result["controller"], "aismc");
   EXPECT_EQ(result["best"]["samples"].size(), 4u);
-  EXPECT_EQ(result["start"]["J"].get<double>(), 1.0);
+  EXPECT_EQ(result["objective"]["w_tv"].get<double>(), 0.1) << "TV(u) is weighed by default";
+  EXPECT_EQ(result["start"]["J"].get<double>(), 1.1) << "w_rmse + w_tv with statistic = mean";
+  EXPECT_TRUE(result["chattering"]["tv_u_ratio"].is_number());
+  EXPECT_TRUE(result["bounds"]["k1"]["best_flag"].is_string());
+  // The held-out check: 4 x the 4 training samples, on seeds the training never used in that scenario.
+  const json& v = result["validation"];
+  ASSERT_TRUE(v.is_object());
+  EXPECT_EQ(v["samples"].get<long>(), 16);
+  ASSERT_EQ(v["best"]["samples"].size(), 16u);
+  for (const auto& sample : v["best"]["samples"])
+    for (const auto& sc : result["scenarios"])
+      if (sc["name"] == sample["scenario"])
+        for (const auto& seed : sc["seeds"]) EXPECT_NE(seed, sample["seed"]) << sample.dump();
+  EXPECT_TRUE(v["validated"].is_boolean());
+  EXPECT_EQ(v["train_J_start"].get<double>(), 1.1);
   EXPECT_TRUE(result["stages"][0]["result"].is_string());
   EXPECT_GT(result["evaluations_per_second"].get<double>(), 0);
 
@@ -154,6 +168,10 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
   const std::vector<BadInput> cases = {
       {{"--optimize.algorithm=FOO"}, "optimize.algorithm: unknown NLopt algorithm 'FOO'; the derivative-free ones are: "},
       {{"--optimize.algorithm=LD_LBFGS"}, "optimize.algorithm: LD_LBFGS needs gradients"},
+      {{"--optimize.max_fail_probability=0.1"}, "optimize.max_fail_probability needs optimize.fail_if"},
+      {{"--optimize.fail_if=rmse_deg > 1"}, "optimize.fail_if needs optimize.uncertain"},
+      {{"--optimize.uncertain=" + broken}, "optimize.uncertain: "},
+      {{"--optimize.starts=3", "--optimize.algorithm=GN_DIRECT_L"}, "optimize.starts: 3 starts need a local"},
       {{"--optimize.params=k1,foo"}, "optimize.params: unknown gain 'foo'"},
       {{"--optimize.params=kP"}, "optimize.params: kP is a gain of the pid controller, the optimised one is aismc"},
       {{"--optimize.params=Gamma", "--controller.switching=sign"}, "Gamma has no effect with controller.switching = sign"},
@@ -161,7 +179,7 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
       {{"--optimize.lower.k1=20", "--optimize.upper.k1=10"}, "optimize.lower.k1 = 20 is above optimize.upper.k1 = 10"},
       {{"--optimize.lower.k1=20"}, "the start controller.k1 = 15 lies outside the bounds [optimize.lower.k1 = 20"},
       {{"--optimize.lower.k1=0"}, "optimize.lower.k1 = 0 is not a valid gain: controller.k1 must be > 0"},
-      {{"--optimize.w_rmse=0"}, "optimize.w_rmse, optimize.w_effort, optimize.w_tv are all 0"},
+      {{"--optimize.w_rmse=0", "--optimize.w_tv=0"}, "optimize.w_rmse, optimize.w_effort, optimize.w_tv are all 0"},
       {{"--optimize.w_tv=-1"}, "optimize.w_tv must be >= 0"},
       {{"--optimize.scenarios=" + broken}, "optimize.scenarios: " + broken + ":2: sim.t_end must be a number"},
       {{"--optimize.scenarios=" + (dir / "missing.ini").string()}, "optimize.scenarios: "},

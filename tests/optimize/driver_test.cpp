@@ -19,7 +19,9 @@ namespace {
 using testing::Bowl;
 using testing::TwoGainProblem;
 
-OptimizationOutcome Optimise(const Problem& problem, const OptimizeOptions& o, SampleFunction fn) {
+// J of these tests weighs RMSE alone (w_tv = 0, not the default), as their expected values.
+OptimizationOutcome Optimise(const Problem& problem, OptimizeOptions o, SampleFunction fn) {
+  o.w_tv = 0;
   const ObjectiveSpec spec = MakeObjectiveSpec(o, problem);
   const DriverPlan plan = PlanStages(o, !spec.constraints.empty());
   return RunOptimization(problem, spec, plan, 1, {}, std::move(fn));

@@ -79,6 +79,26 @@ TEST(Objective, AZeroNormaliserOfAWeightedTermIsRefusedNamingTheWeight) {
   }
 }
 
+// The bowl's tv_u is 1 in every sample: max_tv_u = 0.25 is violated by
+// (1 - 0.25) / max(0.25, 1) = 0.75 in each scenario, max_tv_u = 2 met by (1 - 2) / 2.
+TEST(Objective, MaxTvUIsAPerScenarioConstraintOnTheLargestTv) {
+  const Problem problem = TwoGainProblem();
+  OptimizeOptions o;
+  o.max_tv_u = 0.25;
+  Objective objective(problem, MakeObjectiveSpec(o, problem), Bowl(problem), 1);
+  ASSERT_EQ(objective.spec().constraints.size(), 2u);
+  EXPECT_EQ(objective.spec().constraints[0].name, "max_tv_u[a]");
+  const Evaluation e = objective.EvaluateStart();
+  EXPECT_DOUBLE_EQ(e.constraints[0], 0.75);
+  EXPECT_DOUBLE_EQ(e.constraints[1], 0.75);
+  EXPECT_FALSE(e.feasible);
+  o.max_tv_u = 2;
+  objective.set_spec(MakeObjectiveSpec(o, problem));
+  const Evaluation f = objective.Evaluate(problem.start);
+  EXPECT_DOUBLE_EQ(f.constraints[0], -0.5);
+  EXPECT_TRUE(f.feasible);
+}
+
 TEST(Objective, AFailingStartCannotNormalise) {
   const Problem problem = TwoGainProblem();
   SampleFunction fail = [](const std::vector<double>&, long, int) {

@@ -31,6 +31,9 @@ TEST(OptimizeOptions, DefaultsValidate) {
   EXPECT_EQ(o.seeds, 4);
   EXPECT_EQ(o.xtol_rel, 1e-4);
   EXPECT_EQ(ParetoOptions{}.points, 15);
+  EXPECT_EQ(o.w_tv, 0.1) << "the measured default (README: Choosing w_tv): the default optimum must not chatter";
+  EXPECT_FALSE(o.max_tv_u.has_value());
+  EXPECT_EQ(o.widen_bounds, 1.0) << "widening is asked for, not done by default";
 }
 
 TEST(OptimizeOptions, EachRuleNamesItsOption) {
@@ -39,6 +42,7 @@ TEST(OptimizeOptions, EachRuleNamesItsOption) {
   EXPECT_EQ(MessageOf(o), "optimize.seeds must be >= 1, is 0");
   o = {};
   o.w_rmse = 0;
+  o.w_tv = 0;
   EXPECT_NE(MessageOf(o).find("are all 0"), std::string::npos);
   o = {};
   o.lower["k1"] = 5;
@@ -97,6 +101,11 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   o.nlopt_seed = 7;
   o.threads = 2;
   o.penalty = 500;
+  o.max_tv_u = 9000.5;
+  o.chatter_ratio = 3.5;
+  o.bound_tol = 0.02;
+  o.widen_bounds = 1.5;
+  o.widen_rounds = 4;
   o.lower["kP"] = 10;
   o.upper["kD"] = 300.5;
   const std::filesystem::path file =
@@ -140,6 +149,11 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   EXPECT_EQ(back.nlopt_seed, 7);
   EXPECT_EQ(back.threads, 2);
   EXPECT_EQ(back.penalty, 500.0);
+  EXPECT_EQ(back.max_tv_u, std::optional<double>(9000.5));
+  EXPECT_EQ(back.chatter_ratio, 3.5);
+  EXPECT_EQ(back.bound_tol, 0.02);
+  EXPECT_EQ(back.widen_bounds, 1.5);
+  EXPECT_EQ(back.widen_rounds, 4);
   EXPECT_EQ(back.lower, (std::map<std::string, double>{{"kP", 10.0}}));
   EXPECT_EQ(back.upper, (std::map<std::string, double>{{"kD", 300.5}}));
   // The section of what was read is the section written.
