@@ -415,7 +415,7 @@ void ChatteringBullet(const Claim& c, std::ostringstream& md) {
         "(sensor noise passed to the actuator) from "
      << Sig(c.tp, 3) << " to " << (c.lp ? Sig(D((*c.lp)["tv_u"]), 3) : std::string("?")) << " for the PID and from "
      << Sig(c.ta, 3) << " to " << (c.la ? Sig(D((*c.la)["tv_u"]), 3) : std::string("?"))
-     << " for the AISMC; J here weighs RMSE only (optimize.w_tv would trade it off).\n";
+     << " for the AISMC; the fronts weigh RMSE only (the optimised gains below also weigh TV(u): optimize.w_tv).\n";
   md << "\n";
 }
 
@@ -550,8 +550,10 @@ void ReadingTheNumbers(std::ostringstream& md) {
         "- A point marked infeasible did not meet its effort limit within pareto.max_evals evaluations (COBYLA "
         "from the previous point); it is left out of the front, which is interpolated across it.\n"
         "- The least-RMSE optimum is not unique: gains with very different effort and chattering reach nearly the same "
-        "RMSE (compare the optimised AISMC above, which narrows its boundary layer, with the fronts' AISMC, which "
-        "widens it), which is why the front, not a single optimum, answers the question.\n";
+        "RMSE (the global phases above list how many distinct local optima their starts reached), which is why the "
+        "front, not a single optimum, answers the question.\n"
+        "- The fronts use one noise seed per scenario; a difference between them of a few per cent or less is within "
+        "what other seeds could change (compare training and held-out J above) and is not a finding.\n";
 }
 
 // One gain set's row for one controller of a held-out Monte Carlo summary.
