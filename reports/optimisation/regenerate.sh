@@ -4,11 +4,38 @@
 #
 #   sh reports/optimisation/regenerate.sh [TRA]      (TRA defaults to build/src/tra)
 #
-# About 10 minutes on 2 cores. The numbers are deterministic (common random numbers, seeded
-# NLopt); the wall times in the README are those of the machine that ran it.
+# The numbers are deterministic (common random numbers, seeded Sobol sets and NLopt); the wall
+# times in the README are those of the machine that ran it.
 set -eu
 TRA=${1:-build/src/tra}
 D=reports/optimisation
+# Nominal designs (case 1 + case 2, 4 seeds), then the robust AISMC design (64 uncertain
+# samples). pid_robust.ini is the PID's robust design; it is not run here (time budget):
+# the robust gains below are the AISMC's robust ones with the nominal-tuned PID's.
 "$TRA" optimize "$D/aismc.ini" --out "$D/aismc"
 "$TRA" optimize "$D/pid.ini" --out "$D/pid"
-"$TRA" pareto "$D/pareto.ini" --out "$D" --optimized "$D/aismc,$D/pid" --regenerate "sh $D/regenerate.sh"
+"$TRA" optimize "$D/aismc_robust.ini" --sim.method=dopri5 --out "$D/aismc_robust"
+
+# Every gain set on one held-out Monte Carlo set: 128 samples of the uncertainty set of
+# studies/robustness.ini with a seed no optimisation used; loss of control: |phi| > 30 deg.
+gain() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
+gains() {  # PID_DIR AISMC_DIR: the tuned gains of both controllers as command-line options
+  echo "--controller.kP=$(gain "$1/best.ini" kP) --controller.kI=$(gain "$1/best.ini" kI)" \
+       "--controller.kD=$(gain "$1/best.ini" kD) --controller.k1=$(gain "$2/best.ini" k1)" \
+       "--controller.k2=$(gain "$2/best.ini" k2) --controller.C=$(gain "$2/best.ini" C)" \
+       "--controller.Gamma=$(gain "$2/best.ini" Gamma)"
+}
+mc() {  # TITLE OUT [GAINS...]
+  title=$1 out=$2
+  shift 2
+  "$TRA" montecarlo studies/robustness.ini --mc.runs=128 --mc.seed=7 --mc.sampling=sobol \
+    "--mc.fail_if=max_abs_phi_deg > 30" "--mc.title=$title" "$@" --out "$out"
+}
+mc "paper's gains" "$D/heldout/paper"
+# shellcheck disable=SC2046
+mc "nominal-tuned gains" "$D/heldout/nominal" $(gains "$D/pid" "$D/aismc")
+# shellcheck disable=SC2046
+mc "robust AISMC gains (PID: nominal-tuned)" "$D/heldout/robust" $(gains "$D/pid" "$D/aismc_robust")
+
+"$TRA" pareto "$D/pareto.ini" --out "$D" --optimized "$D/aismc,$D/pid,$D/aismc_robust" \
+  --heldout "$D/heldout/paper,$D/heldout/nominal,$D/heldout/robust" --regenerate "sh $D/regenerate.sh"

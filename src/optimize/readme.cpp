@@ -411,8 +411,11 @@ void BindingBounds(const Claim& c, std::ostringstream& md) {
 }
 
 void ChatteringBullet(const Claim& c, std::ostringstream& md) {
-  md << "- **Chattering is the price of either optimum**: the least-RMSE gains raise the total variation of u "
-        "(sensor noise passed to the actuator) from "
+  const double tv_pid = c.lp ? D((*c.lp)["tv_u"]) : std::nan(""), tv_smc = c.la ? D((*c.la)["tv_u"]) : std::nan("");
+  const bool both = tv_pid > c.tp && tv_smc > c.ta;
+  md << (both ? "- **Chattering is the price of either optimum**: the least-RMSE gains raise"
+              : "- **Chattering at the least-RMSE gains**: they change")
+     << " the total variation of u (sensor noise passed to the actuator) from "
      << Sig(c.tp, 3) << " to " << (c.lp ? Sig(D((*c.lp)["tv_u"]), 3) : std::string("?")) << " for the PID and from "
      << Sig(c.ta, 3) << " to " << (c.la ? Sig(D((*c.la)["tv_u"]), 3) : std::string("?"))
      << " for the AISMC; the fronts weigh RMSE only (the optimised gains below also weigh TV(u): optimize.w_tv).\n";
@@ -595,7 +598,7 @@ void Recommendation(const std::vector<HeldOutRow>& rows, std::ostringstream& md)
           (!pick || r.rmse_p50 < pick->rmse_p50))
         pick = &r;
     if (!pick) pick = safest;
-    md << "- **" << Label(controller) << ": take the " << pick->set << "** gains: loss of control "
+    md << "- **" << Label(controller) << ": take the " << pick->set << "**: loss of control "
        << Sig(100 * pick->fail, 3) << " % [" << Sig(100 * pick->fail_lo, 3) << ", " << Sig(100 * pick->fail_hi, 3)
        << "] (least: " << Sig(100 * safest->fail, 3) << " %, " << safest->set << "), median RMSE "
        << Sig(pick->rmse_p50, 4) << " deg, mean TV(u) " << Sig(pick->tv, 4) << " (" << Sig(pick->tv / least_tv, 3)
