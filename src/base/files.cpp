@@ -1,9 +1,11 @@
 #include "base/files.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,71 @@
 namespace fs = std::filesystem;
 
 namespace tra {
+namespace {
+
+constexpr const char* kTempMark = ".tmp-";
+
+// The temporaries of the open AtomicFiles, for the signal handler: fixed
+// slots, so that the handler reads them without locks or allocation.
+constexpr int kTempSlots = 64;
+constexpr size_t kTempPathMax = 1024;
+struct TempSlot {
+  std::atomic<bool> used{false};
+  char path[kTempPathMax];
+};
+TempSlot g_temps[kTempSlots];
+
+int RegisterTemporary(const std::string& path) {
+  if (path.size() >= kTempPathMax) return -1;
+  for (int i = 0; i < kTempSlots; ++i) {
+    bool expected = false;
+    if (!g_temps[i].used.load() && g_temps[i].used.compare_exchange_strong(expected, true)) {
+      std::memcpy(g_temps[i].path, path.c_str(), path.size() + 1);
+      return i;
+    }
+  }
+  return -1;  // more open at once than slots: the next run removes it if need be
+}
+
+void ReleaseTemporary(int slot) {
+  if (slot >= 0) g_temps[slot].used.store(false);
+}
+
+extern "C" void RemoveTemporariesAndDie(int sig) {
+  for (auto& slot : g_temps)
+    if (slot.used.load()) ::unlink(slot.path);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+// The process id in a temporary's name "NAME.tmp-PID-N" (0 if it is not one).
+long TemporaryPid(const std::string& name) {
+  const size_t mark = name.rfind(kTempMark);
+  if (mark == std::string::npos) return 0;
+  const std::string rest = name.substr(mark + std::strlen(kTempMark));
+  const size_t dash = rest.find('-');
+  if (dash == std::string::npos || dash == 0 || rest.find_first_not_of("0123456789-") != std::string::npos) return 0;
+  return std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+}
+
+}  // namespace
+
+void RemoveStaleTemporaries(const std::string& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const long pid = TemporaryPid(it->path().filename().string());
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+  }
+}
+
+void RemoveTemporariesOnSignal() {
+  struct sigaction action;
+  std::memset(&action, 0, sizeof action);
+  action.sa_handler = RemoveTemporariesAndDie;
+  sigemptyset(&action.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &action, nullptr);
+}
 
 void EnsureWritableDir(const std::string& dir) {
   if (dir.empty()) throw UsageError("--out must name a folder");
@@ -27,19 +94,24 @@ void EnsureWritableDir(const std::string& dir) {
   if (!f) throw UsageError("--out " + dir + ": folder is not writable: " + std::strerror(errno));
   std::fclose(f);
   std::remove(probe.c_str());
+  RemoveStaleTemporaries(dir);
 }
 
 std::string TemporaryName(const std::string& path) {
   // Unique per process and per call, so threads writing into one folder
   // never share a temporary name.
   static std::atomic<unsigned long> counter{0};
-  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+  return path + kTempMark + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
 }
 
 AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
   temp_path_ = TemporaryName(final_path_);
+  slot_ = RegisterTemporary(temp_path_);
   file_ = std::fopen(temp_path_.c_str(), "w");
-  if (!file_) throw std::runtime_error("cannot write " + temp_path_ + ": " + std::strerror(errno));
+  if (!file_) {
+    ReleaseTemporary(slot_);
+    throw std::runtime_error("cannot write " + temp_path_ + ": " + std::strerror(errno));
+  }
 }
 
 AtomicFile::~AtomicFile() {
@@ -47,6 +119,7 @@ AtomicFile::~AtomicFile() {
     std::fclose(file_);
     std::remove(temp_path_.c_str());
   }
+  ReleaseTemporary(slot_);
 }
 
 void AtomicFile::Commit(const std::string& path) {
@@ -56,18 +129,38 @@ void AtomicFile::Commit(const std::string& path) {
   file_ = nullptr;
   if (!write_ok || !close_ok) {
     std::remove(temp_path_.c_str());
+    ReleaseTemporary(slot_);
+    slot_ = -1;
     throw std::runtime_error("cannot write " + target + ": " + std::strerror(errno));
   }
-  if (std::rename(temp_path_.c_str(), target.c_str()) != 0) {
-    std::remove(temp_path_.c_str());
-    throw std::runtime_error("cannot rename to " + target + ": " + std::strerror(errno));
-  }
+  const bool renamed = std::rename(temp_path_.c_str(), target.c_str()) == 0;
+  const int error = errno;
+  if (!renamed) std::remove(temp_path_.c_str());
+  ReleaseTemporary(slot_);
+  slot_ = -1;
+  if (!renamed) throw std::runtime_error("cannot rename to " + target + ": " + std::strerror(error));
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& text) {
   AtomicFile f(path);
   std::fwrite(text.data(), 1, text.size(), f.get());
   f.Commit();
+}
+
+void FileSet::Add(const std::string& path, const std::string& text) {
+  auto file = std::make_unique<AtomicFile>(path);
+  if (std::fwrite(text.data(), 1, text.size(), file->get()) != text.size())
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  files_.push_back(std::move(file));
+  paths_.push_back(path);
+}
+
+void FileSet::Commit() {
+  if (files_.empty()) return;
+  std::remove(paths_.back().c_str());
+  for (size_t i = 0; i < files_.size(); ++i) files_[i]->Commit(paths_[i]);
+  files_.clear();
+  paths_.clear();
 }
 
 std::string ReadFile(const std::string& path) {

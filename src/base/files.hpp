@@ -4,11 +4,14 @@
 #pragma once
 
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace tra {
 
-/// Creates DIR if needed and checks that a file can be created in it.
+/// Creates DIR if needed and checks that a file can be created in it; removes
+/// the stale temporaries of killed runs there (RemoveStaleTemporaries).
 /// @throws UsageError "--out DIR: ..." otherwise.
 void EnsureWritableDir(const std::string& dir);
 
@@ -28,6 +31,7 @@ class AtomicFile {
  private:
   std::string final_path_, temp_path_;
   std::FILE* file_ = nullptr;
+  int slot_ = -1;  // in the signal handler's list of temporaries
 };
 
 /// Writes `text` to `path` atomically.
@@ -40,5 +44,31 @@ std::string ReadFile(const std::string& path);
 
 /// A temporary name beside `path`, unique per process and per call.
 std::string TemporaryName(const std::string& path);
+
+/// Removes the temporaries (TemporaryName) in `dir` left by processes that no
+/// longer run (a SIGKILL); those of running processes stay.
+void RemoveStaleTemporaries(const std::string& dir);
+
+/// Makes SIGINT, SIGTERM and SIGHUP remove the temporaries of the AtomicFiles
+/// still open before the process ends the default way. Called once by main().
+void RemoveTemporariesOnSignal();
+
+/// Files that belong together, written under temporary names and renamed into
+/// place by Commit() in the order added (so the last one added, e.g. a
+/// summary that describes the others, appears last); the earlier version of
+/// the last file is removed before the others are renamed, so that no reader
+/// sees it beside the new ones. Uncommitted temporaries are removed.
+class FileSet {
+ public:
+  /// Writes `text` under a temporary name beside `path`.
+  /// @throws std::runtime_error if it cannot be written.
+  void Add(const std::string& path, const std::string& text);
+  /// @throws std::runtime_error if a file cannot be renamed.
+  void Commit();
+
+ private:
+  std::vector<std::unique_ptr<AtomicFile>> files_;
+  std::vector<std::string> paths_;
+};
 
 }  // namespace tra

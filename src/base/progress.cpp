@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -24,6 +25,14 @@ std::string FormatDuration(double seconds) {
     os << s << "s";
   }
   return os.str();
+}
+
+double Progress::DefaultLineInterval() {
+  const char* text = std::getenv("TRA_PROGRESS_INTERVAL_S");
+  if (!text) return 5.0;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  return end != text && *end == '\0' && v >= 0.01 && v <= 3600 ? v : 5.0;
 }
 
 Progress::Mode Progress::Auto(std::ostream& err, Mode otherwise) {
@@ -53,7 +62,8 @@ std::string Progress::Line(std::uint64_t done, const std::string& detail, double
     os << "[" << bar << "] " << shown << "/" << total_ << " " << unit_ << "  " << std::fixed << std::setprecision(1)
        << rate << " " << unit_ << "/s  ETA " << FormatDuration(eta);
   } else {
-    os << done << " " << unit_ << ", " << std::fixed << std::setprecision(1) << elapsed << " s";
+    os << done << " " << unit_ << ", " << std::fixed << std::setprecision(1) << elapsed << " s, " << rate << " "
+       << unit_ << "/s";
   }
   if (!detail.empty()) os << "  " << detail;
   return os.str();

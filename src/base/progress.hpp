@@ -1,6 +1,6 @@
 // Progress of a long command on stderr: on a terminal one line redrawn in
-// place (at most five times a second); elsewhere (a log file, CI) nothing
-// unless line mode is asked for, which prints a line every few seconds.
+// place (at most five times a second); elsewhere (a pipe, a log file, CI) a
+// line every few seconds (done/total, rate, ETA).
 #pragma once
 
 #include <chrono>
@@ -24,15 +24,19 @@ class Progress {
   /// @param unit what is counted, e.g. "runs"
   /// @param start items already done before this session (resume): the rate counts from there
   Progress(std::ostream& err, Mode mode, std::string label, std::uint64_t total, std::string unit,
-           std::uint64_t start = 0, double line_interval_s = 5.0);
+           std::uint64_t start = 0, double line_interval_s = DefaultLineInterval());
   ~Progress();
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
 
+  /// Seconds between lines in line mode: 5, or TRA_PROGRESS_INTERVAL_S from
+  /// the environment (0.01 to 3600; for logs that want more or fewer lines).
+  static double DefaultLineInterval();
+
   /// The mode for `err`: off unless it is std::cerr; then terminal when stderr
-  /// is a terminal, otherwise `otherwise` (in-process callers such as the
-  /// tests pass their own stream and get no progress).
-  static Mode Auto(std::ostream& err, Mode otherwise = Mode::kOff);
+  /// is a terminal, otherwise `otherwise` (lines every few seconds; in-process
+  /// callers such as the tests pass their own stream and get no progress).
+  static Mode Auto(std::ostream& err, Mode otherwise = Mode::kLines);
 
   /// Reports `done` items and an optional detail (e.g. "best J 0.97"). Thread-safe;
   /// cheap when nothing is drawn (rate-limited, and a busy drawer is skipped).

@@ -108,7 +108,7 @@ po::options_description Flags() {
       "report", po::value<std::string>()->value_name("DIR"), "draw the report of the finished study in DIR again")(
       "no-report", po::bool_switch(), "write no report.md/report.html (statistics only)")(
       "no-figures", po::bool_switch(), "write the report without figures (gnuplot not needed)")(
-      "no-progress", po::bool_switch(), "no progress bar (it is drawn only when stderr is a terminal)")(
+      "no-progress", po::bool_switch(), "no progress on stderr (a bar on a terminal, else a line every 5 s)")(
       "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
       "the gnuplot program, looked up on PATH")(
       "interrupt-after", po::value<std::string>(), "testing: stop as if interrupted once runs 0..N-1 are handed out");
@@ -134,9 +134,10 @@ void UseFolderStudy(config::Invocation& inv, const std::string& mode, const std:
   if (!inv.study_file.empty())
     throw UsageError("--" + mode + " uses " + dir + "/" + mc::kStudyIni + ": no study file may be given");
   for (const config::Setting& s : inv.command_line)
-    if (s.key != "mc.threads")
+    if (s.key != "mc.threads" && s.key != "mc.checkpoint_runs" && s.key != "mc.checkpoint_s")
       throw UsageError("--" + mode + " uses DIR/study.ini as it is: --" + s.key +
-                       " cannot be changed (only --mc.threads and the output switches)");
+                       " cannot be changed (only --mc.threads, --mc.checkpoint_runs, --mc.checkpoint_s and the "
+                       "output switches)");
   inv.study_file = dir + "/" + mc::kStudyIni;
   if (!std::filesystem::exists(inv.study_file))
     throw UsageError("--" + mode + " " + dir + ": no " + mc::kStudyIni + " there (not a study folder)");
@@ -193,7 +194,14 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
   options.threads = ResolveThreads(study.mc.threads);
   options.progress = inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err);
   options.progress_stream = &err;
-  const bool report = !inv.Switch("no-report"), figures = !inv.Switch("no-figures");
+  bool report = !inv.Switch("no-report"), figures = !inv.Switch("no-figures");
+  if (options.resume && comm.root()) {  // as the study was started, unless switched off now
+    const nlohmann::json cp = mc::ReadCheckpoint(options.out_dir);
+    report = report && cp.value("report", true);
+    figures = figures && cp.value("figures", true);
+  }
+  options.report = report;
+  options.figures = figures;
   if (report && figures && comm.root()) plot::CheckGnuplot(inv.Flag("gnuplot"));  // before the work, not after
 
   const mc::EngineResult result = mc::RunStudy(study, options, comm);

@@ -1,5 +1,6 @@
 // `tra simulate`: one simulation, its trajectory.csv and summary.json.
 #include <cstdio>
+#include <stdexcept>
 #include <ostream>
 
 #include "base/files.hpp"
@@ -23,11 +24,19 @@ const char* kUsage =
     "Defaults are the paper's Case 1 (MODEL.md section 5); a study file's\n"
     "values override them and command-line values override the file.\n\n";
 
+// Rows of trajectory.csv above which the command warns before it starts
+// (about 250 bytes a row); sim.t_end allows at most 1e8 grid intervals.
+constexpr long kLargeTrajectoryRows = 10000000;
+
 // Runs one simulation and writes its files into `dir`. Returns the exit code.
 int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err, SimResult& result) {
   const auto noise = AsUsage("", [&] { return ReadRunNoise(params); });
   const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
   EnsureWritableDir(dir);
+  const long rows = params.GridIntervals() + 1;
+  if (rows > kLargeTrajectoryRows)
+    err << "tra simulate: warning: trajectory.csv will have " << rows << " rows (about "
+        << Significant(static_cast<double>(rows) * 250e-9, 2) << " GB)\n";
   TrajectoryWriter writer(dir);
   Simulator simulator;
   result = simulator.Run(params, [&writer](const TrajectoryRow& row) { writer.Write(row); }, noise_ptr);
@@ -40,8 +49,14 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
         << "/trajectory.partial.csv; earlier results in " << dir << " are untouched\n";
     return kExitSolver;
   }
-  WriteFileAtomically(dir + "/summary.json", summary);
+  // summary.json describes trajectory.csv: the old one goes first and the new
+  // one comes last, so that no reader ever sees a summary beside a trajectory
+  // of another run, whatever stops the process in between.
+  AtomicFile summary_file(dir + "/summary.json");
+  if (std::fputs(summary.c_str(), summary_file.get()) < 0) throw std::runtime_error("cannot write " + dir + "/summary.json");
+  std::remove((dir + "/summary.json").c_str());
   writer.Commit();
+  summary_file.Commit();
   // A complete run supersedes the leftovers of an earlier failed one.
   std::remove((dir + "/trajectory.partial.csv").c_str());
   std::remove((dir + "/summary.partial.json").c_str());
@@ -60,7 +75,9 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (inv.Has("help")) {
     out << kUsage << flags << "\n"
         << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
-        << "Exit codes: 0 ok, 2 bad input, 3 integrator failure (trajectory.partial.csv kept).\n";
+        << "trajectory.csv has one row per sample (at most 1e8; a warning above 1e7 rows, about 2.5 GB).\n"
+        << "Exit codes: 0 ok, 2 bad input, 3 integrator failure, non-finite state or metric, or a continuous\n"
+        << "run over sim.max_steps (trajectory.partial.csv kept).\n";
     return kExitOk;
   }
   inv.Load({&model});

@@ -91,7 +91,11 @@ bool Invocation::Switch(const std::string& flag) const { return flags.count(flag
 
 void Invocation::Apply(const std::vector<Group*>& groups, const Setting& setting, bool from_file) {
   Group* owner = Owner(groups, setting.key);
-  if (!owner) throw UsageError(setting.source + ": unknown key '" + setting.key + "'");
+  if (!owner) throw UsageError(setting.source + ": unknown key '" + Excerpt(setting.key) + "'");
+  if (setting.value.size() > kMaxValueChars)
+    throw UsageError((from_file ? setting.source + ": " : std::string("--")) + setting.key + " must be at most " +
+                     std::to_string(kMaxValueChars) + " characters long, is " + std::to_string(setting.value.size()) +
+                     " ('" + Excerpt(setting.value) + "')");
   try {
     owner->Apply(setting);
   } catch (const std::invalid_argument& e) {
@@ -146,6 +150,9 @@ Invocation ParseArgs(const std::vector<std::string>& args, const po::options_des
   for (const auto& opt : parsed.options) {
     const std::string value = opt.value.empty() ? "" : opt.value.front();
     if (opt.unregistered) CheckUnregistered(opt, groups, keys);
+    if (value.rfind("--", 0) == 0 && opt.original_tokens.size() > 1)  // "--out --help", not "--out=--x"
+      throw UsageError("--" + opt.string_key + " needs a value, found the option '" + Excerpt(value) +
+                       "' (write --" + opt.string_key + "=VALUE for a value that starts with --)");
     if (opt.string_key == "study") {
       if (opt.position_key < 0)
         throw UsageError("unrecognised option '--study' (the study file is given without a flag)");

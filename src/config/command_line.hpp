@@ -18,6 +18,9 @@
 
 namespace tra::config {
 
+/// The longest value an option takes (a longer one is refused without being echoed).
+constexpr std::size_t kMaxValueChars = 4096;
+
 /// One value given for an option, and where it came from.
 struct Setting {
   std::string key;

@@ -81,6 +81,7 @@ struct Option {
   std::function<nlohmann::json(const T&)> json;     ///< the value in the JSON outputs
   std::function<void(const T&)> check;              ///< the rule; throws InvalidOption; may be empty
   std::function<bool(const T&)> in_ini;             ///< written by Ini()? empty: always
+  std::function<bool(const T&)> in_json;            ///< written by Json()? empty: always
   std::string default_text;  ///< the default --help shows, when not the value of a default-constructed T
   /// A file name (or a list of them): relative ones given in a study file are
   /// taken relative to the study file's folder.
@@ -120,6 +121,7 @@ class OptionTable {
   nlohmann::json Json(const T& target) const {
     nlohmann::json out = nlohmann::json::object();
     for (const auto& o : options_) {
+      if (o.in_json && !o.in_json(target)) continue;
       const size_t dot = o.name.find('.');
       out[o.name.substr(0, dot)][o.name.substr(dot + 1)] = o.json(target);
     }

@@ -1,6 +1,9 @@
 #include "io/noise_file.hpp"
 
+#include <sys/stat.h>
+
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -19,6 +22,7 @@ namespace {
 // subnormal or zero is (the nearest double, as written by WriteNoiseFile),
 // an overflow is not (strtod gives infinity).
 bool ParseField(const std::string& text, double& value) {
+  if (text.find_first_of("xX") != std::string::npos) return false;  // no hexadecimal forms
   char* end = nullptr;
   value = std::strtod(text.c_str(), &end);
   if (end == text.c_str()) return false;
@@ -26,17 +30,44 @@ bool ParseField(const std::string& text, double& value) {
   return *end == '\0' && std::isfinite(value);
 }
 
+// Opens `path` for reading; a folder or a device is refused before anything
+// is read (a device such as /dev/zero never ends).
+std::ifstream OpenNoiseFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) FileError(path, 0, "cannot be opened for reading");
+  if (S_ISDIR(st.st_mode)) FileError(path, 0, "is a folder, not a noise file");
+  if (!S_ISREG(st.st_mode)) FileError(path, 0, "is not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) FileError(path, 0, "cannot be opened for reading");
+  return in;
+}
+
+// The next line (without its LF or CRLF) into `line`, at most kMaxNoiseLine
+// characters read into memory; false at the end.
+bool NextLine(std::ifstream& in, const std::string& path, long line_no, std::string& line) {
+  line.clear();
+  std::streambuf* buf = in.rdbuf();
+  int c = buf->sbumpc();
+  if (c == std::char_traits<char>::eof()) return false;
+  for (; c != std::char_traits<char>::eof() && c != '\n'; c = buf->sbumpc()) {
+    if (line.size() == kMaxNoiseLine)
+      FileError(path, line_no, "line longer than " + std::to_string(kMaxNoiseLine) + " characters (not a noise file?)");
+    if (c == '\0') FileError(path, line_no, "holds a NUL byte (not a text file?)");
+    line += static_cast<char>(c);
+  }
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return true;
+}
+
 }  // namespace
 
 std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows) {
-  std::ifstream in(path);
-  if (!in) FileError(path, 0, "cannot be opened for reading");
+  std::ifstream in = OpenNoiseFile(path);
   std::vector<NoiseSample> out;
   std::string line;
   long line_no = 0;
-  while (std::getline(in, line)) {
+  while (NextLine(in, path, line_no + 1, line)) {
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     if (line_no == 1 && line.find_first_of("0123456789") != 0 && line[0] != '-' && line[0] != '+') {
       if (line.rfind("k,", 0) != 0) FileError(path, line_no, "header must be k,n_phi,n_rate");

@@ -2,6 +2,7 @@
 // rows `k,n_phi,n_rate` in radians, one per sample, row k used at sample k.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,8 +12,13 @@
 
 namespace tra {
 
-/// Reads a noise file: CSV rows `k,n_phi,n_rate` (radians), an optional
-/// header line, k = 0, 1, 2, ... in order; at least `min_rows` rows.
+/// The longest line a noise file may have (a row takes about 60 characters).
+constexpr std::size_t kMaxNoiseLine = 4096;
+
+/// Reads a noise file: CSV rows `k,n_phi,n_rate` (radians, decimal numbers),
+/// an optional header line, k = 0, 1, 2, ... in order; at least `min_rows`
+/// rows; a regular file (not a folder or a device), lines of at most
+/// kMaxNoiseLine characters, no NUL bytes.
 /// @throws std::invalid_argument naming the file, the line and the rule.
 std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows);
 

@@ -7,11 +7,16 @@ using config::Bounds;
 using config::Field;
 using P = Params;
 
+// Sanity bound of every gain's magnitude: far beyond any tuning, and small
+// enough that products with the states and the limits stay finite.
+constexpr double kMaxGain = 1e9;
+
 // A gain whose rule depends on the controller in use (Params::Validate).
 ParamsOption Gain(std::string name, std::string unit, std::string help, double ControllerParams::*field,
                   std::string rule) {
-  ParamsOption o = config::Real<P>(std::move(name), std::move(unit), std::move(help), Field(&P::controller, field));
-  o.rule = std::move(rule);
+  ParamsOption o = config::Real<P>(std::move(name), std::move(unit), std::move(help), Field(&P::controller, field),
+                                   Bounds::Closed(-kMaxGain, kMaxGain));
+  o.rule = std::move(rule) + ", <= 1e9";
   return o;
 }
 
@@ -19,28 +24,30 @@ std::vector<ParamsOption> PlantAndMass() {
   using config::Real;
   return {
       Real<P>("plant.l", "m", "half wing span, the thrust's lever arm", Field(&P::plant, &PlantParams::l),
-              Bounds::Positive()),
+              Bounds::Positive().AtMost(1e3)),
       Real<P>("plant.J_b", "kg m^2", "body inertia (thrust split dT = u_a J_b only)",
-              Field(&P::plant, &PlantParams::J_b), Bounds::Positive()),
-      Real<P>("plant.g", "m/s^2", "gravity", Field(&P::plant, &PlantParams::g), Bounds::Positive()),
-      Real<P>("mass.m", "kg", "sliding mass", Field(&P::mass, &MassParams::m), Bounds::NonNegative()),
+              Field(&P::plant, &PlantParams::J_b), Bounds::Positive().AtMost(1e9)),
+      Real<P>("plant.g", "m/s^2", "gravity", Field(&P::plant, &PlantParams::g), Bounds::Positive().AtMost(1e3)),
+      Real<P>("mass.m", "kg", "sliding mass", Field(&P::mass, &MassParams::m), Bounds::Closed(0, 1e6)),
       Real<P>("mass.J_m", "kg m^2", "inertia in f_r = l_m m g cos(phi) / J_m", Field(&P::mass, &MassParams::J_m),
-              Bounds::Positive()),
+              Bounds::Positive().AtMost(1e9)),
       Real<P>("mass.l_init", "m", "initial position of the mass (|l_init| <= mass.l_max)",
               Field(&P::mass, &MassParams::l_init)),
-      Real<P>("mass.v_init", "m/s", "initial velocity of the mass", Field(&P::mass, &MassParams::v_init)),
+      Real<P>("mass.v_init", "m/s", "initial velocity of the mass", Field(&P::mass, &MassParams::v_init),
+              Bounds::Closed(-1e3, 1e3)),
       Real<P>("mass.mu_k", "-", "kinetic friction coefficient", Field(&P::mass, &MassParams::mu_k),
-              Bounds::NonNegative()),
+              Bounds::Closed(0, 10)),
       Real<P>("mass.mu_s", "-", "static friction coefficient (coulomb; >= mass.mu_k)",
-              Field(&P::mass, &MassParams::mu_s), Bounds::NonNegative()),
-      Real<P>("mass.l_max", "m", "end stops at |l_m| = l_max", Field(&P::mass, &MassParams::l_max),
-              Bounds::Positive()),
+              Field(&P::mass, &MassParams::mu_s), Bounds::Closed(0, 10)),
+      Real<P>("mass.l_max", "m",
+              "end stops at |l_m| = l_max (0.1 mm at least: a shorter travel is no sliding mass)",
+              Field(&P::mass, &MassParams::l_max), Bounds::Closed(1e-4, 1e3)),
       config::Choice<P, Friction>("mass.friction",
                                   "coulomb: stick-slip with stiction; paper: literal eq. 27 a_m = g sin - mu_k g cos",
                                   Field(&P::mass, &MassParams::friction),
                                   {{"coulomb", Friction::kCoulomb}, {"paper", Friction::kPaper}}),
       Real<P>("actuator.u_max", "rad/s^2", "actuator limit, u_a = clamp(u_cmd, -u_max, u_max)",
-              Field(&P::actuator, &ActuatorParams::u_max), Bounds::Positive()),
+              Field(&P::actuator, &ActuatorParams::u_max), Bounds::Positive().AtMost(1e9)),
   };
 }
 
@@ -52,7 +59,7 @@ std::vector<ParamsOption> Controller() {
       config::Choice<P, ControllerType>("controller.type", "controller", Field(&P::controller, &C::type),
                                         {{"pid", ControllerType::kPid}, {"aismc", ControllerType::kAismc}}),
       config::Real<P>("controller.sample_time", "s", "sample time Ts of the zero-order-hold controller; 0 = continuous",
-                      Field(&P::controller, &C::sample_time), Bounds::NonNegative()),
+                      Field(&P::controller, &C::sample_time), Bounds::Closed(0, 1e3)),
       Gain("controller.kP", "1/s^2", "PID proportional gain", &C::kP, pid),
       Gain("controller.kI", "1/s^3", "PID integral gain", &C::kI, pid),
       Gain("controller.kD", "1/s", "PID derivative gain", &C::kD, pid),
@@ -71,7 +78,7 @@ std::vector<ParamsOption> Controller() {
                                    Field(&P::controller, &C::switching),
                                    {{"sat", Switching::kSat}, {"sign", Switching::kSign}}),
       config::Real<P>("controller.f_hat_init", "rad/s^2", "initial disturbance estimate",
-                      Field(&P::controller, &C::f_hat_init)),
+                      Field(&P::controller, &C::f_hat_init), Bounds::Closed(-1e9, 1e9)),
   };
 }
 
@@ -84,9 +91,9 @@ std::vector<ParamsOption> SensorAndReference() {
   noise_file.in_ini = [](const P& p) { return !p.sensor.noise_file.empty(); };
   return {
       Real<P>("sensor.noise_std_deg", "deg", "standard deviation of the angle noise",
-              Field(&P::sensor, &SensorParams::noise_std_deg), Bounds::NonNegative()),
+              Field(&P::sensor, &SensorParams::noise_std_deg), Bounds::Closed(0, 180)),
       Real<P>("sensor.rate_noise_std_deg", "deg/s", "standard deviation of the gyro noise",
-              Field(&P::sensor, &SensorParams::rate_noise_std_deg), Bounds::NonNegative()),
+              Field(&P::sensor, &SensorParams::rate_noise_std_deg), Bounds::Closed(0, 1e4)),
       config::Integer<P, std::uint64_t>("sensor.seed", "-", "seed of the noise stream (mt19937_64)",
                                         Field(&P::sensor, &SensorParams::seed)),
       noise_file,
@@ -94,26 +101,42 @@ std::vector<ParamsOption> SensorAndReference() {
                                        "constant: phi_d = value; cosine: offset + amplitude cos(omega t)",
                                        Field(&P::reference, &ReferenceParams::type),
                                        {{"constant", ReferenceType::kConstant}, {"cosine", ReferenceType::kCosine}}),
-      Real<P>("reference.value_deg", "deg", "constant reference", Field(&P::reference, &ReferenceParams::value_deg)),
+      Real<P>("reference.value_deg", "deg", "constant reference", Field(&P::reference, &ReferenceParams::value_deg),
+              Bounds::Closed(-1e3, 1e3)),
       Real<P>("reference.amplitude_deg", "deg", "cosine amplitude",
-              Field(&P::reference, &ReferenceParams::amplitude_deg)),
-      Real<P>("reference.omega", "rad/s", "cosine angular frequency", Field(&P::reference, &ReferenceParams::omega)),
-      Real<P>("reference.offset_deg", "deg", "cosine offset", Field(&P::reference, &ReferenceParams::offset_deg)),
+              Field(&P::reference, &ReferenceParams::amplitude_deg), Bounds::Closed(-1e3, 1e3)),
+      Real<P>("reference.omega", "rad/s", "cosine angular frequency", Field(&P::reference, &ReferenceParams::omega),
+              Bounds::Closed(-1e4, 1e4)),
+      Real<P>("reference.offset_deg", "deg", "cosine offset", Field(&P::reference, &ReferenceParams::offset_deg),
+              Bounds::Closed(-1e3, 1e3)),
   };
+}
+
+// The continuous mode's step budget: echoed (INI, JSON) only when it is not
+// the default, since it changes no result that completes.
+ParamsOption MaxSteps() {
+  ParamsOption o = config::Integer<P, long>(
+      "sim.max_steps", "-",
+      "integrator steps a continuous run (controller.sample_time = 0) may take before it fails with exit 3",
+      Field(&P::sim, &SimParams::max_steps), Bounds::Closed(1000, 1e12));
+  o.in_ini = [](const P& p) { return p.sim.max_steps != SimParams{}.max_steps; };
+  o.in_json = o.in_ini;
+  return o;
 }
 
 std::vector<ParamsOption> Integration() {
   using config::Real;
   using S = SimParams;
   return {
-      Real<P>("sim.t_end", "s", "end time", Field(&P::sim, &S::t_end), Bounds::Positive()),
-      Real<P>("sim.phi0_deg", "deg", "initial roll angle", Field(&P::sim, &S::phi0_deg)),
-      Real<P>("sim.phi_dot0", "rad/s", "initial roll rate", Field(&P::sim, &S::phi_dot0)),
+      Real<P>("sim.t_end", "s", "end time", Field(&P::sim, &S::t_end), Bounds::Positive().AtMost(1e6)),
+      Real<P>("sim.phi0_deg", "deg", "initial roll angle", Field(&P::sim, &S::phi0_deg), Bounds::Closed(-1e3, 1e3)),
+      Real<P>("sim.phi_dot0", "rad/s", "initial roll rate", Field(&P::sim, &S::phi_dot0), Bounds::Closed(-1e4, 1e4)),
       Real<P>("sim.output_dt", "s", "output grid of the continuous mode", Field(&P::sim, &S::output_dt),
-              Bounds::Positive()),
+              Bounds::Positive().AtMost(1e3)),
       Real<P>("sim.rtol", "-", "relative tolerance of the integrator", Field(&P::sim, &S::rtol),
               Bounds::Positive().Below(1e-2)),
-      Real<P>("sim.atol", "SI", "absolute tolerance of the integrator", Field(&P::sim, &S::atol), Bounds::Positive()),
+      Real<P>("sim.atol", "SI", "absolute tolerance of the integrator", Field(&P::sim, &S::atol),
+              Bounds::Positive().Below(1e-2)),
       config::Choice<P, Method>("sim.method",
                                 "integrator: adams or bdf = CVODE's linear multistep methods; dopri5 = explicit "
                                 "Dormand-Prince 5(4) with the same event location",
@@ -124,6 +147,7 @@ std::vector<ParamsOption> Integration() {
                                     "keeps its history across samples; restart = CVODE restarted at every sample",
                                     Field(&P::sim, &S::hold),
                                     {{"exact", HoldMethod::kExact}, {"restart", HoldMethod::kRestart}}),
+      MaxSteps(),
   };
 }
 

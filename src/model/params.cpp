@@ -67,6 +67,16 @@ void CheckContinuous(const Params& p) {
                                            " must be empty/0 with the continuous controller (controller.sample_time "
                                            "= 0): sensor noise inside an ODE is ill-posed");
   }
+  const ControllerParams& c = p.controller;
+  if (c.type == ControllerType::kAismc && c.switching == Switching::kSat && c.C > 0 &&
+      c.Gamma < kMinContinuousLayerTime * c.C)
+    Fail("controller.Gamma",
+         "be >= " + FormatDouble(kMinContinuousLayerTime) + " s x controller.C = " +
+             FormatDouble(kMinContinuousLayerTime * c.C) +
+             " with the continuous controller (controller.sample_time = 0): the boundary layer's time constant "
+             "Gamma / C below " + FormatDouble(kMinContinuousLayerTime) +
+             " s is sign switching by another name (use a sampled controller)",
+         c.Gamma);
   if (p.controller.type == ControllerType::kAismc && p.controller.switching == Switching::kSign)
     throw config::InvalidOption("controller.switching",
                                 "controller.switching must be sat with the continuous controller "

@@ -83,6 +83,11 @@ struct ReferenceParams {
   double offset_deg = 0.0;      ///< `reference.offset_deg` [deg]
 };
 
+/// Continuous mode: the least time constant Gamma / C of the AISMC's boundary
+/// layer [s]. Inside the layer s' = -(C / Gamma) s; a thinner layer makes the
+/// ODE as stiff as sign switching and the run takes millions of steps.
+constexpr double kMinContinuousLayerTime = 1e-4;
+
 struct SimParams {
   double t_end = 10.0;      ///< `sim.t_end` [s]
   double phi0_deg = -10.0;  ///< `sim.phi0_deg` [deg]
@@ -92,6 +97,7 @@ struct SimParams {
   double atol = 1e-12;      ///< `sim.atol` absolute tolerance of the integrator [SI]
   Method method = Method::kAdams;  ///< `sim.method`
   HoldMethod hold = HoldMethod::kExact;  ///< `sim.hold`
+  long max_steps = 10000000;  ///< `sim.max_steps` integrator steps of a continuous run before it fails
 };
 
 /// Everything one simulation needs. One value is one independent run.

@@ -69,51 +69,65 @@ class SignalGuard {
   struct sigaction old_int_, old_term_;
 };
 
-// runs.csv while it is written: a temporary file in the study folder, its
-// length and FNV-1a hash kept as it grows (checkpoints record both).
+constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ULL;  // FNV-1a 64 of no bytes
+
+// runs.csv while it is written: DIR/runs.partial.csv, appended to, its
+// length and FNV-1a hash kept as it grows. A checkpoint records both after
+// Sync(); rows written after the last checkpoint (a SIGKILL) are cut off by
+// the resume, which opens the file at the recorded length.
 class RunsFile {
  public:
-  explicit RunsFile(const std::string& dir)
-      : temp_(dir + "/.runs.csv.tmp-" + std::to_string(::getpid())) {
-    file_ = std::fopen(temp_.c_str(), "wb");
-    if (!file_) throw std::runtime_error("cannot write " + temp_ + ": " + std::strerror(errno));
+  /// A new, empty file at `path`.
+  explicit RunsFile(std::string path) : path_(std::move(path)) { Open("wb"); }
+  /// The file at `path` cut to its first `bytes` bytes, whose hash is `hash`, appended to.
+  RunsFile(std::string path, std::uint64_t bytes, std::uint64_t hash) : path_(std::move(path)), bytes_(bytes), hash_(hash) {
+    if (::truncate(path_.c_str(), static_cast<off_t>(bytes)) != 0)
+      throw std::runtime_error("cannot cut " + path_ + " to its checkpoint: " + std::strerror(errno));
+    Open("ab");
   }
   ~RunsFile() {
     if (file_) std::fclose(file_);
-    if (!committed_) std::remove(temp_.c_str());
   }
   RunsFile(const RunsFile&) = delete;
   RunsFile& operator=(const RunsFile&) = delete;
 
   void Append(const std::string& text) {
     if (std::fwrite(text.data(), 1, text.size(), file_) != text.size())
-      throw std::runtime_error("cannot write " + temp_ + ": " + std::strerror(errno));
+      throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
     bytes_ += text.size();
     hash_ = Fnv1a(text.data(), text.size(), hash_);
   }
+  /// Everything appended so far on the disk.
+  void Sync() {
+    if (std::fflush(file_) != 0 || std::ferror(file_) || ::fsync(::fileno(file_)) != 0)
+      throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
+  }
   void Close() {
     if (!file_) return;
-    const bool ok = std::fflush(file_) == 0 && !std::ferror(file_) && ::fsync(::fileno(file_)) == 0;
+    Sync();
     const bool closed = std::fclose(file_) == 0;
     file_ = nullptr;
-    if (!ok || !closed) throw std::runtime_error("cannot write " + temp_ + ": " + std::strerror(errno));
+    if (!closed) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
   }
-  void CommitTo(const std::string& path) {
+  void CommitTo(const std::string& target) {
     Close();
-    if (std::rename(temp_.c_str(), path.c_str()) != 0)
-      throw std::runtime_error("cannot rename " + temp_ + " to " + path + ": " + std::strerror(errno));
-    committed_ = true;
+    if (std::rename(path_.c_str(), target.c_str()) != 0)
+      throw std::runtime_error("cannot rename " + path_ + " to " + target + ": " + std::strerror(errno));
   }
-  const std::string& temp_path() const { return temp_; }
+  const std::string& path() const { return path_; }
   std::uint64_t bytes() const { return bytes_; }
   std::uint64_t hash() const { return hash_; }
 
  private:
-  std::string temp_;
+  void Open(const char* mode) {
+    file_ = std::fopen(path_.c_str(), mode);
+    if (!file_) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
+  }
+
+  std::string path_;
   std::FILE* file_ = nullptr;
   std::uint64_t bytes_ = 0;
-  std::uint64_t hash_ = 0xcbf29ce484222325ULL;
-  bool committed_ = false;
+  std::uint64_t hash_ = kFnvOffset;
 };
 
 // CPU time of this process so far (user + system, all threads) [s].
@@ -205,8 +219,12 @@ class Session {
           if (fs::exists(dir_ + "/" + kCheckpointJson))
             throw UsageError("--out " + dir_ + " holds an interrupted study (" + kCheckpointJson +
                              "): continue it with --resume " + dir_ + ", or remove that file to start afresh");
-          csv_ = std::make_unique<RunsFile>(dir_);
+          // A study that starts is resumable from its first run: study.ini and
+          // an empty checkpoint first, so that even a SIGKILL leaves a study folder.
+          WriteFileAtomically(dir_ + "/" + kStudyIni, study_ini_);
+          csv_ = std::make_unique<RunsFile>(dir_ + "/" + kRunsPartialCsv);
           csv_->Append(RunsCsvHeader(study_));
+          WriteCheckpoint();
         }
       } catch (const UsageError& e) {
         error = e.what();
@@ -228,11 +246,15 @@ class Session {
       throw UsageError("--resume " + dir_ + ": " + ini_path + " is not the study the checkpoint was written for");
     const std::string partial_path = dir_ + "/" + kRunsPartialCsv;
     if (!fs::exists(partial_path)) throw UsageError("--resume " + dir_ + ": " + partial_path + " is missing");
-    const std::string partial = ReadFile(partial_path);
-    if (partial.size() != cp["runs_csv_bytes"].get<std::uint64_t>() ||
-        Hex(Fnv1a(partial.data(), partial.size())) != cp["runs_csv_fnv"].get<std::string>())
+    // Rows beyond the checkpoint (written before a SIGKILL) are cut off: the
+    // checkpoint's prefix must be there unchanged.
+    const std::uint64_t bytes = cp["runs_csv_bytes"].get<std::uint64_t>();
+    std::string partial = ReadFile(partial_path);
+    if (partial.size() < bytes || Hex(Fnv1a(partial.data(), bytes)) != cp["runs_csv_fnv"].get<std::string>())
       throw UsageError("--resume " + dir_ + ": " + partial_path +
                        " does not match the checkpoint (changed since the interruption?)");
+    partial.resize(bytes);
+    csv_ = std::make_unique<RunsFile>(partial_path, bytes, Fnv1a(partial.data(), partial.size()));
     start_ = cp["runs_done"].get<std::uint64_t>();
     if (start_ > study_.mc.runs) throw UsageError("--resume " + dir_ + ": the checkpoint has more runs than the study");
     std::uint64_t seen = 0;
@@ -250,8 +272,6 @@ class Session {
     AsUsage("--resume " + dir_ + ": ", [&] { acc_->RestoreEnvelope(cp["envelope"]); });
     previous_wall_ = cp.value("wall_s", 0.0);
     sessions_ = cp.value("sessions", 1) + 1;
-    csv_ = std::make_unique<RunsFile>(dir_);
-    csv_->Append(partial);
   }
 
   // This rank's runs of [start, end): items handed out in order, every one
@@ -327,6 +347,7 @@ class Session {
       comm_.Broadcast(next);
       start_ = next;
       if (progress) progress->Update(start_);
+      if (comm_.root() && start_ < study_.mc.runs && CheckpointDue()) WriteCheckpoint();
       const std::uint64_t mine = g_signal.load() != 0 ? static_cast<std::uint64_t>(g_signal.load())
                                                       : (hook_fired_ ? kStopByHook : 0);
       const std::uint64_t code = comm_.AllMax(mine);
@@ -337,10 +358,20 @@ class Session {
 
   double WallSoFar() const { return previous_wall_ + std::chrono::duration<double>(Clock::now() - t0_).count(); }
 
+  // Whether mc.checkpoint_runs runs or mc.checkpoint_s seconds have passed since the last checkpoint.
+  bool CheckpointDue() const {
+    return start_ - checkpoint_runs_ >= study_.mc.checkpoint_runs ||
+           std::chrono::duration<double>(Clock::now() - checkpoint_time_).count() >= study_.mc.checkpoint_s;
+  }
+
+  // runs.partial.csv on the disk up to the last finished run, then
+  // checkpoint.json (atomically) saying how far it goes: whenever the process
+  // dies, the last checkpoint and the file agree.
   void WriteCheckpoint() {
-    WriteFileAtomically(dir_ + "/" + kStudyIni, study_ini_);
+    csv_->Sync();
     const std::uint64_t bytes = csv_->bytes(), hash = csv_->hash();
-    csv_->CommitTo(dir_ + "/" + kRunsPartialCsv);
+    checkpoint_runs_ = start_;
+    checkpoint_time_ = Clock::now();
     nlohmann::json cp;
     cp["format"] = "tra-montecarlo-checkpoint-1";
     cp["study_ini_fnv"] = Hex(Fnv1a(study_ini_.data(), study_ini_.size()));
@@ -351,6 +382,8 @@ class Session {
     cp["wall_s"] = WallSoFar();
     cp["sessions"] = sessions_;
     cp["envelope"] = acc_->EnvelopeState();
+    cp["report"] = options_.report;
+    cp["figures"] = options_.figures;
     WriteFileAtomically(dir_ + "/" + kCheckpointJson, cp.dump() + "\n");
   }
 
@@ -374,15 +407,14 @@ class Session {
 
   void WriteResults(std::uint64_t runs_this_session) {
     csv_->Close();
-    const SpearmanTable spearman = acc_->Spearman(csv_->temp_path());
+    const SpearmanTable spearman = acc_->Spearman(csv_->path());
     result_.summary = acc_->Summary(spearman);
     result_.summary["performance"] = Performance(runs_this_session);
     WriteFileAtomically(dir_ + "/" + kStudyIni, study_ini_);
     WriteFileAtomically(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
     WriteFileAtomically(dir_ + "/" + kSummaryJson, result_.summary.dump(2) + "\n");
+    std::remove((dir_ + "/" + kCheckpointJson).c_str());  // first: a checkpoint never outlives its runs file
     csv_->CommitTo(dir_ + "/" + kRunsCsv);
-    std::remove((dir_ + "/" + kCheckpointJson).c_str());
-    std::remove((dir_ + "/" + kRunsPartialCsv).c_str());
   }
 
   const Study& study_;
@@ -398,6 +430,8 @@ class Session {
   std::unique_ptr<StudyAccumulator> acc_;
   std::unique_ptr<RunsFile> csv_;
   std::uint64_t start_ = 0, block_ = 0;
+  std::uint64_t checkpoint_runs_ = 0;  // start_ at the last checkpoint
+  Clock::time_point checkpoint_time_ = Clock::now();
   double previous_wall_ = 0, sim_s_ = 0, sim_cpu_s_ = 0;
   int sessions_ = 1;
   bool hook_fired_ = false;

@@ -33,6 +33,9 @@ struct EngineOptions {
   /// Testing: act as if SIGINT arrived once the runs below this index are
   /// handed out (0: never). Deterministic, unlike a real signal.
   std::uint64_t interrupt_after = 0;
+  /// Whether the command writes the report at the end; kept in checkpoint.json
+  /// so that --resume does as the study was started (--no-report, --no-figures).
+  bool report = true, figures = true;
 };
 
 struct EngineResult {
@@ -48,7 +51,10 @@ struct EngineResult {
 /// On completion rank 0 has written runs.csv, summary.json (with its
 /// "performance" part), envelope.csv and study.ini into out_dir; on an
 /// interruption it has written study.ini, runs.partial.csv (the finished
-/// runs 0..P-1) and checkpoint.json, each atomically.
+/// runs 0..P-1) and checkpoint.json, each atomically. A study being run is a
+/// resumable study folder from its start: study.ini and an empty checkpoint
+/// first, then a checkpoint every mc.checkpoint_runs runs or mc.checkpoint_s
+/// seconds, so that a SIGKILL loses at most the runs since the last one.
 /// @throws UsageError for an unusable folder or checkpoint,
 ///         std::runtime_error for I/O failures.
 EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm);

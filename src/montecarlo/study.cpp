@@ -110,6 +110,16 @@ config::OptionTable<M> MakeMcTable() {
                       "simulations at a time on this process; 0 = every hardware thread; results do not depend on it",
                       Field(&M::threads), Bounds::Closed(0, 4096));
   threads.in_ini = [](const M&) { return false; };
+  // How often the finished runs are saved: a SIGKILL loses at most the runs
+  // since the last checkpoint. Not part of the result, so not in study.ini.
+  config::Option<M> checkpoint_runs = Integer<M, std::uint64_t>(
+      "mc.checkpoint_runs", "-", "save the finished runs (runs.partial.csv, checkpoint.json) every this many runs",
+      Field(&M::checkpoint_runs), Bounds::Closed(1, 1e15));
+  checkpoint_runs.in_ini = threads.in_ini;
+  config::Option<M> checkpoint_s = config::Real<M>(
+      "mc.checkpoint_s", "s", "and every this many seconds of wall time", Field(&M::checkpoint_s),
+      Bounds::Closed(0.1, 1e6));
+  checkpoint_s.in_ini = threads.in_ini;
   return config::OptionTable<M>({
       LineOption("mc.title", "title of the report", &M::title, true),
       Integer<M, std::uint64_t>("mc.runs", "-", "number of samples; each is run with every controller",
@@ -128,6 +138,8 @@ config::OptionTable<M> MakeMcTable() {
                       Field(&M::envelope_points), Bounds::Closed(2, 100000)),
       Integer<M, int>("mc.worst", "-", "worst runs per controller re-simulated and plotted in the report",
                       Field(&M::worst), Bounds::Closed(0, 20)),
+      checkpoint_runs,
+      checkpoint_s,
       LineOption("mc.origin",
                  "the study file the study came from, kept by DIR/study.ini (default: the study file given)",
                  &M::origin, false),

@@ -1,6 +1,7 @@
 #include "optimize/options.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "base/number.hpp"
@@ -34,15 +35,16 @@ std::vector<config::Option<O>> Objective() {
       scenarios,
       config::Integer<O, long>("optimize.seeds", "-",
                                "K noise seeds per scenario: sensor.seed, sensor.seed+1, ..., the same for every "
-                               "candidate (common random numbers)",
-                               Field(&O::seeds), Bounds::AtLeast(1)),
-      Real<O>("optimize.w_rmse", "-", "weight of RMSE/RMSE0 in J", Field(&O::w_rmse), Bounds::NonNegative()),
-      Real<O>("optimize.w_effort", "-", "weight of effort/effort0 in J", Field(&O::w_effort), Bounds::NonNegative()),
-      Real<O>("optimize.w_tv", "-", "weight of tv_u/tv_u0 (chattering) in J", Field(&O::w_tv), Bounds::NonNegative()),
+                               "candidate (common random numbers); at most 10000 (each is a simulation per "
+                               "scenario and evaluation)",
+                               Field(&O::seeds), Bounds::Closed(1, 10000)),
+      Real<O>("optimize.w_rmse", "-", "weight of RMSE/RMSE0 in J", Field(&O::w_rmse), Bounds::Closed(0, 1e6)),
+      Real<O>("optimize.w_effort", "-", "weight of effort/effort0 in J", Field(&O::w_effort), Bounds::Closed(0, 1e6)),
+      Real<O>("optimize.w_tv", "-", "weight of tv_u/tv_u0 (chattering) in J", Field(&O::w_tv), Bounds::Closed(0, 1e6)),
       config::Choice<O, Statistic>(
           "optimize.statistic", "how J combines the samples: mean, mean + std_k*std, or worst", Field(&O::statistic),
           {{"mean", Statistic::kMean}, {"mean_std", Statistic::kMeanStd}, {"worst", Statistic::kWorst}}),
-      Real<O>("optimize.std_k", "-", "k of statistic = mean_std", Field(&O::std_k), Bounds::NonNegative()),
+      Real<O>("optimize.std_k", "-", "k of statistic = mean_std", Field(&O::std_k), Bounds::Closed(0, 1e3)),
       config::Choice<O, Normalization>("optimize.normalize",
                                        "normaliser of each term: the start's mean over the sample's scenario "
                                        "(scenario) or over the whole set (set)",
@@ -102,15 +104,15 @@ std::vector<config::Option<O>> Algorithm() {
       Real<O>("optimize.polish_step", "-", "initial step of the polish, as a fraction of each gain's range",
               Field(&O::polish_step), Bounds::Positive().AtMost(0.5)),
       Integer<O, long>("optimize.population", "-", "population of CRS2/ISRES/ESCH/MLSL (0 = NLopt's default)",
-                       Field(&O::population), Bounds::NonNegative()),
+                       Field(&O::population), Bounds::Closed(0, 1e6)),
       Integer<O, long>("optimize.nlopt_seed", "-", "seed of NLopt's random numbers (stochastic algorithms)",
                        Field(&O::nlopt_seed), Bounds::NonNegative()),
       Integer<O, long>("optimize.threads", "-",
                        "simulations run at a time within one evaluation (0 = one per hardware thread); results do "
                        "not depend on it",
-                       Field(&O::threads), Bounds::NonNegative()),
+                       Field(&O::threads), Bounds::Closed(0, 4096)),
       Real<O>("optimize.penalty", "-", "cost of a sample whose simulation fails (and value of its constraints)",
-              Field(&O::penalty), Bounds::Positive()),
+              Field(&O::penalty), Bounds::Positive().AtMost(1e12)),
   };
 }
 
@@ -141,6 +143,11 @@ std::vector<config::Option<O>> GainBounds() {
         return it == (t.*map).end() ? nlohmann::json(nullptr) : nlohmann::json(it->second);
       };
       o.in_ini = [gain, map](const O& t) { return (t.*map).count(gain) > 0; };
+      o.rule = "in [-1e9, 1e9]";  // the gains' own sanity bound (src/model/options.cpp)
+      o.check = [name, gain, map](const O& t) {
+        const auto it = (t.*map).find(gain);
+        if (it != (t.*map).end() && !(std::fabs(it->second) <= 1e9)) Fail(name, "be in [-1e9, 1e9]", it->second);
+      };
       out.push_back(o);
     }
   }
@@ -159,7 +166,7 @@ config::OptionTable<ParetoOptions> MakeParetoTable() {
   using config::Real;
   return config::OptionTable<P>({
       Integer<P, long>("pareto.points", "-", "points of each controller's front, both ends included",
-                       Field(&P::points), Bounds::AtLeast(2)),
+                       Field(&P::points), Bounds::Closed(2, 1000)),
       config::List<P>("pareto.controllers", "-", "controllers to trace, comma-separated", Field(&P::controllers)),
       config::Text<P>("pareto.algorithm", "-",
                       "NLopt algorithm of the effort-constrained points (must take constraints)",

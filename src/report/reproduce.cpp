@@ -1,5 +1,7 @@
 #include "report/reproduce.hpp"
 
+#include <filesystem>
+
 #include <iomanip>
 #include <ostream>
 #include <stdexcept>
@@ -211,11 +213,32 @@ void Reproduce(const ReproduceOptions& options, std::ostream& out) {
   options.Validate();
   if (options.figures) plot::CheckGnuplot(options.gnuplot);  // before minutes of work, not after
   const Cases cases = LoadCases(options.studies_dir);
+  // The folders are checked before the work, and removed again if the work
+  // fails and they were not there before.
+  namespace fs = std::filesystem;
+  const std::string data_dir = options.out_dir + "/data";
+  const bool had_dir = fs::exists(options.out_dir), had_data = fs::exists(data_dir);
   EnsureWritableDir(options.out_dir);
-  EnsureWritableDir(options.out_dir + "/data");
-  const std::unique_ptr<ReportData> data = ComputeReport(cases, options.jobs);
+  EnsureWritableDir(data_dir);
+  std::unique_ptr<ReportData> data;
+  try {
+    data = ComputeReport(cases, options.jobs);
+  } catch (...) {
+    std::error_code ec;
+    if (!had_data) fs::remove(data_dir, ec);
+    if (!had_dir) fs::remove(options.out_dir, ec);
+    throw;
+  }
   PrintTable(*data, out);
-  for (const auto& [path, text] : ReportTextFiles(*data)) WriteFileAtomically(options.out_dir + "/" + path, text);
+  // One set: every file written first, then renamed, README.md (which
+  // describes the others) last.
+  const auto files = ReportTextFiles(*data);
+  FileSet set;
+  for (size_t i = 1; i <= files.size(); ++i) {
+    const auto& [path, text] = files[i % files.size()];
+    set.Add(options.out_dir + "/" + path, text);
+  }
+  set.Commit();
   out << "wrote " << options.out_dir << "/README.md, metrics.csv, robustness.csv, events.csv and data/\n";
   if (options.full_trajectories) {
     WriteFullTrajectories(*data, options.out_dir);

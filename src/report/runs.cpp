@@ -4,7 +4,11 @@
 #include <cmath>
 #include <tuple>
 
+#include <atomic>
+#include <iostream>
+
 #include "base/parallel.hpp"
+#include "base/progress.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
 #include "io/study.hpp"
@@ -63,6 +67,8 @@ Params RunParams(const Cases& cases, int case_index, int controller_index, const
 void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int jobs) {
   const int threads = std::max(1, std::min<int>(jobs, static_cast<int>(runs.size())));
   std::vector<Simulator> simulators(static_cast<size_t>(threads));
+  Progress progress(std::cerr, Progress::Auto(std::cerr), "tra reproduce", runs.size(), "runs");
+  std::atomic<std::uint64_t> done{0};
   ParallelFor(static_cast<long>(runs.size()), threads, [&](long i, int worker) {
     Run& run = runs[static_cast<size_t>(i)];
     ExtraAccumulator extra;
@@ -77,6 +83,7 @@ void ExecuteRuns(std::vector<Run>& runs, const std::vector<bool>& keep_rows, int
         },
         noise ? &*noise : nullptr);
     run.extra = extra.Finish();
+    progress.Update(done.fetch_add(1) + 1);
   });
   for (const Run& run : runs) {
     if (!run.result.ok()) {

@@ -232,6 +232,28 @@ bool HandleMassRoots(const Params& p, const int* found, double t, double* x, Mas
 // step shorter than a few roundoffs of t, and the state moves by |f| dt.
 bool TooClose(double t, double t_next) { return t_next - t <= 1e-13 * std::fmax(1.0, std::fabs(t_next)); }
 
+// Transitions at one instant: a run whose events stop time from advancing
+// (a mass that meets a stop again at once, a kink crossed back and forth)
+// fails after kMaxEventsAtInstant of them instead of spinning for ever.
+constexpr int kMaxEventsAtInstant = 1000;
+
+class EventBudget {
+ public:
+  /// Counts a transition at t. @throws SolverError after kMaxEventsAtInstant in a row at one instant.
+  void Note(double t) {
+    count_ = TooClose(t_, t) ? count_ + 1 : 0;
+    if (count_ == 0) t_ = t;
+    if (count_ >= kMaxEventsAtInstant)
+      throw SolverError(std::to_string(kMaxEventsAtInstant) + " transitions at t = " + TimeText(t) +
+                            " without time advancing (the events make no progress)",
+                        t);
+  }
+
+ private:
+  double t_ = -1.0;
+  int count_ = 0;
+};
+
 // Sampled mode between two samples: the discrete state and the held command
 // (in h), the physical state x at the last sample or transition, and the
 // stepped state z = (zeta, zeta', l_m, v_m), phi = zeta + q(t).
@@ -264,11 +286,13 @@ template <class Integrator>
 double IntegrateToSample(Integrator& cv, SampledState& s, double t_next, double u, std::vector<MassEvent>& events) {
   int found[kSampledRoots];
   double t = 0;
+  EventBudget budget;
   cv.SetStopTime(t_next);
   while (true) {
     const IntegratorReturn flag = cv.Advance(t_next, t);
     std::copy(cv.state(), cv.state() + kSampledDim, s.z.begin());
     if (flag != IntegratorReturn::kRoot) break;
+    budget.Note(t);
     cv.RootsFound(found);
     s.ToPhysical(t);
     HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, events);
@@ -455,6 +479,8 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   result.status = Status::kOk;
   int found[kContinuousRoots];
   double t = 0;
+  EventBudget budget;
+  long steps = 0;
   try {
     cv.Restart(0.0, x.data());
     cv.SetStopTime(t_end);
@@ -464,6 +490,10 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
     // per row.
     long j = 1;
     while (j <= n) {
+      if (++steps > p.sim.max_steps)
+        throw SolverError("the continuous run took sim.max_steps = " + std::to_string(p.sim.max_steps) +
+                              " steps and reached t = " + TimeText(t) + " of " + TimeText(t_end),
+                          t);
       const bool root = cv.Step(t_end, t) == IntegratorReturn::kRoot;
       j = EmitRowsOfStep(cv, out, j, t, root);
       std::copy(cv.state(), cv.state() + kContinuousDim, x.begin());
@@ -472,6 +502,7 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
         break;
       }
       if (!root) continue;
+      budget.Note(t);
       cv.RootsFound(found);
       if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) HandleKinkRoots(found, t, h, out);
       if (TooClose(t, t_end)) {
@@ -531,9 +562,30 @@ Simulator::~Simulator() = default;
 Simulator::Simulator(Simulator&&) noexcept = default;
 Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 
+namespace {
+
+// A completed run whose metrics are not all finite (a state or a command too
+// large for their squares and sums) is not a result.
+SimResult CheckMetrics(SimResult result) {
+  if (!result.ok()) return result;
+  const Metrics& m = result.metrics;
+  const std::pair<const char*, double> values[] = {{"rmse_rad", m.rmse_rad}, {"effort", m.effort},
+                                                   {"tv_u", m.tv_u},         {"max_abs_u", m.max_abs_u},
+                                                   {"saturated_fraction", m.saturated_fraction}};
+  for (const auto& [name, v] : values) {
+    if (std::isfinite(v)) continue;
+    result.status = Status::kNonFiniteMetric;
+    result.message = std::string("the run completed but its metric ") + name + " is not finite";
+    break;
+  }
+  return result;
+}
+
+}  // namespace
+
 SimResult Simulator::Run(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
   params.Validate();
-  if (params.continuous()) return impl_->RunContinuous(params, observer);
+  if (params.continuous()) return CheckMetrics(impl_->RunContinuous(params, observer));
   if (!noise && !params.sensor.noise_file.empty())
     throw std::logic_error("Simulator::Run: sensor.noise_file names " + params.sensor.noise_file +
                            " but no noise was passed; the caller reads the file and passes its samples");
@@ -541,7 +593,7 @@ SimResult Simulator::Run(const Params& params, const RowObserver& observer, cons
   if (noise && static_cast<long>(noise->size()) < rows)
     throw std::invalid_argument("the noise sequence has " + std::to_string(noise->size()) + " samples, the run needs " +
                                 std::to_string(rows));
-  return impl_->RunSampled(params, observer, noise);
+  return CheckMetrics(impl_->RunSampled(params, observer, noise));
 }
 
 SimResult Simulate(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {

@@ -88,5 +88,46 @@ TEST_F(FilesTest, ReadFileOfAMissingFileNamesIt) {
   }
 }
 
+// A process id no process has: one past the largest possible.
+long DeadPid() {
+  std::ifstream in("/proc/sys/kernel/pid_max");
+  long max = 4194304;
+  in >> max;
+  return max + 1;
+}
+
+TEST_F(FilesTest, EnsureWritableDirRemovesTheTemporariesOfDeadProcessesOnly) {
+  const fs::path stale = dir_ / ("summary.json.tmp-" + std::to_string(DeadPid()) + "-0");
+  const fs::path live = dir_ / ("summary.json.tmp-" + std::to_string(::getppid()) + "-0");
+  const fs::path other = dir_ / "notes.tmp-draft";
+  for (const fs::path& p : {stale, live, other}) std::ofstream(p) << "x";
+  EnsureWritableDir(dir_.string());
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));
+}
+
+TEST_F(FilesTest, AFileSetAppearsWithItsLastFileLastAndTheOldLastOneGoesFirst) {
+  const std::string a = (dir_ / "data.csv").string(), summary = (dir_ / "summary.json").string();
+  WriteFileAtomically(a, "old data\n");
+  WriteFileAtomically(summary, "old summary\n");
+  {
+    FileSet set;
+    set.Add(a, "new data\n");
+    set.Add(summary, "new summary\n");
+    EXPECT_EQ(ReadFile(summary), "old summary\n");  // nothing changes before Commit
+    set.Commit();
+  }
+  EXPECT_EQ(ReadFile(a), "new data\n");
+  EXPECT_EQ(ReadFile(summary), "new summary\n");
+  EXPECT_EQ(Entries(), 2u);
+  {
+    FileSet set;
+    set.Add(a, "never\n");
+  }  // not committed: no temporary left, the files as they were
+  EXPECT_EQ(ReadFile(a), "new data\n");
+  EXPECT_EQ(Entries(), 2u);
+}
+
 }  // namespace
 }  // namespace tra

@@ -64,5 +64,24 @@ TEST(Number, ParseUnsignedTakesDigitsBelowTwoToTheSixtyFour) {
   }
 }
 
+TEST(Number, HexadecimalAndNulCutNumbersAreRefused) {
+  // strtod reads 0x10 as 16 and 0x1p-3 as 0.125; a C string ends at a NUL.
+  EXPECT_EQ(ErrorOf(ParseDouble, "0x10"), "x.y must be a decimal number (no hexadecimal), is '0x10'");
+  EXPECT_EQ(ErrorOf(ParseDouble, " 0x1p-3"), "x.y must be a decimal number (no hexadecimal), is ' 0x1p-3'");
+  EXPECT_EQ(ErrorOf(ParseDouble, std::string("2.5\0junk", 8)), "x.y must be a number without NUL bytes, is '2.5\\0junk'");
+  auto long_error = [](const std::string& text) {
+    try {
+      ParseLong("n", text);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(long_error("0x10"), "n must be a decimal integer (no hexadecimal), is '0x10'");
+  EXPECT_EQ(long_error(std::string("7\0", 2)), "n must be an integer without NUL bytes, is '7\\0'");
+  EXPECT_THROW(ParseUnsigned("s", std::string("7\0", 2)), std::invalid_argument);
+  EXPECT_THROW(ParseUnsigned("s", "0x10"), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tra

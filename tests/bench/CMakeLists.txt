@@ -1,4 +1,4 @@
-# The work-precision benchmark of issue 6 (not a test: nothing here is timed
+# The work-precision benchmark of the simulation core (not a test: nothing here is timed
 # by ctest). `tra_bench --report reports/performance` regenerates
 # reports/performance/README.md; see that file.
 add_executable(tra_bench

@@ -1,4 +1,4 @@
-// tra_bench: the work-precision benchmark of the simulation core (issue 6).
+// tra_bench: the work-precision benchmark of the simulation core against its performance targets.
 //
 //   tra_bench [options]               the sweep, printed as a table
 //   tra_bench --report DIR [options]  the sweep, memory, throughput and the

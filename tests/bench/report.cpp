@@ -316,7 +316,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   const SweepOptions& o = in.sweep;
   std::ostringstream md;
   md << "# Performance of the simulation core\n\n";
-  md << "Issue 6: a work-precision benchmark of the simulation core (`src/sim`: CVODE, and the explicit "
+  md << "A work-precision benchmark of the simulation core (`src/sim`: CVODE, and the explicit "
         "`sim.method=dopri5`) against baselines written in the benchmark, the effect of the changes made to the "
         "core, and where its time goes.\n\n";
   md << "**Generated** by `" << in.command << "` (" << m.date << ", " << Fmt("%.0f", in.seconds)
@@ -327,7 +327,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   md << "\n\n";
 
   // ---- targets
-  md << "## The targets of issue 6\n\n";
+  md << "## The performance targets of the simulation core\n\n";
   const ScenarioResult* s1 = FindScenario(rs, "case1_sampled");
   const ScenarioResult* c1 = FindScenario(rs, "case1_continuous");
   Table targets({"target", "measured (wall-time medians; CPU-time medians in brackets)", "met?"});
@@ -673,7 +673,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   if (c1) {
     md << "### Continuous mode: grid rows from CVODE's interpolant, one step at a time (CV_ONE_STEP + CVodeGetDky)\n\n";
     const Point* p9 = FindPoint(*c1, Family::kCvodeAdamsExact, 1e-9);
-    md << "Measured by the lead with a simple loop: Case 1 continuous at rtol 1e-9, 4.5 ms before, 3.5 ms after. ";
+    md << "Measured when the change was made, with a simple loop: Case 1 continuous at rtol 1e-9, 4.5 ms before, 3.5 ms after. ";
     if (p9)
       md << "Re-measured here (after, atol = 1e-11): " << Ms(p9->wall_s.median) << " wall, " << Ms(p9->cpu_s.median) << " CPU (" << p9->work.steps << " steps, "
          << p9->work.root_evals << " root evaluations, error " << Err(p9->error) << " rad). ";

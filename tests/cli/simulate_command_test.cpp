@@ -26,6 +26,7 @@
 #include "model/options.hpp"
 #include "model/noise.hpp"
 #include "model/params.hpp"
+#include "support/time_guard.hpp"
 
 namespace tra {
 namespace {
@@ -145,6 +146,7 @@ TEST_F(CliTest, DefaultRunWritesTrajectoryAndSummary) {
   EXPECT_EQ(j["parameters"], ResolvedParameters(Params{})) << "every option, as used";
   for (const auto& o : ModelOptions().options()) {
     const size_t dot = o.name.find('.');
+    if (o.in_json && !o.in_json(Params{})) continue;  // echoed only when changed (sim.max_steps)
     EXPECT_TRUE(j["parameters"][o.name.substr(0, dot)].contains(o.name.substr(dot + 1))) << o.name;
   }
   ASSERT_TRUE(j["events"].is_array());
@@ -402,21 +404,19 @@ TEST_F(CliTest, ASuccessfulRunRemovesAnEarlierFailuresPartialFiles) {
   EXPECT_TRUE(fs::exists(out / "trajectory.csv"));
 }
 
-// A failure after the start: a switching gain C = 1e300 with an actuator limit
-// of 1e300 makes the command, and so omega', of order 1e300 once s != 0 (from
-// the second sample). CVODE then needs more than its mxstep steps within the
-// second sample interval (CV_TOO_MUCH_WORK just after t = 0.001). The rows
-// computed up to there are kept.
+// A failure after the start: a continuous run (thin boundary layer, about
+// 2e4 steps) over a step budget of 1000 stops a few tens of ms into the run.
+// The rows computed up to there are kept.
 TEST_F(CliTest, IntegratorFailureAfterTheStartKeepsTheRowsComputed) {
   const fs::path out = Simulate("out", {"--sim.t_end=1"});
   const std::map<std::string, std::string> before = Snapshot(out);
-  const RunResult r = Tra({"simulate", "--sim.t_end=1", "--actuator.u_max=1e300", "--controller.C=1e300", "--out",
-                           out.string()});
+  const RunResult r = Tra({"simulate", "--sim.t_end=1", "--controller.sample_time=0", "--sensor.noise_std_deg=0",
+                           "--controller.Gamma=0.01", "--sim.max_steps=1000", "--out", out.string()});
   ASSERT_EQ(r.code, cli::kExitSolver) << r.err;
-  EXPECT_TRUE(Contains(r.err, "CVode")) << r.err;
-  const size_t at = r.err.find("at t = ");
+  EXPECT_TRUE(Contains(r.err, "took sim.max_steps = 1000 steps")) << r.err;
+  const size_t at = r.err.find("reached t = ");
   ASSERT_NE(at, std::string::npos) << r.err;
-  const double t_fail = std::strtod(r.err.c_str() + at + 7, nullptr);
+  const double t_fail = std::strtod(r.err.c_str() + at + 12, nullptr);
   EXPECT_GT(t_fail, 0.0) << r.err;
   const std::vector<std::string> partial = Lines(ReadBytes(out / "trajectory.partial.csv"));
   ASSERT_GE(partial.size(), 3u) << "the header and the rows at t = 0 and 0.001";
@@ -486,6 +486,36 @@ TEST_F(CliTest, ExecutableExitCodes) {
   status = std::system(("'" + exe + "'" + quiet).c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);
+}
+
+TEST_F(CliTest, AnEndStopTooCloseToTheCentreIsRefusedNotRunForEver) {
+  // l_max = 1e-290 used to loop for ever in the event loop; 1e-300 let the mass through its stop.
+  for (const char* l_max : {"1e-290", "1e-300"}) {
+    const RunResult r = tra::testing::WithinSeconds(30, std::string("tra simulate --mass.l_max=") + l_max, [&] {
+      return Tra({"simulate", std::string("--mass.l_max=") + l_max, "--mass.l_init=0", "--out", (dir_ / "o").string()});
+    });
+    EXPECT_EQ(r.code, cli::kExitUsage) << r.err;
+    EXPECT_TRUE(Contains(r.err, std::string("mass.l_max must be >= 0.0001, is ") + l_max)) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "o"));
+  }
+}
+
+TEST_F(CliTest, AnOptionWhereAValueBelongsIsNotTakenForTheValue) {
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir_);
+  const RunResult r = Tra({"simulate", "--out", "--help"});
+  fs::current_path(cwd);
+  EXPECT_EQ(r.code, cli::kExitUsage) << r.err;
+  EXPECT_TRUE(Contains(r.err, "--out needs a value, found the option '--help'")) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "--help"));
+}
+
+TEST_F(CliTest, TheSummaryIsRenamedIntoPlaceAfterTheTrajectory) {
+  // summary.json describes trajectory.csv: the new one is the newer file.
+  const fs::path out = Simulate("out", {"--sim.t_end=0.5"});
+  Simulate("out", {"--sim.t_end=0.6"});
+  EXPECT_GE(fs::last_write_time(out / "summary.json"), fs::last_write_time(out / "trajectory.csv"));
+  EXPECT_EQ(nlohmann::json::parse(ReadBytes(out / "summary.json"))["rows"], Lines(ReadBytes(out / "trajectory.csv")).size() - 1);
 }
 
 }  // namespace

@@ -384,5 +384,31 @@ TEST_F(StudyTest, ThePaperStudiesParse) {
   EXPECT_EQ(case2.reference.offset_deg, 0.0);
 }
 
+TEST_F(StudyTest, AHugeValueIsRefusedWithoutBeingEchoed) {
+  const std::string study = Write("huge.ini", "[controller]\nkP = " + std::string(3000000, '7') + "\n");
+  const std::string m = UsageMessage({study});
+  EXPECT_TRUE(Contains(m, study + ":2: controller.kP must be at most 4096 characters long, is 3000000")) << m.substr(0, 300);
+  EXPECT_LT(m.size(), 400u);
+  const std::string c = UsageMessage({"--controller.kP=" + std::string(100000, '7')});
+  EXPECT_TRUE(Contains(c, "--controller.kP must be at most 4096 characters long")) << c.substr(0, 300);
+  EXPECT_LT(c.size(), 400u);
+}
+
+TEST_F(StudyTest, ARuleBrokenByAStudyFileValueNamesTheFileAndLine) {
+  const std::string study = Write("s.ini", "[sim]\nt_end = 10\n\n[mass]\nl_max = 1e-290\nl_init = 0\n");
+  Parsed p = Parse({study});
+  try {
+    p.inv.Check([&] { p.params.Validate(); });
+    ADD_FAILURE() << "validated";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), study + ":5: mass.l_max must be >= 0.0001, is 1e-290");
+  }
+}
+
+TEST_F(StudyTest, AFlagFollowedByAnOptionIsRefused) {
+  EXPECT_TRUE(Contains(UsageMessage({"--out", "--help"}), "--out needs a value, found the option '--help'"));
+  EXPECT_NO_THROW(Parse({"--out=--odd-name"}));  // the = form says it is the value
+}
+
 }  // namespace
 }  // namespace tra

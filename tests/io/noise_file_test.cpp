@@ -205,3 +205,26 @@ TEST_F(NoiseFileTest, ReadRunNoiseReadsOneRowPerSampleOfTheRun) {
 
 }  // namespace
 }  // namespace tra
+
+namespace tra {
+namespace {
+
+TEST_F(NoiseFileTest, AFolderADeviceALongLineAndANulByteAreNamedAsSuch) {
+  EXPECT_TRUE(Contains(ReadError(dir_.string(), 1), "is a folder, not a noise file"));
+  // /dev/zero never ends: refused before anything is read, not read into memory.
+  EXPECT_TRUE(Contains(ReadError("/dev/zero", 1), "/dev/zero: is not a regular file"));
+  const std::string long_line = Write("long.csv", "k,n_phi,n_rate\n0," + std::string(kMaxNoiseLine, '1') + ",0\n");
+  EXPECT_TRUE(Contains(ReadError(long_line, 1), long_line + ":2: line longer than 4096 characters"));
+  const std::string nul = Write("nul.csv", std::string("k,n_phi,n_rate\n0,0.5\0junk,0\n", 28));
+  EXPECT_TRUE(Contains(ReadError(nul, 1), nul + ":2: holds a NUL byte"));
+}
+
+TEST_F(NoiseFileTest, HexadecimalNumbersAreRefused) {
+  for (const char* field : {"0x10", "0x1p-3", "-0X1"}) {
+    const std::string path = Write("hex.csv", std::string("k,n_phi,n_rate\n0,") + field + ",0\n");
+    EXPECT_TRUE(Contains(ReadError(path, 1), std::string("field 2 '") + field + "' is not a finite number")) << field;
+  }
+}
+
+}  // namespace
+}  // namespace tra

@@ -439,9 +439,13 @@ TEST(Options, ResolvedParametersHasEveryOption) {
     ASSERT_TRUE(keys.is_object()) << section;
     count += keys.size();
   }
-  EXPECT_EQ(count, ModelOptions().options().size());
+  // Every option but those echoed only when changed (sim.max_steps at its default).
+  size_t echoed = 0;
+  for (const auto& o : ModelOptions().options()) echoed += !o.in_json || o.in_json(p);
+  EXPECT_EQ(count, echoed);
   for (const auto& o : ModelOptions().options()) {
     SCOPED_TRACE(o.name);
+    if (o.in_json && !o.in_json(p)) continue;
     const size_t dot = o.name.find('.');
     const std::string section = o.name.substr(0, dot), key = o.name.substr(dot + 1);
     ASSERT_TRUE(j.contains(section));

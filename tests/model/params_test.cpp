@@ -46,7 +46,7 @@ TEST(ParamsValidate, PositiveNeeded) {
   EXPECT_TRUE(Contains(ValidateMessage({"--plant.l=0"}), "plant.l must be > 0, is 0"));
   EXPECT_TRUE(Contains(ValidateMessage({"--plant.g=-9.81"}), "plant.g must be > 0, is -9.81"));
   EXPECT_TRUE(Contains(ValidateMessage({"--mass.J_m=0"}), "mass.J_m must be > 0, is 0"));
-  EXPECT_TRUE(Contains(ValidateMessage({"--mass.l_max=-0.5"}), "mass.l_max must be > 0, is -0.5"));
+  EXPECT_TRUE(Contains(ValidateMessage({"--mass.l_max=-0.5"}), "mass.l_max must be >= 0.0001, is -0.5"));
   EXPECT_TRUE(Contains(ValidateMessage({"--actuator.u_max=0"}), "actuator.u_max must be > 0, is 0"));
   EXPECT_TRUE(Contains(ValidateMessage({"--controller.k1=-15"}), "controller.k1 must be > 0, is -15"));
   EXPECT_TRUE(Contains(ValidateMessage({"--sim.t_end=0"}), "sim.t_end must be > 0, is 0"));
@@ -145,6 +145,48 @@ TEST(ParamsValidate, NonFiniteFieldsSetDirectly) {
   Params q;
   q.controller.kP = std::numeric_limits<double>::infinity();  // the unused PID's gain
   EXPECT_THROW(q.Validate(), std::invalid_argument);
+}
+
+TEST(ParamsValidate, EveryNumberHasASanityBound) {
+  // Values that ran for ever or gave an "ok" run with meaningless metrics.
+  EXPECT_TRUE(Contains(ValidateMessage({"--mass.l_max=1e-290", "--mass.l_init=0"}),
+                       "mass.l_max must be >= 0.0001, is 1e-290"));
+  EXPECT_TRUE(Contains(ValidateMessage({"--sim.atol=1e300"}), "sim.atol must be < 0.01, is 1e+300"));
+  EXPECT_TRUE(Contains(ValidateMessage({"--reference.amplitude_deg=1e300"}),
+                       "reference.amplitude_deg must be <= 1000, is 1e+300"));
+  EXPECT_TRUE(Contains(ValidateMessage({"--controller.kP=1e300"}), "controller.kP must be <= 1000000000, is 1e+300"));
+  EXPECT_TRUE(Contains(ValidateMessage({"--sim.max_steps=10"}), "sim.max_steps must be >= 1000, is 10"));
+  // Every real option of the table has an upper and a lower bound.
+  for (const auto& o : ModelOptions().options()) {
+    if (!o.choices.empty() || o.name == "sensor.seed" || o.name == "sensor.noise_file") continue;
+    // mass.l_init's rule is |l_init| <= mass.l_max (Params::Validate).
+    EXPECT_TRUE(!o.rule.empty() || o.name == "mass.l_init") << o.name << " has no rule";
+    Params p;
+    EXPECT_THROW(
+        {
+          SetOption(p, o.name, "1e300");
+          p.Validate();
+        },
+        std::invalid_argument)
+        << o.name << " takes 1e300";
+  }
+}
+
+TEST(ParamsValidate, TheContinuousModeRefusesABoundaryLayerThinnerThanItsRule) {
+  const std::vector<std::string> continuous = {"--controller.sample_time=0", "--sensor.noise_std_deg=0"};
+  auto with = [&](const std::string& gamma) {
+    std::vector<std::string> args = continuous;
+    args.push_back("--controller.Gamma=" + gamma);
+    return args;
+  };
+  // C = 15: Gamma / C >= 1e-4 s needs Gamma >= 0.0015.
+  EXPECT_TRUE(Contains(ValidateMessage(with("1e-5")),
+                       "controller.Gamma must be >= 0.0001 s x controller.C = 0.0015 with the continuous controller"));
+  EXPECT_NO_THROW(With(with("0.0015")).Validate());
+  EXPECT_NO_THROW(With({"--controller.Gamma=1e-5"}).Validate());  // sampled: the layer may be as thin as wanted
+  std::vector<std::string> no_switching = with("1e-5");
+  no_switching.push_back("--controller.C=0");
+  EXPECT_NO_THROW(With(no_switching).Validate());  // no switching term, no layer
 }
 
 }  // namespace

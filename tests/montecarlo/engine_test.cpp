@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <map>
 
@@ -219,7 +220,9 @@ TEST(MontecarloTest, ResumeRefusesWhatItCannotContinue) {
   EXPECT_NE(o.err.find("--mc.runs cannot be changed"), std::string::npos) << o.err;
   // A partial file changed since the interruption.
   const std::string partial = ReadText(tmp / "cut/runs.partial.csv");
-  WriteText(tmp / "cut/runs.partial.csv", partial + "x");
+  std::string changed = partial;
+  changed[changed.size() / 2] = changed[changed.size() / 2] == '1' ? '2' : '1';
+  WriteText(tmp / "cut/runs.partial.csv", changed);
   o = Tra({"montecarlo", "--resume", tmp / "cut", "--no-report"});
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("does not match the checkpoint"), std::string::npos) << o.err;
@@ -249,8 +252,7 @@ TEST(MontecarloTest, SigintSavesTheFinishedRunsAndResumeCompletesThem) {
       continue;
     }
     for (const auto& entry : std::filesystem::directory_iterator(tmp / "cut"))
-      started = started || (entry.path().filename().string().rfind(".runs.csv.tmp-", 0) == 0 &&
-                            std::filesystem::file_size(entry.path()) > 0);
+      started = started || entry.path().filename() == "runs.partial.csv";
     if (started) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
@@ -269,6 +271,68 @@ TEST(MontecarloTest, SigintSavesTheFinishedRunsAndResumeCompletesThem) {
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   ASSERT_EQ(Tra({"montecarlo", tmp / "study.ini", "--out", tmp / "whole", "--no-report", "--no-progress"}).code, 0);
   ExpectSameStudy(tmp / "whole", tmp / "cut");
+}
+
+// runs_done of DIR/checkpoint.json, or -1 while there is none (or it is being replaced).
+long CheckpointRuns(const std::string& dir) {
+  try {
+    return nlohmann::json::parse(ReadText(dir + "/checkpoint.json"))["runs_done"].get<long>();
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+TEST(MontecarloTest, SigkillLosesOnlyTheRunsSinceTheLastCheckpoint) {
+  TempDir tmp;
+  // A study from command-line options only, without a report.
+  const std::vector<std::string> study = {"--sim.t_end=0.2",     "--mc.runs=200",       "--mc.threads=1",
+                                          "--mc.checkpoint_runs=1", "--uncertain.mass.m=uniform(2, 4)"};
+  std::vector<std::string> argv = {TRA_EXECUTABLE, "montecarlo"};
+  argv.insert(argv.end(), study.begin(), study.end());
+  for (const char* a : {"--out", "", "--no-report"}) argv.push_back(a);
+  argv[argv.size() - 2] = tmp / "cut";
+  const pid_t pid = Spawn(argv, {}, tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  long saved = -1;
+  for (int i = 0; i < 2000 && saved < 64; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    saved = CheckpointRuns(tmp / "cut");
+  }
+  ::kill(pid, SIGKILL);
+  const int code = Wait(pid);
+  if (code == 0) GTEST_SKIP() << "the study finished before the signal arrived; nothing to resume";
+  ASSERT_EQ(code, 128 + SIGKILL);
+  ASSERT_GE(CheckpointRuns(tmp / "cut"), 64) << "no periodic checkpoint before the kill";
+  // The resume goes on from the last checkpoint, as the study was started (no report).
+  const Outcome resumed = Tra({"montecarlo", "--resume", tmp / "cut", "--no-progress"});
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "cut/report.md")) << "--no-report forgotten by --resume";
+  for (const auto& entry : std::filesystem::directory_iterator(tmp / "cut"))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+  std::vector<std::string> whole = {"montecarlo"};
+  whole.insert(whole.end(), study.begin(), study.end());
+  for (const std::string& a : {std::string("--out"), tmp / "whole", std::string("--no-report"),
+                               std::string("--no-progress")})
+    whole.push_back(a);
+  ASSERT_EQ(Tra(whole).code, 0);
+  ExpectSameStudy(tmp / "whole", tmp / "cut");
+}
+
+TEST(MontecarloTest, ProgressGoesToAPipeAsLines) {
+  TempDir tmp;
+  const std::string command = std::string("TRA_PROGRESS_INTERVAL_S=0.01 ") + TRA_EXECUTABLE +
+                              " montecarlo --sim.t_end=0.2 --mc.runs=200 --mc.threads=1 --no-report --out " +
+                              tmp / "mc" + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string text;
+  char buf[4096];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) text.append(buf, n);
+  ASSERT_EQ(::pclose(pipe), 0) << text;
+  EXPECT_NE(text.find("tra montecarlo: ["), std::string::npos) << text;
+  EXPECT_NE(text.find("/200 runs"), std::string::npos) << text;
+  EXPECT_NE(text.find("runs/s  ETA"), std::string::npos) << text;
+  EXPECT_EQ(text.find('\r'), std::string::npos) << "a terminal's bar in a pipe";
 }
 
 TEST(MontecarloTest, FailuresAndFaultsAreCountedNeverDropped) {

@@ -145,21 +145,18 @@ TEST(Simulations, CommonRandomNumbersMakeJADeterministicFunctionOfTheGains) {
   EXPECT_NE(a.samples[0].metrics.rmse_rad, a.samples[1].metrics.rmse_rad);
 }
 
-TEST(Simulations, ADivergingCandidateGetsAFinitePenaltyAndItsStatus) {
-  // C = 1.7e308 with Gamma = 0.001: the noise moves s past Gamma at the
-  // second sample, C sw(s) / l = 3.4e308 overflows to infinity, and the
-  // simulator stops with status non_finite.
+TEST(Simulations, AGainBeyondItsSanityBoundIsRefusedBeforeAnySimulation) {
+  // C = 1.7e308 used to overflow C sw(s) / l to infinity in the simulation
+  // (status non_finite); the gains' bound (|gain| <= 1e9) now refuses it first.
   OptimizeOptions o;
   o.upper["C"] = 1.7e308;
-  const Problem problem = ShortCases(0.3, 1, {"C", "Gamma"}, o);
-  Objective objective(problem, MakeObjectiveSpec(o, problem), SimulationSamples(problem, 2), 2);
-  objective.EvaluateStart();
-  const Evaluation e = objective.Evaluate({1.7e308, 0.001});
-  EXPECT_EQ(e.failed, problem.samples());
-  EXPECT_EQ(e.J, o.penalty);
-  EXPECT_FALSE(e.feasible);
-  EXPECT_EQ(e.samples[0].status, Status::kNonFinite);
-  EXPECT_NE(e.failure.find("case1 seed 1: non_finite:"), std::string::npos) << e.failure;
+  try {
+    ShortCases(0.3, 1, {"C", "Gamma"}, o);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.C must be <= 1000000000, is 1.7e+308"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -9,7 +9,9 @@
 #include <thread>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "model/options.hpp"
 #include "model/plant.hpp"
+#include "support/time_guard.hpp"
 
 namespace tra {
 namespace {
@@ -391,6 +393,24 @@ TEST(Simulator, ReadsNoFileTheCallerPassesTheNoiseOfANoiseFile) {
   // Too few samples is an input error.
   noise.pop_back();
   EXPECT_THROW(Simulate(p, {}, &noise), std::invalid_argument);
+}
+
+TEST(SimulatorBudget, AContinuousRunStopsAtItsStepBudget) {
+  // A thin (but allowed) boundary layer: about 2e4 steps; a budget of 1000 stops it early.
+  Params p;
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{{"controller.sample_time", "0"},
+                                                                          {"sensor.noise_std_deg", "0"},
+                                                                          {"controller.Gamma", "0.01"},
+                                                                          {"sim.max_steps", "1000"}})
+    SetOption(p, k, v);
+  const SimResult r = tra::testing::WithinSeconds(60, "a continuous run with sim.max_steps", [&] { return Simulate(p); });
+  EXPECT_EQ(r.status, Status::kSolverFailure);
+  EXPECT_NE(r.message.find("took sim.max_steps = 1000 steps and reached t = "), std::string::npos) << r.message;
+  EXPECT_LT(r.t_fail, p.sim.t_end);
+  EXPECT_LE(r.stats.steps, 1001);
+  // The default budget is far above what the run needs.
+  SetOption(p, "sim.max_steps", std::to_string(SimParams{}.max_steps));
+  EXPECT_EQ(Simulate(p).status, Status::kOk);
 }
 
 }  // namespace
