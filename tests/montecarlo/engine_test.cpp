@@ -300,6 +300,7 @@ TEST(MontecarloTest, SigkillLosesOnlyTheRunsSinceTheLastCheckpoint) {
   }
   ::kill(pid, SIGKILL);
   const int code = Wait(pid);
+  ASSERT_GE(saved, 64) << "no periodic checkpoint while the study ran";
   if (code == 0) GTEST_SKIP() << "the study finished before the signal arrived; nothing to resume";
   ASSERT_EQ(code, 128 + SIGKILL);
   ASSERT_GE(CheckpointRuns(tmp / "cut"), 64) << "no periodic checkpoint before the kill";
