@@ -60,10 +60,10 @@ std::vector<ParamsOption> PlantAndMass() {
               Field(&P::actuator, &ActuatorParams::u_max), Bounds::Positive().AtMost(1e9)),
       AtDefault(Real<P>("actuator.effectiveness", "-",
                         "rotor effectiveness eta, phi'' = l eta u_a + f_r (the controller does not know it)",
-                        Field(&P::actuator, &ActuatorParams::effectiveness), Bounds::Positive()),
+                        Field(&P::actuator, &ActuatorParams::effectiveness), Bounds::Positive().AtMost(1e3)),
                 [](const P& p) { return p.actuator.effectiveness != 1.0; }),
       AtDefault(Real<P>("actuator.tau", "s", "first-order lag, u_a' = (clamp(u_cmd) - u_a) / tau, u_a(0) = 0; 0 = none",
-                        Field(&P::actuator, &ActuatorParams::tau), Bounds::NonNegative()),
+                        Field(&P::actuator, &ActuatorParams::tau), Bounds::NonNegative().AtMost(1e3)),
                 [](const P& p) { return p.actuator.tau != 0.0; }),
   };
 }
@@ -113,7 +113,7 @@ std::vector<ParamsOption> SensorAndReference() {
   noise_file.in_ini = [](const P& p) { return !p.sensor.noise_file.empty(); };
   // Written to INI echoes only when set, so that studies without a phase read as before.
   ParamsOption phase = Real<P>("reference.phase_deg", "deg", "cosine phase: offset + amplitude cos(omega t + phase)",
-                               Field(&P::reference, &ReferenceParams::phase_deg));
+                               Field(&P::reference, &ReferenceParams::phase_deg), Bounds::Closed(-360, 360));
   phase.in_ini = [](const P& p) { return p.reference.phase_deg != 0.0; };
   return {
       Real<P>("sensor.noise_std_deg", "deg", "standard deviation of the angle noise",
