@@ -93,6 +93,14 @@ void CheckContinuous(const Params& p) {
 
 const char* ControllerName(ControllerType type) { return type == ControllerType::kPid ? "pid" : "aismc"; }
 const char* ControllerLabel(ControllerType type) { return type == ControllerType::kPid ? "PID" : "AISMC"; }
+const char* MethodName(Method method) {
+  switch (method) {
+    case Method::kAdams: return "adams";
+    case Method::kBdf: return "bdf";
+    case Method::kDopri5: return "dopri5";
+  }
+  return "?";
+}
 
 long Params::GridIntervals() const { return std::lround(sim.t_end / GridStep()); }
 

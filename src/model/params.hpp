@@ -134,6 +134,8 @@ struct Params {
 
 /// "pid" / "aismc": the values of controller.type.
 const char* ControllerName(ControllerType type);
+/// "adams", "bdf", "dopri5": sim.method's value.
+const char* MethodName(Method method);
 /// "PID" / "AISMC", for text.
 const char* ControllerLabel(ControllerType type);
 

@@ -13,15 +13,6 @@ namespace tra::montecarlo {
 
 namespace {
 
-const char* MethodKey(Method m) {
-  switch (m) {
-    case Method::kAdams: return "adams";
-    case Method::kBdf: return "bdf";
-    case Method::kDopri5: return "dopri5";
-  }
-  return "?";
-}
-
 // One sample with every controller: its records and the grid values of phi
 // and l_m, per controller.
 struct Sampled {
@@ -90,7 +81,7 @@ std::vector<std::uint64_t> CrosscheckRuns(std::uint64_t runs, std::uint64_t n) {
 
 CrosscheckResult Crosscheck(const Study& study, int threads) {
   CrosscheckResult r;
-  r.method = MethodKey(study.base.sim.method);
+  r.method = MethodName(study.base.sim.method);
   r.runs = CrosscheckRuns(study.mc.runs, study.mc.crosscheck);
   r.metric_difference.assign(kMetricCount, 0.0);
   Study cvode = study;

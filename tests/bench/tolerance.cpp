@@ -44,15 +44,6 @@ const char* MethodText(Method m) {
   return "?";
 }
 
-const char* MethodKey(Method m) {
-  switch (m) {
-    case Method::kAdams: return "adams";
-    case Method::kBdf: return "bdf";
-    case Method::kDopri5: return "dopri5";
-  }
-  return "?";
-}
-
 // Median CPU time of `runs` metrics-only runs (the noise replayed).
 double CpuPerRun(Simulator& sim, const Params& p, const std::vector<NoiseSample>& noise, int runs) {
   std::vector<double> t;
@@ -181,7 +172,7 @@ std::string ToleranceCsv(const ToleranceSweep& sweep) {
   os.precision(6);
   for (const TolerancePoint& p : sweep.points) {
     const testing::AccuracyResult& a = p.accuracy;
-    os << p.scenario << ',' << MethodKey(p.method) << ',' << p.rtol << ',' << p.atol << ',' << (a.ok ? 1 : 0) << ','
+    os << p.scenario << ',' << MethodName(p.method) << ',' << p.rtol << ',' << p.atol << ',' << (a.ok ? 1 : 0) << ','
        << a.phi << ',' << a.l_m << ',' << a.event << ',' << a.Margin() << ',' << a.events << ',' << a.steps << ','
        << p.cpu_seconds * 1e3 << ',' << a.failure << '\n';
   }

@@ -40,6 +40,16 @@ std::string ValidateMessage(const std::vector<std::string>& args) {
   return "";
 }
 
+// The names written into outputs (cross-checks, the benchmark's CSV) are the option's own values.
+TEST(MethodName, IsTheValueSimMethodReads) {
+  for (Method m : {Method::kAdams, Method::kBdf, Method::kDopri5}) {
+    Params p;
+    p.sim.method = m == Method::kAdams ? Method::kDopri5 : Method::kAdams;
+    SetOption(p, "sim.method", MethodName(m));
+    EXPECT_EQ(p.sim.method, m) << MethodName(m);
+  }
+}
+
 TEST(ParamsValidate, PositiveNeeded) {
   EXPECT_TRUE(Contains(ValidateMessage({"--controller.Gamma=-0.5"}), "controller.Gamma must be > 0, is -0.5"));
   EXPECT_TRUE(Contains(ValidateMessage({"--controller.Gamma=0"}), "controller.Gamma must be > 0, is 0"));
