@@ -12,7 +12,9 @@ option(TRA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(TRA_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 if(TRA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 (after the build type's -O2, so it wins): the sanitizers' own advice, and half the compile time of
+  # -O2 with -g for the same findings; the line numbers of -g stay.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 include(GNUInstallDirs)
