@@ -13,7 +13,7 @@ add_executable(tra_bench
   tolerance.cpp
 )
 target_include_directories(tra_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(tra_bench PRIVATE tra_core tra_plot tra_test_support)
+target_link_libraries(tra_bench PRIVATE tra_core tra_montecarlo tra_plot tra_test_support)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" tra_bench_config)
 target_compile_definitions(tra_bench PRIVATE
   TRA_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"

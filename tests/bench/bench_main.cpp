@@ -38,8 +38,9 @@ const char* kUsage =
     "  rk4, dop853_fixed, odeint_dopri5\n"
     "                       the baselines: fixed-step RK4 and DOP853, Boost.Odeint's controlled dopri5\n"
     "\n"
-    "  --report DIR   also measure memory, throughput and the callgrind profile, and write DIR/README.md,\n"
-    "                 DIR/figures/*.png|svg, DIR/data/*.csv\n"
+    "  --report DIR   also measure memory, throughput (with `tra montecarlo studies/case1.ini` at its defaults,\n"
+    "                 as a separate process, when tra is built), the default tolerances and the callgrind\n"
+    "                 profile, and write DIR/README.md, DIR/figures/*.png|svg, DIR/data/*.csv\n"
     "  --tolerance    only the default-tolerance sweep over the accuracy suite's scenarios: its Markdown and CSV\n"
     "  --quick        smoke test: t_end 0.5 s, a few settings, a few runs, no profile\n"
     "  --no-profile   skip the callgrind profile (it needs valgrind)\n"
@@ -49,6 +50,9 @@ const char* kUsage =
     "  --quiet        no progress on stderr\n";
 
 const char* kMonteCarloNote = "The `tra montecarlo` command was not measured in this run";
+// The runs of the Monte Carlo targets (reports/performance, targets table).
+constexpr long kMonteCarloTargetRuns = 300;   // per-simulation cost at the defaults, 1 thread
+constexpr long kMonteCarloLargeRuns = 10000;  // wall time at the defaults, 2 threads
 
 double NumberArg(int& i, int argc, char** argv) {
   if (i + 1 >= argc) throw std::invalid_argument(std::string(argv[i]) + " needs a value");
@@ -90,6 +94,51 @@ int DumpCallgrind(int argc, char** argv) {
   return 0;
 }
 
+#ifdef TRA_BENCH_TRA_EXECUTABLE
+// The `tra montecarlo` command on Case 1 (studies/case1.ini), as a separate
+// process: at its defaults and with CVODE Adams on 1 and 2 threads (three
+// repeats each, the median kept: a single process run of a few seconds is at
+// the mercy of one burst of load), then the 10,000 samples at the defaults
+// on 2 threads once (about 25 s).
+void MeasureMonteCarlo(const std::string& tra, bool verbose, ReportInput& in) {
+  struct Config {
+    const char* method;  // empty: the default
+    long runs;           // Adams costs about 5x a default run
+  };
+  MonteCarloCommand c;
+  c.study = std::string(TRA_SOURCE_DIR) + "/studies/case1.ini";
+  c.study_shown = "studies/case1.ini";
+  auto run = [&](const char* what) {
+    if (verbose)
+      std::fprintf(stderr, "tra montecarlo %s --mc.runs=%ld --mc.threads=%d%s%s\n", c.study_shown.c_str(), c.runs,
+                   c.threads, *what ? " --sim.method=" : "", what);
+    return MeasureMonteCarloCommand(tra, c);
+  };
+  for (const Config cfg : {Config{"", kMonteCarloTargetRuns}, Config{"adams", 200}}) {
+    c.method = cfg.method;
+    c.runs = cfg.runs;
+    for (int threads : {1, 2}) {
+      c.threads = threads;
+      std::vector<CommandThroughput> repeats;
+      for (int rep = 0; rep < 3; ++rep) {
+        repeats.push_back(run(cfg.method));
+        if (!repeats.back().ok) break;
+      }
+      if (!repeats.back().ok) {
+        in.montecarlo.push_back(repeats.back());
+        return;
+      }
+      std::sort(repeats.begin(), repeats.end(),
+                [](const CommandThroughput& a, const CommandThroughput& b) { return a.seconds < b.seconds; });
+      in.montecarlo.push_back(repeats[1]);
+    }
+  }
+  c.method = "";
+  c.runs = kMonteCarloLargeRuns;
+  c.threads = 2;
+  in.montecarlo_large = run("");
+}
+#endif
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -204,34 +253,7 @@ int main(int argc, char** argv) {
 #ifndef TRA_BENCH_TRA_EXECUTABLE
     if (!opt.quick) in.montecarlo_note += " (the `tra` program was not built with the benchmark)";
 #else
-    // The default method (Adams, about 4x the cost of a dopri5 simulation)
-    // and sim.method=dopri5, with run counts that take about as long.
-    struct McMethod {
-      const char* method;
-      long runs;
-    };
-    for (const McMethod mc : {McMethod{"", 200}, McMethod{"dopri5", 800}}) {
-      if (opt.quick) break;  // the smoke test stays within this program
-      for (int threads : {1, 2}) {
-        if (opt.verbose)
-          std::fprintf(stderr, "tra montecarlo%s%s: %d thread(s)\n", *mc.method ? " --sim.method=" : "", mc.method,
-                       threads);
-        // Three repeats, the one with the median wall time kept: a single
-        // process run of a few seconds is at the mercy of one burst of load.
-        std::vector<CommandThroughput> repeats;
-        for (int rep = 0; rep < 3; ++rep) {
-          repeats.push_back(MeasureMonteCarloCommand(TRA_BENCH_TRA_EXECUTABLE, threads, mc.runs, mc.method));
-          if (!repeats.back().ok) break;
-        }
-        if (!repeats.back().ok) {
-          in.montecarlo.push_back(repeats.back());
-          break;
-        }
-        std::sort(repeats.begin(), repeats.end(),
-                  [](const CommandThroughput& a, const CommandThroughput& b) { return a.seconds < b.seconds; });
-        in.montecarlo.push_back(repeats[1]);
-      }
-    }
+    if (!opt.quick) MeasureMonteCarlo(TRA_BENCH_TRA_EXECUTABLE, opt.verbose, in);
 #endif
     in.machine.loadavg_end = ReadLoadavg();
     in.seconds = WallSeconds() - t0;

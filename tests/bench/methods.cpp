@@ -75,6 +75,12 @@ const std::vector<Family>& AllFamilies() {
   return all;
 }
 
+std::string DefaultToleranceText() {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "rtol %.0e, atol %.0e", DefaultRtol(), DefaultAtol());
+  return buf;
+}
+
 std::string MethodSpec::SettingText() const {
   char buf[32];
   if (HasTolerance(family)) {

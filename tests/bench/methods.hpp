@@ -59,8 +59,16 @@ struct MethodSpec {
   std::string SettingText() const;  ///< "1e-06" or "m=4"
 };
 
-/// atol = rtol * 1e-2, the link of the defaults (rtol 1e-10, atol 1e-12).
+/// atol = rtol * 1e-2, the link of the model's default tolerances
+/// (DefaultRtol(), DefaultAtol()).
 constexpr double kAtolRatio = 1e-2;
+
+/// The model's default `sim.rtol` and `sim.atol` (src/model/params.hpp): the
+/// setting the report calls "the default tolerance".
+inline double DefaultRtol() { return Params().sim.rtol; }
+inline double DefaultAtol() { return Params().sim.atol; }
+/// "rtol 1e-10, atol 1e-12": the model's default tolerances as the report writes them.
+std::string DefaultToleranceText();
 
 /// What one run did.
 struct RunOutput {

@@ -27,16 +27,17 @@ namespace tra::bench {
 
 std::vector<ProfileConfig> ProfileConfigs(bool quick) {
   std::vector<ProfileConfig> out;
+  const double def = DefaultRtol();  // the model's default tolerance
   // Sampled Case 1 at the loosest tolerance: one step per sample, error ~1e-7 (the 1e-6 target point).
   out.push_back({1, false, {Family::kCvodeAdamsExact, 1e-4}});
   if (!quick) {
-    out.push_back({1, false, {Family::kCvodeAdamsExact, 1e-10}});  // sampled Case 1 at the default tolerance
+    out.push_back({1, false, {Family::kCvodeAdamsExact, def}});  // sampled Case 1 at the default tolerance
     out.push_back({1, false, {Family::kCvodeAdamsRestart, 1e-4}});  // restart at every sample (rtol 1e-4)
-    out.push_back({1, false, {Family::kCvodeAdamsRestart, 1e-10}});  // restart at every sample (default tolerance)
+    out.push_back({1, false, {Family::kCvodeAdamsRestart, def}});  // restart at every sample (default tolerance)
   }
   out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-8}});  // continuous Case 1 near the 1e-9 rad target
-  if (!quick) out.push_back({1, true, {Family::kCvodeAdamsExact, 1e-10}});  // continuous, the default tolerance
-  out.push_back({1, false, {Family::kSimDopri5, 1e-10}});  // sim.method=dopri5, sampled, the default tolerance
+  if (!quick) out.push_back({1, true, {Family::kCvodeAdamsExact, def}});  // continuous, the default tolerance
+  out.push_back({1, false, {Family::kSimDopri5, def}});  // sim.method=dopri5, sampled, the default tolerance
   out.push_back({1, true, {Family::kSimDopri5, 1e-9}});  // sim.method=dopri5, continuous, near the 1e-9 rad target
   out.push_back({1, false, {Family::kRk4, 1}});  // baseline: RK4, one step per sample (error ~3e-14)
   if (!quick) out.push_back({1, true, {Family::kDopri5, 1e-9}});  // baseline: odeint dopri5 in continuous mode
@@ -233,11 +234,12 @@ MemoryResult MeasureMemory(bool continuous, double t_end) {
   return m;
 }
 
-CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs, const std::string& method) {
+CommandThroughput MeasureMonteCarloCommand(const std::string& tra, const MonteCarloCommand& c) {
   CommandThroughput r;
-  r.threads = threads;
-  r.runs = runs;
-  r.method = method;
+  r.threads = c.threads;
+  r.runs = c.runs;
+  r.method = c.method;
+  r.study = c.study_shown;
   if (tra.empty() || access(tra.c_str(), X_OK) != 0) {
     r.message = "the tra executable was not built (" + (tra.empty() ? std::string("no path") : tra) + ")";
     return r;
@@ -249,13 +251,17 @@ CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, 
     return r;
   }
   const std::string out = std::string(dir) + "/study";
-  std::vector<std::string> args = {tra, "montecarlo", "--mc.runs=" + std::to_string(runs),
-                                   "--mc.threads=" + std::to_string(threads)};
-  if (!method.empty()) args.push_back("--sim.method=" + method);
+  std::vector<std::string> args = {tra, "montecarlo"};
+  if (!c.study.empty()) args.push_back(c.study);
+  args.push_back("--mc.runs=" + std::to_string(c.runs));
+  args.push_back("--mc.threads=" + std::to_string(c.threads));
+  if (!c.method.empty()) args.push_back("--sim.method=" + c.method);
   for (const char* a : {"--no-report", "--no-progress", "--out"}) args.push_back(a);
   args.push_back(out);
-  for (size_t i = 1; i < args.size(); ++i) r.command += (i > 1 ? " " : "") + (i == args.size() - 1 ? std::string("DIR") : args[i]);
-  r.command = "tra " + r.command;
+  // As shown: "tra", the study as the report names it, "DIR" for the folder.
+  r.command = "tra";
+  for (size_t i = 1; i < args.size(); ++i)
+    r.command += " " + (i == args.size() - 1 ? std::string("DIR") : (args[i] == c.study ? c.study_shown : args[i]));
   const double c0 = ProcessCpuSeconds(CpuOf::kChildren);
   const double t0 = WallSeconds();
   try {

@@ -80,21 +80,31 @@ struct ThroughputResult {
   double runs_per_second() const { return seconds > 0 ? runs / seconds : 0; }
   double runs_per_cpu_second() const { return cpu_seconds > 0 ? runs / cpu_seconds : 0; }
 };
-/// The `tra montecarlo` command itself, when it was built: `runs` samples
-/// (each with its default controllers) on `threads` threads, statistics only.
+/// One invocation of the `tra montecarlo` command, statistics only
+/// (`--no-report --no-progress --out DIR`), every setting not named here at
+/// its default.
+struct MonteCarloCommand {
+  std::string study;        ///< the study file's path; empty: the built-in study
+  std::string study_shown;  ///< the study file as the report names it (e.g. studies/case1.ini)
+  std::string method;       ///< passed as `--sim.method=METHOD` unless empty (the default method)
+  int threads = 1;          ///< --mc.threads
+  long runs = 0;            ///< --mc.runs (each run with every default controller)
+};
+/// The command's wall and CPU time, when it was built.
 struct CommandThroughput {
   bool ok = false;
   std::string message;  ///< why not, when !ok
-  std::string command;
+  std::string command;  ///< as the report shows it (`tra montecarlo ... --out DIR`)
+  std::string study;    ///< MonteCarloCommand::study_shown
   std::string method;   ///< the sim.method given on the command line; empty: the default
   int threads = 0;
   long runs = 0;
-  double seconds = 0, cpu_seconds = 0;
+  double seconds = 0;      ///< wall time of the process [s]
+  double cpu_seconds = 0;  ///< user + system time of the process, all threads [s]
 };
+/// Runs the command as a separate process in a temporary folder (removed after).
 /// @param tra the path of the tra executable.
-/// @param method passed as `--sim.method=METHOD` unless empty (the default method).
-CommandThroughput MeasureMonteCarloCommand(const std::string& tra, int threads, long runs,
-                                           const std::string& method = "");
+CommandThroughput MeasureMonteCarloCommand(const std::string& tra, const MonteCarloCommand& command);
 
 /// Case 1 sampled, metrics only, `runs` runs with seeds 1..runs on `threads`
 /// threads (tra::ParallelFor, one Simulator per worker).

@@ -18,7 +18,9 @@
 #include <stdexcept>
 
 #include "bench/measure.hpp"
+#include "bench/targets.hpp"
 #include "io/output.hpp"
+#include "montecarlo/study.hpp"
 #include "base/text.hpp"
 #include "plot/gnuplot.hpp"
 
@@ -163,6 +165,84 @@ const char* PointType(Family f) {
   return "1";
 }
 
+
+// Where the point labels of a work-precision figure go. Positions are
+// estimated in pixels of the PNG (1100 x 720, the plot area about 620 x 615
+// px, the labels' 7 pt characters about 5 x 10 px); each point (or run of
+// points drawn on one spot, labelled "first ... last") is tried right-above,
+// right-below, left-above, left-below, above, below, and labelled at the
+// first place that covers no other point's marker and no label already
+// placed, else not at all (the settings are in the tables).
+struct LabelBox {
+  double x0, x1, y0, y1;
+  bool Overlaps(const LabelBox& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+std::string PointLabels(const ScenarioResult& r, const std::vector<Family>& fams, bool cpu, double xlo, double xhi,
+                        double ylo, double yhi) {
+  constexpr double kWidth = 620, kHeight = 615, kCharW = 5.0, kCharH = 10.0, kOffsetChar = 8.0, kMarker = 6.0;
+  auto px = [&](double ms) { return (std::log10(ms) - std::log10(xlo)) / (std::log10(xhi) - std::log10(xlo)) * kWidth; };
+  auto py = [&](double e) { return (std::log10(e) - std::log10(ylo)) / (std::log10(yhi) - std::log10(ylo)) * kHeight; };
+  struct Spot {
+    double x, y, ms, err;
+    std::string text;
+    Family family;
+  };
+  std::vector<Spot> spots;
+  std::vector<LabelBox> taken;       // labels placed so far
+  std::vector<LabelBox> markers;     // every marker...
+  std::vector<size_t> marker_spot;   // ...and the spot it is labelled with
+  for (Family f : fams) {
+    long first = -1;  // the index in spots of this family's last labelled spot
+    for (const auto& p : r.points) {
+      if (p.method.family != f) continue;
+      const double ms = (cpu ? p.cpu_s.median : p.wall_s.median) * 1e3, err = std::fmax(p.error, 1e-16);
+      const double x = px(ms), y = py(err);
+      markers.push_back({x - kMarker, x + kMarker, y - kMarker, y + kMarker});
+      if (first >= 0 && std::hypot(x - spots[static_cast<size_t>(first)].x, y - spots[static_cast<size_t>(first)].y) < 2 * kMarker) {
+        const std::string& t = spots.back().text;
+        spots.back().text = t.substr(0, t.find(" ...")) + " ... " + p.method.SettingText();
+        marker_spot.push_back(static_cast<size_t>(first));
+        continue;
+      }
+      spots.push_back({x, y, ms, err, p.method.SettingText(), f});
+      first = static_cast<long>(spots.size()) - 1;
+      marker_spot.push_back(spots.size() - 1);
+    }
+  }
+  // (dx, dy) in characters of the terminal's font (about 8 px), and whether the text ends there.
+  struct Place {
+    double dx, dy;
+    bool right;
+  };
+  const Place places[] = {{0.6, 0.8, false}, {0.6, -0.8, false}, {-0.6, 0.8, true},
+                          {-0.6, -0.8, true}, {0, 1.3, false}, {0, -1.3, false}};
+  std::string s;
+  int id = 10;
+  for (size_t k = 0; k < spots.size(); ++k) {
+    const Spot& sp = spots[k];
+    const double w = kCharW * static_cast<double>(sp.text.size());
+    for (const Place& pl : places) {
+      const double ax = sp.x + pl.dx * kOffsetChar, cy = sp.y + pl.dy * kOffsetChar;
+      const bool centred = pl.dx == 0;
+      const double x0 = centred ? ax - w / 2 : (pl.right ? ax - w : ax);
+      const LabelBox box{x0, x0 + w, cy - kCharH / 2, cy + kCharH / 2};
+      if (box.x0 < 0 || box.x1 > kWidth || box.y0 < 0 || box.y1 > kHeight) continue;
+      if (std::any_of(taken.begin(), taken.end(), [&](const LabelBox& t) { return box.Overlaps(t); })) continue;
+      bool on_marker = false;  // of another spot: a label beside its own markers is where it belongs
+      for (size_t i = 0; i < markers.size(); ++i) on_marker = on_marker || (marker_spot[i] != k && box.Overlaps(markers[i]));
+      if (on_marker) continue;
+      taken.push_back(box);
+      s += "set label " + std::to_string(id++) + " " + plot::GnuplotQuote(sp.text) + " at first " +
+           Fmt("%.6g", sp.ms) + ", first " + Fmt("%.6g", sp.err) + (centred ? " center" : (pl.right ? " right" : " left")) +
+           " offset char " + Fmt("%g", pl.dx) + "," + Fmt("%g", pl.dy) + " font ',7' tc rgb '" + Color(sp.family) +
+           "' noenhanced front\n";
+      break;
+    }
+  }
+  return s;
+}
+
 std::string FigureScript(const ScenarioResult& r, const std::string& png, const std::string& svg, bool cpu) {
   using plot::DataBlock;
   using plot::GnuplotQuote;
@@ -182,8 +262,10 @@ std::string FigureScript(const ScenarioResult& r, const std::string& png, const 
     s += DataBlock("d" + std::to_string(i), rows);
   }
   s += "set logscale xy\n";
-  s += "set xrange [" + Fmt("%.4g", tmin / 1.6) + ":" + Fmt("%.4g", tmax * 1.6) + "]\n";
-  s += "set yrange [5e-17:1e-2]\n";
+  const double xlo = tmin / 1.6, xhi = tmax * 1.6, ylo = 5e-17, yhi = 1e-2;
+  s += "set xrange [" + Fmt("%.4g", xlo) + ":" + Fmt("%.4g", xhi) + "]\n";
+  s += "set yrange [" + Fmt("%g", ylo) + ":" + Fmt("%g", yhi) + "]\n";
+  s += PointLabels(r, fams, cpu, xlo, xhi, ylo, yhi);
   s += "set format y '10^{%L}'\n";
   s += cpu ? "set xlabel 'median CPU time of the thread per simulation [ms]'\n"
              : "set xlabel 'median wall time per simulation [ms]'\n";
@@ -210,8 +292,7 @@ std::string FigureScript(const ScenarioResult& r, const std::string& png, const 
     if (i) plot += ", \\\n  ";
     plot += d + " using 1:2 with linespoints lw 2 lc rgb '" + Color(fams[i]) + "' pt " + PointType(fams[i]) +
             " ps 1.2 title " +
-            GnuplotQuote(FamilyLegend(fams[i])) + ", \\\n  " + d +
-            " using 1:2:3 with labels offset char 0.6,0.7 font ',7' notitle";
+            GnuplotQuote(FamilyLegend(fams[i]));
   }
   s += "set terminal pngcairo size 1100,720 enhanced font 'DejaVu Sans,11'\n";
   s += "set output " + GnuplotQuote(png) + "\n";
@@ -254,6 +335,122 @@ std::string PointsTable(const ScenarioResult& r) {
   return t.Markdown();
 }
 
+
+// ---- Monte Carlo ------------------------------------------------------------
+
+// The default settings of `tra montecarlo` that decide its cost, from the library.
+std::string MonteCarloDefaults() {
+  const montecarlo::McOptions mc;
+  return std::string("sim.method=") + MethodName(montecarlo::kEnsembleMethod) + ", mc.crosscheck=" +
+         std::to_string(mc.crosscheck) + " (" + std::to_string(mc.crosscheck) +
+         " samples simulated again with CVODE Adams and compared), " + DefaultToleranceText();
+}
+int MonteCarloControllers() { return static_cast<int>(montecarlo::McOptions().controllers.size()); }
+
+// "dopri5, cross-check of 8 samples with CVODE": the command's default integration.
+std::string DefaultMethodText() {
+  return std::string(MethodName(montecarlo::kEnsembleMethod)) + ", cross-check of " +
+         std::to_string(montecarlo::McOptions().crosscheck) + " samples with CVODE";
+}
+
+std::string MethodLabel(const CommandThroughput& c) {
+  if (c.method.empty()) return "default (" + DefaultMethodText() + ")";
+  const std::string name = c.method == "adams" ? "CVODE Adams" : c.method == "bdf" ? "CVODE BDF" : c.method;
+  return name + " (`--sim.method=" + c.method + "`)";
+}
+
+const CommandThroughput* FindCommand(const std::vector<CommandThroughput>& cs, const std::string& method, int threads) {
+  for (const auto& c : cs)
+    if (c.ok && c.method == method && c.threads == threads) return &c;
+  return nullptr;
+}
+
+// The two Monte Carlo rows of the targets table: the cost per simulation at
+// the defaults against the RK4 baseline, and the 10,000 samples on 2 threads.
+void MonteCarloTargets(const ReportInput& in, const ScenarioResult* s1, Table& targets) {
+  const int controllers = MonteCarloControllers();
+  const std::string crosscheck_sims = std::to_string(montecarlo::McOptions().crosscheck * controllers);
+  const CommandThroughput* c = FindCommand(in.montecarlo, "", 1);
+  const Point* rk4 = s1 ? FindPoint(*s1, Family::kRk4, 1) : nullptr;
+  std::string text = "not measured in this run";
+  double ratio_wall = NAN, ratio_cpu = NAN;
+  if (c && rk4) {
+    const double wall = PerSimulation(c->seconds, c->runs, controllers);
+    const double cpu = PerSimulation(c->cpu_seconds, c->runs, controllers);
+    ratio_wall = wall / rk4->wall_s.median;
+    ratio_cpu = cpu / rk4->cpu_s.median;
+    text = "`" + c->command + "` (" + DefaultMethodText() + "): " + Ms(wall) + " [" + Ms(cpu) + "] per simulation (" +
+           std::to_string(c->runs * controllers) + " simulations: " + std::to_string(c->runs) +
+           " runs x pid and aismc; the whole process is charged to them, the cross-check's " + crosscheck_sims +
+           " CVODE simulations included); " + FamilyLegend(Family::kRk4) + ", m=1 (one step per sample) on sampled "
+           "Case 1 in this run " + Ms(rk4->wall_s.median) + " [" + Ms(rk4->cpu_s.median) + "]: **ratio " +
+           Ratio(wall, rk4->wall_s.median) + " [" + Ratio(cpu, rk4->cpu_s.median) + "]**";
+  } else if (!in.montecarlo_note.empty()) {
+    text = in.montecarlo_note;
+  }
+  targets.Row({"Monte Carlo at the defaults, 300 runs of Case 1 on 1 thread: at most 3x the RK4 baseline with one "
+               "step per sample, per simulation",
+               text, Verdict(ratio_wall, ratio_cpu, 3, Bound::kAtMost)});
+  const CommandThroughput& l = in.montecarlo_large;
+  std::string large = in.montecarlo_note.empty() ? "not measured in this run" : in.montecarlo_note;
+  if (l.ok)
+    large = "`" + l.command + "` (" + DefaultMethodText() + "): **" + Fmt("%.1f s", l.seconds) + " wall** (CPU " +
+            Fmt("%.1f s", l.cpu_seconds) + ", " + Fmt("%.2f", l.seconds > 0 ? l.cpu_seconds / l.seconds : 0) +
+            " CPUs obtained; one run)";
+  else if (!l.message.empty())
+    large = "failed: " + l.message;
+  targets.Row({"10,000 samples x " + std::to_string(controllers) + " controllers of Case 1 at the defaults: under "
+               "30 s on 2 threads",
+               large, l.ok ? Verdict(l.seconds, 30, Bound::kUnder) : "n/a"});
+}
+
+std::string MonteCarloSection(const ReportInput& in) {
+  std::ostringstream md;
+  md << "## Monte Carlo throughput at 1 and 2 threads\n\n";
+  bool any = false;
+  for (const auto& c : in.montecarlo) any = any || c.ok;
+  if (!any) {
+    md << in.montecarlo_note;
+    if (!in.montecarlo.empty()) md << " (it could not be run here: " << in.montecarlo.front().message << ")";
+    md << ".\n\n";
+    return md.str();
+  }
+  const int controllers = MonteCarloControllers();
+  md << "The `tra montecarlo` command, as built with this benchmark, on `" << in.montecarlo.front().study
+     << "` (the paper's Case 1 with its sensor noise; no uncertain inputs, so the samples differ by their noise "
+        "seed; both default controllers pid and aismc on every sample, so a run is "
+     << controllers << " simulations), every other setting at the command's default: " << MonteCarloDefaults()
+     << "; statistics only (`--no-report`), as a separate process (the median wall time of three repeats). For "
+        "comparison CVODE Adams (`--sim.method=adams`, the integrator of `tra simulate` and `tra reproduce`; no "
+        "cross-check then). The cross-check's cost does not grow with the runs: it is a larger share of a short "
+        "study. Per simulation: the process's CPU time (all threads) over runs x "
+     << controllers << ". The speed-up is the method's runs per second against its own on 1 thread:\n\n";
+  Table ct({"method", "command", "threads", "runs", "wall time", "runs per second", "speed-up 1 -> 2 threads",
+            "CPU time", "CPU per simulation", "CPUs obtained (CPU / wall)"});
+  std::map<std::string, double> base;  // by method: runs per second on 1 thread
+  auto row = [&](const CommandThroughput& c) {
+    if (!c.ok) {
+      ct.Row({MethodLabel(c), "`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs),
+              "failed: " + c.message, "-", "-", "-", "-", "-"});
+      return;
+    }
+    const double rate = c.seconds > 0 ? c.runs / c.seconds : 0;
+    if (c.threads == 1 && c.runs < in.montecarlo_large.runs) base[c.method] = rate;
+    const auto b = base.find(c.method);
+    ct.Row({MethodLabel(c), "`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs),
+            Fmt("%.2f s", c.seconds), Fmt("%.1f", rate),
+            c.threads == 1 ? "1 (base)" : (b != base.end() && b->second > 0 ? Fmt("%.2f", rate / b->second) : "-"),
+            Fmt("%.2f s", c.cpu_seconds), Ms(PerSimulation(c.cpu_seconds, c.runs, controllers)),
+            Fmt("%.2f", c.seconds > 0 ? c.cpu_seconds / c.seconds : 0)});
+  };
+  for (const auto& c : in.montecarlo) row(c);
+  if (in.montecarlo_large.ok || !in.montecarlo_large.message.empty()) row(in.montecarlo_large);
+  md << ct.Markdown();
+  if (in.montecarlo_large.ok)
+    md << "The last line is the study of the targets table, 10,000 samples x " << controllers
+       << " controllers on 2 threads, run once (its speed-up is against the 1-thread line of the same method).\n\n";
+  return md.str();
+}
 }  // namespace
 
 MachineInfo CollectMachineInfo() {
@@ -358,10 +555,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
               Ms(dp_cpu.seconds) + "] (" + dp.how + "): ratio " + Ratio(dp.seconds, base.cost.seconds) + " [" +
               Ratio(dp_cpu.seconds, base_cpu.cost.seconds) + "].";
     targets.Row({"Sampled Case 1 at 1e-6 rad: CVODE at most 5x the fastest baseline at the same accuracy", text,
-                 std::isfinite(ratio_wall) ? (ratio_wall <= 5 && ratio_cpu <= 5 ? "yes"
-                                              : (ratio_wall <= 5 || ratio_cpu <= 5) ? "only by one clock"
-                                                                                    : "**no**")
-                                           : "n/a"});
+                 Verdict(ratio_wall, ratio_cpu, 5, Bound::kAtMost)});
   }
   if (c1) {
     const CostAtAccuracy cv = CostAt(c1->points, Family::kCvodeAdamsExact, 1e-9);
@@ -376,10 +570,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
                      "). For comparison " + FamilyLegend(Family::kSimDopri5) + " " + Ms(dp.seconds) + " [" +
                      Ms(dp_cpu.seconds) + "] (" + dp.how + "); fastest baseline " + FamilyLegend(base.family) + " " +
                      Ms(base.cost.seconds) + " [" + Ms(base_cpu.cost.seconds) + "] (" + base.cost.how + ")",
-                 std::isfinite(cv.seconds) ? (cv.seconds < 2e-3 && cv_cpu.seconds < 2e-3 ? "yes"
-                                              : (cv.seconds < 2e-3 || cv_cpu.seconds < 2e-3) ? "only by one clock"
-                                                                                             : "**no**")
-                                           : "n/a"});
+                 Verdict(cv.seconds, cv_cpu.seconds, 2e-3, Bound::kUnder)});
   }
   {
     std::string text, met = "n/a";
@@ -416,6 +607,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
     if (!any) text = "not measured in this build (sanitizer builds own malloc)";
     targets.Row({"A metrics-only run allocates nothing per step; memory independent of t_end", text, met});
   }
+  MonteCarloTargets(in, s1, targets);
   targets.Row({"Where the time goes", "[profile below](#where-the-time-goes-callgrind)", "-"});
   md << targets.Markdown();
   md << "Times are medians over repeated runs on a 2-core machine that may be shared (see below); the CPU-time medians "
@@ -477,8 +669,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
       if (lo_tol.empty()) lo_tol = p.method.SettingText();
       hi_tol = p.method.SettingText();
     }
-    const Point* dp_def = FindPoint(*s1, Family::kSimDopri5, 1e-10);
-    const Point* adams_def = FindPoint(*s1, Family::kCvodeAdamsExact, 1e-10);
+    const Point* dp_def = FindPoint(*s1, Family::kSimDopri5, DefaultRtol());
+    const Point* adams_def = FindPoint(*s1, Family::kCvodeAdamsExact, DefaultRtol());
     if (lo_steps >= 0 && dp_def) {
       auto range = [](const std::string& a, const std::string& b) { return a == b ? a : a + " - " + b; };
       md << (adams4 && rk4 ? "\n\n" : "In short: ")
@@ -489,7 +681,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
          << range(Fmt("%.2f", rhs_per_step_lo), Fmt("%.2f", rhs_per_step_hi)) << " RHS evaluations per step) over rtol "
          << lo_tol << " ... " << hi_tol << ", with errors of at most " << Err(max_err) << " rad, at "
          << Ms(dp_def->cpu_s.median) << " of CPU";
-      const ProfileResult* prof_dp = FindProfile(in.profiles, false, Family::kSimDopri5, 1e-10);
+      const ProfileResult* prof_dp = FindProfile(in.profiles, false, Family::kSimDopri5, DefaultRtol());
       if (prof_dp) md << " (" << Count(prof_dp->total) << " instructions)";
       md << " per simulation at the default tolerance";
       if (rk4) md << ", " << Ratio(dp_def->cpu_s.median, rk4->cpu_s.median) << " the RK4 baseline with one step per sample";
@@ -541,8 +733,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         "from MODEL.md independently of `src/sim`). Checked against two other solutions below.\n";
   md << "- **CVODE** (`src/sim`, `Simulator::Run`, metrics only, one `Simulator` reused as a Monte Carlo worker "
         "does): Adams with hold=exact (the default), Adams with hold=restart (a `CVodeReInit` at every sample), BDF "
-        "with hold=exact; rtol 1e-4 ... 1e-10 with atol = rtol x 1e-2 (the link of the defaults rtol 1e-10, atol "
-        "1e-12: the states are of order 0.1 - 1, so atol only matters near zero crossings). The serial N_Vector's "
+        "with hold=exact; rtol 1e-4 ... 1e-10 with atol = rtol x 1e-2 (the link of the defaults "
+     << DefaultToleranceText() << ": the states are of order 0.1 - 1, so atol only matters near zero crossings). The serial N_Vector's "
         "operations are the project's compiled kernels (`src/sim/cvode/serial_ops`, fused operations on), the error "
         "weights one loop (`CVodeWFtolerances`).\n";
   md << "- **tra dopri5** (`sim.method=dopri5`, `src/sim/dopri5`): the simulator's explicit Dormand-Prince 5(4), "
@@ -615,13 +807,13 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   }
 
   // ---- default tolerance table
-  md << "## At the default tolerance (rtol 1e-10, atol 1e-12)\n\n";
+  md << "## At the default tolerance (" << DefaultToleranceText() << ")\n\n";
   Table dt({"scenario", "method", "wall median", "CPU median", "steps", "RHS evals", "root evals", "restarts",
             "max error [rad]"});
   for (const auto& r : rs)
     for (Family f : {Family::kCvodeAdamsExact, Family::kCvodeAdamsRestart, Family::kCvodeBdfExact,
                      Family::kSimDopri5}) {
-      const Point* p = FindPoint(r, f, 1e-10);
+      const Point* p = FindPoint(r, f, DefaultRtol());
       if (!p) continue;
       dt.Row({r.scenario.id, FamilyLegend(f), Ms(p->wall_s.median), Ms(p->cpu_s.median), std::to_string(p->work.steps),
               std::to_string(p->work.rhs_evals), std::to_string(p->work.root_evals), std::to_string(p->work.restarts),
@@ -648,10 +840,10 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
       ht.Row({id, "error " + Err(target) + " rad", Ms(e.seconds), Ms(x.seconds),
               Ratio(x.seconds, e.seconds) + " [" + Ratio(xc.seconds, ec.seconds) + "]", "-"});
     }
-    const Point* e = FindPoint(*r, Family::kCvodeAdamsExact, 1e-10);
-    const Point* x = FindPoint(*r, Family::kCvodeAdamsRestart, 1e-10);
+    const Point* e = FindPoint(*r, Family::kCvodeAdamsExact, DefaultRtol());
+    const Point* x = FindPoint(*r, Family::kCvodeAdamsRestart, DefaultRtol());
     if (e && x)
-      ht.Row({id, "rtol 1e-10 (default)", Ms(e->wall_s.median) + ", error " + Err(e->error),
+      ht.Row({id, "rtol " + MethodSpec{Family::kCvodeAdamsExact, DefaultRtol()}.SettingText() + " (default)", Ms(e->wall_s.median) + ", error " + Err(e->error),
               Ms(x->wall_s.median) + ", error " + Err(x->error),
               Ratio(x->wall_s.median, e->wall_s.median) + " [" + Ratio(x->cpu_s.median, e->cpu_s.median) + "]",
               std::to_string(e->work.steps) + " / " + std::to_string(x->work.steps)});
@@ -843,42 +1035,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
   }
 
   // ---- Monte Carlo
-  md << "## Monte Carlo throughput at 1 and 2 threads\n\n";
-  {
-    bool any = false;
-    for (const auto& c : in.montecarlo) any = any || c.ok;
-    if (any) {
-      md << "The `tra montecarlo` command, as built with this benchmark, on its built-in study (the defaults: Case 1, no uncertain inputs given, so the samples differ by "
-            "their noise seed; both default controllers pid and aismc on every sample, so a run is two simulations; "
-            "default tolerances), statistics only (`--no-report`), as a separate process (the median wall time of three repeats), with the default method "
-            "(CVODE Adams) and with `--sim.method=dopri5`. The speed-up is the method's runs per second against its "
-            "own on 1 thread:\n\n";
-      Table ct({"method", "command", "threads", "runs", "wall time", "runs per second", "speed-up 1 -> 2 threads",
-                "CPU time", "CPUs obtained (CPU / wall)"});
-      std::map<std::string, double> base;  // by method: runs per second on 1 thread
-      for (const auto& c : in.montecarlo) {
-        const std::string method =
-            c.method.empty() ? "default (adams)" : std::string(c.method == "dopri5" ? "tra dopri5" : c.method);
-        if (!c.ok) {
-          ct.Row({method, "`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs),
-                  "failed: " + c.message, "-", "-", "-", "-"});
-          continue;
-        }
-        const double rate = c.seconds > 0 ? c.runs / c.seconds : 0;
-        if (c.threads == 1) base[c.method] = rate;
-        const auto b = base.find(c.method);
-        ct.Row({method, "`" + c.command + "`", std::to_string(c.threads), std::to_string(c.runs),
-                Fmt("%.2f s", c.seconds), Fmt("%.1f", rate),
-                c.threads == 1 ? "1 (base)" : (b != base.end() && b->second > 0 ? Fmt("%.2f", rate / b->second) : "-"),
-                Fmt("%.2f s", c.cpu_seconds), Fmt("%.2f", c.seconds > 0 ? c.cpu_seconds / c.seconds : 0)});
-      }
-      md << ct.Markdown();
-    } else {
-      md << in.montecarlo_note;
-      if (!in.montecarlo.empty()) md << " (it could not be run here: " << in.montecarlo.front().message << ")";
-      md << ".\n\n";
-    }
-  }
+  md << MonteCarloSection(in);
   if (!in.throughput.empty()) {
     md << "The core's throughput, measured here without the command: Case 1 sampled, AISMC, metrics only, runs "
           "with seeds 1..N handed out by `tra::ParallelFor` (src/base/parallel.hpp), one `Simulator` per worker:\n\n";
@@ -891,7 +1048,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
               Fmt("%.2f s", t.cpu_seconds), Fmt("%.1f", t.runs_per_cpu_second()),
               Fmt("%.2f", t.seconds > 0 ? t.cpu_seconds / t.seconds : 0)});
     md << tt.Markdown();
-    md << "The runs use the default tolerances (rtol 1e-10). Other programs may use the cores too: "
+    md << "The runs use the default tolerances (" << DefaultToleranceText() << "). Other programs may use the cores too: "
           "the last column says how many CPUs the benchmark actually got, and runs per CPU-second is the throughput "
           "per core independent of that (it stays the same from 1 to 2 threads when the runs share nothing). The 2-thread wall-clock "
           "figure is a lower bound of what two free cores give.\n\n";

@@ -32,7 +32,11 @@ struct ReportInput {
   std::vector<MemoryResult> memory;
   std::vector<ThroughputResult> throughput;
   std::string montecarlo_note;  ///< said when the command could not be measured
-  std::vector<CommandThroughput> montecarlo;  ///< the `tra montecarlo` command at 1 and 2 threads
+  /// The `tra montecarlo` command on studies/case1.ini at 1 and 2 threads: at
+  /// its defaults (the 1-thread run is the per-simulation target's) and with
+  /// --sim.method=adams.
+  std::vector<CommandThroughput> montecarlo;
+  CommandThroughput montecarlo_large;  ///< the 10,000 samples at the defaults on 2 threads (!ok: not run)
   MachineInfo machine;
   double seconds = 0;           ///< wall time of the whole benchmark
   std::string command;          ///< the command line that generated it
