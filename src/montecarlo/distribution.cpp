@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <boost/math/special_functions/erf.hpp>
@@ -182,6 +183,19 @@ double Distribution::Cdf(double x) const {
     case Kind::kChoice: break;
   }
   throw std::logic_error("Distribution::Cdf called on a choice");
+}
+
+std::pair<double, double> Distribution::Support() const {
+  const auto& p = parameters_;
+  const double inf = std::numeric_limits<double>::infinity();
+  switch (kind_) {
+    case Kind::kUniform: return {p[0], p[1]};
+    case Kind::kNormal: return {-inf, inf};
+    case Kind::kLogNormal: return {0.0, inf};
+    case Kind::kTruncNormal: return {p[2], p[3]};
+    case Kind::kChoice: break;
+  }
+  throw std::logic_error("Distribution::Support called on a choice");
 }
 
 double Distribution::Mean() const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tra::montecarlo {
@@ -42,6 +43,9 @@ class Distribution {
   std::size_t ChoiceIndex(double u) const;
   /// CDF at x (not for choice).
   double Cdf(double x) const;
+  /// The closed range the values lie in: [a, b] for uniform and truncnormal,
+  /// (0, inf) for lognormal, (-inf, inf) for normal (not for choice).
+  std::pair<double, double> Support() const;
   /// Exact mean and variance (not for choice).
   double Mean() const;
   double Variance() const;

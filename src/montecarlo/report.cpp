@@ -13,6 +13,7 @@
 
 #include "model/options.hpp"
 #include "base/files.hpp"
+#include "base/number.hpp"
 #include "base/text.hpp"
 #include "io/output.hpp"
 #include "model/plant.hpp"
@@ -618,6 +619,7 @@ void UncertaintySet(const ReportContext& x, Doc& doc) {
     doc.Paragraph(paragraph);
   }
   std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> outside;  // inputs whose nominal value no sample can take
   for (const auto& input : study.inputs) {
     const Distribution& d = input.distribution;
     const ParamsOption* spec = FindOption(input.option);
@@ -625,14 +627,30 @@ void UncertaintySet(const ReportContext& x, Doc& doc) {
     std::string note = input.note;
     std::replace(note.begin(), note.end(), '\n', ' ');
     std::replace(note.begin(), note.end(), '|', '/');
-    rows.push_back({"`" + input.option + "`", spec ? spec->unit : "", "`" + d.ToString() + "`",
-                    spec ? spec->get(study.base) : "", moments, note});
+    std::string nominal = spec ? spec->get(study.base) : "";
+    if (!nominal.empty() && !d.is_choice()) {
+      const auto [lo, hi] = d.Support();
+      const double v = ParseDouble(input.option, nominal);
+      if (v < lo || v > hi) {
+        outside.push_back("`" + input.option + "` = " + nominal);
+        nominal += " (outside)";
+      }
+    }
+    rows.push_back({"`" + input.option + "`", spec ? spec->unit : "", "`" + d.ToString() + "`", nominal, moments,
+                    note});
   }
   if (rows.empty()) {
     doc.Paragraph("No input is uncertain: the runs differ only by their sensor noise.");
   } else {
     doc.Table({"input", "unit", "distribution", "nominal", "mean / std", "why"}, "lllrrl", rows);
   }
+  if (!outside.empty())
+    doc.Paragraph("The nominal plant (the study's own values, simulated for the *nominal* columns below) is not a "
+                  "sample of this set: " + Join(outside, ", ") +
+                  (outside.size() == 1 ? " lies outside its distribution's range, so no run has that value. "
+                                           : " lie outside their distributions' ranges, so no run has those values. ") +
+                  "Read the nominal values "
+                  "as those of the plant the study file describes, not of a typical sample.");
   doc.Paragraph("Every other option keeps its value in `" + x.origin +
                 "`; the sensor noise seed of run i is derived from (`mc.seed` = " + std::to_string(study.mc.seed) +
                 ", i), so every run has its own noise, shared by the controllers. "

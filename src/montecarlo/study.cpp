@@ -301,28 +301,85 @@ void CheckNominal(const Study& study) {
                        " is defined for a constant reference only (reference.type is cosine)");
 }
 
-// Where a distribution's range reaches parameters the model refuses: those
-// runs will be recorded as faults (status invalid_parameters).
+// The values of one input that RangeWarnings tries: every value of a choice;
+// the extremes (quantiles 1e-9 and 1 - 1e-9) of a continuous distribution.
+std::vector<std::string> ProbeValues(const Distribution& d) {
+  if (d.is_choice()) return d.choices();
+  return {FormatDouble(d.Quantile(1e-9)), FormatDouble(d.Quantile(1 - 1e-9))};
+}
+
+// A probe's value of an input that is not varied: the median, or the first choice.
+std::string MedianValue(const Distribution& d) {
+  return d.is_choice() ? d.choices().front() : FormatDouble(d.Quantile(0.5));
+}
+
+// Why `values` (one per uncertain input) give parameters the model refuses,
+// or "" when they are valid for every controller of the study.
+std::string ProbeFault(const Study& study, const std::vector<std::string>& values) {
+  Params probe = study.base;
+  try {
+    for (size_t i = 0; i < values.size(); ++i) SetOption(probe, study.inputs[i].option, values[i]);
+    for (ControllerType c : study.mc.controllers) WithController(probe, c).Validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string InputText(const UncertainInput& input) {
+  return "uncertain." + input.option + " = " + input.distribution.ToString();
+}
+
+// Where the distributions' ranges reach parameters the model refuses: those
+// runs will be recorded as faults (status invalid_parameters). Every input is
+// drawn, so a probe sets all of them: each input at each of its probe values
+// with the others at their medians, then each pair of inputs at each pair of
+// their probe values (rules between two options, such as mu_s >= mu_k, fail
+// only at a corner of the pair). One warning per input or pair.
 std::vector<std::string> RangeWarnings(const Study& study) {
+  const size_t k = study.inputs.size();
+  std::vector<std::string> median(k);
+  for (size_t i = 0; i < k; ++i) median[i] = MedianValue(study.inputs[i].distribution);
   std::vector<std::string> warnings;
-  for (const auto& input : study.inputs) {
-    std::vector<std::string> probes;
-    if (input.distribution.is_choice()) {
-      probes = input.distribution.choices();
-    } else {
-      for (double u : {1e-9, 0.5, 1 - 1e-9}) probes.push_back(FormatDouble(input.distribution.Quantile(u)));
+  std::vector<bool> warned(k, false);
+  const std::string consequence = "; such runs are recorded as faults with status invalid_parameters";
+  if (k == 0) return warnings;
+  if (const std::string fault = ProbeFault(study, median); !fault.empty()) {
+    warnings.push_back("the uncertain inputs at their medians (" + study.inputs.front().source + " ...) give invalid " +
+                       "parameters (" + fault + ")" + consequence);
+    return warnings;
+  }
+  for (size_t i = 0; i < k; ++i) {
+    for (const std::string& value : ProbeValues(study.inputs[i].distribution)) {
+      std::vector<std::string> values = median;
+      values[i] = value;
+      const std::string fault = ProbeFault(study, values);
+      if (fault.empty()) continue;
+      warnings.push_back(study.inputs[i].source + ": " + InputText(study.inputs[i]) + " reaches invalid parameters (" +
+                         fault + ")" + consequence);
+      warned[i] = true;
+      break;
     }
-    for (const std::string& value : probes) {
-      Params probe = study.base;
-      try {
-        SetOption(probe, input.option, value);
-        for (ControllerType c : study.mc.controllers) WithController(probe, c).Validate();
-      } catch (const std::invalid_argument& e) {
-        warnings.push_back(input.source + ": uncertain." + input.option + " = " + input.distribution.ToString() +
-                           " reaches invalid parameters (" + e.what() +
-                           "); such runs are recorded as faults with status invalid_parameters");
-        break;
+  }
+  for (size_t i = 0; i < k; ++i) {
+    for (size_t j = i + 1; j < k && !warned[i]; ++j) {
+      if (warned[j]) continue;
+      std::string fault;
+      for (const std::string& a : ProbeValues(study.inputs[i].distribution)) {
+        for (const std::string& b : ProbeValues(study.inputs[j].distribution)) {
+          std::vector<std::string> values = median;
+          values[i] = a;
+          values[j] = b;
+          fault = ProbeFault(study, values);
+          if (!fault.empty()) break;
+        }
+        if (!fault.empty()) break;
       }
+      if (fault.empty()) continue;
+      warnings.push_back(study.inputs[i].source + ": " + InputText(study.inputs[i]) + " together with " +
+                         InputText(study.inputs[j]) + " (" + study.inputs[j].source +
+                         ") reaches invalid parameters (" + fault + ")" + consequence);
+      warned[i] = warned[j] = true;
     }
   }
   return warnings;

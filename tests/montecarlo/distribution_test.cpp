@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "montecarlo/random.hpp"
@@ -147,6 +148,32 @@ TEST(DistributionTest, BadTextNamesTheRule) {
   EXPECT_EQ(message("choice()"), "choice(v1, v2, ...) needs at least one value");
   EXPECT_EQ(message("choice(a,,b)"), "choice(...): value 2 is empty");
   EXPECT_EQ(message("uniform(0, inf)"), "uniform(a, b) argument 2 must be a finite number, is 'inf'");
+}
+
+}  // namespace
+}  // namespace tra::montecarlo
+
+namespace tra::montecarlo {
+namespace {
+
+// Support() is the closed range every draw lies in: the extreme quantiles
+// reach it, and a law with unbounded tails has an infinite end.
+TEST(DistributionTest, SupportHoldsEveryDraw) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::map<std::string, std::pair<double, double>> expected = {
+      {"uniform(2, 4)", {2, 4}},
+      {"truncnormal(-0.1, 0.1, -0.45, 0.3)", {-0.45, 0.3}},
+      {"lognormal(-2.2, 0.3)", {0, inf}},
+      {"normal(-10, 1.5)", {-inf, inf}}};
+  for (const auto& [text, range] : expected) {
+    const Distribution d = Distribution::Parse(text);
+    EXPECT_EQ(d.Support(), range) << text;
+    for (double u : {1e-12, 0.5, 1 - 1e-12}) {
+      EXPECT_GE(d.Quantile(u), d.Support().first) << text;
+      EXPECT_LE(d.Quantile(u), d.Support().second) << text;
+    }
+  }
+  EXPECT_THROW(Distribution::Parse("choice(a, b)").Support(), std::logic_error);
 }
 
 }  // namespace

@@ -519,12 +519,18 @@ TEST(MontecarloTest, ReportNamesACommandThatRegeneratesTheStudy) {
 
 TEST(MontecarloTest, ReportIsSelfContained) {
   TempDir tmp;
-  std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.worst=2"});
+  // The nominal mass (5 kg) lies outside its range uniform(2, 4); mu_k's
+  // nominal 0.08 is on its range's bound (inside).
+  std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.worst=2", "--mass.m=5"});
   args.erase(std::find(args.begin(), args.end(), "--no-report"));
   const Outcome o = Tra(args);
   ASSERT_EQ(o.code, 0) << o.err;
   const std::string md = ReadText(tmp / "mc/report.md");
   const std::string html = ReadText(tmp / "mc/report.html");
+  EXPECT_NE(md.find("| 5 (outside) |"), std::string::npos);
+  EXPECT_EQ(md.find("(outside)"), md.rfind("(outside)"));
+  EXPECT_NE(md.find("is not a sample of this set: `mass.m` = 5 lies outside its distribution's range"),
+            std::string::npos);
   for (const char* section : {"## Findings", "## The uncertainty set", "## Requirements and failures", "## Metrics",
                               "## Paired differences", "## Which input matters", "## Control authority", "## Figures", "## Method"})
     EXPECT_NE(md.find(section), std::string::npos) << section;

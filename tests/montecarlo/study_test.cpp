@@ -156,6 +156,30 @@ TEST(McStudyTest, WarnsWhenARangeReachesInvalidParameters) {
   EXPECT_TRUE(Parse({"--uncertain.mass.J_m=uniform(1, 1.5)"}).warnings.empty());
 }
 
+// Every input is drawn: a rule between two options is judged on the values
+// both can take, not against the study's fixed value of the other one.
+TEST(McStudyTest, RangeWarningsJudgeTheInputsTogether) {
+  // The study's mu_s (0.08, the default) is below mu_k's range, but mu_s is
+  // drawn too, always at or above mu_k: no run is invalid.
+  EXPECT_TRUE(Parse({"--uncertain.mass.mu_k=uniform(0.04, 0.1)", "--uncertain.mass.mu_s=uniform(0.1, 0.3)"})
+                  .warnings.empty());
+  // Each range alone is valid at the other's median (0.07 vs 0.19), but the
+  // corner mu_k = 0.1, mu_s = 0.08 is not.
+  const Study corner =
+      Parse({"--uncertain.mass.mu_k=uniform(0.04, 0.1)", "--uncertain.mass.mu_s=uniform(0.08, 0.3)"});
+  ASSERT_EQ(corner.warnings.size(), 1u);
+  EXPECT_NE(corner.warnings[0].find("uncertain.mass.mu_k = uniform(0.04, 0.1) together with uncertain.mass.mu_s"),
+            std::string::npos)
+      << corner.warnings[0];
+  EXPECT_NE(corner.warnings[0].find("mass.mu_s must be >= mass.mu_k"), std::string::npos) << corner.warnings[0];
+  // mu_k alone above the study's fixed mu_s is a real fault.
+  const Study alone = Parse({"--uncertain.mass.mu_k=uniform(0.04, 0.1)"});
+  ASSERT_EQ(alone.warnings.size(), 1u);
+  EXPECT_NE(alone.warnings[0].find("uncertain.mass.mu_k = uniform(0.04, 0.1) reaches invalid parameters"),
+            std::string::npos)
+      << alone.warnings[0];
+}
+
 TEST(McStudyTest, ResolvedStudyReadsBackToTheSameStudy) {
   const std::string path = WriteStudy("c.ini", kStudy);
   // Every [mc] key away from its default, so that a key StudyIni leaves out
