@@ -13,8 +13,10 @@ option(TRA_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 if(TRA_SANITIZE)
   # -O1 (after the build type's -O2, so it wins): the sanitizers' own advice, and half the compile time of
-  # -O2 with -g for the same findings; the line numbers of -g stay.
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1)
+  # -O2 for the same findings. -g1 (after the build type's -g): line tables only, so every report still
+  # names file and line, at two thirds of the compile time and half the object size of full -g. The
+  # test programs themselves build at -O0 (tests/CMakeLists.txt).
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 include(GNUInstallDirs)

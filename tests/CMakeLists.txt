@@ -27,6 +27,11 @@ foreach(source ${TRA_TEST_SOURCES})
     TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TRA_EXECUTABLE="$<TARGET_FILE:tra>")
   add_dependencies(${target} tra)
+  if(TRA_SANITIZE)
+    # The test files hold assertions and set-up, not the numerics (the code under test and the reference
+    # solver are libraries built at -O1): at -O0 they compile three times faster under the sanitizers.
+    target_compile_options(${target} PRIVATE -O0)
+  endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
