@@ -148,6 +148,7 @@ add_library(tra_cli
   cli/montecarlo_command.cpp
   cli/optimize_command.cpp
   cli/pareto_command.cpp
+  cli/ranks.cpp
   cli/reproduce_command.cpp
   cli/simulate_command.cpp
   cli/version.cpp

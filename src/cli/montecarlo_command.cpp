@@ -14,6 +14,7 @@
 #include "base/progress.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/ranks.hpp"
 #include "config/command_line.hpp"
 #include "io/output.hpp"
 #include "model/options.hpp"
@@ -287,24 +288,8 @@ int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out
 }  // namespace
 
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  mc::Comm* comm = nullptr;
-  std::ostringstream sink;
-  // Only rank 0 speaks; the others' words go nowhere.
-  auto say = [&](std::ostream& stream) -> std::ostream& { return comm == nullptr || comm->root() ? stream : sink; };
-  try {
-    try {
-      comm = &mc::Comm::World();
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());
-    }
-    return Body(args, *comm, say(out), say(err));
-  } catch (const ToolError&) {
-    return ReportFailure("montecarlo", say(err));
-  } catch (...) {
-    const int code = ReportFailure("montecarlo", say(err));
-    if (code != kExitUsage && comm && comm->distributed()) comm->Abort(code);
-    return code;
-  }
+  return RunOnRanks("montecarlo", out, err,
+                    [&](mc::Comm& comm, std::ostream& o, std::ostream& e) { return Body(args, comm, o, e); });
 }
 
 }  // namespace tra::cli

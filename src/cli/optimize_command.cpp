@@ -9,6 +9,7 @@
 #include "base/progress.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/ranks.hpp"
 #include "config/command_line.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
@@ -96,7 +97,7 @@ void PrintScenarioTable(std::ostream& out, const Problem& problem, const Evaluat
         << Significant(s0[s].tv_u, 6) << " -> " << Significant(s1[s].tv_u, 6) << "\n";
 }
 
-int EvaluateMode(const Study& c, const config::Invocation& inv, std::ostream& out) {
+int EvaluateMode(const Study& c, const config::Invocation& inv, const montecarlo::Comm& comm, std::ostream& out) {
   const std::string file = inv.Flag("evaluate");
   Params candidate;
   try {
@@ -118,7 +119,7 @@ int EvaluateMode(const Study& c, const config::Invocation& inv, std::ostream& ou
   PrintScenarioTable(out, c.problem, start, e);
   out << "J = " << FormatDouble(e.J) << (e.feasible ? "" : "  (infeasible)") << "  (start: " << FormatDouble(start.J)
       << ")\n";
-  if (inv.Has("out")) {
+  if (inv.Has("out") && comm.root()) {
     const std::string dir = inv.Flag("out");
     EnsureWritableDir(dir);
     nlohmann::json j = EvaluationJson(c.problem, c.spec, e);
@@ -204,9 +205,8 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
 }
 
-}  // namespace
-
-int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out,
+                 std::ostream& err) {
   const po::options_description flags = Flags();
   Params params;
   OptimizeOptions options;
@@ -223,14 +223,19 @@ int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostre
   inv.Load({&model, &optimize});
   const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
   for (const auto& n : study.notes) err << "tra optimize: note: " << n << "\n";
-  if (inv.Has("evaluate")) return EvaluateMode(study, inv, out);
+  CheckRanks(study.setup.options, comm.size());
+  if (inv.Has("evaluate")) return EvaluateMode(study, inv, comm, out);
   if (!inv.Has("out")) throw UsageError("--out DIR is required");
   const std::string dir = inv.Flag("out");
-  EnsureWritableDir(dir);
   const bool figures = !inv.Switch("no-figures");
-  if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
+  if (comm.root()) {  // the other ranks write nothing
+    EnsureWritableDir(dir);
+    if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
+  }
 
-  const OptimizationOutcome outcome = Optimise(study, err);
+  OptimizationOutcome outcome = Optimise(study, err);
+  outcome.ranks = comm.size();
+  if (!comm.root()) return kExitOk;
   const std::vector<std::string> written = WriteOutputs(study, outcome, dir, figures, inv.Flag("gnuplot"));
   PrintOutcome(study, outcome, out);
   out << "wrote into " << dir << ": " << Join(written) << "\nJ again: tra optimize " << dir
@@ -238,6 +243,14 @@ int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (!outcome.best_evaluation().feasible)
     err << "tra optimize: warning: no evaluated point met every constraint; best.ini holds the least violating one\n";
   return kExitOk;
+}
+
+}  // namespace
+
+int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  return RunOnRanks("optimize", out, err, [&](montecarlo::Comm& comm, std::ostream& o, std::ostream& e) {
+    return OptimizeBody(args, comm, o, e);
+  });
 }
 
 }  // namespace tra::cli

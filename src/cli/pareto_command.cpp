@@ -5,6 +5,7 @@
 #include "base/files.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/ranks.hpp"
 #include "config/command_line.hpp"
 #include "model/options.hpp"
 #include "optimize/pareto_study.hpp"
@@ -72,9 +73,8 @@ void PrintFronts(const ParetoResult& result, std::ostream& out) {
   }
 }
 
-}  // namespace
 
-int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   Params params;
   OptimizeOptions options;
@@ -94,16 +94,20 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
   inv.Load({&model, &optimize, &pareto_group});
   ParetoStudy study = PrepareParetoStudy(inv, options, pareto, params,
                                          {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
+  CheckRanks(study.setup.options, comm.size());
   if (!inv.Has("out")) throw UsageError("--out DIR is required");
   const std::string dir = inv.Flag("out");
   ReadmeInputs readme;
   if (inv.Has("optimized")) readme.optimized = ReadOptimizeResults(SplitList(inv.Flag("optimized")), dir);
   if (inv.Has("heldout")) readme.heldout = ReadHeldOutSummaries(SplitList(inv.Flag("heldout")), dir);
-  EnsureWritableDir(dir);
   const bool figures = !inv.Switch("no-figures");
-  if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
+  if (comm.root()) {  // the other ranks write nothing
+    EnsureWritableDir(dir);
+    if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
+  }
 
   const ParetoResult result = RunParetoStudy(study, err);
+  if (!comm.root()) return kExitOk;
   readme.command = "tra pareto";
   for (const auto& a : args) readme.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
   readme.regenerate = inv.Flag("regenerate");
@@ -111,6 +115,14 @@ int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream
   PrintFronts(result, out);
   out << "wrote " << dir << "/front.csv, pareto.json, " << (figures ? "pareto.png/.svg, " : "") << "README.md\n";
   return kExitOk;
+}
+
+}  // namespace
+
+int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  return RunOnRanks("pareto", out, err, [&](montecarlo::Comm& comm, std::ostream& o, std::ostream& e) {
+    return ParetoBody(args, comm, o, e);
+  });
 }
 
 }  // namespace tra::cli

@@ -1,5 +1,6 @@
 // The processes of a study: one, or the ranks of an MPI job. MPI is
-// initialised only by the montecarlo command and only when the process was
+// initialised only by the ensemble commands (montecarlo, optimize, pareto)
+// and only when the process was
 // started by an MPI launcher (mpirun, mpiexec, srun: recognised by the
 // variables they set, e.g. OMPI_COMM_WORLD_SIZE or PMI_SIZE); a plain
 // `tra montecarlo` never touches MPI, so it runs where no MPI runtime works.
@@ -34,6 +35,8 @@ class Comm {
   std::uint64_t AllMax(std::uint64_t value);
   /// Every rank's bytes, on rank 0 (index = rank); empty elsewhere.
   std::vector<std::string> GatherToRoot(const std::string& bytes);
+  /// Every rank's bytes, on every rank (index = rank).
+  std::vector<std::string> AllGather(const std::string& bytes);
   /// Ends every rank of the job (MPI_Abort); plain exit when not distributed.
   [[noreturn]] void Abort(int code);
 

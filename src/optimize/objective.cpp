@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "base/errors.hpp"
 #include "base/parallel.hpp"
 #include "model/options.hpp"
+#include "montecarlo/comm.hpp"
 #include "montecarlo/run.hpp"
 #include "sim/simulator.hpp"
 
@@ -25,6 +27,62 @@ double Mean(const std::vector<double>& v) {
   for (double x : v) sum += x;
   return sum / static_cast<double>(v.size());
 }
+
+// The bytes of sample outcomes, exact (doubles as their bits), for the ranks' exchange.
+template <typename T>
+void Put(std::string& bytes, const T& value) {
+  bytes.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+
+template <typename T>
+T Take(const std::string& bytes, size_t& at) {
+  T value;
+  if (at + sizeof value > bytes.size()) throw std::logic_error("Objective: a rank sent a truncated sample");
+  std::memcpy(&value, bytes.data() + at, sizeof value);
+  at += sizeof value;
+  return value;
+}
+
+void PutOptional(std::string& bytes, const std::optional<double>& v) {
+  Put<char>(bytes, v.has_value());
+  Put<double>(bytes, v.value_or(0));
+}
+
+std::optional<double> TakeOptional(const std::string& bytes, size_t& at) {
+  const bool has = Take<char>(bytes, at) != 0;
+  const double v = Take<double>(bytes, at);
+  return has ? std::optional<double>(v) : std::nullopt;
+}
+
+void PutOutcome(std::string& bytes, const SampleOutcome& o) {
+  Put<int>(bytes, static_cast<int>(o.status));
+  Put<std::uint64_t>(bytes, o.message.size());
+  bytes += o.message;
+  const Metrics& m = o.metrics;
+  for (double v : {m.rmse_rad, m.rmse_deg, m.effort, m.tv_u, m.max_abs_u, m.saturated_fraction}) Put<double>(bytes, v);
+  PutOptional(bytes, m.overshoot_pct);
+  PutOptional(bytes, m.settling_time);
+  Put<char>(bytes, o.requirement_failed);
+}
+
+SampleOutcome TakeOutcome(const std::string& bytes, size_t& at) {
+  SampleOutcome o;
+  o.status = static_cast<Status>(Take<int>(bytes, at));
+  const auto n = static_cast<size_t>(Take<std::uint64_t>(bytes, at));
+  if (at + n > bytes.size()) throw std::logic_error("Objective: a rank sent a truncated sample");
+  o.message = bytes.substr(at, n);
+  at += n;
+  Metrics& m = o.metrics;
+  for (double* v : {&m.rmse_rad, &m.rmse_deg, &m.effort, &m.tv_u, &m.max_abs_u, &m.saturated_fraction})
+    *v = Take<double>(bytes, at);
+  m.overshoot_pct = TakeOptional(bytes, at);
+  m.settling_time = TakeOptional(bytes, at);
+  o.requirement_failed = Take<char>(bytes, at) != 0;
+  return o;
+}
+
+// Rank r's share of n samples: [n r / size, n (r + 1) / size).
+long ShareBegin(long n, int rank, int size) { return n * rank / size; }
 
 }  // namespace
 
@@ -180,8 +238,21 @@ std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, boo
     }
     return out;
   }
-  ParallelFor(problem_.samples(), threads_,
-              [&](long i, int worker) { out[static_cast<size_t>(i)] = samples_(x, i, worker); });
+  montecarlo::Comm& comm = montecarlo::Comm::World();
+  const long n = problem_.samples();
+  const long begin = ShareBegin(n, comm.rank(), comm.size()), end = ShareBegin(n, comm.rank() + 1, comm.size());
+  ParallelFor(end - begin, threads_,
+              [&](long i, int worker) { out[static_cast<size_t>(begin + i)] = samples_(x, begin + i, worker); });
+  if (!comm.distributed()) return out;
+  // Every rank gets every sample in index order, so every rank assembles the same J.
+  std::string mine;
+  for (long i = begin; i < end; ++i) PutOutcome(mine, out[static_cast<size_t>(i)]);
+  const std::vector<std::string> all = comm.AllGather(mine);
+  for (int r = 0; r < comm.size(); ++r) {
+    size_t at = 0;
+    for (long i = ShareBegin(n, r, comm.size()); i < ShareBegin(n, r + 1, comm.size()); ++i)
+      out[static_cast<size_t>(i)] = TakeOutcome(all[static_cast<size_t>(r)], at);
+  }
   return out;
 }
 

@@ -311,6 +311,7 @@ void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome
   j["failed_evaluations"] = failed;
   j["simulations"] = outcome.computed * problem.samples();
   j["threads"] = outcome.threads;
+  j["ranks"] = outcome.ranks;
   j["wall_time_s"] = outcome.wall_s;
   j["validation_wall_time_s"] = outcome.validation_s;
   j["evaluation_time_s"] = outcome.compute_s;

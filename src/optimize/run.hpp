@@ -38,7 +38,8 @@ struct OptimizationOutcome {
   double wall_s = 0;                ///< the whole optimisation, start included
   double compute_s = 0;             ///< of which in the simulations of the evaluations
   long computed = 0;                ///< evaluations simulated (not cached), start included
-  int threads = 1;
+  int threads = 1;                  ///< per rank
+  int ranks = 1;                    ///< the MPI ranks the evaluations' simulations were split over
   std::vector<double> lower, upper;  ///< the bounds at the end, widened ones included
   std::vector<BoundSide> at_bound;   ///< per gain: the bound the best gain is at (plan.bound_tol), within lower/upper
   std::vector<BoundChange> widened;  ///< every bound moved, in order

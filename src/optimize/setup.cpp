@@ -4,6 +4,7 @@
 #include <map>
 
 #include "base/errors.hpp"
+#include "base/number.hpp"
 #include "io/noise_file.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
@@ -11,6 +12,13 @@
 namespace fs = std::filesystem;
 
 namespace tra::optimize {
+
+void CheckRanks(const OptimizeOptions& options, int ranks) {
+  if (ranks > 1 && options.max_time > 0)
+    throw UsageError("optimize.max_time = " + FormatDouble(options.max_time) +
+                     " cannot be used under mpirun (the ranks would stop at different evaluations): "
+                     "set optimize.max_evals instead");
+}
 
 Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios) {

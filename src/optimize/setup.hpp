@@ -33,6 +33,11 @@ struct Setup {
 Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios);
 
+/// Under mpirun (ranks > 1) every rank runs the same optimiser, so the stop
+/// must not depend on time: optimize.max_time is refused.
+/// @throws UsageError naming optimize.max_time.
+void CheckRanks(const OptimizeOptions& options, int ranks);
+
 /// The uncertain inputs of optimize.uncertain (its [uncertain] section, read
 /// as tra montecarlo reads it), the sampler and optimize.fail_if.
 /// @throws UsageError naming the option: a file that does not parse, no [uncertain] section, a bad clause.

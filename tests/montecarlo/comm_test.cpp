@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "helpers.hpp"
+#include "support/process.hpp"
 
 namespace tra::montecarlo {
 namespace {
 
 using namespace tra::montecarlo::testing;
+using tra::testing::MpiEnvironment;
 
 const char* kStudy =
     "[sim]\n"
@@ -22,37 +24,6 @@ const char* kStudy =
     "mass.m = uniform(2, 4)\n"
     "mass.l_init = normal(-0.1, 0.08)\n"
     "mass.friction = choice(coulomb, paper)\n";
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-
-#ifdef TRA_HAVE_MPI
-// Open MPI in a container: allow root, oversubscribe the cores, shared memory
-// without the single-copy mechanism (ptrace/CMA is often forbidden), and
-// TCP on loopback as the fallback transport.
-std::vector<std::string> MpiEnvironment() {
-  std::vector<std::string> env = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1",
-                                  "OMPI_MCA_rmaps_base_oversubscribe=1", "OMPI_MCA_btl_vader_single_copy_mechanism=none",
-                                  "OMPI_MCA_btl=self,vader,tcp", "OMPI_MCA_btl_tcp_if_include=lo",
-                                  "OMPI_MCA_oob_tcp_if_include=lo", "OMPI_MCA_plm_rsh_agent=false"};
-  // Under AddressSanitizer the ranks' exit reports about 120 kB of leaks, all
-  // allocated inside Open MPI (libopen-pal, libmpi and its plugins, which are
-  // dlclose()d at MPI_Finalize, so their frames cannot be suppressed by
-  // name): leak checking is off in the ranks only. This project's code is
-  // leak-checked by the in-process tests, which never initialise MPI.
-  if (kAddressSanitizer) env.push_back("ASAN_OPTIONS=detect_leaks=0");
-  return env;
-}
-#endif
 
 TEST(MpiTest, TwoRanksGiveTheResultOfOneProcess) {
 #ifndef TRA_HAVE_MPI

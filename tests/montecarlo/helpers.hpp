@@ -2,10 +2,6 @@
 // process and as a child process, reading the files a study writes.
 #pragma once
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -21,8 +17,7 @@
 
 #include "cli/commands.hpp"
 #include "support/cli_runner.hpp"
-
-extern char** environ;
+#include "support/process.hpp"
 
 namespace tra::montecarlo::testing {
 
@@ -59,37 +54,8 @@ class TempDir {
 using Outcome = tra::testing::CliOutcome;
 using tra::testing::Tra;
 
-/// A child process (argv[0] looked up on PATH) with extra environment
-/// entries, stdout and stderr to files; returns its pid.
-inline pid_t Spawn(const std::vector<std::string>& argv, const std::vector<std::string>& extra_env,
-                   const std::string& out_file, const std::string& err_file) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  std::vector<std::string> env_storage;
-  for (char** e = environ; *e; ++e) env_storage.emplace_back(*e);
-  for (const auto& e : extra_env) env_storage.push_back(e);
-  std::vector<char*> env;
-  for (auto& e : env_storage) env.push_back(e.data());
-  env.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), env.data());
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-/// Waits for `pid`; the exit code, or 128 + signal if it was killed.
-inline int Wait(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
-}
+using tra::testing::Spawn;
+using tra::testing::Wait;
 
 /// summary.json without its "performance" part, the only part that depends
 /// on the machine, the threads and the ranks.

@@ -1,0 +1,93 @@
+// Rank-count invariance of the optimisation commands: `mpirun -np 2 tra
+// optimize|pareto` splits every evaluation's simulations over the ranks and
+// writes what one process writes (apart from timing and the rank count);
+// only rank 0 speaks and writes.
+#include "cli/ranks.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "../montecarlo/helpers.hpp"
+#include "support/process.hpp"
+#include "support/timing_fields.hpp"
+
+namespace tra::cli {
+namespace {
+
+using namespace tra::montecarlo::testing;
+namespace fs = std::filesystem;
+
+std::string WithoutTiming(const std::string& path) { return tra::testing::JsonWithoutTiming(path); }
+
+#ifdef TRA_HAVE_MPI
+// `mpirun -np 2 tra ARGS`: the exit code; stdout and stderr in DIR/mpi_out.txt, mpi_err.txt.
+int MpiRun(const TempDir& tmp, std::vector<std::string> args) {
+  args.insert(args.begin(), {TRA_MPIEXEC, "-np", "2", TRA_EXECUTABLE});
+  const pid_t pid = Spawn(args, tra::testing::MpiEnvironment(), tmp / "mpi_out.txt", tmp / "mpi_err.txt");
+  EXPECT_GT(pid, 0) << "cannot start " << TRA_MPIEXEC;
+  return pid > 0 ? Wait(pid) : -1;
+}
+#endif
+
+const std::vector<std::string> kOptimize = {"optimize",           "--sim.t_end=0.3",         "--optimize.seeds=2",
+                                            "--optimize.params=k1,k2", "--optimize.max_evals=6", "--optimize.threads=1",
+                                            "--no-figures"};
+
+TEST(RanksTest, OptimizeOnTwoRanksGivesTheResultOfOneProcess) {
+#ifndef TRA_HAVE_MPI
+  GTEST_SKIP() << "MPI was not found at configure time (install libopenmpi-dev and openmpi-bin, then reconfigure)";
+#else
+  TempDir tmp;
+  std::vector<std::string> one = kOptimize, two = kOptimize;
+  one.insert(one.end(), {"--out", tmp / "one"});
+  two.insert(two.end(), {"--out", tmp / "two"});
+  const Outcome single = Tra(one);
+  ASSERT_EQ(single.code, 0) << single.err;
+  ASSERT_EQ(MpiRun(tmp, two), 0) << ReadText(tmp / "mpi_out.txt") << ReadText(tmp / "mpi_err.txt");
+  EXPECT_EQ(WithoutTiming(tmp / "one/result.json"), WithoutTiming(tmp / "two/result.json"));
+  EXPECT_EQ(ReadText(tmp / "one/history.csv"), ReadText(tmp / "two/history.csv"));
+  EXPECT_EQ(nlohmann::json::parse(ReadText(tmp / "two/result.json"))["ranks"], 2);
+  EXPECT_TRUE(nlohmann::json::parse(ReadText(tmp / "two/result.json"))["validation"].is_object());
+  std::string out = ReadText(tmp / "mpi_out.txt");
+  EXPECT_EQ(out.find("tra optimize: aismc"), out.rfind("tra optimize: aismc")) << "only rank 0 speaks: " << out;
+
+  // --evaluate: the same J printed once.
+  const std::vector<std::string> evaluate = {"optimize", tmp / "two/optimize.ini", "--evaluate", tmp / "two/best.ini"};
+  const Outcome e1 = Tra(evaluate);
+  ASSERT_EQ(e1.code, 0) << e1.err;
+  ASSERT_EQ(MpiRun(tmp, evaluate), 0) << ReadText(tmp / "mpi_err.txt");
+  out = ReadText(tmp / "mpi_out.txt");
+  const std::string j_line = e1.out.substr(e1.out.find("\nJ = "));
+  EXPECT_NE(out.find(j_line), std::string::npos) << out << "\nexpected: " << j_line;
+  EXPECT_EQ(out.find("\nJ = "), out.rfind("\nJ = ")) << out;
+#endif
+}
+
+TEST(RanksTest, ParetoOnTwoRanksGivesTheFrontOfOneProcess) {
+#ifndef TRA_HAVE_MPI
+  GTEST_SKIP() << "MPI was not found at configure time";
+#else
+  TempDir tmp;
+  const std::vector<std::string> args = {"pareto", "--sim.t_end=0.2", "--optimize.seeds=1", "--pareto.controllers=pid",
+                                         "--pareto.points=2", "--pareto.max_evals=4", "--pareto.anchor_max_evals=4",
+                                         "--optimize.params=kP,kD", "--optimize.threads=1", "--no-figures"};
+  std::vector<std::string> one = args, two = args;
+  one.insert(one.end(), {"--out", tmp / "one"});
+  two.insert(two.end(), {"--out", tmp / "two"});
+  const Outcome single = Tra(one);
+  ASSERT_EQ(single.code, 0) << single.err;
+  ASSERT_EQ(MpiRun(tmp, two), 0) << ReadText(tmp / "mpi_out.txt") << ReadText(tmp / "mpi_err.txt");
+  EXPECT_EQ(ReadText(tmp / "one/front.csv"), ReadText(tmp / "two/front.csv"));
+  EXPECT_EQ(WithoutTiming(tmp / "one/pareto.json"), WithoutTiming(tmp / "two/pareto.json"));
+  const std::string out = ReadText(tmp / "mpi_out.txt");
+  EXPECT_EQ(out.find("wrote "), out.rfind("wrote ")) << "only rank 0 speaks: " << out;
+#endif
+}
+
+}  // namespace
+}  // namespace tra::cli
