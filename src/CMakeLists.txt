@@ -2,6 +2,7 @@ add_library(tra_core
   base/files.cpp
   base/number.cpp
   base/progress.cpp
+  base/stop_signal.cpp
   base/text.cpp
   config/command_line.cpp
   config/ini.cpp
@@ -114,6 +115,7 @@ endif()
 # Gain optimisation with NLopt (`tra optimize`, `tra pareto`): problem,
 # objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
 add_library(tra_optimize
+  optimize/checkpoint.cpp
   optimize/driver.cpp
   optimize/figures.cpp
   optimize/gains.cpp

@@ -1,18 +1,23 @@
 // `tra optimize`: gain optimisation with NLopt over a scenario set with
 // common random numbers; --evaluate prints J of a gain set.
 #include <chrono>
+#include <csignal>
+#include <filesystem>
 #include <iomanip>
 #include <ostream>
 
 #include "base/files.hpp"
 #include "base/parallel.hpp"
+#include "base/number.hpp"
 #include "base/progress.hpp"
+#include "base/stop_signal.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
 #include "cli/ranks.hpp"
 #include "config/command_line.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
+#include "optimize/checkpoint.hpp"
 #include "optimize/output.hpp"
 #include "optimize/run.hpp"
 #include "optimize/setup.hpp"
@@ -52,7 +57,9 @@ const char* kUsage =
     "first-seed run), best_<name>.ini for every scenario, optimize.ini and scenarios/ (the\n"
     "resolved set-up: `tra optimize DIR/optimize.ini --evaluate DIR/best.ini` prints J bit for bit),\n"
     "convergence.png/.svg and trajectories_<name>.png/.svg (start against optimised).\n"
-    "A progress line goes to stderr when it is a terminal.\n";
+    "A progress line goes to stderr when it is a terminal. SIGINT or SIGTERM stops after the\n"
+    "evaluation in progress and saves every evaluation in DIR/checkpoint.json; the same command\n"
+    "with --resume goes on to exactly the result of an uninterrupted run.\n";
 
 po::options_description Flags() {
   po::options_description flags("optimize options");
@@ -61,6 +68,11 @@ po::options_description Flags() {
       "evaluate", po::value<std::string>()->value_name("STUDY.ini"),
       "do not optimise: evaluate J at the gains of STUDY.ini's [controller] (e.g. DIR/best.ini, with "
       "DIR/optimize.ini as the study) and print it; with --out also write evaluation.json")(
+      "resume", po::bool_switch(),
+      "continue the optimisation interrupted in --out DIR (its checkpoint.json; the same study and options, only "
+      "optimize.threads may change): to the result of an uninterrupted run")(
+      "interrupt-after", po::value<std::string>()->value_name("N"),
+      "testing: stop as if interrupted once N evaluations are done")(
       "no-figures", po::bool_switch(), "skip the figures (gnuplot is then not needed)")(
       "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
       "the gnuplot program, looked up on PATH");
@@ -144,7 +156,7 @@ void PrintValidation(const ValidationResult& v, std::ostream& out) {
       << "\n";
 }
 
-OptimizationOutcome Optimise(const Study& c, std::ostream& err) {
+OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHooks& hooks) {
   const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
   Progress progress(err, Progress::Auto(err), "tra optimize", 0, "evaluations");
   ProgressFn on_eval;
@@ -152,7 +164,8 @@ OptimizationOutcome Optimise(const Study& c, std::ostream& err) {
     on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
       progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
     };
-  OptimizationOutcome outcome = RunOptimization(c.problem, c.spec, c.plan, threads, on_eval);
+  OptimizationOutcome outcome = RunOptimization(c.problem, c.spec, c.plan, threads, on_eval, {}, hooks);
+  if (outcome.interrupted) return outcome;
   const auto t0 = std::chrono::steady_clock::now();
   if (c.setup.options.validate)
     outcome.validation = ValidateOnHeldOut(c.problem, c.spec, outcome.normalizers, outcome.start(),
@@ -205,6 +218,21 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
 }
 
+// The stop request after each evaluation: a signal, or the --interrupt-after
+// hook (which counts as SIGINT); with ranks, any rank's, so all stop at the same evaluation.
+StopFn StopRequest(const config::Invocation& inv, montecarlo::Comm& comm) {
+  long after = 0;
+  if (inv.Has("interrupt-after")) {
+    after = AsUsage("", [&] { return ParseLong("--interrupt-after", inv.Flag("interrupt-after")); });
+    if (after < 1) throw UsageError("--interrupt-after must be >= 1");
+  }
+  return [after, &comm](long evaluations) {
+    int signal = StopSignals::Caught();
+    if (signal == 0 && after > 0 && evaluations >= after) signal = SIGINT;
+    return static_cast<int>(comm.AllMax(static_cast<std::uint64_t>(signal)));
+  };
+}
+
 int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out,
                  std::ostream& err) {
   const po::options_description flags = Flags();
@@ -233,9 +261,24 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
     if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
   }
 
-  OptimizationOutcome outcome = Optimise(study, err);
+  StopSignals signals;
+  const std::string fingerprint = StudyFingerprint(study);
+  Answers answers;
+  if (inv.Switch("resume")) answers = ReadCheckpoint(dir, fingerprint);
+  DriverHooks hooks;
+  hooks.answers = &answers;
+  hooks.stop = StopRequest(inv, comm);
+  OptimizationOutcome outcome = Optimise(study, err, hooks);
   outcome.ranks = comm.size();
-  if (!comm.root()) return kExitOk;
+  if (!comm.root()) return outcome.interrupted ? 128 + outcome.interrupted : kExitOk;
+  if (outcome.interrupted) {
+    WriteCheckpoint(dir, fingerprint, outcome.history);
+    err << "tra optimize: interrupted by signal " << outcome.interrupted << ": evaluations 0.."
+        << outcome.history.size() - 1 << " saved in " << dir << "/" << kCheckpointJson
+        << "; continue with the same command and --resume\n";
+    return 128 + outcome.interrupted;
+  }
+  std::filesystem::remove(dir + "/" + kCheckpointJson);  // the result replaces it
   const std::vector<std::string> written = WriteOutputs(study, outcome, dir, figures, inv.Flag("gnuplot"));
   PrintOutcome(study, outcome, out);
   out << "wrote into " << dir << ": " << Join(written) << "\nJ again: tra optimize " << dir

@@ -18,6 +18,7 @@
 #include "base/files.hpp"
 #include "base/parallel.hpp"
 #include "base/progress.hpp"
+#include "base/stop_signal.hpp"
 #include "io/output.hpp"
 #include "montecarlo/stats.hpp"
 #include "montecarlo/accumulate.hpp"
@@ -30,44 +31,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// The signal that asks the study to stop (0: none). Set by the handler: a
-// lock-free atomic store is async-signal-safe.
-std::atomic<int> g_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
-
-extern "C" void OnStopSignal(int sig) {
-  if (g_signal.load() != 0) {
-    // A second signal: stop at once, the default way.
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-    return;
-  }
-  g_signal.store(sig);
-}
-
-// Installs the handlers for the duration of a study and restores the old ones.
-class SignalGuard {
- public:
-  SignalGuard() {
-    g_signal.store(0);
-    struct sigaction action;
-    std::memset(&action, 0, sizeof action);
-    action.sa_handler = OnStopSignal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESTART;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  SignalGuard(const SignalGuard&) = delete;
-  SignalGuard& operator=(const SignalGuard&) = delete;
-
- private:
-  struct sigaction old_int_, old_term_;
-};
 
 constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ULL;  // FNV-1a 64 of no bytes
 
@@ -185,7 +148,7 @@ class Session {
         study_ini_(StudyIni(study)) {}
 
   EngineResult Run() {
-    SignalGuard signals;
+    StopSignals signals;
     Prepare();
     const auto t_sim = Clock::now();
     const double cpu_sim = CpuSeconds();
@@ -295,7 +258,7 @@ class Session {
           // While a block runs, rank 0 sees only its own runs: it scales them by the rank count.
           if (progress) progress->Update(start + (done.fetch_add(1) + 1) * static_cast<std::uint64_t>(comm_.size()));
         },
-        [] { return g_signal.load() != 0; });
+        [] { return StopSignals::Caught() != 0; });
     hook_fired_ = hook_fired_ || (hook && static_cast<size_t>(finished) == mine.size());
     records.resize(static_cast<size_t>(finished));
     return records;
@@ -348,7 +311,7 @@ class Session {
       start_ = next;
       if (progress) progress->Update(start_);
       if (comm_.root() && start_ < study_.mc.runs && CheckpointDue()) WriteCheckpoint();
-      const std::uint64_t mine = g_signal.load() != 0 ? static_cast<std::uint64_t>(g_signal.load())
+      const std::uint64_t mine = StopSignals::Caught() != 0 ? static_cast<std::uint64_t>(StopSignals::Caught())
                                                       : (hook_fired_ ? kStopByHook : 0);
       const std::uint64_t code = comm_.AllMax(mine);
       if (code != 0) return code;

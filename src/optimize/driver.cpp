@@ -1,5 +1,7 @@
 #include "optimize/driver.hpp"
 
+#include <cstring>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -227,6 +229,18 @@ struct NloptCallbacks {
 Driver::Driver(Objective& objective, ProgressFn progress)
     : objective_(objective), progress_(std::move(progress)), t0_(std::chrono::steady_clock::now()) {}
 
+std::vector<std::uint64_t> GainBits(const std::vector<double>& x) {
+  std::vector<std::uint64_t> bits(x.size());
+  for (size_t i = 0; i < x.size(); ++i) std::memcpy(&bits[i], &x[i], sizeof(double));
+  return bits;
+}
+
+void Driver::SetHooks(const DriverHooks& hooks) {
+  if (hooks.progress) progress_ = hooks.progress;
+  stop_ = hooks.stop;
+  answers_ = hooks.answers;
+}
+
 double Driver::Elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
 }
@@ -254,7 +268,8 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
     e.cached = true;
   } else {
     const auto t = std::chrono::steady_clock::now();
-    e = objective_.Evaluate(x);
+    const auto answer = answers_ ? answers_->find(GainBits(x)) : Answers::const_iterator();
+    e = answers_ && answer != answers_->end() ? objective_.Assemble(x, answer->second) : objective_.Evaluate(x);
     compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     ++computed_;
     cache_.emplace(x, e.samples);
@@ -263,6 +278,8 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
   e.phase = phase;
   history_.push_back(std::move(e));
   if (progress_) progress_(history_, BestIndex());
+  if (stop_)
+    if (const int signal = stop_(static_cast<long>(history_.size()))) throw Interrupted(signal);
   return history_.back();
 }
 

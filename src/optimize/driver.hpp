@@ -5,6 +5,8 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
+#include <stdexcept>
 #include <functional>
 #include <map>
 #include <string>
@@ -46,6 +48,35 @@ struct StageResult {
 /// Called after each evaluation: the history so far and the best index.
 using ProgressFn = std::function<void(const std::vector<Evaluation>& history, long best)>;
 
+/// Evaluations known before they are asked for: the gains' bits -> the samples.
+using Answers = std::map<std::vector<std::uint64_t>, std::vector<SampleOutcome>>;
+
+/// Asked after each evaluation with the evaluations so far: the signal that
+/// stops the optimisation (SIGINT, SIGTERM), or 0 to go on.
+using StopFn = std::function<int(long evaluations)>;
+
+/// An optimisation stopped by StopFn after the evaluation in progress.
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal)
+      : std::runtime_error("interrupted by signal " + std::to_string(signal)), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+/// The gains as their bits: two points are the same evaluation only when every bit is.
+std::vector<std::uint64_t> GainBits(const std::vector<double>& x);
+
+/// What a run may be given besides the problem: the progress callback, the
+/// stop request, answers to evaluations (a checkpoint's; not owned).
+struct DriverHooks {
+  ProgressFn progress;
+  StopFn stop;
+  const Answers* answers = nullptr;
+};
+
 /// The algorithm stages of a problem.
 struct DriverPlan {
   StageSettings main;
@@ -81,6 +112,8 @@ bool NeedsLocal(const std::string& algorithm);
 class Driver {
  public:
   explicit Driver(Objective& objective, ProgressFn progress = {});
+  /// The stop request and the answers of DriverHooks (its progress replaces the constructor's when set).
+  void SetHooks(const DriverHooks& hooks);
 
   /// Evaluates the start (history index 0), setting the objective's normalisers.
   const Evaluation& Start();
@@ -107,6 +140,8 @@ class Driver {
 
   Objective& objective_;
   ProgressFn progress_;
+  StopFn stop_;
+  const Answers* answers_ = nullptr;
   std::vector<Evaluation> history_;
   std::map<std::vector<double>, std::vector<SampleOutcome>> cache_;
   std::chrono::steady_clock::time_point t0_;

@@ -54,7 +54,9 @@ std::optional<double> TakeOptional(const std::string& bytes, size_t& at) {
   return has ? std::optional<double>(v) : std::nullopt;
 }
 
-void PutOutcome(std::string& bytes, const SampleOutcome& o) {
+}  // namespace
+
+void AppendOutcome(std::string& bytes, const SampleOutcome& o) {
   Put<int>(bytes, static_cast<int>(o.status));
   Put<std::uint64_t>(bytes, o.message.size());
   bytes += o.message;
@@ -65,7 +67,7 @@ void PutOutcome(std::string& bytes, const SampleOutcome& o) {
   Put<char>(bytes, o.requirement_failed);
 }
 
-SampleOutcome TakeOutcome(const std::string& bytes, size_t& at) {
+SampleOutcome ReadOutcome(const std::string& bytes, size_t& at) {
   SampleOutcome o;
   o.status = static_cast<Status>(Take<int>(bytes, at));
   const auto n = static_cast<size_t>(Take<std::uint64_t>(bytes, at));
@@ -80,6 +82,8 @@ SampleOutcome TakeOutcome(const std::string& bytes, size_t& at) {
   o.requirement_failed = Take<char>(bytes, at) != 0;
   return o;
 }
+
+namespace {
 
 // Rank r's share of n samples: [n r / size, n (r + 1) / size).
 long ShareBegin(long n, int rank, int size) { return n * rank / size; }
@@ -246,12 +250,12 @@ std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, boo
   if (!comm.distributed()) return out;
   // Every rank gets every sample in index order, so every rank assembles the same J.
   std::string mine;
-  for (long i = begin; i < end; ++i) PutOutcome(mine, out[static_cast<size_t>(i)]);
+  for (long i = begin; i < end; ++i) AppendOutcome(mine, out[static_cast<size_t>(i)]);
   const std::vector<std::string> all = comm.AllGather(mine);
   for (int r = 0; r < comm.size(); ++r) {
     size_t at = 0;
     for (long i = ShareBegin(n, r, comm.size()); i < ShareBegin(n, r + 1, comm.size()); ++i)
-      out[static_cast<size_t>(i)] = TakeOutcome(all[static_cast<size_t>(r)], at);
+      out[static_cast<size_t>(i)] = ReadOutcome(all[static_cast<size_t>(r)], at);
   }
   return out;
 }

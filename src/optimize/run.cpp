@@ -134,20 +134,28 @@ bool WidenBounds(Problem& problem, const std::vector<double>& x, const DriverPla
 }
 
 OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
-                                    int threads, const ProgressFn& progress, SampleFunction samples) {
+                                    int threads, const ProgressFn& progress, SampleFunction samples,
+                                    const DriverHooks& hooks) {
   threads = ResolveThreads(threads);
   Problem work = problem;  // its bounds may widen; the objective and the driver read them from here
   if (!samples) samples = SimulationSamples(work, threads);
   Objective objective(work, spec, std::move(samples), threads);
   Driver driver(objective, progress);
+  driver.SetHooks(hooks);
   OptimizationOutcome out;
   out.threads = threads;
   driver.Start();
-  if (plan.starts > 1) MultiStart(driver, work, plan, out);
-  else RunPlan(driver, plan, work.start, "", out.stages);
-  for (long round = 1; plan.widen_factor > 1 && round <= plan.widen_rounds; ++round) {
-    if (!WidenBounds(work, driver.Best().x, plan, round, out)) break;
-    RunPlan(driver, plan, driver.Best().x, "widen" + std::to_string(round) + " ", out.stages);
+  try {
+    if (plan.starts > 1) MultiStart(driver, work, plan, out);
+    else RunPlan(driver, plan, work.start, "", out.stages);
+    for (long round = 1; plan.widen_factor > 1 && round <= plan.widen_rounds; ++round) {
+      if (!WidenBounds(work, driver.Best().x, plan, round, out)) break;
+      RunPlan(driver, plan, driver.Best().x, "widen" + std::to_string(round) + " ", out.stages);
+    }
+  } catch (const Interrupted& stop) {
+    out.interrupted = stop.signal();
+    out.history = driver.history();
+    return out;
   }
   out.wall_s = driver.Elapsed();
   out.compute_s = driver.compute_seconds();

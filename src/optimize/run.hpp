@@ -48,6 +48,7 @@ struct OptimizationOutcome {
   double validation_s = 0;                     ///< its wall time [s] (not in wall_s)
   std::vector<std::vector<double>> start_points;  ///< the global phase's starts (plan.starts > 1), [0] the study's gains
   std::vector<LocalOptimum> optima;  ///< the distinct local optima they reached, best first
+  int interrupted = 0;  ///< the signal that stopped the run (DriverHooks::stop); then only history is set
   const Evaluation& start() const { return history.front(); }
   const Evaluation& best_evaluation() const { return history.at(static_cast<size_t>(best)); }
 };
@@ -91,8 +92,11 @@ bool WidenBounds(Problem& problem, const std::vector<double>& x, const DriverPla
 /// the best point; then, while the best gain is at a bound and
 /// plan.widen_rounds allow, widens those bounds and runs both again from the best point.
 /// @param samples the sample function; empty: simulations of the problem.
+/// @param hooks the stop request and a checkpoint's answers: stopped, the
+///        outcome has `interrupted` and the history so far.
 /// @throws StartFailure if the start fails; UsageError for an unusable normaliser.
 OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
-                                    int threads, const ProgressFn& progress = {}, SampleFunction samples = {});
+                                    int threads, const ProgressFn& progress = {}, SampleFunction samples = {},
+                                    const DriverHooks& hooks = {});
 
 }  // namespace tra::optimize
