@@ -38,7 +38,8 @@ struct OptimizationOutcome {
   double wall_s = 0;                ///< the whole optimisation, start included
   double compute_s = 0;             ///< of which in the simulations of the evaluations
   long computed = 0;                ///< evaluations simulated (not cached), start included
-  int threads = 1;
+  int threads = 1;                  ///< per rank
+  int ranks = 1;                    ///< the MPI ranks the evaluations' simulations were split over
   std::vector<double> lower, upper;  ///< the bounds at the end, widened ones included
   std::vector<BoundSide> at_bound;   ///< per gain: the bound the best gain is at (plan.bound_tol), within lower/upper
   std::vector<BoundChange> widened;  ///< every bound moved, in order
@@ -47,6 +48,7 @@ struct OptimizationOutcome {
   double validation_s = 0;                     ///< its wall time [s] (not in wall_s)
   std::vector<std::vector<double>> start_points;  ///< the global phase's starts (plan.starts > 1), [0] the study's gains
   std::vector<LocalOptimum> optima;  ///< the distinct local optima they reached, best first
+  int interrupted = 0;  ///< the signal that stopped the run (DriverHooks::stop); then only history is set
   const Evaluation& start() const { return history.front(); }
   const Evaluation& best_evaluation() const { return history.at(static_cast<size_t>(best)); }
 };
@@ -90,8 +92,11 @@ bool WidenBounds(Problem& problem, const std::vector<double>& x, const DriverPla
 /// the best point; then, while the best gain is at a bound and
 /// plan.widen_rounds allow, widens those bounds and runs both again from the best point.
 /// @param samples the sample function; empty: simulations of the problem.
+/// @param hooks the stop request and a checkpoint's answers: stopped, the
+///        outcome has `interrupted` and the history so far.
 /// @throws StartFailure if the start fails; UsageError for an unusable normaliser.
 OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
-                                    int threads, const ProgressFn& progress = {}, SampleFunction samples = {});
+                                    int threads, const ProgressFn& progress = {}, SampleFunction samples = {},
+                                    const DriverHooks& hooks = {});
 
 }  // namespace tra::optimize

@@ -1,0 +1,64 @@
+// Interrupt and resume of `tra optimize`: stopped after N evaluations, the
+// checkpoint holds them; --resume answers them from it and ends with the
+// result.json and history.csv of an uninterrupted run; another study is refused.
+#include "optimize/checkpoint.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "../montecarlo/helpers.hpp"
+#include "support/timing_fields.hpp"
+
+namespace tra::optimize {
+namespace {
+
+using namespace tra::montecarlo::testing;
+using tra::testing::JsonWithoutTiming;
+
+std::vector<std::string> OptimizeArgs(const std::string& out, std::vector<std::string> extra = {}, const char* max_evals = "8") {
+  std::vector<std::string> args = {"optimize",           "--sim.t_end=0.3",         "--optimize.seeds=2",
+                                   "--optimize.params=k1,k2", std::string("--optimize.max_evals=") + max_evals, "--optimize.validate=false",
+                                   "--no-figures",       "--out",                   out};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+TEST(CheckpointTest, ResumedRunEqualsTheUninterruptedOne) {
+  TempDir tmp;
+  const Outcome whole = Tra(OptimizeArgs(tmp / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+
+  const Outcome stopped = Tra(OptimizeArgs(tmp / "part", {"--interrupt-after=4"}));
+  EXPECT_EQ(stopped.code, 130) << stopped.err;
+  EXPECT_NE(stopped.err.find("tra optimize: interrupted by signal 2: evaluations 0..3 saved in " + (tmp / "part") +
+                             "/checkpoint.json; continue with the same command and --resume"),
+            std::string::npos)
+      << stopped.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "part/result.json"));
+  ASSERT_TRUE(std::filesystem::exists(tmp / "part/checkpoint.json"));
+
+  // Another study in the same folder: refused.
+  const Outcome other = Tra(OptimizeArgs(tmp / "part", {"--optimize.w_tv=0.2", "--resume"}));
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("--resume: the study differs from the one"), std::string::npos) << other.err;
+
+  // Interrupted again on the way (the answered evaluations count), then to the end.
+  const Outcome again = Tra(OptimizeArgs(tmp / "part", {"--optimize.threads=1", "--interrupt-after=6", "--resume"}));
+  EXPECT_EQ(again.code, 130) << again.err;
+  EXPECT_NE(again.err.find("evaluations 0..5 saved"), std::string::npos) << again.err;
+  const Outcome resumed = Tra(OptimizeArgs(tmp / "part", {"--resume"}));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(JsonWithoutTiming(tmp / "whole/result.json"), JsonWithoutTiming(tmp / "part/result.json"));
+  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(tmp / "part/history.csv"));
+  EXPECT_FALSE(std::filesystem::exists(tmp / "part/checkpoint.json")) << "the result replaces the checkpoint";
+
+  const Outcome none = Tra(OptimizeArgs(tmp / "none", {"--resume"}));
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("checkpoint.json does not exist"), std::string::npos) << none.err;
+}
+
+}  // namespace
+}  // namespace tra::optimize
