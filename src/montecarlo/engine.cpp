@@ -71,7 +71,8 @@ class SignalGuard {
 
 constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ULL;  // FNV-1a 64 of no bytes
 
-// runs.csv while it is written: DIR/runs.partial.csv, appended to, its
+// runs.csv while it is written: DIR/runs.partial.csv (copied into runs.csv
+// by the final set of results), appended to, its
 // length and FNV-1a hash kept as it grows. A checkpoint records both after
 // Sync(); rows written after the last checkpoint (a SIGKILL) are cut off by
 // the resume, which opens the file at the recorded length.
@@ -108,11 +109,6 @@ class RunsFile {
     const bool closed = std::fclose(file_) == 0;
     file_ = nullptr;
     if (!closed) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
-  }
-  void CommitTo(const std::string& target) {
-    Close();
-    if (std::rename(path_.c_str(), target.c_str()) != 0)
-      throw std::runtime_error("cannot rename " + path_ + " to " + target + ": " + std::strerror(errno));
   }
   const std::string& path() const { return path_; }
   std::uint64_t bytes() const { return bytes_; }
@@ -405,15 +401,24 @@ class Session {
     return perf;
   }
 
+  // The results as one set (FileSet): summary.json, which describes the
+  // others, is removed first and appears last, so that a reader never sees
+  // it beside files of another study. The checkpoint and the partial runs
+  // file stay until the set is in place, so that a failure on the way (or a
+  // SIGKILL) leaves a study that --resume completes; the checkpoint goes
+  // first, so that it never outlives its runs file.
   void WriteResults(std::uint64_t runs_this_session) {
     csv_->Close();
     result_.summary = acc_->Summary(acc_->ReadBack(csv_->path()));
     result_.summary["performance"] = Performance(runs_this_session);
-    WriteFileAtomically(dir_ + "/" + kStudyIni, study_ini_);
-    WriteFileAtomically(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
-    WriteFileAtomically(dir_ + "/" + kSummaryJson, result_.summary.dump(2) + "\n");
-    std::remove((dir_ + "/" + kCheckpointJson).c_str());  // first: a checkpoint never outlives its runs file
-    csv_->CommitTo(dir_ + "/" + kRunsCsv);
+    FileSet results;
+    results.Add(dir_ + "/" + kStudyIni, study_ini_);
+    results.Add(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
+    results.Add(dir_ + "/" + kRunsCsv, ReadFile(csv_->path()));
+    results.Add(dir_ + "/" + kSummaryJson, result_.summary.dump(2) + "\n");
+    results.Commit();
+    std::remove((dir_ + "/" + kCheckpointJson).c_str());
+    std::remove(csv_->path().c_str());
   }
 
   const Study& study_;

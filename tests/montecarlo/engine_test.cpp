@@ -236,6 +236,33 @@ TEST(MontecarloTest, ResumeRefusesWhatItCannotContinue) {
   EXPECT_EQ(o.code, 2);
 }
 
+// The results are one set: a failure while they are renamed into place
+// (here envelope.csv, the second of the set, cannot replace the folder put
+// in its way) leaves no summary.json beside a mix of two studies and no
+// temporary; the checkpoint stays, and --resume completes the set.
+TEST(MontecarloTest, AFailedFinalWriteLeavesNoSummaryOfAMixedSet) {
+  TempDir tmp;
+  const std::string dir = tmp / "study";
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, dir)).code, 0);
+  const std::string earlier_runs = ReadText(dir + "/runs.csv");
+  std::filesystem::remove(dir + "/envelope.csv");
+  std::filesystem::create_directories(dir + "/envelope.csv/blocker");
+  const Outcome failed = Tra(StudyArgs(tmp, kStudy, dir, {"--mc.seed=4"}));
+  ASSERT_EQ(failed.code, 1) << failed.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
+  EXPECT_EQ(ReadText(dir + "/runs.csv"), earlier_runs);
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+  EXPECT_TRUE(std::filesystem::exists(dir + "/checkpoint.json"));
+  std::filesystem::remove_all(dir + "/envelope.csv");
+  const Outcome resumed = Tra({"montecarlo", "--resume", dir, "--no-report", "--no-progress"});
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "whole", {"--mc.seed=4"})).code, 0);
+  ExpectSameStudy(tmp / "whole", dir);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/runs.partial.csv"));
+}
+
 TEST(MontecarloTest, SigintSavesTheFinishedRunsAndResumeCompletesThem) {
   TempDir tmp;
   const char* study =
