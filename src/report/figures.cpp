@@ -30,13 +30,30 @@ std::string BlockName(int case_index, int controller_index, const char* what) {
 
 std::string CaseLabel(int case_index) { return "Case " + std::to_string(case_index + 1); }
 
-// The data blocks of the given runs ("d_caseN_C" rows, "ev_caseN_C" events).
+// An event's label in a figure: its kind in words, the sign of an end stop
+// or a break-away written as a minus or plus sign that cannot be read as a
+// word cut at a hyphen.
+const char* EventLabel(EventKind kind) {
+  switch (kind) {
+    case EventKind::kStick: return "stick";
+    case EventKind::kReverse: return "reverse";
+    case EventKind::kBreakPlus: return "break-away +";
+    case EventKind::kBreakMinus: return "break-away −";
+    case EventKind::kStopPlus: return "end stop +";
+    case EventKind::kStopMinus: return "end stop −";
+  }
+  return "?";
+}
+
+// The data blocks of the given runs ("d_caseN_C" rows, "ev_caseN_C" events:
+// EventRows and the event's label as a 4th column).
 std::string Blocks(const PaperRuns& runs, const std::vector<std::pair<int, int>>& which, bool events) {
   std::string out;
   for (const auto& [c, k] : which) {
     out += DataBlock(BlockName(c, k, "d"), PlotRows(*runs[c][k]));
     if (events) {
-      const auto rows = EventRows(*runs[c][k]);
+      auto rows = EventRows(*runs[c][k]);
+      for (size_t i = 0; i < rows.size(); ++i) rows[i].push_back(EventLabel(runs[c][k]->result.events[i].kind));
       if (!rows.empty()) out += DataBlock(BlockName(c, k, "ev"), rows);
     }
   }
@@ -56,9 +73,10 @@ const char* kColumnLayout =
     "set lmargin at screen 0.09\nset rmargin at screen 0.72\n"
     "set key at screen 0.735, graph 1 left top Left reverse box spacing 1.3\n";
 
-std::string Multiplot(int rows, int cols, const std::string& title) {
-  return "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + " title '" + title +
-         "' font ',15'\n";
+// `layout_options`: margins and spacing of the panels, if not gnuplot's own.
+std::string Multiplot(int rows, int cols, const std::string& title, const std::string& layout_options = "") {
+  return "set multiplot layout " + std::to_string(rows) + "," + std::to_string(cols) + layout_options + " title '" +
+         title + "' font ',15'\n";
 }
 
 // A figure of panels: its size, its data blocks, then the multiplot line
@@ -104,11 +122,13 @@ FigureSpec ResponseFigure(const PaperRuns& runs, int figure_number, int c, int k
 
 // Fig. 8: the error of both controllers, per case, whole run and after the transient.
 FigureSpec ErrorFigure(const PaperRuns& runs) {
-  FigureSpec f = PanelFigure("fig8_error", 1300, 900, Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, false),
-                              Multiplot(2, 2, "Fig. 8: tracking error e_φ = φ − φ_d, PID and AISMC"));
+  // The panels leave a strip at the bottom of the figure for the one key of
+  // the four panels (the same two curves in each), clear of the title.
+  FigureSpec f = PanelFigure("fig8_error", 1300, 950, Blocks(runs, {{0, 0}, {0, 1}, {1, 0}, {1, 1}}, false),
+                              Multiplot(2, 2, "Fig. 8: tracking error e_φ = φ − φ_d, PID and AISMC",
+                                        " margins 0.07, 0.98, 0.13, 0.91 spacing 0.08, 0.12"));
   f.body += "set ylabel 'e_φ [deg]'\n";
-  // One key for the four panels (the same two curves in each), top right of the figure.
-  f.body += "set key at screen 0.985, screen 0.985 right top horizontal box width 1\n";
+  f.body += "set key at screen 0.5, screen 0.015 center bottom horizontal box width 1\n";
   const char letters[] = "abcd";
   for (int c = 0; c < kCaseCount; ++c) {
     for (int zoom = 0; zoom < 2; ++zoom) {
@@ -162,7 +182,7 @@ FigureSpec MassFigure(const PaperRuns& runs) {
       if (runs[c][k]->result.events.empty()) continue;
       const std::string ev = "$" + BlockName(c, k, "ev");
       // PID labels below the point, AISMC labels above, so that they do not collide.
-      f.body += ", " + ev + " using 1:3:2 with labels point pt " + (k ? "7" : "5") + " ps 1.4 lc rgb '" +
+      f.body += ", " + ev + " using 1:3:4 with labels point pt " + (k ? "7" : "5") + " ps 1.4 lc rgb '" +
                 kColor[k] + "' tc rgb '" + kColor[k] + "' offset char 0," + (k ? "1.1" : "-1.1") +
                 " font ',11' notitle";
       f.body += std::string(", NaN with points pt ") + (k ? "7" : "5") + " ps 1.4 lc rgb '" + kColor[k] +
@@ -190,13 +210,16 @@ FigureSpec DisturbanceFigure(const PaperRuns& runs) {
     f.body += std::string("set title '(") + (c ? "b" : "a") + ") " + CaseLabel(c) +
               ", AISMC: f_r = l_m m g cos φ / J_m, its estimate f̂_r'\n";
     f.body += XRange(0, runs[c][1]->params.sim.t_end);
-    // The prediction wide and pale underneath, the estimate dashed on top: where
-    // they coincide both stay visible.
+    // The estimate is the one line of f_hat; its quasi-steady prediction is
+    // drawn as about 25 open circles on it, so that where the two coincide
+    // the figure shows one curve, checked at the circles.
+    const size_t rows = (runs[c][1]->rows.size() + kDecimation - 1) / kDecimation;  // PlotRows' count
+    const std::string every = std::to_string(std::max<size_t>(1, rows / 25));
     f.body += "plot " + d + " using 1:" + Col(kFr) + " with lines lw 2 lc rgb '" + kColor[1] +
-              "' title 'f_r (true)', " + d + " using 1:" + Col(kFhatQs) +
-              " with lines lw 7 lc rgb '#9fd8a8' title 'f̂_r predicted', " + d + " using 1:" + Col(kFhat) +
-              " with lines lw 2 dt 2 lc rgb 'black' title 'f̂_r (estimate)', 0 with lines lw 1 lc rgb '" + kGrey +
-              "' notitle\n";
+              "' title 'f_r (true)', " + d + " using 1:" + Col(kFhat) +
+              " with lines lw 2 lc rgb 'black' title 'f̂_r, the estimate', " + d + " using 1:" + Col(kFhatQs) +
+              " every " + every + " with points pt 6 ps 1.3 lw 1.5 lc rgb '#1e8449' title 'its prediction', " +
+              "0 with lines lw 1 lc rgb '" + kGrey + "' notitle\n";
   }
   f.body += "unset multiplot\n";
   return f;

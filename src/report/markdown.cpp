@@ -698,12 +698,13 @@ std::vector<FigureText> FigureCaptions(const Ctx& x) {
                              " s on, with the vertical scale fitted to that window."});
   f.push_back({"fig9_mass", "**Fig. 9 (not in the paper): the position l_m of the sliding mass** under both "
                             "controllers, in metres, (a) Case 1, (b) Case 2. Each mass event is marked at its "
-                            "time and position and labelled with its kind: `stick` (comes to rest), `break+` / "
-                            "`break-` (breaks away toward +l / −l), `stop+` / `stop-` (hits an end stop), "
+                            "time and position and labelled with its kind: `stick` (comes to rest), `break-away +` / "
+                            "`break-away −` (breaks away toward +l / −l; `break+` / `break-` in `events.csv`), "
+                            "`end stop +` / `end stop −` (hits an end stop; `stop+` / `stop-`), "
                             "`reverse`; the dotted line is an end stop that was reached."});
   f.push_back({"fig10_disturbance",
                "**Fig. 10 (not in the paper): the true disturbance f_r = l_m m g cos φ / J_m and the AISMC's "
-               "estimate f̂_r**, in rad/s², (a) Case 1, (b) Case 2. The wide pale line is the quasi-steady "
+               "estimate f̂_r**, in rad/s², (a) Case 1, (b) Case 2. The open circles are the quasi-steady "
                "prediction of the estimate, f̂' = (f_r − f̂) / τ with τ = C/(γΓ) = " +
                    N(AdaptationTimeConstant(x.P(0))) + " s (difference 5), computed from the run's f_r."});
   return f;
