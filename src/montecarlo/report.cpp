@@ -894,7 +894,7 @@ void WorstCaseSection(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Worst case");
   doc.Paragraph("From `worstcase/` (`tra worstcase` on the same study): the largest `" + metric +
                 "` over the box of the uncertain inputs (uniform inputs over their range, normal and lognormal ones "
-                "within " + Num(G(w["options"]["worstcase.sigma_bound"]), 3) + " sigma), by NLopt's GN_DIRECT_L "
+                "within " + FormatDouble(G(w["options"]["worstcase"]["sigma_bound"])) + " sigma), by NLopt's GN_DIRECT_L "
                 "then LN_BOBYQA, on the study's sensor noise; its report lists the inputs, `worst_<controller>.ini` "
                 "replays them with `tra simulate`. Searched in " + Num(G(w["wall_s"]), 3) + " s.");
   std::vector<std::vector<std::string>> rows;
@@ -1248,7 +1248,7 @@ void Figures(const ReportContext& x, const std::string& gnuplot, Doc& doc, std::
 std::string IntegratorText(const SimParams& sim) {
   if (sim.method == Method::kDopri5)
     return "the explicit Dormand-Prince 5(4) of `src/sim/dopri5` (`sim.method=dopri5`; it agrees with CVODE on every "
-           "row of a study within 1e-6 max(1, |value|), `tests/montecarlo/montecarlo_test.cpp`)";
+           "row of a study within 1e-6 max(1, |value|), `tests/montecarlo/engine_test.cpp`)";
   return std::string("SUNDIALS CVODE ") + (sim.method == Method::kBdf ? "BDF" : "Adams") + " (`sim.method=" +
          (sim.method == Method::kBdf ? "bdf" : "adams") + "`)";
 }

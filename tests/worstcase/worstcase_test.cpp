@@ -95,6 +95,29 @@ TEST(WorstcaseTest, BoxOfEachDistribution) {
   std::filesystem::remove_all(dir);
 }
 
+// The Monte Carlo report of a study reads its worst case from DIR/worstcase:
+// the search's settings as they were, the worst case beside the worst sample.
+TEST(WorstcaseTest, TheMonteCarloReportShowsTheWorstCase) {
+  const std::string dir = Temp("report");
+  // Without its [worstcase] section, which tra montecarlo does not read.
+  const std::string study = kStudy;
+  std::ofstream(dir + "/study.ini") << study.substr(0, study.find("[worstcase]"));
+  auto o = Tra({"montecarlo", dir + "/study.ini", "--out", dir + "/mc", "--mc.runs=8", "--sim.t_end=0.1",
+                "--no-report", "--no-progress"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = Tra({"worstcase", dir + "/study.ini", "--compare", dir + "/mc", "--out", dir + "/mc/worstcase",
+           "--sim.t_end=0.1", "--worstcase.global_evals=10", "--worstcase.local_evals=0",
+           "--worstcase.sigma_bound=2.5"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = Tra({"montecarlo", "--report", dir + "/mc"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string report = Read(dir + "/mc/report.md");
+  EXPECT_NE(report.find("## Worst case"), std::string::npos);
+  EXPECT_NE(report.find("normal and lognormal ones within 2.5 sigma), by NLopt's GN_DIRECT_L"), std::string::npos)
+      << report.substr(report.find("## Worst case"), 600);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(WorstcaseTest, BadInputExitsWithTwo) {
   const std::string dir = Temp("bad");
   std::ofstream(dir + "/study.ini") << "[uncertain]\nmass.friction = choice(coulomb, paper)\n";
