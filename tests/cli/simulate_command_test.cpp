@@ -7,7 +7,11 @@
 #include <gtest/gtest.h>
 
 #include "support/cli_runner.hpp"
+#include <signal.h>
 #include <sys/wait.h>
+
+#include <chrono>
+#include <thread>
 
 #include <cmath>
 #include <cstdlib>
@@ -26,6 +30,7 @@
 #include "model/options.hpp"
 #include "model/noise.hpp"
 #include "model/params.hpp"
+#include "support/process.hpp"
 #include "support/time_guard.hpp"
 
 #include "support/scratch_dir.hpp"
@@ -505,6 +510,36 @@ TEST_F(CliTest, TheSummaryIsRenamedIntoPlaceAfterTheTrajectory) {
   Simulate("out", {"--sim.t_end=0.6"});
   EXPECT_GE(fs::last_write_time(out / "summary.json"), fs::last_write_time(out / "trajectory.csv"));
   EXPECT_EQ(nlohmann::json::parse(ReadBytes(out / "summary.json"))["rows"], Lines(ReadBytes(out / "trajectory.csv")).size() - 1);
+}
+
+// A signal in the middle of a long run: the process ends by the signal, the
+// temporary trajectory it was writing is removed, and the earlier run's
+// files are left as they were.
+TEST_F(CliTest, ASignalDuringARunLeavesNoTemporaryAndTheEarlierFiles) {
+  for (int signal : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(signal);
+    const fs::path out = Simulate("out" + std::to_string(signal), {"--sim.t_end=0.3"});
+    const auto before = Snapshot(out);
+    ASSERT_EQ(before.size(), 2u);
+    const pid_t pid = testing::Spawn({TRA_EXECUTABLE, "simulate", "--sim.t_end=20000", "--out", out.string()}, {},
+                                     (dir_ / "stdout.txt").string(), (dir_ / "stderr.txt").string());
+    ASSERT_GT(pid, 0);
+    // Wait (at most 60 s) until its temporary trajectory has rows in it.
+    bool writing = false;
+    for (const auto start = std::chrono::steady_clock::now();
+         !writing && std::chrono::steady_clock::now() - start < std::chrono::seconds(60);) {
+      for (const auto& entry : fs::directory_iterator(out))
+        if (Contains(entry.path().filename().string(), ".tmp-") && fs::file_size(entry.path()) > 100000) writing = true;
+      if (!writing) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_TRUE(writing) << "no temporary trajectory appeared in " << out;
+    ASSERT_EQ(::kill(pid, signal), 0);
+    EXPECT_EQ(testing::Wait(pid), 128 + signal) << ReadBytes(dir_ / "stderr.txt");
+    const auto after = Snapshot(out);
+    std::string names;
+    for (const auto& [name, bytes] : after) names += " " + name;
+    EXPECT_TRUE(after == before) << "files after the signal:" << names;
+  }
 }
 
 }  // namespace
