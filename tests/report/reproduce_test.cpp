@@ -249,6 +249,17 @@ TEST_F(ReproduceCommand, MissingGnuplotFailsBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(dir_ / "README.md"));
 }
 
+// A run that fails before its outputs are written leaves no folder behind
+// where none was: neither DIR/ nor DIR/data/.
+TEST_F(ReproduceCommand, AFailedRunCreatesNoFolder) {
+  const fs::path out = dir_ / "new" / "paper";
+  EXPECT_EQ(Run({"reproduce", "--out", out.string(), "--gnuplot", "tra-no-such-gnuplot"}), cli::kExitFailure);
+  EXPECT_EQ(Run({"reproduce", "--out", out.string(), "--studies", (dir_ / "nowhere").string(), "--no-figures"}),
+            cli::kExitUsage);
+  EXPECT_EQ(Run({"reproduce", "--out", out.string(), "--jobs", "-1"}), cli::kExitUsage);
+  EXPECT_FALSE(fs::exists(dir_ / "new")) << "a failed run created " << (dir_ / "new");
+}
+
 TEST_F(ReproduceCommand, BadOptionsAreUsageErrors) {
   EXPECT_EQ(Run({"reproduce", "--out", dir_.string(), "--jobs", "-1"}), cli::kExitUsage);
   EXPECT_NE(err_.str().find("--jobs must be >= 0"), std::string::npos) << err_.str();
