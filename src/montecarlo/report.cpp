@@ -1089,7 +1089,7 @@ void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) 
     f.body += std::string("set title '") + x.label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
               ", median, 25-75 % and 5-95 % bands over " + Count(x.of(c)["ok"]) +
               " runs'\nset xlabel 'time t [s]'\nset ylabel '" + (phi ? "phi [deg]" : "error [deg]") +
-              "'\nset key top right\n"
+              "'\nset key outside right top\n"
               "plot $env" + std::to_string(c) + " using 1:3:7 with filledcurves lc rgb '" + colour +
               "' fs transparent solid 0.22 noborder title 'p5-p95', '' using 1:4:6 with filledcurves lc rgb '" +
               colour + "' fs transparent solid 0.45 noborder title 'p25-p75', '' using 1:5 with lines lw 2 lc rgb '" +
