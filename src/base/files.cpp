@@ -155,6 +155,19 @@ void FileSet::Add(const std::string& path, const std::string& text) {
   paths_.push_back(path);
 }
 
+void FileSet::AddCopy(const std::string& path, const std::string& source) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> in(std::fopen(source.c_str(), "rb"), &std::fclose);
+  if (!in) throw std::runtime_error(source + ": cannot be opened for reading");
+  auto file = std::make_unique<AtomicFile>(path);
+  std::vector<char> block(1 << 16);
+  for (size_t n; (n = std::fread(block.data(), 1, block.size(), in.get())) > 0;)
+    if (std::fwrite(block.data(), 1, n, file->get()) != n)
+      throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  if (std::ferror(in.get())) throw std::runtime_error(source + ": read error");
+  files_.push_back(std::move(file));
+  paths_.push_back(path);
+}
+
 void FileSet::Commit() {
   if (files_.empty()) return;
   std::remove(paths_.back().c_str());

@@ -63,6 +63,10 @@ class FileSet {
   /// Writes `text` under a temporary name beside `path`.
   /// @throws std::runtime_error if it cannot be written.
   void Add(const std::string& path, const std::string& text);
+  /// Copies the file `source` (which stays where it is) under a temporary
+  /// name beside `path`, in blocks: a large file is never held in memory.
+  /// @throws std::runtime_error if `source` cannot be read or the copy written.
+  void AddCopy(const std::string& path, const std::string& source);
   /// @throws std::runtime_error if a file cannot be renamed.
   void Commit();
 

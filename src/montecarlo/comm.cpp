@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <cstring>
 #include <stdexcept>
 
 #ifdef TRA_HAVE_MPI
 #include <mpi.h>
 #endif
+
+#include "base/bytes.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -141,24 +142,14 @@ std::vector<std::string> Comm::GatherToRoot(const std::string& bytes) {
 std::vector<std::string> Comm::AllGather(const std::string& bytes) {
   std::vector<std::string> parts = GatherToRoot(bytes);
   if (!distributed()) return parts;
-  // The root packs the parts behind their sizes (8 bytes each) and broadcasts the whole.
+  // The root packs each part behind its size and broadcasts the whole.
   std::string packed;
-  if (root()) {
-    for (const std::string& part : parts) {
-      const std::uint64_t n = part.size();
-      packed.append(reinterpret_cast<const char*>(&n), sizeof n);
-    }
-    for (const std::string& part : parts) packed += part;
-  }
+  if (root())
+    for (const std::string& part : parts) PutString(packed, part);
   Broadcast(packed);
   parts.assign(static_cast<size_t>(size_), std::string());
-  size_t offset = static_cast<size_t>(size_) * sizeof(std::uint64_t);
-  for (size_t r = 0; r < parts.size(); ++r) {
-    std::uint64_t n = 0;
-    std::memcpy(&n, packed.data() + r * sizeof n, sizeof n);
-    parts[r] = packed.substr(offset, n);
-    offset += n;
-  }
+  size_t at = 0;
+  for (std::string& part : parts) part = GetString(packed, at);
   return parts;
 }
 

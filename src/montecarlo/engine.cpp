@@ -307,8 +307,8 @@ class Session {
       start_ = next;
       if (progress) progress->Update(start_);
       if (comm_.root() && start_ < study_.mc.runs && CheckpointDue()) WriteCheckpoint();
-      const std::uint64_t mine = StopSignals::Caught() != 0 ? static_cast<std::uint64_t>(StopSignals::Caught())
-                                                      : (hook_fired_ ? kStopByHook : 0);
+      const int caught = StopSignals::Caught();
+      const std::uint64_t mine = caught != 0 ? static_cast<std::uint64_t>(caught) : (hook_fired_ ? kStopByHook : 0);
       const std::uint64_t code = comm_.AllMax(mine);
       if (code != 0) return code;
     }
@@ -377,7 +377,7 @@ class Session {
     FileSet results;
     results.Add(dir_ + "/" + kStudyIni, study_ini_);
     results.Add(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
-    results.Add(dir_ + "/" + kRunsCsv, ReadFile(csv_->path()));
+    results.AddCopy(dir_ + "/" + kRunsCsv, csv_->path());
     results.Add(dir_ + "/" + kSummaryJson, result_.summary.dump(2) + "\n");
     results.Commit();
     std::remove((dir_ + "/" + kCheckpointJson).c_str());

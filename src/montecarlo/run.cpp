@@ -5,6 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "base/bytes.hpp"
 #include "io/csv.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
@@ -52,34 +53,6 @@ std::string Quote(const std::string& text) {
     }
   }
   return s + "\"";
-}
-
-void PutU64(std::string& b, std::uint64_t v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
-void PutF64(std::string& b, double v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
-void PutString(std::string& b, const std::string& s) {
-  PutU64(b, s.size());
-  b += s;
-}
-std::uint64_t GetU64(const std::string& b, size_t& o) {
-  if (o + 8 > b.size()) throw std::runtime_error("truncated record");
-  std::uint64_t v;
-  std::memcpy(&v, b.data() + o, 8);
-  o += 8;
-  return v;
-}
-double GetF64(const std::string& b, size_t& o) {
-  if (o + 8 > b.size()) throw std::runtime_error("truncated record");
-  double v;
-  std::memcpy(&v, b.data() + o, 8);
-  o += 8;
-  return v;
-}
-std::string GetString(const std::string& b, size_t& o) {
-  const std::uint64_t n = GetU64(b, o);
-  if (n > b.size() - o) throw std::runtime_error("truncated record");
-  std::string s = b.substr(o, n);
-  o += n;
-  return s;
 }
 
 }  // namespace

@@ -361,20 +361,21 @@ std::vector<std::string> RangeWarnings(const Study& study) {
       break;
     }
   }
+  // The fault at the first corner of inputs i and j that has one, or "".
+  auto corner_fault = [&](size_t i, size_t j) {
+    for (const std::string& a : ProbeValues(study.inputs[i].distribution))
+      for (const std::string& b : ProbeValues(study.inputs[j].distribution)) {
+        std::vector<std::string> values = median;
+        values[i] = a;
+        values[j] = b;
+        if (std::string fault = ProbeFault(study, values); !fault.empty()) return fault;
+      }
+    return std::string();
+  };
   for (size_t i = 0; i < k; ++i) {
     for (size_t j = i + 1; j < k && !warned[i]; ++j) {
       if (warned[j]) continue;
-      std::string fault;
-      for (const std::string& a : ProbeValues(study.inputs[i].distribution)) {
-        for (const std::string& b : ProbeValues(study.inputs[j].distribution)) {
-          std::vector<std::string> values = median;
-          values[i] = a;
-          values[j] = b;
-          fault = ProbeFault(study, values);
-          if (!fault.empty()) break;
-        }
-        if (!fault.empty()) break;
-      }
+      const std::string fault = corner_fault(i, j);
       if (fault.empty()) continue;
       warnings.push_back(study.inputs[i].source + ": " + InputText(study.inputs[i]) + " together with " +
                          InputText(study.inputs[j]) + " (" + study.inputs[j].source +

@@ -268,8 +268,10 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
     e.cached = true;
   } else {
     const auto t = std::chrono::steady_clock::now();
-    const auto answer = answers_ ? answers_->find(GainBits(x)) : Answers::const_iterator();
-    e = answers_ && answer != answers_->end() ? objective_.Assemble(x, answer->second) : objective_.Evaluate(x);
+    const std::vector<SampleOutcome>* known = nullptr;  // a checkpoint's answer
+    if (answers_)
+      if (const auto it = answers_->find(GainBits(x)); it != answers_->end()) known = &it->second;
+    e = known ? objective_.Assemble(x, *known) : objective_.Evaluate(x);
     compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     ++computed_;
     cache_.emplace(x, e.samples);

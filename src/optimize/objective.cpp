@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <memory>
 
+#include "base/bytes.hpp"
 #include "base/errors.hpp"
 #include "base/parallel.hpp"
 #include "model/options.hpp"
@@ -28,58 +28,40 @@ double Mean(const std::vector<double>& v) {
   return sum / static_cast<double>(v.size());
 }
 
-// The bytes of sample outcomes, exact (doubles as their bits), for the ranks' exchange.
-template <typename T>
-void Put(std::string& bytes, const T& value) {
-  bytes.append(reinterpret_cast<const char*>(&value), sizeof value);
-}
-
-template <typename T>
-T Take(const std::string& bytes, size_t& at) {
-  T value;
-  if (at + sizeof value > bytes.size()) throw std::logic_error("Objective: a rank sent a truncated sample");
-  std::memcpy(&value, bytes.data() + at, sizeof value);
-  at += sizeof value;
-  return value;
-}
-
+// An optional number as a flag and its value (0 when unset).
 void PutOptional(std::string& bytes, const std::optional<double>& v) {
-  Put<char>(bytes, v.has_value());
-  Put<double>(bytes, v.value_or(0));
+  PutU64(bytes, v.has_value());
+  PutF64(bytes, v.value_or(0));
 }
 
 std::optional<double> TakeOptional(const std::string& bytes, size_t& at) {
-  const bool has = Take<char>(bytes, at) != 0;
-  const double v = Take<double>(bytes, at);
+  const bool has = GetU64(bytes, at) != 0;
+  const double v = GetF64(bytes, at);
   return has ? std::optional<double>(v) : std::nullopt;
 }
 
 }  // namespace
 
 void AppendOutcome(std::string& bytes, const SampleOutcome& o) {
-  Put<int>(bytes, static_cast<int>(o.status));
-  Put<std::uint64_t>(bytes, o.message.size());
-  bytes += o.message;
+  PutU64(bytes, static_cast<std::uint64_t>(o.status));
+  PutString(bytes, o.message);
   const Metrics& m = o.metrics;
-  for (double v : {m.rmse_rad, m.rmse_deg, m.effort, m.tv_u, m.max_abs_u, m.saturated_fraction}) Put<double>(bytes, v);
+  for (double v : {m.rmse_rad, m.rmse_deg, m.effort, m.tv_u, m.max_abs_u, m.saturated_fraction}) PutF64(bytes, v);
   PutOptional(bytes, m.overshoot_pct);
   PutOptional(bytes, m.settling_time);
-  Put<char>(bytes, o.requirement_failed);
+  PutU64(bytes, o.requirement_failed);
 }
 
 SampleOutcome ReadOutcome(const std::string& bytes, size_t& at) {
   SampleOutcome o;
-  o.status = static_cast<Status>(Take<int>(bytes, at));
-  const auto n = static_cast<size_t>(Take<std::uint64_t>(bytes, at));
-  if (at + n > bytes.size()) throw std::logic_error("Objective: a rank sent a truncated sample");
-  o.message = bytes.substr(at, n);
-  at += n;
+  o.status = static_cast<Status>(GetU64(bytes, at));
+  o.message = GetString(bytes, at);
   Metrics& m = o.metrics;
   for (double* v : {&m.rmse_rad, &m.rmse_deg, &m.effort, &m.tv_u, &m.max_abs_u, &m.saturated_fraction})
-    *v = Take<double>(bytes, at);
+    *v = GetF64(bytes, at);
   m.overshoot_pct = TakeOptional(bytes, at);
   m.settling_time = TakeOptional(bytes, at);
-  o.requirement_failed = Take<char>(bytes, at) != 0;
+  o.requirement_failed = GetU64(bytes, at) != 0;
   return o;
 }
 
@@ -87,10 +69,6 @@ namespace {
 
 // Rank r's share of n samples: [n r / size, n (r + 1) / size).
 long ShareBegin(long n, int rank, int size) { return n * rank / size; }
-
-}  // namespace
-
-namespace {
 
 // The Monte Carlo study of each scenario: its nominal parameters, the
 // uncertain inputs, the tuned controller alone, the requirements.

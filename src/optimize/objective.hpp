@@ -46,7 +46,7 @@ SampleFunction SimulationSamples(const Problem& problem, int threads);
 /// Appends the exact bytes of a sample outcome (doubles as their bits) to `bytes`.
 void AppendOutcome(std::string& bytes, const SampleOutcome& outcome);
 /// Reads the outcome AppendOutcome wrote at `at`, moving `at` past it.
-/// @throws std::logic_error if the bytes end early.
+/// @throws std::runtime_error "truncated record" if the bytes end early.
 SampleOutcome ReadOutcome(const std::string& bytes, size_t& at);
 
 /// An inequality constraint value <= 0 when met, scaled: (value - limit) / scale.

@@ -32,7 +32,20 @@ int MpiRun(const TempDir& tmp, std::vector<std::string> args) {
   EXPECT_GT(pid, 0) << "cannot start " << TRA_MPIEXEC;
   return pid > 0 ? Wait(pid) : -1;
 }
+
+// `tra ARGS --out DIR/one` in this process, then `mpirun -np 2 tra ARGS --out DIR/two`; both must succeed.
+void RunOnceAndOnTwoRanks(const TempDir& tmp, const std::vector<std::string>& args) {
+  std::vector<std::string> one = args, two = args;
+  one.insert(one.end(), {"--out", tmp / "one"});
+  two.insert(two.end(), {"--out", tmp / "two"});
+  const Outcome single = Tra(one);
+  ASSERT_EQ(single.code, 0) << single.err;
+  ASSERT_EQ(MpiRun(tmp, two), 0) << ReadText(tmp / "mpi_out.txt") << ReadText(tmp / "mpi_err.txt");
+}
 #endif
+
+constexpr const char* kNoMpi =
+    "MPI was not found at configure time (install libopenmpi-dev and openmpi-bin, then reconfigure)";
 
 const std::vector<std::string> kOptimize = {"optimize",           "--sim.t_end=0.3",         "--optimize.seeds=2",
                                             "--optimize.params=k1,k2", "--optimize.max_evals=6", "--optimize.threads=1",
@@ -40,15 +53,10 @@ const std::vector<std::string> kOptimize = {"optimize",           "--sim.t_end=0
 
 TEST(RanksTest, OptimizeOnTwoRanksGivesTheResultOfOneProcess) {
 #ifndef TRA_HAVE_MPI
-  GTEST_SKIP() << "MPI was not found at configure time (install libopenmpi-dev and openmpi-bin, then reconfigure)";
+  GTEST_SKIP() << kNoMpi;
 #else
   TempDir tmp;
-  std::vector<std::string> one = kOptimize, two = kOptimize;
-  one.insert(one.end(), {"--out", tmp / "one"});
-  two.insert(two.end(), {"--out", tmp / "two"});
-  const Outcome single = Tra(one);
-  ASSERT_EQ(single.code, 0) << single.err;
-  ASSERT_EQ(MpiRun(tmp, two), 0) << ReadText(tmp / "mpi_out.txt") << ReadText(tmp / "mpi_err.txt");
+  ASSERT_NO_FATAL_FAILURE(RunOnceAndOnTwoRanks(tmp, kOptimize));
   EXPECT_EQ(WithoutTiming(tmp / "one/result.json"), WithoutTiming(tmp / "two/result.json"));
   EXPECT_EQ(ReadText(tmp / "one/history.csv"), ReadText(tmp / "two/history.csv"));
   EXPECT_EQ(nlohmann::json::parse(ReadText(tmp / "two/result.json"))["ranks"], 2);
@@ -70,18 +78,13 @@ TEST(RanksTest, OptimizeOnTwoRanksGivesTheResultOfOneProcess) {
 
 TEST(RanksTest, ParetoOnTwoRanksGivesTheFrontOfOneProcess) {
 #ifndef TRA_HAVE_MPI
-  GTEST_SKIP() << "MPI was not found at configure time";
+  GTEST_SKIP() << kNoMpi;
 #else
   TempDir tmp;
-  const std::vector<std::string> args = {"pareto", "--sim.t_end=0.2", "--optimize.seeds=1", "--pareto.controllers=pid",
-                                         "--pareto.points=2", "--pareto.max_evals=4", "--pareto.anchor_max_evals=4",
-                                         "--optimize.params=kP,kD", "--optimize.threads=1", "--no-figures"};
-  std::vector<std::string> one = args, two = args;
-  one.insert(one.end(), {"--out", tmp / "one"});
-  two.insert(two.end(), {"--out", tmp / "two"});
-  const Outcome single = Tra(one);
-  ASSERT_EQ(single.code, 0) << single.err;
-  ASSERT_EQ(MpiRun(tmp, two), 0) << ReadText(tmp / "mpi_out.txt") << ReadText(tmp / "mpi_err.txt");
+  ASSERT_NO_FATAL_FAILURE(RunOnceAndOnTwoRanks(
+      tmp, {"pareto", "--sim.t_end=0.2", "--optimize.seeds=1", "--pareto.controllers=pid", "--pareto.points=2",
+            "--pareto.max_evals=4", "--pareto.anchor_max_evals=4", "--optimize.params=kP,kD", "--optimize.threads=1",
+            "--no-figures"}));
   EXPECT_EQ(ReadText(tmp / "one/front.csv"), ReadText(tmp / "two/front.csv"));
   EXPECT_EQ(WithoutTiming(tmp / "one/pareto.json"), WithoutTiming(tmp / "two/pareto.json"));
   const std::string out = ReadText(tmp / "mpi_out.txt");
