@@ -129,5 +129,31 @@ TEST_F(FilesTest, AFileSetAppearsWithItsLastFileLastAndTheOldLastOneGoesFirst) {
   EXPECT_EQ(Entries(), 2u);
 }
 
+// AddCopy: the copy is the source byte for byte (more than one block of it),
+// the source stays, and a missing source is named.
+TEST_F(FilesTest, AFileSetCopiesAFileThatStaysWhereItIs) {
+  const std::string source = (dir_ / "runs.partial.csv").string(), target = (dir_ / "runs.csv").string();
+  std::string text;
+  for (int i = 0; i < 20000; ++i) text += std::to_string(i) + ",0.125\n";  // about 200 kB
+  WriteFileAtomically(source, text);
+  {
+    FileSet set;
+    set.AddCopy(target, source);
+    EXPECT_FALSE(fs::exists(target));  // nothing before Commit
+    set.Commit();
+  }
+  EXPECT_EQ(ReadFile(target), text);
+  EXPECT_EQ(ReadFile(source), text);
+  EXPECT_EQ(Entries(), 2u);
+  FileSet set;
+  try {
+    set.AddCopy(target, (dir_ / "nowhere.csv").string());
+    ADD_FAILURE() << "a missing source was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nowhere.csv: cannot be opened for reading"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Entries(), 2u);
+}
+
 }  // namespace
 }  // namespace tra
