@@ -1,6 +1,8 @@
 #include "montecarlo/report.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -1083,10 +1085,28 @@ void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) 
   f.body = "set grid\nset multiplot layout " + std::to_string(x.nc) + ",1 title " +
            GnuplotQuote(std::string("Percentile envelope of ") + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
                         " over the completed runs") + " noenhanced\n";
+  // One y range for every panel, so that the controllers' bands compare by eye:
+  // the extremes of every band and of the reference, padded by 5 %.
+  std::vector<std::vector<std::vector<std::string>>> blocks;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t c = 0; c < x.nc; ++c) {
+    blocks.push_back(EnvelopeRows(csv, x.name(c), phi));
+    for (const auto& row : blocks.back()) {
+      for (size_t k = 1; k < row.size(); ++k) {
+        const double v = std::strtod(row[k].c_str(), nullptr);
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    }
+  }
+  std::string yrange;
+  if (lo < hi) {
+    const double pad = 0.05 * (hi - lo);
+    yrange = "set yrange [" + Num(lo - pad) + ":" + Num(hi + pad) + "]\n";
+  }
   for (size_t c = 0; c < x.nc; ++c) {
     const std::string colour = kColours[c % 6];
-    f.data += DataBlock("env" + std::to_string(c), EnvelopeRows(csv, x.name(c), phi));
-    f.body += std::string("set title '") + x.label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
+    f.data += DataBlock("env" + std::to_string(c), blocks[c]);
+    f.body += yrange + std::string("set title '") + x.label(c) + ": " + (phi ? "phi(t)" : "phi(t) - phi_d(t)") +
               ", median, 25-75 % and 5-95 % bands over " + Count(x.of(c)["ok"]) +
               " runs'\nset xlabel 'time t [s]'\nset ylabel '" + (phi ? "phi [deg]" : "error [deg]") +
               "'\nset key outside right top\n"

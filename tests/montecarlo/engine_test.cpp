@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cmath>
 #include <map>
+#include <regex>
 
 #include "helpers.hpp"
 #include "model/options.hpp"
@@ -599,6 +600,33 @@ TEST(MontecarloTest, ReportIsSelfContained) {
   // Drawn again from the study folder: the same text.
   ASSERT_EQ(Tra({"montecarlo", "--report", tmp / "mc"}).code, 0);
   EXPECT_EQ(ReadText(tmp / "mc/report.md"), md);
+}
+
+// The envelope's panels share one y range, so that the controllers' bands
+// compare by eye. Drawn from the committed robustness study, whose PID and
+// AISMC bands reach different depths (-30.6 and -29.2 deg): the tick labels
+// gnuplot writes into the SVG before each panel's y label are the same.
+TEST(MontecarloTest, EnvelopePanelsShareOneYRange) {
+  TempDir tmp;
+  const std::string committed = std::string(TRA_SOURCE_DIR) + "/reports/robustness/";
+  for (const char* file : {"summary.json", "envelope.csv", "runs.csv", "study.ini"})
+    WriteText(tmp / file, ReadText(committed + file));
+  ASSERT_EQ(Tra({"montecarlo", "--report", tmp.path()}).code, 0);
+  const std::string svg = ReadText(tmp / "figures/phi_envelope.svg");
+  std::vector<std::vector<std::string>> panels(1);
+  static const std::regex kText("<text[^>]*><tspan[^>]*>([^<]*)</tspan>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), kText); it != std::sregex_iterator(); ++it) {
+    const std::string text = (*it)[1].str();
+    if (text.find("phi [deg]") != std::string::npos) {
+      panels.emplace_back();
+    } else if (text.find_first_not_of(" -0123456789.") == std::string::npos) {
+      panels.back().push_back(text);  // a tick label of the panel being drawn
+    }
+  }
+  panels.pop_back();  // what follows the last y label: that panel's legend
+  ASSERT_EQ(panels.size(), 2u) << "one y label per controller's panel";
+  EXPECT_FALSE(panels[0].empty());
+  EXPECT_EQ(panels[0], panels[1]);
 }
 
 TEST(MontecarloTest, BadInputExitsWithTwoAndAOneLineMessage) {
