@@ -278,8 +278,12 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
         << "; continue with the same command and --resume\n";
     return 128 + outcome.interrupted;
   }
-  std::filesystem::remove(dir + "/" + kCheckpointJson);  // the result replaces it
-  const std::vector<std::string> written = WriteOutputs(study, outcome, dir, figures, inv.Flag("gnuplot"));
+  std::vector<std::string> written = WriteResultSet(study, outcome, dir);
+  std::filesystem::remove(dir + "/" + kCheckpointJson);  // the result, now in place, replaces it
+  if (figures) {
+    const std::vector<std::string> drawn = DrawOutputFigures(study, outcome, dir, inv.Flag("gnuplot"));
+    written.insert(written.end(), drawn.begin(), drawn.end());
+  }
   PrintOutcome(study, outcome, out);
   out << "wrote into " << dir << ": " << Join(written) << "\nJ again: tra optimize " << dir
       << "/optimize.ini --evaluate " << dir << "/best.ini\n";

@@ -423,14 +423,14 @@ std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, c
   return out;
 }
 
-std::vector<std::string> WriteOutputs(const Study& c, const OptimizationOutcome& outcome, const std::string& dir,
-                                      bool figures, const std::string& gnuplot) {
-  std::vector<std::string> written;
+std::vector<std::string> WriteResultSet(const Study& c, const OptimizationOutcome& outcome, const std::string& dir) {
   const Problem& problem = c.problem;
   const Evaluation& best = outcome.best_evaluation();
-  WriteFileAtomically(dir + "/result.json", ResultJson(c.setup, problem, c.spec, c.plan, outcome).dump(2) + "\n");
-  WriteFileAtomically(dir + "/history.csv", HistoryCsv(problem, c.spec, outcome.history));
-  written.insert(written.end(), {"result.json", "history.csv"});
+  // One set: every file is written under a temporary name first, and
+  // result.json, removed first and renamed last, says the set is complete.
+  FileSet files;
+  std::vector<std::string> written = {"result.json", "history.csv", "best.ini"};
+  files.Add(dir + "/history.csv", HistoryCsv(problem, c.spec, outcome.history));
   std::ostringstream gains;
   for (size_t i = 0; i < problem.gains.size(); ++i)
     gains << (i ? ", " : "") << problem.gains[i]->name << " = " << FormatDouble(best.x[i]);
@@ -447,21 +447,29 @@ std::vector<std::string> WriteOutputs(const Study& c, const OptimizationOutcome&
         "bit for bit; --sensor.seed=S gives the other seeds. J itself:\n"
         "tra optimize optimize.ini --evaluate THIS.ini (in this folder).";
     const std::string text = StudyIni(problem, s, best.x, header);
-    WriteFileAtomically(dir + "/" + BestFileName(problem, s), text);
-    if (s == 0) WriteFileAtomically(dir + "/best.ini", text);
+    files.Add(dir + "/" + BestFileName(problem, s), text);
+    if (s == 0) files.Add(dir + "/best.ini", text);
     const std::string scenario_header = "Written by tra optimize: scenario " + sc.name + " as resolved from " + sc.file +
                                         " and the command-line model options, with the start gains.";
-    WriteFileAtomically(dir + "/" + ScenarioFileName(problem, s), StudyIni(problem, s, problem.start, scenario_header));
+    files.Add(dir + "/" + ScenarioFileName(problem, s), StudyIni(problem, s, problem.start, scenario_header));
     written.push_back(BestFileName(problem, s));
   }
-  written.insert(written.begin() + 2, "best.ini");
-  WriteFileAtomically(dir + "/optimize.ini",
-                      SetupIni(c.setup, problem,
-                               "Written by tra optimize: the resolved set-up of this optimisation.\n"
-                               "tra optimize optimize.ini --out OTHER repeats it; "
-                               "tra optimize optimize.ini --evaluate best.ini prints its J."));
+  files.Add(dir + "/optimize.ini",
+            SetupIni(c.setup, problem,
+                     "Written by tra optimize: the resolved set-up of this optimisation.\n"
+                     "tra optimize optimize.ini --out OTHER repeats it; "
+                     "tra optimize optimize.ini --evaluate best.ini prints its J."));
   written.insert(written.end(), {"optimize.ini", "scenarios/"});
-  if (!figures) return written;
+  files.Add(dir + "/result.json", ResultJson(c.setup, problem, c.spec, c.plan, outcome).dump(2) + "\n");
+  files.Commit();
+  return written;
+}
+
+std::vector<std::string> DrawOutputFigures(const Study& c, const OptimizationOutcome& outcome, const std::string& dir,
+                                           const std::string& gnuplot) {
+  std::vector<std::string> written;
+  const Problem& problem = c.problem;
+  const Evaluation& best = outcome.best_evaluation();
   DrawFigure(ConvergenceFigure(problem, outcome.history,
                                "Convergence: " + std::string(ControllerName(problem.controller)) + ", " + c.plan.main.algorithm +
                                    (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) +

@@ -54,11 +54,17 @@ std::string ControllerIni(const ControllerParams& controller);
 std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, const std::vector<NoiseSample>* noise,
                                                          int every = 10);
 
-/// Writes everything of one optimisation into `dir` (which must exist):
-/// result.json, history.csv, best.ini, best_<scenario>.ini, optimize.ini,
-/// scenarios/, and the figures unless `figures` is false.
-/// @return what was written, for the terminal ("convergence.png/.svg", ...).
-std::vector<std::string> WriteOutputs(const Study& study, const OptimizationOutcome& outcome, const std::string& dir,
-                                      bool figures, const std::string& gnuplot);
+/// Writes result.json, history.csv, best.ini, best_<scenario>.ini,
+/// optimize.ini and scenarios/ as one set (base/files.hpp FileSet): each file
+/// under a temporary name first, then renamed into place with result.json,
+/// removed first, last; a reader that finds result.json finds its set.
+/// @return what was written, for the terminal.
+/// @throws std::runtime_error if a file cannot be written or renamed.
+std::vector<std::string> WriteResultSet(const Study& study, const OptimizationOutcome& outcome, const std::string& dir);
+
+/// Draws the convergence and trajectory figures (PNG and SVG) into `dir`.
+/// @return what was drawn ("convergence.png/.svg", ...).
+std::vector<std::string> DrawOutputFigures(const Study& study, const OptimizationOutcome& outcome, const std::string& dir,
+                                           const std::string& gnuplot);
 
 }  // namespace tra::optimize

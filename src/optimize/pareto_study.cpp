@@ -116,8 +116,12 @@ ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err) {
 
 void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool figures, const std::string& gnuplot,
                         ReadmeInputs readme) {
-  WriteFileAtomically(dir + "/front.csv", FrontCsv(result.fronts));
-  WriteFileAtomically(dir + "/pareto.json", result.json.dump(2) + "\n");
+  // front.csv and pareto.json as one set, pareto.json removed first and
+  // renamed last; the figures and README.md are drawn from it afterwards.
+  FileSet files;
+  files.Add(dir + "/front.csv", FrontCsv(result.fronts));
+  files.Add(dir + "/pareto.json", result.json.dump(2) + "\n");
+  files.Commit();
   if (figures) DrawFronts(result.fronts, dir, gnuplot);
   readme.pareto = result.json;
   readme.figures = figures;

@@ -50,7 +50,8 @@ struct ParetoResult {
 /// @throws StartFailure if the study's gains fail.
 ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err);
 
-/// Writes front.csv, pareto.json, pareto.png/.svg (with `figures`) and README.md into `dir`.
+/// Writes front.csv and pareto.json as one set (pareto.json renamed last), then pareto.png/.svg (with
+/// `figures`) and README.md into `dir`.
 void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool figures, const std::string& gnuplot,
                         ReadmeInputs readme);
 

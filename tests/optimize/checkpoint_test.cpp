@@ -60,5 +60,38 @@ TEST(CheckpointTest, ResumedRunEqualsTheUninterruptedOne) {
   EXPECT_NE(none.err.find("checkpoint.json does not exist"), std::string::npos) << none.err;
 }
 
+// The outputs are one set: a failure while they are put in place (here
+// history.csv cannot replace the folder put in its way) leaves no result.json
+// beside files of another run and no temporary; the checkpoint stays until the
+// set is in place, and --resume then completes it.
+TEST(CheckpointTest, AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult) {
+  TempDir tmp;
+  const Outcome whole = Tra(OptimizeArgs(tmp / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const std::string dir = tmp / "part";
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--optimize.w_tv=0.2"}, "4")).code, 0);  // another run
+  const std::string earlier_best = ReadText(dir + "/best.ini");
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--interrupt-after=4"})).code, 130);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/checkpoint.json"));
+  std::filesystem::remove(dir + "/history.csv");
+  std::filesystem::create_directories(dir + "/history.csv/blocker");
+
+  const Outcome failed = Tra(OptimizeArgs(dir, {"--resume"}));
+  EXPECT_EQ(failed.code, 1) << failed.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/result.json")) << "a result.json beside another run's files";
+  EXPECT_EQ(ReadText(dir + "/best.ini"), earlier_best);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/checkpoint.json")) << "the checkpoint went before the result was in place";
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+
+  std::filesystem::remove_all(dir + "/history.csv");
+  const Outcome resumed = Tra(OptimizeArgs(dir, {"--resume"}));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(JsonWithoutTiming(tmp / "whole/result.json"), JsonWithoutTiming(dir + "/result.json"));
+  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
+  EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
+}
+
 }  // namespace
 }  // namespace tra::optimize
