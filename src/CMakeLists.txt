@@ -116,9 +116,11 @@ endif()
 # objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
 add_library(tra_optimize
   optimize/checkpoint.cpp
+  optimize/crosscheck.cpp
   optimize/driver.cpp
   optimize/figures.cpp
   optimize/gains.cpp
+  optimize/heldout.cpp
   optimize/objective.cpp
   optimize/options.cpp
   optimize/output.cpp

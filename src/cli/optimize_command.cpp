@@ -172,6 +172,8 @@ OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHook
                                            outcome.best_evaluation(),
                                            ValidationSamples(c.setup.options, c.problem), threads);
   outcome.validation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (NeedsCrosscheck(c.problem, c.setup.options.crosscheck))
+    outcome.crosscheck = CrosscheckGains(c.problem, outcome.best_evaluation().x, c.setup.options.crosscheck, threads);
   return outcome;
 }
 
@@ -213,6 +215,7 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
     out << (outcome.optima.size() > 6 ? ", ..." : "") << "\n";
   }
   if (outcome.validation) PrintValidation(*outcome.validation, out);
+  if (outcome.crosscheck) out << "  " << CrosscheckText(*outcome.crosscheck) << "\n";
   long failed = 0;
   for (const auto& e : outcome.history) failed += e.failed > 0;
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
@@ -289,6 +292,11 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
       << "/optimize.ini --evaluate " << dir << "/best.ini\n";
   if (!outcome.best_evaluation().feasible)
     err << "tra optimize: warning: no evaluated point met every constraint; best.ini holds the least violating one\n";
+  if (outcome.crosscheck && !outcome.crosscheck->passed()) {
+    err << "tra optimize: the cross-check with CVODE differs beyond the accuracy contract (result.json: crosscheck); "
+           "run again with --sim.method=adams\n";
+    return kExitFailure;
+  }
   return kExitOk;
 }
 

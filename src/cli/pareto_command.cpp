@@ -8,6 +8,7 @@
 #include "cli/ranks.hpp"
 #include "config/command_line.hpp"
 #include "model/options.hpp"
+#include "optimize/heldout.hpp"
 #include "optimize/pareto_study.hpp"
 #include "plot/gnuplot.hpp"
 
@@ -42,7 +43,8 @@ po::options_description Flags() {
       "result folders of tra optimize runs (comma-separated) whose results README.md includes")(
       "heldout", po::value<std::string>()->value_name("DIR,..."),
       "tra montecarlo folders (comma-separated), one per gain set on the same held-out samples, whose "
-      "summary.json README.md compares side by side (the gain set's name: its mc.title)")(
+      "summary.json README.md compares side by side (the gain set's name: its mc.title); the first is the "
+      "baseline the others are compared with run by run (runs.csv: the same samples, checked)")(
       "regenerate", po::value<std::string>()->value_name("COMMAND"),
       "the command README.md names as the one that regenerates it")(
       "no-figures", po::bool_switch(), "skip the figure (gnuplot is then not needed)")(
@@ -99,15 +101,25 @@ int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std
   const std::string dir = inv.Flag("out");
   ReadmeInputs readme;
   if (inv.Has("optimized")) readme.optimized = ReadOptimizeResults(SplitList(inv.Flag("optimized")), dir);
-  if (inv.Has("heldout")) readme.heldout = ReadHeldOutSummaries(SplitList(inv.Flag("heldout")), dir);
+  if (inv.Has("heldout")) {
+    const std::vector<std::string> dirs = SplitList(inv.Flag("heldout"));
+    readme.heldout = ReadHeldOutSummaries(dirs, dir);
+    std::vector<std::string> labels, titles;
+    for (const auto& [label, summary] : readme.heldout) {
+      labels.push_back(label);
+      titles.push_back(summary.value("title", label));
+    }
+    readme.heldout_paired = CompareHeldOut(dirs, labels, titles);
+  }
   const bool figures = !inv.Switch("no-figures");
   if (comm.root()) {  // the other ranks write nothing
     EnsureWritableDir(dir);
     if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
   }
 
-  const ParetoResult result = RunParetoStudy(study, err);
+  ParetoResult result = RunParetoStudy(study, err);
   if (!comm.root()) return kExitOk;
+  if (!readme.heldout_paired.is_null()) result.json["heldout_paired"] = readme.heldout_paired;
   readme.command = "tra pareto";
   for (const auto& a : args) readme.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
   readme.regenerate = inv.Flag("regenerate");

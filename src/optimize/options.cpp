@@ -164,6 +164,11 @@ std::vector<config::Option<O>> Algorithm() {
                         "after the search, simulate the start and the best gains on held-out noise seeds (the "
                         "seeds right after the training ones) and test the improvement there",
                         Field(&O::validate)),
+      Integer<O, long>("optimize.crosscheck", "-",
+                       "when a scenario's sim.method is not CVODE (the default is dopri5): this many of the best "
+                       "gains' training samples simulated again with CVODE Adams; their RMSE must agree within "
+                       "1e-6 rad and their status exactly, else exit 1 (result.json: crosscheck); 0 = off",
+                       Field(&O::crosscheck), Bounds::NonNegative().AtMost(1000000)),
       Integer<O, long>("optimize.validation_samples", "-",
                        "held-out simulations per gain set, spread evenly over the scenarios (0 = 4 x the training "
                        "samples)",

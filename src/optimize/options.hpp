@@ -82,6 +82,7 @@ struct OptimizeOptions {
   std::string fail_if;                  ///< `optimize.fail_if`: a sample fails when a clause holds (as mc.fail_if)
   std::optional<double> max_fail_probability;  ///< `optimize.max_fail_probability`: chance constraint on fail_if
   bool validate = true;                 ///< `optimize.validate`: evaluate start and best on a held-out set afterwards
+  long crosscheck = 4;                  ///< `optimize.crosscheck`: best-gain samples re-simulated with CVODE (method not CVODE)
   long validation_samples = 0;          ///< `optimize.validation_samples` per gain set; 0 = 4 x the training samples
   double chatter_ratio = 2.0;           ///< `optimize.chatter_ratio`: warn when the best's mean tv_u exceeds this times the start's
 

@@ -332,6 +332,7 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   const Chattering chat = ChatteringOf(outcome.start(), outcome.best_evaluation(), setup.options.chatter_ratio);
   j["chattering"] = {{"tv_u_ratio", Num(chat.tv_ratio)}, {"limit", chat.limit}, {"warning", chat.warning}};
   j["validation"] = outcome.validation ? ValidationJson(problem, spec, *outcome.validation) : json(nullptr);
+  j["crosscheck"] = outcome.crosscheck ? json(CrosscheckJson(*outcome.crosscheck)) : json(nullptr);
   j["global"] = GlobalJson(problem, outcome);
   AddImprovement(j, problem, spec, outcome.start(), outcome.best_evaluation());
   AddStages(j, problem, plan, outcome);

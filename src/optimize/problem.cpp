@@ -86,6 +86,17 @@ Problem BuildProblem(const OptimizeOptions& options, const Params& study, std::v
       if (!FindGain(gain))
         throw std::invalid_argument(std::string("optimize.") + (bounds == &options.lower ? "lower." : "upper.") + gain +
                                     ": unknown gain '" + gain + "'");
+  // The scenarios first: a rule a scenario breaks (a model option of the
+  // command line, say) is named as such, not as a gain bound's.
+  if (scenarios.empty()) throw std::invalid_argument("optimize.scenarios: no scenario");
+  for (auto& s : scenarios) {
+    s.params.controller = controller;
+    try {
+      s.params.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("optimize.scenarios: " + s.file + " (with the command line's model options and the study's [controller]): " + e.what());
+    }
+  }
   for (const auto* g : problem.gains) {
     auto lo = options.lower.find(g->name);
     auto hi = options.upper.find(g->name);
@@ -121,15 +132,6 @@ Problem BuildProblem(const OptimizeOptions& options, const Params& study, std::v
     problem.start.push_back(start);
   }
 
-  if (scenarios.empty()) throw std::invalid_argument("optimize.scenarios: no scenario");
-  for (auto& s : scenarios) {
-    s.params.controller = controller;
-    try {
-      s.params.Validate();
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("optimize.scenarios: " + s.file + " with the study's [controller]: " + e.what());
-    }
-  }
   problem.scenarios = std::move(scenarios);
   problem.seeds = options.seeds;
   return problem;

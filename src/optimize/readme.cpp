@@ -578,35 +578,95 @@ std::vector<HeldOutRow> HeldOutRows(const ReadmeInputs& in) {
   return rows;
 }
 
-// Per controller, the gain set to take: the least loss-of-control
-// probability; among the sets whose Wilson interval reaches down to that
-// one's upper end, the least median RMSE whose mean TV(u) is at most twice
-// the least TV(u) of all sets of the controller.
-void Recommendation(const std::vector<HeldOutRow>& rows, std::ostringstream& md) {
+// The paired comparison of gain set `title` with the baseline for one
+// controller (null if there is none: the baseline itself, or no comparison).
+const json* PairedOf(const json& paired, const std::string& title, const std::string& controller) {
+  if (!paired.is_object() || !paired.contains("sets")) return nullptr;
+  for (const auto& set : paired["sets"])
+    if (set["title"] == title && set["controllers"].contains(controller)) return &set["controllers"][controller];
+  return nullptr;
+}
+
+std::string PairedText(const json& p) {
+  const auto& ci = p["rmse_diff_ci95_deg"];
+  return std::string(D(p["rmse_diff_mean_deg"]) >= 0 ? "+" : "") + Sig(D(p["rmse_diff_mean_deg"]), 3) + " deg [" +
+         Sig(D(ci[0]), 3) + ", " + Sig(D(ci[1]), 3) + "]";
+}
+
+// Per controller, the gain set to take, against the baseline (the first
+// folder, the paper's gains), run by run on the held-out set: a gain set
+// other than the baseline qualifies when its paired RMSE difference has a
+// 95 % interval below zero, it does not lose control significantly more
+// often (exact McNemar, 5 %), and its mean TV(u) is at most twice the
+// baseline's; the qualifying set with the least median RMSE is taken, and
+// the baseline when none qualifies. Without a paired comparison: the least
+// loss-of-control probability, then the least median RMSE.
+void Recommendation(const std::vector<HeldOutRow>& rows, const json& paired, std::ostringstream& md) {
+  const std::string baseline = paired.is_object() ? paired.value("baseline_title", std::string()) : std::string();
   for (const std::string controller : {"pid", "aismc"}) {
-    const HeldOutRow* safest = nullptr;
-    double least_tv = HUGE_VAL;
+    const HeldOutRow* base = nullptr;
     for (const auto& r : rows)
-      if (r.controller == controller) {
-        if (!safest || r.fail < safest->fail) safest = &r;
-        least_tv = std::min(least_tv, r.tv);
-      }
-    if (!safest) continue;
+      if (r.controller == controller && r.set == baseline) base = &r;
+    if (!base) {
+      const HeldOutRow* safest = nullptr;
+      for (const auto& r : rows)
+        if (r.controller == controller && (!safest || r.fail < safest->fail ||
+                                            (r.fail == safest->fail && r.rmse_p50 < safest->rmse_p50)))
+          safest = &r;
+      if (safest)
+        md << "- **" << Label(controller) << ": take the " << safest->set << "**: the least loss of control, "
+           << Sig(100 * safest->fail, 3) << " %, and median RMSE " << Sig(safest->rmse_p50, 4) << " deg.\n";
+      continue;
+    }
     const HeldOutRow* pick = nullptr;
-    for (const auto& r : rows)
-      if (r.controller == controller && r.fail_lo <= safest->fail_hi && r.tv <= 2 * least_tv &&
-          (!pick || r.rmse_p50 < pick->rmse_p50))
-        pick = &r;
-    if (!pick) pick = safest;
-    md << "- **" << Label(controller) << ": take the " << pick->set << "**: loss of control "
-       << Sig(100 * pick->fail, 3) << " % [" << Sig(100 * pick->fail_lo, 3) << ", " << Sig(100 * pick->fail_hi, 3)
-       << "] (least: " << Sig(100 * safest->fail, 3) << " %, " << safest->set << "), median RMSE "
-       << Sig(pick->rmse_p50, 4) << " deg, mean TV(u) " << Sig(pick->tv, 4) << " (" << Sig(pick->tv / least_tv, 3)
-       << " x the least of the sets).\n";
+    const json* pick_paired = nullptr;
+    std::vector<std::string> refused;
+    for (const auto& r : rows) {
+      if (r.controller != controller || &r == base) continue;
+      const json* p = PairedOf(paired, r.set, controller);
+      if (!p) continue;
+      std::string why;
+      if (!(*p)["rmse_improved"].get<bool>()) why = "its RMSE change " + PairedText(*p) + " does not exclude zero";
+      else if ((*p)["loss_of_control_worse"].get<bool>())
+        why = "it loses control in " + std::to_string((*p)["fail_only_set"].get<long>()) + " runs the " + base->set +
+              " hold against " + std::to_string((*p)["fail_only_baseline"].get<long>()) + " (McNemar p = " +
+              Sig(D((*p)["mcnemar_p"]), 2) + ")";
+      else if (r.tv > 2 * base->tv)
+        why = "its mean TV(u) is " + Sig(r.tv / base->tv, 3) + " x the " + base->set + "' (chattering)";
+      if (!why.empty()) {
+        refused.push_back("the " + r.set + ": " + why);
+        continue;
+      }
+      if (!pick || r.rmse_p50 < pick->rmse_p50) pick = &r, pick_paired = p;
+    }
+    md << "- **" << Label(controller) << ": take the " << (pick ? pick->set : base->set) << "**";
+    if (pick) {
+      md << ": against the " << base->set << ", run by run on the " << (*pick_paired)["pairs"].get<long>()
+         << " held-out runs, RMSE " << PairedText(*pick_paired) << " (lower in " << (*pick_paired)["better_runs"].get<long>()
+         << " runs, higher in " << (*pick_paired)["worse_runs"].get<long>() << "); loss of control "
+         << Sig(100 * pick->fail, 3) << " % against " << Sig(100 * base->fail, 3) << " % (" 
+         << (*pick_paired)["fail_only_set"].get<long>() << " runs fail with these gains only, "
+         << (*pick_paired)["fail_only_baseline"].get<long>() << " with the " << base->set << " only; McNemar p = "
+         << Sig(D((*pick_paired)["mcnemar_p"]), 2) << "); mean TV(u) " << Sig(pick->tv, 4) << ", "
+         << Sig(pick->tv / base->tv, 3) << " x the " << base->set << "'.";
+    } else {
+      md << ": no other gain set improves on them with an interval that excludes zero.";
+    }
+    if (!refused.empty()) {
+      md << " Not taken: ";
+      for (size_t i = 0; i < refused.size(); ++i) md << (i ? "; " : "") << refused[i];
+      md << ".";
+    }
+    md << "\n";
   }
-  md << "\nThe rule: the least loss-of-control probability; among the gain sets whose 95 % interval reaches that "
-        "one's upper end, the least median RMSE with mean TV(u) at most twice the least of the controller's sets "
-        "(gains that chatter wear the actuator and pass the sensor noise to it).\n\n";
+  if (!baseline.empty())
+    md << "\nThe rule: a gain set replaces the " << baseline << " only when, run by run on these held-out samples, "
+          "its RMSE change has a 95 % interval below zero, it does not lose control significantly more often (exact "
+          "McNemar test at 5 % on the runs that fail under one set only) and its mean TV(u) is at most twice theirs "
+          "(gains that chatter wear the actuator and pass the sensor noise to it); among those, the least median "
+          "RMSE.\n\n";
+  else
+    md << "\nThe rule: the least loss-of-control probability, then the least median RMSE.\n\n";
 }
 
 void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
@@ -633,7 +693,31 @@ void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
      << "\n";
   for (const auto& [dir, s] : in.heldout) md << "- " << s["title"].get<std::string>() << ": `" << dir << "/`\n";
   md << "\n";
-  Recommendation(rows, md);
+  const json& paired = in.heldout_paired;
+  if (paired.is_object() && paired.contains("sets") && !paired["sets"].empty()) {
+    md << "Run by run against the " << paired["baseline_title"].get<std::string>() << " (`" << paired["baseline"].get<std::string>()
+       << "/`): run i of every folder is the same plant and noise, so the difference d = RMSE(set) - RMSE("
+       << paired["baseline_title"].get<std::string>() << ") cancels the spread between samples that dominates the "
+          "means above. Mean of d over the runs both completed with its 95 % bootstrap interval; loss of control "
+          "by the runs that fail under one set only, with the exact McNemar test (in pareto.json, `heldout_paired`).\n\n";
+    std::vector<std::vector<std::string>> ptable;
+    for (const auto& set : paired["sets"])
+      for (const std::string controller : {"pid", "aismc"}) {
+        if (!set["controllers"].contains(controller)) continue;
+        const json& p = set["controllers"][controller];
+        ptable.push_back({set["title"].get<std::string>(), Label(controller), std::to_string(p["pairs"].get<long>()),
+                          PairedText(p) + (p["rmse_improved"].get<bool>() ? " **lower**" : ""),
+                          std::to_string(p["better_runs"].get<long>()) + " / " + std::to_string(p["worse_runs"].get<long>()),
+                          std::to_string(p["fail_only_set"].get<long>()) + " / " +
+                              std::to_string(p["fail_only_baseline"].get<long>()),
+                          Sig(D(p["mcnemar_p"]), 2)});
+      }
+    md << MarkdownTable({"gain set", "controller", "pairs", "RMSE change d [95 % CI]", "runs lower / higher",
+                         "fail with this set only / baseline only", "McNemar p"},
+                        "llrrrrr", ptable)
+       << "\n";
+  }
+  Recommendation(rows, paired, md);
 }
 
 }  // namespace

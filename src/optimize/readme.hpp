@@ -19,6 +19,8 @@ struct ReadmeInputs {
   std::vector<std::pair<std::string, nlohmann::json>> optimized;
   /// summary.json of `tra montecarlo` runs of gain sets on one held-out set (title = the gain set), with the folder.
   std::vector<std::pair<std::string, nlohmann::json>> heldout;
+  /// CompareHeldOut of those folders: every gain set against the first, run by run (null without --heldout).
+  nlohmann::json heldout_paired;
   bool figures = true;
 };
 

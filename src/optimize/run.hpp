@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "optimize/crosscheck.hpp"
 #include "optimize/driver.hpp"
 #include "optimize/objective.hpp"
 #include "optimize/problem.hpp"
@@ -46,6 +47,7 @@ struct OptimizationOutcome {
   std::vector<std::string> unwidenable;  ///< "C: upper bound 100 x 2 is not a valid gain", flagged bounds left in place
   std::optional<ValidationResult> validation;  ///< the held-out check (optimize.validate), when run
   double validation_s = 0;                     ///< its wall time [s] (not in wall_s)
+  std::optional<OptimizeCrosscheck> crosscheck;  ///< the best gains against CVODE (optimize.crosscheck), when run
   std::vector<std::vector<double>> start_points;  ///< the global phase's starts (plan.starts > 1), [0] the study's gains
   std::vector<LocalOptimum> optima;  ///< the distinct local optima they reached, best first
   int interrupted = 0;  ///< the signal that stopped the run (DriverHooks::stop); then only history is set

@@ -63,7 +63,12 @@ Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller
     Scenario sc;
     sc.file = file;
     try {
-      sc.params = LoadStudyFile(file);
+      // The ensemble method by default (dopri5, as tra montecarlo; cross-checked
+      // against CVODE by optimize.crosscheck); a scenario file's or the command
+      // line's sim.method wins.
+      Params ensemble;
+      ensemble.sim.method = montecarlo::kEnsembleMethod;
+      sc.params = LoadStudyFile(file, ensemble);
       for (const auto& [key, value] : setup.model_overrides) SetOption(sc.params, key, value);
     } catch (const UsageError& e) {
       throw UsageError(std::string("optimize.scenarios: ") + e.what());

@@ -195,6 +195,10 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
       {{"--optimize.algorithm=GN_DIRECT_L", "--optimize.max_evals=0"}, "optimize.max_evals: the global algorithm"},
       {{(dir / "unknown.ini").string()}, "unknown key 'optimize.foo'"},
       {{"--sim.t_end=-1"}, "sim.t_end"},
+      // A model option that breaks a rule is named as such, not as a gain bound.
+      {{"--sim.rtol=0.1"}, "case1.ini (with the command line's model options and the study's [controller]): "
+                           "sim.rtol must be < 0.01, is 0.1"},
+      {{"--optimize.crosscheck=-1"}, "optimize.crosscheck must be >= 0"},
   };
   for (const auto& c : cases) {
     std::vector<std::string> args = {"optimize"};
@@ -209,6 +213,55 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
   const RunResult no_out = Tra({"optimize"});
   EXPECT_EQ(no_out.code, 2);
   EXPECT_NE(no_out.err.find("--out DIR is required"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The ensemble method by default (dopri5), cross-checked against CVODE on
+// optimize.crosscheck of the best gains' training samples; CVODE when asked,
+// with no cross-check; a cross-check beyond the contract (here: continuous
+// mode at a loose tolerance, where the two integrators part by 6e-5 rad)
+// writes its results and exits 1.
+TEST(OptimizeCommand, Dopri5ByDefaultCrossCheckedAgainstCvode) {
+  const fs::path dir = TempDir("crosscheck");
+  const std::vector<std::string> base = {"optimize", "--sim.t_end=2", "--optimize.seeds=2", "--optimize.params=k1,k2",
+                                         "--optimize.max_evals=4", "--optimize.validate=false", "--no-figures"};
+  auto run = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.insert(args.end(), {"--out", (dir / out).string()});
+    return Tra(args);
+  };
+  const RunResult fast = run("fast", {});
+  ASSERT_EQ(fast.code, 0) << fast.err;
+  const json check = ReadJson(dir / "fast/result.json")["crosscheck"];
+  ASSERT_TRUE(check.is_object());
+  EXPECT_EQ(check["method"], "dopri5");
+  EXPECT_EQ(check["samples"], json::array({0, 1, 2, 3}));
+  EXPECT_TRUE(check["passed"].get<bool>());
+  EXPECT_LE(check["max_metric_difference"]["rmse_rad"].get<double>(), 1e-6);
+  EXPECT_NE(fast.out.find("cross-check of the best gains (sim.method=dopri5) with CVODE Adams on 4 training samples"),
+            std::string::npos)
+      << fast.out;
+  EXPECT_NE(Read(dir / "fast/best_case1.ini").find("method = dopri5"), std::string::npos);
+
+  const RunResult cvode = run("cvode", {"--sim.method=adams"});
+  ASSERT_EQ(cvode.code, 0) << cvode.err;
+  EXPECT_TRUE(ReadJson(dir / "cvode/result.json")["crosscheck"].is_null());
+  EXPECT_EQ(cvode.out.find("cross-check"), std::string::npos);
+  // The two methods' J agree to the contract's order, not bit for bit.
+  const double j_fast = ReadJson(dir / "fast/result.json")["start"]["J"].get<double>();
+  const double j_cvode = ReadJson(dir / "cvode/result.json")["start"]["J"].get<double>();
+  EXPECT_NEAR(j_fast, j_cvode, 1e-6);
+
+  const RunResult loose = run("loose", {"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--sim.rtol=9e-3",
+                                        "--sim.atol=9e-3", "--optimize.crosscheck=2"});
+  EXPECT_EQ(loose.code, 1) << loose.err;
+  EXPECT_NE(loose.err.find("the cross-check with CVODE differs beyond the accuracy contract"), std::string::npos)
+      << loose.err;
+  const json failed = ReadJson(dir / "loose/result.json")["crosscheck"];
+  EXPECT_FALSE(failed["passed"].get<bool>());
+  EXPECT_GT(failed["max_metric_difference"]["rmse_rad"].get<double>(), 1e-6);
+  EXPECT_EQ(failed["samples"].size(), 2u);
   fs::remove_all(dir);
 }
 

@@ -1,0 +1,179 @@
+#include "optimize/heldout.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+
+#include "base/errors.hpp"
+#include "io/csv.hpp"
+#include "montecarlo/bootstrap.hpp"
+
+namespace tra::optimize {
+
+namespace {
+
+constexpr std::uint64_t kHeldOutBootstrapSeed = 0x68656c646f7574ULL;  // "heldout": fixed, so the report is reproducible
+
+long Column(const std::vector<std::string>& header, const std::string& name, const std::string& where) {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<long>(i);
+  throw UsageError("--heldout: " + where + ": no column '" + name + "' (not a runs.csv of tra montecarlo)");
+}
+
+}  // namespace
+
+HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
+  CsvReader csv(dir + "/runs.csv");
+  CsvRecord record;
+  auto fail = [&](const std::string& rule) { throw UsageError("--heldout: " + csv.Where(record.line) + ": " + rule); };
+  try {
+    if (!csv.Next(record)) throw UsageError("--heldout: " + csv.path() + ": empty (not a runs.csv of tra montecarlo)");
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("--heldout: ") + e.what());
+  }
+  const std::vector<std::string> header = record.fields;
+  const std::string where = csv.Where(record.line);
+  const long c_run = Column(header, "run", where), c_controller = Column(header, "controller", where);
+  const long c_seed = Column(header, "seed", where), c_status = Column(header, "status", where);
+  const long c_failed = Column(header, "failed", where), c_rmse = Column(header, "rmse_deg", where);
+  if (c_seed > c_status) fail("the column 'seed' must come before 'status'");
+
+  HeldOutRuns out;
+  try {
+    while (csv.Next(record)) {
+      const auto& f = record.fields;
+      if (f.size() != header.size())
+        fail("has " + std::to_string(f.size()) + " fields, the header " + std::to_string(header.size()));
+      char* end = nullptr;
+      const long run = std::strtol(f[static_cast<size_t>(c_run)].c_str(), &end, 10);
+      if (end == f[static_cast<size_t>(c_run)].c_str() || *end || run < 0) fail("run '" + f[static_cast<size_t>(c_run)] + "' is not a run index");
+      const std::string& name = f[static_cast<size_t>(c_controller)];
+      size_t c = 0;
+      while (c < out.controllers.size() && out.controllers[c] != name) ++c;
+      if (c == out.controllers.size()) {
+        out.controllers.push_back(name);
+        out.runs.emplace_back();
+      }
+      auto& runs = out.runs[c];
+      if (static_cast<size_t>(run) != runs.size())
+        fail("run " + std::to_string(run) + " of " + name + " out of order (expected run " + std::to_string(runs.size()) + ")");
+      // The sample: the seed and every uncertain input between it and the status.
+      std::string sample;
+      for (long k = c_seed; k < c_status; ++k) sample += f[static_cast<size_t>(k)] + ",";
+      if (static_cast<size_t>(run) == out.samples.size()) {
+        out.samples.push_back(sample);
+        out.sample_lines.push_back(record.line);
+      } else if (out.samples[static_cast<size_t>(run)] != sample) {
+        fail("run " + std::to_string(run) + " of " + name + " drew another sample than at line " +
+             std::to_string(out.sample_lines[static_cast<size_t>(run)]));
+      }
+      HeldOutRun r;
+      const bool ok = f[static_cast<size_t>(c_status)] == "ok";
+      const double rmse = std::strtod(f[static_cast<size_t>(c_rmse)].c_str(), &end);
+      r.rmse_deg = ok && end != f[static_cast<size_t>(c_rmse)].c_str() && std::isfinite(rmse)
+                       ? rmse
+                       : std::numeric_limits<double>::quiet_NaN();
+      r.failed = !ok || f[static_cast<size_t>(c_failed)] == "1";
+      runs.push_back(r);
+    }
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw UsageError(std::string("--heldout: ") + e.what());
+  }
+  for (size_t c = 0; c < out.runs.size(); ++c)
+    if (out.runs[c].size() != out.samples.size())
+      throw UsageError("--heldout: " + csv.path() + ": " + out.controllers[c] + " has " +
+                       std::to_string(out.runs[c].size()) + " runs, the study " + std::to_string(out.samples.size()));
+  if (out.samples.empty()) throw UsageError("--heldout: " + csv.path() + ": no runs");
+  return out;
+}
+
+double McNemarExact(long b, long c) {
+  const long n = b + c;
+  if (n == 0) return 1.0;
+  const long k = std::min(b, c);
+  // 2 P(X <= k), X ~ Binomial(n, 1/2), summed in logs (n may be thousands).
+  double tail = 0;
+  for (long i = 0; i <= k; ++i)
+    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) - n * std::log(2.0));
+  return std::min(1.0, 2 * tail);
+}
+
+PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::vector<HeldOutRun>& set,
+                               std::uint64_t seed, int replicates) {
+  if (base.size() != set.size()) throw std::invalid_argument("ComparePaired: the two sets have different runs");
+  PairedComparison p;
+  montecarlo::PoissonBootstrap boot(seed, replicates, 1);
+  double sum = 0;
+  for (size_t i = 0; i < base.size(); ++i) {
+    if (set[i].failed && !base[i].failed) ++p.fail_only_set;
+    if (base[i].failed && !set[i].failed) ++p.fail_only_base;
+    if (!std::isfinite(base[i].rmse_deg) || !std::isfinite(set[i].rmse_deg)) continue;
+    const double d = set[i].rmse_deg - base[i].rmse_deg;
+    ++p.pairs;
+    sum += d;
+    if (d < 0) ++p.better;
+    if (d > 0) ++p.worse;
+    boot.Begin(i);
+    boot.Add(0, d);
+  }
+  p.mean_diff = p.pairs ? sum / static_cast<double>(p.pairs) : std::numeric_limits<double>::quiet_NaN();
+  boot.Interval(0, 0.95, p.lo, p.hi);
+  p.mcnemar_p = McNemarExact(p.fail_only_set, p.fail_only_base);
+  return p;
+}
+
+nlohmann::json CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
+                              const std::vector<std::string>& titles) {
+  nlohmann::json out = nlohmann::json::object();
+  if (dirs.size() < 2) return out;
+  const HeldOutRuns base = ReadHeldOutRuns(dirs[0]);
+  out["baseline"] = labels[0];
+  out["baseline_title"] = titles[0];
+  out["method"] =
+      "run i of every folder is the same sample and noise; d = rmse(set) - rmse(baseline) over the runs both "
+      "completed, its mean with the 95 % Poisson-bootstrap interval (4000 replicates); loss of control compared "
+      "by the runs that fail under one set only, exact two-sided McNemar test";
+  out["sets"] = nlohmann::json::array();
+  for (size_t k = 1; k < dirs.size(); ++k) {
+    const HeldOutRuns other = ReadHeldOutRuns(dirs[k]);
+    if (other.samples.size() != base.samples.size())
+      throw UsageError("--heldout: " + dirs[k] + "/runs.csv has " + std::to_string(other.samples.size()) + " runs, " +
+                       dirs[0] + "/runs.csv " + std::to_string(base.samples.size()) + ": not the same held-out set");
+    for (size_t i = 0; i < base.samples.size(); ++i)
+      if (other.samples[i] != base.samples[i])
+        throw UsageError("--heldout: " + dirs[k] + "/runs.csv:" + std::to_string(other.sample_lines[i]) + ": run " +
+                         std::to_string(i) + " is not the sample of " + dirs[0] + "/runs.csv:" +
+                         std::to_string(base.sample_lines[i]) + " (seed or uncertain inputs differ): not the same "
+                         "held-out set");
+    nlohmann::json set = {{"dir", labels[k]}, {"title", titles[k]}, {"controllers", nlohmann::json::object()}};
+    for (size_t c = 0; c < base.controllers.size(); ++c) {
+      size_t o = 0;
+      while (o < other.controllers.size() && other.controllers[o] != base.controllers[c]) ++o;
+      if (o == other.controllers.size())
+        throw UsageError("--heldout: " + dirs[k] + "/runs.csv has no runs of " + base.controllers[c] + ", " +
+                         dirs[0] + "/runs.csv has");
+      const PairedComparison p = ComparePaired(base.runs[c], other.runs[o], kHeldOutBootstrapSeed);
+      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+      set["controllers"][base.controllers[c]] = {
+          {"pairs", p.pairs},
+          {"rmse_diff_mean_deg", num(p.mean_diff)},
+          {"rmse_diff_ci95_deg", {num(p.lo), num(p.hi)}},
+          {"better_runs", p.better},
+          {"worse_runs", p.worse},
+          {"fail_only_set", p.fail_only_set},
+          {"fail_only_baseline", p.fail_only_base},
+          {"mcnemar_p", p.mcnemar_p},
+          {"rmse_improved", std::isfinite(p.hi) && p.hi < 0},
+          {"loss_of_control_worse", p.fail_only_set > p.fail_only_base && p.mcnemar_p < 0.05}};
+    }
+    out["sets"].push_back(set);
+  }
+  return out;
+}
+
+}  // namespace tra::optimize
