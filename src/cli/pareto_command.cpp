@@ -125,7 +125,17 @@ int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std
   readme.regenerate = inv.Flag("regenerate");
   WriteParetoOutputs(result, dir, figures, inv.Flag("gnuplot"), readme);
   PrintFronts(result, out);
+  for (size_t f = 0; f < result.fronts.size(); ++f)
+    if (result.crosschecks[f])
+      out << CrosscheckText(*result.crosschecks[f], std::string("the ") + ControllerName(result.fronts[f].controller) +
+                                                        " front's points")
+          << "\n";
   out << "wrote " << dir << "/front.csv, pareto.json, " << (figures ? "pareto.png/.svg, " : "") << "README.md\n";
+  if (!result.crosscheck_passed()) {
+    err << "tra pareto: the cross-check with CVODE differs beyond the accuracy contract (pareto.json: "
+           "fronts[].crosscheck); run again with --sim.method=adams\n";
+    return kExitFailure;
+  }
   return kExitOk;
 }
 

@@ -63,6 +63,23 @@ OptimizeCrosscheck CrosscheckGains(const Problem& problem, const std::vector<dou
   return c;
 }
 
+void MergeCrosscheck(OptimizeCrosscheck& into, const OptimizeCrosscheck& c) {
+  if (into.samples.empty()) {
+    into = c;
+    return;
+  }
+  into.rmse_rad = std::fmax(into.rmse_rad, c.rmse_rad);
+  into.effort = std::fmax(into.effort, c.effort);
+  into.tv_u = std::fmax(into.tv_u, c.tv_u);
+  into.max_abs_u = std::fmax(into.max_abs_u, c.max_abs_u);
+  into.saturated_fraction = std::fmax(into.saturated_fraction, c.saturated_fraction);
+  if (!c.largest_metric.empty() && (into.largest_metric.empty() || c.largest_relative > into.largest_relative)) {
+    into.largest_metric = c.largest_metric;
+    into.largest_relative = c.largest_relative;
+  }
+  into.status_mismatches += c.status_mismatches;
+}
+
 nlohmann::ordered_json CrosscheckJson(const OptimizeCrosscheck& c) {
   nlohmann::ordered_json j;
   j["method"] = c.method;
@@ -81,8 +98,8 @@ nlohmann::ordered_json CrosscheckJson(const OptimizeCrosscheck& c) {
   return j;
 }
 
-std::string CrosscheckText(const OptimizeCrosscheck& c) {
-  std::string s = "cross-check of the best gains (sim.method=" + c.method + ") with CVODE Adams on " +
+std::string CrosscheckText(const OptimizeCrosscheck& c, const std::string& what) {
+  std::string s = "cross-check of " + what + " (sim.method=" + c.method + ") with CVODE Adams on " +
                   std::to_string(c.samples.size()) + " training samples: RMSE within " + Significant(c.rmse_rad, 3) +
                   " rad";
   if (!c.largest_metric.empty())

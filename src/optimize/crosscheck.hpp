@@ -36,7 +36,11 @@ bool NeedsCrosscheck(const Problem& problem, long n);
 /// gains x, with the problem's methods and with CVODE Adams, on `threads` threads.
 OptimizeCrosscheck CrosscheckGains(const Problem& problem, const std::vector<double>& x, long n, int threads);
 
+/// Folds `c` (of other gains on the same samples) into `into`: the larger of each difference.
+void MergeCrosscheck(OptimizeCrosscheck& into, const OptimizeCrosscheck& c);
+
 nlohmann::ordered_json CrosscheckJson(const OptimizeCrosscheck& c);
-std::string CrosscheckText(const OptimizeCrosscheck& c);
+/// One line: "cross-check of WHAT (sim.method=...) with CVODE Adams on N training samples: ...".
+std::string CrosscheckText(const OptimizeCrosscheck& c, const std::string& what = "the best gains");
 
 }  // namespace tra::optimize

@@ -3,12 +3,14 @@
 // the files written from them (front.csv, pareto.json, pareto.png/.svg, README.md).
 #pragma once
 
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "optimize/crosscheck.hpp"
 #include "optimize/pareto.hpp"
 #include "optimize/readme.hpp"
 #include "optimize/setup.hpp"
@@ -42,6 +44,14 @@ std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const s
 
 struct ParetoResult {
   std::vector<ParetoFront> fronts;
+  /// Per front (when optimize.crosscheck applies): every point of the front on
+  /// the same training samples against CVODE, the largest differences.
+  std::vector<std::optional<OptimizeCrosscheck>> crosschecks;
+  bool crosscheck_passed() const {
+    for (const auto& c : crosschecks)
+      if (c && !c->passed()) return false;
+    return true;
+  }
   std::vector<EqualEffort> comparison;  ///< at 7 efforts every front covers
   nlohmann::json json;                  ///< pareto.json
 };
