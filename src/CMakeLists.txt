@@ -121,6 +121,7 @@ add_library(tra_optimize
   optimize/figures.cpp
   optimize/gains.cpp
   optimize/heldout.cpp
+  optimize/margins.cpp
   optimize/objective.cpp
   optimize/options.cpp
   optimize/output.cpp

@@ -9,14 +9,15 @@
 set -eu
 TRA=${1:-build/src/tra}
 D=reports/optimisation
-# Nominal designs (case 1 + case 2, 4 seeds), then the robust AISMC design (64 uncertain
-# samples). pid_robust.ini is the PID's robust design; it is not run here (time budget):
-# the robust gains below are the AISMC's robust ones with the nominal-tuned PID's.
+# Nominal designs (case 1 + case 2, 4 seeds), then the robust designs of both controllers
+# (64 uncertain samples). Every command integrates by dopri5 (the default of tra optimize and
+# tra pareto) and checks its result against CVODE (optimize.crosscheck).
 "$TRA" optimize "$D/aismc.ini" --out "$D/aismc"
 "$TRA" optimize "$D/pid.ini" --out "$D/pid"
-"$TRA" optimize "$D/aismc_robust.ini" --sim.method=dopri5 --out "$D/aismc_robust"
+"$TRA" optimize "$D/aismc_robust.ini" --out "$D/aismc_robust"
+"$TRA" optimize "$D/pid_robust.ini" --out "$D/pid_robust"
 
-# Every gain set on one held-out Monte Carlo set: 128 samples of the uncertainty set of
+# Every gain set on one held-out Monte Carlo set: 512 samples of the uncertainty set of
 # studies/robustness.ini with a seed no optimisation used; loss of control: |phi| > 30 deg.
 gain() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
 gains() {  # PID_DIR AISMC_DIR: the tuned gains of both controllers as command-line options
@@ -28,14 +29,15 @@ gains() {  # PID_DIR AISMC_DIR: the tuned gains of both controllers as command-l
 mc() {  # TITLE OUT [GAINS...]
   title=$1 out=$2
   shift 2
-  "$TRA" montecarlo studies/robustness.ini --mc.runs=128 --mc.seed=7 --mc.sampling=sobol \
+  "$TRA" montecarlo studies/robustness.ini --mc.runs=512 --mc.seed=7 --mc.sampling=sobol \
     "--mc.fail_if=max_abs_phi_deg > 30" "--mc.title=$title" "$@" --out "$out"
 }
 mc "paper's gains" "$D/heldout/paper"
 # shellcheck disable=SC2046
 mc "nominal-tuned gains" "$D/heldout/nominal" $(gains "$D/pid" "$D/aismc")
 # shellcheck disable=SC2046
-mc "robust AISMC gains (PID: nominal-tuned)" "$D/heldout/robust" $(gains "$D/pid" "$D/aismc_robust")
+mc "robust gains" "$D/heldout/robust" $(gains "$D/pid_robust" "$D/aismc_robust")
 
-"$TRA" pareto "$D/pareto.ini" --out "$D" --optimized "$D/aismc,$D/pid,$D/aismc_robust" \
+# The first --heldout folder (the paper's gains) is the baseline the others are compared with run by run.
+"$TRA" pareto "$D/pareto.ini" --out "$D" --optimized "$D/aismc,$D/pid,$D/aismc_robust,$D/pid_robust" \
   --heldout "$D/heldout/paper,$D/heldout/nominal,$D/heldout/robust" --regenerate "sh $D/regenerate.sh"

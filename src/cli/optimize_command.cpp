@@ -172,6 +172,8 @@ OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHook
                                            outcome.best_evaluation(),
                                            ValidationSamples(c.setup.options, c.problem), threads);
   outcome.validation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  outcome.start_margins = AllMargins(c.problem, outcome.start().x);
+  outcome.best_margins = AllMargins(c.problem, outcome.best_evaluation().x);
   if (NeedsCrosscheck(c.problem, c.setup.options.crosscheck))
     outcome.crosscheck = CrosscheckGains(c.problem, outcome.best_evaluation().x, c.setup.options.crosscheck, threads);
   return outcome;
@@ -216,6 +218,19 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
   }
   if (outcome.validation) PrintValidation(*outcome.validation, out);
   if (outcome.crosscheck) out << "  " << CrosscheckText(*outcome.crosscheck) << "\n";
+  for (size_t s = 0; s < outcome.best_margins.size(); ++s) {
+    auto text = [](const DesignMargins& m) {
+      if (!m.linearised) return std::string("no linearisation (") + m.reason + ")";
+      if (!m.stable) return std::string("UNSTABLE");
+      auto opt = [](const std::optional<double>& v, const char* unit) {
+        return v ? Significant(*v, 3) + unit : std::string("none");
+      };
+      return "GM " + opt(m.gain_margin_db, " dB") + ", PM " + opt(m.phase_margin_deg, " deg") + ", DM " +
+             opt(m.delay_margin_s, " s") + ", Ms " + Significant(m.peak_sensitivity, 3);
+    };
+    out << "  margins " << c.problem.scenarios[s].name << ": " << text(outcome.start_margins[s]) << " (start) -> "
+        << text(outcome.best_margins[s]) << "\n";
+  }
   long failed = 0;
   for (const auto& e : outcome.history) failed += e.failed > 0;
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";

@@ -95,7 +95,8 @@ std::string CheckAlgorithm(const std::string& option, const std::string& text, b
   if (constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
                                 " cannot take the constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
-                                "max_abs_u, max_tv_u, max_mean_effort); " + ConstrainedHint());
+                                "max_abs_u, max_tv_u, max_mean_effort, min_gain_margin_db, min_phase_margin_deg); " +
+                                ConstrainedHint());
   if (constrained && (name == "AUGLAG_EQ" || name == "LN_AUGLAG_EQ") && !local_algorithm.empty() &&
       !TakesConstraints(local_algorithm))
     throw std::invalid_argument("optimize.local_algorithm: " + name + " hands the inequality constraints to its "

@@ -1,5 +1,7 @@
 #include "optimize/objective.hpp"
 
+#include "optimize/margins.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -190,6 +192,8 @@ ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& o, const Problem& problem
   if (o.max_saturated_fraction) per_scenario(Kind::kSaturated, *o.max_saturated_fraction, 0.01, "max_saturated_fraction");
   if (o.max_abs_u) per_scenario(Kind::kAbsU, *o.max_abs_u, 0.0, "max_abs_u");
   if (o.max_tv_u) per_scenario(Kind::kTvU, *o.max_tv_u, 1.0, "max_tv_u");
+  if (o.min_gain_margin_db) per_scenario(Kind::kGainMargin, *o.min_gain_margin_db, 1.0, "min_gain_margin_db");
+  if (o.min_phase_margin_deg) per_scenario(Kind::kPhaseMargin, *o.min_phase_margin_deg, 1.0, "min_phase_margin_deg");
   if (o.max_mean_effort)
     spec.constraints.push_back({Kind::kMeanEffort, -1, *o.max_mean_effort, *o.max_mean_effort, "max_mean_effort"});
   if (o.max_fail_probability)
@@ -378,8 +382,20 @@ Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleO
     e.costs[static_cast<size_t>(i)] = std::isfinite(j) ? std::min(j, spec_.penalty) : spec_.penalty;
   }
   e.J = Combine(spec_, e.costs);
-  for (const auto& c : spec_.constraints)
-    e.constraints.push_back(ConstraintValue(c, problem_, e.samples, spec_.penalty));
+  std::vector<std::optional<DesignMargins>> margins(problem_.scenarios.size());
+  for (const auto& c : spec_.constraints) {
+    if (c.kind != ConstraintSpec::Kind::kGainMargin && c.kind != ConstraintSpec::Kind::kPhaseMargin) {
+      e.constraints.push_back(ConstraintValue(c, problem_, e.samples, spec_.penalty));
+      continue;
+    }
+    // limit - margin, scaled: a deterministic function of the gains, the same on every rank.
+    auto& m = margins[static_cast<size_t>(c.scenario)];
+    if (!m) m = MarginsOf(problem_, c.scenario, x);
+    const std::optional<double>& v = c.kind == ConstraintSpec::Kind::kGainMargin ? m->gain_margin_db : m->phase_margin_deg;
+    double value = spec_.penalty;
+    if (m->linearised && m->stable) value = v ? (c.limit - *v) / c.scale : -1.0;  // none: no crossover, unbounded
+    e.constraints.push_back(value);
+  }
   e.feasible = e.failed == 0;
   for (double c : e.constraints) e.feasible = e.feasible && c <= spec_.constraint_tol;
   return e;

@@ -105,6 +105,15 @@ std::vector<config::Option<O>> Constraints() {
       OptionalReal<O>("optimize.max_mean_effort", "rad^2/s^3",
                       "constraint: the mean effort over all scenarios and seeds <= this (none = off)",
                       Field(&O::max_mean_effort), Bounds::Positive()),
+      OptionalReal<O>("optimize.min_gain_margin_db", "dB",
+                      "constraint: the upper gain margin of the loop linearised at each scenario's operating point "
+                      "(as tra linearize: the end of the scenario's simulation, first noise seed) >= this; a loop "
+                      "that is unstable or has no linearisation there breaks it (none = off)",
+                      Field(&O::min_gain_margin_db), Bounds::Positive()),
+      OptionalReal<O>("optimize.min_phase_margin_deg", "deg",
+                      "constraint: the phase margin of the loop linearised at each scenario's operating point >= "
+                      "this (none = off)",
+                      Field(&O::min_phase_margin_deg), Bounds::Positive().Below(180)),
       config::Real<O>("optimize.constraint_tol", "-",
                       "tolerance of every constraint, in its scaled units (violation / max(limit, unit))",
                       Field(&O::constraint_tol), Bounds::NonNegative()),

@@ -54,6 +54,8 @@ struct OptimizeOptions {
   std::optional<double> max_abs_u;               ///< `optimize.max_abs_u` [rad/s^2], per scenario
   std::optional<double> max_tv_u;                ///< `optimize.max_tv_u` [rad/s^2], per scenario
   std::optional<double> max_mean_effort;         ///< `optimize.max_mean_effort` [rad^2/s^3], mean over the set
+  std::optional<double> min_gain_margin_db;      ///< `optimize.min_gain_margin_db` [dB], per scenario (tra linearize)
+  std::optional<double> min_phase_margin_deg;    ///< `optimize.min_phase_margin_deg` [deg], per scenario (tra linearize)
   double constraint_tol = 1e-6;         ///< `optimize.constraint_tol`, in the constraints' scaled units
   std::string algorithm = "LN_BOBYQA";  ///< `optimize.algorithm`, an NLopt name
   std::string local_algorithm = "auto"; ///< `optimize.local_algorithm`: MLSL/AUGLAG's subsidiary and the polish

@@ -160,7 +160,10 @@ void AddProblem(json& j, const Setup& setup, const Problem& problem, const Optim
                          {"best_file", BestFileName(problem, s)},
                          {"seeds", seeds},
                          {"reference", p.reference.type == ReferenceType::kConstant ? "constant" : "cosine"},
-                         {"t_end", p.sim.t_end}});
+                         {"t_end", p.sim.t_end},
+                         {"method", MethodName(p.sim.method)},
+                         {"rtol", p.sim.rtol},
+                         {"atol", p.sim.atol}});
   }
   j["scenarios"] = scenarios;
   j["uncertain"] = RobustJson(problem);
@@ -333,6 +336,11 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   j["chattering"] = {{"tv_u_ratio", Num(chat.tv_ratio)}, {"limit", chat.limit}, {"warning", chat.warning}};
   j["validation"] = outcome.validation ? ValidationJson(problem, spec, *outcome.validation) : json(nullptr);
   j["crosscheck"] = outcome.crosscheck ? json(CrosscheckJson(*outcome.crosscheck)) : json(nullptr);
+  if (!outcome.best_margins.empty())
+    j["margins"] = {{"method", "the loop linearised at each scenario's operating point (the end of its simulation with "
+                               "these gains, nominal plant, first noise seed), as tra linearize"},
+                    {"start", MarginsJson(problem, outcome.start_margins)},
+                    {"best", MarginsJson(problem, outcome.best_margins)}};
   j["global"] = GlobalJson(problem, outcome);
   AddImprovement(j, problem, spec, outcome.start(), outcome.best_evaluation());
   AddStages(j, problem, plan, outcome);

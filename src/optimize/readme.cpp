@@ -126,6 +126,36 @@ std::string OptimisedCell(const json& r, const std::string& name) {
   return value + " (**" + b["best_flag"].get<std::string>() + "**)";
 }
 
+// The start's and the best gains' stability margins per scenario (result.json: margins).
+void MarginsTable(const json& r, std::ostringstream& md) {
+  if (!r.contains("margins") || !r["margins"].is_object()) return;
+  auto cell = [](const json& m, const char* key, int digits) -> std::string {
+    if (!m["linearised"].get<bool>()) return "n/a";
+    if (!m["stable"].get<bool>()) return "unstable";
+    return m[key].is_null() ? std::string("∞") : Sig(D(m[key]), digits);
+  };
+  std::vector<std::vector<std::string>> rows;
+  std::string unlinearised;
+  const json& start = r["margins"]["start"];
+  const json& best = r["margins"]["best"];
+  for (size_t s = 0; s < best.size() && s < start.size(); ++s) {
+    rows.push_back({best[s]["scenario"].get<std::string>(),
+                    cell(start[s], "gain_margin_db", 3) + " → " + cell(best[s], "gain_margin_db", 3),
+                    cell(start[s], "phase_margin_deg", 3) + " → " + cell(best[s], "phase_margin_deg", 3),
+                    cell(start[s], "delay_margin_s", 3) + " → " + cell(best[s], "delay_margin_s", 3),
+                    cell(start[s], "peak_sensitivity", 3) + " → " + cell(best[s], "peak_sensitivity", 3)});
+    for (const json* m : {&start[s], &best[s]})
+      if (!(*m)["linearised"].get<bool>())
+        unlinearised += " " + best[s]["scenario"].get<std::string>() + ": " + (*m)["reason"].get<std::string>() + ".";
+  }
+  md << "Stability margins of the loop linearised at each scenario's operating point (the end of its run, as `tra "
+        "linearize DIR/best_<scenario>.ini` finds them), start → optimised:\n\n"
+     << MarkdownTable({"scenario", "gain margin [dB]", "phase margin [deg]", "delay margin [s]", "peak sensitivity Ms"},
+                      "lrrrr", rows)
+     << "\n";
+  if (!unlinearised.empty()) md << "No linearisation:" << unlinearised << "\n\n";
+}
+
 void OptimizedSection(std::ostringstream& md, const std::string& dir, const json& r, bool figures) {
   const std::string c = r["controller"];
   md << "### " << Label(c) << " (`" << dir << "/`)\n\n";
@@ -178,6 +208,7 @@ void OptimizedSection(std::ostringstream& md, const std::string& dir, const json
                        "TV of u [rad/s²]", "change"},
                       "lrrrrrr", rows)
      << "\n";
+  MarginsTable(r, md);
   for (const auto& s : r["stages"])
     md << s["phase"].get<std::string>() << " " << s["algorithm"].get<std::string>() << ": "
        << s["result"].get<std::string>() << " after " << s["evaluations"].get<long>() << " evaluations in "
@@ -468,9 +499,13 @@ void PerformanceTarget(const json& r, std::ostringstream& md) {
 void RobustDesign(const json& r, std::ostringstream& md) {
   if (!r.contains("uncertain") || r["uncertain"].is_null()) return;
   const json& u = r["uncertain"];
-  std::string method = "adams (CVODE, the default)";
-  if (r.contains("model_overrides") && r["model_overrides"].contains("sim.method"))
-    method = r["model_overrides"]["sim.method"].get<std::string>();
+  std::string method = "adams";  // result.json of a version that did not record it: CVODE was the default
+  if (!r["scenarios"].empty() && r["scenarios"][0].contains("method"))
+    method = r["scenarios"][0]["method"].get<std::string>();
+  if (r.contains("crosscheck") && r["crosscheck"].is_object())
+    method += std::string(" (checked against CVODE Adams on ") + std::to_string(r["crosscheck"]["samples"].size()) +
+              " samples: RMSE within " + Sig(D(r["crosscheck"]["max_metric_difference"]["rmse_rad"]), 2) + " rad, " +
+              (r["crosscheck"]["passed"].get<bool>() ? "passed" : "**FAILED**") + ")";
   std::string inputs;
   for (const auto& in : u["inputs"]) inputs += (inputs.empty() ? "" : ", ") + in["option"].get<std::string>();
   const double t = D(r["wall_time_s"]) + (r.contains("validation_wall_time_s") ? D(r["validation_wall_time_s"]) : 0.0);
@@ -587,6 +622,9 @@ const json* PairedOf(const json& paired, const std::string& title, const std::st
   return nullptr;
 }
 
+// "1 run fails", "3 runs fail".
+std::string Runs(long n) { return std::to_string(n) + (n == 1 ? " run fails" : " runs fail"); }
+
 std::string PairedText(const json& p) {
   const auto& ci = p["rmse_diff_ci95_deg"];
   return std::string(D(p["rmse_diff_mean_deg"]) >= 0 ? "+" : "") + Sig(D(p["rmse_diff_mean_deg"]), 3) + " deg [" +
@@ -629,7 +667,7 @@ void Recommendation(const std::vector<HeldOutRow>& rows, const json& paired, std
       if (!(*p)["rmse_improved"].get<bool>()) why = "its RMSE change " + PairedText(*p) + " does not exclude zero";
       else if ((*p)["loss_of_control_worse"].get<bool>())
         why = "it loses control in " + std::to_string((*p)["fail_only_set"].get<long>()) + " runs the " + base->set +
-              " hold against " + std::to_string((*p)["fail_only_baseline"].get<long>()) + " (McNemar p = " +
+              " hold, they in " + std::to_string((*p)["fail_only_baseline"].get<long>()) + " it holds (McNemar p = " +
               Sig(D((*p)["mcnemar_p"]), 2) + ")";
       else if (r.tv > 2 * base->tv)
         why = "its mean TV(u) is " + Sig(r.tv / base->tv, 3) + " x the " + base->set + "' (chattering)";
@@ -645,7 +683,7 @@ void Recommendation(const std::vector<HeldOutRow>& rows, const json& paired, std
          << " held-out runs, RMSE " << PairedText(*pick_paired) << " (lower in " << (*pick_paired)["better_runs"].get<long>()
          << " runs, higher in " << (*pick_paired)["worse_runs"].get<long>() << "); loss of control "
          << Sig(100 * pick->fail, 3) << " % against " << Sig(100 * base->fail, 3) << " % (" 
-         << (*pick_paired)["fail_only_set"].get<long>() << " runs fail with these gains only, "
+         << Runs((*pick_paired)["fail_only_set"].get<long>()) << " with these gains only, "
          << (*pick_paired)["fail_only_baseline"].get<long>() << " with the " << base->set << " only; McNemar p = "
          << Sig(D((*pick_paired)["mcnemar_p"]), 2) << "); mean TV(u) " << Sig(pick->tv, 4) << ", "
          << Sig(pick->tv / base->tv, 3) << " x the " << base->set << "'.";

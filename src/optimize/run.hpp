@@ -8,6 +8,7 @@
 
 #include "optimize/crosscheck.hpp"
 #include "optimize/driver.hpp"
+#include "optimize/margins.hpp"
 #include "optimize/objective.hpp"
 #include "optimize/problem.hpp"
 #include "optimize/validation.hpp"
@@ -48,6 +49,7 @@ struct OptimizationOutcome {
   std::optional<ValidationResult> validation;  ///< the held-out check (optimize.validate), when run
   double validation_s = 0;                     ///< its wall time [s] (not in wall_s)
   std::optional<OptimizeCrosscheck> crosscheck;  ///< the best gains against CVODE (optimize.crosscheck), when run
+  std::vector<DesignMargins> start_margins, best_margins;  ///< per scenario, of the loop linearised (tra linearize)
   std::vector<std::vector<double>> start_points;  ///< the global phase's starts (plan.starts > 1), [0] the study's gains
   std::vector<LocalOptimum> optima;  ///< the distinct local optima they reached, best first
   int interrupted = 0;  ///< the signal that stopped the run (DriverHooks::stop); then only history is set

@@ -199,6 +199,8 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
       {{"--sim.rtol=0.1"}, "case1.ini (with the command line's model options and the study's [controller]): "
                            "sim.rtol must be < 0.01, is 0.1"},
       {{"--optimize.crosscheck=-1"}, "optimize.crosscheck must be >= 0"},
+      {{"--optimize.min_phase_margin_deg=45"}, "max_mean_effort, min_gain_margin_db, min_phase_margin_deg); "},
+      {{"--optimize.min_phase_margin_deg=180", "--optimize.algorithm=LN_COBYLA"}, "optimize.min_phase_margin_deg must be < 180"},
   };
   for (const auto& c : cases) {
     std::vector<std::string> args = {"optimize"};
@@ -262,6 +264,41 @@ TEST(OptimizeCommand, Dopri5ByDefaultCrossCheckedAgainstCvode) {
   EXPECT_FALSE(failed["passed"].get<bool>());
   EXPECT_GT(failed["max_metric_difference"]["rmse_rad"].get<double>(), 1e-6);
   EXPECT_EQ(failed["samples"].size(), 2u);
+  fs::remove_all(dir);
+}
+
+// Margins as constraints: the PID's nominal optimum has a phase margin of
+// about 64 deg and an upper gain margin of 42 dB, its start 86.5 deg and
+// 29.1 dB; asked for 75 deg and 40 dB, the best gains meet both, as
+// `tra linearize` of the written best_<scenario>.ini (the study file path,
+// not the optimiser's) finds them, and result.json reports the margins of
+// start and best in every scenario.
+TEST(OptimizeCommand, MarginConstraintsHoldOnTheBestGainsAsTraLinearizeFindsThem) {
+  const fs::path dir = TempDir("margins");
+  const RunResult r = Tra({"optimize", "--optimize.controller=pid", "--optimize.algorithm=LN_COBYLA",
+                           "--optimize.min_phase_margin_deg=75", "--optimize.min_gain_margin_db=40", "--sim.t_end=3",
+                           "--optimize.seeds=1", "--optimize.max_evals=60", "--optimize.validate=false", "--no-figures",
+                           "--out", (dir / "run").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json result = ReadJson(dir / "run/result.json");
+  EXPECT_TRUE(result["best"]["feasible"].get<bool>());
+  ASSERT_EQ(result["margins"]["best"].size(), 2u);
+  ASSERT_EQ(result["margins"]["start"].size(), 2u);
+  EXPECT_LT(result["margins"]["start"][0]["gain_margin_db"].get<double>(), 40) << "the start breaks the constraint";
+  for (const char* scenario : {"case1", "case2"}) {
+    const RunResult lin = Tra({"linearize", (dir / ("run/best_" + std::string(scenario) + ".ini")).string(), "--out",
+                               (dir / ("lin_" + std::string(scenario))).string()});
+    ASSERT_EQ(lin.code, 0) << lin.err;
+    const json m = ReadJson(dir / ("lin_" + std::string(scenario)) / "linear.json")["margins"];
+    EXPECT_GE(m["phase_margin_deg"].get<double>(), 75 * (1 - 1e-5)) << scenario;
+    EXPECT_GE(m["upper_gain_margin_db"].get<double>(), 40 * (1 - 1e-5)) << scenario;
+    for (const auto& b : result["margins"]["best"])
+      if (b["scenario"] == scenario) {
+        EXPECT_NEAR(b["phase_margin_deg"].get<double>(), m["phase_margin_deg"].get<double>(), 1e-9) << scenario;
+        EXPECT_NEAR(b["gain_margin_db"].get<double>(), m["upper_gain_margin_db"].get<double>(), 1e-9) << scenario;
+      }
+  }
+  EXPECT_NE(r.out.find("margins case1: GM 29.1 dB, PM 86.5 deg"), std::string::npos) << r.out;
   fs::remove_all(dir);
 }
 

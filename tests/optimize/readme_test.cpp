@@ -1,0 +1,91 @@
+// The prose of the optimisation report follows the numbers it states: the
+// committed fronts (reports/optimisation/pareto.json) with the total variation
+// of u of every point set below, then above, the paper's gains'; the
+// chattering sentence must say "raise" only when both least-RMSE points raise
+// TV(u), and the two numbers it prints must go the way its verb says.
+#include "optimize/readme.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <string>
+
+namespace tra::optimize {
+namespace {
+
+using nlohmann::json;
+
+json CommittedFronts() {
+  std::ifstream in(std::string(TRA_SOURCE_DIR) + "/reports/optimisation/pareto.json");
+  return json::parse(in);
+}
+
+// Every point's tv_u set to `factor` x its front's start's.
+json WithTv(json pareto, double factor) {
+  for (auto& front : pareto["fronts"]) {
+    const double start = front["start"]["tv_u"].get<double>();
+    for (auto& p : front["points"]) p["tv_u"] = factor * start;
+  }
+  return pareto;
+}
+
+// The chattering sentence and its four numbers (PID from, to; AISMC from, to).
+struct Sentence {
+  std::string text;
+  double pid_from = 0, pid_to = 0, smc_from = 0, smc_to = 0;
+};
+
+Sentence ChatteringSentence(const std::string& md) {
+  static const std::regex kLine(
+      "- \\*\\*Chattering[^\\n]*?from ([0-9.e+]+) to ([0-9.e+]+) for the PID and from ([0-9.e+]+) to ([0-9.e+]+) "
+      "for the AISMC[^\\n]*");
+  std::smatch m;
+  Sentence s;
+  if (!std::regex_search(md, m, kLine)) return s;
+  s.text = m[0].str();
+  s.pid_from = std::atof(m[1].str().c_str());
+  s.pid_to = std::atof(m[2].str().c_str());
+  s.smc_from = std::atof(m[3].str().c_str());
+  s.smc_to = std::atof(m[4].str().c_str());
+  return s;
+}
+
+TEST(ReadmeProse, TheChatteringSentenceFollowsTheTotalVariationItStates) {
+  for (const double factor : {0.5, 3.0}) {
+    ReadmeInputs in;
+    in.pareto = WithTv(CommittedFronts(), factor);
+    const std::string md = OptimisationReadme(in);
+    const Sentence s = ChatteringSentence(md);
+    ASSERT_FALSE(s.text.empty()) << "no chattering sentence at factor " << factor << ":\n" << md;
+    const bool rises = s.pid_to > s.pid_from && s.smc_to > s.smc_from;
+    EXPECT_EQ(rises, factor > 1) << s.text;
+    if (rises) {
+      EXPECT_NE(s.text.find("the least-RMSE gains raise"), std::string::npos) << s.text;
+    } else {
+      EXPECT_EQ(s.text.find("raise"), std::string::npos) << "says raise while TV(u) falls: " << s.text;
+      EXPECT_NE(s.text.find("they change"), std::string::npos) << s.text;
+    }
+  }
+}
+
+// One front raises TV(u), the other lowers it: no sentence claims both raise.
+TEST(ReadmeProse, MixedDirectionsAreNotCalledARise) {
+  json pareto = CommittedFronts();
+  for (auto& front : pareto["fronts"]) {
+    const double start = front["start"]["tv_u"].get<double>();
+    const double factor = front["controller"] == "pid" ? 2.0 : 0.5;
+    for (auto& p : front["points"]) p["tv_u"] = factor * start;
+  }
+  ReadmeInputs in;
+  in.pareto = pareto;
+  const Sentence s = ChatteringSentence(OptimisationReadme(in));
+  ASSERT_FALSE(s.text.empty());
+  EXPECT_GT(s.pid_to, s.pid_from);
+  EXPECT_LT(s.smc_to, s.smc_from);
+  EXPECT_EQ(s.text.find("raise"), std::string::npos) << s.text;
+}
+
+}  // namespace
+}  // namespace tra::optimize
