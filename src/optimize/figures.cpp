@@ -96,7 +96,8 @@ namespace {
 
 // A point of a front as a data row: effort, RMSE.
 std::vector<std::string> PointRow(const FrontPoint& p) {
-  return {report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg)};
+  return {report::CsvNumber(p.effort), report::CsvNumber(p.rmse_deg), report::CsvNumber(p.seed_lo_deg),
+          report::CsvNumber(p.seed_hi_deg)};
 }
 
 }  // namespace
@@ -141,8 +142,11 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
       f.data += DataBlock("front" + id, front);
       const std::string item = "$front" + id + " using 1:2 with linespoints lw 2 pt 7 ps 1.1 lc rgb '" + s.color +
                                "' title " + GnuplotQuote(s.label + " front (optimised)");
+      const std::string bars = "$front" + id + " using 1:2:3:4 with yerrorbars pt 7 ps 0.5 lw 1.2 lc rgb '" + s.color +
+                               "' title " + GnuplotQuote(s.label + ": range over the noise seeds");
+      add(plot, bars);  // first, so that the front's markers are drawn over the bars
       add(plot, item);
-      if (visible(s.front)) add(plot_b, item);
+      if (visible(s.front)) add(plot_b, bars), add(plot_b, item);
     }
     if (!others.empty()) {
       f.data += DataBlock("other" + id, others);

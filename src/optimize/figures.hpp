@@ -25,6 +25,7 @@ plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& ti
 /// One point of a front, for the figure.
 struct FrontPoint {
   double effort, rmse_deg;
+  double seed_lo_deg = 0, seed_hi_deg = 0;  ///< the range over the noise seeds (error bar; equal to rmse_deg with one seed)
 };
 struct FrontSeries {
   std::string label;     ///< "PID", "AISMC"

@@ -171,6 +171,7 @@ class Tracer {
     const Evaluation& e = driver_.history()[static_cast<size_t>(r.best)];
     pt.x = e.x;
     pt.set = SummarizeSet(e);
+    SeedRange(front_.problem, e, pt.rmse_seed_lo, pt.rmse_seed_hi);
     pt.feasible = e.feasible;
     pt.epsilon = std::isfinite(epsilon) ? epsilon : pt.set.effort;
     pt.result = r.code_name;
@@ -187,6 +188,27 @@ class Tracer {
 };
 
 }  // namespace
+
+void SeedRange(const Problem& problem, const Evaluation& e, double& lo, double& hi) {
+  lo = HUGE_VAL;
+  hi = -HUGE_VAL;
+  const long per_seed = static_cast<long>(problem.scenarios.size()) * problem.draws;
+  for (long k = 0; k < problem.seeds; ++k) {
+    double sum = 0;
+    for (long i = 0; i < problem.samples(); ++i) {
+      if (i % problem.seeds != k) continue;  // samples are scenario-major, then draw, then seed
+      const SampleOutcome& o = e.samples[static_cast<size_t>(i)];
+      sum += o.ok() ? o.metrics.rmse_rad : kNaN;
+    }
+    const double mean = sum / static_cast<double>(per_seed);
+    if (!std::isfinite(mean)) {
+      lo = hi = kNaN;
+      return;
+    }
+    lo = std::min(lo, mean);
+    hi = std::max(hi, mean);
+  }
+}
 
 ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
                        const ProgressFn& progress, SampleFunction samples) {
@@ -222,23 +244,28 @@ std::vector<EqualEffort> CompareAtEqualEffort(const std::vector<ParetoFront>& fr
 
 std::string FrontCsv(const std::vector<ParetoFront>& fronts) {
   std::ostringstream os;
-  os << "controller,point,kind,epsilon,feasible,dominated,rmse_rad,rmse_deg,effort,tv_u,max_abs_u,saturated_fraction,"
-        "result,evaluations,gains\n";
+  os << "controller,point,kind,epsilon,feasible,dominated,rmse_rad,rmse_deg,rmse_deg_seed_min,rmse_deg_seed_max,effort,"
+        "tv_u,max_abs_u,saturated_fraction,result,evaluations,gains\n";
   for (const auto& f : fronts) {
     const std::string c = ControllerName(f.controller);
     auto row = [&](const std::string& point, const std::string& kind, double eps, bool feasible, bool dominated,
-                   const ScenarioSummary& s, const std::string& result, long evals, const std::vector<double>& x) {
+                   const ScenarioSummary& s, double seed_lo, double seed_hi, const std::string& result, long evals,
+                   const std::vector<double>& x) {
       std::string gains;
       for (size_t i = 0; i < x.size(); ++i)
         gains += (i ? " " : "") + f.problem.gains[i]->name + "=" + FormatDouble(x[i]);
       os << c << "," << point << "," << kind << "," << Cell(eps) << "," << feasible << "," << dominated << ","
-         << Cell(s.rmse_rad) << "," << Cell(RadToDeg(s.rmse_rad)) << "," << Cell(s.effort) << "," << Cell(s.tv_u)
+         << Cell(s.rmse_rad) << "," << Cell(RadToDeg(s.rmse_rad)) << "," << Cell(RadToDeg(seed_lo)) << ","
+         << Cell(RadToDeg(seed_hi)) << "," << Cell(s.effort) << "," << Cell(s.tv_u)
          << "," << Cell(s.max_abs_u) << "," << Cell(s.saturated_fraction) << "," << result << "," << evals << ","
          << gains << "\n";
     };
-    row("start", "start", kNaN, f.start.feasible, false, f.start_set, "", 1, f.start.x);
+    double start_lo = kNaN, start_hi = kNaN;
+    SeedRange(f.problem, f.start, start_lo, start_hi);
+    row("start", "start", kNaN, f.start.feasible, false, f.start_set, start_lo, start_hi, "", 1, f.start.x);
     for (const auto& p : f.points)
-      row(std::to_string(p.index), p.kind, p.epsilon, p.feasible, p.dominated, p.set, p.result, p.evaluations, p.x);
+      row(std::to_string(p.index), p.kind, p.epsilon, p.feasible, p.dominated, p.set, p.rmse_seed_lo, p.rmse_seed_hi,
+          p.result, p.evaluations, p.x);
   }
   return os.str();
 }
@@ -266,6 +293,7 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                      {"gains", GainsJson(f.problem, p.x)},
                      {"rmse_rad", Num(p.set.rmse_rad)},
                      {"rmse_deg", Num(RadToDeg(p.set.rmse_rad))},
+                     {"rmse_deg_seed_range", {Num(RadToDeg(p.rmse_seed_lo)), Num(RadToDeg(p.rmse_seed_hi))}},
                      {"effort", Num(p.set.effort)},
                      {"tv_u", Num(p.set.tv_u)},
                      {"max_abs_u", Num(p.set.max_abs_u)},

@@ -23,6 +23,10 @@ struct ParetoPoint {
   double epsilon = 0;     ///< the mean-effort limit (the anchors: their own effort)
   std::vector<double> x;  ///< the gains
   ScenarioSummary set{};  ///< means over the set (rmse_rad, effort, tv_u), maxima (max_abs_u, saturated_fraction)
+  /// The least and the largest over the noise seeds of the mean RMSE over the
+  /// scenarios (and uncertain samples) with that seed [rad]: the spread the
+  /// seeds alone give (equal to set.rmse_rad with one seed; NaN if a sample failed).
+  double rmse_seed_lo = 0, rmse_seed_hi = 0;
   bool feasible = false;  ///< every constraint met, no failed sample
   bool dominated = false; ///< another feasible point of the same front has no more effort and no more RMSE
   std::string result;     ///< NLopt's stop reason
@@ -47,6 +51,10 @@ struct ParetoFront {
   /// points; NaN outside [its least, its largest effort].
   double RmseAt(double effort) const;
 };
+
+/// The least and the largest over the noise seeds of the mean RMSE [rad] of
+/// the samples with that seed (ParetoPoint::rmse_seed_lo/hi); NaN if one failed.
+void SeedRange(const Problem& problem, const Evaluation& e, double& lo, double& hi);
 
 /// Traces the front of problem.controller. The objective is the mean RMSE over
 /// the set (normalised by the start's: normalize = set), the user's constraints

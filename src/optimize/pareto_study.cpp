@@ -18,10 +18,14 @@ FrontSeries Series(const ParetoFront& f) {
   FrontSeries s;
   s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
   s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
-  for (const auto* p : f.Front()) s.front.push_back({p->set.effort, RadToDeg(p->set.rmse_rad)});
+  for (const auto* p : f.Front())
+    s.front.push_back({p->set.effort, RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi)});
   for (const auto& p : f.points)
-    if (!p.feasible || p.dominated) s.others.push_back({p.set.effort, RadToDeg(p.set.rmse_rad)});
-  s.start = {f.start_set.effort, RadToDeg(f.start_set.rmse_rad)};
+    if (!p.feasible || p.dominated)
+      s.others.push_back({p.set.effort, RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi)});
+  double lo = 0, hi = 0;
+  SeedRange(f.problem, f.start, lo, hi);
+  s.start = {f.start_set.effort, RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi)};
   const Params defaults;
   bool paper = true;
   for (size_t i = 0; i < f.problem.gains.size(); ++i)

@@ -539,11 +539,16 @@ void FrontTable(const json& f, std::ostringstream& md) {
                   Sig(D(f["start"]["tv_u"]), 4), GainsText(f["start"]["gains"]), ""});
   for (const auto& pt : f["points"]) {
     std::string status = pt["feasible"].get<bool>() ? (pt["dominated"].get<bool>() ? "dominated" : "") : "infeasible";
+    std::string range = "—";
+    if (pt.contains("rmse_deg_seed_range") && pt["rmse_deg_seed_range"][0].is_number())
+      range = Sig(D(pt["rmse_deg_seed_range"][0]), 4) + " – " + Sig(D(pt["rmse_deg_seed_range"][1]), 4);
     rows.push_back({std::to_string(pt["point"].get<long>()) + " " + pt["kind"].get<std::string>(),
                     pt["kind"] == "epsilon" ? Sig(D(pt["epsilon"]), 6) : std::string("—"), Sig(D(pt["rmse_deg"]), 4),
-                    Sig(D(pt["effort"]), 6), Sig(D(pt["tv_u"]), 4), GainsText(pt["gains"]), status});
+                    range, Sig(D(pt["effort"]), 6), Sig(D(pt["tv_u"]), 4), GainsText(pt["gains"]), status});
   }
-  md << MarkdownTable({"point", "effort limit", "RMSE [deg]", "effort", "TV of u", "gains", ""}, "lrrrrll", rows)
+  rows.front().insert(rows.front().begin() + 3, "");
+  md << MarkdownTable({"point", "effort limit", "RMSE [deg]", "per-seed RMSE range", "effort", "TV of u", "gains", ""},
+                      "lrrrrrll", rows)
      << "\n";
 }
 
@@ -573,7 +578,17 @@ void FrontSection(const ReadmeInputs& in, std::ostringstream& md) {
   }
 }
 
-void ReadingTheNumbers(std::ostringstream& md) {
+// The largest spread over the seeds of a front point, relative to its RMSE.
+double LargestSeedSpread(const json& pareto) {
+  double worst = 0;
+  for (const auto& f : pareto["fronts"])
+    for (const auto& pt : f["points"])
+      if (pt.contains("rmse_deg_seed_range") && pt["rmse_deg_seed_range"][0].is_number() && D(pt["rmse_deg"]) > 0)
+        worst = std::max(worst, (D(pt["rmse_deg_seed_range"][1]) - D(pt["rmse_deg_seed_range"][0])) / D(pt["rmse_deg"]));
+  return worst;
+}
+
+void ReadingTheNumbers(const json& pareto, std::ostringstream& md) {
   md << "## Reading the numbers\n\n"
         "- RMSE is of the true angle (MODEL.md section 6), in degrees here; effort is ∫u² dt of the applied command. "
         "Both are means over the scenario set; J's normalisers are the paper gains' values.\n"
@@ -590,8 +605,16 @@ void ReadingTheNumbers(std::ostringstream& md) {
         "- The least-RMSE optimum is not unique: gains with very different effort and chattering reach nearly the same "
         "RMSE (the global phases above list how many distinct local optima their starts reached), which is why the "
         "front, not a single optimum, answers the question.\n"
-        "- The fronts use one noise seed per scenario; a difference between them of a few per cent or less is within "
-        "what other seeds could change (compare training and held-out J above) and is not a finding.\n";
+        "";
+  const long seeds = pareto["fronts"].empty() ? 1 : pareto["fronts"][0].value("seeds", 1L);
+  if (seeds <= 1)
+    md << "- The fronts use one noise seed per scenario; a difference between them of a few per cent or less is "
+          "within what other seeds could change (compare training and held-out J above) and is not a finding.\n";
+  else
+    md << "- The fronts use " << seeds << " noise seeds per scenario; each point is the mean over them, and the error "
+          "bars (the table's per-seed range) show what the seeds alone move: up to "
+       << Sig(100 * LargestSeedSpread(pareto), 2)
+       << " % of a point's RMSE. A difference between the fronts smaller than that is not a finding.\n";
 }
 
 // One gain set's row for one controller of a held-out Monte Carlo summary.
@@ -770,7 +793,7 @@ std::string OptimisationReadme(const ReadmeInputs& in) {
   ClaimSection(in.pareto, md);
   OptimisedGains(in, md);
   FrontSection(in, md);
-  ReadingTheNumbers(md);
+  ReadingTheNumbers(in.pareto, md);
   return md.str();
 }
 

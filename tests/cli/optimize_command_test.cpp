@@ -325,6 +325,12 @@ TEST(ParetoCommand, ASmallSweepOfBothControllers) {
   EXPECT_EQ(p["fronts"][0]["controller"], "pid");
   EXPECT_EQ(p["fronts"][0]["gains"].size(), 2u);
   EXPECT_EQ(p["fronts"][1]["points"].size(), 4u);
+  // One seed: the per-seed range is the point itself.
+  for (const auto& front : p["fronts"])
+    for (const auto& pt : front["points"]) {
+      EXPECT_DOUBLE_EQ(pt["rmse_deg_seed_range"][0].get<double>(), pt["rmse_deg"].get<double>());
+      EXPECT_DOUBLE_EQ(pt["rmse_deg_seed_range"][1].get<double>(), pt["rmse_deg"].get<double>());
+    }
   // dopri5 by default, every front point checked against CVODE on the training samples.
   for (const auto& front : p["fronts"]) {
     ASSERT_TRUE(front["crosscheck"].is_object()) << front.dump();

@@ -175,5 +175,30 @@ TEST(Pareto, EqualEffortComparisonSpansTheOverlapOfTheFronts) {
   EXPECT_TRUE(CompareAtEqualEffort({FrontA(), none}, 4).empty());
 }
 
+// The per-seed range of a point: 2 scenarios x 3 seeds, samples
+// scenario-major then seed; seed k's mean over the scenarios, then the least
+// and the largest of those; one failed sample makes it NaN.
+TEST(Pareto, SeedRangeIsTheSpreadOfThePerSeedMeans) {
+  Problem problem = testing::TwoGainProblem(3);
+  problem.scenarios.resize(2);
+  ASSERT_EQ(problem.samples(), 6);
+  Evaluation e;
+  const double rmse[6] = {1.0, 2.0, 3.0, 5.0, 2.0, 1.0};  // case a seeds 0..2, case b seeds 0..2
+  for (double r : rmse) {
+    SampleOutcome o;
+    o.status = Status::kOk;
+    o.metrics.rmse_rad = r;
+    e.samples.push_back(o);
+  }
+  double lo = 0, hi = 0;
+  SeedRange(problem, e, lo, hi);
+  EXPECT_DOUBLE_EQ(lo, 2.0);  // seeds: (1 + 5) / 2 = 3, (2 + 2) / 2 = 2, (3 + 1) / 2 = 2
+  EXPECT_DOUBLE_EQ(hi, 3.0);
+  e.samples[4].status = Status::kSolverFailure;
+  SeedRange(problem, e, lo, hi);
+  EXPECT_TRUE(std::isnan(lo));
+  EXPECT_TRUE(std::isnan(hi));
+}
+
 }  // namespace
 }  // namespace tra::optimize
