@@ -236,21 +236,6 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
 }
 
-// The stop request after each evaluation: a signal, or the --interrupt-after
-// hook (which counts as SIGINT); with ranks, any rank's, so all stop at the same evaluation.
-StopFn StopRequest(const config::Invocation& inv, montecarlo::Comm& comm) {
-  long after = 0;
-  if (inv.Has("interrupt-after")) {
-    after = AsUsage("", [&] { return ParseLong("--interrupt-after", inv.Flag("interrupt-after")); });
-    if (after < 1) throw UsageError("--interrupt-after must be >= 1");
-  }
-  return [after, &comm](long evaluations) {
-    int signal = StopSignals::Caught();
-    if (signal == 0 && after > 0 && evaluations >= after) signal = SIGINT;
-    return static_cast<int>(comm.AllMax(static_cast<std::uint64_t>(signal)));
-  };
-}
-
 int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out,
                  std::ostream& err) {
   const po::options_description flags = Flags();

@@ -8,6 +8,10 @@
 #include "cli/ranks.hpp"
 #include "config/command_line.hpp"
 #include "model/options.hpp"
+#include "optimize/checkpoint.hpp"
+#include "base/stop_signal.hpp"
+#include <filesystem>
+#include <map>
 #include "optimize/heldout.hpp"
 #include "optimize/pareto_study.hpp"
 #include "plot/gnuplot.hpp"
@@ -47,6 +51,11 @@ po::options_description Flags() {
       "baseline the others are compared with run by run (runs.csv: the same samples, checked)")(
       "regenerate", po::value<std::string>()->value_name("COMMAND"),
       "the command README.md names as the one that regenerates it")(
+      "resume", po::bool_switch(),
+      "continue the sweep interrupted in --out DIR (its checkpoint.json; the same study and options, only "
+      "optimize.threads may change): to the result of an uninterrupted run")(
+      "interrupt-after", po::value<std::string>()->value_name("N"),
+      "testing: stop as if interrupted once N evaluations of a front are done")(
       "no-figures", po::bool_switch(), "skip the figure (gnuplot is then not needed)")(
       "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
       "the gnuplot program, looked up on PATH");
@@ -58,18 +67,19 @@ void PrintFronts(const ParetoResult& result, std::ostream& out) {
     out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
         << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE "
         << Significant(RadToDeg(f.start_set.rmse_rad), 4) << " deg, effort " << Significant(f.start_set.effort, 6)
-        << "\n";
+        << ", TV(u) " << Significant(f.start_set.tv_u, 5) << "\n";
     for (const auto& p : f.points)
       out << "  " << std::setw(2) << p.index << " " << std::left << std::setw(10) << p.kind << std::right << " RMSE "
-          << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6)
-          << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "") << "\n";
+          << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6) << "  TV(u) "
+          << Significant(p.set.tv_u, 5) << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "") << "\n";
   }
   if (result.comparison.empty()) return;
-  out << "at equal effort (RMSE deg):";
+  const bool tv = result.fronts.front().tv;
+  out << (tv ? "at equal TV(u) (RMSE deg):" : "at equal effort (RMSE deg):");
   for (const auto& f : result.fronts) out << " " << ControllerName(f.controller);
   out << "\n";
   for (const auto& row : result.comparison) {
-    out << "  effort " << Significant(row.effort, 6);
+    out << (tv ? "  TV(u) " : "  effort ") << Significant(row.effort, 6);
     for (double r : row.rmse_rad) out << "  " << Significant(RadToDeg(r), 4);
     out << "\n";
   }
@@ -117,13 +127,32 @@ int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std
     if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
   }
 
-  ParetoResult result = RunParetoStudy(study, err);
+  StopSignals signals;
+  const std::string fingerprint = ParetoFingerprint(study);
+  std::map<std::string, Answers> answers;
+  if (inv.Switch("resume")) answers = ReadParetoCheckpoint(dir, fingerprint);
+  ParetoResult result = RunParetoStudy(study, err, StopRequest(inv, comm), &answers);
+  if (result.interrupted) {
+    if (!comm.root()) return 128 + result.interrupted;
+    std::vector<std::pair<std::string, const std::vector<Evaluation>*>> fronts;
+    long evaluations = 0;
+    for (const auto& f : result.fronts) {
+      fronts.emplace_back(ControllerName(f.controller), &f.history);
+      evaluations += static_cast<long>(f.history.size());
+    }
+    WriteParetoCheckpoint(dir, fingerprint, fronts);
+    err << "tra pareto: interrupted by signal " << result.interrupted << ": " << evaluations << " evaluations of "
+        << fronts.size() << " front(s) saved in " << dir << "/" << kCheckpointJson
+        << "; continue with the same command and --resume\n";
+    return 128 + result.interrupted;
+  }
   if (!comm.root()) return kExitOk;
   if (!readme.heldout_paired.is_null()) result.json["heldout_paired"] = readme.heldout_paired;
   readme.command = "tra pareto";
   for (const auto& a : args) readme.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
   readme.regenerate = inv.Flag("regenerate");
   WriteParetoOutputs(result, dir, figures, inv.Flag("gnuplot"), readme);
+  std::filesystem::remove(dir + "/" + kCheckpointJson);  // the results, now in place, replace it
   PrintFronts(result, out);
   for (size_t f = 0; f < result.fronts.size(); ++f)
     if (result.crosschecks[f])

@@ -1,9 +1,13 @@
 #include "cli/ranks.hpp"
 
+#include <csignal>
+
 #include <sstream>
 #include <stdexcept>
 
 #include "base/errors.hpp"
+#include "base/number.hpp"
+#include "base/stop_signal.hpp"
 #include "cli/exit_codes.hpp"
 
 namespace tra::cli {
@@ -27,6 +31,19 @@ int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err,
     if (code != kExitUsage && comm && comm->distributed()) comm->Abort(code);
     return code;
   }
+}
+
+std::function<int(long)> StopRequest(const config::Invocation& inv, montecarlo::Comm& comm) {
+  long after = 0;
+  if (inv.Has("interrupt-after")) {
+    after = AsUsage("", [&] { return ParseLong("--interrupt-after", inv.Flag("interrupt-after")); });
+    if (after < 1) throw UsageError("--interrupt-after must be >= 1");
+  }
+  return [after, &comm](long evaluations) {
+    int signal = StopSignals::Caught();
+    if (signal == 0 && after > 0 && evaluations >= after) signal = SIGINT;
+    return static_cast<int>(comm.AllMax(static_cast<std::uint64_t>(signal)));
+  };
 }
 
 }  // namespace tra::cli

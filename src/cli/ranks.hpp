@@ -6,6 +6,7 @@
 #include <iosfwd>
 #include <string>
 
+#include "config/command_line.hpp"
 #include "montecarlo/comm.hpp"
 
 namespace tra::cli {
@@ -21,5 +22,12 @@ using RankBody = std::function<int(montecarlo::Comm& comm, std::ostream& out, st
 /// waits for a failed one.
 /// @return the exit code.
 int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err, const RankBody& body);
+
+/// The stop request an optimiser asks after each evaluation (optimize and
+/// pareto): the signal StopSignals caught, or SIGINT once --interrupt-after N
+/// evaluations are done (a testing hook); with ranks, any rank's, so that all
+/// stop at the same evaluation.
+/// @throws UsageError if --interrupt-after is not an integer >= 1.
+std::function<int(long)> StopRequest(const config::Invocation& inv, montecarlo::Comm& comm);
 
 }  // namespace tra::cli

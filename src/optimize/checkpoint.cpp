@@ -47,7 +47,9 @@ std::string StudyFingerprint(const Study& study) {
   return text;
 }
 
-void WriteCheckpoint(const std::string& dir, const std::string& fingerprint, const std::vector<Evaluation>& history) {
+namespace {
+
+nlohmann::json EvaluationsJson(const std::vector<Evaluation>& history) {
   nlohmann::json evaluations = nlohmann::json::array();
   for (const Evaluation& e : history) {
     if (e.cached) continue;
@@ -57,33 +59,75 @@ void WriteCheckpoint(const std::string& dir, const std::string& fingerprint, con
     for (const SampleOutcome& o : e.samples) AppendOutcome(samples, o);
     evaluations.push_back({{"index", e.index}, {"x_bits", x}, {"samples", ToHex(samples)}});
   }
-  const nlohmann::json j = {{"tool", "tra optimize"}, {"study", fingerprint}, {"evaluations", evaluations}};
+  return evaluations;
+}
+
+Answers AnswersOf(const nlohmann::json& evaluations) {
+  Answers answers;
+  for (const auto& e : evaluations) {
+    const std::string bytes = FromHex(e.at("samples").get<std::string>());
+    std::vector<SampleOutcome> samples;
+    for (size_t at = 0; at < bytes.size();) samples.push_back(ReadOutcome(bytes, at));
+    answers[e.at("x_bits").get<std::vector<std::uint64_t>>()] = std::move(samples);
+  }
+  return answers;
+}
+
+// DIR/checkpoint.json of `tool` for `fingerprint`, parsed.
+nlohmann::json ReadCheckpointJson(const std::string& dir, const std::string& fingerprint, const std::string& tool) {
+  const std::string path = dir + "/" + kCheckpointJson;
+  if (!std::filesystem::exists(path))
+    throw UsageError("--resume: " + path + " does not exist (no interrupted " +
+                     (tool == "tra pareto" ? "sweep" : "optimisation") + " in " + dir + ")");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFile(path));
+  } catch (const std::exception& e) {
+    throw UsageError("--resume: " + path + " is not a checkpoint of " + tool + ": " + e.what());
+  }
+  if (!j.is_object() || j.value("tool", std::string()) != tool)
+    throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
+  if (j.value("study", std::string()) != fingerprint)
+    throw UsageError("--resume: the study differs from the one " + path +
+                     " was written for (options, scenarios or start gains changed; only optimize.threads may "
+                     "change): run it without --resume, or into another --out folder");
+  return j;
+}
+
+}  // namespace
+
+void WriteCheckpoint(const std::string& dir, const std::string& fingerprint, const std::vector<Evaluation>& history) {
+  const nlohmann::json j = {{"tool", "tra optimize"}, {"study", fingerprint}, {"evaluations", EvaluationsJson(history)}};
   WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
 }
 
 Answers ReadCheckpoint(const std::string& dir, const std::string& fingerprint) {
-  const std::string path = dir + "/" + kCheckpointJson;
-  if (!std::filesystem::exists(path))
-    throw UsageError("--resume: " + path + " does not exist (no interrupted optimisation in " + dir + ")");
-  Answers answers;
+  const nlohmann::json j = ReadCheckpointJson(dir, fingerprint, "tra optimize");
   try {
-    const nlohmann::json j = nlohmann::json::parse(ReadFile(path));
-    if (j.at("study").get<std::string>() != fingerprint)
-      throw UsageError("--resume: the study differs from the one " + path +
-                       " was written for (options, scenarios or start gains changed; only optimize.threads may "
-                       "change): run it without --resume, or into another --out folder");
-    for (const auto& e : j.at("evaluations")) {
-      const std::string bytes = FromHex(e.at("samples").get<std::string>());
-      std::vector<SampleOutcome> samples;
-      for (size_t at = 0; at < bytes.size();) samples.push_back(ReadOutcome(bytes, at));
-      answers[e.at("x_bits").get<std::vector<std::uint64_t>>()] = std::move(samples);
-    }
-  } catch (const UsageError&) {
-    throw;
+    return AnswersOf(j.at("evaluations"));
   } catch (const std::exception& e) {
-    throw UsageError("--resume: " + path + " is not a checkpoint of tra optimize: " + e.what());
+    throw UsageError("--resume: " + dir + "/" + kCheckpointJson + " is not a checkpoint of tra optimize: " + e.what());
   }
-  return answers;
+}
+
+void WriteParetoCheckpoint(const std::string& dir, const std::string& fingerprint,
+                           const std::vector<std::pair<std::string, const std::vector<Evaluation>*>>& fronts) {
+  nlohmann::json fs = nlohmann::json::array();
+  for (const auto& [controller, history] : fronts)
+    fs.push_back({{"controller", controller}, {"evaluations", EvaluationsJson(*history)}});
+  const nlohmann::json j = {{"tool", "tra pareto"}, {"study", fingerprint}, {"fronts", fs}};
+  WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
+}
+
+std::map<std::string, Answers> ReadParetoCheckpoint(const std::string& dir, const std::string& fingerprint) {
+  const nlohmann::json j = ReadCheckpointJson(dir, fingerprint, "tra pareto");
+  std::map<std::string, Answers> out;
+  try {
+    for (const auto& f : j.at("fronts")) out[f.at("controller").get<std::string>()] = AnswersOf(f.at("evaluations"));
+  } catch (const std::exception& e) {
+    throw UsageError("--resume: " + dir + "/" + kCheckpointJson + " is not a checkpoint of tra pareto: " + e.what());
+  }
+  return out;
 }
 
 }  // namespace tra::optimize

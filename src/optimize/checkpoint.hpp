@@ -32,4 +32,12 @@ void WriteCheckpoint(const std::string& dir, const std::string& fingerprint, con
 ///         another study (not `fingerprint`).
 Answers ReadCheckpoint(const std::string& dir, const std::string& fingerprint);
 
+/// tra pareto's checkpoint: per controller (its name), every simulated evaluation of its front so far.
+void WriteParetoCheckpoint(const std::string& dir, const std::string& fingerprint,
+                           const std::vector<std::pair<std::string, const std::vector<Evaluation>*>>& fronts);
+
+/// The answers per controller of DIR/checkpoint.json written by tra pareto.
+/// @throws UsageError as ReadCheckpoint (and for a checkpoint of tra optimize).
+std::map<std::string, Answers> ReadParetoCheckpoint(const std::string& dir, const std::string& fingerprint);
+
 }  // namespace tra::optimize

@@ -102,7 +102,8 @@ std::vector<std::string> PointRow(const FrontPoint& p) {
 
 }  // namespace
 
-plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title) {
+plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title,
+                              const std::string& xlabel) {
   plot::FigureSpec f;
   f.stem = "pareto";
   f.width = 1000;
@@ -164,7 +165,7 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
   if (plot_b.empty()) plot_b = plot;
   f.body = "set multiplot layout 2,1 title " + GnuplotQuote(title) + " noenhanced font ',14'\n";
   f.body += "set grid\nset format y '%g'\nset key top right box opaque\n";
-  f.body += "set xlabel 'mean effort ∫u² dt over the scenario set [rad²/s³]'\n";
+  f.body += "set xlabel " + GnuplotQuote(xlabel) + "\n";
   f.body += "set ylabel 'mean RMSE of φ [deg]'\n";
   f.body += "set title '(a) the fronts and the paper''s gains'\nset offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
   f.body += "set key at graph 0.98, graph 0.8 right top\n";

@@ -37,6 +37,7 @@ struct FrontSeries {
 };
 
 /// pareto: RMSE against effort for each controller, start gains marked.
-plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title);
+plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title,
+                              const std::string& xlabel = "mean effort ∫u² dt over the scenario set [rad²/s³]");
 
 }  // namespace tra::optimize

@@ -323,11 +323,13 @@ double ConstraintValue(const ConstraintSpec& c, const Problem& problem, const st
     for (const auto& o : samples) count += !o.ok() || o.requirement_failed;
     return (static_cast<double>(count) / static_cast<double>(n) - c.limit) / c.scale;
   }
-  if (c.kind == Kind::kMeanEffort || c.kind == Kind::kMeanRmse) {
+  if (c.kind == Kind::kMeanEffort || c.kind == Kind::kMeanRmse || c.kind == Kind::kMeanTv) {
     double sum = 0;
     for (const auto& o : samples) {
       failed = failed || !o.ok();
-      sum += c.kind == Kind::kMeanEffort ? o.metrics.effort : o.metrics.rmse_rad;
+      sum += c.kind == Kind::kMeanEffort ? o.metrics.effort
+             : c.kind == Kind::kMeanTv   ? o.metrics.tv_u
+                                         : o.metrics.rmse_rad;
     }
     value = sum / static_cast<double>(n);
   } else {

@@ -52,7 +52,7 @@ SampleOutcome ReadOutcome(const std::string& bytes, size_t& at);
 /// An inequality constraint value <= 0 when met, scaled: (value - limit) / scale.
 struct ConstraintSpec {
   enum class Kind { kOvershoot, kSaturated, kAbsU, kTvU, kMeanEffort, kMeanRmse, kFailProbability, kGainMargin,
-                    kPhaseMargin };
+                    kPhaseMargin, kMeanTv };
   Kind kind = Kind::kAbsU;
   long scenario = -1;    ///< the scenario it holds in (max over its seeds); -1: the mean over the whole set
   double limit = 0;

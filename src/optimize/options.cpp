@@ -259,6 +259,11 @@ config::OptionTable<ParetoOptions> MakeParetoTable() {
       Real<P>("pareto.rmse_slack", "-",
               "the front's least-RMSE end: the least effort with mean RMSE within (1 + this) of the least RMSE found",
               Field(&P::rmse_slack), Bounds::NonNegative().Below(1)),
+      config::Text<P>("pareto.trade", "-",
+                      "what the front trades RMSE against: effort (the mean of the integral of u^2) or tv_u (the mean "
+                      "total variation of u: the sensor noise passed to the actuator, chattering); the sweep bounds "
+                      "its mean over the set",
+                      Field(&P::trade)),
   });
 }
 
@@ -335,6 +340,8 @@ void ParetoOptions::Validate() const {
   if (controllers.empty())
     throw config::InvalidOption("pareto.controllers", "pareto.controllers must name at least one controller");
   CheckNames("pareto.controllers", controllers, IsController, "pid, aismc", "controller");
+  if (trade != "effort" && trade != "tv_u")
+    throw config::InvalidOption("pareto.trade", "pareto.trade must be one of effort|tv_u, is '" + trade + "'");
 }
 
 }  // namespace tra::optimize

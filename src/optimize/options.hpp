@@ -103,6 +103,7 @@ struct ParetoOptions {
   double xtol_rel = 1e-3;               ///< `pareto.xtol_rel` per point
   double step = 0.05;                   ///< `pareto.step`: initial step of the warm-started points, fraction of each range
   double rmse_slack = 2e-3;             ///< `pareto.rmse_slack`: the least-RMSE end is the least effort within this of the least RMSE
+  std::string trade = "effort";         ///< `pareto.trade`: what RMSE is traded against, effort | tv_u (chattering)
   void Validate() const;
 };
 

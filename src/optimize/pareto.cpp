@@ -30,17 +30,17 @@ std::vector<const ParetoPoint*> ParetoFront::Front() const {
   std::vector<const ParetoPoint*> out;
   for (const auto& p : points)
     if (p.feasible && !p.dominated) out.push_back(&p);
-  std::sort(out.begin(), out.end(), [](const ParetoPoint* a, const ParetoPoint* b) {
-    return a->set.effort != b->set.effort ? a->set.effort < b->set.effort : a->set.rmse_rad < b->set.rmse_rad;
+  std::sort(out.begin(), out.end(), [this](const ParetoPoint* a, const ParetoPoint* b) {
+    return Cost(a->set) != Cost(b->set) ? Cost(a->set) < Cost(b->set) : a->set.rmse_rad < b->set.rmse_rad;
   });
   return out;
 }
 
 double ParetoFront::RmseAt(double effort) const {
   const auto f = Front();
-  if (f.empty() || effort < f.front()->set.effort || effort > f.back()->set.effort) return kNaN;
+  if (f.empty() || effort < Cost(f.front()->set) || effort > Cost(f.back()->set)) return kNaN;
   for (size_t i = 0; i + 1 < f.size(); ++i) {
-    const double e0 = f[i]->set.effort, e1 = f[i + 1]->set.effort;
+    const double e0 = Cost(f[i]->set), e1 = Cost(f[i + 1]->set);
     if (effort >= e0 && effort <= e1) {
       if (e1 == e0) return std::min(f[i]->set.rmse_rad, f[i + 1]->set.rmse_rad);
       const double t = (effort - e0) / (e1 - e0);
@@ -52,14 +52,16 @@ double ParetoFront::RmseAt(double effort) const {
 
 namespace {
 
-// Marks the feasible points another feasible point dominates (no more effort and no more RMSE, less of one).
-void MarkDominated(std::vector<ParetoPoint>& points) {
+// Marks the feasible points another feasible point dominates (no more cost and no more RMSE, less of one).
+void MarkDominated(ParetoFront& front) {
+  auto& points = front.points;
   for (auto& q : points) {
     if (!q.feasible) continue;
     for (const auto& r : points) {
       if (&r == &q || !r.feasible) continue;
-      const bool no_worse = r.set.effort <= q.set.effort && r.set.rmse_rad <= q.set.rmse_rad;
-      const bool better = r.set.effort < q.set.effort || r.set.rmse_rad < q.set.rmse_rad;
+      const double cr = front.Cost(r.set), cq = front.Cost(q.set);
+      const bool no_worse = cr <= cq && r.set.rmse_rad <= q.set.rmse_rad;
+      const bool better = cr < cq || r.set.rmse_rad < q.set.rmse_rad;
       if (no_worse && better) q.dominated = true;
     }
   }
@@ -69,7 +71,7 @@ void MarkDominated(std::vector<ParetoPoint>& points) {
 class Tracer {
  public:
   Tracer(ParetoFront& front, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
-         const ProgressFn& progress, SampleFunction samples)
+         const ProgressFn& progress, SampleFunction samples, const DriverHooks& hooks)
       : front_(front),
         pareto_(pareto),
         base_(BaseSpec(options, front.problem)),
@@ -80,8 +82,22 @@ class Tracer {
     front_.unconstrained_algorithm = base_.constraints.empty() ? "LN_BOBYQA" : constrained;
     stage_.seed = static_cast<unsigned long>(options.nlopt_seed);
     stage_.xtol_rel = pareto.xtol_rel;
+    DriverHooks h = hooks;
+    h.progress = nullptr;  // the constructor's
+    driver_.SetHooks(h);
     front_.start = driver_.Start();
     front_.start_set = SummarizeSet(front_.start);
+  }
+
+  // Trace(); an interruption (DriverHooks::stop) ends it with the points so far.
+  void TraceOrStop() {
+    try {
+      Trace();
+    } catch (const Interrupted& stop) {
+      front_.interrupted = stop.signal();
+      front_.wall_s = driver_.Elapsed();
+    }
+    front_.history = driver_.history();
   }
 
   void Trace() {
@@ -100,12 +116,13 @@ class Tracer {
     // The least effort, from there (NLopt's default initial step: a wide first look).
     StageSettings wide = Unconstrained();
     wide.initial_step = 0;
-    const ParetoPoint last = Run("min_effort", "min_effort", pareto_.points, kNaN, EffortSpec(), wide, first.x);
+    const char* least = front_.tv ? "min_tv_u" : "min_effort";
+    const ParetoPoint last = Run(least, least, pareto_.points, kNaN, EffortSpec(), wide, first.x);
     front_.points.push_back(raw);
     front_.points.push_back(first);
     Sweep(first, last);
     front_.points.push_back(last);
-    MarkDominated(front_.points);
+    MarkDominated(front_);
     front_.wall_s = driver_.Elapsed();
     front_.evaluations = static_cast<long>(driver_.history().size());
     front_.computed = driver_.computed();
@@ -124,10 +141,11 @@ class Tracer {
     o.max_mean_effort.reset();
     return MakeObjectiveSpec(o, problem);
   }
+  // The least cost: mean effort, or mean tv_u (normalised by the start's, normalize = set).
   ObjectiveSpec EffortSpec() const {
     ObjectiveSpec spec = base_;
     spec.w_rmse = 0;
-    spec.w_effort = 1;
+    (front_.tv ? spec.w_tv : spec.w_effort) = 1;
     return spec;
   }
   StageSettings Unconstrained() const {
@@ -147,12 +165,15 @@ class Tracer {
   // Between the ends: the least RMSE with the mean effort bounded, stepping
   // down from the first point, each started from the previous one.
   void Sweep(const ParetoPoint& first, const ParetoPoint& last) {
-    const double e_hi = first.set.effort, e_lo = std::min(last.set.effort, e_hi);
+    const double e_hi = front_.Cost(first.set), e_lo = std::min(front_.Cost(last.set), e_hi);
     std::vector<double> x = first.x;
     for (long i = 2; i < pareto_.points; ++i) {
       const double eps = e_hi - (e_hi - e_lo) * static_cast<double>(i - 1) / static_cast<double>(pareto_.points - 1);
       ObjectiveSpec spec = base_;
-      spec.constraints.push_back({ConstraintSpec::Kind::kMeanEffort, -1, eps, eps, "max_mean_effort"});
+      if (front_.tv)
+        spec.constraints.push_back({ConstraintSpec::Kind::kMeanTv, -1, eps, eps, "max_mean_tv_u"});
+      else
+        spec.constraints.push_back({ConstraintSpec::Kind::kMeanEffort, -1, eps, eps, "max_mean_effort"});
       const ParetoPoint pt = Run(PointName(i), "epsilon", i, eps, spec, Constrained(), x);
       if (pt.feasible) x = pt.x;  // the next point starts here
       front_.points.push_back(pt);
@@ -173,7 +194,7 @@ class Tracer {
     pt.set = SummarizeSet(e);
     SeedRange(front_.problem, e, pt.rmse_seed_lo, pt.rmse_seed_hi);
     pt.feasible = e.feasible;
-    pt.epsilon = std::isfinite(epsilon) ? epsilon : pt.set.effort;
+    pt.epsilon = std::isfinite(epsilon) ? epsilon : front_.Cost(pt.set);
     pt.result = r.code_name;
     pt.evaluations = r.evaluations;
     return pt;
@@ -211,14 +232,15 @@ void SeedRange(const Problem& problem, const Evaluation& e, double& lo, double& 
 }
 
 ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
-                       const ProgressFn& progress, SampleFunction samples) {
+                       const ProgressFn& progress, SampleFunction samples, const DriverHooks& hooks) {
   ParetoFront front;
   front.controller = problem.controller;
+  front.tv = pareto.trade == "tv_u";
   front.problem = std::move(problem);
   threads = ResolveThreads(threads);
   front.threads = threads;
   if (!samples) samples = SimulationSamples(front.problem, threads);
-  Tracer(front, options, pareto, threads, progress, std::move(samples)).Trace();
+  Tracer(front, options, pareto, threads, progress, std::move(samples), hooks).TraceOrStop();
   return front;
 }
 
@@ -227,8 +249,8 @@ std::vector<EqualEffort> CompareAtEqualEffort(const std::vector<ParetoFront>& fr
   for (const auto& f : fronts) {
     const auto pts = f.Front();
     if (pts.empty()) return {};
-    lo = std::max(lo, pts.front()->set.effort);
-    hi = std::min(hi, pts.back()->set.effort);
+    lo = std::max(lo, f.Cost(pts.front()->set));
+    hi = std::min(hi, f.Cost(pts.back()->set));
   }
   if (!(lo <= hi)) return {};
   std::vector<EqualEffort> out;
@@ -274,11 +296,13 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                 const ParetoOptions& pareto) {
   json j;
   j["tool"] = "tra pareto";
+  const std::string cost = pareto.trade == "tv_u" ? "TV(u)" : "effort";
+  j["trade"] = pareto.trade;
   j["method"] =
       "epsilon-constraint: (0) the least mean RMSE over the scenario set from the study's gains; (1) the knee: the "
-      "least mean effort with the mean RMSE within rmse_slack of (0); (points) the least mean effort from (1); "
-      "between them, the least mean RMSE subject to mean effort <= epsilon, epsilon stepping evenly from (1)'s "
-      "effort down to (points)', each point warm-started from the previous one";
+      "least mean " + cost + " with the mean RMSE within rmse_slack of (0); (points) the least mean " + cost +
+      " from (1); between them, the least mean RMSE subject to mean " + cost + " <= epsilon, epsilon stepping evenly "
+      "from (1)'s " + cost + " down to (points)', each point warm-started from the previous one";
   j["rmse_slack"] = pareto.rmse_slack;
   j["points_per_controller"] = pareto.points;
   json fs = json::array();
@@ -328,12 +352,13 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
   j["fronts"] = fs;
   json cmp = json::array();
   for (const auto& row : comparison) {
-    json r = {{"effort", row.effort}};
+    json r = {{pareto.trade, row.effort}};
     for (size_t i = 0; i < fronts.size(); ++i)
       r[std::string(ControllerName(fronts[i].controller)) + "_rmse_deg"] = Num(RadToDeg(row.rmse_rad[i]));
     cmp.push_back(r);
   }
-  j["equal_effort"] = cmp;
+  j[pareto.trade == "tv_u" ? "equal_tv_u" : "equal_effort"] = cmp;
+  if (pareto.trade == "tv_u") j["equal_effort"] = json::array();
   return j;
 }
 

@@ -19,7 +19,7 @@ namespace tra::optimize {
 
 struct ParetoPoint {
   long index = 0;         ///< 0 (the raw least RMSE), then 1 .. points from the knee to the least effort
-  std::string kind;       ///< min_rmse | knee | epsilon | min_effort
+  std::string kind;       ///< min_rmse | knee | epsilon | min_effort (min_tv_u with pareto.trade = tv_u)
   double epsilon = 0;     ///< the mean-effort limit (the anchors: their own effort)
   std::vector<double> x;  ///< the gains
   ScenarioSummary set{};  ///< means over the set (rmse_rad, effort, tv_u), maxima (max_abs_u, saturated_fraction)
@@ -44,12 +44,18 @@ struct ParetoFront {
   long evaluations = 0, computed = 0;
   int threads = 1;
   std::string algorithm, unconstrained_algorithm;
+  bool tv = false;  ///< the front trades RMSE against the mean TV(u) (pareto.trade = tv_u), not the mean effort
+  int interrupted = 0;              ///< the signal that stopped the sweep (DriverHooks::stop); then points is partial
+  std::vector<Evaluation> history;  ///< every evaluation of the sweep, the start first (for a checkpoint)
+
+  /// The front's horizontal axis of a point: its mean effort, or its mean tv_u.
+  double Cost(const ScenarioSummary& s) const { return tv ? s.tv_u : s.effort; }
 
   /// The feasible non-dominated points, by increasing effort.
   std::vector<const ParetoPoint*> Front() const;
-  /// The front's RMSE [rad] at mean effort E by linear interpolation between its
-  /// points; NaN outside [its least, its largest effort].
-  double RmseAt(double effort) const;
+  /// The front's RMSE [rad] at cost E (Cost: mean effort or mean tv_u) by
+  /// linear interpolation between its points; NaN outside [its least, its largest cost].
+  double RmseAt(double cost) const;
 };
 
 /// The least and the largest over the noise seeds of the mean RMSE [rad] of
@@ -61,7 +67,7 @@ void SeedRange(const Problem& problem, const Evaluation& e, double& lo, double& 
 /// (options.max_*) hold at every point, and epsilon bounds the mean effort.
 /// @param samples empty: simulations.
 ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const ParetoOptions& pareto, int threads,
-                       const ProgressFn& progress = {}, SampleFunction samples = {});
+                       const ProgressFn& progress = {}, SampleFunction samples = {}, const DriverHooks& hooks = {});
 
 /// One row of the comparison at equal effort: the effort and each front's RMSE there.
 struct EqualEffort {

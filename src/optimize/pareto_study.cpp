@@ -9,6 +9,7 @@
 #include "base/progress.hpp"
 #include "model/params.hpp"
 #include "optimize/figures.hpp"
+#include "optimize/output.hpp"
 
 namespace tra::optimize {
 namespace {
@@ -19,13 +20,13 @@ FrontSeries Series(const ParetoFront& f) {
   s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
   s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
   for (const auto* p : f.Front())
-    s.front.push_back({p->set.effort, RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi)});
+    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi)});
   for (const auto& p : f.points)
     if (!p.feasible || p.dominated)
-      s.others.push_back({p.set.effort, RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi)});
+      s.others.push_back({f.Cost(p.set), RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi)});
   double lo = 0, hi = 0;
   SeedRange(f.problem, f.start, lo, hi);
-  s.start = {f.start_set.effort, RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi)};
+  s.start = {f.Cost(f.start_set), RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi)};
   const Params defaults;
   bool paper = true;
   for (size_t i = 0; i < f.problem.gains.size(); ++i)
@@ -39,8 +40,12 @@ void DrawFronts(const std::vector<ParetoFront>& fronts, const std::string& dir, 
   for (const auto& f : fronts) series.push_back(Series(f));
   std::string scen;
   for (const auto& s : fronts.front().problem.scenarios) scen += (scen.empty() ? "" : " + ") + s.name;
-  DrawFigure(ParetoFigure(series, "RMSE against effort, optimised fronts (" + scen + ", " +
-                                      std::to_string(fronts.front().problem.seeds) + " seed(s) each)"),
+  const bool tv = fronts.front().tv;
+  DrawFigure(ParetoFigure(series,
+                          std::string(tv ? "RMSE against TV(u)" : "RMSE against effort") + ", optimised fronts (" + scen +
+                              ", " + std::to_string(fronts.front().problem.seeds) + " seed(s) each)",
+                          tv ? "mean total variation of u over the scenario set [rad/s²]"
+                             : "mean effort ∫u² dt over the scenario set [rad²/s³]"),
              dir, gnuplot);
 }
 
@@ -99,7 +104,19 @@ std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const s
   return ReadFolderJson(dirs, "summary.json", "--heldout", readme_dir);
 }
 
-ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err) {
+std::string ParetoFingerprint(const ParetoStudy& study) {
+  Setup setup = study.setup;
+  setup.options.threads = 0;
+  std::string text = ParetoTable().Ini(study.pareto);
+  for (const auto& problem : study.problems) {
+    text += SetupIni(setup, problem, "");
+    for (size_t s = 0; s < problem.scenarios.size(); ++s) text += StudyIni(problem, s, problem.start, "");
+  }
+  return text;
+}
+
+ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop,
+                            const std::map<std::string, Answers>* answers) {
   const int threads = ResolveThreads(static_cast<int>(study.setup.options.threads));
   ParetoResult result;
   for (auto& problem : study.problems) {
@@ -110,7 +127,19 @@ ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err) {
       on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
         progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
       };
-    result.fronts.push_back(TraceFront(std::move(problem), study.setup.options, study.pareto, threads, on_eval));
+    DriverHooks hooks;
+    hooks.stop = stop;
+    if (answers) {
+      const auto it = answers->find(ControllerName(problem.controller));
+      if (it != answers->end()) hooks.answers = &it->second;
+    }
+    result.fronts.push_back(
+        TraceFront(std::move(problem), study.setup.options, study.pareto, threads, on_eval, {}, hooks));
+    if (result.fronts.back().interrupted) {
+      result.interrupted = result.fronts.back().interrupted;
+      study.problems.clear();
+      return result;
+    }
   }
   study.problems.clear();
   result.comparison = CompareAtEqualEffort(result.fronts, 7);

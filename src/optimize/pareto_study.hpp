@@ -3,6 +3,7 @@
 // the files written from them (front.csv, pareto.json, pareto.png/.svg, README.md).
 #pragma once
 
+#include <map>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -44,6 +45,7 @@ std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const s
 
 struct ParetoResult {
   std::vector<ParetoFront> fronts;
+  int interrupted = 0;  ///< the signal that stopped the study; then only the fronts' histories are complete
   /// Per front (when optimize.crosscheck applies): every point of the front on
   /// the same training samples against CVODE, the largest differences.
   std::vector<std::optional<OptimizeCrosscheck>> crosschecks;
@@ -58,7 +60,12 @@ struct ParetoResult {
 
 /// Traces every front (progress on `err` when it is a terminal).
 /// @throws StartFailure if the study's gains fail.
-ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err);
+ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop = {},
+                            const std::map<std::string, Answers>* answers = nullptr);
+
+/// What makes two sweeps the same: every problem's resolved set-up and scenarios (as StudyFingerprint; not
+/// optimize.threads) and the [pareto] options.
+std::string ParetoFingerprint(const ParetoStudy& study);
 
 /// Writes front.csv and pareto.json as one set (pareto.json renamed last), then pareto.png/.svg (with
 /// `figures`) and README.md into `dir`.

@@ -360,6 +360,10 @@ TEST(ParetoCommand, ASmallSweepOfBothControllers) {
   const RunResult bad = Tra({"pareto", "--pareto.points=1", "--out", (dir / "q").string()});
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("pareto.points must be >= 2"), std::string::npos) << bad.err;
+  const RunResult bad_trade = Tra({"pareto", "--pareto.trade=overshoot", "--out", (dir / "q").string()});
+  EXPECT_EQ(bad_trade.code, 2);
+  EXPECT_NE(bad_trade.err.find("pareto.trade must be one of effort|tv_u, is 'overshoot'"), std::string::npos)
+      << bad_trade.err;
   const RunResult bad_alg = Tra({"pareto", "--pareto.algorithm=LN_BOBYQA", "--out", (dir / "q").string()});
   EXPECT_EQ(bad_alg.code, 2);
   EXPECT_NE(bad_alg.err.find("pareto.algorithm: LN_BOBYQA cannot take the constraints"), std::string::npos)

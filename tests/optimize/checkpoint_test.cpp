@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "../montecarlo/helpers.hpp"
 #include "support/timing_fields.hpp"
 
@@ -91,6 +93,60 @@ TEST(CheckpointTest, AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult) {
   EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
   EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
+}
+
+std::vector<std::string> ParetoArgs(const std::string& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args = {"pareto", "--sim.t_end=0.5", "--optimize.seeds=1", "--pareto.points=3",
+                                   "--pareto.max_evals=8", "--pareto.anchor_max_evals=8",
+                                   "--optimize.params=kP,kD,k1,k2", "--no-figures", "--out", out};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+// tra pareto the same way: stopped after 12 evaluations of its first front,
+// the checkpoint holds them per controller (the two controllers have the same
+// number of gains here, so answers of one must not reach the other), and
+// --resume ends with the pareto.json (timing aside) and front.csv of an
+// uninterrupted sweep; another sweep's checkpoint and an optimisation's are refused.
+TEST(CheckpointTest, AResumedParetoSweepEqualsTheUninterruptedOne) {
+  TempDir tmp;
+  const Outcome whole = Tra(ParetoArgs(tmp / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const Outcome stopped = Tra(ParetoArgs(tmp / "part", {"--interrupt-after=12"}));
+  EXPECT_EQ(stopped.code, 130) << stopped.err;
+  EXPECT_NE(stopped.err.find("tra pareto: interrupted by signal 2: 12 evaluations of 1 front(s) saved in " +
+                             (tmp / "part") + "/checkpoint.json; continue with the same command and --resume"),
+            std::string::npos)
+      << stopped.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "part/pareto.json"));
+  ASSERT_TRUE(std::filesystem::exists(tmp / "part/checkpoint.json"));
+
+  const Outcome other = Tra(ParetoArgs(tmp / "part", {"--pareto.rmse_slack=0.01", "--resume"}));
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("--resume: the study differs from the one"), std::string::npos) << other.err;
+
+  const Outcome resumed = Tra(ParetoArgs(tmp / "part", {"--optimize.threads=1", "--resume"}));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  auto without_timing = [](const std::string& path) {
+    nlohmann::json j = nlohmann::json::parse(ReadText(path));
+    for (auto& f : j["fronts"]) {
+      f.erase("wall_time_s");
+      f.erase("threads");
+    }
+    return j.dump(1);
+  };
+  EXPECT_EQ(without_timing(tmp / "whole/pareto.json"), without_timing(tmp / "part/pareto.json"));
+  EXPECT_EQ(ReadText(tmp / "whole/front.csv"), ReadText(tmp / "part/front.csv"));
+  EXPECT_FALSE(std::filesystem::exists(tmp / "part/checkpoint.json")) << "the results replace the checkpoint";
+
+  // An optimisation's checkpoint is not a sweep's.
+  ASSERT_EQ(Tra(OptimizeArgs(tmp / "opt", {"--interrupt-after=3"})).code, 130);
+  const Outcome wrong = Tra(ParetoArgs(tmp / "opt", {"--resume"}));
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.err.find("is not a checkpoint of tra pareto"), std::string::npos) << wrong.err;
+  const Outcome none = Tra(ParetoArgs(tmp / "none", {"--resume"}));
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("checkpoint.json does not exist (no interrupted sweep"), std::string::npos) << none.err;
 }
 
 }  // namespace

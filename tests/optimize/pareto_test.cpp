@@ -71,6 +71,46 @@ TEST(Pareto, FifteenWarmStartedPointsAlongAKnownFront) {
   EXPECT_EQ(cmp.back().rmse_rad[0], front.points[0].set.rmse_rad);
 }
 
+// pareto.trade = tv_u: the same bowl with TV(u) in the place of the effort
+// (tv_u = 3 x the bowl's effort, the effort constant): the front is the same
+// curve in k1, its limits on the mean TV(u), k1 = eps / 375, and its least-TV
+// end at the lower bound.
+TEST(Pareto, TradedAgainstTvTheSameBowlGivesTheSameFrontOnTheTvAxis) {
+  const Problem problem = testing::TwoGainProblem(1);
+  OptimizeOptions o;
+  ParetoOptions p;
+  p.points = 6;
+  p.max_evals = 400;
+  p.xtol_rel = 1e-8;
+  p.trade = "tv_u";
+  const SampleFunction bowl = testing::Bowl(problem);
+  const SampleFunction tv_bowl = [bowl](const std::vector<double>& x, long sample, int worker) {
+    SampleOutcome out = bowl(x, sample, worker);
+    out.metrics.tv_u = 3 * out.metrics.effort;
+    out.metrics.effort = 1.0;
+    return out;
+  };
+  const ParetoFront front = TraceFront(problem, o, p, 1, {}, tv_bowl);
+  ASSERT_EQ(front.points.size(), 7u);
+  EXPECT_TRUE(front.tv);
+  EXPECT_EQ(front.points.back().kind, "min_tv_u");
+  EXPECT_NEAR(front.points[0].x[0], 3.0, 1e-3);
+  EXPECT_NEAR(front.points.back().x[0], 0.5, 1e-6);
+  for (size_t i = 2; i + 1 < front.points.size(); ++i) {
+    const ParetoPoint& q = front.points[i];
+    EXPECT_TRUE(q.feasible) << i;
+    EXPECT_LE(q.set.tv_u, q.epsilon * (1 + 1e-5)) << i;
+    EXPECT_NEAR(q.x[0], q.epsilon / 375.0, 2e-3) << "the TV(u) limit is active";
+    EXPECT_LT(q.set.tv_u, front.points[i - 1].set.tv_u);
+  }
+  EXPECT_EQ(front.Front().size(), 7u);
+  const double t = 0.5 * (front.points[3].set.tv_u + front.points[4].set.tv_u);
+  EXPECT_NEAR(front.RmseAt(t), 0.5 * (front.points[3].set.rmse_rad + front.points[4].set.rmse_rad), 1e-12);
+  const auto cmp = CompareAtEqualEffort({front}, 3);
+  ASSERT_EQ(cmp.size(), 3u);
+  EXPECT_EQ(cmp.front().effort, front.points.back().set.tv_u) << "the comparison runs along TV(u)";
+}
+
 // The marks must also be set where a point is dominated: an RMSE plateau,
 // rmse = scale (1 + (k1 - 3)^2 for k1 > 3, else 1), independent of k2, with
 // effort = 100 scale k1. Every point with k1 <= 3 has the least RMSE, so the
