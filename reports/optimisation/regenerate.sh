@@ -38,6 +38,9 @@ mc "nominal-tuned gains" "$D/heldout/nominal" $(gains "$D/pid" "$D/aismc")
 # shellcheck disable=SC2046
 mc "robust gains" "$D/heldout/robust" $(gains "$D/pid_robust" "$D/aismc_robust")
 
+# The RMSE-TV(u) fronts (tracking against chattering) of the same scenario set, in tv/.
+"$TRA" pareto "$D/pareto.ini" --pareto.trade=tv_u --out "$D/tv" --regenerate "sh $D/regenerate.sh"
+
 # The first --heldout folder (the paper's gains) is the baseline the others are compared with run by run.
 "$TRA" pareto "$D/pareto.ini" --out "$D" --optimized "$D/aismc,$D/pid,$D/aismc_robust,$D/pid_robust" \
   --heldout "$D/heldout/paper,$D/heldout/nominal,$D/heldout/robust" --regenerate "sh $D/regenerate.sh"

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "base/text.hpp"
 #include "report/format.hpp"
 
 using nlohmann::json;
@@ -504,7 +505,7 @@ void RobustDesign(const json& r, std::ostringstream& md) {
     method = r["scenarios"][0]["method"].get<std::string>();
   if (r.contains("crosscheck") && r["crosscheck"].is_object())
     method += std::string(" (checked against CVODE Adams on ") + std::to_string(r["crosscheck"]["samples"].size()) +
-              " samples: RMSE within " + Sig(D(r["crosscheck"]["max_metric_difference"]["rmse_rad"]), 2) + " rad, " +
+              " samples: RMSE within " + Significant(D(r["crosscheck"]["max_metric_difference"]["rmse_rad"]), 2) + " rad, " +
               (r["crosscheck"]["passed"].get<bool>() ? "passed" : "**FAILED**") + ")";
   std::string inputs;
   for (const auto& in : u["inputs"]) inputs += (inputs.empty() ? "" : ", ") + in["option"].get<std::string>();
@@ -562,9 +563,12 @@ void FrontSection(const ReadmeInputs& in, std::ostringstream& md) {
   md << (tv ? "## The RMSE–TV(u) front\n\n" : "## The RMSE–effort front\n\n");
   if (tv)
     md << "The horizontal axis is the mean total variation of u over the set: the sensor noise the loop passes to "
-          "the actuator (chattering), which is what binds a tuned design (the effort of the tuned designs above moves "
-          "little, their TV(u) by a factor of several). Read a point as: the least RMSE these gains can reach with "
-          "at most this much TV(u).\n\n";
+          "the actuator (chattering), which is what binds a tuned design (along the RMSE-effort fronts of "
+          "reports/optimisation the effort moves by some per cent while TV(u) moves by a factor of several). Read a "
+          "point as: the least RMSE these gains can reach with at most this much TV(u). The least-TV end minimises "
+          "TV(u) alone and gives up tracking; no point of the sweep lies between it and the last constrained point, "
+          "so at the low end of TV(u) the lines and the table below interpolate across that gap and are no "
+          "estimate there.\n\n";
   md << "Method: " << p["method"].get<std::string>() << "; " << p["points_per_controller"].get<long>()
      << " points per controller, both ends included.";
   if (!p["fronts"].empty()) {
