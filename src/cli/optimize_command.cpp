@@ -172,11 +172,17 @@ OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHook
                                            outcome.best_evaluation(),
                                            ValidationSamples(c.setup.options, c.problem), threads);
   outcome.validation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return outcome;
+}
+
+// What only the writing rank needs of a finished optimisation: the margins of
+// the start and the best gains, and the best gains against CVODE.
+void CheckResult(const Study& c, OptimizationOutcome& outcome) {
   outcome.start_margins = AllMargins(c.problem, outcome.start().x);
   outcome.best_margins = AllMargins(c.problem, outcome.best_evaluation().x);
   if (NeedsCrosscheck(c.problem, c.setup.options.crosscheck))
-    outcome.crosscheck = CrosscheckGains(c.problem, outcome.best_evaluation().x, c.setup.options.crosscheck, threads);
-  return outcome;
+    outcome.crosscheck = CrosscheckGains(c.problem, outcome.best_evaluation().x, c.setup.options.crosscheck,
+                                         outcome.threads);
 }
 
 void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostream& out) {
@@ -281,6 +287,7 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
         << "; continue with the same command and --resume\n";
     return 128 + outcome.interrupted;
   }
+  CheckResult(study, outcome);
   std::vector<std::string> written = WriteResultSet(study, outcome, dir);
   std::filesystem::remove(dir + "/" + kCheckpointJson);  // the result, now in place, replaces it
   if (figures) {

@@ -147,6 +147,7 @@ int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std
     return 128 + result.interrupted;
   }
   if (!comm.root()) return kExitOk;
+  CrosscheckFronts(result, study.setup.options.crosscheck);
   if (!readme.heldout_paired.is_null()) result.json["heldout_paired"] = readme.heldout_paired;
   readme.command = "tra pareto";
   for (const auto& a : args) readme.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");

@@ -5,6 +5,7 @@
 
 #include "base/parallel.hpp"
 #include "base/text.hpp"
+#include "montecarlo/crosscheck.hpp"
 #include "optimize/objective.hpp"
 
 namespace tra::optimize {
@@ -24,9 +25,9 @@ OptimizeCrosscheck CrosscheckGains(const Problem& problem, const std::vector<dou
     if (methods.find(m) == std::string::npos) methods += (methods.empty() ? "" : ",") + m;
   }
   c.method = methods;
-  const long total = problem.samples();
-  const long k = std::min(total, std::max(0L, n));
-  for (long j = 0; j < k; ++j) c.samples.push_back(j * total / k);
+  for (const std::uint64_t s : montecarlo::CrosscheckRuns(static_cast<std::uint64_t>(problem.samples()),
+                                                         static_cast<std::uint64_t>(std::max(0L, n))))
+    c.samples.push_back(static_cast<long>(s));
   Problem cvode = problem;
   for (auto& sc : cvode.scenarios) sc.params.sim.method = Method::kAdams;
   threads = ResolveThreads(threads);

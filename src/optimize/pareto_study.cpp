@@ -144,26 +144,23 @@ ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop,
   study.problems.clear();
   result.comparison = CompareAtEqualEffort(result.fronts, 7);
   result.json = ParetoJson(result.fronts, result.comparison, study.pareto);
+  return result;
+}
+
+void CrosscheckFronts(ParetoResult& result, long n) {
   for (size_t f = 0; f < result.fronts.size(); ++f) {
     const ParetoFront& front = result.fronts[f];
+    const auto points = front.Front();
     std::optional<OptimizeCrosscheck> check;
-    if (NeedsCrosscheck(front.problem, study.setup.options.crosscheck)) {
-      OptimizeCrosscheck merged;
-      long points = 0;
-      for (const ParetoPoint* p : front.Front()) {
-        MergeCrosscheck(merged, CrosscheckGains(front.problem, p->x, study.setup.options.crosscheck, threads));
-        ++points;
-      }
-      if (points) check = merged;
-      if (check) {
-        nlohmann::json j = nlohmann::json::parse(CrosscheckJson(*check).dump());
-        j["points"] = points;
-        result.json["fronts"][f]["crosscheck"] = j;
-      }
+    if (NeedsCrosscheck(front.problem, n) && !points.empty()) {
+      check.emplace();
+      for (const ParetoPoint* p : points) MergeCrosscheck(*check, CrosscheckGains(front.problem, p->x, n, front.threads));
+      nlohmann::json j = nlohmann::json::parse(CrosscheckJson(*check).dump());
+      j["points"] = points.size();
+      result.json["fronts"][f]["crosscheck"] = j;
     }
     result.crosschecks.push_back(check);
   }
-  return result;
 }
 
 void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool figures, const std::string& gnuplot,

@@ -63,6 +63,11 @@ struct ParetoResult {
 ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop = {},
                             const std::map<std::string, Answers>* answers = nullptr);
 
+/// Every point of each front checked against CVODE on n of its training
+/// samples (optimize.crosscheck), into result.crosschecks and pareto.json's
+/// fronts[].crosscheck; run by the rank that writes.
+void CrosscheckFronts(ParetoResult& result, long n);
+
 /// What makes two sweeps the same: every problem's resolved set-up and scenarios (as StudyFingerprint; not
 /// optimize.threads) and the [pareto] options.
 std::string ParetoFingerprint(const ParetoStudy& study);
