@@ -12,6 +12,7 @@
 #include "model/plant.hpp"
 #include "sim/cvode/cvode.hpp"
 #include "sim/dopri5.hpp"
+#include "sim/near_angle.hpp"
 
 namespace tra {
 
@@ -122,6 +123,7 @@ struct Hybrid {
   ContinuousBranches branches;
   HeldInput held;       // sampled mode
   double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
+  double dist_gain = 0; // m g / J_m: f_r = l_m dist_gain cos(phi) (the explicit sampled field)
 
   // sin and cos of phi, kept for the last angle asked for: the root
   // functions are evaluated at a step's end, where dopri5 has just evaluated
@@ -148,9 +150,19 @@ struct Hybrid {
     return angle_;
   }
 
+  // The explicit integrator's sin and cos of phi (its field and root
+  // functions), from the expansion of src/sim/near_angle.hpp; the same phi
+  // gives the same numbers.
+  const Angle& NearAngle(double phi) const {
+    if (!(phi == angle_.phi && has_sin_)) angle_ = near_.Of(phi);
+    has_sin_ = true;
+    return angle_;
+  }
+
  private:
   mutable Angle angle_{std::numeric_limits<double>::quiet_NaN()};
   mutable bool has_sin_ = true;
+  mutable NearAngles near_;
 };
 
 // CVODE's error weights w_i = 1 / (rtol |y_i| + atol), as CVodeSStolerances
@@ -190,6 +202,27 @@ void SampledField(double t, const double* x, double* dx, void* data) {
 void SampledRootFunctions(double t, const double* x, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
   MassRoots(h.p->mass, h.p->plant.g, h.mass, h.AngleOf(x[kPhi] + h.held.Q(t)), x[kLm], x[kVm], g);
+}
+
+// The explicit integrator's forms of the two: the angle from Hybrid::NearAngle,
+// and f_r with the run's gain m g / J_m (Hybrid::dist_gain) multiplied in
+// instead of a division on every evaluation.
+void SampledFieldExplicit(double t, const double* x, double* dx, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  const Angle& phi = h.NearAngle(x[kPhi] + h.held.Q(t));
+  dx[kPhi] = x[kOmega];
+  dx[kOmega] = h.held.base + (x[kLm] * h.dist_gain) * phi.cos;
+  if (h.mass.motion == MassMode::kStuck) {
+    dx[kLm] = dx[kVm] = 0.0;
+  } else {
+    dx[kLm] = x[kVm];
+    dx[kVm] = MassAcceleration(h.p->mass, h.p->plant.g, h.mass, phi);
+  }
+}
+
+void SampledRootFunctionsExplicit(double t, const double* x, double* g, void* data) {
+  const Hybrid& h = *static_cast<const Hybrid*>(data);
+  MassRoots(h.p->mass, h.p->plant.g, h.mass, h.NearAngle(x[kPhi] + h.held.Q(t)), x[kLm], x[kVm], g);
 }
 
 void ContinuousField(double t, const double* x, double* dx, void* data) {
@@ -416,6 +449,7 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
   SimResult result;
   SampledState s;
   s.h.p = &p;
+  s.h.dist_gain = p.mass.m * p.plant.g / p.mass.J_m;
   SetUp(cv, p, s.h);
   int dirs[kSampledRoots];
   MassRootDirections(p.mass.friction, dirs);
@@ -652,7 +686,8 @@ struct Simulator::Impl {
     if (p.sim.method != Method::kDopri5) return tra::RunSampled(Get(false, false, p.sim.method), p, observer, noise);
     if (!dopri5_sampled)
       dopri5_sampled =
-          std::make_unique<Dopri5Integrator<kSampledDim>>(kSampledRoots, &SampledField, &SampledRootFunctions);
+          std::make_unique<Dopri5Integrator<kSampledDim>>(kSampledRoots, &SampledFieldExplicit,
+                                                          &SampledRootFunctionsExplicit);
     return tra::RunSampled(*dopri5_sampled, p, observer, noise);
   }
   SimResult RunContinuous(const Params& p, const RowObserver& observer) {

@@ -267,7 +267,7 @@ TEST(MontecarloTest, AFailedFinalWriteLeavesNoSummaryOfAMixedSet) {
 TEST(MontecarloTest, SigintSavesTheFinishedRunsAndResumeCompletesThem) {
   TempDir tmp;
   const char* study =
-      "[sim]\nt_end = 0.3\n\n[mc]\nruns = 300\nthreads = 1\n\n[uncertain]\nmass.m = uniform(2, 4)\n";
+      "[sim]\nt_end = 1\n\n[mc]\nruns = 2000\nthreads = 1\n\n[uncertain]\nmass.m = uniform(2, 4)\n";
   WriteText(tmp / "study.ini", study);
   const pid_t pid = Spawn({TRA_EXECUTABLE, "montecarlo", tmp / "study.ini", "--out", tmp / "cut", "--no-report"}, {},
                           tmp / "out.txt", tmp / "err.txt");
@@ -289,9 +289,8 @@ TEST(MontecarloTest, SigintSavesTheFinishedRunsAndResumeCompletesThem) {
   const int code = Wait(pid);
   const std::string err = ReadText(tmp / "err.txt");
   EXPECT_EQ(err.find('\r'), std::string::npos) << "a progress bar on a stderr that is not a terminal";
-  if (code == 0) {
-    GTEST_SKIP() << "the study finished before the signal arrived; nothing to resume";
-  }
+  // The study takes about a second on a fast machine, ten times the wait.
+  ASSERT_NE(code, 0) << "the study finished before the signal arrived: make it longer";
   ASSERT_EQ(code, 130) << err;
   EXPECT_NE(err.find("interrupted by signal 2"), std::string::npos) << err;
   ASSERT_TRUE(std::filesystem::exists(tmp / "cut/checkpoint.json"));
