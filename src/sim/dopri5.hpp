@@ -34,13 +34,26 @@ namespace tra {
 using ExplicitField = void (*)(double t, const double* x, double* dx, void* data);
 using ExplicitRoots = void (*)(double t, const double* x, double* g, void* data);
 
-template <int N>
+/// A problem given by two function pointers. A Problem type with the same two
+/// members whose bodies the compiler sees (the simulator's fields, with
+/// sim/dopri5_impl.hpp) has them inlined into the stages of a step.
+struct FunctionProblem {
+  ExplicitField field = nullptr;
+  ExplicitRoots roots = nullptr;
+  void Field(double t, const double* x, double* dx, void* data) const { field(t, x, dx, data); }
+  void Roots(double t, const double* x, double* g, void* data) const { roots(t, x, g, data); }
+};
+
+template <int N, class Problem = FunctionProblem>
 class Dopri5Integrator {
  public:
   static constexpr int kMaxRoots = 8;
   using State = std::array<double, N>;
 
-  Dopri5Integrator(int n_roots, ExplicitField field, ExplicitRoots roots);
+  Dopri5Integrator(int n_roots, Problem problem);
+  /// The problem of two function pointers (Problem = FunctionProblem).
+  Dopri5Integrator(int n_roots, ExplicitField field, ExplicitRoots roots)
+      : Dopri5Integrator(n_roots, Problem{field, roots}) {}
   ~Dopri5Integrator();
   Dopri5Integrator(const Dopri5Integrator&) = delete;
   Dopri5Integrator& operator=(const Dopri5Integrator&) = delete;
@@ -86,8 +99,7 @@ class Dopri5Integrator {
   [[noreturn]] void Fail(const std::string& what) const;
 
   std::unique_ptr<Odeint> odeint_;
-  ExplicitField field_;
-  ExplicitRoots roots_;
+  Problem problem_;
   void* data_ = nullptr;
   int n_roots_;
   int directions_[kMaxRoots] = {};
@@ -107,6 +119,7 @@ class Dopri5Integrator {
   SolverStats stats_;
 };
 
+// Compiled in src/sim/dopri5.cpp; other problems include sim/dopri5_impl.hpp.
 extern template class Dopri5Integrator<4>;
 extern template class Dopri5Integrator<7>;
 extern template class Dopri5Integrator<8>;

@@ -11,7 +11,7 @@
 #include "metrics/metrics.hpp"
 #include "model/plant.hpp"
 #include "sim/cvode/cvode.hpp"
-#include "sim/dopri5.hpp"
+#include "sim/dopri5_impl.hpp"
 #include "sim/near_angle.hpp"
 
 namespace tra {
@@ -266,6 +266,21 @@ void ContinuousRootFunctions(double t, const double* x, double* g, void* data) {
   }
 }
 
+// The explicit integrator's forms of the four, inlined into its stages.
+struct SampledProblem {
+  void Field(double t, const double* x, double* dx, void* data) const { SampledFieldExplicit(t, x, dx, data); }
+  void Roots(double t, const double* x, double* g, void* data) const {
+    SampledRootFunctionsExplicit(t, x, g, data);
+  }
+};
+struct ContinuousProblem {
+  void Field(double t, const double* x, double* dx, void* data) const { ContinuousField(t, x, dx, data); }
+  void Roots(double t, const double* x, double* g, void* data) const { ContinuousRootFunctions(t, x, g, data); }
+};
+using SampledDopri5 = Dopri5Integrator<kSampledDim, SampledProblem>;
+using ContinuousDopri5 = Dopri5Integrator<kContinuousDim, ContinuousProblem>;
+using LaggedDopri5 = Dopri5Integrator<kLaggedDim, ContinuousProblem>;
+
 // CVODE's forms of the four.
 int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   SampledField(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
@@ -290,8 +305,8 @@ void SetUp(CvodeIntegrator& cv, const Params& p, Hybrid& h) {
   cv.ResetStats();
   cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
 }
-template <int N>
-void SetUp(Dopri5Integrator<N>& cv, const Params& p, Hybrid& h) {
+template <int N, class Problem>
+void SetUp(Dopri5Integrator<N, Problem>& cv, const Params& p, Hybrid& h) {
   cv.SetUserData(&h);
   cv.ResetStats();
   cv.SetTolerances(p.sim.rtol, p.sim.atol);
@@ -666,9 +681,9 @@ struct Simulator::Impl {
   SunContext context;
   // One integrator per (mode, method), created on first use and kept.
   std::map<std::pair<int, Method>, std::unique_ptr<CvodeIntegrator>> integrators;
-  std::unique_ptr<Dopri5Integrator<kSampledDim>> dopri5_sampled;
-  std::unique_ptr<Dopri5Integrator<kContinuousDim>> dopri5_continuous;
-  std::unique_ptr<Dopri5Integrator<kLaggedDim>> dopri5_lagged;
+  std::unique_ptr<SampledDopri5> dopri5_sampled;
+  std::unique_ptr<ContinuousDopri5> dopri5_continuous;
+  std::unique_ptr<LaggedDopri5> dopri5_lagged;
 
   CvodeIntegrator& Get(bool continuous, bool lagged, Method method) {
     const int dim = continuous ? (lagged ? kLaggedDim : kContinuousDim) : kSampledDim;
@@ -685,9 +700,7 @@ struct Simulator::Impl {
   SimResult RunSampled(const Params& p, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
     if (p.sim.method != Method::kDopri5) return tra::RunSampled(Get(false, false, p.sim.method), p, observer, noise);
     if (!dopri5_sampled)
-      dopri5_sampled =
-          std::make_unique<Dopri5Integrator<kSampledDim>>(kSampledRoots, &SampledFieldExplicit,
-                                                          &SampledRootFunctionsExplicit);
+      dopri5_sampled = std::make_unique<SampledDopri5>(kSampledRoots, SampledProblem{});
     return tra::RunSampled(*dopri5_sampled, p, observer, noise);
   }
   SimResult RunContinuous(const Params& p, const RowObserver& observer) {
@@ -695,13 +708,11 @@ struct Simulator::Impl {
     if (p.sim.method != Method::kDopri5) return tra::RunContinuous(Get(true, lagged, p.sim.method), p, observer);
     if (lagged) {
       if (!dopri5_lagged)
-        dopri5_lagged =
-            std::make_unique<Dopri5Integrator<kLaggedDim>>(kContinuousRoots, &ContinuousField, &ContinuousRootFunctions);
+        dopri5_lagged = std::make_unique<LaggedDopri5>(kContinuousRoots, ContinuousProblem{});
       return tra::RunContinuous(*dopri5_lagged, p, observer);
     }
     if (!dopri5_continuous)
-      dopri5_continuous = std::make_unique<Dopri5Integrator<kContinuousDim>>(kContinuousRoots, &ContinuousField,
-                                                                            &ContinuousRootFunctions);
+      dopri5_continuous = std::make_unique<ContinuousDopri5>(kContinuousRoots, ContinuousProblem{});
     return tra::RunContinuous(*dopri5_continuous, p, observer);
   }
 };

@@ -1,0 +1,299 @@
+// The definitions of Dopri5Integrator (sim/dopri5.hpp), for the problems
+// whose field is to be inlined into the stages of a step: include this in
+// the file that instantiates them. src/sim/dopri5.cpp instantiates the
+// FunctionProblem ones.
+#pragma once
+
+#include "sim/dopri5.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
+
+namespace tra {
+
+namespace dopri5_detail {
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kSafety = 0.9;
+constexpr double kMinFactor = 0.2;
+constexpr double kMaxFactor = 5.0;
+// An error norm below which kSafety e^(-1/5) exceeds kMaxFactor with room
+// to spare: (kSafety / kMaxFactor)^5 = 1.9e-4.
+constexpr double kGrowthLimitError = 1e-4;
+// Steps between two returns above which the integration is given up (as
+// CVODE's mxstep): a field that forces this many steps is not this model's.
+constexpr long kMaxStepsPerCall = 1000000;
+
+// Whether slot i's change from the baseline g0 to g is a crossing CVODE would
+// report: a sign change, or reaching zero, in an allowed direction.
+inline bool Crossed(double g0, double g, int direction) {
+  if (g0 < 0 && g >= 0) return direction >= 0;
+  if (g0 > 0 && g <= 0) return direction <= 0;
+  return false;
+}
+}  // namespace dopri5_detail
+
+template <int N, class Problem>
+struct Dopri5Integrator<N, Problem>::Odeint {
+  boost::numeric::odeint::runge_kutta_dopri5<State> stepper;
+};
+
+template <int N, class Problem>
+Dopri5Integrator<N, Problem>::Dopri5Integrator(int n_roots, Problem problem)
+    : problem_(problem), n_roots_(n_roots) {
+  if (n_roots < 0 || n_roots > kMaxRoots)
+    throw SolverError("Dopri5Integrator: at most " + std::to_string(kMaxRoots) + " root slots", 0.0);
+  odeint_ = std::make_unique<Odeint>();
+}
+
+template <int N, class Problem>
+Dopri5Integrator<N, Problem>::~Dopri5Integrator() = default;
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::SetTolerances(double rtol, double atol) {
+  rtol_ = rtol;
+  atol_ = atol;
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::SetRootDirections(const int* directions, int count) {
+  if (count != n_roots_)
+    throw std::invalid_argument("Dopri5Integrator::SetRootDirections: " + std::to_string(count) +
+                                " directions given for " + std::to_string(n_roots_) + " root functions");
+  std::copy(directions, directions + count, directions_);
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::Fail(const std::string& what) const {
+  std::ostringstream os;
+  os.precision(17);
+  os << "dopri5: " << what << " at t = " << t_;
+  throw SolverError(os.str(), t_);
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::EvalField(double t, const State& x, State& dx) {
+  ++stats_.rhs_evals;
+  problem_.Field(t, x.data(), dx.data(), data_);
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::EvalRoots(double t, const State& x, double* g) {
+  if (n_roots_ == 0) return;
+  ++stats_.root_evals;
+  problem_.Roots(t, x.data(), g, data_);
+}
+
+template <int N, class Problem>
+double Dopri5Integrator<N, Problem>::ErrorNorm(const State& err, const State& y_old, const State& y_new) const {
+  double sum = 0;
+  for (int i = 0; i < N; ++i) {
+    const double w = atol_ + rtol_ * std::max(std::fabs(y_old[i]), std::fabs(y_new[i]));
+    const double e = err[i] / w;
+    sum += e * e;
+  }
+  return std::sqrt(sum / N);
+}
+
+// Hairer, Norsett and Wanner's starting step (Solving ODEs I, II.4): the step
+// an Euler step's change of the field suggests, one field evaluation.
+template <int N, class Problem>
+double Dopri5Integrator<N, Problem>::InitialStep() {
+  double d0 = 0, d1 = 0;
+  for (int i = 0; i < N; ++i) {
+    const double sc = atol_ + rtol_ * std::fabs(y_[i]);
+    d0 += (y_[i] / sc) * (y_[i] / sc);
+    d1 += (f_[i] / sc) * (f_[i] / sc);
+  }
+  d0 = std::sqrt(d0 / N);
+  d1 = std::sqrt(d1 / N);
+  const double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  State y1, f1;
+  for (int i = 0; i < N; ++i) y1[i] = y_[i] + h0 * f_[i];
+  EvalField(t_ + h0, y1, f1);
+  double d2 = 0;
+  for (int i = 0; i < N; ++i) {
+    const double sc = atol_ + rtol_ * std::fabs(y_[i]);
+    d2 += ((f1[i] - f_[i]) / sc) * ((f1[i] - f_[i]) / sc);
+  }
+  d2 = std::sqrt(d2 / N) / h0;
+  const double dmax = std::max(d1, d2);
+  const double h1 = dmax <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / dmax, 0.2);
+  return std::min(100 * h0, h1);
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::Restart(double t0, const double* y0) {
+  if (started_) ++stats_.reinits;
+  started_ = true;
+  needs_restart_ = false;
+  has_stop_ = false;
+  t_ = t0;
+  std::copy(y0, y0 + N, y_.begin());
+  EvalField(t_, y_, f_);
+  EvalRoots(t_, y_, g_);
+  t_old_ = t_new_ = t_;
+  y_old_ = y_new_ = y_;
+  f_old_ = f_new_ = f_;
+  // A slot exactly at zero takes the sign it has just after t0 (first-order
+  // Taylor step), like CVODE's check at the start; if it is still zero the
+  // slot stays inactive until it leaves zero.
+  bool any_zero = false;
+  for (int i = 0; i < n_roots_; ++i) any_zero = any_zero || g_[i] == 0.0;
+  if (any_zero) {
+    const double dt = 100 * dopri5_detail::kEps * (std::fabs(t_) + std::max(h_, 1e-3));
+    State yp;
+    for (int i = 0; i < N; ++i) yp[i] = y_[i] + dt * f_[i];
+    double gp[kMaxRoots];
+    EvalRoots(t_ + dt, yp, gp);
+    for (int i = 0; i < n_roots_; ++i)
+      if (g_[i] == 0.0) g_[i] = gp[i];
+  }
+  std::fill(found_, found_ + kMaxRoots, 0);
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::SetStopTime(double t_stop) {
+  if (!(t_stop > t_)) Fail("the stop time is not ahead of the current time");
+  t_stop_ = t_stop;
+  has_stop_ = true;
+}
+
+template <int N, class Problem>
+bool Dopri5Integrator<N, Problem>::AnyCrossed(const double* g) const {
+  bool any = false;
+  for (int i = 0; i < n_roots_; ++i) any = any || dopri5_detail::Crossed(g_[i], g[i], directions_[i]);
+  return any;
+}
+
+// Bisection on the continuous extension of the last step [t_old_, t_new_] of
+// size h, whose end values of the root functions are g_new: a is before
+// every crossing, b is at or after the first one. Stops at b.
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::LocateRoot(double h, const double* g_new) {
+  double a = t_old_, b = t_new_;
+  State yb = y_new_;
+  double gb[kMaxRoots];
+  std::copy(g_new, g_new + n_roots_, gb);
+  const double tol = 2 * dopri5_detail::kEps * (std::fabs(t_new_) + h);
+  while (b - a > tol) {
+    const double mid = a + 0.5 * (b - a);
+    if (!(mid > a && mid < b)) break;
+    State ym;
+    Interpolate(mid, ym.data());
+    double gm[kMaxRoots];
+    EvalRoots(mid, ym, gm);
+    if (AnyCrossed(gm)) {
+      b = mid;
+      yb = ym;
+      std::copy(gm, gm + n_roots_, gb);
+    } else {
+      a = mid;
+    }
+  }
+  for (int i = 0; i < n_roots_; ++i)
+    found_[i] = dopri5_detail::Crossed(g_[i], gb[i], directions_[i]) ? (gb[i] > g_[i] ? 1 : -1) : 0;
+  t_ = b;
+  y_ = yb;
+  needs_restart_ = true;
+}
+
+template <int N, class Problem>
+IntegratorReturn Dopri5Integrator<N, Problem>::Step(double tout, double& t_reached) {
+  (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
+  if (!started_) Fail("not started");
+  if (needs_restart_) Fail("a root was returned: restart before stepping on");
+  if (h_ <= 0) h_ = InitialStep();
+  auto system = [this](const State& x, State& dx, double t) { EvalField(t, x, dx); };
+  bool rejected = false;
+  for (long attempt = 0;; ++attempt) {
+    if (attempt > dopri5_detail::kMaxStepsPerCall) Fail("too many rejected steps");
+    double h = h_;
+    bool lands = false;
+    if (has_stop_ && t_ + 1.01 * h >= t_stop_) {
+      h = t_stop_ - t_;
+      lands = true;
+    }
+    const double t_new = lands ? t_stop_ : t_ + h;
+    if (!(t_new > t_)) Fail("the step size fell below the resolution of t");
+    State y_new, f_new, err;
+    odeint_->stepper.do_step(system, y_, f_, t_, y_new, f_new, h, err);
+    const double e = ErrorNorm(err, y_, y_new);
+    if (!(e <= 1.0)) {  // also a non-finite error estimate
+      ++stats_.err_test_fails;
+      rejected = true;
+      const double factor = std::isfinite(e) ? std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)) : dopri5_detail::kMinFactor;
+      h_ = h * factor;
+      if (h_ < 16 * dopri5_detail::kEps * std::max(std::fabs(t_), 1.0)) Fail("the step size fell below the resolution of t");
+      continue;
+    }
+    ++stats_.steps;
+    // Below kGrowthLimitError the formula gives more than dopri5_detail::kMaxFactor: no pow().
+    double factor = e < dopri5_detail::kGrowthLimitError ? dopri5_detail::kMaxFactor
+                                          : std::min(dopri5_detail::kMaxFactor, std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)));
+    if (rejected) factor = std::min(factor, 1.0);
+    // A step shortened to land on the stop time does not shrink the next one.
+    h_ = lands ? std::max(h_, h * factor) : h * factor;
+    if (rejected) h_ = std::min(h_, h);
+
+    t_old_ = t_;
+    y_old_ = y_;
+    f_old_ = f_;
+    t_new_ = t_new;
+    y_new_ = y_new;
+    f_new_ = f_new;
+
+    double g_new[kMaxRoots];
+    EvalRoots(t_new, y_new, g_new);
+    if (AnyCrossed(g_new)) {
+      LocateRoot(h, g_new);
+      t_reached = t_;
+      return IntegratorReturn::kRoot;
+    }
+    // The new baseline signs; a slot at exactly zero keeps its old sign.
+    for (int i = 0; i < n_roots_; ++i)
+      if (g_new[i] != 0.0) g_[i] = g_new[i];
+    t_ = t_new;
+    y_ = y_new;
+    f_ = f_new;
+    t_reached = t_;
+    if (lands) {
+      has_stop_ = false;
+      return IntegratorReturn::kStopTime;
+    }
+    return IntegratorReturn::kSuccess;
+  }
+}
+
+template <int N, class Problem>
+IntegratorReturn Dopri5Integrator<N, Problem>::Advance(double tout, double& t_reached) {
+  // Land on tout exactly rather than interpolate past it.
+  if (!has_stop_ || t_stop_ > tout) SetStopTime(tout);
+  for (long n = 0;; ++n) {
+    if (n > dopri5_detail::kMaxStepsPerCall) Fail("too many steps before the output time");
+    const IntegratorReturn flag = Step(tout, t_reached);
+    if (flag != IntegratorReturn::kSuccess) return flag;
+  }
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::Interpolate(double t, double* out) const {
+  if (t_new_ == t_old_ || t == t_new_) {
+    std::copy(y_new_.begin(), y_new_.end(), out);
+    return;
+  }
+  State x;
+  odeint_->stepper.calc_state(t, x, y_old_, f_old_, t_old_, y_new_, f_new_, t_new_);
+  std::copy(x.begin(), x.end(), out);
+}
+
+template <int N, class Problem>
+void Dopri5Integrator<N, Problem>::RootsFound(int* found) const {
+  std::copy(found_, found_ + n_roots_, found);
+}
+
+}  // namespace tra
