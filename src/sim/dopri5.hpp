@@ -93,6 +93,7 @@ class Dopri5Integrator {
   void EvalField(double t, const State& x, State& dx);
   void EvalRoots(double t, const State& x, double* g);
   double InitialStep();
+  // The weighted RMS norm of the error estimate; 0 below kGrowthLimitError.
   double ErrorNorm(const State& err, const State& y_old, const State& y_new) const;
   bool AnyCrossed(const double* g) const;
   void LocateRoot(double h, const double* g_new);

@@ -96,7 +96,11 @@ double Dopri5Integrator<N, Problem>::ErrorNorm(const State& err, const State& y_
     const double e = err[i] / w;
     sum += e * e;
   }
-  return std::sqrt(sum / N);
+  // Below kGrowthLimitError the norm's value is not used (the step is
+  // accepted and grows by kMaxFactor): no square root for the usual step.
+  const double mean = sum / N;
+  constexpr double kNoRoot = 0.99 * dopri5_detail::kGrowthLimitError * dopri5_detail::kGrowthLimitError;
+  return mean < kNoRoot ? 0.0 : std::sqrt(mean);
 }
 
 // Hairer, Norsett and Wanner's starting step (Solving ODEs I, II.4): the step

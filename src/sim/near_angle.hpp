@@ -4,13 +4,13 @@
 // From the Taylor expansion about a centre phi_c whose sin and cos are libm's,
 //   sin(phi_c + d) = s_c C(d) + c_c S(d),  cos(phi_c + d) = c_c C(d) - s_c S(d),
 // with C and S the Taylor polynomials of cos and sin to degree 6 and 7. For
-// |d| <= kRadius their truncation errors are below d^8 / 8! = 2.3e-17, a fifth
+// |d| <= kRadius their truncation errors are below d^8 / 8! = 2.3e-17, a tenth
 // of the spacing of doubles near 1, so the values agree with libm's to a few
 // units in the last place of 1 (tests/sim/near_angle_test.cpp). An angle
 // farther from the centre than kRadius becomes the centre (two libm calls).
-// Two short polynomials replace two libm calls, and they are on the chain of
-// dependent operations that sets a step's time: each stage's field needs the
-// angle of the stage before.
+// Two short polynomials (Estrin's scheme) replace two libm calls, and they
+// are on the chain of dependent operations that sets a step's time: each
+// stage's field needs the angle of the stage before.
 #pragma once
 
 #include <cmath>
@@ -31,9 +31,10 @@ class NearAngles {
       centre_ = Angle(phi);
       return centre_;
     }
-    const double d2 = d * d;
-    const double c = 1.0 + d2 * (-1.0 / 2 + d2 * (1.0 / 24 + d2 * (-1.0 / 720)));
-    const double s = d * (1.0 + d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040))));
+    // Estrin's scheme: two products fewer on the dependent chain than Horner's.
+    const double d2 = d * d, d4 = d2 * d2;
+    const double c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));
+    const double s = d * ((1.0 - d2 * (1.0 / 6)) + d4 * (1.0 / 120 - d2 * (1.0 / 5040)));
     Angle a;
     a.phi = phi;
     a.sin = centre_.sin * c + centre_.cos * s;
