@@ -676,7 +676,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
       md << (adams4 && rk4 ? "\n\n" : "In short: ")
          << "`sim.method=dopri5` (the simulator's explicit Dormand-Prince 5(4), `src/sim/dopri5`; *tra dopri5* in "
             "the tables and figures) is compiled with the project on a fixed-size state (Boost.Odeint's stepper, "
-            "no SUNDIALS): in sampled Case 1 it takes "
+            "no SUNDIALS, the simulator's field and root functions compiled into it; in sampled mode sin and cos "
+            "of the stage angles from a Taylor expansion about an angle whose values are libm's, "
+            "`src/sim/near_angle.hpp`): in sampled Case 1 it takes "
          << range(Fmt("%.2f", lo_steps / n1), Fmt("%.2f", hi_steps / n1)) << " steps per sample ("
          << range(Fmt("%.2f", rhs_per_step_lo), Fmt("%.2f", rhs_per_step_hi)) << " RHS evaluations per step) over rtol "
          << lo_tol << " ... " << hi_tol << ", with errors of at most " << Err(max_err) << " rad, at "
