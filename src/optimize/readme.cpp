@@ -334,6 +334,13 @@ EqualEffort CompareAtEqualEffort(const json& cmp) {
   return q;
 }
 
+// An advantage at equal effort smaller than this share of the other's RMSE
+// [%] is not called one in the verdict: the fronts' points are local optima
+// of the sweep (a change in the last digits of the simulation can send a
+// local search to another one), the noise seeds move each point too, and no
+// engineer would choose a control law for a few per cent of RMSE.
+constexpr double kMaterialPct = 5;
+
 // The fronts cross: the text, and the verdict by how far each is ahead.
 void CrossingFronts(const EqualEffort& q, Claim& c, std::ostringstream& md) {
   const double smc_adv = q.smc_adv(), pid_adv = q.pid_adv();
@@ -343,15 +350,15 @@ void CrossingFronts(const EqualEffort& q, Claim& c, std::ostringstream& md) {
      << " efforts compared.\n";
   const std::string near = "at " + std::to_string(q.close) + " of the " + std::to_string(q.n) +
                            " efforts compared the two are within 1 % of each other";
-  if (std::max(smc_adv, pid_adv) < 5) {
+  if (std::max(smc_adv, pid_adv) < kMaterialPct) {
     c.verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
                 "at equal effort, within " + Sig(std::max(smc_adv, pid_adv), 2) +
                 " % of each other's RMSE (the AISMC slightly ahead at some efforts, the PID at others)";
-  } else if (pid_adv >= 5 && smc_adv < 5) {
+  } else if (pid_adv >= kMaterialPct && smc_adv < kMaterialPct) {
     c.verdict = "**No**: tuned on the same runs, the AISMC is never more than " + Sig(smc_adv, 2) +
                 " % better than the PID at equal effort, while the PID is up to " + Sig(pid_adv, 2) +
                 " % better (at effort " + Sig(q.e_pid_best, 5) + "); " + near;
-  } else if (smc_adv >= 5 && pid_adv < 5) {
+  } else if (smc_adv >= kMaterialPct && pid_adv < kMaterialPct) {
     c.verdict = "**Mostly yes**: tuned on the same runs, the AISMC is up to " + Sig(smc_adv, 2) +
                 " % better than the PID at equal effort (at effort " + Sig(q.e_smc_best, 5) +
                 "), the PID never more than " + Sig(pid_adv, 2) + " % better; " + near;
@@ -392,17 +399,32 @@ void EqualEffortBullets(Claim& c, std::ostringstream& md) {
   const double e0 = D(cmp.front()["effort"]), e1 = D(cmp.back()["effort"]);
   md << "- **At equal effort**, over the range both fronts cover (" << Sig(e0, 5) << " to " << Sig(e1, 5)
      << "; table below), ";
+  const std::string small = "below the " + Sig(kMaterialPct, 2) +
+                            " % this report requires of an advantage: the points are local optima of the sweep, "
+                            "and the noise seeds move each of them (the per-seed ranges below)";
   if (q.smc_better == q.n) {
     const std::string range = Sig(100 * (1 - 1 / q.lo), 2) + " to " + Sig(q.smc_adv(), 2);
     md << "the AISMC tracks better at every effort: its RMSE is " << range << " % below the PID's.\n";
-    c.verdict = "**Yes**: tuned on the same runs, the AISMC tracks better than the PID at equal effort, by " + range +
-                " % of the PID's RMSE";
-    c.tail = "tuned, the AISMC keeps an advantage of " + range + " % at equal effort";
+    if (q.smc_adv() < kMaterialPct) {
+      c.verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
+                  "at equal effort; the AISMC is ahead at every effort compared, but by " + range +
+                  " % of the PID's RMSE, " + small;
+    } else {
+      c.verdict = "**Yes**: tuned on the same runs, the AISMC tracks better than the PID at equal effort, by " +
+                  range + " % of the PID's RMSE";
+      c.tail = "tuned, the AISMC keeps an advantage of " + range + " % at equal effort";
+    }
   } else if (q.pid_better == q.n) {
-    md << "the PID tracks better at every effort: its RMSE is " << Sig(100 * (1 - q.hi), 2) << " to "
-       << Sig(q.pid_adv(), 2) << " % below the AISMC's.\n";
-    c.verdict = "**No**: tuned on the same runs, the PID tracks at least as well as the AISMC at equal effort "
-                "(its RMSE is " + Sig(100 * (1 - q.hi), 2) + " to " + Sig(q.pid_adv(), 2) + " % lower)";
+    const std::string range = Sig(100 * (1 - q.hi), 2) + " to " + Sig(q.pid_adv(), 2);
+    md << "the PID tracks better at every effort: its RMSE is " << range << " % below the AISMC's.\n";
+    if (q.pid_adv() < kMaterialPct) {
+      c.verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
+                  "at equal effort; the PID is ahead at every effort compared, but by " + range +
+                  " % of the AISMC's RMSE, " + small;
+    } else {
+      c.verdict = "**No**: tuned on the same runs, the PID tracks at least as well as the AISMC at equal effort "
+                  "(its RMSE is " + range + " % lower)";
+    }
   } else {
     CrossingFronts(q, c, md);
   }

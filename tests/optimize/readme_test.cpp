@@ -2,7 +2,9 @@
 // committed fronts (reports/optimisation/pareto.json) with the total variation
 // of u of every point set below, then above, the paper's gains'; the
 // chattering sentence must say "raise" only when both least-RMSE points raise
-// TV(u), and the two numbers it prints must go the way its verb says.
+// TV(u), and the two numbers it prints must go the way its verb says. The
+// answer to the paper's claim follows the comparison at equal effort, and
+// calls an advantage of a few per cent none.
 #include "optimize/readme.hpp"
 
 #include <gtest/gtest.h>
@@ -85,6 +87,39 @@ TEST(ReadmeProse, MixedDirectionsAreNotCalledARise) {
   EXPECT_GT(s.pid_to, s.pid_from);
   EXPECT_LT(s.smc_to, s.smc_from);
   EXPECT_EQ(s.text.find("raise"), std::string::npos) << s.text;
+}
+
+// The answer line of the report, with equal_effort's rows set to PID RMSE =
+// ratio x AISMC RMSE at every effort.
+std::string AnswerAt(double ratio) {
+  json pareto = CommittedFronts();
+  for (auto& row : pareto["equal_effort"]) row["pid_rmse_deg"] = ratio * row["aismc_rmse_deg"].get<double>();
+  ReadmeInputs in;
+  in.pareto = pareto;
+  const std::string md = OptimisationReadme(in);
+  const size_t at = md.find("**Answer.**");
+  if (at == std::string::npos) return "";
+  return md.substr(at, md.find('\n', at) - at);
+}
+
+TEST(ReadmeProse, TheAnswerCallsOnlyAnAdvantageOfFivePerCentOrMoreOne) {
+  struct Case {
+    double ratio;
+    const char* verdict;
+    const char* ahead;  // who the answer says is ahead, or ""
+  };
+  for (const Case k : {Case{1.25, "**Yes**", "the AISMC tracks better"}, Case{1.01, "**Not in any way that matters**",
+                                                                            "the AISMC is ahead at every effort"},
+                       Case{0.99, "**Not in any way that matters**", "the PID is ahead at every effort"},
+                       Case{0.8, "**No**", "the PID tracks at least as well"}}) {
+    const std::string answer = AnswerAt(k.ratio);
+    ASSERT_FALSE(answer.empty()) << "no answer at ratio " << k.ratio;
+    EXPECT_EQ(answer.rfind(std::string("**Answer.** ") + k.verdict, 0), 0u) << k.ratio << ": " << answer;
+    EXPECT_NE(answer.find(k.ahead), std::string::npos) << k.ratio << ": " << answer;
+    if (std::string(k.verdict) != "**Yes**") {
+      EXPECT_EQ(answer.find("keeps an advantage"), std::string::npos) << k.ratio << ": " << answer;
+    }
+  }
 }
 
 }  // namespace
