@@ -387,6 +387,22 @@ void AtPaperEfforts(const Claim& c, std::ostringstream& md) {
   }
 }
 
+// One front ahead at every effort compared, by `range` % (at most `adv` %)
+// of the other's RMSE: the end of the bullet and, when that is less than
+// kMaterialPct, the verdict. Returns whether the advantage is one.
+bool OneFrontAhead(const std::string& leader, const std::string& other, const std::string& range, double adv, Claim& c,
+                   std::ostringstream& md) {
+  md << "the " << leader << " tracks better at every effort: its RMSE is " << range << " % below the " << other
+     << "'s.\n";
+  if (adv >= kMaterialPct) return true;
+  c.verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well at "
+              "equal effort; the " + leader + " is ahead at every effort compared, but by " + range + " % of the " +
+              other + "'s RMSE, below the " + Sig(kMaterialPct, 2) +
+              " % this report requires of an advantage: the points are local optima of the sweep, and the noise "
+              "seeds move each of them (the per-seed ranges below)";
+  return false;
+}
+
 // The comparison at equal effort; sets the verdict (and its tail) unless the fronts do not overlap.
 void EqualEffortBullets(Claim& c, std::ostringstream& md) {
   const auto& cmp = c.pareto["equal_effort"];
@@ -399,29 +415,16 @@ void EqualEffortBullets(Claim& c, std::ostringstream& md) {
   const double e0 = D(cmp.front()["effort"]), e1 = D(cmp.back()["effort"]);
   md << "- **At equal effort**, over the range both fronts cover (" << Sig(e0, 5) << " to " << Sig(e1, 5)
      << "; table below), ";
-  const std::string small = "below the " + Sig(kMaterialPct, 2) +
-                            " % this report requires of an advantage: the points are local optima of the sweep, "
-                            "and the noise seeds move each of them (the per-seed ranges below)";
   if (q.smc_better == q.n) {
     const std::string range = Sig(100 * (1 - 1 / q.lo), 2) + " to " + Sig(q.smc_adv(), 2);
-    md << "the AISMC tracks better at every effort: its RMSE is " << range << " % below the PID's.\n";
-    if (q.smc_adv() < kMaterialPct) {
-      c.verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
-                  "at equal effort; the AISMC is ahead at every effort compared, but by " + range +
-                  " % of the PID's RMSE, " + small;
-    } else {
+    if (OneFrontAhead("AISMC", "PID", range, q.smc_adv(), c, md)) {
       c.verdict = "**Yes**: tuned on the same runs, the AISMC tracks better than the PID at equal effort, by " +
                   range + " % of the PID's RMSE";
       c.tail = "tuned, the AISMC keeps an advantage of " + range + " % at equal effort";
     }
   } else if (q.pid_better == q.n) {
     const std::string range = Sig(100 * (1 - q.hi), 2) + " to " + Sig(q.pid_adv(), 2);
-    md << "the PID tracks better at every effort: its RMSE is " << range << " % below the AISMC's.\n";
-    if (q.pid_adv() < kMaterialPct) {
-      c.verdict = "**Not in any way that matters**: tuned on the same runs, the two controllers track equally well "
-                  "at equal effort; the PID is ahead at every effort compared, but by " + range +
-                  " % of the AISMC's RMSE, " + small;
-    } else {
+    if (OneFrontAhead("PID", "AISMC", range, q.pid_adv(), c, md)) {
       c.verdict = "**No**: tuned on the same runs, the PID tracks at least as well as the AISMC at equal effort "
                   "(its RMSE is " + range + " % lower)";
     }
