@@ -312,7 +312,7 @@ long CheckpointRuns(const std::string& dir) {
 TEST(MontecarloTest, SigkillLosesOnlyTheRunsSinceTheLastCheckpoint) {
   TempDir tmp;
   // A study from command-line options only, without a report.
-  const std::vector<std::string> study = {"--sim.t_end=0.2",     "--mc.runs=200",       "--mc.threads=1",
+  const std::vector<std::string> study = {"--sim.t_end=0.2",     "--mc.runs=2000",      "--mc.threads=1",
                                           "--mc.checkpoint_runs=1", "--uncertain.mass.m=uniform(2, 4)"};
   std::vector<std::string> argv = {TRA_EXECUTABLE, "montecarlo"};
   argv.insert(argv.end(), study.begin(), study.end());
@@ -328,7 +328,8 @@ TEST(MontecarloTest, SigkillLosesOnlyTheRunsSinceTheLastCheckpoint) {
   ::kill(pid, SIGKILL);
   const int code = Wait(pid);
   ASSERT_GE(saved, 64) << "no periodic checkpoint while the study ran";
-  if (code == 0) GTEST_SKIP() << "the study finished before the signal arrived; nothing to resume";
+  // The kill comes after 64 of the 2000 runs: the study is far from its end.
+  ASSERT_NE(code, 0) << "the study finished before the signal arrived: make it longer";
   ASSERT_EQ(code, 128 + SIGKILL);
   ASSERT_GE(CheckpointRuns(tmp / "cut"), 64) << "no periodic checkpoint before the kill";
   // The resume goes on from the last checkpoint, as the study was started (no report).
