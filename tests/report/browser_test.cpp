@@ -12,14 +12,9 @@
 // Chromium comes from the packages of packages-test.txt, which the README's
 // test command installs; set TRA_CHROMIUM to use another browser binary.
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -27,14 +22,12 @@
 #include <regex>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "support/cli_runner.hpp"
+#include "support/process.hpp"
 #include "support/scratch_dir.hpp"
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 
@@ -107,39 +100,18 @@ class BrowserTest : public ScratchDirTest {
     argv.push_back("file://" + fs::absolute(page).string());
     const fs::path out = dir_ / ("browser" + tag + ".out"), err = dir_ / ("browser" + tag + ".err");
 
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-    posix_spawnattr_setpgroup(&attr, 0);
-    std::vector<char*> args;
-    for (auto& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, chromium_.c_str(), &actions, &attr, args.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    posix_spawnattr_destroy(&attr);
-    if (rc != 0) {
+    const pid_t pid = Spawn(argv, {}, out, err, /*own_group=*/true);
+    if (pid < 0) {
       ADD_FAILURE() << "cannot start " << chromium_;
       return "";
     }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kBrowserLimitS);
-    int status = 0;
-    while (waitpid(pid, &status, WNOHANG) == 0) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        kill(-pid, SIGKILL);
-        waitpid(pid, &status, 0);
-        ADD_FAILURE() << chromium_ << " did not finish within " << kBrowserLimitS << " s on " << page;
-        return "";
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    const int code = WaitWithin(pid, kBrowserLimitS);
     kill(-pid, SIGKILL);  // any helper process the browser left behind
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-        << chromium_ << " failed on " << page << ":\n" << ReadFile(err).substr(0, 4000);
+    if (code == kTimedOut) {
+      ADD_FAILURE() << chromium_ << " did not finish within " << kBrowserLimitS << " s on " << page;
+      return "";
+    }
+    EXPECT_EQ(code, 0) << chromium_ << " failed on " << page << ":\n" << ReadFile(err).substr(0, 4000);
     return ReadFile(out);
   }
 
