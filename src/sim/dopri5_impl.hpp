@@ -236,7 +236,7 @@ IntegratorReturn Dopri5Integrator<N, Problem>::Step(double tout, double& t_reach
       continue;
     }
     ++stats_.steps;
-    // Below kGrowthLimitError the formula gives more than dopri5_detail::kMaxFactor: no pow().
+    // Below kGrowthLimitError the formula gives more than kMaxFactor: no pow().
     double factor = e < dopri5_detail::kGrowthLimitError ? dopri5_detail::kMaxFactor
                                           : std::min(dopri5_detail::kMaxFactor, std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)));
     if (rejected) factor = std::min(factor, 1.0);

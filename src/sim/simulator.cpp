@@ -186,43 +186,30 @@ Command LawAt(const Hybrid& h, double t, const double* x) {
                            h.s_offset, h.branches);
 }
 
-// Sampled mode: y = (zeta, zeta', l_m, v_m), phi = zeta + q(t).
-void SampledField(double t, const double* x, double* dx, void* data) {
+// Sampled mode: y = (zeta, zeta', l_m, v_m), phi = zeta + q(t). kNear: the
+// explicit integrator's form, the angle from Hybrid::NearAngle and f_r with
+// the run's gain m g / J_m (Hybrid::dist_gain) multiplied in instead of a
+// division on every evaluation; else CVODE's, libm's angle and
+// Disturbance().
+template <bool kNear>
+void SampledFieldOf(double t, const double* x, double* dx, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
   const Params& p = *h.p;
   const bool moving = h.mass.motion != MassMode::kStuck;
   const double angle = x[kPhi] + h.held.Q(t);
-  const Angle& phi = moving ? h.AngleOf(angle) : h.CosOf(angle);  // at rest: no acceleration, no sin
+  // at rest: no acceleration, so CVODE's form computes no sin
+  const Angle& phi = kNear ? h.NearAngle(angle) : (moving ? h.AngleOf(angle) : h.CosOf(angle));
   dx[kPhi] = x[kOmega];
-  dx[kOmega] = h.held.base + Disturbance(p, phi, x[kLm]);
+  dx[kOmega] = h.held.base + (kNear ? (x[kLm] * h.dist_gain) * phi.cos : Disturbance(p, phi, x[kLm]));
   dx[kLm] = moving ? x[kVm] : 0.0;
   dx[kVm] = moving ? MassAcceleration(p.mass, p.plant.g, h.mass, phi) : 0.0;
 }
 
-void SampledRootFunctions(double t, const double* x, double* g, void* data) {
+template <bool kNear>
+void SampledRootFunctionsOf(double t, const double* x, double* g, void* data) {
   const Hybrid& h = *static_cast<const Hybrid*>(data);
-  MassRoots(h.p->mass, h.p->plant.g, h.mass, h.AngleOf(x[kPhi] + h.held.Q(t)), x[kLm], x[kVm], g);
-}
-
-// The explicit integrator's forms of the two: the angle from Hybrid::NearAngle,
-// and f_r with the run's gain m g / J_m (Hybrid::dist_gain) multiplied in
-// instead of a division on every evaluation.
-void SampledFieldExplicit(double t, const double* x, double* dx, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const Angle& phi = h.NearAngle(x[kPhi] + h.held.Q(t));
-  dx[kPhi] = x[kOmega];
-  dx[kOmega] = h.held.base + (x[kLm] * h.dist_gain) * phi.cos;
-  if (h.mass.motion == MassMode::kStuck) {
-    dx[kLm] = dx[kVm] = 0.0;
-  } else {
-    dx[kLm] = x[kVm];
-    dx[kVm] = MassAcceleration(h.p->mass, h.p->plant.g, h.mass, phi);
-  }
-}
-
-void SampledRootFunctionsExplicit(double t, const double* x, double* g, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
-  MassRoots(h.p->mass, h.p->plant.g, h.mass, h.NearAngle(x[kPhi] + h.held.Q(t)), x[kLm], x[kVm], g);
+  const double angle = x[kPhi] + h.held.Q(t);
+  MassRoots(h.p->mass, h.p->plant.g, h.mass, kNear ? h.NearAngle(angle) : h.AngleOf(angle), x[kLm], x[kVm], g);
 }
 
 void ContinuousField(double t, const double* x, double* dx, void* data) {
@@ -268,10 +255,8 @@ void ContinuousRootFunctions(double t, const double* x, double* g, void* data) {
 
 // The explicit integrator's forms of the four, inlined into its stages.
 struct SampledProblem {
-  void Field(double t, const double* x, double* dx, void* data) const { SampledFieldExplicit(t, x, dx, data); }
-  void Roots(double t, const double* x, double* g, void* data) const {
-    SampledRootFunctionsExplicit(t, x, g, data);
-  }
+  void Field(double t, const double* x, double* dx, void* data) const { SampledFieldOf<true>(t, x, dx, data); }
+  void Roots(double t, const double* x, double* g, void* data) const { SampledRootFunctionsOf<true>(t, x, g, data); }
 };
 struct ContinuousProblem {
   void Field(double t, const double* x, double* dx, void* data) const { ContinuousField(t, x, dx, data); }
@@ -283,11 +268,11 @@ using LaggedDopri5 = Dopri5Integrator<kLaggedDim, ContinuousProblem>;
 
 // CVODE's forms of the four.
 int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
-  SampledField(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
+  SampledFieldOf<false>(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
   return 0;
 }
 int SampledRoots(double t, N_Vector y, double* g, void* data) {
-  SampledRootFunctions(t, N_VGetArrayPointer(y), g, data);
+  SampledRootFunctionsOf<false>(t, N_VGetArrayPointer(y), g, data);
   return 0;
 }
 int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
