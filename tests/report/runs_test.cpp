@@ -14,7 +14,7 @@ namespace {
 
 Cases PaperCases() { return LoadCases(std::string(TRA_SOURCE_DIR) + "/studies"); }
 
-TEST(Runs, ReadingsCoverTheIssuesList) {
+TEST(Runs, ReadingsAreDistinctValidAndSetWhatTheyName) {
   const Cases cases = PaperCases();
   const std::vector<Reading> readings = Readings(cases);
   ASSERT_FALSE(readings.empty());
