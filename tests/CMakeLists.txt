@@ -14,6 +14,62 @@ if(TRA_TEST_SUPPORT_SOURCES)
   target_link_libraries(tra_test_support PUBLIC tra_core Eigen3::Eigen)
 endif()
 
+# Two tiers of tests, as ctest labels: `unit`, the fast ones (`ctest -L unit`), and `slow` (`ctest -L slow`):
+# the install, the headless browser, mpirun, whole studies, anything over about a second in a Release build.
+# Every test carries exactly one of the two; the test tiers_label_every_test checks it.
+set(TRA_TIMEOUT_unit 120)
+set(TRA_TIMEOUT_slow 900)
+
+# The slow tests of the test files: a file (under tests/) alone puts all of its tests in the slow tier; a
+# file followed by test names puts those tests there and leaves the file's other tests in the unit tier.
+set(TRA_SLOW_TESTS
+  cli/optimize_command_test.cpp
+    OptimizeCommand.FiguresAreDrawnWhenGnuplotIsThere
+    OptimizeCommand.Dopri5ByDefaultCrossCheckedAgainstCvode
+    OptimizeCommand.MarginConstraintsHoldOnTheBestGainsAsTraLinearizeFindsThem
+  cli/ranks_test.cpp                 # mpirun
+  fuzz/parsers_test.cpp
+    Fuzz.NoiseReaderTakesOrRefusesEveryMutant
+    Fuzz.OptionParserTakesOrRefusesEveryMutant
+  montecarlo/comm_test.cpp           # mpirun
+  montecarlo/engine_test.cpp
+    MontecarloTest.ThreadCountDoesNotChangeTheResult
+    MontecarloTest.ResumeAfterAnInterruptionEqualsAnUninterruptedStudy
+    MontecarloTest.SigintSavesTheFinishedRunsAndResumeCompletesThem
+    MontecarloTest.SigkillLosesOnlyTheRunsSinceTheLastCheckpoint
+    MontecarloTest.ReportIsSelfContained
+    MontecarloTest.EnvelopePanelsShareOneYRange
+    MontecarloTest.SobolIndicesFromTheSaltelliDesign
+  report/browser_test.cpp            # headless Chromium
+  report/figures_test.cpp
+    Figures.EveryFigureIsDrawnByGnuplot
+  report/reproduce_test.cpp
+    ReproduceCommitted.RobustnessCsvEqualsFreshRuns
+    ReproduceCommand.TwoRunsGiveByteIdenticalMarkdownAndCsv
+  support/reference_solver_test.cpp
+    ReferenceSolverEvents.Case2EventTimesIndependentOfStep
+  worstcase/worstcase_test.cpp
+    WorstcaseTest.TheMonteCarloReportShowsTheWorstCase
+)
+set(TRA_SLOW_FILES)
+set(TRA_SLOW_NAMES)  # the single tests, for tiers_label_every_test: a renamed one must not fall into `unit`
+foreach(entry ${TRA_SLOW_TESTS})
+  if(entry MATCHES "_test\\.cpp$")
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${entry})
+      message(FATAL_ERROR "tests/CMakeLists.txt: TRA_SLOW_TESTS names tests/${entry}, which does not exist")
+    endif()
+    set(slow_file ${entry})
+    list(APPEND TRA_SLOW_FILES ${slow_file})
+    set(TRA_SLOW_IN_${slow_file})
+  elseif(NOT DEFINED slow_file)
+    message(FATAL_ERROR "tests/CMakeLists.txt: TRA_SLOW_TESTS names ${entry} before any test file")
+  else()
+    list(APPEND TRA_SLOW_IN_${slow_file} ${entry})
+    string(APPEND TRA_SLOW_NAMES "${entry}\n")
+  endif()
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/slow_tests.txt "${TRA_SLOW_NAMES}")
+
 # One executable per test file: tests/<dir>/<name>_test.cpp -> test_<dir>_<name>.
 file(GLOB_RECURSE TRA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source ${TRA_TEST_SOURCES})
@@ -32,7 +88,17 @@ foreach(source ${TRA_TEST_SOURCES})
     # solver are libraries built at -O1): at -O0 they compile three times faster under the sanitizers.
     target_compile_options(${target} PRIVATE -O0)
   endif()
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  if(NOT rel IN_LIST TRA_SLOW_FILES)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT ${TRA_TIMEOUT_unit})
+  elseif("${TRA_SLOW_IN_${rel}}" STREQUAL "")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+  else()
+    list(JOIN TRA_SLOW_IN_${rel} ":" filter)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER ${filter} TEST_LIST ${target}_SLOW
+                         PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER -${filter} TEST_LIST ${target}_UNIT
+                         PROPERTIES LABELS unit TIMEOUT ${TRA_TIMEOUT_unit})
+  endif()
 endforeach()
 
 # The install: the package found and used by a project outside the tree,
@@ -41,7 +107,13 @@ add_test(NAME install_and_consume
          COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
                  -DPREFIX=${CMAKE_BINARY_DIR}/install-test -DCONFIG=${CMAKE_BUILD_TYPE} -DSANITIZE=${TRA_SANITIZE}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
-set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
+set_tests_properties(install_and_consume PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+
+# Every test of the build tree in exactly one tier, and every single test TRA_SLOW_TESTS names among the slow ones.
+add_test(NAME tiers_label_every_test
+         COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                 -DSLOW_NAMES=${CMAKE_CURRENT_BINARY_DIR}/slow_tests.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tiers.cmake)
+set_tests_properties(tiers_label_every_test PROPERTIES LABELS unit TIMEOUT ${TRA_TIMEOUT_unit})
 
 # The work-precision benchmark (a program, not timed tests; one smoke test).
 add_subdirectory(bench)

@@ -30,4 +30,4 @@ endif()
 # settings, one repeat, a throw-away report). It asserts nothing about times.
 add_test(NAME bench_smoke
   COMMAND tra_bench --quick --report ${CMAKE_CURRENT_BINARY_DIR}/quick-report)
-set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300)
+set_tests_properties(bench_smoke PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
