@@ -43,7 +43,7 @@ const char* kUsage =
     "fit.sigma.COLUMN (the noise level) for a real fit.\n"
     "Targets (fit.target.CASE.CONTROLLER.METRIC): metric values of the cases of fit.cases (named by\n"
     "their files' stems; the study itself, named 'study', without fit.cases) run with that\n"
-    "controller; METRIC is one of MODEL.md section 6's or peak_error_pct. The command line's model\n"
+    "controller; METRIC is one of docs/model.md section 6's or peak_error_pct. The command line's model\n"
     "options apply to every case.\n"
     "Noise: a run that names sensor.noise_file replays it (the data's own run, when its noise is\n"
     "known); otherwise it uses its sensor.seed, the same for every candidate, and the difference\n"

@@ -1,5 +1,5 @@
 // `tra linearize`: the linear analysis of the loop about an operating point
-// (MODEL.md 8): linear.json, bode.png/svg, nyquist.png/svg and a table.
+// (docs/model.md 8): linear.json, bode.png/svg, nyquist.png/svg and a table.
 #include <ostream>
 
 #include "base/files.hpp"

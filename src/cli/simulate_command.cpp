@@ -21,7 +21,7 @@ const char* kUsage =
     "usage: tra simulate [STUDY.ini] [--section.key=value ...] --out DIR\n\n"
     "Simulates one run: trajectory.csv (one row per sample) and summary.json\n"
     "(metrics, resolved parameters, mass events, solver statistics) in DIR.\n"
-    "Defaults are the paper's Case 1 (MODEL.md section 5); a study file's\n"
+    "Defaults are the paper's Case 1 (docs/model.md section 5); a study file's\n"
     "values override them and command-line values override the file.\n\n";
 
 // Rows of trajectory.csv above which the command warns before it starts

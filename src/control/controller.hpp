@@ -1,4 +1,4 @@
-// The controllers of MODEL.md section 4: PID and the adaptive integral
+// The controllers of docs/model.md section 4: PID and the adaptive integral
 // sliding-mode controller (AISMC), sampled and continuous.
 #pragma once
 

@@ -3,7 +3,7 @@
 // start, and count how often the 95 % intervals hold the true values. If the
 // intervals are right, each holds its true value with probability 0.95.
 //
-// The set-up (fixed, so that the figure is reproducible): MODEL.md's Case 1
+// The set-up (fixed, so that the figure is reproducible): docs/model.md's Case 1
 // with the PID (its droop under the mass makes J_m visible in phi) over
 // `t_end` seconds, integrated by sim.method=dopri5 (a fifth of CVODE's time
 // here, 3e-12 rad from the reference solution); fitted: mass.J_m (true

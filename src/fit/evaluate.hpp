@@ -47,7 +47,7 @@ struct Evaluation {
   double cost = kUnset;           ///< sum of squared residuals
 };
 
-/// A target's metric of a run: MODEL.md section 6 and peak_error_pct.
+/// A target's metric of a run: docs/model.md section 6 and peak_error_pct.
 /// @return NaN when the metric is not defined for the run (overshoot of a cosine).
 double TargetMetric(const Metrics& metrics, double peak_error_pct, const std::string& name);
 

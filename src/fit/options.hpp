@@ -65,7 +65,7 @@ const std::vector<Family>& FitFamilyHelp();
 /// The --help section of the [fit] options: the table, then the families.
 boost::program_options::options_description DescribeFitOptions();
 
-/// The metrics a target can name: MODEL.md section 6 and peak_error_pct.
+/// The metrics a target can name: docs/model.md section 6 and peak_error_pct.
 const std::vector<std::string>& TargetMetricNames();
 
 }  // namespace tra::fit

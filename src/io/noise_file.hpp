@@ -1,4 +1,4 @@
-// The recorded sensor noise of sensor.noise_file (MODEL.md section 3): CSV
+// The recorded sensor noise of sensor.noise_file (docs/model.md section 3): CSV
 // rows `k,n_phi,n_rate` in radians, one per sample, row k used at sample k.
 #pragma once
 

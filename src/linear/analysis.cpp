@@ -17,7 +17,7 @@ namespace {
 
 using Eigen::MatrixXd;
 
-// Continuous plant about phi* with the mass held at l_m (MODEL.md 8).
+// Continuous plant about phi* with the mass held at l_m (docs/model.md 8).
 StateSpace PlantModel(const Params& p, double a) {
   const bool lagged = p.actuator.lagged();
   const int n = lagged ? 3 : 2;

@@ -1,4 +1,4 @@
-// Linear analysis of the closed loop about an operating point (MODEL.md 8):
+// Linear analysis of the closed loop about an operating point (docs/model.md 8):
 // the plant linearised with the mass held where it is, the controller's
 // linear state-space form (PID, AISMC inside its boundary layer), the exact
 // zero-order-hold discretisation, the delay line, the loop broken at the
@@ -46,7 +46,7 @@ struct LinearModel {
   StateSpace plant_sampled;
   /// The controller: input the measured (dphi, domega) deviations, output the
   /// command deviation; states I (and f_hat with gradient adaptation).
-  /// Sampled: the left-rectangle integral of MODEL.md 4.
+  /// Sampled: the left-rectangle integral of docs/model.md 4.
   StateSpace controller;
   /// L: the applied input, through the plant, the controller and the delay
   /// line z^-d, back to minus the applied input (1 + L = 0 closes the loop).

@@ -1,5 +1,5 @@
 // The classical stability margins of a single-input single-output loop
-// transfer L (MODEL.md 8): the loop is broken at one point and L has the
+// transfer L (docs/model.md 8): the loop is broken at one point and L has the
 // sign that makes 1 + L = 0 the characteristic equation.
 #pragma once
 

@@ -182,7 +182,7 @@ void WriteAnalysisReport(const Params& base, const std::string& dir, bool figure
   std::string md = "# Linear analysis of the paper's controllers\n\n";
   md += std::string("Regenerate with `") + kAnalysisCommand +
         "` from the repository root (after the build of the top-level README); nothing here is edited by hand. "
-        "Each analysis is `tra linearize` (MODEL.md section 8, `src/linear`): the loop linearised about the state "
+        "Each analysis is `tra linearize` (docs/model.md section 8, `src/linear`): the loop linearised about the state "
         "of the Case 1 simulation (paper gains, 1 kHz, noise seed 1) at the end, t = 10 s (the mass at rest at "
         "its -l_max stop), and at t = 0 (the mass at l_init, the roll angle at -10 deg), the mass held where it "
         "is; exact zero-order hold; loop broken at the plant input.\n\n";

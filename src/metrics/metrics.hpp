@@ -1,4 +1,4 @@
-// The metrics of MODEL.md section 6, accumulated in one pass over the grid
+// The metrics of docs/model.md section 6, accumulated in one pass over the grid
 // rows, with no storage.
 #pragma once
 
@@ -10,7 +10,7 @@
 
 namespace tra {
 
-/// MODEL.md section 6. Fields start as NaN so that a metric never computed is
+/// docs/model.md section 6. Fields start as NaN so that a metric never computed is
 /// never reported as a number.
 struct Metrics {
   double rmse_rad = kUnset;

@@ -11,7 +11,7 @@ struct TrajectoryRow {
   int mass_mode = 0;  ///< +1 slipping toward +l, -1 toward -l, 0 stuck
 };
 
-/// A transition of the sliding mass (MODEL.md section 1).
+/// A transition of the sliding mass (docs/model.md section 1).
 enum class EventKind { kStick, kReverse, kBreakPlus, kBreakMinus, kStopPlus, kStopMinus };
 
 /// Name used in summary.json: stick, reverse, break+, break-, stop+, stop-.

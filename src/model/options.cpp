@@ -20,7 +20,7 @@ ParamsOption Gain(std::string name, std::string unit, std::string help, double C
   return o;
 }
 
-// An option of the realistic actuator and controller (MODEL.md 7): written
+// An option of the realistic actuator and controller (docs/model.md 7): written
 // into the INI echoes and the resolved parameters only when `set` says it
 // differs from its ideal default, so that a study that leaves it alone gives
 // the outputs of the paper's model byte for byte.

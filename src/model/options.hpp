@@ -14,7 +14,7 @@ namespace tra {
 
 using ParamsOption = config::Option<Params>;
 
-/// Every option of MODEL.md, in section order.
+/// Every option of docs/model.md, in section order.
 const config::OptionTable<Params>& ModelOptions();
 
 /// The option called `name`, or null.

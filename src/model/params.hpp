@@ -3,7 +3,7 @@
 //
 // Every field is an option of `tra simulate` under the dotted name given in
 // its comment (see src/io/options.cpp, the single list of options). The
-// defaults written here are MODEL.md section 5, Case 1.
+// defaults written here are docs/model.md section 5, Case 1.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +13,7 @@ namespace tra {
 
 /// Friction law of the sliding mass (`mass.friction`).
 enum class Friction {
-  kCoulomb,  ///< Coulomb friction with stiction, three modes (MODEL.md 1) [choice, default]
+  kCoulomb,  ///< Coulomb friction with stiction, three modes (docs/model.md 1) [choice, default]
   kPaper,    ///< literal paper eq. 27: a_m = g sin(phi) - mu_k g cos(phi)
 };
 
@@ -48,7 +48,7 @@ struct MassParams {
   Friction friction = Friction::kCoulomb;  ///< `mass.friction`
 };
 
-/// The actuator between the controller and the plant (MODEL.md 1 and 7):
+/// The actuator between the controller and the plant (docs/model.md 1 and 7):
 ///   u_a = clamp(u_cmd, -u_max, u_max)                  (tau = 0, ideal)
 ///   u_a' = (clamp(u_cmd, -u_max, u_max) - u_a) / tau     (tau > 0), u_a(0) = 0
 ///   phi'' = l * effectiveness * u_a + f_r

@@ -1,4 +1,4 @@
-// The plant of MODEL.md section 1 and the reference of section 2, as plain
+// The plant of docs/model.md section 1 and the reference of section 2, as plain
 // functions of the state: no integrator, no controller.
 #pragma once
 
@@ -85,7 +85,7 @@ inline void MassRoots(const MassParams& m, double g, MassMode mode, double phi, 
   MassRoots(m, g, mode, Angle(phi), l_m, v_m, out);
 }
 
-/// The mode at t = 0 (MODEL.md section 1, "initial mode").
+/// The mode at t = 0 (docs/model.md section 1, "initial mode").
 MassMode InitialMassMode(const MassParams& m, double phi0);
 
 /// Applies the transition of root slot `slot`: changes the mode and, at a

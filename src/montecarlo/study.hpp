@@ -16,7 +16,7 @@
 
 namespace tra::montecarlo {
 
-/// The per-run quantities of runs.csv and summary.json: MODEL.md section 6,
+/// The per-run quantities of runs.csv and summary.json: docs/model.md section 6,
 /// then four the Monte Carlo adds (from the grid rows of the run):
 /// max_abs_phi_deg = max_k |phi(t_k)|, max_abs_e_deg = max_k |phi(t_k) - phi_d(t_k)|,
 /// final_abs_e_deg = |phi - phi_d| at the last row, mass_events = number of mass events.

@@ -1,7 +1,7 @@
 // The cross-check of an optimisation integrated by a method other than CVODE
 // (optimize.crosscheck): a few of the best gains' training samples simulated
 // again with CVODE Adams at the same tolerances, their metrics compared. The
-// contract is the simulator's (MODEL.md): phi within 1e-6 rad of CVODE's, so
+// contract is the simulator's (docs/model.md): phi within 1e-6 rad of CVODE's, so
 // RMSE within 1e-6 rad (|RMSE_a - RMSE_b| <= max |phi_a - phi_b|), and the
 // same status; the other metrics are reported, not held to it (u amplifies
 // phi's differences by the gains).

@@ -13,7 +13,7 @@ namespace tra::optimize {
 /// One gain: option `controller.<name>`, bounds `optimize.lower.<name>` and
 /// `optimize.upper.<name>`.
 struct GainSpec {
-  std::string name;                  ///< "k1", as in MODEL.md and the options
+  std::string name;                  ///< "k1", as in docs/model.md and the options
   ControllerType controller;         ///< the controller whose law it enters
   double ControllerParams::*field;   ///< where it lives in Params::controller
   std::string unit;

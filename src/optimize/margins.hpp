@@ -1,5 +1,5 @@
 // The stability margins of a gain set, per scenario: the loop linearised by
-// tra linearize (MODEL.md 8) at the scenario's operating point (the end of
+// tra linearize (docs/model.md 8) at the scenario's operating point (the end of
 // its simulation with those gains, nominal plant, the scenario's first noise
 // seed), its gain, phase and delay margins and its peak sensitivity. Used as
 // constraints (optimize.min_gain_margin_db, optimize.min_phase_margin_deg)

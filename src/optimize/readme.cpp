@@ -634,7 +634,7 @@ double LargestSeedSpread(const json& pareto) {
 
 void ReadingTheNumbers(const json& pareto, std::ostringstream& md) {
   md << "## Reading the numbers\n\n"
-        "- RMSE is of the true angle (MODEL.md section 6), in degrees here; effort is ∫u² dt of the applied command. "
+        "- RMSE is of the true angle (docs/model.md section 6), in degrees here; effort is ∫u² dt of the applied command. "
         "Both are means over the scenario set; J's normalisers are the paper gains' values.\n"
         "- Every candidate is simulated with the same noise seeds (common random numbers), so the fronts and the "
         "optimised gains are deterministic; they are local optima of the sweep's algorithm within the default bounds "

@@ -1,5 +1,5 @@
 // Closed-form numbers the report sets beside the simulations, each a
-// consequence of MODEL.md that the text uses to explain a difference from
+// consequence of docs/model.md that the text uses to explain a difference from
 // the paper. They are tested against hand-computed values.
 #pragma once
 
@@ -15,7 +15,7 @@ namespace tra::report {
 /// l u_max + m g l_max / J_m (the second term the largest |f_r|, mass at a stop) [rad/s^2].
 double MaxRollAcceleration(const Params& p);
 
-/// Lower bound on the RMSE [rad] (MODEL.md section 6, mean over k = 0..N) of
+/// Lower bound on the RMSE [rad] (docs/model.md section 6, mean over k = 0..N) of
 /// ANY controller whose output obeys |u| <= u_max. The error obeys
 /// |e''| <= a = MaxRollAcceleration + max|phi_d''|, so
 ///   |e(t)| >= max(0, |e(0)| - |e'(0)| t - a t^2 / 2),

@@ -68,7 +68,7 @@ std::vector<std::pair<std::string, std::string>> CalibrationFiles(const Calibrat
 /// The value of `option` in a fit's best combination (an enumerated option or a parameter's option), as text.
 std::string FittedValue(const CalibrationFit& fit, const std::string& option);
 
-/// A target metric of a report run (MODEL.md section 6, or peak_error_pct
+/// A target metric of a report run (docs/model.md section 6, or peak_error_pct
 /// over t >= kWindowStart in % of the cosine's amplitude).
 double RunMetric(const Run& run, const std::string& metric);
 

@@ -176,7 +176,7 @@ std::string CaseTwoReading(const Calibration& c, const ReportData& data) {
   const double phi_d0 = ReferenceAtZeroDeg(p);
   std::string md = "**Case 2.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + N(Best(f).cost()) +
                    " against " + N(Other(f).cost()) + "); " + Matches(c, f) + ". The fitted cosine starts at φ_d(0) = " +
-                   N(phi_d0) + " deg, so e(0) = " + N(p.sim.phi0_deg - phi_d0) + " deg (MODEL.md's Case 2: " +
+                   N(phi_d0) + " deg, so e(0) = " + N(p.sim.phi0_deg - phi_d0) + " deg (docs/model.md's Case 2: " +
                    N(data.cases[1].sim.phi0_deg - ReferenceAtZeroDeg(data.cases[1])) + " deg), and φ_d'(0) = " +
                    N(RadToDeg(EvaluateReference(p.reference, 0.0).phi_d_dot)) + " deg/s. ";
   const CalibrationFit& d = c.Fit("case2_deg");

@@ -55,7 +55,7 @@ std::string Row(const Run& run) {
 std::string LinearSection(const ReportData& data) {
   std::string md = "## Poles and margins of the paper's gains\n\n";
   md += "The loop linearised about each run's end state (t = 10 s; the mass held where it is) as `tra linearize` "
-        "does (MODEL.md 8, src/linear): exact zero-order hold at Ts, loop broken at the plant input. Poles in "
+        "does (docs/model.md 8, src/linear): exact zero-order hold at Ts, loop broken at the plant input. Poles in "
         "s = ln(z)/Ts [1/s], the slowest first and the slowest oscillating pair; gain margins in dB, phase "
         "margin in degrees at the gain crossover [rad/s], delay margin in ms (samples), peak sensitivity Ms. "
         "Case 2's end state lies on a moving reference: its row is a frozen-time analysis. "

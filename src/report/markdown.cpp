@@ -102,7 +102,7 @@ std::string Header(const Ctx& x) {
         "build gives byte-identical Markdown and CSV on every run, and `tests/report/reproduce_test.cpp` checks "
         "that the committed tables equal a fresh run.\n\n";
   md += "The paper is *Adaptive Integral Sliding Mode Controller for Longitudinal Rotation Control of a Tilt-Rotor "
-        "Aircraft* (Figs. 4-8, Table I). `MODEL.md` is the model's contract; where the paper is silent it makes "
+        "Aircraft* (Figs. 4-8, Table I). `docs/model.md` is the model's contract; where the paper is silent it makes "
         "a **[choice]**, and every difference below names the choice that explains it.\n\n";
   md += "Contents: [Set-up](#set-up) · [Table I side by side](#table-i-side-by-side) · "
         "[Metrics](#metrics-per-case-and-controller) · [Differences from the paper](#differences-from-the-paper) · "
@@ -193,7 +193,7 @@ std::string TableOne(const Ctx& x) {
 
 std::string MetricsTable(const Ctx& x) {
   std::string md = "## Metrics per case and controller\n\n";
-  md += "MODEL.md section 6, on the sample grid. Overshoot and settling time (last exit from a band of 2 % of the "
+  md += "docs/model.md section 6, on the sample grid. Overshoot and settling time (last exit from a band of 2 % of the "
         "step) are defined for the constant reference only. Effort is ∫u² dt (u applied, after the limit); "
         "TV(u) = Σ|u_k − u_(k−1)| measures chattering. The two columns \"after " +
         FormatDouble(kWindowStart) +
@@ -523,7 +523,7 @@ std::string MassMotion(const Ctx& x) {
 
 std::string Differences(const Ctx& x) {
   std::string md = "## Differences from the paper\n\n";
-  md += "One paragraph per difference, each tied to the MODEL.md **[choice]** (and the option that switches it) "
+  md += "One paragraph per difference, each tied to the docs/model.md **[choice]** (and the option that switches it) "
         "that explains it.\n\n";
   return md + UnitsOfTableOne(x) + CaseTwoStart(x) + CaseOnePidDroop(x) + EffortAndChattering(x) + Adaptation(x) +
          MassMotion(x);
@@ -725,7 +725,7 @@ std::string Figures(const Ctx& x) {
 std::string Files() {
   std::string md = "## Files\n\n";
   md += std::string("- `metrics.csv`: `") + kMetricsColumns + "`, one row per case and controller (6 significant "
-        "digits; the two `after_2s` columns are the report's own, the rest MODEL.md section 6).\n";
+        "digits; the two `after_2s` columns are the report's own, the rest docs/model.md section 6).\n";
   md += std::string("- `robustness.csv`: `") + kRobustnessColumns + "`; `overrides` lists the options set on top "
         "of the study file and `controller.type`, as `key=value;...`.\n";
   md += std::string("- `events.csv`: `case,controller,") + kEventColumns + "`, the mass events of the four runs.\n";

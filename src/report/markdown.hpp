@@ -1,6 +1,6 @@
 // reports/paper/README.md: the paper's Table I beside ours, the other
 // metrics, one paragraph per difference from the paper (each tied to the
-// MODEL.md [choice] that explains it, every number taken from the runs), the
+// docs/model.md [choice] that explains it, every number taken from the runs), the
 // robustness-of-conclusions table and the figures with their captions.
 #pragma once
 

@@ -109,7 +109,7 @@ std::vector<Reading> Readings(const Cases& cases) {
     reading.extra = extra;
     return reading;
   };
-  r.push_back(both("baseline", "baseline (MODEL.md defaults, the studies as committed)", {}));
+  r.push_back(both("baseline", "baseline (docs/model.md defaults, the studies as committed)", {}));
   // The literal eq. 27 with the baseline's mu_k, so that the row changes the
   // law and nothing else (see the report for why no mu_k keeps the mass still).
   r.push_back(both("friction_paper", "`mass.friction=paper` (literal eq. 27), mu_k = 0.08 (difference 6)",

@@ -20,7 +20,7 @@ namespace tra::report {
 /// disturbance rejection, not the response to the initial error.
 constexpr double kWindowStart = 2.0;
 
-/// Statistics the report adds to MODEL.md's metrics: the error over the grid
+/// Statistics the report adds to docs/model.md's metrics: the error over the grid
 /// rows with t >= kWindowStart (its own split of the RMSE into the transient
 /// and the rest) and the largest disturbance of the whole run.
 struct ExtraMetrics {

@@ -17,7 +17,7 @@ Scenario MakeScenario(int case_number, bool continuous, double t_end) {
   Scenario s;
   s.case_number = case_number;
   s.continuous = continuous;
-  Params& p = s.params;  // defaults: MODEL.md 5, Case 1, AISMC
+  Params& p = s.params;  // defaults: docs/model.md 5, Case 1, AISMC
   if (case_number == 2) p.reference.type = ReferenceType::kCosine;
   p.sim.t_end = t_end;
   if (continuous) {

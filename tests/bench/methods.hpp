@@ -24,7 +24,7 @@ struct Scenario {
   std::vector<NoiseSample> noise;  ///< empty in continuous mode
 };
 
-/// The paper's Case 1 or 2 (MODEL.md 5) with the AISMC, sampled at 1 kHz with
+/// The paper's Case 1 or 2 (docs/model.md 5) with the AISMC, sampled at 1 kHz with
 /// the noise of seed 1, or continuous (sample_time 0, no noise).
 /// @param t_end shortened in quick mode.
 Scenario MakeScenario(int case_number, bool continuous, double t_end = 10.0);

@@ -732,7 +732,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         "with "
      << o.ref_substeps
      << " equal steps per grid interval and exact event location (`tests/support/reference_solver`, written "
-        "from MODEL.md independently of `src/sim`). Checked against two other solutions below.\n";
+        "from docs/model.md independently of `src/sim`). Checked against two other solutions below.\n";
   md << "- **CVODE** (`src/sim`, `Simulator::Run`, metrics only, one `Simulator` reused as a Monte Carlo worker "
         "does): Adams with hold=exact (the default), Adams with hold=restart (a `CVodeReInit` at every sample), BDF "
         "with hold=exact; rtol 1e-4 ... 1e-10 with atol = rtol x 1e-2 (the link of the defaults "
@@ -782,7 +782,7 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
         if (IsCvode(p.method.family)) min_cvode = std::fmin(min_cvode, p.error);
     }
     md << "The two DOP853 solutions differ at the level of roundoff; CVODE BDF at a tight tolerance (a different "
-          "method and code, sharing nothing with the reference but MODEL.md) agrees to the value in the table. The "
+          "method and code, sharing nothing with the reference but docs/model.md) agrees to the value in the table. The "
           "smallest CVODE error measured anywhere ("
        << Err(min_cvode) << " rad) is " << Fmt("%.0f", min_cvode / agree_dop)
        << "x the largest disagreement of the two DOP853 solutions and " << Fmt("%.0f", min_cvode / agree_bdf)

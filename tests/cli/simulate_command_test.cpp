@@ -139,7 +139,7 @@ TEST_F(CliTest, DefaultRunWritesTrajectoryAndSummary) {
   EXPECT_EQ(j["parameters"], ResolvedParameters(Params{})) << "every option, as used";
   for (const auto& o : ModelOptions().options()) {
     const size_t dot = o.name.find('.');
-    // The realistic actuator's options (MODEL.md 7) are written only when set.
+    // The realistic actuator's options (docs/model.md 7) are written only when set.
     const bool written = !o.in_json || o.in_json(Params{});
     EXPECT_EQ(j["parameters"][o.name.substr(0, dot)].contains(o.name.substr(dot + 1)), written) << o.name;
   }

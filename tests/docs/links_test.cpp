@@ -182,7 +182,7 @@ TEST(DocsLinks, TheModelIsCitedAsDocsModelMdOnly) {
     for (size_t at = lower.find(name); at != std::string::npos; at = lower.find(name, at + 1)) {
       const size_t start = at >= 5 ? at - 5 : 0;
       if (text.compare(start, at + name.size() - start, kPath) == 0) continue;
-      // The whole word cited ("shared/MODEL.md", "`MODEL.md`") and its line.
+      // The whole word cited ("docs/model.md", "`docs/model.md`") and its line.
       size_t word = at;
       while (word > 0 && !std::isspace(static_cast<unsigned char>(text[word - 1]))) --word;
       const size_t line_start = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;

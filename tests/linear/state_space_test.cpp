@@ -10,7 +10,7 @@
 namespace tra::linear {
 namespace {
 
-// The plant of MODEL.md 8 with a lag: (dphi, domega, u_a),
+// The plant of docs/model.md 8 with a lag: (dphi, domega, u_a),
 // dphi'' = l eta u_a + a dphi, u_a' = (u - u_a) / tau.
 StateSpace LaggedPlant(double a, double b, double tau) {
   StateSpace g;

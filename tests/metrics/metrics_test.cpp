@@ -1,4 +1,4 @@
-// The metrics of MODEL.md section 6 (src/metrics/metrics.cpp) on short
+// The metrics of docs/model.md section 6 (src/metrics/metrics.cpp) on short
 // hand-made row sequences whose answers are worked out in the comments. All
 // inputs are dyadic (0.25, 2.75, ...) or chosen so that every operation of the
 // accumulator is exact, so the answers are compared exactly.

@@ -1,5 +1,5 @@
 // The one table of simulate options (src/model/options.cpp): names, units,
-// help, rules, defaults (MODEL.md section 5, Case 1), strict parsing of
+// help, rules, defaults (docs/model.md section 5, Case 1), strict parsing of
 // values, and the exact round trip Params -> INI -> Params.
 #include "model/options.hpp"
 
@@ -103,7 +103,7 @@ TEST(Options, EveryOptionHasUnitHelpAndAccessors) {
 }
 
 TEST(Options, UnitsOfTheAngleOptions) {
-  // MODEL.md: angles in study files are in degrees and such keys end in _deg.
+  // docs/model.md: angles in study files are in degrees and such keys end in _deg.
   for (const auto& o : ModelOptions().options()) {
     const bool deg_key = o.name.size() > 4 && o.name.compare(o.name.size() - 4, 4, "_deg") == 0;
     if (deg_key) {
@@ -126,7 +126,7 @@ TEST(Options, EnumerationChoices) {
   EXPECT_TRUE(FindOption("plant.l")->choices.empty());
 }
 
-// MODEL.md section 5, Case 1 and the defaults its sections 1-4 name.
+// docs/model.md section 5, Case 1 and the defaults its sections 1-4 name.
 TEST(Options, DefaultsAreModelCase1) {
   const Params p;
   EXPECT_NO_THROW(p.Validate());
@@ -176,7 +176,7 @@ TEST(Options, DefaultsAreModelCase1) {
   EXPECT_EQ(p.controller.adaptation, Adaptation::kGradient);
   EXPECT_EQ(p.controller.switching, Switching::kSat);
   EXPECT_EQ(p.controller.f_hat_init, 0.0);
-  // Not fixed by MODEL.md (integrator settings, the controller in use): only sane.
+  // Not fixed by docs/model.md (integrator settings, the controller in use): only sane.
   EXPECT_EQ(p.controller.type, ControllerType::kAismc);
   EXPECT_GT(p.sim.output_dt, 0.0);
   EXPECT_GT(p.sim.rtol, 0.0);
@@ -185,7 +185,7 @@ TEST(Options, DefaultsAreModelCase1) {
   EXPECT_LE(p.sim.atol, 1e-6);
 }
 
-// The same defaults seen through the options: the text MODEL.md writes, set on
+// The same defaults seen through the options: the text docs/model.md writes, set on
 // a fresh Params, reads back as the default.
 TEST(Options, DefaultsThroughTheOptions) {
   const std::vector<std::pair<std::string, std::string>> model = {
@@ -210,7 +210,7 @@ TEST(Options, DefaultsThroughTheOptions) {
     Params q;
     SetOption(q, name, text);
     EXPECT_EQ(Get(q, name), Get(defaults, name));
-    EXPECT_EQ(Get(defaults, name), text);  // and the default prints as MODEL.md writes it
+    EXPECT_EQ(Get(defaults, name), text);  // and the default prints as docs/model.md writes it
   }
 }
 
@@ -378,7 +378,7 @@ TEST(Options, IniRoundTripIsExact) {
   EXPECT_EQ(ResolvedParameters(LoadStudyFile(file.string())), ResolvedParameters(defaults));
 }
 
-// MODEL.md 7: the realistic actuator's options are left out of the INI echo
+// docs/model.md 7: the realistic actuator's options are left out of the INI echo
 // and the resolved parameters at their ideal defaults (so the paper's model
 // writes the same outputs as before they existed), and written once set.
 TEST(Options, RealisticActuatorOptionsOnlyWhenSet) {

@@ -122,7 +122,7 @@ TEST(ParamsValidate, SignSwitchingWithTheContinuousController) {
                                   "--controller.switching=sign", "--controller.type=pid"}).Validate());
 }
 
-// MODEL.md 7: a delay of whole samples has no meaning without samples.
+// docs/model.md 7: a delay of whole samples has no meaning without samples.
 TEST(ParamsValidate, DelayWithTheContinuousController) {
   const std::string m =
       ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0", "--controller.delay_samples=1"});

@@ -1,4 +1,4 @@
-// The mass's modes and transitions (MODEL.md section 1) and the reference.
+// The mass's modes and transitions (docs/model.md section 1) and the reference.
 #include "model/plant.hpp"
 
 #include <gtest/gtest.h>

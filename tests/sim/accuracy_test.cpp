@@ -1,7 +1,7 @@
 // The simulator (CVODE, and sim.method=dopri5; the default tolerances unless
 // a scenario says otherwise) against an independent high-accuracy
-// solution of MODEL.md (tests/support: 8th-order fixed-step Runge-Kutta with
-// exact event location, written from MODEL.md alone), for every option of
+// solution of docs/model.md (tests/support: 8th-order fixed-step Runge-Kutta with
+// exact event location, written from docs/model.md alone), for every option of
 // the model: every row within the contract divided by kDefaultMargin (1e-7
 // rad in phi, 1e-7 m in l_m), every event within 1e-7 s, the same mass modes
 // and events; the sampled sign-switching law within the contract itself

@@ -19,7 +19,7 @@ const O kStickSlip = {{"reference.type", "cosine"}, {"reference.amplitude_deg", 
                       {"mass.mu_k", "0.15"},        {"mass.mu_s", "0.2"},             {"mass.l_init", "0"},
                       {"sim.phi0_deg", "0"},        {"sim.t_end", "6"}};
 const O kContinuous = {{"controller.sample_time", "0"}, {"sensor.noise_std_deg", "0"}};
-// MODEL.md 7: a weaker rotor, a lagged actuator and a computation delay together.
+// docs/model.md 7: a weaker rotor, a lagged actuator and a computation delay together.
 const O kRealistic = {{"actuator.effectiveness", "0.8"}, {"actuator.tau", "0.02"}, {"controller.delay_samples", "3"}};
 
 O With(O base, const O& extra) {
@@ -81,7 +81,7 @@ const std::vector<AccuracyScenario>& SampledAccuracyScenarios() {
        With(kStickSlip, {{"sim.method", "dopri5"}, {"controller.type", "pid"}, {"mass.friction", "paper"}})},
       {"dopri5_restart_hold", {{"sim.method", "dopri5"}, {"sim.hold", "restart"}}},
       {"dopri5_loose_tolerance", {{"sim.method", "dopri5"}, {"sim.rtol", "1e-6"}, {"sim.atol", "1e-8"}}},
-      // MODEL.md 7, each option alone and all three, both integrators.
+      // docs/model.md 7, each option alone and all three, both integrators.
       {"lag_pid", {{"actuator.tau", "0.03"}, {"controller.type", "pid"}}, true},
       {"delay_case2", With(kCase2, {{"controller.delay_samples", "5"}}), true},
       {"realistic_aismc", kRealistic, true},
@@ -109,7 +109,7 @@ const std::vector<AccuracyScenario>& ContinuousAccuracyScenarios() {
       {"dopri5_clamp_and_layer",
        With(kContinuous, {{"sim.method", "dopri5"}, {"sim.phi0_deg", "-40"}, {"actuator.u_max", "20"}})},
       {"dopri5_stick_slip", With(kContinuous, With(kStickSlip, {{"sim.method", "dopri5"}}))},
-      // MODEL.md 7 in continuous mode: effectiveness and lag (a delay is refused there).
+      // docs/model.md 7 in continuous mode: effectiveness and lag (a delay is refused there).
       {"lagged_aismc", With(kContinuous, {{"actuator.effectiveness", "0.8"}, {"actuator.tau", "0.02"}}), true},
       {"lagged_clamp_pid",
        With(kContinuous,

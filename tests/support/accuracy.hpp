@@ -17,7 +17,7 @@
 
 namespace tra::testing {
 
-/// The accuracy contract (MODEL.md): every grid row within 1e-6 rad in phi
+/// The accuracy contract (docs/model.md): every grid row within 1e-6 rad in phi
 /// and 1e-6 m in l_m, every mass event within 1e-6 s.
 inline constexpr double kContractPhi = 1e-6;    // rad
 inline constexpr double kContractLm = 1e-6;     // m
@@ -36,7 +36,7 @@ using OptionList = std::vector<std::pair<std::string, std::string>>;
 struct AccuracyScenario {
   std::string name;
   OptionList options;
-  /// Also compare the applied input u of every row (MODEL.md 7: the delayed,
+  /// Also compare the applied input u of every row (docs/model.md 7: the delayed,
   /// lagged input) to 1e-6 relative; off where a switching decision may flip.
   bool check_u = false;
   bool continuous() const;  ///< sets controller.sample_time = 0

@@ -1,4 +1,4 @@
-// The hybrid model of shared/MODEL.md for independent solvers: the
+// The hybrid model of docs/model.md for independent solvers: the
 // right-hand side with its branches locked, the event functions, the
 // transitions, and the sampled and continuous drivers, written from that
 // page alone (it shares only the data types of src/model and src/sim with
@@ -54,7 +54,7 @@ namespace hybrid {
 // continuous controller; in sampled mode their derivatives are zero and the
 // controller keeps its own discrete states. The effort integral moves with
 // the continuous controller and, in sampled mode, with a lagged actuator
-// (MODEL.md 7: u_a is then not constant between samples). The applied input
+// (docs/model.md 7: u_a is then not constant between samples). The applied input
 // u_a is a state only with a lagged actuator (actuator.tau > 0), else its
 // derivative is zero.
 
@@ -115,7 +115,7 @@ struct Command {
 class Model {
  public:
   /// @throws std::invalid_argument for a continuous controller with sign
-  ///         switching (ill-posed, MODEL.md 3), Coulomb friction with
+  ///         switching (ill-posed, docs/model.md 3), Coulomb friction with
   ///         mu_k > mu_s, or a non-positive grid step.
   explicit Model(const Params& p) : p_(p) {
     continuous_ = p.controller.sample_time == 0.0;
@@ -178,7 +178,7 @@ class Model {
       if (smc_ && p_.controller.adaptation == Adaptation::kGradient)
         d[kFhat] = p_.controller.gamma * cmd.s;
     }
-    // MODEL.md 7: u_a' = (clamp(u_cmd) - u_a) / tau, or u_a = clamp(u_cmd) when tau = 0.
+    // docs/model.md 7: u_a' = (clamp(u_cmd) - u_a) / tau, or u_a = clamp(u_cmd) when tau = 0.
     const double u_a = Lagged() ? xs[kUa] : u_target;
     if (Lagged()) d[kUa] = (u_target - xs[kUa]) / p_.actuator.tau;
     if (continuous_ || Lagged()) d[kEffort] = u_a * u_a;
@@ -296,7 +296,7 @@ class Model {
   }
 
  private:
-  // ---- reference (MODEL.md 2) ---------------------------------------------
+  // ---- reference (docs/model.md 2) ---------------------------------------------
   struct Ref {
     double r, rd, rdd;
   };
@@ -308,7 +308,7 @@ class Model {
             -a * w * w * std::cos(w * t + phase)};
   }
 
-  // ---- plant (MODEL.md 1) -------------------------------------------------
+  // ---- plant (docs/model.md 1) -------------------------------------------------
   bool Lagged() const { return p_.actuator.tau > 0; }
   double Disturbance(const State& xs) const {
     return xs[kLm] * p_.mass.m * p_.plant.g * std::cos(xs[kPhi]) / p_.mass.J_m;
@@ -346,7 +346,7 @@ class Model {
     }
   }
 
-  // ---- continuous controller (MODEL.md 4) ---------------------------------
+  // ---- continuous controller (docs/model.md 4) ---------------------------------
   /// The command at (t, x). `locked`: evaluate the boundary layer on the
   /// branch sat_branch_ (extended smoothly past its kink) instead of by |s|.
   Command ContinuousCommand(double t, const State& xs, bool locked) const {
@@ -434,7 +434,7 @@ class Model {
     mass_ = next;
   }
 
-  /// Initial mode (MODEL.md 1). At a stop: an outward initial velocity is an
+  /// Initial mode (docs/model.md 1). At a stop: an outward initial velocity is an
   /// impact at t = 0 (event); at rest against a stop the mass stays there
   /// unless it is pushed inward.
   void InitMass() {
@@ -471,7 +471,7 @@ class Model {
   }
 
   // ---- the two drivers ------------------------------------------------------
-  /// @param u the applied input at t (MODEL.md 7).
+  /// @param u the applied input at t (docs/model.md 7).
   TrajectoryRow Row(double t, double phi_ref, double phi_meas, double u_cmd, double u, double s,
                     double f_hat) const {
     TrajectoryRow row;
@@ -524,7 +524,7 @@ class Model {
         const double sw = c.switching == Switching::kSat ? Sat(s, c.Gamma) : Sign(s);
         u_cmd = (-c.k2 * e - f_hat + ref.rdd - c.k1 * ed - c.C * sw) / p_.plant.l;
       }
-      // MODEL.md 7: the command computed at t_k is applied on [t_{k+d}, t_{k+d+1}), 0 before t_d.
+      // docs/model.md 7: the command computed at t_k is applied on [t_{k+d}, t_{k+d+1}), 0 before t_d.
       commands.push_back(Clamp(u_cmd));
       u_hold_ = k >= d ? commands[static_cast<size_t>(k - d)] : 0.0;
       sink(Row(t, ref.r, y, u_cmd, Lagged() ? x[kUa] : u_hold_, s, f_hat));

@@ -1,5 +1,5 @@
 // Reference solver: see reference_solver.hpp for the method. Written from
-// shared/MODEL.md only; the model, its events and transitions are in
+// docs/model.md only; the model, its events and transitions are in
 // hybrid_model.hpp, the tableaus in rk_tableau.hpp.
 #include "support/reference_solver.hpp"
 

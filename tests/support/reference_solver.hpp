@@ -1,4 +1,4 @@
-// An independent reference solution of the model of shared/MODEL.md, written
+// An independent reference solution of the model of docs/model.md, written
 // from that page alone (it shares only the data types of src/model and
 // src/sim with the simulator), to check the CVODE simulator against.
 //
@@ -9,7 +9,7 @@
 // baselines, which build their integrators on it directly, e.g. the
 // fixed-step RK4 as hybrid::FixedStepRk<Rk4Tableau>: tests/bench/methods.cpp.)
 // Every discontinuity of the right-hand side is an event: the mass
-// transitions of MODEL.md section 1 and, with the continuous controller, the
+// transitions of docs/model.md section 1 and, with the continuous controller, the
 // kinks of the actuator clamp (|u_cmd| = u_max) and of the boundary layer
 // (|s| = Gamma).
 // Between events the right-hand side is evaluated with the current branch
@@ -50,17 +50,17 @@ struct ReferenceSolution {
   /// break- when the mass hits a stop while pushed back inward).
   std::vector<tra::MassEvent> events;
   /// integral of u_a^2 over [0, t_N] (sampled: sum_{k<N} u_k^2 Ts; with a lagged
-  /// actuator, MODEL.md 7, the integral of the lagged u_a).
+  /// actuator, docs/model.md 7, the integral of the lagged u_a).
   double effort = 0;
   /// Time in [0, t_N] with |u_cmd| >= u_max (sampled: Ts * #{k < N : |u_cmd_k| >= u_max}).
   double saturated_time = 0;
 };
 
-/// Simulates `p` (MODEL.md) with the sensor noise `noise` (sample k used at
+/// Simulates `p` (docs/model.md) with the sensor noise `noise` (sample k used at
 /// sample k; missing samples are zero; ignored with the continuous controller).
 /// Params::Validate is not called: the caller passes a valid set.
 /// @throws std::invalid_argument for a continuous controller with sign
-///         switching (ill-posed, MODEL.md 3), substeps < 1, Coulomb friction
+///         switching (ill-posed, docs/model.md 3), substeps < 1, Coulomb friction
 ///         with mu_k > mu_s, or a non-positive grid step.
 /// @throws std::runtime_error if the events do not let time advance (Zeno).
 ReferenceSolution ReferenceSimulate(const tra::Params& p,

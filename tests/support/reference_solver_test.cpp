@@ -484,7 +484,7 @@ TEST(ReferenceSolverContinuous, ClampedProportionalControllerIsExact) {
 }
 
 // ---------------------------------------------------------------------------
-// The sampled AISMC follows MODEL.md 4 sample by sample.
+// The sampled AISMC follows docs/model.md 4 sample by sample.
 
 TEST(ReferenceSolverController, SampledAismcFollowsTheDiscreteLaws) {
   for (const Switching sw : {Switching::kSat, Switching::kSign}) {
