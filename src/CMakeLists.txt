@@ -1,9 +1,18 @@
-add_library(tra_core
+# Helpers every part uses (files, numbers, text, progress, the seeded normal
+# stream), depending on nothing else of tra.
+add_library(tra_base
   base/files.cpp
+  base/normal_stream.cpp
   base/number.cpp
   base/progress.cpp
   base/stop_signal.cpp
   base/text.cpp
+)
+target_include_directories(tra_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
+target_link_libraries(tra_base PUBLIC Threads::Threads)  # base/parallel.hpp
+
+add_library(tra_core
   config/command_line.cpp
   config/ini.cpp
   config/option.cpp
@@ -26,6 +35,7 @@ add_library(tra_core
 target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_core PUBLIC
+  tra_base
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
   Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
@@ -178,7 +188,7 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
+set(TRA_INSTALLED_LIBRARIES tra_base tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
                              tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

@@ -1,10 +1,12 @@
-// Sensor noise generated from a seed, reproducible on every platform. (A
-// recorded sequence is read and written by src/io/noise_file.)
+// Sensor noise generated from a seed (base/normal_stream.hpp), reproducible
+// on every platform. (A recorded sequence is read and written by
+// src/io/noise_file.)
 #pragma once
 
 #include <cstdint>
-#include <random>
 #include <vector>
+
+#include "base/normal_stream.hpp"
 
 namespace tra {
 
@@ -14,20 +16,6 @@ struct Params;
 struct NoiseSample {
   double n_phi = 0;   ///< [rad]
   double n_rate = 0;  ///< [rad/s]
-};
-
-/// Standard normal deviates from std::mt19937_64 by the Marsaglia polar
-/// method, written here (not std::normal_distribution, whose algorithm is
-/// the library's choice) so that a seed gives the same stream everywhere.
-class NormalStream {
- public:
-  explicit NormalStream(std::uint64_t seed) : engine_(seed) {}
-  double Next();
-
- private:
-  std::mt19937_64 engine_;
-  double spare_ = 0;
-  bool has_spare_ = false;
 };
 
 /// The noise of one run. At each sample both channels are drawn (angle
