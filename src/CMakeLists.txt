@@ -12,6 +12,14 @@ target_include_directories(tra_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_base PUBLIC Threads::Threads)  # base/parallel.hpp
 
+# Requirements in signal temporal logic: the formula reader and printer,
+# robustness over a run's signals.
+add_library(tra_requirements
+  requirements/parse.cpp
+  requirements/robustness.cpp
+)
+target_link_libraries(tra_requirements PUBLIC tra_base)
+
 add_library(tra_core
   config/command_line.cpp
   config/ini.cpp
@@ -188,7 +196,7 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_base tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
+set(TRA_INSTALLED_LIBRARIES tra_base tra_requirements tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
                              tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

@@ -22,7 +22,7 @@ foreach(source ${TRA_TEST_SOURCES})
   string(REPLACE "/" "_" name ${name})
   set(target test_${name})
   add_executable(${target} ${source})
-  target_link_libraries(${target} PRIVATE tra_cli tra_test_support GTest::gtest GTest::gtest_main)
+  target_link_libraries(${target} PRIVATE tra_cli tra_requirements tra_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE
     TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TRA_EXECUTABLE="$<TARGET_FILE:tra>")
