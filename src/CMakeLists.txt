@@ -13,10 +13,11 @@ target_include_directories(tra_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(tra_base PUBLIC Threads::Threads)  # base/parallel.hpp
 
 # Requirements in signal temporal logic: the formula reader and printer,
-# robustness over a run's signals.
+# robustness over a run's signals, subset simulation for rare events.
 add_library(tra_requirements
   requirements/parse.cpp
   requirements/robustness.cpp
+  requirements/subset_simulation.cpp
 )
 target_link_libraries(tra_requirements PUBLIC tra_base)
 
