@@ -1,8 +1,9 @@
 // A deterministic mutation fuzzer of the input readers: the INI reader
-// (config::ParseIni), the noise-file reader (ReadNoiseFile) and the option
+// (config::ParseIni), the noise-file reader (ReadNoiseFile), the option
 // parser (config::ParseArgs + Invocation::Load + Params::Validate, as every
-// command runs them). Inputs are the files of tests/fuzz/corpus/ mutated by a
-// fixed-seed generator for a fixed number of rounds; each input must be taken
+// command runs them) and the requirement reader (requirements::ParseRequirement).
+// Inputs are the files of tests/fuzz/corpus/ mutated by a fixed-seed
+// generator for a fixed number of rounds; each input must be taken
 // or refused with the documented exception (UsageError, std::invalid_argument),
 // never crash, hang or throw anything else. Under the sanitizers (the ASan CI
 // build) this also checks every read and write of the readers.
@@ -25,6 +26,7 @@
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
 #include "model/params.hpp"
+#include "requirements/stl.hpp"
 #include "support/time_guard.hpp"
 
 namespace tra {
@@ -53,9 +55,16 @@ const std::vector<std::string> kTokens = {
     "[controller]", "[mass]", "l_max = 1e-290", "Gamma = 1e-9", "sample_time = 0", "k,n_phi,n_rate",
     std::string(5000, '9'), "\xff\xfe", "=="};
 
+// Pieces of formulas, for the requirement reader.
+const std::vector<std::string> kFormulaTokens = {
+    "(", ")", "[", "]", ",", "[0,]", "[2,1]", "[-1,2]", "abs(", "<", "<=", ">", ">=", " and ", " or ", " implies ",
+    " until[0,1] ", "not ", "always[0,1] ", "eventually[0.5,] ", "phi", "e_deg", "phii", "-", ".5", "1e999", "1e-9",
+    "nan", " ", "\t", std::string(300, '('), std::string(1, '\0'), "\xff", "not (", " and u > 1", " or (s < 2)",
+    " implies eventually[0,0.5] phi < 0", " until[0.5,] abs(f_r) <= 3", "always[0,] not ", "0", "1"};
+
 // One random change of `text`: a byte flipped, inserted or removed, a token
 // inserted, a piece duplicated or cut.
-void Mutate(std::string& text, std::mt19937_64& rng) {
+void Mutate(std::string& text, std::mt19937_64& rng, const std::vector<std::string>& tokens = kTokens) {
   auto pick = [&](size_t n) { return n == 0 ? size_t{0} : static_cast<size_t>(rng() % n); };
   const size_t at = pick(text.size() + 1);
   switch (rng() % 6) {
@@ -66,7 +75,7 @@ void Mutate(std::string& text, std::mt19937_64& rng) {
     case 2:
       if (at < text.size()) text.erase(at, 1 + pick(8));
       break;
-    case 3: text.insert(at, kTokens[pick(kTokens.size())]); break;
+    case 3: text.insert(at, tokens[pick(tokens.size())]); break;
     case 4: {
       const size_t from = pick(text.size() + 1);
       text.insert(at, text.substr(from, pick(64)));
@@ -76,10 +85,11 @@ void Mutate(std::string& text, std::mt19937_64& rng) {
   }
 }
 
-std::string Mutant(const std::string& seed, std::mt19937_64& rng) {
+std::string Mutant(const std::string& seed, std::mt19937_64& rng, const std::vector<std::string>& tokens = kTokens,
+                   int max_changes = 8) {
   std::string text = seed;
-  const int changes = 1 + static_cast<int>(rng() % 8);
-  for (int i = 0; i < changes; ++i) Mutate(text, rng);
+  const int changes = 1 + static_cast<int>(rng() % static_cast<unsigned>(max_changes));
+  for (int i = 0; i < changes; ++i) Mutate(text, rng, tokens);
   return text;
 }
 
@@ -165,6 +175,48 @@ TEST(Fuzz, OptionParserTakesOrRefusesEveryMutant) {
   });
   fs::remove(file);
   EXPECT_GT(taken, 0);
+}
+
+// A formula read is one the printer writes back to a text that reads to the
+// same canonical text, and that evaluates over a few rows.
+TEST(Fuzz, RequirementReaderTakesOrRefusesEveryMutant) {
+  std::mt19937_64 rng(kSeed + 3);
+  std::vector<std::string> seeds;
+  std::istringstream lines(ReadCorpus("requirements.txt"));
+  for (std::string line; std::getline(lines, line);) seeds.push_back(line);
+  ASSERT_FALSE(seeds.empty());
+  requirements::Signals signals({0, 0.5, 1, 2, 3.5});
+  for (const std::string& column : requirements::SignalNames())
+    if (column != "e" && column.find("_deg") == std::string::npos) signals.Set(column, {1, -2, 0.5, 3, -0.25});
+  int taken = 0;
+  testing::WithinSeconds(kLimitS, "the requirement reader", [&] {
+    for (int round = 0; round < kRounds; ++round) {
+      // Every other round joins two seeds into a larger formula, and one in four
+      // keeps that join unchanged (so that many formulas are read, printed and
+      // evaluated); the others make one or two changes: a formula is short, and
+      // most changes break it.
+      std::string text = seeds[static_cast<size_t>(round) % seeds.size()];
+      if (round % 2 == 1) {
+        const char* joins[] = {" and ", " or ", " implies ", " until[0,1] "};
+        text = "(" + text + ")" + joins[rng() % 4] + "(" + seeds[rng() % seeds.size()] + ")";
+      }
+      if (round % 4 != 1) text = Mutant(text, rng, kFormulaTokens, 2);
+      std::string canonical;
+      try {
+        const requirements::Formula formula = requirements::ParseRequirement("fuzz", text);
+        canonical = requirements::CanonicalText(formula);
+        requirements::Robustness(formula, signals);
+        ++taken;
+      } catch (const std::invalid_argument&) {
+        continue;
+      }
+      std::string again;
+      EXPECT_NO_THROW(again = requirements::CanonicalText(requirements::ParseRequirement("fuzz", canonical))) << text;
+      EXPECT_EQ(again, canonical) << text;
+    }
+    return 0;
+  });
+  EXPECT_GT(taken, kRounds / 4);  // the unchanged joins (a quarter of the rounds) and some mutants
 }
 
 }  // namespace
