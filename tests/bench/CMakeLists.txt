@@ -31,3 +31,13 @@ endif()
 add_test(NAME bench_smoke
   COMMAND tra_bench --quick --report ${CMAKE_CURRENT_BINARY_DIR}/quick-report)
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 300)
+
+# The cost of requirements (src/requirements) next to a Monte Carlo run's
+# simulation: `tra_bench_requirements` prints it (not a test; the smoke test
+# only runs it).
+add_executable(tra_bench_requirements requirements_bench.cpp measure.cpp heap_hook.cpp)
+target_include_directories(tra_bench_requirements PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(tra_bench_requirements PRIVATE tra_core tra_montecarlo tra_requirements)
+target_compile_definitions(tra_bench_requirements PRIVATE TRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME bench_requirements_smoke COMMAND tra_bench_requirements --quick)
+set_tests_properties(bench_requirements_smoke PROPERTIES TIMEOUT 300)
