@@ -1,5 +1,7 @@
 add_library(tra_core
   base/files.cpp
+  base/folder_lock.cpp
+  base/input_file.cpp
   base/number.cpp
   base/progress.cpp
   base/stop_signal.cpp

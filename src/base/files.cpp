@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "base/errors.hpp"
+#include "base/folder_lock.hpp"
 
 namespace fs = std::filesystem;
 
@@ -31,6 +32,8 @@ struct TempSlot {
 };
 TempSlot g_temps[kTempSlots];
 
+}  // namespace
+
 int RegisterTemporary(const std::string& path) {
   if (path.size() >= kTempPathMax) return -1;
   for (int i = 0; i < kTempSlots; ++i) {
@@ -46,6 +49,8 @@ int RegisterTemporary(const std::string& path) {
 void ReleaseTemporary(int slot) {
   if (slot >= 0) g_temps[slot].used.store(false);
 }
+
+namespace {
 
 extern "C" void RemoveTemporariesAndDie(int sig) {
   for (auto& slot : g_temps)
@@ -94,6 +99,7 @@ void EnsureWritableDir(const std::string& dir) {
   if (!f) throw UsageError("--out " + dir + ": folder is not writable: " + std::strerror(errno));
   std::fclose(f);
   std::remove(probe.c_str());
+  LockFolderForWriting(dir);
   RemoveStaleTemporaries(dir);
 }
 

@@ -10,9 +10,10 @@
 
 namespace tra {
 
-/// Creates DIR if needed and checks that a file can be created in it; removes
+/// Creates DIR if needed and checks that a file can be created in it; takes it
+/// for this run's writing (LockFolderForWriting, base/folder_lock.hpp); removes
 /// the stale temporaries of killed runs there (RemoveStaleTemporaries).
-/// @throws UsageError "--out DIR: ..." otherwise.
+/// @throws UsageError "--out DIR: ..." otherwise, or when another run writes there.
 void EnsureWritableDir(const std::string& dir);
 
 /// A file written under a temporary name in the same folder, renamed to its
@@ -48,6 +49,13 @@ std::string TemporaryName(const std::string& path);
 /// Removes the temporaries (TemporaryName) in `dir` left by processes that no
 /// longer run (a SIGKILL); those of running processes stay.
 void RemoveStaleTemporaries(const std::string& dir);
+
+/// Registers `path` to be removed if SIGINT, SIGTERM or SIGHUP ends the process
+/// (RemoveTemporariesOnSignal); returns the slot for ReleaseTemporary, or -1
+/// when every slot is taken (the file then stays behind, harmlessly).
+int RegisterTemporary(const std::string& path);
+/// Forgets a path registered by RegisterTemporary (the caller removes it).
+void ReleaseTemporary(int slot);
 
 /// Makes SIGINT, SIGTERM and SIGHUP remove the temporaries of the AtomicFiles
 /// still open before the process ends the default way. Called once by main().

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <ostream>
 
+#include "base/folder_lock.hpp"
+#include "base/text.hpp"
 #include "cli/version.hpp"
 
 namespace tra::cli {
@@ -76,6 +78,7 @@ int Run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     names += std::string(names.empty() ? "" : ", ") + c.name;
     if (args[0] != c.name) continue;
     try {
+      const FolderLockScope locks("tra " + Join(args, " "));
       return c.run(rest, out, err);
     } catch (...) {
       return ReportFailure(c.name, err);

@@ -1,12 +1,10 @@
 #include "config/ini.hpp"
 
-#include <sys/stat.h>
-
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 
 #include "base/errors.hpp"
+#include "base/input_file.hpp"
 #include "base/text.hpp"
 
 namespace tra::config {
@@ -115,21 +113,6 @@ IniFile ParseIni(const std::string& path, const std::string& text) {
   return file;
 }
 
-IniFile ReadIni(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) throw UsageError(path + ": cannot be opened for reading");
-  if (S_ISDIR(st.st_mode)) throw UsageError(path + ": is a folder, not a study file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError(path + ": cannot be opened for reading");
-  std::string text;
-  char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    text.append(buf, static_cast<size_t>(in.gcount()));
-    if (text.size() > kMaxIniBytes)
-      throw UsageError(path + ": larger than " + std::to_string(kMaxIniBytes >> 20) + " MiB, not a study file");
-  }
-  if (in.bad()) throw UsageError(path + ": read error: " + std::strerror(errno));
-  return ParseIni(path, text);
-}
+IniFile ReadIni(const std::string& path) { return ParseIni(path, ReadInputFile(path, "study file", kMaxIniBytes)); }
 
 }  // namespace tra::config

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +13,10 @@
 namespace tra {
 
 namespace {
+
+// A noise sample beyond one and a half turns is no model of a sensor's error (an angle is known to
+// within a turn at least); larger values are a wrong file or wrong units.
+constexpr double kMaxNoiseRad = 10.0;
 
 [[noreturn]] void FileError(const std::string& path, long line, const std::string& rule) {
   throw std::invalid_argument("sensor.noise_file " + path + (line > 0 ? ":" + std::to_string(line) : "") + ": " + rule);
@@ -70,10 +75,14 @@ std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows) {
     ++line_no;
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     if (line_no == 1 && line.find_first_of("0123456789") != 0 && line[0] != '-' && line[0] != '+') {
-      if (line.rfind("k,", 0) != 0) FileError(path, line_no, "header must be k,n_phi,n_rate");
+      std::string header = line;
+      header.erase(std::remove_if(header.begin(), header.end(), [](char c) { return c == ' ' || c == '\t'; }),
+                   header.end());
+      if (header != "k,n_phi,n_rate") FileError(path, line_no, "header must be k,n_phi,n_rate, is '" + line + "'");
       continue;  // header
     }
     double fields[3];
+    std::string texts[3];
     size_t start = 0;
     for (int i = 0; i < 3; ++i) {
       const size_t comma = line.find(',', start);
@@ -81,10 +90,16 @@ std::vector<NoiseSample> ReadNoiseFile(const std::string& path, long min_rows) {
       if (last != (comma == std::string::npos))
         FileError(path, line_no, "each row must have exactly 3 fields k,n_phi,n_rate");
       const std::string field = line.substr(start, last ? std::string::npos : comma - start);
+      texts[i] = field;
       if (!ParseField(field, fields[i]))
         FileError(path, line_no, "field " + std::to_string(i + 1) + " '" + field + "' is not a finite number");
       start = comma + 1;
     }
+    for (int i = 1; i < 3; ++i)
+      if (std::fabs(fields[i]) > kMaxNoiseRad)
+        FileError(path, line_no,
+                  std::string(i == 1 ? "n_phi" : "n_rate") + " = " + texts[i] + " is no sensor noise: |n| must be <= " +
+                      std::to_string(static_cast<int>(kMaxNoiseRad)) + " rad");
     if (fields[0] != static_cast<double>(out.size()))
       FileError(path, line_no, "k must count 0, 1, 2, ... in order; expected " + std::to_string(out.size()));
     out.push_back({fields[1], fields[2]});

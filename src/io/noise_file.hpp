@@ -15,8 +15,9 @@ namespace tra {
 /// The longest line a noise file may have (a row takes about 60 characters).
 constexpr std::size_t kMaxNoiseLine = 4096;
 
-/// Reads a noise file: CSV rows `k,n_phi,n_rate` (radians, decimal numbers),
-/// an optional header line, k = 0, 1, 2, ... in order; at least `min_rows`
+/// Reads a noise file: CSV rows `k,n_phi,n_rate` (radians, decimal numbers of
+/// magnitude at most 10 rad), an optional header line that is exactly
+/// `k,n_phi,n_rate`, k = 0, 1, 2, ... in order; at least `min_rows`
 /// rows; a regular file (not a folder or a device), lines of at most
 /// kMaxNoiseLine characters, no NUL bytes.
 /// @throws std::invalid_argument naming the file, the line and the rule.

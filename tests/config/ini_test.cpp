@@ -3,6 +3,7 @@
 #include "config/ini.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -94,11 +95,29 @@ TEST(Ini, ReadIniRefusesAFolderAMissingFileAndAnEndlessOne) {
     EXPECT_EQ(std::string(e.what()), dir + ": is a folder, not a study file");
   }
   EXPECT_THROW(ReadIni(dir + "/missing.ini"), UsageError);
+  // /dev/zero never ends, and a FIFO without a writer would block the read for ever: both are refused
+  // at once, before anything is read.
   try {
     ReadIni("/dev/zero");
     ADD_FAILURE();
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("larger than"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()), "/dev/zero: is a device, not a study file");
+  }
+  const std::string fifo = dir + "/pipe.ini";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    ReadIni(fifo);
+    ADD_FAILURE();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), fifo + ": is a FIFO (a named pipe), not a study file");
+  }
+  const std::string large = dir + "/large.ini";
+  std::ofstream(large) << std::string(kMaxIniBytes + 1, '#');
+  try {
+    ReadIni(large);
+    ADD_FAILURE();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), large + ": is 4194305 bytes, larger than the 4194304 bytes a study file may have");
   }
   const std::string file = dir + "/s.ini";
   std::ofstream(file) << "[sim]\nt_end = 2\n";

@@ -54,11 +54,12 @@ TEST_F(NoiseFileTest, WriteReadRoundTripIsBitExact) {
   p.sim.t_end = 3;
   p.sensor.rate_noise_std_deg = 0.3;
   std::vector<NoiseSample> noise = GenerateNoise(p);
-  // Values with no short decimal form, signed zero, subnormal and extremes.
+  // Values with no short decimal form, signed zero, subnormals and the extremes a noise sample may have.
   noise[0] = {-0.0, 0.0};
   noise[1] = {0.1 + 0.2, -1.0 / 3.0};
   noise[2] = {5e-324, -2.2250738585072014e-308};
-  noise[3] = {1e-310, 1.7976931348623157e308};
+  noise[3] = {1e-310, std::nextafter(10.0, 0.0)};
+  noise[4] = {-10.0, 10.0};
   const std::string path = (dir_ / "noise.csv").string();
   WriteNoiseFile(path, noise);
   const std::vector<NoiseSample> back = ReadNoiseFile(path, static_cast<long>(noise.size()));
@@ -157,6 +158,24 @@ TEST_F(NoiseFileTest, BadHeader) {
   const std::string m = ReadError(path, 1);
   EXPECT_TRUE(Contains(m, path + ":1")) << m;
   EXPECT_TRUE(Contains(m, "header")) << m;
+}
+
+TEST_F(NoiseFileTest, AHeaderIsExactlyTheThreeColumnNames) {
+  // A header that begins with "k," but names other columns is no noise file's header.
+  for (const std::string header : {"k,", "k,phi,rate", "k,n_phi", "k,n_phi,n_rate,x"}) {
+    const std::string path = Write("h.csv", header + "\n0,0.1,0\n");
+    EXPECT_TRUE(Contains(ReadError(path, 1), path + ":1: header must be k,n_phi,n_rate, is '" + header + "'"))
+        << header;
+  }
+  EXPECT_EQ(ReadNoiseFile(Write("ok.csv", " k , n_phi ,n_rate\r\n0,0.1,0\n"), 1).size(), 1u);
+}
+
+TEST_F(NoiseFileTest, ASampleBeyondTenRadiansIsNoSensorNoise) {
+  const std::string path = Write("huge.csv", "k,n_phi,n_rate\n0,0.1,0\n1,1e300,0\n");
+  EXPECT_TRUE(Contains(ReadError(path, 1), path + ":3: n_phi = 1e300 is no sensor noise: |n| must be <= 10 rad"));
+  const std::string rate = Write("rate.csv", "0,0.1,-10.5\n");
+  EXPECT_TRUE(Contains(ReadError(rate, 1), rate + ":1: n_rate = -10.5 is no sensor noise"));
+  EXPECT_EQ(ReadNoiseFile(Write("edge.csv", "0,10,-10\n"), 1)[0].n_phi, 10.0);
 }
 
 TEST_F(NoiseFileTest, WriteToAnUnwritablePathThrows) {
