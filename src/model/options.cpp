@@ -158,8 +158,12 @@ std::vector<ParamsOption> Integration() {
       Real<P>("sim.t_end", "s", "end time", Field(&P::sim, &S::t_end), Bounds::Positive().AtMost(1e6)),
       Real<P>("sim.phi0_deg", "deg", "initial roll angle", Field(&P::sim, &S::phi0_deg), Bounds::Closed(-1e3, 1e3)),
       Real<P>("sim.phi_dot0", "rad/s", "initial roll rate", Field(&P::sim, &S::phi_dot0), Bounds::Closed(-1e4, 1e4)),
-      Real<P>("sim.output_dt", "s", "output grid of the continuous mode", Field(&P::sim, &S::output_dt),
-              Bounds::Positive().AtMost(1e3)),
+      // Echoed only with the continuous controller: a sampled run has one row per sample and uses none.
+      AtDefault(Real<P>("sim.output_dt", "s",
+                        "output grid of the continuous mode (controller.sample_time = 0); a sampled run writes one "
+                        "row per sample and refuses any other value",
+                        Field(&P::sim, &S::output_dt), Bounds::Positive().AtMost(1e3)),
+                [](const P& p) { return p.continuous(); }),
       Real<P>("sim.rtol", "-", "relative tolerance of the integrator", Field(&P::sim, &S::rtol),
               Bounds::Positive().Below(1e-2)),
       Real<P>("sim.atol", "SI", "absolute tolerance of the integrator", Field(&P::sim, &S::atol),

@@ -108,13 +108,26 @@ void Params::Validate() const {
   ModelOptions().Check(*this);
   CheckMass(mass);
   CheckGains(controller);
+  // Before anything divides by the grid step: t_end / step can be far beyond a long (1e21 for a
+  // step of 1e-20 s), where GridIntervals() would overflow. The step that makes too many names itself.
+  if (!(sim.t_end / GridStep() <= 1e8)) {
+    const char* step = continuous() ? "sim.output_dt" : "controller.sample_time";
+    Fail(step, "give at most 1e8 grid intervals over sim.t_end = " + FormatDouble(sim.t_end) + " (at least " +
+                   FormatDouble(sim.t_end / 1e8) + " s)",
+         GridStep());
+  }
+  if (!continuous() && sim.output_dt != SimParams{}.output_dt)
+    Fail("sim.output_dt",
+         "be left at its default with the sampled controller (controller.sample_time = " +
+             FormatDouble(controller.sample_time) + " s: one trajectory row per sample); it sets the output grid of "
+             "the continuous controller only",
+         sim.output_dt);
   if (continuous()) {
     CheckContinuous(*this);
   } else if (!Divides(sim.t_end, controller.sample_time)) {
     Fail("controller.sample_time",
          "divide sim.t_end = " + FormatDouble(sim.t_end) + " into a whole number of samples", controller.sample_time);
   }
-  if (GridIntervals() > 100000000L) Fail("sim.t_end", "give at most 1e8 grid intervals", sim.t_end);
 }
 
 }  // namespace tra

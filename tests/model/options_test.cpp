@@ -317,7 +317,7 @@ Params UnusualParams() {
   p.sim.t_end = 10.0 / 3.0;
   p.sim.phi0_deg = -10.0 / 3.0;
   p.sim.phi_dot0 = 0.1 * 3.0;
-  p.sim.output_dt = 1e-3 / 7.0;
+  // sim.output_dt stays at its default: a sampled run refuses any other (IniRoundTripOfTheOutputGrid).
   p.sim.rtol = 1e-10 / 3.0;
   p.sim.atol = 1e-13 / 7.0;
   p.sim.method = Method::kBdf;
@@ -346,10 +346,24 @@ class TempFolder {
   fs::path path_;
 };
 
+TEST(Options, IniRoundTripOfTheOutputGrid) {
+  // The continuous controller's output grid is echoed and read back exactly; a sampled run echoes none.
+  Params p;
+  p.controller.sample_time = 0;
+  p.sensor.noise_std_deg = 0;
+  p.sim.output_dt = 1e-3 / 7.0;
+  TempFolder tmp;
+  const fs::path file = tmp.path() / "study.ini";
+  std::ofstream(file) << ToIni(p);
+  EXPECT_EQ(Bits(LoadStudyFile(file.string()).sim.output_dt), Bits(p.sim.output_dt));
+  EXPECT_EQ(ToIni(Params{}).find("output_dt"), std::string::npos);
+}
+
 TEST(Options, IniRoundTripIsExact) {
   const Params p = UnusualParams();
   const Params defaults;
-  for (const auto& name : kModelOptionNames) EXPECT_NE(Get(p, name), Get(defaults, name)) << name << " is not changed";
+  for (const auto& name : kModelOptionNames)
+    if (name != "sim.output_dt") EXPECT_NE(Get(p, name), Get(defaults, name)) << name << " is not changed";
 
   TempFolder tmp;
   const fs::path file = tmp.path() / "study.ini";

@@ -212,5 +212,22 @@ TEST(ParamsValidate, TheContinuousModeRefusesABoundaryLayerThinnerThanItsRule) {
   EXPECT_NO_THROW(With(no_switching).Validate());  // no switching term, no layer
 }
 
+TEST(ParamsValidate, ASampleTimeThatGivesTooManySamplesNamesItself) {
+  // 10 s / 1e-20 s = 1e21 samples: beyond a long, where the count itself would overflow.
+  EXPECT_TRUE(Contains(ValidateMessage({"--controller.sample_time=1e-20"}),
+                       "controller.sample_time must give at most 1e8 grid intervals over sim.t_end = 10 (at least "
+                       "1e-07 s), is 1e-20"));
+  EXPECT_TRUE(Contains(ValidateMessage({"--controller.sample_time=0", "--sensor.noise_std_deg=0",
+                                        "--sim.output_dt=1e-12"}),
+                       "sim.output_dt must give at most 1e8 grid intervals"));
+  EXPECT_NO_THROW(With({"--controller.sample_time=1e-7"}).Validate());
+}
+
+TEST(ParamsValidate, AnOutputGridIsRefusedWithTheSampledController) {
+  EXPECT_TRUE(Contains(ValidateMessage({"--sim.output_dt=0.01"}),
+                       "sim.output_dt must be left at its default with the sampled controller"));
+  EXPECT_NO_THROW(With({"--sim.output_dt=0.01", "--controller.sample_time=0", "--sensor.noise_std_deg=0"}).Validate());
+}
+
 }  // namespace
 }  // namespace tra

@@ -248,6 +248,7 @@ TEST(SimulatorContinuous, SampledRunConvergesToContinuousAtFirstOrder) {
   for (double ts : {1e-3, 5e-4, 2.5e-4, 1.25e-4}) {
     Params p = cont;
     p.controller.sample_time = ts;
+    p.sim.output_dt = SimParams{}.output_dt;  // a sampled run has one row per sample
     const std::vector<TrajectoryRow> rows = Rows(p);
     const long stride = std::lround(0.01 / ts);
     double err = 0;
