@@ -33,7 +33,8 @@ nlohmann::json MetricsJson(const Metrics& m) {
           {"max_abs_u", Number(m.max_abs_u)},
           {"saturated_fraction", Number(m.saturated_fraction)},
           {"overshoot_pct", Optional(m.overshoot_pct)},
-          {"settling_time", Optional(m.settling_time)}};
+          {"settling_time", Optional(m.settling_time)},
+          {"settled", m.settled ? nlohmann::json(*m.settled) : nlohmann::json(nullptr)}};
 }
 
 nlohmann::json SummaryJson(const Params& params, const SimResult& result) {

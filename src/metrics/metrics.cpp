@@ -32,7 +32,8 @@ void MetricsAccumulator::Add(const TrajectoryRow& row) {
     const double span = phi_d_const_ - phi0_;
     const double dir = (span > 0) - (span < 0);
     max_excursion_ = std::fmax(max_excursion_, dir * (row.phi - phi_d_const_));
-    if (std::fabs(err) > 0.02 * std::fabs(span)) last_outside_ = row.t;
+    last_row_outside_ = std::fabs(err) > 0.02 * std::fabs(span);
+    if (last_row_outside_) last_outside_ = row.t;
   }
   t_last_ = row.t;
   ++rows_;
@@ -57,7 +58,8 @@ Metrics MetricsAccumulator::Finish() const {
     const double span = std::fabs(phi_d_const_ - phi0_);
     if (span > 0) {
       m.overshoot_pct = 100.0 * max_excursion_ / span;
-      m.settling_time = last_outside_;
+      m.settled = !last_row_outside_;
+      if (*m.settled) m.settling_time = last_outside_;
     }
   }
   return m;

@@ -20,7 +20,11 @@ struct Metrics {
   double max_abs_u = kUnset;
   double saturated_fraction = kUnset;
   std::optional<double> overshoot_pct;  ///< constant reference only
-  std::optional<double> settling_time;  ///< constant reference only
+  /// constant reference only: the last time the error is outside 2 % of |phi_d - phi(0)|; empty also
+  /// for a run that never settles (its error is outside the band at the end: see `settled`)
+  std::optional<double> settling_time;
+  /// constant reference only: whether the run ends inside the band (so that settling_time exists)
+  std::optional<bool> settled;
 };
 
 class MetricsAccumulator {
@@ -62,6 +66,7 @@ class MetricsAccumulator {
   double tv_ = 0, u_prev_ = 0, max_abs_u_ = 0;
   double max_excursion_ = 0;
   double last_outside_ = 0;
+  bool last_row_outside_ = false;
   double t_last_ = 0;
   // Sampled mode: the last row's command, which acts on [t_k, t_k+1) and so
   // counts toward effort and saturation only once a later row exists.

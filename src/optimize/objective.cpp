@@ -51,6 +51,7 @@ void AppendOutcome(std::string& bytes, const SampleOutcome& o) {
   for (double v : {m.rmse_rad, m.rmse_deg, m.effort, m.tv_u, m.max_abs_u, m.saturated_fraction}) PutF64(bytes, v);
   PutOptional(bytes, m.overshoot_pct);
   PutOptional(bytes, m.settling_time);
+  PutOptional(bytes, m.settled ? std::optional<double>(*m.settled ? 1.0 : 0.0) : std::nullopt);
   PutU64(bytes, o.requirement_failed);
 }
 
@@ -63,6 +64,7 @@ SampleOutcome ReadOutcome(const std::string& bytes, size_t& at) {
     *v = GetF64(bytes, at);
   m.overshoot_pct = TakeOptional(bytes, at);
   m.settling_time = TakeOptional(bytes, at);
+  if (const auto settled = TakeOptional(bytes, at)) m.settled = *settled != 0;
   o.requirement_failed = GetU64(bytes, at) != 0;
   return o;
 }
@@ -99,6 +101,7 @@ Metrics FromMonteCarlo(const montecarlo::Outcome& o) {
   if (std::isfinite(overshoot)) m.overshoot_pct = overshoot;
   const double settling = o.metrics[montecarlo::kSettlingTime];
   if (std::isfinite(settling)) m.settling_time = settling;
+  if (m.overshoot_pct) m.settled = std::isfinite(settling);  // a constant reference: empty = never settled
   return m;
 }
 

@@ -206,9 +206,8 @@ std::string MetricsTable(const Ctx& x) {
       const Run& run = x.R(c, k);
       const Metrics& m = run.result.metrics;
       std::string settle = "n/a (cosine)";
-      if (m.settling_time) {
-        settle = *m.settling_time >= run.params.sim.t_end ? "not settled (> " + FormatDouble(run.params.sim.t_end) + ")"
-                                                          : N(*m.settling_time);
+      if (m.settled) {
+        settle = *m.settled ? N(*m.settling_time) : "not settled (> " + FormatDouble(run.params.sim.t_end) + ")";
       }
       rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), N(m.rmse_deg), N(run.extra.rmse_deg),
                       N(run.extra.max_abs_e_deg), m.overshoot_pct ? N3(*m.overshoot_pct) : "n/a (cosine)", settle,
@@ -342,7 +341,7 @@ std::string CaseOnePidDroop(const Ctx& x) {
         N(pid.extra.max_abs_e_deg) + " deg (" + N3(100.0 * pid.extra.max_abs_e_deg / span) +
         " % of the step) at t = " + N(pid.extra.t_max_abs_e) + " s, and at t = " +
         FormatDouble(p.sim.t_end) + " s it is still " + N(e_end) + " deg" +
-        If(pid.result.metrics.settling_time && *pid.result.metrics.settling_time >= p.sim.t_end,
+        If(pid.result.metrics.settled && !*pid.result.metrics.settled,
            ", so the run never settles. ", ". ");
   const auto [lo35, hi35] = ErrorRange(pid, 3.0, 5.0);
   md += "Between 3 and 5 s the error is " + N3(100.0 * lo35 / span) + "-" + N3(100.0 * hi35 / span) +

@@ -116,7 +116,7 @@ std::string Cell(double v, int digits) { return Sig(v, digits); }
 void PrintTable(const ReportData& data, std::ostream& out) {
   out << std::left << std::setw(7) << "case" << std::setw(12) << "controller" << std::right << std::setw(11)
       << "rmse_deg" << std::setw(11) << "rmse_rad" << std::setw(10) << "effort" << std::setw(10) << "tv_u"
-      << std::setw(9) << "max|u|" << std::setw(10) << "sat_frac" << std::setw(12) << "overshoot%" << std::setw(10)
+      << std::setw(9) << "max|u|" << std::setw(10) << "sat_frac" << std::setw(12) << "overshoot%" << std::setw(13)
       << "settle_s" << "\n";
   for (int c = 0; c < kCaseCount; ++c) {
     for (int k = 0; k < kControllerCount; ++k) {
@@ -125,8 +125,8 @@ void PrintTable(const ReportData& data, std::ostream& out) {
           << std::setw(11) << Cell(m.rmse_deg, 4) << std::setw(11) << Cell(m.rmse_rad, 4) << std::setw(10)
           << Cell(m.effort, 4) << std::setw(10) << Cell(m.tv_u, 4) << std::setw(9) << Cell(m.max_abs_u, 4)
           << std::setw(10) << Cell(m.saturated_fraction, 2) << std::setw(12)
-          << (m.overshoot_pct ? Cell(*m.overshoot_pct, 3) : std::string("-")) << std::setw(10)
-          << (m.settling_time ? Cell(*m.settling_time, 4) : std::string("-")) << "\n";
+          << (m.overshoot_pct ? Cell(*m.overshoot_pct, 3) : std::string("-")) << std::setw(13)
+          << (m.settling_time ? Cell(*m.settling_time, 4) : std::string(m.settled ? "not settled" : "-")) << "\n";
     }
   }
 }

@@ -123,6 +123,7 @@ TEST(MetricsAccumulator, RmseIsOfTheTrueAngleInRadiansAndDegrees) {
   // Overshoot and settling are defined for a constant reference only.
   EXPECT_FALSE(m.overshoot_pct.has_value());
   EXPECT_FALSE(m.settling_time.has_value());
+  EXPECT_FALSE(m.settled.has_value());
 }
 
 TEST(MetricsAccumulator, OvershootAndSettlingOfAConstantReference) {
@@ -137,6 +138,7 @@ TEST(MetricsAccumulator, OvershootAndSettlingOfAConstantReference) {
   ASSERT_TRUE(m.settling_time.has_value());
   EXPECT_DOUBLE_EQ(*m.overshoot_pct, 25.0);  // 100 * 0.25 / 1
   EXPECT_DOUBLE_EQ(*m.settling_time, 0.25);  // a band test |e| >= 0.02 would give 0.5
+  EXPECT_TRUE(*m.settled);
 }
 
 TEST(MetricsAccumulator, OvershootIsMeasuredTowardTheReferenceFromEitherSide) {
@@ -157,12 +159,18 @@ TEST(MetricsAccumulator, NoOvershootForAMonotoneApproachOrAnExcursionAway) {
   EXPECT_DOUBLE_EQ(*Response(-1.0, {-1.0, -1.5, -0.5, 0.0}).overshoot_pct, 0.0);
 }
 
-TEST(MetricsAccumulator, ARunThatNeverSettlesReportsItsLastRow) {
-  // Outside the band at the last row: settling_time is that row's time, the
-  // end of the run (the metric cannot tell "never" from "at the last sample").
+TEST(MetricsAccumulator, ARunThatNeverSettlesHasNoSettlingTime) {
+  // Outside the band at the last row: the run has not settled, so it has no settling time (reporting the
+  // end of the run, 0.75, would make "never" look like "at the last sample").
   const Metrics m = Response(-1.0, {-1.0, -0.5, 0.5, -0.5});
-  EXPECT_DOUBLE_EQ(*m.settling_time, 0.75);
+  ASSERT_TRUE(m.settled.has_value());
+  EXPECT_FALSE(*m.settled);
+  EXPECT_FALSE(m.settling_time.has_value());
   EXPECT_DOUBLE_EQ(*m.overshoot_pct, 50.0);
+  // Back inside the band at the last row: settled, at the last exit.
+  const Metrics late = Response(-1.0, {-1.0, -0.5, 0.5, 0.0});
+  EXPECT_TRUE(*late.settled);
+  EXPECT_DOUBLE_EQ(*late.settling_time, 0.5);
 }
 
 TEST(MetricsAccumulator, NoSpanNoOvershootOrSettling) {
@@ -170,6 +178,7 @@ TEST(MetricsAccumulator, NoSpanNoOvershootOrSettling) {
   const Metrics m = Response(0.0, {0.0, 0.5, 0.0});
   EXPECT_FALSE(m.overshoot_pct.has_value());
   EXPECT_FALSE(m.settling_time.has_value());
+  EXPECT_FALSE(m.settled.has_value());
 }
 
 TEST(MetricsAccumulator, NoRowsIsUnsetAndOneRowHasNoDuration) {
@@ -190,7 +199,8 @@ TEST(MetricsAccumulator, NoRowsIsUnsetAndOneRowHasNoDuration) {
   EXPECT_DOUBLE_EQ(one.max_abs_u, 3.0);
   EXPECT_DOUBLE_EQ(one.saturated_fraction, 0.0);
   EXPECT_DOUBLE_EQ(one.rmse_rad, 1.0);
-  EXPECT_DOUBLE_EQ(*one.settling_time, 0.0);
+  EXPECT_FALSE(*one.settled);  // outside the band at its only row
+  EXPECT_FALSE(one.settling_time.has_value());
 }
 
 }  // namespace
