@@ -2,6 +2,8 @@
 # stream), depending on nothing else of tra.
 add_library(tra_base
   base/files.cpp
+  base/folder_lock.cpp
+  base/input_file.cpp
   base/normal_stream.cpp
   base/number.cpp
   base/progress.cpp
