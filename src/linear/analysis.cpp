@@ -17,27 +17,24 @@ namespace {
 
 using Eigen::MatrixXd;
 
-// Continuous plant about phi* with the mass held at l_m (MODEL.md 8).
-StateSpace PlantModel(const Params& p, double a) {
-  const bool lagged = p.actuator.lagged();
-  const int n = lagged ? 3 : 2;
-  const double gain = p.plant.l * p.actuator.effectiveness;
+// Continuous plant about phi* with the mass held at l_m (MODEL.md 8), without
+// the actuator's lag: states (dphi, domega), input u_a.
+StateSpace PlantWithoutLag(const Params& p, double a) {
   StateSpace g;
-  g.A = MatrixXd::Zero(n, n);
-  g.B = MatrixXd::Zero(n, 1);
-  g.C = MatrixXd::Zero(2, n);
+  g.A = MatrixXd::Zero(2, 2);
+  g.B = MatrixXd::Zero(2, 1);
+  g.C = MatrixXd::Identity(2, 2);
   g.D = MatrixXd::Zero(2, 1);
   g.A(0, 1) = 1.0;
   g.A(1, 0) = a;
-  if (lagged) {
-    g.A(1, 2) = gain;
-    g.A(2, 2) = -1.0 / p.actuator.tau;
-    g.B(2, 0) = 1.0 / p.actuator.tau;
-  } else {
-    g.B(1, 0) = gain;
-  }
-  g.C(0, 0) = g.C(1, 1) = 1.0;
+  g.B(1, 0) = p.plant.l * p.actuator.effectiveness;
   return g;
+}
+
+// The same behind the lag u_a' = (u - u_a) / tau when actuator.tau > 0: states (dphi, domega, u_a).
+StateSpace PlantModel(const Params& p, double a) {
+  const StateSpace g = PlantWithoutLag(p, a);
+  return p.actuator.lagged() ? BehindLag(g, p.actuator.tau) : g;
 }
 
 // The loop's pieces joined, state (plant, controller, delay line): the open
@@ -190,7 +187,10 @@ LinearModel BuildModel(const Params& p, const OperatingPoint& op) {
   m.a = -op.l_m * p.mass.m * p.plant.g * std::sin(op.phi) / p.mass.J_m;
   m.plant = PlantModel(p, m.a);
   m.controller = ControllerModel(p);
-  if (!p.continuous()) m.plant_sampled = DiscretiseZoh(m.plant, p.controller.sample_time);
+  if (!p.continuous())
+    m.plant_sampled = p.actuator.lagged()
+                          ? DiscretiseZohLagged(PlantWithoutLag(p, m.a), p.actuator.tau, p.controller.sample_time)
+                          : DiscretiseZoh(m.plant, p.controller.sample_time);
   Assemble(p.continuous() ? m.plant : m.plant_sampled, m.controller, p.controller.delay_samples, m.loop,
            m.noise_to_input);
   return m;
@@ -204,8 +204,15 @@ LinearResult AnalyseAt(const Params& p, const OperatingPoint& op, const Frequenc
     return p.continuous() ? q.z.real() < 0 : std::abs(q.z) < 1.0;
   });
   r.margins = LoopMargins(r.model.loop, range);
+  if (r.stable) r.stable_gain_range = StableGainRange(r.model.loop, r.margins);
   if (!p.continuous() && r.stable) r.noise_to_input_gain = RmsGain(r.model.noise_to_input);
   return r;
+}
+
+std::optional<GainRange> StableEffectiveness(const Params& p, const LinearResult& r) {
+  if (!r.stable_gain_range) return std::nullopt;
+  const double eta = p.actuator.effectiveness;
+  return GainRange{eta * r.stable_gain_range->lower, eta * r.stable_gain_range->upper};
 }
 
 LinearResult Analyse(const Params& p, std::optional<double> t_op, const FrequencyRange& range) {

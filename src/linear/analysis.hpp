@@ -70,6 +70,10 @@ struct LinearResult {
   std::vector<Pole> poles;  ///< the eigenvalues of the closed-loop state matrix, slowest first
   bool stable = false;      ///< every |z| < 1 (every Re s < 0)
   Margins margins;
+  /// The loop-gain factors k for which k L is stable, around 1 (stable loops
+  /// only): the loop is stable for actuator.effectiveness in
+  /// eta (lower, upper). lower > 0: conditionally stable.
+  std::optional<GainRange> stable_gain_range;
   /// RMS of u per unit RMS of white angle noise (sampled mode, stable loop):
   /// sqrt(C P C^T + D^2), P = A P A^T + B B^T of noise_to_input.
   std::optional<double> noise_to_input_gain;
@@ -94,6 +98,10 @@ LinearModel BuildModel(const Params& p, const OperatingPoint& op);
 /// Poles, margins and the noise gain of the model at `op`; runs no simulation.
 /// @throws UsageError as CheckLinearisable.
 LinearResult AnalyseAt(const Params& p, const OperatingPoint& op, const FrequencyRange& range = {});
+
+/// The actuator effectiveness range (eta lower, eta upper) over which `r`'s loop is stable, eta = p's
+/// actuator.effectiveness; empty when the loop is unstable.
+std::optional<GainRange> StableEffectiveness(const Params& p, const LinearResult& r);
 
 /// FindOperatingPoint, then AnalyseAt.
 LinearResult Analyse(const Params& p, std::optional<double> t_op = {}, const FrequencyRange& range = {});

@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Eigenvalues>
+
 namespace tra::linear {
 namespace {
 
@@ -150,6 +152,66 @@ Margins LoopMargins(const StateSpace& loop, const FrequencyRange& range) {
     }
   }
   return m;
+}
+
+bool ClosedLoopStable(const StateSpace& loop, double k) {
+  const Eigen::MatrixXd closed = loop.A - k * loop.B * loop.C;
+  const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(closed, false).eigenvalues();
+  for (Eigen::Index i = 0; i < eig.size(); ++i)
+    if (loop.discrete() ? !(std::abs(eig(i)) < 1.0) : !(eig(i).real() < 0.0)) return false;
+  return true;
+}
+
+namespace {
+
+constexpr double kSide = 1e-6;  // relative distance from a boundary at which its two sides are tested
+
+// The boundary between a stable gain and an unstable one, by bisection on the eigenvalues (in log k).
+double BisectBoundary(const StateSpace& loop, double stable_k, double unstable_k) {
+  for (int i = 0; i < 200 && std::fabs(std::log(stable_k / unstable_k)) > 1e-13; ++i) {
+    const double m = std::sqrt(stable_k * unstable_k);
+    (ClosedLoopStable(loop, m) ? stable_k : unstable_k) = m;
+  }
+  return std::sqrt(stable_k * unstable_k);
+}
+
+// The first gain away from k = 1 (in the direction of `outward`: candidates ordered away from 1) at which
+// stability is lost; infinity (or 0) when none. `beyond` is the gain past the last candidate to test.
+double FirstBoundary(const StateSpace& loop, const std::vector<double>& outward, double beyond) {
+  double stable_k = 1.0;
+  for (size_t i = 0; i <= outward.size(); ++i) {
+    // Between the last stable gain and this candidate the eigenvalues must agree that nothing changed.
+    const double next = i < outward.size() ? outward[i] : beyond;
+    const double between = std::sqrt(stable_k * next);
+    if (!ClosedLoopStable(loop, between)) return BisectBoundary(loop, stable_k, between);
+    if (i == outward.size()) break;
+    const double c = outward[i];
+    const double past = c < 1.0 ? c * (1.0 - kSide) : c * (1.0 + kSide);
+    if (!ClosedLoopStable(loop, past)) return ClosedLoopStable(loop, c) ? c : BisectBoundary(loop, between, past);
+    stable_k = past;
+  }
+  return beyond < 1.0 ? 0.0 : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+std::optional<GainRange> StableGainRange(const StateSpace& loop, const Margins& margins) {
+  if (!ClosedLoopStable(loop, 1.0)) return std::nullopt;
+  std::vector<double> candidates;
+  auto add = [&](Complex l) {
+    if (std::isfinite(l.real()) && l.real() < 0 && std::fabs(l.imag()) <= 1e-6 * std::abs(l))
+      candidates.push_back(-1.0 / l.real());
+  };
+  for (double w : margins.phase_crossovers) add(L(loop, w));
+  add(loop.Transfer(Complex(loop.discrete() ? 1.0 : 0.0, 0.0))(0, 0));  // w = 0, where L is finite
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<double> below, above;
+  for (double c : candidates) (c < 1.0 ? below : above).push_back(c);
+  std::reverse(below.begin(), below.end());
+  GainRange range;
+  range.lower = FirstBoundary(loop, below, below.empty() ? 1e-6 : below.back() * 1e-3);
+  range.upper = FirstBoundary(loop, above, above.empty() ? 1e6 : above.back() * 1e3);
+  return range;
 }
 
 }  // namespace tra::linear

@@ -50,6 +50,28 @@ struct FrequencyRange {
 /// @throws std::invalid_argument unless loop is 1 x 1 and the range is valid.
 Margins LoopMargins(const StateSpace& loop, const FrequencyRange& range = {});
 
+/// The loop-gain factors k > 0 for which the closed loop of k L is stable, the
+/// interval around k = 1: stable for lower < k < upper. lower = 0 when it stays
+/// stable down to any gain, upper = infinity when up to any. A loop whose
+/// gain is the actuator's effectiveness eta (the plant's input gain l eta) is
+/// stable for eta in (eta lower, eta upper).
+struct GainRange {
+  double lower = 0.0;
+  double upper = 0.0;
+};
+
+/// The stable gain range of `loop` (1 + L = 0 closes it; its state matrix
+/// closed by k L is A - k B C), or empty when the loop is unstable at k = 1.
+/// Stability can change only where -1 / k lies on the Nyquist curve: the
+/// candidates are -1 / Re L at every phase crossover in `margins` and at
+/// w = 0; each boundary is confirmed by the closed-loop eigenvalues on both
+/// sides of it, and between the candidates the eigenvalues are checked too
+/// (a crossing the frequency grid missed is found by bisection on them).
+std::optional<GainRange> StableGainRange(const StateSpace& loop, const Margins& margins);
+
+/// Whether the closed loop of k L is stable (every |z| < 1; continuous: every Re s < 0).
+bool ClosedLoopStable(const StateSpace& loop, double k);
+
 /// The log-spaced frequencies [rad/s] of the analysis of `loop` (for figures).
 std::vector<double> FrequencyGrid(const StateSpace& loop, const FrequencyRange& range);
 

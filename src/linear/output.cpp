@@ -57,6 +57,12 @@ nlohmann::json MarginsJson(const Margins& m) {
           {"phase_crossovers", m.phase_crossovers}};
 }
 
+// {"lower", "upper"}, an unbounded side null; null for an unstable loop.
+nlohmann::json GainRangeJson(const std::optional<GainRange>& g) {
+  if (!g) return nullptr;
+  return {{"lower", g->lower}, {"upper", std::isfinite(g->upper) ? nlohmann::json(g->upper) : nlohmann::json(nullptr)}};
+}
+
 std::string Num(double v, int digits = 5) { return Significant(v, digits); }
 std::string Num(const std::optional<double>& v, int digits = 5) { return v ? Num(*v, digits) : "none"; }
 
@@ -166,6 +172,11 @@ plot::FigureSpec NyquistFigure(const LinearResult& r, const FrequencyRange& rang
 
 }  // namespace
 
+std::string EffectivenessRangeText(const GainRange& eta, int digits) {
+  return "(" + Significant(eta.lower, digits) + ", " +
+         (std::isfinite(eta.upper) ? Significant(eta.upper, digits) : std::string("inf")) + ")";
+}
+
 std::string Caption(const Params& p, const LinearResult& r) {
   return std::string(ControllerLabel(p.controller.type)) + ", operating point t = " + Num(r.model.op.t, 6) +
          " s, phi* = " + Num(RadToDeg(r.model.op.phi), 5) + " deg, l_m = " + Num(r.model.op.l_m, 5) + " m";
@@ -188,6 +199,8 @@ nlohmann::json LinearJson(const Params& p, const LinearizeOptions& options, cons
   j["poles"] = poles;
   j["margins"] = MarginsJson(r.margins);
   j["noise_to_input_gain"] = Optional(r.noise_to_input_gain);
+  j["stable_gain_range"] = GainRangeJson(r.stable_gain_range);
+  j["stable_effectiveness"] = GainRangeJson(StableEffectiveness(p, r));
   j["parameters"] = ResolvedParameters(p);
   j["linearize"] = LinearizeTable().Json(options)["linearize"];
   return j;
@@ -216,6 +229,13 @@ std::string LinearTable(const Params& p, const LinearResult& r) {
   os << "\npeak sensitivity Ms " << Num(g.peak_sensitivity) << " at " << Num(g.peak_sensitivity_frequency)
      << " rad/s (modulus margin " << Num(1.0 / g.peak_sensitivity) << ")\n"
      << "noise to input      " << Num(r.noise_to_input_gain) << " (RMS u per RMS angle noise, rad/s^2 per rad)\n";
+  if (const auto eta = StableEffectiveness(p, r))
+    os << "stable for actuator.effectiveness in " << EffectivenessRangeText(*eta)
+       << (eta->lower > 0 ? " (conditionally stable: a weaker actuator destabilises it too)" : "") << "\n";
+  if (p.actuator.lagged() && !p.continuous() && p.actuator.tau < 1e-9 * p.controller.sample_time)
+    os << "note: actuator.tau = " << FormatDouble(p.actuator.tau) << " s relaxes within "
+       << Num(p.actuator.tau / p.controller.sample_time, 2)
+       << " of a sample; the discretisation is exact, and the loop is that without a lag to that order\n";
   return os.str();
 }
 

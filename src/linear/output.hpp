@@ -29,4 +29,7 @@ void DrawLinearFigures(const LinearResult& r, const FrequencyRange& range, const
 /// "PID" or "AISMC", at t = T s: the caption of one analysis.
 std::string Caption(const Params& p, const LinearResult& r);
 
+/// "(0.167, 44.5)", "(0, inf)": an effectiveness (or gain) range to `digits` significant digits.
+std::string EffectivenessRangeText(const GainRange& eta, int digits = 5);
+
 }  // namespace tra::linear

@@ -55,19 +55,27 @@ std::string PolesText(const LinearResult& r) {
   return Join(items, ", ");
 }
 
+// The actuator effectiveness range of a stable loop, bold when it is bounded below (conditionally stable).
+std::string EffectivenessCell(const Entry& e) {
+  const auto eta = StableEffectiveness(e.params, *e.result);
+  if (!eta) return "none";
+  const std::string text = EffectivenessRangeText(*eta, 3);
+  return eta->lower > 0 ? "**" + text + "**" : text;
+}
+
 std::string MarginCells(const Entry& e) {
-  if (!e.result) return "no linearisation: " + e.refusal + " | | | | | |";
+  if (!e.result) return "no linearisation: " + e.refusal + " | | | | | | |";
   const Margins& m = e.result->margins;
   return N(m.upper_gain_margin_db) + " | " + N(m.lower_gain_margin_db) + " | " + N(m.phase_margin_deg) + " | " +
          (m.delay_margin_s ? N(1000 * *m.delay_margin_s) + " (" + N(m.delay_margin_samples) + ")" : "none") + " | " +
-         N(m.peak_sensitivity) + " | " + (e.result->stable ? "yes" : "**no**");
+         N(m.peak_sensitivity) + " | " + (e.result->stable ? "yes" : "**no**") + " | " + EffectivenessCell(e);
 }
 
 std::string OperatingPointsSection(const std::vector<Entry>& points) {
   std::string md = "## The paper's gains at the Case 1 operating points\n\n";
   md += "| controller | t [s] | phi* [deg] | l_m [m] | a [1/s^2] | closed-loop poles s [1/s] | upper GM [dB] | "
-        "lower GM [dB] | PM [deg] | delay margin [ms] (samples) | Ms | stable | noise to input |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "lower GM [dB] | PM [deg] | delay margin [ms] (samples) | Ms | stable | stable for effectiveness | noise to input |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Entry& e : points) {
     const LinearResult& r = *e.result;
     md += std::string("| ") + ControllerLabel(e.params.controller.type) + " | " + N(r.model.op.t) + " | " +
@@ -76,7 +84,9 @@ std::string OperatingPointsSection(const std::vector<Entry>& points) {
   }
   md += "\nPoles in s = ln(z)/Ts, one of each conjugate pair; the noise-to-input gain is the RMS of u [rad/s^2] "
         "per unit RMS of white angle noise [rad] (with the paper's 0.115 deg = 0.002 rad of noise, the RMS of u "
-        "from the noise alone is 0.002 times it).\n\n";
+        "from the noise alone is 0.002 times it). *Stable for effectiveness* is the range of actuator.effectiveness over "
+        "which the linear loop stays stable (the loop gain is proportional to it), in bold where it is bounded below: "
+        "such a loop is conditionally stable, and a weaker actuator destabilises it as a stronger one does.\n\n";
   return md;
 }
 
@@ -84,8 +94,8 @@ std::string OperatingPointsSection(const std::vector<Entry>& points) {
 std::string Sweep(const Params& base, const std::string& option, const std::vector<std::string>& values,
                   const std::string& unit, std::vector<std::vector<Entry>>& out) {
   std::string md = "### " + option + "\n\n| controller | " + option + " [" + unit +
-                   "] | upper GM [dB] | lower GM [dB] | PM [deg] | delay margin [ms] (samples) | Ms | stable |\n"
-                   "|---|---|---|---|---|---|---|---|\n";
+                   "] | upper GM [dB] | lower GM [dB] | PM [deg] | delay margin [ms] (samples) | Ms | stable | "
+                   "stable for effectiveness |\n|---|---|---|---|---|---|---|---|---|\n";
   for (ControllerType type : {ControllerType::kPid, ControllerType::kAismc}) {
     std::vector<Entry> row;
     for (const std::string& v : values) {

@@ -38,4 +38,46 @@ StateSpace DiscretiseZoh(const StateSpace& plant, double Ts) {
   return d;
 }
 
+StateSpace BehindLag(const StateSpace& plant, double tau) {
+  if (plant.B.cols() != 1) throw std::invalid_argument("BehindLag: the plant must have one input");
+  if (!(tau > 0) || !std::isfinite(tau)) throw std::invalid_argument("BehindLag: tau must be > 0");
+  const Eigen::Index n = plant.A.rows();
+  StateSpace lagged;
+  lagged.A = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  lagged.A.topLeftCorner(n, n) = plant.A;
+  lagged.A.topRightCorner(n, 1) = plant.B;
+  lagged.A(n, n) = -1.0 / tau;
+  lagged.B = Eigen::MatrixXd::Zero(n + 1, 1);
+  lagged.B(n, 0) = 1.0 / tau;
+  lagged.C = Eigen::MatrixXd::Zero(plant.C.rows(), n + 1);
+  lagged.C.leftCols(n) = plant.C;
+  lagged.D = plant.D;
+  lagged.Ts = plant.Ts;
+  return lagged;
+}
+
+StateSpace DiscretiseZohLagged(const StateSpace& plant, double tau, double Ts) {
+  if (plant.discrete()) throw std::invalid_argument("DiscretiseZohLagged: the plant is already sampled");
+  const StateSpace lagged = BehindLag(plant, tau);
+  const Eigen::Index n = plant.A.rows();
+  if (tau * plant.A.lpNorm<1>() > 0.1) return DiscretiseZoh(lagged, Ts);
+  const StateSpace alone = DiscretiseZoh(plant, Ts);
+  const double alpha = std::exp(-Ts / tau);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  // tau A + I is within 0.1 of I in norm, so the solve is well conditioned.
+  const Eigen::MatrixXd M = (tau * plant.A + I).partialPivLu().solve(tau * (alone.A - alpha * I) * plant.B);
+  StateSpace d;
+  d.A = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  d.A.topLeftCorner(n, n) = alone.A;
+  d.A.topRightCorner(n, 1) = M;
+  d.A(n, n) = alpha;
+  d.B = Eigen::MatrixXd::Zero(n + 1, 1);
+  d.B.topRows(n) = alone.B - M;
+  d.B(n, 0) = 1.0 - alpha;
+  d.C = lagged.C;
+  d.D = lagged.D;
+  d.Ts = Ts;
+  return d;
+}
+
 }  // namespace tra::linear

@@ -30,4 +30,24 @@ struct StateSpace {
 /// @throws std::invalid_argument if the plant is not continuous or Ts <= 0.
 StateSpace DiscretiseZoh(const StateSpace& plant, double Ts);
 
+/// `plant` (x' = A x + B u_a, single input) behind the first-order lag
+/// u_a' = (u - u_a) / tau [s]: states (x, u_a), input u, outputs C x + D u.
+/// @throws std::invalid_argument unless single-input and tau > 0.
+StateSpace BehindLag(const StateSpace& plant, double tau);
+
+/// The exact zero-order-hold discretisation at Ts of `plant` (x' = A x + B u_a,
+/// single input) behind a first-order lag of time constant tau > 0 [s],
+/// u_a' = (u - u_a) / tau: states (x, u_a), input the held u. Over one sample
+///   u_a(t) = u + (u_a(0) - u) e^(-t / tau),
+///   x(Ts)  = Phi x(0) + Gamma u + M (u_a(0) - u),
+///   M      = (tau A + I)^-1 tau (Phi - e^(-Ts / tau) I) B,
+/// with Phi, Gamma the ZOH of the plant alone. A lag much faster than the plant
+/// (tau |A| <= 0.1) takes this closed form, which stays exact as tau -> 0 (the
+/// lag's effect on the state is then M = O(tau)); a slower one the matrix
+/// exponential of the whole, which is accurate there. A lag far below the
+/// sample time thus gives the loop without a lag in the limit, continuously.
+/// @throws std::invalid_argument if the plant is not continuous, not
+///         single-input, or Ts or tau is not > 0.
+StateSpace DiscretiseZohLagged(const StateSpace& plant, double tau, double Ts);
+
 }  // namespace tra::linear

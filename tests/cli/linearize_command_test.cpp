@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -86,6 +87,43 @@ TEST(LinearizeCommand, RefusesWhereNoLinearisationExists) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("linearize.t_op must lie in [0, sim.t_end = 10]"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "linear.json"));
+  fs::remove_all(dir);
+}
+
+TEST(LinearizeCommand, FrequencyOptionsHaveSaneBounds) {
+  // At w = 1e-308, e^(j w Ts) is 1 exactly and L infinite there: such a range is refused, not analysed.
+  const fs::path dir = TempDir();
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"--linearize.w_min=1e-308", "linearize.w_min must be >= 1e-06, is 1e-308"},
+      {"--linearize.w_min=1e-7", "linearize.w_min must be >= 1e-06, is 1e-07"},
+      {"--linearize.w_max=1e10", "linearize.w_max must be <= 1000000000, is 10000000000"}};
+  for (const auto& [option, message] : refused) {
+    const auto r = Tra({"linearize", option, "--no-figures", "--out", dir.string()});
+    EXPECT_EQ(r.code, 2) << option;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "linear.json"));
+  const auto ok = Tra({"linearize", "--linearize.w_min=1e-6", "--no-figures", "--out", dir.string()});
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const nlohmann::json j = ReadJson(dir / "linear.json");
+  EXPECT_TRUE(j["margins"]["peak_sensitivity"].is_number());
+  fs::remove_all(dir);
+}
+
+TEST(LinearizeCommand, ReportsTheStableEffectivenessRange) {
+  // The paper's AISMC at the end of Case 1 is conditionally stable (it has a lower gain margin): the range
+  // is bounded below, and its ends are the two gain margins.
+  const fs::path dir = TempDir();
+  const auto r = Tra({"linearize", "--actuator.effectiveness=1.2", "--no-figures", "--out", dir.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("stable for actuator.effectiveness in ("), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("conditionally stable"), std::string::npos) << r.out;
+  const nlohmann::json j = ReadJson(dir / "linear.json");
+  const double lower = j["stable_gain_range"]["lower"], upper = j["stable_gain_range"]["upper"];
+  EXPECT_NEAR(20 * std::log10(lower), j["margins"]["lower_gain_margin_db"].get<double>(), 1e-6);
+  EXPECT_NEAR(20 * std::log10(upper), j["margins"]["upper_gain_margin_db"].get<double>(), 1e-6);
+  EXPECT_DOUBLE_EQ(j["stable_effectiveness"]["lower"].get<double>(), 1.2 * lower);
+  EXPECT_DOUBLE_EQ(j["stable_effectiveness"]["upper"].get<double>(), 1.2 * upper);
   fs::remove_all(dir);
 }
 

@@ -6,6 +6,8 @@
 //       between 0.98 and 1.02 times the predicted upper gain margin;
 //   (c) the smallest controller.delay_samples that destabilises the simulated
 //       loop is the first integer at or above the predicted delay margin;
+//   (d) lowering actuator.effectiveness turns a conditionally stable loop
+//       unstable between 0.9 and 1.1 times the lower end of its stable range;
 // and the controller's linear form against the control law itself.
 #include "linear/analysis.hpp"
 
@@ -13,6 +15,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <vector>
 
 #include "base/errors.hpp"
@@ -129,6 +132,82 @@ TEST(LinearVsSimulator, EffectivenessBeyondTheUpperGainMarginDestabilises) {
       EXPECT_LT(late, 0.1 * early) << "eta = " << p.actuator.effectiveness << " should be stable";
     } else {
       EXPECT_GT(late, 10 * early) << "eta = " << p.actuator.effectiveness << " should be unstable";
+    }
+  }
+}
+
+TEST(LinearStableRange, IsTheIntervalOfStableGainsAScanOfTheEigenvaluesFinds) {
+  // The paper's PID and AISMC at the end of Case 1: the range from the Nyquist candidates against a plain
+  // scan of the closed-loop eigenvalues over 4000 log-spaced gains, and its ends against the gain margins.
+  for (const char* type : {"pid", "aismc"}) {
+    const Params p = With({{"controller.type", type}});
+    const LinearResult r = Analyse(p);
+    ASSERT_TRUE(r.stable_gain_range) << type;
+    double lo = 0, hi = std::numeric_limits<double>::infinity();
+    const int n = 4000;
+    for (int i = 0; i <= n; ++i) {
+      const double k = std::pow(10.0, -4.0 + 8.0 * i / n);
+      if (ClosedLoopStable(r.model.loop, k)) continue;
+      if (k < 1) lo = k;
+      if (k > 1 && std::isinf(hi)) hi = k;
+    }
+    const double step = std::pow(10.0, 8.0 / n);  // the scan's resolution, a factor 1.0046
+    EXPECT_GE(r.stable_gain_range->lower, lo) << type;
+    EXPECT_LE(r.stable_gain_range->lower, lo * step) << type;
+    EXPECT_LE(r.stable_gain_range->upper, hi) << type;
+    EXPECT_GE(r.stable_gain_range->upper, hi / step) << type;
+    ASSERT_TRUE(r.margins.upper_gain_margin_db) << type;
+    EXPECT_NEAR(20 * std::log10(r.stable_gain_range->upper), *r.margins.upper_gain_margin_db, 1e-6) << type;
+    if (r.margins.lower_gain_margin_db) {
+      EXPECT_NEAR(20 * std::log10(r.stable_gain_range->lower), *r.margins.lower_gain_margin_db, 1e-6) << type;
+    } else {
+      EXPECT_EQ(r.stable_gain_range->lower, 0) << type;
+      EXPECT_EQ(lo, 0) << type;
+    }
+    const auto eta = StableEffectiveness(With({{"controller.type", type}, {"actuator.effectiveness", "0.5"}}), r);
+    EXPECT_DOUBLE_EQ(eta->lower, 0.5 * r.stable_gain_range->lower);
+  }
+}
+
+TEST(LinearLag, AVanishingLagGivesTheLoopWithoutOne) {
+  // The margins are continuous in actuator.tau down to 0: a lag far below the sample time changes the loop
+  // by O(tau / Ts), down to lags whose e^(-Ts / tau) underflows.
+  const LinearResult none = Analyse(With({}));
+  ASSERT_TRUE(none.margins.upper_gain_margin_db && none.margins.lower_gain_margin_db && none.noise_to_input_gain);
+  for (const char* tau : {"1e-9", "1e-12", "1e-15", "1e-17", "1e-20", "1e-30", "1e-300"}) {
+    const LinearResult r = Analyse(With({{"actuator.tau", tau}}));
+    ASSERT_TRUE(r.stable) << tau;
+    ASSERT_TRUE(r.margins.upper_gain_margin_db && r.margins.lower_gain_margin_db && r.margins.phase_margin_deg)
+        << tau;
+    EXPECT_NEAR(*r.margins.upper_gain_margin_db, *none.margins.upper_gain_margin_db, 1e-4) << tau;
+    EXPECT_NEAR(*r.margins.lower_gain_margin_db, *none.margins.lower_gain_margin_db, 1e-4) << tau;
+    EXPECT_NEAR(*r.margins.phase_margin_deg, *none.margins.phase_margin_deg, 1e-4) << tau;
+    ASSERT_TRUE(r.noise_to_input_gain) << tau;
+    EXPECT_NEAR(*r.noise_to_input_gain / *none.noise_to_input_gain, 1, 1e-6) << tau;
+  }
+}
+
+TEST(LinearVsSimulator, EffectivenessBelowTheStableRangeDestabilises) {
+  // The paper's AISMC at rest at -2 deg with the mass stuck at the centre (f_r = 0, so no input is needed to
+  // hold it, whatever the actuator's effectiveness) is conditionally stable: a weaker actuator makes it
+  // unstable at the low-frequency crossover. The simulated small-signal oscillation grows just below the
+  // predicted lower end and decays just above it.
+  const Params base = AtRest(With({{"sim.t_end", "40"}}), -2.0, 0.0, 0.05);
+  const LinearResult lin = Analyse(base, 0.0);
+  ASSERT_TRUE(lin.stable_gain_range);
+  const double k = lin.stable_gain_range->lower;
+  ASSERT_GT(k, 0);
+  for (double factor : {0.9, 1.1}) {
+    Params p = base;
+    p.actuator.effectiveness = factor * k;
+    p = AtRest(p, -2.0, 0.0, 0.05);
+    const std::vector<TrajectoryRow> rows = Rows(p);
+    const double early = MaxRate(rows, 5, 10), late = MaxRate(rows, 35, 40);
+    std::cout << "eta = " << p.actuator.effectiveness << ": rate envelope " << early << " -> " << late << "\n";
+    if (factor < 1) {
+      EXPECT_GT(late, 2 * early) << "eta = " << p.actuator.effectiveness << " should be unstable";
+    } else {
+      EXPECT_LT(late, 0.5 * early) << "eta = " << p.actuator.effectiveness << " should be stable";
     }
   }
 }

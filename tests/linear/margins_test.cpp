@@ -100,5 +100,53 @@ TEST(Margins, ConditionallyStableLoopHasALowerGainMargin) {
   EXPECT_FALSE(m.upper_gain_margin_db);
 }
 
+TEST(StableGainRange, ConditionallyStableContinuousLoop) {
+  // The loop above: stable for K k > 1/2, i.e. k > 1/8 for K = 4, and for every larger gain.
+  StateSpace l;
+  l.A = Eigen::MatrixXd::Zero(3, 3);
+  l.A(0, 1) = l.A(1, 2) = 1;
+  l.B = Eigen::MatrixXd::Zero(3, 1);
+  l.B(2, 0) = 1;
+  l.C = Eigen::MatrixXd(1, 3);
+  l.C << 4, 8, 4;
+  l.D = Eigen::MatrixXd::Zero(1, 1);
+  const auto range = StableGainRange(l, LoopMargins(l, FrequencyRange{1e-3, 1e3, 20000}));
+  ASSERT_TRUE(range);
+  EXPECT_NEAR(range->lower, 0.125, 1e-9);
+  EXPECT_TRUE(std::isinf(range->upper));
+  EXPECT_TRUE(ClosedLoopStable(l, 0.126));
+  EXPECT_FALSE(ClosedLoopStable(l, 0.124));
+}
+
+TEST(StableGainRange, UnstableFirstOrderSampledLoopByHand) {
+  // L(z) = 1 / (z - 1.2): the closed loop of k L has its pole at 1.2 - k, inside the unit circle for
+  // 0.2 < k < 2.2. The lower end is L's crossing at w = 0 (L(1) = -5), the upper one at the Nyquist
+  // frequency (L(-1) = -1/2.2).
+  StateSpace l{Eigen::MatrixXd::Constant(1, 1, 1.2), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1),
+               Eigen::MatrixXd::Zero(1, 1), 0.01};
+  const Margins m = LoopMargins(l);
+  const auto range = StableGainRange(l, m);
+  ASSERT_TRUE(range);
+  EXPECT_NEAR(range->lower, 0.2, 1e-12);
+  EXPECT_NEAR(range->upper, 2.2, 1e-12);
+  // At k = 1 the pole is 0.2: stable. Halved, L is unstable at k = 1 (pole at 1.2 - 0.5): no range.
+  StateSpace weak = l;
+  weak.C(0, 0) = 0.1;
+  EXPECT_FALSE(StableGainRange(weak, LoopMargins(weak)));
+}
+
+TEST(StableGainRange, FindsACrossingTheFrequencyGridMissed) {
+  // The same loop with the phase crossovers withheld: the eigenvalues between the candidates still find
+  // both ends (by bisection), as they would for a crossing between two grid points.
+  StateSpace l{Eigen::MatrixXd::Constant(1, 1, 1.2), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1),
+               Eigen::MatrixXd::Zero(1, 1), 0.01};
+  Margins none;
+  const auto range = StableGainRange(l, none);
+  ASSERT_TRUE(range);
+  // The w = 0 candidate is still taken from L(1); the Nyquist end is found by the eigenvalues alone.
+  EXPECT_NEAR(range->lower, 0.2, 1e-12);
+  EXPECT_NEAR(range->upper, 2.2, 1e-10);
+}
+
 }  // namespace
 }  // namespace tra::linear

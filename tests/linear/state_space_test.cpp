@@ -78,5 +78,62 @@ TEST(Zoh, DoubleIntegratorInClosedForm) {
   EXPECT_THROW(DiscretiseZoh(g, 0.0), std::invalid_argument);
 }
 
+// The plant of LaggedPlant without its lag: (dphi, domega), input u_a.
+StateSpace PlantWithoutLag(double a, double b) {
+  StateSpace g = LaggedPlant(a, b, 1.0);
+  g.A = g.A.topLeftCorner(2, 2).eval();
+  g.B = Eigen::MatrixXd::Zero(2, 1);
+  g.B(1, 0) = b;
+  g.C = Eigen::MatrixXd::Identity(2, 2);
+  return g;
+}
+
+TEST(ZohLagged, MatchesAFineStepIntegrationForSlowAndFastLags) {
+  // Lags slower than the plant's modes (the matrix exponential of the whole) and far faster (the
+  // closed form), at the default Ts and a coarse one. RK4 needs h |1/tau| small: h = min(Ts, tau) / 400
+  // gives (h / tau)^5 = 1e-13 per step at most.
+  for (double a : {-1.026, 2.5}) {
+    for (double ts : {0.001, 0.05}) {
+      for (double tau : {0.5, 0.02, 1e-3, 1e-4}) {
+        const StateSpace d = DiscretiseZohLagged(PlantWithoutLag(a, 0.4), tau, ts);
+        const StateSpace whole = LaggedPlant(a, 0.4, tau);
+        Eigen::VectorXd x0(3);
+        x0 << 0.01, -0.3, 4.0;
+        const double u = 7.5;
+        const int steps = static_cast<int>(std::ceil(400 * ts / std::min(ts, tau)));
+        const Eigen::VectorXd fine = Integrate(whole, x0, u, ts, steps);
+        const Eigen::VectorXd zoh = d.A * x0 + d.B * u;
+        for (int i = 0; i < 3; ++i)
+          EXPECT_NEAR(zoh(i), fine(i), 1e-11 * (1 + std::fabs(fine(i)))) << "a " << a << " Ts " << ts << " tau " << tau
+                                                                         << " i " << i;
+        EXPECT_EQ(d.C, whole.C);
+      }
+    }
+  }
+}
+
+TEST(ZohLagged, TendsToThePlantWithoutLagAsTheLagVanishes) {
+  // As tau -> 0 the lag relaxes within the sample: u_a(Ts) = u, and the state's dependence on u_a(0)
+  // is M = O(tau). So the rows of x tend to the plain ZOH, with differences of the order tau / Ts,
+  // down to tau far below double precision's resolution of Ts, where nothing of the lag is left.
+  const StateSpace plain = DiscretiseZoh(PlantWithoutLag(2.5, 0.4), 0.001);
+  double previous = 1.0;
+  for (double tau : {1e-6, 1e-9, 1e-12, 1e-15, 1e-20, 1e-30, 1e-300}) {
+    const StateSpace d = DiscretiseZohLagged(PlantWithoutLag(2.5, 0.4), tau, 0.001);
+    ASSERT_TRUE(d.A.allFinite() && d.B.allFinite()) << tau;
+    const double dx = (d.A.topLeftCorner(2, 2) - plain.A).cwiseAbs().maxCoeff() +
+                      (d.B.topRows(2) + d.A.topRightCorner(2, 1) - plain.B).cwiseAbs().maxCoeff();
+    EXPECT_LE(dx, 1e-15) << tau;  // x(Ts) for u_a(0) = u: exactly the plain ZOH
+    const double coupling = d.A.topRightCorner(2, 1).cwiseAbs().maxCoeff();
+    EXPECT_LE(coupling, 2 * tau * 0.4 * 1.01) << tau;  // |M| <= tau |Phi B| + ...
+    EXPECT_LE(coupling, previous) << tau;
+    previous = coupling;
+    EXPECT_NEAR(d.A(2, 2), std::exp(-0.001 / tau), 1e-300);
+    EXPECT_NEAR(d.B(2, 0), 1 - std::exp(-0.001 / tau), 1e-15);
+  }
+  EXPECT_THROW(DiscretiseZohLagged(PlantWithoutLag(2.5, 0.4), 0.0, 0.001), std::invalid_argument);
+  EXPECT_THROW(DiscretiseZohLagged(plain, 1e-3, 0.001), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tra::linear
