@@ -15,7 +15,8 @@ if(TRA_TEST_SUPPORT_SOURCES)
 endif()
 
 # Two tiers of tests, as ctest labels: `unit`, the fast ones (`ctest -L unit`), and `slow` (`ctest -L slow`):
-# the install, the headless browser, mpirun, whole studies, anything over about a second in a Release build.
+# the install, the headless browser, mpirun, whole studies and reports, anything over about a second of a
+# Release build's `ctest -j2` or over about half a second of CPU time with the sanitizers (TRA_SANITIZE).
 # Every test carries exactly one of the two; the test tiers_label_every_test checks it.
 set(TRA_TIMEOUT_unit 120)
 set(TRA_TIMEOUT_slow 900)
@@ -27,25 +28,43 @@ set(TRA_SLOW_TESTS
     OptimizeCommand.FiguresAreDrawnWhenGnuplotIsThere
     OptimizeCommand.Dopri5ByDefaultCrossCheckedAgainstCvode
     OptimizeCommand.MarginConstraintsHoldOnTheBestGainsAsTraLinearizeFindsThem
+    OptimizeCommand.WritesItsFilesAndBestIniReproducesJBitForBit
   cli/ranks_test.cpp                 # mpirun
+  cli/simulate_command_test.cpp
+    CliTest.ExecutableExitCodes
+    CliTest.ASignalDuringARunLeavesNoTemporaryAndTheEarlierFiles
+  fit/coverage_test.cpp
+    Coverage.TheTrueValuesLieInsideThe95PercentIntervals
   fuzz/parsers_test.cpp
     Fuzz.NoiseReaderTakesOrRefusesEveryMutant
     Fuzz.OptionParserTakesOrRefusesEveryMutant
+  linear/analysis_test.cpp
+    LinearVsSimulator.SmallestDestabilisingDelayIsTheDelayMarginRoundedUp
+  linear/margins_test.cpp
+    Margins.PeakSensitivityOfThePdLoop
   montecarlo/comm_test.cpp           # mpirun
   montecarlo/engine_test.cpp
     MontecarloTest.ThreadCountDoesNotChangeTheResult
     MontecarloTest.ResumeAfterAnInterruptionEqualsAnUninterruptedStudy
+    MontecarloTest.AFailedFinalWriteLeavesNoSummaryOfAMixedSet
     MontecarloTest.SigintSavesTheFinishedRunsAndResumeCompletesThem
     MontecarloTest.SigkillLosesOnlyTheRunsSinceTheLastCheckpoint
+    MontecarloTest.ProgressGoesToAPipeAsLines
     MontecarloTest.ReportIsSelfContained
     MontecarloTest.EnvelopePanelsShareOneYRange
     MontecarloTest.SobolIndicesFromTheSaltelliDesign
+    MontecarloTest.LossOfControlIsClassifiedFirstAndSummarisedApart
+    MontecarloTest.Dopri5AndCvodeGiveTheSameStudy
+  optimize/checkpoint_test.cpp
+    CheckpointTest.ResumedRunEqualsTheUninterruptedOne
+    CheckpointTest.AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult
   report/browser_test.cpp            # headless Chromium
   report/figures_test.cpp
     Figures.EveryFigureIsDrawnByGnuplot
   report/reproduce_test.cpp
     ReproduceCommitted.RobustnessCsvEqualsFreshRuns
     ReproduceCommand.TwoRunsGiveByteIdenticalMarkdownAndCsv
+  sim/accuracy_test.cpp              # every case against the reference solver
   support/reference_solver_test.cpp
     ReferenceSolverEvents.Case2EventTimesIndependentOfStep
   worstcase/worstcase_test.cpp
