@@ -72,19 +72,19 @@ add_library(tra_linear
 target_link_libraries(tra_linear PUBLIC tra_core tra_plot Eigen3::Eigen)
 
 # The paper report of `tra reproduce`: runs, analysis, the calibration fits, the linear analysis, Markdown, gnuplot figures.
-add_library(tra_report
-  report/analysis.cpp
-  report/calibration.cpp
-  report/calibration_text.cpp
-  report/figures.cpp
-  report/format.cpp
-  report/linear_section.cpp
-  report/markdown.cpp
-  report/reproduce.cpp
-  report/runs.cpp
+add_library(tra_paper
+  paper/analysis.cpp
+  paper/calibration.cpp
+  paper/calibration_text.cpp
+  paper/figures.cpp
+  paper/format.cpp
+  paper/linear_section.cpp
+  paper/markdown.cpp
+  paper/reproduce.cpp
+  paper/runs.cpp
 )
-target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_fit tra_linear)
-target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
+target_link_libraries(tra_paper PUBLIC tra_core tra_plot tra_fit tra_linear)
+target_link_libraries(tra_paper PRIVATE Eigen3::Eigen)  # paper/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
@@ -105,7 +105,7 @@ add_library(tra_montecarlo
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )
-target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_report)
+target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_paper)
 if(MPI_CXX_FOUND)
   target_link_libraries(tra_montecarlo PRIVATE MPI::MPI_CXX)
   # PUBLIC so that the tests know to run the mpirun test, and with what.
@@ -133,7 +133,7 @@ add_library(tra_optimize
   optimize/setup.cpp
   optimize/validation.cpp
 )
-target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report tra_montecarlo)  # montecarlo: the robust objective's sampler
+target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_paper tra_montecarlo)  # montecarlo: the robust objective's sampler
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 # Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):
@@ -159,7 +159,7 @@ add_library(tra_cli
   cli/version.cpp
   cli/worstcase_command.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit tra_linear tra_worstcase)
+target_link_libraries(tra_cli PUBLIC tra_core tra_paper tra_montecarlo tra_optimize tra_fit tra_linear tra_worstcase)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).
@@ -178,7 +178,7 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
+set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_paper tra_montecarlo tra_optimize tra_worstcase
                              tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

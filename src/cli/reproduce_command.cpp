@@ -3,14 +3,14 @@
 
 #include "cli/commands.hpp"
 #include "config/command_line.hpp"
-#include "report/reproduce.hpp"
+#include "paper/reproduce.hpp"
 
 namespace po = boost::program_options;
 
 namespace tra::cli {
 
 int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& /*err*/) {
-  report::ReproduceOptions options;
+  paper::ReproduceOptions options;
   po::options_description flags("reproduce options");
   flags.add_options()("help,h", "print this help")(
       "out,o", po::value<std::string>(&options.out_dir)->default_value(options.out_dir)->value_name("DIR"),
@@ -41,7 +41,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
   }
   options.figures = !inv.Switch("no-figures");
   AsUsage("", [&] { options.Validate(); });
-  report::Reproduce(options, out);
+  paper::Reproduce(options, out);
   return kExitOk;
 }
 

@@ -28,7 +28,7 @@
 #include "montecarlo/study.hpp"
 #include "plot/figure.hpp"
 #include "plot/gnuplot.hpp"
-#include "report/format.hpp"
+#include "paper/format.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -37,7 +37,7 @@ using json = nlohmann::json;
 namespace fs = std::filesystem;
 using plot::DataBlock;
 using plot::GnuplotQuote;
-using report::Sig;
+using paper::Sig;
 
 double G(const json& v) { return v.is_number() ? v.get<double>() : kNaN; }
 
@@ -128,7 +128,7 @@ class Doc {
   }
   void Table(const std::vector<std::string>& header, const std::string& align,
              const std::vector<std::vector<std::string>>& rows) {
-    md_ += report::MarkdownTable(header, align, rows) + "\n";
+    md_ += paper::MarkdownTable(header, align, rows) + "\n";
     html_ += "<table>\n<tr>";
     for (size_t i = 0; i < header.size(); ++i) html_ += "<th>" + InlineHtml(header[i]) + "</th>";
     html_ += "</tr>\n";
@@ -1185,7 +1185,7 @@ void WorstFigure(const ReportContext& x, size_t c, std::vector<ReportFigure>& fi
     std::vector<std::string> header = {"t", "phi_ref_deg"};
     for (size_t o = 0; o < x.nc; ++o)
       for (const char* q : {"phi_deg", "u", "l_m"}) header.push_back(x.name(o) + "_" + q);
-    WriteFileAtomically(x.dir + "/worst/run" + std::to_string(run) + ".csv", report::CsvText(header, sim.rows));
+    WriteFileAtomically(x.dir + "/worst/run" + std::to_string(run) + ".csv", paper::CsvText(header, sim.rows));
     const std::string name = "w" + std::to_string(k);
     f.data += DataBlock(name, sim.rows);
     const std::string colour = kColours[(k + 2) % 6];

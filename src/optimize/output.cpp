@@ -10,7 +10,7 @@
 #include "model/options.hpp"
 #include "optimize/figures.hpp"
 #include "base/files.hpp"
-#include "report/format.hpp"
+#include "paper/format.hpp"
 #include "sim/simulator.hpp"
 
 using nlohmann::json;
@@ -425,9 +425,9 @@ std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, c
       hi = std::max(hi, rows[k].u);
     }
     const TrajectoryRow& row = rows[i];
-    out.push_back({report::CsvNumber(row.t), report::CsvNumber(RadToDeg(row.phi)), report::CsvNumber(RadToDeg(row.phi_ref)),
-                   report::CsvNumber(RadToDeg(row.phi - row.phi_ref)),
-                   report::CsvNumber(sum / static_cast<double>(end - i)), report::CsvNumber(lo), report::CsvNumber(hi)});
+    out.push_back({paper::CsvNumber(row.t), paper::CsvNumber(RadToDeg(row.phi)), paper::CsvNumber(RadToDeg(row.phi_ref)),
+                   paper::CsvNumber(RadToDeg(row.phi - row.phi_ref)),
+                   paper::CsvNumber(sum / static_cast<double>(end - i)), paper::CsvNumber(lo), paper::CsvNumber(hi)});
   }
   return out;
 }

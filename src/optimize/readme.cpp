@@ -6,15 +6,15 @@
 #include <sstream>
 
 #include "base/text.hpp"
-#include "report/format.hpp"
+#include "paper/format.hpp"
 
 using nlohmann::json;
 
 namespace tra::optimize {
 namespace {
 
-using report::MarkdownTable;
-using report::Sig;
+using paper::MarkdownTable;
+using paper::Sig;
 
 double D(const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
 
@@ -32,7 +32,7 @@ std::string Label(const std::string& controller) { return controller == "pid" ? 
 
 std::string Pct(double change) {
   if (!std::isfinite(change)) return "n/a";
-  return (change > 0 ? "+" : "") + report::Fixed(change, 1) + " %";
+  return (change > 0 ? "+" : "") + paper::Fixed(change, 1) + " %";
 }
 
 std::string GainsText(const json& gains) {

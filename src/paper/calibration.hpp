@@ -19,9 +19,9 @@
 #include "fit/coverage.hpp"
 #include "fit/run.hpp"
 #include "fit/setup.hpp"
-#include "report/runs.hpp"
+#include "paper/runs.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 
 /// One fit of the calibration.
 struct CalibrationFit {
@@ -75,4 +75,4 @@ double RunMetric(const Run& run, const std::string& metric);
 /// The section's anchor, for the table of contents.
 constexpr const char* kCalibrationAnchor = "what-the-paper-most-likely-simulated";
 
-}  // namespace tra::report
+}  // namespace tra::paper

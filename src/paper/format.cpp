@@ -1,4 +1,4 @@
-#include "report/format.hpp"
+#include "paper/format.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 // Removes the sign of a printed zero ("-0.000" -> "0.000").
@@ -76,4 +76,4 @@ std::string CsvText(const std::vector<std::string>& header, const std::vector<st
   return out;
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -9,7 +9,7 @@
 #include "model/events.hpp"
 #include "model/params.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 
 /// Bound on |phi''| whatever the controller, within the actuator limit:
 /// l u_max + m g l_max / J_m (the second term the largest |f_r|, mass at a stop) [rad/s^2].
@@ -95,4 +95,4 @@ double BreakAwayAngle(const Params& p);
 /// (gradient law; algebraic: f_r,k / (1 + C / Gamma); none: 0). One value per row.
 std::vector<double> QuasiSteadyEstimate(const Params& p, const std::vector<TrajectoryRow>& rows);
 
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -4,7 +4,7 @@
 // calibration study file, read as `tra fit FILE` reads it, gives the cost its
 // JSON records at the recorded optimum; and the section is linked from the
 // table of contents.
-#include "report/calibration.hpp"
+#include "paper/calibration.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +22,7 @@
 
 namespace fs = std::filesystem;
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 const fs::path kCommitted = fs::path(TRA_SOURCE_DIR) / "reports" / "paper";
@@ -132,4 +132,4 @@ TEST(CalibrationCommitted, EachStudyFileGivesTheRecordedCostAtTheRecordedOptimum
 }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::paper

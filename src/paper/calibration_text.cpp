@@ -7,13 +7,13 @@
 #include "base/text.hpp"
 #include "model/options.hpp"
 #include "model/plant.hpp"
-#include "report/analysis.hpp"
-#include "report/calibration.hpp"
-#include "report/format.hpp"
-#include "report/markdown.hpp"
-#include "report/reproduce.hpp"
+#include "paper/analysis.hpp"
+#include "paper/calibration.hpp"
+#include "paper/format.hpp"
+#include "paper/markdown.hpp"
+#include "paper/reproduce.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 std::string N(double v) { return Sig(v, 4); }
@@ -302,4 +302,4 @@ std::string CalibrationMarkdown(const Calibration& c, const ReportData& data) {
          Coverage(c);
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

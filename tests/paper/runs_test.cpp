@@ -1,6 +1,6 @@
 // The report's runs: the readings of the robustness table, the parameters
 // of each run, the extra metrics, and results independent of the threads.
-#include "report/runs.hpp"
+#include "paper/runs.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 #include "model/plant.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 Cases PaperCases() { return LoadCases(std::string(TRA_SOURCE_DIR) + "/studies"); }
@@ -96,11 +96,11 @@ TEST(Runs, ExtraMetricsOverTheWindow) {
 TEST(Runs, ResultsDoNotDependOnTheNumberOfThreads) {
   const Cases cases = PaperCases();
   auto make = [&]() {
-    std::vector<report::Run> runs;
+    std::vector<paper::Run> runs;
     for (int c = 0; c < kCaseCount; ++c) {
       for (int k = 0; k < kControllerCount; ++k) {
         for (const char* noise : {"0", "0.3"}) {
-          report::Run run;
+          paper::Run run;
           run.case_index = c;
           run.controller_index = k;
           run.overrides = {{"sim.t_end", "2.5"}, {"sensor.noise_std_deg", noise}};
@@ -111,7 +111,7 @@ TEST(Runs, ResultsDoNotDependOnTheNumberOfThreads) {
     }
     return runs;
   };
-  std::vector<report::Run> one = make(), three = make();
+  std::vector<paper::Run> one = make(), three = make();
   ExecuteRuns(one, {true, false, true}, 1);
   ExecuteRuns(three, {true, false, true}, 3);
   ASSERT_EQ(one.size(), three.size());
@@ -127,4 +127,4 @@ TEST(Runs, ResultsDoNotDependOnTheNumberOfThreads) {
 }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::paper

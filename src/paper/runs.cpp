@@ -1,4 +1,4 @@
-#include "report/runs.hpp"
+#include "paper/runs.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 #include "model/plant.hpp"
 #include "sim/simulator.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 
 void ExtraAccumulator::Add(const TrajectoryRow& row) {
   ++rows_;
@@ -155,4 +155,4 @@ std::vector<Reading> Readings(const Cases& cases) {
   return r;
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

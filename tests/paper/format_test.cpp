@@ -1,12 +1,12 @@
 // Deterministic number formatting and Markdown/CSV tables of the report.
-#include "report/format.hpp"
+#include "paper/format.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 TEST(Format, SigGivesSignificantDigitsInFixedNotation) {
@@ -49,4 +49,4 @@ TEST(Format, MarkdownTable) {
 TEST(Format, CsvText) { EXPECT_EQ(CsvText({"x,y"}, {{"1", "2"}, {"3", ""}}), "x,y\n1,2\n3,\n"); }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -1,4 +1,4 @@
-#include "report/analysis.hpp"
+#include "paper/analysis.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -6,7 +6,7 @@
 
 #include "model/plant.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 // Roots of the monic polynomial s^n + c[n-1] s^(n-1) + ... + c[0], from the
@@ -149,4 +149,4 @@ std::vector<double> QuasiSteadyEstimate(const Params& p, const std::vector<Traje
   return out;
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

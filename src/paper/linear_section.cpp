@@ -1,13 +1,13 @@
-#include "report/linear_section.hpp"
+#include "paper/linear_section.hpp"
 
 #include <cmath>
 
 #include "base/errors.hpp"
 #include "linear/analysis.hpp"
-#include "report/format.hpp"
-#include "report/reproduce.hpp"
+#include "paper/format.hpp"
+#include "paper/reproduce.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 std::string Opt(const std::optional<double>& v, int digits = 3) { return v ? Sig(*v, digits) : "none"; }
@@ -68,4 +68,4 @@ std::string LinearSection(const ReportData& data) {
   return md + "\n";
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -1,4 +1,4 @@
-#include "report/figures.hpp"
+#include "paper/figures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,10 +7,10 @@
 
 #include "model/options.hpp"
 #include "plot/gnuplot.hpp"
-#include "report/analysis.hpp"
-#include "report/format.hpp"
+#include "paper/analysis.hpp"
+#include "paper/format.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 using plot::DataBlock;
@@ -286,4 +286,4 @@ std::vector<FigureSpec> PaperFigures(const PaperRuns& runs) {
           DisturbanceFigure(runs)};
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

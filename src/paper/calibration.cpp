@@ -1,4 +1,4 @@
-#include "report/calibration.hpp"
+#include "paper/calibration.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -9,9 +9,9 @@
 #include "fit/evaluate.hpp"
 #include "fit/output.hpp"
 #include "model/options.hpp"
-#include "report/markdown.hpp"
+#include "paper/markdown.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 // The tolerance given to each target: 5 % of a Table I value (the model is
@@ -209,5 +209,5 @@ std::vector<std::pair<std::string, std::string>> CalibrationFiles(const Calibrat
   return files;
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper
 

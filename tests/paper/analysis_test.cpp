@@ -1,6 +1,6 @@
 // The closed-form numbers the report's text relies on, each against hand
 // arithmetic or against a simulation in which it must hold.
-#include "report/analysis.hpp"
+#include "paper/analysis.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include "io/study.hpp"
 #include "sim/simulator.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 Params Case(int n, const char* controller) {
@@ -145,4 +145,4 @@ TEST(Analysis, BreakAwayAngleAndStaticDeflection) {
 }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::paper

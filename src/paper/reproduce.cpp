@@ -1,4 +1,4 @@
-#include "report/reproduce.hpp"
+#include "paper/reproduce.hpp"
 
 #include <filesystem>
 
@@ -11,10 +11,10 @@
 #include "io/output.hpp"
 #include "plot/figure.hpp"
 #include "plot/gnuplot.hpp"
-#include "report/format.hpp"
-#include "report/markdown.hpp"
+#include "paper/format.hpp"
+#include "paper/markdown.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 std::string RunStem(int case_index, int controller_index) {
@@ -250,4 +250,4 @@ void Reproduce(const ReproduceOptions& options, std::ostream& out) {
   if (options.figures) WriteFigures(*data, options.out_dir, options.gnuplot, out);
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

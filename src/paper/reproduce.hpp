@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "report/calibration.hpp"
-#include "report/figures.hpp"
-#include "report/runs.hpp"
+#include "paper/calibration.hpp"
+#include "paper/figures.hpp"
+#include "paper/runs.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 
 struct ReproduceOptions {
   std::string out_dir = "reports/paper";  ///< --out: the report folder
@@ -69,4 +69,4 @@ constexpr const char* kRobustnessColumns =
 ///         GnuplotError / GnuplotNotFound, std::runtime_error for I/O.
 void Reproduce(const ReproduceOptions& options, std::ostream& out);
 
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -6,7 +6,7 @@
 // and a loop over the rows), not through the report's code, and compared at
 // the precision the committed files print: within half a unit of the last
 // printed digit (plus 1e-9 relative, for a platform's last-bit differences).
-#include "report/reproduce.hpp"
+#include "paper/reproduce.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -25,7 +25,7 @@
 
 namespace fs = std::filesystem;
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 const fs::path kCommitted = fs::path(TRA_SOURCE_DIR) / "reports" / "paper";
@@ -286,4 +286,4 @@ TEST(ReproduceOptions, DefaultsValidate) {
 }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::paper

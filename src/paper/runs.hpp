@@ -12,7 +12,7 @@
 #include "model/params.hpp"
 #include "sim/result.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 
 /// Start of the post-transient window [s]. The AISMC's sliding-surface poles
 /// (s^2 + k1 s + k2, paper gains: -3.47 and -11.5 1/s) bring a transient
@@ -106,4 +106,4 @@ std::vector<Reading> Readings(const Cases& cases);
 /// phi_d(0) of a case [deg].
 double ReferenceAtZeroDeg(const Params& params);
 
-}  // namespace tra::report
+}  // namespace tra::paper

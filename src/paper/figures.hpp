@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "plot/figure.hpp"
-#include "report/runs.hpp"
+#include "paper/runs.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 
 /// The plot data keep every kDecimation-th grid row: 1001 of 10001 rows, one
 /// per 10 ms, about 1.5 px apart at the figures' width.
@@ -43,4 +43,4 @@ using PaperRuns = std::array<std::array<const Run*, kControllerCount>, kCaseCoun
 /// fig8_error, fig9_mass, fig10_disturbance.
 std::vector<plot::FigureSpec> PaperFigures(const PaperRuns& runs);
 
-}  // namespace tra::report
+}  // namespace tra::paper

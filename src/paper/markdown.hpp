@@ -6,7 +6,7 @@
 
 #include <string>
 
-namespace tra::report {
+namespace tra::paper {
 
 struct ReportData;
 
@@ -19,4 +19,4 @@ constexpr const char* kRegenerateCommand = "build/src/tra reproduce --out report
 /// The paper's Table I, as printed ("in degrees"): [case][controller].
 constexpr double kPaperRmse[2][2] = {{0.0332, 0.0230}, {0.0207, 0.0048}};
 
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -1,6 +1,6 @@
 // The figures' data (decimation, the u band, the events) and every figure's
 // script through gnuplot on short runs.
-#include "report/figures.hpp"
+#include "paper/figures.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -13,7 +13,7 @@
 
 namespace fs = std::filesystem;
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 std::vector<Run> ShortPaperRuns(const char* t_end) {
@@ -40,8 +40,8 @@ PaperRuns Pointers(const std::vector<Run>& runs) {
 }
 
 TEST(Figures, PlotRowsDecimateAndBandTheCommand) {
-  const std::vector<report::Run> runs = ShortPaperRuns("1");
-  const report::Run& run = runs[1];  // Case 1, AISMC
+  const std::vector<paper::Run> runs = ShortPaperRuns("1");
+  const paper::Run& run = runs[1];  // Case 1, AISMC
   const auto rows = PlotRows(run);
   ASSERT_EQ(run.rows.size(), 1001u);
   ASSERT_EQ(rows.size(), 101u);  // k = 0, 10, ..., 1000
@@ -71,7 +71,7 @@ TEST(Figures, PlotRowsDecimateAndBandTheCommand) {
 }
 
 TEST(Figures, EventRowsPlaceTheMassAtTheStop) {
-  const std::vector<report::Run> runs = ShortPaperRuns("2");
+  const std::vector<paper::Run> runs = ShortPaperRuns("2");
   const auto events = EventRows(runs[0]);  // Case 1 PID: the stop near 1.09 s
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0][1], "stop-");
@@ -87,7 +87,7 @@ TEST(Figures, EventRowsPlaceTheMassAtTheStop) {
 }
 
 TEST(Figures, EveryFigureIsDrawnByGnuplot) {
-  const std::vector<report::Run> runs = ShortPaperRuns("2");
+  const std::vector<paper::Run> runs = ShortPaperRuns("2");
   const std::vector<plot::FigureSpec> figures = PaperFigures(Pointers(runs));
   ASSERT_EQ(figures.size(), 7u);
   const fs::path dir = fs::temp_directory_path() / ("tra-figures-test-" + std::to_string(::getpid()));
@@ -106,4 +106,4 @@ TEST(Figures, EveryFigureIsDrawnByGnuplot) {
 }
 
 }  // namespace
-}  // namespace tra::report
+}  // namespace tra::paper

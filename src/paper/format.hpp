@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace tra::report {
+namespace tra::paper {
 
 /// `digits` significant digits in fixed notation (no exponent), e.g.
 /// Sig(0.0140691, 4) = "0.01407", Sig(5035.62, 4) = "5036"; "n/a" for NaN.
@@ -28,4 +28,4 @@ std::string MarkdownTable(const std::vector<std::string>& header, const std::str
 /// Lines of CSV from rows of fields (no quoting: fields hold no comma).
 std::string CsvText(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
 
-}  // namespace tra::report
+}  // namespace tra::paper

@@ -1,18 +1,18 @@
-#include "report/markdown.hpp"
+#include "paper/markdown.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "model/options.hpp"
 #include "model/plant.hpp"
-#include "report/analysis.hpp"
-#include "report/calibration.hpp"
-#include "report/figures.hpp"
-#include "report/format.hpp"
-#include "report/linear_section.hpp"
-#include "report/reproduce.hpp"
+#include "paper/analysis.hpp"
+#include "paper/calibration.hpp"
+#include "paper/figures.hpp"
+#include "paper/format.hpp"
+#include "paper/linear_section.hpp"
+#include "paper/reproduce.hpp"
 
-namespace tra::report {
+namespace tra::paper {
 namespace {
 
 constexpr int kPid = 0, kSmc = 1;
@@ -749,4 +749,4 @@ std::string ReportMarkdown(const ReportData& data) {
          LinearSection(data) + calibration + Figures(x) + Files();
 }
 
-}  // namespace tra::report
+}  // namespace tra::paper

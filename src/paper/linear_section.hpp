@@ -5,11 +5,11 @@
 
 #include <string>
 
-namespace tra::report {
+namespace tra::paper {
 
 struct ReportData;
 
 /// "## Poles and margins of the paper's gains" with its table and notes.
 std::string LinearSection(const ReportData& data);
 
-}  // namespace tra::report
+}  // namespace tra::paper
