@@ -1,5 +1,6 @@
 add_library(tra_core
   base/files.cpp
+  base/format.cpp
   base/number.cpp
   base/progress.cpp
   base/stop_signal.cpp
@@ -77,7 +78,6 @@ add_library(tra_paper
   paper/calibration.cpp
   paper/calibration_text.cpp
   paper/figures.cpp
-  paper/format.cpp
   paper/linear_section.cpp
   paper/markdown.cpp
   paper/reproduce.cpp
@@ -105,7 +105,7 @@ add_library(tra_montecarlo
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )
-target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_paper)
+target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot)
 if(MPI_CXX_FOUND)
   target_link_libraries(tra_montecarlo PRIVATE MPI::MPI_CXX)
   # PUBLIC so that the tests know to run the mpirun test, and with what.
@@ -133,7 +133,8 @@ add_library(tra_optimize
   optimize/setup.cpp
   optimize/validation.cpp
 )
-target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_paper tra_montecarlo)  # montecarlo: the robust objective's sampler
+target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_montecarlo)  # montecarlo: the robust objective's sampler
+target_link_libraries(tra_optimize PRIVATE tra_linear)  # optimize/margins.cpp: the loop linearised by linear/
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 # Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):

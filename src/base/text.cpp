@@ -1,7 +1,5 @@
 #include "base/text.hpp"
 
-#include <cmath>
-#include <iomanip>
 #include <sstream>
 
 namespace tra {
@@ -36,13 +34,6 @@ std::string Commented(const std::string& text) {
   std::string line;
   while (std::getline(in, line)) out += "# " + line + "\n";
   return out;
-}
-
-std::string Significant(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream os;
-  os << std::setprecision(digits) << v;
-  return os.str();
 }
 
 }  // namespace tra

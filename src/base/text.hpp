@@ -1,5 +1,5 @@
 // Small text helpers shared by every reader and writer: trimming, joining and
-// splitting lists, and the number format of the terminal tables.
+// splitting lists, comment lines (numbers as text: base/format.hpp).
 #pragma once
 
 #include <string>
@@ -18,8 +18,5 @@ std::vector<std::string> SplitList(const std::string& text, char separator = ','
 
 /// Each line of `text` as an INI/shell comment line: "# LINE\n".
 std::string Commented(const std::string& text);
-
-/// `v` to `digits` significant digits for tables on a terminal; "-" if not finite.
-std::string Significant(double v, int digits);
 
 }  // namespace tra

@@ -6,6 +6,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/progress.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"

@@ -10,6 +10,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/progress.hpp"
 #include "base/text.hpp"
@@ -62,8 +63,6 @@ const char* kMontecarloUsage =
     "saves the finished runs (runs.partial.csv, checkpoint.json); --resume DIR goes on\n"
     "to exactly the result of an uninterrupted study.\n";
 
-std::string Num(double v, int digits = 4) { return Significant(v, digits); }
-
 // A summary.json number, NaN where it holds null.
 double JsonNumber(const nlohmann::ordered_json& v) { return v.is_number() ? v.get<double>() : NAN; }
 
@@ -76,34 +75,38 @@ void PrintSummary(const mc::Study& study, const nlohmann::ordered_json& summary,
     const auto& f = s["failure"];
     const auto& r = s["metrics"]["rmse_deg"];
     const auto g = JsonNumber;
-    const std::string p = Num(g(f["probability"]), 3) + " [" + Num(g(f["wilson95"][0]), 3) + ", " +
-                          Num(g(f["wilson95"][1]), 3) + "]";
+    const std::string p = Significant(g(f["probability"]), 3) + " [" + Significant(g(f["wilson95"][0]), 3) + ", " +
+                          Significant(g(f["wilson95"][1]), 3) + "]";
     const std::string m =
-        Num(g(r["mean"])) + " [" + Num(g(r["ci95_mean"][0])) + ", " + Num(g(r["ci95_mean"][1])) + "]";
+        Significant(g(r["mean"]), 4) + " [" + Significant(g(r["ci95_mean"][0]), 4) + ", " +
+        Significant(g(r["ci95_mean"][1]), 4) + "]";
     out << std::left << std::setw(8) << ControllerName(c) << std::right << std::setw(7) << s["ok"].get<std::uint64_t>()
         << std::setw(8) << s["faults"]["count"].get<std::uint64_t>() << std::setw(8)
         << f["failed"].get<std::uint64_t>() << std::setw(26) << p << std::setw(30) << m << std::setw(10)
-        << Num(g(r["p95"])) << std::setw(10) << (r["max"].is_null() ? std::string("-") : Num(g(r["max"]["value"])))
+        << Significant(g(r["p95"]), 4) << std::setw(10)
+        << (r["max"].is_null() ? std::string("-") : Significant(g(r["max"]["value"]), 4))
         << "\n";
   }
   for (ControllerType c : study.mc.controllers) {
     const auto& l = summary["controllers"][ControllerName(c)]["lost_control"];
     out << "lost control " << ControllerName(c) << ": " << l["count"].get<std::uint64_t>() << " of "
-        << l["of_completed"].get<std::uint64_t>() << " completed runs, P " << Num(JsonNumber(l["probability"]), 3)
-        << " [" << Num(JsonNumber(l["wilson95"][0]), 3) << ", " << Num(JsonNumber(l["wilson95"][1]), 3) << "]\n";
+        << l["of_completed"].get<std::uint64_t>() << " completed runs, P "
+        << Significant(JsonNumber(l["probability"]), 3) << " [" << Significant(JsonNumber(l["wilson95"][0]), 3)
+        << ", " << Significant(JsonNumber(l["wilson95"][1]), 3) << "]\n";
   }
   for (const auto& pair : summary["paired"]) {
     const auto& d = pair["metrics"]["rmse_deg"];
     const auto g = JsonNumber;
     const std::string other = pair["other"];
-    out << "paired " << pair["difference"].get<std::string>() << " rmse_deg: mean " << Num(g(d["mean"])) << " ["
-        << Num(g(d["ci95_mean"][0])) << ", " << Num(g(d["ci95_mean"][1])) << "], " << other << " better in "
-        << Num(100 * g(d["fraction_" + other + "_better"]), 4) << " % of " << d["n"].get<std::uint64_t>()
+    out << "paired " << pair["difference"].get<std::string>() << " rmse_deg: mean " << Significant(g(d["mean"]), 4)
+        << " [" << Significant(g(d["ci95_mean"][0]), 4) << ", " << Significant(g(d["ci95_mean"][1]), 4) << "], "
+        << other << " better in "
+        << Significant(100 * g(d["fraction_" + other + "_better"]), 4) << " % of " << d["n"].get<std::uint64_t>()
         << " samples\n";
   }
   if (!summary["most_influential"].is_null())
     out << "most influential input on rmse_deg: " << summary["most_influential"]["input"].get<std::string>()
-        << " (Spearman rho " << Num(summary["most_influential"]["rho"].get<double>(), 3) << ", "
+        << " (Spearman rho " << Significant(summary["most_influential"]["rho"].get<double>(), 3) << ", "
         << summary["most_influential"]["controller"].get<std::string>() << ")\n";
 }
 
@@ -240,8 +243,9 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
   }
   const auto& perf = result.summary["performance"];
   out << "tra montecarlo: " << study.mc.runs << " runs x " << study.mc.controllers.size() << " controllers, "
-      << Num(perf["wall_s"].get<double>(), 4) << " s wall (this session " << Num(perf["runs_per_s"].get<double>(), 4)
-      << " runs/s, " << Num(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
+      << Significant(perf["wall_s"].get<double>(), 4) << " s wall (this session "
+      << Significant(perf["runs_per_s"].get<double>(), 4) << " runs/s, "
+      << Significant(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
       << perf["threads_per_rank"].get<int>() << " thread(s) x " << perf["ranks"].get<int>() << " rank(s))\n";
   PrintSummary(study, result.summary, out);
   const bool checked = CrosscheckStudy(study, result.summary, options, out);

@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "base/number.hpp"
 #include "base/progress.hpp"

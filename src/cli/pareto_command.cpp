@@ -3,6 +3,7 @@
 #include <ostream>
 
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
 #include "cli/ranks.hpp"

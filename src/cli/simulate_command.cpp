@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
 #include "config/command_line.hpp"
@@ -88,10 +89,9 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   const int code = RunAndWrite(params, dir, err, result);
   if (code != kExitOk) return code;
   const Metrics& m = result.metrics;
-  auto fmt = [](double v) { return Significant(v, 6); };
-  out << "rmse_deg " << fmt(m.rmse_deg) << "  rmse_rad " << fmt(m.rmse_rad) << "  effort " << fmt(m.effort)
-      << "  tv_u " << fmt(m.tv_u) << "  max_abs_u " << fmt(m.max_abs_u) << "  saturated_fraction "
-      << fmt(m.saturated_fraction) << "  events " << result.events.size() << "\n"
+  out << "rmse_deg " << Significant(m.rmse_deg, 6) << "  rmse_rad " << Significant(m.rmse_rad, 6) << "  effort "
+      << Significant(m.effort, 6) << "  tv_u " << Significant(m.tv_u, 6) << "  max_abs_u " << Significant(m.max_abs_u, 6)
+      << "  saturated_fraction " << Significant(m.saturated_fraction, 6) << "  events " << result.events.size() << "\n"
       << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
   return kExitOk;
 }

@@ -1,9 +1,9 @@
 #include "fit/figures.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
+#include "base/format.hpp"
 #include "plot/gnuplot.hpp"
 
 namespace tra::fit {
@@ -16,21 +16,14 @@ using Rows = std::vector<std::vector<std::string>>;
 // At most this many rows of a trajectory are drawn: every k-th row.
 constexpr size_t kMaxDrawnRows = 2000;
 
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.8g", v);
-  return buf;
-}
-
 // t and the data's columns of every k-th row (and the last).
 Rows TrajectoryRows(const Problem& problem, const std::vector<TrajectoryRow>& rows) {
   Rows out;
   const size_t step = rows.size() / kMaxDrawnRows + 1;
   for (size_t k = 0; k < rows.size(); ++k) {
     if (k % step != 0 && k + 1 != rows.size()) continue;
-    std::vector<std::string> row = {Num(rows[k].t)};
-    for (const DataColumn& c : problem.data->columns) row.push_back(Num(rows[k].*(c.column->field)));
+    std::vector<std::string> row = {General(rows[k].t, 8, "")};
+    for (const DataColumn& c : problem.data->columns) row.push_back(General(rows[k].*(c.column->field), 8, ""));
     out.push_back(row);
   }
   return out;
@@ -39,8 +32,8 @@ Rows TrajectoryRows(const Problem& problem, const std::vector<TrajectoryRow>& ro
 Rows DataRows(const DataSet& data) {
   Rows out;
   for (size_t i = 0; i < data.t.size(); ++i) {
-    std::vector<std::string> row = {Num(data.t[i])};
-    for (const DataColumn& c : data.columns) row.push_back(Num(c.values[i]));
+    std::vector<std::string> row = {General(data.t[i], 8, "")};
+    for (const DataColumn& c : data.columns) row.push_back(General(c.values[i], 8, ""));
     out.push_back(row);
   }
   return out;
@@ -53,7 +46,7 @@ Rows ResidualRows(const DataSet& data, const std::vector<double>& residuals) {
   for (size_t i = 0; i < data.t.size(); ++i)
     for (size_t c = 0; c < data.columns.size(); ++c)
       if (!std::isnan(data.columns[c].values[i]))
-        out.push_back({Num(data.t[i]), std::to_string(c + 1), Num(residuals.at(next++))});
+        out.push_back({General(data.t[i], 8, ""), std::to_string(c + 1), General(residuals.at(next++), 8, "")});
   return out;
 }
 
@@ -64,8 +57,9 @@ Rows TargetRows(const Problem& problem, const CombinationFit& fit) {
   for (size_t i = 0; i < problem.targets.size(); ++i) {
     const Target& t = problem.targets[i];
     const double start = fit.at_start.ok ? fit.at_start.simulated[first + i] : NAN;
-    out.push_back({std::to_string(i + 1), Num(t.value), Num(start), Num(fit.at_best.simulated[first + i]),
-                   Num(fit.at_best.residuals[first + i]), t.key});
+    out.push_back({std::to_string(i + 1), General(t.value, 8, ""), General(start, 8, ""),
+                   General(fit.at_best.simulated[first + i], 8, ""),
+                   General(fit.at_best.residuals[first + i], 8, ""), t.key});
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <ostream>
 
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "fit/evaluate.hpp"
@@ -111,8 +112,6 @@ Json StartsJson(const std::vector<StartResult>& starts) {
   return out;
 }
 
-std::string Fmt(double v, int digits = 6) { return Significant(v, digits); }
-
 }  // namespace
 
 std::string NoiseTreatment(const RunModel& run) {
@@ -202,7 +201,7 @@ std::vector<std::pair<std::string, std::string>> FittedStudies(const Problem& pr
     for (size_t j = 0; j < problem.parameters.size(); ++j) {
       const ParameterStats& s = fit.analysis.parameters[j];
       head += "# " + problem.parameters[j].name + " = " + FormatDouble(s.value) +
-              (s.identifiable ? ", 95 % interval [" + Fmt(s.lower95) + ", " + Fmt(s.upper95) + "]"
+              (s.identifiable ? ", 95 % interval [" + Significant(s.lower95, 6) + ", " + Significant(s.upper95, 6) + "]"
                               : ": not identifiable (" + s.reason + ")") +
               "\n";
     }
@@ -245,32 +244,33 @@ void PrintOutcome(const Problem& problem, const FitOutcome& outcome, std::ostrea
     const Parameter& p = problem.parameters[j];
     const ParameterStats& s = a.parameters[j];
     const std::string interval =
-        s.identifiable ? "[" + Fmt(s.lower95) + ", " + Fmt(s.upper95) + "]" : std::string("not identifiable");
-    out << "  " << std::setw(22) << Join(p.options, "+") << std::setw(14) << Fmt(p.start, 8) << std::setw(16)
-        << Fmt(s.value, 10) << std::setw(34) << interval << "[" << Fmt(p.lower) << ", " << Fmt(p.upper) << "] "
-        << p.unit << "\n";
+        s.identifiable ? "[" + Significant(s.lower95, 6) + ", " + Significant(s.upper95, 6) + "]"
+                       : std::string("not identifiable");
+    out << "  " << std::setw(22) << Join(p.options, "+") << std::setw(14) << Significant(p.start, 8) << std::setw(16)
+        << Significant(s.value, 10) << std::setw(34) << interval << "[" << Significant(p.lower, 6) << ", "
+        << Significant(p.upper, 6) << "] " << p.unit << "\n";
     if (!s.identifiable) out << "      " << p.name << ": " << s.reason << "\n";
   }
   out << std::right;
-  out << "  cost " << Fmt(fit.at_start.cost) << " (start) -> " << Fmt(fit.cost()) << " over " << a.residuals
-      << " residuals, rank " << a.rank << ", " << a.dof << " degrees of freedom; sigma "
-      << (a.absolute_sigma ? "given: chi2/dof = " + Fmt(a.chi2 / static_cast<double>(a.dof), 4)
-                           : "estimated: s^2 = " + Fmt(a.residual_variance, 4))
+  out << "  cost " << Significant(fit.at_start.cost, 6) << " (start) -> " << Significant(fit.cost(), 6) << " over "
+      << a.residuals << " residuals, rank " << a.rank << ", " << a.dof << " degrees of freedom; sigma "
+      << (a.absolute_sigma ? "given: chi2/dof = " + Significant(a.chi2 / static_cast<double>(a.dof), 4)
+                           : "estimated: s^2 = " + Significant(a.residual_variance, 4))
       << "\n";
   out << "  singular values (range-scaled):";
-  for (double s : a.singular_values) out << " " << Fmt(s, 4);
-  out << "; condition number " << Fmt(a.condition_number, 4) << "\n";
+  for (double s : a.singular_values) out << " " << Significant(s, 4);
+  out << "; condition number " << Significant(a.condition_number, 4) << "\n";
   const StartResult& best = fit.starts[static_cast<size_t>(fit.best)];
   out << "  best of " << fit.starts.size() << " start(s): start " << fit.best << ", " << best.stop << " after "
       << best.evaluations << " evaluations\n";
   if (outcome.combinations.size() > 1) {
     for (size_t c = 0; c < outcome.combinations.size(); ++c)
       out << "  " << (static_cast<long>(c) == outcome.best ? "* " : "  ")
-          << AssignmentText(outcome.combinations[c].assignment) << ": cost " << Fmt(outcome.combinations[c].cost())
-          << "\n";
+          << AssignmentText(outcome.combinations[c].assignment) << ": cost "
+          << Significant(outcome.combinations[c].cost(), 6) << "\n";
   }
   out << "  " << outcome.evaluations << " evaluations (" << outcome.simulations << " simulations) in "
-      << Fmt(outcome.wall_s, 4) << " s on " << outcome.threads << " thread(s)\n";
+      << Significant(outcome.wall_s, 4) << " s on " << outcome.threads << " thread(s)\n";
 }
 
 }  // namespace tra::fit

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "base/errors.hpp"
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "io/noise_file.hpp"

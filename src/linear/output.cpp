@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "model/options.hpp"
@@ -57,8 +58,9 @@ nlohmann::json MarginsJson(const Margins& m) {
           {"phase_crossovers", m.phase_crossovers}};
 }
 
-std::string Num(double v, int digits = 5) { return Significant(v, digits); }
-std::string Num(const std::optional<double>& v, int digits = 5) { return v ? Num(*v, digits) : "none"; }
+// A number of the terminal table (a plain double converts), or "none" for a
+// margin that does not exist.
+std::string Num(const std::optional<double>& v, int digits = 5) { return v ? Significant(*v, digits) : "none"; }
 
 std::string Complex(std::complex<double> z) {
   std::ostringstream os;

@@ -6,6 +6,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "linear/analysis.hpp"
@@ -15,8 +16,9 @@
 namespace tra::linear {
 namespace {
 
-std::string N(double v, int digits = 3) { return Significant(v, digits); }
-std::string N(const std::optional<double>& v, int digits = 3) { return v ? N(*v, digits) : "none"; }
+// A number of the report (a plain double converts), or "none" for a margin
+// that does not exist.
+std::string N(const std::optional<double>& v, int digits = 3) { return v ? Significant(*v, digits) : "none"; }
 
 // One analysis, or why there is none.
 struct Entry {

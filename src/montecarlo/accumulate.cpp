@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "base/number.hpp"
 #include "model/plant.hpp"
@@ -48,14 +48,9 @@ ojson MomentsJson(const Moments& m, const QuantileSketch& sketch, const PoissonB
   return j;
 }
 
-std::string Csv6(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  std::string s = buf;
-  if (s == "-0") s = "0";
-  return s;
-}
+// A cell of envelope.csv: CsvNumber, but empty for an infinity too (a value
+// that is not finite is as missing here as a NaN).
+std::string EnvelopeCell(double v) { return std::isfinite(v) ? CsvNumber(v) : std::string(); }
 
 }  // namespace
 
@@ -487,10 +482,11 @@ std::string StudyAccumulator::EnvelopeCsv() const {
       const double t = envelope_times_[j];
       const QuantileSketch& q = controllers_[c].envelope[j];
       const double phi_d = RadToDeg(EvaluateReference(study_.base.reference, t).phi_d);
-      s += Csv6(t) + "," + ControllerName(study_.mc.controllers[c]) + "," + std::to_string(q.count()) + "," +
-           (phi_common ? Csv6(phi_d) : std::string());
-      for (double p : {0.05, 0.25, 0.5, 0.75, 0.95}) s += "," + Csv6(q.Quantile(p));
-      for (double p : {0.05, 0.25, 0.5, 0.75, 0.95}) s += "," + (phi_common ? Csv6(phi_d + q.Quantile(p)) : std::string());
+      s += EnvelopeCell(t) + "," + ControllerName(study_.mc.controllers[c]) + "," + std::to_string(q.count()) + "," +
+           (phi_common ? EnvelopeCell(phi_d) : std::string());
+      for (double p : {0.05, 0.25, 0.5, 0.75, 0.95}) s += "," + EnvelopeCell(q.Quantile(p));
+      for (double p : {0.05, 0.25, 0.5, 0.75, 0.95})
+        s += "," + (phi_common ? EnvelopeCell(phi_d + q.Quantile(p)) : std::string());
       s += "\n";
     }
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include "base/format.hpp"
 #include "base/text.hpp"
 #include "base/parallel.hpp"
 #include "montecarlo/run.hpp"

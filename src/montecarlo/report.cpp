@@ -4,7 +4,6 @@
 #include <cstdlib>
 #include <limits>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -13,6 +12,7 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "base/files.hpp"
 #include "base/number.hpp"
@@ -28,7 +28,6 @@
 #include "montecarlo/study.hpp"
 #include "plot/figure.hpp"
 #include "plot/gnuplot.hpp"
-#include "paper/format.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -37,7 +36,6 @@ using json = nlohmann::json;
 namespace fs = std::filesystem;
 using plot::DataBlock;
 using plot::GnuplotQuote;
-using paper::Sig;
 
 double G(const json& v) { return v.is_number() ? v.get<double>() : kNaN; }
 
@@ -128,7 +126,7 @@ class Doc {
   }
   void Table(const std::vector<std::string>& header, const std::string& align,
              const std::vector<std::vector<std::string>>& rows) {
-    md_ += paper::MarkdownTable(header, align, rows) + "\n";
+    md_ += MarkdownTable(header, align, rows) + "\n";
     html_ += "<table>\n<tr>";
     for (size_t i = 0; i < header.size(); ++i) html_ += "<th>" + InlineHtml(header[i]) + "</th>";
     html_ += "</tr>\n";
@@ -172,20 +170,12 @@ class Doc {
 
 // A count in summary.json, as text.
 std::string Count(const json& v) { return std::to_string(v.get<std::uint64_t>()); }
+// A probability in percent with its unit; "n/a" (without the unit) when it is not finite.
 std::string Pct(double p, int digits = 3) { return std::isfinite(p) ? Sig(100 * p, digits) + " %" : "n/a"; }
-std::string Num(double v, int digits = 4) { return std::isfinite(v) ? Sig(v, digits) : "n/a"; }
 std::string Interval(const json& pair, int digits = 4) {
-  return "[" + Num(G(pair[0]), digits) + ", " + Num(G(pair[1]), digits) + "]";
+  return "[" + Sig(G(pair[0]), digits, "n/a") + ", " + Sig(G(pair[1]), digits, "n/a") + "]";
 }
 std::string PctInterval(const json& pair) { return "[" + Pct(G(pair[0])) + ", " + Pct(G(pair[1])) + "]"; }
-
-// Plain-text number for gnuplot data.
-std::string D(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.7g", v);
-  return buf;
-}
 
 const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
 
@@ -383,13 +373,13 @@ WorstRun Resimulate(const Study& study, std::uint64_t run) {
     const TrajectoryRow* any = nullptr;
     for (const auto& k : kept)
       if (i < k.size()) any = &k[i];
-    row.push_back(D(any->t));
-    row.push_back(D(RadToDeg(any->phi_ref)));
+    row.push_back(General(any->t, 7, ""));
+    row.push_back(General(RadToDeg(any->phi_ref), 7, ""));
     for (const auto& k : kept) {
       if (i < k.size()) {
-        row.push_back(D(RadToDeg(k[i].phi)));
-        row.push_back(D(k[i].u));
-        row.push_back(D(k[i].l_m));
+        row.push_back(General(RadToDeg(k[i].phi), 7, ""));
+        row.push_back(General(k[i].u, 7, ""));
+        row.push_back(General(k[i].l_m, 7, ""));
       } else {
         row.insert(row.end(), {"", "", ""});
       }
@@ -494,11 +484,11 @@ void RmseFindings(const ReportContext& x, std::vector<std::string>& findings) {
     const json& m = x.of(c)["metrics_kept_control"]["rmse_deg"];
     if (m["n"].get<std::uint64_t>() == 0) continue;
     findings.push_back(x.label(c) + ", over the " + Count(m["n"]) + " runs that kept control: RMSE of phi " +
-                       Num(G(m["mean"])) + " deg on average (95 % bootstrap interval of the mean " +
-                       Interval(m["ci95_mean"]) + "), median " + Num(G(m["p50"])) + ", 95th percentile " +
-                       Num(G(m["p95"])) + ", worst " + Num(G(m["max"]["value"])) + " deg (run " +
+                       Sig(G(m["mean"]), 4, "n/a") + " deg on average (95 % bootstrap interval of the mean " +
+                       Interval(m["ci95_mean"]) + "), median " + Sig(G(m["p50"]), 4, "n/a") + ", 95th percentile " +
+                       Sig(G(m["p95"]), 4, "n/a") + ", worst " + Sig(G(m["max"]["value"]), 4, "n/a") + " deg (run " +
                        Count(m["max"]["run"]) + "); over every completed run the mean is " +
-                       Num(G(x.of(c)["metrics"]["rmse_deg"]["mean"])) + " deg.");
+                       Sig(G(x.of(c)["metrics"]["rmse_deg"]["mean"]), 4, "n/a") + " deg.");
   }
 }
 
@@ -510,13 +500,15 @@ void PairedFindings(const ReportContext& x, std::vector<std::string>& findings) 
     const std::string other = pair["other"];
     if (d["n"].get<std::uint64_t>() == 0) continue;
     findings.push_back("Paired on the same samples and noise, `" + pair["difference"].get<std::string>() +
-                       "` of the RMSE is " + Num(G(d["mean"])) + " deg on average (95 % CI " + Interval(d["ci95_mean"]) +
+                       "` of the RMSE is " + Sig(G(d["mean"]), 4, "n/a") + " deg on average (95 % CI " +
+                       Interval(d["ci95_mean"]) +
                        "); the " + ControllerLabel(TypeNamed(other)) + " has the lower RMSE in **" +
                        Pct(G(d["fraction_" + other + "_better"]), 4) + "** of the " +
                        Count(d["n"]) + " samples (95 % Wilson " +
                        PctInterval(d["wilson95_" + other + "_better"]) + "). Effort: mean difference " +
-                       Num(G(pair["metrics"]["effort"]["mean"])) + " rad^2/s^3; total variation of u (chattering): " +
-                       Num(G(pair["metrics"]["tv_u"]["mean"])) + " rad/s^2.");
+                       Sig(G(pair["metrics"]["effort"]["mean"]), 4, "n/a") +
+                       " rad^2/s^3; total variation of u (chattering): " +
+                       Sig(G(pair["metrics"]["tv_u"]["mean"]), 4, "n/a") + " rad/s^2.");
     const double less_effort = G(pair["metrics"]["effort"]["fraction_" + other + "_better"]);
     const std::string label = ControllerLabel(TypeNamed(other));
     findings.push_back("The " + label + " uses less effort than the baseline in only " + Pct(less_effort, 3) +
@@ -548,14 +540,15 @@ std::string InfluenceFinding(const ReportContext& x) {
   const json& mi = x.summary["most_influential"];
   const auto& inputs = x.study.inputs;
   std::string s = "The input that matters most for the RMSE is " +
-                  InputLabel(inputs[static_cast<size_t>(x.influential)]) + " (Spearman rho " + Num(G(mi["rho"]), 3) +
+                  InputLabel(inputs[static_cast<size_t>(x.influential)]) + " (Spearman rho " +
+                  Sig(G(mi["rho"]), 3, "n/a") +
                   " for the " + ControllerLabel(TypeNamed(mi["controller"].get<std::string>())) + ")";
   for (size_t c = 0; c < x.nc; ++c) {
     const int best_i = StrongestInput(x, c);
     if (best_i >= 0)
       s += std::string(c ? "; " : ": ") + "for the " + x.label(c) + " it is " +
            InputLabel(inputs[static_cast<size_t>(best_i)]) + " (rho " +
-           Num(G(x.of(c)["spearman"]["rmse_deg"][inputs[static_cast<size_t>(best_i)].option]), 3) + ")";
+           Sig(G(x.of(c)["spearman"]["rmse_deg"][inputs[static_cast<size_t>(best_i)].option]), 3, "n/a") + ")";
   }
   return s + ".";
 }
@@ -625,7 +618,8 @@ void UncertaintySet(const ReportContext& x, Doc& doc) {
   for (const auto& input : study.inputs) {
     const Distribution& d = input.distribution;
     const ParamsOption* spec = FindOption(input.option);
-    std::string moments = d.is_choice() ? "-" : Num(d.Mean()) + " / " + Num(std::sqrt(d.Variance()));
+    std::string moments = d.is_choice() ? "-" : Sig(d.Mean(), 4, "n/a") + " / " +
+                          Sig(std::sqrt(d.Variance()), 4, "n/a");
     std::string note = input.note;
     std::replace(note.begin(), note.end(), '\n', ' ');
     std::replace(note.begin(), note.end(), '|', '/');
@@ -720,7 +714,7 @@ std::vector<int> CurveMetrics(const Study& study) {
 std::string NominalVerdict(const Outcome& nominal, const Requirement& r) {
   if (!nominal.ok()) return std::string("did not complete (") + StatusName(nominal.status) + ")";
   const double v = nominal.metrics[static_cast<size_t>(r.metric)];
-  return Num(v) + (r.Violated(v) ? " **(fails)**" : " (meets)");
+  return Sig(v, 4, "n/a") + (r.Violated(v) ? " **(fails)**" : " (meets)");
 }
 
 void NominalTable(const ReportContext& x, Doc& doc) {
@@ -764,7 +758,7 @@ void Failures(const ReportContext& x, Doc& doc) {
 
 // "VALUE (RUN)" of a min or max entry of summary.json.
 std::string ValueAndRun(const json& extreme) {
-  return Num(G(extreme["value"])) + " (" + Count(extreme["run"]) + ")";
+  return Sig(G(extreme["value"]), 4, "n/a") + " (" + Count(extreme["run"]) + ")";
 }
 
 // One controller's metric table from its summary.json part `metrics`.
@@ -773,9 +767,11 @@ void MetricTable(const json& metrics, Doc& doc) {
   for (int m = 0; m < kMetricCount; ++m) {
     const json& s = metrics[MetricName(m)];
     if (s["n"].get<std::uint64_t>() == 0) continue;
-    rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Count(s["n"]), Num(G(s["mean"])),
-                    Interval(s["ci95_mean"]), Num(G(s["std"]), 3), Num(G(s["p5"])), Num(G(s["p50"])),
-                    Num(G(s["p95"])), Num(G(s["p99"])), ValueAndRun(s["min"]), ValueAndRun(s["max"])});
+    rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Count(s["n"]), Sig(G(s["mean"]), 4, "n/a"),
+                    Interval(s["ci95_mean"]), Sig(G(s["std"]), 3, "n/a"), Sig(G(s["p5"]), 4, "n/a"),
+                    Sig(G(s["p50"]), 4, "n/a"),
+                    Sig(G(s["p95"]), 4, "n/a"), Sig(G(s["p99"]), 4, "n/a"), ValueAndRun(s["min"]),
+                    ValueAndRun(s["max"])});
   }
   doc.Table({"metric", "unit", "n", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
             "llrrrrrrrrrr", rows);
@@ -808,8 +804,9 @@ void PairedDifferences(const ReportContext& x, Doc& doc) {
     for (int m = 0; m < kMetricCount; ++m) {
       const json& d = pair["metrics"][MetricName(m)];
       if (d["n"].get<std::uint64_t>() == 0) continue;
-      rows.push_back({"`" + std::string(MetricName(m)) + "`", Count(d["n"]), Num(G(d["mean"])),
-                      Interval(d["ci95_mean"]), Num(G(d["p5"])), Num(G(d["p50"])), Num(G(d["p95"])),
+      rows.push_back({"`" + std::string(MetricName(m)) + "`", Count(d["n"]), Sig(G(d["mean"]), 4, "n/a"),
+                      Interval(d["ci95_mean"]), Sig(G(d["p5"]), 4, "n/a"), Sig(G(d["p50"]), 4, "n/a"),
+                      Sig(G(d["p95"]), 4, "n/a"),
                       Pct(G(d["fraction_" + other + "_better"]), 4), PctInterval(d["wilson95_" + other + "_better"]),
                       Pct(G(d["fraction_tied"]), 3)});
     }
@@ -824,7 +821,7 @@ void Spearman(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Which input matters: Spearman rank correlation");
   doc.Paragraph("Spearman's rho of each uncertain input with the metrics, over the completed runs of each "
                 "controller (every metric is in `summary.json`). |rho| above about " +
-                Num(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2) +
+                Sig(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2, "n/a") +
                 " (2 / sqrt(n)) is unlikely to be chance.");
   const int shown[] = {kRmseDeg, kMaxAbsEDeg, kEffort, kTvU, kSaturatedFraction};
   std::vector<std::string> header = {"input"};
@@ -834,7 +831,7 @@ void Spearman(const ReportContext& x, Doc& doc) {
   for (const auto& input : study.inputs) {
     std::vector<std::string> row = {"`" + input.option + "`"};
     for (size_t c = 0; c < x.nc; ++c)
-      for (int m : shown) row.push_back(Num(G(x.of(c)["spearman"][MetricName(m)][input.option]), 2));
+      for (int m : shown) row.push_back(Sig(G(x.of(c)["spearman"][MetricName(m)][input.option]), 2, "n/a"));
     rows.push_back(row);
   }
   doc.Table(header, LeftThenRight(header.size()), rows);
@@ -844,7 +841,7 @@ void Spearman(const ReportContext& x, Doc& doc) {
 constexpr int kSobolShown[] = {kRmseDeg, kMaxAbsEDeg, kEffort};
 
 std::string IndexWithInterval(const json& value, const json& interval) {
-  return Num(G(value), 3) + " " + Interval(interval, 3);
+  return Sig(G(value), 3, "n/a") + " " + Interval(interval, 3);
 }
 
 void SobolSection(const ReportContext& x, Doc& doc) {
@@ -860,7 +857,7 @@ void SobolSection(const ReportContext& x, Doc& doc) {
                 " the Saltelli design: N = " + std::to_string(n) + " base samples, k = " + std::to_string(k) +
                 " inputs, N (k + 2) = " + std::to_string(runs) + " runs per controller (" + std::to_string(runs * x.nc) +
                 " simulations, " +
-                Num(G(perf["wall_s"]), 3) + " s wall on " + std::to_string(perf["threads_per_rank"].get<int>()) +
+                Sig(G(perf["wall_s"]), 3, "n/a") + " s wall on " + std::to_string(perf["threads_per_rank"].get<int>()) +
                 " thread(s) x " + std::to_string(perf["ranks"].get<int>()) + " rank(s)). First-order index S_i: "
                 "the share of the metric's variance explained by input i alone (Saltelli 2010 estimator); total "
                 "index ST_i: the share that involves input i, interactions included (Jansen). An ST_i near 0 means "
@@ -898,7 +895,7 @@ void WorstCaseSection(const ReportContext& x, Doc& doc) {
                 "` over the box of the uncertain inputs (uniform inputs over their range, normal and lognormal ones "
                 "within " + FormatDouble(G(w["options"]["worstcase"]["sigma_bound"])) + " sigma), by NLopt's GN_DIRECT_L "
                 "then LN_BOBYQA, on the study's sensor noise; its report lists the inputs, `worst_<controller>.ini` "
-                "replays them with `tra simulate`. Searched in " + Num(G(w["wall_s"]), 3) + " s.");
+                "replays them with `tra simulate`. Searched in " + Sig(G(w["wall_s"]), 3, "n/a") + " s.");
   std::vector<std::vector<std::string>> rows;
   for (size_t c = 0; c < x.nc; ++c) {
     if (!w["controllers"].contains(x.name(c))) continue;
@@ -906,9 +903,9 @@ void WorstCaseSection(const ReportContext& x, Doc& doc) {
     const json& sample = r["worst_sample"];
     std::string inputs;
     for (const auto& [name, value] : r["inputs"].items())
-      inputs += (inputs.empty() ? "" : ", ") + name + " = " + Num(value.get<double>(), 4);
-    rows.push_back({x.label(c), Num(G(r["nominal"])), Num(G(r["worst"])),
-                    sample.is_null() ? "-" : Num(G(sample["value"])) + " (run " + Count(sample["run"]) + ")",
+      inputs += (inputs.empty() ? "" : ", ") + name + " = " + Sig(value.get<double>(), 4, "n/a");
+    rows.push_back({x.label(c), Sig(G(r["nominal"]), 4, "n/a"), Sig(G(r["worst"]), 4, "n/a"),
+                    sample.is_null() ? "-" : Sig(G(sample["value"]), 4, "n/a") + " (run " + Count(sample["run"]) + ")",
                     std::to_string(r["evaluations"].get<long>()), inputs});
   }
   doc.Table({"controller", "nominal", "worst case", "worst Monte Carlo sample", "evaluations", "worst inputs"},
@@ -971,7 +968,7 @@ bool AddPoints(plot::FigureSpec& f, const std::string& name, const std::vector<d
                const std::vector<double>& ys) {
   std::vector<std::vector<std::string>> rows;
   for (size_t i = 0; i < xs.size(); ++i)
-    if (std::isfinite(ys[i])) rows.push_back({D(xs[i]), D(ys[i])});
+    if (std::isfinite(ys[i])) rows.push_back({General(xs[i], 7, ""), General(ys[i], 7, "")});
   if (rows.empty()) return false;
   f.data += DataBlock(name, rows);
   return true;
@@ -990,7 +987,8 @@ std::vector<std::vector<std::string>> ExceedanceRows(const ReportContext& x, siz
   if (curve.empty()) return rows;
   const double floor = 0.5 / static_cast<double>(curve.front().above);
   for (const auto& point : curve)
-    rows.push_back({D(point.x), D(std::fmax(point.p, floor)), D(std::fmax(point.lo, floor)), D(std::fmax(point.hi, floor))});
+    rows.push_back({General(point.x, 7, ""), General(std::fmax(point.p, floor), 7, ""),
+                    General(std::fmax(point.lo, floor), 7, ""), General(std::fmax(point.hi, floor), 7, "")});
   return rows;
 }
 
@@ -1010,13 +1008,14 @@ void ExceedanceFigure(const ReportContext& x, int m, std::vector<ReportFigure>& 
                        "' fs transparent solid 0.2 noborder title '" + x.label(c) + " 95 % Wilson band', $" + name +
                        " using 1:2 with lines lw 2 lc rgb '" + colour + "' title '" + x.label(c) + "'");
     if (c < x.nominal.size() && x.nominal[c].ok() && std::isfinite(x.nominal[c].metrics[static_cast<size_t>(m)]))
-      marks += "set arrow from " + D(x.nominal[c].metrics[static_cast<size_t>(m)]) + ", graph 0 to " +
-               D(x.nominal[c].metrics[static_cast<size_t>(m)]) + ", graph 1 nohead dt 3 lw 2 lc rgb '" + colour + "'\n";
+      marks += "set arrow from " + General(x.nominal[c].metrics[static_cast<size_t>(m)], 7, "") + ", graph 0 to " +
+               General(x.nominal[c].metrics[static_cast<size_t>(m)], 7, "") + ", graph 1 nohead dt 3 lw 2 lc rgb '" +
+               colour + "'\n";
   }
   if (plot.empty()) return;
   for (const Requirement& r : x.study.mc.fail_if)
     if (r.metric == m)
-      marks += "set arrow from " + D(r.threshold) + ", graph 0 to " + D(r.threshold) +
+      marks += "set arrow from " + General(r.threshold, 7, "") + ", graph 0 to " + General(r.threshold, 7, "") +
                ", graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n";
   f.body += "set xlabel " + GnuplotQuote("threshold x of " + metric + " [" + MetricUnit(m) + "]") +
             " noenhanced\nset ylabel 'P(" + metric + " > x)' noenhanced\nset logscale y\nset key top right\n" +
@@ -1043,19 +1042,20 @@ void DifferenceFigures(const ReportContext& x, std::vector<ReportFigure>& figure
     std::vector<std::vector<std::string>> rows;
     const double width = (h.hi - h.lo) / static_cast<double>(h.counts.size());
     for (size_t b = 0; b < h.counts.size(); ++b)
-      rows.push_back({D(h.lo + (static_cast<double>(b) + 0.5) * width), std::to_string(h.counts[b])});
+      rows.push_back({General(h.lo + (static_cast<double>(b) + 0.5) * width, 7, ""), std::to_string(h.counts[b])});
     f.data = DataBlock("hist", rows);
     const json& pair = x.summary["paired"][p];
     const std::string diff = pair["difference"];
     f.body += "set xlabel 'paired difference of the RMSE, " + diff + " [deg]'\nset ylabel 'samples'\n"
-              "set style fill solid 0.6 border lc rgb '#333333'\nset boxwidth " + D(width * 0.95) + "\n"
+              "set style fill solid 0.6 border lc rgb '#333333'\nset boxwidth " + General(width * 0.95, 7, "") + "\n"
               "set arrow from 0, graph 0 to 0, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
               "plot $hist using 1:2 with boxes lc rgb '" + kColours[(p + 1) % 6] + "' notitle\n";
     std::string caption = "Histogram of the paired RMSE difference " + diff +
                           " over the samples where both completed (negative: the " +
                           pair["other"].get<std::string>() + " is better).";
     if (h.below + h.above)
-      caption += " " + std::to_string(h.below + h.above) + " samples outside [" + Num(h.lo) + ", " + Num(h.hi) +
+      caption += " " + std::to_string(h.below + h.above) + " samples outside [" + Sig(h.lo, 4, "n/a") + ", " +
+                 Sig(h.hi, 4, "n/a") +
                  "] are counted in the edge bins.";
     figures.push_back({f, caption});
   }
@@ -1101,7 +1101,7 @@ void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) 
   std::string yrange;
   if (lo < hi) {
     const double pad = 0.05 * (hi - lo);
-    yrange = "set yrange [" + Num(lo - pad) + ":" + Num(hi + pad) + "]\n";
+    yrange = "set yrange [" + Sig(lo - pad, 4, "n/a") + ":" + Sig(hi + pad, 4, "n/a") + "]\n";
   }
   for (size_t c = 0; c < x.nc; ++c) {
     const std::string colour = kColours[c % 6];
@@ -1162,8 +1162,8 @@ void AuthorityFigure(const ReportContext& x, std::vector<ReportFigure>& figures)
   }
   f.body += "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi - phi_d| [deg]'\n"
             "set key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
-            "set arrow from graph 0, first " + D(x.study.mc.lost_control_deg) + " to graph 1, first " +
-            D(x.study.mc.lost_control_deg) +
+            "set arrow from graph 0, first " + General(x.study.mc.lost_control_deg, 7, "") + " to graph 1, first " +
+            General(x.study.mc.lost_control_deg, 7, "") +
             " nohead dt 3 lw 1 lc rgb '#555555'\n" + plot + "\n";
   figures.push_back({f, "Largest |phi - phi_d| of each run against its control-authority ratio R" + Shown(x.pass) +
                             ": to the right of R = 1 (dashed) the rotors cannot hold the mass at the wing tip; the "
@@ -1185,13 +1185,13 @@ void WorstFigure(const ReportContext& x, size_t c, std::vector<ReportFigure>& fi
     std::vector<std::string> header = {"t", "phi_ref_deg"};
     for (size_t o = 0; o < x.nc; ++o)
       for (const char* q : {"phi_deg", "u", "l_m"}) header.push_back(x.name(o) + "_" + q);
-    WriteFileAtomically(x.dir + "/worst/run" + std::to_string(run) + ".csv", paper::CsvText(header, sim.rows));
+    WriteFileAtomically(x.dir + "/worst/run" + std::to_string(run) + ".csv", CsvText(header, sim.rows));
     const std::string name = "w" + std::to_string(k);
     f.data += DataBlock(name, sim.rows);
     const std::string colour = kColours[(k + 2) % 6];
     AddCurve(plot, "$" + name + " using 1:" + std::to_string(3 + 3 * c) + " with lines lw 2 lc rgb '" + colour +
                        "' title '" + x.label(c) + " run " + std::to_string(run) + " (RMSE " +
-                       Num(G(w["rmse_deg"]), 3) + " deg)'");
+                       Sig(G(w["rmse_deg"]), 3, "n/a") + " deg)'");
     for (size_t o = 0; o < x.nc; ++o) {
       if (o == c) continue;
       plot += ", $" + name + " using 1:" + std::to_string(3 + 3 * o) + " with lines dt 3 lw 1.5 lc rgb '" + colour +
@@ -1227,7 +1227,7 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
         const json& v = ix[total ? "total" : "first"][name];
         const json& ci = ix[total ? "total_ci95" : "first_ci95"][name];
         const double at = static_cast<double>(i) - 0.4 + (static_cast<double>(bar) + 0.5) * width;
-        rows.push_back({D(at), D(G(v)), D(G(ci[0])), D(G(ci[1]))});
+        rows.push_back({General(at, 7, ""), General(G(v), 7, ""), General(G(ci[0]), 7, ""), General(G(ci[1]), 7, "")});
       }
       const std::string block = "sb" + std::to_string(bar);
       f.data += DataBlock(block, rows);
@@ -1237,8 +1237,10 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
     }
   }
   f.width = 1150;
-  f.body += "set boxwidth " + D(width * 0.95) + "\n" + xtics + ") rotate by -25 noenhanced\nset xrange [-0.6:" +
-            D(static_cast<double>(k) - 0.4) + "]\nset yrange [-0.05:1]\nset ylabel 'index'\nset key top right\n" +
+  f.body += "set boxwidth " + General(width * 0.95, 7, "") + "\n" + xtics +
+            ") rotate by -25 noenhanced\nset xrange [-0.6:" +
+            General(static_cast<double>(k) - 0.4, 7, "") +
+            "]\nset yrange [-0.05:1]\nset ylabel 'index'\nset key top right\n" +
             plot + "\n";
   figures.push_back({f, "First-order (S, filled) and total (ST, hatched) Sobol indices of `rmse_deg` per input and "
                         "controller, with their 95 % bootstrap intervals; N = " +
@@ -1271,12 +1273,6 @@ std::string IntegratorText(const SimParams& sim) {
            "row of a study within 1e-6 max(1, |value|), `tests/montecarlo/engine_test.cpp`)";
   return std::string("SUNDIALS CVODE ") + (sim.method == Method::kBdf ? "BDF" : "Adams") + " (`sim.method=" +
          (sim.method == Method::kBdf ? "bdf" : "adams") + "`)";
-}
-
-std::string Sci(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
 }
 
 void MethodSection(const ReportContext& x, Doc& doc) {
@@ -1321,12 +1317,13 @@ void MethodSection(const ReportContext& x, Doc& doc) {
     const json& c = x.summary["crosscheck"];
     std::string text = "Cross-check (`mc.crosscheck`): " + std::to_string(c["runs"].size()) +
                        " samples spread over the runs simulated again with SUNDIALS CVODE Adams at the same "
-                       "tolerances: phi within " + Sci(G(c["max_phi_difference_rad"])) + " rad and l_m within " +
-                       Sci(G(c["max_l_m_difference_m"])) + " m of this study's on every grid row";
+                       "tolerances: phi within " + Scientific(G(c["max_phi_difference_rad"]), 2) +
+                       " rad and l_m within " +
+                       Scientific(G(c["max_l_m_difference_m"]), 2) + " m of this study's on every grid row";
     if (c.contains("largest_relative_metric_difference"))
       text += "; the largest relative difference of a metric: " +
               c["largest_relative_metric_difference"]["metric"].get<std::string>() + " " +
-              Sci(G(c["largest_relative_metric_difference"]["relative"]));
+              Scientific(G(c["largest_relative_metric_difference"]["relative"]), 2);
     text += c["passed"].get<bool>() ? " (within the contract of 1e-6 rad and 1e-6 m)."
                                     : " (**beyond the contract of 1e-6 rad and 1e-6 m**).";
     doc.Paragraph(text);
@@ -1337,9 +1334,9 @@ void Performance(const ReportContext& x, Doc& doc) {
   const json& perf = x.perf;
   doc.Heading(2, "Performance");
   doc.Paragraph(std::to_string(x.study.mc.runs) + " samples x " + std::to_string(x.nc) + " controllers: wall time " +
-                Num(G(perf["wall_s"]), 4) + " s over " + std::to_string(perf["sessions"].get<int>()) +
-                " session(s); last session " + Num(G(perf["runs_per_s"]), 4) + " samples/s (" +
-                Num(G(perf["simulations_per_s"]), 4) + " simulations/s) on " +
+                Sig(G(perf["wall_s"]), 4, "n/a") + " s over " + std::to_string(perf["sessions"].get<int>()) +
+                " session(s); last session " + Sig(G(perf["runs_per_s"]), 4, "n/a") + " samples/s (" +
+                Sig(G(perf["simulations_per_s"]), 4, "n/a") + " simulations/s) on " +
                 std::to_string(perf["threads_per_rank"].get<int>()) + " thread(s) x " +
                 std::to_string(perf["ranks"].get<int>()) + " rank(s).");
 }

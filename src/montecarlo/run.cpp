@@ -39,7 +39,9 @@ std::string OneLine(std::string text) {
   return text;
 }
 
-std::string CsvNumber(double v) { return std::isnan(v) ? std::string() : FormatDouble(v); }
+// A metric in runs.csv: the exact value, empty when missing (NaN); an infinity
+// is written as inf (ExactCell would leave it empty).
+std::string MetricCell(double v) { return std::isnan(v) ? std::string() : FormatDouble(v); }
 
 std::string Quote(const std::string& text) {
   std::string s = "\"";
@@ -187,7 +189,7 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     for (size_t j = 0; j < study.inputs.size(); ++j) rows += "," + (j < record.inputs.size() ? record.inputs[j] : "");
     rows += "," + std::string(StatusName(out.status)) + "," + (FailureBits(study, out) ? "1" : "0") + "," +
             (out.ok() ? (LostControl(study, out) ? "1" : "0") : "");
-    for (double v : out.metrics) rows += "," + CsvNumber(v);
+    for (double v : out.metrics) rows += "," + MetricCell(v);
     rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
   }
   return rows;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "base/text.hpp"
 #include "montecarlo/crosscheck.hpp"

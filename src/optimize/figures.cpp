@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "plot/gnuplot.hpp"
-#include "paper/format.hpp"
 
 namespace tra::optimize {
 
@@ -21,7 +21,7 @@ plot::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector
   for (const auto& e : history) {
     if (!best || Better(e, *best)) best = &e;
     const int phase = e.phase == "start" ? 0 : e.phase == "main" ? 1 : 2;
-    rows.push_back({std::to_string(e.index), paper::CsvNumber(e.J), paper::CsvNumber(best->J), std::to_string(phase),
+    rows.push_back({std::to_string(e.index), CsvNumber(e.J), CsvNumber(best->J), std::to_string(phase),
                     std::to_string(e.failed > 0 ? 1 : 0), std::to_string(e.feasible ? 1 : 0)});
     if (std::isfinite(e.J) && e.J > 0) {
       lo = std::min(lo, e.J);
@@ -96,8 +96,8 @@ namespace {
 
 // A point of a front as a data row: effort, RMSE.
 std::vector<std::string> PointRow(const FrontPoint& p) {
-  return {paper::CsvNumber(p.effort), paper::CsvNumber(p.rmse_deg), paper::CsvNumber(p.seed_lo_deg),
-          paper::CsvNumber(p.seed_hi_deg)};
+  return {CsvNumber(p.effort), CsvNumber(p.rmse_deg), CsvNumber(p.seed_lo_deg),
+          CsvNumber(p.seed_hi_deg)};
 }
 
 }  // namespace

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "base/text.hpp"
 #include "io/output.hpp"
 #include "model/options.hpp"
 #include "optimize/figures.hpp"
 #include "base/files.hpp"
-#include "paper/format.hpp"
 #include "sim/simulator.hpp"
 
 using nlohmann::json;
@@ -19,8 +19,6 @@ namespace tra::optimize {
 namespace {
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
 
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -368,14 +366,15 @@ std::string HistoryCsv(const Problem& problem, const ObjectiveSpec& spec, const 
   for (const auto& e : history) {
     if (!best || Better(e, *best)) best = &e;
     os << e.index << "," << e.phase << "," << (e.cached ? 1 : 0);
-    for (double v : e.x) os << "," << Cell(v);
-    os << "," << Cell(e.J) << "," << (e.feasible ? 1 : 0) << "," << e.failed;
-    for (double c : e.constraints) os << "," << Cell(c);
+    for (double v : e.x) os << "," << ExactCell(v);
+    os << "," << ExactCell(e.J) << "," << (e.feasible ? 1 : 0) << "," << e.failed;
+    for (double c : e.constraints) os << "," << ExactCell(c);
     const ScenarioSummary set = SummarizeSet(e);
-    os << "," << Cell(best->J) << "," << Cell(set.rmse_rad) << "," << Cell(set.effort) << "," << Cell(set.tv_u);
+    os << "," << ExactCell(best->J) << "," << ExactCell(set.rmse_rad) << "," << ExactCell(set.effort) << ","
+       << ExactCell(set.tv_u);
     for (const auto& s : Summarize(problem, e))
-      os << "," << Cell(s.rmse_rad) << "," << Cell(s.effort) << "," << Cell(s.tv_u) << "," << Cell(s.max_abs_u) << ","
-         << Cell(s.saturated_fraction) << "," << Cell(s.overshoot_pct);
+      os << "," << ExactCell(s.rmse_rad) << "," << ExactCell(s.effort) << "," << ExactCell(s.tv_u) << ","
+         << ExactCell(s.max_abs_u) << "," << ExactCell(s.saturated_fraction) << "," << ExactCell(s.overshoot_pct);
     os << "," << CsvField(e.failure) << "\n";
   }
   return os.str();
@@ -425,9 +424,9 @@ std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, c
       hi = std::max(hi, rows[k].u);
     }
     const TrajectoryRow& row = rows[i];
-    out.push_back({paper::CsvNumber(row.t), paper::CsvNumber(RadToDeg(row.phi)), paper::CsvNumber(RadToDeg(row.phi_ref)),
-                   paper::CsvNumber(RadToDeg(row.phi - row.phi_ref)),
-                   paper::CsvNumber(sum / static_cast<double>(end - i)), paper::CsvNumber(lo), paper::CsvNumber(hi)});
+    out.push_back({CsvNumber(row.t), CsvNumber(RadToDeg(row.phi)), CsvNumber(RadToDeg(row.phi_ref)),
+                   CsvNumber(RadToDeg(row.phi - row.phi_ref)),
+                   CsvNumber(sum / static_cast<double>(end - i)), CsvNumber(lo), CsvNumber(hi)});
   }
   return out;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "io/output.hpp"
 #include "optimize/output.hpp"
@@ -17,7 +18,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
 
 std::string PointName(long i) {
   std::string n = std::to_string(i);
@@ -276,10 +276,12 @@ std::string FrontCsv(const std::vector<ParetoFront>& fronts) {
       std::string gains;
       for (size_t i = 0; i < x.size(); ++i)
         gains += (i ? " " : "") + f.problem.gains[i]->name + "=" + FormatDouble(x[i]);
-      os << c << "," << point << "," << kind << "," << Cell(eps) << "," << feasible << "," << dominated << ","
-         << Cell(s.rmse_rad) << "," << Cell(RadToDeg(s.rmse_rad)) << "," << Cell(RadToDeg(seed_lo)) << ","
-         << Cell(RadToDeg(seed_hi)) << "," << Cell(s.effort) << "," << Cell(s.tv_u)
-         << "," << Cell(s.max_abs_u) << "," << Cell(s.saturated_fraction) << "," << result << "," << evals << ","
+      os << c << "," << point << "," << kind << "," << ExactCell(eps) << "," << feasible << "," << dominated << ","
+         << ExactCell(s.rmse_rad) << "," << ExactCell(RadToDeg(s.rmse_rad)) << "," << ExactCell(RadToDeg(seed_lo))
+         << ","
+         << ExactCell(RadToDeg(seed_hi)) << "," << ExactCell(s.effort) << "," << ExactCell(s.tv_u)
+         << "," << ExactCell(s.max_abs_u) << "," << ExactCell(s.saturated_fraction) << "," << result << "," << evals
+         << ","
          << gains << "\n";
     };
     double start_lo = kNaN, start_hi = kNaN;

@@ -5,6 +5,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "base/progress.hpp"
 #include "model/params.hpp"

@@ -2,37 +2,28 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "base/text.hpp"
-#include "paper/format.hpp"
 
 using nlohmann::json;
 
 namespace tra::optimize {
 namespace {
 
-using paper::MarkdownTable;
-using paper::Sig;
-
 double D(const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
 
-// Four significant digits, in exponent form for magnitudes below 1e-3.
-std::string Num(double v) {
-  if (v != 0 && std::fabs(v) < 1e-3) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", v);
-    return buf;
-  }
-  return Sig(v, 4);
-}
+// Four significant digits, in exponent form for magnitudes below 1e-3 (where
+// fixed notation would need many zeros): a notation of this report's own.
+std::string Num(double v) { return v != 0 && std::fabs(v) < 1e-3 ? General(v, 3, "n/a") : Sig(v, 4); }
 
 std::string Label(const std::string& controller) { return controller == "pid" ? "PID" : "AISMC"; }
 
+// A change in percent with its sign and unit; "n/a" (without the unit) when it is not finite.
 std::string Pct(double change) {
   if (!std::isfinite(change)) return "n/a";
-  return (change > 0 ? "+" : "") + paper::Fixed(change, 1) + " %";
+  return (change > 0 ? "+" : "") + Fixed(change, 1) + " %";
 }
 
 std::string GainsText(const json& gains) {

@@ -3,21 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "model/options.hpp"
 #include "model/plant.hpp"
 #include "paper/analysis.hpp"
 #include "paper/calibration.hpp"
-#include "paper/format.hpp"
 #include "paper/markdown.hpp"
 #include "paper/reproduce.hpp"
 
 namespace tra::paper {
 namespace {
-
-std::string N(double v) { return Sig(v, 4); }
-std::string N3(double v) { return Sig(v, 3); }
 
 const fit::CombinationFit& Best(const CalibrationFit& f) { return f.outcome.Best(); }
 
@@ -52,7 +49,8 @@ double Residual(const Calibration& c, const CalibrationFit& f, size_t t) {
 void ParameterRows(const CalibrationFit& f, std::vector<std::vector<std::string>>& rows) {
   const fit::CombinationFit& best = Best(f);
   rows.push_back({f.title, "`sim.phi0_deg` [deg]", "-10", Sign(best),
-                  "enumerated: χ² = " + N(best.cost()) + " (" + Sign(Other(f)) + ": " + N(Other(f).cost()) + ")",
+                  "enumerated: χ² = " + Sig(best.cost(), 4) + " (" + Sign(Other(f)) + ": " + Sig(Other(f).cost(), 4) +
+                  ")",
                   "-10 \\| 10"});
   const auto& parameters = f.study.problem.parameters;
   for (size_t j = 0; j < parameters.size(); ++j) {
@@ -60,8 +58,8 @@ void ParameterRows(const CalibrationFit& f, std::vector<std::vector<std::string>
     const fit::ParameterStats& s = best.analysis.parameters[j];
     std::string names;
     for (const std::string& o : p.options) names += (names.empty() ? "" : " = ") + ("`" + o + "`");
-    rows.push_back({"", names + " [" + p.unit + "]", N(p.start), N(s.value),
-                    s.identifiable ? "[" + N(s.lower95) + ", " + N(s.upper95) + "]" : WhyNot(s),
+    rows.push_back({"", names + " [" + p.unit + "]", Sig(p.start, 4), Sig(s.value, 4),
+                    s.identifiable ? "[" + Sig(s.lower95, 4) + ", " + Sig(s.upper95, 4) + "]" : WhyNot(s),
                     "[" + FormatDouble(p.lower) + ", " + FormatDouble(p.upper) + "]"});
   }
 }
@@ -71,9 +69,9 @@ void TargetRows(const Calibration& c, const CalibrationFit& f, std::vector<std::
   for (size_t t = 0; t < targets.size(); ++t) {
     const fit::CombinationFit& best = Best(f);
     const size_t at = f.study.problem.residual_count() - targets.size() + t;
-    rows.push_back({t == 0 ? f.title : "", "`" + targets[t].key.substr(6) + "`", N3(targets[t].value),
-                    N3(targets[t].sigma), best.at_start.ok ? N(best.at_start.simulated[at]) : "n/a",
-                    N(FittedTarget(c, f, t)), Fixed(Residual(c, f, t), 1)});
+    rows.push_back({t == 0 ? f.title : "", "`" + targets[t].key.substr(6) + "`", Sig(targets[t].value, 3),
+                    Sig(targets[t].sigma, 3), best.at_start.ok ? Sig(best.at_start.simulated[at], 4) : "n/a",
+                    Sig(FittedTarget(c, f, t), 4), Fixed(Residual(c, f, t), 1)});
   }
 }
 
@@ -122,8 +120,8 @@ std::string DegreesExcluded(const Calibration& c, const Cases& cases) {
   const double paper = std::max(kPaperRmse[0][0], kPaperRmse[0][1]);
   if (bound <= paper) return " Case 1 could be fitted in degrees too, but is not.";
   return " Case 1 is not fitted in degrees: with J_m at the box's lower bound (" + FormatDouble(p.mass.J_m) +
-         " kg m², the largest f_r and so the lowest bound) the bound of difference 1 is " + N(bound) +
-         " deg, above both of its values (" + N3(kPaperRmse[0][0]) + " and " + N3(kPaperRmse[0][1]) +
+         " kg m², the largest f_r and so the lowest bound) the bound of difference 1 is " + Sig(bound, 4) +
+         " deg, above both of its values (" + Sig(kPaperRmse[0][0], 3) + " and " + Sig(kPaperRmse[0][1], 3) +
          "), and φ(0) = +10 deg only makes e(0) larger.";
 }
 
@@ -146,19 +144,21 @@ std::string CaseOneReading(const Calibration& c) {
   const double transient = SlidingTransientRmse(smc.params);
   const double needed = e0 * kPaperRmse[0][1] / transient;
   const Params& p = smc.params;
-  std::string md = "**Case 1.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + N(Best(f).cost()) +
-                   " against " + N(Other(f).cost()) + "); " + Matches(c, f) + ". ";
+  std::string md = "**Case 1.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + Sig(Best(f).cost(), 4) +
+                   " against " + Sig(Other(f).cost(), 4) + "); " + Matches(c, f) + ". ";
   md += "The AISMC's RMSE is the transient its sliding surface prescribes (difference 2): e'' + k1 e' + k2 e = 0 "
-        "from e(0) gives " + N(transient) + " rad for |e(0)| = " + N(e0) + " deg, whatever J_m and mu, against " +
-        N(smc.result.metrics.rmse_rad) + " rad in the run. That transient is proportional to e(0), so the paper's " +
-        N3(kPaperRmse[0][1]) + " rad needs |e(0)| ≈ " + N3(needed) + " deg, i.e. φ(0) ≈ " +
-        N3(p.reference.value_deg - needed) + " or " + N3(p.reference.value_deg + needed) +
+        "from e(0) gives " + Sig(transient, 4) + " rad for |e(0)| = " + Sig(e0, 4) +
+        " deg, whatever J_m and mu, against " +
+        Sig(smc.result.metrics.rmse_rad, 4) +
+        " rad in the run. That transient is proportional to e(0), so the paper's " +
+        Sig(kPaperRmse[0][1], 3) + " rad needs |e(0)| ≈ " + Sig(needed, 3) + " deg, i.e. φ(0) ≈ " +
+        Sig(p.reference.value_deg - needed, 3) + " or " + Sig(p.reference.value_deg + needed, 3) +
         " deg: neither −10 nor +10. ";
   const size_t overshoot = 2, aismc = 1;  // the order of case1_rad's targets
-  md += "The PID's overshoot is " + N3(RunMetric(c.Reproduced(0, 0), "overshoot_pct")) + " % with φ(0) = " +
+  md += "The PID's overshoot is " + Sig(RunMetric(c.Reproduced(0, 0), "overshoot_pct"), 3) + " % with φ(0) = " +
         Sign(Best(f)) + " deg; at the other sign's optimum (φ(0) = " + Sign(Other(f)) + " deg, J_m = " +
-        N(Other(f).x()[0]) + ") it is " + N3(Other(f).at_best.simulated[overshoot]) +
-        " % and the AISMC's RMSE " + N(Other(f).at_best.simulated[aismc]) +
+        Sig(Other(f).x()[0], 4) + ") it is " + Sig(Other(f).at_best.simulated[overshoot], 3) +
+        " % and the AISMC's RMSE " + Sig(Other(f).at_best.simulated[aismc], 4) +
         " rad: no sign gives both the paper's overshoot and its AISMC RMSE.\n\n";
   return md;
 }
@@ -174,22 +174,24 @@ std::string CaseTwoReading(const Calibration& c, const ReportData& data) {
   const CalibrationFit& f = c.Fit("case2_rad");
   const Params& p = c.Reproduced(1, 1).params;
   const double phi_d0 = ReferenceAtZeroDeg(p);
-  std::string md = "**Case 2.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + N(Best(f).cost()) +
-                   " against " + N(Other(f).cost()) + "); " + Matches(c, f) + ". The fitted cosine starts at φ_d(0) = " +
-                   N(phi_d0) + " deg, so e(0) = " + N(p.sim.phi0_deg - phi_d0) + " deg (MODEL.md's Case 2: " +
-                   N(data.cases[1].sim.phi0_deg - ReferenceAtZeroDeg(data.cases[1])) + " deg), and φ_d'(0) = " +
-                   N(RadToDeg(EvaluateReference(p.reference, 0.0).phi_d_dot)) + " deg/s. ";
+  std::string md = "**Case 2.** φ(0) = " + Sign(Best(f)) + " deg fits better (χ² " + Sig(Best(f).cost(), 4) +
+                   " against " + Sig(Other(f).cost(), 4) + "); " + Matches(c, f) +
+                   ". The fitted cosine starts at φ_d(0) = " +
+                   Sig(phi_d0, 4) + " deg, so e(0) = " + Sig(p.sim.phi0_deg - phi_d0, 4) + " deg (MODEL.md's Case 2: " +
+                   Sig(data.cases[1].sim.phi0_deg - ReferenceAtZeroDeg(data.cases[1]), 4) + " deg), and φ_d'(0) = " +
+                   Sig(RadToDeg(EvaluateReference(p.reference, 0.0).phi_d_dot), 4) + " deg/s. ";
   const CalibrationFit& d = c.Fit("case2_deg");
   const size_t smc = 1;  // the order of case2_deg's targets: pid, aismc
-  md += "**Case 2 in degrees**: the best fit (φ(0) = " + Sign(Best(d)) + " deg, χ² " + N(Best(d).cost()) +
-        ") reaches an AISMC RMSE of " + N(Best(d).at_best.simulated[smc]) + " deg against the paper's " +
-        N3(kPaperRmse[1][1]) + " and a PID RMSE of " + N(Best(d).at_best.simulated[0]) + " deg against " +
-        N3(kPaperRmse[1][0]) + "; " + Matches(c, d) + ". ";
+  md += "**Case 2 in degrees**: the best fit (φ(0) = " + Sign(Best(d)) + " deg, χ² " + Sig(Best(d).cost(), 4) +
+        ") reaches an AISMC RMSE of " + Sig(Best(d).at_best.simulated[smc], 4) + " deg against the paper's " +
+        Sig(kPaperRmse[1][1], 3) + " and a PID RMSE of " + Sig(Best(d).at_best.simulated[0], 4) + " deg against " +
+        Sig(kPaperRmse[1][0], 3) + "; " + Matches(c, d) + ". ";
   const Run* floor = OnReference(data);
   if (floor && floor->result.metrics.rmse_deg > kPaperRmse[1][1])
-    md += "Started exactly on its reference, the AISMC's Case 2 RMSE is still " + N(floor->result.metrics.rmse_deg) +
+    md += "Started exactly on its reference, the AISMC's Case 2 RMSE is still " +
+          Sig(floor->result.metrics.rmse_deg, 4) +
           " deg (robustness table, last row), " +
-          N3(floor->result.metrics.rmse_deg / kPaperRmse[1][1]) + " times the paper's " + N3(kPaperRmse[1][1]) +
+          Sig(floor->result.metrics.rmse_deg / kPaperRmse[1][1], 3) + " times the paper's " + Sig(kPaperRmse[1][1], 3) +
           ": no cosine brings it to Table I's value read as degrees.";
   return md + "\n\n";
 }
@@ -203,7 +205,7 @@ std::string Convergence(const Calibration& c) {
       stops.push_back(s.stop + " after " + std::to_string(s.evaluations));
     const double cond = Best(f).analysis.condition_number;
     items.push_back(f.title + ": " + Join(stops) + " evaluations, condition number " +
-                    (std::isfinite(cond) ? N3(cond) : std::string("infinite (fewer targets than parameters)")));
+                    (std::isfinite(cond) ? Sig(cond, 3) : std::string("infinite (fewer targets than parameters)")));
   }
   return "**Convergence** (the local fits of the best sign, and the condition number of the range-scaled "
          "Jacobian at its optimum): " + Join(items, "; ") + ". A fit stopped by MAXEVAL_REACHED is near, not at, "
@@ -233,10 +235,11 @@ std::string Verdict(const Calibration& c) {
   const bool radians = Best(c.Fit("case2_deg")).cost() > Best(two).cost();
   std::string md = std::string("**Most likely**, of the readings fitted: Table I in ") +
                    (radians ? "radians" : "degrees") + "; Case 1 from φ(0) = " +
-                   Sign(Best(one)) + " deg with J_m ≈ " + N3(j_m.value) +
-                   (j_m.identifiable ? " kg m² (95 %: " + N3(j_m.lower95) + " to " + N3(j_m.upper95) + ")" : " kg m²") +
+                   Sign(Best(one)) + " deg with J_m ≈ " + Sig(j_m.value, 3) +
+                   (j_m.identifiable ? " kg m² (95 %: " + Sig(j_m.lower95, 3) + " to " + Sig(j_m.upper95, 3) + ")"
+                    : " kg m²") +
                    "; Case 2 from φ(0) = " + Sign(Best(two)) + " deg with a cosine that starts " +
-                   N3(std::fabs(p2.sim.phi0_deg - ReferenceAtZeroDeg(p2))) + " deg from φ(0)" +
+                   Sig(std::fabs(p2.sim.phi0_deg - ReferenceAtZeroDeg(p2)), 3) + " deg from φ(0)" +
                    (Sign(Best(one)) == Sign(Best(two)) ? "" : " (the two cases prefer different signs)") + ". ";
   const bool matched = std::fabs(Residual(c, one, Worst(c, one))) <= 2 && std::fabs(Residual(c, two, Worst(c, two))) <= 2;
   if (matched) return md + "The fitted set reproduces every target within 2 σ.\n\n";

@@ -5,10 +5,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "plot/gnuplot.hpp"
 #include "paper/analysis.hpp"
-#include "paper/format.hpp"
 
 namespace tra::paper {
 namespace {

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "base/errors.hpp"
+#include "base/format.hpp"
 #include "linear/analysis.hpp"
-#include "paper/format.hpp"
 #include "paper/reproduce.hpp"
 
 namespace tra::paper {

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "model/plant.hpp"
 #include "paper/analysis.hpp"
 #include "paper/calibration.hpp"
 #include "paper/figures.hpp"
-#include "paper/format.hpp"
 #include "paper/linear_section.hpp"
 #include "paper/reproduce.hpp"
 
@@ -17,11 +17,10 @@ namespace {
 
 constexpr int kPid = 0, kSmc = 1;
 
-// Numbers in the text: 4 significant digits unless said otherwise.
-std::string N(double v) { return Sig(v, 4); }
-std::string N3(double v) { return Sig(v, 3); }
+// Numbers in the text: 4 significant digits unless said otherwise. A fraction
+// in percent and an angle in degrees, each with its unit.
 std::string Pct(double fraction) { return Sig(100.0 * fraction, 3) + " %"; }
-std::string Deg(double rad) { return N(RadToDeg(rad)) + " deg"; }
+std::string Deg(double rad) { return Sig(RadToDeg(rad), 4) + " deg"; }
 std::string Opt(const std::string& name, const Params& p) { return FindOption(name)->get(p); }
 
 // "a" if cond else "b": the text follows the numbers.
@@ -139,8 +138,8 @@ std::string Setup(const Ctx& x) {
   std::vector<std::vector<std::string>> rows;
   rows.push_back({"reference φ_d", "`reference.*`", reference(a), reference(b)});
   rows.push_back(both("initial roll φ(0), rate", {"sim.phi0_deg", "sim.phi_dot0"}, " (deg, rad/s)"));
-  rows.push_back({"initial error e(0)", "", N(a.sim.phi0_deg - ReferenceAtZeroDeg(a)) + " deg",
-                  N(b.sim.phi0_deg - ReferenceAtZeroDeg(b)) + " deg"});
+  rows.push_back({"initial error e(0)", "", Sig(a.sim.phi0_deg - ReferenceAtZeroDeg(a), 4) + " deg",
+                  Sig(b.sim.phi0_deg - ReferenceAtZeroDeg(b), 4) + " deg"});
   rows.push_back(both("plant l, J_b, g", {"plant.l", "plant.J_b", "plant.g"}, ""));
   rows.push_back(both("mass m, J_m", {"mass.m", "mass.J_m"}, " (kg, kg m²)"));
   rows.push_back(both("mass l_init, v_init, l_max", {"mass.l_init", "mass.v_init", "mass.l_max"}, " (m, m/s, m)"));
@@ -164,17 +163,19 @@ std::string TableOne(const Ctx& x) {
         "(difference 1 below).\n\n";
   std::vector<std::vector<std::string>> rows;
   for (int c = 0; c < kCaseCount; ++c) {
-    const std::string bound = N(RadToDeg(RmseLowerBound(x.P(c))));
+    const std::string bound = Sig(RadToDeg(RmseLowerBound(x.P(c))), 4);
     for (int k = 0; k < kControllerCount; ++k) {
       const double paper = kPaperRmse[c][k];
       const Metrics& m = x.M(c, k);
-      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), N3(paper), N(DegToRad(paper)),
-                      N(RadToDeg(paper)), N(m.rmse_deg), N(m.rmse_rad), bound});
+      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), Sig(paper, 3),
+                      Sig(DegToRad(paper), 4),
+                      Sig(RadToDeg(paper), 4), Sig(m.rmse_deg, 4), Sig(m.rmse_rad, 4), bound});
     }
     const double paper_ratio = kPaperRmse[c][kSmc] / kPaperRmse[c][kPid];
     const double ours_ratio = x.M(c, kSmc).rmse_rad / x.M(c, kPid).rmse_rad;
-    rows.push_back({"Case " + std::to_string(c + 1), "**AISMC / PID**", "**" + N3(paper_ratio) + "**",
-                    N3(paper_ratio), N3(paper_ratio), "**" + N3(ours_ratio) + "**", N3(ours_ratio), ""});
+    rows.push_back({"Case " + std::to_string(c + 1), "**AISMC / PID**", "**" + Sig(paper_ratio, 3) + "**",
+                    Sig(paper_ratio, 3), Sig(paper_ratio, 3), "**" + Sig(ours_ratio, 3) + "**", Sig(ours_ratio, 3),
+                    ""});
   }
   md += MarkdownTable({"case", "controller", "paper, as printed", "paper read as deg, in rad",
                        "paper read as rad, in deg", "ours [deg]", "ours [rad]", "bound, any controller [deg]"},
@@ -184,9 +185,10 @@ std::string TableOne(const Ctx& x) {
   for (int c = 0; c < kCaseCount; ++c) smc_better = smc_better && x.M(c, kSmc).rmse_rad < x.M(c, kPid).rmse_rad;
   md += "The paper's conclusion, a lower RMSE for the AISMC than for the PID in both cases, " +
         If(smc_better, "holds in our runs", "does not hold in both of our runs") + ": AISMC/PID = " +
-        N3(x.M(0, kSmc).rmse_rad / x.M(0, kPid).rmse_rad) + " (Case 1) and " +
-        N3(x.M(1, kSmc).rmse_rad / x.M(1, kPid).rmse_rad) + " (Case 2), against the paper's " +
-        N3(kPaperRmse[0][kSmc] / kPaperRmse[0][kPid]) + " and " + N3(kPaperRmse[1][kSmc] / kPaperRmse[1][kPid]) +
+        Sig(x.M(0, kSmc).rmse_rad / x.M(0, kPid).rmse_rad, 3) + " (Case 1) and " +
+        Sig(x.M(1, kSmc).rmse_rad / x.M(1, kPid).rmse_rad, 3) + " (Case 2), against the paper's " +
+        Sig(kPaperRmse[0][kSmc] / kPaperRmse[0][kPid], 3) + " and " +
+        Sig(kPaperRmse[1][kSmc] / kPaperRmse[1][kPid], 3) +
         ". The size of the advantage differs; the differences below say why.\n\n";
   return md;
 }
@@ -198,8 +200,8 @@ std::string MetricsTable(const Ctx& x) {
         "TV(u) = Σ|u_k − u_(k−1)| measures chattering. The two columns \"after " +
         FormatDouble(kWindowStart) +
         " s\" are the report's own: the error once the initial transient is over (the AISMC's slowest "
-        "sliding-surface pole, " + N(SurfacePoles(x.P(0))[0].real()) + " 1/s, has decayed by exp(" +
-        N3(SurfacePoles(x.P(0))[0].real() * kWindowStart) + ") by then).\n\n";
+        "sliding-surface pole, " + Sig(SurfacePoles(x.P(0))[0].real(), 4) + " 1/s, has decayed by exp(" +
+        Sig(SurfacePoles(x.P(0))[0].real() * kWindowStart, 3) + ") by then).\n\n";
   std::vector<std::vector<std::string>> rows;
   for (int c = 0; c < kCaseCount; ++c) {
     for (int k = 0; k < kControllerCount; ++k) {
@@ -208,11 +210,13 @@ std::string MetricsTable(const Ctx& x) {
       std::string settle = "n/a (cosine)";
       if (m.settling_time) {
         settle = *m.settling_time >= run.params.sim.t_end ? "not settled (> " + FormatDouble(run.params.sim.t_end) + ")"
-                                                          : N(*m.settling_time);
+                                                          : Sig(*m.settling_time, 4);
       }
-      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), N(m.rmse_deg), N(run.extra.rmse_deg),
-                      N(run.extra.max_abs_e_deg), m.overshoot_pct ? N3(*m.overshoot_pct) : "n/a (cosine)", settle,
-                      N(m.effort), N(m.tv_u), Sig(100.0 * m.saturated_fraction, 2), N(m.max_abs_u),
+      rows.push_back({"Case " + std::to_string(c + 1), ControllerLabel(ControllerOf(k)), Sig(m.rmse_deg, 4),
+                      Sig(run.extra.rmse_deg, 4),
+                      Sig(run.extra.max_abs_e_deg, 4), m.overshoot_pct ? Sig(*m.overshoot_pct, 3) : "n/a (cosine)",
+                      settle,
+                      Sig(m.effort, 4), Sig(m.tv_u, 4), Sig(100.0 * m.saturated_fraction, 2), Sig(m.max_abs_u, 4),
                       std::to_string(run.result.events.size())});
     }
   }
@@ -235,20 +239,20 @@ std::string UnitsOfTableOne(const Ctx& x) {
   md += "**1. Table I is in radians, not degrees** (**[choice]** RMSE units: we report `rmse_deg` and "
         "`rmse_rad`). ";
   md += "With |u| ≤ u_max = " + Opt("actuator.u_max", p) + " rad/s² the thrust gives at most l u_max = " +
-        N(AuthorityOf(p)) + " rad/s², and the mass at most |f_r| = m g l_max / J_m = " + N(max_fr) +
-        " rad/s², so |φ''| ≤ " + N(MaxRollAcceleration(p)) + " rad/s² and from a standstill the error cannot "
+        Sig(AuthorityOf(p), 4) + " rad/s², and the mass at most |f_r| = m g l_max / J_m = " + Sig(max_fr, 4) +
+        " rad/s², so |φ''| ≤ " + Sig(MaxRollAcceleration(p), 4) + " rad/s² and from a standstill the error cannot "
         "fall faster than e(0) − a t²/2. Over the sample grid this bounds the RMSE of any controller, whatever "
-        "its gains, from below: " + N(bound1) + " deg for Case 1 (e(0) = " +
-        N(p.sim.phi0_deg - ReferenceAtZeroDeg(p)) + " deg) and " + N(bound2) + " deg for Case 2. ";
-  md += "Read as degrees, the paper's Case 1 values (" + N3(kPaperRmse[0][kPid]) + " and " +
-        N3(kPaperRmse[0][kSmc]) + ") are " +
-        If(paper_max_deg < bound1, "below that bound by a factor of " + N3(bound1 / paper_max_deg) +
+        "its gains, from below: " + Sig(bound1, 4) + " deg for Case 1 (e(0) = " +
+        Sig(p.sim.phi0_deg - ReferenceAtZeroDeg(p), 4) + " deg) and " + Sig(bound2, 4) + " deg for Case 2. ";
+  md += "Read as degrees, the paper's Case 1 values (" + Sig(kPaperRmse[0][kPid], 3) + " and " +
+        Sig(kPaperRmse[0][kSmc], 3) + ") are " +
+        If(paper_max_deg < bound1, "below that bound by a factor of " + Sig(bound1 / paper_max_deg, 3) +
                                        " or more: they cannot be degrees. ",
            "not below that bound. ") +
-        "Read as radians they are " + N(RadToDeg(kPaperRmse[0][kPid])) + " and " +
-        N(RadToDeg(kPaperRmse[0][kSmc])) + " deg, " +
+        "Read as radians they are " + Sig(RadToDeg(kPaperRmse[0][kPid]), 4) + " and " +
+        Sig(RadToDeg(kPaperRmse[0][kSmc]), 4) + " deg, " +
         If(paper_min_as_rad >= bound1, "above the bound and", "yet one is below the bound, and not quite") +
-        " of the size of ours (" + N(x.M(0, kPid).rmse_deg) + " and " + N(x.M(0, kSmc).rmse_deg) +
+        " of the size of ours (" + Sig(x.M(0, kPid).rmse_deg, 4) + " and " + Sig(x.M(0, kSmc).rmse_deg, 4) +
         " deg)." +
         If(paper_max_deg < bound1 && paper_min_as_rad >= bound1,
            " The paper's \"degrees\" is a slip for radians; the comparisons below use radians.",
@@ -275,38 +279,39 @@ std::string CaseTwoStart(const Ctx& x) {
         "the cosine reference, `reference.amplitude_deg=" + Opt("reference.amplitude_deg", p) +
         "`, `reference.omega=" + Opt("reference.omega", p) + "`, `reference.offset_deg=" +
         Opt("reference.offset_deg", p) + "`; the paper gives none of them). ";
-  md += "Our φ_d(0) = " + N(ReferenceAtZeroDeg(p)) + " deg and φ(0) = " + Opt("sim.phi0_deg", p) +
-        " deg, so Case 2 starts " + N(std::fabs(e0)) + " deg off its reference, three times Case 1's error, "
-        "and the bound of difference 1 is " + N(RadToDeg(bound)) + " deg = " + N(bound) + " rad. ";
-  md += If(both_below, "Even read as radians, both of the paper's Case 2 values (" + N3(kPaperRmse[1][kPid]) +
-                           " and " + N3(kPaperRmse[1][kSmc]) + " rad) are below it: ",
+  md += "Our φ_d(0) = " + Sig(ReferenceAtZeroDeg(p), 4) + " deg and φ(0) = " + Opt("sim.phi0_deg", p) +
+        " deg, so Case 2 starts " + Sig(std::fabs(e0), 4) + " deg off its reference, three times Case 1's error, "
+        "and the bound of difference 1 is " + Sig(RadToDeg(bound), 4) + " deg = " + Sig(bound, 4) + " rad. ";
+  md += If(both_below, "Even read as radians, both of the paper's Case 2 values (" + Sig(kPaperRmse[1][kPid], 3) +
+                           " and " + Sig(kPaperRmse[1][kSmc], 3) + " rad) are below it: ",
            "The paper's Case 2 values compare with it as follows: ") +
-        "solving the bound for e(0), an RMSE of " + N3(kPaperRmse[1][kPid]) + " rad needs |e(0)| ≤ " + N(e_pid) +
-        " deg and one of " + N3(kPaperRmse[1][kSmc]) + " rad needs |e(0)| ≤ " + N(e_smc) +
+        "solving the bound for e(0), an RMSE of " + Sig(kPaperRmse[1][kPid], 3) + " rad needs |e(0)| ≤ " +
+        Sig(e_pid, 4) +
+        " deg and one of " + Sig(kPaperRmse[1][kSmc], 3) + " rad needs |e(0)| ≤ " + Sig(e_smc, 4) +
         " deg, whatever the controller. " +
         If(e_smc < std::fabs(e0), "The paper's Case 2 therefore started closer to its reference than ours, "
                                   "with a cosine (amplitude, phase or offset) the paper does not give. ",
            "") +
         "In our runs the first seconds decide the RMSE: "
-        "after " + FormatDouble(kWindowStart) + " s it is " + N(x.R(1, kPid).extra.rmse_deg) + " deg (PID) and " +
-        N(x.R(1, kSmc).extra.rmse_deg) + " deg (AISMC), an AISMC/PID ratio of " + N3(ratio_after) +
-        " against " + N3(ratio_all) + " over the whole run";
+        "after " + FormatDouble(kWindowStart) + " s it is " + Sig(x.R(1, kPid).extra.rmse_deg, 4) + " deg (PID) and " +
+        Sig(x.R(1, kSmc).extra.rmse_deg, 4) + " deg (AISMC), an AISMC/PID ratio of " + Sig(ratio_after, 3) +
+        " against " + Sig(ratio_all, 3) + " over the whole run";
   if (on_ref_pid && on_ref_smc) {
     md += "; started on the reference (extra row of the robustness table) the ratio is " +
-          N3(on_ref_smc->result.metrics.rmse_rad / on_ref_pid->result.metrics.rmse_rad);
+          Sig(on_ref_smc->result.metrics.rmse_rad / on_ref_pid->result.metrics.rmse_rad, 3);
   }
   const double paper_ratio = kPaperRmse[1][kSmc] / kPaperRmse[1][kPid];
-  md += ". The paper's ratio, " + N3(paper_ratio) + ", " +
+  md += ". The paper's ratio, " + Sig(paper_ratio, 3) + ", " +
         If(paper_ratio > std::min(ratio_after, ratio_all) && paper_ratio < std::max(ratio_after, ratio_all),
            "lies between our whole-run and post-transient ratios, as a run with a smaller initial error than "
            "ours would. ",
            "lies outside the range of our whole-run and post-transient ratios. ") +
         "The AISMC's "
         "transient is the one its integral sliding surface prescribes: s = 0 from t = 0 makes the error obey "
-        "e'' + k1 e' + k2 e = 0, poles " + N(SurfacePoles(p)[0].real()) + " and " +
-        N(SurfacePoles(p)[1].real()) + " 1/s, whose RMSE alone is " + N(RadToDeg(SlidingTransientRmse(p))) +
-        " deg here (" + N(RadToDeg(SlidingTransientRmse(x.P(0)))) + " deg in Case 1) against the " +
-        N(x.M(1, kSmc).rmse_deg) + " (" + N(x.M(0, kSmc).rmse_deg) + ") deg of the runs.\n\n";
+        "e'' + k1 e' + k2 e = 0, poles " + Sig(SurfacePoles(p)[0].real(), 4) + " and " +
+        Sig(SurfacePoles(p)[1].real(), 4) + " 1/s, whose RMSE alone is " + Sig(RadToDeg(SlidingTransientRmse(p)), 4) +
+        " deg here (" + Sig(RadToDeg(SlidingTransientRmse(x.P(0))), 4) + " deg in Case 1) against the " +
+        Sig(x.M(1, kSmc).rmse_deg, 4) + " (" + Sig(x.M(0, kSmc).rmse_deg, 4) + ") deg of the runs.\n\n";
   return md;
 }
 
@@ -329,43 +334,44 @@ std::string CaseOnePidDroop(const Ctx& x) {
         "`sim.phi0_deg`: section IV.A says −10 deg, eq. 26 says +10 deg; and the size of f_r, set by "
         "`mass.J_m` = J_b, `mass.mu_k`, `mass.mu_s` and `mass.l_max`, none of which the paper gives). ";
   md += "The paper reports a PID overshoot of about 60 % at 3-5 s. Ours is " +
-        N3(pid.result.metrics.overshoot_pct.value_or(kUnset)) + " %: ";
+        Sig(pid.result.metrics.overshoot_pct.value_or(kUnset), 3) + " %: ";
   if (!std::isnan(t_stop)) {
-    md += "the mass slides to the −l_max stop by t = " + N(t_stop) + " s, where f_r = " + N(fr_end) +
+    md += "the mass slides to the −l_max stop by t = " + Sig(t_stop, 4) + " s, where f_r = " + Sig(fr_end, 4) +
           " rad/s² pushes φ down, away from φ_d = " + Opt("reference.value_deg", p) + " deg that φ approaches "
           "from below. A PID deflects under a constant disturbance f by f/(l kP) = " +
           Deg(PidStaticDeflection(p, fr_end)) + " until its integral removes it, and the integral acts through "
-          "the loop's slowest pole, " + N(slow) + " 1/s (time constant " + N(-1.0 / slow) + " s; poles of s³ + "
+          "the loop's slowest pole, " + Sig(slow, 4) + " 1/s (time constant " + Sig(-1.0 / slow, 4) +
+          " s; poles of s³ + "
           "l kD s² + l kP s + l kI). ";
   }
   md += "So φ never reaches φ_d: the largest error after " + FormatDouble(kWindowStart) + " s is " +
-        N(pid.extra.max_abs_e_deg) + " deg (" + N3(100.0 * pid.extra.max_abs_e_deg / span) +
-        " % of the step) at t = " + N(pid.extra.t_max_abs_e) + " s, and at t = " +
-        FormatDouble(p.sim.t_end) + " s it is still " + N(e_end) + " deg" +
+        Sig(pid.extra.max_abs_e_deg, 4) + " deg (" + Sig(100.0 * pid.extra.max_abs_e_deg / span, 3) +
+        " % of the step) at t = " + Sig(pid.extra.t_max_abs_e, 4) + " s, and at t = " +
+        FormatDouble(p.sim.t_end) + " s it is still " + Sig(e_end, 4) + " deg" +
         If(pid.result.metrics.settling_time && *pid.result.metrics.settling_time >= p.sim.t_end,
            ", so the run never settles. ", ". ");
   const auto [lo35, hi35] = ErrorRange(pid, 3.0, 5.0);
-  md += "Between 3 and 5 s the error is " + N3(100.0 * lo35 / span) + "-" + N3(100.0 * hi35 / span) +
+  md += "Between 3 and 5 s the error is " + Sig(100.0 * lo35 / span, 3) + "-" + Sig(100.0 * hi35 / span, 3) +
         " % of the step: " +
         If(hi35 / span > 0.4 && lo35 / span < 0.8, "a deviation of the size and at the time of the paper's "
                                                    "\"60 % at 3-5 s\", but on the near side of the reference. ",
            "not the size of the paper's \"60 % at 3-5 s\". ");
   if (plus_pid && plus_smc && plus_pid->result.metrics.overshoot_pct) {
     md += "With eq. 26's φ(0) = +10 deg φ approaches from above, the same push carries it past φ_d, and the "
-          "PID overshoots by " + N3(*plus_pid->result.metrics.overshoot_pct) + " % (AISMC: " +
-          N3(plus_smc->result.metrics.overshoot_pct.value_or(kUnset)) + " %) of the " +
-          N(std::fabs(p.reference.value_deg - 10.0)) + " deg step: an overshoot as the paper describes, " +
+          "PID overshoots by " + Sig(*plus_pid->result.metrics.overshoot_pct, 3) + " % (AISMC: " +
+          Sig(plus_smc->result.metrics.overshoot_pct.value_or(kUnset), 3) + " %) of the " +
+          Sig(std::fabs(p.reference.value_deg - 10.0), 4) + " deg step: an overshoot as the paper describes, " +
           If(*plus_pid->result.metrics.overshoot_pct < 60.0, "smaller than its 60 % ", "as large as its 60 % ") +
           "(its size also depends on J_m, mu and l_max, which the paper does not give). ";
   }
   if (jm2) {
     md += "The deflection scales with 1/J_m: with J_m doubled the PID's RMSE is " +
-          N(jm2->result.metrics.rmse_deg) + " deg instead of " + N(pid.result.metrics.rmse_deg) + ". ";
+          Sig(jm2->result.metrics.rmse_deg, 4) + " deg instead of " + Sig(pid.result.metrics.rmse_deg, 4) + ". ";
   }
   const Run& pid2 = x.R(1, kPid);
   md += "In Case 2 the paper reports a PID overshoot of about 35 %; our largest PID error after " +
-        FormatDouble(kWindowStart) + " s is " + N(pid2.extra.max_abs_e_deg) + " deg, " +
-        N3(100.0 * pid2.extra.max_abs_e_deg / std::fabs(pid2.params.reference.amplitude_deg)) +
+        FormatDouble(kWindowStart) + " s is " + Sig(pid2.extra.max_abs_e_deg, 4) + " deg, " +
+        Sig(100.0 * pid2.extra.max_abs_e_deg / std::fabs(pid2.params.reference.amplitude_deg), 3) +
         " % of the cosine's amplitude (difference 6: in Case 2 the mass mostly sticks).\n\n";
   return md;
 }
@@ -394,34 +400,35 @@ std::string EffortAndChattering(const Ctx& x) {
                             : effort_ratio[0] < 1                          ? "smaller in Case 1 only"
                                                                            : "smaller in Case 2 only";
   md += "The paper says the PID needs larger inputs and more energy. Our effort ratio AISMC/PID is " +
-        N3(effort_ratio[0]) + " (Case 1) and " + N3(effort_ratio[1]) + " (Case 2), " + where +
+        Sig(effort_ratio[0], 3) + " (Case 1) and " + Sig(effort_ratio[1], 3) + " (Case 2), " + where +
         ". Once the mass rests at the stop both controllers must cancel the same f_r with the same mean u, so "
-        "in Case 1 the energy is alike. max |u| is " + N(x.M(0, kPid).max_abs_u) + " (PID) and " +
-        N(x.M(0, kSmc).max_abs_u) + " rad/s² (AISMC) in Case 1, " + N(x.M(1, kPid).max_abs_u) + " and " +
-        N(x.M(1, kSmc).max_abs_u) + " in Case 2. The limit is hardly used (saturated " +
+        "in Case 1 the energy is alike. max |u| is " + Sig(x.M(0, kPid).max_abs_u, 4) + " (PID) and " +
+        Sig(x.M(0, kSmc).max_abs_u, 4) + " rad/s² (AISMC) in Case 1, " + Sig(x.M(1, kPid).max_abs_u, 4) + " and " +
+        Sig(x.M(1, kSmc).max_abs_u, 4) + " in Case 2. The limit is hardly used (saturated " +
         Pct(x.M(0, kPid).saturated_fraction) + " / " + Pct(x.M(0, kSmc).saturated_fraction) +
         " of the time in Case 1, PID / AISMC, " + Pct(x.M(1, kPid).saturated_fraction) + " / " +
         Pct(x.M(1, kSmc).saturated_fraction) + " in Case 2), so where it applies matters little. ";
-  md += "The total variation of u is " + N3(tv_ratio[0]) + " and " + N3(tv_ratio[1]) +
+  md += "The total variation of u is " + Sig(tv_ratio[0], 3) + " and " + Sig(tv_ratio[1], 3) +
         " times the PID's (Case 1, Case 2), and that is the noise: inside the boundary layer (|s| < Γ in " +
         Sig(100.0 * InsideBoundaryLayer(x.R(0, kSmc)), 4) + " % and " +
         Sig(100.0 * InsideBoundaryLayer(x.R(1, kSmc)), 4) +
         " % of the AISMC's samples) the gain from the measured angle to u is (k2 + C k1 / Γ) / l = " +
-        N(NoiseGain(ps)) + " 1/s², the PID's is kP = " + N(NoiseGain(pp)) + " 1/s², and white noise of σ = " +
+        Sig(NoiseGain(ps), 4) + " 1/s², the PID's is kP = " + Sig(NoiseGain(pp), 4) + " 1/s², and white noise of σ = " +
         Opt("sensor.noise_std_deg", ps) +
         " deg alone, passed through that gain and fed back once through the gyro (u moves the roll rate "
         "within the sample; `NoiseTotalVariation` in `src/report/analysis.hpp`), gives an expected TV of " +
-        N(NoiseTotalVariation(ps)) + " and " + N(NoiseTotalVariation(pp)) + ", i.e. " +
+        Sig(NoiseTotalVariation(ps), 4) + " and " + Sig(NoiseTotalVariation(pp), 4) + ", i.e. " +
         Pct(explained[0][kSmc]) + " and " + Pct(explained[0][kPid]) + " of the measured TV in Case 1 (" +
         Pct(explained[1][kSmc]) + " and " + Pct(explained[1][kPid]) + " in Case 2)";
   if (quiet_smc && quiet_pid) {
-    md += "; without noise the TV falls to " + N(quiet_smc->result.metrics.tv_u) + " (AISMC) and " +
-          N(quiet_pid->result.metrics.tv_u) + " (PID)";
+    md += "; without noise the TV falls to " + Sig(quiet_smc->result.metrics.tv_u, 4) + " (AISMC) and " +
+          Sig(quiet_pid->result.metrics.tv_u, 4) + " (PID)";
   }
   md += ". The chattering is the boundary layer's slope C/Γ amplifying the noise, not switching; being a sum "
         "over samples it grows as 1/Ts with the sample rate. The gyro matters more: with the rate differenced "
         "from the noisy angle, (y_k − y_(k−1)) / Ts, the noise on u would have a standard deviation of about " +
-        N3(DifferencedRateNoise(ps)) + " rad/s² (AISMC) and " + N3(DifferencedRateNoise(pp)) + " rad/s² (PID), " +
+        Sig(DifferencedRateNoise(ps), 3) + " rad/s² (AISMC) and " + Sig(DifferencedRateNoise(pp), 3) +
+        " rad/s² (PID), " +
         If(std::min(DifferencedRateNoise(ps), DifferencedRateNoise(pp)) > ps.actuator.u_max,
            "several times u_max: the paper's gains need a rate sensor at this sample rate.",
            "within u_max.") +
@@ -441,27 +448,28 @@ std::string Adaptation(const Ctx& x) {
   md += "**5. The estimate f̂_r hardly estimates; the integral in s rejects the disturbance** "
         "(**[choice]** the adaptation law, `controller.adaptation=gradient` f̂' = γ s with `controller.gamma=" +
         Opt("controller.gamma", p) + "`; the paper's text says f̂ = s, its Lyapunov argument needs f̂' = s). ";
-  md += "At t = " + FormatDouble(p.sim.t_end) + " s the Case 1 estimate is " + N(smc.rows.back().f_hat) +
-        " rad/s² against f_r = " + N(smc.rows.back().f_r) + " rad/s² (" + Pct(ratio) + ", Fig. 10). "
+  md += "At t = " + FormatDouble(p.sim.t_end) + " s the Case 1 estimate is " + Sig(smc.rows.back().f_hat, 4) +
+        " rad/s² against f_r = " + Sig(smc.rows.back().f_r, 4) + " rad/s² (" + Pct(ratio) + ", Fig. 10). "
         "The reason is in the law: s' = f_r − f̂ − C sat(s), so inside the boundary layer s settles within "
-        "Γ/C = " + N3(p.controller.Gamma / p.controller.C * 1000.0) + " ms to Γ (f_r − f̂) / C, and f̂ then "
-        "converges with the time constant C / (γ Γ) = " + N(AdaptationTimeConstant(p)) + " s, " +
-        N3(AdaptationTimeConstant(p) / p.sim.t_end) + " times the run. That quasi-steady prediction, drawn "
-        "in Fig. 10, stays within " + N3(MaxPredictionGap(smc)) + " rad/s² (Case 1) and " +
-        N3(MaxPredictionGap(x.R(1, kSmc))) + " rad/s² (Case 2) of the estimate. What holds φ on φ_d is the "
+        "Γ/C = " + Sig(p.controller.Gamma / p.controller.C * 1000.0, 3) + " ms to Γ (f_r − f̂) / C, and f̂ then "
+        "converges with the time constant C / (γ Γ) = " + Sig(AdaptationTimeConstant(p), 4) + " s, " +
+        Sig(AdaptationTimeConstant(p) / p.sim.t_end, 3) + " times the run. That quasi-steady prediction, drawn "
+        "in Fig. 10, stays within " + Sig(MaxPredictionGap(smc), 3) + " rad/s² (Case 1) and " +
+        Sig(MaxPredictionGap(x.R(1, kSmc)), 3) + " rad/s² (Case 2) of the estimate. What holds φ on φ_d is the "
         "term C s/Γ with the integral inside s: a constant s still forces e'' + k1 e' + k2 e = 0, so e → 0 "
         "with any f̂. ";
   if (alg && alg2) {
     md += "The literal reading f̂ = s would estimate only 1/(1 + C/Γ) = " +
           Pct(AlgebraicEstimateFraction(p)) + " of f_r, and it changes the AISMC's RMSE from " +
-          N(smc.result.metrics.rmse_deg) + " to " + N(alg->result.metrics.rmse_deg) + " deg (Case 1) and from " +
-          N(x.M(1, kSmc).rmse_deg) + " to " + N(alg2->result.metrics.rmse_deg) + " deg (Case 2). ";
+          Sig(smc.result.metrics.rmse_deg, 4) + " to " + Sig(alg->result.metrics.rmse_deg, 4) +
+          " deg (Case 1) and from " +
+          Sig(x.M(1, kSmc).rmse_deg, 4) + " to " + Sig(alg2->result.metrics.rmse_deg, 4) + " deg (Case 2). ";
   }
   const Run* none = ReadingRun(d, "adaptation_none", 0, kSmc);
   const Run* none2 = ReadingRun(d, "adaptation_none", 1, kSmc);
   if (none && none2) {
-    md += "With no adaptation at all (f̂ = 0, extra row) it is " + N(none->result.metrics.rmse_deg) + " and " +
-          N(none2->result.metrics.rmse_deg) + " deg. ";
+    md += "With no adaptation at all (f̂ = 0, extra row) it is " + Sig(none->result.metrics.rmse_deg, 4) + " and " +
+          Sig(none2->result.metrics.rmse_deg, 4) + " deg. ";
   }
   md += "The paper credits the adaptation for overcoming the mass; in these runs the integral sliding surface "
         "does it.\n\n";
@@ -484,8 +492,8 @@ std::string MassMotion(const Ctx& x) {
         "oppose motion). ";
   md += "The paper assumes f_r changes slowly (ḟ_r ≈ 0). ";
   if (!std::isnan(t_pid) && !std::isnan(t_smc)) {
-    md += "In Case 1 the mass covers the " + N3(travel) + " m to the stop in " + N(t_pid) + " s (PID) and " +
-          N(t_smc) + " s (AISMC), while f_r grows to " + N(pid.rows.back().f_r) +
+    md += "In Case 1 the mass covers the " + Sig(travel, 3) + " m to the stop in " + Sig(t_pid, 4) + " s (PID) and " +
+          Sig(t_smc, 4) + " s (AISMC), while f_r grows to " + Sig(pid.rows.back().f_r, 4) +
           " rad/s², and then rests there: from the −l_max stop it can leave only toward +l, which needs "
           "φ > atan(mu_s) = " + Deg(BreakAwayAngle(p)) + ", and φ stays near " + Opt("reference.value_deg", p) +
           " deg. ";
@@ -499,8 +507,8 @@ std::string MassMotion(const Ctx& x) {
         " and " +
         std::to_string(CountEvents(x.R(1, kSmc), EventKind::kBreakPlus) +
                        CountEvents(x.R(1, kSmc), EventKind::kBreakMinus)) +
-        " under the AISMC (Fig. 9), and |f_r| stays at or below " + N(x.R(1, kPid).extra.max_abs_f_r) +
-        " rad/s² (PID) and " + N(x.R(1, kSmc).extra.max_abs_f_r) + " rad/s² (AISMC). ";
+        " under the AISMC (Fig. 9), and |f_r| stays at or below " + Sig(x.R(1, kPid).extra.max_abs_f_r, 4) +
+        " rad/s² (PID) and " + Sig(x.R(1, kSmc).extra.max_abs_f_r, 4) + " rad/s² (AISMC). ";
   const Run* lit_pid = ReadingRun(d, "friction_paper", 0, kPid);
   const Run* lit2_pid = ReadingRun(d, "friction_paper", 1, kPid);
   if (lit_pid && lit2_pid) {
@@ -512,8 +520,8 @@ std::string MassMotion(const Ctx& x) {
           "wing. No mu_k keeps it on the wing by friction; the stops do, for every mu_k. The robustness "
           "table therefore uses the baseline's mu_k = " + Opt("mass.mu_k", p) +
           ", so that its row changes the law and nothing else; the mass then reaches the −l_max stop at t = " +
-          (std::isnan(t_lit) ? std::string("(never)") : N(t_lit)) + " s in Case 1 and " +
-          (std::isnan(t_lit2) ? std::string("never") : "at t = " + N(t_lit2) + " s") +
+          (std::isnan(t_lit) ? std::string("(never)") : Sig(t_lit, 4)) + " s in Case 1 and " +
+          (std::isnan(t_lit2) ? std::string("never") : "at t = " + Sig(t_lit2, 4) + " s") +
           " in Case 2 (PID runs).\n\n";
   } else {
     md += "\n\n";
@@ -535,7 +543,7 @@ std::string Verdict(const Run* pid, const Run* smc, bool after) {
   if (BeyondAuthority(*pid) && BeyondAuthority(*smc)) return "neither: both lose control †";
   if (BeyondAuthority(*pid)) return "yes: the PID loses control †";
   if (BeyondAuthority(*smc)) return "**no**: the AISMC loses control †";
-  return b < a ? "yes (" + N3(b / a) + ")" : "**no** (" + N3(b / a) + ")";
+  return b < a ? "yes (" + Sig(b / a, 3) + ")" : "**no** (" + Sig(b / a, 3) + ")";
 }
 
 // One robustness table: the RMSE of every reading, over the whole run or after the transient.
@@ -554,7 +562,7 @@ std::string RobustnessTable(const ReportData& d, bool after) {
         continue;
       }
       auto value = [&](const Run* r) {
-        return N(after ? r->extra.rmse_deg : r->result.metrics.rmse_deg) + (BeyondAuthority(*r) ? " †" : "");
+        return Sig(after ? r->extra.rmse_deg : r->result.metrics.rmse_deg, 4) + (BeyondAuthority(*r) ? " †" : "");
       };
       row.insert(row.end(), {value(pid), value(smc), Verdict(pid, smc, after)});
     }
@@ -642,7 +650,8 @@ std::string RobustnessSummary(const ReportData& d) {
   if (half_pid) {
     const Params& h = half_pid->params;
     md += "With J_m halved the disturbance at the stop, m g l_max / J_m = " +
-          N(h.mass.m * h.plant.g * h.mass.l_max / h.mass.J_m) + " rad/s², exceeds l u_max = " + N(AuthorityOf(h)) +
+          Sig(h.mass.m * h.plant.g * h.mass.l_max / h.mass.J_m, 4) + " rad/s², exceeds l u_max = " +
+          Sig(AuthorityOf(h), 4) +
           " rad/s²: once the mass reaches the stop the roll is lost whatever the controller, and only a run "
           "that keeps the mass from reaching the stop survives (compare the two cases). ";
   }
@@ -663,7 +672,8 @@ std::string Robustness(const Ctx& x) {
   std::string md = "## Robustness of the conclusions\n\n";
   md += "The four runs again under each alternative reading of the model, everything else as in the baseline. "
         "\"AISMC better?\" compares the RMSE; the number in brackets is AISMC/PID. † marks a run in which |f_r| "
-        "reached the actuator's authority l u_max = " + N(AuthorityOf(x.P(0))) + " rad/s²: φ'' = l u + f_r then has the "
+        "reached the actuator's authority l u_max = " + Sig(AuthorityOf(x.P(0)), 4) +
+        " rad/s²: φ'' = l u + f_r then has the "
         "sign of f_r whatever u, the roll runs away by tens of degrees, and the RMSE compares nothing. "
         "Rows marked *extra* are not alternative readings of a parameter but of the set-up, added because they "
         "explain differences 2, 3 and 5. All values are in `robustness.csv` with the options of each run.\n\n";
@@ -706,7 +716,7 @@ std::vector<FigureText> FigureCaptions(const Ctx& x) {
                "**Fig. 10 (not in the paper): the true disturbance f_r = l_m m g cos φ / J_m and the AISMC's "
                "estimate f̂_r**, in rad/s², (a) Case 1, (b) Case 2. The open circles are the quasi-steady "
                "prediction of the estimate, f̂' = (f_r − f̂) / τ with τ = C/(γΓ) = " +
-                   N(AdaptationTimeConstant(x.P(0))) + " s (difference 5), computed from the run's f_r."});
+                   Sig(AdaptationTimeConstant(x.P(0)), 4) + " s (difference 5), computed from the run's f_r."});
   return f;
 }
 

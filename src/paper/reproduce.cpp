@@ -7,11 +7,11 @@
 #include <stdexcept>
 #include <thread>
 
+#include "base/format.hpp"
 #include "model/options.hpp"
 #include "io/output.hpp"
 #include "plot/figure.hpp"
 #include "plot/gnuplot.hpp"
-#include "paper/format.hpp"
 #include "paper/markdown.hpp"
 
 namespace tra::paper {
@@ -111,8 +111,6 @@ void WriteFullTrajectories(const ReportData& data, const std::string& dir) {
   }
 }
 
-std::string Cell(double v, int digits) { return Sig(v, digits); }
-
 void PrintTable(const ReportData& data, std::ostream& out) {
   out << std::left << std::setw(7) << "case" << std::setw(12) << "controller" << std::right << std::setw(11)
       << "rmse_deg" << std::setw(11) << "rmse_rad" << std::setw(10) << "effort" << std::setw(10) << "tv_u"
@@ -122,11 +120,11 @@ void PrintTable(const ReportData& data, std::ostream& out) {
     for (int k = 0; k < kControllerCount; ++k) {
       const Metrics& m = data.Paper(c, k).result.metrics;
       out << std::left << std::setw(7) << CaseName(c) << std::setw(12) << ControllerName(ControllerOf(k)) << std::right
-          << std::setw(11) << Cell(m.rmse_deg, 4) << std::setw(11) << Cell(m.rmse_rad, 4) << std::setw(10)
-          << Cell(m.effort, 4) << std::setw(10) << Cell(m.tv_u, 4) << std::setw(9) << Cell(m.max_abs_u, 4)
-          << std::setw(10) << Cell(m.saturated_fraction, 2) << std::setw(12)
-          << (m.overshoot_pct ? Cell(*m.overshoot_pct, 3) : std::string("-")) << std::setw(10)
-          << (m.settling_time ? Cell(*m.settling_time, 4) : std::string("-")) << "\n";
+          << std::setw(11) << Sig(m.rmse_deg, 4) << std::setw(11) << Sig(m.rmse_rad, 4) << std::setw(10)
+          << Sig(m.effort, 4) << std::setw(10) << Sig(m.tv_u, 4) << std::setw(9) << Sig(m.max_abs_u, 4)
+          << std::setw(10) << Sig(m.saturated_fraction, 2) << std::setw(12)
+          << (m.overshoot_pct ? Sig(*m.overshoot_pct, 3) : std::string("-")) << std::setw(10)
+          << (m.settling_time ? Sig(*m.settling_time, 4) : std::string("-")) << "\n";
     }
   }
 }

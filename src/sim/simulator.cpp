@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
+#include "base/format.hpp"
 #include "control/controller.hpp"
 #include "metrics/metrics.hpp"
 #include "model/plant.hpp"
@@ -305,19 +305,12 @@ bool AllFinite(const double* x, int n) {
   return true;
 }
 
-std::string TimeText(double t) {
-  std::ostringstream os;
-  os.precision(17);
-  os << t;
-  return os.str();
-}
-
 // A run that stops because `what` ("the state", "the command") is no longer
 // finite at t.
 void StopNonFinite(SimResult& result, const char* what, double t) {
   result.status = Status::kNonFinite;
   result.t_fail = t;
-  result.message = std::string(what) + " became non-finite at t = " + TimeText(t);
+  result.message = std::string(what) + " became non-finite at t = " + General(t, 17);
 }
 
 void StopSolverFailure(SimResult& result, const SolverError& e) {
@@ -370,7 +363,7 @@ class EventBudget {
     count_ = TooClose(t_, t) ? count_ + 1 : 0;
     if (count_ == 0) t_ = t;
     if (count_ >= kMaxEventsAtInstant)
-      throw SolverError(std::to_string(kMaxEventsAtInstant) + " transitions at t = " + TimeText(t) +
+      throw SolverError(std::to_string(kMaxEventsAtInstant) + " transitions at t = " + General(t, 17) +
                             " without time advancing (the events make no progress)",
                         t);
   }
@@ -632,7 +625,7 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
     while (j <= n) {
       if (++steps > p.sim.max_steps)
         throw SolverError("the continuous run took sim.max_steps = " + std::to_string(p.sim.max_steps) +
-                              " steps and reached t = " + TimeText(t) + " of " + TimeText(t_end),
+                              " steps and reached t = " + General(t, 17) + " of " + General(t_end, 17),
                           t);
       const bool root = cv.Step(t_end, t) == IntegratorReturn::kRoot;
       j = EmitRowsOfStep(cv, out, j, t, root);

@@ -3,8 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <limits>
-
 namespace tra {
 namespace {
 
@@ -35,13 +33,6 @@ TEST(Text, CommentedPrefixesEveryLine) {
   EXPECT_EQ(Commented("one\ntwo"), "# one\n# two\n");
   EXPECT_EQ(Commented("one\n"), "# one\n");
   EXPECT_EQ(Commented(""), "");
-}
-
-TEST(Text, SignificantRoundsAndMarksNonFinite) {
-  EXPECT_EQ(Significant(3.14159265, 3), "3.14");
-  EXPECT_EQ(Significant(1234567.0, 3), "1.23e+06");
-  EXPECT_EQ(Significant(std::numeric_limits<double>::quiet_NaN(), 4), "-");
-  EXPECT_EQ(Significant(std::numeric_limits<double>::infinity(), 4), "-");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "sim/cvode/cvode.hpp"
 
+#include "base/format.hpp"
 #include "sim/cvode/serial_ops.hpp"
 
 #include <nvector/nvector_serial.h>
@@ -10,19 +11,9 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <sstream>
 #include <stdexcept>
 
 namespace tra {
-
-namespace {
-std::string Where(double t) {
-  std::ostringstream os;
-  os.precision(17);
-  os << " at t = " << t;
-  return os.str();
-}
-}  // namespace
 
 SunContext::SunContext() {
   SUNContext context = nullptr;
@@ -88,7 +79,7 @@ void CvodeIntegrator::Check(int flag, const char* call) const {
   std::string what = std::string(call) + " failed with " + (name ? name : "an unknown flag");
   std::free(name);
   if (!last_message_.empty()) what += " (" + last_message_ + ")";
-  throw SolverError(what + Where(t_), t_);
+  throw SolverError(what + " at t = " + General(t_, 17), t_);
 }
 
 void CvodeIntegrator::SetUserData(void* data) { Check(CVodeSetUserData(memory_.get(), data), "CVodeSetUserData"); }

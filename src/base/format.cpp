@@ -1,4 +1,4 @@
-#include "paper/format.hpp"
+#include "base/format.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -7,12 +7,22 @@
 #include <algorithm>
 #include <stdexcept>
 
-namespace tra::paper {
+#include "base/number.hpp"
+
+namespace tra {
 namespace {
 
 // Removes the sign of a printed zero ("-0.000" -> "0.000").
 std::string Unsigned0(std::string s) {
   if (!s.empty() && s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+// snprintf of one double into a string of the length it needs.
+std::string Printf(const char* format, int precision, double v) {
+  const int n = std::snprintf(nullptr, 0, format, precision, v);
+  std::string s(static_cast<size_t>(n), '\0');
+  std::snprintf(s.data(), s.size() + 1, format, precision, v);
   return s;
 }
 
@@ -39,12 +49,28 @@ std::string Sig(double v, int digits) {
   return Fixed(v, decimals);
 }
 
+std::string Sig(double v, int digits, const std::string& non_finite) {
+  return std::isfinite(v) ? Sig(v, digits) : non_finite;
+}
+
+std::string General(double v, int digits) { return Printf("%.*g", digits, v); }
+
+std::string General(double v, int digits, const std::string& non_finite) {
+  return std::isfinite(v) ? General(v, digits) : non_finite;
+}
+
+std::string Significant(double v, int digits) { return General(v, digits, "-"); }
+
+std::string Scientific(double v, int decimals) { return Printf("%.*e", decimals, v); }
+
 std::string CsvNumber(double v) {
   if (std::isnan(v)) return "";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return Unsigned0(buf);
 }
+
+std::string ExactCell(double v) { return std::isfinite(v) ? FormatDouble(v) : std::string(); }
 
 std::string MarkdownTable(const std::vector<std::string>& header, const std::string& align,
                           const std::vector<std::vector<std::string>>& rows) {
@@ -76,4 +102,4 @@ std::string CsvText(const std::vector<std::string>& header, const std::vector<st
   return out;
 }
 
-}  // namespace tra::paper
+}  // namespace tra
