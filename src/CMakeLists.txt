@@ -5,9 +5,9 @@ add_library(tra_core
   base/progress.cpp
   base/stop_signal.cpp
   base/text.cpp
-  config/command_line.cpp
   config/ini.cpp
   config/option.cpp
+  config/settings.cpp
   model/options.cpp
   model/params.cpp
   model/events.cpp
@@ -29,7 +29,7 @@ target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 target_link_libraries(tra_core PUBLIC
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
-  Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
+  nlohmann_json::nlohmann_json Threads::Threads)
 
 # Figures: the gnuplot runner and the one routine that draws a figure into
 # its files (the studies' reports all draw through it).
@@ -147,9 +147,11 @@ target_link_libraries(tra_worstcase PUBLIC tra_core tra_montecarlo)
 target_link_libraries(tra_worstcase PRIVATE NLopt::nlopt)
 
 add_library(tra_cli
+  cli/command_line.cpp
   cli/commands.cpp
   cli/exit_codes.cpp
   cli/fit_command.cpp
+  cli/help.cpp
   cli/linearize_command.cpp
   cli/montecarlo_command.cpp
   cli/optimize_command.cpp
@@ -161,6 +163,7 @@ add_library(tra_cli
   cli/worstcase_command.cpp
 )
 target_link_libraries(tra_cli PUBLIC tra_core tra_paper tra_montecarlo tra_optimize tra_fit tra_linear tra_worstcase)
+target_link_libraries(tra_cli PUBLIC Boost::program_options)  # the command lines (cli/command_line.hpp, cli/help.hpp)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).

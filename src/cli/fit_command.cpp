@@ -10,7 +10,8 @@
 #include "base/progress.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
+#include "cli/help.hpp"
 #include "fit/coverage.hpp"
 #include "fit/figures.hpp"
 #include "fit/output.hpp"
@@ -94,7 +95,7 @@ nlohmann::ordered_json CoverageJson(const CoverageResult& r) {
   return j;
 }
 
-int CoverageMode(const config::Invocation& inv, const FitOptions& options, std::ostream& out) {
+int CoverageMode(const Invocation& inv, const FitOptions& options, std::ostream& out) {
   CoverageSettings settings;
   settings.repetitions = inv.flags["coverage"].as<long>();
   settings.t_end = inv.flags["coverage-t-end"].as<double>();
@@ -124,7 +125,7 @@ int CoverageMode(const config::Invocation& inv, const FitOptions& options, std::
 }
 
 std::vector<std::string> WriteOutputs(const Setup& setup, const FitFamilies& families, const Problem& problem,
-                                      const FitOutcome& outcome, const std::string& dir, const config::Invocation& inv) {
+                                      const FitOutcome& outcome, const std::string& dir, const Invocation& inv) {
   std::vector<std::string> written;
   WriteFileAtomically(dir + "/fit.json", FitJson(setup, families, problem, outcome).dump(2) + "\n");
   written.push_back("fit.json");
@@ -171,10 +172,10 @@ int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   config::TableGroup<FitOptions> fit(FitTable(), options);
   std::vector<config::Group*> groups = {&model, &fit};
   for (config::Group* g : families.Groups()) groups.push_back(g);
-  config::Invocation inv = config::ParseArgs(args, flags, groups);
+  Invocation inv = ParseArgs(args, flags, groups);
   if (inv.Has("help")) {
     out << kUsage << "\n" << flags << "\n" << DescribeFitOptions() << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input (options, study, data),\n"
         << "3 no start could be simulated.\n";
     return kExitOk;

@@ -4,7 +4,8 @@
 
 #include "base/files.hpp"
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
+#include "cli/help.hpp"
 #include "linear/analysis.hpp"
 #include "linear/options.hpp"
 #include "linear/output.hpp"
@@ -51,11 +52,11 @@ int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostr
   linear::LinearizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<linear::LinearizeOptions> linearize(linear::LinearizeTable(), options);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model, &linearize});
+  Invocation inv = ParseArgs(args, flags, {&model, &linearize});
   if (inv.Has("help")) {
     out << kUsage << flags << "\n"
-        << config::Describe("Linearize options ([linearize] in a study file)", linear::LinearizeTable()) << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Linearize options ([linearize] in a study file)", linear::LinearizeTable()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot or I/O failure, 2 bad input or no linearisation, 3 simulation failure.\n";
     return kExitOk;
   }

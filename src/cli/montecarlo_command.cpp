@@ -15,8 +15,9 @@
 #include "base/progress.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/help.hpp"
 #include "cli/ranks.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "io/output.hpp"
 #include "model/options.hpp"
 #include "montecarlo/comm.hpp"
@@ -130,7 +131,7 @@ po::options_description Flags() {
 }
 
 // --resume, --replay or --report DIR (at most one), or "" for a new study.
-std::string ModeOf(const config::Invocation& inv, std::string& dir) {
+std::string ModeOf(const Invocation& inv, std::string& dir) {
   std::string mode;
   for (const char* m : {"resume", "replay", "report"}) {
     if (!inv.Has(m)) continue;
@@ -144,7 +145,7 @@ std::string ModeOf(const config::Invocation& inv, std::string& dir) {
 
 // In --resume/--replay/--report the study is DIR/study.ini as it was: only
 // settings that do not change the result may be given.
-void UseFolderStudy(config::Invocation& inv, const std::string& mode, const std::string& dir) {
+void UseFolderStudy(Invocation& inv, const std::string& mode, const std::string& dir) {
   if (!inv.study_file.empty())
     throw UsageError("--" + mode + " uses " + dir + "/" + mc::kStudyIni + ": no study file may be given");
   for (const config::Setting& s : inv.command_line)
@@ -157,7 +158,7 @@ void UseFolderStudy(config::Invocation& inv, const std::string& mode, const std:
     throw UsageError("--" + mode + " " + dir + ": no " + mc::kStudyIni + " there (not a study folder)");
 }
 
-int ReplayMode(const mc::Study& study, const config::Invocation& inv, const std::string& replay_dir,
+int ReplayMode(const mc::Study& study, const Invocation& inv, const std::string& replay_dir,
                std::ostream& out, std::ostream& err) {
   if (!inv.Has("run")) throw UsageError("--replay needs --run I");
   if (!inv.Has("out")) throw UsageError("--replay needs --out DIR2 for the trajectories");
@@ -208,7 +209,7 @@ bool CrosscheckStudy(const mc::Study& study, const nlohmann::ordered_json& summa
   return check.passed();
 }
 
-int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::string& resume_dir, mc::Comm& comm,
+int StudyMode(const mc::Study& study, const Invocation& inv, const std::string& resume_dir, mc::Comm& comm,
               std::ostream& out, std::ostream& err) {
   mc::EngineOptions options;
   options.resume = !resume_dir.empty();
@@ -262,11 +263,11 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
 int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   mc::StudyInput input;
-  config::Invocation inv = config::ParseArgs(args, flags, input.groups());
+  Invocation inv = ParseArgs(args, flags, input.groups());
   if (inv.Has("help")) {
     out << kMontecarloUsage << "\n" << flags << "\n"
-        << config::Describe("Study settings (also INI keys of [mc])", mc::McTable()) << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions())
+        << Describe("Study settings (also INI keys of [mc])", mc::McTable()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions())
         << "\nIn a Monte Carlo study sim.method defaults to dopri5 (tra simulate and reproduce: adams):\n"
         << "it meets the accuracy contract with a larger margin at a fraction of CVODE's cost per\n"
         << "sampled simulation; mc.crosscheck samples are checked against CVODE.\n"

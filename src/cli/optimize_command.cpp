@@ -14,8 +14,9 @@
 #include "base/stop_signal.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/help.hpp"
 #include "cli/ranks.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
 #include "optimize/checkpoint.hpp"
@@ -110,7 +111,7 @@ void PrintScenarioTable(std::ostream& out, const Problem& problem, const Evaluat
         << Significant(s0[s].tv_u, 6) << " -> " << Significant(s1[s].tv_u, 6) << "\n";
 }
 
-int EvaluateMode(const Study& c, const config::Invocation& inv, const montecarlo::Comm& comm, std::ostream& out) {
+int EvaluateMode(const Study& c, const Invocation& inv, const montecarlo::Comm& comm, std::ostream& out) {
   const std::string file = inv.Flag("evaluate");
   Params candidate;
   try {
@@ -250,11 +251,11 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
   OptimizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model, &optimize});
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize});
   if (inv.Has("help")) {
     out << kUsage << "\n" << flags << "\n"
-        << config::Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }

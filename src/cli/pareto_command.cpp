@@ -6,8 +6,9 @@
 #include "base/format.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/help.hpp"
 #include "cli/ranks.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "model/options.hpp"
 #include "optimize/checkpoint.hpp"
 #include "base/stop_signal.hpp"
@@ -95,12 +96,12 @@ int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
   config::TableGroup<ParetoOptions> pareto_group(ParetoTable(), pareto);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model, &optimize, &pareto_group});
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &pareto_group});
   if (inv.Has("help")) {
     out << kUsage << "\n" << flags << "\n"
-        << config::Describe("Pareto options (also INI keys: [pareto] key = value)", ParetoTable()) << "\n"
-        << config::Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Pareto options (also INI keys: [pareto] key = value)", ParetoTable()) << "\n"
+        << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }

@@ -33,7 +33,7 @@ int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err,
   }
 }
 
-std::function<int(long)> StopRequest(const config::Invocation& inv, montecarlo::Comm& comm) {
+std::function<int(long)> StopRequest(const Invocation& inv, montecarlo::Comm& comm) {
   long after = 0;
   if (inv.Has("interrupt-after")) {
     after = AsUsage("", [&] { return ParseLong("--interrupt-after", inv.Flag("interrupt-after")); });

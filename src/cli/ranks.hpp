@@ -6,7 +6,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "montecarlo/comm.hpp"
 
 namespace tra::cli {
@@ -28,6 +28,6 @@ int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err,
 /// evaluations are done (a testing hook); with ranks, any rank's, so that all
 /// stop at the same evaluation.
 /// @throws UsageError if --interrupt-after is not an integer >= 1.
-std::function<int(long)> StopRequest(const config::Invocation& inv, montecarlo::Comm& comm);
+std::function<int(long)> StopRequest(const Invocation& inv, montecarlo::Comm& comm);
 
 }  // namespace tra::cli

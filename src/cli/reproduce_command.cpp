@@ -2,7 +2,7 @@
 #include <ostream>
 
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "paper/reproduce.hpp"
 
 namespace po = boost::program_options;
@@ -24,7 +24,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
       "the gnuplot program, looked up on PATH")(
       "jobs,j", po::value<int>(&options.jobs)->default_value(0)->value_name("N"),
       "simulations run at a time (0: one per hardware thread); the results do not depend on it");
-  const config::Invocation inv = config::ParseArgs(args, flags, {}, /*allow_study=*/false);
+  const Invocation inv = ParseArgs(args, flags, {}, /*allow_study=*/false);
   if (inv.Has("help")) {
     out << "usage: tra reproduce [--out DIR] [--studies DIR] [--no-figures] [--full-trajectories]\n\n"
         << "Runs the paper's Case 1 and Case 2 (STUDIES/case1.ini, case2.ini) with the PID and\n"

@@ -7,7 +7,8 @@
 #include "base/format.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
+#include "cli/help.hpp"
 #include "io/output.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
@@ -72,10 +73,10 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
                                                     "output folder (created if needed)");
   Params params;
   config::TableGroup<Params> model(ModelOptions(), params);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model});
+  Invocation inv = ParseArgs(args, flags, {&model});
   if (inv.Has("help")) {
     out << kUsage << flags << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "trajectory.csv has one row per sample (at most 1e8; a warning above 1e7 rows, about 2.5 GB).\n"
         << "Exit codes: 0 ok, 2 bad input, 3 integrator failure, non-finite state or metric, or a continuous\n"
         << "run over sim.max_steps (trajectory.partial.csv kept).\n";

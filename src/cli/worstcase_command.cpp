@@ -9,7 +9,8 @@
 #include "base/number.hpp"
 #include "base/parallel.hpp"
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
+#include "cli/help.hpp"
 #include "model/options.hpp"
 #include "montecarlo/study.hpp"
 #include "worstcase/output.hpp"
@@ -55,10 +56,10 @@ int Body(const std::vector<std::string>& args, std::ostream& out) {
   config::TableGroup<wc::WorstcaseOptions> group(wc::WorstcaseTable(), options);
   std::vector<config::Group*> groups = input.groups();
   groups.push_back(&group);
-  config::Invocation inv = config::ParseArgs(args, flags, groups);
+  Invocation inv = ParseArgs(args, flags, groups);
   if (inv.Has("help")) {
     out << kWorstcaseUsage << "\n" << flags << "\n"
-        << config::Describe("Search settings (also INI keys of [worstcase])", wc::WorstcaseTable()) << "\n"
+        << Describe("Search settings (also INI keys of [worstcase])", wc::WorstcaseTable()) << "\n"
         << "The study's [mc] and [uncertain] sections and model options are those of tra montecarlo --help.\n";
     return kExitOk;
   }

@@ -122,15 +122,6 @@ const std::vector<Family>& FitFamilyHelp() {
   return families;
 }
 
-boost::program_options::options_description DescribeFitOptions() {
-  boost::program_options::options_description d = config::Describe("Fit options (also INI keys: [fit] key = value)",
-                                                                   FitTable());
-  for (const Family& f : FitFamilyHelp())
-    d.add_options()(f.pattern.c_str(), boost::program_options::value<std::string>()->value_name("X"),
-                    config::HelpText(f.unit, f.help, "", "", f.default_text).c_str());
-  return d;
-}
-
 void FitOptions::Validate() const {
   FitTable().Check(*this);
   bool known = false;

@@ -9,10 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <boost/program_options.hpp>
-
-#include "config/command_line.hpp"
 #include "config/option.hpp"
+#include "config/settings.hpp"
 
 namespace tra::fit {
 
@@ -59,11 +57,8 @@ struct Family {
   std::string default_text;
 };
 
-/// The families of FitFamilies, in the order --help lists them.
+/// The families of FitFamilies, in the order --help lists them (cli::DescribeFitOptions).
 const std::vector<Family>& FitFamilyHelp();
-
-/// The --help section of the [fit] options: the table, then the families.
-boost::program_options::options_description DescribeFitOptions();
 
 /// The metrics a target can name: MODEL.md section 6 and peak_error_pct.
 const std::vector<std::string>& TargetMetricNames();

@@ -19,7 +19,7 @@ namespace tra::fit {
 namespace {
 
 // "FILE:LINE: " when `key` came from the study file, else "".
-std::string Where(const config::Invocation& inv, const std::string& key) {
+std::string Where(const config::Settings& inv, const std::string& key) {
   const config::Setting* s = inv.Find(key);
   return s && s->from_file() ? s->source + ": " : std::string();
 }
@@ -36,7 +36,7 @@ double ParseValue(const config::Setting& s) {
 }
 
 // The case files of the targets (or the study itself), each with the command line's model options.
-void LoadCases(const config::Invocation& inv, const FitOptions& options, const Params& study, Setup& setup) {
+void LoadCases(const config::Settings& inv, const FitOptions& options, const Params& study, Setup& setup) {
   for (const config::Setting& s : inv.command_line)
     if (FindOption(s.key)) setup.model_overrides.emplace_back(s.key, s.value);
   if (options.cases.empty()) {
@@ -84,7 +84,7 @@ double Bound(const FitFamilies& families, const std::string& which, const Parame
                    par.name + ", fit.upper." + par.name + ")");
 }
 
-Parameter ParseParameter(const config::Invocation& inv, const std::string& item, const FitFamilies& families,
+Parameter ParseParameter(const config::Settings& inv, const std::string& item, const FitFamilies& families,
                          const Params& base) {
   const std::string where = Where(inv, "fit.params") + "fit.params: ";
   Parameter par;
@@ -114,7 +114,7 @@ Parameter ParseParameter(const config::Invocation& inv, const std::string& item,
   return par;
 }
 
-void ParseParameters(const config::Invocation& inv, const FitOptions& options, const FitFamilies& families,
+void ParseParameters(const config::Settings& inv, const FitOptions& options, const FitFamilies& families,
                      const Params& base, Problem& problem) {
   if (options.params.empty())
     throw UsageError(Where(inv, "fit.params") +
@@ -219,7 +219,7 @@ void ParseSigmas(const FitFamilies& families, Problem& problem) {
   }
 }
 
-void ParseEnumeration(const config::Invocation& inv, const FitOptions& options, Problem& problem) {
+void ParseEnumeration(const config::Settings& inv, const FitOptions& options, Problem& problem) {
   const std::string where = Where(inv, "fit.enumerate") + "fit.enumerate: ";
   for (const std::string& item : SplitList(options.enumerate, ';')) {
     const size_t colon = item.find(':');
@@ -270,7 +270,7 @@ void LoadInputs(const FitOptions& options, const Params& study, Problem& problem
 }
 
 // Every run validates at the start in every combination.
-void CheckStart(const config::Invocation& inv, const Problem& problem) {
+void CheckStart(const config::Settings& inv, const Problem& problem) {
   const std::vector<double> x0 = problem.Start();
   for (const Assignment& a : problem.Combinations()) {
     for (size_t r = 0; r < problem.runs.size(); ++r) {
@@ -289,7 +289,7 @@ void CheckStart(const config::Invocation& inv, const Problem& problem) {
 
 }  // namespace
 
-Problem BuildProblem(const config::Invocation& invocation, FitOptions options, FitFamilies& families,
+Problem BuildProblem(const config::Settings& invocation, FitOptions options, FitFamilies& families,
                      const Params& study, Setup* setup_out) {
   Setup setup;
   setup.options = options;
@@ -321,7 +321,8 @@ FitStudy LoadFitStudy(const std::string& path) {
   config::TableGroup<FitOptions> fit(FitTable(), options);
   std::vector<config::Group*> groups = {&model, &fit};
   for (config::Group* g : study.families.Groups()) groups.push_back(g);
-  config::Invocation inv = config::ParseArgs({path}, boost::program_options::options_description(), groups);
+  config::Settings inv;
+  inv.study_file = path;
   inv.Load(groups);
   study.problem = BuildProblem(inv, options, study.families, params, &study.setup);
   return study;

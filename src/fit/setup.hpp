@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "config/command_line.hpp"
+#include "config/settings.hpp"
 #include "fit/options.hpp"
 #include "fit/problem.hpp"
 
@@ -28,7 +28,7 @@ struct Setup {
 /// Builds the problem.
 /// @param invocation the loaded command line (for the sources of the values).
 /// @throws UsageError naming the option (and FILE:LINE when it came from the study file) and the rule.
-Problem BuildProblem(const config::Invocation& invocation, FitOptions options, FitFamilies& families,
+Problem BuildProblem(const config::Settings& invocation, FitOptions options, FitFamilies& families,
                      const Params& study, Setup* setup = nullptr);
 
 /// A fit study file read as `tra fit FILE` reads it (without command-line options).

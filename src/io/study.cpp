@@ -1,6 +1,6 @@
 #include "io/study.hpp"
 
-#include "config/command_line.hpp"
+#include "config/settings.hpp"
 #include "model/options.hpp"
 
 namespace tra {
@@ -8,7 +8,7 @@ namespace tra {
 Params LoadStudyFile(const std::string& path, const Params& base) {
   Params params = base;
   config::TableGroup<Params> model(ModelOptions(), params);
-  config::Invocation invocation;
+  config::Settings invocation;
   invocation.study_file = path;
   invocation.Load({&model});
   return params;

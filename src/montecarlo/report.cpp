@@ -9,7 +9,6 @@
 #include <ostream>
 #include <sstream>
 
-#include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
 #include "base/format.hpp"
@@ -397,7 +396,7 @@ std::string InputLabel(const UncertainInput& input) { return "`" + input.option 
 bool OriginGivesTheStudy(const std::string& origin, const Study& study) {
   if (origin.empty() || !fs::exists(origin)) return false;
   try {
-    Study from_file = ParseStudy({origin}, boost::program_options::options_description());
+    Study from_file = ReadStudy(origin);
     from_file.mc.origin = study.mc.origin;
     return StudyIni(from_file) == StudyIni(study);
   } catch (const std::exception&) {

@@ -11,8 +11,6 @@
 #include "montecarlo/random.hpp"
 #include "montecarlo/sampler.hpp"
 
-namespace po = boost::program_options;
-
 namespace tra::montecarlo {
 namespace {
 
@@ -393,16 +391,16 @@ StudyInput::StudyInput()
   base.sim.method = kEnsembleMethod;
 }
 
-Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, bool origin_from_study_file) {
+Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool origin_from_study_file) {
   Study study;
   study.base = input.base;
   study.mc = input.mc;
-  study.study_file = invocation.study_file;
-  if (origin_from_study_file && !invocation.Find("mc.origin")) study.mc.origin = invocation.study_file;
-  invocation.Check([&] { study.mc.Validate(); });
-  if (invocation.ini) {
-    const auto it = invocation.ini->section_notes.find("uncertain");
-    if (it != invocation.ini->section_notes.end()) study.uncertain_note = Join(it->second, "\n");
+  study.study_file = settings.study_file;
+  if (origin_from_study_file && !settings.Find("mc.origin")) study.mc.origin = settings.study_file;
+  settings.Check([&] { study.mc.Validate(); });
+  if (settings.ini) {
+    const auto it = settings.ini->section_notes.find("uncertain");
+    if (it != settings.ini->section_notes.end()) study.uncertain_note = Join(it->second, "\n");
   }
   for (const config::Setting& s : input.uncertain.settings()) {
     if (Trim(s.value) == "none") continue;  // removed from the command line
@@ -417,14 +415,12 @@ Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, b
   return study;
 }
 
-Study ParseStudy(const std::vector<std::string>& args, const po::options_description& flags,
-                 config::Invocation* invocation) {
+Study ReadStudy(const std::string& path) {
   StudyInput input;
-  config::Invocation inv = config::ParseArgs(args, flags, input.groups());
-  inv.Load(input.groups());
-  Study study = MakeStudy(inv, input);
-  if (invocation) *invocation = std::move(inv);
-  return study;
+  config::Settings settings;
+  settings.study_file = path;
+  settings.Load(input.groups());
+  return MakeStudy(settings, input);
 }
 
 std::string StudyIni(const Study& study) {

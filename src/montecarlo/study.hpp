@@ -7,9 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <boost/program_options.hpp>
-
-#include "config/command_line.hpp"
+#include "config/settings.hpp"
 #include "model/params.hpp"
 #include "montecarlo/distribution.hpp"
 #include "montecarlo/sampler.hpp"
@@ -135,19 +133,18 @@ struct StudyInput {
   config::RawGroup uncertain;  ///< "uncertain." + option; `--uncertain.OPTION=none` removes one
 };
 
-/// The study from a loaded invocation (Invocation::Load(input.groups())).
+/// The study from loaded settings (Settings::Load(input.groups())).
 /// @param origin_from_study_file mc.origin defaults to the study file given
 ///        (false when the study file is a folder's study.ini being resumed or replayed).
 /// @throws UsageError naming the file and line, or the option, and the rule.
-Study MakeStudy(const config::Invocation& invocation, const StudyInput& input, bool origin_from_study_file = true);
+Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool origin_from_study_file = true);
 
-/// Parses the arguments after `tra montecarlo` (with the command's `flags`),
-/// reads the study file and builds the study; `invocation`, if given, receives the parsed command line.
+/// The study of the study file `path` alone, as `tra montecarlo PATH` reads it
+/// without further options.
 /// @throws UsageError naming the file and line, or the option, and the rule.
-Study ParseStudy(const std::vector<std::string>& args, const boost::program_options::options_description& flags,
-                 config::Invocation* invocation = nullptr);
+Study ReadStudy(const std::string& path);
 
-/// The study as a study file that ParseStudy reads back to the same study
+/// The study as a study file that ReadStudy reads back to the same study
 /// (every model option as used, [mc] without threads, [uncertain] with its
 /// notes). It is DIR/study.ini of every study.
 std::string StudyIni(const Study& study);

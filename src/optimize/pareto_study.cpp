@@ -52,7 +52,7 @@ void DrawFronts(const std::vector<ParetoFront>& fronts, const std::string& dir, 
 
 }  // namespace
 
-ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const OptimizeOptions& options,
+ParetoStudy PrepareParetoStudy(const config::Settings& invocation, const OptimizeOptions& options,
                                const ParetoOptions& pareto, const Params& study,
                                const std::vector<std::string>& default_scenarios) {
   ParetoStudy p;

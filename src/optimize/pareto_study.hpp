@@ -27,7 +27,7 @@ struct ParetoStudy {
 /// The set-up and one problem per controller (each varying the gains of
 /// optimize.params that belong to it, or all its active gains), every rule checked.
 /// @throws UsageError naming the option and the rule.
-ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const OptimizeOptions& options,
+ParetoStudy PrepareParetoStudy(const config::Settings& invocation, const OptimizeOptions& options,
                                const ParetoOptions& pareto, const Params& study,
                                const std::vector<std::string>& default_scenarios);
 

@@ -20,7 +20,7 @@ void CheckRanks(const OptimizeOptions& options, int ranks) {
                      "set optimize.max_evals instead");
 }
 
-Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
+Setup MakeSetup(const config::Settings& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios) {
   Setup s;
   s.options = options;
@@ -39,7 +39,7 @@ std::shared_ptr<const RobustSet> LoadRobustSet(const OptimizeOptions& options) {
   set->file = options.uncertain;
   montecarlo::Study study;
   try {
-    study = montecarlo::ParseStudy({options.uncertain}, boost::program_options::options_description());
+    study = montecarlo::ReadStudy(options.uncertain);
   } catch (const UsageError& e) {
     throw UsageError(std::string("optimize.uncertain: ") + e.what());
   }
@@ -111,7 +111,7 @@ Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller
   }
 }
 
-Study PrepareStudy(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
+Study PrepareStudy(const config::Settings& invocation, const OptimizeOptions& options, const Params& study,
                    const std::vector<std::string>& default_scenarios) {
   Study c;
   c.setup = MakeSetup(invocation, options, study, default_scenarios);

@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "config/command_line.hpp"
+#include "config/settings.hpp"
 #include "optimize/driver.hpp"
 #include "optimize/objective.hpp"
 #include "optimize/options.hpp"
@@ -26,11 +26,11 @@ struct Setup {
 };
 
 /// Checks the options and resolves the scenario files (relative ones from the
-/// study file are already relative to its folder: config::Invocation::Load).
+/// study file are already relative to its folder: config::Settings::Load).
 /// @param invocation the loaded command line: its model options on the command line apply to every scenario.
 /// @param default_scenarios used when optimize.scenarios is empty.
 /// @throws UsageError naming the option.
-Setup MakeSetup(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
+Setup MakeSetup(const config::Settings& invocation, const OptimizeOptions& options, const Params& study,
                 const std::vector<std::string>& default_scenarios);
 
 /// Under mpirun (ranks > 1) every rank runs the same optimiser, so the stop
@@ -66,7 +66,7 @@ struct Study {
 
 /// MakeSetup, LoadProblem, the objective and the stages.
 /// @throws UsageError naming the option and the rule.
-Study PrepareStudy(const config::Invocation& invocation, const OptimizeOptions& options, const Params& study,
+Study PrepareStudy(const config::Settings& invocation, const OptimizeOptions& options, const Params& study,
                    const std::vector<std::string>& default_scenarios);
 
 }  // namespace tra::optimize

@@ -1,11 +1,9 @@
 // The [fit] options: the defaults validate, every option of the table has a
 // unit and help and reads back its value, the rules name the option, and the
-// open-ended families are listed for --help.
+// open-ended families are declared for --help (tests/cli/help_test.cpp).
 #include "fit/options.hpp"
 
 #include <gtest/gtest.h>
-
-#include <sstream>
 
 namespace tra::fit {
 namespace {
@@ -60,14 +58,6 @@ TEST(FitOptions, RulesNameTheOption) {
               o.ftol_rel = 0;
             }),
             "fit.xtol and fit.ftol_rel are both 0: only fit.max_evals would stop a fit; give one of them");
-}
-
-TEST(FitOptions, HelpListsTheTableAndTheFamilies) {
-  std::ostringstream s;
-  s << DescribeFitOptions();
-  for (const auto& opt : FitTable().options()) EXPECT_NE(s.str().find("--" + opt.name), std::string::npos) << opt.name;
-  for (const Family& f : FitFamilyHelp()) EXPECT_NE(s.str().find("--" + f.pattern), std::string::npos) << f.pattern;
-  EXPECT_NE(s.str().find("peak_error_pct"), std::string::npos);
 }
 
 }  // namespace

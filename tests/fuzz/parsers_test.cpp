@@ -1,6 +1,6 @@
 // A deterministic mutation fuzzer of the input readers: the INI reader
 // (config::ParseIni), the noise-file reader (ReadNoiseFile) and the option
-// parser (config::ParseArgs + Invocation::Load + Params::Validate, as every
+// parser (cli::ParseArgs + Invocation::Load + Params::Validate, as every
 // command runs them). Inputs are the files of tests/fuzz/corpus/ mutated by a
 // fixed-seed generator for a fixed number of rounds; each input must be taken
 // or refused with the documented exception (UsageError, std::invalid_argument),
@@ -20,7 +20,7 @@
 #include <boost/program_options.hpp>
 
 #include "base/errors.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "config/ini.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
@@ -90,7 +90,7 @@ void ParseLikeSimulate(const std::vector<std::string>& args) {
   flags.add_options()("help,h", "print this help")("out,o", po::value<std::string>(), "output folder");
   Params params;
   config::TableGroup<Params> model(ModelOptions(), params);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model});
+  cli::Invocation inv = cli::ParseArgs(args, flags, {&model});
   inv.Load({&model});
   inv.Check([&] { params.Validate(); });
 }

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "base/errors.hpp"
+#include "cli/command_line.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
 #include "model/unset.hpp"
@@ -30,10 +31,14 @@ std::string WriteStudy(const std::string& name, const std::string& text) {
   return path;
 }
 
+// The study of `tra montecarlo ARGS`: the command line parsed, the study file read, the study made.
 Study Parse(std::vector<std::string> args) {
   po::options_description command;
   command.add_options()("out", po::value<std::string>());
-  return ParseStudy(args, command);
+  StudyInput input;
+  cli::Invocation inv = cli::ParseArgs(args, command, input.groups());
+  inv.Load(input.groups());
+  return MakeStudy(inv, input);
 }
 
 std::string ErrorOf(std::vector<std::string> args) {
@@ -100,6 +105,26 @@ TEST(McStudyTest, CommandLineOverridesTheFile) {
   EXPECT_EQ(s.inputs[0].source, "--uncertain.mass.m");
   EXPECT_EQ(s.inputs[2].option, "actuator.u_max");
   EXPECT_EQ(s.inputs[3].option, "plant.l");
+}
+
+// ReadStudy (the study file alone, without a command line) gives the study
+// `tra montecarlo FILE` reads, and the same errors.
+TEST(McStudyTest, ReadStudyIsTheStudyFileAlone) {
+  const std::string path = WriteStudy("r.ini", kStudy);
+  const Study read = ReadStudy(path);
+  EXPECT_EQ(read.mc.runs, 40u);
+  ASSERT_EQ(read.inputs.size(), 4u);
+  EXPECT_EQ(read.inputs[0].source, path + ":14");
+  EXPECT_EQ(read.mc.origin, path);
+  EXPECT_EQ(StudyIni(read), StudyIni(Parse({path})));
+  const std::string bad = WriteStudy("r_bad.ini", "[mc]\nruns = 0\n");
+  try {
+    ReadStudy(bad);
+    ADD_FAILURE() << "runs = 0 was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), bad + ":2: mc.runs must be >= 1, is 0");
+    EXPECT_EQ(std::string(e.what()), ErrorOf({bad}));
+  }
 }
 
 TEST(McStudyTest, ErrorsNameTheFileAndLine) {

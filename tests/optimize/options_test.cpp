@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "optimize/gains.hpp"
 
 namespace tra::optimize {
@@ -116,7 +116,7 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   }
   OptimizeOptions back;
   config::TableGroup<OptimizeOptions> group(OptimizeTable(), back);
-  config::Invocation inv = config::ParseArgs({file.string()}, {}, {&group});
+  cli::Invocation inv = cli::ParseArgs({file.string()}, {}, {&group});
   inv.Load({&group});
   std::filesystem::remove(file);
   EXPECT_EQ(back.controller, "pid");

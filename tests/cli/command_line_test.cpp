@@ -1,7 +1,7 @@
-// Reading a command line and its study (src/config/command_line.cpp):
+// Reading a command line and its study (src/cli/command_line.cpp, src/config/settings.cpp):
 // defaults, then the INI file, then the command line; every bad input is a
 // UsageError naming the option, or the file and line.
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 
 #include <gtest/gtest.h>
 
@@ -35,13 +35,13 @@ class StudyTest : public testing::ScratchDirTest {
 
   struct Parsed {
     Params params;
-    config::Invocation inv;
+    cli::Invocation inv;
   };
   // The model options of `args` (with --help and --out as the command's flags), as a command reads them.
   Parsed Parse(const std::vector<std::string>& args) {
     Parsed p;
     config::TableGroup<Params> model(ModelOptions(), p.params);
-    p.inv = config::ParseArgs(args, command_, {&model});
+    p.inv = cli::ParseArgs(args, command_, {&model});
     p.inv.Load({&model});
     return p;
   }
@@ -305,8 +305,8 @@ TEST_F(StudyTest, ARawSectionKeepsItsKeysInOrderAndTheCommandLineReplacesThem) {
   Params params;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::RawGroup raw("uncertain.", {"mass.m", "mass.J_m"});
-  config::Invocation inv =
-      config::ParseArgs({file, "--uncertain.mass.m=2..3", "--uncertain.plant.l=x"}, command_, {&model, &raw});
+  cli::Invocation inv =
+      cli::ParseArgs({file, "--uncertain.mass.m=2..3", "--uncertain.plant.l=x"}, command_, {&model, &raw});
   inv.Load({&model, &raw});
   ASSERT_EQ(raw.settings().size(), 3u);
   EXPECT_EQ(raw.settings()[0].key, "uncertain.mass.m");

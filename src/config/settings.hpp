@@ -1,16 +1,15 @@
-// From the words after a command's name to its settings: the command's own
-// flags (--out, --help, ...), an optional study file, and --section.key=value
-// options; the study file read once; each value applied to the struct whose
-// table declares it, file first, then the command line; and where every
-// value came from, for messages. Nothing but this reads argv.
+// From settings to option structs: the values of a study file and of the
+// command line, each applied to the struct whose table declares it, file
+// first, then the command line; and where every value came from, for
+// messages. The words of the command line are read into settings by
+// cli/command_line.hpp; a study file alone is read by Settings::Load with
+// no command line.
 #pragma once
 
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <boost/program_options.hpp>
 
 #include "base/errors.hpp"
 #include "config/ini.hpp"
@@ -84,13 +83,13 @@ class RawGroup : public Group {
   std::vector<Setting> settings_;
 };
 
-/// A parsed command line, then (Load) its study file and settings applied.
-class Invocation {
+/// The settings of one command: an optional study file and the command
+/// line's --key=value settings, then (Load) both applied to their groups.
+class Settings {
  public:
-  std::string study_file;                        ///< the positional study file; "" for none
-  boost::program_options::variables_map flags;   ///< the command's own flags
-  std::vector<Setting> command_line;             ///< --key=value settings, in order
-  std::optional<IniFile> ini;                    ///< the study file as read by Load
+  std::string study_file;             ///< "" for none
+  std::vector<Setting> command_line;  ///< --key=value settings, in order
+  std::optional<IniFile> ini;         ///< the study file as read by Load
 
   /// Reads study_file (if any) and applies its settings, then the command
   /// line's, each to the group that takes it.
@@ -101,10 +100,6 @@ class Invocation {
   std::string SourceOf(const std::string& key) const;
   /// The setting that gave `key` its value, or null.
   const Setting* Find(const std::string& key) const;
-  bool Has(const std::string& flag) const { return flags.count(flag) > 0; }
-  /// A flag's value (flags declared with a std::string value).
-  std::string Flag(const std::string& flag) const;
-  bool Switch(const std::string& flag) const;
 
   /// Runs a validation (`fn`, e.g. [&] { params.Validate(); }) and turns a
   /// rule it finds broken into a UsageError, prefixed with "FILE:LINE: " when
@@ -126,33 +121,7 @@ class Invocation {
   std::map<std::string, Setting> given_;
 };
 
-/// Parses `args`: the flags of `flags`, --KEY=VALUE / --KEY VALUE for every
-/// key of `groups` (each at most once), and one positional study file (when
-/// `allow_study`). The study file is not read yet (Invocation::Load).
-/// @throws UsageError for an unknown option, a missing value, two study files.
-Invocation ParseArgs(const std::vector<std::string>& args, const boost::program_options::options_description& flags,
-                     const std::vector<Group*>& groups, bool allow_study = true);
-
-/// The options of `table` for --help: "--name X  [unit] help (choices) (rule; default: value)".
-template <class T>
-boost::program_options::options_description Describe(const std::string& caption, const OptionTable<T>& table,
-                                                      const T& defaults = T{});
-
-/// The help line of one option (without the name).
-std::string HelpText(const std::string& unit, const std::string& help, const std::string& choices,
-                     const std::string& rule, const std::string& default_value);
-
-template <class T>
-boost::program_options::options_description Describe(const std::string& caption, const OptionTable<T>& table,
-                                                      const T& defaults) {
-  namespace po = boost::program_options;
-  po::options_description d(caption, 120, 60);
-  for (const auto& o : table.options()) {
-    const std::string help =
-        HelpText(o.unit, o.help, o.choices, o.rule, o.default_text.empty() ? o.get(defaults) : o.default_text);
-    d.add_options()(o.name.c_str(), po::value<std::string>()->value_name("X"), help.c_str());
-  }
-  return d;
-}
+/// The group of `groups` that takes `key`, or null.
+Group* Owner(const std::vector<Group*>& groups, const std::string& key);
 
 }  // namespace tra::config

@@ -1,0 +1,34 @@
+// The --help text of the commands' options, from the option tables: one
+// line per option with its unit, help, choices, rule and default.
+#pragma once
+
+#include <string>
+
+#include <boost/program_options.hpp>
+
+#include "config/option.hpp"
+
+namespace tra::cli {
+
+/// The help line of one option (without the name).
+std::string HelpText(const std::string& unit, const std::string& help, const std::string& choices,
+                     const std::string& rule, const std::string& default_value);
+
+/// The options of `table` for --help: "--name X  [unit] help (choices) (rule; default: value)".
+template <class T>
+boost::program_options::options_description Describe(const std::string& caption, const config::OptionTable<T>& table,
+                                                      const T& defaults = T{}) {
+  namespace po = boost::program_options;
+  po::options_description d(caption, 120, 60);
+  for (const auto& o : table.options()) {
+    const std::string help =
+        HelpText(o.unit, o.help, o.choices, o.rule, o.default_text.empty() ? o.get(defaults) : o.default_text);
+    d.add_options()(o.name.c_str(), po::value<std::string>()->value_name("X"), help.c_str());
+  }
+  return d;
+}
+
+/// The --help section of the [fit] options: the table, then the open-ended families.
+boost::program_options::options_description DescribeFitOptions();
+
+}  // namespace tra::cli
