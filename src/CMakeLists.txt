@@ -31,6 +31,20 @@ target_link_libraries(tra_core PUBLIC
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
   nlohmann_json::nlohmann_json Threads::Threads)
 
+# The processes of a study (`Comm`): one, or the ranks of an MPI job when
+# MPI was found and mpirun started the process.
+add_library(tra_parallel
+  parallel/comm.cpp
+)
+target_include_directories(tra_parallel PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
+target_link_libraries(tra_parallel PRIVATE tra_core)  # base/bytes.hpp
+if(MPI_CXX_FOUND)
+  target_link_libraries(tra_parallel PRIVATE MPI::MPI_CXX)
+  # PUBLIC so that the tests know to run the mpirun test, and with what.
+  target_compile_definitions(tra_parallel PUBLIC TRA_HAVE_MPI=1 TRA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+
 # Figures: the gnuplot runner and the one routine that draws a figure into
 # its files (the studies' reports all draw through it).
 add_library(tra_plot
@@ -91,7 +105,6 @@ target_link_libraries(tra_paper PRIVATE Eigen3::Eigen)  # paper/analysis.cpp
 add_library(tra_montecarlo
   montecarlo/accumulate.cpp
   montecarlo/bootstrap.cpp
-  montecarlo/comm.cpp
   montecarlo/crosscheck.cpp
   montecarlo/distribution.cpp
   montecarlo/engine.cpp
@@ -105,12 +118,7 @@ add_library(tra_montecarlo
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )
-target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot)
-if(MPI_CXX_FOUND)
-  target_link_libraries(tra_montecarlo PRIVATE MPI::MPI_CXX)
-  # PUBLIC so that the tests know to run the mpirun test, and with what.
-  target_compile_definitions(tra_montecarlo PUBLIC TRA_HAVE_MPI=1 TRA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-endif()
+target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_parallel)
 
 # Gain optimisation with NLopt (`tra optimize`, `tra pareto`): problem,
 # objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
@@ -135,6 +143,7 @@ add_library(tra_optimize
 )
 target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_montecarlo)  # montecarlo: the robust objective's sampler
 target_link_libraries(tra_optimize PRIVATE tra_linear)  # optimize/margins.cpp: the loop linearised by linear/
+target_link_libraries(tra_optimize PRIVATE tra_parallel)  # optimize/objective.cpp: the ranks share the evaluations
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 # Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):
@@ -162,7 +171,8 @@ add_library(tra_cli
   cli/version.cpp
   cli/worstcase_command.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_paper tra_montecarlo tra_optimize tra_fit tra_linear tra_worstcase)
+target_link_libraries(tra_cli PUBLIC tra_core tra_parallel tra_paper tra_montecarlo tra_optimize tra_fit tra_linear
+                              tra_worstcase)
 target_link_libraries(tra_cli PUBLIC Boost::program_options)  # the command lines (cli/command_line.hpp, cli/help.hpp)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
@@ -182,8 +192,8 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_core tra_plot tra_fit tra_linear tra_paper tra_montecarlo tra_optimize tra_worstcase
-                             tra_cli)
+set(TRA_INSTALLED_LIBRARIES tra_core tra_parallel tra_plot tra_fit tra_linear tra_paper tra_montecarlo tra_optimize
+                             tra_worstcase tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -20,7 +20,7 @@
 #include "cli/command_line.hpp"
 #include "io/output.hpp"
 #include "model/options.hpp"
-#include "montecarlo/comm.hpp"
+#include "parallel/comm.hpp"
 #include "montecarlo/crosscheck.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/replay.hpp"
@@ -209,7 +209,7 @@ bool CrosscheckStudy(const mc::Study& study, const nlohmann::ordered_json& summa
   return check.passed();
 }
 
-int StudyMode(const mc::Study& study, const Invocation& inv, const std::string& resume_dir, mc::Comm& comm,
+int StudyMode(const mc::Study& study, const Invocation& inv, const std::string& resume_dir, parallel::Comm& comm,
               std::ostream& out, std::ostream& err) {
   mc::EngineOptions options;
   options.resume = !resume_dir.empty();
@@ -260,7 +260,7 @@ int StudyMode(const mc::Study& study, const Invocation& inv, const std::string& 
   return kExitOk;
 }
 
-int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out, std::ostream& err) {
+int Body(const std::vector<std::string>& args, parallel::Comm& comm, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   mc::StudyInput input;
   Invocation inv = ParseArgs(args, flags, input.groups());
@@ -294,7 +294,7 @@ int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out
 
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   return RunOnRanks("montecarlo", out, err,
-                    [&](mc::Comm& comm, std::ostream& o, std::ostream& e) { return Body(args, comm, o, e); });
+                    [&](parallel::Comm& comm, std::ostream& o, std::ostream& e) { return Body(args, comm, o, e); });
 }
 
 }  // namespace tra::cli

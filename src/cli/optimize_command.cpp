@@ -111,7 +111,7 @@ void PrintScenarioTable(std::ostream& out, const Problem& problem, const Evaluat
         << Significant(s0[s].tv_u, 6) << " -> " << Significant(s1[s].tv_u, 6) << "\n";
 }
 
-int EvaluateMode(const Study& c, const Invocation& inv, const montecarlo::Comm& comm, std::ostream& out) {
+int EvaluateMode(const Study& c, const Invocation& inv, const parallel::Comm& comm, std::ostream& out) {
   const std::string file = inv.Flag("evaluate");
   Params candidate;
   try {
@@ -244,7 +244,7 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
 }
 
-int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out,
+int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std::ostream& out,
                  std::ostream& err) {
   const po::options_description flags = Flags();
   Params params;
@@ -312,7 +312,7 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
 }  // namespace
 
 int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  return RunOnRanks("optimize", out, err, [&](montecarlo::Comm& comm, std::ostream& o, std::ostream& e) {
+  return RunOnRanks("optimize", out, err, [&](parallel::Comm& comm, std::ostream& o, std::ostream& e) {
     return OptimizeBody(args, comm, o, e);
   });
 }

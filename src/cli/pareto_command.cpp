@@ -88,7 +88,7 @@ void PrintFronts(const ParetoResult& result, std::ostream& out) {
 }
 
 
-int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out, std::ostream& err) {
+int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   Params params;
   OptimizeOptions options;
@@ -174,7 +174,7 @@ int ParetoBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std
 }  // namespace
 
 int Pareto(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  return RunOnRanks("pareto", out, err, [&](montecarlo::Comm& comm, std::ostream& o, std::ostream& e) {
+  return RunOnRanks("pareto", out, err, [&](parallel::Comm& comm, std::ostream& o, std::ostream& e) {
     return ParetoBody(args, comm, o, e);
   });
 }

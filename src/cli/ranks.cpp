@@ -13,13 +13,13 @@
 namespace tra::cli {
 
 int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err, const RankBody& body) {
-  montecarlo::Comm* comm = nullptr;
+  parallel::Comm* comm = nullptr;
   std::ostringstream sink;
   // Only rank 0 speaks; the others' words go nowhere.
   auto say = [&](std::ostream& stream) -> std::ostream& { return comm == nullptr || comm->root() ? stream : sink; };
   try {
     try {
-      comm = &montecarlo::Comm::World();
+      comm = &parallel::Comm::World();
     } catch (const std::runtime_error& e) {
       throw UsageError(e.what());
     }
@@ -33,7 +33,7 @@ int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err,
   }
 }
 
-std::function<int(long)> StopRequest(const Invocation& inv, montecarlo::Comm& comm) {
+std::function<int(long)> StopRequest(const Invocation& inv, parallel::Comm& comm) {
   long after = 0;
   if (inv.Has("interrupt-after")) {
     after = AsUsage("", [&] { return ParseLong("--interrupt-after", inv.Flag("interrupt-after")); });

@@ -7,15 +7,15 @@
 #include <string>
 
 #include "cli/command_line.hpp"
-#include "montecarlo/comm.hpp"
+#include "parallel/comm.hpp"
 
 namespace tra::cli {
 
 /// The body of a command that runs on every rank; `out` and `err` are the
 /// command's streams on rank 0 and a sink elsewhere (only rank 0 speaks).
-using RankBody = std::function<int(montecarlo::Comm& comm, std::ostream& out, std::ostream& err)>;
+using RankBody = std::function<int(parallel::Comm& comm, std::ostream& out, std::ostream& err)>;
 
-/// Runs body with the world (montecarlo::Comm::World(); a refusal to start
+/// Runs body with the world (parallel::Comm::World(); a refusal to start
 /// becomes a UsageError). A failure is reported by ReportFailure("COMMAND")
 /// on rank 0; one other than bad input (which every rank finds alike) or a
 /// gnuplot failure ends every rank of the job (Comm::Abort), so that no rank
@@ -28,6 +28,6 @@ int RunOnRanks(const std::string& command, std::ostream& out, std::ostream& err,
 /// evaluations are done (a testing hook); with ranks, any rank's, so that all
 /// stop at the same evaluation.
 /// @throws UsageError if --interrupt-after is not an integer >= 1.
-std::function<int(long)> StopRequest(const Invocation& inv, montecarlo::Comm& comm);
+std::function<int(long)> StopRequest(const Invocation& inv, parallel::Comm& comm);
 
 }  // namespace tra::cli

@@ -133,7 +133,7 @@ namespace {
 // checkpoint's), the blocks of runs, and what is written at the end.
 class Session {
  public:
-  Session(const Study& study, const EngineOptions& options, Comm& comm)
+  Session(const Study& study, const EngineOptions& options, parallel::Comm& comm)
       : study_(study),
         options_(options),
         comm_(comm),
@@ -386,7 +386,7 @@ class Session {
 
   const Study& study_;
   const EngineOptions& options_;
-  Comm& comm_;
+  parallel::Comm& comm_;
   const std::string dir_;
   const Clock::time_point t0_ = Clock::now();
   const Sampler sampler_;
@@ -406,7 +406,7 @@ class Session {
 
 }  // namespace
 
-EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm) {
+EngineResult RunStudy(const Study& study, const EngineOptions& options, parallel::Comm& comm) {
   return Session(study, options, comm).Run();
 }
 

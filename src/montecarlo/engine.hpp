@@ -11,7 +11,7 @@
 
 #include "base/progress.hpp"
 
-#include "montecarlo/comm.hpp"
+#include "parallel/comm.hpp"
 #include "montecarlo/study.hpp"
 
 namespace tra::montecarlo {
@@ -57,7 +57,7 @@ struct EngineResult {
 /// seconds, so that a SIGKILL loses at most the runs since the last one.
 /// @throws UsageError for an unusable folder or checkpoint,
 ///         std::runtime_error for I/O failures.
-EngineResult RunStudy(const Study& study, const EngineOptions& options, Comm& comm);
+EngineResult RunStudy(const Study& study, const EngineOptions& options, parallel::Comm& comm);
 
 /// Checks that `dir` holds an interrupted study and returns its checkpoint.
 /// @throws UsageError naming the file and what is wrong.

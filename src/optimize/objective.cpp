@@ -10,7 +10,7 @@
 #include "base/errors.hpp"
 #include "base/parallel.hpp"
 #include "model/options.hpp"
-#include "montecarlo/comm.hpp"
+#include "parallel/comm.hpp"
 #include "montecarlo/run.hpp"
 #include "sim/simulator.hpp"
 
@@ -224,7 +224,7 @@ std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, boo
     }
     return out;
   }
-  montecarlo::Comm& comm = montecarlo::Comm::World();
+  parallel::Comm& comm = parallel::Comm::World();
   const long n = problem_.samples();
   const long begin = ShareBegin(n, comm.rank(), comm.size()), end = ShareBegin(n, comm.rank() + 1, comm.size());
   ParallelFor(end - begin, threads_,

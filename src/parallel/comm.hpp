@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace tra::montecarlo {
+namespace tra::parallel {
 
 class Comm {
  public:
@@ -46,4 +46,4 @@ class Comm {
   bool mpi_ = false;
 };
 
-}  // namespace tra::montecarlo
+}  // namespace tra::parallel

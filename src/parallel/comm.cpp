@@ -1,4 +1,4 @@
-#include "montecarlo/comm.hpp"
+#include "parallel/comm.hpp"
 
 #include <algorithm>
 #include <cstdlib>
@@ -10,7 +10,7 @@
 
 #include "base/bytes.hpp"
 
-namespace tra::montecarlo {
+namespace tra::parallel {
 namespace {
 
 long EnvLong(const char* name) {
@@ -160,4 +160,4 @@ void Comm::Abort(int code) {
   std::exit(code);
 }
 
-}  // namespace tra::montecarlo
+}  // namespace tra::parallel
