@@ -3,6 +3,7 @@
 add_library(tra_base
   base/files.cpp
   base/folder_lock.cpp
+  base/format.cpp
   base/input_file.cpp
   base/normal_stream.cpp
   base/number.cpp
@@ -24,9 +25,9 @@ add_library(tra_requirements
 target_link_libraries(tra_requirements PUBLIC tra_base)
 
 add_library(tra_core
-  config/command_line.cpp
   config/ini.cpp
   config/option.cpp
+  config/settings.cpp
   model/options.cpp
   model/params.cpp
   model/events.cpp
@@ -49,7 +50,21 @@ target_link_libraries(tra_core PUBLIC
   tra_base
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
-  Boost::program_options nlohmann_json::nlohmann_json Threads::Threads)
+  nlohmann_json::nlohmann_json Threads::Threads)
+
+# The processes of a study (`Comm`): one, or the ranks of an MPI job when
+# MPI was found and mpirun started the process.
+add_library(tra_parallel
+  parallel/comm.cpp
+)
+target_include_directories(tra_parallel PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
+target_link_libraries(tra_parallel PRIVATE tra_base)  # base/bytes.hpp
+if(MPI_CXX_FOUND)
+  target_link_libraries(tra_parallel PRIVATE MPI::MPI_CXX)
+  # PUBLIC so that the tests know to run the mpirun test, and with what.
+  target_compile_definitions(tra_parallel PUBLIC TRA_HAVE_MPI=1 TRA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 
 # Figures: the gnuplot runner and the one routine that draws a figure into
 # its files (the studies' reports all draw through it).
@@ -93,26 +108,24 @@ add_library(tra_linear
 target_link_libraries(tra_linear PUBLIC tra_core tra_plot Eigen3::Eigen)
 
 # The paper report of `tra reproduce`: runs, analysis, the calibration fits, the linear analysis, Markdown, gnuplot figures.
-add_library(tra_report
-  report/analysis.cpp
-  report/calibration.cpp
-  report/calibration_text.cpp
-  report/figures.cpp
-  report/format.cpp
-  report/linear_section.cpp
-  report/markdown.cpp
-  report/reproduce.cpp
-  report/runs.cpp
+add_library(tra_paper
+  paper/analysis.cpp
+  paper/calibration.cpp
+  paper/calibration_text.cpp
+  paper/figures.cpp
+  paper/linear_section.cpp
+  paper/markdown.cpp
+  paper/reproduce.cpp
+  paper/runs.cpp
 )
-target_link_libraries(tra_report PUBLIC tra_core tra_plot tra_fit tra_linear)
-target_link_libraries(tra_report PRIVATE Eigen3::Eigen)  # report/analysis.cpp
+target_link_libraries(tra_paper PUBLIC tra_core tra_plot tra_fit tra_linear)
+target_link_libraries(tra_paper PRIVATE Eigen3::Eigen)  # paper/analysis.cpp
 
 # Robustness Monte Carlo (`tra montecarlo`): sampling, runs on threads and
 # MPI ranks, streaming statistics, checkpoints, replay, report.
 add_library(tra_montecarlo
   montecarlo/accumulate.cpp
   montecarlo/bootstrap.cpp
-  montecarlo/comm.cpp
   montecarlo/crosscheck.cpp
   montecarlo/distribution.cpp
   montecarlo/engine.cpp
@@ -126,12 +139,7 @@ add_library(tra_montecarlo
   montecarlo/stats.cpp
   montecarlo/study.cpp
 )
-target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_report)
-if(MPI_CXX_FOUND)
-  target_link_libraries(tra_montecarlo PRIVATE MPI::MPI_CXX)
-  # PUBLIC so that the tests know to run the mpirun test, and with what.
-  target_compile_definitions(tra_montecarlo PUBLIC TRA_HAVE_MPI=1 TRA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-endif()
+target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_parallel)
 
 # Gain optimisation with NLopt (`tra optimize`, `tra pareto`): problem,
 # objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
@@ -154,7 +162,9 @@ add_library(tra_optimize
   optimize/setup.cpp
   optimize/validation.cpp
 )
-target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_report tra_montecarlo)  # montecarlo: the robust objective's sampler
+target_link_libraries(tra_optimize PUBLIC tra_core tra_plot tra_montecarlo)  # montecarlo: the robust objective's sampler
+target_link_libraries(tra_optimize PRIVATE tra_linear)  # optimize/margins.cpp: the loop linearised by linear/
+target_link_libraries(tra_optimize PRIVATE tra_parallel)  # optimize/objective.cpp: the ranks share the evaluations
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
 # Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):
@@ -167,9 +177,11 @@ target_link_libraries(tra_worstcase PUBLIC tra_core tra_montecarlo)
 target_link_libraries(tra_worstcase PRIVATE NLopt::nlopt)
 
 add_library(tra_cli
+  cli/command_line.cpp
   cli/commands.cpp
   cli/exit_codes.cpp
   cli/fit_command.cpp
+  cli/help.cpp
   cli/linearize_command.cpp
   cli/montecarlo_command.cpp
   cli/optimize_command.cpp
@@ -180,7 +192,9 @@ add_library(tra_cli
   cli/version.cpp
   cli/worstcase_command.cpp
 )
-target_link_libraries(tra_cli PUBLIC tra_core tra_report tra_montecarlo tra_optimize tra_fit tra_linear tra_worstcase)
+target_link_libraries(tra_cli PUBLIC tra_core tra_parallel tra_paper tra_montecarlo tra_optimize tra_fit tra_linear
+                              tra_worstcase)
+target_link_libraries(tra_cli PUBLIC Boost::program_options)  # the command lines (cli/command_line.hpp, cli/help.hpp)
 target_link_libraries(tra_cli PRIVATE Eigen3::Eigen)  # cli/version.cpp names Eigen's version
 # The git revision of `tra --version`, written at every build (the file
 # changes only when the revision does).
@@ -199,8 +213,8 @@ target_link_libraries(tra PRIVATE tra_cli)
 # headers and a CMake package (find_package(tra) gives tra::tra_core, ...),
 # and the built-in studies in P/share/tra/studies, where the installed tra
 # looks for them (cli::StudiesDir).
-set(TRA_INSTALLED_LIBRARIES tra_base tra_requirements tra_core tra_plot tra_fit tra_linear tra_report tra_montecarlo tra_optimize tra_worstcase
-                             tra_cli)
+set(TRA_INSTALLED_LIBRARIES tra_base tra_requirements tra_core tra_parallel tra_plot tra_fit tra_linear tra_paper
+                             tra_montecarlo tra_optimize tra_worstcase tra_cli)
 install(TARGETS tra ${TRA_INSTALLED_LIBRARIES} EXPORT traTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -55,13 +55,13 @@ set(TRA_SLOW_TESTS
     MontecarloTest.SobolIndicesFromTheSaltelliDesign
     MontecarloTest.LossOfControlIsClassifiedFirstAndSummarisedApart
     MontecarloTest.Dopri5AndCvodeGiveTheSameStudy
+  montecarlo/browser_test.cpp        # headless Chromium
   optimize/checkpoint_test.cpp
     CheckpointTest.ResumedRunEqualsTheUninterruptedOne
     CheckpointTest.AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult
-  report/browser_test.cpp            # headless Chromium
-  report/figures_test.cpp
+  paper/figures_test.cpp
     Figures.EveryFigureIsDrawnByGnuplot
-  report/reproduce_test.cpp
+  paper/reproduce_test.cpp
     ReproduceCommitted.RobustnessCsvEqualsFreshRuns
     ReproduceCommand.TwoRunsGiveByteIdenticalMarkdownAndCsv
   sim/accuracy_test.cpp              # every case against the reference solver

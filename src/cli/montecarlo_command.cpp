@@ -10,15 +10,17 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/progress.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/help.hpp"
 #include "cli/ranks.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "io/output.hpp"
 #include "model/options.hpp"
-#include "montecarlo/comm.hpp"
+#include "parallel/comm.hpp"
 #include "montecarlo/crosscheck.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/replay.hpp"
@@ -62,8 +64,6 @@ const char* kMontecarloUsage =
     "saves the finished runs (runs.partial.csv, checkpoint.json); --resume DIR goes on\n"
     "to exactly the result of an uninterrupted study.\n";
 
-std::string Num(double v, int digits = 4) { return Significant(v, digits); }
-
 // A summary.json number, NaN where it holds null.
 double JsonNumber(const nlohmann::ordered_json& v) { return v.is_number() ? v.get<double>() : NAN; }
 
@@ -76,34 +76,38 @@ void PrintSummary(const mc::Study& study, const nlohmann::ordered_json& summary,
     const auto& f = s["failure"];
     const auto& r = s["metrics"]["rmse_deg"];
     const auto g = JsonNumber;
-    const std::string p = Num(g(f["probability"]), 3) + " [" + Num(g(f["wilson95"][0]), 3) + ", " +
-                          Num(g(f["wilson95"][1]), 3) + "]";
+    const std::string p = Significant(g(f["probability"]), 3) + " [" + Significant(g(f["wilson95"][0]), 3) + ", " +
+                          Significant(g(f["wilson95"][1]), 3) + "]";
     const std::string m =
-        Num(g(r["mean"])) + " [" + Num(g(r["ci95_mean"][0])) + ", " + Num(g(r["ci95_mean"][1])) + "]";
+        Significant(g(r["mean"]), 4) + " [" + Significant(g(r["ci95_mean"][0]), 4) + ", " +
+        Significant(g(r["ci95_mean"][1]), 4) + "]";
     out << std::left << std::setw(8) << ControllerName(c) << std::right << std::setw(7) << s["ok"].get<std::uint64_t>()
         << std::setw(8) << s["faults"]["count"].get<std::uint64_t>() << std::setw(8)
         << f["failed"].get<std::uint64_t>() << std::setw(26) << p << std::setw(30) << m << std::setw(10)
-        << Num(g(r["p95"])) << std::setw(10) << (r["max"].is_null() ? std::string("-") : Num(g(r["max"]["value"])))
+        << Significant(g(r["p95"]), 4) << std::setw(10)
+        << (r["max"].is_null() ? std::string("-") : Significant(g(r["max"]["value"]), 4))
         << "\n";
   }
   for (ControllerType c : study.mc.controllers) {
     const auto& l = summary["controllers"][ControllerName(c)]["lost_control"];
     out << "lost control " << ControllerName(c) << ": " << l["count"].get<std::uint64_t>() << " of "
-        << l["of_completed"].get<std::uint64_t>() << " completed runs, P " << Num(JsonNumber(l["probability"]), 3)
-        << " [" << Num(JsonNumber(l["wilson95"][0]), 3) << ", " << Num(JsonNumber(l["wilson95"][1]), 3) << "]\n";
+        << l["of_completed"].get<std::uint64_t>() << " completed runs, P "
+        << Significant(JsonNumber(l["probability"]), 3) << " [" << Significant(JsonNumber(l["wilson95"][0]), 3)
+        << ", " << Significant(JsonNumber(l["wilson95"][1]), 3) << "]\n";
   }
   for (const auto& pair : summary["paired"]) {
     const auto& d = pair["metrics"]["rmse_deg"];
     const auto g = JsonNumber;
     const std::string other = pair["other"];
-    out << "paired " << pair["difference"].get<std::string>() << " rmse_deg: mean " << Num(g(d["mean"])) << " ["
-        << Num(g(d["ci95_mean"][0])) << ", " << Num(g(d["ci95_mean"][1])) << "], " << other << " better in "
-        << Num(100 * g(d["fraction_" + other + "_better"]), 4) << " % of " << d["n"].get<std::uint64_t>()
+    out << "paired " << pair["difference"].get<std::string>() << " rmse_deg: mean " << Significant(g(d["mean"]), 4)
+        << " [" << Significant(g(d["ci95_mean"][0]), 4) << ", " << Significant(g(d["ci95_mean"][1]), 4) << "], "
+        << other << " better in "
+        << Significant(100 * g(d["fraction_" + other + "_better"]), 4) << " % of " << d["n"].get<std::uint64_t>()
         << " samples\n";
   }
   if (!summary["most_influential"].is_null())
     out << "most influential input on rmse_deg: " << summary["most_influential"]["input"].get<std::string>()
-        << " (Spearman rho " << Num(summary["most_influential"]["rho"].get<double>(), 3) << ", "
+        << " (Spearman rho " << Significant(summary["most_influential"]["rho"].get<double>(), 3) << ", "
         << summary["most_influential"]["controller"].get<std::string>() << ")\n";
 }
 
@@ -127,7 +131,7 @@ po::options_description Flags() {
 }
 
 // --resume, --replay or --report DIR (at most one), or "" for a new study.
-std::string ModeOf(const config::Invocation& inv, std::string& dir) {
+std::string ModeOf(const Invocation& inv, std::string& dir) {
   std::string mode;
   for (const char* m : {"resume", "replay", "report"}) {
     if (!inv.Has(m)) continue;
@@ -141,7 +145,7 @@ std::string ModeOf(const config::Invocation& inv, std::string& dir) {
 
 // In --resume/--replay/--report the study is DIR/study.ini as it was: only
 // settings that do not change the result may be given.
-void UseFolderStudy(config::Invocation& inv, const std::string& mode, const std::string& dir) {
+void UseFolderStudy(Invocation& inv, const std::string& mode, const std::string& dir) {
   if (!inv.study_file.empty())
     throw UsageError("--" + mode + " uses " + dir + "/" + mc::kStudyIni + ": no study file may be given");
   for (const config::Setting& s : inv.command_line)
@@ -154,7 +158,7 @@ void UseFolderStudy(config::Invocation& inv, const std::string& mode, const std:
     throw UsageError("--" + mode + " " + dir + ": no " + mc::kStudyIni + " there (not a study folder)");
 }
 
-int ReplayMode(const mc::Study& study, const config::Invocation& inv, const std::string& replay_dir,
+int ReplayMode(const mc::Study& study, const Invocation& inv, const std::string& replay_dir,
                std::ostream& out, std::ostream& err) {
   if (!inv.Has("run")) throw UsageError("--replay needs --run I");
   if (!inv.Has("out")) throw UsageError("--replay needs --out DIR2 for the trajectories");
@@ -205,7 +209,7 @@ bool CrosscheckStudy(const mc::Study& study, const nlohmann::ordered_json& summa
   return check.passed();
 }
 
-int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::string& resume_dir, mc::Comm& comm,
+int StudyMode(const mc::Study& study, const Invocation& inv, const std::string& resume_dir, parallel::Comm& comm,
               std::ostream& out, std::ostream& err) {
   mc::EngineOptions options;
   options.resume = !resume_dir.empty();
@@ -240,8 +244,9 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
   }
   const auto& perf = result.summary["performance"];
   out << "tra montecarlo: " << study.mc.runs << " runs x " << study.mc.controllers.size() << " controllers, "
-      << Num(perf["wall_s"].get<double>(), 4) << " s wall (this session " << Num(perf["runs_per_s"].get<double>(), 4)
-      << " runs/s, " << Num(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
+      << Significant(perf["wall_s"].get<double>(), 4) << " s wall (this session "
+      << Significant(perf["runs_per_s"].get<double>(), 4) << " runs/s, "
+      << Significant(perf["simulations_per_s"].get<double>(), 4) << " simulations/s on "
       << perf["threads_per_rank"].get<int>() << " thread(s) x " << perf["ranks"].get<int>() << " rank(s))\n";
   PrintSummary(study, result.summary, out);
   const bool checked = CrosscheckStudy(study, result.summary, options, out);
@@ -255,14 +260,14 @@ int StudyMode(const mc::Study& study, const config::Invocation& inv, const std::
   return kExitOk;
 }
 
-int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out, std::ostream& err) {
+int Body(const std::vector<std::string>& args, parallel::Comm& comm, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   mc::StudyInput input;
-  config::Invocation inv = config::ParseArgs(args, flags, input.groups());
+  Invocation inv = ParseArgs(args, flags, input.groups());
   if (inv.Has("help")) {
     out << kMontecarloUsage << "\n" << flags << "\n"
-        << config::Describe("Study settings (also INI keys of [mc])", mc::McTable()) << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions())
+        << Describe("Study settings (also INI keys of [mc])", mc::McTable()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions())
         << "\nIn a Monte Carlo study sim.method defaults to dopri5 (tra simulate and reproduce: adams):\n"
         << "it meets the accuracy contract with a larger margin at a fraction of CVODE's cost per\n"
         << "sampled simulation; mc.crosscheck samples are checked against CVODE.\n"
@@ -289,7 +294,7 @@ int Body(const std::vector<std::string>& args, mc::Comm& comm, std::ostream& out
 
 int Montecarlo(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   return RunOnRanks("montecarlo", out, err,
-                    [&](mc::Comm& comm, std::ostream& o, std::ostream& e) { return Body(args, comm, o, e); });
+                    [&](parallel::Comm& comm, std::ostream& o, std::ostream& e) { return Body(args, comm, o, e); });
 }
 
 }  // namespace tra::cli

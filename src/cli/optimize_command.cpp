@@ -7,14 +7,16 @@
 #include <ostream>
 
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "base/number.hpp"
 #include "base/progress.hpp"
 #include "base/stop_signal.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
+#include "cli/help.hpp"
 #include "cli/ranks.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
 #include "optimize/checkpoint.hpp"
@@ -109,7 +111,7 @@ void PrintScenarioTable(std::ostream& out, const Problem& problem, const Evaluat
         << Significant(s0[s].tv_u, 6) << " -> " << Significant(s1[s].tv_u, 6) << "\n";
 }
 
-int EvaluateMode(const Study& c, const config::Invocation& inv, const montecarlo::Comm& comm, std::ostream& out) {
+int EvaluateMode(const Study& c, const Invocation& inv, const parallel::Comm& comm, std::ostream& out) {
   const std::string file = inv.Flag("evaluate");
   Params candidate;
   try {
@@ -242,18 +244,18 @@ void PrintOutcome(const Study& c, const OptimizationOutcome& outcome, std::ostre
   if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
 }
 
-int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, std::ostream& out,
+int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std::ostream& out,
                  std::ostream& err) {
   const po::options_description flags = Flags();
   Params params;
   OptimizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model, &optimize});
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize});
   if (inv.Has("help")) {
     out << kUsage << "\n" << flags << "\n"
-        << config::Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }
@@ -310,7 +312,7 @@ int OptimizeBody(const std::vector<std::string>& args, montecarlo::Comm& comm, s
 }  // namespace
 
 int Optimize(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  return RunOnRanks("optimize", out, err, [&](montecarlo::Comm& comm, std::ostream& o, std::ostream& e) {
+  return RunOnRanks("optimize", out, err, [&](parallel::Comm& comm, std::ostream& o, std::ostream& e) {
     return OptimizeBody(args, comm, o, e);
   });
 }

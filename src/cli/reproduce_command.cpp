@@ -2,15 +2,15 @@
 #include <ostream>
 
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
-#include "report/reproduce.hpp"
+#include "cli/command_line.hpp"
+#include "paper/reproduce.hpp"
 
 namespace po = boost::program_options;
 
 namespace tra::cli {
 
 int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& /*err*/) {
-  report::ReproduceOptions options;
+  paper::ReproduceOptions options;
   po::options_description flags("reproduce options");
   flags.add_options()("help,h", "print this help")(
       "out,o", po::value<std::string>(&options.out_dir)->default_value(options.out_dir)->value_name("DIR"),
@@ -24,7 +24,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
       "the gnuplot program, looked up on PATH")(
       "jobs,j", po::value<int>(&options.jobs)->default_value(0)->value_name("N"),
       "simulations run at a time (0: one per hardware thread); the results do not depend on it");
-  const config::Invocation inv = config::ParseArgs(args, flags, {}, /*allow_study=*/false);
+  const Invocation inv = ParseArgs(args, flags, {}, /*allow_study=*/false);
   if (inv.Has("help")) {
     out << "usage: tra reproduce [--out DIR] [--studies DIR] [--no-figures] [--full-trajectories]\n\n"
         << "Runs the paper's Case 1 and Case 2 (STUDIES/case1.ini, case2.ini) with the PID and\n"
@@ -41,7 +41,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
   }
   options.figures = !inv.Switch("no-figures");
   AsUsage("", [&] { options.Validate(); });
-  report::Reproduce(options, out);
+  paper::Reproduce(options, out);
   return kExitOk;
 }
 

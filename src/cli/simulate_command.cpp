@@ -4,9 +4,11 @@
 #include <ostream>
 
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/text.hpp"
 #include "cli/commands.hpp"
-#include "config/command_line.hpp"
+#include "cli/command_line.hpp"
+#include "cli/help.hpp"
 #include "io/output.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
@@ -71,10 +73,10 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
                                                     "output folder (created if needed)");
   Params params;
   config::TableGroup<Params> model(ModelOptions(), params);
-  config::Invocation inv = config::ParseArgs(args, flags, {&model});
+  Invocation inv = ParseArgs(args, flags, {&model});
   if (inv.Has("help")) {
     out << kUsage << flags << "\n"
-        << config::Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "trajectory.csv has one row per sample (at most 1e8; a warning above 1e7 rows, about 2.5 GB).\n"
         << "Exit codes: 0 ok, 2 bad input, 3 integrator failure, non-finite state or metric, or a continuous\n"
         << "run over sim.max_steps (trajectory.partial.csv kept).\n";
@@ -88,10 +90,9 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   const int code = RunAndWrite(params, dir, err, result);
   if (code != kExitOk) return code;
   const Metrics& m = result.metrics;
-  auto fmt = [](double v) { return Significant(v, 6); };
-  out << "rmse_deg " << fmt(m.rmse_deg) << "  rmse_rad " << fmt(m.rmse_rad) << "  effort " << fmt(m.effort)
-      << "  tv_u " << fmt(m.tv_u) << "  max_abs_u " << fmt(m.max_abs_u) << "  saturated_fraction "
-      << fmt(m.saturated_fraction) << "  events " << result.events.size() << "\n"
+  out << "rmse_deg " << Significant(m.rmse_deg, 6) << "  rmse_rad " << Significant(m.rmse_rad, 6) << "  effort "
+      << Significant(m.effort, 6) << "  tv_u " << Significant(m.tv_u, 6) << "  max_abs_u " << Significant(m.max_abs_u, 6)
+      << "  saturated_fraction " << Significant(m.saturated_fraction, 6) << "  events " << result.events.size() << "\n"
       << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
   return kExitOk;
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "model/options.hpp"
@@ -63,8 +64,9 @@ nlohmann::json GainRangeJson(const std::optional<GainRange>& g) {
   return {{"lower", g->lower}, {"upper", std::isfinite(g->upper) ? nlohmann::json(g->upper) : nlohmann::json(nullptr)}};
 }
 
-std::string Num(double v, int digits = 5) { return Significant(v, digits); }
-std::string Num(const std::optional<double>& v, int digits = 5) { return v ? Num(*v, digits) : "none"; }
+// A number of the terminal table (a plain double converts), or "none" for a
+// margin that does not exist.
+std::string Num(const std::optional<double>& v, int digits = 5) { return v ? Significant(*v, digits) : "none"; }
 
 std::string Complex(std::complex<double> z) {
   std::ostringstream os;

@@ -5,6 +5,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "base/progress.hpp"
 #include "model/params.hpp"
@@ -51,7 +52,7 @@ void DrawFronts(const std::vector<ParetoFront>& fronts, const std::string& dir, 
 
 }  // namespace
 
-ParetoStudy PrepareParetoStudy(const config::Invocation& invocation, const OptimizeOptions& options,
+ParetoStudy PrepareParetoStudy(const config::Settings& invocation, const OptimizeOptions& options,
                                const ParetoOptions& pareto, const Params& study,
                                const std::vector<std::string>& default_scenarios) {
   ParetoStudy p;
