@@ -167,9 +167,11 @@ target_link_libraries(tra_optimize PRIVATE tra_linear)  # optimize/margins.cpp: 
 target_link_libraries(tra_optimize PRIVATE tra_parallel)  # optimize/objective.cpp: the ranks share the evaluations
 target_link_libraries(tra_optimize PRIVATE NLopt::nlopt)  # optimize/driver.cpp
 
-# Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`):
-# NLopt's global search and local polish over the [uncertain] box.
+# Worst case of a Monte Carlo study's uncertainty set (`tra worstcase`): a
+# design over the [uncertain] box, NLopt's global search, local polishes and a
+# space-filling check (search.cpp on any objective, worstcase.cpp on the model).
 add_library(tra_worstcase
+  worstcase/search.cpp
   worstcase/worstcase.cpp
   worstcase/output.cpp
 )

@@ -69,6 +69,8 @@ set(TRA_SLOW_TESTS
     ReferenceSolverEvents.Case2EventTimesIndependentOfStep
   worstcase/worstcase_test.cpp
     WorstcaseTest.TheMonteCarloReportShowsTheWorstCase
+    WorstcaseTest.TheRobustnessStudyAtTheDefaults
+    WorstcaseTest.ProgressGoesToAPipeAsLines
 )
 set(TRA_SLOW_FILES)
 set(TRA_SLOW_NAMES)  # the single tests, for tiers_label_every_test: a renamed one must not fall into `unit`

@@ -1,5 +1,6 @@
-// `tra worstcase`: the worst case of a Monte Carlo study's uncertainty set,
-// searched by NLopt, compared with the worst Monte Carlo sample.
+// `tra worstcase`: the largest value of a metric over the box of a Monte Carlo
+// study's uncertainty set, found by a design, DIRECT-L, BOBYQA polishes and a
+// space-filling check, compared with the worst Monte Carlo sample.
 #include <chrono>
 #include <iostream>
 
@@ -8,6 +9,7 @@
 #include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
+#include "base/progress.hpp"
 #include "cli/commands.hpp"
 #include "cli/command_line.hpp"
 #include "cli/help.hpp"
@@ -25,31 +27,42 @@ namespace {
 
 const char* kWorstcaseUsage =
     "usage: tra worstcase STUDY.ini [--worstcase.key=value ...] [--section.key=value ...]\n"
-    "                     [--uncertain.OPTION=DIST ...] [--compare DIR|runs.csv] --out DIR\n"
+    "                     [--uncertain.OPTION=DIST ...] [--compare DIR|runs.csv] [--no-progress] --out DIR\n"
     "\n"
-    "Searches the box of a Monte Carlo study's [uncertain] inputs for the values that maximise\n"
+    "Searches the box of a Monte Carlo study's [uncertain] inputs for the largest value of\n"
     "worstcase.metric, for every controller of mc.controllers: uniform and truncnormal inputs\n"
     "over their support, normal and lognormal ones within worstcase.sigma_bound sigma (choice\n"
-    "inputs are refused). NLopt's GN_DIRECT_L (worstcase.global_evals evaluations) then\n"
-    "LN_BOBYQA from the global best (worstcase.local_evals). Every evaluation uses the study's\n"
-    "sensor.seed (common random numbers), so the metric is a deterministic function of the inputs.\n"
-    "The worst case is compared with the worst sample of --compare (a study folder of the same\n"
-    "study, or its runs.csv) or, without it, of worstcase.samples samples run here.\n"
+    "inputs are refused). The search, per controller: a design (the box's centre, every vertex\n"
+    "when 2^d <= worstcase.max_vertices, worstcase.design_points digitally shifted Sobol\n"
+    "points), NLopt's GN_DIRECT_L (worstcase.global_evals), worstcase.polishes LN_BOBYQA\n"
+    "polishes (worstcase.local_evals each) from the best points at least\n"
+    "worstcase.distinct_distance apart, whose end points are clustered into distinct local\n"
+    "maxima, then a check: worstcase.check_points Latin hypercube points drawn independently;\n"
+    "if one is worse than the case found, a polish from it. The result is the largest value\n"
+    "found, with that evidence (a search cannot prove a maximum). Every evaluation uses the\n"
+    "study's sensor.seed (common random numbers), so the metric is a deterministic function\n"
+    "of the inputs; worstcase.threads simulations run at a time and the result does not\n"
+    "depend on their number. The case is compared with the worst sample of --compare (a\n"
+    "study folder of the same study, or its runs.csv) or, without it, of worstcase.samples\n"
+    "samples run here. A box in which no evaluation of the design completes is refused\n"
+    "(exit 2) naming the inputs and their ranges.\n"
     "\n"
-    "Writes into DIR: worst_<controller>.ini (the study at the worst inputs: `tra simulate\n"
-    "DIR/worst_pid.ini --out X` replays it), history.csv (every evaluation), summary.json and\n"
-    "report.md.\n";
+    "Writes into DIR, as one set (an earlier result stays whole until the new one is complete):\n"
+    "worst_<controller>.ini (the study at the inputs found: `tra simulate DIR/worst_pid.ini\n"
+    "--out X` replays it), history.csv (every evaluation with its phase), report.md and\n"
+    "summary.json (per controller: the value, the inputs, the evidence and a headline).\n";
 
 po::options_description Flags() {
   po::options_description flags("worstcase options");
   flags.add_options()("help,h", "print this help")(
       "out,o", po::value<std::string>()->value_name("DIR"), "output folder (created if needed)")(
       "compare", po::value<std::string>()->value_name("DIR"),
-      "a study folder (or runs.csv) of the same study whose worst sample is compared");
+      "a study folder (or runs.csv) of the same study whose worst sample is compared")(
+      "no-progress", po::bool_switch(), "no progress on stderr (a line redrawn on a terminal, else a line every 5 s)");
   return flags;
 }
 
-int Body(const std::vector<std::string>& args, std::ostream& out) {
+int Body(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   mc::StudyInput input;
   wc::WorstcaseOptions options;
@@ -69,39 +82,62 @@ int Body(const std::vector<std::string>& args, std::ostream& out) {
   inv.Check([&] { options.Validate(); });
   if (study.inputs.empty()) throw UsageError("tra worstcase: the study has no [uncertain] input");
   const wc::Box box = wc::MakeBox(study, options.sigma_bound);
-  const int threads = ResolveThreads(options.threads);
+  const int threads = ResolveThreads(options.search.threads);
+  options.search.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<wc::Search> searches(study.mc.controllers.size());
-  ParallelFor(static_cast<long>(searches.size()), threads, [&](long c, int) {
-    searches[static_cast<size_t>(c)] = wc::FindWorstCase(study, options, box, study.mc.controllers[static_cast<size_t>(c)]);
-  });
+  // The compared folder first: bad input is refused before the search.
   std::vector<wc::SampleWorst> samples;
   std::string source;
   if (inv.Has("compare")) {
     samples = wc::WorstOfRunsCsv(study, options, inv.Flag("compare"));
     source = "`" + inv.Flag("compare") + "`";
-  } else if (options.samples > 0) {
+  }
+  const long budget = wc::EvaluationBudget(options.search, box.dimensions());
+  Progress progress(err, inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err), "tra worstcase",
+                    static_cast<std::uint64_t>(budget * static_cast<long>(study.mc.controllers.size())),
+                    "evaluations");
+  std::vector<wc::Search> searches;
+  long before = 0;
+  for (ControllerType controller : study.mc.controllers) {
+    const wc::SearchProgress on_eval = [&, controller](long done, wc::Phase phase, double largest) {
+      progress.Update(static_cast<std::uint64_t>(before + done), std::string(ControllerName(controller)) + " " +
+                                                                     wc::PhaseName(phase) + ", largest " +
+                                                                     Significant(largest, 4));
+    };
+    searches.push_back(wc::FindWorstCase(study, options, box, controller, on_eval));
+    before += budget;
+  }
+  progress.Finish();
+  if (!inv.Has("compare") && options.samples > 0) {
     samples = wc::WorstOfSamples(study, options, options.samples, threads);
     source = std::to_string(options.samples) + " samples of the study (mc.sampling, mc.seed) run here";
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  wc::WriteWorstcase(study, options, box, searches, samples, source, wall, inv.Flag("out"));
+  wc::WriteWorstcase(study, options, box, searches, samples, source, wall, threads, inv.Flag("out"));
+  long evaluations = 0;
   for (size_t c = 0; c < searches.size(); ++c) {
     const wc::Search& s = searches[c];
-    out << ControllerName(s.controller) << ": worst " << options.metric << " " << Significant(s.worst_value, 6)
-        << " (nominal " << Significant(s.nominal_value, 6) << ", " << s.history.size() << " evaluations)";
+    const wc::Evidence& e = s.found.evidence;
+    evaluations += e.evaluations;
+    if (e.usable < e.evaluations)
+      err << "tra worstcase: warning: " << ControllerName(s.controller) << ": " << e.evaluations - e.usable << " of "
+          << e.evaluations << " evaluations did not complete (the first: " << s.found.first_refusal << ")\n";
+    out << ControllerName(s.controller) << ": " << wc::Headline(options, s) << " (nominal "
+        << Significant(s.nominal_value, 4);
     if (c < samples.size() && samples[c].present)
-      out << ", worst sample " << Significant(samples[c].value, 6) << " (run " << samples[c].run << ")";
-    out << "\n";
+      out << ", worst Monte Carlo sample " << Significant(samples[c].value, 4) << " (run " << samples[c].run << ")";
+    out << ")\n";
   }
+  out << "searched in " << Sig(wall, 3) << " s on " << threads << " thread" << (threads == 1 ? "" : "s") << " ("
+      << evaluations << " evaluations)\n";
   out << "wrote " << inv.Flag("out") << "/history.csv, summary.json, report.md and worst_<controller>.ini\n";
   return kExitOk;
 }
 
 }  // namespace
 
-int Worstcase(const std::vector<std::string>& args, std::ostream& out, std::ostream& /*err*/) {
-  return Body(args, out);
+int Worstcase(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  return Body(args, out, err);
 }
 
 }  // namespace tra::cli

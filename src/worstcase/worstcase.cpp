@@ -1,13 +1,12 @@
 #include "worstcase/worstcase.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include <nlopt.hpp>
-
 #include "base/errors.hpp"
+#include "base/format.hpp"
 #include "base/number.hpp"
+#include "base/parallel.hpp"
 #include "model/options.hpp"
 #include "sim/simulator.hpp"
 
@@ -15,6 +14,7 @@ namespace tra::worstcase {
 namespace {
 
 using W = WorstcaseOptions;
+using S = SearchOptions;
 using montecarlo::Distribution;
 
 config::OptionTable<W> MakeTable() {
@@ -29,9 +29,9 @@ config::OptionTable<W> MakeTable() {
       throw config::InvalidOption("worstcase.metric", "worstcase.metric must name a metric, is '" + w.metric + "'");
   };
   config::Option<W> threads = Integer<W, int>("worstcase.threads", "-",
-                                              "controllers searched at a time; 0 = every hardware thread; results do "
-                                              "not depend on it",
-                                              Field(&W::threads), Bounds::Closed(0, 4096));
+                                              "simulations at a time; 0 = every hardware thread; results do not "
+                                              "depend on it",
+                                              Field(&W::search, &S::threads), Bounds::Closed(0, 4096));
   threads.in_ini = [](const W&) { return false; };
   return config::OptionTable<W>({
       metric,
@@ -39,78 +39,38 @@ config::OptionTable<W> MakeTable() {
                       "normal and lognormal inputs are searched within mean -+ k sigma (of ln X for lognormal); "
                       "uniform and truncnormal inputs over their support",
                       Field(&W::sigma_bound), Bounds::Positive().AtMost(8)),
-      Integer<W, int>("worstcase.global_evals", "-", "evaluations of the global search (NLopt GN_DIRECT_L)",
-                      Field(&W::global_evals), Bounds::Closed(10, 1000000)),
-      Integer<W, int>("worstcase.local_evals", "-", "evaluations of the local polish (NLopt LN_BOBYQA); 0 = none",
-                      Field(&W::local_evals), Bounds::Closed(0, 1000000)),
+      Integer<W, int>("worstcase.max_vertices", "-",
+                      "the design evaluates every vertex of the box when there are at most this many (2^d for d "
+                      "inputs); 0 = none",
+                      Field(&W::search, &S::max_vertices), Bounds::Closed(0, 1 << 20)),
+      Integer<W, int>("worstcase.design_points", "-",
+                      "space-filling points of the design (digitally shifted Sobol points)",
+                      Field(&W::search, &S::design_points), Bounds::Closed(0, 1000000)),
+      Integer<W, int>("worstcase.global_evals", "-",
+                      "evaluations of the global search after the design (NLopt GN_DIRECT_L); 0 = none",
+                      Field(&W::search, &S::global_evals), Bounds::Closed(0, 1000000)),
+      Integer<W, int>("worstcase.polishes", "-",
+                      "local polishes from the best points found that are at least worstcase.distinct_distance "
+                      "apart; 0 = none",
+                      Field(&W::search, &S::polishes), Bounds::Closed(0, 1000)),
+      Integer<W, int>("worstcase.local_evals", "-", "evaluations of each local polish (NLopt LN_BOBYQA); 0 = none",
+                      Field(&W::search, &S::local_evals), Bounds::Closed(0, 1000000)),
+      config::Real<W>("worstcase.distinct_distance", "-",
+                      "two points are distinct when their normalised distance (Euclidean, on the box scaled to the "
+                      "unit cube, divided by sqrt(d)) is at least this; also the radius within which the polishes' "
+                      "end points count as one local maximum",
+                      Field(&W::search, &S::distinct_distance), Bounds::Positive().AtMost(1)),
+      Integer<W, int>("worstcase.check_points", "-",
+                      "space-filling points evaluated after the search (a Latin hypercube independent of the "
+                      "design) to check that none is worse; 0 = no check",
+                      Field(&W::search, &S::check_points), Bounds::Closed(0, 1000000)),
+      Integer<W, std::uint64_t>("worstcase.seed", "-", "keys the design's Sobol shift and the check's Latin hypercube",
+                                Field(&W::search, &S::seed)),
       Integer<W, std::uint64_t>("worstcase.samples", "-",
                                 "Monte Carlo samples of the study run for comparison when no --compare is given",
                                 Field(&W::samples), Bounds::Closed(0, 1e9)),
       threads,
   });
-}
-
-double MetricOf(const montecarlo::Outcome& out, int metric) {
-  return out.ok() ? out.metrics[static_cast<size_t>(metric)] : std::numeric_limits<double>::quiet_NaN();
-}
-
-// The state of one search: the study, the box, and what has been evaluated.
-struct Context {
-  const montecarlo::Study* study = nullptr;
-  const Box* box = nullptr;
-  int metric = 0;
-  ControllerType controller = ControllerType::kPid;
-  Simulator simulator;
-  Search* search = nullptr;
-  std::string phase;
-};
-
-// A run that did not complete: below every value of a metric (all are >= 0).
-constexpr double kNoValue = -1e30;
-
-// NLopt's objective (maximised), on t in [0, 1]^k: the metric at lo + t (hi - lo).
-double Objective(unsigned n, const double* t, double* /*grad*/, void* data) {
-  auto& c = *static_cast<Context*>(data);
-  Evaluation e;
-  e.index = static_cast<long>(c.search->history.size());
-  e.phase = c.phase;
-  for (unsigned j = 0; j < n; ++j) e.inputs.push_back(c.box->lo[j] + t[j] * (c.box->hi[j] - c.box->lo[j]));
-  montecarlo::Outcome out;
-  try {
-    out = montecarlo::SimulateParams(ParamsAt(*c.study, e.inputs, c.controller), c.simulator, {});
-  } catch (const std::invalid_argument& ex) {
-    out.status = Status::kInvalidParameters;
-  }
-  e.status = out.status;
-  e.value = MetricOf(out, c.metric);
-  const bool usable = out.ok() && std::isfinite(e.value);
-  if (usable && (c.search->worst_inputs.empty() || e.value > c.search->worst_value)) {
-    c.search->worst_value = e.value;
-    c.search->worst_inputs = e.inputs;
-  }
-  c.search->history.push_back(e);
-  return usable ? e.value : kNoValue;
-}
-
-// One NLopt phase from t (updated to its best point); returns its stop reason.
-std::string RunPhase(const char* algorithm, int evals, Context& context, std::vector<double>& t) {
-  const unsigned n = static_cast<unsigned>(t.size());
-  nlopt::opt opt(algorithm, n);
-  opt.set_lower_bounds(std::vector<double>(n, 0.0));
-  opt.set_upper_bounds(std::vector<double>(n, 1.0));
-  opt.set_max_objective(Objective, &context);
-  opt.set_maxeval(evals);
-  opt.set_xtol_abs(1e-6);
-  double f = 0;
-  std::string reason;
-  try {
-    opt.optimize(t, f);
-    const char* name = nlopt_result_to_string(static_cast<nlopt_result>(opt.last_optimize_result()));
-    reason = name ? name : "?";
-  } catch (const std::exception& e) {
-    reason = std::string("stopped: ") + e.what();
-  }
-  return std::string(algorithm) + " " + reason;
 }
 
 }  // namespace
@@ -144,11 +104,23 @@ Box MakeBox(const montecarlo::Study& study, double k) {
       lo = p[0] - k * p[1], hi = p[0] + k * p[1];
       why = "mu -+ " + FormatDouble(k) + " sigma";
     }
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(hi - lo))
+      throw UsageError("tra worstcase: uncertain." + input.option + " = " + text + " gives the box [" +
+                       General(lo, 6) + ", " + General(hi, 6) + "] (" + why +
+                       "), whose bounds or width are not finite numbers");
     box.lo.push_back(lo);
     box.hi.push_back(hi);
     box.why.push_back(why);
   }
   return box;
+}
+
+std::string BoxText(const montecarlo::Study& study, const Box& box) {
+  std::string s;
+  for (size_t j = 0; j < study.inputs.size(); ++j)
+    s += (j ? ", " : "") + study.inputs[j].option + " in [" + General(box.lo[j], 6) + ", " + General(box.hi[j], 6) +
+         "] (" + box.why[j] + ")";
+  return s;
 }
 
 Params ParamsAt(const montecarlo::Study& study, const std::vector<double>& inputs, ControllerType controller) {
@@ -158,40 +130,52 @@ Params ParamsAt(const montecarlo::Study& study, const std::vector<double>& input
 }
 
 Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& options, const Box& box,
-                     ControllerType controller) {
+                     ControllerType controller, const SearchProgress& progress) {
   Search search;
   search.controller = controller;
-  Context context;
-  context.study = &study;
-  context.box = &box;
-  context.metric = montecarlo::FindMetric(options.metric);
-  context.controller = controller;
-  context.search = &search;
-  context.phase = "global";
-  search.nominal_value =
-      MetricOf(montecarlo::SimulateParams(montecarlo::WithController(study.base, controller), context.simulator, {}),
-               context.metric);
-  std::vector<double> t(box.lo.size(), 0.5);
-  search.stop = RunPhase("GN_DIRECT_L", options.global_evals, context, t);
-  if (options.local_evals > 0 && !search.worst_inputs.empty()) {
-    for (size_t j = 0; j < t.size(); ++j)
-      t[j] = box.hi[j] > box.lo[j] ? (search.worst_inputs[j] - box.lo[j]) / (box.hi[j] - box.lo[j]) : 0.5;
-    context.phase = "local";
-    search.stop += "; " + RunPhase("LN_BOBYQA", options.local_evals, context, t);
-  }
+  const int metric = montecarlo::FindMetric(options.metric);
+  std::vector<Simulator> simulators(static_cast<size_t>(ResolveThreads(options.search.threads)));
+  const montecarlo::Outcome nominal =
+      montecarlo::SimulateParams(montecarlo::WithController(study.base, controller), simulators[0], {});
+  search.nominal_value = nominal.ok() ? nominal.metrics[static_cast<size_t>(metric)]
+                                      : std::numeric_limits<double>::quiet_NaN();
+  const Objective objective = [&](const std::vector<double>& inputs, int worker) {
+    Sample s;
+    montecarlo::Outcome out;
+    try {
+      out = montecarlo::SimulateParams(ParamsAt(study, inputs, controller), simulators[static_cast<size_t>(worker)], {});
+    } catch (const std::invalid_argument& e) {
+      s.status = Status::kInvalidParameters;
+      s.message = e.what();
+      return s;
+    }
+    s.status = out.status;
+    s.message = out.message;
+    if (out.ok()) s.value = out.metrics[static_cast<size_t>(metric)];
+    return s;
+  };
+  search.found = Maximise(objective, box, options.search, progress);
+  const Evidence& e = search.found.evidence;
+  if (!search.found.found())
+    throw UsageError("tra worstcase: no run over the box of the uncertain inputs completes for controller " +
+                     std::string(ControllerName(controller)) + ": none of the " + std::to_string(e.evaluations) +
+                     " points of the design (the box's centre, " + std::to_string(e.vertices) + " vertices and " +
+                     std::to_string(e.design_points) + " space-filling points) gives a value of " + options.metric +
+                     " (the first: " + search.found.first_refusal + "). The box: " + BoxText(study, box));
   return search;
 }
 
 std::string HistoryCsv(const montecarlo::Study& study, const WorstcaseOptions& options,
                        const std::vector<Search>& searches) {
-  std::string s = "eval,controller,phase";
+  std::string s = "eval,controller,phase,polish";
   for (const auto& input : study.inputs) s += "," + input.option;
   s += ",status," + options.metric + "\n";
   for (const Search& search : searches)
-    for (const Evaluation& e : search.history) {
-      s += std::to_string(e.index) + "," + ControllerName(search.controller) + "," + e.phase;
+    for (const Evaluation& e : search.found.history) {
+      s += std::to_string(e.index) + "," + ControllerName(search.controller) + "," + PhaseName(e.phase) + "," +
+           (e.polish >= 0 ? std::to_string(e.polish) : "");
       for (double v : e.inputs) s += "," + FormatDouble(v);
-      s += "," + std::string(StatusName(e.status)) + "," + (std::isfinite(e.value) ? FormatDouble(e.value) : "") + "\n";
+      s += "," + std::string(StatusName(e.status)) + "," + ExactCell(e.value) + "\n";
     }
   return s;
 }

@@ -7,11 +7,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "support/cli_runner.hpp"
 
@@ -48,8 +53,11 @@ const char* kStudy =
     "sim.phi0_deg = uniform(-20, -6)\n"
     "plant.l = normal(0.5, 0.001)\n"
     "[worstcase]\n"
+    "design_points = 16\n"
     "global_evals = 40\n"
-    "local_evals = 20\n";
+    "polishes = 2\n"
+    "local_evals = 20\n"
+    "check_points = 16\n";
 
 TEST(WorstcaseTest, FindsTheWorstCaseOnTheBound) {
   const std::string dir = Temp("bound");
@@ -66,14 +74,40 @@ TEST(WorstcaseTest, FindsTheWorstCaseOnTheBound) {
   ASSERT_EQ(sim.code, 0) << sim.err;
   const auto replay = nlohmann::json::parse(Read(dir + "/replay/summary.json"));
   EXPECT_DOUBLE_EQ(replay["metrics"]["rmse_deg"].get<double>(), pid["worst"].get<double>());
-  // history.csv: one row per evaluation, the global phase first.
+  // history.csv: one row per evaluation, the design first (the centre, 4 vertices, 16 Sobol points).
   std::stringstream history(Read(dir + "/wc/history.csv"));
   std::string line;
   std::getline(history, line);
-  EXPECT_EQ(line, "eval,controller,phase,sim.phi0_deg,plant.l,status,rmse_deg");
+  EXPECT_EQ(line, "eval,controller,phase,polish,sim.phi0_deg,plant.l,status,rmse_deg");
   long rows = 0;
-  while (std::getline(history, line)) ++rows;
+  std::vector<std::string> phases;
+  while (std::getline(history, line)) {
+    ++rows;
+    const size_t a = line.find(',', line.find(',') + 1) + 1;
+    phases.push_back(line.substr(a, line.find(',', a) - a));
+  }
   EXPECT_EQ(rows, pid["evaluations"].get<long>());
+  ASSERT_GE(phases.size(), 21u);
+  EXPECT_EQ(phases[0], "centre");
+  for (size_t i = 1; i <= 4; ++i) EXPECT_EQ(phases[i], "vertex");
+  for (size_t i = 5; i < 21; ++i) EXPECT_EQ(phases[i], "design");
+  // The evidence and the headline: what was shown, never "the maximum".
+  const auto& evidence = pid["evidence"];
+  EXPECT_EQ(evidence["evaluations"].get<long>(), rows);
+  EXPECT_EQ(evidence["vertices"].get<long>(), 4);
+  EXPECT_EQ(evidence["design_points"].get<long>(), 16);
+  EXPECT_EQ(evidence["polishes"].get<long>(), 2);
+  EXPECT_EQ(evidence["check"]["points"].get<long>(), 16);
+  EXPECT_EQ(evidence["check"]["worse_than_found"].get<long>(), 0);
+  EXPECT_LE(evidence["check"]["largest"].get<double>(), pid["worst"].get<double>());
+  const std::string headline = pid["headline"];
+  EXPECT_EQ(headline.rfind("largest found ", 0), 0u) << headline;
+  EXPECT_NE(headline.find("none of 16 space-filling check points is worse"), std::string::npos) << headline;
+  EXPECT_EQ(summary["study_hash"].get<std::string>().size(), 16u);
+  const std::string report = Read(dir + "/wc/report.md");
+  EXPECT_NE(report.find("- PID: " + headline + "."), std::string::npos) << report;
+  EXPECT_EQ(report.find("maximum of"), std::string::npos);
+  EXPECT_NE(o.out.find("pid: " + headline), std::string::npos) << o.out;
   std::filesystem::remove_all(dir);
 }
 
@@ -83,15 +117,16 @@ TEST(WorstcaseTest, BoxOfEachDistribution) {
                                        "mass.l_init = truncnormal(0, 0.1, -0.2, 0.3)\n"
                                        "sensor.noise_std_deg = lognormal(-2, 0.5)\n";
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.global_evals=10",
-                      "--worstcase.local_evals=0", "--sim.t_end=0.05", "--worstcase.sigma_bound=2"});
+                      "--worstcase.local_evals=0", "--worstcase.design_points=4", "--worstcase.max_vertices=0",
+                      "--worstcase.check_points=4", "--sim.t_end=0.05", "--worstcase.sigma_bound=2"});
   ASSERT_EQ(o.code, 0) << o.err;
   const std::string report = Read(dir + "/wc/report.md");
   EXPECT_NE(report.find("| `mass.m` | [2, 4] | support |"), std::string::npos) << report;
   EXPECT_NE(report.find("| `plant.l` | [0.48, 0.52] | mu -+ 2 sigma |"), std::string::npos);
   EXPECT_NE(report.find("| `mass.l_init` | [-0.2, 0.3] | support |"), std::string::npos);
-  EXPECT_NE(report.find("| `sensor.noise_std_deg` | [" + FormatDouble(std::exp(-3.0)) + ", " +
-                        FormatDouble(std::exp(-1.0)) + "]"),
-            std::string::npos);
+  // exp(-3) = 0.0497871 and exp(-1) = 0.367879 to four significant digits.
+  EXPECT_NE(report.find("| `sensor.noise_std_deg` | [0.04979, 0.3679] | exp(mu -+ 2 sigma) |"), std::string::npos)
+      << report;
   std::filesystem::remove_all(dir);
 }
 
@@ -107,14 +142,13 @@ TEST(WorstcaseTest, TheMonteCarloReportShowsTheWorstCase) {
   ASSERT_EQ(o.code, 0) << o.err;
   o = Tra({"worstcase", dir + "/study.ini", "--compare", dir + "/mc", "--out", dir + "/mc/worstcase",
            "--sim.t_end=0.1", "--worstcase.global_evals=10", "--worstcase.local_evals=0",
-           "--worstcase.sigma_bound=2.5"});
+           "--worstcase.design_points=8", "--worstcase.check_points=8", "--worstcase.sigma_bound=2.5"});
   ASSERT_EQ(o.code, 0) << o.err;
   o = Tra({"montecarlo", "--report", dir + "/mc"});
   ASSERT_EQ(o.code, 0) << o.err;
   const std::string report = Read(dir + "/mc/report.md");
   EXPECT_NE(report.find("## Worst case"), std::string::npos);
-  EXPECT_NE(report.find("normal and lognormal ones within 2.5 sigma), by NLopt's GN_DIRECT_L"), std::string::npos)
-      << report.substr(report.find("## Worst case"), 600);
+  EXPECT_NE(report.find("within 2.5 sigma"), std::string::npos) << report.substr(report.find("## Worst case"), 600);
   std::filesystem::remove_all(dir);
 }
 
@@ -127,6 +161,113 @@ TEST(WorstcaseTest, BadInputExitsWithTwo) {
   o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.metric=speed"});
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("worstcase.metric must name a metric"), std::string::npos) << o.err;
+  std::filesystem::remove_all(dir);
+}
+
+// Every file of a folder with its bytes, the lock file aside.
+std::map<std::string, std::string> Files(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    if (entry.path().filename() != ".tra.lock") files[entry.path().filename().string()] = Read(entry.path().string());
+  return files;
+}
+
+// A box in which nothing can be simulated: exit 2 naming the inputs and their
+// ranges, no crash, and the earlier result in the folder left as it was.
+TEST(WorstcaseTest, ABoxWithNoValidPointExitsWithTwoAndKeepsTheEarlierResult) {
+  const std::string dir = Temp("invalid");
+  std::ofstream(dir + "/study.ini") << kStudy;
+  auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto before = Files(dir + "/wc");
+  ASSERT_EQ(before.size(), 4u);  // history.csv, report.md, summary.json, worst_pid.ini
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--uncertain.mass.m=uniform(-5, -1)"});
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("no run over the box of the uncertain inputs completes for controller pid"), std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find("mass.m must be >= 0, is -3"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("mass.m in [-5, -1] (support)"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("sim.phi0_deg in [-20, -6] (support)"), std::string::npos) << o.err;
+  EXPECT_EQ(Files(dir + "/wc"), before);
+  std::filesystem::remove_all(dir);
+}
+
+// --compare takes regular files only: a device or a FIFO is refused at once
+// (not read for ever, not waited on), before the search.
+TEST(WorstcaseTest, CompareRefusesADeviceAndAFifo) {
+  const std::string dir = Temp("compare");
+  std::ofstream(dir + "/study.ini") << kStudy;
+  auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--compare", "/dev/zero"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--compare: /dev/zero: is a device, not a runs.csv"), std::string::npos) << o.err;
+  const std::string fifo = dir + "/runs.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--compare", fifo});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("is a FIFO (a named pipe), not a runs.csv"), std::string::npos) << o.err;
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--compare", dir + "/study.ini"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("header does not match the study"), std::string::npos) << o.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/wc/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+// The outputs are one set: when one of them cannot be put in place, no
+// summary.json is left to describe a mix of old and new files.
+TEST(WorstcaseTest, AFailedWriteLeavesNoSummaryOfAMixedSet) {
+  const std::string dir = Temp("mixed");
+  std::ofstream(dir + "/study.ini") << kStudy;
+  auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  // worst_pid.ini becomes a folder that holds a file: renaming onto it fails.
+  std::filesystem::remove(dir + "/wc/worst_pid.ini");
+  std::filesystem::create_directories(dir + "/wc/worst_pid.ini");
+  std::ofstream(dir + "/wc/worst_pid.ini/keep") << "x";
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.seed=2"});
+  EXPECT_NE(o.code, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/wc/summary.json"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/wc"))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WorstcaseTest, ProgressGoesToAPipeAsLines) {
+  const std::string dir = Temp("progress");
+  std::ofstream(dir + "/study.ini") << kStudy;
+  const std::string command = std::string("TRA_PROGRESS_INTERVAL_S=0.01 ") + TRA_EXECUTABLE + " worstcase " + dir +
+                              "/study.ini --worstcase.threads=1 --out " + dir + "/wc 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string text;
+  char buf[4096];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) text.append(buf, n);
+  ASSERT_EQ(::pclose(pipe), 0) << text;
+  EXPECT_NE(text.find("tra worstcase: ["), std::string::npos) << text;
+  EXPECT_NE(text.find(" evaluations "), std::string::npos) << text;
+  EXPECT_NE(text.find("evaluations/s  ETA"), std::string::npos) << text;
+  EXPECT_NE(text.find("  pid global, largest "), std::string::npos) << text;
+  EXPECT_EQ(text.find('\r'), std::string::npos) << "a terminal's line in a pipe";
+  std::filesystem::remove_all(dir);
+}
+
+// The committed robustness study at the search's defaults: for both
+// controllers a case at least as bad as every point of the check, and above
+// the 50 deg that a grid over the box's corners reaches.
+TEST(WorstcaseTest, TheRobustnessStudyAtTheDefaults) {
+  const std::string dir = Temp("robustness");
+  const auto o = Tra({"worstcase", std::string(TRA_SOURCE_DIR) + "/studies/robustness.ini", "--out", dir + "/wc",
+                      "--worstcase.threads=2"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto summary = nlohmann::json::parse(Read(dir + "/wc/summary.json"));
+  for (const char* c : {"pid", "aismc"}) {
+    SCOPED_TRACE(c);
+    const auto& r = summary["controllers"][c];
+    EXPECT_EQ(r["evidence"]["vertices"].get<long>(), 256);
+    EXPECT_EQ(r["evidence"]["check"]["points"].get<long>(), 512);
+    EXPECT_EQ(r["evidence"]["check"]["worse_than_found"].get<long>(), 0);
+    EXPECT_GE(r["worst"].get<double>(), r["evidence"]["check"]["largest"].get<double>());
+    EXPECT_GT(r["worst"].get<double>(), 50.0);
+  }
   std::filesystem::remove_all(dir);
 }
 
