@@ -172,6 +172,24 @@ std::map<std::string, std::string> Files(const std::string& dir) {
   return files;
 }
 
+TEST(WorstcaseTest, TheThreadCountDoesNotChangeTheResult) {
+  const std::string dir = Temp("threads");
+  std::ofstream(dir + "/study.ini") << kStudy;
+  for (const char* threads : {"1", "3"}) {
+    const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc" + threads,
+                        std::string("--worstcase.threads=") + threads});
+    ASSERT_EQ(o.code, 0) << o.err;
+  }
+  EXPECT_EQ(Read(dir + "/wc1/history.csv"), Read(dir + "/wc3/history.csv"));
+  EXPECT_EQ(Read(dir + "/wc1/worst_pid.ini"), Read(dir + "/wc3/worst_pid.ini"));
+  const auto one = nlohmann::json::parse(Read(dir + "/wc1/summary.json"));
+  const auto three = nlohmann::json::parse(Read(dir + "/wc3/summary.json"));
+  EXPECT_EQ(one["controllers"], three["controllers"]);
+  EXPECT_EQ(one["threads"].get<int>(), 1);
+  EXPECT_EQ(three["threads"].get<int>(), 3);
+  std::filesystem::remove_all(dir);
+}
+
 // A box in which nothing can be simulated: exit 2 naming the inputs and their
 // ranges, no crash, and the earlier result in the folder left as it was.
 TEST(WorstcaseTest, ABoxWithNoValidPointExitsWithTwoAndKeepsTheEarlierResult) {
