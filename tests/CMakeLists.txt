@@ -70,7 +70,7 @@ set(TRA_SLOW_TESTS
   worstcase/worstcase_test.cpp
     WorstcaseTest.TheMonteCarloReportShowsTheWorstCase
     WorstcaseTest.TheRobustnessStudyAtTheDefaults
-    WorstcaseTest.ProgressGoesToAPipeAsLines
+    WorstcaseTest.ProgressGoesToAFileAsLines
 )
 set(TRA_SLOW_FILES)
 set(TRA_SLOW_NAMES)  # the single tests, for tiers_label_every_test: a renamed one must not fall into `unit`

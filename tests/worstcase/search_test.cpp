@@ -31,19 +31,22 @@ Objective Analytic(double (*f)(const std::vector<double>&)) {
   };
 }
 
-// The search as it was before the design, the polishes and the check: GN_DIRECT_L
-// with 300 evaluations, then one LN_BOBYQA polish of 100 from its best.
-SearchOptions DirectThenOnePolish() {
+// Options with the budget of each stage (vertices: max_vertices).
+SearchOptions Budget(int vertices, int design, int global, int polishes, int local, int check, int threads) {
   SearchOptions o;
-  o.max_vertices = 0;
-  o.design_points = 0;
-  o.global_evals = 300;
-  o.polishes = 1;
-  o.local_evals = 100;
-  o.check_points = 0;
-  o.threads = 1;
+  o.max_vertices = vertices;
+  o.design_points = design;
+  o.global_evals = global;
+  o.polishes = polishes;
+  o.local_evals = local;
+  o.check_points = check;
+  o.threads = threads;
   return o;
 }
+
+// The search as it was before the design, the polishes and the check: GN_DIRECT_L
+// with 300 evaluations, then one LN_BOBYQA polish of 100 from its best.
+SearchOptions DirectThenOnePolish() { return Budget(0, 0, 300, 1, 100, 0, 1); }
 
 // A wide hill of height 0 at (0.4, ..., 0.4) and, on the vertex
 // (1, 0, 1, 0, 1, 1, 0, 1), a spike of height 2 that is zero beyond a
@@ -99,12 +102,7 @@ double FourPeaks(const std::vector<double>& t) {
 }
 
 TEST(Maximise, DistinctMaximaAreCountedAsThePeaksThePolishesReach) {
-  SearchOptions o;
-  o.design_points = 64;
-  o.global_evals = 0;
-  o.polishes = 8;
-  o.local_evals = 300;
-  o.threads = 2;
+  const SearchOptions o = Budget(4096, 64, 0, 8, 300, 512, 2);
   const Maximum m = Maximise(Analytic(FourPeaks), UnitBox(2), o);
   ASSERT_EQ(m.polishes.size(), 8u);
   // Each polish ends on a peak's top; which one, found by the nearest centre.
@@ -170,14 +168,7 @@ TEST(Maximise, TheCheckAgreesWithABruteForceScan) {
   // A search of the centre alone stays on the hill: the check finds the points
   // that are worse, exactly those whose value exceeds the hill's top
   // (recomputed here), and its polish reaches the peak.
-  SearchOptions weak;
-  weak.max_vertices = 0;
-  weak.design_points = 0;
-  weak.global_evals = 0;
-  weak.polishes = 1;
-  weak.local_evals = 60;
-  weak.check_points = 256;
-  weak.threads = 2;
+  const SearchOptions weak = Budget(0, 0, 0, 1, 60, 256, 2);
   const Maximum w = Maximise(Analytic(HillAndNarrowPeak), UnitBox(3), weak);
   const Check& c = w.evidence.check;
   EXPECT_NEAR(c.found_before, 1.0, 1e-6);
@@ -206,13 +197,7 @@ TEST(Maximise, TheCheckAgreesWithABruteForceScan) {
 }
 
 TEST(Maximise, TheResultDoesNotDependOnTheThreadCount) {
-  SearchOptions o;
-  o.design_points = 64;
-  o.global_evals = 100;
-  o.polishes = 4;
-  o.local_evals = 50;
-  o.check_points = 64;
-  o.threads = 1;
+  SearchOptions o = Budget(4096, 64, 100, 4, 50, 64, 1);
   const Maximum one = Maximise(Analytic(HillAndNarrowPeak), UnitBox(3), o);
   o.threads = 3;
   const Maximum three = Maximise(Analytic(HillAndNarrowPeak), UnitBox(3), o);
@@ -248,13 +233,7 @@ TEST(Maximise, OneInputAndAScaledBox) {
   box.lo = {2};
   box.hi = {10};
   box.why = {"test"};
-  SearchOptions o;
-  o.design_points = 8;
-  o.global_evals = 20;
-  o.polishes = 2;
-  o.local_evals = 40;
-  o.check_points = 16;
-  o.threads = 1;
+  const SearchOptions o = Budget(4096, 8, 20, 2, 40, 16, 1);
   const Maximum m = Maximise(Analytic([](const std::vector<double>& x) { return -(x[0] - 3) * (x[0] - 3); }), box, o);
   EXPECT_NEAR(m.inputs[0], 3, 1e-4);
   for (const Polish& p : m.polishes) EXPECT_EQ(p.stop.find("stopped"), std::string::npos) << p.stop;

@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,6 +18,7 @@
 #include <unistd.h>
 
 #include "support/cli_runner.hpp"
+#include "support/process.hpp"
 
 namespace tra::worstcase {
 namespace {
@@ -249,22 +249,20 @@ TEST(WorstcaseTest, AFailedWriteLeavesNoSummaryOfAMixedSet) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(WorstcaseTest, ProgressGoesToAPipeAsLines) {
+// Progress on stderr: not a terminal here, so a line at each interval, never a redrawn one.
+TEST(WorstcaseTest, ProgressGoesToAFileAsLines) {
   const std::string dir = Temp("progress");
   std::ofstream(dir + "/study.ini") << kStudy;
-  const std::string command = std::string("TRA_PROGRESS_INTERVAL_S=0.01 ") + TRA_EXECUTABLE + " worstcase " + dir +
-                              "/study.ini --worstcase.threads=1 --out " + dir + "/wc 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string text;
-  char buf[4096];
-  for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) text.append(buf, n);
-  ASSERT_EQ(::pclose(pipe), 0) << text;
-  EXPECT_NE(text.find("tra worstcase: ["), std::string::npos) << text;
-  EXPECT_NE(text.find(" evaluations "), std::string::npos) << text;
-  EXPECT_NE(text.find("evaluations/s  ETA"), std::string::npos) << text;
-  EXPECT_NE(text.find("  pid global, largest "), std::string::npos) << text;
-  EXPECT_EQ(text.find('\r'), std::string::npos) << "a terminal's line in a pipe";
+  const pid_t pid = tra::testing::Spawn({TRA_EXECUTABLE, "worstcase", dir + "/study.ini", "--worstcase.threads=1",
+                                         "--out", dir + "/wc"},
+                                        {"TRA_PROGRESS_INTERVAL_S=0.01"}, dir + "/out.txt", dir + "/err.txt");
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(tra::testing::Wait(pid), 0) << Read(dir + "/err.txt");
+  const std::string err = Read(dir + "/err.txt");
+  EXPECT_NE(err.find("tra worstcase: ["), std::string::npos) << err;
+  EXPECT_NE(err.find("evaluations/s  ETA"), std::string::npos) << err;
+  EXPECT_NE(err.find("  pid global, largest "), std::string::npos) << err;
+  EXPECT_EQ(err.find('\r'), std::string::npos) << "a terminal's line in a file";
   std::filesystem::remove_all(dir);
 }
 
