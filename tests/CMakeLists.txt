@@ -71,6 +71,7 @@ set(TRA_SLOW_TESTS
     WorstcaseTest.TheMonteCarloReportShowsTheWorstCase
     WorstcaseTest.TheRobustnessStudyAtTheDefaults
     WorstcaseTest.ProgressGoesToAFileAsLines
+    WorstcaseTest.CompareRefusesAFolderBeingWritten
 )
 set(TRA_SLOW_FILES)
 set(TRA_SLOW_NAMES)  # the single tests, for tiers_label_every_test: a renamed one must not fall into `unit`

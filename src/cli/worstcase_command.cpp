@@ -80,7 +80,7 @@ int Body(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   inv.Load(groups);
   const mc::Study study = mc::MakeStudy(inv, input);
   inv.Check([&] { options.Validate(); });
-  if (study.inputs.empty()) throw UsageError("tra worstcase: the study has no [uncertain] input");
+  if (study.inputs.empty()) throw UsageError("the study has no [uncertain] input");
   const wc::Box box = wc::MakeBox(study, options.sigma_bound);
   const int threads = ResolveThreads(options.search.threads);
   options.search.threads = threads;

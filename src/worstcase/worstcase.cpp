@@ -87,7 +87,7 @@ Box MakeBox(const montecarlo::Study& study, double k) {
   for (const auto& input : study.inputs) {
     const Distribution& d = input.distribution;
     if (d.is_choice())
-      throw UsageError("tra worstcase: uncertain." + input.option + " = " + d.ToString() +
+      throw UsageError("uncertain." + input.option + " = " + d.ToString() +
                        " is a choice; the worst-case search needs real-valued inputs");
     const auto& p = d.parameters();
     const std::string text = d.ToString();
@@ -105,7 +105,7 @@ Box MakeBox(const montecarlo::Study& study, double k) {
       why = "mu -+ " + FormatDouble(k) + " sigma";
     }
     if (!std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(hi - lo))
-      throw UsageError("tra worstcase: uncertain." + input.option + " = " + text + " gives the box [" +
+      throw UsageError("uncertain." + input.option + " = " + text + " gives the box [" +
                        General(lo, 6) + ", " + General(hi, 6) + "] (" + why +
                        "), whose bounds or width are not finite numbers");
     box.lo.push_back(lo);
@@ -157,7 +157,7 @@ Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& opt
   search.found = Maximise(objective, box, options.search, progress);
   const Evidence& e = search.found.evidence;
   if (!search.found.found())
-    throw UsageError("tra worstcase: no run over the box of the uncertain inputs completes for controller " +
+    throw UsageError("no run over the box of the uncertain inputs completes for controller " +
                      std::string(ControllerName(controller)) + ": none of the " + std::to_string(e.evaluations) +
                      " points of the design (the box's centre, " + std::to_string(e.vertices) + " vertices and " +
                      std::to_string(e.design_points) + " space-filling points) gives a value of " + options.metric +

@@ -6,10 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <thread>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -161,6 +163,14 @@ TEST(WorstcaseTest, BadInputExitsWithTwo) {
   o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.metric=speed"});
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("worstcase.metric must name a metric"), std::string::npos) << o.err;
+  // exp(709 + 3) overflows: a box with an infinite bound is refused before any run.
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--uncertain.mass.friction=none",
+           "--uncertain.sensor.noise_std_deg=lognormal(709, 1)"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("uncertain.sensor.noise_std_deg = lognormal(709, 1) gives the box [4.0917e+306, inf]"),
+            std::string::npos)
+      << o.err;
+  EXPECT_EQ(o.err.find("tra worstcase: error: tra worstcase"), std::string::npos) << o.err;
   std::filesystem::remove_all(dir);
 }
 
@@ -227,6 +237,30 @@ TEST(WorstcaseTest, CompareRefusesADeviceAndAFifo) {
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("header does not match the study"), std::string::npos) << o.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/wc/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+// The compared folder is taken for reading: refused while another run writes into it.
+TEST(WorstcaseTest, CompareRefusesAFolderBeingWritten) {
+  const std::string dir = Temp("busy");
+  const std::string study = kStudy;
+  std::ofstream(dir + "/study.ini") << study.substr(0, study.find("[worstcase]"));  // not read by tra montecarlo
+  const pid_t writer = tra::testing::Spawn({TRA_EXECUTABLE, "montecarlo", dir + "/study.ini", "--mc.runs=100000000",
+                                            "--mc.threads=1", "--no-progress", "--no-report", "--out", dir + "/mc"},
+                                           {}, dir + "/mc.out", dir + "/mc.err", true);
+  ASSERT_GT(writer, 0);
+  int status = 0;
+  for (int i = 0; i < 600 && !std::filesystem::exists(dir + "/mc/.tra.lock"); ++i) {
+    ASSERT_EQ(::waitpid(writer, &status, WNOHANG), 0) << Read(dir + "/mc.err");
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--compare", dir + "/mc"});
+  ::kill(-writer, SIGKILL);
+  tra::testing::Wait(writer);
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("--compare: " + dir + "/mc: being written by another tra run (pid " + std::to_string(writer)),
+            std::string::npos)
+      << o.err;
   std::filesystem::remove_all(dir);
 }
 
