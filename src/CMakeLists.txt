@@ -71,9 +71,11 @@ endif()
 add_library(tra_plot
   plot/figure.cpp
   plot/gnuplot.cpp
+  plot/trajectory_figure.cpp
 )
 target_include_directories(tra_plot PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
+target_link_libraries(tra_plot PUBLIC tra_core)  # plot/trajectory_figure.cpp: a run's rows and parameters
 
 # Parameter fitting (`tra fit`): weighted least squares of simulations
 # against data or metric targets with NLopt, the statistics at the optimum,

@@ -72,12 +72,21 @@ std::string CsvNumber(double v) {
 
 std::string ExactCell(double v) { return std::isfinite(v) ? FormatDouble(v) : std::string(); }
 
+std::string MarkdownCell(const std::string& text) {
+  std::string out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '|' && (i == 0 || text[i - 1] != '\\')) out += '\\';
+    out += text[i];
+  }
+  return out;
+}
+
 std::string MarkdownTable(const std::vector<std::string>& header, const std::string& align,
                           const std::vector<std::vector<std::string>>& rows) {
   if (align.size() != header.size()) throw std::invalid_argument("MarkdownTable: one alignment per column");
   auto line = [](const std::vector<std::string>& cells) {
     std::string out = "|";
-    for (const auto& c : cells) out += " " + c + " |";
+    for (const auto& c : cells) out += " " + MarkdownCell(c) + " |";
     return out + "\n";
   };
   std::string out = line(header);

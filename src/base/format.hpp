@@ -51,7 +51,11 @@ std::string CsvNumber(double v);
 /// A CSV cell of the exact value (FormatDouble); empty for NaN and for an infinity alike.
 std::string ExactCell(double v);
 
-/// A Markdown table. `align` holds one of 'l', 'r', 'c' per column.
+/// `text` for a cell of a Markdown table: every '|' escaped as '\|' (GitHub splits a cell at any
+/// other '|', inside code spans too).
+std::string MarkdownCell(const std::string& text);
+
+/// A Markdown table (each cell through MarkdownCell). `align` holds one of 'l', 'r', 'c' per column.
 /// @throws std::invalid_argument if `align` or a row does not have one entry per column.
 std::string MarkdownTable(const std::vector<std::string>& header, const std::string& align,
                           const std::vector<std::vector<std::string>>& rows);

@@ -11,10 +11,64 @@ namespace {
 using config::Group;
 using config::Owner;
 
+// Every long option name a command takes: its own flags and its groups' keys (for suggestions).
+std::vector<std::string> KnownNames(const po::options_description& flags, const std::vector<Group*>& groups) {
+  std::vector<std::string> names;
+  for (const auto& d : flags.options())
+    if (!d->long_name().empty()) names.push_back(d->long_name());
+  for (const Group* g : groups)
+    for (const std::string& k : g->Keys()) names.push_back(k);
+  return names;
+}
+
+// "unrecognised option '--KEY'", with the nearest known names ("did you mean --out?") or, for a key of
+// a section, the options of that section.
+std::string Unrecognised(const std::string& key, const std::vector<std::string>& known) {
+  std::string message = "unrecognised option '--" + key + "'";
+  // Within a section the options have, the last part is compared alone (a short name is then not
+  // near everything the section's long prefix makes alike); otherwise the whole key.
+  const size_t last_dot = key.rfind('.');
+  const std::string section = last_dot == std::string::npos ? "" : key.substr(0, last_dot + 1);
+  std::vector<std::string> in_section;
+  for (const std::string& k : known)
+    if (!section.empty() && k.rfind(section, 0) == 0 && k.find('.', section.size()) == std::string::npos)
+      in_section.push_back(k.substr(section.size()));
+  std::vector<std::string> near = in_section.empty() ? Nearest(key, known) : Nearest(key.substr(section.size()), in_section);
+  if (!in_section.empty())
+    for (std::string& n : near) n = section + n;
+  if (!near.empty()) {
+    for (std::string& n : near) n = "--" + n;
+    return message + " (did you mean " + Join(near, " or ") + "?)";
+  }
+  const size_t dot = key.rfind('.');
+  if (dot != std::string::npos) {
+    const std::string prefix = key.substr(0, dot + 1);
+    std::vector<std::string> alike;
+    for (const std::string& k : known)
+      if (k.rfind(prefix, 0) == 0) alike.push_back(k);
+    if (!alike.empty() && alike.size() <= 16) message += " (options of " + prefix + "*: " + Join(alike) + ")";
+  }
+  return message;
+}
+
+// Refuses an unknown --KEY before anything else is read, so that a misspelt flag is named as such (and
+// its value is not taken for a second study file).
+void RefuseUnknownOptions(const std::vector<std::string>& args, const po::options_description& flags,
+                          const std::vector<Group*>& groups) {
+  const std::vector<std::string> known = KnownNames(flags, groups);
+  for (const std::string& a : args) {
+    if (a == "--") break;
+    if (a.size() <= 2 || a.rfind("--", 0) != 0) continue;
+    const std::string key = a.substr(2, a.find('=') == std::string::npos ? std::string::npos : a.find('=') - 2);
+    if (key.empty() || key == "study" || flags.find_nothrow(key, false) || Owner(groups, key)) continue;
+    throw UsageError(Unrecognised(key, known));
+  }
+}
+
 // An option Boost does not know: a key of an open-ended group given as
 // --key=value (e.g. --uncertain.OPTION=DIST for an OPTION to be checked
-// later), or an error naming it and the known options that start alike.
-void CheckUnregistered(const po::option& opt, const std::vector<Group*>& groups, const po::options_description& keys) {
+// later), or an error naming it and the known options that are like it.
+void CheckUnregistered(const po::option& opt, const std::vector<Group*>& groups, const po::options_description& flags) {
   const std::string token = opt.original_tokens.empty() ? opt.string_key : opt.original_tokens.front();
   if (token.rfind("--", 0) != 0 || opt.string_key.empty())
     throw UsageError("unrecognised option '" + token + "'");
@@ -22,16 +76,7 @@ void CheckUnregistered(const po::option& opt, const std::vector<Group*>& groups,
     if (opt.value.empty()) throw UsageError("--" + opt.string_key + " needs a value (--" + opt.string_key + "=VALUE)");
     return;
   }
-  std::string message = "unrecognised option '--" + opt.string_key + "'";
-  const size_t dot = opt.string_key.rfind('.');
-  if (dot != std::string::npos) {
-    const std::string prefix = opt.string_key.substr(0, dot + 1);
-    std::vector<std::string> alike;
-    for (const auto& d : keys.options())
-      if (d->long_name().rfind(prefix, 0) == 0) alike.push_back(d->long_name());
-    if (!alike.empty() && alike.size() <= 16) message += " (options of " + prefix + "*: " + Join(alike) + ")";
-  }
-  throw UsageError(message);
+  throw UsageError(Unrecognised(opt.string_key, KnownNames(flags, groups)));
 }
 
 }  // namespace
@@ -44,6 +89,7 @@ bool Invocation::Switch(const std::string& flag) const { return flags.count(flag
 
 Invocation ParseArgs(const std::vector<std::string>& args, const po::options_description& flags,
                      const std::vector<Group*>& groups, bool allow_study) {
+  RefuseUnknownOptions(args, flags, groups);
   po::options_description all;
   all.add(flags);
   po::options_description keys;
@@ -73,7 +119,7 @@ Invocation ParseArgs(const std::vector<std::string>& args, const po::options_des
   po::parsed_options own(&all);
   for (const auto& opt : parsed.options) {
     const std::string value = opt.value.empty() ? "" : opt.value.front();
-    if (opt.unregistered) CheckUnregistered(opt, groups, keys);
+    if (opt.unregistered) CheckUnregistered(opt, groups, flags);
     if (value.rfind("--", 0) == 0 && opt.original_tokens.size() > 1)  // "--out --help", not "--out=--x"
       throw UsageError("--" + opt.string_key + " needs a value, found the option '" + config::Excerpt(value) +
                        "' (write --" + opt.string_key + "=VALUE for a value that starts with --)");

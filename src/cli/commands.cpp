@@ -2,10 +2,13 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
 #include <ostream>
+#include <sstream>
 
 #include "base/folder_lock.hpp"
 #include "base/text.hpp"
+#include "cli/help.hpp"
 #include "cli/version.hpp"
 
 namespace tra::cli {
@@ -79,12 +82,24 @@ int Run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     if (args[0] != c.name) continue;
     try {
       const FolderLockScope locks("tra " + Join(args, " "));
-      return c.run(rest, out, err);
+      if (std::find(rest.begin(), rest.end(), "--help") == rest.end() &&
+          std::find(rest.begin(), rest.end(), "-h") == rest.end())
+        return c.run(rest, out, err);
+      // --help: the command's text wrapped to the terminal (80 columns off one), prose and tables alike.
+      std::ostringstream help;
+      const int code = c.run(rest, help, err);
+      out << WrapLines(help.str(), HelpWidth());
+      return code;
     } catch (...) {
       return ReportFailure(c.name, err);
     }
   }
-  err << "tra: unknown command '" << args[0] << "' (commands: " << names << ")\n";
+  std::vector<std::string> all;
+  for (const Command& c : Commands()) all.push_back(c.name);
+  const std::vector<std::string> near = Nearest(args[0], all);
+  err << "tra: unknown command '" << args[0] << "'"
+      << (near.empty() ? std::string() : " (did you mean '" + Join(near, "' or '") + "'?)") << "; commands: " << names
+      << "\n";
   return kExitUsage;
 }
 

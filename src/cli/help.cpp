@@ -1,14 +1,27 @@
 #include "cli/help.hpp"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+
 #include "fit/options.hpp"
 
 namespace tra::cli {
+
+unsigned HelpWidth() {
+  struct winsize size;
+  if (::isatty(STDOUT_FILENO) && ::ioctl(STDOUT_FILENO, TIOCGWINSZ, &size) == 0 && size.ws_col > 0)
+    return std::clamp<unsigned>(size.ws_col, 60, 200);
+  return 80;
+}
 
 std::string HelpText(const std::string& unit, const std::string& help, const std::string& choices,
                      const std::string& rule, const std::string& default_value) {
   std::string text = "[" + unit + "] " + help;
   if (!choices.empty()) text += " (" + choices + ")";
   if (!rule.empty()) text += " (" + rule + ")";
+  if (help.find("(default:") != std::string::npos) return text;
   return text + " (default: " + (default_value.empty() ? std::string("none") : default_value) + ")";
 }
 

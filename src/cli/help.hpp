@@ -10,7 +10,12 @@
 
 namespace tra::cli {
 
-/// The help line of one option (without the name).
+/// The width --help is wrapped to: the terminal's (between 60 and 200 columns) when standard output is
+/// one, else 80.
+unsigned HelpWidth();
+
+/// The help line of one option (without the name); a help text that states its own default
+/// ("(default: ...)") gets no second one.
 std::string HelpText(const std::string& unit, const std::string& help, const std::string& choices,
                      const std::string& rule, const std::string& default_value);
 
@@ -19,7 +24,7 @@ template <class T>
 boost::program_options::options_description Describe(const std::string& caption, const config::OptionTable<T>& table,
                                                       const T& defaults = T{}) {
   namespace po = boost::program_options;
-  po::options_description d(caption, 120, 60);
+  po::options_description d(caption, HelpWidth(), HelpWidth() / 2);
   for (const auto& o : table.options()) {
     const std::string help =
         HelpText(o.unit, o.help, o.choices, o.rule, o.default_text.empty() ? o.get(defaults) : o.default_text);

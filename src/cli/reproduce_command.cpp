@@ -9,7 +9,7 @@ namespace po = boost::program_options;
 
 namespace tra::cli {
 
-int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& /*err*/) {
+int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   paper::ReproduceOptions options;
   po::options_description flags("reproduce options");
   flags.add_options()("help,h", "print this help")(
@@ -41,7 +41,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
   }
   options.figures = !inv.Switch("no-figures");
   AsUsage("", [&] { options.Validate(); });
-  paper::Reproduce(options, out);
+  paper::Reproduce(options, out, err);
   return kExitOk;
 }
 

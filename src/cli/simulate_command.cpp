@@ -1,5 +1,6 @@
 // `tra simulate`: one simulation, its trajectory.csv and summary.json.
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <ostream>
 
@@ -12,6 +13,9 @@
 #include "io/output.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
+#include "plot/figure.hpp"
+#include "plot/gnuplot.hpp"
+#include "plot/trajectory_figure.hpp"
 #include "sim/simulator.hpp"
 
 namespace po = boost::program_options;
@@ -24,14 +28,17 @@ const char* kUsage =
     "Simulates one run: trajectory.csv (one row per sample) and summary.json\n"
     "(metrics, resolved parameters, mass events, solver statistics) in DIR.\n"
     "Defaults are the paper's Case 1 (docs/model.md section 5); a study file's\n"
-    "values override them and command-line values override the file.\n\n";
+    "values override them and command-line values override the file. --plot also\n"
+    "draws trajectory.png and trajectory.svg: the roll angle and its reference, the\n"
+    "applied input, and the sliding mass.\n\n";
 
 // Rows of trajectory.csv above which the command warns before it starts
 // (about 250 bytes a row); sim.t_end allows at most 1e8 grid intervals.
 constexpr long kLargeTrajectoryRows = 10000000;
 
 // Runs one simulation and writes its files into `dir`. Returns the exit code.
-int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err, SimResult& result) {
+int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err, SimResult& result,
+                plot::TrajectoryFigureRows* figure) {
   const auto noise = AsUsage("", [&] { return ReadRunNoise(params); });
   const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
   EnsureWritableDir(dir);
@@ -41,7 +48,13 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
         << Significant(static_cast<double>(rows) * 250e-9, 2) << " GB)\n";
   TrajectoryWriter writer(dir);
   Simulator simulator;
-  result = simulator.Run(params, [&writer](const TrajectoryRow& row) { writer.Write(row); }, noise_ptr);
+  result = simulator.Run(
+      params,
+      [&](const TrajectoryRow& row) {
+        writer.Write(row);
+        if (figure) figure->Add(row);
+      },
+      noise_ptr);
   const std::string summary = SummaryJson(params, result).dump(2) + "\n";
   if (!result.ok()) {
     writer.CommitPartial();
@@ -65,12 +78,29 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
   return kExitOk;
 }
 
+// The metrics of a run with their units, one line.
+std::string MetricsText(const SimResult& result) {
+  const Metrics& m = result.metrics;
+  std::string text = "RMSE " + Significant(m.rmse_deg, 5) + " deg (" + Significant(m.rmse_rad, 5) + " rad), effort " +
+                     Significant(m.effort, 5) + " rad^2/s^3, TV(u) " + Significant(m.tv_u, 5) + " rad/s^2, max |u| " +
+                     Significant(m.max_abs_u, 5) + " rad/s^2, saturated " +
+                     Significant(100 * m.saturated_fraction, 3) + " % of the time";
+  if (m.overshoot_pct) text += ", overshoot " + Significant(*m.overshoot_pct, 3) + " %";
+  if (m.settled) text += *m.settled ? ", settled at " + Significant(*m.settling_time, 4) + " s" : ", not settled";
+  const size_t events = result.events.size();
+  text += ", " + std::to_string(events) + " mass event" + (events == 1 ? "" : "s");
+  return text + "\n";
+}
+
 }  // namespace
 
 int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   po::options_description flags("simulate options");
   flags.add_options()("help,h", "print this help")("out,o", po::value<std::string>()->value_name("DIR"),
-                                                    "output folder (created if needed)");
+                                                    "output folder (created if needed)")(
+      "plot", po::bool_switch(), "also draw trajectory.png and trajectory.svg (needs gnuplot)")(
+      "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
+      "the gnuplot program, looked up on PATH");
   Params params;
   config::TableGroup<Params> model(ModelOptions(), params);
   Invocation inv = ParseArgs(args, flags, {&model});
@@ -86,14 +116,20 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (!inv.Has("out")) throw UsageError("--out DIR is required");
   const std::string dir = inv.Flag("out");
   inv.Check([&] { params.Validate(); });
+  if (inv.Switch("plot")) plot::CheckGnuplot(inv.Flag("gnuplot"));  // before the run, not after
   SimResult result;
-  const int code = RunAndWrite(params, dir, err, result);
+  std::optional<plot::TrajectoryFigureRows> figure;
+  if (inv.Switch("plot")) figure.emplace(params.GridIntervals() + 1);
+  const int code = RunAndWrite(params, dir, err, result, figure ? &*figure : nullptr);
   if (code != kExitOk) return code;
-  const Metrics& m = result.metrics;
-  out << "rmse_deg " << Significant(m.rmse_deg, 6) << "  rmse_rad " << Significant(m.rmse_rad, 6) << "  effort "
-      << Significant(m.effort, 6) << "  tv_u " << Significant(m.tv_u, 6) << "  max_abs_u " << Significant(m.max_abs_u, 6)
-      << "  saturated_fraction " << Significant(m.saturated_fraction, 6) << "  events " << result.events.size() << "\n"
-      << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
+  out << MetricsText(result) << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
+  if (figure) {
+    const std::string title = std::string("tra simulate: ") + ControllerLabel(params.controller.type) + ", " +
+                              (params.reference.type == ReferenceType::kConstant ? "constant" : "cosine") +
+                              " reference, RMSE " + Significant(result.metrics.rmse_deg, 4) + " deg";
+    plot::DrawFigure(plot::TrajectoryFigure(params, *figure, title), dir, inv.Flag("gnuplot"));
+    out << "wrote " << dir << "/trajectory.png and " << dir << "/trajectory.svg\n";
+  }
   return kExitOk;
 }
 

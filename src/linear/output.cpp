@@ -1,7 +1,9 @@
 #include "linear/output.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include "base/format.hpp"
 #include "base/number.hpp"
@@ -104,11 +106,32 @@ std::string VerticalLine(double w, const std::string& color) {
          color + "' dt 2\n";
 }
 
+// The vertical marks of the Bode plot, and their key entries (a mark is an arrow, which has none).
+struct BodeMark {
+  std::optional<double> w;
+  const char* color;
+  std::string what;
+};
+
+std::vector<BodeMark> BodeMarkList(const Margins& m) {
+  return {{m.gain_crossover, "#1f7a1f", "gain crossover |L| = 1 (phase margin)"},
+          {m.upper_phase_crossover, "#c0392b", "phase crossover of the upper gain margin"},
+          {m.lower_phase_crossover, "#8e44ad", "phase crossover of the lower gain margin"}};
+}
+
 std::string BodeMarks(const Margins& m) {
   std::string out;
-  if (m.gain_crossover) out += VerticalLine(*m.gain_crossover, "#1f7a1f");
-  if (m.upper_phase_crossover) out += VerticalLine(*m.upper_phase_crossover, "#c0392b");
-  if (m.lower_phase_crossover) out += VerticalLine(*m.lower_phase_crossover, "#8e44ad");
+  for (const BodeMark& mark : BodeMarkList(m))
+    if (mark.w) out += VerticalLine(*mark.w, mark.color);
+  return out;
+}
+
+std::string BodeKeyEntries(const Margins& m) {
+  std::string out;
+  for (const BodeMark& mark : BodeMarkList(m))
+    if (mark.w)
+      out += ", NaN with lines dt 2 lc rgb '" + std::string(mark.color) + "' title " +
+             plot::GnuplotQuote(mark.what + ", " + Num(*mark.w, 4) + " rad/s");
   return out;
 }
 
@@ -126,11 +149,20 @@ plot::FigureSpec BodeFigure(const LinearResult& r, const FrequencyRange& range, 
   f.width = 1000;
   f.height = 800;
   f.data = plot::DataBlock("L", ResponseRows(r, range));
+  const std::vector<double> grid = FrequencyGrid(r.model.loop, range);
+  // The x axis ends a little past the response's last frequency (a sampled loop's Nyquist frequency,
+  // whose mark then stands clear of the frame), the curves keep a margin from the frame, and the key
+  // (top right, where |L| has fallen below 0 dB) says what each dashed line marks.
   f.body = "set datafile separator comma\nset multiplot layout 2,1 title " +
            plot::GnuplotQuote("Bode plot of the loop L, broken at the plant input: " + title) +
-           " noenhanced\nset title " + plot::GnuplotQuote(MarginText(m)) + " noenhanced\nset grid\nset logscale x\nset key off\n" + BodeMarks(m) +
-           "set ylabel '|L| [dB]'\nplot $L using 1:2 with lines lw 2 lc rgb '#1f4e9e', 0 with lines lc rgb '#555555'\n" +
-           "set ylabel 'arg L [deg]'\nunset title\nset xlabel 'frequency w [rad/s]'\n" +
+           " noenhanced\nset title " + plot::GnuplotQuote(MarginText(m)) +
+           " noenhanced\nset grid\nset logscale x\nset xrange [" + FormatDouble(grid.front()) + ":" +
+           FormatDouble(grid.back() * 1.5) + "]\nset autoscale yfix\nset offsets 0, 0, graph 0.08, graph 0.08\n" +
+           "set key top right box opaque noenhanced font ',9'\n" + BodeMarks(m) +
+           "set ylabel '|L| [dB]'\nplot $L using 1:2 with lines lw 2 lc rgb '#1f4e9e' title '|L|', 0 with lines lc "
+           "rgb '#555555' title '0 dB'" +
+           BodeKeyEntries(m) + "\n" +
+           "set ylabel 'arg L [deg]'\nunset title\nset key off\nset xlabel 'frequency w [rad/s]'\n" +
            "plot $L using 1:3 with lines lw 2 lc rgb '#1f4e9e', -180 with lines lc rgb '#555555'\nunset multiplot\n";
   return f;
 }

@@ -66,7 +66,7 @@ std::string EffectivenessCell(const Entry& e) {
 }
 
 std::string MarginCells(const Entry& e) {
-  if (!e.result) return "no linearisation: " + e.refusal + " | | | | | | |";
+  if (!e.result) return MarkdownCell("no linearisation: " + e.refusal) + " | | | | | |";
   const Margins& m = e.result->margins;
   return N(m.upper_gain_margin_db) + " | " + N(m.lower_gain_margin_db) + " | " + N(m.phase_margin_deg) + " | " +
          (m.delay_margin_s ? N(1000 * *m.delay_margin_s) + " (" + N(m.delay_margin_samples) + ")" : "none") + " | " +

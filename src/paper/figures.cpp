@@ -135,6 +135,9 @@ FigureSpec ErrorFigure(const PaperRuns& runs) {
       const double t_end = runs[c][0]->params.sim.t_end;
       // A run no longer than the window has no zoom: the panel shows it whole.
       const double from = zoom && kWindowStart < t_end ? kWindowStart : 0.0;
+      // The one key is panel (a)'s: a panel without key entries would still draw an empty key box, a
+      // stray line below the key.
+      if (c != 0 || zoom != 0) f.body += "unset key\n";
       f.body += std::string("set title '(") + letters[2 * c + zoom] + ") " + CaseLabel(c) +
                 (from > 0 ? ", t ≥ " + FormatDouble(from) + " s (zoom)'\n" : ", whole run'\n");
       f.body += XRange(from, t_end);
@@ -181,9 +184,14 @@ FigureSpec MassFigure(const PaperRuns& runs) {
     for (int k = 0; k < kControllerCount; ++k) {
       if (runs[c][k]->result.events.empty()) continue;
       const std::string ev = "$" + BlockName(c, k, "ev");
-      // PID labels below the point, AISMC labels above, so that they do not collide.
-      f.body += ", " + ev + " using 1:3:4 with labels point pt " + (k ? "7" : "5") + " ps 1.4 lc rgb '" +
-                kColor[k] + "' tc rgb '" + kColor[k] + "' offset char 0," + (k ? "1.1" : "-1.1") +
+      // PID labels below the point, AISMC labels above, so that they do not collide; an end stop's label
+      // to the right of its point as well, where the mass rests on the stop and no curve passes.
+      const std::string side = k ? "1.1" : "-1.1";
+      f.body += ", " + ev + " using 1:3:(stringcolumn(4) eq 'end stop −' || stringcolumn(4) eq 'end stop +' ? '' : "
+                "stringcolumn(4)) with labels point pt " + (k ? "7" : "5") + " ps 1.4 lc rgb '" + kColor[k] +
+                "' tc rgb '" + kColor[k] + "' offset char 0," + side + " font ',11' notitle";
+      f.body += ", " + ev + " using 1:3:(stringcolumn(4) eq 'end stop −' || stringcolumn(4) eq 'end stop +' ? "
+                "stringcolumn(4) : '') with labels left tc rgb '" + kColor[k] + "' offset char 1.5," + side +
                 " font ',11' notitle";
       f.body += std::string(", NaN with points pt ") + (k ? "7" : "5") + " ps 1.4 lc rgb '" + kColor[k] +
                 "' title 'events, " + ControllerLabel(ControllerOf(k)) + "'";
@@ -218,7 +226,7 @@ FigureSpec DisturbanceFigure(const PaperRuns& runs) {
     f.body += "plot " + d + " using 1:" + Col(kFr) + " with lines lw 2 lc rgb '" + kColor[1] +
               "' title 'f_r (true)', " + d + " using 1:" + Col(kFhat) +
               " with lines lw 2 lc rgb 'black' title 'f̂_r, the estimate', " + d + " using 1:" + Col(kFhatQs) +
-              " every " + every + " with points pt 6 ps 1.3 lw 1.5 lc rgb '#1e8449' title 'its prediction', " +
+              " every " + every + " with points pt 6 ps 1.3 lw 1.5 lc rgb '#1e8449' title 'f̂_r predicted (quasi-steady)', " +
               "0 with lines lw 1 lc rgb '" + kGrey + "' notitle\n";
   }
   f.body += "unset multiplot\n";

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "base/format.hpp"
+#include "base/progress.hpp"
 #include "model/options.hpp"
 #include "io/output.hpp"
 #include "plot/figure.hpp"
@@ -209,7 +210,7 @@ std::vector<std::pair<std::string, std::string>> ReportTextFiles(const ReportDat
   return files;
 }
 
-void Reproduce(const ReproduceOptions& options, std::ostream& out) {
+void Reproduce(const ReproduceOptions& options, std::ostream& out, std::ostream& err) {
   options.Validate();
   if (options.figures) plot::CheckGnuplot(options.gnuplot);  // before minutes of work, not after
   const Cases cases = LoadCases(options.studies_dir);
@@ -221,9 +222,14 @@ void Reproduce(const ReproduceOptions& options, std::ostream& out) {
   EnsureWritableDir(options.out_dir);
   EnsureWritableDir(data_dir);
   std::unique_ptr<ReportData> data;
+  // Progress by stage (the stages take seconds each; their parts run in parallel).
+  Progress progress(err, Progress::Auto(err), "tra reproduce", 3, "stages");
   try {
+    progress.Update(0, "the paper's runs and every alternative reading");
     data = ComputeReport(cases, options.jobs);
+    progress.Update(1, "the calibration fits to Table I");
     data->calibration = ComputeCalibration(cases, options.out_dir, options.jobs == 0 ? DefaultJobs() : options.jobs);
+    progress.Update(2, "the report and figures");
   } catch (...) {
     std::error_code ec;
     if (!had_data) fs::remove(data_dir, ec);
@@ -246,6 +252,8 @@ void Reproduce(const ReproduceOptions& options, std::ostream& out) {
     out << "wrote " << options.out_dir << "/full/case{1,2}_{pid,aismc}/trajectory.csv (git-ignored)\n";
   }
   if (options.figures) WriteFigures(*data, options.out_dir, options.gnuplot, out);
+  progress.Update(3);
+  progress.Finish();
 }
 
 }  // namespace tra::paper

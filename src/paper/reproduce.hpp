@@ -64,9 +64,10 @@ constexpr const char* kRobustnessColumns =
     "reading,case,controller,overrides,rmse_deg,rmse_rad,rmse_deg_after_2s";
 
 /// Runs the whole command: the simulations, the files into options.out_dir,
-/// the figures (unless disabled) and a table on `out`.
+/// the figures (unless disabled) and a table on `out`; its stages as progress
+/// on `err` when that is a terminal (base/progress.hpp).
 /// @throws std::invalid_argument for bad options or studies, RunFailure,
 ///         GnuplotError / GnuplotNotFound, std::runtime_error for I/O.
-void Reproduce(const ReproduceOptions& options, std::ostream& out);
+void Reproduce(const ReproduceOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace tra::paper

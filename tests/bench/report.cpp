@@ -210,6 +210,17 @@ std::string PointLabels(const ScenarioResult& r, const std::vector<Family>& fams
       marker_spot.push_back(spots.size() - 1);
     }
   }
+  // Only the two ends of each curve are labelled (its loosest and tightest setting): the settings in
+  // between follow in order along it, and labels at every point crowd each other where curves meet.
+  std::vector<Spot> ends;
+  for (size_t k = 0; k < spots.size(); ++k) {
+    const bool first = k == 0 || spots[k - 1].family != spots[k].family;
+    const bool last = k + 1 == spots.size() || spots[k + 1].family != spots[k].family;
+    if (first || last) ends.push_back(spots[k]);
+    for (size_t& m : marker_spot)
+      if (m == k) m = first || last ? ends.size() - 1 : static_cast<size_t>(-1);
+  }
+  spots = ends;
   // (dx, dy) in characters of the terminal's font (about 8 px), and whether the text ends there.
   struct Place {
     double dx, dy;
@@ -793,8 +804,9 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
 
   // ---- figures
   md << "## Work-precision diagrams\n\n";
-  md << "Error against median wall time per simulation, log-log, one curve per method; the labels are the "
-        "settings (rtol, or m steps per interval). SVG versions beside the PNGs, and the same diagrams against "
+  md << "Error against median wall time per simulation, log-log, one curve per method; the labels at the two "
+        "ends of each curve are its loosest and tightest settings (rtol, or m steps per interval), the points "
+        "between them the settings in order. SVG versions beside the PNGs, and the same diagrams against "
         "CPU time, which the load of the machine distorts less (a run of 10 ms is preempted more often than one "
         "of 1 ms, so wall time penalises the slower methods).";
   if (!figures_ok) md << " **The figures were not drawn: " << figure_error << "**";

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "base/text.hpp"
 #include "support/cli_runner.hpp"
 
 namespace tra {
@@ -31,7 +32,37 @@ TEST(Commands, TheTopUsageListsEveryCommandOfTheTable) {
   for (const cli::Command& c : cli::Commands()) EXPECT_NE(r.out.find(std::string("  ") + c.name), std::string::npos) << c.name;
   const auto unknown = Tra({"simulat"});
   EXPECT_EQ(unknown.code, cli::kExitUsage);
-  EXPECT_NE(unknown.err.find("unknown command 'simulat'"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("unknown command 'simulat' (did you mean 'simulate'?)"), std::string::npos) << unknown.err;
+  const auto far = Tra({"launch"});
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+}
+
+TEST(Commands, AMisspeltOptionIsNamedWithTheNearestOnes) {
+  // "--ouput out/x" was taken for a flag and a second study file ("only one study file may be given").
+  auto r = Tra({"simulate", TRA_SOURCE_DIR "/studies/case1.ini", "--ouput", "out/x"});
+  EXPECT_EQ(r.code, cli::kExitUsage);
+  EXPECT_NE(r.err.find("unrecognised option '--ouput' (did you mean --out?)"), std::string::npos) << r.err;
+  r = Tra({"simulate", "--controler.type=pid", "--out", "x"});
+  EXPECT_NE(r.err.find("unrecognised option '--controler.type' (did you mean --controller.type?)"), std::string::npos)
+      << r.err;
+  r = Tra({"simulate", "--controller.tipe=pid", "--out", "x"});
+  EXPECT_NE(r.err.find("(did you mean --controller.type?)"), std::string::npos) << r.err;
+  // Nothing near: the options of the section named instead, as before.
+  r = Tra({"simulate", "--controller.zzzzzzzzzz=1", "--out", "x"});
+  EXPECT_NE(r.err.find("unrecognised option '--controller.zzzzzzzzzz' (options of controller.*: "), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists("x"));
+}
+
+TEST(TextNearest, EditDistanceAndTheSuggestions) {
+  EXPECT_EQ(EditDistance("ouput", "out"), 2u);
+  EXPECT_EQ(EditDistance("simluate", "simulate"), 1u);  // a transposition
+  EXPECT_EQ(EditDistance("Simulate", "simulate"), 0u);
+  EXPECT_EQ(EditDistance("", "abc"), 3u);
+  EXPECT_EQ(Nearest("simulat", {"simulate", "reproduce"}), (std::vector<std::string>{"simulate"}));
+  EXPECT_EQ(Nearest("fti", {"fit", "fix"}), (std::vector<std::string>{"fit"}));
+  EXPECT_TRUE(Nearest("simulate", {"simulate"}).empty());
+  EXPECT_TRUE(Nearest("xyz", {"fit"}).empty());
 }
 
 class StudiesDirTest : public ::testing::Test {

@@ -165,6 +165,40 @@ TEST_F(CliTest, DefaultRunWritesTrajectoryAndSummary) {
   for (const auto& [name, bytes] : Snapshot(out)) EXPECT_TRUE(name == "trajectory.csv" || name == "summary.json") << name;
 }
 
+TEST_F(CliTest, TheMetricsArePrintedWithTheirUnits) {
+  const fs::path out = dir_ / "units";
+  const RunResult r = Tra({"simulate", "--sim.t_end=2", "--out", out.string()});
+  ASSERT_EQ(r.code, cli::kExitOk) << r.err;
+  for (const char* part : {"RMSE ", " deg (", " rad), effort ", " rad^2/s^3, TV(u) ", " rad/s^2, max |u| ",
+                           " % of the time", ", overshoot ", " mass event"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
+  // Case 1 for 2 s with the AISMC settles (within 2 % of the step) before its end; the PID does not.
+  EXPECT_NE(r.out.find(", settled at "), std::string::npos) << r.out;
+  const RunResult pid = Tra({"simulate", "--sim.t_end=2", "--controller.type=pid", "--out", out.string()});
+  EXPECT_NE(pid.out.find(", not settled"), std::string::npos) << pid.out;
+}
+
+TEST_F(CliTest, PlotDrawsTheTrajectoryFigure) {
+  const fs::path out = dir_ / "plot";
+  const RunResult r = Tra({"simulate", "--sim.t_end=2", "--plot", "--out", out.string()});
+  ASSERT_EQ(r.code, cli::kExitOk) << r.err;
+  EXPECT_NE(r.out.find("wrote " + out.string() + "/trajectory.png and " + out.string() + "/trajectory.svg"),
+            std::string::npos)
+      << r.out;
+  const std::string png = ReadBytes(out / "trajectory.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const std::string svg = ReadBytes(out / "trajectory.svg");
+  for (const char* part : {"<svg", "(a) roll angle", "(b) input as applied", "(c) sliding mass"})
+    EXPECT_NE(svg.find(part), std::string::npos) << part;
+  // Without gnuplot the command stops before it simulates (exit 1, saying what to do), writing nothing.
+  const RunResult missing =
+      Tra({"simulate", "--sim.t_end=1", "--plot", "--gnuplot=/nonexistent/gnuplot", "--out", (dir_ / "np").string()});
+  EXPECT_EQ(missing.code, cli::kExitFailure) << missing.err;
+  EXPECT_NE(missing.err.find("gnuplot"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir_ / "np" / "summary.json"));
+}
+
 TEST_F(CliTest, ShortRunHasNPlusOneRows) {
   const fs::path out = Simulate("short", {"--sim.t_end=2", "--controller.sample_time=0.002"});
   EXPECT_EQ(Lines(ReadBytes(out / "trajectory.csv")).size(), 1u + 1001u);
@@ -441,7 +475,7 @@ TEST_F(CliTest, HelpListsEveryOptionWithUnitAndDefault) {
       entry = line;
       for (size_t j = i + 1; j < lines.size(); ++j) {
         const size_t s = lines[j].find_first_not_of(' ');
-        if (s == std::string::npos || lines[j][s] == '-') break;
+        if (s == std::string::npos || lines[j].compare(s, 2, "--") == 0) break;  // "-u_max" may continue a line
         entry += " " + lines[j];
       }
     }
