@@ -17,6 +17,8 @@ add_library(tra_core
   sim/cvode/serial_ops.cpp
   sim/dopri5.cpp
   sim/result.cpp
+  sim/gradient_check.cpp
+  sim/sensitivity.cpp
   sim/simulator.cpp
   io/study.cpp
   io/output.cpp

@@ -1,5 +1,6 @@
 // `tra simulate`: one simulation, its trajectory.csv and summary.json.
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <ostream>
 
@@ -10,6 +11,7 @@
 #include "io/output.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
+#include "model/params_of.hpp"
 #include "sim/simulator.hpp"
 
 namespace po = boost::program_options;
@@ -39,10 +41,26 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
         << Significant(static_cast<double>(rows) * 250e-9, 2) << " GB)\n";
   TrajectoryWriter writer(dir);
   Simulator simulator;
-  result = simulator.Run(params, [&writer](const TrajectoryRow& row) { writer.Write(row); }, noise_ptr);
-  const std::string summary = SummaryJson(params, result).dump(2) + "\n";
+  const RowObserver write_row = [&writer](const TrajectoryRow& row) { writer.Write(row); };
+  nlohmann::json summary_json;
+  std::unique_ptr<SensitivityWriter> tangents;
+  if (params.sim.sensitivity.empty()) {
+    result = simulator.Run(params, write_row, noise_ptr);
+    summary_json = SummaryJson(params, result);
+  } else {
+    const std::vector<std::string> options = ParseSensitivityOptions(params.sim.sensitivity, params);
+    tangents = std::make_unique<SensitivityWriter>(dir, options);
+    Sensitivity sens;
+    result = simulator.Differentiate(
+        params, options, sens, write_row, [&](double t, const double* d, bool valid) { tangents->Write(t, d, valid); },
+        noise_ptr);
+    summary_json = SummaryJson(params, result);
+    AddSensitivityJson(summary_json, sens);
+  }
+  const std::string summary = summary_json.dump(2) + "\n";
   if (!result.ok()) {
     writer.CommitPartial();
+    if (tangents) tangents->CommitPartial();
     WriteFileAtomically(dir + "/summary.partial.json", summary);
     err << "tra simulate: " << StatusName(result.status) << ": " << result.message << "\n"
         << "tra simulate: the " << result.rows << " rows computed are in " << dir
@@ -56,6 +74,10 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
   if (std::fputs(summary.c_str(), summary_file.get()) < 0) throw std::runtime_error("cannot write " + dir + "/summary.json");
   std::remove((dir + "/summary.json").c_str());
   writer.Commit();
+  if (tangents) {
+    tangents->Commit();
+    std::remove((dir + "/sensitivity.partial.csv").c_str());
+  }
   summary_file.Commit();
   // A complete run supersedes the leftovers of an earlier failed one.
   std::remove((dir + "/trajectory.partial.csv").c_str());
@@ -92,7 +114,8 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   out << "rmse_deg " << fmt(m.rmse_deg) << "  rmse_rad " << fmt(m.rmse_rad) << "  effort " << fmt(m.effort)
       << "  tv_u " << fmt(m.tv_u) << "  max_abs_u " << fmt(m.max_abs_u) << "  saturated_fraction "
       << fmt(m.saturated_fraction) << "  events " << result.events.size() << "\n"
-      << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
+      << "wrote " << dir << "/trajectory.csv" << (params.sim.sensitivity.empty() ? "" : ", sensitivity.csv")
+      << " and " << dir << "/summary.json\n";
   return kExitOk;
 }
 

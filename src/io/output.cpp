@@ -17,6 +17,30 @@ void TrajectoryWriter::Write(const TrajectoryRow& r) {
                r.mass_mode);
 }
 
+SensitivityWriter::SensitivityWriter(const std::string& dir, const std::vector<std::string>& options)
+    : dir_(dir), n_(options.size()), file_(dir + "/sensitivity.csv") {
+  std::string header = "t";
+  for (const auto& o : options)
+    for (const char* c : kTangentColumnNames) header += std::string(",d") + c + "/d" + o;
+  std::fputs(header.c_str(), file_.get());
+  std::fputc('\n', file_.get());
+}
+
+void SensitivityWriter::Write(double t, const double* d, bool valid) {
+  std::fprintf(file_.get(), "%.17g", t);
+  for (size_t i = 0; i < n_ * kTangentColumns; ++i) {
+    if (valid) {
+      std::fprintf(file_.get(), ",%.17g", d[i]);
+    } else {
+      std::fputc(',', file_.get());
+    }
+  }
+  std::fputc('\n', file_.get());
+}
+
+void SensitivityWriter::Commit() { file_.Commit(); }
+void SensitivityWriter::CommitPartial() { file_.Commit(dir_ + "/sensitivity.partial.csv"); }
+
 void TrajectoryWriter::Commit() { file_.Commit(); }
 void TrajectoryWriter::CommitPartial() { file_.Commit(dir_ + "/trajectory.partial.csv"); }
 
@@ -34,6 +58,28 @@ nlohmann::json MetricsJson(const Metrics& m) {
           {"saturated_fraction", Number(m.saturated_fraction)},
           {"overshoot_pct", Optional(m.overshoot_pct)},
           {"settling_time", Optional(m.settling_time)}};
+}
+
+void AddSensitivityJson(nlohmann::json& j, const Sensitivity& sens) {
+  j["gradient_status"] = sens.Status();
+  nlohmann::json gradient = nlohmann::json::object();
+  for (const auto& [metric, d] : sens.gradient) {
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t i = 0; i < sens.options.size() && i < d.size(); ++i) per[sens.options[i]] = Number(d[i]);
+    gradient[metric] = per;
+  }
+  j["gradient"] = gradient;
+  j["gradient_metric_status"] = sens.metric_status;
+  if (sens.obstruction.found())
+    j["gradient_obstruction"] = {{"t", sens.obstruction.t}, {"kind", sens.obstruction.kind},
+                                 {"reason", sens.obstruction.reason}};
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& e : sens.event_time) {
+    nlohmann::json dt = nlohmann::json::object();
+    for (size_t i = 0; i < sens.options.size() && i < e.dt.size(); ++i) dt[sens.options[i]] = Number(e.dt[i]);
+    events.push_back({{"t", e.t}, {"kind", e.kind}, {"dt", dt}});
+  }
+  j["gradient_events"] = events;
 }
 
 nlohmann::json SummaryJson(const Params& params, const SimResult& result) {

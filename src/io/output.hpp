@@ -6,12 +6,14 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "base/files.hpp"
 #include "model/params.hpp"
 #include "sim/result.hpp"
+#include "sim/sensitivity.hpp"
 
 namespace tra {
 
@@ -32,6 +34,30 @@ class TrajectoryWriter {
   std::string dir_;
   AtomicFile file_;
 };
+
+/// Streams the derivatives of a run's rows (sim.sensitivity) to a temporary
+/// file; Commit() renames it to sensitivity.csv, CommitPartial() to
+/// sensitivity.partial.csv. Header: t, then d<column>/d<option> for each
+/// option and each of kTangentColumns; a row after the first obstruction has
+/// empty derivative fields (they are not derivatives).
+class SensitivityWriter {
+ public:
+  SensitivityWriter(const std::string& dir, const std::vector<std::string>& options);
+  void Write(double t, const double* d, bool valid);
+  void Commit();
+  void CommitPartial();
+
+ private:
+  std::string dir_;
+  size_t n_;
+  AtomicFile file_;
+};
+
+/// The derivatives' part of summary.json: gradient_status ("ok" or the first
+/// obstruction's reason, time and kind), gradient.<metric>.<option>,
+/// gradient_metric_status (why a metric has none), gradient_events (each
+/// transition's time derivative), gradient_obstruction.
+void AddSensitivityJson(nlohmann::json& summary, const Sensitivity& sens);
 
 /// summary.json of one run: status, metrics, resolved parameters, events and
 /// solver statistics.

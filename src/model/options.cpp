@@ -151,6 +151,18 @@ ParamsOption MaxSteps() {
   return o;
 }
 
+// The options to differentiate by: echoed only when given.
+ParamsOption Sensitivity() {
+  ParamsOption o = config::Text<P>(
+      "sim.sensitivity", "-",
+      "tra simulate: comma-separated numeric options (e.g. mass.mu_k,controller.k1) whose exact derivatives are "
+      "written (sensitivity.csv, summary.json gradient); sim.method=dopri5 only",
+      Field(&P::sim, &SimParams::sensitivity));
+  o.in_ini = [](const P& p) { return !p.sim.sensitivity.empty(); };
+  o.in_json = o.in_ini;
+  return o;
+}
+
 std::vector<ParamsOption> Integration() {
   using config::Real;
   using S = SimParams;
@@ -175,6 +187,7 @@ std::vector<ParamsOption> Integration() {
                                     Field(&P::sim, &S::hold),
                                     {{"exact", HoldMethod::kExact}, {"restart", HoldMethod::kRestart}}),
       MaxSteps(),
+      Sensitivity(),
   };
 }
 

@@ -2,7 +2,9 @@
 
 #include "base/number.hpp"
 #include "model/options.hpp"
+#include "model/params_of.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -115,6 +117,41 @@ void Params::Validate() const {
          "divide sim.t_end = " + FormatDouble(sim.t_end) + " into a whole number of samples", controller.sample_time);
   }
   if (GridIntervals() > 100000000L) Fail("sim.t_end", "give at most 1e8 grid intervals", sim.t_end);
+  if (!sim.sensitivity.empty()) ParseSensitivityOptions(sim.sensitivity, *this);
+}
+
+std::vector<std::string> ParseSensitivityOptions(const std::string& list, const Params& p) {
+  const auto& names = DifferentiableOptions();
+  std::vector<std::string> out;
+  std::string item;
+  auto fail = [&](const std::string& why) {
+    throw config::InvalidOption("sim.sensitivity", "sim.sensitivity = '" + list + "': " + why);
+  };
+  auto add = [&](std::string name) {
+    const size_t a = name.find_first_not_of(" \t"), b = name.find_last_not_of(" \t");
+    name = a == std::string::npos ? "" : name.substr(a, b - a + 1);
+    if (name.empty()) fail("an empty option name (write OPTION,OPTION,...)");
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string all;
+      for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+      fail(name + " is not a numeric option of the dynamics; one of: " + all);
+    }
+    if (std::find(out.begin(), out.end(), name) != out.end()) fail(name + " is named twice");
+    if (name == "actuator.tau" && !p.actuator.lagged())
+      fail("actuator.tau = 0 is the ideal actuator, whose model changes form at 0 (no derivative); give tau > 0");
+    out.push_back(name);
+  };
+  size_t start = 0;
+  while (true) {
+    const size_t comma = list.find(',', start);
+    add(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (out.size() > static_cast<size_t>(kMaxSensitivityOptions))
+    fail("at most " + std::to_string(kMaxSensitivityOptions) + " options in one run");
+  if (p.sim.method != Method::kDopri5) fail("the derivatives are computed with sim.method=dopri5 only");
+  return out;
 }
 
 }  // namespace tra

@@ -109,6 +109,9 @@ struct SimParams {
   Method method = Method::kAdams;  ///< `sim.method`
   HoldMethod hold = HoldMethod::kExact;  ///< `sim.hold`
   long max_steps = 10000000;  ///< `sim.max_steps` integrator steps of a continuous run before it fails
+  /// `sim.sensitivity` options ("a,b,c") whose derivatives `tra simulate`
+  /// computes (model/params_of.hpp); empty for none
+  std::string sensitivity;
 };
 
 /// Everything one simulation needs. One value is one independent run.

@@ -7,27 +7,6 @@ void MassRootDirections(Friction friction, int* d) {
   d[1] = d[2] = d[3] = +1;
 }
 
-void MassRoots(const MassParams& m, double g, MassMode mode, const Angle& phi, double l_m, double v_m, double* out) {
-  // Inactive slots hold a constant of the sign that never counts as a root.
-  const double s = phi.sin, c = phi.cos;
-  if (m.friction == Friction::kCoulomb) {
-    const bool slipping = mode.motion == MassMode::kSlipPlus || mode.motion == MassMode::kSlipMinus;
-    const double dir = static_cast<double>(mode.motion);
-    out[0] = slipping ? dir * v_m : 1.0;
-    out[1] = slipping ? dir * l_m - m.l_max : -1.0;
-    const bool stuck = mode.motion == MassMode::kStuck;
-    out[2] = stuck && mode.stop != +1 ? s - m.mu_s * c : -1.0;
-    out[3] = stuck && mode.stop != -1 ? -s - m.mu_s * c : -1.0;
-  } else {
-    const bool free = mode.motion == MassMode::kFree;
-    const double a = g * s - m.mu_k * g * c;
-    out[0] = free ? -l_m - m.l_max : -1.0;
-    out[1] = free ? l_m - m.l_max : -1.0;
-    out[2] = !free && mode.stop == -1 ? a : -1.0;
-    out[3] = !free && mode.stop == +1 ? -a : -1.0;
-  }
-}
-
 MassMode InitialMassMode(const MassParams& m, double phi0) {
   const double s = std::sin(phi0), c = std::cos(phi0);
   MassMode mode;

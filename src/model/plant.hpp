@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <utility>
 
 #include "model/events.hpp"
 #include "model/params.hpp"
@@ -10,31 +11,56 @@
 namespace tra {
 
 /// phi_d and its first two time derivatives [rad, rad/s, rad/s^2]: constant, or
-/// offset + amplitude cos(omega t + phase) with its exact derivatives.
-struct ReferenceValue {
-  double phi_d = 0, phi_d_dot = 0, phi_d_ddot = 0;
+/// offset + amplitude cos(omega t + phase) with its exact first and second derivatives.
+template <class T>
+struct ReferenceValueT {
+  T phi_d = 0, phi_d_dot = 0, phi_d_ddot = 0;
 };
+using ReferenceValue = ReferenceValueT<double>;
 
-inline ReferenceValue EvaluateReference(const ReferenceParams& r, double t) {
-  if (r.type == ReferenceType::kConstant) return {DegToRad(r.value_deg), 0.0, 0.0};
-  const double a = DegToRad(r.amplitude_deg);
+/// The scalar of an expression mixing a and b (double, or a Dual of src/sim/dual.hpp).
+template <class A, class B>
+using Promote = decltype(std::declval<A>() * std::declval<B>());
+
+/// deg * pi / 180 for any scalar: the same value as DegToRad for a double.
+template <class T>
+T DegToRadOf(const T& deg) {
+  return deg * (kPi / 180.0);
+}
+
+/// The reference of `r` (ReferenceParams, or its ParamsOf form) at t.
+template <class R, class Time>
+auto EvaluateReference(const R& r, const Time& t) -> ReferenceValueT<Promote<decltype(r.omega), Time>> {
+  using T = Promote<decltype(r.omega), Time>;
+  using std::cos;
+  using std::sin;
+  if (r.type == ReferenceType::kConstant) return {T(DegToRadOf(r.value_deg)), T(0.0), T(0.0)};
+  const auto a = DegToRadOf(r.amplitude_deg);
   // With phase_deg = 0 the argument is omega t exactly (x + 0.0 == x), so a
   // run without a phase is bit for bit the run before the phase existed.
-  const double arg = r.omega * t + DegToRad(r.phase_deg);
-  const double c = std::cos(arg), s = std::sin(arg);
-  return {DegToRad(r.offset_deg) + a * c, -a * r.omega * s, -a * r.omega * r.omega * c};
+  const T arg = r.omega * t + DegToRadOf(r.phase_deg);
+  const T c = cos(arg), s = sin(arg);
+  return {T(DegToRadOf(r.offset_deg) + a * c), T(-a * r.omega * s), T(-a * r.omega * r.omega * c)};
 }
 
 /// The roll angle phi [rad] with its sine and cosine, computed once for every
 /// function of the plant that needs them at that angle.
-struct Angle {
-  double phi = 0, sin = 0, cos = 1;
-  Angle() = default;
-  explicit Angle(double phi_rad) : phi(phi_rad), sin(std::sin(phi_rad)), cos(std::cos(phi_rad)) {}
+template <class T>
+struct AngleT {
+  T phi = 0, sin = 0, cos = 1;
+  AngleT() = default;
+  explicit AngleT(const T& phi_rad) : phi(phi_rad) {
+    using std::cos;
+    using std::sin;
+    this->sin = sin(phi_rad);
+    this->cos = cos(phi_rad);
+  }
 };
+using Angle = AngleT<double>;
 
 /// f_r = l_m m g cos(phi) / J_m  (paper eq. 28).
-inline double Disturbance(const Params& p, const Angle& phi, double l_m) {
+template <class Pr, class T, class L>
+auto Disturbance(const Pr& p, const AngleT<T>& phi, const L& l_m) {
   return l_m * p.mass.m * p.plant.g * phi.cos / p.mass.J_m;
 }
 inline double Disturbance(const Params& p, double phi, double l_m) {
@@ -55,15 +81,18 @@ struct MassMode {
 };
 
 /// Acceleration of the mass along the wing in the given mode.
-inline double MassAcceleration(const MassParams& m, double g, MassMode mode, const Angle& phi) {
-  const double s = phi.sin, c = phi.cos;
+template <class M, class G, class T>
+auto MassAcceleration(const M& m, const G& g, MassMode mode, const AngleT<T>& phi) {
+  using R = Promote<Promote<G, T>, decltype(m.mu_k)>;
+  const T& s = phi.sin;
+  const T& c = phi.cos;
   switch (mode.motion) {
-    case MassMode::kSlipPlus: return g * (s - m.mu_k * c);
-    case MassMode::kSlipMinus: return g * (s + m.mu_k * c);
-    case MassMode::kFree: return g * s - m.mu_k * g * c;
+    case MassMode::kSlipPlus: return R(g * (s - m.mu_k * c));
+    case MassMode::kSlipMinus: return R(g * (s + m.mu_k * c));
+    case MassMode::kFree: return R(g * s - m.mu_k * g * c);
     case MassMode::kStuck: break;
   }
-  return 0.0;
+  return R(0.0);
 }
 inline double MassAcceleration(const MassParams& m, double g, MassMode mode, double phi) {
   return MassAcceleration(m, g, mode, Angle(phi));
@@ -80,7 +109,28 @@ constexpr int kMassRoots = 4;
 void MassRootDirections(Friction friction, int* directions);
 
 /// Evaluates the kMassRoots slots at the state (phi, l_m, v_m).
-void MassRoots(const MassParams& m, double g, MassMode mode, const Angle& phi, double l_m, double v_m, double* out);
+template <class M, class G, class T, class L, class V, class Out>
+void MassRoots(const M& m, const G& g, MassMode mode, const AngleT<T>& phi, const L& l_m, const V& v_m, Out* out) {
+  // Inactive slots hold a constant of the sign that never counts as a root.
+  const T& s = phi.sin;
+  const T& c = phi.cos;
+  if (m.friction == Friction::kCoulomb) {
+    const bool slipping = mode.motion == MassMode::kSlipPlus || mode.motion == MassMode::kSlipMinus;
+    const double dir = static_cast<double>(mode.motion);
+    out[0] = slipping ? Out(dir * v_m) : Out(1.0);
+    out[1] = slipping ? Out(dir * l_m - m.l_max) : Out(-1.0);
+    const bool stuck = mode.motion == MassMode::kStuck;
+    out[2] = stuck && mode.stop != +1 ? Out(s - m.mu_s * c) : Out(-1.0);
+    out[3] = stuck && mode.stop != -1 ? Out(-s - m.mu_s * c) : Out(-1.0);
+  } else {
+    const bool free = mode.motion == MassMode::kFree;
+    const Out a = g * s - m.mu_k * g * c;
+    out[0] = free ? Out(-l_m - m.l_max) : Out(-1.0);
+    out[1] = free ? Out(l_m - m.l_max) : Out(-1.0);
+    out[2] = !free && mode.stop == -1 ? a : Out(-1.0);
+    out[3] = !free && mode.stop == +1 ? Out(-a) : Out(-1.0);
+  }
+}
 inline void MassRoots(const MassParams& m, double g, MassMode mode, double phi, double l_m, double v_m, double* out) {
   MassRoots(m, g, mode, Angle(phi), l_m, v_m, out);
 }

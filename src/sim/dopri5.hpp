@@ -44,11 +44,17 @@ struct FunctionProblem {
   void Roots(double t, const double* x, double* g, void* data) const { roots(t, x, g, data); }
 };
 
-template <int N, class Problem = FunctionProblem>
+/// Scalar: double, or a Dual (src/sim/dual.hpp) for the exact derivatives of
+/// the computed steps: the stages, the error estimate and the continuous
+/// extension run on Scalar, while the step control, the root functions and
+/// their location read the values alone, so a Dual run takes the steps of a
+/// double run. The problem's Field then takes Scalar states; its Roots take
+/// the values (doubles) always.
+template <int N, class Problem = FunctionProblem, class Scalar = double>
 class Dopri5Integrator {
  public:
   static constexpr int kMaxRoots = 8;
-  using State = std::array<double, N>;
+  using State = std::array<Scalar, N>;
 
   Dopri5Integrator(int n_roots, Problem problem);
   /// The problem of two function pointers (Problem = FunctionProblem).
@@ -65,7 +71,7 @@ class Dopri5Integrator {
   /// @throws std::invalid_argument unless count is the number of root functions.
   void SetRootDirections(const int* directions, int count);
   /// Restarts at (t0, y0); the step size of the run so far is kept.
-  void Restart(double t0, const double* y0);
+  void Restart(double t0, const Scalar* y0);
   void SetStopTime(double t_stop);
   /// Steps until tout (kSuccess), the stop time (kStopTime) or a root
   /// (kRoot); throws SolverError on a failure.
@@ -74,11 +80,13 @@ class Dopri5Integrator {
   /// meaning one step taken.
   IntegratorReturn Step(double tout, double& t_reached);
   /// The state at t inside the last step, from its continuous extension.
-  void Interpolate(double t, double* out) const;
+  void Interpolate(double t, Scalar* out) const;
   /// Root slots found at the last kRoot return (+1 rising, -1 falling, 0 not).
   void RootsFound(int* found) const;
   /// The state at the last returned time.
-  double* state() { return y_.data(); }
+  Scalar* state() { return y_.data(); }
+  /// The step [t_old, t_new] the last return ended (its continuous extension's interval).
+  double last_step_start() const { return t_old_; }
   SolverStats Stats() const { return stats_; }
   /// Starts a new run: zeroes the statistics and forgets the step size.
   void ResetStats() {

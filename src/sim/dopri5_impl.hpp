@@ -5,6 +5,7 @@
 #pragma once
 
 #include "sim/dopri5.hpp"
+#include "sim/dual.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,63 +38,69 @@ inline bool Crossed(double g0, double g, int direction) {
 }
 }  // namespace dopri5_detail
 
-template <int N, class Problem>
-struct Dopri5Integrator<N, Problem>::Odeint {
+template <int N, class Problem, class Scalar>
+struct Dopri5Integrator<N, Problem, Scalar>::Odeint {
   boost::numeric::odeint::runge_kutta_dopri5<State> stepper;
 };
 
-template <int N, class Problem>
-Dopri5Integrator<N, Problem>::Dopri5Integrator(int n_roots, Problem problem)
+template <int N, class Problem, class Scalar>
+Dopri5Integrator<N, Problem, Scalar>::Dopri5Integrator(int n_roots, Problem problem)
     : problem_(problem), n_roots_(n_roots) {
   if (n_roots < 0 || n_roots > kMaxRoots)
     throw SolverError("Dopri5Integrator: at most " + std::to_string(kMaxRoots) + " root slots", 0.0);
   odeint_ = std::make_unique<Odeint>();
 }
 
-template <int N, class Problem>
-Dopri5Integrator<N, Problem>::~Dopri5Integrator() = default;
+template <int N, class Problem, class Scalar>
+Dopri5Integrator<N, Problem, Scalar>::~Dopri5Integrator() = default;
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::SetTolerances(double rtol, double atol) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::SetTolerances(double rtol, double atol) {
   rtol_ = rtol;
   atol_ = atol;
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::SetRootDirections(const int* directions, int count) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::SetRootDirections(const int* directions, int count) {
   if (count != n_roots_)
     throw std::invalid_argument("Dopri5Integrator::SetRootDirections: " + std::to_string(count) +
                                 " directions given for " + std::to_string(n_roots_) + " root functions");
   std::copy(directions, directions + count, directions_);
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::Fail(const std::string& what) const {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::Fail(const std::string& what) const {
   std::ostringstream os;
   os.precision(17);
   os << "dopri5: " << what << " at t = " << t_;
   throw SolverError(os.str(), t_);
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::EvalField(double t, const State& x, State& dx) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::EvalField(double t, const State& x, State& dx) {
   ++stats_.rhs_evals;
   problem_.Field(t, x.data(), dx.data(), data_);
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::EvalRoots(double t, const State& x, double* g) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::EvalRoots(double t, const State& x, double* g) {
   if (n_roots_ == 0) return;
   ++stats_.root_evals;
-  problem_.Roots(t, x.data(), g, data_);
+  if constexpr (std::is_same_v<Scalar, double>) {
+    problem_.Roots(t, x.data(), g, data_);
+  } else {
+    double values[N];
+    for (int i = 0; i < N; ++i) values[i] = Real(x[i]);
+    problem_.Roots(t, values, g, data_);
+  }
 }
 
-template <int N, class Problem>
-double Dopri5Integrator<N, Problem>::ErrorNorm(const State& err, const State& y_old, const State& y_new) const {
+template <int N, class Problem, class Scalar>
+double Dopri5Integrator<N, Problem, Scalar>::ErrorNorm(const State& err, const State& y_old, const State& y_new) const {
   double sum = 0;
   for (int i = 0; i < N; ++i) {
-    const double w = atol_ + rtol_ * std::max(std::fabs(y_old[i]), std::fabs(y_new[i]));
-    const double e = err[i] / w;
+    const double w = atol_ + rtol_ * std::max(std::fabs(Real(y_old[i])), std::fabs(Real(y_new[i])));
+    const double e = Real(err[i]) / w;
     sum += e * e;
   }
   // Below kGrowthLimitError the norm's value is not used (the step is
@@ -105,13 +112,13 @@ double Dopri5Integrator<N, Problem>::ErrorNorm(const State& err, const State& y_
 
 // Hairer, Norsett and Wanner's starting step (Solving ODEs I, II.4): the step
 // an Euler step's change of the field suggests, one field evaluation.
-template <int N, class Problem>
-double Dopri5Integrator<N, Problem>::InitialStep() {
+template <int N, class Problem, class Scalar>
+double Dopri5Integrator<N, Problem, Scalar>::InitialStep() {
   double d0 = 0, d1 = 0;
   for (int i = 0; i < N; ++i) {
-    const double sc = atol_ + rtol_ * std::fabs(y_[i]);
-    d0 += (y_[i] / sc) * (y_[i] / sc);
-    d1 += (f_[i] / sc) * (f_[i] / sc);
+    const double sc = atol_ + rtol_ * std::fabs(Real(y_[i]));
+    d0 += (Real(y_[i]) / sc) * (Real(y_[i]) / sc);
+    d1 += (Real(f_[i]) / sc) * (Real(f_[i]) / sc);
   }
   d0 = std::sqrt(d0 / N);
   d1 = std::sqrt(d1 / N);
@@ -121,8 +128,8 @@ double Dopri5Integrator<N, Problem>::InitialStep() {
   EvalField(t_ + h0, y1, f1);
   double d2 = 0;
   for (int i = 0; i < N; ++i) {
-    const double sc = atol_ + rtol_ * std::fabs(y_[i]);
-    d2 += ((f1[i] - f_[i]) / sc) * ((f1[i] - f_[i]) / sc);
+    const double sc = atol_ + rtol_ * std::fabs(Real(y_[i]));
+    d2 += ((Real(f1[i]) - Real(f_[i])) / sc) * ((Real(f1[i]) - Real(f_[i])) / sc);
   }
   d2 = std::sqrt(d2 / N) / h0;
   const double dmax = std::max(d1, d2);
@@ -130,8 +137,8 @@ double Dopri5Integrator<N, Problem>::InitialStep() {
   return std::min(100 * h0, h1);
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::Restart(double t0, const double* y0) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::Restart(double t0, const Scalar* y0) {
   if (started_) ++stats_.reinits;
   started_ = true;
   needs_restart_ = false;
@@ -160,15 +167,15 @@ void Dopri5Integrator<N, Problem>::Restart(double t0, const double* y0) {
   std::fill(found_, found_ + kMaxRoots, 0);
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::SetStopTime(double t_stop) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::SetStopTime(double t_stop) {
   if (!(t_stop > t_)) Fail("the stop time is not ahead of the current time");
   t_stop_ = t_stop;
   has_stop_ = true;
 }
 
-template <int N, class Problem>
-bool Dopri5Integrator<N, Problem>::AnyCrossed(const double* g) const {
+template <int N, class Problem, class Scalar>
+bool Dopri5Integrator<N, Problem, Scalar>::AnyCrossed(const double* g) const {
   bool any = false;
   for (int i = 0; i < n_roots_; ++i) any = any || dopri5_detail::Crossed(g_[i], g[i], directions_[i]);
   return any;
@@ -177,8 +184,8 @@ bool Dopri5Integrator<N, Problem>::AnyCrossed(const double* g) const {
 // Bisection on the continuous extension of the last step [t_old_, t_new_] of
 // size h, whose end values of the root functions are g_new: a is before
 // every crossing, b is at or after the first one. Stops at b.
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::LocateRoot(double h, const double* g_new) {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::LocateRoot(double h, const double* g_new) {
   double a = t_old_, b = t_new_;
   State yb = y_new_;
   double gb[kMaxRoots];
@@ -206,8 +213,8 @@ void Dopri5Integrator<N, Problem>::LocateRoot(double h, const double* g_new) {
   needs_restart_ = true;
 }
 
-template <int N, class Problem>
-IntegratorReturn Dopri5Integrator<N, Problem>::Step(double tout, double& t_reached) {
+template <int N, class Problem, class Scalar>
+IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double& t_reached) {
   (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
   if (!started_) Fail("not started");
   if (needs_restart_) Fail("a root was returned: restart before stepping on");
@@ -273,8 +280,8 @@ IntegratorReturn Dopri5Integrator<N, Problem>::Step(double tout, double& t_reach
   }
 }
 
-template <int N, class Problem>
-IntegratorReturn Dopri5Integrator<N, Problem>::Advance(double tout, double& t_reached) {
+template <int N, class Problem, class Scalar>
+IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Advance(double tout, double& t_reached) {
   // Land on tout exactly rather than interpolate past it.
   if (!has_stop_ || t_stop_ > tout) SetStopTime(tout);
   for (long n = 0;; ++n) {
@@ -284,8 +291,8 @@ IntegratorReturn Dopri5Integrator<N, Problem>::Advance(double tout, double& t_re
   }
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::Interpolate(double t, double* out) const {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::Interpolate(double t, Scalar* out) const {
   if (t_new_ == t_old_ || t == t_new_) {
     std::copy(y_new_.begin(), y_new_.end(), out);
     return;
@@ -295,8 +302,8 @@ void Dopri5Integrator<N, Problem>::Interpolate(double t, double* out) const {
   std::copy(x.begin(), x.end(), out);
 }
 
-template <int N, class Problem>
-void Dopri5Integrator<N, Problem>::RootsFound(int* found) const {
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::RootsFound(int* found) const {
   std::copy(found_, found_ + n_roots_, found);
 }
 

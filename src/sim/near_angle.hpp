@@ -15,8 +15,10 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "model/plant.hpp"
+#include "sim/dual.hpp"
 
 namespace tra {
 
@@ -24,18 +26,25 @@ class NearAngles {
  public:
   static constexpr double kRadius = 1.0 / 32;
 
-  /// sin and cos of phi.
-  Angle Of(double phi) {
-    const double d = phi - centre_.phi;
-    if (!(std::fabs(d) <= kRadius)) {  // also the first call: the centre is NaN
-      centre_ = Angle(phi);
-      return centre_;
+  /// sin and cos of phi (a double, or a Dual: the centre is chosen by the
+  /// value, the expansion about it carries the derivatives).
+  template <class T>
+  AngleT<T> Of(const T& phi) {
+    const T d = phi - centre_.phi;
+    if (!(std::fabs(Real(d)) <= kRadius)) {  // also the first call: the centre is NaN
+      if constexpr (std::is_same_v<T, double>) {
+        centre_ = Angle(phi);
+        return centre_;
+      } else {
+        centre_ = Angle(Real(phi));
+        return AngleT<T>(phi);
+      }
     }
     // Estrin's scheme: two products fewer on the dependent chain than Horner's.
-    const double d2 = d * d, d4 = d2 * d2;
-    const double c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));
-    const double s = d * ((1.0 - d2 * (1.0 / 6)) + d4 * (1.0 / 120 - d2 * (1.0 / 5040)));
-    Angle a;
+    const T d2 = d * d, d4 = d2 * d2;
+    const T c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));
+    const T s = d * ((1.0 - d2 * (1.0 / 6)) + d4 * (1.0 / 120 - d2 * (1.0 / 5040)));
+    AngleT<T> a;
     a.phi = phi;
     a.sin = centre_.sin * c + centre_.cos * s;
     a.cos = centre_.cos * c - centre_.sin * s;

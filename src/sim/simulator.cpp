@@ -1,5 +1,6 @@
 #include "sim/simulator.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -9,10 +10,13 @@
 
 #include "control/controller.hpp"
 #include "metrics/metrics.hpp"
+#include "model/params_of.hpp"
 #include "model/plant.hpp"
 #include "sim/cvode/cvode.hpp"
 #include "sim/dopri5_impl.hpp"
+#include "sim/dual.hpp"
 #include "sim/near_angle.hpp"
+#include "sim/sensitivity.hpp"
 
 namespace tra {
 
@@ -44,36 +48,53 @@ constexpr int kContinuousRoots = kMassRoots + 4;
 // the piece u_a(t) = u_k + (u_a(t_a) - u_k) e^(-(t - t_a) / tau), exactly, and
 // q gains the twice-integrated exponential
 //   lag tau^2 (x - 1 + e^-x),  x = (t - t_a) / tau,  lag = b (u_a(t_a) - u_k).
-struct HeldInput {
-  double t_a = 0;    // start of the current polynomial piece
-  double q_a = 0;    // q(t_a)
-  double qd_a = 0;   // q'(t_a)
-  double accel = 0;  // q'' on the piece: b u_k - base
-  double base = 0;   // b u at the last restart, kept in the field of zeta
-  double lag = 0;    // b (u_a(t_a) - u_k); 0 for the ideal actuator
-  double tau = 0;    // actuator.tau
-  double u_k = 0;    // the held command
-  double ua_a = 0;   // u_a(t_a)
-  double Q(double t) const {
+//
+// Every part of the hybrid loop is written for a scalar T: double for a plain
+// run, a Dual (sim/dual.hpp) for a run with derivatives, whose values are the
+// plain run's bit for bit.
+template <class T>
+struct HeldInputT {
+  double t_a = 0;  // start of the current polynomial piece
+  T q_a = 0;       // q(t_a)
+  T qd_a = 0;      // q'(t_a)
+  T accel = 0;     // q'' on the piece: b u_k - base
+  T base = 0;      // b u at the last restart, kept in the field of zeta
+  T lag = 0;       // b (u_a(t_a) - u_k); 0 for the ideal actuator
+  T tau = 0;       // actuator.tau
+  T u_k = 0;       // the held command
+  T ua_a = 0;      // u_a(t_a)
+  T Q(double t) const {
+    using std::expm1;
     const double tau_ = t - t_a;
-    const double q = q_a + tau_ * (qd_a + 0.5 * accel * tau_);
-    if (lag == 0.0) return q;
-    const double x = tau_ / tau;
-    return q + lag * tau * tau * (x + std::expm1(-x));
+    const T q = q_a + tau_ * (qd_a + 0.5 * accel * tau_);
+    if (IsZero(lag)) return q;
+    const T x = tau_ / tau;
+    return q + lag * tau * tau * (x + expm1(-x));
   }
-  double Qd(double t) const {
-    const double qd = qd_a + accel * (t - t_a);
-    return lag == 0.0 ? qd : qd - lag * tau * std::expm1(-(t - t_a) / tau);
+  T Qd(double t) const {
+    using std::expm1;
+    const T qd = qd_a + accel * (t - t_a);
+    return IsZero(lag) ? qd : T(qd - lag * tau * expm1(-(t - t_a) / tau));
   }
   /// The applied input u_a(t) of a lagged actuator.
-  double Ua(double t) const { return u_k + (ua_a - u_k) * std::exp(-(t - t_a) / tau); }
+  T Ua(double t) const {
+    using std::exp;
+    return u_k + (ua_a - u_k) * exp(-(t - t_a) / tau);
+  }
 };
 
 // A piece from t_a, where q = q_a, q' = qd_a and the lagged actuator's output
 // is ua, with the held command u.
-HeldInput Piece(const Params& p, double t_a, double q_a, double qd_a, double base, double u, double ua) {
-  const double gain = p.plant.l * p.actuator.effectiveness;
-  HeldInput h{t_a, q_a, qd_a, gain * u - base, base};
+template <class T>
+HeldInputT<T> Piece(const ParamsFor<T>& p, double t_a, const T& q_a, const T& qd_a, const T& base, const T& u,
+                    const T& ua) {
+  const T gain = p.plant.l * p.actuator.effectiveness;
+  HeldInputT<T> h;
+  h.t_a = t_a;
+  h.q_a = q_a;
+  h.qd_a = qd_a;
+  h.accel = gain * u - base;
+  h.base = base;
   if (p.actuator.lagged()) {
     h.tau = p.actuator.tau;
     h.u_k = u;
@@ -85,26 +106,29 @@ HeldInput Piece(const Params& p, double t_a, double q_a, double qd_a, double bas
 
 // integral over [0, h] of u_a^2 for u_a(s) = u + (ua - u) e^(-s / tau):
 //   u^2 h + 2 u c tau (1 - e^(-h/tau)) + c^2 tau / 2 (1 - e^(-2h/tau)),  c = ua - u.
-double LaggedEffort(double u, double ua, double h, double tau) {
-  const double c = ua - u;
-  return u * u * h - 2.0 * u * c * tau * std::expm1(-h / tau) - 0.5 * c * c * tau * std::expm1(-2.0 * h / tau);
+template <class T>
+T LaggedEffort(const T& u, const T& ua, double h, const T& tau) {
+  using std::expm1;
+  const T c = ua - u;
+  return u * u * h - 2.0 * u * c * tau * expm1(-h / tau) - 0.5 * c * c * tau * expm1(-2.0 * h / tau);
 }
 
 // The computation delay (controller.delay_samples = d): the command pushed at
 // sample k comes out at sample k + d; 0 before the first one.
+template <class T>
 class DelayLine {
  public:
-  explicit DelayLine(long d) : line_(static_cast<size_t>(d), 0.0) {}
-  double Push(double u) {
+  explicit DelayLine(long d) : line_(static_cast<size_t>(d), T(0.0)) {}
+  T Push(const T& u) {
     if (line_.empty()) return u;
-    const double out = line_[next_];
+    const T out = line_[next_];
     line_[next_] = u;
     next_ = (next_ + 1) % line_.size();
     return out;
   }
 
  private:
-  std::vector<double> line_;
+  std::vector<T> line_;
   size_t next_ = 0;
 };
 
@@ -116,35 +140,39 @@ constexpr double kMaxHeldRate = 5.0;   // rad/s
 
 // What the right-hand side and the root functions read: the parameters, the
 // discrete state, and the held command (sampled mode).
-struct Hybrid {
-  const Params* p = nullptr;
+template <class T>
+struct HybridT {
+  const ParamsFor<T>* p = nullptr;
+  const Params* base = nullptr;  // the values of *p (p itself for a plain run)
   int dim = kSampledDim;  // of the stepped state
   MassMode mass;
   ContinuousBranches branches;
-  HeldInput held;       // sampled mode
-  double s_offset = 0;  // continuous mode: ed(0) + k1 e(0)
-  double dist_gain = 0; // m g / J_m: f_r = l_m dist_gain cos(phi) (the explicit sampled field)
+  HeldInputT<T> held;  // sampled mode
+  T s_offset = 0;      // continuous mode: ed(0) + k1 e(0)
+  T dist_gain = 0;     // m g / J_m: f_r = l_m dist_gain cos(phi) (the explicit sampled field)
 
   // sin and cos of phi, kept for the last angle asked for: the root
   // functions are evaluated at a step's end, where dopri5 has just evaluated
   // the field (its last stage), and a sample's row is at the state where the
   // roots were last evaluated. The same phi gives the same numbers (libm's
   // sin and cos are those of its sincos).
-  const Angle& AngleOf(double phi) const {
-    if (!(phi == angle_.phi)) {
-      angle_ = Angle(phi);
+  const AngleT<T>& AngleOf(const T& phi) const {
+    using std::sin;
+    if (!Identical(phi, angle_.phi)) {
+      angle_ = AngleT<T>(phi);
     } else if (!has_sin_) {
-      angle_.sin = std::sin(phi);
+      angle_.sin = sin(phi);
     }
     has_sin_ = true;
     return angle_;
   }
   // The same with only its cos computed (its sin is not to be read): what
   // the field needs while the mass is at rest, and a row.
-  const Angle& CosOf(double phi) const {
-    if (!(phi == angle_.phi)) {
+  const AngleT<T>& CosOf(const T& phi) const {
+    using std::cos;
+    if (!Identical(phi, angle_.phi)) {
       angle_.phi = phi;
-      angle_.cos = std::cos(phi);
+      angle_.cos = cos(phi);
       has_sin_ = false;
     }
     return angle_;
@@ -153,17 +181,38 @@ struct Hybrid {
   // The explicit integrator's sin and cos of phi (its field and root
   // functions), from the expansion of src/sim/near_angle.hpp; the same phi
   // gives the same numbers.
-  const Angle& NearAngle(double phi) const {
-    if (!(phi == angle_.phi && has_sin_)) angle_ = near_.Of(phi);
+  const AngleT<T>& NearAngle(const T& phi) const {
+    if (!(Identical(phi, angle_.phi) && has_sin_)) angle_ = near_.Of(phi);
     has_sin_ = true;
     return angle_;
   }
+  // The same for the root functions, which read values only: with
+  // derivatives, the expansion's centre moves as in the plain run and a value
+  // not cached is not cached (its derivatives are not known).
+  decltype(auto) RootAngle(double phi) const {
+    if constexpr (std::is_same_v<T, double>) {
+      return NearAngle(phi);
+    } else {
+      if (phi == angle_.phi.v && has_sin_) return Angle(ValueAngle(angle_));
+      const Angle a = near_.Of(phi);
+      angle_.phi = std::numeric_limits<double>::quiet_NaN();
+      return Angle(a);
+    }
+  }
 
  private:
-  mutable Angle angle_{std::numeric_limits<double>::quiet_NaN()};
+  static Angle ValueAngle(const AngleT<T>& a) {
+    Angle r;
+    r.phi = Real(a.phi);
+    r.sin = Real(a.sin);
+    r.cos = Real(a.cos);
+    return r;
+  }
+  mutable AngleT<T> angle_{T(std::numeric_limits<double>::quiet_NaN())};
   mutable bool has_sin_ = true;
   mutable NearAngles near_;
 };
+using Hybrid = HybridT<double>;
 
 // CVODE's error weights w_i = 1 / (rtol |y_i| + atol), as CVodeSStolerances
 // computes them, in one loop instead of its four generic vector operations
@@ -181,9 +230,16 @@ int ErrorWeights(N_Vector y, N_Vector ewt, void* data) {
   return 0;
 }
 
-Command LawAt(const Hybrid& h, double t, const double* x) {
+template <class T>
+CommandT<T> LawAt(const HybridT<T>& h, double t, const T* x) {
   return ContinuousCommand(*h.p, EvaluateReference(h.p->reference, t), x[kPhi], x[kOmega], x[kInt], x[kFhat],
                            h.s_offset, h.branches);
+}
+// The values of the law, for the root functions.
+template <class T>
+Command LawValueAt(const HybridT<T>& h, double t, const double* x) {
+  return ContinuousCommand(*h.base, EvaluateReference(h.base->reference, t), x[kPhi], x[kOmega], x[kInt], x[kFhat],
+                           Real(h.s_offset), h.branches);
 }
 
 // Sampled mode: y = (zeta, zeta', l_m, v_m), phi = zeta + q(t). kNear: the
@@ -191,80 +247,115 @@ Command LawAt(const Hybrid& h, double t, const double* x) {
 // the run's gain m g / J_m (Hybrid::dist_gain) multiplied in instead of a
 // division on every evaluation; else CVODE's, libm's angle and
 // Disturbance().
-template <bool kNear>
-void SampledFieldOf(double t, const double* x, double* dx, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const Params& p = *h.p;
+template <bool kNear, class T>
+void SampledFieldOf(double t, const T* x, T* dx, void* data) {
+  const HybridT<T>& h = *static_cast<const HybridT<T>*>(data);
+  const auto& p = *h.p;
   const bool moving = h.mass.motion != MassMode::kStuck;
-  const double angle = x[kPhi] + h.held.Q(t);
+  const T angle = x[kPhi] + h.held.Q(t);
   // at rest: no acceleration, so CVODE's form computes no sin
-  const Angle& phi = kNear ? h.NearAngle(angle) : (moving ? h.AngleOf(angle) : h.CosOf(angle));
+  const AngleT<T>& phi = kNear ? h.NearAngle(angle) : (moving ? h.AngleOf(angle) : h.CosOf(angle));
   dx[kPhi] = x[kOmega];
-  dx[kOmega] = h.held.base + (kNear ? (x[kLm] * h.dist_gain) * phi.cos : Disturbance(p, phi, x[kLm]));
-  dx[kLm] = moving ? x[kVm] : 0.0;
-  dx[kVm] = moving ? MassAcceleration(p.mass, p.plant.g, h.mass, phi) : 0.0;
+  if constexpr (kNear) {
+    dx[kOmega] = h.held.base + (x[kLm] * h.dist_gain) * phi.cos;
+  } else {
+    dx[kOmega] = h.held.base + Disturbance(p, phi, x[kLm]);
+  }
+  dx[kLm] = moving ? x[kVm] : T(0.0);
+  dx[kVm] = moving ? T(MassAcceleration(p.mass, p.plant.g, h.mass, phi)) : T(0.0);
 }
 
-template <bool kNear>
+template <bool kNear, class T>
 void SampledRootFunctionsOf(double t, const double* x, double* g, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const double angle = x[kPhi] + h.held.Q(t);
-  MassRoots(h.p->mass, h.p->plant.g, h.mass, kNear ? h.NearAngle(angle) : h.AngleOf(angle), x[kLm], x[kVm], g);
+  const HybridT<T>& h = *static_cast<const HybridT<T>*>(data);
+  const double angle = x[kPhi] + Real(h.held.Q(t));
+  if constexpr (kNear) {
+    MassRoots(h.base->mass, h.base->plant.g, h.mass, h.RootAngle(angle), x[kLm], x[kVm], g);
+  } else {
+    MassRoots(h.base->mass, h.base->plant.g, h.mass, h.AngleOf(angle), x[kLm], x[kVm], g);
+  }
 }
 
-void ContinuousField(double t, const double* x, double* dx, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const Params& p = *h.p;
-  const ReferenceValue ref = EvaluateReference(p.reference, t);
-  const Command cmd =
+template <class T>
+void ContinuousField(double t, const T* x, T* dx, void* data) {
+  const HybridT<T>& h = *static_cast<const HybridT<T>*>(data);
+  const auto& p = *h.p;
+  const ReferenceValueT<T> ref = EvaluateReference(p.reference, t);
+  const CommandT<T> cmd =
       ContinuousCommand(p, ref, x[kPhi], x[kOmega], x[kInt], x[kFhat], h.s_offset, h.branches);
-  const double u_a = p.actuator.lagged() ? x[kUa] : cmd.u;
+  const T u_a = p.actuator.lagged() ? x[kUa] : cmd.u;
   const bool moving = h.mass.motion != MassMode::kStuck;
-  const Angle& phi = moving ? h.AngleOf(x[kPhi]) : h.CosOf(x[kPhi]);  // at rest: no acceleration, no sin
+  const AngleT<T>& phi = moving ? h.AngleOf(x[kPhi]) : h.CosOf(x[kPhi]);  // at rest: no acceleration, no sin
   dx[kPhi] = x[kOmega];
   dx[kOmega] = p.plant.l * p.actuator.effectiveness * u_a + Disturbance(p, phi, x[kLm]);
-  dx[kLm] = moving ? x[kVm] : 0.0;
-  dx[kVm] = moving ? MassAcceleration(p.mass, p.plant.g, h.mass, phi) : 0.0;
+  dx[kLm] = moving ? x[kVm] : T(0.0);
+  dx[kVm] = moving ? T(MassAcceleration(p.mass, p.plant.g, h.mass, phi)) : T(0.0);
   dx[kInt] = x[kPhi] - ref.phi_d;
   const bool gradient = p.controller.type == ControllerType::kAismc &&
                         p.controller.adaptation == Adaptation::kGradient;
-  dx[kFhat] = gradient ? p.controller.gamma * cmd.s : 0.0;
+  dx[kFhat] = gradient ? T(p.controller.gamma * cmd.s) : T(0.0);
   dx[kEffort] = u_a * u_a;
   if (p.actuator.lagged()) dx[kUa] = (cmd.u - x[kUa]) / p.actuator.tau;
 }
 
 // A kink at +-limit of z, on branch b: slot A ends the linear branch upward
 // or ends the +1 branch; slot B likewise downward. All count rising roots.
-void KinkRoots(double z, double limit, int b, double* g) {
-  g[0] = b == 0 ? z - limit : (b > 0 ? limit - z : -1.0);
-  g[1] = b == 0 ? -z - limit : (b < 0 ? z + limit : -1.0);
+template <class Z, class L, class G>
+void KinkRoots(const Z& z, const L& limit, int b, G* g) {
+  g[0] = b == 0 ? G(z - limit) : (b > 0 ? G(limit - z) : G(-1.0));
+  g[1] = b == 0 ? G(-z - limit) : (b < 0 ? G(z + limit) : G(-1.0));
 }
 
-void ContinuousRootFunctions(double t, const double* x, double* g, void* data) {
-  const Hybrid& h = *static_cast<const Hybrid*>(data);
-  const Params& p = *h.p;
-  MassRoots(p.mass, p.plant.g, h.mass, h.AngleOf(x[kPhi]), x[kLm], x[kVm], g);
-  const Command cmd = LawAt(h, t, x);
-  KinkRoots(cmd.u_cmd, p.actuator.u_max, h.branches.clamp, g + kClampRoot);
+// The root functions of continuous mode at (t, x): p, x and the law of any
+// scalar (the values, or a Dual for an event's derivatives).
+template <class Pr, class S>
+void ContinuousRootsOf(const Pr& p, const ReferenceValueT<S>& ref, const S* x, const S& s_offset, MassMode mass,
+                       ContinuousBranches branches, const AngleT<S>& phi, S* g) {
+  MassRoots(p.mass, p.plant.g, mass, phi, x[kLm], x[kVm], g);
+  const CommandT<S> cmd = ContinuousCommand(p, ref, x[kPhi], x[kOmega], x[kInt], x[kFhat], s_offset, branches);
+  KinkRoots(cmd.u_cmd, p.actuator.u_max, branches.clamp, g + kClampRoot);
   if (p.controller.type == ControllerType::kAismc) {
-    KinkRoots(cmd.s, p.controller.Gamma, h.branches.sat, g + kSatRoot);
+    KinkRoots(cmd.s, p.controller.Gamma, branches.sat, g + kSatRoot);
   } else {
-    g[kSatRoot] = g[kSatRoot + 1] = -1.0;
+    g[kSatRoot] = g[kSatRoot + 1] = S(-1.0);
+  }
+}
+
+template <class T>
+void ContinuousRootFunctions(double t, const double* x, double* g, void* data) {
+  const HybridT<T>& h = *static_cast<const HybridT<T>*>(data);
+  const Params& p = *h.base;
+  if constexpr (std::is_same_v<T, double>) {
+    ContinuousRootsOf(p, EvaluateReference(p.reference, t), x, h.s_offset, h.mass, h.branches, h.AngleOf(x[kPhi]),
+                      g);
+  } else {
+    ContinuousRootsOf(p, EvaluateReference(p.reference, t), x, Real(h.s_offset), h.mass, h.branches, Angle(x[kPhi]),
+                      g);
   }
 }
 
 // The explicit integrator's forms of the four, inlined into its stages.
-struct SampledProblem {
-  void Field(double t, const double* x, double* dx, void* data) const { SampledFieldOf<true>(t, x, dx, data); }
-  void Roots(double t, const double* x, double* g, void* data) const { SampledRootFunctionsOf<true>(t, x, g, data); }
+template <class T>
+struct SampledProblemT {
+  void Field(double t, const T* x, T* dx, void* data) const { SampledFieldOf<true>(t, x, dx, data); }
+  void Roots(double t, const double* x, double* g, void* data) const {
+    SampledRootFunctionsOf<true, T>(t, x, g, data);
+  }
 };
-struct ContinuousProblem {
-  void Field(double t, const double* x, double* dx, void* data) const { ContinuousField(t, x, dx, data); }
-  void Roots(double t, const double* x, double* g, void* data) const { ContinuousRootFunctions(t, x, g, data); }
+template <class T>
+struct ContinuousProblemT {
+  void Field(double t, const T* x, T* dx, void* data) const { ContinuousField(t, x, dx, data); }
+  void Roots(double t, const double* x, double* g, void* data) const { ContinuousRootFunctions<T>(t, x, g, data); }
 };
-using SampledDopri5 = Dopri5Integrator<kSampledDim, SampledProblem>;
-using ContinuousDopri5 = Dopri5Integrator<kContinuousDim, ContinuousProblem>;
-using LaggedDopri5 = Dopri5Integrator<kLaggedDim, ContinuousProblem>;
+template <class T>
+using SampledDopri5T = Dopri5Integrator<kSampledDim, SampledProblemT<T>, T>;
+template <class T>
+using ContinuousDopri5T = Dopri5Integrator<kContinuousDim, ContinuousProblemT<T>, T>;
+template <class T>
+using LaggedDopri5T = Dopri5Integrator<kLaggedDim, ContinuousProblemT<T>, T>;
+using SampledDopri5 = SampledDopri5T<double>;
+using ContinuousDopri5 = ContinuousDopri5T<double>;
+using LaggedDopri5 = LaggedDopri5T<double>;
 
 // CVODE's forms of the four.
 int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
@@ -272,7 +363,7 @@ int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   return 0;
 }
 int SampledRoots(double t, N_Vector y, double* g, void* data) {
-  SampledRootFunctionsOf<false>(t, N_VGetArrayPointer(y), g, data);
+  SampledRootFunctionsOf<false, double>(t, N_VGetArrayPointer(y), g, data);
   return 0;
 }
 int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
@@ -280,7 +371,7 @@ int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   return 0;
 }
 int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
-  ContinuousRootFunctions(t, N_VGetArrayPointer(y), g, data);
+  ContinuousRootFunctions<double>(t, N_VGetArrayPointer(y), g, data);
   return 0;
 }
 
@@ -290,8 +381,8 @@ void SetUp(CvodeIntegrator& cv, const Params& p, Hybrid& h) {
   cv.ResetStats();
   cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
 }
-template <int N, class Problem>
-void SetUp(Dopri5Integrator<N, Problem>& cv, const Params& p, Hybrid& h) {
+template <int N, class Problem, class T>
+void SetUp(Dopri5Integrator<N, Problem, T>& cv, const ParamsFor<T>& p, HybridT<T>& h) {
   cv.SetUserData(&h);
   cv.ResetStats();
   cv.SetTolerances(p.sim.rtol, p.sim.atol);
@@ -299,9 +390,10 @@ void SetUp(Dopri5Integrator<N, Problem>& cv, const Params& p, Hybrid& h) {
 
 int NextBranch(int b, bool slot_a) { return b == 0 ? (slot_a ? 1 : -1) : 0; }
 
-bool AllFinite(const double* x, int n) {
+template <class T>
+bool AllFinite(const T* x, int n) {
   for (int i = 0; i < n; ++i)
-    if (!std::isfinite(x[i])) return false;
+    if (!std::isfinite(Real(x[i]))) return false;
   return true;
 }
 
@@ -327,28 +419,43 @@ void StopSolverFailure(SimResult& result, const SolverError& e) {
 }
 
 // Common set-up of both modes: the initial continuous and discrete state.
-void InitialState(const Params& p, double* x, MassMode& mode) {
-  x[kPhi] = DegToRad(p.sim.phi0_deg);
+template <class T>
+void InitialState(const ParamsFor<T>& p, T* x, MassMode& mode) {
+  x[kPhi] = DegToRadOf(p.sim.phi0_deg);
   x[kOmega] = p.sim.phi_dot0;
   x[kLm] = p.mass.l_init;
   x[kVm] = p.mass.v_init;
-  mode = InitialMassMode(p.mass, x[kPhi]);
+  mode = InitialMassMode(static_cast<const MassParams&>(p.mass), Real(x[kPhi]));
   if (mode.motion == MassMode::kStuck) {
     x[kVm] = 0.0;
     if (mode.stop != 0) x[kLm] = mode.stop * p.mass.l_max;
   }
 }
 
+// A stop takes precedence over a velocity zero found at the same instant.
+constexpr int kMassOrder[kMassRoots] = {1, 0, 2, 3};
+
 // Handles a root return of the mass's slots. Returns true if one was found.
-bool HandleMassRoots(const Params& p, const int* found, double t, double* x, MassMode& mode,
-                     std::vector<MassEvent>& events) {
-  // A stop takes precedence over a velocity zero found at the same instant.
-  static constexpr int kOrder[kMassRoots] = {1, 0, 2, 3};
-  for (int slot : kOrder) {
+// With derivatives, the reset (l_m to the stop, v_m to 0) carries the
+// derivatives of the stop's position and of 0.
+template <class Pr, class T>
+bool HandleMassRoots(const Pr& p, const int* found, double t, T* x, MassMode& mode, std::vector<MassEvent>& events,
+                     int* n_kinds = nullptr) {
+  for (int slot : kMassOrder) {
     if (!found[slot]) continue;
     EventKind kinds[2];
-    const int n = ApplyMassRoot(p.mass, slot, x[kPhi], mode, x[kLm], x[kVm], kinds);
+    double l_m = Real(x[kLm]), v_m = Real(x[kVm]);
+    const double l_before = l_m;
+    const int n = ApplyMassRoot(static_cast<const MassParams&>(p.mass), slot, Real(x[kPhi]), mode, l_m, v_m, kinds);
+    if constexpr (std::is_same_v<T, double>) {
+      x[kLm] = l_m;
+      x[kVm] = v_m;
+    } else {
+      if (l_m != l_before) x[kLm] = (l_m > 0 ? 1.0 : -1.0) * p.mass.l_max;
+      if (v_m == 0.0) x[kVm] = T(0.0);
+    }
     for (int i = 0; i < n; ++i) events.push_back({t, kinds[i]});
+    if (n_kinds) *n_kinds = n;
     return true;
   }
   return false;
@@ -380,13 +487,189 @@ class EventBudget {
   int count_ = 0;
 };
 
+// ---- derivatives (a run on Dual scalars only)
+
+// The derivatives of the metrics of MODEL.md 6 that have one, accumulated as
+// MetricsAccumulator accumulates their values, and the first obstruction.
+template <class T>
+class Tangents {
+ public:
+  Tangents(const ParamsFor<T>& p, const T& phi0, int n_options, Sensitivity& out, const TangentObserver& observer)
+      : p_(p),
+        n_(n_options),
+        out_(out),
+        observer_(observer),
+        continuous_(p.continuous()),
+        constant_ref_(p.reference.type == ReferenceType::kConstant),
+        lagged_(p.actuator.lagged()),
+        step_(p.GridStep()),
+        phi0_(phi0),
+        phi_d_const_(DegToRadOf(p.reference.value_deg)) {}
+
+  /// The first obstruction only.
+  void Note(double t, const char* kind, const std::string& reason) {
+    if (out_.obstruction.found()) return;
+    out_.obstruction.t = t;
+    out_.obstruction.kind = kind;
+    out_.obstruction.reason = reason;
+  }
+  bool valid() const { return !out_.obstruction.found(); }
+
+  /// A transition at t whose time has the derivative tau.
+  void Event(double t, const std::string& kind, const T& tau) {
+    Sensitivity::EventDerivative e;
+    e.t = t;
+    e.kind = kind;
+    e.dt.assign(tau.d.begin(), tau.d.begin() + n_);
+    out_.event_time.push_back(std::move(e));
+  }
+
+  /// The command of a sample: a kink of the law exactly at its corner has no derivative.
+  void CheckCommand(double t, const CommandT<T>& cmd) {
+    const auto& c = p_.controller;
+    const double u_max = Real(p_.actuator.u_max);
+    if (std::fabs(Real(cmd.u_cmd)) == u_max)
+      Note(t, "clamp", "the command is exactly at the actuator limit (the clamp's corner)");
+    if (c.type != ControllerType::kAismc) return;
+    if (c.switching == Switching::kSat && std::fabs(Real(cmd.s)) == Real(c.Gamma))
+      Note(t, "sat", "|s| is exactly Gamma (the boundary layer's corner)");
+    if (c.switching == Switching::kSign && Real(cmd.s) == 0.0 && Varies(cmd.s))
+      Note(t, "sign", "s = 0 under sign switching, with a derivative of s that is not zero");
+  }
+
+  /// Grid row at t: the true state x (phi, omega, l_m, v_m), the command, the applied input u.
+  void Row(double t, const T* x, const T& phi_ref, const CommandT<T>& cmd, const T& u) {
+    using std::fabs;
+    const T err = x[kPhi] - phi_ref;
+    sum_sq_err_ += err * err;
+    if (rows_ > 0) {
+      const T du = u - u_prev_;
+      if (Real(du) == 0.0 && Varies(du) && !metric_why_.count("tv_u"))
+        metric_why_["tv_u"] = "u repeats a value at t = " + TimeText(t) + " with another derivative (|du| has none)";
+      tv_ += fabs(du);
+      if (!continuous_) effort_ += lagged_ ? pending_effort_ : pending_u_ * pending_u_ * step_;
+    }
+    Max(fabs(u), max_abs_u_, max_tie_);
+    u_prev_ = u;
+    pending_u_ = u;
+    if (constant_ref_) {
+      const double span = Real(phi_d_const_) - Real(phi0_);
+      const double dir = (span > 0) - (span < 0);
+      Max(dir * (x[kPhi] - phi_d_const_), max_excursion_, excursion_tie_);
+    }
+    ++rows_;
+    if (!observer_) return;
+    const T columns[kTangentColumns] = {x[kPhi], x[kOmega], x[kLm], x[kVm], cmd.u_cmd, u, cmd.s, cmd.f_hat};
+    row_.resize(static_cast<size_t>(n_) * kTangentColumns);
+    for (int j = 0; j < n_; ++j)
+      for (int c = 0; c < kTangentColumns; ++c) row_[static_cast<size_t>(j * kTangentColumns + c)] = columns[c].d[j];
+    observer_(t, row_.data(), valid());
+  }
+  void SetPendingEffort(const T& e) { pending_effort_ = e; }
+  void SetEffort(const T& e) { effort_ = e; }
+
+  /// The gradients into out (none with an obstruction).
+  void Finish() {
+    if (rows_ == 0 || !valid()) return;
+    using std::sqrt;
+    const T rmse = sqrt(sum_sq_err_ / static_cast<double>(rows_));
+    Put("rmse_rad", rmse);
+    Put("rmse_deg", rmse * (180.0 / kPi));
+    Put("effort", effort_);
+    if (!metric_why_.count("tv_u")) Put("tv_u", tv_);
+    if (max_tie_) {
+      metric_why_["max_abs_u"] = "the max of |u| is attained at rows with different derivatives";
+    } else {
+      Put("max_abs_u", max_abs_u_);
+    }
+    if (constant_ref_) {
+      const T span = fabs(phi_d_const_ - phi0_);
+      if (Real(span) > 0) {
+        if (excursion_tie_) {
+          metric_why_["overshoot_pct"] = "the largest excursion is attained at rows with different derivatives";
+        } else {
+          Put("overshoot_pct", 100.0 * max_excursion_ / span);
+        }
+      }
+    }
+    out_.metric_status = metric_why_;
+  }
+
+ private:
+  // m = max(m, v), noting a tie of values whose derivatives differ.
+  static void Max(const T& v, T& m, bool& tie) {
+    if (v > m) {
+      m = v;
+      tie = false;
+    } else if (Real(v) == Real(m) && !Identical(v, m)) {
+      tie = true;
+    }
+  }
+  void Put(const std::string& name, const T& v) { out_.gradient[name].assign(v.d.begin(), v.d.begin() + n_); }
+
+  const ParamsFor<T>& p_;
+  int n_;
+  Sensitivity& out_;
+  const TangentObserver& observer_;
+  bool continuous_, constant_ref_, lagged_;
+  double step_;
+  T phi0_, phi_d_const_;
+  long rows_ = 0;
+  T sum_sq_err_ = 0, effort_ = 0, tv_ = 0, u_prev_ = 0, max_abs_u_ = 0, pending_u_ = 0, pending_effort_ = 0;
+  T max_excursion_ = 0;
+  bool max_tie_ = false, excursion_tie_ = false;
+  std::map<std::string, std::string> metric_why_;
+  std::vector<double> row_;
+};
+
+// For a plain run: nothing.
+template <>
+class Tangents<double> {};
+
+// The jump of the derivatives at a transition at t (MODEL.md's events): with
+// g the event function, f- and f+ the fields before and after, and s the
+// derivative of the state at fixed time,
+//   dt_e/dp = -(dg/dx s + dg/dp) / (dg/dx f- + dg/dt),
+//   s+ = R_x (s + f- dt_e/dp) + R_p - f+ dt_e/dp   (R the reset: l_m to a stop, v_m to 0).
+// `g` is the event function with derivatives, `rate` its time derivative along
+// f-. Adds f- tau to x (before the reset); returns tau.
+template <class T>
+T JumpTime(const T& g, double rate, const double* f_minus, T* x, int dim, double t, Tangents<T>& tangents) {
+  T tau = 0.0;
+  if (!(rate != 0.0) || !std::isfinite(rate)) {
+    tangents.Note(t, "grazing", "the event function's rate along the flow is zero at the event (a grazing event)");
+    return tau;
+  }
+  for (size_t j = 0; j < tau.d.size(); ++j) tau.d[j] = -g.d[j] / rate;
+  for (int i = 0; i < dim; ++i)
+    for (size_t j = 0; j < tau.d.size(); ++j) x[i].d[j] += f_minus[i] * tau.d[j];
+  return tau;
+}
+template <class T>
+void JumpAfter(const T& tau, const double* f_plus, T* x, int dim) {
+  for (int i = 0; i < dim; ++i)
+    for (size_t j = 0; j < tau.d.size(); ++j) x[i].d[j] -= f_plus[i] * tau.d[j];
+}
+
+int CountFound(const int* found, int from, int to) {
+  int n = 0;
+  for (int i = from; i < to; ++i) n += found[i] != 0;
+  return n;
+}
+int FirstMassSlot(const int* found) {
+  for (int slot : kMassOrder)
+    if (found[slot]) return slot;
+  return -1;
+}
+
 // Sampled mode between two samples: the discrete state and the held command
 // (in h), the physical state x at the last sample or transition, and the
 // stepped state z = (zeta, zeta', l_m, v_m), phi = zeta + q(t).
-struct SampledState {
-  Hybrid h;
-  std::array<double, kSampledDim> x{};
-  std::array<double, kSampledDim> z{};
+template <class T>
+struct SampledStateT {
+  HybridT<T> h;
+  std::array<T, kSampledDim> x{};
+  std::array<T, kSampledDim> z{};
 
   // x from z at t.
   void ToPhysical(double t) {
@@ -397,21 +680,72 @@ struct SampledState {
   }
 };
 
+// The physical field of sampled mode (phi, omega, l_m, v_m)' at the values of
+// x, with the applied input ua, in the mass mode `mode`.
+template <class T>
+void SampledPhysicalField(const Params& p, const T* x, double ua, MassMode mode, double* f) {
+  const Angle a(Real(x[kPhi]));
+  const bool moving = mode.motion != MassMode::kStuck;
+  f[kPhi] = Real(x[kOmega]);
+  f[kOmega] = p.plant.l * p.actuator.effectiveness * ua + Disturbance(p, a, Real(x[kLm]));
+  f[kLm] = moving ? Real(x[kVm]) : 0.0;
+  f[kVm] = moving ? MassAcceleration(p.mass, p.plant.g, mode, a) : 0.0;
+}
+
+// The time derivative along f of mass slot `slot` at the values of x.
+template <class T>
+double MassRootRate(const Params& p, MassMode mode, const T* x, const double* f, int slot) {
+  using D = Dual<1>;
+  const D phi(Real(x[kPhi]), {f[kPhi]}), l(Real(x[kLm]), {f[kLm]}), v(Real(x[kVm]), {f[kVm]});
+  D g[kMassRoots];
+  MassRoots(p.mass, p.plant.g, mode, AngleT<D>(phi), l, v, g);
+  return g[slot].d[0];
+}
+
+// A transition of the mass at t in sampled mode, with derivatives: the
+// event time's derivative and the jump of the state's derivatives.
+template <class T>
+void SampledMassJump(SampledStateT<T>& s, const int* found, double t, const T& u, std::vector<MassEvent>& events,
+                     Tangents<T>& tangents) {
+  const auto& p = *s.h.p;
+  const Params& b = *s.h.base;
+  if (CountFound(found, 0, kMassRoots) > 1)
+    tangents.Note(t, "simultaneous", "two transitions of the mass at one instant");
+  const int slot = FirstMassSlot(found);
+  const double ua = Real(p.actuator.lagged() ? s.h.held.Ua(t) : u);
+  double f_minus[kSampledDim], f_plus[kSampledDim];
+  SampledPhysicalField(b, s.x.data(), ua, s.h.mass, f_minus);
+  T g[kMassRoots];
+  MassRoots(p.mass, p.plant.g, s.h.mass, AngleT<T>(s.x[kPhi]), s.x[kLm], s.x[kVm], g);
+  const double rate = MassRootRate(b, s.h.mass, s.x.data(), f_minus, slot);
+  const T tau = JumpTime(g[slot], rate, f_minus, s.x.data(), kSampledDim, t, tangents);
+  const size_t before = events.size();
+  int n = 0;
+  HandleMassRoots(p, found, t, s.x.data(), s.h.mass, events, &n);
+  if (n == 0) tangents.Note(t, "touch", "the mass's velocity touched zero and it slipped on the same way");
+  if (slot == 0 && std::fabs(std::sin(Real(s.x[kPhi]))) == b.mass.mu_s * std::cos(Real(s.x[kPhi])))
+    tangents.Note(t, "stick", "the mass stopped exactly at the break-away threshold (stick or slip is undecided)");
+  SampledPhysicalField(b, s.x.data(), ua, s.h.mass, f_plus);
+  JumpAfter(tau, f_plus, s.x.data(), kSampledDim);
+  for (size_t i = before; i < events.size(); ++i) tangents.Event(t, EventName(events[i].kind), tau);
+}
+
 // Restarts the integrator at time `at` from the physical state x, with the
 // held command u and the lagged actuator's output ua there: q = 0 from here,
 // its acceleration in the field of zeta.
-template <class Integrator>
-void RestartHeld(Integrator& cv, SampledState& s, double at, double u, double ua) {
-  const Params& p = *s.h.p;
+template <class Integrator, class T>
+void RestartHeld(Integrator& cv, SampledStateT<T>& s, double at, const T& u, const T& ua) {
+  const auto& p = *s.h.p;
   s.z = s.x;
-  s.h.held = Piece(p, at, 0.0, 0.0, p.plant.l * p.actuator.effectiveness * u, u, ua);
+  s.h.held = Piece(p, at, T(0.0), T(0.0), T(p.plant.l * p.actuator.effectiveness * u), u, ua);
   cv.Restart(at, s.z.data());
 }
 
 // Integrates up to the next sample instant t_next with the held command u,
 // restarting at every transition of the mass. Returns the time reached.
-template <class Integrator>
-double IntegrateToSample(Integrator& cv, SampledState& s, double t_next, double u, std::vector<MassEvent>& events) {
+template <class Integrator, class T>
+double IntegrateToSample(Integrator& cv, SampledStateT<T>& s, double t_next, const T& u,
+                         std::vector<MassEvent>& events, Tangents<T>* tangents) {
   int found[kSampledRoots];
   double t = 0;
   EventBudget budget;
@@ -423,7 +757,11 @@ double IntegrateToSample(Integrator& cv, SampledState& s, double t_next, double 
     budget.Note(t);
     cv.RootsFound(found);
     s.ToPhysical(t);
-    HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, events);
+    if constexpr (std::is_same_v<T, double>) {
+      HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, events);
+    } else {
+      SampledMassJump(s, found, t, u, events, *tangents);
+    }
     // the mass changed mode: a new field, a new start
     RestartHeld(cv, s, t, u, s.h.p->actuator.lagged() ? s.h.held.Ua(t) : u);
     if (TooClose(t, t_next)) break;
@@ -434,21 +772,37 @@ double IntegrateToSample(Integrator& cv, SampledState& s, double t_next, double 
 
 // The row of sample instant t_k: the physical state, the measurement y, the
 // command computed from it and the input u applied at t_k.
-TrajectoryRow SampledRow(const SampledState& s, double t_k, const ReferenceValue& ref, double y, const Command& cmd,
-                         double u) {
-  const Params& p = *s.h.p;
+template <class T>
+TrajectoryRow SampledRow(const SampledStateT<T>& s, double t_k, const ReferenceValueT<T>& ref, const T& y,
+                         const CommandT<T>& cmd, const T& u) {
+  const auto& p = *s.h.p;
   const auto& x = s.x;
-  return TrajectoryRow{t_k,       x[kPhi], x[kOmega], x[kLm], x[kVm],
-                       ref.phi_d, y,       cmd.u_cmd, u,      cmd.s,
-                       cmd.f_hat, Disturbance(p, s.h.CosOf(x[kPhi]), x[kLm]), s.h.mass.Reported(x[kVm])};
+  return TrajectoryRow{t_k,
+                       Real(x[kPhi]),
+                       Real(x[kOmega]),
+                       Real(x[kLm]),
+                       Real(x[kVm]),
+                       Real(ref.phi_d),
+                       Real(y),
+                       Real(cmd.u_cmd),
+                       Real(u),
+                       Real(cmd.s),
+                       Real(cmd.f_hat),
+                       Real(Disturbance(p, s.h.CosOf(x[kPhi]), x[kLm])),
+                       s.h.mass.Reported(Real(x[kVm]))};
 }
 
-template <class Integrator>
-SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observer,
-                     const std::vector<NoiseSample>* noise) {
+// The parameters' values: p itself, or the Params a ParamsOf shadows.
+inline const Params& ValuesOf(const Params& p) { return p; }
+
+template <class T, class Integrator>
+SimResult RunSampled(Integrator& cv, const ParamsFor<T>& p, const RowObserver& observer,
+                     const std::vector<NoiseSample>* noise, Tangents<T>* tangents = nullptr) {
   SimResult result;
-  SampledState s;
+  SampledStateT<T> s;
+  const Params& values = static_cast<const Params&>(p);
   s.h.p = &p;
+  s.h.base = &values;
   s.h.dist_gain = p.mass.m * p.plant.g / p.mass.J_m;
   SetUp(cv, p, s.h);
   int dirs[kSampledRoots];
@@ -456,11 +810,11 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
   cv.SetRootDirections(dirs, kSampledRoots);
 
   InitialState(p, s.x.data(), s.h.mass);
-  MetricsAccumulator metrics(p, s.x[kPhi]);
-  SampledController controller(p);
-  DelayLine delay(p.controller.delay_samples);
+  MetricsAccumulator metrics(values, Real(s.x[kPhi]));
+  SampledControllerT<ParamsFor<T>, T> controller(p);
+  DelayLine<T> delay(p.controller.delay_samples);
   const bool lagged = p.actuator.lagged();
-  double ua = 0.0;  // lagged actuator: u_a(t_k), u_a(0) = 0
+  T ua = 0.0;  // lagged actuator: u_a(t_k), u_a(0) = 0
   NoiseGenerator generator(p.sensor.seed, DegToRad(p.sensor.noise_std_deg), DegToRad(p.sensor.rate_noise_std_deg));
 
   const long n = p.GridIntervals();
@@ -471,31 +825,39 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
   try {
     for (long k = 0; k <= n; ++k) {
       const double t_k = static_cast<double>(k) * ts;
-      const double q = s.h.held.Q(t_k), qd = s.h.held.Qd(t_k);
+      const T q = s.h.held.Q(t_k), qd = s.h.held.Qd(t_k);
       s.ToPhysical(t_k);
       const NoiseSample nk = noise ? (*noise)[static_cast<size_t>(k)] : generator.Next();
-      const ReferenceValue ref = EvaluateReference(p.reference, t_k);
-      const double y = s.x[kPhi] + nk.n_phi;
-      const Command cmd = controller.Step(y, s.x[kOmega] + nk.n_rate, ref);
-      const double applied = delay.Push(cmd.u);  // held on [t_k, t_k+1)
+      const ReferenceValueT<T> ref = EvaluateReference(p.reference, t_k);
+      const T y = s.x[kPhi] + nk.n_phi;
+      const CommandT<T> cmd = controller.Step(y, s.x[kOmega] + nk.n_rate, ref);
+      const T applied = delay.Push(cmd.u);  // held on [t_k, t_k+1)
       if (lagged && k > 0) ua = s.h.held.Ua(t_k);
       const TrajectoryRow row = SampledRow(s, t_k, ref, y, cmd, lagged ? ua : applied);
-      if (!std::isfinite(cmd.u_cmd)) {
+      if (!std::isfinite(row.u_cmd)) {
         StopNonFinite(result, "the command", t_k);
         break;
       }
       metrics.Add(row);
-      if (lagged) metrics.SetPendingEffort(LaggedEffort(applied, ua, ts, p.actuator.tau));
+      if (lagged) {
+        const T effort = LaggedEffort(applied, ua, ts, p.actuator.tau);
+        metrics.SetPendingEffort(Real(effort));
+        if constexpr (IsDual<T>::value) tangents->SetPendingEffort(effort);
+      }
+      if constexpr (IsDual<T>::value) {
+        tangents->CheckCommand(t_k, cmd);
+        tangents->Row(t_k, s.x.data(), ref.phi_d, cmd, lagged ? ua : applied);
+      }
       if (observer) observer(row);
       ++result.rows;
       if (k == n) break;
 
-      if (k == 0 || restart_every_sample || std::fabs(q) > kMaxHeldAngle || std::fabs(qd) > kMaxHeldRate) {
+      if (k == 0 || restart_every_sample || std::fabs(Real(q)) > kMaxHeldAngle || std::fabs(Real(qd)) > kMaxHeldRate) {
         RestartHeld(cv, s, t_k, applied, ua);
       } else {
         s.h.held = Piece(p, t_k, q, qd, s.h.held.base, applied, ua);
       }
-      const double t = IntegrateToSample(cv, s, static_cast<double>(k + 1) * ts, applied, result.events);
+      const double t = IntegrateToSample(cv, s, static_cast<double>(k + 1) * ts, applied, result.events, tangents);
       if (!AllFinite(s.z.data(), kSampledDim)) {
         StopNonFinite(result, "the state", t);
         break;
@@ -512,43 +874,60 @@ SimResult RunSampled(Integrator& cv, const Params& p, const RowObserver& observe
 // Continuous mode: the initial state of the plant and of the controller
 // (I = 0, f_hat = f_hat_init, no effort yet), the offset of s that makes
 // s(0) = 0, and the branches of the two kinks at t = 0.
-void InitialContinuousState(const Params& p, double* x, Hybrid& h) {
+template <class T>
+void InitialContinuousState(const ParamsFor<T>& p, T* x, HybridT<T>& h) {
   InitialState(p, x, h.mass);
   x[kInt] = 0.0;
   x[kFhat] = p.controller.f_hat_init;
   x[kEffort] = 0.0;
   if (p.actuator.lagged()) x[kUa] = 0.0;
-  const ReferenceValue ref0 = EvaluateReference(p.reference, 0.0);
-  h.s_offset = SlidingOffset(p.controller, x[kPhi] - ref0.phi_d, x[kOmega] - ref0.phi_d_dot);
-  const Command c0 = LawAt(h, 0.0, x);
-  const double u_max = p.actuator.u_max;
+  const ReferenceValueT<T> ref0 = EvaluateReference(p.reference, 0.0);
+  h.s_offset = SlidingOffset(p.controller, T(x[kPhi] - ref0.phi_d), T(x[kOmega] - ref0.phi_d_dot));
+  const CommandT<T> c0 = LawAt(h, 0.0, x);
+  const double u_max = Real(p.actuator.u_max);
   h.branches.clamp = c0.u_cmd >= u_max ? 1 : (c0.u_cmd <= -u_max ? -1 : 0);
-  const double G = p.controller.Gamma;
+  const double G = Real(p.controller.Gamma);
   h.branches.sat = c0.s >= G ? 1 : (c0.s <= -G ? -1 : 0);
 }
 
 // Continuous mode's output: the grid rows to the observer and the metrics,
 // and the time spent on a limited branch of the clamp (|u_cmd| >= u_max).
+template <class T>
 struct ContinuousOutput {
-  const Hybrid& h;
+  const HybridT<T>& h;
   MetricsAccumulator& metrics;
   const RowObserver& observer;
   SimResult& result;
+  Tangents<T>* tangents = nullptr;
   double saturated_time = 0;     // over the closed saturated intervals
   double t_saturated_since = 0;  // start of the current one, when the clamp is on
 
   // Emits the row at t_j from the state xs there (on the current branches).
-  void Emit(double t_j, const double* xs) {
-    const Params& p = *h.p;
-    const ReferenceValue ref = EvaluateReference(p.reference, t_j);
-    const Command cmd = LawAt(h, t_j, xs);
-    const double u_a = p.actuator.lagged() ? xs[kUa] : cmd.u;
-    TrajectoryRow row{t_j,       xs[kPhi], xs[kOmega], xs[kLm], xs[kVm],
-                      ref.phi_d, xs[kPhi], cmd.u_cmd,  u_a,     cmd.s,
-                      cmd.f_hat, Disturbance(p, h.CosOf(xs[kPhi]), xs[kLm]), h.mass.Reported(xs[kVm])};
+  void Emit(double t_j, const T* xs) {
+    const auto& p = *h.p;
+    const ReferenceValueT<T> ref = EvaluateReference(p.reference, t_j);
+    const CommandT<T> cmd = LawAt(h, t_j, xs);
+    const T u_a = p.actuator.lagged() ? xs[kUa] : cmd.u;
+    TrajectoryRow row{t_j,
+                      Real(xs[kPhi]),
+                      Real(xs[kOmega]),
+                      Real(xs[kLm]),
+                      Real(xs[kVm]),
+                      Real(ref.phi_d),
+                      Real(xs[kPhi]),
+                      Real(cmd.u_cmd),
+                      Real(u_a),
+                      Real(cmd.s),
+                      Real(cmd.f_hat),
+                      Real(Disturbance(p, h.CosOf(xs[kPhi]), xs[kLm])),
+                      h.mass.Reported(Real(xs[kVm]))};
     metrics.Add(row);
     const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
-    metrics.SetIntegrals(xs[kEffort], sat_now, t_j);
+    metrics.SetIntegrals(Real(xs[kEffort]), sat_now, t_j);
+    if constexpr (IsDual<T>::value) {
+      tangents->Row(t_j, xs, ref.phi_d, cmd, u_a);
+      tangents->SetEffort(xs[kEffort]);
+    }
     if (observer) observer(row);
     ++result.rows;
   }
@@ -556,7 +935,8 @@ struct ContinuousOutput {
 
 // Applies a root of the clamp's or the sat's slots at t: the branch moves on,
 // and a saturated interval opens or closes.
-void HandleKinkRoots(const int* found, double t, Hybrid& h, ContinuousOutput& out) {
+template <class T>
+void HandleKinkRoots(const int* found, double t, HybridT<T>& h, ContinuousOutput<T>& out) {
   for (int slot = kClampRoot; slot < kClampRoot + 2; ++slot) {
     if (!found[slot]) continue;
     const int next = NextBranch(h.branches.clamp, slot == kClampRoot);
@@ -572,6 +952,51 @@ void HandleKinkRoots(const int* found, double t, Hybrid& h, ContinuousOutput& ou
   }
 }
 
+// The values of the continuous field at the state x.
+template <class T>
+void ContinuousFieldValues(const HybridT<T>& h, double t, const T* x, double* f) {
+  std::array<T, kLaggedDim> dx{};
+  ContinuousField(t, x, dx.data(), const_cast<HybridT<T>*>(&h));
+  for (int i = 0; i < h.dim; ++i) f[i] = Real(dx[i]);
+}
+
+// A transition at t in continuous mode, with derivatives (see JumpTime).
+template <class T>
+void ContinuousJump(HybridT<T>& h, const int* found, double t, T* x, ContinuousOutput<T>& out,
+                    std::vector<MassEvent>& events, Tangents<T>& tangents) {
+  const auto& p = *h.p;
+  const Params& b = *h.base;
+  const int n_found = CountFound(found, 0, kContinuousRoots);
+  if (n_found > 1) tangents.Note(t, "simultaneous", "two transitions at one instant");
+  int slot = FirstMassSlot(found);
+  if (slot < 0)
+    for (int i = kClampRoot; i < kContinuousRoots && slot < 0; ++i)
+      if (found[i]) slot = i;
+  double f_minus[kLaggedDim], f_plus[kLaggedDim];
+  ContinuousFieldValues(h, t, x, f_minus);
+  // the event function with the derivatives, and its rate along the flow
+  T g[kContinuousRoots];
+  ContinuousRootsOf(p, EvaluateReference(p.reference, t), x, h.s_offset, h.mass, h.branches, AngleT<T>(x[kPhi]), g);
+  using D = Dual<1>;
+  D xs[kLaggedDim];
+  for (int i = 0; i < kLaggedDim; ++i) xs[i] = i < h.dim ? D(Real(x[i]), {f_minus[i]}) : D(0.0);
+  D g1[kContinuousRoots];
+  ContinuousRootsOf(b, EvaluateReference(b.reference, D(t, {1.0})), xs, D(Real(h.s_offset)), h.mass, h.branches,
+                    AngleT<D>(xs[kPhi]), g1);
+  const T tau = JumpTime(g[slot], g1[slot].d[0], f_minus, x, h.dim, t, tangents);
+  const size_t before = events.size();
+  int n = 0;
+  if (HandleMassRoots(p, found, t, x, h.mass, events, &n)) {
+    if (n == 0) tangents.Note(t, "touch", "the mass's velocity touched zero and it slipped on the same way");
+    for (size_t i = before; i < events.size(); ++i) tangents.Event(t, EventName(events[i].kind), tau);
+  } else {
+    HandleKinkRoots(found, t, h, out);
+    tangents.Event(t, slot < kSatRoot ? "clamp" : "sat", tau);
+  }
+  ContinuousFieldValues(h, t, x, f_plus);
+  JumpAfter(tau, f_plus, x, h.dim);
+}
+
 // Time of grid row j of n, spacing dt; the last one is t_end exactly.
 double GridTime(long j, long n, double dt, double t_end) { return j == n ? t_end : static_cast<double>(j) * dt; }
 
@@ -579,13 +1004,13 @@ double GridTime(long j, long n, double dt, double t_end) { return j == n ? t_end
 // interpolant. Rows before a root belong to the old branch; a row at the root
 // itself is emitted after the transition, like the sampled mode's. Returns
 // the first row not emitted.
-template <class Integrator>
-long EmitRowsOfStep(Integrator& cv, ContinuousOutput& out, long j, double t, bool root) {
-  const Params& p = *out.h.p;
+template <class Integrator, class T>
+long EmitRowsOfStep(Integrator& cv, ContinuousOutput<T>& out, long j, double t, bool root) {
+  const auto& p = *out.h.p;
   const long n = p.GridIntervals();
   const double dt = p.sim.output_dt;
   const double t_end = static_cast<double>(n) * dt;
-  std::array<double, kLaggedDim> xi{};
+  std::array<T, kLaggedDim> xi{};
   for (; j <= n; ++j) {
     const double t_j = GridTime(j, n, dt, t_end);
     if (root ? t_j >= t : t_j > t && !TooClose(t, t_j)) break;
@@ -596,11 +1021,14 @@ long EmitRowsOfStep(Integrator& cv, ContinuousOutput& out, long j, double t, boo
   return j;
 }
 
-template <class Integrator>
-SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& observer) {
+template <class T, class Integrator>
+SimResult RunContinuous(Integrator& cv, const ParamsFor<T>& p, const RowObserver& observer,
+                        Tangents<T>* tangents = nullptr) {
   SimResult result;
-  Hybrid h;
+  HybridT<T> h;
+  const Params& values = static_cast<const Params&>(p);
   h.p = &p;
+  h.base = &values;
   h.dim = p.actuator.lagged() ? kLaggedDim : kContinuousDim;
   SetUp(cv, p, h);
   int dirs[kContinuousRoots];
@@ -608,10 +1036,15 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   for (int i = kMassRoots; i < kContinuousRoots; ++i) dirs[i] = +1;
   cv.SetRootDirections(dirs, kContinuousRoots);
 
-  std::array<double, kLaggedDim> x{};
+  std::array<T, kLaggedDim> x{};
   InitialContinuousState(p, x.data(), h);
-  MetricsAccumulator metrics(p, x[kPhi]);
-  ContinuousOutput out{h, metrics, observer, result};
+  MetricsAccumulator metrics(values, Real(x[kPhi]));
+  ContinuousOutput<T> out{h, metrics, observer, result, tangents};
+  if constexpr (IsDual<T>::value) {
+    const CommandT<T> c0 = LawAt(h, 0.0, x.data());
+    if (std::fabs(Real(c0.u_cmd)) == Real(p.actuator.u_max))
+      tangents->Note(0.0, "clamp", "the initial command is exactly at the actuator limit");
+  }
 
   const long n = p.GridIntervals();
   const double dt = p.sim.output_dt;
@@ -644,7 +1077,11 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
       if (!root) continue;
       budget.Note(t);
       cv.RootsFound(found);
-      if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) HandleKinkRoots(found, t, h, out);
+      if constexpr (std::is_same_v<T, double>) {
+        if (!HandleMassRoots(p, found, t, x.data(), h.mass, result.events)) HandleKinkRoots(found, t, h, out);
+      } else {
+        ContinuousJump(h, found, t, x.data(), out, result.events, *tangents);
+      }
       if (TooClose(t, t_end)) {
         for (; j <= n; ++j) out.Emit(GridTime(j, n, dt, t_end), x.data());
         break;
@@ -657,6 +1094,43 @@ SimResult RunContinuous(Integrator& cv, const Params& p, const RowObserver& obse
   }
   result.metrics = metrics.Finish();
   result.stats = cv.Stats();
+  return result;
+}
+
+// A run with derivatives by P lanes (P >= the number of options): the
+// options seeded in the first lanes of a ParamsOf<Dual<P>>.
+template <int P>
+SimResult RunDual(const Params& params, const std::vector<int>& ids, const RowObserver& observer,
+                  const std::vector<NoiseSample>* noise, Sensitivity& out, const TangentObserver& tangent_observer) {
+  using T = Dual<P>;
+  ParamsOf<T> p(params);
+  for (size_t j = 0; j < ids.size(); ++j) NumericField(p, ids[j])->d[j] = 1.0;
+  T phi0 = DegToRadOf(p.sim.phi0_deg);
+  Tangents<T> tangents(p, phi0, static_cast<int>(ids.size()), out, tangent_observer);
+  // The initial mode is a discrete choice: it has no derivative where it is on a boundary.
+  const MassParams& m = params.mass;
+  const double phi0v = Real(phi0);
+  const bool v_opt = std::find(ids.begin(), ids.end(), 6) != ids.end();
+  if (m.friction == Friction::kCoulomb && m.v_init == 0.0 && v_opt)
+    tangents.Note(0.0, "initial_mode", "mass.v_init = 0: its sign chooses the initial mode of the mass");
+  if (m.friction == Friction::kCoulomb && m.v_init == 0.0 && std::fabs(std::sin(phi0v)) == m.mu_s * std::cos(phi0v))
+    tangents.Note(0.0, "initial_mode", "the initial angle is exactly at the break-away threshold");
+  if (std::fabs(m.l_init) == m.l_max && m.v_init == 0.0)
+    tangents.Note(0.0, "initial_mode", "the mass starts exactly at an end stop");
+  SimResult result;
+  if (params.continuous()) {
+    if (params.actuator.lagged()) {
+      LaggedDopri5T<T> cv(kContinuousRoots, ContinuousProblemT<T>{});
+      result = RunContinuous<T>(cv, p, observer, &tangents);
+    } else {
+      ContinuousDopri5T<T> cv(kContinuousRoots, ContinuousProblemT<T>{});
+      result = RunContinuous<T>(cv, p, observer, &tangents);
+    }
+  } else {
+    SampledDopri5T<T> cv(kSampledRoots, SampledProblemT<T>{});
+    result = RunSampled<T>(cv, p, observer, noise, &tangents);
+  }
+  if (result.ok()) tangents.Finish();
   return result;
 }
 
@@ -683,22 +1157,23 @@ struct Simulator::Impl {
   }
 
   SimResult RunSampled(const Params& p, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
-    if (p.sim.method != Method::kDopri5) return tra::RunSampled(Get(false, false, p.sim.method), p, observer, noise);
+    if (p.sim.method != Method::kDopri5)
+      return tra::RunSampled<double>(Get(false, false, p.sim.method), p, observer, noise);
     if (!dopri5_sampled)
-      dopri5_sampled = std::make_unique<SampledDopri5>(kSampledRoots, SampledProblem{});
-    return tra::RunSampled(*dopri5_sampled, p, observer, noise);
+      dopri5_sampled = std::make_unique<SampledDopri5>(kSampledRoots, SampledProblemT<double>{});
+    return tra::RunSampled<double>(*dopri5_sampled, p, observer, noise);
   }
   SimResult RunContinuous(const Params& p, const RowObserver& observer) {
     const bool lagged = p.actuator.lagged();
-    if (p.sim.method != Method::kDopri5) return tra::RunContinuous(Get(true, lagged, p.sim.method), p, observer);
+    if (p.sim.method != Method::kDopri5) return tra::RunContinuous<double>(Get(true, lagged, p.sim.method), p, observer);
     if (lagged) {
       if (!dopri5_lagged)
-        dopri5_lagged = std::make_unique<LaggedDopri5>(kContinuousRoots, ContinuousProblem{});
-      return tra::RunContinuous(*dopri5_lagged, p, observer);
+        dopri5_lagged = std::make_unique<LaggedDopri5>(kContinuousRoots, ContinuousProblemT<double>{});
+      return tra::RunContinuous<double>(*dopri5_lagged, p, observer);
     }
     if (!dopri5_continuous)
-      dopri5_continuous = std::make_unique<ContinuousDopri5>(kContinuousRoots, ContinuousProblem{});
-    return tra::RunContinuous(*dopri5_continuous, p, observer);
+      dopri5_continuous = std::make_unique<ContinuousDopri5>(kContinuousRoots, ContinuousProblemT<double>{});
+    return tra::RunContinuous<double>(*dopri5_continuous, p, observer);
   }
 };
 
@@ -726,11 +1201,8 @@ SimResult CheckMetrics(SimResult result) {
   return result;
 }
 
-}  // namespace
-
-SimResult Simulator::Run(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
-  params.Validate();
-  if (params.continuous()) return CheckMetrics(impl_->RunContinuous(params, observer));
+// The noise checks of a sampled run.
+void CheckNoise(const Params& params, const std::vector<NoiseSample>* noise) {
   if (!noise && !params.sensor.noise_file.empty())
     throw std::logic_error("Simulator::Run: sensor.noise_file names " + params.sensor.noise_file +
                            " but no noise was passed; the caller reads the file and passes its samples");
@@ -738,7 +1210,46 @@ SimResult Simulator::Run(const Params& params, const RowObserver& observer, cons
   if (noise && static_cast<long>(noise->size()) < rows)
     throw std::invalid_argument("the noise sequence has " + std::to_string(noise->size()) + " samples, the run needs " +
                                 std::to_string(rows));
+}
+
+}  // namespace
+
+SimResult Simulator::Run(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
+  params.Validate();
+  if (params.continuous()) return CheckMetrics(impl_->RunContinuous(params, observer));
+  CheckNoise(params, noise);
   return CheckMetrics(impl_->RunSampled(params, observer, noise));
+}
+
+SimResult Simulator::Differentiate(const Params& params, const std::vector<std::string>& options, Sensitivity& out,
+                                   const RowObserver& observer, const TangentObserver& tangents,
+                                   const std::vector<NoiseSample>* noise) {
+  params.Validate();
+  if (!params.continuous()) CheckNoise(params, noise);
+  std::vector<int> ids;
+  const auto& names = DifferentiableOptions();
+  for (const std::string& o : options) {
+    const auto it = std::find(names.begin(), names.end(), o);
+    if (it == names.end()) throw std::invalid_argument("Simulator::Differentiate: " + o + " is not differentiable");
+    ids.push_back(static_cast<int>(it - names.begin()));
+  }
+  if (ids.empty() || ids.size() > static_cast<size_t>(kMaxSensitivityOptions))
+    throw std::invalid_argument("Simulator::Differentiate: 1 to 8 options");
+  out = Sensitivity{};
+  out.options = options;
+  if (params.sim.method != Method::kDopri5)
+    throw std::invalid_argument("Simulator::Differentiate: the derivatives are those of sim.method=dopri5");
+  SimResult result;
+  if (ids.size() == 1) {
+    result = RunDual<1>(params, ids, observer, noise, out, tangents);
+  } else if (ids.size() == 2) {
+    result = RunDual<2>(params, ids, observer, noise, out, tangents);
+  } else if (ids.size() <= 4) {
+    result = RunDual<4>(params, ids, observer, noise, out, tangents);
+  } else {
+    result = RunDual<8>(params, ids, observer, noise, out, tangents);
+  }
+  return CheckMetrics(result);
 }
 
 SimResult Simulate(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
@@ -747,4 +1258,3 @@ SimResult Simulate(const Params& params, const RowObserver& observer, const std:
 }
 
 }  // namespace tra
-

@@ -10,6 +10,7 @@
 #include "model/noise.hpp"
 #include "model/params.hpp"
 #include "sim/result.hpp"
+#include "sim/sensitivity.hpp"
 
 namespace tra {
 
@@ -43,6 +44,16 @@ class Simulator {
   /// @throws std::logic_error if params name a noise file and `noise` is null.
   SimResult Run(const Params& params, const RowObserver& observer = {},
                 const std::vector<NoiseSample>* noise = nullptr);
+
+  /// Runs `params` as Run does (sim.method=dopri5) with the exact
+  /// derivatives of the computed run with respect to `options` (checked by
+  /// ParseSensitivityOptions): the derivatives of the trajectory columns to
+  /// `tangents`, those of the metrics and of the event times, and the first
+  /// obstruction, into `out`. The rows and the result are the plain run's.
+  /// @throws std::invalid_argument as Run, or for options not checked.
+  SimResult Differentiate(const Params& params, const std::vector<std::string>& options, Sensitivity& out,
+                          const RowObserver& observer = {}, const TangentObserver& tangents = {},
+                          const std::vector<NoiseSample>* noise = nullptr);
 
  private:
   struct Impl;

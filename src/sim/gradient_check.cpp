@@ -1,0 +1,103 @@
+#include "sim/gradient_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "model/params_of.hpp"
+
+namespace tra {
+
+const std::vector<std::string>& DifferentiableMetrics() {
+  static const std::vector<std::string> names = {"rmse_rad", "rmse_deg", "effort", "tv_u", "max_abs_u",
+                                                 "overshoot_pct"};
+  return names;
+}
+
+double MetricByName(const Metrics& m, const std::string& name) {
+  if (name == "rmse_rad") return m.rmse_rad;
+  if (name == "rmse_deg") return m.rmse_deg;
+  if (name == "effort") return m.effort;
+  if (name == "tv_u") return m.tv_u;
+  if (name == "max_abs_u") return m.max_abs_u;
+  if (name == "overshoot_pct") return m.overshoot_pct ? *m.overshoot_pct : std::numeric_limits<double>::quiet_NaN();
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+struct Side {
+  SimResult result;
+  std::vector<TrajectoryRow> rows;
+};
+
+Side RunAt(Simulator& sim, Params p, int id, double value, bool with_rows, const std::vector<NoiseSample>* noise) {
+  *NumericField(p, id) = value;
+  p.sim.sensitivity.clear();
+  Side side;
+  RowObserver keep;
+  if (with_rows) keep = [&side](const TrajectoryRow& r) { side.rows.push_back(r); };
+  side.result = sim.Run(p, keep, noise);
+  return side;
+}
+
+std::string Where(double t) {
+  std::ostringstream os;
+  os.precision(17);
+  os << t;
+  return os.str();
+}
+
+// "ok", or the first difference of the two event sequences.
+std::string CompareEvents(const std::vector<MassEvent>& minus, const std::vector<MassEvent>& plus) {
+  const size_t n = std::min(minus.size(), plus.size());
+  for (size_t i = 0; i < n; ++i) {
+    if (minus[i].kind == plus[i].kind) continue;
+    return std::string("the event sequence changes within the step: event ") + std::to_string(i) + " is " +
+           EventName(minus[i].kind) + " at t = " + Where(minus[i].t) + " at p - h and " + EventName(plus[i].kind) +
+           " at t = " + Where(plus[i].t) + " at p + h";
+  }
+  if (minus.size() == plus.size()) return "ok";
+  const bool more_minus = minus.size() > plus.size();
+  const MassEvent& extra = more_minus ? minus[n] : plus[n];
+  return std::string("the event sequence changes within the step: ") + EventName(extra.kind) + " at t = " +
+         Where(extra.t) + " happens at p " + (more_minus ? "- h" : "+ h") + " only";
+}
+
+}  // namespace
+
+CentralDifferenceResult CentralDifference(Simulator& sim, const Params& p, const std::string& option, double h,
+                                          bool with_rows, const std::vector<NoiseSample>* noise) {
+  const auto& names = DifferentiableOptions();
+  const auto it = std::find(names.begin(), names.end(), option);
+  if (it == names.end()) throw std::invalid_argument("CentralDifference: " + option + " is not differentiable");
+  const int id = static_cast<int>(it - names.begin());
+  Params base = p;
+  const double x = *NumericField(base, id);
+  const Side minus = RunAt(sim, p, id, x - h, with_rows, noise);
+  const Side plus = RunAt(sim, p, id, x + h, with_rows, noise);
+  CentralDifferenceResult out;
+  if (!minus.result.ok() || !plus.result.ok()) {
+    out.status = "a run of the difference failed: " + (minus.result.ok() ? plus.result.message : minus.result.message);
+    return out;
+  }
+  out.status = CompareEvents(minus.result.events, plus.result.events);
+  for (const std::string& m : DifferentiableMetrics())
+    out.metrics[m] = (MetricByName(plus.result.metrics, m) - MetricByName(minus.result.metrics, m)) / (2 * h);
+  if (with_rows) {
+    const size_t n = std::min(minus.rows.size(), plus.rows.size());
+    out.rows.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      const TrajectoryRow& a = minus.rows[k];
+      const TrajectoryRow& b = plus.rows[k];
+      const double va[kTangentColumns] = {a.phi, a.phi_dot, a.l_m, a.l_m_dot, a.u_cmd, a.u, a.s, a.f_hat};
+      const double vb[kTangentColumns] = {b.phi, b.phi_dot, b.l_m, b.l_m_dot, b.u_cmd, b.u, b.s, b.f_hat};
+      for (int c = 0; c < kTangentColumns; ++c) out.rows[k][static_cast<size_t>(c)] = (vb[c] - va[c]) / (2 * h);
+    }
+  }
+  return out;
+}
+
+}  // namespace tra
