@@ -31,15 +31,30 @@ namespace {
 struct Side {
   SimResult result;
   std::vector<TrajectoryRow> rows;
+  std::vector<MassEvent> kinks;  // continuous mode: the clamp's and the sat's transitions (kind kStick unused)
+  std::vector<std::string> kink_kinds;
 };
 
+// A run at option id = value. In continuous mode (dopri5) the run with
+// derivatives, whose rows are the plain run's, also gives the kinks of the
+// law, so that a change of their sequence is seen too.
 Side RunAt(Simulator& sim, Params p, int id, double value, bool with_rows, const std::vector<NoiseSample>* noise) {
   *NumericField(p, id) = value;
   p.sim.sensitivity.clear();
   Side side;
   RowObserver keep;
   if (with_rows) keep = [&side](const TrajectoryRow& r) { side.rows.push_back(r); };
-  side.result = sim.Run(p, keep, noise);
+  if (p.continuous() && p.sim.method == Method::kDopri5) {
+    Sensitivity sens;
+    side.result = sim.Differentiate(p, {DifferentiableOptions()[static_cast<size_t>(id)]}, sens, keep, {}, noise);
+    for (const auto& e : sens.event_time) {
+      if (e.kind != "clamp" && e.kind != "sat") continue;
+      side.kinks.push_back({e.t, EventKind::kStick});
+      side.kink_kinds.push_back(e.kind);
+    }
+  } else {
+    side.result = sim.Run(p, keep, noise);
+  }
   return side;
 }
 
@@ -84,6 +99,15 @@ CentralDifferenceResult CentralDifference(Simulator& sim, const Params& p, const
     return out;
   }
   out.status = CompareEvents(minus.result.events, plus.result.events);
+  if (out.ok() && minus.kink_kinds != plus.kink_kinds) {
+    const size_t n = std::min(minus.kinks.size(), plus.kinks.size());
+    size_t i = 0;
+    while (i < n && minus.kink_kinds[i] == plus.kink_kinds[i]) ++i;
+    const bool at_minus = i < minus.kinks.size();
+    out.status = "the kinks of the law change within the step: the " + std::to_string(i) + "th at t = " +
+                 Where(at_minus ? minus.kinks[i].t : plus.kinks[i].t) + " (" +
+                 (at_minus ? minus.kink_kinds[i] : plus.kink_kinds[i]) + ") differs between p - h and p + h";
+  }
   for (const std::string& m : DifferentiableMetrics())
     out.metrics[m] = (MetricByName(plus.result.metrics, m) - MetricByName(minus.result.metrics, m)) / (2 * h);
   if (with_rows) {

@@ -839,14 +839,14 @@ SimResult RunSampled(Integrator& cv, const ParamsFor<T>& p, const RowObserver& o
         break;
       }
       metrics.Add(row);
+      if constexpr (IsDual<T>::value) {
+        tangents->CheckCommand(t_k, cmd);
+        tangents->Row(t_k, s.x.data(), ref.phi_d, cmd, lagged ? ua : applied);
+      }
       if (lagged) {
         const T effort = LaggedEffort(applied, ua, ts, p.actuator.tau);
         metrics.SetPendingEffort(Real(effort));
         if constexpr (IsDual<T>::value) tangents->SetPendingEffort(effort);
-      }
-      if constexpr (IsDual<T>::value) {
-        tangents->CheckCommand(t_k, cmd);
-        tangents->Row(t_k, s.x.data(), ref.phi_d, cmd, lagged ? ua : applied);
       }
       if (observer) observer(row);
       ++result.rows;

@@ -10,7 +10,8 @@
 // option's size), where the quotient is good to ~1e-8 of the derivative's
 // scale. The step study below picks h in the plateau (where successive
 // quotients agree best) and prints it; agreement is required to 1e-6 of the
-// scale (the largest |derivative| of the quantity over the run, so that the
+// scale (or to three times the quotients' own change at the plateau, where
+// that is larger: see ExpectAgreesWithCentralDifferences) (the largest |derivative| of the quantity over the run, so that the
 // zero crossings of a derivative along the trajectory do not count as
 // relative errors).
 #include "sim/simulator.hpp"
@@ -39,14 +40,36 @@ struct DualRun {
   SimResult result;
   Sensitivity sens;
   std::vector<Tangent> rows;
+  std::vector<double> u;  // the applied input of each row
+  // Per option, the step below which tv_u = sum |u_k - u_k-1| is smooth: the
+  // least |u_k - u_k-1| / |d(u_k - u_k-1)/dp| (a difference through zero is
+  // a kink of |.|, so a central difference with a larger step is not a
+  // derivative of tv_u, though the derivative at p exists).
+  std::vector<double> tv_radius;
 };
 
 DualRun Differentiate(const Params& p, const std::vector<std::string>& options) {
   Simulator sim;
   DualRun run;
-  run.result = sim.Differentiate(p, options, run.sens, {}, [&run, &options](double t, const double* d, bool) {
-    run.rows.push_back({t, std::vector<double>(d, d + options.size() * kTangentColumns)});
-  });
+  run.result = sim.Differentiate(
+      p, options, run.sens, [&run](const TrajectoryRow& r) { run.u.push_back(r.u); },
+      [&run, &options](double t, const double* d, bool) {
+        run.rows.push_back({t, std::vector<double>(d, d + options.size() * kTangentColumns)});
+      });
+  run.tv_radius.assign(options.size(), INFINITY);
+  for (size_t j = 0; j < options.size(); ++j) {
+    for (size_t k = 1; k < run.rows.size(); ++k) {
+      const size_t c = j * kTangentColumns + 5;
+      const double du = run.u[k] - run.u[k - 1], ddu = run.rows[k].d[c] - run.rows[k - 1].d[c];
+      if (ddu != 0) run.tv_radius[j] = std::min(run.tv_radius[j], std::fabs(du / ddu));
+    }
+    // nor may a step move a transition across a grid row (u_k is not smooth in p there)
+    for (const auto& e : run.sens.event_time) {
+      double gap = INFINITY;
+      for (const Tangent& r : run.rows) gap = std::min(gap, std::fabs(r.t - e.t));
+      if (e.dt[j] != 0) run.tv_radius[j] = std::min(run.tv_radius[j], gap / std::fabs(e.dt[j]));
+    }
+  }
   return run;
 }
 
@@ -56,13 +79,25 @@ double OptionValue(const Params& p, const std::string& option) {
   return *NumericField(q, static_cast<int>(std::find(names.begin(), names.end(), option) - names.begin()));
 }
 
+// Whether row time t is within the shift h |dt_e/dp| (with a margin) of a
+// transition: a state that jumps there (v_m to 0 at a stop or a stick) has
+// no derivative at fixed t for that step, and a central difference across
+// the jump is not one.
+bool NearEvent(const DualRun& exact, size_t j, double t, double h) {
+  for (const auto& e : exact.sens.event_time)
+    if (std::fabs(t - e.t) <= 4 * h * std::fabs(e.dt[j]) + 1e-9) return true;
+  return false;
+}
+
 // The largest relative disagreement of the central difference at h with the
 // exact derivatives of option j: over the metrics with a gradient, and over
 // the trajectory columns phi, phi_dot, l_m, l_m_dot, u (each relative to its
-// largest |derivative| over the run).
-double Disagreement(const DualRun& exact, size_t j, const CentralDifferenceResult& fd, std::string* worst) {
+// largest |derivative| over the run; rows NearEvent left out).
+double Disagreement(const DualRun& exact, size_t j, const CentralDifferenceResult& fd, double h,
+                    std::string* worst) {
   double e = 0;
   for (const auto& [metric, d] : exact.sens.gradient) {
+    if (metric == "tv_u" && h >= exact.tv_radius[j]) continue;
     const double ad = d[j], q = fd.metrics.at(metric);
     const double r = std::fabs(q - ad) / std::max(std::fabs(ad), 1e-9);
     if (r > e) {
@@ -75,6 +110,7 @@ double Disagreement(const DualRun& exact, size_t j, const CentralDifferenceResul
     for (size_t k = 0; k < exact.rows.size() && k < fd.rows.size(); ++k) {
       const double ad = exact.rows[k].d[j * kTangentColumns + static_cast<size_t>(c)];
       scale = std::max(scale, std::fabs(ad));
+      if (NearEvent(exact, j, exact.rows[k].t, h)) continue;
       diff = std::max(diff, std::fabs(fd.rows[k][static_cast<size_t>(c)] - ad));
     }
     const double r = diff / std::max(scale, 1e-9);
@@ -87,7 +123,7 @@ double Disagreement(const DualRun& exact, size_t j, const CentralDifferenceResul
 }
 
 // The step study for each option: central differences at h = s 10^-k/2,
-// k = 4..12 (s the option's size); the plateau is where two successive
+// k = 4..14 (s the option's size); the plateau is where two successive
 // quotients agree best, and there the quotient must agree with the exact
 // derivatives. Returns the exact run.
 DualRun ExpectAgreesWithCentralDifferences(const Params& p, const std::vector<std::string>& options,
@@ -100,25 +136,29 @@ DualRun ExpectAgreesWithCentralDifferences(const Params& p, const std::vector<st
     const double size = std::max(std::fabs(OptionValue(p, options[j])), 1e-2);
     std::vector<CentralDifferenceResult> study;
     std::vector<double> steps;
-    for (int k = 4; k <= 12; ++k) {
+    for (int k = 4; k <= 14; ++k) {
       steps.push_back(size * std::pow(10.0, -k / 2.0));
       study.push_back(CentralDifference(sim, p, options[j], steps.back(), true));
     }
     // the plateau: the least change between successive quotients (both ok)
     size_t best = 0;
     double best_change = INFINITY;
-    std::printf("  d/d%s step study (h, disagreement with the exact derivative):\n", options[j].c_str());
+    std::printf("  d/d%s step study (h, disagreement with the exact derivative; tv_u smooth for h < %.3g):\n",
+                options[j].c_str(), exact.tv_radius[j]);
     for (size_t i = 0; i < study.size(); ++i) {
       std::string worst = "-";
-      const double e = study[i].ok() ? Disagreement(exact, j, study[i], &worst) : NAN;
+      const double e = study[i].ok() ? Disagreement(exact, j, study[i], steps[i], &worst) : NAN;
       std::printf("    h = %-10.3g %-10.3g (%s)%s\n", steps[i], e, worst.c_str(),
                   study[i].ok() ? "" : "  events differ");
       if (i == 0 || !study[i].ok() || !study[i - 1].ok()) continue;
+      // the change from the quotient before: metrics and columns, as Disagreement measures
+      DualRun previous = exact;
+      for (size_t k = 0; k < previous.rows.size() && k < study[i - 1].rows.size(); ++k)
+        for (int c = 0; c < kTangentColumns; ++c)
+          previous.rows[k].d[j * kTangentColumns + static_cast<size_t>(c)] = study[i - 1].rows[k][static_cast<size_t>(c)];
+      for (auto& [m, d] : previous.sens.gradient) d[j] = study[i - 1].metrics.at(m);
       std::string w;
-      double change = 0;
-      for (const auto& [m, q] : study[i].metrics)
-        if (exact.sens.gradient.count(m))
-          change = std::max(change, std::fabs(q - study[i - 1].metrics.at(m)) / std::max(std::fabs(q), 1e-9));
+      const double change = Disagreement(previous, j, study[i], steps[i - 1], &w);
       if (change < best_change) {
         best_change = change;
         best = i;
@@ -126,8 +166,16 @@ DualRun ExpectAgreesWithCentralDifferences(const Params& p, const std::vector<st
     }
     EXPECT_TRUE(study[best].ok()) << study[best].status;
     std::string worst;
-    const double e = Disagreement(exact, j, study[best], &worst);
-    EXPECT_LE(e, agreement) << "d/d" << options[j] << " at the plateau h = " << steps[best] << ": " << worst;
+    const double e = Disagreement(exact, j, study[best], steps[best], &worst);
+    // Where the quotient itself is less accurate than `agreement` (its change
+    // at the plateau: the adaptive steps of continuous mode move with p by
+    // ~rtol, a noise ~rtol/h over thousands of rows of tv_u), the bound is
+    // three times that change; the quotient must be good to 1e-4 for a test.
+    const double bound = std::max(agreement, 3 * best_change);
+    std::printf("    plateau h = %.3g: quotients change by %.3g, disagreement %.3g (%s), bound %.3g\n", steps[best],
+                best_change, e, worst.c_str(), bound);
+    EXPECT_LE(best_change, 1e-4) << "d/d" << options[j] << ": no plateau of the central differences";
+    EXPECT_LE(e, bound) << "d/d" << options[j] << " at the plateau h = " << steps[best] << ": " << worst;
   }
   return exact;
 }
@@ -173,6 +221,104 @@ TEST(Sensitivity, RowsAreThePlainRuns) {
   }
   EXPECT_EQ(a.metrics.rmse_rad, b.metrics.rmse_rad);
   EXPECT_EQ(a.events.size(), b.events.size());
+}
+
+// A cosine reference that makes the mass stick, break away and hit a stop.
+Params StickSlip() {
+  Params p = Tight(Params{});
+  p.reference.type = ReferenceType::kCosine;
+  p.reference.amplitude_deg = 12;
+  p.reference.omega = 2;
+  p.mass.mu_k = 0.1;
+  p.mass.mu_s = 0.15;
+  p.sim.t_end = 4.0;
+  return p;
+}
+
+TEST(Sensitivity, SampledStickBreakAwayAndStop) {
+  const Params p = StickSlip();
+  const DualRun run = ExpectAgreesWithCentralDifferences(
+      p, {"mass.mu_k", "mass.mu_s", "mass.l_max", "controller.k1", "sim.phi0_deg", "mass.l_init", "mass.J_m",
+          "reference.amplitude_deg"});
+  const std::set<std::string> kinds = Kinds(run.result);
+  for (const char* k : {"stick", "break-", "stop-", "break+"}) EXPECT_TRUE(kinds.count(k)) << k;
+  // every transition has its time's derivative
+  EXPECT_EQ(run.sens.event_time.size(), run.result.events.size());
+}
+
+TEST(Sensitivity, SampledReversal) {
+  Params p = Tight(Params{});
+  p.reference.type = ReferenceType::kCosine;
+  p.reference.amplitude_deg = 15;
+  p.reference.omega = 3;
+  p.mass.mu_s = 0.1;
+  p.sim.t_end = 3.5;
+  const DualRun run =
+      ExpectAgreesWithCentralDifferences(p, {"mass.mu_k", "reference.omega", "controller.k2", "plant.l"});
+  EXPECT_TRUE(Kinds(run.result).count("reverse"));
+}
+
+// The controller's discrete map: the delay line, the adaptation, the lagged
+// actuator and the clamp (saturated samples: derivative 0 of the command,
+// that of u_max of the input).
+TEST(Sensitivity, SampledControllerMapAismc) {
+  Params p = StickSlip();
+  p.controller.delay_samples = 3;
+  p.actuator.u_max = 12;
+  p.actuator.tau = 0.02;
+  p.controller.f_hat_init = 0.3;
+  const DualRun run = ExpectAgreesWithCentralDifferences(
+      p, {"actuator.u_max", "actuator.tau", "controller.gamma", "controller.f_hat_init", "controller.Gamma",
+          "actuator.effectiveness", "mass.mu_k"});
+  EXPECT_GT(run.result.metrics.saturated_fraction, 0.0);
+}
+
+TEST(Sensitivity, SampledControllerMapPid) {
+  Params p = StickSlip();
+  p.controller.type = ControllerType::kPid;
+  p.controller.delay_samples = 2;
+  p.actuator.u_max = 20;
+  const DualRun run = ExpectAgreesWithCentralDifferences(
+      p, {"controller.kP", "controller.kI", "controller.kD", "actuator.u_max", "mass.mu_s"});
+  EXPECT_GT(run.result.metrics.saturated_fraction, 0.0);
+  EXPECT_FALSE(run.result.events.empty());
+}
+
+// Continuous mode: the clamp's and the boundary layer's kinks.
+Params ContinuousKinks() {
+  Params p = StickSlip();
+  p.controller.sample_time = 0.0;
+  p.sensor.noise_std_deg = 0.0;
+  p.actuator.u_max = 12;
+  p.controller.Gamma = 0.05;
+  p.mass.l_max = 0.2;
+  return p;
+}
+
+TEST(Sensitivity, ContinuousClampAndSatKinks) {
+  const Params p = ContinuousKinks();
+  const DualRun run = ExpectAgreesWithCentralDifferences(
+      p, {"actuator.u_max", "controller.Gamma", "controller.k1", "controller.C", "mass.mu_k", "mass.l_max",
+          "sim.phi0_deg", "reference.omega"});
+  std::set<std::string> kinks;
+  for (const auto& e : run.sens.event_time) kinks.insert(e.kind);
+  EXPECT_TRUE(kinks.count("clamp"));
+  EXPECT_TRUE(kinks.count("sat"));
+  EXPECT_TRUE(kinks.count("stick"));
+  EXPECT_TRUE(kinks.count("stop-"));
+  EXPECT_TRUE(kinks.count("stop+"));
+}
+
+TEST(Sensitivity, ContinuousPidWithLag) {
+  Params p = ContinuousKinks();
+  p.controller.type = ControllerType::kPid;
+  p.actuator.u_max = 20;
+  p.actuator.tau = 0.01;
+  const DualRun run = ExpectAgreesWithCentralDifferences(
+      p, {"controller.kP", "controller.kD", "actuator.tau", "actuator.u_max", "mass.mu_s"});
+  std::set<std::string> kinks;
+  for (const auto& e : run.sens.event_time) kinks.insert(e.kind);
+  EXPECT_TRUE(kinks.count("clamp"));
 }
 
 }  // namespace
