@@ -321,5 +321,67 @@ TEST(Sensitivity, ContinuousPidWithLag) {
   EXPECT_TRUE(kinks.count("clamp"));
 }
 
+// A step across which the event sequence changes is reported, not averaged:
+// l_max just above the farthest the mass goes, so that l_max - h makes it hit
+// the stop and l_max + h not.
+TEST(Sensitivity, EventSequenceChangeWithinTheStepIsReported) {
+  Params p = StickSlip();
+  p.mass.l_max = 5.0;
+  p.sim.t_end = 1.8;
+  double reach = 0;
+  Simulator sim;
+  const SimResult far = sim.Run(p, [&reach](const TrajectoryRow& r) { reach = std::max(reach, std::fabs(r.l_m)); });
+  ASSERT_TRUE(far.ok());
+  for (const MassEvent& e : far.events) ASSERT_NE(std::string(EventName(e.kind)).substr(0, 4), "stop");
+  p.mass.l_max = reach + 1e-6;
+  const CentralDifferenceResult across = CentralDifference(sim, p, "mass.l_max", 1e-4);
+  EXPECT_FALSE(across.ok());
+  EXPECT_NE(across.status.find("event sequence changes"), std::string::npos) << across.status;
+  // a step that stays on one side is a quotient
+  EXPECT_TRUE(CentralDifference(sim, p, "mass.l_max", 1e-7).ok());
+}
+
+// Where the derivative does not exist the run says so and gives no number.
+TEST(Sensitivity, ObstructionsAreReported) {
+  // the initial mode chosen by the sign of v_init = 0
+  Params p = StickSlip();
+  p.sim.t_end = 0.5;
+  DualRun run = Differentiate(p, {"mass.v_init"});
+  EXPECT_EQ(run.sens.obstruction.kind, "initial_mode");
+  EXPECT_TRUE(run.sens.gradient.empty());
+  EXPECT_NE(run.sens.Status(), "ok");
+  // the clamp exactly at its corner: u_max = |u_cmd| of the first sample
+  double u0 = 0;
+  Simulator sim;
+  bool first = true;
+  sim.Run(p, [&](const TrajectoryRow& r) {
+    if (first) u0 = r.u_cmd;
+    first = false;
+  });
+  p.actuator.u_max = std::fabs(u0);
+  run = Differentiate(p, {"controller.k1"});
+  EXPECT_EQ(run.sens.obstruction.kind, "clamp");
+  EXPECT_EQ(run.sens.obstruction.t, 0.0);
+  EXPECT_TRUE(run.sens.gradient.empty());
+  // and a derivative that exists: no obstruction
+  p.actuator.u_max = std::fabs(u0) * 1.01;
+  run = Differentiate(p, {"controller.k1"});
+  EXPECT_EQ(run.sens.Status(), "ok");
+  EXPECT_FALSE(run.sens.gradient.empty());
+}
+
+TEST(Sensitivity, RefusesOptionsWithoutADerivative) {
+  Params p;
+  p.sim.method = Method::kDopri5;
+  EXPECT_THROW(ParseSensitivityOptions("controller.sample_time", p), std::invalid_argument);
+  EXPECT_THROW(ParseSensitivityOptions("mass.mu_k,mass.mu_k", p), std::invalid_argument);
+  EXPECT_THROW(ParseSensitivityOptions("actuator.tau", p), std::invalid_argument);
+  EXPECT_THROW(ParseSensitivityOptions("mass.mu_k,", p), std::invalid_argument);
+  EXPECT_EQ(ParseSensitivityOptions(" mass.mu_k , sim.phi0_deg", p),
+            (std::vector<std::string>{"mass.mu_k", "sim.phi0_deg"}));
+  p.sim.method = Method::kAdams;
+  EXPECT_THROW(ParseSensitivityOptions("mass.mu_k", p), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace tra
