@@ -40,6 +40,17 @@ class NearAngles {
         return AngleT<T>(phi);
       }
     }
+    if constexpr (!std::is_same_v<T, double>) {
+      // The values as for a double; the derivatives by the chain rule with
+      // those values (sin' = cos, cos' = -sin), which differ from the
+      // polynomials' own derivatives by the truncation, below 3e-15.
+      const AngleT<double> v = Of(Real(phi));
+      AngleT<T> a;
+      a.phi = phi;
+      a.sin = phi.Chain(v.sin, v.cos);
+      a.cos = phi.Chain(v.cos, -v.sin);
+      return a;
+    }
     // Estrin's scheme: two products fewer on the dependent chain than Horner's.
     const T d2 = d * d, d4 = d2 * d2;
     const T c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));

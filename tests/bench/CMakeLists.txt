@@ -10,6 +10,7 @@ add_executable(tra_bench
   callgrind.cpp
   profile.cpp
   report.cpp
+  sensitivity.cpp
   tolerance.cpp
 )
 target_include_directories(tra_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/src)

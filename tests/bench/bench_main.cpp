@@ -19,6 +19,7 @@
 #include "bench/measure.hpp"
 #include "bench/profile.hpp"
 #include "bench/report.hpp"
+#include "bench/sensitivity.hpp"
 #include "bench/sweep.hpp"
 #include "bench/tolerance.hpp"
 
@@ -27,7 +28,7 @@ using namespace tra::bench;
 namespace {
 
 const char* kUsage =
-    "usage: tra_bench [--report DIR] [--tolerance] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
+    "usage: tra_bench [--report DIR] [--tolerance] [--sensitivity] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
     "\n"
     "Work-precision benchmark of the simulation core (src/sim) on the paper's Case 1 and Case 2, sampled and\n"
     "continuous (see reports/performance/README.md). Methods (the ids of the CSV files):\n"
@@ -42,6 +43,7 @@ const char* kUsage =
     "                 as a separate process, when tra is built), the default tolerances and the callgrind\n"
     "                 profile, and write DIR/README.md, DIR/figures/*.png|svg, DIR/data/*.csv\n"
     "  --tolerance    only the default-tolerance sweep over the accuracy suite's scenarios: its Markdown and CSV\n"
+    "  --sensitivity  only the cost of runs with derivatives (sim.sensitivity, p = 1, 2, 4) against plain runs\n"
     "  --quick        smoke test: t_end 0.5 s, a few settings, a few runs, no profile\n"
     "  --no-profile   skip the callgrind profile (it needs valgrind)\n"
     "  --min-time S   timed seconds per point (default 0.6)\n"
@@ -151,6 +153,7 @@ int main(int argc, char** argv) {
     std::string report_dir;
     bool profile = true;
     bool tolerance_only = false;
+    bool sensitivity_only = false;
     bool min_time_set = false, min_runs_set = false, rounds_set = false;
     std::string command = "tra_bench";
     for (int i = 1; i < argc; ++i) {
@@ -165,6 +168,8 @@ int main(int argc, char** argv) {
         continue;
       } else if (a == "--tolerance") {
         tolerance_only = true;
+      } else if (a == "--sensitivity") {
+        sensitivity_only = true;
       } else if (a == "--quick") {
         opt.quick = true;
       } else if (a == "--no-profile") {
@@ -200,6 +205,10 @@ int main(int argc, char** argv) {
       profile = false;
     }
 
+    if (sensitivity_only) {
+      std::fputs(SensitivitySection(MeasureSensitivityCost(opt.quick, opt.verbose)).c_str(), stdout);
+      return 0;
+    }
     if (tolerance_only) {
       const ToleranceSweep sweep = RunToleranceSweep(opt.quick, opt.verbose);
       std::fputs((ToleranceSection(sweep) + "```\n" + ToleranceCsv(sweep) + "```\n").c_str(), stdout);
@@ -225,6 +234,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     in.tolerance = RunToleranceSweep(opt.quick, opt.verbose);
+    in.sensitivity = MeasureSensitivityCost(opt.quick, opt.verbose);
     const long runs = opt.quick ? 4 : 200;
     for (int threads : {1, 2}) {
       if (opt.verbose) std::fprintf(stderr, "throughput: %d thread(s)\n", threads);

@@ -1036,6 +1036,8 @@ void WriteReport(const std::string& dir, const ReportInput& in) {
           "with the same events.\n\n";
   }
 
+  if (!in.sensitivity.empty()) md << SensitivitySection(in.sensitivity);
+
   // ---- Monte Carlo
   md << MonteCarloSection(in);
   if (!in.throughput.empty()) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bench/profile.hpp"
+#include "bench/sensitivity.hpp"
 #include "bench/sweep.hpp"
 #include "bench/tolerance.hpp"
 
@@ -37,6 +38,7 @@ struct ReportInput {
   /// --sim.method=adams.
   std::vector<CommandThroughput> montecarlo;
   CommandThroughput montecarlo_large;  ///< the 10,000 samples at the defaults on 2 threads (!ok: not run)
+  std::vector<SensitivityCost> sensitivity;  ///< runs with derivatives against plain runs (empty: not run)
   MachineInfo machine;
   double seconds = 0;           ///< wall time of the whole benchmark
   std::string command;          ///< the command line that generated it
