@@ -158,6 +158,7 @@ ParamsOption Sensitivity() {
       "tra simulate: comma-separated numeric options (e.g. mass.mu_k,controller.k1) whose exact derivatives are "
       "written (sensitivity.csv, summary.json gradient); sim.method=dopri5 only",
       Field(&P::sim, &SimParams::sensitivity));
+  o.rule = "empty, or up to 8 distinct numeric options of the dynamics, with sim.method=dopri5";
   o.in_ini = [](const P& p) { return !p.sim.sensitivity.empty(); };
   o.in_json = o.in_ini;
   return o;

@@ -770,6 +770,16 @@ double IntegrateToSample(Integrator& cv, SampledStateT<T>& s, double t_next, con
   return t;
 }
 
+// A trajectory row of the values: the state x (phi, omega, l_m, v_m), the
+// reference, the measured angle, the command, the applied input, f_r.
+template <class T>
+TrajectoryRow ValueRow(double t, const T* x, const T& phi_ref, const T& phi_meas, const CommandT<T>& cmd, const T& u,
+                       const T& f_r, int mass_mode) {
+  return TrajectoryRow{t,           Real(x[kPhi]),   Real(x[kOmega]), Real(x[kLm]), Real(x[kVm]),
+                       Real(phi_ref), Real(phi_meas), Real(cmd.u_cmd), Real(u),      Real(cmd.s),
+                       Real(cmd.f_hat), Real(f_r),    mass_mode};
+}
+
 // The row of sample instant t_k: the physical state, the measurement y, the
 // command computed from it and the input u applied at t_k.
 template <class T>
@@ -777,19 +787,8 @@ TrajectoryRow SampledRow(const SampledStateT<T>& s, double t_k, const ReferenceV
                          const CommandT<T>& cmd, const T& u) {
   const auto& p = *s.h.p;
   const auto& x = s.x;
-  return TrajectoryRow{t_k,
-                       Real(x[kPhi]),
-                       Real(x[kOmega]),
-                       Real(x[kLm]),
-                       Real(x[kVm]),
-                       Real(ref.phi_d),
-                       Real(y),
-                       Real(cmd.u_cmd),
-                       Real(u),
-                       Real(cmd.s),
-                       Real(cmd.f_hat),
-                       Real(Disturbance(p, s.h.CosOf(x[kPhi]), x[kLm])),
-                       s.h.mass.Reported(Real(x[kVm]))};
+  return ValueRow(t_k, x.data(), ref.phi_d, y, cmd, u, Disturbance(p, s.h.CosOf(x[kPhi]), x[kLm]),
+                  s.h.mass.Reported(Real(x[kVm])));
 }
 
 // The parameters' values: p itself, or the Params a ParamsOf shadows.
@@ -908,19 +907,8 @@ struct ContinuousOutput {
     const ReferenceValueT<T> ref = EvaluateReference(p.reference, t_j);
     const CommandT<T> cmd = LawAt(h, t_j, xs);
     const T u_a = p.actuator.lagged() ? xs[kUa] : cmd.u;
-    TrajectoryRow row{t_j,
-                      Real(xs[kPhi]),
-                      Real(xs[kOmega]),
-                      Real(xs[kLm]),
-                      Real(xs[kVm]),
-                      Real(ref.phi_d),
-                      Real(xs[kPhi]),
-                      Real(cmd.u_cmd),
-                      Real(u_a),
-                      Real(cmd.s),
-                      Real(cmd.f_hat),
-                      Real(Disturbance(p, h.CosOf(xs[kPhi]), xs[kLm])),
-                      h.mass.Reported(Real(xs[kVm]))};
+    const TrajectoryRow row = ValueRow(t_j, xs, ref.phi_d, xs[kPhi], cmd, u_a, Disturbance(p, h.CosOf(xs[kPhi]), xs[kLm]),
+                                       h.mass.Reported(Real(xs[kVm])));
     metrics.Add(row);
     const double sat_now = saturated_time + (h.branches.clamp != 0 ? t_j - t_saturated_since : 0.0);
     metrics.SetIntegrals(Real(xs[kEffort]), sat_now, t_j);

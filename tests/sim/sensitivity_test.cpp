@@ -291,7 +291,7 @@ Params ContinuousKinks() {
   p.sensor.noise_std_deg = 0.0;
   p.actuator.u_max = 12;
   p.controller.Gamma = 0.05;
-  p.mass.l_max = 0.2;
+  p.mass.l_max = 0.2;  // the loop stays controllable with the mass at a stop: m g l_max / J_m < l u_max
   return p;
 }
 
