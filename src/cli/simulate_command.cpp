@@ -1,6 +1,7 @@
 // `tra simulate`: one simulation, its trajectory.csv and summary.json.
 #include <cstdio>
 #include <optional>
+#include <memory>
 #include <stdexcept>
 #include <ostream>
 
@@ -16,6 +17,7 @@
 #include "plot/figure.hpp"
 #include "plot/gnuplot.hpp"
 #include "plot/trajectory_figure.hpp"
+#include "model/params_of.hpp"
 #include "sim/simulator.hpp"
 
 namespace po = boost::program_options;
@@ -48,16 +50,29 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
         << Significant(static_cast<double>(rows) * 250e-9, 2) << " GB)\n";
   TrajectoryWriter writer(dir);
   Simulator simulator;
-  result = simulator.Run(
-      params,
-      [&](const TrajectoryRow& row) {
-        writer.Write(row);
-        if (figure) figure->Add(row);
-      },
-      noise_ptr);
-  const std::string summary = SummaryJson(params, result).dump(2) + "\n";
+  const RowObserver write_row = [&](const TrajectoryRow& row) {
+    writer.Write(row);
+    if (figure) figure->Add(row);
+  };
+  nlohmann::json summary_json;
+  std::unique_ptr<SensitivityWriter> tangents;
+  if (params.sim.sensitivity.empty()) {
+    result = simulator.Run(params, write_row, noise_ptr);
+    summary_json = SummaryJson(params, result);
+  } else {
+    const std::vector<std::string> options = ParseSensitivityOptions(params.sim.sensitivity, params);
+    tangents = std::make_unique<SensitivityWriter>(dir, options);
+    Sensitivity sens;
+    result = simulator.Differentiate(
+        params, options, sens, write_row, [&](double t, const double* d, bool valid) { tangents->Write(t, d, valid); },
+        noise_ptr);
+    summary_json = SummaryJson(params, result);
+    AddSensitivityJson(summary_json, sens);
+  }
+  const std::string summary = summary_json.dump(2) + "\n";
   if (!result.ok()) {
     writer.CommitPartial();
+    if (tangents) tangents->CommitPartial();
     WriteFileAtomically(dir + "/summary.partial.json", summary);
     err << "tra simulate: " << StatusName(result.status) << ": " << result.message << "\n"
         << "tra simulate: the " << result.rows << " rows computed are in " << dir
@@ -71,6 +86,10 @@ int RunAndWrite(const Params& params, const std::string& dir, std::ostream& err,
   if (std::fputs(summary.c_str(), summary_file.get()) < 0) throw std::runtime_error("cannot write " + dir + "/summary.json");
   std::remove((dir + "/summary.json").c_str());
   writer.Commit();
+  if (tangents) {
+    tangents->Commit();
+    std::remove((dir + "/sensitivity.partial.csv").c_str());
+  }
   summary_file.Commit();
   // A complete run supersedes the leftovers of an earlier failed one.
   std::remove((dir + "/trajectory.partial.csv").c_str());
@@ -122,7 +141,8 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   if (inv.Switch("plot")) figure.emplace(params.GridIntervals() + 1);
   const int code = RunAndWrite(params, dir, err, result, figure ? &*figure : nullptr);
   if (code != kExitOk) return code;
-  out << MetricsText(result) << "wrote " << dir << "/trajectory.csv and " << dir << "/summary.json\n";
+  out << MetricsText(result) << "wrote " << dir << "/trajectory.csv" << (params.sim.sensitivity.empty() ? "" : ", " + dir + "/sensitivity.csv")
+      << " and " << dir << "/summary.json\n";
   if (figure) {
     const std::string title = std::string("tra simulate: ") + ControllerLabel(params.controller.type) + ", " +
                               (params.reference.type == ReferenceType::kConstant ? "constant" : "cosine") +
