@@ -482,7 +482,7 @@ class EventBudget {
 
 // ---- derivatives (a run on Dual scalars only)
 
-// The derivatives of the metrics of MODEL.md 6 that have one, accumulated as
+// The derivatives of the metrics of docs/model.md section 6 that have one, accumulated as
 // MetricsAccumulator accumulates their values, and the first obstruction.
 template <class T>
 class Tangents {
@@ -538,7 +538,7 @@ class Tangents {
     if (rows_ > 0) {
       const T du = u - u_prev_;
       if (Real(du) == 0.0 && Varies(du) && !metric_why_.count("tv_u"))
-        metric_why_["tv_u"] = "u repeats a value at t = " + TimeText(t) + " with another derivative (|du| has none)";
+        metric_why_["tv_u"] = "u repeats a value at t = " + General(t, 17) + " with another derivative (|du| has none)";
       tv_ += fabs(du);
       if (!continuous_) effort_ += lagged_ ? pending_effort_ : pending_u_ * pending_u_ * step_;
     }
@@ -619,7 +619,7 @@ class Tangents {
 template <>
 class Tangents<double> {};
 
-// The jump of the derivatives at a transition at t (MODEL.md's events): with
+// The jump of the derivatives at a transition at t (docs/model.md section 9): with
 // g the event function, f- and f+ the fields before and after, and s the
 // derivative of the state at fixed time,
 //   dt_e/dp = -(dg/dx s + dg/dp) / (dg/dx f- + dg/dt),
