@@ -45,6 +45,7 @@ add_library(tra_core
   io/output.cpp
   io/csv.cpp
   io/noise_file.cpp
+  io/run_files.cpp
 )
 target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
@@ -178,6 +179,7 @@ add_library(tra_worstcase
   worstcase/search.cpp
   worstcase/worstcase.cpp
   worstcase/output.cpp
+  worstcase/command.cpp
 )
 target_link_libraries(tra_worstcase PUBLIC tra_core tra_montecarlo)
 target_link_libraries(tra_worstcase PRIVATE NLopt::nlopt)

@@ -1,22 +1,15 @@
 // `tra worstcase`: the largest value of a metric over the box of a Monte Carlo
 // study's uncertainty set, found by a design, DIRECT-L, BOBYQA polishes and a
 // space-filling check, compared with the worst Monte Carlo sample.
-#include <chrono>
 #include <iostream>
 
-#include "base/errors.hpp"
-#include "base/files.hpp"
-#include "base/format.hpp"
-#include "base/number.hpp"
-#include "base/parallel.hpp"
 #include "base/progress.hpp"
 #include "cli/commands.hpp"
 #include "cli/command_line.hpp"
 #include "cli/help.hpp"
 #include "model/options.hpp"
 #include "montecarlo/study.hpp"
-#include "worstcase/output.hpp"
-#include "worstcase/worstcase.hpp"
+#include "worstcase/command.hpp"
 
 namespace po = boost::program_options;
 namespace mc = tra::montecarlo;
@@ -80,57 +73,11 @@ int Body(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   inv.Load(groups);
   const mc::Study study = mc::MakeStudy(inv, input);
   inv.Check([&] { options.Validate(); });
-  if (study.inputs.empty()) throw UsageError("the study has no [uncertain] input");
-  const wc::Box box = wc::MakeBox(study, options.sigma_bound);
-  const int threads = ResolveThreads(options.search.threads);
-  options.search.threads = threads;
-  const auto t0 = std::chrono::steady_clock::now();
-  // The compared folder first: bad input is refused before the search.
-  std::vector<wc::SampleWorst> samples;
-  std::string source;
-  if (inv.Has("compare")) {
-    samples = wc::WorstOfRunsCsv(study, options, inv.Flag("compare"));
-    source = "`" + inv.Flag("compare") + "`";
-  }
-  const long budget = wc::EvaluationBudget(options.search, box.dimensions());
-  Progress progress(err, inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err), "tra worstcase",
-                    static_cast<std::uint64_t>(budget * static_cast<long>(study.mc.controllers.size())),
-                    "evaluations");
-  std::vector<wc::Search> searches;
-  long before = 0;
-  for (ControllerType controller : study.mc.controllers) {
-    const wc::SearchProgress on_eval = [&, controller](long done, wc::Phase phase, double largest) {
-      progress.Update(static_cast<std::uint64_t>(before + done), std::string(ControllerName(controller)) + " " +
-                                                                     wc::PhaseName(phase) + ", largest " +
-                                                                     Significant(largest, 4));
-    };
-    searches.push_back(wc::FindWorstCase(study, options, box, controller, on_eval));
-    before += budget;
-  }
-  progress.Finish();
-  if (!inv.Has("compare") && options.samples > 0) {
-    samples = wc::WorstOfSamples(study, options, options.samples, threads);
-    source = std::to_string(options.samples) + " samples of the study (mc.sampling, mc.seed) run here";
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  wc::WriteWorstcase(study, options, box, searches, samples, source, wall, threads, inv.Flag("out"));
-  long evaluations = 0;
-  for (size_t c = 0; c < searches.size(); ++c) {
-    const wc::Search& s = searches[c];
-    const wc::Evidence& e = s.found.evidence;
-    evaluations += e.evaluations;
-    if (e.usable < e.evaluations)
-      err << "tra worstcase: warning: " << ControllerName(s.controller) << ": " << e.evaluations - e.usable << " of "
-          << e.evaluations << " evaluations did not complete (the first: " << s.found.first_refusal << ")\n";
-    out << ControllerName(s.controller) << ": " << wc::Headline(options, s) << " (nominal "
-        << Significant(s.nominal_value, 4);
-    if (c < samples.size() && samples[c].present)
-      out << ", worst Monte Carlo sample " << Significant(samples[c].value, 4) << " (run " << samples[c].run << ")";
-    out << ")\n";
-  }
-  out << "searched in " << Sig(wall, 3) << " s on " << threads << " thread" << (threads == 1 ? "" : "s") << " ("
-      << evaluations << " evaluations)\n";
-  out << "wrote " << inv.Flag("out") << "/history.csv, summary.json, report.md and worst_<controller>.ini\n";
+  const wc::WorstcaseRun run =
+      wc::RunWorstcase(study, options, inv.Has("compare") ? inv.Flag("compare") : std::string(),
+                       inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err), err, inv.Flag("out"));
+  err << run.Warnings();
+  out << run.FullReport();
   return kExitOk;
 }
 

@@ -1,0 +1,82 @@
+#include "worstcase/command.hpp"
+
+#include <chrono>
+
+#include "base/errors.hpp"
+#include "base/format.hpp"
+#include "base/parallel.hpp"
+
+namespace tra::worstcase {
+
+WorstcaseRun RunWorstcase(const montecarlo::Study& study, WorstcaseOptions options, const std::string& compare,
+                          Progress::Mode progress_mode, std::ostream& err, const std::string& out) {
+  if (study.inputs.empty()) throw UsageError("the study has no [uncertain] input");
+  const Box box = MakeBox(study, options.sigma_bound);
+  options.search.threads = ResolveThreads(options.search.threads);
+  WorstcaseRun run;
+  run.out = out;
+  const auto t0 = std::chrono::steady_clock::now();
+  // The compared folder first: bad input is refused before the search.
+  std::string source;
+  if (!compare.empty()) {
+    run.samples = WorstOfRunsCsv(study, options, compare);
+    source = "`" + compare + "`";
+  }
+  const long budget = EvaluationBudget(options.search, box.dimensions());
+  Progress progress(err, progress_mode, "tra worstcase",
+                    static_cast<std::uint64_t>(budget * static_cast<long>(study.mc.controllers.size())),
+                    "evaluations");
+  long before = 0;
+  for (ControllerType controller : study.mc.controllers) {
+    const SearchProgress on_eval = [&, controller](long done, Phase phase, double largest) {
+      progress.Update(static_cast<std::uint64_t>(before + done),
+                      std::string(ControllerName(controller)) + " " + PhaseName(phase) + ", largest " +
+                          Significant(largest, 4));
+    };
+    run.searches.push_back(FindWorstCase(study, options, box, controller, on_eval));
+    before += budget;
+  }
+  progress.Finish();
+  if (compare.empty() && options.samples > 0) {
+    run.samples = WorstOfSamples(study, options, options.samples, options.search.threads);
+    source = std::to_string(options.samples) + " samples of the study (mc.sampling, mc.seed) run here";
+  }
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  WriteWorstcase(study, options, box, run.searches, run.samples, source, run.wall_s, options.search.threads, out);
+  run.options = options;
+  return run;
+}
+
+std::string WorstcaseRun::Warnings() const {
+  std::string text;
+  for (const Search& s : searches) {
+    const Evidence& e = s.found.evidence;
+    if (e.usable < e.evaluations)
+      text += "tra worstcase: warning: " + std::string(ControllerName(s.controller)) + ": " +
+              std::to_string(e.evaluations - e.usable) + " of " + std::to_string(e.evaluations) +
+              " evaluations did not complete (the first: " + s.found.first_refusal + ")\n";
+  }
+  return text;
+}
+
+std::string WorstcaseRun::FullReport() const {
+  std::string text;
+  long evaluations = 0;
+  for (size_t c = 0; c < searches.size(); ++c) {
+    const Search& s = searches[c];
+    evaluations += s.found.evidence.evaluations;
+    text += std::string(ControllerName(s.controller)) + ": " + Headline(options, s) + " (nominal " +
+            Significant(s.nominal_value, 4);
+    if (c < samples.size() && samples[c].present)
+      text += ", worst Monte Carlo sample " + Significant(samples[c].value, 4) + " (run " +
+              std::to_string(samples[c].run) + ")";
+    text += ")\n";
+  }
+  const int threads = options.search.threads;
+  text += "searched in " + Sig(wall_s, 3) + " s on " + std::to_string(threads) + " thread" +
+          (threads == 1 ? "" : "s") + " (" + std::to_string(evaluations) + " evaluations)\n";
+  text += "wrote " + out + "/history.csv, summary.json, report.md and worst_<controller>.ini\n";
+  return text;
+}
+
+}  // namespace tra::worstcase
