@@ -186,6 +186,7 @@ target_link_libraries(tra_worstcase PRIVATE NLopt::nlopt)
 
 add_library(tra_cli
   cli/command_line.cpp
+  cli/suggestions.cpp
   cli/commands.cpp
   cli/exit_codes.cpp
   cli/fit_command.cpp
