@@ -131,6 +131,22 @@ add_test(NAME install_and_consume
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 set_tests_properties(install_and_consume PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
 
+# Every command line of the README and of docs/ run as written, on small budgets (tests/docs/examples_test.py);
+# in the Release build only (it checks the pages, not the code: the sanitizer build runs the code's own tests).
+if(NOT TRA_SANITIZE)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME docs_examples_run
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples_test.py ${PROJECT_SOURCE_DIR}
+                     $<TARGET_FILE:tra> $<TARGET_FILE:tra_bench>)
+  else()
+    add_test(NAME docs_examples_run COMMAND ${CMAKE_COMMAND} -E echo
+             "docs_examples_run needs python3 (packages-test.txt): apt-get install python3")
+    set_tests_properties(docs_examples_run PROPERTIES WILL_FAIL ON)
+  endif()
+  set_tests_properties(docs_examples_run PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+endif()
+
 # Every test of the build tree in exactly one tier, and every single test TRA_SLOW_TESTS names among the slow ones.
 add_test(NAME tiers_label_every_test
          COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}

@@ -65,7 +65,7 @@ std::vector<config::Option<O>> Objective() {
       Real<O>("optimize.w_effort", "-", "weight of effort/effort0 in J", Field(&O::w_effort), Bounds::Closed(0, 1e6)),
       Real<O>("optimize.w_tv", "-",
               "weight of tv_u/tv_u0 (chattering: sensor noise passed to the actuator) in J; the default keeps the "
-              "default optimum from chattering (README: Choosing w_tv)",
+              "default optimum from chattering (docs/commands.md: Choosing w_tv)",
               Field(&O::w_tv), Bounds::Closed(0, 1e6)),
       Real<O>("optimize.chatter_ratio", "-",
               "warn (terminal, result.json, report) when the best gains' mean tv_u exceeds this times the start's",

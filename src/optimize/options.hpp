@@ -28,7 +28,7 @@ enum class Normalization {
   kSet,       ///< the start's mean over the whole set (large-metric scenarios weigh more)
 };
 
-/// The default of optimize.w_tv, chosen by the measurement in the README
+/// The default of optimize.w_tv, chosen by the measurement in docs/commands.md
 /// ("Choosing w_tv"): the least weight of a grid at which neither controller's
 /// default optimum raises the mean TV(u) above optimize.chatter_ratio (2) times the paper gains'.
 constexpr double kDefaultWtv = 0.1;
@@ -43,7 +43,7 @@ struct OptimizeOptions {
   long seeds = 4;                       ///< `optimize.seeds` K: seeds sensor.seed .. sensor.seed + K - 1 of each scenario
   double w_rmse = 1.0;                  ///< `optimize.w_rmse`
   double w_effort = 0.0;                ///< `optimize.w_effort`
-  /// `optimize.w_tv`: the default keeps the optimum from chattering (README, "Choosing w_tv").
+  /// `optimize.w_tv`: the default keeps the optimum from chattering (docs/commands.md, "Choosing w_tv").
   double w_tv = kDefaultWtv;
   Statistic statistic = Statistic::kMean;           ///< `optimize.statistic`
   double std_k = 1.0;                               ///< `optimize.std_k` k of mean + k std

@@ -31,7 +31,7 @@ TEST(OptimizeOptions, DefaultsValidate) {
   EXPECT_EQ(o.seeds, 4);
   EXPECT_EQ(o.xtol_rel, 1e-4);
   EXPECT_EQ(ParetoOptions{}.points, 15);
-  EXPECT_EQ(o.w_tv, 0.1) << "the measured default (README: Choosing w_tv): the default optimum must not chatter";
+  EXPECT_EQ(o.w_tv, 0.1) << "the measured default (docs/commands.md: Choosing w_tv): the default optimum must not chatter";
   EXPECT_FALSE(o.max_tv_u.has_value());
   EXPECT_EQ(o.widen_bounds, 1.0) << "widening is asked for, not done by default";
 }
