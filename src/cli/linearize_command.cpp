@@ -12,6 +12,7 @@
 #include "linear/report.hpp"
 #include "model/options.hpp"
 #include "plot/gnuplot.hpp"
+#include "model/params_of.hpp"
 
 namespace po = boost::program_options;
 
@@ -61,6 +62,7 @@ int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostr
     return kExitOk;
   }
   inv.Load({&model, &linearize});
+  inv.Check([&] { RefuseSensitivity(params, "tra linearize"); });
   if (inv.Has("report")) {
     inv.Check([&] { params.Validate(); });
     if (!inv.Switch("no-figures")) plot::CheckGnuplot(inv.Flag("gnuplot"));

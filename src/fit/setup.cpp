@@ -12,6 +12,7 @@
 #include "model/noise.hpp"
 #include "model/options.hpp"
 #include "model/plant.hpp"
+#include "model/params_of.hpp"
 
 namespace fs = std::filesystem;
 
@@ -296,7 +297,10 @@ Problem BuildProblem(const config::Settings& invocation, FitOptions options, Fit
   setup.study = study;
   setup.study_file = invocation.study_file;
   invocation.Check([&] { options.Validate(); });
-  invocation.Check([&] { study.Validate(); });
+  invocation.Check([&] {
+    RefuseSensitivity(study, "tra fit");
+    study.Validate();
+  });
   LoadCases(invocation, options, study, setup);
   Problem problem;
   problem.peak_after = options.peak_after;

@@ -133,6 +133,11 @@ void Params::Validate() const {
   if (!sim.sensitivity.empty()) ParseSensitivityOptions(sim.sensitivity, *this);
 }
 
+void RefuseSensitivity(const Params& p, const std::string& command) {
+  if (!p.sim.sensitivity.empty())
+    throw config::InvalidOption("sim.sensitivity", "sim.sensitivity = '" + p.sim.sensitivity + "': derivatives are computed by tra simulate only; " + command + " computes none (remove the option)");
+}
+
 std::vector<std::string> ParseSensitivityOptions(const std::string& list, const Params& p) {
   const auto& names = DifferentiableOptions();
   std::vector<std::string> out;

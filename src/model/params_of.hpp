@@ -146,4 +146,9 @@ constexpr int kMaxSensitivityOptions = 8;
 /// @throws config::InvalidOption naming sim.sensitivity and the rule broken.
 std::vector<std::string> ParseSensitivityOptions(const std::string& list, const Params& p);
 
+/// Refuses sim.sensitivity in a command that computes no derivatives (every
+/// command but `tra simulate`), rather than ignore it.
+/// @throws config::InvalidOption naming sim.sensitivity and `command`.
+void RefuseSensitivity(const Params& p, const std::string& command);
+
 }  // namespace tra

@@ -10,6 +10,7 @@
 #include "model/options.hpp"
 #include "montecarlo/random.hpp"
 #include "montecarlo/sampler.hpp"
+#include "model/params_of.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -282,6 +283,11 @@ UncertainInput MakeInput(const config::Setting& setting, const std::string& pref
 
 // The nominal study must be valid with every controller, and the requirements defined for its reference.
 void CheckNominal(const Study& study) {
+  try {
+    RefuseSensitivity(study.base, "a study (tra montecarlo, tra worstcase)");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   for (ControllerType c : study.mc.controllers) {
     try {
       WithController(study.base, c).Validate();

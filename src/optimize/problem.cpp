@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "model/options.hpp"
+#include "model/params_of.hpp"
 
 namespace tra::optimize {
 
@@ -93,6 +94,7 @@ Problem BuildProblem(const OptimizeOptions& options, const Params& study, std::v
     s.params.controller = controller;
     try {
       s.params.Validate();
+      RefuseSensitivity(s.params, "tra optimize");
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("optimize.scenarios: " + s.file + " (with the command line's model options and the study's [controller]): " + e.what());
     }
