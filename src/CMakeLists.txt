@@ -80,6 +80,7 @@ target_include_directories(tra_plot PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
 # the synthetic coverage check.
 add_library(tra_fit
   fit/analysis.cpp
+  fit/command.cpp
   fit/coverage.cpp
   fit/data.cpp
   fit/evaluate.cpp

@@ -1,24 +1,17 @@
 // `tra fit`: model parameters fitted by weighted least squares to a
 // measured trajectory or to metric targets; --coverage checks the 95 %
 // intervals on synthetic data.
-#include <iomanip>
 #include <ostream>
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
-#include "base/format.hpp"
-#include "base/progress.hpp"
-#include "base/text.hpp"
+#include "base/number.hpp"
 #include "cli/commands.hpp"
 #include "cli/command_line.hpp"
 #include "cli/help.hpp"
+#include "fit/command.hpp"
 #include "fit/coverage.hpp"
-#include "fit/figures.hpp"
-#include "fit/output.hpp"
-#include "fit/run.hpp"
-#include "fit/setup.hpp"
 #include "model/options.hpp"
-#include "plot/gnuplot.hpp"
 
 namespace po = boost::program_options;
 
@@ -80,21 +73,6 @@ po::options_description Flags() {
   return flags;
 }
 
-nlohmann::ordered_json CoverageJson(const CoverageResult& r) {
-  nlohmann::ordered_json j;
-  j["repetitions"] = r.settings.repetitions;
-  j["t_end"] = r.settings.t_end;
-  j["failed"] = r.failed;
-  j["all_covered"] = r.all_covered;
-  j["parameters"] = nlohmann::ordered_json::array();
-  for (const auto& p : r.parameters)
-    j["parameters"].push_back({{"name", p.name}, {"truth", p.truth}, {"covered", p.covered}, {"flagged", p.flagged}});
-  j["fit_wall_s"] = r.fit_wall_s;
-  j["evaluations"] = r.evaluations;
-  j["wall_s"] = r.wall_s;
-  return j;
-}
-
 int CoverageMode(const Invocation& inv, const FitOptions& options, std::ostream& out) {
   CoverageSettings settings;
   settings.repetitions = inv.flags["coverage"].as<long>();
@@ -105,18 +83,7 @@ int CoverageMode(const Invocation& inv, const FitOptions& options, std::ostream&
     throw UsageError("--coverage-t-end must be in [0.5, 60] s, is " + FormatDouble(settings.t_end));
   if (inv.Has("out")) EnsureWritableDir(inv.Flag("out"));
   const CoverageResult r = RunCoverage(settings);
-  out << "tra fit --coverage: " << settings.repetitions << " synthetic fits of " << FormatDouble(settings.t_end)
-      << " s (src/fit/coverage.hpp), " << r.failed << " failed\n";
-  for (const auto& p : r.parameters)
-    out << "  " << std::left << std::setw(12) << p.name << std::right << " truth " << std::setw(6)
-        << FormatDouble(p.truth) << ": inside the 95 % interval in " << p.covered << " of " << settings.repetitions
-        << " (" << Significant(100.0 * static_cast<double>(p.covered) / static_cast<double>(settings.repetitions), 3)
-        << " %), not identifiable in " << p.flagged << "\n";
-  std::vector<double> times = r.fit_wall_s;
-  std::sort(times.begin(), times.end());
-  out << "  all inside in " << r.all_covered << " of " << settings.repetitions << "; per fit: median "
-      << Significant(times[times.size() / 2], 3) << " s, max " << Significant(times.back(), 3) << " s; total "
-      << Significant(r.wall_s, 3) << " s\n";
+  PrintCoverage(r, out);
   if (inv.Has("out")) {
     WriteFileAtomically(inv.Flag("out") + "/coverage.json", CoverageJson(r).dump(2) + "\n");
     out << "wrote " << inv.Flag("out") << "/coverage.json\n";
@@ -124,55 +91,12 @@ int CoverageMode(const Invocation& inv, const FitOptions& options, std::ostream&
   return kExitOk;
 }
 
-std::vector<std::string> WriteOutputs(const Setup& setup, const FitFamilies& families, const Problem& problem,
-                                      const FitOutcome& outcome, const std::string& dir, const Invocation& inv) {
-  std::vector<std::string> written;
-  WriteFileAtomically(dir + "/fit.json", FitJson(setup, families, problem, outcome).dump(2) + "\n");
-  written.push_back("fit.json");
-  for (const auto& [name, text] : FittedStudies(problem, outcome)) {
-    WriteFileAtomically(dir + "/" + name, text);
-    written.push_back(name);
-  }
-  WriteFileAtomically(dir + "/residuals.csv", ResidualsCsv(problem, outcome.Best()));
-  written.push_back("residuals.csv");
-  if (inv.Switch("no-figures")) return written;
-  FigureInputs in;
-  in.problem = &problem;
-  in.fit = &outcome.Best();
-  if (problem.data) {
-    SimulatorPool pool;
-    const Evaluator evaluator(problem, outcome.Best().assignment, pool);
-    if (outcome.Best().at_start.ok) in.start_rows = evaluator.Trajectory(0, problem.Start());
-    in.fitted_rows = evaluator.Trajectory(0, outcome.Best().x());
-  }
-  for (const plot::FigureSpec& f : FitFigures(in)) {
-    plot::DrawFigure(f, dir, inv.Flag("gnuplot"));
-    written.push_back(f.stem + ".png/.svg");
-  }
-  return written;
-}
-
-FitOutcome Solve(const Problem& problem, const FitOptions& options, std::ostream& err) {
-  Progress progress(err, Progress::Auto(err), "tra fit", 0, "local fits");
-  FitProgress on_fit;
-  if (progress.enabled()) on_fit = [&progress](long done, long) { progress.Update(static_cast<std::uint64_t>(done)); };
-  FitOutcome outcome = RunFit(problem, options, on_fit);
-  progress.Finish();
-  return outcome;
-}
-
 }  // namespace
 
 int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
-  Params params;
-  FitOptions options;
-  FitFamilies families;
-  config::TableGroup<Params> model(ModelOptions(), params);
-  config::TableGroup<FitOptions> fit(FitTable(), options);
-  std::vector<config::Group*> groups = {&model, &fit};
-  for (config::Group* g : families.Groups()) groups.push_back(g);
-  Invocation inv = ParseArgs(args, flags, groups);
+  FitInputs inputs;
+  Invocation inv = ParseArgs(args, flags, inputs.Groups());
   if (inv.Has("help")) {
     out << kUsage << "\n" << flags << "\n" << DescribeFitOptions() << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
@@ -180,21 +104,16 @@ int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
         << "3 no start could be simulated.\n";
     return kExitOk;
   }
-  inv.Load(groups);
-  if (inv.Has("coverage")) return CoverageMode(inv, options, out);
+  inv.Load(inputs.Groups());
+  if (inv.Has("coverage")) return CoverageMode(inv, inputs.options, out);
   if (!inv.Has("out")) throw UsageError("--out DIR is required");
-  Setup setup;
-  const Problem problem = BuildProblem(inv, options, families, params, &setup);
-  const std::string dir = inv.Flag("out");
-  EnsureWritableDir(dir);
-  if (!inv.Switch("no-figures")) plot::CheckGnuplot(inv.Flag("gnuplot"));
-  out << "tra fit: " << problem.parameters.size() << " parameter(s), " << problem.residual_count() << " residuals, "
-      << problem.runs.size() << " simulation(s) per evaluation, " << problem.Combinations().size()
-      << " combination(s) x " << setup.options.starts << " start(s), " << setup.options.algorithm << "\n";
-  const FitOutcome outcome = Solve(problem, setup.options, err);
-  PrintOutcome(problem, outcome, out);
-  const std::vector<std::string> written = WriteOutputs(setup, families, problem, outcome, dir, inv);
-  out << "wrote into " << dir << ": " << Join(written) << "\n";
+  FitCommandOptions options;
+  options.out_dir = inv.Flag("out");
+  options.figures = !inv.Switch("no-figures");
+  options.gnuplot = inv.Flag("gnuplot");
+  options.progress = &err;
+  options.on_start = [&out](const FitStudy& study) { out << FitHeader(study); };
+  PrintFitRun(RunFitCommand(inv, inputs, options), options.out_dir, out);
   return kExitOk;
 }
 

@@ -1,9 +1,13 @@
 #include "fit/coverage.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <ostream>
 
 #include "base/errors.hpp"
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
 #include "fit/run.hpp"
@@ -130,6 +134,37 @@ CoverageResult RunCoverage(const CoverageSettings& settings) {
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+nlohmann::ordered_json CoverageJson(const CoverageResult& r) {
+  nlohmann::ordered_json j;
+  j["repetitions"] = r.settings.repetitions;
+  j["t_end"] = r.settings.t_end;
+  j["failed"] = r.failed;
+  j["all_covered"] = r.all_covered;
+  j["parameters"] = nlohmann::ordered_json::array();
+  for (const auto& p : r.parameters)
+    j["parameters"].push_back({{"name", p.name}, {"truth", p.truth}, {"covered", p.covered}, {"flagged", p.flagged}});
+  j["fit_wall_s"] = r.fit_wall_s;
+  j["evaluations"] = r.evaluations;
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+void PrintCoverage(const CoverageResult& r, std::ostream& out) {
+  const long n = r.settings.repetitions;
+  out << "tra fit --coverage: " << n << " synthetic fits of " << FormatDouble(r.settings.t_end)
+      << " s (src/fit/coverage.hpp), " << r.failed << " failed\n";
+  for (const auto& p : r.parameters)
+    out << "  " << std::left << std::setw(12) << p.name << std::right << " truth " << std::setw(6)
+        << FormatDouble(p.truth) << ": inside the 95 % interval in " << p.covered << " of " << n << " ("
+        << Significant(100.0 * static_cast<double>(p.covered) / static_cast<double>(n), 3)
+        << " %), not identifiable in " << p.flagged << "\n";
+  std::vector<double> times = r.fit_wall_s;
+  std::sort(times.begin(), times.end());
+  out << "  all inside in " << r.all_covered << " of " << n << "; per fit: median "
+      << Significant(times[times.size() / 2], 3) << " s, max " << Significant(times.back(), 3) << " s; total "
+      << Significant(r.wall_s, 3) << " s\n";
 }
 
 }  // namespace tra::fit

@@ -22,8 +22,11 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "fit/problem.hpp"
 
@@ -64,5 +67,11 @@ Params SyntheticTruth(const CoverageSettings& settings);
 /// Runs the repetitions (each fit single-threaded, `settings.threads` at a time).
 /// @throws SimulationFailure if the true run fails.
 CoverageResult RunCoverage(const CoverageSettings& settings);
+
+/// coverage.json: the settings, the counts, and per repetition its fit's wall time and evaluations.
+nlohmann::ordered_json CoverageJson(const CoverageResult& result);
+
+/// The terminal summary: per parameter how often its interval held the truth, and the fits' times.
+void PrintCoverage(const CoverageResult& result, std::ostream& out);
 
 }  // namespace tra::fit

@@ -289,7 +289,7 @@ void CheckStart(const config::Settings& inv, const Problem& problem) {
 
 }  // namespace
 
-Problem BuildProblem(const config::Settings& invocation, FitOptions options, FitFamilies& families,
+Problem BuildProblem(const config::Settings& invocation, FitOptions options, const FitFamilies& families,
                      const Params& study, Setup* setup_out) {
   Setup setup;
   setup.options = options;
@@ -313,19 +313,24 @@ Problem BuildProblem(const config::Settings& invocation, FitOptions options, Fit
   return problem;
 }
 
-FitStudy LoadFitStudy(const std::string& path) {
+FitInputs::FitInputs() : model_(ModelOptions(), params), fit_(FitTable(), options) {
+  groups_ = {&model_, &fit_};
+  for (config::Group* g : families.Groups()) groups_.push_back(g);
+}
+
+FitStudy BuildStudy(const config::Settings& loaded, const FitInputs& inputs) {
   FitStudy study;
-  Params params;
-  FitOptions options;
-  config::TableGroup<Params> model(ModelOptions(), params);
-  config::TableGroup<FitOptions> fit(FitTable(), options);
-  std::vector<config::Group*> groups = {&model, &fit};
-  for (config::Group* g : study.families.Groups()) groups.push_back(g);
-  config::Settings inv;
-  inv.study_file = path;
-  inv.Load(groups);
-  study.problem = BuildProblem(inv, options, study.families, params, &study.setup);
+  study.families = inputs.families;
+  study.problem = BuildProblem(loaded, inputs.options, study.families, inputs.params, &study.setup);
   return study;
+}
+
+FitStudy LoadFitStudy(const std::string& path) {
+  FitInputs inputs;
+  config::Settings loaded;
+  loaded.study_file = path;
+  loaded.Load(inputs.Groups());
+  return BuildStudy(loaded, inputs);
 }
 
 }  // namespace tra::fit

@@ -196,15 +196,9 @@ std::vector<std::pair<std::string, std::string>> CalibrationFiles(const Calibrat
     files.emplace_back("calibration/" + f.id + ".ini", f.ini);
     files.emplace_back("calibration/" + f.id + ".json", j.dump(2) + "\n");
   }
-  nlohmann::ordered_json cov;
-  cov["repetitions"] = c.coverage.settings.repetitions;
-  cov["t_end"] = c.coverage.settings.t_end;
-  cov["failed"] = c.coverage.failed;
-  cov["all_covered"] = c.coverage.all_covered;
-  cov["parameters"] = nlohmann::ordered_json::array();
-  for (const auto& p : c.coverage.parameters)
-    cov["parameters"].push_back({{"name", p.name}, {"truth", p.truth}, {"covered", p.covered}, {"flagged", p.flagged}});
-  cov["evaluations"] = c.coverage.evaluations;
+  nlohmann::ordered_json cov = fit::CoverageJson(c.coverage);
+  cov.erase("fit_wall_s");
+  cov.erase("wall_s");
   files.emplace_back("calibration/coverage.json", cov.dump(2) + "\n");
   return files;
 }
