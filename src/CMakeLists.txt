@@ -83,10 +83,12 @@ add_library(tra_fit
   fit/command.cpp
   fit/coverage.cpp
   fit/data.cpp
+  fit/diagnostics.cpp
   fit/evaluate.cpp
   fit/figures.cpp
   fit/options.cpp
   fit/output.cpp
+  fit/profile.cpp
   fit/problem.cpp
   fit/run.cpp
   fit/setup.cpp

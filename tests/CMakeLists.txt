@@ -34,7 +34,9 @@ set(TRA_SLOW_TESTS
     CliTest.ExecutableExitCodes
     CliTest.ASignalDuringARunLeavesNoTemporaryAndTheEarlierFiles
   fit/coverage_test.cpp
-    Coverage.TheTrueValuesLieInsideThe95PercentIntervals
+    Coverage.TheTrueValuesLieInsideThe95PercentIntervalsAtTheDefaults
+  fit/run_test.cpp
+    RunFit.Case2PidFromOneStartStopsShortOfTheTruthTheDefaultsFindIt
   fuzz/parsers_test.cpp
     Fuzz.NoiseReaderTakesOrRefusesEveryMutant
     Fuzz.OptionParserTakesOrRefusesEveryMutant

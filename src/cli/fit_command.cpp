@@ -31,33 +31,29 @@ const char* kUsage =
     "((simulated - observed) / sigma)^2, minimised by a derivative-free NLopt algorithm (LN_BOBYQA)\n"
     "from the study's values and from fit.starts - 1 Sobol points of the box.\n"
     "\n"
-    "Data (fit.data): a CSV with t and any of trajectory.csv's columns (SI units); the simulation is\n"
-    "compared at the data's times: linear between the two grid rows that bracket a time, the row\n"
-    "itself at a sample instant, and for the held quantities of a sampled controller (phi_meas, u_cmd,\n"
-    "u, s, f_hat) the row at or before the time. sigma defaults to 1 in the column's unit: give\n"
-    "fit.sigma.COLUMN (the noise level) for a real fit.\n"
-    "Targets (fit.target.CASE.CONTROLLER.METRIC): metric values of the cases of fit.cases (named by\n"
-    "their files' stems; the study itself, named 'study', without fit.cases) run with that\n"
-    "controller; METRIC is one of docs/model.md section 6's or peak_error_pct. The command line's model\n"
-    "options apply to every case.\n"
-    "Noise: a run that names sensor.noise_file replays it (the data's own run, when its noise is\n"
-    "known); otherwise it uses its sensor.seed, the same for every candidate, and the difference\n"
-    "between that noise and the data's is treated as measurement error.\n"
-    "Discrete choices (fit.enumerate=OPTION:v1|v2;...) are fitted one combination at a time and\n"
-    "compared by their cost; the best is reported.\n"
+    "Data (fit.data): a CSV with t and any of trajectory.csv's columns (SI units), compared at its times (linear\n"
+    "between the grid rows around a time; the held quantities of a sampled controller, phi_meas, u_cmd, u, s,\n"
+    "f_hat, from the row at or before it); sigma defaults to 1 in the column's unit: give fit.sigma.COLUMN.\n"
+    "Targets (fit.target.CASE.CONTROLLER.METRIC): metrics (docs/model.md section 6, peak_error_pct) of the cases\n"
+    "of fit.cases (named by their files' stems; without it the study, 'study'); model options apply to each.\n"
+    "Noise: a run replays sensor.noise_file if it names one, else uses its sensor.seed for every candidate.\n"
+    "Discrete choices (fit.enumerate=OPTION:v1|v2;...) are fitted one combination at a time and compared.\n"
     "\n"
-    "At the optimum: the Jacobian of the weighted residuals by central differences, the Gauss-Newton\n"
-    "covariance s^2 (J^T W J)^-1 (s^2 = 1 when every column and target has a sigma given, else\n"
-    "chi2 / dof), 95 % intervals (normal, or Student t with the estimated variance), singular values\n"
-    "and condition number of the range-scaled Jacobian, the correlation matrix. A parameter along a\n"
-    "singular value below fit.svd_tol times the largest, or whose interval is wider than its bounds,\n"
-    "is reported as not identifiable, without an interval.\n"
+    "At each distinct minimum (end points outside each other's 95 % intervals): the Jacobian by central\n"
+    "differences, the misfit test (sigmas given: chi2/dof above the 99.9 % point of chi2_dof/dof is a MISFIT,\n"
+    "stated first; the intervals are then scaled by s^2 = chi2/dof, or refused at 0 degrees of freedom), the\n"
+    "Gauss-Newton 95 % intervals checked against the chi2 along them and replaced by the profile-likelihood\n"
+    "interval (the others re-minimised; chi2 rising by s^2 q^2) for a parameter on or across a bound or far\n"
+    "from quadratic, singular values, correlations, and per data column the lag-1 autocorrelation and runs\n"
+    "test of the residuals. Identifiable: an interval inside the bounds, its profile closed on both sides.\n"
+    "NOT UNIQUE: another minimum within chi2_1(0.95) = 3.84 s^2 of the best (src/fit/run.hpp).\n"
     "\n"
     "Writes into DIR: fit.json (settings, start, every combination and start, the statistics, stop\n"
     "reason), fitted.ini (`tra simulate DIR/fitted.ini` reproduces the fitted run; with several runs\n"
     "also fitted_CASE_CONTROLLER.ini), residuals.csv, overlay.png/.svg and residuals.png/.svg.\n"
-    "--coverage N fits N synthetic data sets with known parameters (src/fit/coverage.hpp) and counts\n"
-    "how often the 95 % intervals hold the true values; with --out it writes coverage.json.\n";
+    "--coverage N fits N synthetic data sets of truths drawn in a box from starts 30 % off, at the fit options\n"
+    "given (src/fit/coverage.hpp), and passes when every 95 % interval holds its truth in at least 90 % of\n"
+    "them; with --out it writes coverage.json.\n";
 
 po::options_description Flags() {
   po::options_description flags("fit options");
@@ -67,7 +63,7 @@ po::options_description Flags() {
       "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
       "the gnuplot program, looked up on PATH")(
       "coverage", po::value<long>()->value_name("N"),
-      "check the intervals on N synthetic data sets instead of fitting (see above)")(
+      "check the intervals on N (at least 20) synthetic data sets instead of fitting (see above)")(
       "coverage-t-end", po::value<double>()->default_value(1.0)->value_name("T"),
       "length of the synthetic runs of --coverage [s]");
   return flags;
@@ -78,7 +74,10 @@ int CoverageMode(const Invocation& inv, const FitOptions& options, std::ostream&
   settings.repetitions = inv.flags["coverage"].as<long>();
   settings.t_end = inv.flags["coverage-t-end"].as<double>();
   settings.threads = static_cast<int>(options.threads);
-  if (settings.repetitions < 1) throw UsageError("--coverage must be >= 1, is " + std::to_string(settings.repetitions));
+  settings.fit = options;
+  if (settings.repetitions < 20)
+    throw UsageError("--coverage must be >= 20 (a share of 90 % needs that many), is " +
+                     std::to_string(settings.repetitions));
   if (!(settings.t_end >= 0.5 && settings.t_end <= 60))
     throw UsageError("--coverage-t-end must be in [0.5, 60] s, is " + FormatDouble(settings.t_end));
   if (inv.Has("out")) EnsureWritableDir(inv.Flag("out"));

@@ -2,8 +2,10 @@
 
 #include <cmath>
 
+#include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/students_t.hpp>
 
+#include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
 
@@ -49,38 +51,47 @@ Eigen::MatrixXd ScaledCovariance(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd, i
   return c;
 }
 
+std::string Interval(double lo, double hi) { return "[" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]"; }
+
 // Fills the per-parameter statistics from the covariance and the flags.
-void Intervals(const Problem& problem, const std::vector<double>& x, const Eigen::MatrixXd& jd,
+void Intervals(const std::vector<Parameter>& parameters, const std::vector<double>& x, const Eigen::MatrixXd& jd,
                const Eigen::JacobiSVD<Eigen::MatrixXd>& svd, const Eigen::MatrixXd& cov, Analysis& a) {
-  const size_t p = problem.parameters.size();
+  const size_t p = parameters.size();
   const Eigen::MatrixXd& V = svd.matrixV();
   for (size_t j = 0; j < p; ++j) {
-    const Parameter& par = problem.parameters[j];
+    const Parameter& par = parameters[j];
     double null_weight = 0;
     for (long k = a.rank; k < V.cols(); ++k) null_weight += V(static_cast<long>(j), k) * V(static_cast<long>(j), k);
     if (!jd.col(static_cast<long>(j)).allFinite()) {
       a.parameters.push_back(NotIdentified(x[j], "the model cannot be simulated at the Jacobian's steps", 1.0));
-    } else if (null_weight > kNullWeight) {
+    } else if (null_weight > kNullWeight && a.scale != "refused") {
       a.parameters.push_back(NotIdentified(
           x[j], "lies along a singular value below fit.svd_tol = " + FormatDouble(a.svd_tol) +
                     " times the largest: the data do not determine it", null_weight));
-    } else if (!a.absolute_sigma && a.dof <= 0) {
+      a.parameters.back().null_direction = true;
+    } else if (a.scale == "refused") {
       a.parameters.push_back(NotIdentified(
-          x[j], "no degree of freedom is left to estimate the residual variance (give fit.sigma.* for every "
-                "column and target to use the sigmas as they are)", null_weight));
+          x[j], a.absolute_sigma
+                    ? "no interval: the misfit leaves no degree of freedom to scale the intervals by chi2/dof"
+                    : "no degree of freedom is left to estimate the residual variance (give fit.sigma.* for every "
+                      "column and target to use the sigmas as they are)",
+          null_weight));
     } else {
       ParameterStats s;
       s.value = x[j];
       s.null_weight = null_weight;
       s.std_error = std::sqrt(cov(static_cast<long>(j), static_cast<long>(j)));
       const double half = a.quantile * s.std_error;
-      s.lower95 = x[j] - half;
-      s.upper95 = x[j] + half;
-      if (2 * half > par.range()) {
-        s = NotIdentified(x[j], "its 95 % interval (+-" + FormatDouble(half) + ") is wider than its bounds [" +
-                                    FormatDouble(par.lower) + ", " + FormatDouble(par.upper) + "]",
-                          null_weight);
-        s.std_error = std::sqrt(cov(static_cast<long>(j), static_cast<long>(j)));
+      s.gn_lower95 = x[j] - half;
+      s.gn_upper95 = x[j] + half;
+      if (s.gn_lower95 > par.lower && s.gn_upper95 < par.upper) {
+        s.lower95 = s.gn_lower95;
+        s.upper95 = s.gn_upper95;
+        s.method = "gauss-newton";
+      } else {
+        s.identifiable = false;
+        s.reason = "its Gauss-Newton interval " + Interval(s.gn_lower95, s.gn_upper95) + " crosses its bounds " +
+                   Interval(par.lower, par.upper);
       }
       a.parameters.push_back(s);
     }
@@ -93,7 +104,7 @@ void Matrices(const Eigen::MatrixXd& cov, Analysis& a) {
   a.correlation.assign(p, std::vector<double>(p, kUnset));
   for (size_t i = 0; i < p; ++i) {
     for (size_t j = 0; j < p; ++j) {
-      if (!a.parameters[i].identifiable || !a.parameters[j].identifiable) continue;
+      if (!std::isfinite(a.parameters[i].std_error) || !std::isfinite(a.parameters[j].std_error)) continue;
       const double c = cov(static_cast<long>(i), static_cast<long>(j));
       a.covariance[i][j] = c;
       a.correlation[i][j] = c / std::sqrt(cov(static_cast<long>(i), static_cast<long>(i)) *
@@ -102,22 +113,49 @@ void Matrices(const Eigen::MatrixXd& cov, Analysis& a) {
   }
 }
 
+// The misfit test and the scale of the intervals (the header's rules).
+void Scale(Analysis& a) {
+  const long d = std::max(a.dof, 1L);
+  a.chi2_per_dof = a.dof > 0 ? a.chi2 / static_cast<double>(a.dof) : kUnset;
+  a.misfit_threshold = Chi2Quantile(d, 0.999) / static_cast<double>(d);
+  a.misfit = a.absolute_sigma && a.chi2 / static_cast<double>(d) > a.misfit_threshold;
+  if (a.absolute_sigma && !a.misfit) {
+    a.scale = "given";
+    a.residual_variance = 1.0;
+    a.quantile = kNormal975;
+  } else if (a.dof > 0) {
+    a.scale = a.absolute_sigma ? "scaled" : "estimated";
+    a.residual_variance = a.chi2 / static_cast<double>(a.dof);
+    a.quantile = StudentQuantile975(a.dof);
+  } else {
+    a.scale = "refused";
+  }
+  a.threshold = a.residual_variance * a.quantile * a.quantile;
+}
+
+// An rms residual below this fraction of the rms weighted value: the data are reproduced exactly.
+constexpr double kExact = 1e-6;
+
 }  // namespace
 
 double StudentQuantile975(long dof) {
   return boost::math::quantile(boost::math::students_t(static_cast<double>(dof)), 0.975);
 }
 
-Jacobian ComputeJacobian(const Evaluator& evaluator, const std::vector<double>& x, const Evaluation& at,
+double Chi2Quantile(long dof, double p) {
+  return boost::math::quantile(boost::math::chi_squared(static_cast<double>(dof)), p);
+}
+
+Jacobian ComputeJacobian(const Residuals& residuals, const std::vector<double>& x, const Evaluation& at,
                          const FitOptions& options, int threads) {
-  const Problem& problem = evaluator.problem();
-  const size_t p = problem.parameters.size(), n = at.residuals.size();
+  const std::vector<Parameter>& parameters = residuals.parameters();
+  const size_t p = parameters.size(), n = at.residuals.size();
   Jacobian jac;
   jac.matrix = Eigen::MatrixXd::Zero(static_cast<long>(n), static_cast<long>(p));
   std::vector<Stencil> stencils;
   std::vector<std::vector<double>> points;
   for (size_t j = 0; j < p; ++j) {
-    const Parameter& par = problem.parameters[j];
+    const Parameter& par = parameters[j];
     double h = options.jacobian_step * std::max(std::fabs(x[j]), 0.01 * par.range());
     h = std::min(h, par.range() / 4);
     jac.steps.push_back(h);
@@ -131,7 +169,7 @@ Jacobian ComputeJacobian(const Evaluator& evaluator, const std::vector<double>& 
   }
   std::vector<Evaluation> values(points.size());
   ParallelFor(static_cast<long>(points.size()), threads,
-              [&](long i, int) { values[static_cast<size_t>(i)] = evaluator.Evaluate(points[static_cast<size_t>(i)]); });
+              [&](long i, int) { values[static_cast<size_t>(i)] = residuals.Evaluate(points[static_cast<size_t>(i)]); });
   jac.evaluations = static_cast<long>(points.size());
   for (size_t j = 0, next = 0; j < p; ++j) {
     const Stencil& s = stencils[j];
@@ -149,16 +187,16 @@ Jacobian ComputeJacobian(const Evaluator& evaluator, const std::vector<double>& 
   return jac;
 }
 
-Analysis Analyse(const Problem& problem, const std::vector<double>& x, const Evaluation& at, const Jacobian& jacobian,
-                 const FitOptions& options) {
+Analysis Analyse(const std::vector<Parameter>& parameters, bool absolute_sigma, const std::vector<double>& x,
+                 const Evaluation& at, const Jacobian& jacobian, const FitOptions& options) {
   Analysis a;
-  const size_t p = problem.parameters.size();
+  const size_t p = parameters.size();
   a.residuals = static_cast<long>(at.residuals.size());
-  a.absolute_sigma = problem.absolute_sigma();
+  a.absolute_sigma = absolute_sigma;
   a.svd_tol = options.svd_tol;
   a.chi2 = at.cost;
   Eigen::MatrixXd jd = jacobian.matrix;
-  for (size_t j = 0; j < p; ++j) jd.col(static_cast<long>(j)) *= problem.parameters[j].range();
+  for (size_t j = 0; j < p; ++j) jd.col(static_cast<long>(j)) *= parameters[j].range();
   Eigen::MatrixXd finite = jd;
   for (long j = 0; j < finite.cols(); ++j)
     if (!finite.col(j).allFinite()) finite.col(j).setZero();
@@ -175,14 +213,25 @@ Analysis Analyse(const Problem& problem, const std::vector<double>& x, const Eva
   for (long k = 0; k < s.size(); ++k) a.rank += s(k) > options.svd_tol * s_max && s(k) > 0;
   a.condition_number = p > 0 && a.singular_values.back() > 0 ? s_max / a.singular_values.back() : HUGE_VAL;
   a.dof = a.residuals - a.rank;
-  a.residual_variance = a.absolute_sigma ? 1.0 : (a.dof > 0 ? a.chi2 / static_cast<double>(a.dof) : kUnset);
-  a.quantile = a.absolute_sigma ? kNormal975 : (a.dof > 0 ? StudentQuantile975(a.dof) : kUnset);
+  Scale(a);
+  a.exact = !a.absolute_sigma && a.chi2 < kExact * kExact * at.signal;
   Eigen::MatrixXd cov = ScaledCovariance(svd, a.rank);
   Eigen::VectorXd range(static_cast<long>(p));
-  for (size_t j = 0; j < p; ++j) range(static_cast<long>(j)) = problem.parameters[j].range();
+  for (size_t j = 0; j < p; ++j) range(static_cast<long>(j)) = parameters[j].range();
   cov = (std::isfinite(a.residual_variance) ? a.residual_variance : 0.0) * range.asDiagonal() * cov * range.asDiagonal();
-  Intervals(problem, x, jd, svd, cov, a);
+  a.gauss_newton_covariance = cov;
+  Intervals(parameters, x, jd, svd, cov, a);
   Matrices(cov, a);
+  if (a.misfit)
+    a.notes.push_back("misfit: chi2/" + std::to_string(std::max(a.dof, 1L)) + " = " +
+                      Sig(a.chi2 / static_cast<double>(std::max(a.dof, 1L)), 4) +
+                      " is above the 99.9 % point of chi2_d/d, " + Sig(a.misfit_threshold, 4) +
+                      (a.scale == "scaled" ? ": the intervals are scaled by s^2 = chi2/dof"
+                                           : ": no degree of freedom is left to scale the intervals, none is given"));
+  if (a.exact)
+    a.notes.push_back("the fit reproduces the data to an rms residual below 1e-6 of their rms value: they carry no "
+                      "noise to set the intervals by, and the Gauss-Newton intervals (from the simulation's numerical "
+                      "residue) are not checked");
   if (a.rank < static_cast<int>(p))
     a.notes.push_back("the Jacobian has rank " + std::to_string(a.rank) + " of " + std::to_string(p) +
                       ": the intervals of the identified parameters hold the others fixed");

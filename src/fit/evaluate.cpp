@@ -161,9 +161,11 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, int threads) const 
   }
   e.residuals.resize(e.simulated.size());
   e.cost = 0;
+  e.signal = 0;
   for (size_t i = 0; i < e.simulated.size(); ++i) {
     e.residuals[i] = (e.simulated[i] - observed_[i]) / sigmas_[i];
     e.cost += e.residuals[i] * e.residuals[i];
+    e.signal += (e.simulated[i] / sigmas_[i]) * (e.simulated[i] / sigmas_[i]);
   }
   e.ok = std::isfinite(e.cost);
   if (!e.ok) e.message = "the cost is not finite";

@@ -45,6 +45,7 @@ struct Evaluation {
   std::vector<double> residuals;  ///< weighted, (simulated - observed) / sigma: data values in row order, then targets
   std::vector<double> simulated;  ///< the simulated values behind them, same order
   double cost = kUnset;           ///< sum of squared residuals
+  double signal = kUnset;         ///< sum of squared weighted simulated values, (simulated / sigma)^2
 };
 
 /// A target's metric of a run: docs/model.md section 6 and peak_error_pct.
@@ -56,16 +57,34 @@ std::vector<double> ObservedValues(const Problem& problem);
 /// The sigma of each residual, same order.
 std::vector<double> ResidualSigmas(const Problem& problem);
 
+/// What a fit minimises: the weighted residuals of a candidate of its
+/// parameters. The local fits, the Jacobian and the profiles see only this,
+/// so that they work alike on the simulations of a problem and on a model
+/// given in closed form (the tests' linear ones).
+class Residuals {
+ public:
+  virtual ~Residuals() = default;
+  /// The fitted parameters with their bounds.
+  virtual const std::vector<Parameter>& parameters() const = 0;
+  /// Residuals of a candidate that can be evaluated.
+  virtual size_t residual_count() const = 0;
+  /// The candidate x's residuals; ok = false with the reason when it cannot be evaluated.
+  /// Thread-safe. @param threads work at a time within the one evaluation.
+  virtual Evaluation Evaluate(const std::vector<double>& x, int threads = 1) const = 0;
+};
+
 /// Evaluates candidates of one combination of the enumerated values.
 /// Thread-safe: Evaluate may be called from several threads at once.
-class Evaluator {
+class Evaluator : public Residuals {
  public:
   Evaluator(const Problem& problem, Assignment assignment, SimulatorPool& pool);
 
+  const std::vector<Parameter>& parameters() const override { return problem_.parameters; }
+  size_t residual_count() const override { return problem_.residual_count(); }
   /// The candidate x's residuals; a candidate whose parameters do not
   /// validate or whose simulation fails gives ok = false and the reason.
   /// @param threads simulations at a time over the problem's runs.
-  Evaluation Evaluate(const std::vector<double>& x, int threads = 1) const;
+  Evaluation Evaluate(const std::vector<double>& x, int threads = 1) const override;
 
   /// Run `run` at x with every grid row kept.
   /// @throws std::invalid_argument if x does not validate.

@@ -58,8 +58,8 @@ Rows TargetRows(const Problem& problem, const CombinationFit& fit) {
     const Target& t = problem.targets[i];
     const double start = fit.at_start.ok ? fit.at_start.simulated[first + i] : NAN;
     out.push_back({std::to_string(i + 1), General(t.value, 8, ""), General(start, 8, ""),
-                   General(fit.at_best.simulated[first + i], 8, ""),
-                   General(fit.at_best.residuals[first + i], 8, ""), t.key});
+                   General(fit.Best().at.simulated[first + i], 8, ""),
+                   General(fit.Best().at.residuals[first + i], 8, ""), t.key});
   }
   return out;
 }
@@ -124,7 +124,7 @@ std::vector<plot::FigureSpec> FitFigures(const FigureInputs& in) {
   if (problem.data) {
     data += DataBlock("data", DataRows(*problem.data)) + DataBlock("fitted", TrajectoryRows(problem, in.fitted_rows));
     if (!in.start_rows.empty()) data += DataBlock("start", TrajectoryRows(problem, in.start_rows));
-    data += DataBlock("res", ResidualRows(*problem.data, in.fit->at_best.residuals));
+    data += DataBlock("res", ResidualRows(*problem.data, in.fit->Best().at.residuals));
   }
   if (!problem.targets.empty()) data += DataBlock("targets", TargetRows(problem, *in.fit));
   plot::FigureSpec overlay, residuals;

@@ -54,7 +54,8 @@ std::vector<config::Option<F>> HowItIsFitted() {
   return {
       Integer<F, long>("fit.starts", "-",
                        "local fits per combination: from the study's values, then from the Sobol points "
-                       "1, 2, ... of the box (the first is its centre)",
+                       "1, 2, ... of the box (the first is its centre); their end points are grouped into distinct "
+                       "minima, each reported",
                        Field(&F::starts), Bounds::AtLeast(1)),
       algorithm,
       Integer<F, long>("fit.max_evals", "-", "cost evaluations per start", Field(&F::max_evals), Bounds::AtLeast(1)),

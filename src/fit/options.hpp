@@ -20,7 +20,10 @@ struct FitOptions {
   std::vector<std::string> params;      ///< `fit.params`: OPTION or OPTION+OPTION+... (one value driving several)
   std::vector<std::string> cases;       ///< `fit.cases`: study files of the targets; empty: the study itself
   std::string enumerate;                ///< `fit.enumerate`: OPTION:v1|v2;OPTION:... fitted one combination at a time
-  long starts = 1;                      ///< `fit.starts`: the study's values, then Sobol points of the box
+  /// `fit.starts`: the study's values, then Sobol points of the box. 4: from one start Case 2's PID fit of
+  /// J_m and mu_k stops at a local minimum (tests/fit/run_test.cpp), the coverage check passes at 1 to 4
+  /// and costs about 2.6 times as much at 4 (README, `tra fit`: the trade-off measured).
+  long starts = 4;
   std::string algorithm = "LN_BOBYQA";  ///< `fit.algorithm`: a derivative-free local NLopt algorithm (LN_*)
   long max_evals = 500;                 ///< `fit.max_evals` per start
   double xtol = 1e-7;                   ///< `fit.xtol`: stop when a step moves every parameter by less (fraction of its range)

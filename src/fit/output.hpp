@@ -36,8 +36,18 @@ std::vector<std::pair<std::string, std::string>> FittedStudies(const Problem& pr
 /// residuals.csv: what,t,observed,start,fitted,sigma,residual (what: a data column or a target key; t empty for a target).
 std::string ResidualsCsv(const Problem& problem, const CombinationFit& fit);
 
-/// The terminal summary: one line per parameter (start, fitted, 95 % interval or why there is none, bounds), the
-/// cost, the stop reason, the singular values; with enumeration, one line per combination.
+/// What the fit shows before its numbers, in the order of the terminal and
+/// fit.json: a MISFIT (with how the intervals are scaled), NOT UNIQUE (with the
+/// rival minima), and the parameters that are not identifiable. Empty when none applies.
+std::vector<std::string> Findings(const Problem& problem, const FitOutcome& outcome);
+
+/// ", 95 % interval [a, b] (method)" and ": not identifiable (why)", as they apply.
+std::string IntervalText(const ParameterStats& stats);
+
+/// The terminal summary: the findings first, one line per parameter (start, fitted, 95 % interval and its method,
+/// bounds; why it is not identifiable, why it was profiled), the cost and the scale of the intervals, the singular
+/// values, the residual diagnostics per data column, the stop reason, every distinct minimum with its intervals, and
+/// with enumeration one line per combination.
 void PrintOutcome(const Problem& problem, const FitOutcome& outcome, std::ostream& out);
 
 }  // namespace tra::fit

@@ -12,8 +12,7 @@ namespace {
 
 // What the NLopt callback needs.
 struct Context {
-  const Evaluator* evaluator;
-  const Problem* problem;
+  const Residuals* residuals;
   int threads;
   double penalty;
   StartResult* result;
@@ -21,10 +20,10 @@ struct Context {
   std::exception_ptr error;
 };
 
-std::vector<double> FromUnit(const Problem& problem, const double* z) {
-  std::vector<double> x(problem.parameters.size());
+std::vector<double> FromUnit(const std::vector<Parameter>& parameters, const double* z) {
+  std::vector<double> x(parameters.size());
   for (size_t j = 0; j < x.size(); ++j) {
-    const Parameter& p = problem.parameters[j];
+    const Parameter& p = parameters[j];
     x[j] = std::min(std::max(p.lower + z[j] * p.range(), p.lower), p.upper);
   }
   return x;
@@ -35,8 +34,8 @@ double Cost(unsigned n, const double* z, double* gradient, void* data) {
   (void)gradient;  // derivative-free algorithms only
   Context& c = *static_cast<Context*>(data);
   try {
-    const std::vector<double> x = FromUnit(*c.problem, z);
-    const Evaluation e = c.evaluator->Evaluate(x, c.threads);
+    const std::vector<double> x = FromUnit(c.residuals->parameters(), z);
+    const Evaluation e = c.residuals->Evaluate(x, c.threads);
     StartResult& r = *c.result;
     ++r.evaluations;
     if (!e.ok) {
@@ -71,18 +70,18 @@ std::vector<std::vector<double>> StartPoints(const Problem& problem, long count)
   for (long k = 1; k < count; ++k) {
     std::vector<double> z(d);
     for (size_t j = 0; j < d; ++j) z[j] = std::ldexp(static_cast<double>(engine()), -64);
-    starts.push_back(FromUnit(problem, z.data()));
+    starts.push_back(FromUnit(problem.parameters, z.data()));
   }
   return starts;
 }
 
-StartResult LocalFit(const Evaluator& evaluator, const std::vector<double>& x0, const FitOptions& options,
+StartResult LocalFit(const Residuals& residuals, const std::vector<double>& x0, const FitOptions& options,
                      int threads) {
-  const Problem& problem = evaluator.problem();
-  const unsigned n = static_cast<unsigned>(problem.parameters.size());
+  const std::vector<Parameter>& parameters = residuals.parameters();
+  const unsigned n = static_cast<unsigned>(parameters.size());
   StartResult result;
   result.start = x0;
-  const Evaluation first = evaluator.Evaluate(x0, threads);
+  const Evaluation first = residuals.Evaluate(x0, threads);
   result.evaluations = 1;
   if (!first.ok) {
     result.message = first.message;
@@ -97,8 +96,8 @@ StartResult LocalFit(const Evaluator& evaluator, const std::vector<double>& x0, 
   nlopt::opt opt(options.algorithm.c_str(), n);
   opt.set_lower_bounds(std::vector<double>(n, 0.0));
   opt.set_upper_bounds(std::vector<double>(n, 1.0));
-  Context context{&evaluator, &problem, threads,
-                  1000.0 * std::max(first.cost, static_cast<double>(problem.residual_count())), &result, &opt,
+  Context context{&residuals, threads,
+                  1000.0 * std::max(first.cost, static_cast<double>(residuals.residual_count())), &result, &opt,
                   nullptr};
   opt.set_min_objective(Cost, &context);
   opt.set_maxeval(static_cast<int>(std::min<long>(options.max_evals, 2000000000L)));
@@ -107,7 +106,7 @@ StartResult LocalFit(const Evaluator& evaluator, const std::vector<double>& x0, 
   opt.set_initial_step(options.initial_step);
   std::vector<double> z(n);
   for (unsigned j = 0; j < n; ++j) {
-    const Parameter& p = problem.parameters[j];
+    const Parameter& p = parameters[j];
     z[j] = p.range() > 0 ? (x0[j] - p.lower) / p.range() : 0.0;
   }
   double f = 0;

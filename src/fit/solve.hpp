@@ -15,6 +15,7 @@ namespace tra::fit {
 
 /// One local fit.
 struct StartResult {
+  std::string origin;         ///< "the study's values", "Sobol point K", "the profile of PARAMETER"
   std::vector<double> start;  ///< x0
   bool start_ok = false;      ///< the start itself could be evaluated
   std::string message;        ///< why not, when it could not
@@ -34,7 +35,7 @@ std::vector<std::vector<double>> StartPoints(const Problem& problem, long count)
 /// A local fit from x0. A candidate that cannot be simulated costs
 /// 1000 * max(cost(x0), number of residuals), so the algorithm turns away from it.
 /// @param threads simulations at a time within one evaluation.
-StartResult LocalFit(const Evaluator& evaluator, const std::vector<double>& x0, const FitOptions& options,
+StartResult LocalFit(const Residuals& residuals, const std::vector<double>& x0, const FitOptions& options,
                      int threads = 1);
 
 }  // namespace tra::fit

@@ -36,7 +36,7 @@ std::string WhyNot(const fit::ParameterStats& s) {
 // The fitted value of a target: the CVODE re-run of the fitted set, or (case2_deg) the fit's own.
 double FittedTarget(const Calibration& c, const CalibrationFit& f, size_t t) {
   const fit::Target& target = f.study.problem.targets[t];
-  if (f.id == "case2_deg") return Best(f).at_best.simulated[t];
+  if (f.id == "case2_deg") return Best(f).Best().at.simulated[t];
   const int controller = target.key.find(".pid.") != std::string::npos ? 0 : 1;
   return RunMetric(c.Reproduced(f.case_index, controller), target.metric);
 }
@@ -55,7 +55,7 @@ void ParameterRows(const CalibrationFit& f, std::vector<std::vector<std::string>
   const auto& parameters = f.study.problem.parameters;
   for (size_t j = 0; j < parameters.size(); ++j) {
     const fit::Parameter& p = parameters[j];
-    const fit::ParameterStats& s = best.analysis.parameters[j];
+    const fit::ParameterStats& s = best.Best().analysis.parameters[j];
     std::string names;
     for (const std::string& o : p.options) names += (names.empty() ? "" : " = ") + ("`" + o + "`");
     rows.push_back({"", names + " [" + p.unit + "]", Sig(p.start, 4), Sig(s.value, 4),
@@ -157,8 +157,8 @@ std::string CaseOneReading(const Calibration& c) {
   const size_t overshoot = 2, aismc = 1;  // the order of case1_rad's targets
   md += "The PID's overshoot is " + Sig(RunMetric(c.Reproduced(0, 0), "overshoot_pct"), 3) + " % with φ(0) = " +
         Sign(Best(f)) + " deg; at the other sign's optimum (φ(0) = " + Sign(Other(f)) + " deg, J_m = " +
-        Sig(Other(f).x()[0], 4) + ") it is " + Sig(Other(f).at_best.simulated[overshoot], 3) +
-        " % and the AISMC's RMSE " + Sig(Other(f).at_best.simulated[aismc], 4) +
+        Sig(Other(f).x()[0], 4) + ") it is " + Sig(Other(f).Best().at.simulated[overshoot], 3) +
+        " % and the AISMC's RMSE " + Sig(Other(f).Best().at.simulated[aismc], 4) +
         " rad: no sign gives both the paper's overshoot and its AISMC RMSE.\n\n";
   return md;
 }
@@ -183,8 +183,8 @@ std::string CaseTwoReading(const Calibration& c, const ReportData& data) {
   const CalibrationFit& d = c.Fit("case2_deg");
   const size_t smc = 1;  // the order of case2_deg's targets: pid, aismc
   md += "**Case 2 in degrees**: the best fit (φ(0) = " + Sign(Best(d)) + " deg, χ² " + Sig(Best(d).cost(), 4) +
-        ") reaches an AISMC RMSE of " + Sig(Best(d).at_best.simulated[smc], 4) + " deg against the paper's " +
-        Sig(kPaperRmse[1][1], 3) + " and a PID RMSE of " + Sig(Best(d).at_best.simulated[0], 4) + " deg against " +
+        ") reaches an AISMC RMSE of " + Sig(Best(d).Best().at.simulated[smc], 4) + " deg against the paper's " +
+        Sig(kPaperRmse[1][1], 3) + " and a PID RMSE of " + Sig(Best(d).Best().at.simulated[0], 4) + " deg against " +
         Sig(kPaperRmse[1][0], 3) + "; " + Matches(c, d) + ". ";
   const Run* floor = OnReference(data);
   if (floor && floor->result.metrics.rmse_deg > kPaperRmse[1][1])
@@ -203,7 +203,7 @@ std::string Convergence(const Calibration& c) {
     std::vector<std::string> stops;
     for (const fit::StartResult& s : Best(f).starts)
       stops.push_back(s.stop + " after " + std::to_string(s.evaluations));
-    const double cond = Best(f).analysis.condition_number;
+    const double cond = Best(f).Best().analysis.condition_number;
     items.push_back(f.title + ": " + Join(stops) + " evaluations, condition number " +
                     (std::isfinite(cond) ? Sig(cond, 3) : std::string("infinite (fewer targets than parameters)")));
   }
@@ -230,7 +230,7 @@ std::string WorstText(const Calibration& c, const CalibrationFit& f) {
 std::string Verdict(const Calibration& c) {
   const CalibrationFit& one = c.Fit("case1_rad");
   const CalibrationFit& two = c.Fit("case2_rad");
-  const fit::ParameterStats& j_m = Best(one).analysis.parameters[0];
+  const fit::ParameterStats& j_m = Best(one).Best().analysis.parameters[0];
   const Params& p2 = c.Reproduced(1, 1).params;
   const bool radians = Best(c.Fit("case2_deg")).cost() > Best(two).cost();
   std::string md = std::string("**Most likely**, of the readings fitted: Table I in ") +
@@ -257,7 +257,7 @@ std::string Unidentified(const Calibration& c) {
   for (const CalibrationFit& f : c.fits) {
     const auto& parameters = f.study.problem.parameters;
     for (size_t j = 0; j < parameters.size(); ++j)
-      if (!Best(f).analysis.parameters[j].identifiable)
+      if (!Best(f).Best().analysis.parameters[j].identifiable)
         items.push_back("`" + parameters[j].name + "` (" + f.title + ")");
   }
   if (items.empty()) return "Every fitted parameter is identified by its targets.\n\n";

@@ -67,7 +67,7 @@ TEST(Analyse, StraightLineWithGivenSigmaIsTheTextbookCovariance) {
   const auto [a, b] = LineFit();
   const Line l = MakeLine(a, b);
   FitOptions o;
-  const Analysis s = Analyse(l.problem, {a, b}, l.at, l.jacobian, o);
+  const Analysis s = Analyse(l.problem.parameters, l.problem.absolute_sigma(), {a, b}, l.at, l.jacobian, o);
   ASSERT_TRUE(s.absolute_sigma) << "no sigma left to default";
   // sigma^2 (X^T X)^-1 with X^T X = [[5, 10], [10, 30]]: var a = 0.25 * 0.6, var b = 0.25 * 0.1, cov = -0.25 * 0.2.
   EXPECT_NEAR(s.parameters[0].std_error, std::sqrt(0.15), 1e-12);
@@ -90,7 +90,7 @@ TEST(Analyse, EstimatedVarianceUsesChi2OverDofAndStudentT) {
   Target t;  // one target without a sigma: the variance is estimated
   l.problem.targets.push_back(t);
   FitOptions o;
-  const Analysis s = Analyse(l.problem, {a, b}, l.at, l.jacobian, o);
+  const Analysis s = Analyse(l.problem.parameters, l.problem.absolute_sigma(), {a, b}, l.at, l.jacobian, o);
   ASSERT_FALSE(s.absolute_sigma);
   const double s2 = l.at.cost / 3;
   EXPECT_NEAR(s.residual_variance, s2, 1e-15);
@@ -103,7 +103,7 @@ TEST(Analyse, AParameterTheResidualsIgnoreIsFlaggedAndTheOthersKeepTheirInterval
   const auto [a, b] = LineFit();
   const Line l = MakeLine(a, b, {std::vector<double>(5, 0.0)});
   FitOptions o;
-  const Analysis s = Analyse(l.problem, {a, b, 3.0}, l.at, l.jacobian, o);
+  const Analysis s = Analyse(l.problem.parameters, l.problem.absolute_sigma(), {a, b, 3.0}, l.at, l.jacobian, o);
   EXPECT_EQ(s.rank, 2);
   EXPECT_FALSE(s.parameters[2].identifiable);
   EXPECT_NE(s.parameters[2].reason.find("fit.svd_tol"), std::string::npos) << s.parameters[2].reason;
@@ -120,22 +120,24 @@ TEST(Analyse, TwoParametersThatActAlikeAreBothFlagged) {
   for (double t : kT) same_as_b.push_back(t / kSigma * 0.5);  // column of b, scaled: collinear
   const Line l = MakeLine(a, b, {same_as_b});
   FitOptions o;
-  const Analysis s = Analyse(l.problem, {a, b, 0.0}, l.at, l.jacobian, o);
+  const Analysis s = Analyse(l.problem.parameters, l.problem.absolute_sigma(), {a, b, 0.0}, l.at, l.jacobian, o);
   EXPECT_EQ(s.rank, 2);
   EXPECT_FALSE(s.parameters[1].identifiable);
   EXPECT_FALSE(s.parameters[2].identifiable);
 }
 
-TEST(Analyse, AnIntervalWiderThanTheBoundsIsNotReported) {
+TEST(Analyse, AGaussNewtonIntervalThatCrossesABoundIsNotReported) {
   const auto [a, b] = LineFit();
   Line l = MakeLine(a, b);
-  l.problem.parameters[1].lower = b - 0.2;  // range 0.4 < 2 * 1.96 * 0.158
-  l.problem.parameters[1].upper = b + 0.2;
+  l.problem.parameters[1].lower = b - 0.2;  // 0.2 < 1.96 * 0.158 = 0.31
+  l.problem.parameters[1].upper = b + 1.0;
   FitOptions o;
-  const Analysis s = Analyse(l.problem, {a, b}, l.at, l.jacobian, o);
+  const Analysis s = Analyse(l.problem.parameters, l.problem.absolute_sigma(), {a, b}, l.at, l.jacobian, o);
   EXPECT_TRUE(s.parameters[0].identifiable);
   EXPECT_FALSE(s.parameters[1].identifiable);
-  EXPECT_NE(s.parameters[1].reason.find("wider than its bounds"), std::string::npos) << s.parameters[1].reason;
+  EXPECT_NE(s.parameters[1].reason.find("crosses its bounds"), std::string::npos) << s.parameters[1].reason;
+  EXPECT_TRUE(std::isnan(s.parameters[1].lower95)) << "no interval that runs past a bound";
+  EXPECT_NEAR(s.parameters[1].gn_lower95, b - 1.959963984540054 * std::sqrt(0.025), 1e-12) << "kept for the profile";
 }
 
 // phi_ref = offset + amplitude cos(omega t + phase) is linear in offset and

@@ -1,16 +1,17 @@
-// The 95 % intervals checked on synthetic data (src/fit/coverage.hpp): 10
-// repetitions here, 50 in the paper report.
+// The 95 % intervals checked on synthetic data (src/fit/coverage.hpp): 40
+// truths drawn in the box, each fitted at the defaults from a start 30 % off.
 //
-// Pass threshold: every parameter's interval holds its true value in at least
-// 8 of the 10 repetitions. If the intervals are right (coverage 0.95), a
-// parameter fails this with probability P(X <= 7), X ~ Bin(10, 0.95):
-// 1 - (0.95^10 + 10 0.95^9 0.05 + 45 0.95^8 0.05^2) = 1 - 0.9885 = 0.0115.
-// Intervals half as wide as they should be (coverage 0.68) pass it with
-// P(X >= 8 | 0.68) = 0.30 per parameter, about 0.03 for all three. The data
-// noise is drawn from fixed seeds, so the test is deterministic.
+// Pass threshold (CoverageResult::Pass): every parameter's interval holds its
+// truth in at least 90 % of the repetitions, 36 of 40. If the intervals are
+// right (coverage 0.95), a parameter fails this with probability
+// P(X <= 35 | X ~ Bin(40, 0.95)) = 0.048; intervals as narrow as a coverage
+// of 0.80 pass it with P(X >= 36 | Bin(40, 0.8)) = 0.076. The data noise and
+// the truths are drawn from fixed seeds, so the test is deterministic.
 #include "fit/coverage.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "fit/run.hpp"
 #include "sim/simulator.hpp"
@@ -18,24 +19,31 @@
 namespace tra::fit {
 namespace {
 
-TEST(Coverage, TheTrueValuesLieInsideThe95PercentIntervals) {
+TEST(Coverage, TheTrueValuesLieInsideThe95PercentIntervalsAtTheDefaults) {
   CoverageSettings s;
-  s.repetitions = 10;
+  s.repetitions = 40;
   s.threads = 2;
   const CoverageResult r = RunCoverage(s);
   EXPECT_EQ(r.failed, 0);
+  EXPECT_EQ(r.settings.fit.starts, FitOptions().starts) << "at the defaults";
   ASSERT_EQ(r.parameters.size(), 3u);
-  for (const CoverageParameter& p : r.parameters) {
-    EXPECT_GE(p.covered, 8) << p.name << ": " << p.covered << " of 10";
-    EXPECT_EQ(p.flagged, 0) << p.name;
+  for (const CoverageParameter& p : r.parameters) EXPECT_GE(p.covered, 36) << p.name << ": " << p.covered << " of 40";
+  EXPECT_TRUE(r.Pass());
+  // Each count recomputed from the repetitions' own intervals.
+  for (size_t j = 0; j < 3; ++j) {
+    long covered = 0;
+    for (const CoverageRepetition& rep : r.repetitions)
+      covered += rep.lower95[j] <= rep.truth[j] && rep.truth[j] <= rep.upper95[j];
+    EXPECT_EQ(covered, r.parameters[j].covered) << r.parameters[j].name;
   }
 }
 
-TEST(Coverage, TheSyntheticDataAreTheTrueRunPlusNoiseAndTheStartIsPerturbed) {
+TEST(Coverage, EachRepetitionHasItsOwnTruthInTheBoxAStart30PercentOffAndItsNoise) {
   CoverageSettings s;
+  const std::vector<double> truth = DrawTruth(0);
   std::vector<TrajectoryRow> rows;
-  ASSERT_TRUE(Simulate(SyntheticTruth(s), [&](const TrajectoryRow& r) { rows.push_back(r); }).ok());
-  const Problem a = SyntheticProblem(s, 0, rows), b = SyntheticProblem(s, 1, rows);
+  ASSERT_TRUE(Simulate(SyntheticTruth(s, truth), [&](const TrajectoryRow& r) { rows.push_back(r); }).ok());
+  const Problem a = SyntheticProblem(s, 0, rows);
   ASSERT_TRUE(a.data);
   EXPECT_EQ(a.data->t.size(), 101u) << "every 10 ms over 1 s";
   EXPECT_EQ(a.data->t[5], rows[50].t);
@@ -46,11 +54,15 @@ TEST(Coverage, TheSyntheticDataAreTheTrueRunPlusNoiseAndTheStartIsPerturbed) {
   }
   // The noise's sample standard deviation over 101 draws: 0.002 within 3 of its standard errors (0.002 / sqrt(202)).
   EXPECT_NEAR(std::sqrt(sum / 101), 0.002, 3 * 0.002 / std::sqrt(202.0));
-  EXPECT_NE(a.data->columns[0].values[3], b.data->columns[0].values[3]) << "each repetition has its own noise";
+  EXPECT_NE(DrawTruth(0), DrawTruth(1)) << "each repetition has its own truth";
+  ASSERT_EQ(a.parameters.size(), 3u);
   for (size_t j = 0; j < a.parameters.size(); ++j) {
-    const double truth = j == 0 ? 1.25 : j == 1 ? 0.08 : -0.1;
-    EXPECT_NE(a.parameters[j].start, truth);
-    EXPECT_LE(std::fabs(a.parameters[j].start / truth - 1), 0.2);
+    const Parameter& p = a.parameters[j];
+    EXPECT_GE(truth[j], p.lower);
+    EXPECT_LE(truth[j], p.upper);
+    const double off = std::fabs(p.start / truth[j] - 1);
+    const bool clamped = p.start == p.lower || p.start == p.upper;
+    EXPECT_TRUE(std::fabs(off - 0.3) < 1e-12 || clamped) << p.name << ": start " << p.start << ", truth " << truth[j];
   }
 }
 

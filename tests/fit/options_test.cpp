@@ -23,7 +23,7 @@ TEST(FitOptions, DefaultsValidate) {
   const FitOptions o;
   EXPECT_NO_THROW(o.Validate());
   EXPECT_EQ(o.algorithm, "LN_BOBYQA");
-  EXPECT_EQ(o.starts, 1);
+  EXPECT_EQ(o.starts, 4) << "several starts by default (README, tra fit: the trade-off measured)";
   EXPECT_EQ(o.jacobian_step, 1e-5);
   EXPECT_EQ(o.svd_tol, 1e-6);
 }
