@@ -114,7 +114,7 @@ class SideMarch {
       const Conditional c = Point(next, xv);
       if (!c.ok) {
         out_.side.limit = v;
-        out_.side.why = "the model cannot be simulated at " + par.name + " = " + FormatDouble(next);
+        out_.side.why = "the model cannot be simulated at " + par.name + " = " + Sig(next, 6);
         return out_;
       }
       const double rise = c.chi2 - chi2_min_;
@@ -125,7 +125,7 @@ class SideMarch {
       }
       if (at_bound) {
         out_.side.limit = bound;
-        out_.side.why = "its profile does not rise by " + FormatDouble(delta_) + " before its " + bound_name +
+        out_.side.why = "its profile does not rise by " + Sig(delta_, 4) + " before its " + bound_name +
                         " bound " + FormatDouble(bound);
         return out_;
       }
@@ -135,8 +135,8 @@ class SideMarch {
       if (rise < delta_ / 4) h *= 2;
     }
     out_.side.limit = v;
-    out_.side.why = "its profile does not rise by " + FormatDouble(delta_) + " within " + std::to_string(kMaxSteps) +
-                    " steps (to " + FormatDouble(v) + ")";
+    out_.side.why = "its profile does not rise by " + Sig(delta_, 4) + " within " + std::to_string(kMaxSteps) +
+                    " steps (to " + Sig(v, 6) + ")";
     return out_;
   }
 

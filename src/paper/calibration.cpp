@@ -103,6 +103,9 @@ CalibrationFit RunOneFit(const FitSpec& spec, const Params& model, const std::st
   fit::FitOptions options = f.study.setup.options;
   options.threads = jobs;
   f.outcome = fit::RunFit(f.study.problem, options);
+  options.starts *= 2;
+  options.max_evals *= 2;
+  f.twice = fit::RunFit(f.study.problem, options);
   return f;
 }
 
@@ -198,7 +201,9 @@ std::vector<std::pair<std::string, std::string>> CalibrationFiles(const Calibrat
   }
   nlohmann::ordered_json cov = fit::CoverageJson(c.coverage);
   cov.erase("fit_wall_s");
+  cov.erase("longest_fit_s");  // the timings: the report is byte-identical between runs
   cov.erase("wall_s");
+  for (auto& run : cov["runs"]) run.erase("fit_wall_s");
   files.emplace_back("calibration/coverage.json", cov.dump(2) + "\n");
   return files;
 }

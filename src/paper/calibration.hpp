@@ -30,7 +30,8 @@ struct CalibrationFit {
   int case_index = 0;
   std::string ini;    ///< the study file
   fit::FitStudy study;
-  fit::FitOutcome outcome;
+  fit::FitOutcome outcome;  ///< at the study file's budget (fit.starts, fit.max_evals)
+  fit::FitOutcome twice;    ///< the same fit at twice it: twice the starts, each of twice the evaluations
 };
 
 struct Calibration {

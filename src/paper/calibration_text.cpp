@@ -27,10 +27,18 @@ std::string Sign(const fit::CombinationFit& c) { return c.assignment.front().sec
 
 // "not identifiable (why, in short)".
 std::string WhyNot(const fit::ParameterStats& s) {
-  if (s.reason.find("wider than its bounds") != std::string::npos)
-    return "not identifiable: its 95 % interval is wider than its bounds";
   if (s.reason.find("svd_tol") != std::string::npos) return "not identifiable: along a vanishing singular value";
+  if (s.reason.find("no degree of freedom") != std::string::npos || s.reason.find("misfit leaves") != std::string::npos)
+    return "no interval: no degree of freedom is left to scale it by χ²/dof";
   return "not identifiable: " + s.reason;
+}
+
+// The interval column: the interval (its method when a profile) and, when not identifiable, why.
+std::string IntervalText(const fit::ParameterStats& s) {
+  if (!std::isfinite(s.lower95) || !std::isfinite(s.upper95)) return WhyNot(s);
+  std::string text = "[" + Sig(s.lower95, 4) + ", " + Sig(s.upper95, 4) + "]";
+  if (s.method == "profile") text += " (profile)";
+  return s.identifiable ? text : text + "; " + WhyNot(s);
 }
 
 // The fitted value of a target: the CVODE re-run of the fitted set, or (case2_deg) the fit's own.
@@ -59,7 +67,7 @@ void ParameterRows(const CalibrationFit& f, std::vector<std::vector<std::string>
     std::string names;
     for (const std::string& o : p.options) names += (names.empty() ? "" : " = ") + ("`" + o + "`");
     rows.push_back({"", names + " [" + p.unit + "]", Sig(p.start, 4), Sig(s.value, 4),
-                    s.identifiable ? "[" + Sig(s.lower95, 4) + ", " + Sig(s.upper95, 4) + "]" : WhyNot(s),
+                    IntervalText(s),
                     "[" + FormatDouble(p.lower) + ", " + FormatDouble(p.upper) + "]"});
   }
 }
@@ -93,8 +101,8 @@ std::string Introduction(const Calibration& c) {
          "(`overshoot_pct`) and Case 2's \"about 35 %\", read as the largest |φ − φ_d| after t = " +
          FormatDouble(kWindowStart) + " s in % of the cosine's amplitude (`peak_error_pct`). Each target's sigma "
          "is 5 % of its value for an RMSE (a tolerance for a model that is not the paper's, not the print's "
-         "three digits) and 10 percentage points for an \"about\"; the intervals take them as given, and χ² "
-         "says how far from each other the targets are. The sign of φ(0) is enumerated (each sign fitted, the "
+         "three digits) and 10 percentage points for an \"about\"; χ² says how far from each other the targets "
+         "are, and the intervals take the sigmas as given only when χ² shows no misfit (below). The sign of φ(0) is enumerated (each sign fitted, the "
          "lower χ² kept); the cosine is offset + amplitude cos(ω t + phase) (`reference.phase_deg`) with ω kept "
          "at 1 rad/s; mu_k and mu_s are one parameter (`mass.mu_k+mass.mu_s`).\n\n"
          "Each fit is a `tra fit` study written into `calibration/` with its results (`calibration/ID.json`: "
@@ -123,6 +131,110 @@ std::string DegreesExcluded(const Calibration& c, const Cases& cases) {
          " kg m², the largest f_r and so the lowest bound) the bound of difference 1 is " + Sig(bound, 4) +
          " deg, above both of its values (" + Sig(kPaperRmse[0][0], 3) + " and " + Sig(kPaperRmse[0][1], 3) +
          "), and φ(0) = +10 deg only makes e(0) larger.";
+}
+
+// The misfit test of each fit's best minimum, stated before its numbers.
+std::string Misfit(const Calibration& c) {
+  std::vector<std::string> items;
+  bool any = false;
+  for (const CalibrationFit& f : c.fits) {
+    const fit::Analysis& a = Best(f).Best().analysis;
+    const long d = std::max(a.dof, 1L);
+    std::string item = f.title + ": χ² = " + Sig(a.chi2, 4) + " over " + std::to_string(a.dof) +
+                       " degree(s) of freedom (χ²/" + std::to_string(d) + " = " +
+                       Sig(a.chi2 / static_cast<double>(d), 4) + " against " + Sig(a.misfit_threshold, 4) + ")";
+    if (a.misfit) {
+      any = true;
+      item += a.scale == "scaled" ? ", a misfit: its intervals are scaled by s² = χ²/dof = " + Sig(a.residual_variance, 4) +
+                                        " with Student's t at " + std::to_string(a.dof) + " degree(s) of freedom"
+                                  : ", a misfit with no degree of freedom left: no interval is given";
+    } else {
+      item += ", no misfit: the sigmas are taken as given";
+    }
+    items.push_back(item);
+  }
+  return std::string("**Misfit first.** With the sigmas given, χ² tests each fit: χ²/d above the 99.9 % point of "
+                     "χ²_d/d (d = max(dof, 1)) is a misfit, the targets further from the fitted model than their "
+                     "sigmas allow, and its intervals are then scaled by s² = χ²/dof (or refused at 0 degrees of "
+                     "freedom) instead of being given at s² = 1. ") +
+         Join(items, "; ") + "." +
+         (any ? " The targets do not agree with each other within their sigmas under this model: the intervals "
+                "below say how far the options can move for a fit that is equally poor, not where the paper's "
+                "values lie."
+              : "") +
+         "\n\n";
+}
+
+// How far a fit's answer moved at twice its budget.
+std::string Moved(const CalibrationFit& f) {
+  const fit::CombinationFit& a = f.outcome.Best();
+  const fit::CombinationFit& b = f.twice.Best();
+  double largest = 0;
+  std::string which;
+  const auto& parameters = f.study.problem.parameters;
+  for (size_t j = 0; j < parameters.size(); ++j) {
+    const double m = std::fabs(b.x()[j] - a.x()[j]) / parameters[j].range();
+    if (m >= largest) largest = m, which = parameters[j].name;
+  }
+  return (Sign(a) == Sign(b) ? "same sign" : "**the sign changes**") + std::string(", χ² ") + Sig(a.cost(), 4) +
+         " → " + Sig(b.cost(), 4) + " (" + Sig(b.cost() - a.cost(), 3) + "), largest move `" + which + "` " +
+         Sig(100 * largest, 2) + " % of its range";
+}
+
+// Whether a fit's best sign is told from the other at a budget: no rival of the other sign.
+bool SignDecided(const fit::FitOutcome& o) {
+  for (const fit::Rival& r : o.uniqueness.rivals)
+    if (Sign(o.combinations[r.combination]) != Sign(o.Best())) return false;
+  return true;
+}
+
+void BudgetRow(const CalibrationFit& f, const fit::FitOutcome& o, long starts, long evals,
+               std::vector<std::vector<std::string>>& rows) {
+  const fit::CombinationFit& best = o.Best();
+  const fit::CombinationFit& other = o.combinations[o.best == 0 ? 1 : 0];
+  std::vector<std::string> values;
+  const auto& parameters = f.study.problem.parameters;
+  for (size_t j = 0; j < parameters.size(); ++j) values.push_back(Sig(best.x()[j], 4));
+  std::vector<std::string> rivals;
+  for (const fit::Rival& r : o.uniqueness.rivals)
+    rivals.push_back("φ(0) = " + Sign(o.combinations[r.combination]) + ", χ² " +
+                     Sig(o.combinations[r.combination].minima[r.minimum].cost(), 4));
+  rows.push_back({f.title, std::to_string(starts) + " × " + std::to_string(evals), Sign(best),
+                  Sig(best.cost(), 4) + " (" + Sign(other) + ": " + Sig(other.cost(), 4) + ")", Join(values),
+                  o.uniqueness.unique ? "unique"
+                                      : "**not unique**: " + Join(rivals) + " within 3.84 s² = " +
+                                            Sig(fit::kChi2One95 * o.uniqueness.scale, 4) + " of it"});
+}
+
+std::string Budgets(const Calibration& c) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> moved;
+  bool sign_changed = false;
+  std::vector<std::string> undecided;
+  for (const CalibrationFit& f : c.fits) {
+    if (!SignDecided(f.outcome) || !SignDecided(f.twice))
+      undecided.push_back(f.title + (SignDecided(f.outcome) ? " (at twice the budget)"
+                                     : SignDecided(f.twice) ? " (at the committed budget)" : " (at both budgets)"));
+    const fit::FitOptions& o = f.study.setup.options;
+    BudgetRow(f, f.outcome, o.starts, o.max_evals, rows);
+    BudgetRow(f, f.twice, 2 * o.starts, 2 * o.max_evals, rows);
+    moved.push_back(f.title + ": " + Moved(f));
+    sign_changed = sign_changed || Sign(f.outcome.Best()) != Sign(f.twice.Best());
+  }
+  return "**The budget.** Every fit again at twice its budget (twice the starts, each of twice the evaluations; "
+         "Case 2's fits keep Case 1's mass from the committed budget), to show how much its conclusions depend "
+         "on it (the parameters in the order of the table above; unique: no other minimum within "
+         "χ²₁(0.95) = 3.84 s² of the best, the minima found by the starts):\n\n" +
+         MarkdownTable({"fit", "starts × evaluations", "φ(0)", "χ² (other sign)", "fitted", "minimum"}, "lrlrll",
+                       rows) +
+         "\nHow much moved: " + Join(moved, "; ") + ". " +
+         (sign_changed ? "A preferred sign that changes with the budget is not a conclusion of these fits. "
+                       : "The preferred signs are the same at both budgets. ") +
+         (undecided.empty() ? std::string("Each is decided: the other sign's χ² is more than 3.84 s² higher.")
+                            : "The data do not decide the sign of φ(0) in " + Join(undecided, "; ") +
+                                  ": the other sign's χ² lies within 3.84 s² of the best (with the misfit's scale "
+                                  "s² = χ²/dof where there is one), so that preference is not a finding.") +
+         " The χ² values and fitted values are the best found at each budget, not proven minima.\n\n";
 }
 
 // Targets matched within 2 sigma, and the others with their residuals.
@@ -241,6 +353,9 @@ std::string Verdict(const Calibration& c) {
                    "; Case 2 from φ(0) = " + Sign(Best(two)) + " deg with a cosine that starts " +
                    Sig(std::fabs(p2.sim.phi0_deg - ReferenceAtZeroDeg(p2)), 3) + " deg from φ(0)" +
                    (Sign(Best(one)) == Sign(Best(two)) ? "" : " (the two cases prefer different signs)") + ". ";
+  for (const CalibrationFit* f : {&one, &two})
+    if (!SignDecided(f->outcome) || !SignDecided(f->twice))
+      md += f->title + ": the sign of φ(0) is not decided by the data (the budget table below). ";
   const bool matched = std::fabs(Residual(c, one, Worst(c, one))) <= 2 && std::fabs(Residual(c, two, Worst(c, two))) <= 2;
   if (matched) return md + "The fitted set reproduces every target within 2 σ.\n\n";
   md += "No set of these options reproduces every number the paper gives: the furthest targets are " +
@@ -261,9 +376,9 @@ std::string Unidentified(const Calibration& c) {
         items.push_back("`" + parameters[j].name + "` (" + f.title + ")");
   }
   if (items.empty()) return "Every fitted parameter is identified by its targets.\n\n";
-  return "**Not identified** (no interval is reported for them): " + Join(items, "; ") +
-         ". The targets determine these options only in combinations, or so weakly that the 95 % interval "
-         "would span the whole box: what the paper reports cannot pin them down.\n\n";
+  return "**Not identified** (an interval that crosses a bound, an open profile, or none): " + Join(items, "; ") +
+         ". The targets determine these options only in combinations, or so weakly (with the misfit's scale) "
+         "that the 95 % interval reaches a bound: what the paper reports cannot pin them down.\n\n";
 }
 
 std::string Coverage(const Calibration& c) {
@@ -275,14 +390,16 @@ std::string Coverage(const Calibration& c) {
   for (const auto& p : r.parameters) flagged += p.flagged;
   return "**The intervals on synthetic data** (`src/fit/coverage.hpp`; `build/src/tra fit --coverage " +
          std::to_string(r.settings.repetitions) + "`): " + std::to_string(r.settings.repetitions) +
-         " data sets of Case 1 with the PID over " + FormatDouble(r.settings.t_end) +
-         " s (φ and l_m every 10 ms with white noise of 0.002 rad and 0.002 m, the sigmas given), each fitted for "
-         "J_m, mu_k = mu_s and l_init from a start up to 20 % off: the true value lies inside its 95 % interval in " +
-         Join(per) + " (all three at once in " + std::to_string(r.all_covered) + "); " +
-         std::to_string(r.failed) + " fits failed and " + std::to_string(flagged) +
-         " intervals were withheld as not identifiable. `tests/fit/coverage_test.cpp` runs 10 of them. The run "
-         "ends before the mass hits its stop: past the impact the l_m samples near it are not differentiable in "
-         "the parameters, which linearised intervals do not know about.\n\n";
+         " truths of J_m, mu_k = mu_s and l_init drawn in the box, each simulated as Case 1 with the PID over " +
+         FormatDouble(r.settings.t_end) +
+         " s (φ and l_m every 10 ms with white noise of 0.002 rad and 0.002 m, the sigmas given) and fitted at the "
+         "defaults (" + std::to_string(r.settings.fit.starts) + " starts) from a start 30 % off: the true value "
+         "lies inside its 95 % interval in " + Join(per) + " (all three at once in " + std::to_string(r.all_covered) +
+         "); " + std::to_string(r.failed) + " fits failed and " + std::to_string(flagged) +
+         " intervals were not identifiable. Verdict: " + (r.Pass() ? "PASS" : "FAIL") +
+         " (every parameter inside in at least 90 % of the truths). `tests/fit/coverage_test.cpp` runs 40 of "
+         "them. The run ends before the mass hits its stop for most truths: past the impact the l_m samples near "
+         "it are not differentiable in the parameters, which linearised intervals do not know about.\n\n";
 }
 
 }  // namespace
@@ -295,13 +412,14 @@ std::string CalibrationMarkdown(const Calibration& c, const ReportData& data) {
     ParameterRows(f, parameters);
     TargetRows(c, f, targets);
   }
+  md += Misfit(c);
   md += "Fitted parameters (the best sign of φ(0) of each fit; start: the study's value):\n\n" +
         MarkdownTable({"fit", "parameter", "start", "fitted", "95 % interval", "bounds"}, "llrrll", parameters) +
         "\n";
   md += "Targets (start: the fit's start; fitted: the fitted set re-run with CVODE, Case 2 in degrees: the fit's "
         "own run; residual (fitted − paper) / σ):\n\n" +
         MarkdownTable({"fit", "target", "paper", "σ", "start", "fitted", "residual [σ]"}, "llrrrrr", targets) + "\n";
-  return md + CaseOneReading(c) + CaseTwoReading(c, data) + Verdict(c) + Convergence(c) + Unidentified(c) +
+  return md + CaseOneReading(c) + CaseTwoReading(c, data) + Verdict(c) + Budgets(c) + Convergence(c) + Unidentified(c) +
          Coverage(c);
 }
 
