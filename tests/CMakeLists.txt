@@ -39,6 +39,7 @@ set(TRA_SLOW_TESTS
     RunFit.Case2PidFromOneStartStopsShortOfTheTruthTheDefaultsFindIt
   fuzz/parsers_test.cpp
     Fuzz.NoiseReaderTakesOrRefusesEveryMutant
+    Fuzz.FitDataReaderTakesOrRefusesEveryMutant
     Fuzz.OptionParserTakesOrRefusesEveryMutant
   linear/analysis_test.cpp
     LinearVsSimulator.SmallestDestabilisingDelayIsTheDelayMarginRoundedUp

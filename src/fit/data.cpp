@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "base/errors.hpp"
+#include "base/input_file.hpp"
 #include "base/number.hpp"
 #include "base/text.hpp"
 #include "io/csv.hpp"
@@ -21,9 +22,41 @@ std::string ColumnNames() {
   return Join(names, ",");
 }
 
+// The largest magnitude a data value may have (SI units): far beyond any state of the model, and small
+// enough that its square over any sigma fit.sigma.* allows stays finite.
+constexpr double kLargestValue = 1e15;
+
+// The data file's records through InputFile (a regular file of bounded size; LF, CRLF or CR line ends),
+// blank lines skipped, a UTF-8 byte order mark before the header dropped.
+class DataReader {
+ public:
+  explicit DataReader(const std::string& path) : file_(path, "fit data file") {}
+  bool Next(CsvRecord& record) {
+    std::string text;
+    while (file_.ReadLine(text)) {
+      if (first_ && text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+      first_ = false;
+      if (text.find_first_not_of(" \t") == std::string::npos) continue;
+      record.line = file_.line_number();
+      try {
+        record.fields = SplitCsvLine(text);
+      } catch (const std::runtime_error& e) {
+        throw UsageError(Where(record.line) + ": " + e.what());
+      }
+      return true;
+    }
+    return false;
+  }
+  std::string Where(long line) const { return file_.path() + ":" + std::to_string(line); }
+
+ private:
+  InputFile file_;
+  bool first_ = true;
+};
+
 // The header: the field index of t, and for every field the data column it
 // fills (-1 for t).
-std::vector<int> ParseHeader(const CsvReader& reader, const CsvRecord& header, DataSet& data, size_t& t_field) {
+std::vector<int> ParseHeader(const DataReader& reader, const CsvRecord& header, DataSet& data, size_t& t_field) {
   std::vector<int> target(header.fields.size(), -1);
   bool has_t = false;
   const std::string where = reader.Where(header.line) + ": ";
@@ -50,7 +83,7 @@ std::vector<int> ParseHeader(const CsvReader& reader, const CsvRecord& header, D
   return target;
 }
 
-void ParseRow(const CsvReader& reader, const CsvRecord& record, size_t t_field, const std::vector<int>& target,
+void ParseRow(const DataReader& reader, const CsvRecord& record, size_t t_field, const std::vector<int>& target,
               const std::vector<std::string>& header, DataSet& data) {
   const std::string where = reader.Where(record.line) + ": ";
   if (record.fields.size() != header.size())
@@ -77,6 +110,9 @@ void ParseRow(const CsvReader& reader, const CsvRecord& record, size_t t_field, 
       } catch (const std::invalid_argument& e) {
         throw UsageError(where + e.what());
       }
+      if (!(std::fabs(v) <= kLargestValue))
+        throw UsageError(where + "column " + Trim(header[f]) + " = " + Trim(record.fields[f]) +
+                         " is beyond +-" + FormatDouble(kLargestValue) + ": no measurement of this model");
       ++column.measured;
     }
     column.values.push_back(v);
@@ -111,7 +147,7 @@ long DataSet::values() const {
 }
 
 DataSet ReadDataFile(const std::string& path) {
-  CsvReader reader(path);
+  DataReader reader(path);
   CsvRecord header;
   if (!reader.Next(header))
     throw UsageError(path + ": is empty: it needs a header line naming t and the data's columns");

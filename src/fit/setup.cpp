@@ -139,6 +139,11 @@ void ParseParameters(const config::Settings& inv, const FitOptions& options, con
   }
 }
 
+// The range of a sigma and of a target: with data values within +-1e15 (fit/data.cpp), every weighted
+// residual stays below about 1e27 and chi2 finite.
+constexpr double kSmallestSigma = 1e-12;
+constexpr double kLargestSigmaOrTarget = 1e15;
+
 // CASE.CONTROLLER.METRIC: the metric after the last dot, the controller before it, the case the rest.
 struct TargetKey {
   std::string case_name, controller, metric;
@@ -189,6 +194,12 @@ void ParseTargets(const FitFamilies& families, const Setup& setup, Problem& prob
     t.key = k.case_name + "." + k.controller + "." + k.metric;
     t.metric = k.metric;
     t.value = ParseValue(s);
+    if (t.value < 0)
+      throw UsageError(Where(s) + s.key + " must be >= 0 (" + k.metric + " is never negative), is " +
+                       FormatDouble(t.value));
+    if (!(t.value <= kLargestSigmaOrTarget))
+      throw UsageError(Where(s) + s.key + " must be <= " + FormatDouble(kLargestSigmaOrTarget) + ", is " +
+                       FormatDouble(t.value));
     t.run = RunOf(setup, static_cast<size_t>(c - setup.case_names.begin()), k.controller, problem);
     problem.targets.push_back(t);
   }
@@ -202,7 +213,10 @@ void ParseSigmas(const FitFamilies& families, Problem& problem) {
   for (const config::Setting& s : families.sigma.settings()) {
     const std::string name = s.key.substr(families.sigma.prefix().size());
     const double v = ParseValue(s);
-    if (!(v > 0)) throw UsageError(Where(s) + s.key + " must be > 0, is " + FormatDouble(v));
+    if (!(v >= kSmallestSigma && v <= kLargestSigmaOrTarget))
+      throw UsageError(Where(s) + s.key + " must be in [" + FormatDouble(kSmallestSigma) + ", " +
+                       FormatDouble(kLargestSigmaOrTarget) + "] (a noise level in the column's or metric's unit), is " +
+                       FormatDouble(v));
     bool used = false;
     for (size_t c = 0; problem.data && c < problem.data->columns.size(); ++c) {
       if (name != problem.data->columns[c].column->name) continue;

@@ -5,6 +5,7 @@
 #include "fit/data.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -54,7 +55,37 @@ TEST_F(DataFile, ReadsColumnsTimesAndMissingValues) {
   EXPECT_EQ(d.Where(2), path_ + ":5");
 }
 
+TEST_F(DataFile, CrOnlyLineEndsAndAByteOrderMarkAreRead) {
+  std::ofstream(path_, std::ios::binary) << "\xEF\xBB\xBFt,phi,l_m\r0,0.1,-0.1\r0.5,0.2,-0.2\r";
+  const DataSet d = ReadDataFile(path_);
+  ASSERT_EQ(d.columns.size(), 2u) << "t found behind the byte order mark";
+  EXPECT_STREQ(d.columns[1].column->name, "l_m") << "a lone CR ends a line";
+  EXPECT_EQ(d.t, (std::vector<double>{0, 0.5}));
+  EXPECT_EQ(d.lines, (std::vector<long>{2, 3}));
+  EXPECT_EQ(d.columns[1].values[1], -0.2);
+}
+
+TEST_F(DataFile, ADeviceOrAFifoIsRefusedAtOnce) {
+  try {
+    ReadDataFile("/dev/zero");
+    ADD_FAILURE() << "/dev/zero read";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/zero"), std::string::npos) << e.what();
+  }
+  const std::string fifo = path_ + ".fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    ReadDataFile(fifo);  // a FIFO nobody writes: returns at once instead of blocking
+    ADD_FAILURE() << "a FIFO read";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find(fifo), std::string::npos) << e.what();
+  }
+  fs::remove(fifo);
+}
+
 TEST_F(DataFile, EveryBrokenRuleNamesTheFileAndLine) {
+  EXPECT_EQ(Error("t,phi\n0,1\n0.1,1e308\n"),
+            path_ + ":3: column phi = 1e308 is beyond +-1e+15: no measurement of this model");
   EXPECT_EQ(Error("phi,l_m\n0.1,0.2\n"),
             path_ + ":1: no column 't': the header must name the time t [s] and the data's columns");
   EXPECT_EQ(Error("t,phi,roll\n0,1,2\n"),

@@ -185,6 +185,17 @@ TEST_F(FitCommand, BadDataFilesNameTheFileLineAndRule) {
             std::string::npos);
   EXPECT_NE(UsageMessage(JmFit((dir_ / "none.csv").string())).find("none.csv: cannot be opened for reading"),
             std::string::npos);
+  EXPECT_NE(UsageMessage(JmFit("/dev/zero")).find("/dev/zero: is a device, not a fit data file"), std::string::npos);
+  const std::string huge = Write("huge.csv", "t,phi\n0,0.1\n0.5,1e308\n");
+  EXPECT_NE(UsageMessage(JmFit(huge)).find(huge + ":3: column phi = 1e308 is beyond +-1e+15"), std::string::npos);
+  // Before the change a sigma of 1e-300 made the cost overflow (exit 3, "the cost is not finite").
+  std::vector<std::string> tiny = JmFit(WriteData(1.25));
+  tiny[4] = "--fit.sigma.phi=1e-300";
+  EXPECT_NE(UsageMessage(tiny).find("fit.sigma.phi must be in [1e-12, 1e+15]"), std::string::npos);
+  EXPECT_NE(UsageMessage({"--fit.params=mass.J_m", "--fit.lower.mass.J_m=0.8", "--fit.upper.mass.J_m=2.5",
+                          "--fit.target.study.pid.rmse_deg=-3"})
+                .find("fit.target.study.pid.rmse_deg must be >= 0 (rmse_deg is never negative), is -3"),
+            std::string::npos);
 }
 
 TEST_F(FitCommand, BadParametersAndBoundsNameTheOptionAndRule) {

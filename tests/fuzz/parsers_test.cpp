@@ -1,5 +1,6 @@
 // A deterministic mutation fuzzer of the input readers: the INI reader
-// (config::ParseIni), the noise-file reader (ReadNoiseFile), the option
+// (config::ParseIni), the noise-file reader (ReadNoiseFile), the fit data
+// reader (fit::ReadDataFile), the option
 // parser (cli::ParseArgs + Invocation::Load + Params::Validate, as every
 // command runs them) and the requirement reader (requirements::ParseRequirement).
 // Inputs are the files of tests/fuzz/corpus/ mutated by a fixed-seed
@@ -23,6 +24,7 @@
 #include "base/errors.hpp"
 #include "cli/command_line.hpp"
 #include "config/ini.hpp"
+#include "fit/data.hpp"
 #include "io/noise_file.hpp"
 #include "model/options.hpp"
 #include "model/params.hpp"
@@ -136,6 +138,27 @@ TEST(Fuzz, NoiseReaderTakesOrRefusesEveryMutant) {
         ReadNoiseFile(file.string(), static_cast<long>(rng() % 4));
         ++taken;
       } catch (const std::invalid_argument&) {
+      }
+    }
+    return 0;
+  });
+  fs::remove(file);
+  EXPECT_GT(taken, 0);
+}
+
+TEST(Fuzz, FitDataReaderTakesOrRefusesEveryMutant) {
+  std::mt19937_64 rng(kSeed + 4);
+  const std::vector<std::string> seeds = {ReadCorpus("fit_data.csv")};
+  const fs::path file = fs::temp_directory_path() / ("tra_fuzz_fit_data_" + std::to_string(::getpid()) + ".csv");
+  int taken = 0;
+  testing::WithinSeconds(kLimitS, "the fit data reader", [&] {
+    for (int round = 0; round < kFileRounds; ++round) {
+      const std::string text = Mutant(seeds[static_cast<size_t>(round) % seeds.size()], rng);
+      std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
+      try {
+        fit::ReadDataFile(file.string());
+        ++taken;
+      } catch (const UsageError&) {  // its documented refusal: PATH:LINE: RULE
       }
     }
     return 0;
