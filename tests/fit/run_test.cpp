@@ -194,6 +194,11 @@ TEST(RunFit, ASignTheDataDoNotFixGivesTwoMinimaAndNotUnique) {
     EXPECT_TRUE(other < s.gn_lower95 || other > s.gn_upper95) << other << " in [" << s.gn_lower95 << ", "
                                                               << s.gn_upper95 << "]";
   }
+  // From the study's value alone (phi(0) = 5) the fit finds +8 only and cannot tell it is not unique.
+  o.starts = 1;
+  const FitOutcome one = RunFit(problem, o);
+  EXPECT_NEAR(one.Best().x()[0], 8, 0.01);
+  EXPECT_TRUE(one.uniqueness.unique) << "one start sees one minimum";
 }
 
 // Case 2's PID run with J_m = 0.7 and mu_k = 0.02 (the study's 1.25 and 0.08):
