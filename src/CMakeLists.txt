@@ -85,12 +85,15 @@ target_link_libraries(tra_plot PUBLIC tra_core)  # plot/trajectory_figure.cpp: a
 # the synthetic coverage check.
 add_library(tra_fit
   fit/analysis.cpp
+  fit/command.cpp
   fit/coverage.cpp
   fit/data.cpp
+  fit/diagnostics.cpp
   fit/evaluate.cpp
   fit/figures.cpp
   fit/options.cpp
   fit/output.cpp
+  fit/profile.cpp
   fit/problem.cpp
   fit/run.cpp
   fit/setup.cpp

@@ -103,6 +103,9 @@ CalibrationFit RunOneFit(const FitSpec& spec, const Params& model, const std::st
   fit::FitOptions options = f.study.setup.options;
   options.threads = jobs;
   f.outcome = fit::RunFit(f.study.problem, options);
+  options.starts *= 2;
+  options.max_evals *= 2;
+  f.twice = fit::RunFit(f.study.problem, options);
   return f;
 }
 
@@ -196,15 +199,11 @@ std::vector<std::pair<std::string, std::string>> CalibrationFiles(const Calibrat
     files.emplace_back("calibration/" + f.id + ".ini", f.ini);
     files.emplace_back("calibration/" + f.id + ".json", j.dump(2) + "\n");
   }
-  nlohmann::ordered_json cov;
-  cov["repetitions"] = c.coverage.settings.repetitions;
-  cov["t_end"] = c.coverage.settings.t_end;
-  cov["failed"] = c.coverage.failed;
-  cov["all_covered"] = c.coverage.all_covered;
-  cov["parameters"] = nlohmann::ordered_json::array();
-  for (const auto& p : c.coverage.parameters)
-    cov["parameters"].push_back({{"name", p.name}, {"truth", p.truth}, {"covered", p.covered}, {"flagged", p.flagged}});
-  cov["evaluations"] = c.coverage.evaluations;
+  nlohmann::ordered_json cov = fit::CoverageJson(c.coverage);
+  cov.erase("fit_wall_s");
+  cov.erase("longest_fit_s");  // the timings: the report is byte-identical between runs
+  cov.erase("wall_s");
+  for (auto& run : cov["runs"]) run.erase("fit_wall_s");
   files.emplace_back("calibration/coverage.json", cov.dump(2) + "\n");
   return files;
 }
