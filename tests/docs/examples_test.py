@@ -34,7 +34,7 @@ BUDGETS = {
                   "--worstcase.design_points": "8", "--worstcase.check_points": "8", "--worstcase.samples": "16"},
     "fit": {"--fit.max_evals": "40", "--fit.starts": "2"},
 }
-POSITIONAL_BUDGETS = {"--coverage": "3"}  # fit --coverage N
+POSITIONAL_BUDGETS = {"--coverage": "20"}  # fit --coverage N (its least)
 NOT_RUN = re.compile(r"^<!-- examples: not run \((.+)\) -->$")
 
 
