@@ -126,18 +126,28 @@ target_link_libraries(tra_paper PRIVATE Eigen3::Eigen)  # paper/analysis.cpp
 add_library(tra_montecarlo
   montecarlo/accumulate.cpp
   montecarlo/bootstrap.cpp
+  montecarlo/command.cpp
   montecarlo/crosscheck.cpp
   montecarlo/distribution.cpp
   montecarlo/engine.cpp
   montecarlo/exceedance.cpp
+  montecarlo/included.cpp
   montecarlo/random.cpp
   montecarlo/replay.cpp
   montecarlo/report.cpp
+  montecarlo/report_data.cpp
+  montecarlo/report_doc.cpp
+  montecarlo/report_figures.cpp
+  montecarlo/report_findings.cpp
+  montecarlo/report_method.cpp
+  montecarlo/report_sections.cpp
+  montecarlo/rules.cpp
   montecarlo/run.cpp
   montecarlo/sampler.cpp
   montecarlo/sobol.cpp
   montecarlo/stats.cpp
   montecarlo/study.cpp
+  montecarlo/summary.cpp
 )
 target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_parallel)
 

@@ -14,38 +14,37 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
-
-ojson Interval(double lo, double hi) { return ojson::array({Number(lo), Number(hi)}); }
-
-ojson Wilson(std::uint64_t k, std::uint64_t n) {
-  double lo, hi;
-  WilsonInterval(k, n, kZ95, lo, hi);
-  return Interval(lo, hi);
+Interval Wilson(std::uint64_t k, std::uint64_t n) {
+  Interval i;
+  WilsonInterval(k, n, kZ95, i.lo, i.hi);
+  return i;
 }
 
 double Fraction(std::uint64_t k, std::uint64_t n) { return n ? static_cast<double>(k) / static_cast<double>(n) : kNaN; }
 
 // The statistics of one metric; the interval of the mean from `boot`'s
 // group (bootstrap percentile) if given, else mean -+ t s / sqrt(n).
-ojson MomentsJson(const Moments& m, const QuantileSketch& sketch, const PoissonBootstrap* boot = nullptr,
-                  size_t group = 0) {
-  ojson j;
-  j["n"] = m.count();
-  j["mean"] = Number(m.mean());
-  j["std"] = Number(m.stddev());
-  double lo, hi;
+template <class T = MetricSummary>
+T MomentsSummary(const Moments& m, const QuantileSketch& sketch, const PoissonBootstrap* boot = nullptr,
+                 size_t group = 0) {
+  T s;
+  s.n = m.count();
+  s.mean = m.mean();
+  s.std = m.stddev();
   if (boot) {
-    boot->Interval(group, 0.95, lo, hi);
+    boot->Interval(group, 0.95, s.ci95_mean.lo, s.ci95_mean.hi);
   } else {
-    m.MeanInterval(0.95, lo, hi);
+    m.MeanInterval(0.95, s.ci95_mean.lo, s.ci95_mean.hi);
   }
-  j["ci95_mean"] = Interval(lo, hi);
-  for (const auto& [name, q] : {std::pair<const char*, double>{"p5", 0.05}, {"p50", 0.50}, {"p95", 0.95}, {"p99", 0.99}})
-    j[name] = Number(sketch.Quantile(q));
-  j["min"] = m.count() ? ojson{{"value", m.min()}, {"run", m.argmin()}} : ojson(nullptr);
-  j["max"] = m.count() ? ojson{{"value", m.max()}, {"run", m.argmax()}} : ojson(nullptr);
-  return j;
+  s.p5 = sketch.Quantile(0.05);
+  s.p50 = sketch.Quantile(0.50);
+  s.p95 = sketch.Quantile(0.95);
+  s.p99 = sketch.Quantile(0.99);
+  if (m.count()) {
+    s.min = Extreme{m.min(), m.argmin()};
+    s.max = Extreme{m.max(), m.argmax()};
+  }
+  return s;
 }
 
 // A cell of envelope.csv: CsvNumber, but empty for an infinity too (a value
@@ -230,6 +229,8 @@ SobolIndices SobolFromRuns(const std::vector<double>& by_run, size_t k, int repl
 
 namespace {
 
+ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+
 ojson StudyJson(const Study& study) {
   const McOptions& mc = study.mc;
   ojson s;
@@ -279,178 +280,126 @@ ojson MethodJson() {
   };
 }
 
-ojson FailureJson(const ControllerStats& cs, const McOptions& mc) {
-  ojson failure;
-  failure["failed"] = cs.failed;
-  failure["probability"] = Number(Fraction(cs.failed, cs.runs));
-  failure["wilson95"] = Wilson(cs.failed, cs.runs);
-  ojson clauses = ojson::array();
+FailureSummary Failure(const ControllerStats& cs, const McOptions& mc) {
+  FailureSummary f;
+  f.failed = cs.failed;
+  f.probability = Fraction(cs.failed, cs.runs);
+  f.wilson95 = Wilson(cs.failed, cs.runs);
   for (size_t r = 0; r < mc.fail_if.size(); ++r)
-    clauses.push_back({{"clause", mc.fail_if[r].text},
-                       {"violations", cs.violations[r]},
-                       {"probability", Number(Fraction(cs.violations[r], cs.runs))},
-                       {"wilson95", Wilson(cs.violations[r], cs.runs)}});
-  failure["clauses"] = clauses;
-  failure["faults"] = {{"count", cs.runs - cs.ok},
-                       {"probability", Number(Fraction(cs.runs - cs.ok, cs.runs))},
-                       {"wilson95", Wilson(cs.runs - cs.ok, cs.runs)}};
-  return failure;
+    f.clauses.push_back({mc.fail_if[r].text, cs.violations[r], Fraction(cs.violations[r], cs.runs),
+                         Wilson(cs.violations[r], cs.runs)});
+  f.faults = {cs.runs - cs.ok, Fraction(cs.runs - cs.ok, cs.runs), Wilson(cs.runs - cs.ok, cs.runs)};
+  return f;
 }
 
-ojson LostControlJson(const ControllerStats& cs, const McOptions& mc) {
-  return {{"criterion", "completed and max_k |phi(t_k) - phi_d(t_k)| > " + FormatDouble(mc.lost_control_deg) + " deg"},
-          {"count", cs.lost},
-          {"of_completed", cs.ok},
-          {"probability", Number(Fraction(cs.lost, cs.ok))},
-          {"wilson95", Wilson(cs.lost, cs.ok)}};
+LostControlSummary LostControlOf(const ControllerStats& cs, const McOptions& mc) {
+  return {"completed and max_k |phi(t_k) - phi_d(t_k)| > " + FormatDouble(mc.lost_control_deg) + " deg", cs.lost,
+          cs.ok, Fraction(cs.lost, cs.ok), Wilson(cs.lost, cs.ok)};
 }
 
 // Controller c: its runs, faults, loss of control, failures, metrics (over
 // every completed run and over those that kept control), worst runs and Spearman's rho.
-ojson ControllerJson(const ControllerStats& cs, const Study& study, const SecondPass& pass, size_t c) {
+ControllerSummary ControllerOf(const ControllerStats& cs, const Study& study, const SecondPass& pass, size_t c) {
   const SpearmanTable& spearman = pass.spearman;
-  ojson o;
-  o["runs"] = cs.runs;
-  o["ok"] = cs.ok;
-  ojson faults;
-  faults["count"] = cs.runs - cs.ok;
-  faults["by_status"] = ojson::object();
-  for (const auto& [status, count] : cs.by_status) faults["by_status"][status] = count;
-  ojson listed = ojson::array();
-  for (const auto& f : cs.faults) listed.push_back({{"run", f.run}, {"status", f.status}, {"message", f.message}});
-  faults["first"] = listed;
-  o["faults"] = faults;
-  o["lost_control"] = LostControlJson(cs, study.mc);
-  o["failure"] = FailureJson(cs, study.mc);
-  ojson metrics, kept;
+  ControllerSummary o;
+  o.name = ControllerName(study.mc.controllers[c]);
+  o.runs = cs.runs;
+  o.ok = cs.ok;
+  o.faults.count = cs.runs - cs.ok;
+  o.faults.by_status.assign(cs.by_status.begin(), cs.by_status.end());
+  for (const auto& f : cs.faults) o.faults.first.push_back({f.run, f.status, f.message});
+  o.lost_control = LostControlOf(cs, study.mc);
+  o.failure = Failure(cs, study.mc);
   for (size_t m = 0; m < kMetricCount; ++m) {
-    const char* name = MetricName(static_cast<int>(m));
-    metrics[name] = MomentsJson(cs.moments[m], cs.sketches[m], pass.bootstrap.get(), BootstrapGroup(c, 0, m));
-    kept[name] = MomentsJson(cs.kept_moments[m], cs.kept_sketches[m], pass.bootstrap.get(), BootstrapGroup(c, 1, m));
+    o.metrics[m] = MomentsSummary(cs.moments[m], cs.sketches[m], pass.bootstrap.get(), BootstrapGroup(c, 0, m));
+    o.metrics_kept_control[m] =
+        MomentsSummary(cs.kept_moments[m], cs.kept_sketches[m], pass.bootstrap.get(), BootstrapGroup(c, 1, m));
   }
-  o["metrics"] = metrics;
-  o["metrics_kept_control"] = kept;
-  ojson worst = ojson::array();
-  for (const auto& [value, run] : cs.worst) worst.push_back({{"run", run}, {"rmse_deg", value}});
-  o["worst_rmse_deg"] = worst;
-  ojson sp;
-  for (int m = 0; m < kMetricCount; ++m) {
-    ojson row = ojson::object();
+  for (const auto& [value, run] : cs.worst) o.worst_rmse_deg.push_back({run, value});
+  for (size_t m = 0; m < kMetricCount; ++m)
     for (size_t i = 0; i < study.inputs.size(); ++i)
-      row[study.inputs[i].option] = Number(spearman.empty() ? kNaN : spearman[c][i][static_cast<size_t>(m)]);
-    sp[MetricName(m)] = row;
-  }
-  o["spearman"] = sp;
+      o.spearman[m].set(study.inputs[i].option, spearman.empty() ? kNaN : spearman[c][i][m]);
   return o;
 }
 
-ojson PairJson(const PairStats& p, const McOptions& mc) {
-  ojson o;
-  const std::string base = ControllerName(mc.controllers[0]), other = ControllerName(mc.controllers[p.other]);
-  o["baseline"] = base;
-  o["other"] = other;
-  o["difference"] = other + " - " + base;
-  o["failures"] = {{"both", p.both_failed},
-                   {"only_" + base, p.only_baseline_failed},
-                   {"only_" + other, p.only_other_failed},
-                   {"neither", p.neither_failed}};
-  o["lost_control"] = {{"both", p.both_lost},
-                       {"only_" + base, p.only_baseline_lost},
-                       {"only_" + other, p.only_other_lost},
-                       {"neither", p.neither_lost}};
-  ojson metrics;
+PairSummary PairOf(const PairStats& p, const McOptions& mc) {
+  PairSummary o;
+  o.baseline = ControllerName(mc.controllers[0]);
+  o.other = ControllerName(mc.controllers[p.other]);
+  o.difference = o.other + " - " + o.baseline;
+  o.failures = {p.both_failed, p.only_baseline_failed, p.only_other_failed, p.neither_failed};
+  o.lost_control = {p.both_lost, p.only_baseline_lost, p.only_other_lost, p.neither_lost};
   for (size_t m = 0; m < kMetricCount; ++m) {
-    ojson d = MomentsJson(p.diff[m], p.diff_sketches[m]);
+    PairedMetric d = MomentsSummary<PairedMetric>(p.diff[m], p.diff_sketches[m]);
     const std::uint64_t n = p.diff[m].count();
-    d["fraction_" + other + "_better"] = Number(Fraction(p.other_better[m], n));
-    d["wilson95_" + other + "_better"] = Wilson(p.other_better[m], n);
-    d["fraction_tied"] = Number(Fraction(p.tied[m], n));
-    metrics[MetricName(static_cast<int>(m))] = d;
+    d.fraction_other_better = Fraction(p.other_better[m], n);
+    d.wilson95_other_better = Wilson(p.other_better[m], n);
+    d.fraction_tied = Fraction(p.tied[m], n);
+    o.metrics[m] = d;
   }
-  o["metrics"] = metrics;
   return o;
 }
 
 // The input with the largest |rho| with rmse_deg over the controllers.
-ojson MostInfluential(const Study& study, const SpearmanTable& spearman) {
-  ojson influential = nullptr;
+std::optional<MostInfluential> MostInfluentialOf(const Study& study, const SpearmanTable& spearman) {
+  std::optional<MostInfluential> influential;
   double best = -1;
   for (size_t c = 0; c < spearman.size(); ++c) {
     for (size_t i = 0; i < study.inputs.size(); ++i) {
       const double rho = spearman[c][i][kRmseDeg];
       if (std::isfinite(rho) && std::fabs(rho) > best) {
         best = std::fabs(rho);
-        influential = {{"metric", "rmse_deg"},
-                       {"input", study.inputs[i].option},
-                       {"controller", ControllerName(study.mc.controllers[c])},
-                       {"rho", rho}};
+        influential = MostInfluential{"rmse_deg", study.inputs[i].option, ControllerName(study.mc.controllers[c]), rho};
       }
     }
   }
   return influential;
 }
 
-}  // namespace
-
-namespace {
-
-ojson SobolJson(const SobolIndices& ix, const Study& study) {
-  ojson o;
-  o["n"] = ix.n;
-  o["variance"] = Number(ix.variance);
-  ojson first, total, first_ci, total_ci;
+SobolMetricSummary SobolOf(const SobolIndices& ix, const Study& study) {
+  SobolMetricSummary o;
+  o.n = ix.n;
+  o.variance = ix.variance;
   for (size_t i = 0; i < study.inputs.size(); ++i) {
     const std::string& name = study.inputs[i].option;
-    first[name] = Number(ix.first[i]);
-    first_ci[name] = Interval(ix.first_lo[i], ix.first_hi[i]);
-    total[name] = Number(ix.total[i]);
-    total_ci[name] = Interval(ix.total_lo[i], ix.total_hi[i]);
+    o.first.set(name, ix.first[i]);
+    o.first_ci95.emplace_back(name, Interval{ix.first_lo[i], ix.first_hi[i]});
+    o.total.set(name, ix.total[i]);
+    o.total_ci95.emplace_back(name, Interval{ix.total_lo[i], ix.total_hi[i]});
   }
-  o["first"] = first;
-  o["first_ci95"] = first_ci;
-  o["total"] = total;
-  o["total_ci95"] = total_ci;
   return o;
 }
 
-ojson SobolSummary(const Study& study, const SecondPass& pass) {
-  ojson o;
-  o["base_samples"] = SobolBaseSamples(study);
-  o["runs_per_controller"] = study.mc.runs;
-  o["design"] = "Saltelli: run n (k + 2) + s is A (s = 0), B (s = 1) or A_B^i (s = 2 + i) of base point n";
-  o["first_order"] = "S_i = mean_n f(B)_n (f(A_B^i)_n - f(A)_n) / V (Saltelli 2010)";
-  o["total"] = "ST_i = mean_n (f(A)_n - f(A_B^i)_n)^2 / (2 V) (Jansen 1999)";
-  o["ci95"] = "percentiles of " + std::to_string(study.mc.bootstrap) +
-              " bootstrap resamples of the base rows (fixed seed); a base row with a fault is dropped";
-  ojson per;
+SobolSummary SobolSummaryOf(const Study& study, const SecondPass& pass) {
+  SobolSummary o;
+  o.base_samples = SobolBaseSamples(study);
+  o.runs_per_controller = study.mc.runs;
+  o.design = "Saltelli: run n (k + 2) + s is A (s = 0), B (s = 1) or A_B^i (s = 2 + i) of base point n";
+  o.first_order = "S_i = mean_n f(B)_n (f(A_B^i)_n - f(A)_n) / V (Saltelli 2010)";
+  o.total = "ST_i = mean_n (f(A)_n - f(A_B^i)_n)^2 / (2 V) (Jansen 1999)";
+  o.ci95 = "percentiles of " + std::to_string(study.mc.bootstrap) +
+           " bootstrap resamples of the base rows (fixed seed); a base row with a fault is dropped";
   for (size_t c = 0; c < pass.sobol.size(); ++c) {
-    ojson metrics;
-    for (size_t m = 0; m < kMetricCount; ++m) metrics[MetricName(static_cast<int>(m))] = SobolJson(pass.sobol[c][m], study);
-    per[ControllerName(study.mc.controllers[c])] = metrics;
+    std::array<SobolMetricSummary, kMetricCount> metrics;
+    for (size_t m = 0; m < kMetricCount; ++m) metrics[m] = SobolOf(pass.sobol[c][m], study);
+    o.controllers.emplace_back(ControllerName(study.mc.controllers[c]), metrics);
   }
-  o["controllers"] = per;
   return o;
 }
 
 }  // namespace
 
-ojson StudyAccumulator::Summary(const SecondPass& pass) const {
-  const SpearmanTable& spearman = pass.spearman;
-  ojson j;
-  j["title"] = study_.mc.title;
-  j["study"] = StudyJson(study_);
-  j["method"] = MethodJson();
-  j["runs"] = runs_;
-  ojson per = ojson::object();
-  for (size_t c = 0; c < controllers_.size(); ++c)
-    per[ControllerName(study_.mc.controllers[c])] = ControllerJson(controllers_[c], study_, pass, c);
-  j["controllers"] = per;
-  ojson pairs = ojson::array();
-  for (const PairStats& p : pairs_) pairs.push_back(PairJson(p, study_.mc));
-  j["paired"] = pairs;
-  j["most_influential"] = MostInfluential(study_, spearman);
-  if (!pass.sobol.empty()) j["sobol"] = SobolSummary(study_, pass);
-  return j;
+StudySummary StudyAccumulator::Summary(const SecondPass& pass) const {
+  StudySummary s;
+  s.title = study_.mc.title;
+  s.study = StudyJson(study_);
+  s.method = MethodJson();
+  s.runs = runs_;
+  for (size_t c = 0; c < controllers_.size(); ++c) s.controllers.push_back(ControllerOf(controllers_[c], study_, pass, c));
+  for (const PairStats& p : pairs_) s.paired.push_back(PairOf(p, study_.mc));
+  s.most_influential = MostInfluentialOf(study_, pass.spearman);
+  if (!pass.sobol.empty()) s.sobol = SobolSummaryOf(study_, pass);
+  return s;
 }
 
 nlohmann::json StudyAccumulator::EnvelopeState() const {

@@ -17,6 +17,7 @@
 #include "montecarlo/sobol.hpp"
 #include "montecarlo/stats.hpp"
 #include "montecarlo/study.hpp"
+#include "montecarlo/summary.hpp"
 
 namespace tra::montecarlo {
 
@@ -100,8 +101,8 @@ class StudyAccumulator {
   /// means (mc.bootstrap replicates, weights from mc.seed).
   SecondPass ReadBack(const std::string& runs_csv) const;
 
-  /// summary.json without its "performance" part.
-  nlohmann::ordered_json Summary(const SecondPass& pass) const;
+  /// summary.json without its "performance" and "crosscheck" parts.
+  StudySummary Summary(const SecondPass& pass) const;
 
   /// The envelope sketches as integers (checkpoint.json) and back.
   nlohmann::json EnvelopeState() const;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <memory>
 
 #include "base/format.hpp"
@@ -119,6 +121,34 @@ nlohmann::ordered_json CrosscheckJson(const CrosscheckResult& r) {
   j["passed"] = r.passed();
   return j;
 }
+
+namespace {
+// A number of the cross-check: NaN for null (an infinite difference is written as null).
+double Number(const nlohmann::ordered_json& j) { return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>(); }
+}  // namespace
+
+CrosscheckResult CrosscheckFromJson(const nlohmann::ordered_json& j) {
+  CrosscheckResult r;
+  r.method = j.at("method").get<std::string>();
+  r.runs = j.at("runs").get<std::vector<std::uint64_t>>();
+  r.phi_rad = Number(j.at("max_phi_difference_rad"));
+  r.phi_run = j.at("max_phi_difference_at").at("run").get<std::uint64_t>();
+  r.phi_controller = j.at("max_phi_difference_at").at("controller").get<std::string>();
+  r.l_m_m = Number(j.at("max_l_m_difference_m"));
+  r.metric_difference.assign(kMetricCount, std::numeric_limits<double>::quiet_NaN());
+  for (int m = 0; m < kMetricCount; ++m)
+    r.metric_difference[static_cast<size_t>(m)] = Number(j.at("max_metric_difference").at(MetricName(m)));
+  if (j.contains("largest_relative_metric_difference")) {
+    const nlohmann::ordered_json& l = j["largest_relative_metric_difference"];
+    r.largest_metric = FindMetric(l.at("metric").get<std::string>());
+    r.largest_relative = Number(l.at("relative"));
+  }
+  r.mismatched_status = j.at("status_mismatches").get<int>();
+  if (j.at("passed").get<bool>() != r.passed())
+    throw std::invalid_argument("crosscheck: 'passed' does not agree with the differences");
+  return r;
+}
+
 
 std::string CrosscheckText(const CrosscheckResult& r) {
   std::string s = "cross-check of sim.method=" + r.method + " with CVODE Adams on " + std::to_string(r.runs.size()) +

@@ -43,6 +43,10 @@ CrosscheckResult Crosscheck(const Study& study, int threads);
 
 /// summary.json's "crosscheck".
 nlohmann::ordered_json CrosscheckJson(const CrosscheckResult& result);
+/// CrosscheckJson read back.
+/// @throws nlohmann::ordered_json::exception for a missing key or a wrong type,
+///         std::invalid_argument if "passed" does not agree with the differences.
+CrosscheckResult CrosscheckFromJson(const nlohmann::ordered_json& json);
 
 /// One line for the terminal and the report.
 std::string CrosscheckText(const CrosscheckResult& result);

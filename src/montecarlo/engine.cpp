@@ -22,6 +22,7 @@
 #include "io/output.hpp"
 #include "montecarlo/stats.hpp"
 #include "montecarlo/accumulate.hpp"
+#include "montecarlo/crosscheck.hpp"
 #include "montecarlo/run.hpp"
 #include "sim/simulator.hpp"
 
@@ -346,21 +347,20 @@ class Session {
     WriteFileAtomically(dir_ + "/" + kCheckpointJson, cp.dump() + "\n");
   }
 
-  nlohmann::ordered_json Performance(std::uint64_t runs_this_session) const {
+  PerformanceSummary Performance(std::uint64_t runs_this_session) const {
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     const double sims = static_cast<double>(runs_this_session * study_.mc.controllers.size());
-    nlohmann::ordered_json perf;
-    perf["note"] = "the only part of summary.json that depends on the machine, the threads and the ranks";
-    perf["wall_s"] = previous_wall_ + wall_s;
-    perf["sessions"] = sessions_;
-    perf["session_wall_s"] = wall_s;
-    perf["session_simulation_s"] = sim_s_;
-    perf["session_simulation_cpu_s_rank0"] = sim_cpu_s_;
-    perf["session_runs"] = runs_this_session;
-    perf["runs_per_s"] = sim_s_ > 0 ? static_cast<double>(runs_this_session) / sim_s_ : 0.0;
-    perf["simulations_per_s"] = sim_s_ > 0 ? sims / sim_s_ : 0.0;
-    perf["threads_per_rank"] = simulators_.size();
-    perf["ranks"] = comm_.size();
+    PerformanceSummary perf;
+    perf.wall_s = previous_wall_ + wall_s;
+    perf.sessions = sessions_;
+    perf.session_wall_s = wall_s;
+    perf.session_simulation_s = sim_s_;
+    perf.session_simulation_cpu_s_rank0 = sim_cpu_s_;
+    perf.session_runs = runs_this_session;
+    perf.runs_per_s = sim_s_ > 0 ? static_cast<double>(runs_this_session) / sim_s_ : 0.0;
+    perf.simulations_per_s = sim_s_ > 0 ? sims / sim_s_ : 0.0;
+    perf.threads_per_rank = simulators_.size();
+    perf.ranks = comm_.size();
     return perf;
   }
 
@@ -373,12 +373,15 @@ class Session {
   void WriteResults(std::uint64_t runs_this_session) {
     csv_->Close();
     result_.summary = acc_->Summary(acc_->ReadBack(csv_->path()));
-    result_.summary["performance"] = Performance(runs_this_session);
+    result_.summary.performance = Performance(runs_this_session);
+    const Method method = study_.base.sim.method;
+    if (study_.mc.crosscheck > 0 && method != Method::kAdams && method != Method::kBdf)
+      result_.summary.crosscheck = Crosscheck(study_, options_.threads);
     FileSet results;
     results.Add(dir_ + "/" + kStudyIni, study_ini_);
     results.Add(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
     results.AddCopy(dir_ + "/" + kRunsCsv, csv_->path());
-    results.Add(dir_ + "/" + kSummaryJson, result_.summary.dump(2) + "\n");
+    results.Add(dir_ + "/" + kSummaryJson, SummaryText(result_.summary));
     results.Commit();
     std::remove((dir_ + "/" + kCheckpointJson).c_str());
     std::remove(csv_->path().c_str());

@@ -13,6 +13,7 @@
 
 #include "parallel/comm.hpp"
 #include "montecarlo/study.hpp"
+#include "montecarlo/summary.hpp"
 
 namespace tra::montecarlo {
 
@@ -43,13 +44,15 @@ struct EngineResult {
   int signal = 0;                 ///< the signal that interrupted, 0 for interrupt_after
   std::uint64_t runs_done = 0;    ///< samples finished in total (all sessions)
   std::uint64_t dropped = 0;      ///< finished on another rank beyond the saved prefix (MPI only), redone on resume
-  /// summary.json as written (rank 0, complete studies only).
-  nlohmann::ordered_json summary;
+  /// summary.json as written (rank 0, complete studies only), with the
+  /// cross-check of mc.crosscheck samples against CVODE when the study is not run on CVODE.
+  StudySummary summary;
 };
 
 /// Runs `study` (fresh, or resumed from out_dir), every rank calling it.
 /// On completion rank 0 has written runs.csv, summary.json (with its
-/// "performance" part), envelope.csv and study.ini into out_dir; on an
+/// "performance" part and, for a study not run on CVODE, the cross-check of
+/// mc.crosscheck samples against CVODE Adams), envelope.csv and study.ini into out_dir; on an
 /// interruption it has written study.ini, runs.partial.csv (the finished
 /// runs 0..P-1) and checkpoint.json, each atomically. A study being run is a
 /// resumable study folder from its start: study.ini and an empty checkpoint

@@ -1,0 +1,138 @@
+// The findings of a Monte Carlo report: the answer first, each sentence
+// from the typed summary and the rules of rules.hpp.
+#include <cmath>
+
+#include "base/format.hpp"
+#include "montecarlo/report_parts.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+std::string FailureFinding(const ReportContext& x) {
+  const std::vector<Requirement>& fail_if = x.study.mc.fail_if;
+  std::string s = "Failure probability";
+  if (!fail_if.empty()) {
+    s += " (a run fails if it does not complete or ";
+    for (size_t r = 0; r < fail_if.size(); ++r)
+      s += (r ? (r + 1 == fail_if.size() ? " or " : ", ") : "") + std::string("`") + fail_if[r].text + "`";
+    s += ")";
+  } else {
+    s += " (no requirement set: a run fails only if it does not complete)";
+  }
+  s += ": ";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const FailureSummary& f = x.of(c).failure;
+    s += (c ? "; " : "") + std::string("**") + x.label(c) + " " + Pct(f.probability) + "** (" + Count(f.failed) +
+         " of " + Count(x.of(c).runs) + ", 95 % Wilson interval " + PctInterval(f.wilson95) + ")";
+  }
+  return s + ".";
+}
+
+void RmseFindings(const ReportContext& x, std::vector<std::string>& findings) {
+  for (size_t c = 0; c < x.nc; ++c) {
+    const MetricSummary& m = x.of(c).metrics_kept_control[kRmseDeg];
+    if (m.n == 0) continue;
+    findings.push_back(x.label(c) + ", over the " + Count(m.n) + " runs that kept control: RMSE of phi " +
+                       Sig(m.mean, 4, "n/a") + " deg on average (95 % bootstrap interval of the mean " +
+                       IntervalText(m.ci95_mean) + "), median " + Sig(m.p50, 4, "n/a") + ", 95th percentile " +
+                       Sig(m.p95, 4, "n/a") + ", worst " + Sig(m.max->value, 4, "n/a") + " deg (run " +
+                       Count(m.max->run) + "); over every completed run the mean is " +
+                       Sig(x.of(c).metrics[kRmseDeg].mean, 4, "n/a") + " deg.");
+  }
+}
+
+void PairedFindings(const ReportContext& x, std::vector<std::string>& findings) {
+  for (const PairSummary& pair : x.summary.paired) {
+    const PairedMetric& d = pair.metrics[kRmseDeg];
+    if (d.n == 0) continue;
+    const std::string label = LabelOf(pair.other);
+    findings.push_back("Paired on the same samples and noise, `" + pair.difference + "` of the RMSE is " +
+                       Sig(d.mean, 4, "n/a") + " deg on average (95 % CI " + IntervalText(d.ci95_mean) + "); the " +
+                       label + " has the lower RMSE in **" + Pct(d.fraction_other_better, 4) + "** of the " +
+                       Count(d.n) + " samples (95 % Wilson " + PctInterval(d.wilson95_other_better) +
+                       "). Effort: mean difference " + Sig(pair.metrics[kEffort].mean, 4, "n/a") +
+                       " rad^2/s^3; total variation of u (chattering): " + Sig(pair.metrics[kTvU].mean, 4, "n/a") +
+                       " rad/s^2.");
+    const PairedMetric& effort = pair.metrics[kEffort];
+    findings.push_back("The " + label + " uses less effort than the baseline in only " +
+                       Pct(effort.fraction_other_better, 3) + " of the samples (95 % Wilson " +
+                       PctInterval(effort.wilson95_other_better) + ") and chatters less in " +
+                       Pct(pair.metrics[kTvU].fraction_other_better, 3) +
+                       (LessEffortClaimContradicted(pair)
+                            ? std::string(": **contrary to the paper's claim, the ") + label +
+                                  " does not track better with less control effort** here; it buys its lower RMSE "
+                                  "with more effort and much more chattering."
+                            : std::string(".")));
+  }
+}
+
+std::string InfluenceFinding(const ReportContext& x) {
+  const MostInfluential& mi = *x.summary.most_influential;
+  const auto& inputs = x.study.inputs;
+  std::string s = "The input that matters most for the RMSE is " +
+                  InputLabel(inputs[static_cast<size_t>(x.influential)]) + " (Spearman rho " + Sig(mi.rho, 3, "n/a") +
+                  " for the " + LabelOf(mi.controller) + ")";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const int best_i = StrongestInput(x.study, x.of(c), kRmseDeg);
+    if (best_i >= 0) {
+      const UncertainInput& best = inputs[static_cast<size_t>(best_i)];
+      s += std::string(c ? "; " : ": ") + "for the " + x.label(c) + " it is " + InputLabel(best) + " (rho " +
+           Sig(x.of(c).spearman[kRmseDeg].at(best.option), 3, "n/a") + ")";
+    }
+  }
+  return s + ".";
+}
+
+std::string FaultsFinding(const ReportContext& x) {
+  std::uint64_t faults = 0;
+  for (size_t c = 0; c < x.nc; ++c) faults += x.of(c).faults.count;
+  if (faults == 0) return "Every run completed (no integrator failure, no non-finite state, no refused parameters).";
+  std::string s = std::to_string(faults) + " runs did not complete; they count as failed and are listed below (";
+  bool first = true;
+  for (size_t c = 0; c < x.nc; ++c)
+    for (const auto& [status, count] : x.of(c).faults.by_status) {
+      s += (first ? "" : ", ") + x.label(c) + " " + status + ": " + Count(count);
+      first = false;
+    }
+  return s + ").";
+}
+
+std::string LossOfControlFinding(const ReportContext& x) {
+  const PassData& pass = x.pass;
+  std::string s =
+      "**Loss of control** (a completed run whose largest tracking error |phi - phi_d| exceeds `mc.lost_control_deg` "
+      "= " + Sig(x.study.mc.lost_control_deg, 3) + " deg; classified before any requirement): ";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const LostControlSummary& l = x.of(c).lost_control;
+    s += std::string(c ? "; " : "") + x.label(c) + " " + Pct(l.probability) + " (" + Count(l.count) + " of " +
+         Count(l.of_completed) + ", 95 % Wilson " + PctInterval(l.wilson95) + ")";
+  }
+  for (const PairSummary& pair : x.summary.paired) {
+    const PairCounts& l = pair.lost_control;
+    s += "; on the same samples both lose control in " + Count(l.both) + ", only the " + LabelOf(pair.baseline) +
+         " in " + Count(l.only_baseline) + ", only the " + LabelOf(pair.other) + " in " + Count(l.only_other);
+    if (OtherLosesControlMoreOften(pair))
+      s += std::string(" (the ") + LabelOf(pair.other) + " loses control more often than the " +
+           LabelOf(pair.baseline) + ")";
+  }
+  s += ". ";
+  if (pass.lost_any == 0) return s + "No sample lost control.";
+  return s + std::to_string(pass.lost_any_above) + " of the " + std::to_string(pass.lost_any) +
+         " samples that lost control have a control-authority ratio R = l_max m g / (J_m l u_max) above 1, "
+         "where no controller can hold the roll near level with the mass at the wing tip (nominal R = " +
+         Sig(pass.nominal_ratio, 3) + "); see *Control authority*.";
+}
+
+}  // namespace
+
+void Findings(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Findings");
+  std::vector<std::string> findings = {LossOfControlFinding(x), FailureFinding(x)};
+  RmseFindings(x, findings);
+  PairedFindings(x, findings);
+  if (x.influential >= 0) findings.push_back(InfluenceFinding(x));
+  findings.push_back(FaultsFinding(x));
+  doc.List(findings);
+}
+
+}  // namespace tra::montecarlo

@@ -1,0 +1,298 @@
+// The sections of tables of a Monte Carlo report, from the typed summary.
+#include <algorithm>
+#include <cmath>
+
+#include "base/format.hpp"
+#include "base/number.hpp"
+#include "base/text.hpp"
+#include "model/options.hpp"
+#include "montecarlo/accumulate.hpp"
+#include "montecarlo/report_parts.hpp"
+
+namespace tra::montecarlo {
+
+
+std::string Pct(double p, int digits) { return std::isfinite(p) ? Sig(100 * p, digits) + " %" : "n/a"; }
+std::string IntervalText(const Interval& i, int digits) {
+  return "[" + Sig(i.lo, digits, "n/a") + ", " + Sig(i.hi, digits, "n/a") + "]";
+}
+std::string PctInterval(const Interval& i) { return "[" + Pct(i.lo) + ", " + Pct(i.hi) + "]"; }
+std::string LabelOf(const std::string& name) {
+  return ControllerLabel(name == "pid" ? ControllerType::kPid : ControllerType::kAismc);
+}
+
+namespace {
+
+// Right-aligned columns after a left-aligned first one.
+std::string LeftThenRight(size_t columns) { return std::string("l") + std::string(columns - 1, 'r'); }
+
+void FailureTable(const ReportContext& x, Doc& doc) {
+  std::vector<std::string> header = {"controller", "runs", "completed", "faults", "failed", "P(fail)", "95 % Wilson"};
+  for (const auto& r : x.study.mc.fail_if) header.push_back("`" + r.text + "`");
+  std::vector<std::vector<std::string>> rows;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const ControllerSummary& s = x.of(c);
+    const FailureSummary& f = s.failure;
+    std::vector<std::string> row = {x.label(c),      Count(s.runs),       Count(s.ok),
+                                    Count(s.faults.count), Count(f.failed), Pct(f.probability),
+                                    PctInterval(f.wilson95)};
+    for (const ClauseSummary& clause : f.clauses) row.push_back(Pct(clause.probability) + " " + PctInterval(clause.wilson95));
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+  doc.Paragraph("A clause's column is the fraction of all runs that completed and violate it (a run can violate "
+                "several); `failed` counts runs that violate any clause or did not complete.");
+}
+
+void PairedFailureTables(const ReportContext& x, Doc& doc) {
+  for (const PairSummary& pair : x.summary.paired) {
+    const PairCounts& f = pair.failures;
+    doc.Table({"paired failures", "count"}, "lr",
+              {{"both fail", Count(f.both)},
+               {"only " + pair.baseline + " fails", Count(f.only_baseline)},
+               {"only " + pair.other + " fails", Count(f.only_other)},
+               {"neither fails", Count(f.neither)}});
+  }
+}
+
+void FaultTable(const ReportContext& x, Doc& doc) {
+  std::vector<std::vector<std::string>> faults;
+  for (size_t c = 0; c < x.nc; ++c)
+    for (const ListedFault& f : x.of(c).faults.first)
+      faults.push_back({Count(f.run), x.label(c), "`" + f.status + "`", f.message});
+  if (faults.empty()) return;
+  for (auto& row : faults) std::replace(row[3].begin(), row[3].end(), '|', '/');
+  doc.Paragraph("Runs that did not complete (the first " + std::to_string(kFaultsListed) +
+                " per controller; all are in `runs.csv` with their message):");
+  doc.Table({"run", "controller", "status", "message"}, "rlll", faults);
+}
+
+// "2.59 (fails)" for the nominal value of a clause's metric.
+std::string NominalVerdict(const Outcome& nominal, const Requirement& r) {
+  if (!nominal.ok()) return std::string("did not complete (") + StatusName(nominal.status) + ")";
+  const double v = nominal.metrics[static_cast<size_t>(r.metric)];
+  return Sig(v, 4, "n/a") + (NominalFails(nominal, r) ? " **(fails)**" : " (meets)");
+}
+
+void NominalTable(const ReportContext& x, Doc& doc) {
+  const auto& fail_if = x.study.mc.fail_if;
+  std::vector<std::string> header = {"requirement"};
+  for (size_t c = 0; c < x.nc; ++c) {
+    header.push_back(x.label(c) + " nominal");
+    header.push_back(x.label(c) + " P(fail) [95 % Wilson]");
+  }
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> failing;
+  for (size_t r = 0; r < fail_if.size(); ++r) {
+    std::vector<std::string> row = {"`" + fail_if[r].text + "`"};
+    for (size_t c = 0; c < x.nc; ++c) {
+      row.push_back(NominalVerdict(x.nominal[c], fail_if[r]));
+      const ClauseSummary& clause = x.of(c).failure.clauses[r];
+      row.push_back(Pct(clause.probability) + " " + PctInterval(clause.wilson95));
+      if (NominalFails(x.nominal[c], fail_if[r]))
+        failing.push_back("the nominal " + x.label(c) + " already fails `" + fail_if[r].text + "`");
+    }
+    rows.push_back(row);
+  }
+  if (rows.empty()) return;
+  doc.Paragraph("Each requirement at the nominal plant (every input at its nominal value, the study's own sensor "
+                "seed) and over the uncertainty set (a clause's probability is over all runs; faults are counted "
+                "in `failed` below):");
+  doc.Table(header, LeftThenRight(header.size()), rows);
+  doc.Paragraph(failing.empty() ? "The nominal plant meets every requirement with every controller."
+                                : "Note: " + Join(failing, "; ") +
+                                      ", so that requirement's failure probability measures the threshold, not the "
+                                      "robustness; the exceedance curves below show every threshold.");
+}
+
+// "VALUE (RUN)" of a min or max.
+std::string ValueAndRun(const std::optional<Extreme>& extreme) {
+  return extreme ? Sig(extreme->value, 4, "n/a") + " (" + Count(extreme->run) + ")" : "n/a (0)";
+}
+
+// One controller's metric table.
+void MetricTable(const std::array<MetricSummary, kMetricCount>& metrics, Doc& doc) {
+  std::vector<std::vector<std::string>> rows;
+  for (int m = 0; m < kMetricCount; ++m) {
+    const MetricSummary& s = metrics[static_cast<size_t>(m)];
+    if (s.n == 0) continue;
+    rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Count(s.n), Sig(s.mean, 4, "n/a"),
+                    IntervalText(s.ci95_mean), Sig(s.std, 3, "n/a"), Sig(s.p5, 4, "n/a"), Sig(s.p50, 4, "n/a"),
+                    Sig(s.p95, 4, "n/a"), Sig(s.p99, 4, "n/a"), ValueAndRun(s.min), ValueAndRun(s.max)});
+  }
+  doc.Table({"metric", "unit", "n", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
+            "llrrrrrrrrrr", rows);
+}
+
+// The metrics whose Sobol indices the report shows.
+constexpr int kSobolShown[] = {kRmseDeg, kMaxAbsEDeg, kEffort};
+
+std::string IndexWithInterval(double value, const Interval& interval) {
+  return Sig(value, 3, "n/a") + " " + IntervalText(interval, 3);
+}
+
+}  // namespace
+
+void Failures(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Requirements and failures");
+  NominalTable(x, doc);
+  FailureTable(x, doc);
+  PairedFailureTables(x, doc);
+  FaultTable(x, doc);
+}
+
+void MetricsSection(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Metrics");
+  doc.Paragraph("First over the completed runs that kept control, then over every completed run (a run that lost "
+                "control has a meaningless overshoot or settling time: it describes the fall, not the controller). "
+                "CI: 95 % percentile interval of the mean from " + std::to_string(x.study.mc.bootstrap) +
+                " Poisson-bootstrap replicates (fixed seed), which stays within the support of these non-negative "
+                "metrics; p5 ... p99: quantiles within 0.1 % relative error (DDSketch); min and max with the run "
+                "that gave them.");
+  for (size_t c = 0; c < x.nc; ++c) {
+    doc.Heading(3, x.label(c) + ", runs that kept control");
+    MetricTable(x.of(c).metrics_kept_control, doc);
+    doc.Heading(3, x.label(c) + ", every completed run");
+    MetricTable(x.of(c).metrics, doc);
+  }
+}
+
+void PairedDifferences(const ReportContext& x, Doc& doc) {
+  for (const PairSummary& pair : x.summary.paired) {
+    const std::string& other = pair.other;
+    doc.Heading(2, "Paired differences `" + pair.difference + "`");
+    doc.Paragraph("On the samples where both completed, with the same parameters and the same noise (common random "
+                  "numbers): the difference d per sample, its mean with a 95 % CI, quantiles, and the fraction of "
+                  "samples where the " + other + " is better (d < 0; lower is better for every metric) with its Wilson interval.");
+    std::vector<std::vector<std::string>> rows;
+    for (int m = 0; m < kMetricCount; ++m) {
+      const PairedMetric& d = pair.metrics[static_cast<size_t>(m)];
+      if (d.n == 0) continue;
+      rows.push_back({"`" + std::string(MetricName(m)) + "`", Count(d.n), Sig(d.mean, 4, "n/a"),
+                      IntervalText(d.ci95_mean), Sig(d.p5, 4, "n/a"), Sig(d.p50, 4, "n/a"), Sig(d.p95, 4, "n/a"),
+                      Pct(d.fraction_other_better, 4), PctInterval(d.wilson95_other_better), Pct(d.fraction_tied, 3)});
+    }
+    doc.Table({"metric", "n", "mean d", "95 % CI", "p5", "p50", "p95", other + " better", "95 % Wilson", "tied"},
+              "lrrrrrrrrr", rows);
+  }
+}
+
+void Spearman(const ReportContext& x, Doc& doc) {
+  const Study& study = x.study;
+  if (study.inputs.empty()) return;
+  doc.Heading(2, "Which input matters: Spearman rank correlation");
+  doc.Paragraph("Spearman's rho of each uncertain input with the metrics, over the completed runs of each "
+                "controller (every metric is in `summary.json`). |rho| above about " +
+                Sig(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2, "n/a") +
+                " (2 / sqrt(n)) is unlikely to be chance.");
+  const int shown[] = {kRmseDeg, kMaxAbsEDeg, kEffort, kTvU, kSaturatedFraction};
+  std::vector<std::string> header = {"input"};
+  for (size_t c = 0; c < x.nc; ++c)
+    for (int m : shown) header.push_back(x.label(c) + " `" + MetricName(m) + "`");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& input : study.inputs) {
+    std::vector<std::string> row = {"`" + input.option + "`"};
+    for (size_t c = 0; c < x.nc; ++c)
+      for (int m : shown) row.push_back(Sig(x.of(c).spearman[static_cast<size_t>(m)].at(input.option), 2, "n/a"));
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+}
+
+void SobolSection(const ReportContext& x, Doc& doc) {
+  if (!x.included.sobol) return;
+  const StudySummary& study = *x.included.sobol;
+  const SobolSummary& sobol = *study.sobol;
+  const std::uint64_t n = sobol.base_samples, k = x.study.inputs.size();
+  const std::uint64_t runs = sobol.runs_per_controller;
+  doc.Heading(2, "Which input matters: Sobol indices");
+  const PerformanceSummary perf = study.performance.value_or(PerformanceSummary());
+  doc.Paragraph(std::string(x.included.sobol_is_own ? "This study's runs follow"
+                                                    : "From the study in `sobol/` (the same study with "
+                                                      "`mc.sensitivity=sobol`), whose runs follow") +
+                " the Saltelli design: N = " + std::to_string(n) + " base samples, k = " + std::to_string(k) +
+                " inputs, N (k + 2) = " + std::to_string(runs) + " runs per controller (" + std::to_string(runs * x.nc) +
+                " simulations, " + Sig(perf.wall_s, 3, "n/a") + " s wall on " + std::to_string(perf.threads_per_rank) +
+                " thread(s) x " + std::to_string(perf.ranks) + " rank(s)). First-order index S_i: "
+                "the share of the metric's variance explained by input i alone (Saltelli 2010 estimator); total "
+                "index ST_i: the share that involves input i, interactions included (Jansen). An ST_i near 0 means "
+                "the input could be fixed at any value of its range without changing the metric's spread; ST_i - S_i "
+                "is the part from interactions. Brackets: 95 % bootstrap intervals over the base rows (" +
+                std::to_string(x.study.mc.bootstrap) + " resamples); estimates a little below 0 are sampling noise "
+                "around 0.");
+  std::vector<std::string> header = {"input"};
+  for (size_t c = 0; c < x.nc; ++c)
+    for (int m : kSobolShown) {
+      header.push_back(x.label(c) + " S `" + MetricName(m) + "`");
+      header.push_back(x.label(c) + " ST `" + MetricName(m) + "`");
+    }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& input : x.study.inputs) {
+    std::vector<std::string> row = {"`" + input.option + "`"};
+    for (size_t c = 0; c < x.nc; ++c)
+      for (int m : kSobolShown) {
+        const SobolMetricSummary& ix = sobol.of(x.name(c), m);
+        row.push_back(IndexWithInterval(ix.first.at(input.option), ix.first_interval(input.option)));
+        row.push_back(IndexWithInterval(ix.total.at(input.option), ix.total_interval(input.option)));
+      }
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+}
+
+// The worst case of `tra worstcase` (DIR/worstcase) beside the worst sample.
+void WorstCaseSection(const ReportContext& x, Doc& doc) {
+  if (!x.included.worstcase) return;
+  const WorstcaseSummary& w = *x.included.worstcase;
+  doc.Heading(2, "Worst case");
+  doc.Paragraph("From `worstcase/` (`tra worstcase` on the same study): the largest `" + w.metric +
+                "` over the box of the uncertain inputs (uniform inputs over their range, normal and lognormal ones "
+                "within " + FormatDouble(w.sigma_bound) + " sigma), by NLopt's GN_DIRECT_L "
+                "then LN_BOBYQA, on the study's sensor noise; its report lists the inputs, `worst_<controller>.ini` "
+                "replays them with `tra simulate`. Searched in " + Sig(w.wall_s, 3, "n/a") + " s.");
+  std::vector<std::vector<std::string>> rows;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const WorstcaseController* r = w.find(x.name(c));
+    if (!r) continue;
+    std::string inputs;
+    for (const auto& [name, value] : r->inputs.items)
+      inputs += (inputs.empty() ? "" : ", ") + name + " = " + Sig(value, 4, "n/a");
+    rows.push_back({x.label(c), Sig(r->nominal, 4, "n/a"), Sig(r->worst, 4, "n/a"),
+                    r->worst_sample ? Sig(r->worst_sample->value, 4, "n/a") + " (run " + Count(r->worst_sample->run) + ")"
+                                    : "-",
+                    std::to_string(r->evaluations), inputs});
+  }
+  doc.Table({"controller", "nominal", "worst case", "worst Monte Carlo sample", "evaluations", "worst inputs"},
+            "lrrrrl", rows);
+}
+
+void ControlAuthority(const ReportContext& x, Doc& doc) {
+  doc.Heading(2, "Control authority");
+  doc.Paragraph("With the mass resting at an end stop and phi = 0 the disturbance is f_r = l_max m g / J_m, while the "
+                "actuator can oppose at most l u_max: their ratio R = l_max m g / (J_m l u_max) above 1 means that no "
+                "controller can hold the roll near level once the mass has slid to the wing tip (the roll then falls "
+                "until cos(phi) is small enough, or the mass leaves the stop). Nominal R = " +
+                Sig(x.pass.nominal_ratio, 3) + ". Completed runs by R, with the fraction that lost control "
+                "(|phi - phi_d| > " + Sig(x.study.mc.lost_control_deg, 3) + " deg) and that failed the requirements:");
+  std::vector<std::string> header = {"R"};
+  for (size_t c = 0; c < x.nc; ++c) {
+    header.push_back(x.label(c) + " runs");
+    header.push_back(x.label(c) + " lost control");
+    header.push_back(x.label(c) + " failed");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (size_t b = 0; b < kAuthorityBins; ++b) {
+    const auto& bin = x.pass.authority[b];
+    std::vector<std::string> row = {AuthorityBinLabel(b)};
+    for (size_t c = 0; c < x.nc; ++c) {
+      const double n = static_cast<double>(bin.completed[c]);
+      row.push_back(std::to_string(bin.completed[c]));
+      row.push_back(bin.completed[c] ? Pct(bin.lost[c] / n) : "-");
+      row.push_back(bin.completed[c] ? Pct(bin.failed[c] / n) : "-");
+    }
+    rows.push_back(row);
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+}
+
+}  // namespace tra::montecarlo

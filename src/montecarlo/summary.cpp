@@ -1,0 +1,399 @@
+#include "montecarlo/summary.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "base/errors.hpp"
+#include "base/input_file.hpp"
+
+namespace tra::montecarlo {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+// A number as summary.json holds it: null when not finite.
+ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+
+// A number read back: NaN for null.
+// @throws ojson::exception (type_error) for anything but a number or null.
+double ReadNumber(const ojson& j) {
+  if (j.is_null()) return kNaN;
+  return j.get<double>();
+}
+double ReadNumber(const ojson& j, const char* key) { return ReadNumber(j.at(key)); }
+
+ojson IntervalJson(const Interval& i) { return ojson::array({Number(i.lo), Number(i.hi)}); }
+
+Interval ReadInterval(const ojson& j) {
+  if (!j.is_array() || j.size() != 2)
+    throw std::invalid_argument("an interval must be an array of two numbers, is " + j.dump());
+  return {ReadNumber(j[0]), ReadNumber(j[1])};
+}
+
+ojson NamedJson(const NamedValues& v) {
+  ojson o = ojson::object();
+  for (const auto& [name, value] : v.items) o[name] = Number(value);
+  return o;
+}
+
+NamedValues ReadNamed(const ojson& j) {
+  NamedValues v;
+  for (const auto& [name, value] : j.items()) v.set(name, ReadNumber(value));
+  return v;
+}
+
+ojson NamedIntervalsJson(const std::vector<std::pair<std::string, Interval>>& v) {
+  ojson o = ojson::object();
+  for (const auto& [name, interval] : v) o[name] = IntervalJson(interval);
+  return o;
+}
+
+std::vector<std::pair<std::string, Interval>> ReadNamedIntervals(const ojson& j) {
+  std::vector<std::pair<std::string, Interval>> v;
+  for (const auto& [name, value] : j.items()) v.emplace_back(name, ReadInterval(value));
+  return v;
+}
+
+Interval FindInterval(const std::vector<std::pair<std::string, Interval>>& v, const std::string& name) {
+  for (const auto& [n, interval] : v)
+    if (n == name) return interval;
+  return {};
+}
+
+ojson ExtremeJson(const std::optional<Extreme>& e) {
+  return e ? ojson{{"value", e->value}, {"run", e->run}} : ojson(nullptr);
+}
+
+std::optional<Extreme> ReadExtreme(const ojson& j) {
+  if (j.is_null()) return std::nullopt;
+  return Extreme{ReadNumber(j, "value"), j.at("run").get<std::uint64_t>()};
+}
+
+ojson MetricJson(const MetricSummary& m) {
+  ojson j;
+  j["n"] = m.n;
+  j["mean"] = Number(m.mean);
+  j["std"] = Number(m.std);
+  j["ci95_mean"] = IntervalJson(m.ci95_mean);
+  j["p5"] = Number(m.p5);
+  j["p50"] = Number(m.p50);
+  j["p95"] = Number(m.p95);
+  j["p99"] = Number(m.p99);
+  j["min"] = ExtremeJson(m.min);
+  j["max"] = ExtremeJson(m.max);
+  return j;
+}
+
+void ReadMetric(const ojson& j, MetricSummary& m) {
+  m.n = j.at("n").get<std::uint64_t>();
+  m.mean = ReadNumber(j, "mean");
+  m.std = ReadNumber(j, "std");
+  m.ci95_mean = ReadInterval(j.at("ci95_mean"));
+  m.p5 = ReadNumber(j, "p5");
+  m.p50 = ReadNumber(j, "p50");
+  m.p95 = ReadNumber(j, "p95");
+  m.p99 = ReadNumber(j, "p99");
+  m.min = ReadExtreme(j.at("min"));
+  m.max = ReadExtreme(j.at("max"));
+}
+
+template <class T, class Write>
+ojson MetricsJson(const std::array<T, kMetricCount>& metrics, Write write) {
+  ojson o;
+  for (int m = 0; m < kMetricCount; ++m) o[MetricName(m)] = write(metrics[static_cast<size_t>(m)]);
+  return o;
+}
+
+template <class T, class Read>
+void ReadMetrics(const ojson& j, std::array<T, kMetricCount>& metrics, Read read) {
+  for (int m = 0; m < kMetricCount; ++m) read(j.at(MetricName(m)), metrics[static_cast<size_t>(m)]);
+}
+
+ojson ProportionJson(const Proportion& p) {
+  return {{"count", p.count}, {"probability", Number(p.probability)}, {"wilson95", IntervalJson(p.wilson95)}};
+}
+
+ojson FailureJson(const FailureSummary& f) {
+  ojson j;
+  j["failed"] = f.failed;
+  j["probability"] = Number(f.probability);
+  j["wilson95"] = IntervalJson(f.wilson95);
+  ojson clauses = ojson::array();
+  for (const ClauseSummary& c : f.clauses)
+    clauses.push_back({{"clause", c.clause},
+                       {"violations", c.violations},
+                       {"probability", Number(c.probability)},
+                       {"wilson95", IntervalJson(c.wilson95)}});
+  j["clauses"] = clauses;
+  j["faults"] = ProportionJson(f.faults);
+  return j;
+}
+
+FailureSummary ReadFailure(const ojson& j) {
+  FailureSummary f;
+  f.failed = j.at("failed").get<std::uint64_t>();
+  f.probability = ReadNumber(j, "probability");
+  f.wilson95 = ReadInterval(j.at("wilson95"));
+  for (const ojson& c : j.at("clauses"))
+    f.clauses.push_back({c.at("clause").get<std::string>(), c.at("violations").get<std::uint64_t>(),
+                         ReadNumber(c, "probability"), ReadInterval(c.at("wilson95"))});
+  const ojson& faults = j.at("faults");
+  f.faults = {faults.at("count").get<std::uint64_t>(), ReadNumber(faults, "probability"),
+              ReadInterval(faults.at("wilson95"))};
+  return f;
+}
+
+ojson ControllerJson(const ControllerSummary& c) {
+  ojson o;
+  o["runs"] = c.runs;
+  o["ok"] = c.ok;
+  ojson faults;
+  faults["count"] = c.faults.count;
+  faults["by_status"] = ojson::object();
+  for (const auto& [status, count] : c.faults.by_status) faults["by_status"][status] = count;
+  ojson listed = ojson::array();
+  for (const ListedFault& f : c.faults.first)
+    listed.push_back({{"run", f.run}, {"status", f.status}, {"message", f.message}});
+  faults["first"] = listed;
+  o["faults"] = faults;
+  const LostControlSummary& l = c.lost_control;
+  o["lost_control"] = {{"criterion", l.criterion},
+                       {"count", l.count},
+                       {"of_completed", l.of_completed},
+                       {"probability", Number(l.probability)},
+                       {"wilson95", IntervalJson(l.wilson95)}};
+  o["failure"] = FailureJson(c.failure);
+  o["metrics"] = MetricsJson(c.metrics, MetricJson);
+  o["metrics_kept_control"] = MetricsJson(c.metrics_kept_control, MetricJson);
+  ojson worst = ojson::array();
+  for (const WorstRun& w : c.worst_rmse_deg) worst.push_back({{"run", w.run}, {"rmse_deg", w.rmse_deg}});
+  o["worst_rmse_deg"] = worst;
+  o["spearman"] = MetricsJson(c.spearman, NamedJson);
+  return o;
+}
+
+ControllerSummary ReadController(const std::string& name, const ojson& o) {
+  ControllerSummary c;
+  c.name = name;
+  c.runs = o.at("runs").get<std::uint64_t>();
+  c.ok = o.at("ok").get<std::uint64_t>();
+  const ojson& faults = o.at("faults");
+  c.faults.count = faults.at("count").get<std::uint64_t>();
+  for (const auto& [status, count] : faults.at("by_status").items())
+    c.faults.by_status.emplace_back(status, count.get<std::uint64_t>());
+  for (const ojson& f : faults.at("first"))
+    c.faults.first.push_back(
+        {f.at("run").get<std::uint64_t>(), f.at("status").get<std::string>(), f.at("message").get<std::string>()});
+  const ojson& l = o.at("lost_control");
+  c.lost_control = {l.at("criterion").get<std::string>(), l.at("count").get<std::uint64_t>(),
+                    l.at("of_completed").get<std::uint64_t>(), ReadNumber(l, "probability"),
+                    ReadInterval(l.at("wilson95"))};
+  c.failure = ReadFailure(o.at("failure"));
+  ReadMetrics(o.at("metrics"), c.metrics, ReadMetric);
+  ReadMetrics(o.at("metrics_kept_control"), c.metrics_kept_control, ReadMetric);
+  for (const ojson& w : o.at("worst_rmse_deg"))
+    c.worst_rmse_deg.push_back({w.at("run").get<std::uint64_t>(), ReadNumber(w, "rmse_deg")});
+  ReadMetrics(o.at("spearman"), c.spearman, [](const ojson& j, NamedValues& v) { v = ReadNamed(j); });
+  return c;
+}
+
+ojson CountsJson(const PairCounts& c, const std::string& baseline, const std::string& other) {
+  return {{"both", c.both}, {"only_" + baseline, c.only_baseline}, {"only_" + other, c.only_other},
+          {"neither", c.neither}};
+}
+
+PairCounts ReadCounts(const ojson& j, const std::string& baseline, const std::string& other) {
+  return {j.at("both").get<std::uint64_t>(), j.at("only_" + baseline).get<std::uint64_t>(),
+          j.at("only_" + other).get<std::uint64_t>(), j.at("neither").get<std::uint64_t>()};
+}
+
+ojson PairJson(const PairSummary& p) {
+  ojson o;
+  o["baseline"] = p.baseline;
+  o["other"] = p.other;
+  o["difference"] = p.difference;
+  o["failures"] = CountsJson(p.failures, p.baseline, p.other);
+  o["lost_control"] = CountsJson(p.lost_control, p.baseline, p.other);
+  o["metrics"] = MetricsJson(p.metrics, [&](const PairedMetric& d) {
+    ojson j = MetricJson(d);
+    j["fraction_" + p.other + "_better"] = Number(d.fraction_other_better);
+    j["wilson95_" + p.other + "_better"] = IntervalJson(d.wilson95_other_better);
+    j["fraction_tied"] = Number(d.fraction_tied);
+    return j;
+  });
+  return o;
+}
+
+PairSummary ReadPair(const ojson& o) {
+  PairSummary p;
+  p.baseline = o.at("baseline").get<std::string>();
+  p.other = o.at("other").get<std::string>();
+  p.difference = o.at("difference").get<std::string>();
+  p.failures = ReadCounts(o.at("failures"), p.baseline, p.other);
+  p.lost_control = ReadCounts(o.at("lost_control"), p.baseline, p.other);
+  ReadMetrics(o.at("metrics"), p.metrics, [&](const ojson& j, PairedMetric& d) {
+    ReadMetric(j, d);
+    d.fraction_other_better = ReadNumber(j, ("fraction_" + p.other + "_better").c_str());
+    d.wilson95_other_better = ReadInterval(j.at("wilson95_" + p.other + "_better"));
+    d.fraction_tied = ReadNumber(j, "fraction_tied");
+  });
+  return p;
+}
+
+ojson SobolMetricJson(const SobolMetricSummary& s) {
+  ojson o;
+  o["n"] = s.n;
+  o["variance"] = Number(s.variance);
+  o["first"] = NamedJson(s.first);
+  o["first_ci95"] = NamedIntervalsJson(s.first_ci95);
+  o["total"] = NamedJson(s.total);
+  o["total_ci95"] = NamedIntervalsJson(s.total_ci95);
+  return o;
+}
+
+void ReadSobolMetric(const ojson& o, SobolMetricSummary& s) {
+  s.n = o.at("n").get<std::uint64_t>();
+  s.variance = ReadNumber(o, "variance");
+  s.first = ReadNamed(o.at("first"));
+  s.first_ci95 = ReadNamedIntervals(o.at("first_ci95"));
+  s.total = ReadNamed(o.at("total"));
+  s.total_ci95 = ReadNamedIntervals(o.at("total_ci95"));
+}
+
+ojson SobolJson(const SobolSummary& s) {
+  ojson o;
+  o["base_samples"] = s.base_samples;
+  o["runs_per_controller"] = s.runs_per_controller;
+  o["design"] = s.design;
+  o["first_order"] = s.first_order;
+  o["total"] = s.total;
+  o["ci95"] = s.ci95;
+  ojson per;
+  for (const auto& [name, metrics] : s.controllers) per[name] = MetricsJson(metrics, SobolMetricJson);
+  o["controllers"] = per;
+  return o;
+}
+
+SobolSummary ReadSobol(const ojson& o) {
+  SobolSummary s;
+  s.base_samples = o.at("base_samples").get<std::uint64_t>();
+  s.runs_per_controller = o.at("runs_per_controller").get<std::uint64_t>();
+  s.design = o.at("design").get<std::string>();
+  s.first_order = o.at("first_order").get<std::string>();
+  s.total = o.at("total").get<std::string>();
+  s.ci95 = o.at("ci95").get<std::string>();
+  for (const auto& [name, metrics] : o.at("controllers").items()) {
+    s.controllers.emplace_back(name, std::array<SobolMetricSummary, kMetricCount>());
+    ReadMetrics(metrics, s.controllers.back().second, ReadSobolMetric);
+  }
+  return s;
+}
+
+ojson PerformanceJson(const PerformanceSummary& p) {
+  ojson perf;
+  perf["note"] = p.note;
+  perf["wall_s"] = p.wall_s;
+  perf["sessions"] = p.sessions;
+  perf["session_wall_s"] = p.session_wall_s;
+  perf["session_simulation_s"] = p.session_simulation_s;
+  perf["session_simulation_cpu_s_rank0"] = p.session_simulation_cpu_s_rank0;
+  perf["session_runs"] = p.session_runs;
+  perf["runs_per_s"] = p.runs_per_s;
+  perf["simulations_per_s"] = p.simulations_per_s;
+  perf["threads_per_rank"] = p.threads_per_rank;
+  perf["ranks"] = p.ranks;
+  return perf;
+}
+
+PerformanceSummary ReadPerformance(const ojson& o) {
+  PerformanceSummary p;
+  p.note = o.at("note").get<std::string>();
+  p.wall_s = ReadNumber(o, "wall_s");
+  p.sessions = o.at("sessions").get<int>();
+  p.session_wall_s = ReadNumber(o, "session_wall_s");
+  p.session_simulation_s = ReadNumber(o, "session_simulation_s");
+  p.session_simulation_cpu_s_rank0 = ReadNumber(o, "session_simulation_cpu_s_rank0");
+  p.session_runs = o.at("session_runs").get<std::uint64_t>();
+  p.runs_per_s = ReadNumber(o, "runs_per_s");
+  p.simulations_per_s = ReadNumber(o, "simulations_per_s");
+  p.threads_per_rank = o.at("threads_per_rank").get<std::uint64_t>();
+  p.ranks = o.at("ranks").get<int>();
+  return p;
+}
+
+}  // namespace
+
+double NamedValues::at(const std::string& name) const {
+  for (const auto& [n, v] : items)
+    if (n == name) return v;
+  return kNaN;
+}
+
+Interval SobolMetricSummary::first_interval(const std::string& input) const { return FindInterval(first_ci95, input); }
+Interval SobolMetricSummary::total_interval(const std::string& input) const { return FindInterval(total_ci95, input); }
+
+const SobolMetricSummary& SobolSummary::of(const std::string& name, int metric) const {
+  for (const auto& [n, metrics] : controllers)
+    if (n == name) return metrics[static_cast<size_t>(metric)];
+  throw std::out_of_range("the Sobol summary has no controller " + name);
+}
+
+const ControllerSummary& StudySummary::of(const std::string& name) const {
+  for (const ControllerSummary& c : controllers)
+    if (c.name == name) return c;
+  throw std::out_of_range("the summary has no controller " + name);
+}
+
+void to_json(ojson& j, const StudySummary& s) {
+  j = ojson();
+  j["title"] = s.title;
+  j["study"] = s.study;
+  j["method"] = s.method;
+  j["runs"] = s.runs;
+  ojson per = ojson::object();
+  for (const ControllerSummary& c : s.controllers) per[c.name] = ControllerJson(c);
+  j["controllers"] = per;
+  ojson pairs = ojson::array();
+  for (const PairSummary& p : s.paired) pairs.push_back(PairJson(p));
+  j["paired"] = pairs;
+  j["most_influential"] = s.most_influential ? ojson{{"metric", s.most_influential->metric},
+                                                     {"input", s.most_influential->input},
+                                                     {"controller", s.most_influential->controller},
+                                                     {"rho", s.most_influential->rho}}
+                                             : ojson(nullptr);
+  if (s.sobol) j["sobol"] = SobolJson(*s.sobol);
+  if (s.performance) j["performance"] = PerformanceJson(*s.performance);
+  if (s.crosscheck) j["crosscheck"] = CrosscheckJson(*s.crosscheck);
+}
+
+void from_json(const ojson& j, StudySummary& s) {
+  s = StudySummary();
+  s.title = j.at("title").get<std::string>();
+  s.study = j.at("study");
+  s.method = j.at("method");
+  s.runs = j.at("runs").get<std::uint64_t>();
+  for (const auto& [name, c] : j.at("controllers").items()) s.controllers.push_back(ReadController(name, c));
+  for (const ojson& p : j.at("paired")) s.paired.push_back(ReadPair(p));
+  const ojson& mi = j.at("most_influential");
+  if (!mi.is_null())
+    s.most_influential = MostInfluential{mi.at("metric").get<std::string>(), mi.at("input").get<std::string>(),
+                                         mi.at("controller").get<std::string>(), ReadNumber(mi, "rho")};
+  if (j.contains("sobol")) s.sobol = ReadSobol(j["sobol"]);
+  if (j.contains("performance")) s.performance = ReadPerformance(j["performance"]);
+  if (j.contains("crosscheck")) s.crosscheck = CrosscheckFromJson(j["crosscheck"]);
+}
+
+std::string SummaryText(const StudySummary& summary) { return ojson(summary).dump(2) + "\n"; }
+
+StudySummary ReadSummary(const std::string& path) {
+  const std::string text = ReadInputFile(path, "summary.json of tra montecarlo");
+  try {
+    return ojson::parse(text).get<StudySummary>();
+  } catch (const ojson::exception& e) {
+    throw UsageError(path + ": not a summary.json of tra montecarlo (" + e.what() + ")");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(path + ": not a summary.json of tra montecarlo (" + e.what() + ")");
+  }
+}
+
+}  // namespace tra::montecarlo

@@ -1,0 +1,189 @@
+// summary.json of a study as types: what the accumulator computes
+// (StudyAccumulator::Summary), what the engine writes (ToJson) and what the
+// report and the command read back (ReadSummary), one schema for all three.
+// A number that is not finite is null in the file and NaN here.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "montecarlo/crosscheck.hpp"
+#include "montecarlo/stats.hpp"
+#include "montecarlo/study.hpp"
+
+namespace tra::montecarlo {
+
+/// A two-sided interval; NaN ends where it is not defined.
+struct Interval {
+  double lo = kNaN, hi = kNaN;
+};
+
+/// Values by name in file order (an input's Spearman rho, its Sobol index).
+struct NamedValues {
+  std::vector<std::pair<std::string, double>> items;
+  /// The value of `name`, NaN if absent.
+  double at(const std::string& name) const;
+  void set(const std::string& name, double value) { items.emplace_back(name, value); }
+};
+
+/// The smallest or largest value of a metric and the first run that gave it.
+struct Extreme {
+  double value = kNaN;
+  std::uint64_t run = 0;
+};
+
+/// The statistics of one metric over a set of runs.
+struct MetricSummary {
+  std::uint64_t n = 0;
+  double mean = kNaN, std = kNaN;
+  Interval ci95_mean;
+  double p5 = kNaN, p50 = kNaN, p95 = kNaN, p99 = kNaN;
+  std::optional<Extreme> min, max;  ///< none when n = 0
+};
+
+/// A paired difference d = other - baseline of one metric: its statistics,
+/// the share of samples where the other controller is better (d < 0) and tied.
+struct PairedMetric : MetricSummary {
+  double fraction_other_better = kNaN;
+  Interval wilson95_other_better;
+  double fraction_tied = kNaN;
+};
+
+/// A proportion k of n with its 95 % Wilson interval.
+struct Proportion {
+  std::uint64_t count = 0;
+  double probability = kNaN;
+  Interval wilson95;
+};
+
+struct ClauseSummary {
+  std::string clause;  ///< the requirement's text
+  std::uint64_t violations = 0;
+  double probability = kNaN;
+  Interval wilson95;
+};
+
+struct FailureSummary {
+  std::uint64_t failed = 0;
+  double probability = kNaN;
+  Interval wilson95;
+  std::vector<ClauseSummary> clauses;  ///< one per mc.fail_if clause
+  Proportion faults;
+};
+
+struct ListedFault {
+  std::uint64_t run = 0;
+  std::string status, message;
+};
+
+struct FaultsSummary {
+  std::uint64_t count = 0;
+  std::vector<std::pair<std::string, std::uint64_t>> by_status;  ///< in the order of the status names
+  std::vector<ListedFault> first;  ///< the first kFaultsListed
+};
+
+struct LostControlSummary {
+  std::string criterion;
+  std::uint64_t count = 0, of_completed = 0;
+  double probability = kNaN;  ///< over the completed runs
+  Interval wilson95;
+};
+
+struct WorstRun {
+  std::uint64_t run = 0;
+  double rmse_deg = kNaN;
+};
+
+struct ControllerSummary {
+  std::string name;  ///< "pid", "aismc"
+  std::uint64_t runs = 0, ok = 0;
+  FaultsSummary faults;
+  LostControlSummary lost_control;
+  FailureSummary failure;
+  std::array<MetricSummary, kMetricCount> metrics;               ///< over every completed run
+  std::array<MetricSummary, kMetricCount> metrics_kept_control;  ///< over those that kept control
+  std::vector<WorstRun> worst_rmse_deg;                          ///< largest RMSE first
+  std::array<NamedValues, kMetricCount> spearman;                ///< per metric: rho of each input
+};
+
+/// Counts of an event (failure, loss of control) on the paired samples.
+struct PairCounts {
+  std::uint64_t both = 0, only_baseline = 0, only_other = 0, neither = 0;
+};
+
+struct PairSummary {
+  std::string baseline, other, difference;  ///< names; difference "other - baseline"
+  PairCounts failures, lost_control;
+  std::array<PairedMetric, kMetricCount> metrics;
+};
+
+struct MostInfluential {
+  std::string metric, input, controller;
+  double rho = kNaN;
+};
+
+struct SobolMetricSummary {
+  std::uint64_t n = 0;
+  double variance = kNaN;
+  NamedValues first, total;
+  std::vector<std::pair<std::string, Interval>> first_ci95, total_ci95;
+  Interval first_interval(const std::string& input) const;
+  Interval total_interval(const std::string& input) const;
+};
+
+struct SobolSummary {
+  std::uint64_t base_samples = 0, runs_per_controller = 0;
+  std::string design, first_order, total, ci95;  ///< the estimators, as text
+  /// Per controller (name, indices per metric).
+  std::vector<std::pair<std::string, std::array<SobolMetricSummary, kMetricCount>>> controllers;
+  /// The indices of `metric` for controller `name`.
+  /// @throws std::out_of_range if the controller is not there.
+  const SobolMetricSummary& of(const std::string& name, int metric) const;
+};
+
+/// The only part that depends on the machine, the threads and the ranks.
+struct PerformanceSummary {
+  std::string note = "the only part of summary.json that depends on the machine, the threads and the ranks";
+  double wall_s = 0;
+  int sessions = 1;
+  double session_wall_s = 0, session_simulation_s = 0, session_simulation_cpu_s_rank0 = 0;
+  std::uint64_t session_runs = 0;
+  double runs_per_s = 0, simulations_per_s = 0;
+  std::uint64_t threads_per_rank = 1;
+  int ranks = 1;
+};
+
+struct StudySummary {
+  std::string title;
+  nlohmann::ordered_json study;   ///< the study as run (descriptive: nominal parameters, inputs, settings)
+  nlohmann::ordered_json method;  ///< how each statistic is computed (descriptive text)
+  std::uint64_t runs = 0;
+  std::vector<ControllerSummary> controllers;  ///< in the order of mc.controllers
+  std::vector<PairSummary> paired;             ///< each other controller against the first
+  std::optional<MostInfluential> most_influential;
+  std::optional<SobolSummary> sobol;            ///< mc.sensitivity = sobol
+  std::optional<PerformanceSummary> performance;
+  std::optional<CrosscheckResult> crosscheck;  ///< mc.crosscheck of a study not run on CVODE
+
+  /// The controller named `name`.
+  /// @throws std::out_of_range if it is not in the summary.
+  const ControllerSummary& of(const std::string& name) const;
+};
+
+void to_json(nlohmann::ordered_json& j, const StudySummary& s);
+void from_json(const nlohmann::ordered_json& j, StudySummary& s);
+
+/// summary.json's text (two-space indent, a final line break).
+std::string SummaryText(const StudySummary& summary);
+
+/// Reads PATH (a summary.json of tra montecarlo) through InputFile.
+/// @throws UsageError naming PATH and what is wrong (not JSON, a key missing or of the wrong type).
+StudySummary ReadSummary(const std::string& path);
+
+}  // namespace tra::montecarlo
