@@ -244,6 +244,8 @@ ojson StudyJson(const Study& study) {
   ojson fail_if = ojson::array();
   for (const Requirement& r : mc.fail_if) fail_if.push_back(r.text);
   s["fail_if"] = fail_if;
+  s["loss_window"] = mc.loss_window;
+  s["loss_band_deg"] = mc.loss_band_deg;
   s["envelope_points"] = mc.envelope_points;
   ojson inputs = ojson::array();
   for (const auto& input : study.inputs) {
@@ -270,8 +272,9 @@ ojson MethodJson() {
       {"ci95_mean", "controllers' metrics: 2.5 and 97.5 % percentiles of the means of mc.bootstrap Poisson-bootstrap "
                     "replicates (weights from mc.seed; stays in the support of a non-negative metric); paired "
                     "differences: mean -+ t(0.975, n-1) s / sqrt(n)"},
-      {"lost_control", "completed and max_k |phi(t_k) - phi_d(t_k)| > mc.lost_control_deg; probability over the "
-                       "completed runs with a Wilson interval"},
+      {"lost_control", "completed and departure_deg > mc.loss_band_deg, departure_deg = min |phi(t_k) - phi_d(t_k)| "
+                       "over the rows of the last mc.loss_window seconds (a sustained departure); probability over "
+                       "the completed runs with a Wilson interval"},
       {"metrics_kept_control", "the metrics over the completed runs that kept control; metrics: over every completed run"},
       {"quantiles", "DDSketch, relative accuracy 0.001 of the order statistic of rank floor(q (n-1))"},
       {"failure_interval", "Wilson score interval, 95 %"},
@@ -293,7 +296,7 @@ FailureSummary Failure(const ControllerStats& cs, const McOptions& mc) {
 }
 
 LostControlSummary LostControlOf(const ControllerStats& cs, const McOptions& mc) {
-  return {"completed and max_k |phi(t_k) - phi_d(t_k)| > " + FormatDouble(mc.lost_control_deg) + " deg", cs.lost,
+  return {"completed, and " + LossOfControlRule(mc), cs.lost,
           cs.ok, Fraction(cs.lost, cs.ok), Wilson(cs.lost, cs.ok)};
 }
 
@@ -392,6 +395,7 @@ SobolSummary SobolSummaryOf(const Study& study, const SecondPass& pass) {
 StudySummary StudyAccumulator::Summary(const SecondPass& pass) const {
   StudySummary s;
   s.title = study_.mc.title;
+  s.study_hash = StudyHash(study_);
   s.study = StudyJson(study_);
   s.method = MethodJson();
   s.runs = runs_;

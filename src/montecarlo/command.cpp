@@ -7,6 +7,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/folder_lock.hpp"
 #include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "montecarlo/report.hpp"
@@ -83,6 +84,7 @@ CommandResult RunCommand(const Study& study, const CommandRequest& request, para
   CommandResult result;
   if (!comm.root()) return result;
   if (request.mode == Mode::kReplay) {
+    LockFolderForReading(request.dir);  // refused while a study writes into it
     result.replay = Replay(study, request.dir, request.replay_run, request.replay_out);
     result.out = ReplayText(*result.replay, request.replay_run, request.dir);
     if (!result.replay->recorded_rows.empty() && !result.replay->matches) {
@@ -92,6 +94,7 @@ CommandResult RunCommand(const Study& study, const CommandRequest& request, para
     return result;
   }
   std::ostringstream out;
+  LockFolderForWriting(request.dir);  // the report is written into the study folder
   WriteReport(study, request.dir, {request.figures, request.gnuplot}, out);
   result.out = out.str();
   return result;

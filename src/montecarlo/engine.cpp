@@ -98,12 +98,6 @@ double CpuSeconds() {
   return s(usage.ru_utime) + s(usage.ru_stime);
 }
 
-std::string Hex(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 constexpr std::uint64_t kStopByHook = 1000;  // AllMax code: the interrupt_after hook
 
 }  // namespace
@@ -202,7 +196,7 @@ class Session {
   void Resume() {
     const nlohmann::json cp = ReadCheckpoint(dir_);
     const std::string ini_path = dir_ + "/" + kStudyIni;
-    if (cp["study_ini_fnv"].get<std::string>() != Hex(Fnv1a(study_ini_.data(), study_ini_.size())))
+    if (cp["study_ini_fnv"].get<std::string>() != Hex64(Fnv1a(study_ini_.data(), study_ini_.size())))
       throw UsageError("--resume " + dir_ + ": " + ini_path + " is not the study the checkpoint was written for");
     const std::string partial_path = dir_ + "/" + kRunsPartialCsv;
     if (!fs::exists(partial_path)) throw UsageError("--resume " + dir_ + ": " + partial_path + " is missing");
@@ -210,7 +204,7 @@ class Session {
     // checkpoint's prefix must be there unchanged.
     const std::uint64_t bytes = cp["runs_csv_bytes"].get<std::uint64_t>();
     std::string partial = ReadFile(partial_path);
-    if (partial.size() < bytes || Hex(Fnv1a(partial.data(), bytes)) != cp["runs_csv_fnv"].get<std::string>())
+    if (partial.size() < bytes || Hex64(Fnv1a(partial.data(), bytes)) != cp["runs_csv_fnv"].get<std::string>())
       throw UsageError("--resume " + dir_ + ": " + partial_path +
                        " does not match the checkpoint (changed since the interruption?)");
     partial.resize(bytes);
@@ -334,11 +328,11 @@ class Session {
     checkpoint_time_ = Clock::now();
     nlohmann::json cp;
     cp["format"] = "tra-montecarlo-checkpoint-1";
-    cp["study_ini_fnv"] = Hex(Fnv1a(study_ini_.data(), study_ini_.size()));
+    cp["study_ini_fnv"] = Hex64(Fnv1a(study_ini_.data(), study_ini_.size()));
     cp["runs_done"] = start_;
     cp["runs_total"] = study_.mc.runs;
     cp["runs_csv_bytes"] = bytes;
-    cp["runs_csv_fnv"] = Hex(hash);
+    cp["runs_csv_fnv"] = Hex64(hash);
     cp["wall_s"] = WallSoFar();
     cp["sessions"] = sessions_;
     cp["envelope"] = acc_->EnvelopeState();

@@ -22,7 +22,27 @@ WorstcaseController ReadWorstcaseController(const std::string& name, const ojson
   c.evaluations = o.at("evaluations").get<long>();
   const ojson& sample = o.at("worst_sample");
   if (!sample.is_null()) c.worst_sample = Extreme{ReadNumber(sample.at("value")), sample.at("run").get<std::uint64_t>()};
+  if (o.contains("headline")) c.headline = o["headline"].get<std::string>();
   return c;
+}
+
+// Why the folder `name` (its summary.json carrying `hash`) is not this study's, or "".
+std::string Mismatch(const std::string& name, const std::string& hash, const std::string& own) {
+  if (own.empty())
+    return "`" + name + "/` is not reported: this study's summary.json carries no `study_hash`, so the folder "
+           "cannot be told to belong to it (regenerate the study).";
+  if (hash.empty())
+    return "`" + name + "/` is not reported: its summary.json carries no `study_hash`, so it cannot be told to "
+           "belong to this study (study_hash " + own + "); regenerate it from this study.";
+  if (hash != own)
+    return "`" + name + "/` is not reported: it is the folder of another study (its study_hash " + hash +
+           ", this study's " + own + "); regenerate it from this study.";
+  return "";
+}
+
+std::string Unfinished(const std::string& name, const char* command) {
+  return "`" + name + "/` is not reported: it holds no summary.json (`" + command +
+         "` into it did not finish); regenerate it from this study.";
 }
 
 }  // namespace
@@ -38,6 +58,7 @@ WorstcaseSummary ReadWorstcaseSummary(const std::string& path) {
   try {
     const ojson j = ojson::parse(text);
     WorstcaseSummary w;
+    if (j.contains("study_hash")) w.study_hash = j["study_hash"].get<std::string>();
     w.metric = j.at("metric").get<std::string>();
     w.sigma_bound = ReadNumber(j.at("options").at("worstcase").at("sigma_bound"));
     w.wall_s = ReadNumber(j.at("wall_s"));
@@ -56,10 +77,20 @@ IncludedStudies ReadIncludedStudies(const std::string& dir, const StudySummary& 
     in.sobol_is_own = true;
   } else if (const std::string path = dir + "/sobol/" + kSummaryJson; fs::exists(path)) {
     StudySummary sobol = ReadSummary(path);
-    if (sobol.sobol) in.sobol = std::move(sobol);
+    in.sobol_refused = Mismatch("sobol", sobol.study_hash, own.study_hash);
+    if (!sobol.sobol && in.sobol_refused.empty())
+      in.sobol_refused = "`sobol/` is not reported: its study has no Sobol indices (mc.sensitivity is not sobol).";
+    if (in.sobol_refused.empty()) in.sobol = std::move(sobol);
+  } else if (fs::is_directory(dir + "/sobol")) {
+    in.sobol_refused = Unfinished("sobol", "tra montecarlo");
   }
-  if (const std::string path = dir + "/worstcase/" + kSummaryJson; fs::exists(path))
-    in.worstcase = ReadWorstcaseSummary(path);
+  if (const std::string path = dir + "/worstcase/" + kSummaryJson; fs::exists(path)) {
+    WorstcaseSummary w = ReadWorstcaseSummary(path);
+    in.worstcase_refused = Mismatch("worstcase", w.study_hash, own.study_hash);
+    if (in.worstcase_refused.empty()) in.worstcase = std::move(w);
+  } else if (fs::is_directory(dir + "/worstcase")) {
+    in.worstcase_refused = Unfinished("worstcase", "tra worstcase");
+  }
   return in;
 }
 

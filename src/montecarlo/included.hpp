@@ -18,10 +18,12 @@ struct WorstcaseController {
   NamedValues inputs;                   ///< the worst inputs found
   long evaluations = 0;
   std::optional<Extreme> worst_sample;  ///< the worst Monte Carlo sample compared
+  std::string headline;                 ///< what the search showed, one sentence ("" if the summary has none)
 };
 
 /// What the report shows of DIR/worstcase/summary.json.
 struct WorstcaseSummary {
+  std::string study_hash;  ///< StudyHash of the study searched ("" if the summary has none)
   std::string metric;
   double sigma_bound = kNaN;
   double wall_s = kNaN;
@@ -41,10 +43,17 @@ struct IncludedStudies {
   std::optional<StudySummary> sobol;
   bool sobol_is_own = false;
   std::optional<WorstcaseSummary> worstcase;  ///< DIR/worstcase's, if there
+  /// Why DIR/sobol or DIR/worstcase is there but not reported, one sentence
+  /// each ("" when there is nothing to say): a folder of another study (its
+  /// study_hash differs from the study's), one without a hash, one without
+  /// its summary.json (a search or study that did not finish).
+  std::string sobol_refused, worstcase_refused;
 };
 
-/// The included folders of study folder `dir` whose own summary is `own`.
-/// @throws UsageError naming the file that cannot be read.
+/// The included folders of study folder `dir` whose own summary is `own`:
+/// each read only when its summary.json carries own.study_hash, so that a
+/// folder of another study is not reported as if it belonged to this one.
+/// @throws UsageError naming the file that cannot be read (damaged JSON, a key missing).
 IncludedStudies ReadIncludedStudies(const std::string& dir, const StudySummary& own);
 
 }  // namespace tra::montecarlo

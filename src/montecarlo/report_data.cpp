@@ -56,7 +56,7 @@ void AddAuthority(const Study& study, const RunRecord& r, double ratio, PassData
   if (r.run % data.stride == 0) {
     data.ratio.push_back(ratio);
     for (size_t c = 0; c < nc; ++c)
-      data.max_phi[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kMaxAbsEDeg] : kNaN);
+      data.departure[c].push_back(r.outcomes[c].ok() ? r.outcomes[c].metrics[kDepartureDeg] : kNaN);
   }
 }
 
@@ -97,7 +97,7 @@ PassData CollectPass(const Study& study, const std::string& runs_csv, const Stud
   for (const PairSummary& pair : summary.paired) data.diff.push_back(DifferenceHistogram(pair.metrics[kRmseDeg]));
   data.stride = std::max<std::uint64_t>(1, (study.mc.runs + 2999) / 3000);
   data.y.resize(nc);
-  data.max_phi.resize(nc);
+  data.departure.resize(nc);
   data.authority.assign(kAuthorityBins, {std::vector<std::uint64_t>(nc), std::vector<std::uint64_t>(nc),
                                          std::vector<std::uint64_t>(nc)});
   data.nominal_ratio = AuthorityRatio(study.base);

@@ -111,7 +111,7 @@ std::vector<int> CurveMetrics(const Study& study) {
     if (std::find(metrics.begin(), metrics.end(), m) == metrics.end()) metrics.push_back(m);
   };
   for (const Requirement& r : study.mc.fail_if) add(r.metric);
-  for (int m : {kRmseDeg, kMaxAbsEDeg, kFinalAbsEDeg, kEffort, kTvU}) add(m);
+  for (int m : {kRmseDeg, kMaxAbsEDeg, kFinalAbsEDeg, kDepartureDeg, kEffort, kTvU}) add(m);
   return metrics;
 }
 
@@ -150,7 +150,7 @@ bool AddPoints(plot::FigureSpec& f, const std::string& name, const std::vector<d
 
 // The scatter plots' note on a subsampled run set.
 std::string Shown(const PassData& pass) {
-  return pass.stride > 1 ? " (every " + std::to_string(pass.stride) + "th run shown)" : "";
+  return pass.stride > 1 ? " (one run in " + std::to_string(pass.stride) + " shown)" : "";
 }
 
 // The exceedance curve of controller c's metric m as rows x, p, lo, hi
@@ -326,23 +326,33 @@ void InputFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
 
 // The largest |phi| against the authority ratio.
 void AuthorityFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
-  plot::FigureSpec f = ReportFigureSpec("authority", "Largest tracking error against the control-authority ratio");
+  plot::FigureSpec f = ReportFigureSpec("authority", "Departure from the reference against the control-authority ratio");
+  constexpr double kFloor = 1e-3;  // departures below it (a run that came back onto its reference) drawn at it
   std::string plot;
   for (size_t c = 0; c < x.nc; ++c) {
     const std::string name = "auth" + std::to_string(c);
-    if (!AddPoints(f, name, x.pass.ratio, x.pass.max_phi[c])) continue;
+    std::vector<double> y = x.pass.departure[c];
+    for (double& v : y)
+      if (std::isfinite(v)) v = std::fmax(v, kFloor);
+    if (!AddPoints(f, name, x.pass.ratio, y)) continue;
     AddCurve(plot, "$" + name + " using 1:2 with points pt " + (c ? "6" : "7") + " ps " + (c ? "0.7" : "0.45") +
                        " lc rgb '" + kColours[c % 6] + "' title '" + x.label(c) + "'");
   }
-  f.body += "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\nset ylabel 'max |phi - phi_d| [deg]'\n"
-            "set key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n"
-            "set arrow from graph 0, first " + General(x.study.mc.lost_control_deg, 7, "") + " to graph 1, first " +
-            General(x.study.mc.lost_control_deg, 7, "") +
-            " nohead dt 3 lw 1 lc rgb '#555555'\n" + plot + "\n";
-  figures.push_back({f, "Largest |phi - phi_d| of each run against its control-authority ratio R" + Shown(x.pass) +
-                            ": to the right of R = 1 (dashed) the rotors cannot hold the mass at the wing tip; the "
-                            "dotted line is the loss-of-control bound `mc.lost_control_deg` = " +
-                            Sig(x.study.mc.lost_control_deg, 3) + " deg."});
+  if (plot.empty()) return;
+  const std::string band = General(x.study.mc.loss_band_deg, 7, "");
+  plot += ", " + band + " with lines dt 3 lw 1.5 lc rgb '#555555' title 'loss band " + band +
+          " deg', NaN with lines dt 2 lw 1.5 lc rgb '#000000' title 'R = 1'";
+  f.body += "set xlabel 'control-authority ratio R = l_{max} m g / (J_m l u_{max})'\n"
+            "set ylabel 'departure_deg: min |phi - phi_d| over the last " + General(x.study.mc.loss_window, 7, "") +
+            " s [deg]' noenhanced\nset logscale y\nset format y '%g'\nset yrange [" + General(kFloor / 2, 7, "") +
+            ":*]\nset key outside right top\nset arrow from 1, graph 0 to 1, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n" +
+            plot + "\n";
+  figures.push_back({f, "`departure_deg` of each run (the smallest |phi - phi_d| over its last " +
+                            Sig(x.study.mc.loss_window, 3) + " s) against its control-authority ratio R" + Shown(x.pass) +
+                            ", values below " + Sig(kFloor, 1) + " deg drawn at " + Sig(kFloor, 1) +
+                            ": above the dotted band of " + Sig(x.study.mc.loss_band_deg, 3) +
+                            " deg a run lost control; to the right of R = 1 (dashed) the rotors cannot hold the mass "
+                            "at the wing tip."});
 }
 
 // The worst runs of controller c, re-simulated: their CSV into DIR/worst and one figure.

@@ -99,9 +99,9 @@ std::string FaultsFinding(const ReportContext& x) {
 
 std::string LossOfControlFinding(const ReportContext& x) {
   const PassData& pass = x.pass;
-  std::string s =
-      "**Loss of control** (a completed run whose largest tracking error |phi - phi_d| exceeds `mc.lost_control_deg` "
-      "= " + Sig(x.study.mc.lost_control_deg, 3) + " deg; classified before any requirement): ";
+  std::string s = "**Loss of control** (a completed run lost control when " + LossOfControlRule(x.study.mc) +
+                  ": a sustained departure, not a large transient that recovers; classified before any "
+                  "requirement): ";
   for (size_t c = 0; c < x.nc; ++c) {
     const LostControlSummary& l = x.of(c).lost_control;
     s += std::string(c ? "; " : "") + x.label(c) + " " + Pct(l.probability) + " (" + Count(l.count) + " of " +

@@ -128,10 +128,14 @@ void MethodSection(const ReportContext& x, Doc& doc) {
           "estimates vary less).",
       "Paired comparison: every controller runs on the same parameters and the same noise sequence of each sample "
       "(common random numbers), so the differences are much more precise than a comparison of two separate studies.",
-      "Loss of control is classified first: a completed run whose largest |phi(t_k) - phi_d(t_k)| exceeds "
-      "`mc.lost_control_deg` has lost control (column `lost_control` of `runs.csv`); its probability is over the "
-      "completed runs, with a Wilson interval, and the metrics are summarised over the runs that kept control and, "
-      "separately, over every completed run.",
+      "Loss of control is classified first (docs/model.md section 11): a completed run lost control when " +
+          LossOfControlRule(x.study.mc) + ", i.e. when `departure_deg`, the smallest |phi(t_k) - phi_d(t_k)| over "
+          "the rows of that window, exceeds the band (column `lost_control` of `runs.csv`: 1, 0, empty for a run "
+          "that did not complete). A large transient that comes back within the band is not a loss of control, and "
+          "neither is a run that swings back through its reference within the window, however far off it ends "
+          "(`final_abs_e_deg` and `max_abs_e_deg` show those). Its "
+          "probability is over the completed runs, with a Wilson interval, and the metrics are summarised over the "
+          "runs that kept control and, separately, over every completed run.",
       "Mean, standard deviation, min and max: Welford's one-pass update in run order. 95 % interval of a metric's "
       "mean: the 2.5 and 97.5 % percentiles of " + std::to_string(x.study.mc.bootstrap) +
           " Poisson-bootstrap replicate means (each run weighted by a Poisson(1) count drawn from (`mc.seed`, run, "

@@ -46,7 +46,7 @@ struct PassData {
   std::vector<AuthorityBin> authority;
   double nominal_ratio = kNaN;
   std::vector<double> ratio;                       ///< the subsample's R
-  std::vector<std::vector<double>> max_phi;        ///< [controller][point]: the largest |phi - phi_d|
+  std::vector<std::vector<double>> departure;      ///< [controller][point]: departure_deg
   std::uint64_t lost_any = 0, lost_any_above = 0;  ///< samples that lost control (any controller), and with R > 1
 };
 

@@ -200,7 +200,12 @@ void Spearman(const ReportContext& x, Doc& doc) {
 }
 
 void SobolSection(const ReportContext& x, Doc& doc) {
-  if (!x.included.sobol) return;
+  if (!x.included.sobol) {
+    if (x.included.sobol_refused.empty()) return;
+    doc.Heading(2, "Which input matters: Sobol indices");
+    doc.Paragraph(x.included.sobol_refused);
+    return;
+  }
   const StudySummary& study = *x.included.sobol;
   const SobolSummary& sobol = *study.sobol;
   const std::uint64_t n = sobol.base_samples, k = x.study.inputs.size();
@@ -209,7 +214,8 @@ void SobolSection(const ReportContext& x, Doc& doc) {
   const PerformanceSummary perf = study.performance.value_or(PerformanceSummary());
   doc.Paragraph(std::string(x.included.sobol_is_own ? "This study's runs follow"
                                                     : "From the study in `sobol/` (the same study with "
-                                                      "`mc.sensitivity=sobol`), whose runs follow") +
+                                                      "`mc.sensitivity=sobol`: its study_hash is this study's), "
+                                                      "whose runs follow") +
                 " the Saltelli design: N = " + std::to_string(n) + " base samples, k = " + std::to_string(k) +
                 " inputs, N (k + 2) = " + std::to_string(runs) + " runs per controller (" + std::to_string(runs * x.nc) +
                 " simulations, " + Sig(perf.wall_s, 3, "n/a") + " s wall on " + std::to_string(perf.threads_per_rank) +
@@ -242,10 +248,15 @@ void SobolSection(const ReportContext& x, Doc& doc) {
 
 // The worst case of `tra worstcase` (DIR/worstcase) beside the worst sample.
 void WorstCaseSection(const ReportContext& x, Doc& doc) {
-  if (!x.included.worstcase) return;
+  if (!x.included.worstcase) {
+    if (x.included.worstcase_refused.empty()) return;
+    doc.Heading(2, "Worst case");
+    doc.Paragraph(x.included.worstcase_refused);
+    return;
+  }
   const WorstcaseSummary& w = *x.included.worstcase;
   doc.Heading(2, "Worst case");
-  doc.Paragraph("From `worstcase/` (`tra worstcase` on the same study): the largest `" + w.metric +
+  doc.Paragraph("From `worstcase/` (`tra worstcase` on the same study: its study_hash is this study's): the largest `" + w.metric +
                 "` over the box of the uncertain inputs (uniform inputs over their range, normal and lognormal ones "
                 "within " + FormatDouble(w.sigma_bound) + " sigma), by NLopt's GN_DIRECT_L "
                 "then LN_BOBYQA, on the study's sensor noise; its report lists the inputs, `worst_<controller>.ini` "
@@ -264,6 +275,11 @@ void WorstCaseSection(const ReportContext& x, Doc& doc) {
   }
   doc.Table({"controller", "nominal", "worst case", "worst Monte Carlo sample", "evaluations", "worst inputs"},
             "lrrrrl", rows);
+  std::vector<std::string> headlines;
+  for (size_t c = 0; c < x.nc; ++c)
+    if (const WorstcaseController* r = w.find(x.name(c)); r && !r->headline.empty())
+      headlines.push_back(x.label(c) + ": " + r->headline + ".");
+  if (!headlines.empty()) doc.List(headlines);
 }
 
 void ControlAuthority(const ReportContext& x, Doc& doc) {
@@ -273,7 +289,7 @@ void ControlAuthority(const ReportContext& x, Doc& doc) {
                 "controller can hold the roll near level once the mass has slid to the wing tip (the roll then falls "
                 "until cos(phi) is small enough, or the mass leaves the stop). Nominal R = " +
                 Sig(x.pass.nominal_ratio, 3) + ". Completed runs by R, with the fraction that lost control "
-                "(|phi - phi_d| > " + Sig(x.study.mc.lost_control_deg, 3) + " deg) and that failed the requirements:");
+                "(departure_deg > " + Sig(x.study.mc.loss_band_deg, 3) + " deg) and that failed the requirements:");
   std::vector<std::string> header = {"R"};
   for (size_t c = 0; c < x.nc; ++c) {
     header.push_back(x.label(c) + " runs");

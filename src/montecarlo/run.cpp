@@ -1,6 +1,7 @@
 #include "montecarlo/run.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -20,12 +21,16 @@ struct RowMonitor {
   std::vector<double>* envelope = nullptr;
   size_t next = 0;
   double max_abs_phi = 0, max_abs_e = 0, last_e = kUnset;
+  DepartureMonitor departure;
+
+  explicit RowMonitor(DepartureMonitor d) : departure(d) {}
 
   void operator()(const TrajectoryRow& row) {
     const double e = row.phi - row.phi_ref;
     max_abs_phi = std::fmax(max_abs_phi, std::fabs(row.phi));
     max_abs_e = std::fmax(max_abs_e, std::fabs(e));
     last_e = e;
+    departure.Add(row.t, e);
     while (next < times->size() && row.t >= (*times)[next] - 1e-9 * (1.0 + (*times)[next]))
       (*envelope)[next++] = RadToDeg(e);
   }
@@ -83,6 +88,7 @@ void FillMetrics(const SimResult& result, const RowMonitor& monitor, Outcome& ou
   out.metrics[kMaxAbsPhiDeg] = RadToDeg(monitor.max_abs_phi);
   out.metrics[kMaxAbsEDeg] = RadToDeg(monitor.max_abs_e);
   out.metrics[kFinalAbsEDeg] = RadToDeg(std::fabs(monitor.last_e));
+  out.metrics[kDepartureDeg] = monitor.departure.departure_deg();
   out.metrics[kMassEvents] = static_cast<double>(result.events.size());
   for (double& v : out.metrics)
     if (!std::isfinite(v)) v = kUnset;
@@ -90,8 +96,21 @@ void FillMetrics(const SimResult& result, const RowMonitor& monitor, Outcome& ou
 
 }  // namespace
 
+DepartureMonitor::DepartureMonitor(double t_end, double window)
+    : from_(t_end - window - 1e-9 * (1.0 + std::fabs(t_end))) {}
+
+void DepartureMonitor::Add(double t, double error_rad) {
+  if (t >= from_) min_abs_error_ = std::fmin(min_abs_error_, std::fabs(error_rad));
+}
+
+double DepartureMonitor::departure_deg() const {
+  return std::isfinite(min_abs_error_) ? RadToDeg(min_abs_error_) : kUnset;
+}
+
+bool LostControl(double departure_deg, double band_deg) { return departure_deg > band_deg; }
+
 Outcome SimulateParams(const Params& p, Simulator& simulator, const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out) {
+                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out, double loss_window) {
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
   try {
@@ -101,7 +120,7 @@ Outcome SimulateParams(const Params& p, Simulator& simulator, const std::vector<
     out.message = OneLine(e.what());
     return out;
   }
-  RowMonitor monitor;
+  RowMonitor monitor(DepartureMonitor(static_cast<double>(p.GridIntervals()) * p.GridStep(), loss_window));
   monitor.times = &envelope_times;
   monitor.envelope = &out.envelope;
   try {
@@ -153,13 +172,19 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     }
     const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
     out = SimulateParams(WithController(sample, study.mc.controllers[c]), simulator, envelope_times,
-                         tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr);
+                         tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, study.mc.loss_window);
   }
   return record;
 }
 
+std::string LossOfControlRule(const McOptions& mc) {
+  return "the tracking error |phi - phi_d| stays above " + FormatDouble(mc.loss_band_deg) +
+         " deg (mc.loss_band_deg) throughout the last " + FormatDouble(mc.loss_window) +
+         " s (mc.loss_window) of the run";
+}
+
 bool LostControl(const Study& study, const Outcome& outcome) {
-  return outcome.ok() && outcome.metrics[kMaxAbsEDeg] > study.mc.lost_control_deg;
+  return outcome.ok() && LostControl(outcome.metrics[kDepartureDeg], study.mc.loss_band_deg);
 }
 
 std::uint64_t FailureBits(const Study& study, const Outcome& outcome) {
@@ -292,6 +317,12 @@ RunRecord ReadRecord(const std::string& b, size_t& o) {
     r.outcomes.push_back(std::move(out));
   }
   return r;
+}
+
+std::string Hex64(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
 }
 
 std::uint64_t Fnv1a(const char* data, size_t size, std::uint64_t hash) {

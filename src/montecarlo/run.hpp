@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,15 +59,47 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
 /// Simulates one parameter set (controller chosen) on `simulator`: never
 /// throws for bad parameters or a failed integration, every failure is an
 /// outcome. `tap` (if set) sees every grid row; `result` (if set) receives the
-/// SimResult (left as is when the parameters are refused).
+/// SimResult (left as is when the parameters are refused); `loss_window` is
+/// the window of departure_deg (mc.loss_window).
 Outcome SimulateParams(const Params& params, Simulator& simulator, const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr);
+                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr,
+                       double loss_window = kDefaultLossWindow);
 
-/// Loss of control: the run completed and its largest tracking error
-/// max_k |phi(t_k) - phi_d(t_k)| [deg] exceeds mc.lost_control_deg. Such a run
-/// is far outside the regime the controllers were designed for (its
-/// overshoot and settling time say nothing of the controller), so its metrics
-/// are summarised apart. A run that did not complete is a fault, not counted here.
+/// The departure of a run from its reference, from its grid rows one at a
+/// time: the smallest |phi(t_k) - phi_d(t_k)| [deg] over the rows with
+/// t_k >= t_end - window (the whole run when the window is longer). A run
+/// that keeps control comes back near its reference at some time of that
+/// window; a run that lost it stays away throughout.
+class DepartureMonitor {
+ public:
+  /// @param t_end the time of the run's last grid row [s]; @param window [s].
+  DepartureMonitor(double t_end, double window);
+  /// Grid row at time t [s] with tracking error phi - phi_d [rad].
+  void Add(double t, double error_rad);
+  /// NaN before the first row of the window.
+  double departure_deg() const;
+
+ private:
+  double from_;
+  double min_abs_error_ = std::numeric_limits<double>::infinity();
+};
+
+/// The loss-of-control rule of docs/model.md section 11: a sustained
+/// departure, departure_deg > band_deg (mc.loss_band_deg). A large transient
+/// that recovers within the band before the last mc.loss_window seconds end
+/// is kept control; a run that ends far off its reference lost it.
+bool LostControl(double departure_deg, double band_deg);
+
+/// The rule in words with the study's values, the one text every report and
+/// summary uses: "the tracking error |phi - phi_d| stays above 5 deg
+/// (mc.loss_band_deg) throughout the last 2 s (mc.loss_window) of the run".
+std::string LossOfControlRule(const McOptions& mc);
+
+/// Loss of control of an outcome: it completed and LostControl(its
+/// departure_deg, mc.loss_band_deg). Such a run is far outside the regime the
+/// controllers were designed for (its overshoot and settling time say nothing
+/// of the controller), so its metrics are summarised apart. A run that did
+/// not complete is a fault, neither kept nor lost.
 bool LostControl(const Study& study, const Outcome& outcome);
 
 /// The controller's failure of the requirements: not ok, or any clause violated.
@@ -93,7 +126,9 @@ void AppendRecord(const RunRecord& record, std::string& bytes);
 /// @throws std::runtime_error on malformed input.
 RunRecord ReadRecord(const std::string& bytes, size_t& offset);
 
-/// FNV-1a 64 of bytes (checkpoint consistency checks).
+/// FNV-1a 64 of bytes (checkpoint consistency checks, StudyHash).
 std::uint64_t Fnv1a(const char* data, size_t size, std::uint64_t hash = 0xcbf29ce484222325ULL);
+/// A hash as 16 lower-case hexadecimal digits.
+std::string Hex64(std::uint64_t hash);
 
 }  // namespace tra::montecarlo

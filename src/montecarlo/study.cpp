@@ -9,6 +9,7 @@
 #include "base/text.hpp"
 #include "model/options.hpp"
 #include "montecarlo/random.hpp"
+#include "montecarlo/run.hpp"
 #include "montecarlo/sampler.hpp"
 
 namespace tra::montecarlo {
@@ -24,7 +25,8 @@ constexpr MetricInfo kMetrics[kMetricCount] = {
     {"rmse_deg", "deg"},          {"rmse_rad", "rad"},          {"effort", "rad^2/s^3"},
     {"tv_u", "rad/s^2"},          {"max_abs_u", "rad/s^2"},     {"saturated_fraction", "-"},
     {"overshoot_pct", "%"},       {"settling_time", "s"},       {"max_abs_phi_deg", "deg"},
-    {"max_abs_e_deg", "deg"},     {"final_abs_e_deg", "deg"},   {"mass_events", "-"},
+    {"max_abs_e_deg", "deg"},     {"final_abs_e_deg", "deg"},   {"departure_deg", "deg"},
+    {"mass_events", "-"},
 };
 
 bool IsRealOption(const ParamsOption& o) {
@@ -145,10 +147,14 @@ config::OptionTable<M> MakeMcTable() {
           "spearman: Spearman's rho only; sobol: also first-order and total Sobol indices from the Saltelli design "
           "(mc.runs = N (k + 2) for N base samples and k uncertain inputs)",
           Field(&M::sensitivity), {{"spearman", Sensitivity::kSpearman}, {"sobol", Sensitivity::kSobol}}),
-      config::Real<M>("mc.lost_control_deg", "deg",
-                      "a completed run lost control when max_k |phi(t_k) - phi_d(t_k)| exceeds this; its metrics "
-                      "are summarised apart from those of the runs that kept control",
-                      Field(&M::lost_control_deg), Bounds::Positive()),
+      config::Real<M>("mc.loss_window", "s",
+                      "a completed run lost control when |phi - phi_d| stays above mc.loss_band_deg over its last "
+                      "mc.loss_window seconds (a sustained departure; the metric departure_deg is the smallest error "
+                      "there); its metrics are summarised apart from those of the runs that kept control",
+                      Field(&M::loss_window), Bounds::Positive()),
+      config::Real<M>("mc.loss_band_deg", "deg",
+                      "the band of the loss-of-control rule: lost when departure_deg > mc.loss_band_deg",
+                      Field(&M::loss_band_deg), Bounds::Positive()),
       Integer<M, int>("mc.bootstrap", "-",
                       "replicates of the Poisson bootstrap (fixed seed) behind the 95 % intervals of the metric means",
                       Field(&M::bootstrap), Bounds::Closed(100, 100000)),
@@ -386,6 +392,20 @@ std::vector<std::string> RangeWarnings(const Study& study) {
 
 }  // namespace
 
+namespace {
+constexpr const char* kRetiredLossKey = "mc.lost_control_deg";
+}  // namespace
+
+std::vector<std::string> StudyInput::RetiredKeys::Keys() const { return {kRetiredLossKey}; }
+bool StudyInput::RetiredKeys::Takes(const std::string& key) const { return key == kRetiredLossKey; }
+void StudyInput::RetiredKeys::Apply(const config::Setting& setting) {
+  throw std::invalid_argument(setting.key +
+                              " is no longer an option: a run lost control when its tracking error |phi - phi_d| "
+                              "stays above mc.loss_band_deg [deg] (default 5) over its last mc.loss_window [s] "
+                              "(default 2), a sustained departure (docs/model.md section 11); a large error that "
+                              "recovers is not a loss of control");
+}
+
 StudyInput::StudyInput()
     : model(ModelOptions(), base), options(McTable(), mc), uncertain("uncertain.", ModelOptionNames()) {
   base.sim.method = kEnsembleMethod;
@@ -453,6 +473,17 @@ Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t ru
     SetOption(p, input.option, texts[j]);
   }
   return p;
+}
+
+std::string StudyHash(const Study& study) {
+  std::ostringstream os;
+  os << ToIni(study.base) << "\n[mc]\n";
+  for (const char* key : {"mc.controllers", "mc.fail_if", "mc.loss_window", "mc.loss_band_deg"})
+    os << std::string(key).substr(3) << " = " << McTable().Find(key)->get(study.mc) << "\n";
+  os << "\n[uncertain]\n";
+  for (const auto& input : study.inputs) os << input.option << " = " << input.distribution.ToString() << "\n";
+  const std::string text = os.str();
+  return Hex64(Fnv1a(text.data(), text.size()));
 }
 
 Sampler StudySampler(const Study& study) {

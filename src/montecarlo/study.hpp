@@ -15,13 +15,15 @@
 namespace tra::montecarlo {
 
 /// The per-run quantities of runs.csv and summary.json: docs/model.md section 6,
-/// then four the Monte Carlo adds (from the grid rows of the run):
-/// max_abs_phi_deg = max_k |phi(t_k)|, max_abs_e_deg = max_k |phi(t_k) - phi_d(t_k)|,
-/// final_abs_e_deg = |phi - phi_d| at the last row, mass_events = number of mass events.
-/// For every one of them lower is better.
+/// then five the Monte Carlo adds (from the grid rows of the run, docs/model.md
+/// section 11): max_abs_phi_deg = max_k |phi(t_k)|, max_abs_e_deg = max_k
+/// |phi(t_k) - phi_d(t_k)|, final_abs_e_deg = |phi - phi_d| at the last row,
+/// departure_deg = min |phi(t_k) - phi_d(t_k)| over the rows of the last
+/// mc.loss_window seconds (the loss-of-control measure, LostControl in run.hpp),
+/// mass_events = number of mass events. For every one of them lower is better.
 enum Metric : int {
   kRmseDeg, kRmseRad, kEffort, kTvU, kMaxAbsU, kSaturatedFraction, kOvershootPct, kSettlingTime,
-  kMaxAbsPhiDeg, kMaxAbsEDeg, kFinalAbsEDeg, kMassEvents, kMetricCount
+  kMaxAbsPhiDeg, kMaxAbsEDeg, kFinalAbsEDeg, kDepartureDeg, kMassEvents, kMetricCount
 };
 /// Key in runs.csv and summary.json ("rmse_deg", ...).
 const char* MetricName(int metric);
@@ -46,6 +48,11 @@ struct Requirement {
 /// @throws std::invalid_argument naming the clause and the rule.
 std::vector<Requirement> ParseRequirements(const std::string& text);
 
+/// The defaults of the loss-of-control rule (docs/model.md section 11): a run
+/// whose tracking error stays above 5 deg over its last 2 s lost control.
+inline constexpr double kDefaultLossWindow = 2;
+inline constexpr double kDefaultLossBandDeg = 5;
+
 /// mc.sensitivity: which sensitivity measure the study computes besides the statistics.
 enum class Sensitivity {
   kSpearman,  ///< Spearman's rho of every input with every metric, from any design
@@ -67,9 +74,12 @@ struct McOptions {
   /// summary.json and the report, and a difference beyond the contract
   /// (1e-6 rad, 1e-6 m) fails the command.
   std::uint64_t crosscheck = 8;
-  /// mc.lost_control_deg [deg]: a completed run lost control when its largest
-  /// tracking error max_k |phi(t_k) - phi_d(t_k)| exceeds this (LostControl in run.hpp).
-  double lost_control_deg = 25;
+  /// mc.loss_window [s] and mc.loss_band_deg [deg]: a completed run lost
+  /// control when its tracking error |phi - phi_d| stays outside the band over
+  /// the last loss_window seconds of the run, a sustained departure
+  /// (departure_deg > loss_band_deg; LostControl in run.hpp, docs/model.md section 11).
+  double loss_window = kDefaultLossWindow;
+  double loss_band_deg = kDefaultLossBandDeg;
   /// mc.bootstrap: replicates of the (Poisson) bootstrap behind the intervals of the metric means.
   int bootstrap = 1000;
   Sensitivity sensitivity = Sensitivity::kSpearman;  ///< mc.sensitivity
@@ -122,7 +132,7 @@ struct StudyInput {
   StudyInput();
   StudyInput(const StudyInput&) = delete;
   StudyInput& operator=(const StudyInput&) = delete;
-  std::vector<config::Group*> groups() { return {&model, &options, &uncertain}; }
+  std::vector<config::Group*> groups() { return {&model, &options, &uncertain, &retired}; }
 
   /// The model's defaults except sim.method = dopri5 (kEnsembleMethod), the
   /// ensemble commands' integrator; a study file or --sim.method overrides it.
@@ -131,6 +141,14 @@ struct StudyInput {
   config::TableGroup<Params> model;
   config::TableGroup<McOptions> options;
   config::RawGroup uncertain;  ///< "uncertain." + option; `--uncertain.OPTION=none` removes one
+  /// Keys that are no longer options, refused with what replaced them (mc.lost_control_deg).
+  class RetiredKeys : public config::Group {
+   public:
+    std::vector<std::string> Keys() const override;
+    bool Takes(const std::string& key) const override;
+    /// @throws std::invalid_argument naming the key and the options that replaced it.
+    void Apply(const config::Setting& setting) override;
+  } retired;
 };
 
 /// The study from loaded settings (Settings::Load(input.groups())).
@@ -148,6 +166,18 @@ Study ReadStudy(const std::string& path);
 /// (every model option as used, [mc] without threads, [uncertain] with its
 /// notes). It is DIR/study.ini of every study.
 std::string StudyIni(const Study& study);
+
+/// The hash of what a study studies, to tell whether two result folders
+/// belong to the same study: 16 hexadecimal digits of FNV-1a 64 over the
+/// resolved text of its model options (ToIni of the nominal parameters),
+/// mc.controllers, mc.fail_if, mc.loss_window, mc.loss_band_deg and its
+/// [uncertain] inputs (option = distribution). Not in it: how the inputs are
+/// sampled and summarised (mc.runs, mc.seed, mc.sampling, mc.sensitivity,
+/// mc.bootstrap, ...), the title, the notes and the settings that never change
+/// a result (threads, checkpoints). So the Monte Carlo study of a study file,
+/// its Sobol study (mc.sensitivity=sobol, other mc.runs) and `tra worstcase` on
+/// it have the same hash, written as "study_hash" into each one's summary.json.
+std::string StudyHash(const Study& study);
 
 /// The sampler of the study's runs: mc.sampling, mc.seed, mc.runs, one
 /// dimension per input, the Saltelli design when mc.sensitivity = sobol.

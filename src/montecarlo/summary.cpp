@@ -347,6 +347,7 @@ const ControllerSummary& StudySummary::of(const std::string& name) const {
 void to_json(ojson& j, const StudySummary& s) {
   j = ojson();
   j["title"] = s.title;
+  j["study_hash"] = s.study_hash;
   j["study"] = s.study;
   j["method"] = s.method;
   j["runs"] = s.runs;
@@ -369,6 +370,7 @@ void to_json(ojson& j, const StudySummary& s) {
 void from_json(const ojson& j, StudySummary& s) {
   s = StudySummary();
   s.title = j.at("title").get<std::string>();
+  if (j.contains("study_hash")) s.study_hash = j["study_hash"].get<std::string>();
   s.study = j.at("study");
   s.method = j.at("method");
   s.runs = j.at("runs").get<std::uint64_t>();

@@ -161,6 +161,9 @@ struct PerformanceSummary {
 
 struct StudySummary {
   std::string title;
+  /// StudyHash of the study (study.hpp): which folders belong to the same study;
+  /// empty when read from a summary.json written before it was recorded.
+  std::string study_hash;
   nlohmann::ordered_json study;   ///< the study as run (descriptive: nominal parameters, inputs, settings)
   nlohmann::ordered_json method;  ///< how each statistic is computed (descriptive text)
   std::uint64_t runs = 0;

@@ -137,6 +137,7 @@ void WriteWorstcase(const montecarlo::Study& study, const WorstcaseOptions& opti
   WriteFileAtomically(dir + "/history.csv", HistoryCsv(study, options, searches));
   ojson j;
   j["metric"] = options.metric;
+  j["study_hash"] = montecarlo::StudyHash(study);  // the Monte Carlo report includes the folder only with its study's hash
   j["options"] = ojson::parse(WorstcaseTable().Json(options).dump());
   j["noise_seed"] = study.base.sensor.seed;
   ojson per;

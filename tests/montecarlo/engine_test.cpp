@@ -108,7 +108,7 @@ TEST(MontecarloTest, Dopri5AndCvodeGiveTheSameStudy) {
     ++completed;
     if (a[r][failed] == "1") ++lost;
     for (const char* metric : {"rmse_deg", "effort", "tv_u", "max_abs_u", "saturated_fraction", "max_abs_phi_deg",
-                               "max_abs_e_deg", "final_abs_e_deg", "mass_events"}) {
+                               "max_abs_e_deg", "final_abs_e_deg", "departure_deg", "mass_events"}) {
       const double x = std::stod(a[r][Column(header, metric)]), y = std::stod(d[r][Column(header, metric)]);
       EXPECT_NEAR(x, y, 1e-6 * std::max(1.0, std::fabs(x))) << metric;
     }
@@ -128,7 +128,7 @@ TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
       "run", "controller", "seed", "mass.m", "mass.l_init", "mass.mu_k", "sensor.noise_std_deg", "mass.friction",
       "actuator.u_max", "status", "failed", "lost_control", "rmse_deg", "rmse_rad", "effort", "tv_u", "max_abs_u",
       "saturated_fraction", "overshoot_pct", "settling_time", "max_abs_phi_deg", "max_abs_e_deg", "final_abs_e_deg",
-      "mass_events", "message"};
+      "departure_deg", "mass_events", "message"};
   EXPECT_EQ(header, expected);
   ASSERT_EQ(rows.size(), 60u);
   for (size_t r = 0; r < rows.size(); ++r) {
@@ -573,7 +573,8 @@ TEST(MontecarloTest, ReportIsSelfContained) {
       {"rmse_difference", "Paired RMSE difference aismc - pid"},
       {"phi_envelope", "Percentile envelope of phi(t)"},
       {"rmse_vs_input", "RMSE of phi against"},
-      {"authority", "Largest tracking error against the control-authority ratio"},
+      {"exceedance_departure_deg", "Exceedance P(departure_deg"},
+      {"authority", "Departure from the reference against the control-authority ratio"},
       {"worst_pid", "The runs with the largest RMSE for the PID"},
       {"worst_aismc", "The runs with the largest RMSE for the AISMC"}};
   for (const auto& [figure, title] : titles) {
@@ -651,21 +652,24 @@ TEST(MontecarloTest, BadInputExitsWithTwoAndAOneLineMessage) {
 }
 
 
-// Loss of control is a per-run flag from max |phi - phi_d| > mc.lost_control_deg,
+// Loss of control is a per-run flag from departure_deg > mc.loss_band_deg
+// (departure_deg: the smallest |phi - phi_d| over the last mc.loss_window
+// seconds, so never above the error of the last row nor above the largest),
 // summarised as a probability over the completed runs; the metrics of the runs
 // that kept control are summarised apart, with intervals inside the support.
 TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
   TempDir tmp;
-  for (const char* bound : {"25", "40"}) {
+  for (const char* bound : {"5", "20"}) {
     SCOPED_TRACE(bound);
     const std::string out = tmp / (std::string("mc") + bound);
-    const Outcome o = Tra(StudyArgs(tmp, kLossStudy, out, {std::string("--mc.lost_control_deg=") + bound}));
+    const Outcome o = Tra(StudyArgs(tmp, kLossStudy, out, {"--mc.loss_window=0.5", std::string("--mc.loss_band_deg=") + bound}));
     ASSERT_EQ(o.code, 0) << o.err;
     std::vector<std::string> header;
     const auto rows = CsvRows(out + "/runs.csv", &header);
     const auto summary = nlohmann::json::parse(ReadText(out + "/summary.json"));
     const size_t status = Column(header, "status"), lost_col = Column(header, "lost_control");
-    const size_t e = Column(header, "max_abs_e_deg"), rmse = Column(header, "rmse_deg");
+    const size_t e = Column(header, "departure_deg"), rmse = Column(header, "rmse_deg");
+    const size_t final_e = Column(header, "final_abs_e_deg"), max_e = Column(header, "max_abs_e_deg");
     for (const char* c : {"pid", "aismc"}) {
       SCOPED_TRACE(c);
       std::uint64_t ok = 0, lost = 0;
@@ -678,6 +682,8 @@ TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
           continue;
         }
         ++ok;
+        EXPECT_LE(std::stod(row[e]), std::stod(row[final_e]) * (1 + 1e-5));
+        EXPECT_LE(std::stod(row[e]), std::stod(row[max_e]) * (1 + 1e-5));
         const bool l = std::stod(row[e]) > std::stod(bound);
         EXPECT_EQ(row[lost_col], l ? "1" : "0");
         lost += l;

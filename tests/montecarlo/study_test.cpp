@@ -291,5 +291,43 @@ TEST(McStudyTest, SampleParamsAreAFunctionOfSeedAndRun) {
   EXPECT_EQ(WithController(p, ControllerType::kAismc).controller.type, ControllerType::kAismc);
 }
 
+// mc.lost_control_deg, the former peak-error criterion, is refused from a
+// study file (with its line) and from the command line, naming its replacements.
+TEST(McStudyTest, TheRetiredLossOfControlOptionIsRefused) {
+  const std::string p = WriteStudy("retired.ini", "[mc]\nruns = 5\nlost_control_deg = 25\n");
+  const std::string from_file = ErrorOf({p});
+  EXPECT_EQ(from_file.rfind(p + ":3: mc.lost_control_deg is no longer an option", 0), 0u) << from_file;
+  for (const std::string& message : {from_file, ErrorOf({"--mc.lost_control_deg=25"})}) {
+    EXPECT_NE(message.find("mc.loss_band_deg"), std::string::npos) << message;
+    EXPECT_NE(message.find("mc.loss_window"), std::string::npos) << message;
+  }
+  EXPECT_EQ(ErrorOf({"--mc.loss_band_deg=0"}), "mc.loss_band_deg must be > 0, is 0");
+  EXPECT_EQ(Parse({"--mc.loss_window=1.5", "--mc.loss_band_deg=7"}).mc.loss_band_deg, 7.0);
+}
+
+// StudyHash tells the folders of one study from those of another: how the
+// inputs are sampled and summarised does not change it (a study and its Sobol
+// study have the same hash); what is studied does.
+TEST(McStudyTest, StudyHashIsOfWhatIsStudied) {
+  const std::string path = WriteStudy("h.ini", kStudy);
+  const std::string hash = StudyHash(Parse({path}));
+  ASSERT_EQ(hash.size(), 16u);
+  EXPECT_EQ(hash.find_first_not_of("0123456789abcdef"), std::string::npos) << hash;
+  EXPECT_EQ(StudyHash(ReadStudy(path)), hash);
+  // 4 inputs: a Saltelli design of N = 10 base rows is 10 (4 + 2) runs.
+  for (const std::vector<std::string>& same :
+       {std::vector<std::string>{"--mc.sensitivity=sobol", "--mc.runs=60"}, {"--mc.seed=3"}, {"--mc.sampling=random"},
+        {"--mc.title=Another title"}, {"--mc.threads=2"}, {"--mc.bootstrap=200"}, {"--mc.worst=1"}}) {
+    std::vector<std::string> args = {path};
+    args.insert(args.end(), same.begin(), same.end());
+    EXPECT_EQ(StudyHash(Parse(args)), hash) << same[0];
+  }
+  for (const std::string& other :
+       {"--plant.l=0.55", "--sim.t_end=0.6", "--mc.controllers=pid", "--mc.fail_if=rmse_deg > 1.5",
+        "--mc.loss_band_deg=6", "--mc.loss_window=1", "--uncertain.mass.m=uniform(2.9, 3.2)",
+        "--uncertain.mass.m=none", "--uncertain.plant.l=uniform(0.45, 0.55)"})
+    EXPECT_NE(StudyHash(Parse({path, other})), hash) << other;
+}
+
 }  // namespace
 }  // namespace tra::montecarlo
