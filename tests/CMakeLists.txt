@@ -49,6 +49,8 @@ set(TRA_SLOW_TESTS
     MontecarloTest.AFailedFinalWriteLeavesNoSummaryOfAMixedSet
     MontecarloTest.SigintSavesTheFinishedRunsAndResumeCompletesThem
     MontecarloTest.SigkillLosesOnlyTheRunsSinceTheLastCheckpoint
+    MontecarloTest.SigkillAfterAFewSecondsKeepsMostRuns
+    MontecarloTest.TwoStudiesIntoOneFolderAtOnceRunOne
     MontecarloTest.ProgressGoesToAPipeAsLines
     MontecarloTest.ReportIsSelfContained
     MontecarloTest.EnvelopePanelsShareOneYRange

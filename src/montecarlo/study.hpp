@@ -84,7 +84,7 @@ struct McOptions {
   int bootstrap = 1000;
   Sensitivity sensitivity = Sensitivity::kSpearman;  ///< mc.sensitivity
   std::uint64_t checkpoint_runs = 10000;  ///< mc.checkpoint_runs: a checkpoint at least every this many runs (not part of the result)
-  double checkpoint_s = 60;               ///< mc.checkpoint_s: and at least every this many seconds [s] (not part of the result)
+  double checkpoint_s = 2;                ///< mc.checkpoint_s: and at least every this many seconds [s] (not part of the result)
   std::string title = "Robustness Monte Carlo";   ///< mc.title: the report's title
   /// mc.origin: the study file the study was started from (kept in DIR/study.ini,
   /// so that a resumed or replayed study names the same origin). Metadata only.

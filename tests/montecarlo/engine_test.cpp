@@ -347,6 +347,60 @@ TEST(MontecarloTest, SigkillLosesOnlyTheRunsSinceTheLastCheckpoint) {
   ExpectSameStudy(tmp / "whole", tmp / "cut");
 }
 
+// The last "N/TOTAL runs" of a progress log, or -1.
+long LastProgress(const std::string& log) {
+  const size_t slash = log.rfind("/200000 runs");
+  if (slash == std::string::npos) return -1;
+  const size_t from = log.find_last_not_of("0123456789", slash - 1) + 1;
+  return std::stol(log.substr(from, slash - from));
+}
+
+// With the default checkpoint interval (mc.checkpoint_s = 2), a SIGKILL
+// after a few seconds of a long study keeps most of the runs it finished.
+TEST(MontecarloTest, SigkillAfterAFewSecondsKeepsMostRuns) {
+  TempDir tmp;
+  const pid_t pid = Spawn({TRA_EXECUTABLE, "montecarlo", "--sim.t_end=0.5", "--mc.runs=200000", "--mc.threads=1",
+                           "--uncertain.mass.m=uniform(2, 4)", "--out", tmp / "cut", "--no-report"},
+                          {"TRA_PROGRESS_INTERVAL_S=0.05"}, tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(4500));
+  const long done = LastProgress(ReadText(tmp / "err.txt"));
+  ::kill(pid, SIGKILL);
+  ASSERT_EQ(Wait(pid), 128 + SIGKILL) << "the study finished before the signal arrived: make it longer";
+  const long saved = CheckpointRuns(tmp / "cut");
+  ASSERT_GT(done, 0) << ReadText(tmp / "err.txt");
+  EXPECT_GE(saved, done / 2) << "of " << done << " finished runs " << saved << " were saved";
+  EXPECT_LE(saved, done + 128);  // a block may finish between the progress line and the kill
+  RecordProperty("finished_runs", static_cast<int>(done));
+  RecordProperty("saved_runs", static_cast<int>(saved));
+}
+
+// Two studies started at the same instant into one --out: the folder lock
+// lets exactly one of them run, the other is refused (exit 2) at once, and
+// the folder holds one study's set of files.
+TEST(MontecarloTest, TwoStudiesIntoOneFolderAtOnceRunOne) {
+  TempDir tmp;
+  std::vector<pid_t> pids;
+  for (const char* runs : {"--mc.runs=300", "--mc.runs=301"})
+    pids.push_back(Spawn({TRA_EXECUTABLE, "montecarlo", "--sim.t_end=2", runs, "--mc.threads=1",
+                          "--uncertain.mass.m=uniform(2, 4)", "--out", tmp / "mc", "--no-report", "--no-progress"},
+                         {}, tmp / (std::string("out") + runs + ".txt"), tmp / (std::string("err") + runs + ".txt")));
+  const int a = Wait(pids[0]), b = Wait(pids[1]);
+  ASSERT_TRUE((a == 0 && b == 2) || (a == 2 && b == 0)) << "exit codes " << a << " and " << b;
+  const std::string loser = tmp / (std::string("err") + (a == 2 ? "--mc.runs=300" : "--mc.runs=301") + ".txt");
+  EXPECT_NE(ReadText(loser).find("in use by another tra run"), std::string::npos) << ReadText(loser);
+  const std::uint64_t runs = a == 0 ? 300 : 301;
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "mc/summary.json"));
+  EXPECT_EQ(summary["runs"].get<std::uint64_t>(), runs);
+  EXPECT_EQ(CsvRows(tmp / "mc/runs.csv").size(), 2 * runs);
+  EXPECT_NE(ReadText(tmp / "mc/study.ini").find("runs = " + std::to_string(runs) + "\n"), std::string::npos);
+  for (const auto& entry : std::filesystem::directory_iterator(tmp / "mc")) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+    EXPECT_NE(name, "runs.partial.csv");
+  }
+}
+
 TEST(MontecarloTest, ProgressGoesToAPipeAsLines) {
   TempDir tmp;
   const std::string command = std::string("TRA_PROGRESS_INTERVAL_S=0.01 ") + TRA_EXECUTABLE +
