@@ -377,7 +377,7 @@ SobolSummary SobolSummaryOf(const Study& study, const SecondPass& pass) {
   SobolSummary o;
   o.base_samples = SobolBaseSamples(study);
   o.runs_per_controller = study.mc.runs;
-  o.design = "Saltelli: run n (k + 2) + s is A (s = 0), B (s = 1) or A_B^i (s = 2 + i) of base point n";
+  o.design = std::string(kSaltelliDesign) + "; " + kCommonNoise;
   o.first_order = "S_i = mean_n f(B)_n (f(A_B^i)_n - f(A)_n) / V (Saltelli 2010)";
   o.total = "ST_i = mean_n (f(A)_n - f(A_B^i)_n)^2 / (2 V) (Jansen 1999)";
   o.ci95 = "percentiles of " + std::to_string(study.mc.bootstrap) +

@@ -105,7 +105,12 @@ void UncertaintySet(const ReportContext& x, Doc& doc) {
                   "Read the nominal values as those of the plant the study file describes, not of a typical sample.");
   doc.Paragraph("Every other option keeps its value in `" + x.origin +
                 "`; the sensor noise seed of run i is derived from (`mc.seed` = " + std::to_string(study.mc.seed) +
-                ", i), so every run has its own noise, shared by the controllers. "
+                ", i), so every run has its own noise, shared by the controllers" +
+                (study.mc.sensitivity == Sensitivity::kSobol
+                     ? std::string("; in this study's Saltelli design the noise is common within each base row "
+                                   "(the A, B and A_B^i runs of base row n all have the seed of (`mc.seed`, n)), so "
+                                   "that it adds no variance to the differences the Sobol indices are estimated from. ")
+                     : std::string(". ")) +
                 "Sampling: `" + SamplingName(study.mc.sampling) + "`.");
 }
 

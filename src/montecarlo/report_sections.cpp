@@ -212,6 +212,12 @@ void SobolSection(const ReportContext& x, Doc& doc) {
   const std::uint64_t runs = sobol.runs_per_controller;
   doc.Heading(2, "Which input matters: Sobol indices");
   const PerformanceSummary perf = study.performance.value_or(PerformanceSummary());
+  const std::string noise =
+      sobol.design.find(kCommonNoise) != std::string::npos
+          ? std::string(kCommonNoise) + ", so that it adds no variance to the differences f(A_B^i) - f(A) the "
+                                        "indices are estimated from."
+          : std::string("each run had its own noise seed (a study run before the noise was made common within "
+                        "each base row), which adds noise variance to every index.");
   doc.Paragraph(std::string(x.included.sobol_is_own ? "This study's runs follow"
                                                     : "From the study in `sobol/` (the same study with "
                                                       "`mc.sensitivity=sobol`: its study_hash is this study's), "
@@ -225,7 +231,7 @@ void SobolSection(const ReportContext& x, Doc& doc) {
                 "the input could be fixed at any value of its range without changing the metric's spread; ST_i - S_i "
                 "is the part from interactions. Brackets: 95 % bootstrap intervals over the base rows (" +
                 std::to_string(x.study.mc.bootstrap) + " resamples); estimates a little below 0 are sampling noise "
-                "around 0.");
+                "around 0. Sensor noise: " + noise);
   std::vector<std::string> header = {"input"};
   for (size_t c = 0; c < x.nc; ++c)
     for (int m : kSobolShown) {

@@ -161,7 +161,7 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
   } catch (const std::exception& e) {
     sample_error = e.what();
   }
-  record.seed = RunNoiseSeed(study.mc.seed, run);
+  record.seed = StudyNoiseSeed(study, run);
   for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
     Outcome& out = record.outcomes[c];
     if (!sample_error.empty()) {

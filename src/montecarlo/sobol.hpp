@@ -26,6 +26,13 @@ namespace tra::montecarlo {
 
 constexpr std::uint64_t kTagSobolBootstrap = 0x73626f6f74000007ULL;  // "sboot"
 
+/// The design and its noise as summary.json's sobol.design states them
+/// (StudyNoiseSeed in study.hpp: one noise seed per base row).
+inline constexpr const char* kSaltelliDesign =
+    "Saltelli: run n (k + 2) + s is A (s = 0), B (s = 1) or A_B^i (s = 2 + i) of base point n";
+inline constexpr const char* kCommonNoise =
+    "the sensor noise is common within each base row (its A, B and A_B^i runs share the noise seed of (mc.seed, n))";
+
 /// The point of slot `slot` (0: A, 1: B, 2 + i: A_B^i) from base point
 /// `base` (2k coordinates) into u[0..k).
 void SaltelliPoint(const double* base, std::size_t k, std::size_t slot, double* u);

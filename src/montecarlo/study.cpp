@@ -454,9 +454,14 @@ std::string StudyIni(const Study& study) {
   return os.str();
 }
 
+std::uint64_t StudyNoiseSeed(const Study& study, std::uint64_t run) {
+  const bool saltelli = study.mc.sensitivity == Sensitivity::kSobol;
+  return RunNoiseSeed(study.mc.seed, saltelli ? run / (study.inputs.size() + 2) : run);
+}
+
 Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t run, std::vector<std::string>& texts) {
   Params p = study.base;
-  p.sensor.seed = RunNoiseSeed(study.mc.seed, run);
+  p.sensor.seed = StudyNoiseSeed(study, run);
   texts.resize(study.inputs.size());
   double u_stack[16];
   std::vector<double> u_heap;

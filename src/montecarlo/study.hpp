@@ -187,8 +187,15 @@ Sampler StudySampler(const Study& study);
 /// Sobol base samples N = mc.runs / (k + 2), or 0 without mc.sensitivity = sobol.
 std::uint64_t SobolBaseSamples(const Study& study);
 
+/// The sensor-noise seed of run i: RunNoiseSeed(mc.seed, i), except in the
+/// Saltelli design (mc.sensitivity = sobol), where the noise is common within
+/// each base row: every run of base row n = i / (k + 2) (its A, B and A_B^j
+/// points) has RunNoiseSeed(mc.seed, n), so that the noise adds no variance
+/// to the differences f(A_B^j) - f(A) the Sobol estimators are built on.
+std::uint64_t StudyNoiseSeed(const Study& study, std::uint64_t run);
+
 /// Params of run i before the controller is chosen: the base with the
-/// sampled values and sensor.seed = RunNoiseSeed(mc.seed, i). The texts
+/// sampled values and sensor.seed = StudyNoiseSeed(study, i). The texts
 /// applied are returned in `texts` (FormatDouble of the number, or the choice).
 /// @throws std::invalid_argument if a value is refused by its option.
 Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t run, std::vector<std::string>& texts);

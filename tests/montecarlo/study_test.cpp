@@ -329,5 +329,24 @@ TEST(McStudyTest, StudyHashIsOfWhatIsStudied) {
     EXPECT_NE(StudyHash(Parse({path, other})), hash) << other;
 }
 
+// In the Saltelli design the sensor noise is common within a base row: the
+// A, B and A_B^i runs of base row n share the noise seed of (mc.seed, n), and
+// rows differ; a plain study gives every run its own.
+TEST(McStudyTest, SaltelliRunsOfOneBaseRowShareTheirNoise) {
+  const std::string path = WriteStudy("noise.ini", kStudy);
+  const Study sobol = Parse({path, "--mc.sensitivity=sobol", "--mc.runs=60"});  // 4 inputs: 6 runs per row
+  const Sampler sampler = StudySampler(sobol);
+  std::vector<std::string> texts;
+  for (std::uint64_t n = 0; n < 10; ++n)
+    for (std::uint64_t s = 0; s < 6; ++s) {
+      const std::uint64_t run = n * 6 + s;
+      EXPECT_EQ(SampleParams(sobol, sampler, run, texts).sensor.seed, RunNoiseSeed(9, n)) << run;
+      EXPECT_EQ(StudyNoiseSeed(sobol, run), RunNoiseSeed(9, n)) << run;
+    }
+  EXPECT_NE(RunNoiseSeed(9, 0), RunNoiseSeed(9, 1));
+  const Study plain = Parse({path});
+  for (std::uint64_t run : {0, 1, 6, 7}) EXPECT_EQ(StudyNoiseSeed(plain, run), RunNoiseSeed(9, run)) << run;
+}
+
 }  // namespace
 }  // namespace tra::montecarlo
