@@ -83,6 +83,27 @@ std::string InfluenceFinding(const ReportContext& x) {
   return s + ".";
 }
 
+// The headline ranking: inputs by their total Sobol index of the RMSE, with intervals.
+std::string SobolRankingFinding(const ReportContext& x) {
+  const SobolSummary& sobol = *x.included.sobol->sobol;
+  std::string s = "**Which input matters**, by the total Sobol index ST of the RMSE (the share of its variance that "
+                  "involves the input, interactions included; 95 % bootstrap intervals; " +
+                  std::string(x.included.sobol_is_own ? "this study" : "the Sobol study in `sobol/`") + "): ";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const std::vector<RankedInput> ranked = RankByTotalIndex(sobol.of(x.name(c), kRmseDeg));
+    s += std::string(c ? "; " : "") + x.label(c) + " ";
+    const size_t shown = std::min<size_t>(4, ranked.size());
+    for (size_t i = 0; i < shown; ++i)
+      s += "`" + ranked[i].input + "` " + IndexWithInterval(ranked[i].total, ranked[i].ci95) +
+           (i + 1 < shown ? (ranked[i].above_next ? " > " : " ~ ") : "");
+  }
+  return s + " (\">\": the intervals separate; \"~\": they overlap, so the order of the two is not resolved). "
+             "Spearman's rho below is a second view: it measures the monotone association of one input alone, "
+             "on ranks, where the bulk of the runs counts as much as the tail, while the total index is a share of "
+             "the variance, which the largest RMSEs can dominate, and also counts the input's interactions and "
+             "non-monotone effects; so the two can rank the inputs differently.";
+}
+
 std::string FaultsFinding(const ReportContext& x) {
   std::uint64_t faults = 0;
   for (size_t c = 0; c < x.nc; ++c) faults += x.of(c).faults.count;
@@ -130,6 +151,7 @@ void Findings(const ReportContext& x, Doc& doc) {
   std::vector<std::string> findings = {LossOfControlFinding(x), FailureFinding(x)};
   RmseFindings(x, findings);
   PairedFindings(x, findings);
+  if (x.included.sobol) findings.push_back(SobolRankingFinding(x));
   if (x.influential >= 0) findings.push_back(InfluenceFinding(x));
   findings.push_back(FaultsFinding(x));
   doc.List(findings);

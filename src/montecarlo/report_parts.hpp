@@ -103,6 +103,8 @@ inline std::string Count(std::uint64_t n) { return std::to_string(n); }
 std::string Pct(double p, int digits = 3);
 /// "[lo, hi]" with `digits` significant digits.
 std::string IntervalText(const Interval& i, int digits = 4);
+/// A Sobol index and its interval, "0.659 [0.524, 0.833]".
+std::string IndexWithInterval(double value, const Interval& interval);
 /// "[lo %, hi %]".
 std::string PctInterval(const Interval& i);
 /// "`option`".

@@ -127,11 +127,11 @@ void MetricTable(const std::array<MetricSummary, kMetricCount>& metrics, Doc& do
 // The metrics whose Sobol indices the report shows.
 constexpr int kSobolShown[] = {kRmseDeg, kMaxAbsEDeg, kEffort};
 
+}  // namespace
+
 std::string IndexWithInterval(double value, const Interval& interval) {
   return Sig(value, 3, "n/a") + " " + IntervalText(interval, 3);
 }
-
-}  // namespace
 
 void Failures(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Requirements and failures");

@@ -1,5 +1,6 @@
 #include "montecarlo/rules.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "base/format.hpp"
@@ -35,6 +36,17 @@ bool LessEffortClaimContradicted(const PairSummary& pair) {
 
 bool NominalFails(const Outcome& nominal, const Requirement& r) {
   return !nominal.ok() || r.Violated(nominal.metrics[static_cast<size_t>(r.metric)]);
+}
+
+std::vector<RankedInput> RankByTotalIndex(const SobolMetricSummary& indices) {
+  std::vector<RankedInput> ranked;
+  for (const auto& [input, total] : indices.total.items) ranked.push_back({input, total, indices.total_interval(input)});
+  std::stable_sort(ranked.begin(), ranked.end(), [](const RankedInput& a, const RankedInput& b) {
+    const double x = std::isfinite(a.total) ? a.total : -INFINITY, y = std::isfinite(b.total) ? b.total : -INFINITY;
+    return x > y;
+  });
+  for (size_t i = 0; i + 1 < ranked.size(); ++i) ranked[i].above_next = ranked[i].ci95.lo > ranked[i + 1].ci95.hi;
+  return ranked;
 }
 
 double AuthorityRatio(const Params& p) {

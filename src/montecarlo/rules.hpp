@@ -35,6 +35,20 @@ bool LessEffortClaimContradicted(const PairSummary& pair);
 /// its value of the metric violates the clause.
 bool NominalFails(const Outcome& nominal, const Requirement& r);
 
+/// One input in the ranking of a metric's total Sobol indices.
+struct RankedInput {
+  std::string input;
+  double total = kNaN;
+  Interval ci95;
+  /// Whether its interval lies wholly above the next input's, so that the
+  /// order of the two is resolved (false for the last one).
+  bool above_next = false;
+};
+
+/// The inputs by total index, largest first (non-finite ones last, file
+/// order on ties).
+std::vector<RankedInput> RankByTotalIndex(const SobolMetricSummary& indices);
+
 /// The control-authority ratio R = l_max m g / (J_m l u_max): the largest
 /// disturbance (the mass at a stop, phi = 0) over the largest control
 /// acceleration. Above 1 no controller can hold phi near 0 with the mass at

@@ -90,5 +90,30 @@ TEST(Rules, AuthorityRatioAndItsBins) {
   EXPECT_EQ(AuthorityBinLabel(3), "R >= 1.2");
 }
 
+// The ranking by total index: largest first, a NaN last, and the order of two
+// neighbours resolved only where their intervals do not overlap.
+TEST(Rules, InputsRankByTotalIndexWithTheirIntervals) {
+  SobolMetricSummary ix;
+  const struct {
+    const char* input;
+    double total, lo, hi;
+  } given[] = {{"a", 0.10, 0.05, 0.15}, {"b", 0.60, 0.50, 0.70}, {"c", kNaN, kNaN, kNaN}, {"d", 0.45, 0.30, 0.55},
+               {"e", 0.12, 0.08, 0.20}};
+  for (const auto& g : given) {
+    ix.total.set(g.input, g.total);
+    ix.total_ci95.push_back({g.input, Interval{g.lo, g.hi}});
+  }
+  const std::vector<RankedInput> r = RankByTotalIndex(ix);
+  ASSERT_EQ(r.size(), 5u);
+  const char* order[] = {"b", "d", "e", "a", "c"};
+  for (size_t i = 0; i < 5; ++i) EXPECT_EQ(r[i].input, order[i]) << i;
+  EXPECT_FALSE(r[0].above_next);  // b [0.50, 0.70] overlaps d [0.30, 0.55]
+  EXPECT_TRUE(r[1].above_next);   // d [0.30, 0.55] above e [0.08, 0.20]
+  EXPECT_FALSE(r[2].above_next);  // e [0.08, 0.20] overlaps a [0.05, 0.15]
+  EXPECT_FALSE(r[4].above_next);
+  EXPECT_EQ(r[1].ci95.lo, 0.30);
+  EXPECT_EQ(r[1].total, 0.45);
+}
+
 }  // namespace
 }  // namespace tra::montecarlo
