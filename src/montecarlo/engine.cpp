@@ -22,6 +22,7 @@
 #include "io/output.hpp"
 #include "montecarlo/stats.hpp"
 #include "montecarlo/accumulate.hpp"
+#include "montecarlo/crosscheck.hpp"
 #include "montecarlo/run.hpp"
 #include "sim/simulator.hpp"
 
@@ -95,12 +96,6 @@ double CpuSeconds() {
   if (getrusage(RUSAGE_SELF, &usage) != 0) return kNaN;
   auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
   return s(usage.ru_utime) + s(usage.ru_stime);
-}
-
-std::string Hex(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
 }
 
 constexpr std::uint64_t kStopByHook = 1000;  // AllMax code: the interrupt_after hook
@@ -201,7 +196,7 @@ class Session {
   void Resume() {
     const nlohmann::json cp = ReadCheckpoint(dir_);
     const std::string ini_path = dir_ + "/" + kStudyIni;
-    if (cp["study_ini_fnv"].get<std::string>() != Hex(Fnv1a(study_ini_.data(), study_ini_.size())))
+    if (cp["study_ini_fnv"].get<std::string>() != Hex64(Fnv1a(study_ini_.data(), study_ini_.size())))
       throw UsageError("--resume " + dir_ + ": " + ini_path + " is not the study the checkpoint was written for");
     const std::string partial_path = dir_ + "/" + kRunsPartialCsv;
     if (!fs::exists(partial_path)) throw UsageError("--resume " + dir_ + ": " + partial_path + " is missing");
@@ -209,7 +204,7 @@ class Session {
     // checkpoint's prefix must be there unchanged.
     const std::uint64_t bytes = cp["runs_csv_bytes"].get<std::uint64_t>();
     std::string partial = ReadFile(partial_path);
-    if (partial.size() < bytes || Hex(Fnv1a(partial.data(), bytes)) != cp["runs_csv_fnv"].get<std::string>())
+    if (partial.size() < bytes || Hex64(Fnv1a(partial.data(), bytes)) != cp["runs_csv_fnv"].get<std::string>())
       throw UsageError("--resume " + dir_ + ": " + partial_path +
                        " does not match the checkpoint (changed since the interruption?)");
     partial.resize(bytes);
@@ -333,11 +328,11 @@ class Session {
     checkpoint_time_ = Clock::now();
     nlohmann::json cp;
     cp["format"] = "tra-montecarlo-checkpoint-1";
-    cp["study_ini_fnv"] = Hex(Fnv1a(study_ini_.data(), study_ini_.size()));
+    cp["study_ini_fnv"] = Hex64(Fnv1a(study_ini_.data(), study_ini_.size()));
     cp["runs_done"] = start_;
     cp["runs_total"] = study_.mc.runs;
     cp["runs_csv_bytes"] = bytes;
-    cp["runs_csv_fnv"] = Hex(hash);
+    cp["runs_csv_fnv"] = Hex64(hash);
     cp["wall_s"] = WallSoFar();
     cp["sessions"] = sessions_;
     cp["envelope"] = acc_->EnvelopeState();
@@ -346,21 +341,20 @@ class Session {
     WriteFileAtomically(dir_ + "/" + kCheckpointJson, cp.dump() + "\n");
   }
 
-  nlohmann::ordered_json Performance(std::uint64_t runs_this_session) const {
+  PerformanceSummary Performance(std::uint64_t runs_this_session) const {
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     const double sims = static_cast<double>(runs_this_session * study_.mc.controllers.size());
-    nlohmann::ordered_json perf;
-    perf["note"] = "the only part of summary.json that depends on the machine, the threads and the ranks";
-    perf["wall_s"] = previous_wall_ + wall_s;
-    perf["sessions"] = sessions_;
-    perf["session_wall_s"] = wall_s;
-    perf["session_simulation_s"] = sim_s_;
-    perf["session_simulation_cpu_s_rank0"] = sim_cpu_s_;
-    perf["session_runs"] = runs_this_session;
-    perf["runs_per_s"] = sim_s_ > 0 ? static_cast<double>(runs_this_session) / sim_s_ : 0.0;
-    perf["simulations_per_s"] = sim_s_ > 0 ? sims / sim_s_ : 0.0;
-    perf["threads_per_rank"] = simulators_.size();
-    perf["ranks"] = comm_.size();
+    PerformanceSummary perf;
+    perf.wall_s = previous_wall_ + wall_s;
+    perf.sessions = sessions_;
+    perf.session_wall_s = wall_s;
+    perf.session_simulation_s = sim_s_;
+    perf.session_simulation_cpu_s_rank0 = sim_cpu_s_;
+    perf.session_runs = runs_this_session;
+    perf.runs_per_s = sim_s_ > 0 ? static_cast<double>(runs_this_session) / sim_s_ : 0.0;
+    perf.simulations_per_s = sim_s_ > 0 ? sims / sim_s_ : 0.0;
+    perf.threads_per_rank = simulators_.size();
+    perf.ranks = comm_.size();
     return perf;
   }
 
@@ -373,12 +367,15 @@ class Session {
   void WriteResults(std::uint64_t runs_this_session) {
     csv_->Close();
     result_.summary = acc_->Summary(acc_->ReadBack(csv_->path()));
-    result_.summary["performance"] = Performance(runs_this_session);
+    result_.summary.performance = Performance(runs_this_session);
+    const Method method = study_.base.sim.method;
+    if (study_.mc.crosscheck > 0 && method != Method::kAdams && method != Method::kBdf)
+      result_.summary.crosscheck = Crosscheck(study_, options_.threads);
     FileSet results;
     results.Add(dir_ + "/" + kStudyIni, study_ini_);
     results.Add(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
     results.AddCopy(dir_ + "/" + kRunsCsv, csv_->path());
-    results.Add(dir_ + "/" + kSummaryJson, result_.summary.dump(2) + "\n");
+    results.Add(dir_ + "/" + kSummaryJson, SummaryText(result_.summary));
     results.Commit();
     std::remove((dir_ + "/" + kCheckpointJson).c_str());
     std::remove(csv_->path().c_str());

@@ -1,6 +1,5 @@
 #include "worstcase/output.hpp"
 
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -203,14 +202,6 @@ std::string Headline(const WorstcaseOptions& options, const Search& search) {
   return s;
 }
 
-std::string StudyHash(const montecarlo::Study& study) {
-  // FNV-1a 64 of the study as its study file writes it.
-  const std::string text = montecarlo::StudyIni(study);
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016" PRIx64, montecarlo::Fnv1a(text.data(), text.size()));
-  return hex;
-}
-
 std::vector<SampleWorst> WorstOfRunsCsv(const montecarlo::Study& study, const WorstcaseOptions& options,
                                         const std::string& path) {
   const bool folder = std::filesystem::is_directory(path);
@@ -258,7 +249,7 @@ void WriteWorstcase(const montecarlo::Study& study, const WorstcaseOptions& opti
   files.Add(dir + "/history.csv", HistoryCsv(study, options, searches));
   ojson j;
   j["metric"] = options.metric;
-  j["study_hash"] = StudyHash(study);
+  j["study_hash"] = montecarlo::StudyHash(study);  // the Monte Carlo report includes the folder only with its study's hash
   j["options"] = ojson::parse(WorstcaseTable().Json(options).dump());
   j["noise_seed"] = study.base.sensor.seed;
   ojson per;

@@ -37,10 +37,6 @@ std::vector<SampleWorst> WorstOfSamples(const montecarlo::Study& study, const Wo
 /// space-filling check points is worse".
 std::string Headline(const WorstcaseOptions& options, const Search& search);
 
-/// The hash of the study searched (summary.json's study_hash): the folder it
-/// came from can be told apart from another study's.
-std::string StudyHash(const montecarlo::Study& study);
-
 /// Writes DIR/history.csv, DIR/worst_<controller>.ini, DIR/report.md and
 /// DIR/summary.json as one set (FileSet: summary.json last; a failure leaves
 /// the earlier set as it was); `source` names where the samples came from ("" for none).

@@ -108,7 +108,7 @@ TEST(MontecarloTest, Dopri5AndCvodeGiveTheSameStudy) {
     ++completed;
     if (a[r][failed] == "1") ++lost;
     for (const char* metric : {"rmse_deg", "effort", "tv_u", "max_abs_u", "saturated_fraction", "max_abs_phi_deg",
-                               "max_abs_e_deg", "final_abs_e_deg", "mass_events"}) {
+                               "max_abs_e_deg", "final_abs_e_deg", "departure_deg", "mass_events"}) {
       const double x = std::stod(a[r][Column(header, metric)]), y = std::stod(d[r][Column(header, metric)]);
       EXPECT_NEAR(x, y, 1e-6 * std::max(1.0, std::fabs(x))) << metric;
     }
@@ -128,7 +128,7 @@ TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
       "run", "controller", "seed", "mass.m", "mass.l_init", "mass.mu_k", "sensor.noise_std_deg", "mass.friction",
       "actuator.u_max", "status", "failed", "lost_control", "rmse_deg", "rmse_rad", "effort", "tv_u", "max_abs_u",
       "saturated_fraction", "overshoot_pct", "settling_time", "max_abs_phi_deg", "max_abs_e_deg", "final_abs_e_deg",
-      "mass_events", "message"};
+      "departure_deg", "mass_events", "message"};
   EXPECT_EQ(header, expected);
   ASSERT_EQ(rows.size(), 60u);
   for (size_t r = 0; r < rows.size(); ++r) {
@@ -345,6 +345,60 @@ TEST(MontecarloTest, SigkillLosesOnlyTheRunsSinceTheLastCheckpoint) {
     whole.push_back(a);
   ASSERT_EQ(Tra(whole).code, 0);
   ExpectSameStudy(tmp / "whole", tmp / "cut");
+}
+
+// The last "N/TOTAL runs" of a progress log, or -1.
+long LastProgress(const std::string& log) {
+  const size_t slash = log.rfind("/200000 runs");
+  if (slash == std::string::npos) return -1;
+  const size_t from = log.find_last_not_of("0123456789", slash - 1) + 1;
+  return std::stol(log.substr(from, slash - from));
+}
+
+// With the default checkpoint interval (mc.checkpoint_s = 2), a SIGKILL
+// after a few seconds of a long study keeps most of the runs it finished.
+TEST(MontecarloTest, SigkillAfterAFewSecondsKeepsMostRuns) {
+  TempDir tmp;
+  const pid_t pid = Spawn({TRA_EXECUTABLE, "montecarlo", "--sim.t_end=0.5", "--mc.runs=200000", "--mc.threads=1",
+                           "--uncertain.mass.m=uniform(2, 4)", "--out", tmp / "cut", "--no-report"},
+                          {"TRA_PROGRESS_INTERVAL_S=0.05"}, tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(4500));
+  const long done = LastProgress(ReadText(tmp / "err.txt"));
+  ::kill(pid, SIGKILL);
+  ASSERT_EQ(Wait(pid), 128 + SIGKILL) << "the study finished before the signal arrived: make it longer";
+  const long saved = CheckpointRuns(tmp / "cut");
+  ASSERT_GT(done, 0) << ReadText(tmp / "err.txt");
+  EXPECT_GE(saved, done / 2) << "of " << done << " finished runs " << saved << " were saved";
+  EXPECT_LE(saved, done + 128);  // a block may finish between the progress line and the kill
+  RecordProperty("finished_runs", static_cast<int>(done));
+  RecordProperty("saved_runs", static_cast<int>(saved));
+}
+
+// Two studies started at the same instant into one --out: the folder lock
+// lets exactly one of them run, the other is refused (exit 2) at once, and
+// the folder holds one study's set of files.
+TEST(MontecarloTest, TwoStudiesIntoOneFolderAtOnceRunOne) {
+  TempDir tmp;
+  std::vector<pid_t> pids;
+  for (const char* runs : {"--mc.runs=300", "--mc.runs=301"})
+    pids.push_back(Spawn({TRA_EXECUTABLE, "montecarlo", "--sim.t_end=2", runs, "--mc.threads=1",
+                          "--uncertain.mass.m=uniform(2, 4)", "--out", tmp / "mc", "--no-report", "--no-progress"},
+                         {}, tmp / (std::string("out") + runs + ".txt"), tmp / (std::string("err") + runs + ".txt")));
+  const int a = Wait(pids[0]), b = Wait(pids[1]);
+  ASSERT_TRUE((a == 0 && b == 2) || (a == 2 && b == 0)) << "exit codes " << a << " and " << b;
+  const std::string loser = tmp / (std::string("err") + (a == 2 ? "--mc.runs=300" : "--mc.runs=301") + ".txt");
+  EXPECT_NE(ReadText(loser).find("in use by another tra run"), std::string::npos) << ReadText(loser);
+  const std::uint64_t runs = a == 0 ? 300 : 301;
+  const auto summary = nlohmann::json::parse(ReadText(tmp / "mc/summary.json"));
+  EXPECT_EQ(summary["runs"].get<std::uint64_t>(), runs);
+  EXPECT_EQ(CsvRows(tmp / "mc/runs.csv").size(), 2 * runs);
+  EXPECT_NE(ReadText(tmp / "mc/study.ini").find("runs = " + std::to_string(runs) + "\n"), std::string::npos);
+  for (const auto& entry : std::filesystem::directory_iterator(tmp / "mc")) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+    EXPECT_NE(name, "runs.partial.csv");
+  }
 }
 
 TEST(MontecarloTest, ProgressGoesToAPipeAsLines) {
@@ -573,7 +627,8 @@ TEST(MontecarloTest, ReportIsSelfContained) {
       {"rmse_difference", "Paired RMSE difference aismc - pid"},
       {"phi_envelope", "Percentile envelope of phi(t)"},
       {"rmse_vs_input", "RMSE of phi against"},
-      {"authority", "Largest tracking error against the control-authority ratio"},
+      {"exceedance_departure_deg", "Exceedance P(departure_deg"},
+      {"authority", "Departure from the reference against the control-authority ratio"},
       {"worst_pid", "The runs with the largest RMSE for the PID"},
       {"worst_aismc", "The runs with the largest RMSE for the AISMC"}};
   for (const auto& [figure, title] : titles) {
@@ -651,21 +706,24 @@ TEST(MontecarloTest, BadInputExitsWithTwoAndAOneLineMessage) {
 }
 
 
-// Loss of control is a per-run flag from max |phi - phi_d| > mc.lost_control_deg,
+// Loss of control is a per-run flag from departure_deg > mc.loss_band_deg
+// (departure_deg: the smallest |phi - phi_d| over the last mc.loss_window
+// seconds, so never above the error of the last row nor above the largest),
 // summarised as a probability over the completed runs; the metrics of the runs
 // that kept control are summarised apart, with intervals inside the support.
 TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
   TempDir tmp;
-  for (const char* bound : {"25", "40"}) {
+  for (const char* bound : {"5", "20"}) {
     SCOPED_TRACE(bound);
     const std::string out = tmp / (std::string("mc") + bound);
-    const Outcome o = Tra(StudyArgs(tmp, kLossStudy, out, {std::string("--mc.lost_control_deg=") + bound}));
+    const Outcome o = Tra(StudyArgs(tmp, kLossStudy, out, {"--mc.loss_window=0.5", std::string("--mc.loss_band_deg=") + bound}));
     ASSERT_EQ(o.code, 0) << o.err;
     std::vector<std::string> header;
     const auto rows = CsvRows(out + "/runs.csv", &header);
     const auto summary = nlohmann::json::parse(ReadText(out + "/summary.json"));
     const size_t status = Column(header, "status"), lost_col = Column(header, "lost_control");
-    const size_t e = Column(header, "max_abs_e_deg"), rmse = Column(header, "rmse_deg");
+    const size_t e = Column(header, "departure_deg"), rmse = Column(header, "rmse_deg");
+    const size_t final_e = Column(header, "final_abs_e_deg"), max_e = Column(header, "max_abs_e_deg");
     for (const char* c : {"pid", "aismc"}) {
       SCOPED_TRACE(c);
       std::uint64_t ok = 0, lost = 0;
@@ -678,6 +736,8 @@ TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
           continue;
         }
         ++ok;
+        EXPECT_LE(std::stod(row[e]), std::stod(row[final_e]) * (1 + 1e-5));
+        EXPECT_LE(std::stod(row[e]), std::stod(row[max_e]) * (1 + 1e-5));
         const bool l = std::stod(row[e]) > std::stod(bound);
         EXPECT_EQ(row[lost_col], l ? "1" : "0");
         lost += l;
