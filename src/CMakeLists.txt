@@ -145,6 +145,7 @@ target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_parallel)
 # objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
 add_library(tra_optimize
   optimize/checkpoint.cpp
+  optimize/commands.cpp
   optimize/crosscheck.cpp
   optimize/driver.cpp
   optimize/figures.cpp

@@ -1,22 +1,15 @@
 // `tra pareto`: the RMSE-effort fronts of the PID and the AISMC.
-#include <iomanip>
 #include <ostream>
 
-#include "base/files.hpp"
-#include "base/format.hpp"
+#include "base/stop_signal.hpp"
 #include "base/text.hpp"
+#include "cli/command_line.hpp"
 #include "cli/commands.hpp"
 #include "cli/help.hpp"
+#include "cli/optimiser_run.hpp"
 #include "cli/ranks.hpp"
-#include "cli/command_line.hpp"
 #include "model/options.hpp"
-#include "optimize/checkpoint.hpp"
-#include "base/stop_signal.hpp"
-#include <filesystem>
-#include <map>
-#include "optimize/heldout.hpp"
-#include "optimize/pareto_study.hpp"
-#include "plot/gnuplot.hpp"
+#include "optimize/commands.hpp"
 
 namespace po = boost::program_options;
 
@@ -64,30 +57,6 @@ po::options_description Flags() {
   return flags;
 }
 
-void PrintFronts(const ParetoResult& result, std::ostream& out) {
-  for (const auto& f : result.fronts) {
-    out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
-        << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE "
-        << Significant(RadToDeg(f.start_set.rmse_rad), 4) << " deg, effort " << Significant(f.start_set.effort, 6)
-        << ", TV(u) " << Significant(f.start_set.tv_u, 5) << "\n";
-    for (const auto& p : f.points)
-      out << "  " << std::setw(2) << p.index << " " << std::left << std::setw(10) << p.kind << std::right << " RMSE "
-          << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6) << "  TV(u) "
-          << Significant(p.set.tv_u, 5) << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "") << "\n";
-  }
-  if (result.comparison.empty()) return;
-  const bool tv = result.fronts.front().tv;
-  out << (tv ? "at equal TV(u) (RMSE deg):" : "at equal effort (RMSE deg):");
-  for (const auto& f : result.fronts) out << " " << ControllerName(f.controller);
-  out << "\n";
-  for (const auto& row : result.comparison) {
-    out << (tv ? "  TV(u) " : "  effort ") << Significant(row.effort, 6);
-    for (double r : row.rmse_rad) out << "  " << Significant(RadToDeg(r), 4);
-    out << "\n";
-  }
-}
-
-
 int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   Params params;
@@ -109,66 +78,15 @@ int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::
   ParetoStudy study = PrepareParetoStudy(inv, options, pareto, params,
                                          {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
   CheckRanks(study.setup.options, comm.size());
-  if (!inv.Has("out")) throw UsageError("--out DIR is required");
-  const std::string dir = inv.Flag("out");
-  ReadmeInputs readme;
-  if (inv.Has("optimized")) readme.optimized = ReadOptimizeResults(SplitList(inv.Flag("optimized")), dir);
-  if (inv.Has("heldout")) {
-    const std::vector<std::string> dirs = SplitList(inv.Flag("heldout"));
-    readme.heldout = ReadHeldOutSummaries(dirs, dir);
-    std::vector<std::string> labels, titles;
-    for (const auto& [label, summary] : readme.heldout) {
-      labels.push_back(label);
-      titles.push_back(summary.value("title", label));
-    }
-    readme.heldout_paired = CompareHeldOut(dirs, labels, titles);
-  }
-  const bool figures = !inv.Switch("no-figures");
-  if (comm.root()) {  // the other ranks write nothing
-    EnsureWritableDir(dir);
-    if (figures) plot::CheckGnuplot(inv.Flag("gnuplot"));
-  }
-
+  const CommandRun run = OptimiserRun(inv, comm, err);
+  ReportRequest report;
+  if (inv.Has("optimized")) report.optimized = SplitList(inv.Flag("optimized"));
+  if (inv.Has("heldout")) report.heldout = SplitList(inv.Flag("heldout"));
+  report.command = "tra pareto";
+  for (const auto& a : args) report.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
+  report.regenerate = inv.Flag("regenerate");
   StopSignals signals;
-  const std::string fingerprint = ParetoFingerprint(study);
-  std::map<std::string, Answers> answers;
-  if (inv.Switch("resume")) answers = ReadParetoCheckpoint(dir, fingerprint);
-  ParetoResult result = RunParetoStudy(study, err, StopRequest(inv, comm), &answers);
-  if (result.interrupted) {
-    if (!comm.root()) return 128 + result.interrupted;
-    std::vector<std::pair<std::string, const std::vector<Evaluation>*>> fronts;
-    long evaluations = 0;
-    for (const auto& f : result.fronts) {
-      fronts.emplace_back(ControllerName(f.controller), &f.history);
-      evaluations += static_cast<long>(f.history.size());
-    }
-    WriteParetoCheckpoint(dir, fingerprint, fronts);
-    err << "tra pareto: interrupted by signal " << result.interrupted << ": " << evaluations << " evaluations of "
-        << fronts.size() << " front(s) saved in " << dir << "/" << kCheckpointJson
-        << "; continue with the same command and --resume\n";
-    return 128 + result.interrupted;
-  }
-  if (!comm.root()) return kExitOk;
-  CrosscheckFronts(result, study.setup.options.crosscheck);
-  if (!readme.heldout_paired.is_null()) result.json["heldout_paired"] = readme.heldout_paired;
-  readme.command = "tra pareto";
-  for (const auto& a : args) readme.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
-  readme.regenerate = inv.Flag("regenerate");
-  WriteParetoOutputs(result, dir, figures, inv.Flag("gnuplot"), readme);
-  std::filesystem::remove(dir + "/" + kCheckpointJson);  // the results, now in place, replace it
-  PrintFronts(result, out);
-  for (size_t f = 0; f < result.fronts.size(); ++f)
-    if (result.crosschecks[f])
-      out << CrosscheckText(*result.crosschecks[f], std::string("the ") + ControllerName(result.fronts[f].controller) +
-                                                        " front's points")
-          << "\n";
-  out << "wrote " << dir << "/front.csv, pareto.json, " << (figures ? "pareto.png/.svg, " : "") << "README.md\n";
-  if (!result.crosscheck_passed()) {
-    err << "tra pareto: the cross-check with CVODE differs beyond the accuracy contract (pareto.json: "
-           "fronts[].crosscheck); run again with --sim.method=adams\n";
-    return kExitFailure;
-  }
-  return kExitOk;
+  return ExitOf(RunParetoCommand(study, run, report), comm, out, err);
 }
 
 }  // namespace

@@ -73,12 +73,24 @@ Answers AnswersOf(const nlohmann::json& evaluations) {
   return answers;
 }
 
-// DIR/checkpoint.json of `tool` for `fingerprint`, parsed.
-nlohmann::json ReadCheckpointJson(const std::string& dir, const std::string& fingerprint, const std::string& tool) {
+// What an interrupted run of `tool` is: "optimisation", "sweep".
+std::string RunNoun(const std::string& tool) { return tool == "tra pareto" ? "sweep" : "optimisation"; }
+
+}  // namespace
+
+void WriteCheckpoint(const std::string& dir, const std::string& tool, const std::string& fingerprint,
+                     const Histories& runs) {
+  nlohmann::json rs = nlohmann::json::array();
+  for (const auto& [name, history] : runs) rs.push_back({{"name", name}, {"evaluations", EvaluationsJson(*history)}});
+  const nlohmann::json j = {{"tool", tool}, {"study", fingerprint}, {"runs", rs}};
+  WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
+}
+
+std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std::string& tool,
+                                              const std::string& fingerprint) {
   const std::string path = dir + "/" + kCheckpointJson;
   if (!std::filesystem::exists(path))
-    throw UsageError("--resume: " + path + " does not exist (no interrupted " +
-                     (tool == "tra pareto" ? "sweep" : "optimisation") + " in " + dir + ")");
+    throw UsageError("--resume: " + path + " does not exist (no interrupted " + RunNoun(tool) + " in " + dir + ")");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFile(path));
@@ -91,43 +103,40 @@ nlohmann::json ReadCheckpointJson(const std::string& dir, const std::string& fin
     throw UsageError("--resume: the study differs from the one " + path +
                      " was written for (options, scenarios or start gains changed; only optimize.threads may "
                      "change): run it without --resume, or into another --out folder");
-  return j;
-}
-
-}  // namespace
-
-void WriteCheckpoint(const std::string& dir, const std::string& fingerprint, const std::vector<Evaluation>& history) {
-  const nlohmann::json j = {{"tool", "tra optimize"}, {"study", fingerprint}, {"evaluations", EvaluationsJson(history)}};
-  WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
-}
-
-Answers ReadCheckpoint(const std::string& dir, const std::string& fingerprint) {
-  const nlohmann::json j = ReadCheckpointJson(dir, fingerprint, "tra optimize");
-  try {
-    return AnswersOf(j.at("evaluations"));
-  } catch (const std::exception& e) {
-    throw UsageError("--resume: " + dir + "/" + kCheckpointJson + " is not a checkpoint of tra optimize: " + e.what());
-  }
-}
-
-void WriteParetoCheckpoint(const std::string& dir, const std::string& fingerprint,
-                           const std::vector<std::pair<std::string, const std::vector<Evaluation>*>>& fronts) {
-  nlohmann::json fs = nlohmann::json::array();
-  for (const auto& [controller, history] : fronts)
-    fs.push_back({{"controller", controller}, {"evaluations", EvaluationsJson(*history)}});
-  const nlohmann::json j = {{"tool", "tra pareto"}, {"study", fingerprint}, {"fronts", fs}};
-  WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
-}
-
-std::map<std::string, Answers> ReadParetoCheckpoint(const std::string& dir, const std::string& fingerprint) {
-  const nlohmann::json j = ReadCheckpointJson(dir, fingerprint, "tra pareto");
   std::map<std::string, Answers> out;
   try {
-    for (const auto& f : j.at("fronts")) out[f.at("controller").get<std::string>()] = AnswersOf(f.at("evaluations"));
+    for (const auto& r : j.at("runs")) out[r.at("name").get<std::string>()] = AnswersOf(r.at("evaluations"));
   } catch (const std::exception& e) {
-    throw UsageError("--resume: " + dir + "/" + kCheckpointJson + " is not a checkpoint of tra pareto: " + e.what());
+    throw UsageError("--resume: " + path + " is not a checkpoint of " + tool + ": " + e.what());
   }
   return out;
+}
+
+CommandCheckpoint::CommandCheckpoint(std::string tool, std::string dir, std::string fingerprint, bool resume,
+                                     bool writes)
+    : tool_(std::move(tool)), dir_(std::move(dir)), fingerprint_(std::move(fingerprint)), writes_(writes) {
+  if (resume) answers_ = ReadCheckpoint(dir_, tool_, fingerprint_);
+}
+
+const Answers* CommandCheckpoint::AnswersOf(const std::string& name) const {
+  const auto it = answers_.find(name);
+  return it == answers_.end() ? nullptr : &it->second;
+}
+
+std::string CommandCheckpoint::Interrupted(int signal, const Histories& runs) const {
+  if (writes_) WriteCheckpoint(dir_, tool_, fingerprint_, runs);
+  long evaluations = 0;
+  for (const auto& run : runs) evaluations += static_cast<long>(run.second->size());
+  const std::string saved = tool_ == "tra pareto"
+                                ? std::to_string(evaluations) + " evaluations of " + std::to_string(runs.size()) +
+                                      " front(s)"
+                                : "evaluations 0.." + std::to_string(evaluations - 1);
+  return tool_ + ": interrupted by signal " + std::to_string(signal) + ": " + saved + " saved in " + dir_ + "/" +
+         kCheckpointJson + "; continue with the same command and --resume\n";
+}
+
+void CommandCheckpoint::Done() const {
+  if (writes_) std::filesystem::remove(dir_ + "/" + kCheckpointJson);
 }
 
 }  // namespace tra::optimize

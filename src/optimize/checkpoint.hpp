@@ -1,13 +1,16 @@
-// The checkpoint of an interrupted optimisation (DIR/checkpoint.json): the
-// study it belongs to and every simulated evaluation, the gains as their
-// exact bits with their samples. `tra optimize ... --resume` runs the same
-// deterministic optimiser again and answers the evaluations it finds here,
-// so the resumed result is the uninterrupted one.
+// The checkpoint of an interrupted `tra optimize` or `tra pareto`
+// (DIR/checkpoint.json): the command, the study it belongs to and, per
+// optimisation of the command (one for tra optimize, one per controller for
+// tra pareto), every simulated evaluation: the gains as their exact bits with
+// their samples. The same command with --resume runs the same deterministic
+// optimiser again and answers the evaluations it finds here, so the resumed
+// result is the uninterrupted one.
 #pragma once
 
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "optimize/driver.hpp"
@@ -22,22 +25,45 @@ inline constexpr const char* kCheckpointJson = "checkpoint.json";
 /// without optimize.threads, which changes nothing) and every scenario as resolved.
 std::string StudyFingerprint(const Study& study);
 
-/// Writes DIR/checkpoint.json atomically: the fingerprint and every evaluation
-/// of `history` that was simulated (not cached), the start included.
+/// The evaluation histories of a command's optimisations, by name ("optimize"; a controller's name).
+using Histories = std::vector<std::pair<std::string, const std::vector<Evaluation>*>>;
+
+/// Writes DIR/checkpoint.json atomically: the command (`tool`, "tra optimize"
+/// or "tra pareto"), the fingerprint and, per history, every evaluation that
+/// was simulated (not cached), the start included.
 /// @throws std::runtime_error if it cannot be written.
-void WriteCheckpoint(const std::string& dir, const std::string& fingerprint, const std::vector<Evaluation>& history);
+void WriteCheckpoint(const std::string& dir, const std::string& tool, const std::string& fingerprint,
+                     const Histories& runs);
 
-/// The evaluations of DIR/checkpoint.json.
-/// @throws UsageError if it is missing or unreadable, or was written for
-///         another study (not `fingerprint`).
-Answers ReadCheckpoint(const std::string& dir, const std::string& fingerprint);
+/// The answers per history name of DIR/checkpoint.json.
+/// @throws UsageError if it is missing or unreadable, is not a checkpoint of
+///         `tool`, or was written for another study (not `fingerprint`).
+std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std::string& tool,
+                                              const std::string& fingerprint);
 
-/// tra pareto's checkpoint: per controller (its name), every simulated evaluation of its front so far.
-void WriteParetoCheckpoint(const std::string& dir, const std::string& fingerprint,
-                           const std::vector<std::pair<std::string, const std::vector<Evaluation>*>>& fronts);
+/// The checkpoint of one run of a command into its folder: the answers of
+/// --resume, the checkpoint written when the run is interrupted, and its
+/// removal once the results are in place. Only the writing rank writes.
+class CommandCheckpoint {
+ public:
+  /// Reads the checkpoint with `resume`.
+  /// @throws UsageError as ReadCheckpoint.
+  CommandCheckpoint(std::string tool, std::string dir, std::string fingerprint, bool resume, bool writes);
 
-/// The answers per controller of DIR/checkpoint.json written by tra pareto.
-/// @throws UsageError as ReadCheckpoint (and for a checkpoint of tra optimize).
-std::map<std::string, Answers> ReadParetoCheckpoint(const std::string& dir, const std::string& fingerprint);
+  /// The checkpoint's answers of the history `name`, or null.
+  const Answers* AnswersOf(const std::string& name) const;
+
+  /// Interrupted by `signal`: writes `runs` into the checkpoint and returns the
+  /// line for stderr ("tra optimize: interrupted by signal 2: ... saved in DIR/checkpoint.json; ...").
+  std::string Interrupted(int signal, const Histories& runs) const;
+
+  /// The results are in place: the checkpoint, if any, goes.
+  void Done() const;
+
+ private:
+  std::string tool_, dir_, fingerprint_;
+  bool writes_;
+  std::map<std::string, Answers> answers_;
+};
 
 }  // namespace tra::optimize

@@ -117,7 +117,7 @@ std::string ParetoFingerprint(const ParetoStudy& study) {
 }
 
 ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop,
-                            const std::map<std::string, Answers>* answers) {
+                            const FrontAnswers& answers) {
   const int threads = ResolveThreads(static_cast<int>(study.setup.options.threads));
   ParetoResult result;
   for (auto& problem : study.problems) {
@@ -130,10 +130,7 @@ ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop,
       };
     DriverHooks hooks;
     hooks.stop = stop;
-    if (answers) {
-      const auto it = answers->find(ControllerName(problem.controller));
-      if (it != answers->end()) hooks.answers = &it->second;
-    }
+    if (answers) hooks.answers = answers(ControllerName(problem.controller));
     result.fronts.push_back(
         TraceFront(std::move(problem), study.setup.options, study.pareto, threads, on_eval, {}, hooks));
     if (result.fronts.back().interrupted) {

@@ -3,6 +3,7 @@
 // the files written from them (front.csv, pareto.json, pareto.png/.svg, README.md).
 #pragma once
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -58,10 +59,13 @@ struct ParetoResult {
   nlohmann::json json;                  ///< pareto.json
 };
 
+/// The answers of a checkpoint per front (the controller's name), or null.
+using FrontAnswers = std::function<const Answers*(const std::string& controller)>;
+
 /// Traces every front (progress on `err` when it is a terminal).
 /// @throws StartFailure if the study's gains fail.
 ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop = {},
-                            const std::map<std::string, Answers>* answers = nullptr);
+                            const FrontAnswers& answers = {});
 
 /// Every point of each front checked against CVODE on n of its training
 /// samples (optimize.crosscheck), into result.crosschecks and pareto.json's

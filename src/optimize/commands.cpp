@@ -1,0 +1,323 @@
+#include "optimize/commands.hpp"
+
+#include <chrono>
+#include <iomanip>
+#include <sstream>
+
+#include "base/errors.hpp"
+#include "base/files.hpp"
+#include "base/format.hpp"
+#include "base/number.hpp"
+#include "base/parallel.hpp"
+#include "base/progress.hpp"
+#include "base/text.hpp"
+#include "io/study.hpp"
+#include "optimize/checkpoint.hpp"
+#include "optimize/heldout.hpp"
+#include "optimize/output.hpp"
+#include "plot/gnuplot.hpp"
+
+namespace tra::optimize {
+namespace {
+
+// The gains, each flagged when it is at (or within optimize.bound_tol of) a bound.
+void GainTable(std::ostream& out, const Problem& problem, const std::vector<double>& start,
+               const std::vector<double>& best, const std::vector<double>& lower, const std::vector<double>& upper,
+               double bound_tol) {
+  const std::vector<BoundSide> at = AtBounds(lower, upper, best, bound_tol);
+  out << "  " << std::left << std::setw(8) << "gain" << std::setw(14) << "start" << std::setw(22) << "optimised"
+      << "bounds\n";
+  for (size_t i = 0; i < problem.gains.size(); ++i) {
+    const std::string flag = BoundFlagText(at[i], best[i], lower[i], upper[i]);
+    out << "  " << std::setw(8) << problem.gains[i]->name << std::setw(14) << Significant(start[i], 8)
+        << std::setw(22) << Significant(best[i], 10) << "[" << Significant(lower[i], 6) << ", "
+        << Significant(upper[i], 6) << "] " << problem.gains[i]->unit
+        << (flag.empty() ? "" : "   <- " + flag + " (within " + Significant(100 * bound_tol, 3) + " % of the range)")
+        << "\n";
+  }
+  out << std::right;
+}
+
+void ScenarioTable(std::ostream& out, const Problem& problem, const Evaluation& start, const Evaluation& best) {
+  const auto s0 = Summarize(problem, start), s1 = Summarize(problem, best);
+  out << "  scenario (mean over " << (problem.robust ? std::to_string(problem.draws) + " uncertain samples x " : "")
+      << problem.seeds << " seed" << (problem.seeds > 1 ? "s" : "")
+      << ")   rmse_deg start -> optimised   effort start -> optimised   tv_u start -> optimised\n";
+  for (size_t s = 0; s < s0.size(); ++s)
+    out << "  " << std::left << std::setw(10) << problem.scenarios[s].name << std::right << "   "
+        << Significant(RadToDeg(s0[s].rmse_rad), 5) << " -> " << Significant(RadToDeg(s1[s].rmse_rad), 5) << "   "
+        << Significant(s0[s].effort, 6) << " -> " << Significant(s1[s].effort, 6) << "   "
+        << Significant(s0[s].tv_u, 6) << " -> " << Significant(s1[s].tv_u, 6) << "\n";
+}
+
+void ValidationLine(const ValidationResult& v, std::ostream& out) {
+  out << "  held-out check on " << v.samples << " simulations (" << v.seeds_per_scenario
+      << " new seeds per scenario): J " << Significant(v.J_start, 5) << " -> " << Significant(v.J_best, 5)
+      << " (training " << Significant(v.train_J_start, 5) << " -> " << Significant(v.train_J_best, 5)
+      << "); paired change " << Significant(v.mean_difference, 4) << ", 95 % interval [" << Significant(v.ci_low, 4)
+      << ", " << Significant(v.ci_high, 4) << "]: "
+      << (v.validated ? "validated"
+                      : !v.held_out ? "NOT validated (a scenario replays a noise file: the seeds change nothing)"
+                      : !v.best_feasible ? "NOT validated (the best gains break a constraint on the held-out set)"
+                                         : "NOT validated (the interval does not lie below 0)")
+      << "\n";
+}
+
+std::string MarginsText(const DesignMargins& m) {
+  if (!m.linearised) return std::string("no linearisation (") + m.reason + ")";
+  if (!m.stable) return std::string("UNSTABLE");
+  auto opt = [](const std::optional<double>& v, const char* unit) {
+    return v ? Significant(*v, 3) + unit : std::string("none");
+  };
+  return "GM " + opt(m.gain_margin_db, " dB") + ", PM " + opt(m.phase_margin_deg, " deg") + ", DM " +
+         opt(m.delay_margin_s, " s") + ", Ms " + Significant(m.peak_sensitivity, 3);
+}
+
+// The search, then (unless interrupted) the held-out check.
+OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHooks& hooks) {
+  const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
+  Progress progress(err, Progress::Auto(err), "tra optimize", 0, "evaluations");
+  ProgressFn on_eval;
+  if (progress.enabled())
+    on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
+      progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
+    };
+  OptimizationOutcome outcome = RunOptimization(c.problem, c.spec, c.plan, threads, on_eval, {}, hooks);
+  if (outcome.interrupted) return outcome;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (c.setup.options.validate)
+    outcome.validation = ValidateOnHeldOut(c.problem, c.spec, outcome.normalizers, outcome.start(),
+                                           outcome.best_evaluation(),
+                                           ValidationSamples(c.setup.options, c.problem), threads);
+  outcome.validation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return outcome;
+}
+
+// What only the writing rank needs of a finished optimisation: the margins of
+// the start and the best gains, and the best gains against CVODE.
+void CheckResult(const Study& c, OptimizationOutcome& outcome) {
+  outcome.start_margins = AllMargins(c.problem, outcome.start().x);
+  outcome.best_margins = AllMargins(c.problem, outcome.best_evaluation().x);
+  if (NeedsCrosscheck(c.problem, c.setup.options.crosscheck))
+    outcome.crosscheck = CrosscheckGains(c.problem, outcome.best_evaluation().x, c.setup.options.crosscheck,
+                                         outcome.threads);
+}
+
+// The stream of the progress line: the run's, or one that shows none.
+std::ostream& ProgressStream(const CommandRun& run, std::ostringstream& sink) {
+  return run.progress ? *run.progress : sink;
+}
+
+void PrepareFolder(const CommandRun& run) {
+  if (!run.writes) return;  // the other ranks write nothing
+  EnsureWritableDir(run.dir);
+  if (run.figures) plot::CheckGnuplot(run.gnuplot);
+}
+
+}  // namespace
+
+std::string OptimizeResult::FullReport() const {
+  const Study& c = *study;
+  std::ostringstream out;
+  const Evaluation& best = outcome.best_evaluation();
+  out << "tra optimize: " << ControllerName(c.problem.controller) << ", " << c.problem.gains.size() << " gains over "
+      << c.problem.scenarios.size() << " scenario(s) x "
+      << (c.problem.robust ? std::to_string(c.problem.draws) + " uncertain sample(s) x " : "") << c.problem.seeds
+      << " seed(s) = " << c.problem.samples() << " simulations per evaluation, " << c.plan.main.algorithm
+      << (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) << "\n";
+  for (const auto& s : outcome.stages)
+    out << "  " << s.phase << " " << s.algorithm << ": " << s.code_name << " after " << s.evaluations
+        << " evaluations (" << s.computed << " simulated) in " << Significant(s.wall_s, 4) << " s\n";
+  out << "  " << outcome.history.size() << " evaluations in " << Significant(outcome.wall_s, 4) << " s on "
+      << outcome.threads << " thread(s): " << Significant(outcome.computed / outcome.wall_s, 4)
+      << " evaluations/s, "
+      << Significant(static_cast<double>(outcome.computed * c.problem.samples()) / outcome.wall_s, 4)
+      << " simulations/s\n";
+  out << "  J: " << FormatDouble(outcome.start().J) << " (start) -> " << FormatDouble(best.J) << " (evaluation "
+      << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
+  const Chattering chat = ChatteringOf(outcome.start(), best, c.setup.options.chatter_ratio);
+  if (chat.warning)
+    out << "  WARNING: the optimum chatters: its mean tv_u is " << Significant(chat.tv_ratio, 3)
+        << " times the start's (above optimize.chatter_ratio = " << Significant(chat.limit, 3)
+        << "); raise optimize.w_tv or set optimize.max_tv_u\n";
+  for (const auto& w : outcome.widened)
+    out << "  widened (round " << w.round << "): " << w.gain << " " << BoundSideName(w.side) << " bound "
+        << Significant(w.from, 6) << " -> " << Significant(w.to, 6) << "\n";
+  for (const auto& n : outcome.unwidenable) out << "  not widened: " << n << "\n";
+  GainTable(out, c.problem, c.problem.start, best.x, outcome.lower, outcome.upper, c.setup.options.bound_tol);
+  ScenarioTable(out, c.problem, outcome.start(), best);
+  if (!outcome.optima.empty()) {
+    out << "  global phase: " << outcome.start_points.size() << " starts reached " << outcome.optima.size()
+        << " distinct local optim" << (outcome.optima.size() == 1 ? "um" : "a") << ", J";
+    for (size_t k = 0; k < outcome.optima.size() && k < 6; ++k)
+      out << (k ? ", " : " ") << Significant(outcome.optima[k].J, 5) << " (" << outcome.optima[k].starts.size()
+          << " start" << (outcome.optima[k].starts.size() == 1 ? "" : "s") << ")";
+    out << (outcome.optima.size() > 6 ? ", ..." : "") << "\n";
+  }
+  if (outcome.validation) ValidationLine(*outcome.validation, out);
+  if (outcome.crosscheck) out << "  " << CrosscheckText(*outcome.crosscheck) << "\n";
+  for (size_t s = 0; s < outcome.best_margins.size(); ++s)
+    out << "  margins " << c.problem.scenarios[s].name << ": " << MarginsText(outcome.start_margins[s])
+        << " (start) -> " << MarginsText(outcome.best_margins[s]) << "\n";
+  long failed = 0;
+  for (const auto& e : outcome.history) failed += e.failed > 0;
+  if (failed) out << "  " << failed << " evaluation(s) had failed simulations (penalised; see history.csv)\n";
+  out << "wrote into " << dir << ": " << Join(written) << "\nJ again: tra optimize " << dir
+      << "/optimize.ini --evaluate " << dir << "/best.ini\n";
+  return out.str();
+}
+
+std::string OptimizeResult::Warnings() const {
+  std::string text;
+  if (!outcome.best_evaluation().feasible)
+    text += "tra optimize: warning: no evaluated point met every constraint; best.ini holds the least violating one\n";
+  if (crosscheck_failed())
+    text += "tra optimize: the cross-check with CVODE differs beyond the accuracy contract (result.json: crosscheck); "
+            "run again with --sim.method=adams\n";
+  return text;
+}
+
+OptimizeResult RunOptimizeCommand(const Study& study, const CommandRun& run) {
+  PrepareFolder(run);
+  const CommandCheckpoint checkpoint("tra optimize", run.dir, StudyFingerprint(study), run.resume, run.writes);
+  DriverHooks hooks;
+  hooks.answers = checkpoint.AnswersOf("optimize");
+  hooks.stop = run.stop;
+  OptimizeResult r;
+  r.study = &study;
+  r.dir = run.dir;
+  std::ostringstream sink;
+  r.outcome = Optimise(study, ProgressStream(run, sink), hooks);
+  r.outcome.ranks = run.ranks;
+  if (r.outcome.interrupted) {
+    r.interruption = checkpoint.Interrupted(r.outcome.interrupted, {{"optimize", &r.outcome.history}});
+    return r;
+  }
+  if (!run.writes) return r;
+  CheckResult(study, r.outcome);
+  r.written = WriteResultSet(study, r.outcome, run.dir);
+  checkpoint.Done();  // the result, now in place, replaces it
+  if (run.figures) {
+    const std::vector<std::string> drawn = DrawOutputFigures(study, r.outcome, run.dir, run.gnuplot);
+    r.written.insert(r.written.end(), drawn.begin(), drawn.end());
+  }
+  return r;
+}
+
+std::string GainEvaluation::FullReport() const {
+  const Study& c = *study;
+  std::ostringstream out;
+  out << "tra optimize --evaluate " << file << ": " << ControllerName(c.problem.controller) << ", "
+      << c.problem.scenarios.size() << " scenario(s) x " << c.problem.seeds << " seed(s)\n";
+  GainTable(out, c.problem, c.problem.start, x, c.problem.lower, c.problem.upper, c.setup.options.bound_tol);
+  ScenarioTable(out, c.problem, start, evaluation);
+  out << "J = " << FormatDouble(evaluation.J) << (evaluation.feasible ? "" : "  (infeasible)")
+      << "  (start: " << FormatDouble(start.J) << ")\n";
+  if (!written.empty()) out << "wrote " << written << "\n";
+  return out.str();
+}
+
+GainEvaluation EvaluateGainsCommand(const Study& c, const std::string& file, const std::string& dir, bool writes) {
+  Params candidate;
+  try {
+    candidate = LoadStudyFile(file);
+  } catch (const UsageError& e) {
+    throw UsageError(std::string("--evaluate: ") + e.what());
+  }
+  GainEvaluation g;
+  g.study = &c;
+  g.file = file;
+  for (const auto* gain : c.problem.gains) g.x.push_back(GetGain(*gain, candidate.controller));
+  const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
+  Objective objective(c.problem, c.spec, SimulationSamples(c.problem, threads), threads);
+  g.start = objective.EvaluateStart();
+  g.evaluation = objective.Evaluate(g.x, /*check_bounds=*/false);
+  g.evaluation.index = 1;
+  g.evaluation.phase = "evaluate";
+  if (!dir.empty() && writes) {
+    EnsureWritableDir(dir);
+    nlohmann::json j = EvaluationJson(c.problem, c.spec, g.evaluation);
+    j["file"] = file;
+    j["start"] = EvaluationJson(c.problem, c.spec, g.start);
+    WriteFileAtomically(dir + "/evaluation.json", j.dump(2) + "\n");
+    g.written = dir + "/evaluation.json";
+  }
+  return g;
+}
+
+std::string ParetoCommandResult::FullReport() const {
+  std::ostringstream out;
+  for (const auto& f : result.fronts) {
+    out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
+        << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE "
+        << Significant(RadToDeg(f.start_set.rmse_rad), 4) << " deg, effort " << Significant(f.start_set.effort, 6)
+        << ", TV(u) " << Significant(f.start_set.tv_u, 5) << "\n";
+    for (const auto& p : f.points)
+      out << "  " << std::setw(2) << p.index << " " << std::left << std::setw(10) << p.kind << std::right << " RMSE "
+          << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6) << "  TV(u) "
+          << Significant(p.set.tv_u, 5) << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "")
+          << "\n";
+  }
+  if (!result.comparison.empty()) {
+    const bool tv = result.fronts.front().tv;
+    out << (tv ? "at equal TV(u) (RMSE deg):" : "at equal effort (RMSE deg):");
+    for (const auto& f : result.fronts) out << " " << ControllerName(f.controller);
+    out << "\n";
+    for (const auto& row : result.comparison) {
+      out << (tv ? "  TV(u) " : "  effort ") << Significant(row.effort, 6);
+      for (double r : row.rmse_rad) out << "  " << Significant(RadToDeg(r), 4);
+      out << "\n";
+    }
+  }
+  for (size_t f = 0; f < result.fronts.size(); ++f)
+    if (result.crosschecks[f])
+      out << CrosscheckText(*result.crosschecks[f],
+                            std::string("the ") + ControllerName(result.fronts[f].controller) + " front's points")
+          << "\n";
+  out << "wrote " << dir << "/front.csv, pareto.json, " << (figures ? "pareto.png/.svg, " : "") << "README.md\n";
+  return out.str();
+}
+
+std::string ParetoCommandResult::Warnings() const {
+  if (!crosscheck_failed()) return "";
+  return "tra pareto: the cross-check with CVODE differs beyond the accuracy contract (pareto.json: "
+         "fronts[].crosscheck); run again with --sim.method=adams\n";
+}
+
+ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, const ReportRequest& report) {
+  ReadmeInputs readme;
+  if (!report.optimized.empty()) readme.optimized = ReadOptimizeResults(report.optimized, run.dir);
+  if (!report.heldout.empty()) {
+    readme.heldout = ReadHeldOutSummaries(report.heldout, run.dir);
+    std::vector<std::string> labels, titles;
+    for (const auto& [label, summary] : readme.heldout) {
+      labels.push_back(label);
+      titles.push_back(summary.value("title", label));
+    }
+    readme.heldout_paired = CompareHeldOut(report.heldout, labels, titles);
+  }
+  readme.command = report.command;
+  readme.regenerate = report.regenerate;
+  PrepareFolder(run);
+  const CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume, run.writes);
+  ParetoCommandResult r;
+  r.dir = run.dir;
+  r.figures = run.figures;
+  std::ostringstream sink;
+  r.result = RunParetoStudy(study, ProgressStream(run, sink), run.stop,
+                            [&checkpoint](const std::string& controller) { return checkpoint.AnswersOf(controller); });
+  if (r.result.interrupted) {
+    Histories fronts;
+    for (const auto& f : r.result.fronts) fronts.emplace_back(ControllerName(f.controller), &f.history);
+    r.interruption = checkpoint.Interrupted(r.result.interrupted, fronts);
+    return r;
+  }
+  if (!run.writes) return r;
+  CrosscheckFronts(r.result, study.setup.options.crosscheck);
+  if (!readme.heldout_paired.is_null()) r.result.json["heldout_paired"] = readme.heldout_paired;
+  WriteParetoOutputs(r.result, run.dir, run.figures, run.gnuplot, readme);
+  checkpoint.Done();  // the results, now in place, replace it
+  return r;
+}
+
+}  // namespace tra::optimize

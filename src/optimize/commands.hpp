@@ -1,0 +1,97 @@
+// `tra optimize` and `tra pareto` as library calls: each takes the prepared
+// study and what the command line asks of the run (the folder, the figures,
+// --resume, the stop request), does the whole run (checkpoint, results,
+// figures, report) and returns a typed result whose FullReport() is the
+// terminal text. The command-line front ends (src/cli/) parse, call one of
+// these and map the result to an exit code.
+#pragma once
+
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "optimize/driver.hpp"
+#include "optimize/pareto_study.hpp"
+#include "optimize/readme.hpp"
+#include "optimize/run.hpp"
+#include "optimize/setup.hpp"
+
+namespace tra::optimize {
+
+/// What the command line asks of a run besides the study.
+struct CommandRun {
+  std::string dir;                  ///< --out
+  bool figures = true;              ///< not --no-figures
+  std::string gnuplot = "gnuplot";  ///< --gnuplot
+  bool resume = false;              ///< --resume
+  StopFn stop;                      ///< the stop request (signals, --interrupt-after), asked after each evaluation
+  bool writes = true;               ///< this process writes (rank 0 of an MPI job)
+  int ranks = 1;
+  std::ostream* progress = nullptr;  ///< where the progress line goes (stderr), or null
+};
+
+/// A finished (or interrupted) `tra optimize`.
+struct OptimizeResult {
+  const Study* study = nullptr;
+  std::string dir;
+  OptimizationOutcome outcome;
+  std::vector<std::string> written;  ///< the files, for the terminal
+  std::string interruption;          ///< interrupted: the line for stderr (the checkpoint is written)
+
+  /// The terminal text of a finished run: stages, J, gains, scenarios, checks, margins, files.
+  std::string FullReport() const;
+  /// Lines for stderr beside the report: no feasible point, a failed cross-check.
+  std::string Warnings() const;
+  bool crosscheck_failed() const { return outcome.crosscheck && !outcome.crosscheck->passed(); }
+  int interrupted() const { return outcome.interrupted; }
+};
+
+/// Runs the optimisation of `study` into run.dir: the checkpoint (--resume,
+/// interruption), the held-out check, margins and cross-check, the result set and the figures.
+/// @throws UsageError for bad input (a checkpoint of another study, ...), StartFailure, std::runtime_error.
+OptimizeResult RunOptimizeCommand(const Study& study, const CommandRun& run);
+
+/// `tra optimize --evaluate FILE`: J of the gains of FILE's [controller] and of the start.
+struct GainEvaluation {
+  const Study* study = nullptr;
+  std::string file;
+  std::vector<double> x;
+  Evaluation start, evaluation;
+  std::string written;  ///< DIR/evaluation.json when written
+
+  std::string FullReport() const;
+};
+
+/// Evaluates FILE's gains on the study's set; with a non-empty `dir` (and
+/// `writes`) also writes DIR/evaluation.json.
+/// @throws UsageError "--evaluate: ..." for a file that does not load.
+GainEvaluation EvaluateGainsCommand(const Study& study, const std::string& file, const std::string& dir, bool writes);
+
+/// What the Pareto report includes besides the fronts (--optimized, --heldout, --regenerate).
+struct ReportRequest {
+  std::vector<std::string> optimized;  ///< tra optimize folders
+  std::vector<std::string> heldout;    ///< tra montecarlo folders, the baseline first
+  std::string command;                 ///< the command line that wrote the report
+  std::string regenerate;              ///< the command that regenerates everything
+};
+
+/// A finished (or interrupted) `tra pareto`.
+struct ParetoCommandResult {
+  std::string dir;
+  bool figures = true;
+  ParetoResult result;
+  std::string interruption;  ///< interrupted: the line for stderr
+
+  std::string FullReport() const;
+  std::string Warnings() const;
+  bool crosscheck_failed() const { return !result.crosscheck_passed(); }
+  int interrupted() const { return result.interrupted; }
+};
+
+/// Traces the fronts of `study` into run.dir and writes front.csv,
+/// pareto.json, the figure and README.md with what `report` names.
+/// @throws UsageError for bad input (an unreadable --optimized or --heldout folder, ...).
+ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, const ReportRequest& report);
+
+}  // namespace tra::optimize
