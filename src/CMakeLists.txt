@@ -149,6 +149,7 @@ add_library(tra_optimize
   optimize/crosscheck.cpp
   optimize/driver.cpp
   optimize/figures.cpp
+  optimize/findings.cpp
   optimize/gains.cpp
   optimize/heldout.cpp
   optimize/margins.cpp
@@ -159,6 +160,7 @@ add_library(tra_optimize
   optimize/pareto_study.cpp
   optimize/problem.cpp
   optimize/readme.cpp
+  optimize/report_data.cpp
   optimize/run.cpp
   optimize/setup.cpp
   optimize/validation.cpp

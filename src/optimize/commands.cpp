@@ -13,6 +13,7 @@
 #include "base/text.hpp"
 #include "io/study.hpp"
 #include "optimize/checkpoint.hpp"
+#include "optimize/figures.hpp"
 #include "optimize/heldout.hpp"
 #include "optimize/output.hpp"
 #include "plot/gnuplot.hpp"
@@ -292,7 +293,7 @@ ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, 
     std::vector<std::string> labels, titles;
     for (const auto& [label, summary] : readme.heldout) {
       labels.push_back(label);
-      titles.push_back(summary.value("title", label));
+      titles.push_back(summary.title);
     }
     readme.heldout_paired = CompareHeldOut(report.heldout, labels, titles);
   }
@@ -314,7 +315,7 @@ ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, 
   }
   if (!run.writes) return r;
   CrosscheckFronts(r.result, study.setup.options.crosscheck);
-  if (!readme.heldout_paired.is_null()) r.result.json["heldout_paired"] = readme.heldout_paired;
+  if (readme.heldout_paired) r.result.json["heldout_paired"] = *readme.heldout_paired;
   WriteParetoOutputs(r.result, run.dir, run.figures, run.gnuplot, readme);
   checkpoint.Done();  // the results, now in place, replace it
   return r;

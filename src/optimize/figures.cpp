@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "base/format.hpp"
+#include "model/params.hpp"
+#include "optimize/output.hpp"
 #include "model/options.hpp"
 #include "plot/gnuplot.hpp"
 
@@ -179,6 +181,73 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
   f.body += "plot " + plot_b + "\n";
   f.body += "unset multiplot\n";
   return f;
+}
+
+namespace {
+
+// The figure's series of one front: its non-dominated points, the others, and the study's gains.
+FrontSeries Series(const ParetoFront& f) {
+  FrontSeries s;
+  s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
+  s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
+  for (const auto* p : f.Front())
+    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi)});
+  for (const auto& p : f.points)
+    if (!p.feasible || p.dominated)
+      s.others.push_back({f.Cost(p.set), RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi)});
+  double lo = 0, hi = 0;
+  SeedRange(f.problem, f.start, lo, hi);
+  s.start = {f.Cost(f.start_set), RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi)};
+  const Params defaults;
+  bool paper = true;
+  for (size_t i = 0; i < f.problem.gains.size(); ++i)
+    paper = paper && f.start.x[i] == GetGain(*f.problem.gains[i], defaults.controller);
+  s.start_label = paper ? "paper's gains" : "study's gains";
+  return s;
+}
+
+}  // namespace
+
+void DrawParetoFigure(const std::vector<ParetoFront>& fronts, const std::string& dir, const std::string& gnuplot) {
+  std::vector<FrontSeries> series;
+  for (const auto& f : fronts) series.push_back(Series(f));
+  std::string scen;
+  for (const auto& s : fronts.front().problem.scenarios) scen += (scen.empty() ? "" : " + ") + s.name;
+  const bool tv = fronts.front().tv;
+  DrawFigure(ParetoFigure(series,
+                          std::string(tv ? "RMSE against TV(u)" : "RMSE against effort") + ", optimised fronts (" + scen +
+                              ", " + std::to_string(fronts.front().problem.seeds) + " seed(s) each)",
+                          tv ? "mean total variation of u over the scenario set [rad/s²]"
+                             : "mean effort ∫u² dt over the scenario set [rad²/s³]"),
+             dir, gnuplot);
+}
+
+
+std::vector<std::string> DrawOutputFigures(const Study& c, const OptimizationOutcome& outcome, const std::string& dir,
+                                           const std::string& gnuplot) {
+  std::vector<std::string> written;
+  const Problem& problem = c.problem;
+  const Evaluation& best = outcome.best_evaluation();
+  DrawFigure(ConvergenceFigure(problem, outcome.history,
+                               "Convergence: " + std::string(ControllerName(problem.controller)) + ", " + c.plan.main.algorithm +
+                                   (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) +
+                                   ", J " + Significant(outcome.start().J, 4) + " → " + Significant(best.J, 4)),
+             dir, gnuplot);
+  written.push_back("convergence.png/.svg");
+  for (size_t s = 0; s < problem.scenarios.size(); ++s) {
+    const long sample = static_cast<long>(s) * problem.PerScenario();
+    const auto* noise = problem.scenarios[s].noise.get();
+    const auto start_rows = TrajectoryPlotRows(problem.SampleParams(sample, problem.start), noise);
+    const auto best_rows = TrajectoryPlotRows(problem.SampleParams(sample, best.x), noise);
+    const std::string stem = "trajectories_" + problem.scenarios[s].name;
+    DrawFigure(TrajectoryFigure(stem,
+                                problem.scenarios[s].name + " (seed " + std::to_string(problem.SeedOf(sample)) +
+                                    "), " + ControllerName(problem.controller) + ": start against optimised gains",
+                                start_rows, best_rows, problem.scenarios[s].params.actuator.u_max),
+               dir, gnuplot);
+    written.push_back(stem + ".png/.svg");
+  }
+  return written;
 }
 
 }  // namespace tra::optimize

@@ -1,12 +1,15 @@
-// The figures of `tra optimize` and `tra pareto`, as figure specs drawn by
-// plot::DrawFigure (PNG and SVG; gnuplot started without a shell, the data inline).
+// The figures of `tra optimize` and `tra pareto` (and of the optimisation
+// report, which shows them), as figure specs drawn by plot::DrawFigure (PNG
+// and SVG; gnuplot started without a shell, the data inline).
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "optimize/objective.hpp"
+#include "optimize/pareto.hpp"
 #include "optimize/run.hpp"
+#include "optimize/setup.hpp"
 #include "plot/figure.hpp"
 
 namespace tra::optimize {
@@ -39,5 +42,13 @@ struct FrontSeries {
 /// pareto: RMSE against effort for each controller, start gains marked.
 plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title,
                               const std::string& xlabel = "mean effort ∫u² dt over the scenario set [rad²/s³]");
+
+/// Draws pareto.png/.svg of the fronts into `dir`.
+void DrawParetoFigure(const std::vector<ParetoFront>& fronts, const std::string& dir, const std::string& gnuplot);
+
+/// Draws the convergence and trajectory figures (PNG and SVG) of an optimisation into `dir`.
+/// @return what was drawn ("convergence.png/.svg", ...).
+std::vector<std::string> DrawOutputFigures(const Study& study, const OptimizationOutcome& outcome, const std::string& dir,
+                                           const std::string& gnuplot);
 
 }  // namespace tra::optimize

@@ -127,18 +127,50 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
   return p;
 }
 
-nlohmann::json CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
-                              const std::vector<std::string>& titles) {
-  nlohmann::json out = nlohmann::json::object();
-  if (dirs.size() < 2) return out;
-  const HeldOutRuns base = ReadHeldOutRuns(dirs[0]);
-  out["baseline"] = labels[0];
-  out["baseline_title"] = titles[0];
+const PairedComparison* HeldOutComparison::Of(const std::string& title, const std::string& controller) const {
+  for (const auto& set : sets)
+    if (set.title == title) {
+      const auto it = set.controllers.find(controller);
+      if (it != set.controllers.end()) return &it->second;
+    }
+  return nullptr;
+}
+
+void to_json(nlohmann::json& out, const HeldOutComparison& c) {
+  out = nlohmann::json::object();
+  if (c.baseline.empty()) return;
+  out["baseline"] = c.baseline;
+  out["baseline_title"] = c.baseline_title;
   out["method"] =
       "run i of every folder is the same sample and noise; d = rmse(set) - rmse(baseline) over the runs both "
       "completed, its mean with the 95 % Poisson-bootstrap interval (4000 replicates); loss of control compared "
       "by the runs that fail under one set only, exact two-sided McNemar test";
   out["sets"] = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const auto& s : c.sets) {
+    nlohmann::json set = {{"dir", s.dir}, {"title", s.title}, {"controllers", nlohmann::json::object()}};
+    for (const auto& [name, p] : s.controllers)
+      set["controllers"][name] = {{"pairs", p.pairs},
+                                  {"rmse_diff_mean_deg", num(p.mean_diff)},
+                                  {"rmse_diff_ci95_deg", {num(p.lo), num(p.hi)}},
+                                  {"better_runs", p.better},
+                                  {"worse_runs", p.worse},
+                                  {"fail_only_set", p.fail_only_set},
+                                  {"fail_only_baseline", p.fail_only_base},
+                                  {"mcnemar_p", p.mcnemar_p},
+                                  {"rmse_improved", p.rmse_improved()},
+                                  {"loss_of_control_worse", p.loss_of_control_worse()}};
+    out["sets"].push_back(set);
+  }
+}
+
+HeldOutComparison CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
+                                 const std::vector<std::string>& titles) {
+  HeldOutComparison out;
+  if (dirs.size() < 2) return out;
+  const HeldOutRuns base = ReadHeldOutRuns(dirs[0]);
+  out.baseline = labels[0];
+  out.baseline_title = titles[0];
   for (size_t k = 1; k < dirs.size(); ++k) {
     const HeldOutRuns other = ReadHeldOutRuns(dirs[k]);
     if (other.samples.size() != base.samples.size())
@@ -150,28 +182,16 @@ nlohmann::json CompareHeldOut(const std::vector<std::string>& dirs, const std::v
                          std::to_string(i) + " is not the sample of " + dirs[0] + "/runs.csv:" +
                          std::to_string(base.sample_lines[i]) + " (seed or uncertain inputs differ): not the same "
                          "held-out set");
-    nlohmann::json set = {{"dir", labels[k]}, {"title", titles[k]}, {"controllers", nlohmann::json::object()}};
+    SetComparison set{labels[k], titles[k], {}};
     for (size_t c = 0; c < base.controllers.size(); ++c) {
       size_t o = 0;
       while (o < other.controllers.size() && other.controllers[o] != base.controllers[c]) ++o;
       if (o == other.controllers.size())
         throw UsageError("--heldout: " + dirs[k] + "/runs.csv has no runs of " + base.controllers[c] + ", " +
                          dirs[0] + "/runs.csv has");
-      const PairedComparison p = ComparePaired(base.runs[c], other.runs[o], kHeldOutBootstrapSeed);
-      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-      set["controllers"][base.controllers[c]] = {
-          {"pairs", p.pairs},
-          {"rmse_diff_mean_deg", num(p.mean_diff)},
-          {"rmse_diff_ci95_deg", {num(p.lo), num(p.hi)}},
-          {"better_runs", p.better},
-          {"worse_runs", p.worse},
-          {"fail_only_set", p.fail_only_set},
-          {"fail_only_baseline", p.fail_only_base},
-          {"mcnemar_p", p.mcnemar_p},
-          {"rmse_improved", std::isfinite(p.hi) && p.hi < 0},
-          {"loss_of_control_worse", p.fail_only_set > p.fail_only_base && p.mcnemar_p < 0.05}};
+      set.controllers[base.controllers[c]] = ComparePaired(base.runs[c], other.runs[o], kHeldOutBootstrapSeed);
     }
-    out["sets"].push_back(set);
+    out.sets.push_back(std::move(set));
   }
   return out;
 }

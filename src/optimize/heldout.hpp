@@ -9,7 +9,9 @@
 // variance is the plant, not the gains).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -46,7 +48,28 @@ struct PairedComparison {
   long fail_only_set = 0;          ///< runs that fail under set and not under base
   long fail_only_base = 0;         ///< runs that fail under base and not under set
   double mcnemar_p = 1;            ///< exact two-sided McNemar p-value of those two counts
+  /// The RMSE is lower under set: the 95 % interval lies below zero.
+  bool rmse_improved() const { return std::isfinite(hi) && hi < 0; }
+  /// Control is lost significantly more often under set (McNemar at 5 %).
+  bool loss_of_control_worse() const { return fail_only_set > fail_only_base && mcnemar_p < 0.05; }
 };
+
+/// One gain set against the baseline, per controller.
+struct SetComparison {
+  std::string dir, title;
+  std::map<std::string, PairedComparison> controllers;
+};
+
+/// Every gain set after the first against the first (the baseline), run by run.
+struct HeldOutComparison {
+  std::string baseline, baseline_title;  ///< empty when fewer than two folders were compared
+  std::vector<SetComparison> sets;
+  /// The comparison of gain set `title` for `controller`, or null (the baseline itself, or none).
+  const PairedComparison* Of(const std::string& title, const std::string& controller) const;
+};
+
+/// pareto.json's heldout_paired ({"baseline", "baseline_title", "method", "sets": [...]}; {} when empty).
+void to_json(nlohmann::json& j, const HeldOutComparison& c);
 
 /// Compares `set` with `base`, run by run, for one controller.
 /// @throws std::invalid_argument if the two have different numbers of runs.
@@ -57,12 +80,11 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
 /// against c) under Binomial(b + c, 1/2); 1 when b + c = 0.
 double McNemarExact(long b, long c);
 
-/// Every folder after the first against the first, per controller, as JSON
-/// ({"baseline": DIR, "sets": [{"dir", "title", "controllers": {NAME: {...}}}]}).
+/// Every folder after the first against the first, per controller.
 /// @param titles the gain sets' names (the studies' mc.title), one per folder.
 /// @throws UsageError "--heldout: ..." if a folder's runs are not the baseline's samples (run, line and
 ///         field named), or a controller is missing.
-nlohmann::json CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
+HeldOutComparison CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
                               const std::vector<std::string>& titles);
 
 }  // namespace tra::optimize

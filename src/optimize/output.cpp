@@ -9,7 +9,6 @@
 #include "base/text.hpp"
 #include "io/output.hpp"
 #include "model/options.hpp"
-#include "optimize/figures.hpp"
 #include "base/files.hpp"
 #include "sim/simulator.hpp"
 
@@ -470,33 +469,6 @@ std::vector<std::string> WriteResultSet(const Study& c, const OptimizationOutcom
   written.insert(written.end(), {"optimize.ini", "scenarios/"});
   files.Add(dir + "/result.json", ResultJson(c.setup, problem, c.spec, c.plan, outcome).dump(2) + "\n");
   files.Commit();
-  return written;
-}
-
-std::vector<std::string> DrawOutputFigures(const Study& c, const OptimizationOutcome& outcome, const std::string& dir,
-                                           const std::string& gnuplot) {
-  std::vector<std::string> written;
-  const Problem& problem = c.problem;
-  const Evaluation& best = outcome.best_evaluation();
-  DrawFigure(ConvergenceFigure(problem, outcome.history,
-                               "Convergence: " + std::string(ControllerName(problem.controller)) + ", " + c.plan.main.algorithm +
-                                   (c.plan.polish ? " then " + c.plan.polish_stage.algorithm : std::string()) +
-                                   ", J " + Significant(outcome.start().J, 4) + " → " + Significant(best.J, 4)),
-             dir, gnuplot);
-  written.push_back("convergence.png/.svg");
-  for (size_t s = 0; s < problem.scenarios.size(); ++s) {
-    const long sample = static_cast<long>(s) * problem.PerScenario();
-    const auto* noise = problem.scenarios[s].noise.get();
-    const auto start_rows = TrajectoryPlotRows(problem.SampleParams(sample, problem.start), noise);
-    const auto best_rows = TrajectoryPlotRows(problem.SampleParams(sample, best.x), noise);
-    const std::string stem = "trajectories_" + problem.scenarios[s].name;
-    DrawFigure(TrajectoryFigure(stem,
-                                problem.scenarios[s].name + " (seed " + std::to_string(problem.SeedOf(sample)) +
-                                    "), " + ControllerName(problem.controller) + ": start against optimised gains",
-                                start_rows, best_rows, problem.scenarios[s].params.actuator.u_max),
-               dir, gnuplot);
-    written.push_back(stem + ".png/.svg");
-  }
   return written;
 }
 

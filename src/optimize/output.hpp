@@ -62,9 +62,4 @@ std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, c
 /// @throws std::runtime_error if a file cannot be written or renamed.
 std::vector<std::string> WriteResultSet(const Study& study, const OptimizationOutcome& outcome, const std::string& dir);
 
-/// Draws the convergence and trajectory figures (PNG and SVG) into `dir`.
-/// @return what was drawn ("convergence.png/.svg", ...).
-std::vector<std::string> DrawOutputFigures(const Study& study, const OptimizationOutcome& outcome, const std::string& dir,
-                                           const std::string& gnuplot);
-
 }  // namespace tra::optimize

@@ -1,8 +1,5 @@
 #include "optimize/pareto_study.hpp"
 
-#include <filesystem>
-#include <fstream>
-
 #include "base/errors.hpp"
 #include "base/files.hpp"
 #include "base/format.hpp"
@@ -13,45 +10,6 @@
 #include "optimize/output.hpp"
 
 namespace tra::optimize {
-namespace {
-
-// The figure's series of one front: its non-dominated points, the others, and the study's gains.
-FrontSeries Series(const ParetoFront& f) {
-  FrontSeries s;
-  s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
-  s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
-  for (const auto* p : f.Front())
-    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi)});
-  for (const auto& p : f.points)
-    if (!p.feasible || p.dominated)
-      s.others.push_back({f.Cost(p.set), RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi)});
-  double lo = 0, hi = 0;
-  SeedRange(f.problem, f.start, lo, hi);
-  s.start = {f.Cost(f.start_set), RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi)};
-  const Params defaults;
-  bool paper = true;
-  for (size_t i = 0; i < f.problem.gains.size(); ++i)
-    paper = paper && f.start.x[i] == GetGain(*f.problem.gains[i], defaults.controller);
-  s.start_label = paper ? "paper's gains" : "study's gains";
-  return s;
-}
-
-void DrawFronts(const std::vector<ParetoFront>& fronts, const std::string& dir, const std::string& gnuplot) {
-  std::vector<FrontSeries> series;
-  for (const auto& f : fronts) series.push_back(Series(f));
-  std::string scen;
-  for (const auto& s : fronts.front().problem.scenarios) scen += (scen.empty() ? "" : " + ") + s.name;
-  const bool tv = fronts.front().tv;
-  DrawFigure(ParetoFigure(series,
-                          std::string(tv ? "RMSE against TV(u)" : "RMSE against effort") + ", optimised fronts (" + scen +
-                              ", " + std::to_string(fronts.front().problem.seeds) + " seed(s) each)",
-                          tv ? "mean total variation of u over the scenario set [rad/s²]"
-                             : "mean effort ∫u² dt over the scenario set [rad²/s³]"),
-             dir, gnuplot);
-}
-
-}  // namespace
-
 ParetoStudy PrepareParetoStudy(const config::Settings& invocation, const OptimizeOptions& options,
                                const ParetoOptions& pareto, const Params& study,
                                const std::vector<std::string>& default_scenarios) {
@@ -70,39 +28,6 @@ ParetoStudy PrepareParetoStudy(const config::Settings& invocation, const Optimiz
     AsUsage("", [&] { return MakeObjectiveSpec(p.setup.options, p.problems.back()); });
   }
   return p;
-}
-
-namespace {
-
-std::vector<std::pair<std::string, nlohmann::json>> ReadFolderJson(const std::vector<std::string>& dirs,
-                                                                   const std::string& file, const std::string& flag,
-                                                                   const std::string& readme_dir) {
-  std::vector<std::pair<std::string, nlohmann::json>> out;
-  for (const auto& d : dirs) {
-    std::ifstream in(d + "/" + file);
-    if (!in) throw UsageError(flag + ": cannot read " + d + "/" + file);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw UsageError(flag + ": " + d + "/" + file + ": " + e.what());
-    }
-    const std::string rel = std::filesystem::path(d).lexically_relative(std::filesystem::path(readme_dir)).string();
-    out.emplace_back(rel.empty() ? d : rel, j);
-  }
-  return out;
-}
-
-}  // namespace
-
-std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
-                                                                        const std::string& readme_dir) {
-  return ReadFolderJson(dirs, "result.json", "--optimized", readme_dir);
-}
-
-std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const std::vector<std::string>& dirs,
-                                                                         const std::string& readme_dir) {
-  return ReadFolderJson(dirs, "summary.json", "--heldout", readme_dir);
 }
 
 std::string ParetoFingerprint(const ParetoStudy& study) {
@@ -169,8 +94,8 @@ void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool
   files.Add(dir + "/front.csv", FrontCsv(result.fronts));
   files.Add(dir + "/pareto.json", result.json.dump(2) + "\n");
   files.Commit();
-  if (figures) DrawFronts(result.fronts, dir, gnuplot);
-  readme.pareto = result.json;
+  if (figures) DrawParetoFigure(result.fronts, dir, gnuplot);
+  readme.pareto = result.json.get<ParetoDoc>();
   readme.figures = figures;
   WriteFileAtomically(dir + "/README.md", OptimisationReadme(readme));
 }

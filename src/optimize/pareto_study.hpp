@@ -32,18 +32,6 @@ ParetoStudy PrepareParetoStudy(const config::Settings& invocation, const Optimiz
                                const ParetoOptions& pareto, const Params& study,
                                const std::vector<std::string>& default_scenarios);
 
-/// result.json of each `tra optimize` folder of `dirs`, with the folder's path
-/// relative to `readme_dir` (for the README's links).
-/// @throws UsageError "--optimized: ..." for a folder without a readable result.json.
-std::vector<std::pair<std::string, nlohmann::json>> ReadOptimizeResults(const std::vector<std::string>& dirs,
-                                                                        const std::string& readme_dir);
-
-/// summary.json of each `tra montecarlo` folder of `dirs` (the held-out
-/// comparison of gain sets), with the folder's path relative to `readme_dir`.
-/// @throws UsageError "--heldout: ..." for a folder without a readable summary.json.
-std::vector<std::pair<std::string, nlohmann::json>> ReadHeldOutSummaries(const std::vector<std::string>& dirs,
-                                                                         const std::string& readme_dir);
-
 struct ParetoResult {
   std::vector<ParetoFront> fronts;
   int interrupted = 0;  ///< the signal that stopped the study; then only the fronts' histories are complete

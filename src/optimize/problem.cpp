@@ -29,14 +29,17 @@ std::string BoundSideName(BoundSide side) {
   return side == BoundSide::kLower ? "lower" : side == BoundSide::kUpper ? "upper" : "";
 }
 
+BoundSide AtBound(double x, double lower, double upper, double tol) {
+  const double reach = tol * (upper - lower);
+  if (x - lower <= reach) return BoundSide::kLower;
+  if (upper - x <= reach) return BoundSide::kUpper;
+  return BoundSide::kNone;
+}
+
 std::vector<BoundSide> AtBounds(const std::vector<double>& lower, const std::vector<double>& upper,
                                 const std::vector<double>& x, double tol) {
   std::vector<BoundSide> out(x.size(), BoundSide::kNone);
-  for (size_t i = 0; i < x.size(); ++i) {
-    const double reach = tol * (upper[i] - lower[i]);
-    if (x[i] - lower[i] <= reach) out[i] = BoundSide::kLower;
-    else if (upper[i] - x[i] <= reach) out[i] = BoundSide::kUpper;
-  }
+  for (size_t i = 0; i < x.size(); ++i) out[i] = AtBound(x[i], lower[i], upper[i], tol);
   return out;
 }
 

@@ -71,8 +71,15 @@ enum class BoundSide { kNone, kLower, kUpper };
 /// "", "lower", "upper".
 std::string BoundSideName(BoundSide side);
 
-/// Per gain: the bound x[i] lies within tol * (upper[i] - lower[i]) of (the
-/// lower one first; a zero-width range counts as at its lower bound).
+/// The bound x lies within tol * (upper - lower) of (the lower one first; a
+/// zero-width range counts as at its lower bound), or kNone.
+BoundSide AtBound(double x, double lower, double upper, double tol);
+
+/// The tolerance (fraction of the range) of a gain ON its bound ("at upper
+/// bound"), as against near it (within optimize.bound_tol: "near upper bound").
+inline constexpr double kOnBoundTol = 1e-9;
+
+/// AtBound of each gain.
 std::vector<BoundSide> AtBounds(const std::vector<double>& lower, const std::vector<double>& upper,
                                 const std::vector<double>& x, double tol);
 

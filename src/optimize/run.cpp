@@ -101,8 +101,7 @@ Chattering ChatteringOf(const Evaluation& start, const Evaluation& best, double 
 
 std::string BoundFlagText(BoundSide side, double x, double lower, double upper) {
   if (side == BoundSide::kNone) return "";
-  const double bound = side == BoundSide::kUpper ? upper : lower;
-  const bool on = std::fabs(x - bound) <= 1e-9 * std::max(1.0, upper - lower);
+  const bool on = AtBound(x, lower, upper, kOnBoundTol) == side;
   return std::string(on ? "at " : "near ") + BoundSideName(side) + " bound";
 }
 

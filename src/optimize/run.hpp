@@ -66,7 +66,7 @@ struct Chattering {
 Chattering ChatteringOf(const Evaluation& start, const Evaluation& best, double limit);
 
 /// "at upper bound", "near lower bound", "": how the terminal, result.json and
-/// the report flag a gain (at: within 1e-9 of the range; near: within bound_tol).
+/// the report flag a gain (at: AtBound within kOnBoundTol; near: within bound_tol).
 std::string BoundFlagText(BoundSide side, double x, double lower, double upper);
 
 /// The global phase's starting points: the study's gains, then n-1 points of a

@@ -114,6 +114,7 @@ TEST_F(HeldOutFilesTest, EachSetAgainstTheFirstPerController) {
   const std::string tuned = Study("tuned", {0.5, 1.5, 2.5, 3}, {2, 2, 2, 25});
   const nlohmann::json j = CompareHeldOut({base, tuned}, {"paper", "tuned"}, {"paper's gains", "tuned gains"});
   EXPECT_EQ(j["baseline"], "paper");
+  EXPECT_EQ(j["baseline_title"], "paper's gains");
   ASSERT_EQ(j["sets"].size(), 1u);
   const auto& pid = j["sets"][0]["controllers"]["pid"];
   EXPECT_EQ(pid["pairs"], 4);
@@ -155,16 +156,17 @@ TEST_F(HeldOutFilesTest, FoldersOfOtherSamplesAreRefusedWithFileAndLine) {
 // The README takes a gain set over the baseline only when the numbers it
 // prints say so: an interval below zero, no more loss of control, TV(u) at
 // most twice the baseline's; otherwise it keeps the baseline and says why.
-nlohmann::json Summary(const std::string& title, double p50, double tv) {
+HeldOutSummaryDoc Summary(const std::string& title, double p50, double tv) {
   nlohmann::json c = {{"metrics",
                        {{"rmse_deg", {{"mean", p50}, {"p50", p50}, {"p95", p50}}},
                         {"tv_u", {{"mean", tv}}},
                         {"effort", {{"mean", 1.0}}}}},
                       {"failure", {{"probability", 0.1}, {"wilson95", {0.05, 0.2}}}}};
-  return {{"title", title},
-          {"runs", 4},
-          {"study", {{"study_file", "s.ini"}, {"seed", 7}, {"sampling", "sobol"}, {"fail_if", {"x > 1"}}}},
-          {"controllers", {{"pid", c}, {"aismc", c}}}};
+  const nlohmann::json j = {{"title", title},
+                            {"runs", 4},
+                            {"study", {{"study_file", "s.ini"}, {"seed", 7}, {"sampling", "sobol"}, {"fail_if", {"x > 1"}}}},
+                            {"controllers", {{"pid", c}, {"aismc", c}}}};
+  return j.get<HeldOutSummaryDoc>();
 }
 
 TEST_F(HeldOutFilesTest, TheReadmeTakesASetOnlyWhenItsIntervalExcludesZero) {
@@ -175,10 +177,10 @@ TEST_F(HeldOutFilesTest, TheReadmeTakesASetOnlyWhenItsIntervalExcludesZero) {
   in.heldout = {{"paper", Summary("paper's gains", 2, 100)}, {"tuned", Summary("tuned gains", 1.2, 150)}};
   in.heldout_paired = CompareHeldOut({base, tuned}, {"paper", "tuned"}, {"paper's gains", "tuned gains"});
   std::ifstream pareto(std::string(TRA_SOURCE_DIR) + "/reports/optimisation/pareto.json");
-  in.pareto = nlohmann::json::parse(pareto);  // the rest of the README, from the committed fronts
-  const auto& aismc = in.heldout_paired["sets"][0]["controllers"]["aismc"];
-  ASSERT_LE(aismc["rmse_diff_ci95_deg"][0].get<double>(), 0);
-  ASSERT_GE(aismc["rmse_diff_ci95_deg"][1].get<double>(), 0) << "the AISMC's interval must straddle zero here";
+  in.pareto = nlohmann::json::parse(pareto).get<ParetoDoc>();  // the rest of the README, from the committed fronts
+  const PairedComparison& aismc = in.heldout_paired->sets[0].controllers.at("aismc");
+  ASSERT_LE(aismc.lo, 0);
+  ASSERT_GE(aismc.hi, 0) << "the AISMC's interval must straddle zero here";
   const std::string md = OptimisationReadme(in);
   EXPECT_NE(md.find("- **PID: take the tuned gains**: against the paper's gains, run by run on the 4 held-out runs, "
                     "RMSE -0.750 deg [-0.750, -0.750]"),
@@ -188,7 +190,7 @@ TEST_F(HeldOutFilesTest, TheReadmeTakesASetOnlyWhenItsIntervalExcludesZero) {
   EXPECT_NE(md.find("Not taken: the tuned gains: its RMSE change"), std::string::npos) << md;
 
   // The same PID improvement with 3x the baseline's TV(u): refused for chattering.
-  in.heldout[1].second["controllers"]["pid"]["metrics"]["tv_u"]["mean"] = 300;
+  in.heldout[1].second.controllers["pid"].tv_mean = 300;
   const std::string md2 = OptimisationReadme(in);
   EXPECT_NE(md2.find("- **PID: take the paper's gains**"), std::string::npos) << md2;
   EXPECT_NE(md2.find("its mean TV(u) is 3.00 x the paper's gains' (chattering)"), std::string::npos) << md2;

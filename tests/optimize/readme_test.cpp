@@ -57,7 +57,7 @@ Sentence ChatteringSentence(const std::string& md) {
 TEST(ReadmeProse, TheChatteringSentenceFollowsTheTotalVariationItStates) {
   for (const double factor : {0.5, 3.0}) {
     ReadmeInputs in;
-    in.pareto = WithTv(CommittedFronts(), factor);
+    in.pareto = WithTv(CommittedFronts(), factor).get<ParetoDoc>();
     const std::string md = OptimisationReadme(in);
     const Sentence s = ChatteringSentence(md);
     ASSERT_FALSE(s.text.empty()) << "no chattering sentence at factor " << factor << ":\n" << md;
@@ -81,7 +81,7 @@ TEST(ReadmeProse, MixedDirectionsAreNotCalledARise) {
     for (auto& p : front["points"]) p["tv_u"] = factor * start;
   }
   ReadmeInputs in;
-  in.pareto = pareto;
+  in.pareto = pareto.get<ParetoDoc>();
   const Sentence s = ChatteringSentence(OptimisationReadme(in));
   ASSERT_FALSE(s.text.empty());
   EXPECT_GT(s.pid_to, s.pid_from);
@@ -95,7 +95,7 @@ std::string AnswerAt(double ratio) {
   json pareto = CommittedFronts();
   for (auto& row : pareto["equal_effort"]) row["pid_rmse_deg"] = ratio * row["aismc_rmse_deg"].get<double>();
   ReadmeInputs in;
-  in.pareto = pareto;
+  in.pareto = pareto.get<ParetoDoc>();
   const std::string md = OptimisationReadme(in);
   const size_t at = md.find("**Answer.**");
   if (at == std::string::npos) return "";

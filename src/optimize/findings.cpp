@@ -1,0 +1,130 @@
+#include "optimize/findings.hpp"
+
+#include <algorithm>
+
+namespace tra::optimize {
+
+FrontComparison CompareFronts(const std::vector<EqualCostRow>& rows) {
+  FrontComparison q;
+  for (const auto& row : rows) {
+    const double r = row.pid_rmse_deg / row.aismc_rmse_deg;
+    if (r < q.lo) {
+      q.lo = r;
+      q.e_pid_best = row.cost;
+    }
+    if (r > q.hi) {
+      q.hi = r;
+      q.e_smc_best = row.cost;
+    }
+    q.pid_better += r < 1;
+    q.smc_better += r > 1;
+    q.close += std::fabs(r - 1) < 0.01;
+    ++q.n;
+  }
+  return q;
+}
+
+ClaimDecision DecideClaim(const std::vector<EqualCostRow>& rows) {
+  ClaimDecision d;
+  if (rows.empty()) return d;
+  const FrontComparison q = CompareFronts(rows);
+  d.q = q;
+  if (q.smc_better == q.n) {
+    d.shape = FrontShape::kAismcAhead;
+    d.lead_lo = 100 * (1 - 1 / q.lo);
+    d.lead_hi = q.smc_adv();
+    d.verdict = d.lead_hi >= kMaterialPct ? ClaimVerdict::kYes : ClaimVerdict::kNotMaterial;
+  } else if (q.pid_better == q.n) {
+    d.shape = FrontShape::kPidAhead;
+    d.lead_lo = 100 * (1 - q.hi);
+    d.lead_hi = q.pid_adv();
+    d.verdict = d.lead_hi >= kMaterialPct ? ClaimVerdict::kNo : ClaimVerdict::kNotMaterial;
+  } else {
+    d.shape = FrontShape::kCrossing;
+    const double smc = q.smc_adv(), pid = q.pid_adv();
+    if (std::max(smc, pid) < kMaterialPct) d.verdict = ClaimVerdict::kNotMaterial;
+    else if (pid >= kMaterialPct && smc < kMaterialPct) d.verdict = ClaimVerdict::kNo;
+    else if (smc >= kMaterialPct && pid < kMaterialPct) d.verdict = ClaimVerdict::kMostlyYes;
+    else d.verdict = ClaimVerdict::kDepends;
+  }
+  return d;
+}
+
+double FrontRmseAt(const FrontDoc& front, double e) {
+  std::vector<std::pair<double, double>> pts;
+  for (const auto& p : front.points)
+    if (p.feasible && !p.dominated) pts.emplace_back(p.effort, p.rmse_deg);
+  std::sort(pts.begin(), pts.end());
+  if (pts.empty() || e < pts.front().first || e > pts.back().first) return std::nan("");
+  for (size_t i = 0; i + 1 < pts.size(); ++i)
+    if (e >= pts[i].first && e <= pts[i + 1].first) {
+      if (pts[i + 1].first == pts[i].first) return std::min(pts[i].second, pts[i + 1].second);
+      const double t = (e - pts[i].first) / (pts[i + 1].first - pts[i].first);
+      return pts[i].second + t * (pts[i + 1].second - pts[i].second);
+    }
+  return pts.back().second;
+}
+
+const FrontPointDoc* LeastRmsePoint(const FrontDoc& front) {
+  const FrontPointDoc* best = nullptr;
+  for (const auto& pt : front.points)
+    if (pt.feasible && !pt.dominated && (!best || pt.rmse_deg < best->rmse_deg)) best = &pt;
+  return best;
+}
+
+double CheapestWithin(const FrontDoc& front, double target) {
+  double e = HUGE_VAL;
+  for (const auto& pt : front.points)
+    if (pt.feasible && pt.rmse_deg <= target) e = std::min(e, pt.effort);
+  return e;
+}
+
+double LargestSeedSpread(const ParetoDoc& pareto) {
+  double worst = 0;
+  for (const auto& f : pareto.fronts)
+    for (const auto& pt : f.points)
+      if (std::isfinite(pt.seed_lo_deg) && pt.rmse_deg > 0)
+        worst = std::max(worst, (pt.seed_hi_deg - pt.seed_lo_deg) / pt.rmse_deg);
+  return worst;
+}
+
+std::vector<GainSetRow> GainSetRows(const std::vector<std::pair<std::string, HeldOutSummaryDoc>>& heldout) {
+  std::vector<GainSetRow> rows;
+  for (const auto& [dir, s] : heldout)
+    for (const auto& [controller, m] : s.controllers) rows.push_back({s.title, controller, m});
+  return rows;
+}
+
+GainPick PickGainSet(const std::string& controller, const std::vector<GainSetRow>& rows,
+                     const std::optional<HeldOutComparison>& paired) {
+  GainPick pick;
+  pick.controller = controller;
+  const std::string baseline = paired ? paired->baseline_title : std::string();
+  for (const auto& r : rows)
+    if (r.controller == controller && r.set == baseline) pick.baseline = &r;
+  if (!pick.baseline) {  // no paired comparison: the least loss of control, then the least median RMSE
+    for (const auto& r : rows)
+      if (r.controller == controller &&
+          (!pick.taken || r.m.fail_probability < pick.taken->m.fail_probability ||
+           (r.m.fail_probability == pick.taken->m.fail_probability && r.m.rmse_p50 < pick.taken->m.rmse_p50)))
+        pick.taken = &r;
+    return pick;
+  }
+  const GainSetRow* base = pick.baseline;
+  for (const auto& r : rows) {
+    if (r.controller != controller || &r == base) continue;
+    const PairedComparison* p = paired->Of(r.set, controller);
+    if (!p) continue;
+    if (!p->rmse_improved()) pick.refused.push_back({&r, p, GainPick::Why::kRmse});
+    else if (p->loss_of_control_worse()) pick.refused.push_back({&r, p, GainPick::Why::kLossOfControl});
+    else if (r.m.tv_mean > 2 * base->m.tv_mean) pick.refused.push_back({&r, p, GainPick::Why::kChatter});
+    else if (!pick.paired || r.m.rmse_p50 < pick.taken->m.rmse_p50) {
+      pick.taken = &r;
+      pick.paired = p;
+    }
+  }
+  if (!pick.taken) pick.taken = base;
+  return pick;
+}
+
+}  // namespace tra::optimize

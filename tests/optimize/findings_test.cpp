@@ -1,0 +1,166 @@
+// The decisions of the optimisation report, fed constructed results: the
+// answer to the paper's claim from rows of the comparison at equal effort
+// (one front ahead everywhere by more or less than the 5 % that counts, the
+// fronts crossing), the interpolation along a front, and the gain set to take
+// from held-out comparisons whose answer is known.
+#include "optimize/findings.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace tra::optimize {
+namespace {
+
+// Rows at costs 1, 2, ... with PID RMSE = ratio[i] x AISMC RMSE (AISMC RMSE 1).
+std::vector<EqualCostRow> Rows(const std::vector<double>& ratio) {
+  std::vector<EqualCostRow> rows;
+  for (size_t i = 0; i < ratio.size(); ++i) rows.push_back({double(i + 1), ratio[i], 1.0});
+  return rows;
+}
+
+TEST(DecideClaim, NoRowsNoVerdict) {
+  const ClaimDecision d = DecideClaim({});
+  EXPECT_EQ(d.shape, FrontShape::kNoOverlap);
+  EXPECT_EQ(d.verdict, ClaimVerdict::kNone);
+}
+
+// AISMC ahead everywhere: its advantage is 1 - 1/ratio of the PID's RMSE.
+TEST(DecideClaim, OneFrontAheadEverywhereCountsOnlyFromFivePerCent) {
+  {
+    const ClaimDecision d = DecideClaim(Rows({1.02, 1.25, 1.10}));
+    EXPECT_EQ(d.shape, FrontShape::kAismcAhead);
+    EXPECT_EQ(d.verdict, ClaimVerdict::kYes);
+    EXPECT_NEAR(d.lead_lo, 100 * (1 - 1 / 1.02), 1e-12);
+    EXPECT_NEAR(d.lead_hi, 20.0, 1e-12);  // 1 - 1/1.25
+  }
+  {
+    const ClaimDecision d = DecideClaim(Rows({1.01, 1.04}));  // at most 3.8 %
+    EXPECT_EQ(d.shape, FrontShape::kAismcAhead);
+    EXPECT_EQ(d.verdict, ClaimVerdict::kNotMaterial);
+  }
+  // Either side of 5 % of the PID's RMSE (ratio 1 / 0.95).
+  EXPECT_EQ(DecideClaim(Rows({1.01, 1 / 0.9499})).verdict, ClaimVerdict::kYes);
+  EXPECT_EQ(DecideClaim(Rows({1.01, 1 / 0.9501})).verdict, ClaimVerdict::kNotMaterial);
+  {
+    const ClaimDecision d = DecideClaim(Rows({0.9, 0.99}));  // the PID 1 % to 10 % of the AISMC's RMSE lower
+    EXPECT_EQ(d.shape, FrontShape::kPidAhead);
+    EXPECT_EQ(d.verdict, ClaimVerdict::kNo);
+    EXPECT_NEAR(d.lead_lo, 1.0, 1e-12);
+    EXPECT_NEAR(d.lead_hi, 10.0, 1e-12);
+  }
+  EXPECT_EQ(DecideClaim(Rows({0.99, 0.97})).verdict, ClaimVerdict::kNotMaterial);
+}
+
+TEST(DecideClaim, CrossingFrontsByWhoseAdvantageIsMaterial) {
+  EXPECT_EQ(DecideClaim(Rows({1.02, 0.98})).verdict, ClaimVerdict::kNotMaterial);
+  EXPECT_EQ(DecideClaim(Rows({1.02, 0.90})).verdict, ClaimVerdict::kNo);
+  EXPECT_EQ(DecideClaim(Rows({1.20, 0.98})).verdict, ClaimVerdict::kMostlyYes);
+  EXPECT_EQ(DecideClaim(Rows({1.20, 0.90})).verdict, ClaimVerdict::kDepends);
+  const ClaimDecision d = DecideClaim(Rows({1.2, 1.005, 0.9}));
+  EXPECT_EQ(d.shape, FrontShape::kCrossing);
+  EXPECT_EQ(d.q.n, 3);
+  EXPECT_EQ(d.q.close, 1);
+  EXPECT_EQ(d.q.e_smc_best, 1.0);
+  EXPECT_EQ(d.q.e_pid_best, 3.0);
+  // A tie at every effort is no front ahead: crossing, and nothing material.
+  EXPECT_EQ(DecideClaim(Rows({1.0, 1.0})).shape, FrontShape::kCrossing);
+  EXPECT_EQ(DecideClaim(Rows({1.0, 1.0})).verdict, ClaimVerdict::kNotMaterial);
+}
+
+FrontPointDoc Point(double effort, double rmse, bool feasible = true, bool dominated = false) {
+  FrontPointDoc p;
+  p.effort = effort;
+  p.rmse_deg = rmse;
+  p.feasible = feasible;
+  p.dominated = dominated;
+  return p;
+}
+
+TEST(FrontFindings, InterpolationLeastRmseAndCheapestUseTheFeasibleFront) {
+  FrontDoc f;
+  f.points = {Point(1, 4), Point(3, 2), Point(2, 1, false), Point(2.5, 3.5, true, true)};
+  EXPECT_DOUBLE_EQ(FrontRmseAt(f, 2), 3.0);  // halfway from (1, 4) to (3, 2); the infeasible point is skipped
+  EXPECT_TRUE(std::isnan(FrontRmseAt(f, 0.5)));
+  EXPECT_TRUE(std::isnan(FrontRmseAt(f, 3.5)));
+  ASSERT_NE(LeastRmsePoint(f), nullptr);
+  EXPECT_EQ(LeastRmsePoint(f)->effort, 3);
+  EXPECT_EQ(CheapestWithin(f, 3.6), 2.5);  // a dominated but feasible point of the sweep counts
+  EXPECT_EQ(CheapestWithin(f, 0.5), HUGE_VAL);
+}
+
+GainSetRow Row(const std::string& set, const std::string& controller, double p50, double tv, double fail = 0.05) {
+  GainSetRow r;
+  r.set = set;
+  r.controller = controller;
+  r.m.rmse_p50 = p50;
+  r.m.tv_mean = tv;
+  r.m.fail_probability = fail;
+  return r;
+}
+
+PairedComparison Paired(double lo, double hi, long fail_only_set = 0, long fail_only_base = 0) {
+  PairedComparison p;
+  p.pairs = 100;
+  p.mean_diff = (lo + hi) / 2;
+  p.lo = lo;
+  p.hi = hi;
+  p.fail_only_set = fail_only_set;
+  p.fail_only_base = fail_only_base;
+  p.mcnemar_p = McNemarExact(fail_only_set, fail_only_base);
+  return p;
+}
+
+HeldOutComparison Comparison(const std::vector<std::pair<std::string, PairedComparison>>& pid_sets) {
+  HeldOutComparison c;
+  c.baseline = "paper";
+  c.baseline_title = "paper's gains";
+  for (const auto& [title, p] : pid_sets) c.sets.push_back({title, title, {{"pid", p}}});
+  return c;
+}
+
+TEST(PickGainSet, TheQualifyingSetOfLeastMedianRmseElseTheBaseline) {
+  const std::vector<GainSetRow> rows = {Row("paper's gains", "pid", 2.0, 100), Row("a", "pid", 1.5, 120),
+                                        Row("b", "pid", 1.2, 150), Row("c", "pid", 1.0, 90),
+                                        Row("d", "pid", 0.9, 250), Row("e", "pid", 0.8, 100)};
+  // a and b qualify, c's interval straddles zero, d chatters (2.5 x), e loses control in 9 runs the baseline holds.
+  const HeldOutComparison c = Comparison({{"a", Paired(-0.6, -0.4)},
+                                          {"b", Paired(-0.9, -0.7)},
+                                          {"c", Paired(-0.5, 0.1)},
+                                          {"d", Paired(-1.1, -0.9)},
+                                          {"e", Paired(-1.2, -1.0, 9, 0)}});
+  const GainPick pick = PickGainSet("pid", rows, c);
+  ASSERT_NE(pick.baseline, nullptr);
+  EXPECT_EQ(pick.baseline->set, "paper's gains");
+  ASSERT_NE(pick.taken, nullptr);
+  EXPECT_EQ(pick.taken->set, "b");
+  ASSERT_NE(pick.paired, nullptr);
+  EXPECT_EQ(pick.paired->lo, -0.9);
+  ASSERT_EQ(pick.refused.size(), 3u);
+  EXPECT_EQ(pick.refused[0].row->set, "c");
+  EXPECT_EQ(pick.refused[0].why, GainPick::Why::kRmse);
+  EXPECT_EQ(pick.refused[1].row->set, "d");
+  EXPECT_EQ(pick.refused[1].why, GainPick::Why::kChatter);
+  EXPECT_EQ(pick.refused[2].row->set, "e");
+  EXPECT_EQ(pick.refused[2].why, GainPick::Why::kLossOfControl);
+
+  // Nothing qualifies: the baseline, with no comparison of its own.
+  const GainPick none = PickGainSet("pid", rows, Comparison({{"c", Paired(-0.5, 0.1)}}));
+  EXPECT_EQ(none.taken, none.baseline);
+  EXPECT_EQ(none.paired, nullptr);
+}
+
+TEST(PickGainSet, WithoutAComparisonTheLeastLossOfControlThenTheLeastMedianRmse) {
+  const std::vector<GainSetRow> rows = {Row("x", "aismc", 1.0, 1, 0.05), Row("y", "aismc", 2.0, 1, 0.02),
+                                        Row("z", "aismc", 1.5, 1, 0.02), Row("w", "pid", 0.1, 1, 0.0)};
+  const GainPick pick = PickGainSet("aismc", rows, std::nullopt);
+  EXPECT_EQ(pick.baseline, nullptr);
+  ASSERT_NE(pick.taken, nullptr);
+  EXPECT_EQ(pick.taken->set, "z");
+  EXPECT_EQ(PickGainSet("none", rows, std::nullopt).taken, nullptr);
+}
+
+}  // namespace
+}  // namespace tra::optimize
