@@ -1,6 +1,30 @@
 #include "model/options.hpp"
 
 namespace tra {
+
+const std::vector<std::pair<std::string, ControllerType>>& ControllerChoices() {
+  static const std::vector<std::pair<std::string, ControllerType>> choices = {{"pid", ControllerType::kPid},
+                                                                              {"aismc", ControllerType::kAismc}};
+  return choices;
+}
+
+const std::vector<ControllerGain>& ControllerGains() {
+  using C = ControllerParams;
+  using config::Bounds;
+  const ControllerType pid = ControllerType::kPid, aismc = ControllerType::kAismc;
+  static const std::vector<ControllerGain> gains = {
+      {"kP", "1/s^2", "PID proportional gain", pid, &C::kP, Bounds::NonNegative()},
+      {"kI", "1/s^3", "PID integral gain", pid, &C::kI, Bounds::NonNegative()},
+      {"kD", "1/s", "PID derivative gain", pid, &C::kD, Bounds::NonNegative()},
+      {"k1", "1/s", "AISMC surface gain on e", aismc, &C::k1, Bounds::Positive()},
+      {"k2", "1/s^2", "AISMC surface gain on the integral of e", aismc, &C::k2, Bounds::Positive()},
+      {"C", "rad/s^2", "AISMC switching gain", aismc, &C::C, Bounds::NonNegative()},
+      {"Gamma", "rad/s", "AISMC boundary layer of sat(s, Gamma)", aismc, &C::Gamma, Bounds::Positive()},
+      {"gamma", "1/s", "AISMC adaptation gain, f_hat' = gamma s", aismc, &C::gamma, Bounds::NonNegative()},
+  };
+  return gains;
+}
+
 namespace {
 
 using config::Bounds;
@@ -11,13 +35,28 @@ using P = Params;
 // enough that products with the states and the limits stay finite.
 constexpr double kMaxGain = 1e9;
 
-// A gain whose rule depends on the controller in use (Params::Validate).
-ParamsOption Gain(std::string name, std::string unit, std::string help, double ControllerParams::*field,
-                  std::string rule) {
-  ParamsOption o = config::Real<P>(std::move(name), std::move(unit), std::move(help), Field(&P::controller, field),
+// A gain's option: finite and within the sanity bound always, and its rule
+// with the controller whose law it enters ("> 0 with controller.type=aismc").
+ParamsOption Gain(const ControllerGain& g) {
+  const std::string name = "controller." + g.name;
+  ParamsOption o = config::Real<P>(name, g.unit, g.help, Field(&P::controller, g.field),
                                    Bounds::Closed(-kMaxGain, kMaxGain));
-  o.rule = std::move(rule) + ", <= 1e9";
+  o.rule = g.rule.Text() + " with controller.type=" + ControllerName(g.controller) + ", <= 1e9";
+  const auto sanity = o.check;
+  o.check = [sanity, name, g](const P& p) {
+    sanity(p);
+    if (p.controller.type != g.controller) return;
+    const std::string broken = g.rule.Broken(p.controller.*(g.field));
+    if (!broken.empty()) config::Fail(name, broken, p.controller.*(g.field));
+  };
   return o;
+}
+
+std::vector<ParamsOption> Gains(ControllerType type) {
+  std::vector<ParamsOption> out;
+  for (const ControllerGain& g : ControllerGains())
+    if (g.controller == type) out.push_back(Gain(g));
+  return out;
 }
 
 // An option of the realistic actuator and controller (docs/model.md 7): written
@@ -70,21 +109,14 @@ std::vector<ParamsOption> PlantAndMass() {
 
 std::vector<ParamsOption> Controller() {
   using C = ControllerParams;
-  const std::string pid = ">= 0 with controller.type=pid", aismc_pos = "> 0 with controller.type=aismc",
-                    aismc_nonneg = ">= 0 with controller.type=aismc";
-  return {
+  std::vector<ParamsOption> out = {
       config::Choice<P, ControllerType>("controller.type", "controller", Field(&P::controller, &C::type),
-                                        {{"pid", ControllerType::kPid}, {"aismc", ControllerType::kAismc}}),
+                                        ControllerChoices()),
       config::Real<P>("controller.sample_time", "s", "sample time Ts of the zero-order-hold controller; 0 = continuous",
-                      Field(&P::controller, &C::sample_time), Bounds::Closed(0, 1e3)),
-      Gain("controller.kP", "1/s^2", "PID proportional gain", &C::kP, pid),
-      Gain("controller.kI", "1/s^3", "PID integral gain", &C::kI, pid),
-      Gain("controller.kD", "1/s", "PID derivative gain", &C::kD, pid),
-      Gain("controller.k1", "1/s", "AISMC surface gain on e", &C::k1, aismc_pos),
-      Gain("controller.k2", "1/s^2", "AISMC surface gain on the integral of e", &C::k2, aismc_pos),
-      Gain("controller.C", "rad/s^2", "AISMC switching gain", &C::C, aismc_nonneg),
-      Gain("controller.Gamma", "rad/s", "AISMC boundary layer of sat(s, Gamma)", &C::Gamma, aismc_pos),
-      Gain("controller.gamma", "1/s", "AISMC adaptation gain, f_hat' = gamma s", &C::gamma, aismc_nonneg),
+                      Field(&P::controller, &C::sample_time), Bounds::Closed(0, 1e3))};
+  for (const ControllerType type : {ControllerType::kPid, ControllerType::kAismc})
+    for (auto& o : Gains(type)) out.push_back(std::move(o));
+  std::vector<ParamsOption> rest = {
       config::Choice<P, Adaptation>("controller.adaptation",
                                     "f_hat law: gradient f_hat' = gamma s; algebraic f_hat = s; none f_hat = 0",
                                     Field(&P::controller, &C::adaptation),
@@ -102,6 +134,8 @@ std::vector<ParamsOption> Controller() {
                                          Field(&P::controller, &C::delay_samples), Bounds::Closed(0, 100000)),
                 [](const P& p) { return p.controller.delay_samples != 0; }),
   };
+  for (auto& o : rest) out.push_back(std::move(o));
+  return out;
 }
 
 std::vector<ParamsOption> SensorAndReference() {

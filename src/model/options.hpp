@@ -4,6 +4,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -13,6 +15,24 @@
 namespace tra {
 
 using ParamsOption = config::Option<Params>;
+
+/// The controllers by their option names (controller.type, optimize.controller): pid, aismc.
+const std::vector<std::pair<std::string, ControllerType>>& ControllerChoices();
+
+/// A gain of one controller: option controller.<name>, the controller whose
+/// law it enters, and the rule it must meet with that controller (with the
+/// other it need only be finite and within the sanity bound of 1e9).
+struct ControllerGain {
+  std::string name;  ///< "k1", as in docs/model.md
+  std::string unit;
+  std::string help;
+  ControllerType controller;
+  double ControllerParams::*field;
+  config::Bounds rule;  ///< >= 0 or > 0
+};
+
+/// Every gain of both controllers, in the order of the table: kP, kI, kD, k1, k2, C, Gamma, gamma.
+const std::vector<ControllerGain>& ControllerGains();
 
 /// Every option of docs/model.md, in section order.
 const config::OptionTable<Params>& ModelOptions();

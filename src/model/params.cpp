@@ -19,28 +19,6 @@ bool Divides(double total, double step) {
   return n >= 1 && std::fabs(n * step - total) <= 1e-9 * total;
 }
 
-// The gains of the controller in use (the others need only be finite, which
-// the table checks: they are reported among the resolved parameters).
-void CheckGains(const ControllerParams& c) {
-  auto non_negative = [](const char* name, double v) {
-    if (!(v >= 0)) Fail(name, "be >= 0", v);
-  };
-  auto positive = [](const char* name, double v) {
-    if (!(v > 0)) Fail(name, "be > 0", v);
-  };
-  if (c.type == ControllerType::kPid) {
-    non_negative("controller.kP", c.kP);
-    non_negative("controller.kI", c.kI);
-    non_negative("controller.kD", c.kD);
-  } else {
-    positive("controller.k1", c.k1);
-    positive("controller.k2", c.k2);
-    non_negative("controller.C", c.C);
-    positive("controller.Gamma", c.Gamma);
-    non_negative("controller.gamma", c.gamma);
-  }
-}
-
 void CheckMass(const MassParams& mass) {
   const std::string l_max = FormatDouble(mass.l_max);
   if (std::fabs(mass.l_init) > mass.l_max)
@@ -107,7 +85,6 @@ long Params::GridIntervals() const { return std::lround(sim.t_end / GridStep());
 void Params::Validate() const {
   ModelOptions().Check(*this);
   CheckMass(mass);
-  CheckGains(controller);
   // Before anything divides by the grid step: t_end / step can be far beyond a long (1e21 for a
   // step of 1e-20 s), where GridIntervals() would overflow. The step that makes too many names itself.
   if (!(sim.t_end / GridStep() <= 1e8)) {

@@ -10,20 +10,25 @@
 
 namespace tra::montecarlo {
 
+const std::vector<std::pair<std::string, Sampling>>& SamplingChoices() {
+  static const std::vector<std::pair<std::string, Sampling>> choices = {
+      {"random", Sampling::kRandom}, {"lhs", Sampling::kLhs}, {"sobol", Sampling::kSobol}};
+  return choices;
+}
+
 const char* SamplingName(Sampling sampling) {
-  switch (sampling) {
-    case Sampling::kRandom: return "random";
-    case Sampling::kLhs: return "lhs";
-    case Sampling::kSobol: return "sobol";
-  }
+  for (const auto& [name, value] : SamplingChoices())
+    if (value == sampling) return name.c_str();
   return "?";
 }
 
 Sampling ParseSampling(const std::string& name) {
-  if (name == "random") return Sampling::kRandom;
-  if (name == "lhs") return Sampling::kLhs;
-  if (name == "sobol") return Sampling::kSobol;
-  throw std::invalid_argument("must be one of random|lhs|sobol, is '" + name + "'");
+  std::string names;
+  for (const auto& [text, value] : SamplingChoices()) {
+    if (name == text) return value;
+    names += (names.empty() ? "" : "|") + text;
+  }
+  throw std::invalid_argument("must be one of " + names + ", is '" + name + "'");
 }
 
 void SobolPoint(std::uint64_t i, std::size_t d, std::uint64_t* out) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "montecarlo/random.hpp"
@@ -24,6 +25,9 @@ enum class Design {
   kPlain,     ///< run i is point i of the sampling
   kSaltelli,  ///< the Saltelli design of sobol.hpp: run n (k + 2) + s is slot s of base point n (2k dimensions)
 };
+
+/// The samplings by their option names (mc.sampling, optimize.uncertain_sampling): random, lhs, sobol.
+const std::vector<std::pair<std::string, Sampling>>& SamplingChoices();
 
 /// "random", "lhs", "sobol".
 const char* SamplingName(Sampling sampling);

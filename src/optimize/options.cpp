@@ -6,6 +6,7 @@
 
 #include "base/number.hpp"
 #include "base/text.hpp"
+#include "model/options.hpp"
 #include "optimize/gains.hpp"
 
 namespace tra::optimize {
@@ -16,6 +17,37 @@ using config::Field;
 using config::Fail;
 
 using O = OptimizeOptions;
+
+// optimize.controller: one of the model's controllers (controller.type's
+// choices), or empty for the study's controller.type.
+config::Option<O> ControllerOption() {
+  config::Option<O> o = config::Named<O>("optimize.controller", "-",
+                                         "controller to tune; empty: the study's controller.type");
+  for (const auto& [name, type] : ControllerChoices()) o.choices += (o.choices.empty() ? "" : "|") + name;
+  const std::string choices = o.choices;
+  o.set = [choices](O& t, const std::string& v) {
+    const std::string w = Trim(v);
+    if (w.empty()) {
+      t.controller.reset();
+      return;
+    }
+    for (const auto& [name, type] : ControllerChoices())
+      if (w == name) {
+        t.controller = type;
+        return;
+      }
+    throw std::invalid_argument("optimize.controller must be one of " + choices +
+                                " (or empty: the study's controller.type), is '" + v + "'");
+  };
+  o.get = [](const O& t) { return t.controller ? std::string(ControllerName(*t.controller)) : std::string(); };
+  o.json = [get = o.get](const O& t) { return nlohmann::json(get(t)); };
+  return o;
+}
+
+const std::vector<std::pair<std::string, Trade>>& TradeChoices() {
+  static const std::vector<std::pair<std::string, Trade>> choices = {{"effort", Trade::kEffort}, {"tv_u", Trade::kTvU}};
+  return choices;
+}
 
 std::vector<config::Option<O>> Objective() {
   using config::Real;
@@ -36,8 +68,8 @@ std::vector<config::Option<O>> Objective() {
       uncertain,
       config::Integer<O, long>("optimize.uncertain_samples", "-", "M samples of the uncertain inputs per scenario",
                                Field(&O::uncertain_samples), Bounds::AtLeast(1)),
-      config::Text<O>("optimize.uncertain_sampling", "-", "sampler of the uncertain inputs: random, lhs or sobol",
-                      Field(&O::uncertain_sampling)),
+      config::Choice<O, montecarlo::Sampling>("optimize.uncertain_sampling", "sampler of the uncertain inputs",
+                                              Field(&O::uncertain_sampling), montecarlo::SamplingChoices()),
       config::Integer<O, long>("optimize.uncertain_seed", "-",
                                "seed of the uncertain samples; the noise of seed k of sample d is the Monte Carlo's "
                                "run noise seed of (uncertain_seed + k, d)",
@@ -49,8 +81,7 @@ std::vector<config::Option<O>> Objective() {
       config::OptionalReal<O>("optimize.max_fail_probability", "-",
                               "chance constraint: the fraction of samples that fail optimize.fail_if <= this (none = off)",
                               Field(&O::max_fail_probability), Bounds::NonNegative().AtMost(1)),
-      config::Text<O>("optimize.controller", "-", "controller to tune, pid|aismc; empty: the study's controller.type",
-                      Field(&O::controller)),
+      ControllerOption(),
       config::List<O>("optimize.params", "-",
                       "gains to vary, comma-separated (kP,kI,kD | k1,k2,C,Gamma,gamma); empty: every gain that acts "
                       "on the law (gamma only with adaptation=gradient, Gamma only with switching=sat)",
@@ -259,11 +290,11 @@ config::OptionTable<ParetoOptions> MakeParetoTable() {
       Real<P>("pareto.rmse_slack", "-",
               "the front's least-RMSE end: the least effort with mean RMSE within (1 + this) of the least RMSE found",
               Field(&P::rmse_slack), Bounds::NonNegative().Below(1)),
-      config::Text<P>("pareto.trade", "-",
-                      "what the front trades RMSE against: effort (the mean of the integral of u^2) or tv_u (the mean "
-                      "total variation of u: the sensor noise passed to the actuator, chattering); the sweep bounds "
-                      "its mean over the set",
-                      Field(&P::trade)),
+      config::Choice<P, Trade>("pareto.trade",
+                               "what the front trades RMSE against: effort (the mean of the integral of u^2) or tv_u "
+                               "(the mean total variation of u: the sensor noise passed to the actuator, chattering); "
+                               "the sweep bounds its mean over the set",
+                               Field(&P::trade), TradeChoices()),
   });
 }
 
@@ -279,7 +310,11 @@ void CheckNames(const std::string& option, const std::vector<std::string>& names
 }
 
 bool IsGain(const std::string& name) { return FindGain(name) != nullptr; }
-bool IsController(const std::string& name) { return name == "pid" || name == "aismc"; }
+bool IsController(const std::string& name) {
+  for (const auto& [known, type] : ControllerChoices())
+    if (name == known) return true;
+  return false;
+}
 
 }  // namespace
 
@@ -303,12 +338,16 @@ std::string StatisticName(Statistic s) {
   return "";
 }
 
+std::string TradeName(Trade trade) {
+  for (const auto& [name, value] : TradeChoices())
+    if (value == trade) return name;
+  return "?";
+}
+
 std::string NormalizationName(Normalization n) { return n == Normalization::kScenario ? "scenario" : "set"; }
 
 void OptimizeOptions::Validate() const {
   OptimizeTable().Check(*this);
-  if (!controller.empty() && !IsController(controller))
-    Fail("optimize.controller", "be pid or aismc (or empty: the study's controller.type)", "'" + controller + "'");
   CheckNames("optimize.params", params, IsGain,
              "gains: " + GainNames(ControllerType::kPid) + ", " + GainNames(ControllerType::kAismc), "gain");
   if (w_rmse == 0 && w_effort == 0 && w_tv == 0)
@@ -319,8 +358,6 @@ void OptimizeOptions::Validate() const {
     throw config::InvalidOption("optimize.max_evals",
                                 "optimize.max_evals, max_time, xtol_rel, xtol_abs, ftol_rel, ftol_abs are all 0: the "
                                 "optimisation would never stop");
-  if (uncertain_sampling != "random" && uncertain_sampling != "lhs" && uncertain_sampling != "sobol")
-    Fail("optimize.uncertain_sampling", "be random, lhs or sobol", "'" + uncertain_sampling + "'");
   if (max_fail_probability && fail_if.empty())
     throw config::InvalidOption("optimize.max_fail_probability",
                                 "optimize.max_fail_probability needs optimize.fail_if (what counts as a failure)");
@@ -339,9 +376,9 @@ void ParetoOptions::Validate() const {
   ParetoTable().Check(*this);
   if (controllers.empty())
     throw config::InvalidOption("pareto.controllers", "pareto.controllers must name at least one controller");
-  CheckNames("pareto.controllers", controllers, IsController, "pid, aismc", "controller");
-  if (trade != "effort" && trade != "tv_u")
-    throw config::InvalidOption("pareto.trade", "pareto.trade must be one of effort|tv_u, is '" + trade + "'");
+  std::string known;
+  for (const auto& [name, type] : ControllerChoices()) known += (known.empty() ? "" : ", ") + name;
+  CheckNames("pareto.controllers", controllers, IsController, known, "controller");
 }
 
 }  // namespace tra::optimize

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "config/option.hpp"
+#include "model/params.hpp"
+#include "montecarlo/sampler.hpp"
 
 namespace tra::optimize {
 
@@ -35,7 +37,7 @@ constexpr double kDefaultWtv = 0.1;
 
 /// `[optimize]`: the objective, the constraints, the algorithm and its stopping rules.
 struct OptimizeOptions {
-  std::string controller;               ///< `optimize.controller` pid|aismc; empty: the study's controller.type
+  std::optional<ControllerType> controller;  ///< `optimize.controller` pid|aismc; none: the study's controller.type
   std::vector<std::string> params;      ///< `optimize.params`; empty: every gain that acts on the law
   std::map<std::string, double> lower;  ///< `optimize.lower.<gain>`, only those given
   std::map<std::string, double> upper;  ///< `optimize.upper.<gain>`, only those given
@@ -79,7 +81,7 @@ struct OptimizeOptions {
   long widen_rounds = 2;                ///< `optimize.widen_rounds`: at most this many re-runs with widened bounds
   std::string uncertain;                ///< `optimize.uncertain`: a study file whose [uncertain] section is sampled; empty: nominal
   long uncertain_samples = 16;          ///< `optimize.uncertain_samples` M per scenario, the same for every candidate
-  std::string uncertain_sampling = "sobol";  ///< `optimize.uncertain_sampling` random|lhs|sobol
+  montecarlo::Sampling uncertain_sampling = montecarlo::Sampling::kSobol;  ///< `optimize.uncertain_sampling`
   long uncertain_seed = 1;              ///< `optimize.uncertain_seed`: the sampler's and the noise seeds' base
   std::string fail_if;                  ///< `optimize.fail_if`: a sample fails when a clause holds (as mc.fail_if)
   std::optional<double> max_fail_probability;  ///< `optimize.max_fail_probability`: chance constraint on fail_if
@@ -93,6 +95,14 @@ struct OptimizeOptions {
   void Validate() const;
 };
 
+/// What a front trades RMSE against (`pareto.trade`).
+enum class Trade {
+  kEffort,  ///< the mean effort, the integral of u^2
+  kTvU,     ///< the mean total variation of u (chattering)
+};
+/// "effort", "tv_u".
+std::string TradeName(Trade trade);
+
 /// `[pareto]`: the RMSE-effort front by an epsilon-constraint sweep.
 struct ParetoOptions {
   long points = 15;                     ///< `pareto.points` per controller, both ends included
@@ -103,7 +113,7 @@ struct ParetoOptions {
   double xtol_rel = 1e-3;               ///< `pareto.xtol_rel` per point
   double step = 0.05;                   ///< `pareto.step`: initial step of the warm-started points, fraction of each range
   double rmse_slack = 2e-3;             ///< `pareto.rmse_slack`: the least-RMSE end is the least effort within this of the least RMSE
-  std::string trade = "effort";         ///< `pareto.trade`: what RMSE is traded against, effort | tv_u (chattering)
+  Trade trade = Trade::kEffort;         ///< `pareto.trade`
   void Validate() const;
 };
 

@@ -391,7 +391,7 @@ std::string ControllerIni(const ControllerParams& controller) {
 
 std::string SetupIni(const Setup& setup, const Problem& problem, const std::string& header) {
   OptimizeOptions o = setup.options;
-  o.controller = ControllerName(problem.controller);
+  o.controller = problem.controller;
   o.params = problem.GainNameList();
   o.lower.clear();
   o.upper.clear();

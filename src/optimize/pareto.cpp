@@ -235,7 +235,7 @@ ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const Pa
                        const ProgressFn& progress, SampleFunction samples, const DriverHooks& hooks) {
   ParetoFront front;
   front.controller = problem.controller;
-  front.tv = pareto.trade == "tv_u";
+  front.tv = pareto.trade == Trade::kTvU;
   front.problem = std::move(problem);
   threads = ResolveThreads(threads);
   front.threads = threads;
@@ -298,8 +298,9 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                 const ParetoOptions& pareto) {
   json j;
   j["tool"] = "tra pareto";
-  const std::string cost = pareto.trade == "tv_u" ? "TV(u)" : "effort";
-  j["trade"] = pareto.trade;
+  const bool tv = pareto.trade == Trade::kTvU;
+  const std::string cost = tv ? "TV(u)" : "effort";
+  j["trade"] = TradeName(pareto.trade);
   j["method"] =
       "epsilon-constraint: (0) the least mean RMSE over the scenario set from the study's gains; (1) the knee: the "
       "least mean " + cost + " with the mean RMSE within rmse_slack of (0); (points) the least mean " + cost +
@@ -354,13 +355,13 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
   j["fronts"] = fs;
   json cmp = json::array();
   for (const auto& row : comparison) {
-    json r = {{pareto.trade, row.effort}};
+    json r = {{TradeName(pareto.trade), row.effort}};
     for (size_t i = 0; i < fronts.size(); ++i)
       r[std::string(ControllerName(fronts[i].controller)) + "_rmse_deg"] = Num(RadToDeg(row.rmse_rad[i]));
     cmp.push_back(r);
   }
-  j[pareto.trade == "tv_u" ? "equal_tv_u" : "equal_effort"] = cmp;
-  if (pareto.trade == "tv_u") j["equal_effort"] = json::array();
+  j[tv ? "equal_tv_u" : "equal_effort"] = cmp;
+  if (tv) j["equal_effort"] = json::array();
   return j;
 }
 

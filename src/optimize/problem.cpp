@@ -56,8 +56,7 @@ bool IsValidGainValue(const Problem& problem, size_t i, double value) {
 }
 
 ControllerType SelectedController(const OptimizeOptions& options, const Params& study) {
-  if (options.controller.empty()) return study.controller.type;
-  return options.controller == "pid" ? ControllerType::kPid : ControllerType::kAismc;
+  return options.controller.value_or(study.controller.type);
 }
 
 Problem BuildProblem(const OptimizeOptions& options, const Params& study, std::vector<Scenario> scenarios) {

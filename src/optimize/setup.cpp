@@ -46,7 +46,7 @@ std::shared_ptr<const RobustSet> LoadRobustSet(const OptimizeOptions& options) {
   if (study.inputs.empty())
     throw UsageError("optimize.uncertain: " + options.uncertain + " has no [uncertain] section (nothing to sample)");
   set->inputs = study.inputs;
-  set->sampling = montecarlo::ParseSampling(options.uncertain_sampling);
+  set->sampling = options.uncertain_sampling;
   set->seed = static_cast<std::uint64_t>(options.uncertain_seed);
   set->fail_if = AsUsage("optimize.fail_if", [&] { return montecarlo::ParseRequirements(options.fail_if); });
   return set;
@@ -55,7 +55,7 @@ std::shared_ptr<const RobustSet> LoadRobustSet(const OptimizeOptions& options) {
 Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller,
                     std::optional<std::vector<std::string>> params, std::vector<std::string>* notes) {
   OptimizeOptions options = setup.options;
-  if (controller) options.controller = *controller == ControllerType::kPid ? "pid" : "aismc";
+  if (controller) options.controller = *controller;
   if (params) options.params = *params;
   std::vector<Scenario> scenarios;
   std::map<std::string, int> names;

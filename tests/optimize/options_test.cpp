@@ -3,6 +3,8 @@
 // to the same options through the same Program_options parsing.
 #include "optimize/options.hpp"
 
+#include "model/options.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -72,7 +74,8 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   // Every option away from its default (but max_overshoot_pct, left unset),
   // so that one the section leaves out reads back as its default and differs.
   OptimizeOptions o;
-  o.controller = "pid";
+  o.controller = ControllerType::kPid;
+  o.uncertain_sampling = montecarlo::Sampling::kLhs;
   o.params = {"kP", "kD"};
   o.scenarios = {"/studies/a.ini", "/studies/b.ini"};  // absolute: a file's relative ones are taken beside it
   o.seeds = 3;
@@ -119,7 +122,6 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   cli::Invocation inv = cli::ParseArgs({file.string()}, {}, {&group});
   inv.Load({&group});
   std::filesystem::remove(file);
-  EXPECT_EQ(back.controller, "pid");
   EXPECT_EQ(back.params, (std::vector<std::string>{"kP", "kD"}));
   EXPECT_EQ(back.scenarios, (std::vector<std::string>{"/studies/a.ini", "/studies/b.ini"}));
   EXPECT_EQ(back.seeds, 3);
@@ -129,6 +131,8 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   EXPECT_EQ(back.statistic, Statistic::kMeanStd);
   EXPECT_EQ(back.std_k, 1.5);
   EXPECT_EQ(back.normalize, Normalization::kSet);
+  EXPECT_EQ(back.controller, ControllerType::kPid);
+  EXPECT_EQ(back.uncertain_sampling, montecarlo::Sampling::kLhs);
   EXPECT_FALSE(back.max_overshoot_pct.has_value());
   EXPECT_EQ(back.max_saturated_fraction, std::optional<double>(0.25));
   EXPECT_EQ(back.max_abs_u, std::optional<double>(25));
@@ -158,6 +162,76 @@ TEST(OptimizeOptions, TheResolvedSectionReadsBackToTheSameOptions) {
   EXPECT_EQ(back.upper, (std::map<std::string, double>{{"kD", 300.5}}));
   // The section of what was read is the section written.
   EXPECT_EQ(OptimizeTable().Ini(back), OptimizeTable().Ini(o));
+}
+
+// optimize.controller, optimize.uncertain_sampling and pareto.trade are
+// choices of the one list each (the model's controllers, the Monte Carlo's
+// samplings): --help shows it, a word outside it is refused naming it.
+TEST(OptimizeOptions, ChoicesComeFromTheOneListOfEach) {
+  const auto* controller = OptimizeTable().Find("optimize.controller");
+  const auto* sampling = OptimizeTable().Find("optimize.uncertain_sampling");
+  const auto* trade = ParetoTable().Find("pareto.trade");
+  ASSERT_TRUE(controller && sampling && trade);
+  EXPECT_EQ(controller->choices, ModelOptions().Find("controller.type")->choices);
+  EXPECT_EQ(controller->choices, "pid|aismc");
+  EXPECT_EQ(sampling->choices, "random|lhs|sobol");
+  EXPECT_EQ(trade->choices, "effort|tv_u");
+  OptimizeOptions o;
+  controller->set(o, "aismc");
+  EXPECT_EQ(o.controller, ControllerType::kAismc);
+  EXPECT_EQ(controller->get(o), "aismc");
+  controller->set(o, " ");
+  EXPECT_FALSE(o.controller.has_value()) << "empty: the study's controller.type";
+  EXPECT_EQ(controller->get(o), "");
+  try {
+    controller->set(o, "lqr");
+    FAIL() << "took lqr";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("optimize.controller must be one of pid|aismc"), std::string::npos) << e.what();
+  }
+  for (const auto& [name, value] : montecarlo::SamplingChoices()) {
+    sampling->set(o, name);
+    EXPECT_EQ(o.uncertain_sampling, value);
+  }
+  EXPECT_THROW(sampling->set(o, "halton"), std::invalid_argument);
+  ParetoOptions p;
+  trade->set(p, "tv_u");
+  EXPECT_EQ(p.trade, Trade::kTvU);
+  EXPECT_EQ(TradeName(p.trade), "tv_u");
+  EXPECT_THROW(trade->set(p, "overshoot"), std::invalid_argument);
+}
+
+// A gain's rule with its own controller is stated once, in the model's table
+// (its --help rule), and enforced from there: Gamma > 0 with the AISMC only.
+TEST(Gains, TheRuleOfAGainIsTheTablesAndHoldsWithItsControllerOnly) {
+  EXPECT_EQ(ModelOptions().Find("controller.Gamma")->rule, "> 0 with controller.type=aismc, <= 1e9");
+  EXPECT_EQ(ModelOptions().Find("controller.kD")->rule, ">= 0 with controller.type=pid, <= 1e9");
+  Params p;
+  p.controller.type = ControllerType::kAismc;
+  p.controller.Gamma = 0;
+  try {
+    ModelOptions().Check(p);
+    FAIL() << "Gamma = 0 with the AISMC";
+  } catch (const config::InvalidOption& e) {
+    EXPECT_EQ(std::string(e.what()), "controller.Gamma must be > 0, is 0");
+    EXPECT_EQ(e.option(), "controller.Gamma");
+  }
+  p.controller.type = ControllerType::kPid;
+  EXPECT_NO_THROW(p.Validate()) << "a gain of the other controller need only be finite";
+  p.controller.kI = -1;
+  EXPECT_THROW(p.Validate(), config::InvalidOption);
+}
+
+// The gains an optimisation varies are the model's: the same names, units
+// and controllers, in the table's order.
+TEST(Gains, NamesUnitsAndControllersAreTheModelsOwn) {
+  ASSERT_EQ(Gains().size(), ControllerGains().size());
+  for (size_t i = 0; i < Gains().size(); ++i) {
+    const auto* o = ModelOptions().Find("controller." + Gains()[i].name);
+    ASSERT_NE(o, nullptr) << Gains()[i].name;
+    EXPECT_EQ(Gains()[i].unit, o->unit);
+    EXPECT_EQ(Gains()[i].controller, ControllerGains()[i].controller);
+  }
 }
 
 TEST(Gains, DefaultBoundsHoldThePaperGainsAndLieInTheValidDomain) {

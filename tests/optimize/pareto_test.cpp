@@ -82,7 +82,7 @@ TEST(Pareto, TradedAgainstTvTheSameBowlGivesTheSameFrontOnTheTvAxis) {
   p.points = 6;
   p.max_evals = 400;
   p.xtol_rel = 1e-8;
-  p.trade = "tv_u";
+  p.trade = Trade::kTvU;
   const SampleFunction bowl = testing::Bowl(problem);
   const SampleFunction tv_bowl = [bowl](const std::vector<double>& x, long sample, int worker) {
     SampleOutcome out = bowl(x, sample, worker);
