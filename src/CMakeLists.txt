@@ -147,6 +147,7 @@ add_library(tra_optimize
   optimize/checkpoint.cpp
   optimize/commands.cpp
   optimize/crosscheck.cpp
+  optimize/convergence.cpp
   optimize/driver.cpp
   optimize/figures.cpp
   optimize/findings.cpp

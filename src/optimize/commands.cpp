@@ -64,16 +64,6 @@ void ValidationLine(const ValidationResult& v, std::ostream& out) {
       << "\n";
 }
 
-std::string MarginsText(const DesignMargins& m) {
-  if (!m.linearised) return std::string("no linearisation (") + m.reason + ")";
-  if (!m.stable) return std::string("UNSTABLE");
-  auto opt = [](const std::optional<double>& v, const char* unit) {
-    return v ? Significant(*v, 3) + unit : std::string("none");
-  };
-  return "GM " + opt(m.gain_margin_db, " dB") + ", PM " + opt(m.phase_margin_deg, " deg") + ", DM " +
-         opt(m.delay_margin_s, " s") + ", Ms " + Significant(m.peak_sensitivity, 3);
-}
-
 // The search, then (unless interrupted) the held-out check.
 OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHooks& hooks) {
   const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
@@ -129,6 +119,8 @@ std::string OptimizeResult::FullReport() const {
   for (const auto& s : outcome.stages)
     out << "  " << s.phase << " " << s.algorithm << ": " << s.code_name << " after " << s.evaluations
         << " evaluations (" << s.computed << " simulated) in " << Significant(s.wall_s, 4) << " s\n";
+  out << "  " << (outcome.convergence.converged ? "" : "WARNING: ") << outcome.convergence.Text()
+      << (outcome.convergence.converged ? "" : "; raise optimize.max_evals") << "\n";
   out << "  " << outcome.history.size() << " evaluations in " << Significant(outcome.wall_s, 4) << " s on "
       << outcome.threads << " thread(s): " << Significant(outcome.computed / outcome.wall_s, 4)
       << " evaluations/s, "
@@ -172,6 +164,8 @@ std::string OptimizeResult::Warnings() const {
   std::string text;
   if (!outcome.best_evaluation().feasible)
     text += "tra optimize: warning: no evaluated point met every constraint; best.ini holds the least violating one\n";
+  if (!outcome.convergence.converged)
+    text += "tra optimize: warning: " + outcome.convergence.Text() + "; raise optimize.max_evals\n";
   if (crosscheck_failed())
     text += "tra optimize: the cross-check with CVODE differs beyond the accuracy contract (result.json: crosscheck); "
             "run again with --sim.method=adams\n";
@@ -257,7 +251,10 @@ std::string ParetoCommandResult::FullReport() const {
       out << "  " << std::setw(2) << p.index << " " << std::left << std::setw(10) << p.kind << std::right << " RMSE "
           << Significant(RadToDeg(p.set.rmse_rad), 4) << " deg  effort " << Significant(p.set.effort, 6) << "  TV(u) "
           << Significant(p.set.tv_u, 5) << (p.feasible ? "" : "  infeasible") << (p.dominated ? "  dominated" : "")
-          << "\n";
+          << (p.convergence.still_falling ? "  NOT converged" : "") << "\n";
+    for (const auto& p : f.points)
+      if (p.convergence.still_falling)
+        out << "  WARNING: point " << p.index << ": " << p.convergence.Text() << "; raise pareto.max_evals (pareto.anchor_max_evals for an end)\n";
   }
   if (!result.comparison.empty()) {
     const bool tv = result.fronts.front().tv;
@@ -280,8 +277,16 @@ std::string ParetoCommandResult::FullReport() const {
 }
 
 std::string ParetoCommandResult::Warnings() const {
-  if (!crosscheck_failed()) return "";
-  return "tra pareto: the cross-check with CVODE differs beyond the accuracy contract (pareto.json: "
+  std::string text;
+  long still_falling = 0;
+  for (const auto& f : result.fronts)
+    for (const auto& p : f.points) still_falling += p.convergence.still_falling;
+  if (still_falling)
+    text += "tra pareto: warning: " + std::to_string(still_falling) + " point" + (still_falling == 1 ? "" : "s") +
+            " ran out of budget with the best J still falling (pareto.json: fronts[].points[].convergence); raise "
+            "pareto.max_evals\n";
+  if (!crosscheck_failed()) return text;
+  return text + "tra pareto: the cross-check with CVODE differs beyond the accuracy contract (pareto.json: "
          "fronts[].crosscheck); run again with --sim.method=adams\n";
 }
 

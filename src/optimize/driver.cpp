@@ -366,6 +366,8 @@ StageResult Driver::RunStage(const StageSettings& s, const std::vector<double>& 
   result.x = x;
   result.f = f;
   result.best = BestIndex(first, static_cast<long>(history_.size()));
+  result.first = first;
+  result.end = static_cast<long>(history_.size());
   return result;
 }
 

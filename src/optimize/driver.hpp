@@ -43,6 +43,7 @@ struct StageResult {
   std::vector<double> x;         ///< the point NLopt returned
   double f = 0;                  ///< and its value
   long best = -1;                ///< history index of the stage's best point
+  long first = -1, end = -1;     ///< its evaluations: history indices [first, end)
 };
 
 /// Called after each evaluation: the history so far and the best index.

@@ -95,7 +95,7 @@ struct GainPick {
   const PairedComparison* paired = nullptr;  ///< taken against the baseline; null when taken is the baseline
   enum class Why {
     kRmse,           ///< its RMSE change has an interval that does not lie below zero
-    kLossOfControl,  ///< it loses control significantly more often (McNemar at 5 %)
+    kLossOfControl,  ///< not shown to lose control at most kLossMargin more often (non-inferiority bound)
     kChatter,        ///< its mean TV(u) is more than twice the baseline's
   };
   struct Refusal {

@@ -92,15 +92,20 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
   return out;
 }
 
-double McNemarExact(long b, long c) {
-  const long n = b + c;
-  if (n == 0) return 1.0;
-  const long k = std::min(b, c);
-  // 2 P(X <= k), X ~ Binomial(n, 1/2), summed in logs (n may be thousands).
-  double tail = 0;
-  for (long i = 0; i <= k; ++i)
-    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) - n * std::log(2.0));
-  return std::min(1.0, 2 * tail);
+LossOfControlBound LossOfControlNonInferiority(long only_set, long only_base, long n, double margin) {
+  if (n < 1 || only_set < 0 || only_base < 0 || only_set + only_base > n)
+    throw std::invalid_argument("LossOfControlNonInferiority: discordant pairs " + std::to_string(only_set) + " + " +
+                                std::to_string(only_base) + " of " + std::to_string(n) + " runs");
+  constexpr double z95 = 1.6448536269514722, z80 = 0.8416212335729143;
+  const double b = only_set + 0.5, c = only_base + 0.5, m = static_cast<double>(n) + 2;
+  LossOfControlBound r;
+  r.margin = margin;
+  r.diff = static_cast<double>(only_set - only_base) / static_cast<double>(n);
+  const double d = (b - c) / m;
+  r.upper = d + z95 * std::sqrt(std::max(0.0, b + c - (b - c) * (b - c) / m)) / m;
+  r.detectable = (z95 + z80) * std::sqrt((only_set + only_base + 1.0) / m / static_cast<double>(n));
+  r.non_inferior = r.upper < margin;
+  return r;
 }
 
 PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::vector<HeldOutRun>& set,
@@ -123,7 +128,8 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
   }
   p.mean_diff = p.pairs ? sum / static_cast<double>(p.pairs) : std::numeric_limits<double>::quiet_NaN();
   boot.Interval(0, 0.95, p.lo, p.hi);
-  p.mcnemar_p = McNemarExact(p.fail_only_set, p.fail_only_base);
+  p.runs = static_cast<long>(base.size());
+  if (p.runs > 0) p.loss = LossOfControlNonInferiority(p.fail_only_set, p.fail_only_base, p.runs);
   return p;
 }
 
@@ -144,7 +150,9 @@ void to_json(nlohmann::json& out, const HeldOutComparison& c) {
   out["method"] =
       "run i of every folder is the same sample and noise; d = rmse(set) - rmse(baseline) over the runs both "
       "completed, its mean with the 95 % Poisson-bootstrap interval (4000 replicates); loss of control compared "
-      "by the runs that fail under one set only, exact two-sided McNemar test";
+      "by the runs that fail under one set only: the one-sided 95 % upper bound of p(set) - p(baseline) (Agresti-Min "
+      "adjusted Wald interval for matched pairs) must lie below the margin of 2 percentage points (non-inferiority), "
+      "with the smallest difference the runs could detect at 80 % power";
   out["sets"] = nlohmann::json::array();
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const auto& s : c.sets) {
@@ -157,7 +165,12 @@ void to_json(nlohmann::json& out, const HeldOutComparison& c) {
                                   {"worse_runs", p.worse},
                                   {"fail_only_set", p.fail_only_set},
                                   {"fail_only_baseline", p.fail_only_base},
-                                  {"mcnemar_p", p.mcnemar_p},
+                                  {"runs", p.runs},
+                                  {"loss_of_control_diff", num(p.loss.diff)},
+                                  {"loss_of_control_diff_upper95", num(p.loss.upper)},
+                                  {"loss_of_control_margin", p.loss.margin},
+                                  {"loss_of_control_detectable_diff", num(p.loss.detectable)},
+                                  {"loss_of_control_non_inferior", p.loss.non_inferior},
                                   {"rmse_improved", p.rmse_improved()},
                                   {"loss_of_control_worse", p.loss_of_control_worse()}};
     out["sets"].push_back(set);

@@ -3,8 +3,9 @@
 // (same study, seed and sampling), so run i of every folder is the same
 // plant; the first folder is the baseline (the paper's gains). Per controller
 // and gain set: the paired RMSE difference to the baseline with its 95 %
-// bootstrap interval, and the runs that lose control under one gain set but
-// not the other with the exact McNemar test. Paired differences cancel the
+// bootstrap interval, and a non-inferiority bound on the difference in
+// loss-of-control probability from the matched pairs, with the smallest
+// difference the sample could detect. Paired differences cancel the
 // sample-to-sample spread that dominates the unpaired means (most of the RMSE
 // variance is the plant, not the gains).
 #pragma once
@@ -39,6 +40,28 @@ struct HeldOutRuns {
 /// @throws UsageError "--heldout: PATH:LINE: ..." for a file that cannot be read or is malformed.
 HeldOutRuns ReadHeldOutRuns(const std::string& dir);
 
+/// The non-inferiority margin on p(set) - p(base), the loss-of-control probabilities: 2 percentage points.
+constexpr double kLossMargin = 0.02;
+
+/// The difference in loss-of-control probability of two gain sets on matched runs.
+struct LossOfControlBound {
+  double diff = 0;        ///< (only_set - only_base) / n
+  double upper = 0;       ///< the upper end of its one-sided 95 % interval (Agresti-Min adjusted Wald)
+  double detectable = 0;  ///< the smallest difference a one-sided 5 % test detects with 80 % power at this n
+  double margin = kLossMargin;
+  bool non_inferior = false;  ///< upper < margin
+};
+
+/// The one-sided 95 % bound of p(set) - p(base) from n matched pairs of which
+/// only_set lose control under set alone and only_base under base alone:
+/// the Wald interval of the paired difference with 1/2 added to each cell of
+/// the 2 x 2 table (Agresti and Min 2005), d' = (b' - c') / n', se =
+/// sqrt(b' + c' - (b' - c')^2 / n') / n' with b' = b + 1/2, c' = c + 1/2,
+/// n' = n + 2; upper = d' + 1.645 se. The detectable difference is
+/// (1.645 + 0.842) sqrt(q / n) with q = (b + c + 1) / (n + 2), the discordant fraction.
+/// @throws std::invalid_argument when only_set + only_base > n or n < 1.
+LossOfControlBound LossOfControlNonInferiority(long only_set, long only_base, long n, double margin = kLossMargin);
+
 /// The paired comparison of `set` with `base` for one controller.
 struct PairedComparison {
   long pairs = 0;                  ///< runs completed under both
@@ -47,11 +70,12 @@ struct PairedComparison {
   long better = 0, worse = 0;      ///< pairs with a lower (higher) RMSE under set
   long fail_only_set = 0;          ///< runs that fail under set and not under base
   long fail_only_base = 0;         ///< runs that fail under base and not under set
-  double mcnemar_p = 1;            ///< exact two-sided McNemar p-value of those two counts
+  long runs = 0;                   ///< the runs of both (the pairs of the loss-of-control comparison)
+  LossOfControlBound loss;         ///< p(set) - p(base): its one-sided bound against kLossMargin
   /// The RMSE is lower under set: the 95 % interval lies below zero.
   bool rmse_improved() const { return std::isfinite(hi) && hi < 0; }
-  /// Control is lost significantly more often under set (McNemar at 5 %).
-  bool loss_of_control_worse() const { return fail_only_set > fail_only_base && mcnemar_p < 0.05; }
+  /// Not shown to lose control at most kLossMargin more often than the baseline.
+  bool loss_of_control_worse() const { return !loss.non_inferior; }
 };
 
 /// One gain set against the baseline, per controller.
@@ -75,10 +99,6 @@ void to_json(nlohmann::json& j, const HeldOutComparison& c);
 /// @throws std::invalid_argument if the two have different numbers of runs.
 PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::vector<HeldOutRun>& set,
                                std::uint64_t seed, int replicates = 4000);
-
-/// Exact two-sided McNemar test: P(a result at least as unbalanced as b
-/// against c) under Binomial(b + c, 1/2); 1 when b + c = 0.
-double McNemarExact(long b, long c);
 
 /// Every folder after the first against the first, per controller.
 /// @param titles the gain sets' names (the studies' mc.title), one per folder.

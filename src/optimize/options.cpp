@@ -44,6 +44,29 @@ config::Option<O> ControllerOption() {
   return o;
 }
 
+// A list option whose value, when not empty, may hold no empty item
+// ("kP,,kD", "kP,"): a slip that would otherwise vary fewer gains than meant.
+config::Option<O> NoEmptyItem(config::Option<O> o) {
+  const auto split = o.set;
+  o.set = [split, name = o.name](O& t, const std::string& v) {
+    if (!Trim(v).empty()) {
+      std::string item;
+      for (size_t i = 0; i <= v.size(); ++i) {
+        if (i == v.size() || v[i] == ',') {
+          if (Trim(item).empty())
+            throw std::invalid_argument(name + " must not hold an empty item (two commas, or one at an end), is '" +
+                                        v + "'");
+          item.clear();
+        } else {
+          item += v[i];
+        }
+      }
+    }
+    split(t, v);
+  };
+  return o;
+}
+
 const std::vector<std::pair<std::string, Trade>>& TradeChoices() {
   static const std::vector<std::pair<std::string, Trade>> choices = {{"effort", Trade::kEffort}, {"tv_u", Trade::kTvU}};
   return choices;
@@ -82,10 +105,11 @@ std::vector<config::Option<O>> Objective() {
                               "chance constraint: the fraction of samples that fail optimize.fail_if <= this (none = off)",
                               Field(&O::max_fail_probability), Bounds::NonNegative().AtMost(1)),
       ControllerOption(),
-      config::List<O>("optimize.params", "-",
-                      "gains to vary, comma-separated (kP,kI,kD | k1,k2,C,Gamma,gamma); empty: every gain that acts "
-                      "on the law (gamma only with adaptation=gradient, Gamma only with switching=sat)",
-                      Field(&O::params)),
+      NoEmptyItem(config::List<O>("optimize.params", "-",
+                                  "gains to vary, comma-separated (kP,kI,kD | k1,k2,C,Gamma,gamma); empty: every gain "
+                                  "that acts on the law (gamma only with adaptation=gradient, Gamma only with "
+                                  "switching=sat)",
+                                  Field(&O::params))),
       scenarios,
       config::Integer<O, long>("optimize.seeds", "-",
                                "K noise seeds per scenario: sensor.seed, sensor.seed+1, ..., the same for every "

@@ -296,6 +296,8 @@ void AddStages(json& j, const Problem& problem, const DriverPlan& plan, const Op
                       {"best_evaluation", s.best}});
   j["stages"] = stages;
   j["stop_reason"] = outcome.stages.empty() ? "" : outcome.stages.front().code_name;
+  j["converged"] = outcome.convergence.converged;
+  j["convergence"] = ConvergenceJson(outcome.convergence);
 }
 
 // The work done: evaluations, simulations, time.

@@ -197,6 +197,7 @@ class Tracer {
     pt.epsilon = std::isfinite(epsilon) ? epsilon : front_.Cost(pt.set);
     pt.result = r.code_name;
     pt.evaluations = r.evaluations;
+    pt.convergence = AssessStage(driver_.history(), r, r.first);  // the point's own objective
     return pt;
   }
 
@@ -326,14 +327,19 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                      {"max_abs_u", Num(p.set.max_abs_u)},
                      {"saturated_fraction", Num(p.set.saturated_fraction)},
                      {"result", p.result},
-                     {"evaluations", p.evaluations}});
+                     {"evaluations", p.evaluations},
+                     {"converged", !p.convergence.still_falling},
+                     {"convergence", StageConvergenceJson(p.convergence)}});
     json scen = json::array();
     for (const auto& s : f.problem.scenarios) scen.push_back({{"name", s.name}, {"file", s.file}});
     json bounds = json::object();
     for (size_t i = 0; i < f.problem.gains.size(); ++i)
       bounds[f.problem.gains[i]->name] = {{"lower", f.problem.lower[i]}, {"upper", f.problem.upper[i]},
                                           {"unit", f.problem.gains[i]->unit}};
+    bool front_converged = true;
+    for (const auto& p : f.points) front_converged = front_converged && !p.convergence.still_falling;
     fs.push_back({{"controller", ControllerName(f.controller)},
+                  {"converged", front_converged},
                   {"gains", f.problem.GainNameList()},
                   {"bounds", bounds},
                   {"scenarios", scen},
@@ -353,6 +359,12 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                   {"wall_time_s", f.wall_s}});
   }
   j["fronts"] = fs;
+  bool converged = true;
+  for (const auto& f : fronts)
+    for (const auto& p : f.points) converged = converged && !p.convergence.still_falling;
+  j["converged"] = converged;
+  j["convergence_rule"] = ConvergenceRule();
+  j["convergence_threshold"] = kStillFallingThreshold;
   json cmp = json::array();
   for (const auto& row : comparison) {
     json r = {{TradeName(pareto.trade), row.effort}};

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "optimize/convergence.hpp"
 #include "optimize/driver.hpp"
 #include "optimize/objective.hpp"
 #include "optimize/options.hpp"
@@ -32,6 +33,7 @@ struct ParetoPoint {
   std::string result;     ///< NLopt's stop reason
   long evaluations = 0;   ///< NLopt's objective calls for this point
   long history_index = -1;
+  StageConvergence convergence;  ///< its stage: the stop reason and whether its best J still fell at the end
 };
 
 struct ParetoFront {

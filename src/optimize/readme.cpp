@@ -7,6 +7,7 @@
 #include "base/format.hpp"
 #include "base/text.hpp"
 #include "model/params.hpp"
+#include "optimize/convergence.hpp"
 #include "optimize/findings.hpp"
 #include "optimize/problem.hpp"
 
@@ -91,6 +92,30 @@ std::string MarginCell(const MarginsDoc& m, const std::optional<double>& v) {
   return v ? Sig(*v, 3) : std::string("∞");
 }
 
+// The lower gain margin: "none" when the loop has none (stable down to zero gain).
+std::string LowerMarginCell(const MarginsDoc& m) {
+  if (!m.linearised) return "n/a";
+  if (!m.stable) return "unstable";
+  return m.lower_gain_margin_db ? Sig(*m.lower_gain_margin_db, 3) : std::string("none");
+}
+
+// The stable effectiveness range, "(0.167, ∞)"; "(0, ∞)" for a loop stable down to zero.
+std::string EffectivenessCell(const MarginsDoc& m) {
+  if (!m.linearised) return "n/a";
+  if (!m.stable || !m.effectiveness_lower) return "unstable";
+  return "(" + Sig(*m.effectiveness_lower, 3) + ", " +
+         (m.effectiveness_upper ? Sig(*m.effectiveness_upper, 3) : std::string("∞")) + ")";
+}
+
+// A probability difference in percentage points: "+0.39 points".
+std::string Pp(double d) { return (d > 0 ? "+" : "") + Sig(100 * d, 2) + " points"; }
+
+// "loss-of-control change +0.2 points, 95 % upper bound +0.8 (margin 2, detectable 0.5)".
+std::string LossBoundText(const PairedComparison& p) {
+  return "loss-of-control change " + Pp(p.loss.diff) + ", one-sided 95 % upper bound " + Pp(p.loss.upper) +
+         " (margin " + Pp(p.loss.margin) + ", detectable at 80 % power " + Pp(p.loss.detectable) + ")";
+}
+
 // The start's and the best gains' stability margins per scenario (result.json: margins).
 void MarginsTable(const OptimizeResultDoc& r, std::ostringstream& md) {
   if (r.best_margins.empty()) return;
@@ -99,6 +124,7 @@ void MarginsTable(const OptimizeResultDoc& r, std::ostringstream& md) {
   for (size_t s = 0; s < r.best_margins.size() && s < r.start_margins.size(); ++s) {
     const MarginsDoc &a = r.start_margins[s], &b = r.best_margins[s];
     rows.push_back({b.scenario, MarginCell(a, a.gain_margin_db) + " → " + MarginCell(b, b.gain_margin_db),
+                    LowerMarginCell(a) + " → " + LowerMarginCell(b), EffectivenessCell(a) + " → " + EffectivenessCell(b),
                     MarginCell(a, a.phase_margin_deg) + " → " + MarginCell(b, b.phase_margin_deg),
                     MarginCell(a, a.delay_margin_s) + " → " + MarginCell(b, b.delay_margin_s),
                     MarginCell(a, a.peak_sensitivity) + " → " + MarginCell(b, b.peak_sensitivity)});
@@ -107,9 +133,16 @@ void MarginsTable(const OptimizeResultDoc& r, std::ostringstream& md) {
   }
   md << "Stability margins of the loop linearised at each scenario's operating point (the end of its run, as `tra "
         "linearize DIR/best_<scenario>.ini` finds them), start → optimised:\n\n"
-     << MarkdownTable({"scenario", "gain margin [dB]", "phase margin [deg]", "delay margin [s]", "peak sensitivity Ms"},
-                      "lrrrr", rows)
+     << MarkdownTable({"scenario", "gain margin [dB]", "lower gain margin [dB]", "stable for effectiveness in",
+                       "phase margin [deg]", "delay margin [s]", "peak sensitivity Ms"},
+                      "lrrrrrr", rows)
      << "\n";
+  for (size_t s = 0; s < r.best_margins.size() && s < r.start_margins.size(); ++s)
+    if (r.best_margins[s].conditionally_stable && !r.start_margins[s].conditionally_stable)
+      md << "**Conditionally stable in " << r.best_margins[s].scenario << "**: the optimised gains are stable only for "
+         << "an actuator effectiveness above " << Sig(*r.best_margins[s].effectiveness_lower, 3)
+         << " (lower gain margin " << Sig(*r.best_margins[s].lower_gain_margin_db, 3)
+         << " dB); the start's are stable down to 0.\n\n";
   if (!unlinearised.empty()) md << "No linearisation:" << unlinearised << "\n\n";
 }
 
@@ -168,7 +201,13 @@ void OptimizedSection(std::ostringstream& md, const std::string& dir, const Opti
   md << "In all " << r.evaluations << " evaluations (" << r.simulations << " simulations, " << r.failed_evaluations
      << " with a failed simulation) in " << Sig(r.wall_time_s, 3) << " s on " << r.threads
      << " threads: " << Sig(r.evaluations_per_second, 3) << " evaluations/s, " << Sig(r.simulations_per_second, 3)
-     << " simulations/s.\n\n";
+     << " simulations/s.";
+  if (r.converged && *r.converged)
+    md << " Converged: no stage ran out of budget with the best J still falling by more than "
+       << General(100 * kStillFallingThreshold, 3) << " % over its last max(50, 10 %) evaluations.";
+  else if (r.converged)
+    md << " **Warning: " << r.convergence << "**: these gains are not yet an optimum.";
+  md << "\n\n";
   if (figures) OptimizedFigures(md, dir, r);
 }
 
@@ -445,7 +484,8 @@ void FrontTable(const FrontDoc& f, std::ostringstream& md, bool tv) {
   rows.push_back({"paper", "—", Sig(f.start_rmse_deg, 4), "", Sig(f.start_effort, 6), Sig(f.start_tv_u, 4),
                   GainsText(f.start_gains), ""});
   for (const auto& pt : f.points) {
-    const std::string status = pt.feasible ? (pt.dominated ? "dominated" : "") : "infeasible";
+    std::string status = pt.feasible ? (pt.dominated ? "dominated" : "") : "infeasible";
+    if (!pt.converged) status += (status.empty() ? "" : "; ") + std::string("**not converged**: ") + pt.convergence;
     const std::string range =
         std::isfinite(pt.seed_lo_deg) ? Sig(pt.seed_lo_deg, 4) + " – " + Sig(pt.seed_hi_deg, 4) : std::string("—");
     rows.push_back({std::to_string(pt.point) + " " + pt.kind, pt.kind == "epsilon" ? Sig(pt.epsilon, 6) : std::string("—"),
@@ -549,7 +589,7 @@ void PickBullet(const GainPick& pick, std::ostringstream& md) {
        << " (lower in " << p.better << " runs, higher in " << p.worse << "); loss of control "
        << Sig(100 * m.fail_probability, 3) << " % against " << Sig(100 * base.m.fail_probability, 3) << " % ("
        << Runs(p.fail_only_set) << " with these gains only, " << p.fail_only_base << " with the " << base.set
-       << " only; McNemar p = " << Sig(p.mcnemar_p, 2) << "); mean TV(u) " << Sig(m.tv_mean, 4) << ", "
+       << " only; " << LossBoundText(p) << "); mean TV(u) " << Sig(m.tv_mean, 4) << ", "
        << Sig(m.tv_mean / base.m.tv_mean, 3) << " x the " << base.set << "'.";
   } else {
     md << ": no other gain set improves on them with an interval that excludes zero.";
@@ -563,7 +603,8 @@ void PickBullet(const GainPick& pick, std::ostringstream& md) {
         case GainPick::Why::kRmse: md << "its RMSE change " << PairedText(*r.paired) << " does not exclude zero"; break;
         case GainPick::Why::kLossOfControl:
           md << "it loses control in " << r.paired->fail_only_set << " runs the " << base.set << " hold, they in "
-             << r.paired->fail_only_base << " it holds (McNemar p = " << Sig(r.paired->mcnemar_p, 2) << ")";
+             << r.paired->fail_only_base << " it holds, and " << LossBoundText(*r.paired)
+             << ": not shown to be at most " << Sig(100 * r.paired->loss.margin, 2) << " points worse";
           break;
         case GainPick::Why::kChatter:
           md << "its mean TV(u) is " << Sig(r.row->m.tv_mean / base.m.tv_mean, 3) << " x the " << base.set
@@ -582,8 +623,9 @@ void Recommendation(const std::vector<GainSetRow>& rows, const std::optional<Hel
   const std::string baseline = paired ? paired->baseline_title : std::string();
   if (!baseline.empty())
     md << "\nThe rule: a gain set replaces the " << baseline << " only when, run by run on these held-out samples, "
-          "its RMSE change has a 95 % interval below zero, it does not lose control significantly more often (exact "
-          "McNemar test at 5 % on the runs that fail under one set only) and its mean TV(u) is at most twice theirs "
+          "its RMSE change has a 95 % interval below zero, its loss-of-control probability is shown to be at most "
+       << Sig(100 * kLossMargin, 2) << " percentage points above theirs (the one-sided 95 % upper bound of the "
+          "paired difference, from the runs that fail under one set only, below that margin) and its mean TV(u) is at most twice theirs "
           "(gains that chatter wear the actuator and pass the sensor noise to it); among those, the least median "
           "RMSE.\n\n";
   else
@@ -618,7 +660,10 @@ void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
        << "/`): run i of every folder is the same plant and noise, so the difference d = RMSE(set) - RMSE("
        << paired->baseline_title << ") cancels the spread between samples that dominates the "
           "means above. Mean of d over the runs both completed with its 95 % bootstrap interval; loss of control "
-          "by the runs that fail under one set only, with the exact McNemar test (in pareto.json, `heldout_paired`).\n\n";
+          "by the runs that fail under one set only: the difference p(set) - p(baseline) with the upper end of its "
+          "one-sided 95 % interval (Agresti-Min adjusted Wald for matched pairs), non-inferior when below the margin of "
+       << Sig(100 * kLossMargin, 2) << " points, and beside it the smallest difference these runs could detect at "
+          "80 % power (in pareto.json, `heldout_paired`).\n\n";
     std::vector<std::vector<std::string>> ptable;
     for (const auto& set : paired->sets)
       for (const std::string controller : {"pid", "aismc"}) {
@@ -629,11 +674,14 @@ void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
                           PairedText(p) + (p.rmse_improved() ? " **lower**" : ""),
                           std::to_string(p.better) + " / " + std::to_string(p.worse),
                           std::to_string(p.fail_only_set) + " / " + std::to_string(p.fail_only_base),
-                          Sig(p.mcnemar_p, 2)});
+                          Pp(p.loss.diff) + " (≤ " + Pp(p.loss.upper) + ")" +
+                              (p.loss.non_inferior ? "" : " **not shown ≤ " + Pp(p.loss.margin) + "**"),
+                          Pp(p.loss.detectable)});
       }
     md << MarkdownTable({"gain set", "controller", "pairs", "RMSE change d [95 % CI]", "runs lower / higher",
-                         "fail with this set only / baseline only", "McNemar p"},
-                        "llrrrrr", ptable)
+                         "fail with this set only / baseline only", "loss-of-control change (95 % upper bound)",
+                         "detectable at 80 % power"},
+                        "llrrrrrr", ptable)
        << "\n";
   }
   Recommendation(rows, paired, md);

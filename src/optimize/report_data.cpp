@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "base/errors.hpp"
+#include "base/format.hpp"
 #include "base/folder_lock.hpp"
 #include "base/input_file.hpp"
 
@@ -61,6 +62,12 @@ std::vector<MarginsDoc> MarginsOf(const json& list) {
       d.gain_margin_db = Optional(m, "gain_margin_db");
       d.phase_margin_deg = Optional(m, "phase_margin_deg");
       d.delay_margin_s = Optional(m, "delay_margin_s");
+      d.lower_gain_margin_db = Optional(m, "lower_gain_margin_db");
+      if (const auto e = m.find("stable_effectiveness"); e != m.end() && e->is_object()) {
+        d.effectiveness_lower = Optional(*e, "lower");
+        d.effectiveness_upper = Optional(*e, "upper");
+      }
+      d.conditionally_stable = m.value("conditionally_stable", false);
       d.peak_sensitivity = Number(m, "peak_sensitivity");
     }
     out.push_back(d);
@@ -156,6 +163,10 @@ void from_json(const json& j, OptimizeResultDoc& r) {
   for (const auto& s : j.at("stages"))
     r.stages.push_back({s.at("phase").get<std::string>(), s.at("algorithm").get<std::string>(),
                         s.at("result").get<std::string>(), s.at("evaluations").get<long>(), Number(s, "wall_time_s")});
+  if (j.contains("converged")) {
+    r.converged = j.at("converged").get<bool>();
+    r.convergence = j.at("convergence").at("text").get<std::string>();
+  }
   r.evaluations = j.at("evaluations").get<long>();
   r.simulations = j.at("simulations").get<long>();
   r.failed_evaluations = j.at("failed_evaluations").get<long>();
@@ -212,6 +223,13 @@ void from_json(const json& j, ParetoDoc& p) {
         q.seed_lo_deg = pt["rmse_deg_seed_range"][0].get<double>();
         q.seed_hi_deg = pt["rmse_deg_seed_range"][1].get<double>();
       }
+      q.converged = pt.value("converged", true);  // a pareto.json written before it: no verdict to show
+      const json c = pt.value("convergence", json::object());
+      if (!q.converged)
+        q.convergence = c.at("stop_reason").get<std::string>() + ", J still falling " +
+                         (c.at("relative_change").is_number() ? General(100 * c.at("relative_change").get<double>(), 3) + " %"
+                                                              : std::string("(became feasible)")) +
+                         " over the last " + std::to_string(c.at("window").get<long>()) + " evaluations";
       d.points.push_back(q);
     }
     d.evaluations = f.at("evaluations").get<long>();

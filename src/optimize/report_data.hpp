@@ -32,6 +32,9 @@ struct MarginsDoc {
   std::string reason;  ///< why not, when not linearised
   bool stable = false;
   std::optional<double> gain_margin_db, phase_margin_deg, delay_margin_s;  ///< empty: unbounded
+  std::optional<double> lower_gain_margin_db;                             ///< empty: none
+  std::optional<double> effectiveness_lower, effectiveness_upper;         ///< the stable range; upper empty: unbounded
+  bool conditionally_stable = false;  ///< stable only above an effectiveness > 0
   double peak_sensitivity = 0;
 };
 
@@ -105,6 +108,8 @@ struct OptimizeResultDoc {
   MetricChanges set_improvement;                                   ///< the means over the set
   std::vector<MarginsDoc> start_margins, best_margins;              ///< per scenario; empty when not computed
   std::vector<StageDoc> stages;
+  std::optional<bool> converged;  ///< result.json: converged; none for a result.json written before it
+  std::string convergence;       ///< convergence.text: "converged" or which stage ran out of budget with J still falling
   long evaluations = 0, simulations = 0, failed_evaluations = 0;
   double wall_time_s = 0, validation_wall_time_s = 0;
   int threads = 1;
@@ -132,6 +137,8 @@ struct FrontPointDoc {
   std::map<std::string, double> gains;
   double rmse_deg = 0, effort = 0, tv_u = 0;
   double seed_lo_deg = 0, seed_hi_deg = 0;  ///< the range over the noise seeds; NaN when not known
+  bool converged = true;      ///< its stage did not run out of budget with J still falling (true when not recorded)
+  std::string convergence;    ///< NLopt's stop reason, and the fall of J over the last evaluations when not converged
 };
 
 /// A controller's front (pareto.json: fronts[]).

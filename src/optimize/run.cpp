@@ -165,6 +165,7 @@ OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec&
   out.lower = work.lower;
   out.upper = work.upper;
   out.at_bound = AtBounds(work.lower, work.upper, out.best_evaluation().x, plan.bound_tol);
+  out.convergence = AssessRun(out.history, out.stages);
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "optimize/convergence.hpp"
 #include "optimize/crosscheck.hpp"
 #include "optimize/driver.hpp"
 #include "optimize/margins.hpp"
@@ -52,6 +53,7 @@ struct OptimizationOutcome {
   std::vector<DesignMargins> start_margins, best_margins;  ///< per scenario, of the loop linearised (tra linearize)
   std::vector<std::vector<double>> start_points;  ///< the global phase's starts (plan.starts > 1), [0] the study's gains
   std::vector<LocalOptimum> optima;  ///< the distinct local optima they reached, best first
+  Convergence convergence;  ///< of the stages: converged, or which stage ran out of budget with J still falling
   int interrupted = 0;  ///< the signal that stopped the run (DriverHooks::stop); then only history is set
   const Evaluation& start() const { return history.front(); }
   const Evaluation& best_evaluation() const { return history.at(static_cast<size_t>(best)); }

@@ -120,6 +120,40 @@ TEST(OptimizeCommand, WritesItsFilesAndBestIniReproducesJBitForBit) {
   fs::remove_all(dir);
 }
 
+// A budget that runs out while J still falls is a warning on the terminal and
+// converged: false in result.json, with the stage, its stop reason and J's
+// fall over its last evaluations; a search that stops by its tolerance converged.
+TEST(OptimizeCommand, AResultSaysWhetherItConverged) {
+  const fs::path dir = TempDir("converged");
+  const RunResult cut = Tra(ShortRun(dir / "cut"));
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  const json j = ReadJson(dir / "cut/result.json");
+  EXPECT_FALSE(j.at("converged").get<bool>());
+  const json& stage = j.at("convergence").at("stages").at(0);
+  EXPECT_EQ(stage.at("stop_reason"), "MAXEVAL_REACHED");
+  EXPECT_EQ(stage.at("stop_reason"), j.at("stages").at(0).at("result"));
+  EXPECT_EQ(stage.at("evaluations").get<long>(), 12);
+  EXPECT_EQ(stage.at("window").get<long>(), 11);
+  EXPECT_GT(stage.at("relative_change").get<double>(), j.at("convergence").at("threshold").get<double>());
+  EXPECT_NE(cut.out.find("WARNING: NOT converged: main LN_BOBYQA stopped at MAXEVAL_REACHED with the best J still "
+                         "falling"),
+            std::string::npos)
+      << cut.out;
+  EXPECT_NE(cut.err.find("tra optimize: warning: NOT converged"), std::string::npos) << cut.err;
+
+  std::vector<std::string> args = ShortRun(dir / "tol");
+  *std::find(args.begin(), args.end(), "--optimize.max_evals=12") = "--optimize.max_evals=400";
+  args.push_back("--optimize.xtol_rel=0.05");
+  const RunResult tol = Tra(args);
+  ASSERT_EQ(tol.code, 0) << tol.err;
+  const json k = ReadJson(dir / "tol/result.json");
+  EXPECT_NE(k.at("stages").at(0).at("result"), "MAXEVAL_REACHED") << "stopped by its tolerance";
+  EXPECT_TRUE(k.at("converged").get<bool>());
+  EXPECT_NE(tol.out.find("\n  converged\n"), std::string::npos) << tol.out;
+  EXPECT_EQ(tol.err.find("NOT converged"), std::string::npos) << tol.err;
+  fs::remove_all(dir);
+}
+
 TEST(OptimizeCommand, StudyFileOptionsAndScenarioPathsRelativeToIt) {
   const fs::path dir = TempDir("ini");
   fs::copy_file(TRA_SOURCE_DIR "/studies/case1.ini", dir / "c1.ini");
@@ -175,6 +209,8 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
       {{"--optimize.uncertain=" + broken}, "optimize.uncertain: "},
       {{"--optimize.starts=3", "--optimize.algorithm=GN_DIRECT_L"}, "optimize.starts: 3 starts need a local"},
       {{"--optimize.params=k1,foo"}, "optimize.params: unknown gain 'foo'"},
+      {{"--optimize.params=k1,,k2"}, "optimize.params must not hold an empty item (two commas, or one at an end), is 'k1,,k2'"},
+      {{"--optimize.params=k1,"}, "optimize.params must not hold an empty item"},
       {{"--optimize.params=kP"}, "optimize.params: kP is a gain of the pid controller, the optimised one is aismc"},
       {{"--optimize.params=Gamma", "--controller.switching=sign"}, "Gamma has no effect with controller.switching = sign"},
       {{"--optimize.lower.foo=1"}, "unrecognised option '--optimize.lower.foo' (options of optimize.lower.*: "},
@@ -296,9 +332,18 @@ TEST(OptimizeCommand, MarginConstraintsHoldOnTheBestGainsAsTraLinearizeFindsThem
       if (b["scenario"] == scenario) {
         EXPECT_NEAR(b["phase_margin_deg"].get<double>(), m["phase_margin_deg"].get<double>(), 1e-9) << scenario;
         EXPECT_NEAR(b["gain_margin_db"].get<double>(), m["upper_gain_margin_db"].get<double>(), 1e-9) << scenario;
+        // The lower gain margin and the stable effectiveness range, as tra linearize finds them.
+        EXPECT_EQ(b["lower_gain_margin_db"].is_null(), m["lower_gain_margin_db"].is_null()) << scenario;
+        if (!m["lower_gain_margin_db"].is_null())
+          EXPECT_NEAR(b["lower_gain_margin_db"].get<double>(), m["lower_gain_margin_db"].get<double>(), 1e-9);
+        const json eta = ReadJson(dir / ("lin_" + std::string(scenario)) / "linear.json")["stable_effectiveness"];
+        ASSERT_TRUE(eta.is_object()) << scenario;
+        EXPECT_NEAR(b["stable_effectiveness"]["lower"].get<double>(), eta["lower"].get<double>(), 1e-12) << scenario;
+        EXPECT_EQ(b["conditionally_stable"].get<bool>(), eta["lower"].get<double>() > 0) << scenario;
       }
   }
-  EXPECT_NE(r.out.find("margins case1: GM 29.1 dB, PM 86.5 deg"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("margins case1: GM 29.1 dB, lower GM none, PM 86.5 deg"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stable for effectiveness in (0, 28.6) (start)"), std::string::npos) << r.out;
   fs::remove_all(dir);
 }
 
@@ -325,6 +370,18 @@ TEST(ParetoCommand, ASmallSweepOfBothControllers) {
   EXPECT_EQ(p["fronts"][0]["controller"], "pid");
   EXPECT_EQ(p["fronts"][0]["gains"].size(), 2u);
   EXPECT_EQ(p["fronts"][1]["points"].size(), 4u);
+  // Every point says whether its search converged; 8 evaluations are too few.
+  bool all = true;
+  for (const auto& front : p["fronts"])
+    for (const auto& pt : front["points"]) {
+      EXPECT_EQ(pt["convergence"]["stop_reason"], pt["result"]);
+      EXPECT_EQ(pt["converged"].get<bool>(), !pt["convergence"]["still_falling"].get<bool>());
+      all = all && pt["converged"].get<bool>();
+    }
+  EXPECT_EQ(p["converged"].get<bool>(), all);
+  EXPECT_FALSE(all) << "8 evaluations per point";
+  EXPECT_NE(r.out.find("NOT converged"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("tra pareto: warning: "), std::string::npos) << r.err;
   // One seed: the per-seed range is the point itself.
   for (const auto& front : p["fronts"])
     for (const auto& pt : front["points"]) {

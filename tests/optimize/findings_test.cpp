@@ -109,7 +109,8 @@ PairedComparison Paired(double lo, double hi, long fail_only_set = 0, long fail_
   p.hi = hi;
   p.fail_only_set = fail_only_set;
   p.fail_only_base = fail_only_base;
-  p.mcnemar_p = McNemarExact(fail_only_set, fail_only_base);
+  p.runs = 100;
+  p.loss = LossOfControlNonInferiority(fail_only_set, fail_only_base, p.runs);
   return p;
 }
 

@@ -1,6 +1,6 @@
 // The run-by-run comparison of gain sets on one held-out Monte Carlo set:
 // known answers for the paired difference, its bootstrap interval and the
-// exact McNemar test, runs.csv files that do not pair refused with the file,
+// non-inferiority bound on loss of control, runs.csv files that do not pair refused with the file,
 // line and rule, and the README's rule for the gain set to take following
 // the numbers it states.
 #include "optimize/heldout.hpp"
@@ -78,17 +78,52 @@ TEST(HeldOutTest, RunsThatDidNotCompleteArePairedOutAndCountAsFailed) {
   EXPECT_EQ(p.fail_only_base, 2);  // runs 1 and 3
 }
 
-TEST(HeldOutTest, McNemarExactIsTheTwoSidedBinomialTail) {
-  EXPECT_DOUBLE_EQ(McNemarExact(0, 0), 1.0);
-  EXPECT_NEAR(McNemarExact(0, 6), 2 * std::pow(0.5, 6), 1e-14);  // 0.03125
-  EXPECT_NEAR(McNemarExact(6, 0), 0.03125, 1e-14);
-  EXPECT_NEAR(McNemarExact(3, 3), 1.0, 1e-12);
-  // b = 1, c = 9: 2 (1 + 10) / 1024.
-  EXPECT_NEAR(McNemarExact(1, 9), 22.0 / 1024, 1e-14);
-  // A large, balanced-ish count stays finite and in (0, 1].
-  const double p = McNemarExact(480, 520);
-  EXPECT_GT(p, 0.2);
-  EXPECT_LE(p, 1.0);
+// The non-inferiority bound of p(set) - p(base) on matched pairs, against
+// values worked by hand from the Agresti-Min interval: b' = b + 1/2,
+// c' = c + 1/2, n' = n + 2, upper = (b' - c') / n' + 1.645 sqrt(b' + c' - (b' - c')^2 / n') / n'.
+TEST(HeldOutTest, LossOfControlNonInferiorityBoundsThePairedDifference) {
+  // 5 runs lost with the new gains only, none with the baseline only, of 40:
+  // the exact McNemar test cannot reject (p = 2 / 2^5 = 0.0625), yet the
+  // difference may be as large as 21 points: not shown non-inferior.
+  const LossOfControlBound few = LossOfControlNonInferiority(5, 0, 40);
+  EXPECT_DOUBLE_EQ(few.diff, 0.125);
+  EXPECT_NEAR(few.upper, 0.21009474681194917, 1e-12);
+  EXPECT_NEAR(few.detectable, 0.14859529448447462, 1e-12);
+  EXPECT_FALSE(few.non_inferior);
+  // The same 5 of 512: the bound is 1.75 points, below the 2-point margin.
+  const LossOfControlBound many = LossOfControlNonInferiority(5, 0, 512);
+  EXPECT_NEAR(many.upper, 0.017534413217117767, 1e-12);
+  EXPECT_TRUE(many.non_inferior);
+  // Balanced discordant pairs: no difference, a tight bound.
+  const LossOfControlBound even = LossOfControlNonInferiority(10, 10, 2000);
+  EXPECT_EQ(even.diff, 0.0);
+  EXPECT_NEAR(even.upper, 0.0037650680582556324, 1e-12);
+  EXPECT_NEAR(even.detectable, 0.005694383150845677, 1e-12);
+  EXPECT_TRUE(even.non_inferior);
+  // No discordant pair at all still bounds the difference above zero.
+  EXPECT_GT(LossOfControlNonInferiority(0, 0, 100).upper, 0.0);
+  EXPECT_THROW(LossOfControlNonInferiority(60, 50, 100), std::invalid_argument);
+}
+
+// At a true difference equal to the margin the bound claims non-inferiority
+// in at most about 5 % of samples (its one-sided level), checked on matched
+// pairs drawn with known probabilities: p(set only) = 3 %, p(base only) = 1 %.
+TEST(HeldOutTest, LossOfControlNonInferiorityHoldsItsLevelAtTheMargin) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const long n = 800, trials = 2000;
+  long claimed = 0;
+  for (long t = 0; t < trials; ++t) {
+    long b = 0, c = 0;
+    for (long i = 0; i < n; ++i) {
+      const double x = u(rng);
+      b += x < 0.03;
+      c += x >= 0.03 && x < 0.04;
+    }
+    claimed += LossOfControlNonInferiority(b, c, n).non_inferior;
+  }
+  EXPECT_LT(static_cast<double>(claimed) / trials, 0.065) << claimed << " of " << trials;
+  EXPECT_GT(static_cast<double>(claimed) / trials, 0.02) << "an interval that never claims it is too wide";
 }
 
 class HeldOutFilesTest : public ScratchDirTest {
@@ -163,16 +198,23 @@ HeldOutSummaryDoc Summary(const std::string& title, double p50, double tv) {
                         {"effort", {{"mean", 1.0}}}}},
                       {"failure", {{"probability", 0.1}, {"wilson95", {0.05, 0.2}}}}};
   const nlohmann::json j = {{"title", title},
-                            {"runs", 4},
+                            {"runs", 120},
                             {"study", {{"study_file", "s.ini"}, {"seed", 7}, {"sampling", "sobol"}, {"fail_if", {"x > 1"}}}},
                             {"controllers", {{"pid", c}, {"aismc", c}}}};
   return j.get<HeldOutSummaryDoc>();
 }
 
+std::vector<double> Repeated(const std::vector<double>& pattern, size_t n) {
+  std::vector<double> out;
+  while (out.size() < n) out.push_back(pattern[out.size() % pattern.size()]);
+  return out;
+}
+
 TEST_F(HeldOutFilesTest, TheReadmeTakesASetOnlyWhenItsIntervalExcludesZero) {
-  const std::string base = Study("paper", {2, 2, 2, 2}, {2, 2, 2, 2});
+  // 120 runs: enough to bound the loss-of-control change below 2 points when no run is lost.
+  const std::string base = Study("paper", Repeated({2}, 120), Repeated({2}, 120));
   // PID: lower in every run; AISMC: lower on average but not in every run.
-  const std::string tuned = Study("tuned", {1.25, 1.25, 1.25, 1.25}, {0.1, 3.5, 0.1, 3.0});
+  const std::string tuned = Study("tuned", Repeated({1.25}, 120), Repeated({0.1, 3.9, 0.1, 3.5}, 120));
   ReadmeInputs in;
   in.heldout = {{"paper", Summary("paper's gains", 2, 100)}, {"tuned", Summary("tuned gains", 1.2, 150)}};
   in.heldout_paired = CompareHeldOut({base, tuned}, {"paper", "tuned"}, {"paper's gains", "tuned gains"});
@@ -182,8 +224,12 @@ TEST_F(HeldOutFilesTest, TheReadmeTakesASetOnlyWhenItsIntervalExcludesZero) {
   ASSERT_LE(aismc.lo, 0);
   ASSERT_GE(aismc.hi, 0) << "the AISMC's interval must straddle zero here";
   const std::string md = OptimisationReadme(in);
-  EXPECT_NE(md.find("- **PID: take the tuned gains**: against the paper's gains, run by run on the 4 held-out runs, "
+  EXPECT_NE(md.find("- **PID: take the tuned gains**: against the paper's gains, run by run on the 120 held-out runs, "
                     "RMSE -0.750 deg [-0.750, -0.750]"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("loss-of-control change 0.0 points, one-sided 95 % upper bound +1.3 points (margin +2.0 points, "
+                    "detectable at 80 % power +2.1 points)"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("- **AISMC: take the paper's gains**: no other gain set improves on them"), std::string::npos) << md;
@@ -194,6 +240,24 @@ TEST_F(HeldOutFilesTest, TheReadmeTakesASetOnlyWhenItsIntervalExcludesZero) {
   const std::string md2 = OptimisationReadme(in);
   EXPECT_NE(md2.find("- **PID: take the paper's gains**"), std::string::npos) << md2;
   EXPECT_NE(md2.find("its mean TV(u) is 3.00 x the paper's gains' (chattering)"), std::string::npos) << md2;
+
+  // 40 runs, 5 lost with the tuned PID only: McNemar could not reject (p = 0.0625), the bound refuses them.
+  std::vector<double> lost = Repeated({1.25}, 40);
+  for (size_t i = 0; i < 5; ++i) lost[i] = 20.5;  // above 20: failed
+  const std::string base40 = Study("paper40", Repeated({19}, 40), Repeated({2}, 40));  // lower RMSE in 35 runs
+  const std::string lost40 = Study("lost40", lost, Repeated({2}, 40));
+  in.heldout[1].second.controllers["pid"].tv_mean = 150;
+  in.heldout_paired = CompareHeldOut({base40, lost40}, {"paper40", "lost40"}, {"paper's gains", "tuned gains"});
+  const PairedComparison& pid40 = in.heldout_paired->sets[0].controllers.at("pid");
+  EXPECT_EQ(pid40.fail_only_set, 5);
+  EXPECT_EQ(pid40.fail_only_base, 0);
+  EXPECT_NEAR(pid40.loss.upper, 0.21009474681194917, 1e-12);
+  const std::string md3 = OptimisationReadme(in);
+  EXPECT_NE(md3.find("- **PID: take the paper's gains**"), std::string::npos) << md3;
+  EXPECT_NE(md3.find("the tuned gains: it loses control in 5 runs the paper's gains hold, they in 0 it holds, and "
+                     "loss-of-control change +12 points, one-sided 95 % upper bound +21 points"),
+            std::string::npos)
+      << md3;
 }
 
 }  // namespace
