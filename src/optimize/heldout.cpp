@@ -40,6 +40,9 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
   const long c_seed = Column(header, "seed", where), c_status = Column(header, "status", where);
   const long c_failed = Column(header, "failed", where), c_rmse = Column(header, "rmse_deg", where);
   if (c_seed > c_status) fail("the column 'seed' must come before 'status'");
+  long c_lost = -1;  // lost_control, when the Monte Carlo wrote it
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == "lost_control") c_lost = static_cast<long>(i);
 
   HeldOutRuns out;
   try {
@@ -77,6 +80,7 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
                        ? rmse
                        : std::numeric_limits<double>::quiet_NaN();
       r.failed = !ok || f[static_cast<size_t>(c_failed)] == "1";
+      r.lost = c_lost < 0 ? r.failed : !ok || f[static_cast<size_t>(c_lost)] == "1";
       runs.push_back(r);
     }
   } catch (const UsageError&) {
@@ -115,8 +119,8 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
   montecarlo::PoissonBootstrap boot(seed, replicates, 1);
   double sum = 0;
   for (size_t i = 0; i < base.size(); ++i) {
-    if (set[i].failed && !base[i].failed) ++p.fail_only_set;
-    if (base[i].failed && !set[i].failed) ++p.fail_only_base;
+    if (set[i].lost && !base[i].lost) ++p.fail_only_set;
+    if (base[i].lost && !set[i].lost) ++p.fail_only_base;
     if (!std::isfinite(base[i].rmse_deg) || !std::isfinite(set[i].rmse_deg)) continue;
     const double d = set[i].rmse_deg - base[i].rmse_deg;
     ++p.pairs;

@@ -25,6 +25,9 @@ namespace tra::optimize {
 struct HeldOutRun {
   double rmse_deg = 0;
   bool failed = false;
+  /// Lost control: the runs.csv column lost_control (the project's sustained-departure rule) is 1, or the
+  /// run did not complete; a runs.csv without that column: failed.
+  bool lost = false;
 };
 
 /// A controller's runs in run order, and the sample each run drew (the
@@ -68,8 +71,8 @@ struct PairedComparison {
   double mean_diff = 0;            ///< mean of rmse(set) - rmse(base) over the pairs [deg]
   double lo = 0, hi = 0;           ///< its 95 % Poisson-bootstrap interval
   long better = 0, worse = 0;      ///< pairs with a lower (higher) RMSE under set
-  long fail_only_set = 0;          ///< runs that fail under set and not under base
-  long fail_only_base = 0;         ///< runs that fail under base and not under set
+  long fail_only_set = 0;          ///< runs that lose control (HeldOutRun::lost) under set and not under base
+  long fail_only_base = 0;         ///< runs that lose control under base and not under set
   long runs = 0;                   ///< the runs of both (the pairs of the loss-of-control comparison)
   LossOfControlBound loss;         ///< p(set) - p(base): its one-sided bound against kLossMargin
   /// The RMSE is lower under set: the 95 % interval lies below zero.

@@ -26,7 +26,10 @@ using tra::testing::ScratchDirTest;
 
 std::vector<HeldOutRun> Runs(const std::vector<double>& rmse, const std::vector<bool>& failed = {}) {
   std::vector<HeldOutRun> out;
-  for (size_t i = 0; i < rmse.size(); ++i) out.push_back({rmse[i], failed.empty() ? false : bool(failed[i])});
+  for (size_t i = 0; i < rmse.size(); ++i) {
+    const bool f = failed.empty() ? false : bool(failed[i]);
+    out.push_back({rmse[i], f, f});
+  }
   return out;
 }
 
@@ -160,6 +163,28 @@ TEST_F(HeldOutFilesTest, EachSetAgainstTheFirstPerController) {
   EXPECT_DOUBLE_EQ(aismc["rmse_diff_mean_deg"].get<double>(), (1 + 1 + 1 + 24) / 4.0);
   EXPECT_FALSE(aismc["rmse_improved"].get<bool>());
   EXPECT_EQ(aismc["fail_only_set"], 1);
+}
+
+// Loss of control is the runs.csv column lost_control (the sustained-departure
+// rule of the Monte Carlo), not mc.fail_if: a run that fails a requirement but
+// keeps control is not lost, and one lost without failing a requirement is.
+TEST_F(HeldOutFilesTest, LossOfControlIsTheLostControlColumn) {
+  std::filesystem::create_directories(dir_ / "lc");
+  std::ofstream((dir_ / "lc/runs.csv").string())
+      << "run,controller,seed,mass.m,status,failed,lost_control,rmse_deg\n"
+         "0,pid,100,2.0,ok,1,0,3.0\n"    // fails a requirement, keeps control
+         "1,pid,101,2.1,ok,0,1,4.0\n"    // loses control
+         "2,pid,102,2.2,fault,1,,nan\n"  // did not complete: lost
+         "3,pid,103,2.3,ok,0,0,1.0\n";
+  const HeldOutRuns r = ReadHeldOutRuns((dir_ / "lc").string());
+  ASSERT_EQ(r.runs.size(), 1u);
+  ASSERT_EQ(r.runs[0].size(), 4u);
+  EXPECT_TRUE(r.runs[0][0].failed);
+  EXPECT_FALSE(r.runs[0][0].lost);
+  EXPECT_FALSE(r.runs[0][1].failed);
+  EXPECT_TRUE(r.runs[0][1].lost);
+  EXPECT_TRUE(r.runs[0][2].lost);
+  EXPECT_FALSE(r.runs[0][3].lost);
 }
 
 TEST_F(HeldOutFilesTest, FoldersOfOtherSamplesAreRefusedWithFileAndLine) {
