@@ -163,9 +163,12 @@ target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_parallel)
 # objective over scenarios x seeds, NLopt driver, outputs, Pareto front.
 add_library(tra_optimize
   optimize/checkpoint.cpp
+  optimize/commands.cpp
   optimize/crosscheck.cpp
+  optimize/convergence.cpp
   optimize/driver.cpp
   optimize/figures.cpp
+  optimize/findings.cpp
   optimize/gains.cpp
   optimize/heldout.cpp
   optimize/margins.cpp
@@ -176,6 +179,7 @@ add_library(tra_optimize
   optimize/pareto_study.cpp
   optimize/problem.cpp
   optimize/readme.cpp
+  optimize/report_data.cpp
   optimize/run.cpp
   optimize/setup.cpp
   optimize/validation.cpp

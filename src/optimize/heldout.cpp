@@ -40,6 +40,9 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
   const long c_seed = Column(header, "seed", where), c_status = Column(header, "status", where);
   const long c_failed = Column(header, "failed", where), c_rmse = Column(header, "rmse_deg", where);
   if (c_seed > c_status) fail("the column 'seed' must come before 'status'");
+  long c_lost = -1;  // lost_control, when the Monte Carlo wrote it
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == "lost_control") c_lost = static_cast<long>(i);
 
   HeldOutRuns out;
   try {
@@ -77,6 +80,7 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
                        ? rmse
                        : std::numeric_limits<double>::quiet_NaN();
       r.failed = !ok || f[static_cast<size_t>(c_failed)] == "1";
+      r.lost = c_lost < 0 ? r.failed : !ok || f[static_cast<size_t>(c_lost)] == "1";
       runs.push_back(r);
     }
   } catch (const UsageError&) {
@@ -92,15 +96,20 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
   return out;
 }
 
-double McNemarExact(long b, long c) {
-  const long n = b + c;
-  if (n == 0) return 1.0;
-  const long k = std::min(b, c);
-  // 2 P(X <= k), X ~ Binomial(n, 1/2), summed in logs (n may be thousands).
-  double tail = 0;
-  for (long i = 0; i <= k; ++i)
-    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) - n * std::log(2.0));
-  return std::min(1.0, 2 * tail);
+LossOfControlBound LossOfControlNonInferiority(long only_set, long only_base, long n, double margin) {
+  if (n < 1 || only_set < 0 || only_base < 0 || only_set + only_base > n)
+    throw std::invalid_argument("LossOfControlNonInferiority: discordant pairs " + std::to_string(only_set) + " + " +
+                                std::to_string(only_base) + " of " + std::to_string(n) + " runs");
+  constexpr double z95 = 1.6448536269514722, z80 = 0.8416212335729143;
+  const double b = only_set + 0.5, c = only_base + 0.5, m = static_cast<double>(n) + 2;
+  LossOfControlBound r;
+  r.margin = margin;
+  r.diff = static_cast<double>(only_set - only_base) / static_cast<double>(n);
+  const double d = (b - c) / m;
+  r.upper = d + z95 * std::sqrt(std::max(0.0, b + c - (b - c) * (b - c) / m)) / m;
+  r.detectable = (z95 + z80) * std::sqrt((only_set + only_base + 1.0) / m / static_cast<double>(n));
+  r.non_inferior = r.upper < margin;
+  return r;
 }
 
 PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::vector<HeldOutRun>& set,
@@ -110,8 +119,8 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
   montecarlo::PoissonBootstrap boot(seed, replicates, 1);
   double sum = 0;
   for (size_t i = 0; i < base.size(); ++i) {
-    if (set[i].failed && !base[i].failed) ++p.fail_only_set;
-    if (base[i].failed && !set[i].failed) ++p.fail_only_base;
+    if (set[i].lost && !base[i].lost) ++p.fail_only_set;
+    if (base[i].lost && !set[i].lost) ++p.fail_only_base;
     if (!std::isfinite(base[i].rmse_deg) || !std::isfinite(set[i].rmse_deg)) continue;
     const double d = set[i].rmse_deg - base[i].rmse_deg;
     ++p.pairs;
@@ -123,22 +132,62 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
   }
   p.mean_diff = p.pairs ? sum / static_cast<double>(p.pairs) : std::numeric_limits<double>::quiet_NaN();
   boot.Interval(0, 0.95, p.lo, p.hi);
-  p.mcnemar_p = McNemarExact(p.fail_only_set, p.fail_only_base);
+  p.runs = static_cast<long>(base.size());
+  if (p.runs > 0) p.loss = LossOfControlNonInferiority(p.fail_only_set, p.fail_only_base, p.runs);
   return p;
 }
 
-nlohmann::json CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
-                              const std::vector<std::string>& titles) {
-  nlohmann::json out = nlohmann::json::object();
-  if (dirs.size() < 2) return out;
-  const HeldOutRuns base = ReadHeldOutRuns(dirs[0]);
-  out["baseline"] = labels[0];
-  out["baseline_title"] = titles[0];
+const PairedComparison* HeldOutComparison::Of(const std::string& title, const std::string& controller) const {
+  for (const auto& set : sets)
+    if (set.title == title) {
+      const auto it = set.controllers.find(controller);
+      if (it != set.controllers.end()) return &it->second;
+    }
+  return nullptr;
+}
+
+void to_json(nlohmann::json& out, const HeldOutComparison& c) {
+  out = nlohmann::json::object();
+  if (c.baseline.empty()) return;
+  out["baseline"] = c.baseline;
+  out["baseline_title"] = c.baseline_title;
   out["method"] =
       "run i of every folder is the same sample and noise; d = rmse(set) - rmse(baseline) over the runs both "
       "completed, its mean with the 95 % Poisson-bootstrap interval (4000 replicates); loss of control compared "
-      "by the runs that fail under one set only, exact two-sided McNemar test";
+      "by the runs that fail under one set only: the one-sided 95 % upper bound of p(set) - p(baseline) (Agresti-Min "
+      "adjusted Wald interval for matched pairs) must lie below the margin of 2 percentage points (non-inferiority), "
+      "with the smallest difference the runs could detect at 80 % power";
   out["sets"] = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const auto& s : c.sets) {
+    nlohmann::json set = {{"dir", s.dir}, {"title", s.title}, {"controllers", nlohmann::json::object()}};
+    for (const auto& [name, p] : s.controllers)
+      set["controllers"][name] = {{"pairs", p.pairs},
+                                  {"rmse_diff_mean_deg", num(p.mean_diff)},
+                                  {"rmse_diff_ci95_deg", {num(p.lo), num(p.hi)}},
+                                  {"better_runs", p.better},
+                                  {"worse_runs", p.worse},
+                                  {"fail_only_set", p.fail_only_set},
+                                  {"fail_only_baseline", p.fail_only_base},
+                                  {"runs", p.runs},
+                                  {"loss_of_control_diff", num(p.loss.diff)},
+                                  {"loss_of_control_diff_upper95", num(p.loss.upper)},
+                                  {"loss_of_control_margin", p.loss.margin},
+                                  {"loss_of_control_detectable_diff", num(p.loss.detectable)},
+                                  {"loss_of_control_non_inferior", p.loss.non_inferior},
+                                  {"rmse_improved", p.rmse_improved()},
+                                  {"loss_of_control_worse", p.loss_of_control_worse()}};
+    out["sets"].push_back(set);
+  }
+}
+
+HeldOutComparison CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
+                                 const std::vector<std::string>& titles) {
+  HeldOutComparison out;
+  if (dirs.size() < 2) return out;
+  const HeldOutRuns base = ReadHeldOutRuns(dirs[0]);
+  out.baseline = labels[0];
+  out.baseline_title = titles[0];
   for (size_t k = 1; k < dirs.size(); ++k) {
     const HeldOutRuns other = ReadHeldOutRuns(dirs[k]);
     if (other.samples.size() != base.samples.size())
@@ -150,28 +199,16 @@ nlohmann::json CompareHeldOut(const std::vector<std::string>& dirs, const std::v
                          std::to_string(i) + " is not the sample of " + dirs[0] + "/runs.csv:" +
                          std::to_string(base.sample_lines[i]) + " (seed or uncertain inputs differ): not the same "
                          "held-out set");
-    nlohmann::json set = {{"dir", labels[k]}, {"title", titles[k]}, {"controllers", nlohmann::json::object()}};
+    SetComparison set{labels[k], titles[k], {}};
     for (size_t c = 0; c < base.controllers.size(); ++c) {
       size_t o = 0;
       while (o < other.controllers.size() && other.controllers[o] != base.controllers[c]) ++o;
       if (o == other.controllers.size())
         throw UsageError("--heldout: " + dirs[k] + "/runs.csv has no runs of " + base.controllers[c] + ", " +
                          dirs[0] + "/runs.csv has");
-      const PairedComparison p = ComparePaired(base.runs[c], other.runs[o], kHeldOutBootstrapSeed);
-      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-      set["controllers"][base.controllers[c]] = {
-          {"pairs", p.pairs},
-          {"rmse_diff_mean_deg", num(p.mean_diff)},
-          {"rmse_diff_ci95_deg", {num(p.lo), num(p.hi)}},
-          {"better_runs", p.better},
-          {"worse_runs", p.worse},
-          {"fail_only_set", p.fail_only_set},
-          {"fail_only_baseline", p.fail_only_base},
-          {"mcnemar_p", p.mcnemar_p},
-          {"rmse_improved", std::isfinite(p.hi) && p.hi < 0},
-          {"loss_of_control_worse", p.fail_only_set > p.fail_only_base && p.mcnemar_p < 0.05}};
+      set.controllers[base.controllers[c]] = ComparePaired(base.runs[c], other.runs[o], kHeldOutBootstrapSeed);
     }
-    out["sets"].push_back(set);
+    out.sets.push_back(std::move(set));
   }
   return out;
 }

@@ -197,6 +197,7 @@ class Tracer {
     pt.epsilon = std::isfinite(epsilon) ? epsilon : front_.Cost(pt.set);
     pt.result = r.code_name;
     pt.evaluations = r.evaluations;
+    pt.convergence = AssessStage(driver_.history(), r, r.first);  // the point's own objective
     return pt;
   }
 
@@ -235,7 +236,7 @@ ParetoFront TraceFront(Problem problem, const OptimizeOptions& options, const Pa
                        const ProgressFn& progress, SampleFunction samples, const DriverHooks& hooks) {
   ParetoFront front;
   front.controller = problem.controller;
-  front.tv = pareto.trade == "tv_u";
+  front.tv = pareto.trade == Trade::kTvU;
   front.problem = std::move(problem);
   threads = ResolveThreads(threads);
   front.threads = threads;
@@ -298,8 +299,9 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                 const ParetoOptions& pareto) {
   json j;
   j["tool"] = "tra pareto";
-  const std::string cost = pareto.trade == "tv_u" ? "TV(u)" : "effort";
-  j["trade"] = pareto.trade;
+  const bool tv = pareto.trade == Trade::kTvU;
+  const std::string cost = tv ? "TV(u)" : "effort";
+  j["trade"] = TradeName(pareto.trade);
   j["method"] =
       "epsilon-constraint: (0) the least mean RMSE over the scenario set from the study's gains; (1) the knee: the "
       "least mean " + cost + " with the mean RMSE within rmse_slack of (0); (points) the least mean " + cost +
@@ -325,14 +327,19 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                      {"max_abs_u", Num(p.set.max_abs_u)},
                      {"saturated_fraction", Num(p.set.saturated_fraction)},
                      {"result", p.result},
-                     {"evaluations", p.evaluations}});
+                     {"evaluations", p.evaluations},
+                     {"converged", !p.convergence.still_falling},
+                     {"convergence", StageConvergenceJson(p.convergence)}});
     json scen = json::array();
     for (const auto& s : f.problem.scenarios) scen.push_back({{"name", s.name}, {"file", s.file}});
     json bounds = json::object();
     for (size_t i = 0; i < f.problem.gains.size(); ++i)
       bounds[f.problem.gains[i]->name] = {{"lower", f.problem.lower[i]}, {"upper", f.problem.upper[i]},
                                           {"unit", f.problem.gains[i]->unit}};
+    bool front_converged = true;
+    for (const auto& p : f.points) front_converged = front_converged && !p.convergence.still_falling;
     fs.push_back({{"controller", ControllerName(f.controller)},
+                  {"converged", front_converged},
                   {"gains", f.problem.GainNameList()},
                   {"bounds", bounds},
                   {"scenarios", scen},
@@ -352,15 +359,21 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                   {"wall_time_s", f.wall_s}});
   }
   j["fronts"] = fs;
+  bool converged = true;
+  for (const auto& f : fronts)
+    for (const auto& p : f.points) converged = converged && !p.convergence.still_falling;
+  j["converged"] = converged;
+  j["convergence_rule"] = ConvergenceRule();
+  j["convergence_threshold"] = kStillFallingThreshold;
   json cmp = json::array();
   for (const auto& row : comparison) {
-    json r = {{pareto.trade, row.effort}};
+    json r = {{TradeName(pareto.trade), row.effort}};
     for (size_t i = 0; i < fronts.size(); ++i)
       r[std::string(ControllerName(fronts[i].controller)) + "_rmse_deg"] = Num(RadToDeg(row.rmse_rad[i]));
     cmp.push_back(r);
   }
-  j[pareto.trade == "tv_u" ? "equal_tv_u" : "equal_effort"] = cmp;
-  if (pareto.trade == "tv_u") j["equal_effort"] = json::array();
+  j[tv ? "equal_tv_u" : "equal_effort"] = cmp;
+  if (tv) j["equal_effort"] = json::array();
   return j;
 }
 

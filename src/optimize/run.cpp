@@ -101,8 +101,7 @@ Chattering ChatteringOf(const Evaluation& start, const Evaluation& best, double 
 
 std::string BoundFlagText(BoundSide side, double x, double lower, double upper) {
   if (side == BoundSide::kNone) return "";
-  const double bound = side == BoundSide::kUpper ? upper : lower;
-  const bool on = std::fabs(x - bound) <= 1e-9 * std::max(1.0, upper - lower);
+  const bool on = AtBound(x, lower, upper, kOnBoundTol) == side;
   return std::string(on ? "at " : "near ") + BoundSideName(side) + " bound";
 }
 
@@ -166,6 +165,7 @@ OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec&
   out.lower = work.lower;
   out.upper = work.upper;
   out.at_bound = AtBounds(work.lower, work.upper, out.best_evaluation().x, plan.bound_tol);
+  out.convergence = AssessRun(out.history, out.stages);
   return out;
 }
 

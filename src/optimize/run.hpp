@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "optimize/convergence.hpp"
 #include "optimize/crosscheck.hpp"
 #include "optimize/driver.hpp"
 #include "optimize/margins.hpp"
@@ -52,6 +53,7 @@ struct OptimizationOutcome {
   std::vector<DesignMargins> start_margins, best_margins;  ///< per scenario, of the loop linearised (tra linearize)
   std::vector<std::vector<double>> start_points;  ///< the global phase's starts (plan.starts > 1), [0] the study's gains
   std::vector<LocalOptimum> optima;  ///< the distinct local optima they reached, best first
+  Convergence convergence;  ///< of the stages: converged, or which stage ran out of budget with J still falling
   int interrupted = 0;  ///< the signal that stopped the run (DriverHooks::stop); then only history is set
   const Evaluation& start() const { return history.front(); }
   const Evaluation& best_evaluation() const { return history.at(static_cast<size_t>(best)); }
@@ -66,7 +68,7 @@ struct Chattering {
 Chattering ChatteringOf(const Evaluation& start, const Evaluation& best, double limit);
 
 /// "at upper bound", "near lower bound", "": how the terminal, result.json and
-/// the report flag a gain (at: within 1e-9 of the range; near: within bound_tol).
+/// the report flag a gain (at: AtBound within kOnBoundTol; near: within bound_tol).
 std::string BoundFlagText(BoundSide side, double x, double lower, double upper);
 
 /// The global phase's starting points: the study's gains, then n-1 points of a
