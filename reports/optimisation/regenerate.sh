@@ -18,7 +18,8 @@ D=reports/optimisation
 "$TRA" optimize "$D/pid_robust.ini" --out "$D/pid_robust"
 
 # Every gain set on one held-out Monte Carlo set: 512 samples of the uncertainty set of
-# studies/robustness.ini with a seed no optimisation used; loss of control: |phi| > 30 deg.
+# studies/robustness.ini with a seed no optimisation used; its requirements (mc.fail_if) and loss of
+# control (a sustained departure, docs/model.md section 11) are the study's own.
 gain() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
 gains() {  # PID_DIR AISMC_DIR: the tuned gains of both controllers as command-line options
   echo "--controller.kP=$(gain "$1/best.ini" kP) --controller.kI=$(gain "$1/best.ini" kI)" \
@@ -30,7 +31,7 @@ mc() {  # TITLE OUT [GAINS...]
   title=$1 out=$2
   shift 2
   "$TRA" montecarlo studies/robustness.ini --mc.runs=512 --mc.seed=7 --mc.sampling=sobol \
-    "--mc.fail_if=max_abs_phi_deg > 30" "--mc.title=$title" "$@" --out "$out"
+    "--mc.title=$title" "$@" --out "$out"
 }
 mc "paper's gains" "$D/heldout/paper"
 # shellcheck disable=SC2046

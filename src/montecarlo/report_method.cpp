@@ -80,7 +80,6 @@ void UncertaintySet(const ReportContext& x, Doc& doc) {
     std::string moments = d.is_choice() ? "-" : Sig(d.Mean(), 4, "n/a") + " / " + Sig(std::sqrt(d.Variance()), 4, "n/a");
     std::string note = input.note;
     std::replace(note.begin(), note.end(), '\n', ' ');
-    std::replace(note.begin(), note.end(), '|', '/');
     std::string nominal = spec ? spec->get(study.base) : "";
     if (!nominal.empty() && !d.is_choice()) {
       const auto [lo, hi] = d.Support();

@@ -61,7 +61,6 @@ void FaultTable(const ReportContext& x, Doc& doc) {
     for (const ListedFault& f : x.of(c).faults.first)
       faults.push_back({Count(f.run), x.label(c), "`" + f.status + "`", f.message});
   if (faults.empty()) return;
-  for (auto& row : faults) std::replace(row[3].begin(), row[3].end(), '|', '/');
   doc.Paragraph("Runs that did not complete (the first " + std::to_string(kFaultsListed) +
                 " per controller; all are in `runs.csv` with their message):");
   doc.Table({"run", "controller", "status", "message"}, "rlll", faults);

@@ -53,7 +53,7 @@ void ScenarioTable(std::ostream& out, const Problem& problem, const Evaluation& 
 
 void ValidationLine(const ValidationResult& v, std::ostream& out) {
   out << "  held-out check on " << v.samples << " simulations (" << v.seeds_per_scenario
-      << " new seeds per scenario): J " << Significant(v.J_start, 5) << " -> " << Significant(v.J_best, 5)
+      << (v.seeds_per_scenario == 1 ? " new seed" : " new seeds") << " per scenario): J " << Significant(v.J_start, 5) << " -> " << Significant(v.J_best, 5)
       << " (training " << Significant(v.train_J_start, 5) << " -> " << Significant(v.train_J_best, 5)
       << "); paired change " << Significant(v.mean_difference, 4) << ", 95 % interval [" << Significant(v.ci_low, 4)
       << ", " << Significant(v.ci_high, 4) << "]: "
@@ -126,7 +126,7 @@ std::string OptimizeResult::FullReport() const {
       << " evaluations/s, "
       << Significant(static_cast<double>(outcome.computed * c.problem.samples()) / outcome.wall_s, 4)
       << " simulations/s\n";
-  out << "  J: " << FormatDouble(outcome.start().J) << " (start) -> " << FormatDouble(best.J) << " (evaluation "
+  out << "  J: " << Significant(outcome.start().J, 6) << " (start) -> " << Significant(best.J, 6) << " (evaluation "
       << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
   const Chattering chat = ChatteringOf(outcome.start(), best, c.setup.options.chatter_ratio);
   if (chat.warning)

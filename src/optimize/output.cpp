@@ -449,7 +449,7 @@ std::vector<std::string> WriteResultSet(const Study& c, const OptimizationOutcom
     const std::string header =
         "Written by tra optimize: scenario " + sc.name + " (" + sc.file + ") with the optimised " +
         ControllerName(problem.controller) + " gains\n" + gains.str() + "\n" +
-        "J = " + FormatDouble(best.J) + " over " + std::to_string(problem.scenarios.size()) + " scenario(s) x " +
+        "J = " + Significant(best.J, 6) + " over " + std::to_string(problem.scenarios.size()) + " scenario(s) x " +
         std::to_string(problem.seeds) + " seed(s); this file is one of them (seed " +
         std::to_string(problem.SeedOf(static_cast<long>(s) * problem.PerScenario())) + ").\n" +
         "tra simulate THIS.ini --out OUT reproduces result.json's best.samples entry of this scenario and seed\n"

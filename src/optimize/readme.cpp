@@ -563,7 +563,7 @@ void ReadingTheNumbers(const ParetoDoc& pareto, std::ostringstream& md) {
 }
 
 // "1 run fails", "3 runs fail".
-std::string Runs(long n) { return std::to_string(n) + (n == 1 ? " run fails" : " runs fail"); }
+std::string Runs(long n) { return std::to_string(n) + (n == 1 ? " run loses control" : " runs lose control"); }
 
 std::string PairedText(const PairedComparison& p) {
   return std::string(p.mean_diff >= 0 ? "+" : "") + Sig(p.mean_diff, 3) + " deg [" + Sig(p.lo, 3) + ", " +
@@ -638,9 +638,10 @@ void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
   md << "## Which gains to take: every gain set on one held-out Monte Carlo set\n\n";
   md << "Each gain set simulated by `tra montecarlo` on the same " << first.runs
      << " samples of the uncertainty set of `" << first.study_file << "` (mc.seed " << first.seed << ", "
-     << first.sampling << " sampling; no optimisation saw these samples or their noise). Loss of control: a run that "
-     << "fails mc.fail_if = `" << Join(first.fail_if) << "` or does not complete; its probability with the Wilson 95 % "
-     << "interval.\n\n";
+     << first.sampling << " sampling; no optimisation saw these samples or their noise). Loss of control: "
+     << (first.loss_rule.empty() ? "a run that fails mc.fail_if = `" + Join(first.fail_if) + "` or does not complete"
+                                 : "a run that " + first.loss_rule + " (docs/model.md section 11)")
+     << "; its probability with the Wilson 95 % interval.\n\n";
   const std::vector<GainSetRow> rows = GainSetRows(in.heldout);
   std::vector<std::vector<std::string>> table;
   for (const auto& r : rows)

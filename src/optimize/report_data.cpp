@@ -254,7 +254,9 @@ void from_json(const json& j, HeldOutSummaryDoc& s) {
   const json& controllers = j.at("controllers");
   for (auto it = controllers.begin(); it != controllers.end(); ++it) {
     const json& m = it->at("metrics");
-    const json& f = it->at("failure");
+    const bool lost = it->contains("lost_control");
+    const json& f = lost ? it->at("lost_control") : it->at("failure");
+    if (lost) s.loss_rule = f.at("criterion").get<std::string>();
     HeldOutControllerDoc c;
     c.rmse_mean = Number(m.at("rmse_deg"), "mean");
     c.rmse_p50 = Number(m.at("rmse_deg"), "p50");

@@ -177,7 +177,9 @@ struct ParetoDoc {
 /// One controller of a `tra montecarlo` summary.json of a gain set.
 struct HeldOutControllerDoc {
   double rmse_mean = 0, rmse_p50 = 0, rmse_p95 = 0;
-  double fail_probability = 0, fail_lo = 0, fail_hi = 0;  ///< loss of control with its Wilson 95 % interval
+  /// Loss of control (summary.json lost_control: docs/model.md section 11) with its Wilson 95 % interval;
+  /// from a summary without it, the failure of mc.fail_if.
+  double fail_probability = 0, fail_lo = 0, fail_hi = 0;
   double tv_mean = 0, effort_mean = 0;
 };
 
@@ -188,6 +190,7 @@ struct HeldOutSummaryDoc {
   std::string study_file, sampling;
   long seed = 0;
   std::vector<std::string> fail_if;
+  std::string loss_rule;  ///< lost_control's criterion; empty: loss of control is failing mc.fail_if
   std::map<std::string, HeldOutControllerDoc> controllers;
 };
 

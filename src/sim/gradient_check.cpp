@@ -104,7 +104,7 @@ CentralDifferenceResult CentralDifference(Simulator& sim, const Params& p, const
     size_t i = 0;
     while (i < n && minus.kink_kinds[i] == plus.kink_kinds[i]) ++i;
     const bool at_minus = i < minus.kinks.size();
-    out.status = "the kinks of the law change within the step: the " + std::to_string(i) + "th at t = " +
+    out.status = "the kinks of the law change within the step: kink " + std::to_string(i + 1) + " at t = " +
                  Where(at_minus ? minus.kinks[i].t : plus.kinks[i].t) + " (" +
                  (at_minus ? minus.kink_kinds[i] : plus.kink_kinds[i]) + ") differs between p - h and p + h";
   }
