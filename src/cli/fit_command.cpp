@@ -97,7 +97,7 @@ int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   FitInputs inputs;
   Invocation inv = ParseArgs(args, flags, inputs.Groups());
   if (inv.Has("help")) {
-    out << kUsage << "\n" << flags << "\n" << DescribeFitOptions() << "\n"
+    out << kUsage << "\n" << Visible("fit options", flags) << "\n" << DescribeFitOptions() << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input (options, study, data),\n"
         << "3 no start could be simulated.\n";

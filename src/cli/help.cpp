@@ -25,6 +25,14 @@ std::string HelpText(const std::string& unit, const std::string& help, const std
   return text + " (default: " + (default_value.empty() ? std::string("none") : default_value) + ")";
 }
 
+boost::program_options::options_description Visible(const std::string& caption,
+                                                     const boost::program_options::options_description& flags) {
+  boost::program_options::options_description visible(caption);  // the width of the commands' own
+  for (const auto& o : flags.options())
+    if (o->description().rfind(kTestingFlag, 0) != 0) visible.add(o);
+  return visible;
+}
+
 boost::program_options::options_description DescribeFitOptions() {
   boost::program_options::options_description d = Describe("Fit options (also INI keys: [fit] key = value)",
                                                            fit::FitTable());

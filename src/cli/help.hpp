@@ -33,6 +33,14 @@ boost::program_options::options_description Describe(const std::string& caption,
   return d;
 }
 
+/// The prefix of the help of a flag that exists for the tests (--interrupt-after): the flag is taken
+/// but not shown by --help.
+inline constexpr const char* kTestingFlag = "testing: ";
+
+/// A command's own flags (`caption`: their heading) for --help: all but those whose help starts with kTestingFlag.
+boost::program_options::options_description Visible(const std::string& caption,
+                                                     const boost::program_options::options_description& flags);
+
 /// The --help section of the [fit] options: the table, then the open-ended families.
 boost::program_options::options_description DescribeFitOptions();
 

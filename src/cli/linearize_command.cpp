@@ -55,7 +55,7 @@ int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostr
   config::TableGroup<linear::LinearizeOptions> linearize(linear::LinearizeTable(), options);
   Invocation inv = ParseArgs(args, flags, {&model, &linearize});
   if (inv.Has("help")) {
-    out << kUsage << flags << "\n"
+    out << kUsage << Visible("linearize options", flags) << "\n"
         << Describe("Linearize options ([linearize] in a study file)", linear::LinearizeTable()) << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot or I/O failure, 2 bad input or no linearisation, 3 simulation failure.\n";

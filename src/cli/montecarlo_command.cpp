@@ -109,7 +109,7 @@ int Body(const std::vector<std::string>& args, parallel::Comm& comm, std::ostrea
   mc::StudyInput input;
   Invocation inv = ParseArgs(args, flags, input.groups());
   if (inv.Has("help")) {
-    out << kMontecarloUsage << "\n" << flags << "\n" << Describe("Study settings (also INI keys of [mc])", mc::McTable())
+    out << kMontecarloUsage << "\n" << Visible("montecarlo options", flags) << "\n" << Describe("Study settings (also INI keys of [mc])", mc::McTable())
         << "\n" << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << kMontecarloNotes;
     return kExitOk;
   }

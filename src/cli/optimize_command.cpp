@@ -76,7 +76,7 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
   Invocation inv = ParseArgs(args, flags, {&model, &optimize});
   if (inv.Has("help")) {
-    out << kUsage << "\n" << flags << "\n"
+    out << kUsage << "\n" << Visible("optimize options", flags) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";

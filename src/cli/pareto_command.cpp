@@ -67,7 +67,7 @@ int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::
   config::TableGroup<ParetoOptions> pareto_group(ParetoTable(), pareto);
   Invocation inv = ParseArgs(args, flags, {&model, &optimize, &pareto_group});
   if (inv.Has("help")) {
-    out << kUsage << "\n" << flags << "\n"
+    out << kUsage << "\n" << Visible("pareto options", flags) << "\n"
         << Describe("Pareto options (also INI keys: [pareto] key = value)", ParetoTable()) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"

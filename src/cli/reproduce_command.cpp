@@ -2,6 +2,7 @@
 #include <ostream>
 
 #include "cli/commands.hpp"
+#include "cli/help.hpp"
 #include "cli/command_line.hpp"
 #include "paper/reproduce.hpp"
 
@@ -34,7 +35,7 @@ int Reproduce(const std::vector<std::string>& args, std::ostream& out, std::ostr
         << "conclusions), metrics.csv, robustness.csv, events.csv, data/ (each run's plot data,\n"
         << "decimated to 10 ms, and summary.json) and figures/ (PNG and SVG, drawn by gnuplot).\n"
         << "The same build gives byte-identical Markdown and CSV on every run.\n\n"
-        << flags << "\n"
+        << Visible("reproduce options", flags) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input,\n"
         << "3 a simulation failed (nothing is written then).\n";
     return kExitOk;

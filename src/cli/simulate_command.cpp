@@ -46,7 +46,7 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
   config::TableGroup<Params> model(ModelOptions(), params);
   Invocation inv = ParseArgs(args, flags, {&model});
   if (inv.Has("help")) {
-    out << kUsage << flags << "\n"
+    out << kUsage << Visible("simulate options", flags) << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "trajectory.csv has one row per sample (at most 1e8; a warning above 1e7 rows, about 2.5 GB).\n"
         << "Exit codes: 0 ok, 2 bad input, 3 integrator failure, non-finite state or metric, or a continuous\n"

@@ -64,7 +64,7 @@ int Body(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   groups.push_back(&group);
   Invocation inv = ParseArgs(args, flags, groups);
   if (inv.Has("help")) {
-    out << kWorstcaseUsage << "\n" << flags << "\n"
+    out << kWorstcaseUsage << "\n" << Visible("worstcase options", flags) << "\n"
         << Describe("Search settings (also INI keys of [worstcase])", wc::WorstcaseTable()) << "\n"
         << "The study's [mc] and [uncertain] sections and model options are those of tra montecarlo --help.\n";
     return kExitOk;

@@ -67,3 +67,15 @@ TEST(HelpText, ADefaultIsStatedOnce) {
 
 }  // namespace
 }  // namespace tra::cli
+
+// A flag that exists for the tests (its help starts "testing: ") is taken but not shown.
+TEST(HelpText, TestingFlagsAreHidden) {
+  for (const auto& c : tra::cli::Commands()) {
+    const auto r = tra::testing::Tra({c.name, "--help"});
+    EXPECT_EQ(r.out.find("--interrupt-after"), std::string::npos) << c.name;
+    EXPECT_EQ(r.out.find("testing:"), std::string::npos) << c.name;
+  }
+  const auto r = tra::testing::Tra({"montecarlo", "--interrupt-after=0", "--out", "/nonexistent/x"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--interrupt-after must be >= 1"), std::string::npos) << r.err;
+}
