@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "base/format.hpp"
+
 namespace tra::optimize {
 
 FrontComparison CompareFronts(const std::vector<EqualCostRow>& rows) {
@@ -91,8 +93,35 @@ double LargestSeedSpread(const ParetoDoc& pareto) {
 std::vector<GainSetRow> GainSetRows(const std::vector<std::pair<std::string, HeldOutSummaryDoc>>& heldout) {
   std::vector<GainSetRow> rows;
   for (const auto& [dir, s] : heldout)
-    for (const auto& [controller, m] : s.controllers) rows.push_back({s.title, controller, m});
+    for (const auto& [controller, m] : s.controllers) rows.push_back({s.title, controller, m, s.gains});
   return rows;
+}
+
+const OptimizeResultDoc* ResultOfGainSet(const GainSetRow& row,
+                                         const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized) {
+  for (const auto& [dir, r] : optimized) {
+    if (r.controller != row.controller || r.best_gains.empty()) continue;
+    bool same = true;
+    for (const auto& [name, value] : r.best_gains) {
+      const auto it = row.gains.find(name);
+      same = same && it != row.gains.end() && it->second == value;
+    }
+    if (same) return &r;
+  }
+  return nullptr;
+}
+
+std::string ConditionalStabilityWarning(const OptimizeResultDoc& result) {
+  std::string text;
+  for (size_t s = 0; s < result.best_margins.size() && s < result.start_margins.size(); ++s) {
+    const MarginsDoc& b = result.best_margins[s];
+    if (!b.conditionally_stable || result.start_margins[s].conditionally_stable || !b.effectiveness_lower) continue;
+    text += std::string(text.empty() ? "" : "; ") + "conditionally stable in " + b.scenario +
+            " (stable only for actuator effectiveness above " + Sig(*b.effectiveness_lower, 3) +
+            (b.lower_gain_margin_db ? ", lower gain margin " + Sig(*b.lower_gain_margin_db, 3) + " dB" : "") +
+            "), where the start is not";
+  }
+  return text;
 }
 
 GainPick PickGainSet(const std::string& controller, const std::vector<GainSetRow>& rows,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -79,6 +80,7 @@ double LargestSeedSpread(const ParetoDoc& pareto);
 struct GainSetRow {
   std::string set, controller;
   HeldOutControllerDoc m;
+  std::map<std::string, double> gains;  ///< the gains the set ran with
 };
 
 /// Per summary (in order) and controller (in name order): the rows of the held-out table.
@@ -105,6 +107,16 @@ struct GainPick {
   };
   std::vector<Refusal> refused;  ///< the sets not taken, in row order
 };
+
+/// The `tra optimize` result whose optimised gains are those `row` ran with
+/// (every gain it optimised equal), or null: the margins of a gain set taken.
+const OptimizeResultDoc* ResultOfGainSet(const GainSetRow& row,
+                                         const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized);
+
+/// "conditionally stable in case1 (stable only for actuator effectiveness above 0.167, lower gain margin
+/// -15.6 dB), where the start is not; ..." for each scenario in which `result`'s optimised gains are
+/// conditionally stable and its start's are not; empty when there is none.
+std::string ConditionalStabilityWarning(const OptimizeResultDoc& result);
 
 /// The decision for `controller`: a set other than the baseline qualifies
 /// when its paired RMSE difference has a 95 % interval below zero, it does not

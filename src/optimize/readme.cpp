@@ -571,9 +571,14 @@ std::string PairedText(const PairedComparison& p) {
 }
 
 // The decision of PickGainSet for one controller, in words.
-void PickBullet(const GainPick& pick, std::ostringstream& md) {
+void PickBullet(const GainPick& pick, const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized,
+                std::ostringstream& md) {
   const std::string label = Label(pick.controller);
   if (!pick.taken) return;
+  // A set taken whose loop is conditionally stable where the start's is not: said where it is recommended.
+  const OptimizeResultDoc* result = ResultOfGainSet(*pick.taken, optimized);
+  const std::string warning = result ? ConditionalStabilityWarning(*result) : std::string();
+  if (!warning.empty()) md << "- **" << label << ", " << pick.taken->set << ": " << warning << "** (margins below).\n";
   if (!pick.baseline) {
     md << "- **" << label << ": take the " << pick.taken->set << "**: the least loss of control, "
        << Sig(100 * pick.taken->m.fail_probability, 3) << " %, and median RMSE " << Sig(pick.taken->m.rmse_p50, 4)
@@ -618,8 +623,9 @@ void PickBullet(const GainPick& pick, std::ostringstream& md) {
 }
 
 void Recommendation(const std::vector<GainSetRow>& rows, const std::optional<HeldOutComparison>& paired,
-                    std::ostringstream& md) {
-  for (const std::string controller : {"pid", "aismc"}) PickBullet(PickGainSet(controller, rows, paired), md);
+                    const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized, std::ostringstream& md) {
+  for (const std::string controller : {"pid", "aismc"})
+    PickBullet(PickGainSet(controller, rows, paired), optimized, md);
   const std::string baseline = paired ? paired->baseline_title : std::string();
   if (!baseline.empty())
     md << "\nThe rule: a gain set replaces the " << baseline << " only when, run by run on these held-out samples, "
@@ -680,12 +686,12 @@ void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
                           Pp(p.loss.detectable)});
       }
     md << MarkdownTable({"gain set", "controller", "pairs", "RMSE change d [95 % CI]", "runs lower / higher",
-                         "fail with this set only / baseline only", "loss-of-control change (95 % upper bound)",
+                         "lose control with this set only / baseline only", "loss-of-control change (95 % upper bound)",
                          "detectable at 80 % power"},
                         "llrrrrrr", ptable)
        << "\n";
   }
-  Recommendation(rows, paired, md);
+  Recommendation(rows, paired, in.optimized, md);
 }
 
 }  // namespace

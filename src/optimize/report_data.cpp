@@ -251,6 +251,9 @@ void from_json(const json& j, HeldOutSummaryDoc& s) {
   s.seed = study.at("seed").get<long>();
   s.sampling = study.at("sampling").get<std::string>();
   for (const auto& c : study.at("fail_if")) s.fail_if.push_back(c.get<std::string>());
+  if (study.contains("nominal") && study.at("nominal").contains("controller"))
+    for (const auto& [key, value] : study.at("nominal").at("controller").items())
+      if (value.is_number()) s.gains[key] = value.get<double>();
   const json& controllers = j.at("controllers");
   for (auto it = controllers.begin(); it != controllers.end(); ++it) {
     const json& m = it->at("metrics");

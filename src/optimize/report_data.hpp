@@ -191,6 +191,7 @@ struct HeldOutSummaryDoc {
   long seed = 0;
   std::vector<std::string> fail_if;
   std::string loss_rule;  ///< lost_control's criterion; empty: loss of control is failing mc.fail_if
+  std::map<std::string, double> gains;  ///< the nominal controller's numeric options (kP, ..., Gamma) as run
   std::map<std::string, HeldOutControllerDoc> controllers;
 };
 

@@ -163,5 +163,42 @@ TEST(PickGainSet, WithoutAComparisonTheLeastLossOfControlThenTheLeastMedianRmse)
   EXPECT_EQ(PickGainSet("none", rows, std::nullopt).taken, nullptr);
 }
 
+// The gain set taken is traced to the optimisation whose gains it ran with, and a loop that is
+// conditionally stable where the start's is not is said; an unconditionally stable one, or one
+// whose start is conditionally stable too, gives no warning.
+TEST(ConditionalStability, TheTakenSetIsTracedAndFlagged) {
+  OptimizeResultDoc pid;
+  pid.controller = "pid";
+  pid.best_gains = {{"kP", 243.36993990011817}, {"kI", 639.9600510944312}, {"kD", 30.16992086562393}};
+  MarginsDoc start, best;
+  start.scenario = best.scenario = "case1";
+  best.conditionally_stable = true;
+  best.effectiveness_lower = 0.167;
+  best.lower_gain_margin_db = -15.6;
+  pid.start_margins = {start};
+  pid.best_margins = {best};
+  OptimizeResultDoc other = pid;
+  other.best_gains["kP"] = 250;
+  const std::vector<std::pair<std::string, OptimizeResultDoc>> optimized = {{"a", other}, {"b", pid}};
+  GainSetRow row;
+  row.controller = "pid";
+  row.gains = {{"kP", 243.36993990011817}, {"kI", 639.9600510944312}, {"kD", 30.16992086562393}, {"k1", 15}};
+  const OptimizeResultDoc* found = ResultOfGainSet(row, optimized);
+  ASSERT_EQ(found, &optimized[1].second);
+  EXPECT_EQ(ConditionalStabilityWarning(*found),
+            "conditionally stable in case1 (stable only for actuator effectiveness above 0.167, lower gain margin "
+            "-15.6 dB), where the start is not");
+  row.gains["kD"] = 30;  // the paper's gains, say: no optimisation ran them
+  EXPECT_EQ(ResultOfGainSet(row, optimized), nullptr);
+  row.controller = "aismc";
+  row.gains["kD"] = 30.16992086562393;
+  EXPECT_EQ(ResultOfGainSet(row, optimized), nullptr);
+  pid.start_margins[0].conditionally_stable = true;
+  EXPECT_EQ(ConditionalStabilityWarning(pid), "");
+  pid.start_margins[0].conditionally_stable = false;
+  pid.best_margins[0].conditionally_stable = false;
+  EXPECT_EQ(ConditionalStabilityWarning(pid), "");
+}
+
 }  // namespace
 }  // namespace tra::optimize
