@@ -121,6 +121,12 @@ void MetricTable(const std::array<MetricSummary, kMetricCount>& metrics, Doc& do
   }
   doc.Table({"metric", "unit", "n", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
             "llrrrrrrrrrr", rows);
+  // A settling time exists only for a run that settled (docs/model.md section 6): say over which runs.
+  const std::uint64_t runs = metrics[kRmseDeg].n, settled = metrics[kSettlingTime].n;
+  if (settled > 0 && settled < runs)
+    doc.Paragraph("`settling_time` is over the " + Count(settled) + " of these " + Count(runs) +
+                  " runs that settled; the other " + Count(runs - settled) +
+                  " never entered the band to stay before the end of the run and have no settling time.");
 }
 
 // The metrics whose Sobol indices the report shows.
