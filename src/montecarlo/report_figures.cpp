@@ -181,18 +181,25 @@ void ExceedanceFigure(const ReportContext& x, int m, std::vector<ReportFigure>& 
     AddCurve(plot, "$" + name + " using 1:3:4 with filledcurves lc rgb '" + colour +
                        "' fs transparent solid 0.2 noborder title '" + x.label(c) + " 95 % Wilson band', $" + name +
                        " using 1:2 with lines lw 2 lc rgb '" + colour + "' title '" + x.label(c) + "'");
-    if (c < x.nominal.size() && x.nominal[c].ok() && std::isfinite(x.nominal[c].metrics[static_cast<size_t>(m)]))
+    if (c < x.nominal.size() && x.nominal[c].ok() && std::isfinite(x.nominal[c].metrics[static_cast<size_t>(m)])) {
       marks += "set arrow from " + General(x.nominal[c].metrics[static_cast<size_t>(m)], 7, "") + ", graph 0 to " +
                General(x.nominal[c].metrics[static_cast<size_t>(m)], 7, "") + ", graph 1 nohead dt 3 lw 2 lc rgb '" +
                colour + "'\n";
+      AddCurve(plot, "keyentry with lines dt 3 lw 2 lc rgb '" + colour + "' title '" + x.label(c) + " nominal'");
+    }
   }
   if (plot.empty()) return;
+  bool threshold = false;
   for (const Requirement& r : x.study.mc.fail_if)
-    if (r.metric == m)
+    if (r.metric == m) {
       marks += "set arrow from " + General(r.threshold, 7, "") + ", graph 0 to " + General(r.threshold, 7, "") +
                ", graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n";
+      threshold = true;
+    }
+  if (threshold) AddCurve(plot, "keyentry with lines dt 2 lw 1.5 lc rgb '#000000' title 'requirement threshold'");
   f.body += "set xlabel " + GnuplotQuote("threshold x of " + metric + " [" + MetricUnit(m) + "]") +
-            " noenhanced\nset ylabel 'P(" + metric + " > x)' noenhanced\nset logscale y\nset key top right\n" +
+            " noenhanced\nset ylabel 'P(" + metric + " > x)' noenhanced\nset logscale y\nset format y '%g'\n"
+            "set key outside right top\nset format x '%g'\n" +
             std::string(lo > 0 && hi / lo > 30 ? "set logscale x\n" : "") + marks + plot + "\n";
   figures.push_back({f, "Exceedance curve P(`" + metric + "` > x) per controller over all " +
                             std::to_string(x.study.mc.runs) + " runs (a run that did not complete counts as "
@@ -399,6 +406,7 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
   const size_t k = x.study.inputs.size(), bars = 2 * x.nc;
   const double width = 0.8 / static_cast<double>(bars);
   std::string plot, xtics = "set xtics (";
+  double ymin = -0.05, ymax = 1;  // widened to every interval, so that no error bar is cut by the frame
   for (size_t i = 0; i < k; ++i)
     xtics += (i ? ", " : "") + GnuplotQuote(x.study.inputs[i].option) + " " + std::to_string(i);
   for (size_t c = 0; c < x.nc; ++c) {
@@ -411,6 +419,8 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
         const double v = total ? ix.total.at(name) : ix.first.at(name);
         const Interval ci = total ? ix.total_interval(name) : ix.first_interval(name);
         const double at = static_cast<double>(i) - 0.4 + (static_cast<double>(bar) + 0.5) * width;
+        if (std::isfinite(ci.lo)) ymin = std::fmin(ymin, ci.lo - 0.03);
+        if (std::isfinite(ci.hi)) ymax = std::fmax(ymax, ci.hi + 0.03);
         rows.push_back({General(at, 7, ""), General(v, 7, ""), General(ci.lo, 7, ""), General(ci.hi, 7, "")});
       }
       const std::string block = "sb" + std::to_string(bar);
@@ -424,7 +434,8 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
   f.body += "set boxwidth " + General(width * 0.95, 7, "") + "\n" + xtics +
             ") rotate by -25 noenhanced\nset xrange [-0.6:" +
             General(static_cast<double>(k) - 0.4, 7, "") +
-            "]\nset yrange [-0.05:1]\nset ylabel 'index'\nset key top right\n" +
+            "]\nset yrange [" + General(ymin, 4, "") + ":" + General(ymax, 4, "") +
+            "]\nset ylabel 'index'\nset key top right\n" +
             plot + "\n";
   figures.push_back({f, "First-order (S, filled) and total (ST, hatched) Sobol indices of `rmse_deg` per input and "
                         "controller, with their 95 % bootstrap intervals; N = " +
