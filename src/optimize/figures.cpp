@@ -16,13 +16,14 @@ using plot::GnuplotQuote;
 
 plot::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector<Evaluation>& history,
                                      const std::string& title) {
-  // Columns: eval, J, best J so far, phase (0 start, 1 main, 2 polish / other), failed.
+  // Columns: eval, J, best J so far, phase (0 start, 1 the main algorithm or a multistart's local runs,
+  // 2 the polish), failed, feasible.
   std::vector<std::vector<std::string>> rows;
   const Evaluation* best = nullptr;
   double lo = HUGE_VAL, hi = 0;
   for (const auto& e : history) {
     if (!best || Better(e, *best)) best = &e;
-    const int phase = e.phase == "start" ? 0 : e.phase == "main" ? 1 : 2;
+    const int phase = e.phase == "start" ? 0 : e.phase == "polish" ? 2 : 1;
     rows.push_back({std::to_string(e.index), CsvNumber(e.J), CsvNumber(best->J), std::to_string(phase),
                     std::to_string(e.failed > 0 ? 1 : 0), std::to_string(e.feasible ? 1 : 0)});
     if (std::isfinite(e.J) && e.J > 0) {
@@ -45,14 +46,16 @@ plot::FigureSpec ConvergenceFigure(const Problem& /*problem*/, const std::vector
     f.body += "set ylabel 'J'\nset offsets 0, 0, graph 0.05, graph 0.05\n";
   }
   f.body += "set key top right box opaque\n";
-  bool polish = false, infeasible = false;
+  bool polish = false, infeasible = false, multistart = false;
   for (const auto& e : history) {
-    polish = polish || (e.phase != "start" && e.phase != "main");
+    polish = polish || e.phase == "polish";
+    multistart = multistart || e.phase.rfind("multistart", 0) == 0;
     infeasible = infeasible || !e.feasible;
   }
   // Only the series that have points get a key entry.
-  f.body += "plot $conv using 1:($4 == 1 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#7f8c8d' title 'J, main "
-            "algorithm'";
+  f.body += std::string("plot $conv using 1:($4 == 1 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#7f8c8d' "
+                        "title '") + (multistart ? "J, multistart (local runs from each start)" : "J, main algorithm") +
+            "'";
   if (polish)
     f.body += ", $conv using 1:($4 == 2 && $6 == 1 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb '#e67e22' title 'J, polish'";
   if (infeasible)
