@@ -42,6 +42,7 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
   Doc doc;
   Introduction(x, doc);
   Findings(x, doc);
+  Regeneration(x, doc);
   UncertaintySet(x, doc);
   Failures(x, doc);
   MetricsSection(x, doc);

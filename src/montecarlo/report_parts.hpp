@@ -80,6 +80,8 @@ void Findings(const ReportContext& x, Doc& doc);
 
 /// The sections of tables, in the report's order.
 void Introduction(const ReportContext& x, Doc& doc);
+/// The commands that regenerate the report and what the study folder holds (after the findings).
+void Regeneration(const ReportContext& x, Doc& doc);
 void UncertaintySet(const ReportContext& x, Doc& doc);
 void Failures(const ReportContext& x, Doc& doc);
 void MetricsSection(const ReportContext& x, Doc& doc);
