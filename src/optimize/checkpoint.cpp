@@ -7,6 +7,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "montecarlo/run.hpp"
 #include "optimize/output.hpp"
 
 namespace tra::optimize {
@@ -73,6 +74,14 @@ Answers AnswersOf(const nlohmann::json& evaluations) {
   return answers;
 }
 
+// The checksum of a checkpoint's content (everything but "checksum"): FNV-1a
+// 64 of its serialisation, which parsing and serialising again reproduces.
+std::string ContentChecksum(nlohmann::json content) {
+  content.erase("checksum");
+  const std::string text = content.dump(1);
+  return montecarlo::Hex64(montecarlo::Fnv1a(text.data(), text.size()));
+}
+
 // What an interrupted run of `tool` is: "optimisation", "sweep".
 std::string RunNoun(const std::string& tool) { return tool == "tra pareto" ? "sweep" : "optimisation"; }
 
@@ -82,7 +91,8 @@ void WriteCheckpoint(const std::string& dir, const std::string& tool, const std:
                      const Histories& runs) {
   nlohmann::json rs = nlohmann::json::array();
   for (const auto& [name, history] : runs) rs.push_back({{"name", name}, {"evaluations", EvaluationsJson(*history)}});
-  const nlohmann::json j = {{"tool", tool}, {"study", fingerprint}, {"runs", rs}};
+  nlohmann::json j = {{"tool", tool}, {"study", fingerprint}, {"runs", rs}};
+  j["checksum"] = ContentChecksum(j);
   WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
 }
 
@@ -97,7 +107,11 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
   } catch (const std::exception& e) {
     throw UsageError("--resume: " + path + " is not a checkpoint of " + tool + ": " + e.what());
   }
-  if (!j.is_object() || j.value("tool", std::string()) != tool)
+  if (!j.is_object()) throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
+  if (!j.contains("checksum") || !j["checksum"].is_string() || j["checksum"].get<std::string>() != ContentChecksum(j))
+    throw UsageError("--resume: " + path +
+                     " does not match its checksum (damaged or edited since it was written); nothing was resumed");
+  if (j.value("tool", std::string()) != tool)
     throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
   if (j.value("study", std::string()) != fingerprint)
     throw UsageError("--resume: the study differs from the one " + path +

@@ -28,7 +28,7 @@ std::string StudyFingerprint(const Study& study);
 /// The evaluation histories of a command's optimisations, by name ("optimize"; a controller's name).
 using Histories = std::vector<std::pair<std::string, const std::vector<Evaluation>*>>;
 
-/// Writes DIR/checkpoint.json atomically: the command (`tool`, "tra optimize"
+/// Writes DIR/checkpoint.json atomically with the checksum of its content: the command (`tool`, "tra optimize"
 /// or "tra pareto"), the fingerprint and, per history, every evaluation that
 /// was simulated (not cached), the start included.
 /// @throws std::runtime_error if it cannot be written.
@@ -36,7 +36,8 @@ void WriteCheckpoint(const std::string& dir, const std::string& tool, const std:
                      const Histories& runs);
 
 /// The answers per history name of DIR/checkpoint.json.
-/// @throws UsageError if it is missing or unreadable, is not a checkpoint of
+/// @throws UsageError if it is missing or unreadable, does not match its
+///         checksum (FNV-1a of its content: damaged or edited), is not a checkpoint of
 ///         `tool`, or was written for another study (not `fingerprint`).
 std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std::string& tool,
                                               const std::string& fingerprint);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,46 @@ TEST(CheckpointTest, ResumedRunEqualsTheUninterruptedOne) {
   const Outcome none = Tra(OptimizeArgs(tmp / "none", {"--resume"}));
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("checkpoint.json does not exist"), std::string::npos) << none.err;
+}
+
+// Every file of a folder with its content, to see that a refused command changes nothing.
+std::map<std::string, std::string> FolderContents(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
+    if (entry.is_regular_file()) files[entry.path().string()] = ReadText(entry.path().string());
+  return files;
+}
+
+// One hexadecimal digit of an evaluation's samples in checkpoint.json changed
+// (a damaged or edited checkpoint): --resume refuses it, naming the file and
+// leaving the folder as it was; the intact checkpoint resumes to the result
+// of an uninterrupted run.
+TEST(CheckpointTest, AnEditedCheckpointIsRefusedByItsChecksum) {
+  TempDir tmp;
+  const std::string dir = tmp / "part";
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--interrupt-after=4"})).code, 130);
+  const std::string path = dir + "/checkpoint.json";
+  const std::string intact = ReadText(path);
+  const size_t at = intact.find("\"samples\": \"");
+  ASSERT_NE(at, std::string::npos) << intact;
+  std::string edited = intact;
+  char& digit = edited[at + std::string("\"samples\": \"").size() + 5];
+  ASSERT_NE(std::string("0123456789abcdef").find(digit), std::string::npos) << edited;
+  digit = digit == '0' ? '1' : '0';
+  WriteText(path, edited);
+  const auto before = FolderContents(dir);
+
+  const Outcome refused = Tra(OptimizeArgs(dir, {"--resume"}));
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find(path + " does not match its checksum"), std::string::npos) << refused.err;
+  EXPECT_EQ(FolderContents(dir), before) << "a refused --resume changed the folder";
+
+  WriteText(path, intact);
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--resume"})).code, 0);
+  const Outcome whole = Tra(OptimizeArgs(tmp / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
+  EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
 }
 
 // The outputs are one set: a failure while they are put in place (here
