@@ -1,5 +1,5 @@
 // What the command line of `tra optimize` and `tra pareto` asks of a run:
-// the folder, the figures, --resume, the stop request (signals and
+// the folder, the figures, --resume or --discard-checkpoint, the stop request (signals and
 // --interrupt-after, agreed over the ranks) and the writing rank.
 #pragma once
 
@@ -22,6 +22,7 @@ inline optimize::CommandRun OptimiserRun(const Invocation& inv, parallel::Comm& 
   run.figures = !inv.Switch("no-figures");
   run.gnuplot = inv.Flag("gnuplot");
   run.resume = inv.Switch("resume");
+  run.discard_checkpoint = inv.Switch("discard-checkpoint");
   run.writes = comm.root();
   run.ranks = comm.size();
   run.progress = &err;

@@ -47,7 +47,9 @@ const char* kUsage =
     "convergence.png/.svg and trajectories_<name>.png/.svg (start against optimised).\n"
     "A progress line goes to stderr when it is a terminal. SIGINT or SIGTERM stops after the\n"
     "evaluation in progress and saves every evaluation in DIR/checkpoint.json; the same command\n"
-    "with --resume goes on to exactly the result of an uninterrupted run.\n";
+    "with --resume goes on to exactly the result of an uninterrupted run; a damaged or edited\n"
+    "checkpoint is refused by its checksum, and so is a run without --resume into a folder with\n"
+    "a checkpoint, unless --discard-checkpoint removes it.\n";
 
 po::options_description Flags() {
   po::options_description flags("optimize options");
@@ -59,6 +61,9 @@ po::options_description Flags() {
       "resume", po::bool_switch(),
       "continue the optimisation interrupted in --out DIR (its checkpoint.json; the same study and options, only "
       "optimize.threads may change): to the result of an uninterrupted run")(
+      "discard-checkpoint", po::bool_switch(),
+      "remove the checkpoint.json of an interrupted optimisation in --out DIR and start afresh (without it, or "
+      "--resume, a run into a folder with a checkpoint is refused)")(
       "interrupt-after", po::value<std::string>()->value_name("N"),
       "testing: stop as if interrupted once N evaluations are done")(
       "no-figures", po::bool_switch(), "skip the figures (gnuplot is then not needed)")(

@@ -49,6 +49,9 @@ po::options_description Flags() {
       "resume", po::bool_switch(),
       "continue the sweep interrupted in --out DIR (its checkpoint.json; the same study and options, only "
       "optimize.threads may change): to the result of an uninterrupted run")(
+      "discard-checkpoint", po::bool_switch(),
+      "remove the checkpoint.json of an interrupted sweep in --out DIR and start afresh (without it, or "
+      "--resume, a run into a folder with a checkpoint is refused)")(
       "interrupt-after", po::value<std::string>()->value_name("N"),
       "testing: stop as if interrupted once N evaluations of a front are done")(
       "no-figures", po::bool_switch(), "skip the figure (gnuplot is then not needed)")(

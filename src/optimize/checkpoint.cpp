@@ -110,7 +110,8 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
   if (!j.is_object()) throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
   if (!j.contains("checksum") || !j["checksum"].is_string() || j["checksum"].get<std::string>() != ContentChecksum(j))
     throw UsageError("--resume: " + path +
-                     " does not match its checksum (damaged or edited since it was written); nothing was resumed");
+                     " does not match its checksum (damaged or edited since it was written); nothing was resumed: "
+                     "start afresh with --discard-checkpoint in place of --resume");
   if (j.value("tool", std::string()) != tool)
     throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
   if (j.value("study", std::string()) != fingerprint)
@@ -127,9 +128,19 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
 }
 
 CommandCheckpoint::CommandCheckpoint(std::string tool, std::string dir, std::string fingerprint, bool resume,
-                                     bool writes)
+                                     bool discard, bool writes)
     : tool_(std::move(tool)), dir_(std::move(dir)), fingerprint_(std::move(fingerprint)), writes_(writes) {
-  if (resume) answers_ = ReadCheckpoint(dir_, tool_, fingerprint_);
+  if (resume && discard) throw UsageError("--resume and --discard-checkpoint exclude each other");
+  if (resume) {
+    answers_ = ReadCheckpoint(dir_, tool_, fingerprint_);
+    return;
+  }
+  const std::string path = dir_ + "/" + kCheckpointJson;
+  if (!std::filesystem::exists(path)) return;
+  if (!discard)
+    throw UsageError("--out " + dir_ + " holds the checkpoint " + path + " of an interrupted run: use --resume to "
+                     "continue it, or --discard-checkpoint to start afresh");
+  if (writes_) std::filesystem::remove(path);
 }
 
 const Answers* CommandCheckpoint::AnswersOf(const std::string& name) const {

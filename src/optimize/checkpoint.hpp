@@ -47,9 +47,12 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
 /// removal once the results are in place. Only the writing rank writes.
 class CommandCheckpoint {
  public:
-  /// Reads the checkpoint with `resume`.
-  /// @throws UsageError as ReadCheckpoint.
-  CommandCheckpoint(std::string tool, std::string dir, std::string fingerprint, bool resume, bool writes);
+  /// Reads the checkpoint with `resume`. Without it, a checkpoint in `dir` is
+  /// refused unless `discard` (--discard-checkpoint), which removes it.
+  /// @throws UsageError as ReadCheckpoint; a fresh run into a folder with a
+  ///         checkpoint, without `discard`; `resume` with `discard`.
+  CommandCheckpoint(std::string tool, std::string dir, std::string fingerprint, bool resume, bool discard,
+                    bool writes);
 
   /// The checkpoint's answers of the history `name`, or null.
   const Answers* AnswersOf(const std::string& name) const;

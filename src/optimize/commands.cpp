@@ -174,7 +174,8 @@ std::string OptimizeResult::Warnings() const {
 
 OptimizeResult RunOptimizeCommand(const Study& study, const CommandRun& run) {
   PrepareFolder(run);
-  const CommandCheckpoint checkpoint("tra optimize", run.dir, StudyFingerprint(study), run.resume, run.writes);
+  const CommandCheckpoint checkpoint("tra optimize", run.dir, StudyFingerprint(study), run.resume,
+                                     run.discard_checkpoint, run.writes);
   DriverHooks hooks;
   hooks.answers = checkpoint.AnswersOf("optimize");
   hooks.stop = run.stop;
@@ -305,7 +306,8 @@ ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, 
   readme.command = report.command;
   readme.regenerate = report.regenerate;
   PrepareFolder(run);
-  const CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume, run.writes);
+  const CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume,
+                                     run.discard_checkpoint, run.writes);
   ParetoCommandResult r;
   r.dir = run.dir;
   r.figures = run.figures;

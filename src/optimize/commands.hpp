@@ -25,6 +25,7 @@ struct CommandRun {
   bool figures = true;              ///< not --no-figures
   std::string gnuplot = "gnuplot";  ///< --gnuplot
   bool resume = false;              ///< --resume
+  bool discard_checkpoint = false;  ///< --discard-checkpoint: a checkpoint in dir goes, the run starts afresh
   StopFn stop;                      ///< the stop request (signals, --interrupt-after), asked after each evaluation
   bool writes = true;               ///< this process writes (rank 0 of an MPI job)
   int ranks = 1;

@@ -351,8 +351,12 @@ TEST(OptimizeCommand, HelpListsTheOptionsAndTheirDefaults) {
   const RunResult r = Tra({"optimize", "--help"});
   EXPECT_EQ(r.code, 0);
   for (const char* s : {"optimize.algorithm", "default: LN_BOBYQA", "optimize.lower.k1", "optimize.upper.Gamma",
-                        "optimize.max_saturated_fraction", "--evaluate", "sim.t_end"})
+                        "optimize.max_saturated_fraction", "--evaluate", "sim.t_end", "--resume",
+                        "--discard-checkpoint"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  const RunResult pareto = Tra({"pareto", "--help"});
+  EXPECT_EQ(pareto.code, 0);
+  for (const char* s : {"--resume", "--discard-checkpoint"}) EXPECT_NE(pareto.out.find(s), std::string::npos) << s;
   const RunResult top = Tra({"--help"});
   EXPECT_NE(top.out.find("optimize"), std::string::npos);
   EXPECT_NE(top.out.find("pareto"), std::string::npos);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -188,6 +189,60 @@ TEST(CheckpointTest, AResumedParetoSweepEqualsTheUninterruptedOne) {
   const Outcome none = Tra(ParetoArgs(tmp / "none", {"--resume"}));
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("checkpoint.json does not exist (no interrupted sweep"), std::string::npos) << none.err;
+}
+
+}  // namespace
+}  // namespace tra::optimize
+
+namespace tra::optimize {
+namespace {
+
+// A run without --resume into a folder holding a checkpoint would lose it:
+// refused (exit 2, naming the checkpoint and both ways on), the folder left as
+// it was; with --discard-checkpoint it runs afresh, to the result of a run
+// into an empty folder, and the old checkpoint is gone. `args(dir, extra)` is
+// the command; `stop` interrupts it; `result` is a result file it writes.
+void ExpectACheckpointIsNotDiscardedSilently(
+    const TempDir& tmp, const std::function<std::vector<std::string>(const std::string&, std::vector<std::string>)>& args,
+    const std::string& stop, const std::string& result) {
+  const std::string dir = tmp / "part";
+  ASSERT_EQ(Tra(args(dir, {stop})).code, 130);
+  const std::string checkpoint = dir + "/checkpoint.json";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  const auto before = FolderContents(dir);
+
+  const Outcome refused = Tra(args(dir, {}));
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  for (const std::string& s : {checkpoint, std::string("use --resume to continue it"),
+                               std::string("--discard-checkpoint to start afresh")})
+    EXPECT_NE(refused.err.find(s), std::string::npos) << s << "\n" << refused.err;
+  EXPECT_EQ(FolderContents(dir), before) << "a refused run changed the folder";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/" + result));
+
+  const Outcome both = Tra(args(dir, {"--resume", "--discard-checkpoint"}));
+  EXPECT_EQ(both.code, 2) << both.err;
+  EXPECT_NE(both.err.find("--resume and --discard-checkpoint exclude each other"), std::string::npos) << both.err;
+  EXPECT_EQ(FolderContents(dir), before);
+
+  const Outcome afresh = Tra(args(dir, {"--discard-checkpoint"}));
+  ASSERT_EQ(afresh.code, 0) << afresh.err;
+  EXPECT_FALSE(std::filesystem::exists(checkpoint)) << "the old checkpoint is still there";
+  ASSERT_EQ(Tra(args(tmp / "whole", {})).code, 0);
+  EXPECT_EQ(ReadText(tmp / ("whole/" + result)), ReadText(dir + "/" + result));
+}
+
+TEST(CheckpointTest, AFreshOptimisationDoesNotDiscardACheckpointSilently) {
+  TempDir tmp;
+  ExpectACheckpointIsNotDiscardedSilently(
+      tmp, [](const std::string& dir, std::vector<std::string> extra) { return OptimizeArgs(dir, extra); },
+      "--interrupt-after=4", "history.csv");
+}
+
+TEST(CheckpointTest, AFreshSweepDoesNotDiscardACheckpointSilently) {
+  TempDir tmp;
+  ExpectACheckpointIsNotDiscardedSilently(
+      tmp, [](const std::string& dir, std::vector<std::string> extra) { return ParetoArgs(dir, extra); },
+      "--interrupt-after=12", "front.csv");
 }
 
 }  // namespace
