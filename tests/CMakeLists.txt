@@ -64,6 +64,7 @@ set(TRA_SLOW_TESTS
   optimize/checkpoint_test.cpp
     CheckpointTest.ResumedRunEqualsTheUninterruptedOne
     CheckpointTest.AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult
+    CheckpointTest.SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint
   paper/figures_test.cpp
     Figures.EveryFigureIsDrawnByGnuplot
   paper/reproduce_test.cpp

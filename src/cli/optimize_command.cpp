@@ -47,9 +47,10 @@ const char* kUsage =
     "convergence.png/.svg and trajectories_<name>.png/.svg (start against optimised).\n"
     "A progress line goes to stderr when it is a terminal. SIGINT or SIGTERM stops after the\n"
     "evaluation in progress and saves every evaluation in DIR/checkpoint.json; the same command\n"
-    "with --resume goes on to exactly the result of an uninterrupted run; a damaged or edited\n"
-    "checkpoint is refused by its checksum, and so is a run without --resume into a folder with\n"
-    "a checkpoint, unless --discard-checkpoint removes it.\n";
+    "with --resume goes on to exactly the result of an uninterrupted run. The checkpoint is also\n"
+    "saved every 100 evaluations or 30 s while the run goes on, so a SIGKILL loses at most that.\n"
+    "A damaged or edited checkpoint is refused by its checksum, and so is a run without --resume\n"
+    "into a folder with a checkpoint, unless --discard-checkpoint removes it.\n";
 
 po::options_description Flags() {
   po::options_description flags("optimize options");

@@ -160,6 +160,18 @@ std::string CommandCheckpoint::Interrupted(int signal, const Histories& runs) co
          kCheckpointJson + "; continue with the same command and --resume\n";
 }
 
+void CommandCheckpoint::Periodic(const Histories& runs) {
+  long evaluations = 0;
+  for (const auto& run : runs) evaluations += static_cast<long>(run.second->size());
+  const auto now = std::chrono::steady_clock::now();
+  if (evaluations - saved_evaluations_ < kCheckpointEvaluations &&
+      std::chrono::duration<double>(now - saved_time_).count() < kCheckpointSeconds)
+    return;
+  if (writes_) WriteCheckpoint(dir_, tool_, fingerprint_, runs);
+  saved_evaluations_ = evaluations;
+  saved_time_ = now;
+}
+
 void CommandCheckpoint::Done() const {
   if (writes_) std::filesystem::remove(dir_ + "/" + kCheckpointJson);
 }

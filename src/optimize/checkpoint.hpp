@@ -1,4 +1,4 @@
-// The checkpoint of an interrupted `tra optimize` or `tra pareto`
+// The checkpoint of an interrupted (or running) `tra optimize` or `tra pareto`
 // (DIR/checkpoint.json): the command, the study it belongs to and, per
 // optimisation of the command (one for tra optimize, one per controller for
 // tra pareto), every simulated evaluation: the gains as their exact bits with
@@ -7,6 +7,7 @@
 // result is the uninterrupted one.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -20,6 +21,10 @@
 namespace tra::optimize {
 
 inline constexpr const char* kCheckpointJson = "checkpoint.json";
+/// A running command saves its checkpoint every this many evaluations or
+/// seconds, whichever comes first, so that a SIGKILL loses at most one interval.
+inline constexpr long kCheckpointEvaluations = 100;
+inline constexpr double kCheckpointSeconds = 30;
 
 /// What makes two optimisations the same: the resolved set-up (optimize.ini
 /// without optimize.threads, which changes nothing) and every scenario as resolved.
@@ -61,6 +66,11 @@ class CommandCheckpoint {
   /// line for stderr ("tra optimize: interrupted by signal 2: ... saved in DIR/checkpoint.json; ...").
   std::string Interrupted(int signal, const Histories& runs) const;
 
+  /// After an evaluation: writes `runs` into the checkpoint when
+  /// kCheckpointEvaluations evaluations or kCheckpointSeconds seconds have
+  /// passed since the last write (or the start of the run).
+  void Periodic(const Histories& runs);
+
   /// The results are in place: the checkpoint, if any, goes.
   void Done() const;
 
@@ -68,6 +78,8 @@ class CommandCheckpoint {
   std::string tool_, dir_, fingerprint_;
   bool writes_;
   std::map<std::string, Answers> answers_;
+  long saved_evaluations_ = 0;  // the evaluations at the last periodic write
+  std::chrono::steady_clock::time_point saved_time_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace tra::optimize

@@ -64,15 +64,17 @@ void ValidationLine(const ValidationResult& v, std::ostream& out) {
       << "\n";
 }
 
-// The search, then (unless interrupted) the held-out check.
-OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHooks& hooks) {
+// The search, then (unless interrupted) the held-out check; `checkpoint`
+// is offered the history after every evaluation of the search.
+OptimizationOutcome Optimise(const Study& c, std::ostream& err, const DriverHooks& hooks,
+                             CommandCheckpoint& checkpoint) {
   const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
   Progress progress(err, Progress::Auto(err), "tra optimize", 0, "evaluations");
-  ProgressFn on_eval;
-  if (progress.enabled())
-    on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
+  const ProgressFn on_eval = [&progress, &checkpoint](const std::vector<Evaluation>& h, long best) {
+    if (progress.enabled())
       progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
-    };
+    checkpoint.Periodic({{"optimize", &h}});
+  };
   OptimizationOutcome outcome = RunOptimization(c.problem, c.spec, c.plan, threads, on_eval, {}, hooks);
   if (outcome.interrupted) return outcome;
   const auto t0 = std::chrono::steady_clock::now();
@@ -174,7 +176,7 @@ std::string OptimizeResult::Warnings() const {
 
 OptimizeResult RunOptimizeCommand(const Study& study, const CommandRun& run) {
   PrepareFolder(run);
-  const CommandCheckpoint checkpoint("tra optimize", run.dir, StudyFingerprint(study), run.resume,
+  CommandCheckpoint checkpoint("tra optimize", run.dir, StudyFingerprint(study), run.resume,
                                      run.discard_checkpoint, run.writes);
   DriverHooks hooks;
   hooks.answers = checkpoint.AnswersOf("optimize");
@@ -183,7 +185,7 @@ OptimizeResult RunOptimizeCommand(const Study& study, const CommandRun& run) {
   r.study = &study;
   r.dir = run.dir;
   std::ostringstream sink;
-  r.outcome = Optimise(study, ProgressStream(run, sink), hooks);
+  r.outcome = Optimise(study, ProgressStream(run, sink), hooks, checkpoint);
   r.outcome.ranks = run.ranks;
   if (r.outcome.interrupted) {
     r.interruption = checkpoint.Interrupted(r.outcome.interrupted, {{"optimize", &r.outcome.history}});

@@ -5,10 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -243,6 +248,69 @@ TEST(CheckpointTest, AFreshSweepDoesNotDiscardACheckpointSilently) {
   ExpectACheckpointIsNotDiscardedSilently(
       tmp, [](const std::string& dir, std::vector<std::string> extra) { return ParetoArgs(dir, extra); },
       "--interrupt-after=12", "front.csv");
+}
+
+}  // namespace
+}  // namespace tra::optimize
+
+namespace tra::optimize {
+namespace {
+
+// The last evaluation index DIR/checkpoint.json holds, or -1 while there is
+// none (or it cannot be read).
+long LastCheckpointedIndex(const std::string& dir) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadText(dir + "/checkpoint.json"));
+    long last = -1;
+    for (const auto& e : j.at("runs").at(0).at("evaluations")) last = std::max(last, e.at("index").get<long>());
+    return last;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+// A running optimisation saves its checkpoint every kCheckpointEvaluations
+// evaluations: killed by SIGKILL (no handler runs) after the first such save,
+// it leaves a checkpoint with at least that many evaluations, and --resume
+// ends with the history.csv and best.ini of an uninterrupted run.
+TEST(CheckpointTest, SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint) {
+  TempDir tmp;
+  const std::vector<std::string> study = {"--sim.t_end=5", "--optimize.seeds=4", "--optimize.threads=1",
+                                          "--optimize.params=k1,k2,Gamma", "--optimize.max_evals=300",
+                                          "--optimize.xtol_rel=0", "--optimize.ftol_rel=0",
+                                          "--optimize.validate=false", "--no-figures"};
+  auto command = [&](const std::string& dir, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"optimize"};
+    args.insert(args.end(), study.begin(), study.end());
+    args.push_back("--out");
+    args.push_back(dir);
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const std::string dir = tmp / "cut";
+  std::vector<std::string> argv = command(dir, {});
+  argv.insert(argv.begin(), TRA_EXECUTABLE);
+  const pid_t pid = Spawn(argv, {}, tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  long saved = -1;
+  for (int i = 0; i < 4000 && saved < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    saved = LastCheckpointedIndex(dir);
+  }
+  ::kill(pid, SIGKILL);
+  const int code = Wait(pid);
+  ASSERT_GE(saved, 0) << "no periodic checkpoint while the optimisation ran";
+  ASSERT_EQ(code, 128 + SIGKILL) << "the optimisation finished before the signal arrived: make it longer";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/result.json"));
+  EXPECT_GE(LastCheckpointedIndex(dir), kCheckpointEvaluations - 1) << "the periodic checkpoint came too early";
+
+  const Outcome resumed = Tra(command(dir, {"--resume"}));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
+  ASSERT_EQ(Tra(command(tmp / "whole", {})).code, 0);
+  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
+  EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
+  EXPECT_EQ(JsonWithoutTiming(tmp / "whole/result.json"), JsonWithoutTiming(dir + "/result.json"));
 }
 
 }  // namespace
