@@ -7,6 +7,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "montecarlo/run.hpp"
 #include "optimize/output.hpp"
 
 namespace tra::optimize {
@@ -73,6 +74,14 @@ Answers AnswersOf(const nlohmann::json& evaluations) {
   return answers;
 }
 
+// The checksum of a checkpoint's content (everything but "checksum"): FNV-1a
+// 64 of its serialisation, which parsing and serialising again reproduces.
+std::string ContentChecksum(nlohmann::json content) {
+  content.erase("checksum");
+  const std::string text = content.dump(1);
+  return montecarlo::Hex64(montecarlo::Fnv1a(text.data(), text.size()));
+}
+
 // What an interrupted run of `tool` is: "optimisation", "sweep".
 std::string RunNoun(const std::string& tool) { return tool == "tra pareto" ? "sweep" : "optimisation"; }
 
@@ -82,7 +91,8 @@ void WriteCheckpoint(const std::string& dir, const std::string& tool, const std:
                      const Histories& runs) {
   nlohmann::json rs = nlohmann::json::array();
   for (const auto& [name, history] : runs) rs.push_back({{"name", name}, {"evaluations", EvaluationsJson(*history)}});
-  const nlohmann::json j = {{"tool", tool}, {"study", fingerprint}, {"runs", rs}};
+  nlohmann::json j = {{"tool", tool}, {"study", fingerprint}, {"runs", rs}};
+  j["checksum"] = ContentChecksum(j);
   WriteFileAtomically(dir + "/" + kCheckpointJson, j.dump(1) + "\n");
 }
 
@@ -97,7 +107,12 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
   } catch (const std::exception& e) {
     throw UsageError("--resume: " + path + " is not a checkpoint of " + tool + ": " + e.what());
   }
-  if (!j.is_object() || j.value("tool", std::string()) != tool)
+  if (!j.is_object()) throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
+  if (!j.contains("checksum") || !j["checksum"].is_string() || j["checksum"].get<std::string>() != ContentChecksum(j))
+    throw UsageError("--resume: " + path +
+                     " does not match its checksum (damaged or edited since it was written); nothing was resumed: "
+                     "start afresh with --discard-checkpoint in place of --resume");
+  if (j.value("tool", std::string()) != tool)
     throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
   if (j.value("study", std::string()) != fingerprint)
     throw UsageError("--resume: the study differs from the one " + path +
@@ -113,9 +128,19 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
 }
 
 CommandCheckpoint::CommandCheckpoint(std::string tool, std::string dir, std::string fingerprint, bool resume,
-                                     bool writes)
+                                     bool discard, bool writes)
     : tool_(std::move(tool)), dir_(std::move(dir)), fingerprint_(std::move(fingerprint)), writes_(writes) {
-  if (resume) answers_ = ReadCheckpoint(dir_, tool_, fingerprint_);
+  if (resume && discard) throw UsageError("--resume and --discard-checkpoint exclude each other");
+  if (resume) {
+    answers_ = ReadCheckpoint(dir_, tool_, fingerprint_);
+    return;
+  }
+  const std::string path = dir_ + "/" + kCheckpointJson;
+  if (!std::filesystem::exists(path)) return;
+  if (!discard)
+    throw UsageError("--out " + dir_ + " holds the checkpoint " + path + " of an interrupted run: use --resume to "
+                     "continue it, or --discard-checkpoint to start afresh");
+  if (writes_) std::filesystem::remove(path);
 }
 
 const Answers* CommandCheckpoint::AnswersOf(const std::string& name) const {
@@ -133,6 +158,18 @@ std::string CommandCheckpoint::Interrupted(int signal, const Histories& runs) co
                                 : "evaluations 0.." + std::to_string(evaluations - 1);
   return tool_ + ": interrupted by signal " + std::to_string(signal) + ": " + saved + " saved in " + dir_ + "/" +
          kCheckpointJson + "; continue with the same command and --resume\n";
+}
+
+void CommandCheckpoint::Periodic(const Histories& runs) {
+  long evaluations = 0;
+  for (const auto& run : runs) evaluations += static_cast<long>(run.second->size());
+  const auto now = std::chrono::steady_clock::now();
+  if (evaluations - saved_evaluations_ < kCheckpointEvaluations &&
+      std::chrono::duration<double>(now - saved_time_).count() < kCheckpointSeconds)
+    return;
+  if (writes_) WriteCheckpoint(dir_, tool_, fingerprint_, runs);
+  saved_evaluations_ = evaluations;
+  saved_time_ = now;
 }
 
 void CommandCheckpoint::Done() const {

@@ -5,8 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -60,6 +67,46 @@ TEST(CheckpointTest, ResumedRunEqualsTheUninterruptedOne) {
   const Outcome none = Tra(OptimizeArgs(tmp / "none", {"--resume"}));
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("checkpoint.json does not exist"), std::string::npos) << none.err;
+}
+
+// Every file of a folder with its content, to see that a refused command changes nothing.
+std::map<std::string, std::string> FolderContents(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
+    if (entry.is_regular_file()) files[entry.path().string()] = ReadText(entry.path().string());
+  return files;
+}
+
+// One hexadecimal digit of an evaluation's samples in checkpoint.json changed
+// (a damaged or edited checkpoint): --resume refuses it, naming the file and
+// leaving the folder as it was; the intact checkpoint resumes to the result
+// of an uninterrupted run.
+TEST(CheckpointTest, AnEditedCheckpointIsRefusedByItsChecksum) {
+  TempDir tmp;
+  const std::string dir = tmp / "part";
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--interrupt-after=4"})).code, 130);
+  const std::string path = dir + "/checkpoint.json";
+  const std::string intact = ReadText(path);
+  const size_t at = intact.find("\"samples\": \"");
+  ASSERT_NE(at, std::string::npos) << intact;
+  std::string edited = intact;
+  char& digit = edited[at + std::string("\"samples\": \"").size() + 5];
+  ASSERT_NE(std::string("0123456789abcdef").find(digit), std::string::npos) << edited;
+  digit = digit == '0' ? '1' : '0';
+  WriteText(path, edited);
+  const auto before = FolderContents(dir);
+
+  const Outcome refused = Tra(OptimizeArgs(dir, {"--resume"}));
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find(path + " does not match its checksum"), std::string::npos) << refused.err;
+  EXPECT_EQ(FolderContents(dir), before) << "a refused --resume changed the folder";
+
+  WriteText(path, intact);
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--resume"})).code, 0);
+  const Outcome whole = Tra(OptimizeArgs(tmp / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
+  EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
 }
 
 // The outputs are one set: a failure while they are put in place (here
@@ -147,6 +194,123 @@ TEST(CheckpointTest, AResumedParetoSweepEqualsTheUninterruptedOne) {
   const Outcome none = Tra(ParetoArgs(tmp / "none", {"--resume"}));
   EXPECT_EQ(none.code, 2);
   EXPECT_NE(none.err.find("checkpoint.json does not exist (no interrupted sweep"), std::string::npos) << none.err;
+}
+
+}  // namespace
+}  // namespace tra::optimize
+
+namespace tra::optimize {
+namespace {
+
+// A run without --resume into a folder holding a checkpoint would lose it:
+// refused (exit 2, naming the checkpoint and both ways on), the folder left as
+// it was; with --discard-checkpoint it runs afresh, to the result of a run
+// into an empty folder, and the old checkpoint is gone. `args(dir, extra)` is
+// the command; `stop` interrupts it; `result` is a result file it writes.
+void ExpectACheckpointIsNotDiscardedSilently(
+    const TempDir& tmp, const std::function<std::vector<std::string>(const std::string&, std::vector<std::string>)>& args,
+    const std::string& stop, const std::string& result) {
+  const std::string dir = tmp / "part";
+  ASSERT_EQ(Tra(args(dir, {stop})).code, 130);
+  const std::string checkpoint = dir + "/checkpoint.json";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  const auto before = FolderContents(dir);
+
+  const Outcome refused = Tra(args(dir, {}));
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  for (const std::string& s : {checkpoint, std::string("use --resume to continue it"),
+                               std::string("--discard-checkpoint to start afresh")})
+    EXPECT_NE(refused.err.find(s), std::string::npos) << s << "\n" << refused.err;
+  EXPECT_EQ(FolderContents(dir), before) << "a refused run changed the folder";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/" + result));
+
+  const Outcome both = Tra(args(dir, {"--resume", "--discard-checkpoint"}));
+  EXPECT_EQ(both.code, 2) << both.err;
+  EXPECT_NE(both.err.find("--resume and --discard-checkpoint exclude each other"), std::string::npos) << both.err;
+  EXPECT_EQ(FolderContents(dir), before);
+
+  const Outcome afresh = Tra(args(dir, {"--discard-checkpoint"}));
+  ASSERT_EQ(afresh.code, 0) << afresh.err;
+  EXPECT_FALSE(std::filesystem::exists(checkpoint)) << "the old checkpoint is still there";
+  ASSERT_EQ(Tra(args(tmp / "whole", {})).code, 0);
+  EXPECT_EQ(ReadText(tmp / ("whole/" + result)), ReadText(dir + "/" + result));
+}
+
+TEST(CheckpointTest, AFreshOptimisationDoesNotDiscardACheckpointSilently) {
+  TempDir tmp;
+  ExpectACheckpointIsNotDiscardedSilently(
+      tmp, [](const std::string& dir, std::vector<std::string> extra) { return OptimizeArgs(dir, extra); },
+      "--interrupt-after=4", "history.csv");
+}
+
+TEST(CheckpointTest, AFreshSweepDoesNotDiscardACheckpointSilently) {
+  TempDir tmp;
+  ExpectACheckpointIsNotDiscardedSilently(
+      tmp, [](const std::string& dir, std::vector<std::string> extra) { return ParetoArgs(dir, extra); },
+      "--interrupt-after=12", "front.csv");
+}
+
+}  // namespace
+}  // namespace tra::optimize
+
+namespace tra::optimize {
+namespace {
+
+// The last evaluation index DIR/checkpoint.json holds, or -1 while there is
+// none (or it cannot be read).
+long LastCheckpointedIndex(const std::string& dir) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadText(dir + "/checkpoint.json"));
+    long last = -1;
+    for (const auto& e : j.at("runs").at(0).at("evaluations")) last = std::max(last, e.at("index").get<long>());
+    return last;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+// A running optimisation saves its checkpoint every kCheckpointEvaluations
+// evaluations: killed by SIGKILL (no handler runs) after the first such save,
+// it leaves a checkpoint with at least that many evaluations, and --resume
+// ends with the history.csv and best.ini of an uninterrupted run.
+TEST(CheckpointTest, SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint) {
+  TempDir tmp;
+  const std::vector<std::string> study = {"--sim.t_end=5", "--optimize.seeds=4", "--optimize.threads=1",
+                                          "--optimize.params=k1,k2,Gamma", "--optimize.max_evals=300",
+                                          "--optimize.xtol_rel=0", "--optimize.ftol_rel=0",
+                                          "--optimize.validate=false", "--no-figures"};
+  auto command = [&](const std::string& dir, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"optimize"};
+    args.insert(args.end(), study.begin(), study.end());
+    args.push_back("--out");
+    args.push_back(dir);
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const std::string dir = tmp / "cut";
+  std::vector<std::string> argv = command(dir, {});
+  argv.insert(argv.begin(), TRA_EXECUTABLE);
+  const pid_t pid = Spawn(argv, {}, tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  long saved = -1;
+  for (int i = 0; i < 4000 && saved < 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    saved = LastCheckpointedIndex(dir);
+  }
+  ::kill(pid, SIGKILL);
+  const int code = Wait(pid);
+  ASSERT_GE(saved, 0) << "no periodic checkpoint while the optimisation ran";
+  ASSERT_EQ(code, 128 + SIGKILL) << "the optimisation finished before the signal arrived: make it longer";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/result.json"));
+  EXPECT_GE(LastCheckpointedIndex(dir), kCheckpointEvaluations - 1) << "the periodic checkpoint came too early";
+
+  const Outcome resumed = Tra(command(dir, {"--resume"}));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
+  ASSERT_EQ(Tra(command(tmp / "whole", {})).code, 0);
+  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
+  EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
+  EXPECT_EQ(JsonWithoutTiming(tmp / "whole/result.json"), JsonWithoutTiming(dir + "/result.json"));
 }
 
 }  // namespace
