@@ -7,6 +7,7 @@
 
 #include "base/errors.hpp"
 #include "base/files.hpp"
+#include "base/input_file.hpp"
 #include "montecarlo/run.hpp"
 #include "optimize/output.hpp"
 
@@ -103,12 +104,18 @@ std::map<std::string, Answers> ReadCheckpoint(const std::string& dir, const std:
     throw UsageError("--resume: " + path + " does not exist (no interrupted " + RunNoun(tool) + " in " + dir + ")");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadFile(path));
+    j = nlohmann::json::parse(ReadInputFile(path, "checkpoint of " + tool));
+  } catch (const UsageError&) {
+    throw;
   } catch (const std::exception& e) {
     throw UsageError("--resume: " + path + " is not a checkpoint of " + tool + ": " + e.what());
   }
   if (!j.is_object()) throw UsageError("--resume: " + path + " is not a checkpoint of " + tool);
-  if (!j.contains("checksum") || !j["checksum"].is_string() || j["checksum"].get<std::string>() != ContentChecksum(j))
+  if (!j.contains("checksum"))
+    throw UsageError("--resume: " + path +
+                     " has no checksum (written by an earlier version of tra, or not by tra); nothing was resumed: "
+                     "start afresh with --discard-checkpoint in place of --resume");
+  if (!j["checksum"].is_string() || j["checksum"].get<std::string>() != ContentChecksum(j))
     throw UsageError("--resume: " + path +
                      " does not match its checksum (damaged or edited since it was written); nothing was resumed: "
                      "start afresh with --discard-checkpoint in place of --resume");

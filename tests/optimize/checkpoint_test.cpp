@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <signal.h>
 
 #include <algorithm>
@@ -107,6 +109,26 @@ TEST(CheckpointTest, AnEditedCheckpointIsRefusedByItsChecksum) {
   ASSERT_EQ(whole.code, 0) << whole.err;
   EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
   EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
+}
+
+// A checkpoint without a checksum (an earlier version's, or not tra's) is
+// refused as such, and a FIFO in its place is refused at once, not read.
+TEST(CheckpointTest, ACheckpointWithoutChecksumOrAFifoIsRefused) {
+  TempDir tmp;
+  const std::string dir = tmp / "part";
+  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--interrupt-after=4"})).code, 130);
+  const std::string path = dir + "/checkpoint.json";
+  nlohmann::json j = nlohmann::json::parse(ReadText(path));
+  j.erase("checksum");
+  WriteText(path, j.dump(2));
+  Outcome refused = Tra(OptimizeArgs(dir, {"--resume"}));
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find(path + " has no checksum"), std::string::npos) << refused.err;
+  std::filesystem::remove(path);
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+  refused = Tra(OptimizeArgs(dir, {"--resume"}));
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("FIFO"), std::string::npos) << refused.err;
 }
 
 // The outputs are one set: a failure while they are put in place (here
