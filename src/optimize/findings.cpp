@@ -125,7 +125,7 @@ std::string ConditionalStabilityWarning(const OptimizeResultDoc& result) {
 }
 
 GainPick PickGainSet(const std::string& controller, const std::vector<GainSetRow>& rows,
-                     const std::optional<HeldOutComparison>& paired) {
+                     const HeldOutComparison* paired) {
   GainPick pick;
   pick.controller = controller;
   const std::string baseline = paired ? paired->baseline_title : std::string();

@@ -121,8 +121,8 @@ std::string ConditionalStabilityWarning(const OptimizeResultDoc& result);
 /// The decision for `controller`: a set other than the baseline qualifies
 /// when its paired RMSE difference has a 95 % interval below zero, it does not
 /// lose control significantly more often and its mean TV(u) is at most twice
-/// the baseline's.
+/// the baseline's. `paired` (null: none) and `rows` must outlive the pick, which points into them.
 GainPick PickGainSet(const std::string& controller, const std::vector<GainSetRow>& rows,
-                     const std::optional<HeldOutComparison>& paired);
+                     const HeldOutComparison* paired);
 
 }  // namespace tra::optimize

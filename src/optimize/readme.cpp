@@ -625,7 +625,7 @@ void PickBullet(const GainPick& pick, const std::vector<std::pair<std::string, O
 void Recommendation(const std::vector<GainSetRow>& rows, const std::optional<HeldOutComparison>& paired,
                     const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized, std::ostringstream& md) {
   for (const std::string controller : {"pid", "aismc"})
-    PickBullet(PickGainSet(controller, rows, paired), optimized, md);
+    PickBullet(PickGainSet(controller, rows, paired ? &*paired : nullptr), optimized, md);
   const std::string baseline = paired ? paired->baseline_title : std::string();
   if (!baseline.empty())
     md << "\nThe rule: a gain set replaces the " << baseline << " only when, run by run on these held-out samples, "

@@ -132,7 +132,7 @@ TEST(PickGainSet, TheQualifyingSetOfLeastMedianRmseElseTheBaseline) {
                                           {"c", Paired(-0.5, 0.1)},
                                           {"d", Paired(-1.1, -0.9)},
                                           {"e", Paired(-1.2, -1.0, 9, 0)}});
-  const GainPick pick = PickGainSet("pid", rows, c);
+  const GainPick pick = PickGainSet("pid", rows, &c);
   ASSERT_NE(pick.baseline, nullptr);
   EXPECT_EQ(pick.baseline->set, "paper's gains");
   ASSERT_NE(pick.taken, nullptr);
@@ -148,7 +148,8 @@ TEST(PickGainSet, TheQualifyingSetOfLeastMedianRmseElseTheBaseline) {
   EXPECT_EQ(pick.refused[2].why, GainPick::Why::kLossOfControl);
 
   // Nothing qualifies: the baseline, with no comparison of its own.
-  const GainPick none = PickGainSet("pid", rows, Comparison({{"c", Paired(-0.5, 0.1)}}));
+  const HeldOutComparison only_c = Comparison({{"c", Paired(-0.5, 0.1)}});
+  const GainPick none = PickGainSet("pid", rows, &only_c);
   EXPECT_EQ(none.taken, none.baseline);
   EXPECT_EQ(none.paired, nullptr);
 }
@@ -156,11 +157,11 @@ TEST(PickGainSet, TheQualifyingSetOfLeastMedianRmseElseTheBaseline) {
 TEST(PickGainSet, WithoutAComparisonTheLeastLossOfControlThenTheLeastMedianRmse) {
   const std::vector<GainSetRow> rows = {Row("x", "aismc", 1.0, 1, 0.05), Row("y", "aismc", 2.0, 1, 0.02),
                                         Row("z", "aismc", 1.5, 1, 0.02), Row("w", "pid", 0.1, 1, 0.0)};
-  const GainPick pick = PickGainSet("aismc", rows, std::nullopt);
+  const GainPick pick = PickGainSet("aismc", rows, nullptr);
   EXPECT_EQ(pick.baseline, nullptr);
   ASSERT_NE(pick.taken, nullptr);
   EXPECT_EQ(pick.taken->set, "z");
-  EXPECT_EQ(PickGainSet("none", rows, std::nullopt).taken, nullptr);
+  EXPECT_EQ(PickGainSet("none", rows, nullptr).taken, nullptr);
 }
 
 // The gain set taken is traced to the optimisation whose gains it ran with, and a loop that is
