@@ -8,6 +8,7 @@
 #include "model/options.hpp"
 #include "base/number.hpp"
 #include "model/plant.hpp"
+#include "montecarlo/json_number.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -229,8 +230,6 @@ SobolIndices SobolFromRuns(const std::vector<double>& by_run, size_t k, int repl
 
 namespace {
 
-ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
-
 ojson StudyJson(const Study& study) {
   const McOptions& mc = study.mc;
   ojson s;
@@ -253,8 +252,8 @@ ojson StudyJson(const Study& study) {
     i["option"] = input.option;
     i["distribution"] = input.distribution.ToString();
     if (!input.distribution.is_choice()) {
-      i["mean"] = Number(input.distribution.Mean());
-      i["std"] = Number(std::sqrt(input.distribution.Variance()));
+      i["mean"] = JsonNumber(input.distribution.Mean());
+      i["std"] = JsonNumber(std::sqrt(input.distribution.Variance()));
     }
     i["note"] = input.note;
     inputs.push_back(i);

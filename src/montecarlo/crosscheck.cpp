@@ -11,6 +11,7 @@
 #include "base/parallel.hpp"
 #include "montecarlo/run.hpp"
 #include "sim/simulator.hpp"
+#include "montecarlo/json_number.hpp"
 
 namespace tra::montecarlo {
 
@@ -122,26 +123,22 @@ nlohmann::ordered_json CrosscheckJson(const CrosscheckResult& r) {
   return j;
 }
 
-namespace {
-// A number of the cross-check: NaN for null (an infinite difference is written as null).
-double Number(const nlohmann::ordered_json& j) { return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>(); }
-}  // namespace
 
 CrosscheckResult CrosscheckFromJson(const nlohmann::ordered_json& j) {
   CrosscheckResult r;
   r.method = j.at("method").get<std::string>();
   r.runs = j.at("runs").get<std::vector<std::uint64_t>>();
-  r.phi_rad = Number(j.at("max_phi_difference_rad"));
+  r.phi_rad = ReadJsonNumber(j.at("max_phi_difference_rad"));
   r.phi_run = j.at("max_phi_difference_at").at("run").get<std::uint64_t>();
   r.phi_controller = j.at("max_phi_difference_at").at("controller").get<std::string>();
-  r.l_m_m = Number(j.at("max_l_m_difference_m"));
+  r.l_m_m = ReadJsonNumber(j.at("max_l_m_difference_m"));
   r.metric_difference.assign(kMetricCount, std::numeric_limits<double>::quiet_NaN());
   for (int m = 0; m < kMetricCount; ++m)
-    r.metric_difference[static_cast<size_t>(m)] = Number(j.at("max_metric_difference").at(MetricName(m)));
+    r.metric_difference[static_cast<size_t>(m)] = ReadJsonNumber(j.at("max_metric_difference").at(MetricName(m)));
   if (j.contains("largest_relative_metric_difference")) {
     const nlohmann::ordered_json& l = j["largest_relative_metric_difference"];
     r.largest_metric = FindMetric(l.at("metric").get<std::string>());
-    r.largest_relative = Number(l.at("relative"));
+    r.largest_relative = ReadJsonNumber(l.at("relative"));
   }
   r.mismatched_status = j.at("status_mismatches").get<int>();
   if (j.at("passed").get<bool>() != r.passed())

@@ -5,23 +5,22 @@
 #include "base/errors.hpp"
 #include "base/input_file.hpp"
 #include "montecarlo/engine.hpp"
+#include "montecarlo/json_number.hpp"
 
 namespace tra::montecarlo {
 namespace {
 
 using ojson = nlohmann::ordered_json;
 
-double ReadNumber(const ojson& j) { return j.is_null() ? kNaN : j.get<double>(); }
-
 WorstcaseController ReadWorstcaseController(const std::string& name, const ojson& o) {
   WorstcaseController c;
   c.name = name;
-  c.nominal = ReadNumber(o.at("nominal"));
-  c.worst = ReadNumber(o.at("worst"));
-  for (const auto& [input, value] : o.at("inputs").items()) c.inputs.set(input, ReadNumber(value));
+  c.nominal = ReadJsonNumber(o.at("nominal"));
+  c.worst = ReadJsonNumber(o.at("worst"));
+  for (const auto& [input, value] : o.at("inputs").items()) c.inputs.set(input, ReadJsonNumber(value));
   c.evaluations = o.at("evaluations").get<long>();
   const ojson& sample = o.at("worst_sample");
-  if (!sample.is_null()) c.worst_sample = Extreme{ReadNumber(sample.at("value")), sample.at("run").get<std::uint64_t>()};
+  if (!sample.is_null()) c.worst_sample = Extreme{ReadJsonNumber(sample.at("value")), sample.at("run").get<std::uint64_t>()};
   if (o.contains("headline")) c.headline = o["headline"].get<std::string>();
   return c;
 }
@@ -60,8 +59,8 @@ WorstcaseSummary ReadWorstcaseSummary(const std::string& path) {
     WorstcaseSummary w;
     if (j.contains("study_hash")) w.study_hash = j["study_hash"].get<std::string>();
     w.metric = j.at("metric").get<std::string>();
-    w.sigma_bound = ReadNumber(j.at("options").at("worstcase").at("sigma_bound"));
-    w.wall_s = ReadNumber(j.at("wall_s"));
+    w.sigma_bound = ReadJsonNumber(j.at("options").at("worstcase").at("sigma_bound"));
+    w.wall_s = ReadJsonNumber(j.at("wall_s"));
     for (const auto& [name, c] : j.at("controllers").items()) w.controllers.push_back(ReadWorstcaseController(name, c));
     return w;
   } catch (const ojson::exception& e) {

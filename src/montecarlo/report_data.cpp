@@ -121,7 +121,8 @@ PassData CollectPass(const Study& study, const std::string& runs_csv, const Stud
 std::vector<Outcome> NominalOutcomes(const Study& study) {
   Simulator simulator;
   std::vector<Outcome> out;
-  for (ControllerType c : study.mc.controllers) out.push_back(SimulateParams(WithController(study.base, c), simulator, {}));
+  for (ControllerType c : study.mc.controllers)
+    out.push_back(SimulateParams(WithController(study.base, c), study.mc.loss_window, simulator, {}));
   return out;
 }
 

@@ -109,8 +109,9 @@ double DepartureMonitor::departure_deg() const {
 
 bool LostControl(double departure_deg, double band_deg) { return departure_deg > band_deg; }
 
-Outcome SimulateParams(const Params& p, Simulator& simulator, const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out, double loss_window) {
+Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator,
+                       const std::vector<double>& envelope_times,
+                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out) {
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
   try {
@@ -171,8 +172,8 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
       continue;
     }
     const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
-    out = SimulateParams(WithController(sample, study.mc.controllers[c]), simulator, envelope_times,
-                         tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, study.mc.loss_window);
+    out = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window, simulator,
+                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr);
   }
   return record;
 }

@@ -60,10 +60,10 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
 /// throws for bad parameters or a failed integration, every failure is an
 /// outcome. `tap` (if set) sees every grid row; `result` (if set) receives the
 /// SimResult (left as is when the parameters are refused); `loss_window` is
-/// the window of departure_deg (mc.loss_window).
-Outcome SimulateParams(const Params& params, Simulator& simulator, const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr,
-                       double loss_window = kDefaultLossWindow);
+/// the window of departure_deg (the study's mc.loss_window).
+Outcome SimulateParams(const Params& params, double loss_window, Simulator& simulator,
+                       const std::vector<double>& envelope_times,
+                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr);
 
 /// The departure of a run from its reference, from its grid rows one at a
 /// time: the smallest |phi(t_k) - phi_d(t_k)| [deg] over the rows with

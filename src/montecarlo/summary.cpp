@@ -5,40 +5,32 @@
 
 #include "base/errors.hpp"
 #include "base/input_file.hpp"
+#include "montecarlo/json_number.hpp"
 
 namespace tra::montecarlo {
 namespace {
 
 using ojson = nlohmann::ordered_json;
 
-// A number as summary.json holds it: null when not finite.
-ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
+double ReadNumber(const ojson& j, const char* key) { return ReadJsonNumber(j.at(key)); }
 
-// A number read back: NaN for null.
-// @throws ojson::exception (type_error) for anything but a number or null.
-double ReadNumber(const ojson& j) {
-  if (j.is_null()) return kNaN;
-  return j.get<double>();
-}
-double ReadNumber(const ojson& j, const char* key) { return ReadNumber(j.at(key)); }
-
-ojson IntervalJson(const Interval& i) { return ojson::array({Number(i.lo), Number(i.hi)}); }
+ojson IntervalJson(const Interval& i) { return ojson::array({JsonNumber(i.lo), JsonNumber(i.hi)}); }
 
 Interval ReadInterval(const ojson& j) {
   if (!j.is_array() || j.size() != 2)
     throw std::invalid_argument("an interval must be an array of two numbers, is " + j.dump());
-  return {ReadNumber(j[0]), ReadNumber(j[1])};
+  return {ReadJsonNumber(j[0]), ReadJsonNumber(j[1])};
 }
 
 ojson NamedJson(const NamedValues& v) {
   ojson o = ojson::object();
-  for (const auto& [name, value] : v.items) o[name] = Number(value);
+  for (const auto& [name, value] : v.items) o[name] = JsonNumber(value);
   return o;
 }
 
 NamedValues ReadNamed(const ojson& j) {
   NamedValues v;
-  for (const auto& [name, value] : j.items()) v.set(name, ReadNumber(value));
+  for (const auto& [name, value] : j.items()) v.set(name, ReadJsonNumber(value));
   return v;
 }
 
@@ -72,13 +64,13 @@ std::optional<Extreme> ReadExtreme(const ojson& j) {
 ojson MetricJson(const MetricSummary& m) {
   ojson j;
   j["n"] = m.n;
-  j["mean"] = Number(m.mean);
-  j["std"] = Number(m.std);
+  j["mean"] = JsonNumber(m.mean);
+  j["std"] = JsonNumber(m.std);
   j["ci95_mean"] = IntervalJson(m.ci95_mean);
-  j["p5"] = Number(m.p5);
-  j["p50"] = Number(m.p50);
-  j["p95"] = Number(m.p95);
-  j["p99"] = Number(m.p99);
+  j["p5"] = JsonNumber(m.p5);
+  j["p50"] = JsonNumber(m.p50);
+  j["p95"] = JsonNumber(m.p95);
+  j["p99"] = JsonNumber(m.p99);
   j["min"] = ExtremeJson(m.min);
   j["max"] = ExtremeJson(m.max);
   return j;
@@ -110,19 +102,19 @@ void ReadMetrics(const ojson& j, std::array<T, kMetricCount>& metrics, Read read
 }
 
 ojson ProportionJson(const Proportion& p) {
-  return {{"count", p.count}, {"probability", Number(p.probability)}, {"wilson95", IntervalJson(p.wilson95)}};
+  return {{"count", p.count}, {"probability", JsonNumber(p.probability)}, {"wilson95", IntervalJson(p.wilson95)}};
 }
 
 ojson FailureJson(const FailureSummary& f) {
   ojson j;
   j["failed"] = f.failed;
-  j["probability"] = Number(f.probability);
+  j["probability"] = JsonNumber(f.probability);
   j["wilson95"] = IntervalJson(f.wilson95);
   ojson clauses = ojson::array();
   for (const ClauseSummary& c : f.clauses)
     clauses.push_back({{"clause", c.clause},
                        {"violations", c.violations},
-                       {"probability", Number(c.probability)},
+                       {"probability", JsonNumber(c.probability)},
                        {"wilson95", IntervalJson(c.wilson95)}});
   j["clauses"] = clauses;
   j["faults"] = ProportionJson(f.faults);
@@ -160,7 +152,7 @@ ojson ControllerJson(const ControllerSummary& c) {
   o["lost_control"] = {{"criterion", l.criterion},
                        {"count", l.count},
                        {"of_completed", l.of_completed},
-                       {"probability", Number(l.probability)},
+                       {"probability", JsonNumber(l.probability)},
                        {"wilson95", IntervalJson(l.wilson95)}};
   o["failure"] = FailureJson(c.failure);
   o["metrics"] = MetricsJson(c.metrics, MetricJson);
@@ -216,9 +208,9 @@ ojson PairJson(const PairSummary& p) {
   o["lost_control"] = CountsJson(p.lost_control, p.baseline, p.other);
   o["metrics"] = MetricsJson(p.metrics, [&](const PairedMetric& d) {
     ojson j = MetricJson(d);
-    j["fraction_" + p.other + "_better"] = Number(d.fraction_other_better);
+    j["fraction_" + p.other + "_better"] = JsonNumber(d.fraction_other_better);
     j["wilson95_" + p.other + "_better"] = IntervalJson(d.wilson95_other_better);
-    j["fraction_tied"] = Number(d.fraction_tied);
+    j["fraction_tied"] = JsonNumber(d.fraction_tied);
     return j;
   });
   return o;
@@ -243,7 +235,7 @@ PairSummary ReadPair(const ojson& o) {
 ojson SobolMetricJson(const SobolMetricSummary& s) {
   ojson o;
   o["n"] = s.n;
-  o["variance"] = Number(s.variance);
+  o["variance"] = JsonNumber(s.variance);
   o["first"] = NamedJson(s.first);
   o["first_ci95"] = NamedIntervalsJson(s.first_ci95);
   o["total"] = NamedJson(s.total);

@@ -85,8 +85,6 @@ class Dopri5Integrator {
   void RootsFound(int* found) const;
   /// The state at the last returned time.
   Scalar* state() { return y_.data(); }
-  /// The step [t_old, t_new] the last return ended (its continuous extension's interval).
-  double last_step_start() const { return t_old_; }
   SolverStats Stats() const { return stats_; }
   /// Starts a new run: zeroes the statistics and forgets the step size.
   void ResetStats() {

@@ -5,12 +5,13 @@
 #pragma once
 
 #include "sim/dopri5.hpp"
+#include "base/format.hpp"
 #include "sim/dual.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <string>
 #include <stdexcept>
 
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
@@ -70,10 +71,7 @@ void Dopri5Integrator<N, Problem, Scalar>::SetRootDirections(const int* directio
 
 template <int N, class Problem, class Scalar>
 void Dopri5Integrator<N, Problem, Scalar>::Fail(const std::string& what) const {
-  std::ostringstream os;
-  os.precision(17);
-  os << "dopri5: " << what << " at t = " << t_;
-  throw SolverError(os.str(), t_);
+  throw SolverError("dopri5: " + what + " at t = " + General(t_, 17), t_);
 }
 
 template <int N, class Problem, class Scalar>

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
+#include "base/format.hpp"
 #include "model/params_of.hpp"
 
 namespace tra {
@@ -58,27 +58,20 @@ Side RunAt(Simulator& sim, Params p, int id, double value, bool with_rows, const
   return side;
 }
 
-std::string Where(double t) {
-  std::ostringstream os;
-  os.precision(17);
-  os << t;
-  return os.str();
-}
-
 // "ok", or the first difference of the two event sequences.
 std::string CompareEvents(const std::vector<MassEvent>& minus, const std::vector<MassEvent>& plus) {
   const size_t n = std::min(minus.size(), plus.size());
   for (size_t i = 0; i < n; ++i) {
     if (minus[i].kind == plus[i].kind) continue;
     return std::string("the event sequence changes within the step: event ") + std::to_string(i) + " is " +
-           EventName(minus[i].kind) + " at t = " + Where(minus[i].t) + " at p - h and " + EventName(plus[i].kind) +
-           " at t = " + Where(plus[i].t) + " at p + h";
+           EventName(minus[i].kind) + " at t = " + General(minus[i].t, 17) + " at p - h and " + EventName(plus[i].kind) +
+           " at t = " + General(plus[i].t, 17) + " at p + h";
   }
   if (minus.size() == plus.size()) return "ok";
   const bool more_minus = minus.size() > plus.size();
   const MassEvent& extra = more_minus ? minus[n] : plus[n];
   return std::string("the event sequence changes within the step: ") + EventName(extra.kind) + " at t = " +
-         Where(extra.t) + " happens at p " + (more_minus ? "- h" : "+ h") + " only";
+         General(extra.t, 17) + " happens at p " + (more_minus ? "- h" : "+ h") + " only";
 }
 
 }  // namespace
@@ -105,7 +98,7 @@ CentralDifferenceResult CentralDifference(Simulator& sim, const Params& p, const
     while (i < n && minus.kink_kinds[i] == plus.kink_kinds[i]) ++i;
     const bool at_minus = i < minus.kinks.size();
     out.status = "the kinks of the law change within the step: kink " + std::to_string(i + 1) + " at t = " +
-                 Where(at_minus ? minus.kinks[i].t : plus.kinks[i].t) + " (" +
+                 General(at_minus ? minus.kinks[i].t : plus.kinks[i].t, 17) + " (" +
                  (at_minus ? minus.kink_kinds[i] : plus.kink_kinds[i]) + ") differs between p - h and p + h";
   }
   for (const std::string& m : DifferentiableMetrics())

@@ -1,15 +1,12 @@
 #include "sim/sensitivity.hpp"
 
-#include <sstream>
+#include "base/format.hpp"
 
 namespace tra {
 
 std::string Sensitivity::Status() const {
   if (!obstruction.found()) return "ok";
-  std::ostringstream os;
-  os.precision(17);
-  os << obstruction.reason << " (" << obstruction.kind << " at t = " << obstruction.t << ")";
-  return os.str();
+  return obstruction.reason + " (" + obstruction.kind + " at t = " + General(obstruction.t, 17) + ")";
 }
 
 }  // namespace tra

@@ -235,12 +235,6 @@ CommandT<T> LawAt(const HybridT<T>& h, double t, const T* x) {
   return ContinuousCommand(*h.p, EvaluateReference(h.p->reference, t), x[kPhi], x[kOmega], x[kInt], x[kFhat],
                            h.s_offset, h.branches);
 }
-// The values of the law, for the root functions.
-template <class T>
-Command LawValueAt(const HybridT<T>& h, double t, const double* x) {
-  return ContinuousCommand(*h.base, EvaluateReference(h.base->reference, t), x[kPhi], x[kOmega], x[kInt], x[kFhat],
-                           Real(h.s_offset), h.branches);
-}
 
 // Sampled mode: y = (zeta, zeta', l_m, v_m), phi = zeta + q(t). kNear: the
 // explicit integrator's form, the angle from Hybrid::NearAngle and f_r with
@@ -784,8 +778,6 @@ TrajectoryRow SampledRow(const SampledStateT<T>& s, double t_k, const ReferenceV
                   s.h.mass.Reported(Real(x[kVm])));
 }
 
-// The parameters' values: p itself, or the Params a ParamsOf shadows.
-inline const Params& ValuesOf(const Params& p) { return p; }
 
 template <class T, class Integrator>
 SimResult RunSampled(Integrator& cv, const ParamsFor<T>& p, const RowObserver& observer,

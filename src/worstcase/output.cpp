@@ -17,6 +17,7 @@
 #include "base/text.hpp"
 #include "model/options.hpp"
 #include "montecarlo/run.hpp"
+#include "montecarlo/json_number.hpp"
 
 namespace tra::worstcase {
 namespace {
@@ -26,8 +27,6 @@ using ojson = nlohmann::ordered_json;
 // The largest runs.csv --compare takes: about ten million runs of two
 // controllers. The file is read a row at a time; the bound refuses a runaway file.
 constexpr std::size_t kMaxRunsCsvBytes = std::size_t{4} << 30;
-
-ojson Number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
 
 void Consider(SampleWorst& w, const montecarlo::Outcome& out, int metric, std::uint64_t run) {
   if (!out.ok()) return;
@@ -91,9 +90,9 @@ ojson EvidenceJson(const Evidence& e) {
   j["distinct_maxima"] = e.distinct_maxima;
   j["polishes_within_1pct"] = e.polishes_within_1pct;
   j["check"] = {{"points", e.check.points},
-                {"largest", Number(e.check.largest)},
+                {"largest", montecarlo::JsonNumber(e.check.largest)},
                 {"worse_than_found", e.check.worse_than_found},
-                {"found_before", Number(e.check.found_before)},
+                {"found_before", montecarlo::JsonNumber(e.check.found_before)},
                 {"improved", e.check.improved}};
   return j;
 }
@@ -259,8 +258,8 @@ void WriteWorstcase(const montecarlo::Study& study, const WorstcaseOptions& opti
     files.Add(dir + "/worst_" + ControllerName(r.controller) + ".ini", StudyFileOf(study, r, options.metric));
     ojson o;
     o["headline"] = Headline(options, r);
-    o["nominal"] = Number(r.nominal_value);
-    o["worst"] = Number(m.value);
+    o["nominal"] = montecarlo::JsonNumber(r.nominal_value);
+    o["worst"] = montecarlo::JsonNumber(m.value);
     ojson inputs;
     for (size_t i = 0; i < study.inputs.size() && i < m.inputs.size(); ++i) inputs[study.inputs[i].option] = m.inputs[i];
     o["inputs"] = inputs;
@@ -270,8 +269,8 @@ void WriteWorstcase(const montecarlo::Study& study, const WorstcaseOptions& opti
     ojson polishes = ojson::array();
     for (const Polish& p : m.polishes)
       polishes.push_back({{"from_eval", p.start_index},
-                          {"from", Number(p.start_value)},
-                          {"to", Number(p.end_value)},
+                          {"from", montecarlo::JsonNumber(p.start_value)},
+                          {"to", montecarlo::JsonNumber(p.end_value)},
                           {"evaluations", p.evaluations},
                           {"maximum", p.cluster + 1},
                           {"stop", p.stop}});

@@ -136,14 +136,16 @@ Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& opt
   const int metric = montecarlo::FindMetric(options.metric);
   std::vector<Simulator> simulators(static_cast<size_t>(ResolveThreads(options.search.threads)));
   const montecarlo::Outcome nominal =
-      montecarlo::SimulateParams(montecarlo::WithController(study.base, controller), simulators[0], {});
+      montecarlo::SimulateParams(montecarlo::WithController(study.base, controller), study.mc.loss_window,
+                                 simulators[0], {});
   search.nominal_value = nominal.ok() ? nominal.metrics[static_cast<size_t>(metric)]
                                       : std::numeric_limits<double>::quiet_NaN();
   const Objective objective = [&](const std::vector<double>& inputs, int worker) {
     Sample s;
     montecarlo::Outcome out;
     try {
-      out = montecarlo::SimulateParams(ParamsAt(study, inputs, controller), simulators[static_cast<size_t>(worker)], {});
+      out = montecarlo::SimulateParams(ParamsAt(study, inputs, controller), study.mc.loss_window,
+                                       simulators[static_cast<size_t>(worker)], {});
     } catch (const std::invalid_argument& e) {
       s.status = Status::kInvalidParameters;
       s.message = e.what();
