@@ -288,11 +288,6 @@ UncertainInput MakeInput(const config::Setting& setting, const std::string& pref
 
 // The nominal study must be valid with every controller, and the requirements defined for its reference.
 void CheckNominal(const Study& study) {
-  try {
-    RefuseSensitivity(study.base, "a study (tra montecarlo, tra worstcase)");
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
   for (ControllerType c : study.mc.controllers) {
     try {
       WithController(study.base, c).Validate();
@@ -422,7 +417,10 @@ Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool 
   study.mc = input.mc;
   study.study_file = settings.study_file;
   if (origin_from_study_file && !settings.Find("mc.origin")) study.mc.origin = settings.study_file;
-  settings.Check([&] { study.mc.Validate(); });
+  settings.Check([&] {
+    study.mc.Validate();
+    RefuseSensitivity(study.base, "a study (tra montecarlo, tra worstcase)");
+  });
   if (settings.ini) {
     const auto it = settings.ini->section_notes.find("uncertain");
     if (it != settings.ini->section_notes.end()) study.uncertain_note = Join(it->second, "\n");

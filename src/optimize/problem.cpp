@@ -96,7 +96,7 @@ Problem BuildProblem(const OptimizeOptions& options, const Params& study, std::v
     s.params.controller = controller;
     try {
       s.params.Validate();
-      RefuseSensitivity(s.params, "tra optimize");
+      RefuseSensitivity(s.params, "tra optimize and tra pareto");  // a scenario file's own [sim]
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("optimize.scenarios: " + s.file + " (with the command line's model options and the study's [controller]): " + e.what());
     }

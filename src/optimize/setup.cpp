@@ -8,6 +8,7 @@
 #include "io/noise_file.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
+#include "model/params_of.hpp"
 
 namespace fs = std::filesystem;
 
@@ -24,7 +25,10 @@ Setup MakeSetup(const config::Settings& invocation, const OptimizeOptions& optio
                 const std::vector<std::string>& default_scenarios) {
   Setup s;
   s.options = options;
-  invocation.Check([&] { s.options.Validate(); });
+  invocation.Check([&] {
+    s.options.Validate();
+    RefuseSensitivity(study, "tra optimize and tra pareto");
+  });
   s.study = study;
   s.study_file = invocation.study_file;
   for (const config::Setting& setting : invocation.command_line)

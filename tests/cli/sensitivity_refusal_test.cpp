@@ -25,7 +25,7 @@ class SensitivityRefusal : public testing::ScratchDirTest {
     EXPECT_NE(o.err.find("sim.sensitivity = 'mass.mu_k': derivatives are computed by tra simulate only; " + command),
               std::string::npos)
         << o.err;
-    EXPECT_FALSE(std::filesystem::exists(dir_ / "out" / "summary.json"));
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "out")) << "a refused command wrote into its folder";
   }
 };
 
@@ -43,6 +43,9 @@ TEST_F(SensitivityRefusal, AStudyFileCannotSlipItIn) {
   const std::string study = Write("study.ini",
                                   "[sim]\nmethod = dopri5\nsensitivity = mass.mu_k\n[uncertain]\nmass.m = uniform(2, 4)\n");
   ExpectRefused({"montecarlo", study, "--mc.runs=4"}, "a study (tra montecarlo, tra worstcase)");
+  ExpectRefused({"optimize", Write("opt.ini", "[sim]\nmethod = dopri5\nsensitivity = mass.mu_k\n"),
+                 "--optimize.max_evals=2"},
+                "tra optimize");
   ExpectRefused({"linearize", Write("model.ini", "[sim]\nmethod = dopri5\nsensitivity = mass.mu_k\n")}, "tra linearize");
 }
 

@@ -150,7 +150,7 @@ TEST(WorstcaseTest, TheMonteCarloReportShowsTheWorstCase) {
   ASSERT_EQ(o.code, 0) << o.err;
   const std::string report = Read(dir + "/mc/report.md");
   EXPECT_NE(report.find("## Worst case"), std::string::npos);
-  EXPECT_NE(report.find("within 2.5 sigma"), std::string::npos) << report.substr(report.find("## Worst case"), 600);
+  EXPECT_NE(report.find("normal and lognormal ones within 2.5 sigma), by NLopt's GN_DIRECT_L"), std::string::npos) << report.substr(report.find("## Worst case"), 600);
   std::filesystem::remove_all(dir);
 }
 
