@@ -171,6 +171,7 @@ add_library(tra_optimize
   optimize/findings.cpp
   optimize/gains.cpp
   optimize/heldout.cpp
+  optimize/heldout_set.cpp
   optimize/margins.cpp
   optimize/objective.cpp
   optimize/options.cpp

@@ -41,9 +41,13 @@ po::options_description Flags() {
       "optimized", po::value<std::string>()->value_name("DIR,..."),
       "result folders of tra optimize runs (comma-separated) whose results README.md includes")(
       "heldout", po::value<std::string>()->value_name("DIR,..."),
-      "tra montecarlo folders (comma-separated), one per gain set on the same held-out samples, whose "
-      "summary.json README.md compares side by side (the gain set's name: its mc.title); the first is the "
-      "baseline the others are compared with run by run (runs.csv: the same samples, checked)")(
+      "the selection set: tra montecarlo folders (comma-separated) of gain sets on the same held-out "
+      "samples, one folder per case (a gain set's folders share its mc.title, in the same order of cases); "
+      "the first gain set is the baseline the others are compared with run by run (runs.csv: the same "
+      "samples, checked); README.md picks the gains to take on it")(
+      "confirm", po::value<std::string>()->value_name("DIR,..."),
+      "the confirmation set: the same gain sets and cases as --heldout, run with another mc.seed; README.md "
+      "states the improvement of the gains picked on these runs only")(
       "regenerate", po::value<std::string>()->value_name("COMMAND"),
       "the command README.md names as the one that regenerates it")(
       "resume", po::bool_switch(),
@@ -85,6 +89,7 @@ int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::
   ReportRequest report;
   if (inv.Has("optimized")) report.optimized = SplitList(inv.Flag("optimized"));
   if (inv.Has("heldout")) report.heldout = SplitList(inv.Flag("heldout"));
+  if (inv.Has("confirm")) report.confirm = SplitList(inv.Flag("confirm"));
   report.command = "tra pareto";
   for (const auto& a : args) report.command += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
   report.regenerate = inv.Flag("regenerate");

@@ -296,14 +296,12 @@ std::string ParetoCommandResult::Warnings() const {
 ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, const ReportRequest& report) {
   ReadmeInputs readme;
   if (!report.optimized.empty()) readme.optimized = ReadOptimizeResults(report.optimized, run.dir);
-  if (!report.heldout.empty()) {
-    readme.heldout = ReadHeldOutSummaries(report.heldout, run.dir);
-    std::vector<std::string> labels, titles;
-    for (const auto& [label, summary] : readme.heldout) {
-      labels.push_back(label);
-      titles.push_back(summary.title);
-    }
-    readme.heldout_paired = CompareHeldOut(report.heldout, labels, titles);
+  if (!report.confirm.empty() && report.heldout.empty())
+    throw UsageError("--confirm: needs --heldout, the selection set whose choice it confirms");
+  if (!report.heldout.empty()) readme.selection = ReadHeldOutSet(report.heldout, run.dir, "--heldout");
+  if (!report.confirm.empty()) {
+    readme.confirmation = ReadHeldOutSet(report.confirm, run.dir, "--confirm");
+    CheckConfirmation(*readme.selection, *readme.confirmation);
   }
   readme.command = report.command;
   readme.regenerate = report.regenerate;
@@ -324,7 +322,8 @@ ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, 
   }
   if (!run.writes) return r;
   CrosscheckFronts(r.result, study.setup.options.crosscheck);
-  if (readme.heldout_paired) r.result.json["heldout_paired"] = *readme.heldout_paired;
+  if (readme.selection) r.result.json["heldout_paired"] = readme.selection->paired;
+  if (readme.confirmation) r.result.json["confirmation_paired"] = readme.confirmation->paired;
   WriteParetoOutputs(r.result, run.dir, run.figures, run.gnuplot, readme);
   checkpoint.Done();  // the results, now in place, replace it
   return r;

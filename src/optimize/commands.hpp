@@ -69,10 +69,11 @@ struct GainEvaluation {
 /// @throws UsageError "--evaluate: ..." for a file that does not load.
 GainEvaluation EvaluateGainsCommand(const Study& study, const std::string& file, const std::string& dir, bool writes);
 
-/// What the Pareto report includes besides the fronts (--optimized, --heldout, --regenerate).
+/// What the Pareto report includes besides the fronts (--optimized, --heldout, --confirm, --regenerate).
 struct ReportRequest {
   std::vector<std::string> optimized;  ///< tra optimize folders
-  std::vector<std::string> heldout;    ///< tra montecarlo folders, the baseline first
+  std::vector<std::string> heldout;    ///< the selection set's tra montecarlo folders, the baseline's first
+  std::vector<std::string> confirm;    ///< the confirmation set's folders (the same gain sets and cases, another seed)
   std::string command;                 ///< the command line that wrote the report
   std::string regenerate;              ///< the command that regenerates everything
 };

@@ -90,13 +90,6 @@ double LargestSeedSpread(const ParetoDoc& pareto) {
   return worst;
 }
 
-std::vector<GainSetRow> GainSetRows(const std::vector<std::pair<std::string, HeldOutSummaryDoc>>& heldout) {
-  std::vector<GainSetRow> rows;
-  for (const auto& [dir, s] : heldout)
-    for (const auto& [controller, m] : s.controllers) rows.push_back({s.title, controller, m, s.gains});
-  return rows;
-}
-
 const OptimizeResultDoc* ResultOfGainSet(const GainSetRow& row,
                                          const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized) {
   for (const auto& [dir, r] : optimized) {
@@ -124,6 +117,61 @@ std::string ConditionalStabilityWarning(const OptimizeResultDoc& result) {
   return text;
 }
 
+std::optional<BudgetCheck> BudgetCheckOf(const OptimizeResultDoc& r,
+                                         const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized) {
+  for (const auto& [dir, d] : optimized) {
+    if (d.design_key != r.design_key || d.plan.max_evals != 2 * r.plan.max_evals ||
+        d.plan.polish_max_evals != 2 * r.plan.polish_max_evals || r.plan.max_evals <= 0)
+      continue;
+    BudgetCheck c;
+    c.doubled = &d;
+    c.dir = dir;
+    c.change_pct = 100 * (d.best_J - r.best_J) / r.best_J;
+    for (const auto& [name, value] : r.best_gains) {
+      const auto it = d.best_gains.find(name);
+      if (it == d.best_gains.end()) continue;
+      const double scale = value != 0 ? std::fabs(value) : std::fabs(it->second);
+      const double pct = scale > 0 ? 100 * (it->second - value) / scale : 0;
+      if (c.gain.empty() || std::fabs(pct) > std::fabs(c.gain_change_pct)) {
+        c.gain = name;
+        c.gain_change_pct = pct;
+      }
+    }
+    c.holds = std::fabs(c.change_pct) <= kBudgetTolerancePct;
+    return c;
+  }
+  return std::nullopt;
+}
+
+bool IsDoubledBudget(const OptimizeResultDoc& r, const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized) {
+  for (const auto& [dir, d] : optimized) {
+    const auto c = BudgetCheckOf(d, optimized);
+    if (c && c->doubled == &r) return true;
+  }
+  return false;
+}
+
+std::optional<GainPick::Why> RuleFails(const GainSetRow& set, const GainSetRow& base, const PairedComparison& p) {
+  if (!p.rmse_improved()) return GainPick::Why::kRmse;
+  if (p.loss_of_control_worse()) return GainPick::Why::kLossOfControl;
+  if (!(set.m.tv_mean <= 2 * base.m.tv_mean)) return GainPick::Why::kChatter;
+  return std::nullopt;
+}
+
+ConfirmedPick ConfirmPick(const GainPick& pick, const std::vector<GainSetRow>& rows, const HeldOutComparison& paired) {
+  ConfirmedPick c;
+  if (!pick.taken) return c;
+  for (const auto& r : rows)
+    if (r.controller == pick.controller) {
+      if (r.set == pick.taken->set) c.row = &r;
+      if (r.set == paired.baseline_title) c.baseline = &r;
+    }
+  if (!c.row || !c.baseline || c.row == c.baseline) return c;
+  c.paired = paired.Of(pick.taken->set, pick.controller);
+  if (c.paired) c.fails = RuleFails(*c.row, *c.baseline, *c.paired);
+  return c;
+}
+
 GainPick PickGainSet(const std::string& controller, const std::vector<GainSetRow>& rows,
                      const HeldOutComparison* paired) {
   GainPick pick;
@@ -144,9 +192,7 @@ GainPick PickGainSet(const std::string& controller, const std::vector<GainSetRow
     if (r.controller != controller || &r == base) continue;
     const PairedComparison* p = paired->Of(r.set, controller);
     if (!p) continue;
-    if (!p->rmse_improved()) pick.refused.push_back({&r, p, GainPick::Why::kRmse});
-    else if (p->loss_of_control_worse()) pick.refused.push_back({&r, p, GainPick::Why::kLossOfControl});
-    else if (r.m.tv_mean > 2 * base->m.tv_mean) pick.refused.push_back({&r, p, GainPick::Why::kChatter});
+    if (const auto why = RuleFails(r, *base, *p)) pick.refused.push_back({&r, p, *why});
     else if (!pick.paired || r.m.rmse_p50 < pick.taken->m.rmse_p50) {
       pick.taken = &r;
       pick.paired = p;

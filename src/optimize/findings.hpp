@@ -83,9 +83,6 @@ struct GainSetRow {
   std::map<std::string, double> gains;  ///< the gains the set ran with
 };
 
-/// Per summary (in order) and controller (in name order): the rows of the held-out table.
-std::vector<GainSetRow> GainSetRows(const std::vector<std::pair<std::string, HeldOutSummaryDoc>>& heldout);
-
 /// The gain set to take for one controller.
 struct GainPick {
   std::string controller;
@@ -117,6 +114,43 @@ const OptimizeResultDoc* ResultOfGainSet(const GainSetRow& row,
 /// -15.6 dB), where the start is not; ..." for each scenario in which `result`'s optimised gains are
 /// conditionally stable and its start's are not; empty when there is none.
 std::string ConditionalStabilityWarning(const OptimizeResultDoc& result);
+
+/// The relative change of the best J at twice the budget within which a design holds [%].
+constexpr double kBudgetTolerancePct = 1.0;
+
+/// A design against the same design searched with twice the evaluations (every stage's limit doubled).
+struct BudgetCheck {
+  const OptimizeResultDoc* doubled = nullptr;
+  std::string dir;                ///< the doubled result's folder
+  double change_pct = 0;          ///< its best J against this one's [%]
+  std::string gain;               ///< the gain that moved most
+  double gain_change_pct = 0;     ///< its change relative to this result's value [%] (to the doubled one's where that is 0)
+  bool holds = false;             ///< |change_pct| <= kBudgetTolerancePct
+};
+
+/// The result among `optimized` that is `r`'s design with twice its budget, compared with `r`; none when
+/// there is no such result.
+std::optional<BudgetCheck> BudgetCheckOf(const OptimizeResultDoc& r,
+                                         const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized);
+
+/// Whether `r` is itself the doubled budget of another result among `optimized`.
+bool IsDoubledBudget(const OptimizeResultDoc& r, const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized);
+
+/// Why `set` does not qualify to replace `base` on a held-out set by the rule of PickGainSet, or nothing
+/// when it qualifies.
+std::optional<GainPick::Why> RuleFails(const GainSetRow& set, const GainSetRow& base, const PairedComparison& p);
+
+/// The gains picked on the selection set, on the confirmation set (the same gain sets on other samples).
+struct ConfirmedPick {
+  const GainSetRow* row = nullptr;       ///< the pick's row on the confirmation set; null: none
+  const GainSetRow* baseline = nullptr;  ///< the baseline's row there
+  const PairedComparison* paired = nullptr;  ///< the pick against the baseline there; null when the pick is the baseline
+  /// Why the pick does not meet the rule on the confirmation set (nothing: confirmed).
+  std::optional<GainPick::Why> fails;
+};
+
+/// The confirmation of `pick` on a set's `rows` and `paired` comparison (which it points into).
+ConfirmedPick ConfirmPick(const GainPick& pick, const std::vector<GainSetRow>& rows, const HeldOutComparison& paired);
 
 /// The decision for `controller`: a set other than the baseline qualifies
 /// when its paired RMSE difference has a 95 % interval below zero, it does not

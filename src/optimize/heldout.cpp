@@ -3,10 +3,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include "base/errors.hpp"
 #include "io/csv.hpp"
+#include "base/text.hpp"
 #include "montecarlo/bootstrap.hpp"
 
 namespace tra::optimize {
@@ -15,36 +17,54 @@ namespace {
 
 constexpr std::uint64_t kHeldOutBootstrapSeed = 0x68656c646f7574ULL;  // "heldout": fixed, so the report is reproducible
 
-long Column(const std::vector<std::string>& header, const std::string& name, const std::string& where) {
+long Column(const std::vector<std::string>& header, const std::string& name, const std::string& where,
+            const std::string& option) {
   for (size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return static_cast<long>(i);
-  throw UsageError("--heldout: " + where + ": no column '" + name + "' (not a runs.csv of tra montecarlo)");
+  throw UsageError(option + ": " + where + ": no column '" + name + "' (not a runs.csv of tra montecarlo)");
+}
+
+// The number of field c, or NaN when the run did not complete or the field is not a finite number.
+double Value(const std::vector<std::string>& f, long c, bool ok) {
+  char* end = nullptr;
+  const std::string& text = f[static_cast<size_t>(c)];
+  const double v = std::strtod(text.c_str(), &end);
+  return ok && end != text.c_str() && !*end && std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
 
-HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
-  CsvReader csv(dir + "/runs.csv");
-  CsvRecord record;
-  auto fail = [&](const std::string& rule) { throw UsageError("--heldout: " + csv.Where(record.line) + ": " + rule); };
+HeldOutRuns ReadHeldOutRuns(const std::string& dir, const std::string& option) {
+  std::unique_ptr<CsvReader> opened;
   try {
-    if (!csv.Next(record)) throw UsageError("--heldout: " + csv.path() + ": empty (not a runs.csv of tra montecarlo)");
+    opened = std::make_unique<CsvReader>(dir + "/runs.csv");
+  } catch (const std::exception& e) {
+    throw UsageError(option + ": " + e.what());
+  }
+  CsvReader& csv = *opened;
+  CsvRecord record;
+  auto fail = [&](const std::string& rule) { throw UsageError(option + ": " + csv.Where(record.line) + ": " + rule); };
+  try {
+    if (!csv.Next(record)) throw UsageError(option + ": " + csv.path() + ": empty (not a runs.csv of tra montecarlo)");
   } catch (const UsageError&) {
     throw;
   } catch (const std::exception& e) {
-    throw UsageError(std::string("--heldout: ") + e.what());
+    throw UsageError(option + ": " + e.what());
   }
   const std::vector<std::string> header = record.fields;
   const std::string where = csv.Where(record.line);
-  const long c_run = Column(header, "run", where), c_controller = Column(header, "controller", where);
-  const long c_seed = Column(header, "seed", where), c_status = Column(header, "status", where);
-  const long c_failed = Column(header, "failed", where), c_rmse = Column(header, "rmse_deg", where);
+  auto column = [&](const char* name) { return Column(header, name, where, option); };
+  const long c_run = column("run"), c_controller = column("controller");
+  const long c_seed = column("seed"), c_status = column("status");
+  const long c_failed = column("failed"), c_rmse = column("rmse_deg");
+  const long c_tv = column("tv_u"), c_effort = column("effort");
   if (c_seed > c_status) fail("the column 'seed' must come before 'status'");
   long c_lost = -1;  // lost_control, when the Monte Carlo wrote it
   for (size_t i = 0; i < header.size(); ++i)
     if (header[i] == "lost_control") c_lost = static_cast<long>(i);
 
   HeldOutRuns out;
+  out.path = csv.path();
   try {
     while (csv.Next(record)) {
       const auto& f = record.fields;
@@ -75,10 +95,10 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
       }
       HeldOutRun r;
       const bool ok = f[static_cast<size_t>(c_status)] == "ok";
-      const double rmse = std::strtod(f[static_cast<size_t>(c_rmse)].c_str(), &end);
-      r.rmse_deg = ok && end != f[static_cast<size_t>(c_rmse)].c_str() && std::isfinite(rmse)
-                       ? rmse
-                       : std::numeric_limits<double>::quiet_NaN();
+      r.rmse_deg = Value(f, c_rmse, ok);
+      r.tv_u = Value(f, c_tv, ok);
+      r.effort = Value(f, c_effort, ok);
+      r.sample = static_cast<std::uint64_t>(run);
       r.failed = !ok || f[static_cast<size_t>(c_failed)] == "1";
       r.lost = c_lost < 0 ? r.failed : !ok || f[static_cast<size_t>(c_lost)] == "1";
       runs.push_back(r);
@@ -86,13 +106,13 @@ HeldOutRuns ReadHeldOutRuns(const std::string& dir) {
   } catch (const UsageError&) {
     throw;
   } catch (const std::exception& e) {
-    throw UsageError(std::string("--heldout: ") + e.what());
+    throw UsageError(option + ": " + e.what());
   }
   for (size_t c = 0; c < out.runs.size(); ++c)
     if (out.runs[c].size() != out.samples.size())
-      throw UsageError("--heldout: " + csv.path() + ": " + out.controllers[c] + " has " +
+      throw UsageError(option + ": " + csv.path() + ": " + out.controllers[c] + " has " +
                        std::to_string(out.runs[c].size()) + " runs, the study " + std::to_string(out.samples.size()));
-  if (out.samples.empty()) throw UsageError("--heldout: " + csv.path() + ": no runs");
+  if (out.samples.empty()) throw UsageError(option + ": " + csv.path() + ": no runs");
   return out;
 }
 
@@ -127,7 +147,7 @@ PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::v
     sum += d;
     if (d < 0) ++p.better;
     if (d > 0) ++p.worse;
-    boot.Begin(i);
+    boot.Begin(base[i].sample);
     boot.Add(0, d);
   }
   p.mean_diff = p.pairs ? sum / static_cast<double>(p.pairs) : std::numeric_limits<double>::quiet_NaN();
@@ -159,10 +179,8 @@ void to_json(nlohmann::json& out, const HeldOutComparison& c) {
       "with the smallest difference the runs could detect at 80 % power";
   out["sets"] = nlohmann::json::array();
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  for (const auto& s : c.sets) {
-    nlohmann::json set = {{"dir", s.dir}, {"title", s.title}, {"controllers", nlohmann::json::object()}};
-    for (const auto& [name, p] : s.controllers)
-      set["controllers"][name] = {{"pairs", p.pairs},
+  auto paired = [&num](const PairedComparison& p) {
+    return nlohmann::json{{"pairs", p.pairs},
                                   {"rmse_diff_mean_deg", num(p.mean_diff)},
                                   {"rmse_diff_ci95_deg", {num(p.lo), num(p.hi)}},
                                   {"better_runs", p.better},
@@ -177,38 +195,72 @@ void to_json(nlohmann::json& out, const HeldOutComparison& c) {
                                   {"loss_of_control_non_inferior", p.loss.non_inferior},
                                   {"rmse_improved", p.rmse_improved()},
                                   {"loss_of_control_worse", p.loss_of_control_worse()}};
+  };
+  for (const auto& s : c.sets) {
+    nlohmann::json set = {{"dir", s.dir}, {"title", s.title}, {"controllers", nlohmann::json::object()},
+                          {"cases", nlohmann::json::array()}};
+    for (const auto& [name, p] : s.controllers) set["controllers"][name] = paired(p);
+    for (const auto& one : s.cases) {
+      nlohmann::json controllers = nlohmann::json::object();
+      for (const auto& [name, p] : one) controllers[name] = paired(p);
+      set["cases"].push_back(controllers);
+    }
     out["sets"].push_back(set);
   }
 }
 
-HeldOutComparison CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
-                                 const std::vector<std::string>& titles) {
+std::vector<HeldOutRun> PooledRuns(const HeldOutGainSet& set, const std::string& controller) {
+  std::vector<HeldOutRun> out;
+  for (const HeldOutRuns& one : set.cases) {
+    size_t c = 0;
+    while (c < one.controllers.size() && one.controllers[c] != controller) ++c;
+    if (c == one.controllers.size()) return {};
+    out.insert(out.end(), one.runs[c].begin(), one.runs[c].end());
+  }
+  return out;
+}
+
+HeldOutComparison CompareHeldOut(const std::vector<HeldOutGainSet>& sets, const std::string& option) {
   HeldOutComparison out;
-  if (dirs.size() < 2) return out;
-  const HeldOutRuns base = ReadHeldOutRuns(dirs[0]);
-  out.baseline = labels[0];
-  out.baseline_title = titles[0];
-  for (size_t k = 1; k < dirs.size(); ++k) {
-    const HeldOutRuns other = ReadHeldOutRuns(dirs[k]);
-    if (other.samples.size() != base.samples.size())
-      throw UsageError("--heldout: " + dirs[k] + "/runs.csv has " + std::to_string(other.samples.size()) + " runs, " +
-                       dirs[0] + "/runs.csv " + std::to_string(base.samples.size()) + ": not the same held-out set");
-    for (size_t i = 0; i < base.samples.size(); ++i)
-      if (other.samples[i] != base.samples[i])
-        throw UsageError("--heldout: " + dirs[k] + "/runs.csv:" + std::to_string(other.sample_lines[i]) + ": run " +
-                         std::to_string(i) + " is not the sample of " + dirs[0] + "/runs.csv:" +
-                         std::to_string(base.sample_lines[i]) + " (seed or uncertain inputs differ): not the same "
-                         "held-out set");
-    SetComparison set{labels[k], titles[k], {}};
-    for (size_t c = 0; c < base.controllers.size(); ++c) {
-      size_t o = 0;
-      while (o < other.controllers.size() && other.controllers[o] != base.controllers[c]) ++o;
-      if (o == other.controllers.size())
-        throw UsageError("--heldout: " + dirs[k] + "/runs.csv has no runs of " + base.controllers[c] + ", " +
-                         dirs[0] + "/runs.csv has");
-      set.controllers[base.controllers[c]] = ComparePaired(base.runs[c], other.runs[o], kHeldOutBootstrapSeed);
+  if (sets.size() < 2) return out;
+  const HeldOutGainSet& base = sets[0];
+  out.baseline = Join(base.labels, ", ");
+  out.baseline_title = base.title;
+  for (size_t k = 1; k < sets.size(); ++k) {
+    const HeldOutGainSet& set = sets[k];
+    if (set.cases.size() != base.cases.size())
+      throw UsageError(option + ": the " + set.title + " has " + std::to_string(set.cases.size()) + " folder(s) (" +
+                       Join(set.labels, ", ") + "), the " + base.title + " " + std::to_string(base.cases.size()) + " (" +
+                       out.baseline + "): each gain set needs one folder per case");
+    for (size_t c = 0; c < base.cases.size(); ++c) {
+      const HeldOutRuns& b = base.cases[c];
+      const HeldOutRuns& o = set.cases[c];
+      if (o.samples.size() != b.samples.size())
+        throw UsageError(option + ": " + o.path + " has " + std::to_string(o.samples.size()) + " runs, " + b.path +
+                         " " + std::to_string(b.samples.size()) + ": not the same held-out set");
+      for (size_t i = 0; i < b.samples.size(); ++i)
+        if (o.samples[i] != b.samples[i])
+          throw UsageError(option + ": " + o.path + ":" + std::to_string(o.sample_lines[i]) + ": run " +
+                           std::to_string(i) + " is not the sample of " + b.path + ":" +
+                           std::to_string(b.sample_lines[i]) + " (seed or uncertain inputs differ): not the same "
+                           "held-out set");
     }
-    out.sets.push_back(std::move(set));
+    SetComparison cmp{Join(set.labels, ", "), set.title, {}, {}};
+    cmp.cases.resize(base.cases.size());
+    for (const std::string& controller : base.cases[0].controllers) {
+      const std::vector<HeldOutRun> b = PooledRuns(base, controller), o = PooledRuns(set, controller);
+      if (b.empty() || o.empty())
+        throw UsageError(option + ": " + (b.empty() ? out.baseline : cmp.dir) + ": not every folder has runs of " +
+                         controller);
+      cmp.controllers[controller] = ComparePaired(b, o, kHeldOutBootstrapSeed);
+      if (base.cases.size() > 1)
+        for (size_t c = 0; c < base.cases.size(); ++c)
+          cmp.cases[c][controller] = ComparePaired(PooledRuns({"", {}, {base.cases[c]}}, controller),
+                                                   PooledRuns({"", {}, {set.cases[c]}}, controller),
+                                                   kHeldOutBootstrapSeed);
+    }
+    if (base.cases.size() < 2) cmp.cases.clear();
+    out.sets.push_back(std::move(cmp));
   }
   return out;
 }

@@ -1,7 +1,8 @@
-// Gain sets compared run by run on one held-out Monte Carlo set: each folder
-// is a `tra montecarlo` study of one gain set on the same samples and noise
-// (same study, seed and sampling), so run i of every folder is the same
-// plant; the first folder is the baseline (the paper's gains). Per controller
+// Gain sets compared run by run on one held-out Monte Carlo set: each gain set
+// is one `tra montecarlo` folder per case, on the same samples and noise as
+// the baseline's folder of that case (same study, seed and sampling), so run i
+// of a case is the same plant under every gain set; the first gain set is the
+// baseline (the paper's gains). Per controller
 // and gain set: the paired RMSE difference to the baseline with its 95 %
 // bootstrap interval, and a non-inferiority bound on the difference in
 // loss-of-control probability from the matched pairs, with the smallest
@@ -28,6 +29,10 @@ struct HeldOutRun {
   /// Lost control: the runs.csv column lost_control (the project's sustained-departure rule) is 1, or the
   /// run did not complete; a runs.csv without that column: failed.
   bool lost = false;
+  double tv_u = 0, effort = 0;  ///< NaN if the simulation did not complete
+  /// The sample the run drew: its run index in its folder. Runs of one sample in several cases share
+  /// it, so the bootstrap resamples a sample with all its cases (they share the plant).
+  std::uint64_t sample = 0;
 };
 
 /// A controller's runs in run order, and the sample each run drew (the
@@ -37,11 +42,12 @@ struct HeldOutRuns {
   std::vector<std::vector<HeldOutRun>> runs;     ///< [controller][run]
   std::vector<std::string> samples;              ///< [run]: seed and inputs as one string
   std::vector<long> sample_lines;                ///< [run]: the line of runs.csv it was read from
+  std::string path;                              ///< the runs.csv read
 };
 
 /// Reads DIR/runs.csv of a `tra montecarlo` study.
-/// @throws UsageError "--heldout: PATH:LINE: ..." for a file that cannot be read or is malformed.
-HeldOutRuns ReadHeldOutRuns(const std::string& dir);
+/// @throws UsageError "OPTION: PATH:LINE: ..." for a file that cannot be read or is malformed.
+HeldOutRuns ReadHeldOutRuns(const std::string& dir, const std::string& option = "--heldout");
 
 /// The non-inferiority margin on p(set) - p(base), the loss-of-control probabilities: 2 percentage points.
 constexpr double kLossMargin = 0.02;
@@ -81,15 +87,16 @@ struct PairedComparison {
   bool loss_of_control_worse() const { return !loss.non_inferior; }
 };
 
-/// One gain set against the baseline, per controller.
+/// One gain set against the baseline, per controller: pooled over the cases, and per case.
 struct SetComparison {
-  std::string dir, title;
+  std::string dir, title;  ///< dir: the gain set's folders, comma-separated
   std::map<std::string, PairedComparison> controllers;
+  std::vector<std::map<std::string, PairedComparison>> cases;  ///< [case]: the same per case
 };
 
 /// Every gain set after the first against the first (the baseline), run by run.
 struct HeldOutComparison {
-  std::string baseline, baseline_title;  ///< empty when fewer than two folders were compared
+  std::string baseline, baseline_title;  ///< empty when fewer than two gain sets were compared
   std::vector<SetComparison> sets;
   /// The comparison of gain set `title` for `controller`, or null (the baseline itself, or none).
   const PairedComparison* Of(const std::string& title, const std::string& controller) const;
@@ -98,16 +105,26 @@ struct HeldOutComparison {
 /// pareto.json's heldout_paired ({"baseline", "baseline_title", "method", "sets": [...]}; {} when empty).
 void to_json(nlohmann::json& j, const HeldOutComparison& c);
 
-/// Compares `set` with `base`, run by run, for one controller.
+/// Compares `set` with `base`, run by run, for one controller (each run's bootstrap weight drawn by its
+/// HeldOutRun::sample).
 /// @throws std::invalid_argument if the two have different numbers of runs.
 PairedComparison ComparePaired(const std::vector<HeldOutRun>& base, const std::vector<HeldOutRun>& set,
                                std::uint64_t seed, int replicates = 4000);
 
-/// Every folder after the first against the first, per controller.
-/// @param titles the gain sets' names (the studies' mc.title), one per folder.
-/// @throws UsageError "--heldout: ..." if a folder's runs are not the baseline's samples (run, line and
-///         field named), or a controller is missing.
-HeldOutComparison CompareHeldOut(const std::vector<std::string>& dirs, const std::vector<std::string>& labels,
-                              const std::vector<std::string>& titles);
+/// One gain set on a held-out set: its runs of each case, in the baseline's order of cases.
+struct HeldOutGainSet {
+  std::string title;                ///< the gain set (mc.title)
+  std::vector<std::string> labels;  ///< its folders as the report names them, one per case
+  std::vector<HeldOutRuns> cases;   ///< ReadHeldOutRuns of each folder
+};
+
+/// The runs of `controller` over every case of `set`, case after case; empty if a case lacks it.
+std::vector<HeldOutRun> PooledRuns(const HeldOutGainSet& set, const std::string& controller);
+
+/// Every gain set after the first against the first, per controller, pooled over the cases.
+/// @param option the option that named the folders ("--heldout"), for messages.
+/// @throws UsageError "OPTION: ..." if a gain set has other cases than the baseline, a folder's runs are not
+///         the samples of the baseline's folder of its case (run, line and field named), or a controller is missing.
+HeldOutComparison CompareHeldOut(const std::vector<HeldOutGainSet>& sets, const std::string& option);
 
 }  // namespace tra::optimize

@@ -463,6 +463,35 @@ void RobustDesign(const OptimizeResultDoc& r, std::ostringstream& md) {
      << " threads, " << (t < 300 ? "under" : "**over**") << " the 5-minute target.\n\n";
 }
 
+// A signed relative change: "+1.2 %", "-29 %", "below 0.01 %".
+std::string SignedPct(double pct) {
+  if (std::fabs(pct) < 0.01) return "within 0.01 %";
+  return (pct >= 0 ? "+" : "") + Sig(pct, 2) + " %";
+}
+
+// "**At twice the budget** (`pid_double/`, ...): J ... : holds" for a design searched again with twice its
+// evaluations, or empty.
+std::string BudgetText(const OptimizeResultDoc& r, const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized) {
+  const auto c = BudgetCheckOf(r, optimized);
+  if (!c) return {};
+  const OptimizeResultDoc& d = *c->doubled;
+  std::ostringstream md;
+  md << "**At twice the budget** (`" << c->dir << "/`: at most " << d.plan.max_evals << " evaluations per local search"
+     << (d.plan.polish_max_evals ? " and " + std::to_string(d.plan.polish_max_evals) + " in the polish" : "") << ", "
+     << d.evaluations << " in all against " << r.evaluations << "): J " << Sig(r.best_J, 5) << " → " << Sig(d.best_J, 5)
+     << " (" << SignedPct(c->change_pct) << "); the gain that moves most is `" << c->gain << "`, "
+     << Num(r.best_gains.at(c->gain)) << " → " << Num(d.best_gains.at(c->gain)) << " (" << SignedPct(c->gain_change_pct)
+     << "): ";
+  if (c->holds)
+    md << "**holds** (J within " << General(kBudgetTolerancePct, 3) << " %)"
+       << (std::fabs(c->gain_change_pct) > 10 ? "; J is flat along `" + c->gain + "`, which it does not pin down" : "");
+  else
+    md << "**moves**: J changes by more than " << General(kBudgetTolerancePct, 3)
+       << " % with twice the evaluations, so these gains are limited by the budget, not an optimum";
+  md << (d.converged && !*d.converged ? "; the doubled search did not converge" : "") << ".";
+  return md.str();
+}
+
 void OptimisedGains(const ReadmeInputs& in, std::ostringstream& md) {
   if (in.optimized.empty()) return;
   md << "## Optimised gains for the default scenario set\n\n";
@@ -470,7 +499,10 @@ void OptimisedGains(const ReadmeInputs& in, std::ostringstream& md) {
         "the folder's `optimize.ini` and `result.json`; `best.ini` is a study file for `tra simulate`, and "
         "`tra optimize DIR/optimize.ini --evaluate DIR/best.ini` prints the same J bit for bit).\n\n";
   for (const auto& [dir, r] : in.optimized) {
+    if (IsDoubledBudget(r, in.optimized)) continue;  // shown in the line of the design it checks
     OptimizedSection(md, dir, r, in.figures);
+    const std::string budget = BudgetText(r, in.optimized);
+    if (!budget.empty()) md << budget << "\n\n";
     RobustDesign(r, md);
     PerformanceTarget(r, md);
   }
@@ -562,7 +594,7 @@ void ReadingTheNumbers(const ParetoDoc& pareto, std::ostringstream& md) {
        << " % of a point's RMSE. A difference between the fronts smaller than that is not a finding.\n";
 }
 
-// "1 run fails", "3 runs fail".
+// "1 run loses control", "3 runs lose control".
 std::string Runs(long n) { return std::to_string(n) + (n == 1 ? " run loses control" : " runs lose control"); }
 
 std::string PairedText(const PairedComparison& p) {
@@ -570,15 +602,50 @@ std::string PairedText(const PairedComparison& p) {
          Sig(p.hi, 3) + "]";
 }
 
-// The decision of PickGainSet for one controller, in words.
-void PickBullet(const GainPick& pick, const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized,
-                std::ostringstream& md) {
+// "1024 runs (512 samples x 2 cases)" or "512 runs".
+std::string RunsOf(const HeldOutSet& set) {
+  const long n = set.runs_per_case * static_cast<long>(set.cases.size());
+  return std::to_string(n) + " runs" +
+         (set.cases.size() > 1 ? " (" + std::to_string(set.runs_per_case) + " samples x " +
+                                     std::to_string(set.cases.size()) + " cases)"
+                               : std::string());
+}
+
+// The figures of `row` against `base` on one held-out set, run by run.
+std::string Evidence(const GainSetRow& row, const GainSetRow& base, const PairedComparison& p) {
+  std::ostringstream md;
+  md << "RMSE " << PairedText(p) << " (lower in " << p.better << " runs, higher in " << p.worse
+     << "); loss of control " << Sig(100 * row.m.fail_probability, 3) << " % against "
+     << Sig(100 * base.m.fail_probability, 3) << " % (" << Runs(p.fail_only_set) << " with these gains only, "
+     << p.fail_only_base << " with the " << base.set << " only; " << LossBoundText(p) << "); mean TV(u) "
+     << Sig(row.m.tv_mean, 4) << ", " << Sig(row.m.tv_mean / base.m.tv_mean, 3) << " x the " << base.set << "'";
+  return md.str();
+}
+
+std::string WhyText(GainPick::Why why, const GainSetRow& row, const GainSetRow& base, const PairedComparison& p) {
+  switch (why) {
+    case GainPick::Why::kRmse: return "its RMSE change " + PairedText(p) + " does not exclude zero";
+    case GainPick::Why::kLossOfControl:
+      return "it loses control in " + std::to_string(p.fail_only_set) + " runs the " + base.set + " hold, they in " +
+             std::to_string(p.fail_only_base) + " it holds, and " + LossBoundText(p) + ": not shown to be at most " +
+             Sig(100 * p.loss.margin, 2) + " points worse";
+    case GainPick::Why::kChatter:
+      return "its mean TV(u) is " + Sig(row.m.tv_mean / base.m.tv_mean, 3) + " x the " + base.set + "' (chattering)";
+  }
+  return {};
+}
+
+// The decision of PickGainSet for one controller, in words: picked on the selection set, its improvement
+// stated on the confirmation set when there is one.
+void PickBullet(const GainPick& pick, const HeldOutSet* confirmation,
+                const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized, std::ostringstream& md) {
   const std::string label = Label(pick.controller);
   if (!pick.taken) return;
   // A set taken whose loop is conditionally stable where the start's is not: said where it is recommended.
   const OptimizeResultDoc* result = ResultOfGainSet(*pick.taken, optimized);
   const std::string warning = result ? ConditionalStabilityWarning(*result) : std::string();
   if (!warning.empty()) md << "- **" << label << ", " << pick.taken->set << ": " << warning << "** (margins below).\n";
+  const auto budget = result ? BudgetCheckOf(*result, optimized) : std::nullopt;
   if (!pick.baseline) {
     md << "- **" << label << ": take the " << pick.taken->set << "**: the least loss of control, "
        << Sig(100 * pick.taken->m.fail_probability, 3) << " %, and median RMSE " << Sig(pick.taken->m.rmse_p50, 4)
@@ -587,70 +654,67 @@ void PickBullet(const GainPick& pick, const std::vector<std::pair<std::string, O
   }
   const GainSetRow& base = *pick.baseline;
   md << "- **" << label << ": take the " << pick.taken->set << "**";
-  if (pick.paired) {
-    const PairedComparison& p = *pick.paired;
-    const HeldOutControllerDoc& m = pick.taken->m;
-    md << ": against the " << base.set << ", run by run on the " << p.pairs << " held-out runs, RMSE " << PairedText(p)
-       << " (lower in " << p.better << " runs, higher in " << p.worse << "); loss of control "
-       << Sig(100 * m.fail_probability, 3) << " % against " << Sig(100 * base.m.fail_probability, 3) << " % ("
-       << Runs(p.fail_only_set) << " with these gains only, " << p.fail_only_base << " with the " << base.set
-       << " only; " << LossBoundText(p) << "); mean TV(u) " << Sig(m.tv_mean, 4) << ", "
-       << Sig(m.tv_mean / base.m.tv_mean, 3) << " x the " << base.set << "'.";
+  if (pick.paired && confirmation) {
+    const ConfirmedPick c = ConfirmPick(pick, confirmation->rows, confirmation->paired);
+    if (c.row && c.baseline && c.paired) {
+      md << " (picked on the selection set); on the confirmation set, against the " << base.set << " run by run on "
+         << RunsOf(*confirmation) << ", " << Evidence(*c.row, *c.baseline, *c.paired) << ": "
+         << (c.fails ? "**not confirmed**: " + WhyText(*c.fails, *c.row, *c.baseline, *c.paired)
+                     : std::string("**confirmed**: the rule holds there too"))
+         << ".";
+    } else {
+      md << " (picked on the selection set); the confirmation set has no runs of it.";
+    }
+  } else if (pick.paired) {
+    md << ": against the " << base.set << ", run by run on the " << pick.paired->pairs << " held-out runs, "
+       << Evidence(*pick.taken, base, *pick.paired)
+       << ". These runs also picked the gains (no confirmation set), so the improvement is optimistic.";
   } else {
     md << ": no other gain set improves on them with an interval that excludes zero.";
   }
+  if (budget)
+    md << " Searched again with twice the evaluations (`" << budget->dir << "/`), their J moves "
+       << SignedPct(budget->change_pct) << " and `" << budget->gain << "` " << SignedPct(budget->gain_change_pct) << ": "
+       << (budget->holds ? "the design holds at twice its budget."
+                         : "**the design moves at twice its budget**: the gains taken are the budget's, not an optimum's.");
   if (!pick.refused.empty()) {
-    md << " Not taken: ";
+    md << " Not taken" << (confirmation ? " (on the selection set)" : "") << ": ";
     for (size_t i = 0; i < pick.refused.size(); ++i) {
       const GainPick::Refusal& r = pick.refused[i];
-      md << (i ? "; " : "") << "the " << r.row->set << ": ";
-      switch (r.why) {
-        case GainPick::Why::kRmse: md << "its RMSE change " << PairedText(*r.paired) << " does not exclude zero"; break;
-        case GainPick::Why::kLossOfControl:
-          md << "it loses control in " << r.paired->fail_only_set << " runs the " << base.set << " hold, they in "
-             << r.paired->fail_only_base << " it holds, and " << LossBoundText(*r.paired)
-             << ": not shown to be at most " << Sig(100 * r.paired->loss.margin, 2) << " points worse";
-          break;
-        case GainPick::Why::kChatter:
-          md << "its mean TV(u) is " << Sig(r.row->m.tv_mean / base.m.tv_mean, 3) << " x the " << base.set
-             << "' (chattering)";
-          break;
-      }
+      md << (i ? "; " : "") << "the " << r.row->set << ": " << WhyText(r.why, *r.row, base, *r.paired);
     }
     md << ".";
   }
   md << "\n";
 }
 
-void Recommendation(const std::vector<GainSetRow>& rows, const std::optional<HeldOutComparison>& paired,
-                    const std::vector<std::pair<std::string, OptimizeResultDoc>>& optimized, std::ostringstream& md) {
+void Recommendation(const ReadmeInputs& in, std::ostringstream& md) {
+  const HeldOutSet& selection = *in.selection;
+  const HeldOutSet* confirmation = in.confirmation ? &*in.confirmation : nullptr;
+  const HeldOutComparison* paired = selection.paired.baseline.empty() ? nullptr : &selection.paired;
   for (const std::string controller : {"pid", "aismc"})
-    PickBullet(PickGainSet(controller, rows, paired ? &*paired : nullptr), optimized, md);
-  const std::string baseline = paired ? paired->baseline_title : std::string();
-  if (!baseline.empty())
-    md << "\nThe rule: a gain set replaces the " << baseline << " only when, run by run on these held-out samples, "
-          "its RMSE change has a 95 % interval below zero, its loss-of-control probability is shown to be at most "
+    PickBullet(PickGainSet(controller, selection.rows, paired), confirmation, in.optimized, md);
+  if (paired)
+    md << "\nThe rule: a gain set replaces the " << paired->baseline_title << " only when, run by run on the "
+       << (confirmation ? "selection set" : "held-out runs")
+       << ", its RMSE change has a 95 % interval below zero, its loss-of-control probability is shown to be at most "
        << Sig(100 * kLossMargin, 2) << " percentage points above theirs (the one-sided 95 % upper bound of the "
           "paired difference, from the runs that fail under one set only, below that margin) and its mean TV(u) is at most twice theirs "
           "(gains that chatter wear the actuator and pass the sensor noise to it); among those, the least median "
-          "RMSE.\n\n";
+          "RMSE."
+       << (confirmation ? " The pick is confirmed when the same rule holds on the confirmation set, whose samples "
+                          "and noise played no part in the pick."
+                        : "")
+       << "\n\n";
   else
     md << "\nThe rule: the least loss-of-control probability, then the least median RMSE.\n\n";
 }
 
-void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
-  if (in.heldout.empty()) return;
-  const HeldOutSummaryDoc& first = in.heldout.front().second;
-  md << "## Which gains to take: every gain set on one held-out Monte Carlo set\n\n";
-  md << "Each gain set simulated by `tra montecarlo` on the same " << first.runs
-     << " samples of the uncertainty set of `" << first.study_file << "` (mc.seed " << first.seed << ", "
-     << first.sampling << " sampling; no optimisation saw these samples or their noise). Loss of control: "
-     << (first.loss_rule.empty() ? "a run that fails mc.fail_if = `" + Join(first.fail_if) + "` or does not complete"
-                                 : "a run that " + first.loss_rule + " (docs/model.md section 11)")
-     << "; its probability with the Wilson 95 % interval.\n\n";
-  const std::vector<GainSetRow> rows = GainSetRows(in.heldout);
+// One held-out set: what it is, its table pooled over the cases, its folders and the paired comparison.
+void HeldOutSetSection(const HeldOutSet& set, const std::string& heading, std::ostringstream& md) {
+  md << "### " << heading << " (mc.seed " << set.seed << ", " << RunsOf(set) << " per gain set)\n\n";
   std::vector<std::vector<std::string>> table;
-  for (const auto& r : rows)
+  for (const auto& r : set.rows)
     table.push_back({r.set, Label(r.controller), Sig(r.m.rmse_mean, 4), Sig(r.m.rmse_p50, 4), Sig(r.m.rmse_p95, 4),
                      Sig(100 * r.m.fail_probability, 3) + " % [" + Sig(100 * r.m.fail_lo, 3) + ", " +
                          Sig(100 * r.m.fail_hi, 3) + "]",
@@ -659,39 +723,81 @@ void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
                        "TV(u) mean [rad/s²]", "effort mean [rad²/s³]"},
                       "llrrrrrr", table)
      << "\n";
-  for (const auto& [dir, s] : in.heldout) md << "- " << s.title << ": `" << dir << "/`\n";
-  md << "\n";
-  const auto& paired = in.heldout_paired;
-  if (paired && !paired->sets.empty()) {
-    md << "Run by run against the " << paired->baseline_title << " (`" << paired->baseline
-       << "/`): run i of every folder is the same plant and noise, so the difference d = RMSE(set) - RMSE("
-       << paired->baseline_title << ") cancels the spread between samples that dominates the "
-          "means above. Mean of d over the runs both completed with its 95 % bootstrap interval; loss of control "
-          "by the runs that fail under one set only: the difference p(set) - p(baseline) with the upper end of its "
-          "one-sided 95 % interval (Agresti-Min adjusted Wald for matched pairs), non-inferior when below the margin of "
-       << Sig(100 * kLossMargin, 2) << " points, and beside it the smallest difference these runs could detect at "
-          "80 % power (in pareto.json, `heldout_paired`).\n\n";
-    std::vector<std::vector<std::string>> ptable;
-    for (const auto& set : paired->sets)
-      for (const std::string controller : {"pid", "aismc"}) {
-        const auto it = set.controllers.find(controller);
-        if (it == set.controllers.end()) continue;
-        const PairedComparison& p = it->second;
-        ptable.push_back({set.title, Label(controller), std::to_string(p.pairs),
-                          PairedText(p) + (p.rmse_improved() ? " **lower**" : ""),
-                          std::to_string(p.better) + " / " + std::to_string(p.worse),
-                          std::to_string(p.fail_only_set) + " / " + std::to_string(p.fail_only_base),
-                          Pp(p.loss.diff) + " (≤ " + Pp(p.loss.upper) + ")" +
-                              (p.loss.non_inferior ? "" : " **not shown ≤ " + Pp(p.loss.margin) + "**"),
-                          Pp(p.loss.detectable)});
-      }
-    md << MarkdownTable({"gain set", "controller", "pairs", "RMSE change d [95 % CI]", "runs lower / higher",
-                         "lose control with this set only / baseline only", "loss-of-control change (95 % upper bound)",
-                         "detectable at 80 % power"},
-                        "llrrrrrr", ptable)
-       << "\n";
+  for (const auto& title : set.titles) {
+    md << "- " << title << ":";
+    for (const auto& f : set.folders)
+      if (f.summary.title == title) md << " `" << f.dir << "/` (" << f.summary.case_label << ")";
+    md << "\n";
   }
-  Recommendation(rows, paired, in.optimized, md);
+  md << "\n";
+  const HeldOutComparison& paired = set.paired;
+  if (paired.sets.empty()) return;
+  const bool per_case = set.cases.size() > 1;
+  md << "Run by run against the " << paired.baseline_title
+     << ": run i of a case is the same plant and noise under every gain set, so the difference d = RMSE(set) - RMSE("
+     << paired.baseline_title << ") cancels the spread between samples that dominates the means above. Mean of d "
+     << (per_case ? "over the runs of every case both completed (the bootstrap resamples a sample with all its cases)"
+                  : "over the runs both completed")
+     << " with its 95 % bootstrap interval; loss of control by the runs that fail under one set only: the "
+        "difference p(set) - p(baseline) with the upper end of its one-sided 95 % interval (Agresti-Min adjusted "
+        "Wald for matched pairs), non-inferior when below the margin of "
+     << Sig(100 * kLossMargin, 2) << " points, and beside it the smallest difference these runs could detect at "
+        "80 % power (in pareto.json, `"
+     << (set.option == "--confirm" ? "confirmation_paired" : "heldout_paired") << "`).\n\n";
+  std::vector<std::vector<std::string>> ptable;
+  for (const auto& s : paired.sets)
+    for (const std::string controller : {"pid", "aismc"}) {
+      const auto it = s.controllers.find(controller);
+      if (it == s.controllers.end()) continue;
+      const PairedComparison& p = it->second;
+      std::vector<std::string> row = {s.title, Label(controller), std::to_string(p.pairs),
+                                      PairedText(p) + (p.rmse_improved() ? " **lower**" : "")};
+      if (per_case) {
+        std::string cases;
+        for (size_t c = 0; c < s.cases.size(); ++c) {
+          const auto one = s.cases[c].find(controller);
+          if (one != s.cases[c].end()) cases += (cases.empty() ? "" : "; ") + PairedText(one->second);
+        }
+        row.push_back(cases);
+      }
+      row.insert(row.end(), {std::to_string(p.better) + " / " + std::to_string(p.worse),
+                             std::to_string(p.fail_only_set) + " / " + std::to_string(p.fail_only_base),
+                             Pp(p.loss.diff) + " (≤ " + Pp(p.loss.upper) + ")" +
+                                 (p.loss.non_inferior ? "" : " **not shown ≤ " + Pp(p.loss.margin) + "**"),
+                             Pp(p.loss.detectable)});
+      ptable.push_back(row);
+    }
+  std::vector<std::string> header = {"gain set", "controller", "pairs", "RMSE change d [95 % CI]"};
+  if (per_case) header.push_back("d per case: " + Join(set.cases, "; "));
+  header.insert(header.end(), {"runs lower / higher", "lose control with this set only / baseline only",
+                               "loss-of-control change (95 % upper bound)", "detectable at 80 % power"});
+  md << MarkdownTable(header, per_case ? "llrrrrrrr" : "llrrrrrr", ptable) << "\n";
+}
+
+void HeldOutSection(const ReadmeInputs& in, std::ostringstream& md) {
+  if (!in.selection) return;
+  const HeldOutSet& selection = *in.selection;
+  const HeldOutSummaryDoc& first = selection.folders.front().summary;
+  const HeldOutSet* confirmation = in.confirmation ? &*in.confirmation : nullptr;
+  md << "## Which gains to take: " << (confirmation ? "picked on one held-out set, confirmed on another\n\n"
+                                                     : "every gain set on one held-out Monte Carlo set\n\n");
+  md << "Each gain set simulated by `tra montecarlo` on samples of the uncertainty set of `" << first.study_file
+     << "` (" << first.sampling << " sampling) in " << selection.cases.size()
+     << (selection.cases.size() == 1 ? " case (" : " cases (") << Join(selection.cases, "; ") << "): ";
+  if (confirmation)
+    md << "the **selection set** (mc.seed " << selection.seed << ", " << RunsOf(selection)
+       << ") picks the gains, the **confirmation set** (mc.seed " << confirmation->seed << ", " << RunsOf(*confirmation)
+       << ": other samples and noise) states their improvement";
+  else
+    md << "one held-out set (mc.seed " << selection.seed << ", " << RunsOf(selection)
+       << ") both picks the gains and states their improvement";
+  md << "; no optimisation saw these samples or their noise. Loss of control: "
+     << (first.loss_rule.empty() ? "a run that fails mc.fail_if = `" + Join(first.fail_if) + "` or does not complete"
+                                 : "a run that " + first.loss_rule + " (docs/model.md section 11)")
+     << "; its probability with the Wilson 95 % interval; the figures below are pooled over the cases.\n\n";
+  Recommendation(in, md);
+  HeldOutSetSection(selection, confirmation ? "The selection set" : "The held-out set", md);
+  if (confirmation) HeldOutSetSection(*confirmation, "The confirmation set", md);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "optimize/heldout.hpp"
+#include "optimize/heldout_set.hpp"
 #include "optimize/report_data.hpp"
 
 namespace tra::optimize {
@@ -22,10 +22,11 @@ struct ReadmeInputs {
   ParetoDoc pareto;         ///< pareto.json
   /// result.json of each `tra optimize` run to include, with the folder's path relative to the README.
   std::vector<std::pair<std::string, OptimizeResultDoc>> optimized;
-  /// summary.json of `tra montecarlo` runs of gain sets on one held-out set (title = the gain set), with the folder.
-  std::vector<std::pair<std::string, HeldOutSummaryDoc>> heldout;
-  /// CompareHeldOut of those folders: every gain set against the first, run by run (none without --heldout).
-  std::optional<HeldOutComparison> heldout_paired;
+  /// The selection set (--heldout): `tra montecarlo` runs of every gain set on which the gains are picked.
+  std::optional<HeldOutSet> selection;
+  /// The confirmation set (--confirm): the same gain sets and cases on other samples; the improvement of the
+  /// gains picked is stated on it. None: the report says that the improvement is measured where it was chosen.
+  std::optional<HeldOutSet> confirmation;
   bool figures = true;
 };
 

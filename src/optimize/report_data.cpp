@@ -146,7 +146,25 @@ void from_json(const json& j, OptimizeResultDoc& r) {
   r.plan.main_algorithm = plan.at("main").at("algorithm").get<std::string>();
   r.plan.xtol_rel = Number(plan.at("main"), "xtol_rel");
   r.plan.max_evals = plan.at("main").at("max_evals").get<long>();
-  if (const json* p = Object(plan, "polish")) r.plan.polish_algorithm = p->at("algorithm").get<std::string>();
+  if (const json* p = Object(plan, "polish")) {
+    r.plan.polish_algorithm = p->at("algorithm").get<std::string>();
+    r.plan.polish_max_evals = p->at("max_evals").get<long>();
+  }
+  {
+    json design = {{"controller", j.at("controller")}, {"gains", j.at("gains")}, {"start", j.value("start", json())},
+                   {"objective", o}, {"plan", plan}, {"uncertain", j.value("uncertain", json())},
+                   {"starts", j.contains("global") && j.at("global").is_object() ? j.at("global").value("starts", json())
+                                                                                 : json()}};
+    json scenarios = json::array();
+    for (const auto& s : j.at("scenarios"))
+      scenarios.push_back({s.value("name", json()), s.value("seeds", json()), s.value("t_end", json()),
+                           s.value("method", json()), s.value("reference", json())});
+    design["scenarios"] = scenarios;
+    for (const char* phase : {"main", "polish"})
+      if (design["plan"].contains(phase) && design["plan"][phase].is_object()) design["plan"][phase].erase("max_evals");
+    design["objective"].erase("normalizers");  // measured, not chosen (the same for equal scenarios)
+    r.design_key = design.dump();
+  }
   r.bounds = BoundsOf(j.at("bounds"));
   if (j.contains("widened_bounds"))
     for (const auto& w : j.at("widened_bounds"))
@@ -254,6 +272,23 @@ void from_json(const json& j, HeldOutSummaryDoc& s) {
   if (study.contains("nominal") && study.at("nominal").contains("controller"))
     for (const auto& [key, value] : study.at("nominal").at("controller").items())
       if (value.is_number()) s.gains[key] = value.get<double>();
+  if (study.contains("nominal")) {
+    json plant = study.at("nominal");
+    plant.erase("controller");
+    s.case_key = plant.dump() + (study.contains("uncertain") ? study.at("uncertain").dump() : std::string());
+    if (plant.contains("reference")) {
+      const json& r = plant.at("reference");
+      const std::string type = r.value("type", std::string());
+      if (type == "constant")
+        s.case_label = "constant " + General(r.value("value_deg", 0.0), 6) + " deg";
+      else if (type == "cosine")
+        s.case_label = "cosine " + General(r.value("amplitude_deg", 0.0), 6) + " deg, " + General(r.value("omega", 0.0), 6) +
+                       " rad/s";
+      else
+        s.case_label = type;
+      s.case_label += " reference from " + General(plant.value("sim", json::object()).value("phi0_deg", 0.0), 6) + " deg";
+    }
+  }
   const json& controllers = j.at("controllers");
   for (auto it = controllers.begin(); it != controllers.end(); ++it) {
     const json& m = it->at("metrics");
@@ -279,8 +314,9 @@ std::vector<std::pair<std::string, OptimizeResultDoc>> ReadOptimizeResults(const
 }
 
 std::vector<std::pair<std::string, HeldOutSummaryDoc>> ReadHeldOutSummaries(const std::vector<std::string>& dirs,
-                                                                          const std::string& readme_dir) {
-  auto out = ReadFolders<HeldOutSummaryDoc>(dirs, "summary.json", "--heldout", readme_dir);
+                                                                          const std::string& readme_dir,
+                                                                          const std::string& option) {
+  auto out = ReadFolders<HeldOutSummaryDoc>(dirs, "summary.json", option, readme_dir);
   for (auto& [dir, s] : out)
     if (s.title.empty()) s.title = dir;
   return out;

@@ -100,8 +100,13 @@ struct OptimizeResultDoc {
   struct Plan {
     std::string main_algorithm, polish_algorithm;  ///< polish: empty when none
     double xtol_rel = 0;
-    long max_evals = 0;
+    long max_evals = 0;         ///< per local search of the main phase
+    long polish_max_evals = 0;  ///< of the polish; 0 without one
   } plan;
+  /// Everything that defines the design but its budget (controller, gains, start, scenarios, objective,
+  /// uncertain set, algorithms and tolerances, starts), as one string: two results with the same key are one
+  /// design searched with different budgets.
+  std::string design_key;
   std::map<std::string, BoundsDoc> bounds;
   std::vector<WidenedDoc> widened;
   std::vector<std::pair<std::string, MetricChanges>> improvement;  ///< per scenario, in name order
@@ -193,6 +198,10 @@ struct HeldOutSummaryDoc {
   std::string loss_rule;  ///< lost_control's criterion; empty: loss of control is failing mc.fail_if
   std::map<std::string, double> gains;  ///< the nominal controller's numeric options (kP, ..., Gamma) as run
   std::map<std::string, HeldOutControllerDoc> controllers;
+  /// The case: the nominal study but its controller, and the uncertain inputs, as one string (two
+  /// folders with the same key ran the same case); empty for a summary without them.
+  std::string case_key;
+  std::string case_label;  ///< the case in words: its reference ("constant -5 deg", "cosine 5 deg, 1 rad/s")
 };
 
 void from_json(const nlohmann::json& j, OptimizeResultDoc& r);
@@ -207,8 +216,9 @@ std::vector<std::pair<std::string, OptimizeResultDoc>> ReadOptimizeResults(const
 
 /// summary.json of each `tra montecarlo` folder of `dirs`, with the folder's
 /// path relative to `readme_dir`; a summary without a title gets that path as its title.
-/// @throws UsageError "--heldout: ..." for a folder without a readable summary.json.
+/// @throws UsageError "OPTION: ..." for a folder without a readable summary.json.
 std::vector<std::pair<std::string, HeldOutSummaryDoc>> ReadHeldOutSummaries(const std::vector<std::string>& dirs,
-                                                                          const std::string& readme_dir);
+                                                                          const std::string& readme_dir,
+                                                                          const std::string& option = "--heldout");
 
 }  // namespace tra::optimize
