@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -199,6 +202,70 @@ TEST(ConditionalStability, TheTakenSetIsTracedAndFlagged) {
   pid.start_margins[0].conditionally_stable = false;
   pid.best_margins[0].conditionally_stable = false;
   EXPECT_EQ(ConditionalStabilityWarning(pid), "");
+}
+
+// A design and the same design at twice its budget: matched by everything but the evaluation limits
+// (doubled in every stage), J's relative change deciding "holds" at 1 %, the gain that moved most named.
+OptimizeResultDoc Design(double j, double k1, double k2, long max_evals, long polish, const std::string& key = "d") {
+  OptimizeResultDoc r;
+  r.controller = "aismc";
+  r.best_J = j;
+  r.best_gains = {{"k1", k1}, {"k2", k2}};
+  r.plan.max_evals = max_evals;
+  r.plan.polish_max_evals = polish;
+  r.design_key = key;
+  return r;
+}
+
+TEST(BudgetCheck, TheDoubledDesignDecidesWhetherTheResultHolds) {
+  std::vector<std::pair<std::string, OptimizeResultDoc>> optimized = {
+      {"a", Design(1.0, 10, 40, 40, 80)},
+      {"a_double", Design(0.995, 10.5, 20, 80, 160)},   // J -0.5 %: holds; k2 -50 %, k1 +5 %
+      {"b", Design(2.0, 1, 1, 40, 80, "other")},
+      {"b_double", Design(1.9, 1, 1, 80, 160, "other")},  // J -5 %: moves
+      {"c", Design(3.0, 1, 1, 40, 80, "third")},
+      {"c_more", Design(2.0, 1, 1, 80, 80, "third")}};    // the polish not doubled: not a budget check
+  const auto a = BudgetCheckOf(optimized[0].second, optimized);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->dir, "a_double");
+  EXPECT_EQ(a->doubled, &optimized[1].second);
+  EXPECT_NEAR(a->change_pct, -0.5, 1e-9);
+  EXPECT_EQ(a->gain, "k2");
+  EXPECT_NEAR(a->gain_change_pct, -50, 1e-9);
+  EXPECT_TRUE(a->holds);
+  const auto b = BudgetCheckOf(optimized[2].second, optimized);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->dir, "b_double");
+  EXPECT_NEAR(b->change_pct, -5, 1e-9);
+  EXPECT_FALSE(b->holds);
+  EXPECT_FALSE(BudgetCheckOf(optimized[4].second, optimized));
+  EXPECT_FALSE(BudgetCheckOf(optimized[1].second, optimized)) << "no design at four times the budget";
+  EXPECT_TRUE(IsDoubledBudget(optimized[1].second, optimized));
+  EXPECT_FALSE(IsDoubledBudget(optimized[0].second, optimized));
+  EXPECT_FALSE(IsDoubledBudget(optimized[5].second, optimized));
+}
+
+// The design key of result.json: the same design searched with other limits has the same key; another
+// objective weight, start or scenario seed does not.
+TEST(BudgetCheck, TheDesignKeyIgnoresOnlyTheBudget) {
+  std::ifstream in(std::string(TRA_SOURCE_DIR) + "/reports/optimisation/pid/result.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const std::string key = j.get<OptimizeResultDoc>().design_key;
+  nlohmann::json more = j;
+  more["plan"]["main"]["max_evals"] = 80;
+  more["plan"]["polish"]["max_evals"] = 160;
+  more["best"]["J"] = 0.1;
+  more["objective"]["normalizers"] = nlohmann::json::array();
+  EXPECT_EQ(more.get<OptimizeResultDoc>().design_key, key);
+  nlohmann::json weight = j;
+  weight["objective"]["w_tv"] = 0.2;
+  EXPECT_NE(weight.get<OptimizeResultDoc>().design_key, key);
+  nlohmann::json seeds = j;
+  seeds["scenarios"][0]["seeds"] = {1, 2};
+  EXPECT_NE(seeds.get<OptimizeResultDoc>().design_key, key);
+  nlohmann::json tol = j;
+  tol["plan"]["main"]["xtol_rel"] = 1e-4;
+  EXPECT_NE(tol.get<OptimizeResultDoc>().design_key, key);
 }
 
 }  // namespace
