@@ -5,6 +5,7 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/students_t.hpp>
 
+#include "base/errors.hpp"
 #include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
@@ -152,6 +153,20 @@ Jacobian ComputeJacobian(const Residuals& residuals, const std::vector<double>& 
   const size_t p = parameters.size(), n = at.residuals.size();
   Jacobian jac;
   jac.matrix = Eigen::MatrixXd::Zero(static_cast<long>(n), static_cast<long>(p));
+  if (options.jacobian != JacobianMethod::kDifferences) {
+    const ResidualDerivatives d = residuals.Differentiate(x);
+    jac.differentiated = d.simulations;
+    if (d.ok && d.jacobian.size() == n * p) {
+      jac.method = "sensitivity";
+      for (size_t i = 0; i < n; ++i)
+        for (size_t j = 0; j < p; ++j) jac.matrix(static_cast<long>(i), static_cast<long>(j)) = d.jacobian[i * p + j];
+      return jac;
+    }
+    if (options.jacobian == JacobianMethod::kSensitivity && !d.obstruction)
+      throw UsageError("fit.jacobian = sensitivity: " + d.why + "; use fit.jacobian = auto or differences");
+    jac.why_differences = d.why;
+  }
+  jac.method = "differences";
   std::vector<Stencil> stencils;
   std::vector<std::vector<double>> points;
   for (size_t j = 0; j < p; ++j) {

@@ -63,15 +63,21 @@ constexpr double kChi2One95 = 3.841458820694124;
 /// The Jacobian of the weighted residuals at x.
 struct Jacobian {
   Eigen::MatrixXd matrix;            ///< n x p, NaN in a column whose points could not be simulated
-  std::vector<double> steps;         ///< h_j = jacobian_step * max(|x_j|, 0.01 range_j)
-  std::vector<std::string> schemes;  ///< "central", or "forward"/"backward" (second order, at a bound)
-  long evaluations = 0;
+  std::vector<double> steps;         ///< h_j = jacobian_step * max(|x_j|, 0.01 range_j); empty for "sensitivity"
+  std::vector<std::string> schemes;  ///< "central", or "forward"/"backward" (second order, at a bound); empty for "sensitivity"
+  long evaluations = 0;              ///< cost evaluations of the differences
+  long differentiated = 0;           ///< simulations with derivatives
+  std::string method;                ///< "sensitivity" (exact) or "differences"
+  std::string why_differences;       ///< with fit.jacobian = auto: why not the exact derivatives; empty otherwise
 };
 
-/// Computes the Jacobian at x: (r(x + h e_j) - r(x - h e_j)) / 2h, or
+/// Computes the Jacobian at x: by fit.jacobian, the exact derivatives
+/// (Residuals::Differentiate), or (r(x + h e_j) - r(x - h e_j)) / 2h, or
 /// (-3 r(x) + 4 r(x + h) - r(x + 2h)) / 2h (and its mirror) where x - h or x + h
 /// leaves the bounds. The 2p evaluations run on `threads` threads.
 /// @param at the evaluation at x (ok).
+/// @throws UsageError "fit.jacobian = sensitivity: ..." when the model has no derivatives for a reason other
+///         than an obstruction at x (which falls back to differences, with the reason).
 Jacobian ComputeJacobian(const Residuals& residuals, const std::vector<double>& x, const Evaluation& at,
                          const FitOptions& options, int threads);
 

@@ -1,10 +1,14 @@
 #include "fit/evaluate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "base/parallel.hpp"
+#include "base/text.hpp"
+#include "model/params_of.hpp"
 #include "model/plant.hpp"
+#include "sim/gradient_check.hpp"
 
 namespace tra::fit {
 
@@ -170,6 +174,158 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, int threads) const 
   e.ok = std::isfinite(e.cost);
   if (!e.ok) e.message = "the cost is not finite";
   return e;
+}
+
+namespace {
+
+// The field of trajectory column `name` among the columns with derivatives (kTangentColumnNames), or -1.
+int TangentColumn(const std::string& name) {
+  for (int c = 0; c < kTangentColumns; ++c)
+    if (name == kTangentColumnNames[c]) return c;
+  return -1;
+}
+
+}  // namespace
+
+ResidualDerivatives Evaluator::Differentiate(const std::vector<double>& x) const {
+  ResidualDerivatives out;
+  const std::vector<Parameter>& parameters = problem_.parameters;
+  const size_t p = parameters.size();
+  // The options the parameters drive, each once, and which of them each parameter sets.
+  std::vector<std::string> options;
+  std::vector<std::vector<size_t>> of(p);
+  for (size_t j = 0; j < p; ++j)
+    for (const std::string& o : parameters[j].options) {
+      size_t k = std::find(options.begin(), options.end(), o) - options.begin();
+      if (k == options.size()) options.push_back(o);
+      of[j].push_back(k);
+    }
+  const std::vector<std::string>& differentiable = DifferentiableOptions();
+  for (const std::string& o : options)
+    if (std::find(differentiable.begin(), differentiable.end(), o) == differentiable.end()) {
+      out.why = o + " has no derivatives (those that have: " + Join(differentiable, ", ") + ")";
+      return out;
+    }
+  if (options.size() > static_cast<size_t>(kMaxSensitivityOptions)) {
+    out.why = std::to_string(options.size()) + " fitted options, more than the " +
+              std::to_string(kMaxSensitivityOptions) + " a run can be differentiated by";
+    return out;
+  }
+  std::vector<int> tangent_of_column;
+  if (problem_.data)
+    for (const DataColumn& c : problem_.data->columns) {
+      tangent_of_column.push_back(TangentColumn(c.column->name));
+      if (tangent_of_column.back() < 0) {
+        out.why = std::string("data column ") + c.column->name + " has no derivatives (those that have: " +
+                  Join(std::vector<std::string>(kTangentColumnNames, kTangentColumnNames + kTangentColumns), ", ") + ")";
+        return out;
+      }
+    }
+  const std::vector<std::string>& metrics = DifferentiableMetrics();
+  for (const Target& t : problem_.targets)
+    if (std::find(metrics.begin(), metrics.end(), t.metric) == metrics.end()) {
+      out.why = "target " + t.key + ": " + t.metric + " has no derivatives (those that have: " + Join(metrics, ", ") + ")";
+      return out;
+    }
+
+  // d value / d option per run: the data values (DataSampler over rows of derivatives) and the metrics.
+  const size_t n_options = options.size();
+  std::vector<std::vector<std::vector<double>>> data_d(problem_.runs.size());  // [run][option][value]
+  std::vector<Sensitivity> sens(problem_.runs.size());
+  for (size_t r = 0; r < problem_.runs.size(); ++r) {
+    const RunModel& model = problem_.runs[r];
+    Params prm;
+    try {
+      prm = problem_.RunParams(r, assignment_, x);
+      // The derivatives are those of the explicit integration (dopri5) of the same run: an implicit
+      // method's run differs from it by its tolerance, the Jacobian by that and its derivative.
+      prm.sim.method = Method::kDopri5;
+      ParseSensitivityOptions(Join(options, ","), prm);
+    } catch (const std::invalid_argument& e) {
+      out.why = model.name + ": " + e.what();
+      return out;
+    }
+    std::vector<DataSampler> samplers;
+    if (model.compare_data)
+      for (size_t o = 0; o < n_options; ++o) samplers.emplace_back(*problem_.data, prm.GridStep(), !prm.continuous());
+    SimulatorPool::Lease simulator = pool_.Take();
+    const SimResult result = (*simulator).Differentiate(
+        prm, options, sens[r], {},
+        [&](double t, const double* d, bool) {
+          for (size_t o = 0; o < samplers.size(); ++o) {
+            TrajectoryRow row;
+            row.t = t;
+            const double* c = d + o * kTangentColumns;
+            row.phi = c[0], row.phi_dot = c[1], row.l_m = c[2], row.l_m_dot = c[3];
+            row.u_cmd = c[4], row.u = c[5], row.s = c[6], row.f_hat = c[7];
+            samplers[o](row);
+          }
+        },
+        model.noise.get());
+    ++out.simulations;
+    if (!result.ok()) {
+      out.why = model.name + ": " + StatusName(result.status) + ": " + result.message;
+      return out;
+    }
+    if (sens[r].obstruction.found()) {
+      out.why = model.name + ": " + sens[r].Status();
+      out.obstruction = true;
+      return out;
+    }
+    for (const DataSampler& s : samplers) {
+      if (!s.complete()) {
+        out.why = model.name + ": the simulation ends before the data's last time";
+        return out;
+      }
+      data_d[r].push_back(s.values());
+    }
+  }
+
+  // Row i of the Jacobian: d simulated_i / d x_j = sum over the options of parameter j, over sigma_i.
+  const size_t n = sigmas_.size();
+  out.jacobian.assign(n * p, 0.0);
+  size_t i = 0;
+  auto add = [&](const std::vector<double>& d_option) {  // d simulated_i / d option, per option
+    for (size_t j = 0; j < p; ++j) {
+      double sum = 0;
+      for (size_t k : of[j]) sum += d_option[k];
+      out.jacobian[i * p + j] = sum / sigmas_[i];
+    }
+    ++i;
+  };
+  for (size_t r = 0; r < problem_.runs.size(); ++r) {
+    if (!problem_.runs[r].compare_data) continue;
+    const DataSet& d = *problem_.data;
+    const size_t columns = d.columns.size();
+    for (size_t row = 0; row < d.t.size(); ++row)
+      for (size_t c = 0; c < columns; ++c) {
+        if (std::isnan(d.columns[c].values[row])) continue;
+        std::vector<double> d_option(n_options);
+        for (size_t o = 0; o < n_options; ++o) d_option[o] = data_d[r][o][row * columns + c];
+        add(d_option);
+      }
+  }
+  for (const Target& t : problem_.targets) {
+    const Sensitivity& s = sens[t.run];
+    const auto it = s.gradient.find(t.metric);
+    if (it == s.gradient.end()) {
+      const auto why = s.metric_status.find(t.metric);
+      out.why = "target " + t.key + ": " + (why != s.metric_status.end() ? why->second : "no derivative");
+      out.obstruction = true;
+      out.jacobian.clear();
+      return out;
+    }
+    add(it->second);
+  }
+  for (double v : out.jacobian)
+    if (!std::isfinite(v)) {
+      out.why = "a derivative is not finite";
+      out.jacobian.clear();
+      return out;
+    }
+  out.ok = i == n;
+  if (!out.ok) out.why = "the derivatives do not match the residuals";
+  return out;
 }
 
 std::vector<TrajectoryRow> Evaluator::Trajectory(size_t run, const std::vector<double>& x) const {

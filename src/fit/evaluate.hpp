@@ -48,6 +48,15 @@ struct Evaluation {
   double signal = kUnset;         ///< sum of squared weighted simulated values, (simulated / sigma)^2
 };
 
+/// The exact derivatives of a candidate's weighted residuals, or why there are none.
+struct ResidualDerivatives {
+  bool ok = false;
+  std::string why;          ///< when not ok
+  bool obstruction = false;  ///< not ok because a derivative does not exist at this candidate (an event, a kink)
+  std::vector<double> jacobian;  ///< [i * parameters + j]: d residual_i / d x_j
+  long simulations = 0;          ///< the differentiated runs
+};
+
 /// A target's metric of a run: docs/model.md section 6 and peak_error_pct.
 /// @return NaN when the metric is not defined for the run (overshoot of a cosine).
 double TargetMetric(const Metrics& metrics, double peak_error_pct, const std::string& name);
@@ -71,6 +80,12 @@ class Residuals {
   /// The candidate x's residuals; ok = false with the reason when it cannot be evaluated.
   /// Thread-safe. @param threads work at a time within the one evaluation.
   virtual Evaluation Evaluate(const std::vector<double>& x, int threads = 1) const = 0;
+  /// The exact derivatives of the residuals at x; by default none.
+  virtual ResidualDerivatives Differentiate(const std::vector<double>& /*x*/) const {
+    ResidualDerivatives d;
+    d.why = "this model gives no exact derivatives";
+    return d;
+  }
 };
 
 /// Evaluates candidates of one combination of the enumerated values.
@@ -85,6 +100,11 @@ class Evaluator : public Residuals {
   /// validate or whose simulation fails gives ok = false and the reason.
   /// @param threads simulations at a time over the problem's runs.
   Evaluation Evaluate(const std::vector<double>& x, int threads = 1) const override;
+  /// The derivatives of every run's data values and target metrics with respect to the options the
+  /// parameters drive (Simulator::Differentiate), summed over a parameter's options and weighted.
+  /// Not ok, with the reason, for an option, data column or target metric without derivatives, or an
+  /// obstruction in a run (obstruction set).
+  ResidualDerivatives Differentiate(const std::vector<double>& x) const override;
 
   /// Run `run` at x with every grid row kept.
   /// @throws std::invalid_argument if x does not validate.

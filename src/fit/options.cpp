@@ -65,6 +65,15 @@ std::vector<config::Option<F>> HowItIsFitted() {
               Bounds::NonNegative().Below(1)),
       Real<F>("fit.initial_step", "-", "the algorithm's first step, as a fraction of each parameter's range",
               Field(&F::initial_step), Bounds::Positive().AtMost(0.5)),
+      config::Choice<F, JacobianMethod>(
+          "fit.jacobian",
+          "the Jacobian of the intervals and the identifiability analysis at each minimum: sensitivity (the exact "
+          "derivatives of the simulated run, as sim.sensitivity computes them; every fitted option, data column "
+          "and target must have them), differences (central differences at fit.jacobian_step), or auto "
+          "(sensitivity where it applies, else differences; fit.json and the terminal say which and why)",
+          Field(&F::jacobian),
+          {{"auto", JacobianMethod::kAuto}, {"sensitivity", JacobianMethod::kSensitivity},
+           {"differences", JacobianMethod::kDifferences}}),
       Real<F>("fit.jacobian_step", "-",
               "central-difference step of the Jacobian at the optimum: h = this * max(|x|, 0.01 (upper - lower)) "
               "(one-sided, second order, at a bound)",

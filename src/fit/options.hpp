@@ -14,6 +14,13 @@
 
 namespace tra::fit {
 
+/// How the Jacobian at a minimum is computed (`fit.jacobian`).
+enum class JacobianMethod {
+  kAuto,         ///< the exact derivatives where every fitted option, data column and target has them, else differences
+  kSensitivity,  ///< the exact derivatives (sim.sensitivity's); refused where the model has none
+  kDifferences,  ///< central differences at fit.jacobian_step
+};
+
 /// `[fit]`: what is fitted to what, how, and the analysis at the optimum.
 struct FitOptions {
   std::string data;                     ///< `fit.data`: CSV with t and trajectory columns; empty: targets only
@@ -29,6 +36,7 @@ struct FitOptions {
   double xtol = 1e-7;                   ///< `fit.xtol`: stop when a step moves every parameter by less (fraction of its range)
   double ftol_rel = 1e-12;              ///< `fit.ftol_rel`: stop when the cost changes by less, relative
   double initial_step = 0.1;            ///< `fit.initial_step`: NLopt's first step, fraction of each range
+  JacobianMethod jacobian = JacobianMethod::kAuto;  ///< `fit.jacobian`
   double jacobian_step = 1e-5;          ///< `fit.jacobian_step`: h_j = this * max(|x_j|, 0.01 range_j)
   double svd_tol = 1e-6;                ///< `fit.svd_tol`: singular values below this * the largest are not identified
   double peak_after = 2.0;              ///< `fit.peak_after` [s]: the window t >= this of the target metric peak_error_pct

@@ -207,8 +207,13 @@ Json CombinationJson(const Problem& problem, const CombinationFit& fit, const Fi
   j["singular_vectors"] = Matrix(a.singular_vectors);
   j["condition_number"] = Number(a.condition_number);
   j["svd_tol"] = a.svd_tol;
-  j["jacobian"] = {{"steps", best.jacobian.steps}, {"schemes", best.jacobian.schemes},
-                   {"relative_step", options.jacobian_step}, {"evaluations", best.jacobian.evaluations}};
+  j["jacobian"] = {{"method", best.jacobian.method},
+                   {"steps", best.jacobian.steps},
+                   {"schemes", best.jacobian.schemes},
+                   {"relative_step", options.jacobian_step},
+                   {"evaluations", best.jacobian.evaluations},
+                   {"differentiated_simulations", best.jacobian.differentiated}};
+  if (!best.jacobian.why_differences.empty()) j["jacobian"]["why_differences"] = best.jacobian.why_differences;
   j["covariance"] = Matrix(a.covariance);
   j["correlation"] = Matrix(a.correlation);
   j["data_residuals"] = ResidualSummary(problem, fit);
@@ -425,6 +430,13 @@ void PrintOutcome(const Problem& problem, const FitOutcome& outcome, std::ostrea
   out << "  singular values (range-scaled):";
   for (double s : a.singular_values) out << " " << Significant(s, 4);
   out << "; condition number " << Significant(a.condition_number, 4) << "\n";
+  out << "  Jacobian: "
+      << (best.jacobian.method == "sensitivity"
+              ? "exact (the runs' derivatives, " + std::to_string(best.jacobian.differentiated) + " differentiated simulations)"
+              : "central differences (" + std::to_string(best.jacobian.evaluations) + " evaluations)" +
+                    (best.jacobian.why_differences.empty() ? std::string()
+                                                           : ": no exact one, " + best.jacobian.why_differences))
+      << "\n";
   PrintDiagnostics(best, out);
   for (const std::string& note : a.notes) out << "  note: " << note << "\n";
   const StartResult& start = fit.starts[static_cast<size_t>(fit.best)];
