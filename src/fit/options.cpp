@@ -10,10 +10,11 @@ using config::Bounds;
 using config::Field;
 using F = FitOptions;
 
-// The derivative-free local NLopt algorithms that honour bounds and need no subsidiary.
+// The derivative-free local NLopt algorithms that honour bounds and need no subsidiary, and the
+// project's own Levenberg-Marquardt on the Jacobian of fit.jacobian.
 const std::vector<std::string>& LocalAlgorithms() {
   static const std::vector<std::string> names = {"LN_BOBYQA", "LN_COBYLA", "LN_NELDERMEAD", "LN_SBPLX",
-                                                 "LN_NEWUOA_BOUND"};
+                                                 "LN_NEWUOA_BOUND", kLevenbergMarquardt};
   return names;
 }
 
@@ -48,7 +49,9 @@ std::vector<config::Option<F>> HowItIsFitted() {
   using config::Integer;
   using config::Real;
   auto algorithm = config::Text<F>("fit.algorithm", "-",
-                                   "NLopt algorithm minimising the weighted sum of squares: " +
+                                   "local algorithm minimising the weighted sum of squares: a derivative-free NLopt "
+                                   "one, or levenberg-marquardt (bounded, on the Jacobian of fit.jacobian at every "
+                                   "step; fit.max_evals counts its cost evaluations and the differences' ones): " +
                                        Join(LocalAlgorithms(), ", "),
                                    Field(&F::algorithm));
   return {

@@ -14,6 +14,9 @@
 
 namespace tra::fit {
 
+/// `fit.algorithm` of the bounded Levenberg-Marquardt iteration on the Jacobian (fit/solve.hpp).
+inline constexpr const char* kLevenbergMarquardt = "levenberg-marquardt";
+
 /// How the Jacobian at a minimum is computed (`fit.jacobian`).
 enum class JacobianMethod {
   kAuto,         ///< the exact derivatives where every fitted option, data column and target has them, else differences
@@ -31,7 +34,7 @@ struct FitOptions {
   /// J_m and mu_k stops at a local minimum (tests/fit/run_test.cpp), the coverage check passes at 1 to 4
   /// and costs about 2.6 times as much at 4 (docs/commands.md, tra fit: the trade-off measured).
   long starts = 4;
-  std::string algorithm = "LN_BOBYQA";  ///< `fit.algorithm`: a derivative-free local NLopt algorithm (LN_*)
+  std::string algorithm = "LN_BOBYQA";  ///< `fit.algorithm`: a derivative-free local NLopt algorithm (LN_*), or kLevenbergMarquardt
   long max_evals = 500;                 ///< `fit.max_evals` per start
   double xtol = 1e-7;                   ///< `fit.xtol`: stop when a step moves every parameter by less (fraction of its range)
   double ftol_rel = 1e-12;              ///< `fit.ftol_rel`: stop when the cost changes by less, relative

@@ -35,6 +35,18 @@ class Held : public Residuals {
   Evaluation Evaluate(const std::vector<double>& x, int threads) const override {
     return full_.Evaluate(Insert(x), threads);
   }
+  // The full derivatives without parameter j's column.
+  ResidualDerivatives Differentiate(const std::vector<double>& x) const override {
+    ResidualDerivatives d = full_.Differentiate(Insert(x));
+    if (!d.ok) return d;
+    const size_t p = full_.parameters().size();
+    std::vector<double> kept;
+    kept.reserve(d.jacobian.size() / p * (p - 1));
+    for (size_t k = 0; k < d.jacobian.size(); ++k)
+      if (k % p != j_) kept.push_back(d.jacobian[k]);
+    d.jacobian = std::move(kept);
+    return d;
+  }
   std::vector<double> Insert(std::vector<double> x) const {
     x.insert(x.begin() + static_cast<long>(j_), value_);
     return x;

@@ -15,6 +15,7 @@
 #include "base/errors.hpp"
 #include "fit/analysis.hpp"
 #include "fit/evaluate.hpp"
+#include "fit/solve.hpp"
 #include "model/options.hpp"
 #include "sim/simulator.hpp"
 
@@ -40,8 +41,8 @@ Params Case(const std::string& type, const std::string& reference) {
   return p;
 }
 
-// The columns of the true run at the times t = 0.0137 + 0.05 k (between the grid rows).
-DataSet Data(const Params& truth, const std::vector<std::string>& columns) {
+// The columns of the true run at the times t = 0.0137 + 0.05 k (between the grid rows), plus `offset`.
+DataSet Data(const Params& truth, const std::vector<std::string>& columns, double offset = 1e-3) {
   DataSet d;
   d.path = "synthetic";
   for (const auto& c : columns) d.columns.push_back({FindColumn(c), {}, 0});
@@ -54,16 +55,17 @@ DataSet Data(const Params& truth, const std::vector<std::string>& columns) {
     d.lines.push_back(0);
     for (auto& c : d.columns) {
       const double a = rows[k].*(c.column->field), b = rows[k + 1].*(c.column->field);
-      c.values.push_back(a + (b - a) * (t - rows[k].t) / (rows[k + 1].t - rows[k].t) + 1e-3);
+      c.values.push_back(a + (b - a) * (t - rows[k].t) / (rows[k + 1].t - rows[k].t) + offset);
       ++c.measured;
     }
   }
   return d;
 }
 
-Problem DataProblem(const Params& truth, const std::vector<std::string>& columns, std::vector<Parameter> parameters) {
+Problem DataProblem(const Params& truth, const std::vector<std::string>& columns, std::vector<Parameter> parameters,
+                    double offset = 1e-3) {
   Problem problem;
-  problem.data = Data(truth, columns);
+  problem.data = Data(truth, columns, offset);
   problem.column_sigma.assign(columns.size(), 0.01);
   problem.column_sigma_given.assign(columns.size(), true);
   RunModel run;
@@ -175,6 +177,39 @@ TEST(ExactJacobian, FallsBackToDifferencesWithTheReason) {
     EXPECT_EQ(j.method, "differences");
     EXPECT_NE(j.why_differences.find("sensor.noise_std_deg has no derivatives"), std::string::npos) << j.why_differences;
   }
+}
+
+// fit.algorithm = levenberg-marquardt on the exact Jacobian: from 20 % off it lands on the truth of
+// noise-free data (J_m = 1.25, mu = 0.08, l_init = -0.1, Case 1's PID run), in fewer evaluations than
+// BOBYQA needs for the same tolerance; with the truth outside the box it stops on the bound.
+TEST(LevenbergMarquardt, LandsOnTheTruthAndStopsOnABound) {
+  const Params truth = Case("pid", "constant");
+  const Problem problem =
+      DataProblem(truth, {"phi", "l_m"},
+                  {Par("mass.J_m", 1.5, 0.5, 3), Par("mass.mu_k", 0.096, 0.0, 0.3, {"mass.mu_k", "mass.mu_s"}),
+                   Par("mass.l_init", -0.08, -0.3, 0.3)},
+                  0.0);
+  SimulatorPool pool;
+  const Evaluator evaluator(problem, {}, pool);
+  FitOptions o;
+  o.algorithm = kLevenbergMarquardt;
+  const StartResult lm = LocalFit(evaluator, {1.5, 0.096, -0.08}, o);
+  EXPECT_NEAR(lm.x[0], 1.25, 1e-6);
+  EXPECT_NEAR(lm.x[1], 0.08, 1e-8);
+  EXPECT_NEAR(lm.x[2], -0.1, 1e-8);
+  EXPECT_TRUE(lm.stop == "XTOL_REACHED" || lm.stop == "FTOL_REACHED") << lm.stop;
+  o.algorithm = "LN_BOBYQA";
+  const StartResult bobyqa = LocalFit(evaluator, {1.5, 0.096, -0.08}, o);
+  EXPECT_LT(lm.cost, 1e-8);
+  EXPECT_LT(lm.evaluations, bobyqa.evaluations) << "LM " << lm.evaluations << ", BOBYQA " << bobyqa.evaluations;
+
+  // J_m's truth 1.25 above the box [0.5, 1.1]: the fit ends on the upper bound.
+  const Problem boxed = DataProblem(truth, {"phi", "l_m"}, {Par("mass.J_m", 0.8, 0.5, 1.1)}, 0.0);
+  const Evaluator on_bound(boxed, {}, pool);
+  o.algorithm = kLevenbergMarquardt;
+  const StartResult b = LocalFit(on_bound, {0.8}, o);
+  EXPECT_EQ(b.x[0], 1.1);
+  EXPECT_EQ(b.stop, "XTOL_REACHED");
 }
 
 }  // namespace

@@ -50,7 +50,8 @@ TEST(FitOptions, EveryOptionHasUnitHelpAndReadsBack) {
 TEST(FitOptions, RulesNameTheOption) {
   EXPECT_EQ(Broken([](FitOptions& o) { o.starts = 0; }), "fit.starts must be >= 1, is 0");
   EXPECT_EQ(Broken([](FitOptions& o) { o.algorithm = "GN_DIRECT"; }),
-            "fit.algorithm must be one of LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX, LN_NEWUOA_BOUND, is "
+            "fit.algorithm must be one of LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, LN_SBPLX, LN_NEWUOA_BOUND, "
+            "levenberg-marquardt, is "
             "'GN_DIRECT'");
   EXPECT_EQ(Broken([](FitOptions& o) { o.jacobian_step = 0; }), "fit.jacobian_step must be > 0, is 0");
   EXPECT_EQ(Broken([](FitOptions& o) {
