@@ -1,5 +1,6 @@
 #include "montecarlo/report.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <ostream>
 
@@ -39,19 +40,32 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
                         study.mc.origin.empty() ? dir + "/study.ini" : study.mc.origin,
                         NominalOutcomes(study),
                         included};
+  // Each figure is shown directly after the section whose tables it draws.
+  const std::vector<DrawnFigure> figures =
+      options.figures ? DrawFigures(x, options.gnuplot, log) : std::vector<DrawnFigure>();
   Doc doc;
   Introduction(x, doc);
   Findings(x, doc);
-  Regeneration(x, doc);
   UncertaintySet(x, doc);
   Failures(x, doc);
+  PlaceFigures(figures, FigureSection::kFailures, doc);
   MetricsSection(x, doc);
+  PlaceFigures(figures, FigureSection::kMetrics, doc);
   PairedDifferences(x, doc);
+  PlaceFigures(figures, FigureSection::kPaired, doc);
   Spearman(x, doc);
+  PlaceFigures(figures, FigureSection::kSpearman, doc);
   SobolSection(x, doc);
+  PlaceFigures(figures, FigureSection::kSobol, doc);
   WorstCaseSection(x, doc);
+  if (std::any_of(figures.begin(), figures.end(),
+                  [](const DrawnFigure& f) { return f.section == FigureSection::kWorstRuns; })) {
+    doc.Heading(2, "The worst runs, re-simulated");
+    PlaceFigures(figures, FigureSection::kWorstRuns, doc);
+  }
   ControlAuthority(x, doc);
-  if (options.figures) Figures(x, options.gnuplot, doc, log);
+  PlaceFigures(figures, FigureSection::kAuthority, doc);
+  Regeneration(x, doc);
   MethodSection(x, doc);
   Performance(x, doc);
   WriteFileAtomically(dir + "/report.md", doc.markdown());

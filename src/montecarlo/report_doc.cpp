@@ -67,6 +67,20 @@ std::string InlineHtml(const std::string& md) {
   return out;
 }
 
+namespace {
+
+// `html` with a line-break opportunity (<wbr>) after every underscore.
+std::string BreakAfterUnderscores(const std::string& html) {
+  std::string out;
+  for (char c : html) {
+    out += c;
+    if (c == '_') out += "<wbr>";
+  }
+  return out;
+}
+
+}  // namespace
+
 void Doc::Heading(int level, const std::string& text) {
   md_ += std::string(static_cast<size_t>(level), '#') + " " + text + "\n\n";
   html_ += "<h" + std::to_string(level) + ">" + InlineHtml(text) + "</h" + std::to_string(level) + ">\n";
@@ -92,7 +106,9 @@ void Doc::Table(const std::vector<std::string>& header, const std::string& align
            const std::vector<std::vector<std::string>>& rows) {
   md_ += MarkdownTable(header, align, rows) + "\n";
   html_ += "<table>\n<tr>";
-  for (size_t i = 0; i < header.size(); ++i) html_ += "<th>" + InlineHtml(header[i]) + "</th>";
+  // A header may break after an underscore (`saturated_fraction`), so that
+  // a column is as narrow as its numbers, not as its name.
+  for (size_t i = 0; i < header.size(); ++i) html_ += "<th>" + BreakAfterUnderscores(InlineHtml(header[i])) + "</th>";
   html_ += "</tr>\n";
   for (const auto& row : rows) {
     html_ += "<tr>";

@@ -119,6 +119,7 @@ std::vector<int> CurveMetrics(const Study& study) {
 struct ReportFigure {
   plot::FigureSpec spec;
   std::string caption;
+  FigureSection section;
 };
 
 // A figure of this report: PNG (report.html embeds it) and SVG, 1000 x 600,
@@ -205,7 +206,8 @@ void ExceedanceFigure(const ReportContext& x, int m, std::vector<ReportFigure>& 
                             std::to_string(x.study.mc.runs) + " runs (a run that did not complete counts as "
                             "exceeding), with its pointwise 95 % Wilson band; read at x it is the failure probability "
                             "of the requirement `" + metric + " > x`. Dotted: the nominal plant's value per "
-                            "controller; dashed: the study's threshold, if any."});
+                            "controller; dashed: the study's threshold, if any.",
+                    FigureSection::kFailures});
 }
 
 void ExceedanceFigures(const ReportContext& x, std::vector<ReportFigure>& figures) {
@@ -238,7 +240,7 @@ void DifferenceFigures(const ReportContext& x, std::vector<ReportFigure>& figure
       caption += " " + std::to_string(h.below + h.above) + " samples outside [" + Sig(h.lo, 4, "n/a") + ", " +
                  Sig(h.hi, 4, "n/a") +
                  "] are counted in the edge bins.";
-    figures.push_back({f, caption});
+    figures.push_back({f, caption, FigureSection::kPaired});
   }
 }
 
@@ -302,7 +304,8 @@ void EnvelopeFigure(const ReportContext& x, std::vector<ReportFigure>& figures) 
                             " per controller: median, 25-75 % and 5-95 % bands over all completed runs, at " +
                             std::to_string(x.study.mc.envelope_points) +
                             " instants (each run's grid row at or after the instant; percentiles within 0.5 % "
-                            "relative error of the error phi - phi_d)."});
+                            "relative error of the error phi - phi_d).",
+                    FigureSection::kMetrics});
 }
 
 // The RMSE against the most influential input.
@@ -328,7 +331,8 @@ void InputFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
   f.body += "set xlabel " + GnuplotQuote(input.option + " [" + (spec ? spec->unit : std::string("-")) + "]") +
             " noenhanced\nset ylabel 'RMSE of phi [deg]'\nset key outside right top\n" + xtics + plot + "\n";
   figures.push_back({f, "RMSE of phi against `" + input.option + "`, the input with the largest |Spearman rho| "
-                        "with the RMSE" + Shown(x.pass) + "."});
+                        "with the RMSE" + Shown(x.pass) + ".",
+                    FigureSection::kSpearman});
 }
 
 // The largest |phi| against the authority ratio.
@@ -359,7 +363,8 @@ void AuthorityFigure(const ReportContext& x, std::vector<ReportFigure>& figures)
                             ", values below " + Sig(kFloor, 1) + " deg drawn at " + Sig(kFloor, 1) +
                             ": above the dotted band of " + Sig(x.study.mc.loss_band_deg, 3) +
                             " deg a run lost control; to the right of R = 1 (dashed) the rotors cannot hold the mass "
-                            "at the wing tip."});
+                            "at the wing tip.",
+                    FigureSection::kAuthority});
 }
 
 // The worst runs of controller c, re-simulated: their CSV into DIR/worst and one figure.
@@ -395,7 +400,8 @@ void WorstFigure(const ReportContext& x, size_t c, std::vector<ReportFigure>& fi
   f.width = 1150;
   figures.push_back({f, "The " + std::to_string(worst.size()) + " runs with the largest RMSE for the " + x.label(c) +
                             ", re-simulated from their seeds (solid), with the other controller on the same sample "
-                            "and noise (dotted); data in `worst/`."});
+                            "and noise (dotted); data in `worst/`.",
+                    FigureSection::kWorstRuns});
 }
 
 // Bars of S_i and ST_i of the RMSE per input and controller, with their intervals.
@@ -439,14 +445,13 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
             plot + "\n";
   figures.push_back({f, "First-order (S, filled) and total (ST, hatched) Sobol indices of `rmse_deg` per input and "
                         "controller, with their 95 % bootstrap intervals; N = " +
-                            std::to_string(sobol.base_samples) + " base samples."});
+                            std::to_string(sobol.base_samples) + " base samples.",
+                    FigureSection::kSobol});
 }
 
-// Every figure, drawn into DIR/figures and shown with its caption.
 }  // namespace
 
-void Figures(const ReportContext& x, const std::string& gnuplot, Doc& doc, std::ostream& log) {
-  doc.Heading(2, "Figures");
+std::vector<DrawnFigure> DrawFigures(const ReportContext& x, const std::string& gnuplot, std::ostream& log) {
   std::vector<ReportFigure> figures;
   ExceedanceFigures(x, figures);
   DifferenceFigures(x, figures);
@@ -457,11 +462,18 @@ void Figures(const ReportContext& x, const std::string& gnuplot, Doc& doc, std::
   EnsureWritableDir(x.dir + "/worst");
   for (size_t c = 0; c < x.nc; ++c) WorstFigure(x, c, figures);
   const std::string figures_dir = x.dir + "/figures";
-  for (const auto& [spec, caption] : figures) {
+  std::vector<DrawnFigure> drawn;
+  for (const auto& [spec, caption, section] : figures) {
     plot::DrawFigure(spec, figures_dir, gnuplot);
-    doc.Figure("figures/" + spec.stem + ".png", ReadFile(figures_dir + "/" + spec.stem + ".png"), caption);
+    drawn.push_back({section, "figures/" + spec.stem + ".png", ReadFile(figures_dir + "/" + spec.stem + ".png"), caption});
     log << "wrote " << figures_dir << "/" << spec.stem << ".png\n";
   }
+  return drawn;
+}
+
+void PlaceFigures(const std::vector<DrawnFigure>& figures, FigureSection section, Doc& doc) {
+  for (const DrawnFigure& f : figures)
+    if (f.section == section) doc.Figure(f.relative_png, f.png_bytes, f.caption);
 }
 
 }  // namespace tra::montecarlo

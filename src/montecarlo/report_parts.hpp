@@ -80,7 +80,7 @@ void Findings(const ReportContext& x, Doc& doc);
 
 /// The sections of tables, in the report's order.
 void Introduction(const ReportContext& x, Doc& doc);
-/// The commands that regenerate the report and what the study folder holds (after the findings).
+/// The commands that regenerate the report and what the study folder holds (near the end, before the method).
 void Regeneration(const ReportContext& x, Doc& doc);
 void UncertaintySet(const ReportContext& x, Doc& doc);
 void Failures(const ReportContext& x, Doc& doc);
@@ -93,10 +93,25 @@ void ControlAuthority(const ReportContext& x, Doc& doc);
 void MethodSection(const ReportContext& x, Doc& doc);
 void Performance(const ReportContext& x, Doc& doc);
 
+/// The section of the report a figure is shown in, directly after the
+/// section's tables.
+enum class FigureSection { kFailures, kMetrics, kPaired, kSpearman, kSobol, kWorstRuns, kAuthority };
+
+/// A figure drawn into DIR/figures: its PNG, its caption and its section.
+struct DrawnFigure {
+  FigureSection section;
+  std::string relative_png;  ///< "figures/STEM.png"
+  std::string png_bytes;
+  std::string caption;
+};
+
 /// Every figure, drawn into DIR/figures (and the worst runs, re-simulated,
-/// into DIR/worst) and shown with its caption.
+/// into DIR/worst).
 /// @throws SimulationFailure if a worst run's re-simulation does not complete.
-void Figures(const ReportContext& x, const std::string& gnuplot, Doc& doc, std::ostream& log);
+std::vector<DrawnFigure> DrawFigures(const ReportContext& x, const std::string& gnuplot, std::ostream& log);
+
+/// The figures of `section`, each with its caption, in the order they were drawn.
+void PlaceFigures(const std::vector<DrawnFigure>& figures, FigureSection section, Doc& doc);
 
 // Text shared by the parts.
 /// A count as text.

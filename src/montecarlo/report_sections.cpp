@@ -104,9 +104,20 @@ void NominalTable(const ReportContext& x, Doc& doc) {
                                       "robustness; the exceedance curves below show every threshold.");
 }
 
+// A number of a wide table: Sig, but below 1e-3 in magnitude in exponent
+// form with as many significant digits (9.901e-10, not 0.0000000009901), so
+// that a column is not as wide as the zeros of its smallest value.
+std::string Narrow(double v, int digits) {
+  return std::isfinite(v) && v != 0 && std::fabs(v) < 1e-3 ? Scientific(v, digits - 1) : Sig(v, digits, "n/a");
+}
+// "[lo, hi]" of a wide table, each through Narrow.
+std::string NarrowInterval(const Interval& i, int digits = 4) {
+  return "[" + Narrow(i.lo, digits) + ", " + Narrow(i.hi, digits) + "]";
+}
+
 // "VALUE (RUN)" of a min or max.
 std::string ValueAndRun(const std::optional<Extreme>& extreme) {
-  return extreme ? Sig(extreme->value, 4, "n/a") + " (" + Count(extreme->run) + ")" : "n/a (0)";
+  return extreme ? Narrow(extreme->value, 4) + " (" + Count(extreme->run) + ")" : "n/a (0)";
 }
 
 // One controller's metric table.
@@ -115,9 +126,9 @@ void MetricTable(const std::array<MetricSummary, kMetricCount>& metrics, Doc& do
   for (int m = 0; m < kMetricCount; ++m) {
     const MetricSummary& s = metrics[static_cast<size_t>(m)];
     if (s.n == 0) continue;
-    rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Count(s.n), Sig(s.mean, 4, "n/a"),
-                    IntervalText(s.ci95_mean), Sig(s.std, 3, "n/a"), Sig(s.p5, 4, "n/a"), Sig(s.p50, 4, "n/a"),
-                    Sig(s.p95, 4, "n/a"), Sig(s.p99, 4, "n/a"), ValueAndRun(s.min), ValueAndRun(s.max)});
+    rows.push_back({"`" + std::string(MetricName(m)) + "`", MetricUnit(m), Count(s.n), Narrow(s.mean, 4),
+                    NarrowInterval(s.ci95_mean), Narrow(s.std, 3), Narrow(s.p5, 4), Narrow(s.p50, 4),
+                    Narrow(s.p95, 4), Narrow(s.p99, 4), ValueAndRun(s.min), ValueAndRun(s.max)});
   }
   doc.Table({"metric", "unit", "n", "mean", "95 % CI", "std", "p5", "p50", "p95", "p99", "min (run)", "max (run)"},
             "llrrrrrrrrrr", rows);
@@ -190,18 +201,21 @@ void Spearman(const ReportContext& x, Doc& doc) {
                 "controller (every metric is in `summary.json`). |rho| above about " +
                 Sig(2.0 / std::sqrt(static_cast<double>(std::max<std::uint64_t>(2, study.mc.runs))), 2, "n/a") +
                 " (2 / sqrt(n)) is unlikely to be chance.");
+  // One table per controller: side by side, the columns of two controllers
+  // would not fit a page's width.
   const int shown[] = {kRmseDeg, kMaxAbsEDeg, kEffort, kTvU, kSaturatedFraction};
   std::vector<std::string> header = {"input"};
-  for (size_t c = 0; c < x.nc; ++c)
-    for (int m : shown) header.push_back(x.label(c) + " `" + MetricName(m) + "`");
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& input : study.inputs) {
-    std::vector<std::string> row = {"`" + input.option + "`"};
-    for (size_t c = 0; c < x.nc; ++c)
+  for (int m : shown) header.push_back("`" + std::string(MetricName(m)) + "`");
+  for (size_t c = 0; c < x.nc; ++c) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& input : study.inputs) {
+      std::vector<std::string> row = {"`" + input.option + "`"};
       for (int m : shown) row.push_back(Sig(x.of(c).spearman[static_cast<size_t>(m)].at(input.option), 2, "n/a"));
-    rows.push_back(row);
+      rows.push_back(row);
+    }
+    doc.Heading(3, x.label(c) + ": Spearman's rho of each input with the metrics");
+    doc.Table(header, LeftThenRight(header.size()), rows);
   }
-  doc.Table(header, LeftThenRight(header.size()), rows);
 }
 
 void SobolSection(const ReportContext& x, Doc& doc) {
@@ -237,24 +251,27 @@ void SobolSection(const ReportContext& x, Doc& doc) {
                 "is the part from interactions. Brackets: 95 % bootstrap intervals over the base rows (" +
                 std::to_string(x.study.mc.bootstrap) + " resamples); estimates a little below 0 are sampling noise "
                 "around 0. Sensor noise: " + noise);
+  // One table per metric, the controllers side by side: with every metric
+  // in one table the columns would not fit a page's width.
   std::vector<std::string> header = {"input"};
-  for (size_t c = 0; c < x.nc; ++c)
-    for (int m : kSobolShown) {
-      header.push_back(x.label(c) + " S `" + MetricName(m) + "`");
-      header.push_back(x.label(c) + " ST `" + MetricName(m) + "`");
-    }
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& input : x.study.inputs) {
-    std::vector<std::string> row = {"`" + input.option + "`"};
-    for (size_t c = 0; c < x.nc; ++c)
-      for (int m : kSobolShown) {
+  for (size_t c = 0; c < x.nc; ++c) {
+    header.push_back(x.label(c) + " S");
+    header.push_back(x.label(c) + " ST");
+  }
+  for (int m : kSobolShown) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& input : x.study.inputs) {
+      std::vector<std::string> row = {"`" + input.option + "`"};
+      for (size_t c = 0; c < x.nc; ++c) {
         const SobolMetricSummary& ix = sobol.of(x.name(c), m);
         row.push_back(IndexWithInterval(ix.first.at(input.option), ix.first_interval(input.option)));
         row.push_back(IndexWithInterval(ix.total.at(input.option), ix.total_interval(input.option)));
       }
-    rows.push_back(row);
+      rows.push_back(row);
+    }
+    doc.Heading(3, std::string("Sobol indices of `") + MetricName(m) + "`");
+    doc.Table(header, LeftThenRight(header.size()), rows);
   }
-  doc.Table(header, LeftThenRight(header.size()), rows);
 }
 
 // The worst case of `tra worstcase` (DIR/worstcase) beside the worst sample.

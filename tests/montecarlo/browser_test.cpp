@@ -9,6 +9,11 @@
 // file) fails here even when the HTML looks right. A copy with one figure
 // damaged on purpose shows that the probe reports a broken image.
 //
+// The page is laid out in a window 1280 px wide, a common laptop screen; the
+// probe also writes the document's scroll width and each table's right edge,
+// so that a page that scrolls sideways, or a table wider than the text column,
+// fails here.
+//
 // Chromium comes from the packages of packages-test.txt, which the README's
 // test command installs; set TRA_CHROMIUM to use another browser binary.
 #include <gtest/gtest.h>
@@ -35,6 +40,7 @@ namespace tra::testing {
 namespace {
 
 constexpr double kBrowserLimitS = 120.0;
+constexpr int kWindowWidth = 1280;  // px: the probe's window
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -121,6 +127,9 @@ class BrowserTest : public ScratchDirTest {
     std::vector<std::string> broken;                       // alt texts of images not decoded
     std::vector<std::pair<uint32_t, uint32_t>> sizes;      // natural sizes of the decoded ones
     int page_height = 0;
+    int scroll_width = 0;      // document.documentElement.scrollWidth
+    int text_right = 0;        // the right edge of the body's content box
+    std::vector<int> tables;   // the right edge of each <table>
   };
 
   // A copy of `html` with the probe script, loaded in the browser; what the
@@ -129,7 +138,12 @@ class BrowserTest : public ScratchDirTest {
     static const std::string kScript =
         "<script>\n"
         "window.addEventListener('load', function () {\n"
-        "  var lines = ['images ' + document.images.length, 'height ' + document.body.scrollHeight];\n"
+        "  var body = document.body, style = getComputedStyle(body);\n"
+        "  var lines = ['images ' + document.images.length, 'height ' + body.scrollHeight,\n"
+        "               'scroll ' + document.documentElement.scrollWidth,\n"
+        "               'text ' + Math.round(body.getBoundingClientRect().right - parseFloat(style.paddingRight))];\n"
+        "  var tables = document.getElementsByTagName('table');\n"
+        "  for (var t = 0; t < tables.length; ++t) lines.push('table ' + Math.round(tables[t].getBoundingClientRect().right));\n"
         "  for (var i = 0; i < document.images.length; ++i) {\n"
         "    var im = document.images[i];\n"
         "    if (im.complete && im.naturalWidth > 0) lines.push('size ' + im.naturalWidth + ' ' + im.naturalHeight);\n"
@@ -151,7 +165,8 @@ class BrowserTest : public ScratchDirTest {
       std::ofstream out(page, std::ios::binary);
       out << html.substr(0, body_end) << kScript << html.substr(body_end);
     }
-    const std::string dom = Browse(page, {"--allow-file-access-from-files", "--virtual-time-budget=20000", "--dump-dom"});
+    const std::string dom = Browse(page, {"--allow-file-access-from-files", "--virtual-time-budget=20000",
+                                          "--window-size=" + std::to_string(kWindowWidth) + ",1000", "--dump-dom"});
     static const std::regex kProbe("<pre id=\"tra-probe\">([^<]*)</pre>");
     std::smatch m;
     if (!std::regex_search(dom, m, kProbe)) return probe;
@@ -165,6 +180,14 @@ class BrowserTest : public ScratchDirTest {
         words >> probe.images;
       } else if (key == "height") {
         words >> probe.page_height;
+      } else if (key == "scroll") {
+        words >> probe.scroll_width;
+      } else if (key == "text") {
+        words >> probe.text_right;
+      } else if (key == "table") {
+        int right = 0;
+        words >> right;
+        probe.tables.push_back(right);
       } else if (key == "size") {
         uint32_t w = 0, h = 0;
         words >> w >> h;
@@ -182,6 +205,19 @@ class BrowserTest : public ScratchDirTest {
     size_t n = 0;
     for (size_t at = html.find("<img "); at != std::string::npos; at = html.find("<img ", at + 1)) ++n;
     return n;
+  }
+
+  // The page does not scroll sideways in a window kWindowWidth px wide, and no
+  // table reaches past the text column. `where` names the page in a failure.
+  static void ExpectFitsTheWindow(const Probe& probe, const std::string& where) {
+    ASSERT_TRUE(probe.found) << where << " did not load";
+    ASSERT_GT(probe.text_right, 0) << where;
+    EXPECT_LE(probe.text_right, kWindowWidth) << where << ": the text column is wider than the window";
+    EXPECT_LE(probe.scroll_width, kWindowWidth) << where << " scrolls sideways in a window " << kWindowWidth << " px wide";
+    for (size_t t = 0; t < probe.tables.size(); ++t)
+      EXPECT_LE(probe.tables[t], probe.text_right)
+          << where << ": table " << t + 1 << " of " << probe.tables.size() << " ends at " << probe.tables[t]
+          << " px, past the text column's right edge at " << probe.text_right << " px";
   }
 
   // A small study with its report: loss of control, exceedance, envelope,
@@ -221,6 +257,29 @@ TEST_F(BrowserTest, EveryFigureOfAFreshStudyReportIsDecodedAtTheSizeOfItsFile) {
   std::sort(file_sizes.begin(), file_sizes.end());
   EXPECT_EQ(decoded, file_sizes) << "the decoded figures are not the figure files";
   EXPECT_GT(probe.page_height, 2000) << "the page lays out shorter than its figures";
+}
+
+TEST_F(BrowserTest, AFreshStudyReportFitsA1280PxWindow) {
+  const fs::path study = MakeStudyReport();
+  const Probe probe = ProbePage(ReadFile(study / "report.html"), "fresh-width");
+  EXPECT_GE(probe.tables.size(), 8u);
+  ExpectFitsTheWindow(probe, "a fresh study's report.html");
+}
+
+// The robustness study of reports/robustness (its committed runs, its Sobol
+// study and its worst case, the widest tables a report has) reported again
+// by this build: the page fits the window.
+TEST_F(BrowserTest, TheRobustnessReportWithItsSobolAndWorstCaseTablesFitsA1280PxWindow) {
+  const fs::path committed = fs::path(TRA_SOURCE_DIR) / "reports/robustness", study = dir_ / "robustness";
+  fs::copy(committed, study, fs::copy_options::recursive);
+  const CliOutcome o = Tra({"montecarlo", "--report", study.string()});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string html = ReadFile(study / "report.html");
+  ASSERT_NE(html.find("Sobol indices of"), std::string::npos) << "the report has no Sobol tables";
+  ASSERT_NE(html.find("<h2>Worst case</h2>"), std::string::npos) << "the report has no worst case";
+  const Probe probe = ProbePage(html, "robustness-width");
+  EXPECT_GE(probe.tables.size(), 12u);
+  ExpectFitsTheWindow(probe, "reports/robustness reported again");
 }
 
 TEST_F(BrowserTest, ADamagedFigureIsReportedBroken) {

@@ -614,8 +614,27 @@ TEST(MontecarloTest, ReportIsSelfContained) {
   EXPECT_NE(md.find("is not a sample of this set: `mass.m` = 5 lies outside its distribution's range"),
             std::string::npos);
   for (const char* section : {"## Findings", "## The uncertainty set", "## Requirements and failures", "## Metrics",
-                              "## Paired differences", "## Which input matters", "## Control authority", "## Figures", "## Method"})
+                              "## Paired differences", "## Which input matters", "## Control authority", "## Method"})
     EXPECT_NE(md.find(section), std::string::npos) << section;
+  // Each figure is shown in the section it draws (after that section's heading,
+  // before the next one); the regeneration commands come after every result.
+  const auto section_of = [&md](const std::string& needle) {
+    const size_t at = md.find(needle);
+    if (at == std::string::npos) return std::string("(not found)");
+    const size_t heading = md.rfind("\n## ", at);
+    return md.substr(heading + 1, md.find('\n', heading + 1) - heading - 1);
+  };
+  for (const auto& [figure, section] : std::vector<std::pair<std::string, std::string>>{
+           {"exceedance_rmse_deg", "## Requirements and failures"},
+           {"exceedance_tv_u", "## Requirements and failures"},
+           {"phi_envelope", "## Metrics"},
+           {"rmse_difference", "## Paired differences `aismc - pid`"},
+           {"rmse_vs_input", "## Which input matters: Spearman rank correlation"},
+           {"worst_pid", "## The worst runs, re-simulated"},
+           {"authority", "## Control authority"}})
+    EXPECT_EQ(section_of("](figures/" + figure + ".png)"), section) << figure;
+  EXPECT_EQ(md.find("## Figures"), std::string::npos) << "the figures are gathered at the end";
+  EXPECT_GT(md.find("## Regenerating this report"), md.find("## Control authority"));
   // Every figure in PNG and SVG, each with its title (gnuplot writes it into the SVG as text).
   const std::map<std::string, std::string> titles = {
       {"exceedance_rmse_deg", "Exceedance P(rmse_deg > x) per controller"},
