@@ -99,10 +99,19 @@ plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& ti
 
 namespace {
 
-// A point of a front as a data row: effort, RMSE.
+// A point of a front as a data row: effort, RMSE, the seeds' range and, if it has one, its label.
 std::vector<std::string> PointRow(const FrontPoint& p) {
-  return {CsvNumber(p.effort), CsvNumber(p.rmse_deg), CsvNumber(p.seed_lo_deg),
-          CsvNumber(p.seed_hi_deg)};
+  std::vector<std::string> row = {CsvNumber(p.effort), CsvNumber(p.rmse_deg), CsvNumber(p.seed_lo_deg),
+                                  CsvNumber(p.seed_hi_deg)};
+  if (!p.label.empty()) row.push_back(p.label);
+  return row;
+}
+
+// [lo - pad, hi + pad] with pad = `fraction` of the span (of |hi| for a single
+// value), the lower end not below zero: the range of a non-negative quantity.
+std::string NonNegativeRange(double lo, double hi, double fraction) {
+  const double pad = fraction * (hi > lo ? hi - lo : std::fabs(hi) > 0 ? std::fabs(hi) : 1);
+  return "[" + FormatDouble(std::max(0.0, lo - pad)) + ":" + FormatDouble(hi + pad) + "]";
 }
 
 }  // namespace
@@ -129,6 +138,19 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
   // Panel (a) plots every series; panel (b) only those with a point inside its
   // ranges, so that its key lists no marker that is off the scale.
   const bool zoom = std::isfinite(x_lo) && x_hi > x_lo && std::isfinite(y_lo);
+  // Panel (a): every point and error bar, padded, from zero at the least.
+  double ax_lo = HUGE_VAL, ax_hi = -HUGE_VAL, ay_lo = HUGE_VAL, ay_hi = -HUGE_VAL;
+  for (const auto& s : series) {
+    std::vector<FrontPoint> all = s.front;
+    all.insert(all.end(), s.others.begin(), s.others.end());
+    all.push_back(s.start);
+    for (const auto& p : all)
+      for (double x : {p.effort})
+        if (std::isfinite(x)) ax_lo = std::min(ax_lo, x), ax_hi = std::max(ax_hi, x);
+    for (const auto& p : all)
+      for (double y : {p.rmse_deg, p.seed_lo_deg, p.seed_hi_deg})
+        if (std::isfinite(y)) ay_lo = std::min(ay_lo, y), ay_hi = std::max(ay_hi, y);
+  }
   const double mx = zoom ? 0.03 * (x_hi - x_lo) : 0;
   auto visible = [&](const std::vector<FrontPoint>& pts) {
     if (!zoom) return !pts.empty();
@@ -158,8 +180,12 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
       f.data += DataBlock("other" + id, others);
       const std::string item = "$other" + id + " using 1:2 with points pt 6 ps 1.1 lc rgb '" + s.color + "' title " +
                                GnuplotQuote(s.label + ": dominated or infeasible point of the sweep");
+      // Each such point says which it is and why it is off the front.
+      const std::string labels = "$other" + id + " using 1:2:5 with labels left offset char 0.8, char 0.7 font ',9' "
+                                 "tc rgb '" + s.color + "' notitle";
       add(plot, item);
-      if (visible(s.others)) add(plot_b, item);
+      add(plot, labels);
+      if (visible(s.others)) add(plot_b, item), add(plot_b, labels);
     }
     f.data += DataBlock("start" + id, {PointRow(s.start)});
     const std::string item = "$start" + id + " using 1:2 with points pt 9 ps 2.6 lc rgb '" + s.color + "' title " +
@@ -172,13 +198,15 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
   f.body += "set grid\nset format y '%g'\nset key top right box opaque\n";
   f.body += "set xlabel " + GnuplotQuote(xlabel) + "\n";
   f.body += "set ylabel 'mean RMSE of φ [deg]'\n";
-  f.body += "set title '(a) the fronts and the paper''s gains'\nset offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
+  f.body += "set title '(a) the fronts and the paper''s gains'\n";
+  if (ax_lo <= ax_hi) f.body += "set xrange " + NonNegativeRange(ax_lo, ax_hi, 0.04) + "\n";
+  if (ay_lo <= ay_hi) f.body += "set yrange " + NonNegativeRange(ay_lo, ay_hi, 0.06) + "\n";
   f.body += "set key at graph 0.98, graph 0.8 right top\n";
   f.body += "plot " + plot + "\n";
   f.body += "set key top right\n";
-  f.body += "set title '(b) zoom: RMSE within 12 % of the least'\nset offsets 0, 0, 0, 0\n";
+  f.body += "set title '(b) zoom: RMSE within 12 % of the least'\n";
   if (zoom) {
-    f.body += "set xrange [" + FormatDouble(x_lo - mx) + ":" + FormatDouble(x_hi + mx) + "]\n";
+    f.body += "set xrange [" + FormatDouble(std::max(0.0, x_lo - mx)) + ":" + FormatDouble(x_hi + mx) + "]\n";
     f.body += "set yrange [" + FormatDouble(y_lo * 0.995) + ":" + FormatDouble(y_hi) + "]\n";
   }
   f.body += "plot " + plot_b + "\n";
@@ -188,19 +216,28 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
 
 namespace {
 
+// "1 knee: dominated by 2", "3 epsilon: infeasible": a point drawn off the front.
+std::string OffFrontLabel(const ParetoPoint& p) {
+  std::string why = !p.feasible ? "infeasible"
+                    : p.dominated_by >= 0 ? "dominated by " + std::to_string(p.dominated_by)
+                                          : "dominated";
+  return std::to_string(p.index) + " " + p.kind + ": " + why;
+}
+
 // The figure's series of one front: its non-dominated points, the others, and the study's gains.
 FrontSeries Series(const ParetoFront& f) {
   FrontSeries s;
   s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
   s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
   for (const auto* p : f.Front())
-    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi)});
+    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi), ""});
   for (const auto& p : f.points)
     if (!p.feasible || p.dominated)
-      s.others.push_back({f.Cost(p.set), RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi)});
+      s.others.push_back({f.Cost(p.set), RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi),
+                          OffFrontLabel(p)});
   double lo = 0, hi = 0;
   SeedRange(f.problem, f.start, lo, hi);
-  s.start = {f.Cost(f.start_set), RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi)};
+  s.start = {f.Cost(f.start_set), RadToDeg(f.start_set.rmse_rad), RadToDeg(lo), RadToDeg(hi), ""};
   const Params defaults;
   bool paper = true;
   for (size_t i = 0; i < f.problem.gains.size(); ++i)

@@ -29,6 +29,7 @@ plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& ti
 struct FrontPoint {
   double effort, rmse_deg;
   double seed_lo_deg = 0, seed_hi_deg = 0;  ///< the range over the noise seeds (error bar; equal to rmse_deg with one seed)
+  std::string label;  ///< written beside a point off the front ("1 knee: dominated by 2"); empty: none
 };
 struct FrontSeries {
   std::string label;     ///< "PID", "AISMC"
@@ -39,7 +40,9 @@ struct FrontSeries {
   std::string start_label;
 };
 
-/// pareto: RMSE against effort for each controller, start gains marked.
+/// pareto: RMSE against effort for each controller, start gains marked, the
+/// points off the front labelled. Both quantities are non-negative: no axis
+/// reaches below zero.
 plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std::string& title,
                               const std::string& xlabel = "mean effort ∫u² dt over the scenario set [rad²/s³]");
 

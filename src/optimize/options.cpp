@@ -295,7 +295,9 @@ config::OptionTable<ParetoOptions> MakeParetoTable() {
   using config::Integer;
   using config::Real;
   return config::OptionTable<P>({
-      Integer<P, long>("pareto.points", "-", "points of each controller's front, both ends included",
+      Integer<P, long>("pareto.points", "-", "points of each controller's sweep, from the knee (point 1) to the least "
+                       "effort (point N), both included; point 0, the raw least RMSE the knee is found from, is "
+                       "written besides (N + 1 points per front)",
                        Field(&P::points), Bounds::Closed(2, 1000)),
       config::List<P>("pareto.controllers", "-", "controllers to trace, comma-separated", Field(&P::controllers)),
       config::Text<P>("pareto.algorithm", "-",

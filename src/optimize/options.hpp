@@ -105,7 +105,7 @@ std::string TradeName(Trade trade);
 
 /// `[pareto]`: the RMSE-effort front by an epsilon-constraint sweep.
 struct ParetoOptions {
-  long points = 15;                     ///< `pareto.points` per controller, both ends included
+  long points = 15;                     ///< `pareto.points` per controller, from the knee to the least effort; the raw least RMSE besides
   std::vector<std::string> controllers = {"pid", "aismc"};  ///< `pareto.controllers`
   std::string algorithm = "LN_COBYLA";  ///< `pareto.algorithm` of the constrained points (must take constraints)
   long max_evals = 100;                 ///< `pareto.max_evals` per constrained point

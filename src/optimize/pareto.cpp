@@ -26,6 +26,15 @@ std::string PointName(long i) {
 
 }  // namespace
 
+std::string PointsNote(long points, const std::string& cost) {
+  return "pareto.points = " + std::to_string(points) + " counts the sweep from the knee (point 1) to the least mean " +
+         cost + " (point " + std::to_string(points) + "), both included; point 0, the raw least mean RMSE the knee "
+         "is found from, is reported besides, so each front lists " + std::to_string(points + 1) +
+         " points. A point marked dominated (dominated_by: the point with no more " + cost + " and no more RMSE) is "
+         "one whose search stopped (its result, e.g. MAXEVAL_REACHED) short of the front: it is kept in the tables "
+         "and drawn hollow, off the front's line";
+}
+
 std::vector<const ParetoPoint*> ParetoFront::Front() const {
   std::vector<const ParetoPoint*> out;
   for (const auto& p : points)
@@ -52,18 +61,22 @@ double ParetoFront::RmseAt(double effort) const {
 
 namespace {
 
-// Marks the feasible points another feasible point dominates (no more cost and no more RMSE, less of one).
+// Marks the feasible points another feasible point dominates (no more cost and no more RMSE, less of one),
+// each with the dominating point of least cost.
 void MarkDominated(ParetoFront& front) {
   auto& points = front.points;
   for (auto& q : points) {
     if (!q.feasible) continue;
+    const ParetoPoint* by = nullptr;
     for (const auto& r : points) {
       if (&r == &q || !r.feasible) continue;
       const double cr = front.Cost(r.set), cq = front.Cost(q.set);
       const bool no_worse = cr <= cq && r.set.rmse_rad <= q.set.rmse_rad;
       const bool better = cr < cq || r.set.rmse_rad < q.set.rmse_rad;
-      if (no_worse && better) q.dominated = true;
+      if (no_worse && better && (!by || cr < front.Cost(by->set))) by = &r;
     }
+    q.dominated = by != nullptr;
+    q.dominated_by = by ? by->index : -1;
   }
 }
 
@@ -267,17 +280,18 @@ std::vector<EqualEffort> CompareAtEqualEffort(const std::vector<ParetoFront>& fr
 
 std::string FrontCsv(const std::vector<ParetoFront>& fronts) {
   std::ostringstream os;
-  os << "controller,point,kind,epsilon,feasible,dominated,rmse_rad,rmse_deg,rmse_deg_seed_min,rmse_deg_seed_max,effort,"
+  os << "controller,point,kind,epsilon,feasible,dominated,dominated_by,rmse_rad,rmse_deg,rmse_deg_seed_min,rmse_deg_seed_max,effort,"
         "tv_u,max_abs_u,saturated_fraction,result,evaluations,gains\n";
   for (const auto& f : fronts) {
     const std::string c = ControllerName(f.controller);
     auto row = [&](const std::string& point, const std::string& kind, double eps, bool feasible, bool dominated,
-                   const ScenarioSummary& s, double seed_lo, double seed_hi, const std::string& result, long evals,
+                   long dominated_by, const ScenarioSummary& s, double seed_lo, double seed_hi, const std::string& result, long evals,
                    const std::vector<double>& x) {
       std::string gains;
       for (size_t i = 0; i < x.size(); ++i)
         gains += (i ? " " : "") + f.problem.gains[i]->name + "=" + FormatDouble(x[i]);
       os << c << "," << point << "," << kind << "," << ExactCell(eps) << "," << feasible << "," << dominated << ","
+         << (dominated_by >= 0 ? std::to_string(dominated_by) : std::string()) << ","
          << ExactCell(s.rmse_rad) << "," << ExactCell(RadToDeg(s.rmse_rad)) << "," << ExactCell(RadToDeg(seed_lo))
          << ","
          << ExactCell(RadToDeg(seed_hi)) << "," << ExactCell(s.effort) << "," << ExactCell(s.tv_u)
@@ -287,9 +301,9 @@ std::string FrontCsv(const std::vector<ParetoFront>& fronts) {
     };
     double start_lo = kNaN, start_hi = kNaN;
     SeedRange(f.problem, f.start, start_lo, start_hi);
-    row("start", "start", kNaN, f.start.feasible, false, f.start_set, start_lo, start_hi, "", 1, f.start.x);
+    row("start", "start", kNaN, f.start.feasible, false, -1, f.start_set, start_lo, start_hi, "", 1, f.start.x);
     for (const auto& p : f.points)
-      row(std::to_string(p.index), p.kind, p.epsilon, p.feasible, p.dominated, p.set, p.rmse_seed_lo, p.rmse_seed_hi,
+      row(std::to_string(p.index), p.kind, p.epsilon, p.feasible, p.dominated, p.dominated_by, p.set, p.rmse_seed_lo, p.rmse_seed_hi,
           p.result, p.evaluations, p.x);
   }
   return os.str();
@@ -309,6 +323,7 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
       "from (1)'s " + cost + " down to (points)', each point warm-started from the previous one";
   j["rmse_slack"] = pareto.rmse_slack;
   j["points_per_controller"] = pareto.points;
+  j["points_note"] = PointsNote(pareto.points, cost);
   json fs = json::array();
   for (const auto& f : fronts) {
     json pts = json::array();
@@ -318,6 +333,7 @@ json ParetoJson(const std::vector<ParetoFront>& fronts, const std::vector<EqualE
                      {"epsilon", Num(p.epsilon)},
                      {"feasible", p.feasible},
                      {"dominated", p.dominated},
+                     {"dominated_by", p.dominated_by >= 0 ? json(p.dominated_by) : json(nullptr)},
                      {"gains", GainsJson(f.problem, p.x)},
                      {"rmse_rad", Num(p.set.rmse_rad)},
                      {"rmse_deg", Num(RadToDeg(p.set.rmse_rad))},

@@ -30,6 +30,10 @@ struct ParetoPoint {
   double rmse_seed_lo = 0, rmse_seed_hi = 0;
   bool feasible = false;  ///< every constraint met, no failed sample
   bool dominated = false; ///< another feasible point of the same front has no more effort and no more RMSE
+  /// The index of the dominating point of least cost (the first in sweep order
+  /// on a tie), -1 if none: a point's search that stopped (NLopt's stop reason,
+  /// e.g. MAXEVAL_REACHED) before a point of the sweep found less of both.
+  long dominated_by = -1;
   std::string result;     ///< NLopt's stop reason
   long evaluations = 0;   ///< NLopt's objective calls for this point
   long history_index = -1;
@@ -39,7 +43,9 @@ struct ParetoPoint {
 struct ParetoFront {
   ControllerType controller = ControllerType::kAismc;
   Problem problem;
-  std::vector<ParetoPoint> points;  ///< in sweep order: min_rmse, knee, epsilon..., min_effort (points + 1)
+  /// In sweep order: min_rmse (index 0, reported besides the requested
+  /// points), then the pareto.points requested: knee, epsilon..., min_effort.
+  std::vector<ParetoPoint> points;
   Evaluation start;                 ///< the study's gains
   ScenarioSummary start_set{};
   double wall_s = 0;
@@ -59,6 +65,10 @@ struct ParetoFront {
   /// linear interpolation between its points; NaN outside [its least, its largest cost].
   double RmseAt(double cost) const;
 };
+
+/// What pareto.points counts and what the other points of a front are
+/// (pareto.json: points_note); `cost` names the front's axis ("effort", "TV(u)").
+std::string PointsNote(long points, const std::string& cost);
 
 /// The least and the largest over the noise seeds of the mean RMSE [rad] of
 /// the samples with that seed (ParetoPoint::rmse_seed_lo/hi); NaN if one failed.

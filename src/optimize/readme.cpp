@@ -484,7 +484,10 @@ void FrontTable(const FrontDoc& f, std::ostringstream& md, bool tv) {
   rows.push_back({"paper", "—", Sig(f.start_rmse_deg, 4), "", Sig(f.start_effort, 6), Sig(f.start_tv_u, 4),
                   GainsText(f.start_gains), ""});
   for (const auto& pt : f.points) {
-    std::string status = pt.feasible ? (pt.dominated ? "dominated" : "") : "infeasible";
+    std::string status = !pt.feasible  ? "infeasible"
+                         : !pt.dominated ? ""
+                         : pt.dominated_by >= 0 ? "dominated by point " + std::to_string(pt.dominated_by)
+                                                : "dominated";
     if (!pt.converged) status += (status.empty() ? "" : "; ") + std::string("**not converged**: ") + pt.convergence;
     const std::string range =
         std::isfinite(pt.seed_lo_deg) ? Sig(pt.seed_lo_deg, 4) + " – " + Sig(pt.seed_hi_deg, 4) : std::string("—");
@@ -509,7 +512,10 @@ void FrontSection(const ReadmeInputs& in, std::ostringstream& md) {
           "TV(u) alone and gives up tracking; no point of the sweep lies between it and the last constrained point, "
           "so at the low end of TV(u) the lines and the table below interpolate across that gap and are no "
           "estimate there.\n\n";
-  md << "Method: " << p.method << "; " << p.points_per_controller << " points per controller, both ends included.";
+  md << "Method: " << p.method << "; "
+     << (p.points_note.empty() ? std::to_string(p.points_per_controller) + " points per controller, both ends included"
+                               : p.points_note)
+     << ".";
   if (!p.fronts.empty()) {
     const auto& f0 = p.fronts[0];
     md << " Scenario set: " << Join(f0.scenarios, ", ") << " × " << f0.seeds

@@ -194,6 +194,7 @@ void from_json(const json& j, ParetoDoc& p) {
   p.trade = j.value("trade", std::string("effort"));  // a pareto.json written before pareto.trade: effort
   p.method = j.at("method").get<std::string>();
   p.points_per_controller = j.at("points_per_controller").get<long>();
+  p.points_note = j.value("points_note", std::string());
   for (const auto& f : j.at("fronts")) {
     FrontDoc d;
     d.controller = f.at("controller").get<std::string>();
@@ -214,6 +215,7 @@ void from_json(const json& j, ParetoDoc& p) {
       q.epsilon = Number(pt, "epsilon");
       q.feasible = pt.at("feasible").get<bool>();
       q.dominated = pt.at("dominated").get<bool>();
+      if (pt.contains("dominated_by") && pt["dominated_by"].is_number()) q.dominated_by = pt["dominated_by"].get<long>();
       q.gains = Gains(pt.at("gains"));
       q.rmse_deg = Number(pt, "rmse_deg");
       q.effort = Number(pt, "effort");

@@ -134,6 +134,7 @@ struct FrontPointDoc {
   std::string kind;  ///< min_rmse | knee | epsilon | min_effort | min_tv_u
   double epsilon = 0;
   bool feasible = false, dominated = false;
+  long dominated_by = -1;  ///< the point that dominates it; -1 if none or not recorded
   std::map<std::string, double> gains;
   double rmse_deg = 0, effort = 0, tv_u = 0;
   double seed_lo_deg = 0, seed_hi_deg = 0;  ///< the range over the noise seeds; NaN when not known
@@ -167,6 +168,7 @@ struct ParetoDoc {
   std::string trade = "effort";  ///< what the fronts trade RMSE against: effort | tv_u
   std::string method;
   long points_per_controller = 0;
+  std::string points_note;  ///< what pareto.points counts (empty in a pareto.json written before it)
   std::vector<FrontDoc> fronts;
   std::vector<EqualCostRow> equal;  ///< at equal effort, or at equal TV(u) with trade = tv_u
   bool tv() const { return trade == "tv_u"; }

@@ -357,6 +357,12 @@ TEST(OptimizeCommand, HelpListsTheOptionsAndTheirDefaults) {
   const RunResult pareto = Tra({"pareto", "--help"});
   EXPECT_EQ(pareto.code, 0);
   for (const char* s : {"--resume", "--discard-checkpoint"}) EXPECT_NE(pareto.out.find(s), std::string::npos) << s;
+  std::string flowing;  // the help as one line: its wrapping is the terminal's
+  for (char c : pareto.out)
+    if (!(std::isspace(static_cast<unsigned char>(c)) && !flowing.empty() && flowing.back() == ' '))
+      flowing += std::isspace(static_cast<unsigned char>(c)) ? ' ' : c;
+  EXPECT_NE(flowing.find("pareto.points counts points 1 to N; each front lists N + 1 points"), std::string::npos)
+      << pareto.out;
   const RunResult top = Tra({"--help"});
   EXPECT_NE(top.out.find("optimize"), std::string::npos);
   EXPECT_NE(top.out.find("pareto"), std::string::npos);
@@ -369,7 +375,18 @@ TEST(ParetoCommand, ASmallSweepOfBothControllers) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = Read(dir / "p/front.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * (1 + 1 + 3)) << "header, per controller the study's gains, the raw least RMSE and 3 points: " << csv;
+  EXPECT_EQ(csv.rfind("controller,point,kind,epsilon,feasible,dominated,dominated_by,rmse_rad,", 0), 0u) << csv;
   const json p = ReadJson(dir / "p/pareto.json");
+  // What --pareto.points counts is said where the points are: 3 from the knee, point 0 besides.
+  EXPECT_NE(p["points_note"].get<std::string>().find("pareto.points = 3 counts the sweep from the knee (point 1) to "
+                                                     "the least mean effort (point 3), both included; point 0, the raw "
+                                                     "least mean RMSE the knee is found from, is reported besides, so "
+                                                     "each front lists 4 points"),
+            std::string::npos)
+      << p["points_note"];
+  for (const auto& front : p["fronts"])
+    for (const auto& pt : front["points"])
+      EXPECT_EQ(pt["dominated_by"].is_null(), !pt["dominated"].get<bool>()) << pt.dump();
   ASSERT_EQ(p["fronts"].size(), 2u);
   EXPECT_EQ(p["fronts"][0]["controller"], "pid");
   EXPECT_EQ(p["fronts"][0]["gains"].size(), 2u);

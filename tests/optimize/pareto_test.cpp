@@ -60,6 +60,7 @@ TEST(Pareto, FifteenWarmStartedPointsAlongAKnownFront) {
           (r.set.effort < q.set.effort || r.set.rmse_rad < q.set.rmse_rad))
         dominated = true;
     EXPECT_EQ(q.dominated, dominated) << q.index;
+    EXPECT_EQ(q.dominated_by, -1) << q.index;
   }
   // The comparison of one front spans it from the least effort (the
   // min_effort point) to the largest (the raw least RMSE).
@@ -141,6 +142,18 @@ TEST(Pareto, OnAPlateauTheRawLeastRmseIsDominated) {
   ASSERT_TRUE(front.points[0].feasible);
   EXPECT_GT(front.points[0].x[0], 0.5 + 1e-3) << "the raw least RMSE stops on the plateau, not at its far end";
   EXPECT_TRUE(front.points[0].dominated);
+  // The point named as dominating each dominated one does dominate it, and
+  // has the least effort of those that do (a brute-force pass over the points).
+  for (const ParetoPoint& q : front.points) {
+    const ParetoPoint* least = nullptr;
+    for (const ParetoPoint& r : front.points)
+      if (&r != &q && r.feasible && q.feasible && r.set.effort <= q.set.effort && r.set.rmse_rad <= q.set.rmse_rad &&
+          (r.set.effort < q.set.effort || r.set.rmse_rad < q.set.rmse_rad) && (!least || r.set.effort < least->set.effort))
+        least = &r;
+    EXPECT_EQ(q.dominated_by, least ? least->index : -1) << q.index;
+  }
+  EXPECT_EQ(front.points[0].dominated_by, 1)
+      << "the knee and the least-effort point both sit at k1 = 0.5; of the two the first in sweep order";
   EXPECT_NEAR(front.points.back().x[0], 0.5, 1e-6);
   EXPECT_FALSE(front.points.back().dominated) << "nothing has less effort";
   for (const ParetoPoint* q : front.Front()) EXPECT_FALSE(q->dominated);
