@@ -45,6 +45,8 @@ set(TRA_SLOW_TESTS
     LinearVsSimulator.SmallestDestabilisingDelayIsTheDelayMarginRoundedUp
   linear/margins_test.cpp
     Margins.PeakSensitivityOfThePdLoop
+  linear/report_test.cpp
+    AnalysisReport.TheCommittedReportIsTheOneTheCommandWrites
   montecarlo/comm_test.cpp           # mpirun
   montecarlo/engine_test.cpp
     MontecarloTest.ThreadCountDoesNotChangeTheResult

@@ -122,7 +122,7 @@ std::string FirstUnstable(const std::vector<Entry>& row, const std::string& opti
 }
 
 std::string Reading(const std::vector<Entry>& points, const std::vector<std::vector<Entry>>& sweeps) {
-  std::string md = "## What this means for the paper's gains\n\n";
+  std::string md = "## What this shows\n\n";
   for (size_t i = 0; i < 2; ++i) {
     const Entry& end = points[2 * i];
     const LinearResult& r = *end.result;
@@ -163,9 +163,11 @@ std::string Reading(const std::vector<Entry>& points, const std::vector<std::vec
   }
   md += "\nThese are small-signal statements about a loop at rest at its operating point. They do not cover large "
         "transients, where the input may be limited or the AISMC outside its boundary layer (`tra linearize` "
-        "refuses such operating points, as in the sweeps above), nor the sliding of the mass, which is held where "
-        "it is. With an integral in both controllers and the plant's poles on the imaginary axis (a < 0), |L| is "
-        "infinite at zero frequency and at sqrt(-a): the Nyquist plot runs to infinity there, and the margins are read off its finite crossings.\n\n";
+        "refuses such operating points, as in the sweeps below), nor the sliding of the mass, which is held where "
+        "it is.\n\n";
+  md += "With an integral in both controllers and the plant's poles on the imaginary axis (a < 0), |L| is infinite "
+        "at zero frequency and at sqrt(-a): the Nyquist plot runs to infinity there, and the margins are read off "
+        "its finite crossings.\n\n";
   return md;
 }
 
@@ -191,13 +193,21 @@ void WriteAnalysisReport(const Params& base, const std::string& dir, bool figure
       points.push_back(AnalyseEntry(WithController(base, type), t));
   for (const Entry& e : points)
     if (!e.result) throw UsageError("the report needs the paper's operating points: " + e.refusal);
+  // The sweeps first: the reading of them opens the report.
+  std::vector<std::vector<Entry>> sweeps;
+  std::string sweep_md = Sweep(base, "mass.J_m", {"0.25", "0.5", "1.25", "2.5", "5"}, "kg m^2", sweeps);
+  sweep_md += Sweep(base, "actuator.tau", {"0", "0.005", "0.01", "0.02", "0.05", "0.1"}, "s", sweeps);
+  sweep_md += Sweep(base, "controller.delay_samples", {"0", "1", "2", "5", "10", "20", "40"}, "samples", sweeps);
   std::string md = "# Linear analysis of the paper's controllers\n\n";
+  md += Reading(points, sweeps);
+  md += "## How it was computed\n\n";
   md += std::string("Regenerate with `") + kAnalysisCommand +
         "` from the repository root (after the build of the top-level README); nothing here is edited by hand. "
         "Each analysis is `tra linearize` (docs/model.md section 8, `src/linear`): the loop linearised about the state "
         "of the Case 1 simulation (paper gains, 1 kHz, noise seed 1) at the end, t = 10 s (the mass at rest at "
-        "its -l_max stop), and at t = 0 (the mass at l_init, the roll angle at -10 deg), the mass held where it "
-        "is; exact zero-order hold; loop broken at the plant input.\n\n";
+        "its -l_max stop), and at t = 0 (the mass at l_init, the roll angle at -10 deg).\n\n";
+  md += "The mass is held where it is; the hold is an exact zero-order hold; the loop is broken at the plant "
+        "input.\n\n";
   md += OperatingPointsSection(points);
   md += "## Bode and Nyquist plots\n\n";
   for (const Entry& e : points) {
@@ -207,11 +217,7 @@ void WriteAnalysisReport(const Params& base, const std::string& dir, bool figure
   }
   md += "## How the margins move\n\nAt the end of Case 1, one option changed at a time (the simulation to the "
         "operating point is rerun with it).\n\n";
-  std::vector<std::vector<Entry>> sweeps;
-  md += Sweep(base, "mass.J_m", {"0.25", "0.5", "1.25", "2.5", "5"}, "kg m^2", sweeps);
-  md += Sweep(base, "actuator.tau", {"0", "0.005", "0.01", "0.02", "0.05", "0.1"}, "s", sweeps);
-  md += Sweep(base, "controller.delay_samples", {"0", "1", "2", "5", "10", "20", "40"}, "samples", sweeps);
-  md += Reading(points, sweeps);
+  md += sweep_md;
   WriteFileAtomically(dir + "/README.md", md);
   out << "wrote " << dir << "/README.md\n";
   if (figures) DrawFigures(points, dir, gnuplot, out);

@@ -93,7 +93,6 @@ const Run* ReadingRun(const ReportData& d, const std::string& id, int c, int k) 
 
 std::string Header(const Ctx& x) {
   std::string md;
-  md += "# Paper reproduction: PID and adaptive integral SMC on the tilt-rotor roll axis\n\n";
   md += std::string("Regenerate with `") + kRegenerateCommand +
         "` from the repository root, after the build of the top-level README. The command writes this file, "
         "the CSV files and the figures; nothing here is edited by hand, and every number in the text is computed "
@@ -181,15 +180,8 @@ std::string TableOne(const Ctx& x) {
                        "paper read as rad, in deg", "ours [deg]", "ours [rad]", "bound, any controller [deg]"},
                       "llrrrrrr", rows);
   md += "\n";
-  bool smc_better = true;
-  for (int c = 0; c < kCaseCount; ++c) smc_better = smc_better && x.M(c, kSmc).rmse_rad < x.M(c, kPid).rmse_rad;
-  md += "The paper's conclusion, a lower RMSE for the AISMC than for the PID in both cases, " +
-        If(smc_better, "holds in our runs", "does not hold in both of our runs") + ": AISMC/PID = " +
-        Sig(x.M(0, kSmc).rmse_rad / x.M(0, kPid).rmse_rad, 3) + " (Case 1) and " +
-        Sig(x.M(1, kSmc).rmse_rad / x.M(1, kPid).rmse_rad, 3) + " (Case 2), against the paper's " +
-        Sig(kPaperRmse[0][kSmc] / kPaperRmse[0][kPid], 3) + " and " +
-        Sig(kPaperRmse[1][kSmc] / kPaperRmse[1][kPid], 3) +
-        ". The size of the advantage differs; the differences below say why.\n\n";
+  md += "The bold ratios are the answer's first point (above); the differences below say why their sizes "
+        "differ.\n\n";
   return md;
 }
 
@@ -227,14 +219,25 @@ std::string MetricsTable(const Ctx& x) {
 }
 
 // Difference 1: the units of Table I.
+// The larger of the paper's Case 1 values read as degrees, and the smaller read as radians, in degrees.
+double PaperCaseOneMaxAsDeg() { return std::max(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]); }
+double PaperCaseOneMinAsRadInDeg() { return RadToDeg(std::min(kPaperRmse[0][kPid], kPaperRmse[0][kSmc])); }
+
+// Table I is in radians: read as degrees its Case 1 values lie below the
+// least RMSE any controller can reach, read as radians above it (difference 1).
+bool TableOneIsRadians(const Ctx& x) {
+  const double bound = RadToDeg(RmseLowerBound(x.P(0)));
+  return PaperCaseOneMaxAsDeg() < bound && PaperCaseOneMinAsRadInDeg() >= bound;
+}
+
 std::string UnitsOfTableOne(const Ctx& x) {
   std::string md;
   const Params& p = x.P(0);
   const double bound1 = RadToDeg(RmseLowerBound(p));
   const double bound2 = RadToDeg(RmseLowerBound(x.P(1)));
   const double max_fr = p.mass.m * p.plant.g * p.mass.l_max / p.mass.J_m;
-  const double paper_max_deg = std::max(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]);
-  const double paper_min_as_rad = RadToDeg(std::min(kPaperRmse[0][kPid], kPaperRmse[0][kSmc]));
+  const double paper_max_deg = PaperCaseOneMaxAsDeg();
+  const double paper_min_as_rad = PaperCaseOneMinAsRadInDeg();
   md += "**1. Table I is in radians, not degrees** (**[choice]** RMSE units: we report `rmse_deg` and "
         "`rmse_rad`). ";
   md += "With |u| ≤ u_max = " + Opt("actuator.u_max", p) + " rad/s² the thrust gives at most l u_max = " +
@@ -253,7 +256,7 @@ std::string UnitsOfTableOne(const Ctx& x) {
         If(paper_min_as_rad >= bound1, "above the bound and", "yet one is below the bound, and not quite") +
         " of the size of ours (" + Sig(x.M(0, kPid).rmse_deg, 4) + " and " + Sig(x.M(0, kSmc).rmse_deg, 4) +
         " deg)." +
-        If(paper_max_deg < bound1 && paper_min_as_rad >= bound1,
+        If(TableOneIsRadians(x),
            " The paper's \"degrees\" is a slip for radians; the comparisons below use radians.",
            " The unit of Table I stays open.") +
         "\n\n";
@@ -376,6 +379,14 @@ std::string CaseOnePidDroop(const Ctx& x) {
 }
 
 // Difference 4: effort and chattering.
+// Where a ratio AISMC/PID of Case 1 and Case 2 is below 1: "smaller in Case 2 only".
+std::string SmallerIn(double case1, double case2) {
+  return case1 < 1 && case2 < 1     ? "smaller in both cases"
+         : case1 >= 1 && case2 >= 1 ? "smaller in neither case"
+         : case1 < 1                ? "smaller in Case 1 only"
+                                    : "smaller in Case 2 only";
+}
+
 std::string EffortAndChattering(const Ctx& x) {
   const ReportData& d = x.d;
   std::string md;
@@ -387,17 +398,13 @@ std::string EffortAndChattering(const Ctx& x) {
   }
   const Params& ps = x.P(0, kSmc);
   const Params& pp = x.P(0, kPid);
-  const bool smaller_effort = effort_ratio[0] < 1 && effort_ratio[1] < 1;
   const Run* quiet_smc = ReadingRun(d, "noise_0", 0, kSmc);
   const Run* quiet_pid = ReadingRun(d, "noise_0", 0, kPid);
   md += "**4. The AISMC's input is not smaller; it chatters with the sensor noise** (**[choice]**s the "
         "switching function `controller.switching=sat`, the gyro for the rate "
         "`sensor.rate_noise_std_deg`, the sample time `controller.sample_time`, and the limit on u, "
         "`actuator.u_max`). ";
-  const std::string where = smaller_effort                               ? "smaller in both cases"
-                            : effort_ratio[0] >= 1 && effort_ratio[1] >= 1 ? "smaller in neither case"
-                            : effort_ratio[0] < 1                          ? "smaller in Case 1 only"
-                                                                           : "smaller in Case 2 only";
+  const std::string where = SmallerIn(effort_ratio[0], effort_ratio[1]);
   md += "The paper says the PID needs larger inputs and more energy. Our effort ratio AISMC/PID is " +
         Sig(effort_ratio[0], 3) + " (Case 1) and " + Sig(effort_ratio[1], 3) + " (Case 2), " + where +
         ". Once the mass rests at the stop both controllers must cancel the same f_r with the same mean u, so "
@@ -751,10 +758,47 @@ std::string Files() {
 
 }  // namespace
 
+// The answer first: the paper's conclusions against the runs, each point
+// computed from them and pointing to the section that shows it.
+std::string Answer(const Ctx& x) {
+  std::string md = "# Paper reproduction: PID and adaptive integral SMC on the tilt-rotor roll axis\n\n## Answer\n\n";
+  bool smc_better = true;
+  double rmse_ratio[kCaseCount], effort_ratio[kCaseCount], tv_ratio[kCaseCount];
+  for (int c = 0; c < kCaseCount; ++c) {
+    smc_better = smc_better && x.M(c, kSmc).rmse_rad < x.M(c, kPid).rmse_rad;
+    rmse_ratio[c] = x.M(c, kSmc).rmse_rad / x.M(c, kPid).rmse_rad;
+    effort_ratio[c] = x.M(c, kSmc).effort / x.M(c, kPid).effort;
+    tv_ratio[c] = x.M(c, kSmc).tv_u / x.M(c, kPid).tv_u;
+  }
+  md += "- **The paper's conclusion, a lower RMSE for the AISMC than for the PID in both cases, " +
+        If(smc_better, "holds in our runs", "does not hold in both of our runs") + "**: AISMC/PID = " +
+        Sig(rmse_ratio[0], 3) + " (Case 1) and " + Sig(rmse_ratio[1], 3) + " (Case 2), against the paper's " +
+        Sig(kPaperRmse[0][kSmc] / kPaperRmse[0][kPid], 3) + " and " +
+        Sig(kPaperRmse[1][kSmc] / kPaperRmse[1][kPid], 3) + " (*Table I side by side*).\n";
+  md += "- The size of the advantage differs: the *Differences from the paper* say why, each tied to a modelling "
+        "choice the paper leaves open.\n";
+  md += If(TableOneIsRadians(x),
+           "- **Table I is in radians, not degrees**: read as degrees, its Case 1 values lie below the least RMSE any "
+           "controller can reach (difference 1).\n",
+           "- The unit of Table I stays open (difference 1).\n");
+  md += "- **The AISMC's effort is " + SmallerIn(effort_ratio[0], effort_ratio[1]) + "**: effort AISMC/PID = " +
+        Sig(effort_ratio[0], 3) + " and " + Sig(effort_ratio[1], 3) + ", and its input varies " +
+        Sig(tv_ratio[0], 3) + " and " + Sig(tv_ratio[1], 3) +
+        " times as much (TV(u): chattering with the sensor noise; difference 4).\n";
+  const ConclusionCells cells = CountConclusions(x.d);
+  md += "- Under alternative readings of the model the AISMC is better in " + std::to_string(cells.wins) + " of " +
+        std::to_string(cells.cells) + " case-and-reading cells" +
+        (cells.neither.empty() ? std::string()
+                               : "; in " + std::to_string(cells.neither.size()) + " neither controller keeps control") +
+        (cells.fails.empty() ? "; the PID in none" : "; the PID in " + std::to_string(cells.fails.size())) +
+        " (*Robustness of the conclusions*).\n\n";
+  return md;
+}
+
 std::string ReportMarkdown(const ReportData& data) {
   const Ctx x{data};
   const std::string calibration = data.calibration ? CalibrationMarkdown(*data.calibration, data) : "";
-  return Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) +
+  return Answer(x) + Header(x) + Setup(x) + TableOne(x) + MetricsTable(x) + Differences(x) + Robustness(x) +
          LinearSection(data) + calibration + Figures(x) + Files();
 }
 

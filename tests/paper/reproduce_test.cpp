@@ -18,6 +18,7 @@
 #include <map>
 #include <sstream>
 
+#include "base/format.hpp"
 #include "cli/commands.hpp"
 #include "model/options.hpp"
 #include "io/study.hpp"
@@ -182,6 +183,29 @@ TEST(ReproduceCommitted, ReadmeTableOneEqualsAFreshRun) {
     }
   }
   EXPECT_EQ(checked, 4);
+}
+
+// The README opens with its answer: the first heading after the title is
+// "## Answer", before the regeneration note, the set-up and Table I, and its
+// ratios AISMC/PID of the RMSE are those of the committed metrics.csv (which
+// MetricsCsvEqualsAFreshRun checks against fresh runs).
+TEST(ReproduceCommitted, ReadmeOpensWithItsAnswer) {
+  const std::string readme = ReadFile(kCommitted / "README.md");
+  ASSERT_FALSE(readme.empty()) << kRegenerate;
+  const size_t answer = readme.find("\n## Answer\n");
+  ASSERT_NE(answer, std::string::npos);
+  EXPECT_EQ(readme.find("\n## "), answer) << "a section before the answer";
+  EXPECT_LT(answer, readme.find("Regenerate with"));
+  EXPECT_LT(answer, readme.find("## Set-up"));
+  const std::string text = readme.substr(answer, readme.find("\n## ", answer + 1) - answer);
+  std::map<std::string, double> rmse_rad;
+  for (const auto& row : ReadCsv(kCommitted / "metrics.csv"))
+    rmse_rad[row.at("case") + " " + row.at("controller")] = std::stod(row.at("rmse_rad"));
+  const std::string ratios = "AISMC/PID = " + Sig(rmse_rad.at("case1 aismc") / rmse_rad.at("case1 pid"), 3) +
+                             " (Case 1) and " + Sig(rmse_rad.at("case2 aismc") / rmse_rad.at("case2 pid"), 3) +
+                             " (Case 2)";
+  EXPECT_NE(text.find(ratios), std::string::npos) << ratios << "\n" << text;
+  EXPECT_NE(text.find("holds in our runs"), std::string::npos) << text;
 }
 
 class ReproduceCommand : public ::testing::Test {
