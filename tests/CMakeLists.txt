@@ -146,7 +146,11 @@ if(NOT TRA_SANITIZE)
   if(Python3_Interpreter_FOUND)
     add_test(NAME docs_examples_run
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples_test.py ${PROJECT_SOURCE_DIR}
-                     $<TARGET_FILE:tra> $<TARGET_FILE:tra_bench>)
+                     $<TARGET_FILE:tra>)
+    # The examples test itself, on constructed pages: one without a runnable example fails.
+    add_test(NAME docs_examples_self_test
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples_self_test.py)
+    set_tests_properties(docs_examples_self_test PROPERTIES LABELS unit TIMEOUT ${TRA_TIMEOUT_unit})
   else()
     add_test(NAME docs_examples_run COMMAND ${CMAKE_COMMAND} -E echo
              "docs_examples_run needs python3 (packages-test.txt): apt-get install python3")

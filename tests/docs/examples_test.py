@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Runs every command line of the README and of docs/*.md as written, on small budgets.
 
-usage: examples_test.py REPOSITORY_ROOT TRA TRA_BENCH [--list]
+usage: examples_test.py REPOSITORY_ROOT TRA [--list]
 
 Every line of a ```sh block that starts with `build/src/tra`, `tra` or `mpirun ... build/src/tra`
 (a trailing backslash joins the next line; a `#` comment is dropped) is an example. They run in the
@@ -11,7 +11,8 @@ study's runs), so an example that writes into reports/ writes into the copy. The
 below replace the example's own value of the option or are added to it, so that every example runs
 in seconds; nothing else is changed. A block after the line `<!-- examples: not run (REASON) -->`
 is listed with its reason and not run. An example passes when it exits 0; the test fails naming
-the page, the line, the command and its output.
+the page, the line, the command and its output. A page with a ```sh block but no example that runs
+(none, or every one marked not run) fails too: nothing on it would be checked.
 """
 import os
 import re
@@ -103,8 +104,15 @@ def prepare(root, folder):
                 shutil.copy(os.path.join(dirpath, f), os.path.join(folder, rel, f))
 
 
+SH_FENCE = re.compile(r"^```sh\s*$")
+
+
+def has_sh_block(page):
+    return any(SH_FENCE.match(line.strip()) for line in open(page, encoding="utf-8"))
+
+
 def main():
-    root, tra, bench = sys.argv[1], sys.argv[2], sys.argv[3]
+    root, tra = sys.argv[1], sys.argv[2]
     pages = [os.path.join(root, "README.md")] + sorted(
         os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
     failures, ran, skipped = [], 0, []
@@ -115,12 +123,14 @@ def main():
             for line, text, reason in found:
                 print(f"{name}:{line}: {text}" + (f"  [not run: {reason}]" if reason else ""))
             continue
+        if has_sh_block(page) and not any(reason is None for _, _, reason in found):
+            failures.append(f"{name}: its ```sh blocks hold no runnable example (a line starting with build/src/tra, "
+                            "tra or mpirun ... build/src/tra that is not marked not run): nothing on the page is "
+                            "checked")
         with tempfile.TemporaryDirectory(prefix="tra-examples-") as folder:
             prepare(root, folder)
             os.makedirs(os.path.join(folder, "build", "src"))
             os.symlink(tra, os.path.join(folder, "build", "src", "tra"))
-            os.makedirs(os.path.join(folder, "build", "tests", "bench"))
-            os.symlink(bench, os.path.join(folder, "build", "tests", "bench", "tra_bench"))
             for line, text, reason in found:
                 if reason:
                     skipped.append(f"{name}:{line}: {text} (not run: {reason})")
