@@ -264,8 +264,8 @@ void SobolSection(const ReportContext& x, Doc& doc) {
       std::vector<std::string> row = {"`" + input.option + "`"};
       for (size_t c = 0; c < x.nc; ++c) {
         const SobolMetricSummary& ix = sobol.of(x.name(c), m);
-        row.push_back(IndexWithInterval(ix.first.at(input.option), ix.first_interval(input.option)));
-        row.push_back(IndexWithInterval(ix.total.at(input.option), ix.total_interval(input.option)));
+        row.push_back(Narrow(ix.first.at(input.option), 3) + " " + NarrowInterval(ix.first_interval(input.option), 3));
+        row.push_back(Narrow(ix.total.at(input.option), 3) + " " + NarrowInterval(ix.total_interval(input.option), 3));
       }
       rows.push_back(row);
     }
