@@ -99,12 +99,17 @@ plot::FigureSpec TrajectoryFigure(const std::string& stem, const std::string& ti
 
 namespace {
 
-// A point of a front as a data row: effort, RMSE, the seeds' range and, if it has one, its label.
+// A point of a front as a data row: effort, RMSE, the seeds' range.
 std::vector<std::string> PointRow(const FrontPoint& p) {
-  std::vector<std::string> row = {CsvNumber(p.effort), CsvNumber(p.rmse_deg), CsvNumber(p.seed_lo_deg),
-                                  CsvNumber(p.seed_hi_deg)};
-  if (!p.label.empty()) row.push_back(p.label);
-  return row;
+  return {CsvNumber(p.effort), CsvNumber(p.rmse_deg), CsvNumber(p.seed_lo_deg), CsvNumber(p.seed_hi_deg)};
+}
+
+// The rows (effort, RMSE, label) of the points of `points` that have a label.
+std::vector<std::vector<std::string>> LabelRows(const std::vector<FrontPoint>& points) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& p : points)
+    if (!p.label.empty()) rows.push_back({CsvNumber(p.effort), CsvNumber(p.rmse_deg), p.label});
+  return rows;
 }
 
 // [lo - pad, hi + pad] with pad = `fraction` of the span (of |hi| for a single
@@ -175,14 +180,23 @@ plot::FigureSpec ParetoFigure(const std::vector<FrontSeries>& series, const std:
       add(plot, bars);  // first, so that the front's markers are drawn over the bars
       add(plot, item);
       if (visible(s.front)) add(plot_b, bars), add(plot_b, item);
+      const auto labelled = LabelRows(s.front);  // point 0, the one besides the requested points
+      if (!labelled.empty()) {
+        f.data += DataBlock("frontlabel" + id, labelled);
+        const std::string labels = "$frontlabel" + id + " using 1:2:3 with labels right offset char -0.8, char 0.9 "
+                                   "font ',9' noenhanced tc rgb '" + s.color + "' notitle";
+        add(plot, labels);
+        if (visible(s.front)) add(plot_b, labels);
+      }
     }
     if (!others.empty()) {
       f.data += DataBlock("other" + id, others);
       const std::string item = "$other" + id + " using 1:2 with points pt 6 ps 1.1 lc rgb '" + s.color + "' title " +
                                GnuplotQuote(s.label + ": dominated or infeasible point of the sweep");
       // Each such point says which it is and why it is off the front.
-      const std::string labels = "$other" + id + " using 1:2:5 with labels left offset char 0.8, char 0.7 font ',9' "
-                                 "tc rgb '" + s.color + "' notitle";
+      f.data += DataBlock("otherlabel" + id, LabelRows(s.others));
+      const std::string labels = "$otherlabel" + id + " using 1:2:3 with labels left offset char 0.8, char 0.7 "
+                                 "font ',9' noenhanced tc rgb '" + s.color + "' notitle";
       add(plot, item);
       add(plot, labels);
       if (visible(s.others)) add(plot_b, item), add(plot_b, labels);
@@ -230,7 +244,8 @@ FrontSeries Series(const ParetoFront& f) {
   s.label = f.controller == ControllerType::kPid ? "PID" : "AISMC";
   s.color = f.controller == ControllerType::kPid ? "#1f4e9e" : "#c0392b";
   for (const auto* p : f.Front())
-    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi), ""});
+    s.front.push_back({f.Cost(p->set), RadToDeg(p->set.rmse_rad), RadToDeg(p->rmse_seed_lo), RadToDeg(p->rmse_seed_hi),
+                       p->index == 0 ? "0 " + p->kind + " (extra)" : ""});
   for (const auto& p : f.points)
     if (!p.feasible || p.dominated)
       s.others.push_back({f.Cost(p.set), RadToDeg(p.set.rmse_rad), RadToDeg(p.rmse_seed_lo), RadToDeg(p.rmse_seed_hi),

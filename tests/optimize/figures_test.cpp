@@ -32,7 +32,9 @@ FrontSeries ConstructedSeries() {
   s.label = "AISMC";
   s.color = "#c0392b";
   // The least-cost end at 120 with an RMSE of 31.6 deg, a knee far out, a start between.
-  s.front = {{120, 31.6, 31.5, 31.7, ""}, {15000, 1.03, 1.02, 1.04, ""}, {135000, 1.008, 1.006, 1.009, ""}};
+  s.front = {{120, 31.6, 31.5, 31.7, ""},
+             {15000, 1.03, 1.02, 1.04, ""},
+             {135000, 1.008, 1.006, 1.009, "0 min_rmse (extra)"}};
   s.others = {{59500, 1.009, 1.008, 1.010, "1 knee: dominated by 2"}};
   s.start = {22700, 1.53, 1.52, 1.54, ""};
   s.start_label = "paper's gains";
@@ -62,10 +64,14 @@ TEST(ParetoFigure, NoAxisOfTheFrontReachesBelowZeroAndEveryPointIsInside) {
   EXPECT_GT(xs[0].hi, 135000.0);
 }
 
-TEST(ParetoFigure, APointOffTheFrontIsLabelledWithWhatItIs) {
+TEST(ParetoFigure, APointOffTheFrontAndTheExtraPointAreLabelledWithWhatTheyAre) {
   const plot::FigureSpec f = ParetoFigure({ConstructedSeries()}, "RMSE against TV(u)", "mean TV(u)");
-  EXPECT_NE(f.data.find(",1 knee: dominated by 2\n"), std::string::npos) << f.data;
-  EXPECT_NE(f.body.find("using 1:2:5 with labels"), std::string::npos) << f.body;
+  EXPECT_NE(f.data.find("\n59500,1.009,1 knee: dominated by 2\n"), std::string::npos) << f.data;
+  EXPECT_NE(f.data.find("\n135000,1.008,0 min_rmse (extra)\n"), std::string::npos) << f.data;
+  EXPECT_NE(f.body.find("$otherlabel0 using 1:2:3 with labels"), std::string::npos) << f.body;
+  EXPECT_NE(f.body.find("$frontlabel0 using 1:2:3 with labels"), std::string::npos) << f.body;
+  const std::string unlabelled = "\n120,31.6,";  // its data row only: an unlabelled point has no label row
+  EXPECT_EQ(f.data.find(unlabelled), f.data.rfind(unlabelled)) << f.data;
 }
 
 }  // namespace
