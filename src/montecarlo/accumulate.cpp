@@ -366,6 +366,8 @@ SobolMetricSummary SobolOf(const SobolIndices& ix, const Study& study) {
     const std::string& name = study.inputs[i].option;
     o.first.set(name, ix.first[i]);
     o.first_ci95.emplace_back(name, Interval{ix.first_lo[i], ix.first_hi[i]});
+    o.first_jansen.set(name, ix.first_jansen[i]);
+    o.first_jansen_ci95.emplace_back(name, Interval{ix.first_jansen_lo[i], ix.first_jansen_hi[i]});
     o.total.set(name, ix.total[i]);
     o.total_ci95.emplace_back(name, Interval{ix.total_lo[i], ix.total_hi[i]});
   }
@@ -378,6 +380,9 @@ SobolSummary SobolSummaryOf(const Study& study, const SecondPass& pass) {
   o.runs_per_controller = study.mc.runs;
   o.design = std::string(kSaltelliDesign) + "; " + kCommonNoise;
   o.first_order = "S_i = mean_n f(B)_n (f(A_B^i)_n - f(A)_n) / V (Saltelli 2010)";
+  o.first_order_jansen = "S_i = 1 - mean_n (f(B)_n - f(A_B^i)_n)^2 / (2 V) (Jansen 1999), from the same runs";
+  o.ranks = "first_rank and total_rank: the ranks [lo, hi] an input can take when two inputs are ordered only where "
+            "their 95 % intervals separate (1: the largest); lo < hi: tied with the inputs whose intervals overlap its own";
   o.total = "ST_i = mean_n (f(A)_n - f(A_B^i)_n)^2 / (2 V) (Jansen 1999)";
   o.ci95 = "percentiles of " + std::to_string(study.mc.bootstrap) +
            " bootstrap resamples of the base rows (fixed seed); a base row with a fault is dropped";

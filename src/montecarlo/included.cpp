@@ -4,6 +4,7 @@
 
 #include "base/errors.hpp"
 #include "base/input_file.hpp"
+#include "base/number.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/json_number.hpp"
 
@@ -61,12 +62,63 @@ WorstcaseSummary ReadWorstcaseSummary(const std::string& path) {
     w.metric = j.at("metric").get<std::string>();
     w.sigma_bound = ReadJsonNumber(j.at("options").at("worstcase").at("sigma_bound"));
     w.wall_s = ReadJsonNumber(j.at("wall_s"));
+    if (j.contains("budget")) w.budget = j["budget"].get<long>();
     for (const auto& [name, c] : j.at("controllers").items()) w.controllers.push_back(ReadWorstcaseController(name, c));
     return w;
   } catch (const ojson::exception& e) {
     throw UsageError(path + ": not a summary.json of tra worstcase (" + e.what() + ")");
   }
 }
+
+namespace {
+
+// DIR/sobol/double (`name`) beside the Sobol study `sobol` reported.
+void ReadSobolDouble(const std::string& folder, const std::string& name, const StudySummary& own, IncludedStudies& in) {
+  namespace fs = std::filesystem;
+  const std::string path = folder + "/" + kSummaryJson;
+  if (!fs::exists(path)) {
+    if (fs::is_directory(folder)) in.sobol_double_refused = Unfinished(name, "tra montecarlo");
+    return;
+  }
+  StudySummary twice = ReadSummary(path);
+  in.sobol_double_refused = Mismatch(name, twice.study_hash, own.study_hash);
+  if (!in.sobol_double_refused.empty()) return;
+  const std::uint64_t n = in.sobol->sobol->base_samples;
+  if (!twice.sobol || twice.sobol->base_samples != 2 * n) {
+    in.sobol_double_refused = "`" + name + "/` is not reported: it is not the Sobol study at twice N = " +
+                              std::to_string(n) + " base samples (it has " +
+                              (twice.sobol ? std::to_string(twice.sobol->base_samples) + " base samples" : "no Sobol indices") +
+                              "); regenerate it with mc.runs = " + std::to_string(2 * in.sobol->sobol->runs_per_controller) +
+                              ".";
+    return;
+  }
+  in.sobol_double = std::move(twice);
+}
+
+// DIR/worstcase/double beside the worst case reported.
+void ReadWorstcaseDouble(const std::string& folder, const std::string& own_hash, IncludedStudies& in) {
+  namespace fs = std::filesystem;
+  const std::string name = "worstcase/double", path = folder + "/" + kSummaryJson;
+  if (!fs::exists(path)) {
+    if (fs::is_directory(folder)) in.worstcase_double_refused = Unfinished(name, "tra worstcase");
+    return;
+  }
+  WorstcaseSummary twice = ReadWorstcaseSummary(path);
+  in.worstcase_double_refused = Mismatch(name, twice.study_hash, own_hash);
+  if (!in.worstcase_double_refused.empty()) return;
+  const WorstcaseSummary& once = *in.worstcase;
+  if (twice.metric != once.metric || twice.sigma_bound != once.sigma_bound)
+    in.worstcase_double_refused = "`" + name + "/` is not reported: it searched another metric or box (" + twice.metric +
+                                  ", worstcase.sigma_bound = " + FormatDouble(twice.sigma_bound) + "; `worstcase/`: " +
+                                  once.metric + ", " + FormatDouble(once.sigma_bound) + ").";
+  else if (!(twice.budget > once.budget) || once.budget <= 0)
+    in.worstcase_double_refused = "`" + name + "/` is not reported: its evaluation budget (" +
+                                  std::to_string(twice.budget) + " per controller) is not larger than that of `worstcase/` (" +
+                                  std::to_string(once.budget) + "), or one of them records none.";
+  if (in.worstcase_double_refused.empty()) in.worstcase_double = std::move(twice);
+}
+
+}  // namespace
 
 IncludedStudies ReadIncludedStudies(const std::string& dir, const StudySummary& own) {
   namespace fs = std::filesystem;
@@ -83,6 +135,9 @@ IncludedStudies ReadIncludedStudies(const std::string& dir, const StudySummary& 
   } else if (fs::is_directory(dir + "/sobol")) {
     in.sobol_refused = Unfinished("sobol", "tra montecarlo");
   }
+  if (in.sobol)
+    ReadSobolDouble(in.sobol_is_own ? dir + "/double" : dir + "/sobol/double", in.sobol_is_own ? "double" : "sobol/double",
+                    own, in);
   if (const std::string path = dir + "/worstcase/" + kSummaryJson; fs::exists(path)) {
     WorstcaseSummary w = ReadWorstcaseSummary(path);
     in.worstcase_refused = Mismatch("worstcase", w.study_hash, own.study_hash);
@@ -90,6 +145,7 @@ IncludedStudies ReadIncludedStudies(const std::string& dir, const StudySummary& 
   } else if (fs::is_directory(dir + "/worstcase")) {
     in.worstcase_refused = Unfinished("worstcase", "tra worstcase");
   }
+  if (in.worstcase) ReadWorstcaseDouble(dir + "/worstcase/double", own.study_hash, in);
   return in;
 }
 

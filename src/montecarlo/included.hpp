@@ -27,6 +27,7 @@ struct WorstcaseSummary {
   std::string metric;
   double sigma_bound = kNaN;
   double wall_s = kNaN;
+  long budget = 0;  ///< the most evaluations per controller its options allow (0 if the summary has none)
   std::vector<WorstcaseController> controllers;
   /// The controller named `name`, or nullptr.
   const WorstcaseController* find(const std::string& name) const;
@@ -43,11 +44,19 @@ struct IncludedStudies {
   std::optional<StudySummary> sobol;
   bool sobol_is_own = false;
   std::optional<WorstcaseSummary> worstcase;  ///< DIR/worstcase's, if there
-  /// Why DIR/sobol or DIR/worstcase is there but not reported, one sentence
-  /// each ("" when there is nothing to say): a folder of another study (its
-  /// study_hash differs from the study's), one without a hash, one without
-  /// its summary.json (a search or study that did not finish).
-  std::string sobol_refused, worstcase_refused;
+  /// The same Sobol study at twice its base samples, DIR/sobol/double (DIR/double
+  /// when the study is its own Sobol study): read only with the study's hash
+  /// and twice the base samples of the Sobol study reported.
+  std::optional<StudySummary> sobol_double;
+  /// The same search at a larger budget, DIR/worstcase/double: read only with
+  /// the study's hash, the same metric and box, and a larger budget.
+  std::optional<WorstcaseSummary> worstcase_double;
+  /// Why DIR/sobol, DIR/worstcase or their double/ is there but not reported,
+  /// one sentence each ("" when there is nothing to say): a folder of another
+  /// study (its study_hash differs from the study's), one without a hash, one
+  /// without its summary.json (a search or study that did not finish), a
+  /// double/ not at twice the base samples or not at a larger budget.
+  std::string sobol_refused, worstcase_refused, sobol_double_refused, worstcase_double_refused;
 };
 
 /// The included folders of study folder `dir` whose own summary is `own`:

@@ -83,25 +83,50 @@ std::string InfluenceFinding(const ReportContext& x) {
   return s + ".";
 }
 
-// The headline ranking: inputs by their total Sobol index of the RMSE, with intervals.
+// The headline ranking: inputs by their total Sobol index of the RMSE, with
+// intervals and rank ranges, and whether it holds at twice N.
 std::string SobolRankingFinding(const ReportContext& x) {
   const SobolSummary& sobol = *x.included.sobol->sobol;
   std::string s = "**Which input matters**, by the total Sobol index ST of the RMSE (the share of its variance that "
                   "involves the input, interactions included; 95 % bootstrap intervals; " +
-                  std::string(x.included.sobol_is_own ? "this study" : "the Sobol study in `sobol/`") + "): ";
-  for (size_t c = 0; c < x.nc; ++c) {
-    const std::vector<RankedInput> ranked = RankByTotalIndex(sobol.of(x.name(c), kRmseDeg));
-    s += std::string(c ? "; " : "") + x.label(c) + " ";
-    const size_t shown = std::min<size_t>(4, ranked.size());
-    for (size_t i = 0; i < shown; ++i)
-      s += "`" + ranked[i].input + "` " + IndexWithInterval(ranked[i].total, ranked[i].ci95) +
-           (i + 1 < shown ? (ranked[i].above_next ? " > " : " ~ ") : "");
+                  std::string(x.included.sobol_is_own ? "this study" : "the Sobol study in `sobol/`") +
+                  ", N = " + std::to_string(sobol.base_samples) + "): ";
+  for (size_t c = 0; c < x.nc; ++c)
+    s += std::string(c ? "; " : "") + x.label(c) + " " +
+         RankingText(RankByTotalIndex(sobol.of(x.name(c), kRmseDeg)), 4, sobol.base_samples);
+  s += ". An input is ranked above another only where their intervals separate (\"rank 1-3\": its order among "
+       "the inputs whose intervals overlap its own is not resolved). ";
+  if (x.included.sobol_double) {
+    const SobolSummary& twice = *x.included.sobol_double->sobol;
+    s += "At twice N (N = " + std::to_string(twice.base_samples) + ", *Sobol indices* below): ";
+    for (size_t c = 0; c < x.nc; ++c)
+      s += std::string(c ? "; " : "") + x.label(c) + " " +
+           RankingText(RankByTotalIndex(twice.of(x.name(c), kRmseDeg)), 4, twice.base_samples) + ": the ranking " +
+           RankingChangeText(CompareRankings(RankByTotalIndex(sobol.of(x.name(c), kRmseDeg)),
+                                             RankByTotalIndex(twice.of(x.name(c), kRmseDeg))));
+    s += ". ";
   }
-  return s + " (\">\": the intervals separate; \"~\": they overlap, so the order of the two is not resolved). "
-             "Spearman's rho below is a second view: it measures the monotone association of one input alone, "
+  return s + "Spearman's rho below is a second view: it measures the monotone association of one input alone, "
              "on ranks, where the bulk of the runs counts as much as the tail, while the total index is a share of "
              "the variance, which the largest RMSEs can dominate, and also counts the input's interactions and "
              "non-monotone effects; so the two can rank the inputs differently.";
+}
+
+// The largest value the worst-case search found, and how far it moved at the larger budget.
+std::string WorstCaseFinding(const ReportContext& x) {
+  const WorstcaseSummary &once = *x.included.worstcase, &twice = *x.included.worstcase_double;
+  std::string s = "**Worst case found** by `tra worstcase` (the largest `" + once.metric + "`, not a proven maximum): ";
+  for (size_t c = 0; c < x.nc; ++c) {
+    const WorstcaseController *a = once.find(x.name(c)), *b = twice.find(x.name(c));
+    if (!a || !b) continue;
+    const WorstChange change = CompareWorst(a->worst, b->worst);
+    s += std::string(c ? "; " : "") + x.label(c) + " " + Sig(a->worst, 4, "n/a") + " in " +
+         std::to_string(a->evaluations) + " evaluations, " + Sig(b->worst, 4, "n/a") + " in " +
+         std::to_string(b->evaluations) + " at the larger budget (moved " + Sig(change.moved, 3, "n/a") + ", " +
+         Sig(change.moved_pct, 2, "n/a") + " %: " + (change.holds ? "holds" : "moved") + ")";
+  }
+  return s + "; budgets " + std::to_string(once.budget) + " and " + std::to_string(twice.budget) +
+         " evaluations per controller; \"holds\": within " + Sig(kWorstHoldsPct, 2) + " % (see *Worst case*).";
 }
 
 std::string FaultsFinding(const ReportContext& x) {
@@ -152,6 +177,7 @@ void Findings(const ReportContext& x, Doc& doc) {
   RmseFindings(x, findings);
   PairedFindings(x, findings);
   if (x.included.sobol) findings.push_back(SobolRankingFinding(x));
+  if (x.included.worstcase && x.included.worstcase_double) findings.push_back(WorstCaseFinding(x));
   if (x.influential >= 0) findings.push_back(InfluenceFinding(x));
   findings.push_back(FaultsFinding(x));
   doc.List(findings);

@@ -60,8 +60,11 @@ void Regeneration(const ReportContext& x, Doc& doc) {
   doc.Paragraph("From the repository root:");
   doc.Code(command);
   if (fs::exists(x.dir + "/regenerate.sh")) {
-    doc.Paragraph("This report also reads the Sobol study in `sobol/` and the worst case in `worstcase/`; all three "
-                  "and the report are regenerated (from the repository root) by:");
+    doc.Paragraph(std::string("This report also reads the Sobol study in `sobol/` and the worst case in `worstcase/`") +
+                  (x.included.sobol_double || x.included.worstcase_double
+                       ? ", each also at twice its budget (`sobol/double/`, `worstcase/double/`); all of them"
+                       : "; all three") +
+                  " and the report are regenerated (from the repository root) by:");
     doc.Code("sh " + x.dir + "/regenerate.sh");
   }
   doc.Paragraph("The study folder holds `runs.csv` (one row per run and controller), `summary.json` (all the "

@@ -107,6 +107,13 @@ std::string Pct(double p, int digits = 3);
 std::string IntervalText(const Interval& i, int digits = 4);
 /// A Sobol index and its interval, "0.659 [0.524, 0.833]".
 std::string IndexWithInterval(double value, const Interval& interval);
+/// The first `shown` inputs of a ranking with their intervals and rank
+/// ranges, "`a` 0.659 [0.524, 0.833] (rank 1-3), ...", then the neighbours
+/// among them whose intervals overlap at N = n, each with the N at which the
+/// 1/sqrt(N) extrapolation would separate them, or that it would not.
+std::string RankingText(const std::vector<RankedInput>& ranked, size_t shown, std::uint64_t n);
+/// "holds at twice N" or "moved at twice N (...)", with the pairs.
+std::string RankingChangeText(const RankingChange& change);
 /// "[lo %, hi %]".
 std::string PctInterval(const Interval& i);
 /// "`option`".

@@ -138,6 +138,55 @@ std::string IndexWithInterval(double value, const Interval& interval) {
   return Sig(value, 3, "n/a") + " " + IntervalText(interval, 3);
 }
 
+namespace {
+
+std::string RankRangeText(const RankRange& r) {
+  if (r.lo == 0) return "no rank";
+  return r.lo == r.hi ? "rank " + std::to_string(r.lo) : "rank " + std::to_string(r.lo) + "-" + std::to_string(r.hi);
+}
+
+// N rounded up to two significant digits, "2600".
+std::string RoundedUp(double n) {
+  if (!(n >= 10)) return Sig(std::ceil(n), 2);
+  const double unit = std::pow(10.0, std::floor(std::log10(n)) - 1);
+  return FormatDouble(std::ceil(n / unit) * unit);
+}
+
+std::string PairText(const std::pair<std::string, std::string>& p) { return "`" + p.first + "` over `" + p.second + "`"; }
+
+std::string PairsText(const std::vector<std::pair<std::string, std::string>>& pairs) {
+  std::string s;
+  for (size_t i = 0; i < pairs.size(); ++i) s += (i ? ", " : "") + PairText(pairs[i]);
+  return s;
+}
+
+}  // namespace
+
+std::string RankingText(const std::vector<RankedInput>& ranked, size_t shown, std::uint64_t n) {
+  shown = std::min(shown, ranked.size());
+  std::string s, ties;
+  for (size_t i = 0; i < shown; ++i) {
+    s += (i ? ", " : "") + ("`" + ranked[i].input + "` ") + IndexWithInterval(ranked[i].value, ranked[i].ci95) + " (" +
+         RankRangeText(ranked[i].rank) + ")";
+    if (i + 1 >= shown || ranked[i].above_next || !std::isfinite(ranked[i + 1].value)) continue;
+    const double at = ranked[i].separating_n;
+    ties += std::string(ties.empty() ? "" : ", ") + "`" + ranked[i].input + "`/`" + ranked[i + 1].input + "` " +
+            (std::isfinite(at) ? "N = " + RoundedUp(at) : std::string("no N (equal estimates)"));
+  }
+  if (!ties.empty())
+    s += "; not separated at N = " + std::to_string(n) +
+         ", the N at which neighbours would separate if their interval widths shrink as 1/sqrt(N): " + ties;
+  return s;
+}
+
+std::string RankingChangeText(const RankingChange& change) {
+  std::string s = change.holds ? "holds at twice N (no order resolved at N is reversed at 2N)"
+                               : "moved at twice N: the order resolved at N of " + PairsText(change.reversed) +
+                                     " is reversed at 2N";
+  if (!change.resolved.empty()) s += "; resolved at 2N only: " + PairsText(change.resolved);
+  return s;
+}
+
 void Failures(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Requirements and failures");
   NominalTable(x, doc);
@@ -204,6 +253,101 @@ void Spearman(const ReportContext& x, Doc& doc) {
   doc.Table(header, LeftThenRight(header.size()), rows);
 }
 
+namespace {
+
+// The first-order ranking of the RMSE, tied where the intervals overlap.
+void FirstOrderRanking(const ReportContext& x, const SobolSummary& sobol, Doc& doc) {
+  std::vector<std::string> items;
+  for (size_t c = 0; c < x.nc; ++c)
+    items.push_back(x.label(c) + ": " +
+                    RankingText(RankByFirstOrder(sobol.of(x.name(c), kRmseDeg)), x.study.inputs.size(), sobol.base_samples) +
+                    ".");
+  doc.Paragraph("First-order indices S of `rmse_deg` by size (Saltelli 2010's estimate). One input is ranked above "
+                "another only where their 95 % intervals separate; \"rank 2-5\" means that its interval overlaps "
+                "those of inputs that could take any of ranks 2 to 5, so their order is not resolved:");
+  doc.List(items);
+}
+
+// Where the two first-order estimators call for a remark.
+void FirstOrderChecks(const ReportContext& x, const SobolSummary& sobol, Doc& doc) {
+  std::vector<std::string> items;
+  bool any_jansen = false;
+  for (size_t c = 0; c < x.nc; ++c)
+    for (int m : kSobolShown) {
+      const SobolMetricSummary& ix = sobol.of(x.name(c), m);
+      any_jansen = any_jansen || !ix.first_jansen.items.empty();
+      for (const FirstOrderRemark& r : FirstOrderRemarks(ix)) {
+        std::string s = x.label(c) + " `" + MetricName(m) + "`, `" + r.input + "`: Saltelli S = " +
+                        IndexWithInterval(r.saltelli, r.saltelli_ci95) + ", Jansen S = " +
+                        IndexWithInterval(r.jansen, r.jansen_ci95) + ". ";
+        if (r.negative)
+          s += "An interval lies wholly below 0, where no index can be, so it does not cover the true index: at N = " +
+               std::to_string(sobol.base_samples) + " the bootstrap interval understates that estimator's error "
+               "for this input. ";
+        if (r.disagree) s += "The two estimators disagree beyond their intervals. ";
+        items.push_back(s + "This first-order index is not resolved at this N.");
+      }
+    }
+  if (!any_jansen) {
+    doc.Paragraph("This Sobol study's summary.json holds no second (Jansen) first-order estimate: regenerate it to "
+                  "check the first-order indices.");
+    return;
+  }
+  if (items.empty()) {
+    doc.Paragraph("First-order check: no interval lies wholly below 0 and the two estimators' intervals overlap "
+                  "for every input of the metrics above.");
+    return;
+  }
+  doc.Paragraph("First-order check: the indices where an interval lies wholly below 0 or the two estimators' "
+                "intervals do not overlap:");
+  doc.List(items);
+}
+
+// The total indices of the RMSE at N and at 2N (DIR/sobol/double).
+void SobolAtTwiceN(const ReportContext& x, const SobolSummary& sobol, Doc& doc) {
+  if (!x.included.sobol_double) {
+    if (!x.included.sobol_double_refused.empty()) doc.Paragraph(x.included.sobol_double_refused);
+    return;
+  }
+  const StudySummary& twice = *x.included.sobol_double;
+  const SobolSummary& s2 = *twice.sobol;
+  const std::string n = std::to_string(sobol.base_samples), n2 = std::to_string(s2.base_samples);
+  const std::string folder = x.included.sobol_is_own ? "double/" : "sobol/double/";
+  const PerformanceSummary perf = twice.performance.value_or(PerformanceSummary());
+  doc.Paragraph("At twice N: the same study with N = " + n2 + " base samples in `" + folder + "` (its study_hash is this "
+                "study's; " + std::to_string(s2.runs_per_controller) + " runs per controller, " +
+                Sig(perf.wall_s, 3, "n/a") + " s wall on " + std::to_string(perf.threads_per_rank) + " thread(s) x " +
+                std::to_string(perf.ranks) + " rank(s)). With the same mc.seed its first N base rows are those of "
+                "N = " + n + " (the same Sobol points), so the two estimates share half their runs: this checks "
+                "whether twice the samples keep the order, it is not an independent replication. Total indices ST "
+                "of `rmse_deg` and their rank ranges at N and 2N:");
+  std::vector<std::string> header = {"input"};
+  for (size_t c = 0; c < x.nc; ++c)
+    for (const char* what : {" ST at N = ", " ST at 2N = "})
+      header.push_back(x.label(c) + what + (std::string(what).find("2N") != std::string::npos ? n2 : n));
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& input : x.study.inputs) rows.push_back({InputLabel(input)});
+  std::vector<std::string> verdicts;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const std::vector<RankedInput> at_n = RankByTotalIndex(sobol.of(x.name(c), kRmseDeg));
+    const std::vector<RankedInput> at_2n = RankByTotalIndex(s2.of(x.name(c), kRmseDeg));
+    for (size_t i = 0; i < x.study.inputs.size(); ++i)
+      for (const auto* ranking : {&at_n, &at_2n})
+        for (const RankedInput& r : *ranking)
+          if (r.input == x.study.inputs[i].option)
+            rows[i].push_back(IndexWithInterval(r.value, r.ci95) + " (" + RankRangeText(r.rank) + ")");
+    verdicts.push_back(x.label(c) + ": the total-index ranking " + RankingChangeText(CompareRankings(at_n, at_2n)) +
+                       "; the first-order ranking " +
+                       RankingChangeText(CompareRankings(RankByFirstOrder(sobol.of(x.name(c), kRmseDeg)),
+                                                         RankByFirstOrder(s2.of(x.name(c), kRmseDeg)))) +
+                       ".");
+  }
+  doc.Table(header, LeftThenRight(header.size()), rows);
+  doc.List(verdicts);
+}
+
+}  // namespace
+
 void SobolSection(const ReportContext& x, Doc& doc) {
   if (!x.included.sobol) {
     if (x.included.sobol_refused.empty()) return;
@@ -235,8 +379,10 @@ void SobolSection(const ReportContext& x, Doc& doc) {
                 "index ST_i: the share that involves input i, interactions included (Jansen). An ST_i near 0 means "
                 "the input could be fixed at any value of its range without changing the metric's spread; ST_i - S_i "
                 "is the part from interactions. Brackets: 95 % bootstrap intervals over the base rows (" +
-                std::to_string(x.study.mc.bootstrap) + " resamples); estimates a little below 0 are sampling noise "
-                "around 0. Sensor noise: " + noise);
+                std::to_string(x.study.mc.bootstrap) + " resamples). Each first-order index is estimated a second "
+                "time from the same runs, by Jansen's (1999) S_i = 1 - mean_n (f(B)_n - f(A_B^i)_n)^2 / (2 V); the "
+                "remarks below the table name every index where an interval lies wholly below 0 (no index can) or "
+                "the two estimators' intervals do not overlap. Sensor noise: " + noise);
   std::vector<std::string> header = {"input"};
   for (size_t c = 0; c < x.nc; ++c)
     for (int m : kSobolShown) {
@@ -255,7 +401,51 @@ void SobolSection(const ReportContext& x, Doc& doc) {
     rows.push_back(row);
   }
   doc.Table(header, LeftThenRight(header.size()), rows);
+  FirstOrderRanking(x, sobol, doc);
+  FirstOrderChecks(x, sobol, doc);
+  SobolAtTwiceN(x, sobol, doc);
 }
+
+namespace {
+
+// A difference with its sign, "+0.0712".
+std::string Signed(double v, int digits) { return v == 0 ? "0" : (v > 0 ? "+" : "") + Sig(v, digits, "n/a"); }
+
+std::vector<std::string> WorstChangeRow(const std::string& label, const WorstcaseController& a,
+                                        const WorstcaseController& b) {
+  const WorstChange change = CompareWorst(a.worst, b.worst);
+  const bool same = a.inputs.items == b.inputs.items;
+  return {label, Sig(a.worst, 4, "n/a"), std::to_string(a.evaluations), Sig(b.worst, 4, "n/a"),
+          std::to_string(b.evaluations), Signed(change.moved, 3), Signed(change.moved_pct, 2) + " %",
+          std::string(change.holds ? "holds" : "moved") + (same ? " (the same inputs)" : "")};
+}
+
+// The worst case searched again at a larger budget (DIR/worstcase/double).
+void WorstAtLargerBudget(const ReportContext& x, Doc& doc) {
+  if (!x.included.worstcase_double) {
+    if (!x.included.worstcase_double_refused.empty()) doc.Paragraph(x.included.worstcase_double_refused);
+    return;
+  }
+  const WorstcaseSummary &once = *x.included.worstcase, &twice = *x.included.worstcase_double;
+  doc.Paragraph("At a larger budget: the same search in `worstcase/double/` (its study_hash is this study's, the "
+                "same metric and box) with a budget of " + std::to_string(twice.budget) + " evaluations per controller "
+                "against " + std::to_string(once.budget) + " (x" + Sig(static_cast<double>(twice.budget) / once.budget, 3) +
+                "; searched in " + Sig(twice.wall_s, 3, "n/a") + " s). The largest found holds when it moves by at "
+                "most " + Sig(kWorstHoldsPct, 2) + " % (the tolerance within which the polishes are said to agree):");
+  std::vector<std::vector<std::string>> rows;
+  for (size_t c = 0; c < x.nc; ++c) {
+    const WorstcaseController *a = once.find(x.name(c)), *b = twice.find(x.name(c));
+    if (!a || !b) continue;
+    rows.push_back(WorstChangeRow(x.label(c), *a, *b));
+  }
+  const int metric = FindMetric(once.metric);
+  const std::string unit = metric >= 0 ? std::string(" (") + MetricUnit(metric) + ")" : "";
+  doc.Table({"controller", "largest found" + unit, "evaluations", "at the larger budget" + unit, "evaluations",
+             "moved" + unit, "moved %", "holds"},
+            "lrrrrrrl", rows);
+}
+
+}  // namespace
 
 // The worst case of `tra worstcase` (DIR/worstcase) beside the worst sample.
 void WorstCaseSection(const ReportContext& x, Doc& doc) {
@@ -291,6 +481,7 @@ void WorstCaseSection(const ReportContext& x, Doc& doc) {
     if (const WorstcaseController* r = w.find(x.name(c)); r && !r->headline.empty())
       headlines.push_back(x.label(c) + ": " + r->headline + ".");
   if (!headlines.empty()) doc.List(headlines);
+  WorstAtLargerBudget(x, doc);
 }
 
 void ControlAuthority(const ReportContext& x, Doc& doc) {

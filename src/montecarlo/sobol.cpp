@@ -14,8 +14,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // S_i and ST_i of the rows `rows` (indices into the complete rows).
 void Estimate(const std::vector<double>& a, const std::vector<double>& b, const std::vector<std::vector<double>>& ab,
-              const std::vector<std::size_t>& rows, std::vector<double>& first, std::vector<double>& total,
-              double* variance_out = nullptr) {
+              const std::vector<std::size_t>& rows, std::vector<double>& first, std::vector<double>& first_jansen,
+              std::vector<double>& total, double* variance_out = nullptr) {
   const std::size_t k = ab.size();
   const double n = static_cast<double>(rows.size());
   double mean = 0;
@@ -26,15 +26,18 @@ void Estimate(const std::vector<double>& a, const std::vector<double>& b, const 
   v /= 2 * n - 1;
   if (variance_out) *variance_out = v;
   first.assign(k, kNaN);
+  first_jansen.assign(k, kNaN);
   total.assign(k, kNaN);
   if (!(v > 0)) return;
   for (std::size_t i = 0; i < k; ++i) {
-    double s1 = 0, st = 0;
+    double s1 = 0, sj = 0, st = 0;
     for (std::size_t r : rows) {
       s1 += b[r] * (ab[i][r] - a[r]);
+      sj += (b[r] - ab[i][r]) * (b[r] - ab[i][r]);
       st += (a[r] - ab[i][r]) * (a[r] - ab[i][r]);
     }
     first[i] = s1 / n / v;
+    first_jansen[i] = 1 - sj / (2 * n) / v;
     total[i] = st / (2 * n) / v;
   }
 }
@@ -75,12 +78,13 @@ SobolIndices EstimateSobol(const std::vector<double>& f_a, const std::vector<dou
   out.n = rows.size();
   const std::vector<double> none(k, kNaN);
   out.first = out.total = out.first_lo = out.first_hi = out.total_lo = out.total_hi = none;
+  out.first_jansen = out.first_jansen_lo = out.first_jansen_hi = none;
   if (rows.size() < 2) return out;
-  Estimate(f_a, f_b, f_ab, rows, out.first, out.total, &out.variance);
+  Estimate(f_a, f_b, f_ab, rows, out.first, out.first_jansen, out.total, &out.variance);
   if (replicates <= 0) return out;
-  std::vector<std::vector<double>> s1(k), st(k);
+  std::vector<std::vector<double>> s1(k), sj(k), st(k);
   std::vector<std::size_t> resample(rows.size());
-  std::vector<double> first, total;
+  std::vector<double> first, first_jansen, total;
   const std::uint64_t key = Derive(seed, kTagSobolBootstrap);
   for (int b = 0; b < replicates; ++b) {
     const std::uint64_t rkey = Derive(key, static_cast<std::uint64_t>(b));
@@ -88,19 +92,48 @@ SobolIndices EstimateSobol(const std::vector<double>& f_a, const std::vector<dou
       const auto pick = static_cast<std::size_t>(Unit(Derive(rkey, t)) * static_cast<double>(rows.size()));
       resample[t] = rows[std::min(pick, rows.size() - 1)];
     }
-    Estimate(f_a, f_b, f_ab, resample, first, total);
+    Estimate(f_a, f_b, f_ab, resample, first, first_jansen, total);
     for (std::size_t i = 0; i < k; ++i) {
       s1[i].push_back(first[i]);
+      sj[i].push_back(first_jansen[i]);
       st[i].push_back(total[i]);
     }
   }
   for (std::size_t i = 0; i < k; ++i) {
     out.first_lo[i] = Percentile(s1[i], 0.5 * (1 - level));
     out.first_hi[i] = Percentile(s1[i], 0.5 * (1 + level));
+    out.first_jansen_lo[i] = Percentile(sj[i], 0.5 * (1 - level));
+    out.first_jansen_hi[i] = Percentile(sj[i], 0.5 * (1 + level));
     out.total_lo[i] = Percentile(st[i], 0.5 * (1 - level));
     out.total_hi[i] = Percentile(st[i], 0.5 * (1 + level));
   }
   return out;
+}
+
+std::vector<RankRange> RankRanges(const std::vector<double>& lo, const std::vector<double>& hi) {
+  const std::size_t k = lo.size();
+  auto finite = [&](std::size_t i) { return std::isfinite(lo[i]) && std::isfinite(hi[i]); };
+  int count = 0;
+  for (std::size_t i = 0; i < k; ++i) count += finite(i) ? 1 : 0;
+  std::vector<RankRange> ranks(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    if (!finite(i)) continue;
+    int above = 0, below = 0;
+    for (std::size_t j = 0; j < k; ++j) {
+      if (j == i || !finite(j)) continue;
+      above += lo[j] > hi[i] ? 1 : 0;
+      below += hi[j] < lo[i] ? 1 : 0;
+    }
+    ranks[i] = {1 + above, count - below};
+  }
+  return ranks;
+}
+
+double SeparatingSamples(double upper, double upper_lo, double lower, double lower_hi, double n) {
+  const double gap = upper - lower, width = (upper - upper_lo) + (lower_hi - lower);
+  if (!std::isfinite(gap) || !std::isfinite(width) || !(gap > 0)) return std::numeric_limits<double>::infinity();
+  if (upper_lo > lower_hi) return std::min(n, n * (width / gap) * (width / gap));
+  return n * (width / gap) * (width / gap);
 }
 
 }  // namespace tra::montecarlo

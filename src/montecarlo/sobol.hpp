@@ -13,6 +13,8 @@
 //
 // Estimators, with V the variance of the 2N values f(A), f(B):
 //   first order  S_i  = (1/N) sum_n f(B)_n (f(A_B^i)_n - f(A)_n) / V      (Saltelli 2010)
+//   first order  S_i  = 1 - (1/2N) sum_n (f(B)_n - f(A_B^i)_n)^2 / V      (Jansen 1999; a second
+//                estimate from the same runs: f(B) and f(A_B^i) share only input i)
 //   total        ST_i = (1/2N) sum_n (f(A)_n - f(A_B^i)_n)^2 / V          (Jansen 1999)
 // Confidence intervals: percentiles of the estimates over bootstrap
 // resamples of the N base rows (drawn with replacement from a fixed seed).
@@ -43,9 +45,10 @@ struct SobolIndices {
   double variance = 0;        ///< V, of the 2n values f(A), f(B)
   std::vector<double> first, total;                    ///< per input
   std::vector<double> first_lo, first_hi, total_lo, total_hi;  ///< percentile interval at `level`
+  std::vector<double> first_jansen, first_jansen_lo, first_jansen_hi;  ///< Jansen's first order, its interval
 };
 
-/// Estimates S_i and ST_i from f(A), f(B) (n values each) and f(A_B^i)
+/// Estimates S_i (both estimators) and ST_i from f(A), f(B) (n values each) and f(A_B^i)
 /// (k vectors of n values). A base row with a NaN anywhere is dropped.
 /// Indices are NaN if fewer than 2 rows remain or V = 0.
 /// @param replicates bootstrap resamples (0: no intervals, they stay NaN).
@@ -53,5 +56,23 @@ struct SobolIndices {
 SobolIndices EstimateSobol(const std::vector<double>& f_a, const std::vector<double>& f_b,
                            const std::vector<std::vector<double>>& f_ab, int replicates, std::uint64_t seed,
                            double level = 0.95);
+
+/// The ranks an index can take when two indices are ordered only where their
+/// intervals separate (rank 1 is the largest): lo is 1 + the number of indices
+/// whose interval lies wholly above its own, hi is the number of finite
+/// indices less those whose interval lies wholly below. lo == hi: its rank is
+/// resolved; lo < hi: it is tied with the indices whose intervals it overlaps.
+/// An index with a non-finite interval end has {0, 0} and is not counted.
+struct RankRange {
+  int lo = 0, hi = 0;
+};
+std::vector<RankRange> RankRanges(const std::vector<double>& lo, const std::vector<double>& hi);
+
+/// The base samples at which the intervals of two indices, estimated from n
+/// base samples, would separate if each interval's width shrinks as 1/sqrt(N)
+/// around its estimate: n ((upper - upper_lo + lower_hi - lower) / (upper - lower))^2,
+/// at most n when they already separate; +inf when upper <= lower (no N
+/// separates them by this extrapolation) or a value is not finite.
+double SeparatingSamples(double upper, double upper_lo, double lower, double lower_hi, double n);
 
 }  // namespace tra::montecarlo

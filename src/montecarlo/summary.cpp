@@ -6,6 +6,7 @@
 #include "base/errors.hpp"
 #include "base/input_file.hpp"
 #include "montecarlo/json_number.hpp"
+#include "montecarlo/sobol.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -232,14 +233,32 @@ PairSummary ReadPair(const ojson& o) {
   return p;
 }
 
+// The rank range of each input from its interval (RankRanges): [lo, hi], null when not finite.
+ojson RanksJson(const std::vector<std::pair<std::string, Interval>>& ci95) {
+  std::vector<double> lo, hi;
+  for (const auto& [name, ci] : ci95) {
+    lo.push_back(ci.lo);
+    hi.push_back(ci.hi);
+  }
+  const std::vector<RankRange> ranks = RankRanges(lo, hi);
+  ojson o = ojson::object();
+  for (size_t i = 0; i < ci95.size(); ++i)
+    o[ci95[i].first] = ranks[i].lo > 0 ? ojson::array({ranks[i].lo, ranks[i].hi}) : ojson(nullptr);
+  return o;
+}
+
 ojson SobolMetricJson(const SobolMetricSummary& s) {
   ojson o;
   o["n"] = s.n;
   o["variance"] = JsonNumber(s.variance);
   o["first"] = NamedJson(s.first);
   o["first_ci95"] = NamedIntervalsJson(s.first_ci95);
+  o["first_rank"] = RanksJson(s.first_ci95);
+  o["first_jansen"] = NamedJson(s.first_jansen);
+  o["first_jansen_ci95"] = NamedIntervalsJson(s.first_jansen_ci95);
   o["total"] = NamedJson(s.total);
   o["total_ci95"] = NamedIntervalsJson(s.total_ci95);
+  o["total_rank"] = RanksJson(s.total_ci95);
   return o;
 }
 
@@ -250,6 +269,10 @@ void ReadSobolMetric(const ojson& o, SobolMetricSummary& s) {
   s.first_ci95 = ReadNamedIntervals(o.at("first_ci95"));
   s.total = ReadNamed(o.at("total"));
   s.total_ci95 = ReadNamedIntervals(o.at("total_ci95"));
+  if (o.contains("first_jansen")) {
+    s.first_jansen = ReadNamed(o.at("first_jansen"));
+    s.first_jansen_ci95 = ReadNamedIntervals(o.at("first_jansen_ci95"));
+  }
 }
 
 ojson SobolJson(const SobolSummary& s) {
@@ -258,8 +281,10 @@ ojson SobolJson(const SobolSummary& s) {
   o["runs_per_controller"] = s.runs_per_controller;
   o["design"] = s.design;
   o["first_order"] = s.first_order;
+  o["first_order_jansen"] = s.first_order_jansen;
   o["total"] = s.total;
   o["ci95"] = s.ci95;
+  o["ranks"] = s.ranks;
   ojson per;
   for (const auto& [name, metrics] : s.controllers) per[name] = MetricsJson(metrics, SobolMetricJson);
   o["controllers"] = per;
@@ -272,8 +297,10 @@ SobolSummary ReadSobol(const ojson& o) {
   s.runs_per_controller = o.at("runs_per_controller").get<std::uint64_t>();
   s.design = o.at("design").get<std::string>();
   s.first_order = o.at("first_order").get<std::string>();
+  if (o.contains("first_order_jansen")) s.first_order_jansen = o["first_order_jansen"].get<std::string>();
   s.total = o.at("total").get<std::string>();
   s.ci95 = o.at("ci95").get<std::string>();
+  if (o.contains("ranks")) s.ranks = o["ranks"].get<std::string>();
   for (const auto& [name, metrics] : o.at("controllers").items()) {
     s.controllers.emplace_back(name, std::array<SobolMetricSummary, kMetricCount>());
     ReadMetrics(metrics, s.controllers.back().second, ReadSobolMetric);
@@ -323,6 +350,9 @@ double NamedValues::at(const std::string& name) const {
 
 Interval SobolMetricSummary::first_interval(const std::string& input) const { return FindInterval(first_ci95, input); }
 Interval SobolMetricSummary::total_interval(const std::string& input) const { return FindInterval(total_ci95, input); }
+Interval SobolMetricSummary::first_jansen_interval(const std::string& input) const {
+  return FindInterval(first_jansen_ci95, input);
+}
 
 const SobolMetricSummary& SobolSummary::of(const std::string& name, int metric) const {
   for (const auto& [n, metrics] : controllers)

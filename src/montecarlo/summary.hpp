@@ -133,13 +133,18 @@ struct SobolMetricSummary {
   double variance = kNaN;
   NamedValues first, total;
   std::vector<std::pair<std::string, Interval>> first_ci95, total_ci95;
+  /// The second first-order estimate (Jansen 1999), from the same runs; empty
+  /// in a summary.json written before it was recorded.
+  NamedValues first_jansen;
+  std::vector<std::pair<std::string, Interval>> first_jansen_ci95;
   Interval first_interval(const std::string& input) const;
   Interval total_interval(const std::string& input) const;
+  Interval first_jansen_interval(const std::string& input) const;
 };
 
 struct SobolSummary {
   std::uint64_t base_samples = 0, runs_per_controller = 0;
-  std::string design, first_order, total, ci95;  ///< the estimators, as text
+  std::string design, first_order, first_order_jansen, total, ci95, ranks;  ///< the estimators and the ranking rule, as text
   /// Per controller (name, indices per metric).
   std::vector<std::pair<std::string, std::array<SobolMetricSummary, kMetricCount>>> controllers;
   /// The indices of `metric` for controller `name`.

@@ -251,6 +251,7 @@ void WriteWorstcase(const montecarlo::Study& study, const WorstcaseOptions& opti
   j["study_hash"] = montecarlo::StudyHash(study);  // the Monte Carlo report includes the folder only with its study's hash
   j["options"] = ojson::parse(WorstcaseTable().Json(options).dump());
   j["noise_seed"] = study.base.sensor.seed;
+  j["budget"] = EvaluationBudget(options.search, box.dimensions());  // the most evaluations per controller
   ojson per;
   for (size_t c = 0; c < searches.size(); ++c) {
     const Search& r = searches[c];

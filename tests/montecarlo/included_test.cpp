@@ -24,19 +24,87 @@ namespace fs = std::filesystem;
 
 const std::string kOwn = "0123456789abcdef", kOther = "fedcba9876543210";
 
-StudySummary SobolSummaryWithHash(const std::string& hash) {
+StudySummary SobolSummaryWithHash(const std::string& hash, std::uint64_t base_samples = 0) {
   StudySummary s;
   s.title = "a Sobol study";
   s.study_hash = hash;
   s.sobol = SobolSummary();
+  s.sobol->base_samples = base_samples;
+  s.sobol->runs_per_controller = base_samples * 4;
   return s;
 }
 
-std::string WorstcaseJson(const std::string& hash_line) {
-  return "{" + hash_line +
-         "\"metric\": \"rmse_deg\", \"options\": {\"worstcase\": {\"sigma_bound\": 3}}, \"wall_s\": 1.5,"
+std::string WorstcaseJson(const std::string& hash_line, const std::string& budget_line = "",
+                          const std::string& metric = "rmse_deg") {
+  return "{" + hash_line + budget_line + "\"metric\": \"" + metric +
+         "\", \"options\": {\"worstcase\": {\"sigma_bound\": 3}}, \"wall_s\": 1.5,"
          " \"controllers\": {\"pid\": {\"headline\": \"largest found 12 deg\", \"nominal\": 2.5, \"worst\": 12,"
          " \"inputs\": {\"mass.m\": 3.1}, \"evaluations\": 40, \"worst_sample\": null}}}";
+}
+
+// sobol/double is read only as the same study at twice N; worstcase/double
+// only as the same search (metric, box) at a larger budget.
+TEST(IncludedStudies, TheDoubleFoldersAreTheSameStudyAtTwiceTheBudget) {
+  TempDir tmp;
+  StudySummary own;
+  own.study_hash = kOwn;
+  fs::create_directories(tmp / "sobol/double");
+  fs::create_directories(tmp / "worstcase/double");
+  const std::string hash = "\"study_hash\": \"" + kOwn + "\", ";
+  WriteText(tmp / "sobol/summary.json", SummaryText(SobolSummaryWithHash(kOwn, 64)));
+  WriteText(tmp / "sobol/double/summary.json", SummaryText(SobolSummaryWithHash(kOwn, 128)));
+  WriteText(tmp / "worstcase/summary.json", WorstcaseJson(hash, "\"budget\": 100, "));
+  WriteText(tmp / "worstcase/double/summary.json", WorstcaseJson(hash, "\"budget\": 200, "));
+  IncludedStudies in = ReadIncludedStudies(tmp.path(), own);
+  ASSERT_TRUE(in.sobol_double.has_value());
+  EXPECT_EQ(in.sobol_double->sobol->base_samples, 128u);
+  ASSERT_TRUE(in.worstcase_double.has_value());
+  EXPECT_EQ(in.worstcase->budget, 100);
+  EXPECT_EQ(in.worstcase_double->budget, 200);
+  EXPECT_EQ(in.sobol_double_refused + in.worstcase_double_refused, "");
+
+  // Not twice N; not a larger budget.
+  WriteText(tmp / "sobol/double/summary.json", SummaryText(SobolSummaryWithHash(kOwn, 192)));
+  WriteText(tmp / "worstcase/double/summary.json", WorstcaseJson(hash, "\"budget\": 100, "));
+  in = ReadIncludedStudies(tmp.path(), own);
+  EXPECT_FALSE(in.sobol_double || in.worstcase_double);
+  EXPECT_NE(in.sobol_double_refused.find("`sobol/double/` is not reported: it is not the Sobol study at twice N = 64 "
+                                         "base samples (it has 192 base samples); regenerate it with mc.runs = 512."),
+            std::string::npos)
+      << in.sobol_double_refused;
+  EXPECT_NE(in.worstcase_double_refused.find("its evaluation budget (100 per controller) is not larger than that of "
+                                             "`worstcase/` (100)"),
+            std::string::npos)
+      << in.worstcase_double_refused;
+  // Another metric searched.
+  WriteText(tmp / "worstcase/double/summary.json", WorstcaseJson(hash, "\"budget\": 200, ", "effort"));
+  in = ReadIncludedStudies(tmp.path(), own);
+  EXPECT_FALSE(in.worstcase_double);
+  EXPECT_NE(in.worstcase_double_refused.find("it searched another metric or box (effort"), std::string::npos)
+      << in.worstcase_double_refused;
+
+  // Another study's folders, at the right size: refused by their hash.
+  WriteText(tmp / "sobol/double/summary.json", SummaryText(SobolSummaryWithHash(kOther, 128)));
+  WriteText(tmp / "worstcase/double/summary.json",
+            WorstcaseJson("\"study_hash\": \"" + kOther + "\", ", "\"budget\": 200, "));
+  in = ReadIncludedStudies(tmp.path(), own);
+  EXPECT_FALSE(in.sobol_double || in.worstcase_double);
+  for (const std::string& why : {in.sobol_double_refused, in.worstcase_double_refused})
+    EXPECT_NE(why.find("/double/` is not reported: it is the folder of another study (its study_hash " + kOther),
+              std::string::npos)
+        << why;
+
+  // Unfinished; and no double folders: nothing to say.
+  fs::remove(tmp / "sobol/double/summary.json");
+  fs::remove(tmp / "worstcase/double/summary.json");
+  in = ReadIncludedStudies(tmp.path(), own);
+  EXPECT_NE(in.sobol_double_refused.find("holds no summary.json"), std::string::npos);
+  EXPECT_NE(in.worstcase_double_refused.find("holds no summary.json"), std::string::npos);
+  fs::remove_all(tmp / "sobol/double");
+  fs::remove_all(tmp / "worstcase/double");
+  in = ReadIncludedStudies(tmp.path(), own);
+  EXPECT_EQ(in.sobol_double_refused + in.worstcase_double_refused, "");
+  EXPECT_TRUE(in.sobol && in.worstcase);
 }
 
 TEST(IncludedStudies, AFolderIsReadOnlyWhenItCarriesTheStudysHash) {
@@ -159,6 +227,8 @@ TEST(IncludedStudies, TheReportOfAFolderChecksItsSobolStudy) {
   EXPECT_NE(md.find("From the study in `sobol/`"), std::string::npos);
   EXPECT_EQ(md.find("is not reported"), std::string::npos);
 
+  const std::string sobol_saved = tmp / "sobol_saved.json";
+  fs::copy_file(tmp / "mc/sobol/summary.json", sobol_saved);
   fs::copy_file(tmp / "other/summary.json", tmp / "mc/sobol/summary.json", fs::copy_options::overwrite_existing);
   o = report();
   ASSERT_EQ(o.code, 0) << o.err;
@@ -168,6 +238,27 @@ TEST(IncludedStudies, TheReportOfAFolderChecksItsSobolStudy) {
                     other["study_hash"].get<std::string>()),
             std::string::npos)
       << md;
+
+  // The same study at twice N in sobol/double: its total indices at N and 2N and the decision.
+  fs::copy_file(sobol_saved, tmp / "mc/sobol/summary.json", fs::copy_options::overwrite_existing);
+  run(tmp / "mc/sobol/double", {"--mc.sensitivity=sobol", "--mc.runs=32"});
+  o = report();
+  ASSERT_EQ(o.code, 0) << o.err;
+  md = ReadText(tmp / "mc/report.md");
+  EXPECT_NE(md.find("At twice N: the same study with N = 8 base samples in `sobol/double/`"), std::string::npos) << md;
+  EXPECT_NE(md.find("the total-index ranking "), std::string::npos) << md;
+  const auto twice = nlohmann::json::parse(ReadText(tmp / "mc/sobol/double/summary.json"));
+  EXPECT_TRUE(twice["sobol"]["controllers"]["aismc"]["rmse_deg"].contains("first_rank"));
+  EXPECT_TRUE(twice["sobol"]["controllers"]["aismc"]["rmse_deg"].contains("first_jansen_ci95"));
+  // Another study's Sobol study at the right size in sobol/double: refused.
+  run(tmp / "other2", {"--mc.sensitivity=sobol", "--mc.runs=32", "--mass.mu_k=0.06"});
+  fs::copy_file(tmp / "other2/summary.json", tmp / "mc/sobol/double/summary.json", fs::copy_options::overwrite_existing);
+  o = report();
+  ASSERT_EQ(o.code, 0) << o.err;
+  md = ReadText(tmp / "mc/report.md");
+  EXPECT_EQ(md.find("At twice N:"), std::string::npos);
+  EXPECT_NE(md.find("`sobol/double/` is not reported: it is the folder of another study"), std::string::npos) << md;
+  fs::remove_all(tmp / "mc/sobol/double");
 
   WriteText(tmp / "mc/sobol/summary.json", "{\"title\": \"cut off");
   o = report();

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 namespace tra::montecarlo {
 namespace {
@@ -112,7 +113,135 @@ TEST(Rules, InputsRankByTotalIndexWithTheirIntervals) {
   EXPECT_FALSE(r[2].above_next);  // e [0.08, 0.20] overlaps a [0.05, 0.15]
   EXPECT_FALSE(r[4].above_next);
   EXPECT_EQ(r[1].ci95.lo, 0.30);
-  EXPECT_EQ(r[1].total, 0.45);
+  EXPECT_EQ(r[1].value, 0.45);
+  // Rank ranges: b and d tie for ranks 1-2, e and a for 3-4; c is not ranked.
+  EXPECT_EQ(r[0].rank.lo, 1);
+  EXPECT_EQ(r[0].rank.hi, 2);
+  EXPECT_EQ(r[1].rank.lo, 1);
+  EXPECT_EQ(r[1].rank.hi, 2);
+  EXPECT_EQ(r[2].rank.lo, 3);
+  EXPECT_EQ(r[3].rank.hi, 4);
+  EXPECT_EQ(r[4].rank.lo, 0);
+}
+
+// A ranking where a wide interval overlaps two that separate from each other:
+// a [0.50, 0.70], b [0.35, 0.45], c [0.30, 0.65] (estimates 0.6, 0.4, 0.35).
+// By neighbours alone "a > b ~ c" would say a is above c; the rank ranges
+// say a is 1-2, b 2-3, c 1-3: a and c are not separated.
+TEST(Rules, AWideIntervalTiesWithInputsItIsNotNextTo) {
+  SobolMetricSummary ix;
+  ix.n = 1000;
+  const struct {
+    const char* input;
+    double first, lo, hi;
+  } given[] = {{"a", 0.6, 0.50, 0.70}, {"b", 0.4, 0.35, 0.45}, {"c", 0.35, 0.30, 0.65}};
+  for (const auto& g : given) {
+    ix.first.set(g.input, g.first);
+    ix.first_ci95.push_back({g.input, Interval{g.lo, g.hi}});
+  }
+  const std::vector<RankedInput> r = RankByFirstOrder(ix);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].input, "a");
+  EXPECT_TRUE(r[0].above_next);
+  EXPECT_EQ(r[0].rank.lo, 1);
+  EXPECT_EQ(r[0].rank.hi, 2);
+  EXPECT_EQ(r[1].rank.lo, 2);
+  EXPECT_EQ(r[1].rank.hi, 3);
+  EXPECT_EQ(r[2].input, "c");
+  EXPECT_EQ(r[2].rank.lo, 1);
+  EXPECT_EQ(r[2].rank.hi, 3);
+  // b [0.35, 0.45] and c [0.30, 0.65]: widths 0.05 + 0.30 over a gap of 0.05: N = 1000 * 7^2.
+  EXPECT_NEAR(r[1].separating_n, 49000, 1e-6);
+  EXPECT_LE(r[0].separating_n, 1000);
+  EXPECT_TRUE(std::isnan(r[2].separating_n));
+}
+
+std::vector<RankedInput> Ranked(const std::vector<std::tuple<const char*, double, double, double>>& given) {
+  SobolMetricSummary ix;
+  ix.n = 100;
+  for (const auto& [input, value, lo, hi] : given) {
+    ix.total.set(input, value);
+    ix.total_ci95.push_back({input, Interval{lo, hi}});
+  }
+  return RankByTotalIndex(ix);
+}
+
+// At twice N: an order resolved at N and kept by the estimates holds; one
+// whose estimates swap moved; a pair tied at N and resolved at 2N is named.
+TEST(Rules, TheRankingAtTwiceNHoldsOrMoved) {
+  const auto at_n = Ranked({{"a", 0.6, 0.5, 0.7}, {"b", 0.3, 0.2, 0.4}, {"c", 0.25, 0.1, 0.45}});
+  // a above b and c at N (resolved); b, c tied.
+  const auto kept = Ranked({{"a", 0.55, 0.5, 0.6}, {"b", 0.35, 0.3, 0.4}, {"c", 0.2, 0.15, 0.25}});
+  RankingChange change = CompareRankings(at_n, kept);
+  EXPECT_TRUE(change.holds);
+  EXPECT_TRUE(change.reversed.empty());
+  ASSERT_EQ(change.resolved.size(), 1u);
+  EXPECT_EQ(change.resolved[0], std::make_pair(std::string("b"), std::string("c")));
+
+  // Tied pairs may swap without moving the ranking: b and c swap, not resolved at N.
+  const auto swapped_tie = Ranked({{"a", 0.6, 0.5, 0.7}, {"b", 0.25, 0.1, 0.4}, {"c", 0.3, 0.15, 0.45}});
+  EXPECT_TRUE(CompareRankings(at_n, swapped_tie).holds);
+
+  // a was resolved above b; at 2N b's estimate is larger: moved, even though the intervals now overlap.
+  const auto reversed = Ranked({{"a", 0.40, 0.3, 0.5}, {"b", 0.42, 0.35, 0.5}, {"c", 0.2, 0.1, 0.3}});
+  change = CompareRankings(at_n, reversed);
+  EXPECT_FALSE(change.holds);
+  ASSERT_EQ(change.reversed.size(), 1u);
+  EXPECT_EQ(change.reversed[0], std::make_pair(std::string("a"), std::string("b")));
+
+  // An input without a finite interval at 2N is left out of the comparison.
+  const auto missing = Ranked({{"a", kNaN, kNaN, kNaN}, {"b", 0.3, 0.2, 0.4}, {"c", 0.25, 0.1, 0.45}});
+  EXPECT_TRUE(CompareRankings(at_n, missing).holds);
+}
+
+// The remarks on first-order indices: an interval wholly below 0, or the two
+// estimators' intervals apart; none without the second estimator.
+TEST(Rules, FirstOrderRemarksNameANegativeIndexAndADisagreement) {
+  SobolMetricSummary ix;
+  const struct {
+    const char* input;
+    double s, s_lo, s_hi, j, j_lo, j_hi;
+  } given[] = {{"fine", 0.2, 0.1, 0.3, 0.22, 0.12, 0.32},
+               {"noise", -0.01, -0.05, 0.03, 0.0, -0.02, 0.02},
+               {"negative", -0.05, -0.1, -0.002, 0.01, -0.03, 0.05},
+               {"apart", 0.3, 0.25, 0.35, 0.1, 0.05, 0.2}};
+  for (const auto& g : given) {
+    ix.first.set(g.input, g.s);
+    ix.first_ci95.push_back({g.input, Interval{g.s_lo, g.s_hi}});
+  }
+  EXPECT_TRUE(FirstOrderRemarks(ix).empty());
+  for (const auto& g : given) {
+    ix.first_jansen.set(g.input, g.j);
+    ix.first_jansen_ci95.push_back({g.input, Interval{g.j_lo, g.j_hi}});
+  }
+  const std::vector<FirstOrderRemark> r = FirstOrderRemarks(ix);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].input, "negative");
+  EXPECT_TRUE(r[0].negative);
+  EXPECT_FALSE(r[0].disagree);
+  EXPECT_EQ(r[0].saltelli, -0.05);
+  EXPECT_EQ(r[0].jansen, 0.01);
+  EXPECT_EQ(r[1].input, "apart");
+  EXPECT_FALSE(r[1].negative);
+  EXPECT_TRUE(r[1].disagree);
+  EXPECT_EQ(r[1].jansen_ci95.hi, 0.2);
+}
+
+// The largest value found at the larger budget: the move in the metric's unit
+// and in %, holding within 1 %.
+TEST(Rules, TheWorstCaseAtTwiceTheBudgetHoldsWithinOnePercent) {
+  WorstChange c = CompareWorst(50.0, 50.4);
+  EXPECT_NEAR(c.moved, 0.4, 1e-12);
+  EXPECT_NEAR(c.moved_pct, 0.8, 1e-12);
+  EXPECT_TRUE(c.holds);
+  c = CompareWorst(50.0, 49.4);  // a smaller value found (the search is not monotone in its budget)
+  EXPECT_NEAR(c.moved_pct, -1.2, 1e-12);
+  EXPECT_FALSE(c.holds);
+  c = CompareWorst(50.0, 51.0);
+  EXPECT_NEAR(c.moved_pct, 2.0, 1e-12);
+  EXPECT_FALSE(c.holds);
+  EXPECT_TRUE(CompareWorst(50.0, 50.5).holds);  // exactly 1 %
+  EXPECT_FALSE(CompareWorst(50.0, kNaN).holds);
 }
 
 }  // namespace

@@ -76,6 +76,89 @@ TEST(SobolTest, IshigamiIndicesLieInTheirBootstrapIntervals) {
   }
 }
 
+// The second first-order estimator (Jansen 1999) on the same runs: it finds the
+// closed-form S_i within its interval and within 0.04 at N = 2048, where a
+// wrong factor (1/N in place of 1/2N gives 2 S_i - 1) or a lost "1 -" fails.
+TEST(SobolTest, JansenFirstOrderFindsTheIshigamiValues) {
+  const Exact e = IshigamiExact();
+  const SobolIndices ix = IshigamiIndices(2048, 300);
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_NEAR(ix.first_jansen[i], e.s[i], 0.04);
+    EXPECT_LE(ix.first_jansen_lo[i], e.s[i]);
+    EXPECT_GE(ix.first_jansen_hi[i], e.s[i]);
+    EXPECT_LT(ix.first_jansen_hi[i] - ix.first_jansen_lo[i], 0.15);
+    // Both first-order estimates of the same runs overlap.
+    EXPECT_LE(ix.first_lo[i], ix.first_jansen_hi[i]);
+    EXPECT_LE(ix.first_jansen_lo[i], ix.first_hi[i]);
+  }
+  EXPECT_NEAR(e.s[2], 0.0, 1e-15);  // x3 acts only through its interaction with x1
+}
+
+// f = x1 + 2 x2^2 on (0, 1)^3 does not depend on x3: S3 = ST3 = 0 exactly.
+// V1 = 1/12, V2 = 4 (1/5 - 1/9) = 16/45, V = V1 + V2; S1 = V1 / V, S2 = V2 / V.
+TEST(SobolTest, BothFirstOrderEstimatorsFindAKnownZeroIndex) {
+  const std::uint64_t n = 2048;
+  const Sampler sampler(Sampling::kSobol, 5, n * 5, 3, Design::kSaltelli);
+  auto f = [](const double* u) { return u[0] + 2 * u[1] * u[1]; };
+  std::vector<double> f_a(n), f_b(n);
+  std::vector<std::vector<double>> f_ab(3, std::vector<double>(n));
+  double u[3];
+  for (std::uint64_t b = 0; b < n; ++b) {
+    sampler.Point(b * 5, u);
+    f_a[b] = f(u);
+    sampler.Point(b * 5 + 1, u);
+    f_b[b] = f(u);
+    for (int i = 0; i < 3; ++i) {
+      sampler.Point(b * 5 + 2 + i, u);
+      f_ab[i][b] = f(u);
+    }
+  }
+  const SobolIndices ix = EstimateSobol(f_a, f_b, f_ab, 300, 7);
+  const double v1 = 1.0 / 12, v2 = 16.0 / 45, v = v1 + v2;
+  EXPECT_NEAR(ix.first[0], v1 / v, 0.03);
+  EXPECT_NEAR(ix.first_jansen[0], v1 / v, 0.03);
+  EXPECT_NEAR(ix.first[1], v2 / v, 0.03);
+  EXPECT_NEAR(ix.first_jansen[1], v2 / v, 0.03);
+  // x3: f(A_B^3) = f(A), so Saltelli's S3 and ST3 are 0 exactly; Jansen's S3 is near 0 within its interval.
+  EXPECT_EQ(ix.first[2], 0.0);
+  EXPECT_EQ(ix.total[2], 0.0);
+  EXPECT_LE(ix.first_jansen_lo[2], 0.0);
+  EXPECT_GE(ix.first_jansen_hi[2], 0.0);
+  EXPECT_LT(std::fabs(ix.first_jansen[2]), 0.03);
+}
+
+// Rank ranges: an index is above another only where the intervals separate.
+TEST(SobolTest, RankRangesCountOnlySeparatedIntervals) {
+  // a [0.5, 0.7], b [0.3, 0.55], c [0.05, 0.2], d NaN, e [0.1, 0.15]
+  const std::vector<double> lo = {0.5, 0.3, 0.05, NAN, 0.1}, hi = {0.7, 0.55, 0.2, NAN, 0.15};
+  const std::vector<RankRange> r = RankRanges(lo, hi);
+  ASSERT_EQ(r.size(), 5u);
+  EXPECT_EQ(r[0].lo, 1);  // nothing wholly above a; c, e wholly below: 4 - 2
+  EXPECT_EQ(r[0].hi, 2);
+  EXPECT_EQ(r[1].lo, 1);
+  EXPECT_EQ(r[1].hi, 2);
+  EXPECT_EQ(r[2].lo, 3);  // a, b above c; nothing below
+  EXPECT_EQ(r[2].hi, 4);
+  EXPECT_EQ(r[3].lo, 0);  // not ranked
+  EXPECT_EQ(r[4].lo, 3);
+  EXPECT_EQ(r[4].hi, 4);
+}
+
+// The N at which two intervals would separate: at that N, with both
+// half-widths scaled by sqrt(n / N), the lower end of the upper one meets
+// the upper end of the lower one.
+TEST(SobolTest, SeparatingSamplesIsWhereTheScaledIntervalsTouch) {
+  const double n = 1000, upper = 0.6, upper_lo = 0.4, lower = 0.3, lower_hi = 0.5;
+  const double at = SeparatingSamples(upper, upper_lo, lower, lower_hi, n);
+  const double scale = std::sqrt(n / at);
+  EXPECT_NEAR(upper - (upper - upper_lo) * scale, lower + (lower_hi - lower) * scale, 1e-12);
+  EXPECT_NEAR(at, n * (0.4 / 0.3) * (0.4 / 0.3), 1e-9);
+  EXPECT_LE(SeparatingSamples(0.6, 0.55, 0.3, 0.5, n), n);  // already separate
+  EXPECT_TRUE(std::isinf(SeparatingSamples(0.3, 0.2, 0.3, 0.4, n)));  // equal estimates
+  EXPECT_TRUE(std::isinf(SeparatingSamples(NAN, 0.2, 0.3, 0.4, n)));
+}
+
 // Quadrupling N halves the intervals (1 / sqrt(N)), within sampling noise.
 TEST(SobolTest, IntervalsShrinkLikeOneOverSqrtN) {
   const SobolIndices small = IshigamiIndices(512, 300), large = IshigamiIndices(2048, 300);

@@ -151,6 +151,42 @@ TEST(WorstcaseTest, TheMonteCarloReportShowsTheWorstCase) {
   const std::string report = Read(dir + "/mc/report.md");
   EXPECT_NE(report.find("## Worst case"), std::string::npos);
   EXPECT_NE(report.find("normal and lognormal ones within 2.5 sigma), by NLopt's GN_DIRECT_L"), std::string::npos) << report.substr(report.find("## Worst case"), 600);
+  // The budget recorded: 1 centre + 2^2 vertices + 8 design + 10 global + 8 polishes x 0 + 8 check + 0.
+  EXPECT_EQ(nlohmann::json::parse(Read(dir + "/mc/worstcase/summary.json"))["budget"].get<long>(), 31);
+
+  // The same search at a larger budget in worstcase/double: the report shows how far the largest found moved.
+  const std::vector<std::string> twice = {"worstcase", dir + "/study.ini", "--out", dir + "/mc/worstcase/double",
+                                          "--sim.t_end=0.1", "--worstcase.global_evals=20", "--worstcase.local_evals=0",
+                                          "--worstcase.design_points=16", "--worstcase.check_points=16",
+                                          "--worstcase.sigma_bound=2.5"};
+  o = Tra(twice);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto once_json = nlohmann::json::parse(Read(dir + "/mc/worstcase/summary.json"));
+  const auto twice_json = nlohmann::json::parse(Read(dir + "/mc/worstcase/double/summary.json"));
+  EXPECT_EQ(twice_json["budget"].get<long>(), 57);  // 1 + 4 + 16 + 20 + 16
+  o = Tra({"montecarlo", "--report", dir + "/mc", "--no-figures"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  std::string md = Read(dir + "/mc/report.md");
+  EXPECT_NE(md.find("with a budget of 57 evaluations per controller against 31 (x1.84"), std::string::npos) << md;
+  const double a = once_json["controllers"]["pid"]["worst"].get<double>();
+  const double b = twice_json["controllers"]["pid"]["worst"].get<double>();
+  const std::string verdict = std::fabs(b - a) <= 0.01 * std::fabs(a) ? "holds" : "moved";
+  EXPECT_NE(md.find("| " + std::to_string(twice_json["controllers"]["pid"]["evaluations"].get<long>()) + " |"),
+            std::string::npos);
+  EXPECT_NE(md.find("% | " + verdict), std::string::npos) << md.substr(md.find("At a larger budget"), 800);
+  EXPECT_NE(md.find("**Worst case found**"), std::string::npos);
+
+  // A search at the same budget is refused as the larger one, the report still made.
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/mc/worstcase/double", "--sim.t_end=0.1",
+           "--worstcase.global_evals=10", "--worstcase.local_evals=0", "--worstcase.design_points=8",
+           "--worstcase.check_points=8", "--worstcase.sigma_bound=2.5"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = Tra({"montecarlo", "--report", dir + "/mc", "--no-figures"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  md = Read(dir + "/mc/report.md");
+  EXPECT_EQ(md.find("At a larger budget"), std::string::npos);
+  EXPECT_NE(md.find("`worstcase/double/` is not reported: its evaluation budget (31 per controller) is not larger"),
+            std::string::npos);
   std::filesystem::remove_all(dir);
 }
 
