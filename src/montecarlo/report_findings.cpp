@@ -123,7 +123,8 @@ std::string WorstCaseFinding(const ReportContext& x) {
     s += std::string(c ? "; " : "") + x.label(c) + " " + Sig(a->worst, 4, "n/a") + " in " +
          std::to_string(a->evaluations) + " evaluations, " + Sig(b->worst, 4, "n/a") + " in " +
          std::to_string(b->evaluations) + " at the larger budget (moved " + Sig(change.moved, 3, "n/a") + ", " +
-         Sig(change.moved_pct, 2, "n/a") + " %: " + (change.holds ? "holds" : "moved") + ")";
+         Sig(change.moved_pct, 2, "n/a") + " %: " + (change.holds ? "holds" : "moved") +
+         (a->inputs.items == b->inputs.items ? ", at the same inputs" : "") + ")";
   }
   return s + "; budgets " + std::to_string(once.budget) + " and " + std::to_string(twice.budget) +
          " evaluations per controller; \"holds\": within " + Sig(kWorstHoldsPct, 2) + " % (see *Worst case*).";

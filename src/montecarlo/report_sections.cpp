@@ -268,8 +268,9 @@ void FirstOrderRanking(const ReportContext& x, const SobolSummary& sobol, Doc& d
   doc.List(items);
 }
 
-// Where the two first-order estimators call for a remark.
-void FirstOrderChecks(const ReportContext& x, const SobolSummary& sobol, Doc& doc) {
+// Where the two first-order estimators call for a remark (`at`: "" for the
+// Sobol study reported, " at 2N" for its double).
+void FirstOrderChecks(const ReportContext& x, const SobolSummary& sobol, Doc& doc, const std::string& at = "") {
   std::vector<std::string> items;
   bool any_jansen = false;
   for (size_t c = 0; c < x.nc; ++c)
@@ -294,13 +295,31 @@ void FirstOrderChecks(const ReportContext& x, const SobolSummary& sobol, Doc& do
     return;
   }
   if (items.empty()) {
-    doc.Paragraph("First-order check: no interval lies wholly below 0 and the two estimators' intervals overlap "
-                  "for every input of the metrics above.");
+    doc.Paragraph("First-order check" + at + " (N = " + std::to_string(sobol.base_samples) +
+                  "): no interval lies wholly below 0 and the two estimators' intervals overlap for every input of "
+                  "the metrics above.");
     return;
   }
-  doc.Paragraph("First-order check: the indices where an interval lies wholly below 0 or the two estimators' "
-                "intervals do not overlap:");
+  doc.Paragraph("First-order check" + at + " (N = " + std::to_string(sobol.base_samples) +
+                "): the indices where an interval lies wholly below 0 or the two estimators' intervals do not "
+                "overlap:");
   doc.List(items);
+}
+
+// The median over inputs and controllers of the width of ST's interval of the RMSE at N over that at 2N.
+double MedianNarrowing(const ReportContext& x, const SobolSummary& at_n, const SobolSummary& at_2n) {
+  std::vector<double> ratios;
+  for (size_t c = 0; c < x.nc; ++c)
+    for (const auto& input : x.study.inputs) {
+      const Interval a = at_n.of(x.name(c), kRmseDeg).total_interval(input.option);
+      const Interval b = at_2n.of(x.name(c), kRmseDeg).total_interval(input.option);
+      const double r = (a.hi - a.lo) / (b.hi - b.lo);
+      if (std::isfinite(r)) ratios.push_back(r);
+    }
+  if (ratios.empty()) return kNaN;
+  std::sort(ratios.begin(), ratios.end());
+  const size_t m = ratios.size() / 2;
+  return ratios.size() % 2 ? ratios[m] : 0.5 * (ratios[m - 1] + ratios[m]);
 }
 
 // The total indices of the RMSE at N and at 2N (DIR/sobol/double).
@@ -344,6 +363,11 @@ void SobolAtTwiceN(const ReportContext& x, const SobolSummary& sobol, Doc& doc) 
   }
   doc.Table(header, LeftThenRight(header.size()), rows);
   doc.List(verdicts);
+  const double narrowing = MedianNarrowing(x, sobol, s2);
+  doc.Paragraph("The 95 % intervals of ST of `rmse_deg` at 2N are narrower than at N by a median factor of " +
+                Sig(narrowing, 3, "n/a") + " over the inputs and controllers (1/sqrt(N) predicts " +
+                Sig(std::sqrt(2.0), 3) + "), the extrapolation behind the N at which two inputs would separate.");
+  FirstOrderChecks(x, s2, doc, " at 2N");
 }
 
 }  // namespace
