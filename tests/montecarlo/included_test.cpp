@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "base/errors.hpp"
@@ -250,6 +252,23 @@ TEST(IncludedStudies, TheReportOfAFolderChecksItsSobolStudy) {
   const auto twice = nlohmann::json::parse(ReadText(tmp / "mc/sobol/double/summary.json"));
   EXPECT_TRUE(twice["sobol"]["controllers"]["aismc"]["rmse_deg"].contains("first_rank"));
   EXPECT_TRUE(twice["sobol"]["controllers"]["aismc"]["rmse_deg"].contains("first_jansen_ci95"));
+  // The median narrowing of ST's intervals of the RMSE, recomputed from both summary.json files.
+  const auto once = nlohmann::json::parse(ReadText(tmp / "mc/sobol/summary.json"));
+  std::vector<double> ratios;
+  for (const char* c : {"pid", "aismc"})
+    for (const char* input : {"mass.m", "plant.l"}) {
+      const auto& a = once["sobol"]["controllers"][c]["rmse_deg"]["total_ci95"][input];
+      const auto& b = twice["sobol"]["controllers"][c]["rmse_deg"]["total_ci95"][input];
+      const double r = (a[1].get<double>() - a[0].get<double>()) / (b[1].get<double>() - b[0].get<double>());
+      if (std::isfinite(r)) ratios.push_back(r);  // an interval of width 0 at both N has no ratio
+    }
+  ASSERT_FALSE(ratios.empty());
+  std::sort(ratios.begin(), ratios.end());
+  const size_t m = ratios.size() / 2;
+  const double median = ratios.size() % 2 ? ratios[m] : 0.5 * (ratios[m - 1] + ratios[m]);
+  const std::string factor = "by a median factor of ";
+  ASSERT_NE(md.find(factor), std::string::npos);
+  EXPECT_NEAR(std::stod(md.substr(md.find(factor) + factor.size())), median, 0.005 * median);
   // Another study's Sobol study at the right size in sobol/double: refused.
   run(tmp / "other2", {"--mc.sensitivity=sobol", "--mc.runs=32", "--mass.mu_k=0.06"});
   fs::copy_file(tmp / "other2/summary.json", tmp / "mc/sobol/double/summary.json", fs::copy_options::overwrite_existing);

@@ -33,23 +33,28 @@ Exact IshigamiExact() {
   return {{v1 / v, v2 / v, 0}, {(v1 + v13) / v, v2 / v, v13 / v}};
 }
 
-SobolIndices IshigamiIndices(std::uint64_t n, int replicates) {
-  const Sampler sampler(Sampling::kSobol, 17, n * 5, 3, Design::kSaltelli);
+// The indices of f of 3 inputs on (0, 1)^3 from the Saltelli design with n
+// base samples (Sobol points keyed by `seed`).
+template <class F>
+SobolIndices DesignIndices(F f, std::uint64_t n, int replicates, std::uint64_t seed, std::uint64_t bootstrap_seed) {
+  const Sampler sampler(Sampling::kSobol, seed, n * 5, 3, Design::kSaltelli);
   std::vector<double> f_a(n), f_b(n);
   std::vector<std::vector<double>> f_ab(3, std::vector<double>(n));
   double u[3];
   for (std::uint64_t b = 0; b < n; ++b) {
     sampler.Point(b * 5, u);
-    f_a[b] = Ishigami(u);
+    f_a[b] = f(u);
     sampler.Point(b * 5 + 1, u);
-    f_b[b] = Ishigami(u);
+    f_b[b] = f(u);
     for (int i = 0; i < 3; ++i) {
       sampler.Point(b * 5 + 2 + i, u);
-      f_ab[i][b] = Ishigami(u);
+      f_ab[i][b] = f(u);
     }
   }
-  return EstimateSobol(f_a, f_b, f_ab, replicates, 99);
+  return EstimateSobol(f_a, f_b, f_ab, replicates, bootstrap_seed);
 }
+
+SobolIndices IshigamiIndices(std::uint64_t n, int replicates) { return DesignIndices(Ishigami, n, replicates, 17, 99); }
 
 TEST(SobolTest, ExactIshigamiValues) {
   const Exact e = IshigamiExact();
@@ -98,23 +103,8 @@ TEST(SobolTest, JansenFirstOrderFindsTheIshigamiValues) {
 // f = x1 + 2 x2^2 on (0, 1)^3 does not depend on x3: S3 = ST3 = 0 exactly.
 // V1 = 1/12, V2 = 4 (1/5 - 1/9) = 16/45, V = V1 + V2; S1 = V1 / V, S2 = V2 / V.
 TEST(SobolTest, BothFirstOrderEstimatorsFindAKnownZeroIndex) {
-  const std::uint64_t n = 2048;
-  const Sampler sampler(Sampling::kSobol, 5, n * 5, 3, Design::kSaltelli);
   auto f = [](const double* u) { return u[0] + 2 * u[1] * u[1]; };
-  std::vector<double> f_a(n), f_b(n);
-  std::vector<std::vector<double>> f_ab(3, std::vector<double>(n));
-  double u[3];
-  for (std::uint64_t b = 0; b < n; ++b) {
-    sampler.Point(b * 5, u);
-    f_a[b] = f(u);
-    sampler.Point(b * 5 + 1, u);
-    f_b[b] = f(u);
-    for (int i = 0; i < 3; ++i) {
-      sampler.Point(b * 5 + 2 + i, u);
-      f_ab[i][b] = f(u);
-    }
-  }
-  const SobolIndices ix = EstimateSobol(f_a, f_b, f_ab, 300, 7);
+  const SobolIndices ix = DesignIndices(f, 2048, 300, 5, 7);
   const double v1 = 1.0 / 12, v2 = 16.0 / 45, v = v1 + v2;
   EXPECT_NEAR(ix.first[0], v1 / v, 0.03);
   EXPECT_NEAR(ix.first_jansen[0], v1 / v, 0.03);
