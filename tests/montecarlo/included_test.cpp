@@ -96,6 +96,23 @@ TEST(IncludedStudies, TheDoubleFoldersAreTheSameStudyAtTwiceTheBudget) {
               std::string::npos)
         << why;
 
+  // A study that is its own Sobol study: its double is DIR/double.
+  {
+    const std::string own_dir = tmp / "own";
+    const StudySummary sobol_own = SobolSummaryWithHash(kOwn, 64);
+    fs::create_directories(own_dir + "/double");
+    WriteText(own_dir + "/double/summary.json", SummaryText(SobolSummaryWithHash(kOwn, 128)));
+    IncludedStudies mine = ReadIncludedStudies(own_dir, sobol_own);
+    EXPECT_TRUE(mine.sobol_is_own);
+    ASSERT_TRUE(mine.sobol_double.has_value());
+    EXPECT_EQ(mine.sobol_double->sobol->base_samples, 128u);
+    WriteText(own_dir + "/double/summary.json", SummaryText(SobolSummaryWithHash(kOwn, 64)));
+    mine = ReadIncludedStudies(own_dir, sobol_own);
+    EXPECT_FALSE(mine.sobol_double);
+    EXPECT_EQ(mine.sobol_double_refused.rfind("`double/` is not reported: it is not the Sobol study at twice N = 64", 0), 0u)
+        << mine.sobol_double_refused;
+  }
+
   // Unfinished; and no double folders: nothing to say.
   fs::remove(tmp / "sobol/double/summary.json");
   fs::remove(tmp / "worstcase/double/summary.json");
