@@ -65,6 +65,7 @@ set(TRA_SLOW_TESTS
     CheckpointTest.ResumedRunEqualsTheUninterruptedOne
     CheckpointTest.AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult
     CheckpointTest.SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint
+    CheckpointTest.SigkillDuringASweepLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint
   paper/figures_test.cpp
     Figures.EveryFigureIsDrawnByGnuplot
   paper/reproduce_test.cpp

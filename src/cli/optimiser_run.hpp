@@ -1,17 +1,34 @@
-// What the command line of `tra optimize` and `tra pareto` asks of a run:
+// What the command line of `tra optimize` and `tra pareto` asks of a run and says of it in --help:
 // the folder, the figures, --resume or --discard-checkpoint, the stop request (signals and
 // --interrupt-after, agreed over the ranks) and the writing rank.
 #pragma once
 
 #include <ostream>
+#include <string>
 
+#include "base/number.hpp"
 #include "cli/command_line.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/ranks.hpp"
+#include "optimize/checkpoint.hpp"
 #include "optimize/commands.hpp"
 #include "parallel/comm.hpp"
 
 namespace tra::cli {
+
+/// The lines of the --help of tra optimize and tra pareto on their progress,
+/// interruption and checkpoint (Progress::Auto, CommandCheckpoint).
+inline std::string RunHelp() {
+  return "Progress goes to stderr: on a terminal one line redrawn in place, otherwise (a pipe, a log)\n"
+         "a line every 5 s (TRA_PROGRESS_INTERVAL_S changes it). SIGINT or SIGTERM stops after the\n"
+         "evaluation in progress and saves every evaluation in DIR/checkpoint.json; the same command\n"
+         "with --resume goes on to exactly the result of an uninterrupted run. The checkpoint is also\n"
+         "saved every " + std::to_string(optimize::kCheckpointEvaluations) + " evaluations or " +
+         FormatDouble(optimize::kCheckpointSeconds) +
+         " s while the run goes on, so a SIGKILL loses at most that.\n"
+         "A damaged or edited checkpoint is refused by its checksum, and so is a run without --resume\n"
+         "into a folder with a checkpoint, unless --discard-checkpoint removes it.\n";
+}
 
 /// The run of --out DIR; its progress line goes to `err`.
 /// @throws UsageError if --out is missing or --interrupt-after is not an integer >= 1.

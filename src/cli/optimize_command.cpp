@@ -44,13 +44,7 @@ const char* kUsage =
     "evaluation), best.ini (scenario 1 with the best gains: `tra simulate best.ini` reproduces its\n"
     "first-seed run), best_<name>.ini for every scenario, optimize.ini and scenarios/ (the\n"
     "resolved set-up: `tra optimize DIR/optimize.ini --evaluate DIR/best.ini` prints J bit for bit),\n"
-    "convergence.png/.svg and trajectories_<name>.png/.svg (start against optimised).\n"
-    "A progress line goes to stderr when it is a terminal. SIGINT or SIGTERM stops after the\n"
-    "evaluation in progress and saves every evaluation in DIR/checkpoint.json; the same command\n"
-    "with --resume goes on to exactly the result of an uninterrupted run. The checkpoint is also\n"
-    "saved every 100 evaluations or 30 s while the run goes on, so a SIGKILL loses at most that.\n"
-    "A damaged or edited checkpoint is refused by its checksum, and so is a run without --resume\n"
-    "into a folder with a checkpoint, unless --discard-checkpoint removes it.\n";
+    "convergence.png/.svg and trajectories_<name>.png/.svg (start against optimised).\n";
 
 po::options_description Flags() {
   po::options_description flags("optimize options");
@@ -82,7 +76,7 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
   Invocation inv = ParseArgs(args, flags, {&model, &optimize});
   if (inv.Has("help")) {
-    out << kUsage << "\n" << Visible("optimize options", flags) << "\n"
+    out << kUsage << RunHelp() << "\n" << Visible("optimize options", flags) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";

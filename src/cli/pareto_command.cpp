@@ -31,8 +31,7 @@ const char* kUsage =
     "\n"
     "Writes into DIR: front.csv (every point), pareto.json (the points, the study's gains, the\n"
     "comparison at equal effort), pareto.png/.svg (both fronts, the study's gains marked) and\n"
-    "README.md (the report: with --optimized, also the results of earlier tra optimize runs).\n"
-    "A progress line goes to stderr when it is a terminal.\n";
+    "README.md (the report: with --optimized, also the results of earlier tra optimize runs).\n";
 
 po::options_description Flags() {
   po::options_description flags("pareto options");
@@ -53,7 +52,7 @@ po::options_description Flags() {
       "remove the checkpoint.json of an interrupted sweep in --out DIR and start afresh (without it, or "
       "--resume, a run into a folder with a checkpoint is refused)")(
       "interrupt-after", po::value<std::string>()->value_name("N"),
-      "testing: stop as if interrupted once N evaluations of a front are done")(
+      "testing: stop as if interrupted once N evaluations of the sweep (all its fronts) are done")(
       "no-figures", po::bool_switch(), "skip the figure (gnuplot is then not needed)")(
       "gnuplot", po::value<std::string>()->default_value("gnuplot")->value_name("PROGRAM"),
       "the gnuplot program, looked up on PATH");
@@ -70,7 +69,7 @@ int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::
   config::TableGroup<ParetoOptions> pareto_group(ParetoTable(), pareto);
   Invocation inv = ParseArgs(args, flags, {&model, &optimize, &pareto_group});
   if (inv.Has("help")) {
-    out << kUsage << "\n" << Visible("pareto options", flags) << "\n"
+    out << kUsage << RunHelp() << "\n" << Visible("pareto options", flags) << "\n"
         << Describe("Pareto options (also INI keys: [pareto] key = value)", ParetoTable()) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"

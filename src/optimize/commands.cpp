@@ -308,18 +308,15 @@ ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, 
   readme.command = report.command;
   readme.regenerate = report.regenerate;
   PrepareFolder(run);
-  const CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume,
-                                     run.discard_checkpoint, run.writes);
+  CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume, run.discard_checkpoint,
+                               run.writes);
   ParetoCommandResult r;
   r.dir = run.dir;
   r.figures = run.figures;
   std::ostringstream sink;
-  r.result = RunParetoStudy(study, ProgressStream(run, sink), run.stop,
-                            [&checkpoint](const std::string& controller) { return checkpoint.AnswersOf(controller); });
+  r.result = RunParetoStudy(study, ProgressStream(run, sink), run.stop, &checkpoint);
   if (r.result.interrupted) {
-    Histories fronts;
-    for (const auto& f : r.result.fronts) fronts.emplace_back(ControllerName(f.controller), &f.history);
-    r.interruption = checkpoint.Interrupted(r.result.interrupted, fronts);
+    r.interruption = checkpoint.Interrupted(r.result.interrupted, FrontHistories(r.result.fronts));
     return r;
   }
   if (!run.writes) return r;

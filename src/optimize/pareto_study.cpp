@@ -41,21 +41,33 @@ std::string ParetoFingerprint(const ParetoStudy& study) {
   return text;
 }
 
-ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop,
-                            const FrontAnswers& answers) {
+Histories FrontHistories(const std::vector<ParetoFront>& fronts) {
+  Histories runs;
+  for (const auto& f : fronts) runs.emplace_back(ControllerName(f.controller), &f.history);
+  return runs;
+}
+
+ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop, CommandCheckpoint* checkpoint) {
   const int threads = ResolveThreads(static_cast<int>(study.setup.options.threads));
   ParetoResult result;
   for (auto& problem : study.problems) {
-    Progress progress(err, Progress::Auto(err), std::string("tra pareto ") + ControllerName(problem.controller), 0,
-                      "evaluations");
-    ProgressFn on_eval;
-    if (progress.enabled())
-      on_eval = [&progress](const std::vector<Evaluation>& h, long best) {
+    const std::string name = ControllerName(problem.controller);
+    Progress progress(err, Progress::Auto(err), "tra pareto " + name, 0, "evaluations");
+    // The finished fronts' histories, then this front's (the driver's, as it grows).
+    Histories runs = FrontHistories(result.fronts);
+    runs.emplace_back(name, nullptr);
+    const ProgressFn on_eval = [&progress, &runs, checkpoint](const std::vector<Evaluation>& h, long best) {
+      if (progress.enabled())
         progress.Update(h.size(), h.back().phase + ", best J " + Significant(h[static_cast<size_t>(best)].J, 7));
-      };
+      if (!checkpoint) return;
+      runs.back().second = &h;
+      checkpoint->Periodic(runs);
+    };
     DriverHooks hooks;
-    hooks.stop = stop;
-    if (answers) hooks.answers = answers(ControllerName(problem.controller));
+    long done = 0;  // the finished fronts' evaluations: `stop` counts those of the sweep
+    for (const auto& f : result.fronts) done += static_cast<long>(f.history.size());
+    if (stop) hooks.stop = [&stop, done](long evaluations) { return stop(done + evaluations); };
+    if (checkpoint) hooks.answers = checkpoint->AnswersOf(name);
     result.fronts.push_back(
         TraceFront(std::move(problem), study.setup.options, study.pareto, threads, on_eval, {}, hooks));
     if (result.fronts.back().interrupted) {

@@ -3,8 +3,6 @@
 // the files written from them (front.csv, pareto.json, pareto.png/.svg, README.md).
 #pragma once
 
-#include <functional>
-#include <map>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -12,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "optimize/checkpoint.hpp"
 #include "optimize/crosscheck.hpp"
 #include "optimize/pareto.hpp"
 #include "optimize/readme.hpp"
@@ -47,13 +46,17 @@ struct ParetoResult {
   nlohmann::json json;                  ///< pareto.json
 };
 
-/// The answers of a checkpoint per front (the controller's name), or null.
-using FrontAnswers = std::function<const Answers*(const std::string& controller)>;
+/// The evaluation histories of the fronts traced so far, by controller name (for a checkpoint).
+Histories FrontHistories(const std::vector<ParetoFront>& fronts);
 
-/// Traces every front (progress on `err` when it is a terminal).
+/// Traces every front (progress on `err`: see Progress::Auto), asking `stop`
+/// after each evaluation with the evaluations of the sweep so far. With a
+/// `checkpoint`, each front's evaluations found in it are answered from it
+/// (--resume), and after every evaluation it is offered the histories of the
+/// finished fronts and of the front in progress (CommandCheckpoint::Periodic).
 /// @throws StartFailure if the study's gains fail.
 ParetoResult RunParetoStudy(ParetoStudy& study, std::ostream& err, StopFn stop = {},
-                            const FrontAnswers& answers = {});
+                            CommandCheckpoint* checkpoint = nullptr);
 
 /// Every point of each front checked against CVODE on n of its training
 /// samples (optimize.crosscheck), into result.crosschecks and pareto.json's

@@ -14,13 +14,16 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "../montecarlo/helpers.hpp"
+#include "montecarlo/run.hpp"
 #include "support/timing_fields.hpp"
 
 namespace tra::optimize {
@@ -33,6 +36,14 @@ std::vector<std::string> OptimizeArgs(const std::string& out, std::vector<std::s
   std::vector<std::string> args = {"optimize",           "--sim.t_end=0.3",         "--optimize.seeds=2",
                                    "--optimize.params=k1,k2", std::string("--optimize.max_evals=") + max_evals, "--optimize.validate=false",
                                    "--no-figures",       "--out",                   out};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+std::vector<std::string> ParetoArgs(const std::string& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args = {"pareto", "--sim.t_end=0.5", "--optimize.seeds=1", "--pareto.points=3",
+                                   "--pareto.max_evals=8", "--pareto.anchor_max_evals=8",
+                                   "--optimize.params=kP,kD,k1,k2", "--no-figures", "--out", out};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -82,11 +93,13 @@ std::map<std::string, std::string> FolderContents(const std::string& dir) {
 // One hexadecimal digit of an evaluation's samples in checkpoint.json changed
 // (a damaged or edited checkpoint): --resume refuses it, naming the file and
 // leaving the folder as it was; the intact checkpoint resumes to the result
-// of an uninterrupted run.
-TEST(CheckpointTest, AnEditedCheckpointIsRefusedByItsChecksum) {
-  TempDir tmp;
+// of an uninterrupted run. `args(dir, extra)` is the command; `stop`
+// interrupts it; `results` are files it writes.
+void ExpectAnEditedCheckpointIsRefused(
+    const TempDir& tmp, const std::function<std::vector<std::string>(const std::string&, std::vector<std::string>)>& args,
+    const std::string& stop, const std::vector<std::string>& results) {
   const std::string dir = tmp / "part";
-  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--interrupt-after=4"})).code, 130);
+  ASSERT_EQ(Tra(args(dir, {stop})).code, 130);
   const std::string path = dir + "/checkpoint.json";
   const std::string intact = ReadText(path);
   const size_t at = intact.find("\"samples\": \"");
@@ -98,17 +111,31 @@ TEST(CheckpointTest, AnEditedCheckpointIsRefusedByItsChecksum) {
   WriteText(path, edited);
   const auto before = FolderContents(dir);
 
-  const Outcome refused = Tra(OptimizeArgs(dir, {"--resume"}));
+  const Outcome refused = Tra(args(dir, {"--resume"}));
   EXPECT_EQ(refused.code, 2) << refused.err;
   EXPECT_NE(refused.err.find(path + " does not match its checksum"), std::string::npos) << refused.err;
   EXPECT_EQ(FolderContents(dir), before) << "a refused --resume changed the folder";
 
   WriteText(path, intact);
-  ASSERT_EQ(Tra(OptimizeArgs(dir, {"--resume"})).code, 0);
-  const Outcome whole = Tra(OptimizeArgs(tmp / "whole"));
+  ASSERT_EQ(Tra(args(dir, {"--resume"})).code, 0);
+  const Outcome whole = Tra(args(tmp / "whole", {}));
   ASSERT_EQ(whole.code, 0) << whole.err;
-  EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
-  EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
+  for (const std::string& file : results)
+    EXPECT_EQ(ReadText(tmp / ("whole/" + file)), ReadText(dir + "/" + file)) << file;
+}
+
+TEST(CheckpointTest, AnEditedCheckpointIsRefusedByItsChecksum) {
+  TempDir tmp;
+  ExpectAnEditedCheckpointIsRefused(
+      tmp, [](const std::string& dir, std::vector<std::string> extra) { return OptimizeArgs(dir, extra); },
+      "--interrupt-after=4", {"history.csv", "best.ini"});
+}
+
+TEST(CheckpointTest, AnEditedSweepCheckpointIsRefusedByItsChecksum) {
+  TempDir tmp;
+  ExpectAnEditedCheckpointIsRefused(
+      tmp, [](const std::string& dir, std::vector<std::string> extra) { return ParetoArgs(dir, extra); },
+      "--interrupt-after=12", {"front.csv"});
 }
 
 // A checkpoint without a checksum (an earlier version's, or not tra's) is
@@ -164,19 +191,13 @@ TEST(CheckpointTest, AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
 }
 
-std::vector<std::string> ParetoArgs(const std::string& out, std::vector<std::string> extra = {}) {
-  std::vector<std::string> args = {"pareto", "--sim.t_end=0.5", "--optimize.seeds=1", "--pareto.points=3",
-                                   "--pareto.max_evals=8", "--pareto.anchor_max_evals=8",
-                                   "--optimize.params=kP,kD,k1,k2", "--no-figures", "--out", out};
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
-}
-
 // tra pareto the same way: stopped after 12 evaluations of its first front,
 // the checkpoint holds them per controller (the two controllers have the same
-// number of gains here, so answers of one must not reach the other), and
-// --resume ends with the pareto.json (timing aside) and front.csv of an
-// uninterrupted sweep; another sweep's checkpoint and an optimisation's are refused.
+// number of gains here, so answers of one must not reach the other); resumed
+// and stopped again in the second front (--interrupt-after counts the sweep's
+// evaluations: the first front's 33 and 7 of the second), then --resume ends with the
+// pareto.json (timing aside) and front.csv of an uninterrupted sweep; another
+// sweep's checkpoint and an optimisation's are refused.
 TEST(CheckpointTest, AResumedParetoSweepEqualsTheUninterruptedOne) {
   TempDir tmp;
   const Outcome whole = Tra(ParetoArgs(tmp / "whole"));
@@ -194,6 +215,10 @@ TEST(CheckpointTest, AResumedParetoSweepEqualsTheUninterruptedOne) {
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find("--resume: the study differs from the one"), std::string::npos) << other.err;
 
+  const Outcome again = Tra(ParetoArgs(tmp / "part", {"--interrupt-after=40", "--resume"}));
+  EXPECT_EQ(again.code, 130) << again.err;
+  EXPECT_NE(again.err.find("interrupted by signal 2: 40 evaluations of 2 front(s) saved"), std::string::npos)
+      << again.err;
   const Outcome resumed = Tra(ParetoArgs(tmp / "part", {"--optimize.threads=1", "--resume"}));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   auto without_timing = [](const std::string& path) {
@@ -333,6 +358,113 @@ TEST(CheckpointTest, SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint) {
   EXPECT_EQ(ReadText(tmp / "whole/history.csv"), ReadText(dir + "/history.csv"));
   EXPECT_EQ(ReadText(tmp / "whole/best.ini"), ReadText(dir + "/best.ini"));
   EXPECT_EQ(JsonWithoutTiming(tmp / "whole/result.json"), JsonWithoutTiming(dir + "/result.json"));
+}
+
+}  // namespace
+}  // namespace tra::optimize
+
+namespace tra::optimize {
+namespace {
+
+// The runs ("pid", "aismc") DIR/checkpoint.json holds, in sweep order, each
+// with its evaluations and the last evaluation index; empty while there is
+// none (or it cannot be read).
+struct SavedRun {
+  std::string name;
+  long evaluations = 0, last = -1;
+};
+std::vector<SavedRun> CheckpointedRuns(const std::string& dir) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadText(dir + "/checkpoint.json"));
+    std::vector<SavedRun> runs;
+    for (const auto& r : j.at("runs")) {
+      SavedRun run{r.at("name").get<std::string>(), static_cast<long>(r.at("evaluations").size()), -1};
+      for (const auto& e : r.at("evaluations")) run.last = std::max(run.last, e.at("index").get<long>());
+      runs.push_back(run);
+    }
+    return runs;
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// The rows of front.csv of one controller.
+std::string FrontRows(const std::string& csv, const std::string& controller) {
+  std::istringstream in(csv);
+  std::string rows, line;
+  while (std::getline(in, line))
+    if (line.rfind(controller + ",", 0) == 0) rows += line + "\n";
+  return rows;
+}
+
+// A running sweep saves its checkpoint every kCheckpointEvaluations
+// evaluations over all its fronts: here the first front takes 91, so the
+// first save holds it whole and the start of the second. Killed by SIGKILL
+// (no handler runs) after that save, --resume ends with the front.csv and
+// pareto.json (timing aside) of an uninterrupted sweep. That the resumed run
+// takes its evaluations from the checkpoint, of both fronts, is seen by
+// swapping the samples of two early evaluations of each front in a copy (its
+// checksum made anew): both fronts of the copy then differ.
+TEST(CheckpointTest, SigkillDuringASweepLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint) {
+  TempDir tmp;
+  auto command = [&](const std::string& dir, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"pareto", "--sim.t_end=3", "--optimize.seeds=2", "--optimize.threads=1",
+                                     "--pareto.points=3", "--pareto.max_evals=20", "--pareto.anchor_max_evals=25",
+                                     "--optimize.params=kP,kD,k1,k2", "--no-figures", "--out", dir};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const std::string dir = tmp / "cut";
+  std::vector<std::string> argv = command(dir, {});
+  argv.insert(argv.begin(), TRA_EXECUTABLE);
+  const pid_t pid = Spawn(argv, {}, tmp / "out.txt", tmp / "err.txt");
+  ASSERT_GT(pid, 0);
+  std::vector<SavedRun> saved;
+  for (int i = 0; i < 4000 && saved.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    saved = CheckpointedRuns(dir);
+  }
+  ::kill(pid, SIGKILL);
+  const int code = Wait(pid);
+  ASSERT_FALSE(saved.empty()) << "no periodic checkpoint while the sweep ran";
+  ASSERT_EQ(code, 128 + SIGKILL) << "the sweep finished before the signal arrived: make it longer";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/pareto.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/front.csv"));
+  saved = CheckpointedRuns(dir);
+  ASSERT_EQ(saved.size(), 2u) << "the checkpoint holds the finished front and the one in progress";
+  EXPECT_EQ(saved[0].name, "pid");
+  EXPECT_EQ(saved[0].last, 90) << "the first front is saved whole";
+  EXPECT_EQ(saved[1].name, "aismc");
+  EXPECT_GE(saved[0].last + 1 + saved[1].last + 1, kCheckpointEvaluations) << "the periodic checkpoint came too early";
+  ASSERT_GE(saved[1].evaluations, 3);
+
+  // The copy with swapped answers.
+  const std::string poisoned = tmp / "poisoned";
+  std::filesystem::copy(dir, poisoned);
+  nlohmann::json j = nlohmann::json::parse(ReadText(poisoned + "/checkpoint.json"));
+  for (auto& run : j["runs"]) {
+    auto& e = run["evaluations"];
+    std::swap(e[1]["samples"], e[2]["samples"]);  // the first two after the start
+  }
+  j.erase("checksum");
+  const std::string content = j.dump(1);
+  j["checksum"] = tra::montecarlo::Hex64(tra::montecarlo::Fnv1a(content.data(), content.size()));
+  WriteText(poisoned + "/checkpoint.json", j.dump(1) + "\n");
+
+  const Outcome resumed = Tra(command(dir, {"--resume"}));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
+  ASSERT_EQ(Tra(command(tmp / "whole", {})).code, 0);
+  const std::string whole = ReadText(tmp / "whole/front.csv");
+  EXPECT_EQ(whole, ReadText(dir + "/front.csv"));
+  EXPECT_EQ(JsonWithoutTiming(tmp / "whole/pareto.json"), JsonWithoutTiming(dir + "/pareto.json"));
+
+  const Outcome swapped = Tra(command(poisoned, {"--resume"}));
+  ASSERT_EQ(swapped.code, 0) << swapped.err;
+  const std::string changed = ReadText(poisoned + "/front.csv");
+  for (const char* controller : {"pid", "aismc"})
+    EXPECT_NE(FrontRows(whole, controller), FrontRows(changed, controller))
+        << "the " << controller << " front was not answered from the checkpoint";
 }
 
 }  // namespace
