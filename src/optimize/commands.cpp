@@ -247,7 +247,7 @@ std::string ParetoCommandResult::FullReport() const {
   std::ostringstream out;
   for (const auto& f : result.fronts) {
     out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
-        << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE "
+        << " evaluations in " << Significant(f.wall_s, 4) << " s" << ResumedNote(f.answered) << "; study gains: RMSE "
         << Significant(RadToDeg(f.start_set.rmse_rad), 4) << " deg, effort " << Significant(f.start_set.effort, 6)
         << ", TV(u) " << Significant(f.start_set.tv_u, 5) << "\n";
     for (const auto& p : f.points)

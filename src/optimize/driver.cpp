@@ -273,6 +273,7 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
     if (answers_)
       if (const auto it = answers_->find(GainBits(x)); it != answers_->end()) known = &it->second;
     e = known ? objective_.Assemble(x, *known) : objective_.Evaluate(x);
+    answered_ += known != nullptr;
     compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     ++computed_;
     cache_.emplace(x, e.samples);

@@ -133,6 +133,8 @@ class Driver {
   double Elapsed() const;
   /// Simulated (not cached) evaluations, and the seconds spent in them.
   long computed() const { return computed_; }
+  /// Of those, the ones answered from a checkpoint (DriverHooks::answers), not simulated by this run.
+  long answered() const { return answered_; }
   double compute_seconds() const { return compute_seconds_; }
 
  private:
@@ -146,7 +148,7 @@ class Driver {
   std::vector<Evaluation> history_;
   std::map<std::vector<double>, std::vector<SampleOutcome>> cache_;
   std::chrono::steady_clock::time_point t0_;
-  long computed_ = 0;
+  long computed_ = 0, answered_ = 0;
   double compute_seconds_ = 0;
 };
 

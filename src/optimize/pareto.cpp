@@ -126,6 +126,7 @@ class Tracer {
     front_.wall_s = driver_.Elapsed();
     front_.evaluations = static_cast<long>(driver_.history().size());
     front_.computed = driver_.computed();
+    front_.answered = driver_.answered();
   }
 
  private:
@@ -210,6 +211,12 @@ class Tracer {
 };
 
 }  // namespace
+
+std::string ResumedNote(long answered) {
+  if (answered == 0) return "";
+  return "; " + std::to_string(answered) + " of them answered from the checkpoint of the interrupted sweep: the time is "
+         "this run's alone";
+}
 
 void SeedRange(const Problem& problem, const Evaluation& e, double& lo, double& hi) {
   lo = HUGE_VAL;

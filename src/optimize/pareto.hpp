@@ -44,6 +44,7 @@ struct ParetoFront {
   ScenarioSummary start_set{};
   double wall_s = 0;
   long evaluations = 0, computed = 0;
+  long answered = 0;  ///< of `computed`, those answered from a checkpoint (--resume): wall_s is this run's alone
   int threads = 1;
   std::string algorithm, unconstrained_algorithm;
   bool tv = false;  ///< the front trades RMSE against the mean TV(u) (pareto.trade = tv_u), not the mean effort
@@ -63,6 +64,10 @@ struct ParetoFront {
 /// The least and the largest over the noise seeds of the mean RMSE [rad] of
 /// the samples with that seed (ParetoPoint::rmse_seed_lo/hi); NaN if one failed.
 void SeedRange(const Problem& problem, const Evaluation& e, double& lo, double& hi);
+
+/// "" for a front traced whole by this run; else "; N of them answered from the checkpoint
+/// of the interrupted sweep: the time is this run's alone", beside a front's wall time.
+std::string ResumedNote(long answered);
 
 /// Traces the front of problem.controller. The objective is the mean RMSE over
 /// the set (normalised by the start's: normalize = set), the user's constraints

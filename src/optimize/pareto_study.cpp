@@ -109,6 +109,7 @@ void WriteParetoOutputs(const ParetoResult& result, const std::string& dir, bool
   if (figures) DrawParetoFigure(result.fronts, dir, gnuplot);
   readme.pareto = result.json.get<ParetoDoc>();
   readme.figures = figures;
+  for (const auto& f : result.fronts) readme.answered.push_back(f.answered);
   WriteFileAtomically(dir + "/README.md", OptimisationReadme(readme));
 }
 

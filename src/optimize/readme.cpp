@@ -9,6 +9,7 @@
 #include "model/params.hpp"
 #include "optimize/convergence.hpp"
 #include "optimize/findings.hpp"
+#include "optimize/pareto.hpp"
 #include "optimize/problem.hpp"
 
 namespace tra::optimize {
@@ -477,9 +478,9 @@ void OptimisedGains(const ReadmeInputs& in, std::ostringstream& md) {
 }
 
 // One front's table: the paper's gains, then every point of the sweep.
-void FrontTable(const FrontDoc& f, std::ostringstream& md, bool tv) {
+void FrontTable(const FrontDoc& f, long answered, std::ostringstream& md, bool tv) {
   md << "### " << Label(f.controller) << " (" << f.evaluations << " evaluations, " << Sig(f.wall_time_s, 3) << " s on "
-     << f.threads << " threads)\n\n";
+     << f.threads << " threads" << ResumedNote(answered) << ")\n\n";
   std::vector<std::vector<std::string>> rows;
   rows.push_back({"paper", "—", Sig(f.start_rmse_deg, 4), "", Sig(f.start_effort, 6), Sig(f.start_tv_u, 4),
                   GainsText(f.start_gains), ""});
@@ -518,7 +519,8 @@ void FrontSection(const ReadmeInputs& in, std::ostringstream& md) {
   }
   md << "\n\n";
   if (in.figures) md << (tv ? "![RMSE against TV(u)](pareto.png)\n\n" : "![RMSE against effort](pareto.png)\n\n");
-  for (const auto& f : p.fronts) FrontTable(f, md, tv);
+  for (size_t k = 0; k < p.fronts.size(); ++k)
+    FrontTable(p.fronts[k], k < in.answered.size() ? in.answered[k] : 0, md, tv);
   if (!p.equal.empty() && p.Front("pid") && p.Front("aismc")) {
     md << (tv ? "### At equal TV(u) (linear interpolation along each front)\n\n"
               : "### At equal effort (linear interpolation along each front)\n\n");

@@ -27,6 +27,8 @@ struct ReadmeInputs {
   /// CompareHeldOut of those folders: every gain set against the first, run by run (none without --heldout).
   std::optional<HeldOutComparison> heldout_paired;
   bool figures = true;
+  /// Per front of `pareto`, the evaluations answered from the checkpoint of an interrupted sweep (--resume).
+  std::vector<long> answered;
 };
 
 std::string OptimisationReadme(const ReadmeInputs& in);

@@ -219,8 +219,23 @@ TEST(CheckpointTest, AResumedParetoSweepEqualsTheUninterruptedOne) {
   EXPECT_EQ(again.code, 130) << again.err;
   EXPECT_NE(again.err.find("interrupted by signal 2: 40 evaluations of 2 front(s) saved"), std::string::npos)
       << again.err;
+  // Every evaluation saved but the start (simulated anew) is answered from the checkpoint, and the
+  // report says so beside the front's time, which is that of the resumed run alone.
+  std::map<std::string, size_t> saved;
+  const nlohmann::json checkpoint = nlohmann::json::parse(ReadText(tmp / "part/checkpoint.json"));
+  for (const auto& r : checkpoint.at("runs"))
+    saved[r.at("name").get<std::string>()] = r.at("evaluations").size();
+  ASSERT_EQ(saved.size(), 2u);
   const Outcome resumed = Tra(ParetoArgs(tmp / "part", {"--optimize.threads=1", "--resume"}));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
+  for (const auto& [name, evaluations] : saved) {
+    const std::string note = "; " + std::to_string(evaluations - 1) +
+                             " of them answered from the checkpoint of the interrupted sweep: the time is this run's alone";
+    EXPECT_NE(resumed.out.find(name + ": 4 points, 33 evaluations in "), std::string::npos) << resumed.out;
+    EXPECT_NE(resumed.out.find(note + "; study gains"), std::string::npos) << name << "\n" << resumed.out;
+    EXPECT_NE(ReadText(tmp / "part/README.md").find(" threads" + note + ")"), std::string::npos) << name;
+  }
+  EXPECT_EQ(whole.out.find("answered"), std::string::npos) << whole.out;
   auto without_timing = [](const std::string& path) {
     nlohmann::json j = nlohmann::json::parse(ReadText(path));
     for (auto& f : j["fronts"]) {
