@@ -318,17 +318,43 @@ TEST(CheckpointTest, AFreshSweepDoesNotDiscardACheckpointSilently) {
 namespace tra::optimize {
 namespace {
 
-// The last evaluation index DIR/checkpoint.json holds, or -1 while there is
+// The runs ("optimize"; "pid", "aismc") DIR/checkpoint.json holds, in sweep order, each
+// with its evaluations and the last evaluation index; empty while there is
 // none (or it cannot be read).
-long LastCheckpointedIndex(const std::string& dir) {
+struct SavedRun {
+  std::string name;
+  long evaluations = 0, last = -1;
+};
+std::vector<SavedRun> CheckpointedRuns(const std::string& dir) {
   try {
     const nlohmann::json j = nlohmann::json::parse(ReadText(dir + "/checkpoint.json"));
-    long last = -1;
-    for (const auto& e : j.at("runs").at(0).at("evaluations")) last = std::max(last, e.at("index").get<long>());
-    return last;
+    std::vector<SavedRun> runs;
+    for (const auto& r : j.at("runs")) {
+      SavedRun run{r.at("name").get<std::string>(), static_cast<long>(r.at("evaluations").size()), -1};
+      for (const auto& e : r.at("evaluations")) run.last = std::max(run.last, e.at("index").get<long>());
+      runs.push_back(run);
+    }
+    return runs;
   } catch (const std::exception&) {
-    return -1;
+    return {};
   }
+}
+
+// Runs `tra ARGS` as a child process writing into `dir` and kills it by
+// SIGKILL (no handler runs) as soon as a checkpoint can be read there: the
+// runs of that checkpoint (empty if none came) and the child's exit code.
+std::pair<std::vector<SavedRun>, int> KillAfterThePeriodicCheckpoint(const TempDir& tmp, std::vector<std::string> args,
+                                                                     const std::string& dir) {
+  args.insert(args.begin(), TRA_EXECUTABLE);
+  const pid_t pid = Spawn(args, {}, tmp / "out.txt", tmp / "err.txt");
+  if (pid <= 0) return {{}, -1};
+  std::vector<SavedRun> saved;
+  for (int i = 0; i < 4000 && saved.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    saved = CheckpointedRuns(dir);
+  }
+  ::kill(pid, SIGKILL);
+  return {saved, Wait(pid)};
 }
 
 // A running optimisation saves its checkpoint every kCheckpointEvaluations
@@ -350,21 +376,13 @@ TEST(CheckpointTest, SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint) {
     return args;
   };
   const std::string dir = tmp / "cut";
-  std::vector<std::string> argv = command(dir, {});
-  argv.insert(argv.begin(), TRA_EXECUTABLE);
-  const pid_t pid = Spawn(argv, {}, tmp / "out.txt", tmp / "err.txt");
-  ASSERT_GT(pid, 0);
-  long saved = -1;
-  for (int i = 0; i < 4000 && saved < 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    saved = LastCheckpointedIndex(dir);
-  }
-  ::kill(pid, SIGKILL);
-  const int code = Wait(pid);
-  ASSERT_GE(saved, 0) << "no periodic checkpoint while the optimisation ran";
+  const auto [saved, code] = KillAfterThePeriodicCheckpoint(tmp, command(dir, {}), dir);
+  ASSERT_FALSE(saved.empty()) << "no periodic checkpoint while the optimisation ran";
   ASSERT_EQ(code, 128 + SIGKILL) << "the optimisation finished before the signal arrived: make it longer";
   EXPECT_FALSE(std::filesystem::exists(dir + "/result.json"));
-  EXPECT_GE(LastCheckpointedIndex(dir), kCheckpointEvaluations - 1) << "the periodic checkpoint came too early";
+  const auto runs = CheckpointedRuns(dir);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_GE(runs[0].last, kCheckpointEvaluations - 1) << "the periodic checkpoint came too early";
 
   const Outcome resumed = Tra(command(dir, {"--resume"}));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
@@ -380,28 +398,6 @@ TEST(CheckpointTest, SigkillLosesOnlyTheEvaluationsSinceThePeriodicCheckpoint) {
 
 namespace tra::optimize {
 namespace {
-
-// The runs ("pid", "aismc") DIR/checkpoint.json holds, in sweep order, each
-// with its evaluations and the last evaluation index; empty while there is
-// none (or it cannot be read).
-struct SavedRun {
-  std::string name;
-  long evaluations = 0, last = -1;
-};
-std::vector<SavedRun> CheckpointedRuns(const std::string& dir) {
-  try {
-    const nlohmann::json j = nlohmann::json::parse(ReadText(dir + "/checkpoint.json"));
-    std::vector<SavedRun> runs;
-    for (const auto& r : j.at("runs")) {
-      SavedRun run{r.at("name").get<std::string>(), static_cast<long>(r.at("evaluations").size()), -1};
-      for (const auto& e : r.at("evaluations")) run.last = std::max(run.last, e.at("index").get<long>());
-      runs.push_back(run);
-    }
-    return runs;
-  } catch (const std::exception&) {
-    return {};
-  }
-}
 
 // The rows of front.csv of one controller.
 std::string FrontRows(const std::string& csv, const std::string& controller) {
@@ -430,22 +426,12 @@ TEST(CheckpointTest, SigkillDuringASweepLosesOnlyTheEvaluationsSinceThePeriodicC
     return args;
   };
   const std::string dir = tmp / "cut";
-  std::vector<std::string> argv = command(dir, {});
-  argv.insert(argv.begin(), TRA_EXECUTABLE);
-  const pid_t pid = Spawn(argv, {}, tmp / "out.txt", tmp / "err.txt");
-  ASSERT_GT(pid, 0);
-  std::vector<SavedRun> saved;
-  for (int i = 0; i < 4000 && saved.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    saved = CheckpointedRuns(dir);
-  }
-  ::kill(pid, SIGKILL);
-  const int code = Wait(pid);
-  ASSERT_FALSE(saved.empty()) << "no periodic checkpoint while the sweep ran";
+  const auto [first, code] = KillAfterThePeriodicCheckpoint(tmp, command(dir, {}), dir);
+  ASSERT_FALSE(first.empty()) << "no periodic checkpoint while the sweep ran";
   ASSERT_EQ(code, 128 + SIGKILL) << "the sweep finished before the signal arrived: make it longer";
   EXPECT_FALSE(std::filesystem::exists(dir + "/pareto.json"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/front.csv"));
-  saved = CheckpointedRuns(dir);
+  const std::vector<SavedRun> saved = CheckpointedRuns(dir);
   ASSERT_EQ(saved.size(), 2u) << "the checkpoint holds the finished front and the one in progress";
   EXPECT_EQ(saved[0].name, "pid");
   EXPECT_EQ(saved[0].last, 90) << "the first front is saved whole";
