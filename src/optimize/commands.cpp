@@ -247,7 +247,7 @@ std::string ParetoCommandResult::FullReport() const {
   std::ostringstream out;
   for (const auto& f : result.fronts) {
     out << "tra pareto: " << ControllerName(f.controller) << ": " << f.points.size() << " points, " << f.evaluations
-        << " evaluations in " << Significant(f.wall_s, 4) << " s; study gains: RMSE "
+        << " evaluations in " << Significant(f.wall_s, 4) << " s" << ResumedNote(f.answered) << "; study gains: RMSE "
         << Significant(RadToDeg(f.start_set.rmse_rad), 4) << " deg, effort " << Significant(f.start_set.effort, 6)
         << ", TV(u) " << Significant(f.start_set.tv_u, 5) << "\n";
     for (const auto& p : f.points)
@@ -306,18 +306,15 @@ ParetoCommandResult RunParetoCommand(ParetoStudy& study, const CommandRun& run, 
   readme.command = report.command;
   readme.regenerate = report.regenerate;
   PrepareFolder(run);
-  const CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume,
-                                     run.discard_checkpoint, run.writes);
+  CommandCheckpoint checkpoint("tra pareto", run.dir, ParetoFingerprint(study), run.resume, run.discard_checkpoint,
+                               run.writes);
   ParetoCommandResult r;
   r.dir = run.dir;
   r.figures = run.figures;
   std::ostringstream sink;
-  r.result = RunParetoStudy(study, ProgressStream(run, sink), run.stop,
-                            [&checkpoint](const std::string& controller) { return checkpoint.AnswersOf(controller); });
+  r.result = RunParetoStudy(study, ProgressStream(run, sink), run.stop, &checkpoint);
   if (r.result.interrupted) {
-    Histories fronts;
-    for (const auto& f : r.result.fronts) fronts.emplace_back(ControllerName(f.controller), &f.history);
-    r.interruption = checkpoint.Interrupted(r.result.interrupted, fronts);
+    r.interruption = checkpoint.Interrupted(r.result.interrupted, FrontHistories(r.result.fronts));
     return r;
   }
   if (!run.writes) return r;

@@ -28,6 +28,8 @@ struct ReadmeInputs {
   /// gains picked is stated on it. None: the report says that the improvement is measured where it was chosen.
   std::optional<HeldOutSet> confirmation;
   bool figures = true;
+  /// Per front of `pareto`, the evaluations answered from the checkpoint of an interrupted sweep (--resume).
+  std::vector<long> answered;
 };
 
 std::string OptimisationReadme(const ReadmeInputs& in);
