@@ -8,6 +8,8 @@
 # worstcase/double: every phase with a budget doubled; the 256 vertices are
 # all evaluated already), then the report, which reads all of them and says
 # whether the Sobol ranking and the worst case hold at twice the budget.
+# sobol/double/runs.csv (16 MB) is not committed: the report reads only that
+# study's summary.json.
 set -e
 TRA=${TRA:-build/src/tra}
 OUT=reports/robustness

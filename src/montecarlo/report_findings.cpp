@@ -66,19 +66,22 @@ void PairedFindings(const ReportContext& x, std::vector<std::string>& findings) 
   }
 }
 
+// Spearman's view of which input goes with the RMSE: with a Sobol study a second view beside the total
+// indices (the Sobol finding says why the two may differ), without one the only view, and said to be so.
 std::string InfluenceFinding(const ReportContext& x) {
-  const MostInfluential& mi = *x.summary.most_influential;
   const auto& inputs = x.study.inputs;
-  std::string s = "The input that matters most for the RMSE is " +
-                  InputLabel(inputs[static_cast<size_t>(x.influential)]) + " (Spearman rho " + Sig(mi.rho, 3, "n/a") +
-                  " for the " + LabelOf(mi.controller) + ")";
+  std::string s = x.included.sobol
+                      ? "A second view, by Spearman's rank correlation with the RMSE (monotone association of one "
+                        "input alone; why it can rank differently: above), is strongest "
+                      : "By Spearman's rank correlation with the RMSE (monotone association of one input alone; "
+                        "no Sobol study is included, so interactions and non-monotone effects are not measured), "
+                        "the RMSE goes most with ";
   for (size_t c = 0; c < x.nc; ++c) {
     const int best_i = StrongestInput(x.study, x.of(c), kRmseDeg);
-    if (best_i >= 0) {
-      const UncertainInput& best = inputs[static_cast<size_t>(best_i)];
-      s += std::string(c ? "; " : ": ") + "for the " + x.label(c) + " it is " + InputLabel(best) + " (rho " +
-           Sig(x.of(c).spearman[kRmseDeg].at(best.option), 3, "n/a") + ")";
-    }
+    if (best_i < 0) continue;
+    const UncertainInput& best = inputs[static_cast<size_t>(best_i)];
+    s += std::string(c ? "; " : "") + "for the " + x.label(c) + " with " + InputLabel(best) + " (rho " +
+         Sig(x.of(c).spearman[kRmseDeg].at(best.option), 3, "n/a") + ")";
   }
   return s + ".";
 }
