@@ -53,6 +53,9 @@ po::options_description Flags() {
       "evaluate", po::value<std::string>()->value_name("STUDY.ini"),
       "do not optimise: evaluate J at the gains of STUDY.ini's [controller] (e.g. DIR/best.ini, with "
       "DIR/optimize.ini as the study) and print it; with --out also write evaluation.json")(
+      "check-gradient", po::bool_switch(),
+      "do not optimise: print the exact gradient of J at the study's gains beside central differences "
+      "(exit 1 when they disagree by more than 1e-5 of the largest component, or there is no exact gradient)")(
       "resume", po::bool_switch(),
       "continue the optimisation interrupted in --out DIR (its checkpoint.json; the same study and options, only "
       "optimize.threads may change): to the result of an uninterrupted run")(
@@ -86,6 +89,11 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
   const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
   for (const auto& n : study.notes) err << "tra optimize: note: " << n << "\n";
   CheckRanks(study.setup.options, comm.size());
+  if (inv.Switch("check-gradient")) {
+    const GradientCheck g = CheckGradientCommand(study);
+    if (comm.root()) out << g.FullReport();
+    return g.agree ? kExitOk : kExitFailure;
+  }
   if (inv.Has("evaluate")) {
     out << EvaluateGainsCommand(study, inv.Flag("evaluate"), inv.Has("out") ? inv.Flag("out") : "", comm.root())
                .FullReport();

@@ -1,6 +1,8 @@
 #include "optimize/commands.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -128,6 +130,10 @@ std::string OptimizeResult::FullReport() const {
       << " evaluations/s, "
       << Significant(static_cast<double>(outcome.computed * c.problem.samples()) / outcome.wall_s, 4)
       << " simulations/s\n";
+  if (outcome.exact_gradients + outcome.difference_gradients > 0)
+    out << "  gradients of J: " << outcome.exact_gradients << " exact (the samples' derivatives), "
+        << outcome.difference_gradients << " by central differences"
+        << (outcome.why_differences.empty() ? std::string() : " (" + outcome.why_differences + ")") << "\n";
   out << "  J: " << Significant(outcome.start().J, 6) << " (start) -> " << Significant(best.J, 6) << " (evaluation "
       << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
   const Chattering chat = ChatteringOf(outcome.start(), best, c.setup.options.chatter_ratio);
@@ -241,6 +247,52 @@ GainEvaluation EvaluateGainsCommand(const Study& c, const std::string& file, con
     g.written = dir + "/evaluation.json";
   }
   return g;
+}
+
+GradientCheck CheckGradientCommand(const Study& c) {
+  GradientCheck g;
+  const int threads = ResolveThreads(static_cast<int>(c.setup.options.threads));
+  Objective objective(c.problem, c.spec, SimulationSamples(c.problem, threads), threads);
+  objective.AllowExactGradient(true);
+  const Evaluation start = objective.EvaluateStart();
+  g.x = start.x;
+  for (const auto* gain : c.problem.gains) g.gains.push_back(gain->name);
+  const GradientEvaluation exact = objective.EvaluateWithGradient(g.x);
+  g.exact_ok = exact.ok;
+  g.why = exact.why;
+  g.exact = exact.gradient;
+  double scale = 0;
+  for (size_t j = 0; j < g.x.size(); ++j) {
+    const double h = 1e-6 * std::max(std::fabs(g.x[j]), 1e-3 * (c.problem.upper[j] - c.problem.lower[j]));
+    std::vector<double> lo = g.x, hi = g.x;
+    lo[j] -= h;
+    hi[j] += h;
+    g.steps.push_back(h);
+    g.differences.push_back((objective.Evaluate(hi, false).J - objective.Evaluate(lo, false).J) / (2 * h));
+    scale = std::max(scale, std::fabs(g.differences.back()));
+  }
+  if (g.exact_ok) {
+    for (size_t j = 0; j < g.x.size(); ++j)
+      g.largest = std::max(g.largest, std::fabs(g.exact[j] - g.differences[j]) / (scale > 0 ? scale : 1.0));
+    g.agree = g.largest <= kGradientAgreement;
+  }
+  return g;
+}
+
+std::string GradientCheck::FullReport() const {
+  std::ostringstream out;
+  out << "gradient of J at the study's gains: exact (the samples' derivatives) against central differences\n";
+  out << "  " << std::left << std::setw(10) << "gain" << std::setw(16) << "value" << std::setw(24) << "exact dJ/dgain"
+      << std::setw(24) << "central difference" << "step\n";
+  for (size_t j = 0; j < gains.size(); ++j)
+    out << "  " << std::setw(10) << gains[j] << std::setw(16) << Significant(x[j], 8) << std::setw(24)
+        << (exact_ok ? Significant(exact[j], 10) : std::string("none")) << std::setw(24)
+        << Significant(differences[j], 10) << Significant(steps[j], 3) << "\n";
+  out << std::right;
+  if (!exact_ok) return out.str() + "  no exact gradient: " + why + "\n";
+  out << "  largest difference " << Significant(largest, 3) << " of the largest component: "
+      << (agree ? "agree" : "DISAGREE") << " (within " << Significant(kGradientAgreement, 2) << ")\n";
+  return out.str();
 }
 
 std::string ParetoCommandResult::FullReport() const {

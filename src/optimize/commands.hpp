@@ -69,6 +69,24 @@ struct GainEvaluation {
 /// @throws UsageError "--evaluate: ..." for a file that does not load.
 GainEvaluation EvaluateGainsCommand(const Study& study, const std::string& file, const std::string& dir, bool writes);
 
+/// The exact gradient of J at the study's gains against central differences of J (--check-gradient).
+struct GradientCheck {
+  std::vector<std::string> gains;
+  std::vector<double> x, exact, differences, steps;
+  bool exact_ok = false;
+  std::string why;         ///< why there is no exact gradient, when not exact_ok
+  double largest = 0;      ///< max |exact_j - differences_j| / max_j |differences_j|
+  bool agree = false;      ///< largest <= kGradientAgreement
+  std::string FullReport() const;
+};
+
+/// The agreement --check-gradient requires, relative to the largest component.
+constexpr double kGradientAgreement = 1e-5;
+
+/// Evaluates J's exact gradient (Objective::EvaluateWithGradient) at the study's gains and the central
+/// difference (J(x + h e_j) - J(x - h e_j)) / 2h per gain, h = 1e-6 max(|x_j|, 1e-3 (upper_j - lower_j)).
+GradientCheck CheckGradientCommand(const Study& study);
+
 /// What the Pareto report includes besides the fronts (--optimized, --heldout, --confirm, --regenerate).
 struct ReportRequest {
   std::vector<std::string> optimized;  ///< tra optimize folders

@@ -88,10 +88,10 @@ std::string CheckAlgorithm(const std::string& option, const std::string& text, b
   if (name.empty() || nlopt_algorithm_from_string(name.c_str()) < 0)
     throw std::invalid_argument(option + ": unknown NLopt algorithm '" + text +
                                 "'; the derivative-free ones are: " + Join(DerivativeFreeAlgorithms()));
-  if (GradientBased(name))
+  if (GradientBased(name) && constrained)
     throw std::invalid_argument(option + ": " + name +
-                                " needs gradients, which a simulation does not give; use a derivative-free "
-                                "algorithm: " + Join(DerivativeFreeAlgorithms()));
+                                " needs the gradients of the constraints too, which are not computed; use a "
+                                "derivative-free algorithm that takes constraints: " + ConstrainedHint());
   if (constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
                                 " cannot take the constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
@@ -195,10 +195,11 @@ struct NloptCallbacks {
     size_t index;
   };
 
-  static double Objective(unsigned n, const double* x, double* /*grad*/, void* data) {
+  static double Objective(unsigned n, const double* x, double* grad, void* data) {
     auto* c = static_cast<Context*>(data);
     try {
       ++c->calls;
+      if (grad) return c->driver->RecordWithGradient(std::vector<double>(x, x + n), c->settings->phase, grad).J;
       return c->driver->Record(std::vector<double>(x, x + n), c->settings->phase).J;
     } catch (...) {
       c->error = std::current_exception();
@@ -278,6 +279,49 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
     ++computed_;
     cache_.emplace(x, e.samples);
   }
+  return Push(std::move(e), phase);
+}
+
+const Evaluation& Driver::RecordWithGradient(const std::vector<double>& x, const std::string& phase,
+                                             double* gradient) {
+  if (history_.empty()) throw std::logic_error("Driver: Start() must come first");
+  const Problem& problem = objective_.problem();
+  const size_t n = x.size();
+  const auto t = std::chrono::steady_clock::now();
+  GradientEvaluation g = objective_.EvaluateWithGradient(x);
+  compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  // J as Record gives it (the cache or a checkpoint answers a point asked for again); the samples just
+  // simulated are the same runs, so a new point is recorded from them.
+  const bool known = cache_.count(x) || (answers_ && answers_->count(GainBits(x)));
+  const Evaluation* recorded = nullptr;
+  if (known) {
+    recorded = &Record(x, phase);
+  } else {
+    ++computed_;
+    cache_.emplace(x, g.at.samples);
+    recorded = &Push(std::move(g.at), phase);
+  }
+  if (g.ok) {
+    ++exact_gradients_;
+    for (size_t j = 0; j < n; ++j) gradient[j] = g.gradient[j];
+    return *recorded;
+  }
+  // Central differences of J, inside the bounds, evaluated apart from the history.
+  ++difference_gradients_;
+  if (why_differences_.empty()) why_differences_ = g.why;
+  for (size_t j = 0; j < n; ++j) {
+    const double h = 1e-6 * std::max(std::fabs(x[j]), 1e-3 * (problem.upper[j] - problem.lower[j]));
+    std::vector<double> lo = x, hi = x;
+    lo[j] = std::max(problem.lower[j], x[j] - h);
+    hi[j] = std::min(problem.upper[j], x[j] + h);
+    const double j_hi = objective_.Evaluate(hi).J, j_lo = objective_.Evaluate(lo).J;
+    computed_ += 2;
+    gradient[j] = hi[j] > lo[j] ? (j_hi - j_lo) / (hi[j] - lo[j]) : 0.0;
+  }
+  return *recorded;
+}
+
+const Evaluation& Driver::Push(Evaluation e, const std::string& phase) {
   e.index = static_cast<long>(history_.size());
   e.phase = phase;
   history_.push_back(std::move(e));

@@ -136,10 +136,20 @@ class Driver {
   /// Of those, the ones answered from a checkpoint (DriverHooks::answers), not simulated by this run.
   long answered() const { return answered_; }
   double compute_seconds() const { return compute_seconds_; }
+  /// The gradients a gradient-based algorithm (LD_*) asked for: exact ones (Objective::EvaluateWithGradient),
+  /// and ones by central differences where a sample had no derivative, with the first reason.
+  long exact_gradients() const { return exact_gradients_; }
+  long difference_gradients() const { return difference_gradients_; }
+  const std::string& why_differences() const { return why_differences_; }
 
  private:
   friend struct NloptCallbacks;
   const Evaluation& Record(const std::vector<double>& x, const std::string& phase);
+  /// Record, and dJ/dx into `gradient` (exact where the samples have derivatives, else central differences
+  /// of J evaluated apart from the history).
+  const Evaluation& RecordWithGradient(const std::vector<double>& x, const std::string& phase, double* gradient);
+  /// Appends a computed or cached evaluation to the history (progress, stop check).
+  const Evaluation& Push(Evaluation e, const std::string& phase);
 
   Objective& objective_;
   ProgressFn progress_;
@@ -150,6 +160,8 @@ class Driver {
   std::chrono::steady_clock::time_point t0_;
   long computed_ = 0, answered_ = 0;
   double compute_seconds_ = 0;
+  long exact_gradients_ = 0, difference_gradients_ = 0;
+  std::string why_differences_;
 };
 
 /// True when evaluation a is better than b (feasible first, then J, then the earlier index).

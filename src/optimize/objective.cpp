@@ -3,6 +3,7 @@
 #include "optimize/margins.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 
@@ -362,6 +363,76 @@ double Quantile(std::vector<double> values, double q) {
   const size_t lo = static_cast<size_t>(std::floor(h));
   const size_t hi = std::min(lo + 1, values.size() - 1);
   return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
+std::string WhyNoExactGradient(const Problem& problem, const ObjectiveSpec& spec) {
+  if (problem.robust) return "a robust design (optimize.uncertain) has no exact gradient of J here";
+  if (spec.statistic != Statistic::kMean) return "the exact gradient of J is that of optimize.statistic = mean only";
+  if (!spec.constraints.empty()) return "the constraints have no exact gradients";
+  return {};
+}
+
+GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x) const {
+  GradientEvaluation out;
+  out.why = exact_gradient_ ? WhyNoExactGradient(problem_, spec_)
+                            : std::string("the samples are not the problem's simulations");
+  for (size_t i = 0; out.why.empty() && i < x.size(); ++i)
+    if (!(x[i] >= problem_.lower[i] && x[i] <= problem_.upper[i])) out.why = "the point is outside the bounds";
+  if (!out.why.empty()) {
+    out.at = Evaluate(x);
+    return out;
+  }
+  const long n = problem_.samples();
+  const size_t p = problem_.gains.size();
+  std::vector<std::string> options;
+  for (const GainSpec* g : problem_.gains) options.push_back("controller." + g->name);
+  std::vector<SampleOutcome> outcomes(static_cast<size_t>(n));
+  std::vector<Sensitivity> sens(static_cast<size_t>(n));
+  std::vector<Simulator> simulators(static_cast<size_t>(ResolveThreads(threads_)));
+  std::atomic<bool> explicit_runs{true};  // every sample integrated by dopri5: the runs with derivatives are the plain runs
+  ParallelFor(n, threads_, [&](long i, int worker) {
+    SampleOutcome& o = outcomes[static_cast<size_t>(i)];
+    try {
+      Params params = problem_.SampleParams(i, x);
+      if (params.sim.method != Method::kDopri5) explicit_runs = false;
+      params.sim.method = Method::kDopri5;  // the derivatives are those of the explicit integration
+      const Scenario& scenario = problem_.scenarios[static_cast<size_t>(problem_.ScenarioOf(i))];
+      const SimResult r = simulators[static_cast<size_t>(worker)].Differentiate(
+          params, options, sens[static_cast<size_t>(i)], {}, {}, scenario.noise.get());
+      o.metrics = r.metrics;
+      o.status = !r.ok() ? r.status : FiniteMetrics(r.metrics) ? Status::kOk : Status::kNonFiniteMetric;
+      o.message = !r.ok() ? r.message : o.ok() ? std::string() : "a metric is not finite";
+    } catch (const std::invalid_argument& e) {
+      o.status = Status::kInvalidParameters;
+      o.message = e.what();
+    }
+  });
+  // J from the runs as the study integrates them: with another sim.method, the plain runs as well.
+  out.at = explicit_runs ? Assemble(x, outcomes) : Evaluate(x);
+  out.gradient.assign(p, 0.0);
+  for (long i = 0; i < n; ++i) {
+    const SampleOutcome& o = outcomes[static_cast<size_t>(i)];
+    if (!o.ok() || !(out.at.costs[static_cast<size_t>(i)] < spec_.penalty)) continue;  // a constant cost
+    const Sensitivity& s = sens[static_cast<size_t>(i)];
+    const size_t sc = static_cast<size_t>(problem_.ScenarioOf(i));
+    const std::pair<const char*, double> terms[] = {{"rmse_rad", spec_.w_rmse / normalizers_.rmse[sc]},
+                                                    {"effort", spec_.w_effort / normalizers_.effort[sc]},
+                                                    {"tv_u", spec_.w_tv / normalizers_.tv[sc]}};
+    for (const auto& [metric, weight] : terms) {
+      if (!(weight > 0)) continue;
+      const auto it = s.gradient.find(metric);
+      if (it == s.gradient.end()) {
+        const auto why = s.metric_status.find(metric);
+        out.why = problem_.scenarios[sc].name + " seed " + std::to_string(problem_.SeedOf(i)) + ": " + metric + ": " +
+                  (s.obstruction.found() ? s.Status() : why != s.metric_status.end() ? why->second : "no derivative");
+        out.gradient.clear();
+        return out;
+      }
+      for (size_t j = 0; j < p; ++j) out.gradient[j] += weight * it->second[j] / static_cast<double>(n);
+    }
+  }
+  out.ok = true;
+  return out;
 }
 
 Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleOutcome> samples) const {

@@ -102,6 +102,18 @@ struct Evaluation {
   double MaxViolation() const;
 };
 
+/// J at a point with its gradient with respect to the gains.
+struct GradientEvaluation {
+  Evaluation at;            ///< the evaluation (the same samples and J as Objective::Evaluate gives)
+  bool ok = false;          ///< the gradient is exact: every sample that counts has the derivatives it needs
+  std::string why;          ///< when not ok: the first sample without them and why
+  std::vector<double> gradient;  ///< dJ / d gain, per gain (when ok)
+};
+
+/// Why the problem's J has no exact gradient (a robust design, a statistic other than the mean, constraints),
+/// or "" when it has one.
+std::string WhyNoExactGradient(const Problem& problem, const ObjectiveSpec& spec);
+
 /// A sample of the start failed, so J cannot be normalised: exit code 3.
 class StartFailure : public SimulationFailure {
  public:
@@ -123,6 +135,16 @@ class Objective {
   /// @pre EvaluateStart() was called. A point outside the bounds is not
   /// simulated (status out_of_bounds) unless check_bounds is false.
   Evaluation Evaluate(const std::vector<double>& x, bool check_bounds = true) const;
+
+  /// Evaluate, each sample simulated with the exact derivatives of its metrics with respect to the gains
+  /// (Simulator::Differentiate), and the gradient of J = the mean of the samples' costs from them: a failed
+  /// sample or one at the penalty contributes nothing. Not ok, with the reason, for a problem of
+  /// WhyNoExactGradient or a sample whose weighted metric has no derivative there.
+  /// @pre EvaluateStart() was called; x inside the bounds; one process (no MPI ranks).
+  GradientEvaluation EvaluateWithGradient(const std::vector<double>& x) const;
+  /// Whether the samples are SimulationSamples of the problem, so that EvaluateWithGradient may simulate
+  /// them itself with derivatives (off by default: another SampleFunction has no exact gradient).
+  void AllowExactGradient(bool allow) { exact_gradient_ = allow; }
 
   /// J, costs and constraints from given sample outcomes, under the current spec.
   Evaluation Assemble(const std::vector<double>& x, std::vector<SampleOutcome> samples) const;
@@ -147,6 +169,7 @@ class Objective {
   int threads_;
   Normalizers normalizers_;
   bool normalized_ = false;
+  bool exact_gradient_ = false;
 };
 
 /// A sample's mean over the seeds per scenario (rmse_rad, effort, tv_u) and

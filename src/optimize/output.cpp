@@ -309,6 +309,12 @@ void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome
   }
   j["evaluations"] = static_cast<long>(outcome.history.size());
   j["simulated_evaluations"] = outcome.computed;
+  if (outcome.exact_gradients + outcome.difference_gradients > 0) {
+    j["gradients"] = {{"exact", outcome.exact_gradients}, {"differences", outcome.difference_gradients},
+                      {"method", "exact: the samples' derivatives (sim.sensitivity's, of the dopri5 runs); "
+                                 "differences: central, of J, where a sample has none"}};
+    if (!outcome.why_differences.empty()) j["gradients"]["why_differences"] = outcome.why_differences;
+  }
   j["cached_evaluations"] = cached;
   j["failed_evaluations"] = failed;
   j["simulations"] = outcome.computed * problem.samples();

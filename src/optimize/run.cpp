@@ -137,8 +137,10 @@ OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec&
                                     const DriverHooks& hooks) {
   threads = ResolveThreads(threads);
   Problem work = problem;  // its bounds may widen; the objective and the driver read them from here
+  const bool simulated = !samples;
   if (!samples) samples = SimulationSamples(work, threads);
   Objective objective(work, spec, std::move(samples), threads);
+  objective.AllowExactGradient(simulated);
   Driver driver(objective, progress);
   driver.SetHooks(hooks);
   OptimizationOutcome out;
@@ -159,6 +161,9 @@ OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec&
   out.wall_s = driver.Elapsed();
   out.compute_s = driver.compute_seconds();
   out.computed = driver.computed();
+  out.exact_gradients = driver.exact_gradients();
+  out.difference_gradients = driver.difference_gradients();
+  out.why_differences = driver.why_differences();
   out.best = driver.BestIndex();
   out.history = driver.history();
   out.normalizers = objective.normalizers();

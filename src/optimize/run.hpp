@@ -41,6 +41,9 @@ struct OptimizationOutcome {
   double wall_s = 0;                ///< the whole optimisation, start included
   double compute_s = 0;             ///< of which in the simulations of the evaluations
   long computed = 0;                ///< evaluations simulated (not cached), start included
+  /// Gradients of J a gradient-based algorithm asked for: exact, and by central differences (with why).
+  long exact_gradients = 0, difference_gradients = 0;
+  std::string why_differences;
   int threads = 1;                  ///< per rank
   int ranks = 1;                    ///< the MPI ranks the evaluations' simulations were split over
   std::vector<double> lower, upper;  ///< the bounds at the end, widened ones included

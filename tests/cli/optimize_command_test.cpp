@@ -123,6 +123,26 @@ TEST(OptimizeCommand, WritesItsFilesAndBestIniReproducesJBitForBit) {
 // A budget that runs out while J still falls is a warning on the terminal and
 // converged: false in result.json, with the stage, its stop reason and J's
 // fall over its last evaluations; a search that stops by its tolerance converged.
+// --check-gradient: the exact gradient beside central differences, agreeing, exit 0; no output folder.
+// With LD_SLSQP the run says how its gradients were computed (exact, none by differences).
+TEST(OptimizeCommand, CheckGradientAndAGradientAlgorithm) {
+  const fs::path dir = TempDir("gradient");
+  const RunResult check = Tra({"optimize", "--sim.t_end=0.5", "--optimize.seeds=2", "--optimize.params=k1,k2,Gamma",
+                               "--check-gradient"});
+  ASSERT_EQ(check.code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("exact dJ/dgain"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("of the largest component: agree"), std::string::npos) << check.out;
+  std::vector<std::string> args = ShortRun(dir / "ld");
+  args.push_back("--optimize.algorithm=LD_SLSQP");
+  const RunResult r = Tra(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(" exact (the samples' derivatives), 0 by central differences"), std::string::npos) << r.out;
+  std::ifstream in((dir / "ld/result.json").string());
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_GT(j.at("gradients").at("exact").get<long>(), 0);
+  EXPECT_EQ(j.at("gradients").at("differences").get<long>(), 0);
+}
+
 TEST(OptimizeCommand, AResultSaysWhetherItConverged) {
   const fs::path dir = TempDir("converged");
   const RunResult cut = Tra(ShortRun(dir / "cut"));
@@ -203,7 +223,8 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
   const std::string case2 = TRA_SOURCE_DIR "/studies/case2.ini";
   const std::vector<BadInput> cases = {
       {{"--optimize.algorithm=FOO"}, "optimize.algorithm: unknown NLopt algorithm 'FOO'; the derivative-free ones are: "},
-      {{"--optimize.algorithm=LD_LBFGS"}, "optimize.algorithm: LD_LBFGS needs gradients"},
+      {{"--optimize.algorithm=LD_SLSQP", "--optimize.max_abs_u=20"},
+       "optimize.algorithm: LD_SLSQP needs the gradients of the constraints too"},
       {{"--optimize.max_fail_probability=0.1"}, "optimize.max_fail_probability needs optimize.fail_if"},
       {{"--optimize.fail_if=rmse_deg > 1"}, "optimize.fail_if needs optimize.uncertain"},
       {{"--optimize.uncertain=" + broken}, "optimize.uncertain: "},

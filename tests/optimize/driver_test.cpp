@@ -59,6 +59,22 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, KnownOptimum,
                                            "GN_CRS2_LM", "GN_ISRES", "GN_MLSL_LDS"),
                          [](const auto& info) { return info.param; });
 
+// A gradient-based algorithm on samples that are not the problem's simulations (the bowl): no exact
+// gradient, so central differences of J, counted and explained; it still finds the minimiser.
+TEST(KnownOptimum, AGradientAlgorithmWithoutExactGradientsUsesDifferencesAndSaysWhy) {
+  const Problem problem = TwoGainProblem();
+  OptimizeOptions o;
+  o.algorithm = "LD_SLSQP";
+  o.xtol_rel = 1e-8;
+  o.max_evals = 200;
+  const OptimizationOutcome out = Optimise(problem, o, Bowl(problem));
+  EXPECT_NEAR(out.best_evaluation().x[0], 3.0, 1e-4);
+  EXPECT_NEAR(out.best_evaluation().x[1], 7.0, 1e-4);
+  EXPECT_EQ(out.exact_gradients, 0);
+  EXPECT_GT(out.difference_gradients, 0);
+  EXPECT_EQ(out.why_differences, "the samples are not the problem's simulations");
+}
+
 TEST(KnownOptimum, WeightedEffortMovesTheMinimiserWhereTheAlgebraSays) {
   // Per scenario, mean over seeds of the cost: (1 + (k1-3)^2 + (k2-7)^2/4)/6
   // + w k1/5 (effort0 = 100 scale * 5); d/dk1 = 0 at k1 = 3 - 6 w / 10.
@@ -177,7 +193,8 @@ TEST(Refusal, UnknownGradientAndBudgetlessAlgorithms) {
       EXPECT_NE(m.find(valid), std::string::npos) << valid;
   }
   o.algorithm = "LD_MMA";
-  EXPECT_THROW(PlanStages(o, false), std::invalid_argument);
+  EXPECT_EQ(PlanStages(o, false).main.algorithm, "LD_MMA") << "on the exact gradient of J";
+  EXPECT_THROW(PlanStages(o, true), std::invalid_argument) << "the constraints have no gradients";
   o.algorithm = "nlopt_ln_bobyqa";
   EXPECT_EQ(PlanStages(o, false).main.algorithm, "LN_BOBYQA") << "case and the NLOPT_ prefix do not matter";
   o.algorithm = "GN_DIRECT_L";

@@ -179,5 +179,41 @@ TEST(Simulations, AGainBeyondItsSanityBoundIsRefusedBeforeAnySimulation) {
   }
 }
 
+// The exact gradient of J (for LD_* algorithms): its J is Evaluate's bit for bit (the runs with
+// derivatives are the plain runs), and each component agrees with a central difference of J computed
+// here; a problem without one (constraints, a statistic other than the mean) says why.
+TEST(Gradient, ExactGradientAgreesWithCentralDifferencesOfJ) {
+  OptimizeOptions o;
+  o.w_tv = 0.1;
+  o.w_effort = 0.2;
+  const Problem problem = ShortCases(2.0, 2, {"k1", "k2", "C", "Gamma"}, o);
+  Objective objective(problem, MakeObjectiveSpec(o, problem), SimulationSamples(problem, 2), 2);
+  objective.EvaluateStart();
+  const std::vector<double> x = {17.0, 55.0, 12.0, 0.8};
+  EXPECT_FALSE(objective.EvaluateWithGradient(x).ok) << "not allowed: the samples could be another function";
+  objective.AllowExactGradient(true);
+  const GradientEvaluation g = objective.EvaluateWithGradient(x);
+  ASSERT_TRUE(g.ok) << g.why;
+  EXPECT_EQ(g.at.J, objective.Evaluate(x).J);
+  ASSERT_EQ(g.gradient.size(), 4u);
+  for (size_t j = 0; j < 4; ++j) {
+    const double h = 1e-6 * x[j];
+    std::vector<double> lo = x, hi = x;
+    lo[j] -= h;
+    hi[j] += h;
+    const double fd = (objective.Evaluate(hi).J - objective.Evaluate(lo).J) / (2 * h);
+    EXPECT_NEAR(g.gradient[j], fd, 1e-6 * std::fabs(fd) + 1e-9) << "gain " << j;
+    EXPECT_NE(fd, 0) << "a zero component would not test the derivative";
+  }
+  OptimizeOptions std_options = o;
+  std_options.statistic = Statistic::kMeanStd;
+  EXPECT_NE(WhyNoExactGradient(problem, MakeObjectiveSpec(std_options, problem)).find("statistic = mean only"),
+            std::string::npos);
+  OptimizeOptions limited = o;
+  limited.max_abs_u = 20;
+  EXPECT_NE(WhyNoExactGradient(problem, MakeObjectiveSpec(limited, problem)).find("constraints"), std::string::npos);
+  EXPECT_EQ(WhyNoExactGradient(problem, MakeObjectiveSpec(o, problem)), "");
+}
+
 }  // namespace
 }  // namespace tra::optimize
