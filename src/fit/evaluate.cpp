@@ -211,11 +211,9 @@ ResidualDerivatives Evaluator::Differentiate(const std::vector<double>& x) const
               std::to_string(kMaxSensitivityOptions) + " a run can be differentiated by";
     return out;
   }
-  std::vector<int> tangent_of_column;
   if (problem_.data)
     for (const DataColumn& c : problem_.data->columns) {
-      tangent_of_column.push_back(TangentColumn(c.column->name));
-      if (tangent_of_column.back() < 0) {
+      if (TangentColumn(c.column->name) < 0) {
         out.why = std::string("data column ") + c.column->name + " has no derivatives (those that have: " +
                   Join(std::vector<std::string>(kTangentColumnNames, kTangentColumnNames + kTangentColumns), ", ") + ")";
         return out;

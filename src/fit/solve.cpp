@@ -93,7 +93,7 @@ void LevenbergMarquardt(const Residuals& residuals, const Evaluation& first, con
   }
   Evaluation at = first;
   Eigen::MatrixXd j = ScaledJacobian(residuals, x, at, options, threads, result);
-  double lambda = -1;
+  double lambda = 1e-3;
   while (true) {
     if (result.evaluations >= options.max_evals) {
       result.stop = "MAXEVAL_REACHED";
@@ -110,8 +110,7 @@ void LevenbergMarquardt(const Residuals& residuals, const Evaluation& first, con
       result.stop = "SUCCESS";
       return;
     }
-    Eigen::VectorXd d = a.diagonal().cwiseMax(1e-12 * std::max(1.0, a.diagonal().maxCoeff()));
-    if (lambda < 0) lambda = 1e-3;
+    const Eigen::VectorXd d = a.diagonal().cwiseMax(1e-12 * std::max(1.0, a.diagonal().maxCoeff()));
     bool accepted = false;
     while (!accepted) {
       if (result.evaluations >= options.max_evals) {

@@ -263,12 +263,9 @@ GradientCheck CheckGradientCommand(const Study& c) {
   g.exact = exact.gradient;
   double scale = 0;
   for (size_t j = 0; j < g.x.size(); ++j) {
-    const double h = 1e-6 * std::max(std::fabs(g.x[j]), 1e-3 * (c.problem.upper[j] - c.problem.lower[j]));
-    std::vector<double> lo = g.x, hi = g.x;
-    lo[j] -= h;
-    hi[j] += h;
+    double h = 0;
+    g.differences.push_back(objective.CentralDifference(g.x, j, &h));
     g.steps.push_back(h);
-    g.differences.push_back((objective.Evaluate(hi, false).J - objective.Evaluate(lo, false).J) / (2 * h));
     scale = std::max(scale, std::fabs(g.differences.back()));
   }
   if (g.exact_ok) {

@@ -84,7 +84,7 @@ struct GradientCheck {
 constexpr double kGradientAgreement = 1e-5;
 
 /// Evaluates J's exact gradient (Objective::EvaluateWithGradient) at the study's gains and the central
-/// difference (J(x + h e_j) - J(x - h e_j)) / 2h per gain, h = 1e-6 max(|x_j|, 1e-3 (upper_j - lower_j)).
+/// difference of each gain (Objective::CentralDifference).
 GradientCheck CheckGradientCommand(const Study& study);
 
 /// What the Pareto report includes besides the fronts (--optimized, --heldout, --confirm, --regenerate).

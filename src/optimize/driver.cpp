@@ -285,7 +285,6 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
 const Evaluation& Driver::RecordWithGradient(const std::vector<double>& x, const std::string& phase,
                                              double* gradient) {
   if (history_.empty()) throw std::logic_error("Driver: Start() must come first");
-  const Problem& problem = objective_.problem();
   const size_t n = x.size();
   const auto t = std::chrono::steady_clock::now();
   GradientEvaluation g = objective_.EvaluateWithGradient(x);
@@ -306,18 +305,11 @@ const Evaluation& Driver::RecordWithGradient(const std::vector<double>& x, const
     for (size_t j = 0; j < n; ++j) gradient[j] = g.gradient[j];
     return *recorded;
   }
-  // Central differences of J, inside the bounds, evaluated apart from the history.
+  // Central differences of J, evaluated apart from the history.
   ++difference_gradients_;
   if (why_differences_.empty()) why_differences_ = g.why;
-  for (size_t j = 0; j < n; ++j) {
-    const double h = 1e-6 * std::max(std::fabs(x[j]), 1e-3 * (problem.upper[j] - problem.lower[j]));
-    std::vector<double> lo = x, hi = x;
-    lo[j] = std::max(problem.lower[j], x[j] - h);
-    hi[j] = std::min(problem.upper[j], x[j] + h);
-    const double j_hi = objective_.Evaluate(hi).J, j_lo = objective_.Evaluate(lo).J;
-    computed_ += 2;
-    gradient[j] = hi[j] > lo[j] ? (j_hi - j_lo) / (hi[j] - lo[j]) : 0.0;
-  }
+  for (size_t j = 0; j < n; ++j) gradient[j] = objective_.CentralDifference(x, j);
+  computed_ += 2 * static_cast<long>(n);
   return *recorded;
 }
 

@@ -209,13 +209,23 @@ void to_json(nlohmann::json& out, const HeldOutComparison& c) {
   }
 }
 
+namespace {
+
+// The runs of `controller` in one folder, or null.
+const std::vector<HeldOutRun>* RunsOf(const HeldOutRuns& folder, const std::string& controller) {
+  for (size_t c = 0; c < folder.controllers.size(); ++c)
+    if (folder.controllers[c] == controller) return &folder.runs[c];
+  return nullptr;
+}
+
+}  // namespace
+
 std::vector<HeldOutRun> PooledRuns(const HeldOutGainSet& set, const std::string& controller) {
   std::vector<HeldOutRun> out;
   for (const HeldOutRuns& one : set.cases) {
-    size_t c = 0;
-    while (c < one.controllers.size() && one.controllers[c] != controller) ++c;
-    if (c == one.controllers.size()) return {};
-    out.insert(out.end(), one.runs[c].begin(), one.runs[c].end());
+    const std::vector<HeldOutRun>* runs = RunsOf(one, controller);
+    if (!runs) return {};
+    out.insert(out.end(), runs->begin(), runs->end());
   }
   return out;
 }
@@ -246,20 +256,17 @@ HeldOutComparison CompareHeldOut(const std::vector<HeldOutGainSet>& sets, const 
                            "held-out set");
     }
     SetComparison cmp{Join(set.labels, ", "), set.title, {}, {}};
-    cmp.cases.resize(base.cases.size());
+    if (base.cases.size() > 1) cmp.cases.resize(base.cases.size());
     for (const std::string& controller : base.cases[0].controllers) {
       const std::vector<HeldOutRun> b = PooledRuns(base, controller), o = PooledRuns(set, controller);
       if (b.empty() || o.empty())
         throw UsageError(option + ": " + (b.empty() ? out.baseline : cmp.dir) + ": not every folder has runs of " +
                          controller);
       cmp.controllers[controller] = ComparePaired(b, o, kHeldOutBootstrapSeed);
-      if (base.cases.size() > 1)
-        for (size_t c = 0; c < base.cases.size(); ++c)
-          cmp.cases[c][controller] = ComparePaired(PooledRuns({"", {}, {base.cases[c]}}, controller),
-                                                   PooledRuns({"", {}, {set.cases[c]}}, controller),
-                                                   kHeldOutBootstrapSeed);
+      for (size_t c = 0; c < cmp.cases.size(); ++c)  // pooled runs exist, so every folder has the controller's
+        cmp.cases[c][controller] =
+            ComparePaired(*RunsOf(base.cases[c], controller), *RunsOf(set.cases[c], controller), kHeldOutBootstrapSeed);
     }
-    if (base.cases.size() < 2) cmp.cases.clear();
     out.sets.push_back(std::move(cmp));
   }
   return out;

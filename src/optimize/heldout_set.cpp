@@ -1,25 +1,16 @@
 #include "optimize/heldout_set.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "base/errors.hpp"
 #include "base/text.hpp"
 #include "montecarlo/stats.hpp"
+#include "optimize/objective.hpp"
 
 namespace tra::optimize {
 
 namespace {
-
-// The type-7 quantile of sorted values.
-double Quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const double h = q * static_cast<double>(sorted.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(h));
-  const size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
 
 double Mean(const std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -40,7 +31,6 @@ HeldOutControllerDoc PooledFigures(const std::vector<HeldOutRun>& runs) {
     if (std::isfinite(r.tv_u)) tv.push_back(r.tv_u);
     if (std::isfinite(r.effort)) effort.push_back(r.effort);
   }
-  std::sort(rmse.begin(), rmse.end());
   HeldOutControllerDoc m;
   m.rmse_mean = Mean(rmse);
   m.rmse_p50 = Quantile(rmse, 0.5);

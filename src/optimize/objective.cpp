@@ -137,6 +137,26 @@ SampleFunction RobustSamples(const Problem& problem, int threads) {
 
 }  // namespace
 
+namespace {
+
+// A sample's outcome from its simulation: the run's status, or non_finite_metric.
+SampleOutcome OutcomeOf(const SimResult& r) {
+  SampleOutcome out;
+  out.metrics = r.metrics;
+  if (!r.ok()) {
+    out.status = r.status;
+    out.message = r.message;
+  } else if (!FiniteMetrics(r.metrics)) {
+    out.status = Status::kNonFiniteMetric;
+    out.message = "a metric is not finite";
+  } else {
+    out.status = Status::kOk;
+  }
+  return out;
+}
+
+}  // namespace
+
 SampleFunction SimulationSamples(const Problem& problem, int threads) {
   if (problem.robust) return RobustSamples(problem, threads);
   auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
@@ -146,17 +166,7 @@ SampleFunction SimulationSamples(const Problem& problem, int threads) {
     try {
       const Params params = p->SampleParams(sample, x);
       const Scenario& scenario = p->scenarios[static_cast<size_t>(p->ScenarioOf(sample))];
-      const SimResult r = (*simulators)[static_cast<size_t>(worker)].Run(params, {}, scenario.noise.get());
-      out.metrics = r.metrics;
-      if (!r.ok()) {
-        out.status = r.status;
-        out.message = r.message;
-      } else if (!FiniteMetrics(r.metrics)) {
-        out.status = Status::kNonFiniteMetric;
-        out.message = "a metric is not finite";
-      } else {
-        out.status = Status::kOk;
-      }
+      out = OutcomeOf((*simulators)[static_cast<size_t>(worker)].Run(params, {}, scenario.noise.get()));
     } catch (const std::invalid_argument& e) {
       out.status = Status::kInvalidParameters;
       out.message = e.what();
@@ -372,6 +382,15 @@ std::string WhyNoExactGradient(const Problem& problem, const ObjectiveSpec& spec
   return {};
 }
 
+double Objective::CentralDifference(const std::vector<double>& x, size_t j, double* step) const {
+  const double h = 1e-6 * std::max(std::fabs(x[j]), 1e-3 * (problem_.upper[j] - problem_.lower[j]));
+  if (step) *step = h;
+  std::vector<double> lo = x, hi = x;
+  lo[j] = std::max(problem_.lower[j], x[j] - h);
+  hi[j] = std::min(problem_.upper[j], x[j] + h);
+  return hi[j] > lo[j] ? (Evaluate(hi).J - Evaluate(lo).J) / (hi[j] - lo[j]) : 0.0;
+}
+
 GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x) const {
   GradientEvaluation out;
   out.why = exact_gradient_ ? WhyNoExactGradient(problem_, spec_)
@@ -397,11 +416,8 @@ GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x)
       if (params.sim.method != Method::kDopri5) explicit_runs = false;
       params.sim.method = Method::kDopri5;  // the derivatives are those of the explicit integration
       const Scenario& scenario = problem_.scenarios[static_cast<size_t>(problem_.ScenarioOf(i))];
-      const SimResult r = simulators[static_cast<size_t>(worker)].Differentiate(
-          params, options, sens[static_cast<size_t>(i)], {}, {}, scenario.noise.get());
-      o.metrics = r.metrics;
-      o.status = !r.ok() ? r.status : FiniteMetrics(r.metrics) ? Status::kOk : Status::kNonFiniteMetric;
-      o.message = !r.ok() ? r.message : o.ok() ? std::string() : "a metric is not finite";
+      o = OutcomeOf(simulators[static_cast<size_t>(worker)].Differentiate(
+          params, options, sens[static_cast<size_t>(i)], {}, {}, scenario.noise.get()));
     } catch (const std::invalid_argument& e) {
       o.status = Status::kInvalidParameters;
       o.message = e.what();

@@ -142,6 +142,10 @@ class Objective {
   /// WhyNoExactGradient or a sample whose weighted metric has no derivative there.
   /// @pre EvaluateStart() was called; x inside the bounds; one process (no MPI ranks).
   GradientEvaluation EvaluateWithGradient(const std::vector<double>& x) const;
+  /// (J(x + h e_j) - J(x - h e_j)) / 2h, h = 1e-6 max(|x_j|, 1e-3 (upper_j - lower_j)), both points held
+  /// inside the bounds (one-sided at a bound; 0 for a gain with no room); h into `step` when given.
+  /// Two evaluations, not recorded anywhere.
+  double CentralDifference(const std::vector<double>& x, size_t j, double* step = nullptr) const;
   /// Whether the samples are SimulationSamples of the problem, so that EvaluateWithGradient may simulate
   /// them itself with derivatives (off by default: another SampleFunction has no exact gradient).
   void AllowExactGradient(bool allow) { exact_gradient_ = allow; }
