@@ -111,7 +111,8 @@ bool LostControl(double departure_deg, double band_deg) { return departure_deg >
 
 Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator,
                        const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out) {
+                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out,
+                       Differentiation* differentiate) {
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
   try {
@@ -127,11 +128,20 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
   try {
     const auto noise = ReadRunNoise(p);
     const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
-    const SimResult result = tap ? simulator.Run(p, [&monitor, tap](const TrajectoryRow& row) {
+    const RowObserver observer = tap ? RowObserver([&monitor, tap](const TrajectoryRow& row) {
       monitor(row);
       (*tap)(row);
-    }, noise_ptr)
-                                 : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
+    })
+                                     : RowObserver([&monitor](const TrajectoryRow& row) { monitor(row); });
+    SimResult result;
+    if (differentiate) {
+      Params q = p;
+      differentiate->other_method = q.sim.method != Method::kDopri5;
+      q.sim.method = Method::kDopri5;
+      result = simulator.Differentiate(q, differentiate->options, *differentiate->out, observer, {}, noise_ptr);
+    } else {
+      result = simulator.Run(p, observer, noise_ptr);
+    }
     if (result_out) *result_out = result;
     out.status = result.status;
     out.message = OneLine(result.message);
@@ -150,7 +160,8 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
 }
 
 RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64_t run, Simulator& simulator,
-                         const std::vector<double>& envelope_times, const RowTap* tap, std::vector<SimResult>* results) {
+                         const std::vector<double>& envelope_times, const RowTap* tap, std::vector<SimResult>* results,
+                         Differentiation* differentiate) {
   RunRecord record;
   if (results) results->assign(study.mc.controllers.size(), SimResult());
   record.run = run;
@@ -173,7 +184,7 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     }
     const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
     out = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window, simulator,
-                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr);
+                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, differentiate);
   }
   return record;
 }

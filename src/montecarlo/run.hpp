@@ -46,15 +46,24 @@ std::vector<double> EnvelopeTimes(const Study& study);
 /// Receives every grid row of controller c's simulation (replay: the full trajectory).
 using RowTap = std::function<void(size_t controller, const TrajectoryRow& row)>;
 
+/// Asks for a run with the exact derivatives of its metrics (Simulator::Differentiate): the run is
+/// integrated by dopri5 whatever the parameters' sim.method, and its metrics are those of that run.
+struct Differentiation {
+  std::vector<std::string> options;  ///< the numeric options, e.g. "controller.k1"
+  tra::Sensitivity* out = nullptr;   ///< receives the derivatives (left as is when the parameters are refused)
+  bool other_method = false;         ///< set when the parameters name another sim.method than dopri5
+};
+
 /// Simulates sample `run` with every controller on `simulator` (one per
 /// thread). Never throws for a bad sample: every failure is an outcome.
+/// @param differentiate if set (one controller only), the run is differentiated.
 /// @param envelope_times from EnvelopeTimes (empty: no envelope).
 /// @param tap if set, also gets every row (it observes; nothing changes).
 /// @param results if set, receives each controller's SimResult (a default
 ///        one where the run never started).
 RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64_t run, Simulator& simulator,
                          const std::vector<double>& envelope_times, const RowTap* tap = nullptr,
-                         std::vector<SimResult>* results = nullptr);
+                         std::vector<SimResult>* results = nullptr, Differentiation* differentiate = nullptr);
 
 /// Simulates one parameter set (controller chosen) on `simulator`: never
 /// throws for bad parameters or a failed integration, every failure is an
@@ -63,7 +72,8 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
 /// the window of departure_deg (the study's mc.loss_window).
 Outcome SimulateParams(const Params& params, double loss_window, Simulator& simulator,
                        const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr);
+                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr,
+                       Differentiation* differentiate = nullptr);
 
 /// The departure of a run from its reference, from its grid rows one at a
 /// time: the smallest |phi(t_k) - phi_d(t_k)| [deg] over the rows with

@@ -128,12 +128,20 @@ std::string OptimizeResult::FullReport() const {
   out << "  " << outcome.history.size() << " evaluations in " << Significant(outcome.wall_s, 4) << " s on "
       << outcome.threads << " thread(s): " << Significant(outcome.computed / outcome.wall_s, 4)
       << " evaluations/s, "
-      << Significant(static_cast<double>(outcome.computed * c.problem.samples()) / outcome.wall_s, 4)
-      << " simulations/s\n";
-  if (outcome.exact_gradients + outcome.difference_gradients > 0)
+      << Significant(static_cast<double>(outcome.simulations) / outcome.wall_s, 4) << " simulations/s\n";
+  if (outcome.exact_gradients + outcome.difference_gradients > 0) {
     out << "  gradients of J: " << outcome.exact_gradients << " exact (the samples' derivatives), "
         << outcome.difference_gradients << " by central differences"
-        << (outcome.why_differences.empty() ? std::string() : " (" + outcome.why_differences + ")") << "\n";
+        << (outcome.why_differences.empty() ? std::string() : " (" + outcome.why_differences + ")") << "; "
+        << outcome.differentiated_simulations << " of the " << outcome.simulations
+        << " simulations with derivatives\n";
+    if (outcome.exact_constraint_gradients + outcome.difference_constraint_gradients > 0)
+      out << "  gradients of the constraints: " << outcome.exact_constraint_gradients << " exact, "
+          << outcome.difference_constraint_gradients << " by central differences"
+          << (outcome.why_constraint_differences.empty() ? std::string()
+                                                         : " (" + outcome.why_constraint_differences + ")")
+          << "\n";
+  }
   out << "  J: " << Significant(outcome.start().J, 6) << " (start) -> " << Significant(best.J, 6) << " (evaluation "
       << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
   const Chattering chat = ChatteringOf(outcome.start(), best, c.setup.options.chatter_ratio);
@@ -261,17 +269,35 @@ GradientCheck CheckGradientCommand(const Study& c) {
   g.exact_ok = exact.ok;
   g.why = exact.why;
   g.exact = exact.gradient;
-  double scale = 0;
+  const size_t m = c.spec.constraints.size();
+  g.constraints.resize(m);
+  for (size_t k = 0; k < m; ++k) {
+    g.constraints[k].name = c.spec.constraints[k].name;
+    g.constraints[k].why = exact.constraint_why[k];
+    g.constraints[k].exact = exact.constraint_gradients[k];
+  }
   for (size_t j = 0; j < g.x.size(); ++j) {
     double h = 0;
-    g.differences.push_back(objective.CentralDifference(g.x, j, &h));
+    const std::vector<double> d = objective.CentralDifferences(g.x, j, &h);
+    g.differences.push_back(d[0]);
     g.steps.push_back(h);
-    scale = std::max(scale, std::fabs(g.differences.back()));
+    for (size_t k = 0; k < m; ++k) g.constraints[k].differences.push_back(d[k + 1]);
   }
+  // The largest difference relative to the largest central difference (1 when all are 0).
+  auto largest = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double scale = 0, most = 0;
+    for (double v : b) scale = std::max(scale, std::fabs(v));
+    for (size_t j = 0; j < a.size(); ++j) most = std::max(most, std::fabs(a[j] - b[j]) / (scale > 0 ? scale : 1.0));
+    return most;
+  };
   if (g.exact_ok) {
-    for (size_t j = 0; j < g.x.size(); ++j)
-      g.largest = std::max(g.largest, std::fabs(g.exact[j] - g.differences[j]) / (scale > 0 ? scale : 1.0));
+    g.largest = largest(g.exact, g.differences);
     g.agree = g.largest <= kGradientAgreement;
+  }
+  for (auto& row : g.constraints) {
+    if (row.exact.empty()) continue;
+    row.largest = largest(row.exact, row.differences);
+    g.agree = g.agree && row.largest <= kGradientAgreement;
   }
   return g;
 }
@@ -279,16 +305,29 @@ GradientCheck CheckGradientCommand(const Study& c) {
 std::string GradientCheck::FullReport() const {
   std::ostringstream out;
   out << "gradient of J at the study's gains: exact (the samples' derivatives) against central differences\n";
-  out << "  " << std::left << std::setw(10) << "gain" << std::setw(16) << "value" << std::setw(24) << "exact dJ/dgain"
-      << std::setw(24) << "central difference" << "step\n";
-  for (size_t j = 0; j < gains.size(); ++j)
-    out << "  " << std::setw(10) << gains[j] << std::setw(16) << Significant(x[j], 8) << std::setw(24)
-        << (exact_ok ? Significant(exact[j], 10) : std::string("none")) << std::setw(24)
-        << Significant(differences[j], 10) << Significant(steps[j], 3) << "\n";
-  out << std::right;
-  if (!exact_ok) return out.str() + "  no exact gradient: " + why + "\n";
-  out << "  largest difference " << Significant(largest, 3) << " of the largest component: "
-      << (agree ? "agree" : "DISAGREE") << " (within " << Significant(kGradientAgreement, 2) << ")\n";
+  auto table = [&](const std::vector<double>& ex, const std::vector<double>& diff, const char* what) {
+    out << "  " << std::left << std::setw(10) << "gain" << std::setw(16) << "value" << std::setw(24) << what
+        << std::setw(24) << "central difference" << "step\n";
+    for (size_t j = 0; j < gains.size(); ++j)
+      out << "  " << std::setw(10) << gains[j] << std::setw(16) << Significant(x[j], 8) << std::setw(24)
+          << (ex.empty() ? std::string("none") : Significant(ex[j], 10)) << std::setw(24)
+          << Significant(diff[j], 10) << Significant(steps[j], 3) << "\n";
+    out << std::right;
+  };
+  auto verdict = [&](double most) {
+    out << "  largest difference " << Significant(most, 3) << " of the largest component: "
+        << (most <= kGradientAgreement ? "agree" : "DISAGREE") << " (within " << Significant(kGradientAgreement, 2)
+        << ")\n";
+  };
+  table(exact, differences, "exact dJ/dgain");
+  if (!exact_ok) out << "  no exact gradient: " << why << "\n";
+  else verdict(largest);
+  for (const auto& row : constraints) {
+    out << "gradient of the constraint " << row.name << " (scaled, <= 0 when met)\n";
+    table(row.exact, row.differences, "exact d/dgain");
+    if (row.exact.empty()) out << "  no exact gradient: " << row.why << " (central differences are used)\n";
+    else verdict(row.largest);
+  }
   return out.str();
 }
 

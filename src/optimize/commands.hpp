@@ -76,15 +76,23 @@ struct GradientCheck {
   bool exact_ok = false;
   std::string why;         ///< why there is no exact gradient, when not exact_ok
   double largest = 0;      ///< max |exact_j - differences_j| / max_j |differences_j|
-  bool agree = false;      ///< largest <= kGradientAgreement
+  bool agree = false;      ///< largest <= kGradientAgreement, and so for every constraint with an exact gradient
+  /// The same per constraint (ObjectiveSpec::constraints): its name, exact gradient (empty: none, with why),
+  /// central differences and largest relative difference.
+  struct ConstraintRow {
+    std::string name, why;
+    std::vector<double> exact, differences;
+    double largest = 0;
+  };
+  std::vector<ConstraintRow> constraints;
   std::string FullReport() const;
 };
 
 /// The agreement --check-gradient requires, relative to the largest component.
 constexpr double kGradientAgreement = 1e-5;
 
-/// Evaluates J's exact gradient (Objective::EvaluateWithGradient) at the study's gains and the central
-/// difference of each gain (Objective::CentralDifference).
+/// Evaluates J's and the constraints' exact gradients (Objective::EvaluateWithGradient) at the study's gains
+/// and the central differences of each gain (Objective::CentralDifferences).
 GradientCheck CheckGradientCommand(const Study& study);
 
 /// What the Pareto report includes besides the fronts (--optimized, --heldout, --confirm, --regenerate).

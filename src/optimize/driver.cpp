@@ -69,6 +69,16 @@ std::vector<std::string> ConstrainedAlgorithms() {
   return out;
 }
 
+std::vector<std::string> GradientConstrainedAlgorithms() {
+  std::vector<std::string> out;
+  for (int a = 0; a < NLOPT_NUM_ALGORITHMS; ++a) {
+    const char* s = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(a));
+    if (s && StartsWith(s, "LD_") && std::string(s).find("AUGLAG") == std::string::npos && TakesConstraints(s))
+      out.push_back(s);  // LD_AUGLAG needs a subsidiary
+  }
+  return out;
+}
+
 std::string NloptVersion() {
   int major = 0, minor = 0, bugfix = 0;
   nlopt_version(&major, &minor, &bugfix);
@@ -88,10 +98,12 @@ std::string CheckAlgorithm(const std::string& option, const std::string& text, b
   if (name.empty() || nlopt_algorithm_from_string(name.c_str()) < 0)
     throw std::invalid_argument(option + ": unknown NLopt algorithm '" + text +
                                 "'; the derivative-free ones are: " + Join(DerivativeFreeAlgorithms()));
-  if (GradientBased(name) && constrained)
+  if (GradientBased(name) && constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
-                                " needs the gradients of the constraints too, which are not computed; use a "
-                                "derivative-free algorithm that takes constraints: " + ConstrainedHint());
+                                " takes no inequality constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
+                                "max_abs_u, max_tv_u, max_mean_effort, min_gain_margin_db, min_phase_margin_deg); the "
+                                "gradient algorithms that take them, with the constraints' gradients: " +
+                                Join(GradientConstrainedAlgorithms()) + "; or " + ConstrainedHint());
   if (constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
                                 " cannot take the constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
@@ -209,13 +221,22 @@ struct NloptCallbacks {
   }
 
   // NLopt evaluates the constraints at the point whose objective it has just
-  // asked for: the last record, or the cache, has the samples.
-  static double Constraint(unsigned n, const double* x, double* /*grad*/, void* data) {
+  // asked for: the last record, or the cache, has the samples; a gradient algorithm's
+  // constraint gradients come with the objective's (RecordWithGradient).
+  static double Constraint(unsigned n, const double* x, double* grad, void* data) {
     auto* r = static_cast<ConstraintRef*>(data);
     Context* c = r->context;
     try {
       const std::vector<double> v(x, x + n);
       Driver& d = *c->driver;
+      if (grad) {
+        if (d.gradient_x_ != v) {
+          std::vector<double> dj(n);
+          d.RecordWithGradient(v, c->settings->phase, dj.data());
+        }
+        const std::vector<double>& g = d.constraint_gradients_.at(r->index);
+        std::copy(g.begin(), g.end(), grad);
+      }
       if (!d.history_.empty() && d.history_.back().x == v) return d.history_.back().constraints.at(r->index);
       auto it = d.cache_.find(v);
       if (it != d.cache_.end()) return d.objective_.Assemble(v, it->second).constraints.at(r->index);
@@ -253,6 +274,7 @@ const Evaluation& Driver::Start() {
   Evaluation e = objective_.EvaluateStart();
   compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   ++computed_;
+  simulations_ += objective_.problem().samples();
   e.index = 0;
   e.phase = "start";
   cache_.emplace(e.x, e.samples);
@@ -277,6 +299,7 @@ const Evaluation& Driver::Record(const std::vector<double>& x, const std::string
     answered_ += known != nullptr;
     compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     ++computed_;
+    simulations_ += objective_.problem().samples();  // an answered one as the runs it stands for
     cache_.emplace(x, e.samples);
   }
   return Push(std::move(e), phase);
@@ -286,30 +309,69 @@ const Evaluation& Driver::RecordWithGradient(const std::vector<double>& x, const
                                              double* gradient) {
   if (history_.empty()) throw std::logic_error("Driver: Start() must come first");
   const size_t n = x.size();
-  const auto t = std::chrono::steady_clock::now();
-  GradientEvaluation g = objective_.EvaluateWithGradient(x);
-  compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  // J as Record gives it (the cache or a checkpoint answers a point asked for again); the samples just
-  // simulated are the same runs, so a new point is recorded from them.
-  const bool known = cache_.count(x) || (answers_ && answers_->count(GainBits(x)));
+  const size_t m = objective_.spec().constraints.size();
+  const long samples = objective_.problem().samples();
   const Evaluation* recorded = nullptr;
-  if (known) {
+  GradientEvaluation g;
+  const std::string why_none = objective_.WhyNoExactGradient();
+  if (!why_none.empty()) {
+    // No exact gradient can exist: the point as Record gives it, no run with derivatives.
     recorded = &Record(x, phase);
+    g.why = why_none;
+    g.constraint_gradients.assign(m, {});
+    g.constraint_why.assign(m, why_none);
   } else {
-    ++computed_;
-    cache_.emplace(x, g.at.samples);
-    recorded = &Push(std::move(g.at), phase);
+    // A known point (cached, or a checkpoint's answer) keeps its J and needs only the runs with derivatives.
+    const std::vector<SampleOutcome>* known = nullptr;
+    if (const auto it = cache_.find(x); it != cache_.end()) known = &it->second;
+    else if (answers_)
+      if (const auto it = answers_->find(GainBits(x)); it != answers_->end()) known = &it->second;
+    const auto t = std::chrono::steady_clock::now();
+    g = objective_.EvaluateWithGradient(x, known);
+    compute_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    simulations_ += g.simulations + g.differentiated;
+    differentiated_ += g.differentiated;
+    if (known) {
+      recorded = &Record(x, phase);
+    } else {
+      ++computed_;
+      cache_.emplace(x, g.at.samples);
+      recorded = &Push(std::move(g.at), phase);
+    }
+  }
+  std::vector<size_t> missing;  // the constraints without an exact gradient
+  for (size_t c = 0; c < m; ++c) {
+    if (!g.constraint_gradients[c].empty()) {
+      ++exact_constraint_gradients_;
+      continue;
+    }
+    missing.push_back(c);
+    ++difference_constraint_gradients_;
+    if (why_constraint_differences_.empty()) why_constraint_differences_ = g.constraint_why[c];
   }
   if (g.ok) {
     ++exact_gradients_;
     for (size_t j = 0; j < n; ++j) gradient[j] = g.gradient[j];
-    return *recorded;
+  } else {
+    ++difference_gradients_;
+    if (why_differences_.empty()) why_differences_ = g.why;
   }
-  // Central differences of J, evaluated apart from the history.
-  ++difference_gradients_;
-  if (why_differences_.empty()) why_differences_ = g.why;
-  for (size_t j = 0; j < n; ++j) gradient[j] = objective_.CentralDifference(x, j);
-  computed_ += 2 * static_cast<long>(n);
+  if (!g.ok || !missing.empty()) {
+    // Central differences of J and of the constraints without one, evaluated apart from the history.
+    for (size_t j = 0; j < n; ++j) {
+      long evaluations = 0;
+      const std::vector<double> d = objective_.CentralDifferences(x, j, nullptr, &evaluations);
+      computed_ += evaluations;
+      simulations_ += evaluations * samples;
+      if (!g.ok) gradient[j] = d[0];
+      for (size_t c : missing) {
+        g.constraint_gradients[c].resize(n);
+        g.constraint_gradients[c][j] = d[c + 1];
+      }
+    }
+  }
+  gradient_x_ = x;
+  constraint_gradients_ = std::move(g.constraint_gradients);
   return *recorded;
 }
 

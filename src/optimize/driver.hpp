@@ -91,7 +91,7 @@ struct DriverPlan {
 };
 /// The problem's algorithm settings from the options.
 /// @throws std::invalid_argument naming optimize.algorithm / optimize.local_algorithm:
-///         unknown name (the message lists the valid ones), gradient-based,
+///         unknown name (the message lists the valid ones),
 ///         constraints with an algorithm that cannot take them (naming ones that can),
 ///         a global algorithm without max_evals or max_time.
 DriverPlan PlanStages(const OptimizeOptions& options, bool constrained);
@@ -105,6 +105,8 @@ std::string CheckAlgorithm(const std::string& option, const std::string& name, b
 /// Every derivative-free NLopt algorithm name; those that take inequality constraints.
 std::vector<std::string> DerivativeFreeAlgorithms();
 std::vector<std::string> ConstrainedAlgorithms();
+/// The gradient algorithms (LD_*) that take inequality constraints (LD_MMA, LD_SLSQP, LD_CCSAQ).
+std::vector<std::string> GradientConstrainedAlgorithms();
 bool IsGlobal(const std::string& algorithm);
 /// The version of the NLopt library linked, "2.7.1".
 std::string NloptVersion();
@@ -141,12 +143,22 @@ class Driver {
   long exact_gradients() const { return exact_gradients_; }
   long difference_gradients() const { return difference_gradients_; }
   const std::string& why_differences() const { return why_differences_; }
+  /// The same for the constraints' gradients (one per constraint and gradient asked for).
+  long exact_constraint_gradients() const { return exact_constraint_gradients_; }
+  long difference_constraint_gradients() const { return difference_constraint_gradients_; }
+  const std::string& why_constraint_differences() const { return why_constraint_differences_; }
+  /// Runs of samples: plain and with derivatives (an evaluation answered from a checkpoint counts as the
+  /// plain runs it stands for), and of those the runs with derivatives.
+  long simulations() const { return simulations_; }
+  long differentiated_simulations() const { return differentiated_; }
 
  private:
   friend struct NloptCallbacks;
   const Evaluation& Record(const std::vector<double>& x, const std::string& phase);
   /// Record, and dJ/dx into `gradient` (exact where the samples have derivatives, else central differences
-  /// of J evaluated apart from the history).
+  /// of J evaluated apart from the history), and the constraints' gradients at x (constraint_gradients_).
+  /// A known point (cached, answered) is not simulated again: only its runs with derivatives are done; where
+  /// no exact gradient can exist (Objective::WhyNoExactGradient) none are.
   const Evaluation& RecordWithGradient(const std::vector<double>& x, const std::string& phase, double* gradient);
   /// Appends a computed or cached evaluation to the history (progress, stop check).
   const Evaluation& Push(Evaluation e, const std::string& phase);
@@ -162,6 +174,11 @@ class Driver {
   double compute_seconds_ = 0;
   long exact_gradients_ = 0, difference_gradients_ = 0;
   std::string why_differences_;
+  long exact_constraint_gradients_ = 0, difference_constraint_gradients_ = 0;
+  std::string why_constraint_differences_;
+  long simulations_ = 0, differentiated_ = 0;
+  std::vector<double> gradient_x_;                       ///< the point of the last RecordWithGradient
+  std::vector<std::vector<double>> constraint_gradients_;  ///< and its constraints' gradients
 };
 
 /// True when evaluation a is better than b (feasible first, then J, then the earlier index).

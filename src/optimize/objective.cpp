@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "base/bytes.hpp"
@@ -106,22 +107,26 @@ Metrics FromMonteCarlo(const montecarlo::Outcome& o) {
   return m;
 }
 
-// Sample i: the Monte Carlo sample DrawOf(i) of its scenario (the same
-// sampler for every candidate), noise seed k through the study's mc.seed.
-SampleFunction RobustSamples(const Problem& problem, int threads) {
-  auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
-  auto studies = std::make_shared<const std::vector<montecarlo::Study>>(RobustStudies(problem));
-  const auto& r = *problem.robust;
-  auto sampler = std::make_shared<const montecarlo::Sampler>(
-      r.sampling, r.seed, static_cast<std::uint64_t>(problem.draw_offset + problem.draws), r.inputs.size());
-  const Problem* p = &problem;
-  return [p, simulators, studies, sampler](const std::vector<double>& x, long sample, int worker) {
+// The robust samples' studies and sampler: sample i is the Monte Carlo sample DrawOf(i) of its scenario
+// (the same sampler for every candidate), noise seed k through the study's mc.seed.
+class RobustRunner {
+ public:
+  explicit RobustRunner(const Problem& problem)
+      : problem_(problem),
+        studies_(RobustStudies(problem)),
+        sampler_(problem.robust->sampling, problem.robust->seed,
+                 static_cast<std::uint64_t>(problem.draw_offset + problem.draws), problem.robust->inputs.size()) {}
+
+  /// Sample `sample` of gains x on `simulator`; with `differentiate`, the run with its derivatives.
+  SampleOutcome Run(const std::vector<double>& x, long sample, Simulator& simulator,
+                    montecarlo::Differentiation* differentiate = nullptr) const {
+    const Problem& p = problem_;
     SampleOutcome out;
-    montecarlo::Study st = (*studies)[static_cast<size_t>(p->ScenarioOf(sample))];
-    for (size_t i = 0; i < p->gains.size(); ++i) SetGain(*p->gains[i], st.base.controller, x[i]);
-    st.mc.seed = p->robust->seed + p->seed_offset + static_cast<std::uint64_t>(sample % p->seeds);
+    montecarlo::Study st = studies_[static_cast<size_t>(p.ScenarioOf(sample))];
+    for (size_t i = 0; i < p.gains.size(); ++i) SetGain(*p.gains[i], st.base.controller, x[i]);
+    st.mc.seed = p.robust->seed + p.seed_offset + static_cast<std::uint64_t>(sample % p.seeds);
     const montecarlo::RunRecord rec = montecarlo::SimulateSample(
-        st, *sampler, static_cast<std::uint64_t>(p->DrawOf(sample)), (*simulators)[static_cast<size_t>(worker)], {});
+        st, sampler_, static_cast<std::uint64_t>(p.DrawOf(sample)), simulator, {}, nullptr, nullptr, differentiate);
     const montecarlo::Outcome& o = rec.outcomes.front();
     out.status = o.status;
     out.message = o.message;
@@ -132,6 +137,19 @@ SampleFunction RobustSamples(const Problem& problem, int threads) {
     }
     out.requirement_failed = montecarlo::FailureBits(st, o) != 0;
     return out;
+  }
+
+ private:
+  const Problem& problem_;
+  std::vector<montecarlo::Study> studies_;
+  montecarlo::Sampler sampler_;
+};
+
+SampleFunction RobustSamples(const Problem& problem, int threads) {
+  auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
+  auto runner = std::make_shared<const RobustRunner>(problem);
+  return [simulators, runner](const std::vector<double>& x, long sample, int worker) {
+    return runner->Run(x, sample, (*simulators)[static_cast<size_t>(worker)]);
   };
 }
 
@@ -375,79 +393,270 @@ double Quantile(std::vector<double> values, double q) {
   return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
 }
 
-std::string WhyNoExactGradient(const Problem& problem, const ObjectiveSpec& spec) {
-  if (problem.robust) return "a robust design (optimize.uncertain) has no exact gradient of J here";
-  if (spec.statistic != Statistic::kMean) return "the exact gradient of J is that of optimize.statistic = mean only";
-  if (!spec.constraints.empty()) return "the constraints have no exact gradients";
-  return {};
+std::vector<double> StatisticWeights(const ObjectiveSpec& spec, const std::vector<double>& costs, std::string& why) {
+  const size_t n = costs.size();
+  std::vector<double> w(n, 0.0);
+  if (n == 0) return w;
+  const double dn = static_cast<double>(n);
+  if (spec.statistic == Statistic::kMean) {
+    w.assign(n, 1.0 / dn);
+    return w;
+  }
+  if (spec.statistic == Statistic::kMeanStd) {
+    const double mean = Mean(costs);
+    double ss = 0;
+    for (double c : costs) ss += (c - mean) * (c - mean);
+    const double sd = std::sqrt(ss / dn);
+    if (!(sd > 0)) {
+      why = "optimize.statistic = mean_std: the samples' costs are all equal, so their standard deviation has no "
+            "derivative";
+      return {};
+    }
+    for (size_t i = 0; i < n; ++i) w[i] = 1.0 / dn + spec.std_k * (costs[i] - mean) / (dn * sd);
+    return w;
+  }
+  // A quantile (worst: the largest, q = 1) of the order statistics, type 7 as Quantile.
+  const double q = spec.statistic == Statistic::kWorst ? 1.0 : spec.quantile_q;
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return costs[a] < costs[b]; });
+  const double h = q * static_cast<double>(n - 1);
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  const size_t hi = std::min(lo + 1, n - 1);
+  const double f = h - static_cast<double>(lo);
+  const std::pair<size_t, double> used[] = {{lo, 1.0 - f}, {hi, hi == lo ? 0.0 : f}};
+  for (const auto& [k, weight] : used) {
+    if (!(weight > 0)) continue;
+    const double c = costs[order[k]];
+    if ((k > 0 && !(costs[order[k - 1]] < c)) || (k + 1 < n && !(c < costs[order[k + 1]]))) {
+      why = std::string("optimize.statistic = ") + (spec.statistic == Statistic::kWorst ? "worst" : "quantile") +
+            ": two samples tie at the order statistic it takes (cost " + FormatDouble(c) +
+            "), so J has no derivative there";
+      return {};
+    }
+    w[order[k]] += weight;
+  }
+  return w;
 }
 
-double Objective::CentralDifference(const std::vector<double>& x, size_t j, double* step) const {
+namespace {
+
+// d metric / d gains of one run, or null with the reason.
+const std::vector<double>* MetricDerivative(const Sensitivity& s, const std::string& metric, std::string& why) {
+  const auto it = s.gradient.find(metric);
+  if (it != s.gradient.end()) return &it->second;
+  const auto status = s.metric_status.find(metric);
+  why = metric + ": " +
+        (s.obstruction.found() ? s.Status() : status != s.metric_status.end() ? status->second : "no derivative");
+  return nullptr;
+}
+
+// The metric a constraint bounds, as Sensitivity names it.
+std::string ConstraintMetric(ConstraintSpec::Kind kind) {
+  using Kind = ConstraintSpec::Kind;
+  switch (kind) {
+    case Kind::kOvershoot: return "overshoot_pct";
+    case Kind::kSaturated: return "saturated_fraction";
+    case Kind::kAbsU: return "max_abs_u";
+    case Kind::kTvU:
+    case Kind::kMeanTv: return "tv_u";
+    case Kind::kMeanEffort: return "effort";
+    case Kind::kMeanRmse: return "rmse_rad";
+    default: return "";
+  }
+}
+
+double ConstraintSampleValue(ConstraintSpec::Kind kind, const Metrics& m) {
+  using Kind = ConstraintSpec::Kind;
+  return kind == Kind::kAbsU        ? m.max_abs_u
+         : kind == Kind::kTvU       ? m.tv_u
+         : kind == Kind::kSaturated ? m.saturated_fraction
+                                    : m.overshoot_pct.value_or(kNaN);
+}
+
+bool SameMetrics(const Metrics& a, const Metrics& b) {
+  auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  return same(a.rmse_rad, b.rmse_rad) && same(a.effort, b.effort) && same(a.tv_u, b.tv_u) &&
+         same(a.max_abs_u, b.max_abs_u) && same(a.saturated_fraction, b.saturated_fraction) &&
+         a.overshoot_pct.has_value() == b.overshoot_pct.has_value() &&
+         (!a.overshoot_pct || same(*a.overshoot_pct, *b.overshoot_pct));
+}
+
+}  // namespace
+
+std::string Objective::WhyNoExactGradient() const {
+  return exact_gradient_ ? std::string() : std::string("the samples are not the problem's simulations");
+}
+
+std::vector<double> Objective::CentralDifferences(const std::vector<double>& x, size_t j, double* step,
+                                                  long* evaluations) const {
   const double h = 1e-6 * std::max(std::fabs(x[j]), 1e-3 * (problem_.upper[j] - problem_.lower[j]));
   if (step) *step = h;
   std::vector<double> lo = x, hi = x;
   lo[j] = std::max(problem_.lower[j], x[j] - h);
   hi[j] = std::min(problem_.upper[j], x[j] + h);
-  return hi[j] > lo[j] ? (Evaluate(hi).J - Evaluate(lo).J) / (hi[j] - lo[j]) : 0.0;
+  std::vector<double> out(1 + spec_.constraints.size(), 0.0);
+  if (evaluations) *evaluations = hi[j] > lo[j] ? 2 : 0;
+  if (!(hi[j] > lo[j])) return out;
+  const Evaluation up = Evaluate(hi), down = Evaluate(lo);
+  const double dx = hi[j] - lo[j];
+  out[0] = (up.J - down.J) / dx;
+  for (size_t c = 0; c < spec_.constraints.size(); ++c) out[c + 1] = (up.constraints[c] - down.constraints[c]) / dx;
+  return out;
 }
 
-GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x) const {
+double Objective::CentralDifference(const std::vector<double>& x, size_t j, double* step) const {
+  return CentralDifferences(x, j, step).front();
+}
+
+GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x,
+                                                   const std::vector<SampleOutcome>* known) const {
   GradientEvaluation out;
-  out.why = exact_gradient_ ? WhyNoExactGradient(problem_, spec_)
-                            : std::string("the samples are not the problem's simulations");
-  for (size_t i = 0; out.why.empty() && i < x.size(); ++i)
-    if (!(x[i] >= problem_.lower[i] && x[i] <= problem_.upper[i])) out.why = "the point is outside the bounds";
-  if (!out.why.empty()) {
-    out.at = Evaluate(x);
-    return out;
-  }
   const long n = problem_.samples();
   const size_t p = problem_.gains.size();
+  const size_t m = spec_.constraints.size();
+  out.constraint_gradients.assign(m, {});
+  out.constraint_why.assign(m, "");
+  out.why = WhyNoExactGradient();
+  for (size_t i = 0; out.why.empty() && i < x.size(); ++i)
+    if (!(x[i] >= problem_.lower[i] && x[i] <= problem_.upper[i])) out.why = "the point is outside the bounds";
+  auto plain = [&]() {
+    if (known) return Assemble(x, *known);
+    out.simulations += n;
+    return Evaluate(x);
+  };
+  if (!out.why.empty()) {
+    out.at = plain();
+    for (auto& w : out.constraint_why) w = out.why;
+    return out;
+  }
   std::vector<std::string> options;
   for (const GainSpec* g : problem_.gains) options.push_back("controller." + g->name);
   std::vector<SampleOutcome> outcomes(static_cast<size_t>(n));
   std::vector<Sensitivity> sens(static_cast<size_t>(n));
   std::vector<Simulator> simulators(static_cast<size_t>(ResolveThreads(threads_)));
+  std::unique_ptr<const RobustRunner> robust;
+  if (problem_.robust) robust = std::make_unique<const RobustRunner>(problem_);
   std::atomic<bool> explicit_runs{true};  // every sample integrated by dopri5: the runs with derivatives are the plain runs
   ParallelFor(n, threads_, [&](long i, int worker) {
     SampleOutcome& o = outcomes[static_cast<size_t>(i)];
+    Simulator& simulator = simulators[static_cast<size_t>(worker)];
+    if (robust) {
+      montecarlo::Differentiation d;
+      d.options = options;
+      d.out = &sens[static_cast<size_t>(i)];
+      o = robust->Run(x, i, simulator, &d);
+      if (d.other_method) explicit_runs = false;
+      return;
+    }
     try {
       Params params = problem_.SampleParams(i, x);
       if (params.sim.method != Method::kDopri5) explicit_runs = false;
       params.sim.method = Method::kDopri5;  // the derivatives are those of the explicit integration
       const Scenario& scenario = problem_.scenarios[static_cast<size_t>(problem_.ScenarioOf(i))];
-      o = OutcomeOf(simulators[static_cast<size_t>(worker)].Differentiate(
-          params, options, sens[static_cast<size_t>(i)], {}, {}, scenario.noise.get()));
+      o = OutcomeOf(simulator.Differentiate(params, options, sens[static_cast<size_t>(i)], {}, {},
+                                            scenario.noise.get()));
     } catch (const std::invalid_argument& e) {
       o.status = Status::kInvalidParameters;
       o.message = e.what();
     }
   });
-  // J from the runs as the study integrates them: with another sim.method, the plain runs as well.
-  out.at = explicit_runs ? Assemble(x, outcomes) : Evaluate(x);
-  out.gradient.assign(p, 0.0);
-  for (long i = 0; i < n; ++i) {
-    const SampleOutcome& o = outcomes[static_cast<size_t>(i)];
-    if (!o.ok() || !(out.at.costs[static_cast<size_t>(i)] < spec_.penalty)) continue;  // a constant cost
-    const Sensitivity& s = sens[static_cast<size_t>(i)];
-    const size_t sc = static_cast<size_t>(problem_.ScenarioOf(i));
-    const std::pair<const char*, double> terms[] = {{"rmse_rad", spec_.w_rmse / normalizers_.rmse[sc]},
-                                                    {"effort", spec_.w_effort / normalizers_.effort[sc]},
-                                                    {"tv_u", spec_.w_tv / normalizers_.tv[sc]}};
-    for (const auto& [metric, weight] : terms) {
-      if (!(weight > 0)) continue;
-      const auto it = s.gradient.find(metric);
-      if (it == s.gradient.end()) {
-        const auto why = s.metric_status.find(metric);
-        out.why = problem_.scenarios[sc].name + " seed " + std::to_string(problem_.SeedOf(i)) + ": " + metric + ": " +
-                  (s.obstruction.found() ? s.Status() : why != s.metric_status.end() ? why->second : "no derivative");
-        out.gradient.clear();
-        return out;
-      }
-      for (size_t j = 0; j < p; ++j) out.gradient[j] += weight * it->second[j] / static_cast<double>(n);
+  out.differentiated = n;
+  // J from the runs as the study integrates them: the known samples, else with another sim.method the plain runs.
+  out.at = known || !explicit_runs ? plain() : Assemble(x, outcomes);
+  if (explicit_runs && known) {
+    for (long i = 0; i < n && out.why.empty(); ++i) {
+      const SampleOutcome &a = outcomes[static_cast<size_t>(i)], &b = (*known)[static_cast<size_t>(i)];
+      if (a.status != b.status || (a.ok() && !SameMetrics(a.metrics, b.metrics)))
+        out.why = "sample " + std::to_string(i) + ": the run with derivatives differs from the plain run";
+    }
+    if (!out.why.empty()) {
+      for (auto& w : out.constraint_why) w = out.why;
+      return out;
     }
   }
-  out.ok = true;
+  auto sample_name = [&](long i) {
+    const size_t sc = static_cast<size_t>(problem_.ScenarioOf(i));
+    return problem_.scenarios[sc].name + (problem_.robust ? " sample " + std::to_string(problem_.DrawOf(i)) : "") +
+           " seed " + std::to_string(problem_.SeedOf(i));
+  };
+  // J: the statistic's weight of each sample's cost, and the cost's derivative where the weight is not 0.
+  const std::vector<double> weights = StatisticWeights(spec_, out.at.costs, out.why);
+  if (out.why.empty()) {
+    out.gradient.assign(p, 0.0);
+    for (long i = 0; i < n && out.why.empty(); ++i) {
+      const SampleOutcome& o = outcomes[static_cast<size_t>(i)];
+      const double wi = weights[static_cast<size_t>(i)];
+      if (wi == 0 || !o.ok() || !(out.at.costs[static_cast<size_t>(i)] < spec_.penalty)) continue;  // a constant cost
+      const Sensitivity& s = sens[static_cast<size_t>(i)];
+      const size_t sc = static_cast<size_t>(problem_.ScenarioOf(i));
+      const std::pair<const char*, double> terms[] = {{"rmse_rad", spec_.w_rmse / normalizers_.rmse[sc]},
+                                                      {"effort", spec_.w_effort / normalizers_.effort[sc]},
+                                                      {"tv_u", spec_.w_tv / normalizers_.tv[sc]}};
+      for (const auto& [metric, weight] : terms) {
+        if (!(weight > 0)) continue;
+        std::string why;
+        const std::vector<double>* d = MetricDerivative(s, metric, why);
+        if (!d) {
+          out.why = sample_name(i) + ": " + why;
+          break;
+        }
+        for (size_t j = 0; j < p; ++j) out.gradient[j] += wi * weight * (*d)[j];
+      }
+    }
+    out.ok = out.why.empty();
+    if (!out.ok) out.gradient.clear();
+  }
+  // The constraints from the same runs.
+  using Kind = ConstraintSpec::Kind;
+  for (size_t c = 0; c < m; ++c) {
+    const ConstraintSpec& spec = spec_.constraints[c];
+    std::string& why = out.constraint_why[c];
+    std::vector<double> g(p, 0.0);
+    const std::string metric = ConstraintMetric(spec.kind);
+    if (spec.kind == Kind::kFailProbability) {
+      why = spec.name + ": the fraction of failed samples is a step function of the gains";
+    } else if (spec.kind == Kind::kGainMargin || spec.kind == Kind::kPhaseMargin) {
+      why = spec.name + ": a margin of the linearised loop, not of the runs";
+    } else if (out.at.constraints[c] == spec_.penalty) {
+      // a sample it needs failed: the penalty, a constant
+    } else if (spec.kind == Kind::kMeanEffort || spec.kind == Kind::kMeanRmse || spec.kind == Kind::kMeanTv) {
+      for (long i = 0; i < n && why.empty(); ++i) {
+        std::string reason;
+        const std::vector<double>* d = MetricDerivative(sens[static_cast<size_t>(i)], metric, reason);
+        if (!d) why = spec.name + ": " + sample_name(i) + ": " + reason;
+        else
+          for (size_t j = 0; j < p; ++j) g[j] += (*d)[j] / static_cast<double>(n) / spec.scale;
+      }
+    } else {
+      // The max over the scenario's samples: the derivative of the one that attains it, when no other ties it.
+      const long per = problem_.PerScenario();
+      long arg = -1;
+      bool tie = false;
+      double best = -std::numeric_limits<double>::infinity();
+      for (long k = 0; k < per; ++k) {
+        const long i = spec.scenario * per + k;
+        const double v = ConstraintSampleValue(spec.kind, out.at.samples[static_cast<size_t>(i)].metrics);
+        if (v > best) {
+          best = v;
+          arg = i;
+          tie = false;
+        } else if (v == best) {
+          tie = true;
+        }
+      }
+      if (tie) {
+        why = spec.name + ": two samples attain the max (" + FormatDouble(best) + "), so it has no derivative";
+      } else {
+        std::string reason;
+        const std::vector<double>* d = MetricDerivative(sens[static_cast<size_t>(arg)], metric, reason);
+        if (!d) why = spec.name + ": " + sample_name(arg) + ": " + reason;
+        else
+          for (size_t j = 0; j < p; ++j) g[j] = (*d)[j] / spec.scale;
+      }
+    }
+    if (why.empty()) out.constraint_gradients[c] = std::move(g);
+  }
   return out;
 }
 

@@ -102,17 +102,24 @@ struct Evaluation {
   double MaxViolation() const;
 };
 
-/// J at a point with its gradient with respect to the gains.
+/// J at a point with its gradient with respect to the gains, and the gradients of the constraints.
 struct GradientEvaluation {
   Evaluation at;            ///< the evaluation (the same samples and J as Objective::Evaluate gives)
-  bool ok = false;          ///< the gradient is exact: every sample that counts has the derivatives it needs
-  std::string why;          ///< when not ok: the first sample without them and why
+  bool ok = false;          ///< the gradient of J is exact: every sample that counts has the derivatives it needs
+  std::string why;          ///< when not ok: the first sample without them, or the statistic's tie, and why
   std::vector<double> gradient;  ///< dJ / d gain, per gain (when ok)
+  /// Per ObjectiveSpec::constraints: d constraint / d gain (scaled as the constraint), empty where none is exact.
+  std::vector<std::vector<double>> constraint_gradients;
+  std::vector<std::string> constraint_why;  ///< per constraint: "" when exact, else why not
+  long simulations = 0;     ///< plain runs of samples it did (a known point's: none)
+  long differentiated = 0;  ///< runs with derivatives it did
 };
 
-/// Why the problem's J has no exact gradient (a robust design, a statistic other than the mean, constraints),
-/// or "" when it has one.
-std::string WhyNoExactGradient(const Problem& problem, const ObjectiveSpec& spec);
+/// dJ / d cost_i of the statistic at the per-sample costs: 1/n each for the mean; for a quantile (and worst,
+/// the quantile 1) the weights of the one or two order statistics it interpolates, which need a strict order
+/// there; for mean_std 1/n + std_k (c_i - mean) / (n std). Empty, with the reason in `why`, at a tie of a
+/// used order statistic or a zero standard deviation (no derivative there).
+std::vector<double> StatisticWeights(const ObjectiveSpec& spec, const std::vector<double>& costs, std::string& why);
 
 /// A sample of the start failed, so J cannot be normalised: exit code 3.
 class StartFailure : public SimulationFailure {
@@ -137,15 +144,26 @@ class Objective {
   Evaluation Evaluate(const std::vector<double>& x, bool check_bounds = true) const;
 
   /// Evaluate, each sample simulated with the exact derivatives of its metrics with respect to the gains
-  /// (Simulator::Differentiate), and the gradient of J = the mean of the samples' costs from them: a failed
-  /// sample or one at the penalty contributes nothing. Not ok, with the reason, for a problem of
-  /// WhyNoExactGradient or a sample whose weighted metric has no derivative there.
+  /// (Simulator::Differentiate; a robust sample with its uncertain inputs), the gradient of J from them and
+  /// StatisticWeights (a failed sample or one at the penalty is constant), and each constraint's gradient from
+  /// the same runs (a mean over the samples, or the max over a scenario's samples where it is strict). Not ok,
+  /// with the reason, where a sample that counts has no derivative of a weighted metric; a constraint without
+  /// one (a tie of its max, the fraction of failed samples, a margin) says why in constraint_why.
+  /// @param known the point's samples when they are known (cached, a checkpoint's): J is assembled from them
+  ///        and only the runs with derivatives are done, whose metrics must equal them bit for bit (dopri5).
   /// @pre EvaluateStart() was called; x inside the bounds; one process (no MPI ranks).
-  GradientEvaluation EvaluateWithGradient(const std::vector<double>& x) const;
+  GradientEvaluation EvaluateWithGradient(const std::vector<double>& x,
+                                          const std::vector<SampleOutcome>* known = nullptr) const;
   /// (J(x + h e_j) - J(x - h e_j)) / 2h, h = 1e-6 max(|x_j|, 1e-3 (upper_j - lower_j)), both points held
   /// inside the bounds (one-sided at a bound; 0 for a gain with no room); h into `step` when given.
   /// Two evaluations, not recorded anywhere.
   double CentralDifference(const std::vector<double>& x, size_t j, double* step = nullptr) const;
+  /// The same difference of J and then of every constraint, from the same two evaluations (none when the
+  /// gain has no room: `evaluations` receives 2 or 0).
+  std::vector<double> CentralDifferences(const std::vector<double>& x, size_t j, double* step = nullptr,
+                                         long* evaluations = nullptr) const;
+  /// "" when EvaluateWithGradient may simulate the samples with derivatives, else why not.
+  std::string WhyNoExactGradient() const;
   /// Whether the samples are SimulationSamples of the problem, so that EvaluateWithGradient may simulate
   /// them itself with derivatives (off by default: another SampleFunction has no exact gradient).
   void AllowExactGradient(bool allow) { exact_gradient_ = allow; }

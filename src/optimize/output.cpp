@@ -311,13 +311,21 @@ void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome
   j["simulated_evaluations"] = outcome.computed;
   if (outcome.exact_gradients + outcome.difference_gradients > 0) {
     j["gradients"] = {{"exact", outcome.exact_gradients}, {"differences", outcome.difference_gradients},
-                      {"method", "exact: the samples' derivatives (sim.sensitivity's, of the dopri5 runs); "
-                                 "differences: central, of J, where a sample has none"}};
+                      {"method", "exact: the samples' derivatives (sim.sensitivity's, of the dopri5 runs) through "
+                                 "the statistic; differences: central, of J, where a sample that counts has none or "
+                                 "the statistic has none (a tie)"},
+                      {"differentiated_simulations", outcome.differentiated_simulations}};
     if (!outcome.why_differences.empty()) j["gradients"]["why_differences"] = outcome.why_differences;
+    if (outcome.exact_constraint_gradients + outcome.difference_constraint_gradients > 0) {
+      j["gradients"]["constraints"] = {{"exact", outcome.exact_constraint_gradients},
+                                       {"differences", outcome.difference_constraint_gradients}};
+      if (!outcome.why_constraint_differences.empty())
+        j["gradients"]["constraints"]["why_differences"] = outcome.why_constraint_differences;
+    }
   }
   j["cached_evaluations"] = cached;
   j["failed_evaluations"] = failed;
-  j["simulations"] = outcome.computed * problem.samples();
+  j["simulations"] = outcome.simulations;
   j["threads"] = outcome.threads;
   j["ranks"] = outcome.ranks;
   j["wall_time_s"] = outcome.wall_s;
@@ -325,7 +333,7 @@ void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome
   j["evaluation_time_s"] = outcome.compute_s;
   j["evaluations_per_second"] = outcome.wall_s > 0 ? outcome.computed / outcome.wall_s : 0.0;
   j["simulations_per_second"] =
-      outcome.wall_s > 0 ? static_cast<double>(outcome.computed * problem.samples()) / outcome.wall_s : 0.0;
+      outcome.wall_s > 0 ? static_cast<double>(outcome.simulations) / outcome.wall_s : 0.0;
 }
 
 }  // namespace

@@ -164,6 +164,11 @@ OptimizationOutcome RunOptimization(const Problem& problem, const ObjectiveSpec&
   out.exact_gradients = driver.exact_gradients();
   out.difference_gradients = driver.difference_gradients();
   out.why_differences = driver.why_differences();
+  out.exact_constraint_gradients = driver.exact_constraint_gradients();
+  out.difference_constraint_gradients = driver.difference_constraint_gradients();
+  out.why_constraint_differences = driver.why_constraint_differences();
+  out.simulations = driver.simulations();
+  out.differentiated_simulations = driver.differentiated_simulations();
   out.best = driver.BestIndex();
   out.history = driver.history();
   out.normalizers = objective.normalizers();

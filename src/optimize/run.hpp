@@ -44,6 +44,11 @@ struct OptimizationOutcome {
   /// Gradients of J a gradient-based algorithm asked for: exact, and by central differences (with why).
   long exact_gradients = 0, difference_gradients = 0;
   std::string why_differences;
+  /// The same for the constraints' gradients (one per constraint and gradient).
+  long exact_constraint_gradients = 0, difference_constraint_gradients = 0;
+  std::string why_constraint_differences;
+  /// Runs of samples (Driver::simulations), and of those the runs with derivatives.
+  long simulations = 0, differentiated_simulations = 0;
   int threads = 1;                  ///< per rank
   int ranks = 1;                    ///< the MPI ranks the evaluations' simulations were split over
   std::vector<double> lower, upper;  ///< the bounds at the end, widened ones included

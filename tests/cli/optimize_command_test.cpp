@@ -143,6 +143,43 @@ TEST(OptimizeCommand, CheckGradientAndAGradientAlgorithm) {
   EXPECT_EQ(j.at("gradients").at("differences").get<long>(), 0);
 }
 
+// A robust design (a quantile over uncertain samples) with constraints: --check-gradient checks J's and
+// each constraint's exact gradient against central differences; LD_SLSQP runs on them, and result.json
+// counts the exact and the fall-back gradients and the runs with derivatives among the simulations.
+TEST(OptimizeCommand, RobustConstrainedDesignOnExactGradients) {
+  const fs::path dir = TempDir("gradient-robust");
+  const std::vector<std::string> robust = {"--optimize.uncertain=" TRA_SOURCE_DIR "/studies/robustness.ini",
+                                           "--optimize.uncertain_samples=4", "--optimize.statistic=quantile",
+                                           "--optimize.algorithm=LD_SLSQP", "--optimize.max_tv_u=3000",
+                                           "--optimize.max_mean_effort=150"};
+  std::vector<std::string> check = {"optimize", "--sim.t_end=0.5", "--optimize.seeds=1",
+                                    "--optimize.params=k1,k2,Gamma", "--check-gradient"};
+  check.insert(check.end(), robust.begin(), robust.end());
+  const RunResult c = Tra(check);
+  ASSERT_EQ(c.code, 0) << c.out << c.err;
+  EXPECT_NE(c.out.find("gradient of the constraint max_tv_u[case2]"), std::string::npos) << c.out;
+  EXPECT_EQ(c.out.find("DISAGREE"), std::string::npos) << c.out;
+  EXPECT_EQ(c.out.find("no exact gradient"), std::string::npos) << c.out;
+  std::vector<std::string> args = ShortRun(dir / "ld");
+  args.insert(args.end(), robust.begin(), robust.end());
+  args.push_back("--optimize.validate=false");
+  const RunResult r = Tra(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gradients of the constraints: "), std::string::npos) << r.out;
+  std::ifstream in((dir / "ld/result.json").string());
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& g = j.at("gradients");
+  const long exact = g.at("exact").get<long>(), samples = 2 * 4 * 2;
+  EXPECT_GT(exact, 0);
+  EXPECT_EQ(exact + g.at("differences").get<long>(), g.at("constraints").at("exact").get<long>() / 3 +
+                                                         g.at("constraints").at("differences").get<long>() / 3)
+      << "three constraints (max_tv_u in two scenarios, the mean effort) per gradient";
+  // One run with derivatives per sample and gradient; the plain runs are those of the evaluations not asked
+  // with a gradient, and of the start.
+  EXPECT_EQ(g.at("differentiated_simulations").get<long>(), samples * (exact + g.at("differences").get<long>()));
+  EXPECT_GT(j.at("simulations").get<long>(), g.at("differentiated_simulations").get<long>());
+}
+
 TEST(OptimizeCommand, AResultSaysWhetherItConverged) {
   const fs::path dir = TempDir("converged");
   const RunResult cut = Tra(ShortRun(dir / "cut"));
@@ -223,8 +260,8 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
   const std::string case2 = TRA_SOURCE_DIR "/studies/case2.ini";
   const std::vector<BadInput> cases = {
       {{"--optimize.algorithm=FOO"}, "optimize.algorithm: unknown NLopt algorithm 'FOO'; the derivative-free ones are: "},
-      {{"--optimize.algorithm=LD_SLSQP", "--optimize.max_abs_u=20"},
-       "optimize.algorithm: LD_SLSQP needs the gradients of the constraints too"},
+      {{"--optimize.algorithm=LD_LBFGS", "--optimize.max_abs_u=20"},
+       "optimize.algorithm: LD_LBFGS takes no inequality constraints (optimize.max_overshoot_pct, "},
       {{"--optimize.max_fail_probability=0.1"}, "optimize.max_fail_probability needs optimize.fail_if"},
       {{"--optimize.fail_if=rmse_deg > 1"}, "optimize.fail_if needs optimize.uncertain"},
       {{"--optimize.uncertain=" + broken}, "optimize.uncertain: "},

@@ -73,6 +73,9 @@ TEST(KnownOptimum, AGradientAlgorithmWithoutExactGradientsUsesDifferencesAndSays
   EXPECT_EQ(out.exact_gradients, 0);
   EXPECT_GT(out.difference_gradients, 0);
   EXPECT_EQ(out.why_differences, "the samples are not the problem's simulations");
+  EXPECT_EQ(out.differentiated_simulations, 0) << "no exact gradient can exist: no runs with derivatives";
+  // Every evaluation simulated, start and central differences included, is one plain run per sample.
+  EXPECT_EQ(out.simulations, out.computed * problem.samples());
 }
 
 TEST(KnownOptimum, WeightedEffortMovesTheMinimiserWhereTheAlgebraSays) {
@@ -194,7 +197,16 @@ TEST(Refusal, UnknownGradientAndBudgetlessAlgorithms) {
   }
   o.algorithm = "LD_MMA";
   EXPECT_EQ(PlanStages(o, false).main.algorithm, "LD_MMA") << "on the exact gradient of J";
-  EXPECT_THROW(PlanStages(o, true), std::invalid_argument) << "the constraints have no gradients";
+  EXPECT_EQ(PlanStages(o, true).main.algorithm, "LD_MMA") << "with the constraints' gradients";
+  o.algorithm = "LD_LBFGS";
+  try {
+    PlanStages(o, true);
+    ADD_FAILURE() << "LD_LBFGS takes no constraints";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("optimize.algorithm: LD_LBFGS takes no inequality constraints"), std::string::npos) << m;
+    for (const char* can : {"LD_MMA", "LD_SLSQP", "LD_CCSAQ", "LN_COBYLA"}) EXPECT_NE(m.find(can), std::string::npos) << m;
+  }
   o.algorithm = "nlopt_ln_bobyqa";
   EXPECT_EQ(PlanStages(o, false).main.algorithm, "LN_BOBYQA") << "case and the NLOPT_ prefix do not matter";
   o.algorithm = "GN_DIRECT_L";

@@ -181,7 +181,7 @@ TEST(Simulations, AGainBeyondItsSanityBoundIsRefusedBeforeAnySimulation) {
 
 // The exact gradient of J (for LD_* algorithms): its J is Evaluate's bit for bit (the runs with
 // derivatives are the plain runs), and each component agrees with a central difference of J computed
-// here; a problem without one (constraints, a statistic other than the mean) says why.
+// here; samples that are not the problem's simulations have none and say why.
 TEST(Gradient, ExactGradientAgreesWithCentralDifferencesOfJ) {
   OptimizeOptions o;
   o.w_tv = 0.1;
@@ -205,14 +205,101 @@ TEST(Gradient, ExactGradientAgreesWithCentralDifferencesOfJ) {
     EXPECT_NEAR(g.gradient[j], fd, 1e-6 * std::fabs(fd) + 1e-9) << "gain " << j;
     EXPECT_NE(fd, 0) << "a zero component would not test the derivative";
   }
-  OptimizeOptions std_options = o;
-  std_options.statistic = Statistic::kMeanStd;
-  EXPECT_NE(WhyNoExactGradient(problem, MakeObjectiveSpec(std_options, problem)).find("statistic = mean only"),
-            std::string::npos);
-  OptimizeOptions limited = o;
-  limited.max_abs_u = 20;
-  EXPECT_NE(WhyNoExactGradient(problem, MakeObjectiveSpec(limited, problem)).find("constraints"), std::string::npos);
-  EXPECT_EQ(WhyNoExactGradient(problem, MakeObjectiveSpec(o, problem)), "");
+  EXPECT_EQ(objective.WhyNoExactGradient(), "");
+}
+
+
+// Central differences of J and of every constraint computed here: h = 1e-6 x_j on both sides.
+std::vector<double> Differences(const Objective& objective, const std::vector<double>& x, size_t j) {
+  const double h = 1e-6 * x[j];
+  std::vector<double> lo = x, hi = x;
+  lo[j] -= h;
+  hi[j] += h;
+  const Evaluation up = objective.Evaluate(hi), down = objective.Evaluate(lo);
+  std::vector<double> d = {(up.J - down.J) / (2 * h)};
+  for (size_t c = 0; c < up.constraints.size(); ++c) d.push_back((up.constraints[c] - down.constraints[c]) / (2 * h));
+  return d;
+}
+
+// Each constraint's gradient from the runs of J's (a max over a scenario's seeds: the seed that attains
+// it; a mean over the set: the mean of the samples') agrees with central differences of the constraint;
+// a tie of the max and the margins have none and say why.
+TEST(Gradient, ConstraintGradientsAgreeWithCentralDifferences) {
+  OptimizeOptions o;
+  o.w_tv = 0.1;
+  o.max_abs_u = 20;
+  o.max_tv_u = 3000;
+  o.max_mean_effort = 100;
+  o.max_overshoot_pct = 50;
+  o.min_phase_margin_deg = 30;
+  const Problem problem = ShortCases(2.0, 2, {"k1", "k2", "C", "Gamma"}, o);
+  Objective objective(problem, MakeObjectiveSpec(o, problem), SimulationSamples(problem, 2), 2);
+  objective.AllowExactGradient(true);
+  objective.EvaluateStart();
+  const std::vector<double> x = {17.0, 55.0, 12.0, 0.8};
+  const GradientEvaluation g = objective.EvaluateWithGradient(x);
+  ASSERT_TRUE(g.ok) << g.why;
+  const auto& specs = objective.spec().constraints;
+  ASSERT_EQ(g.constraint_gradients.size(), specs.size());
+  std::vector<std::vector<double>> fd;
+  for (size_t j = 0; j < x.size(); ++j) fd.push_back(Differences(objective, x, j));
+  long exact = 0;
+  for (size_t c = 0; c < specs.size(); ++c) {
+    if (specs[c].kind == ConstraintSpec::Kind::kPhaseMargin) {
+      EXPECT_TRUE(g.constraint_gradients[c].empty());
+      EXPECT_NE(g.constraint_why[c].find("a margin of the linearised loop"), std::string::npos) << g.constraint_why[c];
+      continue;
+    }
+    if (specs[c].kind == ConstraintSpec::Kind::kOvershoot) {
+      // In 2 s neither seed of case 1 overshoots yet: both attain the max, 0, a tie without a derivative.
+      EXPECT_TRUE(g.constraint_gradients[c].empty());
+      EXPECT_NE(g.constraint_why[c].find("two samples attain the max (0)"), std::string::npos) << g.constraint_why[c];
+      continue;
+    }
+    ASSERT_EQ(g.constraint_gradients[c].size(), x.size()) << specs[c].name << ": " << g.constraint_why[c];
+    ++exact;
+    double scale = 0;
+    for (size_t j = 0; j < x.size(); ++j) scale = std::max(scale, std::fabs(fd[j][c + 1]));
+    EXPECT_GT(scale, 0) << specs[c].name << ": a zero gradient would not test the derivative";
+    for (size_t j = 0; j < x.size(); ++j)
+      EXPECT_NEAR(g.constraint_gradients[c][j], fd[j][c + 1], 1e-6 * scale) << specs[c].name << " gain " << j;
+  }
+  EXPECT_EQ(exact, 5) << "max_abs_u and max_tv_u in two scenarios, the mean effort";
+  // CentralDifferences gives the same J difference as CentralDifference, with the constraints' beside it.
+  long evaluations = 0;
+  const std::vector<double> both = objective.CentralDifferences(x, 0, nullptr, &evaluations);
+  EXPECT_EQ(evaluations, 2);
+  EXPECT_EQ(both.size(), 1 + specs.size());
+  EXPECT_EQ(both[0], objective.CentralDifference(x, 0));
+}
+
+// A known point (cached, a checkpoint's answer) is not simulated again: only the runs with derivatives,
+// whose metrics must be the known ones bit for bit; a known sample that differs is caught, no gradient.
+TEST(Gradient, AKnownPointIsOnlyDifferentiated) {
+  OptimizeOptions o;
+  o.w_effort = 0.2;
+  const Problem problem = ShortCases(1.0, 2, {"k1", "C"}, o);
+  Objective objective(problem, MakeObjectiveSpec(o, problem), SimulationSamples(problem, 2), 2);
+  objective.AllowExactGradient(true);
+  objective.EvaluateStart();
+  const std::vector<double> x = {17.0, 12.0};
+  const GradientEvaluation fresh = objective.EvaluateWithGradient(x);
+  ASSERT_TRUE(fresh.ok) << fresh.why;
+  EXPECT_EQ(fresh.simulations, 0) << "dopri5: the runs with derivatives are the plain runs";
+  EXPECT_EQ(fresh.differentiated, problem.samples());
+  const Evaluation plain = objective.Evaluate(x);
+  const GradientEvaluation known = objective.EvaluateWithGradient(x, &plain.samples);
+  ASSERT_TRUE(known.ok) << known.why;
+  EXPECT_EQ(known.simulations, 0);
+  EXPECT_EQ(known.differentiated, problem.samples());
+  EXPECT_EQ(known.at.J, plain.J);
+  EXPECT_EQ(known.gradient, fresh.gradient);
+  std::vector<SampleOutcome> altered = plain.samples;
+  altered[1].metrics.effort = std::nextafter(altered[1].metrics.effort, 1e300);
+  const GradientEvaluation caught = objective.EvaluateWithGradient(x, &altered);
+  EXPECT_FALSE(caught.ok);
+  EXPECT_NE(caught.why.find("sample 1: the run with derivatives differs from the plain run"), std::string::npos)
+      << caught.why;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // samples of a robust problem. Mirrors the robust parts of objective.cpp.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 #include "optimize/objective.hpp"
@@ -105,6 +106,76 @@ TEST(Robust, HeldOutUncertainSamplesAndSeedsAreNew) {
   EXPECT_EQ(held_draws.size(), 32u);
   for (long d : held_draws) EXPECT_EQ(train_draws.count(d), 0u) << "uncertain sample " << d;
   EXPECT_GE(held.seed_offset, static_cast<std::uint64_t>(training.seeds)) << "and new noise seeds";
+}
+
+
+// The exact gradient of a robust J: the mean of the samples' cost gradients, a quantile's (and worst's)
+// interpolated order statistics, mean + k std's; each agrees with central differences of J computed here,
+// and J is Evaluate's bit for bit (the robust samples' runs with derivatives are the plain runs).
+TEST(Robust, ExactGradientOfEachStatisticAgreesWithCentralDifferences) {
+  Problem problem = RobustCases(4);
+  for (const Statistic statistic : {Statistic::kMean, Statistic::kQuantile, Statistic::kWorst, Statistic::kMeanStd}) {
+    OptimizeOptions o;
+    o.statistic = statistic;
+    o.quantile_q = 0.8;  // h = 5.6 of 8 costs: between the 6th and 7th
+    o.w_effort = 0.3;
+    Objective objective(problem, MakeObjectiveSpec(o, problem), SimulationSamples(problem, 2), 2);
+    objective.AllowExactGradient(true);
+    objective.EvaluateStart();
+    const std::vector<double> x = {21.0};
+    const GradientEvaluation g = objective.EvaluateWithGradient(x);
+    ASSERT_TRUE(g.ok) << g.why;
+    EXPECT_EQ(g.at.J, objective.Evaluate(x).J);
+    const double h = 1e-6 * x[0];
+    const double fd = (objective.Evaluate({x[0] + h}).J - objective.Evaluate({x[0] - h}).J) / (2 * h);
+    EXPECT_NE(fd, 0);
+    EXPECT_NEAR(g.gradient[0], fd, 1e-6 * std::fabs(fd)) << static_cast<int>(statistic);
+  }
+}
+
+// The statistic's weights by hand: costs {4, 1, 3, 2} (order 1 2 3 4 at samples 1 3 2 0).
+TEST(Robust, StatisticWeightsAreThoseOfTheInterpolatedOrderStatistics) {
+  ObjectiveSpec spec;
+  std::string why;
+  const std::vector<double> costs = {4, 1, 3, 2};
+  EXPECT_EQ(StatisticWeights(spec, costs, why), std::vector<double>(4, 0.25));
+  spec.statistic = Statistic::kQuantile;
+  spec.quantile_q = 0.9;  // h = 2.7: 0.3 of the 3rd (3, sample 2) + 0.7 of the 4th (4, sample 0)
+  std::vector<double> w = StatisticWeights(spec, costs, why);
+  ASSERT_EQ(w.size(), 4u) << why;
+  EXPECT_NEAR(w[0], 0.7, 1e-15);
+  EXPECT_NEAR(w[2], 0.3, 1e-15);
+  EXPECT_EQ(w[1], 0);
+  EXPECT_EQ(w[3], 0);
+  spec.statistic = Statistic::kWorst;
+  EXPECT_EQ(StatisticWeights(spec, costs, why), (std::vector<double>{1, 0, 0, 0}));
+  // mean + k std against a central difference of the statistic itself.
+  spec.statistic = Statistic::kMeanStd;
+  spec.std_k = 1.5;
+  w = StatisticWeights(spec, costs, why);
+  ASSERT_EQ(w.size(), 4u) << why;
+  auto mean_std = [&](std::vector<double> c) {
+    double m = 0, ss = 0;
+    for (double v : c) m += v / 4;
+    for (double v : c) ss += (v - m) * (v - m);
+    return m + 1.5 * std::sqrt(ss / 4);
+  };
+  for (size_t i = 0; i < 4; ++i) {
+    std::vector<double> up = costs, down = costs;
+    up[i] += 1e-6;
+    down[i] -= 1e-6;
+    EXPECT_NEAR(w[i], (mean_std(up) - mean_std(down)) / 2e-6, 1e-8) << i;
+  }
+  // A tie at a used order statistic: no derivative, and why.
+  spec.statistic = Statistic::kQuantile;
+  spec.quantile_q = 0.9;
+  why.clear();
+  EXPECT_TRUE(StatisticWeights(spec, {4, 1, 4, 2}, why).empty());
+  EXPECT_NE(why.find("two samples tie at the order statistic"), std::string::npos) << why;
+  why.clear();
+  EXPECT_EQ(StatisticWeights(spec, {4, 1, 3, 3.5}, why).size(), 4u) << "no tie: " << why;
+  spec.statistic = Statistic::kMeanStd;
+  EXPECT_TRUE(StatisticWeights(spec, {2, 2, 2, 2}, why).empty());
 }
 
 }  // namespace
