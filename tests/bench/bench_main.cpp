@@ -43,7 +43,7 @@ const char* kUsage =
     "                 as a separate process, when tra is built), the default tolerances and the callgrind\n"
     "                 profile, and write DIR/README.md, DIR/figures/*.png|svg, DIR/data/*.csv\n"
     "  --tolerance    only the default-tolerance sweep over the accuracy suite's scenarios: its Markdown and CSV\n"
-    "  --sensitivity  only the cost of runs with derivatives (sim.sensitivity, p = 1, 2, 4) against plain runs\n"
+    "  --sensitivity  only the cost of runs with derivatives (sim.sensitivity, p = 1, 2, 4, 8) against plain runs,\n                 with the ratio per p against the target 1 + 0.6 p, met or not\n"
     "  --quick        smoke test: t_end 0.5 s, a few settings, a few runs, no profile\n"
     "  --no-profile   skip the callgrind profile (it needs valgrind)\n"
     "  --min-time S   timed seconds per point (default 0.6)\n"

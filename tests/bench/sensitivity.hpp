@@ -17,7 +17,7 @@ struct SensitivityCost {
   double target = 0;          ///< 1 + 0.6 p
 };
 
-/// p = 1, 2, 4 (quick: fewer runs, t_end 1 s).
+/// p = 1, 2, 4, 8 (quick: fewer runs, t_end 1 s).
 std::vector<SensitivityCost> MeasureSensitivityCost(bool quick, bool verbose);
 
 /// The report's section.
