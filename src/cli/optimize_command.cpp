@@ -54,8 +54,8 @@ po::options_description Flags() {
       "do not optimise: evaluate J at the gains of STUDY.ini's [controller] (e.g. DIR/best.ini, with "
       "DIR/optimize.ini as the study) and print it; with --out also write evaluation.json")(
       "check-gradient", po::bool_switch(),
-      "do not optimise: print the exact gradient of J at the study's gains beside central differences "
-      "(exit 1 when they disagree by more than 1e-5 of the largest component, or there is no exact gradient)")(
+      "do not optimise: print the exact gradient of J and of each constraint at the study's gains beside central differences "
+      "(exit 1 when one disagrees by more than 1e-5 of its largest component, or J has no exact gradient)")(
       "resume", po::bool_switch(),
       "continue the optimisation interrupted in --out DIR (its checkpoint.json; the same study and options, only "
       "optimize.threads may change): to the result of an uninterrupted run")(
