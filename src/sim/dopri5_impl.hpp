@@ -39,9 +39,38 @@ inline bool Crossed(double g0, double g, int direction) {
 }
 }  // namespace dopri5_detail
 
+// The algebra of a run with derivatives: odeint's, except that the error estimate (the sum whose target is
+// `value_only`) is formed of the values alone, as the double run forms it: the step control reads no
+// derivative, so its lanes would be work thrown away.
+struct DualErrorAlgebra : boost::numeric::odeint::array_algebra {
+  const void* value_only = nullptr;
+
+  template <class S1, class S2, class S3, class S4, class S5, class S6, class S7, class Op>
+  void for_each7(S1& s1, const S2& s2, const S3& s3, const S4& s4, const S5& s5, const S6& s6, const S7& s7,
+                 Op op) const {
+    if (static_cast<const void*>(&s1) != value_only) {
+      boost::numeric::odeint::array_algebra::for_each7(s1, s2, s3, s4, s5, s6, s7, op);
+      return;
+    }
+    // op is odeint's scale_sum6 of the error: t1 = a1 t2 + ... + a6 t7, left to right, as the Duals' values.
+    for (size_t i = 0; i < s1.size(); ++i)
+      s1[i] = typename S1::value_type(op.m_alpha1 * s2[i].v + op.m_alpha2 * s3[i].v + op.m_alpha3 * s4[i].v +
+                                      op.m_alpha4 * s5[i].v + op.m_alpha5 * s6[i].v + op.m_alpha6 * s7[i].v);
+  }
+};
+
+template <class State, class Scalar>
+struct OdeintStepper {
+  using type = boost::numeric::odeint::runge_kutta_dopri5<State>;
+};
+template <class State, int P>
+struct OdeintStepper<State, Dual<P>> {
+  using type = boost::numeric::odeint::runge_kutta_dopri5<State, double, State, double, DualErrorAlgebra>;
+};
+
 template <int N, class Problem, class Scalar>
 struct Dopri5Integrator<N, Problem, Scalar>::Odeint {
-  boost::numeric::odeint::runge_kutta_dopri5<State> stepper;
+  typename OdeintStepper<State, Scalar>::type stepper;
 };
 
 template <int N, class Problem, class Scalar>
@@ -229,7 +258,13 @@ IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double&
     }
     const double t_new = lands ? t_stop_ : t_ + h;
     if (!(t_new > t_)) Fail("the step size fell below the resolution of t");
-    State y_new, f_new, err;
+    // A run with derivatives takes the attempt straight into the step's end (y_new_, f_new_; nothing reads
+    // them between two accepted steps), so that its Dual states are not copied twice more per step.
+    constexpr bool kDual = !std::is_same_v<Scalar, double>;
+    State y_local, f_local, err;
+    State& y_new = kDual ? y_new_ : y_local;
+    State& f_new = kDual ? f_new_ : f_local;
+    if constexpr (kDual) odeint_->stepper.algebra().value_only = &err;
     odeint_->stepper.do_step(system, y_, f_, t_, y_new, f_new, h, err);
     const double e = ErrorNorm(err, y_, y_new);
     if (!(e <= 1.0)) {  // also a non-finite error estimate
@@ -253,8 +288,10 @@ IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double&
     y_old_ = y_;
     f_old_ = f_;
     t_new_ = t_new;
-    y_new_ = y_new;
-    f_new_ = f_new;
+    if constexpr (!kDual) {
+      y_new_ = y_new;
+      f_new_ = f_new;
+    }
 
     double g_new[kMaxRoots];
     EvalRoots(t_new, y_new, g_new);
