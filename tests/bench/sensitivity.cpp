@@ -63,8 +63,8 @@ std::string SensitivitySection(const std::vector<SensitivityCost>& costs) {
     if (!(c.ratio <= c.target)) unmet += (unmet.empty() ? "" : ", ") + std::to_string(c.p);
   }
   md << "\nTarget at most 1 + 0.6 p: " << (unmet.empty() ? "met for every p" : "NOT met for p = " + unmet)
-     << ". The ratios are of medians of CPU time on one thread; on a machine shared with other work they vary "
-        "by some tenths from run to run.\n\n"
+     << " (medians of CPU time on one thread: a ratio within a few hundredths of its target is no clear margin on "
+        "a busy machine; run the benchmark again).\n\n"
      << "The plain run does not pay for the derivatives: it is the same code instantiated for `double` "
         "(the dual-number instantiation is a separate one), and its outputs are byte-identical to those before "
         "the derivatives existed.\n\n";
