@@ -140,6 +140,7 @@ add_library(tra_montecarlo
   montecarlo/engine.cpp
   montecarlo/exceedance.cpp
   montecarlo/included.cpp
+  montecarlo/merge.cpp
   montecarlo/random.cpp
   montecarlo/replay.cpp
   montecarlo/report.cpp

@@ -63,6 +63,9 @@ set(TRA_SLOW_TESTS
     MontecarloTest.LossOfControlIsClassifiedFirstAndSummarisedApart
     MontecarloTest.Dopri5AndCvodeGiveTheSameStudy
   montecarlo/browser_test.cpp        # headless Chromium
+  montecarlo/shard_test.cpp
+    ShardTest.FourShardsOfACase1StudyMergeIntoTheSingleRun
+    ShardTest.ASobolStudySplitsByWholeBaseRows
   optimize/checkpoint_test.cpp
     CheckpointTest.ResumedRunEqualsTheUninterruptedOne
     CheckpointTest.AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult

@@ -10,6 +10,7 @@
 #include "cli/ranks.hpp"
 #include "model/options.hpp"
 #include "montecarlo/command.hpp"
+#include "montecarlo/merge.hpp"
 
 namespace po = boost::program_options;
 namespace mc = tra::montecarlo;
@@ -25,6 +26,8 @@ const char* kMontecarloUsage =
     "       tra montecarlo --resume DIR [--mc.threads=N]\n"
     "       tra montecarlo --replay DIR --run I --out DIR2\n"
     "       tra montecarlo --report DIR\n"
+    "       tra montecarlo STUDY.ini ... --mc.shard=K/N --out DIR_K   (one of N shards, e.g. a job array)\n"
+    "       tra montecarlo --merge DIR_1 ... DIR_N --out DIR\n"
     "       mpirun -np K tra montecarlo ...   (the runs split over K ranks, gathered on rank 0)\n"
     "\n"
     "Runs mc.runs samples of the uncertain inputs, each with every controller of\n"
@@ -47,7 +50,19 @@ const char* kMontecarloUsage =
     "Run i's inputs and noise seed depend on (mc.seed, i) only (lhs: and mc.runs), so\n"
     "the results do not depend on threads, ranks or interruptions. SIGINT or SIGTERM\n"
     "saves the finished runs (runs.partial.csv, checkpoint.json); --resume DIR goes on\n"
-    "to exactly the result of an uninterrupted study.\n";
+    "to exactly the result of an uninterrupted study.\n"
+    "\n"
+    "--mc.shard=K/N runs only the K-th (1-based) of N contiguous ranges of the runs\n"
+    "(in a Sobol study, mc.sensitivity=sobol, whole base rows of k + 2 runs) into\n"
+    "DIR_K: study.ini, runs.csv of its rows and shard.json (the study hash, the\n"
+    "design, K, N, the run range, finished or not); no statistics or report. Each\n"
+    "shard is its own process (a Slurm or HTCondor job array) and resumes like any\n"
+    "study (--resume DIR_K). --merge DIR_1 ... DIR_N --out DIR joins the N finished\n"
+    "shards into the study: runs.csv byte for byte that of one unsharded run,\n"
+    "summary.json and the report the same apart from \"performance\" (there the\n"
+    "shards' times summed). It refuses, writing nothing, shards of another study or\n"
+    "design, unfinished, overlapping or missing shards, a folder that is no shard,\n"
+    "and --out equal to a shard folder or holding an interrupted study.\n";
 
 const char* kMontecarloNotes =
     "\nIn a Monte Carlo study sim.method defaults to dopri5 (tra simulate and reproduce: adams):\n"
@@ -66,6 +81,8 @@ po::options_description Flags() {
       "re-simulate run --run of the study in DIR with full trajectories into --out")(
       "run", po::value<std::string>()->value_name("I"), "the run to replay (0-based, as in runs.csv)")(
       "report", po::value<std::string>()->value_name("DIR"), "draw the report of the finished study in DIR again")(
+      "merge", po::value<std::vector<std::string>>()->multitoken()->value_name("DIR..."),
+      "join the finished shards (--mc.shard=K/N) in DIR_1 ... DIR_N into the study in --out DIR")(
       "no-report", po::bool_switch(), "write no report.md/report.html (statistics only)")(
       "no-figures", po::bool_switch(), "write the report without figures (gnuplot not needed)")(
       "no-progress", po::bool_switch(), "no progress on stderr (a bar on a terminal, else a line every 5 s)")(
@@ -88,13 +105,20 @@ mc::CommandRequest Request(Invocation& inv, std::ostream& err) {
   int modes = 0;
   for (const auto& [flag, mode] : {std::pair{"resume", Mode::kResume}, {"replay", Mode::kReplay}, {"report", Mode::kReport}})
     if (inv.Has(flag)) r.mode = mode, r.dir = inv.Flag(flag), ++modes;
-  if (modes > 1) throw UsageError("--resume, --replay and --report exclude each other");
+  if (inv.Has("merge")) {
+    r.mode = Mode::kMerge, ++modes;
+    r.merge = inv.flags["merge"].as<std::vector<std::string>>();
+    if (!inv.Has("out")) throw UsageError("--merge needs --out DIR for the merged study");
+    mc::ShardStudyFile(r.merge);  // the first folder is a shard's, before its study.ini is read
+    r.dir = r.merge.front();
+  }
+  if (modes > 1) throw UsageError("--resume, --replay, --report and --merge exclude each other");
   if (r.mode != Mode::kStudy) inv.study_file = mc::FolderStudyFile(r, inv.study_file, inv.command_line);
   if (r.mode == Mode::kReplay && !inv.Has("run")) throw UsageError("--replay needs --run I");
   if (r.mode == Mode::kReplay && !inv.Has("out")) throw UsageError("--replay needs --out DIR2 for the trajectories");
   if (r.mode == Mode::kStudy && !inv.Has("out")) throw UsageError("--out DIR is required");
   if (r.mode == Mode::kReplay) r.replay_run = CountFlag(inv, "run", 0), r.replay_out = inv.Flag("out");
-  if (r.mode == Mode::kStudy) r.dir = inv.Flag("out");
+  if (r.mode == Mode::kStudy || r.mode == Mode::kMerge) r.dir = inv.Flag("out");
   if (inv.Has("interrupt-after")) r.interrupt_after = CountFlag(inv, "interrupt-after", 1);
   r.report = !inv.Switch("no-report");
   r.figures = !inv.Switch("no-figures");

@@ -72,6 +72,8 @@ int Body(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   if (!inv.Has("out")) throw UsageError("--out DIR is required");
   inv.Load(groups);
   const mc::Study study = mc::MakeStudy(inv, input);
+  if (study.mc.shards)
+    throw UsageError("mc.shard: tra worstcase is one search and has no shards (mc.shard is for tra montecarlo)");
   inv.Check([&] { options.Validate(); });
   const wc::WorstcaseRun run =
       wc::RunWorstcase(study, options, inv.Has("compare") ? inv.Flag("compare") : std::string(),

@@ -420,14 +420,18 @@ nlohmann::json StudyAccumulator::EnvelopeState() const {
   return state;
 }
 
-void StudyAccumulator::RestoreEnvelope(const nlohmann::json& state) {
+void StudyAccumulator::MergeEnvelope(const nlohmann::json& state) {
   if (!state.is_array() || state.size() != controllers_.size())
-    throw std::invalid_argument("checkpoint: the envelope state does not fit the study");
-  for (size_t c = 0; c < controllers_.size(); ++c) {
+    throw std::invalid_argument("the envelope state does not fit the study");
+  for (size_t c = 0; c < controllers_.size(); ++c)
     if (!state[c].is_array() || state[c].size() != controllers_[c].envelope.size())
-      throw std::invalid_argument("checkpoint: the envelope state does not fit the study");
-    for (size_t j = 0; j < controllers_[c].envelope.size(); ++j)
-      controllers_[c].envelope[j].Import(state[c][j].get<std::vector<long long>>());
+      throw std::invalid_argument("the envelope state does not fit the study");
+  for (size_t c = 0; c < controllers_.size(); ++c) {
+    for (size_t j = 0; j < controllers_[c].envelope.size(); ++j) {
+      QuantileSketch part(kEnvelopeSketchAlpha);
+      part.Import(state[c][j].get<std::vector<long long>>());
+      controllers_[c].envelope[j].Merge(part);
+    }
   }
 }
 

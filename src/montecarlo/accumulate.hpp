@@ -104,10 +104,13 @@ class StudyAccumulator {
   /// summary.json without its "performance" and "crosscheck" parts.
   StudySummary Summary(const SecondPass& pass) const;
 
-  /// The envelope sketches as integers (checkpoint.json) and back.
+  /// The envelope sketches as integers (checkpoint.json, shard.json).
   nlohmann::json EnvelopeState() const;
+  /// Adds an EnvelopeState to the envelope (QuantileSketch::Merge): into an
+  /// empty envelope it restores a checkpoint's; the states of the shards of
+  /// a study, added, give the envelope of the whole study.
   /// @throws std::invalid_argument if the state does not fit the study.
-  void RestoreEnvelope(const nlohmann::json& state);
+  void MergeEnvelope(const nlohmann::json& state);
 
   /// envelope.csv: t,controller,n,phi_d_deg,e_p5,e_p25,e_p50,e_p75,e_p95,phi_p5,phi_p25,phi_p50,phi_p75,phi_p95
   /// (e = phi - phi_d in degrees; the phi columns are phi_d(t) + the e

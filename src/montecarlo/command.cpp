@@ -10,6 +10,7 @@
 #include "base/folder_lock.hpp"
 #include "base/format.hpp"
 #include "base/parallel.hpp"
+#include "montecarlo/merge.hpp"
 #include "montecarlo/report.hpp"
 #include "plot/gnuplot.hpp"
 
@@ -18,7 +19,11 @@ namespace {
 
 using Mode = CommandRequest::Mode;
 
-CommandResult StudyOrResume(const Study& study, const CommandRequest& request, parallel::Comm& comm) {
+const char* kCrosscheckFailedText =
+    "tra montecarlo: the cross-check with CVODE differs beyond the accuracy contract (summary.json: crosscheck)\n";
+
+CommandResult StudyOrResume(const Study& given, const CommandRequest& request, parallel::Comm& comm) {
+  Study study = given;
   EngineOptions options;
   options.resume = request.mode == Mode::kResume;
   options.out_dir = request.dir;
@@ -32,7 +37,17 @@ CommandResult StudyOrResume(const Study& study, const CommandRequest& request, p
     const nlohmann::json cp = ReadCheckpoint(options.out_dir);
     report = report && cp.value("report", true);
     figures = figures && cp.value("figures", true);
+    if (cp.contains("shard")) {  // a shard's study.ini is the study's: which shard it is, the checkpoint says
+      study.mc.shard = cp["shard"]["shard"].get<std::uint64_t>();
+      study.mc.shards = cp["shard"]["shards"].get<std::uint64_t>();
+    }
   }
+  std::uint64_t shard[2] = {study.mc.shard, study.mc.shards};  // to the other ranks
+  comm.Broadcast(shard[0]);
+  comm.Broadcast(shard[1]);
+  study.mc.shard = shard[0];
+  study.mc.shards = shard[1];
+  if (study.mc.shards) report = figures = false;  // a shard is merged, then reported
   options.report = report;
   options.figures = figures;
   if (report && figures && comm.root()) plot::CheckGnuplot(request.gnuplot);  // before the work, not after
@@ -46,6 +61,10 @@ CommandResult StudyOrResume(const Study& study, const CommandRequest& request, p
     return result;
   }
   if (!comm.root()) return result;
+  if (study.mc.shards) {
+    result.out = ShardText(study, run, options.out_dir);
+    return result;
+  }
   std::ostringstream out;
   out << ConsoleSummary(study, run.summary) << "wrote " << options.out_dir
       << "/runs.csv, summary.json, envelope.csv, study.ini\n";
@@ -53,8 +72,7 @@ CommandResult StudyOrResume(const Study& study, const CommandRequest& request, p
   result.out = out.str();
   if (run.summary.crosscheck && !run.summary.crosscheck->passed()) {
     result.verdict = CommandResult::Verdict::kCrosscheckFailed;
-    result.err = "tra montecarlo: the cross-check with CVODE differs beyond the accuracy contract (summary.json: "
-                 "crosscheck)\n";
+    result.err = kCrosscheckFailedText;
   }
   return result;
 }
@@ -63,7 +81,10 @@ CommandResult StudyOrResume(const Study& study, const CommandRequest& request, p
 
 std::string FolderStudyFile(const CommandRequest& request, const std::string& study_file,
                             const std::vector<config::Setting>& command_line) {
-  const std::string flag = request.mode == Mode::kResume ? "resume" : request.mode == Mode::kReplay ? "replay" : "report";
+  const std::string flag = request.mode == Mode::kResume   ? "resume"
+                           : request.mode == Mode::kReplay ? "replay"
+                           : request.mode == Mode::kMerge  ? "merge"
+                                                           : "report";
   const std::string& dir = request.dir;
   if (dir.empty()) throw UsageError("--" + flag + " needs a folder");
   if (!study_file.empty())
@@ -94,6 +115,20 @@ CommandResult RunCommand(const Study& study, const CommandRequest& request, para
     return result;
   }
   std::ostringstream out;
+  if (request.mode == Mode::kMerge) {
+    const std::vector<Shard> shards = CheckShards(study, request.merge, request.dir);
+    if (request.report && request.figures) plot::CheckGnuplot(request.gnuplot);  // before the work, not after
+    const StudySummary summary = MergeShards(study, shards, request.dir, ResolveThreads(study.mc.threads));
+    out << ConsoleSummary(study, summary) << "merged " << shards.size() << " shards into " << request.dir
+        << "; wrote " << request.dir << "/runs.csv, summary.json, envelope.csv, study.ini\n";
+    if (request.report) WriteReport(study, request.dir, {request.figures, request.gnuplot}, out);
+    result.out = out.str();
+    if (summary.crosscheck && !summary.crosscheck->passed()) {
+      result.verdict = CommandResult::Verdict::kCrosscheckFailed;
+      result.err = kCrosscheckFailedText;
+    }
+    return result;
+  }
   LockFolderForWriting(request.dir);  // the report is written into the study folder
   WriteReport(study, request.dir, {request.figures, request.gnuplot}, out);
   result.out = out.str();
@@ -104,7 +139,10 @@ std::string ConsoleSummary(const Study& study, const StudySummary& summary) {
   std::ostringstream out;
   const PerformanceSummary perf = summary.performance.value_or(PerformanceSummary());
   out << "tra montecarlo: " << study.mc.runs << " runs x " << study.mc.controllers.size() << " controllers, "
-      << Significant(perf.wall_s, 4) << " s wall (this session " << Significant(perf.runs_per_s, 4) << " runs/s, "
+      << Significant(perf.wall_s, 4)
+      << (perf.shards ? " s wall summed over " + std::to_string(perf.shards) + " shards (per process "
+                      : std::string(" s wall (this session "))
+      << Significant(perf.runs_per_s, 4) << " runs/s, "
       << Significant(perf.simulations_per_s, 4) << " simulations/s on " << perf.threads_per_rank << " thread(s) x "
       << perf.ranks << " rank(s))\n";
   out << std::left << std::setw(8) << "control" << std::right << std::setw(7) << "ok" << std::setw(8) << "faults"
@@ -157,11 +195,29 @@ std::string ReplayMismatchText(const ReplayResult& r, std::uint64_t run) {
          ":\nrecorded:\n" + r.recorded_rows + "replayed:\n" + r.rows;
 }
 
+std::string ShardText(const Study& study, const EngineResult& result, const std::string& dir) {
+  const RunRange r = ShardRange(study);
+  std::ostringstream out;
+  out << "tra montecarlo: shard " << study.mc.shard << "/" << study.mc.shards << ": runs " << r.first << ".."
+      << r.end - 1 << " of " << study.mc.runs << " x " << study.mc.controllers.size() << " controllers done ("
+      << result.runs_done - r.first << " runs)\n"
+      << "wrote " << dir << "/runs.csv (these runs), shard.json, study.ini; no statistics: once all "
+      << study.mc.shards << " shards are done, tra montecarlo --merge DIR_1 ... DIR_" << study.mc.shards
+      << " --out DIR writes the study\n";
+  return out.str();
+}
+
 std::string InterruptionText(const Study& study, const EngineResult& result, const std::string& dir) {
+  const RunRange r = ShardRange(study);
+  const std::string of = study.mc.shards ? " of shard " + std::to_string(study.mc.shard) + "/" +
+                                               std::to_string(study.mc.shards) + " (runs " + std::to_string(r.first) +
+                                               ".." + std::to_string(r.end - 1) + ")"
+                                         : " of " + std::to_string(study.mc.runs);
   std::string s = "tra montecarlo: interrupted" +
                   (result.signal ? std::string(" by signal ") + std::to_string(result.signal) : std::string()) +
-                  ": runs 0.." + (result.runs_done == 0 ? std::string("(none)") : std::to_string(result.runs_done - 1)) +
-                  " of " + std::to_string(study.mc.runs) + " saved in " + dir + "/" + kRunsPartialCsv;
+                  ": runs " + std::to_string(r.first) + ".." +
+                  (result.runs_done == r.first ? std::string("(none)") : std::to_string(result.runs_done - 1)) + of +
+                  " saved in " + dir + "/" + kRunsPartialCsv;
   if (result.dropped) s += " (" + std::to_string(result.dropped) + " finished later runs will be redone)";
   return s + "; continue with: tra montecarlo --resume " + dir + "\n";
 }

@@ -20,10 +20,11 @@ namespace tra::montecarlo {
 
 /// What `tra montecarlo` is asked to do, its command line read.
 struct CommandRequest {
-  enum class Mode { kStudy, kResume, kReplay, kReport };
+  enum class Mode { kStudy, kResume, kReplay, kReport, kMerge };
   Mode mode = Mode::kStudy;
-  /// The study folder: --out of a new study, the folder of --resume, --replay or --report.
+  /// The study folder: --out of a new study or a merge, the folder of --resume, --replay or --report.
   std::string dir;
+  std::vector<std::string> merge;  ///< --merge DIR_1 ... DIR_N: the shard folders
   std::string replay_out;          ///< --replay: --out DIR2
   std::uint64_t replay_run = 0;    ///< --replay: --run I
   std::uint64_t interrupt_after = 0;  ///< testing: EngineOptions::interrupt_after
@@ -60,7 +61,7 @@ struct CommandResult {
 std::string FolderStudyFile(const CommandRequest& request, const std::string& study_file,
                             const std::vector<config::Setting>& command_line);
 
-/// Runs the request on every rank (a replay and a report on rank 0 alone).
+/// Runs the request on every rank (a replay, a report and a merge on rank 0 alone).
 /// @throws UsageError for bad input (an unusable folder or checkpoint),
 ///         ToolError when gnuplot is needed and missing (checked before the
 ///         runs), SimulationFailure, std::runtime_error for I/O failures.
@@ -77,6 +78,9 @@ std::string ReplayText(const ReplayResult& replay, std::uint64_t run, const std:
 
 /// The message of a replay that differs from its recorded rows (for stderr).
 std::string ReplayMismatchText(const ReplayResult& replay, std::uint64_t run);
+
+/// What a finished shard prints on stdout: its runs and how to merge the shards.
+std::string ShardText(const Study& study, const EngineResult& result, const std::string& dir);
 
 /// The message of an interrupted study (for stderr).
 std::string InterruptionText(const Study& study, const EngineResult& result, const std::string& dir);

@@ -83,6 +83,12 @@ std::vector<std::uint64_t> CrosscheckRuns(std::uint64_t runs, std::uint64_t n) {
   return out;
 }
 
+std::optional<CrosscheckResult> StudyCrosscheck(const Study& study, int threads) {
+  const Method method = study.base.sim.method;
+  if (study.mc.crosscheck == 0 || method == Method::kAdams || method == Method::kBdf) return std::nullopt;
+  return Crosscheck(study, threads);
+}
+
 CrosscheckResult Crosscheck(const Study& study, int threads) {
   CrosscheckResult r;
   r.method = MethodName(study.base.sim.method);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,10 @@ std::vector<std::uint64_t> CrosscheckRuns(std::uint64_t runs, std::uint64_t n);
 /// Simulates the samples of CrosscheckRuns(study.mc.runs, study.mc.crosscheck)
 /// with the study's method and with CVODE Adams, on `threads` threads.
 CrosscheckResult Crosscheck(const Study& study, int threads);
+
+/// The cross-check of a finished study (Crosscheck), or none when the study
+/// runs on CVODE (sim.method adams or bdf) or mc.crosscheck = 0.
+std::optional<CrosscheckResult> StudyCrosscheck(const Study& study, int threads);
 
 /// summary.json's "crosscheck".
 nlohmann::ordered_json CrosscheckJson(const CrosscheckResult& result);

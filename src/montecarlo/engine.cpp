@@ -102,11 +102,37 @@ constexpr std::uint64_t kStopByHook = 1000;  // AllMax code: the interrupt_after
 
 }  // namespace
 
+nlohmann::ordered_json ShardDesign(const Study& study) {
+  return {{"runs", study.mc.runs},
+          {"seed", study.mc.seed},
+          {"sampling", SamplingName(study.mc.sampling)},
+          {"sensitivity", study.mc.sensitivity == Sensitivity::kSobol ? "sobol" : "spearman"}};
+}
+
+void WriteStudyResults(const Study& study, const std::string& dir, const std::string& envelope_csv,
+                       const std::string& runs_csv, const StudySummary& summary) {
+  FileSet results;
+  results.Add(dir + "/" + kStudyIni, StudyIni(study));
+  results.Add(dir + "/" + kEnvelopeCsv, envelope_csv);
+  results.AddCopy(dir + "/" + kRunsCsv, runs_csv);
+  results.Add(dir + "/" + kSummaryJson, SummaryText(summary));
+  results.Commit();
+}
+
+void RefuseInterruptedStudy(const std::string& dir) {
+  if (fs::exists(dir + "/" + kCheckpointJson))
+    throw UsageError("--out " + dir + " holds an interrupted study (" + kCheckpointJson + "): continue it with --resume " +
+                     dir + ", or remove that file to start afresh");
+}
+
 nlohmann::json ReadCheckpoint(const std::string& dir) {
   const std::string path = dir + "/" + kCheckpointJson;
   if (!fs::exists(path)) {
     if (fs::exists(dir + "/" + kSummaryJson))
       throw UsageError("--resume " + dir + ": the study there is complete (no " + kCheckpointJson + ")");
+    if (fs::exists(dir + "/" + kShardJson))
+      throw UsageError("--resume " + dir + ": the shard there is finished (no " + kCheckpointJson +
+                       "); tra montecarlo --merge joins it with the other shards");
     throw UsageError("--resume " + dir + ": no interrupted study there (no " + std::string(kCheckpointJson) + ")");
   }
   nlohmann::json cp;
@@ -136,7 +162,9 @@ class Session {
         sampler_(StudySampler(study)),
         times_(EnvelopeTimes(study)),
         simulators_(static_cast<size_t>(std::max(1, options.threads))),
-        study_ini_(StudyIni(study)) {}
+        study_ini_(StudyIni(study)),
+        range_(ShardRange(study)),
+        sharded_(study.mc.shards > 0) {}
 
   EngineResult Run() {
     StopSignals signals;
@@ -148,13 +176,13 @@ class Session {
     sim_s_ = std::chrono::duration<double>(Clock::now() - t_sim).count();
     sim_cpu_s_ = CpuSeconds() - cpu_sim;
     result_.runs_done = start_;
-    result_.interrupted = start_ < study_.mc.runs;
+    result_.interrupted = start_ < range_.end;
     result_.signal = stop_code != 0 && stop_code != kStopByHook ? static_cast<int>(stop_code) : 0;
     if (comm_.root()) {
       if (result_.interrupted)
         WriteCheckpoint();
       else
-        WriteResults(start_ - first);
+        sharded_ ? WriteShard(start_ - first) : WriteResults(start_ - first);
     }
     return result_;
   }
@@ -170,12 +198,16 @@ class Session {
         if (options_.resume) {
           Resume();
         } else {
-          if (fs::exists(dir_ + "/" + kCheckpointJson))
-            throw UsageError("--out " + dir_ + " holds an interrupted study (" + kCheckpointJson +
-                             "): continue it with --resume " + dir_ + ", or remove that file to start afresh");
+          RefuseInterruptedStudy(dir_);
+          // A folder is a shard or a study, never both at once: what marks the other goes.
+          for (const char* stale : sharded_ ? std::vector<const char*>{kSummaryJson, kEnvelopeCsv}
+                                            : std::vector<const char*>{kShardJson})
+            std::remove((dir_ + "/" + stale).c_str());
+          start_ = range_.first;
           // A study that starts is resumable from its first run: study.ini and
           // an empty checkpoint first, so that even a SIGKILL leaves a study folder.
           WriteFileAtomically(dir_ + "/" + kStudyIni, study_ini_);
+          if (sharded_) WriteFileAtomically(dir_ + "/" + kShardJson, ShardJson(false).dump(1) + "\n");
           csv_ = std::make_unique<RunsFile>(dir_ + "/" + kRunsPartialCsv);
           csv_->Append(RunsCsvHeader(study_));
           WriteCheckpoint();
@@ -210,22 +242,33 @@ class Session {
     partial.resize(bytes);
     csv_ = std::make_unique<RunsFile>(partial_path, bytes, Fnv1a(partial.data(), partial.size()));
     start_ = cp["runs_done"].get<std::uint64_t>();
-    if (start_ > study_.mc.runs) throw UsageError("--resume " + dir_ + ": the checkpoint has more runs than the study");
+    if (start_ > range_.end || start_ < range_.first)
+      throw UsageError("--resume " + dir_ + ": the checkpoint's runs do not fit the study");
+    const std::uint64_t seen = AccumulateRunsCsv(partial_path, start_ - range_.first);
+    if (seen != start_ - range_.first)
+      throw UsageError("--resume " + dir_ + ": " + partial_path + " holds " + std::to_string(seen) +
+                       " runs, the checkpoint says " + std::to_string(start_ - range_.first));
+    AsUsage("--resume " + dir_ + ": checkpoint: ", [&] { acc_->MergeEnvelope(cp["envelope"]); });
+    previous_wall_ = cp.value("wall_s", 0.0);
+    sessions_ = cp.value("sessions", 1) + 1;
+  }
+
+  // The statistics of the first `runs` runs of `path` (from the range's
+  // first run; a shard keeps no statistics, only the envelope); the runs read.
+  std::uint64_t AccumulateRunsCsv(const std::string& path, std::uint64_t runs) {
     std::uint64_t seen = 0;
     try {
-      ReadRunsCsv(partial_path, study_, start_, [&](const RunRecord& record) {
-        acc_->Add(record);
-        ++seen;
-      });
+      ReadRunsCsv(
+          path, study_, runs,
+          [&](const RunRecord& record) {
+            if (!sharded_) acc_->Add(record);
+            ++seen;
+          },
+          range_.first);
     } catch (const std::runtime_error& e) {
       throw UsageError(std::string("--resume: ") + e.what());
     }
-    if (seen != start_)
-      throw UsageError("--resume " + dir_ + ": " + partial_path + " holds " + std::to_string(seen) +
-                       " runs, the checkpoint says " + std::to_string(start_));
-    AsUsage("--resume " + dir_ + ": ", [&] { acc_->RestoreEnvelope(cp["envelope"]); });
-    previous_wall_ = cp.value("wall_s", 0.0);
-    sessions_ = cp.value("sessions", 1) + 1;
+    return seen;
   }
 
   // This rank's runs of [start, end): items handed out in order, every one
@@ -247,7 +290,9 @@ class Session {
               SimulateSample(study_, sampler_, mine[static_cast<size_t>(i)], simulators_[static_cast<size_t>(worker)],
                              times_);
           // While a block runs, rank 0 sees only its own runs: it scales them by the rank count.
-          if (progress) progress->Update(start + (done.fetch_add(1) + 1) * static_cast<std::uint64_t>(comm_.size()));
+          if (progress)
+            progress->Update(start - range_.first +
+                             (done.fetch_add(1) + 1) * static_cast<std::uint64_t>(comm_.size()));
         },
         [] { return StopSignals::Caught() != 0; });
     hook_fired_ = hook_fired_ || (hook && static_cast<size_t>(finished) == mine.size());
@@ -281,7 +326,7 @@ class Session {
         continue;
       }
       rows += RunsCsvRows(study_, r);
-      acc_->Add(r);
+      if (!sharded_) acc_->Add(r);
       acc_->AddEnvelope(r);
       ++next;
     }
@@ -294,14 +339,14 @@ class Session {
     std::unique_ptr<Progress> progress;
     if (comm_.root())
       progress = std::make_unique<Progress>(*options_.progress_stream, options_.progress, "tra montecarlo",
-                                            study_.mc.runs, "runs", start_);
-    while (start_ < study_.mc.runs) {
-      const std::uint64_t end = std::min(study_.mc.runs, start_ + block_);
+                                            range_.size(), "runs", start_ - range_.first);
+    while (start_ < range_.end) {
+      const std::uint64_t end = std::min(range_.end, start_ + block_);
       std::uint64_t next = Take(Gather(RunMine(start_, end, progress.get())), start_);
       comm_.Broadcast(next);
       start_ = next;
-      if (progress) progress->Update(start_);
-      if (comm_.root() && start_ < study_.mc.runs && CheckpointDue()) WriteCheckpoint();
+      if (progress) progress->Update(start_ - range_.first);
+      if (comm_.root() && start_ < range_.end && CheckpointDue()) WriteCheckpoint();
       const int caught = StopSignals::Caught();
       const std::uint64_t mine = caught != 0 ? static_cast<std::uint64_t>(caught) : (hook_fired_ ? kStopByHook : 0);
       const std::uint64_t code = comm_.AllMax(mine);
@@ -338,6 +383,7 @@ class Session {
     cp["envelope"] = acc_->EnvelopeState();
     cp["report"] = options_.report;
     cp["figures"] = options_.figures;
+    if (sharded_) cp["shard"] = {{"shard", study_.mc.shard}, {"shards", study_.mc.shards}};
     WriteFileAtomically(dir_ + "/" + kCheckpointJson, cp.dump() + "\n");
   }
 
@@ -368,14 +414,41 @@ class Session {
     csv_->Close();
     result_.summary = acc_->Summary(acc_->ReadBack(csv_->path()));
     result_.summary.performance = Performance(runs_this_session);
-    const Method method = study_.base.sim.method;
-    if (study_.mc.crosscheck > 0 && method != Method::kAdams && method != Method::kBdf)
-      result_.summary.crosscheck = Crosscheck(study_, options_.threads);
+    result_.summary.crosscheck = StudyCrosscheck(study_, options_.threads);
+    WriteStudyResults(study_, dir_, acc_->EnvelopeCsv(), csv_->path(), result_.summary);
+    std::remove((dir_ + "/" + kCheckpointJson).c_str());
+    std::remove(csv_->path().c_str());
+  }
+
+  // shard.json: the study and the runs of this shard; once finished, what the merge needs.
+  nlohmann::ordered_json ShardJson(bool finished, const PerformanceSummary* perf = nullptr) const {
+    nlohmann::ordered_json j;
+    j["format"] = kShardFormat;
+    j["study_hash"] = StudyHash(study_);
+    j["study_ini_fnv"] = Hex64(Fnv1a(study_ini_.data(), study_ini_.size()));
+    j["design"] = ShardDesign(study_);
+    j["shard"] = study_.mc.shard;
+    j["shards"] = study_.mc.shards;
+    j["first_run"] = range_.first;
+    j["end_run"] = range_.end;
+    j["finished"] = finished;
+    if (!finished) return j;
+    j["runs_csv_bytes"] = csv_->bytes();
+    j["runs_csv_fnv"] = Hex64(csv_->hash());
+    j["performance"] = PerformanceJson(*perf);
+    j["envelope"] = acc_->EnvelopeState();
+    return j;
+  }
+
+  // A finished shard: study.ini, runs.csv of its rows and shard.json (last,
+  // the set's marker), then the checkpoint and the partial file go.
+  void WriteShard(std::uint64_t runs_this_session) {
+    csv_->Close();
+    const PerformanceSummary perf = Performance(runs_this_session);
     FileSet results;
     results.Add(dir_ + "/" + kStudyIni, study_ini_);
-    results.Add(dir_ + "/" + kEnvelopeCsv, acc_->EnvelopeCsv());
     results.AddCopy(dir_ + "/" + kRunsCsv, csv_->path());
-    results.Add(dir_ + "/" + kSummaryJson, SummaryText(result_.summary));
+    results.Add(dir_ + "/" + kShardJson, ShardJson(true, &perf).dump(1) + "\n");
     results.Commit();
     std::remove((dir_ + "/" + kCheckpointJson).c_str());
     std::remove(csv_->path().c_str());
@@ -390,6 +463,8 @@ class Session {
   const std::vector<double> times_;
   std::vector<Simulator> simulators_;
   const std::string study_ini_;
+  const RunRange range_;  // the runs of this process: a shard's, or every run
+  const bool sharded_;
   EngineResult result_;
   std::unique_ptr<StudyAccumulator> acc_;
   std::unique_ptr<RunsFile> csv_;

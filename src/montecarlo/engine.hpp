@@ -24,6 +24,9 @@ constexpr const char* kEnvelopeCsv = "envelope.csv";
 constexpr const char* kStudyIni = "study.ini";
 constexpr const char* kCheckpointJson = "checkpoint.json";
 constexpr const char* kRunsPartialCsv = "runs.partial.csv";
+/// What marks a shard folder (mc.shard): which study, which runs, finished or not (ShardJson).
+constexpr const char* kShardJson = "shard.json";
+constexpr const char* kShardFormat = "tra-montecarlo-shard-1";
 
 struct EngineOptions {
   std::string out_dir;
@@ -50,6 +53,12 @@ struct EngineResult {
 };
 
 /// Runs `study` (fresh, or resumed from out_dir), every rank calling it.
+/// A shard (mc.shard = K/N) runs ShardRange(study) alone and writes, instead
+/// of the results of a study, study.ini, the rows of its runs in runs.csv
+/// (with the header) and shard.json: the study's hash and design (mc.runs,
+/// mc.seed, mc.sampling, mc.sensitivity), K, N, the run range, whether it is
+/// finished and, once it is, runs.csv's length and hash, the phi(t) envelope
+/// state and the performance; `tra montecarlo --merge` (merge.hpp) joins the shards.
 /// On completion rank 0 has written runs.csv, summary.json (with its
 /// "performance" part and, for a study not run on CVODE, the cross-check of
 /// mc.crosscheck samples against CVODE Adams), envelope.csv and study.ini into out_dir; on an
@@ -61,6 +70,22 @@ struct EngineResult {
 /// @throws UsageError for an unusable folder or checkpoint,
 ///         std::runtime_error for I/O failures.
 EngineResult RunStudy(const Study& study, const EngineOptions& options, parallel::Comm& comm);
+
+/// What decides a study's runs besides its hash (StudyHash): mc.runs,
+/// mc.seed, mc.sampling and mc.sensitivity, as shard.json's "design".
+nlohmann::ordered_json ShardDesign(const Study& study);
+
+/// The results of a finished study as one set (FileSet): study.ini,
+/// envelope.csv, runs.csv (a copy of the file `runs_csv`) and summary.json,
+/// which describes the others, removed first and renamed into place last,
+/// so that a reader never sees it beside files of another study.
+/// @throws std::runtime_error for I/O failures.
+void WriteStudyResults(const Study& study, const std::string& dir, const std::string& envelope_csv,
+                       const std::string& runs_csv, const StudySummary& summary);
+
+/// A new study (or a merge) is not written over an interrupted one.
+/// @throws UsageError "--out DIR holds an interrupted study (checkpoint.json): ..." if `dir` holds one.
+void RefuseInterruptedStudy(const std::string& dir);
 
 /// Checks that `dir` holds an interrupted study and returns its checkpoint.
 /// @throws UsageError naming the file and what is wrong.

@@ -182,6 +182,15 @@ void MethodSection(const ReportContext& x, Doc& doc) {
 void Performance(const ReportContext& x, Doc& doc) {
   const PerformanceSummary perf = x.summary.performance.value_or(PerformanceSummary());
   doc.Heading(2, "Performance");
+  if (perf.shards) {
+    doc.Paragraph(std::to_string(x.study.mc.runs) + " samples x " + std::to_string(x.nc) + " controllers, merged from " +
+                  std::to_string(perf.shards) + " shards, each its own process: wall time " + Sig(perf.wall_s, 4, "n/a") +
+                  " s summed over the shards (not the time to the result, which depends on how many ran at once), " +
+                  std::to_string(perf.sessions) + " session(s); " + Sig(perf.runs_per_s, 4, "n/a") +
+                  " samples/s per process (" + Sig(perf.simulations_per_s, 4, "n/a") + " simulations/s) on up to " +
+                  std::to_string(perf.threads_per_rank) + " thread(s) x " + std::to_string(perf.ranks) + " rank(s).");
+    return;
+  }
   doc.Paragraph(std::to_string(x.study.mc.runs) + " samples x " + std::to_string(x.nc) + " controllers: wall time " +
                 Sig(perf.wall_s, 4, "n/a") + " s over " + std::to_string(perf.sessions) + " session(s); last session " +
                 Sig(perf.runs_per_s, 4, "n/a") + " samples/s (" + Sig(perf.simulations_per_s, 4, "n/a") +

@@ -222,7 +222,7 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
 }
 
 void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_runs,
-                 const std::function<void(const RunRecord&)>& fn) {
+                 const std::function<void(const RunRecord&)>& fn, std::uint64_t first_run) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot be opened for reading");
   std::string line;
@@ -252,7 +252,7 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
       fail("expected " + std::to_string(fields_expected) + " fields, found " + std::to_string(f.size()));
     const size_t c = record.outcomes.size();
     const std::uint64_t run = std::stoull(f[0]);
-    if (run != runs_read) fail("expected run " + std::to_string(runs_read) + ", found " + f[0]);
+    if (run != first_run + runs_read) fail("expected run " + std::to_string(first_run + runs_read) + ", found " + f[0]);
     if (f[1] != ControllerName(study.mc.controllers[c]))
       fail(std::string("expected controller ") + ControllerName(study.mc.controllers[c]) + ", found " + f[1]);
     if (c == 0) {

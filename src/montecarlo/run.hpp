@@ -118,8 +118,9 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record);
 /// it is not in runs.csv). Calls `fn` with each complete record in order.
 /// @throws std::runtime_error naming the file and line if a row does not
 ///         match the study (header, run order, controller order).
+/// The rows must be of runs first_run, first_run + 1, ... (a shard's runs.csv starts at its first run).
 void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_runs,
-                 const std::function<void(const RunRecord&)>& fn);
+                 const std::function<void(const RunRecord&)>& fn, std::uint64_t first_run = 0);
 
 /// Byte encoding of records (MPI gathers), envelope included.
 void AppendRecord(const RunRecord& record, std::string& bytes);

@@ -187,6 +187,24 @@ std::vector<long long> QuantileSketch::Export() const {
   return s;
 }
 
+void QuantileSketch::Merge(const QuantileSketch& other) {
+  if (other.gamma_ != gamma_) throw std::invalid_argument("QuantileSketch::Merge: sketches of different accuracy");
+  auto add = [](Bin& to, const Bin& from) {
+    if (from.count == 0) return;
+    if (to.count == 0) {
+      to = from;
+      return;
+    }
+    to.lo = std::fmin(to.lo, from.lo);
+    to.hi = std::fmax(to.hi, from.hi);
+    to.count += from.count;
+  };
+  for (const auto& [key, bin] : other.negative_) add(negative_[key], bin);
+  add(zero_, other.zero_);
+  for (const auto& [key, bin] : other.positive_) add(positive_[key], bin);
+  n_ += other.n_;
+}
+
 void QuantileSketch::Import(const std::vector<long long>& s) {
   auto bad = [] { throw std::invalid_argument("QuantileSketch::Import: malformed state"); };
   size_t i = 0;

@@ -91,6 +91,10 @@ class QuantileSketch {
   std::vector<long long> Export() const;
   /// @throws std::invalid_argument if `state` is not from Export().
   void Import(const std::vector<long long>& state);
+  /// Adds the values of `other` (a sketch of the same alpha): the state is
+  /// that of one sketch given both sets of values, in any order.
+  /// @throws std::invalid_argument if the alphas differ.
+  void Merge(const QuantileSketch& other);
 
  private:
   struct Bin {

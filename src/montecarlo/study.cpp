@@ -58,35 +58,78 @@ std::vector<ControllerType> ParseControllers(const std::string& text) {
 
 using M = McOptions;
 
-config::Option<M> ControllersOption() {
+// An [mc] option of text (unit "-") read by `set` and written by `get`, in JSON as that text.
+config::Option<M> TextOption(std::string name, std::string help, std::function<void(M&, const std::string&)> set,
+                             std::function<std::string(const M&)> get) {
   config::Option<M> o;
-  o.name = "mc.controllers";
+  o.name = std::move(name);
   o.unit = "-";
-  o.help = "controllers run on every sample, the first is the baseline of the paired differences";
-  o.set = [](M& m, const std::string& v) { m.controllers = ParseControllers(v); };
-  o.get = [](const M& m) {
-    std::string s;
-    for (size_t i = 0; i < m.controllers.size(); ++i) s += (i ? "," : "") + std::string(ControllerName(m.controllers[i]));
-    return s;
-  };
-  o.json = [get = o.get](const M& m) { return nlohmann::json(get(m)); };
+  o.help = std::move(help);
+  o.set = std::move(set);
+  o.get = get;
+  o.json = [get](const M& m) { return nlohmann::json(get(m)); };
   return o;
 }
 
+config::Option<M> ControllersOption() {
+  return TextOption(
+      "mc.controllers", "controllers run on every sample, the first is the baseline of the paired differences",
+      [](M& m, const std::string& v) { m.controllers = ParseControllers(v); },
+      [](const M& m) {
+        std::string s;
+        for (size_t i = 0; i < m.controllers.size(); ++i)
+          s += (i ? "," : "") + std::string(ControllerName(m.controllers[i]));
+        return s;
+      });
+}
+
 config::Option<M> FailIfOption() {
-  config::Option<M> o;
-  o.name = "mc.fail_if";
-  o.unit = "-";
-  o.help = "requirements, comma-separated clauses METRIC OP NUMBER (OP: < <= > >= == !=); a run fails when any "
-           "holds or it does not complete";
-  o.set = [](M& m, const std::string& v) { m.fail_if = ParseRequirements(v); };
-  o.get = [](const M& m) {
-    if (m.fail_if.empty()) return std::string("none");
-    std::string s;
-    for (size_t i = 0; i < m.fail_if.size(); ++i) s += (i ? ", " : "") + m.fail_if[i].text;
-    return s;
-  };
-  o.json = [get = o.get](const M& m) { return nlohmann::json(get(m)); };
+  return TextOption(
+      "mc.fail_if",
+      "requirements, comma-separated clauses METRIC OP NUMBER (OP: < <= > >= == !=); a run fails when any "
+      "holds or it does not complete",
+      [](M& m, const std::string& v) { m.fail_if = ParseRequirements(v); },
+      [](const M& m) {
+        if (m.fail_if.empty()) return std::string("none");
+        std::string s;
+        for (size_t i = 0; i < m.fail_if.size(); ++i) s += (i ? ", " : "") + m.fail_if[i].text;
+        return s;
+      });
+}
+
+// mc.shard = K/N: the K-th of N contiguous run ranges; "none" (0/0) for the whole study.
+void SetShard(M& m, const std::string& v) {
+  const std::string text = Trim(v);
+  if (text == "none") {
+    m.shard = m.shards = 0;
+    return;
+  }
+  const size_t slash = text.find('/');
+  const std::string rule = "mc.shard must read K/N with whole numbers 1 <= K <= N, is '" + v + "'";
+  if (slash == std::string::npos) throw std::invalid_argument(rule);
+  std::uint64_t k = 0, n = 0;
+  try {
+    k = ParseUnsigned("mc.shard", Trim(text.substr(0, slash)));
+    n = ParseUnsigned("mc.shard", Trim(text.substr(slash + 1)));
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(rule);
+  }
+  if (k < 1 || n < 1 || k > n) throw std::invalid_argument(rule);
+  if (n > kMaxShards)
+    throw std::invalid_argument("mc.shard: N must be at most " + std::to_string(kMaxShards) + ", is " + std::to_string(n));
+  m.shard = k;
+  m.shards = n;
+}
+
+config::Option<M> ShardOption() {
+  config::Option<M> o = TextOption(
+      "mc.shard",
+      "K/N: run only the K-th (1-based) of N contiguous ranges of the runs (a Sobol study by whole base rows) "
+      "into a shard folder; tra montecarlo --merge joins the N shards into the study; none = every run",
+      SetShard, [](const M& m) {
+        return m.shards ? std::to_string(m.shard) + "/" + std::to_string(m.shards) : std::string("none");
+      });
+  o.in_ini = [](const M&) { return false; };  // not part of the result
   return o;
 }
 
@@ -160,6 +203,7 @@ config::OptionTable<M> MakeMcTable() {
                       Field(&M::bootstrap), Bounds::Closed(100, 100000)),
       checkpoint_runs,
       checkpoint_s,
+      ShardOption(),
       LineOption("mc.origin",
                  "the study file the study came from, kept by DIR/study.ini (default: the study file given)",
                  &M::origin, false),
@@ -434,6 +478,12 @@ Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool 
     return study.mc.sensitivity == Sensitivity::kSobol ? StudySampler(study)
                                                          : Sampler(study.mc.sampling, study.mc.seed, 1, study.inputs.size());
   });
+  if (study.mc.shards > ShardUnits(study)) {
+    const bool sobol = study.mc.sensitivity == Sensitivity::kSobol;
+    throw UsageError("mc.shard=" + McTable().Find("mc.shard")->get(study.mc) + ": N must not exceed the " +
+                     (sobol ? "base rows (" : "runs (") + std::to_string(ShardUnits(study)) +
+                     (sobol ? " of k + 2 runs each, which a shard never splits)" : ")") + ", else a shard is empty");
+  }
   study.warnings = RangeWarnings(study);
   return study;
 }
@@ -501,6 +551,24 @@ Sampler StudySampler(const Study& study) {
 
 std::uint64_t SobolBaseSamples(const Study& study) {
   return study.mc.sensitivity == Sensitivity::kSobol ? study.mc.runs / (study.inputs.size() + 2) : 0;
+}
+
+std::uint64_t ShardUnits(const Study& study) {
+  return study.mc.sensitivity == Sensitivity::kSobol ? SobolBaseSamples(study) : study.mc.runs;
+}
+
+RunRange ShardRange(const Study& study, std::uint64_t k, std::uint64_t n) {
+  const std::uint64_t units = ShardUnits(study);
+  const std::uint64_t per_unit = study.mc.sensitivity == Sensitivity::kSobol ? study.inputs.size() + 2 : 1;
+  // floor(j M / N) = j q + floor(j r / N) with M = q N + r, without overflow (j, r < N <= kMaxShards).
+  const std::uint64_t q = units / n, r = units % n;
+  auto bound = [&](std::uint64_t j) { return (j * q + j * r / n) * per_unit; };
+  return {bound(k - 1), bound(k)};
+}
+
+RunRange ShardRange(const Study& study) {
+  if (study.mc.shards == 0) return {0, study.mc.runs};
+  return ShardRange(study, study.mc.shard, study.mc.shards);
 }
 
 Params WithController(const Params& run_params, ControllerType controller) {

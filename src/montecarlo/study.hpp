@@ -85,6 +85,10 @@ struct McOptions {
   Sensitivity sensitivity = Sensitivity::kSpearman;  ///< mc.sensitivity
   std::uint64_t checkpoint_runs = 10000;  ///< mc.checkpoint_runs: a checkpoint at least every this many runs (not part of the result)
   double checkpoint_s = 2;                ///< mc.checkpoint_s: and at least every this many seconds [s] (not part of the result)
+  /// mc.shard = K/N: this process runs the K-th (1-based) of N contiguous
+  /// ranges of the runs (ShardRange) into a shard folder; 0/0: every run.
+  /// Not part of the result, so not in study.ini.
+  std::uint64_t shard = 0, shards = 0;
   std::string title = "Robustness Monte Carlo";   ///< mc.title: the report's title
   /// mc.origin: the study file the study was started from (kept in DIR/study.ini,
   /// so that a resumed or replayed study names the same origin). Metadata only.
@@ -199,6 +203,25 @@ std::uint64_t StudyNoiseSeed(const Study& study, std::uint64_t run);
 /// applied are returned in `texts` (FormatDouble of the number, or the choice).
 /// @throws std::invalid_argument if a value is refused by its option.
 Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t run, std::vector<std::string>& texts);
+
+/// The most shards a study is split into (mc.shard = K/N, N at most this).
+inline constexpr std::uint64_t kMaxShards = 1000000;
+
+/// The runs [first, end) of a shard, or of the whole study.
+struct RunRange {
+  std::uint64_t first = 0, end = 0;
+  std::uint64_t size() const { return end - first; }
+};
+
+/// The runs of shard K of N (mc.shard): with M units, the runs (or, in the
+/// Saltelli design, the base rows of k + 2 runs each, which a shard never
+/// splits), shard K holds units floor((K-1) M / N) .. floor(K M / N) - 1.
+/// Without mc.shard: every run.
+RunRange ShardRange(const Study& study);
+/// ShardRange of shard k of n of the study (whatever its mc.shard).
+RunRange ShardRange(const Study& study, std::uint64_t k, std::uint64_t n);
+/// The units a study is sharded by: base rows in the Saltelli design, else runs.
+std::uint64_t ShardUnits(const Study& study);
 
 /// Params of one (run, controller): SampleParams with controller.type set.
 Params WithController(const Params& run_params, ControllerType controller);

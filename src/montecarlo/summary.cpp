@@ -308,6 +308,8 @@ SobolSummary ReadSobol(const ojson& o) {
   return s;
 }
 
+}  // namespace
+
 ojson PerformanceJson(const PerformanceSummary& p) {
   ojson perf;
   perf["note"] = p.note;
@@ -321,6 +323,7 @@ ojson PerformanceJson(const PerformanceSummary& p) {
   perf["simulations_per_s"] = p.simulations_per_s;
   perf["threads_per_rank"] = p.threads_per_rank;
   perf["ranks"] = p.ranks;
+  if (p.shards) perf["shards"] = p.shards;
   return perf;
 }
 
@@ -337,10 +340,10 @@ PerformanceSummary ReadPerformance(const ojson& o) {
   p.simulations_per_s = ReadNumber(o, "simulations_per_s");
   p.threads_per_rank = o.at("threads_per_rank").get<std::uint64_t>();
   p.ranks = o.at("ranks").get<int>();
+  p.shards = o.value("shards", std::uint64_t{0});
   return p;
 }
 
-}  // namespace
 
 double NamedValues::at(const std::string& name) const {
   for (const auto& [n, v] : items)

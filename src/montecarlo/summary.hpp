@@ -162,6 +162,9 @@ struct PerformanceSummary {
   double runs_per_s = 0, simulations_per_s = 0;
   std::uint64_t threads_per_rank = 1;
   int ranks = 1;
+  /// A study merged from shards (tra montecarlo --merge): their number; the
+  /// times, sessions and runs are then sums over the shards. 0: one study.
+  std::uint64_t shards = 0;
 };
 
 struct StudySummary {
@@ -186,6 +189,11 @@ struct StudySummary {
 
 void to_json(nlohmann::ordered_json& j, const StudySummary& s);
 void from_json(const nlohmann::ordered_json& j, StudySummary& s);
+
+/// summary.json's "performance" (also a shard's, shard.json) and back.
+/// @throws nlohmann::ordered_json::exception for a missing key or a wrong type.
+nlohmann::ordered_json PerformanceJson(const PerformanceSummary& performance);
+PerformanceSummary ReadPerformance(const nlohmann::ordered_json& json);
 
 /// summary.json's text (two-space indent, a final line break).
 std::string SummaryText(const StudySummary& summary);

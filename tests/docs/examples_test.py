@@ -85,7 +85,7 @@ def with_budget(words):
         else:
             out.append(w)
     if command in ("simulate", "linearize", "reproduce") or "--evaluate" in words or "--replay" in words \
-            or "--resume" in words or "--report" in words:
+            or "--resume" in words or "--report" in words or "--merge" in words:
         return out
     if any(w.startswith("--optimize.algorithm=G") for w in words):
         seen.add("--optimize.starts")  # a global algorithm runs once

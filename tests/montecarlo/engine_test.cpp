@@ -717,7 +717,7 @@ TEST(MontecarloTest, BadInputExitsWithTwoAndAOneLineMessage) {
   EXPECT_EQ(o.code, 2);
   o = Tra({"montecarlo", "--resume", tmp / "x", "--replay", tmp / "x"});
   EXPECT_EQ(o.code, 2);
-  EXPECT_EQ(o.err, "tra montecarlo: error: --resume, --replay and --report exclude each other\n");
+  EXPECT_EQ(o.err, "tra montecarlo: error: --resume, --replay, --report and --merge exclude each other\n");
   o = Tra({"montecarlo", "--help"});
   EXPECT_EQ(o.code, 0);
   EXPECT_NE(o.out.find("--mc.fail_if"), std::string::npos);

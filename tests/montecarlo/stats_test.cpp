@@ -135,6 +135,23 @@ TEST(StatsTest, SketchDoesNotDependOnTheOrder) {
   EXPECT_EQ(a.Export(), b.Export());
 }
 
+// Sketches of parts of the values, merged, hold the state of one sketch of
+// all of them (what merging the envelopes of shards of a study relies on).
+TEST(StatsTest, MergedSketchesEqualOneSketchOfAllValues) {
+  QuantileSketch whole, parts[3], merged;
+  for (int i = 0; i < 3000; ++i) {
+    const double v = i % 101 == 0 ? 0.0 : std::sin(i * 0.37) * std::exp(i % 7);
+    whole.Add(v);
+    parts[i * 3 / 3000].Add(v);
+  }
+  for (const QuantileSketch& p : parts) merged.Merge(p);
+  EXPECT_EQ(merged.Export(), whole.Export());
+  EXPECT_EQ(merged.count(), 3000u);
+  EXPECT_EQ(merged.Quantile(0.9), whole.Quantile(0.9));
+  QuantileSketch coarse(1e-2);
+  EXPECT_THROW(merged.Merge(coarse), std::invalid_argument);
+}
+
 TEST(StatsTest, MidRanksMatchExactRanks) {
   // Distinct values further apart than a bin: the sketch's mid-ranks are the
   // exact ranks; ties get the average rank.

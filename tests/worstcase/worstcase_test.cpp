@@ -207,6 +207,11 @@ TEST(WorstcaseTest, BadInputExitsWithTwo) {
             std::string::npos)
       << o.err;
   EXPECT_EQ(o.err.find("tra worstcase: error: tra worstcase"), std::string::npos) << o.err;
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--uncertain.mass.friction=none",
+           "--uncertain.mass.m=uniform(2, 4)", "--mc.shard=1/2"});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("mc.shard: tra worstcase is one search and has no shards"), std::string::npos) << o.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/wc"));
   std::filesystem::remove_all(dir);
 }
 
