@@ -26,7 +26,7 @@ const char* kMontecarloUsage =
     "       tra montecarlo --resume DIR [--mc.threads=N]\n"
     "       tra montecarlo --replay DIR --run I --out DIR2\n"
     "       tra montecarlo --report DIR\n"
-    "       tra montecarlo STUDY.ini ... --mc.shard=K/N --out DIR_K   (one of N shards, e.g. a job array)\n"
+    "       tra montecarlo STUDY.ini --mc.shard=K/N ... --out DIR_K   (shard K of N)\n"
     "       tra montecarlo --merge DIR_1 ... DIR_N --out DIR\n"
     "       mpirun -np K tra montecarlo ...   (the runs split over K ranks, gathered on rank 0)\n"
     "\n"

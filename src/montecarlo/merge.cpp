@@ -50,11 +50,19 @@ ojson ReadShardJson(const std::string& dir) {
   }
   if (!j.is_object() || j.value("format", "") != kShardFormat)
     throw UsageError("--merge " + dir + ": " + path + " is not a tra montecarlo shard's (format " + kShardFormat + ")");
-  for (const char* key : {"study_hash", "study_ini_fnv", "design", "shard", "shards", "first_run", "end_run", "finished"})
-    if (!j.contains(key)) throw UsageError("--merge " + dir + ": " + path + " lacks '" + key + "'");
-  if (j["finished"].get<bool>())
-    for (const char* key : {"runs_csv_bytes", "runs_csv_fnv", "performance", "envelope"})
-      if (!j.contains(key)) throw UsageError("--merge " + dir + ": " + path + " lacks '" + key + "'");
+  auto need = [&](const char* key, bool ok) {
+    if (!ok) throw UsageError("--merge " + dir + ": " + path + ": '" + key + "' is missing or of the wrong type");
+  };
+  for (const char* key : {"study_hash", "study_ini_fnv"}) need(key, j.contains(key) && j[key].is_string());
+  for (const char* key : {"shard", "shards", "first_run", "end_run"})
+    need(key, j.contains(key) && j[key].is_number_unsigned());
+  need("design", j.contains("design") && j["design"].is_object());
+  need("finished", j.contains("finished") && j["finished"].is_boolean());
+  if (j["finished"].get<bool>()) {
+    need("runs_csv_bytes", j.contains("runs_csv_bytes") && j["runs_csv_bytes"].is_number_unsigned());
+    need("runs_csv_fnv", j.contains("runs_csv_fnv") && j["runs_csv_fnv"].is_string());
+    for (const char* key : {"performance", "envelope"}) need(key, j.contains(key));
+  }
   return j;
 }
 
@@ -198,6 +206,16 @@ std::vector<Shard> CheckShards(const Study& study, const std::vector<std::string
         Hex64(fnv) != s.json["runs_csv_fnv"].get<std::string>())
       throw UsageError("--merge " + s.dir + ": " + csv + " is not the one its " + kShardJson +
                        " records (missing, or changed since the shard finished)");
+  }
+  // What the merge reads of shard.json besides the runs, read once here, so that it fails before --out is touched.
+  StudyAccumulator probe(study);
+  for (const Shard& s : shards) {
+    AsUsage("--merge " + s.dir + ": " + kShardJson + ": ", [&] { probe.MergeEnvelope(s.json["envelope"]); });
+    try {
+      ReadPerformance(s.json["performance"]);
+    } catch (const nlohmann::json::exception& e) {
+      throw UsageError("--merge " + s.dir + ": " + kShardJson + ": 'performance': " + e.what());
+    }
   }
   RefuseInterruptedStudy(out);
   return shards;

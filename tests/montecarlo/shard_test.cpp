@@ -227,6 +227,12 @@ TEST_F(ShardRefusal, AFolderThatIsNotAShard) {
   ExpectRefused(Merge({"whole", "s2", "s3", "s4"}), tmp_ / "whole", "not a shard folder");
   fs::create_directories(tmp_ / "empty");
   ExpectRefused(Merge({"s1", "s2", "empty", "s4"}), tmp_ / "empty", "not a shard folder (no shard.json)");
+  // A shard.json that is not a shard's.
+  fs::copy(tmp_ / "s2", tmp_ / "broken", fs::copy_options::recursive);
+  WriteText(tmp_ / "broken/shard.json", "{\"format\": \"tra-montecarlo-shard-1\", \"study_hash\": 7}\n");
+  ExpectRefused(Merge({"s1", "broken", "s3", "s4"}), tmp_ / "broken", "'study_hash' is missing or of the wrong type");
+  WriteText(tmp_ / "broken/shard.json", "[1, 2]\n");
+  ExpectRefused(Merge({"s1", "broken", "s3", "s4"}), tmp_ / "broken", "is not a tra montecarlo shard's");
   // A shard whose runs.csv changed after it finished.
   WriteText(tmp_ / "s4/runs.csv", ReadText(tmp_ / "s4/runs.csv") + "\n");
   ExpectRefused(Merge({"s1", "s2", "s3", "s4"}), tmp_ / "s4", "is not the one its shard.json records");
