@@ -46,11 +46,12 @@ add_library(tra_core
   io/csv.cpp
   io/noise_file.cpp
   io/run_files.cpp
+  io/study_requirements.cpp
 )
 target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_core PUBLIC
-  tra_base
+  tra_base tra_requirements
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
   nlohmann_json::nlohmann_json Threads::Threads)

@@ -42,4 +42,16 @@ boost::program_options::options_description DescribeFitOptions() {
   return d;
 }
 
+const char* const kRequirementsHelp =
+    "Requirements (also INI: [requirements] NAME = FORMULA; --requirements.NAME=FORMULA),\n"
+    "NAME [a-z][a-z0-9_]*, each a formula of signal temporal logic over the run's grid rows:\n"
+    "  track  = always[2,] abs(e_deg) < 0.5\n"
+    "  settle = eventually[0,3] always[0,] abs(e_deg) < 0.1\n"
+    "Operators, loosest first: implies, or, and, F until[a,b] G, and the prefixes not,\n"
+    "always[a,b], eventually[a,b]; windows [a,b] or [a,] (to the end) in seconds, relative to\n"
+    "the row evaluated. Atoms: SIGNAL or abs(SIGNAL) compared (< <= > >=) with a number;\n"
+    "signals: the columns of trajectory.csv and e, e_deg, phi_deg, phi_ref_deg.\n"
+    "Robustness rho (Donze and Maler 2010): > 0 met, < 0 violated, in the units of the\n"
+    "signals compared. Grammar and semantics: docs/model.md section 12.\n\n";
+
 }  // namespace tra::cli

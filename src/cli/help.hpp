@@ -33,6 +33,10 @@ boost::program_options::options_description Describe(const std::string& caption,
   return d;
 }
 
+/// The short form of the requirements' grammar for --help (tra simulate,
+/// tra montecarlo), ending in a blank line; the whole is docs/model.md section 12.
+extern const char* const kRequirementsHelp;
+
 /// The prefix of the help of a flag that exists for the tests (--interrupt-after): the flag is taken
 /// but not shown by --help.
 inline constexpr const char* kTestingFlag = "testing: ";

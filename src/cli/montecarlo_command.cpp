@@ -110,7 +110,12 @@ int Body(const std::vector<std::string>& args, parallel::Comm& comm, std::ostrea
   Invocation inv = ParseArgs(args, flags, input.groups());
   if (inv.Has("help")) {
     out << kMontecarloUsage << "\n" << Visible("montecarlo options", flags) << "\n" << Describe("Study settings (also INI keys of [mc])", mc::McTable())
-        << "\n" << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << kMontecarloNotes;
+        << "\n" << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
+        << kRequirementsHelp
+        << "Each requirement adds a column rho_NAME to runs.csv and, per controller, requirements.NAME to\n"
+        << "summary.json: P(rho < 0) over every run (a run that did not complete violates it) with its\n"
+        << "Wilson interval, quantiles of rho and the curve P(rho < x).\n"
+        << kMontecarloNotes;
     return kExitOk;
   }
   const mc::CommandRequest request = Request(inv, err);

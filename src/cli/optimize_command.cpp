@@ -10,6 +10,7 @@
 #include "cli/ranks.hpp"
 #include "model/options.hpp"
 #include "optimize/commands.hpp"
+#include "io/study_requirements.hpp"
 
 namespace po = boost::program_options;
 
@@ -77,7 +78,9 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
   OptimizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
-  Invocation inv = ParseArgs(args, flags, {&model, &optimize});
+  // A study's [requirements] are read and their formulas checked; J does not use them.
+  requirements::RequirementsGroup requirements_section;
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &requirements_section});
   if (inv.Has("help")) {
     out << kUsage << RunHelp() << "\n" << Visible("optimize options", flags) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
@@ -85,7 +88,7 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }
-  inv.Load({&model, &optimize});
+  inv.Load({&model, &optimize, &requirements_section});
   const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
   for (const auto& n : study.notes) err << "tra optimize: note: " << n << "\n";
   CheckRanks(study.setup.options, comm.size());

@@ -12,7 +12,8 @@
 namespace tra {
 
 SimResult WriteRunFiles(const Params& params, const std::string& dir, const RowObserver& also,
-                        const std::vector<NoiseSample>* noise) {
+                        const std::vector<NoiseSample>* noise,
+                        const std::function<void(nlohmann::json& summary, const SimResult& result)>& extend) {
   TrajectoryWriter writer(dir);
   const RowObserver write_row = [&](const TrajectoryRow& row) {
     writer.Write(row);
@@ -35,6 +36,7 @@ SimResult WriteRunFiles(const Params& params, const std::string& dir, const RowO
     summary_json = SummaryJson(params, result);
     AddSensitivityJson(summary_json, sens);
   }
+  if (extend) extend(summary_json, result);
   const std::string summary = summary_json.dump(2) + "\n";
   if (!result.ok()) {
     writer.CommitPartial();

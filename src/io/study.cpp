@@ -5,12 +5,14 @@
 
 namespace tra {
 
-Params LoadStudyFile(const std::string& path, const Params& base) {
+Params LoadStudyFile(const std::string& path, const Params& base, requirements::StudyRequirements* requirements) {
   Params params = base;
   config::TableGroup<Params> model(ModelOptions(), params);
+  requirements::RequirementsGroup section;
   config::Settings invocation;
   invocation.study_file = path;
-  invocation.Load({&model});
+  invocation.Load({&model, &section});
+  if (requirements) *requirements = section.requirements();
   return params;
 }
 

@@ -1,5 +1,7 @@
 #include "montecarlo/accumulate.hpp"
 
+#include "montecarlo/exceedance.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -69,6 +71,12 @@ StudyAccumulator::StudyAccumulator(const Study& study) : study_(study), envelope
     c.kept_sketches.assign(kMetricCount, QuantileSketch(kMetricSketchAlpha));
     c.input_sketches.assign(study.inputs.size(), QuantileSketch(kMetricSketchAlpha));
     c.envelope.assign(envelope_times_.size(), QuantileSketch(kEnvelopeSketchAlpha));
+    const size_t nr = study.requirements.size();
+    c.rho_violations.assign(nr, 0);
+    c.rho_infinite.assign(nr, 0);
+    c.rho_minus_inf.assign(nr, 0);
+    c.rho_sketches.assign(nr, QuantileSketch(kMetricSketchAlpha));
+    c.minus_rho_sketches.assign(nr, QuantileSketch(kMetricSketchAlpha));
   }
   for (size_t o = 1; o < nc; ++o) {
     PairStats p;
@@ -91,6 +99,17 @@ void StudyAccumulator::Add(const RunRecord& record) {
     ++s.runs;
     bits[c] = FailureBits(study_, out);
     if (bits[c]) ++s.failed;
+    for (size_t r = 0; r < s.rho_violations.size(); ++r) {
+      const double rho = out.ok() && r < out.robustness.size() ? out.robustness[r] : kNaN;
+      if (!(rho >= 0)) ++s.rho_violations[r];  // rho < 0, or none (a fault)
+      if (std::isinf(rho)) {
+        ++s.rho_infinite[r];
+        if (rho < 0) ++s.rho_minus_inf[r];
+      } else if (!std::isnan(rho)) {
+        s.rho_sketches[r].Add(rho);
+        s.minus_rho_sketches[r].Add(-rho);
+      }
+    }
     if (!out.ok()) {
       ++s.by_status[StatusName(out.status)];
       if (s.faults.size() < kFaultsListed) s.faults.push_back({record.run, StatusName(out.status), out.message});
@@ -294,6 +313,35 @@ FailureSummary Failure(const ControllerStats& cs, const McOptions& mc) {
   return f;
 }
 
+// Requirement r of the study for one controller (RequirementSummary).
+RequirementSummary RequirementOf(const ControllerStats& cs, const Study& study, size_t r) {
+  RequirementSummary o;
+  o.name = study.requirements[r].name();
+  o.formula = study.requirements[r].text;
+  o.runs = cs.runs;
+  o.violations = cs.rho_violations[r];
+  o.p_violation = Fraction(o.violations, o.runs);
+  o.p_violation_ci = Wilson(o.violations, o.runs);
+  o.completed = cs.ok;
+  o.infinite = cs.rho_infinite[r];
+  const QuantileSketch& sketch = cs.rho_sketches[r];
+  o.p5 = sketch.Quantile(0.05);
+  o.p50 = sketch.Quantile(0.50);
+  o.p95 = sketch.Quantile(0.95);
+  // P(rho < x) = P(-rho > -x): the exceedance curve of -rho, read backwards;
+  // the faults and the runs with rho = -inf are below every threshold. A
+  // run with rho = +inf is below none: it is counted in n only.
+  const std::uint64_t below_all = (cs.runs - cs.ok) + cs.rho_minus_inf[r];
+  const std::uint64_t above_all = cs.rho_infinite[r] - cs.rho_minus_inf[r];
+  for (const ExceedancePoint& p : ExceedanceCurve(cs.minus_rho_sketches[r], below_all)) {
+    const std::uint64_t n = cs.minus_rho_sketches[r].count() + below_all + above_all;
+    double lo = 0, hi = 0;
+    WilsonInterval(p.above, n, kZ95, lo, hi);
+    o.curve.insert(o.curve.begin(), {-p.x, Fraction(p.above, n), lo, hi});
+  }
+  return o;
+}
+
 LostControlSummary LostControlOf(const ControllerStats& cs, const McOptions& mc) {
   return {"completed, and " + LossOfControlRule(mc), cs.lost,
           cs.ok, Fraction(cs.lost, cs.ok), Wilson(cs.lost, cs.ok)};
@@ -321,6 +369,7 @@ ControllerSummary ControllerOf(const ControllerStats& cs, const Study& study, co
   for (size_t m = 0; m < kMetricCount; ++m)
     for (size_t i = 0; i < study.inputs.size(); ++i)
       o.spearman[m].set(study.inputs[i].option, spearman.empty() ? kNaN : spearman[c][i][m]);
+  for (size_t r = 0; r < study.requirements.size(); ++r) o.requirements.push_back(RequirementOf(cs, study, r));
   return o;
 }
 

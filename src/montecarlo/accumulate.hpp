@@ -48,6 +48,10 @@ struct ControllerStats {
   std::vector<std::pair<double, std::uint64_t>> worst;  ///< largest rmse_deg first (ties: lower run first)
   std::vector<FaultEntry> faults;                  ///< the first kFaultsListed
   std::vector<QuantileSketch> envelope;            ///< phi - phi_d [deg] per envelope time
+  /// Per requirement: runs with rho < 0 or not completed, completed runs
+  /// with rho = +-inf, and the finite rho (and -rho, for P(rho < x)) of the completed runs.
+  std::vector<std::uint64_t> rho_violations, rho_infinite, rho_minus_inf;
+  std::vector<QuantileSketch> rho_sketches, minus_rho_sketches;
 };
 
 /// The paired comparison of controller `other` with the baseline (the first

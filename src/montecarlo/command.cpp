@@ -127,6 +127,12 @@ std::string ConsoleSummary(const Study& study, const StudySummary& summary) {
         << Significant(l.probability, 3) << " [" << Significant(l.wilson95.lo, 3) << ", "
         << Significant(l.wilson95.hi, 3) << "]\n";
   }
+  for (const ControllerSummary& s : summary.controllers)
+    for (const RequirementSummary& r : s.requirements)
+      out << "requirement " << r.name << " (" << r.formula << ") " << s.name << ": violated by " << r.violations
+          << " of " << r.runs << " runs, P(rho < 0) " << Significant(r.p_violation, 3) << " ["
+          << Significant(r.p_violation_ci.lo, 3) << ", " << Significant(r.p_violation_ci.hi, 3) << "], rho p5 "
+          << Significant(r.p5, 4) << ", p50 " << Significant(r.p50, 4) << ", p95 " << Significant(r.p95, 4) << "\n";
   for (const PairSummary& pair : summary.paired) {
     const PairedMetric& d = pair.metrics[kRmseDeg];
     out << "paired " << pair.difference << " rmse_deg: mean " << Significant(d.mean, 4) << " ["

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "base/bytes.hpp"
@@ -111,9 +112,12 @@ bool LostControl(double departure_deg, double band_deg) { return departure_deg >
 
 Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator,
                        const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out) {
+                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out,
+                       const requirements::StudyRequirements* requirements) {
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
+  const bool with_requirements = requirements && !requirements->empty();
+  if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
   try {
     p.Validate();
   } catch (const std::invalid_argument& e) {
@@ -127,11 +131,25 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
   try {
     const auto noise = ReadRunNoise(p);
     const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
-    const SimResult result = tap ? simulator.Run(p, [&monitor, tap](const TrajectoryRow& row) {
-      monitor(row);
-      (*tap)(row);
-    }, noise_ptr)
-                                 : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
+    SimResult result;
+    if (with_requirements) {
+      // One recorder per thread, its buffers kept from run to run.
+      thread_local requirements::SignalRecorder recorder;
+      recorder.Reset(*requirements);
+      requirements::SignalRecorder& r = recorder;
+      result = simulator.Run(p, [&monitor, &r, tap](const TrajectoryRow& row) {
+        monitor(row);
+        r.Add(row);
+        if (tap) (*tap)(row);
+      }, noise_ptr);
+      if (result.ok()) out.robustness = r.Robustness();
+    } else {
+      result = tap ? simulator.Run(p, [&monitor, tap](const TrajectoryRow& row) {
+        monitor(row);
+        (*tap)(row);
+      }, noise_ptr)
+                   : simulator.Run(p, [&monitor](const TrajectoryRow& row) { monitor(row); }, noise_ptr);
+    }
     if (result_out) *result_out = result;
     out.status = result.status;
     out.message = OneLine(result.message);
@@ -145,6 +163,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     out.status = Status::kError;
     out.message = OneLine(e.what());
     out.envelope.assign(envelope_times.size(), kUnset);
+    if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
   }
   return out;
 }
@@ -167,13 +186,15 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     Outcome& out = record.outcomes[c];
     if (!sample_error.empty()) {
       out.envelope.assign(envelope_times.size(), kUnset);
+      if (!study.requirements.empty()) out.robustness.assign(study.requirements.size(), kUnset);
       out.status = Status::kInvalidParameters;
       out.message = OneLine(sample_error);
       continue;
     }
     const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
     out = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window, simulator,
-                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr);
+                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr,
+                         &study.requirements);
   }
   return record;
 }
@@ -186,6 +207,15 @@ std::string LossOfControlRule(const McOptions& mc) {
 
 bool LostControl(const Study& study, const Outcome& outcome) {
   return outcome.ok() && LostControl(outcome.metrics[kDepartureDeg], study.mc.loss_band_deg);
+}
+
+requirements::StudyRequirement LossOfControlRequirement(const Study& study) {
+  const double t_end = static_cast<double>(study.base.GridIntervals()) * study.base.GridStep();
+  const double from = std::fmax(0.0, t_end - study.mc.loss_window);
+  requirements::Formula formula = requirements::ParseRequirement(
+      "kept_control", "not always[" + FormatDouble(from) + ",] abs(e_deg) > " + FormatDouble(study.mc.loss_band_deg));
+  std::string text = requirements::CanonicalText(formula);
+  return {std::move(formula), std::move(text), "mc.loss_window, mc.loss_band_deg", {}};
 }
 
 std::uint64_t FailureBits(const Study& study, const Outcome& outcome) {
@@ -203,6 +233,7 @@ std::string RunsCsvHeader(const Study& study) {
   for (const auto& input : study.inputs) h += "," + input.option;
   h += ",status,failed,lost_control";
   for (int m = 0; m < kMetricCount; ++m) h += std::string(",") + MetricName(m);
+  for (const auto& r : study.requirements) h += ",rho_" + r.name();
   return h + ",message\n";
 }
 
@@ -216,6 +247,8 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     rows += "," + std::string(StatusName(out.status)) + "," + (FailureBits(study, out) ? "1" : "0") + "," +
             (out.ok() ? (LostControl(study, out) ? "1" : "0") : "");
     for (double v : out.metrics) rows += "," + MetricCell(v);
+    for (size_t r = 0; r < study.requirements.size(); ++r)
+      rows += "," + (r < out.robustness.size() ? MetricCell(out.robustness[r]) : std::string());
     rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
   }
   return rows;
@@ -237,7 +270,8 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
   number = 1;
   const size_t controllers = study.mc.controllers.size();
   const size_t inputs = study.inputs.size();
-  const size_t fields_expected = 3 + inputs + 3 + kMetricCount + 1;
+  const size_t requirements = study.requirements.size();
+  const size_t fields_expected = 3 + inputs + 3 + kMetricCount + requirements + 1;
   RunRecord record;
   std::uint64_t runs_read = 0;
   while (runs_read < max_runs && std::getline(in, line)) {
@@ -270,6 +304,14 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
       const std::string& v = f[3 + inputs + 3 + static_cast<size_t>(m)];
       out.metrics[static_cast<size_t>(m)] = v.empty() ? kUnset : ParseDouble(MetricName(m), v);
     }
+    if (requirements > 0) out.robustness.assign(requirements, kUnset);
+    for (size_t r = 0; r < requirements; ++r) {
+      const std::string& v = f[3 + inputs + 3 + kMetricCount + r];
+      if (v == "inf" || v == "-inf")
+        out.robustness[r] = v == "inf" ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+      else if (!v.empty())
+        out.robustness[r] = ParseDouble("rho_" + study.requirements[r].name(), v);
+    }
     out.message = f.back();
     record.outcomes.push_back(std::move(out));
     if (record.outcomes.size() == controllers) {
@@ -294,6 +336,8 @@ void AppendRecord(const RunRecord& r, std::string& b) {
     for (double v : o.metrics) PutF64(b, v);
     PutU64(b, o.envelope.size());
     for (double v : o.envelope) PutF64(b, v);
+    PutU64(b, o.robustness.size());
+    for (double v : o.robustness) PutF64(b, v);
   }
 }
 
@@ -315,6 +359,10 @@ RunRecord ReadRecord(const std::string& b, size_t& o) {
     if (n > b.size()) throw std::runtime_error("malformed record");
     out.envelope.resize(n);
     for (double& v : out.envelope) v = GetF64(b, o);
+    const std::uint64_t k = GetU64(b, o);
+    if (k > b.size()) throw std::runtime_error("malformed record");
+    out.robustness.resize(k);
+    for (double& v : out.robustness) v = GetF64(b, o);
     r.outcomes.push_back(std::move(out));
   }
   return r;

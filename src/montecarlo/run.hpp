@@ -27,6 +27,10 @@ struct Outcome {
   std::array<double, kMetricCount> metrics;  ///< NaN where not available (every metric of a failed run)
   /// phi - phi_d [deg] at the envelope's time points; NaN after a failure.
   std::vector<double> envelope;
+  /// The robustness of each of the study's requirements (in their order):
+  /// rho over the run's grid rows, +-inf resting on empty windows, NaN when
+  /// the run did not complete; empty in a study without requirements.
+  std::vector<double> robustness;
   bool ok() const { return status == Status::kOk; }
   Outcome() { metrics.fill(kUnset); }
 };
@@ -60,10 +64,13 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
 /// throws for bad parameters or a failed integration, every failure is an
 /// outcome. `tap` (if set) sees every grid row; `result` (if set) receives the
 /// SimResult (left as is when the parameters are refused); `loss_window` is
-/// the window of departure_deg (the study's mc.loss_window).
+/// the window of departure_deg (the study's mc.loss_window); `requirements`
+/// (if set and not empty) gives the outcome's robustness values, from the
+/// columns they read of the run's grid rows.
 Outcome SimulateParams(const Params& params, double loss_window, Simulator& simulator,
                        const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr);
+                       const std::function<void(const TrajectoryRow&)>* tap = nullptr, SimResult* result = nullptr,
+                       const requirements::StudyRequirements* requirements = nullptr);
 
 /// The departure of a run from its reference, from its grid rows one at a
 /// time: the smallest |phi(t_k) - phi_d(t_k)| [deg] over the rows with
@@ -102,13 +109,25 @@ std::string LossOfControlRule(const McOptions& mc);
 /// not complete is a fault, neither kept nor lost.
 bool LostControl(const Study& study, const Outcome& outcome);
 
+/// The loss-of-control rule as a requirement, the rule of LostControl written
+/// once as a formula: `kept_control = not always[T,] abs(e_deg) > B` with
+/// T = max(0, t_end - mc.loss_window), t_end the time of the nominal run's
+/// last grid row, and B = mc.loss_band_deg. Its robustness is
+/// B - departure_deg (up to the rounding of the degrees), so it is violated
+/// (rho < 0) exactly when LostControl holds. The window is counted from t = 0:
+/// it is the rule of a study whose runs all end at the nominal t_end (one
+/// without sim.t_end among its uncertain inputs).
+requirements::StudyRequirement LossOfControlRequirement(const Study& study);
+
 /// The controller's failure of the requirements: not ok, or any clause violated.
 /// Bit 0: fault (status other than ok); bit 1 + r: clause r violated (ok runs only).
 std::uint64_t FailureBits(const Study& study, const Outcome& outcome);
 
 /// runs.csv: header and the rows of one record (one per controller):
-/// run,controller,seed,<uncertain options...>,status,failed,lost_control,<metrics...>,message
-/// (lost_control: 1 or 0 for a completed run, empty for a fault)
+/// run,controller,seed,<uncertain options...>,status,failed,lost_control,<metrics...>,<rho_NAME...>,message
+/// (lost_control: 1 or 0 for a completed run, empty for a fault; one
+/// rho_NAME per requirement, the run's robustness, inf or -inf when it rests
+/// on empty windows, empty for a fault; a study without requirements has none)
 /// Numbers in shortest round-trip form (they read back to the same double),
 /// missing values empty, the message in double quotes (quotes doubled).
 std::string RunsCsvHeader(const Study& study);

@@ -429,6 +429,7 @@ Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool 
     if (Trim(s.value) == "none") continue;  // removed from the command line
     study.inputs.push_back(MakeInput(s, input.uncertain.prefix(), study.base));
   }
+  study.requirements = input.requirements.requirements();
   CheckNominal(study);
   AsUsage("", [&] {
     return study.mc.sensitivity == Sensitivity::kSobol ? StudySampler(study)
@@ -454,6 +455,7 @@ std::string StudyIni(const Study& study) {
   os << ToIni(study.base) << "\n" << McTable().Ini(study.mc) << "\n[uncertain]\n";
   if (!study.uncertain_note.empty()) os << Commented(study.uncertain_note) << "\n";
   for (const auto& input : study.inputs) os << Commented(input.note) << input.option << " = " << input.distribution.ToString() << "\n";
+  if (!study.requirements.empty()) os << "\n" << requirements::RequirementsIni(study.requirements);
   return os.str();
 }
 
@@ -490,6 +492,8 @@ std::string StudyHash(const Study& study) {
     os << std::string(key).substr(3) << " = " << McTable().Find(key)->get(study.mc) << "\n";
   os << "\n[uncertain]\n";
   for (const auto& input : study.inputs) os << input.option << " = " << input.distribution.ToString() << "\n";
+  if (!study.requirements.empty()) os << "\n[requirements]\n";
+  for (const auto& r : study.requirements) os << r.name() << " = " << r.text << "\n";
   const std::string text = os.str();
   return Hex64(Fnv1a(text.data(), text.size()));
 }

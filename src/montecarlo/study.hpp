@@ -11,6 +11,7 @@
 #include "model/params.hpp"
 #include "montecarlo/distribution.hpp"
 #include "montecarlo/sampler.hpp"
+#include "io/study_requirements.hpp"
 
 namespace tra::montecarlo {
 
@@ -121,18 +122,21 @@ struct Study {
   /// The comment block just below the [uncertain] header, ended by a blank
   /// line: why this uncertainty set (shown in the report).
   std::string uncertain_note;
+  /// The [requirements] section (NAME = FORMULA), in file order, then command-line additions.
+  requirements::StudyRequirements requirements;
   McOptions mc;
   std::string study_file;             ///< as given ("" for none)
   std::vector<std::string> warnings;  ///< e.g. a distribution whose tails give invalid parameters
 };
 
-/// What a study is read into: the model options, [mc] and [uncertain]
-/// (any model option as OPTION = DIST), each a group of the command line.
+/// What a study is read into: the model options, [mc], [uncertain]
+/// (any model option as OPTION = DIST) and [requirements] (NAME = FORMULA),
+/// each a group of the command line.
 struct StudyInput {
   StudyInput();
   StudyInput(const StudyInput&) = delete;
   StudyInput& operator=(const StudyInput&) = delete;
-  std::vector<config::Group*> groups() { return {&model, &options, &uncertain, &retired}; }
+  std::vector<config::Group*> groups() { return {&model, &options, &uncertain, &requirements, &retired}; }
 
   /// The model's defaults except sim.method = dopri5 (kEnsembleMethod), the
   /// ensemble commands' integrator; a study file or --sim.method overrides it.
@@ -141,6 +145,7 @@ struct StudyInput {
   config::TableGroup<Params> model;
   config::TableGroup<McOptions> options;
   config::RawGroup uncertain;  ///< "uncertain." + option; `--uncertain.OPTION=none` removes one
+  requirements::RequirementsGroup requirements;  ///< "requirements." + NAME
   /// Keys that are no longer options, refused with what replaced them (mc.lost_control_deg).
   class RetiredKeys : public config::Group {
    public:
@@ -164,14 +169,17 @@ Study ReadStudy(const std::string& path);
 
 /// The study as a study file that ReadStudy reads back to the same study
 /// (every model option as used, [mc] without threads, [uncertain] with its
-/// notes). It is DIR/study.ini of every study.
+/// notes, [requirements] in canonical form when there are any). It is
+/// DIR/study.ini of every study.
 std::string StudyIni(const Study& study);
 
 /// The hash of what a study studies, to tell whether two result folders
 /// belong to the same study: 16 hexadecimal digits of FNV-1a 64 over the
 /// resolved text of its model options (ToIni of the nominal parameters),
-/// mc.controllers, mc.fail_if, mc.loss_window, mc.loss_band_deg and its
-/// [uncertain] inputs (option = distribution). Not in it: how the inputs are
+/// mc.controllers, mc.fail_if, mc.loss_window, mc.loss_band_deg, its
+/// [uncertain] inputs (option = distribution) and, when there are any, its
+/// [requirements] (NAME = canonical formula; a study without them keeps the
+/// hash it had before requirements existed). Not in it: how the inputs are
 /// sampled and summarised (mc.runs, mc.seed, mc.sampling, mc.sensitivity,
 /// mc.bootstrap, ...), the title, the notes and the settings that never change
 /// a result (threads, checkpoints). So the Monte Carlo study of a study file,

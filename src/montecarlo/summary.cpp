@@ -136,6 +136,44 @@ FailureSummary ReadFailure(const ojson& j) {
   return f;
 }
 
+ojson RequirementJson(const RequirementSummary& r) {
+  ojson j;
+  j["formula"] = r.formula;
+  j["runs"] = r.runs;
+  j["violations"] = r.violations;
+  j["p_violation"] = JsonNumber(r.p_violation);
+  j["p_violation_ci"] = IntervalJson(r.p_violation_ci);
+  j["completed"] = r.completed;
+  j["infinite"] = r.infinite;
+  j["p5"] = JsonNumber(r.p5);
+  j["p50"] = JsonNumber(r.p50);
+  j["p95"] = JsonNumber(r.p95);
+  ojson curve = ojson::array();
+  for (const auto& p : r.curve) curve.push_back({JsonNumber(p.x), JsonNumber(p.p), JsonNumber(p.lo), JsonNumber(p.hi)});
+  j["violation_curve"] = curve;
+  return j;
+}
+
+RequirementSummary ReadRequirement(const std::string& name, const ojson& j) {
+  RequirementSummary r;
+  r.name = name;
+  r.formula = j.at("formula").get<std::string>();
+  r.runs = j.at("runs").get<std::uint64_t>();
+  r.violations = j.at("violations").get<std::uint64_t>();
+  r.p_violation = ReadNumber(j, "p_violation");
+  r.p_violation_ci = ReadInterval(j.at("p_violation_ci"));
+  r.completed = j.at("completed").get<std::uint64_t>();
+  r.infinite = j.at("infinite").get<std::uint64_t>();
+  r.p5 = ReadNumber(j, "p5");
+  r.p50 = ReadNumber(j, "p50");
+  r.p95 = ReadNumber(j, "p95");
+  for (const ojson& p : j.at("violation_curve")) {
+    if (!p.is_array() || p.size() != 4) throw std::invalid_argument("a violation_curve point must be [x, p, lo, hi]");
+    r.curve.push_back({ReadJsonNumber(p[0]), ReadJsonNumber(p[1]), ReadJsonNumber(p[2]), ReadJsonNumber(p[3])});
+  }
+  return r;
+}
+
 ojson ControllerJson(const ControllerSummary& c) {
   ojson o;
   o["runs"] = c.runs;
@@ -162,6 +200,11 @@ ojson ControllerJson(const ControllerSummary& c) {
   for (const WorstRun& w : c.worst_rmse_deg) worst.push_back({{"run", w.run}, {"rmse_deg", w.rmse_deg}});
   o["worst_rmse_deg"] = worst;
   o["spearman"] = MetricsJson(c.spearman, NamedJson);
+  if (!c.requirements.empty()) {
+    ojson requirements = ojson::object();
+    for (const RequirementSummary& r : c.requirements) requirements[r.name] = RequirementJson(r);
+    o["requirements"] = requirements;
+  }
   return o;
 }
 
@@ -187,6 +230,8 @@ ControllerSummary ReadController(const std::string& name, const ojson& o) {
   for (const ojson& w : o.at("worst_rmse_deg"))
     c.worst_rmse_deg.push_back({w.at("run").get<std::uint64_t>(), ReadNumber(w, "rmse_deg")});
   ReadMetrics(o.at("spearman"), c.spearman, [](const ojson& j, NamedValues& v) { v = ReadNamed(j); });
+  if (o.contains("requirements"))
+    for (const auto& [name, r] : o.at("requirements").items()) c.requirements.push_back(ReadRequirement(name, r));
   return c;
 }
 

@@ -95,6 +95,27 @@ struct LostControlSummary {
   Interval wilson95;
 };
 
+/// One requirement of the study's [requirements] for one controller: the
+/// probability that a run violates it, P(rho < 0), over every run (a run
+/// that did not complete counts as a violation: a requirement that cannot be
+/// checked is not met), and the distribution of rho over the completed runs.
+struct RequirementSummary {
+  std::string name, formula;  ///< NAME and its canonical formula
+  std::uint64_t runs = 0, violations = 0;
+  double p_violation = kNaN;
+  Interval p_violation_ci;  ///< 95 % Wilson interval
+  std::uint64_t completed = 0;  ///< completed runs (each has a rho)
+  std::uint64_t infinite = 0;   ///< of them, rho = +-inf (empty windows): not in the quantiles
+  double p5 = kNaN, p50 = kNaN, p95 = kNaN;  ///< quantiles of the finite rho (DDSketch)
+  /// P(rho < x) over every run at the thresholds x (both ends of every
+  /// occupied bin, increasing x), with 95 % Wilson bands: the probability of
+  /// violating the requirement tightened (x > 0) or loosened (x < 0) by x.
+  struct Point {
+    double x = kNaN, p = kNaN, lo = kNaN, hi = kNaN;
+  };
+  std::vector<Point> curve;
+};
+
 struct WorstRun {
   std::uint64_t run = 0;
   double rmse_deg = kNaN;
@@ -110,6 +131,7 @@ struct ControllerSummary {
   std::array<MetricSummary, kMetricCount> metrics_kept_control;  ///< over those that kept control
   std::vector<WorstRun> worst_rmse_deg;                          ///< largest RMSE first
   std::array<NamedValues, kMetricCount> spearman;                ///< per metric: rho of each input
+  std::vector<RequirementSummary> requirements;                  ///< one per [requirements] entry; none: no key
 };
 
 /// Counts of an event (failure, loss of control) on the paired samples.

@@ -576,5 +576,45 @@ TEST_F(CliTest, ASignalDuringARunLeavesNoTemporaryAndTheEarlierFiles) {
   }
 }
 
+// [requirements]: each one's robustness printed and in summary.json, equal
+// to its closed form over trajectory.csv's rows (always[0,] abs(e_deg) < 10
+// is 10 - max_k |e_deg(t_k)|), an empty window's -inf written as "-inf"; a
+// formula refused exits 2 naming file, line and position, the earlier run intact.
+TEST_F(CliTest, RequirementsRobustnessInTheTerminalAndSummary) {
+  const fs::path study = dir_ / "req.ini";
+  WriteText(study, "[sim]\nt_end = 2\n\n[requirements]\nsmall = always[0,] abs(e_deg) < 10\n"
+                   "after = eventually[5,] phi > 0\n");
+  const fs::path out = dir_ / "req";
+  const RunResult r = Tra({"simulate", study.string(), "--requirements.late=always[1,] abs(e_deg) < 1e-9", "--out",
+                           out.string()});
+  ASSERT_EQ(r.code, cli::kExitOk) << r.err;
+  const std::vector<std::string> lines = Lines(ReadBytes(out / "trajectory.csv"));
+  double max_e = 0;
+  const double to_deg = 180.0 / 3.14159265358979323846;
+  for (size_t k = 1; k < lines.size(); ++k) {
+    const std::vector<std::string> f = Split(lines[k]);
+    max_e = std::max(max_e, std::abs((std::stod(f[1]) - std::stod(f[5])) * to_deg));
+  }
+  const json summary = json::parse(ReadBytes(out / "summary.json"));
+  const json& req = summary.at("requirements");
+  EXPECT_EQ(req.at("small").at("formula"), "always[0,] abs(e_deg) < 10");
+  EXPECT_EQ(req.at("small").at("robustness").get<double>(), 10 - max_e);
+  EXPECT_EQ(req.at("after").at("robustness"), "-inf");
+  EXPECT_LT(req.at("late").at("robustness").get<double>(), 0);
+  EXPECT_TRUE(Contains(r.out, "requirement small (always[0,] abs(e_deg) < 10): rho = ")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "requirement after (eventually[5,] phi > 0): rho = -inf, violated\n")) << r.out;
+  EXPECT_TRUE(Contains(r.out, ", met\n")) << r.out;
+
+  const std::map<std::string, std::string> before = Snapshot(out);
+  WriteText(study, "[requirements]\nsmall = always[0, abs(e_deg) < 10\n");
+  const RunResult bad = Tra({"simulate", study.string(), "--out", out.string()});
+  EXPECT_EQ(bad.code, cli::kExitUsage);
+  EXPECT_EQ(bad.err, "tra simulate: error: " + study.string() + ":2: requirements.small: at 11: expected a number or ']'\n");
+  EXPECT_EQ(Snapshot(out), before);
+  // Without requirements, summary.json has no such key.
+  const json plain = json::parse(ReadBytes(Simulate("plain", {"--sim.t_end=0.5"}) / "summary.json"));
+  EXPECT_FALSE(plain.contains("requirements"));
+}
+
 }  // namespace
 }  // namespace tra

@@ -2,7 +2,8 @@
 // (config::ParseIni), the noise-file reader (ReadNoiseFile), the fit data
 // reader (fit::ReadDataFile), the option
 // parser (cli::ParseArgs + Invocation::Load + Params::Validate, as every
-// command runs them) and the requirement reader (requirements::ParseRequirement).
+// command runs them, with a study's [requirements] and --requirements.NAME)
+// and the requirement reader (requirements::ParseRequirement).
 // Inputs are the files of tests/fuzz/corpus/ mutated by a fixed-seed
 // generator for a fixed number of rounds; each input must be taken
 // or refused with the documented exception (UsageError, std::invalid_argument),
@@ -29,6 +30,7 @@
 #include "model/options.hpp"
 #include "model/params.hpp"
 #include "requirements/stl.hpp"
+#include "io/study_requirements.hpp"
 #include "support/time_guard.hpp"
 
 namespace tra {
@@ -102,8 +104,9 @@ void ParseLikeSimulate(const std::vector<std::string>& args) {
   flags.add_options()("help,h", "print this help")("out,o", po::value<std::string>(), "output folder");
   Params params;
   config::TableGroup<Params> model(ModelOptions(), params);
-  cli::Invocation inv = cli::ParseArgs(args, flags, {&model});
-  inv.Load({&model});
+  requirements::RequirementsGroup section;
+  cli::Invocation inv = cli::ParseArgs(args, flags, {&model, &section});
+  inv.Load({&model, &section});
   inv.Check([&] { params.Validate(); });
 }
 

@@ -23,7 +23,10 @@ const char* kStudy =
     "[uncertain]\n"
     "mass.m = uniform(2, 4)\n"
     "mass.l_init = normal(-0.1, 0.08)\n"
-    "mass.friction = choice(coulomb, paper)\n";
+    "mass.friction = choice(coulomb, paper)\n"
+    "\n"
+    "[requirements]\n"
+    "track = always[0.2,] abs(e_deg) < 3\n";
 
 TEST(MpiTest, TwoRanksGiveTheResultOfOneProcess) {
 #ifndef TRA_HAVE_MPI

@@ -209,6 +209,75 @@ TEST(MontecarloTest, ResumeAfterAnInterruptionEqualsAnUninterruptedStudy) {
   }
 }
 
+// A study with [requirements]: one rho_NAME column per requirement after the
+// metrics, the same bytes for any thread count and after a resume (which
+// reads the columns back), rho equal to its closed form in a metric
+// (always[0,] abs(e_deg) < 10 is 10 - max_abs_e_deg), and in summary.json
+// P(rho < 0) with its Wilson interval counted from the rows.
+TEST(MontecarloTest, RequirementsColumnsAndSummaryForAnyThreadsAndResume) {
+  TempDir tmp;
+  const std::string study = std::string(kStudy) +
+                            "\n[requirements]\n"
+                            "small = always[0,] abs(e_deg) < 10\n"
+                            "track = always[0.3,] abs(e_deg) < 3.5\n"
+                            "after = eventually[1,] phi > 0\n";
+  const std::string one = tmp / "one", three = tmp / "three", cut = tmp / "cut";
+  ASSERT_EQ(Tra(StudyArgs(tmp, study.c_str(), one, {"--mc.threads=1"})).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, study.c_str(), three, {"--mc.threads=3"})).code, 0);
+  ExpectSameStudy(one, three);
+  ASSERT_EQ(Tra(StudyArgs(tmp, study.c_str(), cut, {"--interrupt-after=11", "--mc.threads=2"})).code, 130);
+  ASSERT_EQ(Tra({"montecarlo", "--resume", cut, "--mc.threads=3", "--no-report", "--no-progress"}).code, 0);
+  ExpectSameStudy(one, cut);
+
+  std::vector<std::string> header;
+  const auto rows = CsvRows(one + "/runs.csv", &header);
+  const auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  ASSERT_EQ(header[header.size() - 4], "rho_small");
+  ASSERT_EQ(header[header.size() - 3], "rho_track");
+  ASSERT_EQ(header[header.size() - 2], "rho_after");
+  ASSERT_EQ(header[header.size() - 5], "mass_events");
+  const auto summary = nlohmann::json::parse(ReadText(one + "/summary.json"));
+  for (const std::string controller : {"pid", "aismc"}) {
+    std::uint64_t runs = 0, violated = 0;
+    for (const auto& row : rows) {
+      if (row[column("controller")] != controller) continue;
+      ++runs;
+      const std::string& rho = row[column("rho_track")];
+      if (row[column("status")] != "ok") {
+        EXPECT_EQ(rho, "");
+        ++violated;
+        continue;
+      }
+      EXPECT_NEAR(std::stod(row[column("rho_small")]), 10 - std::stod(row[column("max_abs_e_deg")]), 1e-12);
+      EXPECT_EQ(row[column("rho_after")], "-inf");  // t_end = 0.4: the window [1,] is empty
+      violated += std::stod(rho) < 0;
+    }
+    const auto& r = summary["controllers"][controller]["requirements"]["track"];
+    EXPECT_EQ(r["formula"], "always[0.3,] abs(e_deg) < 3.5");
+    EXPECT_EQ(r["runs"].get<std::uint64_t>(), runs);
+    EXPECT_EQ(r["violations"].get<std::uint64_t>(), violated);
+    if (controller == "pid") {  // some runs of each kind, so that the count is tested
+      EXPECT_GT(violated, 0u);
+      EXPECT_LT(violated, runs);
+    }
+    double lo = 0, hi = 0;
+    WilsonInterval(violated, runs, kZ95, lo, hi);
+    EXPECT_DOUBLE_EQ(r["p_violation"].get<double>(), static_cast<double>(violated) / static_cast<double>(runs));
+    EXPECT_DOUBLE_EQ(r["p_violation_ci"][0].get<double>(), lo);
+    EXPECT_DOUBLE_EQ(r["p_violation_ci"][1].get<double>(), hi);
+    const auto& after = summary["controllers"][controller]["requirements"]["after"];
+    EXPECT_EQ(after["violations"].get<std::uint64_t>(), runs);
+    EXPECT_EQ(after["infinite"], summary["controllers"][controller]["ok"]);
+  }
+  // A study without requirements has neither the columns nor the key.
+  const std::string plain = tmp / "plain";
+  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, plain)).code, 0);
+  EXPECT_EQ(ReadText(plain + "/runs.csv").find("rho_"), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(ReadText(plain + "/summary.json"))["controllers"]["pid"].contains("requirements"));
+}
+
 TEST(MontecarloTest, ResumeRefusesWhatItCannotContinue) {
   TempDir tmp;
   ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "cut", {"--interrupt-after=5"})).code, 130);

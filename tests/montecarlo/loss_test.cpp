@@ -7,12 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 
 #include "base/errors.hpp"
 #include "model/plant.hpp"
 #include "montecarlo/accumulate.hpp"
 #include "montecarlo/run.hpp"
+#include "montecarlo/sampler.hpp"
+#include "sim/simulator.hpp"
 
 namespace tra::montecarlo {
 namespace {
@@ -133,6 +136,68 @@ TEST(LossOfControl, TheRetiredOptionIsRefusedNamingItsReplacements) {
     EXPECT_NE(m.find("mc.loss_band_deg"), std::string::npos) << m;
     EXPECT_NE(m.find("mc.loss_window"), std::string::npos) << m;
   }
+}
+
+// The loss-of-control rule as a formula (LossOfControlRequirement) gives the
+// verdict of LostControl on the runs of the committed robustness study
+// (reports/robustness: 4096 samples of both controllers, 10 s each): every
+// run whose departure lies within 2 deg of the band (the runs a rounding or
+// a window's end could tip), and every 64th run besides, re-simulated with
+// the formula evaluated over their rows. They also reproduce the committed
+// lost_control column.
+TEST(LossOfControl, TheRuleAsAFormulaAgreesWithLostControlOnTheRobustnessStudy) {
+  const std::string dir = std::string(TRA_SOURCE_DIR) + "/reports/robustness";
+  const Study study = ReadStudy(dir + "/study.ini");
+  const requirements::StudyRequirements rule = {LossOfControlRequirement(study)};
+  EXPECT_EQ(rule[0].name(), "kept_control");
+  EXPECT_EQ(rule[0].text, "not always[8,] abs(e_deg) > 5");
+  const Sampler sampler = StudySampler(study);
+  Simulator simulator;
+  const std::vector<double> no_envelope;
+  std::uint64_t checked = 0, near_band = 0, lost = 0;
+  ReadRunsCsv(dir + "/runs.csv", study, study.mc.runs, [&](const RunRecord& record) {
+    bool pick = record.run % 64 == 0;
+    for (const Outcome& o : record.outcomes)
+      pick = pick || (o.ok() && std::fabs(o.metrics[kDepartureDeg] - study.mc.loss_band_deg) < 2);
+    if (!pick) return;
+    std::vector<std::string> texts;
+    const Params sample = SampleParams(study, sampler, record.run, texts);
+    for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
+      const Outcome& committed = record.outcomes[c];
+      const Outcome again = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window,
+                                           simulator, no_envelope, nullptr, nullptr, &rule);
+      ASSERT_EQ(again.status, committed.status) << record.run;
+      if (!again.ok()) continue;
+      ASSERT_EQ(again.robustness.size(), 1u);
+      const bool by_formula = again.robustness[0] < 0;
+      EXPECT_EQ(by_formula, LostControl(study, again)) << "run " << record.run << " departure "
+                                                       << again.metrics[kDepartureDeg];
+      EXPECT_EQ(by_formula, LostControl(study, committed)) << "run " << record.run;
+      // rho of the rule is B - departure_deg up to the rounding of the degrees.
+      EXPECT_NEAR(again.robustness[0], study.mc.loss_band_deg - again.metrics[kDepartureDeg], 1e-12);
+      ++checked;
+      lost += by_formula;
+      near_band += std::fabs(again.metrics[kDepartureDeg] - study.mc.loss_band_deg) < 0.5;
+    }
+  });
+  EXPECT_GT(checked, 200u);
+  EXPECT_GT(lost, 20u);
+  EXPECT_GT(near_band, 5u);
+  std::printf("checked %llu runs: %llu lost control, %llu within 0.5 deg of the band\n",
+              static_cast<unsigned long long>(checked), static_cast<unsigned long long>(lost),
+              static_cast<unsigned long long>(near_band));
+}
+
+// The formula of the rule for constructed windows and bands: the window starts
+// max(0, t_end - mc.loss_window) after the start.
+TEST(LossOfControl, TheRuleAsAFormulaNamesItsWindowAndBand) {
+  Study study;
+  study.base.sim.t_end = 10;
+  study.mc.loss_window = 2.5;
+  study.mc.loss_band_deg = 7.25;
+  EXPECT_EQ(LossOfControlRequirement(study).text, "not always[7.5,] abs(e_deg) > 7.25");
+  study.mc.loss_window = 20;
+  EXPECT_EQ(LossOfControlRequirement(study).text, "not always[0,] abs(e_deg) > 7.25");
 }
 
 }  // namespace

@@ -350,3 +350,34 @@ TEST(McStudyTest, SaltelliRunsOfOneBaseRowShareTheirNoise) {
 
 }  // namespace
 }  // namespace tra::montecarlo
+
+namespace tra::montecarlo {
+namespace {
+
+// [requirements] belong to what is studied: they change the hash (a study
+// without them keeps its hash) and come back from DIR/study.ini.
+TEST(McStudyTest, RequirementsAreInTheHashAndTheStudyIni) {
+  const std::string plain = WriteStudy("noreq.ini", kStudy);
+  const std::string with = WriteStudy("req.ini", std::string(kStudy) +
+                                                     "\n[requirements]\n# small after the transient\n"
+                                                     "track = always[0.2,]abs(e_deg)<0.5\n");
+  const Study a = Parse({plain}), b = Parse({with});
+  EXPECT_TRUE(a.requirements.empty());
+  ASSERT_EQ(b.requirements.size(), 1u);
+  EXPECT_EQ(b.requirements[0].text, "always[0.2,] abs(e_deg) < 0.5");
+  EXPECT_EQ(StudyIni(a).find("[requirements]"), std::string::npos);
+  EXPECT_NE(StudyHash(a), StudyHash(b));
+  EXPECT_NE(StudyHash(Parse({with, "--requirements.track=always[0.2,] abs(e_deg) < 0.6"})), StudyHash(b));
+  EXPECT_EQ(StudyHash(Parse({plain, "--requirements.track=always[0.2,] abs(e_deg) < 0.5"})), StudyHash(b));
+  const std::string ini = StudyIni(b);
+  EXPECT_NE(ini.find("[requirements]\n# small after the transient\ntrack = always[0.2,] abs(e_deg) < 0.5\n"),
+            std::string::npos)
+      << ini;
+  const Study again = ReadStudy(WriteStudy("req_again.ini", ini));
+  EXPECT_EQ(StudyIni(again), ini);
+  EXPECT_EQ(StudyHash(again), StudyHash(b));
+  EXPECT_EQ(ErrorOf({with, "--requirements.track=phi <"}), "--requirements.track: at 6: expected a number");
+}
+
+}  // namespace
+}  // namespace tra::montecarlo
