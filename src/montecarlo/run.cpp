@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include "base/bytes.hpp"
@@ -112,9 +113,11 @@ bool LostControl(double departure_deg, double band_deg) { return departure_deg >
 Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator,
                        const std::vector<double>& envelope_times,
                        const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out,
-                       Differentiation* differentiate) {
+                       Differentiation* differentiate, const requirements::StudyRequirements* requirements) {
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
+  const bool with_requirements = requirements && !requirements->empty();
+  if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
   try {
     p.Validate();
   } catch (const std::invalid_argument& e) {
@@ -128,11 +131,16 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
   try {
     const auto noise = ReadRunNoise(p);
     const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
-    const RowObserver observer = tap ? RowObserver([&monitor, tap](const TrajectoryRow& row) {
+    // One recorder per thread, its buffers kept from run to run.
+    thread_local requirements::SignalRecorder recorder;
+    if (with_requirements) recorder.Reset(*requirements);
+    requirements::SignalRecorder* r = with_requirements ? &recorder : nullptr;
+    const RowObserver observer = (tap || r) ? RowObserver([&monitor, tap, r](const TrajectoryRow& row) {
       monitor(row);
-      (*tap)(row);
+      if (r) r->Add(row);
+      if (tap) (*tap)(row);
     })
-                                     : RowObserver([&monitor](const TrajectoryRow& row) { monitor(row); });
+                                            : RowObserver([&monitor](const TrajectoryRow& row) { monitor(row); });
     SimResult result;
     if (differentiate) {
       Params q = p;
@@ -142,6 +150,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     } else {
       result = simulator.Run(p, observer, noise_ptr);
     }
+    if (r && result.ok()) out.robustness = r->Robustness();
     if (result_out) *result_out = result;
     out.status = result.status;
     out.message = OneLine(result.message);
@@ -155,6 +164,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     out.status = Status::kError;
     out.message = OneLine(e.what());
     out.envelope.assign(envelope_times.size(), kUnset);
+    if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
   }
   return out;
 }
@@ -178,13 +188,15 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
     Outcome& out = record.outcomes[c];
     if (!sample_error.empty()) {
       out.envelope.assign(envelope_times.size(), kUnset);
+      if (!study.requirements.empty()) out.robustness.assign(study.requirements.size(), kUnset);
       out.status = Status::kInvalidParameters;
       out.message = OneLine(sample_error);
       continue;
     }
     const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
     out = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window, simulator,
-                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, differentiate);
+                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, differentiate,
+                         &study.requirements);
   }
   return record;
 }
@@ -197,6 +209,15 @@ std::string LossOfControlRule(const McOptions& mc) {
 
 bool LostControl(const Study& study, const Outcome& outcome) {
   return outcome.ok() && LostControl(outcome.metrics[kDepartureDeg], study.mc.loss_band_deg);
+}
+
+requirements::StudyRequirement LossOfControlRequirement(const Study& study) {
+  const double t_end = static_cast<double>(study.base.GridIntervals()) * study.base.GridStep();
+  const double from = std::fmax(0.0, t_end - study.mc.loss_window);
+  requirements::Formula formula = requirements::ParseRequirement(
+      "kept_control", "not always[" + FormatDouble(from) + ",] abs(e_deg) > " + FormatDouble(study.mc.loss_band_deg));
+  std::string text = requirements::CanonicalText(formula);
+  return {std::move(formula), std::move(text), "mc.loss_window, mc.loss_band_deg", {}};
 }
 
 std::uint64_t FailureBits(const Study& study, const Outcome& outcome) {
@@ -214,6 +235,7 @@ std::string RunsCsvHeader(const Study& study) {
   for (const auto& input : study.inputs) h += "," + input.option;
   h += ",status,failed,lost_control";
   for (int m = 0; m < kMetricCount; ++m) h += std::string(",") + MetricName(m);
+  for (const auto& r : study.requirements) h += ",rho_" + r.name();
   return h + ",message\n";
 }
 
@@ -227,6 +249,8 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     rows += "," + std::string(StatusName(out.status)) + "," + (FailureBits(study, out) ? "1" : "0") + "," +
             (out.ok() ? (LostControl(study, out) ? "1" : "0") : "");
     for (double v : out.metrics) rows += "," + MetricCell(v);
+    for (size_t r = 0; r < study.requirements.size(); ++r)
+      rows += "," + (r < out.robustness.size() ? MetricCell(out.robustness[r]) : std::string());
     rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
   }
   return rows;
@@ -248,7 +272,8 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
   number = 1;
   const size_t controllers = study.mc.controllers.size();
   const size_t inputs = study.inputs.size();
-  const size_t fields_expected = 3 + inputs + 3 + kMetricCount + 1;
+  const size_t requirements = study.requirements.size();
+  const size_t fields_expected = 3 + inputs + 3 + kMetricCount + requirements + 1;
   RunRecord record;
   std::uint64_t runs_read = 0;
   while (runs_read < max_runs && std::getline(in, line)) {
@@ -281,6 +306,14 @@ void ReadRunsCsv(const std::string& path, const Study& study, std::uint64_t max_
       const std::string& v = f[3 + inputs + 3 + static_cast<size_t>(m)];
       out.metrics[static_cast<size_t>(m)] = v.empty() ? kUnset : ParseDouble(MetricName(m), v);
     }
+    if (requirements > 0) out.robustness.assign(requirements, kUnset);
+    for (size_t r = 0; r < requirements; ++r) {
+      const std::string& v = f[3 + inputs + 3 + kMetricCount + r];
+      if (v == "inf" || v == "-inf")
+        out.robustness[r] = v == "inf" ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+      else if (!v.empty())
+        out.robustness[r] = ParseDouble("rho_" + study.requirements[r].name(), v);
+    }
     out.message = f.back();
     record.outcomes.push_back(std::move(out));
     if (record.outcomes.size() == controllers) {
@@ -305,6 +338,8 @@ void AppendRecord(const RunRecord& r, std::string& b) {
     for (double v : o.metrics) PutF64(b, v);
     PutU64(b, o.envelope.size());
     for (double v : o.envelope) PutF64(b, v);
+    PutU64(b, o.robustness.size());
+    for (double v : o.robustness) PutF64(b, v);
   }
 }
 
@@ -326,6 +361,10 @@ RunRecord ReadRecord(const std::string& b, size_t& o) {
     if (n > b.size()) throw std::runtime_error("malformed record");
     out.envelope.resize(n);
     for (double& v : out.envelope) v = GetF64(b, o);
+    const std::uint64_t k = GetU64(b, o);
+    if (k > b.size()) throw std::runtime_error("malformed record");
+    out.robustness.resize(k);
+    for (double& v : out.robustness) v = GetF64(b, o);
     r.outcomes.push_back(std::move(out));
   }
   return r;
