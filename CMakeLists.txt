@@ -36,6 +36,27 @@ if(TRA_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 
+# The Python module `tra` (src/python): built when Python's headers and
+# pybind11 are found, not under TRA_SANITIZE (a sanitized module would need the
+# sanitizer runtime preloaded into python).
+option(TRA_PYTHON "Build the Python module tra when Python3 Development and pybind11 are found" ON)
+set(TRA_PYTHON_MODULE OFF)
+if(TRA_PYTHON AND TRA_SANITIZE)
+  message(STATUS "Python module tra: not built under TRA_SANITIZE")
+elseif(TRA_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development)
+  if(Python3_Development_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python3_Development_FOUND AND pybind11_FOUND)
+    set(TRA_PYTHON_MODULE ON)
+    message(STATUS "Python module tra: built for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+  else()
+    message(STATUS "Python module tra: not built (needs Python3 Development and pybind11: "
+                   "apt-get install python3-dev pybind11-dev)")
+  endif()
+endif()
+
 add_subdirectory(src)
 
 if(TRA_BUILD_TESTS)

@@ -257,3 +257,18 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/traConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/traConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/traConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/traConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tra)
+
+# The Python module `tra` (docs/python.md), in BUILD/python; installed into
+# PREFIX/TRA_PYTHON_INSTALL_DIR.
+if(TRA_PYTHON_MODULE)
+  # The libraries go into a shared object.
+  set_target_properties(${TRA_INSTALLED_LIBRARIES} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(tra_python MODULE python/module.cpp)
+  set_target_properties(tra_python PROPERTIES OUTPUT_NAME tra LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_link_libraries(tra_python PRIVATE tra_cli)
+  target_compile_definitions(tra_python PRIVATE TRA_SOURCE_STUDIES="${PROJECT_SOURCE_DIR}/studies")
+  set(TRA_PYTHON_INSTALL_DIR
+      "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages"
+      CACHE STRING "Where cmake --install puts the Python module tra, under the prefix")
+  install(TARGETS tra_python LIBRARY DESTINATION ${TRA_PYTHON_INSTALL_DIR})
+endif()

@@ -133,10 +133,12 @@ foreach(source ${TRA_TEST_SOURCES})
 endforeach()
 
 # The install: the package found and used by a project outside the tree,
-# the installed tra finding its studies without the source tree.
+# the installed tra finding its studies without the source tree, the Python
+# module (when built) imported from the prefix.
 add_test(NAME install_and_consume
          COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
                  -DPREFIX=${CMAKE_BINARY_DIR}/install-test -DCONFIG=${CMAKE_BUILD_TYPE} -DSANITIZE=${TRA_SANITIZE}
+                 -DPYTHON=$<IF:$<BOOL:${TRA_PYTHON_MODULE}>,${Python3_EXECUTABLE},> -DPYTHON_DIR=${TRA_PYTHON_INSTALL_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 set_tests_properties(install_and_consume PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
 
@@ -144,10 +146,14 @@ set_tests_properties(install_and_consume PROPERTIES LABELS slow TIMEOUT ${TRA_TI
 # in the Release build only (it checks the pages, not the code: the sanitizer build runs the code's own tests).
 if(NOT TRA_SANITIZE)
   find_package(Python3 COMPONENTS Interpreter)
+  set(TRA_EXAMPLES_PYTHON "")  # the ```python blocks run with the module, when it is built
+  if(TRA_PYTHON_MODULE)
+    set(TRA_EXAMPLES_PYTHON --python ${PROJECT_BINARY_DIR}/python)
+  endif()
   if(Python3_Interpreter_FOUND)
     add_test(NAME docs_examples_run
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples_test.py ${PROJECT_SOURCE_DIR}
-                     $<TARGET_FILE:tra>)
+                     $<TARGET_FILE:tra> ${TRA_EXAMPLES_PYTHON})
     # The examples test itself, on constructed pages: one without a runnable example fails.
     add_test(NAME docs_examples_self_test
              COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/examples_self_test.py)
@@ -158,6 +164,29 @@ if(NOT TRA_SANITIZE)
     set_tests_properties(docs_examples_run PROPERTIES WILL_FAIL ON)
   endif()
   set_tests_properties(docs_examples_run PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+endif()
+
+# The Python module `tra` (src/python) against the program, and the example script of docs/python.md,
+# run by the python the module is built for, importing it from the build tree.
+if(TRA_PYTHON_MODULE)
+  set(TRA_PYTHON_ENV PYTHONPATH=${PROJECT_BINARY_DIR}/python TRA=$<TARGET_FILE:tra> TRA_SOURCE=${PROJECT_SOURCE_DIR}
+                     TRA_STUDIES_DIR=${PROJECT_SOURCE_DIR}/studies PYTHONDONTWRITEBYTECODE=1)
+  add_test(NAME python_module
+           COMMAND ${CMAKE_COMMAND} -E env ${TRA_PYTHON_ENV}
+                   ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/module_test.py)
+  set_tests_properties(python_module PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import matplotlib" RESULT_VARIABLE TRA_NO_MATPLOTLIB
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(TRA_NO_MATPLOTLIB EQUAL 0)
+    add_test(NAME python_paper_figure
+             COMMAND ${CMAKE_COMMAND} -E env ${TRA_PYTHON_ENV}
+                     ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/docs/python/paper_figure.py
+                     ${CMAKE_CURRENT_BINARY_DIR}/python_paper_figure.png)
+    set_tests_properties(python_paper_figure PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow}
+                         PASS_REGULAR_EXPRESSION "wrote .*python_paper_figure.png")
+  else()
+    message(STATUS "python_paper_figure: not run (matplotlib not found for ${Python3_EXECUTABLE})")
+  endif()
 endif()
 
 # Every test of the build tree in exactly one tier, and every single test TRA_SLOW_TESTS names among the slow ones.

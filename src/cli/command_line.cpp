@@ -105,4 +105,8 @@ Invocation ParseArgs(const std::vector<std::string>& args, const po::options_des
   return inv;
 }
 
+Invocation ParseSettings(const std::vector<std::string>& args, const std::vector<config::Group*>& groups) {
+  return ParseArgs(args, boost::program_options::options_description(), groups);
+}
+
 }  // namespace tra::cli

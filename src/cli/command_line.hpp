@@ -32,4 +32,8 @@ class Invocation : public config::Settings {
 Invocation ParseArgs(const std::vector<std::string>& args, const boost::program_options::options_description& flags,
                      const std::vector<config::Group*>& groups, bool allow_study = true);
 
+/// ParseArgs without flags of a command: a study file and --KEY=VALUE options
+/// alone (the Python module's functions).
+Invocation ParseSettings(const std::vector<std::string>& args, const std::vector<config::Group*>& groups);
+
 }  // namespace tra::cli

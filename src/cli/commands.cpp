@@ -27,6 +27,12 @@ const std::vector<Command>& Commands() {
   return commands;
 }
 
+namespace {
+std::string g_studies_fallback;  // SetStudiesFallback
+}  // namespace
+
+void SetStudiesFallback(const std::string& dir) { g_studies_fallback = dir; }
+
 std::string StudiesDir() {
   namespace fs = std::filesystem;
   auto holds_studies = [](const fs::path& dir) {
@@ -43,6 +49,7 @@ std::string StudiesDir() {
                                 exe.parent_path().parent_path().parent_path() / "studies"})
       if (holds_studies(dir)) return dir.lexically_normal().string();
   }
+  if (!g_studies_fallback.empty() && holds_studies(g_studies_fallback)) return g_studies_fallback;
   return "studies";
 }
 

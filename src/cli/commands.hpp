@@ -39,4 +39,8 @@ int Worstcase(const std::vector<std::string>& args, std::ostream& out, std::ostr
 /// the source tree's studies/ beside a build's BUILD/src/tra.
 std::string StudiesDir();
 
+/// A folder StudiesDir() takes when none of its own holds the studies (the
+/// Python module names the one beside it: its process is python, not tra).
+void SetStudiesFallback(const std::string& dir);
+
 }  // namespace tra::cli

@@ -42,6 +42,7 @@ const std::vector<std::vector<std::string>> kLayers = {
     {"optimize", "worstcase"},  // tra optimize and pareto, tra worstcase
     {"paper"},                  // tra reproduce: the paper's reproduction
     {"cli"},                    // the commands: argv, --help, exit codes
+    {"python"},                 // the Python module over the commands' settings and library calls
 };
 
 struct Include {

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Runs every command line of the README and of docs/*.md as written, on small budgets.
 
-usage: examples_test.py REPOSITORY_ROOT TRA [--list]
+usage: examples_test.py REPOSITORY_ROOT TRA [--python MODULE_DIR] [--list]
 
 Every line of a ```sh block that starts with `build/src/tra`, `tra` or `mpirun ... build/src/tra`
 (a trailing backslash joins the next line; a `#` comment is dropped) is an example. They run in the
@@ -13,6 +13,11 @@ in seconds; nothing else is changed. A block after the line `<!-- examples: not 
 is listed with its reason and not run. An example passes when it exits 0; the test fails naming
 the page, the line, the command and its output. A page with a ```sh block but no example that runs
 (none, or every one marked not run) fails too: nothing on it would be checked.
+
+Every ```python block is an example too, run whole as a script (after the page's command lines) by
+this python in the page's folder
+with the Python module `tra` importable from MODULE_DIR (--python; without it the blocks are listed
+as not run). Its budget is its own: keep it to seconds.
 """
 import os
 import re
@@ -65,6 +70,40 @@ def examples(page):
     return out
 
 
+def python_examples(page):
+    """(line, code, reason or None) of every ```python block of a page."""
+    out, lines = [], open(page, encoding="utf-8").read().split("\n")
+    i, reason = 0, None
+    while i < len(lines):
+        stripped = lines[i].strip()
+        m = NOT_RUN.match(stripped)
+        if m:
+            reason = m.group(1)
+        elif stripped.startswith("```"):
+            start, body = i + 1, []
+            i += 1
+            while i < len(lines) and not lines[i].strip().startswith("```"):
+                body.append(lines[i])
+                i += 1
+            if stripped[3:].strip() == "python":
+                out.append((start + 1, "\n".join(body) + "\n", reason))
+            reason = None
+        i += 1
+    return out
+
+
+def run_python(name, line, code, folder, module_dir, failures):
+    script = os.path.join(folder, f"example_{line}.py")
+    with open(script, "w", encoding="utf-8") as f:
+        f.write(code)
+    env = dict(os.environ, PYTHONPATH=module_dir, MPLBACKEND="Agg")
+    run = subprocess.run([sys.executable, script], cwd=folder, env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, timeout=600)
+    if run.returncode != 0:
+        failures.append(f"{name}:{line}: the python block\n  exit {run.returncode}\n"
+                        + "\n".join("  | " + l for l in run.stdout.splitlines()[-15:]))
+
+
 def with_budget(words):
     """The words of a command line with the budget options of its command."""
     idx = next(i for i, w in enumerate(words) if w in ("tra", "build/src/tra"))
@@ -113,15 +152,19 @@ def has_sh_block(page):
 
 def main():
     root, tra = sys.argv[1], sys.argv[2]
+    module_dir = sys.argv[sys.argv.index("--python") + 1] if "--python" in sys.argv else None
     pages = [os.path.join(root, "README.md")] + sorted(
         os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
     failures, ran, skipped = [], 0, []
     for page in pages:
         name = os.path.relpath(page, root)
         found = examples(page)
+        blocks = python_examples(page)
         if "--list" in sys.argv:
             for line, text, reason in found:
                 print(f"{name}:{line}: {text}" + (f"  [not run: {reason}]" if reason else ""))
+            for line, _, reason in blocks:
+                print(f"{name}:{line}: ```python block" + (f"  [not run: {reason}]" if reason else ""))
             continue
         if has_sh_block(page) and not any(reason is None for _, _, reason in found):
             failures.append(f"{name}: its ```sh blocks hold no runnable example (a line starting with build/src/tra, "
@@ -146,6 +189,13 @@ def main():
                 if run.returncode != 0:
                     failures.append(f"{name}:{line}: {text}\n  ran: {' '.join(words)}\n  exit {run.returncode}\n"
                                     + "\n".join("  | " + l for l in run.stdout.splitlines()[-15:]))
+            for line, code, reason in blocks:
+                if reason or module_dir is None:
+                    skipped.append(f"{name}:{line}: ```python block (not run: "
+                                   f"{reason or 'the Python module is not built'})")
+                    continue
+                run_python(name, line, code, folder, module_dir, failures)
+                ran += 1
     if "--list" in sys.argv:
         return 0
     for s in skipped:

@@ -44,28 +44,33 @@ def files(root):
     return sorted(os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs)
 
 
-a, b = sys.argv[1], sys.argv[2]
-fa, fb = files(a), files(b)
-bad = 0
-for f in sorted(set(fa) ^ set(fb)):
-    print("only in", a if f in fa else b, ":", f)
-    bad += 1
-for f in sorted(set(fa) & set(fb)):
-    pa, pb = os.path.join(a, f), os.path.join(b, f)
-    if open(pa, "rb").read() == open(pb, "rb").read():
-        continue
-    na, nb = normal(pa, os.path.abspath(a)), normal(pb, os.path.abspath(b))
-    if na != nb:
+def main():
+    a, b = sys.argv[1], sys.argv[2]
+    fa, fb = files(a), files(b)
+    bad = 0
+    for f in sorted(set(fa) ^ set(fb)):
+        print("only in", a if f in fa else b, ":", f)
         bad += 1
-        print("differs:", f)
-        if isinstance(na, str):
-            la, lb = na.splitlines(), nb.splitlines()
-            shown = 0
-            for i in range(max(len(la), len(lb))):
-                x = la[i] if i < len(la) else "<none>"
-                y = lb[i] if i < len(lb) else "<none>"
-                if x != y and shown < 4:
-                    print("  line", i + 1, "\n   <", x[:200], "\n   >", y[:200])
-                    shown += 1
-print(f"{len(fa)} files compared, {bad} differ")
-sys.exit(1 if bad else 0)
+    for f in sorted(set(fa) & set(fb)):
+        pa, pb = os.path.join(a, f), os.path.join(b, f)
+        if open(pa, "rb").read() == open(pb, "rb").read():
+            continue
+        na, nb = normal(pa, os.path.abspath(a)), normal(pb, os.path.abspath(b))
+        if na != nb:
+            bad += 1
+            print("differs:", f)
+            if isinstance(na, str):
+                la, lb = na.splitlines(), nb.splitlines()
+                shown = 0
+                for i in range(max(len(la), len(lb))):
+                    x = la[i] if i < len(la) else "<none>"
+                    y = lb[i] if i < len(lb) else "<none>"
+                    if x != y and shown < 4:
+                        print("  line", i + 1, "\n   <", x[:200], "\n   >", y[:200])
+                        shown += 1
+    print(f"{len(fa)} files compared, {bad} differ")
+    sys.exit(1 if bad else 0)
+
+
+if __name__ == "__main__":
+    main()

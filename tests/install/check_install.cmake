@@ -40,6 +40,19 @@ string(JSON tra_rmse GET "${summary}" metrics rmse_rad)
 if(NOT tra_rmse STREQUAL consumer_rmse)
   message(FATAL_ERROR "the library gives rmse_rad ${consumer_rmse}, the installed tra ${tra_rmse}")
 endif()
+# The Python module (when built): imported from PREFIX/PYTHON_DIR alone, the same run gives the same RMSE.
+if(PYTHON)
+  if(NOT EXISTS "${PREFIX}/${PYTHON_DIR}")
+    message(FATAL_ERROR "the install lacks the Python module's folder ${PYTHON_DIR}")
+  endif()
+  run(${CMAKE_COMMAND} -E env "PYTHONPATH=${PREFIX}/${PYTHON_DIR}" "${PYTHON}" -c
+      "import json, sys, tra; assert tra.__file__.startswith(sys.argv[1]), tra.__file__; \
+r = tra.simulate(sys.argv[2], sim__t_end=1)['metrics']['rmse_rad']; \
+assert r == json.load(open(sys.argv[3]))['metrics']['rmse_rad'], r; print(tra.__file__)"
+      "${PREFIX}/${PYTHON_DIR}" "${PREFIX}/share/tra/studies/case1.ini" "${PREFIX}/elsewhere/run/summary.json")
+  string(STRIP "${out}" python_module)
+  set(python_note ", imported ${python_module}")
+endif()
 run("${PREFIX}/bin/tra" --version)
 if(NOT out MATCHES "^tra [0-9]+\\.[0-9]+\\.[0-9]+ \\(git [^)]+\\)\nSUNDIALS ")
   message(FATAL_ERROR "tra --version printed: ${out}")
@@ -49,4 +62,4 @@ run(${CMAKE_COMMAND} -E chdir "${PREFIX}/elsewhere" "${PREFIX}/bin/tra" reproduc
 if(NOT EXISTS "${PREFIX}/elsewhere/paper/metrics.csv")
   message(FATAL_ERROR "the installed tra reproduce wrote no metrics.csv")
 endif()
-message(STATUS "installed, consumed (rmse_rad ${consumer_rmse}), versioned and relocated")
+message(STATUS "installed, consumed (rmse_rad ${consumer_rmse}${python_note}), versioned and relocated")
