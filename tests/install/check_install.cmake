@@ -41,17 +41,20 @@ if(NOT tra_rmse STREQUAL consumer_rmse)
   message(FATAL_ERROR "the library gives rmse_rad ${consumer_rmse}, the installed tra ${tra_rmse}")
 endif()
 # The Python module (when built): imported from PREFIX/PYTHON_DIR alone, the same run gives the same RMSE.
+# (The script has no semicolon: run() passes its words on as a list.)
 if(PYTHON)
   if(NOT EXISTS "${PREFIX}/${PYTHON_DIR}")
     message(FATAL_ERROR "the install lacks the Python module's folder ${PYTHON_DIR}")
   endif()
   run(${CMAKE_COMMAND} -E env "PYTHONPATH=${PREFIX}/${PYTHON_DIR}" "${PYTHON}" -c
-      "import json, sys, tra; assert tra.__file__.startswith(sys.argv[1]), tra.__file__; \
-r = tra.simulate(sys.argv[2], sim__t_end=1)['metrics']['rmse_rad']; \
-assert r == json.load(open(sys.argv[3]))['metrics']['rmse_rad'], r; print(tra.__file__)"
+      "import json, sys, tra
+assert tra.__file__.startswith(sys.argv[1]), tra.__file__
+r = tra.simulate(sys.argv[2], sim__t_end=1)['metrics']['rmse_rad']
+assert r == json.load(open(sys.argv[3]))['metrics']['rmse_rad'], r
+print(tra.__file__, r)"
       "${PREFIX}/${PYTHON_DIR}" "${PREFIX}/share/tra/studies/case1.ini" "${PREFIX}/elsewhere/run/summary.json")
   string(STRIP "${out}" python_module)
-  set(python_note ", imported ${python_module}")
+  set(python_note "; imported and run: ${python_module}")
 endif()
 run("${PREFIX}/bin/tra" --version)
 if(NOT out MATCHES "^tra [0-9]+\\.[0-9]+\\.[0-9]+ \\(git [^)]+\\)\nSUNDIALS ")

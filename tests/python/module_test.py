@@ -1,7 +1,7 @@
 """The Python module `tra` against the program: each function's numbers equal the files `tra COMMAND`
 writes for the same study (exactly, apart from timings and the folders' own paths), a bad option
-raises ValueError with the command's message, and an interrupted Monte Carlo call raises
-KeyboardInterrupt and leaves no thread running.
+raises ValueError with the command's message, and an interrupted Monte Carlo or optimisation call
+raises KeyboardInterrupt and leaves no thread running.
 
 Run by ctest: TRA=BUILD/src/tra TRA_SOURCE=REPOSITORY PYTHONPATH=BUILD/python python3 -m pytest THIS_FILE
 """
@@ -153,6 +153,19 @@ def test_an_interrupted_montecarlo_raises_keyboard_interrupt_and_leaves_no_threa
     # The module works on afterwards, and the handler of SIGINT is Python's again.
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     assert tra.simulate(sim__t_end=0.1)["status"] == "ok"
+
+
+def test_an_interrupted_optimize_raises_keyboard_interrupt():
+    before_tasks = tasks()
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        tra.optimize(optimize__controller="pid", optimize__max_evals=100000, sim__t_end=2)
+    elapsed = time.monotonic() - start
+    timer.join()
+    assert elapsed < 30, elapsed  # 100000 evaluations take most of an hour: the call stopped
+    assert tasks() == before_tasks
 
 
 def test_optimize_gives_the_programs_result(tmp_path):
