@@ -263,7 +263,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/traConfig.cmake ${CMAKE_CURRENT_BINARY
 if(TRA_PYTHON_MODULE)
   # The libraries go into a shared object.
   set_target_properties(${TRA_INSTALLED_LIBRARIES} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-  pybind11_add_module(tra_python MODULE python/module.cpp)
+  pybind11_add_module(tra_python MODULE NO_EXTRAS python/module.cpp)  # no LTO: the libraries are built without
   set_target_properties(tra_python PROPERTIES OUTPUT_NAME tra LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
   target_link_libraries(tra_python PRIVATE tra_cli)
   target_compile_definitions(tra_python PRIVATE TRA_SOURCE_STUDIES="${PROJECT_SOURCE_DIR}/studies")

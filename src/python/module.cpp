@@ -337,7 +337,7 @@ py::dict Montecarlo(const py::object& study, const py::object& runs, const py::o
   inv.Load(input.groups());
   const mc::Study setup = mc::MakeStudy(inv, input, /*origin_from_study_file=*/true);
   for (const std::string& w : setup.warnings)
-    PyErr_WarnEx(PyExc_UserWarning, ("tra.montecarlo: " + w).c_str(), 1);
+    if (PyErr_WarnEx(PyExc_UserWarning, ("tra.montecarlo: " + w).c_str(), 1) < 0) throw py::error_already_set();
   TempDir temp;
   mc::CommandRequest request;
   request.dir = OutDir(out, temp);
