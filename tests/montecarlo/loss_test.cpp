@@ -165,7 +165,7 @@ TEST(LossOfControl, TheRuleAsAFormulaAgreesWithLostControlOnTheRobustnessStudy) 
     for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
       const Outcome& committed = record.outcomes[c];
       const Outcome again = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window,
-                                           simulator, no_envelope, nullptr, nullptr, &rule);
+                                           simulator, no_envelope, nullptr, nullptr, nullptr, &rule);
       ASSERT_EQ(again.status, committed.status) << record.run;
       if (!again.ok()) continue;
       ASSERT_EQ(again.robustness.size(), 1u);

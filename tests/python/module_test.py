@@ -161,10 +161,12 @@ def test_an_interrupted_optimize_raises_keyboard_interrupt():
     start = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        tra.optimize(optimize__controller="pid", optimize__max_evals=100000, sim__t_end=2)
+        # 200 starts of up to 100000 evaluations each take far longer than the 30 s
+        # below (one start alone may converge within the 0.5 s of the timer).
+        tra.optimize(optimize__controller="pid", optimize__max_evals=100000, optimize__starts=200, sim__t_end=2)
     elapsed = time.monotonic() - start
     timer.join()
-    assert elapsed < 30, elapsed  # 100000 evaluations take most of an hour: the call stopped
+    assert elapsed < 30, elapsed  # the call stopped
     assert tasks() == before_tasks
 
 
