@@ -6,6 +6,8 @@
 //   SimulationFailure  a simulation the command needs failed (exit 3)
 //   ToolError          an external program (gnuplot) is missing or failed,
 //                      with what to do about it (exit 1)
+//   Interrupted        SIGINT or SIGTERM stopped the computation (exit 128 +
+//                      the signal: 130, 143); what it says was written stays
 //   std::runtime_error I/O after the input was accepted (exit 1)
 //
 // Anything else, std::logic_error (and so std::invalid_argument) included,
@@ -40,6 +42,17 @@ class ToolError : public std::runtime_error {
 
  private:
   std::string hint_;
+};
+
+/// A stop request (SIGINT, SIGTERM; src/base/stop_signal.hpp) ended the
+/// computation before its result. The message says what was kept.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
 };
 
 /// Runs `fn`; an std::invalid_argument it throws (a rule of a validator) becomes a

@@ -18,6 +18,9 @@ int ReportFailure(const std::string& command, std::ostream& err) {
   } catch (const SimulationFailure& e) {
     err << tag << e.what() << "\n";
     return kExitSolver;
+  } catch (const Interrupted& e) {
+    err << tag << e.what() << "\n";
+    return 128 + e.signal();
   } catch (const ToolError& e) {
     err << tag << e.what() << (e.hint().empty() ? std::string() : " (" + e.hint() + ")") << "\n";
     return kExitFailure;

@@ -100,7 +100,7 @@ int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     out << kUsage << "\n" << Visible("fit options", flags) << "\n" << DescribeFitOptions() << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input (options, study, data),\n"
-        << "3 no start could be simulated.\n";
+        << "3 no start could be simulated, 130 (143) interrupted by Ctrl-C (SIGTERM): nothing written.\n";
     return kExitOk;
   }
   inv.Load(inputs.Groups());

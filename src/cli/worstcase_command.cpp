@@ -38,7 +38,8 @@ const char* kWorstcaseUsage =
     "depend on their number. The case is compared with the worst sample of --compare (a\n"
     "study folder of the same study, or its runs.csv) or, without it, of worstcase.samples\n"
     "samples run here. A box in which no evaluation of the design completes is refused\n"
-    "(exit 2) naming the inputs and their ranges.\n"
+    "(exit 2) naming the inputs and their ranges. Ctrl-C (SIGINT) or SIGTERM stops the\n"
+    "search and writes nothing (exit 128 + the signal: 130, 143).\n"
     "\n"
     "Writes into DIR, as one set (an earlier result stays whole until the new one is complete):\n"
     "worst_<controller>.ini (the study at the inputs found: `tra simulate DIR/worst_pid.ini\n"
@@ -78,6 +79,11 @@ int Body(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
   const wc::WorstcaseRun run =
       wc::RunWorstcase(study, options, inv.Has("compare") ? inv.Flag("compare") : std::string(),
                        inv.Switch("no-progress") ? Progress::Mode::kOff : Progress::Auto(err), err, inv.Flag("out"));
+  if (run.interrupted) {
+    err << "tra worstcase: interrupted by signal " << run.interrupted << ": nothing written into " << inv.Flag("out")
+        << "\n";
+    return 128 + run.interrupted;
+  }
   err << run.Warnings();
   out << run.FullReport();
   return kExitOk;

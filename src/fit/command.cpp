@@ -4,6 +4,7 @@
 
 #include "base/files.hpp"
 #include "base/progress.hpp"
+#include "base/stop_signal.hpp"
 #include "base/text.hpp"
 #include "fit/figures.hpp"
 #include "fit/output.hpp"
@@ -60,7 +61,11 @@ FitRun RunFitCommand(const config::Settings& loaded, const FitInputs& inputs, co
   EnsureWritableDir(options.out_dir);
   if (options.figures) plot::CheckGnuplot(options.gnuplot);
   if (options.on_start) options.on_start(run.study);
-  run.outcome = Solve(run.study.problem, run.study.setup.options, options.progress);
+  {
+    // SIGINT or SIGTERM during the fit ends it with Interrupted, writing nothing.
+    const StopSignals signals;
+    run.outcome = Solve(run.study.problem, run.study.setup.options, options.progress);
+  }
   run.written = WriteOutputs(run.study, run.outcome, options);
   return run;
 }

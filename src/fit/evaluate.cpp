@@ -4,7 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "base/errors.hpp"
 #include "base/parallel.hpp"
+#include "base/stop_signal.hpp"
 #include "base/text.hpp"
 #include "model/params_of.hpp"
 #include "model/plant.hpp"
@@ -31,6 +33,14 @@ SimulatorPool::Lease SimulatorPool::Take() {
 }
 
 namespace {
+
+// A stop request (SIGINT, SIGTERM, while StopSignals is installed) ends the fit
+// at its next evaluation; nothing of it is written.
+void ThrowIfStopped() {
+  if (const int signal = StopSignals::Caught())
+    throw Interrupted(signal, "interrupted by signal " + std::to_string(signal) + " before the fit finished: nothing written");
+}
+
 
 // max |phi - phi_d| over t >= t0, in % of the reference's scale: the
 // cosine's amplitude, or the step |phi_d - phi(0)| of a constant reference.
@@ -136,6 +146,7 @@ void Evaluator::RunOne(size_t run, const std::vector<double>& x, RunOutput& out)
 }
 
 Evaluation Evaluator::Evaluate(const std::vector<double>& x, int threads) const {
+  ThrowIfStopped();
   std::vector<RunOutput> outputs(problem_.runs.size());
   ParallelFor(static_cast<long>(outputs.size()), threads,
               [&](long r, int) { RunOne(static_cast<size_t>(r), x, outputs[static_cast<size_t>(r)]); });
@@ -188,6 +199,7 @@ int TangentColumn(const std::string& name) {
 }  // namespace
 
 ResidualDerivatives Evaluator::Differentiate(const std::vector<double>& x) const {
+  ThrowIfStopped();
   ResidualDerivatives out;
   const std::vector<Parameter>& parameters = problem_.parameters;
   const size_t p = parameters.size();

@@ -46,7 +46,7 @@ std::vector<RankedInput> RankByInterval(const NamedValues& values,
     Interval ci;
     for (const auto& [name, interval] : ci95)
       if (name == input) ci = interval;
-    ranked.push_back({input, value, ci});
+    ranked.push_back({input, value, ci, RankRange{}});
     lo.push_back(ci.lo);
     hi.push_back(ci.hi);
   }

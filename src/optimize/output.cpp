@@ -301,7 +301,7 @@ void AddStages(json& j, const Problem& problem, const DriverPlan& plan, const Op
 }
 
 // The work done: evaluations, simulations, time.
-void AddWork(json& j, const Problem& problem, const OptimizationOutcome& outcome) {
+void AddWork(json& j, const OptimizationOutcome& outcome) {
   long failed = 0, cached = 0;
   for (const auto& e : outcome.history) {
     failed += e.failed > 0;
@@ -357,7 +357,7 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   j["global"] = GlobalJson(problem, outcome);
   AddImprovement(j, problem, spec, outcome.start(), outcome.best_evaluation());
   AddStages(j, problem, plan, outcome);
-  AddWork(j, problem, outcome);
+  AddWork(j, outcome);
   j["reproduce"] = {
       {"J", "tra optimize DIR/optimize.ini --evaluate DIR/best.ini"},
       {"runs", "tra simulate DIR/best_<scenario>.ini [--sensor.seed=S] --out OUT: the best.samples entry of that "

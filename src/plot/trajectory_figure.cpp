@@ -12,8 +12,6 @@ namespace {
 
 constexpr long kMaxPoints = 2000;
 
-std::string Col(int c) { return std::to_string(c); }
-
 }  // namespace
 
 TrajectoryFigureRows::TrajectoryFigureRows(long expected_rows)

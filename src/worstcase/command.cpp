@@ -5,6 +5,7 @@
 #include "base/errors.hpp"
 #include "base/format.hpp"
 #include "base/parallel.hpp"
+#include "base/stop_signal.hpp"
 
 namespace tra::worstcase {
 
@@ -22,6 +23,9 @@ WorstcaseRun RunWorstcase(const montecarlo::Study& study, WorstcaseOptions optio
     run.samples = WorstOfRunsCsv(study, options, compare);
     source = "`" + compare + "`";
   }
+  // SIGINT or SIGTERM from here on ends the search early and writes nothing
+  // (run.interrupted); an earlier result in `out` stays as it is.
+  StopSignals signals;
   const long budget = EvaluationBudget(options.search, box.dimensions());
   Progress progress(err, progress_mode, "tra worstcase",
                     static_cast<std::uint64_t>(budget * static_cast<long>(study.mc.controllers.size())),
@@ -35,12 +39,15 @@ WorstcaseRun RunWorstcase(const montecarlo::Study& study, WorstcaseOptions optio
     };
     run.searches.push_back(FindWorstCase(study, options, box, controller, on_eval));
     before += budget;
+    if ((run.interrupted = StopSignals::Caught())) break;
   }
   progress.Finish();
-  if (compare.empty() && options.samples > 0) {
+  if (!run.interrupted && compare.empty() && options.samples > 0) {
     run.samples = WorstOfSamples(study, options, options.samples, options.search.threads);
     source = std::to_string(options.samples) + " samples of the study (mc.sampling, mc.seed) run here";
+    run.interrupted = StopSignals::Caught();
   }
+  if (run.interrupted) return run;
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   WriteWorstcase(study, options, box, run.searches, run.samples, source, run.wall_s, options.search.threads, out);
   run.options = options;

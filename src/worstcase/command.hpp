@@ -21,6 +21,9 @@ struct WorstcaseRun {
   std::vector<SampleWorst> samples;
   double wall_s = 0;
   std::string out;  ///< the folder written
+  /// The signal (SIGINT, SIGTERM) that stopped the search, or 0. An interrupted
+  /// run wrote nothing and holds no result.
+  int interrupted = 0;
 
   /// Warnings (evaluations that did not complete), one line each, for stderr.
   std::string Warnings() const;
@@ -33,6 +36,8 @@ struct WorstcaseRun {
 /// worst sample of `compare` (a study folder or runs.csv; read, and refused
 /// when bad, before the search) or, when empty, of options.samples samples run
 /// here, and writes the folder `out` as one set. Progress goes to `err`.
+/// SIGINT or SIGTERM during the search stops it early: the run comes back
+/// with `interrupted` set and nothing written.
 /// @throws UsageError for a study the search cannot take (no [uncertain]
 /// input, a choice input, a box with no usable point).
 WorstcaseRun RunWorstcase(const montecarlo::Study& study, WorstcaseOptions options, const std::string& compare,

@@ -7,6 +7,7 @@
 #include "base/format.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
+#include "base/stop_signal.hpp"
 #include "model/options.hpp"
 #include "sim/simulator.hpp"
 
@@ -142,6 +143,12 @@ Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& opt
                                       : std::numeric_limits<double>::quiet_NaN();
   const Objective objective = [&](const std::vector<double>& inputs, int worker) {
     Sample s;
+    // Stop requested (SIGINT, SIGTERM): the remaining evaluations are answered
+    // without a simulation, so the search ends at once; its result is discarded.
+    if (StopSignals::Caught()) {
+      s.message = "the search was interrupted";
+      return s;
+    }
     montecarlo::Outcome out;
     try {
       out = montecarlo::SimulateParams(ParamsAt(study, inputs, controller), study.mc.loss_window,
@@ -158,7 +165,7 @@ Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& opt
   };
   search.found = Maximise(objective, box, options.search, progress);
   const Evidence& e = search.found.evidence;
-  if (!search.found.found())
+  if (!search.found.found() && !StopSignals::Caught())
     throw UsageError("no run over the box of the uncertain inputs completes for controller " +
                      std::string(ControllerName(controller)) + ": none of the " + std::to_string(e.evaluations) +
                      " points of the design (the box's centre, " + std::to_string(e.vertices) + " vertices and " +

@@ -392,8 +392,9 @@ TEST(OptimizeCommand, MarginConstraintsHoldOnTheBestGainsAsTraLinearizeFindsThem
         EXPECT_NEAR(b["gain_margin_db"].get<double>(), m["upper_gain_margin_db"].get<double>(), 1e-9) << scenario;
         // The lower gain margin and the stable effectiveness range, as tra linearize finds them.
         EXPECT_EQ(b["lower_gain_margin_db"].is_null(), m["lower_gain_margin_db"].is_null()) << scenario;
-        if (!m["lower_gain_margin_db"].is_null())
+        if (!m["lower_gain_margin_db"].is_null()) {
           EXPECT_NEAR(b["lower_gain_margin_db"].get<double>(), m["lower_gain_margin_db"].get<double>(), 1e-9);
+        }
         const json eta = ReadJson(dir / ("lin_" + std::string(scenario)) / "linear.json")["stable_effectiveness"];
         ASSERT_TRUE(eta.is_object()) << scenario;
         EXPECT_NEAR(b["stable_effectiveness"]["lower"].get<double>(), eta["lower"].get<double>(), 1e-12) << scenario;

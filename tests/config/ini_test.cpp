@@ -56,7 +56,7 @@ TEST(Ini, ASectionNoteIsTheCommentBlockBelowItsHeaderEndedByABlankLine) {
 }
 
 TEST(Ini, LfCrlfAndLoneCrLineEndingsReadAlike) {
-  for (const std::string& eol : {"\n", "\r\n", "\r"}) {
+  for (const std::string eol : {"\n", "\r\n", "\r"}) {
     const IniFile f = ParseIni("f.ini", "[sim]" + eol + "t_end = 5" + eol + eol + "phi0_deg = -3" + eol);
     ASSERT_EQ(f.entries.size(), 2u) << "eol of " << eol.size() << " chars";
     EXPECT_EQ(f.entries[0].value, "5");

@@ -362,8 +362,11 @@ TEST(Options, IniRoundTripOfTheOutputGrid) {
 TEST(Options, IniRoundTripIsExact) {
   const Params p = UnusualParams();
   const Params defaults;
-  for (const auto& name : kModelOptionNames)
-    if (name != "sim.output_dt") EXPECT_NE(Get(p, name), Get(defaults, name)) << name << " is not changed";
+  for (const auto& name : kModelOptionNames) {
+    if (name != "sim.output_dt") {
+      EXPECT_NE(Get(p, name), Get(defaults, name)) << name << " is not changed";
+    }
+  }
 
   TempFolder tmp;
   const fs::path file = tmp.path() / "study.ini";

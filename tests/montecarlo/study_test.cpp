@@ -322,7 +322,7 @@ TEST(McStudyTest, StudyHashIsOfWhatIsStudied) {
     args.insert(args.end(), same.begin(), same.end());
     EXPECT_EQ(StudyHash(Parse(args)), hash) << same[0];
   }
-  for (const std::string& other :
+  for (const std::string other :
        {"--plant.l=0.55", "--sim.t_end=0.6", "--mc.controllers=pid", "--mc.fail_if=rmse_deg > 1.5",
         "--mc.loss_band_deg=6", "--mc.loss_window=1", "--uncertain.mass.m=uniform(2.9, 3.2)",
         "--uncertain.mass.m=none", "--uncertain.plant.l=uniform(0.45, 0.55)"})

@@ -170,6 +170,55 @@ def test_an_interrupted_optimize_raises_keyboard_interrupt():
     assert tasks() == before_tasks
 
 
+def test_an_interrupted_worstcase_raises_keyboard_interrupt_and_writes_nothing(tmp_path):
+    before_tasks = tasks()
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # 100000 evaluations of 10 s runs per controller take hours.
+        tra.worstcase(ROBUSTNESS, worstcase__global_evals=100000, out=tmp_path / "wc")
+    elapsed = time.monotonic() - start
+    timer.join()
+    assert elapsed < 30, elapsed  # the call stopped
+    assert tasks() == before_tasks
+    assert not (tmp_path / "wc" / "summary.json").exists()
+
+
+def test_an_interrupted_fit_raises_keyboard_interrupt_and_writes_nothing(tmp_path):
+    cli("simulate", "--controller.type=pid", "--mass.J_m=1.6", "--sim.t_end=1", "--out", str(tmp_path / "truth"))
+    header, rows = read_csv(tmp_path / "truth" / "trajectory.csv")
+    data = tmp_path / "data.csv"
+    with open(data, "w", newline="") as f:
+        csv.writer(f).writerows([header[:5]] + [row[:5] for row in rows])
+    before_tasks = tasks()
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # 100000 starts of a fit take hours.
+        tra.fit(options={"fit.data": str(data), "fit.params": "mass.J_m", "fit.lower.mass.J_m": 0.5,
+                         "fit.upper.mass.J_m": 3, "fit.starts": 100000, "controller.type": "pid", "sim.t_end": 1},
+                out=tmp_path / "fit")
+    elapsed = time.monotonic() - start
+    timer.join()
+    assert elapsed < 30, elapsed  # the call stopped
+    assert tasks() == before_tasks
+    assert not (tmp_path / "fit" / "fit.json").exists()
+
+
+def test_the_worstcase_command_stops_on_sigint_and_writes_nothing(tmp_path):
+    out = tmp_path / "wc"
+    run = subprocess.Popen([TRA, "worstcase", ROBUSTNESS, "--worstcase.global_evals=100000", "--no-progress",
+                            "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    run.send_signal(signal.SIGINT)
+    _, err = run.communicate(timeout=30)
+    assert run.returncode == 130, err
+    assert "interrupted by signal 2: nothing written into" in err
+    assert not (out / "summary.json").exists()
+
+
 def test_optimize_gives_the_programs_result(tmp_path):
     cli("optimize", "--optimize.controller=pid", "--optimize.max_evals=8", "--optimize.starts=1", "--sim.t_end=0.5",
         "--no-figures", "--out", str(tmp_path / "cli"))
