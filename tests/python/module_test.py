@@ -138,72 +138,60 @@ def tasks():
     return len(os.listdir("/proc/self/task"))
 
 
-def test_an_interrupted_montecarlo_raises_keyboard_interrupt_and_leaves_no_thread():
+def interrupt(call):
+    """Runs call(), sends this process SIGINT 0.5 s in, and checks that the call
+    raises KeyboardInterrupt within 30 s (each call given here takes far longer
+    uninterrupted) and leaves no thread behind."""
     before_threads, before_tasks = threading.active_count(), tasks()
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        tra.montecarlo(ROBUSTNESS, runs=100000, threads=2)
+        call()
     elapsed = time.monotonic() - start
     timer.join()
-    assert elapsed < 30, elapsed  # 100000 runs of 10 s take hours: the call stopped
+    assert elapsed < 30, elapsed  # the call stopped
     assert threading.active_count() == before_threads
     assert tasks() == before_tasks
     # The module works on afterwards, and the handler of SIGINT is Python's again.
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    assert tra.simulate(sim__t_end=0.1)["status"] == "ok"
 
 
-def test_an_interrupted_optimize_raises_keyboard_interrupt():
-    before_tasks = tasks()
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    start = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        # 200 starts of up to 100000 evaluations each take far longer than the 30 s
-        # below (one start alone may converge within the 0.5 s of the timer).
-        tra.optimize(optimize__controller="pid", optimize__max_evals=100000, optimize__starts=200, sim__t_end=2)
-    elapsed = time.monotonic() - start
-    timer.join()
-    assert elapsed < 30, elapsed  # the call stopped
-    assert tasks() == before_tasks
-
-
-def test_an_interrupted_worstcase_raises_keyboard_interrupt_and_writes_nothing(tmp_path):
-    before_tasks = tasks()
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    start = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        # 100000 evaluations of 10 s runs per controller take hours.
-        tra.worstcase(ROBUSTNESS, worstcase__global_evals=100000, out=tmp_path / "wc")
-    elapsed = time.monotonic() - start
-    timer.join()
-    assert elapsed < 30, elapsed  # the call stopped
-    assert tasks() == before_tasks
-    assert not (tmp_path / "wc" / "summary.json").exists()
-
-
-def test_an_interrupted_fit_raises_keyboard_interrupt_and_writes_nothing(tmp_path):
+def pid_data(tmp_path):
+    """Synthetic data of a fit: phi etc. of a PID run with mass.J_m = 1.6 (1 s)."""
     cli("simulate", "--controller.type=pid", "--mass.J_m=1.6", "--sim.t_end=1", "--out", str(tmp_path / "truth"))
     header, rows = read_csv(tmp_path / "truth" / "trajectory.csv")
     data = tmp_path / "data.csv"
     with open(data, "w", newline="") as f:
         csv.writer(f).writerows([header[:5]] + [row[:5] for row in rows])
-    before_tasks = tasks()
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    start = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        # 100000 starts of a fit take hours.
-        tra.fit(options={"fit.data": str(data), "fit.params": "mass.J_m", "fit.lower.mass.J_m": 0.5,
-                         "fit.upper.mass.J_m": 3, "fit.starts": 100000, "controller.type": "pid", "sim.t_end": 1},
-                out=tmp_path / "fit")
-    elapsed = time.monotonic() - start
-    timer.join()
-    assert elapsed < 30, elapsed  # the call stopped
-    assert tasks() == before_tasks
+    return data
+
+
+def test_an_interrupted_montecarlo_raises_keyboard_interrupt_and_leaves_no_thread():
+    # 100000 runs of 10 s take hours.
+    interrupt(lambda: tra.montecarlo(ROBUSTNESS, runs=100000, threads=2))
+    assert tra.simulate(sim__t_end=0.1)["status"] == "ok"
+
+
+def test_an_interrupted_optimize_raises_keyboard_interrupt():
+    # 200 starts of up to 100000 evaluations each take hours (one start alone may
+    # converge within the 0.5 s of the timer).
+    interrupt(lambda: tra.optimize(optimize__controller="pid", optimize__max_evals=100000, optimize__starts=200,
+                                   sim__t_end=2))
+
+
+def test_an_interrupted_worstcase_raises_keyboard_interrupt_and_writes_nothing(tmp_path):
+    # 100000 evaluations of 10 s runs per controller take hours.
+    interrupt(lambda: tra.worstcase(ROBUSTNESS, worstcase__global_evals=100000, out=tmp_path / "wc"))
+    assert not (tmp_path / "wc" / "summary.json").exists()
+
+
+def test_an_interrupted_fit_raises_keyboard_interrupt_and_writes_nothing(tmp_path):
+    data = pid_data(tmp_path)
+    # 100000 starts of a fit take hours.
+    interrupt(lambda: tra.fit(options={"fit.data": str(data), "fit.params": "mass.J_m", "fit.lower.mass.J_m": 0.5,
+                                       "fit.upper.mass.J_m": 3, "fit.starts": 100000, "controller.type": "pid",
+                                       "sim.t_end": 1}, out=tmp_path / "fit"))
     assert not (tmp_path / "fit" / "fit.json").exists()
 
 
@@ -229,11 +217,7 @@ def test_optimize_gives_the_programs_result(tmp_path):
 
 
 def test_fit_gives_the_programs_result(tmp_path):
-    cli("simulate", "--controller.type=pid", "--mass.J_m=1.6", "--sim.t_end=1", "--out", str(tmp_path / "truth"))
-    header, rows = read_csv(tmp_path / "truth" / "trajectory.csv")
-    data = tmp_path / "data.csv"
-    with open(data, "w", newline="") as f:
-        csv.writer(f).writerows([header[:5]] + [row[:5] for row in rows])
+    data = pid_data(tmp_path)
     options = {"fit.data": str(data), "fit.params": "mass.J_m", "fit.lower.mass.J_m": 0.5, "fit.upper.mass.J_m": 3,
                "fit.max_evals": 20, "fit.starts": 1, "controller.type": "pid", "sim.t_end": 1}
     cli("fit", *[f"--{k}={v}" for k, v in options.items()], "--no-figures", "--out", str(tmp_path / "cli"))
