@@ -10,6 +10,7 @@
 #include "cli/command_line.hpp"
 #include "cli/help.hpp"
 #include "fit/command.hpp"
+#include "io/study_requirements.hpp"
 #include "fit/coverage.hpp"
 #include "model/options.hpp"
 
@@ -95,7 +96,11 @@ int CoverageMode(const Invocation& inv, const FitOptions& options, std::ostream&
 int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   const po::options_description flags = Flags();
   FitInputs inputs;
-  Invocation inv = ParseArgs(args, flags, inputs.Groups());
+  // A study's [requirements] are read and their formulas checked; the fit does not use them.
+  requirements::RequirementsGroup requirements_section;
+  std::vector<config::Group*> groups = inputs.Groups();
+  groups.push_back(&requirements_section);
+  Invocation inv = ParseArgs(args, flags, groups);
   if (inv.Has("help")) {
     out << kUsage << "\n" << Visible("fit options", flags) << "\n" << DescribeFitOptions() << "\n"
         << Describe("Model options (also INI keys: [section] key = value)", ModelOptions()) << "\n"
@@ -103,7 +108,7 @@ int Fit(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
         << "3 no start could be simulated, 130 (143) interrupted by Ctrl-C (SIGTERM): nothing written.\n";
     return kExitOk;
   }
-  inv.Load(inputs.Groups());
+  inv.Load(groups);
   if (inv.Has("coverage")) return CoverageMode(inv, inputs.options, out);
   if (!inv.Has("out")) throw UsageError("--out DIR is required");
   FitCommandOptions options;

@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "cli/command_line.hpp"
 #include "cli/help.hpp"
+#include "io/study_requirements.hpp"
 #include "linear/analysis.hpp"
 #include "linear/options.hpp"
 #include "linear/output.hpp"
@@ -53,7 +54,9 @@ int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostr
   linear::LinearizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<linear::LinearizeOptions> linearize(linear::LinearizeTable(), options);
-  Invocation inv = ParseArgs(args, flags, {&model, &linearize});
+  // A study's [requirements] are read and their formulas checked; the linear analysis does not use them.
+  requirements::RequirementsGroup requirements_section;
+  Invocation inv = ParseArgs(args, flags, {&model, &linearize, &requirements_section});
   if (inv.Has("help")) {
     out << kUsage << Visible("linearize options", flags) << "\n"
         << Describe("Linearize options ([linearize] in a study file)", linear::LinearizeTable()) << "\n"
@@ -61,7 +64,7 @@ int Linearize(const std::vector<std::string>& args, std::ostream& out, std::ostr
         << "Exit codes: 0 ok, 1 gnuplot or I/O failure, 2 bad input or no linearisation, 3 simulation failure.\n";
     return kExitOk;
   }
-  inv.Load({&model, &linearize});
+  inv.Load({&model, &linearize, &requirements_section});
   inv.Check([&] { RefuseSensitivity(params, "tra linearize"); });
   if (inv.Has("report")) {
     inv.Check([&] { params.Validate(); });

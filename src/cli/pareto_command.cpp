@@ -8,6 +8,7 @@
 #include "cli/help.hpp"
 #include "cli/optimiser_run.hpp"
 #include "cli/ranks.hpp"
+#include "io/study_requirements.hpp"
 #include "model/options.hpp"
 #include "optimize/commands.hpp"
 
@@ -74,7 +75,9 @@ int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
   config::TableGroup<ParetoOptions> pareto_group(ParetoTable(), pareto);
-  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &pareto_group});
+  // A study's [requirements] are read and their formulas checked; the sweep does not use them.
+  requirements::RequirementsGroup requirements_section;
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &pareto_group, &requirements_section});
   if (inv.Has("help")) {
     out << kUsage << RunHelp() << "\n" << Visible("pareto options", flags) << "\n"
         << Describe("Pareto options (also INI keys: [pareto] key = value)", ParetoTable()) << "\n"
@@ -83,7 +86,7 @@ int ParetoBody(const std::vector<std::string>& args, parallel::Comm& comm, std::
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }
-  inv.Load({&model, &optimize, &pareto_group});
+  inv.Load({&model, &optimize, &pareto_group, &requirements_section});
   ParetoStudy study = PrepareParetoStudy(inv, options, pareto, params,
                                          {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
   CheckRanks(study.setup.options, comm.size());

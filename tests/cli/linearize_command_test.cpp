@@ -53,6 +53,30 @@ TEST(LinearizeCommand, WritesTheAnalysisOfTheCase1EndState) {
   fs::remove_all(dir);
 }
 
+// A study's [requirements] section is read by every command that reads a study:
+// tra linearize analyses the study as without it, and linearize, fit and pareto
+// refuse a formula that does not parse, naming the file, line and position.
+TEST(LinearizeCommand, AStudyWithRequirementsIsReadAndABadFormulaRefused) {
+  const fs::path dir = TempDir();
+  const fs::path study = dir / "study.ini";
+  std::ofstream(study) << "[controller]\ntype = pid\n[requirements]\ntrack = always[2,] abs(e_deg) < 0.5\n";
+  const auto with = Tra({"linearize", study.string(), "--no-figures", "--out", (dir / "with").string()});
+  ASSERT_EQ(with.code, 0) << with.err;
+  const auto without = Tra({"linearize", "--controller.type=pid", "--no-figures", "--out", (dir / "without").string()});
+  ASSERT_EQ(without.code, 0) << without.err;
+  EXPECT_EQ(ReadJson(dir / "with" / "linear.json")["margins"], ReadJson(dir / "without" / "linear.json")["margins"]);
+  const fs::path bad = dir / "bad.ini";
+  std::ofstream(bad) << "[requirements]\ntrack = always[2, abs(e_deg) < 0.5\n";
+  for (const char* command : {"linearize", "fit", "pareto"}) {
+    const auto r = Tra({command, bad.string(), "--out", (dir / command).string()});
+    EXPECT_EQ(r.code, 2) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("bad.ini:2: requirements.track: at 11: expected a number or ']'"), std::string::npos)
+        << command << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / command)) << command;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(LinearizeCommand, TimeOfTheOperatingPointAndTheRealisticActuator) {
   const fs::path dir = TempDir();
   const auto r = Tra({"linearize", "--linearize.t_op=0", "--actuator.tau=0.02", "--controller.delay_samples=2",
