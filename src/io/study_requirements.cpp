@@ -6,6 +6,7 @@
 
 #include "base/format.hpp"
 #include "base/text.hpp"
+#include "io/noise_file.hpp"
 #include "sim/simulator.hpp"
 
 namespace tra::requirements {
@@ -137,7 +138,9 @@ const char* Verdict(double rho) {
 std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
                                   SimResult* result) {
   SignalRecorder recorder(requirements);
-  const SimResult run = simulator.Run(params, [&](const TrajectoryRow& row) { recorder.Add(row); });
+  const auto noise = ReadRunNoise(params);  // the run's sensor.noise_file, when it names one
+  const SimResult run =
+      simulator.Run(params, [&](const TrajectoryRow& row) { recorder.Add(row); }, noise ? &*noise : nullptr);
   if (result) *result = run;
   if (!run.ok()) return std::vector<double>(requirements.size(), std::numeric_limits<double>::quiet_NaN());
   return recorder.Robustness();

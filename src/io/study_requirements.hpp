@@ -103,9 +103,11 @@ std::string RobustnessText(double rho);
 const char* Verdict(double rho);
 
 /// The robustness of every requirement on a run of `params` (validated):
-/// simulates it on `simulator` with its grid rows observed, and returns one
-/// rho per requirement (NaN for each when the run did not complete). The
-/// one place that gives a run's requirement robustness from a parameter set.
+/// simulates it on `simulator` (with the samples of its sensor.noise_file, if
+/// it names one) with its grid rows observed, and returns one rho per
+/// requirement (NaN for each when the run did not complete). Inside a Monte
+/// Carlo study, montecarlo::SimulateParams gives them with the run's metrics.
+/// @throws std::invalid_argument for a noise file that cannot be read (ReadRunNoise).
 /// @param result if set, receives the run's SimResult.
 std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
                                   SimResult* result = nullptr);
