@@ -40,6 +40,22 @@ endif()
 # pybind11 are found, not under TRA_SANITIZE (a sanitized module would need the
 # sanitizer runtime preloaded into python).
 option(TRA_PYTHON "Build the Python module tra when Python3 Development and pybind11 are found" ON)
+# The interpreter: Python3_EXECUTABLE when given; otherwise the first python3 that imports NumPy (the
+# module's arrays need it at run time), the one on PATH before the system's /usr/bin/python3, into
+# which Debian's python3-numpy installs. So a python3 ahead on PATH without NumPy (pyenv, a venv)
+# does not take the build and the tests away from the packages that were installed for them.
+if(NOT Python3_EXECUTABLE)
+  find_program(TRA_PATH_PYTHON3 NAMES python3 NO_CACHE)
+  foreach(candidate IN ITEMS ${TRA_PATH_PYTHON3} /usr/bin/python3)
+    if(EXISTS "${candidate}")
+      execute_process(COMMAND "${candidate}" -c "import numpy" RESULT_VARIABLE TRA_NO_NUMPY OUTPUT_QUIET ERROR_QUIET)
+      if(TRA_NO_NUMPY EQUAL 0)
+        set(Python3_EXECUTABLE "${candidate}" CACHE FILEPATH "The python3 the module is built for and the tests run with")
+        break()
+      endif()
+    endif()
+  endforeach()
+endif()
 set(TRA_PYTHON_MODULE OFF)
 if(TRA_PYTHON AND TRA_SANITIZE)
   message(STATUS "Python module tra: not built under TRA_SANITIZE")
