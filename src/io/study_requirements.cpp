@@ -105,9 +105,22 @@ std::vector<double> SignalRecorder::Robustness() {
   const StudyRequirements& reqs = *requirements_;
   std::vector<double> rho(reqs.size(), std::numeric_limits<double>::quiet_NaN());
   if (t_.empty() || reqs.empty()) return rho;
-  Signals signals(t_);
-  for (Signal column : columns_) signals.Set(column, values_[static_cast<size_t>(column)]);
-  for (size_t r = 0; r < reqs.size(); ++r) rho[r] = requirements::Robustness(reqs[r].formula, signals);
+  // The buffers are moved into the signals and back (no copy of the rows), so
+  // that the next run reuses their memory, also when a value is refused.
+  Signals signals(std::move(t_));
+  const auto give_back = [&] {
+    t_ = signals.TakeTimes();
+    for (Signal column : columns_)
+      if (signals.Has(column)) values_[static_cast<size_t>(column)] = signals.Take(column);
+  };
+  try {
+    for (Signal column : columns_) signals.Set(column, std::move(values_[static_cast<size_t>(column)]));
+    for (size_t r = 0; r < reqs.size(); ++r) rho[r] = requirements::Robustness(reqs[r].formula, signals);
+  } catch (...) {
+    give_back();
+    throw;
+  }
+  give_back();
   return rho;
 }
 

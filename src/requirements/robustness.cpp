@@ -451,6 +451,14 @@ void Signals::Set(Signal column, std::vector<double> values) {
   set_[static_cast<size_t>(k)] = true;
 }
 
+std::vector<double> Signals::TakeTimes() { return std::move(t_); }
+
+std::vector<double> Signals::Take(Signal column) {
+  const auto k = static_cast<size_t>(column);
+  set_[k] = false;
+  return std::move(columns_[k]);
+}
+
 bool Signals::Has(Signal signal) const {
   for (Signal column : ColumnsOf(signal))
     if (!set_[static_cast<size_t>(column)]) return false;

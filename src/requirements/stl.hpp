@@ -238,6 +238,12 @@ class Signals {
   const std::vector<double>& Column(Signal column) const { return columns_[static_cast<size_t>(column)]; }
   /// The time tolerance eps of the windows: 1e-9 * max(1, |t_0|, |t_{n-1}|) [s].
   double tolerance() const { return tolerance_; }
+  /// Moves the times out (the signals hold no row after it): a caller that
+  /// moved its buffers in takes them back, so that their memory serves again.
+  std::vector<double> TakeTimes();
+  /// Moves column `column` out (Has(column) is false after it).
+  /// @pre column a trajectory column
+  std::vector<double> Take(Signal column);
 
  private:
   std::vector<double> t_;

@@ -148,7 +148,18 @@ TEST(StudyRequirementsTest, RunRobustnessEqualsTheDefinitionsOverTheRows) {
     recorder.Clear();
     for (const TrajectoryRow& r : rows) recorder.Add(r);
     EXPECT_EQ(recorder.Robustness(), rho) << pass;
+    // The rows are moved into the signals and back, not copied: they are
+    // still there, and give the same values again.
+    EXPECT_EQ(recorder.rows(), rows.size()) << pass;
+    EXPECT_EQ(recorder.Robustness(), rho) << pass;
   }
+  // A refused value (not finite) leaves the rows in place, and later ones come after them.
+  TrajectoryRow bad = rows.back();
+  bad.t += 1;
+  bad.phi = std::numeric_limits<double>::quiet_NaN();
+  recorder.Add(bad);
+  EXPECT_THROW(recorder.Robustness(), std::invalid_argument);
+  EXPECT_EQ(recorder.rows(), rows.size() + 1);
   recorder.Clear();
   for (double v : recorder.Robustness()) EXPECT_TRUE(std::isnan(v));
 }

@@ -440,5 +440,25 @@ TEST(Robustness, EqualsTheBruteForceEvaluatorOnRandomFormulas) {
   EXPECT_GT(nested, 1000);
 }
 
+// Take and TakeTimes give back what was moved in, the very buffers (no copy),
+// and leave the column unset.
+TEST(Robustness, SignalsGiveTheirBuffersBack) {
+  std::vector<double> t = {0, 0.5, 1}, phi = {0.1, -0.2, 0.3};
+  const double* t_data = t.data();
+  const double* phi_data = phi.data();
+  Signals s(std::move(t));
+  s.Set(Signal::kPhi, std::move(phi));
+  ASSERT_TRUE(s.Has(Signal::kPhi));
+  EXPECT_EQ(Robustness(ParseRequirement("r", "always[0,] phi < 1"), s), 0.7);
+  const std::vector<double> phi_back = s.Take(Signal::kPhi);
+  EXPECT_FALSE(s.Has(Signal::kPhi));
+  EXPECT_EQ(phi_back, (std::vector<double>{0.1, -0.2, 0.3}));
+  EXPECT_EQ(phi_back.data(), phi_data);
+  const std::vector<double> t_back = s.TakeTimes();
+  EXPECT_EQ(t_back, (std::vector<double>{0, 0.5, 1}));
+  EXPECT_EQ(t_back.data(), t_data);
+}
+
+
 }  // namespace
 }  // namespace tra::requirements
