@@ -63,6 +63,10 @@ set(TRA_SLOW_TESTS
     MontecarloTest.LossOfControlIsClassifiedFirstAndSummarisedApart
     MontecarloTest.Dopri5AndCvodeGiveTheSameStudy
   montecarlo/browser_test.cpp        # headless Chromium
+  montecarlo/requirements_study_test.cpp
+    RequirementsStudy.KeptControlIsViolatedExactlyWhenLostControlIsOne
+    RequirementsStudy.TheReportsRequirementsSectionShowsSummaryJson
+    RequirementsStudy.SobolIndicesOfEveryRobustnessColumn
   montecarlo/shard_test.cpp
     ShardTest.FourShardsOfACase1StudyMergeIntoTheSingleRun
     ShardTest.ASobolStudySplitsByWholeBaseRows

@@ -138,7 +138,12 @@ int Body(const std::vector<std::string>& args, parallel::Comm& comm, std::ostrea
         << kRequirementsHelp
         << "Each requirement adds a column rho_NAME to runs.csv and, per controller, requirements.NAME to\n"
         << "summary.json: P(rho < 0) over every run (a run that did not complete violates it) with its\n"
-        << "Wilson interval, quantiles of rho and the curve P(rho < x).\n"
+        << "Wilson interval, quantiles of rho and the curve P(rho < x); the report a section Requirements.\n"
+        << "A study with requirements also has kept_control = not always[T,] abs(e_deg) > mc.loss_band_deg\n"
+        << "(T = max(0, t_end - mc.loss_window)), the loss-of-control rule as a formula: violated exactly\n"
+        << "where lost_control is 1; the name is reserved. mc.fail_if stays a rule on the summary metrics\n"
+        << "(rmse, final error: numbers of a whole run, not signal formulas). With mc.sensitivity=sobol\n"
+        << "every rho_NAME has Sobol indices like a metric.\n"
         << kMontecarloNotes;
     return kExitOk;
   }

@@ -201,12 +201,20 @@ SecondPass StudyAccumulator::ReadBack(const std::string& runs_csv) const {
   // Sobol: every metric value by run ([controller][metric][run], NaN where missing).
   std::vector<std::vector<std::vector<double>>> values(
       sobol ? nc : 0, std::vector<std::vector<double>>(kMetricCount, std::vector<double>(runs_, kNaN)));
+  // Sobol: every finite rho by run ([controller][requirement][run], NaN for a fault or an infinity).
+  const size_t nr = study_.requirements.size();
+  std::vector<std::vector<std::vector<double>>> rho_values(
+      sobol ? nc : 0, std::vector<std::vector<double>>(nr, std::vector<double>(runs_, kNaN)));
   std::vector<double> x(ni);
   ReadRunsCsv(runs_csv, study_, runs_, [&](const RunRecord& record) {
     boot.Begin(record.run);
     if (sobol)
-      for (size_t c = 0; c < nc; ++c)
-        for (size_t m = 0; m < kMetricCount; ++m) values[c][m][record.run] = record.outcomes[c].metrics[m];
+      for (size_t c = 0; c < nc; ++c) {
+        const Outcome& out = record.outcomes[c];
+        for (size_t m = 0; m < kMetricCount; ++m) values[c][m][record.run] = out.metrics[m];
+        for (size_t r = 0; r < nr && r < out.robustness.size(); ++r)
+          if (out.ok() && std::isfinite(out.robustness[r])) rho_values[c][r][record.run] = out.robustness[r];
+      }
     for (size_t c = 0; c < nc; ++c) {
       const Outcome& out = record.outcomes[c];
       if (!out.ok()) continue;
@@ -231,6 +239,10 @@ SecondPass StudyAccumulator::ReadBack(const std::string& runs_csv) const {
     for (size_t c = 0; c < nc; ++c)
       for (size_t m = 0; m < kMetricCount; ++m)
         pass.sobol[c][m] = SobolFromRuns(values[c][m], ni, study_.mc.bootstrap, study_.mc.seed);
+    pass.sobol_rho.assign(nc, std::vector<SobolIndices>(nr));
+    for (size_t c = 0; c < nc; ++c)
+      for (size_t r = 0; r < nr; ++r)
+        pass.sobol_rho[c][r] = SobolFromRuns(rho_values[c][r], ni, study_.mc.bootstrap, study_.mc.seed);
   }
   return pass;
 }
@@ -439,6 +451,9 @@ SobolSummary SobolSummaryOf(const Study& study, const SecondPass& pass) {
     std::array<SobolMetricSummary, kMetricCount> metrics;
     for (size_t m = 0; m < kMetricCount; ++m) metrics[m] = SobolOf(pass.sobol[c][m], study);
     o.controllers.emplace_back(ControllerName(study.mc.controllers[c]), metrics);
+    o.rho.emplace_back();
+    for (size_t r = 0; c < pass.sobol_rho.size() && r < pass.sobol_rho[c].size(); ++r)
+      o.rho.back().emplace_back("rho_" + study.requirements[r].name(), SobolOf(pass.sobol_rho[c][r], study));
   }
   return o;
 }

@@ -77,6 +77,10 @@ struct SecondPass {
   std::unique_ptr<PoissonBootstrap> bootstrap;
   /// mc.sensitivity = sobol: [controller][metric], over the completed runs.
   std::vector<std::array<SobolIndices, kMetricCount>> sobol;
+  /// mc.sensitivity = sobol: [controller][requirement], the indices of rho
+  /// over the completed runs with a finite rho (a base row with a fault or an
+  /// infinite rho is dropped, as one with a missing metric).
+  std::vector<std::vector<SobolIndices>> sobol_rho;
 };
 /// Sobol indices of one metric from its values in run order (the Saltelli
 /// design of k inputs; NaN for a missing value).

@@ -49,6 +49,8 @@ void WriteReport(const Study& study, const std::string& dir, const ReportOptions
   UncertaintySet(x, doc);
   Failures(x, doc);
   PlaceFigures(figures, FigureSection::kFailures, doc);
+  RequirementsSection(x, doc);
+  PlaceFigures(figures, FigureSection::kRequirements, doc);
   MetricsSection(x, doc);
   PlaceFigures(figures, FigureSection::kMetrics, doc);
   PairedDifferences(x, doc);

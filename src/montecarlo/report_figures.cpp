@@ -210,6 +210,46 @@ void ExceedanceFigure(const ReportContext& x, int m, std::vector<ReportFigure>& 
                     FigureSection::kFailures});
 }
 
+// The violation curve P(rho < x) of each requirement per controller, from
+// summary.json (probabilities below 1 / (2 n) drawn at 1 / (2 n) for the log scale).
+void ViolationFigures(const ReportContext& x, std::vector<ReportFigure>& figures) {
+  for (const requirements::StudyRequirement& req : x.study.requirements) {
+    const std::string& name = req.name();
+    plot::FigureSpec f = ReportFigureSpec("violation_" + name, "Violation P(rho_" + name + " < x) per controller");
+    std::string plot;
+    for (size_t c = 0; c < x.nc; ++c) {
+      const std::vector<RequirementSummary>& all = x.of(c).requirements;
+      const auto it = std::find_if(all.begin(), all.end(), [&](const RequirementSummary& s) { return s.name == name; });
+      if (it == all.end() || it->curve.empty() || it->runs == 0) continue;
+      const double floor = 0.5 / static_cast<double>(it->runs);
+      std::vector<std::vector<std::string>> rows;
+      for (const RequirementSummary::Point& p : it->curve)
+        if (std::isfinite(p.x) && std::isfinite(p.p))
+          rows.push_back({General(p.x, 7, ""), General(std::fmax(p.p, floor), 7, ""),
+                          General(std::fmax(p.lo, floor), 7, ""), General(std::fmax(p.hi, floor), 7, "")});
+      if (rows.empty()) continue;
+      const std::string block = "rho" + std::to_string(c), colour = kColours[c % 6];
+      f.data += DataBlock(block, rows);
+      AddCurve(plot, "$" + block + " using 1:3:4 with filledcurves lc rgb '" + colour +
+                         "' fs transparent solid 0.2 noborder title '" + x.label(c) + " 95 % Wilson band', $" + block +
+                         " using 1:2 with lines lw 2 lc rgb '" + colour + "' title '" + x.label(c) + "'");
+    }
+    if (plot.empty()) continue;
+    AddCurve(plot, "keyentry with lines dt 2 lw 1.5 lc rgb '#000000' title 'x = 0: the requirement as stated'");
+    f.body += "set xlabel " + GnuplotQuote("threshold x of rho_" + name) + " noenhanced\nset ylabel " +
+              GnuplotQuote("P(rho_" + name + " < x)") + " noenhanced\nset logscale y\nset format y '%g'\n"
+              "set key outside right top\nset format x '%g'\n"
+              "set arrow from 0, graph 0 to 0, graph 1 nohead dt 2 lw 1.5 lc rgb '#000000'\n" + plot + "\n";
+    figures.push_back({f, "Violation curve P(rho < x) of `" + name + " = " + req.text + "` per controller over all " +
+                              std::to_string(x.study.mc.runs) + " runs (a run that did not complete counts as a "
+                              "violation), with its pointwise 95 % Wilson band: at x = 0 (dashed) the probability of "
+                              "violating the requirement as stated, at x > 0 of violating it tightened by x, at x < 0 "
+                              "loosened by -x (in the units of the signals it compares). Probabilities below 1 / (2 n) "
+                              "are drawn at 1 / (2 n).",
+                      FigureSection::kRequirements});
+  }
+}
+
 void ExceedanceFigures(const ReportContext& x, std::vector<ReportFigure>& figures) {
   for (int m : CurveMetrics(x.study)) ExceedanceFigure(x, m, figures);
 }
@@ -454,6 +494,7 @@ void SobolFigure(const ReportContext& x, std::vector<ReportFigure>& figures) {
 std::vector<DrawnFigure> DrawFigures(const ReportContext& x, const std::string& gnuplot, std::ostream& log) {
   std::vector<ReportFigure> figures;
   ExceedanceFigures(x, figures);
+  ViolationFigures(x, figures);
   DifferenceFigures(x, figures);
   EnvelopeFigure(x, figures);
   if (x.influential >= 0) InputFigure(x, figures);

@@ -84,6 +84,9 @@ void Introduction(const ReportContext& x, Doc& doc);
 void Regeneration(const ReportContext& x, Doc& doc);
 void UncertaintySet(const ReportContext& x, Doc& doc);
 void Failures(const ReportContext& x, Doc& doc);
+/// The study's [requirements] (none: no section): per requirement and controller p_violation, its
+/// Wilson interval, violations / runs and the quantiles of rho, from summary.json.
+void RequirementsSection(const ReportContext& x, Doc& doc);
 void MetricsSection(const ReportContext& x, Doc& doc);
 void PairedDifferences(const ReportContext& x, Doc& doc);
 void Spearman(const ReportContext& x, Doc& doc);
@@ -95,7 +98,7 @@ void Performance(const ReportContext& x, Doc& doc);
 
 /// The section of the report a figure is shown in, directly after the
 /// section's tables.
-enum class FigureSection { kFailures, kMetrics, kPaired, kSpearman, kSobol, kWorstRuns, kAuthority };
+enum class FigureSection { kFailures, kRequirements, kMetrics, kPaired, kSpearman, kSobol, kWorstRuns, kAuthority };
 
 /// A figure drawn into DIR/figures: its PNG, its caption and its section.
 struct DrawnFigure {

@@ -198,6 +198,58 @@ std::string RankingChangeText(const RankingChange& change) {
   return s;
 }
 
+namespace {
+
+// What a requirement's runs showed, with its evidence.
+std::string RequirementHeadline(const RequirementSummary& r) {
+  if (r.violations == 0)
+    return "no violation in " + Count(r.runs) + " runs: p < " + Pct(r.p_violation_ci.hi) + " (95 %)";
+  std::string s = "violated by " + Count(r.violations) + " of " + Count(r.runs) + " runs, p = " + Pct(r.p_violation) +
+                  " (95 % Wilson " + PctInterval(r.p_violation_ci) + ")";
+  const std::uint64_t faults = r.runs - r.completed;
+  if (faults > 0) s += ", of them " + Count(faults) + " that did not complete";
+  return s;
+}
+
+}  // namespace
+
+void RequirementsSection(const ReportContext& x, Doc& doc) {
+  if (x.study.requirements.empty()) return;
+  doc.Heading(2, "Requirements");
+  doc.Paragraph(
+      "The study's `[requirements]`, formulas of signal temporal logic over each run's grid rows (docs/model.md "
+      "section 12), in canonical form. A run's robustness rho is > 0 when it meets the formula and < 0 when it "
+      "violates it, by how much in the units of the signals the formula compares. p is the probability that a run "
+      "violates it, P(rho < 0), over every run: a run that did not complete counts as a violation (a requirement "
+      "that cannot be checked is not met). With no violation, the upper end of the 95 % Wilson interval bounds p; "
+      "it is not an estimate of p. p5, p50, p95: quantiles of the finite rho of the completed runs (DDSketch, "
+      "relative accuracy 0.001); infinite: completed runs whose rho rests on empty windows, left out of them. `" +
+      std::string(kKeptControl) + "` is the loss-of-control rule written as a formula (mc.loss_window, "
+      "mc.loss_band_deg): violated exactly where `lost_control` is 1, its p over every run where the loss of "
+      "control above is over the completed runs.");
+  std::vector<std::vector<std::string>> rows;
+  for (size_t r = 0; r < x.study.requirements.size(); ++r) {
+    const std::string& name = x.study.requirements[r].name();
+    std::vector<std::string> headlines;
+    std::string formula;
+    for (size_t c = 0; c < x.nc; ++c) {
+      const std::vector<RequirementSummary>& all = x.of(c).requirements;
+      const auto it = std::find_if(all.begin(), all.end(), [&](const RequirementSummary& s) { return s.name == name; });
+      if (it == all.end()) continue;
+      formula = it->formula;
+      headlines.push_back("**" + x.label(c) + "**: " + RequirementHeadline(*it) + ".");
+      rows.push_back({"`" + name + "`", x.label(c), Count(it->violations) + " / " + Count(it->runs),
+                      Pct(it->p_violation), PctInterval(it->p_violation_ci), Narrow(it->p5, 4), Narrow(it->p50, 4),
+                      Narrow(it->p95, 4), Count(it->infinite)});
+    }
+    if (headlines.empty()) continue;
+    doc.Paragraph("`" + name + " = " + formula + "`: " + Join(headlines, " "));
+  }
+  doc.Table({"requirement", "controller", "violations / runs", "p", "95 % Wilson", "rho p5", "rho p50", "rho p95",
+             "infinite"},
+            "llrrrrrrr", rows);
+}
+
 void Failures(const ReportContext& x, Doc& doc) {
   doc.Heading(2, "Requirements and failures");
   NominalTable(x, doc);
@@ -428,20 +480,39 @@ void SobolSection(const ReportContext& x, Doc& doc) {
     header.push_back(x.label(c) + " S");
     header.push_back(x.label(c) + " ST");
   }
-  for (int m : kSobolShown) {
+  // The table of one output: `of(c)` its indices for controller c (null: n/a).
+  const auto table = [&](const std::string& output, const auto& of) {
     std::vector<std::vector<std::string>> rows;
     for (const auto& input : x.study.inputs) {
       std::vector<std::string> row = {"`" + input.option + "`"};
       for (size_t c = 0; c < x.nc; ++c) {
-        const SobolMetricSummary& ix = sobol.of(x.name(c), m);
-        row.push_back(Narrow(ix.first.at(input.option), 3) + " " + NarrowInterval(ix.first_interval(input.option), 3));
-        row.push_back(Narrow(ix.total.at(input.option), 3) + " " + NarrowInterval(ix.total_interval(input.option), 3));
+        const SobolMetricSummary* ix = of(c);
+        row.push_back(ix ? Narrow(ix->first.at(input.option), 3) + " " +
+                               NarrowInterval(ix->first_interval(input.option), 3)
+                         : "n/a");
+        row.push_back(ix ? Narrow(ix->total.at(input.option), 3) + " " +
+                               NarrowInterval(ix->total_interval(input.option), 3)
+                         : "n/a");
       }
       rows.push_back(row);
     }
-    doc.Heading(3, std::string("Sobol indices of `") + MetricName(m) + "`");
+    doc.Heading(3, "Sobol indices of `" + output + "`");
     doc.Table(header, LeftThenRight(header.size()), rows);
+  };
+  for (int m : kSobolShown) table(MetricName(m), [&](size_t c) { return &sobol.of(x.name(c), m); });
+  // The robustness of each requirement, when the Sobol study has them: over
+  // the base rows whose runs all completed with a finite rho.
+  bool any_rho = false;
+  for (const auto& r : x.study.requirements) {
+    const std::string column = "rho_" + r.name();
+    if (!sobol.rho_of(x.name(0), column)) continue;
+    any_rho = true;
+    table(column, [&](size_t c) { return sobol.rho_of(x.name(c), column); });
   }
+  if (any_rho)
+    doc.Paragraph("The indices of a requirement's robustness `rho_NAME` are over the base rows whose runs all "
+                  "completed with a finite rho (a row with a fault or an infinite rho is dropped): they apportion "
+                  "the spread of the margin, not the probability of violating the requirement.");
   FirstOrderRanking(x, sobol, doc);
   FirstOrderChecks(x, sobol, doc);
   SobolAtTwiceN(x, sobol, doc);

@@ -215,7 +215,7 @@ requirements::StudyRequirement LossOfControlRequirement(const Study& study) {
   const double t_end = static_cast<double>(study.base.GridIntervals()) * study.base.GridStep();
   const double from = std::fmax(0.0, t_end - study.mc.loss_window);
   requirements::Formula formula = requirements::ParseRequirement(
-      "kept_control", "not always[" + FormatDouble(from) + ",] abs(e_deg) > " + FormatDouble(study.mc.loss_band_deg));
+      kKeptControl, "not always[" + FormatDouble(from) + ",] abs(e_deg) > " + FormatDouble(study.mc.loss_band_deg));
   std::string text = requirements::CanonicalText(formula);
   return {std::move(formula), std::move(text), "mc.loss_window, mc.loss_band_deg", {}};
 }

@@ -127,7 +127,13 @@ bool LostControl(const Study& study, const Outcome& outcome);
 /// (rho < 0) exactly when LostControl holds. The window is counted from t = 0:
 /// it is the rule of a study whose runs all end at the nominal t_end (one
 /// without sim.t_end among its uncertain inputs).
+/// A study with a [requirements] section has this one added last (MakeStudy):
+/// its rho_kept_control column and p_violation appear like any requirement's,
+/// and the name is reserved (a study that defines it is refused). DIR/study.ini
+/// does not write it: it is added again from the two keys.
 requirements::StudyRequirement LossOfControlRequirement(const Study& study);
+/// The name of LossOfControlRequirement.
+inline constexpr const char* kKeptControl = "kept_control";
 
 /// The controller's failure of the requirements: not ok, or any clause violated.
 /// Bit 0: fault (status other than ok); bit 1 + r: clause r violated (ok runs only).

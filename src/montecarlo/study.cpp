@@ -87,7 +87,8 @@ config::Option<M> FailIfOption() {
   return TextOption(
       "mc.fail_if",
       "requirements, comma-separated clauses METRIC OP NUMBER (OP: < <= > >= == !=); a run fails when any "
-      "holds or it does not complete",
+      "holds or it does not complete (a rule on the summary metrics of a whole run; formulas over the signals "
+      "are [requirements])",
       [](M& m, const std::string& v) { m.fail_if = ParseRequirements(v); },
       [](const M& m) {
         if (m.fail_if.empty()) return std::string("none");
@@ -455,6 +456,30 @@ StudyInput::StudyInput()
   base.sim.method = kEnsembleMethod;
 }
 
+namespace {
+
+// A study with requirements gets the loss-of-control rule among them, as
+// kept_control (LossOfControlRequirement), last; the name is reserved.
+// @throws UsageError naming where the study defines kept_control itself.
+void AddKeptControl(Study& study) {
+  if (study.requirements.empty()) return;
+  for (const requirements::StudyRequirement& r : study.requirements)
+    if (r.name() == kKeptControl)
+      throw UsageError(r.source + ": requirements." + kKeptControl + ": the name is reserved: a study with "
+                       "requirements has " + kKeptControl + ", the loss-of-control rule written as a formula from "
+                       "mc.loss_window and mc.loss_band_deg (docs/model.md section 12); set those two, or give this "
+                       "requirement another name");
+  study.requirements.push_back(LossOfControlRequirement(study));
+  for (const UncertainInput& input : study.inputs)
+    if (input.option.rfind("sim.", 0) == 0)
+      study.warnings.push_back(input.source + ": " + kKeptControl + " counts its window from the end of the nominal "
+                               "run (sim.t_end, sim.dt as in the study); with uncertain." + input.option +
+                               " a run may end elsewhere, and rho_" + kKeptControl +
+                               " < 0 need not be lost_control = 1 on it");
+}
+
+}  // namespace
+
 Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool origin_from_study_file) {
   Study study;
   study.base = input.base;
@@ -474,6 +499,7 @@ Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool 
     study.inputs.push_back(MakeInput(s, input.uncertain.prefix(), study.base));
   }
   study.requirements = input.requirements.requirements();
+  AddKeptControl(study);
   CheckNominal(study);
   AsUsage("", [&] {
     return study.mc.sensitivity == Sensitivity::kSobol ? StudySampler(study)
@@ -485,7 +511,7 @@ Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool 
                      (sobol ? "base rows (" : "runs (") + std::to_string(ShardUnits(study)) +
                      (sobol ? " of k + 2 runs each, which a shard never splits)" : ")") + ", else a shard is empty");
   }
-  study.warnings = RangeWarnings(study);
+  for (std::string& w : RangeWarnings(study)) study.warnings.push_back(std::move(w));
   return study;
 }
 
@@ -505,7 +531,10 @@ std::string StudyIni(const Study& study) {
   os << ToIni(study.base) << "\n" << McTable().Ini(study.mc) << "\n[uncertain]\n";
   if (!study.uncertain_note.empty()) os << Commented(study.uncertain_note) << "\n";
   for (const auto& input : study.inputs) os << Commented(input.note) << input.option << " = " << input.distribution.ToString() << "\n";
-  if (!study.requirements.empty()) os << "\n" << requirements::RequirementsIni(study.requirements);
+  // kept_control is not written: the study adds it again from mc.loss_window and mc.loss_band_deg.
+  requirements::StudyRequirements own = study.requirements;
+  own.erase(std::remove_if(own.begin(), own.end(), [](const auto& r) { return r.name() == kKeptControl; }), own.end());
+  if (!own.empty()) os << "\n" << requirements::RequirementsIni(own);
   return os.str();
 }
 

@@ -331,7 +331,12 @@ ojson SobolJson(const SobolSummary& s) {
   o["ci95"] = s.ci95;
   o["ranks"] = s.ranks;
   ojson per;
-  for (const auto& [name, metrics] : s.controllers) per[name] = MetricsJson(metrics, SobolMetricJson);
+  for (size_t c = 0; c < s.controllers.size(); ++c) {
+    const auto& [name, metrics] = s.controllers[c];
+    per[name] = MetricsJson(metrics, SobolMetricJson);
+    if (c < s.rho.size())
+      for (const auto& [column, indices] : s.rho[c]) per[name][column] = SobolMetricJson(indices);
+  }
   o["controllers"] = per;
   return o;
 }
@@ -349,6 +354,12 @@ SobolSummary ReadSobol(const ojson& o) {
   for (const auto& [name, metrics] : o.at("controllers").items()) {
     s.controllers.emplace_back(name, std::array<SobolMetricSummary, kMetricCount>());
     ReadMetrics(metrics, s.controllers.back().second, ReadSobolMetric);
+    s.rho.emplace_back();
+    for (const auto& [column, indices] : metrics.items()) {
+      if (column.rfind("rho_", 0) != 0) continue;
+      s.rho.back().emplace_back(column, SobolMetricSummary());
+      ReadSobolMetric(indices, s.rho.back().back().second);
+    }
   }
   return s;
 }
@@ -406,6 +417,15 @@ const SobolMetricSummary& SobolSummary::of(const std::string& name, int metric) 
   for (const auto& [n, metrics] : controllers)
     if (n == name) return metrics[static_cast<size_t>(metric)];
   throw std::out_of_range("the Sobol summary has no controller " + name);
+}
+
+const SobolMetricSummary* SobolSummary::rho_of(const std::string& name, const std::string& column) const {
+  for (size_t c = 0; c < controllers.size() && c < rho.size(); ++c) {
+    if (controllers[c].first != name) continue;
+    for (const auto& [n, indices] : rho[c])
+      if (n == column) return &indices;
+  }
+  return nullptr;
 }
 
 const ControllerSummary& StudySummary::of(const std::string& name) const {

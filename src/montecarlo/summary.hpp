@@ -169,9 +169,16 @@ struct SobolSummary {
   std::string design, first_order, first_order_jansen, total, ci95, ranks;  ///< the estimators and the ranking rule, as text
   /// Per controller (name, indices per metric).
   std::vector<std::pair<std::string, std::array<SobolMetricSummary, kMetricCount>>> controllers;
+  /// Per controller, in the order of `controllers`: the indices of each
+  /// requirement's robustness as ("rho_NAME", indices), in the study's order
+  /// (summary.json: beside the metrics, under the runs.csv column's name);
+  /// empty without requirements.
+  std::vector<std::vector<std::pair<std::string, SobolMetricSummary>>> rho;
   /// The indices of `metric` for controller `name`.
   /// @throws std::out_of_range if the controller is not there.
   const SobolMetricSummary& of(const std::string& name, int metric) const;
+  /// The indices of column `column` ("rho_NAME") for controller `name`; null if absent.
+  const SobolMetricSummary* rho_of(const std::string& name, const std::string& column) const;
 };
 
 /// The only part that depends on the machine, the threads and the ranks.

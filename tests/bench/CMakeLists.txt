@@ -10,6 +10,7 @@ add_executable(tra_bench
   callgrind.cpp
   profile.cpp
   report.cpp
+  requirements_cost.cpp
   sensitivity.cpp
   tolerance.cpp
 )
@@ -32,6 +33,8 @@ endif()
 add_test(NAME bench_smoke
   COMMAND tra_bench --quick --report ${CMAKE_CURRENT_BINARY_DIR}/quick-report)
 set_tests_properties(bench_smoke PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
+add_test(NAME bench_requirements_cost_smoke COMMAND tra_bench --requirements --quick --quiet)
+set_tests_properties(bench_requirements_cost_smoke PROPERTIES LABELS slow TIMEOUT ${TRA_TIMEOUT_slow})
 
 # The cost of requirements (src/requirements) next to a Monte Carlo run's
 # simulation: `tra_bench_requirements` prints it (not a test; the smoke test

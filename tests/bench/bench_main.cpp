@@ -19,6 +19,7 @@
 #include "bench/measure.hpp"
 #include "bench/profile.hpp"
 #include "bench/report.hpp"
+#include "bench/requirements_cost.hpp"
 #include "bench/sensitivity.hpp"
 #include "bench/sweep.hpp"
 #include "bench/tolerance.hpp"
@@ -28,7 +29,7 @@ using namespace tra::bench;
 namespace {
 
 const char* kUsage =
-    "usage: tra_bench [--report DIR] [--tolerance] [--sensitivity] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
+    "usage: tra_bench [--report DIR] [--tolerance] [--sensitivity] [--requirements] [--quick] [--no-profile] [--min-time SEC] [--min-runs N] [--rounds N] [--quiet]\n"
     "\n"
     "Work-precision benchmark of the simulation core (src/sim) on the paper's Case 1 and Case 2, sampled and\n"
     "continuous (see reports/performance/README.md). Methods (the ids of the CSV files):\n"
@@ -44,6 +45,9 @@ const char* kUsage =
     "                 profile, and write DIR/README.md, DIR/figures/*.png|svg, DIR/data/*.csv\n"
     "  --tolerance    only the default-tolerance sweep over the accuracy suite's scenarios: its Markdown and CSV\n"
     "  --sensitivity  only the cost of runs with derivatives (sim.sensitivity, p = 1, 2, 4, 8) against plain runs,\n                 with the ratio per p against the target 1 + 0.6 p, met or not\n"
+    "  --requirements only the cost of a study's requirements in a Monte Carlo run: the samples of\n"
+    "                 studies/requirements.ini (mass.m uncertain) with and without its [requirements], the\n"
+    "                 added fraction against the target (under 10 %)\n"
     "  --quick        smoke test: t_end 0.5 s, a few settings, a few runs, no profile\n"
     "  --no-profile   skip the callgrind profile (it needs valgrind)\n"
     "  --min-time S   timed seconds per point (default 0.6)\n"
@@ -154,6 +158,7 @@ int main(int argc, char** argv) {
     bool profile = true;
     bool tolerance_only = false;
     bool sensitivity_only = false;
+    bool requirements_only = false;
     bool min_time_set = false, min_runs_set = false, rounds_set = false;
     std::string command = "tra_bench";
     for (int i = 1; i < argc; ++i) {
@@ -170,6 +175,8 @@ int main(int argc, char** argv) {
         tolerance_only = true;
       } else if (a == "--sensitivity") {
         sensitivity_only = true;
+      } else if (a == "--requirements") {
+        requirements_only = true;
       } else if (a == "--quick") {
         opt.quick = true;
       } else if (a == "--no-profile") {
@@ -205,6 +212,10 @@ int main(int argc, char** argv) {
       profile = false;
     }
 
+    if (requirements_only) {
+      std::fputs(RequirementsCostSection(MeasureRequirementsCost(opt.quick, opt.verbose)).c_str(), stdout);
+      return 0;
+    }
     if (sensitivity_only) {
       std::fputs(SensitivitySection(MeasureSensitivityCost(opt.quick, opt.verbose)).c_str(), stdout);
       return 0;

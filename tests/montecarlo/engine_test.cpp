@@ -234,10 +234,11 @@ TEST(MontecarloTest, RequirementsColumnsAndSummaryForAnyThreadsAndResume) {
   const auto column = [&](const std::string& name) {
     return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
-  ASSERT_EQ(header[header.size() - 4], "rho_small");
-  ASSERT_EQ(header[header.size() - 3], "rho_track");
-  ASSERT_EQ(header[header.size() - 2], "rho_after");
-  ASSERT_EQ(header[header.size() - 5], "mass_events");
+  ASSERT_EQ(header[header.size() - 5], "rho_small");
+  ASSERT_EQ(header[header.size() - 4], "rho_track");
+  ASSERT_EQ(header[header.size() - 3], "rho_after");
+  ASSERT_EQ(header[header.size() - 2], "rho_kept_control");  // the loss-of-control rule, added
+  ASSERT_EQ(header[header.size() - 6], "mass_events");
   const auto summary = nlohmann::json::parse(ReadText(one + "/summary.json"));
   for (const std::string controller : {"pid", "aismc"}) {
     std::uint64_t runs = 0, violated = 0;

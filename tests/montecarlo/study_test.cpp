@@ -14,6 +14,7 @@
 #include "cli/command_line.hpp"
 #include "io/study.hpp"
 #include "model/options.hpp"
+#include "montecarlo/run.hpp"
 #include "model/unset.hpp"
 #include "sim/result.hpp"
 #include "montecarlo/random.hpp"
@@ -363,8 +364,11 @@ TEST(McStudyTest, RequirementsAreInTheHashAndTheStudyIni) {
                                                      "track = always[0.2,]abs(e_deg)<0.5\n");
   const Study a = Parse({plain}), b = Parse({with});
   EXPECT_TRUE(a.requirements.empty());
-  ASSERT_EQ(b.requirements.size(), 1u);
+  ASSERT_EQ(b.requirements.size(), 2u);  // and the loss-of-control rule, last
   EXPECT_EQ(b.requirements[0].text, "always[0.2,] abs(e_deg) < 0.5");
+  EXPECT_EQ(b.requirements[1].name(), "kept_control");
+  EXPECT_EQ(b.requirements[1].text, LossOfControlRequirement(b).text);
+  EXPECT_EQ(StudyIni(b).find("kept_control"), std::string::npos);  // added again when it is read
   EXPECT_EQ(StudyIni(a).find("[requirements]"), std::string::npos);
   EXPECT_NE(StudyHash(a), StudyHash(b));
   EXPECT_NE(StudyHash(Parse({with, "--requirements.track=always[0.2,] abs(e_deg) < 0.6"})), StudyHash(b));
