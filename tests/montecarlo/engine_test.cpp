@@ -18,40 +18,6 @@ namespace {
 
 using namespace tra::montecarlo::testing;
 
-const char* kStudy =
-    "[sim]\n"
-    "t_end = 0.4\n"
-    "\n"
-    "[mc]\n"
-    "runs = 30\n"
-    "seed = 3\n"
-    "fail_if = rmse_deg > 3.6, max_abs_phi_deg > 10.05\n"
-    "\n"
-    "[uncertain]\n"
-    "mass.m = uniform(2, 4)\n"
-    "mass.l_init = normal(-0.1, 0.08)\n"
-    "mass.mu_k = truncnormal(0.06, 0.02, 0.02, 0.08)\n"
-    "sensor.noise_std_deg = lognormal(-2.2, 0.3)\n"
-    "mass.friction = choice(coulomb, paper)\n"
-    "actuator.u_max = choice(20, 30)\n";
-
-// A study where some runs lose control (a heavy mass far out, a weak
-// actuator) and some parameters are refused (J_m <= 0): both are failures.
-const char* kLossStudy =
-    "[sim]\n"
-    "t_end = 1.5\n"
-    "\n"
-    "[mc]\n"
-    "runs = 40\n"
-    "seed = 5\n"
-    "fail_if = max_abs_phi_deg > 30, rmse_deg > 8\n"
-    "\n"
-    "[uncertain]\n"
-    "mass.l_init = uniform(-0.5, 0.5)\n"
-    "mass.m = uniform(1, 8)\n"
-    "actuator.u_max = uniform(5, 40)\n"
-    "mass.J_m = normal(1.25, 0.6)\n";
-
 std::vector<std::string> StudyArgs(const TempDir& tmp, const char* text, const std::string& out,
                                    std::vector<std::string> extra = {}) {
   WriteText(tmp / "study.ini", text);
@@ -73,7 +39,7 @@ TEST(MontecarloTest, ThreadCountDoesNotChangeTheResult) {
     SCOPED_TRACE(sampling);
     const std::string s = std::string("--mc.sampling=") + sampling;
     for (int threads : {1, 2, 3}) {
-      const Outcome o = Tra(StudyArgs(tmp, kStudy, tmp / ("t" + std::to_string(threads)),
+      const Outcome o = Tra(StudyArgs(tmp, kSixInputStudy, tmp / ("t" + std::to_string(threads)),
                                       {s, "--mc.threads=" + std::to_string(threads)}));
       ASSERT_EQ(o.code, 0) << o.err;
     }
@@ -91,8 +57,8 @@ TEST(MontecarloTest, ThreadCountDoesNotChangeTheResult) {
 // within about 1e-9 of the exact solution, tests/sim/accuracy_test.cpp).
 TEST(MontecarloTest, Dopri5AndCvodeGiveTheSameStudy) {
   TempDir tmp;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kLossStudy, tmp / "adams")).code, 0);
-  ASSERT_EQ(Tra(StudyArgs(tmp, kLossStudy, tmp / "dopri5", {"--sim.method=dopri5"})).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kLossOfControlStudy, tmp / "adams")).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kLossOfControlStudy, tmp / "dopri5", {"--sim.method=dopri5"})).code, 0);
   std::vector<std::string> header;
   const auto a = CsvRows(tmp / "adams/runs.csv", &header);
   const auto d = CsvRows(tmp / "dopri5/runs.csv");
@@ -121,7 +87,7 @@ TEST(MontecarloTest, Dopri5AndCvodeGiveTheSameStudy) {
 
 TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
   TempDir tmp;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc")).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "mc")).code, 0);
   std::vector<std::string> header;
   const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
   const std::vector<std::string> expected = {
@@ -146,7 +112,7 @@ TEST(MontecarloTest, RowsHoldSeedsInputsAndEveryMetric) {
 
 TEST(MontecarloTest, ReplayEqualsItsRowAndItsStudyFileReproducesIt) {
   TempDir tmp;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.sampling=lhs"})).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "mc", {"--mc.sampling=lhs"})).code, 0);
   const Outcome r = Tra({"montecarlo", "--replay", tmp / "mc", "--run", "17", "--out", tmp / "replay"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("run 17: the replay equals its rows in"), std::string::npos) << r.out;
@@ -170,7 +136,7 @@ TEST(MontecarloTest, ReplayEqualsItsRowAndItsStudyFileReproducesIt) {
 
 TEST(MontecarloTest, ReplayDetectsARowThatDiffers) {
   TempDir tmp;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc")).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "mc")).code, 0);
   std::string csv = ReadText(tmp / "mc/runs.csv");
   const size_t line = csv.find("\n4,pid,");
   ASSERT_NE(line, std::string::npos);
@@ -190,8 +156,8 @@ TEST(MontecarloTest, ResumeAfterAnInterruptionEqualsAnUninterruptedStudy) {
     const std::string s = std::string("--mc.sampling=") + sampling;
     const std::string whole = tmp / (std::string("whole_") + sampling);
     const std::string cut = tmp / (std::string("cut_") + sampling);
-    ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, whole, {s})).code, 0);
-    const Outcome first = Tra(StudyArgs(tmp, kStudy, cut, {s, "--interrupt-after=11", "--mc.threads=2"}));
+    ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, whole, {s})).code, 0);
+    const Outcome first = Tra(StudyArgs(tmp, kSixInputStudy, cut, {s, "--interrupt-after=11", "--mc.threads=2"}));
     ASSERT_EQ(first.code, 130) << first.err;
     EXPECT_NE(first.err.find("runs 0..10 of 30 saved"), std::string::npos) << first.err;
     EXPECT_TRUE(std::filesystem::exists(cut + "/checkpoint.json"));
@@ -216,7 +182,7 @@ TEST(MontecarloTest, ResumeAfterAnInterruptionEqualsAnUninterruptedStudy) {
 // P(rho < 0) with its Wilson interval counted from the rows.
 TEST(MontecarloTest, RequirementsColumnsAndSummaryForAnyThreadsAndResume) {
   TempDir tmp;
-  const std::string study = std::string(kStudy) +
+  const std::string study = std::string(kSixInputStudy) +
                             "\n[requirements]\n"
                             "small = always[0,] abs(e_deg) < 10\n"
                             "track = always[0.3,] abs(e_deg) < 3.5\n"
@@ -274,16 +240,16 @@ TEST(MontecarloTest, RequirementsColumnsAndSummaryForAnyThreadsAndResume) {
   }
   // A study without requirements has neither the columns nor the key.
   const std::string plain = tmp / "plain";
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, plain)).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, plain)).code, 0);
   EXPECT_EQ(ReadText(plain + "/runs.csv").find("rho_"), std::string::npos);
   EXPECT_FALSE(nlohmann::json::parse(ReadText(plain + "/summary.json"))["controllers"]["pid"].contains("requirements"));
 }
 
 TEST(MontecarloTest, ResumeRefusesWhatItCannotContinue) {
   TempDir tmp;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "cut", {"--interrupt-after=5"})).code, 130);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "cut", {"--interrupt-after=5"})).code, 130);
   // Starting afresh over an interrupted study, or changing it on resume.
-  Outcome o = Tra(StudyArgs(tmp, kStudy, tmp / "cut"));
+  Outcome o = Tra(StudyArgs(tmp, kSixInputStudy, tmp / "cut"));
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("holds an interrupted study"), std::string::npos) << o.err;
   o = Tra({"montecarlo", "--resume", tmp / "cut", "--mc.runs=50"});
@@ -314,11 +280,11 @@ TEST(MontecarloTest, ResumeRefusesWhatItCannotContinue) {
 TEST(MontecarloTest, AFailedFinalWriteLeavesNoSummaryOfAMixedSet) {
   TempDir tmp;
   const std::string dir = tmp / "study";
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, dir)).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, dir)).code, 0);
   const std::string earlier_runs = ReadText(dir + "/runs.csv");
   std::filesystem::remove(dir + "/envelope.csv");
   std::filesystem::create_directories(dir + "/envelope.csv/blocker");
-  const Outcome failed = Tra(StudyArgs(tmp, kStudy, dir, {"--mc.seed=4"}));
+  const Outcome failed = Tra(StudyArgs(tmp, kSixInputStudy, dir, {"--mc.seed=4"}));
   ASSERT_EQ(failed.code, 1) << failed.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json"));
   EXPECT_EQ(ReadText(dir + "/runs.csv"), earlier_runs);
@@ -328,7 +294,7 @@ TEST(MontecarloTest, AFailedFinalWriteLeavesNoSummaryOfAMixedSet) {
   std::filesystem::remove_all(dir + "/envelope.csv");
   const Outcome resumed = Tra({"montecarlo", "--resume", dir, "--no-report", "--no-progress"});
   ASSERT_EQ(resumed.code, 0) << resumed.err;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "whole", {"--mc.seed=4"})).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "whole", {"--mc.seed=4"})).code, 0);
   ExpectSameStudy(tmp / "whole", dir);
   EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.json"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/runs.partial.csv"));
@@ -490,7 +456,7 @@ TEST(MontecarloTest, ProgressGoesToAPipeAsLines) {
 
 TEST(MontecarloTest, FailuresAndFaultsAreCountedNeverDropped) {
   TempDir tmp;
-  const Outcome o = Tra(StudyArgs(tmp, kLossStudy, tmp / "mc"));
+  const Outcome o = Tra(StudyArgs(tmp, kLossOfControlStudy, tmp / "mc"));
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(o.err.find("warning"), std::string::npos);  // J_m's normal reaches J_m <= 0
   std::vector<std::string> header;
@@ -544,7 +510,7 @@ TEST(MontecarloTest, FailuresAndFaultsAreCountedNeverDropped) {
 // The summary's statistics recomputed from runs.csv by brute force.
 TEST(MontecarloTest, StatisticsAgreeWithRunsCsv) {
   TempDir tmp;
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.runs=60"})).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "mc", {"--mc.runs=60"})).code, 0);
   std::vector<std::string> header;
   const auto rows = CsvRows(tmp / "mc/runs.csv", &header);
   const auto summary = nlohmann::json::parse(ReadText(tmp / "mc/summary.json"));
@@ -649,7 +615,7 @@ TEST(MontecarloTest, ReportNamesACommandThatRegeneratesTheStudy) {
     args.push_back("--no-figures");
     return args;
   };
-  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kStudy, tmp / "plain", {"--mc.threads=2"}))).code, 0);
+  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kSixInputStudy, tmp / "plain", {"--mc.threads=2"}))).code, 0);
   EXPECT_NE(ReadText(tmp / "plain/report.md")
                 .find("build/src/tra montecarlo " + (tmp / "study.ini") + " --out " + (tmp / "plain")),
             std::string::npos);
@@ -657,7 +623,7 @@ TEST(MontecarloTest, ReportNamesACommandThatRegeneratesTheStudy) {
   EXPECT_NE(ReadText(tmp / "plain/report.md").find("(`sim.method=dopri5`; it agrees with CVODE"), std::string::npos);
   EXPECT_NE(ReadText(tmp / "plain/report.md").find("Cross-check (`mc.crosscheck`)"), std::string::npos);
 
-  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kStudy, tmp / "changed", {"--mc.runs=12", "--sim.method=adams"}))).code,
+  ASSERT_EQ(Tra(without_report(StudyArgs(tmp, kSixInputStudy, tmp / "changed", {"--mc.runs=12", "--sim.method=adams"}))).code,
             0);
   const std::string md = ReadText(tmp / "changed/report.md");
   const std::string named = "build/src/tra montecarlo " + (tmp / "changed/study.ini") + " --out " + (tmp / "changed");
@@ -673,7 +639,7 @@ TEST(MontecarloTest, ReportIsSelfContained) {
   TempDir tmp;
   // The nominal mass (5 kg) lies outside its range uniform(2, 4); mu_k's
   // nominal 0.08 is on its range's bound (inside).
-  std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "mc", {"--mc.worst=2", "--mass.m=5"});
+  std::vector<std::string> args = StudyArgs(tmp, kSixInputStudy, tmp / "mc", {"--mc.worst=2", "--mass.m=5"});
   args.erase(std::find(args.begin(), args.end(), "--no-report"));
   const Outcome o = Tra(args);
   ASSERT_EQ(o.code, 0) << o.err;
@@ -805,7 +771,7 @@ TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
   for (const char* bound : {"5", "20"}) {
     SCOPED_TRACE(bound);
     const std::string out = tmp / (std::string("mc") + bound);
-    const Outcome o = Tra(StudyArgs(tmp, kLossStudy, out, {"--mc.loss_window=0.5", std::string("--mc.loss_band_deg=") + bound}));
+    const Outcome o = Tra(StudyArgs(tmp, kLossOfControlStudy, out, {"--mc.loss_window=0.5", std::string("--mc.loss_band_deg=") + bound}));
     ASSERT_EQ(o.code, 0) << o.err;
     std::vector<std::string> header;
     const auto rows = CsvRows(out + "/runs.csv", &header);
@@ -858,13 +824,13 @@ TEST(MontecarloTest, LossOfControlIsClassifiedFirstAndSummarisedApart) {
 // indices in summary.json, the same on 1 and 2 threads, and in the report.
 TEST(MontecarloTest, SobolIndicesFromTheSaltelliDesign) {
   TempDir tmp;
-  // kStudy has k = 6 inputs: N = 6 base samples, 6 x 8 = 48 runs.
+  // kSixInputStudy has k = 6 inputs: N = 6 base samples, 6 x 8 = 48 runs.
   const std::vector<std::string> sobol = {"--mc.sensitivity=sobol", "--mc.runs=48", "--mc.bootstrap=200"};
   std::vector<std::string> extra = sobol;
   extra.push_back("--mc.threads=1");
-  ASSERT_EQ(Tra(StudyArgs(tmp, kStudy, tmp / "t1", extra)).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, tmp / "t1", extra)).code, 0);
   extra.back() = "--mc.threads=2";
-  std::vector<std::string> args = StudyArgs(tmp, kStudy, tmp / "t2", extra);
+  std::vector<std::string> args = StudyArgs(tmp, kSixInputStudy, tmp / "t2", extra);
   args.erase(std::find(args.begin(), args.end(), "--no-report"));
   const Outcome o = Tra(args);
   ASSERT_EQ(o.code, 0) << o.err;
@@ -891,7 +857,7 @@ TEST(MontecarloTest, SobolIndicesFromTheSaltelliDesign) {
   EXPECT_NE(md.find("## Which input matters: Sobol indices"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(tmp / "t2/figures/sobol_rmse_deg.svg"));
   // mc.runs that do not fit the design are refused.
-  const Outcome bad = Tra(StudyArgs(tmp, kStudy, tmp / "bad", {"--mc.sensitivity=sobol", "--mc.runs=50"}));
+  const Outcome bad = Tra(StudyArgs(tmp, kSixInputStudy, tmp / "bad", {"--mc.sensitivity=sobol", "--mc.runs=50"}));
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("mc.runs = N (k + 2)"), std::string::npos) << bad.err;
 }

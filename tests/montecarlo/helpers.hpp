@@ -104,4 +104,39 @@ inline size_t Column(const std::vector<std::string>& header, const std::string& 
   return 0;
 }
 
+/// Six inputs of every kind (continuous and choices), short runs.
+inline const char* kSixInputStudy =
+    "[sim]\n"
+    "t_end = 0.4\n"
+    "\n"
+    "[mc]\n"
+    "runs = 30\n"
+    "seed = 3\n"
+    "fail_if = rmse_deg > 3.6, max_abs_phi_deg > 10.05\n"
+    "\n"
+    "[uncertain]\n"
+    "mass.m = uniform(2, 4)\n"
+    "mass.l_init = normal(-0.1, 0.08)\n"
+    "mass.mu_k = truncnormal(0.06, 0.02, 0.02, 0.08)\n"
+    "sensor.noise_std_deg = lognormal(-2.2, 0.3)\n"
+    "mass.friction = choice(coulomb, paper)\n"
+    "actuator.u_max = choice(20, 30)\n";
+
+/// A study where some runs lose control (a heavy mass far out, a weak
+/// actuator) and some parameters are refused (J_m <= 0): both are failures.
+inline const char* kLossOfControlStudy =
+    "[sim]\n"
+    "t_end = 1.5\n"
+    "\n"
+    "[mc]\n"
+    "runs = 40\n"
+    "seed = 5\n"
+    "fail_if = max_abs_phi_deg > 30, rmse_deg > 8\n"
+    "\n"
+    "[uncertain]\n"
+    "mass.l_init = uniform(-0.5, 0.5)\n"
+    "mass.m = uniform(1, 8)\n"
+    "actuator.u_max = uniform(5, 40)\n"
+    "mass.J_m = normal(1.25, 0.6)\n";
+
 }  // namespace tra::montecarlo::testing

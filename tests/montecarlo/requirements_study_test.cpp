@@ -3,6 +3,7 @@
 // summary.json, and the Sobol indices of the robustness columns.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -18,54 +19,26 @@ namespace {
 
 using namespace tra::montecarlo::testing;
 
-// Some runs lose control (a heavy mass far out, a weak actuator), some
-// parameters are refused (J_m <= 0).
-const char* kLossStudy =
-    "[sim]\n"
-    "t_end = 1.5\n"
-    "\n"
-    "[mc]\n"
-    "runs = 40\n"
-    "seed = 5\n"
-    "loss_window = 0.5\n"
-    "\n"
-    "[uncertain]\n"
-    "mass.l_init = uniform(-0.5, 0.5)\n"
-    "mass.m = uniform(1, 8)\n"
-    "actuator.u_max = uniform(5, 40)\n"
-    "mass.J_m = normal(1.25, 0.6)\n"
-    "\n"
-    "[requirements]\n"
-    "bounded = always[0,] abs(e_deg) < 90\n";
+// kLossOfControlStudy (losses of control and faults) with a requirement.
+const std::string kLossStudy = std::string(kLossOfControlStudy) +
+                               "\n[requirements]\n"
+                               "bounded = always[0,] abs(e_deg) < 90\n";
 
-// Six inputs, short runs.
-const char* kStudy =
-    "[sim]\n"
-    "t_end = 0.4\n"
-    "\n"
-    "[mc]\n"
-    "runs = 48\n"
-    "seed = 3\n"
-    "\n"
-    "[uncertain]\n"
-    "mass.m = uniform(2, 4)\n"
-    "mass.l_init = normal(-0.1, 0.08)\n"
-    "mass.mu_k = truncnormal(0.06, 0.02, 0.02, 0.08)\n"
-    "sensor.noise_std_deg = lognormal(-2.2, 0.3)\n"
-    "mass.friction = choice(coulomb, paper)\n"
-    "actuator.u_max = choice(20, 30)\n"
-    "\n"
-    "[requirements]\n"
-    "# never violated on these runs: the k = 0 headline\n"
-    "small = always[0,] abs(e_deg) < 50\n"
-    "track = always[0.3,] abs(e_deg) < 3.5\n"
-    "# the initial mass position alone: rho = l_init + 10\n"
-    "start = l_m > -10\n";
+// kSixInputStudy (48 runs: the Saltelli design of N = 6) with requirements.
+const std::string kStudy = std::string(kSixInputStudy) +
+                           "\n[requirements]\n"
+                           "# never violated on these runs: the k = 0 headline\n"
+                           "small = always[0,] abs(e_deg) < 50\n"
+                           "track = always[0.3,] abs(e_deg) < 3.5\n"
+                           "# the initial mass position alone: rho = l_init + 10\n"
+                           "start = l_m > -10\n";
 
-std::vector<std::string> StudyArgs(const TempDir& tmp, const char* text, const std::string& out,
+// The window of the loss-of-control rule [1.0, 1.5] s and mc.runs = 48 for the Saltelli design.
+std::vector<std::string> StudyArgs(const TempDir& tmp, const std::string& text, const std::string& out,
                                    std::vector<std::string> extra = {}) {
   WriteText(tmp / "study.ini", text);
-  std::vector<std::string> args = {"montecarlo", tmp / "study.ini", "--out", out, "--no-progress"};
+  std::vector<std::string> args = {"montecarlo", tmp / "study.ini", "--out", out, "--no-progress",
+                                   "--mc.loss_window=0.5", "--mc.runs=48"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -122,11 +95,13 @@ TEST(RequirementsStudy, KeptControlIsViolatedExactlyWhenLostControlIsOne) {
 // line and the two keys; nothing is written.
 TEST(RequirementsStudy, AStudyThatDefinesKeptControlIsRefused) {
   TempDir tmp;
-  const std::string text = std::string(kLossStudy) + "kept_control = always[0,] abs(e_deg) < 5\n";
+  const std::string text = kLossStudy + "kept_control = always[0,] abs(e_deg) < 5\n";
+  const std::string line = std::to_string(std::count(kLossStudy.begin(), kLossStudy.end(), '\n') + 1);
   const std::string out = tmp / "out";
-  const tra::testing::CliOutcome o = Tra(StudyArgs(tmp, text.c_str(), out, {"--no-report"}));
+  const tra::testing::CliOutcome o = Tra(StudyArgs(tmp, text, out, {"--no-report"}));
   EXPECT_EQ(o.code, 2);
-  EXPECT_NE(o.err.find("study.ini:17: requirements.kept_control: the name is reserved"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("study.ini:" + line + ": requirements.kept_control: the name is reserved"), std::string::npos)
+      << o.err;
   EXPECT_NE(o.err.find("mc.loss_window and mc.loss_band_deg"), std::string::npos) << o.err;
   EXPECT_FALSE(std::filesystem::exists(out));
   // The same from the command line.
@@ -229,9 +204,7 @@ TEST(RequirementsStudy, TheReportsRequirementsSectionShowsSummaryJson) {
             std::string::npos);
   // A study without requirements has no such section.
   const std::string plain = tmp / "plain";
-  std::string text = kStudy;
-  text.erase(text.find("\n[requirements]"));
-  ASSERT_EQ(Tra(StudyArgs(tmp, text.c_str(), plain)).code, 0);
+  ASSERT_EQ(Tra(StudyArgs(tmp, kSixInputStudy, plain)).code, 0);
   EXPECT_EQ(ReadText(plain + "/report.md").find("## Requirements\n"), std::string::npos);
 }
 
