@@ -157,6 +157,7 @@ add_library(tra_montecarlo
   montecarlo/sobol.cpp
   montecarlo/stats.cpp
   montecarlo/study.cpp
+  montecarlo/subset.cpp
   montecarlo/summary.cpp
 )
 target_link_libraries(tra_montecarlo PUBLIC tra_core tra_plot tra_parallel)

@@ -66,6 +66,9 @@ set(TRA_SLOW_TESTS
   montecarlo/shard_test.cpp
     ShardTest.FourShardsOfACase1StudyMergeIntoTheSingleRun
     ShardTest.ASobolStudySplitsByWholeBaseRows
+  montecarlo/subset_test.cpp
+    SubsetStudy.TheMeanOverSeedsOfOneInAMillionIsUnbiased
+    SubsetStudy.AgreesWithCrudeMonteCarloNearOneInAThousand
   optimize/checkpoint_test.cpp
     CheckpointTest.ResumedRunEqualsTheUninterruptedOne
     CheckpointTest.AFailedFinalWriteKeepsTheCheckpointAndWritesNoResult

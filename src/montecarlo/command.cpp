@@ -12,6 +12,7 @@
 #include "base/parallel.hpp"
 #include "montecarlo/merge.hpp"
 #include "montecarlo/report.hpp"
+#include "montecarlo/subset.hpp"
 #include "plot/gnuplot.hpp"
 
 namespace tra::montecarlo {
@@ -23,6 +24,16 @@ const char* kCrosscheckFailedText =
     "tra montecarlo: the cross-check with CVODE differs beyond the accuracy contract (summary.json: crosscheck)\n";
 
 CommandResult StudyOrResume(const Study& given, const CommandRequest& request, parallel::Comm& comm) {
+  if (given.mc.estimator == Estimator::kSubset) {
+    if (request.mode == Mode::kResume)
+      throw UsageError("--resume and mc.estimator=subset exclude each other: a subset simulation keeps no "
+                       "checkpoint; run the study again");
+    CommandResult result;
+    if (!comm.root()) return result;  // one process: the levels are evaluated on its threads
+    EnsureWritableDir(request.dir);
+    result.out = RunSubsetCommand(given, request.dir, ResolveThreads(given.mc.threads), request.report);
+    return result;
+  }
   Study study = given;
   EngineOptions options;
   options.resume = request.mode == Mode::kResume;
@@ -102,6 +113,11 @@ std::string FolderStudyFile(const CommandRequest& request, const std::string& st
 
 CommandResult RunCommand(const Study& study, const CommandRequest& request, parallel::Comm& comm) {
   if (request.mode == Mode::kStudy || request.mode == Mode::kResume) return StudyOrResume(study, request, comm);
+  if (study.mc.estimator == Estimator::kSubset) {
+    const std::string flag = request.mode == Mode::kReplay ? "--replay" : request.mode == Mode::kMerge ? "--merge" : "--report";
+    throw UsageError(flag + " and mc.estimator=subset exclude each other: a subset simulation writes its runs.csv, "
+                     "summary.json and report.md when it runs");
+  }
   CommandResult result;
   if (!comm.root()) return result;
   if (request.mode == Mode::kReplay) {

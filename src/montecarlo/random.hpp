@@ -15,6 +15,7 @@
 //   lhs: stratum of run i  = Permutation_j(i) on [0, runs), keyed by Derive(Derive(mc.seed, kTagLhs), j)
 //        position in it    = Unit(Derive(Derive(Derive(mc.seed, kTagLhsJitter), i), j))
 //   sobol: digital shift   = Derive(Derive(mc.seed, kTagSobol), j)   (XORed into all 64 bits)
+//   subset simulation of controller c: NormalStream(Derive(Derive(mc.seed, kTagSubset), c))
 //
 // Unit(w) = (floor(w / 2^12) + 1/2) / 2^52 lies in [2^-53, 1 - 2^-53]: never
 // 0 or 1, so an inverse CDF is always finite. (With 53 bits the largest
@@ -30,6 +31,7 @@ constexpr std::uint64_t kTagSample = 0x73616d706c650002ULL;     // "sample"
 constexpr std::uint64_t kTagLhs = 0x6c68730000000003ULL;        // "lhs"
 constexpr std::uint64_t kTagLhsJitter = 0x6c68736a00000004ULL;  // "lhsj"
 constexpr std::uint64_t kTagSobol = 0x736f626f6c000005ULL;      // "sobol"
+constexpr std::uint64_t kTagSubset = 0x7375627365740006ULL;     // "subset"
 
 /// splitmix64's output function applied to x + golden gamma: a bijection of
 /// 64-bit words whose outputs pass BigCrush for consecutive inputs.

@@ -11,6 +11,7 @@
 #include "montecarlo/random.hpp"
 #include "montecarlo/run.hpp"
 #include "montecarlo/sampler.hpp"
+#include "montecarlo/subset.hpp"
 #include "model/params_of.hpp"
 
 namespace tra::montecarlo {
@@ -145,6 +146,13 @@ config::Option<M> LineOption(std::string name, std::string help, std::string M::
   return o;
 }
 
+// An option of subset simulation: in study.ini only when mc.estimator = subset,
+// so that a crude study's study.ini is as it was before the estimator existed.
+config::Option<M> SubsetOnly(config::Option<M> o) {
+  o.in_ini = [](const M& m) { return m.estimator == Estimator::kSubset; };
+  return o;
+}
+
 config::OptionTable<M> MakeMcTable() {
   using config::Bounds;
   using config::Field;
@@ -204,6 +212,26 @@ config::OptionTable<M> MakeMcTable() {
       checkpoint_runs,
       checkpoint_s,
       ShardOption(),
+      SubsetOnly(config::Choice<M, Estimator>(
+          "mc.estimator",
+          "crude: mc.runs samples and every statistic; subset: subset simulation (Au and Beck) of "
+          "P(rho < 0) of the requirement mc.subset.requirement, per controller, for rare violations",
+          Field(&M::estimator), {{"crude", Estimator::kCrude}, {"subset", Estimator::kSubset}})),
+      SubsetOnly(config::Text<M>("mc.subset.requirement", "-",
+                                 "mc.estimator=subset: the requirement (NAME of [requirements]) whose P(rho < 0) "
+                                 "is estimated",
+                                 Field(&M::subset_requirement))),
+      SubsetOnly(config::Real<M>("mc.subset.level_probability", "-",
+                                 "mc.estimator=subset: p0, the conditional probability of each level, in (0, 0.5]",
+                                 Field(&M::subset_level_probability), Bounds::Positive())),
+      SubsetOnly(Integer<M, std::uint64_t>(
+          "mc.subset.samples_per_level", "-",
+          "mc.estimator=subset: N, the runs of each level (N p0 chains of 1/p0 runs: N p0 must divide N)",
+          Field(&M::subset_samples_per_level), Bounds::Closed(2, 1e9))),
+      SubsetOnly(Integer<M, int>("mc.subset.max_levels", "-",
+                                 "mc.estimator=subset: levels at most, level 0 included; the smallest "
+                                 "probability reached is about p0^(max_levels - 1) / N",
+                                 Field(&M::subset_max_levels), Bounds::Closed(1, 1000))),
       LineOption("mc.origin",
                  "the study file the study came from, kept by DIR/study.ini (default: the study file given)",
                  &M::origin, false),
@@ -349,6 +377,43 @@ void CheckNominal(const Study& study) {
                        " is defined for a constant reference only (reference.type is cosine)");
 }
 
+// mc.estimator = subset: its requirement named, its settings valid, and none
+// of the crude study's designs it does not follow.
+void CheckEstimator(const Study& study) {
+  const McOptions& mc = study.mc;
+  if (mc.estimator != Estimator::kSubset) return;  // a crude study leaves mc.subset.* aside
+  std::string names;
+  for (const auto& r : study.requirements) names += (names.empty() ? "" : ", ") + r.name();
+  if (names.empty()) names = "none";
+  if (mc.subset_requirement.empty())
+    throw UsageError("mc.estimator=subset needs mc.subset.requirement = NAME, a requirement of the study's "
+                     "[requirements] (has: " + names + ")");
+  const bool known = std::any_of(study.requirements.begin(), study.requirements.end(),
+                                 [&](const auto& r) { return r.name() == mc.subset_requirement; });
+  if (!known)
+    throw UsageError("mc.subset.requirement = " + mc.subset_requirement +
+                     ": no such requirement in the study's [requirements] (has: " + names + ")");
+  if (mc.sensitivity == Sensitivity::kSobol)
+    throw UsageError("mc.estimator=subset and mc.sensitivity=sobol exclude each other: subset simulation "
+                     "draws its own conditional samples, not the Saltelli design");
+  if (mc.shards)
+    throw UsageError("mc.estimator=subset and mc.shard exclude each other: the levels of a subset simulation "
+                     "depend on each other and are not split into shards");
+  if (mc.sampling != Sampling::kRandom)
+    throw UsageError(std::string("mc.estimator=subset and mc.sampling=") + SamplingName(mc.sampling) +
+                     " exclude each other: subset simulation draws independent normal points (mc.sampling=random)");
+  if (study.inputs.empty())
+    throw UsageError("mc.estimator=subset needs at least one [uncertain] input");
+  try {
+    SubsetOptions(mc).Validate();
+  } catch (const std::invalid_argument& e) {
+    std::string text = e.what();
+    const std::string prefix = "subset simulation: ";
+    if (text.rfind(prefix, 0) == 0) text = "mc.subset." + text.substr(prefix.size());
+    throw UsageError(text);
+  }
+}
+
 // The values of one input that RangeWarnings tries: every value of a choice;
 // the extremes (quantiles 1e-9 and 1 - 1e-9) of a continuous distribution.
 std::vector<std::string> ProbeValues(const Distribution& d) {
@@ -475,6 +540,7 @@ Study MakeStudy(const config::Settings& settings, const StudyInput& input, bool 
   }
   study.requirements = input.requirements.requirements();
   CheckNominal(study);
+  CheckEstimator(study);
   AsUsage("", [&] {
     return study.mc.sensitivity == Sensitivity::kSobol ? StudySampler(study)
                                                          : Sampler(study.mc.sampling, study.mc.seed, 1, study.inputs.size());

@@ -60,6 +60,12 @@ enum class Sensitivity {
   kSobol,     ///< also Sobol indices: the runs follow the Saltelli design (sobol.hpp), mc.runs = N (k + 2)
 };
 
+/// mc.estimator: how the study estimates a probability.
+enum class Estimator {
+  kCrude,   ///< mc.runs independent (or lhs, sobol) samples, every statistic of summary.json
+  kSubset,  ///< subset simulation (subset.hpp) of one requirement's P(rho < 0), per controller
+};
+
 /// The [mc] settings. Defaults written here, rules in McTable(); Validate() checks them.
 struct McOptions {
   std::uint64_t runs = 1000;                      ///< mc.runs: samples (each run with every controller)
@@ -90,6 +96,12 @@ struct McOptions {
   /// ranges of the runs (ShardRange) into a shard folder; 0/0: every run.
   /// Not part of the result, so not in study.ini.
   std::uint64_t shard = 0, shards = 0;
+  Estimator estimator = Estimator::kCrude;  ///< mc.estimator: crude|subset
+  /// mc.subset.*, of estimator = subset (SubsetSimulationOptions in requirements/subset_simulation.hpp):
+  std::string subset_requirement;                ///< mc.subset.requirement: NAME of [requirements]
+  double subset_level_probability = 0.1;         ///< mc.subset.level_probability: p0
+  std::uint64_t subset_samples_per_level = 1000;  ///< mc.subset.samples_per_level: N
+  int subset_max_levels = 12;                    ///< mc.subset.max_levels: levels at most, level 0 included
   std::string title = "Robustness Monte Carlo";   ///< mc.title: the report's title
   /// mc.origin: the study file the study was started from (kept in DIR/study.ini,
   /// so that a resumed or replayed study names the same origin). Metadata only.
