@@ -29,6 +29,8 @@ set(TRA_SLOW_TESTS
     OptimizeCommand.Dopri5ByDefaultCrossCheckedAgainstCvode
     OptimizeCommand.MarginConstraintsHoldOnTheBestGainsAsTraLinearizeFindsThem
     OptimizeCommand.WritesItsFilesAndBestIniReproducesJBitForBit
+  cli/optimize_requirements_test.cpp
+    OptimizeRequirements.ConstrainedDesignsMeetTheirRequirementAsTraSimulateFindsIt
   cli/ranks_test.cpp                 # mpirun
   cli/simulate_command_test.cpp
     CliTest.ExecutableExitCodes

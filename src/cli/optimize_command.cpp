@@ -78,9 +78,11 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
   OptimizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
-  // A study's [requirements] are read and their formulas checked; J does not use them.
+  // A study's [requirements]: J does not use them; optimize.max_violation.NAME and min_robustness.NAME
+  // constrain the design by them.
   requirements::RequirementsGroup requirements_section;
-  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &requirements_section});
+  RequirementLimitsGroup limits(options);
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &limits, &requirements_section});
   if (inv.Has("help")) {
     out << kUsage << RunHelp() << "\n" << Visible("optimize options", flags) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
@@ -88,8 +90,9 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }
-  inv.Load({&model, &optimize, &requirements_section});
-  const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
+  inv.Load({&model, &optimize, &limits, &requirements_section});
+  const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"},
+                                   requirements_section.requirements());
   for (const auto& n : study.notes) err << "tra optimize: note: " << n << "\n";
   CheckRanks(study.setup.options, comm.size());
   if (inv.Switch("check-gradient")) {

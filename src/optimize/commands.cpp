@@ -144,6 +144,9 @@ std::string OptimizeResult::FullReport() const {
   }
   out << "  J: " << Significant(outcome.start().J, 6) << " (start) -> " << Significant(best.J, 6) << " (evaluation "
       << best.index << ", " << best.phase << ")" << (best.feasible ? "" : "  NO FEASIBLE POINT FOUND") << "\n";
+  const ValidationResult* held_out = outcome.validation ? &*outcome.validation : nullptr;
+  for (const RequirementConstraintCheck& k : RequirementConstraintChecks(c.problem, c.spec, best, held_out))
+    out << "  requirement constraint " << RequirementConstraintText(k) << "\n";
   const Chattering chat = ChatteringOf(outcome.start(), best, c.setup.options.chatter_ratio);
   if (chat.warning)
     out << "  WARNING: the optimum chatters: its mean tv_u is " << Significant(chat.tv_ratio, 3)
@@ -225,6 +228,8 @@ std::string GainEvaluation::FullReport() const {
   ScenarioTable(out, c.problem, start, evaluation);
   out << "J = " << FormatDouble(evaluation.J) << (evaluation.feasible ? "" : "  (infeasible)")
       << "  (start: " << FormatDouble(start.J) << ")\n";
+  for (const RequirementConstraintCheck& k : RequirementConstraintChecks(c.problem, c.spec, evaluation, nullptr))
+    out << "requirement constraint " << RequirementConstraintText(k) << "\n";
   if (!written.empty()) out << "wrote " << written << "\n";
   return out.str();
 }

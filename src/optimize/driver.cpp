@@ -116,6 +116,12 @@ std::string CheckAlgorithm(const std::string& option, const std::string& text, b
   return name;
 }
 
+std::string GradientAlgorithmOf(const DriverPlan& plan) {
+  for (const std::string* a : {&plan.main.algorithm, &plan.main.local_algorithm})
+    if (GradientBased(*a)) return *a;
+  return plan.polish && GradientBased(plan.polish_stage.algorithm) ? plan.polish_stage.algorithm : "";
+}
+
 DriverPlan PlanStages(const OptimizeOptions& o, bool constrained) {
   DriverPlan plan;
   const std::string main = CheckAlgorithm("optimize.algorithm", o.algorithm, constrained);

@@ -95,6 +95,9 @@ struct DriverPlan {
 ///         constraints with an algorithm that cannot take them (naming ones that can),
 ///         a global algorithm without max_evals or max_time.
 DriverPlan PlanStages(const OptimizeOptions& options, bool constrained);
+/// The gradient algorithm (LD_*, GD_*) a stage of the plan runs (the main one, its subsidiary, the polish),
+/// or "" when every stage is derivative-free.
+std::string GradientAlgorithmOf(const DriverPlan& plan);
 
 /// Checks one algorithm name for use with or without constraints.
 /// @param option the option named in messages.

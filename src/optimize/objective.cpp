@@ -55,6 +55,8 @@ void AppendOutcome(std::string& bytes, const SampleOutcome& o) {
   PutOptional(bytes, m.settling_time);
   PutOptional(bytes, m.settled ? std::optional<double>(*m.settled ? 1.0 : 0.0) : std::nullopt);
   PutU64(bytes, o.requirement_failed);
+  PutU64(bytes, o.robustness.size());
+  for (double rho : o.robustness) PutF64(bytes, rho);
 }
 
 SampleOutcome ReadOutcome(const std::string& bytes, size_t& at) {
@@ -68,6 +70,8 @@ SampleOutcome ReadOutcome(const std::string& bytes, size_t& at) {
   m.settling_time = TakeOptional(bytes, at);
   if (const auto settled = TakeOptional(bytes, at)) m.settled = *settled != 0;
   o.requirement_failed = GetU64(bytes, at) != 0;
+  o.robustness.resize(static_cast<size_t>(GetU64(bytes, at)));
+  for (double& rho : o.robustness) rho = GetF64(bytes, at);
   return o;
 }
 
@@ -86,6 +90,7 @@ std::vector<montecarlo::Study> RobustStudies(const Problem& problem) {
     st.inputs = problem.robust->inputs;
     st.mc.controllers = {problem.controller};
     st.mc.fail_if = problem.robust->fail_if;
+    st.requirements = problem.requirements;
     out.push_back(std::move(st));
   }
   return out;
@@ -136,6 +141,7 @@ class RobustRunner {
       out.message = "a metric is not finite";
     }
     out.requirement_failed = montecarlo::FailureBits(st, o) != 0;
+    out.robustness = o.robustness;
     return out;
   }
 
@@ -177,14 +183,27 @@ SampleOutcome OutcomeOf(const SimResult& r) {
 
 SampleFunction SimulationSamples(const Problem& problem, int threads) {
   if (problem.robust) return RobustSamples(problem, threads);
-  auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
+  const size_t workers = static_cast<size_t>(ResolveThreads(threads));
+  auto simulators = std::make_shared<std::vector<Simulator>>(workers);
+  // The requirements' robustness from the run's own grid rows (no extra run), one recorder per worker.
+  auto recorders = std::make_shared<std::vector<requirements::SignalRecorder>>(workers);
   const Problem* p = &problem;
-  return [p, simulators](const std::vector<double>& x, long sample, int worker) {
+  return [p, simulators, recorders](const std::vector<double>& x, long sample, int worker) {
     SampleOutcome out;
     try {
       const Params params = p->SampleParams(sample, x);
       const Scenario& scenario = p->scenarios[static_cast<size_t>(p->ScenarioOf(sample))];
-      out = OutcomeOf((*simulators)[static_cast<size_t>(worker)].Run(params, {}, scenario.noise.get()));
+      Simulator& simulator = (*simulators)[static_cast<size_t>(worker)];
+      if (p->requirements.empty()) {
+        out = OutcomeOf(simulator.Run(params, {}, scenario.noise.get()));
+      } else {
+        requirements::SignalRecorder& recorder = (*recorders)[static_cast<size_t>(worker)];
+        recorder.Reset(p->requirements);
+        const SimResult run =
+            simulator.Run(params, [&](const TrajectoryRow& row) { recorder.Add(row); }, scenario.noise.get());
+        out = OutcomeOf(run);
+        out.robustness = run.ok() ? recorder.Robustness() : std::vector<double>(p->requirements.size(), kNaN);
+      }
     } catch (const std::invalid_argument& e) {
       out.status = Status::kInvalidParameters;
       out.message = e.what();
@@ -231,7 +250,39 @@ ObjectiveSpec MakeObjectiveSpec(const OptimizeOptions& o, const Problem& problem
   if (o.max_fail_probability)
     spec.constraints.push_back({Kind::kFailProbability, -1, *o.max_fail_probability,
                                 std::max(*o.max_fail_probability, 0.01), "max_fail_probability"});
+  auto requirement = [&](Kind kind, const std::string& key, const std::string& name, double limit) {
+    for (size_t r = 0; r < problem.requirements.size(); ++r)
+      if (problem.requirements[r].name() == name) {
+        spec.constraints.push_back({kind, -1, limit, 1.0, key + "[" + name + "]", static_cast<long>(r)});
+        return;
+      }
+    throw std::invalid_argument("optimize." + key + "." + name + ": the problem does not simulate requirement " +
+                                name);
+  };
+  for (const auto& [name, p] : o.max_violation) requirement(Kind::kMaxViolation, "max_violation", name, p);
+  for (const auto& [name, r] : o.min_robustness) requirement(Kind::kMinRobustness, "min_robustness", name, r);
   return spec;
+}
+
+double RequirementConstraintValue(const ConstraintSpec& c, const std::vector<SampleOutcome>& samples) {
+  const size_t r = static_cast<size_t>(c.requirement);
+  auto rho = [r](const SampleOutcome& o) { return o.ok() && r < o.robustness.size() ? o.robustness[r] : kNaN; };
+  if (c.kind == ConstraintSpec::Kind::kMaxViolation) {
+    long violated = 0;
+    for (const auto& o : samples) violated += !(rho(o) >= 0);  // rho < 0, or NaN: the run did not complete
+    return static_cast<double>(violated) / static_cast<double>(samples.size());
+  }
+  double least = std::numeric_limits<double>::infinity();
+  for (const auto& o : samples) {
+    const double v = rho(o);
+    if (std::isnan(v)) return kNaN;
+    least = std::min(least, v);
+  }
+  return least;
+}
+
+bool RequirementConstraintHolds(const ConstraintSpec& c, double value) {
+  return c.kind == ConstraintSpec::Kind::kMaxViolation ? value <= c.limit : value >= c.limit;
 }
 
 double Evaluation::MaxViolation() const {
@@ -345,11 +396,17 @@ double Combine(const ObjectiveSpec& spec, std::vector<double> costs) {
 
 // One constraint's scaled value over the samples (the penalty if a sample it needs failed).
 double ConstraintValue(const ConstraintSpec& c, const Problem& problem, const std::vector<SampleOutcome>& samples,
-                       double penalty) {
+                       double penalty, double tol) {
   using Kind = ConstraintSpec::Kind;
   double value = -std::numeric_limits<double>::infinity();
   bool failed = false;
   const long n = static_cast<long>(samples.size());
+  if (c.kind == Kind::kMaxViolation) return (RequirementConstraintValue(c, samples) - c.limit) / c.scale;
+  if (c.kind == Kind::kMinRobustness) {
+    // + tol: the optimiser aims at least >= limit + tol, so that a point feasible within tol has least >= limit.
+    const double least = RequirementConstraintValue(c, samples);
+    return std::isnan(least) ? penalty : (c.limit - least) / c.scale + tol;
+  }
   if (c.kind == Kind::kFailProbability) {
     long count = 0;
     for (const auto& o : samples) count += !o.ok() || o.requirement_failed;
@@ -616,6 +673,10 @@ GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x,
     const std::string metric = ConstraintMetric(spec.kind);
     if (spec.kind == Kind::kFailProbability) {
       why = spec.name + ": the fraction of failed samples is a step function of the gains";
+    } else if (spec.kind == Kind::kMaxViolation) {
+      why = spec.name + ": the fraction of samples violating the requirement is a step function of the gains";
+    } else if (spec.kind == Kind::kMinRobustness) {
+      why = spec.name + ": the robustness of a requirement is not differentiated";
     } else if (spec.kind == Kind::kGainMargin || spec.kind == Kind::kPhaseMargin) {
       why = spec.name + ": a margin of the linearised loop, not of the runs";
     } else if (out.at.constraints[c] == spec_.penalty) {
@@ -686,7 +747,7 @@ Evaluation Objective::Assemble(const std::vector<double>& x, std::vector<SampleO
   std::vector<std::optional<DesignMargins>> margins(problem_.scenarios.size());
   for (const auto& c : spec_.constraints) {
     if (c.kind != ConstraintSpec::Kind::kGainMargin && c.kind != ConstraintSpec::Kind::kPhaseMargin) {
-      e.constraints.push_back(ConstraintValue(c, problem_, e.samples, spec_.penalty));
+      e.constraints.push_back(ConstraintValue(c, problem_, e.samples, spec_.penalty, spec_.constraint_tol));
       continue;
     }
     // limit - margin, scaled: a deterministic function of the gains, the same on every rank.

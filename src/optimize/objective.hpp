@@ -27,6 +27,8 @@ struct SampleOutcome {
   std::string message;  ///< empty when ok
   Metrics metrics;
   bool requirement_failed = false;  ///< optimize.fail_if holds (robust samples only)
+  /// rho of each of Problem::requirements over the run (NaN: the run did not complete); empty when it has none.
+  std::vector<double> robustness;
   bool ok() const { return status == Status::kOk; }
 };
 
@@ -52,13 +54,24 @@ SampleOutcome ReadOutcome(const std::string& bytes, size_t& at);
 /// An inequality constraint value <= 0 when met, scaled: (value - limit) / scale.
 struct ConstraintSpec {
   enum class Kind { kOvershoot, kSaturated, kAbsU, kTvU, kMeanEffort, kMeanRmse, kFailProbability, kGainMargin,
-                    kPhaseMargin, kMeanTv };
+                    kPhaseMargin, kMeanTv, kMaxViolation, kMinRobustness };
   Kind kind = Kind::kAbsU;
   long scenario = -1;    ///< the scenario it holds in (max over its seeds); -1: the mean over the whole set
   double limit = 0;
   double scale = 1;      ///< max(limit, unit): 1 % overshoot, 0.01 saturated fraction, 1 rad/s^2 of tv_u
   std::string name;      ///< "max_abs_u[case1]", "max_mean_effort", "max_mean_rmse" (the last only inside tra pareto)
+  /// kMaxViolation (fraction of samples violating it - limit) and kMinRobustness (limit - least rho over the
+  /// samples + constraint_tol, so that feasible within the tolerance means least rho >= limit; the penalty when a
+  /// run did not complete): the index in Problem::requirements.
+  long requirement = -1;
 };
+
+/// The value of a requirement constraint in its own units: kMaxViolation the fraction of samples whose run
+/// violates the requirement (rho < 0 or NaN: not ok, or the run did not complete), kMinRobustness the least rho
+/// over the samples (NaN when a run did not complete).
+double RequirementConstraintValue(const ConstraintSpec& c, const std::vector<SampleOutcome>& samples);
+/// Whether that value meets the limit (kMaxViolation: fraction <= P; kMinRobustness: least rho >= r).
+bool RequirementConstraintHolds(const ConstraintSpec& c, double value);
 
 /// How J and the constraints are formed from the samples.
 struct ObjectiveSpec {

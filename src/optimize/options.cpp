@@ -398,6 +398,39 @@ void OptimizeOptions::Validate() const {
   }
 }
 
+namespace {
+constexpr const char* kMaxViolation = "optimize.max_violation.";
+constexpr const char* kMinRobustness = "optimize.min_robustness.";
+
+bool HasPrefix(const std::string& key, const std::string& prefix) {
+  return key.size() > prefix.size() && key.compare(0, prefix.size(), prefix) == 0;
+}
+}  // namespace
+
+bool RequirementLimitsGroup::Takes(const std::string& key) const {
+  return HasPrefix(key, kMaxViolation) || HasPrefix(key, kMinRobustness);
+}
+
+void RequirementLimitsGroup::Apply(const config::Setting& setting) {
+  const std::string& key = setting.key;
+  const double v = ParseDouble(key, setting.value);
+  if (HasPrefix(key, kMaxViolation)) {
+    if (!(v >= 0 && v <= 1))
+      throw config::InvalidOption(key, key + " must be in [0, 1] (the largest fraction of samples that may violate "
+                                        "the requirement), is " + Trim(setting.value));
+    target_.max_violation[key.substr(std::string(kMaxViolation).size())] = v;
+  } else {
+    target_.min_robustness[key.substr(std::string(kMinRobustness).size())] = v;
+  }
+}
+
+std::string RequirementLimitsIni(const OptimizeOptions& options) {
+  std::string text;
+  for (const auto& [name, p] : options.max_violation) text += "max_violation." + name + " = " + FormatDouble(p) + "\n";
+  for (const auto& [name, r] : options.min_robustness) text += "min_robustness." + name + " = " + FormatDouble(r) + "\n";
+  return text;
+}
+
 void ParetoOptions::Validate() const {
   ParetoTable().Check(*this);
   if (controllers.empty())

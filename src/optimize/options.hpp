@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config/option.hpp"
+#include "config/settings.hpp"
 #include "model/params.hpp"
 #include "montecarlo/sampler.hpp"
 
@@ -85,6 +86,11 @@ struct OptimizeOptions {
   long uncertain_seed = 1;              ///< `optimize.uncertain_seed`: the sampler's and the noise seeds' base
   std::string fail_if;                  ///< `optimize.fail_if`: a sample fails when a clause holds (as mc.fail_if)
   std::optional<double> max_fail_probability;  ///< `optimize.max_fail_probability`: chance constraint on fail_if
+  /// `optimize.max_violation.NAME` P in [0, 1]: the fraction of samples whose run violates requirement NAME
+  /// (rho < 0, or the run did not complete) is at most P.
+  std::map<std::string, double> max_violation;
+  /// `optimize.min_robustness.NAME` r: every sample's rho of requirement NAME is at least r.
+  std::map<std::string, double> min_robustness;
   bool validate = true;                 ///< `optimize.validate`: evaluate start and best on a held-out set afterwards
   long crosscheck = 4;                  ///< `optimize.crosscheck`: best-gain samples re-simulated with CVODE (method not CVODE)
   long validation_samples = 0;          ///< `optimize.validation_samples` per gain set; 0 = 4 x the training samples
@@ -94,6 +100,25 @@ struct OptimizeOptions {
   /// @throws config::InvalidOption "optimize.NAME must ..., is VALUE".
   void Validate() const;
 };
+
+/// The keys optimize.max_violation.NAME and optimize.min_robustness.NAME (NAME: a requirement of the study's
+/// [requirements], checked against them by PrepareStudy), set on `target`; a later setting of a key replaces
+/// the earlier one.
+class RequirementLimitsGroup : public config::Group {
+ public:
+  explicit RequirementLimitsGroup(OptimizeOptions& target) : target_(target) {}
+  std::vector<std::string> Keys() const override { return {}; }  // open-ended: any NAME
+  bool Takes(const std::string& key) const override;
+  /// @throws std::invalid_argument naming the key: not a number, P outside [0, 1], r not finite.
+  void Apply(const config::Setting& setting) override;
+
+ private:
+  OptimizeOptions& target_;
+};
+
+/// The [optimize] lines "max_violation.NAME = P" and "min_robustness.NAME = r" of `options` (each ending in a
+/// newline, in name order), "" when none: they read back through RequirementLimitsGroup.
+std::string RequirementLimitsIni(const OptimizeOptions& options);
 
 /// What a front trades RMSE against (`pareto.trade`).
 enum class Trade {

@@ -46,6 +46,29 @@ json Change(double start, double best) {
 
 }  // namespace
 
+bool IsRequirementConstraint(const ConstraintSpec& c) {
+  return c.kind == ConstraintSpec::Kind::kMaxViolation || c.kind == ConstraintSpec::Kind::kMinRobustness;
+}
+
+std::string RequirementConstraintRule(const Problem& problem, const ConstraintSpec& c) {
+  const std::string& name = problem.requirements.at(static_cast<size_t>(c.requirement)).name();
+  return c.kind == ConstraintSpec::Kind::kMaxViolation
+             ? "the fraction of samples whose run violates " + name +
+                   " (rho < 0, or the run did not complete) is at most " + FormatDouble(c.limit)
+             : "every sample's rho of " + name + " is at least " + FormatDouble(c.limit) +
+                   " (a run that did not complete breaks it)";
+}
+
+json RequirementConstraintsJson(const ObjectiveSpec& spec, const Evaluation& e) {
+  json out = json::object();
+  for (const auto& c : spec.constraints) {
+    if (!IsRequirementConstraint(c)) continue;
+    const double v = RequirementConstraintValue(c, e.samples);
+    out[c.name] = {{"value", Num(v)}, {"limit", c.limit}, {"holds", RequirementConstraintHolds(c, v)}};
+  }
+  return out;
+}
+
 json GainsJson(const Problem& problem, const std::vector<double>& x) {
   json j = json::object();
   for (size_t i = 0; i < problem.gains.size(); ++i) j[problem.gains[i]->name] = x[i];
@@ -65,6 +88,13 @@ json SamplesJson(const Problem& problem, const Evaluation& e) {
                    {"message", o.message},
                    {"cost", Num(e.costs[static_cast<size_t>(i)])},
                    {"metrics", MetricsJson(o.metrics)}});
+    if (!problem.requirements.empty()) {
+      json rho = json::object();
+      for (size_t r = 0; r < problem.requirements.size(); ++r)
+        rho[problem.requirements[r].name()] =
+            requirements::RobustnessJson(r < o.robustness.size() ? o.robustness[r] : std::nan(""));
+      out.back()["robustness"] = rho;
+    }
   }
   return out;
 }
@@ -81,6 +111,7 @@ json EvaluationJson(const Problem& problem, const ObjectiveSpec& spec, const Eva
   json c = json::object();
   for (size_t k = 0; k < spec.constraints.size(); ++k) c[spec.constraints[k].name] = Num(e.constraints[k]);
   j["constraints"] = c;
+  if (!problem.requirements.empty()) j["requirement_constraints"] = RequirementConstraintsJson(spec, e);
   json scen = json::object();
   const auto sums = Summarize(problem, e);
   for (size_t s = 0; s < sums.size(); ++s) scen[problem.scenarios[s].name] = SummaryJson(sums[s]);
@@ -338,6 +369,38 @@ void AddWork(json& j, const OptimizationOutcome& outcome) {
 
 }  // namespace
 
+std::vector<RequirementConstraintCheck> RequirementConstraintChecks(const Problem& problem, const ObjectiveSpec& spec,
+                                                                   const Evaluation& best,
+                                                                   const ValidationResult* held_out) {
+  std::vector<RequirementConstraintCheck> out;
+  for (const auto& c : spec.constraints) {
+    if (!IsRequirementConstraint(c)) continue;
+    RequirementConstraintCheck k;
+    k.spec = &c;
+    k.rule = RequirementConstraintRule(problem, c);
+    k.training_samples = static_cast<long>(best.samples.size());
+    k.training = RequirementConstraintValue(c, best.samples);
+    k.training_holds = RequirementConstraintHolds(c, k.training);
+    if (held_out) {
+      k.held_out_samples = static_cast<long>(held_out->best.samples.size());
+      k.held_out = RequirementConstraintValue(c, held_out->best.samples);
+      k.held_out_holds = RequirementConstraintHolds(c, k.held_out);
+    }
+    out.push_back(k);
+  }
+  return out;
+}
+
+std::string RequirementConstraintText(const RequirementConstraintCheck& k) {
+  auto verdict = [](bool holds) { return holds ? "holds" : "does NOT hold"; };
+  std::string text = k.spec->name + " (" + k.rule + "): " + Significant(k.training, 6) + " on the " +
+                     std::to_string(k.training_samples) + " training samples, " + verdict(k.training_holds);
+  if (k.held_out_samples)
+    text += "; " + Significant(k.held_out, 6) + " on the " + std::to_string(k.held_out_samples) +
+            " held-out samples, " + verdict(k.held_out_holds);
+  return text;
+}
+
 json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
                 const OptimizationOutcome& outcome) {
   json j;
@@ -349,6 +412,27 @@ json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec&
   j["chattering"] = {{"tv_u_ratio", Num(chat.tv_ratio)}, {"limit", chat.limit}, {"warning", chat.warning}};
   j["validation"] = outcome.validation ? ValidationJson(problem, spec, *outcome.validation) : json(nullptr);
   j["crosscheck"] = outcome.crosscheck ? json(CrosscheckJson(*outcome.crosscheck)) : json(nullptr);
+  if (!problem.requirements.empty()) {
+    const ValidationResult* v = outcome.validation ? &*outcome.validation : nullptr;
+    json cons = json::array();
+    for (const RequirementConstraintCheck& k : RequirementConstraintChecks(problem, spec, outcome.best_evaluation(), v)) {
+      auto on = [](long samples, double value, bool holds) {
+        return json{{"samples", samples}, {"value", Num(value)}, {"holds", holds}};
+      };
+      cons.push_back({{"name", k.spec->name},
+                      {"requirement", problem.requirements[static_cast<size_t>(k.spec->requirement)].name()},
+                      {"formula", problem.requirements[static_cast<size_t>(k.spec->requirement)].text},
+                      {"limit", k.spec->limit},
+                      {"rule", k.rule},
+                      {"training", on(k.training_samples, k.training, k.training_holds)},
+                      {"held_out", k.held_out_samples ? on(k.held_out_samples, k.held_out, k.held_out_holds) : json(nullptr)}});
+    }
+    j["requirement_constraints"] = {
+        {"note", "the best gains' value of each requirement constraint; a design that breaks one on the training "
+                 "samples is reported infeasible (status), one that breaks it on the held-out samples is not "
+                 "validated"},
+        {"constraints", cons}};
+  }
   if (!outcome.best_margins.empty())
     j["margins"] = {{"method", "the loop linearised at each scenario's operating point (the end of its simulation with "
                                "these gains, nominal plant, first noise seed), as tra linearize"},
@@ -420,7 +504,9 @@ std::string SetupIni(const Setup& setup, const Problem& problem, const std::stri
   if (!o.uncertain.empty()) o.uncertain = std::filesystem::absolute(o.uncertain).lexically_normal().string();
   ControllerParams start = problem.scenarios.front().params.controller;
   for (size_t i = 0; i < problem.gains.size(); ++i) SetGain(*problem.gains[i], start, problem.start[i]);
-  return Commented(header) + ControllerIni(start) + "\n" + OptimizeTable().Ini(o);
+  std::string text = Commented(header) + ControllerIni(start) + "\n" + OptimizeTable().Ini(o) + RequirementLimitsIni(o);
+  if (!problem.requirements.empty()) text += "\n" + requirements::RequirementsIni(problem.requirements);
+  return text;
 }
 
 std::vector<std::vector<std::string>> TrajectoryPlotRows(const Params& params, const std::vector<NoiseSample>* noise,

@@ -22,6 +22,26 @@ nlohmann::json SamplesJson(const Problem& problem, const Evaluation& e);
 /// The per-scenario and set summaries and the constraints of an evaluation.
 nlohmann::json EvaluationJson(const Problem& problem, const ObjectiveSpec& spec, const Evaluation& e);
 
+/// A requirement constraint (optimize.max_violation / min_robustness) at the best gains: its value in its own
+/// units (RequirementConstraintValue) on the training samples and, after a held-out check, on those.
+struct RequirementConstraintCheck {
+  const ConstraintSpec* spec = nullptr;
+  std::string rule;  ///< "the fraction of samples whose run violates NAME (...) is at most P", ...
+  long training_samples = 0;
+  double training = 0;
+  bool training_holds = false;
+  long held_out_samples = 0;  ///< 0: no held-out check
+  double held_out = 0;
+  bool held_out_holds = false;
+};
+/// One check per requirement constraint of `spec`, in its order.
+/// @param held_out the held-out check of the same best gains, or null.
+std::vector<RequirementConstraintCheck> RequirementConstraintChecks(const Problem& problem, const ObjectiveSpec& spec,
+                                                                   const Evaluation& best,
+                                                                   const ValidationResult* held_out);
+/// "min_robustness[calm] (every sample's rho ...): 0.25 on the 8 training samples, holds; ... held-out ...".
+std::string RequirementConstraintText(const RequirementConstraintCheck& check);
+
 /// result.json: the set-up, the plan, the start and the best evaluation.
 nlohmann::json ResultJson(const Setup& setup, const Problem& problem, const ObjectiveSpec& spec, const DriverPlan& plan,
                           const OptimizationOutcome& outcome);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/study_requirements.hpp"
 #include "model/noise.hpp"
 #include "montecarlo/sampler.hpp"
 #include "montecarlo/study.hpp"
@@ -50,6 +51,9 @@ struct Problem {
   std::shared_ptr<const RobustSet> robust;
   long draws = 1;                      ///< M uncertain samples per scenario (1 when nominal)
   long draw_offset = 0;                ///< the first sampler index: 0 for training, > 0 for a held-out set
+  /// The study's requirements that optimize.max_violation / min_robustness name, in the study's order: every
+  /// sample's run gives their robustness (SampleOutcome::robustness); empty: none is computed.
+  requirements::StudyRequirements requirements;
 
   /// Samples are scenario-major, then draw, then seed.
   long PerScenario() const { return draws * seeds; }

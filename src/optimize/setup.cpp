@@ -115,11 +115,40 @@ Problem LoadProblem(const Setup& setup, std::optional<ControllerType> controller
   }
 }
 
+namespace {
+
+// The requirements the options' max_violation / min_robustness name, in the study's order.
+// @throws UsageError naming the key when NAME is not one of the study's requirements.
+requirements::StudyRequirements ConstrainedRequirements(const OptimizeOptions& o,
+                                                        const requirements::StudyRequirements& study) {
+  std::string known;
+  for (const auto& r : study) known += (known.empty() ? "" : ", ") + r.name();
+  for (const auto* limits : {&o.max_violation, &o.min_robustness})
+    for (const auto& [name, value] : *limits) {
+      bool found = false;
+      for (const auto& r : study) found = found || r.name() == name;
+      if (!found)
+        throw UsageError("optimize." + std::string(limits == &o.max_violation ? "max_violation." : "min_robustness.") +
+                         name + ": NAME must be a requirement of the study's [requirements] section (" +
+                         (known.empty() ? "it has none" : "it has: " + known) + "), is '" + name + "'");
+    }
+  requirements::StudyRequirements out;
+  for (const auto& r : study)
+    if (o.max_violation.count(r.name()) || o.min_robustness.count(r.name())) out.push_back(r);
+  return out;
+}
+
+}  // namespace
+
 Study PrepareStudy(const config::Settings& invocation, const OptimizeOptions& options, const Params& study,
-                   const std::vector<std::string>& default_scenarios) {
+                   const std::vector<std::string>& default_scenarios,
+                   const requirements::StudyRequirements& requirements) {
   Study c;
   c.setup = MakeSetup(invocation, options, study, default_scenarios);
+  c.setup.requirements = requirements;
+  const requirements::StudyRequirements constrained = ConstrainedRequirements(c.setup.options, requirements);
   c.problem = LoadProblem(c.setup, std::nullopt, std::nullopt, &c.notes);
+  c.problem.requirements = constrained;
   if (c.setup.options.max_abs_u) {
     bool binds = false;
     for (const auto& sc : c.problem.scenarios) binds = binds || *c.setup.options.max_abs_u < sc.params.actuator.u_max;
@@ -130,6 +159,13 @@ Study PrepareStudy(const config::Settings& invocation, const OptimizeOptions& op
   }
   c.spec = AsUsage("", [&] { return MakeObjectiveSpec(c.setup.options, c.problem); });
   c.plan = AsUsage("", [&] { return PlanStages(c.setup.options, !c.spec.constraints.empty()); });
+  const std::string gradient = GradientAlgorithmOf(c.plan);
+  if (!gradient.empty() && !constrained.empty())
+    throw UsageError(
+        std::string(c.setup.options.max_violation.empty() ? "optimize.min_robustness" : "optimize.max_violation") +
+        ": the gradient algorithm " + gradient + " cannot take a requirement constraint (the fraction of samples "
+        "violating a requirement is a step function of the gains, and the robustness rho is not differentiated); "
+        "use a derivative-free algorithm that takes constraints, e.g. --optimize.algorithm=LN_COBYLA");
   return c;
 }
 

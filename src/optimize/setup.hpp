@@ -23,6 +23,7 @@ struct Setup {
   std::string study_file;  ///< empty when none was given
   std::vector<std::pair<std::string, std::string>> model_overrides;  ///< applied to every scenario
   std::vector<std::string> scenario_files;  ///< as resolved (paths that open)
+  requirements::StudyRequirements requirements;  ///< the study's [requirements]
 };
 
 /// Checks the options and resolves the scenario files (relative ones from the
@@ -64,9 +65,11 @@ struct Study {
   std::vector<std::string> notes;
 };
 
-/// MakeSetup, LoadProblem, the objective and the stages.
-/// @throws UsageError naming the option and the rule.
+/// MakeSetup, LoadProblem, the objective and the stages; the requirements that optimize.max_violation.NAME
+/// and optimize.min_robustness.NAME name (each must be one of `requirements`) become the problem's.
+/// @throws UsageError naming the option and the rule (also: such a constraint with a gradient algorithm).
 Study PrepareStudy(const config::Settings& invocation, const OptimizeOptions& options, const Params& study,
-                   const std::vector<std::string>& default_scenarios);
+                   const std::vector<std::string>& default_scenarios,
+                   const requirements::StudyRequirements& requirements = {});
 
 }  // namespace tra::optimize
