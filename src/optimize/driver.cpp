@@ -101,13 +101,13 @@ std::string CheckAlgorithm(const std::string& option, const std::string& text, b
   if (GradientBased(name) && constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
                                 " takes no inequality constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
-                                "max_abs_u, max_tv_u, max_mean_effort, min_gain_margin_db, min_phase_margin_deg); the "
+                                "max_abs_u, max_tv_u, max_mean_effort, min_gain_margin_db, min_phase_margin_deg, max_violation.NAME, min_robustness.NAME); the "
                                 "gradient algorithms that take them, with the constraints' gradients: " +
                                 Join(GradientConstrainedAlgorithms()) + "; or " + ConstrainedHint());
   if (constrained && !TakesConstraints(name))
     throw std::invalid_argument(option + ": " + name +
                                 " cannot take the constraints (optimize.max_overshoot_pct, max_saturated_fraction, "
-                                "max_abs_u, max_tv_u, max_mean_effort, min_gain_margin_db, min_phase_margin_deg); " +
+                                "max_abs_u, max_tv_u, max_mean_effort, min_gain_margin_db, min_phase_margin_deg, max_violation.NAME, min_robustness.NAME); " +
                                 ConstrainedHint());
   if (constrained && (name == "AUGLAG_EQ" || name == "LN_AUGLAG_EQ") && !local_algorithm.empty() &&
       !TakesConstraints(local_algorithm))

@@ -293,7 +293,8 @@ TEST(OptimizeCommand, BadInputExitsTwoWithAMessageNamingTheOption) {
       {{"--sim.rtol=0.1"}, "case1.ini (with the command line's model options and the study's [controller]): "
                            "sim.rtol must be < 0.01, is 0.1"},
       {{"--optimize.crosscheck=-1"}, "optimize.crosscheck must be >= 0"},
-      {{"--optimize.min_phase_margin_deg=45"}, "max_mean_effort, min_gain_margin_db, min_phase_margin_deg); "},
+      {{"--optimize.min_phase_margin_deg=45"},
+       "max_mean_effort, min_gain_margin_db, min_phase_margin_deg, max_violation.NAME, min_robustness.NAME); "},
       {{"--optimize.min_phase_margin_deg=180", "--optimize.algorithm=LN_COBYLA"}, "optimize.min_phase_margin_deg must be < 180"},
   };
   for (const auto& c : cases) {

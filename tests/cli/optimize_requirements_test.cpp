@@ -214,6 +214,14 @@ TEST(OptimizeRequirements, ARobustnessNoDesignReachesIsReportedInfeasible) {
   EXPECT_LT(c["training"]["value"].get<double>(), 10.0);
 }
 
+TEST(OptimizeRequirements, HelpDescribesBothKeys) {
+  const auto r = Tra({"optimize", "--help"});
+  ASSERT_EQ(r.code, 0);
+  for (const char* key : {"optimize.max_violation.NAME = P", "optimize.min_robustness.NAME = r",
+                          "a gradient algorithm (LD_SLSQP, LD_MMA, LD_CCSAQ)"})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+}
+
 TEST(OptimizeRequirements, BadInputExitsTwoNamingTheOptionAndWritesNothing) {
   const fs::path dir = TempDir("bad");
   const fs::path study = WriteStudy(dir);
