@@ -31,6 +31,7 @@ set(TRA_SLOW_TESTS
     OptimizeCommand.WritesItsFilesAndBestIniReproducesJBitForBit
   cli/optimize_requirements_test.cpp
     OptimizeRequirements.ConstrainedDesignsMeetTheirRequirementAsTraSimulateFindsIt
+    OptimizeRequirements.ARobustDesignsConstraintsAreThoseTraMontecarloFindsForItsGains
   cli/ranks_test.cpp                 # mpirun
   cli/simulate_command_test.cpp
     CliTest.ExecutableExitCodes

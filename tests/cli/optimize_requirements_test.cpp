@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "support/cli_runner.hpp"
+#include "support/scratch_dir.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -37,26 +39,19 @@ std::string Read(const fs::path& p) {
   return s.str();
 }
 
-void Write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tra_optimize_req_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 const char* kFormula = "always[0,] e_deg < 0.8";  // the roll overshoots its reference by less than 0.8 deg
 const char* kMasses[] = {"2.4", "2.8", "3.2", "3.6"};
 
 std::string ScenarioName(int i) { return "m" + std::to_string(i); }
 
-// Four scenarios: case 1 with the moving mass 2.4, 2.8, 3.2 and 3.6 kg (the lighter, the more the PID
-// optimum overshoots), one seed each, 2 s; the PID tuned; the requirement "overshoot".
-fs::path WriteStudy(const fs::path& dir) {
+class OptimizeRequirements : public tra::testing::ScratchDirTest {
+ protected:
+  // Four scenarios: case 1 with the moving mass 2.4, 2.8, 3.2 and 3.6 kg (the lighter, the more the PID
+  // optimum overshoots), one seed each, 2 s; the PID tuned; the requirement "overshoot".
+  fs::path WriteStudy();
+};
+
+fs::path OptimizeRequirements::WriteStudy() {
   const std::string case1 = Read(fs::path(TRA_SOURCE_DIR) / "studies/case1.ini");
   const size_t at = case1.find("\nm = 3\n");
   EXPECT_NE(at, std::string::npos);
@@ -64,13 +59,11 @@ fs::path WriteStudy(const fs::path& dir) {
   for (int i = 0; i < 4; ++i) {
     std::string text = case1;
     text.replace(at, 7, std::string("\nm = ") + kMasses[i] + "\n");
-    Write(dir / (ScenarioName(i) + ".ini"), text);
+    Write(ScenarioName(i) + ".ini", text);
     scenarios += (i ? ", " : "") + ScenarioName(i) + ".ini";
   }
-  const fs::path study = dir / "study.ini";
-  Write(study, "[controller]\ntype = pid\n\n[optimize]\nscenarios = " + scenarios +
+  return Write("study.ini", "[controller]\ntype = pid\n\n[optimize]\nscenarios = " + scenarios +
                    "\nseeds = 1\nvalidate = false\ncrosscheck = 0\n\n[requirements]\novershoot = " + kFormula + "\n");
-  return study;
 }
 
 std::vector<std::string> Optimize(const fs::path& study, const fs::path& out, std::vector<std::string> extra) {
@@ -130,9 +123,9 @@ TEST(RequirementConstraintValue, CountsAFailedRunAsAViolationAndItsRhoAsUnknown)
   EXPECT_FALSE(optimize::RequirementConstraintHolds(least, -0.1));
 }
 
-TEST(OptimizeRequirements, ConstrainedDesignsMeetTheirRequirementAsTraSimulateFindsIt) {
-  const fs::path dir = TempDir("design");
-  const fs::path study = WriteStudy(dir);
+TEST_F(OptimizeRequirements, ConstrainedDesignsMeetTheirRequirementAsTraSimulateFindsIt) {
+  const fs::path dir = dir_;
+  const fs::path study = WriteStudy();
 
   // Unconstrained (BOBYQA to convergence): the optimum overshoots beyond 0.8 deg on the training samples.
   // The requirement is simulated through a constraint that every design meets (at most all samples violate).
@@ -194,9 +187,81 @@ TEST(OptimizeRequirements, ConstrainedDesignsMeetTheirRequirementAsTraSimulateFi
   EXPECT_NE(again.out.find("training samples, holds"), std::string::npos) << again.out;
 }
 
-TEST(OptimizeRequirements, ARobustnessNoDesignReachesIsReportedInfeasible) {
-  const fs::path dir = TempDir("infeasible");
-  const fs::path study = WriteStudy(dir);
+// The section `name` of a study file's text, from its header to the next one.
+std::string Section(const std::string& text, const std::string& name) {
+  const size_t at = text.find("\n[" + name + "]\n");
+  EXPECT_NE(at, std::string::npos) << name;
+  const size_t end = text.find("\n[", at + 1);
+  return text.substr(at + 1, end == std::string::npos ? std::string::npos : end - at);
+}
+
+// The column `name` of runs.csv, as numbers (NaN for an empty cell: the run did not complete).
+std::vector<double> Column(const std::string& csv, const std::string& name) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  auto cells = [](const std::string& row) {
+    std::vector<std::string> out(1);
+    for (char ch : row) {
+      if (ch == ',') out.emplace_back();
+      else out.back().push_back(ch);
+    }
+    return out;
+  };
+  const std::vector<std::string> header = cells(line);
+  const size_t k = static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  EXPECT_LT(k, header.size()) << name;
+  std::vector<double> out;
+  while (std::getline(in, line) && k < header.size()) {
+    const std::string cell = cells(line).at(k);
+    out.push_back(cell.empty() ? std::numeric_limits<double>::quiet_NaN() : std::stod(cell));
+  }
+  return out;
+}
+
+TEST_F(OptimizeRequirements, ARobustDesignsConstraintsAreThoseTraMontecarloFindsForItsGains) {
+  const fs::path dir = dir_;
+  const std::string src = TRA_SOURCE_DIR;
+  const auto r = Tra({"optimize", src + "/studies/requirements.ini", "--optimize.controller=pid",
+                      "--optimize.scenarios=" + src + "/studies/case1.ini",
+                      "--optimize.uncertain=" + src + "/studies/robustness.ini", "--optimize.uncertain_samples=8",
+                      "--optimize.seeds=1", "--optimize.max_evals=30", "--optimize.algorithm=LN_COBYLA",
+                      "--optimize.max_violation.track=0.5", "--optimize.min_robustness.bounded=0", "--sim.t_end=4",
+                      "--optimize.validate=false", "--optimize.crosscheck=0", "--no-figures", "--out",
+                      (dir / "opt").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json result = json::parse(Read(dir / "opt/result.json"));
+  // The Monte Carlo of the best gains over the same 8 uncertain samples (Sobol, seed = optimize.uncertain_seed):
+  // its run d is training sample d, noise seed included.
+  Write("mc.ini", Read(dir / "opt/best_case1.ini") + "\n[mc]\nruns = 8\nseed = 1\nsampling = sobol\n"
+                            "controllers = pid\n\n" + Section(Read(src + "/studies/robustness.ini"), "uncertain") +
+                            "\n" + Section(Read(src + "/studies/requirements.ini"), "requirements"));
+  const auto mc = Tra({"montecarlo", (dir / "mc.ini").string(), "--no-report", "--no-progress", "--out",
+                       (dir / "mc").string()});
+  ASSERT_EQ(mc.code, 0) << mc.err;
+  const std::string runs = Read(dir / "mc/runs.csv");
+  const std::vector<double> track = Column(runs, "rho_track"), bounded = Column(runs, "rho_bounded");
+  ASSERT_EQ(track.size(), 8u);
+  double violated = 0, least = HUGE_VAL;
+  for (size_t i = 0; i < 8; ++i) {
+    violated += !(track[i] >= 0);
+    least = std::min(least, bounded[i]);
+    EXPECT_EQ(result["best"]["samples"][i]["robustness"]["track"].get<double>(), track[i]) << i;
+  }
+  const json& cons = result["requirement_constraints"]["constraints"];
+  ASSERT_EQ(cons.size(), 2u);
+  EXPECT_EQ(cons[0]["name"], "max_violation[track]");
+  EXPECT_EQ(cons[0]["training"]["value"].get<double>(), violated / 8);
+  EXPECT_EQ(cons[0]["training"]["holds"].get<bool>(), violated / 8 <= 0.5);
+  EXPECT_EQ(cons[1]["name"], "min_robustness[bounded]");
+  EXPECT_EQ(cons[1]["training"]["value"].get<double>(), least);
+  EXPECT_EQ(cons[1]["training"]["holds"].get<bool>(), least >= 0);
+  EXPECT_EQ(result["status"], violated / 8 <= 0.5 && least >= 0 ? "ok" : "infeasible");
+}
+
+TEST_F(OptimizeRequirements, ARobustnessNoDesignReachesIsReportedInfeasible) {
+  const fs::path dir = dir_;
+  const fs::path study = WriteStudy();
   // rho = 0.8 - max e_deg <= 0.8 + 5 (the run starts 5 deg below its reference): 10 cannot be met.
   const auto r = Tra(Optimize(study, dir / "out",
                               {"--optimize.algorithm=LN_COBYLA", "--optimize.max_evals=15",
@@ -214,7 +279,7 @@ TEST(OptimizeRequirements, ARobustnessNoDesignReachesIsReportedInfeasible) {
   EXPECT_LT(c["training"]["value"].get<double>(), 10.0);
 }
 
-TEST(OptimizeRequirements, HelpDescribesBothKeys) {
+TEST_F(OptimizeRequirements, HelpDescribesBothKeys) {
   const auto r = Tra({"optimize", "--help"});
   ASSERT_EQ(r.code, 0);
   for (const char* key : {"optimize.max_violation.NAME = P", "optimize.min_robustness.NAME = r",
@@ -222,9 +287,9 @@ TEST(OptimizeRequirements, HelpDescribesBothKeys) {
     EXPECT_NE(r.out.find(key), std::string::npos) << key;
 }
 
-TEST(OptimizeRequirements, BadInputExitsTwoNamingTheOptionAndWritesNothing) {
-  const fs::path dir = TempDir("bad");
-  const fs::path study = WriteStudy(dir);
+TEST_F(OptimizeRequirements, BadInputExitsTwoNamingTheOptionAndWritesNothing) {
+  const fs::path dir = dir_;
+  const fs::path study = WriteStudy();
   const std::pair<std::vector<std::string>, std::string> cases[] = {
       {{"--optimize.max_violation.nosuch=0.1"},
        "optimize.max_violation.nosuch: NAME must be a requirement of the study's [requirements] section (it has: "
