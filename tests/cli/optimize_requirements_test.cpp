@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -19,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/files.hpp"
 #include "optimize/objective.hpp"
 
 #ifndef TRA_SOURCE_DIR
@@ -32,12 +32,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using tra::testing::Tra;
 
-std::string Read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Read(const fs::path& p) { return ReadFile(p.string()); }
 
 const char* kFormula = "always[0,] e_deg < 0.8";  // the roll overshoots its reference by less than 0.8 deg
 const char* kMasses[] = {"2.4", "2.8", "3.2", "3.6"};
