@@ -40,6 +40,16 @@ const char* kUsage =
     "constraints; algorithms that cannot take them are refused. A global algorithm (GN_*, G_MLSL*)\n"
     "is followed by a local polish (optimize.polish).\n"
     "\n"
+    "Requirement constraints (NAME: a requirement of the study's [requirements]; each sample's rho comes from\n"
+    "the run that gives its J terms): optimize.max_violation.NAME = P (P in [0, 1]) lets at most the fraction\n"
+    "P of the samples violate NAME (rho < 0, or the run did not complete; to NLopt: fraction - P <= 0), and\n"
+    "optimize.min_robustness.NAME = r asks rho >= r of every sample (a run that did not complete breaks it).\n"
+    "The fraction is a step function of the gains and rho is not differentiated: both need a derivative-free\n"
+    "algorithm that takes constraints (LN_COBYLA); a gradient algorithm (LD_SLSQP, LD_MMA, LD_CCSAQ) is refused.\n"
+    "result.json (requirement_constraints) and the terminal state each at the best gains on the training and\n"
+    "the held-out samples (met on the training samples need not mean met on others); a best point that\n"
+    "breaks one is reported infeasible.\n"
+    "\n"
     "Writes into DIR: result.json (best gains, J, every metric per scenario and seed, the start for\n"
     "comparison, NLopt's stop reason, wall time, evaluations per second), history.csv (every\n"
     "evaluation), best.ini (scenario 1 with the best gains: `tra simulate best.ini` reproduces its\n"
@@ -78,9 +88,11 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
   OptimizeOptions options;
   config::TableGroup<Params> model(ModelOptions(), params);
   config::TableGroup<OptimizeOptions> optimize(OptimizeTable(), options);
-  // A study's [requirements] are read and their formulas checked; J does not use them.
+  // A study's [requirements]: J does not use them; optimize.max_violation.NAME and min_robustness.NAME
+  // constrain the design by them.
   requirements::RequirementsGroup requirements_section;
-  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &requirements_section});
+  RequirementLimitsGroup limits(options);
+  Invocation inv = ParseArgs(args, flags, {&model, &optimize, &limits, &requirements_section});
   if (inv.Has("help")) {
     out << kUsage << RunHelp() << "\n" << Visible("optimize options", flags) << "\n"
         << Describe("Optimisation options (also INI keys: [optimize] key = value)", OptimizeTable()) << "\n"
@@ -88,8 +100,9 @@ int OptimizeBody(const std::vector<std::string>& args, parallel::Comm& comm, std
         << "Exit codes: 0 ok, 1 gnuplot missing or failed, or I/O error, 2 bad input, 3 the start gains fail.\n";
     return kExitOk;
   }
-  inv.Load({&model, &optimize, &requirements_section});
-  const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"});
+  inv.Load({&model, &optimize, &limits, &requirements_section});
+  const Study study = PrepareStudy(inv, options, params, {StudiesDir() + "/case1.ini", StudiesDir() + "/case2.ini"},
+                                   requirements_section.requirements());
   for (const auto& n : study.notes) err << "tra optimize: note: " << n << "\n";
   CheckRanks(study.setup.options, comm.size());
   if (inv.Switch("check-gradient")) {
