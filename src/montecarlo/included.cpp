@@ -59,6 +59,10 @@ WorstcaseSummary ReadWorstcaseSummary(const std::string& path) {
     const ojson j = ojson::parse(text);
     WorstcaseSummary w;
     if (j.contains("study_hash")) w.study_hash = j["study_hash"].get<std::string>();
+    if (j.contains("requirement")) {
+      w.requirement = j["requirement"].at("name").get<std::string>();
+      return w;
+    }
     w.metric = j.at("metric").get<std::string>();
     w.sigma_bound = ReadJsonNumber(j.at("options").at("worstcase").at("sigma_bound"));
     w.wall_s = ReadJsonNumber(j.at("wall_s"));
@@ -141,6 +145,9 @@ IncludedStudies ReadIncludedStudies(const std::string& dir, const StudySummary& 
   if (const std::string path = dir + "/worstcase/" + kSummaryJson; fs::exists(path)) {
     WorstcaseSummary w = ReadWorstcaseSummary(path);
     in.worstcase_refused = Mismatch("worstcase", w.study_hash, own.study_hash);
+    if (in.worstcase_refused.empty() && !w.requirement.empty())
+      in.worstcase_refused = "`worstcase/` is not reported: it holds a search of requirement " + w.requirement +
+                             "'s least rho (worstcase.requirement), not the worst case of a metric.";
     if (in.worstcase_refused.empty()) in.worstcase = std::move(w);
   } else if (fs::is_directory(dir + "/worstcase")) {
     in.worstcase_refused = Unfinished("worstcase", "tra worstcase");

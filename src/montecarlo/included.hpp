@@ -25,6 +25,9 @@ struct WorstcaseController {
 struct WorstcaseSummary {
   std::string study_hash;  ///< StudyHash of the study searched ("" if the summary has none)
   std::string metric;
+  /// The requirement of a requirement search (worstcase.requirement: the least
+  /// rho found, no metric's worst case), "" for a metric's search; such a summary is read no further.
+  std::string requirement;
   double sigma_bound = kNaN;
   double wall_s = kNaN;
   long budget = 0;  ///< the most evaluations per controller its options allow (0 if the summary has none)

@@ -6,12 +6,14 @@
 #include "base/format.hpp"
 #include "base/parallel.hpp"
 #include "base/stop_signal.hpp"
+#include "io/study_requirements.hpp"
 
 namespace tra::worstcase {
 
 WorstcaseRun RunWorstcase(const montecarlo::Study& study, WorstcaseOptions options, const std::string& compare,
                           Progress::Mode progress_mode, std::ostream& err, const std::string& out) {
   if (study.inputs.empty()) throw UsageError("the study has no [uncertain] input");
+  const bool falsification = FindRequirement(study, options) >= 0;
   const Box box = MakeBox(study, options.sigma_bound);
   options.search.threads = ResolveThreads(options.search.threads);
   WorstcaseRun run;
@@ -34,8 +36,9 @@ WorstcaseRun RunWorstcase(const montecarlo::Study& study, WorstcaseOptions optio
   for (ControllerType controller : study.mc.controllers) {
     const SearchProgress on_eval = [&, controller](long done, Phase phase, double largest) {
       progress.Update(static_cast<std::uint64_t>(before + done),
-                      std::string(ControllerName(controller)) + " " + PhaseName(phase) + ", largest " +
-                          Significant(largest, 4));
+                      std::string(ControllerName(controller)) + " " + PhaseName(phase) +
+                          (falsification ? ", least finite rho " + Significant(-largest, 4)
+                                         : ", largest " + Significant(largest, 4)));
     };
     run.searches.push_back(FindWorstCase(study, options, box, controller, on_eval));
     before += budget;
@@ -72,11 +75,13 @@ std::string WorstcaseRun::FullReport() const {
   for (size_t c = 0; c < searches.size(); ++c) {
     const Search& s = searches[c];
     evaluations += s.found.evidence.evaluations;
+    const auto shown = [&](double v) {
+      return s.falsification ? requirements::RobustnessText(v) : Significant(v, 4);
+    };
     text += std::string(ControllerName(s.controller)) + ": " + Headline(options, s) + " (nominal " +
-            Significant(s.nominal_value, 4);
+            (s.falsification ? "rho " : "") + shown(s.nominal_value);
     if (c < samples.size() && samples[c].present)
-      text += ", worst Monte Carlo sample " + Significant(samples[c].value, 4) + " (run " +
-              std::to_string(samples[c].run) + ")";
+      text += ", worst Monte Carlo sample " + shown(samples[c].value) + " (run " + std::to_string(samples[c].run) + ")";
     text += ")\n";
   }
   const int threads = options.search.threads;

@@ -39,6 +39,8 @@ class Run {
     e.inputs = box_.At(t);
     const Sample s = objective_(e.inputs, worker);
     e.status = s.status;
+    e.reported = s.reported;
+    e.stop = s.stop;
     if (s.usable()) {
       e.value = s.value;
     } else {
@@ -58,17 +60,37 @@ class Run {
     return e;
   }
 
-  // Evaluates the unit points in parallel; appends them to the history in their order.
+  // Evaluates the unit points in parallel; appends them to the history in
+  // their order, up to the first that stops the search (points after one
+  // known to stop it are not evaluated; those evaluated meanwhile are dropped).
   void Batch(const std::vector<std::vector<double>>& points, Phase phase) {
+    if (result.stopped()) return;
     std::vector<Evaluation> evals(points.size());
+    std::atomic<long> first_stop{std::numeric_limits<long>::max()};
     ParallelFor(static_cast<long>(points.size()), threads_, [&](long i, int worker) {
+      if (i > first_stop.load()) return;
       evals[static_cast<size_t>(i)] = Evaluate(points[static_cast<size_t>(i)], phase, -1, worker);
+      if (evals[static_cast<size_t>(i)].stop) LowerTo(first_stop, i);
     });
-    for (auto& e : evals) Append(std::move(e));
+    for (long i = 0; i < static_cast<long>(evals.size()) && i <= first_stop.load(); ++i)
+      Append(std::move(evals[static_cast<size_t>(i)]));
+  }
+
+  // Appends evaluations made in sequence (an NLopt run), up to the first that stops the search.
+  void AppendAll(std::vector<Evaluation>& evals) {
+    for (auto& e : evals)
+      if (!result.stopped()) Append(std::move(e));
+  }
+
+  static void LowerTo(std::atomic<long>& target, long value) {
+    long now = target.load();
+    while (value < now && !target.compare_exchange_weak(now, value)) {
+    }
   }
 
   void Append(Evaluation e) {
     e.index = static_cast<long>(result.history.size());
+    if (e.stop && !result.stopped()) result.stopped_at = e.index;
     if (std::isfinite(e.value)) {
       ++result.evidence.usable;
       if (!result.found() || e.value > result.value) {
@@ -94,21 +116,31 @@ class Run {
   // One NLopt run on the unit cube (maximising) from t; its evaluations in order, its stop reason.
   std::string Optimise(nlopt::algorithm algorithm, int evals, std::vector<double>& t, Phase phase, int polish,
                        int worker, std::vector<Evaluation>& out) {
+    const unsigned n = static_cast<unsigned>(t.size());
+    nlopt::opt opt(algorithm, n);
     struct Data {
       Run* run;
+      nlopt::opt* opt;
       Phase phase;
       int polish, worker;
       double floor;
       std::vector<Evaluation>* out;
-    } data{this, phase, polish, worker, Floor(), &out};
-    const unsigned n = static_cast<unsigned>(t.size());
-    nlopt::opt opt(algorithm, n);
+    } data{this, &opt, phase, polish, worker, Floor(), &out};
     opt.set_lower_bounds(std::vector<double>(n, 0.0));
     opt.set_upper_bounds(std::vector<double>(n, 1.0));
     opt.set_max_objective(
         [](unsigned k, const double* x, double* /*grad*/, void* p) {
           auto& d = *static_cast<Data*>(p);
+          // A polish numbered after one that stopped the search is dropped from the history: it ends at once.
+          if (d.phase == Phase::kPolish && d.polish > d.run->stopped_polish_.load()) {
+            d.opt->force_stop();
+            return d.floor;
+          }
           d.out->push_back(d.run->Evaluate(std::vector<double>(x, x + k), d.phase, d.polish, d.worker));
+          if (d.out->back().stop) {
+            if (d.phase == Phase::kPolish) LowerTo(d.run->stopped_polish_, d.polish);
+            d.opt->force_stop();
+          }
           const double v = d.out->back().value;
           return std::isfinite(v) ? v : d.floor;
         },
@@ -122,6 +154,8 @@ class Run {
       opt.optimize(t, f);
       const char* name = nlopt_result_to_string(static_cast<nlopt_result>(opt.last_optimize_result()));
       reason = name ? name : "?";
+    } catch (const nlopt::forced_stop&) {
+      reason = "stopped by the objective";
     } catch (const std::exception& e) {
       reason = std::string("stopped: ") + e.what();
     }
@@ -159,6 +193,7 @@ class Run {
   const SearchProgress& progress_;
   const int threads_;
   std::atomic<long> done_{0};
+  std::atomic<long> stopped_polish_{std::numeric_limits<long>::max()};  // the first polish that stopped the search
   std::mutex mutex_;
   double largest_ = std::numeric_limits<double>::quiet_NaN();
 };
@@ -300,10 +335,11 @@ Maximum Maximise(const Objective& objective, const Box& box, const SearchOptions
                           options.design_points, d),
             Phase::kDesign);
   ev.design_points = options.design_points;
-  if (!m.found()) {
+  const auto done = [&]() -> Maximum& {
     ev.evaluations = static_cast<long>(m.history.size());
     return m;
-  }
+  };
+  if (!m.found() || m.stopped()) return done();
 
   // 2. The global search.
   if (options.global_evals > 0) {
@@ -311,7 +347,8 @@ Maximum Maximise(const Objective& objective, const Box& box, const SearchOptions
     std::vector<Evaluation> evals;
     m.stop = run.Optimise(nlopt::GN_DIRECT_L, options.global_evals, t, Phase::kGlobal, -1, 0, evals);
     ev.global_evals = static_cast<long>(evals.size());
-    for (auto& e : evals) run.Append(std::move(e));
+    run.AppendAll(evals);
+    if (m.stopped()) return done();
   }
 
   // 3. Polishes from the best distinct points, one per thread.
@@ -326,12 +363,18 @@ Maximum Maximise(const Objective& objective, const Box& box, const SearchOptions
       m.polishes[k].start_index = start.index;
       m.polishes[k].start_value = start.value;
     });
-    for (auto& list : evals)
-      for (auto& e : list) run.Append(std::move(e));
+    for (size_t k = 0; k < evals.size(); ++k) {
+      if (m.stopped()) {  // the polishes after the one that stopped the search are left out
+        m.polishes.resize(k);
+        break;
+      }
+      run.AppendAll(evals[k]);
+    }
     ev.polishes = static_cast<long>(m.polishes.size());
     ev.distinct_maxima = Cluster(m.polishes, options.distinct_distance);
     for (const Polish& p : m.polishes)
       if (std::isfinite(p.end_value) && p.end_value >= m.value - 0.01 * std::fabs(m.value)) ++ev.polishes_within_1pct;
+    if (m.stopped()) return done();
   }
 
   // 4. The check, and a polish from its worst point if that beats the case found.
@@ -342,7 +385,7 @@ Maximum Maximise(const Objective& objective, const Box& box, const SearchOptions
     run.Batch(SamplerPoints(montecarlo::Sampling::kLhs, montecarlo::Derive(options.seed, kTagCheck),
                             options.check_points, d),
               Phase::kCheck);
-    check.points = options.check_points;
+    check.points = static_cast<long>(m.history.size() - first);
     long worst = -1;
     for (size_t i = first; i < m.history.size(); ++i) {
       const double v = m.history[i].value;
@@ -353,15 +396,14 @@ Maximum Maximise(const Objective& objective, const Box& box, const SearchOptions
       }
       if (v > check.found_before) ++check.worse_than_found;
     }
-    if (check.worse_than_found > 0 && options.local_evals > 0) {
+    if (check.worse_than_found > 0 && options.local_evals > 0 && !m.stopped()) {
       std::vector<Evaluation> evals;
       run.PolishFrom(box.Unit(m.history[static_cast<size_t>(worst)].inputs), -1, 0, evals);
-      for (auto& e : evals) run.Append(std::move(e));
+      run.AppendAll(evals);
     }
     check.improved = m.value > check.found_before;
   }
-  ev.evaluations = static_cast<long>(m.history.size());
-  return m;
+  return done();
 }
 
 }  // namespace tra::worstcase

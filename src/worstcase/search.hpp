@@ -14,6 +14,11 @@
 //      design; if one is worse than the case found, a polish from the worst of
 //      them (the check then improved the result).
 //
+// The objective may ask the search to stop (Sample::stop, e.g. at the first
+// violation of a requirement): the search then ends at the first such
+// evaluation in the order of the history, whatever the thread count, and
+// leaves the later phases out.
+//
 // Distances are normalised: the Euclidean distance of the points mapped onto
 // the unit cube [0, 1]^d, divided by sqrt(d) (the root mean square of the
 // per-input differences as fractions of each input's range), so that 0.1
@@ -52,6 +57,10 @@ struct Sample {
   Status status = Status::kError;
   double value = std::numeric_limits<double>::quiet_NaN();
   std::string message;  ///< why it is not usable (e.g. the rule a parameter broke)
+  /// What the caller reports for this point, kept as is (e.g. a requirement's
+  /// robustness when its negative is maximised, -inf for a run that did not complete).
+  double reported = std::numeric_limits<double>::quiet_NaN();
+  bool stop = false;    ///< the search ends at this evaluation (the first such in the history's order)
   bool usable() const;
 };
 
@@ -87,6 +96,8 @@ struct Evaluation {
   Status status = Status::kError;
   double value = std::numeric_limits<double>::quiet_NaN();  ///< NaN unless usable
   std::string message;         ///< why not usable; empty when usable
+  double reported = std::numeric_limits<double>::quiet_NaN();  ///< Sample::reported
+  bool stop = false;                                           ///< Sample::stop
 };
 
 /// One local polish.
@@ -132,7 +143,9 @@ struct Maximum {
   Evidence evidence;
   std::string stop;            ///< the global phase's stop reason
   std::string first_refusal;   ///< the message of the first unusable evaluation (for the error of a box with none usable)
+  long stopped_at = -1;        ///< the evaluation whose Sample::stop ended the search; -1 when it ran to its end
   bool found() const { return !inputs.empty(); }
+  bool stopped() const { return stopped_at >= 0; }
 };
 
 /// Called after every evaluation (from the worker threads, so it must be
@@ -149,7 +162,8 @@ long VertexCount(const SearchOptions& options, std::size_t d);
 double NormalisedDistance(const std::vector<double>& a, const std::vector<double>& b);
 
 /// Maximises `objective` over `box` in the stages above. When no evaluation of
-/// the design is usable the search stops there (found() is false).
+/// the design is usable the search stops there (found() is false); an
+/// evaluation whose Sample::stop is set ends it there (stopped()).
 /// @throws std::invalid_argument if the box is empty or has lo > hi or a bound that is not finite.
 Maximum Maximise(const Objective& objective, const Box& box, const SearchOptions& options,
                  const SearchProgress& progress = {});

@@ -8,6 +8,7 @@
 #include "base/number.hpp"
 #include "base/parallel.hpp"
 #include "base/stop_signal.hpp"
+#include "base/text.hpp"
 #include "model/options.hpp"
 #include "sim/simulator.hpp"
 
@@ -29,6 +30,25 @@ config::OptionTable<W> MakeTable() {
     if (montecarlo::FindMetric(w.metric) < 0)
       throw config::InvalidOption("worstcase.metric", "worstcase.metric must name a metric, is '" + w.metric + "'");
   };
+  config::Option<W> requirement = config::Text<W>(
+      "worstcase.requirement", "-",
+      "a requirement of the study's [requirements] whose robustness rho is minimised instead of the metric "
+      "(falsification; a run that does not complete counts as rho = -inf)",
+      Field(&W::requirement));
+  requirement.in_json = [](const W& w) { return !w.requirement.empty(); };
+  requirement.in_ini = requirement.in_json;
+  config::Option<W> stop = config::Switch<W>(
+      "worstcase.stop_at_violation",
+      "with worstcase.requirement: stop at the first evaluation with rho < 0 (in the order of the history)",
+      Field(&W::stop_at_violation));
+  stop.in_json = [](const W& w) { return !w.requirement.empty(); };
+  stop.in_ini = stop.in_json;
+  stop.check = [](const W& w) {
+    if (w.stop_at_violation && w.requirement.empty())
+      throw config::InvalidOption("worstcase.stop_at_violation",
+                                  "worstcase.stop_at_violation = true needs worstcase.requirement (a requirement "
+                                  "whose violation stops the search)");
+  };
   config::Option<W> threads = Integer<W, int>("worstcase.threads", "-",
                                               "simulations at a time; 0 = every hardware thread; results do not "
                                               "depend on it",
@@ -36,6 +56,8 @@ config::OptionTable<W> MakeTable() {
   threads.in_ini = [](const W&) { return false; };
   return config::OptionTable<W>({
       metric,
+      requirement,
+      stop,
       config::Real<W>("worstcase.sigma_bound", "-",
                       "normal and lognormal inputs are searched within mean -+ k sigma (of ln X for lognormal); "
                       "uniform and truncnormal inputs over their support",
@@ -130,17 +152,57 @@ Params ParamsAt(const montecarlo::Study& study, const std::vector<double>& input
   return montecarlo::WithController(p, controller);
 }
 
+int FindRequirement(const montecarlo::Study& study, const WorstcaseOptions& options) {
+  if (options.requirement.empty()) return -1;
+  std::vector<std::string> names;
+  for (size_t r = 0; r < study.requirements.size(); ++r) {
+    if (study.requirements[r].name() == options.requirement) return static_cast<int>(r);
+    names.push_back(study.requirements[r].name());
+  }
+  if (names.empty())
+    throw UsageError("worstcase.requirement = " + options.requirement +
+                     ": the study has no [requirements] section (NAME = FORMULA) to take it from");
+  throw UsageError("worstcase.requirement = " + options.requirement +
+                   ": no such requirement in the study's [requirements]; it has " + Join(names));
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A requirement search's rho of a run: the requirement's rho, -inf when the run did not complete.
+double RhoOf(const montecarlo::Outcome& out) { return out.ok() ? out.robustness.at(0) : -kInf; }
+
+// The least reported rho of the history (the first of equals); the search's value and inputs.
+void TakeLeastRho(Search& search) {
+  for (const Evaluation& e : search.found.history)
+    if (search.index < 0 || e.reported < search.value) {
+      search.value = e.reported;
+      search.inputs = e.inputs;
+      search.index = e.index;
+    }
+}
+
+}  // namespace
+
 Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& options, const Box& box,
                      ControllerType controller, const SearchProgress& progress) {
   Search search;
   search.controller = controller;
   const int metric = montecarlo::FindMetric(options.metric);
+  const int r = FindRequirement(study, options);
+  search.falsification = r >= 0;
+  // A requirement search evaluates that requirement alone on every run.
+  requirements::StudyRequirements searched;
+  if (r >= 0) searched.push_back(study.requirements[static_cast<size_t>(r)]);
+  const requirements::StudyRequirements* reqs = r >= 0 ? &searched : nullptr;
   std::vector<Simulator> simulators(static_cast<size_t>(ResolveThreads(options.search.threads)));
   const montecarlo::Outcome nominal =
       montecarlo::SimulateParams(montecarlo::WithController(study.base, controller), study.mc.loss_window,
-                                 simulators[0], {});
-  search.nominal_value = nominal.ok() ? nominal.metrics[static_cast<size_t>(metric)]
-                                      : std::numeric_limits<double>::quiet_NaN();
+                                 simulators[0], {}, nullptr, nullptr, nullptr, reqs);
+  search.nominal_value = r >= 0        ? RhoOf(nominal)
+                         : nominal.ok() ? nominal.metrics[static_cast<size_t>(metric)]
+                                        : std::numeric_limits<double>::quiet_NaN();
   const Objective objective = [&](const std::vector<double>& inputs, int worker) {
     Sample s;
     // Stop requested (SIGINT, SIGTERM): the remaining evaluations are answered
@@ -152,18 +214,30 @@ Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& opt
     montecarlo::Outcome out;
     try {
       out = montecarlo::SimulateParams(ParamsAt(study, inputs, controller), study.mc.loss_window,
-                                       simulators[static_cast<size_t>(worker)], {});
+                                       simulators[static_cast<size_t>(worker)], {}, nullptr, nullptr, nullptr, reqs);
     } catch (const std::invalid_argument& e) {
-      s.status = Status::kInvalidParameters;
-      s.message = e.what();
-      return s;
+      out.status = Status::kInvalidParameters;
+      out.message = e.what();
     }
     s.status = out.status;
     s.message = out.message;
-    if (out.ok()) s.value = out.metrics[static_cast<size_t>(metric)];
+    if (r >= 0) {
+      s.reported = RhoOf(out);
+      if (out.ok()) s.value = -s.reported;  // an infinite rho is no value the search can use; it is reported
+      s.stop = options.stop_at_violation && s.reported < 0;
+    } else if (out.ok()) {
+      s.value = out.metrics[static_cast<size_t>(metric)];
+    }
     return s;
   };
   search.found = Maximise(objective, box, options.search, progress);
+  if (r >= 0) {
+    TakeLeastRho(search);
+  } else {
+    search.value = search.found.value;
+    search.inputs = search.found.inputs;
+    search.index = search.found.index;
+  }
   const Evidence& e = search.found.evidence;
   if (!search.found.found() && !StopSignals::Caught())
     throw UsageError("no run over the box of the uncertain inputs completes for controller " +
@@ -178,13 +252,16 @@ std::string HistoryCsv(const montecarlo::Study& study, const WorstcaseOptions& o
                        const std::vector<Search>& searches) {
   std::string s = "eval,controller,phase,polish";
   for (const auto& input : study.inputs) s += "," + input.option;
-  s += ",status," + options.metric + "\n";
+  const int r = FindRequirement(study, options);
+  s += ",status," + (r >= 0 ? "rho_" + options.requirement : options.metric) + "\n";
   for (const Search& search : searches)
     for (const Evaluation& e : search.found.history) {
       s += std::to_string(e.index) + "," + ControllerName(search.controller) + "," + PhaseName(e.phase) + "," +
            (e.polish >= 0 ? std::to_string(e.polish) : "");
       for (double v : e.inputs) s += "," + FormatDouble(v);
-      s += "," + std::string(StatusName(e.status)) + "," + ExactCell(e.value) + "\n";
+      s += "," + std::string(StatusName(e.status)) + "," +
+           (r < 0 ? ExactCell(e.value) : std::isinf(e.reported) ? (e.reported > 0 ? "inf" : "-inf") : ExactCell(e.reported)) +
+           "\n";
     }
   return s;
 }

@@ -1,13 +1,15 @@
 // Maximise on analytic objectives whose maxima are known in closed form: a
 // spike on a vertex that DIRECT-L alone does not reach, a function with four
 // separate maxima that the polishes must count, the space-filling check
-// against a brute-force scan, a box where nothing is usable, and the
-// independence of the result from the thread count.
+// against a brute-force scan, a box where nothing is usable, the
+// independence of the result from the thread count, and a stop asked for by
+// the objective against the history of the search that does not stop.
 #include "worstcase/search.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <set>
 
@@ -208,6 +210,61 @@ TEST(Maximise, TheResultDoesNotDependOnTheThreadCount) {
   }
   EXPECT_EQ(one.value, three.value);
   EXPECT_EQ(one.evidence.distinct_maxima, three.evidence.distinct_maxima);
+}
+
+// An objective that asks to stop at the points `at`: the search must end at
+// the first evaluation of one of them in the history of the search that runs
+// to its end (the reference), with that history's prefix, whatever the threads.
+TEST(Maximise, AStopEndsTheSearchAtTheFirstStoppingEvaluationOfTheFullHistory) {
+  for (const SearchOptions& base : {Budget(4096, 64, 100, 4, 50, 64, 1), Budget(0, 0, 0, 1, 60, 256, 1)}) {
+    const Maximum full = Maximise(Analytic(HillAndNarrowPeak), UnitBox(3), base);
+    std::set<Phase> phases;
+    for (const Evaluation& e : full.history) phases.insert(e.phase);
+    // A point from the start, the middle and the end of every phase.
+    std::vector<size_t> picks;
+    for (Phase phase : phases) {
+      std::vector<size_t> in;
+      for (size_t i = 0; i < full.history.size(); ++i)
+        if (full.history[i].phase == phase) in.push_back(i);
+      picks.insert(picks.end(), {in.front(), in[in.size() / 2], in.back()});
+    }
+    for (size_t pick : picks) {
+      const std::vector<double> at = full.history[pick].inputs;
+      std::atomic<long> calls{0};
+      const Objective stopping = [&at, &calls](const std::vector<double>& x, int) {
+        ++calls;
+        Sample s;
+        s.status = Status::kOk;
+        s.value = HillAndNarrowPeak(x);
+        s.stop = x == at;
+        return s;
+      };
+      size_t first = 0;
+      while (full.history[first].inputs != at) ++first;
+      for (int threads : {1, 3}) {
+        SCOPED_TRACE(std::string(PhaseName(full.history[pick].phase)) + " evaluation " + std::to_string(pick) +
+                     ", threads " + std::to_string(threads));
+        SearchOptions o = base;
+        o.threads = threads;
+        calls = 0;
+        const Maximum m = Maximise(stopping, UnitBox(3), o);
+        // On one thread nothing is evaluated after the stop.
+        if (threads == 1) EXPECT_EQ(calls.load(), static_cast<long>(first + 1));
+        ASSERT_EQ(m.history.size(), first + 1);
+        for (size_t i = 0; i <= first; ++i) {
+          EXPECT_EQ(m.history[i].inputs, full.history[i].inputs) << i;
+          EXPECT_EQ(m.history[i].phase, full.history[i].phase) << i;
+        }
+        EXPECT_TRUE(m.stopped());
+        EXPECT_EQ(m.stopped_at, static_cast<long>(first));
+        EXPECT_EQ(m.evidence.evaluations, static_cast<long>(first + 1));
+        double best = -INFINITY;
+        for (size_t i = 0; i <= first; ++i) best = std::max(best, full.history[i].value);
+        EXPECT_EQ(m.value, best);
+      }
+    }
+    EXPECT_FALSE(full.stopped());
+  }
 }
 
 TEST(Maximise, ABoxWithNothingUsableStopsAfterTheDesign) {
