@@ -79,6 +79,8 @@ set(TRA_SLOW_TESTS
   sim/accuracy_test.cpp              # every case against the reference solver
   support/reference_solver_test.cpp
     ReferenceSolverEvents.Case2EventTimesIndependentOfStep
+  worstcase/falsification_test.cpp
+    Falsification.TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMisses
   worstcase/worstcase_test.cpp
     WorstcaseTest.TheMonteCarloReportShowsTheWorstCase
     WorstcaseTest.TheRobustnessStudyAtTheDefaults

@@ -1,14 +1,14 @@
-// `tra worstcase --worstcase.requirement=NAME` (falsification) on a study
-// whose violation lies in a small corner of the box, found by scanning the
-// box with tra montecarlo first: the AISMC from -10 deg to -5 deg with the
-// payload sliding from the start (mu_s = 0.17 < tan 10 deg); after 2 s its
-// error stays below 0.228 deg except where the sliding mass ends its slide
-// late, mu_k near 0.098 with the heaviest masses. Of 8192 Sobol points over
-// mu_k in [0.02, 0.17] x m in [2.5, 3.1], 6 violate the requirement (0.07 %
-// of the box), all with mu_k in [0.0978, 0.0988] and m >= 3.04; elsewhere rho
-// is up to 0.21. Random sampling with the search's budget misses it (the
-// seed shown); the search finds it, and tra simulate replays the case found
-// with the same rho. Also the stop at the first violation and bad input.
+// `tra worstcase --worstcase.requirement=NAME` (falsification) on
+// studies/falsification.ini, whose violation lies in a small corner of the
+// box, found by scanning the box with tra montecarlo first: the AISMC from
+// -10 deg to -5 deg with the payload sliding from the start; after 2 s its
+// error stays below 0.228 deg except where the mass ends its slide late. Of
+// 8192 Sobol points over mu_k in [0.02, 0.17] x m in [2.5, 3.1], 6 violate
+// the requirement (0.07 % of the box), all with mu_k in [0.0978, 0.0988] and
+// m >= 3.04. Random sampling with the search's budget misses it (mc.seed = 1
+// of the study); the search finds it, and tra simulate replays the case
+// found with the same rho. Also the stop at the first violation, a run that
+// does not complete, and bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,31 +41,19 @@ std::string Temp(const std::string& name) {
   return dir;
 }
 
-const char* kStudy =
-    "[sim]\n"
-    "t_end = 5\n"
-    "[sensor]\n"
-    "noise_std_deg = 0\n"
-    "[mass]\n"
-    "mu_k = 0.04\n"
-    "mu_s = 0.17\n"
-    "[mc]\n"
-    "controllers = aismc\n"
-    "sampling = random\n"
-    "seed = 1\n"
-    "[uncertain]\n"
-    "mass.mu_k = uniform(0.02, 0.17)\n"
-    "mass.m = uniform(2.5, 3.1)\n"
-    "[requirements]\n"
-    "track = always[2,] abs(e_deg) < 0.228\n"
-    "peak = always[0,] abs(e_deg) < 10\n"
-    "[worstcase]\n"
-    "requirement = track\n"
-    "design_points = 32\n"
-    "global_evals = 60\n"
-    "polishes = 3\n"
-    "local_evals = 30\n"
-    "check_points = 16\n";
+// studies/falsification.ini with a small search and a second requirement
+// that is met everywhere (|e| starts at 5 deg and stays below 10 deg).
+std::string Study() {
+  return Read(std::string(TRA_SOURCE_DIR) + "/studies/falsification.ini") +
+         "peak = always[0,] abs(e_deg) < 10\n"
+         "[worstcase]\n"
+         "requirement = track\n"
+         "design_points = 32\n"
+         "global_evals = 60\n"
+         "polishes = 3\n"
+         "local_evals = 30\n"
+         "check_points = 16\n";
+}
 
 // The search's budget: 1 centre + 4 vertices + 32 design + 60 global + 3 x 30 polishes + 16 check + 30.
 constexpr long kBudget = 233;
@@ -88,7 +76,7 @@ std::vector<std::vector<std::string>> HistoryRows(const std::string& path) {
 
 TEST(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMisses) {
   const std::string dir = Temp("corner");
-  std::ofstream(dir + "/study.ini") << kStudy;
+  std::ofstream(dir + "/study.ini") << Study();
   // worstcase.samples: as many random samples of the box (mc.sampling = random, mc.seed = 1) as the search's budget.
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--no-progress",
                       "--worstcase.samples=" + std::to_string(kBudget)});
@@ -139,7 +127,7 @@ TEST(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMisse
 
 TEST(Falsification, NoViolationFoundSaysSoAndWhatTheCheckCovered) {
   const std::string dir = Temp("met");
-  std::ofstream(dir + "/study.ini") << kStudy;
+  std::ofstream(dir + "/study.ini") << Study();
   // |e| stays below 10 deg throughout (it starts at 5 deg): no violation to find.
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--no-progress",
                       "--worstcase.requirement=peak", "--worstcase.global_evals=10", "--worstcase.polishes=1",
@@ -161,7 +149,7 @@ TEST(Falsification, NoViolationFoundSaysSoAndWhatTheCheckCovered) {
 
 TEST(Falsification, StopAtViolationStopsAtTheFirstViolationWhateverTheThreads) {
   const std::string dir = Temp("stop");
-  std::ofstream(dir + "/study.ini") << kStudy;
+  std::ofstream(dir + "/study.ini") << Study();
   for (const char* threads : {"1", "3"}) {
     const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc" + threads, "--no-progress",
                         "--worstcase.stop_at_violation=true", std::string("--worstcase.threads=") + threads});
@@ -189,7 +177,7 @@ TEST(Falsification, StopAtViolationStopsAtTheFirstViolationWhateverTheThreads) {
 // rho = -inf: the least rho found, a violation, reported as such.
 TEST(Falsification, ARunThatDoesNotCompleteCountsAsMinusInfinity) {
   const std::string dir = Temp("fail");
-  std::ofstream(dir + "/study.ini") << kStudy;
+  std::ofstream(dir + "/study.ini") << Study();
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--no-progress",
                       "--uncertain.mass.m=uniform(-0.5, 3.1)", "--worstcase.global_evals=10",
                       "--worstcase.polishes=1", "--worstcase.local_evals=5"});
@@ -208,10 +196,31 @@ TEST(Falsification, ARunThatDoesNotCompleteCountsAsMinusInfinity) {
   std::filesystem::remove_all(dir);
 }
 
+// A Monte Carlo report does not show a requirement search as the worst case of a metric.
+TEST(Falsification, TheMonteCarloReportDoesNotTakeItForAWorstCase) {
+  const std::string dir = Temp("report");
+  const std::string study = Study();
+  std::ofstream(dir + "/study.ini") << study.substr(0, study.find("[worstcase]"));
+  auto o = Tra({"montecarlo", dir + "/study.ini", "--out", dir + "/mc", "--mc.runs=8", "--no-report", "--no-progress"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/mc/worstcase", "--no-progress",
+           "--worstcase.requirement=track", "--worstcase.design_points=8", "--worstcase.global_evals=10",
+           "--worstcase.local_evals=0", "--worstcase.check_points=8"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  o = Tra({"montecarlo", "--report", dir + "/mc", "--no-figures"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string md = Read(dir + "/mc/report.md");
+  EXPECT_NE(md.find("`worstcase/` is not reported: it holds a search of requirement track's least rho"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("**Worst case found**"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Falsification, BadInputExitsWithTwoAndWritesNothing) {
   const std::string dir = Temp("bad");
-  std::ofstream(dir + "/study.ini") << kStudy;
-  const std::string study = kStudy;
+  std::ofstream(dir + "/study.ini") << Study();
+  const std::string study = Study();
   std::ofstream(dir + "/plain.ini") << study.substr(0, study.find("[requirements]"));
   auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.requirement=trak"});
   EXPECT_EQ(o.code, 2);
