@@ -257,6 +257,14 @@ std::string Report(const montecarlo::Study& study, const WorstcaseOptions& optio
 
 namespace {
 
+// "; 5 of 8 polishes agree within 1 % (ending at 2 distinct local maxima)" ("minim": minima), or "; no polish".
+std::string PolishesText(const Evidence& e, const std::string& extremum) {
+  if (e.polishes == 0) return "; no polish";
+  return "; " + std::to_string(e.polishes_within_1pct) + " of " + std::to_string(e.polishes) +
+         " polishes agree within 1 % (ending at " + std::to_string(e.distinct_maxima) + " distinct local " + extremum +
+         (e.distinct_maxima == 1 ? "um)" : "a)");
+}
+
 // Headline for a requirement search: what it showed about the requirement.
 std::string RhoHeadline(const Search& search) {
   const Evidence& e = search.found.evidence;
@@ -267,12 +275,7 @@ std::string RhoHeadline(const Search& search) {
                             (std::isinf(search.value) ? ": a run that did not complete" : "") + ")"
                       : "no violation found in " + n + " evaluations: least rho found " + rho + " (" +
                             requirements::Verdict(search.value) + ")";
-  if (e.polishes > 0)
-    s += "; " + std::to_string(e.polishes_within_1pct) + " of " + std::to_string(e.polishes) +
-         " polishes agree within 1 % (ending at " + std::to_string(e.distinct_maxima) + " distinct local minim" +
-         (e.distinct_maxima == 1 ? "um)" : "a)");
-  else
-    s += "; no polish";
+  s += PolishesText(e, "minim");
   if (e.usable < e.evaluations)
     s += "; " + std::to_string(e.evaluations - e.usable) + " of the " + n +
          " evaluations gave no finite rho (a run that did not complete counts as rho = -inf)";
@@ -302,12 +305,7 @@ std::string Headline(const WorstcaseOptions& options, const Search& search) {
   const Evidence& e = m.evidence;
   const std::string unit = UnitOf(options.metric);
   std::string s = "largest found " + Value(m.value) + unit + " in " + std::to_string(e.evaluations) + " evaluations";
-  if (e.polishes > 0)
-    s += "; " + std::to_string(e.polishes_within_1pct) + " of " + std::to_string(e.polishes) +
-         " polishes agree within 1 % (ending at " + std::to_string(e.distinct_maxima) + " distinct local maxim" +
-         (e.distinct_maxima == 1 ? "um)" : "a)");
-  else
-    s += "; no polish";
+  s += PolishesText(e, "maxim");
   if (e.usable < e.evaluations)
     s += "; " + std::to_string(e.evaluations - e.usable) + " of the " + std::to_string(e.evaluations) +
          " evaluations did not complete";

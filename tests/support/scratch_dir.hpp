@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <system_error>
 
@@ -35,6 +36,14 @@ class ScratchDirTest : public ::testing::Test {
     std::ofstream out(path, std::ios::binary);
     out << text;
     return path.string();
+  }
+
+  /// The bytes of the file at `path` ("" when it cannot be read).
+  static std::string Read(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
   }
 
   std::filesystem::path dir_;

@@ -18,64 +18,53 @@
 
 #include <nlohmann/json.hpp>
 
-#include <unistd.h>
-
 #include "support/cli_runner.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace tra::worstcase {
 namespace {
 
 using tra::testing::Tra;
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-std::string Temp(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/tra_falsify_" + name + "_" + std::to_string(::getpid());
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-// studies/falsification.ini with a small search and a second requirement
-// that is met everywhere (|e| starts at 5 deg and stays below 10 deg).
-std::string Study() {
-  return Read(std::string(TRA_SOURCE_DIR) + "/studies/falsification.ini") +
-         "peak = always[0,] abs(e_deg) < 10\n"
-         "[worstcase]\n"
-         "requirement = track\n"
-         "design_points = 32\n"
-         "global_evals = 60\n"
-         "polishes = 3\n"
-         "local_evals = 30\n"
-         "check_points = 16\n";
-}
-
 // The search's budget: 1 centre + 4 vertices + 32 design + 60 global + 3 x 30 polishes + 16 check + 30.
 constexpr long kBudget = 233;
 
-// The rows of history.csv after its header, each split at the commas.
-std::vector<std::vector<std::string>> HistoryRows(const std::string& path) {
-  std::stringstream in(Read(path));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<std::string>> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream cell(line);
-    std::string c;
-    while (std::getline(cell, c, ',')) cells.push_back(c);
-    rows.push_back(cells);
+// Each test in a fresh folder of its own (dir_), removed afterwards; Read(path) gives a file's bytes.
+class Falsification : public tra::testing::ScratchDirTest {
+ protected:
+  // studies/falsification.ini with a small search and a second requirement
+  // that is met everywhere (|e| starts at 5 deg and stays below 10 deg).
+  static std::string Study() {
+    return Read(std::string(TRA_SOURCE_DIR) + "/studies/falsification.ini") +
+           "peak = always[0,] abs(e_deg) < 10\n"
+           "[worstcase]\n"
+           "requirement = track\n"
+           "design_points = 32\n"
+           "global_evals = 60\n"
+           "polishes = 3\n"
+           "local_evals = 30\n"
+           "check_points = 16\n";
   }
-  return rows;
-}
 
-TEST(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMisses) {
-  const std::string dir = Temp("corner");
+  // The rows of history.csv after its header, each split at the commas.
+  static std::vector<std::vector<std::string>> HistoryRows(const std::string& path) {
+    std::stringstream in(Read(path));
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::stringstream cell(line);
+      std::string c;
+      while (std::getline(cell, c, ',')) cells.push_back(c);
+      rows.push_back(cells);
+    }
+    return rows;
+  }
+};
+
+TEST_F(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMisses) {
+  const std::string dir = dir_.string();
   std::ofstream(dir + "/study.ini") << Study();
   // worstcase.samples: as many random samples of the box (mc.sampling = random, mc.seed = 1) as the search's budget.
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--no-progress",
@@ -122,11 +111,10 @@ TEST(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMisse
   const auto replay = nlohmann::json::parse(Read(dir + "/replay/summary.json"));
   EXPECT_EQ(replay["requirements"]["track"]["robustness"].get<double>(), rho);
   EXPECT_NE(sim.out.find("requirement track (always[2,] abs(e_deg) < 0.228): rho = "), std::string::npos) << sim.out;
-  std::filesystem::remove_all(dir);
 }
 
-TEST(Falsification, NoViolationFoundSaysSoAndWhatTheCheckCovered) {
-  const std::string dir = Temp("met");
+TEST_F(Falsification, NoViolationFoundSaysSoAndWhatTheCheckCovered) {
+  const std::string dir = dir_.string();
   std::ofstream(dir + "/study.ini") << Study();
   // |e| stays below 10 deg throughout (it starts at 5 deg): no violation to find.
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--no-progress",
@@ -144,11 +132,10 @@ TEST(Falsification, NoViolationFoundSaysSoAndWhatTheCheckCovered) {
       << o.out;
   EXPECT_NE(o.out.find("the space-filling check covered the box with 16 Latin hypercube points"), std::string::npos)
       << o.out;
-  std::filesystem::remove_all(dir);
 }
 
-TEST(Falsification, StopAtViolationStopsAtTheFirstViolationWhateverTheThreads) {
-  const std::string dir = Temp("stop");
+TEST_F(Falsification, StopAtViolationStopsAtTheFirstViolationWhateverTheThreads) {
+  const std::string dir = dir_.string();
   std::ofstream(dir + "/study.ini") << Study();
   for (const char* threads : {"1", "3"}) {
     const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc" + threads, "--no-progress",
@@ -170,13 +157,12 @@ TEST(Falsification, StopAtViolationStopsAtTheFirstViolationWhateverTheThreads) {
   EXPECT_LT(std::stod(rows.back().back()), 0.0);
   EXPECT_EQ(std::stod(rows.back().back()), r["least_rho"].get<double>());
   EXPECT_EQ(r["least_rho_eval"].get<long>(), n - 1);
-  std::filesystem::remove_all(dir);
 }
 
 // A run that does not complete (here a negative mass, refused) counts as
 // rho = -inf: the least rho found, a violation, reported as such.
-TEST(Falsification, ARunThatDoesNotCompleteCountsAsMinusInfinity) {
-  const std::string dir = Temp("fail");
+TEST_F(Falsification, ARunThatDoesNotCompleteCountsAsMinusInfinity) {
+  const std::string dir = dir_.string();
   std::ofstream(dir + "/study.ini") << Study();
   const auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--no-progress",
                       "--uncertain.mass.m=uniform(-0.5, 3.1)", "--worstcase.global_evals=10",
@@ -193,12 +179,11 @@ TEST(Falsification, ARunThatDoesNotCompleteCountsAsMinusInfinity) {
   EXPECT_NE(o.err.find("evaluations did not complete (the first: mass.m must be >= 0"), std::string::npos) << o.err;
   // history.csv gives such a run rho -inf.
   EXPECT_NE(Read(dir + "/wc/history.csv").find(",invalid_parameters,-inf\n"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 // A Monte Carlo report does not show a requirement search as the worst case of a metric.
-TEST(Falsification, TheMonteCarloReportDoesNotTakeItForAWorstCase) {
-  const std::string dir = Temp("report");
+TEST_F(Falsification, TheMonteCarloReportDoesNotTakeItForAWorstCase) {
+  const std::string dir = dir_.string();
   const std::string study = Study();
   std::ofstream(dir + "/study.ini") << study.substr(0, study.find("[worstcase]"));
   auto o = Tra({"montecarlo", dir + "/study.ini", "--out", dir + "/mc", "--mc.runs=8", "--no-report", "--no-progress"});
@@ -214,11 +199,10 @@ TEST(Falsification, TheMonteCarloReportDoesNotTakeItForAWorstCase) {
             std::string::npos)
       << md;
   EXPECT_EQ(md.find("**Worst case found**"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
-TEST(Falsification, BadInputExitsWithTwoAndWritesNothing) {
-  const std::string dir = Temp("bad");
+TEST_F(Falsification, BadInputExitsWithTwoAndWritesNothing) {
+  const std::string dir = dir_.string();
   std::ofstream(dir + "/study.ini") << Study();
   const std::string study = Study();
   std::ofstream(dir + "/plain.ini") << study.substr(0, study.find("[requirements]"));
@@ -239,7 +223,6 @@ TEST(Falsification, BadInputExitsWithTwoAndWritesNothing) {
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("worstcase.stop_at_violation = true needs worstcase.requirement"), std::string::npos) << o.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/wc"));
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
