@@ -239,11 +239,12 @@ Search FindWorstCase(const montecarlo::Study& study, const WorstcaseOptions& opt
     search.index = search.found.index;
   }
   const Evidence& e = search.found.evidence;
-  if (!search.found.found() && !StopSignals::Caught())
+  if (!search.found.found() && !search.found.stopped() && !StopSignals::Caught())
     throw UsageError("no run over the box of the uncertain inputs completes for controller " +
                      std::string(ControllerName(controller)) + ": none of the " + std::to_string(e.evaluations) +
                      " points of the design (the box's centre, " + std::to_string(e.vertices) + " vertices and " +
-                     std::to_string(e.design_points) + " space-filling points) gives a value of " + options.metric +
+                     std::to_string(e.design_points) + " space-filling points) gives a value of " +
+                     (r >= 0 ? "rho_" + options.requirement + " (a finite rho)" : options.metric) +
                      " (the first: " + search.found.first_refusal + "). The box: " + BoxText(study, box));
   return search;
 }

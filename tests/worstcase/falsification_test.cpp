@@ -179,6 +179,14 @@ TEST_F(Falsification, ARunThatDoesNotCompleteCountsAsMinusInfinity) {
   EXPECT_NE(o.err.find("evaluations did not complete (the first: mass.m must be >= 0"), std::string::npos) << o.err;
   // history.csv gives such a run rho -inf.
   EXPECT_NE(Read(dir + "/wc/history.csv").find(",invalid_parameters,-inf\n"), std::string::npos);
+  // With stop_at_violation a refused centre of the box is the first violation: the search stops there.
+  const auto s = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/stop", "--no-progress",
+                      "--uncertain.mass.m=uniform(-0.5, 0.3)", "--worstcase.stop_at_violation=true"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto stop = nlohmann::json::parse(Read(dir + "/stop/summary.json"))["controllers"]["aismc"];
+  EXPECT_EQ(stop["evaluations"].get<long>(), 1);
+  EXPECT_EQ(stop["least_rho"], "-inf");
+  EXPECT_EQ(stop["stop_reason"], "first_violation");
 }
 
 // A Monte Carlo report does not show a requirement search as the worst case of a metric.
