@@ -246,7 +246,9 @@ TEST(RequirementsStudy, SobolIndicesOfEveryRobustnessColumn) {
         EXPECT_TRUE(same(j["first_ci95"][inputs[i]][0], expected.first_lo[i])) << inputs[i];
         EXPECT_TRUE(same(j["total_ci95"][inputs[i]][1], expected.total_hi[i])) << inputs[i];
       }
-      if (std::string(name) != "small") EXPECT_TRUE(std::isfinite(expected.total[1]));  // some are numbers
+      if (std::string(name) != "small") {
+        EXPECT_TRUE(std::isfinite(expected.total[1]));  // some are numbers
+      }
     }
     const auto& start = summary["sobol"]["controllers"][controller]["rho_start"];
     EXPECT_EQ(start["n"], 6);

@@ -249,7 +249,9 @@ TEST(Maximise, AStopEndsTheSearchAtTheFirstStoppingEvaluationOfTheFullHistory) {
         calls = 0;
         const Maximum m = Maximise(stopping, UnitBox(3), o);
         // On one thread nothing is evaluated after the stop.
-        if (threads == 1) EXPECT_EQ(calls.load(), static_cast<long>(first + 1));
+        if (threads == 1) {
+          EXPECT_EQ(calls.load(), static_cast<long>(first + 1));
+        }
         ASSERT_EQ(m.history.size(), first + 1);
         for (size_t i = 0; i <= first; ++i) {
           EXPECT_EQ(m.history[i].inputs, full.history[i].inputs) << i;
