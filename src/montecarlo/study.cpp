@@ -535,10 +535,12 @@ void AddKeptControl(Study& study) {
                        "mc.loss_window and mc.loss_band_deg (docs/model.md section 12); set those two, or give this "
                        "requirement another name");
   study.requirements.push_back(LossOfControlRequirement(study));
+  // The window's start is fixed from the nominal grid (Params::GridIntervals, GridStep), so only the
+  // inputs of that grid can move a run's end away from it.
   for (const UncertainInput& input : study.inputs)
-    if (input.option.rfind("sim.", 0) == 0)
+    if (input.option == "sim.t_end" || input.option == "sim.output_dt" || input.option == "controller.sample_time")
       study.warnings.push_back(input.source + ": " + kKeptControl + " counts its window from the end of the nominal "
-                               "run (sim.t_end, sim.dt as in the study); with uncertain." + input.option +
+                               "run (sim.t_end and the grid step as in the study); with uncertain." + input.option +
                                " a run may end elsewhere, and rho_" + kKeptControl +
                                " < 0 need not be lost_control = 1 on it");
 }

@@ -112,6 +112,27 @@ TEST(RequirementsStudy, AStudyThatDefinesKeptControlIsRefused) {
       << cli.err;
 }
 
+// kept_control's window starts at a time fixed by the nominal grid: an
+// uncertain input of that grid (sim.t_end) is warned about, one that leaves
+// the grid alone (the initial roll) is not.
+TEST(RequirementsStudy, OnlyAnUncertainGridInputIsWarnedAboutForKeptControl) {
+  TempDir tmp;
+  const std::string warning = "kept_control counts its window from the end of the nominal run";
+  const std::string base = std::string(kLossOfControlStudy) + "sim.phi0_deg = normal(-10, 1)\n";
+  const std::string requirements = "\n[requirements]\nbounded = always[0,] abs(e_deg) < 90\n";
+  const tra::testing::CliOutcome roll =
+      Tra(StudyArgs(tmp, base + requirements, tmp / "roll", {"--no-report"}));
+  ASSERT_EQ(roll.code, 0) << roll.err;
+  EXPECT_EQ(roll.err.find(warning), std::string::npos) << roll.err;
+  const tra::testing::CliOutcome end =
+      Tra(StudyArgs(tmp, base + "sim.t_end = uniform(1.4, 1.6)\n" + requirements, tmp / "end",
+                    {"--no-report"}));
+  ASSERT_EQ(end.code, 0) << end.err;
+  EXPECT_NE(end.err.find(warning + " (sim.t_end and the grid step as in the study); with uncertain.sim.t_end"),
+            std::string::npos)
+      << end.err;
+}
+
 // The cells of the Markdown table rows of `md` between `heading` and the next "## ".
 std::vector<std::vector<std::string>> TableRows(const std::string& md, const std::string& heading) {
   const size_t from = md.find(heading);
