@@ -186,7 +186,7 @@ void Dopri5Integrator<N, Problem, Scalar>::Restart(double t0, const Scalar* y0) 
     const double dt = 100 * dopri5_detail::kEps * (std::fabs(t_) + std::max(h_, 1e-3));
     State yp;
     for (int i = 0; i < N; ++i) yp[i] = y_[i] + dt * f_[i];
-    double gp[kMaxRoots];
+    double gp[kMaxRoots] = {};  // EvalRoots fills the first n_roots_; zeroed so that the compiler sees it
     EvalRoots(t_ + dt, yp, gp);
     for (int i = 0; i < n_roots_; ++i)
       if (g_[i] == 0.0) g_[i] = gp[i];
@@ -293,7 +293,7 @@ IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double&
       f_new_ = f_new;
     }
 
-    double g_new[kMaxRoots];
+    double g_new[kMaxRoots] = {};  // EvalRoots fills the first n_roots_; zeroed so that the compiler sees it
     EvalRoots(t_new, y_new, g_new);
     if (AnyCrossed(g_new)) {
       LocateRoot(h, g_new);
