@@ -23,7 +23,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense sunnonlinsolfixedpoint sunnonlinsolnewton)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes nvecserial sunmatrixdense sunlinsoldense sunnonlinsolfixedpoint sunnonlinsolnewton)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)

@@ -52,7 +52,7 @@ target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_core PUBLIC
   tra_base tra_requirements
-  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunnonlinsolfixedpoint SUNDIALS::sunnonlinsolnewton
   nlohmann_json::nlohmann_json Threads::Threads)
 

@@ -247,9 +247,6 @@ ResidualDerivatives Evaluator::Differentiate(const std::vector<double>& x) const
     Params prm;
     try {
       prm = problem_.RunParams(r, assignment_, x);
-      // The derivatives are those of the explicit integration (dopri5) of the same run: an implicit
-      // method's run differs from it by its tolerance, the Jacobian by that and its derivative.
-      prm.sim.method = Method::kDopri5;
       ParseSensitivityOptions(Join(options, ","), prm);
     } catch (const std::invalid_argument& e) {
       out.why = model.name + ": " + e.what();

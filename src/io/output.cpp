@@ -81,6 +81,7 @@ void AddSensitivityJson(nlohmann::json& j, const Sensitivity& sens) {
     events.push_back({{"t", e.t}, {"kind", e.kind}, {"dt", dt}});
   }
   j["gradient_events"] = events;
+  j["gradient_plain_values"] = sens.plain_values;
 }
 
 nlohmann::json SummaryJson(const Params& params, const SimResult& result) {

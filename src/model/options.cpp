@@ -190,9 +190,10 @@ ParamsOption Sensitivity() {
   ParamsOption o = config::Text<P>(
       "sim.sensitivity", "-",
       "tra simulate: comma-separated numeric options (e.g. mass.mu_k,controller.k1) whose exact derivatives are "
-      "written (sensitivity.csv, summary.json gradient); sim.method=dopri5 only",
+      "written (sensitivity.csv, summary.json gradient): by the variational equations with dopri5, by CVODES's "
+      "forward sensitivities with adams and bdf",
       Field(&P::sim, &SimParams::sensitivity));
-  o.rule = "empty, or up to 8 distinct numeric options of the dynamics, with sim.method=dopri5";
+  o.rule = "empty, or up to 8 distinct numeric options of the dynamics";
   o.in_ini = [](const P& p) { return !p.sim.sensitivity.empty(); };
   o.in_json = o.in_ini;
   return o;

@@ -145,7 +145,6 @@ std::vector<std::string> ParseSensitivityOptions(const std::string& list, const 
   }
   if (out.size() > static_cast<size_t>(kMaxSensitivityOptions))
     fail("at most " + std::to_string(kMaxSensitivityOptions) + " options in one run");
-  if (p.sim.method != Method::kDopri5) fail("the derivatives are computed with sim.method=dopri5 only");
   return out;
 }
 

@@ -143,10 +143,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
                                             : RowObserver([&monitor](const TrajectoryRow& row) { monitor(row); });
     SimResult result;
     if (differentiate) {
-      Params q = p;
-      differentiate->other_method = q.sim.method != Method::kDopri5;
-      q.sim.method = Method::kDopri5;
-      result = simulator.Differentiate(q, differentiate->options, *differentiate->out, observer, {}, noise_ptr);
+      result = simulator.Differentiate(p, differentiate->options, *differentiate->out, observer, {}, noise_ptr);
     } else {
       result = simulator.Run(p, observer, noise_ptr);
     }

@@ -50,12 +50,11 @@ std::vector<double> EnvelopeTimes(const Study& study);
 /// Receives every grid row of controller c's simulation (replay: the full trajectory).
 using RowTap = std::function<void(size_t controller, const TrajectoryRow& row)>;
 
-/// Asks for a run with the exact derivatives of its metrics (Simulator::Differentiate): the run is
-/// integrated by dopri5 whatever the parameters' sim.method, and its metrics are those of that run.
+/// Asks for a run with the derivatives of its metrics (Simulator::Differentiate), by the parameters'
+/// sim.method; its metrics are those of that run, the plain run's where out->plain_values.
 struct Differentiation {
   std::vector<std::string> options;  ///< the numeric options, e.g. "controller.k1"
   tra::Sensitivity* out = nullptr;   ///< receives the derivatives (left as is when the parameters are refused)
-  bool other_method = false;         ///< set when the parameters name another sim.method than dopri5
 };
 
 /// Simulates sample `run` with every controller on `simulator` (one per

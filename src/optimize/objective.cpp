@@ -594,7 +594,7 @@ GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x,
   std::vector<Simulator> simulators(static_cast<size_t>(ResolveThreads(threads_)));
   std::unique_ptr<const RobustRunner> robust;
   if (problem_.robust) robust = std::make_unique<const RobustRunner>(problem_);
-  std::atomic<bool> explicit_runs{true};  // every sample integrated by dopri5: the runs with derivatives are the plain runs
+  std::atomic<bool> plain_runs{true};  // every run with derivatives has the plain run's values (Sensitivity::plain_values)
   ParallelFor(n, threads_, [&](long i, int worker) {
     SampleOutcome& o = outcomes[static_cast<size_t>(i)];
     Simulator& simulator = simulators[static_cast<size_t>(worker)];
@@ -603,25 +603,25 @@ GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x,
       d.options = options;
       d.out = &sens[static_cast<size_t>(i)];
       o = robust->Run(x, i, simulator, &d);
-      if (d.other_method) explicit_runs = false;
+      if (!sens[static_cast<size_t>(i)].plain_values) plain_runs = false;
       return;
     }
     try {
-      Params params = problem_.SampleParams(i, x);
-      if (params.sim.method != Method::kDopri5) explicit_runs = false;
-      params.sim.method = Method::kDopri5;  // the derivatives are those of the explicit integration
+      const Params params = problem_.SampleParams(i, x);
       const Scenario& scenario = problem_.scenarios[static_cast<size_t>(problem_.ScenarioOf(i))];
       o = OutcomeOf(simulator.Differentiate(params, options, sens[static_cast<size_t>(i)], {}, {},
                                             scenario.noise.get()));
+      if (!sens[static_cast<size_t>(i)].plain_values) plain_runs = false;
     } catch (const std::invalid_argument& e) {
       o.status = Status::kInvalidParameters;
       o.message = e.what();
     }
   });
   out.differentiated = n;
-  // J from the runs as the study integrates them: the known samples, else with another sim.method the plain runs.
-  out.at = known || !explicit_runs ? plain() : Assemble(x, outcomes);
-  if (explicit_runs && known) {
+  // J from the runs as the study integrates them: the known samples, else the runs with derivatives where
+  // each has the plain run's values, else the plain runs.
+  out.at = known || !plain_runs ? plain() : Assemble(x, outcomes);
+  if (plain_runs && known) {
     for (long i = 0; i < n && out.why.empty(); ++i) {
       const SampleOutcome &a = outcomes[static_cast<size_t>(i)], &b = (*known)[static_cast<size_t>(i)];
       if (a.status != b.status || (a.ok() && !SameMetrics(a.metrics, b.metrics)))

@@ -342,7 +342,7 @@ void AddWork(json& j, const OptimizationOutcome& outcome) {
   j["simulated_evaluations"] = outcome.computed;
   if (outcome.exact_gradients + outcome.difference_gradients > 0) {
     j["gradients"] = {{"exact", outcome.exact_gradients}, {"differences", outcome.difference_gradients},
-                      {"method", "exact: the samples' derivatives (sim.sensitivity's, of the dopri5 runs) through "
+                      {"method", "exact: the samples' derivatives (sim.sensitivity's, by the study's sim.method) through "
                                  "the statistic; differences: central, of J, where a sample that counts has none or "
                                  "the statistic has none (a tie)"},
                       {"differentiated_simulations", outcome.differentiated_simulations}};

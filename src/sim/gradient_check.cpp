@@ -35,7 +35,7 @@ struct Side {
   std::vector<std::string> kink_kinds;
 };
 
-// A run at option id = value. In continuous mode (dopri5) the run with
+// A run at option id = value. In continuous mode the run with
 // derivatives, whose rows are the plain run's, also gives the kinks of the
 // law, so that a change of their sequence is seen too.
 Side RunAt(Simulator& sim, Params p, int id, double value, bool with_rows, const std::vector<NoiseSample>* noise) {
@@ -44,7 +44,7 @@ Side RunAt(Simulator& sim, Params p, int id, double value, bool with_rows, const
   Side side;
   RowObserver keep;
   if (with_rows) keep = [&side](const TrajectoryRow& r) { side.rows.push_back(r); };
-  if (p.continuous() && p.sim.method == Method::kDopri5) {
+  if (p.continuous()) {
     Sensitivity sens;
     side.result = sim.Differentiate(p, {DifferentiableOptions()[static_cast<size_t>(id)]}, sens, keep, {}, noise);
     for (const auto& e : sens.event_time) {

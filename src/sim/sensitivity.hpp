@@ -49,6 +49,11 @@ struct Sensitivity {
     std::vector<double> dt;  ///< d t_event / d option, one per option
   };
   std::vector<EventDerivative> event_time;  ///< in time order
+  /// Whether the run's values are those of the plain run (Simulator::Run) bit
+  /// for bit. Always with dopri5; with CVODES unless the sensitivities'
+  /// corrector refreshed the Jacobian the state shares or failed a step
+  /// (then the state's steps, and its values within the tolerance, differ).
+  bool plain_values = true;
   /// "ok", or the obstruction's reason with its time and kind.
   std::string Status() const;
 };

@@ -217,13 +217,17 @@ using Hybrid = HybridT<double>;
 // CVODE's error weights w_i = 1 / (rtol |y_i| + atol), as CVodeSStolerances
 // computes them, in one loop instead of its four generic vector operations
 // per step. Returns nonzero (CVODE then stops) if a weight is not positive.
-int ErrorWeights(N_Vector y, N_Vector ewt, void* data) {
-  const SimParams& sim = static_cast<const Hybrid*>(data)->p->sim;
+// With sensitivities, CVODES calls it also for the scaled sensitivities
+// (CVodeSensEEtolerances).
+template <class T>
+int ErrorWeightsOf(N_Vector y, N_Vector ewt, void* data) {
+  const auto& sim = static_cast<const HybridT<T>*>(data)->p->sim;
+  const double rtol = Real(sim.rtol), atol = Real(sim.atol);
   const double* x = N_VGetArrayPointer(y);
   double* w = N_VGetArrayPointer(ewt);
   const long n = N_VGetLength(y);
   for (long i = 0; i < n; ++i) {
-    const double d = sim.rtol * std::fabs(x[i]) + sim.atol;
+    const double d = rtol * std::fabs(x[i]) + atol;
     if (!(d > 0)) return -1;
     w[i] = 1.0 / d;
   }
@@ -265,8 +269,10 @@ void SampledRootFunctionsOf(double t, const double* x, double* g, void* data) {
   const double angle = x[kPhi] + Real(h.held.Q(t));
   if constexpr (kNear) {
     MassRoots(h.base->mass, h.base->plant.g, h.mass, h.RootAngle(angle), x[kLm], x[kVm], g);
-  } else {
+  } else if constexpr (std::is_same_v<T, double>) {
     MassRoots(h.base->mass, h.base->plant.g, h.mass, h.AngleOf(angle), x[kLm], x[kVm], g);
+  } else {
+    MassRoots(h.base->mass, h.base->plant.g, h.mass, Angle(angle), x[kLm], x[kVm], g);
   }
 }
 
@@ -369,11 +375,127 @@ int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
   return 0;
 }
 
+// CVODES's forms with derivatives: the state's field at the values (the
+// plain run's numbers: a Dual's value is computed as the double), and the
+// sensitivities' field s_j' = df/dx s_j + df/dp_j, the derivatives of the
+// field on Duals whose lanes are the s_j (the options seeded in the
+// parameters' lanes).
+template <class T, void (*Field)(double, const T*, T*, void*)>
+int DualRhs(double t, N_Vector y, N_Vector ydot, void* data) {
+  const double* yv = N_VGetArrayPointer(y);
+  double* f = N_VGetArrayPointer(ydot);
+  const int n = static_cast<int>(N_VGetLength(y));
+  std::array<T, kLaggedDim> x{}, dx{};
+  for (int i = 0; i < n; ++i) x[i] = T(yv[i]);
+  Field(t, x.data(), dx.data(), data);
+  for (int i = 0; i < n; ++i) f[i] = Real(dx[i]);
+  return 0;
+}
+template <class T, void (*Field)(double, const T*, T*, void*)>
+int DualSensRhs(int ns, double t, N_Vector y, N_Vector, N_Vector* ys, N_Vector* ysdot, void* data, N_Vector,
+                N_Vector) {
+  const double* yv = N_VGetArrayPointer(y);
+  const int n = static_cast<int>(N_VGetLength(y));
+  std::array<T, kLaggedDim> x{}, dx{};
+  for (int i = 0; i < n; ++i) {
+    x[i] = T(yv[i]);
+    for (int j = 0; j < ns; ++j) x[i].d[static_cast<size_t>(j)] = N_VGetArrayPointer(ys[j])[i];
+  }
+  Field(t, x.data(), dx.data(), data);
+  for (int j = 0; j < ns; ++j) {
+    double* f = N_VGetArrayPointer(ysdot[j]);
+    for (int i = 0; i < n; ++i) f[i] = dx[i].d[static_cast<size_t>(j)];
+  }
+  return 0;
+}
+template <class T>
+void SampledCvodeField(double t, const T* x, T* dx, void* data) {
+  SampledFieldOf<false>(t, x, dx, data);
+}
+template <class T>
+int SampledRootsT(double t, N_Vector y, double* g, void* data) {
+  SampledRootFunctionsOf<false, T>(t, N_VGetArrayPointer(y), g, data);
+  return 0;
+}
+template <class T>
+int ContinuousRootsT(double t, N_Vector y, double* g, void* data) {
+  ContinuousRootFunctions<T>(t, N_VGetArrayPointer(y), g, data);
+  return 0;
+}
+
+// A CVODE integrator with CVODES's forward sensitivities for the first n
+// lanes of Dual<P>, in the interface of Dopri5Integrator<.., Dual<P>>: the
+// hybrid loop restarts it from a Dual state (the jumps of the derivatives at
+// the transitions are the loop's) and reads Dual states back.
+template <int P>
+class CvodesDual {
+ public:
+  using T = Dual<P>;
+  CvodesDual(const SunContext& ctx, bool continuous, int dim, Method method, int n, const std::vector<double>& pbar)
+      : cv_(ctx, dim, continuous ? kContinuousRoots : kSampledRoots, method,
+            continuous ? &DualRhs<T, &ContinuousField<T>> : &DualRhs<T, &SampledCvodeField<T>>,
+            continuous ? &ContinuousRootsT<T> : &SampledRootsT<T>),
+        n_(n),
+        dim_(dim),
+        s_(static_cast<size_t>(n * dim)) {
+    cv_.EnableSensitivities(ctx, n, continuous ? &DualSensRhs<T, &ContinuousField<T>> : &DualSensRhs<T, &SampledCvodeField<T>>,
+                            pbar);
+  }
+  CvodeIntegrator& base() { return cv_; }
+  void SetRootDirections(const int* d, int count) { cv_.SetRootDirections(d, count); }
+  void SetStopTime(double t) { cv_.SetStopTime(t); }
+  void RootsFound(int* found) { cv_.RootsFound(found); }
+  SolverStats Stats() { return cv_.Stats(); }
+  void Restart(double t0, const T* x) {
+    double y[kLaggedDim];
+    for (int i = 0; i < dim_; ++i) {
+      y[i] = x[i].v;
+      for (int j = 0; j < n_; ++j) s_[static_cast<size_t>(j * dim_ + i)] = x[i].d[static_cast<size_t>(j)];
+    }
+    cv_.Restart(t0, y, s_.data());
+    Load(y, s_.data());
+  }
+  IntegratorReturn Advance(double tout, double& t) { return Loaded(cv_.Advance(tout, t)); }
+  IntegratorReturn Step(double tout, double& t) { return Loaded(cv_.Step(tout, t)); }
+  void Interpolate(double t, T* out) {
+    double y[kLaggedDim];
+    cv_.Interpolate(t, y);
+    cv_.InterpolateSensitivities(t, s_.data());
+    for (int i = 0; i < dim_; ++i) out[i] = Lanes(y[i], s_.data(), i);
+  }
+  T* state() { return state_.data(); }
+
+ private:
+  IntegratorReturn Loaded(IntegratorReturn r) {
+    cv_.Sensitivities(s_.data());
+    Load(cv_.state(), s_.data());
+    return r;
+  }
+  T Lanes(double v, const double* s, int i) const {
+    T x(v);
+    for (int j = 0; j < n_; ++j) x.d[static_cast<size_t>(j)] = s[j * dim_ + i];
+    return x;
+  }
+  void Load(const double* y, const double* s) {
+    for (int i = 0; i < dim_; ++i) state_[static_cast<size_t>(i)] = Lanes(y[i], s, i);
+  }
+  CvodeIntegrator cv_;
+  int n_, dim_;
+  std::vector<double> s_;
+  std::array<T, kLaggedDim> state_{};
+};
+
 // The tolerances of either integrator (CVODE's error weights from one loop).
 void SetUp(CvodeIntegrator& cv, const Params& p, Hybrid& h) {
   cv.SetUserData(&h);
   cv.ResetStats();
-  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeights);
+  cv.SetTolerances(p.sim.rtol, p.sim.atol, &ErrorWeightsOf<double>);
+}
+template <int P>
+void SetUp(CvodesDual<P>& cv, const ParamsFor<Dual<P>>& p, HybridT<Dual<P>>& h) {
+  cv.base().SetUserData(&h);
+  cv.base().ResetStats();
+  cv.base().SetTolerances(Real(p.sim.rtol), Real(p.sim.atol), &ErrorWeightsOf<Dual<P>>);
 }
 template <int N, class Problem, class T>
 void SetUp(Dopri5Integrator<N, Problem, T>& cv, const ParamsFor<T>& p, HybridT<T>& h) {
@@ -1091,7 +1213,20 @@ SimResult RunDual(const Params& params, const std::vector<int>& ids, const RowOb
   if (std::fabs(m.l_init) == m.l_max && m.v_init == 0.0)
     tangents.Note(0.0, "initial_mode", "the mass starts exactly at an end stop");
   SimResult result;
-  if (params.continuous()) {
+  if (params.sim.method != Method::kDopri5) {
+    // CVODES: the sensitivities' tolerances scaled by the options' sizes
+    std::vector<double> pbar;
+    for (int id : ids) {
+      const double v = Real(*NumericField(p, id));
+      pbar.push_back(v != 0.0 && std::isfinite(v) ? std::fabs(v) : 1.0);
+    }
+    const bool continuous = params.continuous();
+    const int dim = continuous ? (params.actuator.lagged() ? kLaggedDim : kContinuousDim) : kSampledDim;
+    SunContext context;
+    CvodesDual<P> cv(context, continuous, dim, params.sim.method, static_cast<int>(ids.size()), pbar);
+    result = continuous ? RunContinuous<T>(cv, p, observer, &tangents) : RunSampled<T>(cv, p, observer, noise, &tangents);
+    out.plain_values = cv.base().SensitivityInterventions() == 0;
+  } else if (params.continuous()) {
     if (params.actuator.lagged()) {
       LaggedDopri5T<T> cv(kContinuousRoots, ContinuousProblemT<T>{});
       result = RunContinuous<T>(cv, p, observer, &tangents);
@@ -1210,8 +1345,6 @@ SimResult Simulator::Differentiate(const Params& params, const std::vector<std::
     throw std::invalid_argument("Simulator::Differentiate: 1 to 8 options");
   out = Sensitivity{};
   out.options = options;
-  if (params.sim.method != Method::kDopri5)
-    throw std::invalid_argument("Simulator::Differentiate: the derivatives are those of sim.method=dopri5");
   SimResult result;
   if (ids.size() == 1) {
     result = RunDual<1>(params, ids, observer, noise, out, tangents);

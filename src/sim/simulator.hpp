@@ -45,11 +45,15 @@ class Simulator {
   SimResult Run(const Params& params, const RowObserver& observer = {},
                 const std::vector<NoiseSample>* noise = nullptr);
 
-  /// Runs `params` as Run does (sim.method=dopri5) with the exact
-  /// derivatives of the computed run with respect to `options` (checked by
-  /// ParseSensitivityOptions): the derivatives of the trajectory columns to
-  /// `tangents`, those of the metrics and of the event times, and the first
-  /// obstruction, into `out`. The rows and the result are the plain run's.
+  /// Runs `params` as Run does with the derivatives with respect to
+  /// `options` (checked by ParseSensitivityOptions): those of the trajectory
+  /// columns to `tangents`, those of the metrics and of the event times, and
+  /// the first obstruction, into `out`. With sim.method=dopri5 they are the
+  /// exact derivatives of the computed run (its variational equations on
+  /// the same steps); with adams or bdf CVODES's forward sensitivities on
+  /// the state's steps (staggered, not in the error test), with the same
+  /// jumps at the transitions and the same sampled map. The rows and the
+  /// result are the plain run's.
   /// @throws std::invalid_argument as Run, or for options not checked.
   SimResult Differentiate(const Params& params, const std::vector<std::string>& options, Sensitivity& out,
                           const RowObserver& observer = {}, const TangentObserver& tangents = {},

@@ -44,7 +44,9 @@ TEST_P(Accuracy, MatchesIndependentReference) {
   EXPECT_LE(r.l_m, testing::kContractLm / margin);
   EXPECT_LE(r.event, testing::kContractEvent / margin);
   EXPECT_LE(r.effort_rel, 1e-6);
-  if (GetParam().check_u) EXPECT_LE(r.u_rel, 1e-6);
+  if (GetParam().check_u) {
+    EXPECT_LE(r.u_rel, 1e-6);
+  }
   std::cout << "[ errors ] " << GetParam().name << ": phi " << r.phi << " rad, l_m " << r.l_m << " m, events "
             << r.event << " s (" << r.events << " events, " << r.steps << " steps)\n";
 }

@@ -187,10 +187,13 @@ std::set<std::string> Kinds(const SimResult& r) {
 }
 
 // The integration tolerance of the comparisons (see the top of the file).
-Params Tight(Params p) {
-  p.sim.method = Method::kDopri5;
-  p.sim.rtol = 1e-12;
-  p.sim.atol = 1e-14;
+// CVODE's steps move with p (by ~rtol) where dopri5's error control keeps
+// them: its central differences are noisier, so it integrates tighter still.
+Params Tight(Params p, Method method = Method::kDopri5) {
+  p.sim.method = method;
+  const bool cvode = method != Method::kDopri5;
+  p.sim.rtol = cvode ? 1e-13 : 1e-12;
+  p.sim.atol = cvode ? 1e-15 : 1e-14;
   return p;
 }
 
@@ -224,8 +227,8 @@ TEST(Sensitivity, RowsAreThePlainRuns) {
 }
 
 // A cosine reference that makes the mass stick, break away and hit a stop.
-Params StickSlip() {
-  Params p = Tight(Params{});
+Params StickSlip(Method method = Method::kDopri5) {
+  Params p = Tight(Params{}, method);
   p.reference.type = ReferenceType::kCosine;
   p.reference.amplitude_deg = 12;
   p.reference.omega = 2;
@@ -285,8 +288,8 @@ TEST(Sensitivity, SampledControllerMapPid) {
 }
 
 // Continuous mode: the clamp's and the boundary layer's kinks.
-Params ContinuousKinks() {
-  Params p = StickSlip();
+Params ContinuousKinks(Method method = Method::kDopri5) {
+  Params p = StickSlip(method);
   p.controller.sample_time = 0.0;
   p.sensor.noise_std_deg = 0.0;
   p.actuator.u_max = 12;
@@ -379,8 +382,146 @@ TEST(Sensitivity, RefusesOptionsWithoutADerivative) {
   EXPECT_THROW(ParseSensitivityOptions("mass.mu_k,", p), std::invalid_argument);
   EXPECT_EQ(ParseSensitivityOptions(" mass.mu_k , sim.phi0_deg", p),
             (std::vector<std::string>{"mass.mu_k", "sim.phi0_deg"}));
-  p.sim.method = Method::kAdams;
-  EXPECT_THROW(ParseSensitivityOptions("mass.mu_k", p), std::invalid_argument);
+  p.sim.method = Method::kAdams;  // CVODES's forward sensitivities
+  EXPECT_EQ(ParseSensitivityOptions("mass.mu_k", p), (std::vector<std::string>{"mass.mu_k"}));
+}
+
+// ---- CVODE's methods: CVODES's forward sensitivities, with the same jumps
+// at the transitions and the same sampled map, against central differences
+// of the plain CVODE runs.
+
+// The values of a run with sensitivities are the plain run's where CVODES
+// says its state took the plain steps (Sensitivity::plain_values).
+TEST(SensitivityCvode, RowsAreThePlainRuns) {
+  for (Method m : {Method::kBdf, Method::kAdams}) {
+    for (const Params& p : {StickSlip(m), ContinuousKinks(m)}) {
+      std::vector<TrajectoryRow> plain, dual;
+      Simulator sim;
+      const SimResult a = sim.Run(p, [&](const TrajectoryRow& r) { plain.push_back(r); });
+      Sensitivity sens;
+      const SimResult b =
+          sim.Differentiate(p, {"mass.mu_k", "controller.k1"}, sens, [&](const TrajectoryRow& r) { dual.push_back(r); });
+      ASSERT_TRUE(a.ok() && b.ok()) << b.message;
+      EXPECT_TRUE(sens.plain_values) << MethodName(m);
+      ASSERT_EQ(plain.size(), dual.size());
+      size_t differ = 0;
+      for (size_t k = 0; k < plain.size(); ++k)
+        differ += plain[k].phi != dual[k].phi || plain[k].l_m != dual[k].l_m || plain[k].u != dual[k].u;
+      EXPECT_EQ(differ, 0u) << MethodName(m);
+      EXPECT_EQ(a.metrics.rmse_rad, b.metrics.rmse_rad);
+      EXPECT_EQ(a.stats.steps, b.stats.steps);
+      EXPECT_EQ(a.events.size(), b.events.size());
+    }
+  }
+}
+
+TEST(SensitivityCvode, SampledStickBreakAwayAndStopBdf) {
+  const Params p = StickSlip(Method::kBdf);
+  const DualRun run =
+      ExpectAgreesWithCentralDifferences(p, {"mass.mu_k", "mass.mu_s", "mass.l_max", "controller.k1", "sim.phi0_deg"});
+  const std::set<std::string> kinds = Kinds(run.result);
+  for (const char* k : {"stick", "break-", "stop-", "break+"}) EXPECT_TRUE(kinds.count(k)) << k;
+  EXPECT_EQ(run.sens.event_time.size(), run.result.events.size());
+}
+
+TEST(SensitivityCvode, SampledReversalAdams) {
+  Params p = Tight(Params{}, Method::kAdams);
+  p.reference.type = ReferenceType::kCosine;
+  p.reference.amplitude_deg = 15;
+  p.reference.omega = 3;
+  p.mass.mu_s = 0.1;
+  p.sim.t_end = 3.5;
+  const DualRun run = ExpectAgreesWithCentralDifferences(p, {"mass.mu_k", "reference.omega", "plant.l"});
+  EXPECT_TRUE(Kinds(run.result).count("reverse"));
+}
+
+// The sampled AISMC with a delay line, f_hat's adaptation, a lagged and clamped actuator.
+Params ControllerMap(Method method) {
+  Params p = StickSlip(method);
+  p.controller.delay_samples = 3;
+  p.actuator.u_max = 12;
+  p.actuator.tau = 0.02;
+  p.controller.f_hat_init = 0.3;
+  return p;
+}
+
+// The sampled map on CVODE's held-input pieces. (d/dcontroller.Gamma has no
+// plateau of CVODE's central differences here, whose step sequence moves
+// with Gamma: AgreesWithTheExplicitIntegration checks it.)
+TEST(SensitivityCvode, SampledControllerMapsBdf) {
+  Params p = ControllerMap(Method::kBdf);
+  DualRun run =
+      ExpectAgreesWithCentralDifferences(p, {"actuator.u_max", "actuator.tau", "controller.gamma", "mass.mu_k"});
+  EXPECT_GT(run.result.metrics.saturated_fraction, 0.0);
+  p.controller.type = ControllerType::kPid;
+  p.actuator.u_max = 20;
+  run = ExpectAgreesWithCentralDifferences(p, {"controller.kP", "controller.kI", "controller.kD", "mass.mu_s"});
+  EXPECT_GT(run.result.metrics.saturated_fraction, 0.0);
+}
+
+TEST(SensitivityCvode, ContinuousClampAndSatKinksBdf) {
+  const Params p = ContinuousKinks(Method::kBdf);
+  const DualRun run = ExpectAgreesWithCentralDifferences(
+      p, {"actuator.u_max", "controller.Gamma", "controller.k1", "mass.mu_k", "mass.l_max"});
+  std::set<std::string> kinds;
+  for (const auto& e : run.sens.event_time) kinds.insert(e.kind);
+  for (const char* k : {"clamp", "sat", "stick", "stop-", "stop+"}) EXPECT_TRUE(kinds.count(k)) << k;
+}
+
+TEST(SensitivityCvode, ContinuousPidWithLagAdams) {
+  Params p = ContinuousKinks(Method::kAdams);
+  p.controller.type = ControllerType::kPid;
+  p.actuator.u_max = 20;
+  p.actuator.tau = 0.01;
+  const DualRun run =
+      ExpectAgreesWithCentralDifferences(p, {"controller.kP", "controller.kD", "actuator.tau", "mass.mu_s"});
+  std::set<std::string> kinds;
+  for (const auto& e : run.sens.event_time) kinds.insert(e.kind);
+  EXPECT_TRUE(kinds.count("clamp"));
+}
+
+// Two integrators, one derivative: CVODES's sensitivities and dopri5's
+// variational equations at tight tolerances approximate the same exact
+// derivative, so their metrics' gradients agree to well within 1e-6.
+TEST(SensitivityCvode, AgreesWithTheExplicitIntegration) {
+  const std::vector<std::string> options = {"mass.mu_k", "controller.k1", "controller.gamma", "mass.l_max",
+                                            "controller.Gamma", "actuator.u_max", "sim.phi0_deg"};
+  for (int kind = 0; kind < 3; ++kind) {
+    const char* names[] = {"stick-slip", "controller map", "continuous"};
+    std::map<std::string, std::vector<double>> reference;
+    for (Method m : {Method::kDopri5, Method::kBdf, Method::kAdams}) {
+      const Params p = kind == 0 ? StickSlip(m) : (kind == 1 ? ControllerMap(m) : ContinuousKinks(m));
+      Simulator sim;
+      Sensitivity sens;
+      ASSERT_TRUE(sim.Differentiate(p, options, sens).ok());
+      ASSERT_EQ(sens.Status(), "ok");
+      if (m == Method::kDopri5) {
+        reference = sens.gradient;
+        continue;
+      }
+      for (const auto& [metric, d] : reference) {
+        if (metric == "tv_u") continue;  // a sum over the grid of |du|: its derivative is the least smooth (see Disagreement)
+        ASSERT_TRUE(sens.gradient.count(metric)) << metric;
+        for (size_t j = 0; j < options.size(); ++j)
+          EXPECT_NEAR(sens.gradient.at(metric)[j], d[j], 1e-6 * std::max(1.0, std::fabs(d[j])))
+              << MethodName(m) << " " << names[kind] << ": d" << metric << "/d" << options[j];
+      }
+    }
+  }
+}
+
+// A step across which the event sequence changes is reported with CVODE too.
+TEST(SensitivityCvode, EventSequenceChangeWithinTheStepIsReported) {
+  Params p = StickSlip(Method::kBdf);
+  p.mass.l_max = 5.0;
+  p.sim.t_end = 1.8;
+  double reach = 0;
+  Simulator sim;
+  ASSERT_TRUE(sim.Run(p, [&reach](const TrajectoryRow& r) { reach = std::max(reach, std::fabs(r.l_m)); }).ok());
+  p.mass.l_max = reach + 1e-6;
+  const CentralDifferenceResult across = CentralDifference(sim, p, "mass.l_max", 1e-4);
+  EXPECT_NE(across.status.find("event sequence changes"), std::string::npos) << across.status;
+  EXPECT_TRUE(CentralDifference(sim, p, "mass.l_max", 1e-7).ok());
 }
 
 }  // namespace

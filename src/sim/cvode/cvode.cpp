@@ -115,8 +115,21 @@ void CvodeIntegrator::AddSegmentStats(SolverStats& into) {
   into.nonlin_conv_fails += ncfn;
 }
 
+long CvodeIntegrator::SegmentSensitivityInterventions() {
+  if (!sens_initialised_) return 0;
+  long setups = 0, fails = 0;
+  Check(CVodeGetSensNumLinSolvSetups(memory_.get(), &setups), "CVodeGetSensNumLinSolvSetups");
+  Check(CVodeGetNumStepSensSolveFails(memory_.get(), &fails), "CVodeGetNumStepSensSolveFails");
+  return setups + fails;
+}
+
+long CvodeIntegrator::SensitivityInterventions() {
+  return sens_interventions_ + (started_ ? SegmentSensitivityInterventions() : 0);
+}
+
 void CvodeIntegrator::Restart(double t0, const double* y0) {
   if (started_) {
+    sens_interventions_ += SegmentSensitivityInterventions();
     AddSegmentStats(stats_);
     ++stats_.reinits;
   }
@@ -126,6 +139,73 @@ void CvodeIntegrator::Restart(double t0, const double* y0) {
   last_message_.clear();
   Check(CVodeReInit(memory_.get(), t0, y_.get()), "CVodeReInit");
   started_ = true;
+}
+
+void CvodeIntegrator::EnableSensitivities(const SunContext& ctx, int count, CVSensRhsFn rhs,
+                                          const std::vector<double>& pbar) {
+  if (count < 1 || !sens_.empty() || static_cast<int>(pbar.size()) != count)
+    throw SolverError("CvodeIntegrator::EnableSensitivities: one call, count >= 1 and one scale per sensitivity", 0.0);
+  auto clones = [&](std::vector<SunPtr<N_Vector>>& owned, std::vector<N_Vector>& raw) {
+    for (int j = 0; j < count; ++j) {
+      owned.emplace_back(N_VClone(y_.get()));
+      if (!owned.back()) throw SolverError("N_VClone failed", 0.0);
+      N_VConst(0.0, owned.back().get());
+      raw.push_back(owned.back().get());
+    }
+  };
+  clones(sens_, sens_raw_);
+  clones(sens_dky_, sens_dky_raw_);
+  pbar_ = pbar;
+  sens_rhs_ = rhs;
+  sens_context_ = ctx.get();
+}
+
+// At the first Restart: CVODES passes its sensitivities' right-hand side the
+// user data set when they are initialised.
+void CvodeIntegrator::InitSensitivities() {
+  void* mem = memory_.get();
+  const int count = static_cast<int>(sens_.size());
+  Check(CVodeSensInit(mem, count, CV_STAGGERED, sens_rhs_, sens_raw_.data()), "CVodeSensInit");
+  // the sensitivities' corrector of the state's kind: fixed point for Adams, Newton (the same linear solver) for BDF
+  sens_nonlinear_.reset(method_ == Method::kAdams ? SUNNonlinSol_FixedPointSens(count, y_.get(), 0, sens_context_)
+                                                  : SUNNonlinSol_NewtonSens(count, y_.get(), sens_context_));
+  if (!sens_nonlinear_) throw SolverError("the sensitivities' nonlinear solver could not be created", 0.0);
+  Check(CVodeSetNonlinearSolverSensStg(mem, sens_nonlinear_.get()), "CVodeSetNonlinearSolverSensStg");
+  Check(CVodeSetSensParams(mem, nullptr, pbar_.data(), nullptr), "CVodeSetSensParams");
+  Check(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
+  Check(CVodeSetSensErrCon(mem, SUNFALSE), "CVodeSetSensErrCon");
+  Check(CVodeSetSensMaxNonlinIters(mem, 20), "CVodeSetSensMaxNonlinIters");
+  sens_initialised_ = true;
+}
+
+void CvodeIntegrator::Restart(double t0, const double* y0, const double* s0) {
+  Restart(t0, y0);
+  for (size_t j = 0; j < sens_.size(); ++j) {
+    double* s = N_VGetArrayPointer(sens_[j].get());
+    std::copy(s0 + j * static_cast<size_t>(dim_), s0 + (j + 1) * static_cast<size_t>(dim_), s);
+  }
+  if (!sens_initialised_) {
+    InitSensitivities();
+  } else {
+    Check(CVodeSensReInit(memory_.get(), CV_STAGGERED, sens_raw_.data()), "CVodeSensReInit");
+  }
+}
+
+void CvodeIntegrator::Sensitivities(double* out) {
+  double t = 0;
+  Check(CVodeGetSens(memory_.get(), &t, sens_raw_.data()), "CVodeGetSens");
+  for (size_t j = 0; j < sens_.size(); ++j) {
+    const double* s = N_VGetArrayPointer(sens_[j].get());
+    std::copy(s, s + dim_, out + j * static_cast<size_t>(dim_));
+  }
+}
+
+void CvodeIntegrator::InterpolateSensitivities(double t, double* out) {
+  Check(CVodeGetSensDky(memory_.get(), t, 0, sens_dky_raw_.data()), "CVodeGetSensDky");
+  for (size_t j = 0; j < sens_dky_.size(); ++j) {
+    const double* s = N_VGetArrayPointer(sens_dky_[j].get());
+    std::copy(s, s + dim_, out + j * static_cast<size_t>(dim_));
+  }
 }
 
 void CvodeIntegrator::SetStopTime(double t_stop) { Check(CVodeSetStopTime(memory_.get(), t_stop), "CVodeSetStopTime"); }

@@ -1,11 +1,11 @@
-// RAII wrapper of the SUNDIALS CVODE integrator (6.4): context, vectors,
+// RAII wrapper of the SUNDIALS CVODES integrator (6.4): context, vectors,
 // solver memory, linear and nonlinear solvers are each held by a
 // std::unique_ptr whose deleter is the SUNDIALS free function, so no path
 // frees by hand, and every return code goes through one check that names the
 // call.
 #pragma once
 
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
@@ -56,6 +56,7 @@ class SunContext {
 /// One CVODE integrator of fixed dimension with root finding.
 /// Adams uses the fixed-point nonlinear solver (nonstiff); BDF uses Newton
 /// with a dense direct linear solver and a difference-quotient Jacobian.
+/// Optionally with CVODES's forward sensitivities (EnableSensitivities).
 class CvodeIntegrator {
  public:
   /// @throws SolverError if a SUNDIALS object cannot be created or set up,
@@ -73,6 +74,21 @@ class CvodeIntegrator {
   /// 1 / (rtol |y_i| + atol) from the user data) CVODE calls it instead of
   /// its generic vector operations for the error weights.
   void SetTolerances(double rtol, double atol, CVEwtFn weights = nullptr);
+  /// Forward sensitivities s_j = dy/dp_j, j < count, whose right-hand side
+  /// `rhs` computes (it gets the user data). The staggered corrector, with
+  /// the sensitivities left out of the local error test: the steps are those
+  /// the state alone takes, so the state is the run's without
+  /// sensitivities. The corrector's convergence test weighs s_j as the state
+  /// weighs pbar_j s_j (CVodeSensEEtolerances), pbar_j the size of p_j.
+  /// Call once, after SetUserData and before the first Restart, which
+  /// initialises them; every Restart then takes s(t0).
+  /// @throws SolverError if CVODES refuses, or count < 1.
+  void EnableSensitivities(const SunContext& ctx, int count, CVSensRhsFn rhs, const std::vector<double>& pbar);
+  int sensitivities() const { return static_cast<int>(sens_.size()); }
+  /// Since ResetStats: the times the sensitivities' corrector set the shared
+  /// linear solver up, plus the steps their corrector failed. Zero means the
+  /// state took the steps it takes without sensitivities.
+  long SensitivityInterventions();
   /// The direction in which each root function counts (+1 rising, -1
   /// falling, 0 both), one per root function.
   /// @throws std::invalid_argument unless count is the number of root functions.
@@ -80,6 +96,8 @@ class CvodeIntegrator {
   /// Restarts at (t0, y0), after adding the counters of the previous segment
   /// to the statistics.
   void Restart(double t0, const double* y0);
+  /// The same with the sensitivities s_j(t0) = s0[j * dim() + i].
+  void Restart(double t0, const double* y0, const double* s0);
   void SetStopTime(double t_stop);
   /// Advances toward tout (CV_NORMAL). Returns kSuccess at tout, kStopTime or
   /// kRoot; throws SolverError on a failure.
@@ -88,6 +106,10 @@ class CvodeIntegrator {
   IntegratorReturn Step(double tout, double& t_reached);
   /// The interpolated state at t within the last step (CVodeGetDky, k = 0).
   void Interpolate(double t, double* out);
+  /// The sensitivities at t within the last step, out[j * dim() + i] (CVodeGetSensDky, k = 0).
+  void InterpolateSensitivities(double t, double* out);
+  /// The sensitivities at the last returned time, out[j * dim() + i] (CVodeGetSens).
+  void Sensitivities(double* out);
   /// Root slots found at the last kRoot return (nonzero = found).
   void RootsFound(int* found);
   /// The state at the last returned time.
@@ -97,6 +119,7 @@ class CvodeIntegrator {
   /// Starts a new run: zeroes the statistics.
   void ResetStats() {
     stats_ = SolverStats{};
+    sens_interventions_ = 0;
     started_ = false;
   }
 
@@ -104,7 +127,9 @@ class CvodeIntegrator {
   void Check(int flag, const char* call) const;
   IntegratorReturn Return(int flag, double t_reached);
   void AttachSolvers(const SunContext& ctx);
+  void InitSensitivities();
   void AddSegmentStats(SolverStats& into);
+  long SegmentSensitivityInterventions();
   static void ErrorHandler(int code, const char* module, const char* function, char* msg, void* self);
 
   int dim_;
@@ -117,11 +142,21 @@ class CvodeIntegrator {
   SunPtr<SUNMatrix> matrix_;
   SunPtr<SUNLinearSolver> linear_;
   SunPtr<SUNNonlinearSolver> nonlinear_;
+  std::vector<SunPtr<N_Vector>> sens_;  // the sensitivities' vectors (EnableSensitivities)
+  std::vector<N_Vector> sens_raw_;      // the same, as CVODES takes them
+  std::vector<SunPtr<N_Vector>> sens_dky_;
+  std::vector<N_Vector> sens_dky_raw_;
+  std::vector<double> pbar_;  // CVodeSetSensParams keeps the pointer
+  SunPtr<SUNNonlinearSolver> sens_nonlinear_;
+  CVSensRhsFn sens_rhs_ = nullptr;
+  SUNContext sens_context_ = nullptr;
+  bool sens_initialised_ = false;
   CvodeMemory memory_;
   std::vector<int> directions_;  // CVodeSetRootDirection's copy, one per root function
   bool started_ = false;
   double t_ = 0;
   SolverStats stats_;
+  long sens_interventions_ = 0;  // of the segments before the current one
   std::string last_message_;
 };
 
