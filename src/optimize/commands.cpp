@@ -270,6 +270,10 @@ GradientCheck CheckGradientCommand(const Study& c) {
   const Evaluation start = objective.EvaluateStart();
   g.x = start.x;
   for (const auto* gain : c.problem.gains) g.gains.push_back(gain->name);
+  for (long i = 0; i < c.problem.samples() && g.cvode_method.empty(); ++i) {
+    const Method method = c.problem.SampleParams(i, g.x).sim.method;
+    if (method != Method::kDopri5) g.cvode_method = MethodName(method);
+  }
   const GradientEvaluation exact = objective.EvaluateWithGradient(g.x);
   g.exact_ok = exact.ok;
   g.why = exact.why;
@@ -333,6 +337,11 @@ std::string GradientCheck::FullReport() const {
     if (row.exact.empty()) out << "  no exact gradient: " << row.why << " (central differences are used)\n";
     else verdict(row.largest);
   }
+  if (!agree && !cvode_method.empty())
+    out << "  note: with sim.method=" << cvode_method
+        << " the central differences carry CVODE's step sequence, which moves with the gains (a noise of about "
+           "sim.rtol / step): a disagreement can be theirs; run the check again with --sim.method=dopri5 or a "
+           "smaller sim.rtol (the exact gradients of the integrators agree with one another)\n";
   return out.str();
 }
 

@@ -85,6 +85,9 @@ struct GradientCheck {
     double largest = 0;
   };
   std::vector<ConstraintRow> constraints;
+  /// The samples' sim.method when it is CVODE's (adams, bdf), whose central differences move with its
+  /// step sequence; empty for dopri5.
+  std::string cvode_method;
   std::string FullReport() const;
 };
 

@@ -143,6 +143,42 @@ TEST(OptimizeCommand, CheckGradientAndAGradientAlgorithm) {
   EXPECT_EQ(j.at("gradients").at("differences").get<long>(), 0);
 }
 
+// With CVODE's methods the exact gradient comes from CVODES's sensitivities: the same gradient as dopri5's
+// (to 1e-6 of it), and LD_SLSQP takes J from the runs with derivatives (their values are the plain runs').
+// At the default tolerance, BDF's central differences move with its step sequence and disagree: the check
+// says so beside its verdict; at a tight tolerance they agree.
+TEST(OptimizeCommand, CheckGradientWithCvode) {
+  const std::vector<std::string> base = {"optimize", "--sim.t_end=2", "--optimize.seeds=1", "--check-gradient"};
+  auto gradient = [](const std::string& out) {
+    std::vector<double> g;
+    std::istringstream in(out.substr(out.find("step\n") + 5));
+    std::string gain;
+    double value = 0, exact = 0, difference = 0, step = 0;
+    while (in >> gain >> value >> exact >> difference >> step) g.push_back(exact);
+    return g;
+  };
+  std::vector<std::string> args = base;
+  args.push_back("--sim.method=dopri5");
+  const RunResult dopri5 = Tra(args);
+  ASSERT_EQ(dopri5.code, 0) << dopri5.out << dopri5.err;
+  args.back() = "--sim.method=bdf";
+  const RunResult bdf = Tra(args);
+  EXPECT_EQ(bdf.code, 1) << bdf.out;
+  EXPECT_NE(bdf.out.find("DISAGREE"), std::string::npos) << bdf.out;
+  EXPECT_NE(bdf.out.find("note: with sim.method=bdf the central differences carry CVODE's step sequence"),
+            std::string::npos)
+      << bdf.out;
+  EXPECT_EQ(dopri5.out.find("note: with sim.method"), std::string::npos);
+  const std::vector<double> a = gradient(dopri5.out), b = gradient(bdf.out);
+  ASSERT_EQ(a.size(), 5u) << dopri5.out;
+  ASSERT_EQ(b.size(), a.size()) << bdf.out;
+  for (size_t j = 0; j < a.size(); ++j) EXPECT_NEAR(b[j], a[j], 1e-6 * std::fabs(a[j])) << j;
+  args.insert(args.end(), {"--sim.rtol=1e-13", "--sim.atol=1e-15"});
+  const RunResult tight = Tra(args);
+  EXPECT_EQ(tight.code, 0) << tight.out;
+  EXPECT_NE(tight.out.find("of the largest component: agree"), std::string::npos) << tight.out;
+}
+
 // A robust design (a quantile over uncertain samples) with constraints: --check-gradient checks J's and
 // each constraint's exact gradient against central differences; LD_SLSQP runs on them, and result.json
 // counts the exact and the fall-back gradients and the runs with derivatives among the simulations.
