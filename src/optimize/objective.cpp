@@ -14,6 +14,7 @@
 #include "model/options.hpp"
 #include "parallel/comm.hpp"
 #include "montecarlo/run.hpp"
+#include "sim/sensitivity.hpp"
 #include "sim/simulator.hpp"
 
 namespace tra::optimize {
@@ -77,8 +78,95 @@ SampleOutcome ReadOutcome(const std::string& bytes, size_t& at) {
 
 namespace {
 
+void PutNumbers(std::string& bytes, const std::vector<double>& v) {
+  PutU64(bytes, v.size());
+  for (double x : v) PutF64(bytes, x);
+}
+
+std::vector<double> TakeNumbers(const std::string& bytes, size_t& at) {
+  const std::uint64_t n = GetU64(bytes, at);
+  if (n > (bytes.size() - at) / 8) throw std::runtime_error("truncated record");
+  std::vector<double> v(static_cast<size_t>(n));
+  for (double& x : v) x = GetF64(bytes, at);
+  return v;
+}
+
+// A count of entries that follow, each at least `least` bytes long.
+size_t TakeCount(const std::string& bytes, size_t& at, size_t least) {
+  const std::uint64_t n = GetU64(bytes, at);
+  if (n > (bytes.size() - at) / least) throw std::runtime_error("truncated record");
+  return static_cast<size_t>(n);
+}
+
+}  // namespace
+
+void AppendSensitivity(std::string& bytes, const Sensitivity& s) {
+  PutU64(bytes, s.options.size());
+  for (const std::string& o : s.options) PutString(bytes, o);
+  PutF64(bytes, s.obstruction.t);
+  PutString(bytes, s.obstruction.kind);
+  PutString(bytes, s.obstruction.reason);
+  PutU64(bytes, s.gradient.size());
+  for (const auto& [metric, d] : s.gradient) {
+    PutString(bytes, metric);
+    PutNumbers(bytes, d);
+  }
+  PutU64(bytes, s.metric_status.size());
+  for (const auto& [metric, why] : s.metric_status) {
+    PutString(bytes, metric);
+    PutString(bytes, why);
+  }
+  PutU64(bytes, s.event_time.size());
+  for (const Sensitivity::EventDerivative& e : s.event_time) {
+    PutF64(bytes, e.t);
+    PutString(bytes, e.kind);
+    PutNumbers(bytes, e.dt);
+  }
+}
+
+Sensitivity ReadSensitivity(const std::string& bytes, size_t& at) {
+  Sensitivity s;
+  s.options.resize(TakeCount(bytes, at, 8));
+  for (std::string& o : s.options) o = GetString(bytes, at);
+  s.obstruction.t = GetF64(bytes, at);
+  s.obstruction.kind = GetString(bytes, at);
+  s.obstruction.reason = GetString(bytes, at);
+  for (size_t k = TakeCount(bytes, at, 16); k > 0; --k) {
+    std::string metric = GetString(bytes, at);
+    s.gradient[std::move(metric)] = TakeNumbers(bytes, at);
+  }
+  for (size_t k = TakeCount(bytes, at, 16); k > 0; --k) {
+    std::string metric = GetString(bytes, at);
+    s.metric_status[std::move(metric)] = GetString(bytes, at);
+  }
+  s.event_time.resize(TakeCount(bytes, at, 24));
+  for (Sensitivity::EventDerivative& e : s.event_time) {
+    e.t = GetF64(bytes, at);
+    e.kind = GetString(bytes, at);
+    e.dt = TakeNumbers(bytes, at);
+  }
+  return s;
+}
+
+namespace {
+
 // Rank r's share of n samples: [n r / size, n (r + 1) / size).
 long ShareBegin(long n, int rank, int size) { return n * rank / size; }
+
+// Every rank's share of the n samples on every rank, in index order: put(i, bytes) appends sample i of this
+// rank's share, take(i, bytes, at) reads sample i of rank r's share from r's bytes.
+template <class Put, class Take>
+void GatherShares(parallel::Comm& comm, long n, const Put& put, const Take& take) {
+  std::string mine;
+  for (long i = ShareBegin(n, comm.rank(), comm.size()); i < ShareBegin(n, comm.rank() + 1, comm.size()); ++i)
+    put(i, mine);
+  const std::vector<std::string> all = comm.AllGather(mine);
+  for (int r = 0; r < comm.size(); ++r) {
+    size_t at = 0;
+    for (long i = ShareBegin(n, r, comm.size()); i < ShareBegin(n, r + 1, comm.size()); ++i)
+      take(i, all[static_cast<size_t>(r)], at);
+  }
+}
 
 // The Monte Carlo study of each scenario: its nominal parameters, the
 // uncertain inputs, the tuned controller alone, the requirements.
@@ -314,14 +402,9 @@ std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, boo
               [&](long i, int worker) { out[static_cast<size_t>(begin + i)] = samples_(x, begin + i, worker); });
   if (!comm.distributed()) return out;
   // Every rank gets every sample in index order, so every rank assembles the same J.
-  std::string mine;
-  for (long i = begin; i < end; ++i) AppendOutcome(mine, out[static_cast<size_t>(i)]);
-  const std::vector<std::string> all = comm.AllGather(mine);
-  for (int r = 0; r < comm.size(); ++r) {
-    size_t at = 0;
-    for (long i = ShareBegin(n, r, comm.size()); i < ShareBegin(n, r + 1, comm.size()); ++i)
-      out[static_cast<size_t>(i)] = ReadOutcome(all[static_cast<size_t>(r)], at);
-  }
+  GatherShares(
+      comm, n, [&](long i, std::string& bytes) { AppendOutcome(bytes, out[static_cast<size_t>(i)]); },
+      [&](long i, const std::string& bytes, size_t& at) { out[static_cast<size_t>(i)] = ReadOutcome(bytes, at); });
   return out;
 }
 
@@ -595,7 +678,11 @@ GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x,
   std::unique_ptr<const RobustRunner> robust;
   if (problem_.robust) robust = std::make_unique<const RobustRunner>(problem_);
   std::atomic<bool> explicit_runs{true};  // every sample integrated by dopri5: the runs with derivatives are the plain runs
-  ParallelFor(n, threads_, [&](long i, int worker) {
+  // This rank's share of the samples, as Simulate splits them.
+  parallel::Comm& comm = parallel::Comm::World();
+  const long begin = ShareBegin(n, comm.rank(), comm.size()), end = ShareBegin(n, comm.rank() + 1, comm.size());
+  ParallelFor(end - begin, threads_, [&](long k, int worker) {
+    const long i = begin + k;
     SampleOutcome& o = outcomes[static_cast<size_t>(i)];
     Simulator& simulator = simulators[static_cast<size_t>(worker)];
     if (robust) {
@@ -618,7 +705,22 @@ GradientEvaluation Objective::EvaluateWithGradient(const std::vector<double>& x,
       o.message = e.what();
     }
   });
-  out.differentiated = n;
+  if (comm.distributed()) {
+    // Every rank gets every sample's outcome and derivatives in index order, and whether every rank's runs were
+    // explicit, so every rank assembles the same gradient and takes the same branches below.
+    explicit_runs = comm.AllMax(explicit_runs ? 0 : 1) == 0;
+    GatherShares(
+        comm, n,
+        [&](long i, std::string& bytes) {
+          AppendOutcome(bytes, outcomes[static_cast<size_t>(i)]);
+          AppendSensitivity(bytes, sens[static_cast<size_t>(i)]);
+        },
+        [&](long i, const std::string& bytes, size_t& at) {
+          outcomes[static_cast<size_t>(i)] = ReadOutcome(bytes, at);
+          sens[static_cast<size_t>(i)] = ReadSensitivity(bytes, at);
+        });
+  }
+  out.differentiated = n;  // the job's runs with derivatives, over all ranks
   // J from the runs as the study integrates them: the known samples, else with another sim.method the plain runs.
   out.at = known || !explicit_runs ? plain() : Assemble(x, outcomes);
   if (explicit_runs && known) {

@@ -17,6 +17,10 @@
 #include "optimize/problem.hpp"
 #include "sim/result.hpp"
 
+namespace tra {
+struct Sensitivity;
+}
+
 namespace tra::optimize {
 
 /// One simulation of one candidate on one (scenario, seed).
@@ -50,6 +54,12 @@ void AppendOutcome(std::string& bytes, const SampleOutcome& outcome);
 /// Reads the outcome AppendOutcome wrote at `at`, moving `at` past it.
 /// @throws std::runtime_error "truncated record" if the bytes end early.
 SampleOutcome ReadOutcome(const std::string& bytes, size_t& at);
+/// Appends the exact bytes of a run's derivatives (every field: the options, the obstruction, the gradient
+/// and metric_status maps, the event times; doubles as their bits) to `bytes`.
+void AppendSensitivity(std::string& bytes, const Sensitivity& sensitivity);
+/// Reads the derivatives AppendSensitivity wrote at `at`, moving `at` past them.
+/// @throws std::runtime_error "truncated record" if the bytes end early.
+Sensitivity ReadSensitivity(const std::string& bytes, size_t& at);
 
 /// An inequality constraint value <= 0 when met, scaled: (value - limit) / scale.
 struct ConstraintSpec {
@@ -164,7 +174,9 @@ class Objective {
   /// one (a tie of its max, the fraction of failed samples, a margin) says why in constraint_why.
   /// @param known the point's samples when they are known (cached, a checkpoint's): J is assembled from them
   ///        and only the runs with derivatives are done, whose metrics must equal them bit for bit (dopri5).
-  /// @pre EvaluateStart() was called; x inside the bounds; one process (no MPI ranks).
+  /// With MPI ranks each rank runs its share of the samples with derivatives (as Evaluate does) and every
+  /// rank gets every sample's outcome and derivatives, so all return the same evaluation.
+  /// @pre EvaluateStart() was called; x inside the bounds.
   GradientEvaluation EvaluateWithGradient(const std::vector<double>& x,
                                           const std::vector<SampleOutcome>* known = nullptr) const;
   /// (J(x + h e_j) - J(x - h e_j)) / 2h, h = 1e-6 max(|x_j|, 1e-3 (upper_j - lower_j)), both points held

@@ -76,6 +76,33 @@ TEST(RanksTest, OptimizeOnTwoRanksGivesTheResultOfOneProcess) {
 #endif
 }
 
+// A gradient algorithm: each evaluation's runs with derivatives are split over the ranks too, and every rank gets
+// every sample's outcome and derivatives, so both ranks take the one process's steps on the same exact gradients;
+// also for a robust problem (uncertain samples, a quantile, constraints with their gradients).
+TEST(RanksTest, GradientOptimizeOnTwoRanksGivesTheResultOfOneProcess) {
+#ifndef TRA_HAVE_MPI
+  GTEST_SKIP() << kNoMpi;
+#else
+  std::vector<std::string> plain = kOptimize;
+  plain.push_back("--optimize.algorithm=LD_SLSQP");
+  std::vector<std::string> robust = plain;
+  robust.insert(robust.end(), {"--optimize.uncertain=" TRA_SOURCE_DIR "/studies/robustness.ini",
+                               "--optimize.uncertain_samples=3", "--optimize.statistic=quantile",
+                               "--optimize.max_tv_u=3000", "--optimize.max_mean_effort=150"});
+  for (const auto& args : {plain, robust}) {
+    SCOPED_TRACE(args.size() == plain.size() ? "nominal" : "robust");
+    TempDir tmp;
+    ASSERT_NO_FATAL_FAILURE(RunOnceAndOnTwoRanks(tmp, args));
+    EXPECT_EQ(WithoutTiming(tmp / "one/result.json"), WithoutTiming(tmp / "two/result.json"));
+    EXPECT_EQ(ReadText(tmp / "one/history.csv"), ReadText(tmp / "two/history.csv"));
+    EXPECT_EQ(ReadText(tmp / "one/best.ini"), ReadText(tmp / "two/best.ini"));
+    const nlohmann::json g = nlohmann::json::parse(ReadText(tmp / "two/result.json"))["gradients"];
+    EXPECT_GT(g["exact"].get<long>(), 0) << g.dump();
+    EXPECT_EQ(g["differences"].get<long>(), 0) << "every gradient from the runs' derivatives: " << g.dump();
+  }
+#endif
+}
+
 TEST(RanksTest, ParetoOnTwoRanksGivesTheFrontOfOneProcess) {
 #ifndef TRA_HAVE_MPI
   GTEST_SKIP() << kNoMpi;

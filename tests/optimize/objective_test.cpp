@@ -6,10 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
 
 #include "model/options.hpp"
 #include "io/study.hpp"
 #include "optimize/setup.hpp"
+#include "sim/sensitivity.hpp"
 #include "sim/simulator.hpp"
 #include "synthetic.hpp"
 
@@ -300,6 +305,85 @@ TEST(Gradient, AKnownPointIsOnlyDifferentiated) {
   EXPECT_FALSE(caught.ok);
   EXPECT_NE(caught.why.find("sample 1: the run with derivatives differs from the plain run"), std::string::npos)
       << caught.why;
+}
+
+// The bits of a double: equal bits, not equal values (NaN != NaN, -0.0 == 0.0).
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+std::vector<std::uint64_t> Bits(const std::vector<double>& v) {
+  std::vector<std::uint64_t> out;
+  for (double x : v) out.push_back(Bits(x));
+  return out;
+}
+
+// What MPI ranks exchange for a run with derivatives: every field back bit for bit, after an outcome in the
+// same record and for an empty Sensitivity; a record cut anywhere short is refused, never read as another.
+TEST(Gradient, ARunsDerivativesCrossBetweenRanksBitForBit) {
+  double payload_nan;
+  const std::uint64_t payload = 0x7ff8000000000123ULL;  // a quiet NaN with a payload
+  std::memcpy(&payload_nan, &payload, sizeof payload_nan);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  Sensitivity s;
+  s.options = {"controller.k1", "", "controller.Gamma"};
+  s.obstruction = {-0.0, "sat", "u reaches the saturation with a nonzero slope"};
+  s.gradient["rmse_rad"] = {nan, -0.0, 4.9e-324};
+  s.gradient["effort"] = {};
+  s.gradient["tv_u"] = {-inf, payload_nan, 1.0 / 3.0};
+  s.metric_status["max_abs_u"] = "two samples of |u| tie at the max";
+  s.metric_status[""] = "";
+  s.event_time = {{0.125, "mass", {-0.0, nan, 2.5}}, {nan, "", {}}};
+  SampleOutcome o;
+  o.status = Status::kOk;
+  o.metrics.rmse_rad = 0.25;
+  std::string bytes;
+  AppendOutcome(bytes, o);
+  const size_t sensitivity_at = bytes.size();
+  AppendSensitivity(bytes, s);
+  const size_t empty_at = bytes.size();
+  AppendSensitivity(bytes, Sensitivity{});
+
+  size_t at = 0;
+  EXPECT_EQ(Bits(ReadOutcome(bytes, at).metrics.rmse_rad), Bits(0.25));
+  ASSERT_EQ(at, sensitivity_at);
+  const Sensitivity r = ReadSensitivity(bytes, at);
+  ASSERT_EQ(at, empty_at);
+  EXPECT_EQ(r.options, s.options);
+  EXPECT_EQ(Bits(r.obstruction.t), Bits(-0.0));
+  EXPECT_EQ(r.obstruction.kind, "sat");
+  EXPECT_EQ(r.obstruction.reason, s.obstruction.reason);
+  ASSERT_EQ(r.gradient.size(), 3u);
+  for (const auto& [metric, d] : s.gradient) {
+    ASSERT_EQ(r.gradient.count(metric), 1u) << metric;
+    EXPECT_EQ(Bits(r.gradient.at(metric)), Bits(d)) << metric;
+  }
+  EXPECT_EQ(Bits(r.gradient.at("tv_u")[1]), payload);
+  EXPECT_EQ(r.metric_status, s.metric_status);
+  ASSERT_EQ(r.event_time.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(Bits(r.event_time[k].t), Bits(s.event_time[k].t)) << k;
+    EXPECT_EQ(r.event_time[k].kind, s.event_time[k].kind) << k;
+    EXPECT_EQ(Bits(r.event_time[k].dt), Bits(s.event_time[k].dt)) << k;
+  }
+  EXPECT_EQ(r.Status(), s.Status());
+
+  const Sensitivity e = ReadSensitivity(bytes, at);
+  EXPECT_EQ(at, bytes.size());
+  EXPECT_TRUE(e.options.empty());
+  EXPECT_FALSE(e.obstruction.found());
+  EXPECT_TRUE(std::isnan(e.obstruction.t));
+  EXPECT_TRUE(e.gradient.empty());
+  EXPECT_TRUE(e.metric_status.empty());
+  EXPECT_TRUE(e.event_time.empty());
+
+  const std::string one = bytes.substr(sensitivity_at, empty_at - sensitivity_at);
+  for (size_t cut = 0; cut < one.size(); ++cut) {
+    size_t from = 0;
+    EXPECT_THROW(ReadSensitivity(one.substr(0, cut), from), std::runtime_error) << "cut at byte " << cut;
+  }
 }
 
 }  // namespace
