@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -77,21 +78,33 @@ TEST(RanksTest, OptimizeOnTwoRanksGivesTheResultOfOneProcess) {
 }
 
 // A gradient algorithm: each evaluation's runs with derivatives are split over the ranks too, and every rank gets
-// every sample's outcome and derivatives, so both ranks take the one process's steps on the same exact gradients;
-// also for a robust problem (uncertain samples, a quantile, constraints with their gradients).
+// every sample's outcome and derivatives, so both ranks take the one process's steps on the same exact gradients.
+// Also for a robust problem (uncertain samples, a quantile, constraints with their gradients, and one whose max
+// is tied, so that its gradient falls back to central differences for the reason the samples give), and for
+// scenarios of two integration methods, one per rank's share (adams: J from the plain runs on both ranks).
 TEST(RanksTest, GradientOptimizeOnTwoRanksGivesTheResultOfOneProcess) {
 #ifndef TRA_HAVE_MPI
   GTEST_SKIP() << kNoMpi;
 #else
+  TempDir tmp;
+  std::string adams = ReadText(TRA_SOURCE_DIR "/studies/case2.ini");
+  ASSERT_NE(adams.find("[sim]\n"), std::string::npos);
+  adams.replace(adams.find("[sim]\n"), 6, "[sim]\nmethod = adams\n");
+  WriteText(tmp / "case2_adams.ini", adams);
   std::vector<std::string> plain = kOptimize;
   plain.push_back("--optimize.algorithm=LD_SLSQP");
-  std::vector<std::string> robust = plain;
+  std::vector<std::string> robust = plain, mixed = plain;
   robust.insert(robust.end(), {"--optimize.uncertain=" TRA_SOURCE_DIR "/studies/robustness.ini",
                                "--optimize.uncertain_samples=3", "--optimize.statistic=quantile",
-                               "--optimize.max_tv_u=3000", "--optimize.max_mean_effort=150"});
-  for (const auto& args : {plain, robust}) {
-    SCOPED_TRACE(args.size() == plain.size() ? "nominal" : "robust");
-    TempDir tmp;
+                               "--optimize.max_tv_u=3000", "--optimize.max_mean_effort=150",
+                               "--optimize.max_overshoot_pct=20"});
+  mixed.push_back("--optimize.scenarios=" TRA_SOURCE_DIR "/studies/case1.ini," + (tmp / "case2_adams.ini"));
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"nominal", plain}, {"robust", robust}, {"two methods", mixed}};
+  for (const auto& [name, args] : cases) {
+    SCOPED_TRACE(name);
+    fs::remove_all(tmp / "one");
+    fs::remove_all(tmp / "two");
     ASSERT_NO_FATAL_FAILURE(RunOnceAndOnTwoRanks(tmp, args));
     EXPECT_EQ(WithoutTiming(tmp / "one/result.json"), WithoutTiming(tmp / "two/result.json"));
     EXPECT_EQ(ReadText(tmp / "one/history.csv"), ReadText(tmp / "two/history.csv"));
@@ -99,6 +112,12 @@ TEST(RanksTest, GradientOptimizeOnTwoRanksGivesTheResultOfOneProcess) {
     const nlohmann::json g = nlohmann::json::parse(ReadText(tmp / "two/result.json"))["gradients"];
     EXPECT_GT(g["exact"].get<long>(), 0) << g.dump();
     EXPECT_EQ(g["differences"].get<long>(), 0) << "every gradient from the runs' derivatives: " << g.dump();
+    if (name == "robust") {
+      EXPECT_GT(g["constraints"]["differences"].get<long>(), 0) << g.dump();
+      EXPECT_NE(g["constraints"]["why_differences"].get<std::string>().find("two samples attain the max"),
+                std::string::npos)
+          << g.dump();
+    }
   }
 #endif
 }
