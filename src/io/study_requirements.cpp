@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "base/errors.hpp"
 #include "base/format.hpp"
 #include "base/text.hpp"
 #include "io/noise_file.hpp"
@@ -70,6 +71,18 @@ std::string RequirementsIni(const StudyRequirements& requirements) {
     text += r.name() + " = " + r.text + "\n";
   }
   return text;
+}
+
+size_t Find(const StudyRequirements& requirements, const std::string& setting, const std::string& name) {
+  std::vector<std::string> names;
+  for (size_t r = 0; r < requirements.size(); ++r) {
+    if (requirements[r].name() == name) return r;
+    names.push_back(requirements[r].name());
+  }
+  throw UsageError(setting + ": the study has no requirement " + name + " (" +
+                   (names.empty() ? "it has none: a [requirements] section gives them, NAME = FORMULA"
+                                  : "its requirements: " + Join(names)) +
+                   ")");
 }
 
 std::vector<Signal> ColumnsRead(const StudyRequirements& requirements) {

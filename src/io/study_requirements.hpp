@@ -51,6 +51,14 @@ class RequirementsGroup : public config::Group {
   StudyRequirements requirements_;
 };
 
+/// The index of the requirement named `name` in `requirements`, for the
+/// setting `setting` that names it as it reads in a message
+/// ("worstcase.requirement = NAME", "optimize.max_violation.NAME").
+/// @throws UsageError "SETTING: the study has no requirement NAME (its
+///         requirements: a, b, kept_control)", or "(it has none: ...)" when
+///         the study has no [requirements] section.
+size_t Find(const StudyRequirements& requirements, const std::string& setting, const std::string& name);
+
 /// The `[requirements]` section of a study file that reads back to the same
 /// requirements (canonical formulas, notes as comments), ending in a newline;
 /// "" when there are none.

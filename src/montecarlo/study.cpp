@@ -383,17 +383,13 @@ void CheckNominal(const Study& study) {
 void CheckEstimator(const Study& study) {
   const McOptions& mc = study.mc;
   if (mc.estimator != Estimator::kSubset) return;  // a crude study leaves mc.subset.* aside
-  std::string names;
-  for (const auto& r : study.requirements) names += (names.empty() ? "" : ", ") + r.name();
-  if (names.empty()) names = "none";
-  if (mc.subset_requirement.empty())
+  if (mc.subset_requirement.empty()) {
+    std::string names;
+    for (const auto& r : study.requirements) names += (names.empty() ? "" : ", ") + r.name();
     throw UsageError("mc.estimator=subset needs mc.subset.requirement = NAME, a requirement of the study's "
-                     "[requirements] (has: " + names + ")");
-  const bool known = std::any_of(study.requirements.begin(), study.requirements.end(),
-                                 [&](const auto& r) { return r.name() == mc.subset_requirement; });
-  if (!known)
-    throw UsageError("mc.subset.requirement = " + mc.subset_requirement +
-                     ": no such requirement in the study's [requirements] (has: " + names + ")");
+                     "[requirements] (has: " + (names.empty() ? "none" : names) + ")");
+  }
+  requirements::Find(study.requirements, "mc.subset.requirement = " + mc.subset_requirement, mc.subset_requirement);
   if (mc.sensitivity == Sensitivity::kSobol)
     throw UsageError("mc.estimator=subset and mc.sensitivity=sobol exclude each other: subset simulation "
                      "draws its own conditional samples, not the Saltelli design");

@@ -27,9 +27,8 @@ constexpr double kTargetCov = 0.1;
 
 // The index of the requirement mc.subset.requirement names (MakeStudy checked it).
 size_t RequirementIndex(const Study& study) {
-  for (size_t r = 0; r < study.requirements.size(); ++r)
-    if (study.requirements[r].name() == study.mc.subset_requirement) return r;
-  throw std::logic_error("mc.subset.requirement names no requirement of the study");
+  const std::string& name = study.mc.subset_requirement;
+  return requirements::Find(study.requirements, "mc.subset.requirement = " + name, name);
 }
 
 // A field of runs.csv in double quotes (quotes doubled, line breaks as blanks).

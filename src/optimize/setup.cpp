@@ -7,6 +7,7 @@
 #include "base/number.hpp"
 #include "io/noise_file.hpp"
 #include "io/study.hpp"
+#include "io/study_requirements.hpp"
 #include "model/options.hpp"
 #include "model/params_of.hpp"
 
@@ -121,17 +122,12 @@ namespace {
 // @throws UsageError naming the key when NAME is not one of the study's requirements.
 requirements::StudyRequirements ConstrainedRequirements(const OptimizeOptions& o,
                                                         const requirements::StudyRequirements& study) {
-  std::string known;
-  for (const auto& r : study) known += (known.empty() ? "" : ", ") + r.name();
   for (const auto* limits : {&o.max_violation, &o.min_robustness})
-    for (const auto& [name, value] : *limits) {
-      bool found = false;
-      for (const auto& r : study) found = found || r.name() == name;
-      if (!found)
-        throw UsageError("optimize." + std::string(limits == &o.max_violation ? "max_violation." : "min_robustness.") +
-                         name + ": NAME must be a requirement of the study's [requirements] section (" +
-                         (known.empty() ? "it has none" : "it has: " + known) + "), is '" + name + "'");
-    }
+    for (const auto& [name, value] : *limits)
+      requirements::Find(study,
+                         std::string(limits == &o.max_violation ? "optimize.max_violation." : "optimize.min_robustness.") +
+                             name,
+                         name);
   requirements::StudyRequirements out;
   for (const auto& r : study)
     if (o.max_violation.count(r.name()) || o.min_robustness.count(r.name())) out.push_back(r);

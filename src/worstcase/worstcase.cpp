@@ -8,7 +8,7 @@
 #include "base/number.hpp"
 #include "base/parallel.hpp"
 #include "base/stop_signal.hpp"
-#include "base/text.hpp"
+#include "io/study_requirements.hpp"
 #include "model/options.hpp"
 #include "sim/simulator.hpp"
 
@@ -154,16 +154,8 @@ Params ParamsAt(const montecarlo::Study& study, const std::vector<double>& input
 
 int FindRequirement(const montecarlo::Study& study, const WorstcaseOptions& options) {
   if (options.requirement.empty()) return -1;
-  std::vector<std::string> names;
-  for (size_t r = 0; r < study.requirements.size(); ++r) {
-    if (study.requirements[r].name() == options.requirement) return static_cast<int>(r);
-    names.push_back(study.requirements[r].name());
-  }
-  if (names.empty())
-    throw UsageError("worstcase.requirement = " + options.requirement +
-                     ": the study has no [requirements] section (NAME = FORMULA) to take it from");
-  throw UsageError("worstcase.requirement = " + options.requirement +
-                   ": no such requirement in the study's [requirements]; it has " + Join(names));
+  return static_cast<int>(
+      requirements::Find(study.requirements, "worstcase.requirement = " + options.requirement, options.requirement));
 }
 
 namespace {

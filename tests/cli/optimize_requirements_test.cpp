@@ -287,9 +287,8 @@ TEST_F(OptimizeRequirements, BadInputExitsTwoNamingTheOptionAndWritesNothing) {
   const fs::path study = WriteStudy();
   const std::pair<std::vector<std::string>, std::string> cases[] = {
       {{"--optimize.max_violation.nosuch=0.1"},
-       "optimize.max_violation.nosuch: NAME must be a requirement of the study's [requirements] section (it has: "
-       "overshoot)"},
-      {{"--optimize.min_robustness.nosuch=0"}, "optimize.min_robustness.nosuch: NAME must be a requirement"},
+       "optimize.max_violation.nosuch: the study has no requirement nosuch (its requirements: overshoot)"},
+      {{"--optimize.min_robustness.nosuch=0"}, "optimize.min_robustness.nosuch: the study has no requirement nosuch"},
       {{"--optimize.max_violation.overshoot=1.5"}, "optimize.max_violation.overshoot must be in [0, 1]"},
       {{"--optimize.max_violation.overshoot=-0.1"}, "optimize.max_violation.overshoot must be in [0, 1]"},
       {{"--optimize.max_violation.overshoot=half"}, "optimize.max_violation.overshoot must be a number"},

@@ -102,6 +102,25 @@ TEST(StudyRequirementsTest, ErrorsNameTheFileLineAndPosition) {
   for (const std::string name : {"a", "track", "x9_y"}) EXPECT_TRUE(IsRequirementName(name)) << name;
 }
 
+TEST(StudyRequirementsTest, FindGivesTheIndexOrNamesTheSettingAndTheStudysRequirements) {
+  const StudyRequirements reqs = Load(WriteFile("find.ini", "[requirements]\ntrack = phi < 1\npeak = u < 3\n"));
+  EXPECT_EQ(Find(reqs, "worstcase.requirement = track", "track"), 0u);
+  EXPECT_EQ(Find(reqs, "worstcase.requirement = peak", "peak"), 1u);
+  const auto error = [](const StudyRequirements& r, const std::string& setting, const std::string& name) {
+    try {
+      Find(r, setting, name);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error(reqs, "optimize.max_violation.Track", "Track"),
+            "optimize.max_violation.Track: the study has no requirement Track (its requirements: track, peak)");
+  EXPECT_EQ(error({}, "mc.subset.requirement = track", "track"),
+            "mc.subset.requirement = track: the study has no requirement track (it has none: a [requirements] "
+            "section gives them, NAME = FORMULA)");
+}
+
 TEST(StudyRequirementsTest, ColumnsReadAreTheUnionInSignalOrder) {
   const std::string path = WriteFile("columns.ini", "[requirements]\na = abs(u) < 30\nb = e_deg < 1 and phi < 1\n");
   const std::vector<Signal> columns = ColumnsRead(Load(path));

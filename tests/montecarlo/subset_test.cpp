@@ -167,7 +167,7 @@ TEST(SubsetStudy, BadInputExitsTwoAndWritesNothing) {
   TempDir tmp;
   WriteText(tmp / "ref.ini", ReferenceStudy());
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"--mc.subset.requirement=nothere"}, "mc.subset.requirement = nothere: no such requirement"},
+      {{"--mc.subset.requirement=nothere"}, "mc.subset.requirement = nothere: the study has no requirement nothere (its requirements: "},
       {{"--mc.subset.level_probability=0.7"}, "mc.subset.level_probability must be in (0, 0.5]"},
       {{"--mc.subset.level_probability=0.3"}, "a whole number of chains"},
       {{"--mc.subset.level_probability=-1"}, "mc.subset.level_probability"},

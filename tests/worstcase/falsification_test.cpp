@@ -216,13 +216,15 @@ TEST_F(Falsification, BadInputExitsWithTwoAndWritesNothing) {
   std::ofstream(dir + "/plain.ini") << study.substr(0, study.find("[requirements]"));
   auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.requirement=trak"});
   EXPECT_EQ(o.code, 2);
-  EXPECT_NE(o.err.find("worstcase.requirement = trak: no such requirement in the study's [requirements]; it has "
-                       "track, peak"),
+  EXPECT_NE(o.err.find("worstcase.requirement = trak: the study has no requirement trak (its requirements: track, "
+                       "peak, kept_control)"),
             std::string::npos)
       << o.err;
   o = Tra({"worstcase", dir + "/plain.ini", "--out", dir + "/wc", "--worstcase.requirement=track"});
   EXPECT_EQ(o.code, 2);
-  EXPECT_NE(o.err.find("worstcase.requirement = track: the study has no [requirements] section"), std::string::npos)
+  EXPECT_NE(o.err.find("worstcase.requirement = track: the study has no requirement track (it has none: a "
+                       "[requirements] section gives them"),
+            std::string::npos)
       << o.err;
   o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.stop_at_violation=yes"});
   EXPECT_EQ(o.code, 2);
