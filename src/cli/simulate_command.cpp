@@ -83,7 +83,7 @@ int Simulate(const std::vector<std::string>& args, std::ostream& out, std::ostre
       noise ? &*noise : nullptr,
       [&](nlohmann::json& summary, const SimResult& run) {
         if (reqs.empty()) return;
-        rho = run.ok() ? recorder.Robustness() : std::vector<double>(reqs.size(), std::nan(""));
+        rho = recorder.Robustness(run);
         summary["requirements"] = requirements::RequirementsJson(reqs, rho);
       });
   if (!result.ok()) {

@@ -137,6 +137,14 @@ std::vector<double> SignalRecorder::Robustness() {
   return rho;
 }
 
+std::vector<double> SignalRecorder::Robustness(const SimResult& run) {
+  return run.ok() ? Robustness() : NotEvaluated(requirements_ ? requirements_->size() : 0);
+}
+
+std::vector<double> NotEvaluated(size_t count) {
+  return std::vector<double>(count, std::numeric_limits<double>::quiet_NaN());
+}
+
 nlohmann::json RobustnessJson(double rho) {
   if (std::isnan(rho)) return nullptr;
   if (std::isinf(rho)) return rho > 0 ? "inf" : "-inf";
@@ -163,13 +171,23 @@ const char* Verdict(double rho) {
 
 std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
                                   SimResult* result) {
-  SignalRecorder recorder(requirements);
+  SignalRecorder recorder;
   const auto noise = ReadRunNoise(params);  // the run's sensor.noise_file, when it names one
-  const SimResult run =
-      simulator.Run(params, [&](const TrajectoryRow& row) { recorder.Add(row); }, noise ? &*noise : nullptr);
-  if (result) *result = run;
-  if (!run.ok()) return std::vector<double>(requirements.size(), std::numeric_limits<double>::quiet_NaN());
-  return recorder.Robustness();
+  SimResult run;
+  std::vector<double> rho = RunRobustness(params, requirements, simulator, noise ? &*noise : nullptr, recorder, run);
+  if (result) *result = std::move(run);
+  return rho;
+}
+
+std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
+                                  const std::vector<NoiseSample>* noise, SignalRecorder& recorder, SimResult& result) {
+  recorder.Reset(requirements);
+  if (requirements.empty()) {
+    result = simulator.Run(params, {}, noise);
+    return {};
+  }
+  result = simulator.Run(params, [&](const TrajectoryRow& row) { recorder.Add(row); }, noise);
+  return recorder.Robustness(result);
 }
 
 }  // namespace tra::requirements

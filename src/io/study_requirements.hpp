@@ -15,6 +15,7 @@
 
 namespace tra {
 class Simulator;
+struct NoiseSample;
 struct Params;
 struct SimResult;
 }  // namespace tra
@@ -85,6 +86,9 @@ class SignalRecorder {
   /// rho of every requirement over the rows added, in the order of the
   /// requirements; NaN for each when no row was added.
   std::vector<double> Robustness();
+  /// Robustness() when `run` (whose rows were added) completed; NaN for each
+  /// requirement (NotEvaluated) when it did not.
+  std::vector<double> Robustness(const SimResult& run);
 
  private:
   const StudyRequirements* requirements_ = nullptr;
@@ -92,6 +96,10 @@ class SignalRecorder {
   std::vector<double> t_;
   std::array<std::vector<double>, kColumnCount> values_;
 };
+
+/// The robustness of a run that did not complete: NaN for each of `count`
+/// requirements.
+std::vector<double> NotEvaluated(size_t count);
 
 /// A robustness in JSON: the number when finite, the strings "inf" and
 /// "-inf" for a requirement resting on empty windows, null when there is
@@ -119,5 +127,15 @@ const char* Verdict(double rho);
 /// @param result if set, receives the run's SimResult.
 std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
                                   SimResult* result = nullptr);
+
+/// RunRobustness with the run's sensor noise given, `noise` (nullptr when
+/// params name no sensor.noise_file; else the file's samples, read by the
+/// caller, e.g. once for many runs), and its rows recorded by `recorder`,
+/// Reset to `requirements` (its buffers kept from run to run); `result`
+/// receives the run's SimResult. With no requirements the run is not
+/// observed and the answer is empty.
+/// @throws std::invalid_argument as Simulator::Run.
+std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
+                                  const std::vector<NoiseSample>* noise, SignalRecorder& recorder, SimResult& result);
 
 }  // namespace tra::requirements

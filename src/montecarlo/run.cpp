@@ -117,7 +117,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
   const bool with_requirements = requirements && !requirements->empty();
-  if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
+  if (with_requirements) out.robustness = requirements::NotEvaluated(requirements->size());
   try {
     p.Validate();
   } catch (const std::invalid_argument& e) {
@@ -150,7 +150,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     } else {
       result = simulator.Run(p, observer, noise_ptr);
     }
-    if (r && result.ok()) out.robustness = r->Robustness();
+    if (r) out.robustness = r->Robustness(result);
     if (result_out) *result_out = result;
     out.status = result.status;
     out.message = OneLine(result.message);
@@ -164,7 +164,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     out.status = Status::kError;
     out.message = OneLine(e.what());
     out.envelope.assign(envelope_times.size(), kUnset);
-    if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
+    if (with_requirements) out.robustness = requirements::NotEvaluated(requirements->size());
   }
   return out;
 }

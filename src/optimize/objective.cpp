@@ -193,17 +193,12 @@ SampleFunction SimulationSamples(const Problem& problem, int threads) {
     try {
       const Params params = p->SampleParams(sample, x);
       const Scenario& scenario = p->scenarios[static_cast<size_t>(p->ScenarioOf(sample))];
-      Simulator& simulator = (*simulators)[static_cast<size_t>(worker)];
-      if (p->requirements.empty()) {
-        out = OutcomeOf(simulator.Run(params, {}, scenario.noise.get()));
-      } else {
-        requirements::SignalRecorder& recorder = (*recorders)[static_cast<size_t>(worker)];
-        recorder.Reset(p->requirements);
-        const SimResult run =
-            simulator.Run(params, [&](const TrajectoryRow& row) { recorder.Add(row); }, scenario.noise.get());
-        out = OutcomeOf(run);
-        out.robustness = run.ok() ? recorder.Robustness() : std::vector<double>(p->requirements.size(), kNaN);
-      }
+      SimResult run;
+      std::vector<double> rho =
+          requirements::RunRobustness(params, p->requirements, (*simulators)[static_cast<size_t>(worker)],
+                                      scenario.noise.get(), (*recorders)[static_cast<size_t>(worker)], run);
+      out = OutcomeOf(run);
+      out.robustness = std::move(rho);
     } catch (const std::invalid_argument& e) {
       out.status = Status::kInvalidParameters;
       out.message = e.what();

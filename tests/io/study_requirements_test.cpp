@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "base/errors.hpp"
+#include "model/options.hpp"
 #include "model/params.hpp"
 #include "sim/simulator.hpp"
 
@@ -181,6 +182,47 @@ TEST(StudyRequirementsTest, RunRobustnessEqualsTheDefinitionsOverTheRows) {
   EXPECT_EQ(recorder.rows(), rows.size() + 1);
   recorder.Clear();
   for (double v : recorder.Robustness()) EXPECT_TRUE(std::isnan(v));
+}
+
+// The run's noise given by the caller: always[0,] phi_meas < 10 is 10 - max_k phi_meas(t_k)
+// over the rows of the run with that noise (a constant 0.2 rad offset here, far from the
+// seeded noise); the recorder is reused; a run that does not complete gives NaN for each
+// requirement; no requirements, no answer.
+TEST(StudyRequirementsTest, RunRobustnessTakesTheRunsNoiseAndARecorder) {
+  const StudyRequirements reqs =
+      Load(WriteFile("noise.ini", "[requirements]\nmeasured = always[0,] phi_meas < 10\nsmall = abs(e_deg) < 90\n"));
+  Params p;
+  p.sim.t_end = 1;
+  const std::vector<NoiseSample> noise(static_cast<size_t>(p.GridIntervals() + 1), NoiseSample{0.2, 0});
+  double max_meas = -std::numeric_limits<double>::infinity();
+  double first_e = 0;
+  bool first = true;
+  Simulate(p, [&](const TrajectoryRow& r) {
+    max_meas = std::max(max_meas, r.phi_meas);
+    if (first) first_e = (r.phi - r.phi_ref) * 180.0 / 3.14159265358979323846;
+    first = false;
+  }, &noise);
+  Simulator simulator;
+  SignalRecorder recorder;
+  SimResult result;
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<double> rho = RunRobustness(p, reqs, simulator, &noise, recorder, result);
+    ASSERT_TRUE(result.ok()) << pass;
+    EXPECT_EQ(rho, (std::vector<double>{10 - max_meas, 90 - std::abs(first_e)})) << pass;
+  }
+  EXPECT_NE(RunRobustness(p, reqs, simulator)[0], 10 - max_meas);  // the seeded noise
+  // A thin boundary layer of a continuous run needs about 2e4 steps: a budget of 1000 stops it.
+  Params stopped;
+  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
+           {"controller.sample_time", "0"}, {"sensor.noise_std_deg", "0"}, {"controller.Gamma", "0.01"},
+           {"sim.max_steps", "1000"}})
+    SetOption(stopped, k, v);
+  const std::vector<double> none = RunRobustness(stopped, reqs, simulator, nullptr, recorder, result);
+  EXPECT_EQ(result.status, Status::kSolverFailure);
+  ASSERT_EQ(none.size(), 2u);
+  for (double v : none) EXPECT_TRUE(std::isnan(v));
+  EXPECT_TRUE(RunRobustness(p, {}, simulator, &noise, recorder, result).empty());
+  EXPECT_TRUE(result.ok());
 }
 
 TEST(StudyRequirementsTest, RobustnessInJsonAndWords) {
