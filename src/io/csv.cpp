@@ -7,6 +7,20 @@
 
 namespace tra {
 
+std::string QuotedCsvField(const std::string& text) {
+  std::string s = "\"";
+  for (char c : text) {
+    if (c == '"') {
+      s += "\"\"";
+    } else if (c == '\n' || c == '\r') {
+      s += ' ';
+    } else {
+      s += c;
+    }
+  }
+  return s + "\"";
+}
+
 std::vector<std::string> SplitCsvLine(const std::string& line) {
   std::vector<std::string> fields;
   std::string field;

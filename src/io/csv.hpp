@@ -1,7 +1,7 @@
 // The one CSV reader: a line split into fields (a field may be
-// double-quoted, with quotes doubled inside), and a file read record by
-// record with the number of each line, so that a message can name the file,
-// the line and the rule.
+// double-quoted, with quotes doubled inside; QuotedCsvField writes one), and
+// a file read record by record with the number of each line, so that a
+// message can name the file, the line and the rule.
 #pragma once
 
 #include <fstream>
@@ -16,6 +16,11 @@ namespace tra {
 /// The line is taken as it is: no blank or carriage return is removed.
 /// @throws std::runtime_error "unterminated quoted field" or "text after a quoted field".
 std::vector<std::string> SplitCsvLine(const std::string& line);
+
+/// `text` as one double-quoted field that SplitCsvLine reads back: quotes
+/// doubled, each line break (LF, CR) written as a blank, so that the record
+/// stays one line.
+std::string QuotedCsvField(const std::string& text);
 
 /// One line of a CSV file: its number (1-based) and its fields.
 struct CsvRecord {

@@ -49,20 +49,6 @@ std::string OneLine(std::string text) {
 // is written as inf (ExactCell would leave it empty).
 std::string MetricCell(double v) { return std::isnan(v) ? std::string() : FormatDouble(v); }
 
-std::string Quote(const std::string& text) {
-  std::string s = "\"";
-  for (char c : text) {
-    if (c == '"') {
-      s += "\"\"";
-    } else if (c == '\n' || c == '\r') {
-      s += ' ';
-    } else {
-      s += c;
-    }
-  }
-  return s + "\"";
-}
-
 }  // namespace
 
 std::vector<double> EnvelopeTimes(const Study& study) {
@@ -251,7 +237,7 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     for (double v : out.metrics) rows += "," + MetricCell(v);
     for (size_t r = 0; r < study.requirements.size(); ++r)
       rows += "," + (r < out.robustness.size() ? MetricCell(out.robustness[r]) : std::string());
-    rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
+    rows += "," + (out.message.empty() ? std::string() : QuotedCsvField(out.message)) + "\n";
   }
   return rows;
 }

@@ -13,6 +13,7 @@
 #include "base/normal_stream.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
+#include "io/csv.hpp"
 #include "model/options.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/json_number.hpp"
@@ -29,19 +30,6 @@ constexpr double kTargetCov = 0.1;
 size_t RequirementIndex(const Study& study) {
   const std::string& name = study.mc.subset_requirement;
   return requirements::Find(study.requirements, "mc.subset.requirement = " + name, name);
-}
-
-// A field of runs.csv in double quotes (quotes doubled, line breaks as blanks).
-std::string Quote(const std::string& text) {
-  std::string s = "\"";
-  for (char c : text) {
-    if (c == '"') {
-      s += "\"\"";
-    } else {
-      s += (c == '\n' || c == '\r') ? ' ' : c;
-    }
-  }
-  return s + "\"";
 }
 
 // rho in runs.csv and summary.json: the number, inf or -inf.
@@ -149,7 +137,7 @@ std::string SubsetRunsCsv(const Study& study, const std::vector<ControllerSubset
     for (const SubsetRun& r : s.runs) {
       os << run++ << "," << ControllerName(s.controller) << "," << r.level;
       for (const std::string& v : r.inputs) os << "," << v;
-      os << "," << StatusName(r.status) << "," << RhoCell(r.rho) << "," << Quote(r.message) << "\n";
+      os << "," << StatusName(r.status) << "," << RhoCell(r.rho) << "," << QuotedCsvField(r.message) << "\n";
     }
   return os.str();
 }

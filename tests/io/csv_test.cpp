@@ -27,6 +27,14 @@ TEST(SplitCsvLine, PlainQuotedAndEmptyFields) {
   EXPECT_EQ(SplitCsvLine(" a ,b\r"), (Fields{" a ", "b\r"})) << "the line is taken as it is";
 }
 
+TEST(QuotedCsvField, ReadsBackAsOneFieldOnOneLine) {
+  EXPECT_EQ(QuotedCsvField(""), "\"\"");
+  EXPECT_EQ(QuotedCsvField("say \"hi\", twice"), "\"say \"\"hi\"\", twice\"");
+  EXPECT_EQ(QuotedCsvField("two\nlines\r\n"), "\"two lines  \"");
+  for (const std::string text : {"", "a, b", "\"", "x \"\" y", ",\",\""})
+    EXPECT_EQ(SplitCsvLine("1," + QuotedCsvField(text) + ",2"), (Fields{"1", text, "2"})) << text;
+}
+
 TEST(SplitCsvLine, BrokenQuotesThrow) {
   try {
     SplitCsvLine("1,\"open");
