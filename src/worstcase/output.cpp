@@ -112,8 +112,13 @@ std::string StudyFileOf(const montecarlo::Study& study, const Search& search, co
                             "# tra simulate THIS_FILE --out DIR replays it.\n";
   for (size_t j = 0; j < study.inputs.size(); ++j)
     s += "#   " + study.inputs[j].option + " = " + FormatDouble(search.inputs[j]) + "\n";
-  // The study's requirements, so that the replay prints each one's rho.
-  const std::string reqs = requirements::RequirementsIni(study.requirements);
+  // The study's requirements, so that the replay prints each one's rho; kept_control too, as its formula,
+  // with a line that says why it is written here although the study's own comment says tra adds it.
+  requirements::StudyRequirements listed = study.requirements;
+  for (auto& r : listed)
+    if (r.name() == montecarlo::kKeptControl)
+      r.note = {"Written out here: tra simulate has no mc.loss_window or mc.loss_band_deg to add kept_control from."};
+  const std::string reqs = requirements::RequirementsIni(listed);
   return s + "\n" + ToIni(p) + (reqs.empty() ? "" : "\n" + reqs);
 }
 

@@ -105,6 +105,11 @@ TEST_F(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMis
   EXPECT_NE(o.out.find("polishes agree"), std::string::npos) << o.out;
   EXPECT_EQ(o.out.find("worst case"), std::string::npos) << o.out;
 
+  // The replay file states kept_control as its formula, saying why (tra simulate has no loss keys).
+  EXPECT_NE(Read(dir + "/wc/worst_aismc.ini")
+                .find("\n# Written out here: tra simulate has no mc.loss_window or mc.loss_band_deg to add "
+                      "kept_control from.\nkept_control = "),
+            std::string::npos);
   // The case found replays through tra simulate with the same rho.
   const auto sim = Tra({"simulate", dir + "/wc/worst_aismc.ini", "--out", dir + "/replay"});
   ASSERT_EQ(sim.code, 0) << sim.err;
