@@ -119,6 +119,9 @@ class Dopri5Integrator {
   double h_ = 0;               // next trial step
   State y_{}, f_{};            // state and derivative at t_
   double g_[kMaxRoots] = {};   // root functions at t_ (the baseline signs)
+  // Root functions at the end of a trial step, or just after t_ at a restart: EvalRoots fills the
+  // first n_roots_ slots; zeroed once here, not on every step, so that the compiler sees them set.
+  double g_trial_[kMaxRoots] = {};
   int found_[kMaxRoots] = {};
   // The last step, for the continuous extension: [t_old_, t_new_].
   double t_old_ = 0, t_new_ = 0;

@@ -186,10 +186,9 @@ void Dopri5Integrator<N, Problem, Scalar>::Restart(double t0, const Scalar* y0) 
     const double dt = 100 * dopri5_detail::kEps * (std::fabs(t_) + std::max(h_, 1e-3));
     State yp;
     for (int i = 0; i < N; ++i) yp[i] = y_[i] + dt * f_[i];
-    double gp[kMaxRoots] = {};  // EvalRoots fills the first n_roots_; zeroed so that the compiler sees it
-    EvalRoots(t_ + dt, yp, gp);
+    EvalRoots(t_ + dt, yp, g_trial_);
     for (int i = 0; i < n_roots_; ++i)
-      if (g_[i] == 0.0) g_[i] = gp[i];
+      if (g_[i] == 0.0) g_[i] = g_trial_[i];
   }
   std::fill(found_, found_ + kMaxRoots, 0);
 }
@@ -293,16 +292,15 @@ IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double&
       f_new_ = f_new;
     }
 
-    double g_new[kMaxRoots] = {};  // EvalRoots fills the first n_roots_; zeroed so that the compiler sees it
-    EvalRoots(t_new, y_new, g_new);
-    if (AnyCrossed(g_new)) {
-      LocateRoot(h, g_new);
+    EvalRoots(t_new, y_new, g_trial_);
+    if (AnyCrossed(g_trial_)) {
+      LocateRoot(h, g_trial_);
       t_reached = t_;
       return IntegratorReturn::kRoot;
     }
     // The new baseline signs; a slot at exactly zero keeps its old sign.
     for (int i = 0; i < n_roots_; ++i)
-      if (g_new[i] != 0.0) g_[i] = g_new[i];
+      if (g_trial_[i] != 0.0) g_[i] = g_trial_[i];
     t_ = t_new;
     y_ = y_new;
     f_ = f_new;
