@@ -15,6 +15,7 @@
 
 namespace tra {
 class Simulator;
+struct NoiseSample;
 struct Params;
 struct SimResult;
 }  // namespace tra
@@ -51,6 +52,14 @@ class RequirementsGroup : public config::Group {
   StudyRequirements requirements_;
 };
 
+/// The index of the requirement named `name` in `requirements`, for the
+/// setting `setting` that names it as it reads in a message
+/// ("worstcase.requirement = NAME", "optimize.max_violation.NAME").
+/// @throws UsageError "SETTING: the study has no requirement NAME (its
+///         requirements: a, b, kept_control)", or "(it has none: ...)" when
+///         the study has no [requirements] section.
+size_t Find(const StudyRequirements& requirements, const std::string& setting, const std::string& name);
+
 /// The `[requirements]` section of a study file that reads back to the same
 /// requirements (canonical formulas, notes as comments), ending in a newline;
 /// "" when there are none.
@@ -77,6 +86,9 @@ class SignalRecorder {
   /// rho of every requirement over the rows added, in the order of the
   /// requirements; NaN for each when no row was added.
   std::vector<double> Robustness();
+  /// Robustness() when `run` (whose rows were added) completed; NaN for each
+  /// requirement (NotEvaluated) when it did not.
+  std::vector<double> Robustness(const SimResult& run);
 
  private:
   const StudyRequirements* requirements_ = nullptr;
@@ -84,6 +96,10 @@ class SignalRecorder {
   std::vector<double> t_;
   std::array<std::vector<double>, kColumnCount> values_;
 };
+
+/// The robustness of a run that did not complete: NaN for each of `count`
+/// requirements.
+std::vector<double> NotEvaluated(size_t count);
 
 /// A robustness in JSON: the number when finite, the strings "inf" and
 /// "-inf" for a requirement resting on empty windows, null when there is
@@ -111,5 +127,15 @@ const char* Verdict(double rho);
 /// @param result if set, receives the run's SimResult.
 std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
                                   SimResult* result = nullptr);
+
+/// RunRobustness with the run's sensor noise given, `noise` (nullptr when
+/// params name no sensor.noise_file; else the file's samples, read by the
+/// caller, e.g. once for many runs), and its rows recorded by `recorder`,
+/// Reset to `requirements` (its buffers kept from run to run); `result`
+/// receives the run's SimResult. With no requirements the run is not
+/// observed and the answer is empty.
+/// @throws std::invalid_argument as Simulator::Run.
+std::vector<double> RunRobustness(const Params& params, const StudyRequirements& requirements, Simulator& simulator,
+                                  const std::vector<NoiseSample>* noise, SignalRecorder& recorder, SimResult& result);
 
 }  // namespace tra::requirements

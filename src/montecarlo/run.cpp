@@ -49,20 +49,6 @@ std::string OneLine(std::string text) {
 // is written as inf (ExactCell would leave it empty).
 std::string MetricCell(double v) { return std::isnan(v) ? std::string() : FormatDouble(v); }
 
-std::string Quote(const std::string& text) {
-  std::string s = "\"";
-  for (char c : text) {
-    if (c == '"') {
-      s += "\"\"";
-    } else if (c == '\n' || c == '\r') {
-      s += ' ';
-    } else {
-      s += c;
-    }
-  }
-  return s + "\"";
-}
-
 }  // namespace
 
 std::vector<double> EnvelopeTimes(const Study& study) {
@@ -117,7 +103,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
   Outcome out;
   out.envelope.assign(envelope_times.size(), kUnset);
   const bool with_requirements = requirements && !requirements->empty();
-  if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
+  if (with_requirements) out.robustness = requirements::NotEvaluated(requirements->size());
   try {
     p.Validate();
   } catch (const std::invalid_argument& e) {
@@ -147,7 +133,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     } else {
       result = simulator.Run(p, observer, noise_ptr);
     }
-    if (r && result.ok()) out.robustness = r->Robustness();
+    if (r) out.robustness = r->Robustness(result);
     if (result_out) *result_out = result;
     out.status = result.status;
     out.message = OneLine(result.message);
@@ -161,7 +147,7 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
     out.status = Status::kError;
     out.message = OneLine(e.what());
     out.envelope.assign(envelope_times.size(), kUnset);
-    if (with_requirements) out.robustness.assign(requirements->size(), kUnset);
+    if (with_requirements) out.robustness = requirements::NotEvaluated(requirements->size());
   }
   return out;
 }
@@ -248,7 +234,7 @@ std::string RunsCsvRows(const Study& study, const RunRecord& record) {
     for (double v : out.metrics) rows += "," + MetricCell(v);
     for (size_t r = 0; r < study.requirements.size(); ++r)
       rows += "," + (r < out.robustness.size() ? MetricCell(out.robustness[r]) : std::string());
-    rows += "," + (out.message.empty() ? std::string() : Quote(out.message)) + "\n";
+    rows += "," + (out.message.empty() ? std::string() : QuotedCsvField(out.message)) + "\n";
   }
   return rows;
 }

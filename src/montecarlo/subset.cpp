@@ -13,6 +13,7 @@
 #include "base/normal_stream.hpp"
 #include "base/number.hpp"
 #include "base/parallel.hpp"
+#include "io/csv.hpp"
 #include "model/options.hpp"
 #include "montecarlo/engine.hpp"
 #include "montecarlo/json_number.hpp"
@@ -27,22 +28,8 @@ constexpr double kTargetCov = 0.1;
 
 // The index of the requirement mc.subset.requirement names (MakeStudy checked it).
 size_t RequirementIndex(const Study& study) {
-  for (size_t r = 0; r < study.requirements.size(); ++r)
-    if (study.requirements[r].name() == study.mc.subset_requirement) return r;
-  throw std::logic_error("mc.subset.requirement names no requirement of the study");
-}
-
-// A field of runs.csv in double quotes (quotes doubled, line breaks as blanks).
-std::string Quote(const std::string& text) {
-  std::string s = "\"";
-  for (char c : text) {
-    if (c == '"') {
-      s += "\"\"";
-    } else {
-      s += (c == '\n' || c == '\r') ? ' ' : c;
-    }
-  }
-  return s + "\"";
+  const std::string& name = study.mc.subset_requirement;
+  return requirements::Find(study.requirements, "mc.subset.requirement = " + name, name);
 }
 
 // rho in runs.csv and summary.json: the number, inf or -inf.
@@ -150,7 +137,7 @@ std::string SubsetRunsCsv(const Study& study, const std::vector<ControllerSubset
     for (const SubsetRun& r : s.runs) {
       os << run++ << "," << ControllerName(s.controller) << "," << r.level;
       for (const std::string& v : r.inputs) os << "," << v;
-      os << "," << StatusName(r.status) << "," << RhoCell(r.rho) << "," << Quote(r.message) << "\n";
+      os << "," << StatusName(r.status) << "," << RhoCell(r.rho) << "," << QuotedCsvField(r.message) << "\n";
     }
   return os.str();
 }

@@ -105,6 +105,11 @@ TEST_F(Falsification, TheSearchFindsAViolationThatRandomSamplingWithItsBudgetMis
   EXPECT_NE(o.out.find("polishes agree"), std::string::npos) << o.out;
   EXPECT_EQ(o.out.find("worst case"), std::string::npos) << o.out;
 
+  // The replay file states kept_control as its formula, saying why (tra simulate has no loss keys).
+  EXPECT_NE(Read(dir + "/wc/worst_aismc.ini")
+                .find("\n# Written out here: tra simulate has no mc.loss_window or mc.loss_band_deg to add "
+                      "kept_control from.\nkept_control = "),
+            std::string::npos);
   // The case found replays through tra simulate with the same rho.
   const auto sim = Tra({"simulate", dir + "/wc/worst_aismc.ini", "--out", dir + "/replay"});
   ASSERT_EQ(sim.code, 0) << sim.err;
@@ -216,13 +221,15 @@ TEST_F(Falsification, BadInputExitsWithTwoAndWritesNothing) {
   std::ofstream(dir + "/plain.ini") << study.substr(0, study.find("[requirements]"));
   auto o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.requirement=trak"});
   EXPECT_EQ(o.code, 2);
-  EXPECT_NE(o.err.find("worstcase.requirement = trak: no such requirement in the study's [requirements]; it has "
-                       "track, peak"),
+  EXPECT_NE(o.err.find("worstcase.requirement = trak: the study has no requirement trak (its requirements: track, "
+                       "peak, kept_control)"),
             std::string::npos)
       << o.err;
   o = Tra({"worstcase", dir + "/plain.ini", "--out", dir + "/wc", "--worstcase.requirement=track"});
   EXPECT_EQ(o.code, 2);
-  EXPECT_NE(o.err.find("worstcase.requirement = track: the study has no [requirements] section"), std::string::npos)
+  EXPECT_NE(o.err.find("worstcase.requirement = track: the study has no requirement track (it has none: a "
+                       "[requirements] section gives them"),
+            std::string::npos)
       << o.err;
   o = Tra({"worstcase", dir + "/study.ini", "--out", dir + "/wc", "--worstcase.stop_at_violation=yes"});
   EXPECT_EQ(o.code, 2);
