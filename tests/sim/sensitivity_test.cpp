@@ -261,15 +261,21 @@ TEST(Sensitivity, SampledReversal) {
   EXPECT_TRUE(Kinds(run.result).count("reverse"));
 }
 
-// The controller's discrete map: the delay line, the adaptation, the lagged
-// actuator and the clamp (saturated samples: derivative 0 of the command,
-// that of u_max of the input).
-TEST(Sensitivity, SampledControllerMapAismc) {
-  Params p = StickSlip();
+// The sampled AISMC with a delay line, f_hat's adaptation, a lagged and clamped actuator.
+Params ControllerMap(Method method = Method::kDopri5) {
+  Params p = StickSlip(method);
   p.controller.delay_samples = 3;
   p.actuator.u_max = 12;
   p.actuator.tau = 0.02;
   p.controller.f_hat_init = 0.3;
+  return p;
+}
+
+// The controller's discrete map: the delay line, the adaptation, the lagged
+// actuator and the clamp (saturated samples: derivative 0 of the command,
+// that of u_max of the input).
+TEST(Sensitivity, SampledControllerMapAismc) {
+  const Params p = ControllerMap();
   const DualRun run = ExpectAgreesWithCentralDifferences(
       p, {"actuator.u_max", "actuator.tau", "controller.gamma", "controller.f_hat_init", "controller.Gamma",
           "actuator.effectiveness", "mass.mu_k"});
@@ -433,16 +439,6 @@ TEST(SensitivityCvode, SampledReversalAdams) {
   p.sim.t_end = 3.5;
   const DualRun run = ExpectAgreesWithCentralDifferences(p, {"mass.mu_k", "reference.omega", "plant.l"});
   EXPECT_TRUE(Kinds(run.result).count("reverse"));
-}
-
-// The sampled AISMC with a delay line, f_hat's adaptation, a lagged and clamped actuator.
-Params ControllerMap(Method method) {
-  Params p = StickSlip(method);
-  p.controller.delay_samples = 3;
-  p.actuator.u_max = 12;
-  p.actuator.tau = 0.02;
-  p.controller.f_hat_init = 0.3;
-  return p;
 }
 
 // The sampled map on CVODE's held-input pieces. (d/dcontroller.Gamma has no
