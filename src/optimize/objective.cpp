@@ -83,19 +83,17 @@ void PutNumbers(std::string& bytes, const std::vector<double>& v) {
   for (double x : v) PutF64(bytes, x);
 }
 
-std::vector<double> TakeNumbers(const std::string& bytes, size_t& at) {
-  const std::uint64_t n = GetU64(bytes, at);
-  if (n > (bytes.size() - at) / 8) throw std::runtime_error("truncated record");
-  std::vector<double> v(static_cast<size_t>(n));
-  for (double& x : v) x = GetF64(bytes, at);
-  return v;
-}
-
 // A count of entries that follow, each at least `least` bytes long.
 size_t TakeCount(const std::string& bytes, size_t& at, size_t least) {
   const std::uint64_t n = GetU64(bytes, at);
   if (n > (bytes.size() - at) / least) throw std::runtime_error("truncated record");
   return static_cast<size_t>(n);
+}
+
+std::vector<double> TakeNumbers(const std::string& bytes, size_t& at) {
+  std::vector<double> v(TakeCount(bytes, at, 8));
+  for (double& x : v) x = GetF64(bytes, at);
+  return v;
 }
 
 }  // namespace

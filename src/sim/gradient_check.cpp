@@ -36,7 +36,7 @@ struct Side {
 };
 
 // A run at option id = value. In continuous mode the run with
-// derivatives, whose rows are the plain run's, also gives the kinks of the
+// derivatives (its rows the plain run's where Sensitivity::plain_values) also gives the kinks of the
 // law, so that a change of their sequence is seen too.
 Side RunAt(Simulator& sim, Params p, int id, double value, bool with_rows, const std::vector<NoiseSample>* noise) {
   *NumericField(p, id) = value;

@@ -362,17 +362,24 @@ int SampledRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   SampledFieldOf<false>(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
   return 0;
 }
+template <class T>
 int SampledRoots(double t, N_Vector y, double* g, void* data) {
-  SampledRootFunctionsOf<false, double>(t, N_VGetArrayPointer(y), g, data);
+  SampledRootFunctionsOf<false, T>(t, N_VGetArrayPointer(y), g, data);
   return 0;
 }
 int ContinuousRhs(double t, N_Vector y, N_Vector ydot, void* data) {
   ContinuousField(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
   return 0;
 }
+template <class T>
 int ContinuousRoots(double t, N_Vector y, double* g, void* data) {
-  ContinuousRootFunctions<double>(t, N_VGetArrayPointer(y), g, data);
+  ContinuousRootFunctions<T>(t, N_VGetArrayPointer(y), g, data);
   return 0;
+}
+
+// The dimension of the stepped state (see the layout above).
+int StateDim(bool continuous, bool lagged) {
+  return continuous ? (lagged ? kLaggedDim : kContinuousDim) : kSampledDim;
 }
 
 // CVODES's forms with derivatives: the state's field at the values (the
@@ -412,16 +419,6 @@ template <class T>
 void SampledCvodeField(double t, const T* x, T* dx, void* data) {
   SampledFieldOf<false>(t, x, dx, data);
 }
-template <class T>
-int SampledRootsT(double t, N_Vector y, double* g, void* data) {
-  SampledRootFunctionsOf<false, T>(t, N_VGetArrayPointer(y), g, data);
-  return 0;
-}
-template <class T>
-int ContinuousRootsT(double t, N_Vector y, double* g, void* data) {
-  ContinuousRootFunctions<T>(t, N_VGetArrayPointer(y), g, data);
-  return 0;
-}
 
 // A CVODE integrator with CVODES's forward sensitivities for the first n
 // lanes of Dual<P>, in the interface of Dopri5Integrator<.., Dual<P>>: the
@@ -434,7 +431,7 @@ class CvodesDual {
   CvodesDual(const SunContext& ctx, bool continuous, int dim, Method method, int n, const std::vector<double>& pbar)
       : cv_(ctx, dim, continuous ? kContinuousRoots : kSampledRoots, method,
             continuous ? &DualRhs<T, &ContinuousField<T>> : &DualRhs<T, &SampledCvodeField<T>>,
-            continuous ? &ContinuousRootsT<T> : &SampledRootsT<T>),
+            continuous ? &ContinuousRoots<T> : &SampledRoots<T>),
         n_(n),
         dim_(dim),
         s_(static_cast<size_t>(n * dim)) {
@@ -1221,7 +1218,7 @@ SimResult RunDual(const Params& params, const std::vector<int>& ids, const RowOb
       pbar.push_back(v != 0.0 && std::isfinite(v) ? std::fabs(v) : 1.0);
     }
     const bool continuous = params.continuous();
-    const int dim = continuous ? (params.actuator.lagged() ? kLaggedDim : kContinuousDim) : kSampledDim;
+    const int dim = StateDim(continuous, params.actuator.lagged());
     SunContext context;
     CvodesDual<P> cv(context, continuous, dim, params.sim.method, static_cast<int>(ids.size()), pbar);
     result = continuous ? RunContinuous<T>(cv, p, observer, &tangents) : RunSampled<T>(cv, p, observer, noise, &tangents);
@@ -1253,13 +1250,13 @@ struct Simulator::Impl {
   std::unique_ptr<LaggedDopri5> dopri5_lagged;
 
   CvodeIntegrator& Get(bool continuous, bool lagged, Method method) {
-    const int dim = continuous ? (lagged ? kLaggedDim : kContinuousDim) : kSampledDim;
+    const int dim = StateDim(continuous, lagged);
     auto& slot = integrators[{dim, method}];
     if (!slot) {
       slot = continuous ? std::make_unique<CvodeIntegrator>(context, dim, kContinuousRoots, method, &ContinuousRhs,
-                                                            &ContinuousRoots)
+                                                            &ContinuousRoots<double>)
                         : std::make_unique<CvodeIntegrator>(context, dim, kSampledRoots, method, &SampledRhs,
-                                                            &SampledRoots);
+                                                            &SampledRoots<double>);
     }
     return *slot;
   }

@@ -84,7 +84,6 @@ class CvodeIntegrator {
   /// initialises them; every Restart then takes s(t0).
   /// @throws SolverError if CVODES refuses, or count < 1.
   void EnableSensitivities(const SunContext& ctx, int count, CVSensRhsFn rhs, const std::vector<double>& pbar);
-  int sensitivities() const { return static_cast<int>(sens_.size()); }
   /// Since ResetStats: the times the sensitivities' corrector set the shared
   /// linear solver up, plus the steps their corrector failed. Zero means the
   /// state took the steps it takes without sensitivities.
