@@ -29,6 +29,9 @@ find_package(NLopt 2.7 REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# xsimd (header-only) for the vector kernels of sim.lanes; without it the
+# lanes run a portable kernel (the same numbers, no vector registers).
+find_package(xsimd 8 CONFIG)
 # MPI is optional: `tra montecarlo` splits its runs over mpirun's ranks when
 # it was found (Debian: libopenmpi-dev), and runs on one process without it.
 option(TRA_WITH_MPI "Use MPI for tra montecarlo when it is found" ON)

@@ -41,6 +41,7 @@ add_library(tra_core
   sim/gradient_check.cpp
   sim/sensitivity.cpp
   sim/simulator.cpp
+  sim/lanes/kernel.cpp
   io/study.cpp
   io/output.cpp
   io/csv.cpp
@@ -48,6 +49,25 @@ add_library(tra_core
   io/run_files.cpp
   io/study_requirements.cpp
 )
+# The lanes' kernels (src/sim/lanes): one file per instruction set, compiled
+# with its flags and chosen at run time, so the same binary runs on a CPU
+# without AVX2. No floating-point contraction in them or in the simulator
+# they must agree with bit for bit (the default flags give none on x86-64;
+# this keeps it so under -march=native).
+set_source_files_properties(sim/simulator.cpp sim/lanes/kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND xsimd_FOUND)
+  target_sources(tra_core PRIVATE sim/lanes/kernel_sse2.cpp sim/lanes/kernel_avx2.cpp sim/lanes/kernel_avx512.cpp)
+  set_source_files_properties(sim/lanes/kernel_sse2.cpp PROPERTIES COMPILE_OPTIONS "-msse2;-ffp-contract=off")
+  set_source_files_properties(sim/lanes/kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")
+  set_source_files_properties(sim/lanes/kernel_avx512.cpp
+                              PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma;-ffp-contract=off")
+  set_source_files_properties(sim/lanes/kernel.cpp PROPERTIES COMPILE_DEFINITIONS TRA_LANES_X86=1)
+  get_target_property(TRA_XSIMD_INCLUDE xsimd INTERFACE_INCLUDE_DIRECTORIES)
+  if(NOT TRA_XSIMD_INCLUDE STREQUAL "/usr/include")  # a system directory must not come first
+    set_source_files_properties(sim/lanes/kernel_sse2.cpp sim/lanes/kernel_avx2.cpp sim/lanes/kernel_avx512.cpp
+                                PROPERTIES INCLUDE_DIRECTORIES "${TRA_XSIMD_INCLUDE}")
+  endif()
+endif()
 target_include_directories(tra_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/tra>)
 target_link_libraries(tra_core PUBLIC

@@ -24,6 +24,8 @@ set(TRA_TIMEOUT_slow 900)
 # The slow tests of the test files: a file (under tests/) alone puts all of its tests in the slow tier; a
 # file followed by test names puts those tests there and leaves the file's other tests in the unit tier.
 set(TRA_SLOW_TESTS
+  montecarlo/lanes_test.cpp
+    MontecarloLanes.RobustnessStudy
   cli/optimize_command_test.cpp
     OptimizeCommand.FiguresAreDrawnWhenGnuplotIsThere
     OptimizeCommand.Dopri5ByDefaultCrossCheckedAgainstCvode

@@ -26,14 +26,22 @@ class NoiseGenerator {
   NoiseGenerator(std::uint64_t seed, double std_phi_rad, double std_rate_rad)
       : normal_(seed), std_phi_(std_phi_rad), std_rate_(std_rate_rad) {}
   NoiseSample Next() {
-    const double a = normal_.Next();
-    const double b = normal_.Next();
-    return {std_phi_ * a, std_rate_ * b};
+    if (next_ == kBlock) Refill();
+    const size_t k = next_++;
+    return {std_phi_ * a_[k], std_rate_ * b_[k]};
   }
 
  private:
+  // The deviates are drawn kBlock samples ahead (NormalStream::NextPairs), the same as pairs of Next().
+  static constexpr size_t kBlock = 64;
+  void Refill() {
+    normal_.NextPairs(static_cast<int>(kBlock), a_, b_);
+    next_ = 0;
+  }
   NormalStream normal_;
   double std_phi_, std_rate_;
+  double a_[kBlock], b_[kBlock];
+  size_t next_ = kBlock;
 };
 
 /// The N+1 samples the sampled controller of `params` uses when no noise

@@ -199,6 +199,19 @@ ParamsOption Sensitivity() {
   return o;
 }
 
+// The ensembles' lanes: echoed only when not auto, since they change no result.
+ParamsOption Lanes() {
+  ParamsOption o = config::Choice<P, int>(
+      "sim.lanes",
+      "ensembles (montecarlo, Sobol, worstcase, optimize and pareto sample sets): sampled sim.method=dopri5 runs "
+      "stepped together in the CPU's vector lanes, bit for bit the results of one at a time; auto = the widest the "
+      "CPU offers (8 with AVX-512, 4 with AVX2, 2 with SSE2), 1 = one run at a time",
+      Field(&P::sim, &SimParams::lanes), {{"auto", 0}, {"1", 1}, {"2", 2}, {"4", 4}, {"8", 8}});
+  o.in_ini = [](const P& p) { return p.sim.lanes != SimParams{}.lanes; };
+  o.in_json = [](const P&) { return false; };  // a summary's parameters are the result's; the lanes are not
+  return o;
+}
+
 std::vector<ParamsOption> Integration() {
   using config::Real;
   using S = SimParams;
@@ -227,6 +240,7 @@ std::vector<ParamsOption> Integration() {
                                     Field(&P::sim, &S::hold),
                                     {{"exact", HoldMethod::kExact}, {"restart", HoldMethod::kRestart}}),
       MaxSteps(),
+      Lanes(),
       Sensitivity(),
   };
 }

@@ -109,6 +109,9 @@ struct SimParams {
   Method method = Method::kAdams;  ///< `sim.method`
   HoldMethod hold = HoldMethod::kExact;  ///< `sim.hold`
   long max_steps = 10000000;  ///< `sim.max_steps` integrator steps of a continuous run before it fails
+  /// `sim.lanes`: sampled dopri5 runs of an ensemble stepped together (src/sim/lanes): 1, 2, 4, 8, or
+  /// 0 = auto (the widest the CPU offers). It changes no result, only the speed.
+  int lanes = 0;
   /// `sim.sensitivity` options ("a,b,c") whose derivatives `tra simulate`
   /// computes (model/params_of.hpp); empty for none
   std::string sensitivity;

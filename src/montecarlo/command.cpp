@@ -101,10 +101,10 @@ std::string FolderStudyFile(const CommandRequest& request, const std::string& st
   if (!study_file.empty())
     throw UsageError("--" + flag + " uses " + dir + "/" + kStudyIni + ": no study file may be given");
   for (const config::Setting& s : command_line)
-    if (s.key != "mc.threads" && s.key != "mc.checkpoint_runs" && s.key != "mc.checkpoint_s")
+    if (s.key != "mc.threads" && s.key != "mc.checkpoint_runs" && s.key != "mc.checkpoint_s" && s.key != "sim.lanes")
       throw UsageError("--" + flag + " uses DIR/study.ini as it is: --" + s.key +
-                       " cannot be changed (only --mc.threads, --mc.checkpoint_runs, --mc.checkpoint_s and the "
-                       "output switches)");
+                       " cannot be changed (only --mc.threads, --mc.checkpoint_runs, --mc.checkpoint_s, --sim.lanes "
+                       "and the output switches)");
   const std::string path = dir + "/" + kStudyIni;
   if (!std::filesystem::exists(path))
     throw UsageError("--" + flag + " " + dir + ": no " + kStudyIni + " there (not a study folder)");
@@ -160,7 +160,7 @@ std::string ConsoleSummary(const Study& study, const StudySummary& summary) {
                       : std::string(" s wall (this session "))
       << Significant(perf.runs_per_s, 4) << " runs/s, "
       << Significant(perf.simulations_per_s, 4) << " simulations/s on " << perf.threads_per_rank << " thread(s) x "
-      << perf.ranks << " rank(s))\n";
+      << perf.ranks << " rank(s), " << perf.lanes << " lane(s))\n";
   out << std::left << std::setw(8) << "control" << std::right << std::setw(7) << "ok" << std::setw(8) << "faults"
       << std::setw(8) << "failed" << std::setw(26) << "P(fail) [95% Wilson]" << std::setw(30)
       << "rmse_deg mean [95% CI]" << std::setw(10) << "p95" << std::setw(10) << "max" << "\n";

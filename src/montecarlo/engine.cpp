@@ -283,20 +283,32 @@ class Session {
     const bool hook = mine.size() < all;
     std::vector<RunRecord> records(mine.size());
     std::atomic<std::uint64_t> done{0};
+    // With lanes, a work item is a group of samples whose runs share the lanes of one thread.
+    const int lanes = ResolveLanes(study_.base.sim.lanes);
+    const size_t group = SamplesPerItem(lanes, mine.size(), simulators_.size());
+    const size_t items = (mine.size() + group - 1) / group;
     const long finished = ParallelFor(
-        static_cast<long>(mine.size()), static_cast<int>(simulators_.size()),
+        static_cast<long>(items), static_cast<int>(simulators_.size()),
         [&](long i, int worker) {
-          records[static_cast<size_t>(i)] =
-              SimulateSample(study_, sampler_, mine[static_cast<size_t>(i)], simulators_[static_cast<size_t>(worker)],
-                             times_);
+          const size_t from = static_cast<size_t>(i) * group, to = std::min(from + group, mine.size());
+          Simulator& simulator = simulators_[static_cast<size_t>(worker)];
+          if (group == 1) {
+            records[from] = SimulateSample(study_, sampler_, mine[from], simulator, times_);
+          } else {
+            std::vector<StudySample> samples;
+            for (size_t k = from; k < to; ++k) samples.push_back({&study_, &sampler_, mine[k]});
+            std::vector<RunRecord> done_here = SimulateSamples(samples, simulator, times_, lanes);
+            std::move(done_here.begin(), done_here.end(), records.begin() + static_cast<long>(from));
+          }
           // While a block runs, rank 0 sees only its own runs: it scales them by the rank count.
+          const std::uint64_t n = to - from;
           if (progress)
-            progress->Update(start - range_.first +
-                             (done.fetch_add(1) + 1) * static_cast<std::uint64_t>(comm_.size()));
+            progress->Update(start - range_.first + (done.fetch_add(n) + n) * static_cast<std::uint64_t>(comm_.size()));
         },
         [] { return StopSignals::Caught() != 0; });
-    hook_fired_ = hook_fired_ || (hook && static_cast<size_t>(finished) == mine.size());
-    records.resize(static_cast<size_t>(finished));
+    const size_t finished_runs = std::min(mine.size(), static_cast<size_t>(finished) * group);
+    hook_fired_ = hook_fired_ || (hook && finished_runs == mine.size());
+    records.resize(finished_runs);
     return records;
   }
 
@@ -391,6 +403,7 @@ class Session {
     const double wall_s = std::chrono::duration<double>(Clock::now() - t0_).count();
     const double sims = static_cast<double>(runs_this_session * study_.mc.controllers.size());
     PerformanceSummary perf;
+    perf.lanes = ResolveLanes(study_.base.sim.lanes);
     perf.wall_s = previous_wall_ + wall_s;
     perf.sessions = sessions_;
     perf.session_wall_s = wall_s;

@@ -83,10 +83,10 @@ std::pair<std::uint64_t, std::uint64_t> HashFile(const std::string& path) {
 // The performance of the merged study: the shards' summed (each ran as its own process).
 PerformanceSummary MergedPerformance(const std::vector<Shard>& shards, size_t controllers) {
   PerformanceSummary p;
-  p.note = "the only part of summary.json that depends on the machine, the threads and the ranks; merged from " +
+  p.note = "the only part of summary.json that depends on the machine, the threads, the ranks and the lanes; merged from " +
            std::to_string(shards.size()) +
            " shards, each its own process: the times, sessions and runs are sums over the shards, runs_per_s and "
-           "simulations_per_s the runs over the summed simulation time (per process), threads_per_rank and ranks the "
+           "simulations_per_s the runs over the summed simulation time (per process), threads_per_rank, ranks and lanes the "
            "largest of a shard";
   p.shards = shards.size();
   p.sessions = 0;
@@ -102,6 +102,7 @@ PerformanceSummary MergedPerformance(const std::vector<Shard>& shards, size_t co
     p.session_runs += q.session_runs;
     p.threads_per_rank = std::max(p.threads_per_rank, q.threads_per_rank);
     p.ranks = std::max(p.ranks, q.ranks);
+    p.lanes = std::max(p.lanes, q.lanes);
   }
   const double runs = static_cast<double>(p.session_runs);
   p.runs_per_s = p.session_simulation_s > 0 ? runs / p.session_simulation_s : 0.0;

@@ -1,10 +1,13 @@
 #include "montecarlo/run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "base/bytes.hpp"
@@ -96,11 +99,59 @@ double DepartureMonitor::departure_deg() const {
 
 bool LostControl(double departure_deg, double band_deg) { return departure_deg > band_deg; }
 
-Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator,
-                       const std::vector<double>& envelope_times,
-                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out,
-                       Differentiation* differentiate, const requirements::StudyRequirements* requirements) {
+namespace {
+
+// A sample's record before its runs: its number, seed and inputs, and the parameters to run with every
+// controller; none when the sampled values are refused (every outcome then says so).
+std::optional<Params> StartRecord(const Study& study, const Sampler& sampler, std::uint64_t run,
+                                  const std::vector<double>& envelope_times, RunRecord& record) {
+  record.run = run;
+  record.outcomes.resize(study.mc.controllers.size());
+  std::optional<Params> sample;
+  std::string sample_error;
+  try {
+    sample = SampleParams(study, sampler, run, record.inputs);
+  } catch (const std::exception& e) {
+    sample_error = e.what();
+  }
+  record.seed = StudyNoiseSeed(study, run);
+  if (sample) return sample;
+  for (Outcome& out : record.outcomes) {
+    out.envelope.assign(envelope_times.size(), kUnset);
+    if (!study.requirements.empty()) out.robustness.assign(study.requirements.size(), kUnset);
+    out.status = Status::kInvalidParameters;
+    out.message = OneLine(sample_error);
+  }
+  return std::nullopt;
+}
+
+// One run of SimulateParams on its way: what is known of its outcome, the
+// monitor of its rows, its noise and its requirements' recorder, and the
+// observer that feeds them.
+struct PendingRun {
   Outcome out;
+  std::optional<RowMonitor> monitor;
+  std::optional<std::vector<NoiseSample>> noise;
+  requirements::SignalRecorder* recorder = nullptr;
+  RowObserver observer;
+  const std::vector<NoiseSample>* noise_ptr() const { return noise ? &*noise : nullptr; }
+};
+
+// The outcome of a run that threw.
+void Errored(PendingRun& run, const std::exception& e, const requirements::StudyRequirements* requirements) {
+  Outcome& out = run.out;
+  out.status = Status::kError;
+  out.message = OneLine(e.what());
+  out.envelope.assign(out.envelope.size(), kUnset);
+  if (requirements && !requirements->empty()) out.robustness = requirements::NotEvaluated(requirements->size());
+}
+
+// The set-up of a run: false when it is not to be simulated (its outcome is final: refused parameters, or
+// its noise file unreadable). `recorder` serves this run alone while it runs.
+bool Prepare(PendingRun& run, const Params& p, double loss_window, const std::vector<double>& envelope_times,
+             const std::function<void(const TrajectoryRow&)>* tap,
+             const requirements::StudyRequirements* requirements, requirements::SignalRecorder& recorder) {
+  Outcome& out = run.out;
   out.envelope.assign(envelope_times.size(), kUnset);
   const bool with_requirements = requirements && !requirements->empty();
   if (with_requirements) out.robustness = requirements::NotEvaluated(requirements->size());
@@ -109,46 +160,101 @@ Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator
   } catch (const std::invalid_argument& e) {
     out.status = Status::kInvalidParameters;
     out.message = OneLine(e.what());
-    return out;
+    return false;
   }
-  RowMonitor monitor(DepartureMonitor(static_cast<double>(p.GridIntervals()) * p.GridStep(), loss_window));
+  run.monitor.emplace(DepartureMonitor(static_cast<double>(p.GridIntervals()) * p.GridStep(), loss_window));
+  RowMonitor& monitor = *run.monitor;
   monitor.times = &envelope_times;
   monitor.envelope = &out.envelope;
   try {
-    const auto noise = ReadRunNoise(p);
-    const std::vector<NoiseSample>* noise_ptr = noise ? &*noise : nullptr;
-    // One recorder per thread, its buffers kept from run to run.
-    thread_local requirements::SignalRecorder recorder;
-    if (with_requirements) recorder.Reset(*requirements);
-    requirements::SignalRecorder* r = with_requirements ? &recorder : nullptr;
-    const RowObserver observer = (tap || r) ? RowObserver([&monitor, tap, r](const TrajectoryRow& row) {
-      monitor(row);
-      if (r) r->Add(row);
-      if (tap) (*tap)(row);
-    })
-                                            : RowObserver([&monitor](const TrajectoryRow& row) { monitor(row); });
+    run.noise = ReadRunNoise(p);
+  } catch (const std::exception& e) {
+    Errored(run, e, requirements);
+    return false;
+  }
+  if (with_requirements) recorder.Reset(*requirements);
+  requirements::SignalRecorder* r = with_requirements ? &recorder : nullptr;
+  run.recorder = r;
+  run.observer = (tap || r) ? RowObserver([&monitor, tap, r](const TrajectoryRow& row) {
+    monitor(row);
+    if (r) r->Add(row);
+    if (tap) (*tap)(row);
+  })
+                            : RowObserver([&monitor](const TrajectoryRow& row) { monitor(row); });
+  return true;
+}
+
+// The outcome of a run that returned `result`.
+void Conclude(PendingRun& run, const SimResult& result, SimResult* result_out) {
+  Outcome& out = run.out;
+  if (run.recorder) out.robustness = run.recorder->Robustness(result);
+  if (result_out) *result_out = result;
+  out.status = result.status;
+  out.message = OneLine(result.message);
+  if (result.ok()) {
+    FillMetrics(result, *run.monitor, out);
+  } else {
+    std::fill(out.envelope.begin() + static_cast<long>(std::min(out.envelope.size(), run.monitor->next)),
+              out.envelope.end(), kUnset);
+  }
+}
+
+}  // namespace
+
+Outcome SimulateParams(const Params& p, double loss_window, Simulator& simulator,
+                       const std::vector<double>& envelope_times,
+                       const std::function<void(const TrajectoryRow&)>* tap, SimResult* result_out,
+                       Differentiation* differentiate, const requirements::StudyRequirements* requirements) {
+  // One recorder per thread, its buffers kept from run to run.
+  thread_local requirements::SignalRecorder recorder;
+  PendingRun run;
+  if (!Prepare(run, p, loss_window, envelope_times, tap, requirements, recorder)) return run.out;
+  try {
     SimResult result;
     if (differentiate) {
-      result = simulator.Differentiate(p, differentiate->options, *differentiate->out, observer, {}, noise_ptr);
+      result = simulator.Differentiate(p, differentiate->options, *differentiate->out, run.observer, {},
+                                       run.noise_ptr());
     } else {
-      result = simulator.Run(p, observer, noise_ptr);
+      result = simulator.Run(p, run.observer, run.noise_ptr());
     }
-    if (r) out.robustness = r->Robustness(result);
-    if (result_out) *result_out = result;
-    out.status = result.status;
-    out.message = OneLine(result.message);
-    if (result.ok()) {
-      FillMetrics(result, monitor, out);
-    } else {
-      std::fill(out.envelope.begin() + static_cast<long>(std::min(out.envelope.size(), monitor.next)),
-                out.envelope.end(), kUnset);
-    }
+    Conclude(run, result, result_out);
   } catch (const std::exception& e) {
-    out.status = Status::kError;
-    out.message = OneLine(e.what());
-    out.envelope.assign(envelope_times.size(), kUnset);
-    if (with_requirements) out.robustness = requirements::NotEvaluated(requirements->size());
+    Errored(run, e, requirements);
   }
+  return run.out;
+}
+
+std::vector<Outcome> SimulateParamsBatch(const std::vector<ParamsRun>& params, Simulator& simulator,
+                                         const std::vector<double>& envelope_times, int lanes) {
+  // One recorder per run of the batch (they run together), kept by the thread from batch to batch.
+  thread_local std::vector<std::unique_ptr<requirements::SignalRecorder>> recorders;
+  while (recorders.size() < params.size()) recorders.push_back(std::make_unique<requirements::SignalRecorder>());
+  std::vector<PendingRun> runs(params.size());
+  std::vector<BatchItem> items;
+  std::vector<size_t> of_item;
+  items.reserve(params.size());
+  for (size_t i = 0; i < params.size(); ++i) {
+    const ParamsRun& r = params[i];
+    if (!Prepare(runs[i], r.params, r.loss_window, envelope_times, nullptr, r.requirements, *recorders[i])) continue;
+    BatchItem item;
+    item.params = &r.params;
+    item.observer = runs[i].observer;
+    item.noise = runs[i].noise_ptr();
+    items.push_back(std::move(item));
+    of_item.push_back(i);
+  }
+  simulator.RunBatch(items, lanes);
+  std::vector<Outcome> out(params.size());
+  for (size_t k = 0; k < items.size(); ++k) {
+    PendingRun& run = runs[of_item[k]];
+    try {
+      if (items[k].error) std::rethrow_exception(items[k].error);
+      Conclude(run, items[k].result, nullptr);
+    } catch (const std::exception& e) {
+      Errored(run, e, params[of_item[k]].requirements);
+    }
+  }
+  for (size_t i = 0; i < params.size(); ++i) out[i] = std::move(runs[i].out);
   return out;
 }
 
@@ -157,31 +263,41 @@ RunRecord SimulateSample(const Study& study, const Sampler& sampler, std::uint64
                          Differentiation* differentiate) {
   RunRecord record;
   if (results) results->assign(study.mc.controllers.size(), SimResult());
-  record.run = run;
-  record.outcomes.resize(study.mc.controllers.size());
-  Params sample;
-  std::string sample_error;
-  try {
-    sample = SampleParams(study, sampler, run, record.inputs);
-  } catch (const std::exception& e) {
-    sample_error = e.what();
-  }
-  record.seed = StudyNoiseSeed(study, run);
+  std::optional<Params> sample = StartRecord(study, sampler, run, envelope_times, record);
+  if (!sample) return record;
   for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
-    Outcome& out = record.outcomes[c];
-    if (!sample_error.empty()) {
-      out.envelope.assign(envelope_times.size(), kUnset);
-      if (!study.requirements.empty()) out.robustness.assign(study.requirements.size(), kUnset);
-      out.status = Status::kInvalidParameters;
-      out.message = OneLine(sample_error);
-      continue;
-    }
     const std::function<void(const TrajectoryRow&)> row_tap = [tap, c](const TrajectoryRow& row) { (*tap)(c, row); };
-    out = SimulateParams(WithController(sample, study.mc.controllers[c]), study.mc.loss_window, simulator,
-                         envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, differentiate,
-                         &study.requirements);
+    record.outcomes[c] =
+        SimulateParams(WithController(*sample, study.mc.controllers[c]), study.mc.loss_window, simulator,
+                       envelope_times, tap ? &row_tap : nullptr, results ? &(*results)[c] : nullptr, differentiate,
+                       &study.requirements);
   }
   return record;
+}
+
+std::vector<RunRecord> SimulateSamples(const std::vector<StudySample>& samples, Simulator& simulator,
+                                       const std::vector<double>& envelope_times, int lanes) {
+  std::vector<RunRecord> records(samples.size());
+  std::vector<ParamsRun> params;
+  std::vector<std::pair<size_t, size_t>> slots;  // (record, controller) of each parameter set
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Study& study = *samples[i].study;
+    const std::optional<Params> sample = StartRecord(study, *samples[i].sampler, samples[i].run, envelope_times, records[i]);
+    if (!sample) continue;
+    for (size_t c = 0; c < study.mc.controllers.size(); ++c) {
+      params.push_back({WithController(*sample, study.mc.controllers[c]), study.mc.loss_window, &study.requirements});
+      slots.emplace_back(i, c);
+    }
+  }
+  std::vector<Outcome> outcomes = SimulateParamsBatch(params, simulator, envelope_times, lanes);
+  for (size_t k = 0; k < slots.size(); ++k) records[slots[k].first].outcomes[slots[k].second] = std::move(outcomes[k]);
+  return records;
+}
+
+size_t SamplesPerItem(int lanes, size_t runs, size_t threads) {
+  if (lanes <= 1) return 1;
+  const size_t per_thread = runs / (4 * std::max<size_t>(1, threads));
+  return std::clamp(per_thread, static_cast<size_t>(lanes), static_cast<size_t>(8 * lanes));
 }
 
 std::string LossOfControlRule(const McOptions& mc) {

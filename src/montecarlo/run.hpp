@@ -81,6 +81,36 @@ Outcome SimulateParams(const Params& params, double loss_window, Simulator& simu
                        Differentiation* differentiate = nullptr,
                        const requirements::StudyRequirements* requirements = nullptr);
 
+/// A parameter set of SimulateParamsBatch with SimulateParams's other arguments.
+struct ParamsRun {
+  Params params;  ///< controller chosen
+  double loss_window = 0;
+  const requirements::StudyRequirements* requirements = nullptr;
+};
+
+/// SimulateParams for each run, with the same outcomes, the runs in `lanes`
+/// on `simulator` (Simulator::RunBatch; 0 = auto, sim.lanes): no tap, no
+/// derivatives, no SimResult.
+std::vector<Outcome> SimulateParamsBatch(const std::vector<ParamsRun>& runs, Simulator& simulator,
+                                         const std::vector<double>& envelope_times, int lanes);
+
+/// Sample `run` of `study` drawn by `sampler`.
+struct StudySample {
+  const Study* study = nullptr;
+  const Sampler* sampler = nullptr;
+  std::uint64_t run = 0;
+};
+
+/// SimulateSample for each sample, with the same records, their runs in
+/// `lanes` (SimulateParamsBatch).
+std::vector<RunRecord> SimulateSamples(const std::vector<StudySample>& samples, Simulator& simulator,
+                                       const std::vector<double>& envelope_times, int lanes);
+
+/// The samples of a work item of `runs` samples on `threads` threads with
+/// `lanes` lanes: 1 without lanes; else enough for the lanes to stay busy
+/// (up to 8 samples per lane) and at least 4 items per thread.
+size_t SamplesPerItem(int lanes, size_t runs, size_t threads);
+
 /// The departure of a run from its reference, from its grid rows one at a
 /// time: the smallest |phi(t_k) - phi_d(t_k)| [deg] over the rows with
 /// t_k >= t_end - window (the whole run when the window is longer). A run

@@ -592,7 +592,9 @@ std::string StudyIni(const Study& study) {
   os << "# A tra montecarlo study, resolved: every model option as used, the [mc] settings\n"
      << "# (mc.threads is not part of the result) and the [uncertain] inputs.\n"
      << "# `tra montecarlo THIS_FILE --out DIR` runs it again with the same results.\n\n";
-  os << ToIni(study.base) << "\n" << McTable().Ini(study.mc) << "\n[uncertain]\n";
+  Params base = study.base;
+  base.sim.lanes = SimParams{}.lanes;  // as mc.threads: not part of the result
+  os << ToIni(base) << "\n" << McTable().Ini(study.mc) << "\n[uncertain]\n";
   if (!study.uncertain_note.empty()) os << Commented(study.uncertain_note) << "\n";
   for (const auto& input : study.inputs) os << Commented(input.note) << input.option << " = " << input.distribution.ToString() << "\n";
   // kept_control is not written: the study adds it again from mc.loss_window and mc.loss_band_deg.
@@ -630,7 +632,9 @@ Params SampleParams(const Study& study, const Sampler& sampler, std::uint64_t ru
 
 std::string StudyHash(const Study& study) {
   std::ostringstream os;
-  os << ToIni(study.base) << "\n[mc]\n";
+  Params base = study.base;
+  base.sim.lanes = SimParams{}.lanes;  // the lanes change no result: a study is the same with any
+  os << ToIni(base) << "\n[mc]\n";
   for (const char* key : {"mc.controllers", "mc.fail_if", "mc.loss_window", "mc.loss_band_deg"})
     os << std::string(key).substr(3) << " = " << McTable().Find(key)->get(study.mc) << "\n";
   os << "\n[uncertain]\n";

@@ -379,6 +379,7 @@ ojson PerformanceJson(const PerformanceSummary& p) {
   perf["simulations_per_s"] = p.simulations_per_s;
   perf["threads_per_rank"] = p.threads_per_rank;
   perf["ranks"] = p.ranks;
+  perf["lanes"] = p.lanes;
   if (p.shards) perf["shards"] = p.shards;
   return perf;
 }
@@ -396,6 +397,7 @@ PerformanceSummary ReadPerformance(const ojson& o) {
   p.simulations_per_s = ReadNumber(o, "simulations_per_s");
   p.threads_per_rank = o.at("threads_per_rank").get<std::uint64_t>();
   p.ranks = o.at("ranks").get<int>();
+  p.lanes = o.value("lanes", 1);
   p.shards = o.value("shards", std::uint64_t{0});
   return p;
 }

@@ -181,9 +181,9 @@ struct SobolSummary {
   const SobolMetricSummary* rho_of(const std::string& name, const std::string& column) const;
 };
 
-/// The only part that depends on the machine, the threads and the ranks.
+/// The only part that depends on the machine, the threads, the ranks and the lanes.
 struct PerformanceSummary {
-  std::string note = "the only part of summary.json that depends on the machine, the threads and the ranks";
+  std::string note = "the only part of summary.json that depends on the machine, the threads, the ranks and the lanes";
   double wall_s = 0;
   int sessions = 1;
   double session_wall_s = 0, session_simulation_s = 0, session_simulation_cpu_s_rank0 = 0;
@@ -191,6 +191,7 @@ struct PerformanceSummary {
   double runs_per_s = 0, simulations_per_s = 0;
   std::uint64_t threads_per_rank = 1;
   int ranks = 1;
+  int lanes = 1;  ///< sim.lanes as run (auto resolved)
   /// A study merged from shards (tra montecarlo --merge): their number; the
   /// times, sessions and runs are then sums over the shards. 0: one study.
   std::uint64_t shards = 0;

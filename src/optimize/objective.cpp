@@ -213,13 +213,36 @@ class RobustRunner {
   /// Sample `sample` of gains x on `simulator`; with `differentiate`, the run with its derivatives.
   SampleOutcome Run(const std::vector<double>& x, long sample, Simulator& simulator,
                     montecarlo::Differentiation* differentiate = nullptr) const {
+    const montecarlo::Study st = StudyOf(x, sample);
+    return OutcomeOf(st, montecarlo::SimulateSample(st, sampler_, static_cast<std::uint64_t>(problem_.DrawOf(sample)),
+                                                    simulator, {}, nullptr, nullptr, differentiate));
+  }
+
+  /// Samples [begin, end) of gains x into out[0 ..), their runs in `lanes` on `simulator`.
+  void RunMany(const std::vector<double>& x, long begin, long end, Simulator& simulator, int lanes,
+               SampleOutcome* out) const {
+    std::vector<montecarlo::Study> studies;
+    studies.reserve(static_cast<size_t>(end - begin));
+    std::vector<montecarlo::StudySample> samples;
+    for (long s = begin; s < end; ++s) studies.push_back(StudyOf(x, s));
+    for (long s = begin; s < end; ++s)
+      samples.push_back({&studies[static_cast<size_t>(s - begin)], &sampler_, static_cast<std::uint64_t>(problem_.DrawOf(s))});
+    const std::vector<montecarlo::RunRecord> records = montecarlo::SimulateSamples(samples, simulator, {}, lanes);
+    for (size_t i = 0; i < records.size(); ++i) out[i] = OutcomeOf(studies[i], records[i]);
+  }
+
+ private:
+  // The study of sample `sample` with gains x: its scenario's, noise seed k through mc.seed.
+  montecarlo::Study StudyOf(const std::vector<double>& x, long sample) const {
     const Problem& p = problem_;
-    SampleOutcome out;
     montecarlo::Study st = studies_[static_cast<size_t>(p.ScenarioOf(sample))];
     for (size_t i = 0; i < p.gains.size(); ++i) SetGain(*p.gains[i], st.base.controller, x[i]);
     st.mc.seed = p.robust->seed + p.seed_offset + static_cast<std::uint64_t>(sample % p.seeds);
-    const montecarlo::RunRecord rec = montecarlo::SimulateSample(
-        st, sampler_, static_cast<std::uint64_t>(p.DrawOf(sample)), simulator, {}, nullptr, nullptr, differentiate);
+    return st;
+  }
+
+  static SampleOutcome OutcomeOf(const montecarlo::Study& st, const montecarlo::RunRecord& rec) {
+    SampleOutcome out;
     const montecarlo::Outcome& o = rec.outcomes.front();
     out.status = o.status;
     out.message = o.message;
@@ -233,18 +256,35 @@ class RobustRunner {
     return out;
   }
 
- private:
   const Problem& problem_;
   std::vector<montecarlo::Study> studies_;
   montecarlo::Sampler sampler_;
 };
 
-SampleFunction RobustSamples(const Problem& problem, int threads) {
-  auto simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
-  auto runner = std::make_shared<const RobustRunner>(problem);
-  return [simulators, runner](const std::vector<double>& x, long sample, int worker) {
+}  // namespace
+
+// The robust samples as a SampleFunction that Objective recognises (std::function::target): it runs groups of
+// samples in the lanes of sim.lanes.
+struct RobustSampleFunction {
+  std::shared_ptr<std::vector<Simulator>> simulators;
+  std::shared_ptr<const RobustRunner> runner;
+  int lanes = 1;
+  SampleOutcome operator()(const std::vector<double>& x, long sample, int worker) const {
     return runner->Run(x, sample, (*simulators)[static_cast<size_t>(worker)]);
-  };
+  }
+  void Group(const std::vector<double>& x, long begin, long end, int worker, SampleOutcome* out) const {
+    runner->RunMany(x, begin, end, (*simulators)[static_cast<size_t>(worker)], lanes, out);
+  }
+};
+
+namespace {
+
+SampleFunction RobustSamples(const Problem& problem, int threads) {
+  RobustSampleFunction f;
+  f.simulators = std::make_shared<std::vector<Simulator>>(static_cast<size_t>(ResolveThreads(threads)));
+  f.runner = std::make_shared<const RobustRunner>(problem);
+  f.lanes = problem.scenarios.empty() ? 1 : ResolveLanes(problem.scenarios.front().params.sim.lanes);
+  return f;
 }
 
 }  // namespace
@@ -375,7 +415,10 @@ double Evaluation::MaxViolation() const {
 }
 
 Objective::Objective(const Problem& problem, ObjectiveSpec spec, SampleFunction samples, int threads)
-    : problem_(problem), spec_(std::move(spec)), samples_(std::move(samples)), threads_(ResolveThreads(threads)) {}
+    : problem_(problem), spec_(std::move(spec)), samples_(std::move(samples)), threads_(ResolveThreads(threads)) {
+  const RobustSampleFunction* robust = samples_.target<RobustSampleFunction>();
+  if (robust && robust->lanes > 1) groups_ = robust;
+}
 
 std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, bool check_bounds) const {
   std::vector<SampleOutcome> out(static_cast<size_t>(problem_.samples()));
@@ -393,8 +436,18 @@ std::vector<SampleOutcome> Objective::Simulate(const std::vector<double>& x, boo
   parallel::Comm& comm = parallel::Comm::World();
   const long n = problem_.samples();
   const long begin = ShareBegin(n, comm.rank(), comm.size()), end = ShareBegin(n, comm.rank() + 1, comm.size());
-  ParallelFor(end - begin, threads_,
-              [&](long i, int worker) { out[static_cast<size_t>(begin + i)] = samples_(x, begin + i, worker); });
+  if (groups_) {
+    // The samples in groups whose runs share one thread's lanes.
+    const long size = static_cast<long>(
+        montecarlo::SamplesPerItem(groups_->lanes, static_cast<size_t>(end - begin), static_cast<size_t>(threads_)));
+    ParallelFor((end - begin + size - 1) / size, threads_, [&](long g, int worker) {
+      const long b = begin + g * size, e = std::min(end, b + size);
+      groups_->Group(x, b, e, worker, &out[static_cast<size_t>(b)]);
+    });
+  } else {
+    ParallelFor(end - begin, threads_,
+                [&](long i, int worker) { out[static_cast<size_t>(begin + i)] = samples_(x, begin + i, worker); });
+  }
   if (!comm.distributed()) return out;
   // Every rank gets every sample in index order, so every rank assembles the same J.
   GatherShares(

@@ -150,6 +150,8 @@ class StartFailure : public SimulationFailure {
   using SimulationFailure::SimulationFailure;
 };
 
+struct RobustSampleFunction;
+
 class Objective {
  public:
   /// @param problem must outlive the objective.
@@ -213,6 +215,8 @@ class Objective {
   const Problem& problem_;
   ObjectiveSpec spec_;
   SampleFunction samples_;
+  // The robust samples of SimulationSamples run in groups (sim.lanes); null otherwise.
+  const RobustSampleFunction* groups_ = nullptr;
   int threads_;
   Normalizers normalizers_;
   bool normalized_ = false;

@@ -79,6 +79,34 @@ class Dopri5Integrator {
   /// One step (never past the stop time); returns as Advance, kSuccess
   /// meaning one step taken.
   IntegratorReturn Step(double tout, double& t_reached);
+  /// Advance split into its steps, for a caller that steps many integrators
+  /// together (src/sim/lanes): BeginAdvance(tout); then for every step
+  /// BeginStep(), the attempt's stages from state() and derivative() at
+  /// time() (do_step's arithmetic, done by the caller), and FinishStep(),
+  /// until FinishStep returns other than kSuccess. The returns, the state and
+  /// the counters are Advance's bit for bit when the caller's stages are
+  /// odeint's and the problem's side effects (its stage evaluations) are
+  /// applied as the field's.
+  struct Attempt {
+    double h = 0;        ///< the step size tried
+    bool lands = false;  ///< the step ends on the stop time
+    double t_new = 0;    ///< its end
+  };
+  /// Field evaluations of one attempt (FSAL: the stages after the first and the end).
+  static constexpr int kFieldsPerStep = 6;
+  void BeginAdvance(double tout);
+  /// The first attempt of the next step, into `a`. @throws SolverError as Step.
+  void BeginStep(Attempt& a);
+  /// Takes the attempt's end state, derivative and error estimate; on a rejection goes on as Step does.
+  /// Where a root is to be located in the attempt, its stages are computed again (the continuous extension
+  /// reads them) after restore(context) has put the problem's state back as it was before them.
+  /// error_mean, if given, is ErrorNorm's mean of the squared weighted errors, computed with its arithmetic.
+  IntegratorReturn FinishStep(const Attempt& a, const State& y_new, const State& f_new, const State& err,
+                              double& t_reached, void (*restore)(void*), void* context,
+                              const double* error_mean = nullptr);
+  /// The derivative at the last returned time, and that time.
+  const Scalar* derivative() const { return f_.data(); }
+  double time() const { return t_; }
   /// The state at t inside the last step, from its continuous extension.
   void Interpolate(double t, Scalar* out) const;
   /// Root slots found at the last kRoot return (+1 rising, -1 falling, 0 not).
@@ -102,6 +130,19 @@ class Dopri5Integrator {
   // The weighted RMS norm of the error estimate; 0 below kGrowthLimitError.
   double ErrorNorm(const State& err, const State& y_old, const State& y_new) const;
   bool AnyCrossed(const double* g) const;
+  void StartStep();
+  Attempt Trial() const;
+  void Trial(Attempt& a) const;
+  // Step's judgement of an attempt: false if it is rejected (h_ is then cut); else the step is taken (or its
+  // root located) and flag is Step's return.
+  bool Judge(const Attempt& a, const State& y_new, const State& f_new, const State& err, bool rejected,
+             IntegratorReturn& flag, double& t_reached, const double* error_mean = nullptr);
+  // The norm from the mean of the squared weighted errors.
+  static double NormOfMean(double mean);
+  // Step's attempts from number `first` on.
+  IntegratorReturn Attempts(long first, bool rejected, double& t_reached);
+  void CountAdvanceStep();
+  void RefillStages(const Attempt& a, const State& y_new);
   void LocateRoot(double h, const double* g_new);
   [[noreturn]] void Fail(const std::string& what) const;
 
@@ -116,6 +157,9 @@ class Dopri5Integrator {
   double t_ = 0;               // current time (end of the last step, or the root)
   double t_stop_ = 0;
   bool has_stop_ = false;
+  long advance_steps_ = 0;     // steps of the current Advance
+  void (*restore_)(void*) = nullptr;  // FinishStep's: see RefillStages
+  void* restore_context_ = nullptr;
   double h_ = 0;               // next trial step
   State y_{}, f_{};            // state and derivative at t_
   double g_[kMaxRoots] = {};   // root functions at t_ (the baseline signs)

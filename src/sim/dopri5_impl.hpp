@@ -132,7 +132,11 @@ double Dopri5Integrator<N, Problem, Scalar>::ErrorNorm(const State& err, const S
   }
   // Below kGrowthLimitError the norm's value is not used (the step is
   // accepted and grows by kMaxFactor): no square root for the usual step.
-  const double mean = sum / N;
+  return NormOfMean(sum / N);
+}
+
+template <int N, class Problem, class Scalar>
+double Dopri5Integrator<N, Problem, Scalar>::NormOfMean(double mean) {
   constexpr double kNoRoot = 0.99 * dopri5_detail::kGrowthLimitError * dopri5_detail::kGrowthLimitError;
   return mean < kNoRoot ? 0.0 : std::sqrt(mean);
 }
@@ -240,23 +244,94 @@ void Dopri5Integrator<N, Problem, Scalar>::LocateRoot(double h, const double* g_
 }
 
 template <int N, class Problem, class Scalar>
-IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double& t_reached) {
-  (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
+[[gnu::always_inline]] inline void Dopri5Integrator<N, Problem, Scalar>::StartStep() {
   if (!started_) Fail("not started");
   if (needs_restart_) Fail("a root was returned: restart before stepping on");
   if (h_ <= 0) h_ = InitialStep();
+}
+
+template <int N, class Problem, class Scalar>
+[[gnu::always_inline]] inline void Dopri5Integrator<N, Problem, Scalar>::Trial(Attempt& a) const {
+  // field by field: the caller reads the fields, not the struct (no wide load of narrow stores)
+  a.h = h_;
+  a.lands = false;
+  if (has_stop_ && t_ + 1.01 * a.h >= t_stop_) {
+    a.h = t_stop_ - t_;
+    a.lands = true;
+  }
+  a.t_new = a.lands ? t_stop_ : t_ + a.h;
+  if (!(a.t_new > t_)) Fail("the step size fell below the resolution of t");
+}
+
+template <int N, class Problem, class Scalar>
+[[gnu::always_inline]] inline typename Dopri5Integrator<N, Problem, Scalar>::Attempt Dopri5Integrator<N, Problem, Scalar>::Trial() const {
+  Attempt a;
+  Trial(a);
+  return a;
+}
+
+template <int N, class Problem, class Scalar>
+bool Dopri5Integrator<N, Problem, Scalar>::Judge(const Attempt& a, const State& y_new, const State& f_new,
+                                                 const State& err, bool rejected, IntegratorReturn& flag,
+                                                 double& t_reached, const double* error_mean) {
+  constexpr bool kDual = !std::is_same_v<Scalar, double>;
+  const double h = a.h;
+  const double e = error_mean ? NormOfMean(*error_mean) : ErrorNorm(err, y_, y_new);
+  if (!(e <= 1.0)) {  // also a non-finite error estimate
+    ++stats_.err_test_fails;
+    const double factor = std::isfinite(e) ? std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)) : dopri5_detail::kMinFactor;
+    h_ = h * factor;
+    if (h_ < 16 * dopri5_detail::kEps * std::max(std::fabs(t_), 1.0)) Fail("the step size fell below the resolution of t");
+    return false;
+  }
+  ++stats_.steps;
+  // Below kGrowthLimitError the formula gives more than kMaxFactor: no pow().
+  double factor = e < dopri5_detail::kGrowthLimitError ? dopri5_detail::kMaxFactor
+                                        : std::min(dopri5_detail::kMaxFactor, std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)));
+  if (rejected) factor = std::min(factor, 1.0);
+  // A step shortened to land on the stop time does not shrink the next one.
+  h_ = a.lands ? std::max(h_, h * factor) : h * factor;
+  if (rejected) h_ = std::min(h_, h);
+
+  t_old_ = t_;
+  y_old_ = y_;
+  f_old_ = f_;
+  t_new_ = a.t_new;
+  if constexpr (!kDual) {
+    y_new_ = y_new;
+    f_new_ = f_new;
+  }
+
+  EvalRoots(a.t_new, y_new, g_trial_);
+  if (AnyCrossed(g_trial_)) {
+    if (restore_) RefillStages(a, y_new);
+    LocateRoot(h, g_trial_);
+    t_reached = t_;
+    flag = IntegratorReturn::kRoot;
+    return true;
+  }
+  // The new baseline signs; a slot at exactly zero keeps its old sign.
+  for (int i = 0; i < n_roots_; ++i)
+    if (g_trial_[i] != 0.0) g_[i] = g_trial_[i];
+  t_ = a.t_new;
+  y_ = y_new;
+  f_ = f_new;
+  t_reached = t_;
+  if (a.lands) {
+    has_stop_ = false;
+    flag = IntegratorReturn::kStopTime;
+    return true;
+  }
+  flag = IntegratorReturn::kSuccess;
+  return true;
+}
+
+template <int N, class Problem, class Scalar>
+IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Attempts(long first, bool rejected, double& t_reached) {
   auto system = [this](const State& x, State& dx, double t) { EvalField(t, x, dx); };
-  bool rejected = false;
-  for (long attempt = 0;; ++attempt) {
+  for (long attempt = first;; ++attempt) {
     if (attempt > dopri5_detail::kMaxStepsPerCall) Fail("too many rejected steps");
-    double h = h_;
-    bool lands = false;
-    if (has_stop_ && t_ + 1.01 * h >= t_stop_) {
-      h = t_stop_ - t_;
-      lands = true;
-    }
-    const double t_new = lands ? t_stop_ : t_ + h;
-    if (!(t_new > t_)) Fail("the step size fell below the resolution of t");
+    const Attempt a = Trial();
     // A run with derivatives takes the attempt straight into the step's end (y_new_, f_new_; nothing reads
     // them between two accepted steps), so that its Dual states are not copied twice more per step.
     constexpr bool kDual = !std::is_same_v<Scalar, double>;
@@ -264,61 +339,75 @@ IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double&
     State& y_new = kDual ? y_new_ : y_local;
     State& f_new = kDual ? f_new_ : f_local;
     if constexpr (kDual) odeint_->stepper.algebra().value_only = &err;
-    odeint_->stepper.do_step(system, y_, f_, t_, y_new, f_new, h, err);
-    const double e = ErrorNorm(err, y_, y_new);
-    if (!(e <= 1.0)) {  // also a non-finite error estimate
-      ++stats_.err_test_fails;
-      rejected = true;
-      const double factor = std::isfinite(e) ? std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)) : dopri5_detail::kMinFactor;
-      h_ = h * factor;
-      if (h_ < 16 * dopri5_detail::kEps * std::max(std::fabs(t_), 1.0)) Fail("the step size fell below the resolution of t");
-      continue;
-    }
-    ++stats_.steps;
-    // Below kGrowthLimitError the formula gives more than kMaxFactor: no pow().
-    double factor = e < dopri5_detail::kGrowthLimitError ? dopri5_detail::kMaxFactor
-                                          : std::min(dopri5_detail::kMaxFactor, std::max(dopri5_detail::kMinFactor, dopri5_detail::kSafety * std::pow(e, -0.2)));
-    if (rejected) factor = std::min(factor, 1.0);
-    // A step shortened to land on the stop time does not shrink the next one.
-    h_ = lands ? std::max(h_, h * factor) : h * factor;
-    if (rejected) h_ = std::min(h_, h);
-
-    t_old_ = t_;
-    y_old_ = y_;
-    f_old_ = f_;
-    t_new_ = t_new;
-    if constexpr (!kDual) {
-      y_new_ = y_new;
-      f_new_ = f_new;
-    }
-
-    EvalRoots(t_new, y_new, g_trial_);
-    if (AnyCrossed(g_trial_)) {
-      LocateRoot(h, g_trial_);
-      t_reached = t_;
-      return IntegratorReturn::kRoot;
-    }
-    // The new baseline signs; a slot at exactly zero keeps its old sign.
-    for (int i = 0; i < n_roots_; ++i)
-      if (g_trial_[i] != 0.0) g_[i] = g_trial_[i];
-    t_ = t_new;
-    y_ = y_new;
-    f_ = f_new;
-    t_reached = t_;
-    if (lands) {
-      has_stop_ = false;
-      return IntegratorReturn::kStopTime;
-    }
-    return IntegratorReturn::kSuccess;
+    odeint_->stepper.do_step(system, y_, f_, t_, y_new, f_new, a.h, err);
+    IntegratorReturn flag;
+    if (Judge(a, y_new, f_new, err, rejected, flag, t_reached)) return flag;
+    rejected = true;
   }
 }
 
 template <int N, class Problem, class Scalar>
-IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Advance(double tout, double& t_reached) {
+IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Step(double tout, double& t_reached) {
+  (void)tout;  // as CVODE's CV_ONE_STEP: one step, bounded only by the stop time
+  StartStep();
+  return Attempts(0, false, t_reached);
+}
+
+template <int N, class Problem, class Scalar>
+[[gnu::always_inline]] inline void Dopri5Integrator<N, Problem, Scalar>::BeginStep(Attempt& a) {
+  CountAdvanceStep();
+  StartStep();
+  Trial(a);
+}
+
+template <int N, class Problem, class Scalar>
+IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::FinishStep(const Attempt& a, const State& y_new,
+                                                                  const State& f_new, const State& err,
+                                                                  double& t_reached, void (*restore)(void*),
+                                                                  void* context, const double* error_mean) {
+  stats_.rhs_evals += kFieldsPerStep;
+  restore_ = restore;
+  restore_context_ = context;
+  IntegratorReturn flag;
+  const bool judged = Judge(a, y_new, f_new, err, false, flag, t_reached, error_mean);
+  restore_ = nullptr;
+  if (judged) return flag;
+  return Attempts(1, true, t_reached);
+}
+
+// The continuous extension reads the stages of the last attempt, which odeint's stepper keeps: a step whose
+// stages were computed elsewhere has them computed again here, from the problem's state before them (restored),
+// and the root functions at its end evaluated again, so that the problem is left as the step left it. Neither
+// is counted: the step's evaluations were.
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::RefillStages(const Attempt& a, const State& y_new) {
+  restore_(restore_context_);
+  auto system = [this](const State& x, State& dx, double t) { problem_.Field(t, x.data(), dx.data(), data_); };
+  State y, f, err;
+  odeint_->stepper.do_step(system, y_old_, f_old_, t_old_, y, f, a.h, err);
+  if (n_roots_ > 0) {
+    double g[kMaxRoots];
+    if constexpr (std::is_same_v<Scalar, double>) problem_.Roots(a.t_new, y_new.data(), g, data_);
+  }
+}
+
+template <int N, class Problem, class Scalar>
+void Dopri5Integrator<N, Problem, Scalar>::BeginAdvance(double tout) {
   // Land on tout exactly rather than interpolate past it.
   if (!has_stop_ || t_stop_ > tout) SetStopTime(tout);
-  for (long n = 0;; ++n) {
-    if (n > dopri5_detail::kMaxStepsPerCall) Fail("too many steps before the output time");
+  advance_steps_ = 0;
+}
+
+template <int N, class Problem, class Scalar>
+[[gnu::always_inline]] inline void Dopri5Integrator<N, Problem, Scalar>::CountAdvanceStep() {
+  if (advance_steps_++ > dopri5_detail::kMaxStepsPerCall) Fail("too many steps before the output time");
+}
+
+template <int N, class Problem, class Scalar>
+IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Advance(double tout, double& t_reached) {
+  BeginAdvance(tout);
+  while (true) {
+    CountAdvanceStep();
     const IntegratorReturn flag = Step(tout, t_reached);
     if (flag != IntegratorReturn::kSuccess) return flag;
   }

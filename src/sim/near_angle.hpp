@@ -61,8 +61,11 @@ class NearAngles {
     a.cos = centre_.cos * c - centre_.sin * s;
     return a;
   }
-  /// The angle the last values were expanded about.
+  /// The angle the last values were expanded about, with its sin and cos.
   double centre() const { return centre_.phi; }
+  const Angle& centre_angle() const { return centre_; }
+  /// Continues from a centre left by the same expansion computed elsewhere (the lanes' kernels).
+  void SetCentre(const Angle& centre) { centre_ = centre; }
 
  private:
   Angle centre_{std::numeric_limits<double>::quiet_NaN()};

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include "base/format.hpp"
@@ -15,6 +16,7 @@
 #include "sim/cvode/cvode.hpp"
 #include "sim/dopri5_impl.hpp"
 #include "sim/dual.hpp"
+#include "sim/lanes/block.hpp"
 #include "sim/near_angle.hpp"
 #include "sim/sensitivity.hpp"
 
@@ -185,6 +187,28 @@ struct HybridT {
     if (!(Identical(phi, angle_.phi) && has_sin_)) angle_ = near_.Of(phi);
     has_sin_ = true;
     return angle_;
+  }
+  // The near-angle state, for the lanes' kernels (src/sim/lanes), which
+  // compute the stages of many runs at once with this expansion: its centre,
+  // and after the stages the centre they leave and the angle of the last one
+  // (whose values the cache then holds, as NearAngle leaves it).
+  const Angle& NearCentre() const { return near_.centre_angle(); }
+  void AfterStages(const Angle& centre, const AngleT<T>& last) const {
+    near_.SetCentre(centre);
+    angle_ = last;
+    has_sin_ = true;
+  }
+  // The angles' state (the cache and the expansion's centre), to put back.
+  struct AngleState {
+    AngleT<T> angle;
+    bool has_sin;
+    Angle centre;
+  };
+  AngleState SaveAngles() const { return {angle_, has_sin_, near_.centre_angle()}; }
+  void RestoreAngles(const AngleState& s) const {
+    angle_ = s.angle;
+    has_sin_ = s.has_sin;
+    near_.SetCentre(s.centre);
   }
   // The same for the root functions, which read values only: with
   // derivatives, the expansion's centre moves as in the plain run and a value
@@ -847,35 +871,6 @@ void RestartHeld(Integrator& cv, SampledStateT<T>& s, double at, const T& u, con
   cv.Restart(at, s.z.data());
 }
 
-// Integrates up to the next sample instant t_next with the held command u,
-// restarting at every transition of the mass. Returns the time reached.
-template <class Integrator, class T>
-double IntegrateToSample(Integrator& cv, SampledStateT<T>& s, double t_next, const T& u,
-                         std::vector<MassEvent>& events, Tangents<T>* tangents) {
-  int found[kSampledRoots];
-  double t = 0;
-  EventBudget budget;
-  cv.SetStopTime(t_next);
-  while (true) {
-    const IntegratorReturn flag = cv.Advance(t_next, t);
-    std::copy(cv.state(), cv.state() + kSampledDim, s.z.begin());
-    if (flag != IntegratorReturn::kRoot) break;
-    budget.Note(t);
-    cv.RootsFound(found);
-    s.ToPhysical(t);
-    if constexpr (std::is_same_v<T, double>) {
-      HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, events);
-    } else {
-      SampledMassJump(s, found, t, u, events, *tangents);
-    }
-    // the mass changed mode: a new field, a new start
-    RestartHeld(cv, s, t, u, s.h.p->actuator.lagged() ? s.h.held.Ua(t) : u);
-    if (TooClose(t, t_next)) break;
-    cv.SetStopTime(t_next);
-  }
-  return t;
-}
-
 // A trajectory row of the values: the state x (phi, omega, l_m, v_m), the
 // reference, the measured angle, the command, the applied input, f_r.
 template <class T>
@@ -898,80 +893,191 @@ TrajectoryRow SampledRow(const SampledStateT<T>& s, double t_k, const ReferenceV
 }
 
 
+// The sampled loop of one run, one sample interval at a time. Sample() takes
+// the sample at t_k (the measurement, the command, the row, the held command)
+// and starts the interval to t_k+1; the caller advances the integrator towards
+// t_next() and hands every return to Returned(), which handles a transition
+// of the mass (and restarts the integrator) and says whether the interval
+// goes on. RunSampled drives it with Advance; RunLanes steps many runs' loops
+// together, one step at a time.
+template <class T, class Integrator>
+class SampledLoop {
+ public:
+  SampledLoop(Integrator& cv, const ParamsFor<T>& p, const RowObserver& observer,
+              const std::vector<NoiseSample>* noise, Tangents<T>* tangents)
+      : cv_(cv),
+        p_(p),
+        values_(static_cast<const Params&>(p)),
+        observer_(observer),
+        noise_(noise),
+        tangents_(tangents),
+        phi0_(Prepare()),
+        metrics_(values_, phi0_),
+        controller_(p),
+        delay_(p.controller.delay_samples),
+        generator_(p.sensor.seed, DegToRad(p.sensor.noise_std_deg), DegToRad(p.sensor.rate_noise_std_deg)),
+        n_(p.GridIntervals()),
+        ts_(p.controller.sample_time),
+        lagged_(p.actuator.lagged()),
+        restart_every_sample_(p.sim.hold == HoldMethod::kRestart) {
+    result_.status = Status::kOk;
+    s_.z = s_.x;
+  }
+
+  /// Takes sample k and starts the interval after it; false once the run is over.
+  bool Sample() {
+    if (done_) return false;
+    const auto& p = p_;
+    auto& s = s_;
+    const long k = k_;
+    const double t_k = static_cast<double>(k) * ts_;
+    const T q = s.h.held.Q(t_k), qd = s.h.held.Qd(t_k);
+    s.ToPhysical(t_k);
+    const NoiseSample nk = noise_ ? (*noise_)[static_cast<size_t>(k)] : generator_.Next();
+    const ReferenceValueT<T> ref = EvaluateReference(p.reference, t_k);
+    const T y = s.x[kPhi] + nk.n_phi;
+    const CommandT<T> cmd = controller_.Step(y, s.x[kOmega] + nk.n_rate, ref);
+    const T applied = delay_.Push(cmd.u);  // held on [t_k, t_k+1)
+    if (lagged_ && k > 0) ua_ = s.h.held.Ua(t_k);
+    const TrajectoryRow row = SampledRow(s, t_k, ref, y, cmd, lagged_ ? ua_ : applied);
+    if (!std::isfinite(row.u_cmd)) {
+      StopNonFinite(result_, "the command", t_k);
+      done_ = true;
+      return false;
+    }
+    metrics_.Add(row);
+    if constexpr (IsDual<T>::value) {
+      tangents_->CheckCommand(t_k, cmd);
+      tangents_->Row(t_k, s.x.data(), ref.phi_d, cmd, lagged_ ? ua_ : applied);
+    }
+    if (lagged_) {
+      const T effort = LaggedEffort(applied, ua_, ts_, p.actuator.tau);
+      metrics_.SetPendingEffort(Real(effort));
+      if constexpr (IsDual<T>::value) tangents_->SetPendingEffort(effort);
+    }
+    if (observer_) observer_(row);
+    ++result_.rows;
+    if (k == n_) {
+      done_ = true;
+      return false;
+    }
+
+    if (k == 0 || restart_every_sample_ || std::fabs(Real(q)) > kMaxHeldAngle || std::fabs(Real(qd)) > kMaxHeldRate) {
+      RestartHeld(cv_, s, t_k, applied, ua_);
+    } else {
+      s.h.held = Piece(p, t_k, q, qd, s.h.held.base, applied, ua_);
+    }
+    applied_ = applied;
+    t_next_ = static_cast<double>(k + 1) * ts_;
+    budget_ = EventBudget();
+    cv_.SetStopTime(t_next_);
+    return true;
+  }
+
+  /// The end of the current interval, where the integrator is to stop.
+  double t_next() const { return t_next_; }
+
+  /// The integrator returned `flag` at t: handles a transition of the mass; true while the interval goes on
+  /// (the integrator restarted, its stop time set again).
+  bool Returned(IntegratorReturn flag, double t) {
+    auto& s = s_;
+    // element by element: a copy of four numbers the compiler keeps in registers (std::copy becomes a call)
+    const auto* state = cv_.state();
+    for (int i = 0; i < kSampledDim; ++i) s.z[static_cast<size_t>(i)] = state[i];
+    if (flag == IntegratorReturn::kRoot) {
+      int found[kSampledRoots];
+      budget_.Note(t);
+      cv_.RootsFound(found);
+      s.ToPhysical(t);
+      if constexpr (std::is_same_v<T, double>) {
+        HandleMassRoots(*s.h.p, found, t, s.x.data(), s.h.mass, result_.events);
+      } else {
+        SampledMassJump(s, found, t, applied_, result_.events, *tangents_);
+      }
+      // the mass changed mode: a new field, a new start
+      RestartHeld(cv_, s, t, applied_, s.h.p->actuator.lagged() ? s.h.held.Ua(t) : applied_);
+      if (!TooClose(t, t_next_)) {
+        cv_.SetStopTime(t_next_);
+        return true;
+      }
+    }
+    if (!AllFinite(s.z.data(), kSampledDim)) {
+      StopNonFinite(result_, "the state", t);
+      done_ = true;
+    }
+    ++k_;
+    return false;
+  }
+
+  /// An integrator failure ends the run.
+  void Fail(const SolverError& e) {
+    StopSolverFailure(result_, e);
+    done_ = true;
+  }
+
+  SimResult Finish() {
+    result_.metrics = metrics_.Finish();
+    result_.stats = cv_.Stats();
+    return std::move(result_);
+  }
+
+  /// What the field and the root functions read (the lanes' stages read it too).
+  HybridT<T>& hybrid() { return s_.h; }
+
+ private:
+  // The integrator's set-up and the initial state; returns the initial angle.
+  double Prepare() {
+    s_.h.p = &p_;
+    s_.h.base = &values_;
+    s_.h.dist_gain = p_.mass.m * p_.plant.g / p_.mass.J_m;
+    SetUp(cv_, p_, s_.h);
+    int dirs[kSampledRoots];
+    MassRootDirections(p_.mass.friction, dirs);
+    cv_.SetRootDirections(dirs, kSampledRoots);
+    InitialState(p_, s_.x.data(), s_.h.mass);
+    return Real(s_.x[kPhi]);
+  }
+
+  Integrator& cv_;
+  const ParamsFor<T>& p_;
+  const Params& values_;
+  const RowObserver& observer_;
+  const std::vector<NoiseSample>* noise_;
+  Tangents<T>* tangents_;
+  SimResult result_;
+  SampledStateT<T> s_;
+  double phi0_;
+  MetricsAccumulator metrics_;
+  SampledControllerT<ParamsFor<T>, T> controller_;
+  DelayLine<T> delay_;
+  NoiseGenerator generator_;
+  long n_;
+  double ts_;
+  bool lagged_, restart_every_sample_;
+  T ua_ = 0.0;  // lagged actuator: u_a(t_k), u_a(0) = 0
+  T applied_ = 0.0;  // the command held on the current interval
+  long k_ = 0;
+  double t_next_ = 0;
+  EventBudget budget_;
+  bool done_ = false;
+};
+
 template <class T, class Integrator>
 SimResult RunSampled(Integrator& cv, const ParamsFor<T>& p, const RowObserver& observer,
                      const std::vector<NoiseSample>* noise, Tangents<T>* tangents = nullptr) {
-  SimResult result;
-  SampledStateT<T> s;
-  const Params& values = static_cast<const Params&>(p);
-  s.h.p = &p;
-  s.h.base = &values;
-  s.h.dist_gain = p.mass.m * p.plant.g / p.mass.J_m;
-  SetUp(cv, p, s.h);
-  int dirs[kSampledRoots];
-  MassRootDirections(p.mass.friction, dirs);
-  cv.SetRootDirections(dirs, kSampledRoots);
-
-  InitialState(p, s.x.data(), s.h.mass);
-  MetricsAccumulator metrics(values, Real(s.x[kPhi]));
-  SampledControllerT<ParamsFor<T>, T> controller(p);
-  DelayLine<T> delay(p.controller.delay_samples);
-  const bool lagged = p.actuator.lagged();
-  T ua = 0.0;  // lagged actuator: u_a(t_k), u_a(0) = 0
-  NoiseGenerator generator(p.sensor.seed, DegToRad(p.sensor.noise_std_deg), DegToRad(p.sensor.rate_noise_std_deg));
-
-  const long n = p.GridIntervals();
-  const double ts = p.controller.sample_time;
-  const bool restart_every_sample = p.sim.hold == HoldMethod::kRestart;
-  result.status = Status::kOk;
-  s.z = s.x;
+  SampledLoop<T, Integrator> loop(cv, p, observer, noise, tangents);
   try {
-    for (long k = 0; k <= n; ++k) {
-      const double t_k = static_cast<double>(k) * ts;
-      const T q = s.h.held.Q(t_k), qd = s.h.held.Qd(t_k);
-      s.ToPhysical(t_k);
-      const NoiseSample nk = noise ? (*noise)[static_cast<size_t>(k)] : generator.Next();
-      const ReferenceValueT<T> ref = EvaluateReference(p.reference, t_k);
-      const T y = s.x[kPhi] + nk.n_phi;
-      const CommandT<T> cmd = controller.Step(y, s.x[kOmega] + nk.n_rate, ref);
-      const T applied = delay.Push(cmd.u);  // held on [t_k, t_k+1)
-      if (lagged && k > 0) ua = s.h.held.Ua(t_k);
-      const TrajectoryRow row = SampledRow(s, t_k, ref, y, cmd, lagged ? ua : applied);
-      if (!std::isfinite(row.u_cmd)) {
-        StopNonFinite(result, "the command", t_k);
-        break;
-      }
-      metrics.Add(row);
-      if constexpr (IsDual<T>::value) {
-        tangents->CheckCommand(t_k, cmd);
-        tangents->Row(t_k, s.x.data(), ref.phi_d, cmd, lagged ? ua : applied);
-      }
-      if (lagged) {
-        const T effort = LaggedEffort(applied, ua, ts, p.actuator.tau);
-        metrics.SetPendingEffort(Real(effort));
-        if constexpr (IsDual<T>::value) tangents->SetPendingEffort(effort);
-      }
-      if (observer) observer(row);
-      ++result.rows;
-      if (k == n) break;
-
-      if (k == 0 || restart_every_sample || std::fabs(Real(q)) > kMaxHeldAngle || std::fabs(Real(qd)) > kMaxHeldRate) {
-        RestartHeld(cv, s, t_k, applied, ua);
-      } else {
-        s.h.held = Piece(p, t_k, q, qd, s.h.held.base, applied, ua);
-      }
-      const double t = IntegrateToSample(cv, s, static_cast<double>(k + 1) * ts, applied, result.events, tangents);
-      if (!AllFinite(s.z.data(), kSampledDim)) {
-        StopNonFinite(result, "the state", t);
-        break;
-      }
+    while (loop.Sample()) {
+      double t = 0;
+      IntegratorReturn flag;
+      do {
+        flag = cv.Advance(loop.t_next(), t);
+      } while (loop.Returned(flag, t));
     }
   } catch (const SolverError& e) {
-    StopSolverFailure(result, e);
+    loop.Fail(e);
   }
-  result.metrics = metrics.Finish();
-  result.stats = cv.Stats();
-  return result;
+  return loop.Finish();
 }
 
 // Continuous mode: the initial state of the plant and of the controller
@@ -1241,8 +1347,214 @@ SimResult RunDual(const Params& params, const std::vector<int>& ids, const RowOb
 
 }  // namespace
 
+namespace {
+
+// The checks Simulator::Run makes of a sampled run before it starts and of its metrics after (below).
+void CheckNoise(const Params& params, const std::vector<NoiseSample>* noise);
+SimResult CheckMetrics(SimResult result);
+
+// Sampled runs with sim.method = dopri5 stepped together in lanes: each lane
+// is a whole run (its loop and its integrator, as Simulator::Run has them),
+// and every step of the lanes' runs is one attempt of the kernel for all of
+// them: BeginStep per lane, the stages in the kernel, FinishStep per lane,
+// which judges the attempt (its error test, its roots: a lane that meets an
+// event or a rejection finishes that step by the scalar logic while the
+// others go on). A run that ends leaves its lane to the next one queued.
+class LaneRunner {
+ public:
+  void Run(const std::vector<BatchItem*>& queue, int width) {
+    const lanes::StepKernel kernel = lanes::KernelFor(width);
+    if (!kernel) throw std::invalid_argument("Simulator::RunBatch: no kernel for " + std::to_string(width) + " lanes");
+    while (static_cast<int>(lanes_.size()) < width) {
+      lanes_.emplace_back();
+      lanes_.back().cv = std::make_unique<SampledDopri5>(kSampledRoots, SampledProblemT<double>{});
+    }
+    queue_ = &queue;
+    next_ = 0;
+    // Lane j is column j of the block; an idle lane's column holds numbers that are computed and not read.
+    lanes::StepBlock& block = *block_;
+    block = lanes::StepBlock{};
+    int busy = 0;
+    for (int j = 0; j < width; ++j) busy += Load(j);
+    bool in_tick[lanes::kMaxLanes];
+    while (busy > 0) {
+      bool any = false;
+      block.any_lag = false;
+      for (int j = 0; j < width; ++j) {
+        Lane& lane = lanes_[static_cast<size_t>(j)];
+        in_tick[j] = false;
+        if (!lane.item) continue;
+        if (!Begin(lane)) {
+          if (!Load(j)) --busy;
+          continue;
+        }
+        Gather(lane, j, block);
+        in_tick[j] = any = true;
+      }
+      if (!any) continue;
+      kernel(block);
+      for (int j = 0; j < width; ++j)
+        if (in_tick[j] && !Finish(lanes_[static_cast<size_t>(j)], j, block) && !Load(j)) --busy;
+    }
+  }
+
+ private:
+  struct Lane {
+    std::unique_ptr<SampledDopri5> cv;
+    std::optional<SampledLoop<double, SampledDopri5>> loop;
+    BatchItem* item = nullptr;  // the run in the lane; null when it is idle
+    SampledDopri5::Attempt attempt;
+    Hybrid::AngleState angles;  // before the attempt's stages
+    static void Restore(void* lane) {
+      Lane& l = *static_cast<Lane*>(lane);
+      l.loop->hybrid().RestoreAngles(l.angles);
+    }
+  };
+
+  // The run of the lane is over: its result (or what it threw) to its item.
+  void Deliver(Lane& lane) {
+    lane.item->result = CheckMetrics(lane.loop->Finish());
+    Clear(lane);
+  }
+  void Threw(Lane& lane) {
+    lane.item->error = std::current_exception();
+    Clear(lane);
+  }
+  void Clear(Lane& lane) {
+    lane.loop.reset();
+    lane.item = nullptr;
+  }
+
+  // The next sample of the lane's run and the interval after it; false when the run is over (delivered).
+  bool NextInterval(Lane& lane) {
+    try {
+      if (lane.loop->Sample()) {
+        lane.cv->BeginAdvance(lane.loop->t_next());
+        return true;
+      }
+    } catch (const SolverError& e) {
+      lane.loop->Fail(e);
+    }
+    Deliver(lane);
+    return false;
+  }
+
+  // Starts queued runs in lane j until one has an interval to step; false when the queue is empty.
+  bool Load(int j) {
+    Lane& lane = lanes_[static_cast<size_t>(j)];
+    while (next_ < queue_->size()) {
+      BatchItem& item = *(*queue_)[next_++];
+      lane.item = &item;
+      try {
+        item.params->Validate();
+        CheckNoise(*item.params, item.noise);
+        lane.loop.emplace(*lane.cv, *item.params, item.observer, item.noise, nullptr);
+        Constants(lane, j, *block_);
+        if (NextInterval(lane)) return true;
+      } catch (...) {
+        Threw(lane);
+      }
+    }
+    return false;
+  }
+
+  // The lane's next attempt; false when its run is over.
+  bool Begin(Lane& lane) {
+    try {
+      lane.cv->BeginStep(lane.attempt);
+      return true;
+    } catch (const SolverError& e) {
+      lane.loop->Fail(e);
+      Deliver(lane);
+    } catch (...) {
+      Threw(lane);
+    }
+    return false;
+  }
+
+  // The attempt's end from lane j of the block: the step judged, and the run moved on; false when it is over.
+  bool Finish(Lane& lane, int j, const lanes::StepBlock& b) {
+    Angle centre, last;
+    centre.phi = b.centre_phi[j];
+    centre.sin = b.centre_sin[j];
+    centre.cos = b.centre_cos[j];
+    last.phi = b.last_phi[j];
+    last.sin = b.last_sin[j];
+    last.cos = b.last_cos[j];
+    lane.loop->hybrid().AfterStages(centre, last);
+    SampledDopri5::State y_new, f_new, err;
+    for (int i = 0; i < kSampledDim; ++i) {
+      y_new[static_cast<size_t>(i)] = b.y_new[i][j];
+      f_new[static_cast<size_t>(i)] = b.f_new[i][j];
+      err[static_cast<size_t>(i)] = b.err[i][j];
+    }
+    try {
+      double t = 0;
+      const IntegratorReturn flag =
+          lane.cv->FinishStep(lane.attempt, y_new, f_new, err, t, &Lane::Restore, &lane, &b.error_mean[j]);
+      if (flag == IntegratorReturn::kSuccess) return true;
+      if (lane.loop->Returned(flag, t)) {
+        lane.cv->BeginAdvance(lane.loop->t_next());
+        return true;
+      }
+    } catch (const SolverError& e) {
+      lane.loop->Fail(e);
+      Deliver(lane);
+      return false;
+    } catch (...) {
+      Threw(lane);
+      return false;
+    }
+    return NextInterval(lane);
+  }
+
+  // The lane's attempt and field into column j of the block.
+  static void Gather(Lane& lane, int j, lanes::StepBlock& b) {
+    SampledDopri5& cv = *lane.cv;
+    const Hybrid& h = lane.loop->hybrid();
+    b.t[j] = cv.time();
+    b.h[j] = lane.attempt.h;
+    for (int i = 0; i < kSampledDim; ++i) {
+      b.y[i][j] = cv.state()[i];
+      b.f[i][j] = cv.derivative()[i];
+    }
+    const HeldInputT<double>& held = h.held;
+    b.t_a[j] = held.t_a;
+    b.q_a[j] = held.q_a;
+    b.qd_a[j] = held.qd_a;
+    b.accel[j] = held.accel;
+    b.base[j] = held.base;
+    b.lag[j] = held.lag;
+    b.tau[j] = held.tau;
+    b.motion[j] = static_cast<double>(h.mass.motion);
+    lane.angles = h.SaveAngles();
+    const Angle& c = h.NearCentre();
+    b.centre_phi[j] = c.phi;
+    b.centre_sin[j] = c.sin;
+    b.centre_cos[j] = c.cos;
+    b.any_lag = b.any_lag || held.lag != 0.0;
+  }
+  // The numbers of the lane's run that its steps do not change, into column j.
+  static void Constants(Lane& lane, int j, lanes::StepBlock& b) {
+    const Hybrid& h = lane.loop->hybrid();
+    b.dist_gain[j] = h.dist_gain;
+    b.g[j] = h.p->plant.g;
+    b.mu_k[j] = h.p->mass.mu_k;
+    b.rtol[j] = h.p->sim.rtol;
+    b.atol[j] = h.p->sim.atol;
+  }
+
+  std::vector<Lane> lanes_;
+  std::unique_ptr<lanes::StepBlock> block_ = std::make_unique<lanes::StepBlock>();
+  const std::vector<BatchItem*>* queue_ = nullptr;
+  size_t next_ = 0;
+};
+
+}  // namespace
+
 struct Simulator::Impl {
   SunContext context;
+  LaneRunner lanes;
   // One integrator per (mode, method), created on first use and kept.
   std::map<std::pair<int, Method>, std::unique_ptr<CvodeIntegrator>> integrators;
   std::unique_ptr<SampledDopri5> dopri5_sampled;
@@ -1318,6 +1630,29 @@ void CheckNoise(const Params& params, const std::vector<NoiseSample>* noise) {
 }
 
 }  // namespace
+
+int ResolveLanes(int lanes) { return lanes == 0 ? lanes::AutoLanes() : lanes; }
+
+void Simulator::RunBatch(std::vector<BatchItem>& items, int lanes) {
+  lanes = ResolveLanes(lanes);
+  if (lanes != 1 && lanes != 2 && lanes != 4 && lanes != 8)
+    throw std::invalid_argument("Simulator::RunBatch: lanes is 0 (auto), 1, 2, 4 or 8, not " + std::to_string(lanes));
+  std::vector<BatchItem*> queue;
+  for (BatchItem& item : items) {
+    item.error = nullptr;
+    const Params& p = *item.params;
+    if (lanes > 1 && !p.continuous() && p.sim.method == Method::kDopri5) {
+      queue.push_back(&item);
+      continue;
+    }
+    try {
+      item.result = Run(p, item.observer, item.noise);
+    } catch (...) {
+      item.error = std::current_exception();
+    }
+  }
+  if (!queue.empty()) impl_->lanes.Run(queue, lanes);
+}
 
 SimResult Simulator::Run(const Params& params, const RowObserver& observer, const std::vector<NoiseSample>* noise) {
   params.Validate();

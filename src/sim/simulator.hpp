@@ -3,6 +3,7 @@
 // discontinuity located.
 #pragma once
 
+#include <exception>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -17,6 +18,15 @@ namespace tra {
 /// Called once per grid row (sample instant, or output instant in continuous
 /// mode), in time order. It observes; it never changes the simulation.
 using RowObserver = std::function<void(const TrajectoryRow&)>;
+
+/// One simulation of a batch (Simulator::RunBatch).
+struct BatchItem {
+  const Params* params = nullptr;
+  RowObserver observer;                             ///< as Run's; may be empty
+  const std::vector<NoiseSample>* noise = nullptr;  ///< as Run's
+  SimResult result;                                 ///< out: what Run returns
+  std::exception_ptr error;                         ///< out: what Run would throw (then no result)
+};
 
 /// Reusable simulation engine. It owns the integrators' memory, so a thread that
 /// runs many simulations keeps one Simulator; separate Simulators share
@@ -45,6 +55,16 @@ class Simulator {
   SimResult Run(const Params& params, const RowObserver& observer = {},
                 const std::vector<NoiseSample>* noise = nullptr);
 
+  /// Runs every item as Run(*params, observer, noise) would, with the same
+  /// results bit for bit. The sampled runs with sim.method = dopri5 are run
+  /// `lanes` at a time (src/sim/lanes: the stages of their steps computed
+  /// together, in the CPU's vector registers where it has them), the others
+  /// one by one. Each observer sees its run's rows in order, but the rows of
+  /// the runs in lanes interleave: observers must not share state.
+  /// @param lanes 1, 2, 4 or 8, or 0 for the widest the CPU offers (sim.lanes).
+  /// @throws std::invalid_argument for another number of lanes.
+  void RunBatch(std::vector<BatchItem>& items, int lanes);
+
   /// Runs `params` as Run does with the derivatives with respect to
   /// `options` (checked by ParseSensitivityOptions): those of the trajectory
   /// columns to `tangents`, those of the metrics and of the event times, and
@@ -63,6 +83,9 @@ class Simulator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The lanes of sim.lanes = `lanes`: lanes itself, or for 0 (auto) the widest the CPU offers.
+int ResolveLanes(int lanes);
 
 /// Convenience: one run on a fresh Simulator.
 SimResult Simulate(const Params& params, const RowObserver& observer = {},

@@ -1,5 +1,6 @@
 #include "worstcase/output.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -354,9 +355,16 @@ std::vector<SampleWorst> WorstOfSamples(const montecarlo::Study& study, const Wo
   const montecarlo::Sampler sampler = montecarlo::StudySampler(mc);
   std::vector<montecarlo::RunRecord> records(samples);
   std::vector<Simulator> simulators(static_cast<size_t>(threads));
-  ParallelFor(static_cast<long>(samples), threads, [&](long i, int worker) {
-    records[static_cast<size_t>(i)] = montecarlo::SimulateSample(mc, sampler, static_cast<std::uint64_t>(i),
-                                                                 simulators[static_cast<size_t>(worker)], {});
+  // Groups of samples whose runs share one thread's lanes (sim.lanes).
+  const int lanes = ResolveLanes(study.base.sim.lanes);
+  const size_t group = montecarlo::SamplesPerItem(lanes, samples, static_cast<size_t>(threads));
+  ParallelFor(static_cast<long>((samples + group - 1) / group), threads, [&](long g, int worker) {
+    const size_t from = static_cast<size_t>(g) * group, to = std::min<size_t>(from + group, samples);
+    std::vector<montecarlo::StudySample> batch;
+    for (size_t i = from; i < to; ++i) batch.push_back({&mc, &sampler, static_cast<std::uint64_t>(i)});
+    std::vector<montecarlo::RunRecord> done =
+        montecarlo::SimulateSamples(batch, simulators[static_cast<size_t>(worker)], {}, lanes);
+    std::move(done.begin(), done.end(), records.begin() + static_cast<long>(from));
   });
   std::vector<SampleWorst> worst(study.mc.controllers.size());
   const Compared by = ComparedOf(study, options);

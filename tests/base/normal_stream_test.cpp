@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <stdexcept>
 #include <random>
 #include <vector>
 
@@ -111,6 +113,34 @@ TEST(NormalStream, UniformIsTheTop53BitsAndLeavesTheNormalPairAlone) {
   EXPECT_EQ(std::ldexp(0.0 + 0.5, -52), std::ldexp(1.0, -53));
   EXPECT_EQ(std::ldexp(4503599627370495.0 + 0.5, -52), 1.0 - std::ldexp(1.0, -53));
   EXPECT_EQ(std::ldexp(9007199254740991.0 + 0.5, -53), 1.0);
+}
+
+}  // namespace
+}  // namespace tra
+
+namespace tra {
+namespace {
+
+// The pairs drawn together are the deviates of Next() one at a time, bit for bit, over many rejections, in
+// chunks of every size and after a Uniform(); a stream holding a deviate back is refused.
+TEST(NormalStream, NextPairsAreTheDeviatesOfNext) {
+  for (std::uint64_t seed : {1ull, 2ull, 77ull, 123456789ull}) {
+    NormalStream one(seed), pairs(seed);
+    for (int n : {1, 2, 63, 64, 65, 200, 1000}) {
+      std::vector<double> a(static_cast<size_t>(n)), b(static_cast<size_t>(n));
+      pairs.NextPairs(n, a.data(), b.data());
+      for (int i = 0; i < n; ++i) {
+        const double x = one.Next(), y = one.Next();
+        ASSERT_EQ(std::memcmp(&x, &a[static_cast<size_t>(i)], sizeof x), 0) << seed << " " << n << " " << i;
+        ASSERT_EQ(std::memcmp(&y, &b[static_cast<size_t>(i)], sizeof y), 0) << seed << " " << n << " " << i;
+      }
+      EXPECT_EQ(one.Uniform(), pairs.Uniform());
+    }
+    one.Next();
+    pairs.Next();
+    double a = 0, b = 0;
+    EXPECT_THROW(pairs.NextPairs(1, &a, &b), std::logic_error);
+  }
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <tuple>
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,6 +25,8 @@
 #include "bench/sensitivity.hpp"
 #include "bench/sweep.hpp"
 #include "bench/tolerance.hpp"
+#include "sim/lanes/block.hpp"
+#include "sim/simulator.hpp"
 
 using namespace tra::bench;
 
@@ -107,6 +111,10 @@ int DumpCallgrind(int argc, char** argv) {
 // the mercy of one burst of load), then the 10,000 samples at the defaults
 // on 2 threads once (about 25 s).
 void MeasureMonteCarlo(const std::string& tra, bool verbose, ReportInput& in) {
+  in.lanes = tra::ResolveLanes(0);
+  tra::lanes::Isa isa;
+  tra::lanes::KernelFor(in.lanes, &isa);
+  in.lanes_isa = tra::lanes::IsaName(isa);
   struct Config {
     const char* method;  // empty: the default
     long runs;           // Adams costs about 5x a default run
@@ -139,10 +147,43 @@ void MeasureMonteCarlo(const std::string& tra, bool verbose, ReportInput& in) {
       in.montecarlo.push_back(repeats[1]);
     }
   }
+  // One run at a time on 1 thread, against the default's lanes (the median of three).
   c.method = "";
+  c.threads = 1;
+  c.runs = kMonteCarloTargetRuns;
+  c.lanes = "1";
+  {
+    std::vector<CommandThroughput> repeats;
+    for (int rep = 0; rep < 3 && (repeats.empty() || repeats.back().ok); ++rep) repeats.push_back(run(""));
+    std::sort(repeats.begin(), repeats.end(),
+              [](const CommandThroughput& a, const CommandThroughput& b) { return a.seconds < b.seconds; });
+    in.montecarlo_scalar = repeats[repeats.size() / 2];
+  }
   c.runs = kMonteCarloLargeRuns;
   c.threads = 2;
+  c.lanes = "";
   in.montecarlo_large = run("");
+  c.lanes = "1";
+  in.montecarlo_large_scalar = run("");
+  // The Sobol study of reports/robustness (8 inputs, N = 1024) and a robust design, with and without lanes.
+  MonteCarloCommand sobol;
+  sobol.study = std::string(TRA_SOURCE_DIR) + "/studies/robustness.ini";
+  sobol.study_shown = "studies/robustness.ini";
+  sobol.runs = 10240;
+  sobol.threads = 2;
+  sobol.extra = {"--mc.sensitivity=sobol"};
+  MonteCarloCommand robust;
+  robust.subcommand = "optimize";
+  robust.study = std::string(TRA_SOURCE_DIR) + "/reports/optimisation/aismc_robust.ini";
+  robust.study_shown = "reports/optimisation/aismc_robust.ini";
+  robust.threads = 2;
+  for (auto [command, with, without] : {std::tuple{&sobol, &in.sobol, &in.sobol_scalar},
+                                        std::tuple{&robust, &in.robust, &in.robust_scalar}}) {
+    if (verbose) std::fprintf(stderr, "tra %s %s (lanes auto, then 1)\n", command->subcommand.c_str(), command->study_shown.c_str());
+    *with = MeasureMonteCarloCommand(tra, *command);
+    command->lanes = "1";
+    *without = MeasureMonteCarloCommand(tra, *command);
+  }
 }
 #endif
 }  // namespace

@@ -239,6 +239,7 @@ CommandThroughput MeasureMonteCarloCommand(const std::string& tra, const MonteCa
   r.threads = c.threads;
   r.runs = c.runs;
   r.method = c.method;
+  r.lanes = c.lanes;
   r.study = c.study_shown;
   if (tra.empty() || access(tra.c_str(), X_OK) != 0) {
     r.message = "the tra executable was not built (" + (tra.empty() ? std::string("no path") : tra) + ")";
@@ -251,12 +252,17 @@ CommandThroughput MeasureMonteCarloCommand(const std::string& tra, const MonteCa
     return r;
   }
   const std::string out = std::string(dir) + "/study";
-  std::vector<std::string> args = {tra, "montecarlo"};
+  const bool mc = c.subcommand == "montecarlo";
+  std::vector<std::string> args = {tra, c.subcommand};
   if (!c.study.empty()) args.push_back(c.study);
-  args.push_back("--mc.runs=" + std::to_string(c.runs));
-  args.push_back("--mc.threads=" + std::to_string(c.threads));
+  if (mc) {
+    args.push_back("--mc.runs=" + std::to_string(c.runs));
+    args.push_back("--mc.threads=" + std::to_string(c.threads));
+  }
   if (!c.method.empty()) args.push_back("--sim.method=" + c.method);
-  for (const char* a : {"--no-report", "--no-progress", "--out"}) args.push_back(a);
+  if (!c.lanes.empty()) args.push_back("--sim.lanes=" + c.lanes);
+  args.insert(args.end(), c.extra.begin(), c.extra.end());
+  for (const char* a : {mc ? "--no-report" : "--no-figures", "--no-progress", "--out"}) args.push_back(a);
   args.push_back(out);
   // As shown: "tra", the study as the report names it, "DIR" for the folder.
   r.command = "tra";

@@ -89,6 +89,10 @@ struct MonteCarloCommand {
   std::string method;       ///< passed as `--sim.method=METHOD` unless empty (the default method)
   int threads = 1;          ///< --mc.threads
   long runs = 0;            ///< --mc.runs (each run with every default controller)
+  std::string lanes;        ///< passed as `--sim.lanes=LANES` unless empty (auto, the default)
+  std::vector<std::string> extra;  ///< further options
+  /// "montecarlo", or "optimize" (the study file run as it is: no --mc.runs or --mc.threads, no figures)
+  std::string subcommand = "montecarlo";
 };
 /// The command's wall and CPU time, when it was built.
 struct CommandThroughput {
@@ -99,6 +103,7 @@ struct CommandThroughput {
   std::string method;   ///< the sim.method given on the command line; empty: the default
   int threads = 0;
   long runs = 0;
+  std::string lanes;       ///< MonteCarloCommand::lanes
   double seconds = 0;      ///< wall time of the process [s]
   double cpu_seconds = 0;  ///< user + system time of the process, all threads [s]
 };

@@ -376,8 +376,26 @@ const CommandThroughput* FindCommand(const std::vector<CommandThroughput>& cs, c
   return nullptr;
 }
 
-// The two Monte Carlo rows of the targets table: the cost per simulation at
-// the defaults against the RK4 baseline, and the 10,000 samples on 2 threads.
+// A command's wall time in a target's row: "`COMMAND`: **12.3 s wall** (CPU 24.1 s)".
+std::string WallText(const CommandThroughput& c) {
+  if (!c.ok) return c.message.empty() ? "not measured in this run" : "failed: " + c.message;
+  return "`" + c.command + "`: **" + Fmt("%.1f s", c.seconds) + " wall** (CPU " + Fmt("%.1f s", c.cpu_seconds) + ", " +
+         Fmt("%.2f", c.seconds > 0 ? c.cpu_seconds / c.seconds : 0) + " CPUs obtained; one run)";
+}
+// The same with one run at a time beside it.
+std::string WallWithScalar(const CommandThroughput& lanes, const CommandThroughput& scalar) {
+  std::string text = WallText(lanes);
+  if (scalar.ok) {
+    text += "; one run at a time (`--sim.lanes=1`) " + Fmt("%.1f s", scalar.seconds) + " wall (CPU " +
+            Fmt("%.1f s", scalar.cpu_seconds) + ")";
+    if (lanes.ok && lanes.seconds > 0) text += ": the lanes' speed-up " + Fmt("%.2fx", scalar.seconds / lanes.seconds);
+  }
+  return text;
+}
+
+// The Monte Carlo rows of the targets table: the cost per simulation at the defaults (sim.lanes=auto) against
+// the RK4 limit, the 10,000 samples, the Sobol study and the robust design on 2 threads, each with one run at a
+// time beside it.
 void MonteCarloTargets(const ReportInput& in, const ScenarioResult* s1, Table& targets) {
   const int controllers = MonteCarloControllers();
   const std::string crosscheck_sims = std::to_string(montecarlo::McOptions().crosscheck * controllers);
@@ -390,29 +408,41 @@ void MonteCarloTargets(const ReportInput& in, const ScenarioResult* s1, Table& t
     const double cpu = PerSimulation(c->cpu_seconds, c->runs, controllers);
     ratio_wall = wall / rk4->wall_s.median;
     ratio_cpu = cpu / rk4->cpu_s.median;
-    text = "`" + c->command + "` (" + DefaultMethodText() + "): " + Ms(wall) + " [" + Ms(cpu) + "] per simulation (" +
+    text = "`" + c->command + "` (" + DefaultMethodText() + ", sim.lanes=auto: " + std::to_string(in.lanes) +
+           " lanes, " + in.lanes_isa + "): " + Ms(wall) + " [" + Ms(cpu) + "] per simulation (" +
            std::to_string(c->runs * controllers) + " simulations: " + std::to_string(c->runs) +
            " runs x pid and aismc; the whole process is charged to them, the cross-check's " + crosscheck_sims +
-           " CVODE simulations included); " + FamilyLegend(Family::kRk4) + ", m=1 (one step per sample) on sampled "
-           "Case 1 in this run " + Ms(rk4->wall_s.median) + " [" + Ms(rk4->cpu_s.median) + "]: **ratio " +
-           Ratio(wall, rk4->wall_s.median) + " [" + Ratio(cpu, rk4->cpu_s.median) + "]**";
+           " CVODE simulations and the noise's generation included); " + FamilyLegend(Family::kRk4) +
+           ", m=1 (one step per sample, the noise replayed) on sampled Case 1 in this run " + Ms(rk4->wall_s.median) +
+           " [" + Ms(rk4->cpu_s.median) + "]: **ratio " + Ratio(wall, rk4->wall_s.median) + " [" +
+           Ratio(cpu, rk4->cpu_s.median) + "]**";
+    const CommandThroughput& s = in.montecarlo_scalar;
+    if (s.ok)
+      text += ". One run at a time (`--sim.lanes=1`): " + Ms(PerSimulation(s.seconds, s.runs, controllers)) + " [" +
+              Ms(PerSimulation(s.cpu_seconds, s.runs, controllers)) + "], ratio " +
+              Ratio(PerSimulation(s.seconds, s.runs, controllers), rk4->wall_s.median) + " [" +
+              Ratio(PerSimulation(s.cpu_seconds, s.runs, controllers), rk4->cpu_s.median) + "]";
   } else if (!in.montecarlo_note.empty()) {
     text = in.montecarlo_note;
   }
-  targets.Row({"Monte Carlo at the defaults, 300 runs of Case 1 on 1 thread: at most 3x the RK4 baseline with one "
-               "step per sample, per simulation",
-               text, Verdict(ratio_wall, ratio_cpu, 3, Bound::kAtMost)});
-  const CommandThroughput& l = in.montecarlo_large;
-  std::string large = in.montecarlo_note.empty() ? "not measured in this run" : in.montecarlo_note;
-  if (l.ok)
-    large = "`" + l.command + "` (" + DefaultMethodText() + "): **" + Fmt("%.1f s", l.seconds) + " wall** (CPU " +
-            Fmt("%.1f s", l.cpu_seconds) + ", " + Fmt("%.2f", l.seconds > 0 ? l.cpu_seconds / l.seconds : 0) +
-            " CPUs obtained; one run)";
-  else if (!l.message.empty())
-    large = "failed: " + l.message;
-  targets.Row({"10,000 samples x " + std::to_string(controllers) + " controllers of Case 1 at the defaults: under "
-               "30 s on 2 threads",
-               large, l.ok ? Verdict(l.seconds, 30, Bound::kUnder) : "n/a"});
+  targets.Row({"Monte Carlo at the defaults, 300 runs of Case 1 on 1 thread: at most 1.0x the scalar RK4 limit "
+               "(one step per sample) per simulation (aim: 0.5x)",
+               text, Verdict(ratio_wall, ratio_cpu, 1.0, Bound::kAtMost)});
+  const std::string note = in.montecarlo_note.empty() ? "not measured in this run" : in.montecarlo_note;
+  auto row = [&](const std::string& what, const CommandThroughput& lanes, const CommandThroughput& scalar,
+                 double limit) {
+    targets.Row({what, lanes.ok || !lanes.message.empty() ? WallWithScalar(lanes, scalar) : note,
+                 lanes.ok ? Verdict(lanes.seconds, limit, Bound::kUnder) : "n/a"});
+  };
+  row("10,000 samples x " + std::to_string(controllers) + " controllers of Case 1 at the defaults: under 10 s on 2 "
+      "threads",
+      in.montecarlo_large, in.montecarlo_large_scalar, 10);
+  row("The Sobol study of reports/robustness (8 inputs, N = 1024: 10,240 runs x " + std::to_string(controllers) +
+          " controllers): under 25 s on 2 threads",
+      in.sobol, in.sobol_scalar, 25);
+  row("A robust design (`reports/optimisation/aismc_robust.ini`: 64 uncertain samples x 2 cases per evaluation): "
+      "under 30 s on 2 threads",
+      in.robust, in.robust_scalar, 30);
 }
 
 std::string MonteCarloSection(const ReportInput& in) {

@@ -38,6 +38,13 @@ struct ReportInput {
   /// --sim.method=adams.
   std::vector<CommandThroughput> montecarlo;
   CommandThroughput montecarlo_large;  ///< the 10,000 samples at the defaults on 2 threads (!ok: not run)
+  // One run at a time (--sim.lanes=1) against the lanes of the default, and the ensembles of the lanes' targets.
+  CommandThroughput montecarlo_scalar;        ///< the 1-thread target run with --sim.lanes=1
+  CommandThroughput montecarlo_large_scalar;  ///< the 10,000 samples with --sim.lanes=1
+  CommandThroughput sobol, sobol_scalar;      ///< the Sobol study of reports/robustness, 2 threads
+  CommandThroughput robust, robust_scalar;    ///< the robust design reports/optimisation/aismc_robust.ini
+  int lanes = 1;          ///< what sim.lanes=auto chose on this machine
+  std::string lanes_isa;  ///< its kernel's instruction set
   std::vector<SensitivityCost> sensitivity;  ///< runs with derivatives against plain runs (empty: not run)
   MachineInfo machine;
   double seconds = 0;           ///< wall time of the whole benchmark
