@@ -271,7 +271,7 @@ template <int N, class Problem, class Scalar>
 }
 
 template <int N, class Problem, class Scalar>
-bool Dopri5Integrator<N, Problem, Scalar>::Judge(const Attempt& a, const State& y_new, const State& f_new,
+[[gnu::always_inline]] inline bool Dopri5Integrator<N, Problem, Scalar>::Judge(const Attempt& a, const State& y_new, const State& f_new,
                                                  const State& err, bool rejected, IntegratorReturn& flag,
                                                  double& t_reached, const double* error_mean) {
   constexpr bool kDual = !std::is_same_v<Scalar, double>;

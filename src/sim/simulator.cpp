@@ -1434,6 +1434,9 @@ class LaneRunner {
       }
     } catch (const SolverError& e) {
       lane.loop->Fail(e);
+    } catch (...) {  // as Run would throw it
+      Threw(lane);
+      return false;
     }
     Deliver(lane);
     return false;

@@ -262,7 +262,9 @@ CommandThroughput MeasureMonteCarloCommand(const std::string& tra, const MonteCa
   if (!c.method.empty()) args.push_back("--sim.method=" + c.method);
   if (!c.lanes.empty()) args.push_back("--sim.lanes=" + c.lanes);
   args.insert(args.end(), c.extra.begin(), c.extra.end());
-  for (const char* a : {mc ? "--no-report" : "--no-figures", "--no-progress", "--out"}) args.push_back(a);
+  if (mc) args.insert(args.end(), {"--no-report", "--no-progress"});
+  else args.push_back("--no-figures");  // its progress goes to the captured stderr
+  args.push_back("--out");
   args.push_back(out);
   // As shown: "tra", the study as the report names it, "DIR" for the folder.
   r.command = "tra";
