@@ -1365,6 +1365,9 @@ class LaneRunner {
   void Run(const std::vector<BatchItem*>& queue, int width) {
     const lanes::StepKernel kernel = lanes::KernelFor(width);
     if (!kernel) throw std::invalid_argument("Simulator::RunBatch: no kernel for " + std::to_string(width) + " lanes");
+    // No run is left in a lane from before, and the lanes never move (a run's integrator points into it).
+    for (Lane& lane : lanes_) Clear(lane);
+    lanes_.reserve(lanes::kMaxLanes);
     while (static_cast<int>(lanes_.size()) < width) {
       lanes_.emplace_back();
       lanes_.back().cv = std::make_unique<SampledDopri5>(kSampledRoots, SampledProblemT<double>{});

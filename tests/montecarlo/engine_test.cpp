@@ -392,14 +392,16 @@ long LastProgress(const std::string& log) {
 }
 
 // With the default checkpoint interval (mc.checkpoint_s = 2), a SIGKILL
-// after a few seconds of a long study keeps most of the runs it finished.
+// after a few seconds of a long study keeps most of the runs it finished:
+// at most the last 2 s and a block are lost, so the kill comes after 6.5 s
+// (after 4.5 s a machine under load could lose half of them by the rule).
 TEST(MontecarloTest, SigkillAfterAFewSecondsKeepsMostRuns) {
   TempDir tmp;
   const pid_t pid = Spawn({TRA_EXECUTABLE, "montecarlo", "--sim.t_end=0.5", "--mc.runs=200000", "--mc.threads=1",
                            "--uncertain.mass.m=uniform(2, 4)", "--out", tmp / "cut", "--no-report"},
                           {"TRA_PROGRESS_INTERVAL_S=0.05"}, tmp / "out.txt", tmp / "err.txt");
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(4500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(6500));
   const long done = LastProgress(ReadText(tmp / "err.txt"));
   ::kill(pid, SIGKILL);
   ASSERT_EQ(Wait(pid), 128 + SIGKILL) << "the study finished before the signal arrived: make it longer";

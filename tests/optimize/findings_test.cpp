@@ -121,7 +121,7 @@ HeldOutComparison Comparison(const std::vector<std::pair<std::string, PairedComp
   HeldOutComparison c;
   c.baseline = "paper";
   c.baseline_title = "paper's gains";
-  for (const auto& [title, p] : pid_sets) c.sets.push_back({title, title, {{"pid", p}}});
+  for (const auto& [title, p] : pid_sets) c.sets.push_back({title, title, {{"pid", p}}, {}});
   return c;
 }
 
