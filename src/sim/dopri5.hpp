@@ -131,7 +131,6 @@ class Dopri5Integrator {
   double ErrorNorm(const State& err, const State& y_old, const State& y_new) const;
   bool AnyCrossed(const double* g) const;
   void StartStep();
-  Attempt Trial() const;
   void Trial(Attempt& a) const;
   // Step's judgement of an attempt: false if it is rejected (h_ is then cut); else the step is taken (or its
   // root located) and flag is Step's return.

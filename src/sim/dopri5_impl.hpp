@@ -263,12 +263,6 @@ template <int N, class Problem, class Scalar>
   if (!(a.t_new > t_)) Fail("the step size fell below the resolution of t");
 }
 
-template <int N, class Problem, class Scalar>
-[[gnu::always_inline]] inline typename Dopri5Integrator<N, Problem, Scalar>::Attempt Dopri5Integrator<N, Problem, Scalar>::Trial() const {
-  Attempt a;
-  Trial(a);
-  return a;
-}
 
 template <int N, class Problem, class Scalar>
 [[gnu::always_inline]] inline bool Dopri5Integrator<N, Problem, Scalar>::Judge(const Attempt& a, const State& y_new, const State& f_new,
@@ -331,7 +325,8 @@ IntegratorReturn Dopri5Integrator<N, Problem, Scalar>::Attempts(long first, bool
   auto system = [this](const State& x, State& dx, double t) { EvalField(t, x, dx); };
   for (long attempt = first;; ++attempt) {
     if (attempt > dopri5_detail::kMaxStepsPerCall) Fail("too many rejected steps");
-    const Attempt a = Trial();
+    Attempt a;
+    Trial(a);
     // A run with derivatives takes the attempt straight into the step's end (y_new_, f_new_; nothing reads
     // them between two accepted steps), so that its Dual states are not copied twice more per step.
     constexpr bool kDual = !std::is_same_v<Scalar, double>;

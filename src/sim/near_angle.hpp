@@ -22,6 +22,16 @@
 
 namespace tra {
 
+/// The Taylor polynomials of the expansion: c = C(d), s = S(d) for the offset d from the centre, for any
+/// type with + - * by doubles (a double, a Dual, the lanes' vectors of src/sim/lanes). Estrin's scheme:
+/// two products fewer on the dependent chain than Horner's.
+template <class T>
+void NearPolynomials(const T& d, T& c, T& s) {
+  const T d2 = d * d, d4 = d2 * d2;
+  c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));
+  s = d * ((1.0 - d2 * (1.0 / 6)) + d4 * (1.0 / 120 - d2 * (1.0 / 5040)));
+}
+
 class NearAngles {
  public:
   static constexpr double kRadius = 1.0 / 32;
@@ -51,10 +61,8 @@ class NearAngles {
       a.cos = phi.Chain(v.cos, -v.sin);
       return a;
     }
-    // Estrin's scheme: two products fewer on the dependent chain than Horner's.
-    const T d2 = d * d, d4 = d2 * d2;
-    const T c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));
-    const T s = d * ((1.0 - d2 * (1.0 / 6)) + d4 * (1.0 / 120 - d2 * (1.0 / 5040)));
+    T c, s;
+    NearPolynomials(d, c, s);
     AngleT<T> a;
     a.phi = phi;
     a.sin = centre_.sin * c + centre_.cos * s;

@@ -9,11 +9,12 @@
 #include <type_traits>
 
 #include "sim/lanes/block.hpp"
+#include "sim/near_angle.hpp"
 
 namespace tra::lanes {
 
-// The angle farther than which from its centre the expansion recentres (NearAngles::kRadius).
-constexpr double kNearRadius = 1.0 / 32;
+// The angle farther than which from its centre the expansion recentres.
+constexpr double kNearRadius = NearAngles::kRadius;
 
 template <class V>
 struct VectorOps {  // double
@@ -77,21 +78,18 @@ struct Kernel {
     for (int c = 0; c < C; ++c) any = any || Ops::AnyOutside(d.v[c]);
     return any;
   }
+  // f applied to the vectors c of the packs.
+  template <class F, class... Packs>
+  static P Each(F f, const Packs&... x) {
+    P r;
+    for (int c = 0; c < C; ++c) r.v[c] = f(x.v[c]...);
+    return r;
+  }
   // std::max(a, b) as the standard defines it: b if a < b, else a.
-  static P Max(const P& a, const P& b) {
-    P r;
-    for (int c = 0; c < C; ++c) r.v[c] = Ops::Max(a.v[c], b.v[c]);
-    return r;
-  }
-  static P Abs(const P& a) {
-    P r;
-    for (int c = 0; c < C; ++c) r.v[c] = Ops::Abs(a.v[c]);
-    return r;
-  }
+  static P Max(const P& a, const P& b) { return Each([](const V& x, const V& y) { return Ops::Max(x, y); }, a, b); }
+  static P Abs(const P& a) { return Each([](const V& x) { return Ops::Abs(x); }, a); }
   static P IfEqual(const P& m, double value, const P& a, const P& b) {
-    P r;
-    for (int c = 0; c < C; ++c) r.v[c] = Ops::IfEqual(m.v[c], value, a.v[c], b.v[c]);
-    return r;
+    return Each([value](const V& x, const V& y, const V& z) { return Ops::IfEqual(x, value, y, z); }, m, a, b);
   }
 
   // The parameters of the block that the field reads, loaded once per attempt.
@@ -138,9 +136,8 @@ struct Kernel {
     // farther than kNearRadius from it.
     void Angle(const P& phi, P& sin, P& cos) {
       const P d = phi - centre_phi;
-      const P d2 = d * d, d4 = d2 * d2;
-      const P c = (1.0 - 0.5 * d2) + d4 * (1.0 / 24 - d2 * (1.0 / 720));
-      const P s = d * ((1.0 - d2 * (1.0 / 6)) + d4 * (1.0 / 120 - d2 * (1.0 / 5040)));
+      P c, s;
+      NearPolynomials(d, c, s);
       sin = centre_sin * c + centre_cos * s;
       cos = centre_cos * c - centre_sin * s;
       if (!AnyOutside(d)) return;
@@ -180,11 +177,7 @@ struct Kernel {
       dx[3] = a;
     }
   };
-  static P Zero() {
-    P r;
-    for (int c = 0; c < C; ++c) r.v[c] = V(0.0);
-    return r;
-  }
+  static P Zero() { return Each([] { return V(0.0); }); }
 
   // runge_kutta_dopri5::do_step with the error estimate (FSAL, the derivative at t given).
   static void Step(StepBlock& b) {
